@@ -1,0 +1,307 @@
+"""Reading and writing configurations as TOML, and parsing ``--set KEY=VALUE`` overrides.
+
+A configuration file holds an optional ``preset = "paper" | "literal"`` and
+``fin = "T1" .. "T4"`` (the base, :func:`foldfin.presets.get_config`), then ``[section]``
+tables whose fields override that base::
+
+    preset = "paper"
+    fin = "T2"
+
+    [drive]
+    frequency = 1.0
+    mode = "turn-left"
+
+    [run]
+    duration = 30.0
+
+:func:`dump_toml` writes every field of a :class:`~foldfin.params.Config` (floats with
+``repr`` so they round-trip bitwise), so ``load_toml(dump_toml(c, p))`` equals ``c``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from .params import Config
+from .presets import FIN_TYPES, PRESETS, get_config
+
+DEFAULT_PRESET = "paper"
+DEFAULT_FIN = "T2"
+
+_BARE_KEY_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
+
+
+# --------------------------------------------------------------------------- reading
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse the TOML file ``path``; a syntax error raises ValueError "PATH: malformed TOML: ..."."""
+    path = Path(path)
+    data = path.read_bytes()  # OSError (missing file, ...) propagates unchanged
+    try:
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: malformed TOML: not UTF-8 text ({exc.reason})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: malformed TOML: {exc}") from None
+
+
+def split_document(data: dict[str, Any], source: str = "config") -> tuple[
+        str | None, str | None, dict[str, Any]]:
+    """Split a parsed configuration document into ``(preset, fin, sections)``."""
+    sections = dict(data)
+    preset = sections.pop("preset", None)
+    fin = sections.pop("fin", None)
+    if preset is not None and preset not in PRESETS:
+        raise ValueError(f"{source}: preset: unknown preset {preset!r}; known: "
+                         f"{', '.join(PRESETS)}")
+    if fin is not None and fin not in FIN_TYPES:
+        raise ValueError(f"{source}: fin: unknown fin type {fin!r}; known: "
+                         f"{', '.join(FIN_TYPES)}")
+    return preset, fin, sections
+
+
+def build_config(path: str | Path | None = None, *, preset: str | None = None,
+                 fin: str | None = None) -> tuple[Config, str, str]:
+    """The configuration of file ``path`` (optional) with explicit ``preset`` / ``fin``.
+
+    Returns ``(config, preset, fin)`` with the names actually used. The base is
+    ``get_config(preset, fin)``, each name taken from the argument when given, else from the
+    file, else the default (``paper``, ``T2``); the file's tables are applied on top. A
+    ``preset`` or ``fin`` passed explicitly wins over the file: the fields that distinguish
+    the presets (respectively the fin types' joint stiffnesses and damping) are set to the
+    chosen one's values again after the file's tables, so that ``--fin T4 --config run.toml``
+    runs fin T4 even when ``run.toml`` lists every field.
+    """
+    file_preset = file_fin = None
+    sections: dict[str, Any] = {}
+    if path is not None:
+        file_preset, file_fin, sections = split_document(read_toml(path), str(path))
+    use_preset = preset or file_preset or DEFAULT_PRESET
+    use_fin = fin or file_fin or DEFAULT_FIN
+    config = get_config(use_preset, use_fin)
+    if sections:
+        try:
+            config = config.replace_nested(sections)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+    pinned: dict[str, Any] = {}
+    if path is not None and preset is not None:
+        pinned.update(_owned_values(get_config(use_preset, use_fin), preset_fields(use_fin)))
+    if path is not None and fin is not None:
+        pinned.update(_owned_values(get_config(use_preset, use_fin), fin_fields(use_preset)))
+    if pinned:
+        config = config.with_overrides(pinned)
+    return config, use_preset, use_fin
+
+
+def load_toml(path: str | Path, *, preset: str | None = None, fin: str | None = None) -> Config:
+    """The :class:`Config` described by the TOML file ``path`` (see the module docstring).
+
+    ``preset`` / ``fin``, when given, win over the file's (see :func:`build_config`).
+    Malformed TOML, an unknown preset, fin, section or key, or an invalid value raise
+    ValueError naming the file, the field and the value; I/O failures raise OSError.
+    """
+    return build_config(path, preset=preset, fin=fin)[0]
+
+
+# --------------------------------------------------------------------------- preset identity
+
+def flatten(config: Config) -> dict[str, Any]:
+    """``{"section.field": value}`` of every field of ``config``."""
+    return {f"{section}.{key}": value for section, table in config.to_dict().items()
+            for key, value in table.items()}
+
+
+def _differing(configs: list[Config]) -> tuple[str, ...]:
+    flats = [flatten(c) for c in configs]
+    return tuple(k for k in flats[0] if any(_ne(f[k], flats[0][k]) for f in flats[1:]))
+
+
+def _ne(a: Any, b: Any) -> bool:
+    return type(a) is not type(b) or a != b
+
+
+def preset_fields(fin: str = DEFAULT_FIN) -> tuple[str, ...]:
+    """The ``section.field`` keys in which the presets differ (for fin type ``fin``)."""
+    return _differing([get_config(p, fin) for p in PRESETS])
+
+
+def fin_fields(preset: str = DEFAULT_PRESET) -> tuple[str, ...]:
+    """The ``section.field`` keys in which the fin types differ (for preset ``preset``)."""
+    return _differing([get_config(preset, f) for f in FIN_TYPES])
+
+
+def _owned_values(config: Config, keys: tuple[str, ...]) -> dict[str, Any]:
+    flat = flatten(config)
+    return {k: flat[k] for k in keys}
+
+
+def identify(config: Config) -> tuple[str | None, str | None]:
+    """Best guess of ``(preset, fin)`` that ``config`` was built from; None where no match.
+
+    The fin type is the one whose joint fields match ``config``'s; the preset the one whose
+    distinguishing fields match. Used only for labels (plot titles), never for physics.
+    """
+    flat = flatten(config)
+    fin = next((f for f in FIN_TYPES
+                if all(not _ne(flat[k], v) for k, v in
+                       _owned_values(get_config(DEFAULT_PRESET, f),
+                                     fin_fields(DEFAULT_PRESET)).items())), None)
+    preset = next((p for p in PRESETS
+                   if all(not _ne(flat[k], v) for k, v in
+                          _owned_values(get_config(p, fin or DEFAULT_FIN),
+                                        preset_fields(fin or DEFAULT_FIN)).items())), None)
+    return preset, fin
+
+
+# --------------------------------------------------------------------------- writing
+
+def toml_key(key: str) -> str:
+    """``key`` as a TOML key: bare when possible, else a quoted basic string."""
+    if key and all(ch in _BARE_KEY_CHARS for ch in key):
+        return key
+    return toml_string(key)
+
+
+def toml_string(text: str) -> str:
+    """``text`` as a TOML basic string."""
+    out = ['"']
+    for ch in text:
+        if ch == '"':
+            out.append('\\"')
+        elif ch == "\\":
+            out.append("\\\\")
+        elif ch == "\n":
+            out.append("\\n")
+        elif ch == "\t":
+            out.append("\\t")
+        elif ch == "\r":
+            out.append("\\r")
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    out.append('"')
+    return "".join(out)
+
+
+def toml_value(value: Any) -> str:
+    """A str, bool, int or float as a TOML value; floats via ``repr`` (bitwise round trip)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        text = repr(value)
+        # repr never omits the integer part; make sure TOML sees a float, not an int.
+        if not any(ch in text for ch in ".eE"):
+            text += ".0"
+        return text
+    if isinstance(value, str):
+        return toml_string(value)
+    raise TypeError(f"cannot write {type(value).__name__} value {value!r} as TOML")
+
+
+def to_toml(config: Config, *, preset: str | None = None, fin: str | None = None,
+            header: str | None = None) -> str:
+    """TOML text of every field of ``config`` (optionally naming its ``preset`` / ``fin``)."""
+    lines: list[str] = []
+    if header:
+        lines += [f"# {line}".rstrip() for line in header.splitlines()]
+        lines.append("")
+    if preset is not None:
+        lines.append(f"preset = {toml_string(preset)}")
+    if fin is not None:
+        lines.append(f"fin = {toml_string(fin)}")
+    for section, table in config.to_dict().items():
+        if lines:
+            lines.append("")
+        lines.append(f"[{toml_key(section)}]")
+        for key, value in table.items():
+            lines.append(f"{toml_key(key)} = {toml_value(value)}")
+    return "\n".join(lines) + "\n"
+
+
+def dump_toml(config: Config, path: str | Path, *, preset: str | None = None,
+              fin: str | None = None, header: str | None = None) -> Path:
+    """Write every field of ``config`` to the TOML file ``path``; returns the path.
+
+    ``preset`` and ``fin`` are recorded as the file's base. Loading the file with
+    :func:`load_toml` gives a Config equal to ``config``.
+    """
+    path = Path(path)
+    path.write_text(to_toml(config, preset=preset, fin=fin, header=header), encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------------------- --set parsing
+
+_NONFINITE = {"nan": math.nan, "+nan": math.nan, "-nan": math.nan,
+              "inf": math.inf, "+inf": math.inf, "-inf": -math.inf,
+              "infinity": math.inf, "+infinity": math.inf, "-infinity": -math.inf}
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: a TOML scalar (number, true/false, quoted string), else a bare string.
+
+    ``nan`` / ``inf`` (any case) become floats, so that validation rejects them by field name.
+    """
+    stripped = text.strip()
+    if stripped.lower() in _NONFINITE:
+        return _NONFINITE[stripped.lower()]
+    try:
+        value = tomllib.loads(f"v = {stripped}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = None
+    else:
+        if isinstance(value, (bool, int, float, str)):
+            return value
+    for convert in (int, float):  # Python spellings TOML refuses, e.g. "1." or ".5"
+        try:
+            return convert(stripped)
+        except ValueError:
+            pass
+    return stripped
+
+
+def check_key(key: str) -> None:
+    """Raise ValueError unless ``key`` names a field as ``section.field``."""
+    sections = Config().to_dict()
+    section, _, name = key.partition(".")
+    if not name:
+        raise ValueError(f"{key!r}: expected section.field, e.g. body.mass")
+    if section not in sections:
+        raise ValueError(f"unknown key {key!r}: no section {section!r}; known sections: "
+                         f"{', '.join(sections)}")
+    if name not in sections[section]:
+        raise ValueError(f"unknown key {key!r}: section {section!r} has no field {name!r}; "
+                         f"known: {', '.join(sections[section])}")
+
+
+def parse_set(items: list[str] | tuple[str, ...] | None) -> dict[str, Any]:
+    """``["section.field=value", ...]`` -> ``{"section.field": value}`` (later items win).
+
+    An item without ``=``, with an empty key or with a key that names no field raises
+    ValueError naming the item.
+    """
+    overrides: dict[str, Any] = {}
+    for item in items or ():
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep:
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE (e.g. body.mass=1.1)")
+        if not key:
+            raise ValueError(f"--set {item!r}: empty key; expected KEY=VALUE")
+        try:
+            check_key(key)
+        except ValueError as exc:
+            raise ValueError(f"--set {item!r}: {exc}") from None
+        overrides[key] = parse_value(raw)
+    return overrides

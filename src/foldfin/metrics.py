@@ -1,0 +1,589 @@
+"""Measuring a run the way the paper does (Sections 4.3, 5.1-5.4, Appendix A9-A11, Eq. 18).
+
+The paper reports steady-state averages over whole stroke cycles,
+``V̄ = (1/T_w) ∫_{t0}^{t0+T_w} V dt`` with ``t0`` the beginning of the steady state (Sec. 4.3),
+and builds on them the cost of transport ``COT = P̄_i / (m_R V̄)``, the propulsive efficiency
+``η = P̄_o / P̄_i``, the mechanical efficiency ``η_m = P̄_o / P̄_mi`` and the Strouhal number
+``St = f A / v`` (Sec. 5.4, A9-A11). The model's agreement with a measured record is its nRMSE
+(Eq. 18).
+
+The pure functions here work on plain arrays; :func:`analyse` applies them to a
+:class:`foldfin.result.Result` and returns a :class:`Metrics`.
+
+Conventions
+-----------
+* Cycles are ``[t_start + k T, t_start + (k + 1) T)`` for ``k = 0, 1, ...``; only cycles lying
+  wholly inside the sampled interval count (a tolerance of ``1e-9 T`` absorbs round-off at the
+  ends). In :func:`analyse` cycles are aligned to ``t = 0``, the start of a recovery stroke
+  (Eq. 16).
+* Every integral is the trapezoidal rule on the samples, with the integrand linearly
+  interpolated at the cycle edges, i.e. the exact integral of the piecewise-linear interpolant.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "METRIC_STATUSES",
+    "METRIC_UNITS",
+    "STEADY_ABS_FLOOR",
+    "Metrics",
+    "NotSteadyError",
+    "analyse",
+    "cycle_means",
+    "cycle_peak_to_peak",
+    "driven_fin",
+    "fit_circle",
+    "nrmse",
+    "steady_start",
+    "strouhal",
+    "strouhal_excursion",
+    "time_average",
+]
+
+_EDGE_TOL = 1e-9
+"""Relative (to the period) tolerance for a cycle edge to coincide with the last sample."""
+
+STEADY_ABS_FLOOR = 1e-9
+"""Absolute floor of the steady-state band, in the signal's units: the band is
+``max(rel_tol * |final mean|, STEADY_ABS_FLOOR)``, so a signal that settles to (numerically)
+zero is still recognised as steady rather than failing on round-off. It is far below any speed
+the model resolves (1e-9 m/s)."""
+
+METRIC_STATUSES = ("ok", "failed", "not-steady")
+"""Values of :attr:`Metrics.status`: ``ok``; ``failed`` (the run itself failed);
+``not-steady`` (too few whole cycles, or the cycle means never settled)."""
+
+
+class NotSteadyError(ValueError):
+    """The signal has too few whole cycles, or its cycle means never settle."""
+
+
+# --------------------------------------------------------------------------- helpers
+def _series(t: Any, y: Any, name: str = "y") -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(t, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    if t.ndim != 1 or y.ndim != 1:
+        raise ValueError(f"t and {name} must be 1-D; got shapes {t.shape} and {y.shape}")
+    if t.shape != y.shape:
+        raise ValueError(f"t and {name} differ in length: {t.size} and {y.size}")
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        raise ValueError("t must be strictly increasing")
+    return t, y
+
+
+def _check_period(period: float) -> float:
+    period = float(period)
+    if not (math.isfinite(period) and period > 0):
+        raise ValueError(f"period must be a finite number > 0; got {period!r}")
+    return period
+
+
+def _integral(t: np.ndarray, y: np.ndarray, a: float, b: float) -> float:
+    """∫_a^b of the piecewise-linear interpolant of (t, y); requires t[0] <= a < b <= t[-1]."""
+    i0 = int(np.searchsorted(t, a, side="right"))
+    i1 = int(np.searchsorted(t, b, side="left"))
+    tt = np.concatenate(([a], t[i0:i1], [b]))
+    yy = np.concatenate(([np.interp(a, t, y)], y[i0:i1], [np.interp(b, t, y)]))
+    return float(np.trapezoid(yy, tt))
+
+
+def _cycle_edges(t: np.ndarray, period: float, t_start: float) -> np.ndarray:
+    """Start times of the whole cycles ``[t_start + kT, t_start + (k+1)T)``, k >= 0, in t."""
+    if t.size < 2:
+        return np.empty(0)
+    tol = _EDGE_TOL * period
+    k0 = max(0, math.ceil((t[0] - t_start) / period - _EDGE_TOL))
+    k1 = math.floor((t[-1] - t_start) / period + _EDGE_TOL)  # exclusive end index of cycles
+    if k1 <= k0:
+        return np.empty(0)
+    starts = t_start + period * np.arange(k0, k1, dtype=np.float64)
+    # guard the round-off cases the tolerance lets through
+    starts = starts[(starts >= t[0] - tol) & (starts + period <= t[-1] + tol)]
+    return starts
+
+
+def _clip_window(t: np.ndarray, a: float, b: float) -> tuple[float, float]:
+    return max(a, float(t[0])), min(b, float(t[-1]))
+
+
+# --------------------------------------------------------------------------- cycle averages
+def time_average(t: Any, y: Any, t0: float, t1: float) -> float:
+    """(1/(t1 - t0)) ∫_{t0}^{t1} y dt, trapezoidal on the samples, interpolated at the ends.
+
+    ``t0``/``t1`` within ``1e-9 (t1 - t0)`` of the sampled range are clipped to it.
+
+    Raises
+    ------
+    ValueError
+        If ``t1 <= t0`` or the window is outside the sampled range.
+    """
+    t, y = _series(t, y)
+    t0, t1 = float(t0), float(t1)
+    if not t1 > t0:
+        raise ValueError(f"time_average: need t1 > t0; got [{t0!r}, {t1!r}]")
+    tol = _EDGE_TOL * (t1 - t0)
+    if t.size < 2 or t0 < t[0] - tol or t1 > t[-1] + tol:
+        raise ValueError(f"time_average: window [{t0!r}, {t1!r}] is outside the sampled range")
+    a, b = _clip_window(t, t0, t1)
+    return _integral(t, y, a, b) / (t1 - t0)
+
+
+def cycle_means(t: Any, y: Any, period: float,
+                t_start: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of ``y`` over each whole cycle ``[t_start + kT, t_start + (k+1)T)``, k >= 0.
+
+    The mean is the paper's ``(1/T_w) ∫ y dt`` (Sec. 4.3), computed with the trapezoidal rule
+    on the samples and linear interpolation of ``y`` at the cycle edges, divided by T. Only
+    cycles that lie wholly within ``[t[0], t[-1]]`` are returned. A NaN sample makes only the
+    cycles that contain it NaN.
+
+    Returns
+    -------
+    (starts, means):
+        Cycle start times (s) and the cycle means, both of shape (n_cycles,).
+    """
+    t, y = _series(t, y)
+    period = _check_period(period)
+    starts = _cycle_edges(t, period, float(t_start))
+    means = np.empty(starts.size)
+    for k, a in enumerate(starts):
+        lo, hi = _clip_window(t, a, a + period)
+        means[k] = _integral(t, y, lo, hi) / period
+    return starts, means
+
+
+def cycle_peak_to_peak(t: Any, y: Any, period: float,
+                       t_start: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """``max(y) - min(y)`` within each whole cycle (same cycles as :func:`cycle_means`).
+
+    The extremes are taken over the samples inside the cycle and the values interpolated at its
+    two edges.
+    """
+    t, y = _series(t, y)
+    period = _check_period(period)
+    starts = _cycle_edges(t, period, float(t_start))
+    ranges = np.empty(starts.size)
+    for k, a in enumerate(starts):
+        lo, hi = _clip_window(t, a, a + period)
+        inside = y[(t >= lo) & (t <= hi)]
+        edges = np.interp([lo, hi], t, y)
+        values = np.concatenate((inside, edges))
+        ranges[k] = np.max(values) - np.min(values)
+    return starts, ranges
+
+
+def steady_start(t: Any, y: Any, period: float, rel_tol: float = 0.02,
+                 min_cycles: int = 2, t_start: float = 0.0) -> float:
+    """Start time of the steady state of ``y``, judged on its whole-cycle means.
+
+    With ``m_k`` the cycle means (:func:`cycle_means`) and ``m_f`` the last one, the steady
+    state begins at the first cycle ``k`` such that every cycle ``j >= k`` satisfies
+    ``|m_j - m_f| < max(rel_tol |m_f|, STEADY_ABS_FLOOR)``, provided at least ``min_cycles``
+    cycles (``k`` up to the last, inclusive) remain to average over.
+
+    Raises
+    ------
+    NotSteadyError
+        If there are fewer than ``min_cycles`` whole cycles, or fewer than ``min_cycles`` of
+        the last cycles agree with the final one (the signal never settles).
+    ValueError
+        For malformed input (``rel_tol < 0``, ``min_cycles < 1``, bad arrays).
+    """
+    if not (math.isfinite(rel_tol) and rel_tol >= 0):
+        raise ValueError(f"rel_tol must be a finite number >= 0; got {rel_tol!r}")
+    if isinstance(min_cycles, bool) or int(min_cycles) != min_cycles or min_cycles < 1:
+        raise ValueError(f"min_cycles must be an integer >= 1; got {min_cycles!r}")
+    min_cycles = int(min_cycles)
+    starts, means = cycle_means(t, y, period, t_start)
+    n = means.size
+    if n < min_cycles:
+        raise NotSteadyError(f"only {n} whole cycle(s) of period {period:.6g} s in the record "
+                             f"(need at least {min_cycles}); run longer")
+    final = means[-1]
+    if not math.isfinite(final):
+        raise NotSteadyError("the last cycle mean is not finite; the signal never settles")
+    band = max(rel_tol * abs(final), STEADY_ABS_FLOOR)
+    inside = np.abs(means - final) < band  # False for NaN
+    outside = np.flatnonzero(~inside)
+    first = int(outside[-1]) + 1 if outside.size else 0
+    settled = n - first
+    if settled < min_cycles:
+        raise NotSteadyError(
+            f"the cycle means never settle: only the last {settled} of {n} cycle(s) lie within "
+            f"{rel_tol:.3g} (relative) of the final mean {final:.6g} (need {min_cycles}); "
+            f"run longer or loosen the tolerance")
+    return float(starts[first])
+
+
+# --------------------------------------------------------------------------- geometry
+def fit_circle(x: Any, y: Any) -> tuple[float, float, float, float]:
+    """Algebraic least-squares circle through the points (x, y): Taubin's fit.
+
+    Taubin's method (G. Taubin 1991; SVD form of N. Chernov, "Circular and linear regression",
+    2010) minimises the algebraic distance ``A(x²+y²) + Bx + Cy + D`` under the normalisation
+    ``4A²·mean(z) + B² + C² = 1`` (z = x²+y², about the centroid). Unlike the Kasa fit it has no
+    essential bias towards small radii when the points cover only part of the circle (a turning
+    robot may be recorded over less than a full turn), it is invariant to translation and
+    rotation, and like every algebraic fit it needs no initial guess or iteration. It degrades
+    gracefully for collinear points: ``A`` tends to zero and the radius to infinity.
+
+    Returns
+    -------
+    (xc, yc, radius, rms_residual):
+        Centre (in the units of x and y), radius, and the RMS geometric residual
+        ``sqrt(mean((|p - c| - R)²))``. For exactly collinear points the radius is ``inf``,
+        the centre ``nan`` and the residual is the RMS distance from the fitted line.
+
+    Raises
+    ------
+    ValueError
+        For fewer than three points, mismatched lengths or non-finite values.
+    """
+    x = np.asarray(x, dtype=np.float64).ravel()
+    y = np.asarray(y, dtype=np.float64).ravel()
+    if x.shape != y.shape:
+        raise ValueError(f"fit_circle: x and y differ in length: {x.size} and {y.size}")
+    if x.size < 3:
+        raise ValueError(f"fit_circle: need at least 3 points, got {x.size}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError("fit_circle: points must be finite")
+    xm, ym = float(np.mean(x)), float(np.mean(y))
+    u, v = x - xm, y - ym
+    z = u * u + v * v
+    z_mean = float(np.mean(z))
+    if z_mean == 0.0:
+        raise ValueError("fit_circle: all points coincide")
+    z0 = (z - z_mean) / (2.0 * math.sqrt(z_mean))
+    _, _, vt = np.linalg.svd(np.column_stack((z0, u, v)), full_matrices=False)
+    a0, b, c = vt[-1]
+    a = a0 / (2.0 * math.sqrt(z_mean))
+    d = -z_mean * a
+    scale = max(abs(b), abs(c), 1.0e-300)
+    if abs(a) * math.sqrt(z_mean) <= 1e-14 * scale:  # collinear within round-off
+        # the singular vector is the line's normal (b, c); the residual is the line distance
+        norm = math.hypot(b, c)
+        rms = float(np.sqrt(np.mean(((u * b + v * c) / norm) ** 2)))
+        return math.nan, math.nan, math.inf, rms
+    xc = -b / (2.0 * a) + xm
+    yc = -c / (2.0 * a) + ym
+    radius = math.sqrt(b * b + c * c - 4.0 * a * d) / (2.0 * abs(a))
+    rms = float(np.sqrt(np.mean((np.hypot(x - xc, y - yc) - radius) ** 2)))
+    return float(xc), float(yc), float(radius), rms
+
+
+def strouhal_excursion(sweep_rad: Any, span: float, root_chord: float) -> Any:
+    """Peak-to-peak excursion of the fin tip, A (Sec. 5.4).
+
+    ``A = sqrt(4 L² sin²(θ/2) - 2 L d_s sin θ + d_s²)`` with θ the peak-to-peak hinge sweep
+    (rad), L the panel span and d_s the root chord (m). The radicand equals
+    ``(2L sin(θ/2) - d_s cos(θ/2))² + d_s² sin²(θ/2) >= 0``; it is clipped at 0 against
+    round-off. Limits: θ = 0 gives A = d_s; d_s = 0 gives A = 2 L sin(θ/2). Accepts arrays.
+    """
+    theta = np.asarray(sweep_rad, dtype=np.float64)
+    radicand = (4.0 * span**2 * np.sin(theta / 2.0) ** 2
+                - 2.0 * span * root_chord * np.sin(theta) + root_chord**2)
+    value = np.sqrt(np.maximum(radicand, 0.0))
+    return float(value) if value.ndim == 0 else value
+
+
+def strouhal(frequency: Any, excursion: Any, speed: Any) -> Any:
+    """Strouhal number ``St = f A / v`` (Sec. 5.4); NaN where the speed is 0 or not finite."""
+    f = np.asarray(frequency, dtype=np.float64)
+    a = np.asarray(excursion, dtype=np.float64)
+    v = np.asarray(speed, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        value = np.where((v != 0) & np.isfinite(v), f * a / np.where(v == 0, 1.0, v), np.nan)
+    return float(value) if value.ndim == 0 else value
+
+
+# --------------------------------------------------------------------------- model error
+def nrmse(y: Any, y_ref: Any, t: Any = None, t_ref: Any = None, *,
+          ref_mean: float | None = None) -> float:
+    """Normalised RMS error of Eq. 18: ``sqrt(mean(((y - y_ref) / mean(y_ref))²))``.
+
+    Parameters
+    ----------
+    y, y_ref:
+        Model and reference series.
+    t, t_ref:
+        Optional sample times of each (give both or neither). When they differ, ``y`` is
+        linearly interpolated onto ``t_ref``, which must lie within the range of ``t``.
+    ref_mean:
+        The normaliser; defaults to the mean of ``y_ref``. The paper normalises by the
+        reference's steady-state mean, which a caller may pass here.
+
+    Raises
+    ------
+    ValueError
+        For a length mismatch, only one of ``t``/``t_ref``, ``t_ref`` outside ``t``, an empty
+        series, or a zero (or non-finite) normaliser.
+    """
+    y = np.asarray(y, dtype=np.float64)
+    y_ref = np.asarray(y_ref, dtype=np.float64)
+    if y.ndim != 1 or y_ref.ndim != 1:
+        raise ValueError(f"nrmse: y and y_ref must be 1-D; got shapes {y.shape} and "
+                         f"{y_ref.shape}")
+    if (t is None) != (t_ref is None):
+        raise ValueError("nrmse: give both t and t_ref, or neither")
+    if t is not None:
+        t, y = _series(t, y, "y")
+        t_ref, y_ref = _series(t_ref, y_ref, "y_ref")
+        if t.shape != t_ref.shape or not np.array_equal(t, t_ref):
+            if t_ref.size and (t_ref[0] < t[0] or t_ref[-1] > t[-1]):
+                raise ValueError(f"nrmse: t_ref [{t_ref[0]!r}, {t_ref[-1]!r}] extends beyond "
+                                 f"t [{t[0]!r}, {t[-1]!r}]; cannot extrapolate")
+            y = np.interp(t_ref, t, y)
+    if y.shape != y_ref.shape:
+        raise ValueError(f"nrmse: y and y_ref differ in length: {y.size} and {y_ref.size}")
+    if y.size == 0:
+        raise ValueError("nrmse: empty series")
+    mean = float(np.mean(y_ref)) if ref_mean is None else float(ref_mean)
+    if mean == 0.0 or not math.isfinite(mean):
+        raise ValueError(f"nrmse: the reference mean is {mean!r}; Eq. 18 needs a finite, "
+                         f"non-zero mean to normalise by")
+    return float(np.sqrt(np.mean(((y - y_ref) / mean) ** 2)))
+
+
+# --------------------------------------------------------------------------- metrics
+METRIC_UNITS: dict[str, str] = {
+    "mean_speed_m_s": "m/s",
+    "mean_speed_bl_s": "BL/s",
+    "turning_radius_m": "m",
+    "turning_radius_bl": "BL",
+    "turning_speed_m_s": "m/s",
+    "yaw_rate_rad_s": "rad/s",
+    "input_power_w": "W",
+    "output_power_w": "W",
+    "mechanical_power_w": "W",
+    "cost_of_transport_j_kg_m": "J/(kg m)",
+    "cost_of_transport_j_kg_bl": "J/(kg BL)",
+    "efficiency": "1",
+    "mechanical_efficiency": "1",
+    "strouhal": "1",
+    "excursion_m": "m",
+    "hinge_sweep_deg": "deg",
+    "mean_hinge_deg": "deg",
+    "max_fold_deg": "deg",
+    "steady_from_s": "s",
+    "n_cycles": "1",
+}
+"""Unit of every numeric field of :class:`Metrics` ("1" = dimensionless)."""
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Steady-state performance of one run (Sections 5.1-5.4); units in :data:`METRIC_UNITS`.
+
+    All averages are over the same whole steady cycles (``n_cycles`` of them, from
+    ``steady_from_s``). Turning fields are ``None`` in straight swimming; values that could not
+    be measured are NaN (``None`` in :meth:`to_dict`).
+    """
+
+    mean_speed_m_s: float
+    """V̄: mean of V = sqrt(v_x² + v_y²) over the steady cycles, m/s."""
+    mean_speed_bl_s: float
+    """V̄ / BL, body lengths per second."""
+    turning_radius_m: float | None
+    """Radius of the circle fitted to (X, Y) over the steady cycles, m (None when straight)."""
+    turning_radius_bl: float | None
+    """Turning radius / BL (None when straight)."""
+    turning_speed_m_s: float | None
+    """Mean speed V̄ in a turning mode, m/s (None when straight)."""
+    yaw_rate_rad_s: float
+    """Mean yaw rate omega_z, rad/s."""
+    input_power_w: float
+    """P̄_i: mean of tau_R theta_R_dot + tau_L theta_L_dot (A10), W."""
+    output_power_w: float
+    """P̄_o: mean of F_Tx v_x (A9), W."""
+    mechanical_power_w: float
+    """P̄_mi: mean power delivered to the fluid by the fins (A11), W."""
+    cost_of_transport_j_kg_m: float
+    """COT = P̄_i / (m_R V̄), J/(kg m) (Sec. 5.4)."""
+    cost_of_transport_j_kg_bl: float
+    """COT × BL, J/(kg BL)."""
+    efficiency: float
+    """η = P̄_o / P̄_i (Sec. 5.4)."""
+    mechanical_efficiency: float
+    """η_m = P̄_o / P̄_mi (Sec. 5.4)."""
+    strouhal: float
+    """St = f A / V̄ (Sec. 5.4)."""
+    excursion_m: float
+    """A: tip excursion from the driven fin's hinge sweep (Sec. 5.4), m."""
+    hinge_sweep_deg: float
+    """Driven fin's peak-to-peak hinge sweep, mean over the steady cycles, deg."""
+    mean_hinge_deg: float
+    """Driven fin's mean hinge angle over the steady cycles, deg."""
+    max_fold_deg: float
+    """Largest |gamma| of the driven fin's two panels over the steady cycles, deg."""
+    steady_from_s: float
+    """Start of the steady state (start of the first averaged cycle), s."""
+    n_cycles: int
+    """Number of whole steady cycles averaged over."""
+    status: str
+    """One of :data:`METRIC_STATUSES`."""
+    message: str
+    """Explanation of the status (and of any metric that could not be measured)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field -> value with plain Python types; NaN and infinities become ``None``."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, (float, np.floating)):
+                value = float(value) if math.isfinite(value) else None
+            elif isinstance(value, np.integer):
+                value = int(value)
+            out[f.name] = value
+        return out
+
+
+_FLOAT_FIELDS = tuple(name for name in METRIC_UNITS if name != "n_cycles")
+_TURNING_FIELDS = ("turning_radius_m", "turning_radius_bl", "turning_speed_m_s")
+
+
+def _empty_metrics(status: str, message: str, *, straight: bool) -> Metrics:
+    values: dict[str, Any] = {name: math.nan for name in _FLOAT_FIELDS}
+    if straight:
+        values.update({name: None for name in _TURNING_FIELDS})
+    return Metrics(**values, n_cycles=0, status=status, message=message)
+
+
+def _ratio(num: float, den: float) -> float:
+    if not (math.isfinite(num) and math.isfinite(den)) or den == 0.0:
+        return math.nan
+    return num / den
+
+
+def driven_fin(mode: str) -> str:
+    """"R" in straight swimming and turn-left (the right fin drives), "L" in turn-right."""
+    return "L" if mode == "turn-right" else "R"
+
+
+def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Metrics:
+    """Steady-state metrics of a :class:`foldfin.result.Result`, as the paper measures them.
+
+    1. Speed ``V = sqrt(v_x² + v_y²)``; its whole-cycle means (period
+       ``config.drive.period``, cycles aligned to t = 0) give the steady start
+       (:func:`steady_start` with ``steady_tol``, ``min_cycles``).
+    2. Over the same steady cycles: mean speed, mean input (A10), output (A9) and mechanical
+       (A11) power, mean yaw rate; ``COT = P̄_i / (m_R V̄)`` with ``m_R = config.dry_mass`` (and
+       × BL), ``η = P̄_o / P̄_i``, ``η_m = P̄_o / P̄_mi`` (NaN when a denominator is 0).
+    3. Turning modes: circle fit (:func:`fit_circle`) of (X, Y) over the steady window gives the
+       radius; the turning speed is V̄.
+    4. The driven fin (right in straight and turn-left, left in turn-right): hinge sweep = mean
+       over the steady cycles of each cycle's peak-to-peak theta, mean hinge angle, largest
+       |gamma| of its panels; the Strouhal number from that sweep (``strouhal_excursion`` with
+       the panel span and root chord, ``f = config.drive.frequency``).
+
+    A failed run or one that never settles gives a :class:`Metrics` of NaN/None with the status
+    and message saying why; this function does not raise for those. Channels other than
+    ``v_x`` and ``v_y`` may be missing; the metrics that need them are then NaN and the message
+    lists them.
+    """
+    config = result.config
+    mode = config.drive.mode
+    straight = mode == "straight"
+    if not result.ok:
+        return _empty_metrics("failed", f"the run failed: {result.message or 'no message'}",
+                              straight=straight)
+    t = result.time
+    period = config.drive.period
+    speed = np.hypot(result["v_x"], result["v_y"])
+    try:
+        t0 = steady_start(t, speed, period, rel_tol=steady_tol, min_cycles=min_cycles)
+    except NotSteadyError as exc:
+        return _empty_metrics("not-steady", f"speed: {exc}", straight=straight)
+    starts, speed_means = cycle_means(t, speed, period)
+    steady = starts >= t0 - _EDGE_TOL * period
+    n_cycles = int(np.count_nonzero(steady))
+    t1 = float(starts[steady][-1] + period)
+    lo, hi = _clip_window(t, t0, t1)
+    in_window = (t >= lo) & (t <= hi)
+
+    missing: list[str] = []
+
+    def channel(name: str) -> np.ndarray | None:
+        if name in result:
+            return result[name]
+        missing.append(name)
+        return None
+
+    def steady_mean(name: str) -> float:
+        values = channel(name)
+        if values is None:
+            return math.nan
+        return float(np.mean(cycle_means(t, values, period)[1][steady]))
+
+    mean_speed = float(np.mean(speed_means[steady]))
+    body_length = config.body.length
+    p_in = steady_mean("power_in")
+    p_out = steady_mean("power_out")
+    p_mech = steady_mean("power_mech")
+    yaw_rate = steady_mean("omega_z")
+    cot = _ratio(p_in, config.dry_mass * mean_speed)
+
+    notes: list[str] = []
+    radius: float | None = None
+    radius_bl: float | None = None
+    turning_speed: float | None = None
+    if not straight:
+        turning_speed = mean_speed
+        x, y = channel("X"), channel("Y")
+        radius = math.nan
+        if x is not None and y is not None:
+            try:
+                radius = fit_circle(x[in_window], y[in_window])[2]
+            except ValueError as exc:
+                notes.append(f"turning radius: {exc}")
+        radius_bl = radius / body_length
+
+    fin = driven_fin(mode)
+    theta = channel(f"theta_{fin}")
+    sweep = mean_hinge = math.nan
+    if theta is not None:
+        sweep = float(np.mean(cycle_peak_to_peak(t, theta, period)[1][steady]))
+        mean_hinge = float(np.mean(cycle_means(t, theta, period)[1][steady]))
+    folds = [channel(f"gamma_{fin}{k}") for k in (1, 2)]
+    max_fold = math.nan
+    if all(g is not None for g in folds):
+        max_fold = float(max(np.max(np.abs(g[in_window])) for g in folds))
+    excursion = strouhal_excursion(sweep, config.panel.span, config.panel.root_chord)
+    st = strouhal(config.drive.frequency, excursion, mean_speed)
+
+    if missing:
+        notes.append(f"missing channels (their metrics are NaN): {', '.join(missing)}")
+    message = (f"steady from t = {t0:.6g} s over {n_cycles} cycle(s) of {period:.6g} s"
+               f" (driven fin: {'right' if fin == 'R' else 'left'})")
+    if notes:
+        message += "; " + "; ".join(notes)
+    return Metrics(
+        mean_speed_m_s=mean_speed,
+        mean_speed_bl_s=mean_speed / body_length,
+        turning_radius_m=radius,
+        turning_radius_bl=radius_bl,
+        turning_speed_m_s=turning_speed,
+        yaw_rate_rad_s=yaw_rate,
+        input_power_w=p_in,
+        output_power_w=p_out,
+        mechanical_power_w=p_mech,
+        cost_of_transport_j_kg_m=cot,
+        cost_of_transport_j_kg_bl=cot * body_length,
+        efficiency=_ratio(p_out, p_in),
+        mechanical_efficiency=_ratio(p_out, p_mech),
+        strouhal=st,
+        excursion_m=excursion,
+        hinge_sweep_deg=math.degrees(sweep),
+        mean_hinge_deg=math.degrees(mean_hinge),
+        max_fold_deg=math.degrees(max_fold),
+        steady_from_s=t0,
+        n_cycles=n_cycles,
+        status="ok",
+        message=message,
+    )

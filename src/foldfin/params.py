@@ -1,0 +1,483 @@
+"""Parameters of the robot, the fluid, the drive and the model readings.
+
+Every subsystem is a frozen dataclass. Each field carries its SI unit in its docstring;
+derived quantities are properties (never stored), and construction validates every field,
+raising :class:`ValueError` that names the field and the bad value.
+
+The values that the paper prints (Section 2, Tables I and II, Sections 4.3-4.4) are the
+defaults; see :mod:`foldfin.presets` for the named presets and ``docs/model.md`` for every
+reading of the paper that the options in :class:`ModelOptions` make explicit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+def _check_number(owner: str, name: str, value: Any, *, positive: bool = False,
+                  nonnegative: bool = False) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{owner}.{name}: expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{owner}.{name}: must be finite, got {value!r}")
+    if positive and not value > 0:
+        raise ValueError(f"{owner}.{name}: must be > 0, got {value!r}")
+    if nonnegative and not value >= 0:
+        raise ValueError(f"{owner}.{name}: must be >= 0, got {value!r}")
+
+
+def _check_choice(owner: str, name: str, value: Any, choices: tuple[str, ...]) -> None:
+    if value not in choices:
+        raise ValueError(f"{owner}.{name}: must be one of {', '.join(choices)}; got {value!r}")
+
+
+class _Validated:
+    """Mixin: validate numeric fields after construction.
+
+    Subclasses list fields in ``_positive`` (> 0), ``_nonnegative`` (>= 0) and ``_choices``
+    (name -> allowed strings); every other float field must merely be finite.
+    """
+
+    _positive: tuple[str, ...] = ()
+    _nonnegative: tuple[str, ...] = ()
+    _choices: dict[str, tuple[str, ...]] = {}
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            if f.name in self._choices:
+                _check_choice(owner, f.name, value, self._choices[f.name])
+            elif f.type in ("float", "int"):
+                _check_number(owner, f.name, value, positive=f.name in self._positive,
+                              nonnegative=f.name in self._nonnegative)
+            elif f.type == "bool" and not isinstance(value, bool):
+                raise ValueError(f"{owner}.{f.name}: expected true or false, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Body(_Validated):
+    """Rigid body of the robot (Section 2, Table II, Fig. 4)."""
+
+    mass: float = 1.0410
+    """m_b: mass of the body without the fins, kg (Table II)."""
+    inertia_z: float = 0.0055
+    """J_b: body moment of inertia about its vertical axis through the centre of buoyancy, kg m^2."""
+    length: float = 0.4
+    """Total body length BL, m (Section 2); used for BL/s and BL units."""
+    semi_axis_a: float = 0.160
+    """a: semi-major axis of the prolate spheroid that approximates the hull, m (Table II)."""
+    semi_axis_b: float = 0.026
+    """b: semi-minor axis of the spheroid, m (Table II)."""
+    hinge_x: float = 0.034
+    """a_1: x_B coordinate of both fin shafts, m (Table II, A6)."""
+    hinge_y: float = 0.032
+    """b_1: |y_B| coordinate of the fin shafts (left at +b_1, right at -b_1), m (Table II, A6)."""
+
+    _positive = ("mass", "inertia_z", "length", "semi_axis_a", "semi_axis_b", "hinge_y")
+
+
+@dataclass(frozen=True)
+class HingeBase(_Validated):
+    """The rigid hinge base of one fin: a bar from the shaft to the panel tips (Fig. 3, 5)."""
+
+    mass: float = 0.003
+    """m_H: mass of one hinge base, kg (Section 2)."""
+    width: float = 0.010
+    """b_H: height of the hinge bar (its extent along z), m (Section 2)."""
+    root_offset: float = 0.015
+    """L_0: distance from the shaft axis to the panels' short edge, m (Section 2)."""
+    inertia_w: float = 7.5e-6
+    """I_CH^w = I_CH^c: centroidal inertia printed in Table II, kg m^2 (used only with
+    ``ModelOptions.inertia = "table"``)."""
+    inertia_l: float = 1.6e-8
+    """I_CH^l: centroidal inertia printed in Table II, kg m^2 (``inertia = "table"`` only)."""
+
+    _positive = ("mass", "width", "root_offset", "inertia_w", "inertia_l")
+
+
+@dataclass(frozen=True)
+class FinPanel(_Validated):
+    """One trapezoidal fin panel (Fig. 3(b)); both panels of both fins are alike."""
+
+    mass: float = 0.003
+    """m_F: mass of one panel, kg (Section 2)."""
+    span: float = 0.080
+    """L: span of the panel along the hinge, m (Section 2)."""
+    root_chord: float = 0.010
+    """d_s: chord of the short edge (nearest the shaft), m (Section 2)."""
+    tip_chord: float = 0.040
+    """d_p: chord of the long edge (the tip), m (Section 2)."""
+    density: float = 1209.0
+    """rho_F: density of the PLA panel, kg/m^3 (Table II)."""
+    inertia_l: float = 7.36e-7
+    """I_CF^l, Table II, kg m^2 (``ModelOptions.inertia = "table"`` only)."""
+    inertia_c: float = 12.69e-6
+    """I_CF^c, Table II, kg m^2; printed but used nowhere in A8 (kept for completeness)."""
+    inertia_w: float = 11.97e-6
+    """I_CF^w, Table II, kg m^2 (``inertia = "table"`` only)."""
+    inertia_e: float = -2.54e-6
+    """I_CF^e: product of inertia, Table II, kg m^2 (``inertia = "table"`` only)."""
+
+    _positive = ("mass", "span", "root_chord", "tip_chord", "density", "inertia_l",
+                 "inertia_c", "inertia_w")
+
+    def chord(self, ell: float) -> float:
+        """Chord d(l) at span station ``ell`` (m, 0 at the short edge), m (A6)."""
+        return self.root_chord + ell * (self.tip_chord - self.root_chord) / self.span
+
+    @property
+    def area(self) -> float:
+        """Planform area L (d_s + d_p) / 2, m^2."""
+        return self.span * (self.root_chord + self.tip_chord) / 2
+
+    @property
+    def volume(self) -> float:
+        """V_F = m_F / rho_F, m^3 (Eq. 7)."""
+        return self.mass / self.density
+
+    @property
+    def thickness(self) -> float:
+        """Uniform plate thickness V_F / area, m."""
+        return self.volume / self.area
+
+    @property
+    def centroid_span(self) -> float:
+        """c_L: span coordinate of the centroid from the short edge, m (A7)."""
+        ds, dd, span = self.root_chord, self.tip_chord - self.root_chord, self.span
+        return span**2 * (ds / 2 + dd / 3) / self.area
+
+    @property
+    def centroid_chord(self) -> float:
+        """c_d: chord coordinate of the centroid from the joint line, m (Eq. 7).
+
+        Equals d(c_L)/2, so A7's substitution l = c_L in A6 lands exactly on the centroid.
+        """
+        ds, dd, span = self.root_chord, self.tip_chord - self.root_chord, self.span
+        return span * (ds**2 + ds * dd + dd**2 / 3) / (2 * self.area)
+
+    @property
+    def inertia_about_joint(self) -> float:
+        """J_p: moment of inertia about the joint line for a uniform plate, kg m^2 (Sec. 4.2)."""
+        ds, dp, dd, span = self.root_chord, self.tip_chord, self.tip_chord - self.root_chord, \
+            self.span
+        integral_d3 = span * (dp**4 - ds**4) / (4 * dd) if dd != 0 else span * ds**3
+        return self.mass * integral_d3 / (3 * self.area)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.tip_chord == self.root_chord:
+            raise ValueError(f"FinPanel.tip_chord: must differ from root_chord for a trapezoid, "
+                             f"got {self.tip_chord!r}")
+
+
+@dataclass(frozen=True)
+class FlexibleJoint(_Validated):
+    """The rubber joint between hinge base and panel (Fig. 3(c), Table I, Eq. 7)."""
+
+    k_soft: float = 0.30e-3
+    """k_f: stiffness on the side that lets the panel fold, N m/rad (Table I, printed "N/rad")."""
+    k_stiff: float = 7.98e-3
+    """k_b: stiffness on the side that holds the panel open, N m/rad (Table I)."""
+    damping: float = 4.25e-6
+    """b_f: joint damping, N m s/rad (Table I, printed "Ns/rad")."""
+    rest_angle: float = 0.0
+    """Rest (and stiffness-switch) angle of the joint, rad, measured towards the soft side
+    (positive = pre-folded). Not given by the paper; 0 in ``literal``."""
+
+    _positive = ("k_soft", "k_stiff")
+    _nonnegative = ("damping",)
+
+
+@dataclass(frozen=True)
+class Actuator(_Validated):
+    """Motor, transmission and hinge stops of one fin (Eqs. 9-10, Section 4.1)."""
+
+    damping: float = 2e-4
+    """b_M: viscous damping of motor and belt drive on the hinge, N m s/rad (never given
+    by the paper)."""
+    stop_margin: float = math.radians(10.0)
+    """Angle between the fin and the body side at which the hinge stop engages, rad
+    (``hinge_stops = "spring-damper"`` only)."""
+    stop_stiffness: float = 0.5
+    """Stiffness of the one-sided hinge stop, N m/rad."""
+    stop_damping: float = 5e-3
+    """Damping of the hinge stop while engaged, N m s/rad."""
+    servo_kp: float = 0.1
+    """Proportional gain of the position servo holding a passive fin, N m/rad
+    (``passive_fin = "servo"`` only)."""
+    servo_kd: float = 2e-3
+    """Derivative gain of that servo, N m s/rad."""
+
+    _nonnegative = ("damping", "stop_margin", "stop_stiffness", "stop_damping", "servo_kp",
+                    "servo_kd")
+
+
+@dataclass(frozen=True)
+class BodyHydro(_Validated):
+    """Body added mass (Eq. 11, Table II) and body drag, lift and yaw moment (Eq. 14)."""
+
+    added_mass_x: float = 0.0749
+    """m_x: surge added mass, kg (Table II)."""
+    added_mass_y: float = 0.9145
+    """m_y: sway added mass, kg (Table II)."""
+    added_inertia_z: float = 0.0036
+    """J_z: yaw added inertia, kg m^2 (Table II)."""
+    wetted_area: float = 0.0722
+    """S: wetted area of the body, m^2 (Table II)."""
+    drag_coefficient: float = 0.0175
+    """C_D: body drag coefficient, dimensionless (Section 4.4)."""
+    lift_coefficient: float = 9.8875
+    """C_L: body lift-curve coefficient, 1/rad (Section 4.4)."""
+    moment_coefficient: float = 0.0123
+    """C_M: yaw drag moment coefficient, N m s^2/rad^2 (Eq. 14; units implied by tau_D)."""
+
+    _nonnegative = ("added_mass_x", "added_mass_y", "added_inertia_z", "drag_coefficient",
+                    "lift_coefficient", "moment_coefficient")
+    _positive = ("wetted_area",)
+
+
+@dataclass(frozen=True)
+class FinHydro(_Validated):
+    """Morison strip model of panels and hinge bases (Eqs. 1-2, Section 5.2)."""
+
+    inertia_coefficient: float = 0.15
+    """C_a: Morison inertia (added-mass) coefficient, dimensionless."""
+    drag_coefficient: float = 1.62
+    """C_d: Morison drag coefficient, dimensionless."""
+    quadrature_points: int = 4
+    """Gauss-Legendre points per panel and per hinge base along the span (Eqs. 3, 4, 13)."""
+
+    _nonnegative = ("inertia_coefficient", "drag_coefficient")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not isinstance(self.quadrature_points, int) or not 1 <= self.quadrature_points <= 16:
+            raise ValueError("FinHydro.quadrature_points: must be an integer in 1..16, "
+                             f"got {self.quadrature_points!r}")
+
+
+@dataclass(frozen=True)
+class Fluid(_Validated):
+    """The water and gravity."""
+
+    density: float = 1000.0
+    """rho_H: water density, kg/m^3 (Table II)."""
+    gravity: float = 9.81
+    """g: gravitational acceleration, m/s^2 (Eq. 7)."""
+
+    _positive = ("density",)
+    _nonnegative = ("gravity",)
+
+
+MODES = ("straight", "turn-left", "turn-right")
+
+
+@dataclass(frozen=True)
+class Drive(_Validated):
+    """Stroke waveform (Eq. 16), amplitude modulation (Eq. 17) and swimming mode."""
+
+    frequency: float = 0.75
+    """f: stroke frequency, Hz."""
+    mean_amplitude: float = 0.0156
+    """P_m = (P_p + P_r)/2: mean torque peak, N m (Section 4.3)."""
+    eps_t: float = 1.0
+    """eps_T = T_r / T_p: recovery-to-power duration ratio, dimensionless."""
+    eps_p: float = 3.0
+    """eps_P = P_p / P_r: power-to-recovery peak ratio, dimensionless (printed "P_p/T_r")."""
+    k_delta: float = 0.48
+    """k_Delta: modulation gain per radian of direction error, 1/rad (Eq. 17)."""
+    theta_ref: float = math.pi / 2
+    """theta_R^ref: reference direction of the right fin, rad; the left is -theta_ref (Eq. 17)."""
+    mode: str = "straight"
+    """"straight" (both fins driven), "turn-left" (right fin driven) or "turn-right"."""
+
+    _positive = ("frequency", "eps_t", "eps_p")
+    _nonnegative = ("k_delta", "mean_amplitude")
+    _choices = {"mode": MODES}
+
+    @property
+    def period(self) -> float:
+        """T_w = 1/f, s."""
+        return 1.0 / self.frequency
+
+    @property
+    def recovery_time(self) -> float:
+        """T_r = T_w eps_T / (1 + eps_T), s."""
+        return self.period * self.eps_t / (1.0 + self.eps_t)
+
+    @property
+    def power_time(self) -> float:
+        """T_p = T_w / (1 + eps_T), s."""
+        return self.period / (1.0 + self.eps_t)
+
+    @property
+    def recovery_peak(self) -> float:
+        """P_r = 2 P_m / (1 + eps_P), N m."""
+        return 2.0 * self.mean_amplitude / (1.0 + self.eps_p)
+
+    @property
+    def power_peak(self) -> float:
+        """P_p = eps_P P_r, N m."""
+        return self.eps_p * self.recovery_peak
+
+
+@dataclass(frozen=True)
+class ModelOptions(_Validated):
+    """Every reading of the paper that the printed text leaves open (see docs/model.md)."""
+
+    modulation_sign: str = "stabilising"
+    """Eq. 17: "stabilising" (torque reduced when the fin drifts in the direction it is
+    driven) or "printed" (the sign as printed, which drives the drift further)."""
+    modulation_error: str = "instantaneous"
+    """Eq. 17 direction error: "instantaneous" theta - theta_ref, or "cycle-average": the mean
+    of theta - theta_ref over the previous stroke cycle (the text's "average direction error")."""
+    body_drag: str = "opposing-velocity"
+    """Eq. 12 drag terms: "opposing-velocity" (-f_D cos(alpha), -f_D sin(alpha)) or "printed"
+    (-f_D sin(alpha), -f_D cos(alpha)), which leaves no surge drag at zero sideslip."""
+    soft_side: str = "recovery-trailing"
+    """Which side of each joint is soft (k_f): "recovery-trailing" (the side towards which the
+    panel trails in the recovery stroke) or "power-trailing" (the other)."""
+    passive_fin: str = "free"
+    """The non-driven fin in turning: "free" (zero torque), "locked" (held exactly at its
+    reference angle) or "servo" (PD position servo to the reference)."""
+    hinge_stops: str = "none"
+    """"none" or "spring-damper": a stiff one-sided stop where the fin meets the body side."""
+    inertia: str = "geometry"
+    """"geometry" (uniform trapezoid plate and uniform bar) or "table" (Table II values placed
+    as A8 prints them)."""
+    coupling: str = "paper"
+    """"paper" (the body feels fin fluid forces applied at the shafts and the motor reaction
+    torques) or "full" (multibody: the body also feels the fins' inertia)."""
+    _choices = {
+        "modulation_sign": ("stabilising", "printed"),
+        "modulation_error": ("instantaneous", "cycle-average"),
+        "body_drag": ("opposing-velocity", "printed"),
+        "soft_side": ("recovery-trailing", "power-trailing"),
+        "passive_fin": ("free", "locked", "servo"),
+        "hinge_stops": ("none", "spring-damper"),
+        "inertia": ("geometry", "table"),
+        "coupling": ("paper", "full"),
+    }
+
+
+@dataclass(frozen=True)
+class Solver(_Validated):
+    """Integration settings of a run."""
+
+    method: str = "dopri5"
+    """"dopri5" (adaptive Dormand-Prince 5(4)) or "rk4" (fixed step)."""
+    rtol: float = 1e-6
+    """Relative tolerance of the adaptive method, dimensionless."""
+    atol: float = 1e-8
+    """Absolute tolerance of the adaptive method, in the state's units."""
+    dt: float = 5e-4
+    """Step of the fixed-step method, s."""
+    max_steps: int = 5_000_000
+    """Step budget; exceeding it fails the run."""
+    min_step: float = 1e-12
+    """Smallest adaptive step before the run is declared failed, s."""
+
+    _positive = ("rtol", "atol", "dt", "max_steps", "min_step")
+    _choices = {"method": ("dopri5", "rk4")}
+
+
+@dataclass(frozen=True)
+class Run(_Validated):
+    """The scenario: duration, sampling and initial state."""
+
+    duration: float = 20.0
+    """Simulated time, s."""
+    sample_rate: float = 200.0
+    """Output samples per second, Hz."""
+    initial_surge: float = 0.0
+    """v_x at t = 0, m/s."""
+
+    _positive = ("duration", "sample_rate")
+
+
+@dataclass(frozen=True)
+class Config:
+    """A complete, immutable configuration of a foldfin run.
+
+    Keys for overrides are ``section.field`` (e.g. ``"joint.k_soft"``, ``"drive.frequency"``).
+    """
+
+    body: Body = field(default_factory=Body)
+    hinge: HingeBase = field(default_factory=HingeBase)
+    panel: FinPanel = field(default_factory=FinPanel)
+    joint: FlexibleJoint = field(default_factory=FlexibleJoint)
+    actuator: Actuator = field(default_factory=Actuator)
+    body_hydro: BodyHydro = field(default_factory=BodyHydro)
+    fin_hydro: FinHydro = field(default_factory=FinHydro)
+    fluid: Fluid = field(default_factory=Fluid)
+    drive: Drive = field(default_factory=Drive)
+    options: ModelOptions = field(default_factory=ModelOptions)
+    solver: Solver = field(default_factory=Solver)
+    run: Run = field(default_factory=Run)
+
+    @property
+    def hinge_length(self) -> float:
+        """L_0 + L: length of the hinge bar from the shaft, m (Eq. 4)."""
+        return self.hinge.root_offset + self.panel.span
+
+    @property
+    def net_panel_mass(self) -> float:
+        """m_BG = (rho_F - rho_H) V_F: panel weight minus buoyancy over g, kg (Eq. 7)."""
+        return (self.panel.density - self.fluid.density) * self.panel.volume
+
+    @property
+    def dry_mass(self) -> float:
+        """m_R = m_b + 4 m_F + 2 m_H: total dry mass of the robot, kg (Section 5.4)."""
+        return self.body.mass + 4 * self.panel.mass + 2 * self.hinge.mass
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested ``{section: {field: value}}`` of every field (TOML-ready)."""
+        return {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Config:
+        """Build from a nested mapping; unknown sections or keys raise ValueError."""
+        return cls().replace_nested(data)
+
+    def replace_nested(self, data: dict[str, Any]) -> Config:
+        """A copy with ``{section: {field: value}}`` replaced; validates every value."""
+        sections = {f.name: f for f in dataclasses.fields(self)}
+        changes = {}
+        for section, values in data.items():
+            if section not in sections:
+                raise ValueError(f"unknown configuration section {section!r}; known: "
+                                 f"{', '.join(sections)}")
+            if not isinstance(values, dict):
+                raise ValueError(f"{section}: expected a table of fields, got {values!r}")
+            current = getattr(self, section)
+            names = {f.name: f for f in dataclasses.fields(current)}
+            for key, value in values.items():
+                if key not in names:
+                    raise ValueError(f"unknown key {section}.{key}; known: {', '.join(names)}")
+            coerced = {k: _coerce(type(current).__name__, k, names[k].type, v)
+                       for k, v in values.items()}
+            changes[section] = dataclasses.replace(current, **coerced)
+        return dataclasses.replace(self, **changes)
+
+    def with_overrides(self, overrides: dict[str, Any]) -> Config:
+        """A copy with flat ``{"section.field": value}`` overrides applied."""
+        nested: dict[str, dict[str, Any]] = {}
+        for key, value in overrides.items():
+            section, _, name = key.partition(".")
+            if not name:
+                raise ValueError(f"override key {key!r}: expected section.field")
+            nested.setdefault(section, {})[name] = value
+        return self.replace_nested(nested)
+
+
+def _coerce(owner: str, name: str, type_name: str, value: Any) -> Any:
+    """Accept ints where floats are expected; refuse other type mismatches."""
+    if type_name == "float" and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if type_name == "int" and isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
