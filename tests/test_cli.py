@@ -18,6 +18,11 @@ from foldfin.config_io import load_toml
 from foldfin.params import Config
 from foldfin.presets import FIN_TYPES, get_config
 
+try:
+    from foldfin.result import Result as RealResult
+except ImportError:  # written in parallel; the fakes suffice without it
+    RealResult = None
+
 REQUIRED_KEYS = ("mean_speed_m_s", "mean_speed_bl_s", "turning_radius_m", "input_power_w",
                  "cost_of_transport_j_kg_m", "efficiency", "strouhal", "status",
                  "preset", "fin", "mode", "frequency_hz")
@@ -37,12 +42,16 @@ class FakeResult:
         self.channels = {
             "v_x": 0.1 * (1 - np.exp(-t)) + 0.01 * np.sin(2 * w * t),
             "X": 0.1 * t, "Y": 0.01 * np.sin(0.3 * t), "psi": 0.0 * t,
+            "v_y": 0.0 * t, "omega_z": 0.0 * t,
+            "power_in": 0.2 + 0.1 * np.sin(w * t), "power_out": 0.01 + 0.0 * t,
+            "power_mech": 0.05 + 0.0 * t,
             "theta_L": -np.pi / 2 + 0.9 * np.sin(w * t),
             "theta_R": np.pi / 2 - 0.9 * np.sin(w * t),
             "gamma_L1": 0.5 * np.sin(w * t), "gamma_L2": -0.5 * np.sin(w * t),
             "gamma_R1": 0.4 * np.cos(w * t), "gamma_R2": -0.4 * np.cos(w * t),
         }
-        self.units = {name: ("m/s" if name == "v_x" else "m" if name in "XY" else "rad")
+        self.units = {name: ("m/s" if name.startswith("v_") else "m" if name in "XY"
+                             else "W" if name.startswith("power") else "rad")
                       for name in self.channels}
         self.stats = {"steps": 100}
 
@@ -74,7 +83,9 @@ class FakeMetrics:
             "cost_of_transport_j_kg_m": 1.8, "efficiency": 0.05,
             "mechanical_efficiency": 0.2, "strouhal": float("nan"),
             "hinge_sweep_deg": np.array([120.0, 121.0]), "mean_hinge_deg": 88.0,
-            "max_fold_deg": 60.0, "steady_from_s": 8.0, "status": self.result.status,
+            "max_fold_deg": 60.0, "steady_from_s": 8.0,
+            "status": "ok" if self.result.status == "success" else "failed",
+            "message": "fake metrics",
         }
 
 
@@ -98,9 +109,13 @@ def fake_backend(monkeypatch):
     def fake_simulate(config, *, progress=False):
         calls["configs"].append(config)
         calls["progress"] = progress
-        return FakeResult(config, status=calls["status"],
+        fake = FakeResult(config, status=calls["status"],
                           message="step size underflow at t = 3.2 s"
                           if calls["status"] != "success" else "")
+        if calls.get("real_result") and RealResult is not None:
+            return RealResult(fake.time, fake.channels, status=fake.status,
+                              message=fake.message, config=config)
+        return fake
 
     monkeypatch.setattr(cli, "simulate", fake_simulate)
     monkeypatch.setattr(cli, "analyse", FakeMetrics)
@@ -222,7 +237,7 @@ def test_subprocess_bad_input_no_traceback():
     """The real entry point (sys.exit path) prints one line and exits 2."""
     for args in (["simulate", "--set", "body.mass=-1"], ["simulate", "--bogus"]):
         proc = subprocess.run([sys.executable, "-m", "foldfin.cli", *args],
-                              capture_output=True, text=True, timeout=120)
+                              check=False, capture_output=True, text=True, timeout=120)
         assert proc.returncode == 2, proc.stderr
         assert proc.stdout == ""
         assert len(proc.stderr.splitlines()) == 1, proc.stderr
@@ -231,7 +246,8 @@ def test_subprocess_bad_input_no_traceback():
 
 def test_subprocess_version():
     proc = subprocess.run([sys.executable, "-m", "foldfin.cli", "--version"],
-                          capture_output=True, text=True, timeout=120)
+                          check=False, capture_output=True, text=True,
+                          timeout=120)
     assert proc.returncode == 0 and proc.stdout.strip() == f"foldfin {__version__}"
 
 
@@ -379,6 +395,39 @@ def test_progress_only_without_json(fake_backend):
     assert invoke("simulate").exit_code == 0
     assert invoke("simulate", "--json").exit_code == 0
     assert len(fake_backend["configs"]) == 2
+
+
+def test_real_result_and_metrics(fake_backend, tmp_path, monkeypatch):
+    """The real Result and analyse behind the CLI (synthetic channels, no physics)."""
+    if RealResult is None:
+        pytest.skip("foldfin.result not available")
+    metrics = pytest.importorskip("foldfin.metrics")
+    monkeypatch.setattr(cli, "analyse", metrics.analyse)
+    monkeypatch.setattr(cli, "metric_units", lambda: dict(metrics.METRIC_UNITS))
+    fake_backend["real_result"] = True
+    out = tmp_path / "o"
+    result = invoke("simulate", "--json", "--out", str(out), "--plot")
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    for key in REQUIRED_KEYS:
+        assert key in summary
+    assert RealResult.load(out).config == fake_backend["configs"][0]
+    assert (out / "run.png").stat().st_size > 1000
+    table = invoke("simulate")
+    assert table.exit_code == 0, table.output
+    assert "mean_speed_m_s" in table.stdout and "J/(kg m)" in table.stdout
+
+
+def test_not_steady_warns(fake_backend, monkeypatch):
+    class NotSteady(FakeMetrics):
+        def to_dict(self):
+            return {**super().to_dict(), "status": "not-steady", "message": "never settled"}
+
+    monkeypatch.setattr(cli, "analyse", NotSteady)
+    result = invoke("simulate", "--json")
+    assert result.exit_code == 0
+    assert json.loads(result.stdout)["status"] == "not-steady"
+    assert result.stderr.startswith("warning: metrics not-steady: never settled")
 
 
 # --------------------------------------------------------------------------- helpers

@@ -33,6 +33,8 @@ EXIT_FAILED = 1
 EXIT_USAGE = 2
 """Exit status of bad input."""
 
+_DEFAULT = Config()
+
 PRESET_HELP = {
     "paper": "the literal reading plus calibrated values the paper never gives (default)",
     "literal": "the paper read literally, fixed only where it cannot run",
@@ -193,6 +195,8 @@ def _run_simulation(config: Config, show_progress: bool) -> Any:
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     console = Console(stderr=True)
+    if not console.is_terminal:  # no spinner frames in logs and pipes
+        return simulate(config, progress=False)
     description = (f"simulating {config.run.duration:g} s, {config.drive.mode}, "
                    f"{config.drive.frequency:g} Hz")
     with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
@@ -226,20 +230,24 @@ def _root(
 @app.command("simulate")
 def simulate_command(
     preset: Annotated[str | None, typer.Option(
-        "--preset", metavar="|".join(PRESETS),
-        help="Model preset [default: paper, or the --config file's].")] = None,
+        "--preset", metavar="NAME",
+        help=f"Model preset: {', '.join(PRESETS)} \\[default: paper, or the --config file's]."
+    )] = None,
     fin: Annotated[str | None, typer.Option(
-        "--fin", metavar="|".join(FIN_TYPES),
-        help="Fin type of Table I [default: T2, or the --config file's].")] = None,
+        "--fin", metavar="TYPE",
+        help=f"Fin type of Table I: {', '.join(FIN_TYPES)} \\[default: T2, or the --config "
+             "file's].")] = None,
     mode: Annotated[str | None, typer.Option(
-        "--mode", metavar="|".join(MODES),
-        help="Swimming mode, drive.mode [default: straight].")] = None,
+        "--mode", metavar="MODE",
+        help=f"Swimming mode (drive.mode): {', '.join(MODES)} \\[default: {_DEFAULT.drive.mode}].")] = None,
     frequency: Annotated[str | None, typer.Option(
         "--frequency", metavar="HZ",
-        help="Stroke frequency, drive.frequency, Hz [default: 0.75].")] = None,
+        help=f"Stroke frequency (drive.frequency), Hz \\[default: {_DEFAULT.drive.frequency:g}]."
+    )] = None,
     duration: Annotated[str | None, typer.Option(
         "--duration", metavar="S",
-        help="Simulated time, run.duration, s [default: 20].")] = None,
+        help=f"Simulated time (run.duration), s \\[default: {_DEFAULT.run.duration:g}]."
+    )] = None,
     config_file: Annotated[Path | None, typer.Option(
         "--config", metavar="FILE.toml",
         help="Base configuration file (e.g. a config.toml written by --out).")] = None,
@@ -258,8 +266,8 @@ def simulate_command(
 ) -> None:
     """Simulate one run and report its metrics.
 
-    The configuration is built in this order: the --config file (on the --preset/--fin
-    base), then --preset/--fin when given, then --mode/--frequency/--duration, then --set.
+    Configuration order: the --config file, then --preset/--fin when given, then
+    --mode/--frequency/--duration, then every --set.
     """
     # ---- configuration: every bad input exits 2 with one line
     try:
@@ -324,6 +332,10 @@ def simulate_command(
         console.print(_metrics_table(summary, metric_units()))
         for path in written:
             console.print(f"wrote {path}", highlight=False)
+    metric_status = summary.get("status")
+    if not failed and metric_status not in (None, "ok", "success"):
+        sys.stderr.write(f"warning: metrics {metric_status}: "
+                         f"{_one_line(summary.get('message') or '')}\n")
     if failed:
         _error(f"run {getattr(result, 'status', 'failed')}: "
                f"{getattr(result, 'message', '') or 'no message'}")
