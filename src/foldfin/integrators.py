@@ -1,16 +1,65 @@
 """Explicit Runge-Kutta integrators compiled with numba, with Butcher tableaus held as data.
 
-CACHING_NOTE_PLACEHOLDER
+Numba caching: findings and the recommended pattern (numba 0.68)
+----------------------------------------------------------------
+* Passing a jitted function as an *argument value* to a compiled function defeats
+  ``cache=True``: (1) called from Python, the signature contains a ``types.Dispatcher`` whose
+  cache key involves a per-process uuid, so every new process misses and appends another
+  entry to the on-disk index; (2) inside a caller such as ``run_model`` below, lowering the
+  dispatcher as a value embeds its address, and numba refuses to cache the caller
+  ("Cannot cache compiled function ... as it uses dynamic globals"). Measured with the
+  first version of this module (driver ``cache=True``, not inlined): the model pattern
+  recompiled in every process, ~12 s each time.
+* Fix used here: every function that receives ``rhs``/``on_break`` (:func:`integrate`,
+  :func:`rk_step`, :func:`_initial_step`) is ``@njit(inline="always")``. Numba then splices
+  the driver's IR into the caller, the calls ``rhs(...)`` become direct calls of the
+  caller's global function, and the caller caches normally. The rhs-independent helpers are
+  ``cache=True``. Measured (2 cores): the pattern below compiles once in ~5 s; every later
+  process loads it from the cache, ``run_model.stats.cache_hits`` = 1, first call ~0.3 s
+  including imports. ``tests/test_integrators.py::test_model_pattern_is_cached`` checks this
+  in two fresh processes.
+* Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python call
+  (this is what :func:`solve` does) compiles once per process and per (rhs, on_break) pair
+  (~3 s) and could never hit the cache anyway. Use :func:`solve` for exploration and tests,
+  and the pattern below for anything run repeatedly.
+* Numba only checks the source file of the cached function itself: after editing *this*
+  module, delete the model's ``__pycache__/*.nbi``/``*.nbc`` (or touch the model file), or
+  the model keeps the old integrator code (verified: an inlined callee edited in another file
+  is not picked up).
+
+Recommended pattern (module-level functions, tableau arrays passed as arguments)::
+
+    from numba import njit
+    from foldfin.integrators import DOPRI5, integrate
+
+    @njit(cache=True)
+    def model_rhs(t, y, P, D, out):
+        out[0] = y[1]
+        out[1] = -P[0] * y[0] + D[0]
+
+    @njit(cache=True)
+    def model_on_break(t, y, P, D):
+        D[0] += 1.0
+
+    @njit(cache=True)
+    def run_model(a, b, c, e, dense, y0, P, D, breaks, t_out):
+        return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 10.0,
+                         y0, P, D, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000)
+
+    tab = DOPRI5
+    out = run_model(tab.a, tab.b, tab.c, tab.e, tab.dense, y0, P, D, breaks, t_out)
+
+The tableau arrays are read-only; pass them the same way every time (read-only and writable
+arrays are different numba types, hence separate compilations).
 
 Methods
 -------
 ``RK4``
-    The classic four-stage method of order 4 (Kutta 1901; HNW I, Sec. II.1, Table 1.2),
+    The classic four-stage method of order 4 (Kutta 1901; HNW I, Sec. II.1),
     fixed step, no embedded error estimate.
 ``DOPRI5``
     The Dormand-Prince 5(4) pair (J. R. Dormand, P. J. Prince, "A family of embedded
-    Runge-Kutta formulae", J. Comput. Appl. Math. 6(1), 19-26, 1980; HNW I, Sec. II.5,
-    Table 5.2): seven stages, first-same-as-last (FSAL), local extrapolation (the step is
+    Runge-Kutta formulae", J. Comput. Appl. Math. 6(1), 19-26, 1980; HNW I, Sec. II.5): seven stages, first-same-as-last (FSAL), local extrapolation (the step is
     taken with the 5th-order weights, the error is estimated from the difference with the
     embedded 4th-order weights), with the 4th-order continuous extension of
     L. F. Shampine, "Some practical Runge-Kutta formulas", Math. Comp. 46(173), 135-150,
@@ -18,8 +67,8 @@ Methods
 
 HNW I = E. Hairer, S. P. Norsett, G. Wanner, *Solving Ordinary Differential Equations I:
 Nonstiff Problems*, 2nd ed., Springer 1993. Step-size control follows HNW I, Sec. II.4
-(scaled RMS norm, eq. (4.11); step factor (4.13) with safety 0.9 and bounds [0.2, 10]; no
-growth right after a rejection), and the starting step is the heuristic of HNW I, Sec. II.4
+(scaled RMS norm; step factor 0.9 * err**(-1/(q+1)) bounded to [0.2, 10]; no growth
+right after a rejection), and the starting step is the heuristic of HNW I, Sec. II.4
 ("Starting step size", also used by scipy's ``select_initial_step``).
 
 Conventions of the driver
@@ -34,7 +83,7 @@ Conventions of the driver
 * Adaptive methods do not clip steps to output times; outputs are interpolated with the
   method's continuous extension (``dense``), or, for an adaptive tableau with no dense
   coefficients, with cubic Hermite interpolation from y and f at both step ends (HNW I,
-  Sec. II.6, eq. (6.7)). Fixed-step methods (``adaptive`` False) take steps of ``h_init``
+  Sec. II.6). Fixed-step methods (``adaptive`` False) take steps of ``h_init``
   clipped to the next output time, break or ``t_end``, so every output is an exact step end.
 * ``fsal`` and the order of the error estimate are inferred from the arrays themselves
   (``a[-1] == b``, ``c[-1] == 1``; the lowest-order rooted tree with ``e . Phi(t) != 0``), so
@@ -79,7 +128,7 @@ _TINY = float(np.finfo(np.float64).tiny)
 
 
 # ---------------------------------------------------------------------------------------------
-# Order conditions (HNW I, Sec. II.2, Table 2.2): elementary weights Phi(t) and densities
+# Order conditions (HNW I, Sec. II.2): elementary weights Phi(t) and densities
 # gamma(t) of the 17 rooted trees of order <= 5 (with c = A 1). The code is plain numpy that
 # numba also compiles, so the same source validates a Tableau in Python and infers the error
 # order inside the driver.
@@ -90,46 +139,58 @@ def _orders_py(a, b, c, e):
     ``order`` is the largest p such that b . Phi(t) = 1/gamma(t) for every tree of order <= p.
     The error estimate h * sum_j e_j k_j is O(h^(q+1)) where q+1 is the lowest order of a tree
     with e . Phi(t) != 0; q = 0 when e is identically zero (no embedded pair).
+    Written with scalar loops only, so that numba compiles it quickly.
     """
     s = c.shape[0]
-    c2 = c * c
-    c3 = c2 * c
-    ac = (a * c).sum(axis=1)
-    ac2 = (a * c2).sum(axis=1)
-    a2c = (a * ac).sum(axis=1)
-    phi = np.empty((17, s))
-    phi[0] = 1.0                              # order 1, gamma 1
-    phi[1] = c                                # order 2, gamma 2
-    phi[2] = c2                               # order 3, gamma 3
-    phi[3] = ac                               #          gamma 6
-    phi[4] = c3                               # order 4, gamma 4
-    phi[5] = c * ac                           #          gamma 8
-    phi[6] = ac2                              #          gamma 12
-    phi[7] = a2c                              #          gamma 24
-    phi[8] = c3 * c                           # order 5, gamma 5
-    phi[9] = c2 * ac                          #          gamma 10
-    phi[10] = c * ac2                         #          gamma 15
-    phi[11] = c * a2c                         #          gamma 30
-    phi[12] = ac * ac                         #          gamma 20
-    phi[13] = (a * c3).sum(axis=1)            #          gamma 20
-    phi[14] = (a * (c * ac)).sum(axis=1)      #          gamma 40
-    phi[15] = (a * ac2).sum(axis=1)           #          gamma 60
-    phi[16] = (a * a2c).sum(axis=1)           #          gamma 120
-    gamma = np.array([1.0, 2.0, 3.0, 6.0, 4.0, 8.0, 12.0, 24.0,
-                      5.0, 10.0, 15.0, 30.0, 20.0, 20.0, 40.0, 60.0, 120.0])
-    tree_order = np.array([1, 2, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5])
+    phi = np.zeros((17, s))
+    for i in range(s):
+        phi[0, i] = 1.0
+        phi[1, i] = c[i]
+        phi[2, i] = c[i] ** 2
+        phi[4, i] = c[i] ** 3
+        phi[8, i] = c[i] ** 4
+        for j in range(s):
+            phi[3, i] += a[i, j] * c[j]               # A c
+            phi[6, i] += a[i, j] * c[j] ** 2          # A c^2
+            phi[13, i] += a[i, j] * c[j] ** 3         # A c^3
+    for i in range(s):
+        for j in range(s):
+            phi[7, i] += a[i, j] * phi[3, j]          # A A c
+            phi[14, i] += a[i, j] * c[j] * phi[3, j]  # A (c . A c)
+            phi[15, i] += a[i, j] * phi[6, j]         # A A c^2
+        phi[5, i] = c[i] * phi[3, i]                  # c . A c
+        phi[9, i] = c[i] ** 2 * phi[3, i]             # c^2 . A c
+        phi[10, i] = c[i] * phi[6, i]                 # c . A c^2
+        phi[12, i] = phi[3, i] ** 2                   # (A c)^2
+    for i in range(s):
+        phi[11, i] = c[i] * phi[7, i]                 # c . A A c
+        for j in range(s):
+            phi[16, i] += a[i, j] * phi[7, j]         # A A A c
+    gamma = (1.0, 2.0, 3.0, 6.0, 4.0, 8.0, 12.0, 24.0,
+             5.0, 10.0, 15.0, 30.0, 20.0, 20.0, 40.0, 60.0, 120.0)
+    tree_order = (1, 2, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5)
     tol = 1e-10
     order = 5
-    for i in range(17):
-        if abs(np.sum(b * phi[i]) - 1.0 / gamma[i]) > tol:
-            order = tree_order[i] - 1
+    for k in range(17):
+        acc = 0.0
+        for i in range(s):
+            acc += b[i] * phi[k, i]
+        if abs(acc - 1.0 / gamma[k]) > tol:
+            order = tree_order[k] - 1
             break
+    nonzero = False
+    for i in range(s):
+        if e[i] != 0.0:
+            nonzero = True
     err_order = 0
-    if np.any(e != 0.0):
+    if nonzero:
         err_order = 5
-        for i in range(17):
-            if abs(np.sum(e * phi[i])) > tol:
-                err_order = tree_order[i] - 1
+        for k in range(17):
+            acc = 0.0
+            for i in range(s):
+                acc += e[i] * phi[k, i]
+            if abs(acc) > tol:
+                err_order = tree_order[k] - 1
                 break
     return order, err_order
 
@@ -312,7 +373,7 @@ def no_break(t, y, P, D):
     return None
 
 
-@njit(cache=True)
+@njit(inline="always")
 def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, K, y_stage, y_new, y_err):
     """Take one explicit Runge-Kutta step from (t, y) of size h (landing on ``t_new``).
 
@@ -364,7 +425,7 @@ def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, K, y_stage,
 
 @njit(cache=True)
 def _error_norm(y, y_new, y_err, rtol, atol):
-    """Scaled RMS norm (HNW I, eq. (4.11)) and the index of the largest scaled component."""
+    """Scaled RMS norm (HNW I, Sec. II.4) and the index of the largest scaled component."""
     n = y.shape[0]
     acc = 0.0
     i_max = 0
@@ -380,7 +441,7 @@ def _error_norm(y, y_new, y_err, rtol, atol):
     return math.sqrt(acc / n), i_max
 
 
-@njit(cache=True)
+@njit(inline="always")
 def _initial_step(rhs, t0, y0, f0, P, D, q, rtol, atol, h_probe_max, h_max, y1, f1):
     """Starting step size heuristic of HNW I, Sec. II.4 (returns (h, n_rhs_evaluations))."""
     n = y0.shape[0]
@@ -416,6 +477,12 @@ def _initial_step(rhs, t0, y0, f0, P, D, q, rtol, atol, h_probe_max, h_max, y1, 
 
 
 @njit(cache=True)
+def _copy(dst, src):
+    for k in range(src.shape[0]):
+        dst[k] = src[k]
+
+
+@njit(cache=True)
 def _first_nonfinite(v):
     for k in range(v.shape[0]):
         if not np.isfinite(v[k]):
@@ -423,7 +490,7 @@ def _first_nonfinite(v):
     return -1
 
 
-@njit(cache=True)
+@njit(inline="always")
 def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, breaks, t_out,
               h_init, rtol, atol, h_min, max_steps):
     """Integrate y' = rhs(t, y) from t0 to t_end with the explicit RK method (a, b, c, e, dense).
@@ -468,12 +535,14 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
     nb = breaks.shape[0]
     n_dense = dense.shape[1]
 
-    Y_out = np.full((n_t, n), np.nan)
-    D_out = np.full((n_t, nd), np.nan)
+    Y_out = np.empty((n_t, n))
+    Y_out.fill(np.nan)
+    D_out = np.empty((n_t, nd))
+    D_out.fill(np.nan)
     y = np.empty(n)
-    y[:] = y0
+    _copy(y, y0)
     Dw = np.empty(nd)
-    Dw[:] = D
+    _copy(Dw, D)
     K = np.empty((s, n))
     y_stage = np.empty(n)
     y_new = np.empty(n)
@@ -511,8 +580,8 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
         return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs
 
     while n_out < n_t and t_out[n_out] <= t:
-        Y_out[n_out, :] = y
-        D_out[n_out, :] = Dw
+        _copy(Y_out[n_out], y)
+        _copy(D_out[n_out], Dw)
         n_out += 1
     ib = 0
     while ib < nb and breaks[ib] <= t:
@@ -598,7 +667,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
         at_break = ib < nb and t_new >= breaks[ib]
         have_f_new = False
         if fsal:
-            f_new[:] = K[s - 1]
+            _copy(f_new, K[s - 1])
             have_f_new = True
         elif hermite or (not at_break and t_new < t_end):
             rhs(t_new, y_new, P, Dw, f_new)
@@ -635,10 +704,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
                 for k in range(n):
                     Y_out[n_out, k] = (h00 * y[k] + h10 * h_try * K[0, k] + h01 * y_new[k]
                                        + h11 * h_try * f_new[k])
-            D_out[n_out, :] = Dw
+            _copy(D_out[n_out], Dw)
             n_out += 1
 
-        y[:] = y_new
+        _copy(y, y_new)
         t = t_new
         if at_break:
             while ib < nb and breaks[ib] <= t:
@@ -660,11 +729,11 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
                     i_fail = i_bad
                     break
         elif have_f_new:
-            K[0, :] = f_new
+            _copy(K[0], f_new)
 
         while n_out < n_t and t_out[n_out] <= t:
-            Y_out[n_out, :] = y
-            D_out[n_out, :] = Dw
+            _copy(Y_out[n_out], y)
+            _copy(D_out[n_out], Dw)
             n_out += 1
         if adaptive:
             h = h_next

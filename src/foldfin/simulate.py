@@ -1,0 +1,226 @@
+"""Run a configuration: integrate the model and return a labelled :class:`~foldfin.result.Result`.
+
+>>> from foldfin.presets import get_config
+>>> from foldfin.simulate import simulate
+>>> result = simulate(get_config("paper", "T2"))            # doctest: +SKIP
+>>> result["v_x"][-1]                                       # doctest: +SKIP
+
+Engines: ``"compiled"`` (numba right-hand side and integrators, the default) and
+``"reference"`` (the numpy reference of :mod:`foldfin.reference` on
+``scipy.integrate.solve_ivp``, for checks and benchmarks).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit
+
+from . import __version__, engine
+from .integrators import TABLEAUS, integrate
+from .layout import I_NU, N_STATE, STATE_NAMES
+from .model import break_times, initial_discrete, initial_state, pack
+from .params import Config
+from .result import Result
+
+MIN_CYCLES = 4
+"""A run must cover at least this many stroke cycles to reach and measure a steady cycle."""
+
+EXTRA_UNITS = {name: "W" for name in engine.OUTPUT_NAMES[8:]}
+"""Channels beyond result.CHANNELS: the drag power of each fin part and of the body (W)."""
+
+_STATUS_TEXT = {1: "non-finite value", 2: "step size collapsed", 3: "step budget exhausted"}
+
+
+def check_duration(config: Config) -> None:
+    """Raise ValueError when ``run.duration`` cannot reach and measure a steady cycle."""
+    need = MIN_CYCLES * config.drive.period
+    if config.run.duration < need:
+        raise ValueError(
+            f"run.duration: {config.run.duration!r} s is too short to reach a steady cycle at "
+            f"{config.drive.frequency!r} Hz: at least {MIN_CYCLES} stroke cycles "
+            f"({need:.3g} s) are needed")
+
+
+@njit(cache=True)
+def _integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, breaks, t_out, h_init,
+                     rtol, atol, h_min, max_steps):
+    return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
+                     P, D, breaks, t_out, h_init, rtol, atol, h_min, max_steps)
+
+
+@njit(cache=True)
+def _evaluate_series(t, Y, P, Dser, nudot, outputs):
+    for i in range(t.size):
+        engine.evaluate(t[i], Y[i], P, Dser[i], nudot[i], outputs[i])
+
+
+def sample_times(config: Config) -> np.ndarray:
+    """Output times 0, 1/sample_rate, ... up to ``run.duration`` (s)."""
+    n = int(math.floor(config.run.duration * config.run.sample_rate + 1e-9)) + 1
+    return np.arange(n) / config.run.sample_rate
+
+
+def simulate(config: Config, *, progress: bool | Callable[[float, float], None] = False,
+             engine_name: str = "compiled", chunks: int = 20,
+             y0: np.ndarray | None = None) -> Result:
+    """Integrate ``config`` from t = 0 to ``run.duration`` and measure every channel.
+
+    ``progress``: True shows a rich progress bar on stderr; a callable receives
+    ``(t_done, t_total)`` in s. The run is then integrated in ``chunks`` pieces (results are
+    the same to the solver tolerance, not bitwise). ``y0`` (``layout.N_STATE``, SI units)
+    replaces :func:`foldfin.model.initial_state`. Non-finite states and collapsing steps end
+    the run with ``status == "failed"`` and a message naming time, channel and value.
+    """
+    check_duration(config)
+    if y0 is not None:
+        y0 = np.asarray(y0, dtype=np.float64)
+        if y0.shape != (N_STATE,) or not np.all(np.isfinite(y0)):
+            raise ValueError(f"y0: expected {N_STATE} finite values, got {y0!r}")
+    if engine_name not in ("compiled", "reference"):
+        raise ValueError(f"engine_name: must be 'compiled' or 'reference', got {engine_name!r}")
+    t_out = sample_times(config)
+    start = time.perf_counter()
+    if engine_name == "reference":
+        Y, Dser, n_out, status, t_fail, i_fail, stats = _run_reference(config, t_out, y0)
+    else:
+        Y, Dser, n_out, status, t_fail, i_fail, stats = _run_compiled(config, t_out, progress,
+                                                                      chunks, y0)
+    wall = time.perf_counter() - start
+    stats["wall_s"] = wall
+    t = t_out[:n_out]
+    Y, Dser = Y[:n_out], Dser[:n_out]
+    P = pack(config)
+    nudot = np.zeros((n_out, 9))
+    outputs = np.zeros((n_out, engine.N_OUT))
+    if n_out:
+        _evaluate_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser), nudot,
+                         outputs)
+    channels = {name: Y[:, i] for i, name in enumerate(STATE_NAMES[:18])}
+    channels.update({name: outputs[:, i] for i, name in enumerate(engine.OUTPUT_NAMES)})
+    message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
+    result_status = "success"
+    if status != 0:
+        result_status = "failed"
+        message = _failure_message(status, t_fail, i_fail, Y)
+    return Result(t, channels, units=EXTRA_UNITS, status=result_status, message=message,
+                  stats=stats, config=config,
+                  meta={"foldfin_version": __version__, "engine": engine_name})
+
+
+def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
+    name = STATE_NAMES[i_fail] if 0 <= i_fail < N_STATE else f"state[{i_fail}]"
+    last = Y[-1, i_fail] if len(Y) and 0 <= i_fail < N_STATE else float("nan")
+    text = _STATUS_TEXT.get(status, f"solver status {status}")
+    return (f"{text} at t = {t_fail:.6g} s in channel {name!r} "
+            f"(last sampled value {last:.6g})")
+
+
+def _run_compiled(config, t_out, progress, chunks, y0):
+    tab = TABLEAUS[config.solver.method]
+    s = config.solver
+    P = pack(config)
+    y = initial_state(config) if y0 is None else y0.copy()
+    D = initial_discrete(config)
+    breaks = break_times(config)
+    h_init = s.dt if not tab.adaptive else 0.0
+    t_end = config.run.duration
+    edges = np.linspace(0.0, t_end, chunks + 1) if progress else np.array([0.0, t_end])
+    Y = np.full((t_out.size, N_STATE), np.nan)
+    Dser = np.full((t_out.size, D.size), np.nan)
+    Y[0], Dser[0] = y, D
+    n_done = 1
+    stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": tab.name}
+    status, t_fail, i_fail = 0, math.nan, -1
+    with _progress_reporter(progress, t_end) as report:
+        for k in range(edges.size - 1):
+            t0, t1 = edges[k], edges[k + 1]
+            sel = t_out[(t_out > t0) & (t_out <= t1)]
+            seg_out = np.concatenate([sel, [t1]]) if sel.size == 0 or sel[-1] != t1 else sel
+            seg_breaks = breaks[(breaks > t0) & (breaks <= t1)]
+            y_seg, d_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs = _integrate_model(
+                tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1, y, P, D.copy(),
+                seg_breaks, seg_out, h_init, s.rtol, s.atol, s.min_step, s.max_steps)
+            stats["n_steps"] += int(n_steps)
+            stats["n_rejected"] += int(n_rej)
+            stats["n_rhs"] += int(n_rhs)
+            n_keep = min(n, sel.size)
+            Y[n_done:n_done + n_keep] = y_seg[:n_keep]
+            Dser[n_done:n_done + n_keep] = d_seg[:n_keep]
+            n_done += n_keep
+            if status != 0:
+                break
+            y = y_seg[n - 1].copy()
+            D = d_seg[n - 1].copy()
+            report(t1)
+    return Y, Dser, n_done, int(status), float(t_fail), int(i_fail), stats
+
+
+class _progress_reporter:
+    """Context manager yielding ``report(t_done)``; a rich bar when ``progress`` is True."""
+
+    def __init__(self, progress, total):
+        self.progress, self.total, self.bar = progress, total, None
+
+    def __enter__(self):
+        if self.progress is True:
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+            self.bar = Progress(TextColumn("simulating"), BarColumn(),
+                                TextColumn("{task.completed:.1f}/{task.total:.1f} s"),
+                                TimeRemainingColumn(), transient=True)
+            self.bar.__enter__()
+            self.task = self.bar.add_task("sim", total=self.total)
+            return lambda t: self.bar.update(self.task, completed=t)
+        if callable(self.progress):
+            return lambda t: self.progress(t, self.total)
+        return lambda t: None
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.__exit__(*exc)
+        return False
+
+
+def _run_reference(config, t_out, y0):
+    """The numpy reference right-hand side on scipy's solve_ivp, segment by segment between
+    the drive's break times (where the cycle-averaged modulation updates)."""
+    from scipy.integrate import solve_ivp
+
+    from .reference import ReferenceModel
+
+    model = ReferenceModel(config)
+    s = config.solver
+    method = "RK45"  # scipy's Dormand-Prince 5(4), whatever the compiled method
+    y = model.y0.copy() if y0 is None else y0.copy()
+    D = model.D0.copy()
+    P = pack(config)
+    edges = np.concatenate([[0.0], break_times(config)])
+    if edges[-1] < config.run.duration:
+        edges = np.append(edges, config.run.duration)
+    Y = np.full((t_out.size, N_STATE), np.nan)
+    Dser = np.full((t_out.size, D.size), np.nan)
+    Y[0], Dser[0] = y, D
+    stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": f"solve_ivp {method}"}
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        idx = np.flatnonzero((t_out > t0) & (t_out <= t1))
+        t_eval = np.unique(np.append(t_out[idx], t1))
+        sol = solve_ivp(lambda t, x: model.rhs(t, x, D), (t0, t1), y, method=method,
+                        rtol=s.rtol, atol=s.atol, t_eval=t_eval)
+        stats["n_rhs"] += int(sol.nfev)
+        if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
+            bad = np.flatnonzero(~np.all(np.isfinite(sol.y), axis=1)) if sol.y.size else []
+            return Y, Dser, int(idx[0]) if idx.size else 1, 1, float(t0), \
+                int(bad[0]) if len(bad) else 0, stats
+        Y[idx] = sol.y.T[:idx.size]
+        Dser[idx] = D
+        y = sol.y[:, -1].copy()
+        engine.on_break.py_func(t1, y, P, D)
+        if idx.size and t_out[idx[-1]] == t1:  # right-continuous at a break, as the engine
+            Y[idx[-1]], Dser[idx[-1]] = y, D
+    return Y, Dser, t_out.size, 0, math.nan, -1, stats
+
+
+__all__ = ["MIN_CYCLES", "check_duration", "sample_times", "simulate", "I_NU"]
