@@ -113,3 +113,20 @@ def test_compiled_rhs_equals_numpy_reference(overrides):
         M_ref, f_ref, _, _ = ref.terms(t, y, D)
         assert np.max(np.abs(M - M_ref)) <= RTOL_SAME_FORMULA * np.max(np.abs(M_ref))
         assert np.max(np.abs(f - f_ref)) <= 1e-11 * np.max(np.abs(f_ref))
+
+
+def test_reference_jacobians_are_the_acceleration_map():
+    """The reference's analytic Jacobians equal d(acceleration)/d(nu') from its own recursive
+    kinematics (exactly linear, so a unit nu' gives the column to round-off)."""
+    ref = ReferenceModel(get_config("literal"))
+    rng = np.random.default_rng(4)
+    y = random_state(rng)
+    for fin in range(2):
+        for part in range(3):
+            _, _, a_bar, _, jv, _, al_bar, jw = ref._jacobians(fin, part, 0.05, 0.01, y)
+            for j in range(9):
+                e = np.zeros(9)
+                e[j] = 1.0
+                _, _, a, _, _, al = ref.point(fin, part, 0.05, 0.01, y, e)
+                np.testing.assert_allclose(a - a_bar, jv[:, j], atol=1e-12)
+                np.testing.assert_allclose(al - al_bar, jw[:, j], atol=1e-12)

@@ -59,9 +59,10 @@ Methods
     fixed step, no embedded error estimate.
 ``DOPRI5``
     The Dormand-Prince 5(4) pair (J. R. Dormand, P. J. Prince, "A family of embedded
-    Runge-Kutta formulae", J. Comput. Appl. Math. 6(1), 19-26, 1980; HNW I, Sec. II.5): seven stages, first-same-as-last (FSAL), local extrapolation (the step is
-    taken with the 5th-order weights, the error is estimated from the difference with the
-    embedded 4th-order weights), with the 4th-order continuous extension of
+    Runge-Kutta formulae", J. Comput. Appl. Math. 6(1), 19-26, 1980; HNW I, Sec. II.5):
+    seven stages, first-same-as-last (FSAL), local extrapolation (the step is taken with the
+    5th-order weights, the error is estimated from the difference with the embedded
+    4th-order weights), with the 4th-order continuous extension of
     L. F. Shampine, "Some practical Runge-Kutta formulas", Math. Comp. 46(173), 135-150,
     1986 (the coefficients scipy's ``RK45`` uses; HNW I, Sec. II.6).
 
@@ -93,7 +94,6 @@ Conventions of the driver
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -327,8 +327,6 @@ def _rk4() -> Tableau:
 
 def _dopri5() -> Tableau:
     b = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0])
-    b_hat = np.array([5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200,
-                      187 / 2100, 1 / 40])
     a = np.zeros((7, 7))
     a[1, :1] = [1 / 5]
     a[2, :2] = [3 / 40, 9 / 40]
@@ -337,7 +335,9 @@ def _dopri5() -> Tableau:
     a[5, :5] = [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656]
     a[6, :] = b
     c = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
-    # e = b - b_hat, written with the exact rationals (71/57600, ..., -1/40).
+    # e = b - b_hat with the embedded 4th-order weights
+    # b_hat = (5179/57600, 0, 7571/16695, 393/640, -92097/339200, 187/2100, 1/40),
+    # written as the exact rationals so that each entry is rounded only once.
     e = np.array([71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40])
     # Shampine (1986) quartic continuous extension, the optimum-c6 variant used by scipy RK45.
     dense = np.array([
@@ -370,7 +370,6 @@ TABLEAUS: dict[str, Tableau] = {"rk4": RK4, "dopri5": DOPRI5}
 @njit(cache=True)
 def no_break(t, y, P, D):
     """The do-nothing break handler (used when ``solve`` gets ``on_break=None``)."""
-    return None
 
 
 @njit(inline="always")
@@ -795,13 +794,14 @@ def _vector(name: str, value: Any, *, finite: bool) -> np.ndarray:
         raise ValueError(f"{name}: expected a 1-D array, got shape {arr.shape}")
     if finite and not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.isfinite(arr))[0])
-        raise ValueError(f"{name}: non-finite value {arr[bad]!r} at index {bad}")
+        raise ValueError(f"{name}: non-finite value {float(arr[bad])!r} at index {bad}")
     return arr
 
 
 def _positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name}: expected a number, got {value!r}")
+        # ValueError (not TypeError) throughout: every bad argument raises the same type.
+        raise ValueError(f"{name}: expected a number, got {value!r}")  # noqa: TRY004
     v = float(value)
     if not math.isfinite(v) or v < 0.0 or (v == 0.0 and not allow_zero):
         raise ValueError(f"{name}: must be finite and {'>=' if allow_zero else '>'} 0, "
@@ -813,15 +813,15 @@ def _sorted_times(name: str, value: Any, lo: float, hi: float, lo_open: bool) ->
     arr = _vector(name, value, finite=True)
     if arr.size > 1 and np.any(np.diff(arr) < 0.0):
         i = int(np.flatnonzero(np.diff(arr) < 0.0)[0])
-        raise ValueError(f"{name}: must be sorted, but {name}[{i}] = {arr[i]!r} > "
-                         f"{name}[{i + 1}] = {arr[i + 1]!r}")
+        raise ValueError(f"{name}: must be sorted, but {name}[{i}] = {float(arr[i])!r} > "
+                         f"{name}[{i + 1}] = {float(arr[i + 1])!r}")
     if arr.size:
         below = arr <= lo if lo_open else arr < lo
         bad = np.flatnonzero(below | (arr > hi))
         if bad.size:
             i = int(bad[0])
             rng = f"({lo!r}, {hi!r}]" if lo_open else f"[{lo!r}, {hi!r}]"
-            raise ValueError(f"{name}: {name}[{i}] = {arr[i]!r} is outside {rng}")
+            raise ValueError(f"{name}: {name}[{i}] = {float(arr[i])!r} is outside {rng}")
     return arr
 
 
@@ -893,7 +893,7 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
                              f"got None")
         h_init = _positive("h", h)
 
-    Y, Dout, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
+    Y, Dout, _n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
         rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive), t0, t_end,
         y0a, Pa, Da, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps))
     status = int(status)

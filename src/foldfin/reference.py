@@ -100,17 +100,28 @@ class ReferenceModel:
         return r, v, a, np.cross(u, e), w_p, al_p
 
     def _jacobians(self, fin, part, radius, chord, y):
-        """(r, v, a_bar, n, J_v (3x9), omega, alpha_bar, J_w (3x9)) with nu' = 0 in a_bar."""
+        """(r, v, a_bar, n, J_v (3x9), omega, alpha_bar, J_w (3x9)) with nu' = 0 in a_bar.
+
+        The accelerations are linear in nu': the columns of J_v are the acceleration of the
+        point per unit v_x', v_y' (e_x, e_y), omega_z' (e_z x r), theta'' (e_z x (r - shaft))
+        and gamma'' (u x (r - joint line)); of J_w: e_z, e_z, u. They equal the velocity
+        Jacobians (Kane's partial velocities).
+        """
         zero = np.zeros(9)
         r, v, a_bar, n, w, al_bar = self.point(fin, part, radius, chord, y, zero)
+        i = 3 + 3 * fin
+        s = self.shafts[fin]
         jv = np.zeros((3, 9))
         jw = np.zeros((3, 9))
-        for j in range(9):
-            e = np.zeros(9)
-            e[j] = 1.0
-            _, _, a, _, _, al = self.point(fin, part, radius, chord, y, e)
-            jv[:, j] = a - a_bar
-            jw[:, j] = al - al_bar
+        jv[0, 0] = jv[1, 1] = 1.0
+        jv[:, 2] = np.cross(EZ, r)
+        jv[:, i] = np.cross(EZ, r - s)
+        jw[:, 2] = jw[:, i] = EZ
+        if part:
+            u, n_h = fin_axes(y[i])
+            sigma = chord * chord_axis(n_h, part, y[i + part])
+            jv[:, i + part] = np.cross(u, sigma)
+            jw[:, i + part] = u
         return r, v, a_bar, n, jv, w, al_bar, jw
 
     def _part_inertia(self, fin, part, y):

@@ -1,0 +1,495 @@
+"""Tests of foldfin.integrators: tableaus, convergence orders, error control, dense output,
+breaks, failure reporting, agreement with scipy and the numba caching pattern.
+
+Compile budget: every test that integrates goes through one of two (rhs, on_break) pairs,
+``(zoo, no_break)`` and ``(zoo, record_break)``, so the file compiles the driver only twice
+(~3 s each on 2 cores), plus one fresh-process compile in the caching test.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from numba import njit
+from scipy.integrate import solve_ivp
+
+from foldfin.integrators import (
+    DOPRI5,
+    RK4,
+    TABLEAUS,
+    Solution,
+    Tableau,
+    integrate,
+    no_break,
+    order_of,
+    rk_step,
+    solve,
+)
+
+# ------------------------------------------------------------------------------------------
+# Test problems, selected by P[0] so that one compiled specialisation serves them all.
+# ------------------------------------------------------------------------------------------
+OSC, RICCATI, VDP, NAN_AFTER, BLOWUP, PIECEWISE = 0.0, 1.0, 2.0, 3.0, 4.0, 5.0
+
+
+@njit(cache=True)
+def zoo(t, y, P, D, out):
+    k = int(P[0])
+    if k == 0:      # harmonic oscillator, angular frequency P[1]: y0 = cos(w t)
+        out[0] = y[1]
+        out[1] = -P[1] * P[1] * y[0]
+    elif k == 1:    # y' = -2 t y^2, y(0) = 1  ->  y = 1 / (1 + t^2)
+        out[0] = -2.0 * t * y[0] * y[0]
+        out[1] = 0.0
+    elif k == 2:    # Van der Pol, mu = P[1]
+        out[0] = y[1]
+        out[1] = P[1] * (1.0 - y[0] * y[0]) * y[1] - y[0]
+    elif k == 3:    # oscillator whose component int(P[2]) turns NaN for t > P[1]
+        out[0] = y[1]
+        out[1] = -y[0]
+        if t > P[1]:
+            out[int(P[2])] = np.nan
+    elif k == 4:    # blow-up: y' = y^2, y(0) = 1  ->  y = 1 / (1 - t)
+        out[0] = y[0] * y[0]
+        out[1] = 0.0
+    else:           # piecewise: y0' = y1 + D[0] + cos t, y1' = 0; breaks P[2:2+P[1]]
+        out[0] = y[1] + D[0] + np.cos(t)
+        out[1] = 0.0
+        count = int(D[0])
+        if count < int(P[1]) and t > P[2 + count]:
+            # evaluated beyond a break that has not been applied yet: poison the step
+            out[0] = np.nan
+
+
+@njit(cache=True)
+def record_break(t, y, P, D):
+    D[0] += 1.0
+    D[int(D[0])] = t  # record the exact time of every call
+    y[1] += 1.0
+
+
+FIXED_DOPRI5 = dataclasses.replace(DOPRI5, name="dopri5-fixed", adaptive=False)
+HERMITE_DOPRI5 = dataclasses.replace(DOPRI5, name="dopri5-hermite", dense=np.zeros((7, 0)))
+
+
+def _slopes(hs, errs):
+    hs, errs = np.asarray(hs), np.asarray(errs)
+    return np.log(errs[:-1] / errs[1:]) / np.log(hs[:-1] / hs[1:])
+
+
+# ------------------------------------------------------------------------------------------
+# Tableaus
+# ------------------------------------------------------------------------------------------
+def test_tableaus_are_consistent_data():
+    assert TABLEAUS == {"rk4": RK4, "dopri5": DOPRI5}
+    assert (RK4.stages, RK4.order, RK4.error_order, RK4.fsal, RK4.adaptive) == (4, 4, 0, False,
+                                                                                False)
+    assert RK4.dense.shape == (4, 0) and not RK4.e.any()
+    assert (DOPRI5.stages, DOPRI5.order, DOPRI5.error_order, DOPRI5.fsal, DOPRI5.adaptive) == (
+        7, 5, 4, True, True)
+    assert DOPRI5.dense.shape == (7, 4)
+    # order conditions of all 17 trees of order <= 5, recomputed from the data
+    assert order_of(RK4.a, RK4.b, RK4.c, RK4.e) == (4, 0)
+    assert order_of(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e) == (5, 4)
+    # e = b - b_hat with the published embedded weights (Dormand & Prince 1980); the rationals
+    # are rounded once each, so agreement is to a few ulp (1e-16)
+    b_hat = np.array([5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100,
+                      1 / 40])
+    np.testing.assert_allclose(DOPRI5.b - DOPRI5.e, b_hat, rtol=0, atol=1e-16)
+    # continuous extension: theta = 1 reproduces b, and the quartic is 4th order (its
+    # theta-dependent weights satisfy the conditions b(theta) . c^(k-1) = theta^k / k, k <= 4)
+    for theta in (0.3, 0.7):
+        w = (DOPRI5.dense * theta ** np.arange(1, 5)).sum(axis=1)
+        for k in range(1, 5):
+            assert abs(w @ DOPRI5.c ** (k - 1) - theta ** k / k) < 1e-14
+    # arrays are frozen
+    with pytest.raises(ValueError):
+        DOPRI5.a[1, 0] = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        DOPRI5.order = 3  # type: ignore[misc]
+
+
+def test_tableau_validation_catches_transcription_errors():
+    a = DOPRI5.a.copy()
+    a[3, 1] *= 1.0 + 1e-6  # one coefficient slightly wrong: row sum and order conditions break
+    with pytest.raises(ValueError, match="row sums"):
+        dataclasses.replace(DOPRI5, a=a)
+    b = RK4.b.copy()
+    b[1], b[2] = 0.25, 5 / 12  # sum still 1 and b.c = 1/2, but the order drops to 2
+    with pytest.raises(ValueError, match="order=4 but the order conditions give 2"):
+        dataclasses.replace(RK4, b=b)
+    with pytest.raises(ValueError, match="error_order"):
+        dataclasses.replace(DOPRI5, error_order=5)
+    with pytest.raises(ValueError, match="fsal"):
+        dataclasses.replace(DOPRI5, fsal=False)
+    with pytest.raises(ValueError, match="adaptive=True needs an embedded pair"):
+        dataclasses.replace(RK4, adaptive=True)
+    with pytest.raises(ValueError, match="strictly lower triangular"):
+        dataclasses.replace(RK4, a=RK4.a + np.eye(4))
+
+
+# ------------------------------------------------------------------------------------------
+# Convergence orders
+# ------------------------------------------------------------------------------------------
+def test_rk4_fixed_step_converges_with_order_4():
+    # y' = -2 t y^2 on [0, 2]; the output grid (spacing 0.2) is a multiple of every h, so the
+    # outputs are plain step ends. Errors are 2e-8 .. 1e-10, far above round-off (~1e-15).
+    t_out = np.linspace(0.0, 2.0, 11)
+    exact = 1.0 / (1.0 + t_out ** 2)
+    hs = [0.04, 0.02, 0.01]
+    errs = []
+    for h in hs:
+        sol = solve(zoo, (0.0, 2.0), [1.0, 0.0], method="rk4", h=h, t_out=t_out, P=[RICCATI])
+        assert sol.status == 0
+        assert sol.n_steps == round(2.0 / h) and sol.n_rejected == 0
+        # no FSAL: 4 evaluations per step (the step that ends at t_end skips f(t_end))
+        assert sol.n_rhs == 4 * sol.n_steps
+        errs.append(np.abs(sol.y[:, 0] - exact).max())
+    slopes = _slopes(hs, errs)
+    # measured 4.01, 4.005; [3.8, 4.2] leaves room for the O(h^5) remainder only
+    assert np.all((slopes >= 3.8) & (slopes <= 4.2)), (errs, slopes)
+
+
+def test_dopri5_fixed_step_converges_with_order_5():
+    # oscillator over 10 periods, h = 2 pi / N so the outputs (every period) are step ends;
+    # errors 6e-6 .. 5e-9, far above round-off. A 4th-order propagation (b_hat instead of b)
+    # would give slope 4 and fail.
+    w_end = 20.0 * np.pi
+    t_out = np.linspace(0.0, w_end, 11)
+    hs = [2.0 * np.pi / n for n in (31, 63, 126)]
+    errs = []
+    for h in hs:
+        sol = solve(zoo, (0.0, w_end), [1.0, 0.0], method=FIXED_DOPRI5, h=h, t_out=t_out,
+                    P=[OSC, 1.0])
+        assert sol.status == 0 and sol.n_rejected == 0
+        errs.append(np.abs(sol.y[:, 0] - np.cos(t_out)).max())
+    slopes = _slopes(hs, errs)
+    # measured 5.06, 4.99 (h ~ 0.2, 0.1, 0.05)
+    assert np.all((slopes >= 4.8) & (slopes <= 5.3)), (errs, slopes)
+
+
+def test_dopri5_embedded_error_estimate_scales_like_h5():
+    # one step of y' = -2 t y^2 from t = 0.3 on the exact solution: the estimate
+    # h * sum(e_j k_j) is the local error of the 4th-order embedded method, O(h^5)
+    P, D = np.array([RICCATI]), np.zeros(0)
+    t = 0.3
+    y = np.array([1.0 / (1.0 + t * t), 0.0])
+    K = np.zeros((7, 2))
+    zoo(t, y, P, D, K[0])
+    y_stage, y_new, y_err = np.zeros(2), np.zeros(2), np.zeros(2)
+    hs = [0.1, 0.05, 0.025]
+    ests, local = [], []
+    tab = DOPRI5
+    for h in hs:
+        i_bad, t_bad, n_ev = rk_step(zoo, tab.a, tab.b, tab.c, tab.e, True, True, t, h, t + h, y,
+                                     P, D, K, y_stage, y_new, y_err)
+        assert i_bad == -1 and t_bad == t + h and n_ev == 6
+        ests.append(abs(y_err[0]))
+        local.append(abs(y_new[0] - 1.0 / (1.0 + (t + h) ** 2)))
+    slopes = _slopes(hs, ests)
+    # measured 5.13, 5.06: pre-asymptotic drift from 5 is < 0.2
+    assert np.all((slopes >= 4.8) & (slopes <= 5.2)), (ests, slopes)
+    # local extrapolation: the propagated 5th-order value is more accurate than the estimate
+    # says (its local error is O(h^6)), by more than 10x at these h (measured 40x .. 150x)
+    assert all(lo < 0.1 * es for lo, es in zip(local, ests, strict=True))
+
+
+# ------------------------------------------------------------------------------------------
+# Adaptive control and dense output
+# ------------------------------------------------------------------------------------------
+def test_dopri5_adaptive_error_is_proportional_to_tolerance():
+    t_end = 20.0 * np.pi  # 10 periods
+    t_out = np.linspace(0.0, t_end, 201)
+    errs = {}
+    for rtol in (1e-6, 1e-8, 1e-10):
+        sol = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=t_out, P=[OSC, 1.0], rtol=rtol,
+                    atol=rtol)
+        assert sol.status == 0 and sol.success
+        # FSAL: f(t0), one heuristic probe, then 6 new stages per attempted step
+        assert sol.n_rhs == 2 + 6 * (sol.n_steps + sol.n_rejected)
+        errs[rtol] = max(np.abs(sol.y[:, 0] - np.cos(t_out)).max(),
+                         np.abs(sol.y[:, 1] + np.sin(t_out)).max())
+    # error per unit rtol is ~26 for each tolerance (measured 2.7e-5, 2.6e-7, 2.6e-9): a 100x
+    # tighter rtol must buy at least 20x (the brief's "roughly proportional")
+    assert errs[1e-6] / errs[1e-8] >= 20.0
+    assert errs[1e-8] / errs[1e-10] >= 20.0
+    assert errs[1e-10] < 1e-8
+
+
+def test_dense_output_between_steps():
+    t_end = 10.0
+    t_out = np.linspace(0.0, t_end, 1000)
+    kw = {"P": [OSC, 1.0], "rtol": 1e-8, "atol": 1e-10}
+    sol = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=t_out, **kw)
+    ends = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=[t_end], **kw)
+    assert sol.status == 0
+    # outputs do not clip the adaptive steps: same step sequence with 1000 outputs or one
+    assert (sol.n_steps, sol.n_rejected) == (ends.n_steps, ends.n_rejected)
+    assert sol.n_steps < 200  # so nearly all 1000 outputs lie strictly inside steps
+    np.testing.assert_array_equal(sol.y[-1], ends.y[-1])
+    err = np.abs(sol.y[:, 0] - np.cos(t_out)).max()
+    # the quartic extension adds an O(h^5) interpolation error to the O(rtol) global error:
+    # measured 1.2e-8 (global error at t_end alone: 1.1e-8). 5 * rtol fails for cubic Hermite
+    # (1.8e-7) and by orders of magnitude for linear interpolation (h^2/8 ~ 1e-3)
+    assert err < 5.0 * 1e-8
+    # the Hermite fallback (adaptive tableau without dense coefficients) is 3rd order between
+    # steps: error <= h^4/384 max|y''''| ~ (10/126)^4/384 = 1e-7 plus the global error
+    herm = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=t_out, method=HERMITE_DOPRI5, **kw)
+    assert herm.n_steps == sol.n_steps
+    err_h = np.abs(herm.y[:, 0] - np.cos(t_out)).max()
+    assert 5e-8 < err_h < 1e-6
+
+
+def test_agrees_with_scipy_dop853_on_van_der_pol():
+    t_out = np.linspace(0.0, 20.0, 41)
+    ref = solve_ivp(lambda t, y: [y[1], (1.0 - y[0] ** 2) * y[1] - y[0]], (0.0, 20.0),
+                    [2.0, 0.0], method="DOP853", rtol=1e-12, atol=1e-12, t_eval=t_out)
+    assert ref.success
+    sol = solve(zoo, (0.0, 20.0), [2.0, 0.0], t_out=t_out, P=[VDP, 1.0], rtol=1e-9, atol=1e-9)
+    assert sol.status == 0
+    # global error ~ rtol times the phase-error growth along the limit cycle over ~3 periods;
+    # measured 2.4e-8, bound 1e-6 as specified
+    assert np.abs(sol.y - ref.y.T).max() < 1e-6
+
+
+# ------------------------------------------------------------------------------------------
+# Breaks
+# ------------------------------------------------------------------------------------------
+def _piecewise_exact(t, breaks, y1_0):
+    """y0(t) for y0' = y1 + D0 + cos t with y1 += 1 and D0 += 1 at every break (y0(0) = 0)."""
+    out = np.sin(t)
+    edges = np.concatenate(([0.0], breaks))
+    for k in range(len(edges)):
+        lo = edges[k]
+        hi = edges[k + 1] if k + 1 < len(edges) else np.inf
+        out = out + (y1_0 + 2.0 * k) * np.clip(t - lo, 0.0, hi - lo)
+    return out
+
+
+@pytest.mark.parametrize("method,h,tol", [
+    # adaptive: global error ~ rtol = 1e-10 times O(1) (cos term), bound 1e-8
+    ("dopri5", None, 1e-8),
+    # fixed h = 0.013 (not aligned with the breaks): RK4 error ~ h^4 |cos^(4)| * T / 180 ~ 3e-10
+    ("rk4", 0.013, 1e-8),
+])
+def test_breaks_are_hit_exactly_and_applied(method, h, tol):
+    breaks = np.array([0.3, 0.7, 0.7, 1.5, 2.0])  # a double event at 0.7, one at t_end
+    t_end = 2.0
+    P = np.concatenate(([PIECEWISE, len(breaks)], breaks))
+    D0 = np.zeros(1 + len(breaks))
+    t_out = np.unique(np.concatenate((np.linspace(0.0, t_end, 41), breaks)))
+    y1_0 = 0.5
+    sol = solve(zoo, (0.0, t_end), [0.0, y1_0], method=method, h=h, t_out=t_out, P=P, D=D0,
+                breaks=breaks, on_break=record_break, rtol=1e-10, atol=1e-10)
+    # any stage evaluated past a not-yet-applied break returns NaN, so status 0 also proves
+    # that no step crossed a break
+    assert sol.status == 0, sol.message
+    d_end = sol.d[-1]
+    assert d_end[0] == len(breaks)
+    # called at exactly the break times (bitwise), once per entry
+    np.testing.assert_array_equal(d_end[1:], breaks)
+    # the state at a break time is the post-break state, D as in force from that time on
+    n_before = np.searchsorted(breaks, t_out, side="right")
+    np.testing.assert_array_equal(sol.d[:, 0], n_before)
+    np.testing.assert_allclose(sol.y[:, 1], y1_0 + n_before, rtol=0, atol=0)
+    np.testing.assert_allclose(sol.y[:, 0], _piecewise_exact(t_out, breaks[:-1], y1_0),
+                               rtol=0, atol=tol)
+    # the caller's D is not modified
+    assert not D0.any()
+
+
+# ------------------------------------------------------------------------------------------
+# Failures
+# ------------------------------------------------------------------------------------------
+def _assert_rows_finite_then_nan(y):
+    finite = np.all(np.isfinite(y), axis=1)
+    nan = np.all(np.isnan(y), axis=1)
+    assert np.all(finite | nan), "a row mixes finite and NaN values"
+    n_valid = int(finite.sum())
+    assert np.all(finite[:n_valid]) and np.all(nan[n_valid:])
+    return n_valid
+
+
+@pytest.mark.parametrize("method,h,t_tol,n_valid_expected", [
+    # adaptive: a non-finite stage is a rejection; the step shrinks onto t = 0.5 until it is
+    # below h_min = 1e-12, so t_fail is within a few h_min of 0.5 (measured 9.5e-13); t = 0.5
+    # itself is never reached, so the outputs t = 0 .. 0.4 are valid
+    ("dopri5", None, 1e-10, 5),
+    # fixed step 0.03 clipped to the outputs: lands on t = 0.5, then stops at the first stage
+    # past it (t = 0.515), at most one step later
+    ("rk4", 0.03, 0.03, 6),
+])
+def test_nan_in_rhs_reports_status_1(method, h, t_tol, n_valid_expected):
+    t_out = np.linspace(0.0, 1.0, 11)
+    sol = solve(zoo, (0.0, 1.0), [1.0, 0.0], method=method, h=h, t_out=t_out,
+                P=[NAN_AFTER, 0.5, 1.0])
+    assert sol.status == 1
+    assert sol.i_fail == 1
+    assert 0.5 < sol.t_fail <= 0.5 + t_tol
+    assert "non-finite value in state component 1 at t = 0.5" in sol.message
+    n_valid = _assert_rows_finite_then_nan(sol.y)
+    assert n_valid == n_valid_expected
+    np.testing.assert_allclose(sol.y[:n_valid, 0], np.cos(t_out[:n_valid]), atol=1e-5)
+
+
+@pytest.mark.parametrize("rtol", [1e-3, 1e-6, 1e-10])
+def test_blow_up_reports_failure_not_nan(rtol):
+    t_out = np.linspace(0.0, 2.0, 21)
+    sol = solve(zoo, (0.0, 2.0), [1.0, 0.0], t_out=t_out, P=[BLOWUP], rtol=rtol, atol=rtol)
+    # measured: status 2 (rtol 1e-3, 1e-6; step collapse within 6e-5 of t = 1), status 1
+    # (rtol 1e-10; overflow to inf at t = 1 - 3e-11)
+    assert sol.status in (1, 2), sol.message
+    assert abs(sol.t_fail - 1.0) < 1e-3
+    n_valid = _assert_rows_finite_then_nan(sol.y)
+    assert 10 <= n_valid <= 11
+    before = t_out[:n_valid] < 0.95
+    np.testing.assert_allclose(sol.y[:n_valid][before, 0], 1.0 / (1.0 - t_out[:n_valid][before]),
+                               rtol=100 * rtol)
+    if sol.status == 2:
+        assert "step size fell below h_min" in sol.message and sol.i_fail == 0
+
+
+def test_max_steps_reports_status_3():
+    sol = solve(zoo, (0.0, 20.0 * np.pi), [1.0, 0.0], P=[OSC, 1.0], max_steps=50)
+    assert sol.status == 3
+    assert sol.n_steps + sol.n_rejected == 50
+    assert 0.0 < sol.t_fail < 20.0 * np.pi
+    assert sol.i_fail == -1
+    assert "max_steps = 50" in sol.message
+    np.testing.assert_array_equal(sol.y[0], [1.0, 0.0])
+    assert np.all(np.isnan(sol.y[1]))
+
+
+def test_driver_returns_partial_output_on_failure():
+    # the raw driver, as the model calls it: n_out rows valid, the rest NaN
+    tab = DOPRI5
+    t_out = np.linspace(0.0, 1.0, 11)
+    Y, D_out, n_out, status, _t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
+        zoo, no_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
+        np.array([1.0, 0.0]), np.array([NAN_AFTER, 0.5, 0.0]), np.zeros(0), np.zeros(0),
+        t_out, 0.0, 1e-6, 1e-8, 1e-12, 100_000)
+    assert (status, i_fail, n_out) == (1, 0, 5)
+    assert Y.shape == (11, 2) and D_out.shape == (11, 0)
+    assert np.all(np.isfinite(Y[:n_out])) and np.all(np.isnan(Y[n_out:]))
+    assert n_steps > 0 and n_rej > 0 and n_rhs > 6 * n_steps
+
+
+# ------------------------------------------------------------------------------------------
+# Wrapper validation
+# ------------------------------------------------------------------------------------------
+def _plain_rhs(t, y, P, D, out):
+    out[0] = 0.0
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    ({"y0": [1.0, np.nan]}, r"y0: non-finite value nan at index 1"),
+    ({"t_span": (1.0, 1.0)}, r"t_span: t_end must be > t0"),
+    ({"t_span": (0.0, np.inf)}, r"t_span: must be finite"),
+    ({"method": "rk4"}, r"h: method 'rk4' is fixed-step and needs a step h > 0"),
+    ({"method": "rk4", "h": 0.0}, r"h: must be finite and > 0, got 0.0"),
+    ({"method": "rk4", "h": -0.1}, r"h: must be finite and > 0, got -0.1"),
+    ({"method": "euler"}, r"method: unknown method 'euler'"),
+    ({"t_out": [0.0, 0.5, 0.2]}, r"t_out: must be sorted, but t_out\[1\] = 0.5 > t_out\[2\]"),
+    ({"t_out": [0.0, 1.5]}, r"t_out: t_out\[1\] = 1.5 is outside \[0.0, 1.0\]"),
+    ({"breaks": [0.6, 0.4]}, r"breaks: must be sorted"),
+    ({"breaks": [0.0, 0.5]}, r"breaks: breaks\[0\] = 0.0 is outside \(0.0, 1.0\]"),
+    ({"rtol": -1.0}, r"rtol: must be finite and >= 0, got -1.0"),
+    ({"atol": 0.0}, r"atol: must be finite and > 0, got 0.0"),
+    ({"max_steps": 0}, r"max_steps: must be an integer >= 1, got 0"),
+    ({"rhs": _plain_rhs}, r"rhs: must be a numba @njit function"),
+    ({"on_break": _plain_rhs}, r"on_break: must be a numba @njit function"),
+])
+def test_solve_validates_arguments(kwargs, match):
+    args = {"rhs": zoo, "t_span": (0.0, 1.0), "y0": [1.0, 0.0]}
+    for key in ("rhs", "t_span", "y0"):
+        if key in kwargs:
+            args[key] = kwargs.pop(key)
+    with pytest.raises(ValueError, match=match):
+        solve(args["rhs"], args["t_span"], args["y0"], P=[OSC, 1.0], **kwargs)
+
+
+def test_solution_fields_and_defaults():
+    sol = solve(zoo, (0.0, 1.0), [1.0, 0.0], P=[OSC, 1.0], h=0.01)  # h: initial step
+    assert isinstance(sol, Solution)
+    assert [f.name for f in dataclasses.fields(sol)] == [
+        "t", "y", "d", "status", "message", "t_fail", "i_fail", "n_steps", "n_rejected",
+        "n_rhs"]
+    np.testing.assert_array_equal(sol.t, [0.0, 1.0])  # default outputs: both ends
+    assert sol.y.shape == (2, 2) and sol.d.shape == (2, 0)
+    assert sol.message == "integration successful" and np.isnan(sol.t_fail)
+    assert sol.i_fail == -1
+    np.testing.assert_allclose(sol.y[1], [np.cos(1.0), -np.sin(1.0)], atol=1e-6)
+    assert isinstance(RK4, Tableau)
+    no_break(0.0, np.zeros(1), np.zeros(0), np.zeros(0))  # callable, does nothing
+
+
+# ------------------------------------------------------------------------------------------
+# Numba caching of the model pattern
+# ------------------------------------------------------------------------------------------
+_MODEL = '''
+import numpy as np
+from numba import njit
+from foldfin.integrators import integrate
+
+@njit(cache=True)
+def model_rhs(t, y, P, D, out):
+    out[0] = y[1]
+    out[1] = -P[0] * y[0] + D[0]
+
+@njit(cache=True)
+def model_on_break(t, y, P, D):
+    D[0] += 1.0
+
+@njit(cache=True)
+def run_model(a, b, c, e, dense, y0, P, D, breaks, t_out):
+    return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 2.0, y0, P, D,
+                     breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 100000)
+'''
+
+_DRIVER = '''
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+import fishmodel
+from foldfin.integrators import DOPRI5 as T
+r = fishmodel.run_model(T.a, T.b, T.c, T.e, T.dense, np.array([1.0, 0.0]), np.array([4.0]),
+                        np.zeros(1), np.array([1.0]), np.linspace(0.0, 2.0, 5))
+st = fishmodel.run_model.stats
+print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_misses.values()),
+                  "status": int(r[3]), "y": r[0][-1].tolist(), "d": r[1][-1].tolist()}))
+'''
+
+
+def test_model_pattern_is_cached(tmp_path):
+    """A cached jitted caller that passes module-level jitted rhs/on_break to integrate compiles
+    once and is loaded from the on-disk cache by a new process (see the module docstring)."""
+    (tmp_path / "fishmodel.py").write_text(textwrap.dedent(_MODEL))
+    driver = tmp_path / "driver.py"
+    driver.write_text(textwrap.dedent(_DRIVER))
+    env = dict(os.environ)
+    env.pop("NUMBA_DISABLE_JIT", None)
+    env.pop("NUMBA_CACHE_DIR", None)
+
+    def run():
+        proc = subprocess.run([sys.executable, str(driver), str(tmp_path)], capture_output=True,
+                              text=True, env=env, timeout=300, check=False)
+        assert proc.returncode == 0, proc.stderr
+        assert "Cannot cache" not in proc.stderr, proc.stderr
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+
+    first, second = run(), run()
+    assert (first["hits"], first["misses"]) == (0, 1)
+    assert (second["hits"], second["misses"]) == (1, 0)
+    assert first["status"] == second["status"] == 0
+    assert first["y"] == second["y"] and first["d"] == second["d"] == [1.0]
+    # y0'' = -4 y0 + D0 with D0 = 0 before t = 1 and 1 after: y0 = cos 2t, then
+    # 1/4 + (cos 2 - 1/4) cos 2(t-1) - sin 2 sin 2(t-1)
+    exact = 0.25 + (np.cos(2.0) - 0.25) * np.cos(2.0) - np.sin(2.0) * np.sin(2.0)
+    assert abs(first["y"][0] - exact) < 1e-6
