@@ -27,7 +27,7 @@ import numpy as np
 from scipy.optimize import differential_evolution
 
 from foldfin.metrics import analyse
-from foldfin.presets import literal
+from foldfin.presets import calibration, literal
 from foldfin.simulate import simulate
 
 TARGET_SPEED = 0.231  # m/s at 0.75 Hz, T2 (Sec. 5.1)
@@ -87,8 +87,9 @@ def turn_loss_of_radii(r):
     outside = np.where(r > hi, r - hi, 0) + np.where(r < lo, lo - r, 0)
     rising = np.maximum(np.diff(r), 0)
     mid = 0.5 * (lo + hi)
-    return float(np.sum(outside[from_1hz] ** 2) * 100 + 0.3 * np.sum(outside[~from_1hz] ** 2)
-                 * 100 + 10 * np.sum(rising ** 2) + 0.01 * np.mean((r - mid) ** 2))
+    # the bar is the band from 1 Hz up; below 1 Hz only the decreasing trend counts
+    return float(100 * np.sum(outside[from_1hz] ** 2) + 10 * np.sum(rising ** 2)
+                 + 0.01 * np.mean((r[from_1hz] - mid) ** 2))
 
 
 def stage2_loss(x, base):
@@ -121,11 +122,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small populations (a smoke run)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--turning-only", action="store_true",
+                        help="keep the stored stage-1 values and redo stage 2")
     args = parser.parse_args()
     popsize, maxiter = (4, 3) if args.quick else (6, 14)
     start = time.perf_counter()
     best = None
-    for modulation in ("instantaneous", "cycle-average"):
+    if args.turning_only:
+        stored = {k: v for k, v in calibration().items()
+                  if not k.startswith("actuator.servo") and k != "options.passive_fin"}
+        stage1 = (stored, None)
+    else:
+        stage1 = None
+    for modulation in () if stage1 else ("instantaneous", "cycle-average"):
         for stops in (True, False):
             bounds = STAGE1_BOUNDS if stops else STAGE1_BOUNDS[:2] + [(0.0, 0.0)]
             res = differential_evolution(stage1_loss, bounds, args=(modulation, stops),
@@ -136,8 +145,11 @@ def main():
                   f"x={np.round(res.x, 4)}  ({time.perf_counter() - start:.0f} s)", flush=True)
             if best is None or res.fun < best[0]:
                 best = (res.fun, res.x, modulation, stops)
-    _, x1, modulation, stops = best
-    values = stage1_overrides(x1, modulation, stops)
+    if stage1:
+        values = stage1[0]
+    else:
+        _, x1, modulation, stops = best
+        values = stage1_overrides(x1, modulation, stops)
     v = speeds(values)
     print("straight speeds", dict(zip(STRAIGHT_FREQS, np.round(v, 4))))
     candidates = {}

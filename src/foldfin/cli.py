@@ -192,17 +192,9 @@ def _run_simulation(config: Config, show_progress: bool) -> Any:
     if not show_progress:
         return simulate(config, progress=False)
     from rich.console import Console
-    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-    console = Console(stderr=True)
-    if not console.is_terminal:  # no spinner frames in logs and pipes
-        return simulate(config, progress=False)
-    description = (f"simulating {config.run.duration:g} s, {config.drive.mode}, "
-                   f"{config.drive.frequency:g} Hz")
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
-                  console=console, transient=True) as progress:
-        progress.add_task(description, total=None)
-        return simulate(config, progress=False)
+    # a progress bar (simulated seconds, time left) on a terminal only: none in logs and pipes
+    return simulate(config, progress=Console(stderr=True).is_terminal)
 
 
 def _fail(message: str) -> typer.Exit:
@@ -239,7 +231,8 @@ def simulate_command(
              "file's].")] = None,
     mode: Annotated[str | None, typer.Option(
         "--mode", metavar="MODE",
-        help=f"Swimming mode (drive.mode): {', '.join(MODES)} \\[default: {_DEFAULT.drive.mode}].")] = None,
+        help=f"Swimming mode (drive.mode): {', '.join(MODES)} "
+             f"\\[default: {_DEFAULT.drive.mode}].")] = None,
     frequency: Annotated[str | None, typer.Option(
         "--frequency", metavar="HZ",
         help=f"Stroke frequency (drive.frequency), Hz \\[default: {_DEFAULT.drive.frequency:g}]."

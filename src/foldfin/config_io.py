@@ -37,7 +37,9 @@ _BARE_KEY_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxy
 # --------------------------------------------------------------------------- reading
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse the TOML file ``path``; a syntax error raises ValueError "PATH: malformed TOML: ..."."""
+    """Parse the TOML file ``path``.
+
+    A syntax error raises ValueError "PATH: malformed TOML: ..."."""
     path = Path(path)
     data = path.read_bytes()  # OSError (missing file, ...) propagates unchanged
     try:

@@ -240,10 +240,13 @@ def _emit(name, args, exprs, sym, assign):
     subs_par = {s: sp.Symbol(f"P[{i}]") for s, i in par_index.items()}
     replacements, reduced = sp.cse([e.xreplace(subs_par) for e in exprs],
                                    symbols=sp.numbered_symbols("x"), optimizations="basic")
-    lines = [f"@njit(cache=True, fastmath=False)", f"def {name}({args}):"]
+    lines = ["@njit(cache=True, fastmath=False)", f"def {name}({args}):"]
     lines += [f"    {s} = {_printer(e)}" for s, e in replacements]
     lines += [f"    {assign(i, _printer(e))}" for i, e in enumerate(reduced)]
     return "\n".join(lines)
+
+
+_STRIP_OUTPUTS = ("vn", "g0", "g1", "g2", "g3", "g4", "h", "nx", "ny", "nz")
 
 
 def generate_module() -> str:
@@ -278,8 +281,7 @@ def generate_module() -> str:
             ren = {theta: sp.Symbol("th"), thd: sp.Symbol("thd"), gamma: sp.Symbol("ga"),
                    gad: sp.Symbol("gad")}
             exprs = [sp.sympify(e).xreplace(ren) for e in exprs]
-            names = ["vn", "g0", "g1", "g2", "g3", "g4", "h", "nx", "ny", "nz"]
             body = _emit(f"strip_{side}{part}", "ell, th, ga, thd, gad, v_x, v_y, omega_z, P",
-                         exprs, sym, lambda k, code: f"{names[k]} = {code}")
-            blocks.append(body + "\n    return " + ", ".join(names) + "\n")
+                         exprs, sym, lambda k, code: f"{_STRIP_OUTPUTS[k]} = {code}")
+            blocks.append(body + "\n    return " + ", ".join(_STRIP_OUTPUTS) + "\n")
     return "\n\n".join(blocks)

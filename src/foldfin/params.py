@@ -65,7 +65,8 @@ class Body(_Validated):
     mass: float = 1.0410
     """m_b: mass of the body without the fins, kg (Table II)."""
     inertia_z: float = 0.0055
-    """J_b: body moment of inertia about its vertical axis through the centre of buoyancy, kg m^2."""
+    """J_b: body moment of inertia about the vertical axis through the centre of buoyancy,
+    kg m^2."""
     length: float = 0.4
     """Total body length BL, m (Section 2); used for BL/s and BL units."""
     semi_axis_a: float = 0.160
@@ -455,7 +456,7 @@ class Config:
                 raise ValueError(f"{section}: expected a table of fields, got {values!r}")
             current = getattr(self, section)
             names = {f.name: f for f in dataclasses.fields(current)}
-            for key, value in values.items():
+            for key in values:
                 if key not in names:
                     raise ValueError(f"unknown key {section}.{key}; known: {', '.join(names)}")
             coerced = {k: _coerce(type(current).__name__, k, names[k].type, v)

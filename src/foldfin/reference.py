@@ -24,7 +24,12 @@ import numpy as np
 from . import actuation, body_hydro, joints, morison
 from .layout import I_NU, N_STATE
 from .model import (
-    SOFT_SIGNS, initial_discrete, initial_state, pack, part_inertias, reference_angles,
+    SOFT_SIGNS,
+    initial_discrete,
+    initial_state,
+    pack,
+    part_inertias,
+    reference_angles,
 )
 from .params import Config
 

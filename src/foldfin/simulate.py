@@ -112,11 +112,12 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
 
 
 def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
-    name = STATE_NAMES[i_fail] if 0 <= i_fail < N_STATE else f"state[{i_fail}]"
-    last = Y[-1, i_fail] if len(Y) and 0 <= i_fail < N_STATE else float("nan")
     text = _STATUS_TEXT.get(status, f"solver status {status}")
-    return (f"{text} at t = {t_fail:.6g} s in channel {name!r} "
-            f"(last sampled value {last:.6g})")
+    if not 0 <= i_fail < N_STATE:
+        return f"{text} at t = {t_fail:.6g} s"
+    rows = np.flatnonzero(np.isfinite(Y[:, i_fail])) if len(Y) else []
+    last = f", last finite sample {Y[rows[-1], i_fail]:.6g}" if len(rows) else ""
+    return f"{text} at t = {t_fail:.6g} s in channel {STATE_NAMES[i_fail]!r}{last}"
 
 
 def _run_compiled(config, t_out, progress, chunks, y0):
@@ -167,10 +168,12 @@ class _progress_reporter:
 
     def __enter__(self):
         if self.progress is True:
+            from rich.console import Console
             from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
             self.bar = Progress(TextColumn("simulating"), BarColumn(),
                                 TextColumn("{task.completed:.1f}/{task.total:.1f} s"),
-                                TimeRemainingColumn(), transient=True)
+                                TimeRemainingColumn(), transient=True,
+                                console=Console(stderr=True))
             self.bar.__enter__()
             self.task = self.bar.add_task("sim", total=self.total)
             return lambda t: self.bar.update(self.task, completed=t)

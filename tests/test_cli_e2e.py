@@ -1,0 +1,66 @@
+"""The command line end to end, with the real simulator, as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+REQUIRED = ["mean_speed_m_s", "mean_speed_bl_s", "turning_radius_m", "turning_speed_m_s",
+            "input_power_w", "output_power_w", "mechanical_power_w", "cost_of_transport_j_kg_m",
+            "efficiency", "mechanical_efficiency", "strouhal", "hinge_sweep_deg",
+            "mean_hinge_deg", "max_fold_deg", "steady_from_s", "status"]
+
+
+def foldfin(*args):
+    return subprocess.run([sys.executable, "-m", "foldfin.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_simulate_json_turning():
+    out = foldfin("simulate", "--mode", "turn-left", "--frequency", "1.5", "--duration", "8",
+                  "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert all(k in data for k in REQUIRED)
+    assert data["status"] == "ok"
+    assert 0.05 < data["turning_radius_m"] < 2.0
+    assert data["mean_speed_m_s"] > 0
+
+
+def test_simulate_out_and_plot(tmp_path):
+    out = foldfin("simulate", "--duration", "6", "--out", str(tmp_path), "--plot")
+    assert out.returncode == 0, out.stderr
+    for name in ("timeseries.parquet", "timeseries.csv", "summary.json", "config.toml",
+                 "result.json", "run.png"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    again = foldfin("simulate", "--config", str(tmp_path / "config.toml"), "--json")
+    assert again.returncode == 0, again.stderr
+    first = json.loads((tmp_path / "summary.json").read_text())
+    assert json.loads(again.stdout)["mean_speed_m_s"] == first["mean_speed_m_s"]  # exact config
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--set", "body.mass=-1"], "Body.mass"),
+    (["--frequency", "0"], "frequency"),
+    (["--duration", "0.5"], "run.duration"),
+    (["--set", "drive.frequency=nan"], "nan"),
+    (["--set", "nosuch.key=1"], "nosuch"),
+])
+def test_bad_input_exits_2_with_one_line(args, needle):
+    out = foldfin("simulate", *args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_numerical_failure_names_time_channel_and_value():
+    """A joint 1e5 times too stiff for a fixed 0.5 ms step: RK4 blows up, never a silent NaN."""
+    out = foldfin("simulate", "--duration", "6", "--set", "joint.k_stiff=1e9", "--set",
+                  "solver.method=rk4", "--json")
+    assert out.returncode == 1
+    assert "non-finite" in out.stderr and "t = " in out.stderr, out.stderr
+    assert "channel '" in out.stderr and "last finite sample" in out.stderr
+    budget = foldfin("simulate", "--duration", "6", "--set", "solver.max_steps=50", "--json")
+    assert budget.returncode == 1 and "step budget" in budget.stderr
