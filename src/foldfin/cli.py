@@ -359,6 +359,16 @@ def presets_command() -> None:
     console.print(fins)
 
 
+def _register_commands() -> None:
+    """Commands that live in their own modules (each exposes ``register(app)``)."""
+    from .studies_cli import register as register_studies
+
+    register_studies(app)
+
+
+_register_commands()
+
+
 def main() -> None:
     """Entry point of the ``foldfin`` script."""
     app(prog_name="foldfin")

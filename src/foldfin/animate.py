@@ -1,0 +1,418 @@
+"""A top view of a run as an animation: ``foldfin animate``.
+
+:func:`render_frame` draws sample ``i`` of a :class:`~foldfin.result.Result` as an RGB array:
+the body outline (a 2-D ellipse of the spheroid's semi-axes plus a caudal fin out to the body
+length), both fins (hinge bar from the shaft to ``L_0 + L``, each panel as the top-view
+projection of its fold), the path swum so far, optional thrust arrows, and the time and speed.
+:func:`animate` writes the frames as a GIF (Pillow) or an MP4 (the ffmpeg that the
+``imageio-ffmpeg`` package ships).
+
+Geometry (body frame, ``x_B`` forward, ``y_B`` left; docs/model.md, A4-A6): shafts at
+``(a_1, +b_1)`` (left) and ``(a_1, -b_1)`` (right); span axis ``u = -(cos θ, sin θ)`` and hinge
+normal ``n_H = (sin θ, -cos θ)`` for both fins. Panel 1's chord direction is
+``e_1 = -sin γ_1 n_H + cos γ_1 e_z`` and panel 2's is ``-e_1(γ_2)``, so in top view a panel at
+span station ``l`` reaches ``-sin γ_1 d(l)`` (panel 1) or ``+sin γ_2 d(l)`` (panel 2) along
+``n_H`` from the hinge line: an open panel (γ = 0, standing vertical) is a line, a folded one
+(|γ| = 90°) its full trapezoid. A fin's thrust ``T_K`` acts along ``n_H`` (Eq. 12:
+``F_x = T_R sin θ_R + T_L sin θ_L``). This module draws; it holds no physics.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["COLOURS", "FinGeometry", "MP4Unavailable", "animate", "fin_polygons",
+           "frame_indices", "render_frame", "robot_polygons", "write_gif", "write_mp4"]
+
+COLOURS = {
+    "background": (236, 243, 249),
+    "grid": (212, 226, 240),
+    "path": (40, 110, 205),
+    "body": (125, 136, 150),
+    "body_edge": (45, 52, 62),
+    "hinge": (20, 20, 20),
+    "panel1": (242, 142, 43),   # above the hinge
+    "panel2": (38, 166, 154),   # below the hinge
+    "panel_edge": (60, 40, 20),
+    "thrust": (214, 39, 40),
+    "text": (15, 15, 15),
+    "text_box": (255, 255, 255),
+    "minimap": (250, 250, 250),
+}
+"""RGB colours of everything a frame draws (tests look for them)."""
+
+_ELLIPSE_POINTS = 72
+PANEL1_ALPHA = 170
+"""Opacity (of 255) of panel 1, drawn over panel 2."""
+
+
+class MP4Unavailable(RuntimeError):
+    """No ffmpeg from a Python package (imageio-ffmpeg) is available."""
+
+
+# --------------------------------------------------------------------------- geometry
+
+@dataclass(frozen=True)
+class FinGeometry:
+    """The dimensions a frame needs, from a :class:`~foldfin.params.Config` (m)."""
+
+    semi_axis_a: float
+    semi_axis_b: float
+    length: float
+    hinge_x: float
+    hinge_y: float
+    root_offset: float
+    span: float
+    root_chord: float
+    tip_chord: float
+
+    @classmethod
+    def from_config(cls, config: Any) -> FinGeometry:
+        return cls(config.body.semi_axis_a, config.body.semi_axis_b, config.body.length,
+                   config.body.hinge_x, config.body.hinge_y, config.hinge.root_offset,
+                   config.panel.span, config.panel.root_chord, config.panel.tip_chord)
+
+
+def fin_polygons(geom: FinGeometry, side: str, theta: float, gamma1: float,
+                 gamma2: float) -> dict[str, np.ndarray]:
+    """Body-frame outlines of one fin: ``hinge`` (2 points), ``panel1``, ``panel2`` (4 each),
+    and ``thrust_base`` (1 point) and ``n_H`` (the thrust direction), for ``side`` "L" or "R"."""
+    shaft = np.array([geom.hinge_x, geom.hinge_y if side == "L" else -geom.hinge_y])
+    u = -np.array([math.cos(theta), math.sin(theta)])
+    n_h = np.array([math.sin(theta), -math.cos(theta)])
+    root = shaft + geom.root_offset * u
+    tip = shaft + (geom.root_offset + geom.span) * u
+    out = {"hinge": np.array([shaft, tip]), "n_H": n_h,
+           "thrust_base": shaft + (geom.root_offset + geom.span / 2) * u}
+    for name, reach in (("panel1", -math.sin(gamma1)), ("panel2", math.sin(gamma2))):
+        out[name] = np.array([root, tip, tip + reach * geom.tip_chord * n_h,
+                              root + reach * geom.root_chord * n_h])
+    return out
+
+
+def robot_polygons(geom: FinGeometry, channels: dict[str, float]) -> dict[str, np.ndarray]:
+    """World-frame outlines of the robot in the pose ``channels`` (X, Y, psi, theta_*,
+    gamma_*): ``body``, ``tail``, and per fin ``L_hinge``, ``L_panel1``, ... ``R_panel2``,
+    ``L_thrust_base``, ``L_n_H`` (a direction, rotated only)."""
+    a, b = geom.semi_axis_a, geom.semi_axis_b
+    t = np.linspace(0.0, 2.0 * math.pi, _ELLIPSE_POINTS, endpoint=False)
+    body = np.column_stack([a * np.cos(t), b * np.sin(t)])
+    x_tail = a - geom.length  # the caudal fin reaches the body length behind the nose
+    half = 1.6 * b
+    notch = x_tail + 0.35 * (-0.85 * a - x_tail)  # the fork of the caudal fin
+    tail = np.array([[-0.85 * a, 0.0], [x_tail, half], [notch, 0.0], [x_tail, -half]])
+    shapes: dict[str, np.ndarray] = {"body": body, "tail": tail}
+    for side in ("L", "R"):
+        fin = fin_polygons(geom, side, channels[f"theta_{side}"], channels[f"gamma_{side}1"],
+                           channels[f"gamma_{side}2"])
+        for name, value in fin.items():
+            shapes[f"{side}_{name}"] = value
+    psi = channels["psi"]
+    rot = np.array([[math.cos(psi), -math.sin(psi)], [math.sin(psi), math.cos(psi)]])
+    origin = np.array([channels["X"], channels["Y"]])
+    world = {}
+    for name, pts in shapes.items():
+        if name.endswith("n_H"):
+            world[name] = rot @ pts
+        else:
+            world[name] = np.atleast_2d(pts) @ rot.T + origin
+    return world
+
+
+# --------------------------------------------------------------------------- drawing
+
+_POSE = ("X", "Y", "psi", "theta_L", "gamma_L1", "gamma_L2", "theta_R", "gamma_R1",
+         "gamma_R2")
+
+
+def _column(result: Any, name: str, default: float = 0.0) -> np.ndarray:
+    try:
+        return np.asarray(result[name], dtype=float)
+    except (KeyError, IndexError, TypeError, ValueError):
+        return np.full(len(result.time), default)
+
+
+def _font(size: int) -> Any:
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except (TypeError, OSError, ValueError):  # Pillow without FreeType
+        return ImageFont.load_default()
+
+
+@dataclass
+class _Frame:
+    """Pixel mapping of one frame: world (m) -> pixels (supersampled)."""
+
+    width: int
+    height: int
+    scale: float  # pixels per metre, supersampled
+    cx: float
+    cy: float
+
+    def px(self, pts: np.ndarray) -> list[tuple[float, float]]:
+        pts = np.atleast_2d(pts)
+        xs = (pts[:, 0] - self.cx) * self.scale + self.width / 2
+        ys = self.height / 2 - (pts[:, 1] - self.cy) * self.scale
+        return list(zip(xs.tolist(), ys.tolist()))
+
+
+def _thrust_scale(result: Any, length: float) -> float:
+    """Metres per newton so that the largest fin thrust of the run draws 0.3 body lengths."""
+    peak = 0.0
+    for name in ("thrust_L", "thrust_R"):
+        values = _column(result, name)
+        finite = values[np.isfinite(values)]
+        if finite.size:
+            peak = max(peak, float(np.max(np.abs(finite))))
+    return 0.3 * length / peak if peak > 0 else 0.0
+
+
+def render_frame(result: Any, i: int, *, width: int = 640, height: int = 480,
+                 scale: float | None = None, center: tuple[float, float] | None = None,
+                 thrust_arrows: bool = False, thrust_scale: float | None = None,
+                 path: bool = True, minimap: bool = True, text: bool = True,
+                 supersample: int = 2, title: str | None = None) -> np.ndarray:
+    """Sample ``i`` of ``result`` drawn from above, as an ``(height, width, 3)`` uint8 array.
+
+    ``scale``: pixels per metre (default: the body length spans 45 % of the width).
+    ``center``: world point (m) at the middle of the frame (default: the body origin at
+    sample ``i``, so the camera follows the robot). ``thrust_scale``: metres of arrow per
+    newton (default: the run's largest fin thrust draws 0.3 body lengths). The time and the
+    speed ``sqrt(v_x² + v_y²)`` at sample ``i`` are printed top left (``text``), the whole
+    path in a corner map (``minimap``). Pure: the same arguments give the same pixels.
+    """
+    from PIL import Image, ImageDraw
+
+    n = len(result.time)
+    if not 0 <= i < n:
+        raise IndexError(f"render_frame: sample {i} outside 0..{n - 1}")
+    if width < 64 or height < 64:
+        raise ValueError(f"render_frame: frame {width}x{height} is too small (min 64x64)")
+    geom = FinGeometry.from_config(result.config)
+    pose = {name: float(_column(result, name)[i]) for name in _POSE}
+    ss = max(1, int(supersample))
+    scale = (0.45 * width / geom.length) if scale is None else float(scale)
+    cx, cy = (pose["X"], pose["Y"]) if center is None else center
+    frame = _Frame(width * ss, height * ss, scale * ss, float(cx), float(cy))
+    image = Image.new("RGB", (frame.width, frame.height), COLOURS["background"])
+    draw = ImageDraw.Draw(image)
+
+    # ---- world grid, 0.1 m, so that the motion shows when the camera follows
+    step = 0.1
+    half_w, half_h = frame.width / 2 / frame.scale, frame.height / 2 / frame.scale
+    for gx in np.arange(math.floor((cx - half_w) / step), math.ceil((cx + half_w) / step) + 1):
+        (x0, _), = frame.px(np.array([gx * step, cy]))
+        draw.line([(x0, 0), (x0, frame.height)], fill=COLOURS["grid"], width=ss)
+    for gy in np.arange(math.floor((cy - half_h) / step), math.ceil((cy + half_h) / step) + 1):
+        (_, y0), = frame.px(np.array([cx, gy * step]))
+        draw.line([(0, y0), (frame.width, y0)], fill=COLOURS["grid"], width=ss)
+
+    # ---- the path behind the robot
+    xs, ys = _column(result, "X"), _column(result, "Y")
+    if path and i > 0:
+        trail = np.column_stack([xs[:i + 1], ys[:i + 1]])
+        trail = trail[np.all(np.isfinite(trail), axis=1)]
+        if len(trail) > 1:
+            stride = max(1, len(trail) // 1500)
+            pts = np.vstack([trail[::stride], trail[-1:]])
+            draw.line(frame.px(pts), fill=COLOURS["path"], width=2 * ss, joint="curve")
+
+    # ---- the robot
+    shapes = robot_polygons(geom, pose)
+    draw.polygon(frame.px(shapes["tail"]), fill=COLOURS["body"], outline=COLOURS["body_edge"],
+                 width=ss)
+    draw.polygon(frame.px(shapes["body"]), fill=COLOURS["body"], outline=COLOURS["body_edge"],
+                 width=ss)
+    blend = ImageDraw.Draw(image, "RGBA")
+    for side in ("L", "R"):
+        for panel, alpha in (("panel2", 255), ("panel1", PANEL1_ALPHA)):
+            # panel 2 (below) opaque, panel 1 (above) translucent: where both fold to the
+            # same side their projections coincide and the overlap shows in a mixed colour
+            blend.polygon(frame.px(shapes[f"{side}_{panel}"]), fill=(*COLOURS[panel], alpha),
+                          outline=COLOURS["panel_edge"], width=ss)
+        draw.line(frame.px(shapes[f"{side}_hinge"]), fill=COLOURS["hinge"], width=3 * ss)
+        (sx, sy), = frame.px(shapes[f"{side}_hinge"][0])
+        r = 3 * ss
+        draw.ellipse([sx - r, sy - r, sx + r, sy + r], fill=COLOURS["hinge"])
+    if thrust_arrows:
+        k = _thrust_scale(result, geom.length) if thrust_scale is None else float(thrust_scale)
+        for side in ("L", "R"):
+            force = float(_column(result, f"thrust_{side}")[i])
+            if not math.isfinite(force) or force == 0.0 or k == 0.0:
+                continue
+            base = shapes[f"{side}_thrust_base"][0]
+            end = base + force * k * shapes[f"{side}_n_H"]
+            _arrow(draw, frame.px(np.array([base, end])), COLOURS["thrust"], 3 * ss)
+
+    if ss > 1:
+        image = image.resize((width, height), Image.Resampling.BOX)
+    draw = ImageDraw.Draw(image)
+
+    if minimap:
+        _minimap(draw, xs, ys, i, width, height)
+    if text:
+        t = float(result.time[i])
+        vx, vy = float(_column(result, "v_x")[i]), float(_column(result, "v_y")[i])
+        speed = math.hypot(vx, vy)
+        lines = [f"t = {t:6.2f} s",
+                 f"v = {speed:.3f} m/s ({speed / geom.length:.2f} BL/s)"]
+        if title:
+            lines.insert(0, title)
+        font = _font(max(11, height // 32))
+        pad = 6
+        boxes = [draw.textbbox((0, 0), line, font=font) for line in lines]
+        line_h = max(b[3] - b[1] for b in boxes) + 4
+        box_w = max(b[2] - b[0] for b in boxes) + 2 * pad
+        draw.rectangle([4, 4, 4 + box_w, 4 + line_h * len(lines) + 2 * pad - 4],
+                       fill=COLOURS["text_box"], outline=COLOURS["body_edge"])
+        for k, line in enumerate(lines):
+            draw.text((4 + pad, 4 + pad + k * line_h), line, fill=COLOURS["text"], font=font)
+    return np.asarray(image, dtype=np.uint8)
+
+
+def _arrow(draw: Any, pts: list[tuple[float, float]], colour: tuple[int, int, int],
+           width: int) -> None:
+    (x0, y0), (x1, y1) = pts
+    draw.line([(x0, y0), (x1, y1)], fill=colour, width=width)
+    length = math.hypot(x1 - x0, y1 - y0)
+    if length < 1e-9:
+        return
+    ux, uy = (x1 - x0) / length, (y1 - y0) / length
+    head = min(4.0 * width, 0.5 * length)
+    left = (x1 - head * ux + 0.5 * head * uy, y1 - head * uy - 0.5 * head * ux)
+    right = (x1 - head * ux - 0.5 * head * uy, y1 - head * uy + 0.5 * head * ux)
+    draw.polygon([(x1, y1), left, right], fill=colour)
+
+
+def _minimap(draw: Any, xs: np.ndarray, ys: np.ndarray, i: int, width: int,
+             height: int) -> None:
+    ok = np.isfinite(xs) & np.isfinite(ys)
+    if not ok.any():
+        return
+    size = max(48, min(width, height) // 4)
+    x0, y0 = width - size - 6, height - size - 6
+    draw.rectangle([x0, y0, x0 + size, y0 + size], fill=COLOURS["minimap"],
+                   outline=COLOURS["body_edge"])
+    px, py = xs[ok], ys[ok]
+    span = max(float(np.ptp(px)), float(np.ptp(py)), 1e-3)
+    mx, my = (px.max() + px.min()) / 2, (py.max() + py.min()) / 2
+    k = (size - 10) / span
+
+    def to_px(x: np.ndarray, y: np.ndarray) -> list[tuple[float, float]]:
+        return list(zip((x0 + size / 2 + (x - mx) * k).tolist(),
+                        (y0 + size / 2 - (y - my) * k).tolist()))
+
+    stride = max(1, len(px) // 400)
+    draw.line(to_px(px[::stride], py[::stride]), fill=COLOURS["grid"], width=1)
+    upto = ok.copy()
+    upto[i + 1:] = False
+    if upto.sum() > 1:
+        draw.line(to_px(xs[upto][::stride], ys[upto][::stride]), fill=COLOURS["path"], width=1)
+    if ok[i]:
+        (cx, cy), = to_px(np.array([xs[i]]), np.array([ys[i]]))
+        draw.ellipse([cx - 3, cy - 3, cx + 3, cy + 3], fill=COLOURS["thrust"])
+
+
+# --------------------------------------------------------------------------- frames, files
+
+def frame_indices(time: Any, fps: float, speedup: float = 1.0) -> np.ndarray:
+    """Sample index of each frame: frame ``k`` shows simulated time ``k speedup / fps``
+    (the nearest sample), for every such time within the run."""
+    t = np.asarray(time, dtype=float)
+    if not (math.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps: must be > 0, got {fps!r}")
+    if not (math.isfinite(speedup) and speedup > 0):
+        raise ValueError(f"speedup: must be > 0, got {speedup!r}")
+    if t.size == 0:
+        raise ValueError("the run has no samples to animate")
+    duration = float(t[-1] - t[0])
+    n = int(math.floor(duration * fps / speedup + 1e-9)) + 1
+    targets = t[0] + np.arange(n) * speedup / fps
+    idx = np.clip(np.searchsorted(t, targets), 0, t.size - 1)
+    prev = np.clip(idx - 1, 0, t.size - 1)
+    closer = np.abs(t[prev] - targets) <= np.abs(t[idx] - targets)
+    return np.where(closer, prev, idx)
+
+
+def write_gif(frames: Iterable[np.ndarray], path: str | Path, fps: float) -> int:
+    """Write the RGB ``frames`` as a looping GIF at ``fps``; returns the number of frames."""
+    from PIL import Image
+
+    images = [Image.fromarray(f).quantize(colors=128, method=Image.Quantize.FASTOCTREE,
+                                          dither=Image.Dither.NONE) for f in frames]
+    if not images:
+        raise ValueError("no frames to write")
+    duration = max(10, int(round(1000.0 / fps / 10.0)) * 10)  # GIF counts hundredths
+    images[0].save(Path(path), save_all=True, append_images=images[1:], duration=duration,
+                   loop=0, optimize=False, disposal=1)
+    return len(images)
+
+
+def ffmpeg_exe() -> str:
+    """The ffmpeg executable of the ``imageio-ffmpeg`` package, else :class:`MP4Unavailable`."""
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise MP4Unavailable("MP4 needs an ffmpeg from the Python package imageio-ffmpeg "
+                             "(pip install imageio-ffmpeg); write a .gif instead") from None
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except Exception as exc:  # noqa: BLE001 - the package raises RuntimeError et al.
+        raise MP4Unavailable(f"imageio-ffmpeg found no ffmpeg executable ({exc}); write a .gif "
+                             "instead") from None
+
+
+def write_mp4(frames: Iterable[np.ndarray], path: str | Path, fps: float) -> int:
+    """Write the RGB ``frames`` as an H.264 MP4 through imageio-ffmpeg; returns the count."""
+    ffmpeg_exe()
+    import imageio_ffmpeg
+
+    iterator: Iterator[np.ndarray] = iter(frames)
+    try:
+        first = next(iterator)
+    except StopIteration:
+        raise ValueError("no frames to write") from None
+    height, width = first.shape[:2]
+    if width % 2 or height % 2:
+        raise ValueError(f"MP4 frames need an even width and height, got {width}x{height}")
+    writer = imageio_ffmpeg.write_frames(str(path), (width, height), fps=fps,
+                                         codec="libx264", pix_fmt_out="yuv420p",
+                                         macro_block_size=2, quality=7,
+                                         ffmpeg_log_level="error")
+    writer.send(None)
+    count = 0
+    try:
+        for frame in (first, *iterator):
+            writer.send(np.ascontiguousarray(frame))
+            count += 1
+    finally:
+        writer.close()
+    return count
+
+
+def animate(result: Any, path: str | Path, *, fps: float = 20.0, speedup: float = 1.0,
+            **render: Any) -> int:
+    """Write ``result`` as ``path`` (``.gif`` or ``.mp4``); returns the number of frames.
+
+    Frame ``k`` shows simulated time ``k speedup / fps``. ``render`` goes to
+    :func:`render_frame` (``width``, ``height``, ``thrust_arrows``, ...).
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"--out: {path.name}: the animation must be a .gif or an .mp4")
+    if suffix == ".mp4":
+        ffmpeg_exe()
+    indices = frame_indices(result.time, fps, speedup)
+    frames = (render_frame(result, int(i), **render) for i in indices)
+    if suffix == ".gif":
+        return write_gif(frames, path, fps)
+    return write_mp4(frames, path, fps)

@@ -1,0 +1,294 @@
+"""Tests of ``foldfin reproduce``: the comparison logic on synthetic runs, and a real run of
+the reduced plan (``--quick``) that must write every file, with the right tables and a
+self-contained report that carries the paper's numbers."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+import typer
+from typer.testing import CliRunner
+
+from foldfin import __version__, cli
+from foldfin import paper_values as pv
+from foldfin import reproduce as rp
+from foldfin.presets import get_config
+from foldfin.studies_cli import register
+
+
+def make_app() -> typer.Typer:
+    app = typer.Typer(cls=cli._Group, add_completion=False, pretty_exceptions_enable=False)
+
+    @app.callback()
+    def _root() -> None:
+        """test app"""
+
+    register(app)
+    return app
+
+
+def invoke(*args: str):
+    return CliRunner().invoke(make_app(), list(args), prog_name="foldfin")
+
+
+# --------------------------------------------------------------------------- plan
+
+def test_full_plan_shares_runs():
+    base = get_config("paper", "T2")
+    points = rp.plan_points(rp.FULL, base)
+    # 4 fins x 2 modes x 8 frequencies + 6 x 4 ratio cells, less the (1, 3) cell at 0.5 Hz
+    assert len(points) == 4 * 2 * 8 + 6 * 4 - 1
+    assert len(set(points)) == len(points)
+    assert rp.FULL.frequencies == (0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25)
+    tasks = rp.plan_tasks(rp.QUICK, "paper")
+    kept = [t["point"] for t in tasks if t["keep"]]
+    assert sorted(p.mode for p in kept) == ["straight", "turn-left"]
+    assert all(p.fin == "T2" and p.frequency == 0.75 for p in kept)
+
+
+def test_plan_validation():
+    with pytest.raises(ValueError, match="transient_frequency"):
+        rp.Plan(frequencies=(0.5, 1.0))
+    with pytest.raises(ValueError, match="T9"):
+        rp.Plan(fins=("T9",))
+
+
+# --------------------------------------------------------------------------- comparisons
+
+def synthetic_study() -> rp.Study:
+    """Runs of the full plan with made-up metrics whose comparison outcome is known."""
+    base = get_config("paper", "T2")
+    peak_speed = {"T1": 0.22, "T2": 0.231, "T3": 0.20, "T4": 0.15}
+    peak_f = {"T1": 0.75, "T2": 0.75, "T3": 1.0, "T4": 1.0}
+    outcomes = []
+    for point in rp.plan_points(rp.FULL, base):
+        f = point.frequency
+        speed = peak_speed[point.fin] - 0.02 * (f - peak_f[point.fin]) ** 2
+        metrics = {"status": "ok", "mean_speed_m_s": speed, "mean_speed_bl_s": speed / 0.4,
+                   "turning_radius_m": None, "turning_radius_bl": None,
+                   "turning_speed_m_s": None, "input_power_w": 0.06 + 0.02 * f,
+                   "cost_of_transport_j_kg_m": 0.40 + 0.1 * f,
+                   "cost_of_transport_j_kg_bl": (0.40 + 0.1 * f) * 0.4,
+                   "efficiency": 0.1 - 0.02 * f, "mechanical_efficiency": 0.1153 - 0.03 *
+                   (f - 0.5), "strouhal": 0.8 * f, "steady_from_s": 5.0,
+                   "hinge_sweep_deg": 120.0, "mean_hinge_deg": 80.0, "max_fold_deg": 70.0}
+        if point.mode != "straight":
+            turning = 0.147 - 0.02 * (f - 0.75) ** 2
+            radius = {"T1": 0.33, "T2": 0.33, "T3": 0.30, "T4": 0.29}[point.fin] - 0.04 * (
+                f - 0.5)
+            metrics.update(mean_speed_m_s=turning, turning_speed_m_s=turning,
+                           turning_radius_m=radius, turning_radius_bl=radius / 0.4)
+        if point.mode == "straight" and point.frequency == 0.5 and point.fin == "T2" and (
+                point.eps_t, point.eps_p) != (1.0, 3.0):
+            # Fig. 9's other cells are slower than the (1, 3) cell, the sweep's 0.5 Hz run
+            metrics["mean_speed_m_s"] = 0.1 + 0.01 * point.eps_t
+        outcomes.append({"point": point, "metrics": metrics, "run_status": "success",
+                         "wall_s": 0.1, "duration_s": 20.0})
+    return rp.Study(plan=rp.FULL, preset="paper", runs=rp.runs_table(outcomes),
+                    transients={}, base=base)
+
+
+def test_compare_on_synthetic_runs():
+    study = synthetic_study()
+    tables = rp.figure_tables(study)
+    found = {c.paper.key: c for c in rp.compare(study, tables)}
+    assert set(found) == {v.key for v in pv.PAPER_VALUES}
+    # T2 peaks at 0.231 m/s at 0.75 Hz, as the paper says
+    assert found["straight_speed_max"].rel_diff == pytest.approx(0.0, abs=1e-12)
+    assert found["straight_speed_075"].rel_diff == pytest.approx(0.0, abs=1e-12)
+    assert found["straight_speed_max_bl"].rel_diff == pytest.approx(0.231 / 0.4 / 0.58 - 1)
+    assert found["turning_speed_max"].rel_diff == pytest.approx(0.0, abs=1e-12)
+    assert found["straight_peak_frequency"].agrees is True
+    assert found["peak_band"].agrees is True
+    assert found["fig9_best_cell"].agrees is True
+    assert found["fig9_best_cell"].model == (1.0, 3.0)
+    assert found["fastest_fin"].model == "T2" and found["fastest_fin"].agrees
+    assert found["slowest_fin"].model == "T4" and found["slowest_fin"].agrees
+    assert found["stiff_fins_peak_later"].agrees is True
+    assert found["radius_falls_with_frequency"].agrees is True
+    assert found["stiff_fins_smaller_radius"].agrees is True
+    # radius 0.26-0.33 m lies inside the paper's 0.25-0.33 m
+    radius = found["turning_radius_range"]
+    assert radius.model == pytest.approx((0.33 - 0.04 * 1.75, 0.33))
+    assert radius.agrees is True
+    assert radius.rel_diff[0] == pytest.approx((0.26 - 0.25) / 0.25)
+    # input power reaches 0.105 W > 102 mW: the bound is broken by +2.9 %
+    power = found["input_power_max"]
+    assert power.model == pytest.approx(0.105) and power.agrees is False
+    assert power.rel_diff == pytest.approx(0.105 / 0.102 - 1)
+    # COT 0.45-0.625 J/kg/m: beyond 0.58 at the top
+    assert found["cot_range"].agrees is False
+    assert found["mechanical_efficiency_max"].rel_diff == pytest.approx(0.0, abs=1e-12)
+    assert found["efficiency_falls_with_frequency"].agrees is True
+    assert found["strouhal_075"].rel_diff == pytest.approx(0.6 / 0.5 - 1)
+    assert found["rel_error_straight_speed"].model is None
+    assert found["rel_error_straight_speed"].agrees is None
+
+
+def test_compare_reports_a_failed_cell_as_missing():
+    study = synthetic_study()
+    runs = study.runs
+    sel = (runs["fin"] == "T2") & (runs["mode"] == "straight") & (runs["frequency_hz"] == 0.75)
+    runs.loc[sel, ["mean_speed_m_s", "mean_speed_bl_s"]] = np.nan
+    runs.loc[sel, "status"] = "not-steady"
+    found = {c.paper.key: c for c in rp.compare(study)}
+    assert found["straight_speed_075"].model is None
+    assert found["straight_speed_075"].rel_text() == "—"
+    assert found["straight_speed_max"].model is not None  # from the other frequencies
+
+
+def test_format_rel():
+    assert rp.format_rel(0.0523) == "+5.2 %"
+    assert rp.format_rel((-0.1, 0.2)) == "-10.0 % / +20.0 %"
+    assert rp.format_rel(None) == "—"
+    assert rp.format_rel(math.nan) == "—"
+
+
+def test_parallel_map_matches_a_plain_loop():
+    tasks = rp.plan_tasks(rp.QUICK, "paper")[:2]
+    serial = rp.parallel_map(rp.run_point, tasks, workers=1)
+    parallel = rp.parallel_map(rp.run_point, tasks, workers=2)
+    for a, b in zip(serial, parallel):
+        assert a["point"] == b["point"]
+        assert a["metrics"] == b["metrics"]  # bitwise: the same numbers in every process
+
+
+# --------------------------------------------------------------------------- a real run
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    result = invoke("reproduce", "--quick", "--workers", "1", "--out", str(out))
+    assert result.exit_code == 0, (result.stdout, result.stderr)
+    return out, result
+
+
+def test_reproduce_writes_every_file(quick_run):
+    out, result = quick_run
+    missing = [p for p in rp.expected_files(out) if not p.is_file() or p.stat().st_size == 0]
+    assert missing == []
+    for png in (out / "figures").glob("*.png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for svg in (out / "figures").glob("*.svg"):
+        assert "<svg" in svg.read_text("utf-8")[:2000]
+    assert len(list((out / "figures").glob("*.png"))) == len(rp.FIGURE_IDS) == 15
+
+
+def test_reproduce_prints_the_table_and_the_time(quick_run):
+    _, result = quick_run
+    assert "model vs paper" in result.stdout
+    assert "0.231 m/s" in result.stdout
+    assert re.search(r"reproduce: 15 runs and 15 figures in [0-9.]+ s on 1 worker", result.stdout)
+
+
+def test_csv_shapes(quick_run):
+    out, _ = quick_run
+    data = out / "data"
+    plan = rp.QUICK
+    fig9 = pd.read_csv(data / "fig09_speed_vs_ratios.csv")
+    assert list(fig9.columns) == ["eps_t", "eps_p", "mean_speed_m_s", "mean_speed_bl_s",
+                                  "status"]
+    assert len(fig9) == len(plan.eps_t) * len(plan.eps_p)
+    assert set(fig9["eps_t"]) == set(plan.eps_t) and set(fig9["eps_p"]) == set(plan.eps_p)
+    fig10 = pd.read_csv(data / "fig10_straight_speed_fins.csv")
+    assert list(fig10.columns) == ["frequency_hz", "fin", "mean_speed_m_s", "mean_speed_bl_s",
+                                   "status"]
+    assert len(fig10) == len(plan.fins) * len(plan.frequencies)
+    assert np.allclose(fig10["mean_speed_bl_s"], fig10["mean_speed_m_s"] / 0.4,
+                       equal_nan=True)
+    fig12 = pd.read_csv(data / "fig12_turning_radius_fins.csv")
+    assert {"turning_radius_m", "turning_radius_bl"} <= set(fig12.columns)
+    runs = pd.read_csv(out / "runs.csv")
+    transient = runs[(runs["fin"] == "T2") & (runs["mode"] == "straight")
+                     & (runs["frequency_hz"] == 0.75) & (runs["eps_t"] == 1.0)
+                     & (runs["eps_p"] == 3.0)]
+    samples = int(round(transient["duration_s"].iloc[0] * get_config().run.sample_rate)) + 1
+    fig13 = pd.read_csv(data / "fig13_surge_straight.csv")
+    assert list(fig13.columns) == ["t_s", "v_x_m_s"] and len(fig13) == samples
+    fig15 = pd.read_csv(data / "fig15_panels_straight.csv")
+    assert list(fig15.columns) == ["t_s", "gamma_R2_deg", "gamma_R1_deg", "gamma_L2_deg",
+                                   "gamma_L1_deg"]  # the paper's panel order (a)-(d)
+    fig18 = pd.read_csv(data / "fig18_panels_turning.csv")
+    assert list(fig18.columns) == ["t_s", "gamma_R1_deg", "gamma_R2_deg", "gamma_L1_deg",
+                                   "gamma_L2_deg"]
+    for name in ("fig19_straight_speed_T2", "fig20_turning_speed_T2",
+                 "fig21_turning_radius_T2", "fig22_power_cot", "fig23_efficiency_strouhal"):
+        assert len(pd.read_csv(data / f"{name}.csv")) == len(plan.frequencies), name
+    fig22 = pd.read_csv(data / "fig22_power_cot.csv")
+    assert np.allclose(fig22["input_power_mw"], fig22["input_power_w"] * 1e3)
+    table4 = pd.read_csv(data / "table4_comparison.csv")
+    assert len(table4) == len(pv.TABLE_IV) + 1 and table4["source"].iloc[-1] == "model"
+    assert len(pd.read_csv(data / "table3_nrmse.csv")) == len(pv.TABLE_III)
+    comparison = pd.read_csv(out / "comparison.csv")
+    assert len(comparison) == len(pv.PAPER_VALUES)
+    runs = pd.read_csv(out / "runs.csv")
+    assert len(runs) == 15 and {"fin", "mode", "frequency_hz", "status", "wall_s"} <= set(
+        runs.columns)
+
+
+def test_html_is_self_contained_and_carries_the_papers_numbers(quick_run):
+    out, _ = quick_run
+    page = (out / "report.html").read_text("utf-8")
+    sources = re.findall(r"""\bsrc\s*=\s*["']([^"']*)""", page, flags=re.I)
+    assert len(sources) == len(rp.FIGURE_IDS)
+    assert all(s.startswith("data:image/png;base64,") for s in sources)
+    assert not re.search(r"<link\b|<script\b|@import|url\(", page, flags=re.I)
+    assert not re.search(r"""href\s*=\s*["'](?!#)""", page, flags=re.I)
+    for number in ("0.231 m/s (0.58 BL/s)", "0.147 m/s (0.37 BL/s)", "0.25-0.33 m",
+                   "0.63-0.83 BL", "&lt; 102 mW", "0.42-0.58 J/kg/m", "0.17-0.23 J/kg/BL",
+                   "11.53 %", "St = 0.5", "eps_T = 1, eps_P = 3", "0.0939", "0.0039",
+                   "Ref. [16]", "0.045 m/s", f"foldfin {__version__}", "[drive]"):
+        assert number in page, number
+
+
+def test_markdown_links_existing_figures(quick_run):
+    out, _ = quick_run
+    text = (out / "report.md").read_text("utf-8")
+    links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert len(links) == len(rp.FIGURE_IDS)
+    assert all((out / link).is_file() for link in links)
+    for number in ("0.231 m/s", "11.53 %", "0.42-0.58 J/kg/m", "rel. diff."):
+        assert number in text
+
+
+def test_manifest(quick_run):
+    out, _ = quick_run
+    manifest = json.loads((out / "manifest.json").read_text("utf-8"))
+    assert manifest["foldfin_version"] == __version__
+    assert manifest["preset"] == "paper" and manifest["plan"]["name"] == "quick"
+    assert manifest["n_runs"] == 15
+    assert manifest["timings_s"]["total_s"] > 0
+    assert set(manifest["figures"]) == set(rp.FIGURE_IDS)
+
+
+# --------------------------------------------------------------------------- bad input
+
+@pytest.mark.parametrize("args, needles", [
+    (["--preset", "nope"], ["--preset", "nope"]),
+    (["--workers", "0"], ["--workers"]),
+    (["--duration", "abc"], ["--duration", "abc"]),
+    (["--duration", "2"], ["too short"]),
+    (["--bogus"], ["--bogus"]),
+])
+def test_reproduce_bad_input_exits_2(tmp_path, monkeypatch, args, needles):
+    monkeypatch.setattr(rp, "run_study", lambda *a, **k: pytest.fail("ran"))
+    result = invoke("reproduce", "--quick", "--out", str(tmp_path / "o"), *args)
+    assert result.exit_code == 2, (result.stdout, result.stderr)
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    for needle in needles:
+        assert needle in lines[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_reproduce_out_is_a_file(tmp_path):
+    target = tmp_path / "file"
+    target.write_text("x")
+    result = invoke("reproduce", "--quick", "--out", str(target))
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: --out") and len(result.stderr.splitlines()) == 1
