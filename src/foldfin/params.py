@@ -54,6 +54,8 @@ class _Validated:
             elif f.type in ("float", "int"):
                 _check_number(owner, f.name, value, positive=f.name in self._positive,
                               nonnegative=f.name in self._nonnegative)
+                if f.type == "int" and not isinstance(value, int):
+                    raise ValueError(f"{owner}.{f.name}: expected an integer, got {value!r}")
             elif f.type == "bool" and not isinstance(value, bool):
                 raise ValueError(f"{owner}.{f.name}: expected true or false, got {value!r}")
 

@@ -1,0 +1,111 @@
+"""The ``foldfin sweep`` command; :func:`register` adds it to the ``foldfin`` app.
+
+``foldfin sweep SWEEP.toml [--out DIR] [--workers N] [--retry-failed] [--scheduler ADDRESS]``
+runs the sweep of ``SWEEP.toml`` (format: ``docs/sweeps.md``) into ``DIR`` (default: the
+file's stem, in the current directory): the store ``sweep.sqlite``, the canonical
+definition ``sweep.toml``, and ``results.csv``, ``results.parquet``, ``results.nc``.
+Rerunning resumes. Exit status: 0 when every point ran (``ok`` or ``not-steady``), 1 when
+a point failed, 2 on bad input (one ``error: ...`` line on stderr, before any run starts).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+__all__ = ["STORE_NAME", "register", "sweep_command"]
+
+STORE_NAME = "sweep.sqlite"
+"""File name of the store inside ``--out``."""
+
+
+def sweep_command(
+    sweep_file: Annotated[Path, typer.Argument(
+        metavar="SWEEP.toml", help="The sweep definition (see docs/sweeps.md).")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", metavar="DIR",
+        help="Output directory: sweep.sqlite (the store), sweep.toml, results.csv, "
+             "results.parquet, results.nc \\[default: ./<SWEEP file stem>].")] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", metavar="N", min=1,
+        help="Local worker processes \\[default: every available core].")] = None,
+    retry_failed: Annotated[bool, typer.Option(
+        "--retry-failed", help="Rerun the points recorded as failed.")] = False,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", metavar="ADDRESS",
+        help="Run the points on this dask.distributed scheduler (e.g. tcp://host:8786).")
+    ] = None,
+    no_progress: Annotated[bool, typer.Option(
+        "--no-progress", help="Do not draw the progress bar.")] = False,
+) -> None:
+    """Run a sweep (a grid or a list of points), resuming from its store."""
+    from . import cli
+    from .sweep_run import run_sweep
+    from .sweep_spec import Sweep
+    from .sweep_store import SweepStore
+
+    # ---- everything that can be refused is checked before any run
+    try:
+        sweep = Sweep.from_toml(sweep_file)
+        out = out if out is not None else Path(sweep_file.stem)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out: {out} exists and is not a directory")
+        out.mkdir(parents=True, exist_ok=True)
+        store = out / STORE_NAME
+        SweepStore(store, sweep).close()  # refuses a store of another definition
+        if scheduler is not None:
+            from .sweep_dask import _distributed
+
+            _distributed()
+    except (ValueError, ImportError) as exc:
+        raise cli._fail(str(exc)) from None
+    except OSError as exc:
+        raise cli._fail(cli._os_message(exc)) from None
+
+    try:
+        (out / "sweep.toml").write_text(sweep.to_toml(), encoding="utf-8")
+        result = run_sweep(sweep, store, workers=workers, retry_failed=retry_failed,
+                           progress=not no_progress, scheduler=scheduler)
+    except OSError as exc:  # an unreachable scheduler: nothing ran
+        raise cli._fail(cli._os_message(exc)) from None
+    except RuntimeError as exc:
+        cli._error(str(exc))
+        raise typer.Exit(cli.EXIT_FAILED) from None
+    formats = ["csv", "parquet"]
+    if importlib.util.find_spec("xarray") is not None:
+        formats.append("netcdf")
+    else:
+        sys.stderr.write("warning: xarray is not installed: no results.nc "
+                         "(pip install xarray)\n")
+    try:
+        written = result.export(out, formats=formats)
+    except OSError as exc:
+        cli._error(f"cannot write outputs: {cli._os_message(exc)}")
+        raise typer.Exit(cli.EXIT_FAILED) from None
+
+    from rich.console import Console
+
+    console = Console()
+    statuses = result.table["status"].value_counts().to_dict()
+    console.print(
+        f"{sweep.name}: {len(sweep)} points; ran {result.n_computed} in "
+        f"{result.elapsed_s:.1f} s ({result.runs_per_s:.1f} runs/s), {result.n_skipped} "
+        f"already done; " + ", ".join(f"{n} {s}" for s, n in sorted(statuses.items())),
+        highlight=False)
+    for path in [store, out / "sweep.toml", *written]:
+        console.print(f"wrote {path}", highlight=False)
+    if result.n_failed:
+        cli._error(f"{result.n_failed} point(s) failed (see the message column); rerun with "
+                   "--retry-failed to retry them")
+        raise typer.Exit(cli.EXIT_FAILED)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``foldfin sweep`` to ``app`` (once; a second call does nothing)."""
+    if any(c.name == "sweep" for c in app.registered_commands):
+        return
+    app.command("sweep")(sweep_command)

@@ -1,0 +1,114 @@
+"""Running a sweep's points on an existing Dask cluster (``dask.distributed``, optional).
+
+Each point is one task, :func:`foldfin.sweep_worker.run_point` of the point's configuration
+dict, submitted with ``pure=True`` under a key derived from that configuration alone
+(``foldfin-point-<sha256>``): the task is idempotent, so the scheduler may rerun it on
+another worker when one is lost, and two clients asking for the same configuration share one
+computation. Results come back to the submitting process as they complete
+(``distributed.as_completed``) and are written there to the store, so a lost worker or a
+restarted client loses nothing that was recorded. The workers need foldfin installed.
+
+Install with ``pip install "dask[distributed]"``; without it, asking for a scheduler raises
+ImportError with that advice.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+from .sweep_spec import Point, canonical_json
+from .sweep_worker import Outcome, run_point
+
+__all__ = ["WINDOW", "dask_outcomes", "task_key"]
+
+WINDOW = 1000
+"""Most tasks in flight at once (the rest are submitted as those complete)."""
+
+
+def _distributed() -> Any:
+    try:
+        import distributed
+    except ImportError:
+        raise ImportError('running a sweep on a Dask scheduler needs dask.distributed: '
+                          'pip install "dask[distributed]"') from None
+    return distributed
+
+
+def task_key(config: dict[str, Any]) -> str:
+    """The Dask key of the task of ``config``: a hash of its canonical JSON."""
+    return "foldfin-point-" + hashlib.sha256(canonical_json(config).encode()).hexdigest()[:40]
+
+
+def dask_outcomes(points: Sequence[Point], scheduler: Any, *, timeout: float | None = None
+                  ) -> Iterator[tuple[Point, Outcome]]:
+    """Run ``points`` on ``scheduler`` (an address, or a ``distributed.Client``).
+
+    Connects before returning (an unreachable address raises OSError after ``timeout`` s,
+    default: dask's ``distributed.comm.timeouts.connect``, 30 s unless configured); yields ``(point,
+    outcome)`` as the tasks complete. A task that errors in Dask itself (e.g. its workers
+    kept dying: ``KilledWorker``) yields a failed outcome with the error as its message; any
+    other error of the cluster (a lost scheduler) raises RuntimeError, and the sweep resumes
+    from its store when rerun.
+    """
+    distributed = _distributed()
+    own = not isinstance(scheduler, distributed.Client)
+    if own:
+        if timeout is None:
+            import dask
+
+            timeout = dask.config.get("distributed.comm.timeouts.connect")
+        try:
+            client = distributed.Client(scheduler, timeout=timeout, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise OSError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler "
+                          f"({type(exc).__name__}: {exc})") from None
+    else:
+        client = scheduler
+    return _results(distributed, client, own, list(points))
+
+
+def _results(distributed: Any, client: Any, own: bool, points: list[Point]
+             ) -> Iterator[tuple[Point, Outcome]]:
+    todo = iter(points)
+    futures: dict[Any, Point] = {}
+
+    def submit(n: int) -> list[Any]:
+        new = []
+        for point in todo:
+            config = point.config().to_dict()
+            future = client.submit(run_point, config, key=task_key(config), pure=True)
+            futures[future] = point
+            new.append(future)
+            if len(new) >= n:
+                break
+        return new
+
+    try:
+        first = submit(WINDOW)
+        if not first:
+            return
+        completed = distributed.as_completed(first, loop=client.loop)
+        for future in completed:
+            point = futures.pop(future)
+            try:
+                outcome = future.result()
+            except distributed.KilledWorker as exc:  # the point kept killing its workers
+                outcome = {"status": "failed", "metrics": None, "wall_s": None,
+                           "worker": None,
+                           "message": f"dask: {type(exc).__name__}: "
+                                      f"{' '.join(str(exc).split())}"}
+            except Exception as exc:  # noqa: BLE001 - the cluster failed, not the point
+                raise RuntimeError(
+                    f"dask: {type(exc).__name__}: {' '.join(str(exc).split())}; the results "
+                    "recorded so far are kept: rerun the sweep to resume") from None
+            future.release()
+            yield point, outcome
+            for new in submit(1):
+                completed.add(new)
+    finally:
+        for future in futures:
+            future.cancel()
+        if own:
+            client.close()

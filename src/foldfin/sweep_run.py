@@ -1,0 +1,218 @@
+"""Running a sweep: :func:`run_sweep`, its :class:`SweepResult`, the progress bar.
+
+:func:`run_sweep` validates the sweep, opens (or creates) its store, and runs every point the
+store does not hold yet, on a local process pool (:mod:`foldfin.sweep_worker`) or on a Dask
+cluster (:mod:`foldfin.sweep_dask`); the submitting process records each result in the store
+as it arrives, one transaction each, so a sweep killed at any moment resumes where it
+stopped. The task, :func:`foldfin.sweep_worker.run_point`, is a pure function of the point's
+configuration: the same configuration gives bitwise the same metrics in any process.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Self
+
+from .sweep_spec import Point, Sweep
+from .sweep_store import SweepStore
+from .sweep_worker import Outcome, default_workers, pool_outcomes
+
+__all__ = ["SweepProgress", "SweepResult", "load_results", "run_sweep"]
+
+# --------------------------------------------------------------------------- progress
+
+class SweepProgress:
+    """A rich progress bar: done/total, failed, rate (runs/s), elapsed, time left.
+
+    Drawn only when ``enabled`` and the console is a terminal; otherwise every call is a
+    no-op.
+    """
+
+    def __init__(self, total: int, *, skipped: int = 0, enabled: bool = True,
+                 console: Any = None) -> None:
+        self.total, self.done, self.failed = total, 0, 0
+        self.start = time.perf_counter()
+        self._bar = None
+        if not enabled or total == 0:
+            return
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        console = console or Console(stderr=True)
+        if not console.is_terminal:
+            return
+        label = "sweep" + (f" ({skipped} done before)" if skipped else "")
+        self._bar = Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(),
+                             TextColumn("failed {task.fields[failed]}"),
+                             TextColumn("{task.fields[rate]} runs/s"), TimeElapsedColumn(),
+                             TextColumn("left"), TimeRemainingColumn(),
+                             console=console, transient=False)
+        self._task = self._bar.add_task("sweep", total=total, failed=0, rate="-")
+
+    def __enter__(self) -> Self:
+        if self._bar is not None:
+            self._bar.start()
+        return self
+
+    def advance(self, status: str) -> None:
+        """Count one finished point of status ``status``."""
+        self.done += 1
+        self.failed += status == "failed"
+        if self._bar is not None:
+            elapsed = time.perf_counter() - self.start
+            rate = f"{self.done / elapsed:.1f}" if elapsed > 0 else "-"
+            self._bar.update(self._task, advance=1, failed=self.failed, rate=rate)
+
+    def __exit__(self, *exc: object) -> None:
+        if self._bar is not None:
+            self._bar.stop()
+
+
+# --------------------------------------------------------------------------- the result
+
+@dataclass
+class SweepResult:
+    """The outcome of :func:`run_sweep`: the sweep's table and what this invocation did.
+
+    ``table`` is tidy: one row per recorded point (``point``, the swept keys, ``status``,
+    ``message``, every metric, ``wall_s``, ``attempts``), in point order; it is read back
+    from the store, so a resumed sweep's table equals an uninterrupted one's.
+    """
+
+    sweep: Sweep
+    table: Any
+    """pandas.DataFrame (see :func:`foldfin.sweep_table.tidy_table`)."""
+    store_path: Path | None
+    n_pending: int
+    """Points this invocation set out to run."""
+    n_computed: int
+    """Points this invocation ran and recorded."""
+    n_skipped: int
+    """Points already in the store (not rerun)."""
+    elapsed_s: float
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_failed(self) -> int:
+        """Points of the table whose status is ``failed``."""
+        return int((self.table["status"] == "failed").sum())
+
+    @property
+    def runs_per_s(self) -> float:
+        """Computed points per second of this invocation's wall time."""
+        return self.n_computed / self.elapsed_s if self.elapsed_s > 0 else float("nan")
+
+    def to_xarray(self) -> Any:
+        """The table as an ``xarray.Dataset`` (see :func:`foldfin.sweep_table.to_xarray`)."""
+        from .sweep_table import to_xarray
+
+        return to_xarray(self.sweep, self.table)
+
+    def export(self, directory: str | Path, formats: Sequence[str] = ("csv", "parquet",
+                                                                      "netcdf"),
+               stem: str = "results") -> list[Path]:
+        """Write ``stem.csv`` / ``.parquet`` / ``.nc`` into ``directory``; returns the paths."""
+        from .sweep_table import export
+
+        return export(self.sweep, self.table, directory, formats=formats, stem=stem)
+
+
+# --------------------------------------------------------------------------- run_sweep
+
+def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | None = None, *,
+              workers: int | None = None, retry_failed: bool = False, progress: bool = True,
+              scheduler: Any = None,
+              on_result: Callable[[Point, Outcome], None] | None = None) -> SweepResult:
+    """Run every point of ``sweep`` that ``store`` does not hold yet; return the table.
+
+    Parameters
+    ----------
+    sweep:
+        A :class:`~foldfin.sweep_spec.Sweep`, its document form, or a TOML file path.
+    store:
+        The SQLite file (created if absent; ``None``: in memory, nothing persists). A store
+        written by a different sweep definition raises ValueError before anything runs.
+    workers:
+        Local processes (default: every core this process may use; 1 runs in this process).
+        Ignored with ``scheduler``.
+    retry_failed:
+        Rerun the points recorded as failed (otherwise they are kept as they are).
+    progress:
+        Show a progress bar on stderr (only when it is a terminal).
+    scheduler:
+        A Dask scheduler address or a ``distributed.Client``: run the points there
+        (:mod:`foldfin.sweep_dask`); results are still written here, by this process.
+    on_result:
+        Called as ``on_result(point, outcome)`` after each result is committed.
+    """
+    sweep = Sweep.coerce(sweep)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
+    start = time.perf_counter()
+    store_path = Path(store) if store is not None else None
+    with SweepStore(store_path, sweep, exclusive=True) as db:
+        pending = db.pending(retry_failed)
+        n_skipped = len(sweep) - len(pending)
+        use = workers or default_workers()
+        label = None if scheduler is None else _scheduler_label(scheduler)
+        run_id = db.begin_run(workers=None if scheduler is not None else use,
+                              scheduler=label, retry_failed=retry_failed,
+                              n_pending=len(pending))
+        if scheduler is not None:
+            from .sweep_dask import dask_outcomes
+
+            outcomes: Iterator[tuple[Point, Outcome]] = dask_outcomes(pending, scheduler)
+        else:
+            lock = () if db.lock_fd is None else (db.lock_fd,)
+            outcomes = pool_outcomes(pending, use, inherited_fds=lock)
+        n_computed = 0
+        with SweepProgress(len(pending), skipped=n_skipped, enabled=progress) as bar:
+            try:
+                for point, outcome in outcomes:
+                    db.record(point, outcome, run_id)
+                    n_computed += 1
+                    bar.advance(outcome["status"])
+                    if on_result is not None:
+                        on_result(point, outcome)
+            finally:
+                close = getattr(outcomes, "close", None)
+                if close is not None:
+                    close()
+        db.end_run(run_id)
+        from .sweep_table import tidy_table
+
+        table = tidy_table(sweep, *db.rows())
+    return SweepResult(sweep=sweep, table=table, store_path=store_path,
+                       n_pending=len(pending), n_computed=n_computed, n_skipped=n_skipped,
+                       elapsed_s=time.perf_counter() - start,
+                       stats={"run_id": run_id, "workers": use, "scheduler": label})
+
+
+def _scheduler_label(scheduler: Any) -> str:
+    if isinstance(scheduler, str):
+        return scheduler
+    return str(getattr(scheduler, "scheduler_info", dict)().get("address", scheduler))
+
+
+def load_results(store: str | Path) -> SweepResult:
+    """The :class:`SweepResult` of the store file ``store`` (nothing is run)."""
+    from .sweep_store import read_definition
+    from .sweep_table import tidy_table
+
+    definition, _ = read_definition(store)
+    sweep = Sweep.from_dict(definition, source=str(store))
+    with SweepStore(store, sweep) as db:
+        table = tidy_table(sweep, *db.rows())
+    return SweepResult(sweep=sweep, table=table, store_path=Path(store), n_pending=0,
+                       n_computed=0, n_skipped=len(table), elapsed_s=0.0)

@@ -1,0 +1,425 @@
+"""The definition of a sweep: a base configuration and a grid or a list of points over it.
+
+A :class:`Sweep` is immutable and validated as a whole when it is built: every value is
+checked against its configuration field, every point's :class:`~foldfin.params.Config` is
+built and its duration checked, so that a bad definition raises one-line ValueError before
+any run starts. Its :attr:`Sweep.definition_hash` (SHA-256 of the canonical JSON of what
+determines the results: base, fixed overrides, grid or points, never the name) identifies
+the store it writes (:mod:`foldfin.sweep_store`).
+
+TOML form (``docs/sweeps.md``)::
+
+    name = "frequency-by-fin"   # optional label
+    preset = "paper"            # base preset (default "paper")
+    fin = "T2"                  # base fin type (default "T2")
+
+    [fixed]                     # overrides applied to every point
+    run.duration = 20.0
+
+    [grid]                      # cartesian product; the first key varies slowest
+    fin = ["T1", "T2", "T3", "T4"]
+    drive.frequency = [0.5, 1.0, 1.5]
+
+or, instead of ``[grid]``, an explicit list of points::
+
+    [[points]]
+    fin = "T1"
+    drive.frequency = 0.5
+
+Swept keys are any ``section.field`` of the configuration and the pseudo-keys ``preset``
+and ``fin``. A point's configuration is ``get_config(preset, fin)``, then ``[fixed]``, then
+the point's own overrides.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+from .config_io import check_key, read_toml, toml_key, toml_string, toml_value
+from .params import Config
+from .presets import FIN_TYPES, PRESETS, get_config
+
+__all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
+
+FORMAT_VERSION = 1
+"""Version of the definition format; part of the hash."""
+
+PSEUDO_KEYS = ("preset", "fin")
+"""Swept keys that choose the base configuration rather than override a field."""
+
+_TOP_LEVEL = ("name", "description", "preset", "fin", "fixed", "grid", "points")
+
+
+def canonical_json(data: Any) -> str:
+    """Canonical JSON: sorted keys, no spaces, floats as ``repr`` (bitwise round trip)."""
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False,
+                      ensure_ascii=True)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of a sweep.
+
+    ``values`` holds the effective value of every swept key at this point (for a list of
+    points, a key the point does not set takes its value from the base); ``key`` is their
+    canonical JSON, the point's identity in a store.
+    """
+
+    index: int
+    """Position in the sweep (grid: C order, first key slowest)."""
+    values: dict[str, Any]
+    """Swept key -> value at this point."""
+    preset: str
+    fin: str
+    overrides: dict[str, Any]
+    """Every ``section.field`` override on top of ``get_config(preset, fin)`` (fixed, then
+    the point's)."""
+
+    @property
+    def key(self) -> str:
+        """Canonical JSON of :attr:`values`."""
+        return canonical_json(self.values)
+
+    def config(self) -> Config:
+        """The configuration of this point."""
+        return _base_config(self.preset, self.fin).with_overrides(self.overrides)
+
+
+class Sweep:
+    """A sweep: ``grid`` (a cartesian product) or ``points`` (an explicit list) over a base.
+
+    Parameters
+    ----------
+    grid:
+        ``{key: values}``; keys are ``section.field`` (or nested ``{section: {field:
+        values}}``) or ``preset`` / ``fin``; the first key varies slowest.
+    points:
+        A list of ``{key: value}`` mappings (flat or nested, as ``grid``).
+    preset, fin:
+        The base (:func:`foldfin.presets.get_config`).
+    fixed:
+        ``{section.field: value}`` overrides applied to every point.
+    name, description:
+        Labels; not part of :attr:`definition_hash`.
+
+    Give exactly one of ``grid`` and ``points``. Every problem (unknown key, empty grid,
+    a value of the wrong type, a point whose configuration is invalid or too short to reach
+    a steady cycle, duplicate points) raises ValueError with one line naming it.
+
+    >>> sweep = Sweep(grid={"fin": ["T1", "T2"], "drive.frequency": [0.5, 1.0]},
+    ...               fixed={"run.duration": 20.0})
+    >>> len(sweep), sweep.keys, sweep.shape
+    (4, ('fin', 'drive.frequency'), (2, 2))
+    """
+
+    def __init__(self, grid: Mapping[str, Any] | None = None, *,
+                 points: Iterable[Mapping[str, Any]] | None = None, preset: str = "paper",
+                 fin: str = "T2", fixed: Mapping[str, Any] | None = None,
+                 name: str = "sweep", description: str = "", source: str = "sweep") -> None:
+        self._source = source
+        if not isinstance(name, str) or not isinstance(description, str):
+            raise self._error(f"name and description must be strings, got {name!r}, "
+                              f"{description!r}")
+        self.name, self.description = name, description
+        self.preset = self._pseudo("preset", preset)
+        self.fin = self._pseudo("fin", fin)
+        self.fixed = self._fixed(fixed or {})
+        if (grid is None) == (points is None):
+            raise self._error("give exactly one of a grid and a list of points")
+        self.kind = "grid" if grid is not None else "points"
+        if grid is not None:
+            self.grid: dict[str, tuple[Any, ...]] | None = self._grid(grid)
+            self._points_in: tuple[dict[str, Any], ...] | None = None
+            self.keys: tuple[str, ...] = tuple(self.grid)
+        else:
+            self.grid = None
+            self._points_in = self._point_list(points)
+            self.keys = tuple(dict.fromkeys(k for p in self._points_in for k in p))
+        self.points: tuple[Point, ...] = self._build_points()
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "sweep") -> Sweep:
+        """A sweep from its document form (the parsed TOML, or :meth:`to_dict`)."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"{source}: expected a table, got {data!r}")  # noqa: TRY004
+        unknown = [k for k in data if k not in _TOP_LEVEL]
+        if unknown:
+            raise ValueError(f"{source}: unknown top-level key {unknown[0]!r}; known: "
+                             f"{', '.join(_TOP_LEVEL)}")
+        kwargs = {k: data[k] for k in ("name", "description", "preset", "fin", "fixed",
+                                       "points") if k in data}
+        return cls(data.get("grid"), source=source, **kwargs)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Sweep:
+        """A sweep from the TOML file ``path``; errors name the file (OSError propagates)."""
+        return cls.from_dict(read_toml(path), source=str(path))
+
+    @classmethod
+    def coerce(cls, sweep: Sweep | Mapping[str, Any] | str | Path) -> Sweep:
+        """``sweep`` itself, or the sweep of a document or of a TOML file path."""
+        if isinstance(sweep, Sweep):
+            return sweep
+        if isinstance(sweep, Mapping):
+            return cls.from_dict(sweep)
+        return cls.from_toml(sweep)
+
+    # ------------------------------------------------------------------ views
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def __repr__(self) -> str:
+        return (f"Sweep({self.name!r}, {self.kind}, keys={list(self.keys)}, "
+                f"points={len(self)}, hash={self.definition_hash[:12]})")
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sweep) and other.definition_hash == self.definition_hash
+
+    def __hash__(self) -> int:
+        return hash(self.definition_hash)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Grid: the number of values of each key; points: ``(len(points),)``."""
+        if self.grid is not None:
+            return tuple(len(v) for v in self.grid.values())
+        return (len(self.points),)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The document form (JSON- and TOML-ready); ``Sweep.from_dict`` inverts it."""
+        doc: dict[str, Any] = {"name": self.name}
+        if self.description:
+            doc["description"] = self.description
+        doc.update(preset=self.preset, fin=self.fin, fixed=dict(self.fixed))
+        if self.grid is not None:
+            doc["grid"] = {k: list(v) for k, v in self.grid.items()}
+        else:
+            doc["points"] = [dict(p) for p in self._points_in or ()]
+        return doc
+
+    def to_toml(self) -> str:
+        """TOML text of :meth:`to_dict` (floats via ``repr``: a bitwise round trip)."""
+        lines = [f"name = {toml_string(self.name)}"]
+        if self.description:
+            lines.append(f"description = {toml_string(self.description)}")
+        lines += [f"preset = {toml_string(self.preset)}", f"fin = {toml_string(self.fin)}",
+                  "", "[fixed]"]
+        lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in self.fixed.items()]
+        if self.grid is not None:
+            lines += ["", "[grid]"]
+            lines += [f"{toml_key(k)} = [{', '.join(toml_value(x) for x in v)}]"
+                      for k, v in self.grid.items()]
+        else:
+            for point in self._points_in or ():
+                lines += ["", "[[points]]"]
+                lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in point.items()]
+        return "\n".join(lines) + "\n"
+
+    @cached_property
+    def definition_hash(self) -> str:
+        """SHA-256 (hex) of the canonical JSON of everything that determines the results."""
+        body: dict[str, Any] = {"format": FORMAT_VERSION, "preset": self.preset,
+                                "fin": self.fin, "fixed": self.fixed}
+        if self.grid is not None:
+            body["grid"] = [[k, list(v)] for k, v in self.grid.items()]
+        else:
+            body["points"] = list(self._points_in or ())
+        return hashlib.sha256(canonical_json(body).encode()).hexdigest()
+
+    # ------------------------------------------------------------------ validation
+    def _error(self, message: str) -> ValueError:
+        return ValueError(f"{self._source}: {' '.join(str(message).split())}")
+
+    def _pseudo(self, key: str, value: Any, where: str = "") -> str:
+        known = PRESETS if key == "preset" else tuple(FIN_TYPES)
+        if value not in known:
+            what = "preset" if key == "preset" else "fin type"
+            raise self._error(f"{where}{key}: unknown {what} {value!r}; known: "
+                              f"{', '.join(known)}")
+        return value
+
+    def _check_key(self, key: str, where: str) -> None:
+        if key in PSEUDO_KEYS:
+            return
+        try:
+            check_key(key)
+        except ValueError as exc:
+            raise self._error(f"{where}{exc}") from None
+
+    def _value(self, key: str, value: Any, where: str) -> Any:
+        """``value`` normalised to the type of field ``key`` (checked alone on the base)."""
+        value = _plain(value)
+        if key in PSEUDO_KEYS:
+            return self._pseudo(key, value, where)
+        value = _normalise(key, value)
+        if _FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
+                                               or not isinstance(value, int)):
+            raise self._error(f"{where}{key} = {_show(value)}: expected an integer")
+        try:
+            _base_config(self.preset, self.fin).with_overrides({key: value})
+        except ValueError as exc:
+            raise self._error(f"{where}{key} = {_show(value)}: {exc}") from None
+        return value
+
+    def _fixed(self, fixed: Any) -> dict[str, Any]:
+        flat = self._flat(fixed, "fixed")
+        out = {}
+        for key, value in flat.items():
+            if key in PSEUDO_KEYS:
+                raise self._error(f"fixed: {key}: set the base {key} at the top level")
+            self._check_key(key, "fixed: ")
+            out[key] = self._value(key, value, "fixed: ")
+        return out
+
+    def _grid(self, grid: Any) -> dict[str, tuple[Any, ...]]:
+        flat = self._flat(grid, "grid")
+        if not flat:
+            raise self._error("grid: empty grid: give at least one key with values")
+        out = {}
+        for key, values in flat.items():
+            self._check_key(key, "grid: ")
+            if key in self.fixed:
+                raise self._error(f"grid: {key} is both fixed and swept")
+            if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
+                raise self._error(f"grid: {key}: expected a list of values, got {_show(values)}")
+            values = tuple(self._value(key, v, "grid: ") for v in values)
+            if not values:
+                raise self._error(f"grid: {key}: empty list of values")
+            seen: dict[str, Any] = {}
+            for v in values:
+                tag = canonical_json(v)
+                if tag in seen:
+                    raise self._error(f"grid: {key}: value {_show(v)} appears twice")
+                seen[tag] = v
+            out[key] = values
+        return out
+
+    def _point_list(self, points: Any) -> tuple[dict[str, Any], ...]:
+        if isinstance(points, (str, bytes, Mapping)) or not isinstance(points, Iterable):
+            raise self._error(f"points: expected a list of tables, got {_show(points)}")
+        out = []
+        for i, point in enumerate(points):
+            where = f"points[{i}]: "
+            flat = self._flat(point, f"points[{i}]")
+            normal = {}
+            for key, value in flat.items():
+                self._check_key(key, where)
+                if key in self.fixed:
+                    raise self._error(f"{where}{key} is both fixed and swept")
+                normal[key] = self._value(key, value, where)
+            out.append(normal)
+        if not out:
+            raise self._error("points: empty list of points")
+        return tuple(out)
+
+    def _flat(self, table: Any, where: str) -> dict[str, Any]:
+        if not isinstance(table, Mapping):
+            raise self._error(f"{where}: expected a table of keys, got {_show(table)}")
+        flat: dict[str, Any] = {}
+        for name, value in table.items():
+            if not isinstance(name, str):
+                raise self._error(f"{where}: key {name!r} is not a string")
+            if isinstance(value, Mapping):
+                for sub, v in self._flat(value, f"{where}.{name}").items():
+                    key = f"{name}.{sub}"
+                    if key in flat:
+                        raise self._error(f"{where}: duplicate key {key}")
+                    flat[key] = v
+            elif name in flat:
+                raise self._error(f"{where}: duplicate key {name}")
+            else:
+                flat[name] = value
+        return flat
+
+    def _build_points(self) -> tuple[Point, ...]:
+        from .simulate import check_duration
+
+        if self.grid is not None:
+            combos: Iterable[dict[str, Any]] = (
+                dict(zip(self.keys, combo)) for combo in itertools.product(*self.grid.values()))
+        else:
+            combos = self._points_in or ()
+        points, seen = [], {}
+        for index, given in enumerate(combos):
+            preset = given.get("preset", self.preset)
+            fin = given.get("fin", self.fin)
+            overrides = {**self.fixed, **{k: v for k, v in given.items()
+                                          if k not in PSEUDO_KEYS}}
+            where = f"{self.kind} point {index} ({_describe(given)})"
+            try:
+                config = _base_config(preset, fin).with_overrides(overrides)
+                check_duration(config)
+            except ValueError as exc:
+                raise self._error(f"{where}: {exc}") from None
+            flat = _flatten_config(config)
+            values = {k: (preset if k == "preset" else fin if k == "fin" else flat[k])
+                      for k in self.keys}
+            point = Point(index, values, preset, fin, overrides)
+            if point.key in seen:
+                raise self._error(f"{where} repeats point {seen[point.key]}")
+            seen[point.key] = index
+            points.append(point)
+        return tuple(points)
+
+
+# --------------------------------------------------------------------------- helpers
+
+_BASES: dict[tuple[str, str], Config] = {}
+
+
+def _base_config(preset: str, fin: str) -> Config:
+    """``get_config(preset, fin)``, cached (the paper preset reads its calibration file)."""
+    if (preset, fin) not in _BASES:
+        _BASES[(preset, fin)] = get_config(preset, fin)
+    return _BASES[(preset, fin)]
+
+
+def _field_types() -> dict[str, str]:
+    config = Config()
+    return {f"{s.name}.{f.name}": str(f.type) for s in dataclasses.fields(config)
+            for f in dataclasses.fields(getattr(config, s.name))}
+
+
+_FIELD_TYPES = _field_types()
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars as Python scalars."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item"):
+        return value.item()
+    return value
+
+
+def _normalise(key: str, value: Any) -> Any:
+    """An int for a float field as float, an integral float for an int field as int."""
+    kind = _FIELD_TYPES.get(key)
+    if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    if kind == "int" and isinstance(value, float) and math.isfinite(value) \
+            and value.is_integer():
+        return int(value)
+    return value
+
+
+def _flatten_config(config: Config) -> dict[str, Any]:
+    return {f"{section}.{key}": value for section, table in config.to_dict().items()
+            for key, value in table.items()}
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _describe(values: Mapping[str, Any]) -> str:
+    return ", ".join(f"{k}={_show(v)}" for k, v in values.items()) or "base"

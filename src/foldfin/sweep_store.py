@@ -1,0 +1,295 @@
+"""The store of a sweep: one SQLite file that holds the definition and every result.
+
+Why SQLite: it is one ordinary file that any tool opens (``sqlite3 sweep.sqlite "select *
+from sweep"``, pandas, DBeaver, ...); each result is committed in its own ACID transaction,
+so a process killed at any instant (SIGKILL, power loss aside) leaves the file holding
+exactly the results committed before it, never a torn row or a half-written file, which an
+append-only Parquet folder or a rewritten CSV cannot promise without extra machinery; the
+point key is a PRIMARY KEY, so no point can be stored twice; and REAL columns are 8-byte
+IEEE doubles, so results read back bitwise. WAL journal mode lets readers (a notebook, the
+tests) look at a store while a sweep writes it. Only the process that runs the sweep writes.
+
+Schema (``docs/sweeps.md``):
+
+* ``meta(key, value)``: ``schema_version``, ``definition_hash``, ``definition`` (JSON),
+  ``foldfin_version``, ``created_at``.
+* ``points(idx, key, <swept keys>...)``: every point of the sweep, written when the store is
+  created; ``key`` is the canonical JSON of the point's swept values.
+* ``results(key, status, message, <metrics>..., wall_s, attempts, worker, finished_at,
+  run_id)``: one row per finished point (the latest attempt).
+* ``runs(run_id, ...)``: one row per invocation; ``log(id, run_id, key, status, wall_s,
+  worker, finished_at)``: one row per result recorded, i.e. per computation.
+* view ``sweep``: points joined with their results, in point order.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as _dt
+import json
+import os
+import sqlite3
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any, Self
+
+from . import __version__
+from .metrics import Metrics
+from .sweep_spec import Point, Sweep
+
+__all__ = ["METRIC_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
+
+SCHEMA_VERSION = 1
+
+
+def _sql_type(annotation: str) -> str:
+    if annotation.startswith("float"):
+        return "REAL"
+    if annotation.startswith("int"):
+        return "INTEGER"
+    return "TEXT"
+
+
+METRIC_COLUMNS: dict[str, str] = {f.name: _sql_type(str(f.type))
+                                  for f in dataclasses.fields(Metrics)}
+"""Metric field -> SQL type of its column in ``results`` (``status``, ``message`` included)."""
+
+_RESULT_EXTRA = {"wall_s": "REAL", "attempts": "INTEGER NOT NULL", "worker": "TEXT",
+                 "finished_at": "TEXT NOT NULL", "run_id": "INTEGER"}
+
+
+def _q(name: str) -> str:
+    """``name`` as a quoted SQL identifier."""
+    return '"' + name.replace('"', '""') + '"'
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="milliseconds")
+
+
+def _connect(path: str | Path) -> sqlite3.Connection:
+    conn = sqlite3.connect(str(path), isolation_level=None, timeout=30.0)
+    try:
+        if str(path) != ":memory:":
+            conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across crashes
+        conn.execute("PRAGMA foreign_keys=ON")
+    except sqlite3.DatabaseError as exc:
+        conn.close()
+        raise ValueError(f"{path}: not a foldfin sweep store ({exc})") from None
+    return conn
+
+
+def _has_meta(conn: sqlite3.Connection) -> bool:
+    return conn.execute("SELECT 1 FROM sqlite_master WHERE type='table' AND name='meta'"
+                        ).fetchone() is not None
+
+
+def read_definition(path: str | Path) -> tuple[dict[str, Any], str]:
+    """``(definition document, definition hash)`` stored in the store ``path``."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such sweep store")
+    conn = _connect(path)
+    try:
+        if not _has_meta(conn):
+            raise ValueError(f"{path}: not a foldfin sweep store (no meta table)")
+        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+    finally:
+        conn.close()
+    return json.loads(meta["definition"]), meta["definition_hash"]
+
+
+class SweepStore:
+    """The SQLite store of ``sweep`` at ``path`` (``None``: in memory), created if absent.
+
+    Opening a store written by a different sweep definition raises ValueError (one line,
+    naming both hashes). Every :meth:`record` is one transaction. With ``exclusive`` (what
+    :func:`foldfin.sweep_run.run_sweep` asks for), the store is also locked (``flock``,
+    POSIX) against a second sweep running on it at the same time, which would compute its
+    points twice; the lock goes with the process, however it ends.
+    """
+
+    def __init__(self, path: str | Path | None, sweep: Sweep, *, exclusive: bool = False
+                 ) -> None:
+        self.path = Path(path) if path is not None else None
+        self.sweep = sweep
+        self.lock_fd: int | None = None
+        where = str(self.path) if self.path is not None else ":memory:"
+        if self.path is not None and self.path.exists() and not self.path.is_file():
+            raise ValueError(f"{self.path}: exists and is not a file")
+        self.conn = _connect(where)
+        try:
+            self._open(where)
+            if exclusive and self.path is not None:
+                self._lock()
+        except BaseException:
+            self.close()
+            raise
+
+    def _lock(self) -> None:
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX: no lock
+            return
+        # kept open until after the connection closes: closing another descriptor of the
+        # file earlier would drop SQLite's own POSIX locks
+        self.lock_fd = os.open(self.path, os.O_RDONLY | os.O_CLOEXEC)
+        try:
+            fcntl.flock(self.lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(f"{self.path}: another sweep is running on this store; wait for "
+                             "it to finish or stop it") from None
+
+    # ------------------------------------------------------------------ set-up
+    def _open(self, where: str) -> None:
+        conn = self.conn
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+        except sqlite3.DatabaseError as exc:
+            raise ValueError(f"{where}: not a foldfin sweep store ({exc})") from None
+        try:
+            if _has_meta(conn):
+                self._check(where)
+            elif conn.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]:
+                raise ValueError(f"{where}: not a foldfin sweep store (a SQLite database "
+                                 "without its tables)")
+            else:
+                self._create()
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+
+    def _check(self, where: str) -> None:
+        meta = dict(self.conn.execute("SELECT key, value FROM meta").fetchall())
+        stored = meta.get("definition_hash", "")
+        if stored != self.sweep.definition_hash:
+            raise ValueError(
+                f"{where}: the store was written by a different sweep definition (hash "
+                f"{stored[:12]}, this sweep {self.sweep.definition_hash[:12]}); use another "
+                "output directory or delete the store")
+        if int(meta.get("schema_version", 0)) != SCHEMA_VERSION:
+            raise ValueError(f"{where}: store schema version {meta.get('schema_version')} is "
+                             f"not {SCHEMA_VERSION}")
+        have = {row[1] for row in self.conn.execute("PRAGMA table_info(results)")}
+        for name, kind in METRIC_COLUMNS.items():  # metrics added by a later foldfin
+            if name not in have:
+                self.conn.execute(f"ALTER TABLE results ADD COLUMN {_q(name)} {kind}")
+
+    def _create(self) -> None:
+        conn, sweep = self.conn, self.sweep
+        swept = "".join(f", {_q(k)}" for k in sweep.keys)
+        conn.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+        conn.execute(f"CREATE TABLE points (idx INTEGER PRIMARY KEY, key TEXT NOT NULL "
+                     f"UNIQUE{swept})")
+        metric_cols = ", ".join(f"{_q(n)} {t}" for n, t in METRIC_COLUMNS.items()
+                                if n not in ("status", "message"))
+        extra = ", ".join(f"{_q(n)} {t}" for n, t in _RESULT_EXTRA.items())
+        conn.execute("CREATE TABLE results (key TEXT PRIMARY KEY REFERENCES points(key), "
+                     f"status TEXT NOT NULL, message TEXT NOT NULL, {metric_cols}, {extra})")
+        conn.execute("CREATE TABLE runs (run_id INTEGER PRIMARY KEY AUTOINCREMENT, "
+                     "started_at TEXT NOT NULL, finished_at TEXT, foldfin_version TEXT, "
+                     "workers INTEGER, scheduler TEXT, retry_failed INTEGER, "
+                     "n_pending INTEGER, n_recorded INTEGER)")
+        conn.execute("CREATE TABLE log (id INTEGER PRIMARY KEY AUTOINCREMENT, run_id INTEGER, "
+                     "key TEXT NOT NULL, status TEXT NOT NULL, wall_s REAL, worker TEXT, "
+                     "finished_at TEXT NOT NULL)")
+        cols = ", ".join(["p.idx AS point"] + [f"p.{_q(k)}" for k in sweep.keys]
+                         + ["r.status", "r.message"]
+                         + [f"r.{_q(n)}" for n in METRIC_COLUMNS if n not in
+                            ("status", "message")]
+                         + [f"r.{_q(n)}" for n in _RESULT_EXTRA])
+        conn.execute(f"CREATE VIEW sweep AS SELECT {cols} FROM points p "
+                     "LEFT JOIN results r ON r.key = p.key ORDER BY p.idx")
+        meta = {"schema_version": str(SCHEMA_VERSION),
+                "definition_hash": sweep.definition_hash,
+                "definition": json.dumps(sweep.to_dict(), allow_nan=False),  # grid order kept
+                "foldfin_version": __version__, "created_at": _now()}
+        conn.executemany("INSERT INTO meta VALUES (?, ?)", meta.items())
+        marks = ", ".join("?" * (2 + len(sweep.keys)))
+        conn.executemany(f"INSERT INTO points VALUES ({marks})",
+                         ([p.index, p.key, *(p.values[k] for k in sweep.keys)]
+                          for p in sweep.points))
+
+    # ------------------------------------------------------------------ runs
+    def statuses(self) -> dict[str, str]:
+        """Point key -> status of every recorded result."""
+        return dict(self.conn.execute("SELECT key, status FROM results").fetchall())
+
+    def pending(self, retry_failed: bool = False) -> list[Point]:
+        """The points without a result (and, with ``retry_failed``, those that failed)."""
+        done = self.statuses()
+        return [p for p in self.sweep.points if p.key not in done
+                or (retry_failed and done[p.key] == "failed")]
+
+    def begin_run(self, *, workers: int | None, scheduler: str | None, retry_failed: bool,
+                  n_pending: int) -> int:
+        """Log the start of an invocation; returns its ``run_id``."""
+        cur = self.conn.execute(
+            "INSERT INTO runs (started_at, foldfin_version, workers, scheduler, retry_failed, "
+            "n_pending, n_recorded) VALUES (?, ?, ?, ?, ?, ?, 0)",
+            (_now(), __version__, workers, scheduler, int(retry_failed), n_pending))
+        return int(cur.lastrowid)
+
+    def end_run(self, run_id: int) -> None:
+        """Log the end of an invocation."""
+        self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?", (_now(), run_id))
+
+    def record(self, point: Point, outcome: dict[str, Any], run_id: int) -> None:
+        """Store the outcome of ``point`` (see :func:`foldfin.sweep_worker.run_point`) in one
+        transaction: its ``results`` row (replacing an earlier attempt) and a ``log`` row."""
+        metrics = outcome.get("metrics") or {}
+        row: dict[str, Any] = {n: metrics.get(n) for n in METRIC_COLUMNS}
+        row["status"] = outcome["status"]
+        row["message"] = outcome.get("message") or ""
+        now = _now()
+        row.update(key=point.key, wall_s=outcome.get("wall_s"), attempts=1,
+                   worker=outcome.get("worker"), finished_at=now, run_id=run_id)
+        names = list(row)
+        cols = ", ".join(_q(n) for n in names)
+        marks = ", ".join("?" * len(names))
+        update = ", ".join(f"{_q(n)} = excluded.{_q(n)}" for n in names
+                           if n not in ("key", "attempts"))
+        conn = self.conn
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            conn.execute(f"INSERT INTO results ({cols}) VALUES ({marks}) ON CONFLICT(key) DO "
+                         f"UPDATE SET {update}, attempts = results.attempts + 1",
+                         [row[n] for n in names])
+            conn.execute("INSERT INTO log (run_id, key, status, wall_s, worker, finished_at) "
+                         "VALUES (?, ?, ?, ?, ?, ?)",
+                         (run_id, point.key, row["status"], row["wall_s"], row["worker"], now))
+            conn.execute("UPDATE runs SET n_recorded = n_recorded + 1 WHERE run_id = ?",
+                         (run_id,))
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+
+    # ------------------------------------------------------------------ reading
+    def rows(self) -> tuple[list[str], list[tuple[Any, ...]]]:
+        """``(column names, rows)`` of the recorded results, in point order."""
+        cur = self.conn.execute("SELECT * FROM sweep WHERE status IS NOT NULL")
+        return [d[0] for d in cur.description], cur.fetchall()
+
+    def log(self, run_id: int | None = None) -> list[tuple[Any, ...]]:
+        """``(run_id, key, status)`` of every recorded computation (of ``run_id`` if given)."""
+        sql = "SELECT run_id, key, status FROM log"
+        args: Iterable[Any] = ()
+        if run_id is not None:
+            sql, args = sql + " WHERE run_id = ?", (run_id,)
+        return self.conn.execute(sql + " ORDER BY id", tuple(args)).fetchall()
+
+    def close(self) -> None:
+        """Close the connection (and release the lock)."""
+        self.conn.close()
+        if self.lock_fd is not None:
+            os.close(self.lock_fd)
+            self.lock_fd = None
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
