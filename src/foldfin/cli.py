@@ -20,8 +20,17 @@ import typer
 from typer.core import TyperGroup
 
 from . import __version__
+from .cli_options import (
+    ConfigOption,
+    DurationOption,
+    FinOption,
+    FrequencyOption,
+    ModeOption,
+    PresetOption,
+    SetOption,
+)
 from .config_io import build_config, dump_toml, parse_set, parse_value
-from .params import MODES, Config
+from .params import Config
 from .presets import FIN_TYPES, PRESETS
 
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
@@ -221,33 +230,13 @@ def _root(
 
 @app.command("simulate")
 def simulate_command(
-    preset: Annotated[str | None, typer.Option(
-        "--preset", metavar="NAME",
-        help=f"Model preset: {', '.join(PRESETS)} \\[default: paper, or the --config file's]."
-    )] = None,
-    fin: Annotated[str | None, typer.Option(
-        "--fin", metavar="TYPE",
-        help=f"Fin type of Table I: {', '.join(FIN_TYPES)} \\[default: T2, or the --config "
-             "file's].")] = None,
-    mode: Annotated[str | None, typer.Option(
-        "--mode", metavar="MODE",
-        help=f"Swimming mode (drive.mode): {', '.join(MODES)} "
-             f"\\[default: {_DEFAULT.drive.mode}].")] = None,
-    frequency: Annotated[str | None, typer.Option(
-        "--frequency", metavar="HZ",
-        help=f"Stroke frequency (drive.frequency), Hz \\[default: {_DEFAULT.drive.frequency:g}]."
-    )] = None,
-    duration: Annotated[str | None, typer.Option(
-        "--duration", metavar="S",
-        help=f"Simulated time (run.duration), s \\[default: {_DEFAULT.run.duration:g}]."
-    )] = None,
-    config_file: Annotated[Path | None, typer.Option(
-        "--config", metavar="FILE.toml",
-        help="Base configuration file (e.g. a config.toml written by --out).")] = None,
-    set_items: Annotated[list[str] | None, typer.Option(
-        "--set", metavar="KEY=VALUE",
-        help="Override one field, e.g. --set body.mass=1.1 (repeatable; applied last).")
-    ] = None,
+    preset: PresetOption = None,
+    fin: FinOption = None,
+    mode: ModeOption = None,
+    frequency: FrequencyOption = None,
+    duration: DurationOption = None,
+    config_file: ConfigOption = None,
+    set_items: SetOption = None,
     out: Annotated[Path | None, typer.Option(
         "--out", metavar="DIR",
         help="Write timeseries.parquet/.csv, result.json, summary.json, config.toml here.")

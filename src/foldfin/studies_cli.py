@@ -15,8 +15,17 @@ from typing import Annotated, Any
 
 import typer
 
-from .params import MODES, Config
-from .presets import FIN_TYPES, PRESETS
+from .cli_options import (
+    ConfigOption,
+    DurationOption,
+    FinOption,
+    FrequencyOption,
+    ModeOption,
+    PresetOption,
+    SetOption,
+)
+from .params import Config
+from .presets import PRESETS
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
            "reproduce_command"]
@@ -176,28 +185,13 @@ def _parse_size(text: str) -> tuple[int, int]:
 def animate_command(
     out: Annotated[Path, typer.Option(
         "--out", metavar="FILE", help="run.gif or run.mp4 (MP4 needs imageio-ffmpeg).")],
-    preset: Annotated[str | None, typer.Option(
-        "--preset", metavar="NAME",
-        help=f"Model preset: {', '.join(PRESETS)} \\[default: paper, or the --config file's]."
-    )] = None,
-    fin: Annotated[str | None, typer.Option(
-        "--fin", metavar="TYPE",
-        help=f"Fin type: {', '.join(FIN_TYPES)} \\[default: T2, or the --config file's]."
-    )] = None,
-    mode: Annotated[str | None, typer.Option(
-        "--mode", metavar="MODE",
-        help=f"Swimming mode: {', '.join(MODES)} \\[default: {_DEFAULT.drive.mode}].")] = None,
-    frequency: Annotated[str | None, typer.Option(
-        "--frequency", metavar="HZ",
-        help=f"Stroke frequency, Hz \\[default: {_DEFAULT.drive.frequency:g}].")] = None,
-    duration: Annotated[str | None, typer.Option(
-        "--duration", metavar="S",
-        help=f"Simulated time, s \\[default: {_DEFAULT.run.duration:g}].")] = None,
-    config_file: Annotated[Path | None, typer.Option(
-        "--config", metavar="FILE.toml", help="Base configuration file.")] = None,
-    set_items: Annotated[list[str] | None, typer.Option(
-        "--set", metavar="KEY=VALUE", help="Override one field (repeatable; applied last).")
-    ] = None,
+    preset: PresetOption = None,
+    fin: FinOption = None,
+    mode: ModeOption = None,
+    frequency: FrequencyOption = None,
+    duration: DurationOption = None,
+    config_file: ConfigOption = None,
+    set_items: SetOption = None,
     fps: Annotated[int, typer.Option(
         "--fps", metavar="N", help="Frames per second of the animation.")] = 20,
     speedup: Annotated[str, typer.Option(
