@@ -350,11 +350,13 @@ def presets_command() -> None:
 
 def _register_commands() -> None:
     """Commands that live in their own modules (each exposes ``register(app)``)."""
+    from .identification.cli import register as register_identification
     from .studies_cli import register as register_studies
     from .sweep_cli import register as register_sweep
 
     register_studies(app)
     register_sweep(app)
+    register_identification(app)
 
 
 _register_commands()

@@ -1,0 +1,64 @@
+"""Benchmark: fit C_L, C_M, C_a, C_d to the turning records of the example tank (8 frequencies).
+
+The paper's identification (Sec. 4.4): turning radius, turning speed and hinge position over
+0.5-2.25 Hz in steps of 0.25 Hz, 20 s records each, fitted from the presets' values
+(C_L = 9.8875, C_M = 0.0123, C_a = 0.15, C_d = 1.62) with a multistart global phase (8 Sobol
+points) and bounded least squares, the simulations on all cores. The rest of the model is at the
+dataset's truth, so the errors printed are those of this fit alone.
+
+Last line: ``fit_s=<seconds> simulations=<count>`` (target: under 120 s on 2 cores).
+Usage: python benchmarks/bench_identify.py [--workers N] [--method multistart|de|local]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from importlib import resources
+from pathlib import Path
+
+from foldfin.identification.fit import Parameter, fit_parameters
+from foldfin.identification.parallel import Evaluator
+from foldfin.identification.records import load_records
+from foldfin.identification.swim import Objective, SwimProblem, group_experiments
+from foldfin.identification.synthetic import TRUTH, truth_config
+
+START = {"body_hydro.lift_coefficient": (9.8875, 2.0, 30.0),
+         "body_hydro.moment_coefficient": (0.0123, 0.002, 0.06),
+         "fin_hydro.inertia_coefficient": (0.15, 0.02, 1.0),
+         "fin_hydro.drag_coefficient": (1.62, 0.4, 4.0)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=0, help="0: all cores")
+    parser.add_argument("--method", default="multistart", choices=("multistart", "de", "local"))
+    parser.add_argument("--starts", type=int, default=8)
+    args = parser.parse_args()
+    tank = Path(str(resources.files("foldfin.data") / "example_tank"))
+    records = load_records(tank / "swim", kinds=("encoder", "imu", "camera"))
+    experiments = [e for e in group_experiments(records) if e.mode == "turn-left"]
+    print(f"{len(experiments)} turning experiments: "
+          + ", ".join(f"{e.frequency:g}" for e in experiments) + " Hz")
+    problem = SwimProblem(truth_config(), experiments, Objective())
+    params = [Parameter(k, *v) for k, v in START.items()]
+    start = time.perf_counter()
+    with Evaluator(args.workers or None) as evaluator:
+        print(f"workers: {evaluator.workers} (cores available: {os.cpu_count()})")
+        result = fit_parameters(problem, params, evaluator=evaluator, method=args.method,
+                                starts=args.starts, stage="bench")
+        sims = evaluator.n_simulations
+    fit_s = time.perf_counter() - start
+    for e in result.estimates:
+        t = TRUTH[e.name]
+        print(f"{e.label:4s} {e.value:10.6g}  truth {t:<8g} error {100 * (e.value / t - 1):+6.2f} %"
+              f"  se {100 * e.rel_se:5.2f} %  95 % CI [{e.ci[0]:.6g}, {e.ci[1]:.6g}]"
+              f"  {'covers' if e.ci[0] <= t <= e.ci[1] else 'MISSES'} the truth")
+    print(f"cost {result.initial_cost:.4g} -> {result.cost:.4g}; {result.message}; "
+          f"warnings: {result.warnings or 'none'}")
+    print(f"fit_s={fit_s:.1f} simulations={sims}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,185 @@
+"""``foldfin identify FIT.toml [--out DIR]`` and ``foldfin bench-table FOLDER``.
+
+:func:`register` adds both commands to a typer app (``foldfin.cli.app``). Bad input (a record
+or FIT.toml that fails validation, a missing file) exits with status 2 and one line
+``error: FILE: column/key: problem`` on stderr, as the rest of the foldfin CLI does.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+__all__ = ["bench_table_command", "identify_command", "register"]
+
+EXIT_USAGE = 2
+
+
+def _fail(message: str) -> typer.Exit:
+    sys.stderr.write(f"error: {' '.join(str(message).split())}\n")
+    sys.stderr.flush()
+    return typer.Exit(EXIT_USAGE)
+
+
+def _os_message(exc: OSError) -> str:
+    if exc.filename is not None and exc.strerror:
+        return f"{exc.filename}: {exc.strerror}"
+    return str(exc)
+
+
+def identify_command(
+    fit_file: Annotated[Path, typer.Argument(metavar="FIT.toml",
+                                             help="The identification to run.")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", metavar="DIR",
+        help="Write fit.json, fitted.toml, table_I.md/.csv, report.md, report.html here.")
+    ] = None,
+    workers: Annotated[int | None, typer.Option(
+        "--workers", metavar="N", help="Processes for the simulations (0: all cores) "
+        "\\[default: the file's fit.workers, else all cores].")] = None,
+    no_report: Annotated[bool, typer.Option("--no-report",
+                                            help="Skip the Markdown/HTML report.")] = False,
+    json_output: Annotated[bool, typer.Option(
+        "--json", help="Print only one JSON object of the results on stdout.")] = False,
+) -> None:
+    """Fit the model to measurements: bench tests, drop test, then the fit stages.
+
+    The pipeline of Section 4 of the paper, described by FIT.toml (docs/identification.md).
+    """
+    from .pipeline import identify, load_fit_spec
+
+    if out is not None and out.exists() and not out.is_dir():
+        raise _fail(f"--out: {out} exists and is not a directory")
+    if workers is not None and workers < 0:
+        raise _fail(f"--workers: must be >= 0, got {workers}")
+    try:
+        spec = load_fit_spec(fit_file)
+    except ValueError as exc:
+        raise _fail(str(exc)) from None
+    except OSError as exc:
+        raise _fail(_os_message(exc)) from None
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    log = None if json_output else (lambda m: console.print(m, highlight=False))
+    import warnings
+
+    from .fit import IdentifiabilityWarning
+
+    try:
+        with warnings.catch_warnings():  # printed below, once, as "warning: ..." lines
+            warnings.simplefilter("ignore", IdentifiabilityWarning)
+            result = identify(spec, out, workers=workers, progress=not json_output,
+                              report=not no_report, log=log)
+    except ValueError as exc:
+        raise _fail(str(exc)) from None
+    except OSError as exc:
+        raise _fail(_os_message(exc)) from None
+    if json_output:
+        sys.stdout.write(json.dumps(result.to_dict(), allow_nan=False) + "\n")
+        return
+    _print_summary(result)
+    if out is not None:
+        Console().print(f"wrote {out}/fit.json, fitted.toml"
+                        + ("" if no_report else ", report.md, report.html"), highlight=False)
+
+
+def _print_summary(result: Any) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
+    for st in result.stages:
+        table = Table(title=f"stage {st.stage}: {st.n_simulations} simulations, "
+                            f"{st.wall_s:.1f} s", title_justify="left")
+        for col in ("parameter", "value", "std. error", f"{int(100 * st.confidence)} % interval"):
+            table.add_column(col, justify="left" if col == "parameter" else "right")
+        for e in st.estimates:
+            if e.frozen:
+                table.add_row(e.label, f"{e.value:.6g}", "frozen", "")
+            else:
+                table.add_row(e.label, f"{e.value:.6g}", f"{e.se:.3g}",
+                              f"[{e.ci[0]:.6g}, {e.ci[1]:.6g}]")
+        console.print(table)
+        for w in st.warnings:
+            sys.stderr.write(f"warning: {' '.join(w.split())}\n")
+    if result.drop_fit is not None:
+        d = result.drop_fit
+        console.print(f"drop test: C_D = {d.drag_coefficient:.5g} ± {d.drag_coefficient_se:.2g}",
+                      highlight=False)
+
+
+def bench_table_command(
+    folder: Annotated[Path, typer.Argument(metavar="FOLDER",
+                                           help="Folder of load-deflection and free-decay "
+                                                "records (sidecars).")],
+    out: Annotated[Path | None, typer.Option(
+        "--out", metavar="DIR", help="Write table_I.md and table_I.csv here.")] = None,
+    json_output: Annotated[bool, typer.Option(
+        "--json", help="Print only one JSON array of the rows on stdout.")] = False,
+) -> None:
+    """Table I (k_f, k_b, b_f per fin type) from bench-test records (Sec. 4.2)."""
+    from .bench import bench_table, table_csv, table_markdown
+    from .records import load_records
+
+    if not folder.exists():
+        raise _fail(f"{folder}: no such file or directory")
+    if out is not None and out.exists() and not out.is_dir():
+        raise _fail(f"--out: {out} exists and is not a directory")
+    try:
+        rows = bench_table(load_records(folder, kinds=("load_deflection", "free_decay")))
+    except ValueError as exc:
+        raise _fail(str(exc)) from None
+    except OSError as exc:
+        raise _fail(_os_message(exc)) from None
+    if out is not None:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "table_I.md").write_text(table_markdown(rows), encoding="utf-8")
+            (out / "table_I.csv").write_text(table_csv(rows), encoding="utf-8")
+        except OSError as exc:
+            sys.stderr.write(f"error: cannot write outputs: {_os_message(exc)}\n")
+            raise typer.Exit(1) from None
+    if json_output:
+        data = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                 for k, v in r.to_dict().items()} for r in rows]
+        sys.stdout.write(json.dumps(data, allow_nan=False) + "\n")
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="Table I: joint stiffness and damping (± one standard error)",
+                  title_justify="left")
+    for col in ("fin", "k_f (N m/rad)", "k_b (N m/rad)", "b_f (N m s/rad)", "zeta",
+                "paper approx. bias"):
+        table.add_column(col, justify="left" if col == "fin" else "right")
+
+    def pm(v: float, s: float) -> str:
+        if not math.isfinite(v):
+            return "—"
+        return f"{v:.4g} ± {s:.2g}" if math.isfinite(s) else f"{v:.4g}"
+
+    for r in rows:
+        table.add_row(r.fin, pm(r.k_soft, r.k_soft_se), pm(r.k_stiff, r.k_stiff_se),
+                      pm(r.damping, r.damping_se),
+                      f"{r.zeta:.4f}" if math.isfinite(r.zeta) else "—",
+                      f"{100 * r.approximation_bias:+.2f} %"
+                      if math.isfinite(r.approximation_bias) else "—")
+    console = Console()
+    console.print(table)
+    for r in rows:
+        for note in r.notes:
+            console.print(f"{r.fin}: {note}", highlight=False)
+    if out is not None:
+        console.print(f"wrote {out / 'table_I.md'}, {out / 'table_I.csv'}", highlight=False)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``identify`` and ``bench-table`` to ``app``."""
+    app.command("identify")(identify_command)
+    app.command("bench-table")(bench_table_command)

@@ -1,0 +1,200 @@
+"""Running many simulations: a process pool whose workers import foldfin once.
+
+:class:`Evaluator` maps configurations to :class:`SimData` (the channels a fit needs, plus the
+run's steady-state metrics), on all cores with a process pool (``spawn``: each worker imports
+foldfin and loads numba's cache once, at start-up) or in this process (``workers=1``). It
+counts the simulations it ran and can drive a rich progress bar.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..params import Config
+
+__all__ = ["CHANNELS", "Evaluator", "SimData", "run_simulation"]
+
+CHANNELS = ("X", "Y", "psi", "v_x", "v_y", "omega_z", "theta_L", "gamma_L1", "gamma_L2",
+            "theta_R", "gamma_R1", "gamma_R2")
+"""The channels a :class:`SimData` keeps."""
+
+
+@dataclass
+class SimData:
+    """What one simulation returns to a fit: time, channels, status and steady metrics."""
+
+    ok: bool
+    message: str
+    time: np.ndarray = field(default_factory=lambda: np.empty(0))
+    channels: dict[str, np.ndarray] = field(default_factory=dict)
+    metrics: dict[str, Any] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.channels[name]
+
+
+def run_simulation(config: Config) -> SimData:
+    """Simulate ``config`` and keep :data:`CHANNELS` and the metrics of :func:`analyse`."""
+    from ..metrics import analyse
+    from ..simulate import simulate
+
+    start = time.perf_counter()
+    try:
+        result = simulate(config)
+    except Exception as exc:  # a config the model cannot run is a failed evaluation
+        return SimData(False, f"{type(exc).__name__}: {exc}", wall_s=time.perf_counter() - start)
+    if result.status != "success":
+        return SimData(False, result.message, wall_s=time.perf_counter() - start)
+    channels = {name: np.asarray(result[name], dtype=np.float64) for name in CHANNELS}
+    try:
+        metrics = analyse(result).to_dict()
+    except Exception as exc:  # pragma: no cover - analyse does not raise for runs that ran
+        metrics = {"status": "failed", "message": str(exc)}
+    return SimData(True, result.message, np.asarray(result.time, dtype=np.float64), channels,
+                   metrics, time.perf_counter() - start)
+
+
+def _worker_init() -> None:
+    """Import foldfin and load the compiled model once per worker."""
+    from ..simulate import simulate
+
+    warm = Config().with_overrides({"drive.frequency": 4.0, "run.duration": 1.0,
+                                    "run.sample_rate": 20.0})
+    simulate(warm)
+
+
+def _default_workers() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+class Evaluator:
+    """Run batches of simulations, in parallel when ``workers != 1``.
+
+    ``workers``: number of processes (``None`` or 0: every core this process may use; 1: run
+    in this process). ``progress``: True for a rich progress bar on stderr (only when stderr
+    is a terminal), or a callable ``(n_done_total, description)``. Use as a context manager,
+    or call :meth:`close`.
+    """
+
+    def __init__(self, workers: int | None = None, *,
+                 progress: bool | Callable[[int, str], None] = False) -> None:
+        self.workers = _default_workers() if not workers else int(workers)
+        if self.workers < 1:
+            raise ValueError(f"workers must be >= 1, got {workers!r}")
+        self.n_simulations = 0
+        self.sim_seconds = 0.0
+        self._pool: Any = None
+        self._progress_arg = progress
+        self._bar: Any = None
+        self._task: Any = None
+        self.description = "simulations"
+
+    # ----------------------------------------------------------------- lifecycle
+    def __enter__(self) -> Evaluator:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def _ensure_pool(self) -> Any:
+        if self._pool is None and self.workers > 1:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                             mp_context=multiprocessing.get_context("spawn"),
+                                             initializer=_worker_init)
+        return self._pool
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
+            self._bar = None
+
+    # ----------------------------------------------------------------- progress
+    def set_description(self, text: str) -> None:
+        self.description = text
+        self._report()
+
+    def _report(self) -> None:
+        progress = self._progress_arg
+        if callable(progress):
+            progress(self.n_simulations, self.description)
+            return
+        if progress is not True:
+            return
+        if self._bar is None:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                Progress,
+                SpinnerColumn,
+                TextColumn,
+                TimeElapsedColumn,
+            )
+
+            console = Console(stderr=True)
+            if not console.is_terminal:
+                self._progress_arg = False
+                return
+            self._bar = Progress(SpinnerColumn(), TextColumn("{task.description}"),
+                                 BarColumn(), TextColumn("{task.completed} simulations"),
+                                 TimeElapsedColumn(), console=console, transient=True)
+            self._bar.__enter__()
+            self._task = self._bar.add_task(self.description, total=None)
+        self._bar.update(self._task, completed=self.n_simulations,
+                         description=self.description)
+
+    # ----------------------------------------------------------------- running
+    def run(self, configs: Sequence[Config]) -> list[SimData]:
+        """Simulate every configuration; results in the order given."""
+        configs = list(configs)
+        if not configs:
+            return []
+        out: list[SimData | None] = [None] * len(configs)
+        pool = self._ensure_pool() if len(configs) > 1 else None
+        if pool is None:
+            for i, config in enumerate(configs):
+                out[i] = run_simulation(config)
+                self._count(out[i])
+        else:
+            from concurrent.futures import as_completed
+            from concurrent.futures.process import BrokenProcessPool
+
+            try:
+                futures = {pool.submit(run_simulation, c): i for i, c in enumerate(configs)}
+                for future in as_completed(futures):
+                    out[futures[future]] = future.result()
+                    self._count(out[futures[future]])
+            except BrokenProcessPool:
+                self.close()
+                raise RuntimeError(
+                    "the simulation worker processes died; a script that fits in parallel must "
+                    "guard its top level with `if __name__ == \"__main__\":` (the workers are "
+                    "spawned and import it), or use workers=1") from None
+        return [o for o in out if o is not None]
+
+    def _count(self, sim: SimData | None) -> None:
+        self.n_simulations += 1
+        if sim is not None and math.isfinite(sim.wall_s):
+            self.sim_seconds += sim.wall_s
+        self._report()
+
+
+def stderr_is_terminal() -> bool:
+    return bool(getattr(sys.stderr, "isatty", lambda: False)())

@@ -1,0 +1,608 @@
+"""The validation report of an identification: Markdown plus one self-contained HTML file.
+
+Contents: the fitted values with their intervals (and the known truth for synthetic data), the
+correlations and identifiability warnings of each stage, the bench Table I, the drop test and
+the added masses against Table II, the steady-state comparison with the paper's relative errors
+(straight speed, turning speed, turning radius), the nRMSE table in the form of Table III, and,
+for every experiment, measured and simulated channels overlaid.
+
+nRMSE (Eq. 18, :func:`foldfin.metrics.nrmse`) over the record from the drive start, normalised
+by the measured channel's mean over the steady window; panel angles change sign, so they are
+normalised by the mean of their absolute value instead. Velocity ``v_x`` is measured by
+differentiating the camera track (Savitzky-Golay, quadratic, about a third of a second) and
+projecting it on the measured heading; the model's track, sampled at the same frames, is
+differentiated the same way. The IMU's constant bias is left in Table III and reported, with
+the nRMSE once it is removed, in a table of its own.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .swim import Experiment, rigid_align, track_summary
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .pipeline import IdentificationResult
+
+__all__ = ["Comparison", "compare", "render_html", "render_markdown", "write_report"]
+
+TABLE_III_ROWS = ("v_x", "theta_R", "theta_L", "gamma_R1", "gamma_R2", "gamma_L1", "gamma_L2")
+PAPER_TABLE_III = {
+    "straight": (0.0039, 0.0068, 0.0076, 0.0294, 0.0301, 0.0221, 0.0298),
+    "turning": (0.0044, 0.0097, 0.0939, 0.0314, 0.0342, 0.0419, 0.0330),
+}
+PAPER_STEADY_ERRORS = {"straight speed": 8.9, "turning speed": 15.8, "turning radius": 9.5}
+"""The paper's mean steady-state relative errors, % (Sec. 5.3)."""
+
+
+@dataclass
+class Comparison:
+    """One experiment, measured against the fitted model."""
+
+    experiment: Experiment
+    series: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=dict)
+    """channel -> (drive time, measured, model)."""
+    nrmse: dict[str, float] = field(default_factory=dict)
+    path: tuple[np.ndarray, np.ndarray] | None = None
+    """(measured XY, model XY rigidly aligned onto it), over the record from the start."""
+    steady: dict[str, float] = field(default_factory=dict)
+    offsets: dict[str, float] = field(default_factory=dict)
+    norms: dict[str, float] = field(default_factory=dict)
+    bias: dict[str, float] = field(default_factory=dict)
+    """IMU channels: mean of measured minus model (rad), the sensor's constant bias."""
+    nrmse_unbiased: dict[str, float] = field(default_factory=dict)
+
+
+def _camera_vx(t: np.ndarray, x: np.ndarray, y: np.ndarray,
+               heading: np.ndarray | None) -> np.ndarray:
+    from scipy.signal import savgol_filter
+
+    dt = float(np.median(np.diff(t)))
+    window = max(5, int(round(0.33 / dt)) | 1)
+    if window >= t.size:
+        window = (t.size - 1) | 1
+    vx = savgol_filter(x, window, 2, deriv=1, delta=dt)
+    vy = savgol_filter(y, window, 2, deriv=1, delta=dt)
+    if heading is None:
+        return np.hypot(vx, vy)
+    return vx * np.cos(heading) + vy * np.sin(heading)
+
+
+def compare(setup: Any, sim: Any, info: dict[str, Any]) -> Comparison:
+    """Measured and simulated channels of one prepared experiment (see the module docstring)."""
+    from ..metrics import nrmse
+
+    exp: Experiment = setup.experiment
+    comp = Comparison(exp, offsets={**setup.clock_offsets})
+    if not sim.ok:
+        return comp
+    window = setup.window
+    hinge_offset = info.get("offsets", {}).get("hinge")
+    enc = exp.encoder
+    if enc is not None and hinge_offset is not None:
+        comp.offsets[enc.clock] = hinge_offset
+
+    def add(name: str, tau: np.ndarray, measured: np.ndarray, absolute: bool) -> None:
+        model = np.interp(np.maximum(tau, 0.0), sim.time, sim[name])
+        comp.series[name] = (tau, measured, model)
+        after = tau >= 0
+        steady = (tau >= window[0]) & (tau <= window[1])
+        ref = measured[steady] if steady.any() else measured[after]
+        norm = float(np.mean(np.abs(ref))) if absolute else float(np.mean(ref))
+        if after.sum() >= 2 and norm != 0 and math.isfinite(norm):
+            comp.norms[name] = norm
+            comp.nrmse[name] = nrmse(model[after], measured[after], ref_mean=norm)
+
+    for rec, absolute in ((exp.encoder, False), (exp.imu, True)):
+        if rec is None:
+            continue
+        offset = comp.offsets.get(rec.clock, rec.offset_s or 0.0)
+        tau = rec.time - offset
+        keep = tau >= -0.5
+        for ch in rec.channels:
+            if ch in sim.channels:
+                add(ch, tau[keep], rec[ch][keep], absolute)
+                if absolute:  # IMU: its constant bias, and the nRMSE without it
+                    t_c, meas_c, model_c = comp.series[ch]
+                    bias = float(np.mean(meas_c - model_c))
+                    comp.bias[ch] = bias
+                    after = t_c >= 0
+                    norm = comp.norms.get(ch)
+                    if norm and after.sum() >= 2:
+                        comp.nrmse_unbiased[ch] = nrmse(model_c[after], meas_c[after] - bias,
+                                                        ref_mean=norm)
+    cam = exp.camera
+    if cam is not None and setup.camera_time is not None:
+        tau = setup.camera_time
+        keep = tau >= 0
+        t = tau[keep]
+        meas = np.column_stack([cam["X"][keep], cam["Y"][keep]])
+        model = np.column_stack([np.interp(t, sim.time, sim["X"]),
+                                 np.interp(t, sim.time, sim["Y"])])
+        aligned, rot, _ = rigid_align(model, meas)
+        comp.path = (meas, aligned)
+        if t.size > 8:
+            # both sides differentiated alike: the model's track sampled at the frames
+            heading = cam["heading"][keep] if "heading" in cam.channels else None
+            vx_meas = _camera_vx(t, meas[:, 0], meas[:, 1], heading)
+            psi = np.interp(t, sim.time, sim["psi"]) if heading is not None else None
+            add_vx = _camera_vx(t, model[:, 0], model[:, 1], psi)
+            comp.series["v_x"] = (t, vx_meas, add_vx)
+            steady = (t >= window[0]) & (t <= window[1])
+            norm = float(np.mean(vx_meas[steady])) if steady.any() else float(np.mean(vx_meas))
+            if norm:
+                comp.nrmse["v_x"] = nrmse(add_vx, vx_meas, ref_mean=norm)
+        if setup.measured is not None:
+            sel = setup.camera_sel
+            ts = tau[sel]
+            model_s = track_summary(ts, np.interp(ts, sim.time, sim["X"]),
+                                    np.interp(ts, sim.time, sim["Y"]),
+                                    turning=exp.mode != "straight")
+            comp.steady = {"radius_measured": setup.measured.radius,
+                           "radius_model": model_s.radius,
+                           "speed_measured": setup.measured.speed,
+                           "speed_model": model_s.speed}
+    m = sim.metrics or {}
+    comp.steady.update({"model_mean_speed_m_s": m.get("mean_speed_m_s"),
+                        "model_turning_radius_m": m.get("turning_radius_m"),
+                        "model_steady_from_s": m.get("steady_from_s")})
+    return comp
+
+
+# --------------------------------------------------------------------------- building blocks
+
+@dataclass
+class _Doc:
+    blocks: list[tuple] = field(default_factory=list)
+    images: dict[str, bytes] = field(default_factory=dict)
+
+    def h(self, level: int, text: str) -> None:
+        self.blocks.append(("h", level, text))
+
+    def p(self, text: str) -> None:
+        self.blocks.append(("p", text))
+
+    def ul(self, items: Sequence[str]) -> None:
+        if items:
+            self.blocks.append(("ul", list(items)))
+
+    def table(self, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
+        self.blocks.append(("table", list(header), [list(r) for r in rows]))
+
+    def img(self, name: str, png: bytes, caption: str) -> None:
+        self.images[name] = png
+        self.blocks.append(("img", name, caption))
+
+
+def render_markdown(doc: _Doc, figure_dir: str = "figures") -> str:
+    out: list[str] = []
+    for b in doc.blocks:
+        if b[0] == "h":
+            out += ["#" * b[1] + " " + b[2], ""]
+        elif b[0] == "p":
+            out += [b[1], ""]
+        elif b[0] == "ul":
+            out += [f"* {item}" for item in b[1]] + [""]
+        elif b[0] == "table":
+            header, rows = b[1], b[2]
+            out.append("| " + " | ".join(header) + " |")
+            out.append("|" + "---|" * len(header))
+            out += ["| " + " | ".join(r) + " |" for r in rows]
+            out.append("")
+        elif b[0] == "img":
+            out += [f"![{b[2]}]({figure_dir}/{b[1]})", "", f"*{b[2]}*", ""]
+    return "\n".join(out).rstrip() + "\n"
+
+
+_CSS = """body{font-family:system-ui,-apple-system,Segoe UI,sans-serif;max-width:1100px;margin:2em
+auto;padding:0 1em;color:#222;line-height:1.45}table{border-collapse:collapse;margin:.6em 0 1.2em}
+td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f3f3f3}
+td:first-child,th:first-child{text-align:left}img{max-width:100%}figure{margin:1em 0}
+figcaption{font-style:italic;color:#555}code{background:#f5f5f5;padding:0 .2em}
+li.warn{color:#9a4b00}"""
+
+
+def _inline(text: str) -> str:
+    """Escape, then render `code` spans."""
+    parts = html.escape(text).split("`")
+    return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
+
+
+def render_html(doc: _Doc, title: str) -> str:
+    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+           f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"]
+    for b in doc.blocks:
+        if b[0] == "h":
+            out.append(f"<h{b[1]}>{_inline(b[2])}</h{b[1]}>")
+        elif b[0] == "p":
+            out.append(f"<p>{_inline(b[1])}</p>")
+        elif b[0] == "ul":
+            items = "".join(f'<li{" class=warn" if "not identifiable" in i or "collinear" in i or "ill-conditioned" in i else ""}>{_inline(i)}</li>' for i in b[1])  # noqa: E501
+            out.append(f"<ul>{items}</ul>")
+        elif b[0] == "table":
+            head = "".join(f"<th>{_inline(c)}</th>" for c in b[1])
+            rows = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>"
+                           for r in b[2])
+            out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+        elif b[0] == "img":
+            data = base64.b64encode(doc.images[b[1]]).decode("ascii")
+            out.append(f'<figure><img alt="{html.escape(b[2])}" '
+                       f'src="data:image/png;base64,{data}"><figcaption>{_inline(b[2])}'
+                       "</figcaption></figure>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+# --------------------------------------------------------------------------- formatting
+
+def _g(value: Any, digits: int = 4) -> str:
+    if value is None:
+        return "—"
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    if not math.isfinite(v):
+        return "—" if math.isnan(v) else ("∞" if v > 0 else "-∞")
+    return f"{v:.{digits}g}"
+
+
+def _pct(value: float) -> str:
+    return "—" if not math.isfinite(value) else f"{100 * value:+.2f} %"
+
+
+def _png(fig: Any) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def _truth_values(result: IdentificationResult) -> dict[str, float]:
+    truth = result.spec.truth or {}
+    values = truth.get("values", {})
+    return {str(k): float(v) for k, v in values.items() if isinstance(v, (int, float))}
+
+
+# --------------------------------------------------------------------------- figures
+
+def _experiment_figure(comp: Comparison) -> bytes:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 6.5))
+    ax = axes[0, 0]
+    for ch, colour in (("theta_R", "C0"), ("theta_L", "C1")):
+        if ch in comp.series:
+            t, meas, model = comp.series[ch]
+            ax.plot(t, np.degrees(meas), ".", ms=1.5, color=colour, alpha=0.5,
+                    label=f"{ch} measured")
+            ax.plot(t, np.degrees(model), "-", lw=0.9, color=colour, label=f"{ch} model")
+    ax.set(xlabel="drive time (s)", ylabel="hinge angle (deg)", title="hinges (encoder)")
+    ax.legend(fontsize=7, loc="best")
+    ax = axes[0, 1]
+    for k, ch in enumerate(("gamma_R1", "gamma_R2", "gamma_L1", "gamma_L2")):
+        if ch in comp.series:
+            t, meas, model = comp.series[ch]
+            ax.plot(t, np.degrees(meas), ".", ms=1.2, color=f"C{k}", alpha=0.4)
+            ax.plot(t, np.degrees(model), "-", lw=0.8, color=f"C{k}", label=ch)
+    ax.set(xlabel="drive time (s)", ylabel="panel angle (deg)",
+           title="panels (IMU: dots; model: lines)")
+    ax.legend(fontsize=7, loc="best")
+    ax = axes[1, 0]
+    if comp.path is not None:
+        meas, model = comp.path
+        ax.plot(meas[:, 0], meas[:, 1], ".", ms=1.5, alpha=0.5, label="camera")
+        ax.plot(model[:, 0], model[:, 1], "-", lw=1.0, label="model (rigidly aligned)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=7)
+    ax.set(xlabel="X (m)", ylabel="Y (m)", title="path")
+    ax = axes[1, 1]
+    if "v_x" in comp.series:
+        t, meas, model = comp.series["v_x"]
+        ax.plot(t, meas, ".", ms=1.5, alpha=0.5, label="camera (differentiated)")
+        ax.plot(t, model, "-", lw=0.9, label="model")
+        ax.legend(fontsize=7)
+    ax.set(xlabel="drive time (s)", ylabel="v_x (m/s)", title="surge velocity")
+    fig.suptitle(comp.experiment.label())
+    fig.tight_layout()
+    return _png(fig)
+
+
+def _steady_figure(comps: Sequence[Comparison]) -> bytes | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    turning = [c for c in comps if c.experiment.mode != "straight" and c.steady]
+    straight = [c for c in comps if c.experiment.mode == "straight" and c.steady]
+    if not turning and not straight:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for group, marker, name in ((turning, "o", "turning"), (straight, "s", "straight")):
+        if not group:
+            continue
+        f = [c.experiment.frequency for c in group]
+        axes[0].plot(f, [c.steady.get("speed_measured") for c in group], marker,
+                     mfc="none", label=f"{name} measured")
+        axes[0].plot(f, [c.steady.get("speed_model") for c in group], marker + "-",
+                     ms=3, label=f"{name} model")
+        if name == "turning":
+            axes[1].plot(f, [c.steady.get("radius_measured") for c in group], marker,
+                         mfc="none", label="measured")
+            axes[1].plot(f, [c.steady.get("radius_model") for c in group], marker + "-",
+                         ms=3, label="model")
+    axes[0].set(xlabel="frequency (Hz)", ylabel="steady speed (m/s)",
+                title="speed (Figs. 19-20)")
+    axes[1].set(xlabel="frequency (Hz)", ylabel="turning radius (m)",
+                title="turning radius (Fig. 21)")
+    for ax in axes:
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _png(fig)
+
+
+def _drop_figure(result: IdentificationResult) -> bytes | None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .body import drop_position
+
+    fit, rec = result.drop_fit, result.drop_record
+    if fit is None or rec is None:
+        return None
+    x = rec["x"]
+    model = drop_position(rec.time, fit.drag_coefficient, fit.release_time, 0.0,
+                          **fit.model)
+    sign = 1.0 if x[-1] >= x[0] else -1.0
+    model = fit.x0 + sign * model
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    axes[0].plot(rec.time, x, ".", ms=2, label="measured")
+    axes[0].plot(rec.time, model, "-", lw=1, label=f"fit, C_D = {fit.drag_coefficient:.4g}")
+    axes[0].set(xlabel="t (s)", ylabel="x (m)", title="drop test")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(rec.time, 1e3 * (x - model), ".", ms=2)
+    axes[1].set(xlabel="t (s)", ylabel="residual (mm)", title="residual")
+    fig.tight_layout()
+    return _png(fig)
+
+
+# --------------------------------------------------------------------------- the report
+
+def _nearest(comps: Sequence[Comparison], straight: bool, f: float) -> Comparison | None:
+    pool = [c for c in comps if (c.experiment.mode == "straight") == straight and c.nrmse]
+    if not pool:
+        return None
+    return min(pool, key=lambda c: abs(c.experiment.frequency - f))
+
+
+def build_report(result: IdentificationResult) -> _Doc:
+    """The report of ``result`` as blocks (render with :func:`render_markdown` or
+    :func:`render_html`)."""
+    from .bench import table_markdown
+
+    doc = _Doc()
+    spec = result.spec
+    doc.h(1, spec.title)
+    doc.p(f"Fit file `{spec.path.name}`; base configuration: {spec.base_label}. "
+          f"{result.n_simulations} simulations in {result.wall_s:.1f} s.")
+    truth = _truth_values(result)
+
+    # ---- fitted values
+    doc.h(2, "Fitted values")
+    for st in result.stages:
+        conf = int(round(100 * st.confidence))
+        doc.h(3, f"Stage `{st.stage}` ({st.method})")
+        doc.p(f"{len(st.free)} free parameter(s), {st.n_residuals} residuals, "
+              f"{st.n_simulations} simulations in {st.wall_s:.1f} s; cost "
+              f"{st.initial_cost:.4g} → {st.cost:.4g} ({st.message}).")
+        header = ["parameter", "key", "value", "std. error", f"{conf} % interval", "initial",
+                  "bounds"]
+        if truth:
+            header += ["truth", "error", "truth inside"]
+        rows = []
+        for e in st.estimates:
+            row = [e.label, f"`{e.name}`", _g(e.value, 6),
+                   "frozen" if e.frozen else _g(e.se, 3),
+                   "—" if e.frozen else f"[{_g(e.ci[0], 6)}, {_g(e.ci[1], 6)}]",
+                   _g(e.initial, 6), f"[{_g(e.lower)}, {_g(e.upper)}]"]
+            if truth:
+                tv = truth.get(e.name)
+                if tv is None or e.frozen:
+                    row += ["—", "—", "—"]
+                else:
+                    row += [_g(tv, 6), _pct(e.value / tv - 1),
+                            "yes" if e.ci[0] <= tv <= e.ci[1] else "**no**"]
+            rows.append(row)
+        doc.table(header, rows)
+        names = [next(e.label for e in st.estimates if e.name == n) for n in st.free]
+        if len(names) > 1:
+            doc.p("Correlations of the estimates:")
+            doc.table([""] + names, [[n] + [_g(st.correlation[i, j], 3)
+                                            for j in range(len(names))]
+                                     for i, n in enumerate(names)])
+        ident = st.identifiability
+        doc.p(f"Identifiability: condition number of the noise-weighted, relative Jacobian "
+              f"{_g(ident.condition_number, 3)}; relative standard errors "
+              + ", ".join(f"{n} {100 * v:.2g} %" for n, v in ident.relative_se.items()) + ".")
+        if st.warnings:
+            doc.p("Warnings:")
+            doc.ul(st.warnings)
+        else:
+            doc.p("No identifiability warnings: every free parameter is determined by the data.")
+        groups = [[g, str(int(v["n"])), _g(v["rms"], 3), _g(v["sigma"], 3),
+                   _g(v["floor"], 3), _g(v["inflation"], 3)] for g, v in st.groups.items()]
+        doc.p("Residual groups (weighted units): the noise level σ of each enters the "
+              "intervals; 'floor' is the camera-noise bound of radius and speed, 'inflation' "
+              "the autocorrelation factor of a time series.")
+        doc.table(["group", "n", "rms", "σ", "floor", "inflation"], groups)
+
+    # ---- bench and body
+    if result.bench_rows:
+        doc.h(2, "Bench tests (Table I)")
+        doc.p("Stiffness: one least-squares line per side of the joint; damping: logarithmic "
+              "decrement of the free decay, exact relation δ = 2πζ/√(1-ζ²), "
+              "b_f = 2ζ√(k_f J_p). Values ± one standard error.")
+        for line in table_markdown(result.bench_rows).strip().split("\n\n"):
+            rows = [r.strip("|").split("|") for r in line.splitlines()
+                    if not r.startswith("|---") and r.startswith("|")]
+            if rows:
+                doc.table([c.strip() for c in rows[0]], [[c.strip() for c in r]
+                                                          for r in rows[1:]])
+            notes = [r[2:] for r in line.splitlines() if r.startswith("* ")]
+            doc.ul(notes)
+        if result.bench_row is not None and "bench" in result.applied:
+            doc.p(f"Fin `{result.bench_row.fin}` sets the joint of the swimming model: "
+                  + ", ".join(f"`{k}` = {_g(v, 5)}" for k, v in result.applied["bench"].items())
+                  + ".")
+        bench_truth = (spec.truth or {}).get("bench", {})
+        if bench_truth:
+            rows = []
+            for r in result.bench_rows:
+                tv = bench_truth.get(r.fin)
+                if not tv:
+                    continue
+                for key, val, se in (("k_soft", r.k_soft, r.k_soft_se),
+                                     ("k_stiff", r.k_stiff, r.k_stiff_se),
+                                     ("damping", r.damping, r.damping_se)):
+                    t = float(tv[key])
+                    rows.append([r.fin, key, _g(val, 5), _g(se, 3), _g(t, 5), _pct(val / t - 1),
+                                 "yes" if abs(val - t) <= 1.96 * se else "**no**"])
+            doc.table(["fin", "quantity", "estimate", "std. error", "truth", "error",
+                       "truth within 1.96 se"], rows)
+    doc.h(2, "Body coefficients")
+    if result.drop_fit is not None:
+        d = result.drop_fit
+        doc.p(f"Drop test (model: (m + m_x + M) dv/dt = M g − ½ ρ S C_D v², whole record "
+              f"fitted): C_D = {d.drag_coefficient:.5g} ± {d.drag_coefficient_se:.2g} "
+              f"(95 % interval [{d.ci95[0]:.5g}, {d.ci95[1]:.5g}]), release at "
+              f"{d.release_time:.3f} s, terminal speed {d.terminal_speed:.3f} m/s, RMS residual "
+              f"{1e3 * d.rms_residual:.2f} mm over {d.n} samples.")
+        tv = truth.get("body_hydro.drag_coefficient")
+        if tv:
+            doc.p(f"Known C_D = {tv:.5g}: error {_pct(d.drag_coefficient / tv - 1)}, "
+                  f"{'inside' if d.ci95[0] <= tv <= d.ci95[1] else 'outside'} the interval.")
+        png = _drop_figure(result)
+        if png:
+            doc.img("drop_test.png", png, "Drop test: measured position and the fitted model")
+    s = result.spheroid
+    cfg = result.config.body_hydro
+    doc.p(f"Added masses from a prolate spheroid a = {s.a:g} m, b = {s.b:g} m (a/b = "
+          f"{s.a / s.b:.3g}; Lamb's k1 = {s.k1:.4f}, k2 = {s.k2:.4f}, k' = {s.k_rot:.4f}; "
+          f"displaced mass {s.displaced_mass:.4g} kg). The model uses the "
+          f"{'spheroid' if spec.added_mass == 'spheroid' else 'configuration'}'s values.")
+    doc.table(["", "m_x (kg)", "m_y (kg)", "J_z (kg m²)"],
+              [["spheroid (Lamb)", _g(s.m_x), _g(s.m_y), _g(s.j_z)],
+               ["Table II", "0.0749", "0.9145", "0.0036"],
+               ["used", _g(cfg.added_mass_x), _g(cfg.added_mass_y),
+                _g(cfg.added_inertia_z)]])
+
+    # ---- validation
+    comps = []
+    if result.validation is not None:
+        for setup, sim, info in zip(result.validation.setups, result.validation_sims,
+                                    result.validation_infos):
+            comps.append(compare(setup, sim, info))
+    if comps:
+        doc.h(2, "Steady state")
+        doc.p("Radius and speed of the camera track and of the simulated track by the same "
+              "estimator over the same whole steady cycles (circle fit; speed R|Ω|, straight: "
+              "slope along the track).")
+        rows = []
+        errs: dict[str, list[float]] = {"straight speed": [], "turning speed": [],
+                                        "turning radius": []}
+        for c in comps:
+            st = c.steady
+            if "speed_measured" not in st:
+                continue
+            ev = st["speed_model"] / st["speed_measured"] - 1
+            er = (st["radius_model"] / st["radius_measured"] - 1
+                  if c.experiment.mode != "straight" else math.nan)
+            key = "straight speed" if c.experiment.mode == "straight" else "turning speed"
+            errs[key].append(abs(ev))
+            if math.isfinite(er):
+                errs["turning radius"].append(abs(er))
+            rows.append([c.experiment.mode, _g(c.experiment.frequency), _g(st["speed_measured"]),
+                         _g(st["speed_model"]), _pct(ev), _g(st.get("radius_measured")),
+                         _g(st.get("radius_model")), _pct(er)])
+        doc.table(["mode", "f (Hz)", "V measured (m/s)", "V model", "error", "R measured (m)",
+                   "R model", "error"], rows)
+        doc.table(["mean relative error", "this fit", "paper (Sec. 5.3)"],
+                  [[k, f"{100 * float(np.mean(v)):.2f} %" if v else "—",
+                    f"{PAPER_STEADY_ERRORS[k]} %"] for k, v in errs.items()])
+        png = _steady_figure(comps)
+        if png:
+            doc.img("steady_state.png", png, "Steady speed and turning radius against frequency")
+        doc.h(2, "nRMSE (Table III)")
+        f_rep = float(spec.report.get("frequency_hz", 0.75))
+        cols = [("straight", _nearest(comps, True, f_rep)),
+                ("turning", _nearest(comps, False, f_rep))]
+        cols = [(n, c) for n, c in cols if c is not None]
+        if cols:
+            header = ["Δ"] + [f"{n} ({c.experiment.frequency:g} Hz)" for n, c in cols] \
+                + [f"paper {n}" for n, _ in cols]
+            rows = []
+            for k, ch in enumerate(TABLE_III_ROWS):
+                rows.append([f"Δ{ch}"] + [_g(c.nrmse.get(ch), 3) for _, c in cols]
+                            + [str(PAPER_TABLE_III[n][k]) for n, _ in cols])
+            doc.table(header, rows)
+        doc.p("Every experiment (Eq. 18 over the record from the drive start; panel angles "
+              "normalised by their mean absolute value, and with the IMU bias left in):")
+        doc.table(["experiment"] + [f"Δ{ch}" for ch in TABLE_III_ROWS],
+                  [[c.experiment.label()] + [_g(c.nrmse.get(ch), 3) for ch in TABLE_III_ROWS]
+                   for c in comps])
+        imu_ch = TABLE_III_ROWS[3:]
+        if any(c.bias for c in comps):
+            doc.p("The IMU channels' constant bias (mean of measured minus model, degrees) and "
+                  "their nRMSE once it is removed:")
+            doc.table(["experiment"] + [f"bias {ch} (deg)" for ch in imu_ch]
+                      + [f"Δ{ch} unbiased" for ch in imu_ch],
+                      [[c.experiment.label()] + [_g(math.degrees(c.bias[ch]), 3)
+                                                 if ch in c.bias else "—" for ch in imu_ch]
+                       + [_g(c.nrmse_unbiased.get(ch), 3) for ch in imu_ch]
+                       for c in comps if c.bias])
+        doc.h(2, "Experiments")
+        for c in comps:
+            doc.h(3, c.experiment.label())
+            doc.p(f"Records: {', '.join(sorted(r.name for r in c.experiment.records.values()))}"
+                  f"; clock offsets (record time of the drive start): "
+                  + ", ".join(f"{k} {v:.4f} s" for k, v in c.offsets.items()) + ".")
+            name = f"{c.experiment.name}.png".replace(" ", "_")
+            doc.img(name, _experiment_figure(c), f"{c.experiment.label()}: measured and "
+                    "simulated channels")
+    if result.warnings:
+        doc.h(2, "All warnings")
+        doc.ul(result.warnings)
+    return doc
+
+
+def write_report(result: IdentificationResult, out: str | Path) -> list[Path]:
+    """Write ``report.md`` (figures in ``figures/``) and a self-contained ``report.html``."""
+    out = Path(out)
+    doc = build_report(result)
+    fig_dir = out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, png in doc.images.items():
+        (fig_dir / name).write_bytes(png)
+        written.append(fig_dir / name)
+    (out / "report.md").write_text(render_markdown(doc), encoding="utf-8")
+    (out / "report.html").write_text(render_html(doc, result.spec.title), encoding="utf-8")
+    return written + [out / "report.md", out / "report.html"]
