@@ -9,9 +9,8 @@ from __future__ import annotations
 import logging
 import sqlite3
 
-import numpy as np
-import pandas as pd
 import pytest
+from bitwise import bits
 
 from foldfin.sweep import Sweep, SweepStore, run_sweep
 from foldfin.sweep_dask import task_key
@@ -22,17 +21,6 @@ SWEEP = Sweep(grid={"fin": ["T1", "T4"], "drive.frequency": [1.5, 2.0],
                     "solver.max_steps": [10, 5_000_000]}, fixed={"run.duration": 4.0})
 
 
-def bits(table: pd.DataFrame) -> list[tuple]:
-    out = []
-    for name in table.columns:
-        if name == "wall_s":
-            continue
-        column = table[name]
-        if pd.api.types.is_float_dtype(column):
-            out.append(tuple(column.to_numpy().view(np.uint64).tolist()))
-        else:
-            out.append(tuple(column.astype(object).tolist()))
-    return out
 
 
 @pytest.fixture(scope="module")

@@ -18,9 +18,8 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
 import pytest
+from bitwise import bits
 
 from foldfin.sweep import Sweep, SweepStore, run_sweep
 
@@ -111,18 +110,6 @@ def _kill_once(definition: Path, store: Path, *, rows: int | None, delay: float)
     return count_rows(store)
 
 
-def bits(table: pd.DataFrame) -> list[tuple]:
-    """Every value of every row but the wall time; floats as their 8-byte patterns."""
-    out = []
-    for name in table.columns:
-        if name == "wall_s":
-            continue
-        column = table[name]
-        if pd.api.types.is_float_dtype(column):
-            out.append(tuple(column.to_numpy().view(np.uint64).tolist()))
-        else:
-            out.append(tuple(column.astype(object).tolist()))
-    return out
 
 
 @pytest.fixture(scope="module")

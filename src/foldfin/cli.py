@@ -30,6 +30,7 @@ from .cli_options import (
     SetOption,
 )
 from .config_io import build_config, dump_toml, parse_set, parse_value
+from .json_data import jsonable
 from .params import Config
 from .presets import FIN_TYPES, PRESETS
 
@@ -143,27 +144,6 @@ def plot_run(result: Any, path: Path, **kwargs: Any) -> Any:
 
 
 # --------------------------------------------------------------------------- helpers
-
-def jsonable(value: Any) -> Any:
-    """``value`` as strict-JSON data: numpy scalars/arrays unwrapped, NaN/inf -> None."""
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
-        return jsonable(value.tolist())
-    if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
-        return value
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Path):
-        return str(value)
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    return number if math.isfinite(number) else None
-
 
 def _metrics_dict(metrics: Any) -> dict[str, Any]:
     if hasattr(metrics, "to_dict"):

@@ -25,13 +25,13 @@ JSON written here is strict: non-finite floats in ``stats`` or ``meta`` are stor
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from foldfin.json_data import jsonable
 from foldfin.params import Config
 
 __all__ = ["CHANNELS", "STATUSES", "TIME_UNIT", "Result"]
@@ -78,23 +78,6 @@ _JSON_FILE = "result.json"
 _FORMAT = "foldfin.result"
 _FORMAT_VERSION = 1
 _TIME_COLUMN = "t"
-
-
-def _jsonable(value: Any) -> Any:
-    """Convert numpy scalars/arrays and tuples to plain JSON types; non-finite floats -> None."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, Path):
-        return str(value)
-    return value
 
 
 class Result:
@@ -338,9 +321,9 @@ class Result:
             "channels": self.names,
             "units": self.units,
             "time_unit": TIME_UNIT,
-            "stats": _jsonable(self.stats),
-            "meta": _jsonable(self.meta),
-            "config": _jsonable(self.config.to_dict()),
+            "stats": jsonable(self.stats),
+            "meta": jsonable(self.meta),
+            "config": jsonable(self.config.to_dict()),
         }
         text = json.dumps(document, indent=2, allow_nan=False)
         (directory / _JSON_FILE).write_text(text + "\n", encoding="utf-8")

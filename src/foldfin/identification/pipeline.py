@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..json_data import jsonable
 from ..params import Config
 from .bench import BenchRow, bench_table
 from .body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
@@ -272,7 +273,7 @@ class IdentificationResult:
     warnings: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        return _jsonable({
+        return jsonable({
             "fit_file": str(self.spec.path), "base": self.spec.base_label,
             "bench": [r.to_dict() for r in self.bench_rows],
             "bench_fin": self.spec.bench_fin,
@@ -491,20 +492,3 @@ def write_outputs(result: IdentificationResult, out: Path, *, report: bool = Tru
     return written
 
 
-def _jsonable(value: Any) -> Any:
-    """Strict-JSON data: numpy unwrapped, tuples to lists, NaN/inf to None."""
-    import numpy as np
-
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Path):
-        return str(value)
-    return value
