@@ -67,7 +67,8 @@ def test_fin_types_are_table_one():
 
 def test_paper_preset_keeps_every_printed_parameter():
     """The calibration touches only what the paper never gives."""
-    allowed = {"actuator.damping", "actuator.stop_margin", "actuator.servo_kp",
+    allowed = {"actuator.damping", "actuator.stop_margin", "actuator.stop_stiffness",
+               "actuator.stop_damping", "actuator.servo_kp",
                "actuator.servo_kd", "joint.rest_angle", "options.modulation_error",
                "options.hinge_stops", "options.passive_fin"}
     assert set(calibration()) <= allowed
@@ -76,3 +77,23 @@ def test_paper_preset_keeps_every_printed_parameter():
         for name, value in fields.items():
             if f"{section}.{name}" not in allowed:
                 assert paper[section][name] == value, (section, name)
+
+
+def test_geometric_panel_inertia_by_direct_integration():
+    """Centroidal inertias of the uniform trapezoid plate (span s, chord c, thickness t)."""
+    from foldfin.model import part_inertias
+
+    c = Config()
+    p = c.panel
+    i_s, i_c, i_n, i_sc = part_inertias(c)["panel"]
+    cl, cd, area, m = p.centroid_span, p.centroid_chord, p.area, p.mass
+
+    def moment(f):
+        return m * dblquad(lambda y, x: f(x, y), 0, p.span, 0, lambda x: p.chord(x))[0] / area
+
+    t2 = p.thickness**2 / 12
+    assert i_s == pytest.approx(moment(lambda s, ch: (ch - cd) ** 2) + m * t2, rel=1e-9)
+    assert i_c == pytest.approx(moment(lambda s, ch: (s - cl) ** 2) + m * t2, rel=1e-9)
+    assert i_n == pytest.approx(moment(lambda s, ch: (s - cl) ** 2 + (ch - cd) ** 2), rel=1e-9)
+    assert i_sc == pytest.approx(-moment(lambda s, ch: (s - cl) * (ch - cd)), rel=1e-9)
+    assert i_sc < 0  # the panel widens outwards: span and chord offsets correlate

@@ -297,3 +297,46 @@ def test_hinge_stops_keep_fin_out_of_the_body():
 def test_y0_validation():
     with pytest.raises(ValueError, match="y0"):
         simulate(get_config("literal"), y0=np.full(N_STATE, np.nan))
+
+
+def test_cycle_averaged_modulation_uses_last_cycles_mean_error():
+    """With modulation_error = "cycle-average", the torque in cycle n is modulated by the mean
+    of theta_R - theta_ref over cycle n-1 (Eq. 17 with the text's "average direction error").
+    Recover that error from the torque channel and compare with the samples' cycle mean."""
+    from foldfin.actuation import stroke_torque
+    from foldfin.metrics import cycle_means
+
+    c = get_config("literal").with_overrides({"options.modulation_error": "cycle-average",
+                                             "options.hinge_stops": "spring-damper",
+                                             "run.duration": 8.0, "run.sample_rate": 400.0})
+    r = simulate(c)
+    d = c.drive
+    tau = np.array([stroke_torque(t, d.period, d.recovery_time, d.power_time, d.recovery_peak,
+                                  d.power_peak) for t in r.time])
+    _, mean_err = cycle_means(r.time, r["theta_R"] - d.theta_ref, d.period)
+    for n in range(1, len(mean_err)):
+        phase = r.time - n * d.period
+        sel = (phase > 0.1 * d.period) & (phase < 0.4 * d.period)  # inside the recovery stroke
+        err = -(r["tau_R"][sel] / tau[sel] - 1) / d.k_delta
+        # the run's integral is exact to the solver tolerance; the trapezoid mean of 400 Hz
+        # samples is within ~1e-5 rad of it
+        np.testing.assert_allclose(err, mean_err[n - 1], atol=2e-4)
+    assert np.ptp(mean_err) > 0.01  # the error does change from cycle to cycle
+
+
+@pytest.mark.parametrize("soft_side", ["recovery-trailing", "power-trailing"])
+def test_panels_fold_on_the_soft_side_stroke(soft_side):
+    """Recovery-trailing: the right upper panel folds far (gamma_R1 > 0) in the recovery stroke
+    and the stiff side holds it nearly open in the power stroke; power-trailing: the reverse."""
+    c = get_config("literal").with_overrides({"options.soft_side": soft_side})
+    r = simulate(c)
+    d = c.drive
+    steady = r.time > 8
+    phase = np.mod(r.time, d.period)
+    late_recovery = steady & (phase > 0.5 * d.recovery_time) & (phase < d.recovery_time)
+    late_power = steady & (phase > d.recovery_time + 0.5 * d.power_time)
+    g = np.degrees(r["gamma_R1"])
+    if soft_side == "recovery-trailing":
+        assert g[late_recovery].max() > 45 and g[late_power].min() > -25
+    else:
+        assert g[late_power].min() < -45 and g[late_recovery].max() < 25
