@@ -7,8 +7,9 @@ Targets (Sections 5.1, 5.3, Table IV; fin type T2):
 
 Free parameters, each within bounds that docs/model.md justifies physically; every parameter
 the paper prints stays as printed:
-* stage 1 (straight): actuator damping b_M, joint rest angle, hinge-stop angle from the body
-  side (stops on or off), and how Eq. 17 averages the direction error;
+* stage 1 (straight): actuator damping b_M, joint rest angle, the hinge stops where the fin
+  meets the body side (on or off; their angle, stiffness and damping), and how Eq. 17 averages
+  the direction error;
 * stage 2 (turning): the treatment of the non-driven fin (free, locked, or a PD servo with
   gains kp, kd).
 
@@ -35,8 +36,9 @@ RADIUS_BAND = (0.25, 0.33)  # m (Table IV)
 STRAIGHT_FREQS = (0.5, 0.75, 1.0, 1.25, 1.5)
 TURN_FREQS = tuple(0.5 + 0.25 * k for k in range(8))  # 0.5 .. 2.25 Hz
 
-# bounds (docs/model.md, "Calibration"): b_M log10 in N m s/rad, rest angle rad, stop angle rad
-STAGE1_BOUNDS = [(-5.0, -3.0), (-0.17, 0.35), (0.0, 0.52)]
+# bounds (docs/model.md, "Calibration"): b_M log10 in N m s/rad, rest angle rad, stop angle
+# rad, stop stiffness log10 N m/rad, stop damping N m s/rad
+STAGE1_BOUNDS = [(-5.0, -3.0), (-0.17, 0.35), (0.0, 0.52), (-1.3, 0.0), (0.0, 0.01)]
 STAGE2_BOUNDS = [(-4.0, -0.5), (-6.0, -2.3)]  # log10 kp (N m/rad), log10 kd (N m s/rad)
 
 BAD = 10.0
@@ -46,7 +48,9 @@ def stage1_overrides(x, modulation, stops):
     over = {"actuator.damping": 10 ** x[0], "joint.rest_angle": float(x[1]),
             "options.modulation_error": modulation}
     if stops:
-        over.update({"options.hinge_stops": "spring-damper", "actuator.stop_margin": float(x[2])})
+        over.update({"options.hinge_stops": "spring-damper", "actuator.stop_margin": float(x[2]),
+                     "actuator.stop_stiffness": 10 ** float(x[3]),
+                     "actuator.stop_damping": float(x[4])})
     return over
 
 
@@ -136,7 +140,7 @@ def main():
         stage1 = None
     for modulation in () if stage1 else ("instantaneous", "cycle-average"):
         for stops in (True, False):
-            bounds = STAGE1_BOUNDS if stops else STAGE1_BOUNDS[:2] + [(0.0, 0.0)]
+            bounds = STAGE1_BOUNDS if stops else STAGE1_BOUNDS[:2] + [(0.0, 0.0)] * 3
             res = differential_evolution(stage1_loss, bounds, args=(modulation, stops),
                                          popsize=popsize, maxiter=maxiter, seed=1, tol=1e-4,
                                          polish=False, workers=args.workers,
@@ -164,7 +168,10 @@ def main():
                                      "actuator.servo_kd": 10 ** res.x[1]})
     for name, (loss, _) in candidates.items():
         print(f"stage 2 passive fin {name:6s} loss={loss:.4g}")
-    passive = min(candidates, key=lambda k: candidates[k][0])
+    # the simplest treatment (free, then locked, then servo with two gains) that comes within
+    # 1e-4 of the best loss: extra parameters must earn their place
+    best_loss = min(loss for loss, _ in candidates.values())
+    passive = next(k for k in ("free", "locked", "servo") if candidates[k][0] <= best_loss + 1e-4)
     values = candidates[passive][1]
     r = radii(values)
     print("turning radii", dict(zip(TURN_FREQS, np.round(r, 4))))

@@ -17,7 +17,7 @@ register(cli.app)  # idempotent: a no-op once the lead wires it into cli.py
 GOOD = """
 name = "cli"
 [fixed]
-run.duration = 4.0
+run.duration = 6.0
 [grid]
 fin = ["T1", "T2"]
 drive.frequency = [1.5, 2.0]
@@ -79,7 +79,7 @@ def test_default_out_is_the_file_stem(tmp_path, monkeypatch):
 def test_a_failed_point_exits_1_and_is_retried_only_on_request(tmp_path):
     study = write(tmp_path, """
         [fixed]
-        run.duration = 4.0
+        run.duration = 6.0
         drive.frequency = 2.0
         [grid]
         solver.max_steps = [10, 5000000]

@@ -18,7 +18,7 @@ from foldfin.sweep_dask import task_key
 distributed = pytest.importorskip("distributed")
 
 SWEEP = Sweep(grid={"fin": ["T1", "T4"], "drive.frequency": [1.5, 2.0],
-                    "solver.max_steps": [10, 5_000_000]}, fixed={"run.duration": 4.0})
+                    "solver.max_steps": [10, 5_000_000]}, fixed={"run.duration": 6.0})
 
 
 

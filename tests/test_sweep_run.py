@@ -20,7 +20,7 @@ from foldfin.simulate import simulate
 from foldfin.sweep import Sweep, SweepStore, load_results, read_table, run_point, run_sweep
 from foldfin.sweep_run import SweepProgress
 
-FAST = {"run.duration": 4.0}
+FAST = {"run.duration": 6.0}  # 9 cycles at 1.5 Hz: every point settles
 GRID = Sweep(grid={"fin": ["T1", "T4"], "drive.frequency": [1.5, 2.0]}, fixed=FAST,
              name="grid")
 METRIC_FIELDS = [f.name for f in dataclasses.fields(Metrics)]
