@@ -11,15 +11,13 @@ import math
 
 import numpy as np
 import pytest
-import typer
 from PIL import Image
-from typer.testing import CliRunner
+from studies_app import invoke
 
 from foldfin import animate as anim
 from foldfin import cli
 from foldfin.params import Config
 from foldfin.result import Result
-from foldfin.studies_cli import register
 
 W, H, SCALE = 640, 480, 1000.0
 REST = {"X": 0.0, "Y": 0.0, "psi": 0.0, "v_x": 0.1, "v_y": 0.0, "omega_z": 0.0,
@@ -221,19 +219,6 @@ def test_bad_extension_is_refused(tmp_path):
 
 # --------------------------------------------------------------------------- CLI
 
-def make_app() -> typer.Typer:
-    app = typer.Typer(cls=cli._Group, add_completion=False, pretty_exceptions_enable=False)
-
-    @app.callback()
-    def _root() -> None:
-        """test app"""
-
-    register(app)
-    return app
-
-
-def invoke(*args: str):
-    return CliRunner().invoke(make_app(), list(args), prog_name="foldfin")
 
 
 def assert_one_line_error(result, *needles: str) -> None:

@@ -11,30 +11,12 @@ import re
 import numpy as np
 import pandas as pd
 import pytest
-import typer
-from typer.testing import CliRunner
+from studies_app import invoke
 
-from foldfin import __version__, cli
+from foldfin import __version__
 from foldfin import paper_values as pv
 from foldfin import reproduce as rp
 from foldfin.presets import get_config
-from foldfin.studies_cli import register
-
-
-def make_app() -> typer.Typer:
-    app = typer.Typer(cls=cli._Group, add_completion=False, pretty_exceptions_enable=False)
-
-    @app.callback()
-    def _root() -> None:
-        """test app"""
-
-    register(app)
-    return app
-
-
-def invoke(*args: str):
-    return CliRunner().invoke(make_app(), list(args), prog_name="foldfin")
-
 
 # --------------------------------------------------------------------------- plan
 

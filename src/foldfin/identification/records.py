@@ -460,6 +460,19 @@ def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
     return Conditions(**values, extra=extra)
 
 
+
+def _sidecar_table(sidecar: Mapping[str, Any], key: str, allowed: set[str] | frozenset[str],
+                   sc_path: Path) -> Mapping[str, Any]:
+    """The optional sub-table ``key`` of a sidecar, refusing a non-table or an unknown key."""
+    table = sidecar.get(key, {})
+    if not isinstance(table, Mapping):
+        raise _fail(sc_path, key, f"expected a table, got {table!r}")
+    unknown = set(table) - allowed
+    if unknown:
+        raise _fail(sc_path, f"{key}.{sorted(unknown)[0]}",
+                    f"unknown key; known: {', '.join(sorted(allowed))}")
+    return table
+
 def load_record(path: str | Path) -> Record:
     """Load and validate one record from its sidecar (or its data file); SI units.
 
@@ -488,20 +501,8 @@ def load_record(path: str | Path) -> Record:
     if not isinstance(data_name, str) or not data_name:
         raise _fail(sc_path, "data", "missing: name the data file (relative to the sidecar)")
     data_path = (sc_path.parent / data_name)
-    time_table = sidecar.get("time", {})
-    if not isinstance(time_table, Mapping):
-        raise _fail(sc_path, "time", f"expected a table, got {time_table!r}")
-    bad_time_keys = set(time_table) - _TIME_KEYS
-    if bad_time_keys:
-        raise _fail(sc_path, f"time.{sorted(bad_time_keys)[0]}",
-                    f"unknown key; known: {', '.join(sorted(_TIME_KEYS))}")
-    settings = sidecar.get("sensor_settings", {})
-    if not isinstance(settings, Mapping):
-        raise _fail(sc_path, "sensor_settings", f"expected a table, got {settings!r}")
-    bad_settings = set(settings) - _SETTINGS_KEYS
-    if bad_settings:
-        raise _fail(sc_path, f"sensor_settings.{sorted(bad_settings)[0]}",
-                    f"unknown key; known: {', '.join(sorted(_SETTINGS_KEYS))}")
+    time_table = _sidecar_table(sidecar, "time", _TIME_KEYS, sc_path)
+    settings = _sidecar_table(sidecar, "sensor_settings", _SETTINGS_KEYS, sc_path)
     rate = sidecar.get("sample_rate_hz")
     if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float))
                              or not math.isfinite(rate) or rate <= 0):
