@@ -1,3 +1,76 @@
-"""foldfin: simulate, identify and design robotic fish with rowing, folding pectoral fins."""
+"""foldfin: simulate, identify and design robotic fish with rowing, folding pectoral fins.
+
+The public API, one import away (``docs/architecture.md`` maps each name to its sub-package)::
+
+    from foldfin import get_config, simulate, analyse
+
+    config = get_config("paper", "T2").with_overrides({"drive.frequency": 1.0})
+    result = simulate(config)              # a labelled Result: channels with units, status
+    metrics = analyse(result)              # speed, radius, power, COT, efficiencies, St ...
+
+Names are imported on first use (PEP 562), so that ``import foldfin`` and ``foldfin
+--version`` stay fast and do not load numba; type checkers see the imports below.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+_EXPORTS: dict[str, str] = {
+    # configuration: what a run is
+    "Config": "foldfin.params",
+    "get_config": "foldfin.presets",
+    "FIN_TYPES": "foldfin.presets",
+    "PRESETS": "foldfin.presets",
+    "load_toml": "foldfin.config_io",
+    "dump_toml": "foldfin.config_io",
+    # one run
+    "Result": "foldfin.result",
+    "analyse": "foldfin.metrics",
+    "Metrics": "foldfin.metrics",
+    # many runs
+    "Sweep": "foldfin.sweep",
+    "run_sweep": "foldfin.sweep",
+    "load_results": "foldfin.sweep",
+    # the paper's studies
+    "run_study": "foldfin.reproduce",
+    "Plan": "foldfin.reproduce",
+    "QUICK": "foldfin.reproduce",
+    "FULL": "foldfin.reproduce",
+    # fitting the model to a tank
+    "identify": "foldfin.identification",
+}
+__all__ = ["__version__", *sorted(_EXPORTS)]
+
+if TYPE_CHECKING:  # pragma: no cover - what the lazy table resolves to
+    from foldfin.config_io import dump_toml as dump_toml
+    from foldfin.config_io import load_toml as load_toml
+    from foldfin.identification import identify as identify
+    from foldfin.metrics import Metrics as Metrics
+    from foldfin.metrics import analyse as analyse
+    from foldfin.params import Config as Config
+    from foldfin.presets import FIN_TYPES as FIN_TYPES
+    from foldfin.presets import PRESETS as PRESETS
+    from foldfin.presets import get_config as get_config
+    from foldfin.reproduce import FULL as FULL
+    from foldfin.reproduce import QUICK as QUICK
+    from foldfin.reproduce import Plan as Plan
+    from foldfin.reproduce import run_study as run_study
+    from foldfin.result import Result as Result
+    from foldfin.sweep import Sweep as Sweep
+    from foldfin.sweep import load_results as load_results
+    from foldfin.sweep import run_sweep as run_sweep
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name on first use (PEP 562)."""
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'foldfin' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
