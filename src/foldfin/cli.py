@@ -19,8 +19,8 @@ from typing import Annotated, Any
 import typer
 from typer.core import TyperGroup
 
-from . import __version__
-from .cli_options import (
+from foldfin import __version__
+from foldfin.cli_options import (
     ConfigOption,
     DurationOption,
     FinOption,
@@ -29,10 +29,10 @@ from .cli_options import (
     PresetOption,
     SetOption,
 )
-from .config_io import build_config, dump_toml, parse_set, parse_value
-from .json_data import jsonable
-from .params import Config
-from .presets import FIN_TYPES, PRESETS
+from foldfin.config_io import build_config, dump_toml, parse_set, parse_value
+from foldfin.json_data import jsonable
+from foldfin.params import Config
+from foldfin.presets import FIN_TYPES, PRESETS
 
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
 _ClickException: type[Exception] = next(
@@ -108,21 +108,21 @@ app = typer.Typer(
 
 def check_duration(config: Config) -> None:
     """Raise ValueError when ``config.run.duration`` cannot reach a steady cycle."""
-    from .simulate import check_duration as _check_duration
+    from foldfin.simulate import check_duration as _check_duration
 
     _check_duration(config)
 
 
 def simulate(config: Config, *, progress: bool = False) -> Any:
     """Run the simulation of ``config`` (see :func:`foldfin.simulate.simulate`)."""
-    from .simulate import simulate as _simulate
+    from foldfin.simulate import simulate as _simulate
 
     return _simulate(config, progress=progress)
 
 
 def analyse(result: Any) -> Any:
     """Metrics of ``result`` (see :func:`foldfin.metrics.analyse`)."""
-    from .metrics import analyse as _analyse
+    from foldfin.metrics import analyse as _analyse
 
     return _analyse(result)
 
@@ -130,7 +130,7 @@ def analyse(result: Any) -> Any:
 def metric_units() -> dict[str, str]:
     """Units of the metrics, ``{name: unit}`` (empty if unavailable)."""
     try:
-        from .metrics import METRIC_UNITS
+        from foldfin.metrics import METRIC_UNITS
     except ImportError:
         return {}
     return dict(METRIC_UNITS)
@@ -138,7 +138,7 @@ def metric_units() -> dict[str, str]:
 
 def plot_run(result: Any, path: Path, **kwargs: Any) -> Any:
     """Draw ``result`` into the PNG ``path`` (see :func:`foldfin.plots.plot_run`)."""
-    from .plots import plot_run as _plot_run
+    from foldfin.plots import plot_run as _plot_run
 
     return _plot_run(result, path, **kwargs)
 
@@ -330,9 +330,9 @@ def presets_command() -> None:
 
 def _register_commands() -> None:
     """Commands that live in their own modules (each exposes ``register(app)``)."""
-    from .identification.cli import register as register_identification
-    from .studies_cli import register as register_studies
-    from .sweep_cli import register as register_sweep
+    from foldfin.identification.cli import register as register_identification
+    from foldfin.studies_cli import register as register_studies
+    from foldfin.sweep_cli import register as register_sweep
 
     register_studies(app)
     register_sweep(app)

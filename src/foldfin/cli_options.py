@@ -7,8 +7,8 @@ from typing import Annotated
 
 import typer
 
-from .params import MODES, Config
-from .presets import FIN_TYPES, PRESETS
+from foldfin.params import MODES, Config
+from foldfin.presets import FIN_TYPES, PRESETS
 
 _DEFAULT = Config()
 

@@ -25,8 +25,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from .params import Config
-from .presets import FIN_TYPES, PRESETS, get_config
+from foldfin.params import Config
+from foldfin.presets import FIN_TYPES, PRESETS, get_config
 
 DEFAULT_PRESET = "paper"
 DEFAULT_FIN = "T2"

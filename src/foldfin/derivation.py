@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .layout import GEN_PARAM_NAMES, PART_NAMES
+from foldfin.layout import GEN_PARAM_NAMES, PART_NAMES
 
 SIDES = ("L", "R")
 

@@ -20,11 +20,11 @@ import math
 import numpy as np
 from numba import njit
 
-from . import _generated_eom as gen
-from .actuation import hinge_stop_torque, modulated_torque, servo_torque, stroke_torque
-from .body_hydro import body_fluid_forces
-from .joints import buoyancy_torque, joint_torque
-from .model import (
+from foldfin import _generated_eom as gen
+from foldfin.actuation import hinge_stop_torque, modulated_torque, servo_torque, stroke_torque
+from foldfin.body_hydro import body_fluid_forces
+from foldfin.joints import buoyancy_torque, joint_torque
+from foldfin.model import (
     P_BF,
     P_BM,
     P_BSTOP,
@@ -67,7 +67,7 @@ from .model import (
     P_WEIGHT,
     P_WEIGHTS,
 )
-from .morison import strip_coefficients, strip_drag
+from foldfin.morison import strip_coefficients, strip_drag
 
 # generated-parameter slots used here (layout.GEOMETRY_NAMES order)
 _A1, _B1, _L0, _L, _DS, _DP, _BH = 0, 1, 2, 3, 4, 5, 6

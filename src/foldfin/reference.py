@@ -21,9 +21,9 @@ import math
 
 import numpy as np
 
-from . import actuation, body_hydro, joints, morison
-from .layout import I_NU, N_STATE
-from .model import (
+from foldfin import actuation, body_hydro, joints, morison
+from foldfin.layout import I_NU, N_STATE
+from foldfin.model import (
     SOFT_SIGNS,
     initial_discrete,
     initial_state,
@@ -31,7 +31,7 @@ from .model import (
     part_inertias,
     reference_angles,
 )
-from .params import Config
+from foldfin.params import Config
 
 EZ = np.array([0.0, 0.0, 1.0])
 

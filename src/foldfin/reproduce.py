@@ -31,10 +31,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from . import __version__
-from . import paper_values as pv
-from .params import Config
-from .presets import FIN_TYPES, PRESETS, get_config
+from foldfin import __version__
+from foldfin import paper_values as pv
+from foldfin.params import Config
+from foldfin.presets import FIN_TYPES, PRESETS, get_config
 
 __all__ = ["FULL", "QUICK", "Comparison", "Plan", "Study", "compare", "figure_tables",
            "parallel_map", "plan_tasks", "reproduce", "run_point", "run_study", "runs_table"]
@@ -170,8 +170,8 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     ``retry_factor`` (default :data:`RETRY_FACTOR`) times as long. An exception in the run is
     caught and reported as a failed run, so one bad point never stops a study.
     """
-    from .metrics import analyse
-    from .simulate import simulate
+    from foldfin.metrics import analyse
+    from foldfin.simulate import simulate
 
     start = time.perf_counter()
     out: dict[str, Any] = {"point": task.get("point")}
@@ -199,7 +199,7 @@ def compile_once(config: dict[str, Any]) -> None:
     """Run a few cycles of ``config`` here, so that numba compiles the model (or loads it
     from its cache) once, before worker processes load it from the cache, rather than each
     worker compiling it on a fresh machine."""
-    from .simulate import MIN_CYCLES, simulate
+    from foldfin.simulate import MIN_CYCLES, simulate
 
     short = Config.from_dict(config)
     simulate(short.with_overrides({"run.duration": MIN_CYCLES * short.drive.period}))
@@ -207,7 +207,7 @@ def compile_once(config: dict[str, Any]) -> None:
 
 def _warm_up() -> None:
     """Worker initialiser: load the compiled model from numba's cache once."""
-    from .simulate import simulate  # noqa: F401
+    from foldfin.simulate import simulate  # noqa: F401
 
 
 def parallel_map(func: Callable[[Any], Any], items: Sequence[Any], workers: int = 1,
@@ -691,7 +691,7 @@ TABLE_IDS = ("table3", "table4")
 
 def expected_files(out: str | Path) -> list[Path]:
     """Every file :func:`reproduce` writes into ``out``."""
-    from .reproduce_figures import FIGURES
+    from foldfin.reproduce_figures import FIGURES
 
     out = Path(out)
     files = [out / name for name in ("report.md", "report.html", "comparison.csv", "runs.csv",
@@ -726,9 +726,9 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
     Returns the manifest (also written as ``manifest.json``): versions, plan, preset, timings,
     the files written and the comparisons.
     """
-    from . import report
-    from .config_io import to_toml
-    from .reproduce_figures import render_all
+    from foldfin import report
+    from foldfin.config_io import to_toml
+    from foldfin.reproduce_figures import render_all
 
     start = time.perf_counter()
     out = Path(out)

@@ -22,10 +22,10 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from . import paper_values as pv  # noqa: E402
-from .plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
-from .reproduce import FIG15_ORDER as _FIG15  # noqa: E402
-from .reproduce import FIG18_ORDER as _FIG18  # noqa: E402
+from foldfin import paper_values as pv  # noqa: E402
+from foldfin.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
+from foldfin.reproduce import FIG15_ORDER as _FIG15  # noqa: E402
+from foldfin.reproduce import FIG18_ORDER as _FIG18  # noqa: E402
 
 __all__ = ["FIGURES", "FigureSpec", "render", "render_all", "save"]
 
@@ -342,7 +342,7 @@ def render_all(tables: dict[str, pd.DataFrame], out: str | Path, *,
     Returns ``{fig_id: stem}``. Figures are independent, so ``workers > 1`` draws them in
     parallel processes.
     """
-    from .reproduce import parallel_map
+    from foldfin.reproduce import parallel_map
 
     jobs = [(fig_id, tables[fig_id], context, str(out)) for fig_id in FIGURES]
     stems = parallel_map(_render_job, jobs, workers)

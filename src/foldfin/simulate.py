@@ -19,12 +19,12 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from . import __version__, engine
-from .integrators import TABLEAUS, integrate
-from .layout import I_NU, N_STATE, STATE_NAMES
-from .model import break_times, initial_discrete, initial_state, pack
-from .params import Config
-from .result import Result
+from foldfin import __version__, engine
+from foldfin.integrators import TABLEAUS, integrate
+from foldfin.layout import I_NU, N_STATE, STATE_NAMES
+from foldfin.model import break_times, initial_discrete, initial_state, pack
+from foldfin.params import Config
+from foldfin.result import Result
 
 MIN_CYCLES = 4
 """A run must cover at least this many stroke cycles to reach and measure a steady cycle."""
@@ -192,7 +192,7 @@ def _run_reference(config, t_out, y0):
     the drive's break times (where the cycle-averaged modulation updates)."""
     from scipy.integrate import solve_ivp
 
-    from .reference import ReferenceModel
+    from foldfin.reference import ReferenceModel
 
     model = ReferenceModel(config)
     s = config.solver

@@ -15,7 +15,7 @@ from typing import Annotated, Any
 
 import typer
 
-from .cli_options import (
+from foldfin.cli_options import (
     ConfigOption,
     DurationOption,
     FinOption,
@@ -24,8 +24,8 @@ from .cli_options import (
     PresetOption,
     SetOption,
 )
-from .params import Config
-from .presets import PRESETS
+from foldfin.params import Config
+from foldfin.presets import PRESETS
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
            "reproduce_command"]
@@ -34,7 +34,7 @@ _DEFAULT = Config()
 
 
 def _cli() -> Any:
-    from . import cli
+    from foldfin import cli
 
     return cli
 
@@ -94,7 +94,7 @@ def reproduce_command(
     self-contained HTML file.
     """
     cli = _cli()
-    from .reproduce import FULL, QUICK, default_workers, plan_points, point_config, reproduce
+    from foldfin.reproduce import FULL, QUICK, default_workers, plan_points, point_config, reproduce
 
     started = time.perf_counter()
     if preset not in PRESETS:
@@ -111,7 +111,7 @@ def reproduce_command(
             seconds = value if isinstance(value, (int, float)) else math.nan
             if isinstance(value, bool) or not (math.isfinite(seconds) and seconds > 0):
                 raise ValueError(f"--duration: must be a number of seconds > 0, got {duration!r}")
-        from .presets import get_config
+        from foldfin.presets import get_config
 
         for point in plan_points(plan, get_config(preset, plan.main_fin)):
             cli.check_duration(point_config(point, preset, seconds))
@@ -154,7 +154,7 @@ def comparison_table(rows: list[dict[str, Any]]) -> Any:
     """The model-vs-paper table as rich renders it."""
     from rich.table import Table
 
-    from .reproduce import format_rel
+    from foldfin.reproduce import format_rel
 
     table = Table(title="model vs paper", title_justify="left")
     for column, justify in (("quantity", "left"), ("source", "left"), ("paper", "left"),
@@ -204,8 +204,8 @@ def animate_command(
     """Animate a run seen from above: body, both fins with each panel's fold, the path,
     time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
     cli = _cli()
-    from .animate import MP4Unavailable, ffmpeg_exe
-    from .config_io import build_config
+    from foldfin.animate import MP4Unavailable, ffmpeg_exe
+    from foldfin.config_io import build_config
 
     try:
         suffix = out.suffix.lower()
@@ -240,7 +240,7 @@ def animate_command(
 
     from rich.console import Console
 
-    from .animate import animate
+    from foldfin.animate import animate
 
     console = Console()
     started = time.perf_counter()

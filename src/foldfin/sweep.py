@@ -28,11 +28,11 @@ The public API in one place (``docs/sweeps.md`` has the file format and the stor
 
 from __future__ import annotations
 
-from .sweep_run import SweepResult, load_results, run_sweep
-from .sweep_spec import PSEUDO_KEYS, Point, Sweep, canonical_json
-from .sweep_store import SweepStore, read_definition
-from .sweep_table import export, read_table, tidy_table, to_xarray
-from .sweep_worker import default_workers, run_point
+from foldfin.sweep_run import SweepResult, load_results, run_sweep
+from foldfin.sweep_spec import PSEUDO_KEYS, Point, Sweep, canonical_json
+from foldfin.sweep_store import SweepStore, read_definition
+from foldfin.sweep_table import export, read_table, tidy_table, to_xarray
+from foldfin.sweep_worker import default_workers, run_point
 
 __all__ = ["PSEUDO_KEYS", "Point", "Sweep", "SweepResult", "SweepStore", "canonical_json",
            "default_workers", "export", "load_results", "read_definition", "read_table",

@@ -43,10 +43,10 @@ def sweep_command(
         "--no-progress", help="Do not draw the progress bar.")] = False,
 ) -> None:
     """Run a sweep (a grid or a list of points), resuming from its store."""
-    from . import cli
-    from .sweep_run import run_sweep
-    from .sweep_spec import Sweep
-    from .sweep_store import SweepStore
+    from foldfin import cli
+    from foldfin.sweep_run import run_sweep
+    from foldfin.sweep_spec import Sweep
+    from foldfin.sweep_store import SweepStore
 
     # ---- everything that can be refused is checked before any run
     try:
@@ -58,7 +58,7 @@ def sweep_command(
         store = out / STORE_NAME
         SweepStore(store, sweep).close()  # refuses a store of another definition
         if scheduler is not None:
-            from .sweep_dask import _distributed
+            from foldfin.sweep_dask import _distributed
 
             _distributed()
     except (ValueError, ImportError) as exc:

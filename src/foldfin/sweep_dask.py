@@ -18,8 +18,8 @@ import hashlib
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from .sweep_spec import Point, canonical_json
-from .sweep_worker import Outcome, run_point
+from foldfin.sweep_spec import Point, canonical_json
+from foldfin.sweep_worker import Outcome, run_point
 
 __all__ = ["WINDOW", "dask_outcomes", "task_key"]
 

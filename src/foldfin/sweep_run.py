@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Self
 
-from .sweep_spec import Point, Sweep
-from .sweep_store import SweepStore
-from .sweep_worker import Outcome, default_workers, pool_outcomes
+from foldfin.sweep_spec import Point, Sweep
+from foldfin.sweep_store import SweepStore
+from foldfin.sweep_worker import Outcome, default_workers, pool_outcomes
 
 __all__ = ["SweepProgress", "SweepResult", "load_results", "run_sweep"]
 
@@ -114,7 +114,7 @@ class SweepResult:
 
     def to_xarray(self) -> Any:
         """The table as an ``xarray.Dataset`` (see :func:`foldfin.sweep_table.to_xarray`)."""
-        from .sweep_table import to_xarray
+        from foldfin.sweep_table import to_xarray
 
         return to_xarray(self.sweep, self.table)
 
@@ -122,7 +122,7 @@ class SweepResult:
                                                                       "netcdf"),
                stem: str = "results") -> list[Path]:
         """Write ``stem.csv`` / ``.parquet`` / ``.nc`` into ``directory``; returns the paths."""
-        from .sweep_table import export
+        from foldfin.sweep_table import export
 
         return export(self.sweep, self.table, directory, formats=formats, stem=stem)
 
@@ -170,7 +170,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
                               scheduler=label, retry_failed=retry_failed,
                               n_pending=len(pending))
         if scheduler is not None:
-            from .sweep_dask import dask_outcomes
+            from foldfin.sweep_dask import dask_outcomes
 
             outcomes: Iterator[tuple[Point, Outcome]] = dask_outcomes(pending, scheduler)
         else:
@@ -190,7 +190,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
                 if close is not None:
                     close()
         db.end_run(run_id)
-        from .sweep_table import tidy_table
+        from foldfin.sweep_table import tidy_table
 
         table = tidy_table(sweep, *db.rows())
     return SweepResult(sweep=sweep, table=table, store_path=store_path,
@@ -207,8 +207,8 @@ def _scheduler_label(scheduler: Any) -> str:
 
 def load_results(store: str | Path) -> SweepResult:
     """The :class:`SweepResult` of the store file ``store`` (nothing is run)."""
-    from .sweep_store import read_definition
-    from .sweep_table import tidy_table
+    from foldfin.sweep_store import read_definition
+    from foldfin.sweep_table import tidy_table
 
     definition, _ = read_definition(store)
     sweep = Sweep.from_dict(definition, source=str(store))

@@ -44,9 +44,9 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from .config_io import check_key, read_toml, toml_key, toml_string, toml_value
-from .params import Config
-from .presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config_io import check_key, read_toml, toml_key, toml_string, toml_value
+from foldfin.params import Config
+from foldfin.presets import FIN_TYPES, PRESETS, get_config
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
 
@@ -342,7 +342,7 @@ class Sweep:
         return flat
 
     def _build_points(self) -> tuple[Point, ...]:
-        from .simulate import check_duration
+        from foldfin.simulate import check_duration
 
         if self.grid is not None:
             combos: Iterable[dict[str, Any]] = (

@@ -33,9 +33,9 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Self
 
-from . import __version__
-from .metrics import Metrics
-from .sweep_spec import Point, Sweep
+from foldfin import __version__
+from foldfin.metrics import Metrics
+from foldfin.sweep_spec import Point, Sweep
 
 __all__ = ["METRIC_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
 

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .sweep_spec import Sweep
-from .sweep_store import METRIC_COLUMNS
+from foldfin.sweep_spec import Sweep
+from foldfin.sweep_store import METRIC_COLUMNS
 
 __all__ = ["EXPORT_FORMATS", "export", "read_table", "tidy_table", "to_xarray"]
 
@@ -73,8 +73,8 @@ def to_xarray(sweep: Sweep, table: Any) -> Any:
     import numpy as np
     import pandas as pd
 
-    from . import __version__
-    from .metrics import METRIC_UNITS
+    from foldfin import __version__
+    from foldfin.metrics import METRIC_UNITS
 
     if sweep.grid is not None:
         dims = list(sweep.keys)

@@ -19,7 +19,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from .sweep_spec import Point
+from foldfin.sweep_spec import Point
 
 __all__ = ["Outcome", "default_workers", "pool_outcomes", "run_point"]
 
@@ -40,9 +40,9 @@ def run_point(config: dict[str, Any]) -> Outcome:
     """
     start = time.perf_counter()
     try:
-        from .metrics import analyse
-        from .params import Config
-        from .simulate import simulate
+        from foldfin.metrics import analyse
+        from foldfin.params import Config
+        from foldfin.simulate import simulate
 
         metrics = analyse(simulate(Config.from_dict(config))).to_dict()
         status, message = metrics["status"], metrics["message"]
@@ -56,8 +56,8 @@ def run_point(config: dict[str, Any]) -> Outcome:
 
 def _warm_up() -> None:
     """Load the compiled (numba-cached) simulator once, with a tiny run."""
-    from .params import Config
-    from .simulate import simulate
+    from foldfin.params import Config
+    from foldfin.simulate import simulate
 
     simulate(Config().with_overrides({"drive.frequency": 10.0, "run.duration": 0.4,
                                       "run.sample_rate": 50.0}))

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .records import Record, RecordError, load_records
+from foldfin.identification.records import Record, RecordError, load_records
 
 __all__ = [
     "BenchRow",
@@ -343,7 +343,7 @@ class BenchRow:
 
 
 def _default_inertia() -> float:
-    from ..params import FinPanel
+    from foldfin.params import FinPanel
 
     return FinPanel().inertia_about_joint
 

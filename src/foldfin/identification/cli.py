@@ -51,7 +51,7 @@ def identify_command(
 
     The pipeline of Section 4 of the paper, described by FIT.toml (docs/identification.md).
     """
-    from .pipeline import identify, load_fit_spec
+    from foldfin.identification.pipeline import identify, load_fit_spec
 
     if out is not None and out.exists() and not out.is_dir():
         raise _fail(f"--out: {out} exists and is not a directory")
@@ -69,7 +69,7 @@ def identify_command(
     log = None if json_output else (lambda m: console.print(m, highlight=False))
     import warnings
 
-    from .fit import IdentifiabilityWarning
+    from foldfin.identification.fit import IdentifiabilityWarning
 
     try:
         with warnings.catch_warnings():  # printed below, once, as "warning: ..." lines
@@ -124,8 +124,8 @@ def bench_table_command(
         "--json", help="Print only one JSON array of the rows on stdout.")] = False,
 ) -> None:
     """Table I (k_f, k_b, b_f per fin type) from bench-test records (Sec. 4.2)."""
-    from .bench import bench_table, table_csv, table_markdown
-    from .records import load_records
+    from foldfin.identification.bench import bench_table, table_csv, table_markdown
+    from foldfin.identification.records import load_records
 
     if not folder.exists():
         raise _fail(f"{folder}: no such file or directory")

@@ -32,8 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from .parallel import Evaluator
-from .swim import SwimProblem
+from foldfin.identification.parallel import Evaluator
+from foldfin.identification.swim import SwimProblem
 
 __all__ = [
     "LABELS",
@@ -85,7 +85,7 @@ class Parameter:
     label: str | None = None
 
     def __post_init__(self) -> None:
-        from ..config_io import check_key
+        from foldfin.config_io import check_key
 
         check_key(self.name)
         for attr in ("initial", "lower", "upper"):

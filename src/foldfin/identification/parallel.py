@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Config
+from foldfin.params import Config
 
 __all__ = ["CHANNELS", "Evaluator", "SimData", "run_simulation"]
 
@@ -44,8 +44,8 @@ class SimData:
 
 def run_simulation(config: Config) -> SimData:
     """Simulate ``config`` and keep :data:`CHANNELS` and the metrics of :func:`analyse`."""
-    from ..metrics import analyse
-    from ..simulate import simulate
+    from foldfin.metrics import analyse
+    from foldfin.simulate import simulate
 
     start = time.perf_counter()
     try:
@@ -65,7 +65,7 @@ def run_simulation(config: Config) -> SimData:
 
 def _worker_init() -> None:
     """Import foldfin and load the compiled model once per worker."""
-    from ..simulate import simulate
+    from foldfin.simulate import simulate
 
     warm = Config().with_overrides({"drive.frequency": 4.0, "run.duration": 1.0,
                                     "run.sample_rate": 20.0})

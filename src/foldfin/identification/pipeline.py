@@ -54,14 +54,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..json_data import jsonable
-from ..params import Config
-from .bench import BenchRow, bench_table
-from .body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
-from .fit import FitResult, Parameter, fit_parameters
-from .parallel import Evaluator, SimData
-from .records import Record, RecordError, load_record, load_records
-from .swim import Experiment, Objective, SwimProblem, group_experiments
+from foldfin.json_data import jsonable
+from foldfin.params import Config
+from foldfin.identification.bench import BenchRow, bench_table
+from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
+from foldfin.identification.fit import FitResult, Parameter, fit_parameters
+from foldfin.identification.parallel import Evaluator, SimData
+from foldfin.identification.records import Record, RecordError, load_record, load_records
+from foldfin.identification.swim import Experiment, Objective, SwimProblem, group_experiments
 
 __all__ = ["FitSpec", "IdentificationResult", "StageSpec", "identify", "load_fit_spec"]
 
@@ -146,7 +146,7 @@ def _str_list(value: Any, where: str) -> list[str]:
 
 def load_fit_spec(path: str | Path) -> FitSpec:
     """Parse and check a FIT.toml; every problem raises ValueError naming file and key."""
-    from ..config_io import build_config, read_toml
+    from foldfin.config_io import build_config, read_toml
 
     path = Path(path)
     doc = read_toml(path)
@@ -233,7 +233,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         for st in spec.stages:
             _objective({**spec.objective, **st.objective})
             for key in st.parameters:
-                from ..config_io import check_key
+                from foldfin.config_io import check_key
 
                 check_key(key)
     except (ValueError, TypeError) as exc:
@@ -309,7 +309,7 @@ def _select(experiments: list[Experiment], st: StageSpec) -> list[Experiment]:
 
 
 def _parameters(st: StageSpec, config: Config) -> list[Parameter]:
-    from ..config_io import flatten
+    from foldfin.config_io import flatten
 
     flat = flatten(config)
     out = []
@@ -470,8 +470,8 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
 def write_outputs(result: IdentificationResult, out: Path, *, report: bool = True
                   ) -> list[Path]:
     """Write fit.json, fitted.toml, table_I.md/.csv and the report into ``out``."""
-    from ..config_io import dump_toml
-    from .bench import table_csv, table_markdown
+    from foldfin.config_io import dump_toml
+    from foldfin.identification.bench import table_csv, table_markdown
 
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -486,7 +486,7 @@ def write_outputs(result: IdentificationResult, out: Path, *, report: bool = Tru
         (out / "table_I.csv").write_text(table_csv(result.bench_rows), encoding="utf-8")
         written += [out / "table_I.md", out / "table_I.csv"]
     if report:
-        from .report import write_report
+        from foldfin.identification.report import write_report
 
         written += write_report(result, out)
     return written

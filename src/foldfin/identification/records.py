@@ -274,7 +274,7 @@ def toml_dumps(data: Mapping[str, Any]) -> str:
     Top-level scalars first, then one ``[table]`` per mapping; mappings nested in a table
     become inline tables.
     """
-    from ..config_io import toml_key, toml_value
+    from foldfin.config_io import toml_key, toml_value
 
     def value(v: Any) -> str:
         if isinstance(v, Mapping):
@@ -428,7 +428,7 @@ def _column_specs(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
 
 def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
                       kind: str) -> Conditions:
-    from ..params import MODES
+    from foldfin.params import MODES
 
     raw = sidecar.get("conditions", {})
     if not isinstance(raw, Mapping):

@@ -28,10 +28,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .swim import Experiment, rigid_align, track_summary
+from foldfin.identification.swim import Experiment, rigid_align, track_summary
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .pipeline import IdentificationResult
+    from foldfin.identification.pipeline import IdentificationResult
 
 __all__ = ["Comparison", "compare", "render_html", "render_markdown", "write_report"]
 
@@ -79,7 +79,7 @@ def _camera_vx(t: np.ndarray, x: np.ndarray, y: np.ndarray,
 
 def compare(setup: Any, sim: Any, info: dict[str, Any]) -> Comparison:
     """Measured and simulated channels of one prepared experiment (see the module docstring)."""
-    from ..metrics import nrmse
+    from foldfin.metrics import nrmse
 
     exp: Experiment = setup.experiment
     comp = Comparison(exp, offsets={**setup.clock_offsets})
@@ -363,7 +363,7 @@ def _drop_figure(result: IdentificationResult) -> bytes | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .body import drop_position
+    from foldfin.identification.body import drop_position
 
     fit, rec = result.drop_fit, result.drop_record
     if fit is None or rec is None:
@@ -396,7 +396,7 @@ def _nearest(comps: Sequence[Comparison], straight: bool, f: float) -> Compariso
 def build_report(result: IdentificationResult) -> _Doc:
     """The report of ``result`` as blocks (render with :func:`render_markdown` or
     :func:`render_html`)."""
-    from .bench import table_markdown
+    from foldfin.identification.bench import table_markdown
 
     doc = _Doc()
     spec = result.spec

@@ -30,9 +30,9 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Config
-from .parallel import Evaluator, SimData
-from .records import SWIM_KINDS, Conditions, Record, RecordError, estimate_offset
+from foldfin.params import Config
+from foldfin.identification.parallel import Evaluator, SimData
+from foldfin.identification.records import SWIM_KINDS, Conditions, Record, RecordError, estimate_offset
 
 __all__ = [
     "Experiment",
@@ -127,7 +127,7 @@ class TrackSummary:
 
 def track_summary(t: Any, x: Any, y: Any, *, turning: bool) -> TrackSummary:
     """Radius and speed of the points ``(x, y)`` at times ``t`` (one window)."""
-    from ..metrics import fit_circle
+    from foldfin.metrics import fit_circle
 
     t = np.asarray(t, dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
@@ -301,7 +301,7 @@ def _driven_channels(mode: str) -> tuple[str, ...]:
 def _alignment_channel(record: Record, mode: str) -> str:
     """The channel that times a record best: the driven fin's (its motion starts with the
     drive), else the one with the most rapid motion."""
-    from ..metrics import driven_fin
+    from foldfin.metrics import driven_fin
 
     fin = driven_fin(mode)
     preferred = [c for c in record.channels if c.endswith(f"_{fin}") or f"_{fin}" in c]

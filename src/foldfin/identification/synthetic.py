@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Config
-from .bench import damped_oscillation
-from .body import drop_position
-from .records import toml_dumps, write_record
+from foldfin.params import Config
+from foldfin.identification.bench import damped_oscillation
+from foldfin.identification.body import drop_position
+from foldfin.identification.records import toml_dumps, write_record
 
 __all__ = [
     "BENCH_FINS",
@@ -105,7 +105,7 @@ class Defects:
 def nominal_config(fin: str = "T2") -> Config:
     """The example robot as its builder would first describe it: the paper's robot (the
     ``literal`` preset) with fin ``fin``; the fit starts from here."""
-    from ..presets import literal
+    from foldfin.presets import literal
 
     return literal(fin)
 
@@ -119,7 +119,7 @@ def truth_config() -> Config:
 # --------------------------------------------------------------------------- swimming
 
 def _simulate_fine(config: Config) -> Any:
-    from ..simulate import simulate
+    from foldfin.simulate import simulate
 
     result = simulate(config.with_overrides({"run.sample_rate": 1000.0}))
     if result.status != "success":
@@ -229,7 +229,7 @@ def write_bench_records(directory: str | Path, fin: str, joint: tuple[float, flo
                         rng: np.random.Generator, *, defects: Defects = Defects(),
                         inertia: float | None = None) -> list[Path]:
     """A load-deflection test and a free-decay trace of fin type ``fin``."""
-    from ..params import FinPanel
+    from foldfin.params import FinPanel
 
     directory = Path(directory)
     k_soft, k_stiff, damping = joint
@@ -345,7 +345,7 @@ def make_example_tank(directory: str | Path, *, seed: int = 2024,
     ``frequencies``: turning (``turn-left``) experiments; ``straight``: straight ones;
     ``duration``: drive time of each swimming record (s). Seeded and deterministic.
     """
-    from ..config_io import dump_toml
+    from foldfin.config_io import dump_toml
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
