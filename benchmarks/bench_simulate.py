@@ -27,7 +27,7 @@ def rel_diff(a, b):
 
 def cold_compile_seconds() -> float:
     code = ("import time; t=time.perf_counter(); from foldfin.simulate import simulate; "
-            "from foldfin.presets import get_config; simulate(get_config()); "
+            "from foldfin.config.presets import get_config; simulate(get_config()); "
             "print(time.perf_counter()-t)")
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
@@ -43,7 +43,7 @@ def main():
     args = parser.parse_args()
     t0 = time.perf_counter()
     from foldfin.metrics import analyse
-    from foldfin.presets import get_config
+    from foldfin.config.presets import get_config
     from foldfin.simulate import simulate
     config = get_config("paper", "T2")
     first = simulate(config)

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from foldfin.metrics import analyse  # noqa: E402
-from foldfin.presets import get_config  # noqa: E402
+from foldfin.config.presets import get_config  # noqa: E402
 from foldfin.simulate import simulate  # noqa: E402
 
 

@@ -9,7 +9,7 @@ Usage: python scripts/reading_effects.py
 from __future__ import annotations
 
 from foldfin.metrics import analyse
-from foldfin.presets import literal
+from foldfin.config.presets import literal
 from foldfin.simulate import simulate
 
 READINGS = [

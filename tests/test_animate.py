@@ -16,7 +16,7 @@ from studies_app import invoke
 
 from foldfin import animate as anim
 from foldfin import cli
-from foldfin.params import Config
+from foldfin.config.params import Config
 from foldfin.result import Result
 
 W, H, SCALE = 640, 480, 1000.0

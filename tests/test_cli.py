@@ -14,9 +14,9 @@ import pytest
 from typer.testing import CliRunner
 
 from foldfin import __version__, cli
-from foldfin.config_io import load_toml
-from foldfin.params import Config
-from foldfin.presets import FIN_TYPES, get_config
+from foldfin.config.files import load_toml
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_TYPES, get_config
 
 try:
     from foldfin.result import Result as RealResult

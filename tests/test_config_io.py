@@ -1,4 +1,4 @@
-"""Tests of foldfin.config_io: TOML round trip, file loading, --set parsing."""
+"""Tests of foldfin.config.files: TOML round trip, file loading, --set parsing."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import tomllib
 
 import pytest
 
-from foldfin import config_io
-from foldfin.config_io import (
+from foldfin.config import files as config_io
+from foldfin.config.files import (
     build_config,
     check_key,
     dump_toml,
@@ -21,8 +21,8 @@ from foldfin.config_io import (
     toml_string,
     toml_value,
 )
-from foldfin.params import Config
-from foldfin.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 
 
 def _bits(config: Config) -> dict:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from foldfin import engine, model
-from foldfin.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.reference import ReferenceModel
 from foldfin.simulate import simulate
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from foldfin.metrics import analyse
-from foldfin.presets import get_config
+from foldfin.config.presets import get_config
 from foldfin.simulate import simulate
 
 # A smooth variant of the model (every force C-infinity between stroke boundaries, where the

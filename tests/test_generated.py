@@ -7,7 +7,7 @@ import pytest
 from foldfin import _generated_eom as gen
 from foldfin import engine, model
 from foldfin.layout import GEN_PARAM_NAMES
-from foldfin.presets import get_config
+from foldfin.config.presets import get_config
 from foldfin.reference import ReferenceModel
 
 sp = pytest.importorskip("sympy")

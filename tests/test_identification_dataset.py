@@ -13,7 +13,7 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from foldfin.config_io import load_toml
+from foldfin.config.files import load_toml
 from foldfin.identification.cli import register
 from foldfin.identification.records import load_record, load_records
 from foldfin.identification.swim import group_experiments

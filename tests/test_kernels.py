@@ -8,7 +8,7 @@ import pytest
 from foldfin.actuation import hinge_stop_torque, modulated_torque, stroke_torque
 from foldfin.body_hydro import body_fluid_forces
 from foldfin.joints import buoyancy_energy, buoyancy_torque, joint_energy, joint_torque
-from foldfin.params import Drive
+from foldfin.config.params import Drive
 
 
 def test_stroke_waveform_eq16():

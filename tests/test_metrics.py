@@ -34,7 +34,7 @@ from foldfin.metrics import (
     strouhal_excursion,
     time_average,
 )
-from foldfin.params import Config
+from foldfin.config.params import Config
 from foldfin.result import Result
 
 EXPECTED_FIELDS = [

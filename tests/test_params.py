@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import dblquad
 
-from foldfin.params import Config, Drive, FinPanel
-from foldfin.presets import FIN_TYPES, calibration, get_config
+from foldfin.config.params import Config, Drive, FinPanel
+from foldfin.config.presets import FIN_TYPES, calibration, get_config
 
 
 @pytest.mark.parametrize("key,value,needle", [

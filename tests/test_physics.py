@@ -9,7 +9,7 @@ from scipy.integrate import quad
 from foldfin import engine, model
 from foldfin.layout import N_STATE
 from foldfin.model import part_inertias
-from foldfin.presets import get_config
+from foldfin.config.presets import get_config
 from foldfin.reference import ReferenceModel
 from foldfin.simulate import simulate
 

@@ -16,7 +16,7 @@ from studies_app import invoke
 from foldfin import __version__
 from foldfin import paper_values as pv
 from foldfin import reproduce as rp
-from foldfin.presets import get_config
+from foldfin.config.presets import get_config
 
 # --------------------------------------------------------------------------- plan
 

@@ -10,7 +10,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from foldfin.params import Config
+from foldfin.config.params import Config
 from foldfin.result import CHANNELS, Result
 
 

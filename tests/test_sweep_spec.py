@@ -10,7 +10,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from foldfin.presets import get_config
+from foldfin.config.presets import get_config
 from foldfin.sweep import Sweep
 
 GRID_TOML = """

@@ -21,12 +21,12 @@ __version__ = "0.1.0"
 
 _EXPORTS: dict[str, str] = {
     # configuration: what a run is
-    "Config": "foldfin.params",
-    "get_config": "foldfin.presets",
-    "FIN_TYPES": "foldfin.presets",
-    "PRESETS": "foldfin.presets",
-    "load_toml": "foldfin.config_io",
-    "dump_toml": "foldfin.config_io",
+    "Config": "foldfin.config",
+    "get_config": "foldfin.config",
+    "FIN_TYPES": "foldfin.config",
+    "PRESETS": "foldfin.config",
+    "load_toml": "foldfin.config",
+    "dump_toml": "foldfin.config",
     # one run
     "Result": "foldfin.result",
     "analyse": "foldfin.metrics",
@@ -46,15 +46,15 @@ _EXPORTS: dict[str, str] = {
 __all__ = ["__version__", *sorted(_EXPORTS)]
 
 if TYPE_CHECKING:  # pragma: no cover - what the lazy table resolves to
-    from foldfin.config_io import dump_toml as dump_toml
-    from foldfin.config_io import load_toml as load_toml
+    from foldfin.config import dump_toml as dump_toml
+    from foldfin.config import load_toml as load_toml
     from foldfin.identification import identify as identify
     from foldfin.metrics import Metrics as Metrics
     from foldfin.metrics import analyse as analyse
-    from foldfin.params import Config as Config
-    from foldfin.presets import FIN_TYPES as FIN_TYPES
-    from foldfin.presets import PRESETS as PRESETS
-    from foldfin.presets import get_config as get_config
+    from foldfin.config import Config as Config
+    from foldfin.config import FIN_TYPES as FIN_TYPES
+    from foldfin.config import PRESETS as PRESETS
+    from foldfin.config import get_config as get_config
     from foldfin.reproduce import FULL as FULL
     from foldfin.reproduce import QUICK as QUICK
     from foldfin.reproduce import Plan as Plan

@@ -60,7 +60,7 @@ class MP4Unavailable(RuntimeError):
 
 @dataclass(frozen=True)
 class FinGeometry:
-    """The dimensions a frame needs, from a :class:`~foldfin.params.Config` (m)."""
+    """The dimensions a frame needs, from a :class:`~foldfin.config.params.Config` (m)."""
 
     semi_axis_a: float
     semi_axis_b: float

@@ -4,7 +4,7 @@ Bad input (unknown key, invalid value, malformed TOML, unknown preset, fin or mo
 too short to reach a steady cycle, a usage error) exits with status 2 and one line
 ``error: ...`` on stderr. A run that fails numerically writes its outputs, reports its
 status and exits with status 1. The CLI holds no physics: it builds a
-:class:`~foldfin.params.Config`, calls :func:`foldfin.simulate.simulate` and
+:class:`~foldfin.config.params.Config`, calls :func:`foldfin.simulate.simulate` and
 :func:`foldfin.metrics.analyse`, and writes what they return.
 """
 
@@ -29,10 +29,10 @@ from foldfin.cli_options import (
     PresetOption,
     SetOption,
 )
-from foldfin.config_io import build_config, dump_toml, parse_set, parse_value
-from foldfin.json_data import jsonable
-from foldfin.params import Config
-from foldfin.presets import FIN_TYPES, PRESETS
+from foldfin.config.files import build_config, dump_toml, parse_set, parse_value
+from foldfin.formats.jsonable import jsonable
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_TYPES, PRESETS
 
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
 _ClickException: type[Exception] = next(

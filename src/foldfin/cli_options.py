@@ -7,8 +7,8 @@ from typing import Annotated
 
 import typer
 
-from foldfin.params import MODES, Config
-from foldfin.presets import FIN_TYPES, PRESETS
+from foldfin.config.params import MODES, Config
+from foldfin.config.presets import FIN_TYPES, PRESETS
 
 _DEFAULT = Config()
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from foldfin.layout import GEN_PARAM_NAMES, I_MOD, I_NU, I_Q_FIN, N_GEN, N_STATE, PART_NAMES
-from foldfin.params import Config
+from foldfin.config.params import Config
 
 MAX_GAUSS = 16
 

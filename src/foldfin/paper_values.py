@@ -1,7 +1,7 @@
 """The numbers the paper reports in Sections 4.3-5.4, each with the section and figure it is from.
 
 This module is data only: what `foldfin reproduce` sets beside the model's figures. Nothing here
-is an input of the model (the inputs the paper prints live in :mod:`foldfin.params`).
+is an input of the model (the inputs the paper prints live in :mod:`foldfin.config.params`).
 
 Every entry is a :class:`PaperValue` whose ``kind`` says how the model is compared with it:
 

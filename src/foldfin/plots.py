@@ -41,7 +41,7 @@ def _title(result: Any, mean_speed: float | None, preset: str | None,
     config = getattr(result, "config", None)
     parts = []
     if config is not None and (preset is None or fin is None):
-        from foldfin.config_io import identify
+        from foldfin.config.files import identify
 
         guess_preset, guess_fin = identify(config)
         preset = preset or guess_preset or "custom"

@@ -31,7 +31,7 @@ from foldfin.model import (
     part_inertias,
     reference_angles,
 )
-from foldfin.params import Config
+from foldfin.config.params import Config
 
 EZ = np.array([0.0, 0.0, 1.0])
 

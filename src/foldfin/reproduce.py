@@ -33,8 +33,8 @@ import pandas as pd
 
 from foldfin import __version__
 from foldfin import paper_values as pv
-from foldfin.params import Config
-from foldfin.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 
 __all__ = ["FULL", "QUICK", "Comparison", "Plan", "Study", "compare", "figure_tables",
            "parallel_map", "plan_tasks", "reproduce", "run_point", "run_study", "runs_table"]
@@ -727,7 +727,7 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
     the files written and the comparisons.
     """
     from foldfin import report
-    from foldfin.config_io import to_toml
+    from foldfin.config.files import to_toml
     from foldfin.reproduce_figures import render_all
 
     start = time.perf_counter()

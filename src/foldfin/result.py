@@ -2,7 +2,7 @@
 
 A :class:`Result` holds the sampled time axis of one run, one 1-D array per named channel
 (time-major, all the same length as the time axis), the SI unit of every channel, the run's
-outcome (``status``/``message``), solver statistics, the :class:`foldfin.params.Config` that
+outcome (``status``/``message``), solver statistics, the :class:`foldfin.config.params.Config` that
 produced it and free-form metadata.
 
 The standard channels, their units and meanings are listed in :data:`CHANNELS` (in the order in
@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.json_data import jsonable
-from foldfin.params import Config
+from foldfin.formats.jsonable import jsonable
+from foldfin.config.params import Config
 
 __all__ = ["CHANNELS", "STATUSES", "TIME_UNIT", "Result"]
 
@@ -101,7 +101,7 @@ class Result:
     stats:
         Solver statistics (e.g. ``n_steps``, ``n_rejected``, ``n_rhs``, ``wall_s``).
     config:
-        The :class:`~foldfin.params.Config` of the run (a nested dict is accepted and converted
+        The :class:`~foldfin.config.params.Config` of the run (a nested dict is accepted and converted
         with :meth:`Config.from_dict`); defaults to ``Config()``.
     meta:
         Free-form metadata (version, preset name, ...); must be JSON-serialisable to be saved.
@@ -172,7 +172,7 @@ class Result:
         elif isinstance(config, Mapping):
             config = Config.from_dict(dict(config))
         elif not isinstance(config, Config):
-            raise TypeError(f"config: expected a foldfin.params.Config, got "
+            raise TypeError(f"config: expected a foldfin.config.params.Config, got "
                              f"{type(config).__name__}")
         self.config: Config = config
         self.meta: dict[str, Any] = dict(meta or {})

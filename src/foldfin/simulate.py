@@ -1,6 +1,6 @@
 """Run a configuration: integrate the model and return a labelled :class:`~foldfin.result.Result`.
 
->>> from foldfin.presets import get_config
+>>> from foldfin.config.presets import get_config
 >>> from foldfin.simulate import simulate
 >>> result = simulate(get_config("paper", "T2"))            # doctest: +SKIP
 >>> result["v_x"][-1]                                       # doctest: +SKIP
@@ -23,7 +23,7 @@ from foldfin import __version__, engine
 from foldfin.integrators import TABLEAUS, integrate
 from foldfin.layout import I_NU, N_STATE, STATE_NAMES
 from foldfin.model import break_times, initial_discrete, initial_state, pack
-from foldfin.params import Config
+from foldfin.config.params import Config
 from foldfin.result import Result
 
 MIN_CYCLES = 4

@@ -24,8 +24,8 @@ from foldfin.cli_options import (
     PresetOption,
     SetOption,
 )
-from foldfin.params import Config
-from foldfin.presets import PRESETS
+from foldfin.config.params import Config
+from foldfin.config.presets import PRESETS
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
            "reproduce_command"]
@@ -111,7 +111,7 @@ def reproduce_command(
             seconds = value if isinstance(value, (int, float)) else math.nan
             if isinstance(value, bool) or not (math.isfinite(seconds) and seconds > 0):
                 raise ValueError(f"--duration: must be a number of seconds > 0, got {duration!r}")
-        from foldfin.presets import get_config
+        from foldfin.config.presets import get_config
 
         for point in plan_points(plan, get_config(preset, plan.main_fin)):
             cli.check_duration(point_config(point, preset, seconds))
@@ -205,7 +205,7 @@ def animate_command(
     time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
     cli = _cli()
     from foldfin.animate import MP4Unavailable, ffmpeg_exe
-    from foldfin.config_io import build_config
+    from foldfin.config.files import build_config
 
     try:
         suffix = out.suffix.lower()

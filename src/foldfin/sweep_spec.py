@@ -1,7 +1,7 @@
 """The definition of a sweep: a base configuration and a grid or a list of points over it.
 
 A :class:`Sweep` is immutable and validated as a whole when it is built: every value is
-checked against its configuration field, every point's :class:`~foldfin.params.Config` is
+checked against its configuration field, every point's :class:`~foldfin.config.params.Config` is
 built and its duration checked, so that a bad definition raises one-line ValueError before
 any run starts. Its :attr:`Sweep.definition_hash` (SHA-256 of the canonical JSON of what
 determines the results: base, fixed overrides, grid or points, never the name) identifies
@@ -44,9 +44,9 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from foldfin.config_io import check_key, read_toml, toml_key, toml_string, toml_value
-from foldfin.params import Config
-from foldfin.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.files import check_key, read_toml, toml_key, toml_string, toml_value
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
 
@@ -105,7 +105,7 @@ class Sweep:
     points:
         A list of ``{key: value}`` mappings (flat or nested, as ``grid``).
     preset, fin:
-        The base (:func:`foldfin.presets.get_config`).
+        The base (:func:`foldfin.config.presets.get_config`).
     fixed:
         ``{section.field: value}`` overrides applied to every point.
     name, description:

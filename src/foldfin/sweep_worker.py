@@ -41,7 +41,7 @@ def run_point(config: dict[str, Any]) -> Outcome:
     start = time.perf_counter()
     try:
         from foldfin.metrics import analyse
-        from foldfin.params import Config
+        from foldfin.config.params import Config
         from foldfin.simulate import simulate
 
         metrics = analyse(simulate(Config.from_dict(config))).to_dict()
@@ -56,7 +56,7 @@ def run_point(config: dict[str, Any]) -> Outcome:
 
 def _warm_up() -> None:
     """Load the compiled (numba-cached) simulator once, with a tiny run."""
-    from foldfin.params import Config
+    from foldfin.config.params import Config
     from foldfin.simulate import simulate
 
     simulate(Config().with_overrides({"drive.frequency": 10.0, "run.duration": 0.4,

@@ -343,7 +343,7 @@ class BenchRow:
 
 
 def _default_inertia() -> float:
-    from foldfin.params import FinPanel
+    from foldfin.config.params import FinPanel
 
     return FinPanel().inertia_about_joint
 

@@ -85,7 +85,7 @@ class Parameter:
     label: str | None = None
 
     def __post_init__(self) -> None:
-        from foldfin.config_io import check_key
+        from foldfin.config.files import check_key
 
         check_key(self.name)
         for attr in ("initial", "lower", "upper"):

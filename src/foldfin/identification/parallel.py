@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.params import Config
+from foldfin.config.params import Config
 
 __all__ = ["CHANNELS", "Evaluator", "SimData", "run_simulation"]
 

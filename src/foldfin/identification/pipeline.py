@@ -54,8 +54,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.json_data import jsonable
-from foldfin.params import Config
+from foldfin.formats.jsonable import jsonable
+from foldfin.config.params import Config
 from foldfin.identification.bench import BenchRow, bench_table
 from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.fit import FitResult, Parameter, fit_parameters
@@ -146,7 +146,7 @@ def _str_list(value: Any, where: str) -> list[str]:
 
 def load_fit_spec(path: str | Path) -> FitSpec:
     """Parse and check a FIT.toml; every problem raises ValueError naming file and key."""
-    from foldfin.config_io import build_config, read_toml
+    from foldfin.config.files import build_config, read_toml
 
     path = Path(path)
     doc = read_toml(path)
@@ -233,7 +233,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         for st in spec.stages:
             _objective({**spec.objective, **st.objective})
             for key in st.parameters:
-                from foldfin.config_io import check_key
+                from foldfin.config.files import check_key
 
                 check_key(key)
     except (ValueError, TypeError) as exc:
@@ -309,7 +309,7 @@ def _select(experiments: list[Experiment], st: StageSpec) -> list[Experiment]:
 
 
 def _parameters(st: StageSpec, config: Config) -> list[Parameter]:
-    from foldfin.config_io import flatten
+    from foldfin.config.files import flatten
 
     flat = flatten(config)
     out = []
@@ -470,7 +470,7 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
 def write_outputs(result: IdentificationResult, out: Path, *, report: bool = True
                   ) -> list[Path]:
     """Write fit.json, fitted.toml, table_I.md/.csv and the report into ``out``."""
-    from foldfin.config_io import dump_toml
+    from foldfin.config.files import dump_toml
     from foldfin.identification.bench import table_csv, table_markdown
 
     out.mkdir(parents=True, exist_ok=True)

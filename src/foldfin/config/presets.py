@@ -14,7 +14,7 @@ import tomllib
 from importlib import resources
 from typing import Any
 
-from foldfin.params import Config, FlexibleJoint
+from foldfin.config.params import Config, FlexibleJoint
 
 FIN_TYPES: dict[str, FlexibleJoint] = {
     # Table I. The printed "0.20^{-3}" reads 0.20e-3; units N m/rad and N m s/rad.

@@ -5,7 +5,7 @@ derived quantities are properties (never stored), and construction validates eve
 raising :class:`ValueError` that names the field and the bad value.
 
 The values that the paper prints (Section 2, Tables I and II, Sections 4.3-4.4) are the
-defaults; see :mod:`foldfin.presets` for the named presets and ``docs/model.md`` for every
+defaults; see :mod:`foldfin.config.presets` for the named presets and ``docs/model.md`` for every
 reading of the paper that the options in :class:`ModelOptions` make explicit.
 """
 

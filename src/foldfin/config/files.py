@@ -1,7 +1,7 @@
 """Reading and writing configurations as TOML, and parsing ``--set KEY=VALUE`` overrides.
 
 A configuration file holds an optional ``preset = "paper" | "literal"`` and
-``fin = "T1" .. "T4"`` (the base, :func:`foldfin.presets.get_config`), then ``[section]``
+``fin = "T1" .. "T4"`` (the base, :func:`foldfin.config.presets.get_config`), then ``[section]``
 tables whose fields override that base::
 
     preset = "paper"
@@ -14,7 +14,7 @@ tables whose fields override that base::
     [run]
     duration = 30.0
 
-:func:`dump_toml` writes every field of a :class:`~foldfin.params.Config` (floats with
+:func:`dump_toml` writes every field of a :class:`~foldfin.config.params.Config` (floats with
 ``repr`` so they round-trip bitwise), so ``load_toml(dump_toml(c, p))`` equals ``c``.
 """
 
@@ -25,8 +25,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from foldfin.params import Config
-from foldfin.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 
 DEFAULT_PRESET = "paper"
 DEFAULT_FIN = "T2"
