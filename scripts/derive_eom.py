@@ -1,4 +1,4 @@
-"""Derive the equations of motion symbolically and write src/foldfin/_generated_eom.py.
+"""Derive the equations of motion symbolically and write src/foldfin/model/_generated_eom.py.
 
 Usage: python scripts/derive_eom.py   (needs sympy: pip install -e ".[derive]")
 """
@@ -6,10 +6,10 @@ Usage: python scripts/derive_eom.py   (needs sympy: pip install -e ".[derive]")
 import pathlib
 import time
 
-from foldfin.derivation import generate_module
+from foldfin.model.derivation import generate_module
 
 if __name__ == "__main__":
     start = time.perf_counter()
-    target = pathlib.Path(__file__).resolve().parents[1] / "src" / "foldfin" / "_generated_eom.py"
+    target = pathlib.Path(__file__).resolve().parents[1] / "src" / "foldfin" / "model" / "_generated_eom.py"
     target.write_text(generate_module())
     print(f"wrote {target} in {time.perf_counter() - start:.1f} s")

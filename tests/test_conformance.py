@@ -5,9 +5,10 @@ import itertools
 import numpy as np
 import pytest
 
-from foldfin import engine, model
+from foldfin.model import engine
+from foldfin.model import packing as model
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
-from foldfin.reference import ReferenceModel
+from foldfin.model.reference import ReferenceModel
 from foldfin.simulate import simulate
 
 CASES = list(itertools.product(PRESETS, FIN_TYPES))

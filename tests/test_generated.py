@@ -4,14 +4,15 @@ the independently derived numpy reference (Kane / Newton-Euler), at random state
 import numpy as np
 import pytest
 
-from foldfin import _generated_eom as gen
-from foldfin import engine, model
-from foldfin.layout import GEN_PARAM_NAMES
+from foldfin.model import _generated_eom as gen
+from foldfin.model import engine
+from foldfin.model import packing as model
+from foldfin.model.layout import GEN_PARAM_NAMES
 from foldfin.config.presets import get_config
-from foldfin.reference import ReferenceModel
+from foldfin.model.reference import ReferenceModel
 
 sp = pytest.importorskip("sympy")
-from foldfin import derivation  # noqa: E402  (needs sympy)
+from foldfin.model import derivation  # noqa: E402  (needs sympy)
 
 # Round-off: the generated code and sympy's lambdified expressions evaluate the same formulas
 # in a different order; with O(10) operations per term in float64 (eps 2.2e-16), agreement to

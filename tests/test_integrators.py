@@ -1,4 +1,4 @@
-"""Tests of foldfin.integrators: tableaus, convergence orders, error control, dense output,
+"""Tests of foldfin.integrators.driver: tableaus, convergence orders, error control, dense output,
 breaks, failure reporting, agreement with scipy and the numba caching pattern.
 
 Compile budget: every test that integrates goes through one of two (rhs, on_break) pairs,
@@ -20,7 +20,7 @@ import pytest
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from foldfin.integrators import (
+from foldfin.integrators.driver import (
     DOPRI5,
     RK4,
     TABLEAUS,
@@ -436,7 +436,7 @@ def test_solution_fields_and_defaults():
 _MODEL = '''
 import numpy as np
 from numba import njit
-from foldfin.integrators import integrate
+from foldfin.integrators.driver import integrate
 
 @njit(cache=True)
 def model_rhs(t, y, P, D, out):
@@ -458,7 +458,7 @@ import json, sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
 import fishmodel
-from foldfin.integrators import DOPRI5 as T
+from foldfin.integrators.driver import DOPRI5 as T
 r = fishmodel.run_model(T.a, T.b, T.c, T.e, T.dense, np.array([1.0, 0.0]), np.array([4.0]),
                         np.zeros(1), np.array([1.0]), np.linspace(0.0, 2.0, 5))
 st = fishmodel.run_model.stats

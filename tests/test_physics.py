@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from foldfin import engine, model
-from foldfin.layout import N_STATE
-from foldfin.model import part_inertias
+from foldfin.model import engine
+from foldfin.model import packing as model
+from foldfin.model.layout import N_STATE
+from foldfin.model.packing import part_inertias
 from foldfin.config.presets import get_config
-from foldfin.reference import ReferenceModel
+from foldfin.model.reference import ReferenceModel
 from foldfin.simulate import simulate
 
 FLUID_OFF = {"fin_hydro.inertia_coefficient": 0.0, "fin_hydro.drag_coefficient": 0.0,
@@ -223,7 +224,7 @@ def test_drag_power_never_positive(preset, mode):
 def test_printed_body_drag_can_feed_energy_in():
     """Eq. 12 as printed (-f_D sin a, -f_D cos a) puts no drag on pure surge and can do positive
     work: the reason the default reads the drag as opposing the velocity."""
-    from foldfin.body_hydro import body_fluid_forces
+    from foldfin.model.kernels.body_hydro import body_fluid_forces
     fx, fy, _ = body_fluid_forces(0.2, 0.0, 0.0, 1000.0, 0.0722, 0.0175, 0.0, 0.0, True)
     assert fx == 0.0
     fx, fy, _ = body_fluid_forces(0.2, -0.05, 0.0, 1000.0, 0.0722, 0.0175, 0.0, 0.0, True)
@@ -303,7 +304,7 @@ def test_cycle_averaged_modulation_uses_last_cycles_mean_error():
     """With modulation_error = "cycle-average", the torque in cycle n is modulated by the mean
     of theta_R - theta_ref over cycle n-1 (Eq. 17 with the text's "average direction error").
     Recover that error from the torque channel and compare with the samples' cycle mean."""
-    from foldfin.actuation import stroke_torque
+    from foldfin.model.kernels.actuation import stroke_torque
     from foldfin.metrics import cycle_means
 
     c = get_config("literal").with_overrides({"options.modulation_error": "cycle-average",

@@ -6,7 +6,7 @@
 >>> result["v_x"][-1]                                       # doctest: +SKIP
 
 Engines: ``"compiled"`` (numba right-hand side and integrators, the default) and
-``"reference"`` (the numpy reference of :mod:`foldfin.reference` on
+``"reference"`` (the numpy reference of :mod:`foldfin.model.reference` on
 ``scipy.integrate.solve_ivp``, for checks and benchmarks).
 """
 
@@ -19,10 +19,11 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from foldfin import __version__, engine
-from foldfin.integrators import TABLEAUS, integrate
-from foldfin.layout import I_NU, N_STATE, STATE_NAMES
-from foldfin.model import break_times, initial_discrete, initial_state, pack
+from foldfin import __version__
+from foldfin.model import engine
+from foldfin.integrators.driver import TABLEAUS, integrate
+from foldfin.model.layout import I_NU, N_STATE, STATE_NAMES
+from foldfin.model.packing import break_times, initial_discrete, initial_state, pack
 from foldfin.config.params import Config
 from foldfin.result import Result
 
@@ -72,7 +73,7 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     ``progress``: True shows a rich progress bar on stderr; a callable receives
     ``(t_done, t_total)`` in s. The run is then integrated in ``chunks`` pieces (results are
     the same to the solver tolerance, not bitwise). ``y0`` (``layout.N_STATE``, SI units)
-    replaces :func:`foldfin.model.initial_state`. Non-finite states and collapsing steps end
+    replaces :func:`foldfin.model.packing.initial_state`. Non-finite states and collapsing steps end
     the run with ``status == "failed"`` and a message naming time, channel and value.
     """
     check_duration(config)
@@ -192,7 +193,7 @@ def _run_reference(config, t_out, y0):
     the drive's break times (where the cycle-averaged modulation updates)."""
     from scipy.integrate import solve_ivp
 
-    from foldfin.reference import ReferenceModel
+    from foldfin.model.reference import ReferenceModel
 
     model = ReferenceModel(config)
     s = config.solver

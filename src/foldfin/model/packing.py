@@ -2,7 +2,7 @@
 
 * :func:`part_inertias` -- centroidal inertias of hinge bar and panel (A8 or the geometry);
 * :func:`pack` -- the float64 parameter vector ``P`` shared by the compiled engine
-  (:mod:`foldfin.engine`) and the numpy reference (:mod:`foldfin.reference`); its slots are the
+  (:mod:`foldfin.model.engine`) and the numpy reference (:mod:`foldfin.model.reference`); its slots are the
   ``P_*`` index constants below;
 * :func:`initial_state`, :func:`initial_discrete`, :func:`break_times` -- the scenario.
 """
@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from foldfin.layout import GEN_PARAM_NAMES, I_MOD, I_NU, I_Q_FIN, N_GEN, N_STATE, PART_NAMES
+from foldfin.model.layout import GEN_PARAM_NAMES, I_MOD, I_NU, I_Q_FIN, N_GEN, N_STATE, PART_NAMES
 from foldfin.config.params import Config
 
 MAX_GAUSS = 16

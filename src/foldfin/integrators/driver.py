@@ -30,7 +30,7 @@ Numba caching: findings and the recommended pattern (numba 0.68)
 Recommended pattern (module-level functions, tableau arrays passed as arguments)::
 
     from numba import njit
-    from foldfin.integrators import DOPRI5, integrate
+    from foldfin.integrators.driver import DOPRI5, integrate
 
     @njit(cache=True)
     def model_rhs(t, y, P, D, out):

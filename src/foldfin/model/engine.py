@@ -10,7 +10,7 @@ Pieces (all numba, ``cache=True``):
 * joints (Eq. 7, Table I), actuator damping b_M, drive (Eqs. 16-17), hinge stops, passive fin;
 * the kinematics of Eq. 15.
 
-The state layout is :mod:`foldfin.layout`; ``P`` comes from :func:`foldfin.model.pack`.
+The state layout is :mod:`foldfin.model.layout`; ``P`` comes from :func:`foldfin.model.packing.pack`.
 """
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ import math
 import numpy as np
 from numba import njit
 
-from foldfin import _generated_eom as gen
-from foldfin.actuation import hinge_stop_torque, modulated_torque, servo_torque, stroke_torque
-from foldfin.body_hydro import body_fluid_forces
-from foldfin.joints import buoyancy_torque, joint_torque
-from foldfin.model import (
+from foldfin.model import _generated_eom as gen
+from foldfin.model.kernels.actuation import hinge_stop_torque, modulated_torque, servo_torque, stroke_torque
+from foldfin.model.kernels.body_hydro import body_fluid_forces
+from foldfin.model.kernels.joints import buoyancy_torque, joint_torque
+from foldfin.model.packing import (
     P_BF,
     P_BM,
     P_BSTOP,
@@ -67,7 +67,7 @@ from foldfin.model import (
     P_WEIGHT,
     P_WEIGHTS,
 )
-from foldfin.morison import strip_coefficients, strip_drag
+from foldfin.model.kernels.morison import strip_coefficients, strip_drag
 
 # generated-parameter slots used here (layout.GEOMETRY_NAMES order)
 _A1, _B1, _L0, _L, _DS, _DP, _BH = 0, 1, 2, 3, 4, 5, 6
@@ -289,7 +289,7 @@ def solve_linear(A, b, x):
 
 @njit(cache=True)
 def rhs(t, y, P, D, out):
-    """dy/dt of the full state (layout in :mod:`foldfin.layout`), Eqs. 1-17."""
+    """dy/dt of the full state (layout in :mod:`foldfin.model.layout`), Eqs. 1-17."""
     M = np.empty((9, 9))
     f = np.empty(9)
     assemble(t, y, P, D, M, f)

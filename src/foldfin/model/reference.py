@@ -1,6 +1,6 @@
 """A plain numpy reference of the equations of motion, derived independently of the generated code.
 
-Where :mod:`foldfin.engine` takes the fins' inertia from the symbolic Lagrangian (Eqs. 5-10,
+Where :mod:`foldfin.model.engine` takes the fins' inertia from the symbolic Lagrangian (Eqs. 5-10,
 via ``scripts/derive_eom.py``) and the strip kinematics from A1-A6 as printed, this module
 writes the same physics as Kane's / Newton-Euler equations from vectors: each fin is a frame
 (span axis ``u``, hinge normal ``n_H``, ``e_z``), each panel a plate turning about ``u`` by
@@ -21,9 +21,9 @@ import math
 
 import numpy as np
 
-from foldfin import actuation, body_hydro, joints, morison
-from foldfin.layout import I_NU, N_STATE
-from foldfin.model import (
+from foldfin.model.kernels import actuation, body_hydro, joints, morison
+from foldfin.model.layout import I_NU, N_STATE
+from foldfin.model.packing import (
     SOFT_SIGNS,
     initial_discrete,
     initial_state,
