@@ -26,7 +26,7 @@ def rel_diff(a, b):
 
 
 def cold_compile_seconds() -> float:
-    code = ("import time; t=time.perf_counter(); from foldfin.simulate import simulate; "
+    code = ("import time; t=time.perf_counter(); from foldfin.simulation import simulate; "
             "from foldfin.config.presets import get_config; simulate(get_config()); "
             "print(time.perf_counter()-t)")
     with tempfile.TemporaryDirectory() as cache:
@@ -44,7 +44,7 @@ def main():
     t0 = time.perf_counter()
     from foldfin.metrics import analyse
     from foldfin.config.presets import get_config
-    from foldfin.simulate import simulate
+    from foldfin.simulation import simulate
     config = get_config("paper", "T2")
     first = simulate(config)
     first_call = time.perf_counter() - t0

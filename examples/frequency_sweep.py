@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from foldfin.metrics import analyse  # noqa: E402
 from foldfin.config.presets import get_config  # noqa: E402
-from foldfin.simulate import simulate  # noqa: E402
+from foldfin.simulation import simulate  # noqa: E402
 
 
 def main():

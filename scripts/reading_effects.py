@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from foldfin.metrics import analyse
 from foldfin.config.presets import literal
-from foldfin.simulate import simulate
+from foldfin.simulation import simulate
 
 READINGS = [
     ("literal preset", {}),

@@ -43,9 +43,7 @@ def _hex(value) -> str | None:
 
 def run_case(name: str, progress=False) -> dict:
     """Fingerprint of golden run ``name``: channel digests, metric hex floats, status."""
-    from foldfin.metrics import analyse
-    from foldfin.config.presets import get_config
-    from foldfin.simulate import simulate
+    from foldfin import analyse, get_config, simulate
 
     preset, fin, overrides = CASES[name]
     config = get_config(preset, fin).with_overrides(overrides)

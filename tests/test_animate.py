@@ -14,7 +14,7 @@ import pytest
 from PIL import Image
 from studies_app import invoke
 
-from foldfin import animate as anim
+from foldfin.views import animate as anim
 from foldfin import cli
 from foldfin.config.params import Config
 from foldfin.result import Result

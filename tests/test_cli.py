@@ -94,7 +94,7 @@ UNITS = {"mean_speed_m_s": "m/s", "mean_speed_bl_s": "BL/s", "input_power_w": "W
 
 
 def fake_check_duration(config: Config) -> None:
-    # Mimics foldfin.simulate.check_duration: need several stroke periods.
+    # Mimics foldfin.simulation.check_duration: need several stroke periods.
     needed = 4 * config.drive.period
     if config.run.duration < needed:
         raise ValueError(f"run.duration: {config.run.duration!r} s is too short to reach a "
@@ -227,7 +227,7 @@ def test_out_is_a_file(fake_backend, tmp_path):
 
 
 def test_too_short_with_real_check_duration(monkeypatch):
-    simulate_module = pytest.importorskip("foldfin.simulate")
+    simulate_module = pytest.importorskip("foldfin.simulation")
     monkeypatch.setattr(cli, "check_duration", simulate_module.check_duration)
     monkeypatch.setattr(cli, "simulate", lambda *a, **k: pytest.fail("must not simulate"))
     assert_one_line_error(invoke("simulate", "--duration", "0.5"), "run.duration")
@@ -401,7 +401,7 @@ def test_real_result_and_metrics(fake_backend, tmp_path, monkeypatch):
     """The real Result and analyse behind the CLI (synthetic channels, no physics)."""
     if RealResult is None:
         pytest.skip("foldfin.result not available")
-    metrics = pytest.importorskip("foldfin.metrics")
+    metrics = pytest.importorskip("foldfin.metrics.performance")
     monkeypatch.setattr(cli, "analyse", metrics.analyse)
     monkeypatch.setattr(cli, "metric_units", lambda: dict(metrics.METRIC_UNITS))
     fake_backend["real_result"] = True
@@ -444,7 +444,7 @@ def test_jsonable():
 def test_plot_run_returns_figure_without_path(tmp_path):
     from matplotlib.figure import Figure
 
-    from foldfin.plots import plot_run
+    from foldfin.views.plots import plot_run
 
     fig = plot_run(FakeResult(get_config("paper", "T2")), mean_speed=0.1)
     assert isinstance(fig, Figure)

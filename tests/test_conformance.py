@@ -9,7 +9,7 @@ from foldfin.model import engine
 from foldfin.model import packing as model
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.model.reference import ReferenceModel
-from foldfin.simulate import simulate
+from foldfin.simulation import simulate
 
 CASES = list(itertools.product(PRESETS, FIN_TYPES))
 

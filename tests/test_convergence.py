@@ -7,7 +7,7 @@ import pytest
 
 from foldfin.metrics import analyse
 from foldfin.config.presets import get_config
-from foldfin.simulate import simulate
+from foldfin.simulation import simulate
 
 # A smooth variant of the model (every force C-infinity between stroke boundaries, where the
 # integrators land exactly): quadratic drag |v|v and the stiffness switch would cap the order.

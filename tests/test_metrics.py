@@ -1,4 +1,4 @@
-"""Tests of foldfin.metrics against analytic signals.
+"""Tests of foldfin.metrics.performance against analytic signals.
 
 Every tolerance is derived in a comment. Two bounds recur:
 

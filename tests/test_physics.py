@@ -12,7 +12,7 @@ from foldfin.model.layout import N_STATE
 from foldfin.model.packing import part_inertias
 from foldfin.config.presets import get_config
 from foldfin.model.reference import ReferenceModel
-from foldfin.simulate import simulate
+from foldfin.simulation import simulate
 
 FLUID_OFF = {"fin_hydro.inertia_coefficient": 0.0, "fin_hydro.drag_coefficient": 0.0,
              "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,

@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 
 from foldfin.metrics import Metrics, analyse
-from foldfin.simulate import simulate
+from foldfin.simulation import simulate
 from foldfin.sweep import Sweep, SweepStore, load_results, read_table, run_point, run_sweep
 from foldfin.sweep_run import SweepProgress
 
@@ -183,24 +183,24 @@ def test_failed_points_are_kept_and_retried_only_on_request(tmp_path):
 
 
 def test_an_exception_in_a_run_is_recorded_as_failed(tmp_path, monkeypatch):
-    import foldfin.simulate
+    import foldfin.simulation
 
     sweep = Sweep(grid={"drive.frequency": [1.5, 2.0]}, fixed=FAST)
-    real = foldfin.simulate.simulate
+    real = foldfin.simulation.simulate
 
     def flaky(config, **kwargs):
         if config.drive.frequency == 2.0:
             raise RuntimeError("boom\nat two hertz")
         return real(config, **kwargs)
 
-    monkeypatch.setattr(foldfin.simulate, "simulate", flaky)
+    monkeypatch.setattr(foldfin.simulation, "simulate", flaky)
     store = tmp_path / "e.sqlite"
     table = run_sweep(sweep, store, workers=1, progress=False).table
     assert table["status"].tolist() == ["ok", "failed"]
     assert table.loc[1, "message"] == "RuntimeError: boom at two hertz"
     assert pd.isna(table.loc[1, "n_cycles"]) and np.isnan(table.loc[1, "strouhal"])
     assert run_point(sweep.points[1].config().to_dict())["status"] == "failed"
-    monkeypatch.setattr(foldfin.simulate, "simulate", real)
+    monkeypatch.setattr(foldfin.simulation, "simulate", real)
     retried = run_sweep(sweep, store, workers=1, retry_failed=True, progress=False)
     assert retried.n_computed == 1 and retried.table["status"].tolist() == ["ok", "ok"]
 

@@ -28,6 +28,7 @@ _EXPORTS: dict[str, str] = {
     "load_toml": "foldfin.config",
     "dump_toml": "foldfin.config",
     # one run
+    "simulate": "foldfin.simulation",
     "Result": "foldfin.result",
     "analyse": "foldfin.metrics",
     "Metrics": "foldfin.metrics",
@@ -60,6 +61,7 @@ if TYPE_CHECKING:  # pragma: no cover - what the lazy table resolves to
     from foldfin.reproduce import Plan as Plan
     from foldfin.reproduce import run_study as run_study
     from foldfin.result import Result as Result
+    from foldfin.simulation import simulate as simulate
     from foldfin.sweep import Sweep as Sweep
     from foldfin.sweep import load_results as load_results
     from foldfin.sweep import run_sweep as run_sweep

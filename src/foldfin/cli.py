@@ -4,8 +4,8 @@ Bad input (unknown key, invalid value, malformed TOML, unknown preset, fin or mo
 too short to reach a steady cycle, a usage error) exits with status 2 and one line
 ``error: ...`` on stderr. A run that fails numerically writes its outputs, reports its
 status and exits with status 1. The CLI holds no physics: it builds a
-:class:`~foldfin.config.params.Config`, calls :func:`foldfin.simulate.simulate` and
-:func:`foldfin.metrics.analyse`, and writes what they return.
+:class:`~foldfin.config.params.Config`, calls :func:`foldfin.simulation.simulate` and
+:func:`foldfin.metrics.performance.analyse`, and writes what they return.
 """
 
 from __future__ import annotations
@@ -108,20 +108,20 @@ app = typer.Typer(
 
 def check_duration(config: Config) -> None:
     """Raise ValueError when ``config.run.duration`` cannot reach a steady cycle."""
-    from foldfin.simulate import check_duration as _check_duration
+    from foldfin.simulation import check_duration as _check_duration
 
     _check_duration(config)
 
 
 def simulate(config: Config, *, progress: bool = False) -> Any:
-    """Run the simulation of ``config`` (see :func:`foldfin.simulate.simulate`)."""
-    from foldfin.simulate import simulate as _simulate
+    """Run the simulation of ``config`` (see :func:`foldfin.simulation.simulate`)."""
+    from foldfin.simulation import simulate as _simulate
 
     return _simulate(config, progress=progress)
 
 
 def analyse(result: Any) -> Any:
-    """Metrics of ``result`` (see :func:`foldfin.metrics.analyse`)."""
+    """Metrics of ``result`` (see :func:`foldfin.metrics.performance.analyse`)."""
     from foldfin.metrics import analyse as _analyse
 
     return _analyse(result)
@@ -137,8 +137,8 @@ def metric_units() -> dict[str, str]:
 
 
 def plot_run(result: Any, path: Path, **kwargs: Any) -> Any:
-    """Draw ``result`` into the PNG ``path`` (see :func:`foldfin.plots.plot_run`)."""
-    from foldfin.plots import plot_run as _plot_run
+    """Draw ``result`` into the PNG ``path`` (see :func:`foldfin.views.plots.plot_run`)."""
+    from foldfin.views.plots import plot_run as _plot_run
 
     return _plot_run(result, path, **kwargs)
 

@@ -10,7 +10,7 @@ Markdown and a self-contained HTML report (:mod:`foldfin.report`).
 Runs are shared between figures: the T2 frequency sweeps serve Figs. 10-12 and 19-23, their
 0.75 Hz runs are the transients of Figs. 13-18, and the 0.5 Hz straight T2 run is the
 (eps_T, eps_P) = (1, 3) cell of Fig. 9. Nothing here holds physics: every number comes from
-:func:`foldfin.simulate.simulate` and :func:`foldfin.metrics.analyse`.
+:func:`foldfin.simulation.simulate` and :func:`foldfin.metrics.performance.analyse`.
 """
 
 from __future__ import annotations
@@ -171,7 +171,7 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     caught and reported as a failed run, so one bad point never stops a study.
     """
     from foldfin.metrics import analyse
-    from foldfin.simulate import simulate
+    from foldfin.simulation import simulate
 
     start = time.perf_counter()
     out: dict[str, Any] = {"point": task.get("point")}
@@ -199,7 +199,7 @@ def compile_once(config: dict[str, Any]) -> None:
     """Run a few cycles of ``config`` here, so that numba compiles the model (or loads it
     from its cache) once, before worker processes load it from the cache, rather than each
     worker compiling it on a fresh machine."""
-    from foldfin.simulate import MIN_CYCLES, simulate
+    from foldfin.simulation import MIN_CYCLES, simulate
 
     short = Config.from_dict(config)
     simulate(short.with_overrides({"run.duration": MIN_CYCLES * short.drive.period}))
@@ -207,7 +207,7 @@ def compile_once(config: dict[str, Any]) -> None:
 
 def _warm_up() -> None:
     """Worker initialiser: load the compiled model from numba's cache once."""
-    from foldfin.simulate import simulate  # noqa: F401
+    from foldfin.simulation import simulate  # noqa: F401
 
 
 def parallel_map(func: Callable[[Any], Any], items: Sequence[Any], workers: int = 1,

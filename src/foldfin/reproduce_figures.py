@@ -23,7 +23,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from foldfin import paper_values as pv  # noqa: E402
-from foldfin.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
+from foldfin.views.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
 from foldfin.reproduce import FIG15_ORDER as _FIG15  # noqa: E402
 from foldfin.reproduce import FIG18_ORDER as _FIG18  # noqa: E402
 

@@ -2,7 +2,7 @@
 
 Both follow :mod:`foldfin.cli`'s conventions: bad input exits 2 with one ``error: ...`` line on
 stderr, before anything is simulated; a failed run exits 1. The commands hold no physics: they
-build configurations, call :mod:`foldfin.reproduce` / :mod:`foldfin.animate` and report.
+build configurations, call :mod:`foldfin.reproduce` / :mod:`foldfin.views.animate` and report.
 """
 
 from __future__ import annotations
@@ -204,7 +204,7 @@ def animate_command(
     """Animate a run seen from above: body, both fins with each panel's fold, the path,
     time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
     cli = _cli()
-    from foldfin.animate import MP4Unavailable, ffmpeg_exe
+    from foldfin.views.animate import MP4Unavailable, ffmpeg_exe
     from foldfin.config.files import build_config
 
     try:
@@ -240,7 +240,7 @@ def animate_command(
 
     from rich.console import Console
 
-    from foldfin.animate import animate
+    from foldfin.views.animate import animate
 
     console = Console()
     started = time.perf_counter()

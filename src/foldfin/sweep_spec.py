@@ -342,7 +342,7 @@ class Sweep:
         return flat
 
     def _build_points(self) -> tuple[Point, ...]:
-        from foldfin.simulate import check_duration
+        from foldfin.simulation import check_duration
 
         if self.grid is not None:
             combos: Iterable[dict[str, Any]] = (

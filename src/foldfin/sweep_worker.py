@@ -42,7 +42,7 @@ def run_point(config: dict[str, Any]) -> Outcome:
     try:
         from foldfin.metrics import analyse
         from foldfin.config.params import Config
-        from foldfin.simulate import simulate
+        from foldfin.simulation import simulate
 
         metrics = analyse(simulate(Config.from_dict(config))).to_dict()
         status, message = metrics["status"], metrics["message"]
@@ -57,7 +57,7 @@ def run_point(config: dict[str, Any]) -> Outcome:
 def _warm_up() -> None:
     """Load the compiled (numba-cached) simulator once, with a tiny run."""
     from foldfin.config.params import Config
-    from foldfin.simulate import simulate
+    from foldfin.simulation import simulate
 
     simulate(Config().with_overrides({"drive.frequency": 10.0, "run.duration": 0.4,
                                       "run.sample_rate": 50.0}))

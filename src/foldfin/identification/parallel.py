@@ -45,7 +45,7 @@ class SimData:
 def run_simulation(config: Config) -> SimData:
     """Simulate ``config`` and keep :data:`CHANNELS` and the metrics of :func:`analyse`."""
     from foldfin.metrics import analyse
-    from foldfin.simulate import simulate
+    from foldfin.simulation import simulate
 
     start = time.perf_counter()
     try:
@@ -65,7 +65,7 @@ def run_simulation(config: Config) -> SimData:
 
 def _worker_init() -> None:
     """Import foldfin and load the compiled model once per worker."""
-    from foldfin.simulate import simulate
+    from foldfin.simulation import simulate
 
     warm = Config().with_overrides({"drive.frequency": 4.0, "run.duration": 1.0,
                                     "run.sample_rate": 20.0})

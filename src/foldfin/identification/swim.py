@@ -10,7 +10,7 @@ a parameter vector into the residual vector of a least-squares fit, in the paper
   whose sum of squares is the square of Eq. 18's nRMSE.
 
 The *same* estimator measures the camera track and the simulated track (sampled at the camera's
-frames over the same whole steady cycles): the radius of a circle fit (:func:`foldfin.metrics.
+frames over the same whole steady cycles): the radius of a circle fit (:func:`foldfin.metrics.performance.
 fit_circle`), the speed ``R |Omega|`` from the slope of the polar angle about its centre (in
 straight swimming, the slope of the position along the track's principal direction). So the
 within-stroke wiggle of the path, which the model reproduces, biases neither side.

@@ -119,7 +119,7 @@ def truth_config() -> Config:
 # --------------------------------------------------------------------------- swimming
 
 def _simulate_fine(config: Config) -> Any:
-    from foldfin.simulate import simulate
+    from foldfin.simulation import simulate
 
     result = simulate(config.with_overrides({"run.sample_rate": 1000.0}))
     if result.status != "success":

@@ -1,7 +1,7 @@
 """Run a configuration: integrate the model and return a labelled :class:`~foldfin.result.Result`.
 
 >>> from foldfin.config.presets import get_config
->>> from foldfin.simulate import simulate
+>>> from foldfin.simulation import simulate
 >>> result = simulate(get_config("paper", "T2"))            # doctest: +SKIP
 >>> result["v_x"][-1]                                       # doctest: +SKIP
 

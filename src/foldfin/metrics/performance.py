@@ -1,0 +1,286 @@
+"""Measuring a run the way the paper does (Sections 4.3, 5.1-5.4, Appendix A9-A11, Eq. 18).
+
+The paper reports steady-state averages over whole stroke cycles,
+``V̄ = (1/T_w) ∫_{t0}^{t0+T_w} V dt`` with ``t0`` the beginning of the steady state (Sec. 4.3),
+and builds on them the cost of transport ``COT = P̄_i / (m_R V̄)``, the propulsive efficiency
+``η = P̄_o / P̄_i``, the mechanical efficiency ``η_m = P̄_o / P̄_mi`` and the Strouhal number
+``St = f A / v`` (Sec. 5.4, A9-A11). The model's agreement with a measured record is its nRMSE
+(Eq. 18).
+
+:func:`analyse` applies the signal tools of :mod:`foldfin.metrics.signals` to a
+:class:`foldfin.result.Result` and returns a :class:`Metrics`.
+
+Conventions
+-----------
+* Cycles are ``[t_start + k T, t_start + (k + 1) T)`` for ``k = 0, 1, ...``; only cycles lying
+  wholly inside the sampled interval count (a tolerance of ``1e-9 T`` absorbs round-off at the
+  ends). In :func:`analyse` cycles are aligned to ``t = 0``, the start of a recovery stroke
+  (Eq. 16).
+* Every integral is the trapezoidal rule on the samples, with the integrand linearly
+  interpolated at the cycle edges, i.e. the exact integral of the piecewise-linear interpolant.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from foldfin.metrics.signals import (
+    EDGE_TOL,
+    NotSteadyError,
+    clip_window,
+    cycle_means,
+    cycle_peak_to_peak,
+    fit_circle,
+    steady_start,
+    strouhal,
+    strouhal_excursion,
+)
+
+__all__ = ["METRIC_STATUSES", "METRIC_UNITS", "Metrics", "analyse", "driven_fin"]
+
+METRIC_STATUSES = ("ok", "failed", "not-steady")
+"""Values of :attr:`Metrics.status`: ``ok``; ``failed`` (the run itself failed);
+``not-steady`` (too few whole cycles, or the cycle means never settled)."""
+
+
+# --------------------------------------------------------------------------- metrics
+METRIC_UNITS: dict[str, str] = {
+    "mean_speed_m_s": "m/s",
+    "mean_speed_bl_s": "BL/s",
+    "turning_radius_m": "m",
+    "turning_radius_bl": "BL",
+    "turning_speed_m_s": "m/s",
+    "yaw_rate_rad_s": "rad/s",
+    "input_power_w": "W",
+    "output_power_w": "W",
+    "mechanical_power_w": "W",
+    "cost_of_transport_j_kg_m": "J/(kg m)",
+    "cost_of_transport_j_kg_bl": "J/(kg BL)",
+    "efficiency": "1",
+    "mechanical_efficiency": "1",
+    "strouhal": "1",
+    "excursion_m": "m",
+    "hinge_sweep_deg": "deg",
+    "mean_hinge_deg": "deg",
+    "max_fold_deg": "deg",
+    "steady_from_s": "s",
+    "n_cycles": "1",
+}
+"""Unit of every numeric field of :class:`Metrics` ("1" = dimensionless)."""
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Steady-state performance of one run (Sections 5.1-5.4); units in :data:`METRIC_UNITS`.
+
+    All averages are over the same whole steady cycles (``n_cycles`` of them, from
+    ``steady_from_s``). Turning fields are ``None`` in straight swimming; values that could not
+    be measured are NaN (``None`` in :meth:`to_dict`).
+    """
+
+    mean_speed_m_s: float
+    """V̄: mean of V = sqrt(v_x² + v_y²) over the steady cycles, m/s."""
+    mean_speed_bl_s: float
+    """V̄ / BL, body lengths per second."""
+    turning_radius_m: float | None
+    """Radius of the circle fitted to (X, Y) over the steady cycles, m (None when straight)."""
+    turning_radius_bl: float | None
+    """Turning radius / BL (None when straight)."""
+    turning_speed_m_s: float | None
+    """Mean speed V̄ in a turning mode, m/s (None when straight)."""
+    yaw_rate_rad_s: float
+    """Mean yaw rate omega_z, rad/s."""
+    input_power_w: float
+    """P̄_i: mean of tau_R theta_R_dot + tau_L theta_L_dot (A10), W."""
+    output_power_w: float
+    """P̄_o: mean of F_Tx v_x (A9), W."""
+    mechanical_power_w: float
+    """P̄_mi: mean power delivered to the fluid by the fins (A11), W."""
+    cost_of_transport_j_kg_m: float
+    """COT = P̄_i / (m_R V̄), J/(kg m) (Sec. 5.4)."""
+    cost_of_transport_j_kg_bl: float
+    """COT × BL, J/(kg BL)."""
+    efficiency: float
+    """η = P̄_o / P̄_i (Sec. 5.4)."""
+    mechanical_efficiency: float
+    """η_m = P̄_o / P̄_mi (Sec. 5.4)."""
+    strouhal: float
+    """St = f A / V̄ (Sec. 5.4)."""
+    excursion_m: float
+    """A: tip excursion from the driven fin's hinge sweep (Sec. 5.4), m."""
+    hinge_sweep_deg: float
+    """Driven fin's peak-to-peak hinge sweep, mean over the steady cycles, deg."""
+    mean_hinge_deg: float
+    """Driven fin's mean hinge angle over the steady cycles, deg."""
+    max_fold_deg: float
+    """Largest |gamma| of the driven fin's two panels over the steady cycles, deg."""
+    steady_from_s: float
+    """Start of the steady state (start of the first averaged cycle), s."""
+    n_cycles: int
+    """Number of whole steady cycles averaged over."""
+    status: str
+    """One of :data:`METRIC_STATUSES`."""
+    message: str
+    """Explanation of the status (and of any metric that could not be measured)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field -> value with plain Python types; NaN and infinities become ``None``."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, (float, np.floating)):
+                value = float(value) if math.isfinite(value) else None
+            elif isinstance(value, np.integer):
+                value = int(value)
+            out[f.name] = value
+        return out
+
+
+_FLOAT_FIELDS = tuple(name for name in METRIC_UNITS if name != "n_cycles")
+_TURNING_FIELDS = ("turning_radius_m", "turning_radius_bl", "turning_speed_m_s")
+
+
+def _empty_metrics(status: str, message: str, *, straight: bool) -> Metrics:
+    values: dict[str, Any] = {name: math.nan for name in _FLOAT_FIELDS}
+    if straight:
+        values.update({name: None for name in _TURNING_FIELDS})
+    return Metrics(**values, n_cycles=0, status=status, message=message)
+
+
+def _ratio(num: float, den: float) -> float:
+    if not (math.isfinite(num) and math.isfinite(den)) or den == 0.0:
+        return math.nan
+    return num / den
+
+
+def driven_fin(mode: str) -> str:
+    """"R" in straight swimming and turn-left (the right fin drives), "L" in turn-right."""
+    return "L" if mode == "turn-right" else "R"
+
+
+def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Metrics:
+    """Steady-state metrics of a :class:`foldfin.result.Result`, as the paper measures them.
+
+    1. Speed ``V = sqrt(v_x² + v_y²)``; its whole-cycle means (period
+       ``config.drive.period``, cycles aligned to t = 0) give the steady start
+       (:func:`steady_start` with ``steady_tol``, ``min_cycles``).
+    2. Over the same steady cycles: mean speed, mean input (A10), output (A9) and mechanical
+       (A11) power, mean yaw rate; ``COT = P̄_i / (m_R V̄)`` with ``m_R = config.dry_mass`` (and
+       × BL), ``η = P̄_o / P̄_i``, ``η_m = P̄_o / P̄_mi`` (NaN when a denominator is 0).
+    3. Turning modes: circle fit (:func:`fit_circle`) of (X, Y) over the steady window gives the
+       radius; the turning speed is V̄.
+    4. The driven fin (right in straight and turn-left, left in turn-right): hinge sweep = mean
+       over the steady cycles of each cycle's peak-to-peak theta, mean hinge angle, largest
+       |gamma| of its panels; the Strouhal number from that sweep (``strouhal_excursion`` with
+       the panel span and root chord, ``f = config.drive.frequency``).
+
+    A failed run or one that never settles gives a :class:`Metrics` of NaN/None with the status
+    and message saying why; this function does not raise for those. Channels other than
+    ``v_x`` and ``v_y`` may be missing; the metrics that need them are then NaN and the message
+    lists them.
+    """
+    config = result.config
+    mode = config.drive.mode
+    straight = mode == "straight"
+    if not result.ok:
+        return _empty_metrics("failed", f"the run failed: {result.message or 'no message'}",
+                              straight=straight)
+    t = result.time
+    period = config.drive.period
+    speed = np.hypot(result["v_x"], result["v_y"])
+    try:
+        t0 = steady_start(t, speed, period, rel_tol=steady_tol, min_cycles=min_cycles)
+    except NotSteadyError as exc:
+        return _empty_metrics("not-steady", f"speed: {exc}", straight=straight)
+    starts, speed_means = cycle_means(t, speed, period)
+    steady = starts >= t0 - EDGE_TOL * period
+    n_cycles = int(np.count_nonzero(steady))
+    t1 = float(starts[steady][-1] + period)
+    lo, hi = clip_window(t, t0, t1)
+    in_window = (t >= lo) & (t <= hi)
+
+    missing: list[str] = []
+
+    def channel(name: str) -> np.ndarray | None:
+        if name in result:
+            return result[name]
+        missing.append(name)
+        return None
+
+    def steady_mean(name: str) -> float:
+        values = channel(name)
+        if values is None:
+            return math.nan
+        return float(np.mean(cycle_means(t, values, period)[1][steady]))
+
+    mean_speed = float(np.mean(speed_means[steady]))
+    body_length = config.body.length
+    p_in = steady_mean("power_in")
+    p_out = steady_mean("power_out")
+    p_mech = steady_mean("power_mech")
+    yaw_rate = steady_mean("omega_z")
+    cot = _ratio(p_in, config.dry_mass * mean_speed)
+
+    notes: list[str] = []
+    radius: float | None = None
+    radius_bl: float | None = None
+    turning_speed: float | None = None
+    if not straight:
+        turning_speed = mean_speed
+        x, y = channel("X"), channel("Y")
+        radius = math.nan
+        if x is not None and y is not None:
+            try:
+                radius = fit_circle(x[in_window], y[in_window])[2]
+            except ValueError as exc:
+                notes.append(f"turning radius: {exc}")
+        radius_bl = radius / body_length
+
+    fin = driven_fin(mode)
+    theta = channel(f"theta_{fin}")
+    sweep = mean_hinge = math.nan
+    if theta is not None:
+        sweep = float(np.mean(cycle_peak_to_peak(t, theta, period)[1][steady]))
+        mean_hinge = float(np.mean(cycle_means(t, theta, period)[1][steady]))
+    folds = [channel(f"gamma_{fin}{k}") for k in (1, 2)]
+    max_fold = math.nan
+    if all(g is not None for g in folds):
+        max_fold = float(max(np.max(np.abs(g[in_window])) for g in folds))
+    excursion = strouhal_excursion(sweep, config.panel.span, config.panel.root_chord)
+    st = strouhal(config.drive.frequency, excursion, mean_speed)
+
+    if missing:
+        notes.append(f"missing channels (their metrics are NaN): {', '.join(missing)}")
+    message = (f"steady from t = {t0:.6g} s over {n_cycles} cycle(s) of {period:.6g} s"
+               f" (driven fin: {'right' if fin == 'R' else 'left'})")
+    if notes:
+        message += "; " + "; ".join(notes)
+    return Metrics(
+        mean_speed_m_s=mean_speed,
+        mean_speed_bl_s=mean_speed / body_length,
+        turning_radius_m=radius,
+        turning_radius_bl=radius_bl,
+        turning_speed_m_s=turning_speed,
+        yaw_rate_rad_s=yaw_rate,
+        input_power_w=p_in,
+        output_power_w=p_out,
+        mechanical_power_w=p_mech,
+        cost_of_transport_j_kg_m=cot,
+        cost_of_transport_j_kg_bl=cot * body_length,
+        efficiency=_ratio(p_out, p_in),
+        mechanical_efficiency=_ratio(p_out, p_mech),
+        strouhal=st,
+        excursion_m=excursion,
+        hinge_sweep_deg=math.degrees(sweep),
+        mean_hinge_deg=math.degrees(mean_hinge),
+        max_fold_deg=math.degrees(max_fold),
+        steady_from_s=t0,
+        n_cycles=n_cycles,
+        status="ok",
+        message=message,
+    )

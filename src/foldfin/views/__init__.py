@@ -1,0 +1,8 @@
+"""Views: pictures of a run; they draw and hold no physics.
+
+* :mod:`~foldfin.views.plots` -- the run figure (surge velocity, hinge and panel angles, path;
+  the paper's Figs. 13-15);
+* :mod:`~foldfin.views.animate` -- a top-view GIF or MP4 of a run.
+
+Layer 5: imports :mod:`foldfin.config` and :mod:`foldfin.model` (fin geometry).
+"""
