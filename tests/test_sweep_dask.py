@@ -13,7 +13,7 @@ import pytest
 from bitwise import bits
 
 from foldfin.sweep import Sweep, SweepStore, run_sweep
-from foldfin.sweep_dask import task_key
+from foldfin.sweep.dask_run import task_key
 
 distributed = pytest.importorskip("distributed")
 

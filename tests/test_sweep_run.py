@@ -18,7 +18,7 @@ import pytest
 from foldfin.metrics import Metrics, analyse
 from foldfin.simulation import simulate
 from foldfin.sweep import Sweep, SweepStore, load_results, read_table, run_point, run_sweep
-from foldfin.sweep_run import SweepProgress
+from foldfin.sweep.run import SweepProgress
 
 FAST = {"run.duration": 6.0}  # 9 cycles at 1.5 Hz: every point settles
 GRID = Sweep(grid={"fin": ["T1", "T4"], "drive.frequency": [1.5, 2.0]}, fixed=FAST,
@@ -209,7 +209,7 @@ def test_a_store_of_another_definition_is_refused_before_any_run(tmp_path, monke
     store = tmp_path / "s.sqlite"
     run_sweep(GRID, store, workers=1, progress=False)
     calls = []
-    monkeypatch.setattr("foldfin.sweep_worker.run_point", lambda c: calls.append(c))
+    monkeypatch.setattr("foldfin.sweep.task.run_point", lambda c: calls.append(c))
     other = Sweep(grid={"fin": ["T1", "T4"], "drive.frequency": [1.5, 2.25]}, fixed=FAST)
     with pytest.raises(ValueError, match="different sweep definition") as info:
         run_sweep(other, store, workers=1, progress=False)

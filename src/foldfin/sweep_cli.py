@@ -44,9 +44,9 @@ def sweep_command(
 ) -> None:
     """Run a sweep (a grid or a list of points), resuming from its store."""
     from foldfin import cli
-    from foldfin.sweep_run import run_sweep
-    from foldfin.sweep_spec import Sweep
-    from foldfin.sweep_store import SweepStore
+    from foldfin.sweep.run import run_sweep
+    from foldfin.sweep.spec import Sweep
+    from foldfin.sweep.store import SweepStore
 
     # ---- everything that can be refused is checked before any run
     try:
@@ -58,7 +58,7 @@ def sweep_command(
         store = out / STORE_NAME
         SweepStore(store, sweep).close()  # refuses a store of another definition
         if scheduler is not None:
-            from foldfin.sweep_dask import _distributed
+            from foldfin.sweep.dask_run import _distributed
 
             _distributed()
     except (ValueError, ImportError) as exc:

@@ -16,23 +16,23 @@ The public API in one place (``docs/sweeps.md`` has the file format and the stor
     run_sweep(sweep, "out/sweep.sqlite", scheduler="tcp://host:8786")   # on Dask
     load_results("out/sweep.sqlite").table            # read a store, run nothing
 
-* :class:`Sweep` (:mod:`foldfin.sweep_spec`): the definition, validated as a whole.
-* :func:`run_sweep`, :class:`SweepResult`, :func:`load_results` (:mod:`foldfin.sweep_run`):
-  running, on local processes (:mod:`foldfin.sweep_worker`: :func:`run_point`, the task of
-  one point) or on Dask (:mod:`foldfin.sweep_dask`).
-* :class:`SweepStore` (:mod:`foldfin.sweep_store`): the SQLite store and why SQLite.
+* :class:`Sweep` (:mod:`foldfin.sweep.spec`): the definition, validated as a whole.
+* :func:`run_sweep`, :class:`SweepResult`, :func:`load_results` (:mod:`foldfin.sweep.run`):
+  running, on local processes (:mod:`foldfin.sweep.task`: :func:`run_point`, the task of
+  one point) or on Dask (:mod:`foldfin.sweep.dask_run`).
+* :class:`SweepStore` (:mod:`foldfin.sweep.store`): the SQLite store and why SQLite.
 * :func:`tidy_table`, :func:`to_xarray`, :func:`export`, :func:`read_table`
-  (:mod:`foldfin.sweep_table`).
+  (:mod:`foldfin.sweep.table`).
 * ``foldfin sweep`` (:mod:`foldfin.sweep_cli`).
 """
 
 from __future__ import annotations
 
-from foldfin.sweep_run import SweepResult, load_results, run_sweep
-from foldfin.sweep_spec import PSEUDO_KEYS, Point, Sweep, canonical_json
-from foldfin.sweep_store import SweepStore, read_definition
-from foldfin.sweep_table import export, read_table, tidy_table, to_xarray
-from foldfin.sweep_worker import default_workers, run_point
+from foldfin.sweep.run import SweepResult, load_results, run_sweep
+from foldfin.sweep.spec import PSEUDO_KEYS, Point, Sweep, canonical_json
+from foldfin.sweep.store import SweepStore, read_definition
+from foldfin.sweep.table import export, read_table, tidy_table, to_xarray
+from foldfin.sweep.task import default_workers, run_point
 
 __all__ = ["PSEUDO_KEYS", "Point", "Sweep", "SweepResult", "SweepStore", "canonical_json",
            "default_workers", "export", "load_results", "read_definition", "read_table",

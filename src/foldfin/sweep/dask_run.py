@@ -1,6 +1,6 @@
 """Running a sweep's points on an existing Dask cluster (``dask.distributed``, optional).
 
-Each point is one task, :func:`foldfin.sweep_worker.run_point` of the point's configuration
+Each point is one task, :func:`foldfin.sweep.task.run_point` of the point's configuration
 dict, submitted with ``pure=True`` under a key derived from that configuration alone
 (``foldfin-point-<sha256>``): the task is idempotent, so the scheduler may rerun it on
 another worker when one is lost, and two clients asking for the same configuration share one
@@ -18,8 +18,8 @@ import hashlib
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from foldfin.sweep_spec import Point, canonical_json
-from foldfin.sweep_worker import Outcome, run_point
+from foldfin.sweep.spec import Point, canonical_json
+from foldfin.sweep.task import Outcome, run_point
 
 __all__ = ["WINDOW", "dask_outcomes", "task_key"]
 

@@ -19,7 +19,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from foldfin.sweep_spec import Point
+from foldfin.sweep.spec import Point
 
 __all__ = ["Outcome", "default_workers", "pool_outcomes", "run_point"]
 

@@ -5,7 +5,7 @@ checked against its configuration field, every point's :class:`~foldfin.config.p
 built and its duration checked, so that a bad definition raises one-line ValueError before
 any run starts. Its :attr:`Sweep.definition_hash` (SHA-256 of the canonical JSON of what
 determines the results: base, fixed overrides, grid or points, never the name) identifies
-the store it writes (:mod:`foldfin.sweep_store`).
+the store it writes (:mod:`foldfin.sweep.store`).
 
 TOML form (``docs/sweeps.md``)::
 

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from foldfin.sweep_spec import Sweep
-from foldfin.sweep_store import METRIC_COLUMNS
+from foldfin.sweep.spec import Sweep
+from foldfin.sweep.store import METRIC_COLUMNS
 
 __all__ = ["EXPORT_FORMATS", "export", "read_table", "tidy_table", "to_xarray"]
 

@@ -1,10 +1,10 @@
 """Running a sweep: :func:`run_sweep`, its :class:`SweepResult`, the progress bar.
 
 :func:`run_sweep` validates the sweep, opens (or creates) its store, and runs every point the
-store does not hold yet, on a local process pool (:mod:`foldfin.sweep_worker`) or on a Dask
-cluster (:mod:`foldfin.sweep_dask`); the submitting process records each result in the store
+store does not hold yet, on a local process pool (:mod:`foldfin.sweep.task`) or on a Dask
+cluster (:mod:`foldfin.sweep.dask_run`); the submitting process records each result in the store
 as it arrives, one transaction each, so a sweep killed at any moment resumes where it
-stopped. The task, :func:`foldfin.sweep_worker.run_point`, is a pure function of the point's
+stopped. The task, :func:`foldfin.sweep.task.run_point`, is a pure function of the point's
 configuration: the same configuration gives bitwise the same metrics in any process.
 """
 
@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Self
 
-from foldfin.sweep_spec import Point, Sweep
-from foldfin.sweep_store import SweepStore
-from foldfin.sweep_worker import Outcome, default_workers, pool_outcomes
+from foldfin.sweep.spec import Point, Sweep
+from foldfin.sweep.store import SweepStore
+from foldfin.sweep.task import Outcome, default_workers, pool_outcomes
 
 __all__ = ["SweepProgress", "SweepResult", "load_results", "run_sweep"]
 
@@ -91,7 +91,7 @@ class SweepResult:
 
     sweep: Sweep
     table: Any
-    """pandas.DataFrame (see :func:`foldfin.sweep_table.tidy_table`)."""
+    """pandas.DataFrame (see :func:`foldfin.sweep.table.tidy_table`)."""
     store_path: Path | None
     n_pending: int
     """Points this invocation set out to run."""
@@ -113,8 +113,8 @@ class SweepResult:
         return self.n_computed / self.elapsed_s if self.elapsed_s > 0 else float("nan")
 
     def to_xarray(self) -> Any:
-        """The table as an ``xarray.Dataset`` (see :func:`foldfin.sweep_table.to_xarray`)."""
-        from foldfin.sweep_table import to_xarray
+        """The table as an ``xarray.Dataset`` (see :func:`foldfin.sweep.table.to_xarray`)."""
+        from foldfin.sweep.table import to_xarray
 
         return to_xarray(self.sweep, self.table)
 
@@ -122,7 +122,7 @@ class SweepResult:
                                                                       "netcdf"),
                stem: str = "results") -> list[Path]:
         """Write ``stem.csv`` / ``.parquet`` / ``.nc`` into ``directory``; returns the paths."""
-        from foldfin.sweep_table import export
+        from foldfin.sweep.table import export
 
         return export(self.sweep, self.table, directory, formats=formats, stem=stem)
 
@@ -138,7 +138,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
     Parameters
     ----------
     sweep:
-        A :class:`~foldfin.sweep_spec.Sweep`, its document form, or a TOML file path.
+        A :class:`~foldfin.sweep.spec.Sweep`, its document form, or a TOML file path.
     store:
         The SQLite file (created if absent; ``None``: in memory, nothing persists). A store
         written by a different sweep definition raises ValueError before anything runs.
@@ -151,7 +151,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
         Show a progress bar on stderr (only when it is a terminal).
     scheduler:
         A Dask scheduler address or a ``distributed.Client``: run the points there
-        (:mod:`foldfin.sweep_dask`); results are still written here, by this process.
+        (:mod:`foldfin.sweep.dask_run`); results are still written here, by this process.
     on_result:
         Called as ``on_result(point, outcome)`` after each result is committed.
     """
@@ -170,7 +170,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
                               scheduler=label, retry_failed=retry_failed,
                               n_pending=len(pending))
         if scheduler is not None:
-            from foldfin.sweep_dask import dask_outcomes
+            from foldfin.sweep.dask_run import dask_outcomes
 
             outcomes: Iterator[tuple[Point, Outcome]] = dask_outcomes(pending, scheduler)
         else:
@@ -190,7 +190,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
                 if close is not None:
                     close()
         db.end_run(run_id)
-        from foldfin.sweep_table import tidy_table
+        from foldfin.sweep.table import tidy_table
 
         table = tidy_table(sweep, *db.rows())
     return SweepResult(sweep=sweep, table=table, store_path=store_path,
@@ -207,8 +207,8 @@ def _scheduler_label(scheduler: Any) -> str:
 
 def load_results(store: str | Path) -> SweepResult:
     """The :class:`SweepResult` of the store file ``store`` (nothing is run)."""
-    from foldfin.sweep_store import read_definition
-    from foldfin.sweep_table import tidy_table
+    from foldfin.sweep.store import read_definition
+    from foldfin.sweep.table import tidy_table
 
     definition, _ = read_definition(store)
     sweep = Sweep.from_dict(definition, source=str(store))

@@ -35,7 +35,7 @@ from typing import Any, Self
 
 from foldfin import __version__
 from foldfin.metrics import Metrics
-from foldfin.sweep_spec import Point, Sweep
+from foldfin.sweep.spec import Point, Sweep
 
 __all__ = ["METRIC_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
 
@@ -105,7 +105,7 @@ class SweepStore:
 
     Opening a store written by a different sweep definition raises ValueError (one line,
     naming both hashes). Every :meth:`record` is one transaction. With ``exclusive`` (what
-    :func:`foldfin.sweep_run.run_sweep` asks for), the store is also locked (``flock``,
+    :func:`foldfin.sweep.run.run_sweep` asks for), the store is also locked (``flock``,
     POSIX) against a second sweep running on it at the same time, which would compute its
     points twice; the lock goes with the process, however it ends.
     """
@@ -237,7 +237,7 @@ class SweepStore:
         self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?", (_now(), run_id))
 
     def record(self, point: Point, outcome: dict[str, Any], run_id: int) -> None:
-        """Store the outcome of ``point`` (see :func:`foldfin.sweep_worker.run_point`) in one
+        """Store the outcome of ``point`` (see :func:`foldfin.sweep.task.run_point`) in one
         transaction: its ``results`` row (replacing an earlier attempt) and a ``log`` row."""
         metrics = outcome.get("metrics") or {}
         row: dict[str, Any] = {n: metrics.get(n) for n in METRIC_COLUMNS}
