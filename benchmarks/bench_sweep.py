@@ -30,7 +30,7 @@ def main() -> None:
                         help="sweeps to time; the best is reported")
     args = parser.parse_args()
     # warm the numba cache in another process (a cold compile is not what we measure)
-    subprocess.run([sys.executable, "-c", "from foldfin.sweep.task import _warm_up; _warm_up()"],
+    subprocess.run([sys.executable, "-c", "from foldfin.parallel import warm_up; warm_up()"],
                    check=True)
     from foldfin.sweep import Sweep, default_workers, run_sweep
 

@@ -57,7 +57,7 @@ def run_case(name: str, progress=False) -> dict:
 
 def quick_runs_table() -> dict:
     """Fingerprint of the runs table of ``foldfin reproduce --quick`` (one worker)."""
-    from foldfin.reproduce import QUICK, run_study
+    from foldfin import QUICK, run_study
 
     runs = run_study(QUICK, "paper", workers=1).runs
     out = {}

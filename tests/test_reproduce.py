@@ -15,8 +15,11 @@ from studies_app import invoke
 
 from foldfin import __version__
 from foldfin import paper_values as pv
-from foldfin import reproduce as rp
+from foldfin import studies as rp
 from foldfin.config.presets import get_config
+from foldfin.parallel import parallel_map
+from foldfin.studies import reproduction
+from foldfin.studies.tables import FIGURE_IDS
 
 # --------------------------------------------------------------------------- plan
 
@@ -133,8 +136,8 @@ def test_format_rel():
 
 def test_parallel_map_matches_a_plain_loop():
     tasks = rp.plan_tasks(rp.QUICK, "paper")[:2]
-    serial = rp.parallel_map(rp.run_point, tasks, workers=1)
-    parallel = rp.parallel_map(rp.run_point, tasks, workers=2)
+    serial = parallel_map(rp.run_task, tasks, workers=1)
+    parallel = parallel_map(rp.run_task, tasks, workers=2)
     for a, b in zip(serial, parallel):
         assert a["point"] == b["point"]
         assert a["metrics"] == b["metrics"]  # bitwise: the same numbers in every process
@@ -158,7 +161,7 @@ def test_reproduce_writes_every_file(quick_run):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for svg in (out / "figures").glob("*.svg"):
         assert "<svg" in svg.read_text("utf-8")[:2000]
-    assert len(list((out / "figures").glob("*.png"))) == len(rp.FIGURE_IDS) == 15
+    assert len(list((out / "figures").glob("*.png"))) == len(FIGURE_IDS) == 15
 
 
 def test_reproduce_prints_the_table_and_the_time(quick_run):
@@ -217,7 +220,7 @@ def test_html_is_self_contained_and_carries_the_papers_numbers(quick_run):
     out, _ = quick_run
     page = (out / "report.html").read_text("utf-8")
     sources = re.findall(r"""\bsrc\s*=\s*["']([^"']*)""", page, flags=re.I)
-    assert len(sources) == len(rp.FIGURE_IDS)
+    assert len(sources) == len(FIGURE_IDS)
     assert all(s.startswith("data:image/png;base64,") for s in sources)
     assert not re.search(r"<link\b|<script\b|@import|url\(", page, flags=re.I)
     assert not re.search(r"""href\s*=\s*["'](?!#)""", page, flags=re.I)
@@ -232,7 +235,7 @@ def test_markdown_links_existing_figures(quick_run):
     out, _ = quick_run
     text = (out / "report.md").read_text("utf-8")
     links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert len(links) == len(rp.FIGURE_IDS)
+    assert len(links) == len(FIGURE_IDS)
     assert all((out / link).is_file() for link in links)
     for number in ("0.231 m/s", "11.53 %", "0.42-0.58 J/kg/m", "rel. diff."):
         assert number in text
@@ -245,7 +248,7 @@ def test_manifest(quick_run):
     assert manifest["preset"] == "paper" and manifest["plan"]["name"] == "quick"
     assert manifest["n_runs"] == 15
     assert manifest["timings_s"]["total_s"] > 0
-    assert set(manifest["figures"]) == set(rp.FIGURE_IDS)
+    assert set(manifest["figures"]) == set(FIGURE_IDS)
 
 
 # --------------------------------------------------------------------------- bad input
@@ -258,7 +261,7 @@ def test_manifest(quick_run):
     (["--bogus"], ["--bogus"]),
 ])
 def test_reproduce_bad_input_exits_2(tmp_path, monkeypatch, args, needles):
-    monkeypatch.setattr(rp, "run_study", lambda *a, **k: pytest.fail("ran"))
+    monkeypatch.setattr(reproduction, "run_study", lambda *a, **k: pytest.fail("ran"))
     result = invoke("reproduce", "--quick", "--out", str(tmp_path / "o"), *args)
     assert result.exit_code == 2, (result.stdout, result.stderr)
     lines = result.stderr.splitlines()

@@ -183,24 +183,24 @@ def test_failed_points_are_kept_and_retried_only_on_request(tmp_path):
 
 
 def test_an_exception_in_a_run_is_recorded_as_failed(tmp_path, monkeypatch):
-    import foldfin.simulation
+    import foldfin.sweep.task
 
     sweep = Sweep(grid={"drive.frequency": [1.5, 2.0]}, fixed=FAST)
-    real = foldfin.simulation.simulate
+    real = foldfin.sweep.task.simulate
 
     def flaky(config, **kwargs):
         if config.drive.frequency == 2.0:
             raise RuntimeError("boom\nat two hertz")
         return real(config, **kwargs)
 
-    monkeypatch.setattr(foldfin.simulation, "simulate", flaky)
+    monkeypatch.setattr(foldfin.sweep.task, "simulate", flaky)
     store = tmp_path / "e.sqlite"
     table = run_sweep(sweep, store, workers=1, progress=False).table
     assert table["status"].tolist() == ["ok", "failed"]
     assert table.loc[1, "message"] == "RuntimeError: boom at two hertz"
     assert pd.isna(table.loc[1, "n_cycles"]) and np.isnan(table.loc[1, "strouhal"])
     assert run_point(sweep.points[1].config().to_dict())["status"] == "failed"
-    monkeypatch.setattr(foldfin.simulation, "simulate", real)
+    monkeypatch.setattr(foldfin.sweep.task, "simulate", real)
     retried = run_sweep(sweep, store, workers=1, retry_failed=True, progress=False)
     assert retried.n_computed == 1 and retried.table["status"].tolist() == ["ok", "ok"]
 

@@ -37,10 +37,11 @@ _EXPORTS: dict[str, str] = {
     "run_sweep": "foldfin.sweep",
     "load_results": "foldfin.sweep",
     # the paper's studies
-    "run_study": "foldfin.reproduce",
-    "Plan": "foldfin.reproduce",
-    "QUICK": "foldfin.reproduce",
-    "FULL": "foldfin.reproduce",
+    "reproduce": "foldfin.studies",
+    "run_study": "foldfin.studies",
+    "Plan": "foldfin.studies",
+    "QUICK": "foldfin.studies",
+    "FULL": "foldfin.studies",
     # fitting the model to a tank
     "identify": "foldfin.identification",
 }
@@ -56,10 +57,11 @@ if TYPE_CHECKING:  # pragma: no cover - what the lazy table resolves to
     from foldfin.config import FIN_TYPES as FIN_TYPES
     from foldfin.config import PRESETS as PRESETS
     from foldfin.config import get_config as get_config
-    from foldfin.reproduce import FULL as FULL
-    from foldfin.reproduce import QUICK as QUICK
-    from foldfin.reproduce import Plan as Plan
-    from foldfin.reproduce import run_study as run_study
+    from foldfin.studies import FULL as FULL
+    from foldfin.studies import QUICK as QUICK
+    from foldfin.studies import Plan as Plan
+    from foldfin.studies import reproduce as reproduce
+    from foldfin.studies import run_study as run_study
     from foldfin.result import Result as Result
     from foldfin.simulation import simulate as simulate
     from foldfin.sweep import Sweep as Sweep

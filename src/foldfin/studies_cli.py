@@ -2,7 +2,7 @@
 
 Both follow :mod:`foldfin.cli`'s conventions: bad input exits 2 with one ``error: ...`` line on
 stderr, before anything is simulated; a failed run exits 1. The commands hold no physics: they
-build configurations, call :mod:`foldfin.reproduce` / :mod:`foldfin.views.animate` and report.
+build configurations, call :mod:`foldfin.studies` / :mod:`foldfin.views.animate` and report.
 """
 
 from __future__ import annotations
@@ -94,7 +94,8 @@ def reproduce_command(
     self-contained HTML file.
     """
     cli = _cli()
-    from foldfin.reproduce import FULL, QUICK, default_workers, plan_points, point_config, reproduce
+    from foldfin.studies import FULL, QUICK, plan_points, point_config, reproduce
+    from foldfin.parallel import default_workers
 
     started = time.perf_counter()
     if preset not in PRESETS:
@@ -154,7 +155,7 @@ def comparison_table(rows: list[dict[str, Any]]) -> Any:
     """The model-vs-paper table as rich renders it."""
     from rich.table import Table
 
-    from foldfin.reproduce import format_rel
+    from foldfin.studies import format_rel
 
     table = Table(title="model vs paper", title_justify="left")
     for column, justify in (("quantity", "left"), ("source", "left"), ("paper", "left"),

@@ -18,7 +18,8 @@ from typing import Any, Self
 
 from foldfin.sweep.spec import Point, Sweep
 from foldfin.sweep.store import SweepStore
-from foldfin.sweep.task import Outcome, default_workers, pool_outcomes
+from foldfin.parallel.pool import default_workers
+from foldfin.sweep.task import Outcome, pool_outcomes
 
 __all__ = ["SweepProgress", "SweepResult", "load_results", "run_sweep"]
 

@@ -1,27 +1,26 @@
-"""The work of a sweep: the task of one point, and the local process pool that runs them.
+"""The work of a sweep: the task of one point, and running points on the shared pool.
 
 :func:`run_point` is a pure function of a point's configuration (the task, here and on Dask).
-:func:`pool_outcomes` runs points on worker processes that each load the compiled simulator
-once, ignore Ctrl-C (the sweep process handles it), and exit when the sweep process dies,
-however it dies.
+:func:`pool_outcomes` runs points on :mod:`foldfin.parallel.pool`, whose workers each load the
+compiled simulator once, ignore Ctrl-C (the sweep process handles it), and exit when the sweep
+process dies, however it dies.
 """
 
 from __future__ import annotations
 
 import os
-import signal
 import socket
-import sys
-import threading
 import time
 from collections.abc import Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from foldfin.config.params import Config
+from foldfin.metrics import analyse
+from foldfin.parallel.pool import WorkerDied, imap_completed
+from foldfin.simulation import simulate
 from foldfin.sweep.spec import Point
 
-__all__ = ["Outcome", "default_workers", "pool_outcomes", "run_point"]
+__all__ = ["Outcome", "pool_outcomes", "run_point"]
 
 Outcome = dict[str, Any]
 """What :func:`run_point` returns: ``status`` ("ok", "not-steady" or "failed"),
@@ -40,10 +39,6 @@ def run_point(config: dict[str, Any]) -> Outcome:
     """
     start = time.perf_counter()
     try:
-        from foldfin.metrics import analyse
-        from foldfin.config.params import Config
-        from foldfin.simulation import simulate
-
         metrics = analyse(simulate(Config.from_dict(config))).to_dict()
         status, message = metrics["status"], metrics["message"]
     except Exception as exc:  # noqa: BLE001 - a failed point must not stop the sweep
@@ -54,130 +49,40 @@ def run_point(config: dict[str, Any]) -> Outcome:
             "worker": f"{socket.gethostname()}:{os.getpid()}"}
 
 
-def _warm_up() -> None:
-    """Load the compiled (numba-cached) simulator once, with a tiny run."""
-    from foldfin.config.params import Config
-    from foldfin.simulation import simulate
-
-    simulate(Config().with_overrides({"drive.frequency": 10.0, "run.duration": 0.4,
-                                      "run.sample_rate": 50.0}))
-
-
-def _init_worker(sweep_pid: int, inherited_fds: tuple[int, ...] = ()) -> None:
-    """Pool initializer: exit when the sweep process dies (even by SIGKILL), load the
-    simulator.
-
-    A worker's parent is the sweep process (fork, spawn) or the forkserver, which exits with
-    the sweep process; either way the worker is re-parented when the sweep dies.
-    """
-    for fd in inherited_fds:  # a forked copy of the store's lock: not this worker's to hold
-        try:
-            os.close(fd)
-        except OSError:
-            pass
-    parent = os.getppid()
-
-    def orphaned() -> bool:
-        if os.getppid() != parent:
-            return True
-        try:
-            os.kill(sweep_pid, 0)
-        except ProcessLookupError:
-            return True
-        except PermissionError:  # pragma: no cover - alive, another user's pid
-            pass
-        return False
-
-    def watch() -> None:
-        while not orphaned():
-            time.sleep(0.2)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="foldfin-parent-watch", daemon=True).start()
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the sweep process's to handle
-    _warm_up()
-
-
-def default_workers() -> int:
-    """The number of cores this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
 # --------------------------------------------------------------------------- executors
 
 def pool_outcomes(points: Sequence[Point], workers: int, inherited_fds: tuple[int, ...] = ()
-                    ) -> Iterator[tuple[Point, Outcome]]:
-    """Run ``points`` in this process (``workers == 1``) or on a process pool.
+                  ) -> Iterator[tuple[Point, Outcome]]:
+    """``(point, outcome)`` of every point as they complete, on the shared process pool
+    (:mod:`foldfin.parallel.pool`) or in this process (``workers == 1``).
 
     The pool is started (and its first tasks submitted) before this function returns, so
-    that the workers are forked before any other thread (the progress bar) exists.
+    that the workers are forked before any other thread (the progress bar) exists. A dead
+    worker raises :class:`RuntimeError` saying that the results recorded so far are kept.
     """
-    if workers <= 1 or len(points) <= 1:
-        return ((point, run_point(point.config().to_dict())) for point in points)
-    import multiprocessing as mp
-
-    workers = min(workers, len(points))
-    # compile (or load from numba's cache) here, once: forked workers inherit the compiled
-    # simulator, the others load the cache this fills rather than each compiling it
-    _warm_up()
-    # fork is fastest and needs no `if __name__ == "__main__"` guard, but is safe only in a
-    # single-threaded parent; elsewhere forkserver (POSIX) or spawn.
-    if sys.platform == "linux" and threading.active_count() == 1:
-        method = "fork"
-    else:
-        method = "forkserver" if "forkserver" in mp.get_all_start_methods() else "spawn"
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method),
-                               initializer=_init_worker,
-                               initargs=(os.getpid(),
-                                         inherited_fds if method == "fork" else ()))
-    outcomes = _PoolOutcomes(pool, points, window=2 * workers)
-    try:
-        outcomes.submit(outcomes.window)
-    except BaseException:
-        outcomes.close()
-        raise
-    return outcomes
+    completed = imap_completed(run_point, [point.config().to_dict() for point in points],
+                               workers, inherited_fds=inherited_fds)
+    return _Outcomes(points, completed)
 
 
-class _PoolOutcomes:
-    """Iterator of ``(point, outcome)`` as a process pool completes them; at most ``window``
-    tasks are in flight. :meth:`close` cancels what is left and shuts the pool down."""
+class _Outcomes:
+    """``(point, outcome)`` pairs of an :func:`imap_completed` iterator; ``close()`` stops it."""
 
-    def __init__(self, pool: ProcessPoolExecutor, points: Sequence[Point], window: int):
-        self.pool, self.todo, self.window = pool, iter(points), window
-        self.inflight: dict[Future[Outcome], Point] = {}
-        self.ready: list[tuple[Point, Outcome]] = []
+    def __init__(self, points: Sequence[Point], completed: Iterator[tuple[int, Outcome]]):
+        self.points, self.completed = points, completed
 
-    def submit(self, n: int) -> None:
-        for point in self.todo:
-            self.inflight[self.pool.submit(run_point, point.config().to_dict())] = point
-            n -= 1
-            if n <= 0:
-                return
-
-    def __iter__(self) -> _PoolOutcomes:
+    def __iter__(self) -> _Outcomes:
         return self
 
     def __next__(self) -> tuple[Point, Outcome]:
-        while not self.ready:
-            if not self.inflight:
-                self.close()
-                raise StopIteration
-            done, _ = wait(self.inflight, return_when=FIRST_COMPLETED)
-            for future in done:
-                point = self.inflight.pop(future)
-                try:
-                    outcome = future.result()
-                except BrokenProcessPool as exc:
-                    raise RuntimeError(
-                        f"a worker process died ({exc}); the results recorded so far are "
-                        "kept: rerun the sweep to resume") from None
-                self.ready.append((point, outcome))
-            self.submit(len(done))
-        return self.ready.pop(0)
+        try:
+            index, outcome = next(self.completed)
+        except WorkerDied as exc:
+            raise RuntimeError(f"{exc}; the results recorded so far are kept: rerun the sweep "
+                               "to resume") from None
+        return self.points[index], outcome
 
     def close(self) -> None:
-        self.pool.shutdown(wait=not self.inflight, cancel_futures=True)
+        close = getattr(self.completed, "close", None)
+        if close is not None:
+            close()

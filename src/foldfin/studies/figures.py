@@ -1,7 +1,7 @@
 """The figures of ``foldfin reproduce``: one function per figure of the paper's Secs. 4.3-5.4.
 
 Each figure is drawn from exactly the table written beside it as CSV
-(:func:`foldfin.reproduce.figure_tables`), plus labels and the paper's reported numbers
+(:func:`foldfin.studies.tables.figure_tables`), plus labels and the paper's reported numbers
 (:mod:`foldfin.paper_values`) for reference marks. Plots hold no physics.
 """
 
@@ -23,9 +23,9 @@ import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from foldfin import paper_values as pv  # noqa: E402
+from foldfin.parallel.pool import parallel_map  # noqa: E402
+from foldfin.studies.tables import FIG15_ORDER, FIG18_ORDER  # noqa: E402
 from foldfin.views.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
-from foldfin.reproduce import FIG15_ORDER as _FIG15  # noqa: E402
-from foldfin.reproduce import FIG18_ORDER as _FIG18  # noqa: E402
 
 __all__ = ["FIGURES", "FigureSpec", "render", "render_all", "save"]
 
@@ -284,7 +284,7 @@ FIGURES: dict[str, FigureSpec] = {
                         lambda f, c: _hinges(f, c, "Fig. 14", "straight")),
     "fig15": FigureSpec("fig15_panels_straight", "Fin panel positions: (a) below right, "
                         "(b) above right, (c) below left, (d) above left (straight)", "Sec. 5.2",
-                        lambda f, c: _panels(f, c, "Fig. 15", "straight", _FIG15)),
+                        lambda f, c: _panels(f, c, "Fig. 15", "straight", FIG15_ORDER)),
     "fig16": FigureSpec("fig16_surge_turning", "Surge swimming velocity (left turn, transient)",
                         "Sec. 5.2", lambda f, c: _surge(f, c, "Fig. 16", "turning")),
     "fig17": FigureSpec("fig17_hinges_turning", "Hinge base positions: (a) right, (b) left "
@@ -292,7 +292,7 @@ FIGURES: dict[str, FigureSpec] = {
                                                                        "turning")),
     "fig18": FigureSpec("fig18_panels_turning", "Fin panel positions: (a) above right, "
                         "(b) below right, (c) above left, (d) below left (left turn)",
-                        "Sec. 5.2", lambda f, c: _panels(f, c, "Fig. 18", "turning", _FIG18)),
+                        "Sec. 5.2", lambda f, c: _panels(f, c, "Fig. 18", "turning", FIG18_ORDER)),
     "fig19": FigureSpec("fig19_straight_speed_T2", "Straight swimming velocity, steady state",
                         "Sec. 5.3", draw_fig19),
     "fig20": FigureSpec("fig20_turning_speed_T2", "Turning velocity, steady state", "Sec. 5.3",
@@ -342,8 +342,7 @@ def render_all(tables: dict[str, pd.DataFrame], out: str | Path, *,
     Returns ``{fig_id: stem}``. Figures are independent, so ``workers > 1`` draws them in
     parallel processes.
     """
-    from foldfin.reproduce import parallel_map
 
     jobs = [(fig_id, tables[fig_id], context, str(out)) for fig_id in FIGURES]
-    stems = parallel_map(_render_job, jobs, workers)
+    stems = parallel_map(_render_job, jobs, workers, warm=False)
     return dict(zip(FIGURES, stems))

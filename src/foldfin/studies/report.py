@@ -18,6 +18,7 @@ from typing import Any
 import pandas as pd
 
 from foldfin import paper_values as pv
+from foldfin.studies.figures import FIGURES
 
 __all__ = ["build_blocks", "to_html", "to_markdown", "write_reports"]
 
@@ -95,7 +96,6 @@ def _model_notes(fig_id: str, tables: dict[str, pd.DataFrame], study: Any) -> li
 def build_blocks(*, study: Any, tables: dict[str, pd.DataFrame], comparisons: Sequence[Any],
                  manifest: dict[str, Any], stems: dict[str, str]) -> list[Block]:
     """The report's content."""
-    from foldfin.reproduce_figures import FIGURES
 
     plan = study.plan
     timings = manifest.get("timings_s", {})
