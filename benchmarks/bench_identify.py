@@ -19,7 +19,7 @@ from importlib import resources
 from pathlib import Path
 
 from foldfin.identification.fit import Parameter, fit_parameters
-from foldfin.identification.parallel import Evaluator
+from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.records import load_records
 from foldfin.identification.swim import Objective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, truth_config

@@ -18,7 +18,6 @@ import pytest
 from foldfin.metrics import Metrics, analyse
 from foldfin.simulation import simulate
 from foldfin.sweep import Sweep, SweepStore, load_results, read_table, run_point, run_sweep
-from foldfin.sweep.run import SweepProgress
 
 FAST = {"run.duration": 6.0}  # 9 cycles at 1.5 Hz: every point settles
 GRID = Sweep(grid={"fin": ["T1", "T4"], "drive.frequency": [1.5, 2.0]}, fixed=FAST,
@@ -226,28 +225,6 @@ def test_a_store_of_another_definition_is_refused_before_any_run(tmp_path, monke
     with pytest.raises(ValueError, match="workers"):
         run_sweep(GRID, None, workers=0, progress=False)
     assert calls == []
-
-
-def test_progress_bar_shows_done_failed_rate_and_time_left():
-    from rich.console import Console
-
-    out = io.StringIO()
-    console = Console(file=out, force_terminal=True, width=160, color_system=None)
-    with SweepProgress(4, skipped=2, console=console) as bar:
-        bar.advance("ok")
-        bar.advance("failed")
-    text = out.getvalue()
-    for word in ("2 done before", "2/4", "failed 1", "runs/s", "left"):
-        assert word in text, (word, text)
-    quiet = io.StringIO()
-    with SweepProgress(4, console=Console(file=quiet, force_terminal=False)) as bar:
-        bar.advance("ok")
-    assert quiet.getvalue() == ""
-    off = io.StringIO()
-    with SweepProgress(4, enabled=False,
-                       console=Console(file=off, force_terminal=True)) as bar:
-        bar.advance("ok")
-    assert off.getvalue() == ""
 
 
 def test_a_second_sweep_on_a_store_in_use_is_refused(tmp_path):

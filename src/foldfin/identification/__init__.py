@@ -29,7 +29,7 @@ _EXPORTS = {
     "bench_table": "bench", "fit_free_decay": "bench", "fit_stiffness": "bench",
     "fit_drop_test": "body", "spheroid_added_mass": "body", "spheroid_k_factors": "body",
     "IdentifiabilityWarning": "fit", "Parameter": "fit", "fit_parameters": "fit",
-    "Evaluator": "parallel", "identify": "pipeline", "load_fit_spec": "pipeline",
+    "Evaluator": "evaluate", "identify": "pipeline", "load_fit_spec": "pipeline",
     "Record": "records", "RecordError": "records", "estimate_offset": "records",
     "load_record": "records", "load_records": "records", "Objective": "swim",
     "SwimProblem": "swim", "group_experiments": "swim",

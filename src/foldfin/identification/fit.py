@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.identification.parallel import Evaluator
+from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.swim import SwimProblem
 
 __all__ = [

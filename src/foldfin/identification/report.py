@@ -6,7 +6,7 @@ the added masses against Table II, the steady-state comparison with the paper's 
 (straight speed, turning speed, turning radius), the nRMSE table in the form of Table III, and,
 for every experiment, measured and simulated channels overlaid.
 
-nRMSE (Eq. 18, :func:`foldfin.metrics.performance.nrmse`) over the record from the drive start, normalised
+nRMSE (Eq. 18, :func:`foldfin.metrics.nrmse`) over the record from the drive start, normalised
 by the measured channel's mean over the steady window; panel angles change sign, so they are
 normalised by the mean of their absolute value instead. Velocity ``v_x`` is measured by
 differentiating the camera track (Savitzky-Golay, quadratic, about a third of a second) and
@@ -24,14 +24,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
-
-if TYPE_CHECKING:  # pragma: no cover
-    from foldfin.identification.pipeline import IdentificationResult
 
 __all__ = ["Comparison", "compare", "render_html", "render_markdown", "write_report"]
 

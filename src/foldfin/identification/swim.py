@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.identification.parallel import Evaluator, SimData
+from foldfin.identification.evaluate import Evaluator, SimData
 from foldfin.identification.records import SWIM_KINDS, Conditions, Record, RecordError, estimate_offset
 
 __all__ = [

@@ -28,11 +28,11 @@ The public API in one place (``docs/sweeps.md`` has the file format and the stor
 
 from __future__ import annotations
 
+from foldfin.parallel.pool import default_workers
 from foldfin.sweep.run import SweepResult, load_results, run_sweep
 from foldfin.sweep.spec import PSEUDO_KEYS, Point, Sweep, canonical_json
 from foldfin.sweep.store import SweepStore, read_definition
 from foldfin.sweep.table import export, read_table, tidy_table, to_xarray
-from foldfin.parallel.pool import default_workers
 from foldfin.sweep.task import run_point
 
 __all__ = ["PSEUDO_KEYS", "Point", "Sweep", "SweepResult", "SweepStore", "canonical_json",

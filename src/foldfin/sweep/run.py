@@ -1,4 +1,4 @@
-"""Running a sweep: :func:`run_sweep`, its :class:`SweepResult`, the progress bar.
+"""Running a sweep: :func:`run_sweep` and its :class:`SweepResult`.
 
 :func:`run_sweep` validates the sweep, opens (or creates) its store, and runs every point the
 store does not hold yet, on a local process pool (:mod:`foldfin.sweep.task`) or on a Dask
@@ -14,69 +14,15 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Self
+from typing import Any
 
+from foldfin.parallel.pool import default_workers
+from foldfin.progress import Progress
 from foldfin.sweep.spec import Point, Sweep
 from foldfin.sweep.store import SweepStore
-from foldfin.parallel.pool import default_workers
 from foldfin.sweep.task import Outcome, pool_outcomes
 
-__all__ = ["SweepProgress", "SweepResult", "load_results", "run_sweep"]
-
-# --------------------------------------------------------------------------- progress
-
-class SweepProgress:
-    """A rich progress bar: done/total, failed, rate (runs/s), elapsed, time left.
-
-    Drawn only when ``enabled`` and the console is a terminal; otherwise every call is a
-    no-op.
-    """
-
-    def __init__(self, total: int, *, skipped: int = 0, enabled: bool = True,
-                 console: Any = None) -> None:
-        self.total, self.done, self.failed = total, 0, 0
-        self.start = time.perf_counter()
-        self._bar = None
-        if not enabled or total == 0:
-            return
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        console = console or Console(stderr=True)
-        if not console.is_terminal:
-            return
-        label = "sweep" + (f" ({skipped} done before)" if skipped else "")
-        self._bar = Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(),
-                             TextColumn("failed {task.fields[failed]}"),
-                             TextColumn("{task.fields[rate]} runs/s"), TimeElapsedColumn(),
-                             TextColumn("left"), TimeRemainingColumn(),
-                             console=console, transient=False)
-        self._task = self._bar.add_task("sweep", total=total, failed=0, rate="-")
-
-    def __enter__(self) -> Self:
-        if self._bar is not None:
-            self._bar.start()
-        return self
-
-    def advance(self, status: str) -> None:
-        """Count one finished point of status ``status``."""
-        self.done += 1
-        self.failed += status == "failed"
-        if self._bar is not None:
-            elapsed = time.perf_counter() - self.start
-            rate = f"{self.done / elapsed:.1f}" if elapsed > 0 else "-"
-            self._bar.update(self._task, advance=1, failed=self.failed, rate=rate)
-
-    def __exit__(self, *exc: object) -> None:
-        if self._bar is not None:
-            self._bar.stop()
+__all__ = ["SweepResult", "load_results", "run_sweep"]
 
 
 # --------------------------------------------------------------------------- the result
@@ -178,12 +124,14 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
             lock = () if db.lock_fd is None else (db.lock_fd,)
             outcomes = pool_outcomes(pending, use, inherited_fds=lock)
         n_computed = 0
-        with SweepProgress(len(pending), skipped=n_skipped, enabled=progress) as bar:
+        label = "sweep" + (f" ({n_skipped} done before)" if n_skipped else "")
+        with Progress(label, len(pending), enabled=progress, transient=False, failed=True,
+                      rate="runs/s") as bar:
             try:
                 for point, outcome in outcomes:
                     db.record(point, outcome, run_id)
                     n_computed += 1
-                    bar.advance(outcome["status"])
+                    bar.update(advance=1, failed=outcome["status"] == "failed")
                     if on_result is not None:
                         on_result(point, outcome)
             finally:

@@ -2,7 +2,7 @@
 
 Columns of the tidy table, in order: ``point`` (the point's index), one column per swept
 key (named by the key, e.g. ``fin``, ``drive.frequency``), ``status``, ``message``, every
-field of :class:`foldfin.metrics.performance.Metrics` (units in ``metrics.METRIC_UNITS``), ``wall_s``
+field of :class:`foldfin.metrics.Metrics` (units in ``metrics.METRIC_UNITS``), ``wall_s``
 (seconds the run took) and ``attempts``. Missing values (a metric that could not be measured,
 a turning metric in straight swimming) are NaN.
 """

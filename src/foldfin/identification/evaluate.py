@@ -1,24 +1,27 @@
-"""Running many simulations: a process pool whose workers import foldfin once.
+"""Evaluating a fit's candidates: batches of simulations on the shared process pool.
 
 :class:`Evaluator` maps configurations to :class:`SimData` (the channels a fit needs, plus the
-run's steady-state metrics), on all cores with a process pool (``spawn``: each worker imports
-foldfin and loads numba's cache once, at start-up) or in this process (``workers=1``). It
-counts the simulations it ran and can drive a rich progress bar.
+run's steady-state metrics), on all cores with :class:`foldfin.parallel.WorkerPool` (each
+worker loads the compiled model once, at start-up) or in this process (``workers=1``). It
+counts the simulations it ran and reports them through :class:`foldfin.progress.Progress`.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import sys
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from foldfin.config.params import Config
+from foldfin.metrics import analyse
+from foldfin.parallel.pool import WorkerDied, WorkerPool, default_workers, result_of
+from foldfin.progress import Progress
+from foldfin.simulation import simulate
 
 __all__ = ["CHANNELS", "Evaluator", "SimData", "run_simulation"]
 
@@ -44,9 +47,6 @@ class SimData:
 
 def run_simulation(config: Config) -> SimData:
     """Simulate ``config`` and keep :data:`CHANNELS` and the metrics of :func:`analyse`."""
-    from foldfin.metrics import analyse
-    from foldfin.simulation import simulate
-
     start = time.perf_counter()
     try:
         result = simulate(config)
@@ -63,22 +63,6 @@ def run_simulation(config: Config) -> SimData:
                    metrics, time.perf_counter() - start)
 
 
-def _worker_init() -> None:
-    """Import foldfin and load the compiled model once per worker."""
-    from foldfin.simulation import simulate
-
-    warm = Config().with_overrides({"drive.frequency": 4.0, "run.duration": 1.0,
-                                    "run.sample_rate": 20.0})
-    simulate(warm)
-
-
-def _default_workers() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
 class Evaluator:
     """Run batches of simulations, in parallel when ``workers != 1``.
 
@@ -90,7 +74,7 @@ class Evaluator:
 
     def __init__(self, workers: int | None = None, *,
                  progress: bool | Callable[[int, str], None] = False) -> None:
-        self.workers = _default_workers() if not workers else int(workers)
+        self.workers = default_workers() if not workers else int(workers)
         if self.workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers!r}")
         self.n_simulations = 0
@@ -108,19 +92,14 @@ class Evaluator:
     def __exit__(self, *exc: Any) -> None:
         self.close()
 
-    def _ensure_pool(self) -> Any:
+    def _ensure_pool(self) -> WorkerPool | None:
         if self._pool is None and self.workers > 1:
-            import multiprocessing
-            from concurrent.futures import ProcessPoolExecutor
-
-            self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                             mp_context=multiprocessing.get_context("spawn"),
-                                             initializer=_worker_init)
+            self._pool = WorkerPool(self.workers)
         return self._pool
 
     def close(self) -> None:
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool.close()
             self._pool = None
         if self._bar is not None:
             self._bar.__exit__(None, None, None)
@@ -139,26 +118,12 @@ class Evaluator:
         if progress is not True:
             return
         if self._bar is None:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                Progress,
-                SpinnerColumn,
-                TextColumn,
-                TimeElapsedColumn,
-            )
-
-            console = Console(stderr=True)
-            if not console.is_terminal:
+            self._bar = Progress(self.description, None, unit="simulations").__enter__()
+            if not self._bar.active:
                 self._progress_arg = False
+                self._bar = None
                 return
-            self._bar = Progress(SpinnerColumn(), TextColumn("{task.description}"),
-                                 BarColumn(), TextColumn("{task.completed} simulations"),
-                                 TimeElapsedColumn(), console=console, transient=True)
-            self._bar.__enter__()
-            self._task = self._bar.add_task(self.description, total=None)
-        self._bar.update(self._task, completed=self.n_simulations,
-                         description=self.description)
+        self._bar.update(self.n_simulations, description=self.description)
 
     # ----------------------------------------------------------------- running
     def run(self, configs: Sequence[Config]) -> list[SimData]:
@@ -173,20 +138,17 @@ class Evaluator:
                 out[i] = run_simulation(config)
                 self._count(out[i])
         else:
-            from concurrent.futures import as_completed
-            from concurrent.futures.process import BrokenProcessPool
-
             try:
                 futures = {pool.submit(run_simulation, c): i for i, c in enumerate(configs)}
                 for future in as_completed(futures):
-                    out[futures[future]] = future.result()
+                    out[futures[future]] = result_of(future)
                     self._count(out[futures[future]])
-            except BrokenProcessPool:
+            except WorkerDied as exc:
                 self.close()
                 raise RuntimeError(
-                    "the simulation worker processes died; a script that fits in parallel must "
-                    "guard its top level with `if __name__ == \"__main__\":` (the workers are "
-                    "spawned and import it), or use workers=1") from None
+                    f"{exc}; a script that fits in parallel where fork is not safe must guard "
+                    "its top level with `if __name__ == \"__main__\":` (spawned workers import "
+                    "it), or use workers=1") from None
         return [o for o in out if o is not None]
 
     def _count(self, sim: SimData | None) -> None:
@@ -194,7 +156,3 @@ class Evaluator:
         if sim is not None and math.isfinite(sim.wall_s):
             self.sim_seconds += sim.wall_s
         self._report()
-
-
-def stderr_is_terminal() -> bool:
-    return bool(getattr(sys.stderr, "isatty", lambda: False)())
