@@ -3,12 +3,12 @@
 import typer
 from typer.testing import CliRunner
 
-from foldfin import cli
-from foldfin.studies_cli import register
+from foldfin.cli import common
+from foldfin.cli.studies import register
 
 
 def make_app() -> typer.Typer:
-    app = typer.Typer(cls=cli._Group, add_completion=False, pretty_exceptions_enable=False)
+    app = typer.Typer(cls=common.Group, add_completion=False, pretty_exceptions_enable=False)
 
     @app.callback()
     def _root() -> None:

@@ -16,6 +16,7 @@ from studies_app import invoke
 
 from foldfin.views import animate as anim
 from foldfin import cli
+from foldfin.cli import common
 from foldfin.config.params import Config
 from foldfin.result import Result
 
@@ -244,7 +245,7 @@ def assert_one_line_error(result, *needles: str) -> None:
 ])
 def test_animate_bad_input_exits_2(tmp_path, monkeypatch, args, needles):
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(cli, "simulate", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr(common, "simulate", lambda *a, **k: pytest.fail("simulated"))
     assert_one_line_error(invoke("animate", *args), *needles)
 
 
@@ -253,7 +254,7 @@ def test_mp4_without_ffmpeg_exits_2(tmp_path, monkeypatch):
         raise anim.MP4Unavailable("MP4 needs an ffmpeg from the Python package imageio-ffmpeg")
 
     monkeypatch.setattr(anim, "ffmpeg_exe", missing)
-    monkeypatch.setattr(cli, "simulate", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr(common, "simulate", lambda *a, **k: pytest.fail("simulated"))
     assert_one_line_error(invoke("animate", "--out", str(tmp_path / "run.mp4")),
                           "imageio-ffmpeg")
     assert not (tmp_path / "run.mp4").exists()

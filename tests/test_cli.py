@@ -14,6 +14,8 @@ import pytest
 from typer.testing import CliRunner
 
 from foldfin import __version__, cli
+from foldfin.cli import common
+from foldfin.formats.jsonable import jsonable
 from foldfin.config.files import load_toml
 from foldfin.config.params import Config
 from foldfin.config.presets import FIN_TYPES, get_config
@@ -117,10 +119,10 @@ def fake_backend(monkeypatch):
                               message=fake.message, config=config)
         return fake
 
-    monkeypatch.setattr(cli, "simulate", fake_simulate)
-    monkeypatch.setattr(cli, "analyse", FakeMetrics)
-    monkeypatch.setattr(cli, "check_duration", fake_check_duration)
-    monkeypatch.setattr(cli, "metric_units", lambda: dict(UNITS))
+    monkeypatch.setattr(common, "simulate", fake_simulate)
+    monkeypatch.setattr(common, "analyse", FakeMetrics)
+    monkeypatch.setattr(common, "check_duration", fake_check_duration)
+    monkeypatch.setattr(common, "metric_units", lambda: dict(UNITS))
     return calls
 
 
@@ -228,8 +230,8 @@ def test_out_is_a_file(fake_backend, tmp_path):
 
 def test_too_short_with_real_check_duration(monkeypatch):
     simulate_module = pytest.importorskip("foldfin.simulation")
-    monkeypatch.setattr(cli, "check_duration", simulate_module.check_duration)
-    monkeypatch.setattr(cli, "simulate", lambda *a, **k: pytest.fail("must not simulate"))
+    monkeypatch.setattr(common, "check_duration", simulate_module.check_duration)
+    monkeypatch.setattr(common, "simulate", lambda *a, **k: pytest.fail("must not simulate"))
     assert_one_line_error(invoke("simulate", "--duration", "0.5"), "run.duration")
 
 
@@ -385,7 +387,7 @@ def test_failed_run_when_analyse_raises(fake_backend, monkeypatch):
     def broken(result):
         raise ValueError("no steady cycle")
 
-    monkeypatch.setattr(cli, "analyse", broken)
+    monkeypatch.setattr(common, "analyse", broken)
     result = invoke("simulate", "--json")
     assert result.exit_code == 1
     assert json.loads(result.stdout)["status"] == "failed"
@@ -402,8 +404,8 @@ def test_real_result_and_metrics(fake_backend, tmp_path, monkeypatch):
     if RealResult is None:
         pytest.skip("foldfin.result not available")
     metrics = pytest.importorskip("foldfin.metrics.performance")
-    monkeypatch.setattr(cli, "analyse", metrics.analyse)
-    monkeypatch.setattr(cli, "metric_units", lambda: dict(metrics.METRIC_UNITS))
+    monkeypatch.setattr(common, "analyse", metrics.analyse)
+    monkeypatch.setattr(common, "metric_units", lambda: dict(metrics.METRIC_UNITS))
     fake_backend["real_result"] = True
     out = tmp_path / "o"
     result = invoke("simulate", "--json", "--out", str(out), "--plot")
@@ -423,7 +425,7 @@ def test_not_steady_warns(fake_backend, monkeypatch):
         def to_dict(self):
             return {**super().to_dict(), "status": "not-steady", "message": "never settled"}
 
-    monkeypatch.setattr(cli, "analyse", NotSteady)
+    monkeypatch.setattr(common, "analyse", NotSteady)
     result = invoke("simulate", "--json")
     assert result.exit_code == 0
     assert json.loads(result.stdout)["status"] == "not-steady"
@@ -433,7 +435,7 @@ def test_not_steady_warns(fake_backend, monkeypatch):
 # --------------------------------------------------------------------------- helpers
 
 def test_jsonable():
-    data = cli.jsonable({"a": np.float32(1.5), "b": np.int64(3), "c": math.inf,
+    data = jsonable({"a": np.float32(1.5), "b": np.int64(3), "c": math.inf,
                          "d": [np.nan, 1.0], "e": np.array([[1, 2]]), "f": None,
                          "g": np.bool_(True), "h": Path("x")})
     assert data == {"a": 1.5, "b": 3, "c": None, "d": [None, 1.0], "e": [[1, 2]],

@@ -16,7 +16,7 @@ from foldfin.identification.bench import (
     fit_stiffness,
     table_markdown,
 )
-from foldfin.identification.cli import register
+from foldfin.cli.identify import register
 from foldfin.identification.synthetic import BENCH_FINS, write_bench_records
 from foldfin.config.params import FinPanel
 

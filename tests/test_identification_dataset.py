@@ -14,7 +14,7 @@ import typer
 from typer.testing import CliRunner
 
 from foldfin.config.files import load_toml
-from foldfin.identification.cli import register
+from foldfin.cli.identify import register
 from foldfin.identification.records import load_record, load_records
 from foldfin.identification.swim import group_experiments
 from foldfin.identification.synthetic import FREQUENCIES, STRAIGHT_FREQUENCIES, TRUTH

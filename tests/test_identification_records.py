@@ -9,7 +9,7 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
-from foldfin.identification.cli import register
+from foldfin.cli.identify import register
 from foldfin.identification.records import (
     RecordError,
     convert,

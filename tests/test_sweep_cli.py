@@ -10,7 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from foldfin import cli
-from foldfin.sweep_cli import register
+from foldfin.cli.sweep import register
 
 register(cli.app)  # idempotent: a no-op once the lead wires it into cli.py
 

@@ -15,7 +15,7 @@ The pipeline of Section 4 of the paper, module by module:
 * :mod:`~foldfin.identification.pipeline` -- ``FIT.toml``: the whole pipeline from one file;
 * :mod:`~foldfin.identification.report` -- the validation report (Markdown and HTML);
 * :mod:`~foldfin.identification.synthetic` -- the synthetic example tank dataset;
-* :mod:`~foldfin.identification.cli` -- ``foldfin identify`` and ``foldfin bench-table``.
+* ``foldfin identify`` and ``foldfin bench-table``: :mod:`foldfin.cli.identify`.
 
 See ``docs/identification.md``.
 """

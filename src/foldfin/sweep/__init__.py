@@ -23,7 +23,7 @@ The public API in one place (``docs/sweeps.md`` has the file format and the stor
 * :class:`SweepStore` (:mod:`foldfin.sweep.store`): the SQLite store and why SQLite.
 * :func:`tidy_table`, :func:`to_xarray`, :func:`export`, :func:`read_table`
   (:mod:`foldfin.sweep.table`).
-* ``foldfin sweep`` (:mod:`foldfin.sweep_cli`).
+* ``foldfin sweep``: :mod:`foldfin.cli.sweep`.
 """
 
 from __future__ import annotations

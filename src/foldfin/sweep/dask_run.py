@@ -27,7 +27,7 @@ WINDOW = 1000
 """Most tasks in flight at once (the rest are submitted as those complete)."""
 
 
-def _distributed() -> Any:
+def require_distributed() -> Any:
     try:
         import distributed
     except ImportError:
@@ -52,7 +52,7 @@ def dask_outcomes(points: Sequence[Point], scheduler: Any, *, timeout: float | N
     other error of the cluster (a lost scheduler) raises RuntimeError, and the sweep resumes
     from its store when rerun.
     """
-    distributed = _distributed()
+    distributed = require_distributed()
     own = not isinstance(scheduler, distributed.Client)
     if own:
         if timeout is None:

@@ -15,7 +15,8 @@ from typing import Annotated, Any
 
 import typer
 
-from foldfin.cli_options import (
+from foldfin.cli import common
+from foldfin.cli.options import (
     ConfigOption,
     DurationOption,
     FinOption,
@@ -24,49 +25,15 @@ from foldfin.cli_options import (
     PresetOption,
     SetOption,
 )
+from foldfin.config.files import parse_value
 from foldfin.config.params import Config
-from foldfin.config.presets import PRESETS
+from foldfin.config.presets import PRESETS, get_config
+from foldfin.progress import Progress
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
            "reproduce_command"]
 
 _DEFAULT = Config()
-
-
-def _cli() -> Any:
-    from foldfin import cli
-
-    return cli
-
-
-def _progress(total_label: str) -> tuple[Any, Any]:
-    """A rich progress bar on a terminal (stderr); ``(context, on_done)``."""
-    from contextlib import nullcontext
-
-    from rich.console import Console
-
-    console = Console(stderr=True)
-    if not console.is_terminal:
-        return nullcontext(), None
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                   TimeElapsedColumn(), TimeRemainingColumn(), console=console, transient=True)
-    task = bar.add_task(total_label, total=None)
-
-    def on_done(done: int, total: int) -> None:
-        bar.update(task, completed=done, total=total)
-        if done == total:
-            bar.update(task, description="drawing figures and the report")
-
-    return bar, on_done
 
 
 # --------------------------------------------------------------------------- reproduce
@@ -93,42 +60,45 @@ def reproduce_command(
     comparison with the paper's numbers (comparison.csv) and a report in Markdown and in one
     self-contained HTML file.
     """
-    cli = _cli()
-    from foldfin.studies import FULL, QUICK, plan_points, point_config, reproduce
     from foldfin.parallel import default_workers
+    from foldfin.studies import FULL, QUICK, plan_points, point_config, reproduce
 
     started = time.perf_counter()
     if preset not in PRESETS:
-        raise cli._fail(f"--preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+        raise common.fail(f"--preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
     if workers is not None and workers < 1:
-        raise cli._fail(f"--workers: must be >= 1, got {workers}")
+        raise common.fail(f"--workers: must be >= 1, got {workers}")
     if out.exists() and not out.is_dir():
-        raise cli._fail(f"--out: {out} exists and is not a directory")
+        raise common.fail(f"--out: {out} exists and is not a directory")
     plan = QUICK if quick else FULL
     seconds: float | None = None
     try:
         if duration is not None:
-            value = cli.parse_value(duration)
+            value = parse_value(duration)
             seconds = value if isinstance(value, (int, float)) else math.nan
             if isinstance(value, bool) or not (math.isfinite(seconds) and seconds > 0):
                 raise ValueError(f"--duration: must be a number of seconds > 0, got {duration!r}")
-        from foldfin.config.presets import get_config
-
-        for point in plan_points(plan, get_config(preset, plan.main_fin)):
-            cli.check_duration(point_config(point, preset, seconds))
+        points = plan_points(plan, get_config(preset, plan.main_fin))
+        for point in points:
+            common.check_duration(point_config(point, preset, seconds))
     except ValueError as exc:
-        raise cli._fail(str(exc)) from None
+        raise common.fail(str(exc)) from None
     n_workers = default_workers() if workers is None else workers
 
-    bar, on_done = _progress("simulating")
+    bar = Progress("simulating", len(points))
+
+    def on_done(done: int, total: int) -> None:
+        bar.update(done, total=total,
+                   description="drawing figures and the report" if done == total else None)
+
     try:
         with bar:
             manifest = reproduce(out, preset=preset, plan=plan, workers=n_workers,
                                  duration=seconds, on_done=on_done,
                                  command="foldfin " + " ".join(sys.argv[1:]))
     except OSError as exc:
-        cli._error(f"cannot write outputs: {cli._os_message(exc)}")
-        raise typer.Exit(cli.EXIT_FAILED) from None
+        common.error(f"cannot write outputs: {common.os_message(exc)}")
+        raise typer.Exit(common.EXIT_FAILED) from None
 
     from rich.console import Console
 
@@ -204,9 +174,7 @@ def animate_command(
 ) -> None:
     """Animate a run seen from above: body, both fins with each panel's fold, the path,
     time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
-    cli = _cli()
     from foldfin.views.animate import MP4Unavailable, ffmpeg_exe
-    from foldfin.config.files import build_config
 
     try:
         suffix = out.suffix.lower()
@@ -216,7 +184,7 @@ def animate_command(
             raise ValueError(f"--out: {out} is a directory")
         if not 1 <= fps <= 120:
             raise ValueError(f"--fps: must be 1..120, got {fps}")
-        factor = cli.parse_value(speedup)
+        factor = parse_value(speedup)
         if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not (
                 math.isfinite(factor) and factor > 0):
             raise ValueError(f"--speedup: must be a number > 0, got {speedup!r}")
@@ -225,19 +193,14 @@ def animate_command(
             if width % 2 or height % 2:
                 raise ValueError(f"--size: an MP4 needs an even width and height, got {size}")
             ffmpeg_exe()
-        config, used_preset, used_fin = build_config(config_file, preset=preset, fin=fin)
-        options = {"drive.mode": mode, "drive.frequency": frequency, "run.duration": duration}
-        config = config.with_overrides({key: value if key == "drive.mode" else
-                                        cli.parse_value(value)
-                                        for key, value in options.items() if value is not None})
-        config = config.with_overrides(cli.parse_set(set_items))
-        cli.check_duration(config)
+        config, used_preset, used_fin = common.config_from_options(
+            config_file, preset, fin, mode, frequency, duration, set_items)
     except MP4Unavailable as exc:
-        raise cli._fail(f"--out: {out.name}: {exc}") from None
+        raise common.fail(f"--out: {out.name}: {exc}") from None
     except ValueError as exc:
-        raise cli._fail(str(exc)) from None
+        raise common.fail(str(exc)) from None
     except OSError as exc:
-        raise cli._fail(cli._os_message(exc)) from None
+        raise common.fail(common.os_message(exc)) from None
 
     from rich.console import Console
 
@@ -245,7 +208,7 @@ def animate_command(
 
     console = Console()
     started = time.perf_counter()
-    result = cli._run_simulation(config, show_progress=True)
+    result = common.run_simulation(config, show_progress=True)
     failed = getattr(result, "status", "success") != "success"
     title = f"{used_preset} {used_fin} {config.drive.mode} {config.drive.frequency:g} Hz"
     if set_items or config_file is not None:
@@ -255,17 +218,17 @@ def animate_command(
         n = animate(result, out, fps=fps, speedup=float(factor), width=width, height=height,
                     thrust_arrows=thrust_arrows, title=title)
     except OSError as exc:
-        cli._error(f"cannot write outputs: {cli._os_message(exc)}")
-        raise typer.Exit(cli.EXIT_FAILED) from None
+        common.error(f"cannot write outputs: {common.os_message(exc)}")
+        raise typer.Exit(common.EXIT_FAILED) from None
     except ValueError as exc:  # e.g. a run that failed before its first sample
-        cli._error(str(exc))
-        raise typer.Exit(cli.EXIT_FAILED) from None
+        common.error(str(exc))
+        raise typer.Exit(common.EXIT_FAILED) from None
     console.print(f"wrote {out} ({n} frames at {fps} fps, {float(factor):g}x, "
                   f"{time.perf_counter() - started:.1f} s)", highlight=False)
     if failed:
-        cli._error(f"run {getattr(result, 'status', 'failed')}: "
+        common.error(f"run {getattr(result, 'status', 'failed')}: "
                    f"{getattr(result, 'message', '') or 'no message'}")
-        raise typer.Exit(cli.EXIT_FAILED)
+        raise typer.Exit(common.EXIT_FAILED)
 
 
 # --------------------------------------------------------------------------- wiring

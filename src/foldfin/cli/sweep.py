@@ -17,6 +17,8 @@ from typing import Annotated
 
 import typer
 
+from foldfin.cli import common
+
 __all__ = ["STORE_NAME", "register", "sweep_command"]
 
 STORE_NAME = "sweep.sqlite"
@@ -43,7 +45,6 @@ def sweep_command(
         "--no-progress", help="Do not draw the progress bar.")] = False,
 ) -> None:
     """Run a sweep (a grid or a list of points), resuming from its store."""
-    from foldfin import cli
     from foldfin.sweep.run import run_sweep
     from foldfin.sweep.spec import Sweep
     from foldfin.sweep.store import SweepStore
@@ -58,23 +59,23 @@ def sweep_command(
         store = out / STORE_NAME
         SweepStore(store, sweep).close()  # refuses a store of another definition
         if scheduler is not None:
-            from foldfin.sweep.dask_run import _distributed
+            from foldfin.sweep.dask_run import require_distributed
 
-            _distributed()
+            require_distributed()
     except (ValueError, ImportError) as exc:
-        raise cli._fail(str(exc)) from None
+        raise common.fail(str(exc)) from None
     except OSError as exc:
-        raise cli._fail(cli._os_message(exc)) from None
+        raise common.fail(common.os_message(exc)) from None
 
     try:
         (out / "sweep.toml").write_text(sweep.to_toml(), encoding="utf-8")
         result = run_sweep(sweep, store, workers=workers, retry_failed=retry_failed,
                            progress=not no_progress, scheduler=scheduler)
     except OSError as exc:  # an unreachable scheduler: nothing ran
-        raise cli._fail(cli._os_message(exc)) from None
+        raise common.fail(common.os_message(exc)) from None
     except RuntimeError as exc:
-        cli._error(str(exc))
-        raise typer.Exit(cli.EXIT_FAILED) from None
+        common.error(str(exc))
+        raise typer.Exit(common.EXIT_FAILED) from None
     formats = ["csv", "parquet"]
     if importlib.util.find_spec("xarray") is not None:
         formats.append("netcdf")
@@ -84,8 +85,8 @@ def sweep_command(
     try:
         written = result.export(out, formats=formats)
     except OSError as exc:
-        cli._error(f"cannot write outputs: {cli._os_message(exc)}")
-        raise typer.Exit(cli.EXIT_FAILED) from None
+        common.error(f"cannot write outputs: {common.os_message(exc)}")
+        raise typer.Exit(common.EXIT_FAILED) from None
 
     from rich.console import Console
 
@@ -99,9 +100,9 @@ def sweep_command(
     for path in [store, out / "sweep.toml", *written]:
         console.print(f"wrote {path}", highlight=False)
     if result.n_failed:
-        cli._error(f"{result.n_failed} point(s) failed (see the message column); rerun with "
+        common.error(f"{result.n_failed} point(s) failed (see the message column); rerun with "
                    "--retry-failed to retry them")
-        raise typer.Exit(cli.EXIT_FAILED)
+        raise typer.Exit(common.EXIT_FAILED)
 
 
 def register(app: typer.Typer) -> None:

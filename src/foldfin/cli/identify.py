@@ -15,22 +15,9 @@ from typing import Annotated, Any
 
 import typer
 
+from foldfin.cli import common
+
 __all__ = ["bench_table_command", "identify_command", "register"]
-
-EXIT_USAGE = 2
-
-
-def _fail(message: str) -> typer.Exit:
-    sys.stderr.write(f"error: {' '.join(str(message).split())}\n")
-    sys.stderr.flush()
-    return typer.Exit(EXIT_USAGE)
-
-
-def _os_message(exc: OSError) -> str:
-    if exc.filename is not None and exc.strerror:
-        return f"{exc.filename}: {exc.strerror}"
-    return str(exc)
-
 
 def identify_command(
     fit_file: Annotated[Path, typer.Argument(metavar="FIT.toml",
@@ -54,15 +41,15 @@ def identify_command(
     from foldfin.identification.pipeline import identify, load_fit_spec
 
     if out is not None and out.exists() and not out.is_dir():
-        raise _fail(f"--out: {out} exists and is not a directory")
+        raise common.fail(f"--out: {out} exists and is not a directory")
     if workers is not None and workers < 0:
-        raise _fail(f"--workers: must be >= 0, got {workers}")
+        raise common.fail(f"--workers: must be >= 0, got {workers}")
     try:
         spec = load_fit_spec(fit_file)
     except ValueError as exc:
-        raise _fail(str(exc)) from None
+        raise common.fail(str(exc)) from None
     except OSError as exc:
-        raise _fail(_os_message(exc)) from None
+        raise common.fail(common.os_message(exc)) from None
     from rich.console import Console
 
     console = Console(stderr=True)
@@ -77,9 +64,9 @@ def identify_command(
             result = identify(spec, out, workers=workers, progress=not json_output,
                               report=not no_report, log=log)
     except ValueError as exc:
-        raise _fail(str(exc)) from None
+        raise common.fail(str(exc)) from None
     except OSError as exc:
-        raise _fail(_os_message(exc)) from None
+        raise common.fail(common.os_message(exc)) from None
     if json_output:
         sys.stdout.write(json.dumps(result.to_dict(), allow_nan=False) + "\n")
         return
@@ -128,22 +115,22 @@ def bench_table_command(
     from foldfin.identification.records import load_records
 
     if not folder.exists():
-        raise _fail(f"{folder}: no such file or directory")
+        raise common.fail(f"{folder}: no such file or directory")
     if out is not None and out.exists() and not out.is_dir():
-        raise _fail(f"--out: {out} exists and is not a directory")
+        raise common.fail(f"--out: {out} exists and is not a directory")
     try:
         rows = bench_table(load_records(folder, kinds=("load_deflection", "free_decay")))
     except ValueError as exc:
-        raise _fail(str(exc)) from None
+        raise common.fail(str(exc)) from None
     except OSError as exc:
-        raise _fail(_os_message(exc)) from None
+        raise common.fail(common.os_message(exc)) from None
     if out is not None:
         try:
             out.mkdir(parents=True, exist_ok=True)
             (out / "table_I.md").write_text(table_markdown(rows), encoding="utf-8")
             (out / "table_I.csv").write_text(table_csv(rows), encoding="utf-8")
         except OSError as exc:
-            sys.stderr.write(f"error: cannot write outputs: {_os_message(exc)}\n")
+            sys.stderr.write(f"error: cannot write outputs: {common.os_message(exc)}\n")
             raise typer.Exit(1) from None
     if json_output:
         data = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)

@@ -1,0 +1,5 @@
+"""``python -m foldfin.cli``: the ``foldfin`` command."""
+
+from foldfin.cli import main
+
+main()
