@@ -18,8 +18,8 @@ import time
 from importlib import resources
 from pathlib import Path
 
-from foldfin.identification.fit import Parameter, fit_parameters
 from foldfin.identification.evaluate import Evaluator
+from foldfin.identification.fit import Parameter, fit_parameters
 from foldfin.identification.records import load_records
 from foldfin.identification.swim import Objective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, truth_config

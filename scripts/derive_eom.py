@@ -10,6 +10,7 @@ from foldfin.model.derivation import generate_module
 
 if __name__ == "__main__":
     start = time.perf_counter()
-    target = pathlib.Path(__file__).resolve().parents[1] / "src" / "foldfin" / "model" / "_generated_eom.py"
+    root = pathlib.Path(__file__).resolve().parents[1]
+    target = root / "src" / "foldfin" / "model" / "_generated_eom.py"
     target.write_text(generate_module())
     print(f"wrote {target} in {time.perf_counter() - start:.1f} s")

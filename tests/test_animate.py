@@ -14,11 +14,10 @@ import pytest
 from PIL import Image
 from studies_app import invoke
 
-from foldfin.views import animate as anim
-from foldfin import cli
 from foldfin.cli import common
 from foldfin.config.params import Config
 from foldfin.result import Result
+from foldfin.views import animate as anim
 
 W, H, SCALE = 640, 480, 1000.0
 REST = {"X": 0.0, "Y": 0.0, "psi": 0.0, "v_x": 0.1, "v_y": 0.0, "omega_z": 0.0,

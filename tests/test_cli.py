@@ -15,10 +15,10 @@ from typer.testing import CliRunner
 
 from foldfin import __version__, cli
 from foldfin.cli import common
-from foldfin.formats.jsonable import jsonable
 from foldfin.config.files import load_toml
 from foldfin.config.params import Config
 from foldfin.config.presets import FIN_TYPES, get_config
+from foldfin.formats.jsonable import jsonable
 
 try:
     from foldfin.result import Result as RealResult

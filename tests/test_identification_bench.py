@@ -9,6 +9,8 @@ import pytest
 import typer
 from typer.testing import CliRunner
 
+from foldfin.cli.identify import register
+from foldfin.config.params import FinPanel
 from foldfin.identification.bench import (
     bench_table,
     damped_oscillation,
@@ -16,9 +18,7 @@ from foldfin.identification.bench import (
     fit_stiffness,
     table_markdown,
 )
-from foldfin.cli.identify import register
 from foldfin.identification.synthetic import BENCH_FINS, write_bench_records
-from foldfin.config.params import FinPanel
 
 J_P = FinPanel().inertia_about_joint  # 8.5e-7 kg m^2
 K_F, K_B, B_F = 0.36e-3, 8.8e-3, 4.9e-6  # N m/rad, N m/rad, N m s/rad

@@ -8,6 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
+from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.fit import (
     IdentifiabilityWarning,
     Parameter,
@@ -15,7 +16,6 @@ from foldfin.identification.fit import (
     fit_parameters,
     identifiability,
 )
-from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.records import load_records
 from foldfin.identification.swim import Objective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, make_example_tank, truth_config

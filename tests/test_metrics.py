@@ -20,6 +20,7 @@ import math
 import numpy as np
 import pytest
 
+from foldfin.config.params import Config
 from foldfin.metrics import (
     METRIC_UNITS,
     Metrics,
@@ -34,7 +35,6 @@ from foldfin.metrics import (
     strouhal_excursion,
     time_average,
 )
-from foldfin.config.params import Config
 from foldfin.result import Result
 
 EXPECTED_FIELDS = [

@@ -8,7 +8,6 @@ round a value (floats travel as 8-byte REAL through SQLite and as repr through C
 from __future__ import annotations
 
 import dataclasses
-import io
 import sqlite3
 
 import numpy as np

@@ -48,22 +48,22 @@ _EXPORTS: dict[str, str] = {
 __all__ = ["__version__", *sorted(_EXPORTS)]
 
 if TYPE_CHECKING:  # pragma: no cover - what the lazy table resolves to
+    from foldfin.config import FIN_TYPES as FIN_TYPES
+    from foldfin.config import PRESETS as PRESETS
+    from foldfin.config import Config as Config
     from foldfin.config import dump_toml as dump_toml
+    from foldfin.config import get_config as get_config
     from foldfin.config import load_toml as load_toml
     from foldfin.identification import identify as identify
     from foldfin.metrics import Metrics as Metrics
     from foldfin.metrics import analyse as analyse
-    from foldfin.config import Config as Config
-    from foldfin.config import FIN_TYPES as FIN_TYPES
-    from foldfin.config import PRESETS as PRESETS
-    from foldfin.config import get_config as get_config
+    from foldfin.result import Result as Result
+    from foldfin.simulation import simulate as simulate
     from foldfin.studies import FULL as FULL
     from foldfin.studies import QUICK as QUICK
     from foldfin.studies import Plan as Plan
     from foldfin.studies import reproduce as reproduce
     from foldfin.studies import run_study as run_study
-    from foldfin.result import Result as Result
-    from foldfin.simulation import simulate as simulate
     from foldfin.sweep import Sweep as Sweep
     from foldfin.sweep import load_results as load_results
     from foldfin.sweep import run_sweep as run_sweep

@@ -20,11 +20,12 @@ import numpy as np
 from numba import njit
 
 from foldfin import __version__
-from foldfin.model import engine
+from foldfin.config.params import Config
 from foldfin.integrators.driver import TABLEAUS, integrate
+from foldfin.model import engine
 from foldfin.model.layout import I_NU, N_STATE, STATE_NAMES
 from foldfin.model.packing import break_times, initial_discrete, initial_state, pack
-from foldfin.config.params import Config
+from foldfin.model.reference import ReferenceModel
 from foldfin.result import Result
 
 MIN_CYCLES = 4
@@ -192,8 +193,6 @@ def _run_reference(config, t_out, y0):
     """The numpy reference right-hand side on scipy's solve_ivp, segment by segment between
     the drive's break times (where the cycle-averaged modulation updates)."""
     from scipy.integrate import solve_ivp
-
-    from foldfin.model.reference import ReferenceModel
 
     model = ReferenceModel(config)
     s = config.solver

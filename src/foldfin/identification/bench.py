@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.config.params import FinPanel
 from foldfin.identification.records import Record, RecordError, load_records
 
 __all__ = [
@@ -343,7 +344,6 @@ class BenchRow:
 
 
 def _default_inertia() -> float:
-    from foldfin.config.params import FinPanel
 
     return FinPanel().inertia_about_joint
 

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.config.files import check_key
 from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.swim import SwimProblem
 
@@ -85,7 +86,6 @@ class Parameter:
     label: str | None = None
 
     def __post_init__(self) -> None:
-        from foldfin.config.files import check_key
 
         check_key(self.name)
         for attr in ("initial", "lower", "upper"):

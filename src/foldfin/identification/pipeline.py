@@ -53,12 +53,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from foldfin.config.files import dump_toml, flatten
 from foldfin.config.params import Config
-from foldfin.identification.bench import BenchRow, bench_table
+from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
 from foldfin.identification.body import DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData
 from foldfin.identification.fit import FitResult, Parameter, fit_parameters
 from foldfin.identification.records import RecordError, load_record, load_records
+from foldfin.identification.report import write_report
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.spec import FitSpec, StageSpec, load_fit_spec, objective_from
 from foldfin.identification.swim import Experiment, SwimProblem, group_experiments
@@ -81,7 +83,6 @@ def _select(experiments: list[Experiment], st: StageSpec) -> list[Experiment]:
 
 
 def _parameters(st: StageSpec, config: Config) -> list[Parameter]:
-    from foldfin.config.files import flatten
 
     flat = flatten(config)
     out = []
@@ -242,8 +243,6 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
 def write_outputs(result: IdentificationResult, out: Path, *, report: bool = True
                   ) -> list[Path]:
     """Write fit.json, fitted.toml, table_I.md/.csv and the report into ``out``."""
-    from foldfin.config.files import dump_toml
-    from foldfin.identification.bench import table_csv, table_markdown
 
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -258,7 +257,6 @@ def write_outputs(result: IdentificationResult, out: Path, *, report: bool = Tru
         (out / "table_I.csv").write_text(table_csv(result.bench_rows), encoding="utf-8")
         written += [out / "table_I.md", out / "table_I.csv"]
     if report:
-        from foldfin.identification.report import write_report
 
         written += write_report(result, out)
     return written

@@ -56,6 +56,9 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.config.files import toml_key, toml_value
+from foldfin.config.params import MODES
+
 __all__ = [
     "ANGLE_COUNTS_PER_REV",
     "KINDS",
@@ -203,7 +206,7 @@ class Conditions:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def drive_overrides(self) -> dict[str, Any]:
-        """The ``drive.*`` overrides of a :class:`foldfin.config.params.Config` for these conditions."""
+        """The ``drive.*`` overrides of a :class:`foldfin.config.Config` for these conditions."""
         pairs = {"drive.mode": self.mode, "drive.frequency": self.frequency_hz,
                  "drive.mean_amplitude": self.mean_amplitude_n_m, "drive.eps_t": self.eps_t,
                  "drive.eps_p": self.eps_p}
@@ -274,7 +277,6 @@ def toml_dumps(data: Mapping[str, Any]) -> str:
     Top-level scalars first, then one ``[table]`` per mapping; mappings nested in a table
     become inline tables.
     """
-    from foldfin.config.files import toml_key, toml_value
 
     def value(v: Any) -> str:
         if isinstance(v, Mapping):
@@ -428,7 +430,6 @@ def _column_specs(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
 
 def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
                       kind: str) -> Conditions:
-    from foldfin.config.params import MODES
 
     raw = sidecar.get("conditions", {})
     if not isinstance(raw, Mapping):

@@ -28,8 +28,11 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.identification.bench import table_markdown
+from foldfin.identification.body import drop_position
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
+from foldfin.metrics import nrmse
 
 __all__ = ["Comparison", "compare", "render_html", "render_markdown", "write_report"]
 
@@ -77,7 +80,6 @@ def _camera_vx(t: np.ndarray, x: np.ndarray, y: np.ndarray,
 
 def compare(setup: Any, sim: Any, info: dict[str, Any]) -> Comparison:
     """Measured and simulated channels of one prepared experiment (see the module docstring)."""
-    from foldfin.metrics import nrmse
 
     exp: Experiment = setup.experiment
     comp = Comparison(exp, offsets={**setup.clock_offsets})
@@ -361,7 +363,6 @@ def _drop_figure(result: IdentificationResult) -> bytes | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from foldfin.identification.body import drop_position
 
     fit, rec = result.drop_fit, result.drop_record
     if fit is None or rec is None:
@@ -394,7 +395,6 @@ def _nearest(comps: Sequence[Comparison], straight: bool, f: float) -> Compariso
 def build_report(result: IdentificationResult) -> _Doc:
     """The report of ``result`` as blocks (render with :func:`render_markdown` or
     :func:`render_html`)."""
-    from foldfin.identification.bench import table_markdown
 
     doc = _Doc()
     spec = result.spec

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from foldfin.config.files import build_config, check_key, read_toml
 from foldfin.config.params import Config
 from foldfin.identification.swim import Objective
 
@@ -97,7 +98,6 @@ def _str_list(value: Any, where: str) -> list[str]:
 
 def load_fit_spec(path: str | Path) -> FitSpec:
     """Parse and check a FIT.toml; every problem raises ValueError naming file and key."""
-    from foldfin.config.files import build_config, read_toml
 
     path = Path(path)
     doc = read_toml(path)
@@ -184,7 +184,6 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         for st in spec.stages:
             objective_from({**spec.objective, **st.objective})
             for key in st.parameters:
-                from foldfin.config.files import check_key
 
                 check_key(key)
     except (ValueError, TypeError) as exc:

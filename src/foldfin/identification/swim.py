@@ -10,7 +10,7 @@ a parameter vector into the residual vector of a least-squares fit, in the paper
   whose sum of squares is the square of Eq. 18's nRMSE.
 
 The *same* estimator measures the camera track and the simulated track (sampled at the camera's
-frames over the same whole steady cycles): the radius of a circle fit (:func:`foldfin.metrics.performance.
+frames over the same whole steady cycles): the radius of a circle fit (:func:`foldfin.metrics.
 fit_circle`), the speed ``R |Omega|`` from the slope of the polar angle about its centre (in
 straight swimming, the slope of the position along the track's principal direction). So the
 within-stroke wiggle of the path, which the model reproduces, biases neither side.
@@ -32,7 +32,14 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.identification.evaluate import Evaluator, SimData
-from foldfin.identification.records import SWIM_KINDS, Conditions, Record, RecordError, estimate_offset
+from foldfin.identification.records import (
+    SWIM_KINDS,
+    Conditions,
+    Record,
+    RecordError,
+    estimate_offset,
+)
+from foldfin.metrics import driven_fin, fit_circle
 
 __all__ = [
     "Experiment",
@@ -127,7 +134,6 @@ class TrackSummary:
 
 def track_summary(t: Any, x: Any, y: Any, *, turning: bool) -> TrackSummary:
     """Radius and speed of the points ``(x, y)`` at times ``t`` (one window)."""
-    from foldfin.metrics import fit_circle
 
     t = np.asarray(t, dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
@@ -301,7 +307,6 @@ def _driven_channels(mode: str) -> tuple[str, ...]:
 def _alignment_channel(record: Record, mode: str) -> str:
     """The channel that times a record best: the driven fin's (its motion starts with the
     drive), else the one with the most rapid motion."""
-    from foldfin.metrics import driven_fin
 
     fin = driven_fin(mode)
     preferred = [c for c in record.channels if c.endswith(f"_{fin}") or f"_{fin}" in c]

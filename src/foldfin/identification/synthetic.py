@@ -29,10 +29,13 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.config.params import Config
+from foldfin.config.files import dump_toml
+from foldfin.config.params import Config, FinPanel
+from foldfin.config.presets import literal
 from foldfin.identification.bench import damped_oscillation
 from foldfin.identification.body import drop_position
 from foldfin.identification.records import toml_dumps, write_record
+from foldfin.simulation import simulate
 
 __all__ = [
     "BENCH_FINS",
@@ -105,7 +108,6 @@ class Defects:
 def nominal_config(fin: str = "T2") -> Config:
     """The example robot as its builder would first describe it: the paper's robot (the
     ``literal`` preset) with fin ``fin``; the fit starts from here."""
-    from foldfin.config.presets import literal
 
     return literal(fin)
 
@@ -119,7 +121,6 @@ def truth_config() -> Config:
 # --------------------------------------------------------------------------- swimming
 
 def _simulate_fine(config: Config) -> Any:
-    from foldfin.simulation import simulate
 
     result = simulate(config.with_overrides({"run.sample_rate": 1000.0}))
     if result.status != "success":
@@ -229,7 +230,6 @@ def write_bench_records(directory: str | Path, fin: str, joint: tuple[float, flo
                         rng: np.random.Generator, *, defects: Defects = Defects(),
                         inertia: float | None = None) -> list[Path]:
     """A load-deflection test and a free-decay trace of fin type ``fin``."""
-    from foldfin.config.params import FinPanel
 
     directory = Path(directory)
     k_soft, k_stiff, damping = joint
@@ -345,7 +345,6 @@ def make_example_tank(directory: str | Path, *, seed: int = 2024,
     ``frequencies``: turning (``turn-left``) experiments; ``straight``: straight ones;
     ``duration``: drive time of each swimming record (s). Seeded and deterministic.
     """
-    from foldfin.config.files import dump_toml
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)

@@ -103,7 +103,8 @@ def plan_points(plan: Plan, base: Config) -> list[StudyPoint]:
                 add(StudyPoint(fin, mode, float(f), eps_t0, eps_p0))
     for et in plan.eps_t:
         for ep in plan.eps_p:
-            add(StudyPoint(plan.main_fin, STRAIGHT, float(plan.eps_frequency), float(et), float(ep)))
+            add(StudyPoint(plan.main_fin, STRAIGHT, float(plan.eps_frequency), float(et),
+                           float(ep)))
     return points
 
 

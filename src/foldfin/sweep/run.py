@@ -18,8 +18,10 @@ from typing import Any
 
 from foldfin.parallel.pool import default_workers
 from foldfin.progress import Progress
+from foldfin.sweep.dask_run import dask_outcomes
 from foldfin.sweep.spec import Point, Sweep
-from foldfin.sweep.store import SweepStore
+from foldfin.sweep.store import SweepStore, read_definition
+from foldfin.sweep.table import export, tidy_table, to_xarray
 from foldfin.sweep.task import Outcome, pool_outcomes
 
 __all__ = ["SweepResult", "load_results", "run_sweep"]
@@ -61,7 +63,6 @@ class SweepResult:
 
     def to_xarray(self) -> Any:
         """The table as an ``xarray.Dataset`` (see :func:`foldfin.sweep.table.to_xarray`)."""
-        from foldfin.sweep.table import to_xarray
 
         return to_xarray(self.sweep, self.table)
 
@@ -69,7 +70,6 @@ class SweepResult:
                                                                       "netcdf"),
                stem: str = "results") -> list[Path]:
         """Write ``stem.csv`` / ``.parquet`` / ``.nc`` into ``directory``; returns the paths."""
-        from foldfin.sweep.table import export
 
         return export(self.sweep, self.table, directory, formats=formats, stem=stem)
 
@@ -117,7 +117,6 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
                               scheduler=label, retry_failed=retry_failed,
                               n_pending=len(pending))
         if scheduler is not None:
-            from foldfin.sweep.dask_run import dask_outcomes
 
             outcomes: Iterator[tuple[Point, Outcome]] = dask_outcomes(pending, scheduler)
         else:
@@ -139,7 +138,6 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
                 if close is not None:
                     close()
         db.end_run(run_id)
-        from foldfin.sweep.table import tidy_table
 
         table = tidy_table(sweep, *db.rows())
     return SweepResult(sweep=sweep, table=table, store_path=store_path,
@@ -156,8 +154,6 @@ def _scheduler_label(scheduler: Any) -> str:
 
 def load_results(store: str | Path) -> SweepResult:
     """The :class:`SweepResult` of the store file ``store`` (nothing is run)."""
-    from foldfin.sweep.store import read_definition
-    from foldfin.sweep.table import tidy_table
 
     definition, _ = read_definition(store)
     sweep = Sweep.from_dict(definition, source=str(store))

@@ -47,6 +47,7 @@ from typing import Any
 from foldfin.config.files import check_key, read_toml, toml_key, toml_string, toml_value
 from foldfin.config.params import Config
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.simulation import check_duration
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
 
@@ -342,7 +343,6 @@ class Sweep:
         return flat
 
     def _build_points(self) -> tuple[Point, ...]:
-        from foldfin.simulation import check_duration
 
         if self.grid is not None:
             combos: Iterable[dict[str, Any]] = (

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.spec import Sweep
 from foldfin.sweep.store import METRIC_COLUMNS
 
@@ -74,7 +75,6 @@ def to_xarray(sweep: Sweep, table: Any) -> Any:
     import pandas as pd
 
     from foldfin import __version__
-    from foldfin.metrics import METRIC_UNITS
 
     if sweep.grid is not None:
         dims = list(sweep.keys)

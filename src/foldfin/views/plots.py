@@ -17,6 +17,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from foldfin.config.files import identify
+
 DPI = 120
 
 PANEL_CHANNELS = (
@@ -41,7 +43,6 @@ def _title(result: Any, mean_speed: float | None, preset: str | None,
     config = getattr(result, "config", None)
     parts = []
     if config is not None and (preset is None or fin is None):
-        from foldfin.config.files import identify
 
         guess_preset, guess_fin = identify(config)
         preset = preset or guess_preset or "custom"
