@@ -18,6 +18,7 @@ from foldfin import paper_values as pv
 from foldfin import studies as rp
 from foldfin.config.presets import get_config
 from foldfin.parallel import parallel_map
+from foldfin.sweep import run_point
 from foldfin.studies import reproduction
 from foldfin.studies.tables import FIGURE_IDS
 
@@ -135,11 +136,10 @@ def test_format_rel():
 
 
 def test_parallel_map_matches_a_plain_loop():
-    tasks = rp.plan_tasks(rp.QUICK, "paper")[:2]
-    serial = parallel_map(rp.run_task, tasks, workers=1)
-    parallel = parallel_map(rp.run_task, tasks, workers=2)
+    configs = [task["config"] for task in rp.plan_tasks(rp.QUICK, "paper")[:2]]
+    serial = parallel_map(run_point, configs, workers=1)
+    parallel = parallel_map(run_point, configs, workers=2)
     for a, b in zip(serial, parallel):
-        assert a["point"] == b["point"]
         assert a["metrics"] == b["metrics"]  # bitwise: the same numbers in every process
 
 
@@ -277,3 +277,28 @@ def test_reproduce_out_is_a_file(tmp_path):
     result = invoke("reproduce", "--quick", "--out", str(target))
     assert result.exit_code == 2
     assert result.stderr.startswith("error: --out") and len(result.stderr.splitlines()) == 1
+
+
+def test_a_killed_study_resumes_without_recomputing_and_bitwise(tmp_path, monkeypatch):
+    # A study whose store lost some runs (as a study killed half-way has not recorded them)
+    # computes only those, and gives bitwise the table of an uninterrupted study.
+    import sqlite3
+
+    import foldfin.sweep.task
+    from bitwise import bits
+
+    whole = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
+    stores = sorted((tmp_path / "store").glob("quick-runs-*.sqlite"))
+    assert len(stores) == 1
+    with sqlite3.connect(stores[0]) as conn:
+        conn.execute("DELETE FROM results WHERE key IN (SELECT key FROM results LIMIT 3)")
+    calls = []
+    real = foldfin.sweep.task.run_point
+    monkeypatch.setattr(foldfin.sweep.task, "run_point",
+                        lambda config: calls.append(config) or real(config))
+    resumed = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
+    assert len(calls) == 3
+    assert bits(resumed.runs) == bits(whole.runs)
+    calls.clear()
+    again = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
+    assert calls == [] and bits(again.runs) == bits(whole.runs)

@@ -27,7 +27,6 @@ from foldfin.studies.reproduction import expected_files as expected_files
 from foldfin.studies.reproduction import reproduce as reproduce
 from foldfin.studies.run import Study as Study
 from foldfin.studies.run import run_study as run_study
-from foldfin.studies.run import run_task as run_task
 from foldfin.studies.run import runs_table as runs_table
 from foldfin.studies.tables import FIG15_ORDER as FIG15_ORDER
 from foldfin.studies.tables import FIG18_ORDER as FIG18_ORDER
@@ -35,5 +34,5 @@ from foldfin.studies.tables import figure_tables as figure_tables
 
 __all__ = ["FIG15_ORDER", "FIG18_ORDER", "FULL", "QUICK", "Comparison", "Plan", "Study",
            "StudyPoint", "compare", "expected_files", "figure_tables", "format_rel",
-           "plan_points", "plan_tasks", "point_config", "reproduce", "run_study", "run_task",
+           "plan_points", "plan_tasks", "point_config", "reproduce", "run_study",
            "runs_table"]

@@ -33,7 +33,7 @@ from foldfin.studies import report
 from foldfin.studies.compare import Comparison, compare
 from foldfin.studies.figures import FIGURES, render_all
 from foldfin.studies.plan import FULL, STRAIGHT, Plan
-from foldfin.studies.run import Study, run_study
+from foldfin.studies.run import STORE_DIR, Study, run_study
 from foldfin.studies.tables import FIGURE_IDS, TABLE_IDS, TABLE_STEMS, figure_tables
 
 
@@ -66,12 +66,17 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
               command: str | None = None) -> dict[str, Any]:
     """Run every study of ``plan`` and write figures, CSVs and reports into ``out``.
 
+    The runs are kept in ``out/store/`` (SQLite sweep stores) as they finish: a reproduction
+    killed at any moment and started again with the same plan, preset and duration resumes
+    there and recomputes nothing; the numbers are bitwise those of an uninterrupted run.
+
     Returns the manifest (also written as ``manifest.json``): versions, plan, preset, timings,
     the files written and the comparisons.
     """
     start = time.perf_counter()
     out = Path(out)
-    study = run_study(plan, preset, workers=workers, duration=duration, on_done=on_done)
+    study = run_study(plan, preset, workers=workers, duration=duration, on_done=on_done,
+                      store_dir=out / STORE_DIR)
     tables = figure_tables(study)
     comparisons = compare(study, tables)
 

@@ -1,7 +1,13 @@
-"""Running a plan: one task per distinct run, in parallel, gathered into a :class:`Study`.
+"""Running a plan on the sweep engine: every distinct run once, resumable, in parallel.
 
-Nothing here holds physics: every number comes from :func:`foldfin.simulation.simulate` and
-:func:`foldfin.metrics.analyse`.
+:func:`run_study` turns the plan into a list sweep (:class:`foldfin.sweep.Sweep`, one point
+per distinct run) and runs it with :func:`foldfin.sweep.run_sweep`; a run whose speed has not
+settled is run once more, :data:`RETRY_FACTOR` times as long, as a second sweep of those
+points. With a ``store_dir`` both sweeps are stored there (SQLite, one transaction per run),
+so a study killed at any moment resumes where it stopped, recomputing nothing; the two
+transient runs of Figs. 13-18 are simulated again from their configurations (deterministic:
+bitwise the runs the store holds). Nothing here holds physics: every number comes from
+:func:`foldfin.simulation.simulate` and :func:`foldfin.metrics.analyse`.
 """
 
 from __future__ import annotations
@@ -9,52 +15,61 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
-from foldfin.metrics import analyse
-from foldfin.parallel.pool import parallel_map
 from foldfin.simulation import simulate
-from foldfin.studies.plan import FULL, STRAIGHT, Plan, plan_tasks
+from foldfin.studies.plan import FULL, STRAIGHT, Plan, StudyPoint, plan_points
+from foldfin.sweep import Sweep, SweepStore, run_sweep
 
 RETRY_FACTOR = 2.0
 """A run that has not settled is run again this many times as long (once)."""
 
+STORE_DIR = "store"
+"""Folder of a reproduction's output that holds its sweep stores."""
 
-# --------------------------------------------------------------------------- running
 
-def run_task(task: dict[str, Any]) -> dict[str, Any]:
-    """Simulate and measure one task of :func:`plan_tasks` (a config dict -> a metrics dict).
+# --------------------------------------------------------------------------- the sweeps
 
-    Returns ``{"point", "metrics" (Metrics.to_dict()), "run_status", "message", "duration_s",
-    "wall_s"}`` and, when the task has ``keep``, ``"result"``. A run whose speed has not
-    settled by ``run.duration`` (metrics status ``not-steady``) is run once more,
-    ``retry_factor`` (default :data:`RETRY_FACTOR`) times as long. An exception in the run is
-    caught and reported as a failed run, so one bad point never stops a study.
-    """
-    start = time.perf_counter()
-    out: dict[str, Any] = {"point": task.get("point")}
-    try:
-        config = Config.from_dict(task["config"])
-        result = simulate(config)
-        metrics = analyse(result).to_dict()
-        longer = float(task.get("retry_factor", RETRY_FACTOR))
-        if metrics.get("status") == "not-steady" and longer > 1:
-            config = config.with_overrides({"run.duration": config.run.duration * longer})
-            result = simulate(config)
-            metrics = analyse(result).to_dict()
-        out["duration_s"] = config.run.duration
-        out.update(run_status=result.status, message=result.message, metrics=metrics)
-        if task.get("keep"):
-            out["result"] = result
-    except Exception as exc:  # noqa: BLE001 - reported per point, never fatal
-        out.update(run_status="error", message=f"{type(exc).__name__}: {exc}",
-                   metrics={"status": "failed", "message": f"{type(exc).__name__}: {exc}"})
-    out["wall_s"] = time.perf_counter() - start
-    return out
+def _values(point: StudyPoint) -> dict[str, Any]:
+    return {"fin": point.fin, "drive.mode": point.mode, "drive.frequency": point.frequency,
+            "drive.eps_t": point.eps_t, "drive.eps_p": point.eps_p}
+
+
+def study_sweep(points: list[StudyPoint], preset: str, main_fin: str,
+                duration: float | None, name: str) -> Sweep:
+    """The list sweep of ``points`` (their configuration is
+    :func:`foldfin.studies.plan.point_config`'s, field for field)."""
+    fixed = {} if duration is None else {"run.duration": float(duration)}
+    return Sweep(points=[_values(p) for p in points], preset=preset, fin=main_fin,
+                 fixed=fixed, name=name)
+
+
+def _store(store_dir: Path | None, sweep: Sweep) -> Path | None:
+    if store_dir is None:
+        return None
+    store_dir.mkdir(parents=True, exist_ok=True)
+    return store_dir / f"{sweep.name}-{sweep.definition_hash[:12]}.sqlite"
+
+
+def _outcomes(sweep: Sweep, store: Path | None, workers: int,
+              on_result: Callable[[Any, Any], None]) -> dict[str, dict[str, Any]]:
+    """Run ``sweep`` (resuming ``store``) and return point key -> outcome (as stored)."""
+    seen: dict[str, dict[str, Any]] = {}
+
+    def record(point: Any, outcome: dict[str, Any]) -> None:
+        seen[point.key] = outcome
+        on_result(point, outcome)
+
+    run_sweep(sweep, store, workers=workers, progress=False, on_result=record)
+    if store is None:
+        return seen
+    with SweepStore(store, sweep) as db:
+        return db.outcomes()
 
 
 # --------------------------------------------------------------------------- the study
@@ -104,24 +119,66 @@ def runs_table(outcomes: Iterable[dict[str, Any]]) -> pd.DataFrame:
 
 def run_study(plan: Plan = FULL, preset: str = "paper", *, workers: int = 1,
               duration: float | None = None,
-              on_done: Callable[[int, int], None] | None = None) -> Study:
-    """Run every point of ``plan`` once and gather them into a :class:`Study`."""
+              on_done: Callable[[int, int], None] | None = None,
+              store_dir: str | Path | None = None) -> Study:
+    """Run every distinct run of ``plan`` once and gather them into a :class:`Study`.
+
+    ``duration``: ``run.duration`` of every run, s (default: the preset's). ``on_done(done,
+    total)`` after each run. ``store_dir``: keep the runs there and resume from what it
+    holds (default: in memory).
+    """
     if preset not in PRESETS:
         raise ValueError(f"preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
     start = time.perf_counter()
-    tasks = plan_tasks(plan, preset, duration)
-    outcomes = parallel_map(run_task, tasks, workers, on_done)
-    transients: dict[str, Any] = {}
-    for outcome in outcomes:
-        result = outcome.pop("result", None)
-        if result is not None:
-            transients[STRAIGHT if outcome["point"].mode == STRAIGHT else "turning"] = result
+    store_dir = None if store_dir is None else Path(store_dir)
     base = get_config(preset, plan.main_fin)
     if duration is not None:
         base = base.with_overrides({"run.duration": float(duration)})
-    study = Study(plan=plan, preset=preset, runs=runs_table(outcomes), transients=transients,
+    points = plan_points(plan, base)
+    done = [0]
+    total = [len(points)]
+
+    def count(_point: Any, _outcome: Any) -> None:
+        done[0] += 1
+        if on_done is not None:
+            on_done(done[0], total[0])
+
+    first = study_sweep(points, preset, plan.main_fin, duration, f"{plan.name}-runs")
+    outcomes = _outcomes(first, _store(store_dir, first), workers, count)
+    by_point = {p: outcomes[k.key] for p, k in zip(points, first.points)}
+    durations = {p: base.run.duration for p in points}
+    slow = [p for p in points if by_point[p]["status"] == "not-steady"]
+    if slow:
+        longer = base.run.duration * RETRY_FACTOR
+        total[0] += len(slow)
+        retry = study_sweep(slow, preset, plan.main_fin, longer, f"{plan.name}-retries")
+        again = _outcomes(retry, _store(store_dir, retry), workers, count)
+        for p, k in zip(slow, retry.points):
+            wall = (by_point[p].get("wall_s") or 0.0) + (again[k.key].get("wall_s") or 0.0)
+            by_point[p] = {**again[k.key], "wall_s": wall}
+            durations[p] = longer
+    rows = [{"point": p, "metrics": o["metrics"] or {"status": "failed",
+                                                     "message": o["message"]},
+             "run_status": o["run_status"], "message": o["run_message"] or "",
+             "duration_s": durations[p], "wall_s": o["wall_s"]} for p, o in by_point.items()]
+    transients = _transients(plan, base, durations, preset)
+    study = Study(plan=plan, preset=preset, runs=runs_table(rows), transients=transients,
                   base=base, workers=workers)
     study.timings["runs_s"] = time.perf_counter() - start
     return study
 
 
+def _transients(plan: Plan, base: Config, durations: dict[StudyPoint, float],
+                preset: str) -> dict[str, Any]:
+    """The time series of Figs. 13-18: the main fin at the transient frequency, straight and
+    turning, at the duration its stored run had."""
+    out: dict[str, Any] = {}
+    for point, seconds in durations.items():
+        if (point.fin == plan.main_fin and point.frequency == plan.transient_frequency
+                and point.eps_t == base.drive.eps_t and point.eps_p == base.drive.eps_p):
+            overrides = {k: v for k, v in _values(point).items() if k != "fin"}
+            config = get_config(preset, point.fin).with_overrides(
+                {**overrides, "run.duration": seconds})
+            kind = STRAIGHT if point.mode == STRAIGHT else "turning"
+            out[kind] = simulate(config)
+    return out

@@ -37,7 +37,7 @@ from foldfin import __version__
 from foldfin.metrics import Metrics
 from foldfin.sweep.spec import Point, Sweep
 
-__all__ = ["METRIC_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
+__all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
 
 SCHEMA_VERSION = 1
 
@@ -56,6 +56,10 @@ METRIC_COLUMNS: dict[str, str] = {f.name: _sql_type(str(f.type))
 
 _RESULT_EXTRA = {"wall_s": "REAL", "attempts": "INTEGER NOT NULL", "worker": "TEXT",
                  "finished_at": "TEXT NOT NULL", "run_id": "INTEGER"}
+
+RUN_COLUMNS = {"run_status": "TEXT", "run_message": "TEXT"}
+"""The simulation's own status and message of each result (added by foldfin 0.2; a store
+written before has them added, empty, when it is opened)."""
 
 
 def _q(name: str) -> str:
@@ -173,7 +177,7 @@ class SweepStore:
             raise ValueError(f"{where}: store schema version {meta.get('schema_version')} is "
                              f"not {SCHEMA_VERSION}")
         have = {row[1] for row in self.conn.execute("PRAGMA table_info(results)")}
-        for name, kind in METRIC_COLUMNS.items():  # metrics added by a later foldfin
+        for name, kind in {**METRIC_COLUMNS, **RUN_COLUMNS}.items():  # added by a later foldfin
             if name not in have:
                 self.conn.execute(f"ALTER TABLE results ADD COLUMN {_q(name)} {kind}")
 
@@ -185,7 +189,7 @@ class SweepStore:
                      f"UNIQUE{swept})")
         metric_cols = ", ".join(f"{_q(n)} {t}" for n, t in METRIC_COLUMNS.items()
                                 if n not in ("status", "message"))
-        extra = ", ".join(f"{_q(n)} {t}" for n, t in _RESULT_EXTRA.items())
+        extra = ", ".join(f"{_q(n)} {t}" for n, t in {**_RESULT_EXTRA, **RUN_COLUMNS}.items())
         conn.execute("CREATE TABLE results (key TEXT PRIMARY KEY REFERENCES points(key), "
                      f"status TEXT NOT NULL, message TEXT NOT NULL, {metric_cols}, {extra})")
         conn.execute("CREATE TABLE runs (run_id INTEGER PRIMARY KEY AUTOINCREMENT, "
@@ -243,6 +247,7 @@ class SweepStore:
         row: dict[str, Any] = {n: metrics.get(n) for n in METRIC_COLUMNS}
         row["status"] = outcome["status"]
         row["message"] = outcome.get("message") or ""
+        row.update({n: outcome.get(n) for n in RUN_COLUMNS})
         now = _now()
         row.update(key=point.key, wall_s=outcome.get("wall_s"), attempts=1,
                    worker=outcome.get("worker"), finished_at=now, run_id=run_id)
@@ -272,6 +277,25 @@ class SweepStore:
         """``(column names, rows)`` of the recorded results, in point order."""
         cur = self.conn.execute("SELECT * FROM sweep WHERE status IS NOT NULL")
         return [d[0] for d in cur.description], cur.fetchall()
+
+    def outcomes(self) -> dict[str, dict[str, Any]]:
+        """Point key -> the recorded outcome, in :func:`foldfin.sweep.task.run_point`'s form
+        (``status``, ``message``, ``metrics``, ``run_status``, ``run_message``, ``wall_s``,
+        ``worker``); the metrics read back bitwise (REAL columns are IEEE doubles)."""
+        names = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
+        cols = ["key", "status", "message", *names, *RUN_COLUMNS, "wall_s", "worker"]
+        out: dict[str, dict[str, Any]] = {}
+        query = f"SELECT {', '.join(_q(c) for c in cols)} FROM results"
+        for row in self.conn.execute(query):
+            values = dict(zip(cols, row))
+            metrics = None
+            if any(values[n] is not None for n in names):
+                metrics = {n: values[n] for n in METRIC_COLUMNS}  # Metrics' field order
+            out[values["key"]] = {"status": values["status"], "message": values["message"],
+                                  "metrics": metrics, "run_status": values["run_status"],
+                                  "run_message": values["run_message"],
+                                  "wall_s": values["wall_s"], "worker": values["worker"]}
+        return out
 
     def log(self, run_id: int | None = None) -> list[tuple[Any, ...]]:
         """``(run_id, key, status)`` of every recorded computation (of ``run_id`` if given)."""

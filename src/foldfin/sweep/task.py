@@ -23,9 +23,10 @@ from foldfin.sweep.spec import Point
 __all__ = ["Outcome", "pool_outcomes", "run_point"]
 
 Outcome = dict[str, Any]
-"""What :func:`run_point` returns: ``status`` ("ok", "not-steady" or "failed"),
-``message``, ``metrics`` (``Metrics.to_dict()``, or None when the run raised), ``wall_s``
-and ``worker`` (``host:pid``)."""
+"""What :func:`run_point` returns: ``status`` ("ok", "not-steady" or "failed": the metrics'
+status), ``message``, ``metrics`` (``Metrics.to_dict()``, or None when the run raised),
+``run_status`` and ``run_message`` (the simulation's own: "success" or "failed" and what
+happened, "error" when it raised), ``wall_s`` and ``worker`` (``host:pid``)."""
 
 
 # --------------------------------------------------------------------------- the task
@@ -33,18 +34,22 @@ and ``worker`` (``host:pid``)."""
 def run_point(config: dict[str, Any]) -> Outcome:
     """Simulate and analyse the configuration ``config`` (``Config.to_dict()`` form).
 
-    Never raises: an exception becomes ``status = "failed"`` with its message. Idempotent
-    and deterministic: the status, message and metrics depend on ``config`` alone (bitwise,
-    in any process); only ``wall_s`` and ``worker`` describe the execution.
+    Never raises: an exception becomes ``status = "failed"`` (``run_status = "error"``) with
+    its message. Idempotent and deterministic: the statuses, messages and metrics depend on
+    ``config`` alone (bitwise, in any process); only ``wall_s`` and ``worker`` describe the
+    execution.
     """
     start = time.perf_counter()
     try:
-        metrics = analyse(simulate(Config.from_dict(config))).to_dict()
+        result = simulate(Config.from_dict(config))
+        metrics = analyse(result).to_dict()
         status, message = metrics["status"], metrics["message"]
+        run_status, run_message = result.status, result.message
     except Exception as exc:  # noqa: BLE001 - a failed point must not stop the sweep
-        metrics, status = None, "failed"
-        message = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+        metrics, status, run_status = None, "failed", "error"
+        message = run_message = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
     return {"status": status, "message": message, "metrics": metrics,
+            "run_status": run_status, "run_message": run_message,
             "wall_s": time.perf_counter() - start,
             "worker": f"{socket.gethostname()}:{os.getpid()}"}
 
