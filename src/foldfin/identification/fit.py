@@ -441,6 +441,159 @@ def _jacobian(obj: _Objective, u: np.ndarray, lb: np.ndarray, ub: np.ndarray, st
     return jac
 
 
+def _check_setup(parameters: Sequence[Parameter], method: str, stage: str) -> list[Parameter]:
+    """The free parameters; ValueError for an unusable set-up (see :func:`fit_parameters`)."""
+    if method not in ("multistart", "de", "local"):
+        raise ValueError(f"method: must be 'multistart', 'de' or 'local', got {method!r}")
+    names = [p.name for p in parameters]
+    if len(set(names)) != len(names):
+        raise ValueError(f"parameters: {sorted({n for n in names if names.count(n) > 1})[0]} "
+                         "is listed twice")
+    free = [p for p in parameters if not p.frozen]
+    if not free:
+        raise ValueError(f"stage {stage!r}: every parameter is frozen; nothing to fit")
+    if method != "local":
+        for p in free:
+            if not (math.isfinite(p.lower) and math.isfinite(p.upper)):
+                raise ValueError(f"parameter {p.name}: method {method!r} needs finite lower "
+                                 "and upper bounds")
+    return free
+
+
+def _global_start(obj: _Objective, evaluator: Evaluator, free: Sequence[Parameter],
+                  u0: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], initial_cost: float,
+                  *, method: str, stage: str, starts: int, refine: int, seed: int,
+                  de_popsize: int, de_maxiter: int) -> list[np.ndarray]:
+    """Step 1: the starting points of the local refinement (scaled units)."""
+    if method == "multistart" and starts > 0:
+        evaluator.set_description(f"{stage}: {starts} global starts")
+        pts = _sobol(free, starts, seed) / obj.scale
+        costs = [0.5 * float(r @ r) for r in obj.batch(list(pts))]
+        order = np.argsort(costs)
+        pool = [(initial_cost, u0)] + [(costs[i], pts[i]) for i in order]
+        pool.sort(key=lambda cu: cu[0])
+        return [u for _, u in pool[:max(1, refine)]]
+    if method == "de":
+        from scipy.optimize import differential_evolution
+
+        evaluator.set_description(f"{stage}: differential evolution")
+
+        def mapper(_func: Any, population: Any) -> list[float]:
+            return [0.5 * float(r @ r) for r in obj.batch([np.asarray(x)
+                                                           for x in population])]
+
+        lb, ub = bounds
+        de = differential_evolution(obj.cost, list(zip(lb, ub)), popsize=de_popsize,
+                                    maxiter=de_maxiter, seed=seed, workers=mapper,
+                                    updating="deferred", polish=False, init="sobol",
+                                    tol=1e-3, x0=u0)
+        return [np.asarray(de.x)]
+    return [u0]
+
+
+def _refine(obj: _Objective, evaluator: Evaluator, candidates: Sequence[np.ndarray],
+            bounds: tuple[np.ndarray, np.ndarray], *, stage: str, fd_step: float,
+            max_nfev: int, ftol: float, xtol: float) -> tuple[np.ndarray, Any]:
+    """Step 2: least squares from every candidate; ``(best point, its solver result)``,
+    never worse than the best point seen on the way."""
+    from scipy.optimize import least_squares
+
+    lb, ub = bounds
+    best_sol = None
+    for k, uc in enumerate(candidates):
+        evaluator.set_description(f"{stage}: least squares {k + 1}/{len(candidates)}")
+        uc = np.clip(uc, lb, ub)
+
+        def fun(u: np.ndarray) -> np.ndarray:
+            return obj.batch([u])[0]
+
+        def jac(u: np.ndarray) -> np.ndarray:
+            return _jacobian(obj, u, lb, ub, fd_step, central=False)
+
+        sol = least_squares(fun, uc, jac=jac, bounds=(lb, ub), method="trf",
+                            x_scale=1.0, ftol=ftol, xtol=xtol, gtol=1e-10,
+                            max_nfev=max_nfev)
+        if best_sol is None or sol.cost < best_sol.cost:
+            best_sol = sol
+    if best_sol is None:  # pragma: no cover - candidates always holds the initial point
+        raise RuntimeError("no candidate to refine")
+    u_best = np.asarray(best_sol.x)
+    if obj.best is not None and obj.best[0] < obj.cost(u_best) * (1 - 1e-12):
+        u_best = obj.best[1]  # never report worse than the best point seen
+    return u_best, best_sol
+
+
+def _noise_floors(obj: _Objective, evaluator: Evaluator, problem: SwimProblem,
+                  u_best: np.ndarray) -> dict[str, float]:
+    """Measurement-noise floors (variances) of the radius/speed groups, from the best
+    point's simulations."""
+    floors: dict[str, float] = {}
+    if any(k == "scalar" for k in problem.group_kind.values()):
+        sims_best = obj.best_sims if obj.best is not None and np.array_equal(
+            obj.best[1], u_best) else evaluator.run(problem.configs([obj.values(u_best)]))
+        noise = problem.scalar_noise(sims_best)
+        for g, ses in noise.items():
+            ses = [s for s in ses if math.isfinite(s)]
+            if ses:
+                floors[g] = float(np.mean(np.square(ses)))
+    return floors
+
+
+def _propagate_upstream(obj: _Objective, evaluator: Evaluator, problem: SwimProblem,
+                        u_best: np.ndarray, jac_p: np.ndarray, cov: np.ndarray,
+                        upstream: Mapping[str, tuple[float, float]] | None, stage: str
+                        ) -> tuple[np.ndarray, list[str]]:
+    """Step 4: add the uncertainty of upstream estimates, ``G diag(se^2) G^T``; returns the
+    covariance and the upstream keys used."""
+    if not upstream:
+        return cov, []
+    evaluator.set_description(f"{stage}: upstream uncertainty")
+    base_values = obj.values(u_best)
+    ups = [(k, float(v), float(e)) for k, (v, e) in upstream.items()
+           if k not in base_values and math.isfinite(e) and e > 0]
+    if not ups:
+        return cov, []
+    pts = []
+    for k, v, e in ups:
+        pts += [{**base_values, k: v + e}, {**base_values, k: v - e}]
+    res = problem.evaluate(evaluator, pts)
+    j_up = np.column_stack([(res[2 * i][0] - res[2 * i + 1][0]) / (2 * e)
+                            for i, (_k, _v, e) in enumerate(ups)])
+    gain = -np.linalg.pinv(jac_p.T @ jac_p) @ (jac_p.T @ j_up)
+    cov = cov + gain @ np.diag([e * e for _k, _v, e in ups]) @ gain.T
+    return cov, [k for k, _v, _e in ups]
+
+
+def _estimates(parameters: Sequence[Parameter], values: np.ndarray, se: np.ndarray,
+               se_data: np.ndarray, u_best: np.ndarray,
+               bounds: tuple[np.ndarray, np.ndarray], q: float
+               ) -> tuple[list[Estimate], list[str]]:
+    """Step 5: one :class:`Estimate` per parameter (frozen ones as given) and the warnings of
+    estimates at a bound."""
+    lb, ub = bounds
+    estimates: list[Estimate] = []
+    msgs: list[str] = []
+    j = 0
+    for p in parameters:
+        if p.frozen:
+            estimates.append(Estimate(p.name, p.display, p.initial, math.nan,
+                                      (math.nan, math.nan), p.initial, p.lower, p.upper,
+                                      True, False))
+            continue
+        v, s = float(values[j]), float(se[j])
+        s_data = float(se_data[j])
+        at_bound = bool(np.isclose(u_best[j], lb[j], rtol=0, atol=1e-6 * max(1, abs(lb[j])))
+                        or np.isclose(u_best[j], ub[j], rtol=0,
+                                      atol=1e-6 * max(1, abs(ub[j]))))
+        if at_bound:
+            msgs.append(f"{p.display}: at its bound ({v:.6g}); its interval assumes an "
+                        "interior optimum and is not valid")
+        estimates.append(Estimate(p.name, p.display, v, s, (v - q * s, v + q * s),
+                                  p.initial, p.lower, p.upper, False, at_bound, s_data))
+        j += 1
+    return estimates, msgs
+
+
 def fit_parameters(problem: SwimProblem, parameters: Sequence[Parameter], *,
                    evaluator: Evaluator | None = None, method: str = "multistart",
                    starts: int = 8, refine: int = 1, seed: int = 0, fd_step: float = 5e-3,
@@ -462,24 +615,14 @@ def fit_parameters(problem: SwimProblem, parameters: Sequence[Parameter], *,
     intervals, ``G diag(se^2) G^T`` with ``G = -(J^T J)^-1 J^T J_up`` from central differences
     of one standard error (two-step estimator). Raises ValueError for an unusable set-up
     (nothing free, a global start without finite bounds, an unknown method).
+
+    The steps: the initial simulations, (1) the global start, (2) the local least squares,
+    (3) the covariance at the optimum with measurement-noise floors, (4) the upstream
+    uncertainty, (5) the estimates with their intervals and identifiability.
     """
-    from scipy.optimize import least_squares
     from scipy.stats import t as student_t
 
-    if method not in ("multistart", "de", "local"):
-        raise ValueError(f"method: must be 'multistart', 'de' or 'local', got {method!r}")
-    names = [p.name for p in parameters]
-    if len(set(names)) != len(names):
-        raise ValueError(f"parameters: {sorted({n for n in names if names.count(n) > 1})[0]} "
-                         "is listed twice")
-    free = [p for p in parameters if not p.frozen]
-    if not free:
-        raise ValueError(f"stage {stage!r}: every parameter is frozen; nothing to fit")
-    if method != "local":
-        for p in free:
-            if not (math.isfinite(p.lower) and math.isfinite(p.upper)):
-                raise ValueError(f"parameter {p.name}: method {method!r} needs finite lower "
-                                 "and upper bounds")
+    free = _check_setup(parameters, method, stage)
     own = evaluator is None
     evaluator = evaluator or Evaluator()
     start_sims = evaluator.n_simulations
@@ -489,122 +632,39 @@ def fit_parameters(problem: SwimProblem, parameters: Sequence[Parameter], *,
         obj = _Objective(problem, evaluator, free, fixed)
         scale = obj.scale
         u0 = np.array([p.initial for p in free]) / scale
-        lb = np.array([p.lower for p in free]) / scale
-        ub = np.array([p.upper for p in free]) / scale
+        bounds = (np.array([p.lower for p in free]) / scale,
+                  np.array([p.upper for p in free]) / scale)
         evaluator.set_description(f"{stage}: initial simulations")
         sims0 = problem.prepare(evaluator, obj.values(u0))
         r0, infos0 = problem.residuals(sims0)
         obj.store(u0, r0, infos0, sims0)
         initial_cost = obj.cost(u0)
 
-        # ---- global start
-        candidates = [u0]
-        if method == "multistart" and starts > 0:
-            evaluator.set_description(f"{stage}: {starts} global starts")
-            pts = _sobol(free, starts, seed) / scale
-            costs = [0.5 * float(r @ r) for r in obj.batch(list(pts))]
-            order = np.argsort(costs)
-            pool = [(initial_cost, u0)] + [(costs[i], pts[i]) for i in order]
-            pool.sort(key=lambda cu: cu[0])
-            candidates = [u for _, u in pool[:max(1, refine)]]
-        elif method == "de":
-            from scipy.optimize import differential_evolution
+        candidates = _global_start(obj, evaluator, free, u0, bounds, initial_cost,
+                                   method=method, stage=stage, starts=starts, refine=refine,
+                                   seed=seed, de_popsize=de_popsize, de_maxiter=de_maxiter)
+        u_best, best_sol = _refine(obj, evaluator, candidates, bounds, stage=stage,
+                                   fd_step=fd_step, max_nfev=max_nfev, ftol=ftol, xtol=xtol)
 
-            evaluator.set_description(f"{stage}: differential evolution")
-
-            def mapper(_func: Any, population: Any) -> list[float]:
-                return [0.5 * float(r @ r) for r in obj.batch([np.asarray(x)
-                                                               for x in population])]
-
-            de = differential_evolution(obj.cost, list(zip(lb, ub)), popsize=de_popsize,
-                                        maxiter=de_maxiter, seed=seed, workers=mapper,
-                                        updating="deferred", polish=False, init="sobol",
-                                        tol=1e-3, x0=u0)
-            candidates = [np.asarray(de.x)]
-
-        # ---- local least squares
-        best_sol = None
-        for k, uc in enumerate(candidates):
-            evaluator.set_description(f"{stage}: least squares {k + 1}/{len(candidates)}")
-            uc = np.clip(uc, lb, ub)
-
-            def fun(u: np.ndarray) -> np.ndarray:
-                return obj.batch([u])[0]
-
-            def jac(u: np.ndarray) -> np.ndarray:
-                return _jacobian(obj, u, lb, ub, fd_step, central=False)
-
-            sol = least_squares(fun, uc, jac=jac, bounds=(lb, ub), method="trf",
-                                x_scale=1.0, ftol=ftol, xtol=xtol, gtol=1e-10,
-                                max_nfev=max_nfev)
-            if best_sol is None or sol.cost < best_sol.cost:
-                best_sol = sol
-        assert best_sol is not None
-        u_best = np.asarray(best_sol.x)
-        if obj.best is not None and obj.best[0] < obj.cost(u_best) * (1 - 1e-12):
-            u_best = obj.best[1]  # never report worse than the best point seen
-
-        # ---- confidence at the optimum
+        # (3) confidence at the optimum
         evaluator.set_description(f"{stage}: Jacobian at the optimum")
-        jac_u = _jacobian(obj, u_best, lb, ub, fd_step, central=True)
+        jac_u = _jacobian(obj, u_best, bounds[0], bounds[1], fd_step, central=True)
         r_best = obj.batch([u_best])[0]
         jac_p = jac_u / scale[None, :]
-        floors: dict[str, float] = {}
-        # measurement-noise floors for radius/speed (from the best point's simulations)
-        if any(k == "scalar" for k in problem.group_kind.values()):
-            sims_best = obj.best_sims if obj.best is not None and np.array_equal(
-                obj.best[1], u_best) else evaluator.run(problem.configs([obj.values(u_best)]))
-            noise = problem.scalar_noise(sims_best)
-            for g, ses in noise.items():
-                ses = [s for s in ses if math.isfinite(s)]
-                if ses:
-                    floors[g] = float(np.mean(np.square(ses)))
+        floors = _noise_floors(obj, evaluator, problem, u_best)
         cov, var, groups = covariance_from_jacobian(jac_p, r_best, problem.labels,
                                                     problem.group_kind, floors)
         values = u_best * scale
         se_data = np.sqrt(np.clip(np.diag(cov), 0, None))
-        upstream_used: list[str] = []
-        if upstream:
-            evaluator.set_description(f"{stage}: upstream uncertainty")
-            base_values = obj.values(u_best)
-            ups = [(k, float(v), float(e)) for k, (v, e) in upstream.items()
-                   if k not in base_values and math.isfinite(e) and e > 0]
-            if ups:
-                pts = []
-                for k, v, e in ups:
-                    pts += [{**base_values, k: v + e}, {**base_values, k: v - e}]
-                res = problem.evaluate(evaluator, pts)
-                j_up = np.column_stack([(res[2 * i][0] - res[2 * i + 1][0]) / (2 * e)
-                                        for i, (_k, _v, e) in enumerate(ups)])
-                gain = -np.linalg.pinv(jac_p.T @ jac_p) @ (jac_p.T @ j_up)
-                cov = cov + gain @ np.diag([e * e for _k, _v, e in ups]) @ gain.T
-                upstream_used = [k for k, _v, _e in ups]
+        cov, upstream_used = _propagate_upstream(obj, evaluator, problem, u_best, jac_p, cov,
+                                                 upstream, stage)
         se = np.sqrt(np.clip(np.diag(cov), 0, None))
         n_res, n_free = r_best.size, len(free)
         q = float(student_t.ppf(0.5 + confidence / 2, max(n_res - n_free, 1)))
         ident = identifiability(jac_p, np.sqrt(var), values, [p.display for p in free], cov,
                                 max_rel_se=max_rel_se, max_corr=max_corr,
                                 max_condition=max_condition, warn=warn)
-        estimates: list[Estimate] = []
-        fit_msgs = list(ident.warnings)
-        j = 0
-        for p in parameters:
-            if p.frozen:
-                estimates.append(Estimate(p.name, p.display, p.initial, math.nan,
-                                          (math.nan, math.nan), p.initial, p.lower, p.upper,
-                                          True, False))
-                continue
-            v, s = float(values[j]), float(se[j])
-            s_data = float(se_data[j])
-            at_bound = bool(np.isclose(u_best[j], lb[j], rtol=0, atol=1e-6 * max(1, abs(lb[j])))
-                            or np.isclose(u_best[j], ub[j], rtol=0,
-                                          atol=1e-6 * max(1, abs(ub[j]))))
-            if at_bound:
-                fit_msgs.append(f"{p.display}: at its bound ({v:.6g}); its interval assumes an "
-                                "interior optimum and is not valid")
-            estimates.append(Estimate(p.name, p.display, v, s, (v - q * s, v + q * s),
-                                      p.initial, p.lower, p.upper, False, at_bound, s_data))
-            j += 1
+        estimates, bound_msgs = _estimates(parameters, values, se, se_data, u_best, bounds, q)
         experiments = _experiment_table(problem, obj.info(u_best), r_best)
         return FitResult(
             stage=stage, method=method, estimates=estimates, free=[p.name for p in free],
@@ -613,9 +673,8 @@ def fit_parameters(problem: SwimProblem, parameters: Sequence[Parameter], *,
             n_simulations=evaluator.n_simulations - start_sims,
             wall_s=time.perf_counter() - t_start, identifiability=ident, groups=groups,
             experiments=experiments, confidence=confidence, success=bool(best_sol.success),
-            message=str(best_sol.message), warnings=fit_msgs, upstream=upstream_used,
-            residuals=r_best,
-            jacobian=jac_p)
+            message=str(best_sol.message), warnings=[*ident.warnings, *bound_msgs],
+            upstream=upstream_used, residuals=r_best, jacobian=jac_p)
     finally:
         if own:
             evaluator.close()
@@ -625,7 +684,6 @@ def _experiment_table(problem: SwimProblem, infos: Sequence[dict[str, Any]],
                       resid: np.ndarray) -> list[dict[str, Any]]:
     labels = np.asarray(problem.labels)
     rows = []
-    pos = 0
     for setup, info in zip(problem.setups, infos):
         exp = setup.experiment
         row: dict[str, Any] = {"experiment": exp.name, "mode": exp.mode,
@@ -643,5 +701,4 @@ def _experiment_table(problem: SwimProblem, infos: Sequence[dict[str, Any]],
                 rg = resid[labels == g]
                 row[f"nrmse_{c}"] = float(math.sqrt(float(rg @ rg)) / block.weight)
         rows.append(row)
-        pos += 1
     return rows
