@@ -87,166 +87,203 @@ def _slope(x: pd.Series, y: pd.Series) -> float:
     return float(np.polyfit(x[ok].to_numpy(float), y[ok].to_numpy(float), 1)[0])
 
 
-def compare(study: Study, tables: dict[str, pd.DataFrame] | None = None) -> list[Comparison]:
-    """Every entry of :data:`foldfin.paper_values.PAPER_VALUES` beside the model's value."""
-    tables = figure_tables(study) if tables is None else tables
-    bl = study.body_length
-    plan = study.plan
-    straight, turning = tables["fig10"], tables["fig12"]
-    s2, t2, sp2 = tables["fig19"], tables["fig21"], tables["fig20"]
-    out: list[Comparison] = []
+class _Entries:
+    """The comparisons as they are collected: one method per kind of paper entry."""
 
-    def number(key: str, model: float | None, text: str | None = None,
+    def __init__(self) -> None:
+        self.out: list[Comparison] = []
+
+    def add(self, comparison: Comparison) -> None:
+        self.out.append(comparison)
+
+    def missing(self, key: str, detail: str = "") -> None:
+        self.out.append(Comparison(pv.get(key), None, "—", None, None, detail))
+
+    def number(self, key: str, model: float | None, text: str | None = None,
                detail: str = "") -> None:
+        """A reported number beside the model's, with the relative difference."""
         paper = pv.get(key)
         model = None if model is None or not math.isfinite(model) else float(model)
         unit = f" {paper.unit}" if paper.unit else ""
         shown = text if text is not None else (f"{_fmt(model)}{unit}" if model is not None
                                                else "—")
-        out.append(Comparison(paper, model, shown, _rel(model, paper.value) if model is not None
-                              else None, None, detail))
+        self.out.append(Comparison(paper, model, shown, _rel(model, paper.value)
+                                   if model is not None else None, None, detail))
 
-    def band(key: str, series: pd.Series, detail: str = "") -> None:
+    def band(self, key: str, series: pd.Series, detail: str = "") -> None:
+        """A reported range beside the range of the model's values."""
         paper = pv.get(key)
         series = series.dropna()
         if series.empty:
-            out.append(Comparison(paper, None, "—", None, None, "no measurable run"))
+            self.out.append(Comparison(paper, None, "—", None, None, "no measurable run"))
             return
         lo, hi = float(series.min()), float(series.max())
         unit = f" {paper.unit}" if paper.unit else ""
         agrees = paper.value[0] <= lo and hi <= paper.value[1]
-        out.append(Comparison(paper, (lo, hi), f"{_fmt(lo)}-{_fmt(hi)}{unit}",
-                              (_rel(lo, paper.value[0]), _rel(hi, paper.value[1])), agrees,
-                              detail))
+        self.out.append(Comparison(paper, (lo, hi), f"{_fmt(lo)}-{_fmt(hi)}{unit}",
+                                   (_rel(lo, paper.value[0]), _rel(hi, paper.value[1])),
+                                   agrees, detail))
 
-    def claim(key: str, answer: str | None, detail: str) -> None:
+    def claim(self, key: str, answer: str | None, detail: str) -> None:
+        """A qualitative claim of the paper and the model's answer to it."""
         paper = pv.get(key)
         if answer is None:
-            out.append(Comparison(paper, None, "n/a", None, None, detail))
+            self.out.append(Comparison(paper, None, "n/a", None, None, detail))
         else:
-            out.append(Comparison(paper, answer, answer, None, answer == paper.value, detail))
+            self.out.append(Comparison(paper, answer, answer, None, answer == paper.value,
+                                       detail))
 
-    def peak(frame: pd.DataFrame, column: str) -> pd.Series | None:
-        return max_row(frame, column)
 
-    # ---- Fig. 9
+def _fig9(entries: _Entries, tables: dict[str, pd.DataFrame]) -> None:
+    """Sec. 4.3, Fig. 9: the best (eps_T, eps_P) cell."""
     grid = tables["fig09"]
     paper = pv.get("fig9_best_cell")
-    best = peak(grid, "mean_speed_m_s")
+    best = max_row(grid, "mean_speed_m_s")
     if best is None:
-        out.append(Comparison(paper, None, "—", None, None, "no measurable run"))
-    else:
-        cell = (float(best["eps_t"]), float(best["eps_p"]))
-        at_paper = grid[(grid["eps_t"] == paper.value[0]) & (grid["eps_p"] == paper.value[1])]
-        detail = f"best {best['mean_speed_m_s']:.3g} m/s"
-        if len(at_paper) and math.isfinite(at_paper["mean_speed_m_s"].iloc[0]):
-            detail += (f"; the paper's cell reaches {at_paper['mean_speed_m_s'].iloc[0]:.3g} m/s "
-                       f"({at_paper['mean_speed_m_s'].iloc[0] / best['mean_speed_m_s']:.0%})")
-        elif not len(at_paper):
-            detail += "; the paper's cell is not in this plan"
-        out.append(Comparison(paper, cell, f"eps_T = {cell[0]:g}, eps_P = {cell[1]:g}", None,
-                              cell == paper.value, detail))
+        entries.missing("fig9_best_cell", "no measurable run")
+        return
+    cell = (float(best["eps_t"]), float(best["eps_p"]))
+    at_paper = grid[(grid["eps_t"] == paper.value[0]) & (grid["eps_p"] == paper.value[1])]
+    detail = f"best {best['mean_speed_m_s']:.3g} m/s"
+    if len(at_paper) and math.isfinite(at_paper["mean_speed_m_s"].iloc[0]):
+        detail += (f"; the paper's cell reaches {at_paper['mean_speed_m_s'].iloc[0]:.3g} m/s "
+                   f"({at_paper['mean_speed_m_s'].iloc[0] / best['mean_speed_m_s']:.0%})")
+    elif not len(at_paper):
+        detail += "; the paper's cell is not in this plan"
+    entries.add(Comparison(paper, cell, f"eps_T = {cell[0]:g}, eps_P = {cell[1]:g}", None,
+                           cell == paper.value, detail))
 
-    # ---- Sec. 5.1
-    best = peak(s2, "mean_speed_m_s")
-    number("straight_speed_max", None if best is None else best["mean_speed_m_s"],
-          None if best is None else f"{best['mean_speed_m_s']:.3g} m/s "
-          f"({best['mean_speed_m_s'] / bl:.2f} BL/s) at {best['frequency_hz']:g} Hz")
-    number("straight_speed_max_bl", None if best is None else best["mean_speed_m_s"] / bl)
+
+def _sec51_speeds(entries: _Entries, tables: dict[str, pd.DataFrame], plan: Plan,
+                  bl: float) -> None:
+    """Sec. 5.1: the highest speeds, the speed at 0.75 Hz, the peak's frequency band."""
+    s2, sp2 = tables["fig19"], tables["fig20"]
+    best = max_row(s2, "mean_speed_m_s")
+    entries.number("straight_speed_max", None if best is None else best["mean_speed_m_s"],
+                   None if best is None else f"{best['mean_speed_m_s']:.3g} m/s "
+                   f"({best['mean_speed_m_s'] / bl:.2f} BL/s) at {best['frequency_hz']:g} Hz")
+    entries.number("straight_speed_max_bl",
+                   None if best is None else best["mean_speed_m_s"] / bl)
     at = s2[s2["frequency_hz"] == plan.transient_frequency]["mean_speed_m_s"]
     speed = float(at.iloc[0]) if len(at) else None
-    number("straight_speed_075", speed, None if speed is None or not math.isfinite(speed) else
-          f"{speed:.3g} m/s ({speed / bl:.2f} BL/s)")
-    best_t = peak(sp2, "turning_speed_m_s")
-    number("turning_speed_max", None if best_t is None else best_t["turning_speed_m_s"],
-          None if best_t is None else f"{best_t['turning_speed_m_s']:.3g} m/s "
-          f"({best_t['turning_speed_m_s'] / bl:.2f} BL/s) at {best_t['frequency_hz']:g} Hz")
-    number("turning_speed_max_bl", None if best_t is None else best_t["turning_speed_m_s"] / bl)
-
+    entries.number("straight_speed_075", speed,
+                   None if speed is None or not math.isfinite(speed) else
+                   f"{speed:.3g} m/s ({speed / bl:.2f} BL/s)")
+    best_t = max_row(sp2, "turning_speed_m_s")
+    entries.number("turning_speed_max", None if best_t is None else best_t["turning_speed_m_s"],
+                   None if best_t is None else f"{best_t['turning_speed_m_s']:.3g} m/s "
+                   f"({best_t['turning_speed_m_s'] / bl:.2f} BL/s) at "
+                   f"{best_t['frequency_hz']:g} Hz")
+    entries.number("turning_speed_max_bl",
+                   None if best_t is None else best_t["turning_speed_m_s"] / bl)
     paper = pv.get("peak_band")
     if best is None:
-        out.append(Comparison(paper, None, "—", None, None, ""))
+        entries.missing("peak_band")
     else:
         f = float(best["frequency_hz"])
-        out.append(Comparison(paper, f, f"{f:g} Hz", None,
-                              paper.value[0] <= f <= paper.value[1], f"fin {plan.main_fin}"))
+        entries.add(Comparison(paper, f, f"{f:g} Hz", None,
+                               paper.value[0] <= f <= paper.value[1], f"fin {plan.main_fin}"))
 
+
+def _sec51_fins(entries: _Entries, tables: dict[str, pd.DataFrame], plan: Plan) -> None:
+    """Sec. 5.1: the paper's claims on the fin types (Figs. 10-12)."""
+    straight, turning = tables["fig10"], tables["fig12"]
     fin_best = straight.groupby("fin")["mean_speed_m_s"].max().dropna()
     fin_mean = straight.groupby("fin")["mean_speed_m_s"].mean().dropna()
     every_fin = set(plan.fins) == set(FIN_TYPES) and len(fin_best) == len(plan.fins)
     speeds = ", ".join(f"{fin} {v:.3g}" for fin, v in fin_best.items())
-    claim("fastest_fin", str(fin_best.idxmax()) if every_fin else None,
-          f"highest speed (m/s): {speeds}" if every_fin else "needs every fin type in the plan")
+    entries.claim("fastest_fin", str(fin_best.idxmax()) if every_fin else None,
+                  f"highest speed (m/s): {speeds}" if every_fin
+                  else "needs every fin type in the plan")
     means = ", ".join(f"{fin} {v:.3g}" for fin, v in fin_mean.items())
-    claim("slowest_fin", str(fin_mean.idxmin()) if every_fin else None,
-          f"mean speed (m/s): {means}" if every_fin else "needs every fin type in the plan")
+    entries.claim("slowest_fin", str(fin_mean.idxmin()) if every_fin else None,
+                  f"mean speed (m/s): {means}" if every_fin
+                  else "needs every fin type in the plan")
     peaks = {fin: float(g.loc[g["mean_speed_m_s"].idxmax(), "frequency_hz"])
              for fin, g in straight.groupby("fin") if g["mean_speed_m_s"].notna().any()}
     if every_fin and len(peaks) == len(FIN_TYPES):
         later = min(peaks["T3"], peaks["T4"]) > max(peaks["T1"], peaks["T2"])
-        claim("stiff_fins_peak_later", "yes" if later else "no",
-              "peak at (Hz): " + ", ".join(f"{fin} {f:g}" for fin, f in peaks.items()))
+        entries.claim("stiff_fins_peak_later", "yes" if later else "no",
+                      "peak at (Hz): " + ", ".join(f"{fin} {f:g}" for fin, f in peaks.items()))
     else:
-        claim("stiff_fins_peak_later", None, "needs every fin type in the plan")
+        entries.claim("stiff_fins_peak_later", None, "needs every fin type in the plan")
     slopes = {fin: _slope(g["frequency_hz"], g["turning_radius_m"])
               for fin, g in turning.groupby("fin")}
     finite = {fin: s for fin, s in slopes.items() if math.isfinite(s)}
-    claim("radius_falls_with_frequency",
-          ("yes" if all(s < 0 for s in finite.values()) else "no") if finite else None,
-          "slope (m/Hz): " + ", ".join(f"{fin} {s:+.3g}" for fin, s in finite.items()))
+    entries.claim("radius_falls_with_frequency",
+                  ("yes" if all(s < 0 for s in finite.values()) else "no") if finite else None,
+                  "slope (m/Hz): " + ", ".join(f"{fin} {s:+.3g}" for fin, s in finite.items()))
     radius_mean = turning.groupby("fin")["turning_radius_m"].mean().dropna()
     if every_fin and len(radius_mean) == len(FIN_TYPES):
         tighter = max(radius_mean["T3"], radius_mean["T4"]) < min(radius_mean["T1"],
                                                                   radius_mean["T2"])
-        claim("stiff_fins_smaller_radius", "yes" if tighter else "no",
-              "mean radius (m): " + ", ".join(f"{fin} {v:.3g}" for fin, v in radius_mean.items()))
+        entries.claim("stiff_fins_smaller_radius", "yes" if tighter else "no",
+                      "mean radius (m): " + ", ".join(f"{fin} {v:.3g}"
+                                                      for fin, v in radius_mean.items()))
     else:
-        claim("stiff_fins_smaller_radius", None, "needs every fin type in the plan")
+        entries.claim("stiff_fins_smaller_radius", None, "needs every fin type in the plan")
 
-    # ---- Sec. 5.3
+
+def _sec53(entries: _Entries, tables: dict[str, pd.DataFrame], plan: Plan) -> None:
+    """Sec. 5.3: peak frequencies and the turning radius band (Figs. 19-21)."""
+    s2, t2, sp2 = tables["fig19"], tables["fig21"], tables["fig20"]
     for key, frame, column in (("straight_peak_frequency", s2, "mean_speed_m_s"),
                                ("turning_peak_frequency", sp2, "turning_speed_m_s")):
         paper = pv.get(key)
-        row = peak(frame, column)
+        row = max_row(frame, column)
         if row is None:
-            out.append(Comparison(paper, None, "—", None, None, ""))
+            entries.missing(key)
         else:
             f = float(row["frequency_hz"])
-            out.append(Comparison(paper, f, f"{f:g} Hz", _rel(f, paper.value),
-                                  f == paper.value, f"grid step {_grid_step(plan)} Hz"))
-    band("turning_radius_range", t2["turning_radius_m"], f"fin {plan.main_fin}")
-    band("turning_radius_range_bl", t2["turning_radius_bl"], f"fin {plan.main_fin}")
+            entries.add(Comparison(paper, f, f"{f:g} Hz", _rel(f, paper.value),
+                                   f == paper.value, f"grid step {_grid_step(plan)} Hz"))
+    entries.band("turning_radius_range", t2["turning_radius_m"], f"fin {plan.main_fin}")
+    entries.band("turning_radius_range_bl", t2["turning_radius_bl"], f"fin {plan.main_fin}")
     for key in ("rel_error_straight_speed", "rel_error_turning_speed",
                 "rel_error_turning_radius"):
-        out.append(Comparison(pv.get(key), None, "—", None, None,
-                              "compares simulation with the experiment; needs its records"))
+        entries.missing(key, "compares simulation with the experiment; needs its records")
 
-    # ---- Sec. 5.4
+
+def _sec54(entries: _Entries, tables: dict[str, pd.DataFrame], plan: Plan) -> None:
+    """Sec. 5.4: power, cost of transport, efficiencies, Strouhal number (Figs. 22-23)."""
     fig22, fig23 = tables["fig22"], tables["fig23"]
     paper = pv.get("input_power_max")
     power = fig22["input_power_w"].dropna()
     if power.empty:
-        out.append(Comparison(paper, None, "—", None, None, ""))
+        entries.missing("input_power_max")
     else:
         pmax = float(power.max())
         f = float(fig22.loc[power.idxmax(), "frequency_hz"])
-        out.append(Comparison(paper, pmax, f"max {pmax * 1e3:.3g} mW at {f:g} Hz",
-                              _rel(pmax, paper.value), pmax < paper.value,
-                              f"min {float(power.min()) * 1e3:.3g} mW"))
-    band("cot_range", fig22["cost_of_transport_j_kg_m"])
-    band("cot_bl_range", fig22["cost_of_transport_j_kg_bl"])
-    row = peak(fig23, "mechanical_efficiency")
-    number("mechanical_efficiency_max", None if row is None else row["mechanical_efficiency"],
-          None if row is None else f"{row['mechanical_efficiency'] * 100:.3g} % at "
-          f"{row['frequency_hz']:g} Hz")
+        entries.add(Comparison(paper, pmax, f"max {pmax * 1e3:.3g} mW at {f:g} Hz",
+                               _rel(pmax, paper.value), pmax < paper.value,
+                               f"min {float(power.min()) * 1e3:.3g} mW"))
+    entries.band("cot_range", fig22["cost_of_transport_j_kg_m"])
+    entries.band("cot_bl_range", fig22["cost_of_transport_j_kg_bl"])
+    row = max_row(fig23, "mechanical_efficiency")
+    entries.number("mechanical_efficiency_max",
+                   None if row is None else row["mechanical_efficiency"],
+                   None if row is None else f"{row['mechanical_efficiency'] * 100:.3g} % at "
+                   f"{row['frequency_hz']:g} Hz")
     slope = _slope(fig23["frequency_hz"], fig23["efficiency"])
-    claim("efficiency_falls_with_frequency",
-          None if not math.isfinite(slope) else ("yes" if slope < 0 else "no"),
-          f"slope of eta: {slope * 100:+.3g} %/Hz" if math.isfinite(slope) else "")
+    entries.claim("efficiency_falls_with_frequency",
+                  None if not math.isfinite(slope) else ("yes" if slope < 0 else "no"),
+                  f"slope of eta: {slope * 100:+.3g} %/Hz" if math.isfinite(slope) else "")
     at = fig23[fig23["frequency_hz"] == plan.transient_frequency]["strouhal"]
-    number("strouhal_075", float(at.iloc[0]) if len(at) else None)
+    entries.number("strouhal_075", float(at.iloc[0]) if len(at) else None)
+
+
+def compare(study: Study, tables: dict[str, pd.DataFrame] | None = None) -> list[Comparison]:
+    """Every entry of :data:`foldfin.paper_values.PAPER_VALUES` beside the model's value,
+    section by section (Fig. 9, Sec. 5.1, 5.3, 5.4), in the order of ``PAPER_VALUES``."""
+    tables = figure_tables(study) if tables is None else tables
+    entries = _Entries()
+    _fig9(entries, tables)
+    _sec51_speeds(entries, tables, study.plan, study.body_length)
+    _sec51_fins(entries, tables, study.plan)
+    _sec53(entries, tables, study.plan)
+    _sec54(entries, tables, study.plan)
     order = {entry.key: i for i, entry in enumerate(pv.PAPER_VALUES)}
-    return sorted(out, key=lambda c: order[c.paper.key])
+    return sorted(entries.out, key=lambda c: order[c.paper.key])
 
 
 def _grid_step(plan: Plan) -> str:
