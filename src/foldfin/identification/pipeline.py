@@ -56,10 +56,10 @@ from typing import Any
 from foldfin.config.files import dump_toml, flatten
 from foldfin.config.params import Config
 from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
-from foldfin.identification.body import DropFit, fit_drop_test, spheroid_added_mass
+from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData
 from foldfin.identification.fit import FitResult, Parameter, fit_parameters
-from foldfin.identification.records import RecordError, load_record, load_records
+from foldfin.identification.records import Record, RecordError, load_record, load_records
 from foldfin.identification.report import write_report
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.spec import FitSpec, StageSpec, load_fit_spec, objective_from
@@ -114,25 +114,9 @@ def _upstream(row: BenchRow | None, drop: DropFit | None,
     return out
 
 
-def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
-             workers: int | None = None,
-             progress: bool | Callable[[int, str], None] = False,
-             report: bool = True, log: Callable[[str], None] | None = None
-             ) -> IdentificationResult:
-    """Run the pipeline of ``fit_file`` (see the module docstring); write the outputs into
-    ``out`` when given: ``fit.json``, ``fitted.toml`` (reloadable with ``foldfin simulate
-    --config``), ``table_I.md``/``.csv`` and, with ``report``, ``report.md``, ``report.html``
-    and ``figures/``. ``workers`` overrides ``[fit] workers``. Bad input raises ValueError
-    (RecordError for records) with one line naming the file, the column or key, the problem.
-    """
-    t0 = time.perf_counter()
-    spec = fit_file if isinstance(fit_file, FitSpec) else load_fit_spec(fit_file)
-    say = log or (lambda _msg: None)
-    config = spec.base
-    applied: dict[str, dict[str, float]] = {}
-    warnings_out: list[str] = []
-
-    # ---- bench (Sec. 4.2)
+def _bench(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
+           say: Callable[[str], None]) -> tuple[Config, list[BenchRow], BenchRow | None]:
+    """Sec. 4.2: Table I from the bench records; the chosen fin's joint applied if asked."""
     rows: list[BenchRow] = []
     row = None
     if spec.bench_records:
@@ -148,8 +132,13 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
                 config = config.with_overrides(over)
                 applied["bench"] = over
         say(f"bench: {len(rows)} fin type(s)")
+    return config, rows, row
 
-    # ---- body (Sec. 4.4)
+
+def _body(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
+          say: Callable[[str], None]
+          ) -> tuple[Config, AddedMass, DropFit | None, Record | None]:
+    """Sec. 4.4: the spheroid's added masses and the drop-test C_D, applied if asked."""
     sph = spheroid_added_mass(config.body.semi_axis_a, config.body.semi_axis_b,
                               config.fluid.density)
     if spec.added_mass == "spheroid":
@@ -177,6 +166,29 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
                                             drop.drag_coefficient})
             applied["drop_test"] = {"body_hydro.drag_coefficient": drop.drag_coefficient}
         say(f"drop test: C_D = {drop.drag_coefficient:.5g} ± {drop.drag_coefficient_se:.2g}")
+    return config, sph, drop, drop_rec
+
+
+def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
+             workers: int | None = None,
+             progress: bool | Callable[[int, str], None] = False,
+             report: bool = True, log: Callable[[str], None] | None = None
+             ) -> IdentificationResult:
+    """Run the pipeline of ``fit_file`` (see the module docstring); write the outputs into
+    ``out`` when given: ``fit.json``, ``fitted.toml`` (reloadable with ``foldfin simulate
+    --config``), ``table_I.md``/``.csv`` and, with ``report``, ``report.md``, ``report.html``
+    and ``figures/``. ``workers`` overrides ``[fit] workers``. Bad input raises ValueError
+    (RecordError for records) with one line naming the file, the column or key, the problem.
+    """
+    t0 = time.perf_counter()
+    spec = fit_file if isinstance(fit_file, FitSpec) else load_fit_spec(fit_file)
+    say = log or (lambda _msg: None)
+    config = spec.base
+    applied: dict[str, dict[str, float]] = {}
+    warnings_out: list[str] = []
+
+    config, rows, row = _bench(spec, config, applied, say)
+    config, sph, drop, drop_rec = _body(spec, config, applied, say)
 
     # ---- swimming records and the fit stages
     experiments: list[Experiment] = []
