@@ -65,6 +65,48 @@ def _metrics_table(summary: dict[str, Any], units: dict[str, str]) -> Any:
     return table
 
 
+def _write_outputs(result: Any, config: Any, summary: dict[str, Any], out: Path | None,
+                   plot: bool, preset: str | None, fin: str | None) -> list[Path]:
+    """Write the run's files (``--out``, ``--plot``); an OSError exits with status 1."""
+    written: list[Path] = []
+    try:
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            result.save(out)
+            result.to_csv(out / "timeseries.csv")
+            (out / "summary.json").write_text(
+                json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+            dump_toml(config, out / "config.toml", preset=preset, fin=fin,
+                      header=f"foldfin {__version__}: the configuration of this run "
+                             "(load with foldfin simulate --config)")
+            written += [out / name for name in ("timeseries.parquet", "result.json",
+                                                "timeseries.csv", "summary.json",
+                                                "config.toml")]
+        if plot:
+            png = (out if out is not None else Path.cwd()) / "run.png"
+            mean_speed = summary.get("mean_speed_m_s")
+            common.plot_run(result, png, mean_speed=mean_speed if isinstance(
+                mean_speed, (int, float)) else None, preset=preset, fin=fin)
+            written.append(png)
+    except OSError as exc:
+        common.error(f"cannot write outputs: {common.os_message(exc)}")
+        raise typer.Exit(common.EXIT_FAILED) from None
+    return written
+
+
+def _report(summary: dict[str, Any], written: list[Path], json_output: bool) -> None:
+    """The metrics: one JSON object on stdout (``--json``), else a table and the files."""
+    if json_output:
+        sys.stdout.write(json.dumps(summary, allow_nan=False) + "\n")
+        return
+    from rich.console import Console
+
+    console = Console()
+    console.print(_metrics_table(summary, common.metric_units()))
+    for path in written:
+        console.print(f"wrote {path}", highlight=False)
+
+
 def simulate_command(
     preset: PresetOption = None,
     fin: FinOption = None,
@@ -110,41 +152,8 @@ def simulate_command(
     summary = jsonable({**metrics, "preset": used_preset, "fin": used_fin,
                         "mode": config.drive.mode, "frequency_hz": config.drive.frequency})
 
-    # ---- outputs
-    written: list[Path] = []
-    try:
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
-            result.save(out)
-            result.to_csv(out / "timeseries.csv")
-            (out / "summary.json").write_text(
-                json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-            dump_toml(config, out / "config.toml", preset=used_preset, fin=used_fin,
-                      header=f"foldfin {__version__}: the configuration of this run "
-                             "(load with foldfin simulate --config)")
-            written += [out / name for name in ("timeseries.parquet", "result.json",
-                                                "timeseries.csv", "summary.json",
-                                                "config.toml")]
-        if plot:
-            png = (out if out is not None else Path.cwd()) / "run.png"
-            mean_speed = summary.get("mean_speed_m_s")
-            common.plot_run(result, png, mean_speed=mean_speed if isinstance(
-                mean_speed, (int, float)) else None, preset=used_preset, fin=used_fin)
-            written.append(png)
-    except OSError as exc:
-        common.error(f"cannot write outputs: {common.os_message(exc)}")
-        raise typer.Exit(common.EXIT_FAILED) from None
-
-    # ---- report
-    if json_output:
-        sys.stdout.write(json.dumps(summary, allow_nan=False) + "\n")
-    else:
-        from rich.console import Console
-
-        console = Console()
-        console.print(_metrics_table(summary, common.metric_units()))
-        for path in written:
-            console.print(f"wrote {path}", highlight=False)
+    written = _write_outputs(result, config, summary, out, plot, used_preset, used_fin)
+    _report(summary, written, json_output)
     metric_status = summary.get("status")
     if not failed and metric_status not in (None, "ok", "success"):
         sys.stderr.write(f"warning: metrics {metric_status}: "
