@@ -12,9 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from foldfin.config.presets import get_config  # noqa: E402
-from foldfin.metrics import analyse  # noqa: E402
-from foldfin.simulation import simulate  # noqa: E402
+from foldfin import analyse, get_config, simulate  # noqa: E402
 
 
 def main():

@@ -27,9 +27,8 @@ import time
 import numpy as np
 from scipy.optimize import differential_evolution
 
+from foldfin import analyse, simulate
 from foldfin.config.presets import calibration, literal
-from foldfin.metrics import analyse
-from foldfin.simulation import simulate
 
 TARGET_SPEED = 0.231  # m/s at 0.75 Hz, T2 (Sec. 5.1)
 RADIUS_BAND = (0.25, 0.33)  # m (Table IV)

@@ -8,9 +8,8 @@ Usage: python scripts/reading_effects.py
 
 from __future__ import annotations
 
+from foldfin import analyse, simulate
 from foldfin.config.presets import literal
-from foldfin.metrics import analyse
-from foldfin.simulation import simulate
 
 READINGS = [
     ("literal preset", {}),
