@@ -253,6 +253,18 @@ def test_subprocess_version():
     assert proc.returncode == 0 and proc.stdout.strip() == f"foldfin {__version__}"
 
 
+def test_the_command_line_starts_without_the_numeric_stack():
+    # `foldfin --version` must start in well under 0.5 s; what would break that is loading
+    # numpy, numba or pandas at import (numba alone takes about a second), so the test asks
+    # which modules the command line imports rather than timing it on a noisy machine.
+    code = ("import sys, foldfin, foldfin.cli; "
+            "print(' '.join(m for m in ('numpy', 'numba', 'pandas', 'scipy', 'matplotlib') "
+            "if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.stdout.strip() == ""
+
+
 # --------------------------------------------------------------------------- good path
 
 def test_json_output(fake_backend):
