@@ -160,7 +160,7 @@ def simulate_command(
                          f"{common.one_line(summary.get('message') or '')}\n")
     if failed:
         common.error(f"run {getattr(result, 'status', 'failed')}: "
-               f"{getattr(result, 'message', '') or 'no message'}")
+                     f"{getattr(result, 'message', '') or 'no message'}")
         raise typer.Exit(common.EXIT_FAILED)
 
 

@@ -153,6 +153,31 @@ def _parse_size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def _animation_options(out: Path, fps: int, speedup: str, size: str
+                       ) -> tuple[float, int, int]:
+    """``(speed-up, width, height)`` of the animation options; ValueError (or
+    MP4Unavailable) names the option that cannot work."""
+    from foldfin.views.animate import ffmpeg_exe
+
+    suffix = out.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"--out: {out.name}: the animation must be a .gif or an .mp4")
+    if out.is_dir():
+        raise ValueError(f"--out: {out} is a directory")
+    if not 1 <= fps <= 120:
+        raise ValueError(f"--fps: must be 1..120, got {fps}")
+    factor = parse_value(speedup)
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not (
+            math.isfinite(factor) and factor > 0):
+        raise ValueError(f"--speedup: must be a number > 0, got {speedup!r}")
+    width, height = _parse_size(size)
+    if suffix == ".mp4":
+        if width % 2 or height % 2:
+            raise ValueError(f"--size: an MP4 needs an even width and height, got {size}")
+        ffmpeg_exe()
+    return float(factor), width, height
+
+
 def animate_command(
     out: Annotated[Path, typer.Option(
         "--out", metavar="FILE", help="run.gif or run.mp4 (MP4 needs imageio-ffmpeg).")],
@@ -174,25 +199,10 @@ def animate_command(
 ) -> None:
     """Animate a run seen from above: body, both fins with each panel's fold, the path,
     time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
-    from foldfin.views.animate import MP4Unavailable, ffmpeg_exe
+    from foldfin.views.animate import MP4Unavailable
 
     try:
-        suffix = out.suffix.lower()
-        if suffix not in (".gif", ".mp4"):
-            raise ValueError(f"--out: {out.name}: the animation must be a .gif or an .mp4")
-        if out.is_dir():
-            raise ValueError(f"--out: {out} is a directory")
-        if not 1 <= fps <= 120:
-            raise ValueError(f"--fps: must be 1..120, got {fps}")
-        factor = parse_value(speedup)
-        if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not (
-                math.isfinite(factor) and factor > 0):
-            raise ValueError(f"--speedup: must be a number > 0, got {speedup!r}")
-        width, height = _parse_size(size)
-        if suffix == ".mp4":
-            if width % 2 or height % 2:
-                raise ValueError(f"--size: an MP4 needs an even width and height, got {size}")
-            ffmpeg_exe()
+        factor, width, height = _animation_options(out, fps, speedup, size)
         config, used_preset, used_fin = common.config_from_options(
             config_file, preset, fin, mode, frequency, duration, set_items)
     except MP4Unavailable as exc:
@@ -227,7 +237,7 @@ def animate_command(
                   f"{time.perf_counter() - started:.1f} s)", highlight=False)
     if failed:
         common.error(f"run {getattr(result, 'status', 'failed')}: "
-                   f"{getattr(result, 'message', '') or 'no message'}")
+                     f"{getattr(result, 'message', '') or 'no message'}")
         raise typer.Exit(common.EXIT_FAILED)
 
 
@@ -242,6 +252,7 @@ ANIMATE_HELP = (
     "Animate a run seen from above: body, fins with each panel's fold, path, time, speed.\n\n"
     "Takes the options of simulate. Writes a GIF, or an MP4 where the Python package "
     "imageio-ffmpeg provides an ffmpeg.")
+
 
 def register_reproduce(app: typer.Typer) -> None:
     """Add ``reproduce`` to ``app``."""
