@@ -10,6 +10,7 @@ import typer
 from typer.testing import CliRunner
 
 from foldfin.cli.identify import register
+from foldfin.formats import toml
 from foldfin.identification.records import (
     RecordError,
     convert,
@@ -101,9 +102,7 @@ def test_camera_pixels_y_down_and_led(tmp_path):
 
 def _write_raw(tmp_path, csv_text, sidecar):
     (tmp_path / "bad.csv").write_text(csv_text)
-    from foldfin.identification.records import toml_dumps
-
-    (tmp_path / "bad.toml").write_text(toml_dumps({"kind": "encoder", "data": "bad.csv",
+    (tmp_path / "bad.toml").write_text(toml.dumps({"kind": "encoder", "data": "bad.csv",
                                                    **sidecar}))
     return tmp_path / "bad.toml"
 

@@ -48,7 +48,6 @@ from __future__ import annotations
 import dataclasses
 import glob
 import math
-import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,8 +55,9 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.config.files import toml_key, toml_value
 from foldfin.config.params import MODES
+from foldfin.formats import toml
+from foldfin.formats.toml import read_toml
 
 __all__ = [
     "ANGLE_COUNTS_PER_REV",
@@ -75,7 +75,6 @@ __all__ = [
     "refine_offset",
     "resample",
     "resample_record",
-    "toml_dumps",
     "write_record",
 ]
 
@@ -269,45 +268,14 @@ class Record:
         return self.time - (offset or 0.0)
 
 
-# --------------------------------------------------------------------------- TOML helpers
-
-def toml_dumps(data: Mapping[str, Any]) -> str:
-    """Minimal TOML writer for sidecars: scalars, lists of scalars, tables, inline tables.
-
-    Top-level scalars first, then one ``[table]`` per mapping; mappings nested in a table
-    become inline tables.
-    """
-
-    def value(v: Any) -> str:
-        if isinstance(v, Mapping):
-            return "{ " + ", ".join(f"{toml_key(str(k))} = {value(x)}"
-                                    for k, x in v.items()) + " }"
-        if isinstance(v, (list, tuple)):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        if isinstance(v, (np.floating, np.integer)):
-            v = v.item()
-        return toml_value(v)
-
-    lines = [f"{toml_key(k)} = {value(v)}" for k, v in data.items()
-             if not isinstance(v, Mapping)]
-    for k, v in data.items():
-        if isinstance(v, Mapping):
-            lines += ["", f"[{toml_key(k)}]"]
-            lines += [f"{toml_key(str(kk))} = {value(vv)}" for kk, vv in v.items()]
-    return "\n".join(lines) + "\n"
-
+# --------------------------------------------------------------------------- sidecars
 
 def read_sidecar(path: str | Path) -> dict[str, Any]:
     """Parse a sidecar TOML file; malformed TOML raises RecordError naming the file."""
-    path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise RecordError(f"{path}: malformed TOML: not UTF-8 text ({exc.reason})") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RecordError(f"{path}: malformed TOML: {exc}") from None
+        return read_toml(path)
+    except ValueError as exc:  # OSError propagates unchanged
+        raise RecordError(str(exc)) from None
 
 
 # --------------------------------------------------------------------------- loading
@@ -748,7 +716,7 @@ def write_record(directory: str | Path, stem: str, kind: str, columns: Mapping[s
         frame.to_parquet(directory / data_name, index=False, compression="zstd")
     content = {"kind": kind, "data": data_name, **dict(sidecar)}
     path = directory / f"{stem}.toml"
-    path.write_text(toml_dumps(content), encoding="utf-8")
+    path.write_text(toml.dumps(content), encoding="utf-8")
     return path
 
 

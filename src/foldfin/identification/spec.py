@@ -11,8 +11,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import build_config, check_key, read_toml
+from foldfin.config.files import build_config, check_key
 from foldfin.config.params import Config
+from foldfin.formats.toml import read_toml
 from foldfin.identification.swim import Objective
 
 __all__ = ["FitSpec", "StageSpec", "load_fit_spec", "objective_from"]

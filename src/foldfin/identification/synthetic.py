@@ -32,9 +32,10 @@ import numpy as np
 from foldfin.config.files import dump_toml
 from foldfin.config.params import Config, FinPanel
 from foldfin.config.presets import literal
+from foldfin.formats import toml
 from foldfin.identification.bench import damped_oscillation
 from foldfin.identification.body import drop_position
-from foldfin.identification.records import toml_dumps, write_record
+from foldfin.identification.records import write_record
 from foldfin.simulation import simulate
 
 __all__ = [
@@ -365,26 +366,11 @@ def make_example_tank(directory: str | Path, *, seed: int = 2024,
                      "foldfin identify replaces what the records determine.")
     truth_doc = {"note": "synthetic example tank: the values the records were generated with",
                  "seed": seed, "values": dict(TRUTH),
+                 "drop_test": {k: v for k, v in DROP_TEST.items()},
                  "bench": {fin: {"k_soft": k, "k_stiff": kb, "damping": b}
-                           for fin, (k, kb, b) in BENCH_FINS.items()},
-                 "drop_test": {k: v for k, v in DROP_TEST.items()}}
-    (directory / "truth.toml").write_text(_nested_toml(truth_doc), encoding="utf-8")
+                           for fin, (k, kb, b) in BENCH_FINS.items()}}
+    (directory / "truth.toml").write_text(toml.dumps(truth_doc), encoding="utf-8")
     fit = directory / "fit.toml"
     fit.write_text(FIT_TOML, encoding="utf-8")
     return fit
 
-
-def _nested_toml(doc: dict[str, Any]) -> str:
-    """TOML with one level of sub-tables (``[bench.A]``)."""
-    flat: dict[str, Any] = {}
-    subtables: list[tuple[str, dict[str, Any]]] = []
-    for key, value in doc.items():
-        if isinstance(value, dict) and value and all(isinstance(v, dict)
-                                                     for v in value.values()):
-            subtables += [(f"{key}.{k}", v) for k, v in value.items()]
-        else:
-            flat[key] = value
-    text = toml_dumps(flat)
-    for name, table in subtables:
-        text += toml_dumps({name: table}).replace(f'["{name}"]', f"[{name}]")
-    return text

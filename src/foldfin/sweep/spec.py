@@ -44,9 +44,11 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import check_key, read_toml, toml_key, toml_string, toml_value
+from foldfin.config.files import check_key
 from foldfin.config.params import Config
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.formats import toml
+from foldfin.formats.toml import read_toml
 from foldfin.simulation import check_duration
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
@@ -210,21 +212,7 @@ class Sweep:
 
     def to_toml(self) -> str:
         """TOML text of :meth:`to_dict` (floats via ``repr``: a bitwise round trip)."""
-        lines = [f"name = {toml_string(self.name)}"]
-        if self.description:
-            lines.append(f"description = {toml_string(self.description)}")
-        lines += [f"preset = {toml_string(self.preset)}", f"fin = {toml_string(self.fin)}",
-                  "", "[fixed]"]
-        lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in self.fixed.items()]
-        if self.grid is not None:
-            lines += ["", "[grid]"]
-            lines += [f"{toml_key(k)} = [{', '.join(toml_value(x) for x in v)}]"
-                      for k, v in self.grid.items()]
-        else:
-            for point in self._points_in or ():
-                lines += ["", "[[points]]"]
-                lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in point.items()]
-        return "\n".join(lines) + "\n"
+        return toml.dumps(self.to_dict())
 
     @cached_property
     def definition_hash(self) -> str:
