@@ -1,4 +1,5 @@
-"""Tests of foldfin.config.files: TOML round trip, file loading, --set parsing."""
+"""Tests of foldfin.config.files and .provenance: TOML round trip, file loading, --set parsing,
+the fields a preset or fin type owns."""
 
 from __future__ import annotations
 
@@ -7,22 +8,19 @@ import tomllib
 
 import pytest
 
-from foldfin.config import files as config_io
 from foldfin.config.files import (
     build_config,
     check_key,
     dump_toml,
-    flatten,
-    identify,
     load_toml,
     parse_set,
     parse_value,
     to_toml,
-    toml_string,
-    toml_value,
 )
 from foldfin.config.params import Config
-from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
+from foldfin.config.provenance import flatten, guess_preset_and_fin, preset_fields
+from foldfin.formats.toml import toml_key, toml_string, toml_value
 
 
 def _bits(config: Config) -> dict:
@@ -96,8 +94,8 @@ def test_toml_string_round_trips(text):
 
 
 def test_to_toml_quotes_odd_keys():
-    assert config_io.toml_key("k_soft") == "k_soft"
-    assert config_io.toml_key("a.b") == '"a.b"'
+    assert toml_key("k_soft") == "k_soft"
+    assert toml_key("a.b") == '"a.b"'
     assert to_toml(Config()).count("[") == len(Config().to_dict())
 
 
@@ -149,7 +147,7 @@ def test_explicit_preset_wins_over_full_dump(tmp_path):
                      fin="T2")
     config, preset, _ = build_config(path, preset="paper")
     assert preset == "paper"
-    for key in config_io.preset_fields("T2"):
+    for key in preset_fields("T2"):
         assert flatten(config)[key] == flatten(get_config("paper", "T2"))[key]
 
 
@@ -251,15 +249,25 @@ def test_check_key():
         check_key("joint")
 
 
-# --------------------------------------------------------------------------- identify
+# --------------------------------------------------------------------------- provenance
 
 @pytest.mark.parametrize("fin", list(FIN_TYPES))
-def test_identify(fin):
-    preset, found = identify(get_config("literal", fin))
+def test_guess_preset_and_fin(fin):
+    preset, found = guess_preset_and_fin(get_config("literal", fin))
     assert found == fin
     assert preset in PRESETS  # paper and literal may coincide while uncalibrated
-    assert identify(get_config("paper", fin))[0] == "paper"
+    assert guess_preset_and_fin(get_config("paper", fin))[0] == "paper"
 
 
-def test_identify_custom_joint():
-    assert identify(Config().with_overrides({"joint.k_soft": 1.23e-3}))[1] is None
+def test_guess_custom_joint():
+    assert guess_preset_and_fin(Config().with_overrides({"joint.k_soft": 1.23e-3}))[1] is None
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_fin_fields_are_the_fields_in_which_the_fin_types_differ(preset):
+    # FIN_FIELDS is declared; it must be exactly what diffing the fin configs finds.
+    flats = [flatten(get_config(preset, f)) for f in FIN_TYPES]
+    differing = tuple(k for k in flats[0]
+                      if any(type(f[k]) is not type(flats[0][k]) or f[k] != flats[0][k]
+                             for f in flats[1:]))
+    assert differing == FIN_FIELDS

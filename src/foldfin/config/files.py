@@ -1,4 +1,6 @@
-"""Reading and writing configurations as TOML, and parsing ``--set KEY=VALUE`` overrides.
+"""Configuration files: a Config from a preset plus a TOML file, the file of a Config, and
+``--set KEY=VALUE`` overrides. The TOML codec is :mod:`foldfin.formats.toml`; which fields a
+preset or fin type owns is :mod:`foldfin.config.provenance`.
 
 A configuration file holds an optional ``preset = "paper" | "literal"`` and
 ``fin = "T1" .. "T4"`` (the base, :func:`foldfin.config.presets.get_config`), then ``[section]``
@@ -26,29 +28,12 @@ from pathlib import Path
 from typing import Any
 
 from foldfin.config.params import Config
-from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
+from foldfin.config.provenance import DEFAULT_FIN, DEFAULT_PRESET, owned_values, preset_fields
+from foldfin.formats import toml
+from foldfin.formats.toml import read_toml
 
-DEFAULT_PRESET = "paper"
-DEFAULT_FIN = "T2"
-
-_BARE_KEY_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
-
-
-# --------------------------------------------------------------------------- reading
-
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """Parse the TOML file ``path``.
-
-    A syntax error raises ValueError "PATH: malformed TOML: ..."."""
-    path = Path(path)
-    data = path.read_bytes()  # OSError (missing file, ...) propagates unchanged
-    try:
-        return tomllib.loads(data.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: malformed TOML: not UTF-8 text ({exc.reason})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: malformed TOML: {exc}") from None
-
+# --------------------------------------------------------------------------- building
 
 def split_document(data: dict[str, Any], source: str = "config") -> tuple[
         str | None, str | None, dict[str, Any]]:
@@ -91,9 +76,9 @@ def build_config(path: str | Path | None = None, *, preset: str | None = None,
             raise ValueError(f"{path}: {exc}") from None
     pinned: dict[str, Any] = {}
     if path is not None and preset is not None:
-        pinned.update(_owned_values(get_config(use_preset, use_fin), preset_fields(use_fin)))
+        pinned.update(owned_values(get_config(use_preset, use_fin), preset_fields(use_fin)))
     if path is not None and fin is not None:
-        pinned.update(_owned_values(get_config(use_preset, use_fin), fin_fields(use_preset)))
+        pinned.update(owned_values(get_config(use_preset, use_fin), FIN_FIELDS))
     if pinned:
         config = config.with_overrides(pinned)
     return config, use_preset, use_fin
@@ -109,126 +94,15 @@ def load_toml(path: str | Path, *, preset: str | None = None, fin: str | None = 
     return build_config(path, preset=preset, fin=fin)[0]
 
 
-# --------------------------------------------------------------------------- preset identity
-
-def flatten(config: Config) -> dict[str, Any]:
-    """``{"section.field": value}`` of every field of ``config``."""
-    return {f"{section}.{key}": value for section, table in config.to_dict().items()
-            for key, value in table.items()}
-
-
-def _differing(configs: list[Config]) -> tuple[str, ...]:
-    flats = [flatten(c) for c in configs]
-    return tuple(k for k in flats[0] if any(_ne(f[k], flats[0][k]) for f in flats[1:]))
-
-
-def _ne(a: Any, b: Any) -> bool:
-    return type(a) is not type(b) or a != b
-
-
-def preset_fields(fin: str = DEFAULT_FIN) -> tuple[str, ...]:
-    """The ``section.field`` keys in which the presets differ (for fin type ``fin``)."""
-    return _differing([get_config(p, fin) for p in PRESETS])
-
-
-def fin_fields(preset: str = DEFAULT_PRESET) -> tuple[str, ...]:
-    """The ``section.field`` keys in which the fin types differ (for preset ``preset``)."""
-    return _differing([get_config(preset, f) for f in FIN_TYPES])
-
-
-def _owned_values(config: Config, keys: tuple[str, ...]) -> dict[str, Any]:
-    flat = flatten(config)
-    return {k: flat[k] for k in keys}
-
-
-def identify(config: Config) -> tuple[str | None, str | None]:
-    """Best guess of ``(preset, fin)`` that ``config`` was built from; None where no match.
-
-    The fin type is the one whose joint fields match ``config``'s; the preset the one whose
-    distinguishing fields match. Used only for labels (plot titles), never for physics.
-    """
-    flat = flatten(config)
-    fin = next((f for f in FIN_TYPES
-                if all(not _ne(flat[k], v) for k, v in
-                       _owned_values(get_config(DEFAULT_PRESET, f),
-                                     fin_fields(DEFAULT_PRESET)).items())), None)
-    preset = next((p for p in PRESETS
-                   if all(not _ne(flat[k], v) for k, v in
-                          _owned_values(get_config(p, fin or DEFAULT_FIN),
-                                        preset_fields(fin or DEFAULT_FIN)).items())), None)
-    return preset, fin
-
-
 # --------------------------------------------------------------------------- writing
-
-def toml_key(key: str) -> str:
-    """``key`` as a TOML key: bare when possible, else a quoted basic string."""
-    if key and all(ch in _BARE_KEY_CHARS for ch in key):
-        return key
-    return toml_string(key)
-
-
-def toml_string(text: str) -> str:
-    """``text`` as a TOML basic string."""
-    out = ['"']
-    for ch in text:
-        if ch == '"':
-            out.append('\\"')
-        elif ch == "\\":
-            out.append("\\\\")
-        elif ch == "\n":
-            out.append("\\n")
-        elif ch == "\t":
-            out.append("\\t")
-        elif ch == "\r":
-            out.append("\\r")
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04X}")
-        else:
-            out.append(ch)
-    out.append('"')
-    return "".join(out)
-
-
-def toml_value(value: Any) -> str:
-    """A str, bool, int or float as a TOML value; floats via ``repr`` (bitwise round trip)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        text = repr(value)
-        # repr never omits the integer part; make sure TOML sees a float, not an int.
-        if not any(ch in text for ch in ".eE"):
-            text += ".0"
-        return text
-    if isinstance(value, str):
-        return toml_string(value)
-    raise TypeError(f"cannot write {type(value).__name__} value {value!r} as TOML")
-
 
 def to_toml(config: Config, *, preset: str | None = None, fin: str | None = None,
             header: str | None = None) -> str:
-    """TOML text of every field of ``config`` (optionally naming its ``preset`` / ``fin``)."""
-    lines: list[str] = []
-    if header:
-        lines += [f"# {line}".rstrip() for line in header.splitlines()]
-        lines.append("")
-    if preset is not None:
-        lines.append(f"preset = {toml_string(preset)}")
-    if fin is not None:
-        lines.append(f"fin = {toml_string(fin)}")
-    for section, table in config.to_dict().items():
-        if lines:
-            lines.append("")
-        lines.append(f"[{toml_key(section)}]")
-        for key, value in table.items():
-            lines.append(f"{toml_key(key)} = {toml_value(value)}")
-    return "\n".join(lines) + "\n"
+    """TOML text of every field of ``config`` (optionally naming its ``preset`` / ``fin``).
+
+    ``header`` becomes the file's leading ``#`` comment lines."""
+    names = {k: v for k, v in (("preset", preset), ("fin", fin)) if v is not None}
+    return toml.dumps({**names, **config.to_dict()}, header=header)
 
 
 def dump_toml(config: Config, path: str | Path, *, preset: str | None = None,

@@ -25,6 +25,10 @@ FIN_TYPES: dict[str, FlexibleJoint] = {
 }
 """Joint of each fin type (Table I); T1..T4 have 1.1, 1.6, 2.3 and 3.7 mm wide rubber joints."""
 
+FIN_FIELDS = ("joint.k_soft", "joint.k_stiff", "joint.damping")
+"""The ``section.field`` keys a fin type owns: a fin type is a :class:`FlexibleJoint`, and its
+stiffnesses and damping (Table I) are the same under every preset."""
+
 PRESETS = ("paper", "literal")
 """Names accepted by :func:`get_config`."""
 

@@ -53,8 +53,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import dump_toml, flatten
+from foldfin.config.files import dump_toml
 from foldfin.config.params import Config
+from foldfin.config.provenance import flatten
 from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
 from foldfin.identification.body import DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData

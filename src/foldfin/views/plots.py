@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from foldfin.config.files import identify
+from foldfin.config.provenance import guess_preset_and_fin
 
 DPI = 120
 
@@ -44,7 +44,7 @@ def _title(result: Any, mean_speed: float | None, preset: str | None,
     parts = []
     if config is not None and (preset is None or fin is None):
 
-        guess_preset, guess_fin = identify(config)
+        guess_preset, guess_fin = guess_preset_and_fin(config)
         preset = preset or guess_preset or "custom"
         fin = fin or guess_fin or "custom"
     if preset:
