@@ -17,8 +17,6 @@ the nRMSE once it is removed, in a table of its own.
 
 from __future__ import annotations
 
-import base64
-import html
 import io
 import math
 from collections.abc import Sequence
@@ -28,13 +26,14 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.identification.bench import table_markdown
 from foldfin.identification.body import drop_position
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
 from foldfin.metrics import nrmse
 
-__all__ = ["Comparison", "compare", "render_html", "render_markdown", "write_report"]
+__all__ = ["Comparison", "build_report", "compare", "write_report"]
 
 TABLE_III_ROWS = ("v_x", "theta_R", "theta_L", "gamma_R1", "gamma_R2", "gamma_L1", "gamma_L2")
 PAPER_TABLE_III = {
@@ -156,90 +155,6 @@ def compare(setup: Any, sim: Any, info: dict[str, Any]) -> Comparison:
                         "model_turning_radius_m": m.get("turning_radius_m"),
                         "model_steady_from_s": m.get("steady_from_s")})
     return comp
-
-
-# --------------------------------------------------------------------------- building blocks
-
-@dataclass
-class _Doc:
-    blocks: list[tuple] = field(default_factory=list)
-    images: dict[str, bytes] = field(default_factory=dict)
-
-    def h(self, level: int, text: str) -> None:
-        self.blocks.append(("h", level, text))
-
-    def p(self, text: str) -> None:
-        self.blocks.append(("p", text))
-
-    def ul(self, items: Sequence[str]) -> None:
-        if items:
-            self.blocks.append(("ul", list(items)))
-
-    def table(self, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
-        self.blocks.append(("table", list(header), [list(r) for r in rows]))
-
-    def img(self, name: str, png: bytes, caption: str) -> None:
-        self.images[name] = png
-        self.blocks.append(("img", name, caption))
-
-
-def render_markdown(doc: _Doc, figure_dir: str = "figures") -> str:
-    out: list[str] = []
-    for b in doc.blocks:
-        if b[0] == "h":
-            out += ["#" * b[1] + " " + b[2], ""]
-        elif b[0] == "p":
-            out += [b[1], ""]
-        elif b[0] == "ul":
-            out += [f"* {item}" for item in b[1]] + [""]
-        elif b[0] == "table":
-            header, rows = b[1], b[2]
-            out.append("| " + " | ".join(header) + " |")
-            out.append("|" + "---|" * len(header))
-            out += ["| " + " | ".join(r) + " |" for r in rows]
-            out.append("")
-        elif b[0] == "img":
-            out += [f"![{b[2]}]({figure_dir}/{b[1]})", "", f"*{b[2]}*", ""]
-    return "\n".join(out).rstrip() + "\n"
-
-
-_CSS = """body{font-family:system-ui,-apple-system,Segoe UI,sans-serif;max-width:1100px;margin:2em
-auto;padding:0 1em;color:#222;line-height:1.45}table{border-collapse:collapse;margin:.6em 0 1.2em}
-td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f3f3f3}
-td:first-child,th:first-child{text-align:left}img{max-width:100%}figure{margin:1em 0}
-figcaption{font-style:italic;color:#555}code{background:#f5f5f5;padding:0 .2em}
-li.warn{color:#9a4b00}"""
-
-
-def _inline(text: str) -> str:
-    """Escape, then render `code` spans."""
-    parts = html.escape(text).split("`")
-    return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
-
-
-def render_html(doc: _Doc, title: str) -> str:
-    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"]
-    for b in doc.blocks:
-        if b[0] == "h":
-            out.append(f"<h{b[1]}>{_inline(b[2])}</h{b[1]}>")
-        elif b[0] == "p":
-            out.append(f"<p>{_inline(b[1])}</p>")
-        elif b[0] == "ul":
-            items = "".join(f'<li{" class=warn" if "not identifiable" in i or "collinear" in i or "ill-conditioned" in i else ""}>{_inline(i)}</li>' for i in b[1])  # noqa: E501
-            out.append(f"<ul>{items}</ul>")
-        elif b[0] == "table":
-            head = "".join(f"<th>{_inline(c)}</th>" for c in b[1])
-            rows = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>"
-                           for r in b[2])
-            out.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-        elif b[0] == "img":
-            data = base64.b64encode(doc.images[b[1]]).decode("ascii")
-            out.append(f'<figure><img alt="{html.escape(b[2])}" '
-                       f'src="data:image/png;base64,{data}"><figcaption>{_inline(b[2])}'
-                       "</figcaption></figure>")
-    out.append("</body></html>")
-    return "\n".join(out) + "\n"
 
 
 # --------------------------------------------------------------------------- formatting
@@ -392,11 +307,19 @@ def _nearest(comps: Sequence[Comparison], straight: bool, f: float) -> Compariso
     return min(pool, key=lambda c: abs(c.experiment.frequency - f))
 
 
-def build_report(result: IdentificationResult) -> _Doc:
-    """The report of ``result`` as blocks (render with :func:`render_markdown` or
-    :func:`render_html`)."""
+_WARNING_WORDS = ("not identifiable", "collinear", "ill-conditioned")
 
-    doc = _Doc()
+
+def _is_warning(item: str) -> bool:
+    """An identifiability warning (shown as one in the HTML)."""
+    return any(word in item for word in _WARNING_WORDS)
+
+
+def build_report(result: IdentificationResult) -> Document:
+    """The report of ``result`` as a :class:`~foldfin.formats.document.Document`; figures
+    carry their PNG bytes under ``figures/``."""
+
+    doc = Document()
     spec = result.spec
     doc.h(1, spec.title)
     doc.p(f"Fit file `{spec.path.name}`; base configuration: {spec.base_label}. "
@@ -429,7 +352,7 @@ def build_report(result: IdentificationResult) -> _Doc:
                     row += [_g(tv, 6), _pct(e.value / tv - 1),
                             "yes" if e.ci[0] <= tv <= e.ci[1] else "**no**"]
             rows.append(row)
-        doc.table(header, rows)
+        doc.table(header, rows, verdicts="truth inside")
         names = [next(e.label for e in st.estimates if e.name == n) for n in st.free]
         if len(names) > 1:
             doc.p("Correlations of the estimates:")
@@ -442,7 +365,7 @@ def build_report(result: IdentificationResult) -> _Doc:
               + ", ".join(f"{n} {100 * v:.2g} %" for n, v in ident.relative_se.items()) + ".")
         if st.warnings:
             doc.p("Warnings:")
-            doc.ul(st.warnings)
+            doc.ul(st.warnings, flag=_is_warning)
         else:
             doc.p("No identifiability warnings: every free parameter is determined by the data.")
         groups = [[g, str(int(v["n"])), _g(v["rms"], 3), _g(v["sigma"], 3),
@@ -465,7 +388,7 @@ def build_report(result: IdentificationResult) -> _Doc:
                 doc.table([c.strip() for c in rows[0]], [[c.strip() for c in r]
                                                           for r in rows[1:]])
             notes = [r[2:] for r in line.splitlines() if r.startswith("* ")]
-            doc.ul(notes)
+            doc.ul(notes, flag=_is_warning)
         if result.bench_row is not None and "bench" in result.applied:
             doc.p(f"Fin `{result.bench_row.fin}` sets the joint of the swimming model: "
                   + ", ".join(f"`{k}` = {_g(v, 5)}" for k, v in result.applied["bench"].items())
@@ -484,7 +407,7 @@ def build_report(result: IdentificationResult) -> _Doc:
                     rows.append([r.fin, key, _g(val, 5), _g(se, 3), _g(t, 5), _pct(val / t - 1),
                                  "yes" if abs(val - t) <= 1.96 * se else "**no**"])
             doc.table(["fin", "quantity", "estimate", "std. error", "truth", "error",
-                       "truth within 1.96 se"], rows)
+                       "truth within 1.96 se"], rows, verdicts="truth within 1.96 se")
     doc.h(2, "Body coefficients")
     if result.drop_fit is not None:
         d = result.drop_fit
@@ -499,7 +422,8 @@ def build_report(result: IdentificationResult) -> _Doc:
                   f"{'inside' if d.ci95[0] <= tv <= d.ci95[1] else 'outside'} the interval.")
         png = _drop_figure(result)
         if png:
-            doc.img("drop_test.png", png, "Drop test: measured position and the fitted model")
+            caption = "Drop test: measured position and the fitted model"
+            doc.figure("figures/drop_test.png", caption, png=png, caption=caption)
     s = result.spheroid
     cfg = result.config.body_hydro
     doc.p(f"Added masses from a prolate spheroid a = {s.a:g} m, b = {s.b:g} m (a/b = "
@@ -547,7 +471,8 @@ def build_report(result: IdentificationResult) -> _Doc:
                     f"{PAPER_STEADY_ERRORS[k]} %"] for k, v in errs.items()])
         png = _steady_figure(comps)
         if png:
-            doc.img("steady_state.png", png, "Steady speed and turning radius against frequency")
+            caption = "Steady speed and turning radius against frequency"
+            doc.figure("figures/steady_state.png", caption, png=png, caption=caption)
         doc.h(2, "nRMSE (Table III)")
         f_rep = float(spec.report.get("frequency_hz", 0.75))
         cols = [("straight", _nearest(comps, True, f_rep)),
@@ -583,11 +508,11 @@ def build_report(result: IdentificationResult) -> _Doc:
                   f"; clock offsets (record time of the drive start): "
                   + ", ".join(f"{k} {v:.4f} s" for k, v in c.offsets.items()) + ".")
             name = f"{c.experiment.name}.png".replace(" ", "_")
-            doc.img(name, _experiment_figure(c), f"{c.experiment.label()}: measured and "
-                    "simulated channels")
+            caption = f"{c.experiment.label()}: measured and simulated channels"
+            doc.figure(f"figures/{name}", caption, png=_experiment_figure(c), caption=caption)
     if result.warnings:
         doc.h(2, "All warnings")
-        doc.ul(result.warnings)
+        doc.ul(result.warnings, flag=_is_warning)
     return doc
 
 
@@ -595,12 +520,11 @@ def write_report(result: IdentificationResult, out: str | Path) -> list[Path]:
     """Write ``report.md`` (figures in ``figures/``) and a self-contained ``report.html``."""
     out = Path(out)
     doc = build_report(result)
-    fig_dir = out / "figures"
-    fig_dir.mkdir(parents=True, exist_ok=True)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
     written = []
-    for name, png in doc.images.items():
-        (fig_dir / name).write_bytes(png)
-        written.append(fig_dir / name)
-    (out / "report.md").write_text(render_markdown(doc), encoding="utf-8")
-    (out / "report.html").write_text(render_html(doc, result.spec.title), encoding="utf-8")
+    for src, png in doc.images().items():
+        (out / src).write_bytes(png)
+        written.append(out / src)
+    (out / "report.md").write_text(to_markdown(doc.blocks), encoding="utf-8")
+    (out / "report.html").write_text(to_html(doc.blocks, result.spec.title), encoding="utf-8")
     return written + [out / "report.md", out / "report.html"]
