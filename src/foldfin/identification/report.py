@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from foldfin import paper_values as pv
+from foldfin.config.params import BodyHydro
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.identification.bench import table_markdown
 from foldfin.identification.body import drop_position
@@ -35,13 +37,14 @@ from foldfin.metrics import nrmse
 
 __all__ = ["Comparison", "build_report", "compare", "write_report"]
 
-TABLE_III_ROWS = ("v_x", "theta_R", "theta_L", "gamma_R1", "gamma_R2", "gamma_L1", "gamma_L2")
-PAPER_TABLE_III = {
-    "straight": (0.0039, 0.0068, 0.0076, 0.0294, 0.0301, 0.0221, 0.0298),
-    "turning": (0.0044, 0.0097, 0.0939, 0.0314, 0.0342, 0.0419, 0.0330),
-}
-PAPER_STEADY_ERRORS = {"straight speed": 8.9, "turning speed": 15.8, "turning radius": 9.5}
-"""The paper's mean steady-state relative errors, % (Sec. 5.3)."""
+TABLE_III_ROWS = tuple(channel for channel, _, _ in pv.TABLE_III)
+"""The channels of Table III, in the paper's order."""
+_PAPER_NRMSE = {"straight": {channel: s for channel, s, _ in pv.TABLE_III},
+                "turning": {channel: t for channel, _, t in pv.TABLE_III}}
+_STEADY_ERRORS = {"straight speed": "rel_error_straight_speed",
+                  "turning speed": "rel_error_turning_speed",
+                  "turning radius": "rel_error_turning_radius"}
+"""Each mean steady-state relative error of the report -> its key in :mod:`foldfin.paper_values`."""
 
 
 @dataclass
@@ -426,13 +429,15 @@ def build_report(result: IdentificationResult) -> Document:
             doc.figure("figures/drop_test.png", caption, png=png, caption=caption)
     s = result.spheroid
     cfg = result.config.body_hydro
+    table2 = BodyHydro()  # the values Table II prints are the defaults
     doc.p(f"Added masses from a prolate spheroid a = {s.a:g} m, b = {s.b:g} m (a/b = "
           f"{s.a / s.b:.3g}; Lamb's k1 = {s.k1:.4f}, k2 = {s.k2:.4f}, k' = {s.k_rot:.4f}; "
           f"displaced mass {s.displaced_mass:.4g} kg). The model uses the "
           f"{'spheroid' if spec.added_mass == 'spheroid' else 'configuration'}'s values.")
     doc.table(["", "m_x (kg)", "m_y (kg)", "J_z (kg m²)"],
               [["spheroid (Lamb)", _g(s.m_x), _g(s.m_y), _g(s.j_z)],
-               ["Table II", "0.0749", "0.9145", "0.0036"],
+               ["Table II", _g(table2.added_mass_x), _g(table2.added_mass_y),
+                _g(table2.added_inertia_z)],
                ["used", _g(cfg.added_mass_x), _g(cfg.added_mass_y),
                 _g(cfg.added_inertia_z)]])
 
@@ -448,8 +453,7 @@ def build_report(result: IdentificationResult) -> Document:
               "estimator over the same whole steady cycles (circle fit; speed R|Ω|, straight: "
               "slope along the track).")
         rows = []
-        errs: dict[str, list[float]] = {"straight speed": [], "turning speed": [],
-                                        "turning radius": []}
+        errs: dict[str, list[float]] = {k: [] for k in _STEADY_ERRORS}
         for c in comps:
             st = c.steady
             if "speed_measured" not in st:
@@ -468,7 +472,7 @@ def build_report(result: IdentificationResult) -> Document:
                    "R model", "error"], rows)
         doc.table(["mean relative error", "this fit", "paper (Sec. 5.3)"],
                   [[k, f"{100 * float(np.mean(v)):.2f} %" if v else "—",
-                    f"{PAPER_STEADY_ERRORS[k]} %"] for k, v in errs.items()])
+                    pv.get(_STEADY_ERRORS[k]).text] for k, v in errs.items()])
         png = _steady_figure(comps)
         if png:
             caption = "Steady speed and turning radius against frequency"
@@ -482,9 +486,9 @@ def build_report(result: IdentificationResult) -> Document:
             header = ["Δ"] + [f"{n} ({c.experiment.frequency:g} Hz)" for n, c in cols] \
                 + [f"paper {n}" for n, _ in cols]
             rows = []
-            for k, ch in enumerate(TABLE_III_ROWS):
+            for ch in TABLE_III_ROWS:
                 rows.append([f"Δ{ch}"] + [_g(c.nrmse.get(ch), 3) for _, c in cols]
-                            + [str(PAPER_TABLE_III[n][k]) for n, _ in cols])
+                            + [str(_PAPER_NRMSE[n][ch]) for n, _ in cols])
             doc.table(header, rows)
         doc.p("Every experiment (Eq. 18 over the record from the drive start; panel angles "
               "normalised by their mean absolute value, and with the IMU bias left in):")
