@@ -508,3 +508,17 @@ def test_metrics_fields_dict_and_units():
     d = failed.to_dict()
     assert d["mean_speed_m_s"] is None and d["status"] == "failed"
     json.dumps(d, allow_nan=False)
+
+
+def test_metrics_to_dict_is_exact_and_strict_json():
+    # numpy scalars become the Python values they hold, bit for bit; NaN and inf become None
+    m = analyse(synthetic(Config()))
+    values = {f.name: getattr(m, f.name) for f in dataclasses.fields(Metrics)}
+    values.update(mean_speed_m_s=np.float64(0.1 + 0.2), input_power_w=np.float32(0.1),
+                  efficiency=math.inf, strouhal=np.float64(math.nan), n_cycles=np.int64(4))
+    d = Metrics(**values).to_dict()
+    assert type(d["mean_speed_m_s"]) is float and d["mean_speed_m_s"].hex() == (0.1 + 0.2).hex()
+    assert d["input_power_w"] == float(np.float32(0.1))
+    assert d["efficiency"] is None and d["strouhal"] is None
+    assert type(d["n_cycles"]) is int and d["n_cycles"] == 4
+    json.dumps(d, allow_nan=False)

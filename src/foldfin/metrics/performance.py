@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.formats.jsonable import jsonable
 from foldfin.metrics.signals import (
     EDGE_TOL,
     NotSteadyError,
@@ -130,15 +131,7 @@ class Metrics:
 
     def to_dict(self) -> dict[str, Any]:
         """Field -> value with plain Python types; NaN and infinities become ``None``."""
-        out: dict[str, Any] = {}
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, (float, np.floating)):
-                value = float(value) if math.isfinite(value) else None
-            elif isinstance(value, np.integer):
-                value = int(value)
-            out[f.name] = value
-        return out
+        return {f.name: jsonable(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
 _FLOAT_FIELDS = tuple(name for name in METRIC_UNITS if name != "n_cycles")

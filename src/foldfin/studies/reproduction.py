@@ -15,7 +15,6 @@ Runs are shared between figures: the T2 frequency sweeps serve Figs. 10-12 and 1
 from __future__ import annotations
 
 import json
-import math
 import platform
 import sys
 import time
@@ -28,7 +27,8 @@ import numpy as np
 import pandas as pd
 
 from foldfin import __version__
-from foldfin.config.files import to_toml
+from foldfin.config.files import dump_toml
+from foldfin.formats.jsonable import jsonable
 from foldfin.studies import report
 from foldfin.studies.compare import Comparison, compare
 from foldfin.studies.figures import FIGURES, render_all
@@ -85,11 +85,10 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
         _write_csv(tables[table_id], out / "data" / f"{TABLE_STEMS[table_id]}.csv")
     _write_csv(study.runs, out / "runs.csv")
     _write_csv(pd.DataFrame([c.to_row() for c in comparisons]), out / "comparison.csv")
-    (out / "config.toml").write_text(to_toml(
-        study.base, preset=preset, fin=plan.main_fin,
-        header=(f"foldfin {__version__}: base configuration of `foldfin reproduce` "
-                f"(preset {preset}, fin {plan.main_fin}); each run overrides drive.mode, "
-                "drive.frequency, drive.eps_t, drive.eps_p and the fin type")), encoding="utf-8")
+    dump_toml(study.base, out / "config.toml", preset=preset, fin=plan.main_fin,
+              header=(f"foldfin {__version__}: base configuration of `foldfin reproduce` "
+                      f"(preset {preset}, fin {plan.main_fin}); each run overrides drive.mode, "
+                      "drive.frequency, drive.eps_t, drive.eps_p and the fin type"))
 
     manifest = {
         "foldfin_version": __version__, "created": datetime.now(UTC).isoformat(
@@ -106,8 +105,8 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
                          manifest=manifest, stems=stems)
     study.timings["total_s"] = time.perf_counter() - start
     manifest["timings_s"] = {k: round(v, 3) for k, v in study.timings.items()}
-    (out / "manifest.json").write_text(json.dumps(_json_safe(manifest), indent=2) + "\n",
-                                       encoding="utf-8")
+    written = jsonable({k: v for k, v in manifest.items() if k != "study"})
+    (out / "manifest.json").write_text(json.dumps(written, indent=2) + "\n", encoding="utf-8")
     manifest["study"] = study
     return manifest
 
@@ -135,16 +134,3 @@ def figure_context(study: Study, comparisons: Sequence[Comparison]) -> dict[str,
 def _write_csv(frame: pd.DataFrame, path: Path) -> None:
     frame.to_csv(path, index=False, float_format="%.10g")
 
-
-def _json_safe(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items() if k != "study"}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
