@@ -17,7 +17,7 @@ from foldfin.config.files import (
     parse_value,
     to_toml,
 )
-from foldfin.config.params import Config
+from foldfin.config.params import FIELD_TYPES, Config, coerce
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten, guess_preset_and_fin, preset_fields
 from foldfin.formats.toml import toml_key, toml_string, toml_value
@@ -271,3 +271,13 @@ def test_fin_fields_are_the_fields_in_which_the_fin_types_differ(preset):
                       if any(type(f[k]) is not type(flats[0][k]) or f[k] != flats[0][k]
                              for f in flats[1:]))
     assert differing == FIN_FIELDS
+
+
+def test_coerce_is_the_one_int_float_rule():
+    assert FIELD_TYPES["body.mass"] == "float" and FIELD_TYPES["solver.max_steps"] == "int"
+    assert type(coerce("body.mass", 1)) is float
+    assert coerce("body.mass", True) is True  # a bool is not a number here
+    assert type(coerce("solver.max_steps", 7.0)) is int
+    assert coerce("solver.max_steps", 7.5) == 7.5  # left for validation to refuse
+    assert math.isnan(coerce("solver.max_steps", math.nan))
+    assert coerce("drive.mode", 1) == 1 and coerce("no.such", 1) == 1

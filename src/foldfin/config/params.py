@@ -461,8 +461,7 @@ class Config:
             for key in values:
                 if key not in names:
                     raise ValueError(f"unknown key {section}.{key}; known: {', '.join(names)}")
-            coerced = {k: _coerce(type(current).__name__, k, names[k].type, v)
-                       for k, v in values.items()}
+            coerced = {k: coerce(f"{section}.{k}", v) for k, v in values.items()}
             changes[section] = dataclasses.replace(current, **coerced)
         return dataclasses.replace(self, **changes)
 
@@ -477,8 +476,18 @@ class Config:
         return self.replace_nested(nested)
 
 
-def _coerce(owner: str, name: str, type_name: str, value: Any) -> Any:
-    """Accept ints where floats are expected; refuse other type mismatches."""
+FIELD_TYPES: dict[str, str] = {
+    f"{s.name}.{f.name}": str(f.type) for s in dataclasses.fields(Config)
+    for f in dataclasses.fields(s.default_factory)}  # type: ignore[arg-type]
+"""``section.field`` -> the type name of that field of :class:`Config` (``"float"``,
+``"int"``, ``"str"``, ...)."""
+
+
+def coerce(key: str, value: Any) -> Any:
+    """``value`` as field ``key`` (``section.field``) takes it: an int (not a bool) for a float
+    field becomes a float, an integral float for an int field an int; anything else, and any
+    value of an unknown key, is returned unchanged (validation then names a mismatch)."""
+    type_name = FIELD_TYPES.get(key)
     if type_name == "float" and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
     if type_name == "int" and isinstance(value, float) and value.is_integer():

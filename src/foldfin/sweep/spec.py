@@ -33,11 +33,9 @@ the point's own overrides.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import itertools
 import json
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -45,8 +43,9 @@ from pathlib import Path
 from typing import Any
 
 from foldfin.config.files import check_key
-from foldfin.config.params import Config
+from foldfin.config.params import FIELD_TYPES, Config, coerce
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.provenance import flatten
 from foldfin.formats import toml
 from foldfin.formats.toml import read_toml
 from foldfin.simulation import check_duration
@@ -250,8 +249,8 @@ class Sweep:
         value = _plain(value)
         if key in PSEUDO_KEYS:
             return self._pseudo(key, value, where)
-        value = _normalise(key, value)
-        if _FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
+        value = coerce(key, value)
+        if FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
                                                or not isinstance(value, int)):
             raise self._error(f"{where}{key} = {_show(value)}: expected an integer")
         try:
@@ -349,7 +348,7 @@ class Sweep:
                 check_duration(config)
             except ValueError as exc:
                 raise self._error(f"{where}: {exc}") from None
-            flat = _flatten_config(config)
+            flat = flatten(config)
             values = {k: (preset if k == "preset" else fin if k == "fin" else flat[k])
                       for k in self.keys}
             point = Point(index, values, preset, fin, overrides)
@@ -372,36 +371,11 @@ def _base_config(preset: str, fin: str) -> Config:
     return _BASES[(preset, fin)]
 
 
-def _field_types() -> dict[str, str]:
-    config = Config()
-    return {f"{s.name}.{f.name}": str(f.type) for s in dataclasses.fields(config)
-            for f in dataclasses.fields(getattr(config, s.name))}
-
-
-_FIELD_TYPES = _field_types()
-
-
 def _plain(value: Any) -> Any:
     """numpy scalars as Python scalars."""
     if type(value).__module__ == "numpy" and hasattr(value, "item"):
         return value.item()
     return value
-
-
-def _normalise(key: str, value: Any) -> Any:
-    """An int for a float field as float, an integral float for an int field as int."""
-    kind = _FIELD_TYPES.get(key)
-    if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
-        return float(value)
-    if kind == "int" and isinstance(value, float) and math.isfinite(value) \
-            and value.is_integer():
-        return int(value)
-    return value
-
-
-def _flatten_config(config: Config) -> dict[str, Any]:
-    return {f"{section}.{key}": value for section, table in config.to_dict().items()
-            for key, value in table.items()}
 
 
 def _show(value: Any) -> str:
