@@ -33,20 +33,21 @@ the point's own overrides.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import itertools
 import json
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import check_key, read_toml, toml_key, toml_string, toml_value
-from foldfin.config.params import Config
+from foldfin.config.files import check_key
+from foldfin.config.params import FIELD_TYPES, Config, coerce
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.config.provenance import flatten
+from foldfin.formats import toml
+from foldfin.formats.toml import read_toml
 from foldfin.simulation import check_duration
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
@@ -210,21 +211,7 @@ class Sweep:
 
     def to_toml(self) -> str:
         """TOML text of :meth:`to_dict` (floats via ``repr``: a bitwise round trip)."""
-        lines = [f"name = {toml_string(self.name)}"]
-        if self.description:
-            lines.append(f"description = {toml_string(self.description)}")
-        lines += [f"preset = {toml_string(self.preset)}", f"fin = {toml_string(self.fin)}",
-                  "", "[fixed]"]
-        lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in self.fixed.items()]
-        if self.grid is not None:
-            lines += ["", "[grid]"]
-            lines += [f"{toml_key(k)} = [{', '.join(toml_value(x) for x in v)}]"
-                      for k, v in self.grid.items()]
-        else:
-            for point in self._points_in or ():
-                lines += ["", "[[points]]"]
-                lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in point.items()]
-        return "\n".join(lines) + "\n"
+        return toml.dumps(self.to_dict())
 
     @cached_property
     def definition_hash(self) -> str:
@@ -262,8 +249,8 @@ class Sweep:
         value = _plain(value)
         if key in PSEUDO_KEYS:
             return self._pseudo(key, value, where)
-        value = _normalise(key, value)
-        if _FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
+        value = coerce(key, value)
+        if FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
                                                or not isinstance(value, int)):
             raise self._error(f"{where}{key} = {_show(value)}: expected an integer")
         try:
@@ -361,7 +348,7 @@ class Sweep:
                 check_duration(config)
             except ValueError as exc:
                 raise self._error(f"{where}: {exc}") from None
-            flat = _flatten_config(config)
+            flat = flatten(config)
             values = {k: (preset if k == "preset" else fin if k == "fin" else flat[k])
                       for k in self.keys}
             point = Point(index, values, preset, fin, overrides)
@@ -384,36 +371,11 @@ def _base_config(preset: str, fin: str) -> Config:
     return _BASES[(preset, fin)]
 
 
-def _field_types() -> dict[str, str]:
-    config = Config()
-    return {f"{s.name}.{f.name}": str(f.type) for s in dataclasses.fields(config)
-            for f in dataclasses.fields(getattr(config, s.name))}
-
-
-_FIELD_TYPES = _field_types()
-
-
 def _plain(value: Any) -> Any:
     """numpy scalars as Python scalars."""
     if type(value).__module__ == "numpy" and hasattr(value, "item"):
         return value.item()
     return value
-
-
-def _normalise(key: str, value: Any) -> Any:
-    """An int for a float field as float, an integral float for an int field as int."""
-    kind = _FIELD_TYPES.get(key)
-    if kind == "float" and isinstance(value, int) and not isinstance(value, bool):
-        return float(value)
-    if kind == "int" and isinstance(value, float) and math.isfinite(value) \
-            and value.is_integer():
-        return int(value)
-    return value
-
-
-def _flatten_config(config: Config) -> dict[str, Any]:
-    return {f"{section}.{key}": value for section, table in config.to_dict().items()
-            for key, value in table.items()}
 
 
 def _show(value: Any) -> str:
