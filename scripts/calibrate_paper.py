@@ -29,6 +29,7 @@ from scipy.optimize import differential_evolution
 
 from foldfin import analyse, simulate
 from foldfin.config.presets import calibration, literal
+from foldfin.formats.toml import dumps
 
 TARGET_SPEED = 0.231  # m/s at 0.75 Hz, T2 (Sec. 5.1)
 RADIUS_BAND = (0.25, 0.33)  # m (Table IV)
@@ -102,23 +103,15 @@ def stage2_loss(x, base):
 
 
 def write_calibration(path, values, report):
-    lines = ["# Written by scripts/calibrate_paper.py -- rerun it to regenerate.",
-             "# Overrides of the literal preset that make the 'paper' preset.", ""]
+    """Write the calibration file: ``[values.<section>]`` overrides and a ``[report]``."""
     sections: dict[str, dict] = {}
     for key, value in values.items():
         sec, _, name = key.partition(".")
         sections.setdefault(sec, {})[name] = value if isinstance(value, str) else float(value)
-    for sec, table in sections.items():
-        lines.append(f"[values.{sec}]")
-        for name, value in table.items():
-            lines.append(f"{name} = {value!r}" if not isinstance(value, str)
-                         else f'{name} = "{value}"')
-        lines.append("")
-    lines.append("[report]")
-    for key, value in report.items():
-        value = value if isinstance(value, str) else float(value)
-        lines.append(f"{key} = {value!r}" if not isinstance(value, str) else f'{key} = "{value}"')
-    path.write_text("\n".join(lines) + "\n")
+    report = {k: v if isinstance(v, str) else float(v) for k, v in report.items()}
+    path.write_text(dumps({"values": sections, "report": report}, header=(
+        "Written by scripts/calibrate_paper.py -- rerun it to regenerate.\n"
+        "Overrides of the literal preset that make the 'paper' preset.")))
 
 
 def main():

@@ -281,3 +281,15 @@ def test_coerce_is_the_one_int_float_rule():
     assert coerce("solver.max_steps", 7.5) == 7.5  # left for validation to refuse
     assert math.isnan(coerce("solver.max_steps", math.nan))
     assert coerce("drive.mode", 1) == 1 and coerce("no.such", 1) == 1
+
+
+def test_the_calibration_files_report_is_flat_and_matches_the_model():
+    # The report's keys hold dots ("speed_0.75Hz_m_s"); written unquoted they were read as
+    # nested tables. The speed it reports at 0.75 Hz is the golden paper-preset speed.
+    import tomllib
+    from importlib import resources
+
+    text = (resources.files("foldfin.data") / "paper_calibration.toml").read_text()
+    report = tomllib.loads(text)["report"]
+    assert not any(isinstance(v, dict) for v in report.values())
+    assert report["speed_0.75Hz_m_s"] == 0.18706843394649375
