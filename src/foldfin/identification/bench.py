@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import FinPanel
+from foldfin.formats.document import Block, Document, to_markdown
 from foldfin.identification.records import Record, RecordError, load_records
 
 __all__ = [
@@ -37,6 +38,7 @@ __all__ = [
     "fit_line",
     "fit_stiffness",
     "table_csv",
+    "table_blocks",
     "table_markdown",
 ]
 
@@ -461,27 +463,33 @@ def _pm(value: float, se: float, scale: float) -> str:
     return f"{value / scale:.3f} ± {se / scale:.3f}"
 
 
-def table_markdown(rows: Sequence[BenchRow]) -> str:
-    """Table I as Markdown (values ± one standard error), then the damping diagnostics."""
-    lines = ["| Fin type | k_f (10⁻³ N m/rad) | k_b (10⁻³ N m/rad) | b_f (10⁻⁶ N m s/rad) |",
-             "|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r.fin} | {_pm(r.k_soft, r.k_soft_se, 1e-3)} | "
-                     f"{_pm(r.k_stiff, r.k_stiff_se, 1e-3)} | "
-                     f"{_pm(r.damping, r.damping_se, 1e-6)} |")
-    lines += ["", "| Fin type | δ (per cycle) | spread of δ | ζ | f_n (Hz) | J_p (kg m²) | "
-              "b_f paper approx. (10⁻⁶) | approx. bias |", "|---|---|---|---|---|---|---|---|"]
+def table_blocks(rows: Sequence[BenchRow]) -> list[Block]:
+    """Table I (values ± one standard error), the damping diagnostics and the notes, as
+    document blocks (:mod:`foldfin.formats.document`)."""
+    doc = Document()
+    doc.table(["Fin type", "k_f (10⁻³ N m/rad)", "k_b (10⁻³ N m/rad)", "b_f (10⁻⁶ N m s/rad)"],
+              [[r.fin, _pm(r.k_soft, r.k_soft_se, 1e-3), _pm(r.k_stiff, r.k_stiff_se, 1e-3),
+                _pm(r.damping, r.damping_se, 1e-6)] for r in rows])
+    diagnostics = []
     for r in rows:
         if not math.isfinite(r.delta):
-            lines.append(f"| {r.fin} | — | — | — | — | {r.inertia:.3g} | — | — |")
+            diagnostics.append([r.fin, "—", "—", "—", "—", f"{r.inertia:.3g}", "—", "—"])
             continue
-        lines.append(f"| {r.fin} | {r.delta:.4f} | {r.delta_spread:.4f} | {r.zeta:.4f} | "
-                     f"{r.natural_frequency_hz:.3f} | {r.inertia:.3g} | "
-                     f"{r.damping_paper / 1e-6:.3f} | {100 * r.approximation_bias:+.2f} % |")
-    notes = [f"* {r.fin}: {note}" for r in rows for note in r.notes]
+        diagnostics.append([r.fin, f"{r.delta:.4f}", f"{r.delta_spread:.4f}", f"{r.zeta:.4f}",
+                            f"{r.natural_frequency_hz:.3f}", f"{r.inertia:.3g}",
+                            f"{r.damping_paper / 1e-6:.3f}",
+                            f"{100 * r.approximation_bias:+.2f} %"])
+    doc.table(["Fin type", "δ (per cycle)", "spread of δ", "ζ", "f_n (Hz)", "J_p (kg m²)",
+               "b_f paper approx. (10⁻⁶)", "approx. bias"], diagnostics)
+    notes = [f"{r.fin}: {note}" for r in rows for note in r.notes]
     if notes:
-        lines += [""] + notes
-    return "\n".join(lines) + "\n"
+        doc.ul(notes)
+    return doc.blocks
+
+
+def table_markdown(rows: Sequence[BenchRow]) -> str:
+    """Table I as Markdown (values ± one standard error), then the damping diagnostics."""
+    return to_markdown(table_blocks(rows))
 
 
 def table_csv(rows: Sequence[BenchRow]) -> str:

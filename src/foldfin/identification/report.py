@@ -29,7 +29,7 @@ import numpy as np
 from foldfin import paper_values as pv
 from foldfin.config.params import BodyHydro
 from foldfin.formats.document import Document, to_html, to_markdown
-from foldfin.identification.bench import table_markdown
+from foldfin.identification.bench import table_blocks
 from foldfin.identification.body import drop_position
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
@@ -384,14 +384,11 @@ def build_report(result: IdentificationResult) -> Document:
         doc.p("Stiffness: one least-squares line per side of the joint; damping: logarithmic "
               "decrement of the free decay, exact relation δ = 2πζ/√(1-ζ²), "
               "b_f = 2ζ√(k_f J_p). Values ± one standard error.")
-        for line in table_markdown(result.bench_rows).strip().split("\n\n"):
-            rows = [r.strip("|").split("|") for r in line.splitlines()
-                    if not r.startswith("|---") and r.startswith("|")]
-            if rows:
-                doc.table([c.strip() for c in rows[0]], [[c.strip() for c in r]
-                                                          for r in rows[1:]])
-            notes = [r[2:] for r in line.splitlines() if r.startswith("* ")]
-            doc.ul(notes, flag=_is_warning)
+        for block in table_blocks(result.bench_rows):
+            if block.kind == "ul":
+                doc.ul(block.items, flag=_is_warning)
+            else:
+                doc.blocks.append(block)
         if result.bench_row is not None and "bench" in result.applied:
             doc.p(f"Fin `{result.bench_row.fin}` sets the joint of the swimming model: "
                   + ", ".join(f"`{k}` = {_g(v, 5)}" for k, v in result.applied["bench"].items())
