@@ -156,6 +156,64 @@ def driven_fin(mode: str) -> str:
     return "L" if mode == "turn-right" else "R"
 
 
+class _SteadyWindow:
+    """The steady cycles of a run from ``t0`` on: which whole cycles count, the sample window
+    they span, the cycle means of the ``speed`` (m/s), and the run's channels read through it
+    (missing ones are noted, not fatal)."""
+
+    def __init__(self, result: Any, period: float, t0: float, speed: np.ndarray) -> None:
+        self.result, self.t, self.period = result, result.time, period
+        starts, self.speed_means = cycle_means(self.t, speed, period)
+        self.steady = starts >= t0 - EDGE_TOL * period
+        self.n_cycles = int(np.count_nonzero(self.steady))
+        t1 = float(starts[self.steady][-1] + period)
+        lo, hi = clip_window(self.t, t0, t1)
+        self.in_window = (self.t >= lo) & (self.t <= hi)
+        self.missing: list[str] = []
+
+    def channel(self, name: str) -> np.ndarray | None:
+        """The channel ``name``, or None (and noted as missing)."""
+        if name in self.result:
+            return self.result[name]
+        self.missing.append(name)
+        return None
+
+    def mean(self, name: str) -> float:
+        """Mean over the steady cycles of the cycle means of channel ``name`` (NaN if absent)."""
+        values = self.channel(name)
+        if values is None:
+            return math.nan
+        return float(np.mean(cycle_means(self.t, values, self.period)[1][self.steady]))
+
+
+def _turning_radius(win: _SteadyWindow, notes: list[str]) -> float:
+    """Radius of the circle fitted to (X, Y) over the steady window, m (NaN, with a note,
+    when it cannot be fitted)."""
+    x, y = win.channel("X"), win.channel("Y")
+    radius = math.nan
+    if x is not None and y is not None:
+        try:
+            radius = fit_circle(x[win.in_window], y[win.in_window])[2]
+        except ValueError as exc:
+            notes.append(f"turning radius: {exc}")
+    return radius
+
+
+def _hinge_and_folds(win: _SteadyWindow, fin: str) -> tuple[float, float, float]:
+    """Of the driven fin ``fin`` over the steady cycles: the mean peak-to-peak hinge sweep, the
+    mean hinge angle and the largest panel fold |gamma|, rad (NaN where channels are missing)."""
+    theta = win.channel(f"theta_{fin}")
+    sweep = mean_hinge = math.nan
+    if theta is not None:
+        sweep = float(np.mean(cycle_peak_to_peak(win.t, theta, win.period)[1][win.steady]))
+        mean_hinge = float(np.mean(cycle_means(win.t, theta, win.period)[1][win.steady]))
+    folds = [win.channel(f"gamma_{fin}{k}") for k in (1, 2)]
+    max_fold = math.nan
+    if all(g is not None for g in folds):
+        max_fold = float(max(np.max(np.abs(g[win.in_window])) for g in folds))
+    return sweep, mean_hinge, max_fold
+
+
 def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Metrics:
     """Steady-state metrics of a :class:`foldfin.result.Result`, as the paper measures them.
 
@@ -183,40 +241,20 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
     if not result.ok:
         return _empty_metrics("failed", f"the run failed: {result.message or 'no message'}",
                               straight=straight)
-    t = result.time
     period = config.drive.period
     speed = np.hypot(result["v_x"], result["v_y"])
     try:
-        t0 = steady_start(t, speed, period, rel_tol=steady_tol, min_cycles=min_cycles)
+        t0 = steady_start(result.time, speed, period, rel_tol=steady_tol,
+                          min_cycles=min_cycles)
     except NotSteadyError as exc:
         return _empty_metrics("not-steady", f"speed: {exc}", straight=straight)
-    starts, speed_means = cycle_means(t, speed, period)
-    steady = starts >= t0 - EDGE_TOL * period
-    n_cycles = int(np.count_nonzero(steady))
-    t1 = float(starts[steady][-1] + period)
-    lo, hi = clip_window(t, t0, t1)
-    in_window = (t >= lo) & (t <= hi)
-
-    missing: list[str] = []
-
-    def channel(name: str) -> np.ndarray | None:
-        if name in result:
-            return result[name]
-        missing.append(name)
-        return None
-
-    def steady_mean(name: str) -> float:
-        values = channel(name)
-        if values is None:
-            return math.nan
-        return float(np.mean(cycle_means(t, values, period)[1][steady]))
-
-    mean_speed = float(np.mean(speed_means[steady]))
+    win = _SteadyWindow(result, period, t0, speed)
+    mean_speed = float(np.mean(win.speed_means[win.steady]))
     body_length = config.body.length
-    p_in = steady_mean("power_in")
-    p_out = steady_mean("power_out")
-    p_mech = steady_mean("power_mech")
-    yaw_rate = steady_mean("omega_z")
+    p_in = win.mean("power_in")
+    p_out = win.mean("power_out")
+    p_mech = win.mean("power_mech")
+    yaw_rate = win.mean("omega_z")
     cot = _ratio(p_in, config.dry_mass * mean_speed)
 
     notes: list[str] = []
@@ -225,31 +263,17 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
     turning_speed: float | None = None
     if not straight:
         turning_speed = mean_speed
-        x, y = channel("X"), channel("Y")
-        radius = math.nan
-        if x is not None and y is not None:
-            try:
-                radius = fit_circle(x[in_window], y[in_window])[2]
-            except ValueError as exc:
-                notes.append(f"turning radius: {exc}")
+        radius = _turning_radius(win, notes)
         radius_bl = radius / body_length
 
     fin = driven_fin(mode)
-    theta = channel(f"theta_{fin}")
-    sweep = mean_hinge = math.nan
-    if theta is not None:
-        sweep = float(np.mean(cycle_peak_to_peak(t, theta, period)[1][steady]))
-        mean_hinge = float(np.mean(cycle_means(t, theta, period)[1][steady]))
-    folds = [channel(f"gamma_{fin}{k}") for k in (1, 2)]
-    max_fold = math.nan
-    if all(g is not None for g in folds):
-        max_fold = float(max(np.max(np.abs(g[in_window])) for g in folds))
+    sweep, mean_hinge, max_fold = _hinge_and_folds(win, fin)
     excursion = strouhal_excursion(sweep, config.panel.span, config.panel.root_chord)
     st = strouhal(config.drive.frequency, excursion, mean_speed)
 
-    if missing:
-        notes.append(f"missing channels (their metrics are NaN): {', '.join(missing)}")
-    message = (f"steady from t = {t0:.6g} s over {n_cycles} cycle(s) of {period:.6g} s"
+    if win.missing:
+        notes.append(f"missing channels (their metrics are NaN): {', '.join(win.missing)}")
+    message = (f"steady from t = {t0:.6g} s over {win.n_cycles} cycle(s) of {period:.6g} s"
                f" (driven fin: {'right' if fin == 'R' else 'left'})")
     if notes:
         message += "; " + "; ".join(notes)
@@ -273,7 +297,7 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
         mean_hinge_deg=math.degrees(mean_hinge),
         max_fold_deg=math.degrees(max_fold),
         steady_from_s=t0,
-        n_cycles=n_cycles,
+        n_cycles=win.n_cycles,
         status="ok",
         message=message,
     )
