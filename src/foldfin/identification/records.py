@@ -442,16 +442,9 @@ def _sidecar_table(sidecar: Mapping[str, Any], key: str, allowed: set[str] | fro
                     f"unknown key; known: {', '.join(sorted(allowed))}")
     return table
 
-def load_record(path: str | Path) -> Record:
-    """Load and validate one record from its sidecar (or its data file); SI units.
-
-    Checks, each refused with one line naming file, column and problem: the sidecar's keys,
-    kind and units; that the sidecar's columns and the data's columns match; numeric values;
-    NaN gaps (interior gaps up to ``max_gap_samples`` are interpolated, default 0); strictly
-    increasing time; the minimum number of samples of the kind; the declared sample rate (and
-    ``rows``, if given) against the data; the conditions.
-    """
-    sc_path = _sidecar_for(Path(path))
+def _open_sidecar(path: Path) -> tuple[Path, dict[str, Any]]:
+    """The sidecar of ``path`` and its parsed content; unreadable or unknown keys refused."""
+    sc_path = _sidecar_for(path)
     try:
         sidecar = read_sidecar(sc_path)
     except FileNotFoundError:
@@ -462,6 +455,145 @@ def load_record(path: str | Path) -> Record:
     if unknown:
         raise _fail(sc_path, sorted(unknown)[0], f"unknown sidecar key; known: "
                     f"{', '.join(sorted(_TOP_KEYS))}")
+    return sc_path, sidecar
+
+
+def _match_columns(frame: Any, specs: dict[str, tuple[str, str]], ignore: list[str],
+                   sidecar: dict[str, Any], spec: Any, kind: str, sc_path: Path,
+                   data_path: Path) -> set[str]:
+    """Check that the sidecar's columns and the data's agree; the channels present."""
+    data_cols = [str(c) for c in frame.columns]
+    for col in specs:
+        if col not in data_cols:
+            raise _fail(sc_path, f"column {col!r}", f"listed in the sidecar but not in "
+                        f"{data_path.name} (its columns: {', '.join(data_cols) or 'none'})")
+    for col in data_cols:
+        if col not in specs and col not in ignore:
+            raise _fail(data_path, f"column {col!r}", f"not described in the sidecar "
+                        f"{sc_path.name} (add it to [columns] or to ignore)")
+    if "rows" in sidecar and sidecar["rows"] != len(frame):
+        raise _fail(data_path, "rows", f"the sidecar says {sidecar['rows']!r} rows, the data "
+                    f"have {len(frame)}")
+    channels_present = {ch for ch, _ in specs.values()}
+    for group in spec.required:
+        if not channels_present & set(group):
+            need = group[0] if len(group) == 1 else "one of " + ", ".join(group)
+            raise _fail(sc_path, "columns", f"a {kind} record needs {need}")
+    return channels_present
+
+
+def _time_axis(frame: Any, specs: dict[str, tuple[str, str]], time_table: dict[str, Any],
+               spec: Any, kind: str, rate: float | None, sc_path: Path, data_path: Path
+               ) -> tuple[np.ndarray | None, float | None]:
+    """The time column in s (None for a record without one) and the sample rate, Hz (the
+    declared one, checked against the data, else the measured one)."""
+    time_col = time_table.get("column", "t")
+    time_unit = time_table.get("unit")
+    time_si = None
+    if time_col in specs:
+        time_unit = specs[time_col][1] if time_unit is None else time_unit
+        if time_unit != specs[time_col][1]:
+            raise _fail(sc_path, f"column {time_col!r}", f"[time] unit {time_unit!r} differs "
+                        f"from [columns] unit {specs[time_col][1]!r}")
+    elif spec.needs_time:
+        raise _fail(sc_path, f"column {time_col!r}",
+                    f"a {kind} record needs a time column (set [time] column and list it in "
+                    f"[columns])")
+    n = len(frame)
+    if n < spec.min_samples:
+        col = time_col if time_col in specs else next(iter(specs))
+        raise _fail(data_path, f"column {col!r}", f"too few samples: {n} (a {kind} record "
+                    f"needs at least {spec.min_samples})")
+    if time_col not in specs:
+        return time_si, rate
+    raw_t = _numeric_column(frame, time_col, data_path)
+    if np.isnan(raw_t).any():
+        a, b = _nan_runs(np.isnan(raw_t))[0]
+        raise _fail(data_path, f"column {time_col!r}",
+                    f"NaN gap of {b - a} sample(s) at row {a + 1} of the time column")
+    try:
+        time_si = convert(raw_t, time_unit, "time", sample_rate_hz=rate)
+    except ValueError as exc:
+        raise _fail(sc_path, f"column {time_col!r}", str(exc)) from None
+    steps = np.diff(time_si)
+    bad = np.flatnonzero(~(steps > 0))
+    if bad.size:
+        i = int(bad[0])
+        raise _fail(data_path, f"column {time_col!r}",
+                    f"time is not strictly increasing at row {i + 2} "
+                    f"({raw_t[i + 1]!r} after {raw_t[i]!r})")
+    median = float(np.median(steps))
+    measured_rate = 1.0 / median
+    if rate is not None and abs(measured_rate / rate - 1.0) > 0.01:
+        raise _fail(sc_path, f"column {time_col!r}",
+                    f"sample_rate_hz = {rate!r} but the data are sampled at "
+                    f"{measured_rate:.6g} Hz (median step {median:.6g} s)")
+    return time_si, measured_rate if rate is None else rate
+
+
+def _angle_offsets(settings: dict[str, Any], channels_present: set[str], sc_path: Path
+                   ) -> tuple[Mapping[str, float], Mapping[str, float]]:
+    """``(zero_deg, bias_deg)`` of ``[sensor_settings]``: per-channel angle offsets, deg."""
+    zero = settings.get("zero_deg", {})
+    bias = settings.get("bias_deg", {})
+    for name, table in (("zero_deg", zero), ("bias_deg", bias)):
+        if not isinstance(table, Mapping):
+            raise _fail(sc_path, f"sensor_settings.{name}",
+                        f"expected {{channel = degrees}}, got {table!r}")
+        for ch, v in table.items():
+            if ch not in channels_present:
+                known = ", ".join(sorted(channels_present))
+                raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
+                            f"no such channel in this record ({known})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
+                            f"expected a finite number of degrees, got {v!r}")
+    return zero, bias
+
+
+def _alignment(time_table: dict[str, Any], settings: dict[str, Any],
+               channels: dict[str, np.ndarray], specs: dict[str, tuple[str, str]], kind: str,
+               time_si: np.ndarray | None, sc_path: Path, data_path: Path
+               ) -> tuple[str, float | None]:
+    """How the record's clock is aligned (``[time] align``) and its offset, s."""
+    align = time_table.get("align")
+    offset = time_table.get("offset_s")
+    if offset is not None and (isinstance(offset, bool) or not isinstance(offset, (int, float))
+                               or not math.isfinite(offset)):
+        raise _fail(sc_path, "time.offset_s", f"expected a finite number of seconds, "
+                    f"got {offset!r}")
+    if align is None:
+        align = ("offset" if offset is not None else "led" if "led" in channels
+                 else "xcorr" if kind in ("encoder", "imu") else "none")
+    if align not in _ALIGN:
+        raise _fail(sc_path, "time.align", f"must be one of {', '.join(_ALIGN)}; got {align!r}")
+    if align == "offset" and offset is None:
+        raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it")
+    if align == "led":
+        if "led" not in channels:
+            raise _fail(sc_path, "time.align", "align = 'led' needs an 'led' column")
+        threshold = float(settings.get("led_threshold", 0.5))
+        on = np.flatnonzero(channels["led"] >= threshold)
+        if on.size == 0:
+            led_col = next(c for c, (ch, _) in specs.items() if ch == "led")
+            raise _fail(data_path, f"column {led_col!r}", f"the LED never turns on "
+                        f"(no value >= {threshold:g})")
+        offset = float(time_si[on[0]])
+    if align == "none":
+        offset = 0.0
+    return align, offset
+
+
+def load_record(path: str | Path) -> Record:
+    """Load and validate one record from its sidecar (or its data file); SI units.
+
+    Checks, each refused with one line naming file, column and problem: the sidecar's keys,
+    kind and units; that the sidecar's columns and the data's columns match; numeric values;
+    NaN gaps (interior gaps up to ``max_gap_samples`` are interpolated, default 0); strictly
+    increasing time; the minimum number of samples of the kind; the declared sample rate (and
+    ``rows``, if given) against the data; the conditions.
+    """
+    sc_path, sidecar = _open_sidecar(Path(path))
     kind = sidecar.get("kind")
     if kind not in KINDS:
         raise _fail(sc_path, "kind", f"unknown record kind {kind!r}; known: {', '.join(KINDS)}")
@@ -486,85 +618,13 @@ def load_record(path: str | Path) -> Record:
         raise _fail(sc_path, "ignore", f"expected a list of column names, got {ignore!r}")
 
     frame = _read_table(data_path)
-    data_cols = [str(c) for c in frame.columns]
-    for col in specs:
-        if col not in data_cols:
-            raise _fail(sc_path, f"column {col!r}", f"listed in the sidecar but not in "
-                        f"{data_path.name} (its columns: {', '.join(data_cols) or 'none'})")
-    for col in data_cols:
-        if col not in specs and col not in ignore:
-            raise _fail(data_path, f"column {col!r}", f"not described in the sidecar "
-                        f"{sc_path.name} (add it to [columns] or to ignore)")
-    if "rows" in sidecar and sidecar["rows"] != len(frame):
-        raise _fail(data_path, "rows", f"the sidecar says {sidecar['rows']!r} rows, the data "
-                    f"have {len(frame)}")
-    channels_present = {ch for ch, _ in specs.values()}
-    for group in spec.required:
-        if not channels_present & set(group):
-            need = group[0] if len(group) == 1 else "one of " + ", ".join(group)
-            raise _fail(sc_path, "columns", f"a {kind} record needs {need}")
-
-    time_col = time_table.get("column", "t")
-    time_unit = time_table.get("unit")
-    time_si = None
-    if time_col in specs:
-        time_unit = specs[time_col][1] if time_unit is None else time_unit
-        if time_unit != specs[time_col][1]:
-            raise _fail(sc_path, f"column {time_col!r}", f"[time] unit {time_unit!r} differs "
-                        f"from [columns] unit {specs[time_col][1]!r}")
-    elif spec.needs_time:
-        raise _fail(sc_path, f"column {time_col!r}",
-                    f"a {kind} record needs a time column (set [time] column and list it in "
-                    f"[columns])")
-    n = len(frame)
-    if n < spec.min_samples:
-        col = time_col if time_col in specs else next(iter(specs))
-        raise _fail(data_path, f"column {col!r}", f"too few samples: {n} (a {kind} record "
-                    f"needs at least {spec.min_samples})")
-
-    if time_col in specs:
-        raw_t = _numeric_column(frame, time_col, data_path)
-        if np.isnan(raw_t).any():
-            a, b = _nan_runs(np.isnan(raw_t))[0]
-            raise _fail(data_path, f"column {time_col!r}",
-                        f"NaN gap of {b - a} sample(s) at row {a + 1} of the time column")
-        try:
-            time_si = convert(raw_t, time_unit, "time", sample_rate_hz=rate)
-        except ValueError as exc:
-            raise _fail(sc_path, f"column {time_col!r}", str(exc)) from None
-        steps = np.diff(time_si)
-        bad = np.flatnonzero(~(steps > 0))
-        if bad.size:
-            i = int(bad[0])
-            raise _fail(data_path, f"column {time_col!r}",
-                        f"time is not strictly increasing at row {i + 2} "
-                        f"({raw_t[i + 1]!r} after {raw_t[i]!r})")
-        median = float(np.median(steps))
-        measured_rate = 1.0 / median
-        if rate is not None and abs(measured_rate / rate - 1.0) > 0.01:
-            raise _fail(sc_path, f"column {time_col!r}",
-                        f"sample_rate_hz = {rate!r} but the data are sampled at "
-                        f"{measured_rate:.6g} Hz (median step {median:.6g} s)")
-        if rate is None:
-            rate = measured_rate
-
+    channels_present = _match_columns(frame, specs, ignore, sidecar, spec, kind, sc_path,
+                                      data_path)
+    time_si, rate = _time_axis(frame, specs, time_table, spec, kind, rate, sc_path, data_path)
     counts = settings.get("counts_per_rev", ANGLE_COUNTS_PER_REV)
     rounding = settings.get("rounding", "round")
     px = settings.get("px_per_m")
-    zero = settings.get("zero_deg", {})
-    bias = settings.get("bias_deg", {})
-    for name, table in (("zero_deg", zero), ("bias_deg", bias)):
-        if not isinstance(table, Mapping):
-            raise _fail(sc_path, f"sensor_settings.{name}",
-                        f"expected {{channel = degrees}}, got {table!r}")
-        for ch, v in table.items():
-            if ch not in channels_present:
-                known = ", ".join(sorted(channels_present))
-                raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
-                            f"no such channel in this record ({known})")
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
-                            f"expected a finite number of degrees, got {v!r}")
+    zero, bias = _angle_offsets(settings, channels_present, sc_path)
     channels: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     source_units: dict[str, str] = {}
@@ -598,31 +658,8 @@ def load_record(path: str | Path) -> Record:
             raise _fail(sc_path, "conditions.lever_arm_m",
                         "missing; a force column needs the lever arm to give a torque")
 
-    align = time_table.get("align")
-    offset = time_table.get("offset_s")
-    if offset is not None and (isinstance(offset, bool) or not isinstance(offset, (int, float))
-                               or not math.isfinite(offset)):
-        raise _fail(sc_path, "time.offset_s", f"expected a finite number of seconds, "
-                    f"got {offset!r}")
-    if align is None:
-        align = ("offset" if offset is not None else "led" if "led" in channels
-                 else "xcorr" if kind in ("encoder", "imu") else "none")
-    if align not in _ALIGN:
-        raise _fail(sc_path, "time.align", f"must be one of {', '.join(_ALIGN)}; got {align!r}")
-    if align == "offset" and offset is None:
-        raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it")
-    if align == "led":
-        if "led" not in channels:
-            raise _fail(sc_path, "time.align", "align = 'led' needs an 'led' column")
-        threshold = float(settings.get("led_threshold", 0.5))
-        on = np.flatnonzero(channels["led"] >= threshold)
-        if on.size == 0:
-            led_col = next(c for c, (ch, _) in specs.items() if ch == "led")
-            raise _fail(data_path, f"column {led_col!r}", f"the LED never turns on "
-                        f"(no value >= {threshold:g})")
-        offset = float(time_si[on[0]])
-    if align == "none":
-        offset = 0.0
+    align, offset = _alignment(time_table, settings, channels, specs, kind, time_si, sc_path,
+                               data_path)
     experiment = sidecar.get("experiment")
     if experiment is None:
         stem = sc_path.stem
