@@ -318,18 +318,9 @@ def _is_warning(item: str) -> bool:
     return any(word in item for word in _WARNING_WORDS)
 
 
-def build_report(result: IdentificationResult) -> Document:
-    """The report of ``result`` as a :class:`~foldfin.formats.document.Document`; figures
-    carry their PNG bytes under ``figures/``."""
-
-    doc = Document()
-    spec = result.spec
-    doc.h(1, spec.title)
-    doc.p(f"Fit file `{spec.path.name}`; base configuration: {spec.base_label}. "
-          f"{result.n_simulations} simulations in {result.wall_s:.1f} s.")
-    truth = _truth_values(result)
-
-    # ---- fitted values
+def _fitted_values(doc: Document, result: IdentificationResult,
+                   truth: dict[str, float]) -> None:
+    """The fitted values of every stage, with intervals, correlations and warnings."""
     doc.h(2, "Fitted values")
     for st in result.stages:
         conf = int(round(100 * st.confidence))
@@ -378,7 +369,12 @@ def build_report(result: IdentificationResult) -> Document:
               "the autocorrelation factor of a time series.")
         doc.table(["group", "n", "rms", "σ", "floor", "inflation"], groups)
 
-    # ---- bench and body
+
+
+def _bench_and_body(doc: Document, result: IdentificationResult,
+                    truth: dict[str, float]) -> None:
+    """Table I from the bench, the drop test's C_D and the added masses (Secs. 4.2, 4.4)."""
+    spec = result.spec
     if result.bench_rows:
         doc.h(2, "Bench tests (Table I)")
         doc.p("Stiffness: one least-squares line per side of the joint; damping: logarithmic "
@@ -438,79 +434,106 @@ def build_report(result: IdentificationResult) -> Document:
                ["used", _g(cfg.added_mass_x), _g(cfg.added_mass_y),
                 _g(cfg.added_inertia_z)]])
 
-    # ---- validation
+
+
+def _steady_state(doc: Document, comps: list[Comparison]) -> None:
+    """Steady radius and speed, measured against simulated, and their mean errors."""
+    doc.h(2, "Steady state")
+    doc.p("Radius and speed of the camera track and of the simulated track by the same "
+          "estimator over the same whole steady cycles (circle fit; speed R|Ω|, straight: "
+          "slope along the track).")
+    rows = []
+    errs: dict[str, list[float]] = {k: [] for k in _STEADY_ERRORS}
+    for c in comps:
+        st = c.steady
+        if "speed_measured" not in st:
+            continue
+        ev = st["speed_model"] / st["speed_measured"] - 1
+        er = (st["radius_model"] / st["radius_measured"] - 1
+              if c.experiment.mode != "straight" else math.nan)
+        key = "straight speed" if c.experiment.mode == "straight" else "turning speed"
+        errs[key].append(abs(ev))
+        if math.isfinite(er):
+            errs["turning radius"].append(abs(er))
+        rows.append([c.experiment.mode, _g(c.experiment.frequency), _g(st["speed_measured"]),
+                     _g(st["speed_model"]), _pct(ev), _g(st.get("radius_measured")),
+                     _g(st.get("radius_model")), _pct(er)])
+    doc.table(["mode", "f (Hz)", "V measured (m/s)", "V model", "error", "R measured (m)",
+               "R model", "error"], rows)
+    doc.table(["mean relative error", "this fit", "paper (Sec. 5.3)"],
+              [[k, f"{100 * float(np.mean(v)):.2f} %" if v else "—",
+                pv.get(_STEADY_ERRORS[k]).text] for k, v in errs.items()])
+    png = _steady_figure(comps)
+    if png:
+        caption = "Steady speed and turning radius against frequency"
+        doc.figure("figures/steady_state.png", caption, png=png, caption=caption)
+
+
+def _nrmse(doc: Document, comps: list[Comparison], spec: Any) -> None:
+    """nRMSE in the form of Table III at the report frequency, then of every experiment."""
+    doc.h(2, "nRMSE (Table III)")
+    f_rep = float(spec.report.get("frequency_hz", 0.75))
+    cols = [("straight", _nearest(comps, True, f_rep)),
+            ("turning", _nearest(comps, False, f_rep))]
+    cols = [(n, c) for n, c in cols if c is not None]
+    if cols:
+        header = ["Δ"] + [f"{n} ({c.experiment.frequency:g} Hz)" for n, c in cols] \
+            + [f"paper {n}" for n, _ in cols]
+        rows = []
+        for ch in TABLE_III_ROWS:
+            rows.append([f"Δ{ch}"] + [_g(c.nrmse.get(ch), 3) for _, c in cols]
+                        + [str(_PAPER_NRMSE[n][ch]) for n, _ in cols])
+        doc.table(header, rows)
+    doc.p("Every experiment (Eq. 18 over the record from the drive start; panel angles "
+          "normalised by their mean absolute value, and with the IMU bias left in):")
+    doc.table(["experiment"] + [f"Δ{ch}" for ch in TABLE_III_ROWS],
+              [[c.experiment.label()] + [_g(c.nrmse.get(ch), 3) for ch in TABLE_III_ROWS]
+               for c in comps])
+    imu_ch = TABLE_III_ROWS[3:]
+    if any(c.bias for c in comps):
+        doc.p("The IMU channels' constant bias (mean of measured minus model, degrees) and "
+              "their nRMSE once it is removed:")
+        doc.table(["experiment"] + [f"bias {ch} (deg)" for ch in imu_ch]
+                  + [f"Δ{ch} unbiased" for ch in imu_ch],
+                  [[c.experiment.label()] + [_g(math.degrees(c.bias[ch]), 3)
+                                             if ch in c.bias else "—" for ch in imu_ch]
+                   + [_g(c.nrmse_unbiased.get(ch), 3) for ch in imu_ch]
+                   for c in comps if c.bias])
+
+
+def _experiments(doc: Document, comps: list[Comparison]) -> None:
+    """One figure per experiment: measured and simulated channels."""
+    doc.h(2, "Experiments")
+    for c in comps:
+        doc.h(3, c.experiment.label())
+        doc.p(f"Records: {', '.join(sorted(r.name for r in c.experiment.records.values()))}"
+              f"; clock offsets (record time of the drive start): "
+              + ", ".join(f"{k} {v:.4f} s" for k, v in c.offsets.items()) + ".")
+        name = f"{c.experiment.name}.png".replace(" ", "_")
+        caption = f"{c.experiment.label()}: measured and simulated channels"
+        doc.figure(f"figures/{name}", caption, png=_experiment_figure(c), caption=caption)
+
+
+def build_report(result: IdentificationResult) -> Document:
+    """The report of ``result`` as a :class:`~foldfin.formats.document.Document`; figures
+    carry their PNG bytes under ``figures/``."""
+    doc = Document()
+    spec = result.spec
+    doc.h(1, spec.title)
+    doc.p(f"Fit file `{spec.path.name}`; base configuration: {spec.base_label}. "
+          f"{result.n_simulations} simulations in {result.wall_s:.1f} s.")
+    truth = _truth_values(result)
+    _fitted_values(doc, result, truth)
+    _bench_and_body(doc, result, truth)
     comps = []
     if result.validation is not None:
         for setup, sim, info in zip(result.validation.setups, result.validation_sims,
                                     result.validation_infos):
             comps.append(compare(setup, sim, info))
     if comps:
-        doc.h(2, "Steady state")
-        doc.p("Radius and speed of the camera track and of the simulated track by the same "
-              "estimator over the same whole steady cycles (circle fit; speed R|Ω|, straight: "
-              "slope along the track).")
-        rows = []
-        errs: dict[str, list[float]] = {k: [] for k in _STEADY_ERRORS}
-        for c in comps:
-            st = c.steady
-            if "speed_measured" not in st:
-                continue
-            ev = st["speed_model"] / st["speed_measured"] - 1
-            er = (st["radius_model"] / st["radius_measured"] - 1
-                  if c.experiment.mode != "straight" else math.nan)
-            key = "straight speed" if c.experiment.mode == "straight" else "turning speed"
-            errs[key].append(abs(ev))
-            if math.isfinite(er):
-                errs["turning radius"].append(abs(er))
-            rows.append([c.experiment.mode, _g(c.experiment.frequency), _g(st["speed_measured"]),
-                         _g(st["speed_model"]), _pct(ev), _g(st.get("radius_measured")),
-                         _g(st.get("radius_model")), _pct(er)])
-        doc.table(["mode", "f (Hz)", "V measured (m/s)", "V model", "error", "R measured (m)",
-                   "R model", "error"], rows)
-        doc.table(["mean relative error", "this fit", "paper (Sec. 5.3)"],
-                  [[k, f"{100 * float(np.mean(v)):.2f} %" if v else "—",
-                    pv.get(_STEADY_ERRORS[k]).text] for k, v in errs.items()])
-        png = _steady_figure(comps)
-        if png:
-            caption = "Steady speed and turning radius against frequency"
-            doc.figure("figures/steady_state.png", caption, png=png, caption=caption)
-        doc.h(2, "nRMSE (Table III)")
-        f_rep = float(spec.report.get("frequency_hz", 0.75))
-        cols = [("straight", _nearest(comps, True, f_rep)),
-                ("turning", _nearest(comps, False, f_rep))]
-        cols = [(n, c) for n, c in cols if c is not None]
-        if cols:
-            header = ["Δ"] + [f"{n} ({c.experiment.frequency:g} Hz)" for n, c in cols] \
-                + [f"paper {n}" for n, _ in cols]
-            rows = []
-            for ch in TABLE_III_ROWS:
-                rows.append([f"Δ{ch}"] + [_g(c.nrmse.get(ch), 3) for _, c in cols]
-                            + [str(_PAPER_NRMSE[n][ch]) for n, _ in cols])
-            doc.table(header, rows)
-        doc.p("Every experiment (Eq. 18 over the record from the drive start; panel angles "
-              "normalised by their mean absolute value, and with the IMU bias left in):")
-        doc.table(["experiment"] + [f"Δ{ch}" for ch in TABLE_III_ROWS],
-                  [[c.experiment.label()] + [_g(c.nrmse.get(ch), 3) for ch in TABLE_III_ROWS]
-                   for c in comps])
-        imu_ch = TABLE_III_ROWS[3:]
-        if any(c.bias for c in comps):
-            doc.p("The IMU channels' constant bias (mean of measured minus model, degrees) and "
-                  "their nRMSE once it is removed:")
-            doc.table(["experiment"] + [f"bias {ch} (deg)" for ch in imu_ch]
-                      + [f"Δ{ch} unbiased" for ch in imu_ch],
-                      [[c.experiment.label()] + [_g(math.degrees(c.bias[ch]), 3)
-                                                 if ch in c.bias else "—" for ch in imu_ch]
-                       + [_g(c.nrmse_unbiased.get(ch), 3) for ch in imu_ch]
-                       for c in comps if c.bias])
-        doc.h(2, "Experiments")
-        for c in comps:
-            doc.h(3, c.experiment.label())
-            doc.p(f"Records: {', '.join(sorted(r.name for r in c.experiment.records.values()))}"
-                  f"; clock offsets (record time of the drive start): "
-                  + ", ".join(f"{k} {v:.4f} s" for k, v in c.offsets.items()) + ".")
-            name = f"{c.experiment.name}.png".replace(" ", "_")
-            caption = f"{c.experiment.label()}: measured and simulated channels"
-            doc.figure(f"figures/{name}", caption, png=_experiment_figure(c), caption=caption)
+        _steady_state(doc, comps)
+        _nrmse(doc, comps, spec)
+        _experiments(doc, comps)
     if result.warnings:
         doc.h(2, "All warnings")
         doc.ul(result.warnings, flag=_is_warning)
