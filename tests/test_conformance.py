@@ -5,9 +5,8 @@ import itertools
 import numpy as np
 import pytest
 
-from foldfin.model import engine
-from foldfin.model import packing as model
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
+from foldfin.model import engine, packing, scenario
 from foldfin.model.reference import ReferenceModel
 from foldfin.simulation import simulate
 
@@ -32,8 +31,8 @@ def test_mass_matrices_positive_definite(preset, fin):
     config = get_config(preset, fin)
     full = config.with_overrides({"options.coupling": "full"})
     ref = ReferenceModel(config)
-    P_paper, P_full = model.pack(config), model.pack(full)
-    D = model.initial_discrete(config)
+    P_paper, P_full = packing.pack(config), packing.pack(full)
+    D = scenario.initial_discrete(config)
     for y in random_states(10, hash((preset, fin)) % 2**32):
         m_sys = ref.system_mass(y)
         assert np.allclose(m_sys, m_sys.T, rtol=0, atol=1e-15)  # symmetric to round-off

@@ -4,11 +4,10 @@ the independently derived numpy reference (Kane / Newton-Euler), at random state
 import numpy as np
 import pytest
 
-from foldfin.model import _generated_eom as gen
-from foldfin.model import engine
-from foldfin.model import packing as model
-from foldfin.model.layout import GEN_PARAM_NAMES
 from foldfin.config.presets import get_config
+from foldfin.model import _generated_eom as gen
+from foldfin.model import engine, packing
+from foldfin.model.layout import GEN_PARAM_NAMES
 from foldfin.model.reference import ReferenceModel
 
 sp = pytest.importorskip("sympy")
@@ -40,7 +39,7 @@ def symbolic():
 def test_generated_rigid_terms_equal_symbolic(symbolic):
     f_mass, f_bias, _, _ = symbolic
     rng = np.random.default_rng(1)
-    P = model.gen_params(get_config("literal"))
+    P = packing.gen_params(get_config("literal"))
     for _ in range(20):
         y = random_state(rng)
         # random positive parameters too: the generated code must not depend on the preset
@@ -69,7 +68,7 @@ def test_generated_strip_kinematics_equal_symbolic(symbolic, side, part):
     fn = sp.lambdify(args, [vn, *g, h, *n], "numpy")
     compiled = getattr(gen, f"strip_{side}{part}")
     rng = np.random.default_rng(2)
-    P = model.gen_params(get_config("literal"))
+    P = packing.gen_params(get_config("literal"))
     for _ in range(20):
         x = rng.normal(size=7)
         ell = rng.uniform(0, 0.095)
@@ -96,7 +95,7 @@ def test_compiled_rhs_equals_numpy_reference(overrides):
     """Two derivations (symbolic Lagrange + A1-A6 as printed vs. vector Newton-Euler) agree."""
     config = get_config("literal").with_overrides(overrides)
     ref = ReferenceModel(config)
-    P = model.pack(config)
+    P = packing.pack(config)
     rng = np.random.default_rng(3)
     for _ in range(10):
         y = random_state(rng)

@@ -6,11 +6,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from foldfin.model import engine
-from foldfin.model import packing as model
-from foldfin.model.layout import N_STATE
-from foldfin.model.packing import part_inertias
 from foldfin.config.presets import get_config
+from foldfin.model import engine, packing, scenario
+from foldfin.model.inertia import part_inertias
+from foldfin.model.layout import N_STATE
 from foldfin.model.reference import ReferenceModel
 from foldfin.simulation import simulate
 
@@ -22,7 +21,7 @@ TORQUE_OFF = {"drive.mean_amplitude": 0.0}
 
 
 def rest_state(config):
-    y = model.initial_state(config)
+    y = scenario.initial_state(config)
     y[9] = 0.0
     return y
 
@@ -38,7 +37,7 @@ def test_plate_in_steady_flow_matches_hand_drag(v):
     y = rest_state(c)
     y[9] = v
     nudot, out = np.zeros(9), np.zeros(engine.N_OUT)
-    engine.evaluate(0.0, y, model.pack(c), model.initial_discrete(c), nudot, out)
+    engine.evaluate(0.0, y, packing.pack(c), scenario.initial_discrete(c), nudot, out)
     cd, rho = c.fin_hydro.drag_coefficient, c.fluid.density
     area = 2 * c.panel.area + c.hinge.width * c.hinge_length
     expected = -cd * rho * v * abs(v) * area
@@ -60,7 +59,7 @@ def test_morison_moment_lever_arms(n_gauss):
     w = 2.0
     y[15] = w
     M, f = np.zeros((9, 9)), np.zeros(9)
-    engine.morison_pass(y, model.pack(c), M, f, y[9:18], f, True)
+    engine.morison_pass(y, packing.pack(c), M, f, y[9:18], f, True)
     cd, rho, l0, span, bh = (c.fin_hydro.drag_coefficient, c.fluid.density, c.hinge.root_offset,
                              c.panel.span, c.hinge.width)
     q = 0.5 * cd * rho * w * abs(w)
@@ -304,8 +303,8 @@ def test_cycle_averaged_modulation_uses_last_cycles_mean_error():
     """With modulation_error = "cycle-average", the torque in cycle n is modulated by the mean
     of theta_R - theta_ref over cycle n-1 (Eq. 17 with the text's "average direction error").
     Recover that error from the torque channel and compare with the samples' cycle mean."""
-    from foldfin.model.kernels.actuation import stroke_torque
     from foldfin.metrics import cycle_means
+    from foldfin.model.kernels.actuation import stroke_torque
 
     c = get_config("literal").with_overrides({"options.modulation_error": "cycle-average",
                                              "options.hinge_stops": "spring-damper",

@@ -31,41 +31,16 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.formats.jsonable import jsonable
 from foldfin.config.params import Config
+from foldfin.formats.jsonable import jsonable
+from foldfin.model.layout import RECORDED, STANDARD
 
 __all__ = ["CHANNELS", "STATUSES", "TIME_UNIT", "Result"]
 
 CHANNELS: dict[str, tuple[str, str]] = {
-    "X": ("m", "inertial x position of the body origin"),
-    "Y": ("m", "inertial y position of the body origin"),
-    "psi": ("rad", "heading (yaw angle) of the body"),
-    "v_x": ("m/s", "surge velocity, body frame"),
-    "v_y": ("m/s", "sway velocity, body frame"),
-    "omega_z": ("rad/s", "yaw rate"),
-    "theta_L": ("rad", "left hinge angle"),
-    "gamma_L1": ("rad", "left upper panel angle (1 = above)"),
-    "gamma_L2": ("rad", "left lower panel angle (2 = below)"),
-    "theta_R": ("rad", "right hinge angle"),
-    "gamma_R1": ("rad", "right upper panel angle (1 = above)"),
-    "gamma_R2": ("rad", "right lower panel angle (2 = below)"),
-    "theta_L_dot": ("rad/s", "left hinge angular velocity"),
-    "gamma_L1_dot": ("rad/s", "left upper panel angular velocity"),
-    "gamma_L2_dot": ("rad/s", "left lower panel angular velocity"),
-    "theta_R_dot": ("rad/s", "right hinge angular velocity"),
-    "gamma_R1_dot": ("rad/s", "right upper panel angular velocity"),
-    "gamma_R2_dot": ("rad/s", "right lower panel angular velocity"),
-    "tau_L": ("N m", "left motor torque (Eq. 17)"),
-    "tau_R": ("N m", "right motor torque (Eq. 17)"),
-    "thrust_L": ("N", "left fin thrust T_L (Eq. 13)"),
-    "thrust_R": ("N", "right fin thrust T_R (Eq. 13)"),
-    "thrust_x": ("N", "total fin thrust along x_B, F_Tx (A9)"),
-    "power_in": ("W", "motor input power tau_R theta_R_dot + tau_L theta_L_dot (A10 integrand)"),
-    "power_out": ("W", "useful power F_Tx v_x (A9 integrand)"),
-    "power_mech": ("W", ("power delivered to the fluid by the fins' Morison forces "
-                         "(A11 integrand)")),
-}
-"""Standard channels: name -> (SI unit, description), in storage order."""
+    slot.name: (slot.unit, slot.meaning) for slot in RECORDED if slot.kind == STANDARD}
+"""Standard channels: name -> (SI unit, description), in storage order; the standard slots of
+:data:`foldfin.model.layout.RECORDED` (the model's table of state and output slots)."""
 
 TIME_UNIT = "s"
 """Unit of :attr:`Result.time`."""
@@ -101,8 +76,8 @@ class Result:
     stats:
         Solver statistics (e.g. ``n_steps``, ``n_rejected``, ``n_rhs``, ``wall_s``).
     config:
-        The :class:`~foldfin.config.params.Config` of the run (a nested dict is accepted and converted
-        with :meth:`Config.from_dict`); defaults to ``Config()``.
+        The :class:`~foldfin.config.params.Config` of the run (a nested dict is accepted and
+        converted with :meth:`Config.from_dict`); defaults to ``Config()``.
     meta:
         Free-form metadata (version, preset name, ...); must be JSON-serialisable to be saved.
 

@@ -20,30 +20,28 @@ import numpy as np
 from numba import njit
 
 from foldfin import __version__
-from foldfin.model import engine
-from foldfin.integrators.driver import TABLEAUS, integrate
-from foldfin.model.layout import I_NU, N_STATE, STATE_NAMES
-from foldfin.model.packing import break_times, initial_discrete, initial_state, pack
 from foldfin.config.params import Config
+from foldfin.integrators.driver import TABLEAUS, integrate
+from foldfin.model import engine
+from foldfin.model.layout import I_NU as I_NU  # re-export (listed in __all__)
+from foldfin.model.layout import (
+    INTERNAL,
+    N_NU,
+    N_OUT,
+    N_STATE,
+    OUTPUT_TABLE,
+    STATE_NAMES,
+    STATE_TABLE,
+    UNITS,
+)
+from foldfin.model.packing import pack
+from foldfin.model.scenario import MIN_CYCLES as MIN_CYCLES  # re-export (old home)
+from foldfin.model.scenario import break_times, initial_discrete, initial_state
+from foldfin.model.scenario import check_duration as check_duration  # re-export (old home)
+from foldfin.model.scenario import sample_times as sample_times  # re-export (old home)
 from foldfin.result import Result
 
-MIN_CYCLES = 4
-"""A run must cover at least this many stroke cycles to reach and measure a steady cycle."""
-
-EXTRA_UNITS = {name: "W" for name in engine.OUTPUT_NAMES[8:]}
-"""Channels beyond result.CHANNELS: the drag power of each fin part and of the body (W)."""
-
 _STATUS_TEXT = {1: "non-finite value", 2: "step size collapsed", 3: "step budget exhausted"}
-
-
-def check_duration(config: Config) -> None:
-    """Raise ValueError when ``run.duration`` cannot reach and measure a steady cycle."""
-    need = MIN_CYCLES * config.drive.period
-    if config.run.duration < need:
-        raise ValueError(
-            f"run.duration: {config.run.duration!r} s is too short to reach a steady cycle at "
-            f"{config.drive.frequency!r} Hz: at least {MIN_CYCLES} stroke cycles "
-            f"({need:.3g} s) are needed")
 
 
 @njit(cache=True)
@@ -59,12 +57,6 @@ def _evaluate_series(t, Y, P, Dser, nudot, outputs):
         engine.evaluate(t[i], Y[i], P, Dser[i], nudot[i], outputs[i])
 
 
-def sample_times(config: Config) -> np.ndarray:
-    """Output times 0, 1/sample_rate, ... up to ``run.duration`` (s)."""
-    n = int(math.floor(config.run.duration * config.run.sample_rate + 1e-9)) + 1
-    return np.arange(n) / config.run.sample_rate
-
-
 def simulate(config: Config, *, progress: bool | Callable[[float, float], None] = False,
              engine_name: str = "compiled", chunks: int = 20,
              y0: np.ndarray | None = None) -> Result:
@@ -73,8 +65,8 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     ``progress``: True shows a rich progress bar on stderr; a callable receives
     ``(t_done, t_total)`` in s. The run is then integrated in ``chunks`` pieces (results are
     the same to the solver tolerance, not bitwise). ``y0`` (``layout.N_STATE``, SI units)
-    replaces :func:`foldfin.model.packing.initial_state`. Non-finite states and collapsing steps end
-    the run with ``status == "failed"`` and a message naming time, channel and value.
+    replaces :func:`foldfin.model.scenario.initial_state`. Non-finite states and collapsing
+    steps end the run with ``status == "failed"`` and a message naming time, channel and value.
     """
     check_duration(config)
     if y0 is not None:
@@ -95,19 +87,22 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     t = t_out[:n_out]
     Y, Dser = Y[:n_out], Dser[:n_out]
     P = pack(config)
-    nudot = np.zeros((n_out, 9))
-    outputs = np.zeros((n_out, engine.N_OUT))
+    nudot = np.zeros((n_out, N_NU))
+    outputs = np.zeros((n_out, N_OUT))
     if n_out:
         _evaluate_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser), nudot,
                          outputs)
-    channels = {name: Y[:, i] for i, name in enumerate(STATE_NAMES[:18])}
-    channels.update({name: outputs[:, i] for i, name in enumerate(engine.OUTPUT_NAMES)})
+    channels = {slot.name: Y[:, i] for i, slot in enumerate(STATE_TABLE)
+                if slot.kind != INTERNAL}
+    channels.update({slot.name: outputs[:, i] for i, slot in enumerate(OUTPUT_TABLE)
+                     if slot.kind != INTERNAL})
     message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
     result_status = "success"
     if status != 0:
         result_status = "failed"
         message = _failure_message(status, t_fail, i_fail, Y)
-    return Result(t, channels, units=EXTRA_UNITS, status=result_status, message=message,
+    return Result(t, channels, units={name: UNITS[name] for name in channels},
+                  status=result_status, message=message,
                   stats=stats, config=config,
                   meta={"foldfin_version": __version__, "engine": engine_name})
 

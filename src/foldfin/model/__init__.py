@@ -1,8 +1,11 @@
 """The physics: the equations of motion ``M(q) nu' = f(q, nu, t)`` of the robot (Eqs. 1-17).
 
-* :mod:`~foldfin.model.layout` -- the state vector's slots and names;
+* :mod:`~foldfin.model.layout` -- the tables of the state, output and discrete-state slots
+  (name, unit, meaning) and their index constants;
+* :mod:`~foldfin.model.inertia` -- the inertias of the parts (A8 or the geometry);
 * :mod:`~foldfin.model.packing` -- a :class:`~foldfin.config.Config` packed into the parameter
-  vector ``P`` the engines read, and the inertias of the parts (A8 or the geometry);
+  vector ``P`` the engines read, its named slots and option codes;
+* :mod:`~foldfin.model.scenario` -- initial state, break times, sample times of a run;
 * :mod:`~foldfin.model.kernels` -- pure force kernels (Morison strips, body fluid load,
   joints, actuation);
 * :mod:`~foldfin.model.engine` -- the compiled assembly of ``M`` and ``f`` and the output

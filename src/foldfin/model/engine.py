@@ -10,7 +10,13 @@ Pieces (all numba, ``cache=True``):
 * joints (Eq. 7, Table I), actuator damping b_M, drive (Eqs. 16-17), hinge stops, passive fin;
 * the kinematics of Eq. 15.
 
-The state layout is :mod:`foldfin.model.layout`; ``P`` comes from :func:`foldfin.model.packing.pack`.
+Every slot is addressed by name, never by a literal number: the state ``y`` (``I_*``), the
+rows and columns of ``M`` and ``f`` and the entries of ``nu'`` (``J_*``), the ``outputs``
+(``O_*``), the discrete state ``D`` (``D_*``) and the generated code's geometry (``G_*``) come
+from the tables of :mod:`foldfin.model.layout`; the slots of ``P`` (``P_*``) and the option
+codes (``MODE_*``, ``PASSIVE_*``, ...) from :mod:`foldfin.model.packing`, whose
+:func:`~foldfin.model.packing.pack` builds ``P``. They are module-level ints, which numba folds
+into the compiled code.
 """
 
 from __future__ import annotations
@@ -21,62 +27,121 @@ import numpy as np
 from numba import njit
 
 from foldfin.model import _generated_eom as gen
-from foldfin.model.kernels.actuation import hinge_stop_torque, modulated_torque, servo_torque, stroke_torque
+from foldfin.model.kernels.actuation import (
+    hinge_stop_torque,
+    modulated_torque,
+    servo_torque,
+    stroke_torque,
+)
 from foldfin.model.kernels.body_hydro import body_fluid_forces
 from foldfin.model.kernels.joints import buoyancy_torque, joint_torque
-from foldfin.model.packing import (
-    P_BF,
-    P_BM,
-    P_BSTOP,
-    P_CA,
-    P_CD,
-    P_CDB,
-    P_CLB,
-    P_CMB,
-    P_FULL,
-    P_JB,
-    P_JZ,
-    P_KB,
-    P_KD,
-    P_KDELTA,
-    P_KF,
-    P_KP,
-    P_KSTOP,
-    P_MB,
-    P_MODAVG,
-    P_MODE,
-    P_MODSIGN,
-    P_MX,
-    P_MY,
-    P_NG,
-    P_NODES,
-    P_PASSIVE,
-    P_PERIOD,
-    P_PP,
-    P_PR,
-    P_PRINTED_DRAG,
-    P_REST,
-    P_RHO,
-    P_S,
-    P_SOFT,
-    P_STOP_MARGIN,
-    P_STOPS,
-    P_THREF,
-    P_TP,
-    P_TR,
-    P_WEIGHT,
-    P_WEIGHTS,
-)
 from foldfin.model.kernels.morison import strip_coefficients, strip_drag
+from foldfin.model.layout import (
+    D_ERR_L,
+    D_ERR_R,
+    D_NEXT_CYCLE,
+    DOT_OFFSET,
+    FIN_STRIDE,
+    G_A1,
+    G_B1,
+    G_BH,
+    G_DP,
+    G_DS,
+    G_L,
+    G_L0,
+    I_GAMMA_L1,
+    I_MOD_INT_L,
+    I_MOD_INT_R,
+    I_NU,
+    I_OMEGA_Z,
+    I_PSI,
+    I_Q_FIN,
+    I_THETA_L,
+    I_THETA_L_DOT,
+    I_THETA_R,
+    I_THETA_R_DOT,
+    I_V_X,
+    I_V_Y,
+    I_X,
+    I_Y,
+    J_GAMMA_L1_DOT,
+    J_OMEGA_Z,
+    J_THETA_L_DOT,
+    J_THETA_R_DOT,
+    J_V_X,
+    J_V_Y,
+    N_BODY,
+    N_NU,
+    N_Q_FIN,
+    O_DRAG_POWER_BODY,
+    O_DRAG_POWER_HL,
+    O_POWER_IN,
+    O_POWER_MECH,
+    O_POWER_OUT,
+    O_TAU_L,
+    O_TAU_R,
+    O_THRUST_L,
+    O_THRUST_R,
+    O_THRUST_X,
+)
+from foldfin.model.layout import N_OUT as N_OUT  # re-export: engine.N_OUT (old home)
+from foldfin.model.layout import OUTPUT_NAMES as OUTPUT_NAMES  # re-export (old home)
+from foldfin.model.packing import (
+    BODY_DRAG_PRINTED,
+    COUPLING_FULL,
+    MODE_TURN_LEFT,
+    MODE_TURN_RIGHT,
+    MODULATION_CYCLE_AVERAGE,
+    P_ADDED_INERTIA_Z,
+    P_ADDED_MASS_X,
+    P_ADDED_MASS_Y,
+    P_AREA,
+    P_BODY_DRAG,
+    P_C_DRAG,
+    P_C_DRAG_BODY,
+    P_C_INERTIA,
+    P_C_LIFT_BODY,
+    P_C_MOMENT_BODY,
+    P_COUPLING,
+    P_HINGE_STOPS,
+    P_J_BODY,
+    P_JOINT_DAMPING,
+    P_K_DELTA,
+    P_K_SOFT,
+    P_K_STIFF,
+    P_M_BODY,
+    P_MODE,
+    P_MODULATION_ERROR,
+    P_MODULATION_SIGN,
+    P_MOTOR_DAMPING,
+    P_N_GAUSS,
+    P_NODES,
+    P_PASSIVE_FIN,
+    P_PEAK_POWER,
+    P_PEAK_RECOVERY,
+    P_PERIOD,
+    P_REST_ANGLE,
+    P_RHO,
+    P_SERVO_KD,
+    P_SERVO_KP,
+    P_SOFT_SIGN,
+    P_STOP_DAMPING,
+    P_STOP_MARGIN,
+    P_STOP_STIFFNESS,
+    P_T_POWER,
+    P_T_RECOVERY,
+    P_THETA_REF,
+    P_WEIGHT_MOMENT,
+    P_WEIGHTS,
+    PASSIVE_LOCKED,
+    PASSIVE_SERVO,
+    SOFT_SIGNS,
+    STOPS_SPRING_DAMPER,
+)
 
-# generated-parameter slots used here (layout.GEOMETRY_NAMES order)
-_A1, _B1, _L0, _L, _DS, _DP, _BH = 0, 1, 2, 3, 4, 5, 6
-
-N_OUT = 15
-"""Length of the ``outputs`` vector of :func:`evaluate`."""
-OUTPUT_NAMES = ("tau_L", "tau_R", "thrust_L", "thrust_R", "thrust_x", "power_in", "power_out",
-                "power_mech", "drag_power_HL", "drag_power_L1", "drag_power_L2",
-                "drag_power_HR", "drag_power_R1", "drag_power_R2", "drag_power_body")
+CYCLE_TOLERANCE = 1e-9
+"""A break at ``t >= D[D_NEXT_CYCLE] - CYCLE_TOLERANCE * period`` ends a stroke cycle
+(dimensionless fraction of the period, absorbs the round-off of the break times)."""
 
 
 @njit(cache=True)
@@ -100,23 +165,25 @@ def morison_pass(y, P, M, f, nudot, out, assemble):
 
     ``assemble`` true: add the strip forces' generalised forces to ``f`` and their added mass to
     ``M``. Otherwise, with the solved accelerations ``nudot``, add each fin's thrust T_K
-    (Eq. 13, N) to ``out[2 + K]``, the power the fins give the fluid (A11 integrand, W) to
-    ``out[7]`` and each part's drag power (W, never positive) to ``out[8 + 3K + part]``.
+    (Eq. 13, N) to ``out[O_THRUST_L + K]``, the power the fins give the fluid (A11 integrand,
+    W) to ``out[O_POWER_MECH]`` and each part's drag power (W, never positive) to
+    ``out[O_DRAG_POWER_HL + 3K + part]``.
     """
-    full = P[P_FULL] > 0.5
-    n_g = int(P[P_NG])
-    rho, c_a, c_d = P[P_RHO], P[P_CA], P[P_CD]
-    vx, vy, wz = y[9], y[10], y[11]
-    span = P[_L]
-    hinge_len = P[_L0] + span
+    full = int(P[P_COUPLING]) == COUPLING_FULL
+    n_g = int(P[P_N_GAUSS])
+    rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
+    vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
+    span = P[G_L]
+    hinge_len = P[G_L0] + span
     for fin in range(2):
-        sy = P[_B1] if fin == 0 else -P[_B1]
-        th = y[3 + 3 * fin]
-        thd = y[12 + 3 * fin]
-        i_th = 3 + 3 * fin
+        sy = P[G_B1] if fin == 0 else -P[G_B1]
+        i_th = I_THETA_L + FIN_STRIDE * fin  # state slot of theta_K, also its row of M
+        j_th = J_THETA_L_DOT + FIN_STRIDE * fin
+        th = y[i_th]
+        thd = y[i_th + DOT_OFFSET]
         for part in range(3):
-            ga = y[3 + 3 * fin + part] if part > 0 else 0.0
-            gad = y[12 + 3 * fin + part] if part > 0 else 0.0
+            ga = y[i_th + part] if part > 0 else 0.0
+            gad = y[i_th + part + DOT_OFFSET] if part > 0 else 0.0
             length = hinge_len if part == 0 else span
             for i in range(n_g):
                 ell = P[P_NODES + i] * length
@@ -124,9 +191,9 @@ def morison_pass(y, P, M, f, nudot, out, assemble):
                 vn, g0, g1, g2, g3, g4, h, nx, ny, nz = _strip(
                     fin, part, ell, th, ga, thd, gad, vx, vy, wz, P)
                 if part == 0:
-                    width = P[_BH]
+                    width = P[G_BH]
                 else:
-                    width = P[_DS] + ell * (P[_DP] - P[_DS]) / span
+                    width = P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
                 if assemble:
@@ -134,9 +201,9 @@ def morison_pass(y, P, M, f, nudot, out, assemble):
                     if full:
                         b0, b1, b2 = g0, g1, g2
                     else:  # applied at the shaft (Eq. 12)
-                        b0, b1, b2 = nx, ny, P[_A1] * ny - sy * nx
+                        b0, b1, b2 = nx, ny, P[G_A1] * ny - sy * nx
                     base = drag - mu * h
-                    cols = (0, 1, 2, i_th, i_th + part)
+                    cols = (J_V_X, J_V_Y, J_OMEGA_Z, j_th, j_th + part)
                     accel = (g0, g1, g2, g3, g4)
                     proj = (b0, b1, b2, g3, g4)
                     n = 5 if part > 0 else 4
@@ -145,58 +212,69 @@ def morison_pass(y, P, M, f, nudot, out, assemble):
                         for c in range(n):
                             M[cols[r], cols[c]] += mu * proj[r] * accel[c]
                 else:
-                    an = (g0 * nudot[0] + g1 * nudot[1] + g2 * nudot[2] + g3 * nudot[i_th]
-                          + h)
+                    an = (g0 * nudot[J_V_X] + g1 * nudot[J_V_Y] + g2 * nudot[J_OMEGA_Z]
+                          + g3 * nudot[j_th] + h)
                     if part > 0:
-                        an += g4 * nudot[i_th + part]
+                        an += g4 * nudot[j_th + part]
                     force = drag - mu * an
                     # component along the hinge normal n_H = (sin th, -cos th, 0)
-                    out[2 + fin] += force * (nx * math.sin(th) - ny * math.cos(th))
-                    out[7] -= force * vn
-                    out[8 + 3 * fin + part] += drag * vn
+                    out[O_THRUST_L + fin] += force * (nx * math.sin(th) - ny * math.cos(th))
+                    out[O_POWER_MECH] -= force * vn
+                    out[O_DRAG_POWER_HL + 3 * fin + part] += drag * vn
 
 
 @njit(cache=True)
 def drive_torques(t, y, P, D):
     """(tau_L, tau_R, stop_L, stop_R): motor torques (Eqs. 16-17, passive fin) and hinge-stop
     torques, N m. Locked passive fins get 0 here; their torque is a constraint force."""
-    tau = stroke_torque(t, P[P_PERIOD], P[P_TR], P[P_TP], P[P_PR], P[P_PP])
-    th_ref = P[P_THREF]
-    th_l, th_r = y[3], y[6]
-    if P[P_MODAVG] > 0.5:
-        e_l, e_r = D[0], D[1]
+    tau = stroke_torque(t, P[P_PERIOD], P[P_T_RECOVERY], P[P_T_POWER], P[P_PEAK_RECOVERY],
+                        P[P_PEAK_POWER])
+    th_ref = P[P_THETA_REF]
+    th_l, th_r = y[I_THETA_L], y[I_THETA_R]
+    thd_l, thd_r = y[I_THETA_L_DOT], y[I_THETA_R_DOT]
+    if int(P[P_MODULATION_ERROR]) == MODULATION_CYCLE_AVERAGE:
+        e_l, e_r = D[D_ERR_L], D[D_ERR_R]
     else:
         e_l, e_r = th_l + th_ref, th_r - th_ref
-    k, s = P[P_KDELTA], P[P_MODSIGN]
+    k, s = P[P_K_DELTA], P[P_MODULATION_SIGN]
     mode = int(P[P_MODE])
-    passive = int(P[P_PASSIVE])
+    servo = int(P[P_PASSIVE_FIN]) == PASSIVE_SERVO
     tau_l = modulated_torque(tau, e_l, k, s, -1.0)
     tau_r = modulated_torque(tau, e_r, k, s, 1.0)
-    if mode == 1:  # turn-left: right fin driven, left fin passive
-        tau_l = servo_torque(th_l, y[12], -th_ref, P[P_KP], P[P_KD]) if passive == 2 else 0.0
-    elif mode == 2:
-        tau_r = servo_torque(th_r, y[15], th_ref, P[P_KP], P[P_KD]) if passive == 2 else 0.0
+    if mode == MODE_TURN_LEFT:  # right fin driven, left fin passive
+        tau_l = servo_torque(th_l, thd_l, -th_ref, P[P_SERVO_KP], P[P_SERVO_KD]) if servo \
+            else 0.0
+    elif mode == MODE_TURN_RIGHT:
+        tau_r = servo_torque(th_r, thd_r, th_ref, P[P_SERVO_KP], P[P_SERVO_KD]) if servo \
+            else 0.0
     stop_l = 0.0
     stop_r = 0.0
-    if P[P_STOPS] > 0.5:
+    if int(P[P_HINGE_STOPS]) == STOPS_SPRING_DAMPER:
         m = P[P_STOP_MARGIN]
-        stop_l = hinge_stop_torque(th_l, y[12], -math.pi + m, -m, P[P_KSTOP], P[P_BSTOP])
-        stop_r = hinge_stop_torque(th_r, y[15], m, math.pi - m, P[P_KSTOP], P[P_BSTOP])
+        stop_l = hinge_stop_torque(th_l, thd_l, -math.pi + m, -m, P[P_STOP_STIFFNESS],
+                                   P[P_STOP_DAMPING])
+        stop_r = hinge_stop_torque(th_r, thd_r, m, math.pi - m, P[P_STOP_STIFFNESS],
+                                   P[P_STOP_DAMPING])
     return tau_l, tau_r, stop_l, stop_r
 
 
 @njit(cache=True)
 def locked_fin(P):
-    """Index of the nu component held by a locked passive fin (3 or 6), or -1."""
-    if int(P[P_PASSIVE]) != 1:
+    """Index in nu (row of M) of the hinge rate held by a locked passive fin
+    (``J_THETA_L_DOT`` or ``J_THETA_R_DOT``), or -1."""
+    if int(P[P_PASSIVE_FIN]) != PASSIVE_LOCKED:
         return -1
     mode = int(P[P_MODE])
-    return 3 if mode == 1 else (6 if mode == 2 else -1)
+    if mode == MODE_TURN_LEFT:
+        return J_THETA_L_DOT
+    if mode == MODE_TURN_RIGHT:
+        return J_THETA_R_DOT
+    return -1
 
 
 @njit(cache=True)
 def assemble(t, y, P, D, M, f):
-    """Fill ``M`` (9x9, kg / kg m / kg m^2) and ``f`` (9, N / N m) of ``M nu' = f``.
+    """Fill ``M`` (N_NU x N_NU, kg / kg m / kg m^2) and ``f`` (N_NU, N / N m) of ``M nu' = f``.
 
     Returns (tau_L, tau_R) (N m). A locked passive fin's column of ``M`` is replaced by minus
     its torque's input column, so that the solution's entry there is that torque and the fin's
@@ -204,55 +282,58 @@ def assemble(t, y, P, D, M, f):
     """
     M[:, :] = 0.0
     f[:] = 0.0
-    qf = y[3:9]
-    nu = y[9:18]
-    vx, vy, wz = y[9], y[10], y[11]
-    full = P[P_FULL] > 0.5
+    qf = y[I_Q_FIN:I_Q_FIN + N_Q_FIN]
+    nu = y[I_NU:I_NU + N_NU]
+    vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
+    full = int(P[P_COUPLING]) == COUPLING_FULL
     # body, Kirchhoff form of Eq. 11
-    mxx = P[P_MB] + P[P_MX]
-    myy = P[P_MB] + P[P_MY]
-    M[0, 0] = mxx
-    M[1, 1] = myy
-    M[2, 2] = P[P_JB] + P[P_JZ]
-    f[0] = myy * vy * wz
-    f[1] = -mxx * vx * wz
-    f[2] = (P[P_MX] - P[P_MY]) * vx * vy
-    fx, fy, mz = body_fluid_forces(vx, vy, wz, P[P_RHO], P[P_S], P[P_CDB], P[P_CLB], P[P_CMB],
-                                   P[P_PRINTED_DRAG] > 0.5)
-    f[0] += fx
-    f[1] += fy
-    f[2] += mz
+    mxx = P[P_M_BODY] + P[P_ADDED_MASS_X]
+    myy = P[P_M_BODY] + P[P_ADDED_MASS_Y]
+    M[J_V_X, J_V_X] = mxx
+    M[J_V_Y, J_V_Y] = myy
+    M[J_OMEGA_Z, J_OMEGA_Z] = P[P_J_BODY] + P[P_ADDED_INERTIA_Z]
+    f[J_V_X] = myy * vy * wz
+    f[J_V_Y] = -mxx * vx * wz
+    f[J_OMEGA_Z] = (P[P_ADDED_MASS_X] - P[P_ADDED_MASS_Y]) * vx * vy
+    fx, fy, mz = body_fluid_forces(vx, vy, wz, P[P_RHO], P[P_AREA], P[P_C_DRAG_BODY],
+                                   P[P_C_LIFT_BODY], P[P_C_MOMENT_BODY],
+                                   int(P[P_BODY_DRAG]) == BODY_DRAG_PRINTED)
+    f[J_V_X] += fx
+    f[J_V_Y] += fy
+    f[J_OMEGA_Z] += mz
     # rigid-body inertia of the fins (Eqs. 5-10)
-    mr = np.empty((9, 9))
-    cr = np.empty(9)
+    mr = np.empty((N_NU, N_NU))
+    cr = np.empty(N_NU)
     gen.rigid_mass(qf, P, mr)
     gen.rigid_bias(qf, nu, P, cr)
-    first = 0 if full else 3
-    for i in range(first, 9):
+    first = 0 if full else N_BODY  # the paper's coupling: fin rows only
+    for i in range(first, N_NU):
         f[i] -= cr[i]
-        for j in range(9):
+        for j in range(N_NU):
             M[i, j] += mr[i, j]
     morison_pass(y, P, M, f, nu, f, True)
     # drive, actuator damping and stops on the hinge rows
     tau_l, tau_r, stop_l, stop_r = drive_torques(t, y, P, D)
-    f[3] += tau_l + stop_l - P[P_BM] * y[12]
-    f[6] += tau_r + stop_r - P[P_BM] * y[15]
+    f[J_THETA_L_DOT] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[I_THETA_L_DOT]
+    f[J_THETA_R_DOT] += tau_r + stop_r - P[P_MOTOR_DAMPING] * y[I_THETA_R_DOT]
     if not full:  # the body feels the motor (and stop) reaction torques
-        f[2] -= tau_l + tau_r + stop_l + stop_r
+        f[J_OMEGA_Z] -= tau_l + tau_r + stop_l + stop_r
     # joints and weight-buoyancy (Eq. 7)
     for fin in range(2):
         for k in range(2):
-            i = 4 + 3 * fin + k
-            soft = P[P_SOFT] * (-1.0 if (fin == 0) == (k == 0) else 1.0)
-            f[i] += joint_torque(y[i], y[i + 9], soft, P[P_KF], P[P_KB], P[P_BF], P[P_REST])
-            f[i] += buoyancy_torque(y[i], k + 1, P[P_WEIGHT])
+            i = I_GAMMA_L1 + FIN_STRIDE * fin + k
+            j = J_GAMMA_L1_DOT + FIN_STRIDE * fin + k
+            soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
+            f[j] += joint_torque(y[i], y[i + DOT_OFFSET], soft, P[P_K_SOFT], P[P_K_STIFF],
+                                 P[P_JOINT_DAMPING], P[P_REST_ANGLE])
+            f[j] += buoyancy_torque(y[i], k + 1, P[P_WEIGHT_MOMENT])
     j = locked_fin(P)
     if j >= 0:
-        for r in range(9):
+        for r in range(N_NU):
             M[r, j] = 0.0
         M[j, j] = -1.0
         if not full:
-            M[2, j] = 1.0
+            M[J_OMEGA_Z, j] = 1.0
     return tau_l, tau_r
 
 
@@ -289,61 +370,64 @@ def solve_linear(A, b, x):
 
 @njit(cache=True)
 def rhs(t, y, P, D, out):
-    """dy/dt of the full state (layout in :mod:`foldfin.model.layout`), Eqs. 1-17."""
-    M = np.empty((9, 9))
-    f = np.empty(9)
+    """dy/dt of the full state (slots of :mod:`foldfin.model.layout`), Eqs. 1-17."""
+    M = np.empty((N_NU, N_NU))
+    f = np.empty(N_NU)
     assemble(t, y, P, D, M, f)
-    nudot = np.empty(9)
+    nudot = np.empty(N_NU)
     solve_linear(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
-    psi = y[2]
+    psi = y[I_PSI]
     c, s = math.cos(psi), math.sin(psi)
-    out[0] = y[9] * c - y[10] * s  # Eq. 15
-    out[1] = y[9] * s + y[10] * c
-    out[2] = y[11]
-    for i in range(6):
-        out[3 + i] = y[12 + i]
-    for i in range(9):
-        out[9 + i] = nudot[i]
-    out[18] = y[3] + P[P_THREF]
-    out[19] = y[6] - P[P_THREF]
+    out[I_X] = y[I_V_X] * c - y[I_V_Y] * s  # Eq. 15
+    out[I_Y] = y[I_V_X] * s + y[I_V_Y] * c
+    out[I_PSI] = y[I_OMEGA_Z]
+    for i in range(N_Q_FIN):
+        out[I_Q_FIN + i] = y[I_Q_FIN + DOT_OFFSET + i]
+    for i in range(N_NU):
+        out[I_NU + i] = nudot[i]
+    out[I_MOD_INT_L] = y[I_THETA_L] + P[P_THETA_REF]
+    out[I_MOD_INT_R] = y[I_THETA_R] - P[P_THETA_REF]
 
 
 @njit(cache=True)
 def evaluate(t, y, P, D, nudot, outputs):
-    """Accelerations ``nudot`` (9) and the derived channels ``outputs`` (``OUTPUT_NAMES``)."""
-    M = np.empty((9, 9))
-    f = np.empty(9)
+    """Accelerations ``nudot`` (N_NU, SI) and the derived channels ``outputs``
+    (``layout.OUTPUT_TABLE``, N_OUT)."""
+    M = np.empty((N_NU, N_NU))
+    f = np.empty(N_NU)
     tau_l, tau_r = assemble(t, y, P, D, M, f)
     solve_linear(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
-        if j == 3:
+        if j == J_THETA_L_DOT:
             tau_l = nudot[j]
         else:
             tau_r = nudot[j]
         nudot[j] = 0.0
     outputs[:] = 0.0
-    outputs[0] = tau_l
-    outputs[1] = tau_r
+    outputs[O_TAU_L] = tau_l
+    outputs[O_TAU_R] = tau_r
     morison_pass(y, P, M, f, nudot, outputs, False)
-    outputs[4] = outputs[3] * math.sin(y[6]) + outputs[2] * math.sin(y[3])  # F_Tx (A9)
-    outputs[5] = tau_r * y[15] + tau_l * y[12]  # A10
-    outputs[6] = outputs[4] * y[9]  # A9
-    fx, fy, mz = body_fluid_forces(y[9], y[10], y[11], P[P_RHO], P[P_S], P[P_CDB], P[P_CLB],
-                                   P[P_CMB], P[P_PRINTED_DRAG] > 0.5)
-    outputs[14] = fx * y[9] + fy * y[10] + mz * y[11]
+    outputs[O_THRUST_X] = (outputs[O_THRUST_R] * math.sin(y[I_THETA_R])
+                           + outputs[O_THRUST_L] * math.sin(y[I_THETA_L]))  # F_Tx (A9)
+    outputs[O_POWER_IN] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]  # A10
+    outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[I_V_X]  # A9
+    fx, fy, mz = body_fluid_forces(y[I_V_X], y[I_V_Y], y[I_OMEGA_Z], P[P_RHO], P[P_AREA],
+                                   P[P_C_DRAG_BODY], P[P_C_LIFT_BODY], P[P_C_MOMENT_BODY],
+                                   int(P[P_BODY_DRAG]) == BODY_DRAG_PRINTED)
+    outputs[O_DRAG_POWER_BODY] = fx * y[I_V_X] + fy * y[I_V_Y] + mz * y[I_OMEGA_Z]
 
 
 @njit(cache=True)
 def on_break(t, y, P, D):
     """At a cycle boundary: store each fin's mean direction error over the finished cycle
-    (Eq. 17, ``modulation_error = "cycle-average"``) and restart the integrals."""
-    if t >= D[2] - 1e-9 * P[P_PERIOD]:
-        D[0] = y[18] / P[P_PERIOD]
-        D[1] = y[19] / P[P_PERIOD]
-        y[18] = 0.0
-        y[19] = 0.0
-        D[2] += P[P_PERIOD]
+    (Eq. 17, ``modulation_error = "cycle-average"``, rad) and restart the integrals."""
+    if t >= D[D_NEXT_CYCLE] - CYCLE_TOLERANCE * P[P_PERIOD]:
+        D[D_ERR_L] = y[I_MOD_INT_L] / P[P_PERIOD]
+        D[D_ERR_R] = y[I_MOD_INT_R] / P[P_PERIOD]
+        y[I_MOD_INT_L] = 0.0
+        y[I_MOD_INT_R] = 0.0
+        D[D_NEXT_CYCLE] += P[P_PERIOD]

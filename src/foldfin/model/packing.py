@@ -1,148 +1,199 @@
-"""The model's numeric description: a Config packed into the arrays the engines read.
+"""A :class:`~foldfin.config.params.Config` packed into the parameter vector ``P``.
 
-* :func:`part_inertias` -- centroidal inertias of hinge bar and panel (A8 or the geometry);
-* :func:`pack` -- the float64 parameter vector ``P`` shared by the compiled engine
-  (:mod:`foldfin.model.engine`) and the numpy reference (:mod:`foldfin.model.reference`); its slots are the
-  ``P_*`` index constants below;
-* :func:`initial_state`, :func:`initial_discrete`, :func:`break_times` -- the scenario.
+``P`` (float64, length :data:`N_P`) is what the compiled engine (:mod:`foldfin.model.engine`)
+and the numpy reference (:mod:`foldfin.model.reference`) read:
+
+* slots ``0 .. N_GEN-1``: the generated code's geometry and inertias
+  (:data:`foldfin.model.layout.GEN_PARAM_NAMES`, :func:`gen_params`);
+* one slot per entry of :data:`SCALARS`, index constants ``P_<NAME>``, e.g.
+  ``P_K_SOFT = P_INDEX["k_soft"]``; the options are stored as the integer codes below (as
+  floats), which the engine decodes by name (``int(P[P_MODE]) == MODE_TURN_LEFT``);
+* ``P_NODES .. P_NODES + MAX_GAUSS``: Gauss-Legendre nodes on [0, 1] along a span;
+  ``P_WEIGHTS ..``: their weights (both dimensionless, ``n_gauss`` of them used).
+
+The inertias of the parts are :mod:`foldfin.model.inertia`; the scenario (initial state,
+break times) is :mod:`foldfin.model.scenario`.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from foldfin.model.layout import GEN_PARAM_NAMES, I_MOD, I_NU, I_Q_FIN, N_GEN, N_STATE, PART_NAMES
 from foldfin.config.params import Config
+from foldfin.model.inertia import local_inertia_tensors
+from foldfin.model.inertia import part_inertias as part_inertias  # re-export (old home)
+from foldfin.model.layout import GEN_PARAM_NAMES, N_GEN
 
 MAX_GAUSS = 16
+"""Largest number of Gauss-Legendre points per strip integral."""
 
-# --- slots of P after the generated-code parameters (0 .. N_GEN-1) -----------------------
-_NAMES = (
-    "m_body", "j_body", "m_x", "m_y", "j_z",
-    "rho", "c_inertia", "c_drag", "area", "c_drag_body", "c_lift_body", "c_moment_body",
-    "k_soft", "k_stiff", "b_joint", "rest", "weight_moment",
-    "period", "t_recovery", "t_power", "peak_recovery", "peak_power", "k_delta", "theta_ref",
-    "b_motor", "stop_margin", "k_stop", "b_stop", "servo_kp", "servo_kd",
-    "coupling_full", "mod_sign", "mod_average", "printed_drag", "soft_sign", "passive",
-    "stops", "mode", "n_gauss",
-)
-P_INDEX = {name: N_GEN + i for i, name in enumerate(_NAMES)}
-(P_MB, P_JB, P_MX, P_MY, P_JZ, P_RHO, P_CA, P_CD, P_S, P_CDB, P_CLB, P_CMB, P_KF, P_KB, P_BF,
- P_REST, P_WEIGHT, P_PERIOD, P_TR, P_TP, P_PR, P_PP, P_KDELTA, P_THREF, P_BM, P_STOP_MARGIN,
- P_KSTOP, P_BSTOP, P_KP, P_KD, P_FULL, P_MODSIGN, P_MODAVG, P_PRINTED_DRAG, P_SOFT, P_PASSIVE,
- P_STOPS, P_MODE, P_NG) = (N_GEN + i for i in range(len(_NAMES)))
-P_NODES = N_GEN + len(_NAMES)
-P_WEIGHTS = P_NODES + MAX_GAUSS
-N_P = P_WEIGHTS + MAX_GAUSS
+# --- option codes (stored in P as floats, decoded by the engine by name) --------------------
+COUPLING_PAPER, COUPLING_FULL = 0, 1
+COUPLING_CODES = {"paper": COUPLING_PAPER, "full": COUPLING_FULL}
+MODULATION_INSTANTANEOUS, MODULATION_CYCLE_AVERAGE = 0, 1
+MODULATION_ERROR_CODES = {"instantaneous": MODULATION_INSTANTANEOUS,
+                          "cycle-average": MODULATION_CYCLE_AVERAGE}
+BODY_DRAG_OPPOSING, BODY_DRAG_PRINTED = 0, 1
+BODY_DRAG_CODES = {"opposing-velocity": BODY_DRAG_OPPOSING, "printed": BODY_DRAG_PRINTED}
+STOPS_NONE, STOPS_SPRING_DAMPER = 0, 1
+HINGE_STOP_CODES = {"none": STOPS_NONE, "spring-damper": STOPS_SPRING_DAMPER}
+PASSIVE_FREE, PASSIVE_LOCKED, PASSIVE_SERVO = 0, 1, 2
+PASSIVE_CODES = {"free": PASSIVE_FREE, "locked": PASSIVE_LOCKED, "servo": PASSIVE_SERVO}
+MODE_STRAIGHT, MODE_TURN_LEFT, MODE_TURN_RIGHT = 0, 1, 2
+MODE_CODES = {"straight": MODE_STRAIGHT, "turn-left": MODE_TURN_LEFT,
+              "turn-right": MODE_TURN_RIGHT}
 
-MODE_CODES = {"straight": 0, "turn-left": 1, "turn-right": 2}
-PASSIVE_CODES = {"free": 0, "locked": 1, "servo": 2}
+MODULATION_SIGNS = {"printed": 1.0, "stabilising": -1.0}
+"""The sign s of Eq. 17's modulation term for ``options.modulation_sign``."""
+SOFT_SIDE_SIGNS = {"recovery-trailing": 1.0, "power-trailing": -1.0}
+"""Factor on :data:`SOFT_SIGNS` for ``options.soft_side``."""
 
 SOFT_SIGNS = np.array([[-1.0, 1.0], [1.0, -1.0]])
 """Direction of gamma in which each panel folds on its soft side, ``[fin K, panel k-1]``
-(K = 0 left, 1 right), for ``soft_side = "recovery-trailing"`` (see docs/model.md, Eq. 7)."""
+(K = 0 left, 1 right), for ``soft_side = "recovery-trailing"`` (see docs/model.md, Eq. 7);
+multiply by ``SOFT_SIDE_SIGNS[options.soft_side]`` (``P[P_SOFT_SIGN]``)."""
 
+# --- the scalar slots of P after the generated-code parameters ------------------------------
+SCALARS: tuple[tuple[str, str, str], ...] = (
+    # (name, SI unit, meaning)
+    ("m_body", "kg", "body mass m_b"),
+    ("j_body", "kg m^2", "body yaw inertia J_b"),
+    ("added_mass_x", "kg", "surge added mass m_x"),
+    ("added_mass_y", "kg", "sway added mass m_y"),
+    ("added_inertia_z", "kg m^2", "yaw added inertia J_z"),
+    ("rho", "kg/m^3", "fluid density"),
+    ("c_inertia", "1", "Morison inertia coefficient C_a of the fins"),
+    ("c_drag", "1", "Morison drag coefficient C_d of the fins"),
+    ("area", "m^2", "wetted area S of the body"),
+    ("c_drag_body", "1", "body drag coefficient"),
+    ("c_lift_body", "1/rad", "body lift coefficient"),
+    ("c_moment_body", "N m s^2", "body yaw moment coefficient C_M"),
+    ("k_soft", "N m/rad", "soft joint stiffness k_f"),
+    ("k_stiff", "N m/rad", "stiff joint stiffness k_b"),
+    ("joint_damping", "N m s/rad", "joint damping b_f"),
+    ("rest_angle", "rad", "joint rest angle"),
+    ("weight_moment", "N m", "weight-buoyancy moment m_BG g c_d of a panel"),
+    ("period", "s", "stroke period T_w"),
+    ("t_recovery", "s", "recovery stroke time T_r"),
+    ("t_power", "s", "power stroke time T_p"),
+    ("peak_recovery", "N m", "recovery stroke peak torque P_r"),
+    ("peak_power", "N m", "power stroke peak torque P_p"),
+    ("k_delta", "1/rad", "modulation gain k_Delta"),
+    ("theta_ref", "rad", "magnitude of the reference hinge angle"),
+    ("motor_damping", "N m s/rad", "actuator damping b_M"),
+    ("stop_margin", "rad", "hinge stop margin"),
+    ("stop_stiffness", "N m/rad", "hinge stop stiffness"),
+    ("stop_damping", "N m s/rad", "hinge stop damping"),
+    ("servo_kp", "N m/rad", "passive-fin servo stiffness"),
+    ("servo_kd", "N m s/rad", "passive-fin servo damping"),
+    ("coupling", "code", "COUPLING_* code of options.coupling"),
+    ("modulation_sign", "1", "MODULATION_SIGNS[options.modulation_sign]"),
+    ("modulation_error", "code", "MODULATION_* code of options.modulation_error"),
+    ("body_drag", "code", "BODY_DRAG_* code of options.body_drag"),
+    ("soft_sign", "1", "SOFT_SIDE_SIGNS[options.soft_side]"),
+    ("passive_fin", "code", "PASSIVE_* code of options.passive_fin"),
+    ("hinge_stops", "code", "STOPS_* code of options.hinge_stops"),
+    ("mode", "code", "MODE_* code of drive.mode"),
+    ("n_gauss", "1", "Gauss-Legendre points per strip integral"),
+)
+"""The scalar slots of ``P``, in order; slot of ``SCALARS[i]`` is ``N_GEN + i``."""
 
-def part_inertias(config: Config) -> dict[str, tuple[float, ...]]:
-    """Centroidal inertias (kg m^2) in the part's natural axes.
+SCALAR_NAMES = tuple(name for name, _, _ in SCALARS)
+P_INDEX = {name: N_GEN + i for i, name in enumerate(SCALAR_NAMES)}
 
-    ``"hinge"``: (about the span axis, about z, about the normal); ``"panel"``: (about the span
-    axis, about the chord axis, about the normal, span-chord product of inertia). With
-    ``options.inertia == "geometry"``: a uniform bar L_0 + L by b_H by its thickness, and a
-    uniform trapezoid plate of thickness m_F / (rho_F area). With ``"table"``: Table II values
-    in the places A8 prints them (I^l about span and normal, I^w about the chord axis, I^e the
-    product; hinge I^l about span and z, I^w about the normal).
-    """
-    hinge, panel = config.hinge, config.panel
-    if config.options.inertia == "table":
-        return {"hinge": (hinge.inertia_l, hinge.inertia_l, hinge.inertia_w),
-                "panel": (panel.inertia_l, panel.inertia_w, panel.inertia_l, panel.inertia_e)}
-    length = config.hinge_length
-    height = hinge.width
-    thick = hinge.mass / (panel.density * length * height)
-    m = hinge.mass
-    hinge_i = (m * (height**2 + thick**2) / 12, m * (length**2 + thick**2) / 12,
-               m * (length**2 + height**2) / 12)
-    ds, dd, span, area = panel.root_chord, panel.tip_chord - panel.root_chord, panel.span, \
-        panel.area
-    ell, w = np.polynomial.legendre.leggauss(8)  # exact for these polynomial moments
-    ell = 0.5 * span * (ell + 1)
-    w = 0.5 * span * w
-    d = ds + dd * ell / span
-    var_chord = np.sum(w * d**3 / 3) / area - panel.centroid_chord**2
-    var_span = np.sum(w * ell**2 * d) / area - panel.centroid_span**2
-    cov = np.sum(w * ell * d**2 / 2) / area - panel.centroid_span * panel.centroid_chord
-    t2 = panel.thickness**2 / 12
-    mf = panel.mass
-    panel_i = (mf * (var_chord + t2), mf * (var_span + t2), mf * (var_chord + var_span),
-               -mf * cov)
-    return {"hinge": hinge_i, "panel": panel_i}
+P_M_BODY = P_INDEX["m_body"]
+P_J_BODY = P_INDEX["j_body"]
+P_ADDED_MASS_X = P_INDEX["added_mass_x"]
+P_ADDED_MASS_Y = P_INDEX["added_mass_y"]
+P_ADDED_INERTIA_Z = P_INDEX["added_inertia_z"]
+P_RHO = P_INDEX["rho"]
+P_C_INERTIA = P_INDEX["c_inertia"]
+P_C_DRAG = P_INDEX["c_drag"]
+P_AREA = P_INDEX["area"]
+P_C_DRAG_BODY = P_INDEX["c_drag_body"]
+P_C_LIFT_BODY = P_INDEX["c_lift_body"]
+P_C_MOMENT_BODY = P_INDEX["c_moment_body"]
+P_K_SOFT = P_INDEX["k_soft"]
+P_K_STIFF = P_INDEX["k_stiff"]
+P_JOINT_DAMPING = P_INDEX["joint_damping"]
+P_REST_ANGLE = P_INDEX["rest_angle"]
+P_WEIGHT_MOMENT = P_INDEX["weight_moment"]
+P_PERIOD = P_INDEX["period"]
+P_T_RECOVERY = P_INDEX["t_recovery"]
+P_T_POWER = P_INDEX["t_power"]
+P_PEAK_RECOVERY = P_INDEX["peak_recovery"]
+P_PEAK_POWER = P_INDEX["peak_power"]
+P_K_DELTA = P_INDEX["k_delta"]
+P_THETA_REF = P_INDEX["theta_ref"]
+P_MOTOR_DAMPING = P_INDEX["motor_damping"]
+P_STOP_MARGIN = P_INDEX["stop_margin"]
+P_STOP_STIFFNESS = P_INDEX["stop_stiffness"]
+P_STOP_DAMPING = P_INDEX["stop_damping"]
+P_SERVO_KP = P_INDEX["servo_kp"]
+P_SERVO_KD = P_INDEX["servo_kd"]
+P_COUPLING = P_INDEX["coupling"]
+P_MODULATION_SIGN = P_INDEX["modulation_sign"]
+P_MODULATION_ERROR = P_INDEX["modulation_error"]
+P_BODY_DRAG = P_INDEX["body_drag"]
+P_SOFT_SIGN = P_INDEX["soft_sign"]
+P_PASSIVE_FIN = P_INDEX["passive_fin"]
+P_HINGE_STOPS = P_INDEX["hinge_stops"]
+P_MODE = P_INDEX["mode"]
+P_N_GAUSS = P_INDEX["n_gauss"]
 
+P_NODES = N_GEN + len(SCALARS)
+"""First of MAX_GAUSS Gauss-Legendre nodes on [0, 1]."""
+P_WEIGHTS = P_NODES + MAX_GAUSS
+"""First of MAX_GAUSS Gauss-Legendre weights on [0, 1]."""
+N_P = P_WEIGHTS + MAX_GAUSS
+"""Length of ``P``."""
 
-# axes (span, chord or z, normal) of each part's own A4 frame: index of x=0, y=1, z=2
-_PART_AXES = {"HL": (0, 2, 1), "HR": (1, 2, 0), "L1": (0, 2, 1), "L2": (0, 1, 2),
-              "R1": (1, 2, 0), "R2": (1, 0, 2)}
-
-
-def local_inertia_tensors(config: Config) -> dict[str, np.ndarray]:
-    """3x3 centroidal inertia tensor of each part in its own A4 frame, kg m^2."""
-    ins = part_inertias(config)
-    tensors = {}
-    for name in PART_NAMES:
-        span, second, normal = _PART_AXES[name]
-        tensor = np.zeros((3, 3))
-        if name.startswith("H"):
-            i_s, i_z, i_n = ins["hinge"]
-            tensor[span, span], tensor[second, second], tensor[normal, normal] = i_s, i_z, i_n
-        else:
-            i_s, i_c, i_n, i_sc = ins["panel"]
-            tensor[span, span], tensor[second, second], tensor[normal, normal] = i_s, i_c, i_n
-            tensor[span, second] = tensor[second, span] = i_sc
-        tensors[name] = tensor
-    return tensors
+_TENSOR_ENTRIES = (("xx", (0, 0)), ("yy", (1, 1)), ("zz", (2, 2)), ("xy", (0, 1)),
+                   ("xz", (0, 2)), ("yz", (1, 2)))
 
 
 def gen_params(config: Config) -> np.ndarray:
-    """Geometry and inertia vector of the generated code (``layout.GEN_PARAM_NAMES``)."""
+    """Geometry (m, kg) and inertia (kg m^2) vector of the generated code
+    (``layout.GEN_PARAM_NAMES``)."""
     b, h, p = config.body, config.hinge, config.panel
     values = {"a1": b.hinge_x, "b1": b.hinge_y, "L0": h.root_offset, "L": p.span,
               "ds": p.root_chord, "dp": p.tip_chord, "bH": h.width, "mH": h.mass, "mF": p.mass,
               "cL": p.centroid_span, "cd": p.centroid_chord, "cH": config.hinge_length / 2}
     for name, tensor in local_inertia_tensors(config).items():
-        for ij, (i, j) in zip(("xx", "yy", "zz", "xy", "xz", "yz"),
-                              ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
+        for ij, (i, j) in _TENSOR_ENTRIES:
             values[f"I{name}_{ij}"] = tensor[i, j]
     return np.array([values[n] for n in GEN_PARAM_NAMES], dtype=np.float64)
 
 
 def pack(config: Config) -> np.ndarray:
-    """The parameter vector ``P`` (float64, length ``N_P``) of a configuration."""
+    """The parameter vector ``P`` (float64, length ``N_P``, SI units) of a configuration."""
     P = np.zeros(N_P)
     P[:N_GEN] = gen_params(config)
     body, bh, fh, j, d, a, o = (config.body, config.body_hydro, config.fin_hydro, config.joint,
                                 config.drive, config.actuator, config.options)
     values = {
-        "m_body": body.mass, "j_body": body.inertia_z, "m_x": bh.added_mass_x,
-        "m_y": bh.added_mass_y, "j_z": bh.added_inertia_z, "rho": config.fluid.density,
-        "c_inertia": fh.inertia_coefficient, "c_drag": fh.drag_coefficient,
-        "area": bh.wetted_area, "c_drag_body": bh.drag_coefficient,
-        "c_lift_body": bh.lift_coefficient, "c_moment_body": bh.moment_coefficient,
-        "k_soft": j.k_soft, "k_stiff": j.k_stiff, "b_joint": j.damping, "rest": j.rest_angle,
+        "m_body": body.mass, "j_body": body.inertia_z, "added_mass_x": bh.added_mass_x,
+        "added_mass_y": bh.added_mass_y, "added_inertia_z": bh.added_inertia_z,
+        "rho": config.fluid.density, "c_inertia": fh.inertia_coefficient,
+        "c_drag": fh.drag_coefficient, "area": bh.wetted_area,
+        "c_drag_body": bh.drag_coefficient, "c_lift_body": bh.lift_coefficient,
+        "c_moment_body": bh.moment_coefficient,
+        "k_soft": j.k_soft, "k_stiff": j.k_stiff, "joint_damping": j.damping,
+        "rest_angle": j.rest_angle,
         "weight_moment": config.net_panel_mass * config.fluid.gravity
         * config.panel.centroid_chord,
         "period": d.period, "t_recovery": d.recovery_time, "t_power": d.power_time,
         "peak_recovery": d.recovery_peak, "peak_power": d.power_peak, "k_delta": d.k_delta,
-        "theta_ref": d.theta_ref, "b_motor": a.damping, "stop_margin": a.stop_margin,
-        "k_stop": a.stop_stiffness, "b_stop": a.stop_damping, "servo_kp": a.servo_kp,
-        "servo_kd": a.servo_kd,
-        "coupling_full": float(o.coupling == "full"),
-        "mod_sign": 1.0 if o.modulation_sign == "printed" else -1.0,
-        "mod_average": float(o.modulation_error == "cycle-average"),
-        "printed_drag": float(o.body_drag == "printed"),
-        "soft_sign": 1.0 if o.soft_side == "recovery-trailing" else -1.0,
-        "passive": float(PASSIVE_CODES[o.passive_fin]), "stops": float(o.hinge_stops != "none"),
+        "theta_ref": d.theta_ref, "motor_damping": a.damping, "stop_margin": a.stop_margin,
+        "stop_stiffness": a.stop_stiffness, "stop_damping": a.stop_damping,
+        "servo_kp": a.servo_kp, "servo_kd": a.servo_kd,
+        "coupling": float(COUPLING_CODES[o.coupling]),
+        "modulation_sign": MODULATION_SIGNS[o.modulation_sign],
+        "modulation_error": float(MODULATION_ERROR_CODES[o.modulation_error]),
+        "body_drag": float(BODY_DRAG_CODES[o.body_drag]),
+        "soft_sign": SOFT_SIDE_SIGNS[o.soft_side],
+        "passive_fin": float(PASSIVE_CODES[o.passive_fin]),
+        "hinge_stops": float(HINGE_STOP_CODES[o.hinge_stops]),
         "mode": float(MODE_CODES[d.mode]), "n_gauss": float(fh.quadrature_points),
     }
     for name, value in values.items():
@@ -151,43 +202,3 @@ def pack(config: Config) -> np.ndarray:
     P[P_NODES:P_NODES + nodes.size] = 0.5 * (nodes + 1.0)  # on [0, 1]
     P[P_WEIGHTS:P_WEIGHTS + nodes.size] = 0.5 * weights
     return P
-
-
-def reference_angles(config: Config) -> tuple[float, float]:
-    """(theta_L^ref, theta_R^ref) in rad (Eq. 17): -theta_ref and +theta_ref."""
-    return -config.drive.theta_ref, config.drive.theta_ref
-
-
-def initial_state(config: Config) -> np.ndarray:
-    """State at t = 0: at rest (but for ``run.initial_surge``), psi = 0, fins at their reference
-    angles, panels at their rest angles, at the start of a recovery stroke."""
-    y = np.zeros(N_STATE)
-    th_l, th_r = reference_angles(config)
-    y[I_Q_FIN] = th_l
-    y[I_Q_FIN + 3] = th_r
-    sign = 1.0 if config.options.soft_side == "recovery-trailing" else -1.0
-    for fin in range(2):
-        for k in range(2):
-            y[I_Q_FIN + 3 * fin + 1 + k] = sign * SOFT_SIGNS[fin, k] * config.joint.rest_angle
-    y[I_NU] = config.run.initial_surge
-    y[I_MOD:I_MOD + 2] = 0.0
-    return y
-
-
-def initial_discrete(config: Config) -> np.ndarray:
-    """Discrete state D: (mean error of the left fin over the last cycle, same for the right
-    (rad), time of the next cycle boundary (s))."""
-    return np.array([0.0, 0.0, config.drive.period])
-
-
-def break_times(config: Config) -> np.ndarray:
-    """Times (s) where the torque waveform has a kink: every cycle start and power-stroke start.
-
-    Integrators land on them exactly; the cycle-averaged modulation updates at cycle starts.
-    """
-    d = config.drive
-    n = int(math.ceil(config.run.duration / d.period)) + 1
-    starts = np.arange(1, n + 1) * d.period
-    powers = np.arange(0, n) * d.period + d.recovery_time
-    times = np.sort(np.concatenate([starts, powers]))
-    return times[(times > 0) & (times <= config.run.duration)]

@@ -21,17 +21,42 @@ import math
 
 import numpy as np
 
-from foldfin.model.kernels import actuation, body_hydro, joints, morison
-from foldfin.model.layout import I_NU, N_STATE
-from foldfin.model.packing import (
-    SOFT_SIGNS,
-    initial_discrete,
-    initial_state,
-    pack,
-    part_inertias,
-    reference_angles,
-)
 from foldfin.config.params import Config
+from foldfin.model.inertia import part_inertias
+from foldfin.model.kernels import actuation, body_hydro, joints, morison
+from foldfin.model.layout import (
+    D_ERR_L,
+    D_ERR_R,
+    DOT_OFFSET,
+    FIN_STRIDE,
+    I_GAMMA_L1,
+    I_MOD_INT_L,
+    I_MOD_INT_R,
+    I_NU,
+    I_OMEGA_Z,
+    I_PSI,
+    I_Q_FIN,
+    I_THETA_L,
+    I_THETA_L_DOT,
+    I_THETA_R,
+    I_THETA_R_DOT,
+    I_V_X,
+    I_V_Y,
+    I_X,
+    I_Y,
+    J_GAMMA_L1_DOT,
+    J_OMEGA_Z,
+    J_THETA_L_DOT,
+    J_THETA_R_DOT,
+    J_V_X,
+    J_V_Y,
+    N_BODY,
+    N_NU,
+    N_Q_FIN,
+    N_STATE,
+)
+from foldfin.model.packing import SOFT_SIDE_SIGNS, SOFT_SIGNS, pack
+from foldfin.model.scenario import initial_discrete, initial_state, reference_angles
 
 EZ = np.array([0.0, 0.0, 1.0])
 
@@ -66,8 +91,7 @@ class ReferenceModel:
                        np.array([b.hinge_x, -b.hinge_y, 0.0]))
         nodes, weights = np.polynomial.legendre.leggauss(config.fin_hydro.quadrature_points)
         self.nodes, self.weights = 0.5 * (nodes + 1), 0.5 * weights
-        sign = 1.0 if config.options.soft_side == "recovery-trailing" else -1.0
-        self.soft = sign * SOFT_SIGNS
+        self.soft = SOFT_SIDE_SIGNS[config.options.soft_side] * SOFT_SIGNS
 
     # --- kinematics ---------------------------------------------------------------------
     def point(self, fin, part, radius, chord, y, nudot):
@@ -75,11 +99,12 @@ class ReferenceModel:
         normal of a point of a fin part: the hinge axis at ``radius`` from the shaft
         (part 0) or a panel point ``radius`` from the shaft and ``chord`` from the joint."""
         c = self.config
-        i = 3 + 3 * fin
-        theta, thd, thdd = y[i], y[9 + i], nudot[i]
-        v0 = np.array([y[9], y[10], 0.0])
-        wz, wzd = y[11], nudot[2]
-        a0 = np.array([nudot[0], nudot[1], 0.0]) + np.cross(wz * EZ, v0)
+        i = I_THETA_L + FIN_STRIDE * fin
+        j = J_THETA_L_DOT + FIN_STRIDE * fin
+        theta, thd, thdd = y[i], y[i + DOT_OFFSET], nudot[j]
+        v0 = np.array([y[I_V_X], y[I_V_Y], 0.0])
+        wz, wzd = y[I_OMEGA_Z], nudot[J_OMEGA_Z]
+        a0 = np.array([nudot[J_V_X], nudot[J_V_Y], 0.0]) + np.cross(wz * EZ, v0)
         s = self.shafts[fin]
         w_b = wz * EZ
         v_s = v0 + np.cross(w_b, s)
@@ -92,7 +117,7 @@ class ReferenceModel:
             return (s + rho, v_s + np.cross(w_h, rho),
                     a_s + np.cross(al_h, rho) + np.cross(w_h, np.cross(w_h, rho)), n_h, w_h,
                     al_h)
-        gamma, gad, gadd = y[i + part], y[9 + i + part], nudot[i + part]
+        gamma, gad, gadd = y[i + part], y[i + part + DOT_OFFSET], nudot[j + part]
         rho = radius * u + (0.5 if part == 1 else -0.5) * c.hinge.width * EZ
         e = chord_axis(n_h, part, gamma)
         sigma = chord * e
@@ -112,29 +137,31 @@ class ReferenceModel:
         and gamma'' (u x (r - joint line)); of J_w: e_z, e_z, u. They equal the velocity
         Jacobians (Kane's partial velocities).
         """
-        zero = np.zeros(9)
+        zero = np.zeros(N_NU)
         r, v, a_bar, n, w, al_bar = self.point(fin, part, radius, chord, y, zero)
-        i = 3 + 3 * fin
+        i = I_THETA_L + FIN_STRIDE * fin
+        j = J_THETA_L_DOT + FIN_STRIDE * fin
         s = self.shafts[fin]
-        jv = np.zeros((3, 9))
-        jw = np.zeros((3, 9))
-        jv[0, 0] = jv[1, 1] = 1.0
-        jv[:, 2] = np.cross(EZ, r)
-        jv[:, i] = np.cross(EZ, r - s)
-        jw[:, 2] = jw[:, i] = EZ
+        jv = np.zeros((3, N_NU))
+        jw = np.zeros((3, N_NU))
+        jv[0, J_V_X] = jv[1, J_V_Y] = 1.0
+        jv[:, J_OMEGA_Z] = np.cross(EZ, r)
+        jv[:, j] = np.cross(EZ, r - s)
+        jw[:, J_OMEGA_Z] = jw[:, j] = EZ
         if part:
             u, n_h = fin_axes(y[i])
             sigma = chord * chord_axis(n_h, part, y[i + part])
-            jv[:, i + part] = np.cross(u, sigma)
-            jw[:, i + part] = u
+            jv[:, j + part] = np.cross(u, sigma)
+            jw[:, j + part] = u
         return r, v, a_bar, n, jv, w, al_bar, jw
 
     def _part_inertia(self, fin, part, y):
-        u, n_h = fin_axes(y[3 + 3 * fin])
+        i = I_THETA_L + FIN_STRIDE * fin
+        u, n_h = fin_axes(y[i])
         if part == 0:
             i_s, i_z, i_n = self.hinge_inertia
             return i_s * np.outer(u, u) + i_z * np.outer(EZ, EZ) + i_n * np.outer(n_h, n_h)
-        e = chord_axis(n_h, part, y[3 + 3 * fin + part])
+        e = chord_axis(n_h, part, y[i + part])
         n = np.cross(u, e)
         i_s, i_c, i_n, i_sc = self.panel_inertia
         return (i_s * np.outer(u, u) + i_c * np.outer(e, e) + i_n * np.outer(n, n)
@@ -143,8 +170,8 @@ class ReferenceModel:
     def rigid_terms(self, y):
         """Fins' rigid-body mass matrix and velocity-product vector (Kane's equations)."""
         c = self.config
-        mass = np.zeros((9, 9))
-        bias = np.zeros(9)
+        mass = np.zeros((N_NU, N_NU))
+        bias = np.zeros(N_NU)
         for fin in range(2):
             for part in range(3):
                 if part == 0:
@@ -163,7 +190,7 @@ class ReferenceModel:
         """Kirchhoff body mass matrix and velocity-product vector (Eq. 11, left side)."""
         bh, b = self.config.body_hydro, self.config.body
         mxx, myy = b.mass + bh.added_mass_x, b.mass + bh.added_mass_y
-        vx, vy, wz = y[9], y[10], y[11]
+        vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
         mass = np.diag([mxx, myy, b.inertia_z + bh.added_inertia_z])
         bias = np.array([-myy * vy * wz, mxx * vx * wz, (bh.added_mass_y - bh.added_mass_x)
                          * vx * vy])
@@ -191,7 +218,7 @@ class ReferenceModel:
                     proj = g.copy()
                     if not full:
                         s = self.shafts[fin]
-                        proj[:3] = [n[0], n[1], s[0] * n[1] - s[1] * n[0]]
+                        proj[:N_BODY] = [n[0], n[1], s[0] * n[1] - s[1] * n[0]]
                     mu, delta = morison.strip_coefficients.py_func(width, dl, rho, ca, cd)
                     out.append((fin, part, mu, delta, n @ v, g, n @ a_bar, n, proj))
         return out
@@ -201,10 +228,11 @@ class ReferenceModel:
         d, a, o = self.config.drive, self.config.actuator, self.config.options
         tau = actuation.stroke_torque.py_func(t, d.period, d.recovery_time, d.power_time,
                                               d.recovery_peak, d.power_peak)
-        th_l, th_r = y[3], y[6]
+        th_l, th_r = y[I_THETA_L], y[I_THETA_R]
+        thd_l, thd_r = y[I_THETA_L_DOT], y[I_THETA_R_DOT]
         ref_l, ref_r = self.theta_ref
         if o.modulation_error == "cycle-average":
-            e_l, e_r = D[0], D[1]
+            e_l, e_r = D[D_ERR_L], D[D_ERR_R]
         else:
             e_l, e_r = th_l - ref_l, th_r - ref_r
         sign = 1.0 if o.modulation_sign == "printed" else -1.0
@@ -213,24 +241,25 @@ class ReferenceModel:
         tau_r = mod(tau, e_r, d.k_delta, sign, 1.0)
         servo = actuation.servo_torque.py_func
         if d.mode == "turn-left":
-            tau_l = servo(th_l, y[12], ref_l, a.servo_kp, a.servo_kd) \
+            tau_l = servo(th_l, thd_l, ref_l, a.servo_kp, a.servo_kd) \
                 if o.passive_fin == "servo" else 0.0
         elif d.mode == "turn-right":
-            tau_r = servo(th_r, y[15], ref_r, a.servo_kp, a.servo_kd) \
+            tau_r = servo(th_r, thd_r, ref_r, a.servo_kp, a.servo_kd) \
                 if o.passive_fin == "servo" else 0.0
         stop_l = stop_r = 0.0
         if o.hinge_stops != "none":
             stop = actuation.hinge_stop_torque.py_func
             m = a.stop_margin
-            stop_l = stop(th_l, y[12], -math.pi + m, -m, a.stop_stiffness, a.stop_damping)
-            stop_r = stop(th_r, y[15], m, math.pi - m, a.stop_stiffness, a.stop_damping)
+            stop_l = stop(th_l, thd_l, -math.pi + m, -m, a.stop_stiffness, a.stop_damping)
+            stop_r = stop(th_r, thd_r, m, math.pi - m, a.stop_stiffness, a.stop_damping)
         return tau_l, tau_r, stop_l, stop_r
 
     def locked_index(self):
         """nu index of a locked passive fin, or None."""
         if self.config.options.passive_fin != "locked":
             return None
-        return {"turn-left": 3, "turn-right": 6}.get(self.config.drive.mode)
+        return {"turn-left": J_THETA_L_DOT, "turn-right": J_THETA_R_DOT}.get(
+            self.config.drive.mode)
 
     def terms(self, t, y, D=None):
         """(M, f, tau_L, tau_R) of ``M nu' = f`` (locked-fin column trick as in the engine)."""
@@ -239,40 +268,42 @@ class ReferenceModel:
         full = c.options.coupling == "full"
         mb, cb = self.body_terms(y)
         mr, cr = self.rigid_terms(y)
-        M = np.zeros((9, 9))
-        f = np.zeros(9)
-        M[:3, :3] = mb
-        f[:3] = -cb
-        rows = slice(0, 9) if full else slice(3, 9)
+        M = np.zeros((N_NU, N_NU))
+        f = np.zeros(N_NU)
+        M[:N_BODY, :N_BODY] = mb
+        f[:N_BODY] = -cb
+        rows = slice(0, N_NU) if full else slice(N_BODY, N_NU)
         M[rows] += mr[rows]
         f[rows] -= cr[rows]
         bh = c.body_hydro
-        f[:3] += body_hydro.body_fluid_forces.py_func(
-            y[9], y[10], y[11], c.fluid.density, bh.wetted_area, bh.drag_coefficient,
+        f[:N_BODY] += body_hydro.body_fluid_forces.py_func(
+            y[I_V_X], y[I_V_Y], y[I_OMEGA_Z], c.fluid.density, bh.wetted_area, bh.drag_coefficient,
             bh.lift_coefficient, bh.moment_coefficient, c.options.body_drag == "printed")
         for _, _, mu, delta, vn, g, h, _, proj in self.strips(y):
             M += mu * np.outer(proj, g)
             f += proj * (morison.strip_drag.py_func(vn, delta) - mu * h)
         tau_l, tau_r, stop_l, stop_r = self.torques(t, y, D)
         b_m = c.actuator.damping
-        f[3] += tau_l + stop_l - b_m * y[12]
-        f[6] += tau_r + stop_r - b_m * y[15]
+        f[J_THETA_L_DOT] += tau_l + stop_l - b_m * y[I_THETA_L_DOT]
+        f[J_THETA_R_DOT] += tau_r + stop_r - b_m * y[I_THETA_R_DOT]
         if not full:
-            f[2] -= tau_l + tau_r + stop_l + stop_r
+            f[J_OMEGA_Z] -= tau_l + tau_r + stop_l + stop_r
         j = c.joint
         weight = c.net_panel_mass * c.fluid.gravity * c.panel.centroid_chord
         for fin in range(2):
             for k in range(2):
-                i = 4 + 3 * fin + k
-                f[i] += joints.joint_torque.py_func(y[i], y[9 + i], self.soft[fin, k], j.k_soft,
-                                                    j.k_stiff, j.damping, j.rest_angle)
-                f[i] += joints.buoyancy_torque.py_func(y[i], k + 1, weight)
+                i = I_GAMMA_L1 + FIN_STRIDE * fin + k
+                row = J_GAMMA_L1_DOT + FIN_STRIDE * fin + k
+                f[row] += joints.joint_torque.py_func(y[i], y[i + DOT_OFFSET], self.soft[fin, k],
+                                                      j.k_soft, j.k_stiff, j.damping,
+                                                      j.rest_angle)
+                f[row] += joints.buoyancy_torque.py_func(y[i], k + 1, weight)
         lock = self.locked_index()
         if lock is not None:
             M[:, lock] = 0.0
             M[lock, lock] = -1.0
             if not full:
-                M[2, lock] = 1.0
+                M[J_OMEGA_Z, lock] = 1.0
         return M, f, tau_l, tau_r
 
     def accelerations(self, t, y, D=None):
@@ -281,7 +312,7 @@ class ReferenceModel:
         nudot = np.linalg.solve(M, f)
         lock = self.locked_index()
         if lock is not None:
-            if lock == 3:
+            if lock == J_THETA_L_DOT:
                 tau_l = nudot[lock]
             else:
                 tau_r = nudot[lock]
@@ -292,14 +323,14 @@ class ReferenceModel:
         """dy/dt (``N_STATE``), usable with ``scipy.integrate.solve_ivp``."""
         nudot, _, _ = self.accelerations(t, y, D)
         dy = np.zeros(N_STATE)
-        c, s = math.cos(y[2]), math.sin(y[2])
-        dy[0] = y[9] * c - y[10] * s
-        dy[1] = y[9] * s + y[10] * c
-        dy[2] = y[11]
-        dy[3:9] = y[12:18]
-        dy[9:18] = nudot
-        dy[18] = y[3] - self.theta_ref[0]
-        dy[19] = y[6] - self.theta_ref[1]
+        c, s = math.cos(y[I_PSI]), math.sin(y[I_PSI])
+        dy[I_X] = y[I_V_X] * c - y[I_V_Y] * s
+        dy[I_Y] = y[I_V_X] * s + y[I_V_Y] * c
+        dy[I_PSI] = y[I_OMEGA_Z]
+        dy[I_Q_FIN:I_Q_FIN + N_Q_FIN] = y[I_Q_FIN + DOT_OFFSET:I_Q_FIN + DOT_OFFSET + N_Q_FIN]
+        dy[I_NU:I_NU + N_NU] = nudot
+        dy[I_MOD_INT_L] = y[I_THETA_L] - self.theta_ref[0]
+        dy[I_MOD_INT_R] = y[I_THETA_R] - self.theta_ref[1]
         return dy
 
     # --- invariants ---------------------------------------------------------------------
@@ -307,12 +338,12 @@ class ReferenceModel:
         """Mass matrix of body (with its added mass) and fins together, fully coupled."""
         mb, _ = self.body_terms(y)
         mr, _ = self.rigid_terms(y)
-        mr[:3, :3] += mb
+        mr[:N_BODY, :N_BODY] += mb
         return mr
 
     def energy(self, y):
         """(kinetic, potential) energy of the coupled system, J (joints and Eq. 7 weight)."""
-        nu = y[I_NU:I_NU + 9]
+        nu = y[I_NU:I_NU + N_NU]
         kinetic = 0.5 * nu @ self.system_mass(y) @ nu
         j = self.config.joint
         weight = self.config.net_panel_mass * self.config.fluid.gravity \
@@ -320,7 +351,7 @@ class ReferenceModel:
         potential = 0.0
         for fin in range(2):
             for k in range(2):
-                g = y[4 + 3 * fin + k]
+                g = y[I_GAMMA_L1 + FIN_STRIDE * fin + k]
                 potential += joints.joint_energy.py_func(g, self.soft[fin, k], j.k_soft,
                                                          j.k_stiff, j.rest_angle)
                 potential += joints.buoyancy_energy.py_func(g, k + 1, weight)
@@ -329,7 +360,7 @@ class ReferenceModel:
     def momentum(self, y):
         """(P_X, P_Y, H_O): linear momentum (kg m/s) and angular momentum about the inertial
         origin (kg m^2/s) of body, its added mass and fins, inertial frame."""
-        p = self.system_mass(y) @ y[I_NU:I_NU + 9]
-        c, s = math.cos(y[2]), math.sin(y[2])
-        px, py = c * p[0] - s * p[1], s * p[0] + c * p[1]
-        return px, py, p[2] + y[0] * py - y[1] * px
+        p = self.system_mass(y) @ y[I_NU:I_NU + N_NU]
+        c, s = math.cos(y[I_PSI]), math.sin(y[I_PSI])
+        px, py = c * p[J_V_X] - s * p[J_V_Y], s * p[J_V_X] + c * p[J_V_Y]
+        return px, py, p[J_OMEGA_Z] + y[I_X] * py - y[I_Y] * px
