@@ -33,15 +33,16 @@ def test_mass_matrices_positive_definite(preset, fin):
     ref = ReferenceModel(config)
     P_paper, P_full = packing.pack(config), packing.pack(full)
     D = scenario.initial_discrete(config)
+    W = engine.new_work()
     for y in random_states(10, hash((preset, fin)) % 2**32):
         m_sys = ref.system_mass(y)
         assert np.allclose(m_sys, m_sys.T, rtol=0, atol=1e-15)  # symmetric to round-off
         assert np.linalg.eigvalsh(m_sys).min() > 0
         M, f = np.empty((9, 9)), np.empty(9)
-        engine.assemble(0.3, y, P_full, D, M, f)
+        engine.assemble(0.3, y, P_full, D, M, f, W, False)
         assert np.max(np.abs(M - M.T)) <= 1e-14 * np.max(np.abs(M))
         assert np.linalg.eigvalsh(0.5 * (M + M.T)).min() > 0
-        engine.assemble(0.3, y, P_paper, D, M, f)
+        engine.assemble(0.3, y, P_paper, D, M, f, W, False)
         fin_block = M[3:, 3:]
         assert np.max(np.abs(fin_block - fin_block.T)) <= 1e-14 * np.max(np.abs(fin_block))
         assert np.linalg.eigvalsh(0.5 * (fin_block + fin_block.T)).min() > 0

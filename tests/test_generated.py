@@ -97,19 +97,20 @@ def test_compiled_rhs_equals_numpy_reference(overrides):
     ref = ReferenceModel(config)
     P = packing.pack(config)
     rng = np.random.default_rng(3)
+    W = engine.new_work()
     for _ in range(10):
         y = random_state(rng)
         D = np.array([rng.normal() * 0.1, rng.normal() * 0.1, config.drive.period])
         t = rng.uniform(0, 5)
         out = np.empty(20)
-        engine.rhs(t, y, P, D, out)
+        engine.rhs(t, y, P, D, W, out)
         want = ref.rhs(t, y, D)
         # both solve a 9x9 system with condition number up to ~1e5 (fin vs body inertia):
         # round-off amplified by it stays below 1e-9 of the largest rate
         assert np.max(np.abs(out - want)) <= 1e-9 * np.max(np.abs(want))
         M = np.empty((9, 9))
         f = np.empty(9)
-        engine.assemble(t, y, P, D, M, f)
+        engine.assemble(t, y, P, D, M, f, W, False)
         M_ref, f_ref, _, _ = ref.terms(t, y, D)
         assert np.max(np.abs(M - M_ref)) <= RTOL_SAME_FORMULA * np.max(np.abs(M_ref))
         assert np.max(np.abs(f - f_ref)) <= 1e-11 * np.max(np.abs(f_ref))

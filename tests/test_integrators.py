@@ -40,7 +40,9 @@ OSC, RICCATI, VDP, NAN_AFTER, BLOWUP, PIECEWISE = 0.0, 1.0, 2.0, 3.0, 4.0, 5.0
 
 
 @njit(cache=True)
-def zoo(t, y, P, D, out):
+def zoo(t, y, P, D, W, out):
+    if W.size:      # scratch memory: count the calls
+        W[0] += 1.0
     k = int(P[0])
     if k == 0:      # harmonic oscillator, angular frequency P[1]: y0 = cos(w t)
         out[0] = y[1]
@@ -178,18 +180,18 @@ def test_dopri5_fixed_step_converges_with_order_5():
 def test_dopri5_embedded_error_estimate_scales_like_h5():
     # one step of y' = -2 t y^2 from t = 0.3 on the exact solution: the estimate
     # h * sum(e_j k_j) is the local error of the 4th-order embedded method, O(h^5)
-    P, D = np.array([RICCATI]), np.zeros(0)
+    P, D, W = np.array([RICCATI]), np.zeros(0), np.zeros(0)
     t = 0.3
     y = np.array([1.0 / (1.0 + t * t), 0.0])
     K = np.zeros((7, 2))
-    zoo(t, y, P, D, K[0])
+    zoo(t, y, P, D, W, K[0])
     y_stage, y_new, y_err = np.zeros(2), np.zeros(2), np.zeros(2)
     hs = [0.1, 0.05, 0.025]
     ests, local = [], []
     tab = DOPRI5
     for h in hs:
         i_bad, t_bad, n_ev = rk_step(zoo, tab.a, tab.b, tab.c, tab.e, True, True, t, h, t + h, y,
-                                     P, D, K, y_stage, y_new, y_err)
+                                     P, D, W, K, y_stage, y_new, y_err)
         assert i_bad == -1 and t_bad == t + h and n_ev == 6
         ests.append(abs(y_err[0]))
         local.append(abs(y_new[0] - 1.0 / (1.0 + (t + h) ** 2)))
@@ -374,6 +376,7 @@ def test_driver_returns_partial_output_on_failure():
     Y, D_out, n_out, status, _t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
         zoo, no_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
         np.array([1.0, 0.0]), np.array([NAN_AFTER, 0.5, 0.0]), np.zeros(0), np.zeros(0),
+        np.zeros(0),
         t_out, 0.0, 1e-6, 1e-8, 1e-12, 100_000)
     assert (status, i_fail, n_out) == (1, 0, 5)
     assert Y.shape == (11, 2) and D_out.shape == (11, 0)
@@ -384,7 +387,7 @@ def test_driver_returns_partial_output_on_failure():
 # ------------------------------------------------------------------------------------------
 # Wrapper validation
 # ------------------------------------------------------------------------------------------
-def _plain_rhs(t, y, P, D, out):
+def _plain_rhs(t, y, P, D, W, out):
     out[0] = 0.0
 
 
@@ -430,6 +433,12 @@ def test_solution_fields_and_defaults():
     no_break(0.0, np.zeros(1), np.zeros(0), np.zeros(0))  # callable, does nothing
 
 
+def test_scratch_memory_reaches_every_rhs_call():
+    W = np.zeros(1)
+    sol = solve(zoo, (0.0, 1.0), [1.0, 0.0], P=[OSC, 1.0], W=W)
+    assert sol.success and W[0] == sol.n_rhs > 0
+
+
 # ------------------------------------------------------------------------------------------
 # Numba caching of the model pattern
 # ------------------------------------------------------------------------------------------
@@ -439,7 +448,7 @@ from numba import njit
 from foldfin.integrators.driver import integrate
 
 @njit(cache=True)
-def model_rhs(t, y, P, D, out):
+def model_rhs(t, y, P, D, W, out):
     out[0] = y[1]
     out[1] = -P[0] * y[0] + D[0]
 
@@ -448,8 +457,8 @@ def model_on_break(t, y, P, D):
     D[0] += 1.0
 
 @njit(cache=True)
-def run_model(a, b, c, e, dense, y0, P, D, breaks, t_out):
-    return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 2.0, y0, P, D,
+def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
+    return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 2.0, y0, P, D, W,
                      breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 100000)
 '''
 
@@ -460,7 +469,7 @@ import numpy as np
 import fishmodel
 from foldfin.integrators.driver import DOPRI5 as T
 r = fishmodel.run_model(T.a, T.b, T.c, T.e, T.dense, np.array([1.0, 0.0]), np.array([4.0]),
-                        np.zeros(1), np.array([1.0]), np.linspace(0.0, 2.0, 5))
+                        np.zeros(1), np.zeros(0), np.array([1.0]), np.linspace(0.0, 2.0, 5))
 st = fishmodel.run_model.stats
 print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_misses.values()),
                   "status": int(r[3]), "y": r[0][-1].tolist(), "d": r[1][-1].tolist()}))

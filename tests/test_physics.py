@@ -37,7 +37,8 @@ def test_plate_in_steady_flow_matches_hand_drag(v):
     y = rest_state(c)
     y[9] = v
     nudot, out = np.zeros(9), np.zeros(engine.N_OUT)
-    engine.evaluate(0.0, y, packing.pack(c), scenario.initial_discrete(c), nudot, out)
+    engine.evaluate(0.0, y, packing.pack(c), scenario.initial_discrete(c), engine.new_work(),
+                    nudot, out)
     cd, rho = c.fin_hydro.drag_coefficient, c.fluid.density
     area = 2 * c.panel.area + c.hinge.width * c.hinge_length
     expected = -cd * rho * v * abs(v) * area
@@ -59,7 +60,7 @@ def test_morison_moment_lever_arms(n_gauss):
     w = 2.0
     y[15] = w
     M, f = np.zeros((9, 9)), np.zeros(9)
-    engine.morison_pass(y, packing.pack(c), M, f, y[9:18], f, True)
+    engine.morison_pass(y, packing.pack(c), M, f, engine.new_work()[engine.WORK_STRIPS], False)
     cd, rho, l0, span, bh = (c.fin_hydro.drag_coefficient, c.fluid.density, c.hinge.root_offset,
                              c.panel.span, c.hinge.width)
     q = 0.5 * cd * rho * w * abs(w)

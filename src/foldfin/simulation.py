@@ -45,16 +45,16 @@ _STATUS_TEXT = {1: "non-finite value", 2: "step size collapsed", 3: "step budget
 
 
 @njit(cache=True)
-def _integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, breaks, t_out, h_init,
-                     rtol, atol, h_min, max_steps):
+def _integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
+                     h_init, rtol, atol, h_min, max_steps):
     return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, breaks, t_out, h_init, rtol, atol, h_min, max_steps)
+                     P, D, W, breaks, t_out, h_init, rtol, atol, h_min, max_steps)
 
 
 @njit(cache=True)
-def _evaluate_series(t, Y, P, Dser, nudot, outputs):
+def _evaluate_series(t, Y, P, Dser, W, nudot, outputs):
     for i in range(t.size):
-        engine.evaluate(t[i], Y[i], P, Dser[i], nudot[i], outputs[i])
+        engine.evaluate(t[i], Y[i], P, Dser[i], W, nudot[i], outputs[i])
 
 
 def simulate(config: Config, *, progress: bool | Callable[[float, float], None] = False,
@@ -90,8 +90,8 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     nudot = np.zeros((n_out, N_NU))
     outputs = np.zeros((n_out, N_OUT))
     if n_out:
-        _evaluate_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser), nudot,
-                         outputs)
+        _evaluate_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser),
+                         engine.new_work(), nudot, outputs)
     channels = {slot.name: Y[:, i] for i, slot in enumerate(STATE_TABLE)
                 if slot.kind != INTERNAL}
     channels.update({slot.name: outputs[:, i] for i, slot in enumerate(OUTPUT_TABLE)
@@ -123,6 +123,7 @@ def _run_compiled(config, t_out, progress, chunks, y0):
     y = initial_state(config) if y0 is None else y0.copy()
     D = initial_discrete(config)
     breaks = break_times(config)
+    W = engine.new_work()
     h_init = s.dt if not tab.adaptive else 0.0
     t_end = config.run.duration
     edges = np.linspace(0.0, t_end, chunks + 1) if progress else np.array([0.0, t_end])
@@ -139,7 +140,7 @@ def _run_compiled(config, t_out, progress, chunks, y0):
             seg_out = np.concatenate([sel, [t1]]) if sel.size == 0 or sel[-1] != t1 else sel
             seg_breaks = breaks[(breaks > t0) & (breaks <= t1)]
             y_seg, d_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs = _integrate_model(
-                tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1, y, P, D.copy(),
+                tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1, y, P, D.copy(), W,
                 seg_breaks, seg_out, h_init, s.rtol, s.atol, s.min_step, s.max_steps)
             stats["n_steps"] += int(n_steps)
             stats["n_rejected"] += int(n_rej)

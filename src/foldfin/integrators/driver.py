@@ -33,7 +33,7 @@ Recommended pattern (module-level functions, tableau arrays passed as arguments)
     from foldfin.integrators.driver import DOPRI5, integrate
 
     @njit(cache=True)
-    def model_rhs(t, y, P, D, out):
+    def model_rhs(t, y, P, D, W, out):
         out[0] = y[1]
         out[1] = -P[0] * y[0] + D[0]
 
@@ -42,12 +42,13 @@ Recommended pattern (module-level functions, tableau arrays passed as arguments)
         D[0] += 1.0
 
     @njit(cache=True)
-    def run_model(a, b, c, e, dense, y0, P, D, breaks, t_out):
+    def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
         return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 10.0,
-                         y0, P, D, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000)
+                         y0, P, D, W, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000)
 
     tab = DOPRI5
-    out = run_model(tab.a, tab.b, tab.c, tab.e, tab.dense, y0, P, D, breaks, t_out)
+    out = run_model(tab.a, tab.b, tab.c, tab.e, tab.dense, y0, P, D, np.zeros(0), breaks,
+                    t_out)
 
 The tableau arrays are read-only; pass them the same way every time (read-only and writable
 arrays are different numba types, hence separate compilations).
@@ -74,7 +75,11 @@ right after a rejection), and the starting step is the heuristic of HNW I, Sec. 
 
 Conventions of the driver
 -------------------------
-* ``rhs(t, y, P, D, out)`` writes dy/dt into ``out``; it must not modify ``y``, ``P``, ``D``.
+* ``rhs(t, y, P, D, W, out)`` writes dy/dt into ``out``; it must not modify ``y``, ``P``,
+  ``D``. ``W`` is the right-hand side's scratch memory (any numba value: a float64 array or a
+  tuple of arrays), allocated once by the caller and handed unchanged to every call, which
+  may overwrite its contents; so the right-hand side need allocate nothing per call. The
+  driver never reads it.
 * ``on_break(t, y, P, D)`` is called once per entry of ``breaks`` when the integration reaches
   that time; it may change ``y`` and ``D`` in place. Steps are clipped to land exactly on
   every break, and the derivative is re-evaluated after each break (also for FSAL methods).
@@ -373,7 +378,8 @@ def no_break(t, y, P, D):
 
 
 @njit(inline="always")
-def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, K, y_stage, y_new, y_err):
+def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, W, K, y_stage, y_new,
+            y_err):
     """Take one explicit Runge-Kutta step from (t, y) of size h (landing on ``t_new``).
 
     On entry ``K[0]`` must hold f(t, y). Fills ``K[1:]``, ``y_new`` and, when ``with_error``,
@@ -396,7 +402,7 @@ def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, K, y_stage,
         for k in range(n):
             if not np.isfinite(y_stage[k]):
                 return k, ti, n_evals
-        rhs(ti, y_stage, P, D, K[i])
+        rhs(ti, y_stage, P, D, W, K[i])
         n_evals += 1
         for k in range(n):
             if not np.isfinite(K[i, k]):
@@ -441,7 +447,7 @@ def _error_norm(y, y_new, y_err, rtol, atol):
 
 
 @njit(inline="always")
-def _initial_step(rhs, t0, y0, f0, P, D, q, rtol, atol, h_probe_max, h_max, y1, f1):
+def _initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_probe_max, h_max, y1, f1):
     """Starting step size heuristic of HNW I, Sec. II.4 (returns (h, n_rhs_evaluations))."""
     n = y0.shape[0]
     d0 = 0.0
@@ -459,7 +465,7 @@ def _initial_step(rhs, t0, y0, f0, P, D, q, rtol, atol, h_probe_max, h_max, y1, 
     h0 = min(h0, h_probe_max)
     for k in range(n):
         y1[k] = y0[k] + h0 * f0[k]
-    rhs(t0 + h0, y1, P, D, f1)
+    rhs(t0 + h0, y1, P, D, W, f1)
     d2 = 0.0
     for k in range(n):
         sc = atol + rtol * abs(y0[k])
@@ -490,13 +496,13 @@ def _first_nonfinite(v):
 
 
 @njit(inline="always")
-def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, breaks, t_out,
-              h_init, rtol, atol, h_min, max_steps):
+def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
+              t_out, h_init, rtol, atol, h_min, max_steps):
     """Integrate y' = rhs(t, y) from t0 to t_end with the explicit RK method (a, b, c, e, dense).
 
     Parameters
     ----------
-    rhs : jitted ``rhs(t, y, P, D, out)`` writing dy/dt into ``out``.
+    rhs : jitted ``rhs(t, y, P, D, W, out)`` writing dy/dt into ``out``.
     on_break : jitted ``on_break(t, y, P, D)``, may modify ``y`` and ``D`` in place.
     a, b, c, e, dense : Butcher tableau arrays (see :class:`Tableau`).
     adaptive : bool, step-size control with the embedded estimate ``e`` (needs e != 0).
@@ -504,6 +510,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
     y0 : float64 (n,), initial state (not modified).
     P : float64 (m,), parameters. D : float64 (nd,), initial discrete state (not modified;
         the driver works on a copy).
+    W : the right-hand side's scratch memory, handed to every ``rhs`` call unchanged.
     breaks : sorted float64 times in (t0, t_end]; on_break is called once per entry.
     t_out : sorted float64 output times in [t0, t_end].
     h_init : initial step (adaptive; <= 0 selects the HNW II.4 heuristic) or the step
@@ -572,7 +579,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
     i_bad = _first_nonfinite(y)
     if i_bad >= 0:
         return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs
-    rhs(t, y, P, Dw, K[0])
+    rhs(t, y, P, Dw, W, K[0])
     n_rhs += 1
     i_bad = _first_nonfinite(K[0])
     if i_bad >= 0:
@@ -593,7 +600,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
             first_stop = t_end
             if ib < nb and breaks[ib] < first_stop:
                 first_stop = breaks[ib]
-            h, ne = _initial_step(rhs, t, y, K[0], P, Dw, q, rtol, atol, first_stop - t,
+            h, ne = _initial_step(rhs, t, y, K[0], P, Dw, W, q, rtol, atol, first_stop - t,
                                   t_end - t, y_stage, f_new)
             n_rhs += ne
     else:
@@ -620,7 +627,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
             t_new = t + h
 
         i_bad, t_bad, ne = rk_step(rhs, a, b, c, e, fsal, adaptive, t, h_try, t_new, y, P, Dw,
-                                   K, y_stage, y_new, y_err)
+                                   W, K, y_stage, y_new, y_err)
         n_rhs += ne
         if not adaptive:
             if i_bad >= 0:
@@ -669,7 +676,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
             _copy(f_new, K[s - 1])
             have_f_new = True
         elif hermite or (not at_break and t_new < t_end):
-            rhs(t_new, y_new, P, Dw, f_new)
+            rhs(t_new, y_new, P, Dw, W, f_new)
             n_rhs += 1
             have_f_new = True
             i_bad = _first_nonfinite(f_new)
@@ -719,7 +726,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, b
                 i_fail = i_bad
                 break
             if t < t_end:
-                rhs(t, y, P, Dw, K[0])
+                rhs(t, y, P, Dw, W, K[0])
                 n_rhs += 1
                 i_bad = _first_nonfinite(K[0])
                 if i_bad >= 0:
@@ -826,19 +833,20 @@ def _sorted_times(name: str, value: Any, lo: float, hi: float, lo_open: bool) ->
 
 
 def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=None, D=None,
-          breaks=None, on_break=None, rtol: float = 1e-6, atol: float = 1e-8,
+          W=None, breaks=None, on_break=None, rtol: float = 1e-6, atol: float = 1e-8,
           h: float | None = None, h_min: float = 1e-12,
           max_steps: int = 10_000_000) -> Solution:
     """Integrate ``y' = rhs(t, y, P, D)`` over ``t_span`` with a compiled Runge-Kutta method.
 
     Parameters
     ----------
-    rhs : numba-jitted ``rhs(t, y, P, D, out)``.
+    rhs : numba-jitted ``rhs(t, y, P, D, W, out)``.
     t_span : (t0, t_end) with t_end > t0.
     y0 : initial state, finite.
     method : "dopri5" (adaptive), "rk4" (fixed step ``h``) or a :class:`Tableau`.
     t_out : sorted output times in [t0, t_end]; default ``[t0, t_end]``.
     P : float parameter vector (default empty). D : initial discrete state (default empty).
+    W : scratch memory handed to every ``rhs`` call (default an empty float64 array).
     breaks : sorted break times in (t0, t_end]; ``on_break`` (jitted, default
         :func:`no_break`) is called at each.
     rtol, atol : tolerances (atol > 0, rtol >= 0). h : step of a fixed-step method
@@ -849,7 +857,8 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
     failures are reported in ``Solution.status``/``message``, never as silent NaNs.
     """
     if not is_jitted(rhs):
-        raise ValueError(f"rhs: must be a numba @njit function rhs(t, y, P, D, out), got {rhs!r}")
+        raise ValueError(f"rhs: must be a numba @njit function rhs(t, y, P, D, W, out), "
+                         f"got {rhs!r}")
     if on_break is None:
         on_break = no_break
     elif not is_jitted(on_break):
@@ -875,6 +884,7 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
         raise ValueError("y0: must have at least one component")
     Pa = np.zeros(0) if P is None else _vector("P", P, finite=False)
     Da = np.zeros(0) if D is None else _vector("D", D, finite=False)
+    Wa = np.zeros(0) if W is None else W
     t_outa = (np.array([t0, t_end]) if t_out is None
               else _sorted_times("t_out", t_out, t0, t_end, lo_open=False))
     breaksa = (np.zeros(0) if breaks is None
@@ -895,7 +905,7 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
 
     Y, Dout, _n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
         rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive), t0, t_end,
-        y0a, Pa, Da, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps))
+        y0a, Pa, Da, Wa, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps))
     status = int(status)
     return Solution(t=t_outa, y=Y, d=Dout, status=status,
                     message=_message(status, float(t_fail), int(i_fail), h_min, int(max_steps)),

@@ -89,6 +89,7 @@ from foldfin.model.layout import OUTPUT_NAMES as OUTPUT_NAMES  # re-export (old 
 from foldfin.model.packing import (
     BODY_DRAG_PRINTED,
     COUPLING_FULL,
+    MAX_GAUSS,
     MODE_TURN_LEFT,
     MODE_TURN_RIGHT,
     MODULATION_CYCLE_AVERAGE,
@@ -143,6 +144,30 @@ CYCLE_TOLERANCE = 1e-9
 """A break at ``t >= D[D_NEXT_CYCLE] - CYCLE_TOLERANCE * period`` ends a stroke cycle
 (dimensionless fraction of the period, absorbs the round-off of the break times)."""
 
+PARTS_PER_FIN = 3
+"""Hinge base (part 0), upper panel (1), lower panel (2)."""
+
+# --- columns of the Morison strip cache (one row per strip, SI units) ----------------------
+S_VN, S_G0, S_G1, S_G2, S_G3, S_G4, S_H, S_NX, S_NY, S_MU, S_DRAG = range(11)
+"""Normal velocity (m/s); g = d v_n / d nu (m/s per unit of nu); velocity-product part h of
+the normal acceleration (m/s^2); normal (x, y); added mass mu (kg); drag force (N)."""
+N_STRIP_VALUES = S_DRAG + 1
+N_STRIPS = 2 * PARTS_PER_FIN * MAX_GAUSS
+"""Rows of the strip cache: every strip of every part of both fins at the most Gauss points."""
+
+# --- the work space W of rhs / evaluate / assemble: a tuple of arrays ------------------------
+WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_C_RIGID, WORK_STRIPS = range(6)
+"""Positions in W: ``M`` (N_NU x N_NU) and ``f`` (N_NU) of ``M nu' = f``, the solution
+``nu'`` (N_NU), the fins' rigid mass matrix and velocity-product vector, the strip cache."""
+
+
+def new_work() -> tuple[np.ndarray, ...]:
+    """The work space W of :func:`rhs`, :func:`evaluate` and :func:`assemble`: scratch float64
+    arrays (contents in SI units, meaningless between calls), allocated once per run so that
+    the right-hand side allocates nothing."""
+    return (np.zeros((N_NU, N_NU)), np.zeros(N_NU), np.zeros(N_NU), np.zeros((N_NU, N_NU)),
+            np.zeros(N_NU), np.zeros((N_STRIPS, N_STRIP_VALUES)))
+
 
 @njit(cache=True)
 def _strip(fin, part, ell, th, ga, thd, gad, vx, vy, wz, P):
@@ -160,14 +185,12 @@ def _strip(fin, part, ell, th, ga, thd, gad, vx, vy, wz, P):
 
 
 @njit(cache=True)
-def morison_pass(y, P, M, f, nudot, out, assemble):
-    """Loop over every strip of every fin part (Eqs. 1-4, 13, A11).
+def morison_pass(y, P, M, f, strips, keep):
+    """Add every strip's Morison force of every fin part (Eqs. 1-4, 13) to ``M nu' = f``.
 
-    ``assemble`` true: add the strip forces' generalised forces to ``f`` and their added mass to
-    ``M``. Otherwise, with the solved accelerations ``nudot``, add each fin's thrust T_K
-    (Eq. 13, N) to ``out[O_THRUST_L + K]``, the power the fins give the fluid (A11 integrand,
-    W) to ``out[O_POWER_MECH]`` and each part's drag power (W, never positive) to
-    ``out[O_DRAG_POWER_HL + 3K + part]``.
+    The strip forces' generalised forces (N, N m) go to ``f`` and their added mass (kg, kg m,
+    kg m^2) to ``M``. With ``keep`` true, each strip's kinematics and coefficients are also
+    stored in the rows of ``strips`` (columns ``S_*``, SI units), for :func:`morison_outputs`.
     """
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
@@ -177,11 +200,11 @@ def morison_pass(y, P, M, f, nudot, out, assemble):
     hinge_len = P[G_L0] + span
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
-        i_th = I_THETA_L + FIN_STRIDE * fin  # state slot of theta_K, also its row of M
-        j_th = J_THETA_L_DOT + FIN_STRIDE * fin
+        i_th = I_THETA_L + FIN_STRIDE * fin  # state slot of theta_K
+        j_th = J_THETA_L_DOT + FIN_STRIDE * fin  # its row of M
         th = y[i_th]
         thd = y[i_th + DOT_OFFSET]
-        for part in range(3):
+        for part in range(PARTS_PER_FIN):
             ga = y[i_th + part] if part > 0 else 0.0
             gad = y[i_th + part + DOT_OFFSET] if part > 0 else 0.0
             length = hinge_len if part == 0 else span
@@ -196,31 +219,61 @@ def morison_pass(y, P, M, f, nudot, out, assemble):
                     width = P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
-                if assemble:
-                    # projection of the strip force on the body rows
-                    if full:
-                        b0, b1, b2 = g0, g1, g2
-                    else:  # applied at the shaft (Eq. 12)
-                        b0, b1, b2 = nx, ny, P[G_A1] * ny - sy * nx
-                    base = drag - mu * h
-                    cols = (J_V_X, J_V_Y, J_OMEGA_Z, j_th, j_th + part)
-                    accel = (g0, g1, g2, g3, g4)
-                    proj = (b0, b1, b2, g3, g4)
-                    n = 5 if part > 0 else 4
-                    for r in range(n):
-                        f[cols[r]] += proj[r] * base
-                        for c in range(n):
-                            M[cols[r], cols[c]] += mu * proj[r] * accel[c]
-                else:
-                    an = (g0 * nudot[J_V_X] + g1 * nudot[J_V_Y] + g2 * nudot[J_OMEGA_Z]
-                          + g3 * nudot[j_th] + h)
-                    if part > 0:
-                        an += g4 * nudot[j_th + part]
-                    force = drag - mu * an
-                    # component along the hinge normal n_H = (sin th, -cos th, 0)
-                    out[O_THRUST_L + fin] += force * (nx * math.sin(th) - ny * math.cos(th))
-                    out[O_POWER_MECH] -= force * vn
-                    out[O_DRAG_POWER_HL + 3 * fin + part] += drag * vn
+                if keep:
+                    row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
+                    row[S_VN] = vn
+                    row[S_G0] = g0
+                    row[S_G1] = g1
+                    row[S_G2] = g2
+                    row[S_G3] = g3
+                    row[S_G4] = g4
+                    row[S_H] = h
+                    row[S_NX] = nx
+                    row[S_NY] = ny
+                    row[S_MU] = mu
+                    row[S_DRAG] = drag
+                # projection of the strip force on the body rows
+                if full:
+                    b0, b1, b2 = g0, g1, g2
+                else:  # applied at the shaft (Eq. 12)
+                    b0, b1, b2 = nx, ny, P[G_A1] * ny - sy * nx
+                base = drag - mu * h
+                cols = (J_V_X, J_V_Y, J_OMEGA_Z, j_th, j_th + part)
+                accel = (g0, g1, g2, g3, g4)
+                proj = (b0, b1, b2, g3, g4)
+                n = 5 if part > 0 else 4
+                for r in range(n):
+                    f[cols[r]] += proj[r] * base
+                    for c in range(n):
+                        M[cols[r], cols[c]] += mu * proj[r] * accel[c]
+
+
+@njit(cache=True)
+def morison_outputs(y, P, strips, nudot, out):
+    """The Morison channels from the strips stored by :func:`morison_pass` and the solved
+    accelerations ``nudot`` (Eqs. 13, A11).
+
+    Adds each fin's thrust T_K (N) to ``out[O_THRUST_L + K]``, the power the fins give the
+    fluid (A11 integrand, W) to ``out[O_POWER_MECH]`` and each part's drag power (W, never
+    positive) to ``out[O_DRAG_POWER_HL + 3K + part]``.
+    """
+    n_g = int(P[P_N_GAUSS])
+    for fin in range(2):
+        th = y[I_THETA_L + FIN_STRIDE * fin]
+        j_th = J_THETA_L_DOT + FIN_STRIDE * fin
+        for part in range(PARTS_PER_FIN):
+            for i in range(n_g):
+                row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
+                an = (row[S_G0] * nudot[J_V_X] + row[S_G1] * nudot[J_V_Y]
+                      + row[S_G2] * nudot[J_OMEGA_Z] + row[S_G3] * nudot[j_th] + row[S_H])
+                if part > 0:
+                    an += row[S_G4] * nudot[j_th + part]
+                force = row[S_DRAG] - row[S_MU] * an
+                # component along the hinge normal n_H = (sin th, -cos th, 0)
+                out[O_THRUST_L + fin] += force * (row[S_NX] * math.sin(th)
+                                                  - row[S_NY] * math.cos(th))
+                out[O_POWER_MECH] -= force * row[S_VN]
+                out[O_DRAG_POWER_HL + PARTS_PER_FIN * fin + part] += row[S_DRAG] * row[S_VN]
 
 
 @njit(cache=True)
@@ -273,13 +326,17 @@ def locked_fin(P):
 
 
 @njit(cache=True)
-def assemble(t, y, P, D, M, f):
+def assemble(t, y, P, D, M, f, W, keep):
     """Fill ``M`` (N_NU x N_NU, kg / kg m / kg m^2) and ``f`` (N_NU, N / N m) of ``M nu' = f``.
 
-    Returns (tau_L, tau_R) (N m). A locked passive fin's column of ``M`` is replaced by minus
-    its torque's input column, so that the solution's entry there is that torque and the fin's
+    ``W`` is the work space of :func:`new_work` (its ``M`` and ``f`` may be the ones filled);
+    ``keep`` also stores the Morison strips in it (for :func:`evaluate`). Returns
+    (tau_L, tau_R) (N m). A locked passive fin's column of ``M`` is replaced by minus its
+    torque's input column, so that the solution's entry there is that torque and the fin's
     acceleration is zero.
     """
+    mr = W[WORK_M_RIGID]
+    cr = W[WORK_C_RIGID]
     M[:, :] = 0.0
     f[:] = 0.0
     qf = y[I_Q_FIN:I_Q_FIN + N_Q_FIN]
@@ -302,8 +359,6 @@ def assemble(t, y, P, D, M, f):
     f[J_V_Y] += fy
     f[J_OMEGA_Z] += mz
     # rigid-body inertia of the fins (Eqs. 5-10)
-    mr = np.empty((N_NU, N_NU))
-    cr = np.empty(N_NU)
     gen.rigid_mass(qf, P, mr)
     gen.rigid_bias(qf, nu, P, cr)
     first = 0 if full else N_BODY  # the paper's coupling: fin rows only
@@ -311,7 +366,7 @@ def assemble(t, y, P, D, M, f):
         f[i] -= cr[i]
         for j in range(N_NU):
             M[i, j] += mr[i, j]
-    morison_pass(y, P, M, f, nu, f, True)
+    morison_pass(y, P, M, f, W[WORK_STRIPS], keep)
     # drive, actuator damping and stops on the hinge rows
     tau_l, tau_r, stop_l, stop_r = drive_torques(t, y, P, D)
     f[J_THETA_L_DOT] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[I_THETA_L_DOT]
@@ -338,44 +393,47 @@ def assemble(t, y, P, D, M, f):
 
 
 @njit(cache=True)
-def solve_linear(A, b, x):
-    """Solve ``A x = b`` (n x n) by Gaussian elimination with partial pivoting; A, b kept."""
+def solve_in_place(A, b, x):
+    """Solve ``A x = b`` (n x n) by Gaussian elimination with partial pivoting into ``x``;
+    ``A`` and ``b`` are overwritten (by the triangular factor and the reduced right side)."""
     n = b.size
-    a = A.copy()
-    r = b.copy()
     for k in range(n):
         p = k
-        big = abs(a[k, k])
+        big = abs(A[k, k])
         for i in range(k + 1, n):
-            if abs(a[i, k]) > big:
-                big = abs(a[i, k])
+            if abs(A[i, k]) > big:
+                big = abs(A[i, k])
                 p = i
         if p != k:
             for j in range(n):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-            r[k], r[p] = r[p], r[k]
-        inv = 1.0 / a[k, k]
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+            b[k], b[p] = b[p], b[k]
+        inv = 1.0 / A[k, k]
         for i in range(k + 1, n):
-            m = a[i, k] * inv
+            m = A[i, k] * inv
             if m != 0.0:
                 for j in range(k + 1, n):
-                    a[i, j] -= m * a[k, j]
-                r[i] -= m * r[k]
+                    A[i, j] -= m * A[k, j]
+                b[i] -= m * b[k]
     for i in range(n - 1, -1, -1):
-        s = r[i]
+        s = b[i]
         for j in range(i + 1, n):
-            s -= a[i, j] * x[j]
-        x[i] = s / a[i, i]
+            s -= A[i, j] * x[j]
+        x[i] = s / A[i, i]
 
 
 @njit(cache=True)
-def rhs(t, y, P, D, out):
-    """dy/dt of the full state (slots of :mod:`foldfin.model.layout`), Eqs. 1-17."""
-    M = np.empty((N_NU, N_NU))
-    f = np.empty(N_NU)
-    assemble(t, y, P, D, M, f)
-    nudot = np.empty(N_NU)
-    solve_linear(M, f, nudot)
+def rhs(t, y, P, D, W, out):
+    """dy/dt of the full state (slots of :mod:`foldfin.model.layout`), Eqs. 1-17.
+
+    ``W``: the work space of :func:`new_work`, allocated once by the caller; nothing is
+    allocated here.
+    """
+    M = W[WORK_M]
+    f = W[WORK_F]
+    nudot = W[WORK_NUDOT]
+    assemble(t, y, P, D, M, f, W, False)
+    solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
@@ -393,13 +451,13 @@ def rhs(t, y, P, D, out):
 
 
 @njit(cache=True)
-def evaluate(t, y, P, D, nudot, outputs):
+def evaluate(t, y, P, D, W, nudot, outputs):
     """Accelerations ``nudot`` (N_NU, SI) and the derived channels ``outputs``
-    (``layout.OUTPUT_TABLE``, N_OUT)."""
-    M = np.empty((N_NU, N_NU))
-    f = np.empty(N_NU)
-    tau_l, tau_r = assemble(t, y, P, D, M, f)
-    solve_linear(M, f, nudot)
+    (``layout.OUTPUT_TABLE``, N_OUT); ``W`` the work space of :func:`new_work`."""
+    M = W[WORK_M]
+    f = W[WORK_F]
+    tau_l, tau_r = assemble(t, y, P, D, M, f, W, True)
+    solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         if j == J_THETA_L_DOT:
@@ -410,7 +468,7 @@ def evaluate(t, y, P, D, nudot, outputs):
     outputs[:] = 0.0
     outputs[O_TAU_L] = tau_l
     outputs[O_TAU_R] = tau_r
-    morison_pass(y, P, M, f, nudot, outputs, False)
+    morison_outputs(y, P, W[WORK_STRIPS], nudot, outputs)
     outputs[O_THRUST_X] = (outputs[O_THRUST_R] * math.sin(y[I_THETA_R])
                            + outputs[O_THRUST_L] * math.sin(y[I_THETA_L]))  # F_Tx (A9)
     outputs[O_POWER_IN] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]  # A10
