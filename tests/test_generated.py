@@ -72,7 +72,8 @@ def test_generated_strip_kinematics_equal_symbolic(symbolic, side, part):
     for _ in range(20):
         x = rng.normal(size=7)
         ell = rng.uniform(0, 0.095)
-        got = np.array(compiled(ell, *x, P))
+        th, ga = x[0], x[1]
+        got = np.array(compiled(ell, np.sin(th), np.cos(th), np.sin(ga), np.cos(ga), *x[2:], P))
         want = np.array([float(v) for v in fn(ell, *x, *P)])
         assert np.max(np.abs(got - want)) <= RTOL_SAME_FORMULA * max(1.0, np.max(np.abs(want)))
 

@@ -3,6 +3,78 @@
 Numba-compiled rigid-body mass matrix and velocity-product terms of the fins (Eqs. 5-11) and
 the strip kinematics of the Morison model (Eqs. 1-2, A1-A6). ``P`` is the geometry and inertia
 vector in the order of ``foldfin.model.layout.GEN_PARAM_NAMES``.
+
+Functions
+---------
+rigid_mass(qf, P, M)
+    Fills ``M`` (9 x 9, kg / kg m / kg m^2), the fins' mass matrix in nu.
+rigid_bias(qf, nu, P, c)
+    Fills ``c`` (9, N / N m), the fins' velocity-product terms: ``M nu' + c = Q``.
+strip_<K><part>(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P)
+    Fin K = L or R, part 0 (hinge base), 1 (upper panel) or 2 (lower panel): the strip at
+    ``ell`` (m) along the span, with the sine and cosine of the hinge angle theta_K and of the
+    panel angle gamma_Kpart (unused for part 0), their rates ``thd``, ``gad`` (rad/s) and the
+    body velocities. Returns ``(vn, g0, g1, g2, g3, g4, h, nx, ny, nz)``: normal velocity
+    (m/s) ``vn = g . (v_x, v_y, omega_z, thd, gad)``, the velocity-product part ``h`` of the
+    normal acceleration (m/s^2) and the unit normal (body frame).
+
+Arguments
+---------
+qf : the fin coordinates (rad), in this order:
+    theta_L, gamma_L1, gamma_L2, theta_R, gamma_R1, gamma_R2
+nu : the generalised velocities (m/s, rad/s), in this order:
+    v_x, v_y, omega_z, theta_L_dot, gamma_L1_dot, gamma_L2_dot, theta_R_dot, gamma_R1_dot,
+    gamma_R2_dot
+P : the generated-code parameters (m, kg, kg m^2):
+
+    P[0]   a1
+    P[1]   b1
+    P[2]   L0
+    P[3]   L
+    P[4]   ds
+    P[5]   dp
+    P[6]   bH
+    P[7]   mH
+    P[8]   mF
+    P[9]   cL
+    P[10]  cd
+    P[11]  cH
+    P[12]  IHL_xx
+    P[13]  IHL_yy
+    P[14]  IHL_zz
+    P[15]  IHL_xy
+    P[16]  IHL_xz
+    P[17]  IHL_yz
+    P[18]  IL1_xx
+    P[19]  IL1_yy
+    P[20]  IL1_zz
+    P[21]  IL1_xy
+    P[22]  IL1_xz
+    P[23]  IL1_yz
+    P[24]  IL2_xx
+    P[25]  IL2_yy
+    P[26]  IL2_zz
+    P[27]  IL2_xy
+    P[28]  IL2_xz
+    P[29]  IL2_yz
+    P[30]  IHR_xx
+    P[31]  IHR_yy
+    P[32]  IHR_zz
+    P[33]  IHR_xy
+    P[34]  IHR_xz
+    P[35]  IHR_yz
+    P[36]  IR1_xx
+    P[37]  IR1_yy
+    P[38]  IR1_zz
+    P[39]  IR1_xy
+    P[40]  IR1_xz
+    P[41]  IR1_yz
+    P[42]  IR2_xx
+    P[43]  IR2_yy
+    P[44]  IR2_zz
+    P[45]  IR2_xy
+    P[46]  IR2_xz
+    P[47]  IR2_yz
 """
 # ruff: noqa
 import math
@@ -436,13 +508,13 @@ def rigid_bias(qf, nu, P, c):
 
 
 @njit(cache=True, fastmath=False)
-def strip_L0(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
-    x0 = math.sin(th)
+def strip_L0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P):
+    x0 = sin_th
     x1 = ell*x0
     x2 = thd*x1
     x3 = P[1] - x1
     x4 = -omega_z*x3 + v_x + x2
-    x5 = math.cos(th)
+    x5 = cos_th
     x6 = ell*x5
     x7 = thd*x6
     x8 = P[0] - x6
@@ -463,21 +535,21 @@ def strip_L0(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
 
 
 @njit(cache=True, fastmath=False)
-def strip_L1(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
-    x0 = math.sin(ga)
+def strip_L1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P):
+    x0 = sin_ga
     x1 = x0**2
     x2 = P[4] - P[5]
     x3 = ell/P[3]
     x4 = P[4] - x2*x3
     x5 = gad*x4
     x6 = -2*v_x
-    x7 = math.sin(th)
-    x8 = math.cos(ga)
+    x7 = sin_th
+    x8 = cos_ga
     x9 = x7*x8
     x10 = x5*x9
     x11 = 2*P[2] + 2*ell
     x12 = x11*x7
-    x13 = math.cos(th)
+    x13 = cos_th
     x14 = x0*x4
     x15 = x13*x14
     x16 = x12 - x15
@@ -514,20 +586,20 @@ def strip_L1(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
 
 
 @njit(cache=True, fastmath=False)
-def strip_L2(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
-    x0 = math.sin(ga)
+def strip_L2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P):
+    x0 = sin_ga
     x1 = x0**2
     x2 = P[4] - P[5]
     x3 = ell/P[3]
     x4 = P[4] - x2*x3
     x5 = gad*x4
-    x6 = math.sin(th)
+    x6 = sin_th
     x7 = 2*P[2] + 2*ell
-    x8 = math.cos(th)
+    x8 = cos_th
     x9 = x0*x8
     x10 = x4*x9 + x6*x7
     x11 = -2*P[1] + x10
-    x12 = math.cos(ga)
+    x12 = cos_ga
     x13 = x12*x6
     x14 = thd*x10 + x13*x5
     x15 = omega_z*x11 + 2*v_x + x14
@@ -556,13 +628,13 @@ def strip_L2(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
 
 
 @njit(cache=True, fastmath=False)
-def strip_R0(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
-    x0 = math.sin(th)
+def strip_R0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P):
+    x0 = sin_th
     x1 = ell*x0
     x2 = thd*x1
     x3 = P[1] + x1
     x4 = omega_z*x3 + v_x + x2
-    x5 = math.cos(th)
+    x5 = cos_th
     x6 = ell*x5
     x7 = thd*x6
     x8 = P[0] - x6
@@ -583,21 +655,21 @@ def strip_R0(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
 
 
 @njit(cache=True, fastmath=False)
-def strip_R1(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
-    x0 = math.sin(ga)
+def strip_R1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P):
+    x0 = sin_ga
     x1 = x0**2
     x2 = P[4] - P[5]
     x3 = ell/P[3]
     x4 = P[4] - x2*x3
     x5 = gad*x4
     x6 = -2*P[0]
-    x7 = math.cos(th)
+    x7 = cos_th
     x8 = 2*P[2] + 2*ell
     x9 = x7*x8
-    x10 = math.sin(th)
+    x10 = sin_th
     x11 = x0*x10
     x12 = x11*x4 + x9
-    x13 = math.cos(ga)
+    x13 = cos_ga
     x14 = x13*x7
     x15 = 2*v_y + x14*x5
     x16 = 2*v_x
@@ -631,20 +703,20 @@ def strip_R1(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
 
 
 @njit(cache=True, fastmath=False)
-def strip_R2(ell, th, ga, thd, gad, v_x, v_y, omega_z, P):
-    x0 = math.sin(ga)
+def strip_R2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P):
+    x0 = sin_ga
     x1 = x0**2
     x2 = P[4] - P[5]
     x3 = ell/P[3]
     x4 = P[4] - x2*x3
     x5 = gad*x4
-    x6 = math.sin(th)
+    x6 = sin_th
     x7 = 2*P[2] + 2*ell
-    x8 = math.cos(th)
+    x8 = cos_th
     x9 = x0*x8
     x10 = x4*x9 + x6*x7
     x11 = 2*P[1] + x10
-    x12 = math.cos(ga)
+    x12 = cos_ga
     x13 = x12*x6
     x14 = thd*x10 + x13*x5
     x15 = omega_z*x11 + 2*v_x + x14

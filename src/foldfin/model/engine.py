@@ -170,18 +170,18 @@ def new_work() -> tuple[np.ndarray, ...]:
 
 
 @njit(cache=True)
-def _strip(fin, part, ell, th, ga, thd, gad, vx, vy, wz, P):
+def _strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P):
     if fin == 0:
         if part == 0:
-            return gen.strip_L0(ell, th, ga, thd, gad, vx, vy, wz, P)
+            return gen.strip_L0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
         if part == 1:
-            return gen.strip_L1(ell, th, ga, thd, gad, vx, vy, wz, P)
-        return gen.strip_L2(ell, th, ga, thd, gad, vx, vy, wz, P)
+            return gen.strip_L1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
+        return gen.strip_L2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
     if part == 0:
-        return gen.strip_R0(ell, th, ga, thd, gad, vx, vy, wz, P)
+        return gen.strip_R0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
     if part == 1:
-        return gen.strip_R1(ell, th, ga, thd, gad, vx, vy, wz, P)
-    return gen.strip_R2(ell, th, ga, thd, gad, vx, vy, wz, P)
+        return gen.strip_R1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
+    return gen.strip_R2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
 
 
 @njit(cache=True)
@@ -203,16 +203,21 @@ def morison_pass(y, P, M, f, strips, keep):
         i_th = I_THETA_L + FIN_STRIDE * fin  # state slot of theta_K
         j_th = J_THETA_L_DOT + FIN_STRIDE * fin  # its row of M
         th = y[i_th]
+        sin_th, cos_th = math.sin(th), math.cos(th)  # once per fin, not once per strip
         thd = y[i_th + DOT_OFFSET]
         for part in range(PARTS_PER_FIN):
-            ga = y[i_th + part] if part > 0 else 0.0
-            gad = y[i_th + part + DOT_OFFSET] if part > 0 else 0.0
+            if part > 0:
+                ga = y[i_th + part]
+                sin_ga, cos_ga = math.sin(ga), math.cos(ga)
+                gad = y[i_th + part + DOT_OFFSET]
+            else:  # the hinge base does not fold
+                sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
             length = hinge_len if part == 0 else span
             for i in range(n_g):
                 ell = P[P_NODES + i] * length
                 dl = P[P_WEIGHTS + i] * length
                 vn, g0, g1, g2, g3, g4, h, nx, ny, nz = _strip(
-                    fin, part, ell, th, ga, thd, gad, vx, vy, wz, P)
+                    fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
                 if part == 0:
                     width = P[G_BH]
                 else:
