@@ -47,8 +47,8 @@ def test_generated_rigid_terms_equal_symbolic(symbolic):
         qf, nu = y[3:9], y[9:18]
         M = np.empty((9, 9))
         c = np.empty(9)
-        gen.rigid_mass(qf, Pr, M)
-        gen.rigid_bias(qf, nu, Pr, c)
+        gen.rigid_mass(np.sin(qf), np.cos(qf), Pr, M)
+        gen.rigid_bias(np.sin(qf), np.cos(qf), nu, Pr, c)
         args = [*qf, *nu, *Pr]
         M_ref = np.array(f_mass(*args), dtype=float)
         c_ref = np.array(f_bias(*args), dtype=float).ravel()

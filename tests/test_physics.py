@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import quad
 
 from foldfin.config.presets import get_config
-from foldfin.model import engine, packing, scenario
+from foldfin.model import engine, layout, packing, scenario
 from foldfin.model.inertia import part_inertias
 from foldfin.model.layout import N_STATE
 from foldfin.model.reference import ReferenceModel
@@ -60,7 +60,9 @@ def test_morison_moment_lever_arms(n_gauss):
     w = 2.0
     y[15] = w
     M, f = np.zeros((9, 9)), np.zeros(9)
-    engine.morison_pass(y, packing.pack(c), M, f, engine.new_work()[engine.WORK_STRIPS], False)
+    qf = y[layout.I_Q_FIN:layout.I_NU]
+    engine.morison_pass(y, packing.pack(c), np.sin(qf), np.cos(qf), M, f,
+                        engine.new_work()[engine.WORK_STRIPS], False)
     cd, rho, l0, span, bh = (c.fin_hydro.drag_coefficient, c.fluid.density, c.hinge.root_offset,
                              c.panel.span, c.hinge.width)
     q = 0.5 * cd * rho * w * abs(w)

@@ -6,9 +6,9 @@ vector in the order of ``foldfin.model.layout.GEN_PARAM_NAMES``.
 
 Functions
 ---------
-rigid_mass(qf, P, M)
+rigid_mass(sin_q, cos_q, P, M)
     Fills ``M`` (9 x 9, kg / kg m / kg m^2), the fins' mass matrix in nu.
-rigid_bias(qf, nu, P, c)
+rigid_bias(sin_q, cos_q, nu, P, c)
     Fills ``c`` (9, N / N m), the fins' velocity-product terms: ``M nu' + c = Q``.
 strip_<K><part>(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P)
     Fin K = L or R, part 0 (hinge base), 1 (upper panel) or 2 (lower panel): the strip at
@@ -20,7 +20,7 @@ strip_<K><part>(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z
 
 Arguments
 ---------
-qf : the fin coordinates (rad), in this order:
+sin_q, cos_q : sines and cosines of the fin coordinates qf (rad), in this order:
     theta_L, gamma_L1, gamma_L2, theta_R, gamma_R1, gamma_R2
 nu : the generalised velocities (m/s, rad/s), in this order:
     v_x, v_y, omega_z, theta_L_dot, gamma_L1_dot, gamma_L2_dot, theta_R_dot, gamma_R1_dot,
@@ -84,44 +84,45 @@ from numba import njit
 
 
 @njit(cache=True, fastmath=False)
-def rigid_mass(qf, P, M):
-    theta_L, gamma_L1, gamma_L2, theta_R, gamma_R1, gamma_R2 = qf[0], qf[1], qf[2], qf[3], qf[4], qf[5]
+def rigid_mass(sin_q, cos_q, P, M):
+    sin_theta_L, sin_gamma_L1, sin_gamma_L2, sin_theta_R, sin_gamma_R1, sin_gamma_R2 = sin_q[0], sin_q[1], sin_q[2], sin_q[3], sin_q[4], sin_q[5]
+    cos_theta_L, cos_gamma_L1, cos_gamma_L2, cos_theta_R, cos_gamma_R1, cos_gamma_R2 = cos_q[0], cos_q[1], cos_q[2], cos_q[3], cos_q[4], cos_q[5]
     x0 = 2*(P[7] + 2*P[8])
-    x1 = math.sin(theta_R)
+    x1 = sin_theta_R
     x2 = P[11]*x1
     x3 = P[1] + x2
     x4 = -P[1]
-    x5 = math.sin(theta_L)
+    x5 = sin_theta_L
     x6 = P[11]*x5
     x7 = x4 + x6
     x8 = P[2] + P[9]
     x9 = x1*x8
-    x10 = math.sin(gamma_R2)
-    x11 = math.cos(theta_R)
+    x10 = sin_gamma_R2
+    x11 = cos_theta_R
     x12 = P[10]*x11
     x13 = x10*x12 + x9
     x14 = P[1] + x13
-    x15 = math.sin(gamma_R1)
+    x15 = sin_gamma_R1
     x16 = x12*x15
     x17 = P[1] - x16 + x9
-    x18 = math.sin(gamma_L1)
-    x19 = math.cos(theta_L)
+    x18 = sin_gamma_L1
+    x19 = cos_theta_L
     x20 = P[10]*x19
     x21 = x5*x8
     x22 = x18*x20 - x21
     x23 = P[1] + x22
-    x24 = math.sin(gamma_L2)
+    x24 = sin_gamma_L2
     x25 = x20*x24 + x21
     x26 = x25 + x4
-    x27 = math.cos(gamma_L1)
+    x27 = cos_gamma_L1
     x28 = P[10]*x5
     x29 = P[8]*x28
-    x30 = math.cos(gamma_L2)
+    x30 = cos_gamma_L2
     x31 = x16 - x9
-    x32 = math.cos(gamma_R1)
+    x32 = cos_gamma_R1
     x33 = P[10]*x1
     x34 = P[8]*x33
-    x35 = math.cos(gamma_R2)
+    x35 = cos_gamma_R2
     x36 = P[11]*x19
     x37 = P[0] - x36
     x38 = P[11]*x11
@@ -259,35 +260,36 @@ def rigid_mass(qf, P, M):
 
 
 @njit(cache=True, fastmath=False)
-def rigid_bias(qf, nu, P, c):
-    theta_L, gamma_L1, gamma_L2, theta_R, gamma_R1, gamma_R2 = qf[0], qf[1], qf[2], qf[3], qf[4], qf[5]
+def rigid_bias(sin_q, cos_q, nu, P, c):
+    sin_theta_L, sin_gamma_L1, sin_gamma_L2, sin_theta_R, sin_gamma_R1, sin_gamma_R2 = sin_q[0], sin_q[1], sin_q[2], sin_q[3], sin_q[4], sin_q[5]
+    cos_theta_L, cos_gamma_L1, cos_gamma_L2, cos_theta_R, cos_gamma_R1, cos_gamma_R2 = cos_q[0], cos_q[1], cos_q[2], cos_q[3], cos_q[4], cos_q[5]
     v_x, v_y, omega_z, thetad_L, gammad_L1, gammad_L2, thetad_R, gammad_R1, gammad_R2 = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5], nu[6], nu[7], nu[8]
-    x0 = math.cos(theta_L)
-    x1 = math.cos(gamma_L2)
+    x0 = cos_theta_L
+    x1 = cos_gamma_L2
     x2 = x0*x1
-    x3 = math.sin(theta_L)
-    x4 = math.sin(gamma_L2)
+    x3 = sin_theta_L
+    x4 = sin_gamma_L2
     x5 = gammad_L2*x4
     x6 = omega_z*x2 + thetad_L*x2 - x3*x5
     x7 = P[10]*P[8]
     x8 = gammad_L2*x7
-    x9 = math.cos(theta_R)
-    x10 = math.cos(gamma_R2)
+    x9 = cos_theta_R
+    x10 = cos_gamma_R2
     x11 = x10*x9
-    x12 = math.sin(theta_R)
-    x13 = math.sin(gamma_R2)
+    x12 = sin_theta_R
+    x13 = sin_gamma_R2
     x14 = gammad_R2*x13
     x15 = omega_z*x11 + thetad_R*x11 - x12*x14
     x16 = gammad_R2*x7
-    x17 = math.cos(gamma_L1)
+    x17 = cos_gamma_L1
     x18 = x0*x17
-    x19 = math.sin(gamma_L1)
+    x19 = sin_gamma_L1
     x20 = gammad_L1*x19
     x21 = omega_z*x18 + thetad_L*x18 - x20*x3
     x22 = gammad_L1*x7
-    x23 = math.cos(gamma_R1)
+    x23 = cos_gamma_R1
     x24 = x23*x9
-    x25 = math.sin(gamma_R1)
+    x25 = sin_gamma_R1
     x26 = gammad_R1*x25
     x27 = omega_z*x24 + thetad_R*x24 - x12*x26
     x28 = gammad_R1*x7

@@ -233,9 +233,9 @@ vector in the order of ``foldfin.model.layout.GEN_PARAM_NAMES``.
 
 Functions
 ---------
-rigid_mass(qf, P, M)
+rigid_mass(sin_q, cos_q, P, M)
     Fills ``M`` (9 x 9, kg / kg m / kg m^2), the fins' mass matrix in nu.
-rigid_bias(qf, nu, P, c)
+rigid_bias(sin_q, cos_q, nu, P, c)
     Fills ``c`` (9, N / N m), the fins' velocity-product terms: ``M nu' + c = Q``.
 strip_<K><part>(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P)
     Fin K = L or R, part 0 (hinge base), 1 (upper panel) or 2 (lower panel): the strip at
@@ -247,7 +247,7 @@ strip_<K><part>(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z
 
 Arguments
 ---------
-qf : the fin coordinates (rad), in this order:
+sin_q, cos_q : sines and cosines of the fin coordinates qf (rad), in this order:
 {qf}
 nu : the generalised velocities (m/s, rad/s), in this order:
 {nu}
@@ -289,12 +289,22 @@ def _emit(name, args, exprs, sym, assign, rename=None):
 
 _STRIP_TRIG = {"math.sin(th)": "sin_th", "math.cos(th)": "cos_th", "math.sin(ga)": "sin_ga",
                "math.cos(ga)": "cos_ga"}
-"""The strip functions take the hinge and panel angles as their sines and cosines, which the
-engine computes once per fin part instead of once per strip (the same values)."""
+"""Every generated function takes the angles as their sines and cosines, which the engine
+computes once per right-hand side instead of once per function and strip (the same values)."""
 _STRIP_ARGS = "ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, v_x, v_y, omega_z, P"
+_RIGID_MASS_ARGS = "sin_q, cos_q, P, M"
+_RIGID_BIAS_ARGS = "sin_q, cos_q, nu, P, c"
 
 
 _STRIP_OUTPUTS = ("vn", "g0", "g1", "g2", "g3", "g4", "h", "nx", "ny", "nz")
+
+
+def _angles_only_through_trig(name, body, angles):
+    """Raise unless every angle in ``angles`` is used in ``body`` only through its sine and
+    cosine (which the generated functions receive as arguments)."""
+    code = body.split("\n", 2)[2]
+    if re.search(r"\b(" + "|".join(angles) + r")\b", code):
+        raise ValueError(f"{name}: an angle is used other than through its sine and cosine")
 
 
 def generate_module() -> str:
@@ -302,22 +312,26 @@ def generate_module() -> str:
     sym = symbols()
     qf, qfd, nu = coordinates(sym)
     mass, bias = equations_of_motion(sym)
-    unpack_q = ", ".join(str(q) for q in qf)
+    angles = [str(q) for q in qf]
+    trig = {f"math.{fn}({q})": f"{fn}_{q}" for q in angles for fn in ("sin", "cos")}
+    unpack_trig = "".join(
+        f"\n    {', '.join(f'{fn}_{q}' for q in angles)} = "
+        + ", ".join(f"{fn}_q[{i}]" for i in range(len(angles))) for fn in ("sin", "cos"))
     unpack_nu = ", ".join(str(v) for v in nu)
     upper = [(i, j) for i in range(9) for j in range(i, 9)]
     blocks = [_header()]
-    body = _emit("rigid_mass", "qf, P, M", [mass[i, j] for i, j in upper], sym,
-                 lambda k, code: f"M[{upper[k][0]}, {upper[k][1]}] = {code}")
+    body = _emit("rigid_mass", _RIGID_MASS_ARGS, [mass[i, j] for i, j in upper], sym,
+                 lambda k, code: f"M[{upper[k][0]}, {upper[k][1]}] = {code}", trig)
+    _angles_only_through_trig("rigid_mass", body, angles)
     mirror = "\n".join(f"    M[{j}, {i}] = M[{i}, {j}]" for i, j in upper if i != j)
     head, rest = body.split("\n", 2)[:2], body.split("\n", 2)[2]
-    blocks.append("\n".join(head) + f"\n    {unpack_q} = qf[0], qf[1], qf[2], qf[3], qf[4], "
-                  f"qf[5]\n" + rest + "\n" + mirror + "\n")
-    body = _emit("rigid_bias", "qf, nu, P, c", list(bias), sym,
-                 lambda k, code: f"c[{k}] = {code}")
+    blocks.append("\n".join(head) + unpack_trig + "\n" + rest + "\n" + mirror + "\n")
+    body = _emit("rigid_bias", _RIGID_BIAS_ARGS, list(bias), sym,
+                 lambda k, code: f"c[{k}] = {code}", trig)
+    _angles_only_through_trig("rigid_bias", body, angles)
     head, rest = body.split("\n", 2)[:2], body.split("\n", 2)[2]
-    blocks.append("\n".join(head) + f"\n    {unpack_q} = qf[0], qf[1], qf[2], qf[3], qf[4], "
-                  f"qf[5]\n    {unpack_nu} = " + ", ".join(f"nu[{i}]" for i in range(9))
-                  + "\n" + rest + "\n")
+    blocks.append("\n".join(head) + unpack_trig + f"\n    {unpack_nu} = "
+                  + ", ".join(f"nu[{i}]" for i in range(9)) + "\n" + rest + "\n")
     for side in SIDES:
         for part in (0, 1, 2):
             vn, g, h, n = strip_kinematics(sym, side, part)
@@ -329,10 +343,9 @@ def generate_module() -> str:
             ren = {theta: sp.Symbol("th"), thd: sp.Symbol("thd"), gamma: sp.Symbol("ga"),
                    gad: sp.Symbol("gad")}
             exprs = [sp.sympify(e).xreplace(ren) for e in exprs]
-            body = _emit(f"strip_{side}{part}", _STRIP_ARGS, exprs, sym,
+            name = f"strip_{side}{part}"
+            body = _emit(name, _STRIP_ARGS, exprs, sym,
                          lambda k, code: f"{_STRIP_OUTPUTS[k]} = {code}", _STRIP_TRIG)
-            if re.search(r"\b(th|ga)\b", body.split("\n", 2)[2]):
-                raise ValueError(f"strip_{side}{part}: an angle is used other than through its "
-                                 f"sine and cosine")
+            _angles_only_through_trig(name, body, ["th", "ga"])
             blocks.append(body + "\n    return " + ", ".join(_STRIP_OUTPUTS) + "\n")
     return "\n\n".join(blocks)

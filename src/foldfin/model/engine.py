@@ -156,9 +156,11 @@ N_STRIPS = 2 * PARTS_PER_FIN * MAX_GAUSS
 """Rows of the strip cache: every strip of every part of both fins at the most Gauss points."""
 
 # --- the work space W of rhs / evaluate / assemble: a tuple of arrays ------------------------
-WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_C_RIGID, WORK_STRIPS = range(6)
+(WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_C_RIGID, WORK_SIN_Q, WORK_COS_Q,
+ WORK_STRIPS) = range(8)
 """Positions in W: ``M`` (N_NU x N_NU) and ``f`` (N_NU) of ``M nu' = f``, the solution
-``nu'`` (N_NU), the fins' rigid mass matrix and velocity-product vector, the strip cache."""
+``nu'`` (N_NU), the fins' rigid mass matrix and velocity-product vector, the sines and cosines
+of the fin coordinates (N_Q_FIN), the strip cache."""
 
 
 def new_work() -> tuple[np.ndarray, ...]:
@@ -166,7 +168,8 @@ def new_work() -> tuple[np.ndarray, ...]:
     arrays (contents in SI units, meaningless between calls), allocated once per run so that
     the right-hand side allocates nothing."""
     return (np.zeros((N_NU, N_NU)), np.zeros(N_NU), np.zeros(N_NU), np.zeros((N_NU, N_NU)),
-            np.zeros(N_NU), np.zeros((N_STRIPS, N_STRIP_VALUES)))
+            np.zeros(N_NU), np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
+            np.zeros((N_STRIPS, N_STRIP_VALUES)))
 
 
 @njit(cache=True)
@@ -185,8 +188,10 @@ def _strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz,
 
 
 @njit(cache=True)
-def morison_pass(y, P, M, f, strips, keep):
+def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
     """Add every strip's Morison force of every fin part (Eqs. 1-4, 13) to ``M nu' = f``.
+
+    ``sin_q``, ``cos_q``: sines and cosines of the fin coordinates ``y[I_Q_FIN:I_NU]``.
 
     The strip forces' generalised forces (N, N m) go to ``f`` and their added mass (kg, kg m,
     kg m^2) to ``M``. With ``keep`` true, each strip's kinematics and coefficients are also
@@ -202,13 +207,12 @@ def morison_pass(y, P, M, f, strips, keep):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         i_th = I_THETA_L + FIN_STRIDE * fin  # state slot of theta_K
         j_th = J_THETA_L_DOT + FIN_STRIDE * fin  # its row of M
-        th = y[i_th]
-        sin_th, cos_th = math.sin(th), math.cos(th)  # once per fin, not once per strip
+        q_th = i_th - I_Q_FIN  # index of theta_K in q_f
+        sin_th, cos_th = sin_q[q_th], cos_q[q_th]
         thd = y[i_th + DOT_OFFSET]
         for part in range(PARTS_PER_FIN):
             if part > 0:
-                ga = y[i_th + part]
-                sin_ga, cos_ga = math.sin(ga), math.cos(ga)
+                sin_ga, cos_ga = sin_q[q_th + part], cos_q[q_th + part]
                 gad = y[i_th + part + DOT_OFFSET]
             else:  # the hinge base does not fold
                 sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
@@ -254,9 +258,9 @@ def morison_pass(y, P, M, f, strips, keep):
 
 
 @njit(cache=True)
-def morison_outputs(y, P, strips, nudot, out):
+def morison_outputs(P, sin_q, cos_q, strips, nudot, out):
     """The Morison channels from the strips stored by :func:`morison_pass` and the solved
-    accelerations ``nudot`` (Eqs. 13, A11).
+    accelerations ``nudot`` (Eqs. 13, A11); ``sin_q``, ``cos_q`` as for :func:`morison_pass`.
 
     Adds each fin's thrust T_K (N) to ``out[O_THRUST_L + K]``, the power the fins give the
     fluid (A11 integrand, W) to ``out[O_POWER_MECH]`` and each part's drag power (W, never
@@ -264,7 +268,8 @@ def morison_outputs(y, P, strips, nudot, out):
     """
     n_g = int(P[P_N_GAUSS])
     for fin in range(2):
-        th = y[I_THETA_L + FIN_STRIDE * fin]
+        q_th = I_THETA_L + FIN_STRIDE * fin - I_Q_FIN
+        sin_th, cos_th = sin_q[q_th], cos_q[q_th]
         j_th = J_THETA_L_DOT + FIN_STRIDE * fin
         for part in range(PARTS_PER_FIN):
             for i in range(n_g):
@@ -275,8 +280,7 @@ def morison_outputs(y, P, strips, nudot, out):
                     an += row[S_G4] * nudot[j_th + part]
                 force = row[S_DRAG] - row[S_MU] * an
                 # component along the hinge normal n_H = (sin th, -cos th, 0)
-                out[O_THRUST_L + fin] += force * (row[S_NX] * math.sin(th)
-                                                  - row[S_NY] * math.cos(th))
+                out[O_THRUST_L + fin] += force * (row[S_NX] * sin_th - row[S_NY] * cos_th)
                 out[O_POWER_MECH] -= force * row[S_VN]
                 out[O_DRAG_POWER_HL + PARTS_PER_FIN * fin + part] += row[S_DRAG] * row[S_VN]
 
@@ -342,9 +346,13 @@ def assemble(t, y, P, D, M, f, W, keep):
     """
     mr = W[WORK_M_RIGID]
     cr = W[WORK_C_RIGID]
+    sin_q = W[WORK_SIN_Q]
+    cos_q = W[WORK_COS_Q]
     M[:, :] = 0.0
     f[:] = 0.0
-    qf = y[I_Q_FIN:I_Q_FIN + N_Q_FIN]
+    for i in range(N_Q_FIN):  # once per call; every kernel below reads them
+        sin_q[i] = math.sin(y[I_Q_FIN + i])
+        cos_q[i] = math.cos(y[I_Q_FIN + i])
     nu = y[I_NU:I_NU + N_NU]
     vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
     full = int(P[P_COUPLING]) == COUPLING_FULL
@@ -364,14 +372,14 @@ def assemble(t, y, P, D, M, f, W, keep):
     f[J_V_Y] += fy
     f[J_OMEGA_Z] += mz
     # rigid-body inertia of the fins (Eqs. 5-10)
-    gen.rigid_mass(qf, P, mr)
-    gen.rigid_bias(qf, nu, P, cr)
+    gen.rigid_mass(sin_q, cos_q, P, mr)
+    gen.rigid_bias(sin_q, cos_q, nu, P, cr)
     first = 0 if full else N_BODY  # the paper's coupling: fin rows only
     for i in range(first, N_NU):
         f[i] -= cr[i]
         for j in range(N_NU):
             M[i, j] += mr[i, j]
-    morison_pass(y, P, M, f, W[WORK_STRIPS], keep)
+    morison_pass(y, P, sin_q, cos_q, M, f, W[WORK_STRIPS], keep)
     # drive, actuator damping and stops on the hinge rows
     tau_l, tau_r, stop_l, stop_r = drive_torques(t, y, P, D)
     f[J_THETA_L_DOT] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[I_THETA_L_DOT]
@@ -399,9 +407,10 @@ def assemble(t, y, P, D, M, f, W, keep):
 
 @njit(cache=True)
 def solve_in_place(A, b, x):
-    """Solve ``A x = b`` (n x n) by Gaussian elimination with partial pivoting into ``x``;
-    ``A`` and ``b`` are overwritten (by the triangular factor and the reduced right side)."""
-    n = b.size
+    """Solve ``A x = b`` (N_NU x N_NU, the size fixed at compile time) by Gaussian elimination
+    with partial pivoting into ``x``; ``A`` and ``b`` are overwritten (by the triangular factor
+    and the reduced right side)."""
+    n = N_NU
     for k in range(n):
         p = k
         big = abs(A[k, k])
@@ -473,7 +482,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     outputs[:] = 0.0
     outputs[O_TAU_L] = tau_l
     outputs[O_TAU_R] = tau_r
-    morison_outputs(y, P, W[WORK_STRIPS], nudot, outputs)
+    morison_outputs(P, W[WORK_SIN_Q], W[WORK_COS_Q], W[WORK_STRIPS], nudot, outputs)
     outputs[O_THRUST_X] = (outputs[O_THRUST_R] * math.sin(y[I_THETA_R])
                            + outputs[O_THRUST_L] * math.sin(y[I_THETA_L]))  # F_Tx (A9)
     outputs[O_POWER_IN] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]  # A10
