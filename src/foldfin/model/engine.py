@@ -1,6 +1,7 @@
 """The compiled engine: the assembled equations of motion ``M(q) nu' = f(q, nu, t)``.
 
-Pieces (all numba, ``cache=True``):
+Pieces (all numba, ``cache=True``; the helpers of :func:`rhs` and :func:`evaluate` are also
+``inline="always"``, see below):
 
 * rigid-body inertia of the fins from the generated code (Eqs. 5-10; body rows of the
   Kirchhoff form of Eq. 11 with ``coupling = "full"``);
@@ -17,6 +18,15 @@ from the tables of :mod:`foldfin.model.layout`; the slots of ``P`` (``P_*``) and
 codes (``MODE_*``, ``PASSIVE_*``, ...) from :mod:`foldfin.model.packing`, whose
 :func:`~foldfin.model.packing.pack` builds ``P``. They are module-level ints, which numba folds
 into the compiled code.
+
+Speed (measured on the paper preset, 2 cores): the right-hand side allocates nothing (its
+scratch memory is the work space ``W`` of :func:`new_work`, allocated once per run), and the
+sines and cosines of the fin angles are computed once per call. Every call of a compiled
+function increments and decrements the reference count of each array it receives (an atomic
+operation each), which in the Morison loop cost about a third of the run time; so the helpers
+that take arrays (:func:`assemble`, :func:`morison_pass`, :func:`drive_torques`, ...) are
+inlined into :func:`rhs` and :func:`evaluate` by numba (``inline="always"``), and the strip loop
+calls the generated kinematics directly. None of this changes an operation or its order.
 """
 
 from __future__ import annotations
@@ -172,22 +182,7 @@ def new_work() -> tuple[np.ndarray, ...]:
             np.zeros((N_STRIPS, N_STRIP_VALUES)))
 
 
-@njit(cache=True)
-def _strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P):
-    if fin == 0:
-        if part == 0:
-            return gen.strip_L0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
-        if part == 1:
-            return gen.strip_L1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
-        return gen.strip_L2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
-    if part == 0:
-        return gen.strip_R0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
-    if part == 1:
-        return gen.strip_R1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
-    return gen.strip_R2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
     """Add every strip's Morison force of every fin part (Eqs. 1-4, 13) to ``M nu' = f``.
 
@@ -220,8 +215,28 @@ def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
             for i in range(n_g):
                 ell = P[P_NODES + i] * length
                 dl = P[P_WEIGHTS + i] * length
-                vn, g0, g1, g2, g3, g4, h, nx, ny, nz = _strip(
-                    fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy, wz, P)
+                # the generated kinematics of this part, called directly (not through a
+                # dispatching helper, whose array argument would cost a reference count)
+                if fin == 0:
+                    if part == 0:
+                        strip = gen.strip_L0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad,
+                                             vx, vy, wz, P)
+                    elif part == 1:
+                        strip = gen.strip_L1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad,
+                                             vx, vy, wz, P)
+                    else:
+                        strip = gen.strip_L2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad,
+                                             vx, vy, wz, P)
+                elif part == 0:
+                    strip = gen.strip_R0(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy,
+                                         wz, P)
+                elif part == 1:
+                    strip = gen.strip_R1(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy,
+                                         wz, P)
+                else:
+                    strip = gen.strip_R2(ell, sin_th, cos_th, sin_ga, cos_ga, thd, gad, vx, vy,
+                                         wz, P)
+                vn, g0, g1, g2, g3, g4, h, nx, ny, nz = strip
                 if part == 0:
                     width = P[G_BH]
                 else:
@@ -257,7 +272,7 @@ def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
                         M[cols[r], cols[c]] += mu * proj[r] * accel[c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def morison_outputs(P, sin_q, cos_q, strips, nudot, out):
     """The Morison channels from the strips stored by :func:`morison_pass` and the solved
     accelerations ``nudot`` (Eqs. 13, A11); ``sin_q``, ``cos_q`` as for :func:`morison_pass`.
@@ -285,7 +300,7 @@ def morison_outputs(P, sin_q, cos_q, strips, nudot, out):
                 out[O_DRAG_POWER_HL + PARTS_PER_FIN * fin + part] += row[S_DRAG] * row[S_VN]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def drive_torques(t, y, P, D):
     """(tau_L, tau_R, stop_L, stop_R): motor torques (Eqs. 16-17, passive fin) and hinge-stop
     torques, N m. Locked passive fins get 0 here; their torque is a constraint force."""
@@ -320,7 +335,7 @@ def drive_torques(t, y, P, D):
     return tau_l, tau_r, stop_l, stop_r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def locked_fin(P):
     """Index in nu (row of M) of the hinge rate held by a locked passive fin
     (``J_THETA_L_DOT`` or ``J_THETA_R_DOT``), or -1."""
@@ -334,7 +349,7 @@ def locked_fin(P):
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def assemble(t, y, P, D, M, f, W, keep):
     """Fill ``M`` (N_NU x N_NU, kg / kg m / kg m^2) and ``f`` (N_NU, N / N m) of ``M nu' = f``.
 
@@ -405,7 +420,7 @@ def assemble(t, y, P, D, M, f, W, keep):
     return tau_l, tau_r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def solve_in_place(A, b, x):
     """Solve ``A x = b`` (N_NU x N_NU, the size fixed at compile time) by Gaussian elimination
     with partial pivoting into ``x``; ``A`` and ``b`` are overwritten (by the triangular factor
