@@ -307,6 +307,32 @@ def test_breaks_are_hit_exactly_and_applied(method, h, tol):
     assert not D0.any()
 
 
+@pytest.mark.parametrize("method,h", [("dopri5", None), ("rk4", 0.013)])
+def test_a_run_split_at_a_break_takes_the_same_steps(method, h):
+    """Resuming from a break with the returned state, D and h_next, and the step attempts
+    left, reproduces the unsplit run bitwise (outputs, final state, statistics)."""
+    breaks = np.array([0.3, 0.7, 0.7, 1.5, 2.0])
+    t_end, t_split = 2.0, 1.5
+    P = np.concatenate(([PIECEWISE, len(breaks)], breaks))
+    t_out = np.linspace(0.0, t_end, 41)
+    args = {"method": method, "P": P, "on_break": record_break, "rtol": 1e-8, "atol": 1e-10}
+    whole = solve(zoo, (0.0, t_end), [0.0, 0.5], h=h, t_out=t_out, D=np.zeros(6),
+                  breaks=breaks, **args)
+    first = solve(zoo, (0.0, t_split), [0.0, 0.5], h=h, t_out=t_out[t_out <= t_split],
+                  D=np.zeros(6), breaks=breaks[breaks <= t_split], max_steps=10_000, **args)
+    assert first.t[-1] == t_split
+    second = solve(zoo, (t_split, t_end), first.y[-1], h=first.h_next,
+                   t_out=t_out[t_out >= t_split], D=first.d[-1], breaks=breaks[breaks > t_split],
+                   max_steps=10_000 - first.n_steps - first.n_rejected, **args)
+    assert whole.status == first.status == second.status == 0
+    split_y = np.concatenate((first.y, second.y[1:]))
+    split_d = np.concatenate((first.d, second.d[1:]))
+    assert split_y.tobytes() == whole.y.tobytes() and split_d.tobytes() == whole.d.tobytes()
+    for stat in ("n_steps", "n_rejected", "n_rhs"):
+        assert getattr(first, stat) + getattr(second, stat) == getattr(whole, stat), stat
+    assert second.h_next == whole.h_next
+
+
 # ------------------------------------------------------------------------------------------
 # Failures
 # ------------------------------------------------------------------------------------------
@@ -373,7 +399,7 @@ def test_driver_returns_partial_output_on_failure():
     # the raw driver, as the model calls it: n_out rows valid, the rest NaN
     tab = DOPRI5
     t_out = np.linspace(0.0, 1.0, 11)
-    Y, D_out, n_out, status, _t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
+    Y, D_out, n_out, status, _t_fail, i_fail, n_steps, n_rej, n_rhs, _h, _y, _d = integrate(
         zoo, no_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
         np.array([1.0, 0.0]), np.array([NAN_AFTER, 0.5, 0.0]), np.zeros(0), np.zeros(0),
         np.zeros(0),
@@ -423,7 +449,7 @@ def test_solution_fields_and_defaults():
     assert isinstance(sol, Solution)
     assert [f.name for f in dataclasses.fields(sol)] == [
         "t", "y", "d", "status", "message", "t_fail", "i_fail", "n_steps", "n_rejected",
-        "n_rhs"]
+        "n_rhs", "h_next"]
     np.testing.assert_array_equal(sol.t, [0.0, 1.0])  # default outputs: both ends
     assert sol.y.shape == (2, 2) and sol.d.shape == (2, 0)
     assert sol.message == "integration successful" and np.isnan(sol.t_fail)

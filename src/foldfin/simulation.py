@@ -63,8 +63,10 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     """Integrate ``config`` from t = 0 to ``run.duration`` and measure every channel.
 
     ``progress``: True shows a rich progress bar on stderr; a callable receives
-    ``(t_done, t_total)`` in s. The run is then integrated in ``chunks`` pieces (results are
-    the same to the solver tolerance, not bitwise). ``y0`` (``layout.N_STATE``, SI units)
+    ``(t_done, t_total)`` in s. The compiled engine integrates in at most ``chunks`` pieces
+    that end on break times (:func:`chunk_ends`) and reports progress after each; whether or
+    not progress is shown, and for any ``chunks``, the numbers and solver statistics are
+    bitwise the same as those of one unsplit integration. ``y0`` (``layout.N_STATE``, SI units)
     replaces :func:`foldfin.model.scenario.initial_state`. Non-finite states and collapsing
     steps end the run with ``status == "failed"`` and a message naming time, channel and value.
     """
@@ -116,7 +118,22 @@ def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> 
     return f"{text} at t = {t_fail:.6g} s in channel {STATE_NAMES[i_fail]!r}{last}"
 
 
+def chunk_ends(breaks: np.ndarray, t_end: float, chunks: int) -> np.ndarray:
+    """End times (s) of at most ``chunks`` pieces of a run to ``t_end`` with break times
+    ``breaks``: every piece but the last ends on a break, so that the pieces together take
+    exactly the steps of one unsplit integration (see :func:`foldfin.integrators.integrate`).
+    The last end is ``t_end``."""
+    if isinstance(chunks, bool) or not isinstance(chunks, (int, np.integer)) or chunks < 1:
+        raise ValueError(f"chunks: must be an integer >= 1, got {chunks!r}")
+    inner = breaks[breaks < t_end]
+    stride = max(1, math.ceil((inner.size + 1) / chunks))
+    ends = inner[stride - 1::stride]
+    return np.append(ends, t_end)
+
+
 def _run_compiled(config, t_out, progress, chunks, y0):
+    """Integrate piece by piece between :func:`chunk_ends`, reporting progress after each:
+    with or without progress, and for any ``chunks``, the same steps (bitwise)."""
     tab = TABLEAUS[config.solver.method]
     s = config.solver
     P = pack(config)
@@ -124,36 +141,34 @@ def _run_compiled(config, t_out, progress, chunks, y0):
     D = initial_discrete(config)
     breaks = break_times(config)
     W = engine.new_work()
-    h_init = s.dt if not tab.adaptive else 0.0
+    h = s.dt if not tab.adaptive else 0.0  # 0: the driver's starting-step heuristic
     t_end = config.run.duration
-    edges = np.linspace(0.0, t_end, chunks + 1) if progress else np.array([0.0, t_end])
     Y = np.full((t_out.size, N_STATE), np.nan)
     Dser = np.full((t_out.size, D.size), np.nan)
     Y[0], Dser[0] = y, D
     n_done = 1
     stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": tab.name}
     status, t_fail, i_fail = 0, math.nan, -1
+    t0 = 0.0
     with _progress_reporter(progress, t_end) as report:
-        for k in range(edges.size - 1):
-            t0, t1 = edges[k], edges[k + 1]
-            sel = t_out[(t_out > t0) & (t_out <= t1)]
-            seg_out = np.concatenate([sel, [t1]]) if sel.size == 0 or sel[-1] != t1 else sel
+        for t1 in chunk_ends(breaks, t_end, chunks):
+            seg_out = t_out[(t_out > t0) & (t_out <= t1)]
             seg_breaks = breaks[(breaks > t0) & (breaks <= t1)]
-            y_seg, d_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs = _integrate_model(
-                tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1, y, P, D.copy(), W,
-                seg_breaks, seg_out, h_init, s.rtol, s.atol, s.min_step, s.max_steps)
+            budget = s.max_steps - stats["n_steps"] - stats["n_rejected"]
+            (Y_seg, D_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
+             D) = _integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0,
+                                   t1, y, P, D, W, seg_breaks, seg_out, h, s.rtol, s.atol,
+                                   s.min_step, budget)
             stats["n_steps"] += int(n_steps)
             stats["n_rejected"] += int(n_rej)
             stats["n_rhs"] += int(n_rhs)
-            n_keep = min(n, sel.size)
-            Y[n_done:n_done + n_keep] = y_seg[:n_keep]
-            Dser[n_done:n_done + n_keep] = d_seg[:n_keep]
-            n_done += n_keep
+            Y[n_done:n_done + n] = Y_seg[:n]
+            Dser[n_done:n_done + n] = D_seg[:n]
+            n_done += n
             if status != 0:
                 break
-            y = y_seg[n - 1].copy()
-            D = d_seg[n - 1].copy()
             report(t1)
+            t0 = t1
     return Y, Dser, n_done, int(status), float(t_fail), int(i_fail), stats
 
 
@@ -223,4 +238,4 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["MIN_CYCLES", "check_duration", "sample_times", "simulate", "I_NU"]
+__all__ = ["MIN_CYCLES", "check_duration", "chunk_ends", "sample_times", "simulate", "I_NU"]

@@ -447,8 +447,12 @@ def _error_norm(y, y_new, y_err, rtol, atol):
 
 
 @njit(inline="always")
-def _initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_probe_max, h_max, y1, f1):
-    """Starting step size heuristic of HNW I, Sec. II.4 (returns (h, n_rhs_evaluations))."""
+def _initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_max, y1, f1):
+    """Starting step size heuristic of HNW I, Sec. II.4 (returns (h, n_rhs_evaluations)).
+
+    ``h_max`` (s) is the distance to the first stop (break or end); the probe step and the
+    result are capped at it.
+    """
     n = y0.shape[0]
     d0 = 0.0
     d1 = 0.0
@@ -462,7 +466,7 @@ def _initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_probe_max, h_max, y
         h0 = 1e-6
     else:
         h0 = 0.01 * d0 / d1
-    h0 = min(h0, h_probe_max)
+    h0 = min(h0, h_max)
     for k in range(n):
         y1[k] = y0[k] + h0 * f0[k]
     rhs(t0 + h0, y1, P, D, W, f1)
@@ -521,13 +525,21 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     Returns
     -------
-    (Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rejected, n_rhs)
+    (Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rejected, n_rhs, h_next, y, D)
         ``Y_out`` (len(t_out), n) and ``D_out`` (len(t_out), nd): the first ``n_out`` rows are
         valid, the rest NaN. ``status``: 0 success; 1 non-finite state or derivative at
         ``t_fail`` in component ``i_fail``; 2 adaptive step fell below h_min at ``t_fail``
         (``i_fail`` = component with the largest scaled error); 3 more than ``max_steps`` step
         attempts (``t_fail`` = time reached, ``i_fail`` = -1). On success ``t_fail`` is NaN and
-        ``i_fail`` -1.
+        ``i_fail`` -1. ``h_next``: the step the integration would take next (the controller's
+        proposal after the last accepted step; ``h_init`` for a fixed-step method); ``y``,
+        ``D``: the state reached (at ``t_end`` on success, after its breaks).
+
+    Resuming: a run split at break times into pieces, each started from the previous piece's
+    ``y``, ``D`` and ``h_next`` (as ``h_init``) with the step attempts left of ``max_steps``,
+    takes exactly the steps of the unsplit run, bitwise: at a break the derivative is
+    re-evaluated and the step size kept either way, and the starting-step heuristic is capped
+    at the first stop, never at ``t_end`` (a larger step would be clipped to that stop anyway).
 
     In adaptive mode a non-finite stage value is treated as a rejected step (factor 0.2), so a
     right-hand side that is undefined beyond some time is approached until the step collapses;
@@ -578,12 +590,12 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     i_bad = _first_nonfinite(y)
     if i_bad >= 0:
-        return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs
+        return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
     rhs(t, y, P, Dw, W, K[0])
     n_rhs += 1
     i_bad = _first_nonfinite(K[0])
     if i_bad >= 0:
-        return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs
+        return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
 
     while n_out < n_t and t_out[n_out] <= t:
         _copy(Y_out[n_out], y)
@@ -601,7 +613,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
             if ib < nb and breaks[ib] < first_stop:
                 first_stop = breaks[ib]
             h, ne = _initial_step(rhs, t, y, K[0], P, Dw, W, q, rtol, atol, first_stop - t,
-                                  t_end - t, y_stage, f_new)
+                                  y_stage, f_new)
             n_rhs += ne
     else:
         h = h_init
@@ -744,7 +756,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         if adaptive:
             h = h_next
 
-    return Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs
+    return Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y, Dw
 
 
 # ---------------------------------------------------------------------------------------------
@@ -758,7 +770,8 @@ class Solution:
     those times (rows beyond the failure point are NaN); ``status`` 0 success, 1 non-finite
     value, 2 step collapse, 3 max_steps exceeded; ``message`` says what happened;
     ``t_fail``/``i_fail`` locate a failure (NaN/-1 on success); ``n_steps`` accepted steps,
-    ``n_rejected`` rejected steps, ``n_rhs`` right-hand-side evaluations.
+    ``n_rejected`` rejected steps, ``n_rhs`` right-hand-side evaluations; ``h_next`` the step
+    (s) a continuation from ``t_end`` would start with (see :func:`integrate`).
     """
 
     t: np.ndarray
@@ -771,6 +784,7 @@ class Solution:
     n_steps: int
     n_rejected: int
     n_rhs: int
+    h_next: float
 
     @property
     def success(self) -> bool:
@@ -903,12 +917,12 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
                              f"got None")
         h_init = _positive("h", h)
 
-    Y, Dout, _n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs = integrate(
+    Y, Dout, _n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h_next, _y, _d = integrate(
         rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive), t0, t_end,
         y0a, Pa, Da, Wa, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps))
     status = int(status)
     return Solution(t=t_outa, y=Y, d=Dout, status=status,
                     message=_message(status, float(t_fail), int(i_fail), h_min, int(max_steps)),
                     t_fail=float(t_fail), i_fail=int(i_fail), n_steps=int(n_steps),
-                    n_rejected=int(n_rej), n_rhs=int(n_rhs))
+                    n_rejected=int(n_rej), n_rhs=int(n_rhs), h_next=float(h_next))
 
