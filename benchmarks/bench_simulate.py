@@ -1,11 +1,18 @@
 """Benchmark: 20 s of swimming (paper preset, T2, 0.75 Hz), compiled engine vs numpy reference.
 
-Both runs use the same tolerances, at which the metrics are converged to 1e-4 (checked here by
-a run at a tenfold tighter tolerance). Compilation is cached and not counted; the first call in
-this process (cache load) and a cold compile (empty cache, in a subprocess) are reported too.
+The compiled engine runs the full 20 s (best of ``--repeats``); its metrics are checked against
+a run at a tenfold tighter tolerance. The plain numpy + scipy reference (the Kane/Newton-Euler
+right-hand side of ``foldfin.model.reference`` on ``scipy.integrate.solve_ivp`` RK45, the same
+tolerances) costs ~15 s per simulated second, so it is timed on the first
+``--reference-seconds`` (default 2 s, 1.5 stroke cycles) of the same configuration and its
+time is scaled per simulated second to the 20 s run; the output says so. Its trajectory over
+those seconds is compared with the compiled run's. Compilation is cached and not counted; the
+first call in this process (cache load) and a cold compile (empty cache, in a subprocess) are
+reported too. Runs in about a minute on 2 cores.
 
-Last line: ``single_run_s=<compiled s> reference_s=<s> speedup=<ratio>``.
-Usage: python benchmarks/bench_simulate.py [--repeats N]
+Last line: ``single_run_s=<compiled s> reference_s=<reference s scaled to 20 s>
+speedup=<ratio>``.
+Usage: python benchmarks/bench_simulate.py [--repeats N] [--reference-seconds S] [--no-cold]
 """
 
 from __future__ import annotations
@@ -16,6 +23,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+import numpy as np
 
 KEYS = ("mean_speed_m_s", "input_power_w", "output_power_w", "mechanical_power_w",
         "cost_of_transport_j_kg_m", "strouhal", "hinge_sweep_deg")
@@ -36,16 +45,50 @@ def cold_compile_seconds() -> float:
     return float(out.stdout.strip().splitlines()[-1])
 
 
+def reference_run(config, t_end):
+    """The reference right-hand side on solve_ivp RK45 from 0 to ``t_end`` (s), piece by piece
+    between the drive's break times as ``simulate(engine_name="reference")`` does; returns
+    (sample times, states at them, wall seconds)."""
+    from scipy.integrate import solve_ivp
+
+    from foldfin.model import engine
+    from foldfin.model.reference import ReferenceModel
+    from foldfin.model.scenario import break_times, sample_times
+
+    model = ReferenceModel(config)
+    t_out = sample_times(config)
+    t_out = t_out[t_out <= t_end]
+    breaks = break_times(config)
+    edges = np.unique(np.concatenate([[0.0], breaks[breaks < t_end], [t_end]]))
+    y, D = model.y0.copy(), model.D0.copy()
+    states = [y.copy()]
+    start = time.perf_counter()
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        t_eval = np.unique(np.append(t_out[(t_out > t0) & (t_out <= t1)], t1))
+        sol = solve_ivp(lambda t, x: model.rhs(t, x, D), (t0, t1), y, method="RK45",
+                        rtol=config.solver.rtol, atol=config.solver.atol, t_eval=t_eval)
+        if sol.status != 0:
+            raise RuntimeError(f"reference run failed at t = {t0}: {sol.message}")
+        states.extend(sol.y.T[np.isin(t_eval, t_out)])
+        y = sol.y[:, -1].copy()
+        engine.on_break.py_func(t1, y, model.P, D)
+    return t_out, np.array(states), time.perf_counter() - start
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--reference-seconds", type=float, default=2.0,
+                        help="simulated seconds of the reference run (default 2)")
     parser.add_argument("--no-cold", action="store_true", help="skip the cold-compile run")
     args = parser.parse_args()
     t0 = time.perf_counter()
-    from foldfin.metrics import analyse
     from foldfin.config.presets import get_config
+    from foldfin.metrics import analyse
+    from foldfin.model.layout import STATE_NAMES
     from foldfin.simulation import simulate
     config = get_config("paper", "T2")
+    duration = config.run.duration
     first = simulate(config)
     first_call = time.perf_counter() - t0
     times = []
@@ -57,18 +100,31 @@ def main():
     compiled = analyse(result).to_dict()
     tight = analyse(simulate(config.with_overrides({"solver.rtol": config.solver.rtol / 10,
                                                     "solver.atol": config.solver.atol / 10})))
-    start = time.perf_counter()
-    reference = analyse(simulate(config, engine_name="reference")).to_dict()
-    reference_s = time.perf_counter() - start
-    print(f"compiled:  {single:.4f} s (best of {args.repeats}; {first.stats['n_steps']} steps, "
-          f"{first.stats['n_rhs']} rhs calls), first call in this process {first_call:.2f} s")
+    t_ref, y_ref, ref_wall = reference_run(config, args.reference_seconds)
+    reference_s = ref_wall * duration / args.reference_seconds
+    rows = np.searchsorted(result.time, t_ref)
+    assert np.array_equal(result.time[rows], t_ref)
+    worst, where = 0.0, ""  # largest difference in units of the solver tolerance
+    for i, name in enumerate(STATE_NAMES[:18]):
+        compiled_y = result[name][rows]
+        tol = config.solver.atol + config.solver.rtol * np.max(np.abs(compiled_y))
+        diff = np.max(np.abs(compiled_y - y_ref[:, i])) / tol
+        if diff > worst:
+            worst, where = diff, name
+    print(f"compiled:  {single:.4f} s for {duration:g} s simulated (best of {args.repeats}; "
+          f"{first.stats['n_steps']} steps, {first.stats['n_rhs']} rhs calls), first call in "
+          f"this process {first_call:.2f} s")
     if not args.no_cold:
         print(f"cold compile + first run (empty numba cache): {cold_compile_seconds():.1f} s")
-    print(f"reference: {reference_s:.2f} s (numpy right-hand side on scipy solve_ivp RK45)")
+    print(f"reference: {ref_wall:.2f} s for the first {args.reference_seconds:g} s simulated "
+          f"only (numpy right-hand side on scipy solve_ivp RK45), i.e. "
+          f"{ref_wall / args.reference_seconds:.2f} s per simulated second; reference_s below "
+          f"is that scaled to the {duration:g} s run: {reference_s:.1f} s")
     print(f"metric change with a 10x tighter tolerance: {rel_diff(compiled, tight.to_dict()):.2e}")
-    print(f"compiled vs reference metrics: {rel_diff(compiled, reference):.2e}")
+    print(f"compiled vs reference states over the first {args.reference_seconds:g} s: at "
+          f"most {worst:.3g} x (atol + rtol max|x|) (in {where!r})")
     for k in KEYS:
-        print(f"  {k:28s} compiled {compiled[k]:.6g}  reference {reference[k]:.6g}")
+        print(f"  {k:28s} compiled {compiled[k]:.6g}")
     print(f"single_run_s={single:.4f} reference_s={reference_s:.2f} "
           f"speedup={reference_s / single:.0f}")
 
