@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from foldfin.metrics import analyse
 from foldfin.config.presets import get_config
+from foldfin.metrics import analyse
 from foldfin.simulation import simulate
 
 # A smooth variant of the model (every force C-infinity between stroke boundaries, where the

@@ -5,10 +5,15 @@ import math
 import numpy as np
 import pytest
 
+from foldfin.config.params import Drive
 from foldfin.model.kernels.actuation import hinge_stop_torque, modulated_torque, stroke_torque
 from foldfin.model.kernels.body_hydro import body_fluid_forces
-from foldfin.model.kernels.joints import buoyancy_energy, buoyancy_torque, joint_energy, joint_torque
-from foldfin.config.params import Drive
+from foldfin.model.kernels.joints import (
+    buoyancy_energy,
+    buoyancy_torque,
+    joint_energy,
+    joint_torque,
+)
 
 
 def test_stroke_waveform_eq16():
