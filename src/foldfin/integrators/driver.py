@@ -95,6 +95,9 @@ Conventions of the driver
   (``a[-1] == b``, ``c[-1] == 1``; the lowest-order rooted tree with ``e . Phi(t) != 0``), so
   the tableau is entirely data.
 * Failures are never silent NaNs, see :func:`integrate` for the status codes.
+* A run may be split at break times and resumed from the returned ``y``, ``D`` and
+  ``h_next`` with the step attempts left: the pieces take exactly the unsplit run's steps
+  (see :func:`integrate`); ``foldfin.simulation`` integrates that way to report progress.
 """
 
 from __future__ import annotations
