@@ -4,11 +4,10 @@ the independently derived numpy reference (Kane / Newton-Euler), at random state
 import numpy as np
 import pytest
 
-from foldfin.model import _generated_eom as gen
-from foldfin.model import engine
-from foldfin.model import packing as model
-from foldfin.model.layout import GEN_PARAM_NAMES
 from foldfin.config.presets import get_config
+from foldfin.model import _generated_eom as gen
+from foldfin.model import engine, packing
+from foldfin.model.layout import GEN_PARAM_NAMES
 from foldfin.model.reference import ReferenceModel
 
 sp = pytest.importorskip("sympy")
@@ -40,7 +39,7 @@ def symbolic():
 def test_generated_rigid_terms_equal_symbolic(symbolic):
     f_mass, f_bias, _, _ = symbolic
     rng = np.random.default_rng(1)
-    P = model.gen_params(get_config("literal"))
+    P = packing.gen_params(get_config("literal"))
     for _ in range(20):
         y = random_state(rng)
         # random positive parameters too: the generated code must not depend on the preset
@@ -48,8 +47,8 @@ def test_generated_rigid_terms_equal_symbolic(symbolic):
         qf, nu = y[3:9], y[9:18]
         M = np.empty((9, 9))
         c = np.empty(9)
-        gen.rigid_mass(qf, Pr, M)
-        gen.rigid_bias(qf, nu, Pr, c)
+        gen.rigid_mass(np.sin(qf), np.cos(qf), Pr, M)
+        gen.rigid_bias(np.sin(qf), np.cos(qf), nu, Pr, c)
         args = [*qf, *nu, *Pr]
         M_ref = np.array(f_mass(*args), dtype=float)
         c_ref = np.array(f_bias(*args), dtype=float).ravel()
@@ -69,11 +68,12 @@ def test_generated_strip_kinematics_equal_symbolic(symbolic, side, part):
     fn = sp.lambdify(args, [vn, *g, h, *n], "numpy")
     compiled = getattr(gen, f"strip_{side}{part}")
     rng = np.random.default_rng(2)
-    P = model.gen_params(get_config("literal"))
+    P = packing.gen_params(get_config("literal"))
     for _ in range(20):
         x = rng.normal(size=7)
         ell = rng.uniform(0, 0.095)
-        got = np.array(compiled(ell, *x, P))
+        th, ga = x[0], x[1]
+        got = np.array(compiled(ell, np.sin(th), np.cos(th), np.sin(ga), np.cos(ga), *x[2:], P))
         want = np.array([float(v) for v in fn(ell, *x, *P)])
         assert np.max(np.abs(got - want)) <= RTOL_SAME_FORMULA * max(1.0, np.max(np.abs(want)))
 
@@ -96,21 +96,22 @@ def test_compiled_rhs_equals_numpy_reference(overrides):
     """Two derivations (symbolic Lagrange + A1-A6 as printed vs. vector Newton-Euler) agree."""
     config = get_config("literal").with_overrides(overrides)
     ref = ReferenceModel(config)
-    P = model.pack(config)
+    P = packing.pack(config)
     rng = np.random.default_rng(3)
+    W = engine.new_work()
     for _ in range(10):
         y = random_state(rng)
         D = np.array([rng.normal() * 0.1, rng.normal() * 0.1, config.drive.period])
         t = rng.uniform(0, 5)
         out = np.empty(20)
-        engine.rhs(t, y, P, D, out)
+        engine.rhs(t, y, P, D, W, out)
         want = ref.rhs(t, y, D)
         # both solve a 9x9 system with condition number up to ~1e5 (fin vs body inertia):
         # round-off amplified by it stays below 1e-9 of the largest rate
         assert np.max(np.abs(out - want)) <= 1e-9 * np.max(np.abs(want))
         M = np.empty((9, 9))
         f = np.empty(9)
-        engine.assemble(t, y, P, D, M, f)
+        engine.assemble(t, y, P, D, M, f, W, False)
         M_ref, f_ref, _, _ = ref.terms(t, y, D)
         assert np.max(np.abs(M - M_ref)) <= RTOL_SAME_FORMULA * np.max(np.abs(M_ref))
         assert np.max(np.abs(f - f_ref)) <= 1e-11 * np.max(np.abs(f_ref))
