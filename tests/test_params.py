@@ -81,7 +81,7 @@ def test_paper_preset_keeps_every_printed_parameter():
 
 def test_geometric_panel_inertia_by_direct_integration():
     """Centroidal inertias of the uniform trapezoid plate (span s, chord c, thickness t)."""
-    from foldfin.model.packing import part_inertias
+    from foldfin.model.inertia import part_inertias
 
     c = Config()
     p = c.panel

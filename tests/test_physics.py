@@ -36,16 +36,16 @@ def test_plate_in_steady_flow_matches_hand_drag(v):
     c = get_config("literal").with_overrides({"fin_hydro.inertia_coefficient": 0.0})
     y = rest_state(c)
     y[9] = v
-    nudot, out = np.zeros(9), np.zeros(engine.N_OUT)
+    nudot, out = np.zeros(9), np.zeros(layout.N_OUT)
     engine.evaluate(0.0, y, packing.pack(c), scenario.initial_discrete(c), engine.new_work(),
                     nudot, out)
     cd, rho = c.fin_hydro.drag_coefficient, c.fluid.density
     area = 2 * c.panel.area + c.hinge.width * c.hinge_length
     expected = -cd * rho * v * abs(v) * area
-    thrust_x = out[engine.OUTPUT_NAMES.index("thrust_x")]
+    thrust_x = out[layout.OUTPUT_NAMES.index("thrust_x")]
     assert thrust_x == pytest.approx(expected, rel=1e-12)  # same sums, round-off only
     # drag power of one panel: -1/2 C_d rho |v|^3 A_panel
-    p_r1 = out[engine.OUTPUT_NAMES.index("drag_power_R1")]
+    p_r1 = out[layout.OUTPUT_NAMES.index("drag_power_R1")]
     assert p_r1 == pytest.approx(-0.5 * cd * rho * abs(v) ** 3 * c.panel.area, rel=1e-12)
 
 

@@ -18,9 +18,9 @@ from foldfin import paper_values as pv
 from foldfin import studies as rp
 from foldfin.config.presets import get_config
 from foldfin.parallel import parallel_map
-from foldfin.sweep import run_point
 from foldfin.studies import reproduction
 from foldfin.studies.tables import FIGURE_IDS
+from foldfin.sweep import run_point
 
 # --------------------------------------------------------------------------- plan
 
@@ -284,8 +284,9 @@ def test_a_killed_study_resumes_without_recomputing_and_bitwise(tmp_path, monkey
     # computes only those, and gives bitwise the table of an uninterrupted study.
     import sqlite3
 
-    import foldfin.sweep.task
     from bitwise import bits
+
+    import foldfin.sweep.task
 
     whole = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
     stores = sorted((tmp_path / "store").glob("quick-runs-*.sqlite"))

@@ -23,7 +23,6 @@ from foldfin import __version__
 from foldfin.config.params import Config
 from foldfin.integrators.driver import TABLEAUS, integrate
 from foldfin.model import engine
-from foldfin.model.layout import I_NU as I_NU  # re-export (listed in __all__)
 from foldfin.model.layout import (
     INTERNAL,
     N_NU,
@@ -36,10 +35,13 @@ from foldfin.model.layout import (
 )
 from foldfin.model.packing import pack
 from foldfin.model.reference import ReferenceModel
-from foldfin.model.scenario import MIN_CYCLES as MIN_CYCLES  # re-export (old home)
-from foldfin.model.scenario import break_times, initial_discrete, initial_state
-from foldfin.model.scenario import check_duration as check_duration  # re-export (old home)
-from foldfin.model.scenario import sample_times as sample_times  # re-export (old home)
+from foldfin.model.scenario import (
+    break_times,
+    check_duration,
+    initial_discrete,
+    initial_state,
+    sample_times,
+)
 from foldfin.result import Result
 
 _STATUS_TEXT = {1: "non-finite value", 2: "step size collapsed", 3: "step budget exhausted"}
@@ -237,4 +239,4 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["MIN_CYCLES", "check_duration", "chunk_ends", "sample_times", "simulate", "I_NU"]
+__all__ = ["chunk_ends", "simulate"]

@@ -83,7 +83,7 @@ class Group(TyperGroup):
 
 def check_duration(config: Config) -> None:
     """Raise ValueError when ``config.run.duration`` cannot reach a steady cycle."""
-    from foldfin.simulation import check_duration as _check_duration
+    from foldfin.model.scenario import check_duration as _check_duration
 
     _check_duration(config)
 

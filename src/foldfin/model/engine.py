@@ -94,8 +94,6 @@ from foldfin.model.layout import (
     O_THRUST_R,
     O_THRUST_X,
 )
-from foldfin.model.layout import N_OUT as N_OUT  # re-export: engine.N_OUT (old home)
-from foldfin.model.layout import OUTPUT_NAMES as OUTPUT_NAMES  # re-export (old home)
 from foldfin.model.packing import (
     BODY_DRAG_PRINTED,
     COUPLING_FULL,

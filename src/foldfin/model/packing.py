@@ -21,7 +21,6 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.model.inertia import local_inertia_tensors
-from foldfin.model.inertia import part_inertias as part_inertias  # re-export (old home)
 from foldfin.model.layout import GEN_PARAM_NAMES, N_GEN
 
 MAX_GAUSS = 16

@@ -48,7 +48,7 @@ from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten
 from foldfin.formats import toml
 from foldfin.formats.toml import read_toml
-from foldfin.simulation import check_duration
+from foldfin.model.scenario import check_duration
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
 
