@@ -28,7 +28,7 @@ LAYERS: dict[str, int] = {
     "formats": 0, "progress": 0, "paper_values": 0, "data": 0,
     "config": 1,
     "model": 2, "integrators": 2,
-    "scenario": 3, "result": 3,
+    "result": 3,
     "simulation": 4,
     "metrics": 5,
     "views": 6,

@@ -21,7 +21,7 @@ from numba import njit
 
 from foldfin import __version__
 from foldfin.config.params import Config
-from foldfin.integrators.driver import TABLEAUS, integrate
+from foldfin.integrators.driver import STATUS_TEXT, TABLEAUS, integrate
 from foldfin.model import engine
 from foldfin.model.layout import (
     INTERNAL,
@@ -42,9 +42,8 @@ from foldfin.model.scenario import (
     initial_state,
     sample_times,
 )
+from foldfin.progress import Progress
 from foldfin.result import Result
-
-_STATUS_TEXT = {1: "non-finite value", 2: "step size collapsed", 3: "step budget exhausted"}
 
 
 @njit(cache=True)
@@ -65,7 +64,8 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
              y0: np.ndarray | None = None) -> Result:
     """Integrate ``config`` from t = 0 to ``run.duration`` and measure every channel.
 
-    ``progress``: True shows a rich progress bar on stderr; a callable receives
+    ``progress``: True shows the progress bar (:class:`foldfin.progress.Progress`, on a
+    terminal only); a callable receives
     ``(t_done, t_total)`` in s. The compiled engine integrates in at most ``chunks`` pieces
     that end on break times (:func:`chunk_ends`) and reports progress after each; whether or
     not progress is shown, and for any ``chunks``, the numbers and solver statistics are
@@ -113,7 +113,7 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
 
 
 def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
-    text = _STATUS_TEXT.get(status, f"solver status {status}")
+    text = STATUS_TEXT.get(status, f"solver status {status}")
     if not 0 <= i_fail < N_STATE:
         return f"{text} at t = {t_fail:.6g} s"
     rows = np.flatnonzero(np.isfinite(Y[:, i_fail])) if len(Y) else []
@@ -153,7 +153,9 @@ def _run_compiled(config, t_out, progress, chunks, y0):
     stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": tab.name}
     status, t_fail, i_fail = 0, math.nan, -1
     t0 = 0.0
-    with _progress_reporter(progress, t_end) as report:
+    bar = Progress("simulating", t_end, unit="s", enabled=progress is True)
+    report = progress if callable(progress) else lambda done, total: bar.update(done)
+    with bar:
         for t1 in chunk_ends(breaks, t_end, chunks):
             seg_out = t_out[(t_out > t0) & (t_out <= t1)]
             seg_breaks = breaks[(breaks > t0) & (breaks <= t1)]
@@ -170,36 +172,9 @@ def _run_compiled(config, t_out, progress, chunks, y0):
             n_done += n
             if status != 0:
                 break
-            report(t1)
+            report(t1, t_end)
             t0 = t1
     return Y, Dser, n_done, int(status), float(t_fail), int(i_fail), stats
-
-
-class _progress_reporter:
-    """Context manager yielding ``report(t_done)``; a rich bar when ``progress`` is True."""
-
-    def __init__(self, progress, total):
-        self.progress, self.total, self.bar = progress, total, None
-
-    def __enter__(self):
-        if self.progress is True:
-            from rich.console import Console
-            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-            self.bar = Progress(TextColumn("simulating"), BarColumn(),
-                                TextColumn("{task.completed:.1f}/{task.total:.1f} s"),
-                                TimeRemainingColumn(), transient=True,
-                                console=Console(stderr=True))
-            self.bar.__enter__()
-            self.task = self.bar.add_task("sim", total=self.total)
-            return lambda t: self.bar.update(self.task, completed=t)
-        if callable(self.progress):
-            return lambda t: self.progress(t, self.total)
-        return lambda t: None
-
-    def __exit__(self, *exc):
-        if self.bar is not None:
-            self.bar.__exit__(*exc)
-        return False
 
 
 def _run_reference(config, t_out, y0):

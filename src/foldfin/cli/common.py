@@ -121,11 +121,7 @@ def plot_run(result: Any, path: Path, **kwargs: Any) -> Any:
 def run_simulation(config: Config, show_progress: bool) -> Any:
     """:func:`simulate` with a progress bar (simulated seconds, time left) when
     ``show_progress`` and stderr is a terminal: none in logs, pipes and ``--json``."""
-    if not show_progress:
-        return simulate(config, progress=False)
-    from rich.console import Console
-
-    return simulate(config, progress=Console(stderr=True).is_terminal)
+    return simulate(config, progress=show_progress)
 
 
 def fail(message: str) -> typer.Exit:

@@ -121,12 +121,20 @@ __all__ = [
     "order_of",
     "rk_step",
     "solve",
+    "STATUS_TEXT",
 ]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
 STATUS_STEP_COLLAPSE = 2
 STATUS_MAX_STEPS = 3
+
+STATUS_TEXT = {STATUS_SUCCESS: "integration successful",
+               STATUS_NONFINITE: "non-finite value",
+               STATUS_STEP_COLLAPSE: "step size collapsed",
+               STATUS_MAX_STEPS: "step budget exhausted"}
+"""What each status code of :func:`integrate` means, in a few words (the one table: the driver
+writes the codes by these names, :func:`solve` and :func:`foldfin.simulate` read the text)."""
 
 _SAFETY = 0.9
 _FAC_MIN = 0.2
@@ -582,7 +590,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     hermite = adaptive and n_dense == 0
     expo = 1.0 / (q + 1)
 
-    status = 0
+    status = STATUS_SUCCESS
     t_fail = np.nan
     i_fail = -1
     n_steps = 0
@@ -593,12 +601,12 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     i_bad = _first_nonfinite(y)
     if i_bad >= 0:
-        return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
+        return Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
     rhs(t, y, P, Dw, W, K[0])
     n_rhs += 1
     i_bad = _first_nonfinite(K[0])
     if i_bad >= 0:
-        return Y_out, D_out, n_out, 1, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
+        return Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
 
     while n_out < n_t and t_out[n_out] <= t:
         _copy(Y_out[n_out], y)
@@ -626,7 +634,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     while t < t_end:
         if n_steps + n_rej >= max_steps:
-            status = 3
+            status = STATUS_MAX_STEPS
             t_fail = t
             break
         t_stop = t_end
@@ -646,7 +654,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         n_rhs += ne
         if not adaptive:
             if i_bad >= 0:
-                status = 1
+                status = STATUS_NONFINITE
                 t_fail = t_bad
                 i_fail = i_bad
                 break
@@ -674,10 +682,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 rejected_last = True
                 if h < max(h_min, 16.0 * _EPS * abs(t), _TINY):
                     if i_bad >= 0:
-                        status = 1
+                        status = STATUS_NONFINITE
                         t_fail = t_bad
                     else:
-                        status = 2
+                        status = STATUS_STEP_COLLAPSE
                         t_fail = t
                     i_fail = i_max
                     break
@@ -696,7 +704,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
             have_f_new = True
             i_bad = _first_nonfinite(f_new)
             if i_bad >= 0:
-                status = 1
+                status = STATUS_NONFINITE
                 t_fail = t_new
                 i_fail = i_bad
                 break
@@ -736,7 +744,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 ib += 1
             i_bad = _first_nonfinite(y)
             if i_bad >= 0:
-                status = 1
+                status = STATUS_NONFINITE
                 t_fail = t
                 i_fail = i_bad
                 break
@@ -745,7 +753,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 n_rhs += 1
                 i_bad = _first_nonfinite(K[0])
                 if i_bad >= 0:
-                    status = 1
+                    status = STATUS_NONFINITE
                     t_fail = t
                     i_fail = i_bad
                     break
@@ -796,7 +804,7 @@ class Solution:
 
 def _message(status: int, t_fail: float, i_fail: int, h_min: float, max_steps: int) -> str:
     if status == STATUS_SUCCESS:
-        return "integration successful"
+        return STATUS_TEXT[status]
     if status == STATUS_NONFINITE:
         return f"non-finite value in state component {i_fail} at t = {t_fail:.10g} s"
     if status == STATUS_STEP_COLLAPSE:
