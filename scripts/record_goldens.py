@@ -1,4 +1,4 @@
-"""Record the bitwise goldens that `tests/test_goldens.py` holds the code to.
+"""Record the bitwise goldens that `tests/simulation/test_goldens.py` holds the code to.
 
 The goldens pin every number foldfin computes for a handful of runs (the paper preset's T2
 straight run at 0.75 Hz, a left turn with a servo-held passive fin, the literal preset, every

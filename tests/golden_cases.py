@@ -1,4 +1,4 @@
-"""The golden runs of `tests/test_goldens.py` and how their numbers are fingerprinted.
+"""The golden runs of `tests/simulation/test_goldens.py` and how their numbers are fingerprinted.
 
 Each run's fingerprint is exact: the SHA-256 of the float64 bytes of every channel (so a
 change in the last bit of any sample of any channel shows, and names the channel), and every

@@ -16,8 +16,8 @@ Numba caching: findings and the recommended pattern (numba 0.68)
   caller's global function, and the caller caches normally. The rhs-independent helpers are
   ``cache=True``. Measured (2 cores): the pattern below compiles once in ~5 s; every later
   process loads it from the cache, ``run_model.stats.cache_hits`` = 1, first call ~0.3 s
-  including imports. ``tests/test_integrators.py::test_model_pattern_is_cached`` checks this
-  in two fresh processes.
+  including imports. ``tests/integrators/test_integrators.py::test_model_pattern_is_cached``
+  checks this in two fresh processes.
 * Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python call
   (this is what :func:`solve` does) compiles once per process and per (rhs, on_break) pair
   (~3 s) and could never hit the cache anyway. Use :func:`solve` for exploration and tests,

@@ -19,7 +19,7 @@ from foldfin.identification.records import load_record, load_records
 from foldfin.identification.swim import group_experiments
 from foldfin.identification.synthetic import FREQUENCIES, STRAIGHT_FREQUENCIES, TRUTH
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DATASET = Path(str(resources.files("foldfin.data") / "example_tank"))
 SCRIPT = ROOT / "scripts" / "make_example_tank.py"
 
