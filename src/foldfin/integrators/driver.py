@@ -510,6 +510,58 @@ def _first_nonfinite(v):
     return -1
 
 
+@njit(cache=True)
+def _accepted_factor(err, expo, rejected_last):
+    """Step-size factor after an accepted step of scaled error ``err`` <= 1 (HNW II.4,
+    (4.13)): ``safety * err^(-1/(q+1))`` within [fac_min, fac_max], never growing right
+    after a rejection."""
+    if err == 0.0:
+        factor = _FAC_MAX
+    else:
+        factor = min(_FAC_MAX, max(_FAC_MIN, _SAFETY * err ** (-expo)))
+    if rejected_last:
+        factor = min(1.0, factor)
+    return factor
+
+
+@njit(cache=True)
+def _rejected_factor(err, expo):
+    """Step-size factor after a rejected step (``err`` > 1, or infinite for a non-finite
+    stage: then the smallest factor)."""
+    return max(_FAC_MIN, _SAFETY * err ** (-expo)) if err < np.inf else _FAC_MIN
+
+
+@njit(inline="always")
+def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
+    """Write into ``row`` the state at ``t + theta h`` inside an accepted step: the method's
+    dense output where it has one (``dense`` coefficients, ``w`` scratch of its stages),
+    else cubic Hermite interpolation of (y, K[0]) and (y_new, f_new)."""
+    n = y.shape[0]
+    s = K.shape[0]
+    n_dense = dense.shape[1]
+    if n_dense > 0:
+        for j in range(s):
+            acc = 0.0
+            for m in range(n_dense - 1, -1, -1):
+                acc = acc * theta + dense[j, m]
+            w[j] = acc * theta
+        for k in range(n):
+            acc = 0.0
+            for j in range(s):
+                acc += w[j] * K[j, k]
+            row[k] = y[k] + h * acc
+    else:
+        th2 = theta * theta
+        th3 = th2 * theta
+        h00 = 2.0 * th3 - 3.0 * th2 + 1.0
+        h10 = th3 - 2.0 * th2 + theta
+        h01 = -2.0 * th3 + 3.0 * th2
+        h11 = th3 - th2
+        for k in range(n):
+            row[k] = (h00 * y[k] + h10 * h * K[0, k] + h01 * y_new[k]
+                      + h11 * h * f_new[k])
+
+
 @njit(inline="always")
 def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
               t_out, h_init, rtol, atol, h_min, max_steps):
@@ -667,17 +719,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 if not np.isfinite(err):
                     err = np.inf
             if err <= 1.0:
-                if err == 0.0:
-                    factor = _FAC_MAX
-                else:
-                    factor = min(_FAC_MAX, max(_FAC_MIN, _SAFETY * err ** (-expo)))
-                if rejected_last:
-                    factor = min(1.0, factor)
-                h_next = h_try * factor
+                h_next = h_try * _accepted_factor(err, expo, rejected_last)
                 rejected_last = False
             else:
-                factor = max(_FAC_MIN, _SAFETY * err ** (-expo)) if err < np.inf else _FAC_MIN
-                h = h_try * factor
+                h = h_try * _rejected_factor(err, expo)
                 n_rej += 1
                 rejected_last = True
                 if h < max(h_min, 16.0 * _EPS * abs(t), _TINY):
@@ -711,28 +756,8 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
         # outputs strictly inside (t, t_new): continuous extension (adaptive mode only)
         while adaptive and n_out < n_t and t_out[n_out] < t_new:
-            theta = (t_out[n_out] - t) / h_try
-            if n_dense > 0:
-                for j in range(s):
-                    acc = 0.0
-                    for m in range(n_dense - 1, -1, -1):
-                        acc = acc * theta + dense[j, m]
-                    w[j] = acc * theta
-                for k in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += w[j] * K[j, k]
-                    Y_out[n_out, k] = y[k] + h_try * acc
-            else:
-                th2 = theta * theta
-                th3 = th2 * theta
-                h00 = 2.0 * th3 - 3.0 * th2 + 1.0
-                h10 = th3 - 2.0 * th2 + theta
-                h01 = -2.0 * th3 + 3.0 * th2
-                h11 = th3 - th2
-                for k in range(n):
-                    Y_out[n_out, k] = (h00 * y[k] + h10 * h_try * K[0, k] + h01 * y_new[k]
-                                       + h11 * h_try * f_new[k])
+            _continuous_output(Y_out[n_out], (t_out[n_out] - t) / h_try, h_try, y, y_new,
+                               K, f_new, dense, w)
             _copy(D_out[n_out], Dw)
             n_out += 1
 
