@@ -21,7 +21,7 @@ from numba import njit
 
 from foldfin import __version__
 from foldfin.config.params import Config
-from foldfin.integrators.driver import STATUS_TEXT, TABLEAUS, integrate
+from foldfin.integrators import STATUS_TEXT, TABLEAUS, integrate
 from foldfin.model import engine
 from foldfin.model.layout import (
     INTERNAL,

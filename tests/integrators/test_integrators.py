@@ -20,7 +20,7 @@ import pytest
 from numba import njit
 from scipy.integrate import solve_ivp
 
-from foldfin.integrators.driver import (
+from foldfin.integrators import (
     DOPRI5,
     RK4,
     TABLEAUS,
@@ -471,7 +471,7 @@ def test_scratch_memory_reaches_every_rhs_call():
 _MODEL = '''
 import numpy as np
 from numba import njit
-from foldfin.integrators.driver import integrate
+from foldfin.integrators import integrate
 
 @njit(cache=True)
 def model_rhs(t, y, P, D, W, out):
@@ -493,7 +493,7 @@ import json, sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
 import fishmodel
-from foldfin.integrators.driver import DOPRI5 as T
+from foldfin.integrators import DOPRI5 as T
 r = fishmodel.run_model(T.a, T.b, T.c, T.e, T.dense, np.array([1.0, 0.0]), np.array([4.0]),
                         np.zeros(1), np.zeros(0), np.array([1.0]), np.linspace(0.0, 2.0, 5))
 st = fishmodel.run_model.stats
