@@ -21,10 +21,10 @@ Numba caching: findings and the recommended pattern (numba 0.68)
   process loads it from the cache, ``run_model.stats.cache_hits`` = 1, first call ~0.3 s
   including imports. ``tests/integrators/test_integrators.py::test_model_pattern_is_cached``
   checks this in two fresh processes.
-* Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python call
-  (this is what :func:`foldfin.integrators.solve` does) compiles once per process and per (rhs, on_break) pair
-  (~3 s) and could never hit the cache anyway. Use ``solve`` for exploration and tests,
-  and the pattern below for anything run repeatedly.
+* Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python
+  call (this is what :func:`foldfin.integrators.solve` does) compiles once per process and
+  per (rhs, on_break) pair (~3 s) and could never hit the cache anyway. Use ``solve`` for
+  exploration and tests, and the pattern below for anything run repeatedly.
 * Numba only checks the source file of the cached function itself: after editing *this*
   module, delete the model's ``__pycache__/*.nbi``/``*.nbc`` (or touch the model file), or
   the model keeps the old integrator code (verified: an inlined callee edited in another file
@@ -56,31 +56,31 @@ Recommended pattern (module-level functions, tableau arrays passed as arguments)
 The tableau arrays are read-only; pass them the same way every time (read-only and writable
 arrays are different numba types, hence separate compilations).
 
-Conventions of the driver
--------------------------
-* ``rhs(t, y, P, D, W, out)`` writes dy/dt into ``out``; it must not modify ``y``, ``P``,
-  ``D``. ``W`` is the right-hand side's scratch memory (any numba value: a float64 array or a
-  tuple of arrays), allocated once by the caller and handed unchanged to every call, which
-  may overwrite its contents; so the right-hand side need allocate nothing per call. The
-  driver never reads it.
-* ``on_break(t, y, P, D)`` is called once per entry of ``breaks`` when the integration reaches
-  that time; it may change ``y`` and ``D`` in place. Steps are clipped to land exactly on
-  every break, and the derivative is re-evaluated after each break (also for FSAL methods).
-* The state at a break time is the state *after* ``on_break`` (right-continuous): an output
-  time equal to a break time reports the post-break ``y`` and ``D``. Stages evaluated at the
-  break time itself (the last stage of a step that lands on it) still see the old ``D``.
-* Adaptive methods do not clip steps to output times; outputs are interpolated with the
-  method's continuous extension (``dense``), or, for an adaptive tableau with no dense
-  coefficients, with cubic Hermite interpolation from y and f at both step ends (HNW I,
-  Sec. II.6). Fixed-step methods (``adaptive`` False) take steps of ``h_init``
-  clipped to the next output time, break or ``t_end``, so every output is an exact step end.
-* ``fsal`` and the order of the error estimate are inferred from the arrays themselves
-  (``a[-1] == b``, ``c[-1] == 1``; the lowest-order rooted tree with ``e . Phi(t) != 0``), so
-  the tableau is entirely data.
-* Failures are never silent NaNs, see :func:`integrate` for the status codes.
-* A run may be split at break times and resumed from the returned ``y``, ``D`` and
-  ``h_next`` with the step attempts left: the pieces take exactly the unsplit run's steps
-  (see :func:`integrate`); ``foldfin.simulation`` integrates that way to report progress.
+Conventions of the driver (rules for an implementer of a right-hand side or a method)
+-------------------------------------------------------------------------------------
+1. ``rhs(t, y, P, D, W, out)`` writes dy/dt into ``out``; it must not modify ``y``, ``P``,
+   ``D``. ``W`` is the right-hand side's scratch memory (any numba value: a float64 array or a
+   tuple of arrays), allocated once by the caller and handed unchanged to every call, which
+   may overwrite its contents; so the right-hand side need allocate nothing per call. The
+   driver never reads it.
+2. ``on_break(t, y, P, D)`` is called once per entry of ``breaks`` when the integration reaches
+   that time; it may change ``y`` and ``D`` in place. Steps are clipped to land exactly on
+   every break, and the derivative is re-evaluated after each break (also for FSAL methods).
+3. The state at a break time is the state *after* ``on_break`` (right-continuous): an output
+   time equal to a break time reports the post-break ``y`` and ``D``. Stages evaluated at the
+   break time itself (the last stage of a step that lands on it) still see the old ``D``.
+4. Adaptive methods do not clip steps to output times; outputs are interpolated with the
+   method's continuous extension (``dense``), or, for an adaptive tableau with no dense
+   coefficients, with cubic Hermite interpolation from y and f at both step ends (HNW I,
+   Sec. II.6). Fixed-step methods (``adaptive`` False) take steps of ``h_init``
+   clipped to the next output time, break or ``t_end``, so every output is an exact step end.
+5. ``fsal`` and the order of the error estimate are inferred from the arrays themselves
+   (``a[-1] == b``, ``c[-1] == 1``; the lowest-order rooted tree with ``e . Phi(t) != 0``), so
+   the tableau is entirely data.
+6. Failures are never silent NaNs, see :func:`integrate` for the status codes.
+7. A run may be split at break times and resumed from the returned ``y``, ``D`` and
+   ``h_next`` with the step attempts left: the pieces take exactly the unsplit run's steps
+   (see :func:`integrate`); ``foldfin.simulation`` integrates that way to report progress.
 """
 
 from __future__ import annotations
