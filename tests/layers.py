@@ -14,8 +14,8 @@ layer (``docs/architecture.md`` draws them); the rules, over every import statem
    ``cli`` (start-up time of ``foldfin --version``).
 
 The root ``foldfin/__init__.py`` is the facade of facades: it imports lazily (PEP 562) from
-every layer and is exempt from rule 1; nothing in the package may import a name from it but
-``__version__``.
+every layer (eagerly only ``foldfin.version``) and is exempt from rule 1; nothing in the
+package imports a name from it.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 LAYERS: dict[str, int] = {
-    "formats": 0, "progress": 0, "paper_values": 0, "data": 0,
+    "formats": 0, "progress": 0, "paper_values": 0, "data": 0, "version": 0,
     "config": 1,
     "model": 2, "integrators": 2,
     "result": 3,
@@ -169,8 +169,8 @@ def violations(root: Path, layers: dict[str, int] = LAYERS, package: str = "fold
         if src is None:  # the root facade: lazy by construction (PEP 562), checked below
             continue
         if dst is None:
-            if set(imp.names) - {"__version__"}:
-                problems.append(f"{where}: facade: imports {imp.names} from the root package")
+            problems.append(f"{where}: facade: imports {imp.names} from the root package "
+                            "(import them from their own module)")
             continue
         if src != dst and src in layers and dst in layers:
             if layers[dst] > layers[src]:
@@ -195,7 +195,7 @@ def violations(root: Path, layers: dict[str, int] = LAYERS, package: str = "fold
         for node in ast.parse(facade.read_text(encoding="utf-8")).body:
             if isinstance(node, (ast.Import, ast.ImportFrom)):
                 mod = node.module if isinstance(node, ast.ImportFrom) else node.names[0].name
-                if (mod or "").split(".")[0] == package:
+                if (mod or "").split(".")[0] == package and mod != f"{package}.version":
                     problems.append(f"{package}:{node.lineno}: facade: the root package must "
                                     "import lazily (PEP 562) or under TYPE_CHECKING")
     for component in cycles(edges):

@@ -17,7 +17,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from foldfin.version import __version__ as __version__
 
 _EXPORTS: dict[str, str] = {
     # configuration: what a run is

@@ -19,7 +19,6 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-from foldfin import __version__
 from foldfin.config.params import Config
 from foldfin.integrators import STATUS_TEXT, TABLEAUS, integrate
 from foldfin.model import engine
@@ -44,6 +43,7 @@ from foldfin.model.scenario import (
 )
 from foldfin.progress import Progress
 from foldfin.result import Result
+from foldfin.version import __version__
 
 
 @njit(cache=True)

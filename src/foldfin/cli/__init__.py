@@ -21,9 +21,9 @@ from typing import Annotated
 
 import typer
 
-from foldfin import __version__
 from foldfin.cli import identify, run, studies, sweep
 from foldfin.cli.common import Group
+from foldfin.version import __version__
 
 __all__ = ["app", "main"]
 

@@ -10,7 +10,6 @@ from typing import Annotated, Any
 
 import typer
 
-from foldfin import __version__
 from foldfin.cli import common
 from foldfin.cli.options import (
     ConfigOption,
@@ -24,6 +23,7 @@ from foldfin.cli.options import (
 from foldfin.config.files import dump_toml
 from foldfin.config.presets import FIN_TYPES, PRESETS
 from foldfin.formats.jsonable import jsonable
+from foldfin.version import __version__
 
 __all__ = ["presets_command", "register", "simulate_command"]
 

@@ -26,7 +26,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from foldfin import __version__
 from foldfin.config.files import dump_toml
 from foldfin.formats.jsonable import jsonable
 from foldfin.studies import report
@@ -35,6 +34,7 @@ from foldfin.studies.figures import FIGURES, render_all
 from foldfin.studies.plan import FULL, STRAIGHT, Plan
 from foldfin.studies.run import STORE_DIR, Study, run_study
 from foldfin.studies.tables import FIGURE_IDS, TABLE_IDS, TABLE_STEMS, figure_tables
+from foldfin.version import __version__
 
 
 def expected_files(out: str | Path) -> list[Path]:

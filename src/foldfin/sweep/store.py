@@ -33,9 +33,9 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Self
 
-from foldfin import __version__
 from foldfin.metrics import Metrics
 from foldfin.sweep.spec import Point, Sweep
+from foldfin.version import __version__
 
 __all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
 

@@ -17,6 +17,7 @@ from typing import Any
 from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.spec import Sweep
 from foldfin.sweep.store import METRIC_COLUMNS
+from foldfin.version import __version__
 
 __all__ = ["EXPORT_FORMATS", "export", "read_table", "tidy_table", "to_xarray"]
 
@@ -73,8 +74,6 @@ def to_xarray(sweep: Sweep, table: Any) -> Any:
     """
     import numpy as np
     import pandas as pd
-
-    from foldfin import __version__
 
     if sweep.grid is not None:
         dims = list(sweep.keys)
