@@ -160,3 +160,31 @@ def test_same_results_in_two_runs(reference):
     again = run_sweep(Sweep.from_dict(reference.sweep.to_dict()), None, workers=2,
                       progress=False)
     assert bits(again.table) == bits(reference.table)
+
+
+def test_a_store_written_before_the_house_move_stays_readable_and_resumable(tmp_path):
+    # tests/sweep/data/store_0.1.0_a325358.sqlite was written by foldfin at a325358 (before
+    # the sub-package move and the run_status/run_message columns). It must still load, give
+    # bitwise the numbers this foldfin computes, and resume with nothing to compute.
+    import shutil
+    import sqlite3
+    from pathlib import Path
+
+    from bitwise import bits
+
+    from foldfin.sweep import load_results
+
+    old = Path(__file__).with_name("data") / "store_0.1.0_a325358.sqlite"
+    store = tmp_path / "old.sqlite"
+    shutil.copy(old, store)
+    sweep = Sweep(grid={"drive.frequency": [1.5, 2.0]},
+                  fixed={"run.duration": 4.0, "run.sample_rate": 50.0})
+    loaded = load_results(store).table
+    fresh = run_sweep(sweep, tmp_path / "new.sqlite", workers=1, progress=False).table
+    metrics = [c for c in fresh.columns if c not in ("wall_s", "attempts")]
+    assert bits(loaded[metrics]) == bits(fresh[metrics])
+    resumed = run_sweep(sweep, store, workers=1, progress=False)
+    assert resumed.n_computed == 0 and resumed.n_skipped == 2
+    with sqlite3.connect(store) as conn:
+        columns = {row[1] for row in conn.execute("PRAGMA table_info(results)")}
+    assert {"run_status", "run_message"} <= columns
