@@ -112,3 +112,15 @@ def test_result_channels_cover_the_table():
     result = simulate(config)
     assert result.names == [slot.name for slot in recorded]
     assert result.units == {slot.name: slot.unit for slot in recorded}
+
+
+def test_the_channels_doc_is_written_from_the_table():
+    # docs/channels.md reads the one channel table: regenerate it with
+    # `python scripts/channels_doc.py` when the table changes.
+    import runpy
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    script = runpy.run_path(str(root / "scripts" / "channels_doc.py"))
+    assert (root / "docs" / "channels.md").read_text(encoding="utf-8") == \
+        script["channels_markdown"]()
