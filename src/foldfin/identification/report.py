@@ -35,7 +35,7 @@ from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
 from foldfin.metrics import nrmse
 
-__all__ = ["Comparison", "build_report", "compare", "write_report"]
+__all__ = ["ExperimentComparison", "build_report", "compare_experiment", "write_report"]
 
 TABLE_III_ROWS = tuple(channel for channel, _, _ in pv.TABLE_III)
 """The channels of Table III, in the paper's order."""
@@ -48,7 +48,7 @@ _STEADY_ERRORS = {"straight speed": "rel_error_straight_speed",
 
 
 @dataclass
-class Comparison:
+class ExperimentComparison:
     """One experiment, measured against the fitted model."""
 
     experiment: Experiment
@@ -80,11 +80,11 @@ def _camera_vx(t: np.ndarray, x: np.ndarray, y: np.ndarray,
     return vx * np.cos(heading) + vy * np.sin(heading)
 
 
-def compare(setup: Any, sim: Any, info: dict[str, Any]) -> Comparison:
+def compare_experiment(setup: Any, sim: Any, info: dict[str, Any]) -> ExperimentComparison:
     """Measured and simulated channels of one prepared experiment (see the module docstring)."""
 
     exp: Experiment = setup.experiment
-    comp = Comparison(exp, offsets={**setup.clock_offsets})
+    comp = ExperimentComparison(exp, offsets={**setup.clock_offsets})
     if not sim.ok:
         return comp
     window = setup.window
@@ -195,7 +195,7 @@ def _truth_values(result: IdentificationResult) -> dict[str, float]:
 
 # --------------------------------------------------------------------------- figures
 
-def _experiment_figure(comp: Comparison) -> bytes:
+def _experiment_figure(comp: ExperimentComparison) -> bytes:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -240,7 +240,7 @@ def _experiment_figure(comp: Comparison) -> bytes:
     return _png(fig)
 
 
-def _steady_figure(comps: Sequence[Comparison]) -> bytes | None:
+def _steady_figure(comps: Sequence[ExperimentComparison]) -> bytes | None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -303,7 +303,8 @@ def _drop_figure(result: IdentificationResult) -> bytes | None:
 
 # --------------------------------------------------------------------------- the report
 
-def _nearest(comps: Sequence[Comparison], straight: bool, f: float) -> Comparison | None:
+def _nearest(comps: Sequence[ExperimentComparison], straight: bool,
+             f: float) -> ExperimentComparison | None:
     pool = [c for c in comps if (c.experiment.mode == "straight") == straight and c.nrmse]
     if not pool:
         return None
@@ -436,7 +437,7 @@ def _bench_and_body(doc: Document, result: IdentificationResult,
 
 
 
-def _steady_state(doc: Document, comps: list[Comparison]) -> None:
+def _steady_state(doc: Document, comps: list[ExperimentComparison]) -> None:
     """Steady radius and speed, measured against simulated, and their mean errors."""
     doc.h(2, "Steady state")
     doc.p("Radius and speed of the camera track and of the simulated track by the same "
@@ -469,7 +470,7 @@ def _steady_state(doc: Document, comps: list[Comparison]) -> None:
         doc.figure("figures/steady_state.png", caption, png=png, caption=caption)
 
 
-def _nrmse(doc: Document, comps: list[Comparison], spec: Any) -> None:
+def _nrmse(doc: Document, comps: list[ExperimentComparison], spec: Any) -> None:
     """nRMSE in the form of Table III at the report frequency, then of every experiment."""
     doc.h(2, "nRMSE (Table III)")
     f_rep = float(spec.report.get("frequency_hz", 0.75))
@@ -501,7 +502,7 @@ def _nrmse(doc: Document, comps: list[Comparison], spec: Any) -> None:
                    for c in comps if c.bias])
 
 
-def _experiments(doc: Document, comps: list[Comparison]) -> None:
+def _experiments(doc: Document, comps: list[ExperimentComparison]) -> None:
     """One figure per experiment: measured and simulated channels."""
     doc.h(2, "Experiments")
     for c in comps:
@@ -529,7 +530,7 @@ def build_report(result: IdentificationResult) -> Document:
     if result.validation is not None:
         for setup, sim, info in zip(result.validation.setups, result.validation_sims,
                                     result.validation_infos):
-            comps.append(compare(setup, sim, info))
+            comps.append(compare_experiment(setup, sim, info))
     if comps:
         _steady_state(doc, comps)
         _nrmse(doc, comps, spec)
