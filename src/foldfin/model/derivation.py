@@ -52,10 +52,6 @@ def symbols():
     return dict(th=th, ga=ga, thd=thd, gad=gad, vx=vx, vy=vy, wz=wz, par=par, ell=ell)
 
 
-def _rz(c, s):
-    return sp.Matrix([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-
 def rotations(side, theta, gamma1, gamma2):
     """A4: body-to-hinge rotation and hinge-to-panel rotations of fin ``side``."""
     c, s = sp.cos(theta), sp.sin(theta)
