@@ -88,7 +88,8 @@ def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float |
     if mean_speed is not None and np.isfinite(mean_speed):
         ax_v.axhline(mean_speed, color="0.4", linestyle="--", linewidth=1,
                      label=f"mean {mean_speed:.3f} m/s")
-    ax_v.set(title="(a) Surge velocity", xlabel="time t (s)", ylabel="v_x (m/s)")
+    unit = getattr(result, "units", {}).get("v_x", "m/s")  # the channel table's unit
+    ax_v.set(title="(a) Surge velocity", xlabel="time t (s)", ylabel=f"v_x ({unit})")
 
     for i, (name, label) in enumerate(HINGE_CHANNELS):
         values = _channel(result, name)
