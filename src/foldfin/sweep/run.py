@@ -153,11 +153,15 @@ def _scheduler_label(scheduler: Any) -> str:
 
 
 def load_results(store: str | Path) -> SweepResult:
-    """The :class:`SweepResult` of the store file ``store`` (nothing is run)."""
+    """The :class:`SweepResult` of the store file ``store`` (nothing is run).
+
+    Reading only: the file is opened read-only (no journal switch, no added column), so a
+    store is left byte-identical, and anything that is not a foldfin store is refused with
+    a one-line ValueError naming it."""
 
     definition, _ = read_definition(store)
     sweep = Sweep.from_dict(definition, source=str(store))
-    with SweepStore(store, sweep) as db:
+    with SweepStore(store, sweep, readonly=True) as db:
         table = tidy_table(sweep, *db.rows())
     return SweepResult(sweep=sweep, table=table, store_path=Path(store), n_pending=0,
                        n_computed=0, n_skipped=len(table), elapsed_s=0.0)

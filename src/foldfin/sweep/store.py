@@ -29,6 +29,8 @@ import datetime as _dt
 import json
 import os
 import sqlite3
+import stat
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Self
@@ -72,6 +74,8 @@ def _now() -> str:
 
 
 def _connect(path: str | Path) -> sqlite3.Connection:
+    """A connection for writing ``path`` (WAL journal); call only once :func:`_inspect` has
+    found ``path`` a store (or for a file this process creates)."""
     conn = sqlite3.connect(str(path), isolation_level=None, timeout=30.0)
     try:
         if str(path) != ":memory:":
@@ -84,48 +88,165 @@ def _connect(path: str | Path) -> sqlite3.Connection:
     return conn
 
 
-def _has_meta(conn: sqlite3.Connection) -> bool:
-    return conn.execute("SELECT 1 FROM sqlite_master WHERE type='table' AND name='meta'"
-                        ).fetchone() is not None
+_TABLES = {"meta": "table", "points": "table", "results": "table", "runs": "table",
+           "log": "table", "sweep": "view"}
+"""Every schema object of a store (:meth:`SweepStore._create`), by type."""
+
+
+def _refuse(path: Path, problem: str) -> ValueError:
+    return ValueError(f"{path}: {problem}")
+
+
+def _target(path: Path, *, must_exist: bool) -> Path | None:
+    """The file to open for the store ``path``, checked without opening it: a regular file
+    (a symbolic link only to one in the same folder), or ``None`` where nothing is there
+    yet (a ValueError with ``must_exist``). A FIFO, a device or a directory is refused
+    before anything opens it: SQLite would block on a FIFO."""
+    if path.is_symlink():
+        target = path.resolve()
+        if target.parent != path.parent.resolve():
+            raise _refuse(path, f"is a symbolic link to {target}, outside its folder; "
+                                "give the file itself")
+    else:
+        target = path
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        if must_exist or path.is_symlink():  # a dangling link: SQLite would create its target
+            raise _refuse(path, "no such sweep store") from None
+        return None
+    except OSError as exc:
+        raise _refuse(path, f"cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(mode):
+        raise _refuse(path, "is a directory, not a sweep store")
+    if not stat.S_ISREG(mode):
+        raise _refuse(path, "is not a regular file (a FIFO, socket or device), not a sweep "
+                            "store")
+    return target
+
+
+def _read_only(path: Path) -> sqlite3.Connection:
+    """A connection that cannot write ``path`` (``mode=ro``: no journal switch, no
+    migration, the file's bytes stay as they are)."""
+    try:
+        return sqlite3.connect(path.resolve().as_uri() + "?mode=ro", uri=True,
+                               isolation_level=None, timeout=30.0)
+    except sqlite3.Error as exc:
+        raise _refuse(path, f"cannot be opened as a sweep store ({exc})") from None
+
+
+def _inspect(path: Path, conn: sqlite3.Connection) -> dict[str, str]:
+    """The ``meta`` of the store ``path`` read through ``conn``, once it is found to be a
+    whole foldfin store of this schema; a ValueError naming the problem otherwise."""
+    if os.path.getsize(path) == 0:
+        raise _refuse(path, "not a foldfin sweep store (an empty file)")
+    try:
+        objects = dict(conn.execute("SELECT name, type FROM sqlite_master").fetchall())
+    except sqlite3.DatabaseError as exc:
+        if getattr(exc, "sqlite_errorname", "") == "SQLITE_NOTADB":
+            raise _refuse(path, "not a foldfin sweep store (not a SQLite database)") from None
+        raise _refuse(path, f"a damaged sweep store ({exc})") from None
+    if "meta" not in objects:
+        what = (f"a SQLite database with other tables: {', '.join(sorted(objects)[:5])}"
+                if objects else "an empty SQLite database")
+        raise _refuse(path, f"not a foldfin sweep store ({what}, no meta table)")
+    try:
+        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+        missing = [n for n, t in _TABLES.items() if objects.get(n) != t]
+        if missing:
+            raise _refuse(path, f"a damaged sweep store (missing {', '.join(missing)})")
+        if meta.get("schema_version") != str(SCHEMA_VERSION):
+            raise _refuse(path, f"store schema version {meta.get('schema_version')} is not "
+                                f"{SCHEMA_VERSION}")
+        for key in ("definition_hash", "definition"):
+            if not meta.get(key):
+                raise _refuse(path, f"a damaged sweep store (no {key} in its meta table)")
+        check = conn.execute("PRAGMA quick_check").fetchall()
+    except sqlite3.DatabaseError as exc:
+        raise _refuse(path, f"a damaged sweep store ({exc})") from None
+    if check != [("ok",)]:
+        raise _refuse(path, f"a damaged sweep store (quick_check: {str(check[0][0])[:80]})")
+    return meta
+
+
+def _check_definition(path: Path, meta: dict[str, str], sweep: Sweep) -> None:
+    stored = meta["definition_hash"]
+    if stored != sweep.definition_hash:
+        raise _refuse(path, f"the store was written by a different sweep definition (hash "
+                            f"{stored[:12]}, this sweep {sweep.definition_hash[:12]}); use "
+                            "another output directory or delete the store")
 
 
 def read_definition(path: str | Path) -> tuple[dict[str, Any], str]:
-    """``(definition document, definition hash)`` stored in the store ``path``."""
+    """``(definition document, definition hash)`` stored in the store ``path``; reads only
+    (the file is opened read-only), a ValueError for anything that is not a foldfin store."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such sweep store")
-    conn = _connect(path)
+    target = _target(path, must_exist=True)
+    assert target is not None
+    conn = _read_only(target)
     try:
-        if not _has_meta(conn):
-            raise ValueError(f"{path}: not a foldfin sweep store (no meta table)")
-        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+        meta = _inspect(path, conn)
     finally:
         conn.close()
-    return json.loads(meta["definition"]), meta["definition_hash"]
+    try:
+        definition = json.loads(meta["definition"])
+    except ValueError:
+        raise _refuse(path, "a damaged sweep store (its definition is not JSON)") from None
+    if not isinstance(definition, dict):
+        raise _refuse(path, "a damaged sweep store (its definition is not a table)")
+    return definition, meta["definition_hash"]
 
 
 class SweepStore:
     """The SQLite store of ``sweep`` at ``path`` (``None``: in memory), created if absent.
 
-    Opening a store written by a different sweep definition raises ValueError (one line,
-    naming both hashes). Every :meth:`record` is one transaction. With ``exclusive`` (what
+    An existing file is first opened read-only and checked to be a whole foldfin store of
+    this schema and of this very sweep definition; anything else (garbage, a truncated
+    store, another program's database, an empty file, a directory, a FIFO, a link out of
+    its folder, a store of another definition) raises ValueError (one line, naming the file
+    and the problem) and is left byte-identical. Only then is it opened for writing (WAL
+    journal; columns a later foldfin added are added). With ``readonly``, it is never
+    opened for writing: nothing is created, switched or added (what
+    :func:`foldfin.sweep.run.load_results` uses). A new store is built in a temporary file
+    of the same folder and linked into place whole, so that no process killed while
+    creating it leaves a half-made store behind.
+
+    Every :meth:`record` is one transaction. With ``exclusive`` (what
     :func:`foldfin.sweep.run.run_sweep` asks for), the store is also locked (``flock``,
     POSIX) against a second sweep running on it at the same time, which would compute its
     points twice; the lock goes with the process, however it ends.
     """
 
-    def __init__(self, path: str | Path | None, sweep: Sweep, *, exclusive: bool = False
-                 ) -> None:
+    def __init__(self, path: str | Path | None, sweep: Sweep, *, exclusive: bool = False,
+                 readonly: bool = False) -> None:
         self.path = Path(path) if path is not None else None
         self.sweep = sweep
+        self.readonly = readonly
         self.lock_fd: int | None = None
-        where = str(self.path) if self.path is not None else ":memory:"
-        if self.path is not None and self.path.exists() and not self.path.is_file():
-            raise ValueError(f"{self.path}: exists and is not a file")
-        self.conn = _connect(where)
+        if self.path is None:
+            if readonly:
+                raise ValueError("a read-only sweep store needs a file")
+            self.conn = _connect(":memory:")
+            self._create_in(self.conn)
+            return
+        target = _target(self.path, must_exist=readonly)
+        if target is None:
+            target = self._create_file(self.path)
+        conn = _read_only(target)
         try:
-            self._open(where)
-            if exclusive and self.path is not None:
+            meta = _inspect(self.path, conn)
+            _check_definition(self.path, meta, sweep)
+        except BaseException:
+            conn.close()
+            raise
+        if not readonly:  # now known to be ours: open it for writing
+            conn.close()
+            conn = _connect(target)
+        self.conn = conn
+        try:
+            if not readonly:
+                self._upgrade()
+            if exclusive:
                 self._lock()
         except BaseException:
             self.close()
@@ -146,40 +267,60 @@ class SweepStore:
                              "it to finish or stop it") from None
 
     # ------------------------------------------------------------------ set-up
-    def _open(self, where: str) -> None:
-        conn = self.conn
+    def _create_file(self, path: Path) -> Path:
+        """Build the store in a temporary file next to ``path`` and link it into place
+        (never over a file that appeared meanwhile: that one is then inspected)."""
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".creating",
+                                        dir=path.parent)
+        os.close(fd)
+        tmp = Path(tmp_name)
         try:
-            conn.execute("BEGIN IMMEDIATE")
-        except sqlite3.DatabaseError as exc:
-            raise ValueError(f"{where}: not a foldfin sweep store ({exc})") from None
+            conn = _connect(tmp)
+            try:
+                self._create_in(conn)
+            finally:
+                conn.close()  # the last connection: SQLite folds the WAL into the file
+            try:
+                os.link(tmp, path)
+            except FileExistsError:
+                pass
+        finally:
+            tmp.unlink(missing_ok=True)
+            for side in ("-wal", "-shm"):
+                Path(tmp_name + side).unlink(missing_ok=True)
+        target = _target(path, must_exist=True)
+        assert target is not None
+        return target
+
+    def _create_in(self, conn: sqlite3.Connection) -> None:
+        self.conn = conn
+        conn.execute("BEGIN IMMEDIATE")
         try:
-            if _has_meta(conn):
-                self._check(where)
-            elif conn.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]:
-                raise ValueError(f"{where}: not a foldfin sweep store (a SQLite database "
-                                 "without its tables)")
-            else:
-                self._create()
+            self._create()
             conn.execute("COMMIT")
         except BaseException:
             conn.execute("ROLLBACK")
             raise
 
-    def _check(self, where: str) -> None:
-        meta = dict(self.conn.execute("SELECT key, value FROM meta").fetchall())
-        stored = meta.get("definition_hash", "")
-        if stored != self.sweep.definition_hash:
-            raise ValueError(
-                f"{where}: the store was written by a different sweep definition (hash "
-                f"{stored[:12]}, this sweep {self.sweep.definition_hash[:12]}); use another "
-                "output directory or delete the store")
-        if int(meta.get("schema_version", 0)) != SCHEMA_VERSION:
-            raise ValueError(f"{where}: store schema version {meta.get('schema_version')} is "
-                             f"not {SCHEMA_VERSION}")
-        have = {row[1] for row in self.conn.execute("PRAGMA table_info(results)")}
-        for name, kind in {**METRIC_COLUMNS, **RUN_COLUMNS}.items():  # added by a later foldfin
-            if name not in have:
-                self.conn.execute(f"ALTER TABLE results ADD COLUMN {_q(name)} {kind}")
+    def _upgrade(self) -> None:
+        """Add the ``results`` columns a later foldfin added (only when writing); the
+        definition is checked again inside the transaction, against a file swapped since."""
+        conn = self.conn
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
+            _check_definition(self.path, meta, self.sweep)
+            have = self._columns()
+            for name, kind in {**METRIC_COLUMNS, **RUN_COLUMNS}.items():
+                if name not in have:
+                    conn.execute(f"ALTER TABLE results ADD COLUMN {_q(name)} {kind}")
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+
+    def _columns(self) -> set[str]:
+        return {row[1] for row in self.conn.execute("PRAGMA table_info(results)")}
 
     def _create(self) -> None:
         conn, sweep = self.conn, self.sweep
@@ -285,7 +426,9 @@ class SweepStore:
         names = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
         cols = ["key", "status", "message", *names, *RUN_COLUMNS, "wall_s", "worker"]
         out: dict[str, dict[str, Any]] = {}
-        query = f"SELECT {', '.join(_q(c) for c in cols)} FROM results"
+        have = self._columns()  # a store read-only from an older foldfin lacks some
+        query = "SELECT " + ", ".join(_q(c) if c in have else f"NULL AS {_q(c)}"
+                                      for c in cols) + " FROM results"
         for row in self.conn.execute(query):
             values = dict(zip(cols, row))
             metrics = None
