@@ -24,6 +24,7 @@ from typer.core import TyperGroup
 
 from foldfin.config.files import build_config, parse_set, parse_value
 from foldfin.config.params import Config
+from foldfin.formats.text import shown
 
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
 _ClickException: type[Exception] = next(
@@ -51,8 +52,8 @@ def error(message: str) -> None:
 def os_message(exc: OSError) -> str:
     """``FILE: reason`` of an OSError (its text when it names no file)."""
     if exc.filename is not None and exc.strerror:
-        return f"{exc.filename}: {exc.strerror}"
-    return str(exc)
+        return f"{shown(str(exc.filename), 200, quoted=False)}: {exc.strerror}"
+    return shown(str(exc), 300, quoted=False)
 
 
 class Group(TyperGroup):

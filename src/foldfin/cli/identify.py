@@ -112,14 +112,13 @@ def bench_table_command(
 ) -> None:
     """Table I (k_f, k_b, b_f per fin type) from bench-test records (Sec. 4.2)."""
     from foldfin.identification.bench import bench_table, table_csv, table_markdown
-    from foldfin.identification.records import load_records
 
     if not folder.exists():
         raise common.fail(f"{folder}: no such file or directory")
     if out is not None and out.exists() and not out.is_dir():
         raise common.fail(f"--out: {out} exists and is not a directory")
     try:
-        rows = bench_table(load_records(folder, kinds=("load_deflection", "free_decay")))
+        rows = bench_table(folder)  # names the folder when it holds no bench records
     except ValueError as exc:
         raise common.fail(str(exc)) from None
     except OSError as exc:

@@ -31,6 +31,7 @@ from foldfin.config.params import Config
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import DEFAULT_FIN, DEFAULT_PRESET, owned_values, preset_fields
 from foldfin.formats import toml
+from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
 # --------------------------------------------------------------------------- building
@@ -42,10 +43,10 @@ def split_document(data: dict[str, Any], source: str = "config") -> tuple[
     preset = sections.pop("preset", None)
     fin = sections.pop("fin", None)
     if preset is not None and preset not in PRESETS:
-        raise ValueError(f"{source}: preset: unknown preset {preset!r}; known: "
+        raise ValueError(f"{source}: preset: unknown preset {shown(preset)}; known: "
                          f"{', '.join(PRESETS)}")
     if fin is not None and fin not in FIN_TYPES:
-        raise ValueError(f"{source}: fin: unknown fin type {fin!r}; known: "
+        raise ValueError(f"{source}: fin: unknown fin type {shown(fin)}; known: "
                          f"{', '.join(FIN_TYPES)}")
     return preset, fin, sections
 
@@ -152,13 +153,14 @@ def check_key(key: str) -> None:
     sections = Config().to_dict()
     section, _, name = key.partition(".")
     if not name:
-        raise ValueError(f"{key!r}: expected section.field, e.g. body.mass")
+        raise ValueError(f"{shown(key)}: expected section.field, e.g. body.mass")
     if section not in sections:
-        raise ValueError(f"unknown key {key!r}: no section {section!r}; known sections: "
-                         f"{', '.join(sections)}")
+        raise ValueError(f"unknown key {shown(key)}: no section {shown(section, 30)}; known "
+                         f"sections: {', '.join(sections)}")
     if name not in sections[section]:
-        raise ValueError(f"unknown key {key!r}: section {section!r} has no field {name!r}; "
-                         f"known: {', '.join(sections[section])}")
+        # the key holds the field's name: echoed once
+        raise ValueError(f"unknown key {shown(key)}: section {shown(section, 30)} has no field "
+                         f"of that name; known: {', '.join(sections[section])}")
 
 
 def parse_set(items: list[str] | tuple[str, ...] | None) -> dict[str, Any]:
@@ -172,12 +174,12 @@ def parse_set(items: list[str] | tuple[str, ...] | None) -> dict[str, Any]:
         key, sep, raw = item.partition("=")
         key = key.strip()
         if not sep:
-            raise ValueError(f"--set {item!r}: expected KEY=VALUE (e.g. body.mass=1.1)")
+            raise ValueError(f"--set {shown(item)}: expected KEY=VALUE (e.g. body.mass=1.1)")
         if not key:
-            raise ValueError(f"--set {item!r}: empty key; expected KEY=VALUE")
+            raise ValueError(f"--set {shown(item)}: empty key; expected KEY=VALUE")
         try:
             check_key(key)
         except ValueError as exc:
-            raise ValueError(f"--set {item!r}: {exc}") from None
+            raise ValueError(f"--set {shown(item)}: {exc}") from None
         overrides[key] = parse_value(raw)
     return overrides

@@ -16,22 +16,24 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from foldfin.formats.text import shown
+
 
 def _check_number(owner: str, name: str, value: Any, *, positive: bool = False,
                   nonnegative: bool = False) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{owner}.{name}: expected a number, got {value!r}")
+        raise ValueError(f"{owner}.{name}: expected a number, got {shown(value)}")
     if not math.isfinite(value):
-        raise ValueError(f"{owner}.{name}: must be finite, got {value!r}")
+        raise ValueError(f"{owner}.{name}: must be finite, got {shown(value)}")
     if positive and not value > 0:
-        raise ValueError(f"{owner}.{name}: must be > 0, got {value!r}")
+        raise ValueError(f"{owner}.{name}: must be > 0, got {shown(value)}")
     if nonnegative and not value >= 0:
-        raise ValueError(f"{owner}.{name}: must be >= 0, got {value!r}")
+        raise ValueError(f"{owner}.{name}: must be >= 0, got {shown(value)}")
 
 
 def _check_choice(owner: str, name: str, value: Any, choices: tuple[str, ...]) -> None:
     if value not in choices:
-        raise ValueError(f"{owner}.{name}: must be one of {', '.join(choices)}; got {value!r}")
+        raise ValueError(f"{owner}.{name}: must be one of {', '.join(choices)}; got {shown(value)}")
 
 
 class _Validated:
@@ -55,9 +57,9 @@ class _Validated:
                 _check_number(owner, f.name, value, positive=f.name in self._positive,
                               nonnegative=f.name in self._nonnegative)
                 if f.type == "int" and not isinstance(value, int):
-                    raise ValueError(f"{owner}.{f.name}: expected an integer, got {value!r}")
+                    raise ValueError(f"{owner}.{f.name}: expected an integer, got {shown(value)}")
             elif f.type == "bool" and not isinstance(value, bool):
-                raise ValueError(f"{owner}.{f.name}: expected true or false, got {value!r}")
+                raise ValueError(f"{owner}.{f.name}: expected true or false, got {shown(value)}")
 
 
 @dataclass(frozen=True)
@@ -174,7 +176,7 @@ class FinPanel(_Validated):
         super().__post_init__()
         if self.tip_chord == self.root_chord:
             raise ValueError(f"FinPanel.tip_chord: must differ from root_chord for a trapezoid, "
-                             f"got {self.tip_chord!r}")
+                             f"got {shown(self.tip_chord)}")
 
 
 @dataclass(frozen=True)
@@ -260,7 +262,7 @@ class FinHydro(_Validated):
         super().__post_init__()
         if not isinstance(self.quadrature_points, int) or not 1 <= self.quadrature_points <= 16:
             raise ValueError("FinHydro.quadrature_points: must be an integer in 1..16, "
-                             f"got {self.quadrature_points!r}")
+                             f"got {shown(self.quadrature_points)}")
 
 
 @dataclass(frozen=True)
@@ -452,15 +454,16 @@ class Config:
         changes = {}
         for section, values in data.items():
             if section not in sections:
-                raise ValueError(f"unknown configuration section {section!r}; known: "
+                raise ValueError(f"unknown configuration section {shown(section)}; known: "
                                  f"{', '.join(sections)}")
             if not isinstance(values, dict):
-                raise ValueError(f"{section}: expected a table of fields, got {values!r}")
+                raise ValueError(f"{section}: expected a table of fields, got {shown(values)}")
             current = getattr(self, section)
             names = {f.name: f for f in dataclasses.fields(current)}
             for key in values:
                 if key not in names:
-                    raise ValueError(f"unknown key {section}.{key}; known: {', '.join(names)}")
+                    name = shown(f"{section}.{key}", quoted=False)
+                    raise ValueError(f"unknown key {name}; known: {', '.join(names)}")
             coerced = {k: coerce(f"{section}.{k}", v) for k, v in values.items()}
             changes[section] = dataclasses.replace(current, **coerced)
         return dataclasses.replace(self, **changes)
@@ -471,7 +474,7 @@ class Config:
         for key, value in overrides.items():
             section, _, name = key.partition(".")
             if not name:
-                raise ValueError(f"override key {key!r}: expected section.field")
+                raise ValueError(f"override key {shown(key)}: expected section.field")
             nested.setdefault(section, {})[name] = value
         return self.replace_nested(nested)
 

@@ -15,6 +15,7 @@ from importlib import resources
 from typing import Any
 
 from foldfin.config.params import Config, FlexibleJoint
+from foldfin.formats.text import shown
 
 FIN_TYPES: dict[str, FlexibleJoint] = {
     # Table I. The printed "0.20^{-3}" reads 0.20e-3; units N m/rad and N m s/rad.
@@ -51,7 +52,7 @@ def literal(fin: str = "T2") -> Config:
 def fin_joint(fin: str) -> FlexibleJoint:
     """Joint parameters of fin type ``fin`` (T1-T4)."""
     if fin not in FIN_TYPES:
-        raise ValueError(f"fin: unknown fin type {fin!r}; known: {', '.join(FIN_TYPES)}")
+        raise ValueError(f"fin: unknown fin type {shown(fin)}; known: {', '.join(FIN_TYPES)}")
     return FIN_TYPES[fin]
 
 
@@ -61,7 +62,7 @@ def get_config(preset: str = "paper", fin: str = "T2") -> Config:
     The calibrated joint rest angle applies to every fin type; k_f, k_b, b_f stay as printed.
     """
     if preset not in PRESETS:
-        raise ValueError(f"preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+        raise ValueError(f"preset: unknown preset {shown(preset)}; known: {', '.join(PRESETS)}")
     config = literal(fin)
     if preset == "paper":
         config = config.with_overrides(calibration())

@@ -25,6 +25,7 @@ import numpy as np
 
 from foldfin.config.params import FinPanel
 from foldfin.formats.document import Block, Document, to_markdown
+from foldfin.formats.text import shown
 from foldfin.identification.records import Record, RecordError, load_records
 
 __all__ = [
@@ -100,7 +101,7 @@ def fit_stiffness(angle: Any, torque: Any, *, soft_side: str = "positive",
     theta = np.asarray(angle, dtype=np.float64)
     tau = np.asarray(torque, dtype=np.float64)
     if soft_side not in ("positive", "negative"):
-        raise ValueError(f"soft_side must be 'positive' or 'negative', got {soft_side!r}")
+        raise ValueError(f"soft_side must be 'positive' or 'negative', got {shown(soft_side)}")
     pos, neg = theta > split, theta < split
     fits = {}
     for label, sel in (("positive", pos), ("negative", neg)):
@@ -243,7 +244,7 @@ def fit_free_decay(t: Any, angle: Any, *, inertia: float, stiffness: float | Non
     if t.size != x.size or t.size < 20:
         raise ValueError("free decay: need matching time and angle arrays of >= 20 samples")
     if not inertia > 0:
-        raise ValueError(f"free decay: inertia must be > 0, got {inertia!r}")
+        raise ValueError(f"free decay: inertia must be > 0, got {shown(inertia)}")
     sigma = max(_noise_sigma(x), 1e-12 * float(np.max(np.abs(x - np.median(x))) or 1.0))
     times, values = _extremes(t, x, noise_floor * sigma)
     heights = np.abs(np.diff(values))
@@ -361,7 +362,7 @@ def _torque(record: Record) -> np.ndarray:
 
 
 def bench_table(records: Iterable[Record] | str | Path, *,
-                inertia: float | None = None) -> list[BenchRow]:
+                inertia: float | None = None, source: str | None = None) -> list[BenchRow]:
     """Table I from load-deflection and free-decay records, one row per fin type.
 
     ``records``: loaded records, or a folder / pattern for :func:`load_records`. Records are
@@ -370,13 +371,21 @@ def bench_table(records: Iterable[Record] | str | Path, *,
     record gives a damping (``conditions.joint_side``: the side it oscillates on, default
     ``"soft"``, whose stiffness enters b_f), and several are combined by inverse-variance
     weighting. ``J_p`` is ``conditions.panel_inertia_kg_m2`` of the decay record, else
-    ``inertia``, else the paper's panel (``FinPanel().inertia_about_joint``).
+    ``inertia``, else the paper's panel (``FinPanel().inertia_about_joint``). ``source``
+    names where the records came from in the error when there are none (default: the
+    folder or pattern given, else the folders of the records).
     """
     if isinstance(records, (str, Path)):
+        source = str(records) if source is None else source
         records = load_records(records, kinds=("load_deflection", "free_decay"))
-    records = [r for r in records if r.kind in ("load_deflection", "free_decay")]
+    given = list(records)
+    records = [r for r in given if r.kind in ("load_deflection", "free_decay")]
     if not records:
-        raise RecordError("bench table: no load_deflection or free_decay records found")
+        if source is None:
+            folders = sorted({str(r.sidecar_path.parent) for r in given})
+            source = ", ".join(folders) if folders else "the records given"
+        raise RecordError(f"{source}: no load_deflection or free_decay records found "
+                          "(bench table)")
     fins: dict[str, list[Record]] = {}
     for r in records:
         fins.setdefault(_record_fin(r), []).append(r)
@@ -396,7 +405,8 @@ def _bench_row(fin: str, group: Sequence[Record], inertia: float | None) -> Benc
         sides = {r.conditions.extra.get("soft_side", "positive") for r in loads}
         if len(sides) > 1:
             raise RecordError(f"{loads[0].sidecar_path}: conditions.soft_side: the "
-                              f"load-deflection records of fin {fin!r} disagree ({sorted(sides)})")
+                              f"load-deflection records of fin {shown(fin)} disagree "
+                              f"({sorted(sides)})")
         theta = np.concatenate([r["angle"] for r in loads])
         tau = np.concatenate([_torque(r) for r in loads])
         n_points = theta.size
@@ -411,7 +421,7 @@ def _bench_row(fin: str, group: Sequence[Record], inertia: float | None) -> Benc
         side = r.conditions.extra.get("joint_side", "soft")
         if side not in ("soft", "stiff"):
             raise RecordError(f"{r.sidecar_path}: conditions.joint_side: must be 'soft' or "
-                              f"'stiff', got {side!r}")
+                              f"'stiff', got {shown(side)}")
         j = float(r.conditions.extra.get("panel_inertia_kg_m2", inertia or _default_inertia()))
         k = k_se = None
         if stiff is not None:

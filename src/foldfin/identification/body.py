@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.formats.text import shown
+
 __all__ = [
     "LAMB_TABLE",
     "AddedMass",
@@ -68,7 +70,7 @@ def spheroid_k_factors(a: float, b: float) -> tuple[float, float, float]:
     below ``e = 1e-3`` their series to O(e^2) is used.
     """
     if not (b > 0 and a >= b):
-        raise ValueError(f"spheroid: need semi-axes a >= b > 0, got a={a!r}, b={b!r}")
+        raise ValueError(f"spheroid: need semi-axes a >= b > 0, got a={shown(a)}, b={shown(b)}")
     e2 = 1.0 - (b / a) ** 2
     e = math.sqrt(e2)
     if e < 1e-3:
@@ -173,7 +175,7 @@ def fit_drop_test(t: Any, x: Any, *, falling_mass: float, body_mass: float,
                         ("wetted_area", wetted_area), ("density", density),
                         ("gravity", gravity)):
         if not value > 0:
-            raise ValueError(f"drop test: {name} must be > 0, got {value!r}")
+            raise ValueError(f"drop test: {name} must be > 0, got {shown(value)}")
     if x[-1] < x[0]:
         x = -x  # the body may move towards smaller x in the camera frame
         sign = -1.0

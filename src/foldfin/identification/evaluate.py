@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import Config
+from foldfin.formats.text import shown
 from foldfin.metrics import analyse
 from foldfin.parallel.pool import WorkerDied, WorkerPool, default_workers, result_of
 from foldfin.progress import Progress
@@ -76,7 +77,7 @@ class Evaluator:
                  progress: bool | Callable[[int, str], None] = False) -> None:
         self.workers = default_workers() if not workers else int(workers)
         if self.workers < 1:
-            raise ValueError(f"workers must be >= 1, got {workers!r}")
+            raise ValueError(f"workers must be >= 1, got {shown(workers)}")
         self.n_simulations = 0
         self.sim_seconds = 0.0
         self._pool: Any = None

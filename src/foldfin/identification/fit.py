@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.files import check_key
+from foldfin.formats.text import shown
 from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.swim import SwimProblem
 
@@ -91,18 +92,18 @@ class Parameter:
         for attr in ("initial", "lower", "upper"):
             v = getattr(self, attr)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
-                raise ValueError(f"parameter {self.name}: {attr} must be a number, got {v!r}")
+                raise ValueError(f"parameter {self.name}: {attr} must be a number, got {shown(v)}")
         if not math.isfinite(self.initial):
             raise ValueError(f"parameter {self.name}: initial must be finite, got "
-                             f"{self.initial!r}")
+                             f"{shown(self.initial)}")
         if not self.lower < self.upper:
-            raise ValueError(f"parameter {self.name}: lower {self.lower!r} must be below upper "
-                             f"{self.upper!r}")
+            raise ValueError(f"parameter {self.name}: lower {shown(self.lower)} must be below "
+                             f"upper {shown(self.upper)}")
         if not self.lower <= self.initial <= self.upper:
-            raise ValueError(f"parameter {self.name}: initial {self.initial!r} is outside "
-                             f"[{self.lower!r}, {self.upper!r}]")
+            raise ValueError(f"parameter {self.name}: initial {shown(self.initial)} is outside "
+                             f"[{shown(self.lower)}, {shown(self.upper)}]")
         if self.scale is not None and not (math.isfinite(self.scale) and self.scale > 0):
-            raise ValueError(f"parameter {self.name}: scale must be > 0, got {self.scale!r}")
+            raise ValueError(f"parameter {self.name}: scale must be > 0, got {shown(self.scale)}")
 
     @property
     def display(self) -> str:
@@ -444,18 +445,18 @@ def _jacobian(obj: _Objective, u: np.ndarray, lb: np.ndarray, ub: np.ndarray, st
 def _check_setup(parameters: Sequence[Parameter], method: str, stage: str) -> list[Parameter]:
     """The free parameters; ValueError for an unusable set-up (see :func:`fit_parameters`)."""
     if method not in ("multistart", "de", "local"):
-        raise ValueError(f"method: must be 'multistart', 'de' or 'local', got {method!r}")
+        raise ValueError(f"method: must be 'multistart', 'de' or 'local', got {shown(method)}")
     names = [p.name for p in parameters]
     if len(set(names)) != len(names):
         raise ValueError(f"parameters: {sorted({n for n in names if names.count(n) > 1})[0]} "
                          "is listed twice")
     free = [p for p in parameters if not p.frozen]
     if not free:
-        raise ValueError(f"stage {stage!r}: every parameter is frozen; nothing to fit")
+        raise ValueError(f"stage {shown(stage)}: every parameter is frozen; nothing to fit")
     if method != "local":
         for p in free:
             if not (math.isfinite(p.lower) and math.isfinite(p.upper)):
-                raise ValueError(f"parameter {p.name}: method {method!r} needs finite lower "
+                raise ValueError(f"parameter {p.name}: method {shown(method)} needs finite lower "
                                  "and upper bounds")
     return free
 

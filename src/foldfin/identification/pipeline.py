@@ -56,6 +56,7 @@ from typing import Any
 from foldfin.config.files import dump_toml
 from foldfin.config.params import Config
 from foldfin.config.provenance import flatten
+from foldfin.formats.text import shown
 from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
 from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData
@@ -121,13 +122,16 @@ def _bench(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
     rows: list[BenchRow] = []
     row = None
     if spec.bench_records:
-        rows = bench_table(load_records([spec.resolve(p) for p in spec.bench_records],
-                                        kinds=("load_deflection", "free_decay")))
+        paths = [spec.resolve(p) for p in spec.bench_records]
+        rows = bench_table(load_records(paths, kinds=("load_deflection", "free_decay")),
+                           source=f"{spec.path}: [bench] records "
+                                  f"({', '.join(str(p) for p in paths)})")
         if spec.bench_fin is not None:
             row = next((r for r in rows if r.fin == spec.bench_fin), None)
             if row is None:
                 raise ValueError(f"{spec.path}: [bench] fin: no bench records of fin "
-                                 f"{spec.bench_fin!r} (found: {', '.join(r.fin for r in rows)})")
+                                 f"{shown(spec.bench_fin)} (found: "
+                                 f"{', '.join(r.fin for r in rows)})")
             if spec.bench_apply:
                 over = row.joint_overrides()
                 config = config.with_overrides(over)
@@ -150,7 +154,7 @@ def _body(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
         drop_rec = load_record(spec.resolve(spec.drop_test))
         if drop_rec.kind != "drop_test":
             raise RecordError(f"{drop_rec.sidecar_path}: kind: [body] drop_test needs a "
-                              f"drop_test record, got {drop_rec.kind!r}")
+                              f"drop_test record, got {shown(drop_rec.kind)}")
         c = drop_rec.conditions.extra
         try:
             drop = fit_drop_test(
@@ -210,7 +214,7 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
         for st in spec.stages:
             chosen = _select(experiments, st)
             if not chosen:
-                raise ValueError(f"{spec.path}: [[stage]] {st.name!r}: no experiment matches "
+                raise ValueError(f"{spec.path}: [[stage]] {shown(st.name)}: no experiment matches "
                                  "its modes/frequencies/experiments")
             problem = SwimProblem(config, chosen, objective_from({**spec.objective,
                                                               **st.objective}))

@@ -57,6 +57,7 @@ import numpy as np
 
 from foldfin.config.params import MODES
 from foldfin.formats import toml
+from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
 __all__ = [
@@ -114,10 +115,11 @@ def convert(values: Any, unit: str, quantity: str, *, sample_rate_hz: float | No
     unknown unit, naming the units known for the quantity.
     """
     if quantity not in _UNIT_FACTORS:
-        raise ValueError(f"unknown quantity {quantity!r}")
+        raise ValueError(f"unknown quantity {shown(quantity)}")
     units = _UNIT_FACTORS[quantity]
     if unit not in units:
-        raise ValueError(f"unknown unit {unit!r} for {'an' if quantity[0] in 'aeiou' else 'a'} "
+        raise ValueError(f"unknown unit {shown(unit)} for "
+                         f"{'an' if quantity[0] in 'aeiou' else 'a'} "
                          f"{quantity}; known: {', '.join(repr(u) for u in units)}")
     x = np.asarray(values, dtype=np.float64)
     factor = units[unit]
@@ -132,7 +134,7 @@ def convert(values: Any, unit: str, quantity: str, *, sample_rate_hz: float | No
             raise ValueError("unit 'counts' needs sensor_settings.counts_per_rev > 0")
         if rounding not in ("round", "floor"):
             raise ValueError(f"sensor_settings.rounding must be 'round' or 'floor', "
-                             f"got {rounding!r}")
+                             f"got {shown(rounding)}")
         shift = 0.5 if rounding == "floor" else 0.0
         return (x + shift) * (2.0 * math.pi / float(counts_per_rev))
     # px
@@ -308,7 +310,7 @@ def _read_table(path: Path) -> Any:
         raise RecordError(f"{path}: cannot read: {exc.strerror or exc}") from None
     except Exception as exc:  # pandas/pyarrow parse errors
         raise RecordError(f"{path}: cannot parse: {' '.join(str(exc).split())}") from None
-    raise RecordError(f"{path}: unknown data format {suffix!r}; use .csv or .parquet")
+    raise RecordError(f"{path}: unknown data format {shown(suffix)}; use .csv or .parquet")
 
 
 def _numeric_column(frame: Any, name: str, path: Path) -> np.ndarray:
@@ -319,7 +321,8 @@ def _numeric_column(frame: Any, name: str, path: Path) -> np.ndarray:
     bad = np.flatnonzero(np.isnan(values) & raw.notna().to_numpy())
     if bad.size:
         i = int(bad[0])
-        raise _fail(path, f"column {name!r}", f"non-numeric value {raw.iloc[i]!r} at row {i + 1}")
+        raise _fail(path, f"column {shown(name)}",
+                    f"non-numeric value {shown(raw.iloc[i])} at row {i + 1}")
     return values
 
 
@@ -345,7 +348,7 @@ def _fill_gaps(values: np.ndarray, axis: np.ndarray, name: str, path: Path,
             limit = (f"; max_gap_samples = {max_gap} allows interior gaps up to {max_gap}"
                      if max_gap else "; set max_gap_samples in the sidecar to interpolate "
                      "short interior gaps")
-            raise _fail(path, f"column {name!r}",
+            raise _fail(path, f"column {shown(name)}",
                         f"NaN gap of {n} sample(s) at {where}{at}{limit}")
     good = ~mask
     x = axis if axis is not None else np.arange(values.size, dtype=np.float64)
@@ -370,28 +373,28 @@ def _column_specs(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
             channel, unit = str(entry.get("channel", col)), entry["unit"]
             unknown = set(entry) - {"channel", "unit"}
             if unknown:
-                raise _fail(sc_path, f"column {col!r}",
+                raise _fail(sc_path, f"column {shown(col)}",
                             f"unknown key(s) {', '.join(sorted(unknown))}; known: channel, unit")
         else:
-            raise _fail(sc_path, f"column {col!r}",
-                        f"expected a unit string or {{channel, unit}}, got {entry!r}")
+            raise _fail(sc_path, f"column {shown(col)}",
+                        f"expected a unit string or {{channel, unit}}, got {shown(entry)}")
         if col == time_col:
             channel = "__time__"
         elif channel not in spec.channels:
-            raise _fail(sc_path, f"column {col!r}",
-                        f"unknown channel {channel!r} for a {kind} record; known: "
+            raise _fail(sc_path, f"column {shown(col)}",
+                        f"unknown channel {shown(channel)} for a {kind} record; known: "
                         f"{', '.join(spec.channels)}")
         quantity = "time" if channel == "__time__" else spec.channels[channel]
         if unit not in _UNIT_FACTORS[quantity]:
-            raise _fail(sc_path, f"column {col!r}",
-                        f"unknown unit {unit!r} for {'an' if quantity[0] in 'aeiou' else 'a'} "
+            raise _fail(sc_path, f"column {shown(col)}",
+                        f"unknown unit {shown(unit)} for {'an' if quantity[0] in 'aeiou' else 'a'} "
                         f"{quantity}; known: "
                         f"{', '.join(repr(u) for u in _UNIT_FACTORS[quantity])}")
         out[col] = (channel, unit)
     channels = [c for c, _ in out.values()]
     dup = {c for c in channels if channels.count(c) > 1}
     if dup:
-        raise _fail(sc_path, "columns", f"channel {sorted(dup)[0]!r} given by more than one "
+        raise _fail(sc_path, "columns", f"channel {shown(sorted(dup)[0])} given by more than one "
                     "column")
     return out
 
@@ -401,7 +404,7 @@ def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
 
     raw = sidecar.get("conditions", {})
     if not isinstance(raw, Mapping):
-        raise _fail(sc_path, "conditions", f"expected a table, got {raw!r}")
+        raise _fail(sc_path, "conditions", f"expected a table, got {shown(raw)}")
     for key in spec.required_conditions:
         if key not in raw:
             raise _fail(sc_path, f"conditions.{key}", f"missing; a {kind} record needs it")
@@ -410,19 +413,20 @@ def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
     for key, value in raw.items():
         if key == "fin":
             if not isinstance(value, str) or not value:
-                raise _fail(sc_path, "conditions.fin", f"expected a fin type name, got {value!r}")
+                raise _fail(sc_path, "conditions.fin",
+                            f"expected a fin type name, got {shown(value)}")
             values[key] = value
         elif key == "mode":
             if value not in MODES:
                 raise _fail(sc_path, "conditions.mode",
-                            f"must be one of {', '.join(MODES)}; got {value!r}")
+                            f"must be one of {', '.join(MODES)}; got {shown(value)}")
             values[key] = value
         elif key in _SWIM_CONDITION_KEYS or key.endswith(("_kg", "_m", "_m2", "_hz", "_n_m",
                                                            "_kg_m2", "_kg_m3", "_m_s2")):
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value) or value <= 0:
                 raise _fail(sc_path, f"conditions.{key}",
-                            f"expected a finite number > 0, got {value!r}")
+                            f"expected a finite number > 0, got {shown(value)}")
             (values if key in _SWIM_CONDITION_KEYS else extra)[key] = float(value)
         else:
             extra[key] = value
@@ -435,7 +439,7 @@ def _sidecar_table(sidecar: Mapping[str, Any], key: str, allowed: set[str] | fro
     """The optional sub-table ``key`` of a sidecar, refusing a non-table or an unknown key."""
     table = sidecar.get(key, {})
     if not isinstance(table, Mapping):
-        raise _fail(sc_path, key, f"expected a table, got {table!r}")
+        raise _fail(sc_path, key, f"expected a table, got {shown(table)}")
     unknown = set(table) - allowed
     if unknown:
         raise _fail(sc_path, f"{key}.{sorted(unknown)[0]}",
@@ -465,14 +469,14 @@ def _match_columns(frame: Any, specs: dict[str, tuple[str, str]], ignore: list[s
     data_cols = [str(c) for c in frame.columns]
     for col in specs:
         if col not in data_cols:
-            raise _fail(sc_path, f"column {col!r}", f"listed in the sidecar but not in "
+            raise _fail(sc_path, f"column {shown(col)}", f"listed in the sidecar but not in "
                         f"{data_path.name} (its columns: {', '.join(data_cols) or 'none'})")
     for col in data_cols:
         if col not in specs and col not in ignore:
-            raise _fail(data_path, f"column {col!r}", f"not described in the sidecar "
+            raise _fail(data_path, f"column {shown(col)}", f"not described in the sidecar "
                         f"{sc_path.name} (add it to [columns] or to ignore)")
     if "rows" in sidecar and sidecar["rows"] != len(frame):
-        raise _fail(data_path, "rows", f"the sidecar says {sidecar['rows']!r} rows, the data "
+        raise _fail(data_path, "rows", f"the sidecar says {shown(sidecar['rows'])} rows, the data "
                     f"have {len(frame)}")
     channels_present = {ch for ch, _ in specs.values()}
     for group in spec.required:
@@ -493,40 +497,41 @@ def _time_axis(frame: Any, specs: dict[str, tuple[str, str]], time_table: dict[s
     if time_col in specs:
         time_unit = specs[time_col][1] if time_unit is None else time_unit
         if time_unit != specs[time_col][1]:
-            raise _fail(sc_path, f"column {time_col!r}", f"[time] unit {time_unit!r} differs "
-                        f"from [columns] unit {specs[time_col][1]!r}")
+            raise _fail(sc_path, f"column {shown(time_col)}",
+                        f"[time] unit {shown(time_unit)} differs "
+                        f"from [columns] unit {shown(specs[time_col][1])}")
     elif spec.needs_time:
-        raise _fail(sc_path, f"column {time_col!r}",
+        raise _fail(sc_path, f"column {shown(time_col)}",
                     f"a {kind} record needs a time column (set [time] column and list it in "
                     f"[columns])")
     n = len(frame)
     if n < spec.min_samples:
         col = time_col if time_col in specs else next(iter(specs))
-        raise _fail(data_path, f"column {col!r}", f"too few samples: {n} (a {kind} record "
+        raise _fail(data_path, f"column {shown(col)}", f"too few samples: {n} (a {kind} record "
                     f"needs at least {spec.min_samples})")
     if time_col not in specs:
         return time_si, rate
     raw_t = _numeric_column(frame, time_col, data_path)
     if np.isnan(raw_t).any():
         a, b = _nan_runs(np.isnan(raw_t))[0]
-        raise _fail(data_path, f"column {time_col!r}",
+        raise _fail(data_path, f"column {shown(time_col)}",
                     f"NaN gap of {b - a} sample(s) at row {a + 1} of the time column")
     try:
         time_si = convert(raw_t, time_unit, "time", sample_rate_hz=rate)
     except ValueError as exc:
-        raise _fail(sc_path, f"column {time_col!r}", str(exc)) from None
+        raise _fail(sc_path, f"column {shown(time_col)}", str(exc)) from None
     steps = np.diff(time_si)
     bad = np.flatnonzero(~(steps > 0))
     if bad.size:
         i = int(bad[0])
-        raise _fail(data_path, f"column {time_col!r}",
+        raise _fail(data_path, f"column {shown(time_col)}",
                     f"time is not strictly increasing at row {i + 2} "
-                    f"({raw_t[i + 1]!r} after {raw_t[i]!r})")
+                    f"({shown(raw_t[i + 1])} after {shown(raw_t[i])})")
     median = float(np.median(steps))
     measured_rate = 1.0 / median
     if rate is not None and abs(measured_rate / rate - 1.0) > 0.01:
-        raise _fail(sc_path, f"column {time_col!r}",
-                    f"sample_rate_hz = {rate!r} but the data are sampled at "
+        raise _fail(sc_path, f"column {shown(time_col)}",
+                    f"sample_rate_hz = {shown(rate)} but the data are sampled at "
                     f"{measured_rate:.6g} Hz (median step {median:.6g} s)")
     return time_si, measured_rate if rate is None else rate
 
@@ -539,7 +544,7 @@ def _angle_offsets(settings: dict[str, Any], channels_present: set[str], sc_path
     for name, table in (("zero_deg", zero), ("bias_deg", bias)):
         if not isinstance(table, Mapping):
             raise _fail(sc_path, f"sensor_settings.{name}",
-                        f"expected {{channel = degrees}}, got {table!r}")
+                        f"expected {{channel = degrees}}, got {shown(table)}")
         for ch, v in table.items():
             if ch not in channels_present:
                 known = ", ".join(sorted(channels_present))
@@ -547,7 +552,7 @@ def _angle_offsets(settings: dict[str, Any], channels_present: set[str], sc_path
                             f"no such channel in this record ({known})")
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
-                            f"expected a finite number of degrees, got {v!r}")
+                            f"expected a finite number of degrees, got {shown(v)}")
     return zero, bias
 
 
@@ -561,12 +566,13 @@ def _alignment(time_table: dict[str, Any], settings: dict[str, Any],
     if offset is not None and (isinstance(offset, bool) or not isinstance(offset, (int, float))
                                or not math.isfinite(offset)):
         raise _fail(sc_path, "time.offset_s", f"expected a finite number of seconds, "
-                    f"got {offset!r}")
+                    f"got {shown(offset)}")
     if align is None:
         align = ("offset" if offset is not None else "led" if "led" in channels
                  else "xcorr" if kind in ("encoder", "imu") else "none")
     if align not in _ALIGN:
-        raise _fail(sc_path, "time.align", f"must be one of {', '.join(_ALIGN)}; got {align!r}")
+        raise _fail(sc_path, "time.align",
+                    f"must be one of {', '.join(_ALIGN)}; got {shown(align)}")
     if align == "offset" and offset is None:
         raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it")
     if align == "led":
@@ -576,7 +582,7 @@ def _alignment(time_table: dict[str, Any], settings: dict[str, Any],
         on = np.flatnonzero(channels["led"] >= threshold)
         if on.size == 0:
             led_col = next(c for c, (ch, _) in specs.items() if ch == "led")
-            raise _fail(data_path, f"column {led_col!r}", f"the LED never turns on "
+            raise _fail(data_path, f"column {shown(led_col)}", f"the LED never turns on "
                         f"(no value >= {threshold:g})")
         offset = float(time_si[on[0]])
     if align == "none":
@@ -596,7 +602,8 @@ def load_record(path: str | Path) -> Record:
     sc_path, sidecar = _open_sidecar(Path(path))
     kind = sidecar.get("kind")
     if kind not in KINDS:
-        raise _fail(sc_path, "kind", f"unknown record kind {kind!r}; known: {', '.join(KINDS)}")
+        raise _fail(sc_path, "kind",
+                    f"unknown record kind {shown(kind)}; known: {', '.join(KINDS)}")
     spec = KINDS[kind]
     data_name = sidecar.get("data")
     if not isinstance(data_name, str) or not data_name:
@@ -607,15 +614,15 @@ def load_record(path: str | Path) -> Record:
     rate = sidecar.get("sample_rate_hz")
     if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float))
                              or not math.isfinite(rate) or rate <= 0):
-        raise _fail(sc_path, "sample_rate_hz", f"expected a number > 0, got {rate!r}")
+        raise _fail(sc_path, "sample_rate_hz", f"expected a number > 0, got {shown(rate)}")
     max_gap = sidecar.get("max_gap_samples", 0)
     if isinstance(max_gap, bool) or not isinstance(max_gap, int) or max_gap < 0:
-        raise _fail(sc_path, "max_gap_samples", f"expected an integer >= 0, got {max_gap!r}")
+        raise _fail(sc_path, "max_gap_samples", f"expected an integer >= 0, got {shown(max_gap)}")
     conditions = _check_conditions(sidecar, sc_path, spec, kind)
     specs = _column_specs(sidecar, sc_path, spec, kind)
     ignore = sidecar.get("ignore", [])
     if not isinstance(ignore, list) or not all(isinstance(c, str) for c in ignore):
-        raise _fail(sc_path, "ignore", f"expected a list of column names, got {ignore!r}")
+        raise _fail(sc_path, "ignore", f"expected a list of column names, got {shown(ignore)}")
 
     frame = _read_table(data_path)
     channels_present = _match_columns(frame, specs, ignore, sidecar, spec, kind, sc_path,
@@ -638,7 +645,7 @@ def load_record(path: str | Path) -> Record:
             si = convert(values, unit, quantity, sample_rate_hz=rate, counts_per_rev=counts,
                          px_per_m=px, rounding=rounding)
         except ValueError as exc:
-            raise _fail(sc_path, f"column {col!r}", str(exc)) from None
+            raise _fail(sc_path, f"column {shown(col)}", str(exc)) from None
         if quantity == "angle":
             si = si + math.radians(zero.get(channel, 0.0)) - math.radians(bias.get(channel, 0.0))
         channels[channel] = si
@@ -646,7 +653,7 @@ def load_record(path: str | Path) -> Record:
         source_units[channel] = unit
     if kind == "camera" and settings.get("y_axis", "up") not in ("up", "down"):
         raise _fail(sc_path, "sensor_settings.y_axis",
-                    f"must be 'up' or 'down', got {settings.get('y_axis')!r}")
+                    f"must be 'up' or 'down', got {shown(settings.get('y_axis'))}")
     if kind == "camera" and settings.get("y_axis", "up") == "down":
         # image rows grow downwards: flip to a right-handed frame (x right, y up, angles CCW)
         channels["Y"] = -channels["Y"]
@@ -743,7 +750,7 @@ def write_record(directory: str | Path, stem: str, kind: str, columns: Mapping[s
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     if fmt not in ("csv", "parquet"):
-        raise ValueError(f"fmt must be 'csv' or 'parquet', got {fmt!r}")
+        raise ValueError(f"fmt must be 'csv' or 'parquet', got {shown(fmt)}")
     data_name = f"{stem}.{fmt}"
     frame = pd.DataFrame({k: np.asarray(v) for k, v in columns.items()})
     if fmt == "csv":
@@ -782,7 +789,7 @@ def resample_record(record: Record, rate_hz: float, *, start: float | None = Non
     if record.time is None:
         raise ValueError(f"{record.name}: a {record.kind} record has no time axis")
     if not rate_hz > 0:
-        raise ValueError(f"rate_hz must be > 0, got {rate_hz!r}")
+        raise ValueError(f"rate_hz must be > 0, got {shown(rate_hz)}")
     t0 = record.time[0] if start is None else start
     t1 = record.time[-1] if end is None else end
     n = int(math.floor((t1 - t0) * rate_hz + 1e-9)) + 1
@@ -854,7 +861,7 @@ def estimate_offset(t: Any, y: Any, t_ref: Any, y_ref: Any, *,
                          "at least 3 samples")
     lo, hi = float(bounds[0]), float(bounds[1])
     if not hi > lo:
-        raise ValueError(f"estimate_offset: bounds must be increasing, got {bounds!r}")
+        raise ValueError(f"estimate_offset: bounds must be increasing, got {shown(bounds)}")
     if step is None:
         step = 0.5 * float(np.median(np.diff(t)))
     shifts = np.arange(lo, hi + 0.5 * step, step)

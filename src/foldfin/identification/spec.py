@@ -13,6 +13,7 @@ from typing import Any
 
 from foldfin.config.files import build_config, check_key
 from foldfin.config.params import Config
+from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 from foldfin.identification.swim import Objective
 
@@ -79,10 +80,11 @@ class FitSpec:
 def _table(doc: Mapping[str, Any], key: str, allowed: set[str], where: str) -> dict[str, Any]:
     value = doc.get(key, {})
     if not isinstance(value, Mapping):
-        raise ValueError(f"{where}: [{key}]: expected a table, got {value!r}")
+        raise ValueError(f"{where}: [{key}]: expected a table, got {shown(value)}")
     unknown = set(value) - allowed
     if unknown:
-        raise ValueError(f"{where}: [{key}] {sorted(unknown)[0]}: unknown key; known: "
+        raise ValueError(f"{where}: [{key}] {shown(sorted(unknown)[0], quoted=False)}: "
+                         "unknown key; known: "
                          f"{', '.join(sorted(allowed))}")
     return dict(value)
 
@@ -94,7 +96,7 @@ def _str_list(value: Any, where: str) -> list[str]:
         return [value]
     if isinstance(value, list) and all(isinstance(v, str) for v in value):
         return list(value)
-    raise ValueError(f"{where}: expected a path or a list of paths, got {value!r}")
+    raise ValueError(f"{where}: expected a path or a list of paths, got {shown(value)}")
 
 
 def load_fit_spec(path: str | Path) -> FitSpec:
@@ -105,7 +107,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
     where = str(path)
     unknown = set(doc) - _TOP
     if unknown:
-        raise ValueError(f"{where}: {sorted(unknown)[0]}: unknown key; known: "
+        raise ValueError(f"{where}: {shown(sorted(unknown)[0], quoted=False)}: unknown key; known: "
                          f"{', '.join(sorted(_TOP))}")
     if "config" in doc:
         cfg_path = Path(doc["config"]) if Path(str(doc["config"])).is_absolute() \
@@ -129,7 +131,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
     added = body.get("added_mass", "config")
     if added not in ("config", "spheroid"):
         raise ValueError(f"{where}: [body] added_mass: must be 'config' or 'spheroid', got "
-                         f"{added!r}")
+                         f"{shown(added)}")
     raw_stages = doc.get("stage", [])
     if not isinstance(raw_stages, list):
         raise ValueError(f"{where}: stage: expected [[stage]] tables")
@@ -140,18 +142,20 @@ def load_fit_spec(path: str | Path) -> FitSpec:
             raise ValueError(f"{sw}: expected a table")
         bad = set(st) - _STAGE
         if bad:
-            raise ValueError(f"{sw}: {sorted(bad)[0]}: unknown key; known: "
+            raise ValueError(f"{sw}: {shown(sorted(bad)[0], quoted=False)}: unknown key; known: "
                              f"{', '.join(sorted(_STAGE))}")
         params = st.get("parameters")
         if not isinstance(params, Mapping) or not params:
             raise ValueError(f"{sw}: parameters: give at least one parameter")
         for key, spec in params.items():
             if not isinstance(spec, Mapping):
-                raise ValueError(f"{sw}: parameters.{key}: expected a table such as "
+                raise ValueError(f"{sw}: parameters.{shown(key, quoted=False)}: expected a "
+                                 "table such as "
                                  "{ initial = 1.0, lower = 0.1, upper = 10 }")
             badp = set(spec) - _PARAM
             if badp:
-                raise ValueError(f"{sw}: parameters.{key}.{sorted(badp)[0]}: unknown key; "
+                raise ValueError(f"{sw}: parameters.{shown(key, quoted=False)}."
+                                 f"{shown(sorted(badp)[0], quoted=False)}: unknown key; "
                                  f"known: {', '.join(sorted(_PARAM))}")
         obj = st.get("objective", {})
         if not isinstance(obj, Mapping) or set(obj) - _OBJECTIVE:
@@ -159,7 +163,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
                              f"{', '.join(sorted(_OBJECTIVE))}")
         method = st.get("method", "multistart")
         if method not in ("multistart", "de", "local"):
-            raise ValueError(f"{sw}: method: must be multistart, de or local; got {method!r}")
+            raise ValueError(f"{sw}: method: must be multistart, de or local; got {shown(method)}")
         stages.append(StageSpec(
             name=str(st.get("name", f"stage {k}")),
             parameters={str(key): dict(v) for key, v in params.items()},

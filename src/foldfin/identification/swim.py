@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import Config
+from foldfin.formats.text import shown
 from foldfin.identification.evaluate import Evaluator, SimData
 from foldfin.identification.records import (
     SWIM_KINDS,
@@ -103,14 +104,14 @@ def group_experiments(records: Iterable[Record]) -> list[Experiment]:
                                                    {record.kind: record})
             continue
         if record.kind in exp.records:
-            raise RecordError(f"{record.sidecar_path}: kind: experiment {record.experiment!r} "
+            raise RecordError(f"{record.sidecar_path}: kind: experiment {shown(record.experiment)} "
                               f"already has a {record.kind} record "
                               f"({exp.records[record.kind].sidecar_path.name})")
         if record.conditions.key() != exp.conditions.key():
             other = next(iter(exp.records.values()))
             raise RecordError(f"{record.sidecar_path}: conditions: differ from those of "
                               f"{other.sidecar_path.name} in the same experiment "
-                              f"{record.experiment!r}")
+                              f"{shown(record.experiment)}")
         exp.records[record.kind] = record
     return sorted(groups.values(), key=lambda e: (e.mode, e.frequency, e.name))
 
@@ -241,12 +242,12 @@ class Objective:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value) or value < 0:
-                raise ValueError(f"objective.{name}: must be a number >= 0, got {value!r}")
+                raise ValueError(f"objective.{name}: must be a number >= 0, got {shown(value)}")
         if self.radius == self.speed == self.hinge == self.panels == 0:
             raise ValueError("objective: every weight is 0; nothing to fit")
         if not self.sample_rate_hz > 0:
             raise ValueError(f"objective.sample_rate_hz: must be > 0, got "
-                             f"{self.sample_rate_hz!r}")
+                             f"{shown(self.sample_rate_hz)}")
 
 
 @dataclass
@@ -369,7 +370,7 @@ class SwimProblem:
         self.setups = []
         for exp, sim in zip(self.experiments, sims):
             if not sim.ok:
-                raise ValueError(f"experiment {exp.name!r}: the simulation at the initial "
+                raise ValueError(f"experiment {shown(exp.name)}: the simulation at the initial "
                                  f"parameters failed: {sim.message}")
             self.setups.append(self._prepare_one(exp, sim))
         self.labels, self.group_kind = [], {}
@@ -384,7 +385,7 @@ class SwimProblem:
         if t_steady is None:
             steady = sim.metrics.get("steady_from_s")
             if sim.metrics.get("status") != "ok" or steady is None:
-                raise ValueError(f"experiment {exp.name!r}: the simulation at the initial "
+                raise ValueError(f"experiment {shown(exp.name)}: the simulation at the initial "
                                  "parameters does not reach a steady state "
                                  f"({sim.metrics.get('message', '')}); set "
                                  "objective.steady_from_s")
@@ -447,7 +448,7 @@ class SwimProblem:
             keep = (tau >= -obj.pre_drive_s) & (tau <= duration - 0.1)
             in_window = (tau >= setup.window[0]) & (tau <= setup.window[1])
             if np.count_nonzero(keep) < 10:
-                raise RecordError(f"{r.data_path}: column {channels[0]!r}: fewer than 10 "
+                raise RecordError(f"{r.data_path}: column {shown(channels[0])}: fewer than 10 "
                                   "samples overlap the simulated run")
             norms = []
             for c in channels:
@@ -455,14 +456,14 @@ class SwimProblem:
                 norm = abs(float(np.mean(ref))) if kind == "hinge" \
                     else float(np.mean(np.abs(ref)))
                 if not norm > 0:
-                    raise RecordError(f"{r.data_path}: column {c!r}: its steady mean is 0; "
+                    raise RecordError(f"{r.data_path}: column {shown(c)}: its steady mean is 0; "
                                       "Eq. 18 cannot normalise by it")
                 norms.append(norm)
             setup.blocks.append(_SeriesBlock(
                 kind, channels, r.time[keep], [r.channels[c][keep] for c in channels], norms,
                 s0, r.align == "xcorr", kind == "panels", weight))
         if setup.measured is None and not setup.blocks:
-            raise ValueError(f"experiment {exp.name!r}: nothing to compare (no camera record "
+            raise ValueError(f"experiment {shown(exp.name)}: nothing to compare (no camera record "
                              "for radius/speed, no encoder record for the hinge, or their "
                              "weights are 0)")
         return setup

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from foldfin.formats.text import shown
 from foldfin.parallel.pool import default_workers
 from foldfin.progress import Progress
 from foldfin.sweep.dask_run import dask_outcomes
@@ -105,7 +106,7 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
     sweep = Sweep.coerce(sweep)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
                                 or workers < 1):
-        raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
+        raise ValueError(f"workers: expected an integer >= 1, got {shown(workers)}")
     start = time.perf_counter()
     store_path = Path(store) if store is not None else None
     with SweepStore(store_path, sweep, exclusive=True) as db:

@@ -47,6 +47,7 @@ from foldfin.config.params import FIELD_TYPES, Config, coerce
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten
 from foldfin.formats import toml
+from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 from foldfin.model.scenario import check_duration
 
@@ -129,8 +130,8 @@ class Sweep:
                  name: str = "sweep", description: str = "", source: str = "sweep") -> None:
         self._source = source
         if not isinstance(name, str) or not isinstance(description, str):
-            raise self._error(f"name and description must be strings, got {name!r}, "
-                              f"{description!r}")
+            raise self._error(f"name and description must be strings, got {shown(name)}, "
+                              f"{shown(description)}")
         self.name, self.description = name, description
         self.preset = self._pseudo("preset", preset)
         self.fin = self._pseudo("fin", fin)
@@ -153,10 +154,10 @@ class Sweep:
     def from_dict(cls, data: Mapping[str, Any], source: str = "sweep") -> Sweep:
         """A sweep from its document form (the parsed TOML, or :meth:`to_dict`)."""
         if not isinstance(data, Mapping):
-            raise ValueError(f"{source}: expected a table, got {data!r}")  # noqa: TRY004
+            raise ValueError(f"{source}: expected a table, got {shown(data)}")  # noqa: TRY004
         unknown = [k for k in data if k not in _TOP_LEVEL]
         if unknown:
-            raise ValueError(f"{source}: unknown top-level key {unknown[0]!r}; known: "
+            raise ValueError(f"{source}: unknown top-level key {shown(unknown[0])}; known: "
                              f"{', '.join(_TOP_LEVEL)}")
         kwargs = {k: data[k] for k in ("name", "description", "preset", "fin", "fixed",
                                        "points") if k in data}
@@ -232,7 +233,7 @@ class Sweep:
         known = PRESETS if key == "preset" else tuple(FIN_TYPES)
         if value not in known:
             what = "preset" if key == "preset" else "fin type"
-            raise self._error(f"{where}{key}: unknown {what} {value!r}; known: "
+            raise self._error(f"{where}{key}: unknown {what} {shown(value)}; known: "
                               f"{', '.join(known)}")
         return value
 
@@ -252,11 +253,12 @@ class Sweep:
         value = coerce(key, value)
         if FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
                                                or not isinstance(value, int)):
-            raise self._error(f"{where}{key} = {_show(value)}: expected an integer")
+            raise self._error(f"{where}{key} = {shown(value)}: expected an integer")
         try:
             _base_config(self.preset, self.fin).with_overrides({key: value})
         except ValueError as exc:
-            raise self._error(f"{where}{key} = {_show(value)}: {exc}") from None
+            echo = "" if shown(value) in str(exc) else f" = {shown(value)}"  # the value once
+            raise self._error(f"{where}{key}{echo}: {exc}") from None
         return value
 
     def _fixed(self, fixed: Any) -> dict[str, Any]:
@@ -279,7 +281,7 @@ class Sweep:
             if key in self.fixed:
                 raise self._error(f"grid: {key} is both fixed and swept")
             if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
-                raise self._error(f"grid: {key}: expected a list of values, got {_show(values)}")
+                raise self._error(f"grid: {key}: expected a list of values, got {shown(values)}")
             values = tuple(self._value(key, v, "grid: ") for v in values)
             if not values:
                 raise self._error(f"grid: {key}: empty list of values")
@@ -287,14 +289,14 @@ class Sweep:
             for v in values:
                 tag = canonical_json(v)
                 if tag in seen:
-                    raise self._error(f"grid: {key}: value {_show(v)} appears twice")
+                    raise self._error(f"grid: {key}: value {shown(v)} appears twice")
                 seen[tag] = v
             out[key] = values
         return out
 
     def _point_list(self, points: Any) -> tuple[dict[str, Any], ...]:
         if isinstance(points, (str, bytes, Mapping)) or not isinstance(points, Iterable):
-            raise self._error(f"points: expected a list of tables, got {_show(points)}")
+            raise self._error(f"points: expected a list of tables, got {shown(points)}")
         out = []
         for i, point in enumerate(points):
             where = f"points[{i}]: "
@@ -312,19 +314,19 @@ class Sweep:
 
     def _flat(self, table: Any, where: str) -> dict[str, Any]:
         if not isinstance(table, Mapping):
-            raise self._error(f"{where}: expected a table of keys, got {_show(table)}")
+            raise self._error(f"{where}: expected a table of keys, got {shown(table)}")
         flat: dict[str, Any] = {}
         for name, value in table.items():
             if not isinstance(name, str):
-                raise self._error(f"{where}: key {name!r} is not a string")
+                raise self._error(f"{where}: key {shown(name)} is not a string")
             if isinstance(value, Mapping):
                 for sub, v in self._flat(value, f"{where}.{name}").items():
                     key = f"{name}.{sub}"
                     if key in flat:
-                        raise self._error(f"{where}: duplicate key {key}")
+                        raise self._error(f"{where}: duplicate key {shown(key, quoted=False)}")
                     flat[key] = v
             elif name in flat:
-                raise self._error(f"{where}: duplicate key {name}")
+                raise self._error(f"{where}: duplicate key {shown(name, quoted=False)}")
             else:
                 flat[name] = value
         return flat

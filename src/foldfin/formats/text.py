@@ -1,0 +1,99 @@
+"""How a message shows a value the user gave: :func:`shown`.
+
+Every validation message that echoes a value goes through :func:`shown`, so that a value
+reads the same everywhere: a plain Python repr (numpy scalars as the Python numbers they
+hold, ``1.333`` and not ``np.float64(1.333)``), and a long string, list or table cut to
+about ``limit`` characters with an ellipsis and its full length, its type still visible
+from its quotes or brackets. A 200,000-character value then gives a message of one short
+line, not a screenful.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["shown"]
+
+ELLIPSIS = "…"
+
+_BRACKETS: dict[type, tuple[str, str]] = {list: ("[", "]"), tuple: ("(", ")"),
+                                          dict: ("{", "}"), set: ("{", "}"),
+                                          frozenset: ("frozenset({", "})")}
+
+
+def _plain(value: Any) -> Any:
+    """A numpy scalar (or 0-d array) as the Python scalar it holds; anything else as is."""
+    item = getattr(value, "item", None)
+    if callable(item) and getattr(value, "shape", None) == () and \
+            type(value).__module__.split(".")[0] == "numpy":
+        try:
+            return item()
+        except (TypeError, ValueError):  # pragma: no cover - an exotic numpy type
+            return value
+    return value
+
+
+def _cut_string(value: str, limit: int, quoted: bool) -> str:
+    if not quoted:  # a name: its printable characters, unquoted
+        value = "".join(c if c.isprintable() else "?" for c in value[: limit + 1]) \
+            + value[limit + 1:]
+        if len(value) <= limit:
+            return value
+        return f"{value[:limit]}{ELLIPSIS} ({len(value)} characters)"
+    if len(value) <= limit:
+        return repr(value)
+    head = value[:limit]
+    text = repr(head)
+    while len(text) > limit + 2 and len(head) > 1:  # escapes (\x00, \n) lengthen the repr
+        head = head[: max(1, len(head) * (limit + 2) // len(text) - 1)]
+        text = repr(head)
+    return f"{text[:-1]}{ELLIPSIS}{text[-1]} ({len(value)} characters)"
+
+
+def _container(value: Any, kind: type, limit: int) -> str:
+    opening, closing = _BRACKETS[kind]
+    items = list(value.items()) if kind is dict else list(value)
+    parts: list[str] = []
+    used = len(opening) + len(closing)
+    for item in items:
+        if kind is dict:
+            piece = f"{shown(item[0], limit)}: {shown(item[1], limit)}"
+        else:
+            piece = shown(item, limit)
+        if parts and used + len(piece) > limit:
+            break
+        parts.append(piece)
+        used += len(piece) + 2
+    if len(parts) < len(items):
+        return f"{opening}{', '.join(parts)}, {ELLIPSIS}{closing} ({len(items)} items)"
+    if kind is tuple and len(parts) == 1:
+        return f"({parts[0]},)"
+    if kind is set and not parts:
+        return "set()"
+    return f"{opening}{', '.join(parts)}{closing}"
+
+
+def shown(value: Any, limit: int = 80, *, quoted: bool = True) -> str:
+    """``value`` as a message shows it: a plain repr of about ``limit`` characters at most.
+
+    ``quoted=False`` shows a string bare, as a key or a name in a dotted path reads
+    (``unknown key body.mas``), still cut to ``limit``.
+
+    >>> import numpy as np
+    >>> shown(np.float64(4) / 3)
+    '1.3333333333333333'
+    >>> shown("x" * 1000, limit=5)
+    "'xxxxx…' (1000 characters)"
+    >>> shown(list(range(100)), limit=12)
+    '[0, 1, 2, 3, …] (100 items)'
+    """
+    value = _plain(value)
+    if isinstance(value, str):
+        return _cut_string(value, limit, quoted)
+    for kind in _BRACKETS:
+        if isinstance(value, kind):
+            return _container(value, kind, limit)
+    text = repr(value)
+    if len(text) > limit:
+        return f"{text[:limit]}{ELLIPSIS} ({len(text)} characters)"
+    return text
