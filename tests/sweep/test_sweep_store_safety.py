@@ -78,6 +78,15 @@ def make_bad(kind: str, path: Path, real_store: Path, other_store: Path) -> str:
     if kind == "other-definition":
         shutil.copy(other_store, path)
         return "different sweep definition"
+    if kind == "future-schema":  # a store of a later foldfin's schema: not read as ours
+        shutil.copy(real_store, path)
+        with sqlite3.connect(path) as conn:
+            conn.execute("UPDATE meta SET value = '99' WHERE key = 'schema_version'")
+        conn.close()
+        return "schema version 99"
+    if kind == "empty-sqlite":  # a SQLite database with no table at all
+        sqlite3.connect(path).execute("PRAGMA user_version = 7").connection.close()
+        return "an empty SQLite database"
     if kind == "empty":
         path.write_bytes(b"")
         return "empty file"
@@ -114,8 +123,8 @@ def assert_one_line(message: str, path: Path, word: str) -> None:
     assert word in message, (word, message)
 
 
-KINDS = ["garbage", "truncated", "foreign", "other-definition", "empty", "directory", "fifo",
-         "link-outside"]
+KINDS = ["garbage", "truncated", "foreign", "future-schema", "other-definition", "empty-sqlite",
+         "empty", "directory", "fifo", "link-outside"]
 # load_results reads the definition the store holds: another sweep's store is readable
 READ_KINDS = [k for k in KINDS if k != "other-definition"]
 
