@@ -36,11 +36,14 @@ from foldfin.model.packing import pack
 from foldfin.model.reference import ReferenceModel
 from foldfin.model.scenario import (
     break_times,
-    check_duration,
+    check_run,
     initial_discrete,
     initial_state,
     sample_times,
 )
+
+# Re-exported: callers (tests/cli among them) reach the duration check through this module.
+from foldfin.model.scenario import check_duration as check_duration
 from foldfin.progress import Progress
 from foldfin.result import Result
 from foldfin.version import __version__
@@ -72,8 +75,12 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     bitwise the same as those of one unsplit integration. ``y0`` (``layout.N_STATE``, SI units)
     replaces :func:`foldfin.model.scenario.initial_state`. Non-finite states and collapsing
     steps end the run with ``status == "failed"`` and a message naming time, channel and value.
+
+    Before anything is allocated, :func:`foldfin.model.scenario.check_run` refuses (ValueError)
+    a run too short to reach a steady cycle, or one whose arrays would need more memory than
+    :func:`foldfin.model.scenario.memory_limit` (its count of this function's arrays).
     """
-    check_duration(config)
+    check_run(config)
     if y0 is not None:
         y0 = np.asarray(y0, dtype=np.float64)
         if y0.shape != (N_STATE,) or not np.all(np.isfinite(y0)):

@@ -82,10 +82,11 @@ class Group(TyperGroup):
 # replace these module attributes with fakes.
 
 def check_duration(config: Config) -> None:
-    """Raise ValueError when ``config.run.duration`` cannot reach a steady cycle."""
-    from foldfin.model.scenario import check_duration as _check_duration
+    """Raise ValueError when ``config.run.duration`` cannot reach a steady cycle, or the run
+    would need more memory than it may (see :func:`foldfin.model.scenario.check_run`)."""
+    from foldfin.model.scenario import check_run
 
-    _check_duration(config)
+    check_run(config)
 
 
 def simulate(config: Config, *, progress: bool = False) -> Any:

@@ -61,7 +61,7 @@ def reproduce_command(
     self-contained HTML file.
     """
     from foldfin.parallel import default_workers
-    from foldfin.studies import FULL, QUICK, plan_points, point_config, reproduce
+    from foldfin.studies import FULL, QUICK, check_plan, plan_points, reproduce
 
     started = time.perf_counter()
     if preset not in PRESETS:
@@ -79,8 +79,8 @@ def reproduce_command(
             if isinstance(value, bool) or not (math.isfinite(seconds) and seconds > 0):
                 raise ValueError(f"--duration: must be a number of seconds > 0, got {duration!r}")
         points = plan_points(plan, get_config(preset, plan.main_fin))
-        for point in points:
-            common.check_duration(point_config(point, preset, seconds))
+        # Every run and every retry, too short or too large, refused before any runs.
+        check_plan(plan, preset, seconds, check=common.check_duration)
     except ValueError as exc:
         raise common.fail(str(exc)) from None
     n_workers = default_workers() if workers is None else workers

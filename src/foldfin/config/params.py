@@ -16,6 +16,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+INT64_MAX = 2**63 - 1
+"""The largest value of an int field: every int field reaches the compiled (numba) code as a
+signed 64-bit integer, which a larger Python int would overflow there."""
+
 
 def _check_number(owner: str, name: str, value: Any, *, positive: bool = False,
                   nonnegative: bool = False) -> None:
@@ -56,6 +60,9 @@ class _Validated:
                               nonnegative=f.name in self._nonnegative)
                 if f.type == "int" and not isinstance(value, int):
                     raise ValueError(f"{owner}.{f.name}: expected an integer, got {value!r}")
+                if f.type == "int" and not -INT64_MAX - 1 <= value <= INT64_MAX:
+                    raise ValueError(f"{owner}.{f.name}: must be at most {INT64_MAX} in "
+                                     f"magnitude (a 64-bit integer), got {value!r}")
             elif f.type == "bool" and not isinstance(value, bool):
                 raise ValueError(f"{owner}.{f.name}: expected true or false, got {value!r}")
 

@@ -5,12 +5,16 @@
 * :func:`break_times` -- where the torque waveform kinks (the integrators land on them);
 * :func:`sample_times`, :func:`check_duration`, :data:`MIN_CYCLES` -- the output time axis
   and the shortest admissible run;
+* :func:`check_run` -- every check of a run before it allocates anything: the duration, and
+  the memory its arrays would need (:func:`run_memory`, :func:`memory_limit`);
 * :func:`reference_angles` -- the hinge reference angles of Eq. 17.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import re
 
 import numpy as np
 
@@ -26,8 +30,13 @@ from foldfin.model.layout import (
     I_THETA_L,
     I_THETA_R,
     I_V_X,
+    INTERNAL,
     N_DISCRETE,
+    N_NU,
+    N_OUT,
     N_STATE,
+    OUTPUT_TABLE,
+    STATE_TABLE,
 )
 from foldfin.model.packing import SOFT_SIDE_SIGNS, SOFT_SIGNS
 
@@ -91,6 +100,131 @@ def sample_times(config: Config) -> np.ndarray:
     """Output times 0, 1/sample_rate, ... up to ``run.duration`` (s)."""
     n = int(math.floor(config.run.duration * config.run.sample_rate + SAMPLE_COUNT_SLACK)) + 1
     return np.arange(n) / config.run.sample_rate
+
+
+# --------------------------------------------------------------------------- sizes
+
+MEMORY_ENV = "FOLDFIN_MAX_RUN_MEMORY"
+"""Environment variable that sets the memory limit of one run (:func:`memory_limit`): bytes,
+or a number with a unit, ``"500MB"``, ``"8GiB"``, ``"2.5 GB"``."""
+
+DEFAULT_MEMORY_CAP = 8 * 2**30
+"""The default limit of one run never exceeds this, bytes (8 GiB): a run that needs more is
+some 10 million samples (e.g. 14 h simulated at 200 Hz), far past any study of the paper, and
+more is almost surely a mistyped duration, rate or frequency."""
+
+_BYTES = 8  # every array of a run is float64
+_RECORDED = sum(slot.kind != INTERNAL for slot in STATE_TABLE + OUTPUT_TABLE)
+FLOATS_PER_SAMPLE = (
+    2                         # the sample times, and the Result's copy of them
+    + 2 * (N_STATE + N_DISCRETE)  # the run's series, and the integrator's series of a chunk
+    + N_NU + N_OUT            # the evaluation of every sample (accelerations, outputs)
+    + _RECORDED)              # the Result's copies of its channels
+"""float64 values that a run holds per output sample at its peak (see
+:func:`foldfin.simulation.simulate`): an upper bound, as a chunk's series is counted whole."""
+FLOATS_PER_CYCLE = 12
+"""float64 values that :func:`break_times` holds per stroke cycle at its peak: the cycle
+starts and power-stroke starts (1 + 1), their concatenation and its sorted copy (2 + 2), the
+selected times (2), and the masks (1 byte each) and chunk selections of the run, rounded up."""
+_UNITS = {"": 1, "b": 1, "kb": 10**3, "mb": 10**6, "gb": 10**9, "tb": 10**12,
+          "kib": 2**10, "mib": 2**20, "gib": 2**30, "tib": 2**40}
+
+
+def sample_count(config: Config) -> float:
+    """Number of output samples of the run (as :func:`sample_times` makes them); a float, so
+    that a count too large for any array is still a number (possibly ``inf``)."""
+    product = config.run.duration * config.run.sample_rate
+    return math.floor(product + SAMPLE_COUNT_SLACK) + 1.0 if math.isfinite(product) else math.inf
+
+
+def cycle_count(config: Config) -> float:
+    """Number of stroke cycles that :func:`break_times` builds (a float, possibly ``inf``)."""
+    cycles = config.run.duration * config.drive.frequency
+    return math.ceil(cycles) + 1.0 if math.isfinite(cycles) else math.inf
+
+
+def run_memory(config: Config) -> tuple[float, float]:
+    """``(sample bytes, break-time bytes)``: the memory, bytes, that the run of ``config``
+    would need for its output samples and for its break times, estimated from the
+    configuration alone (nothing is allocated)."""
+    return (sample_count(config) * FLOATS_PER_SAMPLE * _BYTES,
+            cycle_count(config) * FLOATS_PER_CYCLE * _BYTES)
+
+
+def parse_size(text: str) -> int:
+    """Bytes of a size: ``"1000"``, ``"500MB"``, ``"8GiB"``, ``"2.5 gb"`` (1 kB = 1000 B,
+    1 KiB = 1024 B); ValueError if it is not one, or not > 0."""
+    match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]*)\s*", text)
+    unit = match.group(2).lower() if match else ""
+    if match is None or unit not in _UNITS or not float(match.group(1)) * _UNITS[unit] >= 1:
+        raise ValueError(f"{MEMORY_ENV}: expected a size in bytes >= 1 such as 500MB or 8GiB, "
+                         f"got {text!r}")
+    return int(float(match.group(1)) * _UNITS[unit])
+
+
+def physical_memory() -> int | None:
+    """Bytes of physical memory of this machine, or None where the system does not say."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, OSError, ValueError):  # no sysconf (Windows), or no such name
+        return None
+
+
+def memory_limit() -> int:
+    """The most memory, bytes, that one run may need: :data:`MEMORY_ENV` when set, else half
+    the machine's physical memory, at most :data:`DEFAULT_MEMORY_CAP`.
+
+    Half the *physical* memory, not the memory free at the moment: the limit of a machine
+    must not change from one call to the next, so that a sweep valid when defined is valid
+    when it runs; half, to leave room for the interpreter, the compiled code and the metrics
+    computed from the result. Runs of a parallel sweep each get this limit; a machine that
+    runs many long ones at once sets a lower one.
+    """
+    text = os.environ.get(MEMORY_ENV, "").strip()
+    if text:
+        return parse_size(text)
+    physical = physical_memory()
+    return DEFAULT_MEMORY_CAP if physical is None else min(physical // 2, DEFAULT_MEMORY_CAP)
+
+
+def format_bytes(n: float) -> str:
+    """``n`` bytes for a message: ``"149 GiB"``, ``"3.2 MiB"``, ``"inf B"``."""
+    if not math.isfinite(n):
+        return "inf B"
+    for unit, size in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n:.0f} B"
+
+
+def check_size(config: Config, *, max_bytes: int | None = None) -> None:
+    """Raise ValueError, with the figure, when the run of ``config`` would need more memory
+    than ``max_bytes`` (default :func:`memory_limit`) for its samples or its break times;
+    nothing is allocated."""
+    limit = memory_limit() if max_bytes is None else max_bytes
+    samples, breaks = run_memory(config)
+    if samples + breaks <= limit:
+        return
+    need = format_bytes(samples + breaks)
+    tail = f"; the limit is {format_bytes(limit)} (set {MEMORY_ENV} to change it)"
+    if samples >= breaks:
+        raise ValueError(
+            f"run: would need {need} of output for {sample_count(config):.3g} samples "
+            f"({config.run.duration!r} s at {config.run.sample_rate!r} Hz); lower "
+            f"run.sample_rate or run.duration{tail}")
+    raise ValueError(
+        f"run: would need {need} for the break times of "
+        f"{cycle_count(config):.3g} stroke cycles ({config.run.duration!r} s at "
+        f"{config.drive.frequency!r} Hz); lower drive.frequency or run.duration{tail}")
+
+
+def check_run(config: Config, *, max_bytes: int | None = None) -> None:
+    """Every check of the run of ``config`` before anything is allocated or integrated:
+    :func:`check_duration` (long enough to reach a steady cycle), then :func:`check_size`
+    (small enough to fit ``max_bytes``, default :func:`memory_limit`). Raises ValueError
+    with a one-line message naming the fields to change."""
+    check_duration(config)
+    check_size(config, max_bytes=max_bytes)
 
 
 def check_duration(config: Config) -> None:

@@ -2,7 +2,7 @@
 
 * :mod:`~foldfin.studies.plan` -- :class:`Plan` (:data:`FULL`, :data:`QUICK`): which runs;
 * :mod:`~foldfin.studies.run` -- :func:`run_study`: every distinct run once, in parallel,
-  gathered into a :class:`Study`;
+  gathered into a :class:`Study`; :func:`check_plan`: every run checked before any runs;
 * :mod:`~foldfin.studies.tables` -- the table behind each figure and table;
 * :mod:`~foldfin.studies.compare` -- the model beside the paper's numbers;
 * :mod:`~foldfin.studies.figures` -- one function per figure;
@@ -26,6 +26,8 @@ from foldfin.studies.plan import point_config as point_config
 from foldfin.studies.reproduction import expected_files as expected_files
 from foldfin.studies.reproduction import reproduce as reproduce
 from foldfin.studies.run import Study as Study
+from foldfin.studies.run import check_plan as check_plan
+from foldfin.studies.run import planned_configs as planned_configs
 from foldfin.studies.run import run_study as run_study
 from foldfin.studies.run import runs_table as runs_table
 from foldfin.studies.tables import FIG15_ORDER as FIG15_ORDER
@@ -33,6 +35,6 @@ from foldfin.studies.tables import FIG18_ORDER as FIG18_ORDER
 from foldfin.studies.tables import figure_tables as figure_tables
 
 __all__ = ["FIG15_ORDER", "FIG18_ORDER", "FULL", "QUICK", "Comparison", "Plan", "Study",
-           "StudyPoint", "compare", "expected_files", "figure_tables", "format_rel",
-           "plan_points", "plan_tasks", "point_config", "reproduce", "run_study",
-           "runs_table"]
+           "StudyPoint", "check_plan", "compare", "expected_files", "figure_tables",
+           "format_rel", "plan_points", "plan_tasks", "planned_configs", "point_config",
+           "reproduce", "run_study", "runs_table"]

@@ -22,8 +22,9 @@ import pandas as pd
 
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
+from foldfin.model.scenario import check_run
 from foldfin.simulation import simulate
-from foldfin.studies.plan import FULL, STRAIGHT, Plan, StudyPoint, plan_points
+from foldfin.studies.plan import FULL, STRAIGHT, Plan, StudyPoint, plan_points, point_config
 from foldfin.sweep import Sweep, SweepStore, run_sweep
 
 RETRY_FACTOR = 2.0
@@ -70,6 +71,35 @@ def _outcomes(sweep: Sweep, store: Path | None, workers: int,
         return seen
     with SweepStore(store, sweep) as db:
         return db.outcomes()
+
+
+# --------------------------------------------------------------------------- the checks
+
+def planned_configs(plan: Plan, preset: str, duration: float | None = None
+                    ) -> list[tuple[str, Config]]:
+    """``(what, config)`` of every run that :func:`run_study` may make, for checking them all
+    before any runs: each point of the plan at ``duration`` (``what`` empty), then each point
+    as retried if it has not settled, :data:`RETRY_FACTOR` times as long (``what`` says so)."""
+    base = get_config(preset, plan.main_fin)
+    seconds = base.run.duration if duration is None else float(duration)
+    points = plan_points(plan, base)
+    out = [("", point_config(point, preset, duration)) for point in points]
+    longer = seconds * RETRY_FACTOR
+    out += [(f"{point.label}, as retried if unsettled ({RETRY_FACTOR:g} x {seconds:g} s)",
+             point_config(point, preset, longer)) for point in points]
+    return out
+
+
+def check_plan(plan: Plan, preset: str, duration: float | None = None,
+               check: Callable[[Config], None] = check_run) -> None:
+    """Raise ValueError (one line) unless ``check`` (default
+    :func:`foldfin.model.scenario.check_run`) passes every run of :func:`planned_configs`:
+    a study refuses a run too short, or too large for memory, before it runs anything."""
+    for what, config in planned_configs(plan, preset, duration):
+        try:
+            check(config)
+        except ValueError as exc:
+            raise ValueError(f"{what}: {exc}" if what else str(exc)) from None
 
 
 # --------------------------------------------------------------------------- the study
@@ -129,6 +159,7 @@ def run_study(plan: Plan = FULL, preset: str = "paper", *, workers: int = 1,
     """
     if preset not in PRESETS:
         raise ValueError(f"preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    check_plan(plan, preset, duration)
     start = time.perf_counter()
     store_dir = None if store_dir is None else Path(store_dir)
     base = get_config(preset, plan.main_fin)

@@ -48,7 +48,7 @@ from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten
 from foldfin.formats import toml
 from foldfin.formats.toml import read_toml
-from foldfin.model.scenario import check_duration
+from foldfin.model.scenario import check_run
 
 __all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
 
@@ -345,7 +345,7 @@ class Sweep:
             where = f"{self.kind} point {index} ({_describe(given)})"
             try:
                 config = _base_config(preset, fin).with_overrides(overrides)
-                check_duration(config)
+                check_run(config)
             except ValueError as exc:
                 raise self._error(f"{where}: {exc}") from None
             flat = flatten(config)
