@@ -12,6 +12,8 @@ test if it is called.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import tracemalloc
 
 import numpy as np
@@ -149,7 +151,10 @@ def test_the_estimate_bounds_what_simulate_allocates():
     samples, _ = scenario.run_memory(config)
     assert result.time.size == scenario.sample_count(config) == 40001
     assert peak <= samples, (peak, samples)
-    # ... and is no gross overestimate: the numpy arrays alone are over half of it.
+    # ... and is no gross overestimate. tracemalloc cannot see the integrator's chunk series
+    # (numba's allocator), 23 of the 105 values per sample, so at most 82/105 = 0.78 of the
+    # estimate can show (0.79 measured: the fixed overhead); half leaves room for numpy or
+    # Python to allocate a little differently, and still fails an estimate twice too large.
     assert peak >= 0.5 * samples, (peak, samples)
 
 
@@ -223,6 +228,21 @@ def test_cli_respects_the_configured_limit(tmp_path, monkeypatch, no_allocation)
     assert not out.exists()
 
 
+@pytest.mark.parametrize("grid, needles", [
+    ('"run.sample_rate" = [200.0, 1e9]', ["grid point 1", "run: would need", "TiB"]),
+    ('"solver.max_steps" = [100, 100000000000000000000]', ["Solver.max_steps",
+                                                          str(INT64_MAX)]),
+])
+def test_cli_sweep_refuses_at_definition(tmp_path, no_allocation, grid, needles):
+    path = tmp_path / "s.toml"
+    path.write_text(f'preset = "paper"\nfin = "T2"\n[grid]\n{grid}\n', encoding="utf-8")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(cli.app, ["sweep", str(path), "--out", str(out)],
+                                prog_name="foldfin")
+    assert_one_line(result, *needles)
+    assert not out.exists()
+
+
 # --------------------------------------------------------------------------- reproduce
 
 @pytest.fixture
@@ -239,6 +259,18 @@ def test_reproduce_refuses_a_huge_duration(tmp_path, no_study, quick):
                            "run: would need", "TiB", "run.duration")
     assert "1000000000.0 s" in line
     assert not out.exists()
+
+
+def test_reproduce_entry_point_refuses_a_huge_duration(tmp_path):
+    # The real entry point (sys.exit path), where --duration 1e9 once failed in pandas.
+    out = tmp_path / "o"
+    proc = subprocess.run([sys.executable, "-m", "foldfin.cli", "reproduce", "--duration",
+                           "1e9", "--out", str(out)],
+                          check=False, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: run: would need "), proc.stderr
+    assert proc.stdout == "" and not out.exists()
 
 
 def test_reproduce_refuses_a_retry_too_large(tmp_path, monkeypatch, no_study):
