@@ -295,16 +295,16 @@ def test_defaults(fake_backend):
 def test_options_map_to_config(fake_backend):
     result = invoke("simulate", "--json", "--preset", "literal", "--fin", "T4", "--mode",
                     "turn-left", "--frequency", "1.25", "--duration", "12",
-                    "--set", "body.mass=1.1", "--set", "drive.frequency=1.5",
+                    "--set", "body.mass=1.1", "--set", "drive.frequency=1.25",
                     "--set", "solver.method=rk4")
-    assert result.exit_code == 0, result.output
+    assert result.exit_code == 0, result.output  # a --set agreeing with its flag is allowed
     (config,) = fake_backend["configs"]
     assert config == get_config("literal", "T4").with_overrides({
-        "drive.mode": "turn-left", "drive.frequency": 1.5, "run.duration": 12.0,
+        "drive.mode": "turn-left", "drive.frequency": 1.25, "run.duration": 12.0,
         "body.mass": 1.1, "solver.method": "rk4"})
     summary = json.loads(result.stdout)
     assert summary["fin"] == "T4" and summary["preset"] == "literal"
-    assert summary["mode"] == "turn-left" and summary["frequency_hz"] == 1.5
+    assert summary["mode"] == "turn-left" and summary["frequency_hz"] == 1.25
     assert summary["turning_radius_m"] == 0.4
 
 

@@ -29,6 +29,8 @@ from foldfin.formats.text import shown
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
 _ClickException: type[Exception] = next(
     c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+_UsageError: type[Exception] = next(
+    c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
 
 EXIT_FAILED = 1
 """Exit status of a run that failed numerically."""
@@ -56,15 +58,105 @@ def os_message(exc: OSError) -> str:
     return shown(str(exc), 300, quoted=False)
 
 
+def _command_of(group: Any, args: list[str]) -> tuple[Any, list[str]]:
+    """The subcommand ``args`` names and the tokens after its name (``(None, [])`` if none)."""
+    for i, token in enumerate(args):
+        if token == "--":
+            break
+        if not token.startswith("-"):
+            return group.commands.get(token), args[i + 1:]
+    return None, []
+
+
+def check_argv(group: Any, args: list[str]) -> None:
+    """Refuse, before click parses them, what click would take silently: an option given
+    twice (click keeps the last value), ``--set`` naming one key twice with different
+    values, and an empty string as the value of an option or as an argument.
+
+    Generic over every command: the options come from the command's own parameters, so a
+    new command is covered without a line here. Only ``multiple`` options (``--set``) may
+    repeat. Raises click's UsageError (one line, exit 2).
+    """
+    command, tokens = _command_of(group, args)
+    if command is None or "-h" in tokens or "--help" in tokens:
+        return
+    options: dict[str, Any] = {}
+    for param in command.params:
+        if getattr(param, "param_type_name", "") == "option":
+            for name in (*param.opts, *param.secondary_opts):
+                options[name] = param
+    arguments = [p for p in command.params if getattr(p, "param_type_name", "") == "argument"]
+    seen: dict[str, tuple[str, str | None]] = {}  # param name -> (option as given, value)
+    set_values: dict[str, tuple[str, Any]] = {}  # --set key -> (raw item, parsed value)
+    i, positional_only = 0, False
+    while i < len(tokens):
+        token = tokens[i]
+        i += 1
+        if positional_only or token == "--" or not token.startswith("--"):
+            if token == "--" and not positional_only:
+                positional_only = True
+                continue
+            if not token.strip():
+                what = (arguments[0].metavar or arguments[0].name.upper()
+                        if len(arguments) == 1 else "argument")
+                raise _usage_error(f"{what}: empty value; give a path")
+            continue
+        name, eq, inline = token.partition("=")
+        param = options.get(name)
+        if param is None:
+            continue  # click answers an unknown option itself
+        takes_value = not (param.is_flag or param.count)
+        value: str | None = None
+        if takes_value:
+            if eq:
+                value = inline
+            elif i < len(tokens):
+                value = tokens[i]
+                i += 1
+            else:
+                continue  # click answers a missing value itself
+            if not value.strip():
+                raise _usage_error(f"{name}: empty value; give a value or leave the option out")
+        if param.multiple:
+            if name == "--set" and value is not None:
+                key, sep, raw = value.partition("=")
+                key = key.strip()
+                if sep and key:
+                    parsed = parse_value(raw)
+                    if key in set_values and set_values[key][1] != parsed:
+                        raise _usage_error(
+                            f"--set {shown(set_values[key][0])} and --set {shown(value)} "
+                            f"name one key with different values; give it once")
+                    set_values.setdefault(key, (value, parsed))
+            continue
+        if param.name in seen:
+            first, first_value = seen[param.name]
+            both = (f" ({shown(first_value, quoted=False)}, then {shown(value, quoted=False)})"
+                    if takes_value and first_value is not None else "")
+            again = name if name == first else f"{first} and {name}"
+            raise _usage_error(f"{again} given twice{both}; give it once")
+        seen[param.name] = (name, value)
+
+
+def _usage_error(message: str) -> Exception:
+    return _UsageError(one_line(message))
+
+
 class Group(TyperGroup):
-    """Typer group whose usage errors print one ``error: ...`` line and exit with 2."""
+    """Typer group whose usage errors print one ``error: ...`` line and exit with 2.
+
+    Before click parses a command line, :func:`check_argv` refuses an option given twice,
+    conflicting ``--set`` items and empty values."""
 
     def main(self, args: Any = None, prog_name: str | None = None,
              complete_var: str | None = None, standalone_mode: bool = True,
              **extra: Any) -> Any:
+        args = list(sys.argv[1:] if args is None else args)
         if not standalone_mode:
+            check_argv(self, args)
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         try:
+            check_argv(self, args)
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
         except _ClickException as exc:
             if type(exc).__name__ == "NoArgsIsHelpError":  # bare `foldfin`: show the help
@@ -137,14 +229,24 @@ def config_from_options(config_file: Path | None, preset: str | None, fin: str |
                         set_items: list[str] | None) -> tuple[Config, str | None, str | None]:
     """The configuration of the shared simulate options, in their documented order: the
     ``--config`` file, then ``--preset``/``--fin``, then ``--mode``/``--frequency``/
-    ``--duration``, then every ``--set``; checked to reach a steady cycle.
+    ``--duration``, then every ``--set``; checked to reach a steady cycle. A flag and a
+    ``--set`` of the same field with different values are refused (the same value is
+    allowed).
 
     Returns ``(config, preset, fin)``; raises ValueError or OSError on bad input.
     """
-    config, used_preset, used_fin = build_config(config_file, preset=preset, fin=fin)
     options = {"drive.mode": mode, "drive.frequency": frequency, "run.duration": duration}
-    config = config.with_overrides({key: value if key == "drive.mode" else parse_value(value)
-                                    for key, value in options.items() if value is not None})
-    config = config.with_overrides(parse_set(set_items))
+    flags = {key: value if key == "drive.mode" else parse_value(value)
+             for key, value in options.items() if value is not None}
+    overrides = parse_set(set_items)
+    for key, value in flags.items():  # a flag and a --set of one field must agree
+        if key in overrides and overrides[key] != value:
+            flag = "--" + key.split(".")[1]
+            raise ValueError(f"{flag} {shown(options[key], quoted=False)} and --set "
+                             f"{key}={shown(overrides[key], quoted=False)} set one field to "
+                             "different values; give one of them")
+    config, used_preset, used_fin = build_config(config_file, preset=preset, fin=fin)
+    config = config.with_overrides(flags)
+    config = config.with_overrides(overrides)
     check_duration(config)
     return config, used_preset, used_fin
