@@ -1,11 +1,16 @@
 """The ``foldfin sweep`` command; :func:`register` adds it to the ``foldfin`` app.
 
-``foldfin sweep SWEEP.toml [--out DIR] [--workers N] [--retry-failed] [--scheduler ADDRESS]``
-runs the sweep of ``SWEEP.toml`` (format: ``docs/sweeps.md``) into ``DIR`` (default: the
-file's stem, in the current directory): the store ``sweep.sqlite``, the canonical
-definition ``sweep.toml``, and ``results.csv``, ``results.parquet``, ``results.nc``.
-Rerunning resumes. Exit status: 0 when every point ran (``ok`` or ``not-steady``), 1 when
-a point failed, 2 on bad input (one ``error: ...`` line on stderr, before any run starts).
+``foldfin sweep SWEEP.toml [--out DIR] [--workers N] [--retry-failed] [--scheduler ADDRESS]
+[--max-points N] [--max-hours H] [--yes]`` runs the sweep of ``SWEEP.toml`` (format:
+``docs/sweeps.md``) into ``DIR`` (default: the file's stem, in the current directory): the
+store ``sweep.sqlite``, the canonical definition ``sweep.toml``, and ``results.csv``,
+``results.parquet``, ``results.nc``. Rerunning resumes.
+
+Exit status: 0 when every point ran (``ok`` or ``not-steady``), 1 when a point failed, 2 on
+bad input (one ``error: ...`` line on stderr, before any run starts and before any file is
+written): among it a sweep of more than ``--max-points`` points (refused before any point is
+built), one estimated to run longer than ``--max-hours`` without ``--yes``, and a store held
+by another running sweep (answered at once, without waiting).
 """
 
 from __future__ import annotations
@@ -19,10 +24,17 @@ import typer
 
 from foldfin.cli import common
 
+MAX_POINTS = 100_000
+"""Default of ``--max-points``: :data:`foldfin.sweep.spec.MAX_POINTS`, restated so that
+loading the command line imports no numpy (a test holds the two equal)."""
+
 __all__ = ["STORE_NAME", "register", "sweep_command"]
 
 STORE_NAME = "sweep.sqlite"
 """File name of the store inside ``--out``."""
+
+MAX_HOURS = 24.0
+"""Default of ``--max-hours``: the longest estimated run accepted without ``--yes``."""
 
 
 def sweep_command(
@@ -43,21 +55,47 @@ def sweep_command(
     ] = None,
     no_progress: Annotated[bool, typer.Option(
         "--no-progress", help="Do not draw the progress bar.")] = False,
+    max_points: Annotated[int, typer.Option(
+        "--max-points", metavar="N", min=1,
+        help="Refuse a sweep of more points than this, before building any.")] = MAX_POINTS,
+    max_hours: Annotated[float, typer.Option(
+        "--max-hours", metavar="H", min=0.0,
+        help="Refuse a sweep estimated to run longer than this many hours (see "
+             "docs/errors.md) unless --yes.")] = MAX_HOURS,
+    yes: Annotated[bool, typer.Option(
+        "--yes", help="Run a sweep estimated to take longer than --max-hours anyway.")
+    ] = False,
 ) -> None:
     """Run a sweep (a grid or a list of points), resuming from its store."""
-    from foldfin.sweep.run import run_sweep
+    from foldfin.parallel.pool import default_workers
+    from foldfin.sweep.run import SECONDS_PER_SIMULATED_SECOND, estimate_hours, run_sweep
     from foldfin.sweep.spec import Sweep
     from foldfin.sweep.store import SweepStore
 
-    # ---- everything that can be refused is checked before any run
+    # ---- everything that can be refused is checked before any run, or any file written
     try:
-        sweep = Sweep.from_toml(sweep_file)
+        sweep = Sweep.from_toml(sweep_file, max_points=max_points)
         out = out if out is not None else Path(sweep_file.stem)
         if out.exists() and not out.is_dir():
             raise ValueError(f"--out: {out} exists and is not a directory")
-        out.mkdir(parents=True, exist_ok=True)
         store = out / STORE_NAME
-        SweepStore(store, sweep).close()  # refuses a store of another definition
+        if store.exists():  # refuses a store of another definition, or one in use
+            with SweepStore(store, sweep, exclusive=True) as db:
+                pending = db.pending(retry_failed)
+        else:
+            pending = list(sweep.points)
+        if scheduler is None and not yes:  # a cluster's size is not known here
+            use = workers or default_workers()
+            hours = estimate_hours(pending, use)
+            if hours > max_hours:
+                about = f"{hours:,.1f}" if hours >= 1 else f"{hours:.2g}"
+                raise ValueError(
+                    f"{sweep_file}: {len(pending):,} point(s) to run would take about "
+                    f"{about} hours on {use} worker(s) (at "
+                    f"{SECONDS_PER_SIMULATED_SECOND:g} s per simulated second), more than "
+                    f"--max-hours {max_hours:g}; give --yes to run it anyway, or split it")
+        out.mkdir(parents=True, exist_ok=True)
+        SweepStore(store, sweep).close()
         if scheduler is not None:
             from foldfin.sweep.dask_run import require_distributed
 
@@ -73,6 +111,8 @@ def sweep_command(
                            progress=not no_progress, scheduler=scheduler)
     except OSError as exc:  # an unreachable scheduler: nothing ran
         raise common.fail(common.os_message(exc)) from None
+    except ValueError as exc:  # another sweep took the store since the check above
+        raise common.fail(str(exc)) from None
     except RuntimeError as exc:
         common.error(str(exc))
         raise typer.Exit(common.EXIT_FAILED) from None

@@ -10,6 +10,7 @@ configuration: the same configuration gives bitwise the same metrics in any proc
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -25,7 +26,26 @@ from foldfin.sweep.store import SweepStore, read_definition
 from foldfin.sweep.table import export, tidy_table, to_xarray
 from foldfin.sweep.task import Outcome, pool_outcomes
 
-__all__ = ["SweepResult", "load_results", "run_sweep"]
+__all__ = ["SECONDS_PER_SIMULATED_SECOND", "SweepResult", "estimate_hours", "load_results",
+           "run_sweep"]
+
+SECONDS_PER_SIMULATED_SECOND = 0.01
+"""Wall seconds one worker spends per simulated second of a run, for :func:`estimate_hours`.
+
+A documented constant rather than a timed run: the paper preset runs at about 4-5 ms per
+simulated second on one core of the reference machine (a 20 s run in 0.1 s, numba's cache
+warm); this is twice that, to err towards warning. Timing a short run before every sweep
+would cost a numba compilation on a cold cache (seconds to minutes, longer than the check
+is worth), would vary with the load of the machine, and would make the refusal differ from
+one invocation to the next; the estimate only needs its order of magnitude, to tell a
+sweep of minutes from one of weeks."""
+
+
+def estimate_hours(points: Sequence[Point], workers: int) -> float:
+    """Hours that running ``points`` on ``workers`` local processes would take: their
+    simulated seconds times :data:`SECONDS_PER_SIMULATED_SECOND`, shared by the workers."""
+    simulated = sum(point.duration for point in points)
+    return simulated * SECONDS_PER_SIMULATED_SECOND / max(1, workers) / 3600.0
 
 
 # --------------------------------------------------------------------------- the result
@@ -161,7 +181,8 @@ def load_results(store: str | Path) -> SweepResult:
     a one-line ValueError naming it."""
 
     definition, _ = read_definition(store)
-    sweep = Sweep.from_dict(definition, source=str(store))
+    # the store holds a sweep already accepted (perhaps with a raised --max-points)
+    sweep = Sweep.from_dict(definition, source=str(store), max_points=sys.maxsize)
     with SweepStore(store, sweep, readonly=True) as db:
         table = tidy_table(sweep, *db.rows())
     return SweepResult(sweep=sweep, table=table, store_path=Path(store), n_pending=0,

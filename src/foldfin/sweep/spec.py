@@ -36,6 +36,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -51,7 +52,15 @@ from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 from foldfin.model.scenario import check_run
 
-__all__ = ["FORMAT_VERSION", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
+__all__ = ["FORMAT_VERSION", "MAX_POINTS", "PSEUDO_KEYS", "Point", "Sweep", "canonical_json"]
+
+MAX_POINTS = 100_000
+"""The most points a :class:`Sweep` builds unless told otherwise (``max_points=``,
+``foldfin sweep --max-points``). Building a point validates its configuration (about
+0.25 ms each): 100 000 points take about half a minute and some hundred megabytes, and
+run for hours at any rate; a grid of 100 million would take most of an hour to build
+and gigabytes of memory before its first run. The count is the product of the grid's
+lengths, so it is refused before any point is built."""
 
 FORMAT_VERSION = 1
 """Version of the definition format; part of the hash."""
@@ -96,6 +105,13 @@ class Point:
         """The configuration of this point."""
         return _base_config(self.preset, self.fin).with_overrides(self.overrides)
 
+    @property
+    def duration(self) -> float:
+        """The simulated time of this point's run, s (without building its configuration)."""
+        if "run.duration" in self.overrides:
+            return float(self.overrides["run.duration"])
+        return float(_base_config(self.preset, self.fin).run.duration)
+
 
 class Sweep:
     """A sweep: ``grid`` (a cartesian product) or ``points`` (an explicit list) over a base.
@@ -114,6 +130,10 @@ class Sweep:
     name, description:
         Labels; not part of :attr:`definition_hash`.
 
+    max_points:
+        The most points to build (default :data:`MAX_POINTS`); a grid whose product of
+        lengths exceeds it is refused before any point is built.
+
     Give exactly one of ``grid`` and ``points``. Every problem (unknown key, empty grid,
     a value of the wrong type, a point whose configuration is invalid or too short to reach
     a steady cycle, duplicate points) raises ValueError with one line naming it.
@@ -127,8 +147,10 @@ class Sweep:
     def __init__(self, grid: Mapping[str, Any] | None = None, *,
                  points: Iterable[Mapping[str, Any]] | None = None, preset: str = "paper",
                  fin: str = "T2", fixed: Mapping[str, Any] | None = None,
-                 name: str = "sweep", description: str = "", source: str = "sweep") -> None:
+                 name: str = "sweep", description: str = "", source: str = "sweep",
+                 max_points: int | None = None) -> None:
         self._source = source
+        limit = MAX_POINTS if max_points is None else max_points
         if not isinstance(name, str) or not isinstance(description, str):
             raise self._error(f"name and description must be strings, got {shown(name)}, "
                               f"{shown(description)}")
@@ -143,15 +165,27 @@ class Sweep:
             self.grid: dict[str, tuple[Any, ...]] | None = self._grid(grid)
             self._points_in: tuple[dict[str, Any], ...] | None = None
             self.keys: tuple[str, ...] = tuple(self.grid)
+            count = math.prod(len(v) for v in self.grid.values())
+            if count > limit:
+                sizes = " x ".join(str(len(v)) for v in self.grid.values())
+                raise self._error(
+                    f"grid: {sizes} = {count:,} points, more than the limit of {limit:,}; "
+                    "split the sweep, or raise the limit (foldfin sweep --max-points)")
         else:
             self.grid = None
             self._points_in = self._point_list(points)
             self.keys = tuple(dict.fromkeys(k for p in self._points_in for k in p))
+            if len(self._points_in) > limit:
+                raise self._error(
+                    f"points: {len(self._points_in):,} points, more than the limit of "
+                    f"{limit:,}; split the sweep, or raise the limit (foldfin sweep "
+                    "--max-points)")
         self.points: tuple[Point, ...] = self._build_points()
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], source: str = "sweep") -> Sweep:
+    def from_dict(cls, data: Mapping[str, Any], source: str = "sweep",
+                  max_points: int | None = None) -> Sweep:
         """A sweep from its document form (the parsed TOML, or :meth:`to_dict`)."""
         if not isinstance(data, Mapping):
             raise ValueError(f"{source}: expected a table, got {shown(data)}")  # noqa: TRY004
@@ -161,12 +195,12 @@ class Sweep:
                              f"{', '.join(_TOP_LEVEL)}")
         kwargs = {k: data[k] for k in ("name", "description", "preset", "fin", "fixed",
                                        "points") if k in data}
-        return cls(data.get("grid"), source=source, **kwargs)
+        return cls(data.get("grid"), source=source, max_points=max_points, **kwargs)
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> Sweep:
+    def from_toml(cls, path: str | Path, max_points: int | None = None) -> Sweep:
         """A sweep from the TOML file ``path``; errors name the file (OSError propagates)."""
-        return cls.from_dict(read_toml(path), source=str(path))
+        return cls.from_dict(read_toml(path), source=str(path), max_points=max_points)
 
     @classmethod
     def coerce(cls, sweep: Sweep | Mapping[str, Any] | str | Path) -> Sweep:
