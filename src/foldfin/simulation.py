@@ -21,11 +21,27 @@ from numba import njit
 
 from foldfin.config.params import Config
 from foldfin.integrators import STATUS_TEXT, TABLEAUS, integrate
+from foldfin.integrators.driver import (
+    STATUS_MAX_STEPS,
+    STATUS_NONFINITE,
+    STATUS_OUT_OF_BOUNDS,
+    STATUS_STEP_COLLAPSE,
+)
 from foldfin.model import engine
 from foldfin.model.layout import (
+    DOT_OFFSET,
+    I_GAMMA_L1,
+    I_GAMMA_L2,
+    I_GAMMA_R1,
+    I_GAMMA_R2,
+    I_OMEGA_Z,
+    I_Q_FIN,
+    I_V_X,
+    I_V_Y,
     INTERNAL,
     N_NU,
     N_OUT,
+    N_Q_FIN,
     N_STATE,
     OUTPUT_TABLE,
     STATE_NAMES,
@@ -51,9 +67,9 @@ from foldfin.version import __version__
 
 @njit(cache=True)
 def _integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                     h_init, rtol, atol, h_min, max_steps):
+                     h_init, rtol, atol, h_min, max_steps, y_max):
     return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, W, breaks, t_out, h_init, rtol, atol, h_min, max_steps)
+                     P, D, W, breaks, t_out, h_init, rtol, atol, h_min, max_steps, y_max)
 
 
 @njit(cache=True)
@@ -63,18 +79,26 @@ def _evaluate_series(t, Y, P, Dser, W, nudot, outputs):
 
 
 def simulate(config: Config, *, progress: bool | Callable[[float, float], None] = False,
-             engine_name: str = "compiled", chunks: int = 20,
+             engine_name: str = "compiled", chunks: int | None = None,
              y0: np.ndarray | None = None) -> Result:
     """Integrate ``config`` from t = 0 to ``run.duration`` and measure every channel.
 
     ``progress``: True shows the progress bar (:class:`foldfin.progress.Progress`, on a
     terminal only); a callable receives
     ``(t_done, t_total)`` in s. The compiled engine integrates in at most ``chunks`` pieces
-    that end on break times (:func:`chunk_ends`) and reports progress after each; whether or
-    not progress is shown, and for any ``chunks``, the numbers and solver statistics are
-    bitwise the same as those of one unsplit integration. ``y0`` (``layout.N_STATE``, SI units)
-    replaces :func:`foldfin.model.scenario.initial_state`. Non-finite states and collapsing
-    steps end the run with ``status == "failed"`` and a message naming time, channel and value.
+    that end on break times (:func:`chunk_ends`; by default one per stroke cycle) and reports
+    progress after each; whether or not progress is shown, and for any ``chunks``, the numbers
+    and solver statistics are bitwise the same as those of one unsplit integration. ``y0``
+    (``layout.N_STATE``, SI units) replaces :func:`foldfin.model.scenario.initial_state`.
+
+    Runs that blow up end early with ``status == "failed"`` and a message naming the time, the
+    channel, the value and the likely cause (``docs/errors.md``, "Runs that blow up"): a
+    non-finite state; a speed, rate or panel angle beyond ``solver.max_speed``,
+    ``max_rate``, ``max_angle`` (checked by the driver after every accepted step); an adaptive
+    step below ``solver.min_step_per_period`` of the stroke period (a collapse); more than
+    ``solver.max_steps_per_cycle`` step attempts per stroke cycle of a piece (stiffness); the
+    wall-clock limit ``solver.max_wall_time`` (checked between pieces). None of them changes a
+    step of a run it does not end.
 
     Before anything is allocated, :func:`foldfin.model.scenario.check_run` refuses (ValueError)
     a run too short to reach a steady cycle, or one whose arrays would need more memory than
@@ -112,11 +136,45 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     result_status = "success"
     if status != 0:
         result_status = "failed"
-        message = _failure_message(status, t_fail, i_fail, Y)
+        message = stats.pop("guard_message", None) or _failure_message(status, t_fail, i_fail, Y)
+        if status == STATUS_NONFINITE:
+            message += f": {DIVERGED}"
+    stats.pop("guard_message", None)
     return Result(t, channels, units={name: UNITS[name] for name in channels},
                   status=result_status, message=message,
                   stats=stats, config=config,
                   meta={"foldfin_version": __version__, "engine": engine_name})
+
+
+DIVERGED = "the run diverged (a torque, mass or stiffness far from the robot's?)"
+"""The likely cause named by a failure of a bound or a non-finite state."""
+STIFF = ("the equations are stiff (a joint stiffness far above the robot's, or a tiny mass or "
+         "inertia without added mass?)")
+"""The likely cause named by a collapsed step or too many steps per stroke cycle."""
+
+
+def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
+    """The bounds ``y_max`` (``layout.N_STATE``) of ``|y|`` that the driver checks after every
+    accepted step, and the ``solver`` field that sets each bounded component: v_x, v_y
+    (``max_speed``, m/s); omega_z and every hinge and panel rate (``max_rate``, rad/s); every
+    panel angle gamma (``max_angle``, rad). The other components are unbounded (inf)."""
+    s = config.solver
+    y_max = np.full(N_STATE, np.inf)
+    field = {}
+    for i in (I_V_X, I_V_Y):
+        y_max[i], field[i] = s.max_speed, "max_speed"
+    for i in (I_OMEGA_Z, *range(I_Q_FIN + DOT_OFFSET, I_Q_FIN + DOT_OFFSET + N_Q_FIN)):
+        y_max[i], field[i] = s.max_rate, "max_rate"
+    for i in (I_GAMMA_L1, I_GAMMA_L2, I_GAMMA_R1, I_GAMMA_R2):
+        y_max[i], field[i] = s.max_angle, "max_angle"
+    return y_max, field
+
+
+def step_floor(config: Config) -> float:
+    """The smallest adaptive step (s) before a run counts as a collapsed one:
+    ``max(solver.min_step, solver.min_step_per_period / drive.frequency)``."""
+    s = config.solver
+    return max(s.min_step, s.min_step_per_period * config.drive.period)
 
 
 def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
@@ -141,9 +199,55 @@ def chunk_ends(breaks: np.ndarray, t_end: float, chunks: int) -> np.ndarray:
     return np.append(ends, t_end)
 
 
+def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
+    """The message of a run ended by a guard, naming time, channel, value and likely cause
+    (None: the plain driver message of :func:`_failure_message` says it)."""
+    s = config.solver
+    T = config.drive.period
+    if status == STATUS_OUT_OF_BOUNDS:
+        y_max, field = state_bounds(config)
+        name = STATE_NAMES[i_fail]
+        unit = UNITS[name]
+        return (f"{name} = {y[i_fail]:.3g} {unit} exceeds solver.{field[i_fail]} = "
+                f"{y_max[i_fail]:g} {unit} at t = {t_fail:.6g} s: {DIVERGED}")
+    if status == STATUS_STEP_COLLAPSE:
+        name = STATE_NAMES[i_fail] if 0 <= i_fail < N_STATE else "?"
+        return (f"step size collapsed at t = {t_fail:.6g} s in channel {name!r} "
+                f"({name} = {y[i_fail]:.3g} {UNITS.get(name, '')}): the step fell below "
+                f"{step_floor(config):.3g} s (solver.min_step = {s.min_step:g} s, "
+                f"solver.min_step_per_period = {s.min_step_per_period:g} of T = {T:.4g} s): "
+                f"{STIFF}")
+    if piece is not None:  # the per-cycle budget of this piece ran out
+        t0, t1, cap = piece
+        name = _fastest_channel(config, t_fail, y, P, D, W)
+        return (f"more than solver.max_steps_per_cycle = {s.max_steps_per_cycle} step attempts "
+                f"per stroke cycle ({cap} in the piece from t = {t0:.6g} s to {t1:.6g} s) "
+                f"reached only t = {t_fail:.6g} s, with steps of h = {h:.3g} s = {h / T:.3g} T; "
+                f"fastest channel {name!r} ({name} = {y[STATE_NAMES.index(name)]:.3g} "
+                f"{UNITS[name]}): {STIFF}")
+    return None
+
+
+def _fastest_channel(config, t, y, P, D, W):
+    """The state channel that changes fastest relative to the tolerance at (t, y): the one that
+    limits a stiff run's step."""
+    s = config.solver
+    f = np.zeros(N_STATE)
+    engine.rhs(t, y, P, D, W, f)
+    scaled = np.abs(f) / (s.atol + s.rtol * np.abs(y))
+    scaled[[i for i, slot in enumerate(STATE_TABLE) if slot.kind == INTERNAL]] = -1.0
+    return STATE_NAMES[int(np.nanargmax(scaled))] if np.any(np.isfinite(scaled)) else "?"
+
+
 def _run_compiled(config, t_out, progress, chunks, y0):
     """Integrate piece by piece between :func:`chunk_ends`, reporting progress after each:
-    with or without progress, and for any ``chunks``, the same steps (bitwise)."""
+    with or without progress, and for any ``chunks``, the same steps (bitwise).
+
+    The guards: the driver checks :func:`state_bounds` after every step and the step floor
+    :func:`step_floor`; between pieces, an adaptive piece that used its budget of
+    ``solver.max_steps_per_cycle`` attempts per stroke cycle, or a run past
+    ``solver.max_wall_time``, ends the run. Both budgets only end runs: a piece that stays
+    within them takes exactly its unguarded steps."""
     tab = TABLEAUS[config.solver.method]
     s = config.solver
     P = pack(config)
@@ -153,12 +257,19 @@ def _run_compiled(config, t_out, progress, chunks, y0):
     W = engine.new_work()
     h = s.dt if not tab.adaptive else 0.0  # 0: the driver's starting-step heuristic
     t_end = config.run.duration
+    T = config.drive.period
+    y_max, _ = state_bounds(config)
+    h_min = step_floor(config) if tab.adaptive else s.min_step
+    if chunks is None:  # one piece per stroke cycle: the guards between pieces act each cycle
+        chunks = max(1, math.ceil(t_end / T))
     Y = np.full((t_out.size, N_STATE), np.nan)
     Dser = np.full((t_out.size, D.size), np.nan)
     Y[0], Dser[0] = y, D
     n_done = 1
+    clock = time.perf_counter()
     stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": tab.name}
     status, t_fail, i_fail = 0, math.nan, -1
+    guard = None
     t0 = 0.0
     bar = Progress("simulating", t_end, unit="s", enabled=progress is True)
     report = progress if callable(progress) else lambda done, total: bar.update(done)
@@ -167,10 +278,14 @@ def _run_compiled(config, t_out, progress, chunks, y0):
             seg_out = t_out[(t_out > t0) & (t_out <= t1)]
             seg_breaks = breaks[(breaks > t0) & (breaks <= t1)]
             budget = s.max_steps - stats["n_steps"] - stats["n_rejected"]
+            cap = budget
+            if tab.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
+                cycles = max(1, math.ceil((t1 - t0) / T - 1e-9))
+                cap = min(budget, s.max_steps_per_cycle * cycles)
             (Y_seg, D_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
              D) = _integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0,
                                    t1, y, P, D, W, seg_breaks, seg_out, h, s.rtol, s.atol,
-                                   s.min_step, budget)
+                                   h_min, cap, y_max)
             stats["n_steps"] += int(n_steps)
             stats["n_rejected"] += int(n_rej)
             stats["n_rhs"] += int(n_rhs)
@@ -178,9 +293,22 @@ def _run_compiled(config, t_out, progress, chunks, y0):
             Dser[n_done:n_done + n] = D_seg[:n]
             n_done += n
             if status != 0:
+                piece = (t0, t1, cap) if status == STATUS_MAX_STEPS and cap < budget else None
+                guard = _guard_message(config, int(status), float(t_fail), int(i_fail), y,
+                                       piece, float(h), P, D, W)
                 break
             report(t1, t_end)
             t0 = t1
+            wall = time.perf_counter() - clock
+            if s.max_wall_time > 0 and wall > s.max_wall_time and t1 < t_end:
+                status, t_fail, i_fail = STATUS_MAX_STEPS, t1, -1
+                guard = (f"wall-clock limit solver.max_wall_time = {s.max_wall_time:g} s "
+                         f"passed after {wall:.3g} s, at t = {t1:.6g} s of {t_end:g} s: the run "
+                         f"is too slow ({stats['n_steps'] + stats['n_rejected']} step attempts; "
+                         f"{STIFF.replace('the equations are', 'are the equations')})")
+                break
+    if guard is not None:
+        stats["guard_message"] = guard
     return Y, Dser, n_done, int(status), float(t_fail), int(i_fail), stats
 
 
@@ -221,4 +349,4 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["chunk_ends", "simulate"]
+__all__ = ["chunk_ends", "simulate", "state_bounds", "step_floor"]

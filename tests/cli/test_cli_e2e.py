@@ -56,11 +56,19 @@ def test_bad_input_exits_2_with_one_line(args, needle):
 
 
 def test_numerical_failure_names_time_channel_and_value():
-    """A joint 1e5 times too stiff for a fixed 0.5 ms step: RK4 blows up, never a silent NaN."""
+    """A joint 1e5 times too stiff for a fixed 0.5 ms step: RK4 blows up, never a silent NaN.
+    The speed bound (solver.max_speed) stops it after its first step; with the bounds lifted
+    it runs on to a non-finite state, and that message names channel and last finite value."""
     out = foldfin("simulate", "--duration", "6", "--set", "joint.k_stiff=1e9", "--set",
                   "solver.method=rk4", "--json")
     assert out.returncode == 1
-    assert "non-finite" in out.stderr and "t = " in out.stderr, out.stderr
-    assert "channel '" in out.stderr and "last finite sample" in out.stderr
+    assert "exceeds solver.max_speed" in out.stderr and "t = " in out.stderr, out.stderr
+    lifted = foldfin("simulate", "--duration", "6", "--set", "joint.k_stiff=1e9", "--set",
+                     "solver.method=rk4", "--set", "solver.max_speed=1e300", "--set",
+                     "solver.max_rate=1e300", "--set", "solver.max_angle=1e300", "--json")
+    assert lifted.returncode == 1
+    assert "non-finite" in lifted.stderr and "t = " in lifted.stderr, lifted.stderr
+    assert "channel '" in lifted.stderr and "last finite sample" in lifted.stderr
+    assert "diverged" in lifted.stderr
     budget = foldfin("simulate", "--duration", "6", "--set", "solver.max_steps=50", "--json")
     assert budget.returncode == 1 and "step budget" in budget.stderr

@@ -403,7 +403,7 @@ def test_driver_returns_partial_output_on_failure():
         zoo, no_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
         np.array([1.0, 0.0]), np.array([NAN_AFTER, 0.5, 0.0]), np.zeros(0), np.zeros(0),
         np.zeros(0),
-        t_out, 0.0, 1e-6, 1e-8, 1e-12, 100_000)
+        t_out, 0.0, 1e-6, 1e-8, 1e-12, 100_000, np.full(2, np.inf))
     assert (status, i_fail, n_out) == (1, 0, 5)
     assert Y.shape == (11, 2) and D_out.shape == (11, 0)
     assert np.all(np.isfinite(Y[:n_out])) and np.all(np.isnan(Y[n_out:]))
@@ -485,7 +485,7 @@ def model_on_break(t, y, P, D):
 @njit(cache=True)
 def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
     return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 2.0, y0, P, D, W,
-                     breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 100000)
+                     breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 100000, np.full(2, np.inf))
 '''
 
 _DRIVER = '''

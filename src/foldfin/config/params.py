@@ -393,7 +393,46 @@ class Solver(_Validated):
     min_step: float = 1e-12
     """Smallest adaptive step before the run is declared failed, s."""
 
-    _positive = ("rtol", "atol", "dt", "max_steps", "min_step")
+    # Guards against runs that blow up (docs/errors.md, "Runs that blow up"; docs/model.md,
+    # "Guards"). Each only ever ends a run, as failed; it never changes a step of a run it
+    # does not end. The defaults are far beyond anything the paper's robot reaches.
+    max_speed: float = 50.0
+    """Bound on |v_x| and |v_y|, m/s: a larger body velocity after any accepted step fails the
+    run as diverged. The robot swims at about 0.2 m/s (Sec. 5); the presets' runs (every fin,
+    both modes, 0.25-1.5 Hz) stay below 0.24 m/s; 50 m/s is 200 times that, beyond any
+    swimming robot."""
+    max_rate: float = 1e4
+    """Bound on |omega_z| and on every hinge and panel rate |theta_dot|, |gamma_dot|, rad/s:
+    a larger rate after any accepted step fails the run as diverged. The robot's hinges beat
+    at 0.5-1.5 Hz, rates of a few rad/s; the panels fold faster, and the largest of all these
+    rates in the presets' runs (every fin, both modes, 0.25-1.5 Hz) is 33 rad/s; 1e4 rad/s
+    (~1600 turns per second) is 300 times that."""
+    max_angle: float = 100.0
+    """Bound on every panel angle |gamma|, rad: a panel that has wound through 16 turns
+    (100 rad) relative to its hinge bar has left the physics (a fold spans about pi/2; the
+    presets' runs stay below 1.7 rad)."""
+    min_step_per_period: float = 1e-9
+    """Step-size floor relative to the stroke period: an adaptive step below
+    ``min_step_per_period / drive.frequency`` (or below ``min_step``, whichever is larger)
+    counts as a collapse and fails the run (stiffness: a joint stiffness or a tiny mass or
+    inertia far from the robot's). The presets' runs take steps of 1e-3 T on average; a step
+    of 1e-9 T (1.3 ns at 0.75 Hz) is a million times smaller."""
+    max_steps_per_cycle: int = 200_000
+    """Bound on the adaptive step attempts per stroke cycle, counted over each piece of the
+    integration (one stroke cycle, :func:`foldfin.simulate`): a run that needs more is stiff
+    (steps limited by stability, not accuracy) and fails at the end of that piece instead of
+    exhausting ``max_steps`` minutes later. The presets' runs take a few hundred to a few
+    thousand per cycle (at most 1207, at 0.25 Hz); 200000 attempts take about 1.5 s on one
+    core. Fixed-step methods (their steps are ``dt``, known in advance) are not counted."""
+    max_wall_time: float = 0.0
+    """Wall-clock limit of one run, s; 0 (the default) sets none. Checked between the pieces of
+    the integration (every stroke cycle): a run past it fails naming the time reached. Off by
+    default because a wall-clock limit depends on the machine; a sweep of uncertain points
+    may set it."""
+
+    _positive = ("rtol", "atol", "dt", "max_steps", "min_step", "max_speed", "max_rate",
+                 "max_angle", "min_step_per_period", "max_steps_per_cycle")
+    _nonnegative = ("max_wall_time",)
     _choices = {"method": ("dopri5", "rk4")}
 
 

@@ -47,7 +47,8 @@ Recommended pattern (module-level functions, tableau arrays passed as arguments)
     @njit(cache=True)
     def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
         return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 10.0,
-                         y0, P, D, W, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000)
+                         y0, P, D, W, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000,
+                         np.full(y0.shape[0], np.inf))  # y_max: no bounds
 
     tab = DOPRI5
     out = run_model(tab.a, tab.b, tab.c, tab.e, tab.dense, y0, P, D, np.zeros(0), breaks,
@@ -92,18 +93,20 @@ from numba import njit
 
 from foldfin.integrators.tableau import compiled_orders, is_fsal
 
-__all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_STEP_COLLAPSE", "STATUS_SUCCESS",
-           "STATUS_TEXT", "integrate", "no_break", "rk_step"]
+__all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
+           "STATUS_SUCCESS", "STATUS_TEXT", "integrate", "no_break", "rk_step"]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
 STATUS_STEP_COLLAPSE = 2
 STATUS_MAX_STEPS = 3
+STATUS_OUT_OF_BOUNDS = 4
 
 STATUS_TEXT = {STATUS_SUCCESS: "integration successful",
                STATUS_NONFINITE: "non-finite value",
                STATUS_STEP_COLLAPSE: "step size collapsed",
-               STATUS_MAX_STEPS: "step budget exhausted"}
+               STATUS_MAX_STEPS: "step budget exhausted",
+               STATUS_OUT_OF_BOUNDS: "state out of bounds"}
 """What each status code of :func:`integrate` means, in a few words (the one table: the driver
 writes the codes by these names, :func:`solve` and :func:`foldfin.simulate` read the text)."""
 
@@ -245,6 +248,16 @@ def _first_nonfinite(v):
 
 
 @njit(cache=True)
+def _first_beyond(v, v_max):
+    """The first k with |v[k]| > v_max[k], or -1 (a NaN is never beyond: it is caught as
+    non-finite)."""
+    for k in range(v.shape[0]):
+        if abs(v[k]) > v_max[k]:
+            return k
+    return -1
+
+
+@njit(cache=True)
 def _accepted_factor(err, expo, rejected_last):
     """Step-size factor after an accepted step of scaled error ``err`` <= 1 (HNW II.4,
     (4.13)): ``safety * err^(-1/(q+1))`` within [fac_min, fac_max], never growing right
@@ -298,7 +311,7 @@ def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
 
 @njit(inline="always")
 def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
-              t_out, h_init, rtol, atol, h_min, max_steps):
+              t_out, h_init, rtol, atol, h_min, max_steps, y_max):
     """Integrate y' = rhs(t, y) from t0 to t_end with the explicit RK method (a, b, c, e, dense).
 
     Parameters
@@ -319,6 +332,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     rtol, atol : tolerances of the scaled norm, sc_i = atol + rtol * max(|y_i|, |y_new_i|).
     h_min : adaptive steps below max(h_min, 16 eps |t|) count as a collapse.
     max_steps : limit on step attempts (accepted + rejected).
+    y_max : float64 (n,), bounds of the state: after every accepted step (before its breaks)
+        the first component with ``|y_k| > y_max[k]`` ends the integration with status 4
+        (``np.inf`` leaves a component unbounded). The check only stops a run; it never
+        changes a step of one it does not stop.
 
     Returns
     -------
@@ -327,7 +344,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         valid, the rest NaN. ``status``: 0 success; 1 non-finite state or derivative at
         ``t_fail`` in component ``i_fail``; 2 adaptive step fell below h_min at ``t_fail``
         (``i_fail`` = component with the largest scaled error); 3 more than ``max_steps`` step
-        attempts (``t_fail`` = time reached, ``i_fail`` = -1). On success ``t_fail`` is NaN and
+        attempts (``t_fail`` = time reached, ``i_fail`` = -1); 4 state component ``i_fail``
+        beyond ``y_max`` at the end ``t_fail`` of an accepted step (the state at
+        ``t_fail`` is the returned ``y``). On success ``t_fail`` is NaN and
         ``i_fail`` -1. ``h_next``: the step the integration would take next (the controller's
         proposal after the last accepted step; ``h_init`` for a fixed-step method); ``y``,
         ``D``: the state reached (at ``t_end`` on success, after its breaks).
@@ -497,6 +516,12 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
         _copy(y, y_new)
         t = t_new
+        i_bad = _first_beyond(y, y_max)
+        if i_bad >= 0:
+            status = STATUS_OUT_OF_BOUNDS
+            t_fail = t
+            i_fail = i_bad
+            break
         if at_break:
             while ib < nb and breaks[ib] <= t:
                 on_break(t, y, P, Dw)

@@ -12,6 +12,7 @@ from numba.extending import is_jitted
 from foldfin.integrators.driver import (
     STATUS_MAX_STEPS,
     STATUS_NONFINITE,
+    STATUS_OUT_OF_BOUNDS,
     STATUS_STEP_COLLAPSE,
     STATUS_SUCCESS,
     STATUS_TEXT,
@@ -32,7 +33,8 @@ class Solution:
 
     ``t`` (n_t,) output times; ``y`` (n_t, n) states and ``d`` (n_t, nd) discrete states at
     those times (rows beyond the failure point are NaN); ``status`` 0 success, 1 non-finite
-    value, 2 step collapse, 3 max_steps exceeded; ``message`` says what happened;
+    value, 2 step collapse, 3 max_steps exceeded, 4 a state component beyond ``y_max``;
+    ``message`` says what happened;
     ``t_fail``/``i_fail`` locate a failure (NaN/-1 on success); ``n_steps`` accepted steps,
     ``n_rejected`` rejected steps, ``n_rhs`` right-hand-side evaluations; ``h_next`` the step
     (s) a continuation from ``t_end`` would start with (see :func:`integrate`).
@@ -65,6 +67,8 @@ def _message(status: int, t_fail: float, i_fail: int, h_min: float, max_steps: i
                 f"(largest scaled error in state component {i_fail})")
     if status == STATUS_MAX_STEPS:
         return f"max_steps = {max_steps} step attempts exceeded at t = {t_fail:.10g} s"
+    if status == STATUS_OUT_OF_BOUNDS:
+        return f"state component {i_fail} beyond its bound y_max at t = {t_fail:.10g} s"
     return f"unknown status {status}"
 
 
@@ -113,7 +117,7 @@ def _sorted_times(name: str, value: Any, lo: float, hi: float, lo_open: bool) ->
 def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=None, D=None,
           W=None, breaks=None, on_break=None, rtol: float = 1e-6, atol: float = 1e-8,
           h: float | None = None, h_min: float = 1e-12,
-          max_steps: int = 10_000_000) -> Solution:
+          max_steps: int = 10_000_000, y_max=None) -> Solution:
     """Integrate ``y' = rhs(t, y, P, D)`` over ``t_span`` with a compiled Runge-Kutta method.
 
     Parameters
@@ -130,6 +134,8 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
     rtol, atol : tolerances (atol > 0, rtol >= 0). h : step of a fixed-step method
         (required), initial step of an adaptive one (default: HNW II.4 heuristic).
     h_min : smallest admissible adaptive step. max_steps : limit on step attempts.
+    y_max : bounds (n,) of ``|y|`` (> 0, ``inf`` allowed; default none): a component beyond
+        its bound after an accepted step ends the integration with status 4.
 
     Invalid arguments raise ValueError naming the argument and the bad value; integration
     failures are reported in ``Solution.status``/``message``, never as silent NaNs.
@@ -173,6 +179,12 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
             or max_steps < 1:
         raise ValueError(f"max_steps: must be an integer >= 1, got {max_steps!r}")
+    if y_max is None:
+        y_maxa = np.full(y0a.size, np.inf)
+    else:
+        y_maxa = _vector("y_max", y_max, finite=False)
+        if y_maxa.shape != y0a.shape or not np.all(y_maxa > 0):
+            raise ValueError(f"y_max: expected {y0a.size} bounds > 0, got {y_max!r}")
     if tab.adaptive:
         h_init = 0.0 if h is None else _positive("h", h)
     else:
@@ -183,7 +195,8 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
 
     Y, Dout, _n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h_next, _y, _d = integrate(
         rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive), t0, t_end,
-        y0a, Pa, Da, Wa, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps))
+        y0a, Pa, Da, Wa, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps),
+        y_maxa)
     status = int(status)
     return Solution(t=t_outa, y=Y, d=Dout, status=status,
                     message=_message(status, float(t_fail), int(i_fail), h_min, int(max_steps)),
