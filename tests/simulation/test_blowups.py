@@ -1,11 +1,14 @@
 """Runs that blow up end early (issue 8, class 4): within seconds, as ``failed``, with a message
 that names the time, the channel, the value and the likely cause; a valid run is untouched.
 
-Before the guards, each of the three blow-ups below ran 40-80 s on one core before "step
-budget exhausted" (measured: torque 1e6 76 s, joint stiffness 1e9 44 s). With them each ends in
-under 2 s (measured 0.3 s, 0.8 s, 1.7 s once compiled). The bound asserted, 10 s, is the one the
-issue sets; it leaves five times the slowest measured time for a loaded shared machine, and the
-compilation is paid before the clock starts (``warm``).
+Before the guards, these blow-ups ran 11-77 s on one core before failing (measured: torque
+1e6 77 s, k_soft 1e9 44 s, k_stiff 1e9 72 s and a 1e-9 kg body without any added mass 43 s
+before "step budget exhausted"; with the fins' added mass kept, 11 s to a collapsed step). With
+them each ends in at most about 2 s once compiled (measured 0.3 s, 0.8 s, 0.07 s, 2.0 s, 1.7 s).
+The bound asserted, 10 s, is the one the issue sets; it leaves five times the slowest measured
+time for a loaded shared machine, and numba's loading is paid before the clock starts
+(``warm``). Every guard but the wall clock is deterministic, so the same point fails the same
+way on any machine.
 """
 
 import dataclasses
@@ -34,6 +37,10 @@ BLOWUPS = {
     "mass_1e-9_no_added_mass": ({"body.mass": 1e-9, "body_hydro.added_mass_x": 0.0,
                                  "body_hydro.added_mass_y": 0.0}, "gamma_R1",
                                 "solver.max_steps_per_cycle", "stiff"),
+    "mass_1e-9_no_added_mass_of_body_or_fins": (
+        {"body.mass": 1e-9, "body_hydro.added_mass_x": 0.0, "body_hydro.added_mass_y": 0.0,
+         "body_hydro.added_inertia_z": 0.0, "fin_hydro.inertia_coefficient": 0.0},
+        "theta_R_dot", "solver.max_steps_per_cycle", "stiff"),
     "joint_stiffness_1e9": ({"joint.k_soft": 1e9}, "gamma_R1_dot", "solver.min_step_per_period",
                             "stiff"),
 }
