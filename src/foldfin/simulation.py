@@ -314,7 +314,8 @@ def _run_compiled(config, t_out, progress, chunks, y0):
 
 def _run_reference(config, t_out, y0):
     """The numpy reference right-hand side on scipy's solve_ivp, segment by segment between
-    the drive's break times (where the cycle-averaged modulation updates)."""
+    the drive's break times (where the cycle-averaged modulation updates). The bounds of
+    :func:`state_bounds` are checked on each segment's samples and its end."""
     from scipy.integrate import solve_ivp
 
     model = ReferenceModel(config)
@@ -330,6 +331,7 @@ def _run_reference(config, t_out, y0):
     Dser = np.full((t_out.size, D.size), np.nan)
     Y[0], Dser[0] = y, D
     stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": f"solve_ivp {method}"}
+    y_max, _ = state_bounds(config)
     for t0, t1 in zip(edges[:-1], edges[1:]):
         idx = np.flatnonzero((t_out > t0) & (t_out <= t1))
         t_eval = np.unique(np.append(t_out[idx], t1))
@@ -340,6 +342,17 @@ def _run_reference(config, t_out, y0):
             bad = np.flatnonzero(~np.all(np.isfinite(sol.y), axis=1)) if sol.y.size else []
             return Y, Dser, int(idx[0]) if idx.size else 1, 1, float(t0), \
                 int(bad[0]) if len(bad) else 0, stats
+        beyond = np.flatnonzero((np.abs(sol.y) > y_max[:, None]).any(axis=0))
+        if beyond.size:  # the compiled engine's bounds, checked here on the samples
+            j = int(beyond[0])
+            i = int(np.flatnonzero(np.abs(sol.y[:, j]) > y_max)[0])
+            keep = idx[t_out[idx] < sol.t[j]]
+            Y[keep], Dser[keep] = sol.y.T[:keep.size], D
+            n_ok = int(keep[-1]) + 1 if keep.size else (int(idx[0]) if idx.size else 1)
+            stats["guard_message"] = _guard_message(config, STATUS_OUT_OF_BOUNDS,
+                                                    float(sol.t[j]), i, sol.y[:, j], None,
+                                                    math.nan, P, D, None)
+            return Y, Dser, n_ok, STATUS_OUT_OF_BOUNDS, float(sol.t[j]), i, stats
         Y[idx] = sol.y.T[:idx.size]
         Dser[idx] = D
         y = sol.y[:, -1].copy()

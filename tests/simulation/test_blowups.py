@@ -194,3 +194,16 @@ def test_the_guard_fields_round_trip_through_a_config_file(tmp_path):
     again = load_toml(path)
     assert dataclasses.asdict(again.solver) == dataclasses.asdict(config.solver)
     assert json.dumps(again.to_dict()["solver"])
+
+
+def test_the_reference_engine_checks_the_same_bounds():
+    # the numpy reference on solve_ivp checks the bounds on the samples of each segment
+    # between breaks: at 2 Hz its first segment (0.1 s) ends the run
+    config = get_config("paper", "T2").with_overrides({"drive.frequency": 2.0,
+                                                       "run.duration": 2.0,
+                                                       "solver.max_speed": 1e-4})
+    result = simulate(config, engine_name="reference")
+    assert result.status == "failed", result.message
+    assert re.match(r"v_[xy] = -?[0-9.e+-]+ m/s exceeds solver\.max_speed = 0\.0001 m/s at "
+                    r"t = ", result.message), result.message
+    assert np.all(np.isfinite(result["v_x"])) and result.time[-1] < 0.5
