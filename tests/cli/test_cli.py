@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from refusals import assert_refused
 from typer.testing import CliRunner
 
 from foldfin import __version__, cli
@@ -19,6 +20,11 @@ from foldfin.config.files import load_toml
 from foldfin.config.params import Config
 from foldfin.config.presets import FIN_TYPES, get_config
 from foldfin.formats.jsonable import jsonable
+
+
+def assert_one_line_error(result, *needles: str, code: int = 2) -> str:
+    return assert_refused(result, *needles, code=code, quiet_stdout=True)
+
 
 try:
     from foldfin.result import Result as RealResult
@@ -128,19 +134,6 @@ def fake_backend(monkeypatch):
 
 def invoke(*args: str):
     return CliRunner().invoke(cli.app, list(args), prog_name="foldfin")
-
-
-def assert_one_line_error(result, *needles: str, code: int = 2) -> str:
-    assert result.exit_code == code, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1, result.stderr
-    line = lines[0]
-    assert line.startswith("error: "), line
-    for needle in needles:
-        assert needle in line, (needle, line)
-    assert "Traceback" not in result.output
-    assert result.stdout == ""
-    return line
 
 
 # --------------------------------------------------------------------------- basics

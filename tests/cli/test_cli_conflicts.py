@@ -11,10 +11,16 @@ from __future__ import annotations
 
 import pytest
 import typer
+from refusals import assert_refused as _refused
 from typer.testing import CliRunner
 
 from foldfin import cli
 from foldfin.cli import common
+
+
+def assert_refused(result, *needles: str, where=None) -> str:
+    return _refused(result, *needles, quiet_stdout=True, where=where)
+
 
 COMMANDS = ("simulate", "presets", "animate", "reproduce", "sweep", "identify", "bench-table")
 
@@ -38,18 +44,6 @@ def nothing_runs(monkeypatch, tmp_path):
 
 def invoke(*args: str):
     return CliRunner().invoke(cli.app, list(args), prog_name="foldfin")
-
-
-def assert_refused(result, *needles: str, where=None) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    assert result.stdout == ""
-    if where is not None:
-        assert list(where.iterdir()) == [], "something was written"
-    return lines[0]
 
 
 def test_every_command_is_covered():

@@ -18,6 +18,7 @@ import tracemalloc
 
 import numpy as np
 import pytest
+from refusals import assert_refused as assert_one_line
 from studies_app import invoke as invoke_studies
 from typer.testing import CliRunner
 
@@ -187,16 +188,6 @@ def test_a_sweep_point_too_large_is_refused_at_definition():
 
 def simulate_cli(*args: str):
     return CliRunner().invoke(cli.app, ["simulate", *args], prog_name="foldfin")
-
-
-def assert_one_line(result, *needles: str) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    assert "Traceback" not in result.output
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    return lines[0]
 
 
 @pytest.mark.parametrize("item, needles", [

@@ -7,6 +7,7 @@ import textwrap
 
 import pandas as pd
 import pytest
+from refusals import assert_refused
 from typer.testing import CliRunner
 
 from foldfin import cli
@@ -32,14 +33,6 @@ def write(tmp_path, text, name="study.toml"):
     path = tmp_path / name
     path.write_text(textwrap.dedent(text))
     return path
-
-
-def assert_refused(result, *words):
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    for word in words:
-        assert word in lines[0], (word, lines[0])
 
 
 def test_register_is_idempotent():

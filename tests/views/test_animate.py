@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 from PIL import Image
+from refusals import assert_refused as assert_one_line_error
 from studies_app import invoke
 
 from foldfin.cli import common
@@ -219,15 +220,6 @@ def test_bad_extension_is_refused(tmp_path):
 
 # --------------------------------------------------------------------------- CLI
 
-
-
-def assert_one_line_error(result, *needles: str) -> None:
-    assert result.exit_code == 2, (result.exit_code, result.stdout, result.stderr)
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    assert "Traceback" not in result.output
 
 
 @pytest.mark.parametrize("args, needles", [
