@@ -33,6 +33,7 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.formats.jsonable import jsonable
+from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.model.layout import RECORDED, STANDARD
 
 __all__ = ["CHANNELS", "STATUSES", "TIME_UNIT", "Result"]
@@ -226,7 +227,8 @@ class Result:
         path = Path(path)
         data = np.column_stack([self.time, *self.channels.values()]) if len(self.channels) \
             else self.time[:, None]
-        pd.DataFrame(data, columns=self._column_labels()).to_csv(path, index=False)
+        text = pd.DataFrame(data, columns=self._column_labels()).to_csv(index=False)
+        write_text_atomic(path, text)  # temporary file, then rename: never a partial file
         return path
 
     def _arrow_table(self):
@@ -249,10 +251,13 @@ class Result:
         The schema metadata key ``foldfin`` holds JSON with ``units``, ``time_unit``,
         ``status`` and ``message``; each field's metadata holds its ``unit``. Returns the path.
         """
+        import pyarrow as pa
         import pyarrow.parquet as pq
 
         path = Path(path)
-        pq.write_table(self._arrow_table(), path)
+        sink = pa.BufferOutputStream()
+        pq.write_table(self._arrow_table(), sink)
+        write_bytes_atomic(path, sink.getvalue().to_pybytes())  # temporary file, then rename
         return path
 
     def to_xarray(self):
@@ -301,7 +306,7 @@ class Result:
             "config": jsonable(self.config.to_dict()),
         }
         text = json.dumps(document, indent=2, allow_nan=False)
-        (directory / _JSON_FILE).write_text(text + "\n", encoding="utf-8")
+        write_text_atomic(directory / _JSON_FILE, text + "\n")
         return directory
 
     @classmethod

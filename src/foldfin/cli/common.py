@@ -24,6 +24,7 @@ from typer.core import TyperGroup
 
 from foldfin.config.files import build_config, parse_set, parse_value
 from foldfin.config.params import Config
+from foldfin.formats.paths import PathError, claim_output_folder, output_folder
 from foldfin.formats.text import shown
 
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
@@ -222,6 +223,36 @@ def fail(message: str) -> typer.Exit:
     """Print ``error: message`` and return the exit (status 2) to raise: bad input."""
     error(message)
     return typer.Exit(EXIT_USAGE)
+
+
+def check_out(out: Path | None, option: str = "--out") -> None:
+    """Refuse (exit 2, one line) an output folder foldfin may not write into: a path that is
+    not a folder, a non-empty folder without foldfin's marker, a folder holding a symbolic
+    link (:func:`foldfin.formats.paths.output_folder`). Nothing is written."""
+    if out is None:
+        return
+    try:
+        output_folder(out, option=option)
+    except PathError as exc:
+        raise fail(str(exc)) from None
+
+
+def claim_out(out: Path, command: str, option: str = "--out") -> Path:
+    """Create the output folder ``out`` with its marker naming ``command`` (checked again:
+    it may have changed since :func:`check_out`); a refusal exits 2 with one line."""
+    try:
+        return claim_output_folder(out, command, option=option)
+    except PathError as exc:
+        raise fail(str(exc)) from None
+
+
+def check_output_file(path: Path, option: str = "--out") -> None:
+    """Refuse (exit 2) an output file that is a symbolic link or exists and is not a
+    regular file: foldfin writes neither through a link nor onto a device or a pipe."""
+    if path.is_symlink():
+        raise fail(f"{option}: {path} is a symbolic link; foldfin does not write through links")
+    if path.exists() and not path.is_file():
+        raise fail(f"{option}: {path} exists and is not a regular file")
 
 
 def config_from_options(config_file: Path | None, preset: str | None, fin: str | None,

@@ -16,6 +16,7 @@ from typing import Annotated, Any
 import typer
 
 from foldfin.cli import common
+from foldfin.formats.paths import write_text_atomic
 
 __all__ = ["bench_table_command", "identify_command", "register"]
 
@@ -40,8 +41,7 @@ def identify_command(
     """
     from foldfin.identification.pipeline import identify, load_fit_spec
 
-    if out is not None and out.exists() and not out.is_dir():
-        raise common.fail(f"--out: {out} exists and is not a directory")
+    common.check_out(out)
     if workers is not None and workers < 0:
         raise common.fail(f"--workers: must be >= 0, got {workers}")
     try:
@@ -115,8 +115,7 @@ def bench_table_command(
 
     if not folder.exists():
         raise common.fail(f"{folder}: no such file or directory")
-    if out is not None and out.exists() and not out.is_dir():
-        raise common.fail(f"--out: {out} exists and is not a directory")
+    common.check_out(out)
     try:
         rows = bench_table(folder)  # names the folder when it holds no bench records
     except ValueError as exc:
@@ -125,9 +124,9 @@ def bench_table_command(
         raise common.fail(common.os_message(exc)) from None
     if out is not None:
         try:
-            out.mkdir(parents=True, exist_ok=True)
-            (out / "table_I.md").write_text(table_markdown(rows), encoding="utf-8")
-            (out / "table_I.csv").write_text(table_csv(rows), encoding="utf-8")
+            common.claim_out(out, "bench-table")
+            write_text_atomic(out / "table_I.md", table_markdown(rows))
+            write_text_atomic(out / "table_I.csv", table_csv(rows))
         except OSError as exc:
             sys.stderr.write(f"error: cannot write outputs: {common.os_message(exc)}\n")
             raise typer.Exit(1) from None

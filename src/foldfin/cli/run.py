@@ -23,6 +23,7 @@ from foldfin.cli.options import (
 from foldfin.config.files import dump_toml
 from foldfin.config.presets import FIN_TYPES, PRESETS
 from foldfin.formats.jsonable import jsonable
+from foldfin.formats.paths import write_text_atomic
 from foldfin.version import __version__
 
 __all__ = ["presets_command", "register", "simulate_command"]
@@ -71,11 +72,11 @@ def _write_outputs(result: Any, config: Any, summary: dict[str, Any], out: Path 
     written: list[Path] = []
     try:
         if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
+            common.claim_out(out, "simulate")
             result.save(out)
             result.to_csv(out / "timeseries.csv")
-            (out / "summary.json").write_text(
-                json.dumps(summary, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+            write_text_atomic(out / "summary.json",
+                              json.dumps(summary, indent=2, allow_nan=False) + "\n")
             dump_toml(config, out / "config.toml", preset=preset, fin=fin,
                       header=f"foldfin {__version__}: the configuration of this run "
                              "(load with foldfin simulate --config)")
@@ -137,8 +138,10 @@ def simulate_command(
         raise common.fail(str(exc)) from None
     except OSError as exc:
         raise common.fail(common.os_message(exc)) from None
-    if out is not None and out.exists() and not out.is_dir():
-        raise common.fail(f"--out: {out} exists and is not a directory")
+    common.check_out(out)
+    if plot:
+        common.check_output_file((out if out is not None else Path.cwd()) / "run.png",
+                                 "--plot")
 
     # ---- simulation
     result = common.run_simulation(config, show_progress=not json_output)

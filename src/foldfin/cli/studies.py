@@ -28,6 +28,7 @@ from foldfin.cli.options import (
 from foldfin.config.files import parse_value
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
+from foldfin.formats.paths import atomic_path
 from foldfin.progress import Progress
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
@@ -68,8 +69,7 @@ def reproduce_command(
         raise common.fail(f"--preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
     if workers is not None and workers < 1:
         raise common.fail(f"--workers: must be >= 1, got {workers}")
-    if out.exists() and not out.is_dir():
-        raise common.fail(f"--out: {out} exists and is not a directory")
+    common.check_out(out)
     plan = QUICK if quick else FULL
     seconds: float | None = None
     try:
@@ -91,6 +91,7 @@ def reproduce_command(
         bar.update(done, total=total,
                    description="drawing figures and the report" if done == total else None)
 
+    common.claim_out(out, "reproduce")
     try:
         with bar:
             manifest = reproduce(out, preset=preset, plan=plan, workers=n_workers,
@@ -164,6 +165,11 @@ def _animation_options(out: Path, fps: int, speedup: str, size: str
         raise ValueError(f"--out: {out.name}: the animation must be a .gif or an .mp4")
     if out.is_dir():
         raise ValueError(f"--out: {out} is a directory")
+    if out.is_symlink():
+        raise ValueError(f"--out: {out} is a symbolic link; foldfin does not write through "
+                         "links")
+    if out.exists() and not out.is_file():
+        raise ValueError(f"--out: {out} exists and is not a regular file")
     if not 1 <= fps <= 120:
         raise ValueError(f"--fps: must be 1..120, got {fps}")
     factor = parse_value(speedup)
@@ -225,8 +231,9 @@ def animate_command(
         title += " (custom)"
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        n = animate(result, out, fps=fps, speedup=float(factor), width=width, height=height,
-                    thrust_arrows=thrust_arrows, title=title)
+        with atomic_path(out) as tmp:  # a temporary file, then a rename: never a partial one
+            n = animate(result, tmp, fps=fps, speedup=float(factor), width=width,
+                        height=height, thrust_arrows=thrust_arrows, title=title)
     except OSError as exc:
         common.error(f"cannot write outputs: {common.os_message(exc)}")
         raise typer.Exit(common.EXIT_FAILED) from None

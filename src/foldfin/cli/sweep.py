@@ -23,6 +23,7 @@ from typing import Annotated
 import typer
 
 from foldfin.cli import common
+from foldfin.formats.paths import claim_output_folder, output_folder, write_text_atomic
 
 MAX_POINTS = 100_000
 """Default of ``--max-points``: :data:`foldfin.sweep.spec.MAX_POINTS`, restated so that
@@ -76,8 +77,8 @@ def sweep_command(
     try:
         sweep = Sweep.from_toml(sweep_file, max_points=max_points)
         out = out if out is not None else Path(sweep_file.stem)
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"--out: {out} exists and is not a directory")
+        # refused: not a folder, files of another program, a link inside
+        output_folder(out, own=(STORE_NAME,))
         store = out / STORE_NAME
         if store.exists():  # refuses a store of another definition, or one in use
             with SweepStore(store, sweep, exclusive=True) as db:
@@ -94,7 +95,7 @@ def sweep_command(
                     f"{about} hours on {use} worker(s) (at "
                     f"{SECONDS_PER_SIMULATED_SECOND:g} s per simulated second), more than "
                     f"--max-hours {max_hours:g}; give --yes to run it anyway, or split it")
-        out.mkdir(parents=True, exist_ok=True)
+        claim_output_folder(out, "sweep", own=(STORE_NAME,))
         SweepStore(store, sweep).close()
         if scheduler is not None:
             from foldfin.sweep.dask_run import require_distributed
@@ -106,7 +107,7 @@ def sweep_command(
         raise common.fail(common.os_message(exc)) from None
 
     try:
-        (out / "sweep.toml").write_text(sweep.to_toml(), encoding="utf-8")
+        write_text_atomic(out / "sweep.toml", sweep.to_toml())
         result = run_sweep(sweep, store, workers=workers, retry_failed=retry_failed,
                            progress=not no_progress, scheduler=scheduler)
     except OSError as exc:  # an unreachable scheduler: nothing ran

@@ -16,10 +16,13 @@ Layer 0: imports nothing from foldfin.
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+from foldfin.formats.paths import regular_input
 
 __all__ = ["dumps", "read_toml", "toml_key", "toml_string", "toml_value"]
 
@@ -31,10 +34,14 @@ _BARE_KEY_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxy
 def read_toml(path: str | Path) -> dict[str, Any]:
     """Parse the TOML file ``path``.
 
-    A syntax error or text that is not UTF-8 raises ValueError "PATH: malformed TOML: ...";
-    OSError (a missing file, ...) propagates unchanged.
+    A syntax error or text that is not UTF-8 raises ValueError "PATH: malformed TOML: ..."
+    (tomllib's messages name a line and column, never the text); a directory, device, pipe
+    or socket raises :class:`~foldfin.formats.paths.PathError` (a ValueError) before it is
+    opened, so a FIFO cannot block; OSError (a missing file, ...) propagates unchanged.
     """
     path = Path(path)
+    if os.path.exists(path):  # a missing file: read_bytes' FileNotFoundError, as before
+        regular_input(path, "TOML file")
     data = path.read_bytes()
     try:
         return tomllib.loads(data.decode("utf-8"))

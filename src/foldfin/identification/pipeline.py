@@ -56,6 +56,7 @@ from typing import Any
 from foldfin.config.files import dump_toml
 from foldfin.config.params import Config
 from foldfin.config.provenance import flatten
+from foldfin.formats.paths import claim_output_folder, write_text_atomic
 from foldfin.formats.text import shown
 from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
 from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
@@ -261,17 +262,17 @@ def write_outputs(result: IdentificationResult, out: Path, *, report: bool = Tru
                   ) -> list[Path]:
     """Write fit.json, fitted.toml, table_I.md/.csv and the report into ``out``."""
 
-    out.mkdir(parents=True, exist_ok=True)
+    claim_output_folder(out, "identify")  # refuses a folder of files foldfin did not write
     written = []
-    (out / "fit.json").write_text(json.dumps(result.to_dict(), indent=2, allow_nan=False)
-                                  + "\n", encoding="utf-8")
+    write_text_atomic(out / "fit.json",
+                      json.dumps(result.to_dict(), indent=2, allow_nan=False) + "\n")
     written.append(out / "fit.json")
     written.append(dump_toml(result.config, out / "fitted.toml",
                              header=f"foldfin identify {result.spec.path.name}: the fitted "
                                     "configuration (load with foldfin simulate --config)"))
     if result.bench_rows:
-        (out / "table_I.md").write_text(table_markdown(result.bench_rows), encoding="utf-8")
-        (out / "table_I.csv").write_text(table_csv(result.bench_rows), encoding="utf-8")
+        write_text_atomic(out / "table_I.md", table_markdown(result.bench_rows))
+        write_text_atomic(out / "table_I.csv", table_csv(result.bench_rows))
         written += [out / "table_I.md", out / "table_I.csv"]
     if report:
 

@@ -57,6 +57,7 @@ import numpy as np
 
 from foldfin.config.params import MODES
 from foldfin.formats import toml
+from foldfin.formats.paths import PathError, regular_input
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
@@ -275,7 +276,7 @@ class Record:
 def read_sidecar(path: str | Path) -> dict[str, Any]:
     """Parse a sidecar TOML file; malformed TOML raises RecordError naming the file."""
     try:
-        return read_toml(path)
+        return read_toml(path)  # refuses a directory, device, pipe or socket
     except ValueError as exc:  # OSError propagates unchanged
         raise RecordError(str(exc)) from None
 
@@ -299,18 +300,33 @@ def _read_table(path: Path) -> Any:
     import pandas as pd
 
     suffix = path.suffix.lower()
+    if suffix not in (".parquet", ".pq", ".csv", ".txt"):
+        raise RecordError(f"{path}: unknown data format {shown(suffix)}; use .csv or .parquet")
+    try:
+        regular_input(path, "data file")  # a FIFO, device or folder is refused unopened
+    except PathError as exc:
+        raise RecordError(str(exc)) from None
     try:
         if suffix in (".parquet", ".pq"):
-            return pd.read_parquet(path)
-        if suffix in (".csv", ".txt"):
-            return pd.read_csv(path, comment="#", skipinitialspace=True)
+            frame = pd.read_parquet(path)
+        else:
+            frame = pd.read_csv(path, comment="#", skipinitialspace=True)
     except FileNotFoundError:
         raise RecordError(f"{path}: data file not found") from None
     except OSError as exc:
         raise RecordError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except Exception as exc:  # pandas/pyarrow parse errors
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        # pandas' tokenizer messages name a line and field counts, never the text
         raise RecordError(f"{path}: cannot parse: {' '.join(str(exc).split())}") from None
-    raise RecordError(f"{path}: unknown data format {shown(suffix)}; use .csv or .parquet")
+    except Exception as exc:  # other parse errors may quote bytes of the file: not echoed
+        raise RecordError(f"{path}: cannot parse as {suffix.lstrip('.')} "
+                          f"({type(exc).__name__})") from None
+    if len(frame.columns) < 2:
+        # every record has a time column and a channel; a one-column "table" is another
+        # kind of file (a text file read as CSV): its header is not echoed
+        raise RecordError(f"{path}: not a record table: {len(frame.columns)} column(s); a "
+                          "record has a time column and at least one channel")
+    return frame
 
 
 def _numeric_column(frame: Any, name: str, path: Path) -> np.ndarray:

@@ -28,6 +28,7 @@ import pandas as pd
 
 from foldfin.config.files import dump_toml
 from foldfin.formats.jsonable import jsonable
+from foldfin.formats.paths import write_text_atomic
 from foldfin.studies import report
 from foldfin.studies.compare import Comparison, compare
 from foldfin.studies.figures import FIGURES, render_all
@@ -111,7 +112,7 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
     study.timings["total_s"] = time.perf_counter() - start
     manifest["timings_s"] = {k: round(v, 3) for k, v in study.timings.items()}
     written = jsonable({k: v for k, v in manifest.items() if k != "study"})
-    (out / "manifest.json").write_text(json.dumps(written, indent=2) + "\n", encoding="utf-8")
+    write_text_atomic(out / "manifest.json", json.dumps(written, indent=2) + "\n")
     manifest["study"] = study
     return manifest
 

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from foldfin.formats.paths import atomic_path, write_bytes_atomic, write_text_atomic
 from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.spec import Sweep
 from foldfin.sweep.store import METRIC_COLUMNS
@@ -135,12 +136,13 @@ def export(sweep: Sweep, table: Any, directory: str | Path,
     written = []
     for fmt in formats:
         path = directory / f"{stem}{EXPORT_FORMATS[fmt]}"
-        if fmt == "csv":
-            table.to_csv(path, index=False)
+        if fmt == "csv":  # each file: a temporary one, then a rename; never a partial file
+            write_text_atomic(path, table.to_csv(index=False))
         elif fmt == "parquet":
-            table.to_parquet(path, index=False)
+            write_bytes_atomic(path, table.to_parquet(None, index=False))
         else:
-            to_xarray(sweep, table).to_netcdf(path)
+            with atomic_path(path) as tmp:
+                to_xarray(sweep, table).to_netcdf(tmp)
         written.append(path)
     return written
 
