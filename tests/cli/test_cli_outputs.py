@@ -106,6 +106,16 @@ def test_every_command_refuses_an_output_folder_holding_a_link(tmp_path, command
     assert (out / "summary.json").is_symlink()
 
 
+@pytest.mark.parametrize("command", ["simulate", "sweep", "bench-table"])
+def test_every_command_refuses_an_output_folder_holding_a_pipe(tmp_path, command, no_runs):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / MARKER).write_text("foldfin output folder written by: foldfin simulate\n")
+    os.mkfifo(out / "summary.json")
+    os.mkfifo(out / "table_I.md")
+    assert_refused(invoke(*commands(tmp_path, out)[command]), "pipe")
+
+
 def test_bench_table_writes_its_marker_and_reuses_its_own_folder(tmp_path):
     out = tmp_path / "table"
     first = invoke("bench-table", BENCH, "--out", out)

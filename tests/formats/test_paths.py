@@ -100,6 +100,14 @@ def test_a_link_inside_an_output_folder_is_refused_and_its_target_untouched(tmp_
     assert target.read_text() == "keep me"
 
 
+def test_a_pipe_inside_an_output_folder_is_refused(tmp_path):
+    out = claim_output_folder(tmp_path / "out", "simulate")
+    os.mkfifo(out / "summary.json")
+    with pytest.raises(PathError, match="pipe") as info:
+        output_folder(out)
+    assert "summary.json" in str(info.value)
+
+
 def test_names_a_command_checks_itself_mark_a_folder_as_its_own(tmp_path):
     (tmp_path / "sweep.sqlite").write_text("an older sweep's store")
     (tmp_path / "sweep.sqlite-wal").symlink_to(tmp_path / "elsewhere")

@@ -56,16 +56,18 @@ def _is_own(name: str, own: tuple[str, ...]) -> bool:
     return any(name.startswith(o) for o in own)
 
 
-def _links_in(folder: Path, own: tuple[str, ...]) -> Path | None:
-    """The first symbolic link inside ``folder`` (recursively, links not followed), the
-    top-level entries in ``own`` left out."""
+def _odd_entry(folder: Path, own: tuple[str, ...]) -> tuple[Path, str] | None:
+    """The first entry inside ``folder`` (recursively, links not followed) that is neither a
+    folder nor a regular file (a symbolic link, a pipe, a device, a socket) and what it is;
+    the top-level entries in ``own`` left out."""
     for root, dirs, files in os.walk(folder, followlinks=False):
         top = Path(root) == folder
         for name in sorted(dirs + files):
             if top and _is_own(name, own):
                 continue
-            if os.path.islink(os.path.join(root, name)):
-                return Path(root) / name
+            mode = os.lstat(os.path.join(root, name)).st_mode
+            if not (stat.S_ISDIR(mode) or stat.S_ISREG(mode)):
+                return Path(root) / name, _kind(mode)
         if top:
             dirs[:] = [d for d in dirs if not _is_own(d, own)]
     return None
@@ -76,7 +78,8 @@ def output_folder(path: str | Path, *, option: str = "--out", own: tuple[str, ..
 
     Accepted: a missing folder, an empty one, or one holding :data:`MARKER`. Refused
     (PathError): a path that exists and is not a folder, a non-empty folder without the
-    marker (files foldfin did not write), a folder that holds a symbolic link.
+    marker (files foldfin did not write), a folder that holds a symbolic link, a pipe, a
+    device or a socket (anywhere in its tree).
 
     ``own``: top-level names (prefixes) that the calling command recognises and checks
     itself (the sweep's store ``sweep.sqlite`` and its journal files): one of them marks the
@@ -93,10 +96,13 @@ def output_folder(path: str | Path, *, option: str = "--out", own: tuple[str, ..
     if entries and not ours:
         raise PathError(f"{option}: {path} is a non-empty folder that is not a foldfin output "
                         f"(no {MARKER}); give a new or empty folder")
-    link = _links_in(path, own)
-    if link is not None:
-        raise PathError(f"{option}: {link} is a symbolic link; foldfin does not write "
+    odd = _odd_entry(path, own)
+    if odd is not None and odd[1] == "a symbolic link":
+        raise PathError(f"{option}: {odd[0]} is a symbolic link; foldfin does not write "
                         "through links (remove it or give another folder)")
+    if odd is not None:
+        raise PathError(f"{option}: {odd[0]} is {odd[1]}, not a file foldfin wrote (remove "
+                        "it or give another folder)")
     return path
 
 

@@ -29,6 +29,7 @@ import numpy as np
 from foldfin import paper_values as pv
 from foldfin.config.params import BodyHydro
 from foldfin.formats.document import Document, to_html, to_markdown
+from foldfin.formats.paths import write_text_atomic
 from foldfin.identification.bench import table_blocks
 from foldfin.identification.body import drop_position
 from foldfin.identification.result import IdentificationResult
@@ -550,6 +551,6 @@ def write_report(result: IdentificationResult, out: str | Path) -> list[Path]:
     for src, png in doc.images().items():
         (out / src).write_bytes(png)
         written.append(out / src)
-    (out / "report.md").write_text(to_markdown(doc.blocks), encoding="utf-8")
-    (out / "report.html").write_text(to_html(doc.blocks, result.spec.title), encoding="utf-8")
+    write_text_atomic(out / "report.md", to_markdown(doc.blocks))  # temporary file, rename
+    write_text_atomic(out / "report.html", to_html(doc.blocks, result.spec.title))
     return written + [out / "report.md", out / "report.html"]

@@ -16,6 +16,7 @@ import pandas as pd
 
 from foldfin import paper_values as pv
 from foldfin.formats.document import Block, Document, to_html, to_markdown
+from foldfin.formats.paths import write_text_atomic
 from foldfin.studies.figures import FIGURES
 
 __all__ = ["TITLE", "build_blocks", "write_reports"]
@@ -182,7 +183,7 @@ def write_reports(out: str | Path, *, study: Any, tables: dict[str, pd.DataFrame
     blocks = build_blocks(study=study, tables=tables, comparisons=comparisons,
                           manifest={**manifest, "out": str(out)}, stems=stems)
     md = out / "report.md"
-    md.write_text(to_markdown(blocks), encoding="utf-8")
+    write_text_atomic(md, to_markdown(blocks))  # a temporary file, then a rename
     page = out / "report.html"
-    page.write_text(to_html(blocks, TITLE, root=out), encoding="utf-8")
+    write_text_atomic(page, to_html(blocks, TITLE, root=out))
     return md, page
