@@ -276,3 +276,25 @@ def test_the_result_writers_refuse_a_link_and_leave_no_partial_file(tmp_path, mo
     with pytest.raises(KeyboardInterrupt):
         result.save(tmp_path / "saved")
     assert list((tmp_path / "saved").iterdir()) == []  # no partial parquet, no temporary
+
+
+def test_a_link_that_appears_during_the_run_is_not_written_through(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    target = tmp_path / "precious.json"
+    target.write_text("keep")
+
+    class Quiet:
+        status = "success"
+
+        def save(self, directory):
+            (Path(directory) / "summary.json").symlink_to(target)  # after the first check
+
+        def to_csv(self, path):
+            pass
+
+    monkeypatch.setattr(common, "simulate", lambda config, **kw: Quiet())
+    monkeypatch.setattr(common, "analyse", lambda result: {"status": "ok"})
+    line = assert_refused(invoke("simulate", "--out", out), "cannot write outputs",
+                          "symbolic link", code=1)
+    assert "summary.json" in line
+    assert target.read_text() == "keep"

@@ -16,7 +16,7 @@ from typing import Annotated, Any
 import typer
 
 from foldfin.cli import common
-from foldfin.formats.paths import write_text_atomic
+from foldfin.formats.paths import PathError, write_text_atomic
 
 __all__ = ["bench_table_command", "identify_command", "register"]
 
@@ -127,6 +127,9 @@ def bench_table_command(
             common.claim_out(out, "bench-table")
             write_text_atomic(out / "table_I.md", table_markdown(rows))
             write_text_atomic(out / "table_I.csv", table_csv(rows))
+        except PathError as exc:  # a link or a pipe that appeared since the check
+            sys.stderr.write(f"error: cannot write outputs: {common.one_line(str(exc))}\n")
+            raise typer.Exit(1) from None
         except OSError as exc:
             sys.stderr.write(f"error: cannot write outputs: {common.os_message(exc)}\n")
             raise typer.Exit(1) from None

@@ -28,7 +28,7 @@ from foldfin.cli.options import (
 from foldfin.config.files import parse_value
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
-from foldfin.formats.paths import atomic_path
+from foldfin.formats.paths import PathError, atomic_path
 from foldfin.progress import Progress
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
@@ -97,6 +97,9 @@ def reproduce_command(
             manifest = reproduce(out, preset=preset, plan=plan, workers=n_workers,
                                  duration=seconds, on_done=on_done,
                                  command="foldfin " + " ".join(sys.argv[1:]))
+    except PathError as exc:  # a link or a pipe that appeared since the check
+        common.error(f"cannot write outputs: {exc}")
+        raise typer.Exit(common.EXIT_FAILED) from None
     except OSError as exc:
         common.error(f"cannot write outputs: {common.os_message(exc)}")
         raise typer.Exit(common.EXIT_FAILED) from None
@@ -234,6 +237,9 @@ def animate_command(
         with atomic_path(out) as tmp:  # a temporary file, then a rename: never a partial one
             n = animate(result, tmp, fps=fps, speedup=float(factor), width=width,
                         height=height, thrust_arrows=thrust_arrows, title=title)
+    except PathError as exc:  # a link or a pipe that appeared since the check
+        common.error(f"cannot write outputs: {exc}")
+        raise typer.Exit(common.EXIT_FAILED) from None
     except OSError as exc:
         common.error(f"cannot write outputs: {common.os_message(exc)}")
         raise typer.Exit(common.EXIT_FAILED) from None

@@ -23,7 +23,12 @@ from typing import Annotated
 import typer
 
 from foldfin.cli import common
-from foldfin.formats.paths import claim_output_folder, output_folder, write_text_atomic
+from foldfin.formats.paths import (
+    PathError,
+    claim_output_folder,
+    output_folder,
+    write_text_atomic,
+)
 
 MAX_POINTS = 100_000
 """Default of ``--max-points``: :data:`foldfin.sweep.spec.MAX_POINTS`, restated so that
@@ -125,6 +130,9 @@ def sweep_command(
                          "(pip install xarray)\n")
     try:
         written = result.export(out, formats=formats)
+    except PathError as exc:  # a link or a pipe that appeared since the check
+        common.error(f"cannot write outputs: {exc}")
+        raise typer.Exit(common.EXIT_FAILED) from None
     except OSError as exc:
         common.error(f"cannot write outputs: {common.os_message(exc)}")
         raise typer.Exit(common.EXIT_FAILED) from None
