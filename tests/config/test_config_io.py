@@ -116,8 +116,11 @@ def test_load_preset_fin_and_overrides(tmp_path):
     assert isinstance(config.drive.frequency, float)
 
 
-def test_load_empty_file_is_default(tmp_path):
-    assert load_toml(_write(tmp_path, "")) == get_config("paper", "T2")
+def test_load_empty_file_is_refused(tmp_path):
+    # issue 8, class 3: an empty file is more likely a truncated or wrong one than a request
+    # for the defaults (which leaving out the file gives); see tests/config/test_config_values.py
+    with pytest.raises(ValueError, match="the configuration file is empty"):
+        load_toml(_write(tmp_path, ""))
 
 
 def test_build_config_reports_names(tmp_path):

@@ -66,7 +66,12 @@ def build_config(path: str | Path | None = None, *, preset: str | None = None,
     file_preset = file_fin = None
     sections: dict[str, Any] = {}
     if path is not None:
-        file_preset, file_fin, sections = split_document(read_toml(path), str(path))
+        document = read_toml(path)
+        if not document:
+            raise ValueError(f"{path}: the configuration file is empty (no preset, fin or "
+                             "table); give at least one, or leave out the file for the "
+                             "defaults")
+        file_preset, file_fin, sections = split_document(document, str(path))
     use_preset = preset or file_preset or DEFAULT_PRESET
     use_fin = fin or file_fin or DEFAULT_FIN
     config = get_config(use_preset, use_fin)

@@ -35,6 +35,15 @@ def _check_number(owner: str, name: str, value: Any, *, positive: bool = False,
         raise ValueError(f"{owner}.{name}: must be >= 0, got {shown(value)}")
 
 
+def _check_angle(owner: str, name: str, value: float, limit: float, limit_text: str) -> None:
+    """An angle in radians: beyond ``limit`` it cannot be right, and was most likely given in
+    degrees."""
+    if abs(value) > limit:
+        raise ValueError(f"{owner}.{name}: an angle in radians must be within +-{limit_text}, "
+                         f"got {shown(value)} (degrees? {shown(value)} deg is "
+                         f"{math.radians(value):.6g} rad)")
+
+
 def _check_choice(owner: str, name: str, value: Any, choices: tuple[str, ...]) -> None:
     if value not in choices:
         raise ValueError(f"{owner}.{name}: must be one of {', '.join(choices)}; got {shown(value)}")
@@ -203,6 +212,11 @@ class FlexibleJoint(_Validated):
     _positive = ("k_soft", "k_stiff")
     _nonnegative = ("damping",)
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        # a joint folded by pi or more lies the panel through the hinge base
+        _check_angle("FlexibleJoint", "rest_angle", self.rest_angle, math.pi, "pi")
+
 
 @dataclass(frozen=True)
 class Actuator(_Validated):
@@ -226,6 +240,14 @@ class Actuator(_Validated):
 
     _nonnegative = ("damping", "stop_margin", "stop_stiffness", "stop_damping", "servo_kp",
                     "servo_kd")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        # the hinge turns in [margin, pi - margin]: a margin of pi/2 or more leaves no range
+        if self.stop_margin >= math.pi / 2:
+            _check_angle("Actuator", "stop_margin", self.stop_margin, 2 * math.pi, "2 pi")
+            raise ValueError(f"Actuator.stop_margin: must be below pi/2 (the hinge turns in "
+                             f"[margin, pi - margin]), got {shown(self.stop_margin)}")
 
 
 @dataclass(frozen=True)
@@ -310,6 +332,10 @@ class Drive(_Validated):
     _positive = ("frequency", "eps_t", "eps_p")
     _nonnegative = ("k_delta", "mean_amplitude")
     _choices = {"mode": MODES}
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_angle("Drive", "theta_ref", self.theta_ref, 2 * math.pi, "2 pi")
 
     @property
     def period(self) -> float:

@@ -446,6 +446,37 @@ def _sidecar_table(sidecar: Mapping[str, Any], key: str, allowed: set[str] | fro
                     f"unknown key; known: {', '.join(sorted(allowed))}")
     return table
 
+def _check_settings(sidecar: Mapping[str, Any], settings: Mapping[str, Any],
+                    time_table: Mapping[str, Any], sc_path: Path) -> None:
+    """The typed values of ``[sensor_settings]``, ``[time]`` and the top level: no string is
+    taken for a number, and the LED threshold is a fraction of the 0/1 flag."""
+    for key in ("counts_per_rev", "px_per_m"):
+        value = settings.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                  or not math.isfinite(value) or value <= 0):
+            raise _fail(sc_path, f"sensor_settings.{key}",
+                        f"expected a finite number > 0, got {shown(value)}")
+    threshold = settings.get("led_threshold")
+    if threshold is not None and (isinstance(threshold, bool)
+                                  or not isinstance(threshold, (int, float))
+                                  or not 0 < threshold <= 1):
+        raise _fail(sc_path, "sensor_settings.led_threshold",
+                    f"expected a fraction of the LED flag in (0, 1], got {shown(threshold)}")
+    for table, prefix, key in ((sidecar, "", "experiment"), (sidecar, "", "sensor"),
+                               (time_table, "time.", "clock")):
+        if key in table and (not isinstance(table[key], str) or not table[key]):
+            raise _fail(sc_path, f"{prefix}{key}", f"expected a name, got {shown(table[key])}")
+
+
+def _check_finite(values: np.ndarray, col: str, path: Path) -> None:
+    """After the gap filling, every value is finite (an ``inf`` or an overflow is refused)."""
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        i = int(bad[0])
+        raise _fail(path, f"column {shown(col)}",
+                    f"non-finite value {shown(float(values[i]))} at row {i + 1}")
+
+
 def _open_sidecar(path: Path) -> tuple[Path, dict[str, Any]]:
     """The sidecar of ``path`` and its parsed content; unreadable or unknown keys refused."""
     sc_path = _sidecar_for(path)
@@ -619,6 +650,7 @@ def load_record(path: str | Path) -> Record:
     if isinstance(max_gap, bool) or not isinstance(max_gap, int) or max_gap < 0:
         raise _fail(sc_path, "max_gap_samples", f"expected an integer >= 0, got {shown(max_gap)}")
     conditions = _check_conditions(sidecar, sc_path, spec, kind)
+    _check_settings(sidecar, settings, time_table, sc_path)
     specs = _column_specs(sidecar, sc_path, spec, kind)
     ignore = sidecar.get("ignore", [])
     if not isinstance(ignore, list) or not all(isinstance(c, str) for c in ignore):
@@ -641,11 +673,13 @@ def load_record(path: str | Path) -> Record:
         quantity = spec.channels[channel]
         values = _numeric_column(frame, col, data_path)
         values = _fill_gaps(values, time_si, col, data_path, max_gap)
+        _check_finite(values, col, data_path)
         try:
             si = convert(values, unit, quantity, sample_rate_hz=rate, counts_per_rev=counts,
                          px_per_m=px, rounding=rounding)
         except ValueError as exc:
             raise _fail(sc_path, f"column {shown(col)}", str(exc)) from None
+        _check_finite(si, col, data_path)
         if quantity == "angle":
             si = si + math.radians(zero.get(channel, 0.0)) - math.radians(bias.get(channel, 0.0))
         channels[channel] = si

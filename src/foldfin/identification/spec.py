@@ -6,6 +6,7 @@ the file and the field before anything is fitted.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -99,12 +100,86 @@ def _str_list(value: Any, where: str) -> list[str]:
     raise ValueError(f"{where}: expected a path or a list of paths, got {shown(value)}")
 
 
+def _bool(table: Mapping[str, Any], key: str, default: bool, where: str) -> bool:
+    """A TOML boolean: a string such as "false" is refused (``bool("false")`` is True)."""
+    value = table.get(key, default)
+    if not isinstance(value, bool):
+        raise ValueError(f"{where} {key}: expected true or false (unquoted), got {shown(value)}")
+    return value
+
+
+def _int(table: Mapping[str, Any], key: str, default: int, where: str, *,
+         minimum: int) -> int:
+    """A TOML integer >= ``minimum``: no string, bool or fractional float is coerced."""
+    value = table.get(key, default)
+    if isinstance(value, float) and value.is_integer():
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{where} {key}: expected an integer, got {shown(value)}")
+    if value < minimum:
+        raise ValueError(f"{where} {key}: must be >= {minimum}, got {shown(value)}")
+    return value
+
+
+def _number(table: Mapping[str, Any], key: str, default: float, where: str, *,
+            low: float = -math.inf, high: float = math.inf, low_open: bool = False,
+            high_open: bool = False) -> float:
+    """A finite TOML number in [low, high] (an end open where told); no string is coerced."""
+    value = table.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not math.isfinite(value):
+        raise ValueError(f"{where} {key}: expected a finite number, got {shown(value)}")
+    if value < low or (low_open and value == low) or value > high \
+            or (high_open and value == high):
+        lo, hi = "(" if low_open else "[", ")" if high_open else "]"
+        raise ValueError(f"{where} {key}: must be in {lo}{low:g}, {high:g}{hi}, "
+                         f"got {shown(value)}")
+    return float(value)
+
+
+def _check_fit(fit: Mapping[str, Any], where: str) -> None:
+    """The ``[fit]`` values, typed and in range (confidence and max_corr are fractions)."""
+    w = f"{where}: [fit]"
+    _int(fit, "workers", 0, w, minimum=0)
+    _int(fit, "seed", 0, w, minimum=0)
+    _int(fit, "max_nfev", 40, w, minimum=1)
+    _number(fit, "confidence", 0.95, w, low=0.0, high=1.0, low_open=True, high_open=True)
+    _number(fit, "max_corr", 0.95, w, low=0.0, high=1.0, low_open=True)
+    _number(fit, "fd_step", 5e-3, w, low=0.0, low_open=True)
+    _number(fit, "max_rel_se", 0.5, w, low=0.0, low_open=True)
+    _number(fit, "max_condition", 1e4, w, low=1.0)
+
+
+def _check_parameter(spec: Mapping[str, Any], where: str) -> None:
+    for key in ("initial", "lower", "upper"):
+        if key in spec:
+            _number(spec, key, 0.0, where)
+    if "scale" in spec and spec["scale"] is not None:
+        _number(spec, "scale", 1.0, where, low=0.0, low_open=True)
+    _bool(spec, "frozen", False, where)
+    if "label" in spec and not isinstance(spec["label"], str):
+        raise ValueError(f"{where} label: expected a string, got {shown(spec['label'])}")
+
+
+def _names(st: Mapping[str, Any], key: str, where: str) -> tuple[str, ...] | None:
+    if key not in st:
+        return None
+    value = st[key]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ValueError(f"{where}: {key}: expected a list of names, got {shown(value)}")
+    return tuple(value)
+
+
 def load_fit_spec(path: str | Path) -> FitSpec:
     """Parse and check a FIT.toml; every problem raises ValueError naming file and key."""
 
     path = Path(path)
     doc = read_toml(path)
     where = str(path)
+    if not doc:
+        raise ValueError(f"{where}: the file is empty; give at least [bench] records, "
+                         "[body] drop_test or [records] swim with a [[stage]] "
+                         "(docs/identification.md)")
     unknown = set(doc) - _TOP
     if unknown:
         raise ValueError(f"{where}: {shown(sorted(unknown)[0], quoted=False)}: unknown key; known: "
@@ -161,25 +236,46 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         if not isinstance(obj, Mapping) or set(obj) - _OBJECTIVE:
             raise ValueError(f"{sw}: objective: expected a table of "
                              f"{', '.join(sorted(_OBJECTIVE))}")
+        for key, spec in params.items():
+            _check_parameter(spec, f"{sw}: parameters.{shown(key, quoted=False)}")
         method = st.get("method", "multistart")
         if method not in ("multistart", "de", "local"):
             raise ValueError(f"{sw}: method: must be multistart, de or local; got {shown(method)}")
+        name = st.get("name", f"stage {k}")
+        if not isinstance(name, str):
+            raise ValueError(f"{sw}: name: expected a string, got {shown(name)}")
+        frequencies = None
+        if "frequencies" in st:
+            raw = st["frequencies"]
+            if not isinstance(raw, list):
+                raise ValueError(f"{sw}: frequencies: expected a list of numbers in Hz, got "
+                                 f"{shown(raw)}")
+            frequencies = tuple(_number({"frequencies": f}, "frequencies", 0.0, sw + ":",
+                                        low=0.0, low_open=True) for f in raw)
         stages.append(StageSpec(
-            name=str(st.get("name", f"stage {k}")),
+            name=name,
             parameters={str(key): dict(v) for key, v in params.items()},
-            modes=tuple(st["modes"]) if "modes" in st else None,
-            frequencies=tuple(float(f) for f in st["frequencies"]) if "frequencies" in st
-            else None,
-            experiments=tuple(st["experiments"]) if "experiments" in st else None,
-            method=method, starts=int(st.get("starts", 8)), refine=int(st.get("refine", 1)),
-            objective=dict(obj), de_popsize=int(st.get("de_popsize", 5)),
-            de_maxiter=int(st.get("de_maxiter", 8))))
+            modes=_names(st, "modes", sw), frequencies=frequencies,
+            experiments=_names(st, "experiments", sw),
+            method=method, starts=_int(st, "starts", 8, sw + ":", minimum=1),
+            refine=_int(st, "refine", 1, sw + ":", minimum=1),
+            objective=dict(obj), de_popsize=_int(st, "de_popsize", 5, sw + ":", minimum=1),
+            de_maxiter=_int(st, "de_maxiter", 8, sw + ":", minimum=1)))
+    _check_fit(fit, where)
+    for key in ("fin",):
+        if key in bench and not isinstance(bench[key], str):
+            raise ValueError(f"{where}: [bench] {key}: expected a string, got {shown(bench[key])}")
+    if "drop_test" in body and not isinstance(body["drop_test"], str):
+        raise ValueError(f"{where}: [body] drop_test: expected a path, got "
+                         f"{shown(body['drop_test'])}")
+    if "frequency_hz" in report:
+        _number(report, "frequency_hz", 0.0, f"{where}: [report]", low=0.0, low_open=True)
     spec = FitSpec(
         path=path, base=base, base_label=label, truth=truth,
         bench_records=_str_list(bench.get("records"), f"{where}: [bench] records"),
-        bench_fin=bench.get("fin"), bench_apply=bool(bench.get("apply", True)),
+        bench_fin=bench.get("fin"), bench_apply=_bool(bench, "apply", True, f"{where}: [bench]"),
         drop_test=body.get("drop_test"), added_mass=added,
-        apply_drag=bool(body.get("apply_drag", True)),
+        apply_drag=_bool(body, "apply_drag", True, f"{where}: [body]"),
         swim_records=_str_list(records.get("swim"), f"{where}: [records] swim"),
         objective=objective, fit=fit, stages=stages, report=report,
         title=str(doc.get("title", report.get("title", f"Identification: {path.name}"))))
@@ -193,6 +289,9 @@ def load_fit_spec(path: str | Path) -> FitSpec:
                 check_key(key)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{where}: {exc}") from None
+    if not (spec.bench_records or spec.drop_test or spec.stages):
+        raise ValueError(f"{where}: nothing to identify: give [bench] records, [body] "
+                         "drop_test or a [[stage]] (docs/identification.md)")
     return spec
 
 
