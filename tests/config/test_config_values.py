@@ -83,3 +83,29 @@ def test_the_presets_and_legal_angles_stay_valid():
             get_config(preset, fin)
     Config().with_overrides({"joint.rest_angle": math.radians(20), "drive.theta_ref": -math.pi,
                              "actuator.stop_margin": math.radians(30)})
+
+
+# --------------------------------------------------------------------------- geometry
+
+@pytest.mark.parametrize(("over", "start"), [
+    ({"body.semi_axis_b": 0.2}, "Body.semi_axis_b: must be at most semi_axis_a"),
+    ({"body.semi_axis_a": 0.3}, "Body.semi_axis_a: the hull"),
+    ({"body.hinge_x": 0.2}, "Body.hinge_x: the fin shafts must lie within the hull"),
+    ({"panel.mass": 30.0}, "FinPanel.mass: mass / density / area gives a plate"),
+    ({"panel.density": 1e-3}, "FinPanel.mass: mass / density / area gives a plate"),
+    ({"panel.inertia_c": 1e-4}, "FinPanel.inertia_c: a moment of inertia cannot exceed"),
+    ({"panel.inertia_w": 1e-4}, "FinPanel.inertia_w: a moment of inertia cannot exceed"),
+    ({"panel.inertia_e": -1e-5}, "FinPanel.inertia_e: the product of inertia"),
+])
+def test_a_geometry_that_cannot_exist_is_refused(over, start):
+    with pytest.raises(ValueError) as info:
+        Config().with_overrides(over)
+    assert one_line(info).startswith(start)
+
+
+def test_a_field_no_code_reads_is_still_checked(tmp_path):
+    # panel.inertia_c is printed in Table II but used nowhere in A8: only the triangle
+    # inequality of the inertias catches a wrong one (here in g mm^2 instead of kg m^2)
+    with pytest.raises(ValueError) as info:
+        load_toml(_write(tmp_path, "[panel]\ninertia_c = 12690.0\n"))
+    assert "FinPanel.inertia_c" in one_line(info) and "12690.0" in str(info.value)

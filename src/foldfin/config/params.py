@@ -100,6 +100,21 @@ class Body(_Validated):
 
     _positive = ("mass", "inertia_z", "length", "semi_axis_a", "semi_axis_b", "hinge_y")
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        # a prolate spheroid (b <= a) that fits in the body, with the shafts on its length
+        if self.semi_axis_b > self.semi_axis_a:
+            raise ValueError(f"Body.semi_axis_b: must be at most semi_axis_a "
+                             f"({shown(self.semi_axis_a)}) for a prolate hull, got "
+                             f"{shown(self.semi_axis_b)}")
+        if 2 * self.semi_axis_a > self.length * (1 + 1e-9):
+            raise ValueError(f"Body.semi_axis_a: the hull (2 a = {shown(2 * self.semi_axis_a)} m) "
+                             f"cannot be longer than the body (length {shown(self.length)} m)")
+        if abs(self.hinge_x) >= self.semi_axis_a:
+            raise ValueError(f"Body.hinge_x: the fin shafts must lie within the hull "
+                             f"(|hinge_x| < semi_axis_a = {shown(self.semi_axis_a)}), got "
+                             f"{shown(self.hinge_x)}")
+
 
 @dataclass(frozen=True)
 class HingeBase(_Validated):
@@ -193,6 +208,27 @@ class FinPanel(_Validated):
         if self.tip_chord == self.root_chord:
             raise ValueError(f"FinPanel.tip_chord: must differ from root_chord for a trapezoid, "
                              f"got {shown(self.tip_chord)}")
+        # mass / density / area is the plate's thickness: not thicker than its shortest chord
+        chord = min(self.root_chord, self.tip_chord)
+        if self.thickness >= chord:
+            raise ValueError(f"FinPanel.mass: mass / density / area gives a plate "
+                             f"{self.thickness:.6g} m thick, not less than its shortest chord "
+                             f"{shown(chord)} m (mass {shown(self.mass)} kg, density "
+                             f"{shown(self.density)} kg/m^3)")
+        # Table II's inertias: the normal axis (c) of a plate holds about the sum of the two in
+        # its plane (l, w), and the in-plane tensor [[l, e], [e, w]] is positive definite. 1 %
+        # leaves room for the rounding of a printed table. inertia_c is read by no model code;
+        # this is its only check.
+        il, ic, iw, ie = self.inertia_l, self.inertia_c, self.inertia_w, self.inertia_e
+        for name, value, others in (("inertia_c", ic, il + iw), ("inertia_l", il, ic + iw),
+                                    ("inertia_w", iw, ic + il)):
+            if value > 1.01 * others:
+                raise ValueError(f"FinPanel.{name}: a moment of inertia cannot exceed the sum of "
+                                 f"the other two ({others:.6g} kg m^2), got {shown(value)}")
+        if ie * ie >= il * iw:
+            raise ValueError(f"FinPanel.inertia_e: the product of inertia must satisfy "
+                             f"inertia_e^2 < inertia_l * inertia_w ({il * iw:.6g}), got "
+                             f"{shown(ie)}")
 
 
 @dataclass(frozen=True)
