@@ -3,10 +3,23 @@
 
 from __future__ import annotations
 
+import warnings
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from foldfin.identification.records import RecordError, load_record, write_record
+import foldfin.data
+from foldfin.formats import toml
+from foldfin.identification.body import DRAG_BAND, fit_drop_test
+from foldfin.identification.records import (
+    ImplausibleRecordWarning,
+    RecordError,
+    UnpairedDataWarning,
+    load_record,
+    load_records,
+    write_record,
+)
 from foldfin.identification.spec import load_fit_spec
 
 COND = {"fin": "A", "mode": "turn-left", "frequency_hz": 1.0}
@@ -127,3 +140,106 @@ def test_a_non_finite_value_in_the_data_is_refused(tmp_path, bad):
         load_record(path)
     text = one_line(info)
     assert "column 'theta_R'" in text and "non-finite value" in text and "row 18" in text
+
+
+# --------------------------------------------------------------------------- plausibility
+
+DROP = Path(foldfin.data.__file__).parent / "example_tank" / "drop"
+
+
+def _drop_record(tmp_path, unit="m", **extra):
+    """The example tank's drop test with its positions (mm) declared in ``unit``."""
+    (tmp_path / "drop_test.csv").write_text((DROP / "drop_test.csv").read_text())
+    side = toml.read_toml(DROP / "drop_test.toml")
+    side["columns"]["x"] = unit
+    side.update(extra)
+    path = tmp_path / "drop_test.toml"
+    path.write_text(toml.dumps(side))
+    return path
+
+
+def _fit(record):
+    c = record.conditions.extra
+    return fit_drop_test(record.time, record["x"], falling_mass=c["falling_mass_kg"],
+                         body_mass=c["body_mass_kg"], added_mass=0.0749,
+                         wetted_area=c["wetted_area_m2"], where=str(record.sidecar_path),
+                         check=not record.sidecar.get("allow_implausible", False))
+
+
+def test_drop_test_positions_in_millimetres_declared_as_metres_warn_in_one_line(tmp_path):
+    path = _drop_record(tmp_path)
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        record = load_record(path)
+    (w,) = caught
+    text = str(w.message)
+    assert "\n" not in text and text.startswith(f"{path}: column 'x': its values span")
+    assert "allow_implausible = true" in text
+    # the fitted C_D is outside the physical band too
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        fit = _fit(record)
+    (w,) = caught
+    assert not DRAG_BAND[0] <= fit.drag_coefficient <= DRAG_BAND[1]
+    assert "\n" not in str(w.message) and "fitted C_D" in str(w.message)
+    assert "allow_implausible = true" in str(w.message)
+
+
+def test_allow_implausible_silences_the_warnings(tmp_path):
+    path = _drop_record(tmp_path, allow_implausible=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _fit(load_record(path))
+    with pytest.raises(RecordError) as info:
+        load_record(_drop_record(tmp_path, allow_implausible="yes"))
+    assert "allow_implausible: expected true or false" in one_line(info)
+
+
+def test_the_example_drop_test_is_plausible(tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fit = _fit(load_record(_drop_record(tmp_path, unit="mm")))
+    assert DRAG_BAND[0] <= fit.drag_coefficient <= DRAG_BAND[1]
+
+
+def test_a_rate_of_change_too_fast_for_the_sampling_warns(tmp_path):
+    # a time column in seconds declared as milliseconds: a +-1 rad stroke then takes 40 us
+    theta = np.sin(np.arange(200) * 2 * np.pi / 4)
+    side = {"time": {"column": "t", "unit": "ms", "clock": "onboard", "align": "xcorr"},
+            "columns": {"t": "ms", "theta_R": "rad"}, "conditions": dict(COND)}
+    path = write_record(tmp_path, "fast_encoder", "encoder",
+                        {"t": np.arange(200) / 100.0, "theta_R": theta}, side)
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        load_record(path)
+    (w,) = caught
+    text = str(w.message)
+    assert "\n" not in text and text.startswith(f"{path}: column 'theta_R': it changes at up to")
+    assert "allow_implausible = true" in text
+    side["allow_implausible"] = True
+    path = write_record(tmp_path, "fast_encoder", "encoder",
+                        {"t": np.arange(200) / 100.0, "theta_R": theta}, side)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_record(path)
+    # the same record in seconds is plausible
+    side["time"]["unit"] = side["columns"]["t"] = "s"
+    del side["allow_implausible"]
+    path = write_record(tmp_path, "fast_encoder", "encoder",
+                        {"t": np.arange(200) / 100.0, "theta_R": theta}, side)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_record(path)
+
+
+def test_a_data_file_without_its_sidecar_in_a_folder_warns_in_one_line(tmp_path):
+    _encoder(tmp_path)
+    lone = tmp_path / "run2_encoder.csv"
+    lone.write_text("t,theta_R\n0,1\n")
+    with pytest.warns(UnpairedDataWarning) as caught:
+        records = load_records(tmp_path)
+    (w,) = caught
+    assert len(records) == 1
+    assert str(w.message).startswith(f"{lone}: a data file without a sidecar")
+    assert "\n" not in str(w.message) and "move it out of the folder" in str(w.message)
+    lone.unlink()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(load_records(tmp_path)) == 1

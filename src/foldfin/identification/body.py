@@ -27,12 +27,14 @@ Jacobian at the optimum, ``s^2 (J^T J)^-1`` with ``s^2 = SSR / (n - 3)``.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from foldfin.formats.text import shown
+from foldfin.identification.records import ImplausibleRecordWarning
 
 __all__ = [
     "LAMB_TABLE",
@@ -155,14 +157,23 @@ class DropFit:
     correlation_cd_t0: float = math.nan
 
 
+DRAG_BAND = (1e-3, 10.0)
+"""The C_D (on the wetted area) a drop test can give: a streamlined hull is near 0.002-0.05,
+a bluff plate near 1-2; outside this band a unit is wrong."""
+
+
 def fit_drop_test(t: Any, x: Any, *, falling_mass: float, body_mass: float,
                   added_mass: float, wetted_area: float, density: float = 1000.0,
-                  gravity: float = 9.81, drag_guess: float | None = None) -> DropFit:
+                  gravity: float = 9.81, drag_guess: float | None = None,
+                  where: str = "drop test", check: bool = True) -> DropFit:
     """Least-squares fit of the whole drop-test record ``x(t)`` (m) for (C_D, t0, x0).
 
     The release ``t0`` is initialised where the body starts to move (the first sample a few
     noise levels from the resting position), C_D from the mean acceleration of the last third;
-    the interval is ``C_D +- t_{0.975, n-3} se``.
+    the interval is ``C_D +- t_{0.975, n-3} se``. A fitted C_D outside
+    :data:`DRAG_BAND` warns (:class:`ImplausibleRecordWarning`, one line naming ``where``)
+    unless ``check`` is false: a wrong unit of the positions or the time gives values such as
+    3e-83.
     """
     from scipy.optimize import least_squares
     from scipy.stats import t as student_t
@@ -211,6 +222,11 @@ def fit_drop_test(t: Any, x: Any, *, falling_mass: float, body_mass: float,
     tau = (body_mass + added_mass + falling_mass) * vt / (falling_mass * gravity)
     corr = cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1]) if cov[0, 0] > 0 and cov[1, 1] > 0 \
         else math.nan
+    if check and not DRAG_BAND[0] <= cd <= DRAG_BAND[1]:
+        warnings.warn(f"{where}: fitted C_D = {cd:.6g} is outside the physical band "
+                      f"[{DRAG_BAND[0]:g}, {DRAG_BAND[1]:g}]; are the units of the positions "
+                      "and the time right? set allow_implausible = true in the sidecar to "
+                      "silence this", ImplausibleRecordWarning, stacklevel=2)
     return DropFit(cd, se, (cd - q * se, cd + q * se), float(sol.x[1]),
                    math.sqrt(max(cov[1, 1], 0.0)), sign * float(sol.x[2]), vt, tau,
                    float(np.sqrt(np.mean(r**2))), n, model, float(corr))

@@ -163,7 +163,9 @@ def _body(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
                 added_mass=c.get("added_mass_kg", config.body_hydro.added_mass_x),
                 wetted_area=c["wetted_area_m2"],
                 density=c.get("water_density_kg_m3", config.fluid.density),
-                gravity=c.get("gravity_m_s2", config.fluid.gravity))
+                gravity=c.get("gravity_m_s2", config.fluid.gravity),
+                where=str(drop_rec.sidecar_path),
+                check=not drop_rec.sidecar.get("allow_implausible", False))
         except ValueError as exc:
             raise RecordError(f"{drop_rec.data_path}: column 'x': {exc}") from None
         if spec.apply_drag:

@@ -48,6 +48,7 @@ from __future__ import annotations
 import dataclasses
 import glob
 import math
+import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -186,7 +187,7 @@ SWIM_KINDS = ("encoder", "imu", "camera")
 
 _TOP_KEYS = {"format", "version", "kind", "data", "experiment", "sensor", "sample_rate_hz",
              "time", "columns", "sensor_settings", "conditions", "ignore", "max_gap_samples",
-             "rows", "notes"}
+             "rows", "notes", "allow_implausible"}
 _TIME_KEYS = {"column", "unit", "clock", "offset_s", "align"}
 _SETTINGS_KEYS = {"counts_per_rev", "rounding", "zero_deg", "px_per_m", "y_axis", "bias_deg",
                   "led_threshold"}
@@ -468,6 +469,50 @@ def _check_settings(sidecar: Mapping[str, Any], settings: Mapping[str, Any],
             raise _fail(sc_path, f"{prefix}{key}", f"expected a name, got {shown(table[key])}")
 
 
+class ImplausibleRecordWarning(UserWarning):
+    """A record's values are legal but implausible for a tank experiment: most likely a wrong
+    unit in the sidecar (millimetres declared as metres, degrees as radians, a wrong rate)."""
+
+
+PLAUSIBLE = {"length": (20.0, 10.0, "m"), "angle": (4 * math.pi, 1e3, "rad")}
+"""Quantity -> (largest span of values, largest rate of change per second, SI unit) that a
+tank record can have: a body a tank's length across at most 10 m/s; a hinge or panel angle
+within two turns at most 1000 rad/s. The camera's heading is exempt (it accumulates turns)."""
+
+_SILENCE = "set allow_implausible = true in the sidecar to silence this"
+
+
+def _check_plausible(channels: Mapping[str, np.ndarray], time_si: np.ndarray | None,
+                     specs: Mapping[str, tuple[str, str]], spec: KindSpec, sc_path: Path,
+                     allow: bool) -> None:
+    """Warn (one line, :class:`ImplausibleRecordWarning`) where a channel's span or rate of
+    change cannot come from a tank: the sign of a wrong unit."""
+    if allow:
+        return
+    for col, (channel, unit) in specs.items():
+        if channel not in channels or channel == "heading":
+            continue
+        quantity = spec.channels[channel]
+        if quantity not in PLAUSIBLE:
+            continue
+        span_max, rate_max, si = PLAUSIBLE[quantity]
+        x = channels[channel]
+        span = float(np.max(x) - np.min(x)) if x.size else 0.0
+        problem = None
+        if span > span_max:
+            problem = f"its values span {span:.6g} {si} (more than {span_max:.6g} {si})"
+        elif time_si is not None and x.size > 1:
+            dt = np.diff(time_si)
+            rate = float(np.max(np.abs(np.diff(x)) / dt))
+            if rate > rate_max:
+                problem = (f"it changes at up to {rate:.6g} {si}/s (more than {rate_max:.6g} "
+                           f"{si}/s at the record's sampling)")
+        if problem is not None:
+            warnings.warn(f"{sc_path}: column {shown(col)}: {problem}, implausible for a tank; "
+                          f"is its unit {shown(unit)} (or the time's) right? {_SILENCE}",
+                          ImplausibleRecordWarning, stacklevel=3)
+
+
 def _check_finite(values: np.ndarray, col: str, path: Path) -> None:
     """After the gap filling, every value is finite (an ``inf`` or an overflow is refused)."""
     bad = np.flatnonzero(~np.isfinite(values))
@@ -699,6 +744,10 @@ def load_record(path: str | Path) -> Record:
             raise _fail(sc_path, "conditions.lever_arm_m",
                         "missing; a force column needs the lever arm to give a torque")
 
+    allow = sidecar.get("allow_implausible", False)
+    if not isinstance(allow, bool):
+        raise _fail(sc_path, "allow_implausible", f"expected true or false, got {shown(allow)}")
+    _check_plausible(channels, time_si, specs, spec, sc_path, allow)
     align, offset = _alignment(time_table, settings, channels, specs, kind, time_si, sc_path,
                                data_path)
     experiment = sidecar.get("experiment")
@@ -733,7 +782,9 @@ def load_records(sources: str | Path | Iterable[str | Path], *, base: str | Path
             source_path = base_path / source_path
         if source_path.is_dir():
             found = sorted(source_path.rglob("*.toml"))
-            paths += [p for p in found if _is_sidecar(p)]
+            sidecars = [p for p in found if _is_sidecar(p)]
+            paths += sidecars
+            _warn_unpaired(source_path, sidecars)
         elif any(ch in str(source) for ch in "*?["):
             matches = sorted(Path(p) for p in glob.glob(str(source_path), recursive=True))
             if not matches:
@@ -759,6 +810,32 @@ def load_records(sources: str | Path | Iterable[str | Path], *, base: str | Path
                 continue
         records.append(load_record(p))
     return records
+
+
+class UnpairedDataWarning(UserWarning):
+    """A data file in a folder of records has no sidecar, so it is not loaded."""
+
+
+DATA_SUFFIXES = (".csv", ".parquet")
+"""The data files of a record: one in a folder that no sidecar names is warned about."""
+
+
+def _warn_unpaired(folder: Path, sidecars: list[Path]) -> None:
+    named = set()
+    for p in sidecars:
+        try:
+            data = read_sidecar(p).get("data")
+        except RecordError:
+            continue
+        if isinstance(data, str):
+            named.add((p.parent / data).resolve())
+    lone = sorted(p for p in folder.rglob("*") if p.suffix.lower() in DATA_SUFFIXES
+                  and p.is_file() and p.resolve() not in named)
+    if lone:
+        more = f" and {len(lone) - 1} more" if len(lone) > 1 else ""
+        warnings.warn(f"{lone[0]}{more}: a data file without a sidecar is not loaded; give it "
+                      "a sidecar (.toml), or move it out of the folder to silence this",
+                      UnpairedDataWarning, stacklevel=3)
 
 
 def _is_sidecar(path: Path) -> bool:
