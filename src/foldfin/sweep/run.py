@@ -129,7 +129,19 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
         raise ValueError(f"workers: expected an integer >= 1, got {shown(workers)}")
     start = time.perf_counter()
     store_path = Path(store) if store is not None else None
+    # nothing can have failed in a store that does not exist yet, or holds no point (the
+    # CLI creates it empty first): a mistyped path, most likely, which would otherwise start
+    # the whole sweep afresh
+    missing = "an in-memory store" if store_path is None else \
+        f"the store {store_path}"
+    if retry_failed and (store_path is None or not store_path.exists()):
+        raise ValueError(f"retry_failed: {missing} does not exist, so it holds no failed "
+                         "points to retry; check the path, or run without retrying")
     with SweepStore(store_path, sweep, exclusive=True) as db:
+        if retry_failed and not db.statuses():
+            raise ValueError(f"retry_failed: {missing} holds no recorded point (new or never "
+                             "run), so it holds no failed points to retry; check the path, "
+                             "or run without retrying")
         pending = db.pending(retry_failed)
         n_skipped = len(sweep) - len(pending)
         use = workers or default_workers()

@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.formats.text import shown
+
 __all__ = ["COLOURS", "FinGeometry", "MP4Unavailable", "animate", "fin_polygons",
            "frame_indices", "render_frame", "robot_polygons", "write_gif", "write_mp4"]
 
@@ -323,6 +325,18 @@ def _minimap(draw: Any, xs: np.ndarray, ys: np.ndarray, i: int, width: int,
 
 # --------------------------------------------------------------------------- frames, files
 
+def frame_count(duration: float, fps: float, speedup: float) -> int:
+    """The number of frames of a run of ``duration`` s; fewer than 2 (a still, not an
+    animation: the speed-up or the fps cannot be meant) raises ValueError naming speedup.
+    Usable before simulating, from the run's configured duration."""
+    n = int(math.floor(duration * fps / speedup + 1e-9)) + 1
+    if n < 2:
+        raise ValueError(f"speedup: {shown(speedup)} leaves {n} frame of the {duration:g} s "
+                         f"run at {fps:g} fps; an animation needs at least 2, so give a "
+                         f"speedup of at most {duration * fps:g} (or a higher fps)")
+    return n
+
+
 def frame_indices(time: Any, fps: float, speedup: float = 1.0) -> np.ndarray:
     """Sample index of each frame: frame ``k`` shows simulated time ``k speedup / fps``
     (the nearest sample), for every such time within the run."""
@@ -334,7 +348,7 @@ def frame_indices(time: Any, fps: float, speedup: float = 1.0) -> np.ndarray:
     if t.size == 0:
         raise ValueError("the run has no samples to animate")
     duration = float(t[-1] - t[0])
-    n = int(math.floor(duration * fps / speedup + 1e-9)) + 1
+    n = frame_count(duration, fps, speedup)
     targets = t[0] + np.arange(n) * speedup / fps
     idx = np.clip(np.searchsorted(t, targets), 0, t.size - 1)
     prev = np.clip(idx - 1, 0, t.size - 1)
