@@ -66,6 +66,9 @@ def _spec(tmp_path, text):
      "drag_coefficient frozen: expected true or false"),
     (STAGE.replace("upper = 4.0", "upper = 4.0, scale = -1"), "drag_coefficient scale: must"),
     ('[report]\nfrequency_hz = "0.75"\n' + STAGE, "[report] frequency_hz: expected"),
+    ('[objective]\nsample_rate_hz = "200"\n' + STAGE, "objective.sample_rate_hz: expected"),
+    ('[objective]\npre_drive_s = -1.0\n' + STAGE, "objective.pre_drive_s: must be >= 0"),
+    ('[objective]\nsteady_from_s = "2"\n' + STAGE, "objective.steady_from_s: expected"),
 ])
 def test_a_fit_file_refuses_strings_and_out_of_range_values(tmp_path, toml, field):
     path = _spec(tmp_path, toml)

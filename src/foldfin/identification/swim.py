@@ -245,9 +245,20 @@ class Objective:
                 raise ValueError(f"objective.{name}: must be a number >= 0, got {shown(value)}")
         if self.radius == self.speed == self.hinge == self.panels == 0:
             raise ValueError("objective: every weight is 0; nothing to fit")
+        for name in ("sample_rate_hz", "pre_drive_s", "steady_from_s"):
+            value = getattr(self, name)
+            if value is None and name == "steady_from_s":
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise ValueError(f"objective.{name}: expected a finite number, got "
+                                 f"{shown(value)}")
         if not self.sample_rate_hz > 0:
             raise ValueError(f"objective.sample_rate_hz: must be > 0, got "
                              f"{shown(self.sample_rate_hz)}")
+        if self.pre_drive_s < 0:
+            raise ValueError(f"objective.pre_drive_s: must be >= 0, got "
+                             f"{shown(self.pre_drive_s)}")
 
 
 @dataclass
