@@ -237,6 +237,7 @@ def test_bench_table_refuses_a_record_that_is_not_a_table_in_one_line(tmp_path, 
         (tmp_path / "passwd.csv").symlink_to("/etc/passwd")
         data, word = str(tmp_path / "passwd.csv"), "passwd.csv"
     bench_record(folder, data)  # replaces A_free_decay.toml
+    (folder / "A_free_decay.csv").unlink()  # its sidecar now names another file: not a record
     line = assert_refused(invoke("bench-table", folder), word)
     said = line.replace(str(tmp_path), "TMP")
     for w in system_words():

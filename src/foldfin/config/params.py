@@ -35,6 +35,15 @@ def _check_number(owner: str, name: str, value: Any, *, positive: bool = False,
         raise ValueError(f"{owner}.{name}: must be >= 0, got {shown(value)}")
 
 
+def _check_angle(owner: str, name: str, value: float, limit: float, limit_text: str) -> None:
+    """An angle in radians: beyond ``limit`` it cannot be right, and was most likely given in
+    degrees."""
+    if abs(value) > limit:
+        raise ValueError(f"{owner}.{name}: an angle in radians must be within +-{limit_text}, "
+                         f"got {shown(value)} (degrees? {shown(value)} deg is "
+                         f"{math.radians(value):.6g} rad)")
+
+
 def _check_choice(owner: str, name: str, value: Any, choices: tuple[str, ...]) -> None:
     if value not in choices:
         raise ValueError(f"{owner}.{name}: must be one of {', '.join(choices)}; got {shown(value)}")
@@ -90,6 +99,21 @@ class Body(_Validated):
     """b_1: |y_B| coordinate of the fin shafts (left at +b_1, right at -b_1), m (Table II, A6)."""
 
     _positive = ("mass", "inertia_z", "length", "semi_axis_a", "semi_axis_b", "hinge_y")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        # a prolate spheroid (b <= a) that fits in the body, with the shafts on its length
+        if self.semi_axis_b > self.semi_axis_a:
+            raise ValueError(f"Body.semi_axis_b: must be at most semi_axis_a "
+                             f"({shown(self.semi_axis_a)}) for a prolate hull, got "
+                             f"{shown(self.semi_axis_b)}")
+        if 2 * self.semi_axis_a > self.length * (1 + 1e-9):
+            raise ValueError(f"Body.semi_axis_a: the hull (2 a = {shown(2 * self.semi_axis_a)} m) "
+                             f"cannot be longer than the body (length {shown(self.length)} m)")
+        if abs(self.hinge_x) >= self.semi_axis_a:
+            raise ValueError(f"Body.hinge_x: the fin shafts must lie within the hull "
+                             f"(|hinge_x| < semi_axis_a = {shown(self.semi_axis_a)}), got "
+                             f"{shown(self.hinge_x)}")
 
 
 @dataclass(frozen=True)
@@ -184,6 +208,27 @@ class FinPanel(_Validated):
         if self.tip_chord == self.root_chord:
             raise ValueError(f"FinPanel.tip_chord: must differ from root_chord for a trapezoid, "
                              f"got {shown(self.tip_chord)}")
+        # mass / density / area is the plate's thickness: not thicker than its shortest chord
+        chord = min(self.root_chord, self.tip_chord)
+        if self.thickness >= chord:
+            raise ValueError(f"FinPanel.mass: mass / density / area gives a plate "
+                             f"{self.thickness:.6g} m thick, not less than its shortest chord "
+                             f"{shown(chord)} m (mass {shown(self.mass)} kg, density "
+                             f"{shown(self.density)} kg/m^3)")
+        # Table II's inertias: the normal axis (c) of a plate holds about the sum of the two in
+        # its plane (l, w), and the in-plane tensor [[l, e], [e, w]] is positive definite. 1 %
+        # leaves room for the rounding of a printed table. inertia_c is read by no model code;
+        # this is its only check.
+        il, ic, iw, ie = self.inertia_l, self.inertia_c, self.inertia_w, self.inertia_e
+        for name, value, others in (("inertia_c", ic, il + iw), ("inertia_l", il, ic + iw),
+                                    ("inertia_w", iw, ic + il)):
+            if value > 1.01 * others:
+                raise ValueError(f"FinPanel.{name}: a moment of inertia cannot exceed the sum of "
+                                 f"the other two ({others:.6g} kg m^2), got {shown(value)}")
+        if ie * ie >= il * iw:
+            raise ValueError(f"FinPanel.inertia_e: the product of inertia must satisfy "
+                             f"inertia_e^2 < inertia_l * inertia_w ({il * iw:.6g}), got "
+                             f"{shown(ie)}")
 
 
 @dataclass(frozen=True)
@@ -202,6 +247,11 @@ class FlexibleJoint(_Validated):
 
     _positive = ("k_soft", "k_stiff")
     _nonnegative = ("damping",)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        # a joint folded by pi or more lies the panel through the hinge base
+        _check_angle("FlexibleJoint", "rest_angle", self.rest_angle, math.pi, "pi")
 
 
 @dataclass(frozen=True)
@@ -226,6 +276,14 @@ class Actuator(_Validated):
 
     _nonnegative = ("damping", "stop_margin", "stop_stiffness", "stop_damping", "servo_kp",
                     "servo_kd")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        # the hinge turns in [margin, pi - margin]: a margin of pi/2 or more leaves no range
+        if self.stop_margin >= math.pi / 2:
+            _check_angle("Actuator", "stop_margin", self.stop_margin, 2 * math.pi, "2 pi")
+            raise ValueError(f"Actuator.stop_margin: must be below pi/2 (the hinge turns in "
+                             f"[margin, pi - margin]), got {shown(self.stop_margin)}")
 
 
 @dataclass(frozen=True)
@@ -310,6 +368,10 @@ class Drive(_Validated):
     _positive = ("frequency", "eps_t", "eps_p")
     _nonnegative = ("k_delta", "mean_amplitude")
     _choices = {"mode": MODES}
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_angle("Drive", "theta_ref", self.theta_ref, 2 * math.pi, "2 pi")
 
     @property
     def period(self) -> float:

@@ -1,0 +1,248 @@
+"""Values that cannot be right are refused in FIT.toml and in record sidecars and data
+(issue 8, class 3): one line naming the file, the field and the value."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import foldfin.data
+from foldfin.formats import toml
+from foldfin.identification.body import DRAG_BAND, fit_drop_test
+from foldfin.identification.records import (
+    ImplausibleRecordWarning,
+    RecordError,
+    UnpairedDataWarning,
+    load_record,
+    load_records,
+    write_record,
+)
+from foldfin.identification.spec import load_fit_spec
+
+COND = {"fin": "A", "mode": "turn-left", "frequency_hz": 1.0}
+STAGE = ('[[stage]]\nname = "a"\n[stage.parameters]\n'
+         '"fin_hydro.drag_coefficient" = { initial = 1.6, lower = 0.4, upper = 4.0 }\n')
+
+
+def one_line(info: pytest.ExceptionInfo) -> str:
+    text = str(info.value)
+    assert "\n" not in text, text
+    return text
+
+
+def _spec(tmp_path, text):
+    path = tmp_path / "FIT.toml"
+    path.write_text(text)
+    return path
+
+
+# --------------------------------------------------------------------------- FIT.toml
+
+@pytest.mark.parametrize(("toml", "field"), [
+    ('[bench]\nrecords = ["b"]\napply = "false"\n', "[bench] apply: expected true or false"),
+    ('[body]\ndrop_test = "d.toml"\napply_drag = "no"\n', "[body] apply_drag: expected true"),
+    ('[fit]\nconfidence = 95\n' + STAGE, "[fit] confidence: must be in (0, 1)"),
+    ('[fit]\nconfidence = 1.0\n' + STAGE, "[fit] confidence: must be in (0, 1)"),
+    ('[fit]\nmax_corr = 1.5\n' + STAGE, "[fit] max_corr: must be in (0, 1]"),
+    ('[fit]\nconfidence = "0.95"\n' + STAGE, "[fit] confidence: expected a finite number"),
+    ('[fit]\nworkers = "4"\n' + STAGE, "[fit] workers: expected an integer"),
+    ('[fit]\nworkers = -1\n' + STAGE, "[fit] workers: must be >= 0"),
+    ('[fit]\nseed = 1.5\n' + STAGE, "[fit] seed: expected an integer"),
+    ('[fit]\nmax_nfev = 0\n' + STAGE, "[fit] max_nfev: must be >= 1"),
+    ('[fit]\nfd_step = 0\n' + STAGE, "[fit] fd_step: must be in (0, inf]"),
+    ('[fit]\nmax_condition = 0.5\n' + STAGE, "[fit] max_condition: must be in [1, inf]"),
+    (STAGE.replace('name = "a"', 'name = "a"\nstarts = "8"'), "[[stage]] 1: starts: expected"),
+    (STAGE.replace('name = "a"', 'name = "a"\nstarts = 0'), "[[stage]] 1: starts: must be"),
+    (STAGE.replace('name = "a"', 'name = "a"\nde_maxiter = true'), "de_maxiter: expected"),
+    (STAGE.replace('name = "a"', 'name = 3'), "[[stage]] 1: name: expected a string"),
+    (STAGE.replace('name = "a"', 'name = "a"\nmodes = "turn-left"'), "modes: expected a list"),
+    (STAGE.replace('name = "a"', 'name = "a"\nfrequencies = ["1"]'), "frequencies: expected"),
+    (STAGE.replace('name = "a"', 'name = "a"\nfrequencies = [0]'), "frequencies: must be"),
+    (STAGE.replace("initial = 1.6", 'initial = "1.6"'), "drag_coefficient initial: expected"),
+    (STAGE.replace("upper = 4.0", 'upper = 4.0, frozen = "false"'),
+     "drag_coefficient frozen: expected true or false"),
+    (STAGE.replace("upper = 4.0", "upper = 4.0, scale = -1"), "drag_coefficient scale: must"),
+    ('[report]\nfrequency_hz = "0.75"\n' + STAGE, "[report] frequency_hz: expected"),
+    ('[objective]\nsample_rate_hz = "200"\n' + STAGE, "objective.sample_rate_hz: expected"),
+    ('[objective]\npre_drive_s = -1.0\n' + STAGE, "objective.pre_drive_s: must be >= 0"),
+    ('[objective]\nsteady_from_s = "2"\n' + STAGE, "objective.steady_from_s: expected"),
+])
+def test_a_fit_file_refuses_strings_and_out_of_range_values(tmp_path, toml, field):
+    path = _spec(tmp_path, toml)
+    with pytest.raises(ValueError) as info:
+        load_fit_spec(path)
+    text = one_line(info)
+    assert text.startswith(str(path)) and field in text, text
+
+
+def test_an_empty_fit_file_or_one_with_nothing_to_do_is_refused(tmp_path):
+    for text, problem in (("", "the file is empty"),
+                          ("# nothing\n", "the file is empty"),
+                          ('title = "t"\n[objective]\nradius = 1.0\n', "nothing to identify")):
+        path = _spec(tmp_path, text)
+        with pytest.raises(ValueError) as info:
+            load_fit_spec(path)
+        assert one_line(info).startswith(f"{path}: {problem}")
+
+
+def test_valid_fit_values_still_load(tmp_path):
+    spec = load_fit_spec(_spec(tmp_path, '[bench]\nrecords = ["b"]\napply = false\n'
+                                         '[fit]\nconfidence = 0.9\nmax_corr = 1\nworkers = 2\n'
+                                         + STAGE.replace('name = "a"',
+                                                         'name = "a"\nstarts = 3.0')))
+    assert spec.bench_apply is False and spec.stages[0].starts == 3
+    assert isinstance(spec.stages[0].starts, int)
+
+
+# --------------------------------------------------------------------------- sidecars
+
+def _encoder(tmp_path, theta=None, **extra):
+    n = 200
+    side = {"experiment": "run1", "sample_rate_hz": 100.0,
+            "time": {"column": "t", "unit": "s", "clock": "onboard", "align": "xcorr"},
+            "columns": {"t": "s", "theta_R": "counts"},
+            "sensor_settings": {"counts_per_rev": 2024},
+            "conditions": dict(COND)}
+    for key, value in extra.items():
+        if isinstance(value, dict) and isinstance(side.get(key), dict):
+            side[key] = {**side[key], **value}
+        else:
+            side[key] = value
+    cols = {"t": np.arange(n) / 100.0,
+            "theta_R": np.arange(n) % 50 if theta is None else theta}
+    return write_record(tmp_path, "run1_encoder", "encoder", cols, side)
+
+
+@pytest.mark.parametrize(("extra", "field"), [
+    ({"sensor_settings": {"counts_per_rev": "2024"}}, "sensor_settings.counts_per_rev"),
+    ({"sensor_settings": {"counts_per_rev": True}}, "sensor_settings.counts_per_rev"),
+    ({"conditions": {"frequency_hz": "1.0"}}, "conditions.frequency_hz"),
+    ({"conditions": {"eps_t": False}}, "conditions.eps_t"),
+    ({"sensor_settings": {"led_threshold": 50}}, "sensor_settings.led_threshold"),
+    ({"sensor_settings": {"led_threshold": "0.5"}}, "sensor_settings.led_threshold"),
+    ({"experiment": 7}, "experiment"),
+    ({"time": {"clock": 1}}, "time.clock"),
+])
+def test_a_sidecar_refuses_strings_booleans_and_fractions_outside_0_1(tmp_path, extra, field):
+    path = _encoder(tmp_path, **extra)
+    with pytest.raises(RecordError) as info:
+        load_record(path)
+    text = one_line(info)
+    assert text.startswith(str(path)) and field in text, text
+
+
+@pytest.mark.parametrize("bad", [np.inf, -np.inf])
+def test_a_non_finite_value_in_the_data_is_refused(tmp_path, bad):
+    theta = (np.arange(200) % 50).astype(float)
+    theta[17] = bad
+    path = _encoder(tmp_path, theta=theta)
+    with pytest.raises(RecordError) as info:
+        load_record(path)
+    text = one_line(info)
+    assert "column 'theta_R'" in text and "non-finite value" in text and "row 18" in text
+
+
+# --------------------------------------------------------------------------- plausibility
+
+DROP = Path(foldfin.data.__file__).parent / "example_tank" / "drop"
+
+
+def _drop_record(tmp_path, unit="m", **extra):
+    """The example tank's drop test with its positions (mm) declared in ``unit``."""
+    (tmp_path / "drop_test.csv").write_text((DROP / "drop_test.csv").read_text())
+    side = toml.read_toml(DROP / "drop_test.toml")
+    side["columns"]["x"] = unit
+    side.update(extra)
+    path = tmp_path / "drop_test.toml"
+    path.write_text(toml.dumps(side))
+    return path
+
+
+def _fit(record):
+    c = record.conditions.extra
+    return fit_drop_test(record.time, record["x"], falling_mass=c["falling_mass_kg"],
+                         body_mass=c["body_mass_kg"], added_mass=0.0749,
+                         wetted_area=c["wetted_area_m2"], where=str(record.sidecar_path),
+                         check=not record.sidecar.get("allow_implausible", False))
+
+
+def test_drop_test_positions_in_millimetres_declared_as_metres_warn_in_one_line(tmp_path):
+    path = _drop_record(tmp_path)
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        record = load_record(path)
+    (w,) = caught
+    text = str(w.message)
+    assert "\n" not in text and text.startswith(f"{path}: column 'x': its values span")
+    assert "allow_implausible = true" in text
+    # the fitted C_D is outside the physical band too
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        fit = _fit(record)
+    (w,) = caught
+    assert not DRAG_BAND[0] <= fit.drag_coefficient <= DRAG_BAND[1]
+    assert "\n" not in str(w.message) and "fitted C_D" in str(w.message)
+    assert "allow_implausible = true" in str(w.message)
+
+
+def test_allow_implausible_silences_the_warnings(tmp_path):
+    path = _drop_record(tmp_path, allow_implausible=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _fit(load_record(path))
+    with pytest.raises(RecordError) as info:
+        load_record(_drop_record(tmp_path, allow_implausible="yes"))
+    assert "allow_implausible: expected true or false" in one_line(info)
+
+
+def test_the_example_drop_test_is_plausible(tmp_path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fit = _fit(load_record(_drop_record(tmp_path, unit="mm")))
+    assert DRAG_BAND[0] <= fit.drag_coefficient <= DRAG_BAND[1]
+
+
+def test_a_rate_of_change_too_fast_for_the_sampling_warns(tmp_path):
+    # a time column in seconds declared as milliseconds: a +-1 rad stroke then takes 40 us
+    theta = np.sin(np.arange(200) * 2 * np.pi / 4)
+    side = {"time": {"column": "t", "unit": "ms", "clock": "onboard", "align": "xcorr"},
+            "columns": {"t": "ms", "theta_R": "rad"}, "conditions": dict(COND)}
+    path = write_record(tmp_path, "fast_encoder", "encoder",
+                        {"t": np.arange(200) / 100.0, "theta_R": theta}, side)
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        load_record(path)
+    (w,) = caught
+    text = str(w.message)
+    assert "\n" not in text and text.startswith(f"{path}: column 'theta_R': it changes at up to")
+    assert "allow_implausible = true" in text
+    side["allow_implausible"] = True
+    path = write_record(tmp_path, "fast_encoder", "encoder",
+                        {"t": np.arange(200) / 100.0, "theta_R": theta}, side)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_record(path)
+    # the same record in seconds is plausible
+    side["time"]["unit"] = side["columns"]["t"] = "s"
+    del side["allow_implausible"]
+    path = write_record(tmp_path, "fast_encoder", "encoder",
+                        {"t": np.arange(200) / 100.0, "theta_R": theta}, side)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_record(path)
+
+
+def test_a_data_file_without_its_sidecar_in_a_folder_warns_in_one_line(tmp_path):
+    _encoder(tmp_path)
+    lone = tmp_path / "run2_encoder.csv"
+    lone.write_text("t,theta_R\n0,1\n")
+    with pytest.warns(UnpairedDataWarning) as caught:
+        records = load_records(tmp_path)
+    (w,) = caught
+    assert len(records) == 1
+    assert str(w.message).startswith(f"{lone}: a data file without a sidecar")
+    assert "\n" not in str(w.message) and "move it out of the folder" in str(w.message)
+    lone.unlink()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(load_records(tmp_path)) == 1
