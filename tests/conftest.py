@@ -16,6 +16,7 @@ in the physics tests.
 from __future__ import annotations
 
 import hashlib
+import signal
 
 import numpy as np
 import pytest
@@ -50,3 +51,16 @@ def rng(request: pytest.FixtureRequest) -> np.random.Generator:
     """A generator seeded from the test's node id (stable across runs and machines)."""
     seed = int.from_bytes(hashlib.sha256(request.node.nodeid.encode()).digest()[:8], "little")
     return np.random.default_rng(seed)
+
+
+@pytest.fixture
+def no_hang():
+    """Fail, rather than hang, when something opens a FIFO for reading (60 s: far above any
+    test that does not block, and short enough that a blocked test fails the run)."""
+    def alarm(signum, frame):
+        raise TimeoutError("blocked: a FIFO was opened")
+    previous = signal.signal(signal.SIGALRM, alarm)
+    signal.alarm(60)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, previous)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import signal
 from importlib import resources
 from pathlib import Path
 
@@ -20,20 +19,12 @@ from foldfin.cli import common
 from foldfin.formats.paths import MARKER
 from foldfin.identification.records import RecordError, load_record, load_records
 
+pytestmark = pytest.mark.usefixtures("no_hang")  # a FIFO must not block a test
+
 BENCH = Path(str(resources.files("foldfin.data") / "example_tank" / "bench"))
 SWEEP = 'name = "small"\n[fixed]\nrun.duration = 6.0\n[grid]\ndrive.frequency = [1.5, 2.0]\n'
 
 
-@pytest.fixture(autouse=True)
-def no_hang():
-    """Fail, rather than hang, if anything opens a FIFO for reading."""
-    def alarm(signum, frame):
-        raise TimeoutError("blocked: a FIFO was opened")
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(60)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
 
 
 @pytest.fixture

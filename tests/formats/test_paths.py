@@ -9,7 +9,6 @@ no message quotes the file.
 from __future__ import annotations
 
 import os
-import signal
 from pathlib import Path
 
 import pytest
@@ -27,17 +26,9 @@ from foldfin.formats.paths import (
 )
 from foldfin.formats.toml import read_toml
 
+pytestmark = pytest.mark.usefixtures("no_hang")  # a FIFO must not block a test
 
-@pytest.fixture(autouse=True)
-def no_hang():
-    """Fail, rather than hang, if anything opens a FIFO for reading."""
-    def alarm(signum, frame):
-        raise TimeoutError("blocked: a FIFO was opened")
-    previous = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(10)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
+
 
 
 def listing(folder: Path) -> dict[str, bytes]:
