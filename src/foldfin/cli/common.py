@@ -16,6 +16,8 @@ every command. They import lazily, so that ``foldfin --version`` stays fast.
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -281,3 +283,18 @@ def config_from_options(config_file: Path | None, preset: str | None, fin: str |
     config = config.with_overrides(overrides)
     check_duration(config)
     return config, used_preset, used_fin
+
+
+@contextmanager
+def writing_outputs() -> Iterator[None]:
+    """The block writes a command's outputs: an OSError, or a link or pipe that appeared since
+    the output folder was checked (PathError), ends the command with one line
+    ``error: cannot write outputs: ...`` and exit status :data:`EXIT_FAILED`."""
+    try:
+        yield
+    except PathError as exc:
+        error(f"cannot write outputs: {exc}")
+        raise typer.Exit(EXIT_FAILED) from None
+    except OSError as exc:
+        error(f"cannot write outputs: {os_message(exc)}")
+        raise typer.Exit(EXIT_FAILED) from None

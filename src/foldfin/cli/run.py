@@ -23,7 +23,7 @@ from foldfin.cli.options import (
 from foldfin.config.files import dump_toml
 from foldfin.config.presets import FIN_TYPES, PRESETS
 from foldfin.formats.jsonable import jsonable
-from foldfin.formats.paths import PathError, write_text_atomic
+from foldfin.formats.paths import write_text_atomic
 from foldfin.version import __version__
 
 __all__ = ["presets_command", "register", "simulate_command"]
@@ -70,7 +70,7 @@ def _write_outputs(result: Any, config: Any, summary: dict[str, Any], out: Path 
                    plot: bool, preset: str | None, fin: str | None) -> list[Path]:
     """Write the run's files (``--out``, ``--plot``); an OSError exits with status 1."""
     written: list[Path] = []
-    try:
+    with common.writing_outputs():
         if out is not None:
             common.claim_out(out, "simulate")
             result.save(out)
@@ -89,12 +89,6 @@ def _write_outputs(result: Any, config: Any, summary: dict[str, Any], out: Path 
             common.plot_run(result, png, mean_speed=mean_speed if isinstance(
                 mean_speed, (int, float)) else None, preset=preset, fin=fin)
             written.append(png)
-    except PathError as exc:  # a link or a pipe that appeared since the check
-        common.error(f"cannot write outputs: {exc}")
-        raise typer.Exit(common.EXIT_FAILED) from None
-    except OSError as exc:
-        common.error(f"cannot write outputs: {common.os_message(exc)}")
-        raise typer.Exit(common.EXIT_FAILED) from None
     return written
 
 

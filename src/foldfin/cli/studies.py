@@ -28,7 +28,7 @@ from foldfin.cli.options import (
 from foldfin.config.files import parse_value
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
-from foldfin.formats.paths import PathError, atomic_path
+from foldfin.formats.paths import atomic_path
 from foldfin.progress import Progress
 
 __all__ = ["animate_command", "register", "register_animate", "register_reproduce",
@@ -92,17 +92,11 @@ def reproduce_command(
                    description="drawing figures and the report" if done == total else None)
 
     common.claim_out(out, "reproduce")
-    try:
+    with common.writing_outputs():
         with bar:
             manifest = reproduce(out, preset=preset, plan=plan, workers=n_workers,
                                  duration=seconds, on_done=on_done,
                                  command="foldfin " + " ".join(sys.argv[1:]))
-    except PathError as exc:  # a link or a pipe that appeared since the check
-        common.error(f"cannot write outputs: {exc}")
-        raise typer.Exit(common.EXIT_FAILED) from None
-    except OSError as exc:
-        common.error(f"cannot write outputs: {common.os_message(exc)}")
-        raise typer.Exit(common.EXIT_FAILED) from None
 
     from rich.console import Console
 
@@ -234,16 +228,11 @@ def animate_command(
     if set_items or config_file is not None:
         title += " (custom)"
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_path(out) as tmp:  # a temporary file, then a rename: never a partial one
-            n = animate(result, tmp, fps=fps, speedup=float(factor), width=width,
-                        height=height, thrust_arrows=thrust_arrows, title=title)
-    except PathError as exc:  # a link or a pipe that appeared since the check
-        common.error(f"cannot write outputs: {exc}")
-        raise typer.Exit(common.EXIT_FAILED) from None
-    except OSError as exc:
-        common.error(f"cannot write outputs: {common.os_message(exc)}")
-        raise typer.Exit(common.EXIT_FAILED) from None
+        with common.writing_outputs():
+            out.parent.mkdir(parents=True, exist_ok=True)
+            with atomic_path(out) as tmp:  # a temporary file, then a rename: never a partial one
+                n = animate(result, tmp, fps=fps, speedup=float(factor), width=width,
+                            height=height, thrust_arrows=thrust_arrows, title=title)
     except ValueError as exc:  # e.g. a run that failed before its first sample
         common.error(str(exc))
         raise typer.Exit(common.EXIT_FAILED) from None

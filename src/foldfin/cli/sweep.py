@@ -24,7 +24,6 @@ import typer
 
 from foldfin.cli import common
 from foldfin.formats.paths import (
-    PathError,
     claim_output_folder,
     output_folder,
     write_text_atomic,
@@ -128,14 +127,8 @@ def sweep_command(
     else:
         sys.stderr.write("warning: xarray is not installed: no results.nc "
                          "(pip install xarray)\n")
-    try:
+    with common.writing_outputs():
         written = result.export(out, formats=formats)
-    except PathError as exc:  # a link or a pipe that appeared since the check
-        common.error(f"cannot write outputs: {exc}")
-        raise typer.Exit(common.EXIT_FAILED) from None
-    except OSError as exc:
-        common.error(f"cannot write outputs: {common.os_message(exc)}")
-        raise typer.Exit(common.EXIT_FAILED) from None
 
     from rich.console import Console
 
