@@ -57,9 +57,6 @@ from foldfin.model.scenario import (
     initial_state,
     sample_times,
 )
-
-# Re-exported: callers (tests/cli among them) reach the duration check through this module.
-from foldfin.model.scenario import check_duration as check_duration
 from foldfin.progress import Progress
 from foldfin.result import Result
 from foldfin.version import __version__

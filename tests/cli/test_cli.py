@@ -102,7 +102,7 @@ UNITS = {"mean_speed_m_s": "m/s", "mean_speed_bl_s": "BL/s", "input_power_w": "W
 
 
 def fake_check_duration(config: Config) -> None:
-    # Mimics foldfin.simulation.check_duration: need several stroke periods.
+    # Mimics foldfin.model.scenario.check_duration: need several stroke periods.
     needed = 4 * config.drive.period
     if config.run.duration < needed:
         raise ValueError(f"run.duration: {config.run.duration!r} s is too short to reach a "
@@ -222,8 +222,9 @@ def test_out_is_a_file(fake_backend, tmp_path):
 
 
 def test_too_short_with_real_check_duration(monkeypatch):
-    simulate_module = pytest.importorskip("foldfin.simulation")
-    monkeypatch.setattr(common, "check_duration", simulate_module.check_duration)
+    from foldfin.model.scenario import check_duration
+
+    monkeypatch.setattr(common, "check_duration", check_duration)
     monkeypatch.setattr(common, "simulate", lambda *a, **k: pytest.fail("must not simulate"))
     assert_one_line_error(invoke("simulate", "--duration", "0.5"), "run.duration")
 
