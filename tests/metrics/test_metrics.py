@@ -226,6 +226,30 @@ def test_fit_circle_straight_line_gives_huge_radius():
     assert r_noisy > 1e3
 
 
+def test_fit_circle_matches_a_lapack_taubin_fit_at_random_arcs(rng):
+    # fit_circle's SVD is a one-sided Jacobi of its own (so that its bits do not depend on the
+    # CPU's BLAS kernels); the plain reference here is the same Taubin fit with LAPACK's SVD.
+    # Both are backward stable, so they agree to ~ eps * cond; for arcs of >= 0.5 rad with
+    # 1e-3 relative noise the condition is < 1e4, so 1e-9 relative on centre and radius holds.
+    for _ in range(20):
+        n = int(rng.integers(3, 400))
+        r0 = float(rng.uniform(0.05, 5.0))
+        phi = rng.uniform(0.0, rng.uniform(0.5, 2 * math.pi), n)
+        x = float(rng.normal()) + r0 * np.cos(phi) + 1e-3 * r0 * rng.standard_normal(n)
+        y = float(rng.normal()) + r0 * np.sin(phi) + 1e-3 * r0 * rng.standard_normal(n)
+        xm, ym = x.mean(), y.mean()
+        u, v = x - xm, y - ym
+        z = u * u + v * v
+        zm = z.mean()
+        a0, b, c = np.linalg.svd(np.column_stack(((z - zm) / (2 * math.sqrt(zm)), u, v)),
+                                 full_matrices=False)[2][-1]
+        a = a0 / (2 * math.sqrt(zm))
+        want = (-b / (2 * a) + xm, -c / (2 * a) + ym,
+                math.sqrt(b * b + c * c + 4 * a * a * zm) / (2 * abs(a)))
+        got = fit_circle(x, y)[:3]
+        assert got == pytest.approx(want, rel=1e-9, abs=1e-9 * r0)
+
+
 def test_fit_circle_bad_input():
     with pytest.raises(ValueError, match="3 points"):
         fit_circle([0.0, 1.0], [0.0, 1.0])

@@ -206,6 +206,48 @@ def steady_start(t: Any, y: Any, period: float, rel_tol: float = 0.02,
 
 
 # --------------------------------------------------------------------------- geometry
+def _least_singular_vector(columns: tuple[np.ndarray, ...]) -> tuple[float, ...]:
+    """The right singular vector of the smallest singular value of the matrix whose columns
+    are ``columns``, by one-sided Jacobi (Hestenes) rotations.
+
+    LAPACK's SVD runs on BLAS kernels chosen for the CPU, so its last bits differ between
+    machines; here every operation is an element-wise numpy operation (one IEEE rounding per
+    element) or a ``math.fsum`` (exactly rounded), so the result is the same on every machine.
+    One-sided Jacobi keeps the SVD's accuracy (it never forms ``A^T A``): column pairs are
+    rotated until orthogonal to round-off, the rotations accumulate in ``V``, and the column
+    of least norm gives the vector.
+    """
+    cols = [np.array(c, dtype=np.float64) for c in columns]
+    n = len(cols)
+    vec = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
+    for _sweep in range(64):  # converges quadratically; a handful of sweeps in practice
+        rotated = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                alpha = math.fsum((cols[p] * cols[p]).tolist())
+                beta = math.fsum((cols[q] * cols[q]).tolist())
+                gamma = math.fsum((cols[p] * cols[q]).tolist())
+                if abs(gamma) <= 1e-15 * math.sqrt(alpha * beta):
+                    continue
+                rotated = True
+                zeta = (beta - alpha) / (2.0 * gamma)
+                if abs(zeta) > 1e150:  # zeta**2 would overflow; t -> 1 / (2 zeta)
+                    t = 0.5 / zeta
+                else:
+                    t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                cs = 1.0 / math.sqrt(1.0 + t * t)
+                sn = cs * t
+                cp, cq = cols[p], cols[q]
+                cols[p], cols[q] = cs * cp - sn * cq, sn * cp + cs * cq
+                for row in vec:
+                    row[p], row[q] = cs * row[p] - sn * row[q], sn * row[p] + cs * row[q]
+        if not rotated:
+            break
+    norms = [math.fsum((c * c).tolist()) for c in cols]
+    k = min(range(n), key=norms.__getitem__)
+    return tuple(row[k] for row in vec)
+
+
 def fit_circle(x: Any, y: Any) -> tuple[float, float, float, float]:
     """Algebraic least-squares circle through the points (x, y): Taubin's fit.
 
@@ -244,8 +286,7 @@ def fit_circle(x: Any, y: Any) -> tuple[float, float, float, float]:
     if z_mean == 0.0:
         raise ValueError("fit_circle: all points coincide")
     z0 = (z - z_mean) / (2.0 * math.sqrt(z_mean))
-    _, _, vt = np.linalg.svd(np.column_stack((z0, u, v)), full_matrices=False)
-    a0, b, c = vt[-1]
+    a0, b, c = _least_singular_vector((z0, u, v))
     a = a0 / (2.0 * math.sqrt(z_mean))
     d = -z_mean * a
     scale = max(abs(b), abs(c), 1.0e-300)
