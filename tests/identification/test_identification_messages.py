@@ -27,7 +27,7 @@ STAGE = '[[stage]]\nname = "a"\n[stage.parameters.x]\ninitial = 1.0\n'
     (STAGE.replace('name = "a"', f'name = "a"\nmethod = "{BIG}"'), "method"),
     (STAGE.replace("initial = 1.0", f'initial = 1.0\n{BIG} = 2'), "parameters.x.x"),
     (f'[objective]\nradius = "{BIG}"\n', "objective.radius"),
-    (f'[bench]\nrecords = ["{BIG}", 1]\n', "[bench]"),
+    (f'[bench]\nrecords = ["{BIG}", 1]\n', "bench.records[2]: expected a path, got 1"),
 ])
 def test_a_200000_character_value_in_a_fit_file_gives_a_short_message(tmp_path, toml, field):
     path = tmp_path / "FIT.toml"
