@@ -113,12 +113,12 @@ def _rows(ts, vals):
 
 @pytest.mark.parametrize("case, needles", [
     ("non-monotonic", ("bad.csv", "column 't'", "not strictly increasing", "row 31")),
-    ("unknown-unit", ("bad.toml", "column 'theta_R'", "unknown unit 'grad'")),
+    ("unknown-unit", ("bad.toml", "columns.theta_R", "unknown unit 'grad'")),
     ("nan-gap", ("bad.csv", "column 'theta_R'", "NaN gap of 3 sample(s)", "rows 11-13")),
     ("too-few", ("bad.csv", "column 't'", "too few samples: 5")),
-    ("missing-column", ("bad.toml", "column 'theta_L'", "not in bad.csv")),
+    ("missing-column", ("bad.toml", "columns.theta_L", "not in bad.csv")),
     ("extra-column", ("bad.csv", "column 'junk'", "not described in the sidecar")),
-    ("rate-mismatch", ("bad.toml", "column 't'", "sample_rate_hz = 200", "100 Hz")),
+    ("rate-mismatch", ("bad.toml", "sample_rate_hz: 200", "100 Hz")),
     ("bad-mode", ("bad.toml", "conditions.mode", "turn-up")),
     ("non-numeric", ("bad.csv", "column 'theta_R'", "non-numeric value 'abc'")),
 ])

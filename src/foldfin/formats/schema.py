@@ -29,8 +29,8 @@ from typing import Any
 
 from foldfin.formats.text import shown
 
-__all__ = ["Boolean", "Integer", "ListOf", "Number", "OneOf", "SchemaError", "Table",
-           "TableList", "Text", "fail", "validate"]
+__all__ = ["Anything", "Boolean", "Integer", "ListOf", "Number", "OneOf", "SchemaError",
+           "Table", "TableList", "Text", "fail", "validate"]
 
 INT64_MAX = 2**63 - 1
 """The largest integer a schema accepts by default: integers reach numba as int64."""
@@ -51,6 +51,16 @@ def _join(path: str, key: str) -> str:
 
 def _is_number(value: Any) -> bool:
     return not isinstance(value, bool) and isinstance(value, (int, float))
+
+
+@dataclass(frozen=True)
+class Anything:
+    """Any TOML value: a free-form field the loader does not interpret (``notes``)."""
+
+    expected: str = "any value"
+
+    def check(self, value: Any, where: str, path: str) -> Any:  # noqa: ARG002
+        return value
 
 
 @dataclass(frozen=True)
@@ -203,12 +213,22 @@ class Table:
     fields: Mapping[str, Any] = field(default_factory=dict)
     required: tuple[str, ...] = ()
     extra: Any = None
+    by_suffix: Mapping[str, Any] = field(default_factory=dict)
+    """Suffix -> kind for keys not in ``fields`` (a unit suffix: ``_kg``, ``_hz``); the
+    longest matching suffix wins, before ``extra``."""
     what: str = "a table"
     nonempty: bool = False
 
     @property
     def expected(self) -> str:
         return self.what
+
+    def _by_suffix(self, key: Any) -> Any:
+        if isinstance(key, str):
+            for suffix in sorted(self.by_suffix, key=len, reverse=True):
+                if key.endswith(suffix):
+                    return self.by_suffix[suffix]
+        return self.extra
 
     def check(self, value: Any, where: str, path: str) -> dict[str, Any]:
         if not isinstance(value, Mapping):
@@ -217,7 +237,7 @@ class Table:
             raise fail(where, path, f"expected {self.expected}, got an empty table")
         out: dict[str, Any] = {}
         for key, item in value.items():
-            kind = self.fields.get(key, self.extra)
+            kind = self.fields.get(key) or self._by_suffix(key)
             if kind is None:
                 known = ", ".join(sorted(self.fields)) or "none"
                 raise fail(where, _join(path, shown(key, quoted=False)),

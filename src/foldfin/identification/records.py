@@ -59,6 +59,18 @@ import numpy as np
 from foldfin.config.params import MODES
 from foldfin.formats import toml
 from foldfin.formats.paths import PathError, regular_input
+from foldfin.formats.schema import (
+    Anything,
+    Boolean,
+    Integer,
+    ListOf,
+    Number,
+    OneOf,
+    SchemaError,
+    Table,
+    Text,
+    validate,
+)
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
@@ -186,13 +198,42 @@ KINDS: dict[str, KindSpec] = {
 SWIM_KINDS = ("encoder", "imu", "camera")
 """Kinds recorded during free swimming (they carry the drive conditions)."""
 
-_TOP_KEYS = {"format", "version", "kind", "data", "experiment", "sensor", "sample_rate_hz",
-             "time", "columns", "sensor_settings", "conditions", "ignore", "max_gap_samples",
-             "rows", "notes", "allow_implausible"}
-_TIME_KEYS = {"column", "unit", "clock", "offset_s", "align"}
-_SETTINGS_KEYS = {"counts_per_rev", "rounding", "zero_deg", "px_per_m", "y_axis", "bias_deg",
-                  "led_threshold"}
 _ALIGN = ("none", "offset", "led", "xcorr")
+_POSITIVE = Number(low=0.0, low_open=True)
+_NAME = Text(what="a name")
+_DEGREES = Table(extra=Number(unit="deg"), what="a table {channel = degrees}")
+
+SIDECAR = Table({
+    "format": _NAME, "version": Integer(minimum=1), "notes": Anything(),
+    "kind": Text(choices=tuple(KINDS)),
+    "data": Text(what="a data file name (relative to the sidecar)"),
+    "experiment": _NAME, "sensor": _NAME,
+    "sample_rate_hz": Number(low=0.0, low_open=True, unit="Hz"),
+    "max_gap_samples": Integer(minimum=0), "rows": Integer(minimum=1),
+    "ignore": ListOf(_NAME, what="a list of column names"),
+    "allow_implausible": Boolean(),
+    "time": Table({"column": _NAME, "unit": Text(what="a unit"), "clock": _NAME,
+                   "offset_s": Number(unit="s"), "align": Text(choices=_ALIGN)}),
+    "columns": Table(extra=OneOf((Text(what="a unit string"),
+                                  Table({"channel": _NAME, "unit": Text(what="a unit")},
+                                        required=("unit",), what="{channel, unit}"))),
+                     nonempty=True, what="a table {column = unit} of every data column"),
+    "sensor_settings": Table({
+        "counts_per_rev": _POSITIVE, "px_per_m": _POSITIVE,
+        "rounding": Text(choices=("round", "floor")), "y_axis": Text(choices=("up", "down")),
+        "zero_deg": _DEGREES, "bias_deg": _DEGREES,
+        "led_threshold": Number(low=0.0, high=1.0, low_open=True),
+    }),
+    "conditions": Table({
+        "fin": Text(what="a fin type name"), "mode": Text(choices=MODES),
+        "frequency_hz": _POSITIVE, "mean_amplitude_n_m": _POSITIVE, "eps_t": _POSITIVE,
+        "eps_p": _POSITIVE,
+    }, by_suffix={s: _POSITIVE for s in ("_kg", "_m", "_m2", "_hz", "_n_m", "_kg_m2",
+                                         "_kg_m3", "_m_s2")}, extra=Anything()),
+}, required=("kind", "data", "columns"))
+"""Every key of a record sidecar, typed (docs/identification.md); the loader adds what a
+schema cannot say: the channels and units of the kind, the conditions a kind needs, the
+agreement of sidecar and data."""
 _SWIM_CONDITION_KEYS = {"fin", "mode", "frequency_hz", "mean_amplitude_n_m", "eps_t", "eps_p"}
 
 
@@ -377,33 +418,22 @@ def _fill_gaps(values: np.ndarray, axis: np.ndarray, name: str, path: Path,
 def _column_specs(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
                   kind: str) -> dict[str, tuple[str, str]]:
     """Data column -> (channel, unit) from the sidecar's ``[columns]``."""
-    columns = sidecar.get("columns")
-    if not isinstance(columns, Mapping) or not columns:
-        raise _fail(sc_path, "columns", "missing or empty table: list every data column "
-                    "with its unit")
     out: dict[str, tuple[str, str]] = {}
     time_col = sidecar.get("time", {}).get("column", "t")
-    for col, entry in columns.items():
+    for col, entry in sidecar["columns"].items():  # typed by SIDECAR: a unit or a table
         if isinstance(entry, str):
             channel, unit = col, entry
-        elif isinstance(entry, Mapping) and isinstance(entry.get("unit"), str):
-            channel, unit = str(entry.get("channel", col)), entry["unit"]
-            unknown = set(entry) - {"channel", "unit"}
-            if unknown:
-                raise _fail(sc_path, f"column {shown(col)}",
-                            f"unknown key(s) {', '.join(sorted(unknown))}; known: channel, unit")
         else:
-            raise _fail(sc_path, f"column {shown(col)}",
-                        f"expected a unit string or {{channel, unit}}, got {shown(entry)}")
+            channel, unit = entry.get("channel", col), entry["unit"]
         if col == time_col:
             channel = "__time__"
         elif channel not in spec.channels:
-            raise _fail(sc_path, f"column {shown(col)}",
+            raise _fail(sc_path, f"columns.{shown(col, quoted=False)}",
                         f"unknown channel {shown(channel)} for a {kind} record; known: "
                         f"{', '.join(spec.channels)}")
         quantity = "time" if channel == "__time__" else spec.channels[channel]
         if unit not in _UNIT_FACTORS[quantity]:
-            raise _fail(sc_path, f"column {shown(col)}",
+            raise _fail(sc_path, f"columns.{shown(col, quoted=False)}",
                         f"unknown unit {shown(unit)} for {'an' if quantity[0] in 'aeiou' else 'a'} "
                         f"{quantity}; known: "
                         f"{', '.join(repr(u) for u in _UNIT_FACTORS[quantity])}")
@@ -419,70 +449,13 @@ def _column_specs(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
 def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
                       kind: str) -> Conditions:
 
-    raw = sidecar.get("conditions", {})
-    if not isinstance(raw, Mapping):
-        raise _fail(sc_path, "conditions", f"expected a table, got {shown(raw)}")
+    raw = sidecar.get("conditions", {})  # typed by SIDECAR
     for key in spec.required_conditions:
         if key not in raw:
             raise _fail(sc_path, f"conditions.{key}", f"missing; a {kind} record needs it")
-    values: dict[str, Any] = {}
-    extra: dict[str, Any] = {}
-    for key, value in raw.items():
-        if key == "fin":
-            if not isinstance(value, str) or not value:
-                raise _fail(sc_path, "conditions.fin",
-                            f"expected a fin type name, got {shown(value)}")
-            values[key] = value
-        elif key == "mode":
-            if value not in MODES:
-                raise _fail(sc_path, "conditions.mode",
-                            f"must be one of {', '.join(MODES)}; got {shown(value)}")
-            values[key] = value
-        elif key in _SWIM_CONDITION_KEYS or key.endswith(("_kg", "_m", "_m2", "_hz", "_n_m",
-                                                           "_kg_m2", "_kg_m3", "_m_s2")):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value <= 0:
-                raise _fail(sc_path, f"conditions.{key}",
-                            f"expected a finite number > 0, got {shown(value)}")
-            (values if key in _SWIM_CONDITION_KEYS else extra)[key] = float(value)
-        else:
-            extra[key] = value
-    return Conditions(**values, extra=extra)
+    return Conditions(**{k: v for k, v in raw.items() if k in _SWIM_CONDITION_KEYS},
+                      extra={k: v for k, v in raw.items() if k not in _SWIM_CONDITION_KEYS})
 
-
-
-def _sidecar_table(sidecar: Mapping[str, Any], key: str, allowed: set[str] | frozenset[str],
-                   sc_path: Path) -> Mapping[str, Any]:
-    """The optional sub-table ``key`` of a sidecar, refusing a non-table or an unknown key."""
-    table = sidecar.get(key, {})
-    if not isinstance(table, Mapping):
-        raise _fail(sc_path, key, f"expected a table, got {shown(table)}")
-    unknown = set(table) - allowed
-    if unknown:
-        raise _fail(sc_path, f"{key}.{sorted(unknown)[0]}",
-                    f"unknown key; known: {', '.join(sorted(allowed))}")
-    return table
-
-def _check_settings(sidecar: Mapping[str, Any], settings: Mapping[str, Any],
-                    time_table: Mapping[str, Any], sc_path: Path) -> None:
-    """The typed values of ``[sensor_settings]``, ``[time]`` and the top level: no string is
-    taken for a number, and the LED threshold is a fraction of the 0/1 flag."""
-    for key in ("counts_per_rev", "px_per_m"):
-        value = settings.get(key)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
-                                  or not math.isfinite(value) or value <= 0):
-            raise _fail(sc_path, f"sensor_settings.{key}",
-                        f"expected a finite number > 0, got {shown(value)}")
-    threshold = settings.get("led_threshold")
-    if threshold is not None and (isinstance(threshold, bool)
-                                  or not isinstance(threshold, (int, float))
-                                  or not 0 < threshold <= 1):
-        raise _fail(sc_path, "sensor_settings.led_threshold",
-                    f"expected a fraction of the LED flag in (0, 1], got {shown(threshold)}")
-    for table, prefix, key in ((sidecar, "", "experiment"), (sidecar, "", "sensor"),
-                               (time_table, "time.", "clock")):
-        if key in table and (not isinstance(table[key], str) or not table[key]):
-            raise _fail(sc_path, f"{prefix}{key}", f"expected a name, got {shown(table[key])}")
 
 
 class ImplausibleRecordWarning(UserWarning):
@@ -547,11 +520,10 @@ def _open_sidecar(path: Path) -> tuple[Path, dict[str, Any]]:
         raise RecordError(f"{sc_path}: sidecar not found") from None
     except OSError as exc:
         raise RecordError(f"{sc_path}: cannot read: {exc.strerror or exc}") from None
-    unknown = set(sidecar) - _TOP_KEYS
-    if unknown:
-        raise _fail(sc_path, sorted(unknown)[0], f"unknown sidecar key; known: "
-                    f"{', '.join(sorted(_TOP_KEYS))}")
-    return sc_path, sidecar
+    try:
+        return sc_path, validate(SIDECAR, sidecar, str(sc_path))
+    except SchemaError as exc:
+        raise RecordError(str(exc)) from None
 
 
 def _match_columns(frame: Any, specs: dict[str, tuple[str, str]], ignore: list[str],
@@ -561,7 +533,8 @@ def _match_columns(frame: Any, specs: dict[str, tuple[str, str]], ignore: list[s
     data_cols = [str(c) for c in frame.columns]
     for col in specs:
         if col not in data_cols:
-            raise _fail(sc_path, f"column {shown(col)}", f"listed in the sidecar but not in "
+            raise _fail(sc_path, f"columns.{shown(col, quoted=False)}",
+                        f"listed in the sidecar but not in "
                         f"{data_path.name} (its columns: {', '.join(data_cols) or 'none'})")
     for col in data_cols:
         if col not in specs and col not in ignore:
@@ -589,11 +562,11 @@ def _time_axis(frame: Any, specs: dict[str, tuple[str, str]], time_table: dict[s
     if time_col in specs:
         time_unit = specs[time_col][1] if time_unit is None else time_unit
         if time_unit != specs[time_col][1]:
-            raise _fail(sc_path, f"column {shown(time_col)}",
+            raise _fail(sc_path, f"columns.{shown(time_col, quoted=False)}",
                         f"[time] unit {shown(time_unit)} differs "
                         f"from [columns] unit {shown(specs[time_col][1])}")
     elif spec.needs_time:
-        raise _fail(sc_path, f"column {shown(time_col)}",
+        raise _fail(sc_path, f"columns.{shown(time_col, quoted=False)}",
                     f"a {kind} record needs a time column (set [time] column and list it in "
                     f"[columns])")
     n = len(frame)
@@ -611,7 +584,7 @@ def _time_axis(frame: Any, specs: dict[str, tuple[str, str]], time_table: dict[s
     try:
         time_si = convert(raw_t, time_unit, "time", sample_rate_hz=rate)
     except ValueError as exc:
-        raise _fail(sc_path, f"column {shown(time_col)}", str(exc)) from None
+        raise _fail(sc_path, f"columns.{shown(time_col, quoted=False)}", str(exc)) from None
     steps = np.diff(time_si)
     bad = np.flatnonzero(~(steps > 0))
     if bad.size:
@@ -622,29 +595,23 @@ def _time_axis(frame: Any, specs: dict[str, tuple[str, str]], time_table: dict[s
     median = float(np.median(steps))
     measured_rate = 1.0 / median
     if rate is not None and abs(measured_rate / rate - 1.0) > 0.01:
-        raise _fail(sc_path, f"column {shown(time_col)}",
-                    f"sample_rate_hz = {shown(rate)} but the data are sampled at "
-                    f"{measured_rate:.6g} Hz (median step {median:.6g} s)")
+        raise _fail(sc_path, "sample_rate_hz",
+                    f"{shown(rate)} Hz, but the data are sampled at {measured_rate:.6g} Hz "
+                    f"(median step {median:.6g} s of column {shown(time_col)})")
     return time_si, measured_rate if rate is None else rate
 
 
 def _angle_offsets(settings: dict[str, Any], channels_present: set[str], sc_path: Path
                    ) -> tuple[Mapping[str, float], Mapping[str, float]]:
     """``(zero_deg, bias_deg)`` of ``[sensor_settings]``: per-channel angle offsets, deg."""
-    zero = settings.get("zero_deg", {})
+    zero = settings.get("zero_deg", {})  # typed by SIDECAR: {name = degrees}
     bias = settings.get("bias_deg", {})
     for name, table in (("zero_deg", zero), ("bias_deg", bias)):
-        if not isinstance(table, Mapping):
-            raise _fail(sc_path, f"sensor_settings.{name}",
-                        f"expected {{channel = degrees}}, got {shown(table)}")
-        for ch, v in table.items():
+        for ch in table:
             if ch not in channels_present:
                 known = ", ".join(sorted(channels_present))
-                raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
+                raise _fail(sc_path, f"sensor_settings.{name}.{shown(ch, quoted=False)}",
                             f"no such channel in this record ({known})")
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise _fail(sc_path, f"sensor_settings.{name}.{ch}",
-                            f"expected a finite number of degrees, got {shown(v)}")
     return zero, bias
 
 
@@ -653,18 +620,11 @@ def _alignment(time_table: dict[str, Any], settings: dict[str, Any],
                time_si: np.ndarray | None, sc_path: Path, data_path: Path
                ) -> tuple[str, float | None]:
     """How the record's clock is aligned (``[time] align``) and its offset, s."""
-    align = time_table.get("align")
+    align = time_table.get("align")  # typed by SIDECAR
     offset = time_table.get("offset_s")
-    if offset is not None and (isinstance(offset, bool) or not isinstance(offset, (int, float))
-                               or not math.isfinite(offset)):
-        raise _fail(sc_path, "time.offset_s", f"expected a finite number of seconds, "
-                    f"got {shown(offset)}")
     if align is None:
         align = ("offset" if offset is not None else "led" if "led" in channels
                  else "xcorr" if kind in ("encoder", "imu") else "none")
-    if align not in _ALIGN:
-        raise _fail(sc_path, "time.align",
-                    f"must be one of {', '.join(_ALIGN)}; got {shown(align)}")
     if align == "offset" and offset is None:
         raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it")
     if align == "led":
@@ -692,30 +652,16 @@ def load_record(path: str | Path) -> Record:
     ``rows``, if given) against the data; the conditions.
     """
     sc_path, sidecar = _open_sidecar(Path(path))
-    kind = sidecar.get("kind")
-    if kind not in KINDS:
-        raise _fail(sc_path, "kind",
-                    f"unknown record kind {shown(kind)}; known: {', '.join(KINDS)}")
+    kind = sidecar["kind"]  # SIDECAR has typed every key; what follows is the kind's
     spec = KINDS[kind]
-    data_name = sidecar.get("data")
-    if not isinstance(data_name, str) or not data_name:
-        raise _fail(sc_path, "data", "missing: name the data file (relative to the sidecar)")
-    data_path = (sc_path.parent / data_name)
-    time_table = _sidecar_table(sidecar, "time", _TIME_KEYS, sc_path)
-    settings = _sidecar_table(sidecar, "sensor_settings", _SETTINGS_KEYS, sc_path)
+    data_path = sc_path.parent / sidecar["data"]
+    time_table = sidecar.get("time", {})
+    settings = sidecar.get("sensor_settings", {})
     rate = sidecar.get("sample_rate_hz")
-    if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float))
-                             or not math.isfinite(rate) or rate <= 0):
-        raise _fail(sc_path, "sample_rate_hz", f"expected a number > 0, got {shown(rate)}")
     max_gap = sidecar.get("max_gap_samples", 0)
-    if isinstance(max_gap, bool) or not isinstance(max_gap, int) or max_gap < 0:
-        raise _fail(sc_path, "max_gap_samples", f"expected an integer >= 0, got {shown(max_gap)}")
     conditions = _check_conditions(sidecar, sc_path, spec, kind)
-    _check_settings(sidecar, settings, time_table, sc_path)
     specs = _column_specs(sidecar, sc_path, spec, kind)
     ignore = sidecar.get("ignore", [])
-    if not isinstance(ignore, list) or not all(isinstance(c, str) for c in ignore):
-        raise _fail(sc_path, "ignore", f"expected a list of column names, got {shown(ignore)}")
 
     frame = _read_table(data_path)
     channels_present = _match_columns(frame, specs, ignore, sidecar, spec, kind, sc_path,
@@ -739,16 +685,13 @@ def load_record(path: str | Path) -> Record:
             si = convert(values, unit, quantity, sample_rate_hz=rate, counts_per_rev=counts,
                          px_per_m=px, rounding=rounding)
         except ValueError as exc:
-            raise _fail(sc_path, f"column {shown(col)}", str(exc)) from None
+            raise _fail(sc_path, f"columns.{shown(col, quoted=False)}", str(exc)) from None
         _check_finite(si, col, data_path)
         if quantity == "angle":
             si = si + math.radians(zero.get(channel, 0.0)) - math.radians(bias.get(channel, 0.0))
         channels[channel] = si
         units[channel] = SI_UNITS[quantity]
         source_units[channel] = unit
-    if kind == "camera" and settings.get("y_axis", "up") not in ("up", "down"):
-        raise _fail(sc_path, "sensor_settings.y_axis",
-                    f"must be 'up' or 'down', got {shown(settings.get('y_axis'))}")
     if kind == "camera" and settings.get("y_axis", "up") == "down":
         # image rows grow downwards: flip to a right-handed frame (x right, y up, angles CCW)
         channels["Y"] = -channels["Y"]
@@ -761,8 +704,6 @@ def load_record(path: str | Path) -> Record:
                         "missing; a force column needs the lever arm to give a torque")
 
     allow = sidecar.get("allow_implausible", False)
-    if not isinstance(allow, bool):
-        raise _fail(sc_path, "allow_implausible", f"expected true or false, got {shown(allow)}")
     _check_plausible(channels, time_si, specs, spec, sc_path, allow)
     align, offset = _alignment(time_table, settings, channels, specs, kind, time_si, sc_path,
                                data_path)
