@@ -99,7 +99,7 @@ BAD_FILES = {
     "wrong type of fixed": ('[fixed]\nrun.duration = "long"\n[grid]\nfin = ["T1"]\n',
                             ["run.duration", "'long'"]),
     "malformed": ("[grid\n", ["malformed TOML"]),
-    "unknown top level": ('[grid]\nfin = ["T1"]\n[extra]\n', ["unknown top-level key"]),
+    "unknown top level": ('[grid]\nfin = ["T1"]\n[extra]\n', ["extra: unknown key; known:"]),
 }
 
 

@@ -52,19 +52,22 @@ def write(path: Path, text: str) -> Path:
 
 # --------------------------------------------------------------------------- the point limit
 
-def test_a_grid_of_100_million_points_is_refused_before_any_point_is_built():
+def test_a_grid_of_100_million_points_is_refused_before_any_point_is_built(monkeypatch):
+    built = []
+    real = spec._base_config
+    monkeypatch.setattr(spec, "_base_config", lambda *a: built.append(a) or real(*a))
     tracemalloc.start()
-    start = time.perf_counter()
     try:
         with pytest.raises(ValueError, match=r"10000 x 10000 = 100,000,000 points, more than "
                                              r"the limit of 100,000"):
             Sweep(grid=HUGE)
-        elapsed = time.perf_counter() - start
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    # validating the 20 000 values alone, never the 10^8 points (about 7 hours at 0.25 ms)
-    assert elapsed < 10, elapsed
+    # refused from the lists' lengths: no configuration built, not even to check one value
+    # (the 10^8 points would take about 7 hours at 0.25 ms each)
+    assert built == []
+    # the two 10 000-value lists themselves are ~1 MB; a built point list would be > 10 GB
     assert peak < 50e6, peak
 
 

@@ -13,12 +13,14 @@ SHORT = 300  # a message of one terminal line or two, whatever the value's size
 
 
 @pytest.mark.parametrize(("toml", "field"), [
-    (f'[grid]\n"drive.frequency" = ["{BIG}"]\n', "Drive.frequency"),
-    (f'[grid]\nfin = ["{BIG}"]\n', "unknown fin type"),
-    (f'{BIG} = 1\n[grid]\nfin = ["T1"]\n', "unknown top-level key"),
-    (f'[grid]\n"body.{BIG}" = [1.0]\n', "unknown key 'body.x"),
+    (f'[grid]\n"drive.frequency" = ["{BIG}"]\n',
+     "grid.drive.frequency[1]: expected a number > 0"),
+    (f'[grid]\nfin = ["{BIG}"]\n', "grid.fin[1]: expected one of T1"),
+    (f'{BIG} = 1\n[grid]\nfin = ["T1"]\n', "unknown key; known: description"),
+    (f'[grid]\n"body.{BIG}" = [1.0]\n', "grid.body.xxx"),
     (f'[grid]\n"drive.frequency" = "{BIG}"\n', "expected a list of values"),
-    (f'[fixed]\n"run.duration" = "{BIG}"\n[grid]\nfin = ["T1"]\n', "Run.duration"),
+    (f'[fixed]\n"run.duration" = "{BIG}"\n[grid]\nfin = ["T1"]\n',
+     "fixed.run.duration: expected a number > 0"),
 ])
 def test_a_200000_character_value_in_a_sweep_file_gives_a_short_message(tmp_path, toml,
                                                                         field):

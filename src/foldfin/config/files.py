@@ -153,18 +153,21 @@ def parse_value(text: str) -> Any:
     return stripped
 
 
-def check_key(key: str) -> None:
-    """Raise ValueError unless ``key`` names a field as ``section.field``."""
+def check_key(key: str, *, echo: bool = True) -> None:
+    """Raise ValueError unless ``key`` names a field as ``section.field``; with
+    ``echo=False`` the message leaves the key out (the caller's path already shows it)."""
     sections = Config().to_dict()
     section, _, name = key.partition(".")
+    shown_key = f" {shown(key)}" if echo else ""
     if not name:
-        raise ValueError(f"{shown(key)}: expected section.field, e.g. body.mass")
+        raise ValueError(f"{shown(key) + ': ' if echo else ''}expected section.field, e.g. "
+                         "body.mass")
     if section not in sections:
-        raise ValueError(f"unknown key {shown(key)}: no section {shown(section, 30)}; known "
+        raise ValueError(f"unknown key{shown_key}: no section {shown(section, 30)}; known "
                          f"sections: {', '.join(sections)}")
     if name not in sections[section]:
         # the key holds the field's name: echoed once
-        raise ValueError(f"unknown key {shown(key)}: section {shown(section, 30)} has no field "
+        raise ValueError(f"unknown key{shown_key}: section {shown(section, 30)} has no field "
                          f"of that name; known: {', '.join(sections[section])}")
 
 

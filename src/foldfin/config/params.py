@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from foldfin.formats.schema import Boolean, Integer, Number, Text
 from foldfin.formats.text import shown
 
 INT64_MAX = 2**63 - 1
@@ -604,3 +605,25 @@ def coerce(key: str, value: Any) -> Any:
     if type_name == "int" and isinstance(value, float) and value.is_integer():
         return int(value)
     return value
+
+
+def field_kind(key: str) -> Any:
+    """The :mod:`foldfin.formats.schema` kind of field ``key`` (``section.field``): its type,
+    sign and choices as its section validates them, so that a sweep or a fit file types a
+    configuration value with the same rules and the one message form. The rules a section
+    checks across fields (a hull inside the body) stay with the section. ``KeyError`` for
+    an unknown key."""
+    section, _, name = key.partition(".")
+    cls = {f.name: f.default_factory for f in dataclasses.fields(Config)}[section]
+    type_name = FIELD_TYPES[key]
+    if name in cls._choices:
+        return Text(choices=cls._choices[name])
+    if type_name in ("float", "int"):
+        low_open = name in cls._positive
+        low = 0.0 if low_open or name in cls._nonnegative else -math.inf
+        if type_name == "int":
+            return Integer(minimum=1 if low_open else 0 if low == 0 else -INT64_MAX - 1)
+        return Number(low=low, low_open=low_open)
+    if type_name == "bool":
+        return Boolean()
+    return Text()

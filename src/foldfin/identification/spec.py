@@ -183,7 +183,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         for key, par in st.parameters.items():
             at = f"stage[{k}].parameters.{shown(key, quoted=False)}"
             try:
-                check_key(key)
+                check_key(key, echo=False)
             except ValueError as exc:
                 raise fail(where, at, str(exc)) from None
             lo, hi = par.get("lower", -math.inf), par.get("upper", math.inf)

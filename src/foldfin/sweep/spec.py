@@ -44,10 +44,11 @@ from pathlib import Path
 from typing import Any
 
 from foldfin.config.files import check_key
-from foldfin.config.params import FIELD_TYPES, Config, coerce
+from foldfin.config.params import Config, coerce, field_kind
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten
 from foldfin.formats import toml
+from foldfin.formats.schema import Anything, Table, TableList, Text, validate
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 from foldfin.model.scenario import check_run
@@ -68,7 +69,18 @@ FORMAT_VERSION = 1
 PSEUDO_KEYS = ("preset", "fin")
 """Swept keys that choose the base configuration rather than override a field."""
 
-_TOP_LEVEL = ("name", "description", "preset", "fin", "fixed", "grid", "points")
+_KEYS = Table(extra=Anything(), what="a table of section.field = value")
+
+SWEEP_FILE = Table({
+    "name": Text(empty=True), "description": Text(empty=True),
+    "preset": Text(choices=PRESETS), "fin": Text(choices=tuple(FIN_TYPES)),
+    "fixed": _KEYS, "grid": Table(extra=Anything(), what="a table of section.field = [values]"),
+    "points": TableList(_KEYS),
+})
+"""The document form of a sweep (docs/sweeps.md). The values under ``fixed``, ``grid`` and
+``points`` are configuration fields: each is typed by :func:`~foldfin.config.params.field_kind`
+of its key, then checked by its configuration section, and reported at its path
+(``grid.drive.frequency[2]``, ``points[3].joint.k_soft``)."""
 
 
 def canonical_json(data: Any) -> str:
@@ -151,9 +163,9 @@ class Sweep:
                  max_points: int | None = None) -> None:
         self._source = source
         limit = MAX_POINTS if max_points is None else max_points
-        if not isinstance(name, str) or not isinstance(description, str):
-            raise self._error(f"name and description must be strings, got {shown(name)}, "
-                              f"{shown(description)}")
+        for key, value in (("name", name), ("description", description)):
+            if not isinstance(value, str):
+                raise self._error(f"{key}: expected a string, got {shown(value)}")
         self.name, self.description = name, description
         self.preset = self._pseudo("preset", preset)
         self.fin = self._pseudo("fin", fin)
@@ -162,15 +174,9 @@ class Sweep:
             raise self._error("give exactly one of a grid and a list of points")
         self.kind = "grid" if grid is not None else "points"
         if grid is not None:
-            self.grid: dict[str, tuple[Any, ...]] | None = self._grid(grid)
+            self.grid: dict[str, tuple[Any, ...]] | None = self._grid(grid, limit)
             self._points_in: tuple[dict[str, Any], ...] | None = None
             self.keys: tuple[str, ...] = tuple(self.grid)
-            count = math.prod(len(v) for v in self.grid.values())
-            if count > limit:
-                sizes = " x ".join(str(len(v)) for v in self.grid.values())
-                raise self._error(
-                    f"grid: {sizes} = {count:,} points, more than the limit of {limit:,}; "
-                    "split the sweep, or raise the limit (foldfin sweep --max-points)")
         else:
             self.grid = None
             self._points_in = self._point_list(points)
@@ -187,12 +193,7 @@ class Sweep:
     def from_dict(cls, data: Mapping[str, Any], source: str = "sweep",
                   max_points: int | None = None) -> Sweep:
         """A sweep from its document form (the parsed TOML, or :meth:`to_dict`)."""
-        if not isinstance(data, Mapping):
-            raise ValueError(f"{source}: expected a table, got {shown(data)}")  # noqa: TRY004
-        unknown = [k for k in data if k not in _TOP_LEVEL]
-        if unknown:
-            raise ValueError(f"{source}: unknown top-level key {shown(unknown[0])}; known: "
-                             f"{', '.join(_TOP_LEVEL)}")
+        data = validate(SWEEP_FILE, data, source)
         kwargs = {k: data[k] for k in ("name", "description", "preset", "fin", "fixed",
                                        "points") if k in data}
         return cls(data.get("grid"), source=source, max_points=max_points, **kwargs)
@@ -263,84 +264,90 @@ class Sweep:
     def _error(self, message: str) -> ValueError:
         return ValueError(f"{self._source}: {' '.join(str(message).split())}")
 
-    def _pseudo(self, key: str, value: Any, where: str = "") -> str:
+    def _pseudo(self, key: str, value: Any, path: str = "") -> str:
         known = PRESETS if key == "preset" else tuple(FIN_TYPES)
-        if value not in known:
-            what = "preset" if key == "preset" else "fin type"
-            raise self._error(f"{where}{key}: unknown {what} {shown(value)}; known: "
-                              f"{', '.join(known)}")
-        return value
+        return Text(choices=known).check(value, self._source, path or key)
 
-    def _check_key(self, key: str, where: str) -> None:
+    def _check_key(self, key: str, path: str) -> None:
         if key in PSEUDO_KEYS:
             return
         try:
-            check_key(key)
+            check_key(key, echo=False)
         except ValueError as exc:
-            raise self._error(f"{where}{exc}") from None
+            raise self._error(f"{path}: {exc}") from None
 
-    def _value(self, key: str, value: Any, where: str) -> Any:
-        """``value`` normalised to the type of field ``key`` (checked alone on the base)."""
+    def _value(self, key: str, value: Any, path: str) -> Any:
+        """``value`` normalised to the type of field ``key`` (typed by its schema kind, then
+        checked alone on the base); ``path`` is where it stands in the file."""
         value = _plain(value)
         if key in PSEUDO_KEYS:
-            return self._pseudo(key, value, where)
-        value = coerce(key, value)
-        if FIELD_TYPES.get(key) == "int" and (isinstance(value, bool)
-                                               or not isinstance(value, int)):
-            raise self._error(f"{where}{key} = {shown(value)}: expected an integer")
+            return self._pseudo(key, value, path)
+        value = coerce(key, field_kind(key).check(value, self._source, path))
         try:
             _base_config(self.preset, self.fin).with_overrides({key: value})
         except ValueError as exc:
-            echo = "" if shown(value) in str(exc) else f" = {shown(value)}"  # the value once
-            raise self._error(f"{where}{key}{echo}: {exc}") from None
+            # the section names the field as Class.field; the path says where it stands
+            problem = str(exc).split(": ", 1)[-1]
+            raise self._error(f"{path}: {problem}") from None
         return value
 
     def _fixed(self, fixed: Any) -> dict[str, Any]:
         flat = self._flat(fixed, "fixed")
         out = {}
         for key, value in flat.items():
+            path = f"fixed.{shown(key, quoted=False)}"
             if key in PSEUDO_KEYS:
-                raise self._error(f"fixed: {key}: set the base {key} at the top level")
-            self._check_key(key, "fixed: ")
-            out[key] = self._value(key, value, "fixed: ")
+                raise self._error(f"{path}: set the base {key} at the top level")
+            self._check_key(key, path)
+            out[key] = self._value(key, value, path)
         return out
 
-    def _grid(self, grid: Any) -> dict[str, tuple[Any, ...]]:
+    def _grid(self, grid: Any, limit: int) -> dict[str, tuple[Any, ...]]:
         flat = self._flat(grid, "grid")
         if not flat:
             raise self._error("grid: empty grid: give at least one key with values")
+        # the count first, from the lengths alone: no value is checked for a grid refused
+        lengths = [len(v) if isinstance(v, (list, tuple)) else 1 for v in flat.values()]
+        if math.prod(lengths) > limit:
+            sizes = " x ".join(str(n) for n in lengths)
+            raise self._error(
+                f"grid: {sizes} = {math.prod(lengths):,} points, more than the limit of "
+                f"{limit:,}; split the sweep, or raise the limit (foldfin sweep --max-points)")
         out = {}
         for key, values in flat.items():
-            self._check_key(key, "grid: ")
+            path = f"grid.{shown(key, quoted=False)}"
+            self._check_key(key, path)
             if key in self.fixed:
-                raise self._error(f"grid: {key} is both fixed and swept")
+                raise self._error(f"{path}: both fixed and swept")
             if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
-                raise self._error(f"grid: {key}: expected a list of values, got {shown(values)}")
-            values = tuple(self._value(key, v, "grid: ") for v in values)
+                raise self._error(f"{path}: expected a list of values, got {shown(values)}")
+            values = tuple(self._value(key, v, f"{path}[{k}]")
+                           for k, v in enumerate(values, start=1))
             if not values:
-                raise self._error(f"grid: {key}: empty list of values")
+                raise self._error(f"{path}: expected a list of values, got an empty list")
             seen: dict[str, Any] = {}
             for v in values:
                 tag = canonical_json(v)
                 if tag in seen:
-                    raise self._error(f"grid: {key}: value {shown(v)} appears twice")
+                    raise self._error(f"{path}: value {shown(v)} appears twice")
                 seen[tag] = v
             out[key] = values
         return out
 
     def _point_list(self, points: Any) -> tuple[dict[str, Any], ...]:
         if isinstance(points, (str, bytes, Mapping)) or not isinstance(points, Iterable):
-            raise self._error(f"points: expected a list of tables, got {shown(points)}")
+            raise self._error(f"points: expected an array of tables ([[points]]), got "
+                              f"{shown(points)}")
         out = []
-        for i, point in enumerate(points):
-            where = f"points[{i}]: "
+        for i, point in enumerate(points, start=1):
             flat = self._flat(point, f"points[{i}]")
             normal = {}
             for key, value in flat.items():
-                self._check_key(key, where)
+                path = f"points[{i}].{shown(key, quoted=False)}"
+                self._check_key(key, path)
                 if key in self.fixed:
-                    raise self._error(f"{where}{key} is both fixed and swept")
-                normal[key] = self._value(key, value, where)
+                    raise self._error(f"{path}: both fixed and swept")
+                normal[key] = self._value(key, value, path)
             out.append(normal)
         if not out:
             raise self._error("points: empty list of points")
