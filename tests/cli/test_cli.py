@@ -162,23 +162,23 @@ def test_help():
 # --------------------------------------------------------------------------- bad input
 
 @pytest.mark.parametrize("args, needles", [
-    (["--set", "body.mass=-1"], ["Body.mass", "-1"]),
+    (["--set", "body.mass=-1"], ["body.mass", "-1"]),
     (["--set", "nosuch.key=1"], ["nosuch.key"]),
     (["--set", "body.nokey=1"], ["body.nokey"]),
     (["--set", "body.mass"], ["body.mass", "KEY=VALUE"]),
-    (["--set", "body.mass=abc"], ["Body.mass", "abc"]),
-    (["--frequency", "0"], ["Drive.frequency", "0"]),
-    (["--frequency", "-2"], ["Drive.frequency", "-2"]),
-    (["--frequency", "abc"], ["Drive.frequency", "abc"]),
-    (["--set", "drive.frequency=nan"], ["Drive.frequency", "nan"]),
-    (["--set", "drive.frequency=inf"], ["Drive.frequency", "inf"]),
-    (["--duration", "nan"], ["Run.duration", "nan"]),
+    (["--set", "body.mass=abc"], ["body.mass", "abc"]),
+    (["--frequency", "0"], ["drive.frequency", "0"]),
+    (["--frequency", "-2"], ["drive.frequency", "-2"]),
+    (["--frequency", "abc"], ["drive.frequency", "abc"]),
+    (["--set", "drive.frequency=nan"], ["drive.frequency", "nan"]),
+    (["--set", "drive.frequency=inf"], ["drive.frequency", "inf"]),
+    (["--duration", "nan"], ["run.duration", "nan"]),
     (["--duration", "0.5"], ["run.duration", "0.5", "too short"]),
-    (["--duration", "-1"], ["Run.duration", "-1"]),
+    (["--duration", "-1"], ["run.duration", "-1"]),
     (["--preset", "nope"], ["preset", "nope"]),
     (["--fin", "T9"], ["fin", "T9"]),
-    (["--mode", "zigzag"], ["Drive.mode", "zigzag"]),
-    (["--set", "drive.mode=zigzag"], ["Drive.mode", "zigzag"]),
+    (["--mode", "zigzag"], ["drive.mode", "zigzag"]),
+    (["--set", "drive.mode=zigzag"], ["drive.mode", "zigzag"]),
     (["--bogus"], ["--bogus"]),
     (["--json", "--frequency"], ["--frequency"]),
 ])
@@ -199,7 +199,7 @@ def test_malformed_toml(fake_backend, tmp_path):
 
 
 @pytest.mark.parametrize("text, needles", [
-    ("[body]\nmass = -1\n", ["bad.toml", "Body.mass", "-1"]),
+    ("[body]\nmass = -1\n", ["bad.toml", "body.mass", "-1"]),
     ("[nosuch]\nkey = 1\n", ["bad.toml", "nosuch"]),
     ('fin = "T7"\n', ["bad.toml", "fin", "T7"]),
 ])

@@ -41,7 +41,7 @@ def test_simulate_out_and_plot(tmp_path):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["--set", "body.mass=-1"], "Body.mass"),
+    (["--set", "body.mass=-1"], "body.mass"),
     (["--frequency", "0"], "frequency"),
     (["--duration", "0.5"], "run.duration"),
     (["--set", "drive.frequency=nan"], "nan"),

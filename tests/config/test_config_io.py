@@ -175,9 +175,9 @@ def test_missing_file_raises_oserror(tmp_path):
 @pytest.mark.parametrize("text, pattern", [
     ("[nosuch]\nx = 1\n", "nosuch"),
     ("[body]\nnokey = 1\n", "body.nokey"),
-    ("[body]\nmass = -1\n", r"Body\.mass.*-1"),
-    ("[drive]\nfrequency = nan\n", r"Drive\.frequency.*nan"),
-    ('[drive]\nmode = "zigzag"\n', r"Drive\.mode.*zigzag"),
+    ("[body]\nmass = -1\n", r"body\.mass.*-1"),
+    ("[drive]\nfrequency = nan\n", r"drive\.frequency.*nan"),
+    ('[drive]\nmode = "zigzag"\n', r"drive\.mode.*zigzag"),
     ('preset = "nope"\n', "preset.*nope"),
     ('fin = "T9"\n', "fin.*T9"),
     ("body = 3\n", "body"),
@@ -240,9 +240,9 @@ def test_parse_set_rejects(item, pattern):
 
 
 def test_parse_set_then_config_names_field():
-    with pytest.raises(ValueError, match=r"Drive\.frequency.*nan"):
+    with pytest.raises(ValueError, match=r"drive\.frequency.*nan"):
         Config().with_overrides(parse_set(["drive.frequency=nan"]))
-    with pytest.raises(ValueError, match=r"Body\.mass.*-1"):
+    with pytest.raises(ValueError, match=r"body\.mass.*-1"):
         Config().with_overrides(parse_set(["body.mass=-1"]))
 
 

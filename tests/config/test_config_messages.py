@@ -16,8 +16,8 @@ SHORT = 300  # a message of one terminal line or two, whatever the value's size
 
 
 @pytest.mark.parametrize(("override", "field"), [
-    ({"body.mass": BIG}, "Body.mass"),
-    ({"drive.mode": BIG}, "Drive.mode"),
+    ({"body.mass": BIG}, "body.mass"),
+    ({"drive.mode": BIG}, "drive.mode"),
     ({"body." + BIG: 1.0}, "unknown key body.x"),
     ({BIG: 1.0}, "override key"),
 ])
@@ -37,7 +37,7 @@ def test_a_200000_character_value_in_a_config_file(tmp_path):
         build_config(path)
     message = str(info.value)
     assert len(message.replace(str(path), "FILE")) < SHORT, message[:400]
-    assert "Body.mass" in message and str(path) in message
+    assert "body.mass" in message and str(path) in message
     path.write_text(f'preset = "{BIG}"\n')
     with pytest.raises(ValueError) as info:
         build_config(path)
@@ -55,4 +55,4 @@ def test_the_run_command_prints_one_short_line(tmp_path):
 def test_numpy_numbers_print_as_plain_numbers():
     with pytest.raises(ValueError) as info:
         Config().with_overrides({"body.mass": np.float64(-4.0) / 3})
-    assert str(info.value) == "Body.mass: must be > 0, got -1.3333333333333333"
+    assert str(info.value) == "body.mass: must be > 0, got -1.3333333333333333"

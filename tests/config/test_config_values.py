@@ -31,9 +31,9 @@ def _write(tmp_path, text):
 # --------------------------------------------------------------------------- strings
 
 @pytest.mark.parametrize(("toml", "field", "value"), [
-    ('[drive]\nfrequency = "0.75"\n', "Drive.frequency", "'0.75'"),
-    ('[solver]\nmax_steps = "1000"\n', "Solver.max_steps", "'1000'"),
-    ('[body]\nmass = true\n', "Body.mass", "True"),
+    ('[drive]\nfrequency = "0.75"\n', "drive.frequency", "'0.75'"),
+    ('[solver]\nmax_steps = "1000"\n', "solver.max_steps", "'1000'"),
+    ('[body]\nmass = true\n', "body.mass", "True"),
 ])
 def test_a_quoted_number_or_a_boolean_is_not_a_number(tmp_path, toml, field, value):
     with pytest.raises(ValueError) as info:
@@ -58,10 +58,10 @@ def test_an_empty_configuration_file_is_refused(tmp_path):
 # --------------------------------------------------------------------------- angles
 
 @pytest.mark.parametrize(("key", "value", "field"), [
-    ("joint.rest_angle", 20.0, "FlexibleJoint.rest_angle"),
-    ("joint.rest_angle", -4.0, "FlexibleJoint.rest_angle"),
-    ("drive.theta_ref", 90.0, "Drive.theta_ref"),
-    ("actuator.stop_margin", 10.0, "Actuator.stop_margin"),
+    ("joint.rest_angle", 20.0, "joint.rest_angle"),
+    ("joint.rest_angle", -4.0, "joint.rest_angle"),
+    ("drive.theta_ref", 90.0, "drive.theta_ref"),
+    ("actuator.stop_margin", 10.0, "actuator.stop_margin"),
 ])
 def test_an_angle_in_degrees_is_refused(key, value, field):
     with pytest.raises(ValueError) as info:
@@ -74,7 +74,7 @@ def test_an_angle_in_degrees_is_refused(key, value, field):
 def test_a_stop_margin_that_leaves_no_hinge_range_is_refused():
     with pytest.raises(ValueError) as info:
         Config().with_overrides({"actuator.stop_margin": 1.6})
-    assert one_line(info).startswith("Actuator.stop_margin: must be below pi/2")
+    assert one_line(info).startswith("actuator.stop_margin: must be below pi/2")
 
 
 def test_the_presets_and_legal_angles_stay_valid():
@@ -88,14 +88,14 @@ def test_the_presets_and_legal_angles_stay_valid():
 # --------------------------------------------------------------------------- geometry
 
 @pytest.mark.parametrize(("over", "start"), [
-    ({"body.semi_axis_b": 0.2}, "Body.semi_axis_b: must be at most semi_axis_a"),
-    ({"body.semi_axis_a": 0.3}, "Body.semi_axis_a: the hull"),
-    ({"body.hinge_x": 0.2}, "Body.hinge_x: the fin shafts must lie within the hull"),
-    ({"panel.mass": 30.0}, "FinPanel.mass: mass / density / area gives a plate"),
-    ({"panel.density": 1e-3}, "FinPanel.mass: mass / density / area gives a plate"),
-    ({"panel.inertia_c": 1e-4}, "FinPanel.inertia_c: a moment of inertia cannot exceed"),
-    ({"panel.inertia_w": 1e-4}, "FinPanel.inertia_w: a moment of inertia cannot exceed"),
-    ({"panel.inertia_e": -1e-5}, "FinPanel.inertia_e: the product of inertia"),
+    ({"body.semi_axis_b": 0.2}, "body.semi_axis_b: must be at most semi_axis_a"),
+    ({"body.semi_axis_a": 0.3}, "body.semi_axis_a: the hull"),
+    ({"body.hinge_x": 0.2}, "body.hinge_x: the fin shafts must lie within the hull"),
+    ({"panel.mass": 30.0}, "panel.mass: mass / density / area gives a plate"),
+    ({"panel.density": 1e-3}, "panel.mass: mass / density / area gives a plate"),
+    ({"panel.inertia_c": 1e-4}, "panel.inertia_c: a moment of inertia cannot exceed"),
+    ({"panel.inertia_w": 1e-4}, "panel.inertia_w: a moment of inertia cannot exceed"),
+    ({"panel.inertia_e": -1e-5}, "panel.inertia_e: the product of inertia"),
 ])
 def test_a_geometry_that_cannot_exist_is_refused(over, start):
     with pytest.raises(ValueError) as info:
@@ -108,4 +108,4 @@ def test_a_field_no_code_reads_is_still_checked(tmp_path):
     # inequality of the inertias catches a wrong one (here in g mm^2 instead of kg m^2)
     with pytest.raises(ValueError) as info:
         load_toml(_write(tmp_path, "[panel]\ninertia_c = 12690.0\n"))
-    assert "FinPanel.inertia_c" in one_line(info) and "12690.0" in str(info.value)
+    assert "panel.inertia_c" in one_line(info) and "12690.0" in str(info.value)

@@ -11,14 +11,14 @@ from foldfin.config.presets import FIN_TYPES, calibration, get_config
 
 
 @pytest.mark.parametrize("key,value,needle", [
-    ("body.mass", -1.0, "Body.mass"),
-    ("panel.span", 0.0, "FinPanel.span"),
-    ("drive.frequency", math.nan, "Drive.frequency"),
-    ("joint.k_soft", math.inf, "FlexibleJoint.k_soft"),
-    ("solver.max_steps", 10.5, "Solver.max_steps"),
-    ("drive.mode", "backwards", "Drive.mode"),
-    ("options.coupling", "loose", "ModelOptions.coupling"),
-    ("fluid.density", "water", "Fluid.density"),
+    ("body.mass", -1.0, "body.mass"),
+    ("panel.span", 0.0, "panel.span"),
+    ("drive.frequency", math.nan, "drive.frequency"),
+    ("joint.k_soft", math.inf, "joint.k_soft"),
+    ("solver.max_steps", 10.5, "solver.max_steps"),
+    ("drive.mode", "backwards", "drive.mode"),
+    ("options.coupling", "loose", "options.coupling"),
+    ("fluid.density", "water", "fluid.density"),
 ])
 def test_validation_names_field_and_value(key, value, needle):
     with pytest.raises(ValueError) as err:

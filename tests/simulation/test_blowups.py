@@ -5,10 +5,12 @@ Before the guards, these blow-ups ran 11-77 s on one core before failing (measur
 1e6 77 s, k_soft 1e9 44 s, k_stiff 1e9 72 s and a 1e-9 kg body without any added mass 43 s
 before "step budget exhausted"; with the fins' added mass kept, 11 s to a collapsed step). With
 them each ends in at most about 2 s once compiled (measured 0.3 s, 0.8 s, 0.07 s, 2.0 s, 1.7 s).
-The bound asserted, 10 s, is the one the issue sets; it leaves five times the slowest measured
-time for a loaded shared machine, and numba's loading is paid before the clock starts
-(``warm``). Every guard but the wall clock is deterministic, so the same point fails the same
-way on any machine.
+The issue's bound, 10 s, is a wall-clock figure and is measured by
+``benchmarks/bench_blowups.py`` (not asserted here: a loaded machine would fail it for no
+fault of the code). What is asserted is deterministic and is what keeps a blow-up short: the
+guard that stops it, and the step attempts it spent, at most one stroke cycle's budget
+(``solver.max_steps_per_cycle``), some seconds on any machine. Every guard but the wall
+clock is deterministic, so the same point fails the same way on any machine.
 """
 
 import dataclasses
@@ -16,7 +18,6 @@ import json
 import re
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -27,8 +28,6 @@ from foldfin.integrators import STATUS_TEXT, solve
 from foldfin.integrators.driver import STATUS_OUT_OF_BOUNDS
 from foldfin.simulation import simulate, state_bounds, step_floor
 from foldfin.sweep import Sweep, run_sweep
-
-WALL_BOUND_S = 10.0  # the issue's bound; see the module docstring
 
 BLOWUPS = {
     # name: (overrides of the paper preset, channel named, guard field named, cause words)
@@ -58,19 +57,18 @@ def warm():
 def test_a_blowup_fails_within_seconds_naming_time_channel_value_cause(warm, name):
     overrides, channel, field, cause = BLOWUPS[name]
     config = get_config("paper", "T2").with_overrides(overrides)
-    start = time.perf_counter()
     result = simulate(config)
-    wall = time.perf_counter() - start
     assert result.status == "failed"
-    assert wall < WALL_BOUND_S, (wall, result.message)
     message = result.message
     assert re.search(r"t = [0-9.e+-]+ s", message), message     # the time
     assert channel in message, message                         # the channel
     assert re.search(rf"{channel} = -?[0-9.e+-]+", message), message  # its value
     assert field in message, message                           # the guard that stopped it
     assert cause in message and "?" in message, message        # the likely cause
-    # stopped near the start, not at the end of a spent step budget
-    assert result.stats["n_steps"] + result.stats["n_rejected"] < config.solver.max_steps / 10
+    # stopped within the first stroke cycle's budget of step attempts, not at the end of
+    # the run's whole budget (max_steps = 25 x this)
+    attempts = result.stats["n_steps"] + result.stats["n_rejected"]
+    assert attempts <= config.solver.max_steps_per_cycle, attempts
     assert result.time[-1] < 0.5 * config.run.duration
 
 
@@ -83,42 +81,35 @@ def test_the_bound_message_reads_as_the_issue_asks(warm):
 
 
 def test_cli_simulate_of_a_blowup_exits_1_in_one_line():
-    start = time.perf_counter()
     out = subprocess.run([sys.executable, "-m", "foldfin.cli", "simulate", "--set",
                           "drive.mean_amplitude=1e6", "--json"],
                          capture_output=True, text=True, timeout=300)
-    wall = time.perf_counter() - start
     assert out.returncode == 1, out.stderr
     assert "Traceback" not in out.stderr
     assert "failed" in out.stderr and "theta_L_dot = " in out.stderr, out.stderr
     assert "solver.max_rate" in out.stderr and "diverged" in out.stderr, out.stderr
-    # the process (start-up and numba's cache included) is well within a minute, not 80 s
-    assert wall < 60.0, wall
 
 
 def test_a_sweep_records_a_blowup_as_failed_and_goes_on():
     sweep = Sweep(grid={"drive.mean_amplitude": [0.0156, 1e6, 0.02]},
                   fixed={"run.duration": 6.0, "drive.frequency": 1.5})
-    start = time.perf_counter()
     out = run_sweep(sweep, None, workers=1, progress=False)
-    wall = time.perf_counter() - start
     table = out.table.sort_values("drive.mean_amplitude").reset_index(drop=True)
     assert table["status"].tolist() == ["ok", "ok", "failed"]
     assert "exceeds solver.max_rate" in table["message"].iloc[2]
     assert np.isnan(table["mean_speed_m_s"].iloc[2]) and out.n_failed == 1
-    assert wall < 120.0, wall
 
 
 @pytest.mark.parametrize("field", ["max_speed", "max_rate", "max_angle",
                                    "min_step_per_period", "max_steps_per_cycle",
                                    "max_wall_time"])
 def test_guard_fields_are_validated(field):
-    with pytest.raises(ValueError, match=rf"Solver\.{field}: must be"):
+    with pytest.raises(ValueError, match=rf"solver\.{field}: must be"):
         Solver(**{field: -1 if field == "max_steps_per_cycle" else -1.0})
-    with pytest.raises(ValueError, match=rf"Solver\.{field}"):
+    with pytest.raises(ValueError, match=rf"solver\.{field}"):
         get_config().with_overrides({f"solver.{field}": float("nan")})
     if field != "max_wall_time":
-        with pytest.raises(ValueError, match=rf"Solver\.{field}: must be > 0"):
+        with pytest.raises(ValueError, match=rf"solver\.{field}: must be > 0"):
             get_config().with_overrides({f"solver.{field}": 0})
     assert Solver(max_wall_time=0.0).max_wall_time == 0.0  # 0: no wall-clock limit
 

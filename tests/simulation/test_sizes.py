@@ -163,7 +163,7 @@ def test_the_estimate_bounds_what_simulate_allocates():
 
 @pytest.mark.parametrize("value", [2**63, 10**20, 1e20])
 def test_an_int_field_must_fit_int64(value):
-    with pytest.raises(ValueError, match=f"^Solver.max_steps: must be at most {INT64_MAX} "):
+    with pytest.raises(ValueError, match=f"^solver.max_steps: must be at most {INT64_MAX} "):
         Config().with_overrides({"solver.max_steps": value})
 
 
@@ -194,7 +194,7 @@ def simulate_cli(*args: str):
     ("run.sample_rate=1e9", ["run.sample_rate", "TiB"]),
     ("run.duration=1e9", ["run.duration", "TiB"]),
     ("drive.frequency=1e9", ["drive.frequency", "TiB"]),
-    ("solver.max_steps=100000000000000000000", ["Solver.max_steps", str(INT64_MAX)]),
+    ("solver.max_steps=100000000000000000000", ["solver.max_steps", str(INT64_MAX)]),
 ])
 def test_cli_set_refuses(tmp_path, no_allocation, item, needles):
     out = tmp_path / "out"
@@ -207,7 +207,7 @@ def test_cli_toml_refuses_a_20_digit_max_steps(tmp_path, no_allocation):
     path.write_text("[solver]\nmax_steps = 100000000000000000000\n", encoding="utf-8")
     out = tmp_path / "out"
     assert_one_line(simulate_cli("--config", str(path), "--out", str(out)),
-                    "Solver.max_steps", str(INT64_MAX))
+                    "solver.max_steps", str(INT64_MAX))
     assert not out.exists()
 
 
@@ -221,7 +221,7 @@ def test_cli_respects_the_configured_limit(tmp_path, monkeypatch, no_allocation)
 
 @pytest.mark.parametrize("grid, needles", [
     ('"run.sample_rate" = [200.0, 1e9]', ["grid point 1", "run: would need", "TiB"]),
-    ('"solver.max_steps" = [100, 100000000000000000000]', ["Solver.max_steps",
+    ('"solver.max_steps" = [100, 100000000000000000000]', ["solver.max_steps",
                                                           str(INT64_MAX)]),
 ])
 def test_cli_sweep_refuses_at_definition(tmp_path, no_allocation, grid, needles):

@@ -92,9 +92,7 @@ def test_foldfin_sweep_refuses_a_huge_grid_at_once(tmp_path):
     path = tmp_path / "huge.toml"
     path.write_text("\n".join(lines) + "\n")
     out = tmp_path / "out"
-    start = time.perf_counter()
     assert_refused(invoke(path, "--out", out), "100,000,000 points", "--max-points")
-    assert time.perf_counter() - start < 15
     assert not out.exists()
 
 

@@ -57,12 +57,15 @@ class _Validated:
     (name -> allowed strings); every other float field must merely be finite.
     """
 
+    _section: str = ""
+    """The section's name in a configuration file (``body``): messages name a field as the
+    file spells it, ``body.mass``."""
     _positive: tuple[str, ...] = ()
     _nonnegative: tuple[str, ...] = ()
     _choices: dict[str, tuple[str, ...]] = {}
 
     def __post_init__(self) -> None:
-        owner = type(self).__name__
+        owner = self._section
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             value = getattr(self, f.name)
             if f.name in self._choices:
@@ -82,6 +85,8 @@ class _Validated:
 @dataclass(frozen=True)
 class Body(_Validated):
     """Rigid body of the robot (Section 2, Table II, Fig. 4)."""
+
+    _section = "body"
 
     mass: float = 1.0410
     """m_b: mass of the body without the fins, kg (Table II)."""
@@ -105,14 +110,14 @@ class Body(_Validated):
         super().__post_init__()
         # a prolate spheroid (b <= a) that fits in the body, with the shafts on its length
         if self.semi_axis_b > self.semi_axis_a:
-            raise ValueError(f"Body.semi_axis_b: must be at most semi_axis_a "
+            raise ValueError(f"body.semi_axis_b: must be at most semi_axis_a "
                              f"({shown(self.semi_axis_a)}) for a prolate hull, got "
                              f"{shown(self.semi_axis_b)}")
         if 2 * self.semi_axis_a > self.length * (1 + 1e-9):
-            raise ValueError(f"Body.semi_axis_a: the hull (2 a = {shown(2 * self.semi_axis_a)} m) "
+            raise ValueError(f"body.semi_axis_a: the hull (2 a = {shown(2 * self.semi_axis_a)} m) "
                              f"cannot be longer than the body (length {shown(self.length)} m)")
         if abs(self.hinge_x) >= self.semi_axis_a:
-            raise ValueError(f"Body.hinge_x: the fin shafts must lie within the hull "
+            raise ValueError(f"body.hinge_x: the fin shafts must lie within the hull "
                              f"(|hinge_x| < semi_axis_a = {shown(self.semi_axis_a)}), got "
                              f"{shown(self.hinge_x)}")
 
@@ -120,6 +125,8 @@ class Body(_Validated):
 @dataclass(frozen=True)
 class HingeBase(_Validated):
     """The rigid hinge base of one fin: a bar from the shaft to the panel tips (Fig. 3, 5)."""
+
+    _section = "hinge"
 
     mass: float = 0.003
     """m_H: mass of one hinge base, kg (Section 2)."""
@@ -139,6 +146,8 @@ class HingeBase(_Validated):
 @dataclass(frozen=True)
 class FinPanel(_Validated):
     """One trapezoidal fin panel (Fig. 3(b)); both panels of both fins are alike."""
+
+    _section = "panel"
 
     mass: float = 0.003
     """m_F: mass of one panel, kg (Section 2)."""
@@ -207,12 +216,12 @@ class FinPanel(_Validated):
     def __post_init__(self) -> None:
         super().__post_init__()
         if self.tip_chord == self.root_chord:
-            raise ValueError(f"FinPanel.tip_chord: must differ from root_chord for a trapezoid, "
+            raise ValueError(f"panel.tip_chord: must differ from root_chord for a trapezoid, "
                              f"got {shown(self.tip_chord)}")
         # mass / density / area is the plate's thickness: not thicker than its shortest chord
         chord = min(self.root_chord, self.tip_chord)
         if self.thickness >= chord:
-            raise ValueError(f"FinPanel.mass: mass / density / area gives a plate "
+            raise ValueError(f"panel.mass: mass / density / area gives a plate "
                              f"{self.thickness:.6g} m thick, not less than its shortest chord "
                              f"{shown(chord)} m (mass {shown(self.mass)} kg, density "
                              f"{shown(self.density)} kg/m^3)")
@@ -224,10 +233,10 @@ class FinPanel(_Validated):
         for name, value, others in (("inertia_c", ic, il + iw), ("inertia_l", il, ic + iw),
                                     ("inertia_w", iw, ic + il)):
             if value > 1.01 * others:
-                raise ValueError(f"FinPanel.{name}: a moment of inertia cannot exceed the sum of "
+                raise ValueError(f"panel.{name}: a moment of inertia cannot exceed the sum of "
                                  f"the other two ({others:.6g} kg m^2), got {shown(value)}")
         if ie * ie >= il * iw:
-            raise ValueError(f"FinPanel.inertia_e: the product of inertia must satisfy "
+            raise ValueError(f"panel.inertia_e: the product of inertia must satisfy "
                              f"inertia_e^2 < inertia_l * inertia_w ({il * iw:.6g}), got "
                              f"{shown(ie)}")
 
@@ -235,6 +244,8 @@ class FinPanel(_Validated):
 @dataclass(frozen=True)
 class FlexibleJoint(_Validated):
     """The rubber joint between hinge base and panel (Fig. 3(c), Table I, Eq. 7)."""
+
+    _section = "joint"
 
     k_soft: float = 0.30e-3
     """k_f: stiffness on the side that lets the panel fold, N m/rad (Table I, printed "N/rad")."""
@@ -252,12 +263,14 @@ class FlexibleJoint(_Validated):
     def __post_init__(self) -> None:
         super().__post_init__()
         # a joint folded by pi or more lies the panel through the hinge base
-        _check_angle("FlexibleJoint", "rest_angle", self.rest_angle, math.pi, "pi")
+        _check_angle("joint", "rest_angle", self.rest_angle, math.pi, "pi")
 
 
 @dataclass(frozen=True)
 class Actuator(_Validated):
     """Motor, transmission and hinge stops of one fin (Eqs. 9-10, Section 4.1)."""
+
+    _section = "actuator"
 
     damping: float = 2e-4
     """b_M: viscous damping of motor and belt drive on the hinge, N m s/rad (never given
@@ -282,14 +295,16 @@ class Actuator(_Validated):
         super().__post_init__()
         # the hinge turns in [margin, pi - margin]: a margin of pi/2 or more leaves no range
         if self.stop_margin >= math.pi / 2:
-            _check_angle("Actuator", "stop_margin", self.stop_margin, 2 * math.pi, "2 pi")
-            raise ValueError(f"Actuator.stop_margin: must be below pi/2 (the hinge turns in "
+            _check_angle("actuator", "stop_margin", self.stop_margin, 2 * math.pi, "2 pi")
+            raise ValueError(f"actuator.stop_margin: must be below pi/2 (the hinge turns in "
                              f"[margin, pi - margin]), got {shown(self.stop_margin)}")
 
 
 @dataclass(frozen=True)
 class BodyHydro(_Validated):
     """Body added mass (Eq. 11, Table II) and body drag, lift and yaw moment (Eq. 14)."""
+
+    _section = "body_hydro"
 
     added_mass_x: float = 0.0749
     """m_x: surge added mass, kg (Table II)."""
@@ -315,6 +330,8 @@ class BodyHydro(_Validated):
 class FinHydro(_Validated):
     """Morison strip model of panels and hinge bases (Eqs. 1-2, Section 5.2)."""
 
+    _section = "fin_hydro"
+
     inertia_coefficient: float = 0.15
     """C_a: Morison inertia (added-mass) coefficient, dimensionless."""
     drag_coefficient: float = 1.62
@@ -327,13 +344,15 @@ class FinHydro(_Validated):
     def __post_init__(self) -> None:
         super().__post_init__()
         if not isinstance(self.quadrature_points, int) or not 1 <= self.quadrature_points <= 16:
-            raise ValueError("FinHydro.quadrature_points: must be an integer in 1..16, "
+            raise ValueError("fin_hydro.quadrature_points: must be an integer in 1..16, "
                              f"got {shown(self.quadrature_points)}")
 
 
 @dataclass(frozen=True)
 class Fluid(_Validated):
     """The water and gravity."""
+
+    _section = "fluid"
 
     density: float = 1000.0
     """rho_H: water density, kg/m^3 (Table II)."""
@@ -350,6 +369,8 @@ MODES = ("straight", "turn-left", "turn-right")
 @dataclass(frozen=True)
 class Drive(_Validated):
     """Stroke waveform (Eq. 16), amplitude modulation (Eq. 17) and swimming mode."""
+
+    _section = "drive"
 
     frequency: float = 0.75
     """f: stroke frequency, Hz."""
@@ -372,7 +393,7 @@ class Drive(_Validated):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_angle("Drive", "theta_ref", self.theta_ref, 2 * math.pi, "2 pi")
+        _check_angle("drive", "theta_ref", self.theta_ref, 2 * math.pi, "2 pi")
 
     @property
     def period(self) -> float:
@@ -403,6 +424,8 @@ class Drive(_Validated):
 @dataclass(frozen=True)
 class ModelOptions(_Validated):
     """Every reading of the paper that the printed text leaves open (see docs/model.md)."""
+
+    _section = "options"
 
     modulation_sign: str = "stabilising"
     """Eq. 17: "stabilising" (torque reduced when the fin drifts in the direction it is
@@ -442,6 +465,8 @@ class ModelOptions(_Validated):
 @dataclass(frozen=True)
 class Solver(_Validated):
     """Integration settings of a run."""
+
+    _section = "solver"
 
     method: str = "dopri5"
     """"dopri5" (adaptive Dormand-Prince 5(4)) or "rk4" (fixed step)."""
@@ -502,6 +527,8 @@ class Solver(_Validated):
 @dataclass(frozen=True)
 class Run(_Validated):
     """The scenario: duration, sampling and initial state."""
+
+    _section = "run"
 
     duration: float = 20.0
     """Simulated time, s."""

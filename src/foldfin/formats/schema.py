@@ -113,6 +113,10 @@ class Integer:
     def check(self, value: Any, where: str, path: str) -> int:
         if isinstance(value, float) and value.is_integer():
             value = int(value)
+        if isinstance(value, int) and not isinstance(value, bool) and value > self.maximum:
+            width = " (a 64-bit integer)" if self.maximum == INT64_MAX else ""
+            raise fail(where, path, f"expected an integer <= {self.maximum}{width}, got "
+                       f"{shown(value)}")
         if isinstance(value, bool) or not isinstance(value, int) \
                 or not self.minimum <= value <= self.maximum:
             raise fail(where, path, f"expected {self.expected}, got {shown(value)}")

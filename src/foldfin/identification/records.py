@@ -763,8 +763,8 @@ def load_records(sources: str | Path | Iterable[str | Path], *, base: str | Path
         seen.add(p)
         if wanted is not None:
             kind = read_sidecar(p).get("kind")
-            if kind not in wanted:
-                continue
+            if kind is not None and kind not in wanted:
+                continue  # (a sidecar without its kind is loaded, to be refused)
         records.append(load_record(p))
     return records
 
@@ -795,9 +795,14 @@ def _warn_unpaired(folder: Path, sidecars: list[Path]) -> None:
                       UnpairedDataWarning, stacklevel=3)
 
 
+_SIDECAR_MARKS = ("kind", "data", "columns")
+"""A TOML file in a records folder with any of these keys is a sidecar (one without ``kind``
+is a broken one, refused, never skipped); a FIT.toml or a configuration has none of them."""
+
+
 def _is_sidecar(path: Path) -> bool:
     try:
-        return "kind" in read_sidecar(path)
+        return any(key in read_sidecar(path) for key in _SIDECAR_MARKS)
     except RecordError:
         return True  # let load_record report it
 
