@@ -44,7 +44,7 @@ from foldfin.formats.schema import (
     Text,
 )
 from foldfin.identification.records import SIDECAR, load_record
-from foldfin.identification.spec import FIT_FILE, load_fit_spec
+from foldfin.identification.spec import FIT_FILE, TRUTH_FILE, load_fit_spec
 from foldfin.sweep.spec import SWEEP_FILE, Sweep
 
 EXAMPLE = Path(foldfin.data.__file__).parent / "example_tank"
@@ -246,6 +246,21 @@ def test_a_fit_file_with_one_mistake_names_the_field(data):
         _one_line(info.value, path, field)
 
 
+TRUTH = toml.read_toml(EXAMPLE / "truth.toml")
+
+
+@PROPERTY
+@given(data=st.data())
+def test_a_truth_file_with_one_mistake_names_the_field(data):
+    doc, field = data.draw(mistakes(TRUTH_FILE, TRUTH))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = _written(Path(tmp) / "truth.toml", doc)
+        fit = _written(Path(tmp) / "FIT.toml", {**FIT, "truth": "truth.toml"})
+        with pytest.raises(ValueError) as info:
+            load_fit_spec(fit)
+        _one_line(info.value, path, field)
+
+
 @PROPERTY
 @given(data=st.data())
 def test_a_sidecar_with_one_mistake_names_the_field(data):
@@ -397,8 +412,9 @@ def _schema_paths(schema: Table, path: tuple = ()) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize(("schema", "doc"), [(FIT_FILE, FIT), (SIDECAR, SIDE)],
-                         ids=["FIT.toml", "sidecar"])
+@pytest.mark.parametrize(("schema", "doc"), [(FIT_FILE, FIT), (SIDECAR, SIDE),
+                                             (TRUTH_FILE, TRUTH)],
+                         ids=["FIT.toml", "sidecar", "truth"])
 def test_the_valid_documents_reach_every_field_of_their_schema(schema, doc):
     # a mistake can be planted only where the valid document leads: every field the schema
     # names (but free-form ones) must be reachable, or a new field would go untested

@@ -20,6 +20,7 @@ from foldfin.config.files import (
 from foldfin.config.params import FIELD_TYPES, Config, coerce
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten, guess_preset_and_fin, preset_fields
+from foldfin.formats.paths import PathError
 from foldfin.formats.toml import toml_key, toml_string, toml_value
 
 
@@ -296,3 +297,17 @@ def test_the_calibration_files_report_is_flat_and_matches_the_model():
     report = tomllib.loads(text)["report"]
     assert not any(isinstance(v, dict) for v in report.values())
     assert report["speed_0.75Hz_m_s"] == 0.18706843394649375
+
+
+def test_dump_toml_writes_atomically_and_never_through_a_link(tmp_path):
+    target = tmp_path / "elsewhere.toml"
+    target.write_text("# not ours\n")
+    link = tmp_path / "robot.toml"
+    link.symlink_to(target)
+    with pytest.raises(PathError, match="link"):
+        dump_toml(get_config(), link)
+    assert target.read_text() == "# not ours\n"
+    path = dump_toml(get_config(), tmp_path / "ok.toml")
+    assert load_toml(path) == get_config()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["elsewhere.toml", "ok.toml",
+                                                           "robot.toml"]  # no temporary left

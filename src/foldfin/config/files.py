@@ -31,6 +31,7 @@ from foldfin.config.params import Config
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import DEFAULT_FIN, DEFAULT_PRESET, owned_values, preset_fields
 from foldfin.formats import toml
+from foldfin.formats.paths import write_text_atomic
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
@@ -118,9 +119,7 @@ def dump_toml(config: Config, path: str | Path, *, preset: str | None = None,
     ``preset`` and ``fin`` are recorded as the file's base. Loading the file with
     :func:`load_toml` gives a Config equal to ``config``.
     """
-    path = Path(path)
-    path.write_text(to_toml(config, preset=preset, fin=fin, header=header), encoding="utf-8")
-    return path
+    return write_text_atomic(path, to_toml(config, preset=preset, fin=fin, header=header))
 
 
 # --------------------------------------------------------------------------- --set parsing

@@ -29,8 +29,8 @@ from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 from foldfin.identification.swim import Objective
 
-__all__ = ["FIT_FILE", "OBJECTIVE", "PARAMETER", "STAGE", "FitSpec", "StageSpec", "load_fit_spec",
-           "objective_from"]
+__all__ = ["FIT_FILE", "OBJECTIVE", "PARAMETER", "STAGE", "TRUTH_FILE", "FitSpec", "StageSpec",
+           "load_fit_spec", "objective_from"]
 
 _PATH = Text(what="a path")
 _PATHS = ListOf(_PATH, single=True, what="a path or a list of paths")
@@ -67,6 +67,18 @@ STAGE = Table({
     "de_popsize": Integer(minimum=1), "de_maxiter": Integer(minimum=1),
 }, required=("parameters",))
 """One ``[[stage]]``."""
+
+_BENCH_TRUTH = Table({"k_soft": Number(low=0.0, low_open=True),
+                      "k_stiff": Number(low=0.0, low_open=True),
+                      "damping": Number(low=0.0)})
+TRUTH_FILE = Table({
+    "note": Text(empty=True), "seed": Integer(minimum=0),
+    "values": Table(extra=Number(), what="a table of section.field = value"),
+    "drop_test": Table(extra=Number(), what="a table of name = number"),
+    "bench": Table(extra=_BENCH_TRUTH, what="a table of [bench.FIN] tables"),
+})
+"""The ``truth`` file of a FIT.toml (synthetic data: the values the records were made with,
+shown beside the estimates in the report); typed before anything is fitted."""
 
 FIT_FILE = Table({
     "title": Text(), "config": _PATH, "preset": _NAME, "fin": _NAME, "truth": _PATH,
@@ -157,7 +169,16 @@ def load_fit_spec(path: str | Path) -> FitSpec:
     else:
         base, preset, fin = build_config(None, preset=doc.get("preset"), fin=doc.get("fin"))
         label = f"preset {preset}, fin {fin}"
-    truth = read_toml(path.parent / doc["truth"]) if "truth" in doc else None
+    truth = None
+    if "truth" in doc:
+        truth_path = path.parent / doc["truth"]
+        truth = validate(TRUTH_FILE, read_toml(truth_path), str(truth_path))
+        for key in truth.get("values", {}):
+            try:
+                check_key(key, echo=False)
+            except ValueError as exc:
+                raise fail(str(truth_path), f"values.{shown(key, quoted=False)}",
+                           str(exc)) from None
     bench, body, records = doc.get("bench", {}), doc.get("body", {}), doc.get("records", {})
     report = doc.get("report", {})
     stages = [StageSpec(

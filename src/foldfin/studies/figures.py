@@ -23,6 +23,7 @@ import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from foldfin import paper_values as pv  # noqa: E402
+from foldfin.formats.paths import atomic_path  # noqa: E402
 from foldfin.parallel.pool import parallel_map  # noqa: E402
 from foldfin.studies.tables import FIG15_ORDER, FIG18_ORDER  # noqa: E402
 from foldfin.views.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
@@ -320,8 +321,9 @@ def save(fig: Figure, stem: Path) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` (reproducible: no dates, fixed SVG ids); close it."""
     paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
     with plt.rc_context({"svg.hashsalt": "foldfin"}):
-        fig.savefig(paths[0], dpi=DPI, format="png", metadata={"Software": None})
-        fig.savefig(paths[1], format="svg", metadata={"Date": None})
+        with atomic_path(paths[0]) as png, atomic_path(paths[1]) as svg:
+            fig.savefig(png, dpi=DPI, format="png", metadata={"Software": None})
+            fig.savefig(svg, format="svg", metadata={"Date": None})
     plt.close(fig)
     return paths
 

@@ -18,6 +18,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from foldfin.config.provenance import guess_preset_and_fin
+from foldfin.formats.paths import atomic_path
 
 DPI = 120
 
@@ -118,6 +119,7 @@ def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float |
     fig.suptitle(_title(result, mean_speed, preset, fin))
 
     if path is not None:
-        fig.savefig(Path(path), dpi=DPI, format="png")
+        with atomic_path(path) as tmp:  # never a half-written figure, never through a link
+            fig.savefig(tmp, dpi=DPI, format="png")
         plt.close(fig)
     return fig
