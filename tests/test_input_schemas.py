@@ -94,60 +94,42 @@ def wrong_values(kind: Any) -> st.SearchStrategy:
 # ----------------------------------------------------------------------- where to plant
 
 
-def leaves(schema: Table, doc: dict, path: tuple = ()) -> list[tuple[tuple, Any]]:
-    """(path, kind) of every field the schema types at ``doc`` (present or not), recursing
-    into the tables and arrays of tables that ``doc`` holds."""
+def tables(schema: Table, doc: dict, path: tuple = ()):
+    """(schema, table, path) of ``doc`` and of every table inside it that a schema types."""
+    yield schema, doc, path
+    for key, value in doc.items():
+        kind = schema.fields.get(key, schema.extra)
+        if isinstance(kind, OneOf):
+            kind = next((k for k in kind.kinds if isinstance(k, Table)), None)
+        if isinstance(kind, Table) and isinstance(value, dict):
+            yield from tables(kind, value, path + (key,))
+        if isinstance(kind, TableList) and isinstance(value, list):
+            for k, item in enumerate(value):
+                yield from tables(kind.table, item, path + (key, k))
+
+
+def leaves(schema: Table, doc: dict) -> list[tuple[tuple, Any]]:
+    """(path, kind) of every field the schema types at ``doc`` (present or not), in every
+    table and array of tables that ``doc`` holds."""
     out = []
-    for key, kind in schema.fields.items():
-        if isinstance(kind, Anything):
-            continue
-        out.append((path + (key,), kind))
-        value = doc.get(key)
-        if isinstance(kind, Table) and isinstance(value, dict):
-            out += leaves(kind, value, path + (key,))
-        if isinstance(kind, TableList) and isinstance(value, list):
-            for k, item in enumerate(value):
-                out += leaves(kind.table, item, path + (key, k))
-    if schema.extra is not None and not isinstance(schema.extra, Anything):
-        for key, value in doc.items():
-            if key not in schema.fields:
-                out.append((path + (key,), schema.extra))
-                if isinstance(schema.extra, Table) and isinstance(value, dict):
-                    out += leaves(schema.extra, value, path + (key,))
-                if isinstance(schema.extra, OneOf) and isinstance(value, dict):
-                    table = next(k for k in schema.extra.kinds if isinstance(k, Table))
-                    out += leaves(table, value, path + (key,))
+    for kind, table, path in tables(schema, doc):
+        out += [(path + (key,), k) for key, k in kind.fields.items()
+                if not isinstance(k, Anything)]
+        if kind.extra is not None and not isinstance(kind.extra, Anything):
+            out += [(path + (key,), kind.extra) for key in table if key not in kind.fields]
     return out
 
 
-def closed_tables(schema: Table, doc: dict, path: tuple = ()) -> list[tuple]:
+def closed_tables(schema: Table, doc: dict) -> list[tuple]:
     """Paths of the tables in ``doc`` that refuse unknown keys (``()`` is the top)."""
-    out = [path] if schema.extra is None and not schema.by_suffix else []
-    for key, value in doc.items():
-        kind = schema.fields.get(key, schema.extra)
-        if isinstance(kind, OneOf):
-            kind = next((k for k in kind.kinds if isinstance(k, Table)), None)
-        if isinstance(kind, Table) and isinstance(value, dict):
-            out += closed_tables(kind, value, path + (key,))
-        if isinstance(kind, TableList) and isinstance(value, list):
-            for k, item in enumerate(value):
-                out += closed_tables(kind.table, item, path + (key, k))
-    return out
+    return [path for kind, _, path in tables(schema, doc)
+            if kind.extra is None and not kind.by_suffix]
 
 
-def required(schema: Table, doc: dict, path: tuple = ()) -> list[tuple]:
+def required(schema: Table, doc: dict) -> list[tuple]:
     """Paths of the required keys that ``doc`` holds."""
-    out = [path + (key,) for key in schema.required if key in doc]
-    for key, value in doc.items():
-        kind = schema.fields.get(key, schema.extra)
-        if isinstance(kind, OneOf):
-            kind = next((k for k in kind.kinds if isinstance(k, Table)), None)
-        if isinstance(kind, Table) and isinstance(value, dict):
-            out += required(kind, value, path + (key,))
-        if isinstance(kind, TableList) and isinstance(value, list):
-            for k, item in enumerate(value):
-                out += required(kind.table, item, path + (key, k))
-    return out
+    return [path + (key,) for kind, table, path in tables(schema, doc)
+            for key in kind.required if key in table]
 
 
 def dotted(path: tuple) -> str:
