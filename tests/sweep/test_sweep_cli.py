@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import sqlite3
-import textwrap
 
 import pandas as pd
 import pytest
 from refusals import assert_refused
-from typer.testing import CliRunner
+from sweep_app import invoke, write
 
 from foldfin import cli
 from foldfin.cli.sweep import register
@@ -23,16 +22,6 @@ run.duration = 6.0
 fin = ["T1", "T2"]
 drive.frequency = [1.5, 2.0]
 """
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli.app, ["sweep", *map(str, args)], prog_name="foldfin")
-
-
-def write(tmp_path, text, name="study.toml"):
-    path = tmp_path / name
-    path.write_text(textwrap.dedent(text))
-    return path
 
 
 def test_register_is_idempotent():

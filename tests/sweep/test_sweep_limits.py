@@ -12,16 +12,13 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import textwrap
 import time
 import tracemalloc
-from pathlib import Path
 
 import pytest
 from refusals import assert_refused
-from typer.testing import CliRunner
+from sweep_app import SMALL, invoke, write
 
-from foldfin import cli
 from foldfin.cli import sweep as cli_sweep
 from foldfin.sweep import spec
 from foldfin.sweep.run import SECONDS_PER_SIMULATED_SECOND, estimate_hours
@@ -30,25 +27,6 @@ from foldfin.sweep.store import SweepStore
 
 HUGE = {"drive.frequency": [1.0 + i * 1e-4 for i in range(10_000)],
         "body.mass": [1.0 + i * 1e-5 for i in range(10_000)]}  # 100 million points
-
-SMALL = """
-name = "small"
-[fixed]
-run.duration = 6.0
-[grid]
-fin = ["T1", "T2"]
-drive.frequency = [1.5, 2.0]
-"""
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli.app, ["sweep", *map(str, args)], prog_name="foldfin")
-
-
-def write(path: Path, text: str) -> Path:
-    path.write_text(textwrap.dedent(text))
-    return path
-
 
 # --------------------------------------------------------------------------- the point limit
 
@@ -97,7 +75,7 @@ def test_foldfin_sweep_refuses_a_huge_grid_at_once(tmp_path):
 
 
 def test_foldfin_sweep_max_points(tmp_path):
-    path = write(tmp_path / "small.toml", SMALL)
+    path = write(tmp_path, SMALL, "small.toml")
     out = tmp_path / "out"
     assert_refused(invoke(path, "--out", out, "--max-points", 3),
                    "2 x 2 = 4 points, more than the limit of 3", "--max-points")
@@ -116,13 +94,13 @@ def test_estimate_hours_is_simulated_time_at_the_documented_rate():
 
 
 def test_a_sweep_estimated_past_the_default_limit_is_refused(tmp_path):
-    path = write(tmp_path / "long.toml", f"""
+    path = write(tmp_path, f"""
         [fixed]
         run.duration = 2000.0
         [grid]
         drive.frequency = {[1.0 + i * 0.01 for i in range(100)]}
         body.mass = {[1.0 + i * 0.001 for i in range(100)]}
-        """)
+        """, "long.toml")
     out = tmp_path / "out"
     line = assert_refused(invoke(path, "--out", out, "--workers", 1),
                           "10,000 point(s)", "about 55.6 hours on 1 worker(s)",
@@ -132,7 +110,7 @@ def test_a_sweep_estimated_past_the_default_limit_is_refused(tmp_path):
 
 
 def test_max_hours_and_yes(tmp_path):
-    path = write(tmp_path / "small.toml", SMALL)
+    path = write(tmp_path, SMALL, "small.toml")
     out = tmp_path / "out"
     assert_refused(invoke(path, "--out", out, "--workers", 1, "--max-hours", 1e-6),
                    "4 point(s)", "hours", "--max-hours 1e-06", "--yes")
@@ -149,7 +127,7 @@ def test_max_hours_and_yes(tmp_path):
 # --------------------------------------------------------------------------- a store in use
 
 def test_a_store_held_by_another_sweep_is_answered_at_once(tmp_path):
-    path = write(tmp_path / "small.toml", SMALL)
+    path = write(tmp_path, SMALL, "small.toml")
     out = tmp_path / "out"
     out.mkdir()
     sweep = Sweep.from_toml(path)
@@ -163,7 +141,7 @@ def test_a_store_held_by_another_sweep_is_answered_at_once(tmp_path):
 
 
 def test_a_store_held_by_another_process_end_to_end(tmp_path):
-    path = write(tmp_path / "small.toml", SMALL)
+    path = write(tmp_path, SMALL, "small.toml")
     out = tmp_path / "out"
     out.mkdir()
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
