@@ -2,10 +2,15 @@
 
 * :func:`part_inertias` -- hinge bar and panel inertias in the parts' natural axes;
 * :func:`local_inertia_tensors` -- the 3x3 tensor of each part in its own A4 frame, which
-  :func:`foldfin.model.packing.gen_params` packs for the generated code.
+  :func:`foldfin.model.packing.gen_params` packs for the generated code;
+* :func:`with_geometry` -- a configuration of another fin geometry whose masses and inertias
+  follow it (a panel twice as large is not as light as the paper's).
 """
 
 from __future__ import annotations
+
+import dataclasses
+import math
 
 import numpy as np
 
@@ -70,3 +75,65 @@ def local_inertia_tensors(config: Config) -> dict[str, np.ndarray]:
             tensor[span, second] = tensor[second, span] = i_sc
         tensors[name] = tensor
     return tensors
+
+
+GEOMETRY_FIELDS = ("panel.span", "panel.root_chord", "panel.tip_chord", "panel.thickness",
+                   "hinge.root_offset")
+"""What :func:`with_geometry` changes: the panel's span L, chords d_s and d_p and thickness
+(m), and the hinge bar's root offset L_0 (m). ``panel.thickness`` is not a stored field: it
+is ``mass / (density area)``, and setting it sets the mass."""
+
+
+def with_geometry(config: Config, *, span: float | None = None,
+                  root_chord: float | None = None, tip_chord: float | None = None,
+                  thickness: float | None = None, root_offset: float | None = None) -> Config:
+    """``config`` with a fin of another geometry, its masses and inertias following it.
+
+    Each panel stays a uniform plate of the base's material (``panel.density``) and, unless
+    given, of the base's thickness ``t = m_F / (rho_F A)``: its mass becomes
+    ``m_F = rho_F t L (d_s + d_p) / 2`` (Eq. 7's ``V_F = m_F / rho_F``). The hinge bar keeps its
+    cross-section and material, so its mass scales with its length ``L_0 + L`` (Eq. 4). The
+    strip geometry (A1-A6) and the ``inertia = "geometry"`` inertias follow the new lengths
+    and masses by construction. The Table II inertias (read with ``inertia = "table"``) are
+    the paper's measured values of the paper's parts: each is scaled by the ratio of the same
+    uniform-part inertia of the new geometry to that of the base, so the paper's fin keeps
+    them exactly and another fin gets them as a uniform part would change (the normal-axis
+    ``inertia_c`` keeps its ratio to ``inertia_l + inertia_w``).
+
+    Arguments left ``None`` keep the base's value; the result is validated as every
+    configuration is (a trapezoid, a plate thinner than its chords, positive lengths).
+    """
+    panel, hinge = config.panel, config.hinge
+    new_t = panel.thickness if thickness is None else thickness
+    for name, value in (("span", span), ("root_chord", root_chord), ("tip_chord", tip_chord),
+                        ("thickness", thickness), ("root_offset", root_offset)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                  or not math.isfinite(value) or value <= 0):
+            raise ValueError(f"with_geometry: {name} must be a length > 0 (m), got {value!r}")
+    new_panel = dataclasses.replace(
+        panel, span=panel.span if span is None else float(span),
+        root_chord=panel.root_chord if root_chord is None else float(root_chord),
+        tip_chord=panel.tip_chord if tip_chord is None else float(tip_chord))
+    new_panel = dataclasses.replace(new_panel,
+                                    mass=new_panel.density * new_panel.area * new_t)
+    new_hinge = dataclasses.replace(
+        hinge, root_offset=hinge.root_offset if root_offset is None else float(root_offset))
+    length_ratio = (new_hinge.root_offset + new_panel.span) / config.hinge_length
+    new_hinge = dataclasses.replace(new_hinge, mass=hinge.mass * length_ratio)
+    out = dataclasses.replace(config, panel=new_panel, hinge=new_hinge)
+    # the Table II inertias, scaled as the uniform parts' (same axes as part_inertias reads)
+    geometric = dataclasses.replace(config.options, inertia="geometry")
+    before = part_inertias(dataclasses.replace(config, options=geometric))
+    after = part_inertias(dataclasses.replace(out, options=geometric))
+    p0, p1 = before["panel"], after["panel"]
+    h0, h1 = before["hinge"], after["hinge"]
+    il = panel.inertia_l * float(p1[0] / p0[0])
+    iw = panel.inertia_w * float(p1[1] / p0[1])
+    # the normal axis keeps the table's own ratio to the in-plane sum (a plate's I_c = I_l +
+    # I_w), so that scaling l and w differently cannot break the table's triangle relation
+    ic = panel.inertia_c * (il + iw) / (panel.inertia_l + panel.inertia_w)
+    new_panel = dataclasses.replace(new_panel, inertia_l=il, inertia_w=iw, inertia_c=ic,
+                                    inertia_e=panel.inertia_e * float(p1[3] / p0[3]))
+    new_hinge = dataclasses.replace(new_hinge, inertia_l=hinge.inertia_l * float(h1[0] / h0[0]),
+                                    inertia_w=hinge.inertia_w * float(h1[2] / h0[2]))
+    return dataclasses.replace(out, panel=new_panel, hinge=new_hinge)
