@@ -34,7 +34,7 @@ LAYERS: dict[str, int] = {
     "views": 6,
     "parallel": 7,
     "sweep": 8,
-    "studies": 9, "identification": 9,
+    "studies": 9, "identification": 9, "design": 9,
     "cli": 10,
 }
 """Layer of every unit of ``foldfin``; a new sub-package must be given one here."""

@@ -1,0 +1,21 @@
+"""Designing a fin (issue 9): the design problem of a DESIGN.toml (variables over the
+configuration, scenarios, objectives and constraints on the metrics).
+
+Layer 9, a sibling of :mod:`foldfin.studies` and :mod:`foldfin.identification`: it may import
+layers 0-8 and neither sibling. The geometry-consistent masses and inertias of a design are
+:func:`foldfin.model.inertia.with_geometry`'s.
+"""
+
+from foldfin.design.problem import ALGORITHMS as ALGORITHMS
+from foldfin.design.problem import DESIGN_FILE as DESIGN_FILE
+from foldfin.design.problem import Constraint as Constraint
+from foldfin.design.problem import DesignProblem as DesignProblem
+from foldfin.design.problem import Objective as Objective
+from foldfin.design.problem import Scenario as Scenario
+from foldfin.design.problem import Score as Score
+from foldfin.design.problem import Variable as Variable
+from foldfin.design.problem import load_design as load_design
+from foldfin.design.problem import problem_from_dict as problem_from_dict
+
+__all__ = ["ALGORITHMS", "DESIGN_FILE", "Constraint", "DesignProblem", "Objective", "Scenario",
+           "Score", "Variable", "load_design", "problem_from_dict"]

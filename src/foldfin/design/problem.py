@@ -1,0 +1,546 @@
+"""A design problem (``DESIGN.toml``): variables over the configuration, scenarios, objectives
+and constraints on the metrics, and the optimiser's settings.
+
+A *design* is one value of every variable. Its configurations, one per scenario (mode x
+frequency), are the base (preset, fin, optional configuration file, ``[fixed]``) with the
+variables applied; the panel's span, chords and thickness and the hinge's root offset go
+through :func:`foldfin.model.inertia.with_geometry`, so that the masses and inertias follow
+the geometry. Its score is each objective's metric aggregated over the scenarios, and each
+constraint's slack (``<= 0`` where it holds); a scenario whose run fails or never settles
+makes the design infeasible, with its message.
+
+Format (``docs/design.md``)::
+
+    title = "Speed against cost of transport"
+    preset = "paper"
+    fin = "T2"
+
+    [fixed]
+    run.duration = 20.0
+
+    [[variable]]
+    key = "panel.span"          # any section.field, or panel.thickness
+    low = 0.05
+    high = 0.12                 # log = true for a log scale; integer = true for an int field
+
+    [[variable]]
+    key = "options.soft_side"
+    choices = ["recovery-trailing", "power-trailing"]
+
+    [scenarios]
+    modes = ["straight"]
+    frequencies = [0.75]
+
+    [[objective]]
+    metric = "mean_speed_m_s"
+    goal = "max"                # or "min"
+    aggregate = "mean"          # over the scenarios: mean, min, max
+
+    [[constraint]]
+    metric = "input_power_w"
+    max = 0.1                   # and/or min
+
+    [[constraint]]
+    expression = "panel.tip_chord - 2 * panel.span"   # a geometry bound: + - * / of fields
+    max = 0.0
+
+    [algorithm]
+    name = "nsga2"              # nsga2, nsga3, smsemoa, random
+    population = 16
+    budget = 160                # designs evaluated in all
+    seed = 1
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import hashlib
+import json
+import math
+import operator
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from foldfin.config.files import build_config, check_key
+from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
+from foldfin.formats.schema import (
+    Anything,
+    Boolean,
+    Integer,
+    ListOf,
+    Number,
+    Table,
+    TableList,
+    Text,
+    fail,
+    validate,
+)
+from foldfin.formats.text import shown
+from foldfin.formats.toml import read_toml
+from foldfin.metrics import METRIC_UNITS
+from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
+
+__all__ = ["AGGREGATES", "ALGORITHMS", "DESIGN_FILE", "METRICS", "Constraint", "DesignProblem",
+           "Objective", "Scenario", "Score", "Variable", "load_design", "problem_from_dict"]
+
+ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
+"""The optimisers: pymoo's NSGA-II (two objectives), NSGA-III and SMS-EMOA (three or more),
+and a Latin-hypercube random search (the baseline of ``benchmarks/bench_optimize.py``)."""
+
+AGGREGATES = ("mean", "min", "max")
+"""How a metric of several scenarios becomes one number."""
+
+METRICS = tuple(name for name in METRIC_UNITS if name not in ("steady_from_s", "n_cycles"))
+"""The metrics an objective or a constraint may name (:class:`foldfin.metrics.Metrics`)."""
+
+_GEOMETRY_ARG = {key: key.split(".", 1)[1] for key in GEOMETRY_FIELDS}
+"""Variable key -> :func:`with_geometry`'s argument (``panel.span`` -> ``span``)."""
+
+DESIGN_FILE = Table({
+    "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
+    "config": Text(what="a path"),
+    "fixed": Table(extra=Anything(), what="a table of section.field = value"),
+    "variable": TableList(Table({
+        "key": Text(what="a section.field"), "low": Number(), "high": Number(),
+        "log": Boolean(), "integer": Boolean(),
+        "choices": ListOf(Anything(), min_len=2, what="a list of at least two values"),
+    }, required=("key",)), min_len=1),
+    "scenarios": Table({"modes": ListOf(Text(choices=MODES), min_len=1),
+                        "frequencies": ListOf(Number(low=0.0, low_open=True, unit="Hz"),
+                                              min_len=1)}),
+    "objective": TableList(Table({
+        "metric": Text(choices=METRICS), "goal": Text(choices=("min", "max")),
+        "aggregate": Text(choices=AGGREGATES),
+    }, required=("metric", "goal")), min_len=1),
+    "constraint": TableList(Table({
+        "metric": Text(choices=METRICS), "expression": Text(what="an expression of fields"),
+        "min": Number(), "max": Number(), "aggregate": Text(choices=AGGREGATES),
+    })),
+    "algorithm": Table({
+        "name": Text(choices=ALGORITHMS), "population": Integer(minimum=2),
+        "budget": Integer(minimum=2), "seed": Integer(minimum=0, maximum=2**32 - 1),
+    }),
+}, required=("variable", "objective"))
+"""Every key of a DESIGN.toml, typed (see the module's docstring)."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One design variable: a configuration field between ``low`` and ``high`` (in its SI
+    unit; ``log``: uniform in its logarithm; ``integer``: an int field, rounded), or one of
+    ``choices``."""
+
+    key: str
+    low: float = math.nan
+    high: float = math.nan
+    log: bool = False
+    integer: bool = False
+    choices: tuple[Any, ...] = ()
+
+    def value(self, u: float) -> Any:
+        """The variable's value at ``u`` in [0, 1] (the optimiser's coordinate)."""
+        u = min(max(float(u), 0.0), 1.0)
+        if self.choices:
+            return self.choices[min(int(u * len(self.choices)), len(self.choices) - 1)]
+        if self.log:
+            x = math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
+        else:
+            x = self.low + u * (self.high - self.low)
+        return int(round(x)) if self.integer else x
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One operating point a design is run at."""
+
+    mode: str
+    frequency: float
+
+    @property
+    def label(self) -> str:
+        return f"{self.mode}@{self.frequency:g}Hz"
+
+
+@dataclass(frozen=True)
+class Objective:
+    """A metric to minimise or maximise, aggregated over the scenarios."""
+
+    metric: str
+    goal: str
+    aggregate: str = "mean"
+
+    @property
+    def label(self) -> str:
+        return f"{self.goal} {self.aggregate} {self.metric} ({METRIC_UNITS[self.metric]})"
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``min <= value <= max`` of a metric (aggregated over the scenarios) or of a geometry
+    expression (``+ - * /``, numbers and ``section.field`` names of the design's
+    configuration)."""
+
+    metric: str | None = None
+    expression: str | None = None
+    min: float | None = None
+    max: float | None = None
+    aggregate: str = "max"
+
+    @property
+    def label(self) -> str:
+        what = self.metric or self.expression
+        bounds = [f">= {self.min:g}" if self.min is not None else "",
+                  f"<= {self.max:g}" if self.max is not None else ""]
+        return f"{what} {' and '.join(b for b in bounds if b)}"
+
+    def slack(self, value: float) -> float:
+        """How far ``value`` is outside the bounds (``<= 0``: it holds); NaN gives +inf."""
+        if not math.isfinite(value):
+            return math.inf
+        parts = []
+        if self.max is not None:
+            parts.append(value - self.max)
+        if self.min is not None:
+            parts.append(self.min - value)
+        return max(parts)
+
+
+@dataclass(frozen=True)
+class Score:
+    """What a design scored: each objective's value (in the metric's unit and sense: a speed
+    is positive whether maximised or minimised) and each constraint's slack; ``feasible``
+    where every scenario ran and settled and every slack is ``<= 0``."""
+
+    objectives: tuple[float, ...]
+    slacks: tuple[float, ...]
+    status: str
+    message: str
+
+    @property
+    def feasible(self) -> bool:
+        return self.status == "ok" and all(s <= 0 for s in self.slacks)
+
+
+_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+        ast.Div: operator.truediv}
+
+
+def _expression(text: str, where: str, path: str) -> ast.Expression:
+    """The parsed geometry expression, refused unless it holds only numbers, field names
+    and ``+ - * /`` (never evaluated as Python)."""
+    try:
+        tree = ast.parse(text, mode="eval")
+    except SyntaxError:
+        raise fail(where, path, f"cannot parse {shown(text)}; write e.g. "
+                   "'panel.tip_chord - 2 * panel.span'") from None
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute):
+            key = _dotted(node)
+            if key is None or key not in FIELD_TYPES and key not in _GEOMETRY_ARG:
+                raise fail(where, path, f"{shown(key or ast.unparse(node))} is not a "
+                           "section.field of the configuration")
+            if FIELD_TYPES.get(key, "float") not in ("float", "int"):
+                raise fail(where, path, f"{key} is not a number")
+        elif not isinstance(node, (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant,
+                                   ast.Name, ast.Load, ast.USub, ast.UAdd, *_OPS)):
+            raise fail(where, path, f"only numbers, section.field names and + - * / are "
+                       f"allowed, got {shown(ast.unparse(node))}")
+        elif isinstance(node, ast.Constant) and not isinstance(node.value, (int, float)):
+            raise fail(where, path, f"only numbers are allowed, got {shown(node.value)}")
+        elif isinstance(node, ast.Name) and not isinstance(getattr(node, "ctx", None),
+                                                           ast.Load):
+            raise fail(where, path, f"unexpected {shown(node.id)}")
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and not _inside_attribute(tree, node):
+            raise fail(where, path, f"{shown(node.id)} is not a section.field of the "
+                       "configuration")
+    return tree
+
+
+def _inside_attribute(tree: ast.AST, name: ast.Name) -> bool:
+    return any(isinstance(n, ast.Attribute) and n.value is name for n in ast.walk(tree))
+
+
+def _dotted(node: ast.Attribute) -> str | None:
+    if isinstance(node.value, ast.Name):
+        return f"{node.value.id}.{node.attr}"
+    return None
+
+
+def _field_value(config: Config, key: str) -> float:
+    section, name = key.split(".")
+    return float(getattr(getattr(config, section), name))
+
+
+def _evaluate(node: ast.AST, config: Config) -> float:
+    if isinstance(node, ast.Expression):
+        return _evaluate(node.body, config)
+    if isinstance(node, ast.Constant):
+        return float(node.value)
+    if isinstance(node, ast.Attribute):
+        return _field_value(config, _dotted(node) or "")
+    if isinstance(node, ast.UnaryOp):
+        value = _evaluate(node.operand, config)
+        return -value if isinstance(node.op, ast.USub) else value
+    assert isinstance(node, ast.BinOp)
+    left, right = _evaluate(node.left, config), _evaluate(node.right, config)
+    try:
+        return _OPS[type(node.op)](left, right)
+    except ZeroDivisionError:
+        return math.nan
+
+
+@dataclass(frozen=True)
+class DesignProblem:
+    """A parsed, validated DESIGN.toml (see the module's docstring)."""
+
+    base: Config
+    variables: tuple[Variable, ...]
+    objectives: tuple[Objective, ...]
+    scenarios: tuple[Scenario, ...]
+    constraints: tuple[Constraint, ...] = ()
+    fixed: Mapping[str, Any] = field(default_factory=dict)
+    algorithm: str = "nsga2"
+    population: int = 16
+    budget: int = 160
+    seed: int = 1
+    title: str = "Design"
+    base_label: str = ""
+
+    @property
+    def definition(self) -> dict[str, Any]:
+        """What determines every evaluation and the optimiser's path (JSON-ready)."""
+        return {"base": self.base.to_dict(), "fixed": dict(self.fixed),
+                "variables": [dataclasses.asdict(v) for v in self.variables],
+                "objectives": [dataclasses.asdict(o) for o in self.objectives],
+                "constraints": [dataclasses.asdict(c) for c in self.constraints],
+                "scenarios": [dataclasses.asdict(s) for s in self.scenarios],
+                "algorithm": self.algorithm, "population": self.population,
+                "budget": self.budget, "seed": self.seed}
+
+    @property
+    def definition_hash(self) -> str:
+        """SHA-256 of the canonical JSON of :attr:`definition` (a store's identity)."""
+        text = json.dumps(self.definition, sort_keys=True, separators=(",", ":"),
+                          allow_nan=True)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def values(self, u: Sequence[float]) -> dict[str, Any]:
+        """The design at the optimiser's coordinates ``u`` (one in [0, 1] per variable)."""
+        if len(u) != len(self.variables):
+            raise ValueError(f"expected {len(self.variables)} coordinates, got {len(u)}")
+        return {v.key: v.value(x) for v, x in zip(self.variables, u)}
+
+    def config(self, values: Mapping[str, Any], scenario: Scenario | None = None) -> Config:
+        """The configuration of the design ``values`` (key -> value) at ``scenario`` (the
+        base's drive where ``None``): base, ``[fixed]``, the plain variables, then the
+        geometry through :func:`~foldfin.model.inertia.with_geometry`."""
+        plain = {k: v for k, v in values.items() if k not in _GEOMETRY_ARG}
+        geometry = {_GEOMETRY_ARG[k]: float(v) for k, v in values.items() if k in _GEOMETRY_ARG}
+        config = self.base.with_overrides({**dict(self.fixed), **plain})
+        if geometry:
+            config = with_geometry(config, **geometry)
+        if scenario is not None:
+            config = config.with_overrides({"drive.mode": scenario.mode,
+                                            "drive.frequency": scenario.frequency})
+        return config
+
+    def score(self, values: Mapping[str, Any], outcomes: Sequence[Mapping[str, Any]]
+              ) -> Score:
+        """The :class:`Score` of design ``values`` from one outcome per scenario (in
+        :attr:`scenarios`' order; :func:`foldfin.sweep.task.run_point`'s form)."""
+        if len(outcomes) != len(self.scenarios):
+            raise ValueError(f"expected {len(self.scenarios)} outcomes, got {len(outcomes)}")
+        status, message = "ok", ""
+        for scenario, outcome in zip(self.scenarios, outcomes):
+            if outcome["status"] != "ok":
+                status = "infeasible"
+                message = f"{scenario.label}: {outcome['status']}: {outcome['message']}"
+                break
+
+        def metric(name: str, how: str) -> float:
+            got = []
+            for outcome in outcomes:
+                value = (outcome.get("metrics") or {}).get(name)
+                got.append(math.nan if value is None else float(value))
+            if any(math.isnan(g) for g in got):
+                return math.nan
+            return {"mean": math.fsum(got) / len(got), "min": min(got), "max": max(got)}[how]
+
+        objectives = tuple(metric(o.metric, o.aggregate) for o in self.objectives)
+        config = self.config(values)
+        slacks = []
+        for c in self.constraints:
+            if c.metric is not None:
+                slacks.append(c.slack(metric(c.metric, c.aggregate)))
+            else:
+                slacks.append(c.slack(_evaluate(_expression(c.expression or "", "", ""),
+                                                config)))
+        if status == "ok" and any(math.isnan(v) for v in objectives):
+            status, message = "infeasible", "an objective could not be measured"
+        return Score(objectives, tuple(slacks), status, message)
+
+    def geometry_slacks(self, values: Mapping[str, Any]) -> tuple[float, ...]:
+        """The slacks of the geometry constraints alone (no run needed); +inf where the
+        design's configuration cannot be built."""
+        try:
+            config = self.config(values)
+        except ValueError:
+            return tuple(math.inf for c in self.constraints if c.expression is not None)
+        return tuple(c.slack(_evaluate(_expression(c.expression or "", "", ""), config))
+                     for c in self.constraints if c.expression is not None)
+
+
+def _variable(raw: Mapping[str, Any], base: Config, where: str, path: str) -> Variable:
+    key = raw["key"]
+    if key not in _GEOMETRY_ARG:
+        try:
+            check_key(key, echo=False)
+        except ValueError as exc:
+            raise fail(where, f"{path}.key", f"{shown(key)}: {exc}") from None
+    kind = field_kind(key) if key in FIELD_TYPES else Number(low=0.0, low_open=True)
+    if "choices" in raw:
+        if "low" in raw or "high" in raw:
+            raise fail(where, path, "give choices or low and high, not both")
+        for k, value in enumerate(raw["choices"], start=1):
+            kind.check(value, where, f"{path}.choices[{k}]")
+        if len(set(map(repr, raw["choices"]))) != len(raw["choices"]):
+            raise fail(where, f"{path}.choices", f"a value appears twice: "
+                       f"{shown(raw['choices'])}")
+        return Variable(key, choices=tuple(raw["choices"]))
+    for bound in ("low", "high"):
+        if bound not in raw:
+            raise fail(where, f"{path}.{bound}", "missing; give low and high (or choices)")
+    if isinstance(kind, Text) or isinstance(kind, Boolean):
+        raise fail(where, path, f"{key} is not a number: give its choices")
+    low, high = raw["low"], raw["high"]
+    kind.check(int(low) if isinstance(kind, Integer) and float(low).is_integer() else low,
+               where, f"{path}.low")
+    kind.check(int(high) if isinstance(kind, Integer) and float(high).is_integer() else high,
+               where, f"{path}.high")
+    if not low < high:
+        raise fail(where, path, f"low ({shown(low)}) must be below high ({shown(high)})")
+    log = raw.get("log", False)
+    if log and low <= 0:
+        raise fail(where, f"{path}.low", f"a log scale needs low > 0, got {shown(low)}")
+    integer = raw.get("integer", isinstance(kind, Integer))
+    if isinstance(kind, Integer) and not integer:
+        raise fail(where, f"{path}.integer", f"{key} is an integer field: integer = true")
+    if integer and not isinstance(kind, Integer):
+        raise fail(where, f"{path}.integer", f"{key} is not an integer field")
+    return Variable(key, float(low), float(high), log=log, integer=integer)
+
+
+def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
+                      folder: Path | None = None) -> DesignProblem:
+    """A :class:`DesignProblem` from a parsed DESIGN.toml; every problem raises ValueError
+    ``where: section.field: ...`` before anything runs. ``folder`` resolves ``config``."""
+    doc = validate(DESIGN_FILE, doc, where)
+    config_path = None
+    if "config" in doc:
+        config_path = Path(doc["config"])
+        if folder is not None and not config_path.is_absolute():
+            config_path = folder / config_path
+    base, preset, fin = build_config(config_path, preset=doc.get("preset"),
+                                     fin=doc.get("fin"))
+    label = f"{doc['config']} ({preset}, {fin})" if "config" in doc else f"{preset}, {fin}"
+    fixed = _flat(doc.get("fixed", {}))
+    for key, value in fixed.items():
+        path = f"fixed.{shown(key, quoted=False)}"
+        try:
+            check_key(key, echo=False)
+        except ValueError as exc:
+            raise fail(where, path, str(exc)) from None
+        field_kind(key).check(value, where, path)
+    try:
+        base.with_overrides(fixed)
+    except ValueError as exc:
+        raise fail(where, "fixed", str(exc)) from None
+    variables = []
+    for k, raw in enumerate(doc["variable"], start=1):
+        variable = _variable(raw, base, where, f"variable[{k}]")
+        if any(v.key == variable.key for v in variables):
+            raise fail(where, f"variable[{k}].key", f"{variable.key} is declared twice")
+        if variable.key in fixed:
+            raise fail(where, f"variable[{k}].key", f"{variable.key} is both fixed and a "
+                       "variable")
+        variables.append(variable)
+    objectives = []
+    for k, raw in enumerate(doc["objective"], start=1):
+        objective = Objective(raw["metric"], raw["goal"], raw.get("aggregate", "mean"))
+        if any(o.metric == objective.metric and o.aggregate == objective.aggregate
+               for o in objectives):
+            raise fail(where, f"objective[{k}].metric", f"{objective.metric} is an objective "
+                       "twice")
+        objectives.append(objective)
+    constraints = []
+    for k, raw in enumerate(doc.get("constraint", []), start=1):
+        path = f"constraint[{k}]"
+        if ("metric" in raw) == ("expression" in raw):
+            raise fail(where, path, "give a metric or an expression (exactly one)")
+        if "min" not in raw and "max" not in raw:
+            raise fail(where, path, "give min, max or both")
+        if "min" in raw and "max" in raw and not raw["min"] < raw["max"]:
+            raise fail(where, path, f"min ({shown(raw['min'])}) must be below max "
+                       f"({shown(raw['max'])})")
+        if "expression" in raw:
+            _expression(raw["expression"], where, f"{path}.expression")
+        constraints.append(Constraint(raw.get("metric"), raw.get("expression"),
+                                      raw.get("min"), raw.get("max"),
+                                      raw.get("aggregate", "max")))
+    scenarios_doc = doc.get("scenarios", {})
+    modes = scenarios_doc.get("modes", [base.drive.mode])
+    frequencies = scenarios_doc.get("frequencies", [base.drive.frequency])
+    scenarios = tuple(Scenario(m, float(f)) for m in modes for f in frequencies)
+    if len(set(scenarios)) != len(scenarios):
+        raise fail(where, "scenarios", "a mode or a frequency appears twice")
+    algo = doc.get("algorithm", {})
+    name = algo.get("name", "nsga2")
+    population = algo.get("population", 16)
+    budget = algo.get("budget", 10 * population)
+    if budget < population:
+        raise fail(where, "algorithm.budget", f"{budget} evaluations are fewer than one "
+                   f"generation (population = {population})")
+    if name == "nsga2" and len(objectives) > 2:
+        raise fail(where, "algorithm.name", f"nsga2 is for one or two objectives, here "
+                   f"{len(objectives)}: use nsga3 or smsemoa")
+    problem = DesignProblem(base=base, variables=tuple(variables),
+                            objectives=tuple(objectives), scenarios=scenarios,
+                            constraints=tuple(constraints), fixed=fixed, algorithm=name,
+                            population=population, budget=budget, seed=algo.get("seed", 1),
+                            title=doc.get("title", "Design"), base_label=label)
+    # every corner of the design space builds (a bad bound shows now, not mid-run)
+    for corner in (0.0, 1.0):
+        values = problem.values([corner] * len(variables))
+        try:
+            for scenario in scenarios:
+                problem.config(values, scenario)
+        except ValueError as exc:
+            raise fail(where, "variable", f"the design at every variable's "
+                       f"{'low' if corner == 0 else 'high'} end cannot be built: {exc}") \
+                from None
+    return problem
+
+
+def _flat(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(_flat(value, name + "."))
+        else:
+            out[name] = value
+    return out
+
+
+def load_design(path: str | Path) -> DesignProblem:
+    """Read and validate a DESIGN.toml (relative paths from its folder)."""
+    path = Path(path)
+    doc = read_toml(path)
+    if not doc:
+        raise ValueError(f"{path}: the file is empty; give at least one [[variable]] and "
+                         "one [[objective]] (docs/design.md)")
+    return problem_from_dict(doc, str(path), path.parent)
