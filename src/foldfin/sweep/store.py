@@ -8,6 +8,8 @@ append-only Parquet folder or a rewritten CSV cannot promise without extra machi
 point key is a PRIMARY KEY, so no point can be stored twice; and REAL columns are 8-byte
 IEEE doubles, so results read back bitwise. WAL journal mode lets readers (a notebook, the
 tests) look at a store while a sweep writes it. Only the process that runs the sweep writes.
+The file mechanism (checked read-only before it is written, created whole, locked) is
+:mod:`foldfin.sweep.sqlite`'s, shared with the design store.
 
 Schema (``docs/sweeps.md``):
 
@@ -24,166 +26,54 @@ Schema (``docs/sweeps.md``):
 
 from __future__ import annotations
 
-import dataclasses
-import datetime as _dt
 import json
 import os
 import sqlite3
-import stat
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any, Self
 
-from foldfin.metrics import Metrics
+from foldfin.sweep import sqlite as db
 from foldfin.sweep.spec import Point, Sweep
+from foldfin.sweep.sqlite import METRIC_COLUMNS, RUN_COLUMNS
 from foldfin.version import __version__
 
 __all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
 
 SCHEMA_VERSION = 1
 
-
-def _sql_type(annotation: str) -> str:
-    if annotation.startswith("float"):
-        return "REAL"
-    if annotation.startswith("int"):
-        return "INTEGER"
-    return "TEXT"
-
-
-METRIC_COLUMNS: dict[str, str] = {f.name: _sql_type(str(f.type))
-                                  for f in dataclasses.fields(Metrics)}
-"""Metric field -> SQL type of its column in ``results`` (``status``, ``message`` included)."""
+WHAT = "sweep store"
 
 _RESULT_EXTRA = {"wall_s": "REAL", "attempts": "INTEGER NOT NULL", "worker": "TEXT",
                  "finished_at": "TEXT NOT NULL", "run_id": "INTEGER"}
-
-RUN_COLUMNS = {"run_status": "TEXT", "run_message": "TEXT"}
-"""The simulation's own status and message of each result (added by foldfin 0.2; a store
-written before has them added, empty, when it is opened)."""
-
-
-def _q(name: str) -> str:
-    """``name`` as a quoted SQL identifier."""
-    return '"' + name.replace('"', '""') + '"'
-
-
-def _now() -> str:
-    return _dt.datetime.now(_dt.UTC).isoformat(timespec="milliseconds")
-
-
-def _connect(path: str | Path) -> sqlite3.Connection:
-    """A connection for writing ``path`` (WAL journal); call only once :func:`_inspect` has
-    found ``path`` a store (or for a file this process creates)."""
-    conn = sqlite3.connect(str(path), isolation_level=None, timeout=30.0)
-    try:
-        if str(path) != ":memory:":
-            conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across crashes
-        conn.execute("PRAGMA foreign_keys=ON")
-    except sqlite3.DatabaseError as exc:
-        conn.close()
-        raise ValueError(f"{path}: not a foldfin sweep store ({exc})") from None
-    return conn
-
 
 _TABLES = {"meta": "table", "points": "table", "results": "table", "runs": "table",
            "log": "table", "sweep": "view"}
 """Every schema object of a store (:meth:`SweepStore._create`), by type."""
 
-
-def _refuse(path: Path, problem: str) -> ValueError:
-    return ValueError(f"{path}: {problem}")
-
-
-def _target(path: Path, *, must_exist: bool) -> Path | None:
-    """The file to open for the store ``path``, checked without opening it: a regular file
-    (a symbolic link only to one in the same folder), or ``None`` where nothing is there
-    yet (a ValueError with ``must_exist``). A FIFO, a device or a directory is refused
-    before anything opens it: SQLite would block on a FIFO."""
-    if path.is_symlink():
-        target = path.resolve()
-        if target.parent != path.parent.resolve():
-            raise _refuse(path, f"is a symbolic link to {target}, outside its folder; "
-                                "give the file itself")
-    else:
-        target = path
-    try:
-        mode = os.stat(target).st_mode
-    except FileNotFoundError:
-        if must_exist or path.is_symlink():  # a dangling link: SQLite would create its target
-            raise _refuse(path, "no such sweep store") from None
-        return None
-    except OSError as exc:
-        raise _refuse(path, f"cannot be read ({exc.strerror or exc})") from None
-    if stat.S_ISDIR(mode):
-        raise _refuse(path, "is a directory, not a sweep store")
-    if not stat.S_ISREG(mode):
-        raise _refuse(path, "is not a regular file (a FIFO, socket or device), not a sweep "
-                            "store")
-    return target
-
-
-def _read_only(path: Path) -> sqlite3.Connection:
-    """A connection that cannot write ``path`` (``mode=ro``: no journal switch, no
-    migration, the file's bytes stay as they are)."""
-    try:
-        return sqlite3.connect(path.resolve().as_uri() + "?mode=ro", uri=True,
-                               isolation_level=None, timeout=30.0)
-    except sqlite3.Error as exc:
-        raise _refuse(path, f"cannot be opened as a sweep store ({exc})") from None
+_q = db.quote
 
 
 def _inspect(path: Path, conn: sqlite3.Connection) -> dict[str, str]:
-    """The ``meta`` of the store ``path`` read through ``conn``, once it is found to be a
-    whole foldfin store of this schema; a ValueError naming the problem otherwise."""
-    if os.path.getsize(path) == 0:
-        raise _refuse(path, "not a foldfin sweep store (an empty file)")
-    try:
-        objects = dict(conn.execute("SELECT name, type FROM sqlite_master").fetchall())
-    except sqlite3.DatabaseError as exc:
-        if getattr(exc, "sqlite_errorname", "") == "SQLITE_NOTADB":
-            raise _refuse(path, "not a foldfin sweep store (not a SQLite database)") from None
-        raise _refuse(path, f"a damaged sweep store ({exc})") from None
-    if "meta" not in objects:
-        what = (f"a SQLite database with other tables: {', '.join(sorted(objects)[:5])}"
-                if objects else "an empty SQLite database")
-        raise _refuse(path, f"not a foldfin sweep store ({what}, no meta table)")
-    try:
-        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
-        missing = [n for n, t in _TABLES.items() if objects.get(n) != t]
-        if missing:
-            raise _refuse(path, f"a damaged sweep store (missing {', '.join(missing)})")
-        if meta.get("schema_version") != str(SCHEMA_VERSION):
-            raise _refuse(path, f"store schema version {meta.get('schema_version')} is not "
-                                f"{SCHEMA_VERSION}")
-        for key in ("definition_hash", "definition"):
-            if not meta.get(key):
-                raise _refuse(path, f"a damaged sweep store (no {key} in its meta table)")
-        check = conn.execute("PRAGMA quick_check").fetchall()
-    except sqlite3.DatabaseError as exc:
-        raise _refuse(path, f"a damaged sweep store ({exc})") from None
-    if check != [("ok",)]:
-        raise _refuse(path, f"a damaged sweep store (quick_check: {str(check[0][0])[:80]})")
-    return meta
+    return db.inspect(path, conn, tables=_TABLES, schema_version=SCHEMA_VERSION,
+                      required_meta=("definition_hash", "definition"), what=WHAT)
 
 
 def _check_definition(path: Path, meta: dict[str, str], sweep: Sweep) -> None:
     stored = meta["definition_hash"]
     if stored != sweep.definition_hash:
-        raise _refuse(path, f"the store was written by a different sweep definition (hash "
-                            f"{stored[:12]}, this sweep {sweep.definition_hash[:12]}); use "
-                            "another output directory or delete the store")
+        raise db.refuse(path, f"the store was written by a different sweep definition (hash "
+                              f"{stored[:12]}, this sweep {sweep.definition_hash[:12]}); use "
+                              "another output directory or delete the store")
 
 
 def read_definition(path: str | Path) -> tuple[dict[str, Any], str]:
     """``(definition document, definition hash)`` stored in the store ``path``; reads only
     (the file is opened read-only), a ValueError for anything that is not a foldfin store."""
     path = Path(path)
-    target = _target(path, must_exist=True)
+    target = db.target(path, must_exist=True, what=WHAT)
     assert target is not None
-    conn = _read_only(target)
+    conn = db.open_read_only(target, WHAT)
     try:
         meta = _inspect(path, conn)
     finally:
@@ -191,9 +81,9 @@ def read_definition(path: str | Path) -> tuple[dict[str, Any], str]:
     try:
         definition = json.loads(meta["definition"])
     except ValueError:
-        raise _refuse(path, "a damaged sweep store (its definition is not JSON)") from None
+        raise db.refuse(path, "a damaged sweep store (its definition is not JSON)") from None
     if not isinstance(definition, dict):
-        raise _refuse(path, "a damaged sweep store (its definition is not a table)")
+        raise db.refuse(path, "a damaged sweep store (its definition is not a table)")
     return definition, meta["definition_hash"]
 
 
@@ -226,13 +116,13 @@ class SweepStore:
         if self.path is None:
             if readonly:
                 raise ValueError("a read-only sweep store needs a file")
-            self.conn = _connect(":memory:")
+            self.conn = db.connect(":memory:", WHAT)
             self._create_in(self.conn)
             return
-        target = _target(self.path, must_exist=readonly)
+        target = db.target(self.path, must_exist=readonly, what=WHAT)
         if target is None:
-            target = self._create_file(self.path)
-        conn = _read_only(target)
+            target = db.create_whole(self.path, self._create_in, WHAT)
+        conn = db.open_read_only(target, WHAT)
         try:
             meta = _inspect(self.path, conn)
             _check_definition(self.path, meta, sweep)
@@ -241,7 +131,7 @@ class SweepStore:
             raise
         if not readonly:  # now known to be ours: open it for writing
             conn.close()
-            conn = _connect(target)
+            conn = db.connect(target, WHAT)
         self.conn = conn
         try:
             if not readonly:
@@ -253,44 +143,8 @@ class SweepStore:
             raise
 
     def _lock(self) -> None:
-        try:
-            import fcntl
-        except ImportError:  # pragma: no cover - not POSIX: no lock
-            return
-        # kept open until after the connection closes: closing another descriptor of the
-        # file earlier would drop SQLite's own POSIX locks
-        self.lock_fd = os.open(self.path, os.O_RDONLY | os.O_CLOEXEC)
-        try:
-            fcntl.flock(self.lock_fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise ValueError(f"{self.path}: another sweep is running on this store; wait for "
-                             "it to finish or stop it") from None
-
-    # ------------------------------------------------------------------ set-up
-    def _create_file(self, path: Path) -> Path:
-        """Build the store in a temporary file next to ``path`` and link it into place
-        (never over a file that appeared meanwhile: that one is then inspected)."""
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".creating",
-                                        dir=path.parent)
-        os.close(fd)
-        tmp = Path(tmp_name)
-        try:
-            conn = _connect(tmp)
-            try:
-                self._create_in(conn)
-            finally:
-                conn.close()  # the last connection: SQLite folds the WAL into the file
-            try:
-                os.link(tmp, path)
-            except FileExistsError:
-                pass
-        finally:
-            tmp.unlink(missing_ok=True)
-            for side in ("-wal", "-shm"):
-                Path(tmp_name + side).unlink(missing_ok=True)
-        target = _target(path, must_exist=True)
-        assert target is not None
-        return target
+        self.lock_fd = db.lock(self.path, "another sweep is running on this store; wait for "
+                                          "it to finish or stop it")
 
     def _create_in(self, conn: sqlite3.Connection) -> None:
         self.conn = conn
@@ -350,7 +204,7 @@ class SweepStore:
         meta = {"schema_version": str(SCHEMA_VERSION),
                 "definition_hash": sweep.definition_hash,
                 "definition": json.dumps(sweep.to_dict(), allow_nan=False),  # grid order kept
-                "foldfin_version": __version__, "created_at": _now()}
+                "foldfin_version": __version__, "created_at": db.now()}
         conn.executemany("INSERT INTO meta VALUES (?, ?)", meta.items())
         marks = ", ".join("?" * (2 + len(sweep.keys)))
         conn.executemany(f"INSERT INTO points VALUES ({marks})",
@@ -374,12 +228,12 @@ class SweepStore:
         cur = self.conn.execute(
             "INSERT INTO runs (started_at, foldfin_version, workers, scheduler, retry_failed, "
             "n_pending, n_recorded) VALUES (?, ?, ?, ?, ?, ?, 0)",
-            (_now(), __version__, workers, scheduler, int(retry_failed), n_pending))
+            (db.now(), __version__, workers, scheduler, int(retry_failed), n_pending))
         return int(cur.lastrowid)
 
     def end_run(self, run_id: int) -> None:
         """Log the end of an invocation."""
-        self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?", (_now(), run_id))
+        self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?", (db.now(), run_id))
 
     def record(self, point: Point, outcome: dict[str, Any], run_id: int) -> None:
         """Store the outcome of ``point`` (see :func:`foldfin.sweep.task.run_point`) in one
@@ -389,7 +243,7 @@ class SweepStore:
         row["status"] = outcome["status"]
         row["message"] = outcome.get("message") or ""
         row.update({n: outcome.get(n) for n in RUN_COLUMNS})
-        now = _now()
+        now = db.now()
         row.update(key=point.key, wall_s=outcome.get("wall_s"), attempts=1,
                    worker=outcome.get("worker"), finished_at=now, run_id=run_id)
         names = list(row)
