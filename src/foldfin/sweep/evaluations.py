@@ -1,0 +1,258 @@
+"""A store of evaluations keyed by configuration, for studies whose points are not known in
+advance (an optimiser's generations, a sensitivity sample), and the resumable evaluation of
+a batch of configurations on the shared pool.
+
+Where a :class:`~foldfin.sweep.store.SweepStore` holds the fixed points of one sweep, an
+:class:`EvaluationStore` holds whatever configurations a study asked for, each under
+:func:`config_key` (the SHA-256 of its canonical JSON), with the outcome of
+:func:`foldfin.sweep.task.run_point`. :func:`evaluate` looks every configuration of a batch
+up first and runs only the missing ones, recording each as it completes; a study killed at
+any instant and rerun therefore replays what was stored (bitwise: REAL columns are IEEE
+doubles) and computes nothing twice. The file is checked, created and locked by
+:mod:`foldfin.sweep.sqlite`, as a sweep store is.
+
+Schema: ``meta(key, value)`` (``schema_version``, ``kind``, ``definition_hash``,
+``definition``, ``foldfin_version``, ``created_at``); ``evaluations(key, config, status,
+message, <metrics>..., run_status, run_message, wall_s, worker, finished_at, run_id)``;
+``runs(run_id, started_at, finished_at, foldfin_version, workers, n_recorded)``;
+``log(id, run_id, key, status, wall_s, worker, finished_at)``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sqlite3
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any, Self
+
+from foldfin.parallel.pool import WorkerDied, imap_completed
+from foldfin.sweep import sqlite as db
+from foldfin.sweep.spec import canonical_json
+from foldfin.sweep.sqlite import METRIC_COLUMNS, RUN_COLUMNS
+from foldfin.sweep.task import Outcome, run_point
+from foldfin.version import __version__
+
+__all__ = ["SCHEMA_VERSION", "EvaluationStore", "config_key", "evaluate"]
+
+SCHEMA_VERSION = 1
+
+_TABLES = {"meta": "table", "evaluations": "table", "runs": "table", "log": "table"}
+_METRICS = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
+_COLUMNS = ["key", "config", "status", "message", *_METRICS, *RUN_COLUMNS, "wall_s", "worker",
+            "finished_at", "run_id"]
+
+
+def config_key(config: Mapping[str, Any]) -> str:
+    """The identity of a configuration (``Config.to_dict()`` form): SHA-256 of its canonical
+    JSON (sorted keys, floats as ``repr``: equal configurations, equal keys, bitwise)."""
+    return hashlib.sha256(canonical_json(config).encode()).hexdigest()
+
+
+class EvaluationStore:
+    """The SQLite store of a study's evaluations at ``path`` (``None``: in memory).
+
+    ``definition`` (JSON-ready) and ``definition_hash`` say which study wrote it; ``kind``
+    (``"design"``, ``"sensitivity"``) names it in messages ("design store"). An existing
+    file is first opened read-only and checked to be a whole store of this kind and of this
+    very definition; anything else raises ValueError (one line) and is left byte-identical.
+    With ``exclusive``, the store is locked against a second process running the same study.
+    """
+
+    def __init__(self, path: str | Path | None, definition: Mapping[str, Any],
+                 definition_hash: str, *, kind: str = "design", exclusive: bool = False,
+                 readonly: bool = False) -> None:
+        self.path = Path(path) if path is not None else None
+        self.definition, self.definition_hash, self.kind = definition, definition_hash, kind
+        self.what = f"{kind} store"
+        self.lock_fd: int | None = None
+        if self.path is None:
+            self.conn = db.connect(":memory:", self.what)
+            self._build(self.conn)
+            return
+        target = db.target(self.path, must_exist=readonly, what=self.what)
+        if target is None:
+            target = db.create_whole(self.path, self._build, self.what)
+        conn = db.open_read_only(target, self.what)
+        try:
+            meta = db.inspect(self.path, conn, tables=_TABLES, schema_version=SCHEMA_VERSION,
+                              required_meta=("kind", "definition_hash", "definition"),
+                              what=self.what)
+            self._check(meta)
+        except BaseException:
+            conn.close()
+            raise
+        if not readonly:
+            conn.close()
+            conn = db.connect(target, self.what)
+        self.conn = conn
+        if exclusive:
+            try:
+                self.lock_fd = db.lock(self.path, f"another {kind} study is running on this "
+                                                  "store; wait for it to finish or stop it")
+            except BaseException:
+                self.close()
+                raise
+
+    def _check(self, meta: Mapping[str, str]) -> None:
+        if meta["kind"] != self.kind:
+            raise db.refuse(self.path, f"a {meta['kind']} store, not a {self.what}")
+        if meta["definition_hash"] != self.definition_hash:
+            raise db.refuse(self.path, f"the store was written by a different {self.kind} "
+                            f"problem (hash {meta['definition_hash'][:12]}, this one "
+                            f"{self.definition_hash[:12]}); use another output directory or "
+                            "delete the store")
+
+    def _build(self, conn: sqlite3.Connection) -> None:
+        q = db.quote
+        metric_cols = ", ".join(f"{q(n)} {METRIC_COLUMNS[n]}" for n in _METRICS)
+        run_cols = ", ".join(f"{q(n)} {t}" for n, t in RUN_COLUMNS.items())
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            conn.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+            conn.execute("CREATE TABLE evaluations (key TEXT PRIMARY KEY, config TEXT NOT NULL, "
+                         f"status TEXT NOT NULL, message TEXT NOT NULL, {metric_cols}, "
+                         f"{run_cols}, wall_s REAL, worker TEXT, finished_at TEXT NOT NULL, "
+                         "run_id INTEGER)")
+            conn.execute("CREATE TABLE runs (run_id INTEGER PRIMARY KEY AUTOINCREMENT, "
+                         "started_at TEXT NOT NULL, finished_at TEXT, foldfin_version TEXT, "
+                         "workers INTEGER, n_recorded INTEGER)")
+            conn.execute("CREATE TABLE log (id INTEGER PRIMARY KEY AUTOINCREMENT, "
+                         "run_id INTEGER, key TEXT NOT NULL, status TEXT NOT NULL, "
+                         "wall_s REAL, worker TEXT, finished_at TEXT NOT NULL)")
+            meta = {"schema_version": str(SCHEMA_VERSION), "kind": self.kind,
+                    "definition_hash": self.definition_hash,
+                    "definition": json.dumps(self.definition, sort_keys=True),
+                    "foldfin_version": __version__, "created_at": db.now()}
+            conn.executemany("INSERT INTO meta VALUES (?, ?)", meta.items())
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+
+    # ------------------------------------------------------------------ runs
+    def begin_run(self, *, workers: int | None) -> int:
+        """Log the start of an invocation; returns its ``run_id``."""
+        cur = self.conn.execute("INSERT INTO runs (started_at, foldfin_version, workers, "
+                                "n_recorded) VALUES (?, ?, ?, 0)",
+                                (db.now(), __version__, workers))
+        return int(cur.lastrowid)
+
+    def end_run(self, run_id: int) -> None:
+        """Log the end of an invocation."""
+        self.conn.execute("UPDATE runs SET finished_at = ? WHERE run_id = ?",
+                          (db.now(), run_id))
+
+    def record(self, key: str, config: Mapping[str, Any], outcome: Outcome,
+               run_id: int) -> None:
+        """Store the outcome of the configuration ``config`` (``key = config_key(config)``)
+        in one transaction, with its ``log`` row."""
+        metrics = outcome.get("metrics") or {}
+        finished = db.now()
+        row = {"key": key, "config": canonical_json(config), "status": outcome["status"],
+               "message": outcome.get("message") or "",
+               **{n: metrics.get(n) for n in _METRICS},
+               **{n: outcome.get(n) for n in RUN_COLUMNS},
+               "wall_s": outcome.get("wall_s"), "worker": outcome.get("worker"),
+               "finished_at": finished, "run_id": run_id}
+        cols = ", ".join(db.quote(n) for n in _COLUMNS)
+        conn = self.conn
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            conn.execute(f"INSERT OR REPLACE INTO evaluations ({cols}) VALUES "
+                         f"({', '.join('?' * len(_COLUMNS))})", [row[n] for n in _COLUMNS])
+            conn.execute("INSERT INTO log (run_id, key, status, wall_s, worker, finished_at) "
+                         "VALUES (?, ?, ?, ?, ?, ?)", (run_id, key, row["status"],
+                                                       row["wall_s"], row["worker"], finished))
+            conn.execute("UPDATE runs SET n_recorded = n_recorded + 1 WHERE run_id = ?",
+                         (run_id,))
+            conn.execute("COMMIT")
+        except BaseException:
+            conn.execute("ROLLBACK")
+            raise
+
+    # ------------------------------------------------------------------ reading
+    def outcomes(self, keys: Sequence[str] | None = None) -> dict[str, Outcome]:
+        """Key -> the stored outcome (:func:`~foldfin.sweep.task.run_point`'s form; metrics
+        bitwise as computed), of ``keys`` where given (those not stored are left out)."""
+        select = ", ".join(db.quote(c) for c in _COLUMNS if c not in ("config",))
+        out: dict[str, Outcome] = {}
+        if keys is None:
+            rows = self.conn.execute(f"SELECT {select} FROM evaluations").fetchall()
+        else:
+            rows = []
+            unique = list(dict.fromkeys(keys))
+            for start in range(0, len(unique), 500):  # SQLite's bound-parameter limit
+                chunk = unique[start:start + 500]
+                rows += self.conn.execute(f"SELECT {select} FROM evaluations WHERE key IN "
+                                          f"({', '.join('?' * len(chunk))})", chunk).fetchall()
+        names = [c for c in _COLUMNS if c != "config"]
+        for row in rows:
+            values = dict(zip(names, row))
+            metrics = None
+            if any(values[n] is not None for n in _METRICS):
+                metrics = {n: values.get(n) for n in METRIC_COLUMNS}  # Metrics' field order
+                metrics["status"], metrics["message"] = values["status"], values["message"]
+            out[values["key"]] = {"status": values["status"], "message": values["message"],
+                                  "metrics": metrics, "run_status": values["run_status"],
+                                  "run_message": values["run_message"],
+                                  "wall_s": values["wall_s"], "worker": values["worker"]}
+        return out
+
+    def log(self, run_id: int | None = None) -> list[tuple[Any, ...]]:
+        """``(run_id, key, status)`` of every recorded computation (of ``run_id`` if given)."""
+        if run_id is None:
+            return self.conn.execute("SELECT run_id, key, status FROM log ORDER BY id").fetchall()
+        return self.conn.execute("SELECT run_id, key, status FROM log WHERE run_id = ? "
+                                 "ORDER BY id", (run_id,)).fetchall()
+
+    def close(self) -> None:
+        """Close the connection (and release the lock)."""
+        self.conn.close()
+        if self.lock_fd is not None:
+            os.close(self.lock_fd)
+            self.lock_fd = None
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_id: int, *,
+             workers: int = 1, on_done: Callable[[int, int], None] | None = None
+             ) -> list[Outcome]:
+    """The outcome of every configuration of ``configs`` (``Config.to_dict()`` form), in
+    their order: those in ``store`` are replayed, the others run on the shared pool
+    (``workers`` processes; 1: in this process) and recorded as each completes, each
+    distinct configuration once. ``on_done(done, total)`` reports progress over the distinct
+    configurations run. The outcomes do not depend on ``workers`` or on what was stored
+    (:func:`~foldfin.sweep.task.run_point` is a pure function of its configuration)."""
+    keys = [config_key(c) for c in configs]
+    known = set(store.outcomes(keys))
+    todo: dict[str, Mapping[str, Any]] = {}
+    for key, config in zip(keys, configs):
+        if key not in known and key not in todo:
+            todo[key] = config
+    if todo:
+        order = list(todo)
+        completed = imap_completed(run_point, [dict(todo[k]) for k in order], workers)
+        try:
+            for done, (index, outcome) in enumerate(completed, start=1):
+                store.record(order[index], todo[order[index]], outcome, run_id)
+                if on_done is not None:
+                    on_done(done, len(order))
+        except WorkerDied as exc:
+            raise RuntimeError(f"{exc}; the evaluations recorded so far are kept: rerun to "
+                               "resume") from None
+        finally:
+            close = getattr(completed, "close", None)
+            if close is not None:
+                close()
+    # every outcome is read back from the store, so that a fresh run and a resumed one hand
+    # the study the very same numbers in the very same form (IEEE doubles, bitwise)
+    stored = store.outcomes(keys)
+    return [stored[k] for k in keys]
