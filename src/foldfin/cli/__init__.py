@@ -5,7 +5,8 @@ Commands (each module exposes ``register(app)``; this is the only place that wir
 * :mod:`~foldfin.cli.run` -- ``foldfin simulate``, ``foldfin presets``;
 * :mod:`~foldfin.cli.studies` -- ``foldfin reproduce``, ``foldfin animate``;
 * :mod:`~foldfin.cli.sweep` -- ``foldfin sweep``;
-* :mod:`~foldfin.cli.identify` -- ``foldfin identify``, ``foldfin bench-table``.
+* :mod:`~foldfin.cli.identify` -- ``foldfin identify``, ``foldfin bench-table``;
+* :mod:`~foldfin.cli.design` -- ``foldfin optimize``.
 
 :mod:`~foldfin.cli.common` holds the conventions they share (exit statuses, one-line errors,
 the seam to the library); :mod:`~foldfin.cli.options` the options of a run. Command modules
@@ -21,7 +22,7 @@ from typing import Annotated
 
 import typer
 
-from foldfin.cli import identify, run, studies, sweep
+from foldfin.cli import design, identify, run, studies, sweep
 from foldfin.cli.common import Group
 from foldfin.version import __version__
 
@@ -53,7 +54,7 @@ def _root(
     """Simulate a robotic fish propelled by two rowing, folding pectoral fins."""
 
 
-for _module in (run, studies, sweep, identify):
+for _module in (run, studies, sweep, identify, design):
     _module.register(app)
 
 

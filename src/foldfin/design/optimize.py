@@ -1,0 +1,259 @@
+"""Multi-objective optimisation of a :class:`~foldfin.design.problem.DesignProblem` with pymoo,
+resumable from its store.
+
+The loop is pymoo's ask-and-tell: each generation's candidates are asked for, their
+configurations (one per scenario) evaluated as one batch by
+:func:`foldfin.sweep.evaluations.evaluate` (the shared pool; what the store holds is
+replayed, the rest run and recorded as each completes), and their scores told back. pymoo's
+randomness is its own seeded generator, and every score is read back from the store as IEEE
+doubles, so a run killed at any point and rerun with the same problem retraces the same
+generations, computes only what was not stored, and ends on a bitwise-identical front; the
+worker count changes nothing.
+
+What pymoo minimises: each objective's value with the sign of its goal (a speed to maximise
+is ``-speed``), and the constraints ``g <= 0``: every slack, and ``g_run`` = 0 when every
+scenario ran and settled (1 otherwise). A design that cannot be measured gets a large finite
+objective (``BIG``) so that it ranks behind every measured one without breaking the
+crowding distance.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from foldfin.config.files import dump_toml
+from foldfin.design.problem import DesignProblem, Score
+from foldfin.formats.paths import write_text_atomic
+from foldfin.sweep.evaluations import EvaluationStore, evaluate
+
+__all__ = ["BIG", "DesignResult", "objective_columns", "optimize", "pareto_mask"]
+
+BIG = 1e30
+"""The objective and slack of what cannot be measured, for pymoo (which needs finite values)."""
+
+
+@dataclass
+class DesignResult:
+    """Every design evaluated (in the order asked), its front and the convergence.
+
+    ``rows``: one dict per design (``generation``, ``evaluation``, the variables by key, each
+    objective's value by its metric, each constraint's slack as ``slack_<k>``, ``feasible``,
+    ``status``, ``message``); ``front``: the indices into ``rows`` of the feasible,
+    non-dominated designs; ``convergence``: ``(evaluations, hypervolume)`` after each
+    generation, against :attr:`reference_point`.
+    """
+
+    problem: DesignProblem
+    rows: list[dict[str, Any]]
+    front: list[int]
+    convergence: list[tuple[int, float]]
+    reference_point: tuple[float, ...]
+    n_runs: int
+    n_computed: int
+
+    def table(self, which: Sequence[int] | None = None) -> Any:
+        """The rows (of ``which``) as a pandas DataFrame."""
+        import pandas as pd
+
+        rows = self.rows if which is None else [self.rows[i] for i in which]
+        return pd.DataFrame(rows)
+
+    def export(self, directory: str | Path) -> list[Path]:
+        """Write ``designs.csv`` (every design), ``pareto.csv`` (the front),
+        ``convergence.csv``, and ``pareto/design_<k>.toml``: each Pareto design's
+        configuration at each scenario, which ``foldfin simulate --config`` reloads and
+        reproduces bitwise. Returns the paths written."""
+        directory = Path(directory)
+        written = []
+        for name, frame in (("designs.csv", self.table()),
+                            ("pareto.csv", self.table(self.front))):
+            written.append(write_text_atomic(directory / name,
+                                             frame.to_csv(index=False, float_format="%.17g",
+                                                          lineterminator="\n")))
+        lines = ["evaluations,hypervolume"] + [f"{n},{hv!r}" for n, hv in self.convergence]
+        written.append(write_text_atomic(directory / "convergence.csv", "\n".join(lines) + "\n"))
+        folder = directory / "pareto"
+        folder.mkdir(exist_ok=True)
+        problem = self.problem
+        for rank, index in enumerate(self.front, start=1):
+            values = {v.key: self.rows[index][v.key] for v in problem.variables}
+            for scenario in problem.scenarios:
+                suffix = "" if len(problem.scenarios) == 1 else \
+                    f"_{scenario.mode}_{scenario.frequency:g}Hz"
+                header = (f"Pareto design {rank} of {problem.title!r} (design "
+                          f"{index}, generation {self.rows[index]['generation']}) at "
+                          f"{scenario.label}; written by foldfin optimize")
+                written.append(dump_toml(problem.config(values, scenario),
+                                         folder / f"design_{rank}{suffix}.toml",
+                                         header=header))
+        return written
+
+
+def pareto_mask(objectives: np.ndarray, feasible: np.ndarray) -> np.ndarray:
+    """Which rows of ``objectives`` (minimised, n x m) are feasible and not dominated by
+    another feasible row (a duplicate keeps only its first occurrence)."""
+    n = objectives.shape[0]
+    keep = feasible.copy()
+    for i in range(n):
+        if not keep[i]:
+            continue
+        others = feasible & (np.arange(n) != i)
+        le = np.all(objectives[others] <= objectives[i], axis=1)
+        lt = np.any(objectives[others] < objectives[i], axis=1)
+        if np.any(le & lt):
+            keep[i] = False
+    # the same point twice: the first stands for both
+    seen: set[bytes] = set()
+    for i in np.flatnonzero(keep):
+        tag = objectives[i].tobytes()
+        if tag in seen:
+            keep[i] = False
+        seen.add(tag)
+    return keep
+
+
+def objective_columns(problem: DesignProblem) -> list[str]:
+    """The column of each objective in a result's table: its metric, or
+    ``<aggregate>_<metric>`` where one metric is aggregated two ways."""
+    metrics = [o.metric for o in problem.objectives]
+    return [o.metric if metrics.count(o.metric) == 1 else f"{o.aggregate}_{o.metric}"
+            for o in problem.objectives]
+
+
+def _minimised(problem: DesignProblem, score: Score) -> np.ndarray:
+    return np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
+                     for o, v in zip(problem.objectives, score.objectives)])
+
+
+def _constraints(score: Score) -> np.ndarray:
+    slacks = [min(s, BIG) for s in score.slacks]
+    return np.array([*slacks, 0.0 if score.status == "ok" else 1.0])
+
+
+def _algorithm(problem: DesignProblem) -> Any:
+    try:
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.algorithms.moo.nsga3 import NSGA3
+        from pymoo.algorithms.moo.sms import SMSEMOA
+        from pymoo.util.ref_dirs import get_reference_directions
+    except ImportError:
+        raise ImportError("foldfin optimize needs pymoo: pip install -e '.[design]'") from None
+    if problem.algorithm == "nsga2":
+        return NSGA2(pop_size=problem.population, eliminate_duplicates=True)
+    if problem.algorithm == "smsemoa":
+        return SMSEMOA(pop_size=problem.population, eliminate_duplicates=True)
+    n_obj = len(problem.objectives)
+    partitions = 1
+    while math.comb(partitions + 1 + n_obj - 1, n_obj - 1) <= problem.population:
+        partitions += 1
+    ref_dirs = get_reference_directions("das-dennis", n_obj, n_partitions=partitions)
+    return NSGA3(ref_dirs=ref_dirs, pop_size=problem.population, eliminate_duplicates=True)
+
+
+def _hypervolume(front: np.ndarray, reference: np.ndarray) -> float:
+    if front.size == 0:
+        return 0.0
+    from pymoo.indicators.hv import HV
+
+    inside = front[np.all(front < reference, axis=1)]
+    return float(HV(ref_point=reference)(inside)) if inside.size else 0.0
+
+
+def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers: int = 1,
+             budget: int | None = None,
+             progress: Callable[[int, int], None] | None = None) -> DesignResult:
+    """Optimise ``problem`` (its algorithm, population, seed; ``budget`` designs, the
+    problem's by default), evaluating on ``workers`` processes and storing every run in the
+    SQLite file ``store`` (``None``: in memory). ``progress(done, budget)`` is called after
+    each generation. Rerun on the same store, it replays what is stored and goes on."""
+    from pymoo.core.problem import Problem
+    from pymoo.problems.static import StaticProblem
+
+    budget = problem.budget if budget is None else budget
+    n_var, n_obj = len(problem.variables), len(problem.objectives)
+    n_con = len(problem.constraints) + 1
+    space = Problem(n_var=n_var, n_obj=n_obj, n_ieq_constr=n_con, xl=0.0, xu=1.0)
+    columns = objective_columns(problem)
+    rows: list[dict[str, Any]] = []
+    minimised: list[np.ndarray] = []
+    after: list[int] = []
+    n_runs = n_computed = 0
+    with EvaluationStore(store, problem.definition, problem.definition_hash,
+                         exclusive=store is not None) as db:
+        run_id = db.begin_run(workers=workers)
+
+        def batch(x: np.ndarray, generation: int) -> tuple[np.ndarray, np.ndarray]:
+            nonlocal n_runs, n_computed
+            designs = [problem.values(u) for u in x]
+            configs = [problem.config(v, s).to_dict() for v in designs for s in problem.scenarios]
+            before = len(db.log(run_id))
+            outcomes = evaluate(configs, db, run_id, workers=workers)
+            n_runs += len(configs)
+            n_computed += len(db.log(run_id)) - before
+            k = len(problem.scenarios)
+            f, g = [], []
+            for j, values in enumerate(designs):
+                score = problem.score(values, outcomes[j * k:(j + 1) * k])
+                f.append(_minimised(problem, score))
+                g.append(_constraints(score))
+                rows.append({"generation": generation, "evaluation": len(rows), **values,
+                             **dict(zip(columns, score.objectives)),
+                             **{f"slack_{i + 1}": s for i, s in enumerate(score.slacks)},
+                             "feasible": score.feasible, "status": score.status,
+                             "message": score.message})
+                minimised.append(f[-1])
+            after.append(len(rows))
+            if progress is not None:
+                progress(min(len(rows), budget), budget)
+            return np.array(f), np.array(g)
+
+        if problem.algorithm == "random":
+            from scipy.stats import qmc
+
+            sampler = qmc.LatinHypercube(d=n_var, seed=problem.seed)
+            generation = 0
+            while len(rows) < budget:
+                n = min(problem.population, budget - len(rows))
+                batch(sampler.random(n), generation)
+                generation += 1
+        else:
+            algorithm = _algorithm(problem)
+            algorithm.setup(space, termination=("n_eval", budget), seed=problem.seed,
+                            verbose=False)
+            generation = 0
+            while algorithm.has_next():
+                pop = algorithm.ask()
+                if len(pop) == 0:  # the space holds no new design (duplicates eliminated)
+                    break
+                f, g = batch(pop.get("X"), generation)
+                # the algorithm's own evaluator: it counts the evaluations its termination reads
+                algorithm.evaluator.eval(StaticProblem(space, F=f, G=g), pop)
+                algorithm.tell(infills=pop)
+                generation += 1
+        db.end_run(run_id)
+    objectives = np.array(minimised)
+    feasible = np.array([r["feasible"] for r in rows])
+    front = [int(i) for i in np.flatnonzero(pareto_mask(objectives, feasible))]
+    reference = _reference_point(objectives[feasible])
+    convergence = []
+    for end in after:
+        mask = pareto_mask(objectives[:end], feasible[:end])
+        convergence.append((end, _hypervolume(objectives[:end][mask], reference)))
+    return DesignResult(problem, rows, front, convergence, tuple(float(r) for r in reference),
+                        n_runs, n_computed)
+
+
+def _reference_point(feasible: np.ndarray) -> np.ndarray:
+    """The hypervolume's reference: the worst feasible value of each objective plus a tenth
+    of its range (a unit where the range is 0), so that every feasible design counts."""
+    if feasible.size == 0:
+        return np.zeros(0)
+    worst, best = feasible.max(axis=0), feasible.min(axis=0)
+    span = np.where(worst > best, worst - best, 1.0)
+    return worst + 0.1 * span
