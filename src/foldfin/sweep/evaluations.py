@@ -22,11 +22,10 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import sqlite3
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Self
+from typing import Any
 
 from foldfin.parallel.pool import WorkerDied, imap_completed
 from foldfin.sweep import sqlite as db
@@ -51,7 +50,7 @@ def config_key(config: Mapping[str, Any]) -> str:
     return hashlib.sha256(canonical_json(config).encode()).hexdigest()
 
 
-class EvaluationStore:
+class EvaluationStore(db.StoreFile):
     """The SQLite store of a study's evaluations at ``path`` (``None``: in memory).
 
     ``definition`` (JSON-ready) and ``definition_hash`` say which study wrote it; ``kind``
@@ -208,18 +207,6 @@ class EvaluationStore:
         return self.conn.execute("SELECT run_id, key, status FROM log WHERE run_id = ? "
                                  "ORDER BY id", (run_id,)).fetchall()
 
-    def close(self) -> None:
-        """Close the connection (and release the lock)."""
-        self.conn.close()
-        if self.lock_fd is not None:
-            os.close(self.lock_fd)
-            self.lock_fd = None
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
 
 def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_id: int, *,

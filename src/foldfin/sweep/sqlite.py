@@ -26,11 +26,12 @@ import stat
 import tempfile
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Self
 
 from foldfin.metrics import Metrics
 
-__all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "connect", "create_whole", "inspect", "lock", "now",
-           "open_read_only", "quote", "refuse", "target"]
+__all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile", "connect", "create_whole", "inspect",
+           "lock", "now", "open_read_only", "quote", "refuse", "target"]
 
 
 def _sql_type(annotation: str) -> str:
@@ -197,3 +198,25 @@ def lock(path: Path, busy: str) -> int | None:
         os.close(fd)
         raise ValueError(f"{path}: {busy}") from None
     return fd
+
+
+class StoreFile:
+    """What every store object is: an open connection ``conn`` and, when it holds the store
+    exclusively, the descriptor ``lock_fd`` of its :func:`lock`; closing closes both (the
+    connection first); a context manager."""
+
+    conn: sqlite3.Connection
+    lock_fd: int | None = None
+
+    def close(self) -> None:
+        """Close the connection (and release the lock)."""
+        self.conn.close()
+        if self.lock_fd is not None:
+            os.close(self.lock_fd)
+            self.lock_fd = None
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

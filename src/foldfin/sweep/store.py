@@ -27,11 +27,10 @@ Schema (``docs/sweeps.md``):
 from __future__ import annotations
 
 import json
-import os
 import sqlite3
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any, Self
+from typing import Any
 
 from foldfin.sweep import sqlite as db
 from foldfin.sweep.spec import Point, Sweep
@@ -87,7 +86,7 @@ def read_definition(path: str | Path) -> tuple[dict[str, Any], str]:
     return definition, meta["definition_hash"]
 
 
-class SweepStore:
+class SweepStore(db.StoreFile):
     """The SQLite store of ``sweep`` at ``path`` (``None``: in memory), created if absent.
 
     An existing file is first opened read-only and checked to be a whole foldfin store of
@@ -302,15 +301,3 @@ class SweepStore:
             sql, args = sql + " WHERE run_id = ?", (run_id,)
         return self.conn.execute(sql + " ORDER BY id", tuple(args)).fetchall()
 
-    def close(self) -> None:
-        """Close the connection (and release the lock)."""
-        self.conn.close()
-        if self.lock_fd is not None:
-            os.close(self.lock_fd)
-            self.lock_fd = None
-
-    def __enter__(self) -> Self:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
