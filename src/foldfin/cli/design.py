@@ -1,6 +1,7 @@
 """The ``foldfin optimize`` command; :func:`register` adds it to the ``foldfin`` app.
 
-``foldfin optimize DESIGN.toml --out DIR [--workers N] [--budget N] [--no-progress]``
+``foldfin optimize DESIGN.toml --out DIR [--workers N] [--scheduler ADDRESS] [--budget N]
+[--no-progress]``
 optimises the design problem of ``DESIGN.toml`` (format: ``docs/design.md``) into ``DIR``:
 the store ``design.sqlite`` (every run, keyed by its configuration), ``designs.csv`` (every
 design evaluated), ``pareto.csv`` (the feasible non-dominated designs), ``convergence.csv``
@@ -42,6 +43,10 @@ def optimize_command(
     budget: Annotated[int | None, typer.Option(
         "--budget", metavar="N", min=2,
         help="Designs to evaluate \\[default: the file's algorithm.budget].")] = None,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", metavar="ADDRESS",
+        help="Run the simulations on this dask.distributed scheduler (e.g. tcp://host:8786).")
+    ] = None,
     no_progress: Annotated[bool, typer.Option(
         "--no-progress", help="Do not draw the progress bar.")] = False,
 ) -> None:
@@ -63,8 +68,14 @@ def optimize_command(
             EvaluationStore(store, problem.definition, problem.definition_hash,
                             exclusive=True).close()
         import pymoo  # noqa: F401 - the optional extra, checked before anything is written
-    except ImportError:
-        raise common.fail("foldfin optimize needs pymoo: pip install -e '.[design]'") from None
+        if scheduler is not None:
+            from foldfin.sweep.dask_run import require_distributed
+
+            require_distributed()
+    except ImportError as exc:
+        message = str(exc) if scheduler is not None and "dask" in str(exc) else \
+            "foldfin optimize needs pymoo: pip install -e '.[design]'"
+        raise common.fail(message) from None
     except ValueError as exc:
         raise common.fail(str(exc)) from None
     except OSError as exc:
@@ -77,7 +88,10 @@ def optimize_command(
     total = budget or problem.budget
     try:
         with Progress("designs", total, enabled=not no_progress) as bar:
-            result = optimize(problem, store, workers=use, budget=budget, progress=bar)
+            result = optimize(problem, store, workers=use, scheduler=scheduler,
+                              budget=budget, progress=bar)
+    except OSError as exc:  # an unreachable scheduler: nothing ran
+        raise common.fail(common.os_message(exc)) from None
     except ValueError as exc:  # another process took the store since the check above
         raise common.fail(str(exc)) from None
     except RuntimeError as exc:

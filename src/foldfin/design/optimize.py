@@ -166,10 +166,11 @@ def _hypervolume(front: np.ndarray, reference: np.ndarray) -> float:
 
 
 def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers: int = 1,
-             budget: int | None = None,
+             scheduler: Any = None, budget: int | None = None,
              progress: Callable[[int, int], None] | None = None) -> DesignResult:
     """Optimise ``problem`` (its algorithm, population, seed; ``budget`` designs, the
-    problem's by default), evaluating on ``workers`` processes and storing every run in the
+    problem's by default), evaluating on ``workers`` processes (or as Dask tasks on
+    ``scheduler``, an address or a ``distributed.Client``) and storing every run in the
     SQLite file ``store`` (``None``: in memory). ``progress(done, budget)`` is called after
     each generation. Rerun on the same store, it replays what is stored and goes on."""
     from pymoo.core.problem import Problem
@@ -193,7 +194,7 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
             designs = [problem.values(u) for u in x]
             configs = [problem.config(v, s).to_dict() for v in designs for s in problem.scenarios]
             before = len(db.log(run_id))
-            outcomes = evaluate(configs, db, run_id, workers=workers)
+            outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler)
             n_runs += len(configs)
             n_computed += len(db.log(run_id)) - before
             k = len(problem.scenarios)

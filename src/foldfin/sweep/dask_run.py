@@ -21,7 +21,7 @@ from typing import Any
 from foldfin.sweep.spec import Point, canonical_json
 from foldfin.sweep.task import Outcome, run_point
 
-__all__ = ["WINDOW", "dask_outcomes", "task_key"]
+__all__ = ["WINDOW", "config_outcomes", "dask_outcomes", "require_distributed", "task_key"]
 
 WINDOW = 1000
 """Most tasks in flight at once (the rest are submitted as those complete)."""
@@ -41,45 +41,63 @@ def task_key(config: dict[str, Any]) -> str:
     return "foldfin-point-" + hashlib.sha256(canonical_json(config).encode()).hexdigest()[:40]
 
 
+def _client(scheduler: Any, timeout: float | None) -> tuple[Any, Any, bool]:
+    """``(distributed, client, own)``: a connected client (an address is connected here:
+    an unreachable one raises OSError after ``timeout`` s, default dask's
+    ``distributed.comm.timeouts.connect``, 30 s unless configured)."""
+    distributed = require_distributed()
+    own = not isinstance(scheduler, distributed.Client)
+    if not own:
+        return distributed, scheduler, False
+    if timeout is None:
+        import dask
+
+        timeout = dask.config.get("distributed.comm.timeouts.connect")
+    try:
+        client = distributed.Client(scheduler, timeout=timeout, set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise OSError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler "
+                      f"({type(exc).__name__}: {exc})") from None
+    return distributed, client, True
+
+
 def dask_outcomes(points: Sequence[Point], scheduler: Any, *, timeout: float | None = None
                   ) -> Iterator[tuple[Point, Outcome]]:
     """Run ``points`` on ``scheduler`` (an address, or a ``distributed.Client``).
 
-    Connects before returning (an unreachable address raises OSError after ``timeout`` s,
-    default: dask's ``distributed.comm.timeouts.connect``, 30 s unless configured); yields ``(point,
-    outcome)`` as the tasks complete. A task that errors in Dask itself (e.g. its workers
-    kept dying: ``KilledWorker``) yields a failed outcome with the error as its message; any
-    other error of the cluster (a lost scheduler) raises RuntimeError, and the sweep resumes
-    from its store when rerun.
+    Connects before returning (see :func:`config_outcomes`); yields ``(point, outcome)`` as
+    the tasks complete.
     """
-    distributed = require_distributed()
-    own = not isinstance(scheduler, distributed.Client)
-    if own:
-        if timeout is None:
-            import dask
-
-            timeout = dask.config.get("distributed.comm.timeouts.connect")
-        try:
-            client = distributed.Client(scheduler, timeout=timeout, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise OSError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler "
-                          f"({type(exc).__name__}: {exc})") from None
-    else:
-        client = scheduler
-    return _results(distributed, client, own, list(points))
+    points = list(points)
+    completed = config_outcomes([p.config().to_dict() for p in points], scheduler,
+                                timeout=timeout)
+    return ((points[index], outcome) for index, outcome in completed)
 
 
-def _results(distributed: Any, client: Any, own: bool, points: list[Point]
-             ) -> Iterator[tuple[Point, Outcome]]:
-    todo = iter(points)
-    futures: dict[Any, Point] = {}
+def config_outcomes(configs: Sequence[dict[str, Any]], scheduler: Any, *,
+                    timeout: float | None = None) -> Iterator[tuple[int, Outcome]]:
+    """Run :func:`~foldfin.sweep.task.run_point` of each configuration on ``scheduler``;
+    yields ``(index, outcome)`` as the tasks complete.
+
+    Connects before returning (an unreachable address raises OSError). A task that errors in
+    Dask itself (e.g. its workers kept dying: ``KilledWorker``) yields a failed outcome with
+    the error as its message; any other error of the cluster (a lost scheduler) raises
+    RuntimeError, and a study resumes from its store when rerun.
+    """
+    distributed, client, own = _client(scheduler, timeout)
+    return _results(distributed, client, own, list(configs))
+
+
+def _results(distributed: Any, client: Any, own: bool, configs: list[dict[str, Any]]
+             ) -> Iterator[tuple[int, Outcome]]:
+    todo = iter(enumerate(configs))
+    futures: dict[Any, int] = {}
 
     def submit(n: int) -> list[Any]:
         new = []
-        for point in todo:
-            config = point.config().to_dict()
+        for index, config in todo:
             future = client.submit(run_point, config, key=task_key(config), pure=True)
-            futures[future] = point
+            futures[future] = index
             new.append(future)
             if len(new) >= n:
                 break
@@ -91,7 +109,7 @@ def _results(distributed: Any, client: Any, own: bool, points: list[Point]
             return
         completed = distributed.as_completed(first, loop=client.loop)
         for future in completed:
-            point = futures.pop(future)
+            index = futures.pop(future)
             try:
                 outcome = future.result()
             except distributed.KilledWorker as exc:  # the point kept killing its workers
@@ -102,9 +120,9 @@ def _results(distributed: Any, client: Any, own: bool, points: list[Point]
             except Exception as exc:  # noqa: BLE001 - the cluster failed, not the point
                 raise RuntimeError(
                     f"dask: {type(exc).__name__}: {' '.join(str(exc).split())}; the results "
-                    "recorded so far are kept: rerun the sweep to resume") from None
+                    "recorded so far are kept: rerun to resume") from None
             future.release()
-            yield point, outcome
+            yield index, outcome
             for new in submit(1):
                 completed.add(new)
     finally:

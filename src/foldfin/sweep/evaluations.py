@@ -29,6 +29,7 @@ from typing import Any
 
 from foldfin.parallel.pool import WorkerDied, imap_completed
 from foldfin.sweep import sqlite as db
+from foldfin.sweep.dask_run import config_outcomes
 from foldfin.sweep.spec import canonical_json
 from foldfin.sweep.sqlite import METRIC_COLUMNS, RUN_COLUMNS
 from foldfin.sweep.task import Outcome, run_point
@@ -210,12 +211,13 @@ class EvaluationStore(db.StoreFile):
 
 
 def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_id: int, *,
-             workers: int = 1, on_done: Callable[[int, int], None] | None = None
-             ) -> list[Outcome]:
+             workers: int = 1, scheduler: Any = None,
+             on_done: Callable[[int, int], None] | None = None) -> list[Outcome]:
     """The outcome of every configuration of ``configs`` (``Config.to_dict()`` form), in
     their order: those in ``store`` are replayed, the others run on the shared pool
-    (``workers`` processes; 1: in this process) and recorded as each completes, each
-    distinct configuration once. ``on_done(done, total)`` reports progress over the distinct
+    (``workers`` processes; 1: in this process) or, with ``scheduler`` (an address or a
+    ``distributed.Client``), as Dask tasks, and recorded as each completes, each distinct
+    configuration once. ``on_done(done, total)`` reports progress over the distinct
     configurations run. The outcomes do not depend on ``workers`` or on what was stored
     (:func:`~foldfin.sweep.task.run_point` is a pure function of its configuration)."""
     keys = [config_key(c) for c in configs]
@@ -226,7 +228,9 @@ def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_i
             todo[key] = config
     if todo:
         order = list(todo)
-        completed = imap_completed(run_point, [dict(todo[k]) for k in order], workers)
+        batch = [dict(todo[k]) for k in order]
+        completed = (config_outcomes(batch, scheduler) if scheduler is not None
+                     else imap_completed(run_point, batch, workers))
         try:
             for done, (index, outcome) in enumerate(completed, start=1):
                 store.record(order[index], todo[order[index]], outcome, run_id)
