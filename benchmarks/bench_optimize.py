@@ -1,0 +1,97 @@
+"""Benchmark: ``optimize`` on the shipped example (``examples/design_speed_cot.toml``).
+
+Three figures, each against a baseline measured in the same run on the same machine:
+
+* ``evals_per_s``: simulations per second of an optimisation into a fresh store, end to end
+  (pymoo, the store, the pool's start included), against the very same configurations run
+  on the same pool without the optimiser or a store (``parallel_map`` of ``run_point``).
+  The ratio is the optimiser's share of the throughput (issue 9's goal: >= 0.9 of a
+  sweep's rate). Each generation waits for its slowest run, which the pool alone does not.
+* ``overhead_ms``: everything but the simulations, per design evaluated: the same
+  optimisation replayed from its filled store (nothing is computed), divided by the designs.
+  Goal: < 0.1 ms.
+* ``hv``, ``hv_random``, ``hv_ratio``: the hypervolume of NSGA-II's front and that of a
+  Latin-hypercube random search with the same budget and seed, against one reference point
+  (the worst feasible value of each objective over both, plus a tenth of its range).
+
+The numba cache is warmed first in another process. On a shared machine the rates vary with
+the other load. Last line: ``evals_per_s=<r> overhead_ms=<m> hv=<h> hv_random=<h>
+hv_ratio=<x>``.
+
+Usage: python benchmarks/bench_optimize.py [--budget N] [--workers N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "design_speed_cot.toml"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--budget", type=int, default=2000, help="designs per optimisation")
+    parser.add_argument("--workers", type=int, default=None, help="worker processes")
+    args = parser.parse_args()
+    subprocess.run([sys.executable, "-c", "from foldfin.parallel import warm_up; warm_up()"],
+                   check=True)
+    from foldfin.design import load_design
+    from foldfin.design.optimize import optimize, pareto_mask
+    from foldfin.parallel.pool import default_workers, parallel_map
+    from foldfin.sweep.evaluations import config_key
+    from foldfin.sweep.task import run_point
+
+    workers = args.workers or default_workers()
+    problem = dataclasses.replace(load_design(EXAMPLE), budget=args.budget)
+    with tempfile.TemporaryDirectory() as tmp:
+        store = Path(tmp) / "design.sqlite"
+        start = time.perf_counter()
+        result = optimize(problem, store, workers=workers)
+        wall = time.perf_counter() - start
+        start = time.perf_counter()
+        replay = optimize(problem, store, workers=workers)
+        replay_wall = time.perf_counter() - start
+    assert replay.n_computed == 0 and replay.rows == result.rows
+    evals_per_s = result.n_computed / wall
+    overhead_ms = 1e3 * replay_wall / len(replay.rows)
+    # the same configurations on the same pool, without the optimiser or a store (a sweep
+    # cannot hold them: its points are overrides checked one by one, and a geometry's mass
+    # and inertias change together)
+    configs = list({config_key(c): c for c in (
+        problem.config({v.key: r[v.key] for v in problem.variables}, s).to_dict()
+        for r in result.rows for s in problem.scenarios)}.values())
+    start = time.perf_counter()
+    outcomes = parallel_map(run_point, configs, workers)
+    pool_wall = time.perf_counter() - start
+    assert len(outcomes) == result.n_computed
+    pool_rate = len(configs) / pool_wall
+    baseline = optimize(dataclasses.replace(problem, algorithm="random"), None, workers=workers)
+    both = [np.array([[-r["mean_speed_m_s"], r["cost_of_transport_j_kg_m"]]
+                      for r in res.rows]) for res in (result, baseline)]
+    feasible = [np.array([r["feasible"] for r in res.rows]) for res in (result, baseline)]
+    pooled = np.vstack([f[m] for f, m in zip(both, feasible)])
+    worst, best = pooled.max(axis=0), pooled.min(axis=0)
+    reference = worst + 0.1 * np.where(worst > best, worst - best, 1.0)
+    from pymoo.indicators.hv import HV
+
+    hv = [float(HV(ref_point=reference)(f[pareto_mask(f, m)])) for f, m in zip(both, feasible)]
+    print(f"optimisation: {len(result.rows)} designs, {result.n_computed} runs in {wall:.1f} s "
+          f"on {workers} worker(s); replay {replay_wall:.2f} s")
+    print(f"the same {len(configs)} configurations on the pool alone: {pool_wall:.1f} s "
+          f"({pool_rate:.2f} runs/s); optimiser/pool ratio {evals_per_s / pool_rate:.2f}")
+    print(f"front: {len(result.front)} designs (NSGA-II), "
+          f"{int(pareto_mask(both[1], feasible[1]).sum())} (random)")
+    print(f"evals_per_s={evals_per_s:.2f} overhead_ms={overhead_ms:.3f} hv={hv[0]:.6g} "
+          f"hv_random={hv[1]:.6g} hv_ratio={hv[0] / hv[1]:.3f}")
+
+
+if __name__ == "__main__":
+    main()
