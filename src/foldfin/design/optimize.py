@@ -192,15 +192,16 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
         def batch(x: np.ndarray, generation: int) -> tuple[np.ndarray, np.ndarray]:
             nonlocal n_runs, n_computed
             designs = [problem.values(u) for u in x]
-            configs = [problem.config(v, s).to_dict() for v in designs for s in problem.scenarios]
-            before = len(db.log(run_id))
+            built = [problem.config(v, s) for v in designs for s in problem.scenarios]
+            configs = [c.to_dict() for c in built]
+            before = db.n_recorded(run_id)
             outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler)
             n_runs += len(configs)
-            n_computed += len(db.log(run_id)) - before
+            n_computed += db.n_recorded(run_id) - before
             k = len(problem.scenarios)
             f, g = [], []
             for j, values in enumerate(designs):
-                score = problem.score(values, outcomes[j * k:(j + 1) * k])
+                score = problem.score(values, outcomes[j * k:(j + 1) * k], built[j * k])
                 f.append(_minimised(problem, score))
                 g.append(_constraints(score))
                 rows.append({"generation": generation, "evaluation": len(rows), **values,

@@ -348,10 +348,12 @@ class DesignProblem:
                                             "drive.frequency": scenario.frequency})
         return config
 
-    def score(self, values: Mapping[str, Any], outcomes: Sequence[Mapping[str, Any]]
-              ) -> Score:
+    def score(self, values: Mapping[str, Any], outcomes: Sequence[Mapping[str, Any]],
+              config: Config | None = None) -> Score:
         """The :class:`Score` of design ``values`` from one outcome per scenario (in
-        :attr:`scenarios`' order; :func:`foldfin.sweep.task.run_point`'s form)."""
+        :attr:`scenarios`' order; :func:`foldfin.sweep.task.run_point`'s form); ``config``
+        is the design's configuration at any scenario, where already built (the geometry
+        constraints read it; the scenario sets only the drive)."""
         if len(outcomes) != len(self.scenarios):
             raise ValueError(f"expected {len(self.scenarios)} outcomes, got {len(outcomes)}")
         status, message = "ok", ""
@@ -371,7 +373,8 @@ class DesignProblem:
             return {"mean": math.fsum(got) / len(got), "min": min(got), "max": max(got)}[how]
 
         objectives = tuple(metric(o.metric, o.aggregate) for o in self.objectives)
-        config = self.config(values)
+        if config is None and any(c.expression is not None for c in self.constraints):
+            config = self.config(values)
         slacks = []
         for c in self.constraints:
             if c.metric is not None:

@@ -17,6 +17,9 @@ import numpy as np
 from foldfin.config.params import Config
 from foldfin.model.layout import PART_NAMES
 
+_GAUSS_8 = np.polynomial.legendre.leggauss(8)
+"""Gauss-Legendre nodes and weights on [-1, 1], 8 points (computed once)."""
+
 
 def part_inertias(config: Config) -> dict[str, tuple[float, ...]]:
     """Centroidal inertias (kg m^2) in the part's natural axes.
@@ -40,7 +43,7 @@ def part_inertias(config: Config) -> dict[str, tuple[float, ...]]:
                m * (length**2 + height**2) / 12)
     ds, dd, span, area = panel.root_chord, panel.tip_chord - panel.root_chord, panel.span, \
         panel.area
-    ell, w = np.polynomial.legendre.leggauss(8)  # exact for these polynomial moments
+    ell, w = _GAUSS_8  # exact for these polynomial moments
     ell = 0.5 * span * (ell + 1)
     w = 0.5 * span * w
     d = ds + dd * ell / span

@@ -201,6 +201,11 @@ class EvaluationStore(db.StoreFile):
                                   "wall_s": values["wall_s"], "worker": values["worker"]}
         return out
 
+    def n_recorded(self, run_id: int) -> int:
+        """How many computations the invocation ``run_id`` has recorded."""
+        return int(self.conn.execute("SELECT n_recorded FROM runs WHERE run_id = ?",
+                                     (run_id,)).fetchone()[0])
+
     def log(self, run_id: int | None = None) -> list[tuple[Any, ...]]:
         """``(run_id, key, status)`` of every recorded computation (of ``run_id`` if given)."""
         if run_id is None:
