@@ -118,7 +118,7 @@ def test_the_cli_writes_the_front_and_a_pareto_design_reloads_bitwise(tmp_path):
     result = invoke(write(tmp_path), "--out", out, "--workers", 1, "--no-progress")
     assert result.exit_code == 0, result.output
     pareto = (out / "pareto.csv").read_text().splitlines()
-    assert pareto[0].startswith("generation,evaluation,drive.eps_p,joint.k_soft")
+    assert pareto[0].startswith("generation,evaluation,drive.eps_p,joint.k_soft,mean_speed_m_s")
     first = dict(zip(pareto[0].split(","), pareto[1].split(",")))
     run = CliRunner().invoke(cli.app, ["simulate", "--config",
                                        str(out / "pareto" / "design_1.toml"), "--json"])
@@ -193,3 +193,28 @@ def test_a_killed_optimisation_resumes_to_a_bitwise_identical_front(tmp_path, rn
         assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
     assert (out / "pareto" / "design_1.toml").read_bytes() == \
         (tmp_path / "whole" / "pareto" / "design_1.toml").read_bytes()
+
+
+def test_the_report_sets_the_front_beside_the_base_and_the_papers_fins(tmp_path):
+    from foldfin.design.report import knee_point, reference_designs, write_report
+
+    problem = load_design(write(tmp_path))
+    store = tmp_path / "design.sqlite"
+    result = optimize(problem, store, workers=1)
+    refs = reference_designs(problem, store, workers=1)
+    # the base is the preset's T2 at the problem's scenario; then T1-T4 at their best
+    assert [r.label.split(" ")[0] for r in refs] == ["base", "T1", "T2", "T3", "T4"]
+    t2 = next(r for r in refs if r.label.startswith("T2"))
+    if t2.frequency == 1.5:  # the same configuration as the base: the same numbers
+        assert t2.score == refs[0].score
+    written = write_report(result, tmp_path / "out", refs)
+    names = sorted(p.relative_to(tmp_path / "out").as_posix() for p in written)
+    assert names == ["figures/front.png", "figures/pareto_parallel.png", "report.html",
+                     "report.md"]
+    text = (tmp_path / "out" / "report.md").read_text()
+    assert "knee point" in text and "base (paper, T2)" in text and "T4 at" in text
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "data:image/png;base64," in html and "<img src=\"figures" not in html
+    # the knee of a symmetric front is its middle
+    front = np.array([[0.0, 1.0], [0.4, 0.4], [1.0, 0.0], [0.2, 0.85]])
+    assert knee_point(front) == 1

@@ -5,9 +5,11 @@
 optimises the design problem of ``DESIGN.toml`` (format: ``docs/design.md``) into ``DIR``:
 the store ``design.sqlite`` (every run, keyed by its configuration), ``designs.csv`` (every
 design evaluated), ``pareto.csv`` (the feasible non-dominated designs), ``convergence.csv``
-(hypervolume against evaluations) and ``pareto/design_<k>.toml`` (each Pareto design's
-configuration, which ``foldfin simulate --config`` reloads). Rerunning resumes: what the
-store holds is replayed, nothing is computed twice, and the front is the same, bitwise.
+(hypervolume against evaluations), ``pareto/design_<k>.toml`` (each Pareto design's
+configuration, which ``foldfin simulate --config`` reloads) and ``report.md`` /
+``report.html`` with ``figures/`` (the front beside the base and the paper's fin types).
+Rerunning resumes: what the store holds is replayed, nothing is computed twice, and the
+front is the same, bitwise.
 
 Exit status: 0 when the optimisation ran (infeasible designs are results, not failures), 1
 when no design is feasible, 2 on bad input (one ``error: ...`` line, before anything runs
@@ -49,6 +51,9 @@ def optimize_command(
     ] = None,
     no_progress: Annotated[bool, typer.Option(
         "--no-progress", help="Do not draw the progress bar.")] = False,
+    no_report: Annotated[bool, typer.Option(
+        "--no-report", help="Skip report.md/report.html (and the reference runs of the base "
+                            "and of the fin types T1-T4).")] = False,
 ) -> None:
     """Optimise a fin design: Pareto front of the objectives under the constraints."""
     from foldfin.design.optimize import optimize
@@ -99,6 +104,16 @@ def optimize_command(
         raise typer.Exit(common.EXIT_FAILED) from None
     with common.writing_outputs():
         written = result.export(out)
+    if not no_report:
+        from foldfin.design.report import reference_designs, write_report
+
+        try:
+            refs = reference_designs(problem, store, workers=use, scheduler=scheduler)
+        except RuntimeError as exc:
+            common.error(str(exc))
+            raise typer.Exit(common.EXIT_FAILED) from None
+        with common.writing_outputs():
+            written += write_report(result, out, refs)
 
     from rich.console import Console
 

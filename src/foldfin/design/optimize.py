@@ -43,10 +43,11 @@ class DesignResult:
     """Every design evaluated (in the order asked), its front and the convergence.
 
     ``rows``: one dict per design (``generation``, ``evaluation``, the variables by key, each
-    objective's value by its metric, each constraint's slack as ``slack_<k>``, ``feasible``,
-    ``status``, ``message``); ``front``: the indices into ``rows`` of the feasible,
-    non-dominated designs; ``convergence``: ``(evaluations, hypervolume)`` after each
-    generation, against :attr:`reference_point`.
+    objective's value by its metric, each constraint's value and slack as
+    ``constraint_<k>`` and ``slack_<k>``, ``feasible``, ``status``, ``message``);
+    ``front``: the indices into ``rows`` of the feasible, non-dominated designs;
+    ``convergence``: ``(evaluations, hypervolume)`` after each generation, against
+    :attr:`reference_point`.
     """
 
     problem: DesignProblem
@@ -206,6 +207,7 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
                 g.append(_constraints(score))
                 rows.append({"generation": generation, "evaluation": len(rows), **values,
                              **dict(zip(columns, score.objectives)),
+                             **{f"constraint_{i + 1}": v for i, v in enumerate(score.values)},
                              **{f"slack_{i + 1}": s for i, s in enumerate(score.slacks)},
                              "feasible": score.feasible, "status": score.status,
                              "message": score.message})

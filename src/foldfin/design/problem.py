@@ -218,6 +218,8 @@ class Score:
     slacks: tuple[float, ...]
     status: str
     message: str
+    values: tuple[float, ...] = ()
+    """Each constraint's value (its metric aggregated, or its expression)."""
 
     @property
     def feasible(self) -> bool:
@@ -309,6 +311,8 @@ class DesignProblem:
     seed: int = 1
     title: str = "Design"
     base_label: str = ""
+    preset: str = "paper"
+    """The preset of the base (the report runs the paper's fin types on it)."""
 
     @property
     def definition(self) -> dict[str, Any]:
@@ -375,16 +379,13 @@ class DesignProblem:
         objectives = tuple(metric(o.metric, o.aggregate) for o in self.objectives)
         if config is None and any(c.expression is not None for c in self.constraints):
             config = self.config(values)
-        slacks = []
-        for c in self.constraints:
-            if c.metric is not None:
-                slacks.append(c.slack(metric(c.metric, c.aggregate)))
-            else:
-                slacks.append(c.slack(_evaluate(_expression(c.expression or "", "", ""),
-                                                config)))
+        values = tuple(metric(c.metric, c.aggregate) if c.metric is not None
+                       else _evaluate(_expression(c.expression or "", "", ""), config)
+                       for c in self.constraints)
+        slacks = tuple(c.slack(v) for c, v in zip(self.constraints, values))
         if status == "ok" and any(math.isnan(v) for v in objectives):
             status, message = "infeasible", "an objective could not be measured"
-        return Score(objectives, tuple(slacks), status, message)
+        return Score(objectives, slacks, status, message, values)
 
     def geometry_slacks(self, values: Mapping[str, Any]) -> tuple[float, ...]:
         """The slacks of the geometry constraints alone (no run needed); +inf where the
@@ -514,7 +515,8 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                             objectives=tuple(objectives), scenarios=scenarios,
                             constraints=tuple(constraints), fixed=fixed, algorithm=name,
                             population=population, budget=budget, seed=algo.get("seed", 1),
-                            title=doc.get("title", "Design"), base_label=label)
+                            title=doc.get("title", "Design"), base_label=label,
+                            preset=preset)
     # every corner of the design space builds (a bad bound shows now, not mid-run)
     for corner in (0.0, 1.0):
         values = problem.values([corner] * len(variables))
