@@ -1,4 +1,5 @@
-"""The ``foldfin optimize`` command; :func:`register` adds it to the ``foldfin`` app.
+"""The ``foldfin optimize`` and ``foldfin sensitivity`` commands; :func:`register` adds them
+to the ``foldfin`` app.
 
 ``foldfin optimize DESIGN.toml --out DIR [--workers N] [--scheduler ADDRESS] [--budget N]
 [--no-progress]``
@@ -26,7 +27,8 @@ import typer
 from foldfin.cli import common
 from foldfin.formats.paths import claim_output_folder, output_folder
 
-__all__ = ["STORE_NAME", "optimize_command", "register"]
+__all__ = ["SENSITIVITY_STORE", "STORE_NAME", "optimize_command", "register",
+           "sensitivity_command"]
 
 STORE_NAME = "design.sqlite"
 """File name of the store inside ``--out``."""
@@ -131,8 +133,87 @@ def optimize_command(
         raise typer.Exit(common.EXIT_FAILED)
 
 
+SENSITIVITY_STORE = "sensitivity.sqlite"
+"""File name of the sensitivity store inside ``--out``."""
+
+
+def sensitivity_command(
+    sens_file: Annotated[Path, typer.Argument(
+        metavar="SENS.toml", help="Parameters, metrics and method (see docs/design.md).")],
+    out: Annotated[Path, typer.Option(
+        "--out", metavar="DIR",
+        help="Output directory: sensitivity.sqlite (the store), indices.csv, samples.csv, "
+             "figures/indices.png, report.md, report.html.")],
+    workers: Annotated[int | None, typer.Option(
+        "--workers", metavar="N", min=1,
+        help="Local worker processes \\[default: every available core].")] = None,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", metavar="ADDRESS",
+        help="Run the simulations on this dask.distributed scheduler.")] = None,
+    no_progress: Annotated[bool, typer.Option(
+        "--no-progress", help="Do not draw the progress bar.")] = False,
+) -> None:
+    """Global sensitivity of metrics to parameters: Sobol' indices or Morris screening."""
+    from foldfin.design.sensitivity import load_sensitivity, run_sensitivity
+    from foldfin.parallel.pool import default_workers
+    from foldfin.progress import Progress
+    from foldfin.sweep.evaluations import EvaluationStore
+
+    try:
+        problem = load_sensitivity(sens_file)
+        output_folder(out, own=(SENSITIVITY_STORE,))
+        store = out / SENSITIVITY_STORE
+        if store.exists():
+            EvaluationStore(store, problem.definition, problem.definition_hash,
+                            kind="sensitivity", exclusive=True).close()
+        import SALib  # noqa: F401 - the optional extra, checked before anything is written
+        if scheduler is not None:
+            from foldfin.sweep.dask_run import require_distributed
+
+            require_distributed()
+    except ImportError as exc:
+        message = str(exc) if scheduler is not None and "dask" in str(exc) else \
+            "foldfin sensitivity needs SALib: pip install -e '.[design]'"
+        raise common.fail(message) from None
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+    try:
+        claim_output_folder(out, "sensitivity", own=(SENSITIVITY_STORE,))
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+    try:
+        with Progress("runs", None, enabled=not no_progress) as bar:
+            result = run_sensitivity(problem, store, workers=workers or default_workers(),
+                                     scheduler=scheduler, progress=bar)
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+    except RuntimeError as exc:
+        common.error(str(exc))
+        raise typer.Exit(common.EXIT_FAILED) from None
+    with common.writing_outputs():
+        written = result.export(out)
+
+    from rich.console import Console
+
+    console = Console()
+    console.print(f"{problem.title}: {len(result.sample)} samples, {result.n_runs} runs, "
+                  f"{result.n_computed} computed", highlight=False)
+    for path in [store, *written]:
+        console.print(f"wrote {path}", highlight=False)
+    unmeasured = {m: n for m, n in result.failed.items() if n}
+    if unmeasured:
+        common.error("no indices for " + ", ".join(f"{m} ({n} sample(s) failed or not "
+                                                   "steady)" for m, n in unmeasured.items()))
+        raise typer.Exit(common.EXIT_FAILED)
+
+
 def register(app: typer.Typer) -> None:
-    """Add ``foldfin optimize`` to ``app`` (once; a second call does nothing)."""
+    """Add ``foldfin optimize`` and ``foldfin sensitivity`` to ``app`` (once)."""
     if any(c.name == "optimize" for c in app.registered_commands):
         return
     app.command("optimize")(optimize_command)
+    app.command("sensitivity")(sensitivity_command)

@@ -84,7 +84,8 @@ from foldfin.metrics import METRIC_UNITS
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "DESIGN_FILE", "METRICS", "Constraint", "DesignProblem",
-           "Objective", "Scenario", "Score", "Variable", "load_design", "problem_from_dict"]
+           "Objective", "Scenario", "Score", "Variable", "load_design", "problem_from_dict",
+           "read_base"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
 """The optimisers: pymoo's NSGA-II (two objectives), NSGA-III and SMS-EMOA (three or more),
@@ -443,26 +444,7 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
     """A :class:`DesignProblem` from a parsed DESIGN.toml; every problem raises ValueError
     ``where: section.field: ...`` before anything runs. ``folder`` resolves ``config``."""
     doc = validate(DESIGN_FILE, doc, where)
-    config_path = None
-    if "config" in doc:
-        config_path = Path(doc["config"])
-        if folder is not None and not config_path.is_absolute():
-            config_path = folder / config_path
-    base, preset, fin = build_config(config_path, preset=doc.get("preset"),
-                                     fin=doc.get("fin"))
-    label = f"{doc['config']} ({preset}, {fin})" if "config" in doc else f"{preset}, {fin}"
-    fixed = _flat(doc.get("fixed", {}))
-    for key, value in fixed.items():
-        path = f"fixed.{shown(key, quoted=False)}"
-        try:
-            check_key(key, echo=False)
-        except ValueError as exc:
-            raise fail(where, path, str(exc)) from None
-        field_kind(key).check(value, where, path)
-    try:
-        base.with_overrides(fixed)
-    except ValueError as exc:
-        raise fail(where, "fixed", str(exc)) from None
+    base, preset, label, fixed = read_base(doc, where, folder)
     variables = []
     for k, raw in enumerate(doc["variable"], start=1):
         variable = _variable(raw, base, where, f"variable[{k}]")
@@ -528,6 +510,35 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                        f"{'low' if corner == 0 else 'high'} end cannot be built: {exc}") \
                 from None
     return problem
+
+
+def read_base(doc: Mapping[str, Any], where: str, folder: Path | None = None
+              ) -> tuple[Config, str, str, dict[str, Any]]:
+    """``(base, preset, label, fixed)`` of a study file's ``preset``, ``fin``, ``config``
+    (relative to ``folder``) and ``[fixed]`` (flat ``section.field`` -> value, each typed by
+    its field's kind and the whole checked on the base), refused as ``where: fixed.x: ...``.
+    The one reading of a base for DESIGN.toml and SENS.toml."""
+    config_path = None
+    if "config" in doc:
+        config_path = Path(doc["config"])
+        if folder is not None and not config_path.is_absolute():
+            config_path = folder / config_path
+    base, preset, fin = build_config(config_path, preset=doc.get("preset"),
+                                     fin=doc.get("fin"))
+    label = f"{doc['config']} ({preset}, {fin})" if "config" in doc else f"{preset}, {fin}"
+    fixed = _flat(doc.get("fixed", {}))
+    for key, value in fixed.items():
+        path = f"fixed.{shown(key, quoted=False)}"
+        try:
+            check_key(key, echo=False)
+        except ValueError as exc:
+            raise fail(where, path, str(exc)) from None
+        field_kind(key).check(value, where, path)
+    try:
+        base.with_overrides(fixed)
+    except ValueError as exc:
+        raise fail(where, "fixed", str(exc)) from None
+    return base, preset, label, fixed
 
 
 def _flat(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
