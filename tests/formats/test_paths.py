@@ -9,6 +9,7 @@ no message quotes the file.
 from __future__ import annotations
 
 import os
+import stat
 from pathlib import Path
 
 import pytest
@@ -220,3 +221,19 @@ def test_read_toml_never_echoes_a_file_that_is_not_toml(tmp_path):
     said = message.replace(str(tmp_path / "config.toml"), "PATH")  # the path holds "root"
     first = Path("/etc/passwd").read_text().split(":")[0]
     assert said.startswith("PATH: ") and f"{first}" not in said, message
+
+
+def test_an_atomic_write_gets_the_permissions_of_a_plain_write(tmp_path):
+    # mkstemp makes 0o600 files: an output must be as readable as open(path, "w") makes it
+    old = os.umask(0o022)
+    try:
+        write_text_atomic(tmp_path / "a.txt", "x")
+        plain = tmp_path / "b.txt"
+        plain.write_text("x")
+        mode = stat.S_IMODE((tmp_path / "a.txt").stat().st_mode)
+        assert mode == stat.S_IMODE(plain.stat().st_mode) == 0o644
+        os.umask(0o077)
+        write_text_atomic(tmp_path / "c.txt", "x")
+        assert stat.S_IMODE((tmp_path / "c.txt").stat().st_mode) == 0o600
+    finally:
+        os.umask(old)

@@ -27,8 +27,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["MARKER", "PathError", "atomic_path", "claim_output_folder", "output_folder",
-           "regular_input", "write_bytes_atomic", "write_text_atomic"]
+__all__ = ["MARKER", "PathError", "atomic_path", "claim_output_folder", "default_file_mode",
+           "output_folder", "regular_input", "write_bytes_atomic", "write_text_atomic"]
 
 MARKER = ".foldfin-output"
 """File name of the marker of a foldfin output folder (it names the command that wrote it)."""
@@ -139,6 +139,15 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> Path:
     return path
 
 
+def default_file_mode() -> int:
+    """The permissions a plain ``open(path, "w")`` would give a new file: ``0o666`` less the
+    process's umask (``tempfile.mkstemp`` makes ``0o600``, which would keep every output from
+    the user's group)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path next to ``path`` for a library that writes a file itself (netCDF, an
@@ -147,7 +156,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     path = Path(path)
     _check_target(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
+    try:
+        os.fchmod(fd, default_file_mode())
+    finally:
+        os.close(fd)
     try:
         yield Path(tmp)
         os.replace(tmp, path)

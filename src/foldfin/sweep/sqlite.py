@@ -28,6 +28,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Self
 
+from foldfin.formats.paths import default_file_mode
 from foldfin.metrics import Metrics
 
 __all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile", "connect", "create_whole", "inspect",
@@ -161,7 +162,10 @@ def create_whole(path: Path, build: Callable[[sqlite3.Connection], None],
     be inspected like any existing file)."""
     fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".creating",
                                     dir=path.parent)
-    os.close(fd)
+    try:
+        os.fchmod(fd, default_file_mode())  # a store is as readable as any file written
+    finally:
+        os.close(fd)
     tmp = Path(tmp_name)
     try:
         conn = connect(tmp, what)
