@@ -22,7 +22,8 @@ def assert_refused(result, *needles: str, where=None) -> str:
     return _refused(result, *needles, quiet_stdout=True, where=where)
 
 
-COMMANDS = ("simulate", "presets", "animate", "reproduce", "sweep", "identify", "bench-table")
+COMMANDS = ("simulate", "presets", "animate", "reproduce", "sweep", "identify", "bench-table",
+            "optimize", "sensitivity")
 
 
 def _click_group():
