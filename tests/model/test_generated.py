@@ -88,6 +88,11 @@ OPTION_SETS = [
     {"options.hinge_stops": "spring-damper", "options.body_drag": "printed"},
     {"options.modulation_sign": "printed", "options.modulation_error": "cycle-average"},
     {"fin_hydro.quadrature_points": 7},
+    # an uneven stroke (every preset has eps_T = 1): swapping T_r and T_p, or P_r and P_p,
+    # changes the torque at most times, which the default sets cannot see
+    {"drive.eps_t": 0.4, "drive.eps_p": 2.0},
+    {"drive.eps_t": 2.5, "drive.eps_p": 4.0, "drive.mode": "turn-left",
+     "options.hinge_stops": "spring-damper", "options.modulation_error": "cycle-average"},
 ]
 
 

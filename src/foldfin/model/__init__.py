@@ -10,7 +10,9 @@
   joints, actuation);
 * :mod:`~foldfin.model.engine` -- the compiled assembly of ``M`` and ``f`` and the output
   channels;
-* :mod:`~foldfin.model.reference` -- an independent numpy Kane/Newton-Euler reference;
+* :mod:`~foldfin.model.reference` -- an independent numpy Kane/Newton-Euler reference, and
+  :mod:`~foldfin.model.reference_forces`, its force laws and inertias written again from the
+  paper (it shares none of the kernels, ``P``, the scenario or the inertias with the engine);
 * :mod:`~foldfin.model.derivation` -- the sympy derivation that writes ``_generated_eom.py``
   (needs the ``derive`` extra).
 

@@ -6,8 +6,10 @@ writes the same physics as Kane's / Newton-Euler equations from vectors: each fi
 (span axis ``u``, hinge normal ``n_H``, ``e_z``), each panel a plate turning about ``u`` by
 gamma; velocities and accelerations come from the rigid-body formulas
 ``v = v_O + w x r``, ``a = a_O + alpha x r + w x (w x r)`` and the generalised forces from the
-Jacobians. The scalar force kernels (joints, drive, body fluid load, Morison coefficients) are
-shared as their plain-Python ``py_func``.
+Jacobians. The force laws (joints, weight-buoyancy, drive, body fluid load, Morison strips) and
+the parts' inertias are written again from the paper in :mod:`foldfin.model.reference_forces`;
+nothing here comes from the engine's kernels (:mod:`foldfin.model.kernels`), its parameter
+vector or its scenario, so that an engine-vs-reference test can see a bug in any of them.
 
 It is slow (Python loops) and meant for tests, and for ``scipy.integrate.solve_ivp``::
 
@@ -22,11 +24,11 @@ import math
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.model.inertia import part_inertias
-from foldfin.model.kernels import actuation, body_hydro, joints, morison
+from foldfin.model import reference_forces as law
 from foldfin.model.layout import (
     D_ERR_L,
     D_ERR_R,
+    D_NEXT_CYCLE,
     DOT_OFFSET,
     FIN_STRIDE,
     I_GAMMA_L1,
@@ -51,14 +53,13 @@ from foldfin.model.layout import (
     J_V_X,
     J_V_Y,
     N_BODY,
+    N_DISCRETE,
     N_NU,
     N_Q_FIN,
     N_STATE,
 )
-from foldfin.model.packing import SOFT_SIDE_SIGNS, SOFT_SIGNS, pack
-from foldfin.model.scenario import initial_discrete, initial_state, reference_angles
 
-EZ = np.array([0.0, 0.0, 1.0])
+EZ = law.EZ
 
 
 def fin_axes(theta: float) -> tuple[np.ndarray, np.ndarray]:
@@ -79,19 +80,34 @@ class ReferenceModel:
 
     def __init__(self, config: Config):
         self.config = config
-        self.P = pack(config)
-        self.y0 = initial_state(config)
-        self.D0 = initial_discrete(config)
-        ins = part_inertias(config)
+        ins = law.part_inertias(config)
         self.hinge_inertia = ins["hinge"]
         self.panel_inertia = ins["panel"]
-        self.theta_ref = reference_angles(config)
+        # Eq. 17: theta_R^ref = +theta_ref, theta_L^ref = -theta_ref (90 deg and -90 deg)
+        self.theta_ref = (-config.drive.theta_ref, config.drive.theta_ref)
+        self.soft = law.fold_directions(config)
+        self.y0 = self.start_state()
+        # no direction error over a previous cycle (rad); the first cycle ends at T_w (s)
+        self.D0 = np.zeros(N_DISCRETE)
+        self.D0[D_NEXT_CYCLE] = 1.0 / config.drive.frequency
         b = config.body
         self.shafts = (np.array([b.hinge_x, b.hinge_y, 0.0]),
                        np.array([b.hinge_x, -b.hinge_y, 0.0]))
         nodes, weights = np.polynomial.legendre.leggauss(config.fin_hydro.quadrature_points)
         self.nodes, self.weights = 0.5 * (nodes + 1), 0.5 * weights
-        self.soft = SOFT_SIDE_SIGNS[config.options.soft_side] * SOFT_SIGNS
+
+    def start_state(self) -> np.ndarray:
+        """The state at t = 0: body at the origin, heading 0, at rest but for
+        ``run.initial_surge``; fins at their reference angles, panels at their rest angles
+        (towards the soft side), all rates and the modulation integrals zero."""
+        y = np.zeros(N_STATE)
+        y[I_THETA_L], y[I_THETA_R] = self.theta_ref
+        for fin in range(2):
+            for k in range(2):
+                y[I_GAMMA_L1 + FIN_STRIDE * fin + k] = \
+                    self.soft[fin, k] * self.config.joint.rest_angle
+        y[I_V_X] = self.config.run.initial_surge
+        return y
 
     # --- kinematics ---------------------------------------------------------------------
     def point(self, fin, part, radius, chord, y, nudot):
@@ -197,12 +213,11 @@ class ReferenceModel:
         return mass, bias
 
     def strips(self, y):
-        """Every Morison strip: (fin, part, mu, delta, v_n, g (9), h, n, projection (9))."""
+        """Every Morison strip: (fin, part, mu, drag, v_n, g (9), h, n, projection (9)), with
+        ``mu`` the strip's added mass (kg) and ``drag`` its drag force along ``n`` (N)."""
         c = self.config
         full = c.options.coupling == "full"
-        rho, ca, cd = c.fluid.density, c.fin_hydro.inertia_coefficient, \
-            c.fin_hydro.drag_coefficient
-        out = []
+        rows, widths, lengths, speeds = [], [], [], []
         for fin in range(2):
             for part in range(3):
                 length = c.hinge_length if part == 0 else c.panel.span
@@ -219,15 +234,20 @@ class ReferenceModel:
                     if not full:
                         s = self.shafts[fin]
                         proj[:N_BODY] = [n[0], n[1], s[0] * n[1] - s[1] * n[0]]
-                    mu, delta = morison.strip_coefficients.py_func(width, dl, rho, ca, cd)
-                    out.append((fin, part, mu, delta, n @ v, g, n @ a_bar, n, proj))
-        return out
+                    rows.append((fin, part, n @ v, g, n @ a_bar, n, proj))
+                    widths.append(width)
+                    lengths.append(dl)
+                    speeds.append(n @ v)
+        widths, lengths, speeds = np.array(widths), np.array(lengths), np.array(speeds)
+        mus = law.morison_added_mass(c, widths, lengths)
+        drags = law.morison_drag(c, widths, lengths, speeds)
+        return [(fin, part, mu, drag, vn, g, h, n, proj)
+                for (fin, part, vn, g, h, n, proj), mu, drag in zip(rows, mus, drags)]
 
     def torques(self, t, y, D):
         """(tau_L, tau_R, stop_L, stop_R) in N m."""
-        d, a, o = self.config.drive, self.config.actuator, self.config.options
-        tau = actuation.stroke_torque.py_func(t, d.period, d.recovery_time, d.power_time,
-                                              d.recovery_peak, d.power_peak)
+        o = self.config.options
+        tau = law.stroke_waveform(self.config, t)
         th_l, th_r = y[I_THETA_L], y[I_THETA_R]
         thd_l, thd_r = y[I_THETA_L_DOT], y[I_THETA_R_DOT]
         ref_l, ref_r = self.theta_ref
@@ -235,24 +255,41 @@ class ReferenceModel:
             e_l, e_r = D[D_ERR_L], D[D_ERR_R]
         else:
             e_l, e_r = th_l - ref_l, th_r - ref_r
-        sign = 1.0 if o.modulation_sign == "printed" else -1.0
-        mod = actuation.modulated_torque.py_func
-        tau_l = mod(tau, e_l, d.k_delta, sign, -1.0)
-        tau_r = mod(tau, e_r, d.k_delta, sign, 1.0)
-        servo = actuation.servo_torque.py_func
-        if d.mode == "turn-left":
-            tau_l = servo(th_l, thd_l, ref_l, a.servo_kp, a.servo_kd) \
+        tau_l, tau_r = law.modulated_drive(self.config, tau, e_l, e_r)
+        mode = self.config.drive.mode
+        if mode == "turn-left":
+            tau_l = law.servo_hold(self.config, th_l, thd_l, ref_l) \
                 if o.passive_fin == "servo" else 0.0
-        elif d.mode == "turn-right":
-            tau_r = servo(th_r, thd_r, ref_r, a.servo_kp, a.servo_kd) \
+        elif mode == "turn-right":
+            tau_r = law.servo_hold(self.config, th_r, thd_r, ref_r) \
                 if o.passive_fin == "servo" else 0.0
         stop_l = stop_r = 0.0
         if o.hinge_stops != "none":
-            stop = actuation.hinge_stop_torque.py_func
-            m = a.stop_margin
-            stop_l = stop(th_l, thd_l, -math.pi + m, -m, a.stop_stiffness, a.stop_damping)
-            stop_r = stop(th_r, thd_r, m, math.pi - m, a.stop_stiffness, a.stop_damping)
+            stop_l = law.stop_torque(self.config, th_l, thd_l, -1)
+            stop_r = law.stop_torque(self.config, th_r, thd_r, +1)
         return tau_l, tau_r, stop_l, stop_r
+
+    def panel_centroid(self, fin, part, y):
+        """(r, J_v) of a panel's centroid: position (body frame, m) and velocity Jacobian."""
+        c = self.config
+        r, _, _, _, jv, *_ = self._jacobians(
+            fin, part, c.hinge.root_offset + c.panel.centroid_span, c.panel.centroid_chord, y)
+        return r, jv
+
+    def panel_loads(self, y):
+        """Generalised forces (N_NU) of the joints (Eqs. 7, 9) and of the panels' net weight:
+        the weight-buoyancy force applied at each panel centroid, projected by its Jacobian
+        (virtual work; only the gamma rows are non-zero)."""
+        q = np.zeros(N_NU)
+        weight = law.panel_weight_force(self.config)
+        for fin in range(2):
+            for k in range(2):
+                i = I_GAMMA_L1 + FIN_STRIDE * fin + k
+                q[J_GAMMA_L1_DOT + FIN_STRIDE * fin + k] += law.joint_law(
+                    self.config, y[i], y[i + DOT_OFFSET], self.soft[fin, k])
+                _, jv = self.panel_centroid(fin, k + 1, y)
+                q += jv.T @ weight
+        return q
 
     def locked_index(self):
         """nu index of a locked passive fin, or None."""
@@ -275,29 +312,17 @@ class ReferenceModel:
         rows = slice(0, N_NU) if full else slice(N_BODY, N_NU)
         M[rows] += mr[rows]
         f[rows] -= cr[rows]
-        bh = c.body_hydro
-        f[:N_BODY] += body_hydro.body_fluid_forces.py_func(
-            y[I_V_X], y[I_V_Y], y[I_OMEGA_Z], c.fluid.density, bh.wetted_area, bh.drag_coefficient,
-            bh.lift_coefficient, bh.moment_coefficient, c.options.body_drag == "printed")
-        for _, _, mu, delta, vn, g, h, _, proj in self.strips(y):
+        f[:N_BODY] += law.body_fluid_load(c, y[I_V_X], y[I_V_Y], y[I_OMEGA_Z])
+        for _, _, mu, drag, _, g, h, _, proj in self.strips(y):
             M += mu * np.outer(proj, g)
-            f += proj * (morison.strip_drag.py_func(vn, delta) - mu * h)
+            f += proj * (drag - mu * h)
         tau_l, tau_r, stop_l, stop_r = self.torques(t, y, D)
         b_m = c.actuator.damping
         f[J_THETA_L_DOT] += tau_l + stop_l - b_m * y[I_THETA_L_DOT]
         f[J_THETA_R_DOT] += tau_r + stop_r - b_m * y[I_THETA_R_DOT]
         if not full:
             f[J_OMEGA_Z] -= tau_l + tau_r + stop_l + stop_r
-        j = c.joint
-        weight = c.net_panel_mass * c.fluid.gravity * c.panel.centroid_chord
-        for fin in range(2):
-            for k in range(2):
-                i = I_GAMMA_L1 + FIN_STRIDE * fin + k
-                row = J_GAMMA_L1_DOT + FIN_STRIDE * fin + k
-                f[row] += joints.joint_torque.py_func(y[i], y[i + DOT_OFFSET], self.soft[fin, k],
-                                                      j.k_soft, j.k_stiff, j.damping,
-                                                      j.rest_angle)
-                f[row] += joints.buoyancy_torque.py_func(y[i], k + 1, weight)
+        f += self.panel_loads(y)
         lock = self.locked_index()
         if lock is not None:
             M[:, lock] = 0.0
@@ -342,19 +367,18 @@ class ReferenceModel:
         return mr
 
     def energy(self, y):
-        """(kinetic, potential) energy of the coupled system, J (joints and Eq. 7 weight)."""
+        """(kinetic, potential) energy of the coupled system, J (joints and Eq. 7 weight; the
+        weight's potential is measured from the body's z = 0, a constant away from Eq. 7's)."""
         nu = y[I_NU:I_NU + N_NU]
         kinetic = 0.5 * nu @ self.system_mass(y) @ nu
-        j = self.config.joint
-        weight = self.config.net_panel_mass * self.config.fluid.gravity \
-            * self.config.panel.centroid_chord
+        weight = law.panel_weight_force(self.config)
         potential = 0.0
         for fin in range(2):
             for k in range(2):
                 g = y[I_GAMMA_L1 + FIN_STRIDE * fin + k]
-                potential += joints.joint_energy.py_func(g, self.soft[fin, k], j.k_soft,
-                                                         j.k_stiff, j.rest_angle)
-                potential += joints.buoyancy_energy.py_func(g, k + 1, weight)
+                potential += law.joint_potential(self.config, g, self.soft[fin, k])
+                r, _ = self.panel_centroid(fin, k + 1, y)
+                potential -= weight @ r  # net weight at the centroid's height (Eq. 7)
         return kinetic, potential
 
     def momentum(self, y):
