@@ -6,6 +6,8 @@ import sys
 
 import pytest
 
+from foldfin.paper_values import get as paper_value
+
 REQUIRED = ["mean_speed_m_s", "mean_speed_bl_s", "turning_radius_m", "turning_speed_m_s",
             "input_power_w", "output_power_w", "mechanical_power_w", "cost_of_transport_j_kg_m",
             "efficiency", "mechanical_efficiency", "strouhal", "hinge_sweep_deg",
@@ -24,8 +26,20 @@ def test_simulate_json_turning():
     data = json.loads(out.stdout)
     assert all(k in data for k in REQUIRED)
     assert data["status"] == "ok"
-    assert 0.05 < data["turning_radius_m"] < 2.0
-    assert data["mean_speed_m_s"] > 0
+    # the paper's turning radius of fin T2 over its sweep is 0.25-0.33 m (Sec. 5.3, Fig. 21),
+    # and its simulation differs from its experiments by 9.5 % on average: the paper preset
+    # (calibrated to that band, 0.295 m at 1.5 Hz in 20 s runs) must land in the band widened
+    # by that scatter
+    lo, hi = paper_value("turning_radius_range").value
+    scatter = paper_value("rel_error_turning_radius").value
+    assert lo * (1 - scatter) <= data["turning_radius_m"] <= hi * (1 + scatter)
+    # a steady circle: speed = yaw rate x radius, to the 2 % of the steady-state criterion
+    # (cycle means within 2 % of the last) over the two steady cycles of an 8 s run
+    assert data["turning_speed_m_s"] == pytest.approx(
+        data["yaw_rate_rad_s"] * data["turning_radius_m"], rel=0.05)
+    # below the paper's highest turning speed (0.147 m/s at 0.75 Hz) and at least half of it
+    top = paper_value("turning_speed_max").value
+    assert 0.5 * top < data["mean_speed_m_s"] < top
 
 
 def test_simulate_out_and_plot(tmp_path):

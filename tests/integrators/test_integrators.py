@@ -388,7 +388,15 @@ def test_max_steps_reports_status_3():
     sol = solve(zoo, (0.0, 20.0 * np.pi), [1.0, 0.0], P=[OSC, 1.0], max_steps=50)
     assert sol.status == 3
     assert sol.n_steps + sol.n_rejected == 50
+    # t_fail is where the 50 attempts got to: integrating to it without a cap retraces the
+    # same steps (the controller sees the same errors) and lands there in 50 attempts, with
+    # the oscillator's exact state to DOPRI5's global error at rtol 1e-6 over < 2 periods
+    # (measured 1.2e-7; 1e-5 leaves a factor 80)
     assert 0.0 < sol.t_fail < 20.0 * np.pi
+    again = solve(zoo, (0.0, sol.t_fail), [1.0, 0.0], P=[OSC, 1.0])
+    assert again.status == 0 and again.n_steps + again.n_rejected == 50
+    np.testing.assert_allclose(again.y[-1], [np.cos(sol.t_fail), -np.sin(sol.t_fail)],
+                               atol=1e-5)
     assert sol.i_fail == -1
     assert "max_steps = 50" in sol.message
     np.testing.assert_array_equal(sol.y[0], [1.0, 0.0])

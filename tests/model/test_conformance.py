@@ -8,6 +8,7 @@ import pytest
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.model import engine, packing, scenario
 from foldfin.model.reference import ReferenceModel
+from foldfin.paper_values import get as paper_value
 from foldfin.simulation import simulate
 
 CASES = list(itertools.product(PRESETS, FIN_TYPES))
@@ -59,4 +60,9 @@ def test_runs_are_finite_and_deterministic(preset, fin):
     for name in a.names:
         assert np.all(np.isfinite(a[name])), name
         assert np.array_equal(a[name], b[name]), name  # bitwise
-    assert np.mean(a["v_x"][a.time > 3]) > 0  # every fin type swims forwards
+    # every fin type swims forwards, at a speed of the paper's order: not above its highest
+    # (0.231 m/s, T2 at 0.75 Hz, Sec. 5.1) and not below 0.4 of it. The model's slowest
+    # steady case at 0.75 Hz (literal T4) is 0.48 of it, over t = 3-6 s 0.11 m/s; a
+    # wrong soft side (power-trailing) gives 0.21 of it (docs/model.md)
+    top = paper_value("straight_speed_max").value
+    assert 0.4 * top < np.mean(a["v_x"][a.time > 3]) < top

@@ -194,16 +194,29 @@ def test_momentum_conserved_fully_coupled():
 
 def test_paper_coupling_does_not_conserve_momentum():
     """The paper's coupling (body sees fin fluid forces and motor torques only) is not a closed
-    multibody: with fluid off, the motor reaction turns the body while the fins' inertia is
-    not fed back. This documents the difference between the two coupling options."""
+    multibody: with fluid off the body feels nothing (straight mode: the mirrored motor
+    reactions cancel), so it stays exactly at rest while the fins beat, and the system's
+    momentum is the beating fins' own, which swings with them; the fully coupled robot recoils
+    instead, keeping it constant (test_momentum_conserved_fully_coupled)."""
     over = {**FLUID_OFF, "options.coupling": "paper", "run.duration": 6.0,
             "run.sample_rate": 20.0}
     c = get_config("literal").with_overrides(over)
     r = simulate(c)
+    assert r.ok, r.message
+    for name in ("X", "Y", "psi", "v_x", "v_y", "omega_z"):
+        # tau_L + tau_R = 0 to round-off (1e-18 N m) each step; accumulated over ~1e4 steps
+        # on J_b + J_z = 9e-3 kg m^2 that is ~1e-12 rad/s (measured 1.7e-12)
+        assert np.max(np.abs(r[name])) <= 1e-10, name
     ref = ReferenceModel(c)
-    s0 = np.concatenate([[r[n][0] for n in r.names[:18]], [0, 0]])
-    s1 = np.concatenate([[r[n][-1] for n in r.names[:18]], [0, 0]])
-    assert np.max(np.abs(np.subtract(ref.momentum(s1), ref.momentum(s0)))) > 1e-6
+    mom = np.array([ref.momentum(np.concatenate([[r[n][i] for n in r.names[:18]], [0, 0]]))
+                    for i in range(r.time.size)])
+    # the fins' momentum: 4 panels and 2 bars (0.018 kg) spun up by the undamped drive (no
+    # fluid) to several m/s; it must swing by at least 0.018 kg x 0.1 m/s (measured 8.6)
+    fins_mass = 4 * c.panel.mass + 2 * c.hinge.mass
+    assert np.ptp(mom[:, 0]) > fins_mass * 0.1
+    full = simulate(c.with_overrides({"options.coupling": "full"}))
+    # the fully coupled body recoils: by at least the same momentum over its 1.06 kg
+    assert np.ptp(full["v_x"]) > fins_mass * 0.1 / c.dry_mass  # measured 0.059 m/s
 
 
 # --- dissipation ----------------------------------------------------------------------------

@@ -303,3 +303,38 @@ def test_a_killed_study_resumes_without_recomputing_and_bitwise(tmp_path, monkey
     calls.clear()
     again = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
     assert calls == [] and bits(again.runs) == bits(whole.runs)
+
+
+def test_quick_run_reproduces_the_calibrated_model_numbers(quick_run):
+    """The quick run's model numbers, against the paper and against the calibration the paper
+    preset was built from (``src/foldfin/data/paper_calibration.toml``, its ``[report]``).
+
+    * Paper: T2 swims 0.231 m/s at 0.75 Hz (Sec. 5.1); the calibration's bar is 20 % and it
+      reached -19 % (docs/model.md), so the model must be within 20 % below it. T2's turning
+      radius from 1 Hz up lies in the paper's 0.25-0.33 m (Sec. 5.3).
+    * Calibration: the same configuration, run and measured the same way (20 s, steady
+      cycles), so the numbers agree to the machine's last bits; the radius goes through a
+      least-squares circle fit whose last bits depend on the CPU's LAPACK (~1e-12): 1e-6
+      relative leaves six decades of margin, and any change of the model moves them by more.
+    """
+    import tomllib
+    from importlib.resources import files
+
+    out, _ = quick_run
+    runs = pd.read_csv(out / "runs.csv")
+    t2 = runs[(runs["fin"] == "T2") & (runs["eps_t"] == 1.0) & (runs["eps_p"] == 3.0)]
+    straight = t2[t2["mode"] == "straight"].set_index("frequency_hz")
+    turning = t2[t2["mode"] == "turn-left"].set_index("frequency_hz")
+    paper_speed = pv.get("straight_speed_075").value
+    v075 = straight.loc[0.75, "mean_speed_m_s"]
+    assert 0.8 * paper_speed <= v075 <= paper_speed
+    lo, hi = pv.get("turning_radius_range").value
+    assert lo <= turning.loc[1.0, "turning_radius_m"] <= hi
+    report = tomllib.loads(files("foldfin.data").joinpath("paper_calibration.toml")
+                           .read_text())["report"]
+    for f in (0.5, 0.75, 1.0):
+        key = f"{f:g}Hz"
+        assert straight.loc[f, "mean_speed_m_s"] == pytest.approx(
+            report[f"speed_{key}_m_s"], rel=1e-6), f
+        assert turning.loc[f, "turning_radius_m"] == pytest.approx(
+            report[f"radius_{key}_m"], rel=1e-6), f

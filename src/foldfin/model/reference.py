@@ -358,6 +358,34 @@ class ReferenceModel:
         dy[I_MOD_INT_R] = y[I_THETA_R] - self.theta_ref[1]
         return dy
 
+    def channels(self, t, y, D=None):
+        """The derived channels of a state (names of ``layout.OUTPUT_TABLE``), from the
+        reference's own strips and accelerations: each fin's thrust T_K, the strip forces'
+        component along n_H (Eq. 13); F_Tx = T_R sin(theta_R) + T_L sin(theta_L) (A9); the
+        input power tau_R theta_R' + tau_L theta_L' (A10); the useful power F_Tx v_x (A9);
+        the power the fins' Morison forces put into the water, -sum dF v_n (A11, added-mass
+        part included); each part's drag power; the body's fluid-load power (Eqs. 12, 14)."""
+        D = self.D0 if D is None else D
+        nudot, tau_l, tau_r = self.accelerations(t, y, D)
+        out = {"tau_L": tau_l, "tau_R": tau_r, "thrust_L": 0.0, "thrust_R": 0.0,
+               "power_mech": 0.0}
+        parts = ("HL", "L1", "L2", "HR", "R1", "R2")
+        for name in parts:
+            out[f"drag_power_{name}"] = 0.0
+        for fin, part, mu, drag, vn, g, h, n, _ in self.strips(y):
+            _, n_h = fin_axes(y[I_THETA_L + FIN_STRIDE * fin])
+            force = drag - mu * (g @ nudot + h)
+            out["thrust_" + "LR"[fin]] += force * (n @ n_h)
+            out["power_mech"] -= force * vn
+            out[f"drag_power_{parts[3 * fin + part]}"] += drag * vn
+        out["thrust_x"] = out["thrust_R"] * math.sin(y[I_THETA_R]) \
+            + out["thrust_L"] * math.sin(y[I_THETA_L])
+        out["power_in"] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]
+        out["power_out"] = out["thrust_x"] * y[I_V_X]
+        body = law.body_fluid_load(self.config, y[I_V_X], y[I_V_Y], y[I_OMEGA_Z])
+        out["drag_power_body"] = float(body @ y[I_V_X:I_OMEGA_Z + 1])
+        return out
+
     # --- invariants ---------------------------------------------------------------------
     def system_mass(self, y):
         """Mass matrix of body (with its added mass) and fins together, fully coupled."""
