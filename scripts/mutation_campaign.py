@@ -61,6 +61,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -336,8 +337,11 @@ def present(work: Path, tests: tuple[str, ...]) -> list[str]:
     return [t for t in tests if (work / t).exists()]
 
 
-def summary(results: dict, equivalent: dict) -> str:
-    entries = results.get("mutants", {})
+def summary(results: dict, equivalent: dict, valid: set[str] | None = None) -> str:
+    """The summary line over the entries whose id the current enumeration still produces
+    (``valid``; an operator that was since refined may have dropped some)."""
+    entries = {k: e for k, e in results.get("mutants", {}).items()
+               if valid is None or k in valid}
     n = len(entries)
     count = {s: sum(1 for e in entries.values() if e["status"] == s)
              for s in ("killed", "survived", "golden_only", "timeout")}
@@ -365,6 +369,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "mutation_results.json")
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds per test run")
     ap.add_argument("--summary", action="store_true", help="print the summary and exit")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="mutants run at once, each in its own copy (one per core)")
     args = ap.parse_args(argv)
 
     mutants = enumerate_mutants()
@@ -376,7 +382,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     results = json.loads(args.out.read_text()) if args.out.exists() else {"mutants": {}}
     if args.summary:
-        print(summary(results, equivalent))
+        print(summary(results, equivalent, {m.id for m, _ in mutants}))
         return 0
     by_id = {m.id: (m, s) for m, s in mutants}
     if args.only:
@@ -388,30 +394,53 @@ def main(argv: list[str] | None = None) -> int:
         chosen = stratified_sample(mutants, args.sample, args.seed) if args.sample \
             else list(mutants)
         chosen = [c for c in chosen if c[0].id not in results["mutants"]]
-    print(f"{len(chosen)} mutants to run (of {len(mutants)})", flush=True)
-    with tempfile.TemporaryDirectory(prefix="foldfin-mutation-") as tmp:
-        work = Path(tmp) / "repo"
-        _copy_repo(work)
-        warm = str(Path(tmp) / "numba-warm")
-        status, test, seconds, tail = _pytest(work, present(work, FAST_TESTS), warm,
-                                              args.timeout * 2, KNOWN_FAILING)
-        print(f"baseline (unmutated, fresh cache): {status} in {seconds:.0f} s", flush=True)
-        if status != "passed":
-            print(tail)
-            return 1
-        results.setdefault("meta", {}).update({
-            "targets": list(TARGETS), "tests": present(work, FAST_TESTS), "seed": args.seed,
-            "baseline_seconds": round(seconds, 1)})
-        for i, (m, source) in enumerate(chosen, 1):
+    print(f"{len(chosen)} mutants to run (of {len(mutants)}) with {args.jobs} job(s)",
+          flush=True)
+    lock = threading.Lock()
+    todo = list(reversed(chosen))
+    done = [0]
+
+    def worker(k: int, tmp: Path) -> None:
+        work = tmp / f"repo-{k}"  # each job its own copy, and its own warm cache (numba's
+        _copy_repo(work)          # cache is keyed on the source files' paths)
+        warm = str(tmp / f"numba-warm-{k}")
+        status, _, seconds, tail = _pytest(work, present(work, FAST_TESTS), warm,
+                                           args.timeout * 2, KNOWN_FAILING)
+        with lock:
+            print(f"job {k}: baseline (unmutated, fresh cache) {status} in {seconds:.0f} s",
+                  flush=True)
+            if status != "passed":
+                print(tail, flush=True)
+                todo.clear()
+                return
+            results.setdefault("meta", {}).update({
+                "targets": list(TARGETS), "tests": present(work, FAST_TESTS),
+                "seed": args.seed, f"baseline_seconds_job{k}": round(seconds, 1)})
+        while True:
+            with lock:
+                if not todo:
+                    return
+                m, source = todo.pop()
             r = run_mutant(work, m, source, warm, args.timeout)
-            results["mutants"][m.id] = {**asdict(m), **r}
-            args.out.parent.mkdir(parents=True, exist_ok=True)
-            tmp_out = args.out.with_suffix(".tmp")
-            tmp_out.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
-            tmp_out.replace(args.out)
-            print(f"[{i}/{len(chosen)}] {r['status']:11s} {r['seconds']:6.1f}s {m.id}  "
-                  f"({m.before} -> {m.after})  {r.get('killed_by') or ''}", flush=True)
-    print(summary(results, equivalent))
+            with lock:
+                results["mutants"][m.id] = {**asdict(m), **r}
+                args.out.parent.mkdir(parents=True, exist_ok=True)
+                tmp_out = args.out.with_suffix(".tmp")
+                tmp_out.write_text(json.dumps(results, indent=1, sort_keys=True) + "\n")
+                tmp_out.replace(args.out)
+                done[0] += 1
+                print(f"[{done[0]}/{len(chosen)}] {r['status']:11s} {r['seconds']:6.1f}s "
+                      f"{m.id}  ({m.before} -> {m.after})  {r.get('killed_by') or ''}",
+                      flush=True)
+
+    with tempfile.TemporaryDirectory(prefix="foldfin-mutation-") as tmp:
+        threads = [threading.Thread(target=worker, args=(k, Path(tmp)))
+                   for k in range(args.jobs)]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+    print(summary(results, equivalent, {m.id for m, _ in mutants}))
     return 0
 
 

@@ -536,3 +536,43 @@ def test_model_pattern_is_cached(tmp_path):
     # 1/4 + (cos 2 - 1/4) cos 2(t-1) - sin 2 sin 2(t-1)
     exact = 0.25 + (np.cos(2.0) - 0.25) * np.cos(2.0) - np.sin(2.0) * np.sin(2.0)
     assert abs(first["y"][0] - exact) < 1e-6
+
+
+def _hnw_starting_step(f, y0, rtol, atol, q, t0=0.0):
+    """The starting step of Hairer, Norsett & Wanner I, Sec. II.4, written from the book:
+    a probe h0 = 0.01 d0 / d1 (1e-6 if either is tiny), then h1 = (0.01 / max(d1, d2))^(1/(q+1))
+    from the second derivative estimate d2; the step is min(100 h0, h1)."""
+    y0 = np.asarray(y0, float)
+    f0 = f(t0, y0)
+    sc = atol + rtol * np.abs(y0)
+    d0, d1 = np.sqrt(np.mean((y0 / sc) ** 2)), np.sqrt(np.mean((f0 / sc) ** 2))
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    d2 = np.sqrt(np.mean(((f(t0 + h0, y0 + h0 * f0) - f0) / sc) ** 2)) / h0
+    dmax = max(d1, d2)
+    h1 = max(1e-6, h0 * 1e-3) if dmax <= 1e-15 else (0.01 / dmax) ** (1.0 / (q + 1))
+    return min(100.0 * h0, h1)
+
+
+@pytest.mark.parametrize("rtol,atol", [(1e-3, 1e-6), (1e-6, 1e-8)])
+@pytest.mark.parametrize("problem", ["blowup", "oscillator"])
+def test_first_step_is_the_hnw_starting_step(problem, rtol, atol):
+    """With a budget of one attempt (max_steps = 1 is a valid budget) the one accepted step
+    ends at the starting step of HNW II.4 with q = DOPRI5's error order (4): both are the same
+    few float operations, equal to round-off (1e-12 relative). On y' = y^2 the derivative
+    changes fast (d2 > d1), on the oscillator it does not (d1 decides)."""
+    if problem == "blowup":
+        P, y0 = [BLOWUP], [1.0, 0.0]
+
+        def f(t, y):
+            return np.array([y[0] ** 2, 0.0])
+    else:
+        P, y0 = [OSC, 3.0], [1.0, 0.5]
+
+        def f(t, y):
+            return np.array([y[1], -9.0 * y[0]])
+    q = order_of(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e)[1]
+    sol = solve(zoo, (0.0, 0.9), y0, P=P, rtol=rtol, atol=atol, max_steps=1)
+    assert sol.status == 3 and (sol.n_steps, sol.n_rejected) == (1, 0)
+    assert sol.t_fail == pytest.approx(_hnw_starting_step(f, y0, rtol, atol, q), rel=1e-12)
+    with pytest.raises(ValueError, match="max_steps"):
+        solve(zoo, (0.0, 0.9), y0, P=P, max_steps=0)
