@@ -20,6 +20,12 @@ DAMPING_OFF = {"joint.damping": 0.0, "actuator.damping": 0.0}
 TORQUE_OFF = {"drive.mean_amplitude": 0.0}
 
 
+def state_at(result, i):
+    """The full state vector (``layout.STATE_NAMES`` order; the result stores its channels in
+    another order) at sample ``i``, modulation integrals 0."""
+    return np.array([result[n][i] if n in result.names else 0.0 for n in layout.STATE_NAMES])
+
+
 def rest_state(config):
     y = scenario.initial_state(config)
     y[9] = 0.0
@@ -208,10 +214,9 @@ def test_paper_coupling_does_not_conserve_momentum():
         # on J_b + J_z = 9e-3 kg m^2 that is ~1e-12 rad/s (measured 1.7e-12)
         assert np.max(np.abs(r[name])) <= 1e-10, name
     ref = ReferenceModel(c)
-    mom = np.array([ref.momentum(np.concatenate([[r[n][i] for n in r.names[:18]], [0, 0]]))
-                    for i in range(r.time.size)])
+    mom = np.array([ref.momentum(state_at(r, i)) for i in range(r.time.size)])
     # the fins' momentum: 4 panels and 2 bars (0.018 kg) spun up by the undamped drive (no
-    # fluid) to several m/s; it must swing by at least 0.018 kg x 0.1 m/s (measured 8.6)
+    # fluid) to several m/s; it must swing by at least 0.018 kg x 0.1 m/s (measured 0.067)
     fins_mass = 4 * c.panel.mass + 2 * c.hinge.mass
     assert np.ptp(mom[:, 0]) > fins_mass * 0.1
     full = simulate(c.with_overrides({"options.coupling": "full"}))
@@ -296,7 +301,17 @@ def test_locked_passive_fin_stays_at_reference():
         {"drive.mode": "turn-left", "options.passive_fin": "locked", "run.duration": 6.0}))
     assert np.all(r["theta_L"] == -math.pi / 2)
     assert np.all(r["theta_L_dot"] == 0.0)
-    assert np.max(np.abs(r["tau_L"])) > 0  # held by a constraint torque
+    # held by a constraint torque: the one the reference solves for at the same states (its
+    # own equations, the locked column trick); both solve a 9x9 system, round-off amplified
+    # by its condition (~1e5): 1e-9 of the largest torque
+    c = get_config("literal").with_overrides(
+        {"drive.mode": "turn-left", "options.passive_fin": "locked", "run.duration": 6.0})
+    ref = ReferenceModel(c)
+    scale = np.max(np.abs(r["tau_L"]))
+    assert scale > 1e-3  # N m: the water's load on a held fin is of the drive's order
+    for i in range(0, r.time.size, r.time.size // 20):
+        tau_l = ref.accelerations(r.time[i], state_at(r, i))[1]
+        assert abs(r["tau_L"][i] - tau_l) <= 1e-9 * scale, (r.time[i], r["tau_L"][i], tau_l)
 
 
 def test_hinge_stops_keep_fin_out_of_the_body():
