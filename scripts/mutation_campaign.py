@@ -413,9 +413,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(tail, flush=True)
                 todo.clear()
                 return
-            results.setdefault("meta", {}).update({
-                "targets": list(TARGETS), "tests": present(work, FAST_TESTS),
-                "seed": args.seed, f"baseline_seconds_job{k}": round(seconds, 1)})
+            meta = results.setdefault("meta", {})
+            meta.update({"targets": list(TARGETS), "tests": present(work, FAST_TESTS),
+                         "baseline_seconds": round(seconds, 1)})
+            if args.sample:
+                meta["seed"] = args.seed
         while True:
             with lock:
                 if not todo:

@@ -576,3 +576,19 @@ def test_first_step_is_the_hnw_starting_step(problem, rtol, atol):
     assert sol.t_fail == pytest.approx(_hnw_starting_step(f, y0, rtol, atol, q), rel=1e-12)
     with pytest.raises(ValueError, match="max_steps"):
         solve(zoo, (0.0, 0.9), y0, P=P, max_steps=0)
+
+
+@pytest.mark.parametrize("breaks", [None, [1.0, 2.0], [0.5, 1.0, 2.5]])
+def test_rhs_evaluations_are_counted_and_none_is_wasted(breaks):
+    """Where the right-hand side is evaluated: DOPRI5 (first same as last) evaluates 6 new
+    stages per step attempt, plus f(t0) and the starting step's probe, plus once after each
+    break (on_break may change the state, so the last stage cannot be reused there); RK4
+    with a fixed step evaluates 4 per step. A driver that took every step for a break, or
+    re-evaluated what it already has, costs more calls and fails this."""
+    nb = 0 if breaks is None else len(breaks)
+    sol = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks)
+    assert sol.status == 0
+    assert sol.n_rhs == 6 * (sol.n_steps + sol.n_rejected) + 2 + nb
+    fixed = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks, method="rk4",
+                  h=0.01)
+    assert fixed.status == 0 and fixed.n_steps == 300 and fixed.n_rhs == 4 * 300

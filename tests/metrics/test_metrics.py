@@ -522,3 +522,19 @@ def test_metrics_to_dict_is_exact_and_strict_json():
     assert d["efficiency"] is None and d["strouhal"] is None
     assert type(d["n_cycles"]) is int and d["n_cycles"] == 4
     json.dumps(d, allow_nan=False)
+
+
+@pytest.mark.parametrize("larger", ["gamma_R1", "gamma_R2"])
+def test_max_fold_is_over_both_panels_of_the_driven_fin(larger):
+    """The largest |gamma| is taken over both panels of the driven fin: whichever panel folds
+    further sets it (to the sampled-extremum bound a (w h)^2 / 8), and the other fin's panels
+    (here folding further still) do not count."""
+    config = Config()
+    w = 2 * math.pi * config.drive.frequency
+    other = "gamma_R2" if larger == "gamma_R1" else "gamma_R1"
+    m = analyse(synthetic(config, **{larger: lambda t: 1.4 * np.sin(w * t),
+                                     other: lambda t: 0.4 * np.sin(w * t),
+                                     "gamma_L1": lambda t: 1.5 * np.sin(w * t)}))
+    assert m.status == "ok", m.message
+    assert m.max_fold_deg == pytest.approx(math.degrees(1.4),
+                                           abs=math.degrees(1.4) * (w * H) ** 2 / 8)

@@ -79,6 +79,15 @@ def test_joint_laws_equal_kernels(soft_side, fin, rng):
     j = c.joint
     soft = law.fold_directions(c)
     np.testing.assert_array_equal(soft, SOFT_SIDE_SIGNS[soft_side] * SOFT_SIGNS)
+    # exactly at the rest angle (where every run starts): no elastic torque or energy, on
+    # either side of the switch
+    for fin_i in range(2):
+        for k in range(2):
+            s = soft[fin_i, k]
+            g0 = s * j.rest_angle
+            assert joint_torque(g0, 0.0, s, j.k_soft, j.k_stiff, j.damping, j.rest_angle) == 0.0
+            assert joint_energy(g0, s, j.k_soft, j.k_stiff, j.rest_angle) == 0.0
+            assert law.joint_law(c, g0, 0.0, s) == 0.0 and law.joint_potential(c, g0, s) == 0.0
     weight_moment = c.net_panel_mass * c.fluid.gravity * c.panel.centroid_chord
     for g, gd in rng.normal(size=(100, 2)) * [0.8, 3.0]:
         for fin_i in range(2):
