@@ -388,7 +388,15 @@ def test_max_steps_reports_status_3():
     sol = solve(zoo, (0.0, 20.0 * np.pi), [1.0, 0.0], P=[OSC, 1.0], max_steps=50)
     assert sol.status == 3
     assert sol.n_steps + sol.n_rejected == 50
+    # t_fail is where the 50 attempts got to: integrating to it without a cap retraces the
+    # same steps (the controller sees the same errors) and lands there in 50 attempts, with
+    # the oscillator's exact state to DOPRI5's global error at rtol 1e-6 over < 2 periods
+    # (measured 1.2e-7; 1e-5 leaves a factor 80)
     assert 0.0 < sol.t_fail < 20.0 * np.pi
+    again = solve(zoo, (0.0, sol.t_fail), [1.0, 0.0], P=[OSC, 1.0])
+    assert again.status == 0 and again.n_steps + again.n_rejected == 50
+    np.testing.assert_allclose(again.y[-1], [np.cos(sol.t_fail), -np.sin(sol.t_fail)],
+                               atol=1e-5)
     assert sol.i_fail == -1
     assert "max_steps = 50" in sol.message
     np.testing.assert_array_equal(sol.y[0], [1.0, 0.0])
@@ -528,3 +536,59 @@ def test_model_pattern_is_cached(tmp_path):
     # 1/4 + (cos 2 - 1/4) cos 2(t-1) - sin 2 sin 2(t-1)
     exact = 0.25 + (np.cos(2.0) - 0.25) * np.cos(2.0) - np.sin(2.0) * np.sin(2.0)
     assert abs(first["y"][0] - exact) < 1e-6
+
+
+def _hnw_starting_step(f, y0, rtol, atol, q, t0=0.0):
+    """The starting step of Hairer, Norsett & Wanner I, Sec. II.4, written from the book:
+    a probe h0 = 0.01 d0 / d1 (1e-6 if either is tiny), then h1 = (0.01 / max(d1, d2))^(1/(q+1))
+    from the second derivative estimate d2; the step is min(100 h0, h1)."""
+    y0 = np.asarray(y0, float)
+    f0 = f(t0, y0)
+    sc = atol + rtol * np.abs(y0)
+    d0, d1 = np.sqrt(np.mean((y0 / sc) ** 2)), np.sqrt(np.mean((f0 / sc) ** 2))
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    d2 = np.sqrt(np.mean(((f(t0 + h0, y0 + h0 * f0) - f0) / sc) ** 2)) / h0
+    dmax = max(d1, d2)
+    h1 = max(1e-6, h0 * 1e-3) if dmax <= 1e-15 else (0.01 / dmax) ** (1.0 / (q + 1))
+    return min(100.0 * h0, h1)
+
+
+@pytest.mark.parametrize("rtol,atol", [(1e-3, 1e-6), (1e-6, 1e-8)])
+@pytest.mark.parametrize("problem", ["blowup", "oscillator"])
+def test_first_step_is_the_hnw_starting_step(problem, rtol, atol):
+    """With a budget of one attempt (max_steps = 1 is a valid budget) the one accepted step
+    ends at the starting step of HNW II.4 with q = DOPRI5's error order (4): both are the same
+    few float operations, equal to round-off (1e-12 relative). On y' = y^2 the derivative
+    changes fast (d2 > d1), on the oscillator it does not (d1 decides)."""
+    if problem == "blowup":
+        P, y0 = [BLOWUP], [1.0, 0.0]
+
+        def f(t, y):
+            return np.array([y[0] ** 2, 0.0])
+    else:
+        P, y0 = [OSC, 3.0], [1.0, 0.5]
+
+        def f(t, y):
+            return np.array([y[1], -9.0 * y[0]])
+    q = order_of(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e)[1]
+    sol = solve(zoo, (0.0, 0.9), y0, P=P, rtol=rtol, atol=atol, max_steps=1)
+    assert sol.status == 3 and (sol.n_steps, sol.n_rejected) == (1, 0)
+    assert sol.t_fail == pytest.approx(_hnw_starting_step(f, y0, rtol, atol, q), rel=1e-12)
+    with pytest.raises(ValueError, match="max_steps"):
+        solve(zoo, (0.0, 0.9), y0, P=P, max_steps=0)
+
+
+@pytest.mark.parametrize("breaks", [None, [1.0, 2.0], [0.5, 1.0, 2.5]])
+def test_rhs_evaluations_are_counted_and_none_is_wasted(breaks):
+    """Where the right-hand side is evaluated: DOPRI5 (first same as last) evaluates 6 new
+    stages per step attempt, plus f(t0) and the starting step's probe, plus once after each
+    break (on_break may change the state, so the last stage cannot be reused there); RK4
+    with a fixed step evaluates 4 per step. A driver that took every step for a break, or
+    re-evaluated what it already has, costs more calls and fails this."""
+    nb = 0 if breaks is None else len(breaks)
+    sol = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks)
+    assert sol.status == 0
+    assert sol.n_rhs == 6 * (sol.n_steps + sol.n_rejected) + 2 + nb
+    fixed = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks, method="rk4",
+                  h=0.01)
+    assert fixed.status == 0 and fixed.n_steps == 300 and fixed.n_rhs == 4 * 300
