@@ -592,3 +592,15 @@ def test_rhs_evaluations_are_counted_and_none_is_wasted(breaks):
     fixed = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks, method="rk4",
                   h=0.01)
     assert fixed.status == 0 and fixed.n_steps == 300 and fixed.n_rhs == 4 * 300
+
+
+def test_state_bounds_end_the_run_where_a_component_passes_its_bound():
+    """y' = y^2, y(0) = 1 gives y = 1 / (1 - t), which passes 5 at t = 0.8: with y_max = 5 the
+    run ends there with status 4 (out of bounds) naming component 0, at the first step past
+    0.8 (DOPRI5's steps there are < 0.05 at rtol 1e-6); positive bounds are valid, others not."""
+    sol = solve(zoo, (0.0, 0.95), [1.0, 0.0], P=[BLOWUP], y_max=[5.0, 1.0])
+    assert sol.status == 4 and sol.i_fail == 0
+    assert 0.8 < sol.t_fail < 0.85
+    for bad in ([0.0, 1.0], [5.0, -1.0], [5.0]):
+        with pytest.raises(ValueError, match="y_max"):
+            solve(zoo, (0.0, 0.95), [1.0, 0.0], P=[BLOWUP], y_max=bad)

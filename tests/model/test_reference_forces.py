@@ -160,3 +160,21 @@ def test_part_inertias_equal_engine_and_hand_integrals(inertia):
     np.testing.assert_allclose(ref["panel"], [about_span, about_chord,
                                               about_span + about_chord - 2 * p.mass * thick2,
                                               product], rtol=1e-9)
+
+
+@pytest.mark.parametrize("overrides", [
+    {}, {"options.soft_side": "power-trailing", "joint.rest_angle": 0.2},
+    {"joint.rest_angle": -0.1, "run.initial_surge": 0.05, "drive.theta_ref": 1.4,
+     "drive.frequency": 1.25}])
+def test_start_state_equals_the_scenario(overrides):
+    """The reference writes its own start (fins at +-theta_ref, panels at their rest angles
+    towards the soft side, the initial surge, the first cycle boundary at T_w): it must be the
+    scenario's, exactly (the same few assignments)."""
+    from foldfin.model.reference import ReferenceModel
+    from foldfin.model.scenario import initial_discrete, initial_state, reference_angles
+
+    c = get_config("literal").with_overrides(overrides)
+    ref = ReferenceModel(c)
+    np.testing.assert_array_equal(ref.y0, initial_state(c))
+    np.testing.assert_array_equal(ref.D0, initial_discrete(c))
+    assert ref.theta_ref == reference_angles(c)
