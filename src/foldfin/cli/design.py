@@ -19,8 +19,11 @@ or is written): among it a store written by a different design problem.
 
 from __future__ import annotations
 
+import importlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -33,6 +36,60 @@ __all__ = ["SENSITIVITY_STORE", "STORE_NAME", "optimize_command", "register",
 STORE_NAME = "design.sqlite"
 """File name of the store inside ``--out``."""
 
+Workers = Annotated[int | None, typer.Option(
+    "--workers", metavar="N", min=1,
+    help="Local worker processes \\[default: every available core].")]
+Scheduler = Annotated[str | None, typer.Option(
+    "--scheduler", metavar="ADDRESS",
+    help="Run the simulations on this dask.distributed scheduler (e.g. tcp://host:8786).")]
+NoProgress = Annotated[bool, typer.Option("--no-progress", help="Do not draw the progress bar.")]
+
+
+def _prepare(out: Path, store_name: str, problem: Any, kind: str, extra: str,
+             scheduler: str | None) -> Path:
+    """Everything a study refuses before it writes: the output folder, a store of another
+    problem (or one in use), the optional extra ``extra`` (a module name) and dask.distributed
+    for ``--scheduler``; then claims the folder. Returns the store's path; exit 2 with one
+    line otherwise."""
+    from foldfin.sweep.evaluations import EvaluationStore
+
+    try:
+        output_folder(out, own=(store_name,))
+        store = out / store_name
+        if store.exists():  # refuses a store of another problem, or one in use
+            EvaluationStore(store, problem.definition, problem.definition_hash, kind=kind,
+                            exclusive=True).close()
+        try:
+            importlib.import_module(extra)
+        except ImportError:
+            raise ImportError(f"foldfin {'optimize' if kind == 'design' else kind} needs "
+                              f"{extra}: pip install -e '.[design]'") from None
+        if scheduler is not None:
+            from foldfin.sweep.dask_run import require_distributed
+
+            require_distributed()
+        claim_output_folder(out, "optimize" if kind == "design" else kind, own=(store_name,))
+    except (ImportError, ValueError) as exc:
+        raise common.fail(str(exc)) from None
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+    return store
+
+
+@contextmanager
+def _running() -> Iterator[None]:
+    """The run of a study: an unreachable scheduler or a store taken since the check exits 2
+    (nothing ran); a lost worker or cluster exits 1, what was recorded being kept."""
+    try:
+        yield
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+    except RuntimeError as exc:
+        common.error(str(exc))
+        raise typer.Exit(common.EXIT_FAILED) from None
+
 
 def optimize_command(
     design_file: Annotated[Path, typer.Argument(
@@ -41,18 +98,12 @@ def optimize_command(
         "--out", metavar="DIR",
         help="Output directory: design.sqlite (the store), designs.csv, pareto.csv, "
              "convergence.csv, pareto/design_<k>.toml.")],
-    workers: Annotated[int | None, typer.Option(
-        "--workers", metavar="N", min=1,
-        help="Local worker processes \\[default: every available core].")] = None,
+    workers: Workers = None,
     budget: Annotated[int | None, typer.Option(
         "--budget", metavar="N", min=2,
         help="Designs to evaluate \\[default: the file's algorithm.budget].")] = None,
-    scheduler: Annotated[str | None, typer.Option(
-        "--scheduler", metavar="ADDRESS",
-        help="Run the simulations on this dask.distributed scheduler (e.g. tcp://host:8786).")
-    ] = None,
-    no_progress: Annotated[bool, typer.Option(
-        "--no-progress", help="Do not draw the progress bar.")] = False,
+    scheduler: Scheduler = None,
+    no_progress: NoProgress = False,
     no_report: Annotated[bool, typer.Option(
         "--no-report", help="Skip report.md/report.html (and the reference runs of the base "
                             "and of the fin types T1-T4).")] = False,
@@ -62,58 +113,29 @@ def optimize_command(
     from foldfin.design.problem import load_design
     from foldfin.parallel.pool import default_workers
     from foldfin.progress import Progress
-    from foldfin.sweep.evaluations import EvaluationStore
 
     try:
         problem = load_design(design_file)
         if budget is not None and budget < problem.population:
             raise ValueError(f"--budget: {budget} designs are fewer than one generation "
                              f"(algorithm.population = {problem.population})")
-        output_folder(out, own=(STORE_NAME,))
-        store = out / STORE_NAME
-        if store.exists():  # refuses a store of another problem, or one in use
-            EvaluationStore(store, problem.definition, problem.definition_hash,
-                            exclusive=True).close()
-        import pymoo  # noqa: F401 - the optional extra, checked before anything is written
-        if scheduler is not None:
-            from foldfin.sweep.dask_run import require_distributed
-
-            require_distributed()
-    except ImportError as exc:
-        message = str(exc) if scheduler is not None and "dask" in str(exc) else \
-            "foldfin optimize needs pymoo: pip install -e '.[design]'"
-        raise common.fail(message) from None
     except ValueError as exc:
         raise common.fail(str(exc)) from None
     except OSError as exc:
         raise common.fail(common.os_message(exc)) from None
-    try:
-        claim_output_folder(out, "optimize", own=(STORE_NAME,))
-    except ValueError as exc:  # changed since the check above
-        raise common.fail(str(exc)) from None
+    store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)
     use = workers or default_workers()
-    total = budget or problem.budget
-    try:
-        with Progress("designs", total, enabled=not no_progress) as bar:
-            result = optimize(problem, store, workers=use, scheduler=scheduler,
-                              budget=budget, progress=bar)
-    except OSError as exc:  # an unreachable scheduler: nothing ran
-        raise common.fail(common.os_message(exc)) from None
-    except ValueError as exc:  # another process took the store since the check above
-        raise common.fail(str(exc)) from None
-    except RuntimeError as exc:
-        common.error(str(exc))
-        raise typer.Exit(common.EXIT_FAILED) from None
+    with _running(), Progress("designs", budget or problem.budget,
+                              enabled=not no_progress) as bar:
+        result = optimize(problem, store, workers=use, scheduler=scheduler, budget=budget,
+                          progress=bar)
     with common.writing_outputs():
         written = result.export(out)
     if not no_report:
         from foldfin.design.report import reference_designs, write_report
 
-        try:
+        with _running():
             refs = reference_designs(problem, store, workers=use, scheduler=scheduler)
-        except RuntimeError as exc:
-            common.error(str(exc))
-            raise typer.Exit(common.EXIT_FAILED) from None
         with common.writing_outputs():
             written += write_report(result, out, refs)
 
@@ -144,56 +166,25 @@ def sensitivity_command(
         "--out", metavar="DIR",
         help="Output directory: sensitivity.sqlite (the store), indices.csv, samples.csv, "
              "figures/indices.png, report.md, report.html.")],
-    workers: Annotated[int | None, typer.Option(
-        "--workers", metavar="N", min=1,
-        help="Local worker processes \\[default: every available core].")] = None,
-    scheduler: Annotated[str | None, typer.Option(
-        "--scheduler", metavar="ADDRESS",
-        help="Run the simulations on this dask.distributed scheduler.")] = None,
-    no_progress: Annotated[bool, typer.Option(
-        "--no-progress", help="Do not draw the progress bar.")] = False,
+    workers: Workers = None,
+    scheduler: Scheduler = None,
+    no_progress: NoProgress = False,
 ) -> None:
     """Global sensitivity of metrics to parameters: Sobol' indices or Morris screening."""
     from foldfin.design.sensitivity import load_sensitivity, run_sensitivity
     from foldfin.parallel.pool import default_workers
     from foldfin.progress import Progress
-    from foldfin.sweep.evaluations import EvaluationStore
 
     try:
         problem = load_sensitivity(sens_file)
-        output_folder(out, own=(SENSITIVITY_STORE,))
-        store = out / SENSITIVITY_STORE
-        if store.exists():
-            EvaluationStore(store, problem.definition, problem.definition_hash,
-                            kind="sensitivity", exclusive=True).close()
-        import SALib  # noqa: F401 - the optional extra, checked before anything is written
-        if scheduler is not None:
-            from foldfin.sweep.dask_run import require_distributed
-
-            require_distributed()
-    except ImportError as exc:
-        message = str(exc) if scheduler is not None and "dask" in str(exc) else \
-            "foldfin sensitivity needs SALib: pip install -e '.[design]'"
-        raise common.fail(message) from None
     except ValueError as exc:
         raise common.fail(str(exc)) from None
     except OSError as exc:
         raise common.fail(common.os_message(exc)) from None
-    try:
-        claim_output_folder(out, "sensitivity", own=(SENSITIVITY_STORE,))
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    try:
-        with Progress("runs", None, enabled=not no_progress) as bar:
-            result = run_sensitivity(problem, store, workers=workers or default_workers(),
-                                     scheduler=scheduler, progress=bar)
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    except RuntimeError as exc:
-        common.error(str(exc))
-        raise typer.Exit(common.EXIT_FAILED) from None
+    store = _prepare(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)
+    with _running(), Progress("runs", None, enabled=not no_progress) as bar:
+        result = run_sensitivity(problem, store, workers=workers or default_workers(),
+                                 scheduler=scheduler, progress=bar)
     with common.writing_outputs():
         written = result.export(out)
 
