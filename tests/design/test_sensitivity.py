@@ -79,3 +79,12 @@ def test_a_bad_sensitivity_file_is_refused_in_one_line(change, words):
         sensitivity_from_dict({**MORRIS, **change}, "SENS.toml")
     text = str(info.value)
     assert "\n" not in text and text.startswith("SENS.toml: ") and words in text, text
+
+
+def test_an_empty_sensitivity_file_is_refused_saying_what_it_needs(tmp_path):
+    from foldfin.design.sensitivity import load_sensitivity
+
+    path = tmp_path / "SENS.toml"
+    path.write_text("# nothing\n")
+    with pytest.raises(ValueError, match=r"the file is empty; give at least one \[\[parameter"):
+        load_sensitivity(path)

@@ -85,7 +85,7 @@ from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "DESIGN_FILE", "METRICS", "Constraint", "DesignProblem",
            "Objective", "Scenario", "Score", "Variable", "load_design", "problem_from_dict",
-           "read_base"]
+           "read_base", "read_study"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
 """The optimisers: pymoo's NSGA-II (two objectives), NSGA-III and SMS-EMOA (three or more),
@@ -552,11 +552,17 @@ def _flat(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def read_study(path: str | Path, needs: str) -> dict[str, Any]:
+    """The parsed TOML of a study file (DESIGN.toml, SENS.toml); an empty one is refused,
+    saying what it ``needs`` ("one [[variable]] and one [[objective]]")."""
+    doc = read_toml(path)
+    if not doc:
+        raise ValueError(f"{path}: the file is empty; give at least {needs} (docs/design.md)")
+    return doc
+
+
 def load_design(path: str | Path) -> DesignProblem:
     """Read and validate a DESIGN.toml (relative paths from its folder)."""
     path = Path(path)
-    doc = read_toml(path)
-    if not doc:
-        raise ValueError(f"{path}: the file is empty; give at least one [[variable]] and "
-                         "one [[objective]] (docs/design.md)")
+    doc = read_study(path, "one [[variable]] and one [[objective]]")
     return problem_from_dict(doc, str(path), path.parent)

@@ -47,7 +47,7 @@ import numpy as np
 
 from foldfin.config.files import check_key
 from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
-from foldfin.design.problem import METRICS, read_base
+from foldfin.design.problem import METRICS, read_base, read_study
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.formats.schema import (
@@ -63,7 +63,6 @@ from foldfin.formats.schema import (
     validate,
 )
 from foldfin.formats.text import shown
-from foldfin.formats.toml import read_toml
 from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
 
@@ -320,10 +319,7 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
 def load_sensitivity(path: str | Path) -> SensitivityProblem:
     """Read and validate a SENS.toml (relative paths from its folder)."""
     path = Path(path)
-    doc = read_toml(path)
-    if not doc:
-        raise ValueError(f"{path}: the file is empty; give at least one [[parameter]] and one "
-                         "[[metric]] (docs/design.md)")
+    doc = read_study(path, "one [[parameter]] and one [[metric]]")
     return sensitivity_from_dict(doc, str(path), path.parent)
 
 
