@@ -55,6 +55,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -263,6 +264,13 @@ def _expression(text: str, where: str, path: str) -> ast.Expression:
     return tree
 
 
+@functools.lru_cache(maxsize=256)
+def _tree(text: str) -> ast.Expression:
+    """The parsed form of an expression :func:`_expression` has checked at load time (parsed
+    once, not once per design)."""
+    return ast.parse(text, mode="eval")
+
+
 def _inside_attribute(tree: ast.AST, name: ast.Name) -> bool:
     return any(isinstance(n, ast.Attribute) and n.value is name for n in ast.walk(tree))
 
@@ -381,22 +389,12 @@ class DesignProblem:
         if config is None and any(c.expression is not None for c in self.constraints):
             config = self.config(values)
         values = tuple(metric(c.metric, c.aggregate) if c.metric is not None
-                       else _evaluate(_expression(c.expression or "", "", ""), config)
+                       else _evaluate(_tree(c.expression or ""), config)
                        for c in self.constraints)
         slacks = tuple(c.slack(v) for c, v in zip(self.constraints, values))
         if status == "ok" and any(math.isnan(v) for v in objectives):
             status, message = "infeasible", "an objective could not be measured"
         return Score(objectives, slacks, status, message, values)
-
-    def geometry_slacks(self, values: Mapping[str, Any]) -> tuple[float, ...]:
-        """The slacks of the geometry constraints alone (no run needed); +inf where the
-        design's configuration cannot be built."""
-        try:
-            config = self.config(values)
-        except ValueError:
-            return tuple(math.inf for c in self.constraints if c.expression is not None)
-        return tuple(c.slack(_evaluate(_expression(c.expression or "", "", ""), config))
-                     for c in self.constraints if c.expression is not None)
 
 
 def _variable(raw: Mapping[str, Any], base: Config, where: str, path: str) -> Variable:
