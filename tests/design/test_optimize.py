@@ -127,6 +127,16 @@ def test_the_cli_writes_the_front_and_a_pareto_design_reloads_bitwise(tmp_path):
     # %.17g in the CSV round-trips a double exactly: equal means bitwise
     assert metrics["mean_speed_m_s"] == float(first["mean_speed_m_s"])
     assert metrics["cost_of_transport_j_kg_m"] == float(first["cost_of_transport_j_kg_m"])
+    # the Parquet copies hold the same columns and the same doubles as the CSV files (text
+    # columns read from CSV take pandas' string dtype, from Parquet object: values compared)
+    import pandas as pd
+
+    from foldfin.sweep import read_table
+
+    for stem in ("pareto", "designs"):
+        pd.testing.assert_frame_equal(pd.read_parquet(out / f"{stem}.parquet"),
+                                      read_table(out / f"{stem}.csv"), check_exact=True,
+                                      check_dtype=False)
 
 
 def test_an_impossible_constraint_exits_1_saying_no_design_is_feasible(tmp_path):

@@ -42,7 +42,8 @@ EXPECTED_FIELDS = [
     "turning_speed_m_s", "yaw_rate_rad_s", "input_power_w", "output_power_w",
     "mechanical_power_w", "cost_of_transport_j_kg_m", "cost_of_transport_j_kg_bl",
     "efficiency", "mechanical_efficiency", "strouhal", "excursion_m", "hinge_sweep_deg",
-    "mean_hinge_deg", "max_fold_deg", "steady_from_s", "n_cycles", "status", "message",
+    "mean_hinge_deg", "max_fold_deg", "peak_torque_n_m", "min_clearance_deg",
+    "min_clearance_m", "steady_from_s", "n_cycles", "status", "message",
 ]
 
 
@@ -343,12 +344,43 @@ def synthetic(config: Config, *, duration: float = 20.0, v_x=None, v_y=None, **o
     channels["theta_L"] = -math.pi / 2 + math.radians(40.0) * np.sin(w * t)
     channels["gamma_L1"] = 0.2 * np.sin(w * t)
     channels["gamma_L2"] = -0.3 * np.sin(w * t)
+    channels["tau_R"] = 0.02 * np.sin(w * t + 0.1)
+    channels["tau_L"] = -0.035 * np.cos(w * t)
     channels["power_in"] = np.full(n, 0.08)
     channels["power_out"] = np.full(n, 0.01)
     channels["power_mech"] = np.full(n, 0.012)
     for name, value in overrides.items():
         channels[name] = value(t) if callable(value) else value
     return Result(t, channels, config=config)
+
+
+def test_analyse_peak_torque_and_hinge_clearance():
+    config = Config()
+    w = 2 * math.pi * config.drive.frequency
+    m = analyse(synthetic(config))
+    assert m.status == "ok", m.message
+    # |tau_L| peaks at 0.035 N m; a sampled extremum of a cos of amplitude a sits within
+    # a (w h)²/2 of it (1e-6 relative at 200 Hz)
+    assert m.peak_torque_n_m == pytest.approx(0.035, abs=0.035 * (w * H) ** 2 / 2)
+    # right fin 90 +- 75 deg comes 15 deg from the body side, left 90 +- 40 only 50: the
+    # smallest is the right one's, to the sampled-extremum bound 75 deg (w h)²/2
+    assert m.min_clearance_deg == pytest.approx(15.0, abs=75.0 * (w * H) ** 2 / 2)
+    # the tip's distance from the side: (L_0 + L) sin(15 deg), same bound through sin' <= 1
+    assert m.min_clearance_m == pytest.approx(
+        config.hinge_length * math.sin(math.radians(15.0)),
+        abs=config.hinge_length * math.radians(75.0) * (w * H) ** 2 / 2)
+    # a left fin that swings 10 deg into the hull (-theta_L = 90 - 100 sin) is negative
+    into = synthetic(config, theta_L=lambda t: -math.pi / 2 + math.radians(100.0) * np.sin(w * t))
+    m = analyse(into)
+    assert m.min_clearance_deg == pytest.approx(-10.0, abs=100.0 * (w * H) ** 2 / 2)
+    assert m.min_clearance_m < 0.0
+    # without the torque channels the torque is NaN and named, the clearance still measured
+    bare = synthetic(config)
+    bare = Result(bare.time, {k: bare[k] for k in bare.names if not k.startswith("tau_")},
+                  config=config)
+    m = analyse(bare)
+    assert math.isnan(m.peak_torque_n_m) and "tau_L" in m.message
+    assert m.min_clearance_deg == pytest.approx(15.0, abs=75.0 * (w * H) ** 2 / 2)
 
 
 def test_analyse_straight_swimming():

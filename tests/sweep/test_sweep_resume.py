@@ -181,7 +181,11 @@ def test_a_store_written_before_the_house_move_stays_readable_and_resumable(tmp_
                   fixed={"run.duration": 4.0, "run.sample_rate": 50.0})
     loaded = load_results(store).table
     fresh = run_sweep(sweep, tmp_path / "new.sqlite", workers=1, progress=False).table
-    metrics = [c for c in fresh.columns if c not in ("wall_s", "attempts")]
+    # metrics added since (issue 9's peak torque and hinge clearance) were never measured
+    # in it: they read as NaN, never as a number it does not hold
+    added = ["peak_torque_n_m", "min_clearance_deg", "min_clearance_m"]
+    assert loaded[added].isna().all().all() and fresh[added].notna().all().all()
+    metrics = [c for c in fresh.columns if c not in ("wall_s", "attempts", *added)]
     assert bits(loaded[metrics]) == bits(fresh[metrics])
     resumed = run_sweep(sweep, store, workers=1, progress=False)
     assert resumed.n_computed == 0 and resumed.n_skipped == 2

@@ -29,7 +29,7 @@ import numpy as np
 
 from foldfin.config.files import dump_toml
 from foldfin.design.problem import DesignProblem, Score
-from foldfin.formats.paths import write_text_atomic
+from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
 
 __all__ = ["BIG", "DesignResult", "objective_columns", "optimize", "pareto_mask"]
@@ -66,17 +66,19 @@ class DesignResult:
         return pd.DataFrame(rows)
 
     def export(self, directory: str | Path) -> list[Path]:
-        """Write ``designs.csv`` (every design), ``pareto.csv`` (the front),
+        """Write ``designs.csv`` (every design), ``pareto.csv`` (the front), each also as
+        ``.parquet`` (the same columns and doubles),
         ``convergence.csv``, and ``pareto/design_<k>.toml``: each Pareto design's
         configuration at each scenario, which ``foldfin simulate --config`` reloads and
         reproduces bitwise. Returns the paths written."""
         directory = Path(directory)
         written = []
-        for name, frame in (("designs.csv", self.table()),
-                            ("pareto.csv", self.table(self.front))):
-            written.append(write_text_atomic(directory / name,
+        for stem, frame in (("designs", self.table()), ("pareto", self.table(self.front))):
+            written.append(write_text_atomic(directory / f"{stem}.csv",
                                              frame.to_csv(index=False, float_format="%.17g",
                                                           lineterminator="\n")))
+            written.append(write_bytes_atomic(directory / f"{stem}.parquet",
+                                              frame.to_parquet(None, index=False)))
         lines = ["evaluations,hypervolume"] + [f"{n},{hv!r}" for n, hv in self.convergence]
         written.append(write_text_atomic(directory / "convergence.csv", "\n".join(lines) + "\n"))
         folder = directory / "pareto"

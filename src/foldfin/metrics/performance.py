@@ -69,6 +69,9 @@ METRIC_UNITS: dict[str, str] = {
     "hinge_sweep_deg": "deg",
     "mean_hinge_deg": "deg",
     "max_fold_deg": "deg",
+    "peak_torque_n_m": "N m",
+    "min_clearance_deg": "deg",
+    "min_clearance_m": "m",
     "steady_from_s": "s",
     "n_cycles": "1",
 }
@@ -120,6 +123,16 @@ class Metrics:
     """Driven fin's mean hinge angle over the steady cycles, deg."""
     max_fold_deg: float
     """Largest |gamma| of the driven fin's two panels over the steady cycles, deg."""
+    peak_torque_n_m: float
+    """Largest |tau_K| of either motor over the steady cycles (Eq. 17, modulation included), N m:
+    what the motor and its gearing must deliver."""
+    min_clearance_deg: float
+    """Smallest angle between either fin's hinge bar and the body side over the steady
+    cycles, deg: ``min(s theta_K, pi - s theta_K)`` with ``s = +1`` for the right fin and ``-1``
+    for the left; negative when a fin swings into the hull (docs/model.md, "Hinge clearance")."""
+    min_clearance_m: float
+    """Smallest distance of either fin's tip from the plane of the body side over the steady
+    cycles, ``(L_0 + L) sin(s theta_K)``, m; negative inside the hull."""
     steady_from_s: float
     """Start of the steady state (start of the first averaged cycle), s."""
     n_cycles: int
@@ -214,6 +227,24 @@ def _hinge_and_folds(win: _SteadyWindow, fin: str) -> tuple[float, float, float]
     return sweep, mean_hinge, max_fold
 
 
+def _torque_and_clearance(win: _SteadyWindow, config: Any) -> tuple[float, float, float]:
+    """Over the steady window, of both fins: the largest motor torque |tau_K| (N m), and the
+    smallest clearance from the body side as an angle (rad) and as the tip's distance (m);
+    NaN where channels are missing."""
+    torques = [win.channel(f"tau_{fin}") for fin in ("L", "R")]
+    peak = math.nan
+    if all(tau is not None for tau in torques):
+        peak = float(max(np.max(np.abs(tau[win.in_window])) for tau in torques))
+    angle = distance = math.nan
+    thetas = [win.channel(f"theta_{fin}") for fin in ("L", "R")]
+    if all(theta is not None for theta in thetas):
+        # s theta_K: the angle of fin K from the body side towards the stern, 0..pi outside.
+        outward = np.concatenate([-thetas[0][win.in_window], thetas[1][win.in_window]])
+        angle = float(np.min(np.minimum(outward, math.pi - outward)))
+        distance = float(np.min(config.hinge_length * np.sin(outward)))
+    return peak, angle, distance
+
+
 def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Metrics:
     """Steady-state metrics of a :class:`foldfin.result.Result`, as the paper measures them.
 
@@ -229,6 +260,8 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
        over the steady cycles of each cycle's peak-to-peak theta, mean hinge angle, largest
        |gamma| of its panels; the Strouhal number from that sweep (``strouhal_excursion`` with
        the panel span and root chord, ``f = config.drive.frequency``).
+    5. Of both fins over the steady window: the peak motor torque, and the smallest clearance
+       of the hinge bar from the body side (angle, and distance of the tip).
 
     A failed run or one that never settles gives a :class:`Metrics` of NaN/None with the status
     and message saying why; this function does not raise for those. Channels other than
@@ -268,6 +301,7 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
 
     fin = driven_fin(mode)
     sweep, mean_hinge, max_fold = _hinge_and_folds(win, fin)
+    peak_torque, clearance, clearance_m = _torque_and_clearance(win, config)
     excursion = strouhal_excursion(sweep, config.panel.span, config.panel.root_chord)
     st = strouhal(config.drive.frequency, excursion, mean_speed)
 
@@ -296,6 +330,9 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
         hinge_sweep_deg=math.degrees(sweep),
         mean_hinge_deg=math.degrees(mean_hinge),
         max_fold_deg=math.degrees(max_fold),
+        peak_torque_n_m=peak_torque,
+        min_clearance_deg=math.degrees(clearance),
+        min_clearance_m=clearance_m,
         steady_from_s=t0,
         n_cycles=win.n_cycles,
         status="ok",
