@@ -97,3 +97,17 @@ def test_geometric_panel_inertia_by_direct_integration():
     assert i_n == pytest.approx(moment(lambda s, ch: (s - cl) ** 2 + (ch - cd) ** 2), rel=1e-9)
     assert i_sc == pytest.approx(-moment(lambda s, ch: (s - cl) * (ch - cd)), rel=1e-9)
     assert i_sc < 0  # the panel widens outwards: span and chord offsets correlate
+
+
+def test_to_dict_is_every_field_of_every_section_and_every_value_a_scalar():
+    # to_dict copies each section shallowly: right only while every field is a scalar (a
+    # list or table field would be shared with the frozen config); it must equal asdict
+    import dataclasses
+
+    for preset in ("paper", "literal"):
+        for fin in ("T1", "T2", "T3", "T4"):
+            config = get_config(preset, fin)
+            data = config.to_dict()
+            assert data == {f.name: dataclasses.asdict(getattr(config, f.name))
+                            for f in dataclasses.fields(config)}
+            assert all(type(v) in (float, int, str) for s in data.values() for v in s.values())

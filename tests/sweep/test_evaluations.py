@@ -82,3 +82,32 @@ def test_the_outcomes_do_not_depend_on_the_worker_count(tmp_path):
     strip = [{k: v for k, v in o.items() if k not in ("wall_s", "worker")} for o in serial]
     assert strip == [{k: v for k, v in o.items() if k not in ("wall_s", "worker")}
                      for o in pooled]
+
+
+def test_batches_on_one_shared_pool_run_on_the_same_workers_and_give_the_same_outcomes():
+    from foldfin.sweep.evaluations import shared_pool
+
+    first, second = configs(1.5, 2.0, 1.75), configs(1.25, 1.6)
+    with EvaluationStore(None, DEFINITION, "h1") as alone:
+        run_id = alone.begin_run(workers=1)
+        serial = evaluate(first + second, alone, run_id, workers=1)
+    with EvaluationStore(None, DEFINITION, "h1") as store, shared_pool(2) as pool:
+        run_id = store.begin_run(workers=2)
+        a = evaluate(first, store, run_id, workers=2, pool=pool)
+        b = evaluate(second, store, run_id, workers=2, pool=pool)
+        # the pool outlives each batch: the second batch ran on the very processes of the
+        # first (a pool per batch would start, and warm up, new ones each time)
+        import os
+
+        workers = {o["worker"].rpartition(":")[2] for o in a + b}
+        assert len(workers) <= 2
+        pid = str(pool.submit(os.getpid).result())  # still open after both batches
+        if len(workers) == 2:  # both processes served: a later task runs on one of them
+            assert pid in workers
+    strip = [{k: v for k, v in o.items() if k not in ("wall_s", "worker")}
+             for o in serial]
+    assert strip == [{k: v for k, v in o.items() if k not in ("wall_s", "worker")}
+                     for o in a + b]
+    # one worker or a Dask scheduler needs no pool
+    with shared_pool(1) as none_one, shared_pool(4, scheduler="tcp://x:1") as none_dask:
+        assert none_one is None and none_dask is None

@@ -576,8 +576,13 @@ class Config:
         return self.body.mass + 4 * self.panel.mass + 2 * self.hinge.mass
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
-        """Nested ``{section: {field: value}}`` of every field (TOML-ready)."""
-        return {f.name: dataclasses.asdict(getattr(self, f.name)) for f in dataclasses.fields(self)}
+        """Nested ``{section: {field: value}}`` of every field (TOML-ready).
+
+        Every field is a scalar (float, int, str), so a shallow copy of each section is the
+        whole of it; ``dataclasses.asdict`` would deep-copy each value for nothing (a third of
+        a design's bookkeeping in ``foldfin optimize``)."""
+        return {f.name: {g.name: getattr(section, g.name) for g in _FIELDS[f.name]}
+                for f in dataclasses.fields(self) for section in (getattr(self, f.name),)}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Config:
@@ -614,6 +619,11 @@ class Config:
             nested.setdefault(section, {})[name] = value
         return self.replace_nested(nested)
 
+
+_FIELDS: dict[str, tuple[dataclasses.Field, ...]] = {
+    s.name: dataclasses.fields(s.default_factory)  # type: ignore[arg-type]
+    for s in dataclasses.fields(Config)}
+"""The fields of each section of :class:`Config`, by section name."""
 
 FIELD_TYPES: dict[str, str] = {
     f"{s.name}.{f.name}": str(f.type) for s in dataclasses.fields(Config)

@@ -30,7 +30,7 @@ import numpy as np
 from foldfin.config.files import dump_toml
 from foldfin.design.problem import DesignProblem, Score
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
-from foldfin.sweep.evaluations import EvaluationStore, evaluate
+from foldfin.sweep.evaluations import EvaluationStore, evaluate, shared_pool
 
 __all__ = ["BIG", "DesignResult", "objective_columns", "optimize", "pareto_mask"]
 
@@ -189,7 +189,8 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
     after: list[int] = []
     n_runs = n_computed = 0
     with EvaluationStore(store, problem.definition, problem.definition_hash,
-                         exclusive=store is not None) as db:
+                         exclusive=store is not None) as db, \
+            shared_pool(workers, scheduler) as pool:
         run_id = db.begin_run(workers=workers)
 
         def batch(x: np.ndarray, generation: int) -> tuple[np.ndarray, np.ndarray]:
@@ -198,7 +199,8 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
             built = [problem.config(v, s) for v in designs for s in problem.scenarios]
             configs = [c.to_dict() for c in built]
             before = db.n_recorded(run_id)
-            outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler)
+            outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler,
+                                pool=pool)
             n_runs += len(configs)
             n_computed += db.n_recorded(run_id) - before
             k = len(problem.scenarios)

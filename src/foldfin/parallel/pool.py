@@ -155,8 +155,8 @@ class _Completed:
     flight; the pool is started and the first tasks submitted when it is created."""
 
     def __init__(self, func: Callable[[Any], Any], items: Sequence[Any], pool: WorkerPool,
-                 window: int) -> None:
-        self.func, self.pool, self.window = func, pool, window
+                 window: int, owned: bool = True) -> None:
+        self.func, self.pool, self.window, self.owned = func, pool, window, owned
         self.todo = iter(enumerate(items))
         self.inflight: dict[Future, int] = {}
         self.ready: list[tuple[int, Any]] = []
@@ -185,20 +185,35 @@ class _Completed:
         return self.ready.pop(0)
 
     def close(self) -> None:
-        self.pool.close(cancel=True)
+        """Stop: shut an owned pool down; on a pool of the caller's, cancel what has not
+        started and wait for what has (the pool stays open for the caller's next batch)."""
+        if self.owned:
+            self.pool.close(cancel=True)
+            return
+        for future in self.inflight:
+            future.cancel()
+        wait(self.inflight)
+        self.inflight.clear()
 
 
 def imap_completed(func: Callable[[Any], Any], items: Sequence[Any], workers: int, *,
                    inherited_fds: tuple[int, ...] = (), window: int | None = None,
-                   warm: bool = True) -> Iterator[tuple[int, Any]]:
+                   warm: bool = True, pool: WorkerPool | None = None
+                   ) -> Iterator[tuple[int, Any]]:
     """``(index, func(items[index]))`` for every item, as they complete.
 
     With ``workers <= 1`` (or one item) in this process, in order. Otherwise on a
     :class:`WorkerPool`, started (and its first ``window`` tasks, default ``2 * workers``,
     submitted) before this returns, so that the workers fork before the caller starts other
     threads (a progress bar). Call the iterator's ``close()`` to stop early.
+
+    ``pool``: an open :class:`WorkerPool` of the caller's to run on instead (``workers`` is
+    then its size), left open at the end: a study that hands its batches over one by one
+    (an optimiser's generations) starts and warms its workers once, not once per batch.
     """
     items = list(items)
+    if pool is not None:
+        return _Completed(func, items, pool, window or 2 * pool.workers, owned=False)
     if workers <= 1 or len(items) <= 1:
         return ((i, func(item)) for i, item in enumerate(items))
     workers = min(workers, len(items))

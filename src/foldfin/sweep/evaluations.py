@@ -23,11 +23,12 @@ from __future__ import annotations
 import hashlib
 import json
 import sqlite3
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from foldfin.parallel.pool import WorkerDied, imap_completed
+from foldfin.parallel.pool import WorkerDied, WorkerPool, imap_completed
 from foldfin.sweep import sqlite as db
 from foldfin.sweep.dask_run import config_outcomes
 from foldfin.sweep.spec import canonical_json
@@ -35,7 +36,7 @@ from foldfin.sweep.sqlite import METRIC_COLUMNS, RUN_COLUMNS
 from foldfin.sweep.task import Outcome, run_point
 from foldfin.version import __version__
 
-__all__ = ["SCHEMA_VERSION", "EvaluationStore", "config_key", "evaluate"]
+__all__ = ["SCHEMA_VERSION", "EvaluationStore", "config_key", "evaluate", "shared_pool"]
 
 SCHEMA_VERSION = 1
 
@@ -215,15 +216,30 @@ class EvaluationStore(db.StoreFile):
 
 
 
+@contextmanager
+def shared_pool(workers: int, scheduler: Any = None) -> Iterator[WorkerPool | None]:
+    """The one pool that a study evaluating batch after batch (:func:`evaluate` with
+    ``pool=``) holds open for all of them: ``workers`` warmed-up processes, or ``None``
+    where :func:`evaluate` needs none (one worker, or a Dask ``scheduler``)."""
+    if workers <= 1 or scheduler is not None:
+        yield None
+        return
+    with WorkerPool(workers) as pool:
+        yield pool
+
+
 def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_id: int, *,
              workers: int = 1, scheduler: Any = None,
-             on_done: Callable[[int, int], None] | None = None) -> list[Outcome]:
+             on_done: Callable[[int, int], None] | None = None,
+             pool: WorkerPool | None = None) -> list[Outcome]:
     """The outcome of every configuration of ``configs`` (``Config.to_dict()`` form), in
     their order: those in ``store`` are replayed, the others run on the shared pool
     (``workers`` processes; 1: in this process) or, with ``scheduler`` (an address or a
     ``distributed.Client``), as Dask tasks, and recorded as each completes, each distinct
     configuration once. ``on_done(done, total)`` reports progress over the distinct
-    configurations run. The outcomes do not depend on ``workers`` or on what was stored
+    configurations run. ``pool``: an open :class:`~foldfin.parallel.pool.WorkerPool` to run
+    on (left open), for a caller that evaluates batch after batch (:func:`shared_pool`).
+    The outcomes do not depend on ``workers``, the pool or on what was stored
     (:func:`~foldfin.sweep.task.run_point` is a pure function of its configuration)."""
     keys = [config_key(c) for c in configs]
     known = set(store.outcomes(keys))
@@ -235,7 +251,7 @@ def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_i
         order = list(todo)
         batch = [dict(todo[k]) for k in order]
         completed = (config_outcomes(batch, scheduler) if scheduler is not None
-                     else imap_completed(run_point, batch, workers))
+                     else imap_completed(run_point, batch, workers, pool=pool))
         try:
             for done, (index, outcome) in enumerate(completed, start=1):
                 store.record(order[index], todo[order[index]], outcome, run_id)
