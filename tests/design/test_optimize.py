@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 
 from foldfin import cli
 from foldfin.design import load_design
-from foldfin.design.optimize import optimize, pareto_mask
+from foldfin.design.optimize import optimize, pareto_mask, running_fronts
 
 DESIGN = textwrap.dedent("""
     title = "test design"
@@ -76,6 +76,16 @@ def test_pareto_mask_equals_a_brute_force_dominance_check(rng):
             first = not any(feasible[j] and np.array_equal(f[j], f[i]) for j in range(i))
             want[i] = not dominated and first
         assert np.array_equal(pareto_mask(f, feasible), want)
+
+
+def test_the_running_fronts_are_the_fronts_of_every_prefix(rng):
+    for _ in range(20):
+        n, m = int(rng.integers(1, 60)), int(rng.integers(1, 4))
+        f = rng.integers(0, 5, size=(n, m)).astype(float)  # ties and duplicates on purpose
+        feasible = rng.random(n) < 0.8
+        ends = sorted(set(rng.integers(1, n + 1, size=4).tolist()) | {n})
+        for end, front in zip(ends, running_fronts(f, feasible, ends)):
+            assert front == np.flatnonzero(pareto_mask(f[:end], feasible[:end])).tolist()
 
 
 def test_a_rerun_on_the_store_computes_nothing_and_gives_the_same_front(tmp_path):

@@ -121,6 +121,24 @@ def pareto_mask(objectives: np.ndarray, feasible: np.ndarray) -> np.ndarray:
     return keep
 
 
+def running_fronts(objectives: np.ndarray, feasible: np.ndarray, ends: Sequence[int]
+                   ) -> list[list[int]]:
+    """The front (row indices, ascending) of the first ``end`` rows, for each of ``ends``
+    (ascending): each from the previous front and the rows added since, which is the front of
+    all of them (a row dominated once stays dominated, through the front row that dominates
+    it) at a fraction of :func:`pareto_mask` over every row each time."""
+    fronts: list[list[int]] = []
+    front: list[int] = []
+    start = 0
+    for end in ends:
+        candidates = front + list(range(start, end))
+        mask = pareto_mask(objectives[candidates], feasible[candidates])
+        front = [candidates[i] for i in np.flatnonzero(mask)]
+        fronts.append(front)
+        start = end
+    return fronts
+
+
 def objective_columns(problem: DesignProblem) -> list[str]:
     """The column of each objective in a result's table: its metric, or
     ``<aggregate>_<metric>`` where one metric is aggregated two ways."""
@@ -247,12 +265,10 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
         db.end_run(run_id)
     objectives = np.array(minimised)
     feasible = np.array([r["feasible"] for r in rows])
-    front = [int(i) for i in np.flatnonzero(pareto_mask(objectives, feasible))]
+    fronts = running_fronts(objectives, feasible, after)
+    front = fronts[-1] if fronts else []
     reference = _reference_point(objectives[feasible])
-    convergence = []
-    for end in after:
-        mask = pareto_mask(objectives[:end], feasible[:end])
-        convergence.append((end, _hypervolume(objectives[:end][mask], reference)))
+    convergence = [(end, _hypervolume(objectives[f], reference)) for end, f in zip(after, fronts)]
     return DesignResult(problem, rows, front, convergence, tuple(float(r) for r in reference),
                         n_runs, n_computed)
 
