@@ -168,6 +168,43 @@ def test_steady_start_constant_signal_is_steady_from_the_first_cycle():
     assert steady_start(t, np.zeros_like(t), 1.0) == 0.0
 
 
+def test_a_two_cycle_limit_cycle_is_steady_over_whole_pairs_of_cycles():
+    from foldfin.metrics import steady_window
+
+    period, n = 1.0, 15
+    t = np.arange(round(n * 200) + 1) / 200.0
+    # cycle means alternate 0.21 / 0.20 (5 % apart: never within 2 % of the last one) after
+    # a decaying transient over the first 5 cycles; pairs of cycles all average 0.205
+    cycle = np.minimum(np.floor(t / period), n - 1).astype(int)
+    level = np.where(cycle % 2 == (n - 1) % 2, 0.20, 0.21)
+    y = level + 0.05 * np.where(cycle < 5, 1.0, 0.0)
+    start, multiple = steady_window(t, y, period)
+    # the pairs end on the last cycle (14): (13, 14), (11, 12), ..., (5, 6) settle; the
+    # pair (3, 4) holds the transient
+    assert multiple == 2 and start == 5.0
+    assert steady_start(t, y, period) == 5.0
+    # a one-cycle steady signal is found as before, with multiple 1
+    assert steady_window(t, np.full_like(t, 0.3), period) == (0.0, 1)
+    # pairs that drift do not count: under a ramp of 0.03 per cycle, consecutive cycle means
+    # differ by 0.02-0.04 and pairs by 0.06, against a band of 2 % of ~0.65 = 0.013
+    with pytest.raises(NotSteadyError, match="nor do the means of pairs"):
+        steady_window(t, level + 0.03 * t, period)
+
+
+def test_analyse_averages_a_two_cycle_limit_cycle_over_an_even_number_of_cycles():
+    config = Config()
+    period = config.drive.period
+    # speed alternating 0.21 / 0.19 by stroke cycle: its mean over whole pairs is 0.2
+    def speed(t):
+        return np.where(np.floor(t / period + 1e-9) % 2 == 0, 0.21, 0.19)
+    m = analyse(synthetic(config, v_x=speed))
+    assert m.status == "ok" and "two-cycle limit cycle" in m.message
+    assert m.n_cycles % 2 == 0
+    # each cycle mean is exact up to the samples at its two edges: the step of 0.02 m/s
+    # lands on a boundary sample, shifting a cycle mean by at most 0.02 h / T
+    assert m.mean_speed_m_s == pytest.approx(0.2, abs=0.02 * H / period)
+
+
 def test_steady_start_raises_when_never_steady():
     t = np.linspace(0.0, 15.0, 3001)
     # a ramp: consecutive cycle means differ by T = 1 while the band is 2% of ~14.5,

@@ -21,10 +21,11 @@ from foldfin.metrics.signals import cycle_peak_to_peak as cycle_peak_to_peak
 from foldfin.metrics.signals import fit_circle as fit_circle
 from foldfin.metrics.signals import nrmse as nrmse
 from foldfin.metrics.signals import steady_start as steady_start
+from foldfin.metrics.signals import steady_window as steady_window
 from foldfin.metrics.signals import strouhal as strouhal
 from foldfin.metrics.signals import strouhal_excursion as strouhal_excursion
 from foldfin.metrics.signals import time_average as time_average
 
 __all__ = ["METRIC_STATUSES", "METRIC_UNITS", "STEADY_ABS_FLOOR", "Metrics", "NotSteadyError",
            "analyse", "cycle_means", "cycle_peak_to_peak", "driven_fin", "fit_circle", "nrmse",
-           "steady_start", "strouhal", "strouhal_excursion", "time_average"]
+           "steady_start", "steady_window", "strouhal", "strouhal_excursion", "time_average"]

@@ -37,7 +37,7 @@ from foldfin.metrics.signals import (
     cycle_means,
     cycle_peak_to_peak,
     fit_circle,
-    steady_start,
+    steady_window,
     strouhal,
     strouhal_excursion,
 )
@@ -250,7 +250,8 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
 
     1. Speed ``V = sqrt(v_x² + v_y²)``; its whole-cycle means (period
        ``config.drive.period``, cycles aligned to t = 0) give the steady start
-       (:func:`steady_start` with ``steady_tol``, ``min_cycles``).
+       (:func:`steady_window` with ``steady_tol``, ``min_cycles``: a state that repeats
+       every two cycles counts, averaged over whole pairs).
     2. Over the same steady cycles: mean speed, mean input (A10), output (A9) and mechanical
        (A11) power, mean yaw rate; ``COT = P̄_i / (m_R V̄)`` with ``m_R = config.dry_mass`` (and
        × BL), ``η = P̄_o / P̄_i``, ``η_m = P̄_o / P̄_mi`` (NaN when a denominator is 0).
@@ -277,8 +278,8 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
     period = config.drive.period
     speed = np.hypot(result["v_x"], result["v_y"])
     try:
-        t0 = steady_start(result.time, speed, period, rel_tol=steady_tol,
-                          min_cycles=min_cycles)
+        t0, multiple = steady_window(result.time, speed, period, rel_tol=steady_tol,
+                                     min_cycles=min_cycles)
     except NotSteadyError as exc:
         return _empty_metrics("not-steady", f"speed: {exc}", straight=straight)
     win = _SteadyWindow(result, period, t0, speed)
@@ -305,6 +306,9 @@ def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Me
     excursion = strouhal_excursion(sweep, config.panel.span, config.panel.root_chord)
     st = strouhal(config.drive.frequency, excursion, mean_speed)
 
+    if multiple == 2:
+        notes.append("a two-cycle limit cycle (period doubling): averaged over whole pairs "
+                     "of cycles")
     if win.missing:
         notes.append(f"missing channels (their metrics are NaN): {', '.join(win.missing)}")
     message = (f"steady from t = {t0:.6g} s over {win.n_cycles} cycle(s) of {period:.6g} s"

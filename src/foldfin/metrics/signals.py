@@ -29,6 +29,7 @@ __all__ = [
     "fit_circle",
     "nrmse",
     "steady_start",
+    "steady_window",
     "strouhal",
     "strouhal_excursion",
     "time_average",
@@ -162,20 +163,40 @@ def cycle_peak_to_peak(t: Any, y: Any, period: float,
     return starts, ranges
 
 
-def steady_start(t: Any, y: Any, period: float, rel_tol: float = 0.02,
-                 min_cycles: int = 2, t_start: float = 0.0) -> float:
-    """Start time of the steady state of ``y``, judged on its whole-cycle means.
+def _first_settled(means: np.ndarray, rel_tol: float) -> int:
+    """Index of the first of the means from which every one lies within
+    ``max(rel_tol |m_f|, STEADY_ABS_FLOOR)`` of the last, ``m_f`` (``means.size`` if the last
+    is not finite)."""
+    final = means[-1]
+    if not math.isfinite(final):
+        return means.size
+    band = max(rel_tol * abs(final), STEADY_ABS_FLOOR)
+    outside = np.flatnonzero(~(np.abs(means - final) < band))  # NaN is outside
+    return int(outside[-1]) + 1 if outside.size else 0
+
+
+def steady_window(t: Any, y: Any, period: float, rel_tol: float = 0.02,
+                  min_cycles: int = 2, t_start: float = 0.0) -> tuple[float, int]:
+    """Start time of the steady state of ``y`` and the cycles in one of its periods (1, or 2
+    for a two-cycle limit cycle), judged on whole-cycle means.
 
     With ``m_k`` the cycle means (:func:`cycle_means`) and ``m_f`` the last one, the steady
     state begins at the first cycle ``k`` such that every cycle ``j >= k`` satisfies
     ``|m_j - m_f| < max(rel_tol |m_f|, STEADY_ABS_FLOOR)``, provided at least ``min_cycles``
     cycles (``k`` up to the last, inclusive) remain to average over.
 
+    When the cycle means never settle, the means of consecutive *pairs* of cycles (aligned
+    to the last cycle) are judged the same way, with ``min_cycles`` pairs: a state that
+    repeats every two stroke cycles (period doubling: the cycle-averaged modulation of Eq. 17
+    is a feedback sampled once a cycle, docs/model.md) is steady, and averages over it span
+    whole pairs. Longer limit cycles are not looked for.
+
     Raises
     ------
     NotSteadyError
         If there are fewer than ``min_cycles`` whole cycles, or fewer than ``min_cycles`` of
-        the last cycles agree with the final one (the signal never settles).
+        the last cycles agree with the final one and fewer than ``min_cycles`` of the last
+        pairs with the final pair (the signal never settles).
     ValueError
         For malformed input (``rel_tol < 0``, ``min_cycles < 1``, bad arrays).
     """
@@ -192,17 +213,25 @@ def steady_start(t: Any, y: Any, period: float, rel_tol: float = 0.02,
     final = means[-1]
     if not math.isfinite(final):
         raise NotSteadyError("the last cycle mean is not finite; the signal never settles")
-    band = max(rel_tol * abs(final), STEADY_ABS_FLOOR)
-    inside = np.abs(means - final) < band  # False for NaN
-    outside = np.flatnonzero(~inside)
-    first = int(outside[-1]) + 1 if outside.size else 0
-    settled = n - first
-    if settled < min_cycles:
-        raise NotSteadyError(
-            f"the cycle means never settle: only the last {settled} of {n} cycle(s) lie within "
-            f"{rel_tol:.3g} (relative) of the final mean {final:.6g} (need {min_cycles}); "
-            f"run longer or loosen the tolerance")
-    return float(starts[first])
+    first = _first_settled(means, rel_tol)
+    if n - first >= min_cycles:
+        return float(starts[first]), 1
+    offset = n % 2  # pairs end on the last cycle
+    pairs = 0.5 * (means[offset::2] + means[offset + 1::2])
+    if pairs.size >= min_cycles:
+        first_pair = _first_settled(pairs, rel_tol)
+        if pairs.size - first_pair >= min_cycles:
+            return float(starts[offset + 2 * first_pair]), 2
+    raise NotSteadyError(
+        f"the cycle means never settle: only the last {n - first} of {n} cycle(s) lie within "
+        f"{rel_tol:.3g} (relative) of the final mean {final:.6g} (need {min_cycles}), nor do "
+        f"the means of pairs of cycles; run longer or loosen the tolerance")
+
+
+def steady_start(t: Any, y: Any, period: float, rel_tol: float = 0.02,
+                 min_cycles: int = 2, t_start: float = 0.0) -> float:
+    """Start time of the steady state of ``y``: :func:`steady_window`'s start."""
+    return steady_window(t, y, period, rel_tol, min_cycles, t_start)[0]
 
 
 # --------------------------------------------------------------------------- geometry
