@@ -10,7 +10,7 @@ from __future__ import annotations
 import pathlib
 
 from foldfin.formats.document import Document, to_markdown
-from foldfin.model.layout import RECORDED
+from foldfin.model.layout import ACTUATION_TABLE, RECORDED
 
 TARGET = pathlib.Path(__file__).resolve().parents[1] / "docs" / "channels.md"
 
@@ -26,6 +26,12 @@ def channels_markdown() -> str:
           "engine's indices, the reference and `Result.CHANNELS` also read.")
     doc.table(["channel", "unit", "meaning", "kind"],
               [[f"`{s.name}`", s.unit, s.meaning, s.kind] for s in RECORDED])
+    doc.h(2, "Closed-loop runs")
+    doc.p("A closed-loop run (`foldfin track-path`, `foldfin.control.run_course`) also records "
+          "the actuation its controller set, the values in effect at each sample "
+          "(`docs/control.md`):")
+    doc.table(["channel", "unit", "meaning", "kind"],
+              [[f"`{s.name}`", s.unit, s.meaning, s.kind] for s in ACTUATION_TABLE])
     return to_markdown(doc.blocks)
 
 

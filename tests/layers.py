@@ -34,8 +34,8 @@ LAYERS: dict[str, int] = {
     "views": 6,
     "parallel": 7,
     "sweep": 8,
-    "studies": 9, "identification": 9, "design": 9,
-    "cli": 10,
+    "studies": 9, "identification": 9, "design": 9, "control": 9,
+    "cli": 10, "envs": 10,
 }
 """Layer of every unit of ``foldfin``; a new sub-package must be given one here."""
 

@@ -62,9 +62,15 @@ from foldfin.result import Result
 from foldfin.version import __version__
 
 
-@njit(cache=True)
-def _integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                     h_init, rtol, atol, h_min, max_steps, y_max):
+@njit(cache=True, nogil=True)
+def integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
+                    h_init, rtol, atol, h_min, max_steps, y_max):
+    """One piece of a run of the model: :func:`foldfin.integrators.integrate` of the compiled
+    engine's ``rhs`` and ``on_break`` (same arguments and returns). Pieces resumed from the
+    returned ``y``, ``D`` and ``h_next`` take exactly the steps of one unsplit integration
+    when they end on break times (what :func:`simulate` and the closed loop of
+    :mod:`foldfin.control` rely on). Releases the GIL (``nogil``): threads may integrate
+    several runs at once."""
     return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
                      P, D, W, breaks, t_out, h_init, rtol, atol, h_min, max_steps, y_max)
 
@@ -119,16 +125,7 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     stats["wall_s"] = wall
     t = t_out[:n_out]
     Y, Dser = Y[:n_out], Dser[:n_out]
-    P = pack(config)
-    nudot = np.zeros((n_out, N_NU))
-    outputs = np.zeros((n_out, N_OUT))
-    if n_out:
-        _evaluate_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser),
-                         engine.new_work(), nudot, outputs)
-    channels = {slot.name: Y[:, i] for i, slot in enumerate(STATE_TABLE)
-                if slot.kind != INTERNAL}
-    channels.update({slot.name: outputs[:, i] for i, slot in enumerate(OUTPUT_TABLE)
-                     if slot.kind != INTERNAL})
+    channels = measure(t, Y, Dser, pack(config))
     message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
     result_status = "success"
     if status != 0:
@@ -141,6 +138,25 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
                   status=result_status, message=message,
                   stats=stats, config=config,
                   meta={"foldfin_version": __version__, "engine": engine_name})
+
+
+def measure(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
+            ) -> dict[str, np.ndarray]:
+    """The recorded channels (``layout.RECORDED``, SI units) of samples at times ``t`` (s)
+    with states ``Y`` and discrete states ``Dser`` (one row per sample) under the parameter
+    vector ``P``: the recorded state slots and the outputs of
+    :func:`foldfin.model.engine.evaluate`."""
+    n_out = t.size
+    nudot = np.zeros((n_out, N_NU))
+    outputs = np.zeros((n_out, N_OUT))
+    if n_out:
+        _evaluate_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser),
+                         engine.new_work(), nudot, outputs)
+    channels = {slot.name: Y[:, i] for i, slot in enumerate(STATE_TABLE)
+                if slot.kind != INTERNAL}
+    channels.update({slot.name: outputs[:, i] for i, slot in enumerate(OUTPUT_TABLE)
+                     if slot.kind != INTERNAL})
+    return channels
 
 
 DIVERGED = "the run diverged (a torque, mass or stiffness far from the robot's?)"
@@ -280,9 +296,9 @@ def _run_compiled(config, t_out, progress, chunks, y0):
                 cycles = max(1, math.ceil((t1 - t0) / T - 1e-9))
                 cap = min(budget, s.max_steps_per_cycle * cycles)
             (Y_seg, D_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
-             D) = _integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0,
-                                   t1, y, P, D, W, seg_breaks, seg_out, h, s.rtol, s.atol,
-                                   h_min, cap, y_max)
+             D) = integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0,
+                                  t1, y, P, D, W, seg_breaks, seg_out, h, s.rtol, s.atol,
+                                  h_min, cap, y_max)
             stats["n_steps"] += int(n_steps)
             stats["n_rejected"] += int(n_rej)
             stats["n_rhs"] += int(n_rhs)
@@ -359,4 +375,4 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["chunk_ends", "simulate", "state_bounds", "step_floor"]
+__all__ = ["chunk_ends", "integrate_model", "measure", "simulate", "state_bounds", "step_floor"]

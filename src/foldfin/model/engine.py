@@ -104,6 +104,8 @@ from foldfin.model.packing import (
     P_ADDED_INERTIA_Z,
     P_ADDED_MASS_X,
     P_ADDED_MASS_Y,
+    P_AMPLITUDE_L,
+    P_AMPLITUDE_R,
     P_AREA,
     P_BODY_DRAG,
     P_C_DRAG,
@@ -127,7 +129,9 @@ from foldfin.model.packing import (
     P_NODES,
     P_PASSIVE_FIN,
     P_PEAK_POWER,
+    P_PEAK_POWER_R,
     P_PEAK_RECOVERY,
+    P_PEAK_RECOVERY_R,
     P_PERIOD,
     P_REST_ANGLE,
     P_RHO,
@@ -137,8 +141,11 @@ from foldfin.model.packing import (
     P_STOP_DAMPING,
     P_STOP_MARGIN,
     P_STOP_STIFFNESS,
+    P_STROKE_START,
     P_T_POWER,
+    P_T_POWER_R,
     P_T_RECOVERY,
+    P_T_RECOVERY_R,
     P_THETA_REF,
     P_WEIGHT_MOMENT,
     P_WEIGHTS,
@@ -301,9 +308,18 @@ def morison_outputs(P, sin_q, cos_q, strips, nudot, out):
 @njit(cache=True, inline="always")
 def drive_torques(t, y, P, D):
     """(tau_L, tau_R, stop_L, stop_R): motor torques (Eqs. 16-17, passive fin) and hinge-stop
-    torques, N m. Locked passive fins get 0 here; their torque is a constraint force."""
-    tau = stroke_torque(t, P[P_PERIOD], P[P_T_RECOVERY], P[P_T_POWER], P[P_PEAK_RECOVERY],
-                        P[P_PEAK_POWER])
+    torques, N m. Locked passive fins get 0 here; their torque is a constraint force.
+
+    Each fin has its own Eq. 16 timing and peaks (``P_T_RECOVERY`` ... for the left,
+    ``P_T_RECOVERY_R`` ... for the right; equal open loop), the phase counts from
+    ``P_STROKE_START``, and each fin's Eq. 17 torque is scaled by its amplitude
+    (``P_AMPLITUDE_L``, ``P_AMPLITUDE_R``; 1 open loop): docs/model.md, "Actuation a
+    controller can set"."""
+    phase_t = t - P[P_STROKE_START]  # t itself open loop (stroke_start = 0)
+    tau = stroke_torque(phase_t, P[P_PERIOD], P[P_T_RECOVERY], P[P_T_POWER],
+                        P[P_PEAK_RECOVERY], P[P_PEAK_POWER])
+    tau_right = stroke_torque(phase_t, P[P_PERIOD], P[P_T_RECOVERY_R], P[P_T_POWER_R],
+                              P[P_PEAK_RECOVERY_R], P[P_PEAK_POWER_R])
     th_ref = P[P_THETA_REF]
     th_l, th_r = y[I_THETA_L], y[I_THETA_R]
     thd_l, thd_r = y[I_THETA_L_DOT], y[I_THETA_R_DOT]
@@ -314,8 +330,9 @@ def drive_torques(t, y, P, D):
     k, s = P[P_K_DELTA], P[P_MODULATION_SIGN]
     mode = int(P[P_MODE])
     servo = int(P[P_PASSIVE_FIN]) == PASSIVE_SERVO
-    tau_l = modulated_torque(tau, e_l, k, s, -1.0)
-    tau_r = modulated_torque(tau, e_r, k, s, 1.0)
+    # each fin's Eq. 17 torque scaled by its amplitude (exactly itself at amplitude 1)
+    tau_l = P[P_AMPLITUDE_L] * modulated_torque(tau, e_l, k, s, -1.0)
+    tau_r = P[P_AMPLITUDE_R] * modulated_torque(tau_right, e_r, k, s, 1.0)
     if mode == MODE_TURN_LEFT:  # right fin driven, left fin passive
         tau_l = servo_torque(th_l, thd_l, -th_ref, P[P_SERVO_KP], P[P_SERVO_KD]) if servo \
             else 0.0

@@ -210,6 +210,25 @@ D_ERR_L = DISCRETE_INDEX["err_L"]
 D_ERR_R = DISCRETE_INDEX["err_R"]
 D_NEXT_CYCLE = DISCRETE_INDEX["next_cycle"]
 
+# --- the actuation a controller sets, logged by closed-loop runs ---------------------------
+ACTUATION_TABLE: tuple[Slot, ...] = (
+    Slot("amplitude_L", "1", "scale a_L of the left fin's Eq. 17 torque in effect", DIAGNOSTIC),
+    Slot("amplitude_R", "1", "scale a_R of the right fin's Eq. 17 torque in effect",
+         DIAGNOSTIC),
+    Slot("eps_T_L", "1", "left fin's stroke-time ratio T_r / T_p in effect", DIAGNOSTIC),
+    Slot("eps_T_R", "1", "right fin's stroke-time ratio T_r / T_p in effect", DIAGNOSTIC),
+    Slot("eps_P_L", "1", "left fin's peak-torque ratio P_p / P_r in effect", DIAGNOSTIC),
+    Slot("eps_P_R", "1", "right fin's peak-torque ratio P_p / P_r in effect", DIAGNOSTIC),
+    Slot("frequency", "Hz", "stroke frequency in effect", DIAGNOSTIC),
+    Slot("mode", "code", "mode in effect: 0 straight, 1 turn-left, 2 turn-right "
+         "(MODE_* codes of foldfin.model.packing)", DIAGNOSTIC),
+)
+"""The drive a controller sets (:class:`foldfin.model.actuation.Actuation`), as recorded by a
+closed-loop run (:mod:`foldfin.control`) after the state and output channels: the values in
+effect at each sample. Open-loop runs do not record them (they are the configuration's)."""
+
+ACTUATION_NAMES = tuple(slot.name for slot in ACTUATION_TABLE)
+
 # --- what a Result records, in its storage order --------------------------------------------
 RECORDED: tuple[Slot, ...] = (STATE_TABLE[I_X:I_Q_FIN] + STATE_TABLE[I_NU:I_THETA_L_DOT]
                               + STATE_TABLE[I_Q_FIN:I_NU] + STATE_TABLE[I_THETA_L_DOT:I_MOD]
@@ -217,8 +236,8 @@ RECORDED: tuple[Slot, ...] = (STATE_TABLE[I_X:I_Q_FIN] + STATE_TABLE[I_NU:I_THET
 """The recorded (non-internal) state and output slots in Result storage order: the body's pose
 and velocities, the fin coordinates, their rates, then the outputs."""
 
-UNITS = {slot.name: slot.unit for slot in STATE_TABLE + OUTPUT_TABLE}
-"""SI unit of every state and output slot, by name."""
+UNITS = {slot.name: slot.unit for slot in STATE_TABLE + OUTPUT_TABLE + ACTUATION_TABLE}
+"""SI unit of every state, output and actuation slot, by name."""
 
 # --- the generated code's parameter vector --------------------------------------------------
 PART_NAMES = ("HL", "L1", "L2", "HR", "R1", "R2")

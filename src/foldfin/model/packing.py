@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from foldfin.config.params import Config
+from foldfin.model.actuation import Actuation, fin_drive
 from foldfin.model.inertia import local_inertia_tensors
 from foldfin.model.layout import GEN_PARAM_NAMES, N_GEN
 
@@ -73,10 +74,17 @@ SCALARS: tuple[tuple[str, str, str], ...] = (
     ("rest_angle", "rad", "joint rest angle"),
     ("weight_moment", "N m", "weight-buoyancy moment m_BG g c_d of a panel"),
     ("period", "s", "stroke period T_w"),
-    ("t_recovery", "s", "recovery stroke time T_r"),
-    ("t_power", "s", "power stroke time T_p"),
-    ("peak_recovery", "N m", "recovery stroke peak torque P_r"),
-    ("peak_power", "N m", "power stroke peak torque P_p"),
+    ("t_recovery", "s", "recovery stroke time T_r of the left fin"),
+    ("t_power", "s", "power stroke time T_p of the left fin"),
+    ("peak_recovery", "N m", "recovery stroke peak torque P_r of the left fin"),
+    ("peak_power", "N m", "power stroke peak torque P_p of the left fin"),
+    ("t_recovery_r", "s", "recovery stroke time T_r of the right fin"),
+    ("t_power_r", "s", "power stroke time T_p of the right fin"),
+    ("peak_recovery_r", "N m", "recovery stroke peak torque P_r of the right fin"),
+    ("peak_power_r", "N m", "power stroke peak torque P_p of the right fin"),
+    ("stroke_start", "s", "time the stroke cycles count from (Eq. 16's phase is t - it)"),
+    ("amplitude_l", "1", "scale a_L of the left fin's Eq. 17 torque"),
+    ("amplitude_r", "1", "scale a_R of the right fin's Eq. 17 torque"),
     ("k_delta", "1/rad", "modulation gain k_Delta"),
     ("theta_ref", "rad", "magnitude of the reference hinge angle"),
     ("motor_damping", "N m s/rad", "actuator damping b_M"),
@@ -122,6 +130,13 @@ P_T_RECOVERY = P_INDEX["t_recovery"]
 P_T_POWER = P_INDEX["t_power"]
 P_PEAK_RECOVERY = P_INDEX["peak_recovery"]
 P_PEAK_POWER = P_INDEX["peak_power"]
+P_T_RECOVERY_R = P_INDEX["t_recovery_r"]
+P_T_POWER_R = P_INDEX["t_power_r"]
+P_PEAK_RECOVERY_R = P_INDEX["peak_recovery_r"]
+P_PEAK_POWER_R = P_INDEX["peak_power_r"]
+P_STROKE_START = P_INDEX["stroke_start"]
+P_AMPLITUDE_L = P_INDEX["amplitude_l"]
+P_AMPLITUDE_R = P_INDEX["amplitude_r"]
 P_K_DELTA = P_INDEX["k_delta"]
 P_THETA_REF = P_INDEX["theta_ref"]
 P_MOTOR_DAMPING = P_INDEX["motor_damping"]
@@ -182,7 +197,10 @@ def pack(config: Config) -> np.ndarray:
         "weight_moment": config.net_panel_mass * config.fluid.gravity
         * config.panel.centroid_chord,
         "period": d.period, "t_recovery": d.recovery_time, "t_power": d.power_time,
-        "peak_recovery": d.recovery_peak, "peak_power": d.power_peak, "k_delta": d.k_delta,
+        "peak_recovery": d.recovery_peak, "peak_power": d.power_peak,
+        "t_recovery_r": d.recovery_time, "t_power_r": d.power_time,
+        "peak_recovery_r": d.recovery_peak, "peak_power_r": d.power_peak,
+        "stroke_start": 0.0, "amplitude_l": 1.0, "amplitude_r": 1.0, "k_delta": d.k_delta,
         "theta_ref": d.theta_ref, "motor_damping": a.damping, "stop_margin": a.stop_margin,
         "stop_stiffness": a.stop_stiffness, "stop_damping": a.stop_damping,
         "servo_kp": a.servo_kp, "servo_kd": a.servo_kd,
@@ -201,3 +219,22 @@ def pack(config: Config) -> np.ndarray:
     P[P_NODES:P_NODES + nodes.size] = 0.5 * (nodes + 1.0)  # on [0, 1]
     P[P_WEIGHTS:P_WEIGHTS + nodes.size] = 0.5 * weights
     return P
+
+
+def set_actuation(P: np.ndarray, config: Config, actuation: Actuation,
+                  stroke_start: float) -> None:
+    """Write ``actuation`` (:class:`foldfin.model.actuation.Actuation`) into the parameter
+    vector ``P`` of ``config`` in place: the amplitudes, each fin's T_r, T_p, P_r, P_p and the
+    period (Eq. 16, from :func:`foldfin.model.actuation.fin_drive`), the mode, and the start
+    ``stroke_start`` (s) of the stroke cycles. ``Actuation.of(config)`` with
+    ``stroke_start = 0`` writes exactly the values of :func:`pack`."""
+    left = fin_drive(config.drive, actuation, 0)
+    right = fin_drive(config.drive, actuation, 1)
+    P[P_PERIOD] = left.period
+    P[P_T_RECOVERY], P[P_T_POWER] = left.recovery_time, left.power_time
+    P[P_PEAK_RECOVERY], P[P_PEAK_POWER] = left.recovery_peak, left.power_peak
+    P[P_T_RECOVERY_R], P[P_T_POWER_R] = right.recovery_time, right.power_time
+    P[P_PEAK_RECOVERY_R], P[P_PEAK_POWER_R] = right.recovery_peak, right.power_peak
+    P[P_AMPLITUDE_L], P[P_AMPLITUDE_R] = actuation.amplitude_l, actuation.amplitude_r
+    P[P_MODE] = float(MODE_CODES[actuation.mode])
+    P[P_STROKE_START] = stroke_start

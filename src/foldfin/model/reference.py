@@ -19,12 +19,14 @@ It is slow (Python loops) and meant for tests, and for ``scipy.integrate.solve_i
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.model import reference_forces as law
+from foldfin.model.actuation import Actuation
 from foldfin.model.layout import (
     D_ERR_L,
     D_ERR_R,
@@ -78,8 +80,18 @@ def chord_axis(n_h: np.ndarray, panel: int, gamma: float) -> np.ndarray:
 class ReferenceModel:
     """Numpy reference of ``M(q) nu' = f(q, nu, t)`` for one configuration."""
 
-    def __init__(self, config: Config):
+    def __init__(self, config: Config, actuation: Actuation | None = None,
+                 stroke_start: float = 0.0):
         self.config = config
+        # the drive a controller set (default: the configuration's), each fin's waveform
+        # from its own copy of the drive, the phase counted from stroke_start (s)
+        self.actuation = Actuation.of(config) if actuation is None else actuation
+        self.stroke_start = stroke_start
+        a = self.actuation
+        self.fin_configs = tuple(
+            dataclasses.replace(config, drive=dataclasses.replace(
+                config.drive, frequency=a.frequency, eps_t=eps_t, eps_p=eps_p, mode=a.mode))
+            for eps_t, eps_p in ((a.eps_t_l, a.eps_p_l), (a.eps_t_r, a.eps_p_r)))
         ins = law.part_inertias(config)
         self.hinge_inertia = ins["hinge"]
         self.panel_inertia = ins["panel"]
@@ -247,7 +259,9 @@ class ReferenceModel:
     def torques(self, t, y, D):
         """(tau_L, tau_R, stop_L, stop_R) in N m."""
         o = self.config.options
-        tau = law.stroke_waveform(self.config, t)
+        a = self.actuation
+        tau_left = law.stroke_waveform(self.fin_configs[0], t - self.stroke_start)
+        tau_right = law.stroke_waveform(self.fin_configs[1], t - self.stroke_start)
         th_l, th_r = y[I_THETA_L], y[I_THETA_R]
         thd_l, thd_r = y[I_THETA_L_DOT], y[I_THETA_R_DOT]
         ref_l, ref_r = self.theta_ref
@@ -255,8 +269,9 @@ class ReferenceModel:
             e_l, e_r = D[D_ERR_L], D[D_ERR_R]
         else:
             e_l, e_r = th_l - ref_l, th_r - ref_r
-        tau_l, tau_r = law.modulated_drive(self.config, tau, e_l, e_r)
-        mode = self.config.drive.mode
+        tau_l = a.amplitude_l * law.modulated_drive(self.config, tau_left, e_l, e_r)[0]
+        tau_r = a.amplitude_r * law.modulated_drive(self.config, tau_right, e_l, e_r)[1]
+        mode = a.mode
         if mode == "turn-left":
             tau_l = law.servo_hold(self.config, th_l, thd_l, ref_l) \
                 if o.passive_fin == "servo" else 0.0
@@ -296,7 +311,7 @@ class ReferenceModel:
         if self.config.options.passive_fin != "locked":
             return None
         return {"turn-left": J_THETA_L_DOT, "turn-right": J_THETA_R_DOT}.get(
-            self.config.drive.mode)
+            self.actuation.mode)
 
     def terms(self, t, y, D=None):
         """(M, f, tau_L, tau_R) of ``M nu' = f`` (locked-fin column trick as in the engine)."""

@@ -1,0 +1,34 @@
+"""Closed-loop control (issue 10): the plant, controllers, courses, the run loop, scoring.
+
+* :mod:`~foldfin.control.plant` -- :class:`Plant`, the compiled engine advanced control period
+  by control period under a settable :class:`~foldfin.model.actuation.Actuation`, and the
+  :class:`Observation` a controller sees;
+* :mod:`~foldfin.control.controllers` -- :class:`OpenLoop`, :class:`HeadingPID`,
+  :class:`ALOS` and their registry :data:`CONTROLLERS`;
+* :mod:`~foldfin.control.course` -- a COURSE.toml (:func:`load_course`, :data:`COURSE_FILE`);
+* :mod:`~foldfin.control.run` -- the loop (:func:`closed_loop`) and :func:`run_course`;
+* :mod:`~foldfin.control.scoring` -- step response, cross-track error, energy;
+* :mod:`~foldfin.control.figures` -- the path and heading figures.
+
+Layer 9 (beside the studies): imports the layers below; ``cli`` and ``envs`` import it.
+"""
+
+from foldfin.control.controllers import ALOS as ALOS
+from foldfin.control.controllers import CONTROLLERS as CONTROLLERS
+from foldfin.control.controllers import Controller as Controller
+from foldfin.control.controllers import HeadingPID as HeadingPID
+from foldfin.control.controllers import OpenLoop as OpenLoop
+from foldfin.control.controllers import differential_amplitudes as differential_amplitudes
+from foldfin.control.controllers import make_controller as make_controller
+from foldfin.control.course import COURSE_FILE as COURSE_FILE
+from foldfin.control.course import Course as Course
+from foldfin.control.course import load_course as load_course
+from foldfin.control.plant import Observation as Observation
+from foldfin.control.plant import Plant as Plant
+from foldfin.control.run import CourseRun as CourseRun
+from foldfin.control.run import closed_loop as closed_loop
+from foldfin.control.run import run_course as run_course
+
+__all__ = ["ALOS", "CONTROLLERS", "COURSE_FILE", "Controller", "Course", "CourseRun",
+           "HeadingPID", "Observation", "OpenLoop", "Plant", "closed_loop",
+           "differential_amplitudes", "load_course", "make_controller", "run_course"]

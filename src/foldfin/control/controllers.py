@@ -1,0 +1,328 @@
+"""Controllers: small objects that turn an observation into an actuation at control instants.
+
+Every controller has a ``name`` (its key in :data:`CONTROLLERS`), a declared
+``control_period`` (s) and ``apply`` (when its amplitude changes take effect:
+``"immediate"`` or ``"stroke"``, :data:`foldfin.model.actuation.APPLY`), ``reset(seed)`` and
+``__call__(t, observation) -> Actuation``. Its state is one frozen dataclass,
+``controller.state``, replaced (never mutated) at each call and restored by ``reset``: nothing
+else changes between calls, so two controllers with the same gains, reset with the same seed
+and fed the same observations give the same actions (``tests/control/test_controllers.py``).
+
+* :class:`OpenLoop` -- today's behaviour: the configuration's drive, never changed (its
+  control period is a whole number of stroke periods, so that a closed loop of it is bitwise
+  :func:`foldfin.simulate`).
+* :class:`HeadingPID` -- heading PI(D) on the differential amplitude (docs/control.md,
+  "Heading loop"): a left heading error (the target counter-clockwise of the heading) weakens
+  the left fin and turns the robot left.
+* :class:`ALOS` -- adaptive line-of-sight path following through waypoints (Fossen 2021,
+  ch. 12; Fossen, Pettersen & Galeazzi 2015) on top of the heading loop, with circle-of-
+  acceptance waypoint switching.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+from foldfin.config.params import Config
+from foldfin.control.plant import Observation
+from foldfin.model.actuation import APPLY, Actuation
+
+__all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "ALOSState", "Controller", "HeadingPID",
+           "OpenLoop", "PIDState", "differential_amplitudes", "gains_of", "make_controller",
+           "wrap_angle"]
+
+
+def wrap_angle(angle: float) -> float:
+    """``angle`` (rad) wrapped into [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def differential_amplitudes(u: float, throttle: float = 1.0) -> tuple[float, float]:
+    """(a_L, a_R) of a turn command ``u`` in [-1, 1] at ``throttle`` (the amplitude of the
+    stronger fin): u > 0 (turn left) weakens the left fin, a_L = throttle (1 - u); u < 0 the
+    right, a_R = throttle (1 + u). u = 0 is straight swimming, u = +-1 the paper's one-fin
+    turn with a free passive fin (the weakened fin gets no torque)."""
+    u = min(1.0, max(-1.0, u))
+    return throttle * (1.0 - max(u, 0.0)), throttle * (1.0 + min(u, 0.0))
+
+
+class Controller:
+    """The interface of a controller (see the module's docstring); subclasses set
+    :attr:`name`, :attr:`GAINS` and :meth:`initial_state`."""
+
+    name: ClassVar[str] = ""
+    GAINS: ClassVar[dict[str, float]] = {}
+    """Every gain with its default value (units in :data:`GAIN_UNITS`)."""
+    apply: str = "immediate"
+    control_period: float = 0.1
+    state: Any = None
+
+    def reset(self, seed: int | None = None) -> None:
+        """Back to the initial state. ``seed`` is for controllers that draw random numbers
+        (none of the shipped ones do; it is recorded so that a caller may always pass it)."""
+        self.seed = seed
+        self.state = self.initial_state()
+
+    def initial_state(self) -> Any:
+        raise NotImplementedError
+
+    def __call__(self, t: float, observation: Observation) -> Actuation:
+        raise NotImplementedError
+
+
+class OpenLoop(Controller):
+    """Today's behaviour: the configuration's drive (amplitudes 1), never changed.
+
+    ``control_period`` must be a whole number of stroke periods (default one), so that every
+    control instant is a stroke boundary and a closed loop of this controller takes bitwise
+    the steps of :func:`foldfin.simulate`."""
+
+    name = "open-loop"
+    GAINS: ClassVar[dict[str, float]] = {}
+
+    def __init__(self, config: Config, control_period: float | None = None,
+                 apply: str = "stroke"):
+        self.base = Actuation.of(config)
+        period = config.drive.period
+        self.control_period = period if control_period is None else control_period
+        cycles = self.control_period / period
+        if abs(cycles - round(cycles)) > 1e-9 * max(1.0, cycles) or round(cycles) < 1:
+            raise ValueError(f"controller.control_period: an open-loop controller acts at "
+                             f"stroke boundaries only: expected a whole number of stroke "
+                             f"periods (T = {period:.6g} s), got {self.control_period!r}")
+        self.apply = apply
+        self.reset()
+
+    def initial_state(self) -> None:
+        return None
+
+    def __call__(self, t: float, observation: Observation) -> Actuation:
+        return self.base
+
+
+@dataclass(frozen=True)
+class PIDState:
+    """The heading loop's state."""
+
+    integral: float = 0.0
+    """Integral of the heading error, rad s."""
+    error: float = 0.0
+    """Last heading error, wrapped, rad."""
+    command: float = 0.0
+    """Last turn command u in [-1, 1]."""
+
+
+class HeadingPID(Controller):
+    """Heading PI(D) on the differential amplitude.
+
+    With the heading error e = wrap(psi_ref - psi) (rad; positive: the target lies
+    counter-clockwise, to the left), the turn command is
+
+        u = sat(k_p e + k_i integral(e) dt - k_d omega_z),   sat: clip to [-1, 1],
+
+    the derivative taken on the measured yaw rate (no kick at a reference step); the
+    integral is frozen while u is saturated in the direction of e (conditional integration,
+    anti-windup). The fins' amplitudes are :func:`differential_amplitudes` (u, throttle).
+    ``schedule``: (time s, heading rad) pairs, the reference from each time on (before the
+    first: the first).
+    """
+
+    name = "heading-pid"
+    GAINS: ClassVar[dict[str, float]] = {"kp": 2.0, "ki": 0.0, "kd": 1.0, "throttle": 1.0}
+
+    def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
+                 control_period: float = 0.1, apply: str = "immediate",
+                 schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),)):
+        g = {**self.GAINS, **(gains or {})}
+        self.kp, self.ki, self.kd, self.throttle = g["kp"], g["ki"], g["kd"], g["throttle"]
+        self.base = Actuation.of(config)
+        self.control_period = control_period
+        self.apply = apply
+        self.schedule = tuple(sorted((float(t), float(h)) for t, h in schedule))
+        self.reset()
+
+    def initial_state(self) -> PIDState:
+        return PIDState()
+
+    def reference(self, t: float) -> float:
+        """The scheduled heading at ``t`` (rad)."""
+        heading = self.schedule[0][1]
+        for start, value in self.schedule:
+            if start <= t + 1e-9:
+                heading = value
+        return heading
+
+    def step(self, psi_ref: float, observation: Observation) -> Actuation:
+        """One control period towards ``psi_ref`` (rad): the new state and the actuation."""
+        st = self.state
+        e = wrap_angle(psi_ref - observation.psi)
+        u = self.kp * e + self.ki * st.integral - self.kd * observation.omega_z
+        integral = st.integral
+        saturated = abs(u) >= 1.0 and u * e > 0
+        if not saturated:
+            integral += e * self.control_period
+        u = min(1.0, max(-1.0, u))
+        self.state = PIDState(integral, e, u)
+        left, right = differential_amplitudes(u, self.throttle)
+        return self.base.replace(amplitude_l=left, amplitude_r=right)
+
+    def __call__(self, t: float, observation: Observation) -> Actuation:
+        return self.step(self.reference(t), observation)
+
+
+@dataclass(frozen=True)
+class ALOSState:
+    """The path-following state (with the heading loop's)."""
+
+    segment: int = 0
+    """Index k of the active segment, from waypoint k to k + 1 of the path (the start is
+    waypoint 0); ``len(path) - 1`` once the last waypoint is reached."""
+    beta_hat: float = 0.0
+    """Estimate of the sideslip (crab) angle the path needs, rad."""
+    cross_track: float = 0.0
+    """Last cross-track error e of the active segment, m (positive: left of the path)."""
+    heading: PIDState = PIDState()
+    """The heading loop's state."""
+
+
+class ALOS(Controller):
+    """Adaptive line-of-sight path following (Fossen, *Handbook of Marine Craft Hydrodynamics
+    and Motion Control*, 2nd ed., Wiley 2021, ch. 12; T. I. Fossen, K. Y. Pettersen and
+    R. Galeazzi, "Line-of-sight path following for Dubins paths with adaptive sideslip
+    compensation of drift forces", IEEE Trans. Control Syst. Technol. 23(2), 2015).
+
+    On the segment from waypoint p_k to p_k+1, with its angle pi_p = atan2(dy, dx) and the
+    cross-track error e = -(x - x_k) sin pi_p + (y - y_k) cos pi_p (positive: left of it):
+
+        psi_d = pi_p - beta_hat - atan(e / Delta),
+        beta_hat' = gamma Delta e / sqrt(Delta^2 + e^2),
+
+    with the look-ahead distance Delta (m) and the adaptation gain gamma (1/s); the heading
+    loop (:class:`HeadingPID`) tracks psi_d. Waypoint switching: the next segment becomes
+    active when the robot enters the circle of acceptance of radius R around p_k+1 (Fossen
+    2021, ch. 12), or when its along-track distance passes the segment's end (so that a
+    waypoint missed by more than R is not chased back). ``waypoints``: (x, y) in m; the
+    path starts at ``start`` (the robot's initial position).
+    """
+
+    name = "alos"
+    GAINS: ClassVar[dict[str, float]] = {**HeadingPID.GAINS, "lookahead": 0.4,
+                                         "acceptance": 0.15, "adaptation": 0.0}
+
+    def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
+                 control_period: float = 0.1, apply: str = "immediate",
+                 waypoints: Sequence[tuple[float, float]] = (),
+                 start: tuple[float, float] = (0.0, 0.0)):
+        g = {**self.GAINS, **(gains or {})}
+        self.lookahead, self.acceptance, self.adaptation = (g["lookahead"], g["acceptance"],
+                                                            g["adaptation"])
+        self.heading = HeadingPID(config, {k: g[k] for k in HeadingPID.GAINS},
+                                  control_period=control_period, apply=apply)
+        self.control_period = control_period
+        self.apply = apply
+        self.path = (tuple(map(float, start)),) + tuple(
+            (float(x), float(y)) for x, y in waypoints)
+        if len(self.path) < 2:
+            raise ValueError("waypoints: expected at least one waypoint after the start")
+        self.reset()
+
+    def initial_state(self) -> ALOSState:
+        return ALOSState()
+
+    def reset(self, seed: int | None = None) -> None:
+        self.heading.reset(seed)
+        super().reset(seed)
+
+    @property
+    def finished(self) -> bool:
+        """Whether the last waypoint has been reached."""
+        return self.state.segment >= len(self.path) - 1
+
+    @property
+    def reached(self) -> int:
+        """Waypoints reached so far (the start not counted)."""
+        return self.state.segment
+
+    def guidance(self, x: float, y: float) -> tuple[int, float, float, float]:
+        """(segment, pi_p, e, along-track distance) at (x, y) m, after waypoint switching."""
+        k = self.state.segment
+        last = len(self.path) - 1
+        while True:
+            k_seg = min(k, last - 1)
+            (x0, y0), (x1, y1) = self.path[k_seg], self.path[k_seg + 1]
+            pi_p = math.atan2(y1 - y0, x1 - x0)
+            along = (x - x0) * math.cos(pi_p) + (y - y0) * math.sin(pi_p)
+            e = -(x - x0) * math.sin(pi_p) + (y - y0) * math.cos(pi_p)
+            length = math.hypot(x1 - x0, y1 - y0)
+            if k < last and (math.hypot(x1 - x, y1 - y) <= self.acceptance or along >= length):
+                k += 1
+                continue
+            return k, pi_p, e, along
+
+    def __call__(self, t: float, observation: Observation) -> Actuation:
+        st = self.state
+        k, pi_p, e, _ = self.guidance(observation.x, observation.y)
+        delta = self.lookahead
+        psi_d = pi_p - st.beta_hat - math.atan(e / delta)
+        beta_hat = st.beta_hat + self.control_period * self.adaptation * delta * e \
+            / math.sqrt(delta * delta + e * e)
+        self.heading.state = st.heading
+        action = self.heading.step(psi_d, observation)
+        self.state = ALOSState(k, beta_hat, e, self.heading.state)
+        return action
+
+
+CONTROLLERS: dict[str, type[Controller]] = {c.name: c for c in (OpenLoop, HeadingPID, ALOS)}
+"""The controllers by name (what a course's ``controller.name`` may say)."""
+
+GAIN_UNITS = {"kp": "1/rad", "ki": "1/(rad s)", "kd": "s/rad", "throttle": "1",
+              "lookahead": "m", "acceptance": "m", "adaptation": "1/s"}
+"""The unit of every gain."""
+
+
+def make_controller(name: str, config: Config, gains: Mapping[str, float] | None = None, *,
+                    control_period: float | None = None, apply: str | None = None,
+                    schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),),
+                    waypoints: Sequence[tuple[float, float]] = (),
+                    start: tuple[float, float] = (0.0, 0.0)) -> Controller:
+    """The controller ``name`` of :data:`CONTROLLERS` with ``gains`` (the rest default).
+    ValueError, naming the field as a course file spells it, for an unknown name or gain, a
+    negative gain, or an ``apply`` not in :data:`foldfin.model.actuation.APPLY`."""
+    if name not in CONTROLLERS:
+        raise ValueError(f"controller.name: expected one of {', '.join(CONTROLLERS)}, got "
+                         f"{name!r}")
+    cls = CONTROLLERS[name]
+    gains = dict(gains or {})
+    for key, value in gains.items():
+        if key not in cls.GAINS:
+            known = ", ".join(sorted(cls.GAINS)) or "none"
+            raise ValueError(f"controller.gains.{key}: unknown gain of {name}; known: {known}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value) or value < 0:
+            raise ValueError(f"controller.gains.{key}: expected a number >= 0 "
+                             f"({GAIN_UNITS[key]}), got {value!r}")
+    for key in ("lookahead", "throttle"):
+        if key in gains and gains[key] <= 0:
+            raise ValueError(f"controller.gains.{key}: expected a number > 0 "
+                             f"({GAIN_UNITS[key]}), got {gains[key]!r}")
+    if apply is not None and apply not in APPLY:
+        raise ValueError(f"controller.apply: expected one of {', '.join(APPLY)}, got "
+                         f"{apply!r}")
+    if cls is OpenLoop:
+        return OpenLoop(config, control_period, apply or "stroke")
+    options: dict[str, Any] = {"apply": apply or "immediate"}
+    if control_period is not None:
+        options["control_period"] = control_period
+    if cls is HeadingPID:
+        return HeadingPID(config, gains, schedule=schedule, **options)
+    return ALOS(config, gains, waypoints=waypoints, start=start, **options)
+
+
+def gains_of(controller: Controller) -> dict[str, float]:
+    """The gains a controller runs with (its class's defaults, overridden)."""
+    return {k: getattr(controller, k, getattr(getattr(controller, "heading", None), k, v))
+            for k, v in controller.GAINS.items()}
+

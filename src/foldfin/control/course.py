@@ -1,0 +1,198 @@
+"""A course (``COURSE.toml``): the robot, its start pose, the tank, waypoints or a heading
+schedule, the controller and its gains, and the time limit (the task of a closed loop).
+
+Format (``docs/control.md``)::
+
+    title = "1.5 m square in a 3 m x 2 m tank"
+    preset = "paper"
+    fin = "T2"
+    time_limit = 150.0          # s
+
+    [fixed]                     # any configuration field, section.field = value
+    run.sample_rate = 50.0
+
+    [start]
+    x = 0.75                    # m
+    y = 0.25                    # m
+    heading_deg = 0.0
+
+    [tank]                      # optional: the walls, x in [0, 3] m and y in [0, 2] m
+    x = [0.0, 3.0]
+    y = [0.0, 2.0]
+
+    waypoints = [[2.25, 0.25], [2.25, 1.75], [0.75, 1.75], [0.75, 0.25]]   # m
+    # or: headings = [[0.0, 0.0], [5.0, 45.0]]   # (from time s, heading deg)
+
+    [controller]
+    name = "alos"               # open-loop, heading-pid, alos
+    control_period = 0.1        # s
+    apply = "immediate"         # or "stroke"
+
+    [controller.gains]
+    kp = 2.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from foldfin.config.files import build_config
+from foldfin.config.params import Config
+from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
+from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
+from foldfin.formats.toml import read_toml
+from foldfin.model.actuation import APPLY
+
+__all__ = ["COURSE_FILE", "Course", "load_course", "course_from_dict"]
+
+_PAIR = ListOf(Number(), min_len=2, max_len=2, what="a pair [x, y] of numbers")
+_INTERVAL = ListOf(Number(), min_len=2, max_len=2, what="a pair [low, high] of numbers (m)")
+
+COURSE_FILE = Table({
+    "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
+    "time_limit": Number(low=0.0, low_open=True, unit="s"),
+    "fixed": Table(extra=Anything(), what="a table of section.field = value"),
+    "start": Table({"x": Number(unit="m"), "y": Number(unit="m"),
+                    "heading_deg": Number(unit="deg")}),
+    "tank": Table({"x": _INTERVAL, "y": _INTERVAL}, required=("x", "y")),
+    "waypoints": ListOf(_PAIR, min_len=2, what="a list of at least two [x, y] pairs (m)"),
+    "headings": ListOf(ListOf(Number(), min_len=2, max_len=2,
+                              what="a pair [time s, heading deg]"), min_len=1,
+                       what="a list of [time s, heading deg] pairs"),
+    "controller": Table({
+        "name": Text(choices=tuple(CONTROLLERS)),
+        "control_period": Number(low=0.0, low_open=True, unit="s"),
+        "apply": Text(choices=APPLY),
+        "gains": Table(extra=Anything(), what="a table of gain = value"),
+    }, required=("name",)),
+}, required=("time_limit", "controller"))
+"""Every key of a COURSE.toml, typed (see the module's docstring)."""
+
+
+@dataclass(frozen=True)
+class Course:
+    """A closed-loop task: a configuration, where the robot starts, what it must do, with
+    which controller, for how long."""
+
+    title: str
+    config: Config
+    time_limit: float
+    """Simulated time at most, s."""
+    controller: str
+    """Name in :data:`foldfin.control.controllers.CONTROLLERS`."""
+    gains: dict[str, float] = field(default_factory=dict)
+    control_period: float | None = None
+    """s; None: the controller's default."""
+    apply: str | None = None
+    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """(x m, y m, heading rad)."""
+    tank: tuple[tuple[float, float], tuple[float, float]] | None = None
+    """((x_low, x_high), (y_low, y_high)) m, or None: no walls."""
+    waypoints: tuple[tuple[float, float], ...] = ()
+    """(x, y) m, visited in order after the start."""
+    headings: tuple[tuple[float, float], ...] = ()
+    """(from time s, heading rad): the heading schedule."""
+
+    @property
+    def kind(self) -> str:
+        """``"path"`` (waypoints) or ``"heading"`` (a schedule, or neither)."""
+        return "path" if self.waypoints else "heading"
+
+    def make_controller(self) -> Controller:
+        """A fresh controller of this course."""
+        schedule = self.headings or ((0.0, self.start[2]),)
+        return make_controller(self.controller, self.config, self.gains,
+                               control_period=self.control_period, apply=self.apply,
+                               schedule=schedule, waypoints=self.waypoints,
+                               start=self.start[:2])
+
+    def inside(self, x: float, y: float) -> bool:
+        """Whether (x, y) m lies in the tank (always, without one)."""
+        if self.tank is None:
+            return True
+        (x0, x1), (y0, y1) = self.tank
+        return x0 <= x <= x1 and y0 <= y <= y1
+
+
+def course_from_dict(document: dict[str, Any], where: str) -> Course:
+    """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message.
+    Raises ValueError with one line naming the field."""
+    doc = validate(COURSE_FILE, document, where)
+    if "waypoints" in doc and "headings" in doc:
+        raise fail(where, "headings", "give waypoints or headings, not both")
+    try:
+        config, _, _ = build_config(None, preset=doc.get("preset"), fin=doc.get("fin"))
+        config = config.with_overrides(_flat(doc.get("fixed", {})))
+    except ValueError as exc:
+        raise fail(where, "fixed" if doc.get("fixed") else "preset", str(exc)) from None
+    start_doc = doc.get("start", {})
+    start = (start_doc.get("x", 0.0), start_doc.get("y", 0.0),
+             math.radians(start_doc.get("heading_deg", 0.0)))
+    tank = None
+    if "tank" in doc:
+        tank = (tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
+        for axis, (low, high) in zip("xy", tank):
+            if not low < high:
+                raise fail(where, f"tank.{axis}", f"expected low < high, got [{low:g}, "
+                           f"{high:g}]")
+    course = Course(
+        title=doc.get("title", Path(where).stem), config=config,
+        time_limit=doc["time_limit"], controller=doc["controller"]["name"],
+        gains=dict(doc["controller"].get("gains", {})),
+        control_period=doc["controller"].get("control_period"),
+        apply=doc["controller"].get("apply"), start=start, tank=tank,
+        waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())),
+        headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())))
+    if not course.inside(*start[:2]):
+        raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "
+                   f"{_tank_text(tank)}")
+    for k, (x, y) in enumerate(course.waypoints, 1):
+        if not course.inside(x, y):
+            raise fail(where, f"waypoints[{k}]", f"({x:g}, {y:g}) m lies outside the tank "
+                       f"{_tank_text(tank)}")
+    times = [t for t, _ in course.headings]
+    if times != sorted(times) or any(t < 0 for t in times):
+        raise fail(where, "headings", f"expected times >= 0 in increasing order, got {times}")
+    period = course.control_period
+    if period is not None and period < config.solver.dt:
+        raise fail(where, "controller.control_period",
+                   f"{period:g} s is shorter than the integrator's step solver.dt = "
+                   f"{config.solver.dt:g} s")
+    if period is not None and course.apply == "stroke" and course.controller != "open-loop":
+        ratio = config.drive.period / period
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise fail(where, "controller.control_period",
+                       f"with apply = \"stroke\" it must divide the stroke period "
+                       f"(T = {config.drive.period:.6g} s) so that a decision falls on every "
+                       f"stroke boundary, got {period:g} s")
+    try:
+        course.make_controller()
+    except ValueError as exc:
+        raise fail(where, "", str(exc)) from None
+    return course
+
+
+def _flat(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{section: {field: v}}`` (TOML's reading of ``section.field = v``) as
+    ``{"section.field": v}``."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out.update(_flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def _tank_text(tank) -> str:
+    (x0, x1), (y0, y1) = tank
+    return f"x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}] m"
+
+
+def load_course(path: str | Path) -> Course:
+    """Read and check a COURSE.toml (one-line ValueError naming the field; OSError)."""
+    path = Path(path)
+    return course_from_dict(read_toml(path), path.name)

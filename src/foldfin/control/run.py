@@ -1,0 +1,193 @@
+"""The closed-loop run loop of a course: observe, decide, actuate, integrate, score.
+
+:func:`closed_loop` is the loop itself (dm_control's run loop; the physics is
+:class:`~foldfin.control.plant.Plant`, the task the controller and the course): at the
+control instants k dt (dt the controller's period, exact multiples, so that no drift
+accumulates) the controller gets the plant's observation and returns an actuation, which the
+plant applies as the controller declares and integrates to the next instant.
+:func:`run_course` runs a :class:`~foldfin.control.course.Course` and scores it
+(:mod:`foldfin.control.scoring`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from foldfin.config.params import Config
+from foldfin.control.controllers import ALOS, Controller, HeadingPID, gains_of, wrap_angle
+from foldfin.control.course import Course
+from foldfin.control.plant import Observation, Plant
+from foldfin.control.scoring import cross_track, energy, step_response
+from foldfin.model.layout import I_PSI, I_X, I_Y
+from foldfin.model.scenario import initial_state
+from foldfin.result import Result
+
+__all__ = ["OUTCOMES", "CourseRun", "closed_loop", "run_course"]
+
+OUTCOMES = ("finished", "timed-out", "left-tank", "failed")
+"""How a course run ends: the task done (every waypoint reached, or the heading schedule
+run to the time limit), the time limit reached first, the robot out of the tank, or the
+integration failed (the record's message says why)."""
+
+
+@dataclass
+class LoopLog:
+    """What the loop did at each control instant (time s, turn command u, reference heading
+    rad, waypoints reached, cross-track error of the active segment m)."""
+
+    t: list[float] = field(default_factory=list)
+    command: list[float] = field(default_factory=list)
+    reference: list[float] = field(default_factory=list)
+    reached: list[int] = field(default_factory=list)
+    cross_track: list[float] = field(default_factory=list)
+
+    def add(self, t: float, controller: Controller) -> None:
+        self.t.append(t)
+        state = controller.state
+        if isinstance(controller, ALOS):
+            self.command.append(state.heading.command)
+            self.reference.append(math.nan)
+            self.reached.append(state.segment)
+            self.cross_track.append(state.cross_track)
+        elif isinstance(controller, HeadingPID):
+            self.command.append(state.command)
+            self.reference.append(controller.reference(t))
+            self.reached.append(0)
+            self.cross_track.append(math.nan)
+        else:
+            self.command.append(0.0)
+            self.reference.append(math.nan)
+            self.reached.append(0)
+            self.cross_track.append(math.nan)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The log as columns with units in their names."""
+        return {"t_s": np.array(self.t), "turn_command": np.array(self.command),
+                "psi_ref_rad": np.array(self.reference),
+                "waypoints_reached": np.array(self.reached, dtype=float),
+                "cross_track_m": np.array(self.cross_track)}
+
+
+def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
+                stop: Callable[[Observation], str | None] | None = None,
+                log: LoopLog | None = None, seed: int | None = None) -> str:
+    """Run ``controller`` on ``plant`` from its current state for ``time_limit`` s: returns
+    the outcome (:data:`OUTCOMES`). ``stop(observation)`` may end the run early with an
+    outcome (checked after every control period)."""
+    controller.reset(seed)
+    dt = controller.control_period
+    n = max(1, math.ceil(time_limit / dt - 1e-9))
+    for k in range(n):
+        t = k * dt
+        observation = plant.observe()
+        if stop is not None:
+            outcome = stop(observation)
+            if outcome is not None:
+                return outcome
+        action = controller(t, observation)
+        if log is not None:
+            log.add(t, controller)
+        plant.command(action, controller.apply)
+        if not plant.advance(min((k + 1) * dt, time_limit)):
+            return "failed"
+    if stop is not None:
+        outcome = stop(plant.observe())
+        if outcome is not None:
+            return outcome
+    return "timed-out"
+
+
+@dataclass(frozen=True)
+class CourseRun:
+    """A course run: its record, the loop's log, how it ended and its metrics."""
+
+    course: Course
+    result: Result
+    log: dict[str, np.ndarray]
+    outcome: str
+    metrics: dict[str, Any]
+
+    @property
+    def ok(self) -> bool:
+        """Whether the task was done (``outcome == "finished"``)."""
+        return self.outcome == "finished"
+
+
+def start_state(config: Config, start: tuple[float, float, float]) -> np.ndarray:
+    """The configuration's initial state moved to the pose ``start`` (x m, y m, heading
+    rad)."""
+    y0 = initial_state(config)
+    y0[I_X], y0[I_Y], y0[I_PSI] = start
+    return y0
+
+
+def run_course(course: Course, seed: int | None = 0) -> CourseRun:
+    """Run ``course`` closed loop to its end and score it (docs/control.md, "Metrics")."""
+    config = course.config.with_overrides({"run.duration": course.time_limit})
+    plant = Plant(config, record=True)
+    plant.reset(start_state(config, course.start))
+    controller = course.make_controller()
+    log = LoopLog()
+
+    def stop(observation: Observation) -> str | None:
+        if not course.inside(observation.x, observation.y):
+            return "left-tank"
+        if isinstance(controller, ALOS) and controller.finished:
+            return "finished"
+        return None
+
+    outcome = closed_loop(plant, controller, course.time_limit, stop=stop, log=log,
+                          seed=seed)
+    if outcome == "timed-out" and course.kind == "heading":
+        outcome = "finished"  # a schedule is done when its time is up
+    result = plant.result(meta={"course": course.title, "controller": course.controller,
+                                "outcome": outcome})
+    metrics = score(course, controller, result, outcome, log)
+    return CourseRun(course, result, log.columns(), outcome, metrics)
+
+
+def score(course: Course, controller: Controller, result: Result, outcome: str,
+          log: LoopLog) -> dict[str, Any]:
+    """The metrics of a course run (docs/control.md, "Metrics")."""
+    t = result.time
+    metrics: dict[str, Any] = {
+        "outcome": outcome, "message": result.message, "controller": course.controller,
+        "gains": gains_of(controller), "control_period_s": controller.control_period,
+        "apply": controller.apply, "duration_s": float(t[-1]) if t.size else 0.0,
+        "energy_j": energy(t, result["power_in"]) if t.size else 0.0,
+        "distance_m": float(np.sum(np.hypot(np.diff(result["X"]), np.diff(result["Y"]))))
+        if t.size else 0.0,
+    }
+    if course.kind == "path":
+        path = np.array([course.start[:2], *course.waypoints])
+        reached = log.reached[-1] if log.reached else 0
+        if isinstance(controller, ALOS):
+            reached = controller.reached
+        finish = float(t[-1]) if outcome == "finished" else math.nan
+        d = cross_track(result["X"], result["Y"], path) if t.size else np.zeros(0)
+        metrics.update({
+            "waypoints": len(course.waypoints), "waypoints_reached": int(reached),
+            "time_to_finish_s": finish,
+            "cross_track_rms_m": float(np.sqrt(np.mean(d ** 2))) if d.size else math.nan,
+            "cross_track_max_m": float(np.max(d)) if d.size else math.nan,
+        })
+    else:
+        schedule = list(course.headings or ((0.0, course.start[2]),))
+        if schedule[0][0] > 0 or abs(schedule[0][1] - course.start[2]) > 1e-12:
+            schedule.insert(0, (0.0, course.start[2]))
+        steps = []
+        for i in range(1, len(schedule)):
+            start, target = schedule[i]
+            end = schedule[i + 1][0] if i + 1 < len(schedule) else float(t[-1])
+            step = step_response(t, result["psi"], target, start, end).to_dict()
+            step["nominal_deg"] = math.degrees(wrap_angle(target - schedule[i - 1][1]))
+            steps.append(step)
+        metrics["steps"] = steps
+        ninety = [s["settling_time_s"] for s in steps if abs(abs(s["nominal_deg"]) - 90) < 1]
+        metrics["settling_time_90deg_s"] = max(ninety) if ninety else math.nan
+    return metrics
