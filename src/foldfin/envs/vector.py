@@ -1,0 +1,116 @@
+"""A native vector environment: N environments stepped together, their integrations in threads.
+
+:class:`FinVectorEnv` holds ``num_envs`` single environments (:class:`foldfin.envs.env.FinEnv`)
+and steps them in a pool of ``workers`` threads: the compiled integration
+(:func:`foldfin.simulation.integrate_model`) releases the GIL, so the threads integrate at
+once on as many cores (the process pool of :mod:`foldfin.parallel` would pay a pickle of
+every observation and action per step, far more than a 0.1 s step costs). The numbers do not
+depend on the threads: each environment is the single one, so a vector environment gives,
+env by env, the episodes of single environments with the same seeds and actions
+(``tests/envs/test_vector.py``).
+
+Autoreset: ``NEXT_STEP`` (Gymnasium's default): the step after an episode ends resets that
+environment (its action is ignored; reward 0, neither terminated nor truncated). Seeds: an
+int ``seed`` seeds environment i with ``seed + i``, a list seeds each.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from foldfin.envs.env import FinEnv, HeadingHoldEnv, PathFollowEnv, SwimToTargetEnv
+
+__all__ = ["FinVectorEnv", "heading_hold_vector", "path_follow_vector",
+           "swim_to_target_vector"]
+
+
+class FinVectorEnv(VectorEnv):
+    """``num_envs`` copies of ``env_class(**kwargs)`` stepped in ``workers`` threads
+    (default: the usable cores, at most ``num_envs``)."""
+
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, env_class: type[FinEnv], num_envs: int, workers: int | None = None,
+                 **kwargs: Any):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs: expected an integer >= 1, got {num_envs!r}")
+        self.envs = [env_class(**kwargs) for _ in range(num_envs)]
+        self.num_envs = num_envs
+        self.single_observation_space = self.envs[0].observation_space
+        self.single_action_space = self.envs[0].action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else \
+            (os.cpu_count() or 1)
+        self.workers = min(num_envs, workers or usable)
+        self._pool = ThreadPoolExecutor(self.workers) if self.workers > 1 else None
+        self._ended = np.zeros(num_envs, dtype=bool)
+
+    def _map(self, fn, items):
+        if self._pool is None:
+            return [fn(*item) for item in items]
+        return list(self._pool.map(lambda item: fn(*item), items))
+
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict | None = None):
+        if seed is None or isinstance(seed, int):
+            seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed: expected {self.num_envs} seeds, got {len(seeds)}")
+        out = self._map(lambda env, s: env.reset(seed=s, options=options),
+                        list(zip(self.envs, seeds)))
+        self._ended[:] = False
+        infos: dict[str, Any] = {}
+        for i, (_, info) in enumerate(out):
+            infos = self._add_info(infos, info, i)
+        return np.stack([o for o, _ in out]), infos
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+
+        def one(i, env):
+            if self._ended[i]:
+                obs, info = env.reset()
+                return obs, 0.0, False, False, info
+            return env.step(actions[i])
+
+        out = self._map(one, list(enumerate(self.envs)))
+        obs = np.stack([o[0] for o in out])
+        rewards = np.array([o[1] for o in out], dtype=np.float64)
+        terminated = np.array([o[2] for o in out], dtype=bool)
+        truncated = np.array([o[3] for o in out], dtype=bool)
+        infos: dict[str, Any] = {}
+        for i, o in enumerate(out):
+            infos = self._add_info(infos, o[4], i)
+        self._ended = terminated | truncated
+        return obs, rewards, terminated, truncated, infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+
+def heading_hold_vector(num_envs: int, **kwargs: Any) -> FinVectorEnv:
+    """The vector entry point of ``foldfin/HeadingHold-v0``."""
+    return FinVectorEnv(HeadingHoldEnv, num_envs, **kwargs)
+
+
+def swim_to_target_vector(num_envs: int, **kwargs: Any) -> FinVectorEnv:
+    """The vector entry point of ``foldfin/SwimToTarget-v0``."""
+    return FinVectorEnv(SwimToTargetEnv, num_envs, **kwargs)
+
+
+def path_follow_vector(num_envs: int, **kwargs: Any) -> FinVectorEnv:
+    """The vector entry point of ``foldfin/PathFollow-v0``."""
+    return FinVectorEnv(PathFollowEnv, num_envs, **kwargs)
+
+
