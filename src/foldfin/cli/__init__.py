@@ -6,7 +6,8 @@ Commands (each module exposes ``register(app)``; this is the only place that wir
 * :mod:`~foldfin.cli.studies` -- ``foldfin reproduce``, ``foldfin animate``;
 * :mod:`~foldfin.cli.sweep` -- ``foldfin sweep``;
 * :mod:`~foldfin.cli.identify` -- ``foldfin identify``, ``foldfin bench-table``;
-* :mod:`~foldfin.cli.design` -- ``foldfin optimize``.
+* :mod:`~foldfin.cli.design` -- ``foldfin optimize``, ``foldfin sensitivity``;
+* :mod:`~foldfin.cli.control` -- ``foldfin track-path``.
 
 :mod:`~foldfin.cli.common` holds the conventions they share (exit statuses, one-line errors,
 the seam to the library); :mod:`~foldfin.cli.options` the options of a run. Command modules
@@ -22,7 +23,7 @@ from typing import Annotated
 
 import typer
 
-from foldfin.cli import design, identify, run, studies, sweep
+from foldfin.cli import control, design, identify, run, studies, sweep
 from foldfin.cli.common import Group
 from foldfin.version import __version__
 
@@ -54,7 +55,7 @@ def _root(
     """Simulate a robotic fish propelled by two rowing, folding pectoral fins."""
 
 
-for _module in (run, studies, sweep, identify, design):
+for _module in (run, studies, sweep, identify, design, control):
     _module.register(app)
 
 
