@@ -131,7 +131,8 @@ class HeadingPID(Controller):
     """
 
     name = "heading-pid"
-    GAINS: ClassVar[dict[str, float]] = {"kp": 2.0, "ki": 0.0, "kd": 1.0, "throttle": 1.0}
+    GAINS: ClassVar[dict[str, float]] = {"kp": 0.7, "ki": 0.0, "kd": 0.3, "throttle": 1.0}
+    """Tuned on T2 at 0.75 Hz (``examples/heading_steps.toml``, docs/control.md)."""
 
     def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
                  control_period: float = 0.1, apply: str = "immediate",
@@ -204,13 +205,17 @@ class ALOS(Controller):
     loop (:class:`HeadingPID`) tracks psi_d. Waypoint switching: the next segment becomes
     active when the robot enters the circle of acceptance of radius R around p_k+1 (Fossen
     2021, ch. 12), or when its along-track distance passes the segment's end (so that a
-    waypoint missed by more than R is not chased back). ``waypoints``: (x, y) in m; the
-    path starts at ``start`` (the robot's initial position).
+    waypoint missed by more than R is not chased back). The last waypoint has no circle: it
+    is reached when the along-track distance passes it, so that the robot swims the whole
+    last segment. ``waypoints``: (x, y) in m; the path starts at ``start`` (the robot's
+    initial position).
     """
 
     name = "alos"
-    GAINS: ClassVar[dict[str, float]] = {**HeadingPID.GAINS, "lookahead": 0.4,
-                                         "acceptance": 0.15, "adaptation": 0.0}
+    GAINS: ClassVar[dict[str, float]] = {"kp": 2.0, "ki": 0.0, "kd": 1.0, "throttle": 1.0,
+                                         "lookahead": 0.35, "acceptance": 0.45,
+                                         "adaptation": 0.02}
+    """Tuned on T2 at 0.75 Hz (``examples/course_square.toml``, docs/control.md)."""
 
     def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
                  control_period: float = 0.1, apply: str = "immediate",
@@ -257,7 +262,8 @@ class ALOS(Controller):
             along = (x - x0) * math.cos(pi_p) + (y - y0) * math.sin(pi_p)
             e = -(x - x0) * math.sin(pi_p) + (y - y0) * math.cos(pi_p)
             length = math.hypot(x1 - x0, y1 - y0)
-            if k < last and (math.hypot(x1 - x, y1 - y) <= self.acceptance or along >= length):
+            inside = math.hypot(x1 - x, y1 - y) <= self.acceptance and k + 1 < last
+            if k < last and (inside or along >= length):
                 k += 1
                 continue
             return k, pi_p, e, along
