@@ -26,7 +26,7 @@ import numpy as np
 from foldfin.config.params import Config
 from foldfin.integrators import STATUS_TEXT, TABLEAUS
 from foldfin.model import engine
-from foldfin.model.actuation import APPLY, Actuation
+from foldfin.model.actuation import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.layout import (
     ACTUATION_NAMES,
     D_NEXT_CYCLE,
@@ -114,7 +114,7 @@ class Plant:
         self.D = initial_discrete(config)
         self.t = 0.0
         self.h = config.solver.dt if not self.tableau.adaptive else 0.0
-        self.actuation = Actuation.of(config)
+        self._drive = Actuation.of(config)  # the timing and mode in effect; amplitudes in P
         self.pending: Actuation | None = None
         self.epoch = 0.0
         """Start of the current stroke epoch (s): the stroke cycles count from it."""
@@ -137,13 +137,21 @@ class Plant:
                            float(y[I_V_X]), float(y[I_V_Y]), float(y[I_OMEGA_Z]))
 
     # --- actuation ---------------------------------------------------------------------
+    @property
+    def actuation(self) -> Actuation:
+        """The actuation in effect (the amplitudes as the parameter vector holds them)."""
+        a_l, a_r = float(self.P[P_AMPLITUDE_L]), float(self.P[P_AMPLITUDE_R])
+        if (a_l, a_r) == (self._drive.amplitude_l, self._drive.amplitude_r):
+            return self._drive
+        return self._drive.replace(amplitude_l=a_l, amplitude_r=a_r)
+
     def command(self, actuation: Actuation, apply: str = "immediate") -> None:
         """Set the drive to ``actuation``: its amplitudes now (``apply = "immediate"``) or
         at the next stroke boundary (``"stroke"``); its stroke timing and mode at the next
         stroke boundary whatever ``apply`` says (:mod:`foldfin.model.actuation`)."""
         if apply not in APPLY:
             raise ValueError(f"apply: expected one of {', '.join(APPLY)}, got {apply!r}")
-        same_timing = actuation.timing() == self.actuation.timing()
+        same_timing = actuation.timing() == self._drive.timing()
         if apply == "immediate":
             self.set_amplitudes(actuation.amplitude_l, actuation.amplitude_r)
             self.pending = None if same_timing else actuation
@@ -151,12 +159,13 @@ class Plant:
             self.pending = None if actuation == self.actuation else actuation
 
     def set_amplitudes(self, left: float, right: float) -> None:
-        """Set both fins' amplitudes (dimensionless, in [0, MAX_AMPLITUDE]) at once, keeping
-        the timing: the fast path of :meth:`command`."""
-        if (left, right) != (self.actuation.amplitude_l, self.actuation.amplitude_r):
-            self.actuation = self.actuation.replace(amplitude_l=left, amplitude_r=right)
-            self.P[P_AMPLITUDE_L] = left
-            self.P[P_AMPLITUDE_R] = right
+        """Set both fins' amplitudes at once, keeping the timing: the fast path of
+        :meth:`command` (ValueError outside [0, MAX_AMPLITUDE], dimensionless)."""
+        if not (0.0 <= left <= MAX_AMPLITUDE and 0.0 <= right <= MAX_AMPLITUDE):
+            raise ValueError(f"actuation.amplitude_l, amplitude_r: expected numbers in "
+                             f"[0, {MAX_AMPLITUDE:g}], got {left!r}, {right!r}")
+        self.P[P_AMPLITUDE_L] = left
+        self.P[P_AMPLITUDE_R] = right
 
     def next_boundary(self) -> float:
         """The first stroke boundary (cycle start, s) after the current time."""
@@ -169,28 +178,30 @@ class Plant:
         timing starts a new stroke epoch there."""
         new = self.pending
         self.pending = None
-        if new.timing() != self.actuation.timing():
+        if new.timing() != self._drive.timing():
             self.epoch = self.t
             set_actuation(self.P, self.config, new, self.epoch)
             self.D[D_NEXT_CYCLE] = self.t + self.P[P_PERIOD]
         else:
             self.P[P_AMPLITUDE_L] = new.amplitude_l
             self.P[P_AMPLITUDE_R] = new.amplitude_r
-        self.actuation = new
+        self._drive = new
 
     def breaks(self, t0: float, t1: float) -> np.ndarray:
         """The break times in (t0, t1] of the current epoch (s): every cycle start and each
         fin's power-stroke start, as :func:`foldfin.model.scenario.break_times` places them
         from t = 0 (bitwise the same times in the first epoch)."""
         P, e = self.P, self.epoch
-        period = P[P_PERIOD]
-        k0 = max(0, math.floor((t0 - e) / period) - 1)
-        k1 = math.ceil((t1 - e) / period) + 1
-        ks = np.arange(k0, k1 + 1) * period
-        starts = ks + e
-        times = np.concatenate([starts, starts + P[P_T_RECOVERY], starts + P[P_T_RECOVERY_R]])
-        times = np.unique(times)
-        return times[(times > t0) & (times <= t1)]
+        period = float(P[P_PERIOD])
+        t_l, t_r = float(P[P_T_RECOVERY]), float(P[P_T_RECOVERY_R])
+        times = set()
+        for k in range(max(0, math.floor((t0 - e) / period) - 1),
+                       math.ceil((t1 - e) / period) + 2):
+            start = k * period + e
+            for tb in (start, start + t_l, start + t_r):
+                if t0 < tb <= t1:
+                    times.add(tb)
+        return np.array(sorted(times), dtype=np.float64) if times else _NO_TIMES
 
     # --- integration -------------------------------------------------------------------
     def advance(self, t_target: float) -> bool:
@@ -251,10 +262,9 @@ class Plant:
         return times
 
     def _store(self, t, Y, Dser) -> None:
-        values = (self.actuation.amplitude_l, self.actuation.amplitude_r,
-                  self.actuation.eps_t_l, self.actuation.eps_t_r, self.actuation.eps_p_l,
-                  self.actuation.eps_p_r, self.actuation.frequency,
-                  float(MODE_CODES[self.actuation.mode]))
+        a = self.actuation
+        values = (a.amplitude_l, a.amplitude_r, a.eps_t_l, a.eps_t_r, a.eps_p_l, a.eps_p_r,
+                  a.frequency, float(MODE_CODES[a.mode]))
         self._pieces.append((t, Y, Dser, self.P.copy(), values))
 
     # --- the record --------------------------------------------------------------------

@@ -33,12 +33,18 @@ CONTROL_PERIOD = 0.1
 def amplitudes_of(action: np.ndarray) -> tuple[float, float]:
     """(a_L, a_R) of an action ``[turn, throttle]``, clipped to the Box; ValueError for a
     non-finite one."""
-    a = np.asarray(action, dtype=np.float64).reshape(-1)
-    if a.shape != (2,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"action: expected 2 finite numbers [turn, throttle], got {action!r}")
-    turn = min(1.0, max(-1.0, float(a[0])))
-    throttle = min(1.0, max(-1.0, float(a[1])))
+    turn, throttle = _clipped(action)
     return differential_amplitudes(turn, 0.5 * (1.0 + throttle))
+
+
+def _clipped(action) -> tuple[float, float]:
+    try:
+        turn, throttle = (float(v) for v in np.asarray(action).reshape(-1))
+    except (TypeError, ValueError):
+        turn = throttle = math.nan
+    if not (math.isfinite(turn) and math.isfinite(throttle)):
+        raise ValueError(f"action: expected 2 finite numbers [turn, throttle], got {action!r}")
+    return min(1.0, max(-1.0, turn)), min(1.0, max(-1.0, throttle))
 
 
 class FinEnv(gym.Env):
@@ -71,12 +77,12 @@ class FinEnv(gym.Env):
         return self.task.observe(self.plant.observe()), {"t": 0.0}
 
     def step(self, action):
-        left, right = amplitudes_of(action)
-        self.plant.set_amplitudes(left, right)
+        turn, throttle = _clipped(action)
+        self.plant.set_amplitudes(*differential_amplitudes(turn, 0.5 * (1.0 + throttle)))
         self.steps += 1
         ok = self.plant.advance(self.steps * self.control_period)
         o = self.plant.observe()
-        reward, terminated, info = self.task.step(o, np.clip(action, -1.0, 1.0))
+        reward, terminated, info = self.task.step(o, (turn, throttle))
         info["t"] = o.t
         if not ok:  # a failed integration ends the episode (never with the presets)
             terminated = True
