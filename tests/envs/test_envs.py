@@ -80,3 +80,17 @@ def test_actions_outside_the_box_are_clipped_and_non_finite_ones_refused():
     assert amplitudes_of([0.0, -1.0]) == (0.0, 0.0)  # no throttle: no torque
     with pytest.raises(ValueError, match="action"):
         amplitudes_of([np.nan, 0.0])
+
+
+def test_the_scripted_baselines_beat_swimming_straight():
+    # the controllers of foldfin.control as policies: on two seeds each, a heading loop holds
+    # the target better than no steering, and line of sight reaches waypoints; the returns of
+    # docs/control.md come from scripts/env_baselines.py over ten seeds
+    from foldfin.envs.baselines import evaluate
+
+    hold = HeadingHoldEnv(episode_time=10.0)
+    assert evaluate(hold, "scripted", (0, 1))[0] > evaluate(hold, "straight", (0, 1))[0]
+    follow = foldfin.envs.PathFollowEnv(episode_time=40.0, n_waypoints=2)
+    scripted = evaluate(follow, "scripted", (0, 1))[0]
+    assert scripted > evaluate(follow, "straight", (0, 1))[0]
+    assert scripted > 0  # progress along the path outweighs the cross-track cost

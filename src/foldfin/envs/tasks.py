@@ -32,10 +32,11 @@ def _inside(x: float, y: float) -> bool:
     return x0 <= x <= x1 and y0 <= y <= y1
 
 
-def _draw_point(rng: np.random.Generator) -> tuple[float, float]:
+def _draw_point(rng: np.random.Generator, margin: float = WALL_MARGIN
+                ) -> tuple[float, float]:
     (x0, x1), (y0, y1) = TANK
-    return (float(rng.uniform(x0 + WALL_MARGIN, x1 - WALL_MARGIN)),
-            float(rng.uniform(y0 + WALL_MARGIN, y1 - WALL_MARGIN)))
+    return (float(rng.uniform(x0 + margin, x1 - margin)),
+            float(rng.uniform(y0 + margin, y1 - margin)))
 
 
 def _body_velocity(o: Observation) -> list[float]:
@@ -49,6 +50,8 @@ class Task:
 
     size: int = 0
     """Length of the observation vector."""
+    velocity_index: int = 0
+    """Where v_x, v_y and omega_z (in this order) sit in the observation vector."""
     episode_time: float = 30.0
     """Time limit of an episode, s (truncation)."""
 
@@ -70,6 +73,7 @@ class HeadingHold(Task):
     Never terminates (but for a failed integration); truncated at ``episode_time``."""
 
     size: int = 5
+    velocity_index: int = 2
     episode_time: float = 30.0
     w_error: float = 1.0
     w_turn: float = 0.05
@@ -106,6 +110,7 @@ class SwimToTarget(Task):
     truncated at ``episode_time``."""
 
     size: int = 6
+    velocity_index: int = 3
     episode_time: float = 60.0
     radius: float = 0.15
     w_progress: float = 10.0
@@ -148,20 +153,28 @@ class PathFollow(Task):
     ``w_progress`` times the along-track distance gained (per m), ``-w_cross |e|`` per
     control period (per m), ``+bonus`` per waypoint reached, ``-penalty`` on leaving the tank;
     terminates when the last waypoint is reached or the tank left; truncated at
-    ``episode_time``."""
+    ``episode_time``. Waypoints lie at least ``margin`` from the walls (the robot's turning
+    radius with room to spare) and ``spacing`` from the previous point."""
 
     size: int = 8
+    velocity_index: int = 4
     episode_time: float = 120.0
     n_waypoints: int = 3
-    acceptance: float = 0.25
+    acceptance: float = 0.45
+    margin: float = 0.45
+    spacing: float = 0.8
     w_progress: float = 10.0
-    w_cross: float = 1.0
+    w_cross: float = 0.1
     bonus: float = 5.0
-    penalty: float = 10.0
+    penalty: float = 20.0
 
     def reset(self, rng):
-        start = _draw_point(rng)
-        self.path = [start] + [_draw_point(rng) for _ in range(self.n_waypoints)]
+        self.path = [_draw_point(rng, self.margin)]
+        while len(self.path) <= self.n_waypoints:
+            point = _draw_point(rng, self.margin)
+            if math.dist(point, self.path[-1]) >= self.spacing:
+                self.path.append(point)
+        start = self.path[0]
         self.segment = 0
         (x0, y0), (x1, y1) = self.path[0], self.path[1]
         self.along = 0.0
@@ -169,8 +182,9 @@ class PathFollow(Task):
 
     def geometry(self, o: Observation) -> tuple[float, float, float, float]:
         """(path angle rad, cross-track m, along-track m, distance to the next waypoint m) of
-        the active segment."""
-        (x0, y0), (x1, y1) = self.path[self.segment], self.path[self.segment + 1]
+        the active segment (the last one once every waypoint is reached)."""
+        k = min(self.segment, self.n_waypoints - 1)
+        (x0, y0), (x1, y1) = self.path[k], self.path[k + 1]
         pi_p = math.atan2(y1 - y0, x1 - x0)
         c, s = math.cos(pi_p), math.sin(pi_p)
         return (pi_p, -(o.x - x0) * s + (o.y - y0) * c, (o.x - x0) * c + (o.y - y0) * s,

@@ -1,0 +1,91 @@
+"""Scripted baselines of the environments: the controllers of :mod:`foldfin.control` as
+policies of the observation, and their evaluation over fixed seeds.
+
+* ``HeadingHold``: :class:`~foldfin.control.HeadingPID` on the observed heading error;
+* ``SwimToTarget``: the same loop on the bearing of the target in the body frame;
+* ``PathFollow``: line-of-sight guidance on the observed cross-track error and path angle,
+  psi_d - psi = wrap(pi_p - psi - atan(e / Delta)) (:class:`~foldfin.control.ALOS` without
+  the adaptation, which needs the absolute heading), on the heading loop;
+* ``straight``: full throttle, no turn (the open-loop baseline), on every environment;
+* ``random``: uniform actions from the action space, seeded.
+
+``python scripts/env_baselines.py`` writes the table of ``docs/control.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from foldfin.control.controllers import ALOS, HeadingPID
+from foldfin.control.plant import Observation
+from foldfin.envs.env import FinEnv
+from foldfin.envs.tasks import HeadingHold, PathFollow, SwimToTarget
+
+__all__ = ["BASELINE_SEEDS", "Policy", "evaluate", "scripted_policy"]
+
+BASELINE_SEEDS = tuple(range(10))
+"""The seeds of the baselines in docs/control.md."""
+
+Policy = Callable[[np.ndarray], np.ndarray]
+"""A policy: observation -> action ``[turn, throttle]``."""
+
+
+def _heading_policy(env: FinEnv, error_of: Callable[[np.ndarray], float]) -> Policy:
+    gains = {k: ALOS.GAINS[k] for k in HeadingPID.GAINS} if isinstance(env.task, PathFollow) \
+        else HeadingPID.GAINS
+    pid = HeadingPID(env.config, gains, control_period=env.control_period)
+    i = env.task.velocity_index
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        # the loop gets the error as the reference of psi = 0, and the observed velocities
+        o = Observation(0.0, 0.0, 0.0, 0.0, float(obs[i]), float(obs[i + 1]),
+                        float(obs[i + 2]))
+        pid.step(error_of(obs), o)
+        return np.array([pid.state.command, 1.0], dtype=np.float32)
+
+    policy.reset = pid.reset  # type: ignore[attr-defined]
+    return policy
+
+
+def scripted_policy(env: FinEnv, name: str = "scripted", seed: int = 0) -> Policy:
+    """The baseline ``name`` (``"scripted"``, ``"straight"``, ``"random"``) for ``env``'s
+    task."""
+    if name == "straight":
+        return lambda obs: np.array([0.0, 1.0], dtype=np.float32)
+    if name == "random":
+        rng = np.random.default_rng(seed)
+        return lambda obs: rng.uniform(-1.0, 1.0, size=2).astype(np.float32)
+    if name != "scripted":
+        raise ValueError(f"name: expected scripted, straight or random, got {name!r}")
+    task = env.task
+    if isinstance(task, HeadingHold):
+        return _heading_policy(env, lambda obs: math.atan2(obs[0], obs[1]))
+    if isinstance(task, SwimToTarget):
+        return _heading_policy(env, lambda obs: math.atan2(obs[1], obs[0]))
+    if isinstance(task, PathFollow):
+        delta = ALOS.GAINS["lookahead"]
+        return _heading_policy(env, lambda obs: math.remainder(
+            math.atan2(obs[1], obs[2]) - math.atan(obs[0] / delta), 2 * math.pi))
+    raise ValueError(f"no scripted policy for the task {type(task).__name__}")
+
+
+def evaluate(env: FinEnv, name: str, seeds: Sequence[int] = BASELINE_SEEDS
+             ) -> tuple[float, float, list[float]]:
+    """(mean, standard deviation, returns) of the baseline ``name`` over one episode per
+    seed (the undiscounted sum of rewards)."""
+    returns = []
+    for seed in seeds:
+        policy = scripted_policy(env, name, seed)
+        if hasattr(policy, "reset"):
+            policy.reset()
+        obs, _ = env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += reward
+            done = terminated or truncated
+        returns.append(total)
+    return float(np.mean(returns)), float(np.std(returns)), returns
