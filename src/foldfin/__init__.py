@@ -44,6 +44,9 @@ _EXPORTS: dict[str, str] = {
     "FULL": "foldfin.studies",
     # fitting the model to a tank
     "identify": "foldfin.identification",
+    # closed loop
+    "load_course": "foldfin.control",
+    "run_course": "foldfin.control",
 }
 __all__ = ["__version__", *sorted(_EXPORTS)]
 
@@ -54,6 +57,8 @@ if TYPE_CHECKING:  # pragma: no cover - what the lazy table resolves to
     from foldfin.config import dump_toml as dump_toml
     from foldfin.config import get_config as get_config
     from foldfin.config import load_toml as load_toml
+    from foldfin.control import load_course as load_course
+    from foldfin.control import run_course as run_course
     from foldfin.identification import identify as identify
     from foldfin.metrics import Metrics as Metrics
     from foldfin.metrics import analyse as analyse
