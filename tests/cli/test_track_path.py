@@ -79,6 +79,9 @@ BAD = [
      'name = "open-loop"\ncontrol_period = 0.1', "controller.control_period"),
     ("x = 0.5", "x = -0.5", "start"),
     ("time_limit = 12.0", "time_limit = -1.0", "time_limit"),
+    ("time_limit = 12.0", "time_limit = 1e9", "time_limit"),  # memory of the record
+    ('name = "alos"', 'name = "heading-pid"', "controller.name"),
+    ("waypoints = [[1.2, 0.5], [1.6, 0.9]]", "headings = [[0.0, 10.0]]", "waypoints"),
 ]
 
 

@@ -185,6 +185,8 @@ class ALOSState:
     """Estimate of the sideslip (crab) angle the path needs, rad."""
     cross_track: float = 0.0
     """Last cross-track error e of the active segment, m (positive: left of the path)."""
+    heading_ref: float = 0.0
+    """Last desired heading psi_d, rad."""
     heading: PIDState = PIDState()
     """The heading loop's state."""
 
@@ -277,7 +279,7 @@ class ALOS(Controller):
             / math.sqrt(delta * delta + e * e)
         self.heading.state = st.heading
         action = self.heading.step(psi_d, observation)
-        self.state = ALOSState(k, beta_hat, e, self.heading.state)
+        self.state = ALOSState(k, beta_hat, e, psi_d, self.heading.state)
         return action
 
 

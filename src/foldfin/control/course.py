@@ -45,6 +45,7 @@ from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.formats.toml import read_toml
 from foldfin.model.actuation import APPLY
+from foldfin.model.scenario import check_size
 
 __all__ = ["COURSE_FILE", "Course", "load_course", "course_from_dict"]
 
@@ -168,6 +169,16 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
                        f"with apply = \"stroke\" it must divide the stroke period "
                        f"(T = {config.drive.period:.6g} s) so that a decision falls on every "
                        f"stroke boundary, got {period:g} s")
+    if course.controller == "alos" and not course.waypoints:
+        raise fail(where, "waypoints", "missing; the alos controller follows waypoints: "
+                   "expected a list of at least two [x, y] pairs (m)")
+    if course.controller == "heading-pid" and course.waypoints:
+        raise fail(where, "controller.name", "heading-pid follows a heading schedule "
+                   "(headings); a course with waypoints needs alos")
+    try:
+        check_size(config.with_overrides({"run.duration": course.time_limit}))
+    except ValueError as exc:
+        raise fail(where, "time_limit", str(exc)) from None
     try:
         course.make_controller()
     except ValueError as exc:

@@ -88,9 +88,8 @@ class Plant:
     """The compiled engine of ``config`` advanced piece by piece under a settable drive.
 
     ``record``: keep the samples of the run's output grid (``run.sample_rate``) for
-    :meth:`result`. ``y0`` (``layout.N_STATE``, SI units) replaces the configuration's
-    initial state. The run's ``run.duration`` is not used: the caller decides how far to
-    advance."""
+    :meth:`result`. The run's ``run.duration`` is not used: the caller decides how far to
+    advance (:meth:`advance`); :meth:`reset` may start from another state."""
 
     def __init__(self, config: Config, *, record: bool = False):
         self.config = config
@@ -104,8 +103,9 @@ class Plant:
 
     # --- state -------------------------------------------------------------------------
     def reset(self, y0: np.ndarray | None = None) -> None:
-        """Back to t = 0: the configuration's drive, initial state (or ``y0``) and discrete
-        state, the integrator's first-step heuristic, nothing recorded."""
+        """Back to t = 0: the configuration's drive, initial state (or ``y0``,
+        ``layout.N_STATE`` values in SI units) and discrete state, the integrator's first-step
+        heuristic, nothing recorded."""
         config = self.config
         self.P = pack(config)
         self.y = initial_state(config) if y0 is None else np.array(y0, dtype=np.float64)

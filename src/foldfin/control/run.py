@@ -51,7 +51,7 @@ class LoopLog:
         state = controller.state
         if isinstance(controller, ALOS):
             self.command.append(state.heading.command)
-            self.reference.append(math.nan)
+            self.reference.append(state.heading_ref)
             self.reached.append(state.segment)
             self.cross_track.append(state.cross_track)
         elif isinstance(controller, HeadingPID):
