@@ -53,9 +53,14 @@ class FinVectorEnv(VectorEnv):
         self._ended = np.zeros(num_envs, dtype=bool)
 
     def _map(self, fn, items):
+        """``[fn(*item) for item in items]``, in ``workers`` contiguous chunks (one task
+        per thread and call: the pool's overhead is paid once per chunk, not per env)."""
         if self._pool is None:
             return [fn(*item) for item in items]
-        return list(self._pool.map(lambda item: fn(*item), items))
+        bounds = np.linspace(0, len(items), self.workers + 1).round().astype(int)
+        chunks = [items[a:b] for a, b in zip(bounds[:-1], bounds[1:])]
+        done = self._pool.map(lambda chunk: [fn(*item) for item in chunk], chunks)
+        return [out for chunk in done for out in chunk]
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict | None = None):
