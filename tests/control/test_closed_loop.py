@@ -103,3 +103,21 @@ def test_timing_changes_wait_for_the_stroke_boundary_and_amplitudes_do_not():
     assert T + 2.0 < _switch_time(r, "amplitude_R") <= T + 2.01
     assert plant.epoch == pytest.approx(T)
     assert r.ok
+
+
+def test_a_drive_set_at_the_start_is_bitwise_the_configuration_that_has_it():
+    # t = 0 is a stroke boundary: a new frequency, stroke ratios and mode take effect at once,
+    # and the run is the one of the configuration with those values (the per-fin slots of
+    # set_actuation hold exactly what pack writes)
+    base = get_config("paper", "T2").with_overrides(SHORT)
+    other = base.with_overrides({"drive.frequency": 1.0, "drive.eps_t": 0.7,
+                                 "drive.eps_p": 2.5, "drive.mode": "turn-left"})
+    want = simulate(other)
+    plant = Plant(base, record=True)
+    plant.command(Actuation.of(other), "stroke")
+    assert plant.pending is None and plant.epoch == 0.0
+    plant.advance(other.run.duration)
+    got = plant.result()
+    for name in want.names:
+        assert np.array_equal(got[name], want[name]), name
+    assert np.all(got["mode"] == packing.MODE_TURN_LEFT) and np.all(got["eps_T_R"] == 0.7)

@@ -148,7 +148,8 @@ class Plant:
     def command(self, actuation: Actuation, apply: str = "immediate") -> None:
         """Set the drive to ``actuation``: its amplitudes now (``apply = "immediate"``) or
         at the next stroke boundary (``"stroke"``); its stroke timing and mode at the next
-        stroke boundary whatever ``apply`` says (:mod:`foldfin.model.actuation`)."""
+        stroke boundary whatever ``apply`` says (:mod:`foldfin.model.actuation`). On a
+        boundary (at t = 0, or at the end of a stroke) "the next" is now."""
         if apply not in APPLY:
             raise ValueError(f"apply: expected one of {', '.join(APPLY)}, got {apply!r}")
         same_timing = actuation.timing() == self._drive.timing()
@@ -157,6 +158,8 @@ class Plant:
             self.pending = None if same_timing else actuation
         else:
             self.pending = None if actuation == self.actuation else actuation
+        if self.pending is not None and self.on_boundary():
+            self._apply_pending()  # a stroke starts now: no need to wait for the next
 
     def set_amplitudes(self, left: float, right: float) -> None:
         """Set both fins' amplitudes at once, keeping the timing: the fast path of
@@ -166,6 +169,11 @@ class Plant:
                              f"[0, {MAX_AMPLITUDE:g}], got {left!r}, {right!r}")
         self.P[P_AMPLITUDE_L] = left
         self.P[P_AMPLITUDE_R] = right
+
+    def on_boundary(self) -> bool:
+        """Whether the current time is a stroke boundary (t = 0 is one)."""
+        cycles = (self.t - self.epoch) / self.P[P_PERIOD]
+        return abs(cycles - round(cycles)) <= BOUNDARY_TOLERANCE
 
     def next_boundary(self) -> float:
         """The first stroke boundary (cycle start, s) after the current time."""
@@ -179,6 +187,9 @@ class Plant:
         new = self.pending
         self.pending = None
         if new.timing() != self._drive.timing():
+            # the finished cycle's modulation update, if round-off left the boundary's break
+            # just after this instant (it acts once per boundary: a no-op when it has acted)
+            engine.on_break(self.t, self.y, self.P, self.D)
             self.epoch = self.t
             set_actuation(self.P, self.config, new, self.epoch)
             self.D[D_NEXT_CYCLE] = self.t + self.P[P_PERIOD]
