@@ -101,7 +101,7 @@ class ReferenceModel:
         self.y0 = self.start_state()
         # no direction error over a previous cycle (rad); the first cycle ends at T_w (s)
         self.D0 = np.zeros(N_DISCRETE)
-        self.D0[D_NEXT_CYCLE] = 1.0 / config.drive.frequency
+        self.D0[D_NEXT_CYCLE] = self.stroke_start + 1.0 / self.actuation.frequency
         b = config.body
         self.shafts = (np.array([b.hinge_x, b.hinge_y, 0.0]),
                        np.array([b.hinge_x, -b.hinge_y, 0.0]))
