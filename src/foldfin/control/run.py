@@ -137,8 +137,9 @@ def run_course(course: Course, seed: int | None = 0) -> CourseRun:
     def stop(observation: Observation) -> str | None:
         if not course.inside(observation.x, observation.y):
             return "left-tank"
-        if isinstance(controller, ALOS) and controller.finished:
-            return "finished"
+        if isinstance(controller, ALOS) and \
+                controller.guidance(observation.x, observation.y)[0] == len(controller.path) - 1:
+            return "finished"  # the last waypoint passed at this instant
         return None
 
     outcome = closed_loop(plant, controller, course.time_limit, stop=stop, log=log,
@@ -166,8 +167,8 @@ def score(course: Course, controller: Controller, result: Result, outcome: str,
     if course.kind == "path":
         path = np.array([course.start[:2], *course.waypoints])
         reached = log.reached[-1] if log.reached else 0
-        if isinstance(controller, ALOS):
-            reached = controller.reached
+        if isinstance(controller, ALOS) and t.size:  # at the last sample, switching included
+            reached = controller.guidance(float(result["X"][-1]), float(result["Y"][-1]))[0]
         finish = float(t[-1]) if outcome == "finished" else math.nan
         d = cross_track(result["X"], result["Y"], path) if t.size else np.zeros(0)
         metrics.update({
