@@ -8,8 +8,10 @@ from pathlib import Path
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from test_input_schemas import PROPERTY, mistakes
+from test_input_schemas import CLI_PROPERTY, PROPERTY, mistakes
+from typer.testing import CliRunner
 
+from foldfin import cli
 from foldfin.control.course import COURSE_FILE, load_course
 from foldfin.formats import toml
 
@@ -44,3 +46,19 @@ def test_a_course_with_one_mistake_names_the_field(data):
         text = str(info.value)
         assert "\n" not in text and text.startswith("course.toml: ") and field in text, \
             (field, text)
+
+
+@CLI_PROPERTY
+@given(data=st.data())
+def test_track_path_refuses_a_course_with_one_mistake_and_writes_nothing(data):
+    doc, field = data.draw(mistakes(COURSE_FILE, COURSE))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "course.toml"
+        path.write_text(toml.dumps(doc), encoding="utf-8")
+        out = Path(tmp) / "out"
+        result = CliRunner().invoke(cli.app, ["track-path", str(path), "--out", str(out)])
+        assert result.exit_code == 2, (result.exit_code, result.output)
+        lines = result.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: ") and field in lines[0], \
+            (field, result.stderr)
+        assert not out.exists()  # refused before the output folder is made
