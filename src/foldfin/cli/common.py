@@ -286,6 +286,19 @@ def config_from_options(config_file: Path | None, preset: str | None, fin: str |
 
 
 @contextmanager
+def reading_input() -> Iterator[None]:
+    """The block reads and checks a command's input (a study file, a record folder): a
+    ValueError (what is wrong, naming the file and field) or an OSError (an unreadable file)
+    ends the command with one line ``error: ...`` and exit status 2; nothing is written."""
+    try:
+        yield
+    except ValueError as exc:
+        raise fail(str(exc)) from None
+    except OSError as exc:
+        raise fail(os_message(exc)) from None
+
+
+@contextmanager
 def writing_outputs() -> Iterator[None]:
     """The block writes a command's outputs: an OSError, or a link or pipe that appeared since
     the output folder was checked (PathError), ends the command with one line

@@ -65,12 +65,8 @@ def track_path_command(
     from foldfin.formats.jsonable import jsonable
     from foldfin.formats.paths import write_text_atomic
 
-    try:
+    with common.reading_input():
         course = load_course(course_file)
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
     common.check_out(out)
     run = run_course(course)
     common.claim_out(out, "track-path")

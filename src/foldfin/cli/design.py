@@ -114,15 +114,11 @@ def optimize_command(
     from foldfin.parallel.pool import default_workers
     from foldfin.progress import Progress
 
-    try:
+    with common.reading_input():
         problem = load_design(design_file)
-        if budget is not None and budget < problem.population:
-            raise ValueError(f"--budget: {budget} designs are fewer than one generation "
-                             f"(algorithm.population = {problem.population})")
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
+    if budget is not None and budget < problem.population:
+        raise common.fail(f"--budget: {budget} designs are fewer than one generation "
+                          f"(algorithm.population = {problem.population})")
     store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)
     use = workers or default_workers()
     with _running(), Progress("designs", budget or problem.budget,
@@ -175,12 +171,8 @@ def sensitivity_command(
     from foldfin.parallel.pool import default_workers
     from foldfin.progress import Progress
 
-    try:
+    with common.reading_input():
         problem = load_sensitivity(sens_file)
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
     store = _prepare(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)
     with _running(), Progress("runs", None, enabled=not no_progress) as bar:
         result = run_sensitivity(problem, store, workers=workers or default_workers(),

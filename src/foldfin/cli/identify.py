@@ -44,12 +44,8 @@ def identify_command(
     common.check_out(out)
     if workers is not None and workers < 0:
         raise common.fail(f"--workers: must be >= 0, got {workers}")
-    try:
+    with common.reading_input():
         spec = load_fit_spec(fit_file)
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
     from rich.console import Console
 
     console = Console(stderr=True)
@@ -116,12 +112,8 @@ def bench_table_command(
     if not folder.exists():
         raise common.fail(f"{folder}: no such file or directory")
     common.check_out(out)
-    try:
+    with common.reading_input():
         rows = bench_table(folder)  # names the folder when it holds no bench records
-    except ValueError as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
     if out is not None:
         try:
             common.claim_out(out, "bench-table")
