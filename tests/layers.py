@@ -35,7 +35,8 @@ LAYERS: dict[str, int] = {
     "parallel": 7,
     "sweep": 8,
     "studies": 9, "identification": 9, "design": 9,
-    "cli": 10,
+    "video": 10,
+    "cli": 11,
 }
 """Layer of every unit of ``foldfin``; a new sub-package must be given one here."""
 

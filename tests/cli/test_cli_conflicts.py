@@ -23,7 +23,7 @@ def assert_refused(result, *needles: str, where=None) -> str:
 
 
 COMMANDS = ("simulate", "presets", "animate", "reproduce", "sweep", "identify", "bench-table",
-            "optimize", "sensitivity")
+            "optimize", "sensitivity", "track", "track-panel", "render-swim", "render-panel")
 
 
 def _click_group():

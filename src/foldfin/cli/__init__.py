@@ -6,14 +6,16 @@ Commands (each module exposes ``register(app)``; this is the only place that wir
 * :mod:`~foldfin.cli.studies` -- ``foldfin reproduce``, ``foldfin animate``;
 * :mod:`~foldfin.cli.sweep` -- ``foldfin sweep``;
 * :mod:`~foldfin.cli.identify` -- ``foldfin identify``, ``foldfin bench-table``;
-* :mod:`~foldfin.cli.design` -- ``foldfin optimize``.
+* :mod:`~foldfin.cli.design` -- ``foldfin optimize``;
+* :mod:`~foldfin.cli.video` -- ``foldfin track``, ``foldfin track-panel``,
+  ``foldfin render-swim``, ``foldfin render-panel``.
 
 :mod:`~foldfin.cli.common` holds the conventions they share (exit statuses, one-line errors,
 the seam to the library); :mod:`~foldfin.cli.options` the options of a run. Command modules
 import the library lazily, inside the command, so that ``foldfin --version`` starts in well
 under 0.5 s.
 
-Layer 8: may import every layer below; nothing imports it.
+Layer 11: may import every layer below; nothing imports it.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from typing import Annotated
 
 import typer
 
-from foldfin.cli import design, identify, run, studies, sweep
+from foldfin.cli import design, identify, run, studies, sweep, video
 from foldfin.cli.common import Group
 from foldfin.version import __version__
 
@@ -54,7 +56,7 @@ def _root(
     """Simulate a robotic fish propelled by two rowing, folding pectoral fins."""
 
 
-for _module in (run, studies, sweep, identify, design):
+for _module in (run, studies, sweep, identify, design, video):
     _module.register(app)
 
 

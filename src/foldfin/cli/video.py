@@ -1,0 +1,269 @@
+"""``foldfin track``, ``foldfin track-panel``, ``foldfin render-swim``, ``foldfin render-panel``.
+
+From camera to records (docs/video.md): ``track`` turns an overhead video of the robot into
+the camera record ``foldfin identify`` reads, ``track-panel`` a side view of a bench panel
+into the free-decay or load-deflection record ``foldfin bench-table`` reads; the two
+``render-*`` commands film synthetic videos of the example tank's robot and bench, with their
+truth, to try them on. Bad input (a missing or unreadable video, a sidecar that fails
+validation, points that give no homography, a marker or LED never found, OpenCV missing)
+exits with status 2 and one line ``error: ...``, before anything is written.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from foldfin.cli import common
+
+__all__ = ["register", "render_panel_command", "render_swim_command", "track_command",
+           "track_panel_command"]
+
+_VIDEO = Annotated[Path, typer.Argument(metavar="VIDEO", help="The video file (any format "
+                                                              "OpenCV reads).")]
+_OUT = Annotated[Path, typer.Option("--out", metavar="DIR", help="Output folder.")]
+_SIDECAR = Annotated[Path | None, typer.Option(
+    "--sidecar", metavar="VIDEO.toml",
+    help="The video's sidecar \\[default: the video's name with .toml].")]
+
+
+def _library_errors() -> tuple[type[Exception], ...]:
+    from foldfin.video import HomographyError, SpecError, TrackError, VideoError
+
+    return (HomographyError, SpecError, TrackError, VideoError)
+
+
+def _require_opencv() -> None:
+    """Exit 2 with one line naming the extra ``[video]`` when OpenCV is missing."""
+    from foldfin.video.opencv import VideoUnavailable, cv2
+
+    try:
+        cv2()
+    except VideoUnavailable as exc:
+        raise common.fail(str(exc)) from None
+
+
+def _progress(label: str, total: int, quiet: bool) -> Any:
+    from foldfin.progress import Progress
+
+    return Progress(label, total=max(total, 1), enabled=not quiet, rate="frames/s")
+
+
+def track_command(
+    video: _VIDEO,
+    out: _OUT,
+    sidecar: _SIDECAR = None,
+    preview: Annotated[bool, typer.Option(
+        "--preview", help="Also write preview.png: a contact sheet of 12 frames with the "
+                          "tank, the markers, the pose and the LED drawn over them.")] = False,
+    json_output: Annotated[bool, typer.Option(
+        "--json", help="Print only one JSON object of the results on stdout.")] = False,
+) -> None:
+    """Track the robot in an overhead video and write its camera record for identify.
+
+    The sidecar (VIDEO.toml, docs/video.md) gives four or more known points of the tank, the
+    markers on the robot (or [blob] for an unmarked one), the LED and the run's conditions.
+    """
+    _require_opencv()
+    from foldfin.video.preview import ContactSheet
+    from foldfin.video.source import open_video
+    from foldfin.video.spec import load_track_spec, sidecar_of
+    from foldfin.video.track import homography_of, track_video, write_camera_record
+
+    common.check_out(out)
+    errors = _library_errors()
+    try:
+        spec = load_track_spec(sidecar if sidecar is not None else sidecar_of(video))
+        homography = homography_of(spec)
+        info = open_video(video)
+    except errors as exc:
+        raise common.fail(str(exc)) from None
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+    sheet = None
+    if preview:
+        sheet = ContactSheet(info.frame_count, info.fps, homography,
+                                         spec.points_m)
+    with _progress("tracking", info.frame_count, json_output) as bar:
+        try:
+            track = track_video(video, spec, on_frame=bar,
+                                    keep=None if sheet is None else sheet.keep)
+        except errors as exc:
+            raise common.fail(str(exc)) from None
+        except OSError as exc:
+            raise common.fail(common.os_message(exc)) from None
+    with common.writing_outputs():
+        common.claim_out(out, "track")
+        record = write_camera_record(track, spec, out)
+        if sheet is not None:
+            on = track.offset_s
+            sheet.write(out / "preview.png",
+                        lambda k: k / track.fps + track.exposure_s / 2 > on)
+    summary = {
+        "video": str(video), "record": str(record), "method": track.method,
+        "status": track.status, "frames": int(track.frame.size), "gaps": track.gaps,
+        "frames_per_second": round(track.frames_per_second, 1),
+        "homography_rms_mm": round(1e3 * homography.rms_m, 3),
+        "homography_rms_px": round(homography.rms_px, 3),
+        "time_zero_s": round(track.offset_s, 6),
+        "led_frame": None if track.onset is None else track.onset.frame,
+        "preview": str(out / "preview.png") if sheet is not None else None,
+    }
+    if json_output:
+        sys.stdout.write(json.dumps(summary, allow_nan=False) + "\n")
+        return
+    led = ("given offset_s" if track.onset is None else
+           f"LED on at frame {track.onset.frame} (lit {track.onset.fraction:.2f} of its exposure)")
+    typer.echo(f"{track.frame.size} frames ({track.method}, {summary['frames_per_second']:g} "
+               f"frames/s), {track.gaps} gap(s); homography residual "
+               f"{summary['homography_rms_mm']:g} mm ({summary['homography_rms_px']:g} px) RMS "
+               f"over {len(spec.points_m)} points; time zero {track.offset_s:.4f} s ({led})")
+    typer.echo(f"wrote {record}" + (f", {summary['preview']}" if sheet is not None else ""))
+
+
+def track_panel_command(
+    video: _VIDEO,
+    out: _OUT,
+    sidecar: _SIDECAR = None,
+    json_output: Annotated[bool, typer.Option(
+        "--json", help="Print only one JSON object of the results on stdout.")] = False,
+) -> None:
+    """Track a bench panel's angle in a side-view video and write its bench record.
+
+    The sidecar gives the record's kind (free_decay or load_deflection), the pivot and the
+    annulus where the panel is measured (docs/video.md); bench-table reads the record.
+    """
+    _require_opencv()
+    from foldfin.video.panel import track_panel, write_panel_record
+    from foldfin.video.source import open_video
+    from foldfin.video.spec import load_panel_spec, sidecar_of
+
+    common.check_out(out)
+    errors = _library_errors()
+    try:
+        spec = load_panel_spec(sidecar if sidecar is not None else sidecar_of(video))
+        info = open_video(video)
+    except errors as exc:
+        raise common.fail(str(exc)) from None
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+    with _progress("tracking the panel", info.frame_count, json_output) as bar:
+        try:
+            track = track_panel(video, spec, on_frame=bar)
+        except errors as exc:
+            raise common.fail(str(exc)) from None
+    with common.writing_outputs():
+        common.claim_out(out, "track-panel")
+        record = write_panel_record(track, spec, out)
+    gaps = int((track.quality == 0).sum())
+    if json_output:
+        sys.stdout.write(json.dumps({"video": str(video), "record": str(record),
+                                     "kind": spec.kind, "frames": int(track.frame.size),
+                                     "gaps": gaps,
+                                     "frames_per_second": round(track.frames_per_second, 1)},
+                                    allow_nan=False) + "\n")
+        return
+    typer.echo(f"{track.frame.size} frames ({track.frames_per_second:.0f} frames/s), "
+               f"{gaps} gap(s); {spec.kind} record")
+    typer.echo(f"wrote {record}")
+
+
+def render_swim_command(
+    out: _OUT,
+    mode: Annotated[str, typer.Option("--mode", help="Swimming mode of the run.")
+                    ] = "turn-left",
+    frequency: Annotated[float, typer.Option("--frequency", metavar="HZ",
+                                             help="Stroke frequency, Hz.")] = 0.75,
+    duration: Annotated[float, typer.Option("--duration", metavar="S",
+                                            help="Drive time filmed, s.")] = 6.0,
+    lead: Annotated[float, typer.Option("--lead", metavar="S",
+                                        help="Filmed before the drive (LED off), s.")] = 0.5,
+    unmarked: Annotated[bool, typer.Option(
+        "--unmarked", help="An unmarked robot (tracked by background subtraction).")] = False,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the noise.")] = 0,
+) -> None:
+    """Film a synthetic overhead video of the example tank's robot, with its truth.
+
+    Writes DIR/<mode>_<f>Hz.mp4 (640 x 480, 30 fps, a 3 m x 2 m tank in perspective), its
+    sidecar .toml for foldfin track and _truth.csv (the true pose per frame).
+    """
+    _require_opencv()
+    from foldfin.identification.synthetic import experiment_name, truth_config
+    from foldfin.video.markers import MarkerLayout
+    from foldfin.video.render import TankCamera, render_swim
+    from foldfin.views.animate import FinGeometry
+
+    common.check_out(out)
+    if lead < 0 or duration <= 0:
+        raise common.fail("--lead must be >= 0 and --duration > 0")
+    try:
+        config = truth_config().with_overrides({"drive.mode": mode, "drive.frequency": frequency,
+                                                "run.duration": duration,
+                                                "run.sample_rate": 200.0})
+        common.check_duration(config)
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+    result = common.run_simulation(config, True)
+    if result.status != "success":
+        common.error(f"the run failed: {result.message}")
+        raise typer.Exit(common.EXIT_FAILED)
+    name = experiment_name(mode, frequency)
+    d = config.drive
+    sidecar = {"record": {"experiment": name},
+               "conditions": {"fin": "A", "mode": d.mode, "frequency_hz": d.frequency,
+                              "mean_amplitude_n_m": d.mean_amplitude, "eps_t": d.eps_t,
+                              "eps_p": d.eps_p}}
+    with common.writing_outputs():
+        common.claim_out(out, "render-swim")
+        n = int(round((lead + duration) * TankCamera().fps)) + 1
+        with _progress("filming", n, False) as bar:
+            truth = render_swim(result, out / f"{name}.mp4",
+                                    geometry=FinGeometry.from_config(config),
+                                    markers=None if unmarked else MarkerLayout(),
+                                    lead_s=lead, seed=seed, sidecar=sidecar, on_frame=bar)
+    typer.echo(f"wrote {truth.video}, {truth.sidecar}, "
+               f"{truth.video.with_name(truth.video.stem + '_truth.csv')}")
+
+
+def render_panel_command(
+    out: _OUT,
+    kind: Annotated[str, typer.Option("--kind", help="free_decay or load_deflection.")
+                    ] = "free_decay",
+    fin: Annotated[str, typer.Option("--fin", help="Bench fin type of the example tank "
+                                                   "(A or B).")] = "A",
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the noise.")] = 0,
+) -> None:
+    """Film a synthetic bench video (240 fps, 512 x 384, side view) of an example-tank fin.
+
+    Writes DIR/<fin>_<kind>.mp4, its sidecar .toml for foldfin track-panel and _truth.csv.
+    """
+    _require_opencv()
+    from foldfin.config.params import FinPanel
+    from foldfin.identification.synthetic import BENCH_FINS
+    from foldfin.video.render import bench_motion, render_panel
+
+    common.check_out(out)
+    if kind not in ("free_decay", "load_deflection"):
+        raise common.fail(f"--kind: expected free_decay or load_deflection, got {kind!r}")
+    if fin not in BENCH_FINS:
+        raise common.fail(f"--fin: expected one of {', '.join(BENCH_FINS)}, got {fin!r}")
+    k_soft, k_stiff, damping = BENCH_FINS[fin]
+    inertia = FinPanel().inertia_about_joint
+    motion = bench_motion(kind, fin, k_soft, k_stiff, damping, inertia)
+    with common.writing_outputs():
+        common.claim_out(out, "render-panel")
+        path = render_panel(motion, out / f"{fin}_{kind}.mp4", seed=seed,
+                                record={"record": {"experiment": f"{fin}_{kind}"}})
+    typer.echo(f"wrote {out / f'{fin}_{kind}.mp4'}, {path}")
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``track``, ``track-panel``, ``render-swim`` and ``render-panel`` to ``app``."""
+    app.command("track")(track_command)
+    app.command("track-panel")(track_panel_command)
+    app.command("render-swim")(render_swim_command)
+    app.command("render-panel")(render_panel_command)

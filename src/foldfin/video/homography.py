@@ -1,0 +1,147 @@
+"""Pixels to tank metres: a plane-to-plane homography from known points, with the lens.
+
+The sidecar of a video gives four or more points whose pixel coordinates ``(u, v)`` (image
+columns right, rows down) and tank coordinates ``(x, y)`` (m, right-handed: ``y`` up) are
+known: the tank's corners, marks on its rim. :func:`fit_homography` undistorts the pixels
+with the camera matrix and distortion coefficients when they are given (OpenCV's model:
+``k1 k2 p1 p2 [k3 ...]``), fits the 3 x 3 matrix ``H`` with ``[x y 1] ~ H [u v 1]`` by least
+squares (the direct linear transform, refined by Levenberg-Marquardt on the reprojection
+error; ``cv2.findHomography``, method 0), and reports the residual of every point in metres
+and in pixels. A homography maps one plane: the points and the markers must lie in it (the
+water surface, where the markers ride), or the height difference shows as parallax.
+
+Points that give no homography (fewer than four, three of them on one line, a fit that is not
+invertible) raise :class:`HomographyError` with one line naming them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from foldfin.video.opencv import cv2
+
+__all__ = ["Homography", "HomographyError", "fit_homography"]
+
+
+class HomographyError(ValueError):
+    """Known points that do not determine a homography; the message is one line."""
+
+
+@dataclass(frozen=True)
+class Homography:
+    """The map from image pixels to tank metres, and how well the known points fit it."""
+
+    matrix: np.ndarray
+    """3 x 3, tank ``[x, y, 1]`` ~ ``matrix @ [u, v, 1]`` (undistorted pixels)."""
+    camera_matrix: np.ndarray | None
+    """3 x 3 intrinsic matrix (px), or None: the pixels are taken as undistorted."""
+    distortion: np.ndarray | None
+    """OpenCV distortion coefficients ``k1 k2 p1 p2 [k3 ...]``, or None."""
+    residual_m: np.ndarray
+    """Distance between each known point and its mapped pixel, m."""
+    residual_px: np.ndarray
+    """The same, in pixels (the tank point mapped back into the image)."""
+
+    @property
+    def rms_m(self) -> float:
+        """RMS residual of the known points, m."""
+        return float(np.sqrt(np.mean(self.residual_m ** 2)))
+
+    @property
+    def rms_px(self) -> float:
+        """RMS residual of the known points, px."""
+        return float(np.sqrt(np.mean(self.residual_px ** 2)))
+
+    def undistort(self, pixels: Any) -> np.ndarray:
+        """``(n, 2)`` pixels with the lens distortion removed (unchanged without a lens)."""
+        px = np.asarray(pixels, dtype=np.float64).reshape(-1, 2)
+        if self.camera_matrix is None or px.size == 0:
+            return px
+        out = cv2().undistortPoints(px.reshape(-1, 1, 2), self.camera_matrix, self.distortion,
+                                    P=self.camera_matrix)
+        return out.reshape(-1, 2)
+
+    def to_tank(self, pixels: Any) -> np.ndarray:
+        """``(n, 2)`` pixels to ``(n, 2)`` tank metres."""
+        return apply(self.matrix, self.undistort(pixels))
+
+    def to_image(self, points_m: Any) -> np.ndarray:
+        """``(n, 2)`` tank metres to undistorted pixels."""
+        return apply(np.linalg.inv(self.matrix), np.asarray(points_m, dtype=np.float64))
+
+    def scale_px_per_m(self, pixel: Sequence[float]) -> float:
+        """Local scale at ``pixel``: the square root of the Jacobian's determinant, px/m."""
+        u, v = float(pixel[0]), float(pixel[1])
+        h = 0.5
+        p = self.to_tank([[u - h, v], [u + h, v], [u, v - h], [u, v + h]])
+        jac = np.column_stack([(p[1] - p[0]) / (2 * h), (p[3] - p[2]) / (2 * h)])
+        return 1.0 / math.sqrt(abs(float(np.linalg.det(jac))))
+
+
+def apply(matrix: np.ndarray, points: Any) -> np.ndarray:
+    """``(n, 2)`` points through the 3 x 3 projective ``matrix``."""
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    q = p @ matrix[:, :2].T + matrix[:, 2]
+    return q[:, :2] / q[:, 2:3]
+
+
+def _collinear_triple(points: np.ndarray, tol: float) -> tuple[int, int, int] | None:
+    n = len(points)
+    for i in range(n):
+        for j in range(i + 1, n):
+            for k in range(j + 1, n):
+                a, b, c = points[i], points[j], points[k]
+                area = abs(float(np.cross(b - a, c - a)))
+                span = max(float(np.linalg.norm(b - a)), float(np.linalg.norm(c - a)),
+                           float(np.linalg.norm(c - b)))
+                if area <= tol * span * span:
+                    return i, j, k
+    return None
+
+
+def fit_homography(points_px: Any, points_m: Any, *, camera_matrix: Any = None,
+                   distortion: Any = None, where: str = "points") -> Homography:
+    """The homography that maps ``points_px`` onto ``points_m`` (``(n, 2)`` each, n >= 4).
+
+    ``where`` starts every message (the sidecar and its key). Raises :class:`HomographyError`
+    for fewer than four points, lists of different lengths, non-finite values, a degenerate
+    set (no four points in general position) or a fit that is singular.
+    """
+    px = np.asarray(points_px, dtype=np.float64)
+    pm = np.asarray(points_m, dtype=np.float64)
+    if px.ndim != 2 or px.shape[1:] != (2,) or pm.ndim != 2 or pm.shape[1:] != (2,):
+        raise HomographyError(f"{where}: expected lists of [u, v] pixels and [x, y] metres")
+    if len(px) != len(pm):
+        raise HomographyError(f"{where}: {len(px)} pixel points but {len(pm)} tank points; "
+                              "give one of each per known point")
+    if len(px) < 4:
+        raise HomographyError(f"{where}: {len(px)} known point(s); a homography needs at "
+                              "least 4 (the tank's corners, or marks on its rim)")
+    if not (np.isfinite(px).all() and np.isfinite(pm).all()):
+        raise HomographyError(f"{where}: non-finite coordinates")
+    k = None if camera_matrix is None else np.asarray(camera_matrix, dtype=np.float64)
+    d = None if k is None else np.asarray(distortion if distortion is not None else [],
+                                          dtype=np.float64)
+    lens = Homography(np.eye(3), k, d, np.zeros(0), np.zeros(0))
+    und = lens.undistort(px)
+    for name, pts in (("pixel", und), ("tank", pm)):
+        triple = _collinear_triple(pts, 1e-3) if len(pts) == 4 else None
+        if triple is not None or np.linalg.matrix_rank(pts - pts.mean(axis=0), tol=1e-9) < 2:
+            which = "all lie on one line" if triple is None else \
+                f"{triple[0] + 1}, {triple[1] + 1} and {triple[2] + 1} lie on one line"
+            raise HomographyError(f"{where}: the {name} points give no homography (points "
+                                  f"{which}); give four or more points, no three on a line")
+    matrix, _ = cv2().findHomography(und, pm, 0)
+    if matrix is None or not np.isfinite(matrix).all() or abs(np.linalg.det(matrix)) < 1e-300:
+        raise HomographyError(f"{where}: the points give no homography (singular fit); "
+                              "check that pixels and tank points are listed in the same order")
+    matrix = matrix / matrix[2, 2]
+    fitted = Homography(matrix, k, d, np.zeros(0), np.zeros(0))
+    res_m = np.linalg.norm(apply(matrix, und) - pm, axis=1)
+    res_px = np.linalg.norm(fitted.to_image(pm) - und, axis=1)
+    return Homography(matrix, k, d, res_m, res_px)

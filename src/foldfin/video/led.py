@@ -1,0 +1,135 @@
+"""The LED that marks the drive start: its level per frame and its onset to a fraction of a
+frame.
+
+The level of frame ``k`` is the sum of the LED's colour channel over a small region (given in
+the sidecar, or found by itself: :class:`LedFinder`, the box where that channel first rises by
+much over three frames). A camera integrates light over its exposure ``T`` centred on
+the frame's time ``t_k = k / fps``, so the frame during whose exposure the LED switches on at
+``t_on`` is lit for the fraction ``f = (t_k + T/2 - t_on) / T`` of it, and its level lies that
+fraction of the way from the off level to the on level: :func:`led_onset` fits ``t_on`` to the
+levels of the frames around the switch. Where no frame straddles it (a short exposure, the
+switch between two exposures) the onset is the middle of the dark interval between them. A
+saturated LED core makes the level rise faster than its lit fraction; the onset is then early
+by a part of the exposure, within one frame (measured in ``benchmarks/bench_track.py``).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from foldfin.video.opencv import cv2
+
+__all__ = ["CHANNELS", "LedFinder", "LedOnset", "led_level", "led_onset"]
+
+CHANNELS = {"blue": 0, "green": 1, "red": 2, "white": None}
+"""LED colour -> BGR channel index (white: the grey level)."""
+_BOX = 9
+"""Side of the region found by itself, px (an LED spot and its glow at 640 x 480)."""
+
+
+def _channel(frame: np.ndarray, colour: str) -> np.ndarray:
+    index = CHANNELS[colour]
+    if index is None:
+        return cv2().cvtColor(frame, cv2().COLOR_BGR2GRAY)
+    return frame[:, :, index]
+
+
+def led_level(frame: np.ndarray, colour: str, region: tuple[int, int, int, int]) -> float:
+    """Sum of the LED's channel over ``region`` ``(u0, v0, u1, v1)`` (end exclusive)."""
+    u0, v0, u1, v1 = region
+    return float(_channel(frame, colour)[v0:v1, u0:u1].sum(dtype=np.float64))
+
+
+class LedFinder:
+    """Finds the LED by itself: feed it every frame; the region where the LED's channel first
+    rose much over three frame intervals (a switch that straddles an exposure spreads its rise
+    over two frames), box-filtered over 5 px, a saturated pixel (>= 250) counting as 1000
+    levels: a lit LED saturates its core, a white plate or an orange fin sliding over the
+    floor does not. Something else that saturates as it appears wins instead: give
+    ``[led] region_px`` then."""
+
+    SPAN = 3
+    """Frame intervals over which a rise is measured."""
+
+    def __init__(self, colour: str) -> None:
+        self.colour = colour
+        self.rises: list[tuple[float, tuple[int, int]]] = []
+        self._recent: deque[np.ndarray] = deque(maxlen=self.SPAN)
+
+    def feed(self, frame: np.ndarray) -> None:
+        cv = cv2()
+        channel = _channel(frame, self.colour)
+        feature = channel.astype(np.float32) + 1000.0 * (channel >= 250)
+        now = cv.boxFilter(feature, -1, (5, 5))
+        if len(self._recent) == self.SPAN:
+            _, peak, _, loc = cv.minMaxLoc(now - self._recent[0])
+            self.rises.append((float(peak), (int(loc[0]), int(loc[1]))))
+        self._recent.append(now)
+
+    def region(self, width: int, height: int) -> tuple[int, int, int, int] | None:
+        """The box around the first rise above eight times the typical rise of the first ten
+        frames (their noise): the robot rests until the drive starts, which the LED marks,
+        so the LED is the first thing to change; once on it moves with the robot, which
+        changes more. None before four frames were fed."""
+        if not self.rises:
+            return None
+        floor = float(np.median([p for p, _ in self.rises[:10]]))
+        above = [loc for p, loc in self.rises if p > 8.0 * max(floor, 1.0)]
+        u, v = above[0] if above else max(self.rises)[1]
+        h = _BOX // 2
+        return (max(0, u - h), max(0, v - h), min(width, u + h + 1), min(height, v + h + 1))
+
+
+@dataclass(frozen=True)
+class LedOnset:
+    """When the LED switched on."""
+
+    time_s: float
+    """Onset on the video's clock (frame ``k`` at ``k / fps``), s."""
+    frame: int
+    """The first frame whose level is above half-way from off to on."""
+    fraction: float
+    """Lit fraction of the exposure of the straddling frame (0 or 1: none straddles)."""
+    contrast: float
+    """(on - off) / noise of the level: below 10 the onset is unreliable."""
+
+
+def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | None:
+    """The LED's onset from its level per frame, or None when it never switches on (no rise
+    of at least 10 noise levels above the first frames' level).
+
+    The off level and its noise come from the first frames (the median and the median
+    absolute deviation); the first frame 10 noise levels above it is the LED's; the on
+    level is the median of the three frames after it. The onset is the ``t_on`` whose
+    modelled levels ``off + (on - off) f_j(t_on)`` best fit (least squares, a search to a
+    thousandth of a frame) the two frames before that one, it, and the one after.
+    """
+    x = np.asarray(levels, dtype=np.float64)
+    if x.size < 4:
+        return None
+    head = x[: max(3, min(x.size // 10, 15))]
+    off = float(np.median(head))
+    noise = max(1.4826 * float(np.median(np.abs(head - off))), 1.0)
+    above = np.flatnonzero(x - off > 10 * noise)
+    if above.size == 0:
+        return None
+    k1 = int(above[0])
+    after = x[k1 + 1: k1 + 4]
+    on = max(float(np.median(after)) if after.size else float(x[k1]), float(x[k1]))
+    span = on - off
+    period = 1.0 / fps
+    frames = np.arange(max(0, k1 - 2), min(x.size, k1 + 2))
+    t_j = frames * period
+    candidates = np.linspace(t_j[0] - period, t_j[-1] + period,
+                             int(round((t_j[-1] - t_j[0] + 2 * period) / period * 1000)) + 1)
+    lit = np.clip((t_j[None, :] + exposure_s / 2 - candidates[:, None]) / exposure_s, 0, 1)
+    sse = np.sum((x[frames][None, :] - off - span * lit) ** 2, axis=1)
+    best = np.flatnonzero(sse <= sse.min() * (1 + 1e-9) + 1e-12)
+    t_on = float(np.mean(candidates[best]))  # the middle of a flat minimum (a dark interval)
+    f = np.clip((t_j + exposure_s / 2 - t_on) / exposure_s, 0, 1)
+    k = int(frames[np.flatnonzero(f > 0.5)[0]]) if np.any(f > 0.5) else k1
+    straddle = f[(f > 0) & (f < 1)]
+    return LedOnset(t_on, k, float(straddle[0]) if straddle.size else 1.0, span / noise)

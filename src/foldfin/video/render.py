@@ -1,0 +1,543 @@
+"""Synthetic camera videos to test the trackers against: the tank from above, the bench panel
+from the side, each written with its truth beside it.
+
+:func:`render_swim` films a run (a :class:`~foldfin.result.Result`) as an overhead camera
+would: the tank's floor seen under a perspective (:class:`TankCamera.corners_px`: where the
+tank's corners fall in the image), lit unevenly (a brightness gradient across the frame), the
+robot drawn from the run's geometry (:func:`foldfin.views.animate.robot_polygons`: hull, tail,
+both fins with their folding panels) with ArUco markers on a white plate on its back (marker
+images from ``cv2.aruco``; or none: an unmarked robot) and a red LED that switches on at the
+drive start. Each frame integrates its exposure (``subsamples`` poses across
+``exposure_s``, so the robot is motion-blurred and the LED frame that straddles the switch is
+partly lit), is drawn 4 x supersampled and averaged down (anti-aliased edges), gets Gaussian
+sensor noise and is compressed by the video codec (MPEG-4 part 2, ``mp4v``).
+
+The frame time convention (shared with the tracker): frame ``k`` is the exposure centred on
+``t_k = k / fps``.
+
+:func:`render_panel` films a bench panel from the side (240 fps, 512 x 384): a dark panel
+turning about a known pivot in front of a lit background, the same noise, blur and codec; a
+free decay (:func:`foldfin.identification.bench.damped_oscillation`) or a load-deflection test
+(static deflections held for a number of frames each).
+
+Both write the video, a truth CSV and the sidecar the tracker reads (``VIDEO.toml``), whose
+known points carry a click error (``click_noise_px``), as a person's would.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from foldfin.formats import toml
+from foldfin.formats.paths import write_text_atomic
+from foldfin.identification.bench import damped_oscillation
+from foldfin.video.homography import apply
+from foldfin.video.markers import MarkerLayout, marker_image
+from foldfin.video.opencv import cv2
+from foldfin.views.animate import FinGeometry, robot_polygons
+
+__all__ = ["BenchCamera", "PanelMotion", "SwimTruth", "TankCamera", "bench_motion",
+           "free_decay_motion",
+           "load_deflection_motion", "render_panel", "render_swim"]
+
+_SUPERSAMPLE = 4
+MARKERS = MarkerLayout()
+"""The markers of the synthetic robot: two 70 mm markers 130 mm apart along its back."""
+_POSE = ("X", "Y", "psi", "theta_L", "gamma_L1", "gamma_L2", "theta_R", "gamma_R1",
+         "gamma_R2")
+# BGR colours (OpenCV's order); the floor is light, the robot mid-grey, the panels coloured
+_FLOOR = (200.0, 196.0, 180.0)
+_RIM = (70.0, 72.0, 75.0)
+_GRID = (184.0, 180.0, 164.0)
+_BODY = (120.0, 128.0, 140.0)
+_DARK_BODY = (55.0, 60.0, 70.0)
+_PANEL1 = (43.0, 142.0, 242.0)
+_PANEL2 = (154.0, 166.0, 38.0)
+_PLATE = (238.0, 238.0, 238.0)
+
+
+@dataclass(frozen=True)
+class TankCamera:
+    """An overhead camera over the tank (pixels: columns right, rows down)."""
+
+    width: int = 640
+    height: int = 480
+    fps: float = 30.0
+    exposure_s: float = 1.0 / 60.0
+    """Shutter time of each frame (centred on the frame's time), s."""
+    tank_m: tuple[float, float] = (3.0, 2.0)
+    corners_px: tuple[tuple[float, float], ...] = ((30.0, 441.0), (611.0, 452.0),
+                                                  (591.0, 58.0), (47.0, 39.0))
+    """Image position of the tank corners (0, 0), (L, 0), (L, W), (0, W): a perspective."""
+    noise_dn: float = 2.0
+    """Standard deviation of the sensor noise, 8-bit levels."""
+    lighting: float = 0.3
+    """Fall of the brightness from the brightest corner of the frame to the darkest."""
+    subsamples: int = 3
+    """Poses averaged over each exposure (motion blur)."""
+    click_noise_px: float = 0.3
+    """Standard deviation of the error of the known points in the written sidecar, px."""
+    led_offset_m: tuple[float, float] = (-0.125, 0.0)
+    """The LED in the body frame, m."""
+    led_peak_dn: float = 320.0
+    """Peak of the LED's spot (red channel) when lit for a whole exposure (above 255: its
+    core saturates, as a real LED's does)."""
+
+    def tank_to_image(self) -> np.ndarray:
+        """3 x 3 homography from tank metres to image pixels."""
+        lx, ly = self.tank_m
+        src = np.array([[0, 0], [lx, 0], [lx, ly], [0, ly]], dtype=np.float64)
+        return cv2().getPerspectiveTransform(src.astype(np.float32),
+                                             np.asarray(self.corners_px, dtype=np.float32)
+                                             ).astype(np.float64)
+
+    def known_points_m(self) -> np.ndarray:
+        """The marks on the tank's rim whose pixels the sidecar gives: corners and mid-sides."""
+        lx, ly = self.tank_m
+        return np.array([[0, 0], [lx / 2, 0], [lx, 0], [lx, ly / 2], [lx, ly], [lx / 2, ly],
+                         [0, ly], [0, ly / 2]], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class SwimTruth:
+    """What a swim video shows, frame by frame (frame ``k`` at ``t = k / fps``)."""
+
+    frame: np.ndarray
+    t: np.ndarray
+    """Frame time on the camera's clock, s."""
+    x: np.ndarray
+    """Body origin, tank m."""
+    y: np.ndarray
+    heading: np.ndarray
+    """rad, counter-clockwise from the tank's x axis, unwrapped."""
+    led_fraction: np.ndarray
+    """Fraction of each exposure with the LED on."""
+    led_onset_s: float
+    """When the LED switched on (the drive start), camera clock, s."""
+    video: Path
+    sidecar: Path
+
+
+def _lighting_map(width: int, height: int, strength: float) -> np.ndarray:
+    u, v = np.meshgrid(np.arange(width, dtype=np.float32), np.arange(height, dtype=np.float32))
+    d = np.hypot((u - 0.15 * width) / width, (v - 0.1 * height) / height)
+    d = d / d.max()
+    return (1.0 - strength * d ** 1.5)[..., None].astype(np.float32)
+
+
+def _floor(camera: TankCamera) -> np.ndarray:
+    """The albedo of the static scene (float32 BGR), 2 x supersampled then averaged."""
+    s = 2
+    w, h = camera.width * s, camera.height * s
+    u, v = np.meshgrid((np.arange(w) + 0.5) / s - 0.5, (np.arange(h) + 0.5) / s - 0.5)
+    inv = np.linalg.inv(camera.tank_to_image())
+    xy = apply(inv, np.column_stack([u.ravel(), v.ravel()])).reshape(h, w, 2)
+    lx, ly = camera.tank_m
+    inside = (xy[..., 0] >= 0) & (xy[..., 0] <= lx) & (xy[..., 1] >= 0) & (xy[..., 1] <= ly)
+    grid = (np.abs(((xy[..., 0] + 0.125) % 0.25) - 0.125) < 0.004) | \
+        (np.abs(((xy[..., 1] + 0.125) % 0.25) - 0.125) < 0.004)
+    img = np.empty((h, w, 3), dtype=np.float32)
+    img[:] = _RIM
+    img[inside] = _FLOOR
+    img[inside & grid] = _GRID
+    cv = cv2()
+    return cv.resize(img, (camera.width, camera.height), interpolation=cv.INTER_AREA)
+
+
+def _poses(result: Any, t: np.ndarray, lead_s: float, origin: np.ndarray,
+           rotation: float) -> dict[str, np.ndarray]:
+    """The run's pose channels at camera times ``t`` (drive time ``t - lead_s``; at rest
+    before the drive), placed in the tank."""
+    tau = np.clip(t - lead_s, 0.0, float(result.time[-1]))
+    time = np.asarray(result.time, dtype=np.float64)
+    out = {name: np.interp(tau, time, np.asarray(result[name], dtype=np.float64))
+           for name in _POSE}
+    c, s = math.cos(rotation), math.sin(rotation)
+    x, y = out["X"], out["Y"]
+    out["X"], out["Y"] = origin[0] + c * x - s * y, origin[1] + s * x + c * y
+    out["psi"] = out["psi"] + rotation
+    return out
+
+
+def _placement(result: Any, camera: TankCamera, rotation: float) -> np.ndarray:
+    """The tank position of the run's origin that centres its path in the tank."""
+    c, s = math.cos(rotation), math.sin(rotation)
+    x, y = np.asarray(result["X"]), np.asarray(result["Y"])
+    xr, yr = c * x - s * y, s * x + c * y
+    centre = np.array([(xr.min() + xr.max()) / 2, (yr.min() + yr.max()) / 2])
+    return np.asarray(camera.tank_m) / 2 - centre
+
+
+class _Patch:
+    """A supersampled window of the frame that the robot is drawn into."""
+
+    def __init__(self, x0: int, y0: int, w: int, h: int, to_image: np.ndarray) -> None:
+        self.x0, self.y0, self.w, self.h = x0, y0, w, h
+        s = _SUPERSAMPLE
+        shift = np.array([[s, 0, s * (0.5 - x0) - 0.5], [0, s, s * (0.5 - y0) - 0.5],
+                          [0, 0, 1]])
+        self.matrix = shift @ to_image  # world m -> patch px
+
+    def points(self, world: np.ndarray) -> np.ndarray:
+        return apply(self.matrix, world)
+
+
+def _fill(img: np.ndarray, patch: _Patch, world: np.ndarray, colour: Sequence[float]) -> None:
+    cv = cv2()
+    pts = np.round(patch.points(world) * 16).astype(np.int32)
+    cv.fillPoly(img, [pts], tuple(float(c) for c in colour), lineType=cv.LINE_AA, shift=4)
+
+
+def _robot(img: np.ndarray, patch: _Patch, geom: FinGeometry, pose: Mapping[str, float],
+           markers: MarkerLayout | None, textures: Mapping[int, np.ndarray]) -> None:
+    """Draw the robot in ``pose`` into the supersampled ``img`` of ``patch``."""
+    cv = cv2()
+    shapes = robot_polygons(geom, dict(pose))
+    body_colour = _BODY if markers is not None else _DARK_BODY
+    for side in ("L", "R"):
+        _fill(img, patch, shapes[f"{side}_panel2"], _PANEL2)
+        _fill(img, patch, shapes[f"{side}_panel1"], _PANEL1)
+        hinge = np.round(patch.points(shapes[f"{side}_hinge"]) * 16).astype(np.int32)
+        cv.line(img, tuple(hinge[0]), tuple(hinge[1]), (20.0, 20.0, 20.0),
+                thickness=max(1, _SUPERSAMPLE // 2), lineType=cv.LINE_AA, shift=4)
+    _fill(img, patch, shapes["tail"], body_colour)
+    _fill(img, patch, shapes["body"], body_colour)
+    if markers is None:
+        return
+    c, s = math.cos(pose["psi"]), math.sin(pose["psi"])
+    world = np.array([[c, -s, pose["X"]], [s, c, pose["Y"]], [0, 0, 1]])
+    half = 0.62 * markers.size_m
+    plate_local = np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
+    for marker_id, offset, yaw in zip(markers.ids, markers.offsets_m, markers.yaw_deg):
+        cy, sy = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+        body = np.array([[cy, -sy, offset[0]], [sy, cy, offset[1]], [0, 0, 1]])
+        plate = apply(world @ body, plate_local)
+        _fill(img, patch, plate, _PLATE)
+        tex = textures[marker_id]
+        n = tex.shape[0]
+        size = markers.size_m
+        local = np.array([[size / n, 0, (0.5 / n - 0.5) * size],
+                          [0, -size / n, (0.5 - 0.5 / n) * size], [0, 0, 1]])
+        m = patch.matrix @ world @ body @ local
+        cv.warpPerspective(tex, m, (img.shape[1], img.shape[0]), dst=img,
+                           flags=cv.INTER_LINEAR, borderMode=cv.BORDER_TRANSPARENT)
+
+
+def _silhouette_centroid(geom: FinGeometry, rest: Mapping[str, float]) -> tuple[float, float]:
+    """The centroid of the robot's silhouette (hull, tail, fins at rest) in the body frame."""
+    cv = cv2()
+    scale, half = 1000.0, 600  # px/m, half-size of the raster (0.6 m)
+    mask = np.zeros((2 * half, 2 * half), dtype=np.uint8)
+    shapes = robot_polygons(geom, {**dict(rest), "X": 0.0, "Y": 0.0, "psi": 0.0})
+    for name, pts in shapes.items():
+        if name in ("body", "tail") or name.endswith(("panel1", "panel2")):
+            px = np.round((pts * [scale, -scale] + half) * 16).astype(np.int32)
+            cv.fillPoly(mask, [px], 1, lineType=cv.LINE_8, shift=4)
+    vs, us = np.nonzero(mask)
+    return (float(np.mean(us) - half) / scale, -float(np.mean(vs) - half) / scale)
+
+
+def _led_spot(frame: np.ndarray, centre: np.ndarray, amplitude: float) -> None:
+    """Add the LED's spot (a Gaussian of 1.1 px, red with a white core) at ``centre``."""
+    if amplitude <= 0:
+        return
+    h, w = frame.shape[:2]
+    cx, cy = float(centre[0]), float(centre[1])
+    x0, x1 = max(0, int(cx) - 5), min(w, int(cx) + 6)
+    y0, y1 = max(0, int(cy) - 5), min(h, int(cy) + 6)
+    if x0 >= x1 or y0 >= y1:
+        return
+    u, v = np.meshgrid(np.arange(x0, x1), np.arange(y0, y1))
+    g = np.exp(-((u - cx) ** 2 + (v - cy) ** 2) / (2 * 1.1 ** 2)).astype(np.float32)
+    frame[y0:y1, x0:x1, 2] += amplitude * g
+    frame[y0:y1, x0:x1, 1] += 0.3 * amplitude * g
+    frame[y0:y1, x0:x1, 0] += 0.3 * amplitude * g
+
+
+def _writer(path: Path, fps: float, size: tuple[int, int]) -> Any:
+    cv = cv2()
+    writer = cv.VideoWriter(str(path), cv.VideoWriter_fourcc(*"mp4v"), float(fps), size)
+    if not writer.isOpened():
+        raise OSError(f"{path}: OpenCV cannot write an MP4 video here")
+    return writer
+
+
+def _noisy(frame: np.ndarray, rng: np.random.Generator, sigma: float) -> np.ndarray:
+    noise = rng.standard_normal(frame.shape, dtype=np.float32)
+    return np.clip(frame + sigma * noise + 0.5, 0, 255).astype(np.uint8)
+
+
+def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
+                camera: TankCamera = TankCamera(), markers: MarkerLayout | None = MARKERS,
+                lead_s: float = 0.5, tail_s: float = 0.0, rotation_deg: float = 10.0,
+                origin_m: tuple[float, float] | None = None, seed: int = 0,
+                sidecar: Mapping[str, Any] | None = None,
+                occlude: Sequence[int] = (), on_frame: Any = None) -> SwimTruth:
+    """Film ``result`` from above into ``video`` (MP4) and write the truth beside it.
+
+    The camera starts ``lead_s`` before the drive (the robot at rest, the LED off) and stops
+    ``tail_s`` after the run. The run's path is rotated by ``rotation_deg`` and placed at
+    ``origin_m`` (default: its path centred in the tank). ``markers`` None films an unmarked
+    robot (dark hull). ``occlude``: frames where a hand (a grey disk) hides the markers
+    (gaps for the tests). ``sidecar``: ``[record]`` and ``[conditions]`` of the written
+    sidecar. Writes ``VIDEO`` (MP4), ``VIDEO_truth.csv`` and ``VIDEO.toml``.
+    """
+    cv = cv2()
+    video = Path(video)
+    rng = np.random.default_rng(seed)
+    rotation = math.radians(rotation_deg)
+    origin = _placement(result, camera, rotation) if origin_m is None else np.asarray(origin_m)
+    duration = lead_s + float(result.time[-1]) + tail_s
+    n = int(math.floor(duration * camera.fps + 1e-9)) + 1
+    t = np.arange(n) / camera.fps
+    truth = _poses(result, t, lead_s, origin, rotation)
+    to_image = camera.tank_to_image()
+    albedo = _floor(camera)
+    light = _lighting_map(camera.width, camera.height, camera.lighting)
+    textures = {}
+    if markers is not None:
+        textures = {i: cv.cvtColor(marker_image(markers, i, 96), cv.COLOR_GRAY2BGR
+                                   ).astype(np.float32) for i in markers.ids}
+    geom = geometry
+    reach = geom.length + 0.05
+    exposure = camera.exposure_s
+    offsets = (np.arange(camera.subsamples) + 0.5) / camera.subsamples - 0.5
+    led_fraction = np.clip((t + exposure / 2 - lead_s) / exposure, 0.0, 1.0)
+    writer = _writer(video, camera.fps, (camera.width, camera.height))
+    try:
+        for k in range(n):
+            frame = albedo.copy()
+            sub_t = t[k] + offsets * exposure
+            sub = _poses(result, sub_t, lead_s, origin, rotation)
+            centre = apply(to_image, [[truth["X"][k], truth["Y"][k]]])[0]
+            scale = np.linalg.norm(apply(to_image, [[truth["X"][k] + reach, truth["Y"][k]]])[0]
+                                   - centre)
+            r = int(math.ceil(scale)) + 2
+            x0, y0 = max(0, int(centre[0]) - r), max(0, int(centre[1]) - r)
+            x1 = min(camera.width, int(centre[0]) + r)
+            y1 = min(camera.height, int(centre[1]) + r)
+            if x1 > x0 and y1 > y0:
+                patch = _Patch(x0, y0, x1 - x0, y1 - y0, to_image)
+                big = cv.resize(albedo[y0:y1, x0:x1], ((x1 - x0) * _SUPERSAMPLE,
+                                (y1 - y0) * _SUPERSAMPLE), interpolation=cv.INTER_NEAREST)
+                acc = np.zeros((y1 - y0, x1 - x0, 3), dtype=np.float32)
+                for j in range(camera.subsamples):
+                    img = big.copy()
+                    _robot(img, patch, geom, {name: float(sub[name][j]) for name in _POSE},
+                           markers, textures)
+                    acc += cv.resize(img, (x1 - x0, y1 - y0), interpolation=cv.INTER_AREA)
+                frame[y0:y1, x0:x1] = acc / camera.subsamples
+            if k in occlude:  # a hand over the markers: a grey disk of 0.12 m
+                cv.circle(frame, (int(centre[0]), int(centre[1])), int(0.45 * scale),
+                          (150.0, 150.0, 150.0), -1, lineType=cv.LINE_AA)
+            frame *= light
+            c, s = math.cos(truth["psi"][k]), math.sin(truth["psi"][k])
+            lx, ly = camera.led_offset_m
+            led = apply(to_image, [[truth["X"][k] + c * lx - s * ly,
+                                    truth["Y"][k] + s * lx + c * ly]])[0]
+            _led_spot(frame, led, camera.led_peak_dn * float(led_fraction[k]))
+            writer.write(_noisy(frame, rng, camera.noise_dn))
+            if on_frame is not None:
+                on_frame(k + 1, n)
+    finally:
+        writer.release()
+    truth_path = video.with_name(video.stem + "_truth.csv")
+    heading = np.unwrap(truth["psi"])
+    lines = ["frame,t,X,Y,heading,led_fraction"]
+    lines += [f"{k},{t[k]:.6f},{truth['X'][k]:.6f},{truth['Y'][k]:.6f},"
+              f"{math.degrees(heading[k]):.5f},{led_fraction[k]:.4f}" for k in range(n)]
+    write_text_atomic(truth_path, "\n".join(lines) + "\n")
+    pts_m = camera.known_points_m()
+    pts_px = apply(to_image, pts_m) + rng.normal(0.0, camera.click_noise_px, pts_m.shape)
+    doc: dict[str, Any] = {
+        "notes": f"synthetic overhead video (foldfin render-swim, seed {seed}); truth in "
+                 f"{truth_path.name}",
+        "tank": {"points_px": np.round(pts_px, 2).tolist(), "points_m": pts_m.tolist()},
+        "led": {"colour": "red", "exposure_s": round(exposure, 9)},
+    }
+    if markers is not None:
+        doc["markers"] = {"dictionary": markers.dictionary, "ids": list(markers.ids),
+                          "size_m": markers.size_m,
+                          "offsets_m": [list(o) for o in markers.offsets_m],
+                          "yaw_deg": list(markers.yaw_deg)}
+    else:
+        rest = {name: float(truth[name][0]) for name in _POSE}
+        doc["blob"] = {"polarity": "dark",
+                       "offset_m": [round(v, 5) for v in _silhouette_centroid(geom, rest)]}
+    doc.update({k: dict(v) for k, v in (sidecar or {}).items()})
+    sidecar_path = video.with_suffix(".toml")
+    write_text_atomic(sidecar_path, toml.dumps(doc))
+    return SwimTruth(np.arange(n), t, truth["X"], truth["Y"], heading, led_fraction, lead_s,
+                     video, sidecar_path)
+
+
+# --------------------------------------------------------------------------- bench panel
+
+@dataclass(frozen=True)
+class BenchCamera:
+    """A camera beside the bench, looking at the panel edge-on (pixels: rows down)."""
+
+    width: int = 512
+    height: int = 384
+    fps: float = 240.0
+    exposure_s: float = 1.0 / 480.0
+    px_per_m: float = 2500.0
+    pivot_px: tuple[float, float] = (170.0, 196.0)
+    panel_length_m: float = 0.07
+    panel_thickness_m: float = 0.003
+    noise_dn: float = 2.0
+    lighting: float = 0.3
+    subsamples: int = 3
+    click_noise_px: float = 0.3
+    """Error of the pivot's pixel in the written sidecar, px."""
+
+
+@dataclass(frozen=True)
+class PanelMotion:
+    """The panel's angle over time and what the record says about the test."""
+
+    kind: str
+    """``free_decay`` or ``load_deflection``."""
+    angle_deg: Any
+    """Callable ``t (s) -> angle (deg)``, counter-clockwise from the image's +u axis."""
+    duration_s: float
+    sidecar: Mapping[str, Any] = field(default_factory=dict)
+    """Extra sidecar tables: ``[load]`` (load steps), ``[record]``, ``[conditions]``."""
+
+
+def free_decay_motion(*, stiffness: float, damping: float, inertia: float,
+                      rest_deg: float = 3.0, release_deg: float = 15.0, hold_s: float = 0.1,
+                      duration_s: float = 2.0, conditions: Mapping[str, Any] | None = None
+                      ) -> PanelMotion:
+    """A panel held at ``rest + release`` for ``hold_s``, then released (the example tank's
+    decay: :func:`~foldfin.identification.bench.damped_oscillation`)."""
+
+    def angle(t: Any) -> np.ndarray:
+        t = np.asarray(t, dtype=np.float64)
+        free = damped_oscillation(np.maximum(t - hold_s, 0.0), stiffness=stiffness,
+                                  damping=damping, inertia=inertia,
+                                  amplitude=math.radians(release_deg))
+        return np.where(t < hold_s, rest_deg + release_deg, rest_deg + np.degrees(free))
+
+    return PanelMotion("free_decay", angle, duration_s,
+                       {"conditions": dict(conditions or {})})
+
+
+def load_deflection_motion(angles_deg: Sequence[float], forces: Sequence[float], *,
+                           hold_s: float = 0.1, settle_s: float = 0.05, unit: str = "mN",
+                           conditions: Mapping[str, Any] | None = None) -> PanelMotion:
+    """Static deflections ``angles_deg`` held ``hold_s`` each (moving between them for
+    ``settle_s``), loaded by ``forces`` (in ``unit``, the gauge's reading); the sidecar's
+    ``[load]`` lists the frames of each hold and its force."""
+    angles = np.asarray(angles_deg, dtype=np.float64)
+    step = hold_s + settle_s
+    duration = step * angles.size
+
+    def angle(t: Any) -> np.ndarray:
+        t = np.asarray(t, dtype=np.float64)
+        k = np.clip((t // step).astype(int), 0, angles.size - 1)
+        prev = angles[np.maximum(k - 1, 0)]
+        into = t - k * step
+        blend = np.clip(into / settle_s, 0.0, 1.0)
+        blend = 0.5 - 0.5 * np.cos(math.pi * blend)
+        return np.where(k == 0, angles[0], prev + (angles[k] - prev) * blend)
+
+    def frames(fps: float) -> list[list[int]]:
+        return [[int(math.ceil((i * step + settle_s) * fps)),
+                 int(math.floor((i + 1) * step * fps)) - 1] for i in range(angles.size)]
+
+    return PanelMotion("load_deflection", angle, duration, {
+        "load": {"frames_at": frames, "force": [float(f) for f in forces], "unit": unit},
+        "conditions": dict(conditions or {})})
+
+
+def bench_motion(kind: str, fin: str, k_soft: float, k_stiff: float, damping: float,
+                 inertia: float, *, seed: int = 0) -> PanelMotion:
+    """The example tank's bench test of fin ``fin`` (as
+    :func:`foldfin.identification.synthetic.write_bench_records` writes it): a free decay from
+    18 deg to a rest of 3 deg on the soft side, or a load-deflection test from -25 to 25 deg in
+    steps of 2.5 deg with a force gauge (mN, 0.05 mN noise) on a 40 mm lever."""
+    if kind == "free_decay":
+        return free_decay_motion(stiffness=k_soft, damping=damping, inertia=inertia,
+                                 conditions={"fin": fin, "joint_side": "soft",
+                                             "panel_inertia_kg_m2": inertia})
+    arm = 0.040
+    angles = np.arange(-25.0, 25.0 + 1e-9, 2.5)
+    theta = np.radians(angles)
+    torque = np.where(theta >= 0, k_soft * theta, k_stiff * theta)
+    noise = np.random.default_rng(seed).normal(0.0, 0.05, angles.size)
+    force = np.round(torque / arm * 1e3 + noise, 4)
+    return load_deflection_motion(angles, force, conditions={
+        "fin": fin, "soft_side": "positive", "lever_arm_m": arm})
+
+
+def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera = BenchCamera(),
+                 seed: int = 0, record: Mapping[str, Any] | None = None) -> Path:
+    """Film ``motion`` from the side into ``video`` (MP4); write ``VIDEO_truth.csv`` (frame,
+    t, angle in deg at the frame's time) and the tracker's sidecar ``VIDEO.toml``; returns the
+    sidecar's path."""
+    cv = cv2()
+    video = Path(video)
+    rng = np.random.default_rng(seed)
+    n = int(math.floor(motion.duration_s * camera.fps + 1e-9))
+    t = np.arange(n) / camera.fps
+    s = _SUPERSAMPLE
+    w, h = camera.width, camera.height
+    light = _lighting_map(w, h, camera.lighting)
+    base = np.empty((h * s, w * s, 3), dtype=np.float32)
+    base[:] = (215.0, 212.0, 205.0)
+    px, py = camera.pivot_px
+    # the rig: a dark clamp left of the pivot
+    clamp = np.array([[px - 40, py - 18], [px - 4, py - 18], [px - 4, py + 18],
+                      [px - 40, py + 18]])
+    cv.fillPoly(base, [np.round(((clamp + 0.5) * s - 0.5) * 16).astype(np.int32)],
+                (90.0, 95.0, 100.0), lineType=cv.LINE_AA, shift=4)
+    length = camera.panel_length_m * camera.px_per_m
+    half = 0.5 * camera.panel_thickness_m * camera.px_per_m
+    offsets = (np.arange(camera.subsamples) + 0.5) / camera.subsamples - 0.5
+    writer = _writer(video, camera.fps, (w, h))
+    angles = np.asarray(motion.angle_deg(t), dtype=np.float64)
+    try:
+        for k in range(n):
+            acc = np.zeros((h, w, 3), dtype=np.float32)
+            for a in np.atleast_1d(motion.angle_deg(t[k] + offsets * camera.exposure_s)):
+                img = base.copy()
+                c, sn = math.cos(math.radians(a)), math.sin(math.radians(a))
+                along, across = np.array([c, -sn]), np.array([sn, c])  # image rows down
+                pts = np.array([px, py]) + np.array([along * 2 + across * half,
+                                                     along * length + across * half,
+                                                     along * length - across * half,
+                                                     along * 2 - across * half])
+                cv.fillPoly(img, [np.round(((pts + 0.5) * s - 0.5) * 16).astype(np.int32)],
+                            (40.0, 45.0, 55.0), lineType=cv.LINE_AA, shift=4)
+                acc += cv.resize(img, (w, h), interpolation=cv.INTER_AREA)
+            frame = acc / camera.subsamples * light
+            writer.write(_noisy(frame, rng, camera.noise_dn))
+    finally:
+        writer.release()
+    truth = video.with_name(video.stem + "_truth.csv")
+    write_text_atomic(truth, "frame,t,angle\n" + "".join(
+        f"{k},{t[k]:.6f},{angles[k]:.5f}\n" for k in range(n)))
+    pivot = np.asarray(camera.pivot_px) + rng.normal(0.0, camera.click_noise_px, 2)
+    doc: dict[str, Any] = {
+        "notes": f"synthetic bench video (foldfin render-panel, seed {seed}); truth in "
+                 f"{truth.name}",
+        "kind": motion.kind,
+        "panel": {"pivot_px": np.round(pivot, 2).tolist(),
+                  "radius_px": [round(0.45 * length, 1), round(0.95 * length, 1)],
+                  "polarity": "dark"},
+    }
+    extra = {k: dict(v) for k, v in motion.sidecar.items()}
+    if "load" in extra:
+        extra["load"]["frames"] = extra["load"].pop("frames_at")(camera.fps)
+    doc.update(extra)
+    doc.update({k: dict(v) for k, v in (record or {}).items()})
+    sidecar_path = video.with_suffix(".toml")
+    write_text_atomic(sidecar_path, toml.dumps(doc))
+    return sidecar_path

@@ -1,0 +1,312 @@
+"""The sidecar of a video (``VIDEO.toml``): what the trackers must know that the pixels do not.
+
+A swim video's sidecar (``foldfin track``; docs/video.md)::
+
+    [tank]                      # four or more known points: pixels and tank metres
+    points_px = [[30.1, 441.2], [611.0, 451.8], [590.7, 58.3], [47.2, 39.0]]
+    points_m = [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]]
+
+    [camera]                    # optional: the lens (OpenCV's model)
+    matrix = [[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]]
+    distortion = [-0.1, 0.01, 0.0, 0.0]
+
+    [markers]                   # ArUco markers on the robot's back (body frame, m) ...
+    dictionary = "DICT_4X4_50"
+    ids = [0, 1]
+    size_m = 0.07
+    offsets_m = [[0.065, 0.0], [-0.065, 0.0]]
+    yaw_deg = [0.0, 0.0]        # optional, default 0
+
+    # [blob]                    # ... or an unmarked robot: background subtraction
+    # polarity = "dark"         # the robot is darker (or "bright": lighter) than the floor
+    # threshold_dn = 25         # grey levels of difference that count as the robot
+    # min_area_px = 30
+    # offset_m = [-0.021, 0.0]  # the silhouette's centroid in the body frame (m)
+
+    [led]                       # the LED that marks the drive start
+    colour = "red"              # red | green | blue | white: the channel it lights
+    exposure_s = 0.0167         # shutter time, for the sub-frame onset (default 1/fps)
+    region_px = [280, 260, 300, 280]   # optional [u0, v0, u1, v1]; else found by itself
+    # offset_s = 0.52           # instead of an LED: the drive start on the video's clock
+
+    [smoothing]                 # Savitzky-Golay for the velocities
+    window_s = 0.3
+    order = 2
+
+    [record]                    # the camera record written
+    experiment = "turn-left_0.75Hz"
+    sensor = "overhead camera"
+    format = "csv"              # or "parquet"
+    max_gap_samples = 2         # written into the record: identify interpolates gaps up to this
+
+    [conditions]                # the drive of the run, as in every swim record
+    fin = "A"
+    mode = "turn-left"
+    frequency_hz = 0.75
+
+A bench video's sidecar (``foldfin track-panel``)::
+
+    kind = "free_decay"         # or "load_deflection"
+    [panel]
+    pivot_px = [170.0, 196.0]   # the joint's axis, seen end-on
+    radius_px = [52.5, 157.5]   # the annulus about the pivot where the panel is measured
+    polarity = "dark"           # the panel against the background
+    zero_deg = 0.0              # image direction of angle 0, counter-clockwise from +u
+    [load]                      # load_deflection only: the frames of each held load
+    frames = [[12, 35], [48, 71]]
+    force = [-95.9, -86.3]
+    unit = "mN"
+    [record]
+    [conditions]                # joint_side, panel_inertia_kg_m2 (decay); soft_side,
+                                # lever_arm_m (load); fin
+
+Every key is typed by :data:`TRACK_FILE` / :data:`PANEL_FILE` and checked by the one
+validator of :mod:`foldfin.formats.schema` (``FILE: section.field: expected ..., got ...``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from foldfin.formats.schema import (
+    Anything,
+    Integer,
+    ListOf,
+    Number,
+    SchemaError,
+    Table,
+    Text,
+    validate,
+)
+from foldfin.formats.toml import read_toml
+from foldfin.identification.records import KINDS, SIDECAR
+from foldfin.video.markers import DICTIONARIES, MarkerLayout
+
+__all__ = ["PANEL_FILE", "TRACK_FILE", "BlobSpec", "LedSpec", "PanelSpec", "SpecError",
+           "TrackSpec", "load_panel_spec", "load_track_spec", "sidecar_of"]
+
+
+class SpecError(ValueError):
+    """A video sidecar that cannot be used; one line, ``FILE: key: problem``."""
+
+
+_POINT = ListOf(Number(), min_len=2, max_len=2, what="a point [u, v] or [x, y]")
+_POINTS = ListOf(_POINT, min_len=1, what="a list of points [[a, b], ...]")
+_POSITIVE = Number(low=0.0, low_open=True)
+_NAME = Text(what="a name")
+_RECORD = Table({"experiment": _NAME, "sensor": _NAME,
+                 "format": Text(choices=("csv", "parquet")),
+                 "max_gap_samples": Integer(minimum=0)})
+_CONDITIONS = SIDECAR.fields["conditions"]
+
+TRACK_FILE = Table({
+    "notes": Anything(),
+    "tank": Table({"points_px": _POINTS, "points_m": _POINTS},
+                  required=("points_px", "points_m")),
+    "camera": Table({
+        "matrix": ListOf(ListOf(Number(), min_len=3, max_len=3), min_len=3, max_len=3,
+                         what="a 3 x 3 matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]"),
+        "distortion": ListOf(Number(), min_len=4, max_len=14,
+                             what="4 to 14 coefficients k1 k2 p1 p2 [k3 ...]"),
+    }, required=("matrix",)),
+    "markers": Table({
+        "dictionary": Text(choices=DICTIONARIES),
+        "ids": ListOf(Integer(minimum=0), min_len=1, what="a list of marker ids"),
+        "size_m": Number(low=0.0, low_open=True, unit="m"),
+        "offsets_m": _POINTS,
+        "yaw_deg": ListOf(Number(unit="deg"), min_len=1),
+    }, required=("ids", "size_m", "offsets_m")),
+    "blob": Table({"polarity": Text(choices=("dark", "bright")),
+                   "threshold_dn": Number(low=0.0, high=255.0, low_open=True),
+                   "min_area_px": Integer(minimum=1),
+                   "offset_m": _POINT}),
+    "led": Table({"colour": Text(choices=("red", "green", "blue", "white")),
+                  "exposure_s": Number(low=0.0, low_open=True, unit="s"),
+                  "region_px": ListOf(Integer(minimum=0), min_len=4, max_len=4,
+                                      what="a region [u0, v0, u1, v1] (px)"),
+                  "offset_s": Number(unit="s")}),
+    "smoothing": Table({"window_s": Number(low=0.0, low_open=True, unit="s"),
+                        "order": Integer(minimum=1, maximum=5)}),
+    "record": _RECORD,
+    "conditions": _CONDITIONS,
+}, required=("tank",))
+"""Every key of a swim video's sidecar (``foldfin track``)."""
+
+PANEL_FILE = Table({
+    "notes": Anything(),
+    "kind": Text(choices=("free_decay", "load_deflection")),
+    "panel": Table({"pivot_px": _POINT,
+                    "radius_px": ListOf(_POSITIVE, min_len=2, max_len=2,
+                                        what="[inner, outer] radii (px)"),
+                    "polarity": Text(choices=("dark", "bright")),
+                    "zero_deg": Number(unit="deg")}, required=("pivot_px", "radius_px")),
+    "load": Table({"frames": ListOf(ListOf(Integer(minimum=0), min_len=2, max_len=2),
+                                    min_len=1, what="a list of [first, last] frames"),
+                   "force": ListOf(Number(), min_len=1),
+                   "unit": Text(what="a force unit")}, required=("frames", "force", "unit")),
+    "record": _RECORD,
+    "conditions": _CONDITIONS,
+}, required=("kind", "panel"))
+"""Every key of a bench video's sidecar (``foldfin track-panel``)."""
+
+
+@dataclass(frozen=True)
+class BlobSpec:
+    """Background subtraction for an unmarked robot."""
+
+    polarity: str = "dark"
+    threshold_dn: float = 25.0
+    """Grey-level difference from the background that counts as the robot."""
+    min_area_px: int = 30
+    offset_m: tuple[float, float] = (0.0, 0.0)
+    """The silhouette's centroid in the body frame (``x_B`` forward, ``y_B`` left), m: the
+    body origin is the centroid less this offset turned by the heading."""
+
+
+@dataclass(frozen=True)
+class LedSpec:
+    """The LED that marks the drive start."""
+
+    colour: str = "red"
+    exposure_s: float | None = None
+    """Shutter time, s (None: the frame period)."""
+    region_px: tuple[int, int, int, int] | None = None
+    """Image region ``(u0, v0, u1, v1)`` to watch, or None: found by itself."""
+    offset_s: float | None = None
+    """A known drive start on the video's clock instead of an LED, s."""
+
+
+@dataclass(frozen=True)
+class TrackSpec:
+    """A swim video's sidecar, validated."""
+
+    path: Path
+    points_px: tuple[tuple[float, float], ...]
+    points_m: tuple[tuple[float, float], ...]
+    camera_matrix: tuple[tuple[float, ...], ...] | None
+    distortion: tuple[float, ...] | None
+    markers: MarkerLayout | None
+    blob: BlobSpec | None
+    led: LedSpec
+    window_s: float = 0.3
+    """Savitzky-Golay window for the velocities, s."""
+    order: int = 2
+    record: dict[str, Any] = field(default_factory=dict)
+    conditions: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class PanelSpec:
+    """A bench video's sidecar, validated."""
+
+    path: Path
+    kind: str
+    pivot_px: tuple[float, float]
+    radius_px: tuple[float, float]
+    polarity: str = "dark"
+    zero_deg: float = 0.0
+    load_frames: tuple[tuple[int, int], ...] = ()
+    load_force: tuple[float, ...] = ()
+    load_unit: str = "mN"
+    record: dict[str, Any] = field(default_factory=dict)
+    conditions: dict[str, Any] = field(default_factory=dict)
+
+
+def sidecar_of(video: str | Path) -> Path:
+    """The default sidecar of ``video``: the same name with ``.toml``."""
+    return Path(video).with_suffix(".toml")
+
+
+def _read(path: Path, schema: Table) -> dict[str, Any]:
+    try:
+        return validate(schema, read_toml(path), str(path))
+    except FileNotFoundError:
+        raise SpecError(f"{path}: sidecar not found (give --sidecar, or put VIDEO.toml "
+                        "beside the video)") from None
+    except SchemaError as exc:
+        raise SpecError(str(exc)) from None
+    except ValueError as exc:  # malformed TOML, a directory, a pipe
+        raise SpecError(str(exc)) from None
+
+
+def load_track_spec(path: str | Path) -> TrackSpec:
+    """Read and validate a swim video's sidecar; :class:`SpecError` with one line."""
+    path = Path(path)
+    doc = _read(path, TRACK_FILE)
+    tank = doc["tank"]
+    if "markers" in doc and "blob" in doc:
+        raise SpecError(f"{path}: markers, blob: give one of them (markers on the robot, or "
+                        "blob for an unmarked one)")
+    if "markers" not in doc and "blob" not in doc:
+        raise SpecError(f"{path}: markers: missing; give [markers] (ArUco markers on the "
+                        "robot) or [blob] (an unmarked robot)")
+    layout = None
+    if "markers" in doc:
+        m = doc["markers"]
+        n = len(m["ids"])
+        yaw = m.get("yaw_deg", [0.0] * n)
+        for key, value in (("offsets_m", m["offsets_m"]), ("yaw_deg", yaw)):
+            if len(value) != n:
+                raise SpecError(f"{path}: markers.{key}: expected {n} item(s), one per "
+                                f"marker id, got {len(value)}")
+        try:
+            layout = MarkerLayout(tuple(m["ids"]), tuple(tuple(o) for o in m["offsets_m"]),
+                                  tuple(yaw), m["size_m"], m.get("dictionary", "DICT_4X4_50"))
+        except ValueError as exc:
+            raise SpecError(f"{path}: {exc}") from None
+    blob = None
+    if "blob" in doc:
+        blob = BlobSpec(**{**doc["blob"], "offset_m": tuple(doc["blob"].get("offset_m",
+                                                                            (0.0, 0.0)))})
+    led_doc = doc.get("led", {})
+    region = led_doc.get("region_px")
+    if region is not None and not (region[2] > region[0] and region[3] > region[1]):
+        raise SpecError(f"{path}: led.region_px: expected [u0, v0, u1, v1] with u1 > u0 and "
+                        f"v1 > v0, got {region}")
+    led = LedSpec(led_doc.get("colour", "red"), led_doc.get("exposure_s"),
+                  None if region is None else tuple(region), led_doc.get("offset_s"))
+    conditions = doc.get("conditions", {})
+    for key in KINDS["camera"].required_conditions:
+        if key not in conditions:
+            raise SpecError(f"{path}: conditions.{key}: missing; the camera record needs the "
+                            "drive of the run (mode, frequency_hz)")
+    camera = doc.get("camera")
+    smoothing = doc.get("smoothing", {})
+    return TrackSpec(path, tuple(tuple(p) for p in tank["points_px"]),
+                     tuple(tuple(p) for p in tank["points_m"]),
+                     None if camera is None else tuple(tuple(r) for r in camera["matrix"]),
+                     None if camera is None else tuple(camera.get("distortion", ())),
+                     layout, blob, led, smoothing.get("window_s", 0.3),
+                     smoothing.get("order", 2), doc.get("record", {}), conditions)
+
+
+def load_panel_spec(path: str | Path) -> PanelSpec:
+    """Read and validate a bench video's sidecar; :class:`SpecError` with one line."""
+    path = Path(path)
+    doc = _read(path, PANEL_FILE)
+    panel = doc["panel"]
+    r_in, r_out = panel["radius_px"]
+    if not r_out > r_in:
+        raise SpecError(f"{path}: panel.radius_px: expected [inner, outer] with outer > inner, "
+                        f"got {panel['radius_px']}")
+    load = doc.get("load")
+    if doc["kind"] == "load_deflection":
+        if load is None:
+            raise SpecError(f"{path}: load: missing; a load_deflection video needs the frames "
+                            "of each held load and its force")
+        if len(load["frames"]) != len(load["force"]):
+            raise SpecError(f"{path}: load.force: expected {len(load['frames'])} item(s), one "
+                            f"per load.frames entry, got {len(load['force'])}")
+        for k, (a, b) in enumerate(load["frames"], 1):
+            if b < a:
+                raise SpecError(f"{path}: load.frames[{k}]: expected [first, last] with last "
+                                f">= first, got {[a, b]}")
+    elif load is not None:
+        raise SpecError(f"{path}: load: only a load_deflection video has loads")
+    return PanelSpec(path, doc["kind"], tuple(panel["pivot_px"]), (r_in, r_out),
+                     panel.get("polarity", "dark"), panel.get("zero_deg", 0.0),
+                     tuple(tuple(f) for f in load["frames"]) if load else (),
+                     tuple(load["force"]) if load else (), load["unit"] if load else "mN",
+                     doc.get("record", {}), doc.get("conditions", {}))

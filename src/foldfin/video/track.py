@@ -1,0 +1,347 @@
+"""``foldfin track``: the robot's pose in every frame of an overhead video, written as the
+camera record that ``foldfin identify`` reads.
+
+For each frame: the markers (:mod:`foldfin.video.markers`), searched first in a window around
+where the robot was in the previous frame and in the whole frame when one is missing, give the
+body's position and heading through the homography (:mod:`foldfin.video.homography`); for an
+unmarked robot (``[blob]``) background subtraction gives its silhouette (the background:
+:func:`~foldfin.video.source.empty_scene`), whose centroid and long axis in tank metres give
+the position and the heading (the axis's direction from the motion: the robot swims forward;
+the body origin is the centroid less the silhouette's centroid in the body frame, ``[blob]
+offset_m``). Its fins, flapping beside the hull, move the centroid within a stroke: the
+fallback is a few times less precise than the markers. A frame where the robot is not found is
+a gap: NaN in the record, quality 0, never interpolated here (the record's ``max_gap_samples``
+lets the loader interpolate short ones, default 2 frames). The LED (:mod:`foldfin.video.led`)
+gives the drive start to a fraction of a frame, written as the record's time zero (``[time]
+align = "offset"``, ``offset_s``).
+
+Velocities: a Savitzky-Golay filter (a least-squares polynomial of ``order`` over a sliding
+window of ``window_s``, differentiated; ``scipy.signal.savgol_filter``) over each run of
+frames without a gap that is at least a window long; NaN elsewhere. The record's ``X``, ``Y``
+and ``heading`` are the per-frame measurements, unsmoothed: the identification applies its
+own estimators to them.
+
+The record (``<experiment>_camera.csv`` + ``.toml``): ``frame`` (unit ``frame`` at the video's
+rate), ``X``, ``Y`` (m, in the frame of the known points), ``heading`` (deg, counter-clockwise,
+unwrapped), ``led`` (1 from the frame whose exposure the LED lit), and, listed in ``ignore``
+(identify reads them not): ``quality`` (markers: the fraction of the markers seen; blob: the
+silhouette's area against its median, at most 1; 0 at a gap), ``vx``, ``vy`` (m/s),
+``yaw_rate`` (deg/s). Frames before the first and after the last one tracked are left out.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from foldfin.identification.records import write_record
+from foldfin.video.homography import Homography, fit_homography
+from foldfin.video.led import LedFinder, LedOnset, led_level, led_onset
+from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pose
+from foldfin.video.opencv import cv2
+from foldfin.video.source import VideoError, empty_scene, frames, open_video
+from foldfin.video.spec import BlobSpec, TrackSpec
+
+__all__ = ["Track", "TrackError", "homography_of", "smooth_velocity", "track_video",
+           "write_camera_record"]
+
+class TrackError(ValueError):
+    """The robot or the LED cannot be tracked in a video; one line naming the file."""
+
+
+@dataclass(frozen=True)
+class Track:
+    """The pose of the robot in every frame of a video, and the LED's onset."""
+
+    status: str
+    """``success`` (every frame tracked) or ``gaps`` (some frames are gaps)."""
+    method: str
+    """``markers`` or ``blob``."""
+    fps: float
+    frame: np.ndarray
+    x: np.ndarray
+    """Body position, tank m (NaN at a gap)."""
+    y: np.ndarray
+    heading: np.ndarray
+    """rad, counter-clockwise from the tank's x axis, unwrapped (NaN at a gap)."""
+    quality: np.ndarray
+    """0 at a gap, up to 1 (see the module's docstring)."""
+    vx: np.ndarray
+    """Savitzky-Golay velocity, m/s (NaN where no full window of frames)."""
+    vy: np.ndarray
+    yaw_rate: np.ndarray
+    """rad/s."""
+    led: np.ndarray
+    """LED level per frame (sum of its channel over its region)."""
+    led_region: tuple[int, int, int, int] | None
+    onset: LedOnset | None
+    """The LED's onset (None: given as ``[led] offset_s``)."""
+    offset_s: float
+    """The drive start on the video's clock, s: the record's time zero."""
+    exposure_s: float
+    """Shutter time taken for the LED, s."""
+    homography: Homography
+    elapsed_s: float
+    """Wall time of the tracking pass, s."""
+
+    @property
+    def gaps(self) -> int:
+        """Frames where the robot was not found."""
+        return int(np.count_nonzero(self.quality == 0))
+
+    @property
+    def frames_per_second(self) -> float:
+        """Frames tracked per second of wall time."""
+        return self.frame.size / self.elapsed_s if self.elapsed_s > 0 else math.inf
+
+
+def homography_of(spec: TrackSpec) -> Homography:
+    """The sidecar's homography (its residual reported by :class:`Homography`)."""
+    return fit_homography(spec.points_px, spec.points_m, camera_matrix=spec.camera_matrix,
+                          distortion=spec.distortion, where=f"{spec.path}: tank")
+
+
+def smooth_velocity(values: np.ndarray, fps: float, window_s: float, order: int) -> np.ndarray:
+    """Savitzky-Golay derivative (per s) over each gap-free run at least a window long; NaN
+    elsewhere. The window is ``window_s`` rounded to an odd number of frames (at least
+    ``order + 2``)."""
+    from scipy.signal import savgol_filter
+
+    n = max(order + 2, int(round(window_s * fps)))
+    n += 1 - n % 2
+    out = np.full(values.shape, np.nan)
+    good = np.isfinite(values)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], good.astype(np.int8), [0]))))
+    for a, b in zip(edges[::2], edges[1::2]):
+        if b - a >= n:
+            out[a:b] = savgol_filter(values[a:b], n, order, deriv=1, delta=1.0 / fps)
+    return out
+
+
+def _crop(shape: tuple[int, ...], centre: np.ndarray, half: int) -> tuple[int, int, int, int]:
+    h, w = shape[:2]
+    u, v = int(centre[0]), int(centre[1])
+    return max(0, u - half), max(0, v - half), min(w, u + half), min(h, v + half)
+
+
+class _MarkerTracker:
+    def __init__(self, spec: TrackSpec, homography: Homography) -> None:
+        self.layout = spec.markers
+        self.homography = homography
+        self.detector = make_detector(self.layout)
+        self.last: np.ndarray | None = None  # image position of the markers last frame
+        reach = max(math.hypot(*o) for o in self.layout.offsets_m) + self.layout.size_m
+        self.reach_m = reach
+        self.found: dict[int, np.ndarray] = {}
+
+    def __call__(self, grey: np.ndarray) -> tuple[Pose | None, float]:
+        ids = self.layout.ids
+        found: dict[int, np.ndarray] = {}
+        if self.last is not None:
+            scale = self.homography.scale_px_per_m(self.last)
+            half = int(2.0 * self.reach_m * scale) + 16
+            u0, v0, u1, v1 = _crop(grey.shape, self.last, half)
+            found = detect_markers(self.detector, grey[v0:v1, u0:u1], ids, (u0, v0))
+        if len(found) < len(ids):
+            everywhere = detect_markers(self.detector, grey, ids)
+            if len(everywhere) > len(found):
+                found = everywhere
+        self.found = found
+        pose = rigid_pose(self.layout, found, self.homography)
+        if pose is None:
+            return None, 0.0
+        self.last = np.mean(np.concatenate(list(found.values())), axis=0)
+        return pose, pose.seen / len(ids)
+
+
+class _BlobTracker:
+    def __init__(self, blob: BlobSpec, homography: Homography, background: np.ndarray) -> None:
+        self.blob = blob
+        self.homography = homography
+        self.background = background.astype(np.int16)
+        self.last: np.ndarray | None = None
+        self.areas: list[float] = []
+        self.found: dict[int, np.ndarray] = {}
+
+    def __call__(self, grey: np.ndarray) -> tuple[Pose | None, float]:
+        cv = cv2()
+        diff = grey.astype(np.int16) - self.background
+        if self.blob.polarity == "dark":
+            diff = -diff
+        mask = (diff > self.blob.threshold_dn).astype(np.uint8)
+        mask = cv.morphologyEx(mask, cv.MORPH_OPEN, np.ones((2, 2), np.uint8))
+        n, labels, stats, centroids = cv.connectedComponentsWithStats(mask, connectivity=8)
+        if n <= 1:
+            return None, 0.0
+        areas = stats[1:, cv.CC_STAT_AREA].astype(np.float64)
+        candidates = np.flatnonzero(areas >= self.blob.min_area_px) + 1
+        if candidates.size == 0:
+            return None, 0.0
+        if self.last is not None:
+            dist = np.linalg.norm(centroids[candidates] - self.last, axis=1)
+            best = int(candidates[np.argmin(dist - 0.05 * np.sqrt(areas[candidates - 1]))])
+        else:
+            best = int(candidates[np.argmax(areas[candidates - 1])])
+        x, y, w, h = stats[best, :4]
+        vs, us = np.nonzero(labels[y:y + h, x:x + w] == best)
+        world = self.homography.to_tank(np.column_stack([us + x, vs + y]))
+        centre = world.mean(axis=0)
+        cov = np.cov((world - centre).T)
+        evals, evecs = np.linalg.eigh(cov)
+        axis = evecs[:, int(np.argmax(evals))]
+        self.last = centroids[best]
+        area = float(areas[best - 1])
+        self.areas.append(area)
+        median = float(np.median(self.areas))
+        quality = min(area / median, median / area) if median > 0 else 1.0
+        return Pose(float(centre[0]), float(centre[1]), math.atan2(axis[1], axis[0]), 0.0, 1
+                    ), quality
+
+
+def _orient(heading: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
+    """Axis angles (mod pi) made continuous and turned to point where the robot swims."""
+    good = np.isfinite(heading)
+    out = np.full(heading.shape, np.nan)
+    if not good.any():
+        return out
+    out[good] = np.unwrap(2.0 * heading[good]) / 2.0
+    speed = np.hypot(vx, vy)
+    moving = good & np.isfinite(speed) & (speed > 0.5 * np.nanmax(speed, initial=0.0))
+    if moving.any():
+        along = np.cos(out[moving]) * vx[moving] + np.sin(out[moving]) * vy[moving]
+        if float(np.sum(along)) < 0:
+            out += math.pi
+    return out
+
+
+def track_video(video: str | Path, spec: TrackSpec, *,
+                on_frame: Callable[[int, int], Any] | None = None,
+                keep: Callable[[int, np.ndarray, Pose | None, dict], Any] | None = None
+                ) -> Track:
+    """Track the robot and the LED through ``video`` as ``spec`` (its sidecar) says.
+
+    ``on_frame(done, total)`` is called after every frame (a progress bar); ``keep(k, frame,
+    pose, markers)`` too (the preview picks its frames there). Raises :class:`VideoError`
+    (unreadable video), :class:`~foldfin.video.homography.HomographyError` (points that give
+    none) and :class:`TrackError` (the robot never found, the LED never on).
+    """
+    cv = cv2()
+    info = open_video(video)
+    homography = homography_of(spec)
+    led_spec = spec.led
+    region = led_spec.region_px
+    if region is not None and (region[2] > info.width or region[3] > info.height):
+        raise TrackError(f"{spec.path}: led.region_px: {list(region)} reaches outside the "
+                         f"{info.width} x {info.height} frame")
+    if led_spec.offset_s is None and region is None:
+        finder = LedFinder(led_spec.colour)
+        for frame in frames(info):
+            finder.feed(frame)
+        region = finder.region(info.width, info.height)
+    if spec.markers is not None:
+        tracker: Any = _MarkerTracker(spec, homography)
+    else:
+        tracker = _BlobTracker(spec.blob, homography, empty_scene(info, spec.blob.polarity))
+    start = time.perf_counter()
+    rows: list[tuple[float, float, float, float]] = []
+    levels: list[float] = []
+    total = info.frame_count
+    for k, frame in enumerate(frames(info)):
+        grey = cv.cvtColor(frame, cv.COLOR_BGR2GRAY)
+        pose, quality = tracker(grey)
+        if pose is None:
+            rows.append((math.nan, math.nan, math.nan, 0.0))
+        else:
+            rows.append((pose.x, pose.y, pose.heading, quality))
+        if region is not None:
+            levels.append(led_level(frame, led_spec.colour, region))
+        if keep is not None:
+            keep(k, frame, pose, tracker.found)
+        if on_frame is not None:
+            on_frame(k + 1, max(total, k + 1))
+    elapsed = time.perf_counter() - start
+    if not rows:
+        raise VideoError(f"{info.path}: cannot be read as a video (no frame decodes)")
+    data = np.array(rows)
+    x, y, heading, quality = data.T
+    if not np.isfinite(x).any():
+        what = (f"marker(s) {', '.join(str(i) for i in spec.markers.ids)} of "
+                f"{spec.markers.dictionary}" if spec.markers is not None else "the robot")
+        hint = ("check [markers] dictionary and ids, or use [blob] for an unmarked robot"
+                if spec.markers is not None else "check [blob] polarity and threshold_dn")
+        raise TrackError(f"{info.path}: {what} never found in {len(rows)} frames; {hint}")
+    fps = info.fps
+    vx = smooth_velocity(x, fps, spec.window_s, spec.order)
+    vy = smooth_velocity(y, fps, spec.window_s, spec.order)
+    if spec.markers is None:
+        heading = _orient(heading, vx, vy)
+        dx, dy = spec.blob.offset_m
+        c, s = np.cos(heading), np.sin(heading)
+        x, y = x - (c * dx - s * dy), y - (s * dx + c * dy)
+        vx = smooth_velocity(x, fps, spec.window_s, spec.order)
+        vy = smooth_velocity(y, fps, spec.window_s, spec.order)
+    else:
+        good = np.isfinite(heading)
+        heading = heading.copy()
+        heading[good] = np.unwrap(heading[good])
+    yaw_rate = smooth_velocity(heading, fps, spec.window_s, spec.order)
+    onset = None
+    exposure = min(led_spec.exposure_s or 1.0 / fps, 1.0 / fps)
+    if led_spec.offset_s is not None:
+        offset = float(led_spec.offset_s)
+    else:
+        onset = led_onset(np.array(levels), fps, exposure)
+        if onset is None:
+            where = (f"in led.region_px {list(led_spec.region_px)}" if led_spec.region_px
+                     else "anywhere in the frame")
+            raise TrackError(f"{info.path}: the {led_spec.colour} LED never switches on "
+                             f"{where}; give [led] region_px around it, or [led] offset_s "
+                             "(the drive start on the video's clock)")
+        offset = onset.time_s
+    status = "success" if np.all(quality > 0) else "gaps"
+    return Track(status, "markers" if spec.markers is not None else "blob", fps,
+                 np.arange(len(rows)), x, y, heading, quality, vx, vy, yaw_rate,
+                 np.array(levels), region, onset, offset, exposure, homography, elapsed)
+
+
+def write_camera_record(track: Track, spec: TrackSpec, directory: str | Path) -> Path:
+    """Write ``track`` as a camera record (``<experiment>_camera`` + sidecar) into
+    ``directory``; returns the sidecar's path. Frames before the first and after the last
+    tracked one are left out; gaps stay NaN."""
+    rec = spec.record
+    experiment = rec.get("experiment", Path(spec.path).stem)
+    fmt = rec.get("format", "csv")
+    tracked = np.flatnonzero(track.quality > 0)
+    a, b = int(tracked[0]), int(tracked[-1]) + 1
+    # on from the first frame whose exposure (centred on k / fps) the LED lit
+    led_on = (track.frame / track.fps + track.exposure_s / 2 > track.offset_s).astype(np.int64)
+    sl = slice(a, b)
+    columns = {"frame": track.frame[sl], "X": np.round(track.x[sl], 6),
+               "Y": np.round(track.y[sl], 6),
+               "heading": np.round(np.degrees(track.heading[sl]), 4), "led": led_on[sl],
+               "quality": np.round(track.quality[sl], 3), "vx": np.round(track.vx[sl], 6),
+               "vy": np.round(track.vy[sl], 6),
+               "yaw_rate": np.round(np.degrees(track.yaw_rate[sl]), 4)}
+    how = (f"ArUco {spec.markers.dictionary} markers {list(spec.markers.ids)}"
+           if spec.markers is not None else "background subtraction (unmarked robot)")
+    sidecar = {
+        "experiment": experiment,
+        "sensor": rec.get("sensor", f"overhead camera at {track.fps:g} fps, {how} "
+                                    f"(foldfin track {Path(spec.path).name})"),
+        "sample_rate_hz": float(track.fps),
+        "max_gap_samples": int(rec.get("max_gap_samples", 2)),
+        "ignore": ["quality", "vx", "vy", "yaw_rate"],
+        "time": {"column": "frame", "unit": "frame", "clock": "camera", "align": "offset",
+                 "offset_s": round(float(track.offset_s), 6)},
+        "columns": {"frame": "frame", "X": "m", "Y": "m", "heading": "deg", "led": "1"},
+        "sensor_settings": {"y_axis": "up"},
+        "conditions": dict(spec.conditions),
+    }
+    return write_record(directory, f"{experiment}_camera", "camera", columns, sidecar,
+                        fmt=fmt)
