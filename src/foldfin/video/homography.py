@@ -96,7 +96,8 @@ def _collinear_triple(points: np.ndarray, tol: float) -> tuple[int, int, int] | 
         for j in range(i + 1, n):
             for k in range(j + 1, n):
                 a, b, c = points[i], points[j], points[k]
-                area = abs(float(np.cross(b - a, c - a)))
+                u, w = b - a, c - a
+                area = abs(float(u[0] * w[1] - u[1] * w[0]))
                 span = max(float(np.linalg.norm(b - a)), float(np.linalg.norm(c - a)),
                            float(np.linalg.norm(c - b)))
                 if area <= tol * span * span:
@@ -112,8 +113,11 @@ def fit_homography(points_px: Any, points_m: Any, *, camera_matrix: Any = None,
     for fewer than four points, lists of different lengths, non-finite values, a degenerate
     set (no four points in general position) or a fit that is singular.
     """
-    px = np.asarray(points_px, dtype=np.float64)
-    pm = np.asarray(points_m, dtype=np.float64)
+    try:
+        px = np.asarray(points_px, dtype=np.float64)
+        pm = np.asarray(points_m, dtype=np.float64)
+    except (TypeError, ValueError):  # ragged or non-numeric lists
+        px = pm = np.zeros(0)
     if px.ndim != 2 or px.shape[1:] != (2,) or pm.ndim != 2 or pm.shape[1:] != (2,):
         raise HomographyError(f"{where}: expected lists of [u, v] pixels and [x, y] metres")
     if len(px) != len(pm):

@@ -90,7 +90,7 @@ class LedOnset:
     time_s: float
     """Onset on the video's clock (frame ``k`` at ``k / fps``), s."""
     frame: int
-    """The first frame whose level is above half-way from off to on."""
+    """The first frame lit for at least half its exposure."""
     fraction: float
     """Lit fraction of the exposure of the straddling frame (0 or 1: none straddles)."""
     contrast: float
@@ -105,7 +105,8 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | N
     absolute deviation); the first frame 10 noise levels above it is the LED's; the on
     level is the median of the three frames after it. The onset is the ``t_on`` whose
     modelled levels ``off + (on - off) f_j(t_on)`` best fit (least squares, a search to a
-    thousandth of a frame) the two frames before that one, it, and the one after.
+    thousandth of a frame) the two frames before that one, it, and the one after: the middle
+    of the onsets whose squared error is within one noise level squared of the least.
     """
     x = np.asarray(levels, dtype=np.float64)
     if x.size < 4:
@@ -127,9 +128,12 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | N
                              int(round((t_j[-1] - t_j[0] + 2 * period) / period * 1000)) + 1)
     lit = np.clip((t_j[None, :] + exposure_s / 2 - candidates[:, None]) / exposure_s, 0, 1)
     sse = np.sum((x[frames][None, :] - off - span * lit) ** 2, axis=1)
-    best = np.flatnonzero(sse <= sse.min() * (1 + 1e-9) + 1e-12)
-    t_on = float(np.mean(candidates[best]))  # the middle of a flat minimum (a dark interval)
+    # the middle of the onsets that fit within one noise level: a point where an exposure
+    # straddles the switch, the dark interval between two exposures where none does
+    best = np.flatnonzero(sse <= sse.min() + noise ** 2)
+    t_on = float(0.5 * (candidates[best[0]] + candidates[best[-1]]))
     f = np.clip((t_j + exposure_s / 2 - t_on) / exposure_s, 0, 1)
-    k = int(frames[np.flatnonzero(f > 0.5)[0]]) if np.any(f > 0.5) else k1
+    half = f >= 0.5 - 1e-9
+    k = int(frames[np.flatnonzero(half)[0]]) if half.any() else k1
     straddle = f[(f > 0) & (f < 1)]
     return LedOnset(t_on, k, float(straddle[0]) if straddle.size else 1.0, span / noise)

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.formats import toml
-from foldfin.formats.paths import write_text_atomic
+from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.identification.bench import damped_oscillation
 from foldfin.video.homography import apply
 from foldfin.video.markers import MarkerLayout, marker_image
@@ -268,9 +268,14 @@ def _writer(path: Path, fps: float, size: tuple[int, int]) -> Any:
     return writer
 
 
-def _noisy(frame: np.ndarray, rng: np.random.Generator, sigma: float) -> np.ndarray:
-    noise = rng.standard_normal(frame.shape, dtype=np.float32)
-    return np.clip(frame + sigma * noise + 0.5, 0, 255).astype(np.uint8)
+def _noisy(frame: np.ndarray, sigma: float) -> np.ndarray:
+    """``frame`` plus Gaussian noise of ``sigma`` levels, rounded to 8 bits. OpenCV's
+    generator (``cv2.randn``, seeded by the renderers with ``cv2.setRNGSeed``) draws it five
+    times faster than numpy's."""
+    cv = cv2()
+    noise = np.empty(frame.shape, dtype=np.float32)
+    cv.randn(noise, 0.0, float(sigma))
+    return cv.add(frame.astype(np.float32, copy=False), noise, dtype=cv.CV_8U)  # saturates
 
 
 def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
@@ -286,11 +291,13 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
     ``origin_m`` (default: its path centred in the tank). ``markers`` None films an unmarked
     robot (dark hull). ``occlude``: frames where a hand (a grey disk) hides the markers
     (gaps for the tests). ``sidecar``: ``[record]`` and ``[conditions]`` of the written
-    sidecar. Writes ``VIDEO`` (MP4), ``VIDEO_truth.csv`` and ``VIDEO.toml``.
+    sidecar. Writes ``VIDEO`` (MP4), ``VIDEO_truth.csv`` and ``VIDEO.toml`` (and, for an
+    unmarked robot, ``VIDEO_empty.png``: the empty tank, a frame of the same camera).
     """
     cv = cv2()
     video = Path(video)
     rng = np.random.default_rng(seed)
+    cv.setRNGSeed(seed)
     rotation = math.radians(rotation_deg)
     origin = _placement(result, camera, rotation) if origin_m is None else np.asarray(origin_m)
     duration = lead_s + float(result.time[-1]) + tail_s
@@ -342,7 +349,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
             led = apply(to_image, [[truth["X"][k] + c * lx - s * ly,
                                     truth["Y"][k] + s * lx + c * ly]])[0]
             _led_spot(frame, led, camera.led_peak_dn * float(led_fraction[k]))
-            writer.write(_noisy(frame, rng, camera.noise_dn))
+            writer.write(_noisy(frame, camera.noise_dn))
             if on_frame is not None:
                 on_frame(k + 1, n)
     finally:
@@ -368,7 +375,12 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
                           "yaw_deg": list(markers.yaw_deg)}
     else:
         rest = {name: float(truth[name][0]) for name in _POSE}
-        doc["blob"] = {"polarity": "dark",
+        empty = video.with_name(video.stem + "_empty.png")
+        ok, png = cv.imencode(".png", _noisy(albedo * light, camera.noise_dn))
+        if not ok:
+            raise OSError(f"{empty}: cannot encode the empty tank")
+        write_bytes_atomic(empty, png.tobytes())
+        doc["blob"] = {"polarity": "dark", "background": empty.name,
                        "offset_m": [round(v, 5) for v in _silhouette_centroid(geom, rest)]}
     doc.update({k: dict(v) for k, v in (sidecar or {}).items()})
     sidecar_path = video.with_suffix(".toml")
@@ -485,19 +497,22 @@ def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera 
     cv = cv2()
     video = Path(video)
     rng = np.random.default_rng(seed)
+    cv.setRNGSeed(seed)
     n = int(math.floor(motion.duration_s * camera.fps + 1e-9))
     t = np.arange(n) / camera.fps
     s = _SUPERSAMPLE
     w, h = camera.width, camera.height
     light = _lighting_map(w, h, camera.lighting)
-    base = np.empty((h * s, w * s, 3), dtype=np.float32)
-    base[:] = (215.0, 212.0, 205.0)
+    big = np.empty((h * s, w * s, 3), dtype=np.float32)
+    big[:] = (215.0, 212.0, 205.0)
     px, py = camera.pivot_px
     # the rig: a dark clamp left of the pivot
     clamp = np.array([[px - 40, py - 18], [px - 4, py - 18], [px - 4, py + 18],
                       [px - 40, py + 18]])
-    cv.fillPoly(base, [np.round(((clamp + 0.5) * s - 0.5) * 16).astype(np.int32)],
+    cv.fillPoly(big, [np.round(((clamp + 0.5) * s - 0.5) * 16).astype(np.int32)],
                 (90.0, 95.0, 100.0), lineType=cv.LINE_AA, shift=4)
+    base = cv.resize(big, (w, h), interpolation=cv.INTER_AREA) * light
+    panel = np.asarray((40.0, 45.0, 55.0), dtype=np.float32) * light
     length = camera.panel_length_m * camera.px_per_m
     half = 0.5 * camera.panel_thickness_m * camera.px_per_m
     offsets = (np.arange(camera.subsamples) + 0.5) / camera.subsamples - 0.5
@@ -505,20 +520,29 @@ def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera 
     angles = np.asarray(motion.angle_deg(t), dtype=np.float64)
     try:
         for k in range(n):
-            acc = np.zeros((h, w, 3), dtype=np.float32)
+            boxes = []
             for a in np.atleast_1d(motion.angle_deg(t[k] + offsets * camera.exposure_s)):
-                img = base.copy()
                 c, sn = math.cos(math.radians(a)), math.sin(math.radians(a))
                 along, across = np.array([c, -sn]), np.array([sn, c])  # image rows down
                 pts = np.array([px, py]) + np.array([along * 2 + across * half,
                                                      along * length + across * half,
                                                      along * length - across * half,
                                                      along * 2 - across * half])
-                cv.fillPoly(img, [np.round(((pts + 0.5) * s - 0.5) * 16).astype(np.int32)],
-                            (40.0, 45.0, 55.0), lineType=cv.LINE_AA, shift=4)
-                acc += cv.resize(img, (w, h), interpolation=cv.INTER_AREA)
-            frame = acc / camera.subsamples * light
-            writer.write(_noisy(frame, rng, camera.noise_dn))
+                boxes.append(pts)
+            allpts = np.concatenate(boxes)
+            u0, v0 = np.maximum(np.floor(allpts.min(axis=0)).astype(int) - 2, 0)
+            u1, v1 = np.minimum(np.ceil(allpts.max(axis=0)).astype(int) + 3, (w, h))
+            cover = np.zeros((v1 - v0, u1 - u0), dtype=np.float32)  # the panel's coverage
+            for pts in boxes:
+                mask = np.zeros(((v1 - v0) * s, (u1 - u0) * s), dtype=np.uint8)
+                local = ((pts - (u0, v0) + 0.5) * s - 0.5) * 16
+                cv.fillPoly(mask, [np.round(local).astype(np.int32)], 255,
+                            lineType=cv.LINE_AA, shift=4)
+                cover += cv.resize(mask, (u1 - u0, v1 - v0), interpolation=cv.INTER_AREA)
+            cover = (cover / (255.0 * camera.subsamples))[..., None]
+            frame = base.copy()
+            frame[v0:v1, u0:u1] = base[v0:v1, u0:u1] * (1.0 - cover) + panel[v0:v1, u0:u1] * cover
+            writer.write(_noisy(frame, camera.noise_dn))
     finally:
         writer.release()
     truth = video.with_name(video.stem + "_truth.csv")

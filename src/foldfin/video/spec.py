@@ -22,6 +22,7 @@ A swim video's sidecar (``foldfin track``; docs/video.md)::
     # threshold_dn = 25         # grey levels of difference that count as the robot
     # min_area_px = 30
     # offset_m = [-0.021, 0.0]  # the silhouette's centroid in the body frame (m)
+    # background = "empty.png"  # the empty tank from this camera (else from the video)
 
     [led]                       # the LED that marks the drive start
     colour = "red"              # red | green | blue | white: the channel it lights
@@ -121,7 +122,9 @@ TRACK_FILE = Table({
     "blob": Table({"polarity": Text(choices=("dark", "bright")),
                    "threshold_dn": Number(low=0.0, high=255.0, low_open=True),
                    "min_area_px": Integer(minimum=1),
-                   "offset_m": _POINT}),
+                   "offset_m": _POINT,
+                   "background": Text(what="an image file of the empty tank (relative to "
+                                           "the sidecar)")}),
     "led": Table({"colour": Text(choices=("red", "green", "blue", "white")),
                   "exposure_s": Number(low=0.0, low_open=True, unit="s"),
                   "region_px": ListOf(Integer(minimum=0), min_len=4, max_len=4,
@@ -163,6 +166,10 @@ class BlobSpec:
     offset_m: tuple[float, float] = (0.0, 0.0)
     """The silhouette's centroid in the body frame (``x_B`` forward, ``y_B`` left), m: the
     body origin is the centroid less this offset turned by the heading."""
+    background: Path | None = None
+    """An image of the empty tank from the same camera, or None: the empty scene from the
+    video itself (:func:`~foldfin.video.source.empty_scene`; the robot must leave every place
+    it has been in the sampled frames, so a short video needs the image)."""
 
 
 @dataclass(frozen=True)
@@ -258,8 +265,11 @@ def load_track_spec(path: str | Path) -> TrackSpec:
             raise SpecError(f"{path}: {exc}") from None
     blob = None
     if "blob" in doc:
-        blob = BlobSpec(**{**doc["blob"], "offset_m": tuple(doc["blob"].get("offset_m",
-                                                                            (0.0, 0.0)))})
+        b = doc["blob"]
+        background = b.get("background")
+        blob = BlobSpec(**{**b, "offset_m": tuple(b.get("offset_m", (0.0, 0.0))),
+                           "background": None if background is None
+                           else path.parent / background})
     led_doc = doc.get("led", {})
     region = led_doc.get("region_px")
     if region is not None and not (region[2] > region[0] and region[3] > region[1]):

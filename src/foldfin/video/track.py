@@ -204,6 +204,21 @@ class _BlobTracker:
                     ), quality
 
 
+def _empty_tank(spec: TrackSpec, info: Any) -> np.ndarray:
+    """The grey image of the empty tank: ``[blob] background``, or from the video."""
+    path = spec.blob.background
+    if path is None:
+        return empty_scene(info, spec.blob.polarity)
+    cv = cv2()
+    image = cv.imread(str(path), cv.IMREAD_GRAYSCALE) if Path(path).is_file() else None
+    if image is None:
+        raise TrackError(f"{spec.path}: blob.background: {path} cannot be read as an image")
+    if image.shape != (info.height, info.width):
+        raise TrackError(f"{spec.path}: blob.background: {path} is {image.shape[1]} x "
+                         f"{image.shape[0]}, the video {info.width} x {info.height}")
+    return image
+
+
 def _orient(heading: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
     """Axis angles (mod pi) made continuous and turned to point where the robot swims."""
     good = np.isfinite(heading)
@@ -247,7 +262,7 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     if spec.markers is not None:
         tracker: Any = _MarkerTracker(spec, homography)
     else:
-        tracker = _BlobTracker(spec.blob, homography, empty_scene(info, spec.blob.polarity))
+        tracker = _BlobTracker(spec.blob, homography, _empty_tank(spec, info))
     start = time.perf_counter()
     rows: list[tuple[float, float, float, float]] = []
     levels: list[float] = []
