@@ -12,6 +12,7 @@ pytest.importorskip("cv2", reason="the video tests need the [video] extra (OpenC
 
 from video_cases import CONDITIONS, LEAD_S, OCCLUDED, Run, geometry  # noqa: E402
 
+
 @pytest.fixture(scope="session")
 def swim_video(tmp_path_factory: pytest.TempPathFactory):
     """A marked robot, the LED on at 0.3 s, the markers hidden in frames 40 and 41."""

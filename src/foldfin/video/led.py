@@ -69,16 +69,26 @@ class LedFinder:
             self.rises.append((float(peak), (int(loc[0]), int(loc[1]))))
         self._recent.append(now)
 
-    def region(self, width: int, height: int) -> tuple[int, int, int, int] | None:
+    def found(self, width: int, height: int) -> tuple[int, int, int, int] | None:
         """The box around the first rise above eight times the typical rise of the first ten
-        frames (their noise): the robot rests until the drive starts, which the LED marks,
-        so the LED is the first thing to change; once on it moves with the robot, which
-        changes more. None before four frames were fed."""
-        if not self.rises:
+        frames (their noise), as soon as there is one: the robot rests until the drive
+        starts, which the LED marks, so the LED is the first thing to change; once on it
+        moves with the robot, which changes more. None until then."""
+        if len(self.rises) < 10:
             return None
         floor = float(np.median([p for p, _ in self.rises[:10]]))
         above = [loc for p, loc in self.rises if p > 8.0 * max(floor, 1.0)]
-        u, v = above[0] if above else max(self.rises)[1]
+        return self._box(above[0], width, height) if above else None
+
+    def largest(self, width: int, height: int) -> tuple[int, int, int, int] | None:
+        """The box around the largest rise (when no rise stands out), or None."""
+        if not self.rises:
+            return None
+        return self._box(max(self.rises)[1], width, height)
+
+    @staticmethod
+    def _box(where: tuple[int, int], width: int, height: int) -> tuple[int, int, int, int]:
+        u, v = where
         h = _BOX // 2
         return (max(0, u - h), max(0, v - h), min(width, u + h + 1), min(height, v + h + 1))
 
@@ -97,12 +107,14 @@ class LedOnset:
     """(on - off) / noise of the level: below 10 the onset is unreliable."""
 
 
-def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | None:
-    """The LED's onset from its level per frame, or None when it never switches on (no rise
-    of at least 10 noise levels above the first frames' level).
+def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: int = 0
+              ) -> LedOnset | None:
+    """The LED's onset from its level per frame (from frame ``first_frame`` on), or None when
+    it never switches on (no rise of at least 10 noise levels above the first frames' level).
 
     The off level and its noise come from the first frames (the median and the median
-    absolute deviation); the first frame 10 noise levels above it is the LED's; the on
+    absolute deviation, at least 0.5 % of the off level); the first frame 10 noise levels
+    above it is the LED's; the on
     level is the median of the three frames after it. The onset is the ``t_on`` whose
     modelled levels ``off + (on - off) f_j(t_on)`` best fit (least squares, a search to a
     thousandth of a frame) the two frames before that one, it, and the one after: the middle
@@ -113,7 +125,9 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | N
         return None
     head = x[: max(3, min(x.size // 10, 15))]
     off = float(np.median(head))
-    noise = max(1.4826 * float(np.median(np.abs(head - off))), 1.0)
+    # a codec repeats a still frame exactly (no noise at all), then flickers at its next key
+    # frame: the noise is floored at 0.5 % of the off level
+    noise = max(1.4826 * float(np.median(np.abs(head - off))), 0.005 * abs(off), 1.0)
     above = np.flatnonzero(x - off > 10 * noise)
     if above.size == 0:
         return None
@@ -123,7 +137,7 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | N
     span = on - off
     period = 1.0 / fps
     frames = np.arange(max(0, k1 - 2), min(x.size, k1 + 2))
-    t_j = frames * period
+    t_j = (frames + first_frame) * period
     candidates = np.linspace(t_j[0] - period, t_j[-1] + period,
                              int(round((t_j[-1] - t_j[0] + 2 * period) / period * 1000)) + 1)
     lit = np.clip((t_j[None, :] + exposure_s / 2 - candidates[:, None]) / exposure_s, 0, 1)
@@ -134,6 +148,6 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float) -> LedOnset | N
     t_on = float(0.5 * (candidates[best[0]] + candidates[best[-1]]))
     f = np.clip((t_j + exposure_s / 2 - t_on) / exposure_s, 0, 1)
     half = f >= 0.5 - 1e-9
-    k = int(frames[np.flatnonzero(half)[0]]) if half.any() else k1
+    k = int(frames[np.flatnonzero(half)[0]] if half.any() else k1) + first_frame
     straddle = f[(f > 0) & (f < 1)]
     return LedOnset(t_on, k, float(straddle[0]) if straddle.size else 1.0, span / noise)

@@ -103,8 +103,8 @@ def make_detector(layout: MarkerLayout) -> Any:
     params = cv.aruco.DetectorParameters()
     params.minMarkerPerimeterRate = 0.01  # of the larger image side: 4 x 6 px on 640 px
     params.adaptiveThreshWinSizeMin = 3
-    params.adaptiveThreshWinSizeMax = 23
-    params.adaptiveThreshWinSizeStep = 4
+    params.adaptiveThreshWinSizeMax = 18
+    params.adaptiveThreshWinSizeStep = 5
     # the contour refinement fits lines to each edge: on 14 px markers it halves the corner
     # error of CORNER_REFINE_SUBPIX (0.6 mm and 0.4 deg against 0.9 mm and 1.1 deg on the
     # synthetic swim; benchmarks/bench_track.py)

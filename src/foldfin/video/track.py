@@ -33,12 +33,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.signal import savgol_filter
 
 from foldfin.identification.records import write_record
 from foldfin.video.homography import Homography, fit_homography
@@ -47,6 +49,10 @@ from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pos
 from foldfin.video.opencv import cv2
 from foldfin.video.source import VideoError, empty_scene, frames, open_video
 from foldfin.video.spec import BlobSpec, TrackSpec
+
+_RECENT = 48
+"""Frames kept while the LED is looked for (it is found within ten frames of the first ten
+from its switch on), so that its level before the switch is known."""
 
 __all__ = ["Track", "TrackError", "homography_of", "smooth_velocity", "track_video",
            "write_camera_record"]
@@ -78,7 +84,9 @@ class Track:
     yaw_rate: np.ndarray
     """rad/s."""
     led: np.ndarray
-    """LED level per frame (sum of its channel over its region)."""
+    """LED level per frame (sum of its channel over its region), from frame ``led_first``."""
+    led_first: int
+    """The frame of ``led[0]`` (the LED found by itself: the frames kept from before)."""
     led_region: tuple[int, int, int, int] | None
     onset: LedOnset | None
     """The LED's onset (None: given as ``[led] offset_s``)."""
@@ -111,8 +119,6 @@ def smooth_velocity(values: np.ndarray, fps: float, window_s: float, order: int)
     """Savitzky-Golay derivative (per s) over each gap-free run at least a window long; NaN
     elsewhere. The window is ``window_s`` rounded to an odd number of frames (at least
     ``order + 2``)."""
-    from scipy.signal import savgol_filter
-
     n = max(order + 2, int(round(window_s * fps)))
     n += 1 - n % 2
     out = np.full(values.shape, np.nan)
@@ -137,16 +143,19 @@ class _MarkerTracker:
         self.detector = make_detector(self.layout)
         self.last: np.ndarray | None = None  # image position of the markers last frame
         reach = max(math.hypot(*o) for o in self.layout.offsets_m) + self.layout.size_m
-        self.reach_m = reach
+        corners = homography.to_image([[min(p[0] for p in spec.points_m),
+                                        min(p[1] for p in spec.points_m)],
+                                       [max(p[0] for p in spec.points_m),
+                                        max(p[1] for p in spec.points_m)]])
+        scale = max(homography.scale_px_per_m(c) for c in corners)  # the nearest corner's
+        self.half = int(2.0 * reach * scale) + 16  # the search window's half side, px
         self.found: dict[int, np.ndarray] = {}
 
     def __call__(self, grey: np.ndarray) -> tuple[Pose | None, float]:
         ids = self.layout.ids
         found: dict[int, np.ndarray] = {}
         if self.last is not None:
-            scale = self.homography.scale_px_per_m(self.last)
-            half = int(2.0 * self.reach_m * scale) + 16
-            u0, v0, u1, v1 = _crop(grey.shape, self.last, half)
+            u0, v0, u1, v1 = _crop(grey.shape, self.last, self.half)
             found = detect_markers(self.detector, grey[v0:v1, u0:u1], ids, (u0, v0))
         if len(found) < len(ids):
             everywhere = detect_markers(self.detector, grey, ids)
@@ -254,11 +263,9 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     if region is not None and (region[2] > info.width or region[3] > info.height):
         raise TrackError(f"{spec.path}: led.region_px: {list(region)} reaches outside the "
                          f"{info.width} x {info.height} frame")
-    if led_spec.offset_s is None and region is None:
-        finder = LedFinder(led_spec.colour)
-        for frame in frames(info):
-            finder.feed(frame)
-        region = finder.region(info.width, info.height)
+    finder = LedFinder(led_spec.colour) if led_spec.offset_s is None and region is None \
+        else None
+    recent: deque[np.ndarray] = deque(maxlen=_RECENT)  # frames before the LED is found
     if spec.markers is not None:
         tracker: Any = _MarkerTracker(spec, homography)
     else:
@@ -266,6 +273,7 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     start = time.perf_counter()
     rows: list[tuple[float, float, float, float]] = []
     levels: list[float] = []
+    first = 0  # the frame of levels[0]
     total = info.frame_count
     for k, frame in enumerate(frames(info)):
         grey = cv.cvtColor(frame, cv.COLOR_BGR2GRAY)
@@ -274,12 +282,24 @@ def track_video(video: str | Path, spec: TrackSpec, *,
             rows.append((math.nan, math.nan, math.nan, 0.0))
         else:
             rows.append((pose.x, pose.y, pose.heading, quality))
-        if region is not None:
+        if finder is not None and region is None:  # the LED, found as the video is read
+            finder.feed(frame)
+            recent.append(frame)
+            region = finder.found(info.width, info.height)
+            if region is not None:
+                first = k + 1 - len(recent)
+                levels = [led_level(f, led_spec.colour, region) for f in recent]
+                recent.clear()
+        elif region is not None:
             levels.append(led_level(frame, led_spec.colour, region))
         if keep is not None:
             keep(k, frame, pose, tracker.found)
         if on_frame is not None:
             on_frame(k + 1, max(total, k + 1))
+    if finder is not None and region is None:  # nothing stood out: the largest rise
+        region = finder.largest(info.width, info.height)
+        if region is not None:
+            first, levels = 0, [led_level(f, led_spec.colour, region) for f in frames(info)]
     elapsed = time.perf_counter() - start
     if not rows:
         raise VideoError(f"{info.path}: cannot be read as a video (no frame decodes)")
@@ -311,7 +331,7 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     if led_spec.offset_s is not None:
         offset = float(led_spec.offset_s)
     else:
-        onset = led_onset(np.array(levels), fps, exposure)
+        onset = led_onset(np.array(levels), fps, exposure, first)
         if onset is None:
             where = (f"in led.region_px {list(led_spec.region_px)}" if led_spec.region_px
                      else "anywhere in the frame")
@@ -322,7 +342,8 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     status = "success" if np.all(quality > 0) else "gaps"
     return Track(status, "markers" if spec.markers is not None else "blob", fps,
                  np.arange(len(rows)), x, y, heading, quality, vx, vy, yaw_rate,
-                 np.array(levels), region, onset, offset, exposure, homography, elapsed)
+                 np.array(levels), first, region, onset, offset, exposure, homography,
+                 elapsed)
 
 
 def write_camera_record(track: Track, spec: TrackSpec, directory: str | Path) -> Path:
