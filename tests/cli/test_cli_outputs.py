@@ -5,6 +5,7 @@ a folder or a system file in one line, without hanging and without quoting it.""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 from importlib import resources
@@ -64,13 +65,23 @@ def commands(tmp_path: Path, out: Path) -> dict[str, list]:
         "sweep": ["sweep", sweep, "--out", out, "--workers", 1, "--no-progress"],
         "identify": ["identify", tmp_path / "FIT.toml", "--out", out],
         "bench-table": ["bench-table", BENCH, "--out", out],
+        # the video commands check --out before they read their video or sidecar
+        "track": ["track", tmp_path / "tank.mp4", "--out", out],
+        "track-panel": ["track-panel", tmp_path / "bench.mp4", "--out", out],
+        "render-swim": ["render-swim", "--out", out],
+        "render-panel": ["render-panel", "--out", out],
     }
 
 
 # --------------------------------------------------------------------------- outputs
 
+VIDEO_COMMANDS = ["track", "track-panel", "render-swim", "render-panel"]
+if importlib.util.find_spec("cv2") is None:  # the [video] extra: refused before --out
+    VIDEO_COMMANDS = []
+
+
 @pytest.mark.parametrize("command", ["simulate", "reproduce", "sweep", "identify",
-                                     "bench-table"])
+                                     "bench-table", *VIDEO_COMMANDS])
 def test_every_command_refuses_a_folder_of_files_it_did_not_write(tmp_path, command, no_runs):
     out = foreign(tmp_path)
     before = snapshot(out)
@@ -83,7 +94,7 @@ def test_every_command_refuses_a_folder_of_files_it_did_not_write(tmp_path, comm
 
 
 @pytest.mark.parametrize("command", ["simulate", "reproduce", "sweep", "identify",
-                                     "bench-table"])
+                                     "bench-table", *VIDEO_COMMANDS])
 def test_every_command_refuses_an_output_folder_holding_a_link(tmp_path, command, no_runs):
     out = tmp_path / "out"
     out.mkdir()

@@ -7,6 +7,7 @@ one pixel is 5 mm on the floor and a marker 14 px a side.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -90,6 +91,16 @@ def test_the_record_round_trips_through_identifications_loader(swim_video, track
     assert drive[0] == pytest.approx(-track.offset_s, abs=1e-6)
     led_on = record["led"] > 0.5
     assert led_on[np.searchsorted(drive, 0.02):].all() and not led_on[drive < -0.02].any()
+
+
+def test_the_record_may_be_parquet(tracked, tmp_path):
+    spec, track = tracked
+    parquet = dataclasses.replace(spec, record={**spec.record, "format": "parquet"})
+    sidecar = write_camera_record(track, parquet, tmp_path)
+    assert sidecar.with_suffix(".parquet").is_file()
+    record = load_record(sidecar)
+    good = track.quality > 0
+    assert np.allclose(record["Y"][good], track.y[good], atol=1e-6)
 
 
 def test_velocities_are_savitzky_golay_derivatives(swim_video, tracked):
