@@ -114,11 +114,11 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: in
 
     The off level and its noise come from the first frames (the median and the median
     absolute deviation, at least 0.5 % of the off level); the first frame 10 noise levels
-    above it is the LED's; the on
-    level is the median of the three frames after it. The onset is the ``t_on`` whose
-    modelled levels ``off + (on - off) f_j(t_on)`` best fit (least squares, a search to a
-    thousandth of a frame) the two frames before that one, it, and the one after: the middle
-    of the onsets whose squared error is within one noise level squared of the least.
+    above it is the LED's. The onset is the ``t_on`` whose modelled levels
+    ``off + (on - off) f_j(t_on)``, the on level fitted with it, best fit (least squares, a
+    search to a thousandth of a frame) the two frames before that one, it, and the one
+    after: the middle of the onsets whose squared error is within one noise level squared of
+    the least.
     """
     x = np.asarray(levels, dtype=np.float64)
     if x.size < 4:
@@ -132,20 +132,23 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: in
     if above.size == 0:
         return None
     k1 = int(above[0])
-    after = x[k1 + 1: k1 + 4]
-    on = max(float(np.median(after)) if after.size else float(x[k1]), float(x[k1]))
-    span = on - off
     period = 1.0 / fps
     frames = np.arange(max(0, k1 - 2), min(x.size, k1 + 2))
     t_j = (frames + first_frame) * period
     candidates = np.linspace(t_j[0] - period, t_j[-1] + period,
                              int(round((t_j[-1] - t_j[0] + 2 * period) / period * 1000)) + 1)
     lit = np.clip((t_j[None, :] + exposure_s / 2 - candidates[:, None]) / exposure_s, 0, 1)
-    sse = np.sum((x[frames][None, :] - off - span * lit) ** 2, axis=1)
+    rise = x[frames] - off
+    # the on level is fitted with the onset (least squares, closed form for each onset): the
+    # frames after the switch also change as the LED, on the robot, starts to move
+    weight = np.sum(lit * lit, axis=1)
+    span_c = np.where(weight > 0, np.sum(lit * rise, axis=1) / np.maximum(weight, 1e-12), 0.0)
+    sse = np.sum((rise[None, :] - span_c[:, None] * lit) ** 2, axis=1)
     # the middle of the onsets that fit within one noise level: a point where an exposure
     # straddles the switch, the dark interval between two exposures where none does
     best = np.flatnonzero(sse <= sse.min() + noise ** 2)
     t_on = float(0.5 * (candidates[best[0]] + candidates[best[-1]]))
+    span = float(span_c[np.argmin(sse)])
     f = np.clip((t_j + exposure_s / 2 - t_on) / exposure_s, 0, 1)
     half = f >= 0.5 - 1e-9
     k = int(frames[np.flatnonzero(half)[0]] if half.any() else k1) + first_frame
