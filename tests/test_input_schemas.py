@@ -1,6 +1,6 @@
 """Property test of every input file's schema (issue 8): random wrong types, out-of-range values,
 unknown keys and missing required keys, in every section of a configuration file, a FIT.toml,
-a sweep file and a record sidecar.
+a sweep file, a record sidecar and a video's sidecar (``foldfin track``, ``track-panel``).
 
 Each example starts from a valid document, plants one mistake at a field drawn from the
 file's own schema (``formats.schema``; a configuration field's kind from
@@ -404,3 +404,45 @@ def test_the_valid_documents_reach_every_field_of_their_schema(schema, doc):
     free = {dotted(p) for p, k in leaves(schema, {}) if isinstance(k, Anything)}
     missing = _schema_paths(schema) - reached - free - {"notes"}
     assert not missing, sorted(missing)
+
+
+# ----------------------------------------------------------------------- video sidecars
+
+TRACK_DOC = {
+    "notes": "n",
+    "tank": {"points_px": [[30.0, 441.0], [611.0, 452.0], [591.0, 58.0], [47.0, 39.0]],
+             "points_m": [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]]},
+    "camera": {"matrix": [[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]],
+               "distortion": [-0.1, 0.01, 0.0, 0.0]},
+    "markers": {"dictionary": "DICT_4X4_50", "ids": [0, 1], "size_m": 0.07,
+                "offsets_m": [[0.065, 0.0], [-0.065, 0.0]], "yaw_deg": [0.0, 0.0]},
+    "led": {"colour": "red", "exposure_s": 0.0167, "region_px": [280, 260, 300, 280],
+            "offset_s": 0.5},
+    "smoothing": {"window_s": 0.3, "order": 2},
+    "record": {"experiment": "e", "sensor": "s", "format": "csv", "max_gap_samples": 2},
+    "conditions": {"fin": "A", "mode": "turn-left", "frequency_hz": 0.75},
+}
+PANEL_DOC = {
+    "notes": "n", "kind": "load_deflection",
+    "panel": {"pivot_px": [170.0, 196.0], "radius_px": [50.0, 150.0], "polarity": "dark",
+              "zero_deg": 0.0},
+    "load": {"frames": [[0, 10], [20, 30]], "force": [1.0, 2.0], "unit": "mN"},
+    "record": {"experiment": "e", "sensor": "s", "format": "csv", "max_gap_samples": 2},
+    "conditions": {"fin": "A", "soft_side": "positive", "lever_arm_m": 0.04},
+}
+
+
+@PROPERTY
+@given(data=st.data())
+def test_a_video_sidecar_with_one_mistake_names_the_field(data):
+    from foldfin.video.spec import PANEL_FILE, TRACK_FILE, load_panel_spec, load_track_spec
+
+    schema, doc, load = data.draw(st.sampled_from([(TRACK_FILE, TRACK_DOC, load_track_spec),
+                                                   (PANEL_FILE, PANEL_DOC, load_panel_spec)]))
+    bad, field = data.draw(mistakes(schema, doc))
+    with tempfile.TemporaryDirectory() as tmp:
+        load(_written(Path(tmp) / "good.toml", doc))  # the valid document loads
+        path = _written(Path(tmp) / "VIDEO.toml", bad)
+        with pytest.raises(ValueError) as info:
+            load(path)
+        _one_line(info.value, path, field)
