@@ -65,8 +65,9 @@ def track_command(
 ) -> None:
     """Track the robot in an overhead video and write its camera record for identify.
 
-    The sidecar (VIDEO.toml, docs/video.md) gives four or more known points of the tank, the
-    markers on the robot (or [blob] for an unmarked one), the LED and the run's conditions.
+    The sidecar (VIDEO.toml, docs/video.md) gives four or more known points of the tank,
+    the markers on the robot (or \\[blob] for an unmarked one), the LED and the run's
+    conditions.
     """
     _require_opencv()
     from foldfin.video.preview import ContactSheet
