@@ -7,14 +7,16 @@ Commands (each module exposes ``register(app)``; this is the only place that wir
 * :mod:`~foldfin.cli.sweep` -- ``foldfin sweep``;
 * :mod:`~foldfin.cli.identify` -- ``foldfin identify``, ``foldfin bench-table``;
 * :mod:`~foldfin.cli.design` -- ``foldfin optimize``, ``foldfin sensitivity``;
-* :mod:`~foldfin.cli.control` -- ``foldfin track-path``.
+* :mod:`~foldfin.cli.control` -- ``foldfin track-path``;
+* :mod:`~foldfin.cli.video` -- ``foldfin track``, ``foldfin track-panel``,
+  ``foldfin render-swim``, ``foldfin render-panel``.
 
 :mod:`~foldfin.cli.common` holds the conventions they share (exit statuses, one-line errors,
 the seam to the library); :mod:`~foldfin.cli.options` the options of a run. Command modules
 import the library lazily, inside the command, so that ``foldfin --version`` starts in well
 under 0.5 s.
 
-Layer 8: may import every layer below; nothing imports it.
+Layer 11: may import every layer below; nothing imports it.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from typing import Annotated
 
 import typer
 
-from foldfin.cli import control, design, identify, run, studies, sweep
+from foldfin.cli import control, design, identify, run, studies, sweep, video
 from foldfin.cli.common import Group
 from foldfin.version import __version__
 
@@ -55,7 +57,7 @@ def _root(
     """Simulate a robotic fish propelled by two rowing, folding pectoral fins."""
 
 
-for _module in (run, studies, sweep, identify, design, control):
+for _module in (run, studies, sweep, identify, design, control, video):
     _module.register(app)
 
 

@@ -8,7 +8,7 @@
 each with a native vector environment for ``gymnasium.make_vec`` (:class:`FinVectorEnv`).
 Spaces, rewards, termination and truncation: ``docs/control.md``, "Environments".
 
-Layer 10 (beside ``cli``, which never imports it): imports ``control`` and below.
+Layer 11 (beside ``cli``, which never imports it): imports ``control`` and below.
 """
 
 from gymnasium.envs.registration import register, registry
