@@ -77,14 +77,10 @@ def track_command(
 
     common.check_out(out)
     errors = _library_errors()
-    try:
+    with common.reading_input():
         spec = load_track_spec(sidecar if sidecar is not None else sidecar_of(video))
         homography = homography_of(spec)
         info = open_video(video)
-    except errors as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
     sheet = None
     if preview:
         sheet = ContactSheet(info.frame_count, info.fps, homography,
@@ -145,13 +141,9 @@ def track_panel_command(
 
     common.check_out(out)
     errors = _library_errors()
-    try:
+    with common.reading_input():
         spec = load_panel_spec(sidecar if sidecar is not None else sidecar_of(video))
         info = open_video(video)
-    except errors as exc:
-        raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
     with _progress("tracking the panel", info.frame_count, json_output) as bar:
         try:
             track = track_panel(video, spec, on_frame=bar)
