@@ -62,9 +62,11 @@ from foldfin.video import (  # noqa: E402
     write_camera_record,
     write_panel_record,
 )
-from foldfin.video.homography import apply  # noqa: E402
+from foldfin.video.homography import apply, refine_points  # noqa: E402
 from foldfin.video.opencv import cv2  # noqa: E402
 from foldfin.video.render import TankCamera, bench_motion  # noqa: E402
+from foldfin.video.source import open_video  # noqa: E402
+from foldfin.video.track import reference_frame  # noqa: E402
 from foldfin.views.animate import FinGeometry  # noqa: E402
 
 FIT_KEYS = ("body_hydro.lift_coefficient", "body_hydro.moment_coefficient",
@@ -98,6 +100,10 @@ def swim_errors(truth, track) -> tuple[float, float, float, int]:
             (track.offset_s - truth.led_onset_s) * track.fps, int((~good).sum()))
 
 
+def _rms_px(diff: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.sum(diff ** 2, axis=1))))
+
+
 def part_swim(folder: Path) -> tuple[float, float, float, float]:
     print("1. swim: turn-left 0.75 Hz, 20 s, 640 x 480 at 30 fps")
     start = time.perf_counter()
@@ -116,8 +122,19 @@ def part_swim(folder: Path) -> tuple[float, float, float, float]:
           f"pass alone; target 100); homography residual {1e3 * track.homography.rms_m:.2f} mm "
           f"({track.homography.rms_px:.2f} px) RMS")
     camera = TankCamera()
-    exact = dataclasses.replace(spec, points_px=tuple(
-        map(tuple, apply(camera.tank_to_image(), camera.known_points_m()))))
+    true_px = apply(camera.tank_to_image(), camera.known_points_m())
+    clicked = np.asarray(spec.points_px)
+    refined = clicked if not spec.refine else refine_points(
+        reference_frame(open_video(truth.video)), clicked, spec.points_m,
+        window_px=spec.refine_window_px).points_px
+    print(f"   known points: clicked {_rms_px(clicked - true_px):.3f} px RMS from the true "
+          f"pixels, refined on the video {_rms_px(refined - true_px):.3f} px (moved "
+          + ", ".join(f"{d:.2f}" for d in np.linalg.norm(refined - clicked, axis=1)) + " px)")
+    cpos, chead, _, _ = swim_errors(truth, track_video(
+        truth.video, dataclasses.replace(spec, refine=False)))
+    print(f"   the same with the known points as clicked (refine = false): position RMS "
+          f"{cpos:.3f} mm, heading RMS {chead:.3f} deg")
+    exact = dataclasses.replace(spec, refine=False, points_px=tuple(map(tuple, true_px)))
     epos, ehead, _, _ = swim_errors(truth, track_video(truth.video, exact))
     print(f"   the same with the known points exact (no click error): position RMS "
           f"{epos:.3f} mm, heading RMS {ehead:.3f} deg: the rest is the homography's")

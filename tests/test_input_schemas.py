@@ -414,6 +414,7 @@ TRACK_DOC = {
              "points_m": [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]]},
     "camera": {"matrix": [[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]],
                "distortion": [-0.1, 0.01, 0.0, 0.0]},
+    "homography": {"refine": False, "window_px": 5},
     "markers": {"dictionary": "DICT_4X4_50", "ids": [0, 1], "size_m": 0.07,
                 "offsets_m": [[0.065, 0.0], [-0.065, 0.0]], "yaw_deg": [0.0, 0.0]},
     "led": {"colour": "red", "exposure_s": 0.0167, "region_px": [280, 260, 300, 280],

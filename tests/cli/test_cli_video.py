@@ -80,6 +80,13 @@ def test_an_unreadable_video_is_refused(tmp_path):
      ("markers: missing; give [markers]",)),
     (lambda s: s.replace("offsets_m = [[0.065, 0.0], [-0.065, 0.0]]", "offsets_m = [[0.0, 0.0]]"),
      ("markers.offsets_m: expected 2 item(s)",)),
+    (lambda s: s + '[homography]\nrefine = "yes"\n',
+     ("homography.refine: expected true or false",)),
+    (lambda s: s + "[homography]\nrefine = true\nwindow_px = 1\n",
+     ("homography.window_px: expected",)),
+    # the blank video has no corner anywhere, and the first point is 10 px from its edge
+    (lambda s: s + "[homography]\nrefine = true\n",
+     ("tank.points_px[1] ([10, 40] px, the point [0, 0] m)", "reaches outside the 64 x 48")),
 ])
 def test_a_bad_sidecar_is_refused_in_one_line(blank, tmp_path, edit, needles):
     sidecar = tmp_path / "bad.toml"

@@ -22,6 +22,9 @@ def test_track_writes_the_record_and_the_contact_sheet(swim_video, tmp_path):
     summary = json.loads(result.stdout)
     assert summary["method"] == "markers" and summary["gaps"] == 2
     assert summary["frames"] == swim_video.frame.size and summary["led_frame"] == 9
+    # 0.3 px clicks refined onto the targets: each moves about the click error, well inside
+    # its 5 px window
+    assert len(summary["refined_moved_px"]) == 8 and max(summary["refined_moved_px"]) < 2
     assert (out / "preview.png").stat().st_size > 10_000
     record = load_record(summary["record"])
     assert record.kind == "camera" and record.offset_s == summary["time_zero_s"]
@@ -31,8 +34,11 @@ def test_track_prints_one_summary_line_and_the_files(swim_video, tmp_path):
     result = invoke("track", str(swim_video.video), "--out", str(tmp_path / "o"))
     assert result.exit_code == 0, result.output
     lines = result.stdout.splitlines()
-    assert len(lines) == 2 and "2 gap(s)" in lines[0] and "homography residual" in lines[0]
-    assert lines[1] == f"wrote {tmp_path / 'o' / 'arc_camera.toml'}"
+    assert len(lines) == 3 and "2 gap(s)" in lines[0] and "homography residual" in lines[0]
+    # the renderer's sidecar says refine = true: how far each of its 8 points moved
+    assert lines[1].startswith("known points refined on the video, moved (px): ")
+    assert len(lines[1].split(": ")[1].split(", ")) == 8
+    assert lines[2] == f"wrote {tmp_path / 'o' / 'arc_camera.toml'}"
 
 
 def test_track_panel_writes_what_bench_table_reads(decay_video, tmp_path):

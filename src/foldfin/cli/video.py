@@ -79,8 +79,8 @@ def track_command(
     errors = _library_errors()
     try:
         spec = load_track_spec(sidecar if sidecar is not None else sidecar_of(video))
-        homography = homography_of(spec)
         info = open_video(video)
+        homography = homography_of(spec, info)
     except errors as exc:
         raise common.fail(str(exc)) from None
     except OSError as exc:
@@ -110,6 +110,8 @@ def track_command(
         "frames_per_second": round(track.frames_per_second, 1),
         "homography_rms_mm": round(1e3 * homography.rms_m, 3),
         "homography_rms_px": round(homography.rms_px, 3),
+        "refined_moved_px": None if homography.moved_px is None
+        else [round(float(d), 3) for d in homography.moved_px],
         "time_zero_s": round(track.offset_s, 6),
         "led_frame": None if track.onset is None else track.onset.frame,
         "preview": str(out / "preview.png") if sheet is not None else None,
@@ -123,6 +125,9 @@ def track_command(
                f"frames/s), {track.gaps} gap(s); homography residual "
                f"{summary['homography_rms_mm']:g} mm ({summary['homography_rms_px']:g} px) RMS "
                f"over {len(spec.points_m)} points; time zero {track.offset_s:.4f} s ({led})")
+    if homography.moved_px is not None:
+        typer.echo("known points refined on the video, moved (px): "
+                   + ", ".join(f"{d:.2f}" for d in summary["refined_moved_px"]))
     typer.echo(f"wrote {record}" + (f", {summary['preview']}" if sheet is not None else ""))
 
 

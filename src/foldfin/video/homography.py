@@ -12,6 +12,10 @@ water surface, where the markers ride), or the height difference shows as parall
 
 Points that give no homography (fewer than four, three of them on one line, a fit that is not
 invertible) raise :class:`HomographyError` with one line naming them.
+
+:func:`refine_points` moves clicked points onto the corner feature (a checker corner, a cross)
+within a window of each in an image of the tank (``[homography] refine``), to a fraction of
+the error a person's click leaves; a point with no corner in its window is refused, named.
 """
 
 from __future__ import annotations
@@ -25,7 +29,22 @@ import numpy as np
 
 from foldfin.video.opencv import cv2
 
-__all__ = ["Homography", "HomographyError", "fit_homography"]
+__all__ = ["REFINE_WINDOW_PX", "Homography", "HomographyError", "Refinement", "fit_homography",
+           "refine_points"]
+
+REFINE_WINDOW_PX = 5
+"""Default half side of the window a known point is refined in, px (an 11 x 11 window):
+recovers a click up to about 3 px off while staying inside a checker square of 8 px or more
+(the renderer's 60 mm targets are 11 px)."""
+_CONVERGED_PX = 0.05
+"""A refinement restarted from its own result must stay within this, px (cornerSubPix stops
+at 0.01 px steps; a saddle point it found moves less, a drift along an edge more)."""
+_MIN_CONTRAST_DN = 40.0
+"""The window's grey levels must span this much (a checker target spans ~200 levels, the
+floor's tile grid 16, sensor noise a few)."""
+_MIN_ISOTROPY = 0.2
+"""The smaller eigenvalue of the window's gradient structure tensor over the larger: ~1 at a
+checker corner or a cross, ~0.5 at an L corner, below 0.05 along an edge."""
 
 
 class HomographyError(ValueError):
@@ -46,6 +65,9 @@ class Homography:
     """Distance between each known point and its mapped pixel, m."""
     residual_px: np.ndarray
     """The same, in pixels (the tank point mapped back into the image)."""
+    moved_px: np.ndarray | None = None
+    """How far the refinement on the image moved each known point from its click, px; None:
+    the points were taken as given."""
 
     @property
     def rms_m(self) -> float:
@@ -149,3 +171,72 @@ def fit_homography(points_px: Any, points_m: Any, *, camera_matrix: Any = None,
     res_m = np.linalg.norm(apply(matrix, und) - pm, axis=1)
     res_px = np.linalg.norm(fitted.to_image(pm) - und, axis=1)
     return Homography(matrix, k, d, res_m, res_px)
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """Known points refined to sub-pixel on an image of the tank."""
+
+    points_px: np.ndarray
+    """``(n, 2)`` refined pixels (distorted, as in the image)."""
+    moved_px: np.ndarray
+    """``(n,)`` distance of each from its click, px."""
+
+
+def refine_points(grey: np.ndarray, points_px: Any, points_m: Any, *,
+                  window_px: int = REFINE_WINDOW_PX, where: str = "points") -> Refinement:
+    """Each of ``points_px`` moved onto the corner feature (a checker corner, a cross) within
+    ``window_px`` of it in ``grey`` (8-bit), by ``cv2.cornerSubPix``: the point where every
+    gradient of its ``2 window_px + 1`` square window is orthogonal to the line from the point
+    (exact at a saddle point of a checker, at an L corner). ``points_m`` names the points in
+    the messages. Raises :class:`HomographyError` naming the first point whose window reaches
+    outside the image, holds no corner (too little contrast, or gradients all one way: an
+    edge), or whose refinement moves it more than ``window_px`` or does not settle.
+    """
+    cv = cv2()
+    px = np.asarray(points_px, dtype=np.float64).reshape(-1, 2)
+    pm = np.asarray(points_m, dtype=np.float64).reshape(-1, 2)
+    img = np.ascontiguousarray(grey, dtype=np.uint8)
+    h, w = img.shape[:2]
+    win = int(window_px)
+    criteria = (cv.TERM_CRITERIA_EPS + cv.TERM_CRITERIA_MAX_ITER, 50, 0.01)
+    out = px.copy()
+    for k, (p, m) in enumerate(zip(px, pm)):
+        name = (f"{where}.points_px[{k + 1}] ([{p[0]:g}, {p[1]:g}] px, the point "
+                f"[{m[0]:g}, {m[1]:g}] m)")
+        u, v = int(round(p[0])), int(round(p[1]))
+        reach = 2 * win + 2  # the window, and where the refinement may move it
+        if u - reach < 0 or v - reach < 0 or u + reach >= w or v + reach >= h:
+            raise HomographyError(f"{name}: its refinement window of {win} px reaches outside "
+                                  f"the {w} x {h} image; set homography.refine = false")
+        box = img[v - win:v + win + 1, u - win:u + win + 1].astype(np.float32)
+        contrast = float(box.max() - box.min())
+        gu = cv.Sobel(box, cv.CV_32F, 1, 0, ksize=3)[1:-1, 1:-1]
+        gv = cv.Sobel(box, cv.CV_32F, 0, 1, ksize=3)[1:-1, 1:-1]
+        tensor = np.array([[np.sum(gu * gu), np.sum(gu * gv)], [np.sum(gu * gv), np.sum(gv * gv)]])
+        low, high = np.linalg.eigvalsh(tensor)
+        if contrast < _MIN_CONTRAST_DN or low < _MIN_ISOTROPY * high:
+            why = (f"its grey levels span {contrast:.0f} (need {_MIN_CONTRAST_DN:g})"
+                   if contrast < _MIN_CONTRAST_DN else
+                   f"its gradients run one way (an edge: isotropy {low / high:.2f}, need "
+                   f"{_MIN_ISOTROPY:g})")
+            raise HomographyError(f"{name}: no corner to refine on within {win} px ({why}); "
+                                  "mark the point with a checker corner or a cross, correct "
+                                  "the click, or set homography.refine = false")
+        start = p.reshape(1, 1, 2).astype(np.float32)
+        first = cv.cornerSubPix(img, start.copy(), (win, win), (-1, -1), criteria)
+        again = cv.cornerSubPix(img, first.copy(), (win, win), (-1, -1), criteria)
+        q = first.reshape(2).astype(np.float64)
+        # cornerSubPix puts a point that leaves its window back where it started
+        if not np.isfinite(q).all() or np.array_equal(first, start) \
+                or np.linalg.norm(q - p) > win:
+            raise HomographyError(f"{name}: the refinement moves it out of its window of "
+                                  f"{win} px; correct the click, or set "
+                                  "homography.refine = false")
+        settle = float(np.linalg.norm(again.reshape(2) - q))
+        if settle > _CONVERGED_PX:
+            raise HomographyError(f"{name}: the refinement does not settle (restarted from "
+                                  f"its result it moves {settle:.2f} px more); correct the "
+                                  "click, or set homography.refine = false")
+        out[k] = q
+    return Refinement(out, np.linalg.norm(out - px, axis=1))

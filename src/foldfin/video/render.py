@@ -37,7 +37,7 @@ import numpy as np
 from foldfin.formats import toml
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.identification.bench import damped_oscillation
-from foldfin.video.homography import apply
+from foldfin.video.homography import REFINE_WINDOW_PX, apply
 from foldfin.video.markers import MarkerLayout, marker_image
 from foldfin.video.opencv import cv2
 from foldfin.views.animate import FinGeometry, robot_polygons
@@ -60,6 +60,8 @@ _DARK_BODY = (55.0, 60.0, 70.0)
 _PANEL1 = (43.0, 142.0, 242.0)
 _PANEL2 = (154.0, 166.0, 38.0)
 _PLATE = (238.0, 238.0, 238.0)
+_TARGET_LIGHT = (235.0, 235.0, 235.0)
+_TARGET_DARK = (25.0, 25.0, 25.0)
 
 
 @dataclass(frozen=True)
@@ -83,6 +85,9 @@ class TankCamera:
     """Poses averaged over each exposure (motion blur)."""
     click_noise_px: float = 0.3
     """Standard deviation of the error of the known points in the written sidecar, px."""
+    fiducial_m: float = 0.06
+    """Half side of the checker target (2 x 2 squares, dark where ``x y > 0`` about its
+    centre) that marks each known point on the tank's rim, m (0: none)."""
     led_offset_m: tuple[float, float] = (-0.125, 0.0)
     """The LED in the body frame, m."""
     led_peak_dn: float = 320.0
@@ -147,7 +152,37 @@ def _floor(camera: TankCamera) -> np.ndarray:
     img[inside] = _FLOOR
     img[inside & grid] = _GRID
     cv = cv2()
-    return cv.resize(img, (camera.width, camera.height), interpolation=cv.INTER_AREA)
+    img = cv.resize(img, (camera.width, camera.height), interpolation=cv.INTER_AREA)
+    _fiducials(img, camera)
+    return img
+
+
+def _fiducials(img: np.ndarray, camera: TankCamera) -> None:
+    """Draw a checker target into ``img`` at each known point (what a person marks the
+    tank's points with, to click and to refine on): 2 x 2 squares of ``fiducial_m`` seen in
+    perspective, 8 x supersampled around each so that the edges are anti-aliased."""
+    half = camera.fiducial_m
+    if half <= 0:
+        return
+    s = 8
+    to_image = camera.tank_to_image()
+    inv = np.linalg.inv(to_image)
+    square = np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
+    for point in camera.known_points_m():
+        box = apply(to_image, point + square)
+        u0, v0 = np.maximum(np.floor(box.min(axis=0)).astype(int) - 1, 0)
+        u1 = min(camera.width, int(np.ceil(box[:, 0].max())) + 2)
+        v1 = min(camera.height, int(np.ceil(box[:, 1].max())) + 2)
+        u, v = np.meshgrid(u0 + (np.arange((u1 - u0) * s) + 0.5) / s - 0.5,
+                           v0 + (np.arange((v1 - v0) * s) + 0.5) / s - 0.5)
+        d = apply(inv, np.column_stack([u.ravel(), v.ravel()])).reshape(*u.shape, 2) - point
+        on = (np.abs(d[..., 0]) <= half) & (np.abs(d[..., 1]) <= half)
+        dark = on & (d[..., 0] * d[..., 1] > 0)
+        cover = np.stack([on, dark]).astype(np.float32).reshape(2, v1 - v0, s, u1 - u0, s)
+        cover = cover.mean(axis=(2, 4))[..., None]
+        patch = img[v0:v1, u0:u1]
+        patch[:] = patch * (1.0 - cover[0]) + np.float32(_TARGET_LIGHT) * (cover[0] - cover[1]) \
+            + np.float32(_TARGET_DARK) * cover[1]
 
 
 def _poses(result: Any, t: np.ndarray, lead_s: float, origin: np.ndarray,
@@ -366,6 +401,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
         "notes": f"synthetic overhead video (foldfin render-swim, seed {seed}); truth in "
                  f"{truth_path.name}",
         "tank": {"points_px": np.round(pts_px, 2).tolist(), "points_m": pts_m.tolist()},
+        "homography": {"refine": camera.fiducial_m > 0, "window_px": REFINE_WINDOW_PX},
         "led": {"colour": "red", "exposure_s": round(exposure, 9)},
     }
     if markers is not None:

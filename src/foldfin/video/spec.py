@@ -10,6 +10,10 @@ A swim video's sidecar (``foldfin track``; docs/video.md)::
     matrix = [[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]]
     distortion = [-0.1, 0.01, 0.0, 0.0]
 
+    [homography]                # optional: refine the clicks on the video (default off)
+    refine = true               # each known point onto the corner within window_px of it
+    window_px = 5               # half side of the search window, px
+
     [markers]                   # ArUco markers on the robot's back (body frame, m) ...
     dictionary = "DICT_4X4_50"
     ids = [0, 1]
@@ -73,6 +77,7 @@ from typing import Any
 
 from foldfin.formats.schema import (
     Anything,
+    Boolean,
     Integer,
     ListOf,
     Number,
@@ -83,6 +88,7 @@ from foldfin.formats.schema import (
 )
 from foldfin.formats.toml import read_toml
 from foldfin.identification.records import KINDS, SIDECAR
+from foldfin.video.homography import REFINE_WINDOW_PX
 from foldfin.video.markers import DICTIONARIES, MarkerLayout
 
 __all__ = ["PANEL_FILE", "TRACK_FILE", "BlobSpec", "LedSpec", "PanelSpec", "SpecError",
@@ -112,6 +118,8 @@ TRACK_FILE = Table({
         "distortion": ListOf(Number(), min_len=4, max_len=14,
                              what="4 to 14 coefficients k1 k2 p1 p2 [k3 ...]"),
     }, required=("matrix",)),
+    "homography": Table({"refine": Boolean(),
+                         "window_px": Integer(minimum=2, maximum=30)}),
     "markers": Table({
         "dictionary": Text(choices=DICTIONARIES),
         "ids": ListOf(Integer(minimum=0), min_len=1, what="a list of marker ids"),
@@ -202,6 +210,10 @@ class TrackSpec:
     order: int = 2
     record: dict[str, Any] = field(default_factory=dict)
     conditions: dict[str, Any] = field(default_factory=dict)
+    refine: bool = False
+    """Refine the known points on the video's first frames (``[homography] refine``)."""
+    refine_window_px: int = REFINE_WINDOW_PX
+    """Half side of the window each is refined in, px."""
 
 
 @dataclass(frozen=True)
@@ -284,12 +296,14 @@ def load_track_spec(path: str | Path) -> TrackSpec:
                             "drive of the run (mode, frequency_hz)")
     camera = doc.get("camera")
     smoothing = doc.get("smoothing", {})
+    refine = doc.get("homography", {})
     return TrackSpec(path, tuple(tuple(p) for p in tank["points_px"]),
                      tuple(tuple(p) for p in tank["points_m"]),
                      None if camera is None else tuple(tuple(r) for r in camera["matrix"]),
                      None if camera is None else tuple(camera.get("distortion", ())),
                      layout, blob, led, smoothing.get("window_s", 0.3),
-                     smoothing.get("order", 2), doc.get("record", {}), conditions)
+                     smoothing.get("order", 2), doc.get("record", {}), conditions,
+                     refine.get("refine", False), refine.get("window_px", REFINE_WINDOW_PX))
 
 
 def load_panel_spec(path: str | Path) -> PanelSpec:

@@ -1,7 +1,9 @@
 """``foldfin track``: the robot's pose in every frame of an overhead video, written as the
 camera record that ``foldfin identify`` reads.
 
-For each frame: the markers (:mod:`foldfin.video.markers`), searched first in a window around
+With ``[homography] refine`` the sidecar's known points are first refined on the median of
+the video's first frames (:func:`~foldfin.video.homography.refine_points`). For each frame:
+the markers (:mod:`foldfin.video.markers`), searched first in a window around
 where the robot was in the previous frame and in the whole frame when one is missing, give the
 body's position and heading through the homography (:mod:`foldfin.video.homography`); for an
 unmarked robot (``[blob]``) background subtraction gives its silhouette (the background:
@@ -31,11 +33,13 @@ silhouette's area against its median, at most 1; 0 at a gap), ``vx``, ``vy`` (m/
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
+from itertools import islice
 from pathlib import Path
 from typing import Any
 
@@ -43,19 +47,19 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from foldfin.identification.records import write_record
-from foldfin.video.homography import Homography, fit_homography
+from foldfin.video.homography import Homography, fit_homography, refine_points
 from foldfin.video.led import LedFinder, LedOnset, led_level, led_onset
 from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pose
 from foldfin.video.opencv import cv2
-from foldfin.video.source import VideoError, empty_scene, frames, open_video
+from foldfin.video.source import VideoError, VideoInfo, empty_scene, frames, open_video
 from foldfin.video.spec import BlobSpec, TrackSpec
 
 _RECENT = 48
 """Frames kept while the LED is looked for (it is found within ten frames of the first ten
 from its switch on), so that its level before the switch is known."""
 
-__all__ = ["Track", "TrackError", "homography_of", "smooth_velocity", "track_video",
-           "write_camera_record"]
+__all__ = ["Track", "TrackError", "homography_of", "reference_frame", "smooth_velocity",
+           "track_video", "write_camera_record"]
 
 class TrackError(ValueError):
     """The robot or the LED cannot be tracked in a video; one line naming the file."""
@@ -109,10 +113,34 @@ class Track:
         return self.frame.size / self.elapsed_s if self.elapsed_s > 0 else math.inf
 
 
-def homography_of(spec: TrackSpec) -> Homography:
-    """The sidecar's homography (its residual reported by :class:`Homography`)."""
-    return fit_homography(spec.points_px, spec.points_m, camera_matrix=spec.camera_matrix,
-                          distortion=spec.distortion, where=f"{spec.path}: tank")
+_REFERENCE_FRAMES = 9
+"""The known points are refined on the per-pixel median of the video's first frames: the
+tank's rim does not move, and the median of 9 divides the sensor noise by about 2.5."""
+
+
+def reference_frame(info: VideoInfo, count: int = _REFERENCE_FRAMES) -> np.ndarray:
+    """Grey ``uint8`` per-pixel median of the first ``count`` frames of the video."""
+    cv = cv2()
+    picked = [cv.cvtColor(f, cv.COLOR_BGR2GRAY) for f in islice(frames(info), count)]
+    if not picked:
+        raise VideoError(f"{info.path}: cannot be read as a video (no frame decodes)")
+    return np.median(np.stack(picked), axis=0).round().astype(np.uint8)
+
+
+def homography_of(spec: TrackSpec, info: VideoInfo | None = None) -> Homography:
+    """The sidecar's homography (its residual reported by :class:`Homography`); with
+    ``[homography] refine`` its known points first refined on ``info``'s first frames
+    (:func:`~foldfin.video.homography.refine_points`; ``moved_px`` says by how much)."""
+    where = f"{spec.path}: tank"
+    points = np.asarray(spec.points_px, dtype=np.float64)
+    moved = None
+    if spec.refine and info is not None:
+        refined = refine_points(reference_frame(info), points, spec.points_m,
+                                window_px=spec.refine_window_px, where=where)
+        points, moved = refined.points_px, refined.moved_px
+    fitted = fit_homography(points, spec.points_m, camera_matrix=spec.camera_matrix,
+                            distortion=spec.distortion, where=where)
+    return fitted if moved is None else dataclasses.replace(fitted, moved_px=moved)
 
 
 def smooth_velocity(values: np.ndarray, fps: float, window_s: float, order: int) -> np.ndarray:
@@ -257,7 +285,7 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     """
     cv = cv2()
     info = open_video(video)
-    homography = homography_of(spec)
+    homography = homography_of(spec, info)
     led_spec = spec.led
     region = led_spec.region_px
     if region is not None and (region[2] > info.width or region[3] > info.height):
