@@ -70,3 +70,11 @@ def test_a_window_reaching_outside_the_image_is_refused(grey):
     with pytest.raises(HomographyError, match=r"points_px\[3\] .*reaches outside the 640 x "
                                               "480 image"):
         refine_points(grey, points, CAMERA.known_points_m())
+
+
+def test_a_click_off_by_more_than_the_window_is_refused_not_snapped_elsewhere(grey):
+    points = TRUE_PX.copy()
+    points[1] += (8.0, 2.0)  # the checker's centre out of the 5 px window, its outer corner in
+    with pytest.raises(HomographyError, match=r"points_px\[2\] .*is no checker centre or cross "
+                                              r"\(symmetry under a half turn"):
+        refine_points(grey, points, CAMERA.known_points_m())

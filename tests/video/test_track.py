@@ -37,9 +37,9 @@ def test_markers_track_the_pose_to_a_fraction_of_a_pixel(swim_video, tracked):
     _, track = tracked
     truth = read_truth(swim_video.video.with_name("swim_truth.csv"))
     pos, head = _errors(track, truth)
-    # contour-refined corners of 14 px markers: ~0.1 px, 0.5 mm; the homography's click error
-    # (0.3 px on 8 points) adds ~0.5 mm. The targets (2 mm, 1 deg RMS) are the
-    # bounds; the benchmark measures 0.6 mm and 0.3 deg on this camera
+    # contour-refined corners of 14 px markers: ~0.1 px, 0.5 mm; the known points, refined on
+    # the video (the renderer's sidecar says refine = true), add little (0.07 px). The issue's
+    # targets (2 mm, 1 deg RMS) are the bounds; the benchmark measures 0.43 mm and 0.3 deg
     assert math.sqrt(np.mean(pos ** 2)) < 2e-3
     assert np.max(pos) < 6e-3  # no frame off by more than about a pixel
     assert math.sqrt(np.mean(head ** 2)) < 1.0

@@ -42,6 +42,11 @@ at 0.01 px steps; a saddle point it found moves less, a drift along an edge more
 _MIN_CONTRAST_DN = 40.0
 """The window's grey levels must span this much (a checker target spans ~200 levels, the
 floor's tile grid 16, sensor noise a few)."""
+_MIN_SYMMETRY = 0.9
+"""The window about the refined point must correlate (normalised) with itself turned half a
+turn: a checker's centre and a cross are symmetric so (0.99 at the renderer's targets), a
+target's outer corner or edge, where a click more than the window off settles, is not (0.83 at
+most), nor an L corner (-0.4: a bare tank corner, which the floor's edge biases by 0.3 px)."""
 _MIN_ISOTROPY = 0.2
 """The smaller eigenvalue of the window's gradient structure tensor over the larger: ~1 at a
 checker corner or a cross, ~0.5 at an L corner, below 0.05 along an edge."""
@@ -188,10 +193,12 @@ def refine_points(grey: np.ndarray, points_px: Any, points_m: Any, *,
     """Each of ``points_px`` moved onto the corner feature (a checker corner, a cross) within
     ``window_px`` of it in ``grey`` (8-bit), by ``cv2.cornerSubPix``: the point where every
     gradient of its ``2 window_px + 1`` square window is orthogonal to the line from the point
-    (exact at a saddle point of a checker, at an L corner). ``points_m`` names the points in
-    the messages. Raises :class:`HomographyError` naming the first point whose window reaches
-    outside the image, holds no corner (too little contrast, or gradients all one way: an
-    edge), or whose refinement moves it more than ``window_px`` or does not settle.
+    (exact at the saddle point of a checker, the crossing of a cross). ``points_m`` names the
+    points in the messages. Raises :class:`HomographyError` naming the first point whose
+    window reaches outside the image, holds no corner (too little contrast, or gradients all
+    one way: an edge), whose refinement moves it more than ``window_px`` or does not settle,
+    or settles on a corner that is not symmetric under a half turn (a target's outer corner,
+    an L corner).
     """
     cv = cv2()
     px = np.asarray(points_px, dtype=np.float64).reshape(-1, 2)
@@ -238,5 +245,15 @@ def refine_points(grey: np.ndarray, points_px: Any, points_m: Any, *,
             raise HomographyError(f"{name}: the refinement does not settle (restarted from "
                                   f"its result it moves {settle:.2f} px more); correct the "
                                   "click, or set homography.refine = false")
+        patch = cv.getRectSubPix(img.astype(np.float32), (2 * win + 1, 2 * win + 1),
+                                 (float(q[0]), float(q[1])))
+        a, b = patch - patch.mean(), patch[::-1, ::-1] - patch.mean()
+        symmetry = float(np.sum(a * b) / max(float(np.sum(a * a)), 1e-12))
+        if symmetry < _MIN_SYMMETRY:
+            raise HomographyError(f"{name}: the corner the refinement settles on, at "
+                                  f"[{q[0]:.2f}, {q[1]:.2f}] px, is no checker centre or cross "
+                                  f"(symmetry under a half turn {symmetry:.2f}, need "
+                                  f"{_MIN_SYMMETRY:g}: a target's outer corner, or an L); "
+                                  "click nearer the point, or set homography.refine = false")
         out[k] = q
     return Refinement(out, np.linalg.norm(out - px, axis=1))
