@@ -51,7 +51,7 @@ def test_the_refined_homography_halves_the_residual(swim_video):
 
 @pytest.mark.parametrize(("tank_m", "why"), [
     ((1.125, 1.125), "grey levels span"),                # the middle of a floor tile: flat
-    ((0.875, 0.0), "gradients run one way (an edge"),    # the rim's edge, between targets
+    ((0.875, 0.0), "gradients run one way, an edge"),    # the rim's edge, between targets
 ])
 def test_a_window_without_a_corner_is_refused_naming_the_point(grey, tank_m, why):
     points_m = np.vstack([CAMERA.known_points_m()[:3], [tank_m]])

@@ -225,8 +225,8 @@ def refine_points(grey: np.ndarray, points_px: Any, points_m: Any, *,
         if contrast < _MIN_CONTRAST_DN or low < _MIN_ISOTROPY * high:
             why = (f"its grey levels span {contrast:.0f} (need {_MIN_CONTRAST_DN:g})"
                    if contrast < _MIN_CONTRAST_DN else
-                   f"its gradients run one way (an edge: isotropy {low / high:.2f}, need "
-                   f"{_MIN_ISOTROPY:g})")
+                   f"its gradients run one way, an edge: isotropy {low / high:.2f}, need "
+                   f"{_MIN_ISOTROPY:g}")
             raise HomographyError(f"{name}: no corner to refine on within {win} px ({why}); "
                                   "mark the point with a checker corner or a cross, correct "
                                   "the click, or set homography.refine = false")
