@@ -16,6 +16,7 @@ OpenCV is the optional extra ``foldfin[video]`` (:mod:`foldfin.video.opencv`).
 from foldfin.video.homography import Homography as Homography
 from foldfin.video.homography import HomographyError as HomographyError
 from foldfin.video.homography import fit_homography as fit_homography
+from foldfin.video.homography import refine_points as refine_points
 from foldfin.video.led import LedOnset as LedOnset
 from foldfin.video.led import led_onset as led_onset
 from foldfin.video.markers import MarkerLayout as MarkerLayout
@@ -43,5 +44,5 @@ __all__ = ["BenchCamera", "Homography", "HomographyError", "LedOnset", "MarkerLa
            "PanelTrack", "SpecError", "SwimTruth", "TankCamera", "Track", "TrackError",
            "VideoError", "VideoUnavailable", "fit_homography", "free_decay_motion",
            "led_onset", "load_deflection_motion", "load_panel_spec", "load_track_spec",
-           "render_panel", "render_swim", "track_panel", "track_video",
+           "refine_points", "render_panel", "render_swim", "track_panel", "track_video",
            "write_camera_record", "write_panel_record"]
