@@ -15,6 +15,7 @@ import sys
 import gymnasium as gym
 import numpy as np
 from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
 
 import foldfin.envs  # noqa: F401  (registers the ids)
 from foldfin.config.presets import get_config
@@ -26,12 +27,13 @@ def main() -> None:
     steps = int(sys.argv[2]) if len(sys.argv) > 2 else 200_000
     # rtol 1e-5 doubles the steps per second (docs/control.md, "Speed")
     config = get_config("paper", "T2").with_overrides({"solver.rtol": 1e-5})
-    vec = gym.make_vec(env_id, num_envs=4, config=config)
+    # stable-baselines3 steps its own VecEnv, not Gymnasium's vector environments
+    vec = make_vec_env(env_id, n_envs=4, seed=0, env_kwargs={"config": config})
     model = PPO("MlpPolicy", vec, n_steps=512, batch_size=256, seed=0, verbose=1)
     model.learn(total_timesteps=steps)
     model.save(f"ppo_{env_id.split('/')[-1]}")
 
-    env = gym.make(env_id, config=config)
+    env = gym.make(env_id)  # scored as the baselines were: at the preset's own tolerance
     returns = []
     for seed in BASELINE_SEEDS:
         obs, _ = env.reset(seed=seed)
