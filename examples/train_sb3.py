@@ -3,7 +3,8 @@
 Needs the optional packages: ``pip install -e ".[gym]" stable-baselines3``. The environment
 is the paper preset, T2, at 0.75 Hz (docs/control.md, "Environments"); the scripted heading
 loop scores -38.6 +- 20.5 on ``foldfin/HeadingHold-v0`` (seeds 0-9), straight swimming
--149.3 +- 41.9: the numbers to beat.
+-149.3 +- 41.9: the numbers to beat. Measured with this script: -59.4 +- 26.0 after 100,000
+steps (2 min 22 s on 2 cores), -44.4 +- 24.0 after 400,000 (7 min 36 s); docs/control.md.
 
 Usage: python examples/train_sb3.py [ENV_ID] [TIMESTEPS]
 """
