@@ -7,7 +7,7 @@ import pytest
 from foldfin.config.presets import get_config
 from foldfin.control import OpenLoop, Plant, closed_loop
 from foldfin.model import engine, packing
-from foldfin.model.actuation import Actuation
+from foldfin.model.command import Actuation
 from foldfin.model.reference import ReferenceModel
 from foldfin.simulation import simulate
 

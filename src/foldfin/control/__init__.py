@@ -1,7 +1,7 @@
 """Closed-loop control (issue 10): the plant, controllers, courses, the run loop, scoring.
 
 * :mod:`~foldfin.control.plant` -- :class:`Plant`, the compiled engine advanced control period
-  by control period under a settable :class:`~foldfin.model.actuation.Actuation`, and the
+  by control period under a settable :class:`~foldfin.model.command.Actuation`, and the
   :class:`Observation` a controller sees;
 * :mod:`~foldfin.control.controllers` -- :class:`OpenLoop`, :class:`HeadingPID`,
   :class:`ALOS` and their registry :data:`CONTROLLERS`;

@@ -2,7 +2,7 @@
 
 Every controller has a ``name`` (its key in :data:`CONTROLLERS`), a declared
 ``control_period`` (s) and ``apply`` (when its amplitude changes take effect:
-``"immediate"`` or ``"stroke"``, :data:`foldfin.model.actuation.APPLY`), ``reset(seed)`` and
+``"immediate"`` or ``"stroke"``, :data:`foldfin.model.command.APPLY`), ``reset(seed)`` and
 ``__call__(t, observation) -> Actuation``. Its state is one frozen dataclass,
 ``controller.state``, replaced (never mutated) at each call and restored by ``reset``: nothing
 else changes between calls, so two controllers with the same gains, reset with the same seed
@@ -28,7 +28,7 @@ from typing import Any, ClassVar
 
 from foldfin.config.params import Config
 from foldfin.control.plant import Observation
-from foldfin.model.actuation import APPLY, Actuation
+from foldfin.model.command import APPLY, Actuation
 
 __all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "ALOSState", "Controller", "HeadingPID",
            "OpenLoop", "PIDState", "differential_amplitudes", "gains_of", "make_controller",
@@ -298,7 +298,7 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
                     start: tuple[float, float] = (0.0, 0.0)) -> Controller:
     """The controller ``name`` of :data:`CONTROLLERS` with ``gains`` (the rest default).
     ValueError, naming the field as a course file spells it, for an unknown name or gain, a
-    negative gain, or an ``apply`` not in :data:`foldfin.model.actuation.APPLY`."""
+    negative gain, or an ``apply`` not in :data:`foldfin.model.command.APPLY`."""
     if name not in CONTROLLERS:
         raise ValueError(f"controller.name: expected one of {', '.join(CONTROLLERS)}, got "
                          f"{name!r}")

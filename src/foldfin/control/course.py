@@ -44,7 +44,7 @@ from foldfin.config.params import Config
 from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.formats.toml import read_toml
-from foldfin.model.actuation import APPLY
+from foldfin.model.command import APPLY
 from foldfin.model.scenario import check_size
 
 __all__ = ["COURSE_FILE", "Course", "load_course", "course_from_dict"]

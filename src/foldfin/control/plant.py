@@ -3,7 +3,7 @@
 :class:`Plant` is the physics side of a closed loop (dm_control's "Physics"): it holds the
 integrator's state exactly as :func:`foldfin.simulate` carries it between pieces (the state
 ``y``, the discrete state ``D``, the step proposal ``h`` and the step attempts used), takes
-an :class:`~foldfin.model.actuation.Actuation` at control instants and integrates to the next
+an :class:`~foldfin.model.command.Actuation` at control instants and integrates to the next
 one with :func:`foldfin.simulation.integrate_model`. Pieces end at control instants and, when a
 change waits for it, at the next stroke boundary; the break times of each piece are the
 stroke's own (cycle starts and each fin's power-stroke start, counted from the start of the
@@ -26,7 +26,7 @@ import numpy as np
 from foldfin.config.params import Config
 from foldfin.integrators import STATUS_TEXT, TABLEAUS
 from foldfin.model import engine
-from foldfin.model.actuation import APPLY, MAX_AMPLITUDE, Actuation
+from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.layout import (
     ACTUATION_NAMES,
     D_NEXT_CYCLE,
@@ -148,7 +148,7 @@ class Plant:
     def command(self, actuation: Actuation, apply: str = "immediate") -> None:
         """Set the drive to ``actuation``: its amplitudes now (``apply = "immediate"``) or
         at the next stroke boundary (``"stroke"``); its stroke timing and mode at the next
-        stroke boundary whatever ``apply`` says (:mod:`foldfin.model.actuation`). On a
+        stroke boundary whatever ``apply`` says (:mod:`foldfin.model.command`). On a
         boundary (at t = 0, or at the end of a stroke) "the next" is now."""
         if apply not in APPLY:
             raise ValueError(f"apply: expected one of {', '.join(APPLY)}, got {apply!r}")

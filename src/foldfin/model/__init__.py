@@ -6,6 +6,7 @@
 * :mod:`~foldfin.model.packing` -- a :class:`~foldfin.config.Config` packed into the parameter
   vector ``P`` the engines read, its named slots and option codes;
 * :mod:`~foldfin.model.scenario` -- initial state, break times, sample times of a run;
+* :mod:`~foldfin.model.command` -- the drive a controller may set (:class:`Actuation`);
 * :mod:`~foldfin.model.kernels` -- pure force kernels (Morison strips, body fluid load,
   joints, actuation);
 * :mod:`~foldfin.model.engine` -- the compiled assembly of ``M`` and ``f`` and the output

@@ -223,7 +223,7 @@ ACTUATION_TABLE: tuple[Slot, ...] = (
     Slot("mode", "code", "mode in effect: 0 straight, 1 turn-left, 2 turn-right "
          "(MODE_* codes of foldfin.model.packing)", DIAGNOSTIC),
 )
-"""The drive a controller sets (:class:`foldfin.model.actuation.Actuation`), as recorded by a
+"""The drive a controller sets (:class:`foldfin.model.command.Actuation`), as recorded by a
 closed-loop run (:mod:`foldfin.control`) after the state and output channels: the values in
 effect at each sample. Open-loop runs do not record them (they are the configuration's)."""
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.model.actuation import Actuation, fin_drive
+from foldfin.model.command import Actuation, fin_drive
 from foldfin.model.inertia import local_inertia_tensors
 from foldfin.model.layout import GEN_PARAM_NAMES, N_GEN
 
@@ -223,9 +223,9 @@ def pack(config: Config) -> np.ndarray:
 
 def set_actuation(P: np.ndarray, config: Config, actuation: Actuation,
                   stroke_start: float) -> None:
-    """Write ``actuation`` (:class:`foldfin.model.actuation.Actuation`) into the parameter
+    """Write ``actuation`` (:class:`foldfin.model.command.Actuation`) into the parameter
     vector ``P`` of ``config`` in place: the amplitudes, each fin's T_r, T_p, P_r, P_p and the
-    period (Eq. 16, from :func:`foldfin.model.actuation.fin_drive`), the mode, and the start
+    period (Eq. 16, from :func:`foldfin.model.command.fin_drive`), the mode, and the start
     ``stroke_start`` (s) of the stroke cycles. ``Actuation.of(config)`` with
     ``stroke_start = 0`` writes exactly the values of :func:`pack`."""
     left = fin_drive(config.drive, actuation, 0)

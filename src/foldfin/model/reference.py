@@ -26,7 +26,7 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.model import reference_forces as law
-from foldfin.model.actuation import Actuation
+from foldfin.model.command import Actuation
 from foldfin.model.layout import (
     D_ERR_L,
     D_ERR_R,

@@ -1,4 +1,6 @@
-"""What a controller may set on the drive at a control instant (issue 10): :class:`Actuation`.
+"""What a controller may set on the drive at a control instant (issue 10): :class:`Actuation`,
+the command the engine reads from its parameter vector (the torque laws themselves are
+:mod:`foldfin.model.kernels.actuation`).
 
 Open loop, the drive is the configuration's (:meth:`Actuation.of`): both fins at amplitude 1,
 the configuration's eps_T, eps_P, frequency and mode, and the engine computes bitwise what
