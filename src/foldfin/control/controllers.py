@@ -35,8 +35,8 @@ __all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "ALOSState", "Controller", "Head
            "wrap_angle"]
 
 
-def wrap_angle(angle: float) -> float:
-    """``angle`` (rad) wrapped into [-pi, pi)."""
+def wrap_angle(angle: Any) -> Any:
+    """``angle`` (rad, a number or a numpy array) wrapped into [-pi, pi)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 

@@ -18,16 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SETTLING_BAND", "StepResponse", "cross_track", "energy", "step_response",
-           "wrapped"]
+from foldfin.control.controllers import wrap_angle
+
+__all__ = ["SETTLING_BAND", "StepResponse", "cross_track", "energy", "step_response"]
 
 SETTLING_BAND = math.radians(5.0)
 """Half-width of the settling band of a heading step, rad (the issue's +-5 degrees)."""
-
-
-def wrapped(angle: np.ndarray) -> np.ndarray:
-    """Angles (rad) wrapped into [-pi, pi)."""
-    return (np.asarray(angle) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True)
@@ -57,7 +53,7 @@ def step_response(t: np.ndarray, psi: np.ndarray, target: float, start: float,
     """The response of the heading ``psi`` (rad, at times ``t`` s) to a step to ``target``
     (rad) at ``start``, measured in the window [start, end] (s)."""
     keep = (t >= start) & (t <= end)
-    tt, error = t[keep], wrapped(target - psi[keep])
+    tt, error = t[keep], wrap_angle(target - psi[keep])
     if tt.size < 2:
         return StepResponse(start, math.nan, math.nan, math.nan, math.nan)
     size = error[0]
