@@ -1,4 +1,4 @@
-"""The layers of foldfin point one way (rules in ``tests/layers.py``, diagram in
+"""The layers of foldfin point one way (rules in ``tests/support/layers.py``, diagram in
 ``docs/architecture.md``), and the checker itself catches each kind of defect."""
 
 from pathlib import Path

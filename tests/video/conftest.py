@@ -1,6 +1,6 @@
 """Synthetic videos for the tracker tests, rendered once per test session (and worker).
 
-The run is tests/video_cases.py's analytic arc; the camera, markers, LED, noise, blur and
+The run is tests/support/video_cases.py's analytic arc; the camera, markers, LED, noise, blur and
 codec are :mod:`foldfin.video.render`'s defaults: the same as the benchmark's.
 """
 

@@ -1,4 +1,4 @@
-"""Designing a fin (issue 9): the design problem of a DESIGN.toml (variables over the
+"""Designing a fin: the design problem of a DESIGN.toml (variables over the
 configuration, scenarios, objectives and constraints on the metrics).
 
 Layer 9, a sibling of :mod:`foldfin.studies` and :mod:`foldfin.identification`: it may import

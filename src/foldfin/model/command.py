@@ -1,10 +1,11 @@
-"""What a controller may set on the drive at a control instant (issue 10): :class:`Actuation`,
+"""What a controller may set on the drive at a control instant: :class:`Actuation`,
 the command the engine reads from its parameter vector (the torque laws themselves are
 :mod:`foldfin.model.kernels.actuation`).
 
 Open loop, the drive is the configuration's (:meth:`Actuation.of`): both fins at amplitude 1,
-the configuration's eps_T, eps_P, frequency and mode, and the engine computes bitwise what
-it computed before actuation existed (``docs/model.md``, "Actuation a controller can set").
+the configuration's eps_T, eps_P, frequency and mode, and the engine's run is bitwise the
+run of that configuration with no controller (``docs/model.md``, "Actuation a controller can
+set").
 A closed loop (:mod:`foldfin.control`) writes an Actuation into the parameter vector with
 :func:`foldfin.model.packing.set_actuation`; the numpy reference reads the same object
 (:class:`foldfin.model.reference.ReferenceModel`'s ``actuation``), so that the

@@ -1,6 +1,6 @@
 """One way to run many simulations in parallel: :mod:`~foldfin.parallel.pool`.
 
-Layer 6: imports :mod:`foldfin.simulation` (to warm workers up) and the layers below.
+Layer 7: imports :mod:`foldfin.simulation` (to warm workers up) and the layers below.
 """
 
 from foldfin.parallel.pool import WorkerDied as WorkerDied

@@ -9,8 +9,8 @@
 * :mod:`~foldfin.studies.report` -- the Markdown and self-contained HTML report;
 * :mod:`~foldfin.studies.reproduction` -- :func:`reproduce`: all of it, written into a folder.
 
-Layer 7: imports :mod:`foldfin.parallel` and below; never :mod:`foldfin.sweep` or
-:mod:`foldfin.identification` (sibling study packages).
+Layer 9: imports :mod:`foldfin.sweep` (the resumable engine of its runs) and below; never
+:mod:`foldfin.identification`, :mod:`foldfin.design` or :mod:`foldfin.control` (its siblings).
 """
 
 from foldfin.studies.compare import Comparison as Comparison

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-GOLDEN_FILE = Path(__file__).with_name("goldens") / "goldens.json"
+GOLDEN_FILE = Path(__file__).resolve().parents[1] / "goldens" / "goldens.json"
 
 CASES: dict[str, tuple[str, str, dict]] = {
     # name: (preset, fin, overrides)
