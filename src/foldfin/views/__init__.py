@@ -4,5 +4,5 @@
   the paper's Figs. 13-15);
 * :mod:`~foldfin.views.animate` -- a top-view GIF or MP4 of a run.
 
-Layer 6: imports :mod:`foldfin.formats` and :mod:`foldfin.config` (the fin geometry) and nothing above.
+Layer 6: imports :mod:`foldfin.formats` and :mod:`foldfin.config` (the fin geometry) only.
 """
