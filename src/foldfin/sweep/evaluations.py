@@ -110,8 +110,7 @@ class EvaluationStore(db.StoreFile):
         q = db.quote
         metric_cols = ", ".join(f"{q(n)} {METRIC_COLUMNS[n]}" for n in _METRICS)
         run_cols = ", ".join(f"{q(n)} {t}" for n, t in RUN_COLUMNS.items())
-        conn.execute("BEGIN IMMEDIATE")
-        try:
+        with db.transaction(conn):
             conn.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
             conn.execute("CREATE TABLE evaluations (key TEXT PRIMARY KEY, config TEXT NOT NULL, "
                          f"status TEXT NOT NULL, message TEXT NOT NULL, {metric_cols}, "
@@ -128,10 +127,6 @@ class EvaluationStore(db.StoreFile):
                     "definition": json.dumps(self.definition, sort_keys=True),
                     "foldfin_version": __version__, "created_at": db.now()}
             conn.executemany("INSERT INTO meta VALUES (?, ?)", meta.items())
-            conn.execute("COMMIT")
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
 
     # ------------------------------------------------------------------ runs
     def begin_run(self, *, workers: int | None) -> int:
@@ -159,20 +154,11 @@ class EvaluationStore(db.StoreFile):
                "wall_s": outcome.get("wall_s"), "worker": outcome.get("worker"),
                "finished_at": finished, "run_id": run_id}
         cols = ", ".join(db.quote(n) for n in _COLUMNS)
-        conn = self.conn
-        conn.execute("BEGIN IMMEDIATE")
-        try:
+        with db.transaction(self.conn) as conn:
             conn.execute(f"INSERT OR REPLACE INTO evaluations ({cols}) VALUES "
                          f"({', '.join('?' * len(_COLUMNS))})", [row[n] for n in _COLUMNS])
-            conn.execute("INSERT INTO log (run_id, key, status, wall_s, worker, finished_at) "
-                         "VALUES (?, ?, ?, ?, ?, ?)", (run_id, key, row["status"],
-                                                       row["wall_s"], row["worker"], finished))
-            conn.execute("UPDATE runs SET n_recorded = n_recorded + 1 WHERE run_id = ?",
-                         (run_id,))
-            conn.execute("COMMIT")
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
+            db.log_result(conn, run_id, key, row["status"], row["wall_s"], row["worker"],
+                          finished)
 
     # ------------------------------------------------------------------ reading
     def outcomes(self, keys: Sequence[str] | None = None) -> dict[str, Outcome]:

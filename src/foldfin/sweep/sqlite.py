@@ -13,7 +13,10 @@ results committed before it. What they share lives here, once:
 * :func:`connect` -- the connection that writes (WAL journal, ``synchronous=NORMAL``);
 * :func:`create_whole` -- a new store is built in a temporary file and linked into place,
   so that no killed process leaves half a store;
-* :func:`lock` -- an exclusive ``flock`` against a second process writing the same store.
+* :func:`lock` -- an exclusive ``flock`` against a second process writing the same store;
+* :func:`transaction` -- one write transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``, rolled back
+  on any exception, a ``KeyboardInterrupt`` included), and :func:`log_result`, the log row
+  and run count every recorded result adds inside it.
 """
 
 from __future__ import annotations
@@ -24,7 +27,8 @@ import os
 import sqlite3
 import stat
 import tempfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Self
 
@@ -32,7 +36,8 @@ from foldfin.formats.paths import default_file_mode
 from foldfin.metrics import Metrics
 
 __all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile", "connect", "create_whole", "inspect",
-           "lock", "now", "open_read_only", "quote", "refuse", "target"]
+           "lock", "log_result", "now", "open_read_only", "quote", "refuse", "target",
+           "transaction"]
 
 
 def _sql_type(annotation: str) -> str:
@@ -202,6 +207,29 @@ def lock(path: Path, busy: str) -> int | None:
         os.close(fd)
         raise ValueError(f"{path}: {busy}") from None
     return fd
+
+
+@contextmanager
+def transaction(conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
+    """One write transaction on ``conn`` (opened with ``isolation_level=None`` by
+    :func:`connect`): ``BEGIN IMMEDIATE`` takes the write lock at once, the body runs,
+    ``COMMIT``; any exception (``BaseException``: an interrupt too) rolls it back whole."""
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        yield conn
+        conn.execute("COMMIT")
+    except BaseException:
+        conn.execute("ROLLBACK")
+        raise
+
+
+def log_result(conn: sqlite3.Connection, run_id: int, key: str, status: str,
+               wall_s: float | None, worker: str | None, finished_at: str) -> None:
+    """Inside a :func:`transaction` that records a result: its row in ``log`` and one more
+    in its run's ``n_recorded`` (the tables every store has)."""
+    conn.execute("INSERT INTO log (run_id, key, status, wall_s, worker, finished_at) "
+                 "VALUES (?, ?, ?, ?, ?, ?)", (run_id, key, status, wall_s, worker, finished_at))
+    conn.execute("UPDATE runs SET n_recorded = n_recorded + 1 WHERE run_id = ?", (run_id,))
 
 
 class StoreFile:

@@ -147,30 +147,20 @@ class SweepStore(db.StoreFile):
 
     def _create_in(self, conn: sqlite3.Connection) -> None:
         self.conn = conn
-        conn.execute("BEGIN IMMEDIATE")
-        try:
+        with db.transaction(conn):
             self._create()
-            conn.execute("COMMIT")
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
 
     def _upgrade(self) -> None:
         """Add the ``results`` columns a later foldfin added (only when writing); the
         definition is checked again inside the transaction, against a file swapped since."""
         conn = self.conn
-        conn.execute("BEGIN IMMEDIATE")
-        try:
+        with db.transaction(conn):
             meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
             _check_definition(self.path, meta, self.sweep)
             have = self._columns()
             for name, kind in {**METRIC_COLUMNS, **RUN_COLUMNS}.items():
                 if name not in have:
                     conn.execute(f"ALTER TABLE results ADD COLUMN {_q(name)} {kind}")
-            conn.execute("COMMIT")
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
 
     def _columns(self) -> set[str]:
         return {row[1] for row in self.conn.execute("PRAGMA table_info(results)")}
@@ -250,21 +240,12 @@ class SweepStore(db.StoreFile):
         marks = ", ".join("?" * len(names))
         update = ", ".join(f"{_q(n)} = excluded.{_q(n)}" for n in names
                            if n not in ("key", "attempts"))
-        conn = self.conn
-        conn.execute("BEGIN IMMEDIATE")
-        try:
+        with db.transaction(self.conn) as conn:
             conn.execute(f"INSERT INTO results ({cols}) VALUES ({marks}) ON CONFLICT(key) DO "
                          f"UPDATE SET {update}, attempts = results.attempts + 1",
                          [row[n] for n in names])
-            conn.execute("INSERT INTO log (run_id, key, status, wall_s, worker, finished_at) "
-                         "VALUES (?, ?, ?, ?, ?, ?)",
-                         (run_id, point.key, row["status"], row["wall_s"], row["worker"], now))
-            conn.execute("UPDATE runs SET n_recorded = n_recorded + 1 WHERE run_id = ?",
-                         (run_id,))
-            conn.execute("COMMIT")
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
+            db.log_result(conn, run_id, point.key, row["status"], row["wall_s"], row["worker"],
+                          now)
 
     # ------------------------------------------------------------------ reading
     def rows(self) -> tuple[list[str], list[tuple[Any, ...]]]:
