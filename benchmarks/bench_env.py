@@ -46,9 +46,9 @@ def integration_share(actions, config) -> tuple[float, float]:
     """(seconds per step in the compiled integration, seconds per step in all): the same
     steps on a bare environment, the integration call timed alone."""
     import foldfin.control.plant as plant_module
-    from foldfin.envs import HeadingHoldEnv
+    from foldfin.envs import FinEnv, HeadingHold
 
-    env = HeadingHoldEnv(config=config)
+    env = FinEnv(HeadingHold(), config=config)
     env.reset(seed=0)
     inner = plant_module.integrate_model
     spent = [0.0]

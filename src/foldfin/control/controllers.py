@@ -8,7 +8,7 @@ Every controller has a ``name`` (its key in :data:`CONTROLLERS`), a declared
 else changes between calls, so two controllers with the same gains, reset with the same seed
 and fed the same observations give the same actions (``tests/control/test_controllers.py``).
 
-* :class:`OpenLoop` -- today's behaviour: the configuration's drive, never changed (its
+* :class:`OpenLoop` -- the configuration's drive, never changed (its
   control period is a whole number of stroke periods, so that a closed loop of it is bitwise
   :func:`foldfin.simulate`).
 * :class:`HeadingPID` -- heading PI(D) on the differential amplitude (docs/control.md,
@@ -27,17 +27,12 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from foldfin.config.params import Config
+from foldfin.control.guidance import Route, wrap_angle
 from foldfin.control.plant import Observation
 from foldfin.model.command import APPLY, Actuation
 
 __all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "ALOSState", "Controller", "HeadingPID",
-           "OpenLoop", "PIDState", "differential_amplitudes", "gains_of", "make_controller",
-           "wrap_angle"]
-
-
-def wrap_angle(angle: Any) -> Any:
-    """``angle`` (rad, a number or a numpy array) wrapped into [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+           "OpenLoop", "PIDState", "differential_amplitudes", "gains_of", "make_controller"]
 
 
 def differential_amplitudes(u: float, throttle: float = 1.0) -> tuple[float, float]:
@@ -74,7 +69,7 @@ class Controller:
 
 
 class OpenLoop(Controller):
-    """Today's behaviour: the configuration's drive (amplitudes 1), never changed.
+    """The configuration's drive (amplitudes 1), never changed.
 
     ``control_period`` must be a whole number of stroke periods (default one), so that every
     control instant is a stroke boundary and a closed loop of this controller takes bitwise
@@ -230,10 +225,8 @@ class ALOS(Controller):
                                   control_period=control_period, apply=apply)
         self.control_period = control_period
         self.apply = apply
-        self.path = (tuple(map(float, start)),) + tuple(
-            (float(x), float(y)) for x, y in waypoints)
-        if len(self.path) < 2:
-            raise ValueError("waypoints: expected at least one waypoint after the start")
+        self.route = Route((tuple(map(float, start)),) + tuple(
+            (float(x), float(y)) for x, y in waypoints), self.acceptance)
         self.reset()
 
     def initial_state(self) -> ALOSState:
@@ -244,9 +237,14 @@ class ALOS(Controller):
         super().reset(seed)
 
     @property
+    def path(self) -> tuple[tuple[float, float], ...]:
+        """The start and the waypoints, m."""
+        return self.route.points
+
+    @property
     def finished(self) -> bool:
         """Whether the last waypoint has been reached."""
-        return self.state.segment >= len(self.path) - 1
+        return self.state.segment >= self.route.segments
 
     @property
     def reached(self) -> int:
@@ -254,21 +252,11 @@ class ALOS(Controller):
         return self.state.segment
 
     def guidance(self, x: float, y: float) -> tuple[int, float, float, float]:
-        """(segment, pi_p, e, along-track distance) at (x, y) m, after waypoint switching."""
-        k = self.state.segment
-        last = len(self.path) - 1
-        while True:
-            k_seg = min(k, last - 1)
-            (x0, y0), (x1, y1) = self.path[k_seg], self.path[k_seg + 1]
-            pi_p = math.atan2(y1 - y0, x1 - x0)
-            along = (x - x0) * math.cos(pi_p) + (y - y0) * math.sin(pi_p)
-            e = -(x - x0) * math.sin(pi_p) + (y - y0) * math.cos(pi_p)
-            length = math.hypot(x1 - x0, y1 - y0)
-            inside = math.hypot(x1 - x, y1 - y) <= self.acceptance and k + 1 < last
-            if k < last and (inside or along >= length):
-                k += 1
-                continue
-            return k, pi_p, e, along
+        """(segment, pi_p, e, along-track distance) at (x, y) m, after waypoint switching
+        (:class:`foldfin.control.guidance.Route`)."""
+        k = self.route.switch(self.state.segment, x, y)
+        pi_p, along, e = self.route.frame(k, x, y)
+        return k, pi_p, e, along
 
     def __call__(self, t: float, observation: Observation) -> Actuation:
         st = self.state

@@ -42,6 +42,7 @@ from typing import Any
 from foldfin.config.files import build_config
 from foldfin.config.params import Config
 from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
+from foldfin.control.guidance import Tank
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.formats.toml import read_toml
 from foldfin.model.command import APPLY
@@ -90,8 +91,8 @@ class Course:
     apply: str | None = None
     start: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """(x m, y m, heading rad)."""
-    tank: tuple[tuple[float, float], tuple[float, float]] | None = None
-    """((x_low, x_high), (y_low, y_high)) m, or None: no walls."""
+    tank: Tank | None = None
+    """The walls, or None: no walls."""
     waypoints: tuple[tuple[float, float], ...] = ()
     """(x, y) m, visited in order after the start."""
     headings: tuple[tuple[float, float], ...] = ()
@@ -112,10 +113,7 @@ class Course:
 
     def inside(self, x: float, y: float) -> bool:
         """Whether (x, y) m lies in the tank (always, without one)."""
-        if self.tank is None:
-            return True
-        (x0, x1), (y0, y1) = self.tank
-        return x0 <= x <= x1 and y0 <= y <= y1
+        return self.tank is None or self.tank.contains(x, y)
 
 
 def course_from_dict(document: dict[str, Any], where: str) -> Course:
@@ -134,11 +132,10 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
              math.radians(start_doc.get("heading_deg", 0.0)))
     tank = None
     if "tank" in doc:
-        tank = (tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
-        for axis, (low, high) in zip("xy", tank):
-            if not low < high:
-                raise fail(where, f"tank.{axis}", f"expected low < high, got [{low:g}, "
-                           f"{high:g}]")
+        try:
+            tank = Tank(tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
+        except ValueError as exc:
+            raise fail(where, "", str(exc)) from None
     course = Course(
         title=doc.get("title", Path(where).stem), config=config,
         time_limit=doc["time_limit"], controller=doc["controller"]["name"],
@@ -149,11 +146,11 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())))
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "
-                   f"{_tank_text(tank)}")
+                   f"{tank}")
     for k, (x, y) in enumerate(course.waypoints, 1):
         if not course.inside(x, y):
             raise fail(where, f"waypoints[{k}]", f"({x:g}, {y:g}) m lies outside the tank "
-                       f"{_tank_text(tank)}")
+                       f"{tank}")
     times = [t for t, _ in course.headings]
     if times != sorted(times) or any(t < 0 for t in times):
         raise fail(where, "headings", f"expected times >= 0 in increasing order, got {times}")
@@ -196,11 +193,6 @@ def _flat(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
         else:
             out[f"{prefix}{key}"] = value
     return out
-
-
-def _tank_text(tank) -> str:
-    (x0, x1), (y0, y1) = tank
-    return f"x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}] m"
 
 
 def load_course(path: str | Path) -> Course:

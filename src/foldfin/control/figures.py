@@ -41,7 +41,7 @@ def plot_path(run: CourseRun, path: Path) -> Path:
     course, result = run.course, run.result
     fig, ax = plt.subplots(figsize=(7, 5))
     if course.tank is not None:
-        (x0, x1), (y0, y1) = course.tank
+        (x0, x1), (y0, y1) = course.tank.x, course.tank.y
         ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="k", linewidth=2,
                 label="tank walls")
     if course.waypoints:

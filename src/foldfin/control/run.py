@@ -19,10 +19,11 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.control.controllers import ALOS, Controller, HeadingPID, gains_of, wrap_angle
+from foldfin.control.controllers import ALOS, Controller, HeadingPID, gains_of
 from foldfin.control.course import Course
+from foldfin.control.guidance import path_distance, wrap_angle
 from foldfin.control.plant import Observation, Plant
-from foldfin.control.scoring import cross_track, energy, step_response
+from foldfin.control.scoring import energy, step_response
 from foldfin.model.layout import I_PSI, I_X, I_Y
 from foldfin.model.scenario import initial_state
 from foldfin.result import Result
@@ -170,7 +171,7 @@ def score(course: Course, controller: Controller, result: Result, outcome: str,
         if isinstance(controller, ALOS) and t.size:  # at the last sample, switching included
             reached = controller.guidance(float(result["X"][-1]), float(result["Y"][-1]))[0]
         finish = float(t[-1]) if outcome == "finished" else math.nan
-        d = cross_track(result["X"], result["Y"], path) if t.size else np.zeros(0)
+        d = path_distance(result["X"], result["Y"], path) if t.size else np.zeros(0)
         metrics.update({
             "waypoints": len(course.waypoints), "waypoints_reached": int(reached),
             "time_to_finish_s": finish,

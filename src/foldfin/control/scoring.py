@@ -1,4 +1,5 @@
-"""What a closed-loop run is scored by: heading-step response, cross-track error, energy.
+"""What a closed-loop run is scored by: heading-step response and energy (the cross-track
+error is :func:`foldfin.control.guidance.path_distance`).
 
 Pure functions of sampled series (SI units); :func:`foldfin.control.run.run_course` applies
 them to a course's record.
@@ -6,8 +7,6 @@ them to a course's record.
 * :func:`step_response` -- of one heading step: rise time (10 % to 90 % of the step),
   settling time (the step's start to the last time the error leaves the +-5 degree band),
   overshoot (the largest excursion past the target, % of the step);
-* :func:`cross_track` -- the distance of every sample from the path (the polyline from the
-  start through the waypoints), m;
 * :func:`energy` -- the motors' input energy, the integral of ``power_in`` (A10), J.
 """
 
@@ -18,12 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from foldfin.control.controllers import wrap_angle
+from foldfin.control.guidance import wrap_angle
 
-__all__ = ["SETTLING_BAND", "StepResponse", "cross_track", "energy", "step_response"]
+__all__ = ["SETTLING_BAND", "StepResponse", "energy", "step_response"]
 
 SETTLING_BAND = math.radians(5.0)
-"""Half-width of the settling band of a heading step, rad (the issue's +-5 degrees)."""
+"""Half-width of the settling band of a heading step, rad (+-5 degrees)."""
 
 
 @dataclass(frozen=True)
@@ -74,18 +73,6 @@ def step_response(t: np.ndarray, psi: np.ndarray, target: float, start: float,
         settling = float(tt[outside[-1] + 1] - start)
     overshoot = max(0.0, float(np.max(progress) - 1.0)) * 100.0
     return StepResponse(start, math.degrees(size), rise, settling, overshoot)
-
-
-def cross_track(x: np.ndarray, y: np.ndarray, path: np.ndarray) -> np.ndarray:
-    """Distance (m) of every point (x, y) from the polyline ``path`` ((n, 2), m): the nearest
-    point of any of its segments."""
-    px, py = np.asarray(x)[:, None], np.asarray(y)[:, None]
-    a, b = path[:-1], path[1:]
-    d = b - a
-    length2 = np.maximum((d ** 2).sum(axis=1), 1e-300)
-    s = np.clip(((px - a[:, 0]) * d[:, 0] + (py - a[:, 1]) * d[:, 1]) / length2, 0.0, 1.0)
-    qx, qy = a[:, 0] + s * d[:, 0], a[:, 1] + s * d[:, 1]
-    return np.sqrt((px - qx) ** 2 + (py - qy) ** 2).min(axis=1)
 
 
 def energy(t: np.ndarray, power: np.ndarray) -> float:

@@ -1,11 +1,12 @@
 """Scripted baselines of the environments: the controllers of :mod:`foldfin.control` as
-policies of the observation, and their evaluation over fixed seeds.
+policies of the observation (read by the tasks' ``OBS_NAMES``), and their evaluation over
+fixed seeds.
 
 * ``HeadingHold``: :class:`~foldfin.control.HeadingPID` on the observed heading error;
 * ``SwimToTarget``: the same loop on the bearing of the target in the body frame;
 * ``PathFollow``: line-of-sight guidance on the observed cross-track error and path angle,
-  psi_d - psi = wrap(pi_p - psi - atan(e / Delta)) (:class:`~foldfin.control.ALOS` without
-  the adaptation, which needs the absolute heading), on the heading loop;
+  psi_d - psi = pi_p - psi - atan(e / Delta) (:class:`~foldfin.control.ALOS` without
+  the adaptation, which needs the absolute heading), on the heading loop (which wraps it);
 * ``straight``: full throttle, no turn (the open-loop baseline), on every environment;
 * ``random``: uniform actions from the action space, seeded.
 
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -33,17 +35,19 @@ Policy = Callable[[np.ndarray], np.ndarray]
 """A policy: observation -> action ``[turn, throttle]``."""
 
 
-def _heading_policy(env: FinEnv, error_of: Callable[[np.ndarray], float]) -> Policy:
+def _heading_policy(env: FinEnv, error_of: Callable[[dict[str, Any]], float]) -> Policy:
     gains = {k: ALOS.GAINS[k] for k in HeadingPID.GAINS} if isinstance(env.task, PathFollow) \
         else HeadingPID.GAINS
     pid = HeadingPID(env.config, gains, control_period=env.control_period)
-    i = env.task.velocity_index
+    names = env.task.OBS_NAMES
 
     def policy(obs: np.ndarray) -> np.ndarray:
-        # the loop gets the error as the reference of psi = 0, and the observed velocities
-        o = Observation(0.0, 0.0, 0.0, 0.0, float(obs[i]), float(obs[i + 1]),
-                        float(obs[i + 2]))
-        pid.step(error_of(obs), o)
+        named = dict(zip(names, obs))
+        # the loop gets the error as the reference of psi = 0 (it wraps it), and the
+        # observed velocities
+        o = Observation(0.0, 0.0, 0.0, 0.0, float(named["v_x"]), float(named["v_y"]),
+                        float(named["omega_z"]))
+        pid.step(error_of(named), o)
         return np.array([pid.state.command, 1.0], dtype=np.float32)
 
     policy.reset = pid.reset  # type: ignore[attr-defined]
@@ -62,13 +66,13 @@ def scripted_policy(env: FinEnv, name: str = "scripted", seed: int = 0) -> Polic
         raise ValueError(f"name: expected scripted, straight or random, got {name!r}")
     task = env.task
     if isinstance(task, HeadingHold):
-        return _heading_policy(env, lambda obs: math.atan2(obs[0], obs[1]))
+        return _heading_policy(env, lambda o: math.atan2(o["sin_error"], o["cos_error"]))
     if isinstance(task, SwimToTarget):
-        return _heading_policy(env, lambda obs: math.atan2(obs[1], obs[0]))
+        return _heading_policy(env, lambda o: math.atan2(o["target_y"], o["target_x"]))
     if isinstance(task, PathFollow):
         delta = ALOS.GAINS["lookahead"]
-        return _heading_policy(env, lambda obs: math.remainder(
-            math.atan2(obs[1], obs[2]) - math.atan(obs[0] / delta), 2 * math.pi))
+        return _heading_policy(env, lambda o: math.atan2(
+            o["sin_path_angle"], o["cos_path_angle"]) - math.atan(o["cross_track"] / delta))
     raise ValueError(f"no scripted policy for the task {type(task).__name__}")
 
 

@@ -6,10 +6,15 @@ of the stronger fin, b = (1 + throttle) / 2 in [0, 1]; ``turn`` = u in [-1, 1] w
 (:func:`foldfin.control.differential_amplitudes`: u > 0 turns left). An action outside the
 Box is clipped to it (a non-finite one is refused with ValueError). The amplitudes take
 effect at once; the stroke (frequency, eps_T, eps_P) is the configuration's.
+
+Observation: the task's ``OBS_NAMES`` as a float32 vector, in a Box bounded where the task's
+``OBS_BOUNDS`` says (:func:`observation_space`). ``info["reward_terms"]``: the reward's named
+terms (their sum is the reward).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -21,23 +26,24 @@ from foldfin.config.presets import get_config
 from foldfin.control.controllers import differential_amplitudes
 from foldfin.control.plant import Plant
 from foldfin.control.run import start_state
-from foldfin.envs.tasks import HeadingHold, PathFollow, SwimToTarget, Task
+from foldfin.envs.tasks import Task, total
 
-__all__ = ["CONTROL_PERIOD", "FinEnv", "HeadingHoldEnv", "PathFollowEnv", "SwimToTargetEnv",
-           "amplitudes_of"]
+__all__ = ["CONTROL_PERIOD", "FinEnv", "amplitudes_of", "clip_action", "observation_space"]
 
 CONTROL_PERIOD = 0.1
 """The environments' control period, s (an action every 0.1 s, 13 per stroke at 0.75 Hz)."""
 
 
-def amplitudes_of(action: np.ndarray) -> tuple[float, float]:
+def amplitudes_of(action) -> tuple[float, float]:
     """(a_L, a_R) of an action ``[turn, throttle]``, clipped to the Box; ValueError for a
     non-finite one."""
-    turn, throttle = _clipped(action)
+    turn, throttle = clip_action(action)
     return differential_amplitudes(turn, 0.5 * (1.0 + throttle))
 
 
-def _clipped(action) -> tuple[float, float]:
+def clip_action(action) -> tuple[float, float]:
+    """(turn, throttle) of an action, each clipped to [-1, 1]; ValueError for anything but
+    two finite numbers."""
     try:
         turn, throttle = (float(v) for v in np.asarray(action).reshape(-1))
     except (TypeError, ValueError):
@@ -47,70 +53,73 @@ def _clipped(action) -> tuple[float, float]:
     return min(1.0, max(-1.0, turn)), min(1.0, max(-1.0, throttle))
 
 
+def observation_space(task: Task) -> gym.spaces.Box:
+    """The Box of ``task``'s observations: one entry per ``OBS_NAMES``, bounded as
+    ``OBS_BOUNDS`` says, unbounded otherwise."""
+    low, high = zip(*(task.OBS_BOUNDS.get(name, (-math.inf, math.inf))
+                      for name in task.OBS_NAMES))
+    return gym.spaces.Box(np.array(low, dtype=np.float32), np.array(high, dtype=np.float32),
+                          dtype=np.float32)
+
+
 class FinEnv(gym.Env):
     """A :class:`~foldfin.envs.tasks.Task` on the robot of ``config`` (default: the paper
-    preset, T2). ``reset(seed=...)`` draws the task from ``self.np_random``; the physics is
-    deterministic, so one seed gives bitwise one episode for one action sequence."""
+    preset, T2). ``task_fields`` replace fields of ``task`` (how ``gym.make(id, w_turn=...)``
+    sets a registered task's weights). ``reset(seed=...)`` draws the episode from
+    ``self.np_random``; the physics is deterministic, so one seed gives bitwise one episode
+    for one action sequence."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
     def __init__(self, task: Task, config: Config | None = None,
-                 control_period: float = CONTROL_PERIOD):
+                 control_period: float = CONTROL_PERIOD, **task_fields: Any):
         self.config = get_config("paper", "T2") if config is None else config
-        self.task = task
+        known = {f.name for f in dataclasses.fields(task)}
+        for name in task_fields:
+            if name not in known:
+                raise ValueError(f"{name}: not a field of {type(task).__name__}; known: "
+                                 f"{', '.join(sorted(known))}")
+        self.task = dataclasses.replace(task, **task_fields) if task_fields else task
         if not control_period >= self.config.solver.dt:
             raise ValueError(f"control_period: {control_period!r} s is shorter than the "
                              f"integrator's step solver.dt = {self.config.solver.dt:g} s")
         self.control_period = control_period
-        self.max_steps = math.ceil(task.episode_time / control_period - 1e-9)
+        self.max_steps = math.ceil(self.task.episode_time / control_period - 1e-9)
         self.plant = Plant(self.config)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(task.size,),
-                                                dtype=np.float32)
+        self.observation_space = observation_space(self.task)
+        self.state: Any = None
+        """The task's episode state (replaced at every step)."""
         self.steps = 0
+
+    def _observe(self, o) -> np.ndarray:
+        named = self.task.observation(self.state, o)
+        return np.array([named[name] for name in self.task.OBS_NAMES], dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        pose = self.task.reset(self.np_random)
+        self.state, pose = self.task.initial(self.np_random)
         self.plant.reset(start_state(self.config, pose))
         self.steps = 0
-        return self.task.observe(self.plant.observe()), {"t": 0.0}
+        return self._observe(self.plant.observe()), {"t": 0.0}
 
     def step(self, action):
-        turn, throttle = _clipped(action)
-        self.plant.set_amplitudes(*differential_amplitudes(turn, 0.5 * (1.0 + throttle)))
+        action = clip_action(action)
+        self.plant.set_amplitudes(*amplitudes_of(action))
         self.steps += 1
         ok = self.plant.advance(self.steps * self.control_period)
         o = self.plant.observe()
-        reward, terminated, info = self.task.step(o, (turn, throttle))
-        info["t"] = o.t
+        prev = self.state
+        terms = self.task.reward(prev, o, action)
+        self.state = self.task.transition(prev, o)
+        outcome = self.task.terminal(self.state, o)
+        info: dict[str, Any] = {**self.task.info(prev, o), "reward_terms": terms, "t": o.t}
+        if outcome is not None:
+            info["outcome"] = outcome
+        terminated = outcome is not None
         if not ok:  # a failed integration ends the episode (never with the presets)
             terminated = True
             info["outcome"] = "failed"
             info["message"] = self.plant.message
         truncated = not terminated and self.steps >= self.max_steps
-        return self.task.observe(o), float(reward), terminated, truncated, info
-
-
-class HeadingHoldEnv(FinEnv):
-    """``foldfin/HeadingHold-v0``: :class:`~foldfin.envs.tasks.HeadingHold`."""
-
-    def __init__(self, config: Config | None = None, control_period: float = CONTROL_PERIOD,
-                 **task: Any):
-        super().__init__(HeadingHold(**task), config, control_period)
-
-
-class SwimToTargetEnv(FinEnv):
-    """``foldfin/SwimToTarget-v0``: :class:`~foldfin.envs.tasks.SwimToTarget`."""
-
-    def __init__(self, config: Config | None = None, control_period: float = CONTROL_PERIOD,
-                 **task: Any):
-        super().__init__(SwimToTarget(**task), config, control_period)
-
-
-class PathFollowEnv(FinEnv):
-    """``foldfin/PathFollow-v0``: :class:`~foldfin.envs.tasks.PathFollow`."""
-
-    def __init__(self, config: Config | None = None, control_period: float = CONTROL_PERIOD,
-                 **task: Any):
-        super().__init__(PathFollow(**task), config, control_period)
+        return self._observe(o), total(terms), terminated, truncated, info

@@ -1,212 +1,364 @@
-"""The tasks of the environments: what is drawn at reset, what the agent observes, the reward,
-termination (dm_control's "Task", kept apart from the physics and the env mechanics).
+"""The tasks of the environments, as pure functions (dm_control's ``Task``, Gymnasium's
+functional environments): what is drawn at reset, what the agent observes, the reward and
+termination, kept apart from the physics and the env mechanics (:mod:`foldfin.envs.env`).
+
+A task is a frozen dataclass of parameters (weights, sizes, the time limit). Its episode
+state is a second frozen dataclass, replaced at every step, never mutated:
+
+* ``initial(rng) -> (state, pose)`` -- the episode drawn from ``rng`` and the start pose
+  (x m, y m, heading rad);
+* ``observation(state, o) -> {name: value}`` -- in the order of ``OBS_NAMES``, bounded as
+  ``OBS_BOUNDS`` says (the rest unbounded);
+* ``reward(prev, o, action) -> {term: value}`` -- the weighted terms of ``REWARD_TERMS`` of
+  the step from the state ``prev`` to the plant's observation ``o``, the action ``(turn,
+  throttle)`` clipped; the reward is their sum in this order (:func:`total`);
+* ``transition(prev, o) -> state`` -- the episode's bookkeeping after the step;
+* ``terminal(state, o) -> outcome or None`` -- why the episode ends after the step;
+* ``info(prev, o) -> {name: value}`` -- what the step measured.
 
 Every task sees the plant (:class:`foldfin.control.plant.Plant`) only through its
-:class:`~foldfin.control.plant.Observation`. Rewards are per control period; their terms and
-weights are the class attributes, documented in ``docs/control.md`` ("Environments").
+:class:`~foldfin.control.plant.Observation`. ``docs/control.md`` ("Environments") holds the
+table :func:`reward_table` writes.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any, ClassVar
 
 import numpy as np
 
-from foldfin.control.controllers import wrap_angle
+from foldfin.control.guidance import Route, Tank, wrap_angle
 from foldfin.control.plant import Observation
 
-__all__ = ["TANK", "HeadingHold", "PathFollow", "SwimToTarget", "Task"]
+__all__ = ["TANK", "WALL_MARGIN", "HeadingHold", "HeadingHoldState", "PathFollow",
+           "PathFollowState", "RewardTerm", "SwimToTarget", "SwimToTargetState", "Task",
+           "reward_table", "total"]
 
-TANK = ((0.0, 3.0), (0.0, 2.0))
+TANK = Tank((0.0, 3.0), (0.0, 2.0))
 """The tank of SwimToTarget and PathFollow: x in [0, 3] m, y in [0, 2] m (the square
 course's)."""
 
 WALL_MARGIN = 0.2
-"""Targets, waypoints and starts lie at least this far from the walls, m (about the
+"""Targets and starts of SwimToTarget lie at least this far from the walls, m (about the
 robot's half length)."""
 
-
-def _inside(x: float, y: float) -> bool:
-    (x0, x1), (y0, y1) = TANK
-    return x0 <= x <= x1 and y0 <= y <= y1
+UNIT = (-1.0, 1.0)
+"""The bounds of a sine or cosine."""
 
 
-def _draw_point(rng: np.random.Generator, margin: float = WALL_MARGIN
-                ) -> tuple[float, float]:
-    (x0, x1), (y0, y1) = TANK
-    return (float(rng.uniform(x0 + margin, x1 - margin)),
-            float(rng.uniform(y0 + margin, y1 - margin)))
+@dataclass(frozen=True)
+class RewardTerm:
+    """One weighted term of a task's reward."""
+
+    name: str
+    """Its key in ``info["reward_terms"]``."""
+    weight: str
+    """The task's field that weighs it."""
+    meaning: str
+    """What it adds per control period, with units."""
 
 
-def _body_velocity(o: Observation) -> list[float]:
-    return [o.v_x, o.v_y, o.omega_z]
+def total(terms: dict[str, float]) -> float:
+    """The reward: the terms summed left to right (each float addition in this order)."""
+    reward = 0.0
+    for value in terms.values():
+        reward += value
+    return reward
 
 
-@dataclass
+def _velocities(o: Observation) -> dict[str, float]:
+    return {"v_x": o.v_x, "v_y": o.v_y, "omega_z": o.omega_z}
+
+
+@dataclass(frozen=True)
 class Task:
-    """The interface: ``reset(rng) -> (x, y, psi)`` start pose, ``observe(o)`` the vector,
-    ``step(o, action) -> (reward, terminated, info)``."""
+    """The parameters every task has; subclasses set the class attributes and the functions
+    of the module's docstring."""
 
-    size: int = 0
-    """Length of the observation vector."""
-    velocity_index: int = 0
-    """Where v_x, v_y and omega_z (in this order) sit in the observation vector."""
+    OBS_NAMES: ClassVar[tuple[str, ...]] = ()
+    """The observation's entries, in the order of the vector."""
+    OBS_BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {}
+    """(low, high) of the bounded entries."""
+    REWARD_TERMS: ClassVar[tuple[RewardTerm, ...]] = ()
+    """The reward's terms, in the order they are summed."""
+
     episode_time: float = 30.0
     """Time limit of an episode, s (truncation)."""
 
-    def reset(self, rng: np.random.Generator) -> tuple[float, float, float]:
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, float) and not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{f.name}: expected a finite number >= 0, got {value!r}")
+        if not self.episode_time > 0:
+            raise ValueError(f"episode_time: expected a time > 0 s, got "
+                             f"{self.episode_time!r}")
+
+    def initial(self, rng: np.random.Generator) -> tuple[Any, tuple[float, float, float]]:
         raise NotImplementedError
 
-    def observe(self, o: Observation) -> np.ndarray:
+    def observation(self, state: Any, o: Observation) -> dict[str, float]:
         raise NotImplementedError
 
-    def step(self, o: Observation, action: np.ndarray) -> tuple[float, bool, dict]:
+    def reward(self, prev: Any, o: Observation, action: tuple[float, float]
+               ) -> dict[str, float]:
         raise NotImplementedError
 
+    def transition(self, prev: Any, o: Observation) -> Any:
+        return prev
 
-@dataclass
+    def terminal(self, state: Any, o: Observation) -> str | None:
+        return None
+
+    def info(self, prev: Any, o: Observation) -> dict[str, float]:
+        return {}
+
+
+@dataclass(frozen=True)
+class HeadingHoldState:
+    """A HeadingHold episode."""
+
+    targets: tuple[float, float]
+    """The target heading of the first and the second half of the episode, rad."""
+
+
+@dataclass(frozen=True)
 class HeadingHold(Task):
     """Hold a random heading: the target is drawn uniformly in [-pi, pi) at reset and again
-    at half the episode. Observation: sin e, cos e (e = wrap(target - psi), rad), v_x, v_y
-    (m/s), omega_z (rad/s). Reward per control period: ``-w_error |e| / pi - w_turn u^2``.
-    Never terminates (but for a failed integration); truncated at ``episode_time``."""
+    at half the episode; the start is at rest at the origin, heading 0. Observation: sin e,
+    cos e (e = wrap(target - psi), rad), v_x, v_y (m/s), omega_z (rad/s). Never terminates
+    (but for a failed integration); truncated at ``episode_time``."""
 
-    size: int = 5
-    velocity_index: int = 2
+    OBS_NAMES: ClassVar[tuple[str, ...]] = ("sin_error", "cos_error", "v_x", "v_y", "omega_z")
+    OBS_BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {"sin_error": UNIT,
+                                                            "cos_error": UNIT}
+    REWARD_TERMS: ClassVar[tuple[RewardTerm, ...]] = (
+        RewardTerm("heading_error", "w_error", "-w_error abs(e) / pi (e in rad)"),
+        RewardTerm("turn", "w_turn", "-w_turn u^2 (u the turn action)"))
+
     episode_time: float = 30.0
     w_error: float = 1.0
     w_turn: float = 0.05
 
-    def reset(self, rng):
-        self.targets = (float(rng.uniform(-math.pi, math.pi)),
-                        float(rng.uniform(-math.pi, math.pi)))
-        return 0.0, 0.0, 0.0
+    def initial(self, rng):
+        targets = (float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(-math.pi, math.pi)))
+        return HeadingHoldState(targets), (0.0, 0.0, 0.0)
 
-    def target(self, t: float) -> float:
-        """The target heading at ``t`` (rad)."""
-        return self.targets[0] if t < 0.5 * self.episode_time - 1e-9 else self.targets[1]
+    def target(self, state: HeadingHoldState, t: float) -> float:
+        """The target heading at ``t`` s (rad)."""
+        return state.targets[0] if t < 0.5 * self.episode_time - 1e-9 else state.targets[1]
 
-    def error(self, o: Observation) -> float:
-        return wrap_angle(self.target(o.t) - o.psi)
+    def error(self, state: HeadingHoldState, o: Observation) -> float:
+        """e = wrap(target - psi), rad."""
+        return wrap_angle(self.target(state, o.t) - o.psi)
 
-    def observe(self, o):
-        e = self.error(o)
-        return np.array([math.sin(e), math.cos(e), *_body_velocity(o)], dtype=np.float32)
+    def observation(self, state, o):
+        e = self.error(state, o)
+        return {"sin_error": math.sin(e), "cos_error": math.cos(e), **_velocities(o)}
 
-    def step(self, o, action):
-        e = self.error(o)
-        reward = -self.w_error * abs(e) / math.pi - self.w_turn * float(action[0]) ** 2
-        return reward, False, {"heading_error": e}
+    def reward(self, prev, o, action):
+        e = self.error(prev, o)
+        return {"heading_error": -self.w_error * abs(e) / math.pi,
+                "turn": -(self.w_turn * float(action[0]) ** 2)}
+
+    def info(self, prev, o):
+        return {"heading_error": self.error(prev, o)}
 
 
-@dataclass
+@dataclass(frozen=True)
+class SwimToTargetState:
+    """A SwimToTarget episode."""
+
+    goal: tuple[float, float]
+    """The target, m."""
+    last: float
+    """Distance to the target at the last observation, m."""
+
+
+@dataclass(frozen=True)
 class SwimToTarget(Task):
-    """Reach a random point of the tank within ``radius``: start pose and target drawn
-    uniformly (at least WALL_MARGIN from the walls, start heading in [-pi, pi)).
+    """Reach a random point of the tank within ``radius`` m: start pose and target drawn
+    uniformly (at least ``margin`` m from the walls, start heading in [-pi, pi)).
     Observation: the target in the body frame (m), its distance (m), v_x, v_y, omega_z.
-    Reward: ``w_progress`` times the distance gained (per m), ``-w_time`` per control period,
-    ``+bonus`` on reaching the target, ``-penalty`` on leaving the tank; terminates on either;
-    truncated at ``episode_time``."""
+    Terminates on reaching the target or leaving the tank; truncated at ``episode_time``."""
 
-    size: int = 6
-    velocity_index: int = 3
+    OBS_NAMES: ClassVar[tuple[str, ...]] = ("target_x", "target_y", "distance", "v_x", "v_y",
+                                            "omega_z")
+    OBS_BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {"distance": (0.0, math.inf)}
+    REWARD_TERMS: ClassVar[tuple[RewardTerm, ...]] = (
+        RewardTerm("progress", "w_progress", "w_progress per m of distance to the target "
+                   "gained"),
+        RewardTerm("time", "w_time", "-w_time"),
+        RewardTerm("reached", "bonus", "+bonus on reaching the target"),
+        RewardTerm("left_tank", "penalty", "-penalty on leaving the tank"))
+
     episode_time: float = 60.0
     radius: float = 0.15
+    """Radius of the target, m."""
     w_progress: float = 10.0
     w_time: float = 0.01
     bonus: float = 10.0
     penalty: float = 10.0
+    tank: Tank = TANK
+    margin: float = WALL_MARGIN
+    """Least distance of the start and the target from the walls, m."""
 
-    def reset(self, rng):
-        x, y = _draw_point(rng)
+    def initial(self, rng):
+        x, y = self.tank.draw(rng, self.margin)
         psi = float(rng.uniform(-math.pi, math.pi))
-        self.goal = _draw_point(rng)
-        self.last = math.hypot(self.goal[0] - x, self.goal[1] - y)
-        return x, y, psi
+        goal = self.tank.draw(rng, self.margin)
+        return SwimToTargetState(goal, math.hypot(goal[0] - x, goal[1] - y)), (x, y, psi)
 
-    def observe(self, o):
-        dx, dy = self.goal[0] - o.x, self.goal[1] - o.y
+    @staticmethod
+    def distance(state: SwimToTargetState, o: Observation) -> float:
+        """Distance from the body origin to the target, m."""
+        return math.hypot(state.goal[0] - o.x, state.goal[1] - o.y)
+
+    def observation(self, state, o):
+        dx, dy = state.goal[0] - o.x, state.goal[1] - o.y
         c, s = math.cos(o.psi), math.sin(o.psi)
-        return np.array([c * dx + s * dy, -s * dx + c * dy, math.hypot(dx, dy),
-                         *_body_velocity(o)], dtype=np.float32)
+        return {"target_x": c * dx + s * dy, "target_y": -s * dx + c * dy,
+                "distance": math.hypot(dx, dy), **_velocities(o)}
 
-    def step(self, o, action):
-        d = math.hypot(self.goal[0] - o.x, self.goal[1] - o.y)
-        reward = self.w_progress * (self.last - d) - self.w_time
-        self.last = d
-        if d <= self.radius:
-            return reward + self.bonus, True, {"outcome": "reached", "distance": d}
-        if not _inside(o.x, o.y):
-            return reward - self.penalty, True, {"outcome": "left-tank", "distance": d}
-        return reward, False, {"distance": d}
+    def reward(self, prev, o, action):
+        outcome = self.terminal(prev, o)
+        return {"progress": self.w_progress * (prev.last - self.distance(prev, o)),
+                "time": -self.w_time,
+                "reached": self.bonus if outcome == "reached" else 0.0,
+                "left_tank": -self.penalty if outcome == "left-tank" else 0.0}
+
+    def transition(self, prev, o):
+        return SwimToTargetState(prev.goal, self.distance(prev, o))
+
+    def terminal(self, state, o):
+        if self.distance(state, o) <= self.radius:
+            return "reached"
+        if not self.tank.contains(o.x, o.y):
+            return "left-tank"
+        return None
+
+    def info(self, prev, o):
+        return {"distance": self.distance(prev, o)}
 
 
-@dataclass
+@dataclass(frozen=True)
+class PathFollowState:
+    """A PathFollow episode."""
+
+    route: Route
+    """The course: the start, then the waypoints."""
+    segment: int = 0
+    """The active segment (the waypoints reached so far)."""
+    along: float = 0.0
+    """Along-track distance on the active segment at the last observation, m."""
+
+
+@dataclass(frozen=True)
 class PathFollow(Task):
     """Follow a random course of ``n_waypoints`` points of the tank from a random start,
     heading for the first one. Observation: the cross-track error e of the active segment
     (m, positive left), sin and cos of the path angle minus the heading, the distance to the
-    next waypoint (m), v_x, v_y, omega_z, the fraction of waypoints reached. A waypoint is
-    reached inside its circle of acceptance (``acceptance``, m) or when the along-track
-    distance passes it (as :class:`foldfin.control.ALOS` switches). Reward:
-    ``w_progress`` times the along-track distance gained (per m), ``-w_cross |e|`` per
-    control period (per m), ``+bonus`` per waypoint reached, ``-penalty`` on leaving the tank;
-    terminates when the last waypoint is reached or the tank left; truncated at
-    ``episode_time``. Waypoints lie at least ``margin`` from the walls (the robot's turning
-    radius with room to spare) and ``spacing`` from the previous point."""
+    next waypoint (m), v_x, v_y, omega_z, the fraction of waypoints reached. Waypoint
+    switching is :class:`foldfin.control.guidance.Route`'s with a circle of acceptance
+    (``acceptance``, m) around every waypoint, the last one included, and at most one
+    waypoint per control period. Terminates when the last waypoint is reached or the tank
+    left; truncated at ``episode_time``. Waypoints lie at least ``margin`` m from the walls
+    (the robot's turning radius with room to spare) and ``spacing`` m from the previous
+    point."""
 
-    size: int = 8
-    velocity_index: int = 4
+    OBS_NAMES: ClassVar[tuple[str, ...]] = ("cross_track", "sin_path_angle",
+                                            "cos_path_angle", "distance", "v_x", "v_y",
+                                            "omega_z", "fraction_reached")
+    OBS_BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {
+        "sin_path_angle": UNIT, "cos_path_angle": UNIT, "distance": (0.0, math.inf),
+        "fraction_reached": (0.0, 1.0)}
+    REWARD_TERMS: ClassVar[tuple[RewardTerm, ...]] = (
+        RewardTerm("progress", "w_progress", "w_progress per m of along-track progress"),
+        RewardTerm("cross_track", "w_cross", "-w_cross abs(e) (e in m)"),
+        RewardTerm("waypoint", "bonus", "+bonus per waypoint reached"),
+        RewardTerm("left_tank", "penalty", "-penalty on leaving the tank (not on the "
+                   "finishing step)"))
+
     episode_time: float = 120.0
     n_waypoints: int = 3
     acceptance: float = 0.45
+    """Radius of the circles of acceptance, m."""
     margin: float = 0.45
     spacing: float = 0.8
     w_progress: float = 10.0
     w_cross: float = 0.1
     bonus: float = 5.0
     penalty: float = 20.0
+    tank: Tank = TANK
 
-    def reset(self, rng):
-        self.path = [_draw_point(rng, self.margin)]
-        while len(self.path) <= self.n_waypoints:
-            point = _draw_point(rng, self.margin)
-            if math.dist(point, self.path[-1]) >= self.spacing:
-                self.path.append(point)
-        start = self.path[0]
-        self.segment = 0
-        (x0, y0), (x1, y1) = self.path[0], self.path[1]
-        self.along = 0.0
-        return start[0], start[1], math.atan2(y1 - y0, x1 - x0)
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if isinstance(self.n_waypoints, bool) or not isinstance(self.n_waypoints, int) \
+                or self.n_waypoints < 1:
+            raise ValueError(f"n_waypoints: expected an integer >= 1, got "
+                             f"{self.n_waypoints!r}")
 
-    def geometry(self, o: Observation) -> tuple[float, float, float, float]:
-        """(path angle rad, cross-track m, along-track m, distance to the next waypoint m) of
-        the active segment (the last one once every waypoint is reached)."""
-        k = min(self.segment, self.n_waypoints - 1)
-        (x0, y0), (x1, y1) = self.path[k], self.path[k + 1]
-        pi_p = math.atan2(y1 - y0, x1 - x0)
-        c, s = math.cos(pi_p), math.sin(pi_p)
-        return (pi_p, -(o.x - x0) * s + (o.y - y0) * c, (o.x - x0) * c + (o.y - y0) * s,
-                math.hypot(x1 - o.x, y1 - o.y))
+    def initial(self, rng):
+        path = [self.tank.draw(rng, self.margin)]
+        while len(path) <= self.n_waypoints:
+            point = self.tank.draw(rng, self.margin)
+            if math.dist(point, path[-1]) >= self.spacing:
+                path.append(point)
+        route = Route(tuple(path), self.acceptance, last_circle=True)
+        (x0, y0) = path[0]
+        return PathFollowState(route), (x0, y0, route.frame(0, x0, y0)[0])
 
-    def observe(self, o):
-        pi_p, e, _, d = self.geometry(o)
+    def observation(self, state, o):
+        pi_p, _, e = state.route.frame(state.segment, o.x, o.y)
         chi = wrap_angle(pi_p - o.psi)
-        return np.array([e, math.sin(chi), math.cos(chi), d, *_body_velocity(o),
-                         self.segment / self.n_waypoints], dtype=np.float32)
+        return {"cross_track": e, "sin_path_angle": math.sin(chi),
+                "cos_path_angle": math.cos(chi),
+                "distance": state.route.to_waypoint(state.segment, o.x, o.y),
+                **_velocities(o), "fraction_reached": state.segment / self.n_waypoints}
 
-    def step(self, o, action):
-        _, e, along, d = self.geometry(o)
-        reward = self.w_progress * (along - self.along) - self.w_cross * abs(e)
-        self.along = along
-        (x0, y0), (x1, y1) = self.path[self.segment], self.path[self.segment + 1]
-        if d <= self.acceptance or along >= math.hypot(x1 - x0, y1 - y0):
-            reward += self.bonus
-            self.segment += 1
-            if self.segment == self.n_waypoints:
-                return reward, True, {"outcome": "finished", "cross_track": e}
-            self.along = self.geometry(o)[2]
-        if not _inside(o.x, o.y):
-            return reward - self.penalty, True, {"outcome": "left-tank", "cross_track": e}
-        return reward, False, {"cross_track": e}
+    def reward(self, prev, o, action):
+        _, along, e = prev.route.frame(prev.segment, o.x, o.y)
+        state = self.transition(prev, o)
+        return {"progress": self.w_progress * (along - prev.along),
+                "cross_track": -(self.w_cross * abs(e)),
+                "waypoint": self.bonus if state.segment > prev.segment else 0.0,
+                "left_tank": -self.penalty if self.terminal(state, o) == "left-tank"
+                else 0.0}
+
+    def transition(self, prev, o):
+        route, k = prev.route, prev.segment
+        _, along, _ = route.frame(k, o.x, o.y)
+        if route.reached(k, o.x, o.y):
+            k += 1
+            if k < route.segments:
+                along = route.frame(k, o.x, o.y)[1]
+        return PathFollowState(route, k, along)
+
+    def terminal(self, state, o):
+        if state.segment == state.route.segments:
+            return "finished"
+        if not self.tank.contains(o.x, o.y):
+            return "left-tank"
+        return None
+
+    def info(self, prev, o):
+        return {"cross_track": prev.route.frame(prev.segment, o.x, o.y)[2]}
+
+
+TASKS = (HeadingHold, SwimToTarget, PathFollow)
+"""The shipped tasks, in the order of the docs."""
+
+
+def reward_table() -> str:
+    """The Markdown table of every task's reward terms with their default weights (the one
+    in ``docs/control.md``, "Environments")."""
+    lines = ["| task | term (`info[\"reward_terms\"]`) | weight | default | per control "
+             "period |", "|---|---|---|---|---|"]
+    for task in TASKS:
+        default = task()
+        for term in task.REWARD_TERMS:
+            lines.append(f"| `{task.__name__}` | `{term.name}` | `{term.weight}` | "
+                         f"{getattr(default, term.weight):g} | {term.meaning} |")
+    return "\n".join(lines) + "\n"

@@ -24,23 +24,22 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from foldfin.envs.env import FinEnv, HeadingHoldEnv, PathFollowEnv, SwimToTargetEnv
+from foldfin.envs.env import FinEnv
 
-__all__ = ["FinVectorEnv", "heading_hold_vector", "path_follow_vector",
-           "swim_to_target_vector"]
+__all__ = ["FinVectorEnv"]
 
 
 class FinVectorEnv(VectorEnv):
-    """``num_envs`` copies of ``env_class(**kwargs)`` stepped in ``workers`` threads
-    (default: the usable cores, at most ``num_envs``)."""
+    """``num_envs`` copies of ``FinEnv(**kwargs)`` stepped in ``workers`` threads (default:
+    the usable cores, at most ``num_envs``); the vector entry point of every registered
+    id."""
 
     metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, env_class: type[FinEnv], num_envs: int, workers: int | None = None,
-                 **kwargs: Any):
+    def __init__(self, num_envs: int, workers: int | None = None, **kwargs: Any):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs: expected an integer >= 1, got {num_envs!r}")
-        self.envs = [env_class(**kwargs) for _ in range(num_envs)]
+        self.envs = [FinEnv(**kwargs) for _ in range(num_envs)]
         self.num_envs = num_envs
         self.single_observation_space = self.envs[0].observation_space
         self.single_action_space = self.envs[0].action_space
@@ -102,20 +101,4 @@ class FinVectorEnv(VectorEnv):
         if self._pool is not None:
             self._pool.shutdown()
             self._pool = None
-
-
-def heading_hold_vector(num_envs: int, **kwargs: Any) -> FinVectorEnv:
-    """The vector entry point of ``foldfin/HeadingHold-v0``."""
-    return FinVectorEnv(HeadingHoldEnv, num_envs, **kwargs)
-
-
-def swim_to_target_vector(num_envs: int, **kwargs: Any) -> FinVectorEnv:
-    """The vector entry point of ``foldfin/SwimToTarget-v0``."""
-    return FinVectorEnv(SwimToTargetEnv, num_envs, **kwargs)
-
-
-def path_follow_vector(num_envs: int, **kwargs: Any) -> FinVectorEnv:
-    """The vector entry point of ``foldfin/PathFollow-v0``."""
-    return FinVectorEnv(PathFollowEnv, num_envs, **kwargs)
-
 
