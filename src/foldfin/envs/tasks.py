@@ -32,7 +32,7 @@ import numpy as np
 from foldfin.control.guidance import Route, Tank, wrap_angle
 from foldfin.control.plant import Observation
 
-__all__ = ["TANK", "WALL_MARGIN", "HeadingHold", "HeadingHoldState", "PathFollow",
+__all__ = ["TANK", "TASKS", "WALL_MARGIN", "HeadingHold", "HeadingHoldState", "PathFollow",
            "PathFollowState", "RewardTerm", "SwimToTarget", "SwimToTargetState", "Task",
            "reward_table", "total"]
 
