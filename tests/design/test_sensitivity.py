@@ -88,3 +88,40 @@ def test_an_empty_sensitivity_file_is_refused_saying_what_it_needs(tmp_path):
     path.write_text("# nothing\n")
     with pytest.raises(ValueError, match=r"the file is empty; give at least one \[\[parameter"):
         load_sensitivity(path)
+
+
+def test_a_variable_gives_one_configuration_through_a_design_and_a_sensitivity_file():
+    """The one mapping ([0, 1] -> value) and the one builder (geometry through
+    ``with_geometry``): a SENS.toml varying ``panel.span`` scales the panel as a DESIGN.toml
+    does, not keeping the 3 g panel and the Table II inertias."""
+    from foldfin.config.presets import get_config
+    from foldfin.design import Scenario, problem_from_dict
+
+    variables = [{"key": "panel.span", "low": 0.05, "high": 0.12},
+                 {"key": "joint.k_soft", "low": 1e-4, "high": 1e-3, "log": True}]
+    base = {"preset": "paper", "fin": "T2", "fixed": {"run": {"duration": 8.0}}}
+    design = problem_from_dict({**base, "variable": variables,
+                                "scenarios": {"modes": ["straight"], "frequencies": [1.5]},
+                                "objective": [{"metric": "mean_speed_m_s", "goal": "max"}]})
+    sens = sensitivity_from_dict({**base, "parameter": variables, "metric": [
+        {"name": "mean_speed_m_s", "mode": "straight", "frequencies": [1.5]}]})
+    assert sens.parameters == design.variables
+    u = [0.7, 0.3]
+    [(mode, frequency, config)] = sens.configs(u)
+    assert config == design.config(design.values(u), Scenario(mode, frequency))
+    paper = get_config("paper", "T2").panel
+    span = config.panel.span
+    assert span == design.variables[0].value(0.7) and span != paper.span
+    # a uniform plate of the same material and thickness: its mass follows the span (x L'/L;
+    # rel 1e-12 is the round-off of that ratio) and so do the Table II inertias
+    assert config.panel.mass == pytest.approx(paper.mass * span / paper.span, rel=1e-12)
+    assert config.panel.inertia_l != paper.inertia_l
+
+
+def test_sensitivity_accepts_a_geometry_key_that_is_no_stored_field():
+    problem = sensitivity_from_dict({**MORRIS, "parameter": [
+        {"key": "panel.thickness", "low": 5e-4, "high": 2e-3}]})
+    [(_, _, thin)] = problem.configs([0.0])
+    [(_, _, thick)] = problem.configs([1.0])
+    # a plate four times as thick at the same size and density weighs four times as much
+    assert thick.panel.mass == pytest.approx(4 * thin.panel.mass, rel=1e-12)

@@ -18,20 +18,30 @@ tables whose fields override that base::
 
 :func:`dump_toml` writes every field of a :class:`~foldfin.config.params.Config` (floats with
 ``repr`` so they round-trip bitwise), so ``load_toml(dump_toml(c, p))`` equals ``c``.
+
+A *study file* (DESIGN.toml, SENS.toml, FIT.toml, COURSE.toml) starts from the same base:
+``preset``, ``fin``, an optional ``config`` file and a ``[fixed]`` table of
+``section.field = value``. :func:`read_study` reads one (refusing an empty file),
+:func:`read_base` turns its base into a :class:`StudyBase`, and :func:`flat_table` flattens a
+TOML table into ``section.field`` keys (also the sweep's ``[fixed]``, ``[grid]`` and
+``[[points]]``).
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.params import Config
+from foldfin.config.params import Config, field_kind
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import DEFAULT_FIN, DEFAULT_PRESET, owned_values, preset_fields
 from foldfin.formats import toml
 from foldfin.formats.paths import write_text_atomic
+from foldfin.formats.schema import fail
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
@@ -190,3 +200,95 @@ def parse_set(items: list[str] | tuple[str, ...] | None) -> dict[str, Any]:
             raise ValueError(f"--set {shown(item)}: {exc}") from None
         overrides[key] = parse_value(raw)
     return overrides
+
+
+# --------------------------------------------------------------------------- study files
+
+def read_study(path: str | Path, needs: str, docs: str, where: str | None = None
+               ) -> dict[str, Any]:
+    """The parsed TOML of a study file; an empty one is refused in one line ``where: ...``
+    (``where`` defaults to ``path``) saying what it ``needs`` ("one [[variable]] and one
+    [[objective]]") and where the format is (``docs``)."""
+    document = read_toml(path)
+    if not document:
+        raise ValueError(f"{where or path}: the file is empty; give at least {needs} ({docs})")
+    return document
+
+
+def flat_table(table: Any, where: str) -> dict[str, Any]:
+    """``{section: {field: v}}`` (TOML's reading of ``section.field = v``) as
+    ``{"section.field": v}``, a quoted ``"section.field"`` key kept as it is.
+
+    Raises ValueError ``where: ...`` (``where`` is the table's place in its file) when
+    ``table`` is not a table, a key is not a string, or two spellings give one key.
+    """
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where}: expected a table of keys, got {shown(table)}")
+    flat: dict[str, Any] = {}
+    for name, value in table.items():
+        if not isinstance(name, str):
+            raise ValueError(f"{where}: key {shown(name)} is not a string")
+        if isinstance(value, Mapping):
+            for sub, v in flat_table(value, f"{where}.{name}").items():
+                key = f"{name}.{sub}"
+                if key in flat:
+                    raise ValueError(f"{where}: duplicate key {shown(key, quoted=False)}")
+                flat[key] = v
+        elif name in flat:
+            raise ValueError(f"{where}: duplicate key {shown(name, quoted=False)}")
+        else:
+            flat[name] = value
+    return flat
+
+
+@dataclass(frozen=True)
+class StudyBase:
+    """The base of a study file: the configuration of its ``preset``, ``fin`` and ``config``
+    file, and its ``[fixed]`` values (flat ``section.field`` -> value, not yet applied)."""
+
+    config: Config
+    preset: str
+    fin: str
+    label: str
+    """``"paper, T2"``, or ``"robot.toml (paper, T2)"`` with a configuration file."""
+    fixed: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def fixed_config(self) -> Config:
+        """:attr:`config` with the ``[fixed]`` values applied."""
+        return self.config.with_overrides(self.fixed)
+
+
+def read_base(document: Mapping[str, Any], where: str, folder: Path | None = None
+              ) -> StudyBase:
+    """The :class:`StudyBase` of a parsed study file ``where``: ``preset``, ``fin``,
+    ``config`` (a path relative to ``folder``) and ``[fixed]``, each ``[fixed]`` key checked
+    as a field and its value typed by the field's kind, then the whole applied on the base.
+    Refusals are one line ``where: preset: ...`` or ``where: fixed.section.field: ...``; a
+    bad configuration file is refused naming that file."""
+    split_document({k: document[k] for k in ("preset", "fin") if k in document}, where)
+    config_path = None
+    if "config" in document:
+        config_path = Path(document["config"])
+        if folder is not None and not config_path.is_absolute():
+            config_path = folder / config_path
+    config, preset, fin = build_config(config_path, preset=document.get("preset"),
+                                       fin=document.get("fin"))
+    label = (f"{document['config']} ({preset}, {fin})" if "config" in document
+             else f"{preset}, {fin}")
+    try:
+        fixed = flat_table(document.get("fixed", {}), "fixed")
+    except ValueError as exc:
+        raise fail(where, "", str(exc)) from None
+    for key, value in fixed.items():
+        path = f"fixed.{shown(key, quoted=False)}"
+        try:
+            check_key(key, echo=False)
+        except ValueError as exc:
+            raise fail(where, path, str(exc)) from None
+        field_kind(key).check(value, where, path)
+    try:
+        config.with_overrides(fixed)
+    except ValueError as exc:
+        raise fail(where, "fixed", str(exc)) from None
+    return StudyBase(config, preset, fin, label, fixed)

@@ -39,11 +39,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import build_config
+from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
 from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
-from foldfin.formats.toml import read_toml
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import check_size
 
@@ -124,11 +123,7 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     doc = validate(COURSE_FILE, document, where)
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
-    try:
-        config, _, _ = build_config(None, preset=doc.get("preset"), fin=doc.get("fin"))
-        config = config.with_overrides(_flat(doc.get("fixed", {})))
-    except ValueError as exc:
-        raise fail(where, "fixed" if doc.get("fixed") else "preset", str(exc)) from None
+    config = read_base(doc, where).fixed_config
     start_doc = doc.get("start", {})
     start = (start_doc.get("x", 0.0), start_doc.get("y", 0.0),
              math.radians(start_doc.get("heading_deg", 0.0)))
@@ -186,18 +181,6 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     return course
 
 
-def _flat(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """``{section: {field: v}}`` (TOML's reading of ``section.field = v``) as
-    ``{"section.field": v}``."""
-    out: dict[str, Any] = {}
-    for key, value in table.items():
-        if isinstance(value, dict):
-            out.update(_flat(value, f"{prefix}{key}."))
-        else:
-            out[f"{prefix}{key}"] = value
-    return out
-
-
 def _tank_text(tank) -> str:
     (x0, x1), (y0, y1) = tank
     return f"x in [{x0:g}, {x1:g}], y in [{y0:g}, {y1:g}] m"
@@ -206,4 +189,5 @@ def _tank_text(tank) -> str:
 def load_course(path: str | Path) -> Course:
     """Read and check a COURSE.toml (one-line ValueError naming the field; OSError)."""
     path = Path(path)
-    return course_from_dict(read_toml(path), path.name)
+    document = read_study(path, "time_limit and a [controller]", "docs/control.md", path.name)
+    return course_from_dict(document, path.name)

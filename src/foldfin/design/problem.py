@@ -65,7 +65,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import build_config, check_key
+from foldfin.config.files import check_key, read_base, read_study
 from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
 from foldfin.formats.schema import (
     Anything,
@@ -80,13 +80,12 @@ from foldfin.formats.schema import (
     validate,
 )
 from foldfin.formats.text import shown
-from foldfin.formats.toml import read_toml
 from foldfin.metrics import METRIC_UNITS
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "DESIGN_FILE", "METRICS", "Constraint", "DesignProblem",
-           "Objective", "Scenario", "Score", "Variable", "load_design", "problem_from_dict",
-           "read_base", "read_study"]
+           "Objective", "Scenario", "Score", "Variable", "definition_hash", "design_config",
+           "load_design", "problem_from_dict", "read_variable"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
 """The optimisers: pymoo's NSGA-II (two objectives), NSGA-III and SMS-EMOA (three or more),
@@ -164,6 +163,11 @@ class Scenario:
     @property
     def label(self) -> str:
         return f"{self.mode}@{self.frequency:g}Hz"
+
+    def apply(self, config: Config) -> Config:
+        """``config`` driven in this scenario's mode at its frequency."""
+        return config.with_overrides({"drive.mode": self.mode,
+                                      "drive.frequency": self.frequency})
 
 
 @dataclass(frozen=True)
@@ -304,6 +308,29 @@ def _evaluate(node: ast.AST, config: Config) -> float:
         return math.nan
 
 
+def design_config(base: Config, fixed: Mapping[str, Any], values: Mapping[str, Any]
+                  ) -> Config:
+    """The configuration of variable ``values`` (key -> value) on ``base``: ``fixed``
+    (``section.field`` -> value) and the plain variables as overrides, then the geometry
+    (:data:`~foldfin.model.inertia.GEOMETRY_FIELDS`) through
+    :func:`~foldfin.model.inertia.with_geometry`, so that the panel's mass and inertias
+    follow its span, chords and thickness. The one builder of a design and of a
+    sensitivity sample."""
+    plain = {k: v for k, v in values.items() if k not in _GEOMETRY_ARG}
+    geometry = {_GEOMETRY_ARG[k]: float(v) for k, v in values.items() if k in _GEOMETRY_ARG}
+    config = base.with_overrides({**dict(fixed), **plain})
+    if geometry:
+        config = with_geometry(config, **geometry)
+    return config
+
+
+def definition_hash(definition: Mapping[str, Any]) -> str:
+    """SHA-256 of the canonical JSON (sorted keys, no spaces) of a study's ``definition``:
+    the identity of its evaluation store."""
+    text = json.dumps(definition, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 @dataclass(frozen=True)
 class DesignProblem:
     """A parsed, validated DESIGN.toml (see the module's docstring)."""
@@ -336,10 +363,8 @@ class DesignProblem:
 
     @property
     def definition_hash(self) -> str:
-        """SHA-256 of the canonical JSON of :attr:`definition` (a store's identity)."""
-        text = json.dumps(self.definition, sort_keys=True, separators=(",", ":"),
-                          allow_nan=True)
-        return hashlib.sha256(text.encode()).hexdigest()
+        """:func:`definition_hash` of :attr:`definition` (a store's identity)."""
+        return definition_hash(self.definition)
 
     def values(self, u: Sequence[float]) -> dict[str, Any]:
         """The design at the optimiser's coordinates ``u`` (one in [0, 1] per variable)."""
@@ -351,15 +376,8 @@ class DesignProblem:
         """The configuration of the design ``values`` (key -> value) at ``scenario`` (the
         base's drive where ``None``): base, ``[fixed]``, the plain variables, then the
         geometry through :func:`~foldfin.model.inertia.with_geometry`."""
-        plain = {k: v for k, v in values.items() if k not in _GEOMETRY_ARG}
-        geometry = {_GEOMETRY_ARG[k]: float(v) for k, v in values.items() if k in _GEOMETRY_ARG}
-        config = self.base.with_overrides({**dict(self.fixed), **plain})
-        if geometry:
-            config = with_geometry(config, **geometry)
-        if scenario is not None:
-            config = config.with_overrides({"drive.mode": scenario.mode,
-                                            "drive.frequency": scenario.frequency})
-        return config
+        config = design_config(self.base, self.fixed, values)
+        return config if scenario is None else scenario.apply(config)
 
     def score(self, values: Mapping[str, Any], outcomes: Sequence[Mapping[str, Any]],
               config: Config | None = None) -> Score:
@@ -397,7 +415,10 @@ class DesignProblem:
         return Score(objectives, slacks, status, message, values)
 
 
-def _variable(raw: Mapping[str, Any], base: Config, where: str, path: str) -> Variable:
+def read_variable(raw: Mapping[str, Any], where: str, path: str) -> Variable:
+    """The :class:`Variable` of a ``[[variable]]`` (or ``[[parameter]]``) table at ``path``
+    of file ``where``: a field or a geometry key, its bounds typed by the field's kind (or
+    its choices), refused in one line ``where: path.field: ...``."""
     key = raw["key"]
     if key not in _GEOMETRY_ARG:
         try:
@@ -442,10 +463,11 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
     """A :class:`DesignProblem` from a parsed DESIGN.toml; every problem raises ValueError
     ``where: section.field: ...`` before anything runs. ``folder`` resolves ``config``."""
     doc = validate(DESIGN_FILE, doc, where)
-    base, preset, label, fixed = read_base(doc, where, folder)
+    study = read_base(doc, where, folder)
+    base, preset, label, fixed = study.config, study.preset, study.label, study.fixed
     variables = []
     for k, raw in enumerate(doc["variable"], start=1):
-        variable = _variable(raw, base, where, f"variable[{k}]")
+        variable = read_variable(raw, where, f"variable[{k}]")
         if any(v.key == variable.key for v in variables):
             raise fail(where, f"variable[{k}].key", f"{variable.key} is declared twice")
         if variable.key in fixed:
@@ -510,57 +532,8 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
     return problem
 
 
-def read_base(doc: Mapping[str, Any], where: str, folder: Path | None = None
-              ) -> tuple[Config, str, str, dict[str, Any]]:
-    """``(base, preset, label, fixed)`` of a study file's ``preset``, ``fin``, ``config``
-    (relative to ``folder``) and ``[fixed]`` (flat ``section.field`` -> value, each typed by
-    its field's kind and the whole checked on the base), refused as ``where: fixed.x: ...``.
-    The one reading of a base for DESIGN.toml and SENS.toml."""
-    config_path = None
-    if "config" in doc:
-        config_path = Path(doc["config"])
-        if folder is not None and not config_path.is_absolute():
-            config_path = folder / config_path
-    base, preset, fin = build_config(config_path, preset=doc.get("preset"),
-                                     fin=doc.get("fin"))
-    label = f"{doc['config']} ({preset}, {fin})" if "config" in doc else f"{preset}, {fin}"
-    fixed = _flat(doc.get("fixed", {}))
-    for key, value in fixed.items():
-        path = f"fixed.{shown(key, quoted=False)}"
-        try:
-            check_key(key, echo=False)
-        except ValueError as exc:
-            raise fail(where, path, str(exc)) from None
-        field_kind(key).check(value, where, path)
-    try:
-        base.with_overrides(fixed)
-    except ValueError as exc:
-        raise fail(where, "fixed", str(exc)) from None
-    return base, preset, label, fixed
-
-
-def _flat(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in table.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flat(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
-def read_study(path: str | Path, needs: str) -> dict[str, Any]:
-    """The parsed TOML of a study file (DESIGN.toml, SENS.toml); an empty one is refused,
-    saying what it ``needs`` ("one [[variable]] and one [[objective]]")."""
-    doc = read_toml(path)
-    if not doc:
-        raise ValueError(f"{path}: the file is empty; give at least {needs} (docs/design.md)")
-    return doc
-
-
 def load_design(path: str | Path) -> DesignProblem:
     """Read and validate a DESIGN.toml (relative paths from its folder)."""
     path = Path(path)
-    doc = read_study(path, "one [[variable]] and one [[objective]]")
+    doc = read_study(path, "one [[variable]] and one [[objective]]", "docs/design.md")
     return problem_from_dict(doc, str(path), path.parent)

@@ -27,6 +27,18 @@ Format (``docs/design.md``, *Sensitivity*)::
     confidence = 0.95
     resamples = 200             # bootstrap resamples of the intervals
 
+A parameter is a :class:`~foldfin.design.problem.Variable`, read and mapped as a DESIGN.toml's
+variable is: SALib samples every parameter on [0, 1] and :meth:`Variable.value
+<foldfin.design.problem.Variable.value>` maps that coordinate onto ``[low, high]`` (uniformly
+in the logarithm where ``log = true``), so that one mapping serves the optimiser and the
+sensitivity and a log-uniform parameter needs no distribution of SALib's. The indices are
+therefore per full range: a Morris ``mu_star`` is the metric's change over the whole range
+``[low, high]`` (in the metric's unit, not per unit of the parameter), and Sobol' shares are
+of the variance over that range. A sample's configurations are built by
+:func:`~foldfin.design.problem.design_config`, as a design's are: a geometry key
+(``panel.span``, the chords, ``panel.thickness``, ``hinge.root_offset``) moves the panel's
+mass and inertias with it.
+
 Each sample is one configuration per (mode, frequency) that a metric needs; a sample whose
 run fails or never settles leaves its metric unmeasured, and a metric with any unmeasured
 sample gets no indices (its row says how many failed) rather than indices of a biased sample.
@@ -34,9 +46,8 @@ sample gets no indices (its row says how many failed) rather than indices of a b
 
 from __future__ import annotations
 
-import hashlib
+import dataclasses
 import io
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -45,9 +56,16 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.config.files import check_key
-from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
-from foldfin.design.problem import METRICS, read_base, read_study
+from foldfin.config.files import read_base, read_study
+from foldfin.config.params import FIELD_TYPES, MODES, Config
+from foldfin.design.problem import (
+    METRICS,
+    Scenario,
+    Variable,
+    definition_hash,
+    design_config,
+    read_variable,
+)
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.formats.schema import (
@@ -62,7 +80,6 @@ from foldfin.formats.schema import (
     fail,
     validate,
 )
-from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
 
@@ -94,14 +111,6 @@ SENSITIVITY_FILE = Table({
 
 
 @dataclass(frozen=True)
-class Parameter:
-    key: str
-    low: float
-    high: float
-    log: bool = False
-
-
-@dataclass(frozen=True)
 class MetricSpec:
     name: str
     mode: str
@@ -118,7 +127,7 @@ class SensitivityProblem:
     """A parsed, validated SENS.toml."""
 
     base: Config
-    parameters: tuple[Parameter, ...]
+    parameters: tuple[Variable, ...]
     metrics: tuple[MetricSpec, ...]
     fixed: Mapping[str, Any] = field(default_factory=dict)
     method: str = "sobol"
@@ -131,29 +140,25 @@ class SensitivityProblem:
 
     @property
     def definition(self) -> dict[str, Any]:
+        """What determines every run and the indices (JSON-ready)."""
         return {"base": self.base.to_dict(), "fixed": dict(self.fixed),
-                "parameters": [p.__dict__ for p in self.parameters],
+                "parameters": [dataclasses.asdict(p) for p in self.parameters],
                 "metrics": [m.__dict__ | {"frequencies": list(m.frequencies)}
                             for m in self.metrics],
                 "method": self.method, "samples": self.samples, "seed": self.seed}
 
     @property
     def definition_hash(self) -> str:
-        text = json.dumps(self.definition, sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()
+        """:func:`~foldfin.design.problem.definition_hash` of :attr:`definition`."""
+        return definition_hash(self.definition)
 
     @property
     def salib_problem(self) -> dict[str, Any]:
-        """SALib's problem: each parameter in [0, 1] (mapped onto its range by
-        :meth:`value`, log-uniform where declared)."""
+        """SALib's problem: each parameter on [0, 1], the coordinate that
+        :meth:`Variable.value <foldfin.design.problem.Variable.value>` maps onto its range
+        (see the module's docstring)."""
         return {"num_vars": len(self.parameters), "names": [p.key for p in self.parameters],
                 "bounds": [[0.0, 1.0]] * len(self.parameters)}
-
-    def value(self, parameter: Parameter, u: float) -> float:
-        if parameter.log:
-            return math.exp(math.log(parameter.low)
-                            + u * (math.log(parameter.high) - math.log(parameter.low)))
-        return parameter.low + u * (parameter.high - parameter.low)
 
     def sample(self) -> np.ndarray:
         """The sample in [0, 1] per parameter (rows: samples), SALib's design."""
@@ -168,11 +173,10 @@ class SensitivityProblem:
 
     def configs(self, u: Sequence[float]) -> list[tuple[str, float, Config]]:
         """``(mode, frequency, configuration)`` of every run sample ``u`` needs."""
-        overrides = {p.key: self.value(p, x) for p, x in zip(self.parameters, u)}
-        base = self.base.with_overrides({**dict(self.fixed), **overrides})
+        values = {p.key: p.value(x) for p, x in zip(self.parameters, u)}
+        config = design_config(self.base, self.fixed, values)
         points = dict.fromkeys((m.mode, f) for m in self.metrics for f in m.frequencies)
-        return [(mode, f, base.with_overrides({"drive.mode": mode, "drive.frequency": f}))
-                for mode, f in points]
+        return [(mode, f, Scenario(mode, f).apply(config)) for mode, f in points]
 
 
 @dataclass
@@ -197,7 +201,7 @@ class SensitivityResult:
         written = [write_text_atomic(directory / "indices.csv", pd.DataFrame(
             self.rows, columns=["metric", "parameter", "index", "value", "confidence"]).to_csv(
                 index=False, float_format="%.17g", lineterminator="\n"))]
-        samples = pd.DataFrame({p.key: [self.problem.value(p, u) for u in self.sample[:, k]]
+        samples = pd.DataFrame({p.key: [p.value(u) for u in self.sample[:, k]]
                                 for k, p in enumerate(self.problem.parameters)})
         for name, values in self.values.items():
             samples[name] = values
@@ -265,31 +269,20 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
     """A :class:`SensitivityProblem` from a parsed SENS.toml; every problem raises
     ValueError naming the file and the field before anything runs."""
     doc = validate(SENSITIVITY_FILE, doc, where)
-    base, _preset, label, fixed = read_base(doc, where, folder)
-    parameters = []
+    study = read_base(doc, where, folder)
+    base, label, fixed = study.config, study.label, study.fixed
+    parameters: list[Variable] = []
     for k, raw in enumerate(doc["parameter"], start=1):
         at = f"parameter[{k}]"
         key = raw["key"]
-        try:
-            check_key(key, echo=False)
-        except ValueError as exc:
-            raise fail(where, f"{at}.key", f"{shown(key)}: {exc}") from None
-        if FIELD_TYPES[key] != "float":
+        if FIELD_TYPES.get(key, "float") != "float":
             raise fail(where, f"{at}.key", f"{key} is not a real number field")
-        kind = field_kind(key)
-        kind.check(raw["low"], where, f"{at}.low")
-        kind.check(raw["high"], where, f"{at}.high")
-        if not raw["low"] < raw["high"]:
-            raise fail(where, at, f"low ({shown(raw['low'])}) must be below high "
-                       f"({shown(raw['high'])})")
-        if raw.get("log", False) and raw["low"] <= 0:
-            raise fail(where, f"{at}.low", f"a log scale needs low > 0, got {shown(raw['low'])}")
+        parameter = read_variable(raw, where, at)
         if any(p.key == key for p in parameters):
             raise fail(where, f"{at}.key", f"{key} is declared twice")
         if key in fixed:
             raise fail(where, f"{at}.key", f"{key} is both fixed and a parameter")
-        parameters.append(Parameter(key, float(raw["low"]), float(raw["high"]),
-                                    raw.get("log", False)))
+        parameters.append(parameter)
     metrics = []
     for raw in doc["metric"]:
         metrics.append(MetricSpec(raw["name"], raw.get("mode", base.drive.mode),
@@ -319,7 +312,7 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
 def load_sensitivity(path: str | Path) -> SensitivityProblem:
     """Read and validate a SENS.toml (relative paths from its folder)."""
     path = Path(path)
-    doc = read_study(path, "one [[parameter]] and one [[metric]]")
+    doc = read_study(path, "one [[parameter]] and one [[metric]]", "docs/design.md")
     return sensitivity_from_dict(doc, str(path), path.parent)
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import build_config, check_key
+from foldfin.config.files import check_key, read_base, read_study
 from foldfin.config.params import MODES, Config
 from foldfin.formats.schema import (
     Boolean,
@@ -153,22 +153,11 @@ def load_fit_spec(path: str | Path) -> FitSpec:
 
     path = Path(path)
     where = str(path)
-    doc = read_toml(path)
-    if not doc:
-        raise ValueError(f"{where}: the file is empty; give at least [bench] records, "
-                         "[body] drop_test or [records] swim with a [[stage]] "
-                         "(docs/identification.md)")
+    doc = read_study(path, "[bench] records, [body] drop_test or [records] swim with a "
+                     "[[stage]]", "docs/identification.md")
     doc = validate(FIT_FILE, doc, where)
-    if "config" in doc:
-        cfg_path = Path(doc["config"])
-        if not cfg_path.is_absolute():
-            cfg_path = path.parent / cfg_path
-        base, preset, fin = build_config(cfg_path, preset=doc.get("preset"),
-                                         fin=doc.get("fin"))
-        label = f"{doc['config']} ({preset}, {fin})"
-    else:
-        base, preset, fin = build_config(None, preset=doc.get("preset"), fin=doc.get("fin"))
-        label = f"preset {preset}, fin {fin}"
+    study = read_base(doc, where, path.parent)
+    base, label = study.config, study.label
     truth = None
     if "truth" in doc:
         truth_path = path.parent / doc["truth"]

@@ -43,7 +43,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from foldfin.config.files import check_key
+from foldfin.config.files import check_key, flat_table
 from foldfin.config.params import Config, coerce, field_kind
 from foldfin.config.presets import FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import flatten
@@ -354,23 +354,10 @@ class Sweep:
         return tuple(out)
 
     def _flat(self, table: Any, where: str) -> dict[str, Any]:
-        if not isinstance(table, Mapping):
-            raise self._error(f"{where}: expected a table of keys, got {shown(table)}")
-        flat: dict[str, Any] = {}
-        for name, value in table.items():
-            if not isinstance(name, str):
-                raise self._error(f"{where}: key {shown(name)} is not a string")
-            if isinstance(value, Mapping):
-                for sub, v in self._flat(value, f"{where}.{name}").items():
-                    key = f"{name}.{sub}"
-                    if key in flat:
-                        raise self._error(f"{where}: duplicate key {shown(key, quoted=False)}")
-                    flat[key] = v
-            elif name in flat:
-                raise self._error(f"{where}: duplicate key {shown(name, quoted=False)}")
-            else:
-                flat[name] = value
-        return flat
+        try:
+            return flat_table(table, where)
+        except ValueError as exc:
+            raise self._error(str(exc)) from None
 
     def _build_points(self) -> tuple[Point, ...]:
 
