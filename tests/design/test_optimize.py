@@ -238,3 +238,33 @@ def test_the_report_sets_the_front_beside_the_base_and_the_papers_fins(tmp_path)
     # the knee of a symmetric front is its middle
     front = np.array([[0.0, 1.0], [0.4, 0.4], [1.0, 0.0], [0.2, 0.85]])
     assert knee_point(front) == 1
+
+
+def test_evaluate_gives_pymoos_minimised_objectives_constraints_and_the_rows(tmp_path):
+    """``DesignProblem.evaluate`` in the shape of pymoo's ``_evaluate``: F is each objective
+    with its goal's sign, G each slack then g_run, and the random search records exactly
+    its rows."""
+    from scipy.stats import qmc
+
+    from foldfin.design.store_run import StoreRun
+    from foldfin.sweep.evaluations import EvaluationStore
+
+    problem = load_design(write(tmp_path, DESIGN.replace("[algorithm]",
+                                                         '[algorithm]\nname = "random"')))
+    x = qmc.LatinHypercube(d=2, seed=problem.seed).random(problem.population)
+    with EvaluationStore(None, problem.definition, problem.definition_hash) as db:
+        run = StoreRun(db, db.begin_run(workers=1))
+        f, g, rows = problem.evaluate(x, run)
+        assert (run.n_runs, run.n_computed) == (4, 4)
+        problem.evaluate(x, run)  # the same designs again: replayed, none computed
+        assert (run.n_runs, run.n_computed) == (8, 4)
+    assert f.shape == (4, 2) and g.shape == (4, 2) and len(rows) == 4
+    for u, fi, gi, row in zip(x, f, g, rows):
+        assert row["drive.eps_p"] == problem.variables[0].value(u[0])
+        # maximised speed enters negated, minimised cost as it is: bitwise, no arithmetic
+        assert fi[0] == -row["mean_speed_m_s"] and fi[1] == row["cost_of_transport_j_kg_m"]
+        assert gi[0] == row["slack_1"] == row["constraint_1"] - 0.1
+        assert gi[1] == (0.0 if row["status"] == "ok" else 1.0)
+    first = [{k: v for k, v in r.items() if k not in ("generation", "evaluation")}
+             for r in optimize(problem, budget=4).rows]
+    assert first == rows

@@ -1,20 +1,19 @@
 """Multi-objective optimisation of a :class:`~foldfin.design.problem.DesignProblem` with pymoo,
 resumable from its store.
 
-The loop is pymoo's ask-and-tell: each generation's candidates are asked for, their
-configurations (one per scenario) evaluated as one batch by
-:func:`foldfin.sweep.evaluations.evaluate` (the shared pool; what the store holds is
-replayed, the rest run and recorded as each completes), and their scores told back. pymoo's
+The loop is pymoo's ask-and-tell: each generation's candidates are asked for, evaluated as
+one batch by :meth:`DesignProblem.evaluate <foldfin.design.problem.DesignProblem.evaluate>`
+(their configurations, one per scenario, through a
+:class:`~foldfin.design.store_run.StoreRun` on the shared pool: what the store holds is
+replayed, the rest run and recorded as each completes), and their scores told back. The
+random search asks a Latin hypercube instead and evaluates the same way. pymoo's
 randomness is its own seeded generator, and every score is read back from the store as IEEE
 doubles, so a run killed at any point and rerun with the same problem retraces the same
 generations, computes only what was not stored, and ends on a bitwise-identical front; the
 worker count changes nothing.
 
-What pymoo minimises: each objective's value with the sign of its goal (a speed to maximise
-is ``-speed``), and the constraints ``g <= 0``: every slack, and ``g_run`` = 0 when every
-scenario ran and settled (1 otherwise). A design that cannot be measured gets a large finite
-objective (``BIG``) so that it ranks behind every measured one without breaking the
-crowding distance.
+What pymoo minimises and the constraints it keeps are :meth:`DesignProblem.evaluate
+<foldfin.design.problem.DesignProblem.evaluate>`'s ``F`` and ``G``.
 """
 
 from __future__ import annotations
@@ -28,14 +27,12 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.files import dump_toml
-from foldfin.design.problem import DesignProblem, Score
+from foldfin.design.problem import DesignProblem
+from foldfin.design.store_run import StoreRun
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
-from foldfin.sweep.evaluations import EvaluationStore, evaluate, shared_pool
+from foldfin.sweep.evaluations import EvaluationStore, shared_pool
 
-__all__ = ["BIG", "DesignResult", "objective_columns", "optimize", "pareto_mask"]
-
-BIG = 1e30
-"""The objective and slack of what cannot be measured, for pymoo (which needs finite values)."""
+__all__ = ["DesignResult", "optimize", "pareto_mask", "running_fronts"]
 
 
 @dataclass
@@ -139,24 +136,6 @@ def running_fronts(objectives: np.ndarray, feasible: np.ndarray, ends: Sequence[
     return fronts
 
 
-def objective_columns(problem: DesignProblem) -> list[str]:
-    """The column of each objective in a result's table: its metric, or
-    ``<aggregate>_<metric>`` where one metric is aggregated two ways."""
-    metrics = [o.metric for o in problem.objectives]
-    return [o.metric if metrics.count(o.metric) == 1 else f"{o.aggregate}_{o.metric}"
-            for o in problem.objectives]
-
-
-def _minimised(problem: DesignProblem, score: Score) -> np.ndarray:
-    return np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
-                     for o, v in zip(problem.objectives, score.objectives)])
-
-
-def _constraints(score: Score) -> np.ndarray:
-    slacks = [min(s, BIG) for s in score.slacks]
-    return np.array([*slacks, 0.0 if score.status == "ok" else 1.0])
-
-
 def _algorithm(problem: DesignProblem) -> Any:
     try:
         from pymoo.algorithms.moo.nsga2 import NSGA2
@@ -199,70 +178,51 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
 
     budget = problem.budget if budget is None else budget
     n_var, n_obj = len(problem.variables), len(problem.objectives)
-    n_con = len(problem.constraints) + 1
-    space = Problem(n_var=n_var, n_obj=n_obj, n_ieq_constr=n_con, xl=0.0, xu=1.0)
-    columns = objective_columns(problem)
+    space = Problem(n_var=n_var, n_obj=n_obj, n_ieq_constr=len(problem.constraints) + 1,
+                    xl=0.0, xu=1.0)
     rows: list[dict[str, Any]] = []
     minimised: list[np.ndarray] = []
-    after: list[int] = []
-    n_runs = n_computed = 0
+    after: list[int] = []  # the number of rows after each generation
     with EvaluationStore(store, problem.definition, problem.definition_hash,
                          exclusive=store is not None) as db, \
             shared_pool(workers, scheduler) as pool:
-        run_id = db.begin_run(workers=workers)
+        run = StoreRun(db, db.begin_run(workers=workers), workers, scheduler, pool)
 
-        def batch(x: np.ndarray, generation: int) -> tuple[np.ndarray, np.ndarray]:
-            nonlocal n_runs, n_computed
-            designs = [problem.values(u) for u in x]
-            built = [problem.config(v, s) for v in designs for s in problem.scenarios]
-            configs = [c.to_dict() for c in built]
-            before = db.n_recorded(run_id)
-            outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler,
-                                pool=pool)
-            n_runs += len(configs)
-            n_computed += db.n_recorded(run_id) - before
-            k = len(problem.scenarios)
-            f, g = [], []
-            for j, values in enumerate(designs):
-                score = problem.score(values, outcomes[j * k:(j + 1) * k], built[j * k])
-                f.append(_minimised(problem, score))
-                g.append(_constraints(score))
-                rows.append({"generation": generation, "evaluation": len(rows), **values,
-                             **dict(zip(columns, score.objectives)),
-                             **{f"constraint_{i + 1}": v for i, v in enumerate(score.values)},
-                             **{f"slack_{i + 1}": s for i, s in enumerate(score.slacks)},
-                             "feasible": score.feasible, "status": score.status,
-                             "message": score.message})
-                minimised.append(f[-1])
+        def evaluate(x: np.ndarray, generation: int) -> tuple[np.ndarray, np.ndarray]:
+            """``problem.evaluate``, its rows numbered and kept."""
+            f, g, new = problem.evaluate(x, run)
+            start = len(rows)
+            rows.extend({"generation": generation, "evaluation": start + j, **row}
+                        for j, row in enumerate(new))
+            minimised.extend(f)
             after.append(len(rows))
             if progress is not None:
                 progress(min(len(rows), budget), budget)
-            return np.array(f), np.array(g)
+            return f, g
 
+        generation = 0
         if problem.algorithm == "random":
             from scipy.stats import qmc
 
             sampler = qmc.LatinHypercube(d=n_var, seed=problem.seed)
-            generation = 0
             while len(rows) < budget:
-                n = min(problem.population, budget - len(rows))
-                batch(sampler.random(n), generation)
+                evaluate(sampler.random(min(problem.population, budget - len(rows))),
+                         generation)
                 generation += 1
         else:
             algorithm = _algorithm(problem)
             algorithm.setup(space, termination=("n_eval", budget), seed=problem.seed,
                             verbose=False)
-            generation = 0
             while algorithm.has_next():
                 pop = algorithm.ask()
                 if len(pop) == 0:  # the space holds no new design (duplicates eliminated)
                     break
-                f, g = batch(pop.get("X"), generation)
+                f, g = evaluate(pop.get("X"), generation)
                 # the algorithm's own evaluator: it counts the evaluations its termination reads
                 algorithm.evaluator.eval(StaticProblem(space, F=f, G=g), pop)
                 algorithm.tell(infills=pop)
                 generation += 1
-        db.end_run(run_id)
+        db.end_run(run.run_id)
     objectives = np.array(minimised)
     feasible = np.array([r["feasible"] for r in rows])
     fronts = running_fronts(objectives, feasible, after)
@@ -270,7 +230,7 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
     reference = _reference_point(objectives[feasible])
     convergence = [(end, _hypervolume(objectives[f], reference)) for end, f in zip(after, fronts)]
     return DesignResult(problem, rows, front, convergence, tuple(float(r) for r in reference),
-                        n_runs, n_computed)
+                        run.n_runs, run.n_computed)
 
 
 def _reference_point(feasible: np.ndarray) -> np.ndarray:

@@ -65,8 +65,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from foldfin.config.files import check_key, read_base, read_study
 from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
+from foldfin.design.store_run import StoreRun
 from foldfin.formats.schema import (
     Anything,
     Boolean,
@@ -83,9 +86,9 @@ from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 
-__all__ = ["AGGREGATES", "ALGORITHMS", "DESIGN_FILE", "METRICS", "Constraint", "DesignProblem",
-           "Objective", "Scenario", "Score", "Variable", "definition_hash", "design_config",
-           "load_design", "problem_from_dict", "read_variable"]
+__all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
+           "DesignProblem", "Objective", "Scenario", "Score", "Variable", "definition_hash",
+           "design_config", "load_design", "problem_from_dict", "read_variable"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
 """The optimisers: pymoo's NSGA-II (two objectives), NSGA-III and SMS-EMOA (three or more),
@@ -96,6 +99,11 @@ AGGREGATES = ("mean", "min", "max")
 
 METRICS = tuple(name for name in METRIC_UNITS if name not in ("steady_from_s", "n_cycles"))
 """The metrics an objective or a constraint may name (:class:`foldfin.metrics.Metrics`)."""
+
+BIG = 1e30
+"""The minimised objective and the slack of what cannot be measured, for pymoo (which needs
+finite values): a design that cannot be measured ranks behind every measured one without
+breaking the crowding distance."""
 
 _GEOMETRY_ARG = {key: key.split(".", 1)[1] for key in GEOMETRY_FIELDS}
 """Variable key -> :func:`with_geometry`'s argument (``panel.span`` -> ``span``)."""
@@ -378,6 +386,45 @@ class DesignProblem:
         geometry through :func:`~foldfin.model.inertia.with_geometry`."""
         config = design_config(self.base, self.fixed, values)
         return config if scenario is None else scenario.apply(config)
+
+    @property
+    def objective_columns(self) -> list[str]:
+        """The column of each objective in a result's table: its metric, or
+        ``<aggregate>_<metric>`` where one metric is aggregated two ways."""
+        metrics = [o.metric for o in self.objectives]
+        return [o.metric if metrics.count(o.metric) == 1 else f"{o.aggregate}_{o.metric}"
+                for o in self.objectives]
+
+    def evaluate(self, X: np.ndarray, store: StoreRun
+                 ) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Evaluate the designs at the optimiser's coordinates ``X`` (n x variables, each in
+        [0, 1]) through ``store``, in the shape of pymoo's ``Problem._evaluate(x, out)``.
+
+        Returns ``(F, G, rows)``: ``F`` (n x objectives) what pymoo minimises, each
+        objective with the sign of its goal (a speed to maximise is ``-speed``), :data:`BIG`
+        where unmeasured; ``G`` (n x (constraints + 1)) the constraints ``g <= 0``, every
+        slack (at most :data:`BIG`) and ``g_run`` = 0 when every scenario ran and settled (1
+        otherwise); ``rows`` one dict per design: the variables by key, each objective's
+        value by :attr:`objective_columns`, each constraint's value and slack as
+        ``constraint_<k>`` and ``slack_<k>``, ``feasible``, ``status`` and ``message``."""
+        designs = [self.values(u) for u in X]
+        built = [self.config(v, s) for v in designs for s in self.scenarios]
+        outcomes = store.evaluate([c.to_dict() for c in built])
+        columns = self.objective_columns
+        k = len(self.scenarios)
+        f, g, rows = [], [], []
+        for j, values in enumerate(designs):
+            score = self.score(values, outcomes[j * k:(j + 1) * k], built[j * k])
+            f.append(np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
+                               for o, v in zip(self.objectives, score.objectives)]))
+            g.append(np.array([*(min(s, BIG) for s in score.slacks),
+                               0.0 if score.status == "ok" else 1.0]))
+            rows.append({**values, **dict(zip(columns, score.objectives)),
+                         **{f"constraint_{i + 1}": v for i, v in enumerate(score.values)},
+                         **{f"slack_{i + 1}": s for i, s in enumerate(score.slacks)},
+                         "feasible": score.feasible, "status": score.status,
+                         "message": score.message})
+        return np.array(f), np.array(g), rows
 
     def score(self, values: Mapping[str, Any], outcomes: Sequence[Mapping[str, Any]],
               config: Config | None = None) -> Score:

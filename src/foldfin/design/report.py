@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.presets import FIN_TYPES, get_config
-from foldfin.design.optimize import DesignResult, objective_columns
+from foldfin.design.optimize import DesignResult
 from foldfin.design.problem import DesignProblem, Score
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
@@ -77,8 +77,7 @@ def reference_designs(problem: DesignProblem, store: str | Path | None, *, worke
                          exclusive=store is not None) as db:
         run_id = db.begin_run(workers=workers)
         base = problem.base.with_overrides(dict(problem.fixed))
-        configs = [base.with_overrides({"drive.mode": s.mode, "drive.frequency": s.frequency})
-                   for s in problem.scenarios]
+        configs = [s.apply(base) for s in problem.scenarios]
         refs.append(Reference(f"base ({problem.base_label})",
                               _score_at(problem, configs, db, run_id, workers, scheduler)))
         first = problem.objectives[0]
@@ -120,7 +119,7 @@ def _front_figure(result: DesignResult, refs: Sequence[Reference]) -> bytes:
     import matplotlib.pyplot as plt
 
     problem = result.problem
-    columns = objective_columns(problem)
+    columns = problem.objective_columns
     values = np.array([[r[c] for c in columns] for r in result.rows], dtype=float)
     feasible = np.array([r["feasible"] for r in result.rows])
     pairs = [(i, j) for i in range(len(columns)) for j in range(i + 1, len(columns))] or [(0, 0)]
@@ -155,7 +154,7 @@ def _parallel_figure(result: DesignResult) -> bytes:
     import matplotlib.pyplot as plt
 
     problem = result.problem
-    first = objective_columns(problem)[0]
+    first = problem.objective_columns[0]
     fig, ax = plt.subplots(figsize=(max(6.0, 1.4 * len(problem.variables) + 2), 4.2))
     colour = np.array([result.rows[i][first] for i in result.front], dtype=float)
     lo, hi = (colour.min(), colour.max()) if colour.size else (0.0, 1.0)
@@ -185,7 +184,7 @@ def write_report(result: DesignResult, directory: str | Path, refs: Sequence[Ref
                  ) -> list[Path]:
     """Write ``report.md``, ``report.html`` and ``figures/*.png`` into ``directory``."""
     problem, directory = result.problem, Path(directory)
-    columns = objective_columns(problem)
+    columns = problem.objective_columns
     doc = Document()
     doc.h(1, f"foldfin optimize: {problem.title}")
     feasible = sum(r["feasible"] for r in result.rows)

@@ -66,6 +66,7 @@ from foldfin.design.problem import (
     design_config,
     read_variable,
 )
+from foldfin.design.store_run import StoreRun
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.formats.schema import (
@@ -81,7 +82,7 @@ from foldfin.formats.schema import (
     validate,
 )
 from foldfin.metrics import METRIC_UNITS
-from foldfin.sweep.evaluations import EvaluationStore, evaluate
+from foldfin.sweep.evaluations import EvaluationStore
 
 __all__ = ["METHODS", "SENSITIVITY_FILE", "SensitivityProblem", "SensitivityResult",
            "load_sensitivity", "run_sensitivity"]
@@ -325,12 +326,10 @@ def run_sensitivity(problem: SensitivityProblem, store: str | Path | None = None
     configs = [c.to_dict() for runs in per_sample for _, _, c in runs]
     with EvaluationStore(store, problem.definition, problem.definition_hash,
                          kind="sensitivity", exclusive=store is not None) as db:
-        run_id = db.begin_run(workers=workers)
-        before = db.n_recorded(run_id)
-        outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler,
-                            on_done=progress)
-        computed = db.n_recorded(run_id) - before
-        db.end_run(run_id)
+        run = StoreRun(db, db.begin_run(workers=workers), workers, scheduler,
+                       on_done=progress)
+        outcomes = run.evaluate(configs)
+        db.end_run(run.run_id)
     n = len(per_sample[0])
     values: dict[str, np.ndarray] = {}
     failed: dict[str, int] = {}
@@ -353,7 +352,8 @@ def run_sensitivity(problem: SensitivityProblem, store: str | Path | None = None
         if failed[column]:
             continue
         rows += _indices(problem, sample, y, column)
-    return SensitivityResult(problem, rows, failed, sample, values, len(configs), computed)
+    return SensitivityResult(problem, rows, failed, sample, values, run.n_runs,
+                             run.n_computed)
 
 
 def _indices(problem: SensitivityProblem, sample: np.ndarray, y: np.ndarray, column: str
