@@ -1,5 +1,6 @@
 """The figures of a course run: the path with its waypoints and the tank's walls, and the
-heading against its reference. Matplotlib is imported when a figure is drawn."""
+heading against its reference. Matplotlib is imported when a figure is drawn
+(:func:`foldfin.views.figure_files.pyplot`)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from foldfin.control.run import CourseRun
-from foldfin.formats.paths import atomic_path
+from foldfin.views.figure_files import pyplot, save_figure
 
 __all__ = ["DPI", "plot_heading", "plot_path"]
 
@@ -16,28 +17,10 @@ DPI = 120
 """Resolution of the PNG figures, dots per inch."""
 
 
-def _save(fig, path: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path) as tmp:  # never a half-written figure, never through a link
-        fig.savefig(tmp, dpi=DPI, format="png")
-    plt.close(fig)
-    return path
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_path(run: CourseRun, path: Path) -> Path:
     """The body origin's path (m), the start, the waypoints with their circles of acceptance
     and the tank's walls, into the PNG ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     course, result = run.course, run.result
     fig, ax = plt.subplots(figsize=(7, 5))
     if course.tank is not None:
@@ -60,13 +43,13 @@ def plot_path(run: CourseRun, path: Path) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
     ax.set(xlabel="X (m)", ylabel="Y (m)", title=f"{course.title}: {run.outcome}")
-    return _save(fig, path)
+    return save_figure(fig, path, DPI)[0]
 
 
 def plot_heading(run: CourseRun, path: Path) -> Path:
     """The heading psi and its reference (deg) and the turn command against time, into the
     PNG ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     result, log = run.result, run.log
     fig, (ax, ax_u) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     if result.time.size:
@@ -80,4 +63,4 @@ def plot_heading(run: CourseRun, path: Path) -> Path:
     for a in (ax, ax_u):
         a.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
-    return _save(fig, path)
+    return save_figure(fig, path, DPI)[0]

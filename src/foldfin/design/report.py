@@ -15,7 +15,6 @@ store as the optimisation, so a rerun replays them too.
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -31,6 +30,10 @@ from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
+from foldfin.views.figure_files import png_bytes, pyplot
+
+DPI = 110
+"""Resolution of the report's PNG figures, dots per inch."""
 
 __all__ = ["REFERENCE_FREQUENCIES", "Reference", "knee_point", "reference_designs",
            "write_report"]
@@ -103,20 +106,8 @@ def reference_designs(problem: DesignProblem, store: str | Path | None, *, worke
     return refs
 
 
-def _png(fig: Any) -> bytes:
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
-    plt.close(fig)
-    return buf.getvalue()
-
-
 def _front_figure(result: DesignResult, refs: Sequence[Reference]) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     problem = result.problem
     columns = problem.objective_columns
@@ -144,14 +135,11 @@ def _front_figure(result: DesignResult, refs: Sequence[Reference]) -> bytes:
         ax.grid(True, alpha=0.3)
     axes[0][0].legend(fontsize="small", loc="best")
     fig.suptitle(problem.title)
-    return _png(fig)
+    return png_bytes(fig, DPI)
 
 
 def _parallel_figure(result: DesignResult) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     problem = result.problem
     first = problem.objective_columns[0]
@@ -177,7 +165,7 @@ def _parallel_figure(result: DesignResult) -> bytes:
     ax.set(ylabel="position in the variable's range", ylim=(-0.05, 1.05),
            title=f"Pareto designs, coloured by {first}")
     ax.grid(True, alpha=0.3)
-    return _png(fig)
+    return png_bytes(fig, DPI)
 
 
 def write_report(result: DesignResult, directory: str | Path, refs: Sequence[Reference]

@@ -47,7 +47,6 @@ sample gets no indices (its row says how many failed) rather than indices of a b
 from __future__ import annotations
 
 import dataclasses
-import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -66,6 +65,7 @@ from foldfin.design.problem import (
     design_config,
     read_variable,
 )
+from foldfin.design.report import DPI
 from foldfin.design.store_run import StoreRun
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
@@ -83,6 +83,7 @@ from foldfin.formats.schema import (
 )
 from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.evaluations import EvaluationStore
+from foldfin.views.figure_files import png_bytes, pyplot
 
 __all__ = ["METHODS", "SENSITIVITY_FILE", "SensitivityProblem", "SensitivityResult",
            "load_sensitivity", "run_sensitivity"]
@@ -236,10 +237,7 @@ class SensitivityResult:
 
 
 def _figure(result: SensitivityResult) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     metrics = list(result.values)
     names = [p.key for p in result.problem.parameters]
@@ -259,10 +257,7 @@ def _figure(result: SensitivityResult) -> bytes:
         ax.grid(True, axis="y", alpha=0.3)
         ax.legend(fontsize="small")
     fig.suptitle(result.problem.title)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
-    plt.close(fig)
-    return buf.getvalue()
+    return png_bytes(fig, DPI)
 
 
 def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",

@@ -17,7 +17,6 @@ the nRMSE once it is removed, in a table of its own.
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -35,6 +34,10 @@ from foldfin.identification.body import drop_position
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
 from foldfin.metrics import nrmse
+from foldfin.views.figure_files import png_bytes, pyplot
+
+DPI = 90
+"""Resolution of the report's PNG figures, dots per inch."""
 
 __all__ = ["ExperimentComparison", "build_report", "compare_experiment", "write_report"]
 
@@ -179,15 +182,6 @@ def _pct(value: float) -> str:
     return "—" if not math.isfinite(value) else f"{100 * value:+.2f} %"
 
 
-def _png(fig: Any) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return buf.getvalue()
-
-
 def _truth_values(result: IdentificationResult) -> dict[str, float]:
     truth = result.spec.truth or {}
     values = truth.get("values", {})
@@ -197,10 +191,7 @@ def _truth_values(result: IdentificationResult) -> dict[str, float]:
 # --------------------------------------------------------------------------- figures
 
 def _experiment_figure(comp: ExperimentComparison) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5))
     ax = axes[0, 0]
@@ -238,14 +229,11 @@ def _experiment_figure(comp: ExperimentComparison) -> bytes:
     ax.set(xlabel="drive time (s)", ylabel="v_x (m/s)", title="surge velocity")
     fig.suptitle(comp.experiment.label())
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig, DPI)
 
 
 def _steady_figure(comps: Sequence[ExperimentComparison]) -> bytes | None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     turning = [c for c in comps if c.experiment.mode != "straight" and c.steady]
     straight = [c for c in comps if c.experiment.mode == "straight" and c.steady]
@@ -273,14 +261,11 @@ def _steady_figure(comps: Sequence[ExperimentComparison]) -> bytes | None:
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig, DPI)
 
 
 def _drop_figure(result: IdentificationResult) -> bytes | None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
 
     fit, rec = result.drop_fit, result.drop_record
@@ -299,7 +284,7 @@ def _drop_figure(result: IdentificationResult) -> bytes | None:
     axes[1].plot(rec.time, 1e3 * (x - model), ".", ms=2)
     axes[1].set(xlabel="t (s)", ylabel="residual (mm)", title="residual")
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig, DPI)
 
 
 # --------------------------------------------------------------------------- the report

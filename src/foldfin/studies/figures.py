@@ -13,20 +13,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
+from foldfin import paper_values as pv
+from foldfin.parallel.pool import parallel_map
+from foldfin.studies.tables import FIG15_ORDER, FIG18_ORDER
+from foldfin.views.figure_files import pyplot, save_figure
+from foldfin.views.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from foldfin import paper_values as pv  # noqa: E402
-from foldfin.formats.paths import atomic_path  # noqa: E402
-from foldfin.parallel.pool import parallel_map  # noqa: E402
-from foldfin.studies.tables import FIG15_ORDER, FIG18_ORDER  # noqa: E402
-from foldfin.views.plots import DPI, HINGE_CHANNELS, PANEL_CHANNELS  # noqa: E402
+plt = pyplot()
 
 __all__ = ["FIGURES", "FigureSpec", "render", "render_all", "save"]
 
@@ -319,13 +316,7 @@ def render(fig_id: str, frame: pd.DataFrame, ctx: dict[str, Any]) -> Figure:
 
 def save(fig: Figure, stem: Path) -> list[Path]:
     """Write ``stem.png`` and ``stem.svg`` (reproducible: no dates, fixed SVG ids); close it."""
-    paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
-    with plt.rc_context({"svg.hashsalt": "foldfin"}):
-        with atomic_path(paths[0]) as png, atomic_path(paths[1]) as svg:
-            fig.savefig(png, dpi=DPI, format="png", metadata={"Software": None})
-            fig.savefig(svg, format="svg", metadata={"Date": None})
-    plt.close(fig)
-    return paths
+    return save_figure(fig, [stem.with_suffix(".png"), stem.with_suffix(".svg")], DPI)
 
 
 def _render_job(job: tuple[str, pd.DataFrame, dict[str, Any], str]) -> str:

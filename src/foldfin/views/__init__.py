@@ -2,7 +2,10 @@
 
 * :mod:`~foldfin.views.plots` -- the run figure (surge velocity, hinge and panel angles, path;
   the paper's Figs. 13-15);
-* :mod:`~foldfin.views.animate` -- a top-view GIF or MP4 of a run.
+* :mod:`~foldfin.views.animate` -- a top-view GIF or MP4 of a run;
+* :mod:`~foldfin.views.figure_files` -- the one selection of matplotlib's Agg backend, a
+  figure's PNG bytes and a figure saved atomically (reproducible bytes), for every package
+  that draws.
 
 Layer 5: imports :mod:`foldfin.config` and :mod:`foldfin.model` (fin geometry).
 """

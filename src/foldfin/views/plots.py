@@ -1,7 +1,8 @@
 """Figures of a run in the style of the paper's Figs. 13-15, plus the swimming path.
 
 Plots only read a :class:`~foldfin.result.Result`'s channels and configuration; they hold no
-physics. The Agg backend is selected, so figures render without a display.
+physics. They draw on :func:`~foldfin.views.figure_files.pyplot`'s Agg backend, so figures
+render without a display.
 """
 
 from __future__ import annotations
@@ -9,16 +10,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
 from foldfin.config.provenance import guess_preset_and_fin
-from foldfin.formats.paths import atomic_path
+from foldfin.views.figure_files import pyplot, save_figure
+
+plt = pyplot()
 
 DPI = 120
 
@@ -119,7 +117,5 @@ def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float |
     fig.suptitle(_title(result, mean_speed, preset, fin))
 
     if path is not None:
-        with atomic_path(path) as tmp:  # never a half-written figure, never through a link
-            fig.savefig(tmp, dpi=DPI, format="png")
-        plt.close(fig)
+        save_figure(fig, Path(path), DPI)
     return fig
