@@ -1,9 +1,12 @@
-"""Designing a fin (issue 9): the design problem of a DESIGN.toml (variables over the
-configuration, scenarios, objectives and constraints on the metrics).
+"""Designing a fin: the design problem of a DESIGN.toml (variables over the configuration,
+scenarios, objectives and constraints on the metrics), its optimisation
+(:mod:`~foldfin.design.optimize`), its report (:mod:`~foldfin.design.report`) and the global
+sensitivity of a SENS.toml (:mod:`~foldfin.design.sensitivity`), which share the variables,
+their configurations and the store runs (:mod:`~foldfin.design.store_run`).
 
-Layer 9, a sibling of :mod:`foldfin.studies` and :mod:`foldfin.identification`: it may import
-layers 0-8 and neither sibling. The geometry-consistent masses and inertias of a design are
-:func:`foldfin.model.inertia.with_geometry`'s.
+Layer 9, a sibling of :mod:`foldfin.studies`, :mod:`foldfin.identification` and
+:mod:`foldfin.control`: it may import layers 0-8 and no sibling. The geometry-consistent
+masses and inertias of a design are :func:`foldfin.model.inertia.with_geometry`'s.
 """
 
 from foldfin.design.problem import ALGORITHMS as ALGORITHMS

@@ -7,5 +7,6 @@
   figure's PNG bytes and a figure saved atomically (reproducible bytes), for every package
   that draws.
 
-Layer 5: imports :mod:`foldfin.config` and :mod:`foldfin.model` (fin geometry).
+Layer 6: imports :mod:`foldfin.formats` (atomic files), :mod:`foldfin.config` and
+:mod:`foldfin.model` (fin geometry).
 """
