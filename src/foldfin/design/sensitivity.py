@@ -27,6 +27,18 @@ Format (``docs/design.md``, *Sensitivity*)::
     confidence = 0.95
     resamples = 200             # bootstrap resamples of the intervals
 
+A parameter is a :class:`~foldfin.design.problem.Variable`, read and mapped as a DESIGN.toml's
+variable is: SALib samples every parameter on [0, 1] and :meth:`Variable.value
+<foldfin.design.problem.Variable.value>` maps that coordinate onto ``[low, high]`` (uniformly
+in the logarithm where ``log = true``), so that one mapping serves the optimiser and the
+sensitivity and a log-uniform parameter needs no distribution of SALib's. The indices are
+therefore per full range: a Morris ``mu_star`` is the metric's change over the whole range
+``[low, high]`` (in the metric's unit, not per unit of the parameter), and Sobol' shares are
+of the variance over that range. A sample's configurations are built by
+:func:`~foldfin.design.problem.design_config`, as a design's are: a geometry key
+(``panel.span``, the chords, ``panel.thickness``, ``hinge.root_offset``) moves the panel's
+mass and inertias with it.
+
 Each sample is one configuration per (mode, frequency) that a metric needs; a sample whose
 run fails or never settles leaves its metric unmeasured, and a metric with any unmeasured
 sample gets no indices (its row says how many failed) rather than indices of a biased sample.
@@ -34,9 +46,7 @@ sample gets no indices (its row says how many failed) rather than indices of a b
 
 from __future__ import annotations
 
-import hashlib
-import io
-import json
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -45,9 +55,18 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.config.files import check_key
-from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
-from foldfin.design.problem import METRICS, read_base, read_study
+from foldfin.config.files import read_base, read_study
+from foldfin.config.params import FIELD_TYPES, MODES, Config
+from foldfin.design.problem import (
+    METRICS,
+    Scenario,
+    Variable,
+    definition_hash,
+    design_config,
+    read_variable,
+)
+from foldfin.design.report import DPI
+from foldfin.design.store_run import StoreRun
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
 from foldfin.formats.schema import (
@@ -62,9 +81,9 @@ from foldfin.formats.schema import (
     fail,
     validate,
 )
-from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
-from foldfin.sweep.evaluations import EvaluationStore, evaluate
+from foldfin.sweep.evaluations import EvaluationStore
+from foldfin.views.figure_files import png_bytes, pyplot
 
 __all__ = ["METHODS", "SENSITIVITY_FILE", "SensitivityProblem", "SensitivityResult",
            "load_sensitivity", "run_sensitivity"]
@@ -94,14 +113,6 @@ SENSITIVITY_FILE = Table({
 
 
 @dataclass(frozen=True)
-class Parameter:
-    key: str
-    low: float
-    high: float
-    log: bool = False
-
-
-@dataclass(frozen=True)
 class MetricSpec:
     name: str
     mode: str
@@ -118,7 +129,7 @@ class SensitivityProblem:
     """A parsed, validated SENS.toml."""
 
     base: Config
-    parameters: tuple[Parameter, ...]
+    parameters: tuple[Variable, ...]
     metrics: tuple[MetricSpec, ...]
     fixed: Mapping[str, Any] = field(default_factory=dict)
     method: str = "sobol"
@@ -131,29 +142,25 @@ class SensitivityProblem:
 
     @property
     def definition(self) -> dict[str, Any]:
+        """What determines every run and the indices (JSON-ready)."""
         return {"base": self.base.to_dict(), "fixed": dict(self.fixed),
-                "parameters": [p.__dict__ for p in self.parameters],
+                "parameters": [dataclasses.asdict(p) for p in self.parameters],
                 "metrics": [m.__dict__ | {"frequencies": list(m.frequencies)}
                             for m in self.metrics],
                 "method": self.method, "samples": self.samples, "seed": self.seed}
 
     @property
     def definition_hash(self) -> str:
-        text = json.dumps(self.definition, sort_keys=True, separators=(",", ":"))
-        return hashlib.sha256(text.encode()).hexdigest()
+        """:func:`~foldfin.design.problem.definition_hash` of :attr:`definition`."""
+        return definition_hash(self.definition)
 
     @property
     def salib_problem(self) -> dict[str, Any]:
-        """SALib's problem: each parameter in [0, 1] (mapped onto its range by
-        :meth:`value`, log-uniform where declared)."""
+        """SALib's problem: each parameter on [0, 1], the coordinate that
+        :meth:`Variable.value <foldfin.design.problem.Variable.value>` maps onto its range
+        (see the module's docstring)."""
         return {"num_vars": len(self.parameters), "names": [p.key for p in self.parameters],
                 "bounds": [[0.0, 1.0]] * len(self.parameters)}
-
-    def value(self, parameter: Parameter, u: float) -> float:
-        if parameter.log:
-            return math.exp(math.log(parameter.low)
-                            + u * (math.log(parameter.high) - math.log(parameter.low)))
-        return parameter.low + u * (parameter.high - parameter.low)
 
     def sample(self) -> np.ndarray:
         """The sample in [0, 1] per parameter (rows: samples), SALib's design."""
@@ -168,11 +175,10 @@ class SensitivityProblem:
 
     def configs(self, u: Sequence[float]) -> list[tuple[str, float, Config]]:
         """``(mode, frequency, configuration)`` of every run sample ``u`` needs."""
-        overrides = {p.key: self.value(p, x) for p, x in zip(self.parameters, u)}
-        base = self.base.with_overrides({**dict(self.fixed), **overrides})
+        values = {p.key: p.value(x) for p, x in zip(self.parameters, u)}
+        config = design_config(self.base, self.fixed, values)
         points = dict.fromkeys((m.mode, f) for m in self.metrics for f in m.frequencies)
-        return [(mode, f, base.with_overrides({"drive.mode": mode, "drive.frequency": f}))
-                for mode, f in points]
+        return [(mode, f, Scenario(mode, f).apply(config)) for mode, f in points]
 
 
 @dataclass
@@ -197,7 +203,7 @@ class SensitivityResult:
         written = [write_text_atomic(directory / "indices.csv", pd.DataFrame(
             self.rows, columns=["metric", "parameter", "index", "value", "confidence"]).to_csv(
                 index=False, float_format="%.17g", lineterminator="\n"))]
-        samples = pd.DataFrame({p.key: [self.problem.value(p, u) for u in self.sample[:, k]]
+        samples = pd.DataFrame({p.key: [p.value(u) for u in self.sample[:, k]]
                                 for k, p in enumerate(self.problem.parameters)})
         for name, values in self.values.items():
             samples[name] = values
@@ -231,10 +237,7 @@ class SensitivityResult:
 
 
 def _figure(result: SensitivityResult) -> bytes:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     metrics = list(result.values)
     names = [p.key for p in result.problem.parameters]
@@ -254,10 +257,7 @@ def _figure(result: SensitivityResult) -> bytes:
         ax.grid(True, axis="y", alpha=0.3)
         ax.legend(fontsize="small")
     fig.suptitle(result.problem.title)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
-    plt.close(fig)
-    return buf.getvalue()
+    return png_bytes(fig, DPI)
 
 
 def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
@@ -265,31 +265,20 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
     """A :class:`SensitivityProblem` from a parsed SENS.toml; every problem raises
     ValueError naming the file and the field before anything runs."""
     doc = validate(SENSITIVITY_FILE, doc, where)
-    base, _preset, label, fixed = read_base(doc, where, folder)
-    parameters = []
+    study = read_base(doc, where, folder)
+    base, label, fixed = study.config, study.label, study.fixed
+    parameters: list[Variable] = []
     for k, raw in enumerate(doc["parameter"], start=1):
         at = f"parameter[{k}]"
         key = raw["key"]
-        try:
-            check_key(key, echo=False)
-        except ValueError as exc:
-            raise fail(where, f"{at}.key", f"{shown(key)}: {exc}") from None
-        if FIELD_TYPES[key] != "float":
+        if FIELD_TYPES.get(key, "float") != "float":
             raise fail(where, f"{at}.key", f"{key} is not a real number field")
-        kind = field_kind(key)
-        kind.check(raw["low"], where, f"{at}.low")
-        kind.check(raw["high"], where, f"{at}.high")
-        if not raw["low"] < raw["high"]:
-            raise fail(where, at, f"low ({shown(raw['low'])}) must be below high "
-                       f"({shown(raw['high'])})")
-        if raw.get("log", False) and raw["low"] <= 0:
-            raise fail(where, f"{at}.low", f"a log scale needs low > 0, got {shown(raw['low'])}")
+        parameter = read_variable(raw, where, at)
         if any(p.key == key for p in parameters):
             raise fail(where, f"{at}.key", f"{key} is declared twice")
         if key in fixed:
             raise fail(where, f"{at}.key", f"{key} is both fixed and a parameter")
-        parameters.append(Parameter(key, float(raw["low"]), float(raw["high"]),
-                                    raw.get("log", False)))
+        parameters.append(parameter)
     metrics = []
     for raw in doc["metric"]:
         metrics.append(MetricSpec(raw["name"], raw.get("mode", base.drive.mode),
@@ -319,7 +308,7 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
 def load_sensitivity(path: str | Path) -> SensitivityProblem:
     """Read and validate a SENS.toml (relative paths from its folder)."""
     path = Path(path)
-    doc = read_study(path, "one [[parameter]] and one [[metric]]")
+    doc = read_study(path, "one [[parameter]] and one [[metric]]", "docs/design.md")
     return sensitivity_from_dict(doc, str(path), path.parent)
 
 
@@ -332,12 +321,10 @@ def run_sensitivity(problem: SensitivityProblem, store: str | Path | None = None
     configs = [c.to_dict() for runs in per_sample for _, _, c in runs]
     with EvaluationStore(store, problem.definition, problem.definition_hash,
                          kind="sensitivity", exclusive=store is not None) as db:
-        run_id = db.begin_run(workers=workers)
-        before = db.n_recorded(run_id)
-        outcomes = evaluate(configs, db, run_id, workers=workers, scheduler=scheduler,
-                            on_done=progress)
-        computed = db.n_recorded(run_id) - before
-        db.end_run(run_id)
+        run = StoreRun(db, db.begin_run(workers=workers), workers, scheduler,
+                       on_done=progress)
+        outcomes = run.evaluate(configs)
+        db.end_run(run.run_id)
     n = len(per_sample[0])
     values: dict[str, np.ndarray] = {}
     failed: dict[str, int] = {}
@@ -360,7 +347,8 @@ def run_sensitivity(problem: SensitivityProblem, store: str | Path | None = None
         if failed[column]:
             continue
         rows += _indices(problem, sample, y, column)
-    return SensitivityResult(problem, rows, failed, sample, values, len(configs), computed)
+    return SensitivityResult(problem, rows, failed, sample, values, run.n_runs,
+                             run.n_computed)
 
 
 def _indices(problem: SensitivityProblem, sample: np.ndarray, y: np.ndarray, column: str
