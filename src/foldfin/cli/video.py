@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -31,12 +33,6 @@ _SIDECAR = Annotated[Path | None, typer.Option(
     help="The video's sidecar \\[default: the video's name with .toml].")]
 
 
-def _library_errors() -> tuple[type[Exception], ...]:
-    from foldfin.video import HomographyError, SpecError, TrackError, VideoError
-
-    return (HomographyError, SpecError, TrackError, VideoError)
-
-
 def _require_opencv() -> None:
     """Exit 2 with one line naming the extra ``[video]`` when OpenCV is missing."""
     from foldfin.video.opencv import VideoUnavailable, cv2
@@ -51,6 +47,39 @@ def _progress(label: str, total: int, quiet: bool) -> Any:
     from foldfin.progress import Progress
 
     return Progress(label, total=max(total, 1), enabled=not quiet, rate="frames/s")
+
+
+def _open_input(video: Path, out: Path, sidecar: Path | None,
+                load: Callable[[Path], Any]) -> tuple[Any, Any]:
+    """The opening of a tracking command: OpenCV present, ``out`` writable, the sidecar
+    (``--sidecar``, or the video's name with ``.toml``) read by ``load`` and the video opened;
+    returns the spec and the :class:`~foldfin.video.source.VideoInfo`. Bad input exits 2 with
+    one line, before anything is written."""
+    _require_opencv()
+    from foldfin.video.source import open_video
+    from foldfin.video.spec import sidecar_of
+
+    common.check_out(out)
+    with common.reading_input():
+        spec = load(sidecar if sidecar is not None else sidecar_of(video))
+        info = open_video(video)
+    return spec, info
+
+
+@contextmanager
+def _tracking(label: str, total: int, quiet: bool) -> Iterator[Any]:
+    """The tracking pass of a command: a progress bar over ``total`` frames (yielded, to call
+    after each frame); a video, sidecar or tracking refusal of :mod:`foldfin.video`, or a file
+    that cannot be read, exits 2 with one line."""
+    from foldfin.video import HomographyError, SpecError, TrackError, VideoError
+
+    with _progress(label, total, quiet) as bar:
+        try:
+            yield bar
+        except (HomographyError, SpecError, TrackError, VideoError) as exc:
+            raise common.fail(str(exc)) from None
+        except OSError as exc:
+            raise common.fail(common.os_message(exc)) from None
 
 
 def track_command(
@@ -69,30 +98,19 @@ def track_command(
     the markers on the robot (or \\[blob] for an unmarked one), the LED and the run's
     conditions.
     """
-    _require_opencv()
     from foldfin.video.preview import ContactSheet
-    from foldfin.video.source import open_video
-    from foldfin.video.spec import load_track_spec, sidecar_of
+    from foldfin.video.spec import load_track_spec
     from foldfin.video.track import homography_of, track_video, write_camera_record
 
-    common.check_out(out)
-    errors = _library_errors()
+    spec, info = _open_input(video, out, sidecar, load_track_spec)
     with common.reading_input():
-        spec = load_track_spec(sidecar if sidecar is not None else sidecar_of(video))
-        info = open_video(video)
         homography = homography_of(spec, info)
     sheet = None
     if preview:
-        sheet = ContactSheet(info.frame_count, info.fps, homography,
-                                         spec.points_m)
-    with _progress("tracking", info.frame_count, json_output) as bar:
-        try:
-            track = track_video(video, spec, on_frame=bar,
-                                    keep=None if sheet is None else sheet.keep)
-        except errors as exc:
-            raise common.fail(str(exc)) from None
-        except OSError as exc:
-            raise common.fail(common.os_message(exc)) from None
+        sheet = ContactSheet(info.frame_count, info.fps, homography, spec.points_m)
+    with _tracking("tracking", info.frame_count, json_output) as bar:
+        track = track_video(video, spec, on_frame=bar,
+                            keep=None if sheet is None else sheet.keep)
     with common.writing_outputs():
         common.claim_out(out, "track")
         record = write_camera_record(track, spec, out)
@@ -139,21 +157,12 @@ def track_panel_command(
     The sidecar gives the record's kind (free_decay or load_deflection), the pivot and the
     annulus where the panel is measured (docs/video.md); bench-table reads the record.
     """
-    _require_opencv()
     from foldfin.video.panel import track_panel, write_panel_record
-    from foldfin.video.source import open_video
-    from foldfin.video.spec import load_panel_spec, sidecar_of
+    from foldfin.video.spec import load_panel_spec
 
-    common.check_out(out)
-    errors = _library_errors()
-    with common.reading_input():
-        spec = load_panel_spec(sidecar if sidecar is not None else sidecar_of(video))
-        info = open_video(video)
-    with _progress("tracking the panel", info.frame_count, json_output) as bar:
-        try:
-            track = track_panel(video, spec, on_frame=bar)
-        except errors as exc:
-            raise common.fail(str(exc)) from None
+    spec, info = _open_input(video, out, sidecar, load_panel_spec)
+    with _tracking("tracking the panel", info.frame_count, json_output) as bar:
+        track = track_panel(video, spec, on_frame=bar)
     with common.writing_outputs():
         common.claim_out(out, "track-panel")
         record = write_panel_record(track, spec, out)
@@ -220,9 +229,9 @@ def render_swim_command(
         n = int(round((lead + duration) * TankCamera().fps)) + 1
         with _progress("filming", n, False) as bar:
             truth = render_swim(result, out / f"{name}.mp4",
-                                    geometry=FinGeometry.from_config(config),
-                                    markers=None if unmarked else MarkerLayout(),
-                                    lead_s=lead, seed=seed, sidecar=sidecar, on_frame=bar)
+                                geometry=FinGeometry.from_config(config),
+                                markers=None if unmarked else MarkerLayout(),
+                                lead_s=lead, seed=seed, sidecar=sidecar, on_frame=bar)
     typer.echo(f"wrote {truth.video}, {truth.sidecar}, "
                f"{truth.video.with_name(truth.video.stem + '_truth.csv')}")
 
@@ -243,10 +252,11 @@ def render_panel_command(
     from foldfin.config.params import FinPanel
     from foldfin.identification.synthetic import BENCH_FINS
     from foldfin.video.render import bench_motion, render_panel
+    from foldfin.video.spec import PANEL_KINDS
 
     common.check_out(out)
-    if kind not in ("free_decay", "load_deflection"):
-        raise common.fail(f"--kind: expected free_decay or load_deflection, got {kind!r}")
+    if kind not in PANEL_KINDS:
+        raise common.fail(f"--kind: expected {' or '.join(PANEL_KINDS)}, got {kind!r}")
     if fin not in BENCH_FINS:
         raise common.fail(f"--fin: expected one of {', '.join(BENCH_FINS)}, got {fin!r}")
     k_soft, k_stiff, damping = BENCH_FINS[fin]
@@ -255,7 +265,7 @@ def render_panel_command(
     with common.writing_outputs():
         common.claim_out(out, "render-panel")
         path = render_panel(motion, out / f"{fin}_{kind}.mp4", seed=seed,
-                                record={"record": {"experiment": f"{fin}_{kind}"}})
+                            record={"record": {"experiment": f"{fin}_{kind}"}})
     typer.echo(f"wrote {out / f'{fin}_{kind}.mp4'}, {path}")
 
 

@@ -34,7 +34,7 @@ from foldfin.identification.bench import table_blocks
 from foldfin.identification.body import drop_position
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.swim import Experiment, rigid_align, track_summary
-from foldfin.metrics import nrmse
+from foldfin.metrics import nrmse, savgol_derivative, savgol_window
 
 __all__ = ["ExperimentComparison", "build_report", "compare_experiment", "write_report"]
 
@@ -68,14 +68,14 @@ class ExperimentComparison:
 
 def _camera_vx(t: np.ndarray, x: np.ndarray, y: np.ndarray,
                heading: np.ndarray | None) -> np.ndarray:
-    from scipy.signal import savgol_filter
-
+    """Forward speed (m/s) of a track sampled at times ``t`` (s): the Savitzky-Golay velocity
+    (quadratic over about a third of a second, at most the whole track) along ``heading``
+    (rad; None: the speed). A gap (NaN) stays one: the loader fills short ones and refuses
+    the rest."""
     dt = float(np.median(np.diff(t)))
-    window = max(5, int(round(0.33 / dt)) | 1)
-    if window >= t.size:
-        window = (t.size - 1) | 1
-    vx = savgol_filter(x, window, 2, deriv=1, delta=dt)
-    vy = savgol_filter(y, window, 2, deriv=1, delta=dt)
+    window = min(savgol_window(0.33, 1.0 / dt, 2), (t.size - 1) | 1)
+    vx = savgol_derivative(x, dt, window, 2)
+    vy = savgol_derivative(y, dt, window, 2)
     if heading is None:
         return np.hypot(vx, vy)
     return vx * np.cos(heading) + vy * np.sin(heading)

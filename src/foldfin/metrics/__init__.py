@@ -1,7 +1,8 @@
 """What is measured: the paper's steady-state figures of a run, and the signal tools behind them.
 
 * :mod:`~foldfin.metrics.signals` -- array-in, number-out tools: cycle averages, steady-state
-  detection, circle fits, the Strouhal excursion, nRMSE (Eq. 18);
+  detection, circle fits, the Strouhal excursion, nRMSE (Eq. 18), the gap-aware
+  Savitzky-Golay derivative;
 * :mod:`~foldfin.metrics.performance` -- :func:`analyse` a run into :class:`Metrics`: speed,
   turning radius and speed, powers (A9-A11), cost of transport, efficiencies, Strouhal number
   (Secs. 4.3, 5.1-5.4).
@@ -20,6 +21,8 @@ from foldfin.metrics.signals import cycle_means as cycle_means
 from foldfin.metrics.signals import cycle_peak_to_peak as cycle_peak_to_peak
 from foldfin.metrics.signals import fit_circle as fit_circle
 from foldfin.metrics.signals import nrmse as nrmse
+from foldfin.metrics.signals import savgol_derivative as savgol_derivative
+from foldfin.metrics.signals import savgol_window as savgol_window
 from foldfin.metrics.signals import steady_start as steady_start
 from foldfin.metrics.signals import steady_window as steady_window
 from foldfin.metrics.signals import strouhal as strouhal
@@ -28,4 +31,5 @@ from foldfin.metrics.signals import time_average as time_average
 
 __all__ = ["METRIC_STATUSES", "METRIC_UNITS", "STEADY_ABS_FLOOR", "Metrics", "NotSteadyError",
            "analyse", "cycle_means", "cycle_peak_to_peak", "driven_fin", "fit_circle", "nrmse",
-           "steady_start", "steady_window", "strouhal", "strouhal_excursion", "time_average"]
+           "savgol_derivative", "savgol_window", "steady_start", "steady_window", "strouhal",
+           "strouhal_excursion", "time_average"]

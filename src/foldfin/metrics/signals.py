@@ -1,4 +1,5 @@
-"""Signal tools on plain arrays: cycle averages, steady state, circle fits, nRMSE (Eq. 18).
+"""Signal tools on plain arrays: cycle averages, steady state, circle fits, nRMSE (Eq. 18),
+the Savitzky-Golay derivative.
 
 Generic array-in, number-out functions; :mod:`foldfin.metrics.performance` applies them to a
 run, and :mod:`foldfin.identification` to records.
@@ -28,6 +29,8 @@ __all__ = [
     "cycle_peak_to_peak",
     "fit_circle",
     "nrmse",
+    "savgol_derivative",
+    "savgol_window",
     "steady_start",
     "steady_window",
     "strouhal",
@@ -402,3 +405,55 @@ def nrmse(y: Any, y_ref: Any, t: Any = None, t_ref: Any = None, *,
         raise ValueError(f"nrmse: the reference mean is {mean!r}; Eq. 18 needs a finite, "
                          f"non-zero mean to normalise by")
     return float(np.sqrt(np.mean(((y - y_ref) / mean) ** 2)))
+
+
+# --------------------------------------------------------------------------- derivative
+def savgol_window(window_s: float, rate_hz: float, order: int) -> int:
+    """The Savitzky-Golay window of ``window_s`` seconds at ``rate_hz`` samples per second:
+    ``round(window_s * rate_hz)`` samples, raised to ``order + 2`` and then to the next odd
+    number."""
+    if not (window_s > 0 and math.isfinite(window_s)):
+        raise ValueError(f"window_s: expected a finite duration > 0 s, got {window_s!r}")
+    if not (rate_hz > 0 and math.isfinite(rate_hz)):
+        raise ValueError(f"rate_hz: expected a finite rate > 0 Hz, got {rate_hz!r}")
+    n = max(order + 2, int(round(window_s * rate_hz)))
+    return n + 1 - n % 2
+
+
+def savgol_derivative(y: Any, dt: float, window: int, order: int, *,
+                      valid: Any = None) -> np.ndarray:
+    """First derivative of the uniformly sampled ``y`` (units of ``y`` per s) by a
+    Savitzky-Golay filter: the least-squares polynomial of ``order`` over a sliding ``window``
+    of samples (odd, more than ``order``; :func:`savgol_window` converts seconds), differentiated
+    (``scipy.signal.savgol_filter``; at a segment's ends, the polynomial of its first or last
+    window).
+
+    ``dt`` is the sample spacing, s. A gap is a sample that is not finite or, when given, is
+    False in ``valid`` (same shape as ``y``): the filter runs on each gap-free segment alone, so
+    it never smooths across a gap, and the result is NaN at every gap sample and over every
+    segment shorter than the window.
+    """
+    from scipy.signal import savgol_filter  # on use: slow to import
+
+    y = np.asarray(y, dtype=np.float64)
+    if y.ndim != 1:
+        raise ValueError(f"y: expected a 1-D series, got shape {y.shape}")
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"dt: expected a finite spacing > 0 s, got {dt!r}")
+    if order < 1:
+        raise ValueError(f"order: expected a polynomial order >= 1, got {order!r}")
+    if window <= order or window % 2 == 0:
+        raise ValueError(f"window: expected an odd number of samples > order ({order}), "
+                         f"got {window!r}")
+    good = np.isfinite(y)
+    if valid is not None:
+        valid = np.asarray(valid, dtype=bool)
+        if valid.shape != y.shape:
+            raise ValueError(f"valid: expected shape {y.shape}, got {valid.shape}")
+        good &= valid
+    out = np.full(y.shape, np.nan)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], good.astype(np.int8), [0]))))
+    for a, b in zip(edges[::2], edges[1::2]):
+        if b - a >= window:
+            out[a:b] = savgol_filter(y[a:b], window, order, deriv=1, delta=dt)
+    return out

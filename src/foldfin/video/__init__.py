@@ -1,4 +1,4 @@
-"""From camera to records: tracking the robot and the fin panels in video (issue 11).
+"""From camera to records: tracking the robot and the fin panels in video.
 
 * :func:`track_video` / :func:`write_camera_record` (``foldfin track``): the robot's pose in
   every frame of an overhead video (ArUco markers, or background subtraction for an unmarked

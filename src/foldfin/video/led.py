@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from foldfin.video.opencv import cv2
+from foldfin.video.source import VideoInfo, frames
 
-__all__ = ["CHANNELS", "LedFinder", "LedOnset", "led_level", "led_onset"]
+__all__ = ["CHANNELS", "LedFinder", "LedOnset", "LedSearch", "led_level", "led_onset"]
 
 CHANNELS = {"blue": 0, "green": 1, "red": 2, "white": None}
 """LED colour -> BGR channel index (white: the grey level)."""
@@ -91,6 +92,54 @@ class LedFinder:
         u, v = where
         h = _BOX // 2
         return (max(0, u - h), max(0, v - h), min(width, u + h + 1), min(height, v + h + 1))
+
+
+class LedSearch:
+    """The LED's level per frame as the video is read: :meth:`feed` it every frame.
+
+    In the given ``region`` ``(u0, v0, u1, v1)`` (px, end exclusive) from the first frame;
+    without one, in the region :class:`LedFinder` finds, from the last :attr:`RECENT` frames
+    before it was found on; where no rise stands out, :meth:`finish` takes the largest one and
+    reads the video again for its levels.
+    """
+
+    RECENT = 48
+    """Frames kept while the LED is looked for (it is found within ten frames of the first ten
+    from its switch on), so that its level before the switch is known."""
+
+    def __init__(self, colour: str, region: tuple[int, int, int, int] | None,
+                 info: VideoInfo) -> None:
+        self.colour = colour
+        self.region = region
+        self.info = info
+        self.finder = LedFinder(colour) if region is None else None
+        self.levels: list[float] = []
+        """Level per frame from frame :attr:`first` (sum of the channel over the region)."""
+        self.first = 0
+        self._recent: deque[np.ndarray] = deque(maxlen=self.RECENT)
+
+    def feed(self, k: int, frame: np.ndarray) -> None:
+        """Frame ``k`` (BGR), the frames being fed in order from 0."""
+        if self.region is not None:
+            self.levels.append(led_level(frame, self.colour, self.region))
+            return
+        assert self.finder is not None
+        self.finder.feed(frame)
+        self._recent.append(frame)
+        self.region = self.finder.found(self.info.width, self.info.height)
+        if self.region is not None:
+            self.first = k + 1 - len(self._recent)
+            self.levels = [led_level(f, self.colour, self.region) for f in self._recent]
+            self._recent.clear()
+
+    def finish(self) -> None:
+        """After the last frame: where nothing stood out, the largest rise's levels."""
+        if self.region is not None or self.finder is None:
+            return
+        self.region = self.finder.largest(self.info.width, self.info.height)
+        if self.region is not None:
+            self.first = 0
+            self.levels = [led_level(f, self.colour, self.region) for f in frames(self.info)]
 
 
 @dataclass(frozen=True)

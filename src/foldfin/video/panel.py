@@ -10,7 +10,9 @@ first frame), with a dead band of 15 % at each end so that noise in the backgrou
 nothing; the panel's direction is that of the membership-weighted mean of the pixels' positions
 relative to the pivot (a ratio: the contrast's scale cancels). Anti-aliased edges carry partial
 membership, which makes the angle sub-pixel. The angle is counter-clockwise (image rows down,
-so the row axis is flipped) from the image direction ``zero_deg``.
+so the row axis is flipped) from the image direction ``zero_deg``. The measurement is a
+:class:`~foldfin.video.source.Tracker` run by the frame loop
+:func:`~foldfin.video.source.scan`; the gaps and the quality follow after the loop.
 
 A frame whose panel mass (the sum of memberships) is below a fifth of the median is a gap
 (NaN; quality 0). ``free_decay``: the record holds ``t`` (s, ``frame / fps``) and ``angle``
@@ -30,8 +32,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.identification.records import write_record
-from foldfin.video.opencv import cv2
-from foldfin.video.source import empty_scene, frames, open_video
+from foldfin.video.source import VideoInfo, empty_scene, open_video, scan
 from foldfin.video.spec import PanelSpec
 from foldfin.video.track import TrackError
 
@@ -57,47 +58,45 @@ class PanelTrack:
         return self.frame.size / self.elapsed_s if self.elapsed_s > 0 else math.inf
 
 
-def track_panel(video: str | Path, spec: PanelSpec, *,
-                on_frame: Callable[[int, int], Any] | None = None) -> PanelTrack:
-    """The panel's angle in every frame of ``video``; raises
-    :class:`~foldfin.video.source.VideoError` for an unreadable video and
-    :class:`~foldfin.video.track.TrackError` when the panel is never found, or a load's
-    frames lie past the video's end or hold no panel."""
-    cv = cv2()
-    info = open_video(video)
-    px, py = spec.pivot_px
-    r_in, r_out = spec.radius_px
-    u0, v0 = max(0, int(px - r_out) - 1), max(0, int(py - r_out) - 1)
-    u1, v1 = min(info.width, int(px + r_out) + 2), min(info.height, int(py + r_out) + 2)
-    if u1 <= u0 or v1 <= v0 or not (0 <= px < info.width and 0 <= py < info.height):
-        raise TrackError(f"{spec.path}: panel.pivot_px: {list(spec.pivot_px)} lies outside the "
-                         f"{info.width} x {info.height} frame")
-    uu, vv = np.meshgrid(np.arange(u0, u1) - px, np.arange(v0, v1) - py)
-    r = np.hypot(uu, vv)
-    ring = (r >= r_in) & (r <= r_out)
-    du, dv = uu[ring].astype(np.float32), vv[ring].astype(np.float32)
-    sign = 1.0 if spec.polarity == "dark" else -1.0
-    empty = empty_scene(info, spec.polarity)[v0:v1, u0:u1][ring].astype(np.float32)
-    contrast = 0.0
-    rows: list[tuple[float, float]] = []
-    start = time.perf_counter()
-    for k, frame in enumerate(frames(info)):
-        grey = cv.cvtColor(frame, cv.COLOR_BGR2GRAY)[v0:v1, u0:u1][ring].astype(np.float32)
-        diff = sign * (empty - grey)
-        if k == 0:
-            contrast = float(np.percentile(diff, 99.5))
-        m = np.clip((diff / max(contrast, 1.0) - 0.15) / 0.7, 0.0, 1.0)
+class _PanelTracker:
+    """The panel's angle (rad, from ``zero_deg``) and mass (px) in a frame: see the module's
+    docstring. The contrast is the first frame's."""
+
+    def __init__(self, spec: PanelSpec, info: VideoInfo) -> None:
+        px, py = spec.pivot_px
+        r_in, r_out = spec.radius_px
+        u0, v0 = max(0, int(px - r_out) - 1), max(0, int(py - r_out) - 1)
+        u1, v1 = min(info.width, int(px + r_out) + 2), min(info.height, int(py + r_out) + 2)
+        if u1 <= u0 or v1 <= v0 or not (0 <= px < info.width and 0 <= py < info.height):
+            raise TrackError(f"{spec.path}: panel.pivot_px: {list(spec.pivot_px)} lies outside "
+                             f"the {info.width} x {info.height} frame")
+        uu, vv = np.meshgrid(np.arange(u0, u1) - px, np.arange(v0, v1) - py)
+        r = np.hypot(uu, vv)
+        self.ring = (r >= r_in) & (r <= r_out)
+        self.box = (slice(v0, v1), slice(u0, u1))
+        self.du, self.dv = uu[self.ring].astype(np.float32), vv[self.ring].astype(np.float32)
+        self.sign = 1.0 if spec.polarity == "dark" else -1.0
+        self.empty = empty_scene(info, spec.polarity)[self.box][self.ring].astype(np.float32)
+        self.zero = math.radians(spec.zero_deg)
+        self.contrast: float | None = None
+
+    def __call__(self, grey: np.ndarray) -> tuple[float | None, float]:
+        diff = self.sign * (self.empty - grey[self.box][self.ring].astype(np.float32))
+        if self.contrast is None:
+            self.contrast = float(np.percentile(diff, 99.5))
+        m = np.clip((diff / max(self.contrast, 1.0) - 0.15) / 0.7, 0.0, 1.0)
         mass = float(m.sum())
-        if contrast < 10 or mass <= 0:  # no contrast in the annulus: no panel
-            rows.append((math.nan, 0.0))
-        else:
-            mu, mv = float(np.dot(m, du)), float(np.dot(m, dv))
-            rows.append((math.atan2(-mv, mu) - math.radians(spec.zero_deg), mass))
-        if on_frame is not None:
-            on_frame(k + 1, max(info.frame_count, k + 1))
-    elapsed = time.perf_counter() - start
-    data = np.array(rows)
-    angle, mass = data.T
+        if self.contrast < 10 or mass <= 0:  # no contrast in the annulus: no panel
+            return None, 0.0
+        mu, mv = float(np.dot(m, self.du)), float(np.dot(m, self.dv))
+        return math.atan2(-mv, mu) - self.zero, mass
+
+
+def _post_process(rows: list[tuple[float | None, float]], spec: PanelSpec, info: VideoInfo
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The per-frame angles and masses as the record's angle (rad, unwrapped; NaN at a gap)
+    and quality; the loads' frames checked."""
+    angle, mass = np.array([(math.nan, 0.0) if a is None else (a, m) for a, m in rows]).T
     good = np.isfinite(angle)
     if not good.any():
         raise TrackError(f"{info.path}: the panel is never found in panel.radius_px "
@@ -115,8 +114,24 @@ def track_panel(video: str | Path, spec: PanelSpec, *,
         if not np.isfinite(angle[a:b + 1]).any():
             raise TrackError(f"{spec.path}: load.frames[{k}]: the panel is not found in "
                              f"frames {a}-{b}")
-    return PanelTrack("success" if not gap.any() else "gaps", info.fps,
-                      np.arange(angle.size), angle, quality, elapsed)
+    return angle, quality
+
+
+def track_panel(video: str | Path, spec: PanelSpec, *,
+                on_frame: Callable[[int, int], Any] | None = None) -> PanelTrack:
+    """The panel's angle in every frame of ``video``; raises
+    :class:`~foldfin.video.source.VideoError` for an unreadable video and
+    :class:`~foldfin.video.track.TrackError` when the panel is never found, or a load's
+    frames lie past the video's end or hold no panel."""
+    info = open_video(video)
+    tracker = _PanelTracker(spec, info)
+    start = time.perf_counter()
+    rows = scan(info, tracker, on_frame=on_frame)
+    elapsed = time.perf_counter() - start
+    angle, quality = _post_process(rows, spec, info)
+    return PanelTrack(status="gaps" if np.any(quality == 0) else "success", fps=info.fps,
+                      frame=np.arange(angle.size), angle=angle, quality=quality,
+                      elapsed_s=elapsed)
 
 
 def write_panel_record(track: PanelTrack, spec: PanelSpec, directory: str | Path) -> Path:

@@ -91,8 +91,11 @@ from foldfin.identification.records import KINDS, SIDECAR
 from foldfin.video.homography import REFINE_WINDOW_PX
 from foldfin.video.markers import DICTIONARIES, MarkerLayout
 
-__all__ = ["PANEL_FILE", "TRACK_FILE", "BlobSpec", "LedSpec", "PanelSpec", "SpecError",
-           "TrackSpec", "load_panel_spec", "load_track_spec", "sidecar_of"]
+__all__ = ["PANEL_FILE", "PANEL_KINDS", "TRACK_FILE", "BlobSpec", "LedSpec", "PanelSpec",
+           "SpecError", "TrackSpec", "load_panel_spec", "load_track_spec", "sidecar_of"]
+
+PANEL_KINDS = ("free_decay", "load_deflection")
+"""The records a bench video gives (``kind`` of its sidecar; ``foldfin render-panel --kind``)."""
 
 
 class SpecError(ValueError):
@@ -147,7 +150,7 @@ TRACK_FILE = Table({
 
 PANEL_FILE = Table({
     "notes": Anything(),
-    "kind": Text(choices=("free_decay", "load_deflection")),
+    "kind": Text(choices=PANEL_KINDS),
     "panel": Table({"pivot_px": _POINT,
                     "radius_px": ListOf(_POSITIVE, min_len=2, max_len=2,
                                         what="[inner, outer] radii (px)"),

@@ -17,11 +17,15 @@ lets the loader interpolate short ones, default 2 frames). The LED (:mod:`foldfi
 gives the drive start to a fraction of a frame, written as the record's time zero (``[time]
 align = "offset"``, ``offset_s``).
 
+The frame loop is :func:`~foldfin.video.source.scan`; the markers and the silhouette are
+measured by a :class:`~foldfin.video.source.Tracker` each, and the poses turned into the
+record's series after the loop.
+
 Velocities: a Savitzky-Golay filter (a least-squares polynomial of ``order`` over a sliding
-window of ``window_s``, differentiated; ``scipy.signal.savgol_filter``) over each run of
-frames without a gap that is at least a window long; NaN elsewhere. The record's ``X``, ``Y``
-and ``heading`` are the per-frame measurements, unsmoothed: the identification applies its
-own estimators to them.
+window of ``window_s``, differentiated; :func:`~foldfin.metrics.signals.savgol_derivative`)
+over each run of frames without a gap that is at least a window long; NaN elsewhere. The
+record's ``X``, ``Y`` and ``heading`` are the per-frame measurements, unsmoothed: the
+identification applies its own estimators to them.
 
 The record (``<experiment>_camera.csv`` + ``.toml``): ``frame`` (unit ``frame`` at the video's
 rate), ``X``, ``Y`` (m, in the frame of the known points), ``heading`` (deg, counter-clockwise,
@@ -36,7 +40,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import islice
@@ -44,22 +47,18 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from foldfin.identification.records import write_record
+from foldfin.metrics.signals import savgol_derivative, savgol_window
 from foldfin.video.homography import Homography, fit_homography, refine_points
-from foldfin.video.led import LedFinder, LedOnset, led_level, led_onset
+from foldfin.video.led import LedOnset, LedSearch, led_onset
 from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pose
 from foldfin.video.opencv import cv2
-from foldfin.video.source import VideoError, VideoInfo, empty_scene, frames, open_video
+from foldfin.video.source import VideoError, VideoInfo, empty_scene, frames, open_video, scan
 from foldfin.video.spec import BlobSpec, TrackSpec
 
-_RECENT = 48
-"""Frames kept while the LED is looked for (it is found within ten frames of the first ten
-from its switch on), so that its level before the switch is known."""
-
-__all__ = ["Track", "TrackError", "homography_of", "reference_frame", "smooth_velocity",
-           "track_video", "write_camera_record"]
+__all__ = ["Track", "TrackError", "homography_of", "reference_frame", "track_video",
+           "write_camera_record"]
 
 class TrackError(ValueError):
     """The robot or the LED cannot be tracked in a video; one line naming the file."""
@@ -141,21 +140,6 @@ def homography_of(spec: TrackSpec, info: VideoInfo | None = None) -> Homography:
     fitted = fit_homography(points, spec.points_m, camera_matrix=spec.camera_matrix,
                             distortion=spec.distortion, where=where)
     return fitted if moved is None else dataclasses.replace(fitted, moved_px=moved)
-
-
-def smooth_velocity(values: np.ndarray, fps: float, window_s: float, order: int) -> np.ndarray:
-    """Savitzky-Golay derivative (per s) over each gap-free run at least a window long; NaN
-    elsewhere. The window is ``window_s`` rounded to an odd number of frames (at least
-    ``order + 2``)."""
-    n = max(order + 2, int(round(window_s * fps)))
-    n += 1 - n % 2
-    out = np.full(values.shape, np.nan)
-    good = np.isfinite(values)
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], good.astype(np.int8), [0]))))
-    for a, b in zip(edges[::2], edges[1::2]):
-        if b - a >= n:
-            out[a:b] = savgol_filter(values[a:b], n, order, deriv=1, delta=1.0 / fps)
-    return out
 
 
 def _crop(shape: tuple[int, ...], centre: np.ndarray, half: int) -> tuple[int, int, int, int]:
@@ -241,7 +225,7 @@ class _BlobTracker:
                     ), quality
 
 
-def _empty_tank(spec: TrackSpec, info: Any) -> np.ndarray:
+def _empty_tank(spec: TrackSpec, info: VideoInfo) -> np.ndarray:
     """The grey image of the empty tank: ``[blob] background``, or from the video."""
     path = spec.blob.background
     if path is None:
@@ -272,6 +256,93 @@ def _orient(heading: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
     return out
 
 
+def _tracker(spec: TrackSpec, homography: Homography, info: VideoInfo
+             ) -> _MarkerTracker | _BlobTracker:
+    if spec.markers is not None:
+        return _MarkerTracker(spec, homography)
+    return _BlobTracker(spec.blob, homography, _empty_tank(spec, info))
+
+
+def _led_search(spec: TrackSpec, info: VideoInfo) -> LedSearch | None:
+    """The LED's search (None: ``[led] offset_s`` given and no region to read levels in)."""
+    led = spec.led
+    region = led.region_px
+    if region is not None and (region[2] > info.width or region[3] > info.height):
+        raise TrackError(f"{spec.path}: led.region_px: {list(region)} reaches outside the "
+                         f"{info.width} x {info.height} frame")
+    if led.offset_s is not None and region is None:
+        return None
+    return LedSearch(led.colour, region, info)
+
+
+def _velocity(values: np.ndarray, fps: float, spec: TrackSpec) -> np.ndarray:
+    """Savitzky-Golay derivative per s (see the module's docstring)."""
+    return savgol_derivative(values, 1.0 / fps, savgol_window(spec.window_s, fps, spec.order),
+                             spec.order)
+
+
+@dataclass(frozen=True)
+class _Series:
+    x: np.ndarray
+    y: np.ndarray
+    heading: np.ndarray
+    quality: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    yaw_rate: np.ndarray
+
+
+def _post_process(rows: list[tuple[Pose | None, float]], spec: TrackSpec, info: VideoInfo
+                  ) -> _Series:
+    """The per-frame poses as the record's series: gaps NaN, the heading unwrapped (an
+    unmarked robot's axis turned the way it swims, its origin moved off the centroid), and the
+    velocities."""
+    x, y, heading, quality = np.array([
+        (math.nan, math.nan, math.nan, 0.0) if pose is None
+        else (pose.x, pose.y, pose.heading, score) for pose, score in rows]).T
+    if not np.isfinite(x).any():
+        what = (f"marker(s) {', '.join(str(i) for i in spec.markers.ids)} of "
+                f"{spec.markers.dictionary}" if spec.markers is not None else "the robot")
+        hint = ("check [markers] dictionary and ids, or use [blob] for an unmarked robot"
+                if spec.markers is not None else "check [blob] polarity and threshold_dn")
+        raise TrackError(f"{info.path}: {what} never found in {len(rows)} frames; {hint}")
+    fps = info.fps
+    vx = _velocity(x, fps, spec)
+    vy = _velocity(y, fps, spec)
+    if spec.markers is None:
+        heading = _orient(heading, vx, vy)
+        dx, dy = spec.blob.offset_m
+        c, s = np.cos(heading), np.sin(heading)
+        x, y = x - (c * dx - s * dy), y - (s * dx + c * dy)
+        vx = _velocity(x, fps, spec)
+        vy = _velocity(y, fps, spec)
+    else:
+        good = np.isfinite(heading)
+        heading = heading.copy()
+        heading[good] = np.unwrap(heading[good])
+    return _Series(x, y, heading, quality, vx, vy, _velocity(heading, fps, spec))
+
+
+def _time_zero(spec: TrackSpec, search: LedSearch | None, info: VideoInfo
+               ) -> tuple[LedOnset | None, float, float]:
+    """The LED's onset (None: ``[led] offset_s`` given), the drive start on the video's clock
+    (s) and the shutter time taken (s)."""
+    led = spec.led
+    fps = info.fps
+    exposure = min(led.exposure_s or 1.0 / fps, 1.0 / fps)
+    if led.offset_s is not None:
+        return None, float(led.offset_s), exposure
+    assert search is not None  # no offset_s: _led_search always searches
+    onset = led_onset(np.array(search.levels), fps, exposure, search.first)
+    if onset is None:
+        where = (f"in led.region_px {list(led.region_px)}" if led.region_px
+                 else "anywhere in the frame")
+        raise TrackError(f"{info.path}: the {led.colour} LED never switches on "
+                         f"{where}; give [led] region_px around it, or [led] offset_s "
+                         "(the drive start on the video's clock)")
+    return onset, onset.time_s, exposure
+
+
 def track_video(video: str | Path, spec: TrackSpec, *,
                 on_frame: Callable[[int, int], Any] | None = None,
                 keep: Callable[[int, np.ndarray, Pose | None, dict], Any] | None = None
@@ -283,95 +354,33 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     (unreadable video), :class:`~foldfin.video.homography.HomographyError` (points that give
     none) and :class:`TrackError` (the robot never found, the LED never on).
     """
-    cv = cv2()
     info = open_video(video)
     homography = homography_of(spec, info)
-    led_spec = spec.led
-    region = led_spec.region_px
-    if region is not None and (region[2] > info.width or region[3] > info.height):
-        raise TrackError(f"{spec.path}: led.region_px: {list(region)} reaches outside the "
-                         f"{info.width} x {info.height} frame")
-    finder = LedFinder(led_spec.colour) if led_spec.offset_s is None and region is None \
-        else None
-    recent: deque[np.ndarray] = deque(maxlen=_RECENT)  # frames before the LED is found
-    if spec.markers is not None:
-        tracker: Any = _MarkerTracker(spec, homography)
-    else:
-        tracker = _BlobTracker(spec.blob, homography, _empty_tank(spec, info))
-    start = time.perf_counter()
-    rows: list[tuple[float, float, float, float]] = []
-    levels: list[float] = []
-    first = 0  # the frame of levels[0]
-    total = info.frame_count
-    for k, frame in enumerate(frames(info)):
-        grey = cv.cvtColor(frame, cv.COLOR_BGR2GRAY)
-        pose, quality = tracker(grey)
-        if pose is None:
-            rows.append((math.nan, math.nan, math.nan, 0.0))
-        else:
-            rows.append((pose.x, pose.y, pose.heading, quality))
-        if finder is not None and region is None:  # the LED, found as the video is read
-            finder.feed(frame)
-            recent.append(frame)
-            region = finder.found(info.width, info.height)
-            if region is not None:
-                first = k + 1 - len(recent)
-                levels = [led_level(f, led_spec.colour, region) for f in recent]
-                recent.clear()
-        elif region is not None:
-            levels.append(led_level(frame, led_spec.colour, region))
+    search = _led_search(spec, info)
+    tracker = _tracker(spec, homography, info)
+
+    def each(k: int, frame: np.ndarray, pose: Pose | None) -> None:
+        if search is not None:
+            search.feed(k, frame)
         if keep is not None:
             keep(k, frame, pose, tracker.found)
-        if on_frame is not None:
-            on_frame(k + 1, max(total, k + 1))
-    if finder is not None and region is None:  # nothing stood out: the largest rise
-        region = finder.largest(info.width, info.height)
-        if region is not None:
-            first, levels = 0, [led_level(f, led_spec.colour, region) for f in frames(info)]
+
+    start = time.perf_counter()
+    rows = scan(info, tracker, on_frame=on_frame, keep=each)
+    if search is not None:
+        search.finish()
     elapsed = time.perf_counter() - start
-    if not rows:
-        raise VideoError(f"{info.path}: cannot be read as a video (no frame decodes)")
-    data = np.array(rows)
-    x, y, heading, quality = data.T
-    if not np.isfinite(x).any():
-        what = (f"marker(s) {', '.join(str(i) for i in spec.markers.ids)} of "
-                f"{spec.markers.dictionary}" if spec.markers is not None else "the robot")
-        hint = ("check [markers] dictionary and ids, or use [blob] for an unmarked robot"
-                if spec.markers is not None else "check [blob] polarity and threshold_dn")
-        raise TrackError(f"{info.path}: {what} never found in {len(rows)} frames; {hint}")
-    fps = info.fps
-    vx = smooth_velocity(x, fps, spec.window_s, spec.order)
-    vy = smooth_velocity(y, fps, spec.window_s, spec.order)
-    if spec.markers is None:
-        heading = _orient(heading, vx, vy)
-        dx, dy = spec.blob.offset_m
-        c, s = np.cos(heading), np.sin(heading)
-        x, y = x - (c * dx - s * dy), y - (s * dx + c * dy)
-        vx = smooth_velocity(x, fps, spec.window_s, spec.order)
-        vy = smooth_velocity(y, fps, spec.window_s, spec.order)
-    else:
-        good = np.isfinite(heading)
-        heading = heading.copy()
-        heading[good] = np.unwrap(heading[good])
-    yaw_rate = smooth_velocity(heading, fps, spec.window_s, spec.order)
-    onset = None
-    exposure = min(led_spec.exposure_s or 1.0 / fps, 1.0 / fps)
-    if led_spec.offset_s is not None:
-        offset = float(led_spec.offset_s)
-    else:
-        onset = led_onset(np.array(levels), fps, exposure, first)
-        if onset is None:
-            where = (f"in led.region_px {list(led_spec.region_px)}" if led_spec.region_px
-                     else "anywhere in the frame")
-            raise TrackError(f"{info.path}: the {led_spec.colour} LED never switches on "
-                             f"{where}; give [led] region_px around it, or [led] offset_s "
-                             "(the drive start on the video's clock)")
-        offset = onset.time_s
-    status = "success" if np.all(quality > 0) else "gaps"
-    return Track(status, "markers" if spec.markers is not None else "blob", fps,
-                 np.arange(len(rows)), x, y, heading, quality, vx, vy, yaw_rate,
-                 np.array(levels), first, region, onset, offset, exposure, homography,
-                 elapsed)
+    series = _post_process(rows, spec, info)
+    onset, offset, exposure = _time_zero(spec, search, info)
+    return Track(
+        status="success" if np.all(series.quality > 0) else "gaps",
+        method="markers" if spec.markers is not None else "blob", fps=info.fps,
+        frame=np.arange(len(rows)), x=series.x, y=series.y, heading=series.heading,
+        quality=series.quality, vx=series.vx, vy=series.vy, yaw_rate=series.yaw_rate,
+        led=np.array([] if search is None else search.levels),
+        led_first=0 if search is None else search.first,
+        led_region=None if search is None else search.region, onset=onset, offset_s=offset,
+        exposure_s=exposure, homography=homography, elapsed_s=elapsed)
 
 
 def write_camera_record(track: Track, spec: TrackSpec, directory: str | Path) -> Path:
