@@ -127,3 +127,39 @@ def test_render_commands_refuse_a_bad_choice(tmp_path):
     assert_refused(invoke("render-panel", "--out", str(tmp_path / "o"), "--fin", "Z"),
                    "--fin: expected one of A, B")
     assert not (tmp_path / "o").exists()
+
+
+PANEL_SIDECAR = 'kind = "free_decay"\n[panel]\npivot_px = [30, 20]\nradius_px = [5, 15]\n'
+
+
+def _both(video: Path, tmp_path: Path) -> list[str]:
+    """The refusal line of ``track`` and of ``track-panel`` on ``video``."""
+    track, panel = tmp_path / "track.toml", tmp_path / "panel.toml"
+    track.write_text(SIDECAR)
+    panel.write_text(PANEL_SIDECAR)
+    out = tmp_path / "out"
+    lines = [assert_refused(invoke(command, str(video), "--out", str(out), "--sidecar",
+                                   str(sidecar)))
+             for command, sidecar in (("track", track), ("track-panel", panel))]
+    assert not out.exists()
+    return lines
+
+
+def test_both_commands_refuse_an_unreadable_video_alike(tmp_path):
+    video = tmp_path / "notes.mp4"
+    video.write_text("not a video\n")
+    track, panel = _both(video, tmp_path)
+    assert track == panel and "notes.mp4: cannot be read as a video" in track
+
+
+def test_both_commands_refuse_a_video_unreadable_while_tracked_alike(blank, tmp_path,
+                                                                     monkeypatch):
+    import foldfin.video.source as source
+
+    def denied(info):
+        raise PermissionError(13, "Permission denied", str(info.path))
+
+    # the video opens, then its frames cannot be read: the tracking pass, not the opening
+    monkeypatch.setattr(source, "frames", denied)
+    track, panel = _both(blank, tmp_path)
+    assert track == panel == f"error: {blank}: Permission denied"
