@@ -55,6 +55,7 @@ class PanelTrack:
 
     @property
     def frames_per_second(self) -> float:
+        """Frames tracked per second of wall time."""
         return self.frame.size / self.elapsed_s if self.elapsed_s > 0 else math.inf
 
 
