@@ -283,6 +283,8 @@ def _velocity(values: np.ndarray, fps: float, spec: TrackSpec) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Series:
+    """The record's series, one value per frame (units as :class:`Track`'s)."""
+
     x: np.ndarray
     y: np.ndarray
     heading: np.ndarray
