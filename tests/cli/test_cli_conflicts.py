@@ -23,8 +23,8 @@ def assert_refused(result, *needles: str, where=None) -> str:
 
 
 COMMANDS = ("simulate", "presets", "animate", "reproduce", "sweep", "identify", "bench-table",
-            "optimize", "sensitivity", "track-path", "track", "track-panel", "render-swim",
-            "render-panel")
+            "optimize", "sensitivity", "run-course", "track-path", "track", "track-panel",
+            "render-swim", "render-panel")
 
 
 def _click_group():

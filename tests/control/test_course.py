@@ -50,13 +50,13 @@ def test_a_course_with_one_mistake_names_the_field(data):
 
 @CLI_PROPERTY
 @given(data=st.data())
-def test_track_path_refuses_a_course_with_one_mistake_and_writes_nothing(data):
+def test_run_course_refuses_a_course_with_one_mistake_and_writes_nothing(data):
     doc, field = data.draw(mistakes(COURSE_FILE, COURSE))
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "course.toml"
         path.write_text(toml.dumps(doc), encoding="utf-8")
         out = Path(tmp) / "out"
-        result = CliRunner().invoke(cli.app, ["track-path", str(path), "--out", str(out)])
+        result = CliRunner().invoke(cli.app, ["run-course", str(path), "--out", str(out)])
         assert result.exit_code == 2, (result.exit_code, result.output)
         lines = result.stderr.splitlines()
         assert len(lines) == 1 and lines[0].startswith("error: ") and field in lines[0], \

@@ -7,7 +7,7 @@ Commands (each module exposes ``register(app)``; this is the only place that wir
 * :mod:`~foldfin.cli.sweep` -- ``foldfin sweep``;
 * :mod:`~foldfin.cli.identify` -- ``foldfin identify``, ``foldfin bench-table``;
 * :mod:`~foldfin.cli.design` -- ``foldfin optimize``, ``foldfin sensitivity``;
-* :mod:`~foldfin.cli.control` -- ``foldfin track-path``;
+* :mod:`~foldfin.cli.control` -- ``foldfin run-course``;
 * :mod:`~foldfin.cli.video` -- ``foldfin track``, ``foldfin track-panel``,
   ``foldfin render-swim``, ``foldfin render-panel``.
 

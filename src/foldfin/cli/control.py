@@ -1,6 +1,6 @@
-"""The ``foldfin track-path`` command; :func:`register` adds it to the ``foldfin`` app.
+"""The ``foldfin run-course`` command; :func:`register` adds it to the ``foldfin`` app.
 
-``foldfin track-path COURSE.toml --out DIR [--plot] [--json]`` runs the course of
+``foldfin run-course COURSE.toml --out DIR [--plot] [--json]`` runs the course of
 ``COURSE.toml`` (format: ``docs/control.md``) closed loop and writes into ``DIR``: ``run/``
 (the record, :meth:`foldfin.Result.save`: every channel with the actuation the controller
 set), ``control.csv`` (what the loop did at each control instant), ``metrics.json`` and, with
@@ -10,29 +10,38 @@ It prints the metrics (``--json``: as one JSON document on stdout).
 Exit status: 0 when the course ran (whether the robot finished it is the ``outcome``
 metric), 1 when the integration failed (the record is written), 2 on bad input (one
 ``error: ...`` line, before anything runs or is written).
+
+``foldfin track-path`` is a deprecated alias: one ``warning: ...`` line on stderr, then the
+same run, outputs and exit status.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import math
+import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from foldfin.cli import common
 
-__all__ = ["register", "track_path_command"]
+if TYPE_CHECKING:
+    from foldfin.control import CourseMetrics
 
-UNITS = {"control_period_s": "s", "duration_s": "s", "energy_j": "J", "distance_m": "m",
-         "time_to_finish_s": "s", "cross_track_rms_m": "m", "cross_track_max_m": "m",
-         "settling_time_90deg_s": "s"}
+__all__ = ["DEPRECATED_ALIAS", "register", "run_course_command", "track_path_command"]
+
+DEPRECATED_ALIAS = "track-path"
+"""The old name of ``run-course``, still accepted."""
 
 
-def _lines(metrics: dict[str, Any]) -> list[str]:
+def metric_lines(metrics: CourseMetrics) -> list[str]:
+    """The metrics as printed, one line each (units from :meth:`CourseMetrics.units`)."""
+    units = metrics.units()
     lines = []
-    for key, value in metrics.items():
+    for key, value in metrics.to_dict().items():
         if key == "steps":
             for k, step in enumerate(value, 1):
                 lines.append(
@@ -43,13 +52,13 @@ def _lines(metrics: dict[str, Any]) -> list[str]:
             lines.append("gains: " + ", ".join(f"{k} = {v:g}" for k, v in value.items()))
         elif isinstance(value, float):
             text = "nan" if math.isnan(value) else f"{value:.4g}"
-            lines.append(f"{key}: {text} {UNITS.get(key, '')}".rstrip())
+            lines.append(f"{key}: {text} {units.get(key, '')}".rstrip())
         else:
             lines.append(f"{key}: {value}")
     return lines
 
 
-def track_path_command(
+def run_course_command(
     course_file: Annotated[Path, typer.Argument(
         metavar="COURSE.toml", help="The course (see docs/control.md).")],
     out: Annotated[Path, typer.Option(
@@ -69,7 +78,7 @@ def track_path_command(
         course = load_course(course_file)
     common.check_out(out)
     run = run_course(course)
-    common.claim_out(out, "track-path")
+    common.claim_out(out, "run-course")
     written = []
     with common.writing_outputs():
         written.append(run.result.save(out / "run"))
@@ -79,7 +88,7 @@ def track_path_command(
         write_text_atomic(csv, pd.DataFrame(run.log).to_csv(index=False))
         written.append(csv)
         metrics_file = out / "metrics.json"
-        write_text_atomic(metrics_file, json.dumps(jsonable(run.metrics), indent=2,
+        write_text_atomic(metrics_file, json.dumps(jsonable(run.metrics.to_dict()), indent=2,
                                                    allow_nan=False) + "\n")
         written.append(metrics_file)
         if plot:
@@ -88,10 +97,10 @@ def track_path_command(
             written.append(plot_path(run, out / "path.png"))
             written.append(plot_heading(run, out / "heading.png"))
     if as_json:
-        typer.echo(json.dumps(jsonable(run.metrics), allow_nan=False))
+        typer.echo(json.dumps(jsonable(run.metrics.to_dict()), allow_nan=False))
     else:
         typer.echo(f"{course.title}: {run.outcome}")
-        for line in _lines(run.metrics):
+        for line in metric_lines(run.metrics):
             typer.echo(f"  {line}")
         for path in written:
             typer.echo(f"wrote {path}")
@@ -100,8 +109,18 @@ def track_path_command(
         raise typer.Exit(common.EXIT_FAILED)
 
 
+@functools.wraps(run_course_command)
+def track_path_command(*args: Any, **kwargs: Any) -> None:
+    """``foldfin run-course`` under its deprecated name."""
+    sys.stderr.write(f"warning: foldfin {DEPRECATED_ALIAS} is deprecated; use foldfin "
+                     f"run-course\n")
+    sys.stderr.flush()
+    run_course_command(*args, **kwargs)
+
+
 def register(app: typer.Typer) -> None:
-    """Add ``foldfin track-path`` to ``app`` (once)."""
-    if any(c.name == "track-path" for c in app.registered_commands):
+    """Add ``foldfin run-course`` and its hidden alias ``track-path`` to ``app`` (once)."""
+    if any(c.name == "run-course" for c in app.registered_commands):
         return
-    app.command("track-path")(track_path_command)
+    app.command("run-course")(run_course_command)
+    app.command(DEPRECATED_ALIAS, hidden=True)(track_path_command)

@@ -1,13 +1,15 @@
-"""Closed-loop control (issue 10): the plant, controllers, courses, the run loop, scoring.
+"""Closed-loop control: the plant, controllers, courses, the run loop, scoring.
 
 * :mod:`~foldfin.control.plant` -- :class:`Plant`, the compiled engine advanced control period
   by control period under a settable :class:`~foldfin.model.command.Actuation`, and the
   :class:`Observation` a controller sees;
-* :mod:`~foldfin.control.controllers` -- :class:`OpenLoop`, :class:`HeadingPID`,
-  :class:`ALOS` and their registry :data:`CONTROLLERS`;
+* :mod:`~foldfin.control.controllers` -- the protocol the loop calls (:class:`Controller`),
+  :class:`OpenLoop`, :class:`HeadingPID`, :class:`ALOS` and their registry :data:`CONTROLLERS`;
 * :mod:`~foldfin.control.course` -- a COURSE.toml (:func:`load_course`, :data:`COURSE_FILE`);
-* :mod:`~foldfin.control.run` -- the loop (:func:`closed_loop`) and :func:`run_course`;
-* :mod:`~foldfin.control.scoring` -- step response, cross-track error, energy;
+* :mod:`~foldfin.control.run` -- the loop (:func:`closed_loop`), :func:`run_course` and
+  :func:`~foldfin.control.run.score_course`;
+* :mod:`~foldfin.control.scoring` -- step response, cross-track error, energy, and
+  :class:`CourseMetrics`, a course run's metrics with their units;
 * :mod:`~foldfin.control.figures` -- the path and heading figures.
 
 Layer 9 (beside the studies): imports the layers below; ``cli`` and ``envs`` import it.
@@ -28,7 +30,8 @@ from foldfin.control.plant import Plant as Plant
 from foldfin.control.run import CourseRun as CourseRun
 from foldfin.control.run import closed_loop as closed_loop
 from foldfin.control.run import run_course as run_course
+from foldfin.control.scoring import CourseMetrics as CourseMetrics
 
-__all__ = ["ALOS", "CONTROLLERS", "COURSE_FILE", "Controller", "Course", "CourseRun",
-           "HeadingPID", "Observation", "OpenLoop", "Plant", "closed_loop",
+__all__ = ["ALOS", "CONTROLLERS", "COURSE_FILE", "Controller", "Course", "CourseMetrics",
+           "CourseRun", "HeadingPID", "Observation", "OpenLoop", "Plant", "closed_loop",
            "differential_amplitudes", "load_course", "make_controller", "run_course"]

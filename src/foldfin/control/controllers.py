@@ -1,15 +1,17 @@
 """Controllers: small objects that turn an observation into an actuation at control instants.
 
-Every controller has a ``name`` (its key in :data:`CONTROLLERS`), a declared
-``control_period`` (s) and ``apply`` (when its amplitude changes take effect:
-``"immediate"`` or ``"stroke"``, :data:`foldfin.model.command.APPLY`), ``reset(seed)`` and
-``__call__(t, observation) -> Actuation``. Its state is one frozen dataclass,
-``controller.state``, replaced (never mutated) at each call and restored by ``reset``: nothing
-else changes between calls, so two controllers with the same gains, reset with the same seed
-and fed the same observations give the same actions (``tests/control/test_controllers.py``).
+Every controller is a :class:`Controller`: a ``name`` (its key in :data:`CONTROLLERS`), the
+``gains`` it runs with, a declared ``control_period`` (s) and ``apply`` (when its amplitude
+changes take effect: ``"immediate"`` or ``"stroke"``, :data:`foldfin.model.command.APPLY`),
+``reset(seed)``, ``__call__(t, observation) -> Actuation``, ``telemetry()`` (what the run loop
+logs of its last decision) and ``done(observation)`` (whether its task is complete). Its state
+is one frozen dataclass, ``controller.state``, replaced (never mutated) at each call and
+restored by ``reset``: nothing else changes between calls, so two controllers with the same
+gains, reset with the same seed and fed the same observations give the same actions
+(``tests/control/test_controllers.py``).
 
-* :class:`OpenLoop` -- today's behaviour: the configuration's drive, never changed (its
-  control period is a whole number of stroke periods, so that a closed loop of it is bitwise
+* :class:`OpenLoop` -- the configuration's drive, never changed (its control period is a
+  whole number of stroke periods, so that a closed loop of it is bitwise
   :func:`foldfin.simulate`).
 * :class:`HeadingPID` -- heading PI(D) on the differential amplitude (docs/control.md,
   "Heading loop"): a left heading error (the target counter-clockwise of the heading) weakens
@@ -30,8 +32,8 @@ from foldfin.config.params import Config
 from foldfin.control.plant import Observation
 from foldfin.model.command import APPLY, Actuation
 
-__all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "ALOSState", "Controller", "HeadingPID",
-           "OpenLoop", "PIDState", "differential_amplitudes", "gains_of", "make_controller",
+__all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "TELEMETRY", "ALOSState", "Controller",
+           "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes", "make_controller",
            "wrap_angle"]
 
 
@@ -49,16 +51,34 @@ def differential_amplitudes(u: float, throttle: float = 1.0) -> tuple[float, flo
     return throttle * (1.0 - max(u, 0.0)), throttle * (1.0 + min(u, 0.0))
 
 
+TELEMETRY: dict[str, float] = {"turn_command": math.nan, "psi_ref_rad": math.nan,
+                                "waypoints_reached": 0.0, "cross_track_m": math.nan}
+"""What a controller of a course may report in :meth:`Controller.telemetry` (the unit in each
+name: the turn command u in [-1, 1], the reference heading in rad, the waypoints reached, the
+cross-track error of the active segment in m), with the value the run loop logs for a
+controller that does not report it."""
+
+
 class Controller:
-    """The interface of a controller (see the module's docstring); subclasses set
-    :attr:`name`, :attr:`GAINS` and :meth:`initial_state`."""
+    """What the run loop (:func:`foldfin.control.run.closed_loop`) knows of a controller, and
+    all it calls. A controller subclasses it, sets :attr:`name`, :attr:`GAINS`, :attr:`gains`,
+    :attr:`control_period` and :attr:`apply`, and defines :meth:`initial_state` and
+    :meth:`__call__`; :meth:`telemetry` and :meth:`done` have defaults (nothing to report,
+    never done)."""
 
     name: ClassVar[str] = ""
+    """The controller's key in :data:`CONTROLLERS` (what a course's ``controller.name``
+    says)."""
     GAINS: ClassVar[dict[str, float]] = {}
     """Every gain with its default value (units in :data:`GAIN_UNITS`)."""
+    gains: dict[str, float]
+    """The gains it runs with, every key of :attr:`GAINS` (units in :data:`GAIN_UNITS`)."""
     apply: str = "immediate"
+    """When its amplitude changes take effect (:data:`foldfin.model.command.APPLY`)."""
     control_period: float = 0.1
+    """Time between two decisions, s."""
     state: Any = None
+    """Everything that changes between calls, one frozen dataclass (or None)."""
 
     def reset(self, seed: int | None = None) -> None:
         """Back to the initial state. ``seed`` is for controllers that draw random numbers
@@ -67,14 +87,28 @@ class Controller:
         self.state = self.initial_state()
 
     def initial_state(self) -> Any:
+        """The state after :meth:`reset`."""
         raise NotImplementedError
 
     def __call__(self, t: float, observation: Observation) -> Actuation:
+        """The actuation at the control instant ``t`` (s) for ``observation``; replaces
+        :attr:`state`."""
         raise NotImplementedError
+
+    def telemetry(self) -> dict[str, float]:
+        """What the loop logs of the last decision, once per control period: name (its unit
+        in the name, :data:`TELEMETRY`) -> value. The default reports nothing."""
+        return {}
+
+    def done(self, observation: Observation) -> bool:
+        """Whether the controller's task is complete at ``observation`` (checked by the loop
+        before every decision and at the end; dm_control's ``get_termination``). The default
+        is never: the run goes to its time limit."""
+        return False
 
 
 class OpenLoop(Controller):
-    """Today's behaviour: the configuration's drive (amplitudes 1), never changed.
+    """The configuration's drive (amplitudes 1), never changed.
 
     ``control_period`` must be a whole number of stroke periods (default one), so that every
     control instant is a stroke boundary and a closed loop of this controller takes bitwise
@@ -85,6 +119,7 @@ class OpenLoop(Controller):
 
     def __init__(self, config: Config, control_period: float | None = None,
                  apply: str = "stroke"):
+        self.gains = {}
         self.base = Actuation.of(config)
         period = config.drive.period
         self.control_period = period if control_period is None else control_period
@@ -102,6 +137,10 @@ class OpenLoop(Controller):
     def __call__(self, t: float, observation: Observation) -> Actuation:
         return self.base
 
+    def telemetry(self) -> dict[str, float]:
+        """The turn command: 0, straight swimming."""
+        return {"turn_command": 0.0}
+
 
 @dataclass(frozen=True)
 class PIDState:
@@ -113,6 +152,8 @@ class PIDState:
     """Last heading error, wrapped, rad."""
     command: float = 0.0
     """Last turn command u in [-1, 1]."""
+    reference: float = 0.0
+    """Last reference heading psi_ref, rad."""
 
 
 class HeadingPID(Controller):
@@ -138,6 +179,7 @@ class HeadingPID(Controller):
                  control_period: float = 0.1, apply: str = "immediate",
                  schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),)):
         g = {**self.GAINS, **(gains or {})}
+        self.gains = {k: g[k] for k in self.GAINS}
         self.kp, self.ki, self.kd, self.throttle = g["kp"], g["ki"], g["kd"], g["throttle"]
         self.base = Actuation.of(config)
         self.control_period = control_period
@@ -166,12 +208,16 @@ class HeadingPID(Controller):
         if not saturated:
             integral += e * self.control_period
         u = min(1.0, max(-1.0, u))
-        self.state = PIDState(integral, e, u)
+        self.state = PIDState(integral, e, u, psi_ref)
         left, right = differential_amplitudes(u, self.throttle)
         return self.base.replace(amplitude_l=left, amplitude_r=right)
 
     def __call__(self, t: float, observation: Observation) -> Actuation:
         return self.step(self.reference(t), observation)
+
+    def telemetry(self) -> dict[str, float]:
+        """The last turn command (1) and reference heading (rad)."""
+        return {"turn_command": self.state.command, "psi_ref_rad": self.state.reference}
 
 
 @dataclass(frozen=True)
@@ -224,6 +270,7 @@ class ALOS(Controller):
                  waypoints: Sequence[tuple[float, float]] = (),
                  start: tuple[float, float] = (0.0, 0.0)):
         g = {**self.GAINS, **(gains or {})}
+        self.gains = {k: g[k] for k in self.GAINS}
         self.lookahead, self.acceptance, self.adaptation = (g["lookahead"], g["acceptance"],
                                                             g["adaptation"])
         self.heading = HeadingPID(config, {k: g[k] for k in HeadingPID.GAINS},
@@ -282,6 +329,18 @@ class ALOS(Controller):
         self.state = ALOSState(k, beta_hat, e, psi_d, self.heading.state)
         return action
 
+    def telemetry(self) -> dict[str, float]:
+        """The last turn command (1), desired heading (rad), waypoints reached and
+        cross-track error (m)."""
+        st = self.state
+        return {"turn_command": st.heading.command, "psi_ref_rad": st.heading_ref,
+                "waypoints_reached": st.segment, "cross_track_m": st.cross_track}
+
+    def done(self, observation: Observation) -> bool:
+        """Whether the last waypoint is reached at ``observation`` (waypoint switching
+        applied to its position)."""
+        return self.guidance(observation.x, observation.y)[0] == len(self.path) - 1
+
 
 CONTROLLERS: dict[str, type[Controller]] = {c.name: c for c in (OpenLoop, HeadingPID, ALOS)}
 """The controllers by name (what a course's ``controller.name`` may say)."""
@@ -327,10 +386,4 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
     if cls is HeadingPID:
         return HeadingPID(config, gains, schedule=schedule, **options)
     return ALOS(config, gains, waypoints=waypoints, start=start, **options)
-
-
-def gains_of(controller: Controller) -> dict[str, float]:
-    """The gains a controller runs with (its class's defaults, overridden)."""
-    return {k: getattr(controller, k, getattr(getattr(controller, "heading", None), k, v))
-            for k, v in controller.GAINS.items()}
 

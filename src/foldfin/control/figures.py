@@ -48,7 +48,7 @@ def plot_path(run: CourseRun, path: Path) -> Path:
         route = np.array([course.start[:2], *course.waypoints])
         ax.plot(route[:, 0], route[:, 1], "--", color="0.5", label="path")
         ax.plot(route[1:, 0], route[1:, 1], "D", color="C1", label="waypoints")
-        radius = run.metrics["gains"].get("acceptance")
+        radius = run.metrics.gains.get("acceptance")
         for x, y in course.waypoints[:-1]:  # the last one is reached by passing it
             if radius:
                 ax.add_patch(plt.Circle((x, y), radius, fill=False, color="C1", alpha=0.4))

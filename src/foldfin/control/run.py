@@ -4,9 +4,11 @@
 :class:`~foldfin.control.plant.Plant`, the task the controller and the course): at the
 control instants k dt (dt the controller's period, exact multiples, so that no drift
 accumulates) the controller gets the plant's observation and returns an actuation, which the
-plant applies as the controller declares and integrates to the next instant.
+plant applies as the controller declares and integrates to the next instant. The loop calls
+only the :class:`~foldfin.control.controllers.Controller` protocol (``reset``, the call,
+``telemetry``, ``done``), so any controller runs in it.
 :func:`run_course` runs a :class:`~foldfin.control.course.Course` and scores it
-(:mod:`foldfin.control.scoring`).
+(:func:`score_course`, :class:`~foldfin.control.scoring.CourseMetrics`).
 """
 
 from __future__ import annotations
@@ -14,20 +16,26 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.control.controllers import ALOS, Controller, HeadingPID, gains_of, wrap_angle
+from foldfin.control.controllers import ALOS, TELEMETRY, Controller, wrap_angle
 from foldfin.control.course import Course
 from foldfin.control.plant import Observation, Plant
-from foldfin.control.scoring import cross_track, energy, step_response
+from foldfin.control.scoring import (
+    CourseMetrics,
+    HeadingStep,
+    cross_track,
+    energy,
+    step_response,
+)
 from foldfin.model.layout import I_PSI, I_X, I_Y
 from foldfin.model.scenario import initial_state
 from foldfin.result import Result
 
-__all__ = ["OUTCOMES", "CourseRun", "closed_loop", "run_course"]
+__all__ = ["OUTCOMES", "CourseRun", "LoopLog", "closed_loop", "run_course", "score_course"]
 
 OUTCOMES = ("finished", "timed-out", "left-tank", "failed")
 """How a course run ends: the task done (every waypoint reached, or the heading schedule
@@ -37,69 +45,66 @@ integration failed (the record's message says why)."""
 
 @dataclass
 class LoopLog:
-    """What the loop did at each control instant (time s, turn command u, reference heading
-    rad, waypoints reached, cross-track error of the active segment m)."""
+    """What the loop did at each control instant: the time (s) and the controller's
+    :meth:`~foldfin.control.controllers.Controller.telemetry` after its decision."""
 
     t: list[float] = field(default_factory=list)
-    command: list[float] = field(default_factory=list)
-    reference: list[float] = field(default_factory=list)
-    reached: list[int] = field(default_factory=list)
-    cross_track: list[float] = field(default_factory=list)
+    telemetry: list[dict[str, float]] = field(default_factory=list)
 
     def add(self, t: float, controller: Controller) -> None:
         self.t.append(t)
-        state = controller.state
-        if isinstance(controller, ALOS):
-            self.command.append(state.heading.command)
-            self.reference.append(state.heading_ref)
-            self.reached.append(state.segment)
-            self.cross_track.append(state.cross_track)
-        elif isinstance(controller, HeadingPID):
-            self.command.append(state.command)
-            self.reference.append(controller.reference(t))
-            self.reached.append(0)
-            self.cross_track.append(math.nan)
-        else:
-            self.command.append(0.0)
-            self.reference.append(math.nan)
-            self.reached.append(0)
-            self.cross_track.append(math.nan)
+        self.telemetry.append(controller.telemetry())
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The log as columns with units in their names."""
-        return {"t_s": np.array(self.t), "turn_command": np.array(self.command),
-                "psi_ref_rad": np.array(self.reference),
-                "waypoints_reached": np.array(self.reached, dtype=float),
-                "cross_track_m": np.array(self.cross_track)}
+        """The log as columns with units in their names: ``t_s``, every name of
+        :data:`~foldfin.control.controllers.TELEMETRY` (its default where the controller did
+        not report it), then any other name a controller reported (NaN where it did not)."""
+        names = dict.fromkeys(TELEMETRY)
+        for row in self.telemetry:
+            names.update(dict.fromkeys(row))
+        columns = {"t_s": np.array(self.t)}
+        for name in names:
+            missing = TELEMETRY.get(name, math.nan)
+            columns[name] = np.array([row.get(name, missing) for row in self.telemetry],
+                                     dtype=float)
+        return columns
 
 
 def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
                 stop: Callable[[Observation], str | None] | None = None,
                 log: LoopLog | None = None, seed: int | None = None) -> str:
     """Run ``controller`` on ``plant`` from its current state for ``time_limit`` s: returns
-    the outcome (:data:`OUTCOMES`). ``stop(observation)`` may end the run early with an
-    outcome (checked after every control period)."""
+    the outcome (:data:`OUTCOMES`). Before every decision and at the end, ``stop(observation)``
+    may end the run with an outcome, then ``controller.done(observation)`` ends it
+    ``"finished"``; ``log`` gets the controller's telemetry at every control instant."""
     controller.reset(seed)
     dt = controller.control_period
     n = max(1, math.ceil(time_limit / dt - 1e-9))
     for k in range(n):
         t = k * dt
         observation = plant.observe()
-        if stop is not None:
-            outcome = stop(observation)
-            if outcome is not None:
-                return outcome
+        outcome = _ending(observation, controller, stop)
+        if outcome is not None:
+            return outcome
         action = controller(t, observation)
         if log is not None:
             log.add(t, controller)
         plant.command(action, controller.apply)
         if not plant.advance(min((k + 1) * dt, time_limit)):
             return "failed"
+    outcome = _ending(plant.observe(), controller, stop)
+    return "timed-out" if outcome is None else outcome
+
+
+def _ending(observation: Observation, controller: Controller,
+          stop: Callable[[Observation], str | None] | None) -> str | None:
+    """The outcome that ends a run at ``observation``: ``stop``'s, else ``"finished"`` if the
+    controller is done, else None (go on)."""
     if stop is not None:
-        outcome = stop(plant.observe())
+        outcome = stop(observation)
         if outcome is not None:
             return outcome
-    return "timed-out"
+    return "finished" if controller.done(observation) else None
 
 
 @dataclass(frozen=True)
@@ -110,7 +115,7 @@ class CourseRun:
     result: Result
     log: dict[str, np.ndarray]
     outcome: str
-    metrics: dict[str, Any]
+    metrics: CourseMetrics
 
     @property
     def ok(self) -> bool:
@@ -135,12 +140,7 @@ def run_course(course: Course, seed: int | None = 0) -> CourseRun:
     log = LoopLog()
 
     def stop(observation: Observation) -> str | None:
-        if not course.inside(observation.x, observation.y):
-            return "left-tank"
-        if isinstance(controller, ALOS) and \
-                controller.guidance(observation.x, observation.y)[0] == len(controller.path) - 1:
-            return "finished"  # the last waypoint passed at this instant
-        return None
+        return None if course.inside(observation.x, observation.y) else "left-tank"
 
     outcome = closed_loop(plant, controller, course.time_limit, stop=stop, log=log,
                           seed=seed)
@@ -148,17 +148,17 @@ def run_course(course: Course, seed: int | None = 0) -> CourseRun:
         outcome = "finished"  # a schedule is done when its time is up
     result = plant.result(meta={"course": course.title, "controller": course.controller,
                                 "outcome": outcome})
-    metrics = score(course, controller, result, outcome, log)
+    metrics = score_course(course, controller, result, outcome, log)
     return CourseRun(course, result, log.columns(), outcome, metrics)
 
 
-def score(course: Course, controller: Controller, result: Result, outcome: str,
-          log: LoopLog) -> dict[str, Any]:
+def score_course(course: Course, controller: Controller, result: Result, outcome: str,
+                 log: LoopLog) -> CourseMetrics:
     """The metrics of a course run (docs/control.md, "Metrics")."""
     t = result.time
     metrics: dict[str, Any] = {
         "outcome": outcome, "message": result.message, "controller": course.controller,
-        "gains": gains_of(controller), "control_period_s": controller.control_period,
+        "gains": dict(controller.gains), "control_period_s": controller.control_period,
         "apply": controller.apply, "duration_s": float(t[-1]) if t.size else 0.0,
         "energy_j": energy(t, result["power_in"]) if t.size else 0.0,
         "distance_m": float(np.sum(np.hypot(np.diff(result["X"]), np.diff(result["Y"]))))
@@ -166,9 +166,10 @@ def score(course: Course, controller: Controller, result: Result, outcome: str,
     }
     if course.kind == "path":
         path = np.array([course.start[:2], *course.waypoints])
-        reached = log.reached[-1] if log.reached else 0
-        if isinstance(controller, ALOS) and t.size:  # at the last sample, switching included
-            reached = controller.guidance(float(result["X"][-1]), float(result["Y"][-1]))[0]
+        reached = log.telemetry[-1].get("waypoints_reached", 0) if log.telemetry else 0
+        if t.size:  # at the last sample, switching included
+            follower = cast(ALOS, controller)  # load_course gives a path course to ALOS only
+            reached = follower.guidance(float(result["X"][-1]), float(result["Y"][-1]))[0]
         finish = float(t[-1]) if outcome == "finished" else math.nan
         d = cross_track(result["X"], result["Y"], path) if t.size else np.zeros(0)
         metrics.update({
@@ -185,10 +186,9 @@ def score(course: Course, controller: Controller, result: Result, outcome: str,
         for i in range(1, len(schedule)):
             start, target = schedule[i]
             end = schedule[i + 1][0] if i + 1 < len(schedule) else float(t[-1])
-            step = step_response(t, result["psi"], target, start, end).to_dict()
-            step["nominal_deg"] = math.degrees(wrap_angle(target - schedule[i - 1][1]))
-            steps.append(step)
-        metrics["steps"] = steps
-        ninety = [s["settling_time_s"] for s in steps if abs(abs(s["nominal_deg"]) - 90) < 1]
+            steps.append(HeadingStep(step_response(t, result["psi"], target, start, end),
+                                     math.degrees(wrap_angle(target - schedule[i - 1][1]))))
+        metrics["steps"] = tuple(steps)
+        ninety = [s.response.settling_time for s in steps if abs(abs(s.nominal_deg) - 90) < 1]
         metrics["settling_time_90deg_s"] = max(ninety) if ninety else math.nan
-    return metrics
+    return CourseMetrics(**metrics)

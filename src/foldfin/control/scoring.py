@@ -1,7 +1,7 @@
 """What a closed-loop run is scored by: heading-step response, cross-track error, energy.
 
-Pure functions of sampled series (SI units); :func:`foldfin.control.run.run_course` applies
-them to a course's record.
+Pure functions of sampled series (SI units); :func:`foldfin.control.run.score_course` applies
+them to a course's record and gathers them in a :class:`CourseMetrics`.
 
 * :func:`step_response` -- of one heading step: rise time (10 % to 90 % of the step),
   settling time (the step's start to the last time the error leaves the +-5 degree band),
@@ -13,17 +13,21 @@ them to a course's record.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from foldfin.control.controllers import wrap_angle
 
-__all__ = ["SETTLING_BAND", "StepResponse", "cross_track", "energy", "step_response"]
+__all__ = ["SETTLING_BAND", "CourseMetrics", "HeadingStep", "StepResponse", "cross_track",
+           "energy", "step_response"]
 
 SETTLING_BAND = math.radians(5.0)
-"""Half-width of the settling band of a heading step, rad (the issue's +-5 degrees)."""
+"""Half-width of the settling band of a heading step, rad (+-5 degrees)."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,86 @@ class StepResponse:
         return {"start_s": self.start, "size_deg": self.size_deg,
                 "rise_time_s": self.rise_time, "settling_time_s": self.settling_time,
                 "overshoot_pct": self.overshoot_pct}
+
+
+@dataclass(frozen=True)
+class HeadingStep:
+    """One step of a heading schedule: its response and its nominal size."""
+
+    response: StepResponse
+    """The measured response."""
+    nominal_deg: float
+    """The scheduled change of heading, wrapped into [-180, 180), deg (positive: left)."""
+
+    def to_dict(self) -> dict[str, float]:
+        return {**self.response.to_dict(), "nominal_deg": self.nominal_deg}
+
+
+def _unit(unit: str | None, **options: Any) -> Any:
+    return dataclasses.field(metadata={"unit": unit}, **options)
+
+
+@dataclass(frozen=True)
+class CourseMetrics:
+    """The metrics of a course run (docs/control.md, "Metrics"); the unit of every field in
+    :meth:`units` (None: text, or units of their own). Fields that do not apply to the
+    course's kind (a path, a heading schedule) are None. NaN: never (not finished, no
+    sample)."""
+
+    outcome: str = _unit(None)
+    """How the run ended (:data:`foldfin.control.run.OUTCOMES`)."""
+    message: str = _unit(None)
+    """The integration's message."""
+    controller: str = _unit(None)
+    """The controller's name."""
+    gains: Mapping[str, float] = _unit(None)
+    """The gains it ran with (units in :data:`foldfin.control.controllers.GAIN_UNITS`)."""
+    control_period_s: float = _unit("s")
+    """Time between two decisions, s."""
+    apply: str = _unit(None)
+    """When its amplitude changes took effect (``immediate``, ``stroke``)."""
+    duration_s: float = _unit("s")
+    """The record's last time, s."""
+    energy_j: float = _unit("J")
+    """The motors' input energy, the integral of ``power_in`` (A10), J."""
+    distance_m: float = _unit("m")
+    """The length of the body origin's path, m."""
+    waypoints: int | None = _unit("1", default=None)
+    """A path: the number of waypoints after the start."""
+    waypoints_reached: int | None = _unit("1", default=None)
+    """A path: the waypoints reached at the last sample."""
+    time_to_finish_s: float | None = _unit("s", default=None)
+    """A path: the time the last waypoint was reached, s (NaN: not finished)."""
+    cross_track_rms_m: float | None = _unit("m", default=None)
+    """A path: the RMS of :func:`cross_track` over the record, m."""
+    cross_track_max_m: float | None = _unit("m", default=None)
+    """A path: the largest :func:`cross_track` of the record, m."""
+    steps: tuple[HeadingStep, ...] | None = _unit(None, default=None)
+    """A heading schedule: every step after the first heading (units in their names)."""
+    settling_time_90deg_s: float | None = _unit("s", default=None)
+    """A heading schedule: the longest settling time of its 90 degree steps, s (NaN: no 90
+    degree step)."""
+
+    @classmethod
+    def units(cls) -> dict[str, str]:
+        """Field -> unit, for every field that has one."""
+        return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)
+                if f.metadata["unit"] is not None}
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field -> value of every field that applies, in the fields' order (what
+        ``metrics.json`` holds, through :func:`foldfin.formats.jsonable.jsonable`)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if value is None:
+                continue
+            if f.name == "gains":
+                value = dict(value)
+            elif f.name == "steps":
+                value = [step.to_dict() for step in value]
+            out[f.name] = value
+        return out
 
 
 def step_response(t: np.ndarray, psi: np.ndarray, target: float, start: float,
