@@ -27,7 +27,7 @@ def channels_markdown() -> str:
     doc.table(["channel", "unit", "meaning", "kind"],
               [[f"`{s.name}`", s.unit, s.meaning, s.kind] for s in RECORDED])
     doc.h(2, "Closed-loop runs")
-    doc.p("A closed-loop run (`foldfin track-path`, `foldfin.control.run_course`) also records "
+    doc.p("A closed-loop run (`foldfin run-course`, `foldfin.control.run_course`) also records "
           "the actuation its controller set, the values in effect at each sample "
           "(`docs/control.md`):")
     doc.table(["channel", "unit", "meaning", "kind"],
