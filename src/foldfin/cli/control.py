@@ -31,7 +31,8 @@ from foldfin.cli import common
 if TYPE_CHECKING:
     from foldfin.control import CourseMetrics
 
-__all__ = ["DEPRECATED_ALIAS", "register", "run_course_command", "track_path_command"]
+__all__ = ["DEPRECATED_ALIAS", "metric_lines", "register", "run_course_command",
+           "track_path_command"]
 
 DEPRECATED_ALIAS = "track-path"
 """The old name of ``run-course``, still accepted."""
@@ -109,9 +110,9 @@ def run_course_command(
         raise typer.Exit(common.EXIT_FAILED)
 
 
-@functools.wraps(run_course_command)
+@functools.wraps(run_course_command, assigned=("__module__", "__annotations__"))
 def track_path_command(*args: Any, **kwargs: Any) -> None:
-    """``foldfin run-course`` under its deprecated name."""
+    """Deprecated: the old name of run-course (the same options, outputs and exit status)."""
     sys.stderr.write(f"warning: foldfin {DEPRECATED_ALIAS} is deprecated; use foldfin "
                      f"run-course\n")
     sys.stderr.flush()
