@@ -20,7 +20,7 @@ from pathlib import Path
 
 from foldfin.identification.evaluate import Evaluator
 from foldfin.identification.fit import Parameter, fit_parameters
-from foldfin.identification.records import load_records
+from foldfin.identification.record_load import load_records
 from foldfin.identification.swim import Objective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, truth_config
 

@@ -42,7 +42,7 @@ import pandas as pd  # noqa: E402
 
 from foldfin.config.params import FinPanel  # noqa: E402
 from foldfin.identification.bench import bench_table  # noqa: E402
-from foldfin.identification.records import write_record  # noqa: E402
+from foldfin.identification.record_format import write_record  # noqa: E402
 from foldfin.identification.synthetic import (  # noqa: E402
     BENCH_FINS,
     FREQUENCIES,

@@ -43,7 +43,8 @@ from foldfin.formats.schema import (
     TableList,
     Text,
 )
-from foldfin.identification.records import SIDECAR, load_record
+from foldfin.identification.record_format import SIDECAR
+from foldfin.identification.record_load import load_record
 from foldfin.identification.spec import FIT_FILE, TRUTH_FILE, load_fit_spec
 from foldfin.sweep.spec import SWEEP_FILE, Sweep
 
@@ -369,7 +370,7 @@ def test_identify_refuses_a_bad_fit_file_and_writes_nothing(data):
                  field)
 
 
-@pytest.mark.filterwarnings("ignore::foldfin.identification.records.UnpairedDataWarning")
+@pytest.mark.filterwarnings("ignore::foldfin.identification.record_load.UnpairedDataWarning")
 @CLI_PROPERTY
 @given(data=st.data())
 def test_bench_table_refuses_a_bad_sidecar_and_writes_nothing(data):

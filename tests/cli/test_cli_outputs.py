@@ -18,7 +18,8 @@ from typer.testing import CliRunner
 from foldfin import cli
 from foldfin.cli import common
 from foldfin.formats.paths import MARKER
-from foldfin.identification.records import RecordError, load_record, load_records
+from foldfin.identification.record_format import RecordError
+from foldfin.identification.record_load import load_record, load_records
 
 pytestmark = pytest.mark.usefixtures("no_hang")  # a FIFO must not block a test
 

@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from foldfin.cli.identify import register
 from foldfin.config.files import load_toml
-from foldfin.identification.records import load_record, load_records
+from foldfin.identification.record_load import load_record, load_records
 from foldfin.identification.swim import group_experiments
 from foldfin.identification.synthetic import FREQUENCIES, STRAIGHT_FREQUENCIES, TRUTH
 

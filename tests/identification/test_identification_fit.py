@@ -16,7 +16,7 @@ from foldfin.identification.fit import (
     fit_parameters,
     identifiability,
 )
-from foldfin.identification.records import load_records
+from foldfin.identification.record_load import load_records
 from foldfin.identification.swim import Objective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, make_example_tank, truth_config
 

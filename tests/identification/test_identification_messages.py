@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from foldfin.cli.identify import register
 from foldfin.identification.bench import bench_table
 from foldfin.identification.fit import Parameter
-from foldfin.identification.records import RecordError
+from foldfin.identification.record_format import RecordError
 from foldfin.identification.spec import load_fit_spec
 
 BIG = "x" * 200_000

@@ -11,17 +11,9 @@ from typer.testing import CliRunner
 
 from foldfin.cli.identify import register
 from foldfin.formats import toml
-from foldfin.identification.records import (
-    RecordError,
-    convert,
-    estimate_offset,
-    load_record,
-    load_records,
-    refine_offset,
-    resample,
-    resample_record,
-    write_record,
-)
+from foldfin.identification.align import estimate_offset, refine_offset, resample, resample_record
+from foldfin.identification.record_format import RecordError, convert, write_record
+from foldfin.identification.record_load import load_record, load_records
 
 COND = {"fin": "A", "mode": "turn-left", "frequency_hz": 1.0}
 

@@ -12,13 +12,12 @@ import pytest
 import foldfin.data
 from foldfin.formats import toml
 from foldfin.identification.body import DRAG_BAND, fit_drop_test
-from foldfin.identification.records import (
+from foldfin.identification.record_format import RecordError, write_record
+from foldfin.identification.record_load import (
     ImplausibleRecordWarning,
-    RecordError,
     UnpairedDataWarning,
     load_record,
     load_records,
-    write_record,
 )
 from foldfin.identification.spec import load_fit_spec
 

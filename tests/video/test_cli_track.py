@@ -8,7 +8,7 @@ import json
 from typer.testing import CliRunner
 
 from foldfin import cli
-from foldfin.identification.records import load_record
+from foldfin.identification.record_load import load_record
 
 
 def invoke(*args: str):

@@ -11,7 +11,7 @@ from video_cases import read_truth
 
 from foldfin.config.params import FinPanel
 from foldfin.identification.bench import bench_table, fit_free_decay
-from foldfin.identification.records import load_record
+from foldfin.identification.record_load import load_record
 from foldfin.identification.synthetic import BENCH_FINS
 from foldfin.video import load_panel_spec, track_panel, write_panel_record
 from foldfin.video.render import load_deflection_motion, render_panel

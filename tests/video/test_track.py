@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 from video_cases import FPS, LEAD_S, OCCLUDED, read_truth
 
-from foldfin.identification.records import load_record
+from foldfin.identification.record_load import load_record
 from foldfin.video import load_track_spec, track_video, write_camera_record
 
 

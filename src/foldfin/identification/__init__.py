@@ -30,8 +30,8 @@ _EXPORTS = {
     "fit_drop_test": "body", "spheroid_added_mass": "body", "spheroid_k_factors": "body",
     "IdentifiabilityWarning": "fit", "Parameter": "fit", "fit_parameters": "fit",
     "Evaluator": "evaluate", "identify": "pipeline", "load_fit_spec": "pipeline",
-    "Record": "records", "RecordError": "records", "estimate_offset": "records",
-    "load_record": "records", "load_records": "records", "Objective": "swim",
+    "Record": "record_format", "RecordError": "record_format", "estimate_offset": "align",
+    "load_record": "record_load", "load_records": "record_load", "Objective": "swim",
     "SwimProblem": "swim", "group_experiments": "swim",
 }
 __all__ = sorted(_EXPORTS)

@@ -26,7 +26,8 @@ import numpy as np
 from foldfin.config.params import FinPanel
 from foldfin.formats.document import Block, Document, to_markdown
 from foldfin.formats.text import shown
-from foldfin.identification.records import Record, RecordError, load_records
+from foldfin.identification.record_format import Record, RecordError
+from foldfin.identification.record_load import load_records
 
 __all__ = [
     "BenchRow",

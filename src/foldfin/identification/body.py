@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.formats.text import shown
-from foldfin.identification.records import ImplausibleRecordWarning
+from foldfin.identification.record_load import ImplausibleRecordWarning
 
 __all__ = [
     "LAMB_TABLE",

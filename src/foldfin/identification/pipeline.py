@@ -62,7 +62,8 @@ from foldfin.identification.bench import BenchRow, bench_table, table_csv, table
 from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData
 from foldfin.identification.fit import FitResult, Parameter, fit_parameters
-from foldfin.identification.records import Record, RecordError, load_record, load_records
+from foldfin.identification.record_format import Record, RecordError
+from foldfin.identification.record_load import load_record, load_records
 from foldfin.identification.report import write_report
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.spec import FitSpec, StageSpec, load_fit_spec, objective_from

@@ -11,7 +11,7 @@ from foldfin.identification.bench import BenchRow
 from foldfin.identification.body import AddedMass, DropFit
 from foldfin.identification.evaluate import SimData
 from foldfin.identification.fit import FitResult
-from foldfin.identification.records import Record
+from foldfin.identification.record_format import Record
 from foldfin.identification.spec import FitSpec
 from foldfin.identification.swim import Experiment, SwimProblem
 

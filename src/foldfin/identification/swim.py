@@ -32,14 +32,9 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.formats.text import shown
+from foldfin.identification.align import estimate_offset
 from foldfin.identification.evaluate import Evaluator, SimData
-from foldfin.identification.records import (
-    SWIM_KINDS,
-    Conditions,
-    Record,
-    RecordError,
-    estimate_offset,
-)
+from foldfin.identification.record_format import SWIM_KINDS, Conditions, Record, RecordError
 from foldfin.metrics import driven_fin, fit_circle
 
 __all__ = [

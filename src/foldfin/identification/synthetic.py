@@ -35,7 +35,7 @@ from foldfin.config.presets import literal
 from foldfin.formats import toml
 from foldfin.identification.bench import damped_oscillation
 from foldfin.identification.body import drop_position
-from foldfin.identification.records import write_record
+from foldfin.identification.record_format import write_record
 from foldfin.simulation import simulate
 
 __all__ = [

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.identification.records import write_record
+from foldfin.identification.record_format import write_record
 from foldfin.video.opencv import cv2
 from foldfin.video.source import empty_scene, frames, open_video
 from foldfin.video.spec import PanelSpec

@@ -87,7 +87,7 @@ from foldfin.formats.schema import (
     validate,
 )
 from foldfin.formats.toml import read_toml
-from foldfin.identification.records import KINDS, SIDECAR
+from foldfin.identification.record_format import KINDS, SIDECAR
 from foldfin.video.homography import REFINE_WINDOW_PX
 from foldfin.video.markers import DICTIONARIES, MarkerLayout
 

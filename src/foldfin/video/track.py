@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from scipy.signal import savgol_filter
 
-from foldfin.identification.records import write_record
+from foldfin.identification.record_format import write_record
 from foldfin.video.homography import Homography, fit_homography, refine_points
 from foldfin.video.led import LedFinder, LedOnset, led_level, led_onset
 from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pose

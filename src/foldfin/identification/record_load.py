@@ -1,326 +1,52 @@
-"""Experimental records: formats, sidecars, loaders, validation, units, resampling, offsets.
+"""The record loader: a sidecar and its data file read, checked and converted to SI.
 
-A record is one data file (CSV, or Parquet for ``.parquet``/``.pq``) plus a TOML *sidecar*
-that says what it holds. The sidecar is the entry point: :func:`load_record` takes it (or the
-data file, whose sidecar is the file of the same stem with ``.toml``)::
+:func:`load_record` reads one record (its sidecar, or its data file beside it) in the format
+of :mod:`~foldfin.identification.record_format`: the data table, its columns against the
+sidecar's, the time axis against the declared rate, NaN gaps, the unit conversion, the angle
+offsets, the clock's alignment and a plausibility check; :func:`load_records` collects the
+records of folders, globs and lists of files.
 
-    kind = "encoder"                      # see KINDS
-    data = "turn-left_0.75Hz_encoder.csv"  # relative to the sidecar
-    experiment = "turn-left_0.75Hz"       # records of one run share it
-    sensor = "motor encoder, on-board logger"
-    sample_rate_hz = 100.0                # checked against the time column
-
-    [time]
-    column = "t"          # or "frame" with unit "frame" (t = frame / sample_rate_hz)
-    unit = "s"
-    clock = "onboard"     # records of one experiment on the same clock share one offset
-    align = "xcorr"       # none | offset | led | xcorr (see below)
-
-    [columns]             # every data column -> its unit (or {channel = "...", unit = "..."})
-    theta_R = "counts"
-    theta_L = "counts"
-
-    [sensor_settings]
-    counts_per_rev = 2024
-    rounding = "floor"                        # encoder counts are floors: take bin centres
-    zero_deg = { theta_R = 90.0, theta_L = -90.0 }   # angle at count 0
-
-    [conditions]
-    fin = "A"
-    mode = "turn-left"
-    frequency_hz = 0.75
-    mean_amplitude_n_m = 0.0156
-    eps_t = 1.0
-    eps_p = 3.0
-
-Time alignment: the model's clock starts with the drive (t = 0, the paper's LED). A record's
-own time becomes drive time ``t - offset``: ``align = "offset"`` takes ``[time] offset_s``;
-``"led"`` takes the first sample where the ``led`` column is on (>= 0.5); ``"xcorr"`` leaves
-the offset to be estimated against a simulation (:func:`estimate_offset`, profiled during the
-fit); ``"none"`` means the record already runs on drive time.
-
-Every loader validates before returning and raises :class:`RecordError` (a ValueError) with
-one line naming the file, the column and the problem.
+Every loader validates before returning and raises
+:class:`~foldfin.identification.record_format.RecordError` (a ValueError) with one line naming
+the file, the column and the problem.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import glob
 import math
 import warnings
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from foldfin.config.params import MODES
-from foldfin.formats import toml
 from foldfin.formats.paths import PathError, regular_input
-from foldfin.formats.schema import (
-    Anything,
-    Boolean,
-    Integer,
-    ListOf,
-    Number,
-    OneOf,
-    SchemaError,
-    Table,
-    Text,
-    validate,
-)
+from foldfin.formats.schema import SchemaError, validate
 from foldfin.formats.text import shown
-from foldfin.formats.toml import read_toml
+from foldfin.identification.record_format import (
+    ANGLE_COUNTS_PER_REV,
+    KINDS,
+    SI_UNITS,
+    SIDECAR,
+    UNIT_FACTORS,
+    Conditions,
+    KindSpec,
+    Record,
+    RecordError,
+    convert,
+    read_sidecar,
+)
 
 __all__ = [
-    "ANGLE_COUNTS_PER_REV",
-    "KINDS",
-    "SI_UNITS",
-    "SWIM_KINDS",
-    "Conditions",
-    "Record",
-    "RecordError",
-    "convert",
-    "estimate_offset",
+    "DATA_SUFFIXES",
+    "PLAUSIBLE",
+    "ImplausibleRecordWarning",
+    "UnpairedDataWarning",
     "load_record",
     "load_records",
-    "read_sidecar",
-    "refine_offset",
-    "resample",
-    "resample_record",
-    "write_record",
 ]
-
-ANGLE_COUNTS_PER_REV = 2024
-"""Encoder resolution of the paper's motors, pulses per revolution (Sec. 4.1)."""
-
-
-class RecordError(ValueError):
-    """A record that cannot be used; the message is one line: file, column, problem."""
-
-
-# --------------------------------------------------------------------------- units
-
-_G0 = 9.80665
-_UNIT_FACTORS: dict[str, dict[str, float | None]] = {
-    # None: needs a sensor setting (frame rate, encoder resolution, pixel scale)
-    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "min": 60.0, "frame": None},
-    "angle": {"rad": 1.0, "mrad": 1e-3, "deg": math.pi / 180.0, "counts": None},
-    "length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "px": None},
-    "torque": {"N m": 1.0, "N*m": 1.0, "Nm": 1.0, "N mm": 1e-3, "N*mm": 1e-3, "mN m": 1e-3},
-    "force": {"N": 1.0, "mN": 1e-3, "gf": _G0 * 1e-3, "kgf": _G0},
-    "flag": {"1": 1.0, "": 1.0},
-}
-SI_UNITS = {"time": "s", "angle": "rad", "length": "m", "torque": "N m", "force": "N",
-            "flag": "1"}
-"""The SI unit each quantity is converted to."""
-
-
-def convert(values: Any, unit: str, quantity: str, *, sample_rate_hz: float | None = None,
-            counts_per_rev: float = ANGLE_COUNTS_PER_REV, px_per_m: float | None = None,
-            rounding: str = "round") -> np.ndarray:
-    """``values`` in ``unit`` (a unit of ``quantity``) converted to SI (:data:`SI_UNITS`).
-
-    Special units: ``frame`` (time; divided by ``sample_rate_hz``), ``counts`` (angle;
-    ``2 pi / counts_per_rev`` each; with ``rounding = "floor"`` a count stands for its bin
-    centre, count + 1/2), ``px`` (length; divided by ``px_per_m``). Raises ValueError for an
-    unknown unit, naming the units known for the quantity.
-    """
-    if quantity not in _UNIT_FACTORS:
-        raise ValueError(f"unknown quantity {shown(quantity)}")
-    units = _UNIT_FACTORS[quantity]
-    if unit not in units:
-        raise ValueError(f"unknown unit {shown(unit)} for "
-                         f"{'an' if quantity[0] in 'aeiou' else 'a'} "
-                         f"{quantity}; known: {', '.join(repr(u) for u in units)}")
-    x = np.asarray(values, dtype=np.float64)
-    factor = units[unit]
-    if factor is not None:
-        return x * factor
-    if unit == "frame":
-        if not sample_rate_hz or sample_rate_hz <= 0:
-            raise ValueError("unit 'frame' needs sample_rate_hz > 0 in the sidecar")
-        return x / float(sample_rate_hz)
-    if unit == "counts":
-        if not counts_per_rev or counts_per_rev <= 0:
-            raise ValueError("unit 'counts' needs sensor_settings.counts_per_rev > 0")
-        if rounding not in ("round", "floor"):
-            raise ValueError(f"sensor_settings.rounding must be 'round' or 'floor', "
-                             f"got {shown(rounding)}")
-        shift = 0.5 if rounding == "floor" else 0.0
-        return (x + shift) * (2.0 * math.pi / float(counts_per_rev))
-    # px
-    if not px_per_m or px_per_m <= 0:
-        raise ValueError("unit 'px' needs sensor_settings.px_per_m > 0")
-    return x / float(px_per_m)
-
-
-# --------------------------------------------------------------------------- kinds
-
-@dataclass(frozen=True)
-class KindSpec:
-    """What a record kind holds."""
-
-    channels: dict[str, str]
-    """Channel name -> quantity."""
-    required: tuple[tuple[str, ...], ...]
-    """Each inner tuple: at least one of these channels must be present."""
-    needs_time: bool
-    min_samples: int
-    description: str
-    required_conditions: tuple[str, ...] = ()
-
-
-_SWIM_CONDITIONS = ("mode", "frequency_hz")
-KINDS: dict[str, KindSpec] = {
-    "encoder": KindSpec({"theta_R": "angle", "theta_L": "angle"}, (("theta_R", "theta_L"),),
-                        True, 20, "hinge angles from the motor encoders", _SWIM_CONDITIONS),
-    "imu": KindSpec({f"gamma_{k}": "angle" for k in ("R1", "R2", "L1", "L2")},
-                    (("gamma_R1", "gamma_R2", "gamma_L1", "gamma_L2"),), True, 20,
-                    "panel angles from the IMUs on the panels", _SWIM_CONDITIONS),
-    "camera": KindSpec({"X": "length", "Y": "length", "heading": "angle", "led": "flag"},
-                       (("X",), ("Y",)), True, 20,
-                       "overhead camera track of the body (position, heading, LED)",
-                       _SWIM_CONDITIONS),
-    "load_deflection": KindSpec({"angle": "angle", "torque": "torque", "force": "force"},
-                                (("angle",), ("torque", "force")), False, 6,
-                                "joint load-deflection test (static)"),
-    "free_decay": KindSpec({"angle": "angle"}, (("angle",),), True, 20,
-                           "free-decay trace of a panel in air"),
-    "drop_test": KindSpec({"x": "length"}, (("x",),), True, 10,
-                          "drop test: body position pulled by a falling mass",
-                          ("falling_mass_kg", "body_mass_kg", "wetted_area_m2")),
-}
-"""Record kinds and their channels (see docs/identification.md)."""
-
-SWIM_KINDS = ("encoder", "imu", "camera")
-"""Kinds recorded during free swimming (they carry the drive conditions)."""
-
-_ALIGN = ("none", "offset", "led", "xcorr")
-_POSITIVE = Number(low=0.0, low_open=True)
-_NAME = Text(what="a name")
-_DEGREES = Table(extra=Number(unit="deg"), what="a table {channel = degrees}")
-
-SIDECAR = Table({
-    "format": _NAME, "version": Integer(minimum=1), "notes": Anything(),
-    "kind": Text(choices=tuple(KINDS)),
-    "data": Text(what="a data file name (relative to the sidecar)"),
-    "experiment": _NAME, "sensor": _NAME,
-    "sample_rate_hz": Number(low=0.0, low_open=True, unit="Hz"),
-    "max_gap_samples": Integer(minimum=0), "rows": Integer(minimum=1),
-    "ignore": ListOf(_NAME, what="a list of column names"),
-    "allow_implausible": Boolean(),
-    "time": Table({"column": _NAME, "unit": Text(what="a unit"), "clock": _NAME,
-                   "offset_s": Number(unit="s"), "align": Text(choices=_ALIGN)}),
-    "columns": Table(extra=OneOf((Text(what="a unit string"),
-                                  Table({"channel": _NAME, "unit": Text(what="a unit")},
-                                        required=("unit",), what="{channel, unit}"))),
-                     nonempty=True, what="a table {column = unit} of every data column"),
-    "sensor_settings": Table({
-        "counts_per_rev": _POSITIVE, "px_per_m": _POSITIVE,
-        "rounding": Text(choices=("round", "floor")), "y_axis": Text(choices=("up", "down")),
-        "zero_deg": _DEGREES, "bias_deg": _DEGREES,
-        "led_threshold": Number(low=0.0, high=1.0, low_open=True),
-    }),
-    "conditions": Table({
-        "fin": Text(what="a fin type name"), "mode": Text(choices=MODES),
-        "frequency_hz": _POSITIVE, "mean_amplitude_n_m": _POSITIVE, "eps_t": _POSITIVE,
-        "eps_p": _POSITIVE,
-    }, by_suffix={s: _POSITIVE for s in ("_kg", "_m", "_m2", "_hz", "_n_m", "_kg_m2",
-                                         "_kg_m3", "_m_s2")}, extra=Anything()),
-}, required=("kind", "data", "columns"))
-"""Every key of a record sidecar, typed (docs/identification.md); the loader adds what a
-schema cannot say: the channels and units of the kind, the conditions a kind needs, the
-agreement of sidecar and data."""
-_SWIM_CONDITION_KEYS = {"fin", "mode", "frequency_hz", "mean_amplitude_n_m", "eps_t", "eps_p"}
-
-
-@dataclass(frozen=True)
-class Conditions:
-    """The conditions of a record (sidecar ``[conditions]``); unknown keys land in ``extra``."""
-
-    fin: str | None = None
-    mode: str | None = None
-    frequency_hz: float | None = None
-    mean_amplitude_n_m: float | None = None
-    eps_t: float | None = None
-    eps_p: float | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
-
-    def drive_overrides(self) -> dict[str, Any]:
-        """The ``drive.*`` overrides of a :class:`foldfin.config.Config` for these conditions."""
-        pairs = {"drive.mode": self.mode, "drive.frequency": self.frequency_hz,
-                 "drive.mean_amplitude": self.mean_amplitude_n_m, "drive.eps_t": self.eps_t,
-                 "drive.eps_p": self.eps_p}
-        return {k: v for k, v in pairs.items() if v is not None}
-
-    def key(self) -> tuple:
-        """What identifies a run's drive (records of one experiment must agree on it)."""
-        return (self.fin, self.mode, self.frequency_hz, self.mean_amplitude_n_m, self.eps_t,
-                self.eps_p)
-
-    def get(self, name: str, default: Any = None) -> Any:
-        if name in _SWIM_CONDITION_KEYS:
-            value = getattr(self, name)
-            return default if value is None else value
-        return self.extra.get(name, default)
-
-
-@dataclass
-class Record:
-    """One validated record, converted to SI units.
-
-    ``time`` runs on the record's own clock (s); :meth:`drive_time` maps it onto the model's
-    clock. ``channels`` are SI arrays (angles in rad, lengths in m, torque in N m, force in N).
-    """
-
-    kind: str
-    sidecar_path: Path
-    data_path: Path
-    experiment: str
-    sensor: str
-    time: np.ndarray | None
-    channels: dict[str, np.ndarray]
-    units: dict[str, str]
-    source_units: dict[str, str]
-    conditions: Conditions
-    clock: str
-    align: str
-    offset_s: float | None
-    sample_rate_hz: float | None
-    sidecar: dict[str, Any]
-
-    @property
-    def name(self) -> str:
-        return self.sidecar_path.name
-
-    def __len__(self) -> int:
-        return len(next(iter(self.channels.values()))) if self.channels else 0
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.channels[name]
-
-    def __contains__(self, name: object) -> bool:
-        return name in self.channels
-
-    def drive_time(self, offset_s: float | None = None) -> np.ndarray:
-        """Time on the drive's clock, ``time - offset`` (the given one, else the record's)."""
-        if self.time is None:
-            raise ValueError(f"{self.name}: a {self.kind} record has no time axis")
-        offset = self.offset_s if offset_s is None else offset_s
-        return self.time - (offset or 0.0)
-
-
-# --------------------------------------------------------------------------- sidecars
-
-def read_sidecar(path: str | Path) -> dict[str, Any]:
-    """Parse a sidecar TOML file; malformed TOML raises RecordError naming the file."""
-    try:
-        return read_toml(path)  # refuses a directory, device, pipe or socket
-    except ValueError as exc:  # OSError propagates unchanged
-        raise RecordError(str(exc)) from None
 
 
 # --------------------------------------------------------------------------- loading
@@ -432,11 +158,11 @@ def _column_specs(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
                         f"unknown channel {shown(channel)} for a {kind} record; known: "
                         f"{', '.join(spec.channels)}")
         quantity = "time" if channel == "__time__" else spec.channels[channel]
-        if unit not in _UNIT_FACTORS[quantity]:
+        if unit not in UNIT_FACTORS[quantity]:
             raise _fail(sc_path, f"columns.{shown(col, quoted=False)}",
                         f"unknown unit {shown(unit)} for {'an' if quantity[0] in 'aeiou' else 'a'} "
                         f"{quantity}; known: "
-                        f"{', '.join(repr(u) for u in _UNIT_FACTORS[quantity])}")
+                        f"{', '.join(repr(u) for u in UNIT_FACTORS[quantity])}")
         out[col] = (channel, unit)
     channels = [c for c, _ in out.values()]
     dup = {c for c in channels if channels.count(c) > 1}
@@ -453,8 +179,7 @@ def _check_conditions(sidecar: dict[str, Any], sc_path: Path, spec: KindSpec,
     for key in spec.required_conditions:
         if key not in raw:
             raise _fail(sc_path, f"conditions.{key}", f"missing; a {kind} record needs it")
-    return Conditions(**{k: v for k, v in raw.items() if k in _SWIM_CONDITION_KEYS},
-                      extra={k: v for k, v in raw.items() if k not in _SWIM_CONDITION_KEYS})
+    return Conditions.from_table(raw)
 
 
 
@@ -468,7 +193,7 @@ PLAUSIBLE = {"length": (20.0, 10.0, "m"), "angle": (4 * math.pi, 1e3, "rad")}
 tank record can have: a body a tank's length across at most 10 m/s; a hinge or panel angle
 within two turns at most 1000 rad/s. The camera's heading is exempt (it accumulates turns)."""
 
-_SILENCE = "set allow_implausible = true in the sidecar to silence this"
+_ALLOW_IMPLAUSIBLE_HINT = "set allow_implausible = true in the sidecar to silence this"
 
 
 def _check_plausible(channels: Mapping[str, np.ndarray], time_si: np.ndarray | None,
@@ -498,7 +223,8 @@ def _check_plausible(channels: Mapping[str, np.ndarray], time_si: np.ndarray | N
                            f"{si}/s at the record's sampling)")
         if problem is not None:
             warnings.warn(f"{sc_path}: column {shown(col)}: {problem}, implausible for a tank; "
-                          f"is its unit {shown(unit)} (or the time's) right? {_SILENCE}",
+                          f"is its unit {shown(unit)} (or the time's) right? "
+                          f"{_ALLOW_IMPLAUSIBLE_HINT}",
                           ImplausibleRecordWarning, stacklevel=3)
 
 
@@ -806,144 +532,3 @@ def _is_sidecar(path: Path) -> bool:
     except RecordError:
         return True  # let load_record report it
 
-
-# --------------------------------------------------------------------------- writing
-
-def write_record(directory: str | Path, stem: str, kind: str, columns: Mapping[str, Any],
-                 sidecar: Mapping[str, Any], *, fmt: str = "csv",
-                 float_format: str | None = None) -> Path:
-    """Write ``columns`` (name -> array, in the units the sidecar declares) as
-    ``stem.csv``/``stem.parquet`` plus the sidecar ``stem.toml``; returns the sidecar's path.
-
-    ``sidecar`` holds every key but ``kind`` and ``data``, which this fills in. Integer
-    arrays are written as integers.
-    """
-    import pandas as pd
-
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    if fmt not in ("csv", "parquet"):
-        raise ValueError(f"fmt must be 'csv' or 'parquet', got {shown(fmt)}")
-    data_name = f"{stem}.{fmt}"
-    frame = pd.DataFrame({k: np.asarray(v) for k, v in columns.items()})
-    if fmt == "csv":
-        frame.to_csv(directory / data_name, index=False, float_format=float_format,
-                     lineterminator="\n")
-    else:
-        frame.to_parquet(directory / data_name, index=False, compression="zstd")
-    content = {"kind": kind, "data": data_name, **dict(sidecar)}
-    path = directory / f"{stem}.toml"
-    path.write_text(toml.dumps(content), encoding="utf-8")
-    return path
-
-
-# --------------------------------------------------------------------------- resampling
-
-def resample(t: Any, y: Any, t_new: Any, *, extrapolate: bool = False) -> np.ndarray:
-    """Linear interpolation of ``(t, y)`` at ``t_new``.
-
-    Outside ``[t[0], t[-1]]`` the result is NaN unless ``extrapolate`` (then the end values
-    are held).
-    """
-    t = np.asarray(t, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    t_new = np.asarray(t_new, dtype=np.float64)
-    if t.ndim != 1 or t.shape != y.shape or t.size < 2:
-        raise ValueError("resample: t and y must be 1-D of the same length >= 2")
-    if extrapolate:
-        return np.interp(t_new, t, y)
-    return np.interp(t_new, t, y, left=np.nan, right=np.nan)
-
-
-def resample_record(record: Record, rate_hz: float, *, start: float | None = None,
-                    end: float | None = None) -> Record:
-    """A copy of ``record`` resampled at ``rate_hz`` on its own clock, between ``start`` and
-    ``end`` (default: its whole span)."""
-    if record.time is None:
-        raise ValueError(f"{record.name}: a {record.kind} record has no time axis")
-    if not rate_hz > 0:
-        raise ValueError(f"rate_hz must be > 0, got {shown(rate_hz)}")
-    t0 = record.time[0] if start is None else start
-    t1 = record.time[-1] if end is None else end
-    n = int(math.floor((t1 - t0) * rate_hz + 1e-9)) + 1
-    t_new = t0 + np.arange(n) / rate_hz
-    channels = {k: resample(record.time, v, t_new) for k, v in record.channels.items()}
-    return dataclasses.replace(record, time=t_new, channels=channels, sample_rate_hz=rate_hz)
-
-
-# --------------------------------------------------------------------------- time offsets
-
-def _sse_at(t: np.ndarray, y: np.ndarray, t_ref: np.ndarray, y_ref: np.ndarray,
-            shifts: np.ndarray) -> np.ndarray:
-    out = np.empty(shifts.size)
-    for k, s in enumerate(shifts):
-        r = y - np.interp(t - s, t_ref, y_ref)
-        out[k] = float(np.dot(r, r))
-    return out
-
-
-def refine_offset(t: Any, y: Any, t_ref: Any, y_ref: Any, offset: float, *,
-                  iterations: int = 4, max_step: float | None = None) -> float:
-    """Gauss-Newton refinement of the offset ``s`` minimising ``sum (y - y_ref(t - s))^2``.
-
-    ``y_ref`` is held at its end values outside its range. Deterministic (a fixed number of
-    iterations from ``offset``), so a residual that profiles the offset out this way stays a
-    smooth function of the model parameters. Several channels: pass 2-D ``y``/``y_ref`` of
-    shape (n_channels, n).
-    """
-    t = np.asarray(t, dtype=np.float64)
-    t_ref = np.asarray(t_ref, dtype=np.float64)
-    y = np.atleast_2d(np.asarray(y, dtype=np.float64))
-    y_ref = np.atleast_2d(np.asarray(y_ref, dtype=np.float64))
-    dref = np.gradient(y_ref, t_ref, axis=1)
-    dt = float(np.median(np.diff(t_ref)))
-    max_step = 10 * dt if max_step is None else max_step
-    s = float(offset)
-    for _ in range(iterations):
-        num = den = 0.0
-        for yc, rc, dc in zip(y, y_ref, dref):
-            tau = t - s
-            r = yc - np.interp(tau, t_ref, rc)
-            g = np.interp(tau, t_ref, dc)  # d r / d s
-            num += float(np.dot(r, g))
-            den += float(np.dot(g, g))
-        if den <= 0:
-            break
-        step = -num / den
-        s += float(np.clip(step, -max_step, max_step))
-    return s
-
-
-def estimate_offset(t: Any, y: Any, t_ref: Any, y_ref: Any, *,
-                    bounds: tuple[float, float] = (-2.0, 2.0),
-                    step: float | None = None) -> float:
-    """The offset ``s`` (s) such that ``y(t) ~ y_ref(t - s)``: a record sampled at its own
-    clock ``t`` against a reference on drive time ``t_ref``.
-
-    Global search of the sum of squared differences on a grid of ``step`` (default half the
-    record's sample interval) over ``bounds``, a parabola through the best three points, then
-    :func:`refine_offset`. ``y_ref`` is held at its end values outside its range, so a record
-    that starts before the drive aligns on the onset of motion.
-    """
-    t = np.asarray(t, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    t_ref = np.asarray(t_ref, dtype=np.float64)
-    y_ref = np.asarray(y_ref, dtype=np.float64)
-    if t.shape != y.shape or t_ref.shape != y_ref.shape or t.size < 3 or t_ref.size < 3:
-        raise ValueError("estimate_offset: need matching 1-D (t, y) and (t_ref, y_ref) of "
-                         "at least 3 samples")
-    lo, hi = float(bounds[0]), float(bounds[1])
-    if not hi > lo:
-        raise ValueError(f"estimate_offset: bounds must be increasing, got {shown(bounds)}")
-    if step is None:
-        step = 0.5 * float(np.median(np.diff(t)))
-    shifts = np.arange(lo, hi + 0.5 * step, step)
-    sse = _sse_at(t, y, t_ref, y_ref, shifts)
-    k = int(np.argmin(sse))
-    best = float(shifts[k])
-    if 0 < k < shifts.size - 1:
-        a, b, c = sse[k - 1], sse[k], sse[k + 1]
-        den = a - 2 * b + c
-        if den > 0:
-            best += 0.5 * step * (a - c) / den
-    return refine_offset(t, y, t_ref, y_ref, best, max_step=step)
