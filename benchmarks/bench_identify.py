@@ -19,9 +19,10 @@ from importlib import resources
 from pathlib import Path
 
 from foldfin.identification.evaluate import Evaluator
-from foldfin.identification.fit import Parameter, fit_parameters
+from foldfin.identification.fit import FitParameter, fit_parameters
+from foldfin.identification.fit_methods import DifferentialEvolution, Local, Multistart
 from foldfin.identification.record_load import load_records
-from foldfin.identification.swim import Objective, SwimProblem, group_experiments
+from foldfin.identification.swim import SwimObjective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, truth_config
 
 START = {"body_hydro.lift_coefficient": (9.8875, 2.0, 30.0),
@@ -41,13 +42,15 @@ def main() -> None:
     experiments = [e for e in group_experiments(records) if e.mode == "turn-left"]
     print(f"{len(experiments)} turning experiments: "
           + ", ".join(f"{e.frequency:g}" for e in experiments) + " Hz")
-    problem = SwimProblem(truth_config(), experiments, Objective())
-    params = [Parameter(k, *v) for k, v in START.items()]
+    problem = SwimProblem(truth_config(), experiments, SwimObjective())
+    params = [FitParameter(k, *v) for k, v in START.items()]
     start = time.perf_counter()
     with Evaluator(args.workers or None) as evaluator:
         print(f"workers: {evaluator.workers} (cores available: {os.cpu_count()})")
-        result = fit_parameters(problem, params, evaluator=evaluator, method=args.method,
-                                starts=args.starts, stage="bench")
+        method = {"multistart": Multistart(starts=args.starts), "de": DifferentialEvolution(),
+                  "local": Local()}[args.method]
+        result = fit_parameters(problem, params, evaluator=evaluator, method=method,
+                                stage="bench")
         sims = evaluator.n_simulations
     fit_s = time.perf_counter() - start
     for e in result.estimates:

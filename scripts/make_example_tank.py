@@ -4,7 +4,7 @@ Synthetic experiments from the simulator with a known parameter set that differs
 presets (foldfin.identification.synthetic.TRUTH), with realistic sensor defects: encoder
 quantisation (2024 pulses/rev), an unknown logger offset, IMU noise and bias, a 30 fps camera
 with pixel noise and an LED, noisy bench and drop tests. Seeded: rerunning it rewrites the
-same files (tests/identification/test_identification_dataset.py checks that).
+same files (tests/identification/test_example_tank.py checks that).
 
 Usage: python scripts/make_example_tank.py [--out DIR] [--seed N]
 """

@@ -12,6 +12,8 @@ import pytest
 import foldfin.data
 from foldfin.formats import toml
 from foldfin.identification.body import DRAG_BAND, fit_drop_test
+from foldfin.identification.fit_methods import Multistart
+from foldfin.identification.fit_stats import IdentifiabilityLimits
 from foldfin.identification.record_format import RecordError, write_record
 from foldfin.identification.record_load import (
     ImplausibleRecordWarning,
@@ -105,8 +107,9 @@ def test_valid_fit_values_still_load(tmp_path):
                                          '[fit]\nconfidence = 0.9\nmax_corr = 1\nworkers = 2\n'
                                          + STAGE.replace('name = "a"',
                                                          'name = "a"\nstarts = 3.0')))
-    assert spec.bench_apply is False and spec.stages[0].starts == 3
-    assert isinstance(spec.stages[0].starts, int)
+    assert spec.bench_apply is False and spec.stages[0].method == Multistart(starts=3)
+    assert isinstance(spec.stages[0].method.starts, int)
+    assert spec.limits == IdentifiabilityLimits(max_corr=1.0)
 
 
 # --------------------------------------------------------------------------- sidecars

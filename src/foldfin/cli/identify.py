@@ -39,7 +39,8 @@ def identify_command(
 
     The pipeline of Section 4 of the paper, described by FIT.toml (docs/identification.md).
     """
-    from foldfin.identification.pipeline import identify, load_fit_spec
+    from foldfin.identification.pipeline import identify
+    from foldfin.identification.spec import load_fit_spec
 
     common.check_out(out)
     if workers is not None and workers < 0:
@@ -52,7 +53,7 @@ def identify_command(
     log = None if json_output else (lambda m: console.print(m, highlight=False))
     import warnings
 
-    from foldfin.identification.fit import IdentifiabilityWarning
+    from foldfin.identification.fit_stats import IdentifiabilityWarning
 
     try:
         with warnings.catch_warnings():  # printed below, once, as "warning: ..." lines

@@ -22,7 +22,7 @@ fitted configuration. Paths in the file are relative to it. The format::
     [records]
     swim = ["swim"]            # the free-swimming records
 
-    [objective]                # weights and options of swim.Objective
+    [objective]                # weights and options of swim.SwimObjective
     radius = 1.0
     speed = 1.0
     hinge = 1.0
@@ -61,7 +61,7 @@ from foldfin.formats.text import shown
 from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
 from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData
-from foldfin.identification.fit import FitResult, Parameter, fit_parameters
+from foldfin.identification.fit import FitParameter, FitResult, fit_parameters
 from foldfin.identification.record_format import Record, RecordError
 from foldfin.identification.record_load import load_record, load_records
 from foldfin.identification.report import write_report
@@ -69,7 +69,7 @@ from foldfin.identification.result import IdentificationResult
 from foldfin.identification.spec import FitSpec, StageSpec, load_fit_spec, objective_from
 from foldfin.identification.swim import Experiment, SwimProblem, group_experiments
 
-__all__ = ["FitSpec", "IdentificationResult", "StageSpec", "identify", "load_fit_spec"]
+__all__ = ["identify", "write_outputs"]
 
 
 def _select(experiments: list[Experiment], st: StageSpec) -> list[Experiment]:
@@ -86,13 +86,13 @@ def _select(experiments: list[Experiment], st: StageSpec) -> list[Experiment]:
     return out
 
 
-def _parameters(st: StageSpec, config: Config) -> list[Parameter]:
+def _parameters(st: StageSpec, config: Config) -> list[FitParameter]:
 
     flat = flatten(config)
     out = []
     for key, spec in st.parameters.items():
         initial = spec.get("initial", flat.get(key))
-        out.append(Parameter(key, float(initial), float(spec.get("lower", -math.inf)),
+        out.append(FitParameter(key, float(initial), float(spec.get("lower", -math.inf)),
                              float(spec.get("upper", math.inf)),
                              bool(spec.get("frozen", False)), spec.get("scale"),
                              spec.get("label")))
@@ -228,15 +228,11 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
             say(f"stage {st.name}: {len(chosen)} experiment(s), "
                 f"{sum(not p.frozen for p in params)} free parameter(s)")
             result = fit_parameters(
-                problem, params, evaluator=evaluator, method=st.method, starts=st.starts,
-                refine=st.refine, seed=int(fitcfg.get("seed", 0)),
-                fd_step=float(fitcfg.get("fd_step", 5e-3)),
+                problem, params, method=st.method, evaluator=evaluator,
+                seed=int(fitcfg.get("seed", 0)), fd_step=float(fitcfg.get("fd_step", 5e-3)),
                 max_nfev=int(fitcfg.get("max_nfev", 40)),
                 confidence=float(fitcfg.get("confidence", 0.95)), stage=st.name,
-                de_popsize=st.de_popsize, de_maxiter=st.de_maxiter,
-                max_rel_se=float(fitcfg.get("max_rel_se", 0.5)),
-                max_corr=float(fitcfg.get("max_corr", 0.95)),
-                max_condition=float(fitcfg.get("max_condition", 1e4)), upstream=upstream)
+                upstream=upstream, limits=spec.limits)
             stages.append(result)
             warnings_out += [f"{st.name}: {w}" for w in result.warnings]
             config = config.with_overrides(result.values)

@@ -27,10 +27,18 @@ from foldfin.formats.schema import (
 )
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
-from foldfin.identification.swim import Objective
+from foldfin.identification.fit_methods import (
+    METHODS,
+    DifferentialEvolution,
+    FitMethod,
+    Local,
+    Multistart,
+)
+from foldfin.identification.fit_stats import IdentifiabilityLimits
+from foldfin.identification.swim import SwimObjective
 
 __all__ = ["FIT_FILE", "OBJECTIVE", "PARAMETER", "STAGE", "TRUTH_FILE", "FitSpec", "StageSpec",
-           "load_fit_spec", "objective_from"]
+           "load_fit_spec", "method_from", "objective_from"]
 
 _PATH = Text(what="a path")
 _PATHS = ListOf(_PATH, single=True, what="a path or a list of paths")
@@ -46,7 +54,7 @@ OBJECTIVE = Table({
                               what="a list of two numbers [lower, upper] (s)"),
     "sample_rate_hz": Number(low=0.0, low_open=True, unit="Hz"),
 })
-"""``[objective]`` and a stage's ``objective``: the fields of :class:`Objective`."""
+"""``[objective]`` and a stage's ``objective``: the fields of :class:`SwimObjective`."""
 
 PARAMETER = Table({
     "initial": Number(), "lower": Number(), "upper": Number(), "frozen": Boolean(),
@@ -58,7 +66,7 @@ STAGE = Table({
     "name": Text(), "modes": ListOf(Text(choices=MODES), min_len=1),
     "frequencies": ListOf(Number(low=0.0, low_open=True, unit="Hz"), min_len=1),
     "experiments": ListOf(_NAME, min_len=1),
-    "method": Text(choices=("multistart", "de", "local")),
+    "method": Text(choices=tuple(METHODS)),
     "starts": Integer(minimum=1), "refine": Integer(minimum=1),
     "parameters": Table(extra=PARAMETER, nonempty=True,
                         what="a table of parameters (section.field = { initial, lower, "
@@ -101,6 +109,7 @@ FIT_FILE = Table({
 })
 """The whole of a FIT.toml (docs/identification.md); every field is typed here and nowhere
 else."""
+_LIMIT_KEYS = ("max_rel_se", "max_corr", "max_condition")
 
 
 @dataclass
@@ -112,12 +121,22 @@ class StageSpec:
     modes: tuple[str, ...] | None = None
     frequencies: tuple[float, ...] | None = None
     experiments: tuple[str, ...] | None = None
-    method: str = "multistart"
-    starts: int = 8
-    refine: int = 1
+    method: FitMethod = field(default_factory=Multistart)
+    """The stage's method, from ``method`` and its options (:func:`method_from`)."""
     objective: dict[str, Any] = field(default_factory=dict)
-    de_popsize: int = 5
-    de_maxiter: int = 8
+
+
+def method_from(stage: Mapping[str, Any]) -> FitMethod:
+    """The method of a ``[[stage]]`` table (typed by :data:`STAGE`): ``method`` (default
+    ``"multistart"``) with its own options, ``starts`` and ``refine`` for a multistart,
+    ``de_popsize`` and ``de_maxiter`` for differential evolution."""
+    name = stage.get("method", Multistart.name)
+    if name == Multistart.name:
+        return Multistart(starts=stage.get("starts", 8), refine=stage.get("refine", 1))
+    if name == DifferentialEvolution.name:
+        return DifferentialEvolution(popsize=stage.get("de_popsize", 5),
+                                     maxiter=stage.get("de_maxiter", 8))
+    return Local()
 
 
 @dataclass
@@ -140,6 +159,9 @@ class FitSpec:
     stages: list[StageSpec]
     report: dict[str, Any]
     title: str
+    limits: IdentifiabilityLimits = field(default_factory=IdentifiabilityLimits)
+    """Where the stages' identifiability diagnostics warn (``[fit] max_rel_se``, ``max_corr``,
+    ``max_condition``)."""
 
     def resolve(self, relative: str) -> Path:
         p = Path(relative)
@@ -180,15 +202,13 @@ def load_fit_spec(path: str | Path) -> FitSpec:
                 raise fail(str(truth_path), f"values.{shown(key, quoted=False)}",
                            str(exc)) from None
     bench, body, records = doc.get("bench", {}), doc.get("body", {}), doc.get("records", {})
-    report = doc.get("report", {})
+    report, fit = doc.get("report", {}), doc.get("fit", {})
     stages = [StageSpec(
         name=st.get("name", f"stage {k}"), parameters=st["parameters"],
         modes=tuple(st["modes"]) if "modes" in st else None,
         frequencies=tuple(st["frequencies"]) if "frequencies" in st else None,
         experiments=tuple(st["experiments"]) if "experiments" in st else None,
-        method=st.get("method", "multistart"), starts=st.get("starts", 8),
-        refine=st.get("refine", 1), objective=st.get("objective", {}),
-        de_popsize=st.get("de_popsize", 5), de_maxiter=st.get("de_maxiter", 8))
+        method=method_from(st), objective=st.get("objective", {}))
         for k, st in enumerate(doc.get("stage", []), start=1)]
     spec = FitSpec(
         path=path, base=base, base_label=label, truth=truth,
@@ -196,8 +216,9 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         bench_apply=bench.get("apply", True), drop_test=body.get("drop_test"),
         added_mass=body.get("added_mass", "config"), apply_drag=body.get("apply_drag", True),
         swim_records=records.get("swim", []), objective=doc.get("objective", {}),
-        fit=doc.get("fit", {}), stages=stages, report=report,
-        title=doc.get("title", report.get("title", f"Identification: {path.name}")))
+        fit=fit, stages=stages, report=report,
+        title=doc.get("title", report.get("title", f"Identification: {path.name}")),
+        limits=IdentifiabilityLimits(**{k: float(fit[k]) for k in _LIMIT_KEYS if k in fit}))
     # what the schema cannot say: the parameters are configuration fields, the weights of an
     # objective are not all zero, a stage's bounds enclose its initial value
     for k, st in enumerate(spec.stages, start=1):
@@ -223,13 +244,13 @@ def load_fit_spec(path: str | Path) -> FitSpec:
     return spec
 
 
-def objective_from(values: Mapping[str, Any]) -> Objective:
-    """The :class:`Objective` of an ``[objective]`` table (lists become tuples)."""
+def objective_from(values: Mapping[str, Any]) -> SwimObjective:
+    """The :class:`SwimObjective` of an ``[objective]`` table (lists become tuples)."""
     kwargs = dict(values)
     if "hinge_channels" in kwargs:
         kwargs["hinge_channels"] = tuple(kwargs["hinge_channels"])
     if "offset_bounds_s" in kwargs:
         kwargs["offset_bounds_s"] = tuple(float(v) for v in kwargs["offset_bounds_s"])
-    return Objective(**kwargs)
+    return SwimObjective(**kwargs)
 
 

@@ -39,7 +39,7 @@ from foldfin.metrics import driven_fin, fit_circle
 
 __all__ = [
     "Experiment",
-    "Objective",
+    "SwimObjective",
     "SwimProblem",
     "TrackSummary",
     "group_experiments",
@@ -209,7 +209,7 @@ def camera_noise(tau: np.ndarray, points: np.ndarray, sim: SimData) -> float:
 # --------------------------------------------------------------------------- objective
 
 @dataclass(frozen=True)
-class Objective:
+class SwimObjective:
     """What the fit compares, and how much each part weighs (the paper's form by default)."""
 
     radius: float = 1.0
@@ -331,12 +331,12 @@ class SwimProblem:
     """
 
     def __init__(self, base: Config, experiments: Sequence[Experiment],
-                 objective: Objective | None = None) -> None:
+                 objective: SwimObjective | None = None) -> None:
         if not experiments:
             raise ValueError("no free-swimming experiments to fit")
         self.base = base
         self.experiments = list(experiments)
-        self.objective = objective or Objective()
+        self.objective = objective or SwimObjective()
         self.setups: list[_Setup] = []
         self.labels: list[str] = []
         self.group_kind: dict[str, str] = {}

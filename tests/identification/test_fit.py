@@ -2,87 +2,29 @@
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
 import pytest
 
 from foldfin.identification.evaluate import Evaluator
-from foldfin.identification.fit import (
-    IdentifiabilityWarning,
-    Parameter,
-    covariance_from_jacobian,
-    fit_parameters,
-    identifiability,
-)
+from foldfin.identification.fit import FitParameter, fit_parameters
+from foldfin.identification.fit_methods import DifferentialEvolution, Local, Multistart
+from foldfin.identification.fit_stats import IdentifiabilityWarning
 from foldfin.identification.record_load import load_records
-from foldfin.identification.swim import Objective, SwimProblem, group_experiments
+from foldfin.identification.swim import SwimObjective, SwimProblem, group_experiments
 from foldfin.identification.synthetic import TRUTH, make_example_tank, truth_config
 
 HYDRO = ("body_hydro.lift_coefficient", "body_hydro.moment_coefficient",
          "fin_hydro.inertia_coefficient", "fin_hydro.drag_coefficient")
 
 
-# --------------------------------------------------------------------------- statistics
-
-def test_sandwich_equals_ols_for_one_group():
-    rng = np.random.default_rng(0)
-    x = np.column_stack([np.ones(50), np.linspace(0, 1, 50)])
-    y = x @ [1.0, 2.0] + rng.normal(0, 0.1, 50)
-    beta = np.linalg.lstsq(x, y, rcond=None)[0]
-    r = x @ beta - y
-    cov, _, groups = covariance_from_jacobian(x, r, ["g"] * 50, {"g": "scalar"})
-    s2 = float(r @ r) / (50 - 2)
-    np.testing.assert_allclose(cov, s2 * np.linalg.inv(x.T @ x), rtol=1e-10)
-    assert groups["g"]["dof"] == pytest.approx(48.0)
-
-
-def test_group_variances_give_honest_coverage():
-    # Two groups with 20x different noise share one slope. One pooled variance would make
-    # the intervals wrong; per-group variances (with the hat-matrix dof) must cover the truth
-    # in ~95 % of 300 repetitions: 90-99 % allows 3.7 binomial sd (1.26 %) either way.
-    hits = 0
-    t = np.linspace(0, 1, 40)
-    x = np.column_stack([np.r_[np.ones(40), np.ones(40)], np.r_[t, t]])
-    sig = np.r_[np.full(40, 0.01), np.full(40, 0.2)]
-    w = 1.0 / np.r_[np.full(40, 1.0), np.full(40, 1.0)]
-    labels = ["a"] * 40 + ["b"] * 40
-    for seed in range(300):
-        y = x @ [0.5, 1.5] + np.random.default_rng(seed).normal(0, sig)
-        jw = x * w[:, None]
-        beta = np.linalg.lstsq(jw, y * w, rcond=None)[0]
-        cov, _, _ = covariance_from_jacobian(jw, jw @ beta - y * w, labels,
-                                             {"a": "scalar", "b": "scalar"})
-        hits += abs(beta[1] - 1.5) <= 1.96 * math.sqrt(cov[1, 1])
-    assert 0.90 <= hits / 300 <= 0.99, hits
-
-
-def test_identifiability_flags_flat_and_collinear_parameters():
-    rng = np.random.default_rng(1)
-    a = rng.normal(size=200)
-    b = rng.normal(size=200)
-
-    def check(jac, names):
-        cov, var, _ = covariance_from_jacobian(jac, rng.normal(size=200), ["g"] * 200,
-                                               {"g": "scalar"})
-        return identifiability(jac, np.sqrt(var), [1.0] * len(names), names, cov, warn=False)
-
-    good = check(np.column_stack([a, b]), ["p", "q"])
-    assert good.warnings == [] and good.condition_number < 2
-    flat = check(np.column_stack([a, np.zeros(200)]), ["p", "q"])
-    assert any("q: not identifiable" in w and "zero sensitivity" in w for w in flat.warnings)
-    coll = check(np.column_stack([a, a + 1e-4 * b]), ["p", "q"])
-    assert any("collinear" in w for w in coll.warnings)
-    assert any("ill-conditioned" in w for w in coll.warnings)
-
-
 def test_parameters_are_validated():
     with pytest.raises(ValueError, match="outside"):
-        Parameter("body_hydro.lift_coefficient", 50.0, 1.0, 30.0)
+        FitParameter("body_hydro.lift_coefficient", 50.0, 1.0, 30.0)
     with pytest.raises(ValueError, match="no field"):
-        Parameter("body_hydro.lift", 1.0)
-    p = Parameter("body_hydro.moment_coefficient", 0.01, 0.001, 0.1)
+        FitParameter("body_hydro.lift", 1.0)
+    p = FitParameter("body_hydro.moment_coefficient", 0.01, 0.001, 0.1)
     assert p.display == "C_M" and p.log_sampling
 
 
@@ -114,10 +56,10 @@ class FakeProblem:
 
 
 def _fake_params(p0=-1.5):
-    # Parameter validates its key against the configuration: borrow two real field names
-    return [Parameter("body_hydro.lift_coefficient", p0, -3.0, 4.0, label="p"),
-            Parameter("body_hydro.moment_coefficient", 0.3, 0.0, 1.0, label="q"),
-            Parameter("actuator.damping", 2e-4, frozen=True)]
+    # FitParameter validates its key against the configuration: borrow two real field names
+    return [FitParameter("body_hydro.lift_coefficient", p0, -3.0, 4.0, label="p"),
+            FitParameter("body_hydro.moment_coefficient", 0.3, 0.0, 1.0, label="q"),
+            FitParameter("actuator.damping", 2e-4, frozen=True)]
 
 
 class _Names:
@@ -140,16 +82,18 @@ class _Names:
         return self.problem.evaluate(evaluator, [self._v(v) for v in values_list])
 
 
-@pytest.mark.parametrize("method", ["local", "multistart", "de"])
+@pytest.mark.parametrize("method", [Local(), Multistart(starts=8),
+                                    DifferentialEvolution(popsize=4, maxiter=5)])
 def test_optimisers_global_start_frozen_and_bounds(method):
     problem = _Names(FakeProblem(noise=1e-3))
     with Evaluator(1) as ev:
         result = fit_parameters(problem, _fake_params(), evaluator=ev, method=method,
-                                starts=8, de_popsize=4, de_maxiter=5, warn=False)
+                                warn=False)
     p, q = result.estimate("p"), result.estimate("q")
+    assert result.method == method.name
     assert result.estimate("b_M").frozen and result.estimate("b_M").value == 2e-4
     assert q.value == pytest.approx(0.5, abs=3 * q.se + 1e-9)  # the noisy, linear part
-    if method == "local":  # from -1.5 the local fit stops in the wrong basin, near -1
+    if method == Local():  # from -1.5 the local fit stops in the wrong basin, near -1
         assert p.value == pytest.approx(-1.0, abs=0.1)
     else:  # a global start finds the exact fit
         assert p.value == pytest.approx(2.0, abs=1e-4)
@@ -171,18 +115,18 @@ def test_round_trip_recovers_the_hydrodynamic_coefficients(turning_records):
     # Kept fast: 3 frequencies of 12 s (the paper: 8 of 20 s, see benchmarks/bench_identify.py),
     # a fixed steady window from 6 s, and a local least-squares fit from a start 7-19 % off.
     # Everything else of the model is at the truth (the staged pipeline, with bench and drop
-    # test estimates upstream, is exercised in test_identification_dataset.py).
-    problem = SwimProblem(truth_config(), turning_records, Objective(steady_from_s=6.0))
+    # test estimates upstream, is exercised in test_example_tank.py).
+    problem = SwimProblem(truth_config(), turning_records, SwimObjective(steady_from_s=6.0))
     start = {"body_hydro.lift_coefficient": 9.0, "body_hydro.moment_coefficient": 0.0132,
              "fin_hydro.inertia_coefficient": 0.25, "fin_hydro.drag_coefficient": 1.65}
     bounds = {"body_hydro.lift_coefficient": (2, 30), "body_hydro.moment_coefficient":
               (0.002, 0.06), "fin_hydro.inertia_coefficient": (0.02, 1.0),
               "fin_hydro.drag_coefficient": (0.4, 4.0)}
-    params = [Parameter(k, start[k], *bounds[k]) for k in HYDRO]
+    params = [FitParameter(k, start[k], *bounds[k]) for k in HYDRO]
     with warnings.catch_warnings():
         warnings.simplefilter("error", IdentifiabilityWarning)  # all four are identifiable
         with Evaluator(1) as ev:
-            result = fit_parameters(problem, params, evaluator=ev, method="local")
+            result = fit_parameters(problem, params, evaluator=ev, method=Local())
     # the tolerances: C_L, C_M within 5 %, C_a, C_d within 15 %; and each truth inside
     # its 95 % interval (with these seeds the errors are far smaller: C_L is the weakest, its
     # relative standard error is ~3 %)
@@ -205,12 +149,12 @@ def test_an_unidentifiable_parameter_is_flagged(tmp_path):
     make_example_tank(tmp_path, seed=3, frequencies=(), straight=(1.0,), duration=8.0,
                       with_bench=False, with_drop=False)
     exps = group_experiments(load_records(tmp_path / "swim"))
-    problem = SwimProblem(truth_config(), exps, Objective(steady_from_s=4.0))
-    params = [Parameter("body_hydro.moment_coefficient", 0.0145, 0.002, 0.06),
-              Parameter("fin_hydro.drag_coefficient", 1.85, 0.4, 4.0)]
+    problem = SwimProblem(truth_config(), exps, SwimObjective(steady_from_s=4.0))
+    params = [FitParameter("body_hydro.moment_coefficient", 0.0145, 0.002, 0.06),
+              FitParameter("fin_hydro.drag_coefficient", 1.85, 0.4, 4.0)]
     with pytest.warns(IdentifiabilityWarning, match="C_M: not identifiable"):
         with Evaluator(1) as ev:
-            result = fit_parameters(problem, params, evaluator=ev, method="local", max_nfev=3)
+            result = fit_parameters(problem, params, evaluator=ev, method=Local(), max_nfev=3)
     assert any("C_M" in w for w in result.warnings)
     assert not any(w.startswith("C_d") for w in result.identifiability.warnings)
 

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from foldfin.cli.identify import register
 from foldfin.identification.bench import bench_table
-from foldfin.identification.fit import Parameter
+from foldfin.identification.fit import FitParameter
 from foldfin.identification.record_format import RecordError
 from foldfin.identification.spec import load_fit_spec
 
@@ -41,7 +41,7 @@ def test_a_200000_character_value_in_a_fit_file_gives_a_short_message(tmp_path, 
 
 def test_numpy_numbers_print_as_plain_numbers():
     with pytest.raises(ValueError) as info:
-        Parameter("joint.k_soft", initial=np.float64(1.0), lower=np.float64(4.0) / 3,
+        FitParameter("joint.k_soft", initial=np.float64(1.0), lower=np.float64(4.0) / 3,
                   upper=np.float64(0.5))
     assert "lower 1.3333333333333333 must be below upper 0.5" in str(info.value)
     assert "np." not in str(info.value)

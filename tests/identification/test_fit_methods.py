@@ -1,0 +1,89 @@
+"""The fit methods: validated strategy objects, their starting points, FIT.toml's names."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from foldfin.identification.fit import FitParameter, fit_parameters
+from foldfin.identification.fit_methods import (
+    METHODS,
+    DifferentialEvolution,
+    Local,
+    Multistart,
+)
+from foldfin.identification.spec import method_from
+
+
+@pytest.mark.parametrize(("make", "field", "value"), [
+    (lambda v: Multistart(starts=v), "multistart.starts", 0),
+    (lambda v: Multistart(refine=v), "multistart.refine", 1.5),
+    (lambda v: Multistart(starts=v), "multistart.starts", True),
+    (lambda v: DifferentialEvolution(popsize=v), "de.popsize", -2),
+    (lambda v: DifferentialEvolution(maxiter=v), "de.maxiter", "8")])
+def test_a_method_refuses_a_bad_value_naming_the_field(make, field, value):
+    with pytest.raises(ValueError) as info:
+        make(value)
+    text = str(info.value)
+    assert "\n" not in text and text.startswith(f"{field}: must be an integer >= 1, got "), text
+
+
+@dataclass
+class _Bowl:
+    """Residuals ``u`` (cost ``|u|^2 / 2``) with unit scale; counts what it evaluates."""
+
+    scale: np.ndarray
+    seen: list = field(default_factory=list)
+
+    def batch(self, us):
+        self.seen += [np.asarray(u, dtype=np.float64) for u in us]
+        return [np.asarray(u, dtype=np.float64) for u in us]
+
+    def cost(self, u):
+        return 0.5 * float(np.asarray(u) @ np.asarray(u))
+
+
+FREE = [FitParameter("body_hydro.lift_coefficient", 1.0, -2.0, 2.0),
+        FitParameter("body_hydro.moment_coefficient", 0.5, -1.0, 3.0)]
+BOUNDS = (np.array([-2.0, -1.0]), np.array([2.0, 3.0]))
+
+
+def test_multistart_refines_the_best_points_of_the_sample_and_the_start():
+    bowl = _Bowl(np.ones(2))
+    u0 = np.array([1.0, 0.5])
+    said = []
+    points = Multistart(starts=16, refine=3).starting_points(
+        bowl, FREE, u0, BOUNDS, bowl.cost(u0), seed=4, describe=said.append)
+    assert len(bowl.seen) == 16 and said == ["16 global starts"]
+    assert all(BOUNDS[0][j] <= u[j] <= BOUNDS[1][j] for u in bowl.seen for j in range(2))
+    # the three returned are the three lowest of the sample and the start, best first
+    costs = sorted(bowl.cost(u) for u in [u0, *bowl.seen])
+    assert [bowl.cost(u) for u in points] == costs[:3]
+
+
+def test_local_starts_from_the_initial_point_alone():
+    bowl = _Bowl(np.ones(2))
+    u0 = np.array([1.0, 0.5])
+    points = Local().starting_points(bowl, FREE, u0, BOUNDS, 0.625, seed=0,
+                                     describe=lambda _t: None)
+    assert len(points) == 1 and points[0] is u0 and bowl.seen == []
+
+
+def test_fit_toml_names_build_the_methods():
+    assert set(METHODS) == {"multistart", "de", "local"}
+    assert method_from({}) == Multistart(starts=8, refine=1)
+    assert method_from({"method": "multistart", "starts": 3, "refine": 2}) == Multistart(3, 2)
+    assert method_from({"method": "de", "de_popsize": 3}) == DifferentialEvolution(3, 8)
+    assert method_from({"method": "local", "starts": 5}) == Local()
+
+
+def test_a_global_method_needs_finite_bounds_and_a_method_object():
+    unbounded = [FitParameter("body_hydro.lift_coefficient", 1.0, 0.5, math.inf)]
+    for method in (Multistart(), DifferentialEvolution()):
+        with pytest.raises(ValueError, match=f"method '{method.name}' needs finite lower"):
+            fit_parameters(None, unbounded, method=method)
+    with pytest.raises(ValueError, match="method: must be Multistart, DifferentialEvolution"):
+        fit_parameters(None, unbounded, method="de")
