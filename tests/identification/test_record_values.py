@@ -1,5 +1,5 @@
-"""Values that cannot be right are refused in FIT.toml and in record sidecars and data
-(issue 8, class 3): one line naming the file, the field and the value."""
+"""Values that cannot be right are refused in FIT.toml and in record sidecars and data:
+one line naming the file, the field and the value."""
 
 from __future__ import annotations
 

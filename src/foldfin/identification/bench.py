@@ -466,7 +466,8 @@ def _bench_row(fin: str, group: Sequence[Record], inertia: float | None) -> Benc
         sources=tuple(str(r.sidecar_path.name) for r in group), notes=tuple(notes))
 
 
-def _pm(value: float, se: float, scale: float) -> str:
+def _value_and_se(value: float, se: float, scale: float) -> str:
+    """``value ± se`` in units of ``scale``, three decimals (the value alone without an se)."""
     if not math.isfinite(value):
         return "—"
     if not math.isfinite(se):
@@ -479,8 +480,9 @@ def table_blocks(rows: Sequence[BenchRow]) -> list[Block]:
     document blocks (:mod:`foldfin.formats.document`)."""
     doc = Document()
     doc.table(["Fin type", "k_f (10⁻³ N m/rad)", "k_b (10⁻³ N m/rad)", "b_f (10⁻⁶ N m s/rad)"],
-              [[r.fin, _pm(r.k_soft, r.k_soft_se, 1e-3), _pm(r.k_stiff, r.k_stiff_se, 1e-3),
-                _pm(r.damping, r.damping_se, 1e-6)] for r in rows])
+              [[r.fin, _value_and_se(r.k_soft, r.k_soft_se, 1e-3),
+                _value_and_se(r.k_stiff, r.k_stiff_se, 1e-3),
+                _value_and_se(r.damping, r.damping_se, 1e-6)] for r in rows])
     diagnostics = []
     for r in rows:
         if not math.isfinite(r.delta):

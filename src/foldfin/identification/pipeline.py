@@ -118,8 +118,8 @@ def _upstream(row: BenchRow | None, drop: DropFit | None,
     return out
 
 
-def _bench(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
-           say: Callable[[str], None]) -> tuple[Config, list[BenchRow], BenchRow | None]:
+def _bench_stage(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
+                 say: Callable[[str], None]) -> tuple[Config, list[BenchRow], BenchRow | None]:
     """Sec. 4.2: Table I from the bench records; the chosen fin's joint applied if asked."""
     rows: list[BenchRow] = []
     row = None
@@ -142,9 +142,9 @@ def _bench(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
     return config, rows, row
 
 
-def _body(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
-          say: Callable[[str], None]
-          ) -> tuple[Config, AddedMass, DropFit | None, Record | None]:
+def _body_hydro_stage(spec: FitSpec, config: Config, applied: dict[str, dict[str, float]],
+                      say: Callable[[str], None]
+                      ) -> tuple[Config, AddedMass, DropFit | None, Record | None]:
     """Sec. 4.4: the spheroid's added masses and the drop-test C_D, applied if asked."""
     sph = spheroid_added_mass(config.body.semi_axis_a, config.body.semi_axis_b,
                               config.fluid.density)
@@ -196,8 +196,8 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
     applied: dict[str, dict[str, float]] = {}
     warnings_out: list[str] = []
 
-    config, rows, row = _bench(spec, config, applied, say)
-    config, sph, drop, drop_rec = _body(spec, config, applied, say)
+    config, rows, row = _bench_stage(spec, config, applied, say)
+    config, sph, drop, drop_rec = _body_hydro_stage(spec, config, applied, say)
 
     # ---- swimming records and the fit stages
     experiments: list[Experiment] = []

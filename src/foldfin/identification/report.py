@@ -163,7 +163,8 @@ def compare_experiment(setup: Any, sim: Any, info: dict[str, Any]) -> Experiment
 
 # --------------------------------------------------------------------------- formatting
 
-def _g(value: Any, digits: int = 4) -> str:
+def _number(value: Any, digits: int = 4) -> str:
+    """``value`` to ``digits`` significant digits; a dash for a missing one or NaN."""
     if value is None:
         return "—"
     try:
@@ -175,7 +176,8 @@ def _g(value: Any, digits: int = 4) -> str:
     return f"{v:.{digits}g}"
 
 
-def _pct(value: float) -> str:
+def _signed_percent(value: float) -> str:
+    """A relative difference (``0.012``) as a signed percentage (``+1.20 %``)."""
     return "—" if not math.isfinite(value) else f"{100 * value:+.2f} %"
 
 
@@ -336,36 +338,37 @@ def _fitted_values(doc: Document, result: IdentificationResult,
             header += ["truth", "error", "truth inside"]
         rows = []
         for e in st.estimates:
-            row = [e.label, f"`{e.name}`", _g(e.value, 6),
-                   "frozen" if e.frozen else _g(e.se, 3),
-                   "—" if e.frozen else f"[{_g(e.ci[0], 6)}, {_g(e.ci[1], 6)}]",
-                   _g(e.initial, 6), f"[{_g(e.lower)}, {_g(e.upper)}]"]
+            row = [e.label, f"`{e.name}`", _number(e.value, 6),
+                   "frozen" if e.frozen else _number(e.se, 3),
+                   "—" if e.frozen else f"[{_number(e.ci[0], 6)}, {_number(e.ci[1], 6)}]",
+                   _number(e.initial, 6), f"[{_number(e.lower)}, {_number(e.upper)}]"]
             if truth:
                 tv = truth.get(e.name)
                 if tv is None or e.frozen:
                     row += ["—", "—", "—"]
                 else:
-                    row += [_g(tv, 6), _pct(e.value / tv - 1),
+                    row += [_number(tv, 6), _signed_percent(e.value / tv - 1),
                             "yes" if e.ci[0] <= tv <= e.ci[1] else "**no**"]
             rows.append(row)
         doc.table(header, rows, verdicts="truth inside")
         names = [next(e.label for e in st.estimates if e.name == n) for n in st.free]
         if len(names) > 1:
             doc.p("Correlations of the estimates:")
-            doc.table([""] + names, [[n] + [_g(st.correlation[i, j], 3)
+            doc.table([""] + names, [[n] + [_number(st.correlation[i, j], 3)
                                             for j in range(len(names))]
                                      for i, n in enumerate(names)])
         ident = st.identifiability
         doc.p(f"Identifiability: condition number of the noise-weighted, relative Jacobian "
-              f"{_g(ident.condition_number, 3)}; relative standard errors "
+              f"{_number(ident.condition_number, 3)}; relative standard errors "
               + ", ".join(f"{n} {100 * v:.2g} %" for n, v in ident.relative_se.items()) + ".")
         if st.warnings:
             doc.p("Warnings:")
             doc.ul(st.warnings, flag=_is_warning)
         else:
             doc.p("No identifiability warnings: every free parameter is determined by the data.")
-        groups = [[g, str(int(v["n"])), _g(v["rms"], 3), _g(v["sigma"], 3),
-                   _g(v["floor"], 3), _g(v["inflation"], 3)] for g, v in st.groups.items()]
+        groups = [[g, str(int(v["n"])), _number(v["rms"], 3), _number(v["sigma"], 3),
+                   _number(v["floor"], 3), _number(v["inflation"], 3)]
+                  for g, v in st.groups.items()]
         doc.p("Residual groups (weighted units): the noise level σ of each enters the "
               "intervals; 'floor' is the camera-noise bound of radius and speed, 'inflation' "
               "the autocorrelation factor of a time series.")
@@ -389,7 +392,8 @@ def _bench_and_body(doc: Document, result: IdentificationResult,
                 doc.blocks.append(block)
         if result.bench_row is not None and "bench" in result.applied:
             doc.p(f"Fin `{result.bench_row.fin}` sets the joint of the swimming model: "
-                  + ", ".join(f"`{k}` = {_g(v, 5)}" for k, v in result.applied["bench"].items())
+                  + ", ".join(f"`{k}` = {_number(v, 5)}"
+                              for k, v in result.applied["bench"].items())
                   + ".")
         bench_truth = (spec.truth or {}).get("bench", {})
         if bench_truth:
@@ -402,7 +406,8 @@ def _bench_and_body(doc: Document, result: IdentificationResult,
                                      ("k_stiff", r.k_stiff, r.k_stiff_se),
                                      ("damping", r.damping, r.damping_se)):
                     t = float(tv[key])
-                    rows.append([r.fin, key, _g(val, 5), _g(se, 3), _g(t, 5), _pct(val / t - 1),
+                    rows.append([r.fin, key, _number(val, 5), _number(se, 3), _number(t, 5),
+                                 _signed_percent(val / t - 1),
                                  "yes" if abs(val - t) <= 1.96 * se else "**no**"])
             doc.table(["fin", "quantity", "estimate", "std. error", "truth", "error",
                        "truth within 1.96 se"], rows, verdicts="truth within 1.96 se")
@@ -416,7 +421,7 @@ def _bench_and_body(doc: Document, result: IdentificationResult,
               f"{1e3 * d.rms_residual:.2f} mm over {d.n} samples.")
         tv = truth.get("body_hydro.drag_coefficient")
         if tv:
-            doc.p(f"Known C_D = {tv:.5g}: error {_pct(d.drag_coefficient / tv - 1)}, "
+            doc.p(f"Known C_D = {tv:.5g}: error {_signed_percent(d.drag_coefficient / tv - 1)}, "
                   f"{'inside' if d.ci95[0] <= tv <= d.ci95[1] else 'outside'} the interval.")
         png = _drop_figure(result)
         if png:
@@ -430,11 +435,11 @@ def _bench_and_body(doc: Document, result: IdentificationResult,
           f"displaced mass {s.displaced_mass:.4g} kg). The model uses the "
           f"{'spheroid' if spec.added_mass == 'spheroid' else 'configuration'}'s values.")
     doc.table(["", "m_x (kg)", "m_y (kg)", "J_z (kg m²)"],
-              [["spheroid (Lamb)", _g(s.m_x), _g(s.m_y), _g(s.j_z)],
-               ["Table II", _g(table2.added_mass_x), _g(table2.added_mass_y),
-                _g(table2.added_inertia_z)],
-               ["used", _g(cfg.added_mass_x), _g(cfg.added_mass_y),
-                _g(cfg.added_inertia_z)]])
+              [["spheroid (Lamb)", _number(s.m_x), _number(s.m_y), _number(s.j_z)],
+               ["Table II", _number(table2.added_mass_x), _number(table2.added_mass_y),
+                _number(table2.added_inertia_z)],
+               ["used", _number(cfg.added_mass_x), _number(cfg.added_mass_y),
+                _number(cfg.added_inertia_z)]])
 
 
 
@@ -457,9 +462,10 @@ def _steady_state(doc: Document, comps: list[ExperimentComparison]) -> None:
         errs[key].append(abs(ev))
         if math.isfinite(er):
             errs["turning radius"].append(abs(er))
-        rows.append([c.experiment.mode, _g(c.experiment.frequency), _g(st["speed_measured"]),
-                     _g(st["speed_model"]), _pct(ev), _g(st.get("radius_measured")),
-                     _g(st.get("radius_model")), _pct(er)])
+        rows.append([c.experiment.mode, _number(c.experiment.frequency),
+                     _number(st["speed_measured"]), _number(st["speed_model"]),
+                     _signed_percent(ev), _number(st.get("radius_measured")),
+                     _number(st.get("radius_model")), _signed_percent(er)])
     doc.table(["mode", "f (Hz)", "V measured (m/s)", "V model", "error", "R measured (m)",
                "R model", "error"], rows)
     doc.table(["mean relative error", "this fit", "paper (Sec. 5.3)"],
@@ -483,13 +489,13 @@ def _nrmse(doc: Document, comps: list[ExperimentComparison], spec: Any) -> None:
             + [f"paper {n}" for n, _ in cols]
         rows = []
         for ch in TABLE_III_ROWS:
-            rows.append([f"Δ{ch}"] + [_g(c.nrmse.get(ch), 3) for _, c in cols]
+            rows.append([f"Δ{ch}"] + [_number(c.nrmse.get(ch), 3) for _, c in cols]
                         + [str(_PAPER_NRMSE[n][ch]) for n, _ in cols])
         doc.table(header, rows)
     doc.p("Every experiment (Eq. 18 over the record from the drive start; panel angles "
           "normalised by their mean absolute value, and with the IMU bias left in):")
     doc.table(["experiment"] + [f"Δ{ch}" for ch in TABLE_III_ROWS],
-              [[c.experiment.label()] + [_g(c.nrmse.get(ch), 3) for ch in TABLE_III_ROWS]
+              [[c.experiment.label()] + [_number(c.nrmse.get(ch), 3) for ch in TABLE_III_ROWS]
                for c in comps])
     imu_ch = TABLE_III_ROWS[3:]
     if any(c.bias for c in comps):
@@ -497,9 +503,9 @@ def _nrmse(doc: Document, comps: list[ExperimentComparison], spec: Any) -> None:
               "their nRMSE once it is removed:")
         doc.table(["experiment"] + [f"bias {ch} (deg)" for ch in imu_ch]
                   + [f"Δ{ch} unbiased" for ch in imu_ch],
-                  [[c.experiment.label()] + [_g(math.degrees(c.bias[ch]), 3)
+                  [[c.experiment.label()] + [_number(math.degrees(c.bias[ch]), 3)
                                              if ch in c.bias else "—" for ch in imu_ch]
-                   + [_g(c.nrmse_unbiased.get(ch), 3) for ch in imu_ch]
+                   + [_number(c.nrmse_unbiased.get(ch), 3) for ch in imu_ch]
                    for c in comps if c.bias])
 
 

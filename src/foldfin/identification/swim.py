@@ -39,11 +39,15 @@ from foldfin.metrics import driven_fin, fit_circle
 
 __all__ = [
     "Experiment",
+    "ExperimentSetup",
+    "SeriesBlock",
     "SwimObjective",
     "SwimProblem",
     "TrackSummary",
     "group_experiments",
     "camera_noise",
+    "experiment_residuals",
+    "prepare_experiment",
     "rigid_align",
     "track_summary",
     "track_summary_se",
@@ -257,31 +261,43 @@ class SwimObjective:
 
 
 @dataclass
-class _SeriesBlock:
+class SeriesBlock:
     """Time-series residuals of one clock of one experiment (encoder or IMU)."""
 
     kind: str
+    """``"hinge"`` (encoder) or ``"panels"`` (IMU)."""
     channels: list[str]
     t_record: np.ndarray
+    """The samples compared, on the record's own clock (s)."""
     values: list[np.ndarray]
+    """Each channel's measured values at ``t_record`` (rad)."""
     norms: list[float]
+    """Each channel's Eq. 18 normaliser (rad): its steady mean, or mean absolute value."""
     offset0: float
+    """The clock offset (s) the residuals start from."""
     profile_offset: bool
+    """The offset is estimated (``align = "xcorr"``): refined in every residual evaluation."""
     remove_bias: bool
+    """A constant bias per channel is profiled out (IMU)."""
     weight: float
 
 
 @dataclass
-class _Setup:
-    """An experiment prepared for fitting: windows, offsets, measured summaries, blocks."""
+class ExperimentSetup:
+    """An experiment prepared for fitting (:func:`prepare_experiment`): windows, offsets,
+    measured summaries, blocks."""
 
     experiment: Experiment
     duration: float
+    """The run length later simulations need (s)."""
     window: tuple[float, float]
+    """The steady window on drive time (s): whole cycles where a camera record is compared."""
     camera_time: np.ndarray | None = None
+    """The camera's frames on drive time (s)."""
     camera_sel: np.ndarray | None = None
+    """The frames inside ``window``."""
     measured: TrackSummary | None = None
-    blocks: list[_SeriesBlock] = field(default_factory=list)
+    blocks: list[SeriesBlock] = field(default_factory=list)
     clock_offsets: dict[str, float] = field(default_factory=dict)
 
 
@@ -321,13 +337,177 @@ def _alignment_channel(record: Record, mode: str) -> str:
     return max(pool, key=lambda c: float(np.var(np.diff(record.channels[c]))))
 
 
+def prepare_experiment(exp: Experiment, sim: SimData, obj: SwimObjective) -> ExperimentSetup:
+    """An experiment prepared against its simulation at the initial parameters: the steady
+    window, the clock offsets (known, else estimated, :func:`~foldfin.identification.align.
+    estimate_offset`), the duration later simulations need, the camera's measured summary and
+    the encoder/IMU residual blocks. Raises RecordError or ValueError for an experiment that
+    cannot be compared."""
+    period = 1.0 / exp.frequency
+    t_steady = obj.steady_from_s
+    if t_steady is None:
+        steady = sim.metrics.get("steady_from_s")
+        if sim.metrics.get("status") != "ok" or steady is None:
+            raise ValueError(f"experiment {shown(exp.name)}: the simulation at the initial "
+                             "parameters does not reach a steady state "
+                             f"({sim.metrics.get('message', '')}); set "
+                             "objective.steady_from_s")
+        t_steady = float(steady)
+    duration = float(sim.time[-1])
+    setup = ExperimentSetup(exp, duration, (t_steady, duration))
+    # --- clock offsets: known ones, then estimated ones against the initial simulation
+    offsets: dict[str, float] = {}
+    for r in exp.records.values():
+        if r.align != "xcorr":
+            offsets.setdefault(r.clock, float(r.offset_s or 0.0))
+    for r in sorted(exp.records.values(), key=lambda r: r.kind != "encoder"):
+        if r.align == "xcorr" and r.clock not in offsets:
+            if r.kind == "camera":
+                raise RecordError(f"{r.sidecar_path}: time.align: a camera record needs "
+                                  "'led', 'offset' or 'none'")
+            ch = _alignment_channel(r, exp.mode)
+            offsets[r.clock] = estimate_offset(r.time, r.channels[ch], sim.time, sim[ch],
+                                               bounds=obj.offset_bounds_s)
+    setup.clock_offsets = offsets
+    # later simulations need only cover the records (the profiled offsets move < 0.2 s)
+    ends = [float(r.time[-1]) - offsets[r.clock] for r in exp.records.values()
+            if r.time is not None]
+    duration = min(duration, max(max(ends) + 0.5, 4.0 * period))
+    setup.duration = duration
+    setup.window = (t_steady, duration)
+    # --- camera: window and measured summary
+    cam = exp.camera
+    t_end = duration
+    if cam is not None and (obj.radius > 0 or obj.speed > 0):
+        tau = cam.time - offsets[cam.clock]
+        t_end = min(duration, float(tau[-1]))
+        n_cycles = math.floor((t_end - t_steady) / period + 1e-9)
+        if n_cycles < 2:
+            raise RecordError(f"{cam.data_path}: column 'X': the camera record ends at "
+                              f"{t_end:.3g} s of drive time, {max(n_cycles, 0)} whole "
+                              f"cycle(s) after the steady start {t_steady:.3g} s (need 2)")
+        window = (t_steady, t_steady + n_cycles * period)
+        sel = (tau >= window[0] - 1e-9) & (tau <= window[1] + 1e-9)
+        setup.window = window
+        setup.camera_time = tau
+        setup.camera_sel = sel
+        setup.measured = track_summary(tau[sel], cam["X"][sel], cam["Y"][sel],
+                                       turning=exp.mode != "straight")
+    # --- encoder / IMU blocks
+    for r, weight, kind in ((exp.encoder, obj.hinge, "hinge"),
+                            (exp.imu, obj.panels, "panels")):
+        if r is None or weight <= 0:
+            continue
+        channels = list(r.channels)
+        if kind == "hinge":
+            wanted = obj.hinge_channels if obj.hinge_channels is not None \
+                else _driven_channels(exp.mode)
+            channels = [c for c in channels if c in wanted]
+        if not channels:
+            continue
+        s0 = offsets[r.clock]
+        tau = r.time - s0
+        keep = (tau >= -obj.pre_drive_s) & (tau <= duration - 0.1)
+        in_window = (tau >= setup.window[0]) & (tau <= setup.window[1])
+        if np.count_nonzero(keep) < 10:
+            raise RecordError(f"{r.data_path}: column {shown(channels[0])}: fewer than 10 "
+                              "samples overlap the simulated run")
+        norms = []
+        for c in channels:
+            ref = r.channels[c][in_window] if in_window.any() else r.channels[c][keep]
+            norm = abs(float(np.mean(ref))) if kind == "hinge" \
+                else float(np.mean(np.abs(ref)))
+            if not norm > 0:
+                raise RecordError(f"{r.data_path}: column {shown(c)}: its steady mean is 0; "
+                                  "Eq. 18 cannot normalise by it")
+            norms.append(norm)
+        setup.blocks.append(SeriesBlock(
+            kind, channels, r.time[keep], [r.channels[c][keep] for c in channels], norms,
+            s0, r.align == "xcorr", kind == "panels", weight))
+    if setup.measured is None and not setup.blocks:
+        raise ValueError(f"experiment {shown(exp.name)}: nothing to compare (no camera record "
+                         "for radius/speed, no encoder record for the hinge, or their "
+                         "weights are 0)")
+    return setup
+
+
+def experiment_residuals(setup: ExperimentSetup, sim: SimData, obj: SwimObjective
+                         ) -> tuple[np.ndarray, dict[str, Any]]:
+    """The residuals of one prepared experiment for one simulation, and what they saw (the
+    track summary, the profiled clock offsets); a failed simulation gets the penalty."""
+    from scipy.interpolate import CubicSpline
+
+    exp = setup.experiment
+    info: dict[str, Any] = {"ok": sim.ok, "message": sim.message}
+    out: list[np.ndarray] = []
+    if setup.measured is not None:
+        turning = exp.mode != "straight"
+        n_scalar = int(turning and obj.radius > 0) + int(obj.speed > 0)
+        summary = None
+        if sim.ok:
+            sel = setup.camera_sel
+            tau = setup.camera_time[sel]
+            try:
+                summary = track_summary(tau, np.interp(tau, sim.time, sim["X"]),
+                                        np.interp(tau, sim.time, sim["Y"]), turning=turning)
+            except ValueError:
+                summary = None
+        if summary is None or not math.isfinite(summary.speed):
+            out.append(np.full(n_scalar, _PENALTY))
+        else:
+            vals = []
+            if turning and obj.radius > 0:
+                vals.append(obj.radius * (summary.radius / setup.measured.radius - 1.0))
+            if obj.speed > 0:
+                vals.append(obj.speed * (summary.speed / setup.measured.speed - 1.0))
+            out.append(np.array(vals))
+            info["summary"] = summary
+    offsets: dict[str, float] = {}
+    for block in setup.blocks:
+        n = block.t_record.size
+        if not sim.ok:
+            out.append(np.full(n * len(block.channels), block.weight * _PENALTY
+                               / math.sqrt(n)))
+            continue
+        splines = [CubicSpline(sim.time, sim[c]) for c in block.channels]
+        starts = [float(sim[c][0]) for c in block.channels]
+        scale = [block.weight / (nm * math.sqrt(n)) for nm in block.norms]
+        s = block.offset0
+        if block.profile_offset:
+            for _ in range(4):
+                f = _block_model(block.t_record, splines, starts, s)
+                g = _block_model(block.t_record, splines, starts, s, deriv=True)
+                num = den = 0.0
+                for yv, fv, gv, sc in zip(block.values, f, g, scale):
+                    r = yv - fv
+                    if block.remove_bias:
+                        r = r - r.mean()
+                        gv = gv - gv.mean()
+                    num += sc * sc * float(r @ gv)
+                    den += sc * sc * float(gv @ gv)
+                if den <= 0:
+                    break
+                s -= float(np.clip(num / den, -0.05, 0.05))
+        offsets[block.kind] = s
+        for yv, fv, sc in zip(block.values,
+                              _block_model(block.t_record, splines, starts, s), scale):
+            r = fv - yv
+            if block.remove_bias:
+                r = r - r.mean()
+            out.append(sc * r)
+    info["offsets"] = offsets
+    return np.concatenate(out) if out else np.empty(0), info
+
+
 class SwimProblem:
     """Residuals of simulations against free-swimming experiments.
 
     ``base``: the configuration every simulation starts from (the drive conditions of each
-    experiment, the run length and the parameter values are applied on top). ``parameters``:
-    mapping ``config key -> value`` of the starting values of what is fitted (and of the
-    frozen ones); call :meth:`prepare` once before :meth:`evaluate`.
+    experiment, the run length and the parameter values are applied on top). Call
+    :meth:`prepare` once, with the starting values of what is fitted (and of the frozen ones),
+    before :meth:`evaluate`: it prepares each experiment (:func:`prepare_experiment`) and lays
+    out the residual vector; each evaluation then computes every experiment's residuals
+    (:func:`experiment_residuals`).
     """
 
     def __init__(self, base: Config, experiments: Sequence[Experiment],
@@ -337,7 +517,7 @@ class SwimProblem:
         self.base = base
         self.experiments = list(experiments)
         self.objective = objective or SwimObjective()
-        self.setups: list[_Setup] = []
+        self.setups: list[ExperimentSetup] = []
         self.labels: list[str] = []
         self.group_kind: dict[str, str] = {}
         self._durations: dict[str, float] = {}
@@ -378,103 +558,15 @@ class SwimProblem:
             if not sim.ok:
                 raise ValueError(f"experiment {shown(exp.name)}: the simulation at the initial "
                                  f"parameters failed: {sim.message}")
-            self.setups.append(self._prepare_one(exp, sim))
+            setup = prepare_experiment(exp, sim, self.objective)
+            self._durations[exp.name] = setup.duration
+            self.setups.append(setup)
         self.labels, self.group_kind = [], {}
         for setup in self.setups:
             self.labels += self._labels(setup)
         return sims
 
-    def _prepare_one(self, exp: Experiment, sim: SimData) -> _Setup:
-        obj = self.objective
-        period = 1.0 / exp.frequency
-        t_steady = obj.steady_from_s
-        if t_steady is None:
-            steady = sim.metrics.get("steady_from_s")
-            if sim.metrics.get("status") != "ok" or steady is None:
-                raise ValueError(f"experiment {shown(exp.name)}: the simulation at the initial "
-                                 "parameters does not reach a steady state "
-                                 f"({sim.metrics.get('message', '')}); set "
-                                 "objective.steady_from_s")
-            t_steady = float(steady)
-        duration = float(sim.time[-1])
-        setup = _Setup(exp, duration, (t_steady, duration))
-        # --- clock offsets: known ones, then estimated ones against the initial simulation
-        offsets: dict[str, float] = {}
-        for r in exp.records.values():
-            if r.align != "xcorr":
-                offsets.setdefault(r.clock, float(r.offset_s or 0.0))
-        for r in sorted(exp.records.values(), key=lambda r: r.kind != "encoder"):
-            if r.align == "xcorr" and r.clock not in offsets:
-                if r.kind == "camera":
-                    raise RecordError(f"{r.sidecar_path}: time.align: a camera record needs "
-                                      "'led', 'offset' or 'none'")
-                ch = _alignment_channel(r, exp.mode)
-                offsets[r.clock] = estimate_offset(r.time, r.channels[ch], sim.time, sim[ch],
-                                                   bounds=obj.offset_bounds_s)
-        setup.clock_offsets = offsets
-        # later simulations need only cover the records (the profiled offsets move < 0.2 s)
-        ends = [float(r.time[-1]) - offsets[r.clock] for r in exp.records.values()
-                if r.time is not None]
-        duration = min(duration, max(max(ends) + 0.5, 4.0 * period))
-        setup.duration = duration
-        setup.window = (t_steady, duration)
-        self._durations[exp.name] = duration
-        # --- camera: window and measured summary
-        cam = exp.camera
-        t_end = duration
-        if cam is not None and (obj.radius > 0 or obj.speed > 0):
-            tau = cam.time - offsets[cam.clock]
-            t_end = min(duration, float(tau[-1]))
-            n_cycles = math.floor((t_end - t_steady) / period + 1e-9)
-            if n_cycles < 2:
-                raise RecordError(f"{cam.data_path}: column 'X': the camera record ends at "
-                                  f"{t_end:.3g} s of drive time, {max(n_cycles, 0)} whole "
-                                  f"cycle(s) after the steady start {t_steady:.3g} s (need 2)")
-            window = (t_steady, t_steady + n_cycles * period)
-            sel = (tau >= window[0] - 1e-9) & (tau <= window[1] + 1e-9)
-            setup.window = window
-            setup.camera_time = tau
-            setup.camera_sel = sel
-            setup.measured = track_summary(tau[sel], cam["X"][sel], cam["Y"][sel],
-                                           turning=exp.mode != "straight")
-        # --- encoder / IMU blocks
-        for r, weight, kind in ((exp.encoder, obj.hinge, "hinge"),
-                                (exp.imu, obj.panels, "panels")):
-            if r is None or weight <= 0:
-                continue
-            channels = list(r.channels)
-            if kind == "hinge":
-                wanted = obj.hinge_channels if obj.hinge_channels is not None \
-                    else _driven_channels(exp.mode)
-                channels = [c for c in channels if c in wanted]
-            if not channels:
-                continue
-            s0 = offsets[r.clock]
-            tau = r.time - s0
-            keep = (tau >= -obj.pre_drive_s) & (tau <= duration - 0.1)
-            in_window = (tau >= setup.window[0]) & (tau <= setup.window[1])
-            if np.count_nonzero(keep) < 10:
-                raise RecordError(f"{r.data_path}: column {shown(channels[0])}: fewer than 10 "
-                                  "samples overlap the simulated run")
-            norms = []
-            for c in channels:
-                ref = r.channels[c][in_window] if in_window.any() else r.channels[c][keep]
-                norm = abs(float(np.mean(ref))) if kind == "hinge" \
-                    else float(np.mean(np.abs(ref)))
-                if not norm > 0:
-                    raise RecordError(f"{r.data_path}: column {shown(c)}: its steady mean is 0; "
-                                      "Eq. 18 cannot normalise by it")
-                norms.append(norm)
-            setup.blocks.append(_SeriesBlock(
-                kind, channels, r.time[keep], [r.channels[c][keep] for c in channels], norms,
-                s0, r.align == "xcorr", kind == "panels", weight))
-        if setup.measured is None and not setup.blocks:
-            raise ValueError(f"experiment {shown(exp.name)}: nothing to compare (no camera record "
-                             "for radius/speed, no encoder record for the hinge, or their "
-                             "weights are 0)")
-        return setup
-
-    def _labels(self, setup: _Setup) -> list[str]:
+    def _labels(self, setup: ExperimentSetup) -> list[str]:
         obj = self.objective
         out: list[str] = []
         if setup.measured is not None:
@@ -496,75 +588,10 @@ class SwimProblem:
         """The residual vector for one parameter vector (one simulation per experiment)."""
         parts, infos = [], []
         for setup, sim in zip(self.setups, sims):
-            r, info = self._residual_one(setup, sim)
+            r, info = experiment_residuals(setup, sim, self.objective)
             parts.append(r)
             infos.append(info)
         return np.concatenate(parts), infos
-
-    def _residual_one(self, setup: _Setup, sim: SimData) -> tuple[np.ndarray, dict[str, Any]]:
-        from scipy.interpolate import CubicSpline
-
-        obj = self.objective
-        exp = setup.experiment
-        info: dict[str, Any] = {"ok": sim.ok, "message": sim.message}
-        out: list[np.ndarray] = []
-        if setup.measured is not None:
-            turning = exp.mode != "straight"
-            n_scalar = int(turning and obj.radius > 0) + int(obj.speed > 0)
-            summary = None
-            if sim.ok:
-                sel = setup.camera_sel
-                tau = setup.camera_time[sel]
-                try:
-                    summary = track_summary(tau, np.interp(tau, sim.time, sim["X"]),
-                                            np.interp(tau, sim.time, sim["Y"]), turning=turning)
-                except ValueError:
-                    summary = None
-            if summary is None or not math.isfinite(summary.speed):
-                out.append(np.full(n_scalar, _PENALTY))
-            else:
-                vals = []
-                if turning and obj.radius > 0:
-                    vals.append(obj.radius * (summary.radius / setup.measured.radius - 1.0))
-                if obj.speed > 0:
-                    vals.append(obj.speed * (summary.speed / setup.measured.speed - 1.0))
-                out.append(np.array(vals))
-                info["summary"] = summary
-        offsets: dict[str, float] = {}
-        for block in setup.blocks:
-            n = block.t_record.size
-            if not sim.ok:
-                out.append(np.full(n * len(block.channels), block.weight * _PENALTY
-                                   / math.sqrt(n)))
-                continue
-            splines = [CubicSpline(sim.time, sim[c]) for c in block.channels]
-            starts = [float(sim[c][0]) for c in block.channels]
-            scale = [block.weight / (nm * math.sqrt(n)) for nm in block.norms]
-            s = block.offset0
-            if block.profile_offset:
-                for _ in range(4):
-                    f = _block_model(block.t_record, splines, starts, s)
-                    g = _block_model(block.t_record, splines, starts, s, deriv=True)
-                    num = den = 0.0
-                    for yv, fv, gv, sc in zip(block.values, f, g, scale):
-                        r = yv - fv
-                        if block.remove_bias:
-                            r = r - r.mean()
-                            gv = gv - gv.mean()
-                        num += sc * sc * float(r @ gv)
-                        den += sc * sc * float(gv @ gv)
-                    if den <= 0:
-                        break
-                    s -= float(np.clip(num / den, -0.05, 0.05))
-            offsets[block.kind] = s
-            for yv, fv, sc in zip(block.values,
-                                  _block_model(block.t_record, splines, starts, s), scale):
-                r = fv - yv
-                if block.remove_bias:
-                    r = r - r.mean()
-                out.append(sc * r)
-        info["offsets"] = offsets
-        return np.concatenate(out) if out else np.empty(0), info
 
     def evaluate(self, evaluator: Evaluator, values_list: Sequence[Mapping[str, float]]
                  ) -> list[tuple[np.ndarray, list[dict[str, Any]], list[SimData]]]:
