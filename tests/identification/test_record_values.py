@@ -1,5 +1,5 @@
-"""Values that cannot be right are refused in FIT.toml and in record sidecars and data
-(issue 8, class 3): one line naming the file, the field and the value."""
+"""Values that cannot be right are refused in FIT.toml and in record sidecars and data:
+one line naming the file, the field and the value."""
 
 from __future__ import annotations
 
@@ -12,13 +12,14 @@ import pytest
 import foldfin.data
 from foldfin.formats import toml
 from foldfin.identification.body import DRAG_BAND, fit_drop_test
-from foldfin.identification.records import (
+from foldfin.identification.fit_methods import Multistart
+from foldfin.identification.fit_stats import IdentifiabilityLimits
+from foldfin.identification.record_format import RecordError, write_record
+from foldfin.identification.record_load import (
     ImplausibleRecordWarning,
-    RecordError,
     UnpairedDataWarning,
     load_record,
     load_records,
-    write_record,
 )
 from foldfin.identification.spec import load_fit_spec
 
@@ -106,8 +107,9 @@ def test_valid_fit_values_still_load(tmp_path):
                                          '[fit]\nconfidence = 0.9\nmax_corr = 1\nworkers = 2\n'
                                          + STAGE.replace('name = "a"',
                                                          'name = "a"\nstarts = 3.0')))
-    assert spec.bench_apply is False and spec.stages[0].starts == 3
-    assert isinstance(spec.stages[0].starts, int)
+    assert spec.bench_apply is False and spec.stages[0].method == Multistart(starts=3)
+    assert isinstance(spec.stages[0].method.starts, int)
+    assert spec.limits == IdentifiabilityLimits(max_corr=1.0)
 
 
 # --------------------------------------------------------------------------- sidecars

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.identification.records import write_record
+from foldfin.identification.record_format import write_record
 from foldfin.video.source import VideoInfo, empty_scene, open_video, scan
 from foldfin.video.spec import PanelSpec
 from foldfin.video.track import TrackError

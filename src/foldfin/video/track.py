@@ -48,7 +48,7 @@ from typing import Any
 
 import numpy as np
 
-from foldfin.identification.records import write_record
+from foldfin.identification.record_format import write_record
 from foldfin.metrics.signals import savgol_derivative, savgol_window
 from foldfin.video.homography import Homography, fit_homography, refine_points
 from foldfin.video.led import LedOnset, LedSearch, led_onset
