@@ -29,6 +29,7 @@ from typing import Any, ClassVar
 from foldfin.config.params import Config
 from foldfin.control.plant import Observation
 from foldfin.model.command import APPLY, Actuation
+from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "ALOSState", "Controller", "HeadingPID",
            "OpenLoop", "PIDState", "differential_amplitudes", "gains_of", "make_controller",
@@ -89,7 +90,7 @@ class OpenLoop(Controller):
         period = config.drive.period
         self.control_period = period if control_period is None else control_period
         cycles = self.control_period / period
-        if abs(cycles - round(cycles)) > 1e-9 * max(1.0, cycles) or round(cycles) < 1:
+        if abs(cycles - round(cycles)) > STROKE_TOLERANCE * max(1.0, cycles) or round(cycles) < 1:
             raise ValueError(f"controller.control_period: an open-loop controller acts at "
                              f"stroke boundaries only: expected a whole number of stroke "
                              f"periods (T = {period:.6g} s), got {self.control_period!r}")

@@ -45,7 +45,7 @@ from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.formats.toml import read_toml
 from foldfin.model.command import APPLY
-from foldfin.model.scenario import check_size
+from foldfin.model.scenario import STROKE_TOLERANCE, check_size
 
 __all__ = ["COURSE_FILE", "Course", "load_course", "course_from_dict"]
 
@@ -164,7 +164,7 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
                    f"{config.solver.dt:g} s")
     if period is not None and course.apply == "stroke" and course.controller != "open-loop":
         ratio = config.drive.period / period
-        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+        if abs(ratio - round(ratio)) > STROKE_TOLERANCE * ratio:
             raise fail(where, "controller.control_period",
                        f"with apply = \"stroke\" it must divide the stroke period "
                        f"(T = {config.drive.period:.6g} s) so that a decision falls on every "

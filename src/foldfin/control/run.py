@@ -24,7 +24,7 @@ from foldfin.control.course import Course
 from foldfin.control.plant import Observation, Plant
 from foldfin.control.scoring import cross_track, energy, step_response
 from foldfin.model.layout import I_PSI, I_X, I_Y
-from foldfin.model.scenario import initial_state
+from foldfin.model.scenario import STROKE_TOLERANCE, initial_state
 from foldfin.result import Result
 
 __all__ = ["OUTCOMES", "CourseRun", "closed_loop", "run_course"]
@@ -81,7 +81,7 @@ def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
     outcome (checked after every control period)."""
     controller.reset(seed)
     dt = controller.control_period
-    n = max(1, math.ceil(time_limit / dt - 1e-9))
+    n = max(1, math.ceil(time_limit / dt - STROKE_TOLERANCE))
     for k in range(n):
         t = k * dt
         observation = plant.observe()

@@ -22,6 +22,7 @@ from foldfin.control.controllers import differential_amplitudes
 from foldfin.control.plant import Plant
 from foldfin.control.run import start_state
 from foldfin.envs.tasks import HeadingHold, PathFollow, SwimToTarget, Task
+from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = ["CONTROL_PERIOD", "FinEnv", "HeadingHoldEnv", "PathFollowEnv", "SwimToTargetEnv",
            "amplitudes_of"]
@@ -62,7 +63,7 @@ class FinEnv(gym.Env):
             raise ValueError(f"control_period: {control_period!r} s is shorter than the "
                              f"integrator's step solver.dt = {self.config.solver.dt:g} s")
         self.control_period = control_period
-        self.max_steps = math.ceil(task.episode_time / control_period - 1e-9)
+        self.max_steps = math.ceil(task.episode_time / control_period - STROKE_TOLERANCE)
         self.plant = Plant(self.config)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(task.size,),

@@ -13,9 +13,9 @@ and builds on them the cost of transport ``COT = P̄_i / (m_R V̄)``, the propul
 Conventions
 -----------
 * Cycles are ``[t_start + k T, t_start + (k + 1) T)`` for ``k = 0, 1, ...``; only cycles lying
-  wholly inside the sampled interval count (a tolerance of ``1e-9 T`` absorbs round-off at the
-  ends). In :func:`analyse` cycles are aligned to ``t = 0``, the start of a recovery stroke
-  (Eq. 16).
+  wholly inside the sampled interval count (a tolerance of
+  :data:`foldfin.model.scenario.STROKE_TOLERANCE` periods absorbs round-off at the ends). In
+  :func:`analyse` cycles are aligned to ``t = 0``, the start of a recovery stroke (Eq. 16).
 * Every integral is the trapezoidal rule on the samples, with the integrand linearly
   interpolated at the cycle edges, i.e. the exact integral of the piecewise-linear interpolant.
 """
@@ -31,7 +31,6 @@ import numpy as np
 
 from foldfin.formats.jsonable import jsonable
 from foldfin.metrics.signals import (
-    EDGE_TOL,
     NotSteadyError,
     clip_window,
     cycle_means,
@@ -41,6 +40,7 @@ from foldfin.metrics.signals import (
     strouhal,
     strouhal_excursion,
 )
+from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = ["METRIC_STATUSES", "METRIC_UNITS", "Metrics", "analyse", "driven_fin"]
 
@@ -177,7 +177,7 @@ class _SteadyWindow:
     def __init__(self, result: Any, period: float, t0: float, speed: np.ndarray) -> None:
         self.result, self.t, self.period = result, result.time, period
         starts, self.speed_means = cycle_means(self.t, speed, period)
-        self.steady = starts >= t0 - EDGE_TOL * period
+        self.steady = starts >= t0 - STROKE_TOLERANCE * period
         self.n_cycles = int(np.count_nonzero(self.steady))
         t1 = float(starts[self.steady][-1] + period)
         lo, hi = clip_window(self.t, t0, t1)

@@ -6,8 +6,8 @@ run, and :mod:`foldfin.identification` to records.
 Conventions
 -----------
 * Cycles are ``[t_start + k T, t_start + (k + 1) T)`` for ``k = 0, 1, ...``; only cycles lying
-  wholly inside the sampled interval count (a tolerance of ``1e-9 T`` absorbs round-off at the
-  ends).
+  wholly inside the sampled interval count (a tolerance of
+  :data:`foldfin.model.scenario.STROKE_TOLERANCE` periods absorbs round-off at the ends).
 * Every integral is the trapezoidal rule on the samples, with the integrand linearly
   interpolated at the cycle edges, i.e. the exact integral of the piecewise-linear interpolant.
 """
@@ -18,6 +18,8 @@ import math
 from typing import Any
 
 import numpy as np
+
+from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = [
     "EDGE_TOL",
@@ -36,7 +38,9 @@ __all__ = [
 ]
 
 EDGE_TOL = 1e-9
-"""Relative (to the period) tolerance for a cycle edge to coincide with the last sample."""
+"""Relative (to the averaging window ``t1 - t0``) tolerance for an end of the window of
+:func:`time_average` to lie on the sampled range (dimensionless); a window need not be whole
+stroke periods, so this is not the stroke clock's tolerance."""
 
 STEADY_ABS_FLOOR = 1e-9
 """Absolute floor of the steady-state band, in the signal's units: the band is
@@ -81,9 +85,9 @@ def _cycle_edges(t: np.ndarray, period: float, t_start: float) -> np.ndarray:
     """Start times of the whole cycles ``[t_start + kT, t_start + (k+1)T)``, k >= 0, in t."""
     if t.size < 2:
         return np.empty(0)
-    tol = EDGE_TOL * period
-    k0 = max(0, math.ceil((t[0] - t_start) / period - EDGE_TOL))
-    k1 = math.floor((t[-1] - t_start) / period + EDGE_TOL)  # exclusive end index of cycles
+    tol = STROKE_TOLERANCE * period
+    k0 = max(0, math.ceil((t[0] - t_start) / period - STROKE_TOLERANCE))
+    k1 = math.floor((t[-1] - t_start) / period + STROKE_TOLERANCE)  # exclusive end index of cycles
     if k1 <= k0:
         return np.empty(0)
     starts = t_start + period * np.arange(k0, k1, dtype=np.float64)

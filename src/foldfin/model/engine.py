@@ -154,10 +154,7 @@ from foldfin.model.packing import (
     SOFT_SIGNS,
     STOPS_SPRING_DAMPER,
 )
-
-CYCLE_TOLERANCE = 1e-9
-"""A break at ``t >= D[D_NEXT_CYCLE] - CYCLE_TOLERANCE * period`` ends a stroke cycle
-(dimensionless fraction of the period, absorbs the round-off of the break times)."""
+from foldfin.model.scenario import STROKE_TOLERANCE
 
 PARTS_PER_FIN = 3
 """Hinge base (part 0), upper panel (1), lower panel (2)."""
@@ -527,7 +524,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
 def on_break(t, y, P, D):
     """At a cycle boundary: store each fin's mean direction error over the finished cycle
     (Eq. 17, ``modulation_error = "cycle-average"``, rad) and restart the integrals."""
-    if t >= D[D_NEXT_CYCLE] - CYCLE_TOLERANCE * P[P_PERIOD]:
+    if t >= D[D_NEXT_CYCLE] - STROKE_TOLERANCE * P[P_PERIOD]:
         D[D_ERR_L] = y[I_MOD_INT_L] / P[P_PERIOD]
         D[D_ERR_R] = y[I_MOD_INT_R] / P[P_PERIOD]
         y[I_MOD_INT_L] = 0.0

@@ -2,7 +2,9 @@
 
 * :func:`initial_state`, :func:`initial_discrete` -- the state ``y`` and discrete state ``D``
   at t = 0 (slots of :mod:`foldfin.model.layout`);
-* :func:`break_times` -- where the torque waveform kinks (the integrators land on them);
+* :func:`stroke_breaks`, :data:`STROKE_TOLERANCE` -- the stroke clock: where the torque
+  waveform kinks (the integrators land on them), and when a time is on a stroke boundary;
+  :func:`break_times` -- the stroke breaks of a whole run;
 * :func:`sample_times`, :func:`check_duration`, :data:`MIN_CYCLES` -- the output time axis
   and the shortest admissible run;
 * :func:`check_run` -- every check of a run before it allocates anything: the duration, and
@@ -43,6 +45,15 @@ from foldfin.model.packing import SOFT_SIDE_SIGNS, SOFT_SIGNS
 MIN_CYCLES = 4
 """A run must cover at least this many stroke cycles to reach and measure a steady cycle."""
 
+STROKE_TOLERANCE = 1e-9
+"""The one tolerance of the stroke clock (dimensionless, a fraction of a period): a time
+within ``STROKE_TOLERANCE`` periods of a whole number of periods counts as on that boundary.
+It absorbs the round-off of times summed or multiplied from a period (``k T``, an epoch plus
+``k T``, a control period added up), which is some 1e-16 of a period per operation, and stays
+far below any interval the run resolves (a step, a sample). The engine's cycle end, the
+plant's stroke boundaries, the count of cycles in a piece or of control periods in a run,
+and the metrics' cycle edges all use it."""
+
 SAMPLE_COUNT_SLACK = 1e-9
 """Added to ``duration * sample_rate`` before flooring, so that a duration that is a whole
 number of sample intervals up to round-off keeps its last sample (dimensionless)."""
@@ -82,18 +93,26 @@ def initial_discrete(config: Config) -> np.ndarray:
     return D
 
 
-def break_times(config: Config) -> np.ndarray:
-    """Times (s) where the torque waveform has a kink: every cycle start and power-stroke start,
-    in (0, run.duration].
+def stroke_breaks(period: float, t_rec_left: float, t_rec_right: float, epoch: float,
+                  t0: float, t1: float) -> np.ndarray:
+    """The stroke's break times (s) in (t0, t1], sorted, each once: every cycle start
+    ``epoch + k period`` (k = 0, 1, ...) and each fin's power-stroke start, the recovery time
+    ``t_rec_left`` or ``t_rec_right`` (s) after it. The torque waveform kinks there, the
+    integrators land on them exactly, and the cycle-averaged modulation updates at cycle
+    starts. ``period`` (s) > 0; the epoch (s) is when the current stroke timing started."""
+    k_first = max(0, math.floor((t0 - epoch) / period) - 1)
+    k_last = math.ceil((t1 - epoch) / period) + 1
+    starts = np.arange(k_first, k_last + 1) * period + epoch
+    times = np.unique(np.concatenate([starts, starts + t_rec_left, starts + t_rec_right]))
+    return times[(times > t0) & (times <= t1)]
 
-    Integrators land on them exactly; the cycle-averaged modulation updates at cycle starts.
-    """
+
+def break_times(config: Config) -> np.ndarray:
+    """The :func:`stroke_breaks` of the run of ``config`` (s): both fins recover for
+    ``drive.recovery_time``, from t = 0, in (0, run.duration]."""
     d = config.drive
-    n = int(math.ceil(config.run.duration / d.period)) + 1
-    starts = np.arange(1, n + 1) * d.period
-    powers = np.arange(0, n) * d.period + d.recovery_time
-    times = np.sort(np.concatenate([starts, powers]))
-    return times[(times > 0) & (times <= config.run.duration)]
+    return stroke_breaks(d.period, d.recovery_time, d.recovery_time, 0.0, 0.0,
+                         config.run.duration)
 
 
 def sample_times(config: Config) -> np.ndarray:
@@ -124,8 +143,9 @@ FLOATS_PER_SAMPLE = (
 :func:`foldfin.simulation.simulate`): an upper bound, as a chunk's series is counted whole."""
 FLOATS_PER_CYCLE = 12
 """float64 values that :func:`break_times` holds per stroke cycle at its peak: the cycle
-starts and power-stroke starts (1 + 1), their concatenation and its sorted copy (2 + 2), the
-selected times (2), and the masks (1 byte each) and chunk selections of the run, rounded up."""
+starts (1), the concatenation of the starts and the two fins' power-stroke starts (3),
+``np.unique``'s sorted copy and its result (3 + 3), and the masks (1 byte each) and chunk
+selections of the run, rounded up."""
 _UNITS = {"": 1, "b": 1, "kb": 10**3, "mb": 10**6, "gb": 10**9, "tb": 10**12,
           "kib": 2**10, "mib": 2**20, "gib": 2**30, "tib": 2**40}
 
@@ -138,9 +158,10 @@ def sample_count(config: Config) -> float:
 
 
 def cycle_count(config: Config) -> float:
-    """Number of stroke cycles that :func:`break_times` builds (a float, possibly ``inf``)."""
+    """Number of stroke cycles that :func:`break_times` builds, the one at t = 0 and one
+    spare after the run included (a float, possibly ``inf``)."""
     cycles = config.run.duration * config.drive.frequency
-    return math.ceil(cycles) + 1.0 if math.isfinite(cycles) else math.inf
+    return math.ceil(cycles) + 2.0 if math.isfinite(cycles) else math.inf
 
 
 def run_memory(config: Config) -> tuple[float, float]:
