@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from foldfin.config.params import Config
-from foldfin.integrators import STATUS_TEXT, TABLEAUS, integrate
+from foldfin.integrators import STATUS_TEXT, TABLEAUS, Tolerances, integrate
 from foldfin.integrators.driver import (
     STATUS_MAX_STEPS,
     STATUS_NONFINITE,
@@ -48,9 +48,10 @@ from foldfin.model.layout import (
     STATE_TABLE,
     UNITS,
 )
-from foldfin.model.packing import pack
+from foldfin.model.packing import P_PERIOD, pack
 from foldfin.model.reference import ReferenceModel
 from foldfin.model.scenario import (
+    STROKE_TOLERANCE,
     break_times,
     check_run,
     initial_discrete,
@@ -64,15 +65,16 @@ from foldfin.version import __version__
 
 @njit(cache=True, nogil=True)
 def integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                    h_init, rtol, atol, h_min, max_steps, y_max):
+                    h_init, tol, y_max):
     """One piece of a run of the model: :func:`foldfin.integrators.integrate` of the compiled
-    engine's ``rhs`` and ``on_break`` (same arguments and returns). Pieces resumed from the
-    returned ``y``, ``D`` and ``h_next`` take exactly the steps of one unsplit integration
-    when they end on break times (what :func:`simulate` and the closed loop of
-    :mod:`foldfin.control` rely on). Releases the GIL (``nogil``): threads may integrate
-    several runs at once."""
+    engine's ``rhs`` and ``on_break`` (same arguments, ``tol`` a
+    :class:`~foldfin.integrators.Tolerances`; returns an
+    :class:`~foldfin.integrators.Integration`). Pieces resumed from the returned ``y``, ``D``
+    and ``h_next`` take exactly the steps of one unsplit integration when they end on break
+    times (what :class:`Stepper` relies on). Releases the GIL (``nogil``): threads may
+    integrate several runs at once."""
     return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, W, breaks, t_out, h_init, rtol, atol, h_min, max_steps, y_max)
+                     P, D, W, breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True)
@@ -109,9 +111,7 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     """
     check_run(config)
     if y0 is not None:
-        y0 = np.asarray(y0, dtype=np.float64)
-        if y0.shape != (N_STATE,) or not np.all(np.isfinite(y0)):
-            raise ValueError(f"y0: expected {N_STATE} finite values, got {y0!r}")
+        y0 = check_state(y0)
     if engine_name not in ("compiled", "reference"):
         raise ValueError(f"engine_name: must be 'compiled' or 'reference', got {engine_name!r}")
     t_out = sample_times(config)
@@ -128,12 +128,10 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     channels = measure(t, Y, Dser, pack(config))
     message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
     result_status = "success"
+    guard = stats.pop("guard_message", None)
     if status != 0:
         result_status = "failed"
-        message = stats.pop("guard_message", None) or _failure_message(status, t_fail, i_fail, Y)
-        if status == STATUS_NONFINITE:
-            message += f": {DIVERGED}"
-    stats.pop("guard_message", None)
+        message = failure_message(status, t_fail, i_fail, Y, guard)
     return Result(t, channels, units={name: UNITS[name] for name in channels},
                   status=result_status, message=message,
                   stats=stats, config=config,
@@ -190,6 +188,28 @@ def step_floor(config: Config) -> float:
     return max(s.min_step, s.min_step_per_period * config.drive.period)
 
 
+def check_state(y0) -> np.ndarray:
+    """``y0`` as a new float64 state vector (``layout.N_STATE``, SI units); ValueError unless
+    it has that many values, all finite."""
+    y = np.array(y0, dtype=np.float64)
+    if y.shape != (N_STATE,) or not np.all(np.isfinite(y)):
+        raise ValueError(f"y0: expected {N_STATE} finite values, got {y0!r}")
+    return y
+
+
+def failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray,
+                    guard: str | None) -> str:
+    """The message of a run that failed with driver ``status`` at ``t_fail`` (s) in state
+    component ``i_fail``: the ``guard``'s message where a guard ended it (the bound, the
+    step floor or the budget that stopped it: :func:`_guard_message`), else the driver's
+    words with the time, the channel and its last finite value among the samples ``Y``
+    (rows of states); a non-finite state adds the likely cause."""
+    message = guard or _failure_message(status, t_fail, i_fail, Y)
+    if status == STATUS_NONFINITE:
+        message += f": {DIVERGED}"
+    return message
+
+
 def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
     text = STATUS_TEXT.get(status, f"solver status {status}")
     if not 0 <= i_fail < N_STATE:
@@ -214,9 +234,10 @@ def chunk_ends(breaks: np.ndarray, t_end: float, chunks: int) -> np.ndarray:
 
 def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
     """The message of a run ended by a guard, naming time, channel, value and likely cause
-    (None: the plain driver message of :func:`_failure_message` says it)."""
+    (None: the plain driver message of :func:`_failure_message` says it). The stroke period
+    named is the one of the drive in effect, ``P[P_PERIOD]``."""
     s = config.solver
-    T = config.drive.period
+    T = float(P[P_PERIOD])
     if status == STATUS_OUT_OF_BOUNDS:
         y_max, field = state_bounds(config)
         name = STATE_NAMES[i_fail]
@@ -252,35 +273,104 @@ def _fastest_channel(config, t, y, P, D, W):
     return STATE_NAMES[int(np.nanargmax(scaled))] if np.any(np.isfinite(scaled)) else "?"
 
 
-def _run_compiled(config, t_out, progress, chunks, y0):
-    """Integrate piece by piece between :func:`chunk_ends`, reporting progress after each:
-    with or without progress, and for any ``chunks``, the same steps (bitwise).
+class Stepper:
+    """The compiled engine of ``config`` advanced piece by piece: the one stepper of
+    :func:`simulate` and of :class:`foldfin.control.plant.Plant` (dm_control's
+    ``Physics.step``).
 
-    The guards: the driver checks :func:`state_bounds` after every step and the step floor
-    :func:`step_floor`; between pieces, an adaptive piece that used its budget of
-    ``solver.max_steps_per_cycle`` attempts per stroke cycle, or a run past
-    ``solver.max_wall_time``, ends the run. Both budgets only end runs: a piece that stays
-    within them takes exactly its unguarded steps."""
-    tab = TABLEAUS[config.solver.method]
+    It holds the state ``y`` (``layout.N_STATE``, SI units, from
+    :func:`foldfin.model.scenario.initial_state` or ``y0``), the parameter vector ``P``
+    (:func:`foldfin.model.packing.pack`; a caller may set its drive slots between pieces),
+    the discrete state ``D``, the right-hand side's work arrays ``W``, the step proposal
+    ``h`` (s), the time reached (:meth:`time`, s), the solver statistics ``stats``, the
+    ``tableau``, the state bounds ``y_max`` (:func:`state_bounds`) and the ``tolerances``
+    (``solver.rtol``, ``atol``, the step floor :func:`step_floor`, ``max_steps``).
+    :meth:`advance` integrates one piece; pieces that end on break times take exactly the
+    steps of one unsplit integration, bitwise.
+
+    The guards: the driver checks the bounds after every step and the step floor; each
+    adaptive piece may spend at most ``solver.max_steps_per_cycle`` attempts per stroke cycle
+    it spans (the stiffness guard), and all pieces together ``solver.max_steps``. A guard
+    only ends a run: a piece within them takes exactly its unguarded steps. A failed stepper
+    keeps ``status``, ``t_fail``, ``i_fail`` and the guard's message, and stays where it
+    failed."""
+
+    def __init__(self, config: Config, y0: np.ndarray | None = None):
+        s = config.solver
+        self.config = config
+        self.tableau = TABLEAUS[s.method]
+        adaptive = self.tableau.adaptive
+        self.y_max = state_bounds(config)[0]
+        self.tolerances = Tolerances(s.rtol, s.atol,
+                                     step_floor(config) if adaptive else s.min_step,
+                                     s.max_steps)
+        self.P = pack(config)
+        self.y = initial_state(config) if y0 is None else check_state(y0)
+        self.D = initial_discrete(config)
+        self.W = engine.new_work()
+        self.h = s.dt if not adaptive else 0.0  # 0: the driver's starting-step heuristic
+        self.t = 0.0
+        self.stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": self.tableau.name}
+        self.status, self.t_fail, self.i_fail = 0, math.nan, -1
+        self.guard: str | None = None
+
+    def time(self) -> float:
+        """The time reached (s)."""
+        return self.t
+
+    def advance(self, t1: float, breaks: np.ndarray, t_out: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, int]:
+        """Integrate from :meth:`time` to ``t1`` (s), landing on the sorted ``breaks`` in
+        (t, t1] and sampling at the sorted ``t_out`` in (t, t1]: returns the states and
+        discrete states at ``t_out`` and how many of them are valid (all, unless the piece
+        failed)."""
+        s = self.config.solver
+        tab = self.tableau
+        t0 = self.t
+        budget = s.max_steps - self.stats["n_steps"] - self.stats["n_rejected"]
+        cap = budget
+        if tab.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
+            cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
+            cap = min(budget, s.max_steps_per_cycle * cycles)
+        out = integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1,
+                              self.y, self.P, self.D, self.W, breaks, t_out, self.h,
+                              self.tolerances._replace(max_steps=cap), self.y_max)
+        self.stats["n_steps"] += int(out.n_steps)
+        self.stats["n_rejected"] += int(out.n_rejected)
+        self.stats["n_rhs"] += int(out.n_rhs)
+        self.y, self.D, self.h = out.y, out.D, out.h_next
+        if out.status == 0:
+            self.t = t1
+        else:
+            self.status, self.t_fail, self.i_fail = (int(out.status), float(out.t_fail),
+                                                     int(out.i_fail))
+            piece = (t0, t1, cap) if self.status == STATUS_MAX_STEPS and cap < budget else None
+            self.guard = _guard_message(self.config, self.status, self.t_fail, self.i_fail,
+                                        self.y, piece, float(self.h), self.P, self.D, self.W)
+            self.t = self.t_fail if math.isfinite(self.t_fail) else t0
+        return out.Y, out.D_out, int(out.n_out)
+
+    def failure_message(self, Y: np.ndarray) -> str:
+        """The :func:`failure_message` of the failed run, ``Y`` the states sampled so far."""
+        return failure_message(self.status, self.t_fail, self.i_fail, Y, self.guard)
+
+
+def _run_compiled(config, t_out, progress, chunks, y0):
+    """A :class:`Stepper` advanced piece by piece between :func:`chunk_ends`, reporting
+    progress after each: with or without progress, and for any ``chunks``, the same steps
+    (bitwise). Between pieces, a run past ``solver.max_wall_time`` ends."""
     s = config.solver
-    P = pack(config)
-    y = initial_state(config) if y0 is None else y0.copy()
-    D = initial_discrete(config)
+    stepper = Stepper(config, y0)
     breaks = break_times(config)
-    W = engine.new_work()
-    h = s.dt if not tab.adaptive else 0.0  # 0: the driver's starting-step heuristic
     t_end = config.run.duration
-    T = config.drive.period
-    y_max, _ = state_bounds(config)
-    h_min = step_floor(config) if tab.adaptive else s.min_step
     if chunks is None:  # one piece per stroke cycle: the guards between pieces act each cycle
-        chunks = max(1, math.ceil(t_end / T))
+        chunks = max(1, math.ceil(t_end / config.drive.period))
     Y = np.full((t_out.size, N_STATE), np.nan)
-    Dser = np.full((t_out.size, D.size), np.nan)
-    Y[0], Dser[0] = y, D
+    Dser = np.full((t_out.size, stepper.D.size), np.nan)
+    Y[0], Dser[0] = stepper.y, stepper.D
     n_done = 1
     clock = time.perf_counter()
-    stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": tab.name}
+    stats = stepper.stats
     status, t_fail, i_fail = 0, math.nan, -1
     guard = None
     t0 = 0.0
@@ -290,25 +380,13 @@ def _run_compiled(config, t_out, progress, chunks, y0):
         for t1 in chunk_ends(breaks, t_end, chunks):
             seg_out = t_out[(t_out > t0) & (t_out <= t1)]
             seg_breaks = breaks[(breaks > t0) & (breaks <= t1)]
-            budget = s.max_steps - stats["n_steps"] - stats["n_rejected"]
-            cap = budget
-            if tab.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
-                cycles = max(1, math.ceil((t1 - t0) / T - 1e-9))
-                cap = min(budget, s.max_steps_per_cycle * cycles)
-            (Y_seg, D_seg, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
-             D) = integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0,
-                                  t1, y, P, D, W, seg_breaks, seg_out, h, s.rtol, s.atol,
-                                  h_min, cap, y_max)
-            stats["n_steps"] += int(n_steps)
-            stats["n_rejected"] += int(n_rej)
-            stats["n_rhs"] += int(n_rhs)
+            Y_seg, D_seg, n = stepper.advance(t1, seg_breaks, seg_out)
             Y[n_done:n_done + n] = Y_seg[:n]
             Dser[n_done:n_done + n] = D_seg[:n]
             n_done += n
-            if status != 0:
-                piece = (t0, t1, cap) if status == STATUS_MAX_STEPS and cap < budget else None
-                guard = _guard_message(config, int(status), float(t_fail), int(i_fail), y,
-                                       piece, float(h), P, D, W)
+            if stepper.status != 0:
+                status, t_fail, i_fail = stepper.status, stepper.t_fail, stepper.i_fail
+                guard = stepper.guard
                 break
             report(t1, t_end)
             t0 = t1
@@ -375,4 +453,5 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["chunk_ends", "integrate_model", "measure", "simulate", "state_bounds", "step_floor"]
+__all__ = ["Stepper", "check_state", "chunk_ends", "failure_message", "integrate_model", "measure",
+           "simulate", "state_bounds", "step_floor"]

@@ -24,8 +24,10 @@ from foldfin.integrators import (
     DOPRI5,
     RK4,
     TABLEAUS,
+    Integration,
     Solution,
     Tableau,
+    Tolerances,
     integrate,
     no_break,
     order_of,
@@ -407,15 +409,16 @@ def test_driver_returns_partial_output_on_failure():
     # the raw driver, as the model calls it: n_out rows valid, the rest NaN
     tab = DOPRI5
     t_out = np.linspace(0.0, 1.0, 11)
-    Y, D_out, n_out, status, _t_fail, i_fail, n_steps, n_rej, n_rhs, _h, _y, _d = integrate(
+    out = integrate(
         zoo, no_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
         np.array([1.0, 0.0]), np.array([NAN_AFTER, 0.5, 0.0]), np.zeros(0), np.zeros(0),
-        np.zeros(0),
-        t_out, 0.0, 1e-6, 1e-8, 1e-12, 100_000, np.full(2, np.inf))
-    assert (status, i_fail, n_out) == (1, 0, 5)
-    assert Y.shape == (11, 2) and D_out.shape == (11, 0)
-    assert np.all(np.isfinite(Y[:n_out])) and np.all(np.isnan(Y[n_out:]))
-    assert n_steps > 0 and n_rej > 0 and n_rhs > 6 * n_steps
+        np.zeros(0), t_out, 0.0, Tolerances(rtol=1e-6, atol=1e-8, h_min=1e-12, max_steps=100_000),
+        np.full(2, np.inf))
+    assert isinstance(out, Integration)
+    assert (out.status, out.i_fail, out.n_out) == (1, 0, 5)
+    assert out.Y.shape == (11, 2) and out.D_out.shape == (11, 0)
+    assert np.all(np.isfinite(out.Y[:out.n_out])) and np.all(np.isnan(out.Y[out.n_out:]))
+    assert out.n_steps > 0 and out.n_rejected > 0 and out.n_rhs > 6 * out.n_steps
 
 
 # ------------------------------------------------------------------------------------------
@@ -479,7 +482,7 @@ def test_scratch_memory_reaches_every_rhs_call():
 _MODEL = '''
 import numpy as np
 from numba import njit
-from foldfin.integrators import integrate
+from foldfin.integrators import Tolerances, integrate
 
 @njit(cache=True)
 def model_rhs(t, y, P, D, W, out):
@@ -491,22 +494,33 @@ def model_on_break(t, y, P, D):
     D[0] += 1.0
 
 @njit(cache=True)
-def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
+def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out, tol):
     return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 2.0, y0, P, D, W,
-                     breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 100000, np.full(2, np.inf))
+                     breaks, t_out, 0.0, tol, np.full(2, np.inf))
 '''
 
 _DRIVER = '''
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
+from numba.core import compiler
+compiled = []
+compile_extra = compiler.compile_extra
+def counted(*args, **kwargs):  # every compilation numba runs in this process
+    compiled.append(1)
+    return compile_extra(*args, **kwargs)
+compiler.compile_extra = counted
 import fishmodel
 from foldfin.integrators import DOPRI5 as T
+from foldfin.integrators import Integration, Tolerances
 r = fishmodel.run_model(T.a, T.b, T.c, T.e, T.dense, np.array([1.0, 0.0]), np.array([4.0]),
-                        np.zeros(1), np.zeros(0), np.array([1.0]), np.linspace(0.0, 2.0, 5))
+                        np.zeros(1), np.zeros(0), np.array([1.0]), np.linspace(0.0, 2.0, 5),
+                        Tolerances(1e-8, 1e-10, 1e-12, 100000))
 st = fishmodel.run_model.stats
+assert isinstance(r, Integration)
 print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_misses.values()),
-                  "status": int(r[3]), "y": r[0][-1].tolist(), "d": r[1][-1].tolist()}))
+                  "compiled": len(compiled),
+                  "status": int(r.status), "y": r.Y[-1].tolist(), "d": r.D_out[-1].tolist()}))
 '''
 
 
@@ -528,8 +542,9 @@ def test_model_pattern_is_cached(tmp_path):
         return json.loads(proc.stdout.strip().splitlines()[-1])
 
     first, second = run(), run()
-    assert (first["hits"], first["misses"]) == (0, 1)
-    assert (second["hits"], second["misses"]) == (1, 0)
+    assert (first["hits"], first["misses"]) == (0, 1) and first["compiled"] >= 1
+    # the second process loads the model from the cache and compiles nothing at all
+    assert (second["hits"], second["misses"], second["compiled"]) == (1, 0, 0)
     assert first["status"] == second["status"] == 0
     assert first["y"] == second["y"] and first["d"] == second["d"] == [1.0]
     # y0'' = -4 y0 + D0 with D0 = 0 before t = 1 and 1 after: y0 = cos 2t, then

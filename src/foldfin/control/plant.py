@@ -1,14 +1,15 @@
 """The robot in closed loop: the compiled engine advanced control period by control period.
 
-:class:`Plant` is the physics side of a closed loop (dm_control's "Physics"): it holds the
-integrator's state exactly as :func:`foldfin.simulate` carries it between pieces (the state
-``y``, the discrete state ``D``, the step proposal ``h`` and the step attempts used), takes
+:class:`Plant` is the physics side of a closed loop (dm_control's "Physics"): it advances the
+:class:`foldfin.simulation.Stepper` of :func:`foldfin.simulate` (the state ``y``, the
+discrete state ``D``, the step proposal ``h``, the step attempts used and the guards), takes
 an :class:`~foldfin.model.command.Actuation` at control instants and integrates to the next
-one with :func:`foldfin.simulation.integrate_model`. Pieces end at control instants and, when a
-change waits for it, at the next stroke boundary; the break times of each piece are the
-stroke's own (cycle starts and each fin's power-stroke start, counted from the start of the
-current stroke epoch), so that a plant never commanded, advanced to break times only,
-takes bitwise the steps of :func:`foldfin.simulate` (``tests/control/test_closed_loop.py``).
+one. Pieces end at control instants and, when a change waits for it, at the next stroke
+boundary; the break times of each piece are the stroke's own
+(:func:`foldfin.model.scenario.stroke_breaks` from the start of the current stroke epoch),
+so that a plant never commanded, advanced to break times only, takes bitwise the steps of
+:func:`foldfin.simulate` (``tests/control/test_closed_loop.py``), and a plant that blows up
+fails with the message :func:`foldfin.simulate` gives.
 
 A plant may record samples on the run's output grid (:func:`foldfin.model.scenario.sample_times`)
 and measure them with the parameter vector in effect (:meth:`Plant.result`): the channels of
@@ -24,7 +25,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.integrators import STATUS_TEXT, TABLEAUS
 from foldfin.model import engine
 from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.layout import (
@@ -37,7 +37,6 @@ from foldfin.model.layout import (
     I_X,
     I_Y,
     N_STATE,
-    STATE_NAMES,
     UNITS,
 )
 from foldfin.model.packing import (
@@ -47,19 +46,14 @@ from foldfin.model.packing import (
     P_PERIOD,
     P_T_RECOVERY,
     P_T_RECOVERY_R,
-    pack,
     set_actuation,
 )
-from foldfin.model.scenario import initial_discrete, initial_state
+from foldfin.model.scenario import STROKE_TOLERANCE, stroke_breaks
 from foldfin.result import Result
-from foldfin.simulation import integrate_model, measure, state_bounds, step_floor
+from foldfin.simulation import Stepper, measure
 from foldfin.version import __version__
 
-__all__ = ["BOUNDARY_TOLERANCE", "Observation", "Plant"]
-
-BOUNDARY_TOLERANCE = 1e-9
-"""A time within this fraction of a stroke period of a stroke boundary is on it
-(dimensionless): round-off of the sums of periods must not skip a boundary."""
+__all__ = ["Observation", "Plant"]
 
 _NO_TIMES = np.zeros(0)
 
@@ -89,15 +83,13 @@ class Plant:
 
     ``record``: keep the samples of the run's output grid (``run.sample_rate``) for
     :meth:`result`. The run's ``run.duration`` is not used: the caller decides how far to
-    advance (:meth:`advance`); :meth:`reset` may start from another state."""
+    advance (:meth:`advance`); :meth:`reset` may start from another state. The integration
+    state is the :class:`~foldfin.simulation.Stepper`'s (``stepper``); ``t``, ``y``, ``P``,
+    ``D``, ``h``, ``stats`` and ``status`` read it."""
 
     def __init__(self, config: Config, *, record: bool = False):
         self.config = config
         self.record = record
-        self.tableau = TABLEAUS[config.solver.method]
-        self._y_max = state_bounds(config)[0]
-        self._h_min = step_floor(config) if self.tableau.adaptive else config.solver.min_step
-        self._work = engine.new_work()
         self._rate = config.run.sample_rate
         self.reset()
 
@@ -106,24 +98,54 @@ class Plant:
         """Back to t = 0: the configuration's drive, initial state (or ``y0``,
         ``layout.N_STATE`` values in SI units) and discrete state, the integrator's first-step
         heuristic, nothing recorded."""
-        config = self.config
-        self.P = pack(config)
-        self.y = initial_state(config) if y0 is None else np.array(y0, dtype=np.float64)
-        if self.y.shape != (N_STATE,) or not np.all(np.isfinite(self.y)):
-            raise ValueError(f"y0: expected {N_STATE} finite values, got {y0!r}")
-        self.D = initial_discrete(config)
-        self.t = 0.0
-        self.h = config.solver.dt if not self.tableau.adaptive else 0.0
-        self._drive = Actuation.of(config)  # the timing and mode in effect; amplitudes in P
+        self.stepper = Stepper(self.config, y0)
+        self._drive = Actuation.of(self.config)  # the timing and mode in effect; amplitudes in P
         self.pending: Actuation | None = None
         self.epoch = 0.0
         """Start of the current stroke epoch (s): the stroke cycles count from it."""
-        self.status = 0
         self.message = f"integrated to t = {0.0:.6g} s"
-        self.stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": self.tableau.name}
         self._pieces: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                  tuple[float, ...]]] = []
         self._next_sample = 0
+
+    @property
+    def t(self) -> float:
+        """The time reached (s)."""
+        return self.stepper.t
+
+    def time(self) -> float:
+        """The time reached (s), dm_control's ``Physics.time()``."""
+        return self.stepper.t
+
+    @property
+    def y(self) -> np.ndarray:
+        """The state (``layout.N_STATE``, SI units)."""
+        return self.stepper.y
+
+    @property
+    def P(self) -> np.ndarray:
+        """The parameter vector of the drive in effect (:mod:`foldfin.model.packing`)."""
+        return self.stepper.P
+
+    @property
+    def D(self) -> np.ndarray:
+        """The discrete state (``layout.DISCRETE_TABLE``)."""
+        return self.stepper.D
+
+    @property
+    def h(self) -> float:
+        """The integrator's step proposal (s; 0 before the first adaptive step)."""
+        return self.stepper.h
+
+    @property
+    def stats(self) -> dict:
+        """The solver statistics of the run so far (step attempts, right-hand sides)."""
+        return self.stepper.stats
+
+    @property
+    def status(self) -> int:
+        """0, or the driver's failure code (``foldfin.integrators.STATUS_TEXT``)."""
+        return self.stepper.status
 
     @property
     def ok(self) -> bool:
@@ -173,12 +195,12 @@ class Plant:
     def on_boundary(self) -> bool:
         """Whether the current time is a stroke boundary (t = 0 is one)."""
         cycles = (self.t - self.epoch) / self.P[P_PERIOD]
-        return abs(cycles - round(cycles)) <= BOUNDARY_TOLERANCE
+        return abs(cycles - round(cycles)) <= STROKE_TOLERANCE
 
     def next_boundary(self) -> float:
         """The first stroke boundary (cycle start, s) after the current time."""
         period = self.P[P_PERIOD]
-        k = math.floor((self.t - self.epoch) / period + BOUNDARY_TOLERANCE) + 1
+        k = math.floor((self.t - self.epoch) / period + STROKE_TOLERANCE) + 1
         return self.epoch + k * period
 
     def _apply_pending(self) -> None:
@@ -199,20 +221,11 @@ class Plant:
         self._drive = new
 
     def breaks(self, t0: float, t1: float) -> np.ndarray:
-        """The break times in (t0, t1] of the current epoch (s): every cycle start and each
-        fin's power-stroke start, as :func:`foldfin.model.scenario.break_times` places them
-        from t = 0 (bitwise the same times in the first epoch)."""
-        P, e = self.P, self.epoch
-        period = float(P[P_PERIOD])
-        t_l, t_r = float(P[P_T_RECOVERY]), float(P[P_T_RECOVERY_R])
-        times = set()
-        for k in range(max(0, math.floor((t0 - e) / period) - 1),
-                       math.ceil((t1 - e) / period) + 2):
-            start = k * period + e
-            for tb in (start, start + t_l, start + t_r):
-                if t0 < tb <= t1:
-                    times.add(tb)
-        return np.array(sorted(times), dtype=np.float64) if times else _NO_TIMES
+        """The break times in (t0, t1] of the current epoch (s): the
+        :func:`foldfin.model.scenario.stroke_breaks` of the drive in effect."""
+        P = self.P
+        return stroke_breaks(float(P[P_PERIOD]), float(P[P_T_RECOVERY]),
+                             float(P[P_T_RECOVERY_R]), self.epoch, t0, t1)
 
     # --- integration -------------------------------------------------------------------
     def advance(self, t_target: float) -> bool:
@@ -231,38 +244,24 @@ class Plant:
         return self.ok
 
     def _piece(self, t1: float) -> None:
-        s = self.config.solver
-        tab = self.tableau
-        t0 = self.t
+        stepper = self.stepper
         if self.record and not self._pieces and self._next_sample == 0:
             self._store(np.zeros(1), self.y[None, :].copy(), self.D[None, :].copy())
             self._next_sample = 1
         seg_out = self._sample_times(t1) if self.record else _NO_TIMES
-        budget = s.max_steps - self.stats["n_steps"] - self.stats["n_rejected"]
-        cap = budget
-        if tab.adaptive:  # the stiffness guard of simulate: attempts per stroke cycle
-            cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - 1e-9))
-            cap = min(budget, s.max_steps_per_cycle * cycles)
-        (Y, Dser, n, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
-         D) = integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1,
-                              self.y, self.P, self.D, self._work, self.breaks(t0, t1),
-                              seg_out, self.h, s.rtol, s.atol, self._h_min, cap, self._y_max)
-        self.stats["n_steps"] += int(n_steps)
-        self.stats["n_rejected"] += int(n_rej)
-        self.stats["n_rhs"] += int(n_rhs)
+        Y, Dser, n = stepper.advance(t1, self.breaks(stepper.t, t1), seg_out)
         if self.record and n:
             self._store(seg_out[:n], Y[:n], Dser[:n])
-        self.y, self.D, self.h = y, D, h
-        if status != 0:
-            self.status = int(status)
-            where = (f" in channel {STATE_NAMES[int(i_fail)]!r}"
-                     if 0 <= i_fail < N_STATE else "")
-            self.message = (f"{STATUS_TEXT.get(int(status), 'solver status')} at "
-                            f"t = {float(t_fail):.6g} s{where}")
-            self.t = float(t_fail) if math.isfinite(t_fail) else t0
+        if stepper.status != 0:
+            self.message = stepper.failure_message(self._recorded_states())
             return
-        self.t = t1
         self.message = f"integrated to t = {t1:.6g} s"
+
+    def _recorded_states(self) -> np.ndarray:
+        """Every state recorded so far, one row per sample (none without ``record``)."""
+        if not self._pieces:
+            return np.zeros((0, N_STATE))
+        return np.concatenate([Y for _, Y, _, _, _ in self._pieces])
 
     def _sample_times(self, t1: float) -> np.ndarray:
         """The output-grid times in (t, t1]: k / sample_rate, as sample_times makes them."""

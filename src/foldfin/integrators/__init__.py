@@ -3,8 +3,9 @@
 * :mod:`~foldfin.integrators.tableau` -- methods as data: :class:`Tableau` (validated against
   the order conditions of every rooted tree up to order 5), :data:`RK4`, :data:`DOPRI5`;
 * :mod:`~foldfin.integrators.driver` -- the compiled step and driver (:func:`integrate`,
-  inlined into the caller so that numba caches it), its numbered conventions and status
-  codes (:data:`STATUS_TEXT`);
+  inlined into the caller so that numba caches it), its named inputs and output
+  (:class:`Tolerances`, :class:`Integration`), its numbered conventions and status codes
+  (:data:`STATUS_TEXT`);
 * :mod:`~foldfin.integrators.solution` -- :func:`solve`, the Python entry point, and its
   :class:`Solution`.
 
@@ -12,6 +13,8 @@ Layer 2: imports nothing from foldfin.
 """
 
 from foldfin.integrators.driver import STATUS_TEXT as STATUS_TEXT
+from foldfin.integrators.driver import Integration as Integration
+from foldfin.integrators.driver import Tolerances as Tolerances
 from foldfin.integrators.driver import integrate as integrate
 from foldfin.integrators.driver import no_break as no_break
 from foldfin.integrators.driver import rk_step as rk_step
@@ -23,5 +26,5 @@ from foldfin.integrators.tableau import TABLEAUS as TABLEAUS
 from foldfin.integrators.tableau import Tableau as Tableau
 from foldfin.integrators.tableau import order_of as order_of
 
-__all__ = ["DOPRI5", "RK4", "STATUS_TEXT", "TABLEAUS", "Solution", "Tableau", "integrate",
-           "no_break", "order_of", "rk_step", "solve"]
+__all__ = ["DOPRI5", "RK4", "STATUS_TEXT", "TABLEAUS", "Integration", "Solution", "Tableau",
+           "Tolerances", "integrate", "no_break", "order_of", "rk_step", "solve"]

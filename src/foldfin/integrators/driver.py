@@ -45,17 +45,20 @@ Recommended pattern (module-level functions, tableau arrays passed as arguments)
         D[0] += 1.0
 
     @njit(cache=True)
-    def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
+    def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out, tol):
         return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 10.0,
-                         y0, P, D, W, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000,
+                         y0, P, D, W, breaks, t_out, 0.0, tol,
                          np.full(y0.shape[0], np.inf))  # y_max: no bounds
 
     tab = DOPRI5
     out = run_model(tab.a, tab.b, tab.c, tab.e, tab.dense, y0, P, D, np.zeros(0), breaks,
-                    t_out)
+                    t_out, Tolerances(rtol=1e-8, atol=1e-10, h_min=1e-12,
+                                      max_steps=1_000_000))
+    out.Y[:out.n_out]                      # an Integration: every output by name
 
 The tableau arrays are read-only; pass them the same way every time (read-only and writable
-arrays are different numba types, hence separate compilations).
+arrays are different numba types, hence separate compilations). Likewise build
+:class:`Tolerances` of the same field types every time (floats, and an int ``max_steps``).
 
 Conventions of the driver (rules for an implementer of a right-hand side or a method)
 -------------------------------------------------------------------------------------
@@ -87,6 +90,7 @@ Conventions of the driver (rules for an implementer of a right-hand side or a me
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -94,7 +98,8 @@ from numba import njit
 from foldfin.integrators.tableau import compiled_orders, is_fsal
 
 __all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
-           "STATUS_SUCCESS", "STATUS_TEXT", "integrate", "no_break", "rk_step"]
+           "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "integrate", "no_break",
+           "rk_step"]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
@@ -109,6 +114,53 @@ STATUS_TEXT = {STATUS_SUCCESS: "integration successful",
                STATUS_OUT_OF_BOUNDS: "state out of bounds"}
 """What each status code of :func:`integrate` means, in a few words (the one table: the driver
 writes the codes by these names, :func:`solve` and :func:`foldfin.simulate` read the text)."""
+
+
+
+class Tolerances(NamedTuple):
+    """What an integration may spend and must reach: the error tolerances, the smallest
+    step and the step budget (a named tuple: numba passes it to compiled code as it is)."""
+
+    rtol: float
+    """Relative tolerance of the scaled norm, ``sc_i = atol + rtol * max(|y_i|, |y_new_i|)``
+    (dimensionless)."""
+    atol: float
+    """Absolute tolerance of the scaled norm (the units of each state component)."""
+    h_min: float
+    """Adaptive steps below ``max(h_min, 16 eps |t|)`` count as a collapse (s)."""
+    max_steps: int
+    """Limit on step attempts, accepted and rejected together."""
+
+
+class Integration(NamedTuple):
+    """What :func:`integrate` returns (a named tuple, built in compiled code)."""
+
+    Y: np.ndarray
+    """(len(t_out), n): the states at the output times; the first ``n_out`` rows are valid,
+    the rest NaN."""
+    D_out: np.ndarray
+    """(len(t_out), nd): the discrete states at the output times, likewise."""
+    n_out: int
+    """How many output rows are valid."""
+    status: int
+    """0 success, else a failure code of :data:`STATUS_TEXT`."""
+    t_fail: float
+    """Where the integration failed (s); NaN on success."""
+    i_fail: int
+    """The state component that failed, or -1."""
+    n_steps: int
+    """Accepted steps."""
+    n_rejected: int
+    """Rejected steps."""
+    n_rhs: int
+    """Evaluations of the right-hand side."""
+    h_next: float
+    """The step the integration would take next (s)."""
+    y: np.ndarray
+    """The state reached."""
+    D: np.ndarray
+    """The discrete state reached."""
+
 
 _SAFETY = 0.9
 _FAC_MIN = 0.2
@@ -311,7 +363,7 @@ def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
 
 @njit(inline="always")
 def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
-              t_out, h_init, rtol, atol, h_min, max_steps, y_max):
+              t_out, h_init, tol, y_max):
     """Integrate y' = rhs(t, y) from t0 to t_end with the explicit RK method (a, b, c, e, dense).
 
     Parameters
@@ -329,9 +381,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     t_out : sorted float64 output times in [t0, t_end].
     h_init : initial step (adaptive; <= 0 selects the HNW II.4 heuristic) or the step
         (fixed-step, must be > 0).
-    rtol, atol : tolerances of the scaled norm, sc_i = atol + rtol * max(|y_i|, |y_new_i|).
-    h_min : adaptive steps below max(h_min, 16 eps |t|) count as a collapse.
-    max_steps : limit on step attempts (accepted + rejected).
+    tol : :class:`Tolerances` ``(rtol, atol, h_min, max_steps)``: the tolerances of the
+        scaled norm, sc_i = atol + rtol * max(|y_i|, |y_new_i|); adaptive steps below
+        max(h_min, 16 eps |t|) count as a collapse; the limit on step attempts (accepted +
+        rejected).
     y_max : float64 (n,), bounds of the state: after every accepted step (before its breaks)
         the first component with ``|y_k| > y_max[k]`` ends the integration with status 4
         (``np.inf`` leaves a component unbounded). The check only stops a run; it never
@@ -339,8 +392,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     Returns
     -------
-    (Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rejected, n_rhs, h_next, y, D)
-        ``Y_out`` (len(t_out), n) and ``D_out`` (len(t_out), nd): the first ``n_out`` rows are
+    :class:`Integration` ``(Y, D_out, n_out, status, t_fail, i_fail, n_steps, n_rejected,
+    n_rhs, h_next, y, D)``
+        ``Y`` (len(t_out), n) and ``D_out`` (len(t_out), nd): the first ``n_out`` rows are
         valid, the rest NaN. ``status``: 0 success; 1 non-finite state or derivative at
         ``t_fail`` in component ``i_fail``; 2 adaptive step fell below h_min at ``t_fail``
         (``i_fail`` = component with the largest scaled error); 3 more than ``max_steps`` step
@@ -362,6 +416,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     the status is then 1 (not 2) and ``t_fail`` is the time of the non-finite evaluation. In
     fixed-step mode a non-finite value stops the integration at once.
     """
+    rtol = tol.rtol
+    atol = tol.atol
+    h_min = tol.h_min
+    max_steps = tol.max_steps
     n = y0.shape[0]
     s = b.shape[0]
     nd = D.shape[0]
@@ -406,12 +464,14 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     i_bad = _first_nonfinite(y)
     if i_bad >= 0:
-        return Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
+        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
+                           n_rhs, h_init, y, Dw)
     rhs(t, y, P, Dw, W, K[0])
     n_rhs += 1
     i_bad = _first_nonfinite(K[0])
     if i_bad >= 0:
-        return Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
+        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
+                           n_rhs, h_init, y, Dw)
 
     while n_out < n_t and t_out[n_out] <= t:
         _copy(Y_out[n_out], y)
@@ -551,6 +611,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         if adaptive:
             h = h_next
 
-    return Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y, Dw
+    return Integration(Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
+                       Dw)
 
 

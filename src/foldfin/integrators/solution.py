@@ -16,6 +16,7 @@ from foldfin.integrators.driver import (
     STATUS_STEP_COLLAPSE,
     STATUS_SUCCESS,
     STATUS_TEXT,
+    Tolerances,
     integrate,
     no_break,
 )
@@ -193,13 +194,14 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
                              f"got None")
         h_init = _positive("h", h)
 
-    Y, Dout, _n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h_next, _y, _d = integrate(
-        rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive), t0, t_end,
-        y0a, Pa, Da, Wa, breaksa, t_outa, h_init, rtol, atol, h_min, int(max_steps),
-        y_maxa)
-    status = int(status)
-    return Solution(t=t_outa, y=Y, d=Dout, status=status,
-                    message=_message(status, float(t_fail), int(i_fail), h_min, int(max_steps)),
-                    t_fail=float(t_fail), i_fail=int(i_fail), n_steps=int(n_steps),
-                    n_rejected=int(n_rej), n_rhs=int(n_rhs), h_next=float(h_next))
+    out = integrate(rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive),
+                    t0, t_end, y0a, Pa, Da, Wa, breaksa, t_outa, h_init,
+                    Tolerances(rtol, atol, h_min, int(max_steps)), y_maxa)
+    status = int(out.status)
+    return Solution(t=t_outa, y=out.Y, d=out.D_out, status=status,
+                    message=_message(status, float(out.t_fail), int(out.i_fail), h_min,
+                                     int(max_steps)),
+                    t_fail=float(out.t_fail), i_fail=int(out.i_fail), n_steps=int(out.n_steps),
+                    n_rejected=int(out.n_rejected), n_rhs=int(out.n_rhs),
+                    h_next=float(out.h_next))
 
