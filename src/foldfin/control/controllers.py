@@ -8,7 +8,7 @@ Every controller has a ``name`` (its key in :data:`CONTROLLERS`), a declared
 else changes between calls, so two controllers with the same gains, reset with the same seed
 and fed the same observations give the same actions (``tests/control/test_controllers.py``).
 
-* :class:`OpenLoop` -- today's behaviour: the configuration's drive, never changed (its
+* :class:`OpenLoop` -- the configuration's drive, never changed (its
   control period is a whole number of stroke periods, so that a closed loop of it is bitwise
   :func:`foldfin.simulate`).
 * :class:`HeadingPID` -- heading PI(D) on the differential amplitude (docs/control.md,
@@ -75,7 +75,7 @@ class Controller:
 
 
 class OpenLoop(Controller):
-    """Today's behaviour: the configuration's drive (amplitudes 1), never changed.
+    """The configuration's drive (amplitudes 1), never changed.
 
     ``control_period`` must be a whole number of stroke periods (default one), so that every
     control instant is a stroke boundary and a closed loop of this controller takes bitwise

@@ -11,16 +11,17 @@ Numba caching: findings and the recommended pattern (numba 0.68)
   entry to the on-disk index; (2) inside a caller such as ``run_model`` below, lowering the
   dispatcher as a value embeds its address, and numba refuses to cache the caller
   ("Cannot cache compiled function ... as it uses dynamic globals"). Measured with the
-  first version of this module (driver ``cache=True``, not inlined): the model pattern
-  recompiled in every process, ~12 s each time.
+  driver ``cache=True`` and not inlined: the model pattern recompiles in every process,
+  ~12 s each time.
 * Fix used here: every function that receives ``rhs``/``on_break`` (:func:`integrate`,
-  :func:`rk_step`, :func:`_initial_step`) is ``@njit(inline="always")``. Numba then splices
-  the driver's IR into the caller, the calls ``rhs(...)`` become direct calls of the
-  caller's global function, and the caller caches normally. The rhs-independent helpers are
-  ``cache=True``. Measured (2 cores): the pattern below compiles once in ~5 s; every later
-  process loads it from the cache, ``run_model.stats.cache_hits`` = 1, first call ~0.3 s
-  including imports. ``tests/integrators/test_integrators.py::test_model_pattern_is_cached``
-  checks this in two fresh processes.
+  :func:`rk_step`, :func:`_initial_step`, :func:`_cross_breaks`) is
+  ``@njit(inline="always")``. Numba then splices the driver's IR into the caller, the calls
+  ``rhs(...)`` become direct calls of the caller's global function, and the caller caches
+  normally. The rhs-independent helpers are ``cache=True``. Measured (2 cores): the
+  pattern below compiles once in ~5 s; every later process loads it from the cache,
+  ``run_model.stats.cache_hits`` = 1, first call ~0.3 s including imports.
+  ``tests/integrators/test_integrators.py::test_model_pattern_is_cached`` checks this in two
+  fresh processes (the second compiles nothing at all).
 * Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python
   call (this is what :func:`foldfin.integrators.solve` does) compiles once per process and
   per (rhs, on_break) pair (~3 s) and could never hit the cache anyway. Use ``solve`` for
@@ -362,6 +363,61 @@ def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
 
 
 @njit(inline="always")
+def _step_error(i_bad, y, y_new, y_err, rtol, atol):
+    """The scaled error of a step and the component that dominates it: infinite when a stage
+    was not finite (``i_bad`` >= 0, which is then the component named) or the norm is not."""
+    if i_bad >= 0:
+        return np.inf, i_bad
+    err, i_max = _error_norm(y, y_new, y_err, rtol, atol)
+    if not np.isfinite(err):
+        err = np.inf
+    return err, i_max
+
+
+@njit(inline="always")
+def _emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
+    """Write the state ``y`` and discrete state ``D`` at time ``t`` into every output row
+    from ``n_out`` on whose time is <= t; returns the next row to write."""
+    n_t = t_out.shape[0]
+    while n_out < n_t and t_out[n_out] <= t:
+        _copy(Y_out[n_out], y)
+        _copy(D_out[n_out], D)
+        n_out += 1
+    return n_out
+
+
+@njit(inline="always")
+def _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, dense, w, D):
+    """Write the continuous extension of the accepted step (t, y) -> (t_new, y_new) of size
+    ``h`` into every output row from ``n_out`` on whose time is < t_new (the discrete state
+    ``D`` does not change inside a step); returns the next row to write."""
+    n_t = t_out.shape[0]
+    while n_out < n_t and t_out[n_out] < t_new:
+        _continuous_output(Y_out[n_out], (t_out[n_out] - t) / h, h, y, y_new, K, f_new, dense,
+                           w)
+        _copy(D_out[n_out], D)
+        n_out += 1
+    return n_out
+
+
+@njit(inline="always")
+def _cross_breaks(rhs, on_break, t, t_end, y, P, D, W, f, breaks, ib):
+    """At a break time ``t``: ``on_break`` once per entry of ``breaks`` from ``ib`` on that
+    is <= t, then, unless ``t`` is the end, the derivative f(t, y) into ``f`` for the next
+    step. Returns ``(ib, i_bad, n_rhs)``: the next break entry, the first non-finite component
+    of the state or of the derivative (-1: none) and the evaluations of ``rhs``."""
+    nb = breaks.shape[0]
+    while ib < nb and breaks[ib] <= t:
+        on_break(t, y, P, D)
+        ib += 1
+    i_bad = _first_nonfinite(y)
+    if i_bad >= 0 or not t < t_end:
+        return ib, i_bad, 0
+    rhs(t, y, P, D, W, f)
+    return ib, _first_nonfinite(f), 1
+
+
+@njit(inline="always")
 def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
               t_out, h_init, tol, y_max):
     """Integrate y' = rhs(t, y) from t0 to t_end with the explicit RK method (a, b, c, e, dense).
@@ -473,10 +529,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
                            n_rhs, h_init, y, Dw)
 
-    while n_out < n_t and t_out[n_out] <= t:
-        _copy(Y_out[n_out], y)
-        _copy(D_out[n_out], Dw)
-        n_out += 1
+    n_out = _emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
     ib = 0
     while ib < nb and breaks[ib] <= t:
         ib += 1
@@ -524,13 +577,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 i_fail = i_bad
                 break
         else:
-            i_max = i_bad
-            if i_bad >= 0:
-                err = np.inf
-            else:
-                err, i_max = _error_norm(y, y_new, y_err, rtol, atol)
-                if not np.isfinite(err):
-                    err = np.inf
+            err, i_max = _step_error(i_bad, y, y_new, y_err, rtol, atol)
             if err <= 1.0:
                 h_next = h_try * _accepted_factor(err, expo, rejected_last)
                 rejected_last = False
@@ -567,12 +614,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 i_fail = i_bad
                 break
 
-        # outputs strictly inside (t, t_new): continuous extension (adaptive mode only)
-        while adaptive and n_out < n_t and t_out[n_out] < t_new:
-            _continuous_output(Y_out[n_out], (t_out[n_out] - t) / h_try, h_try, y, y_new,
-                               K, f_new, dense, w)
-            _copy(D_out[n_out], Dw)
-            n_out += 1
+        if adaptive:  # outputs strictly inside (t, t_new): the continuous extension
+            n_out = _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, K,
+                                 f_new, dense, w, Dw)
 
         _copy(y, y_new)
         t = t_new
@@ -583,31 +627,18 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
             i_fail = i_bad
             break
         if at_break:
-            while ib < nb and breaks[ib] <= t:
-                on_break(t, y, P, Dw)
-                ib += 1
-            i_bad = _first_nonfinite(y)
+            ib, i_bad, ne = _cross_breaks(rhs, on_break, t, t_end, y, P, Dw, W, K[0], breaks,
+                                          ib)
+            n_rhs += ne
             if i_bad >= 0:
                 status = STATUS_NONFINITE
                 t_fail = t
                 i_fail = i_bad
                 break
-            if t < t_end:
-                rhs(t, y, P, Dw, W, K[0])
-                n_rhs += 1
-                i_bad = _first_nonfinite(K[0])
-                if i_bad >= 0:
-                    status = STATUS_NONFINITE
-                    t_fail = t
-                    i_fail = i_bad
-                    break
         elif have_f_new:
             _copy(K[0], f_new)
 
-        while n_out < n_t and t_out[n_out] <= t:
-            _copy(Y_out[n_out], y)
-            _copy(D_out[n_out], Dw)
-            n_out += 1
+        n_out = _emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
         if adaptive:
             h = h_next
 
