@@ -27,7 +27,7 @@ from foldfin.control.guidance import path_distance, wrap_angle
 from foldfin.control.plant import Observation, Plant
 from foldfin.control.scoring import CourseMetrics, HeadingStep, energy, step_response
 from foldfin.model.layout import I_PSI, I_X, I_Y
-from foldfin.model.scenario import initial_state
+from foldfin.model.scenario import STROKE_TOLERANCE, initial_state
 from foldfin.result import Result
 
 __all__ = ["OUTCOMES", "CourseRun", "LoopLog", "closed_loop", "run_course", "score_course"]
@@ -74,7 +74,7 @@ def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
     ``"finished"``; ``log`` gets the controller's telemetry at every control instant."""
     controller.reset(seed)
     dt = controller.control_period
-    n = max(1, math.ceil(time_limit / dt - 1e-9))
+    n = max(1, math.ceil(time_limit / dt - STROKE_TOLERANCE))
     for k in range(n):
         t = k * dt
         observation = plant.observe()

@@ -11,16 +11,17 @@ Numba caching: findings and the recommended pattern (numba 0.68)
   entry to the on-disk index; (2) inside a caller such as ``run_model`` below, lowering the
   dispatcher as a value embeds its address, and numba refuses to cache the caller
   ("Cannot cache compiled function ... as it uses dynamic globals"). Measured with the
-  first version of this module (driver ``cache=True``, not inlined): the model pattern
-  recompiled in every process, ~12 s each time.
+  driver ``cache=True`` and not inlined: the model pattern recompiles in every process,
+  ~12 s each time.
 * Fix used here: every function that receives ``rhs``/``on_break`` (:func:`integrate`,
-  :func:`rk_step`, :func:`_initial_step`) is ``@njit(inline="always")``. Numba then splices
-  the driver's IR into the caller, the calls ``rhs(...)`` become direct calls of the
-  caller's global function, and the caller caches normally. The rhs-independent helpers are
-  ``cache=True``. Measured (2 cores): the pattern below compiles once in ~5 s; every later
-  process loads it from the cache, ``run_model.stats.cache_hits`` = 1, first call ~0.3 s
-  including imports. ``tests/integrators/test_integrators.py::test_model_pattern_is_cached``
-  checks this in two fresh processes.
+  :func:`rk_step`, :func:`_initial_step`, :func:`_cross_breaks`) is
+  ``@njit(inline="always")``. Numba then splices the driver's IR into the caller, the calls
+  ``rhs(...)`` become direct calls of the caller's global function, and the caller caches
+  normally. The rhs-independent helpers are ``cache=True``. Measured (2 cores): the
+  pattern below compiles once in ~5 s; every later process loads it from the cache,
+  ``run_model.stats.cache_hits`` = 1, first call ~0.3 s including imports.
+  ``tests/integrators/test_integrators.py::test_model_pattern_is_cached`` checks this in two
+  fresh processes (the second compiles nothing at all).
 * Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python
   call (this is what :func:`foldfin.integrators.solve` does) compiles once per process and
   per (rhs, on_break) pair (~3 s) and could never hit the cache anyway. Use ``solve`` for
@@ -45,17 +46,20 @@ Recommended pattern (module-level functions, tableau arrays passed as arguments)
         D[0] += 1.0
 
     @njit(cache=True)
-    def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out):
+    def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out, tol):
         return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 10.0,
-                         y0, P, D, W, breaks, t_out, 0.0, 1e-8, 1e-10, 1e-12, 1_000_000,
+                         y0, P, D, W, breaks, t_out, 0.0, tol,
                          np.full(y0.shape[0], np.inf))  # y_max: no bounds
 
     tab = DOPRI5
     out = run_model(tab.a, tab.b, tab.c, tab.e, tab.dense, y0, P, D, np.zeros(0), breaks,
-                    t_out)
+                    t_out, Tolerances(rtol=1e-8, atol=1e-10, h_min=1e-12,
+                                      max_steps=1_000_000))
+    out.Y[:out.n_out]                      # an Integration: every output by name
 
 The tableau arrays are read-only; pass them the same way every time (read-only and writable
-arrays are different numba types, hence separate compilations).
+arrays are different numba types, hence separate compilations). Likewise build
+:class:`Tolerances` of the same field types every time (floats, and an int ``max_steps``).
 
 Conventions of the driver (rules for an implementer of a right-hand side or a method)
 -------------------------------------------------------------------------------------
@@ -87,6 +91,7 @@ Conventions of the driver (rules for an implementer of a right-hand side or a me
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -94,7 +99,8 @@ from numba import njit
 from foldfin.integrators.tableau import compiled_orders, is_fsal
 
 __all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
-           "STATUS_SUCCESS", "STATUS_TEXT", "integrate", "no_break", "rk_step"]
+           "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "integrate", "no_break",
+           "rk_step"]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
@@ -109,6 +115,53 @@ STATUS_TEXT = {STATUS_SUCCESS: "integration successful",
                STATUS_OUT_OF_BOUNDS: "state out of bounds"}
 """What each status code of :func:`integrate` means, in a few words (the one table: the driver
 writes the codes by these names, :func:`solve` and :func:`foldfin.simulate` read the text)."""
+
+
+
+class Tolerances(NamedTuple):
+    """What an integration may spend and must reach: the error tolerances, the smallest
+    step and the step budget (a named tuple: numba passes it to compiled code as it is)."""
+
+    rtol: float
+    """Relative tolerance of the scaled norm, ``sc_i = atol + rtol * max(|y_i|, |y_new_i|)``
+    (dimensionless)."""
+    atol: float
+    """Absolute tolerance of the scaled norm (the units of each state component)."""
+    h_min: float
+    """Adaptive steps below ``max(h_min, 16 eps |t|)`` count as a collapse (s)."""
+    max_steps: int
+    """Limit on step attempts, accepted and rejected together."""
+
+
+class Integration(NamedTuple):
+    """What :func:`integrate` returns (a named tuple, built in compiled code)."""
+
+    Y: np.ndarray
+    """(len(t_out), n): the states at the output times; the first ``n_out`` rows are valid,
+    the rest NaN."""
+    D_out: np.ndarray
+    """(len(t_out), nd): the discrete states at the output times, likewise."""
+    n_out: int
+    """How many output rows are valid."""
+    status: int
+    """0 success, else a failure code of :data:`STATUS_TEXT`."""
+    t_fail: float
+    """Where the integration failed (s); NaN on success."""
+    i_fail: int
+    """The state component that failed, or -1."""
+    n_steps: int
+    """Accepted steps."""
+    n_rejected: int
+    """Rejected steps."""
+    n_rhs: int
+    """Evaluations of the right-hand side."""
+    h_next: float
+    """The step the integration would take next (s)."""
+    y: np.ndarray
+    """The state reached."""
+    D: np.ndarray
+    """The discrete state reached."""
+
 
 _SAFETY = 0.9
 _FAC_MIN = 0.2
@@ -310,8 +363,63 @@ def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
 
 
 @njit(inline="always")
+def _step_error(i_bad, y, y_new, y_err, rtol, atol):
+    """The scaled error of a step and the component that dominates it: infinite when a stage
+    was not finite (``i_bad`` >= 0, which is then the component named) or the norm is not."""
+    if i_bad >= 0:
+        return np.inf, i_bad
+    err, i_max = _error_norm(y, y_new, y_err, rtol, atol)
+    if not np.isfinite(err):
+        err = np.inf
+    return err, i_max
+
+
+@njit(inline="always")
+def _emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
+    """Write the state ``y`` and discrete state ``D`` at time ``t`` into every output row
+    from ``n_out`` on whose time is <= t; returns the next row to write."""
+    n_t = t_out.shape[0]
+    while n_out < n_t and t_out[n_out] <= t:
+        _copy(Y_out[n_out], y)
+        _copy(D_out[n_out], D)
+        n_out += 1
+    return n_out
+
+
+@njit(inline="always")
+def _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, dense, w, D):
+    """Write the continuous extension of the accepted step (t, y) -> (t_new, y_new) of size
+    ``h`` into every output row from ``n_out`` on whose time is < t_new (the discrete state
+    ``D`` does not change inside a step); returns the next row to write."""
+    n_t = t_out.shape[0]
+    while n_out < n_t and t_out[n_out] < t_new:
+        _continuous_output(Y_out[n_out], (t_out[n_out] - t) / h, h, y, y_new, K, f_new, dense,
+                           w)
+        _copy(D_out[n_out], D)
+        n_out += 1
+    return n_out
+
+
+@njit(inline="always")
+def _cross_breaks(rhs, on_break, t, t_end, y, P, D, W, f, breaks, ib):
+    """At a break time ``t``: ``on_break`` once per entry of ``breaks`` from ``ib`` on that
+    is <= t, then, unless ``t`` is the end, the derivative f(t, y) into ``f`` for the next
+    step. Returns ``(ib, i_bad, n_rhs)``: the next break entry, the first non-finite component
+    of the state or of the derivative (-1: none) and the evaluations of ``rhs``."""
+    nb = breaks.shape[0]
+    while ib < nb and breaks[ib] <= t:
+        on_break(t, y, P, D)
+        ib += 1
+    i_bad = _first_nonfinite(y)
+    if i_bad >= 0 or not t < t_end:
+        return ib, i_bad, 0
+    rhs(t, y, P, D, W, f)
+    return ib, _first_nonfinite(f), 1
+
+
+@njit(inline="always")
 def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
-              t_out, h_init, rtol, atol, h_min, max_steps, y_max):
+              t_out, h_init, tol, y_max):
     """Integrate y' = rhs(t, y) from t0 to t_end with the explicit RK method (a, b, c, e, dense).
 
     Parameters
@@ -329,9 +437,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     t_out : sorted float64 output times in [t0, t_end].
     h_init : initial step (adaptive; <= 0 selects the HNW II.4 heuristic) or the step
         (fixed-step, must be > 0).
-    rtol, atol : tolerances of the scaled norm, sc_i = atol + rtol * max(|y_i|, |y_new_i|).
-    h_min : adaptive steps below max(h_min, 16 eps |t|) count as a collapse.
-    max_steps : limit on step attempts (accepted + rejected).
+    tol : :class:`Tolerances` ``(rtol, atol, h_min, max_steps)``: the tolerances of the
+        scaled norm, sc_i = atol + rtol * max(|y_i|, |y_new_i|); adaptive steps below
+        max(h_min, 16 eps |t|) count as a collapse; the limit on step attempts (accepted +
+        rejected).
     y_max : float64 (n,), bounds of the state: after every accepted step (before its breaks)
         the first component with ``|y_k| > y_max[k]`` ends the integration with status 4
         (``np.inf`` leaves a component unbounded). The check only stops a run; it never
@@ -339,8 +448,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     Returns
     -------
-    (Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rejected, n_rhs, h_next, y, D)
-        ``Y_out`` (len(t_out), n) and ``D_out`` (len(t_out), nd): the first ``n_out`` rows are
+    :class:`Integration` ``(Y, D_out, n_out, status, t_fail, i_fail, n_steps, n_rejected,
+    n_rhs, h_next, y, D)``
+        ``Y`` (len(t_out), n) and ``D_out`` (len(t_out), nd): the first ``n_out`` rows are
         valid, the rest NaN. ``status``: 0 success; 1 non-finite state or derivative at
         ``t_fail`` in component ``i_fail``; 2 adaptive step fell below h_min at ``t_fail``
         (``i_fail`` = component with the largest scaled error); 3 more than ``max_steps`` step
@@ -362,6 +472,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     the status is then 1 (not 2) and ``t_fail`` is the time of the non-finite evaluation. In
     fixed-step mode a non-finite value stops the integration at once.
     """
+    rtol = tol.rtol
+    atol = tol.atol
+    h_min = tol.h_min
+    max_steps = tol.max_steps
     n = y0.shape[0]
     s = b.shape[0]
     nd = D.shape[0]
@@ -406,17 +520,16 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
 
     i_bad = _first_nonfinite(y)
     if i_bad >= 0:
-        return Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
+        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
+                           n_rhs, h_init, y, Dw)
     rhs(t, y, P, Dw, W, K[0])
     n_rhs += 1
     i_bad = _first_nonfinite(K[0])
     if i_bad >= 0:
-        return Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej, n_rhs, h_init, y, Dw
+        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
+                           n_rhs, h_init, y, Dw)
 
-    while n_out < n_t and t_out[n_out] <= t:
-        _copy(Y_out[n_out], y)
-        _copy(D_out[n_out], Dw)
-        n_out += 1
+    n_out = _emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
     ib = 0
     while ib < nb and breaks[ib] <= t:
         ib += 1
@@ -464,13 +577,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 i_fail = i_bad
                 break
         else:
-            i_max = i_bad
-            if i_bad >= 0:
-                err = np.inf
-            else:
-                err, i_max = _error_norm(y, y_new, y_err, rtol, atol)
-                if not np.isfinite(err):
-                    err = np.inf
+            err, i_max = _step_error(i_bad, y, y_new, y_err, rtol, atol)
             if err <= 1.0:
                 h_next = h_try * _accepted_factor(err, expo, rejected_last)
                 rejected_last = False
@@ -507,12 +614,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 i_fail = i_bad
                 break
 
-        # outputs strictly inside (t, t_new): continuous extension (adaptive mode only)
-        while adaptive and n_out < n_t and t_out[n_out] < t_new:
-            _continuous_output(Y_out[n_out], (t_out[n_out] - t) / h_try, h_try, y, y_new,
-                               K, f_new, dense, w)
-            _copy(D_out[n_out], Dw)
-            n_out += 1
+        if adaptive:  # outputs strictly inside (t, t_new): the continuous extension
+            n_out = _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, K,
+                                 f_new, dense, w, Dw)
 
         _copy(y, y_new)
         t = t_new
@@ -523,34 +627,22 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
             i_fail = i_bad
             break
         if at_break:
-            while ib < nb and breaks[ib] <= t:
-                on_break(t, y, P, Dw)
-                ib += 1
-            i_bad = _first_nonfinite(y)
+            ib, i_bad, ne = _cross_breaks(rhs, on_break, t, t_end, y, P, Dw, W, K[0], breaks,
+                                          ib)
+            n_rhs += ne
             if i_bad >= 0:
                 status = STATUS_NONFINITE
                 t_fail = t
                 i_fail = i_bad
                 break
-            if t < t_end:
-                rhs(t, y, P, Dw, W, K[0])
-                n_rhs += 1
-                i_bad = _first_nonfinite(K[0])
-                if i_bad >= 0:
-                    status = STATUS_NONFINITE
-                    t_fail = t
-                    i_fail = i_bad
-                    break
         elif have_f_new:
             _copy(K[0], f_new)
 
-        while n_out < n_t and t_out[n_out] <= t:
-            _copy(Y_out[n_out], y)
-            _copy(D_out[n_out], Dw)
-            n_out += 1
+        n_out = _emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
         if adaptive:
             h = h_next
 
-    return Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y, Dw
+    return Integration(Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
+                       Dw)
 
 
