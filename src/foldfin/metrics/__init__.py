@@ -7,8 +7,8 @@
   turning radius and speed, powers (A9-A11), cost of transport, efficiencies, Strouhal number
   (Secs. 4.3, 5.1-5.4).
 
-Layer 5: imports :mod:`foldfin.formats` (strict-JSON values) and nothing else of foldfin; it
-reads a Result by its channel names.
+Layer 5: imports :mod:`foldfin.formats` (strict-JSON values) and :mod:`foldfin.model.scenario`
+(the stroke tolerance) of foldfin; it reads a Result by its channel names.
 """
 
 from foldfin.metrics.performance import METRIC_STATUSES as METRIC_STATUSES
