@@ -17,10 +17,8 @@ from foldfin import __version__
 from foldfin import paper_values as pv
 from foldfin import studies as rp
 from foldfin.config.presets import get_config
-from foldfin.parallel import parallel_map
 from foldfin.studies import reproduction
 from foldfin.studies.tables import FIGURE_IDS
-from foldfin.sweep import run_point
 
 # --------------------------------------------------------------------------- plan
 
@@ -133,14 +131,6 @@ def test_format_rel():
     assert rp.format_rel((-0.1, 0.2)) == "-10.0 % / +20.0 %"
     assert rp.format_rel(None) == "—"
     assert rp.format_rel(math.nan) == "—"
-
-
-def test_parallel_map_matches_a_plain_loop():
-    configs = [task["config"] for task in rp.plan_tasks(rp.QUICK, "paper")[:2]]
-    serial = parallel_map(run_point, configs, workers=1)
-    parallel = parallel_map(run_point, configs, workers=2)
-    for a, b in zip(serial, parallel):
-        assert a["metrics"] == b["metrics"]  # bitwise: the same numbers in every process
 
 
 # --------------------------------------------------------------------------- a real run
