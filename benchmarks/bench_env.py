@@ -1,24 +1,28 @@
-"""Benchmark: environment steps per second (issue 10), single and vector, and where the time goes.
+"""Benchmark: environment steps per second, single and vector, and where the time goes.
 
 ``foldfin/HeadingHold-v0`` (paper preset, T2, 0.75 Hz; a step is one 0.1 s control period)
 with a fixed pseudo-random action sequence (seeded): the single environment (``gym.make``'s
 wrappers included) for ``--steps`` steps, then the native vector environment
 (:class:`foldfin.envs.FinVectorEnv`, ``--envs`` environments in ``--workers`` threads, 2 by
-default: the issue's 2 cores) for as many steps of every environment. Compilation is cached
-and warmed up first, not counted. A breakdown of one single-environment step follows: the
+default: the target machine's 2 cores) for as many steps of every environment. Compilation is
+cached and warmed up first, not counted. A breakdown of one single-environment step follows: the
 compiled integration (:func:`foldfin.simulation.integrate_model`, timed alone on the same
 pieces) against the Python around it (actions, breaks, observation, reward).
 Goals: 1,000 single and 1,800 vector steps per second. ``--rtol`` loosens the adaptive
 step's relative tolerance (default: the preset's 1e-6), the lever that trades accuracy for
-steps (docs/control.md, "Speed").
+steps (docs/control.md, "Speed"). ``--quick`` takes 60 steps and 2 environments: the same
+code in a few seconds.
 
-Last line: ``steps_per_s=<r> vec_steps_per_s=<r>``.
-Usage: python benchmarks/bench_env.py [--steps N] [--envs N] [--workers N] [--rtol R]
+Last line, one JSON object: ``{"steps_per_s": <r>, "vec_steps_per_s": <r>, "step_us": <one
+bare step, us>, "integration_share": <its share in the compiled integration>}``.
+Usage: python benchmarks/bench_env.py [--quick] [--steps N] [--envs N] [--workers N]
+[--rtol R]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import time
 
 import numpy as np
@@ -78,7 +82,10 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=4)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--rtol", type=float, default=None)
+    parser.add_argument("--quick", action="store_true", help="60 steps, 2 environments")
     args = parser.parse_args()
+    if args.quick:
+        args.steps, args.envs = 60, 2
 
     import gymnasium as gym
 
@@ -113,7 +120,8 @@ def main() -> None:
     integ, total = integration_share(actions[:1000], config)
     print(f"one step of the bare environment: {total * 1e6:.0f} us, of which "
           f"{integ * 1e6:.0f} us ({100 * integ / total:.0f} %) in the compiled integration")
-    print(f"steps_per_s={rate:.0f} vec_steps_per_s={vec_rate:.0f}")
+    print(json.dumps({"steps_per_s": round(rate), "vec_steps_per_s": round(vec_rate),
+                      "step_us": round(total * 1e6), "integration_share": round(integ / total, 3)}))
 
 
 if __name__ == "__main__":

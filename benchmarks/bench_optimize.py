@@ -5,10 +5,10 @@ Figures, each against a baseline measured in the same run on the same machine:
 * ``evals_per_s``: simulations per second of an optimisation into a fresh store, end to end
   (pymoo, the store, the pool's start included), against the very same configurations run
   on the same pool without the optimiser or a store (``parallel_map`` of ``run_point``).
-  The ratio is the optimiser's share of the throughput (issue 9's goal: >= 0.9 of a
-  sweep's rate). Each generation waits for its slowest run, which the pool alone does not.
+  The ratio is the optimiser's share of the throughput (goal: >= 0.9 of a sweep's
+  rate). Each generation waits for its slowest run, which the pool alone does not.
 * ``efficiency``: the same optimisation on 1 worker and on ``--workers``, fresh stores:
-  ``(wall_1 / wall_n) / n`` (issue 9's goal: >= 0.85 on 2 workers).
+  ``(wall_1 / wall_n) / n`` (goal: >= 0.85 on 2 workers).
 * ``overhead_ms``: everything but the simulations, per design evaluated: the same
   optimisation replayed from its filled store (nothing is computed), divided by the designs.
   Goal: < 0.1 ms. ``pymoo_ms`` is the share of it spent in pymoo's own ``ask`` and ``tell``
@@ -20,16 +20,21 @@ Figures, each against a baseline measured in the same run on the same machine:
 
 The rates are measured on ``--rate-budget`` designs (320 by default), the fronts on
 ``--budget``. The numba cache is warmed first in another process. On a shared machine the
-rates vary with the other load. Last line: ``evals_per_s=<r> overhead_ms=<m> hv=<h>
-hv_random=<h> hv_ratio=<x>``.
+rates vary with the other load. ``--quick`` takes a population of 4 and 8 designs for both:
+the same code in a few seconds.
 
-Usage: python benchmarks/bench_optimize.py [--budget N] [--rate-budget N] [--workers N]
+Last line, one JSON object: ``{"evals_per_s": <r>, "overhead_ms": <m>, "pymoo_ms": <m>,
+"efficiency": <e>, "ratio_to_pool": <x>, "hv": <h>, "hv_random": <h>, "hv_ratio": <x>}``.
+
+Usage: python benchmarks/bench_optimize.py [--quick] [--budget N] [--rate-budget N]
+[--workers N]
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import subprocess
 import sys
 import tempfile
@@ -63,7 +68,10 @@ def main() -> None:
     parser.add_argument("--rate-budget", type=int, default=320,
                         help="designs of the optimisations that measure the rates")
     parser.add_argument("--workers", type=int, default=None, help="worker processes")
+    parser.add_argument("--quick", action="store_true", help="population 4, 8 designs each")
     args = parser.parse_args()
+    if args.quick:
+        args.budget = args.rate_budget = 8
     subprocess.run([sys.executable, "-c", "from foldfin.parallel import warm_up; warm_up()"],
                    check=True)
     from pymoo.core.algorithm import Algorithm
@@ -77,6 +85,8 @@ def main() -> None:
 
     workers = args.workers or default_workers()
     example = load_design(EXAMPLE)
+    if args.quick:
+        example = dataclasses.replace(example, population=4)
     problem = dataclasses.replace(example, budget=args.rate_budget)
     pymoo_s = [0.0]
     with tempfile.TemporaryDirectory() as tmp:
@@ -130,10 +140,11 @@ def main() -> None:
     print(f"fronts: {len(nsga.rows)} designs each in {fronts_wall:.0f} s; "
           f"{len(nsga.front)} on NSGA-II's front, {int(pareto_mask(both[1], feasible[1]).sum())}"
           f" on the random search's")
-    print(f"efficiency={efficiency:.3f} pymoo_ms={pymoo_ms:.3f} "
-          f"ratio_to_pool={evals_per_s / pool_rate:.3f}")
-    print(f"evals_per_s={evals_per_s:.2f} overhead_ms={overhead_ms:.3f} hv={hv[0]:.6g} "
-          f"hv_random={hv[1]:.6g} hv_ratio={hv[0] / hv[1]:.3f}")
+    print(json.dumps({"evals_per_s": round(evals_per_s, 2), "overhead_ms": round(overhead_ms, 3),
+                      "pymoo_ms": round(pymoo_ms, 3), "efficiency": round(efficiency, 3),
+                      "ratio_to_pool": round(evals_per_s / pool_rate, 3),
+                      "hv": float(f"{hv[0]:.6g}"), "hv_random": float(f"{hv[1]:.6g}"),
+                      "hv_ratio": round(hv[0] / hv[1], 3) if hv[1] else None}))
 
 
 if __name__ == "__main__":

@@ -10,14 +10,22 @@ those seconds is compared with the compiled run's. Compilation is cached and not
 first call in this process (cache load) and a cold compile (empty cache, in a subprocess) are
 reported too. Runs in about a minute on 2 cores.
 
-Last line: ``single_run_s=<compiled s> reference_s=<reference s scaled to 20 s>
-speedup=<ratio>``.
-Usage: python benchmarks/bench_simulate.py [--repeats N] [--reference-seconds S] [--no-cold]
+``--quick`` runs the same code on 8 s of swimming (six strokes: the shortest run whose metrics
+find a steady cycle), one repeat, 0.05 s of reference and no cold compile: a few seconds,
+figures of no weight.
+
+Last line, one JSON object: ``{"single_run_s": <compiled s>, "reference_s": <reference s
+scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <metric
+change with a 10x tighter tolerance>, "reference_err_tol": <worst state difference in units
+of the tolerance>, "duration_s": <simulated s>}``.
+Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
+[--no-cold]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import sys
@@ -52,6 +60,7 @@ def reference_run(config, t_end):
     from scipy.integrate import solve_ivp
 
     from foldfin.model import engine
+    from foldfin.model.packing import pack
     from foldfin.model.reference import ReferenceModel
     from foldfin.model.scenario import break_times, sample_times
 
@@ -60,6 +69,7 @@ def reference_run(config, t_end):
     t_out = t_out[t_out <= t_end]
     breaks = break_times(config)
     edges = np.unique(np.concatenate([[0.0], breaks[breaks < t_end], [t_end]]))
+    P = pack(config)
     y, D = model.y0.copy(), model.D0.copy()
     states = [y.copy()]
     start = time.perf_counter()
@@ -71,7 +81,7 @@ def reference_run(config, t_end):
             raise RuntimeError(f"reference run failed at t = {t0}: {sol.message}")
         states.extend(sol.y.T[np.isin(t_eval, t_out)])
         y = sol.y[:, -1].copy()
-        engine.on_break.py_func(t1, y, model.P, D)
+        engine.on_break.py_func(t1, y, P, D)
     return t_out, np.array(states), time.perf_counter() - start
 
 
@@ -81,13 +91,19 @@ def main():
     parser.add_argument("--reference-seconds", type=float, default=2.0,
                         help="simulated seconds of the reference run (default 2)")
     parser.add_argument("--no-cold", action="store_true", help="skip the cold-compile run")
+    parser.add_argument("--quick", action="store_true",
+                        help="8 s run, 1 repeat, 0.05 s of reference, no cold compile")
     args = parser.parse_args()
+    if args.quick:
+        args.repeats, args.reference_seconds, args.no_cold = 1, 0.05, True
     t0 = time.perf_counter()
     from foldfin.config.presets import get_config
     from foldfin.metrics import analyse
     from foldfin.model.layout import STATE_NAMES
     from foldfin.simulation import simulate
     config = get_config("paper", "T2")
+    if args.quick:
+        config = config.with_overrides({"run.duration": 8.0})
     duration = config.run.duration
     first = simulate(config)
     first_call = time.perf_counter() - t0
@@ -120,13 +136,16 @@ def main():
           f"only (numpy right-hand side on scipy solve_ivp RK45), i.e. "
           f"{ref_wall / args.reference_seconds:.2f} s per simulated second; reference_s below "
           f"is that scaled to the {duration:g} s run: {reference_s:.1f} s")
-    print(f"metric change with a 10x tighter tolerance: {rel_diff(compiled, tight.to_dict()):.2e}")
+    tight_diff = rel_diff(compiled, tight.to_dict())
+    print(f"metric change with a 10x tighter tolerance: {tight_diff:.2e}")
     print(f"compiled vs reference states over the first {args.reference_seconds:g} s: at "
           f"most {worst:.3g} x (atol + rtol max|x|) (in {where!r})")
     for k in KEYS:
         print(f"  {k:28s} compiled {compiled[k]:.6g}")
-    print(f"single_run_s={single:.4f} reference_s={reference_s:.2f} "
-          f"speedup={reference_s / single:.0f}")
+    print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
+                      "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
+                      "tight_rel_diff": float(f"{tight_diff:.3g}"),
+                      "reference_err_tol": float(f"{worst:.3g}"), "duration_s": duration}))
 
 
 if __name__ == "__main__":

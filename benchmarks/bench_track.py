@@ -1,4 +1,4 @@
-"""Benchmark: from camera to coefficients (issue 11), on synthetic videos with their truth.
+"""Benchmark: from camera to coefficients, on synthetic videos with their truth.
 
 1. **Swim**: the example tank's turn at 0.75 Hz (20 s, the truth configuration) filmed by
    ``foldfin.video.render`` (640 x 480 over the 3 m x 2 m tank in perspective, two 70 mm
@@ -17,8 +17,13 @@
    ``foldfin identify`` run on both datasets: C_L, C_M, C_a, C_d from the videos against the
    95 % intervals from the shipped CSV records.
 
-Last line: ``fps=<r> pos_rms_mm=<e> heading_rms_deg=<e> led_frame_err=<n>``.
-Usage: python benchmarks/bench_track.py [--e2e] [--workers N] [--keep DIR]
+``--quick`` films 2 s of a turn at 2 Hz (four strokes, the shortest run the simulator takes)
+instead of 20 s at 0.75 Hz, films the bench at 60 fps instead of 240, and leaves out the
+end-to-end part: the same code in seconds.
+
+Last line, one JSON object: ``{"fps": <r>, "pos_rms_mm": <e>, "heading_rms_deg": <e>,
+"led_frame_err": <n>}``.
+Usage: python benchmarks/bench_track.py [--quick] [--e2e] [--workers N] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
+import json  # noqa: E402
 import math  # noqa: E402
 import shutil  # noqa: E402
 import tempfile  # noqa: E402
@@ -64,7 +70,7 @@ from foldfin.video import (  # noqa: E402
 )
 from foldfin.video.homography import apply, refine_points  # noqa: E402
 from foldfin.video.opencv import cv2  # noqa: E402
-from foldfin.video.render import TankCamera, bench_motion  # noqa: E402
+from foldfin.video.render import BenchCamera, TankCamera, bench_motion  # noqa: E402
 from foldfin.video.source import open_video  # noqa: E402
 from foldfin.video.track import reference_frame  # noqa: E402
 from foldfin.views.animate import FinGeometry  # noqa: E402
@@ -75,9 +81,9 @@ LABELS = dict(zip(FIT_KEYS, ("C_L", "C_M", "C_a", "C_d")))
 
 
 def film_swim(folder: Path, mode: str, frequency: float, *, lead_s: float, seed: int,
-              markers: bool = True, rotation_deg: float = 10.0):
+              markers: bool = True, rotation_deg: float = 10.0, duration: float = 20.0):
     config = truth_config().with_overrides({"drive.mode": mode, "drive.frequency": frequency,
-                                            "run.duration": 20.0, "run.sample_rate": 200.0})
+                                            "run.duration": duration, "run.sample_rate": 200.0})
     result = simulate(config)
     d = config.drive
     name = experiment_name(mode, frequency)
@@ -104,10 +110,11 @@ def _rms_px(diff: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(diff ** 2, axis=1))))
 
 
-def part_swim(folder: Path) -> tuple[float, float, float, float]:
-    print("1. swim: turn-left 0.75 Hz, 20 s, 640 x 480 at 30 fps")
+def part_swim(folder: Path, frequency: float, duration: float
+              ) -> tuple[float, float, float, float]:
+    print(f"1. swim: turn-left {frequency:g} Hz, {duration:g} s, 640 x 480 at 30 fps")
     start = time.perf_counter()
-    truth = film_swim(folder, "turn-left", 0.75, lead_s=0.62, seed=11)
+    truth = film_swim(folder, "turn-left", frequency, lead_s=0.62, seed=11, duration=duration)
     print(f"   filmed {truth.frame.size} frames in {time.perf_counter() - start:.1f} s")
     spec = load_track_spec(truth.sidecar)
     track_video(truth.video, spec)  # warm: OpenCV's and scipy's first calls load code
@@ -138,7 +145,8 @@ def part_swim(folder: Path) -> tuple[float, float, float, float]:
     epos, ehead, _, _ = swim_errors(truth, track_video(truth.video, exact))
     print(f"   the same with the known points exact (no click error): position RMS "
           f"{epos:.3f} mm, heading RMS {ehead:.3f} deg: the rest is the homography's")
-    blob = film_swim(folder, "turn-left", 0.75, lead_s=0.62, seed=12, markers=False)
+    blob = film_swim(folder, "turn-left", frequency, lead_s=0.62, seed=12, markers=False,
+                     duration=duration)
     start = time.perf_counter()
     btrack = track_video(blob.video, load_track_spec(blob.sidecar))
     bfps = blob.frame.size / (time.perf_counter() - start)
@@ -148,15 +156,15 @@ def part_swim(folder: Path) -> tuple[float, float, float, float]:
     return fps, pos, head, led
 
 
-def part_bench(folder: Path) -> None:
-    print("2. bench: fin A, 240 fps, 512 x 384")
+def part_bench(folder: Path, camera: BenchCamera) -> None:
+    print(f"2. bench: fin A, {camera.fps:g} fps, {camera.width} x {camera.height}")
     k_soft, k_stiff, damping = BENCH_FINS["A"]
     inertia = FinPanel().inertia_about_joint
     tracked, true = folder / "bench_tracked", folder / "bench_true"
     for kind in ("free_decay", "load_deflection"):
         motion = bench_motion(kind, "A", k_soft, k_stiff, damping, inertia, seed=5)
         video = folder / f"A_{kind}.mp4"
-        sidecar = render_panel(motion, video, seed=6,
+        sidecar = render_panel(motion, video, camera=camera, seed=6,
                                record={"record": {"experiment": f"A_{kind}"}})
         spec = load_panel_spec(sidecar)
         start = time.perf_counter()
@@ -242,20 +250,22 @@ def main() -> None:
     parser.add_argument("--e2e", action="store_true", help="also the end-to-end identify")
     parser.add_argument("--workers", type=int, default=0, help="identify's workers (0: all)")
     parser.add_argument("--keep", type=Path, help="keep the videos and records here")
+    parser.add_argument("--quick", action="store_true",
+                        help="2 s of swim at 2 Hz, bench at 60 fps, no end-to-end part")
     args = parser.parse_args()
     cv2().setNumThreads(1)
     folder = args.keep or Path(tempfile.mkdtemp(prefix="bench_track_"))
     folder.mkdir(parents=True, exist_ok=True)
     try:
-        fps, pos, head, led = part_swim(folder)
-        part_bench(folder)
-        if args.e2e:
+        fps, pos, head, led = part_swim(folder, *((2.0, 2.0) if args.quick else (0.75, 20.0)))
+        part_bench(folder, BenchCamera(fps=60.0) if args.quick else BenchCamera())
+        if args.e2e and not args.quick:
             part_e2e(folder, args.workers)
     finally:
         if args.keep is None:
             shutil.rmtree(folder, ignore_errors=True)
-    print(f"fps={fps:.0f} pos_rms_mm={pos:.3f} heading_rms_deg={head:.3f} "
-          f"led_frame_err={abs(led):.3f}")
+    print(json.dumps({"fps": round(fps), "pos_rms_mm": round(pos, 3),
+                      "heading_rms_deg": round(head, 3), "led_frame_err": round(abs(led), 3)}))
 
 
 if __name__ == "__main__":
