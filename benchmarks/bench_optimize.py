@@ -20,7 +20,7 @@ Figures, each against a baseline measured in the same run on the same machine:
 
 The rates are measured on ``--rate-budget`` designs (320 by default), the fronts on
 ``--budget``. The numba cache is warmed first in another process. On a shared machine the
-rates vary with the other load. ``--quick`` takes a population of 4 and 8 designs for both:
+rates vary with the other load. ``--quick`` takes a population of 4 and 4 designs for both:
 the same code in a few seconds.
 
 Last line, one JSON object: ``{"evals_per_s": <r>, "overhead_ms": <m>, "pymoo_ms": <m>,
@@ -68,10 +68,10 @@ def main() -> None:
     parser.add_argument("--rate-budget", type=int, default=320,
                         help="designs of the optimisations that measure the rates")
     parser.add_argument("--workers", type=int, default=None, help="worker processes")
-    parser.add_argument("--quick", action="store_true", help="population 4, 8 designs each")
+    parser.add_argument("--quick", action="store_true", help="population 4, 4 designs each")
     args = parser.parse_args()
     if args.quick:
-        args.budget = args.rate_budget = 8
+        args.budget = args.rate_budget = 4
     subprocess.run([sys.executable, "-c", "from foldfin.parallel import warm_up; warm_up()"],
                    check=True)
     from pymoo.core.algorithm import Algorithm

@@ -11,12 +11,22 @@ in the physics tests.
   gradual underflow to a subnormal loses nothing a test could see, and scipy's solvers cause
   it on purpose (``nextafter(0.0)`` for their minimum step). Compiled (numba) code does not raise
   floating-point errors; its results are checked for finiteness by the tests themselves.
+* With workers (``-n 2``), the controlling process compiles the simulator into numba's on-disk
+  cache in a background process (:func:`foldfin.parallel.warm_up`) while the workers collect,
+  and each worker waits for it before its first test: the compilation (about 30 s of one
+  core on an empty cache) happens once, beside the collection, instead of once per worker.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,9 +36,51 @@ PHYSICS_MODULES = {"test_physics", "test_kernels", "test_conformance", "test_gen
 """Test modules whose every test runs with floating-point errors raised."""
 
 
+WARM_UP_DONE = "FOLDFIN_TEST_WARM_UP_DONE"
+"""Environment variable naming the file the background warm-up creates when it ends."""
+
+_WARM_UP = """import sys
+from pathlib import Path
+try:
+    from foldfin.parallel import warm_up
+    warm_up()
+finally:
+    Path(sys.argv[1]).touch()
+"""
+
+_warm_up_key = pytest.StashKey[subprocess.Popen]()
+
+
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers",
                             "physics: floating-point errors raise (numpy errstate)")
+    if hasattr(config, "workerinput") or not config.getoption("numprocesses", None):
+        return  # a worker, or no workers: nothing to share
+    done = Path(tempfile.mkdtemp(prefix="foldfin-warm-up-")) / "done"
+    os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
+    config.stash[_warm_up_key] = subprocess.Popen(
+        [sys.executable, "-c", _WARM_UP, str(done)], stdout=subprocess.DEVNULL)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    process = config.stash.get(_warm_up_key, None)
+    if process is not None:
+        process.kill()  # a no-op once it has ended
+        process.wait()
+        done = Path(os.environ.pop(WARM_UP_DONE))
+        done.unlink(missing_ok=True)
+        done.parent.rmdir()
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_simulator_shared():
+    """In a worker, wait (at most 600 s: a cold compile on a loaded machine takes minutes)
+    for the background warm-up of :func:`pytest_configure` to end."""
+    done = os.environ.get(WARM_UP_DONE)
+    deadline = time.monotonic() + 600
+    while done is not None and not os.path.exists(done) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    yield
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

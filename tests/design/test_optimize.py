@@ -123,10 +123,19 @@ def test_a_run_that_fails_is_an_infeasible_design_with_its_message(tmp_path):
     assert all(result.rows[i]["status"] == "ok" for i in result.front)
 
 
-def test_the_cli_writes_the_front_and_a_pareto_design_reloads_bitwise(tmp_path):
-    out = tmp_path / "out"
-    result = invoke(write(tmp_path), "--out", out, "--workers", 1, "--no-progress")
+@pytest.fixture(scope="module")
+def whole_run(tmp_path_factory):
+    """The CLI's outputs of one uninterrupted run of DESIGN (one worker), shared: the front
+    test reads them, the kill test compares a resumed run with them."""
+    tmp = tmp_path_factory.mktemp("whole")
+    out = tmp / "out"
+    result = invoke(write(tmp), "--out", out, "--workers", 1, "--no-progress")
     assert result.exit_code == 0, result.output
+    return out
+
+
+def test_the_cli_writes_the_front_and_a_pareto_design_reloads_bitwise(whole_run):
+    out = whole_run
     pareto = (out / "pareto.csv").read_text().splitlines()
     assert pareto[0].startswith("generation,evaluation,drive.eps_p,joint.k_soft,mean_speed_m_s")
     first = dict(zip(pareto[0].split(","), pareto[1].split(",")))
@@ -180,15 +189,13 @@ def test_a_budget_below_one_generation_is_refused(tmp_path, budget):
     assert result.exit_code == 2 and not out.exists(), result.output
 
 
-def test_a_killed_optimisation_resumes_to_a_bitwise_identical_front(tmp_path, rng):
+def test_a_killed_optimisation_resumes_to_a_bitwise_identical_front(tmp_path, rng,
+                                                                     whole_run):
     design = write(tmp_path)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     command = [sys.executable, "-m", "foldfin.cli", "optimize", str(design), "--workers", "1",
                "--no-progress", "--out"]
-    whole = subprocess.run([*command, str(tmp_path / "whole")], capture_output=True,
-                           text=True, timeout=300, env=env)
-    assert whole.returncode == 0, whole.stderr
-    # kill a second run at a random moment once it has recorded some evaluations
+    # kill a run at a random moment once it has recorded some evaluations
     out = tmp_path / "killed"
     proc = subprocess.Popen([*command, str(out)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, env=env)
@@ -206,13 +213,12 @@ def test_a_killed_optimisation_resumes_to_a_bitwise_identical_front(tmp_path, rn
         time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=60)
-    resumed = subprocess.run([*command, str(out)], capture_output=True, text=True,
-                             timeout=300, env=env)
-    assert resumed.returncode == 0, resumed.stderr
+    resumed = invoke(design, "--workers", 1, "--no-progress", "--out", out)
+    assert resumed.exit_code == 0, resumed.output
     for name in ("pareto.csv", "designs.csv", "convergence.csv"):
-        assert (out / name).read_bytes() == (tmp_path / "whole" / name).read_bytes(), name
+        assert (out / name).read_bytes() == (whole_run / name).read_bytes(), name
     assert (out / "pareto" / "design_1.toml").read_bytes() == \
-        (tmp_path / "whole" / "pareto" / "design_1.toml").read_bytes()
+        (whole_run / "pareto" / "design_1.toml").read_bytes()
 
 
 def test_the_report_sets_the_front_beside_the_base_and_the_papers_fins(tmp_path):

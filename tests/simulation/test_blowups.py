@@ -1,11 +1,8 @@
-"""Runs that blow up end early (issue 8, class 4): within seconds, as ``failed``, with a message
-that names the time, the channel, the value and the likely cause; a valid run is untouched.
+"""Runs that blow up end early: within seconds, as ``failed``, with a message that names the
+time, the channel, the value and the likely cause; a valid run is untouched.
 
-Before the guards, these blow-ups ran 11-77 s on one core before failing (measured: torque
-1e6 77 s, k_soft 1e9 44 s, k_stiff 1e9 72 s and a 1e-9 kg body without any added mass 43 s
-before "step budget exhausted"; with the fins' added mass kept, 11 s to a collapsed step). With
-them each ends in at most about 2 s once compiled (measured 0.3 s, 0.8 s, 0.07 s, 2.0 s, 1.7 s).
-The issue's bound, 10 s, is a wall-clock figure and is measured by
+Each ends in at most about 2 s once compiled (measured 0.3 s, 0.8 s, 0.07 s, 2.0 s, 1.7 s).
+The bound, 10 s, is a wall-clock figure and is measured by
 ``benchmarks/bench_blowups.py`` (not asserted here: a loaded machine would fail it for no
 fault of the code). What is asserted is deterministic and is what keeps a blow-up short: the
 guard that stops it, and the step attempts it spent, at most one stroke cycle's budget
@@ -53,7 +50,13 @@ def warm():
     assert result.ok, result.message
 
 
-@pytest.mark.parametrize("name", sorted(BLOWUPS))
+# slow: the second 1e-9 kg body stops on the same guard (solver.max_steps_per_cycle, its whole
+# 200,000 attempts) with the same cause as the first, which runs by default
+SLOW_BLOWUPS = {"mass_1e-9_no_added_mass_of_body_or_fins"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_BLOWUPS
+                                  else n for n in sorted(BLOWUPS)])
 def test_a_blowup_fails_within_seconds_naming_time_channel_value_cause(warm, name):
     overrides, channel, field, cause = BLOWUPS[name]
     config = get_config("paper", "T2").with_overrides(overrides)
