@@ -192,9 +192,9 @@ def test_the_guard_fields_round_trip_through_a_config_file(tmp_path):
 
 def test_the_reference_engine_checks_the_same_bounds():
     # the numpy reference on solve_ivp checks the bounds on the samples of each segment
-    # between breaks: at 2 Hz its first segment (0.1 s) ends the run
-    config = get_config("paper", "T2").with_overrides({"drive.frequency": 2.0,
-                                                       "run.duration": 2.0,
+    # between breaks: at 8 Hz (four strokes in 0.5 s) its first segment ends the run
+    config = get_config("paper", "T2").with_overrides({"drive.frequency": 8.0,
+                                                       "run.duration": 0.5,
                                                        "solver.max_speed": 1e-4})
     result = simulate(config, engine_name="reference")
     assert result.status == "failed", result.message
