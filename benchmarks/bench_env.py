@@ -49,21 +49,21 @@ def vector_rate(vec, actions) -> float:
 def integration_share(actions, config) -> tuple[float, float]:
     """(seconds per step in the compiled integration, seconds per step in all): the same
     steps on a bare environment, the integration call timed alone."""
-    import foldfin.control.plant as plant_module
+    import foldfin.simulation as simulation_module  # the plant's stepper calls it from here
     from foldfin.envs import FinEnv, HeadingHold
 
     env = FinEnv(HeadingHold(), config=config)
     env.reset(seed=0)
-    inner = plant_module.integrate_model
+    inner = simulation_module.integrate_model
     spent = [0.0]
 
-    def timed(*args):
+    def timed(*args, **kwargs):
         t0 = time.perf_counter()
-        out = inner(*args)
+        out = inner(*args, **kwargs)
         spent[0] += time.perf_counter() - t0
         return out
 
-    plant_module.integrate_model = timed
+    simulation_module.integrate_model = timed
     try:
         start = time.perf_counter()
         for a in actions:
@@ -72,7 +72,7 @@ def integration_share(actions, config) -> tuple[float, float]:
                 env.reset()
         total = time.perf_counter() - start
     finally:
-        plant_module.integrate_model = inner
+        simulation_module.integrate_model = inner
     return spent[0] / len(actions), total / len(actions)
 
 
