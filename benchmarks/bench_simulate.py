@@ -3,12 +3,12 @@
 The compiled engine runs the full 20 s (best of ``--repeats``); its metrics are checked against
 a run at a tenfold tighter tolerance. The plain numpy + scipy reference (the Kane/Newton-Euler
 right-hand side of ``foldfin.model.reference`` on ``scipy.integrate.solve_ivp`` RK45, the same
-tolerances) costs ~15 s per simulated second, so it is timed on the first
+tolerances) costs ~30 s per simulated second, so it is timed on the first
 ``--reference-seconds`` (default 2 s, 1.5 stroke cycles) of the same configuration and its
 time is scaled per simulated second to the 20 s run; the output says so. Its trajectory over
 those seconds is compared with the compiled run's. Compilation is cached and not counted; the
 first call in this process (cache load) and a cold compile (empty cache, in a subprocess) are
-reported too. Runs in about a minute on 2 cores.
+reported too. Runs in about a minute and a half on 2 cores.
 
 ``--quick`` runs the same code on 8 s of swimming (six strokes: the shortest run whose metrics
 find a steady cycle), one repeat, 0.05 s of reference and no cold compile: a few seconds,
