@@ -9,15 +9,12 @@ Compile budget: every test that integrates goes through one of two (rhs, on_brea
 from __future__ import annotations
 
 import dataclasses
-import json
-import os
-import subprocess
-import sys
 import textwrap
 
 import numpy as np
 import pytest
 from numba import njit
+from numba_compiles import run_counting
 from scipy.integrate import solve_ivp
 
 from foldfin.integrators import (
@@ -503,13 +500,8 @@ _DRIVER = '''
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import numpy as np
-from numba.core import compiler
-compiled = []
-compile_extra = compiler.compile_extra
-def counted(*args, **kwargs):  # every compilation numba runs in this process
-    compiled.append(1)
-    return compile_extra(*args, **kwargs)
-compiler.compile_extra = counted
+from numba_compiles import count_compilations
+compiled = count_compilations()
 import fishmodel
 from foldfin.integrators import DOPRI5 as T
 from foldfin.integrators import Integration, Tolerances
@@ -528,20 +520,8 @@ def test_model_pattern_is_cached(tmp_path):
     """A cached jitted caller that passes module-level jitted rhs/on_break to integrate compiles
     once and is loaded from the on-disk cache by a new process (see the module docstring)."""
     (tmp_path / "fishmodel.py").write_text(textwrap.dedent(_MODEL))
-    driver = tmp_path / "driver.py"
-    driver.write_text(textwrap.dedent(_DRIVER))
-    env = dict(os.environ)
-    env.pop("NUMBA_DISABLE_JIT", None)
-    env.pop("NUMBA_CACHE_DIR", None)
-
-    def run():
-        proc = subprocess.run([sys.executable, str(driver), str(tmp_path)], capture_output=True,
-                              text=True, env=env, timeout=300, check=False)
-        assert proc.returncode == 0, proc.stderr
-        assert "Cannot cache" not in proc.stderr, proc.stderr
-        return json.loads(proc.stdout.strip().splitlines()[-1])
-
-    first, second = run(), run()
+    script = textwrap.dedent(_DRIVER)
+    first, second = run_counting(script, str(tmp_path)), run_counting(script, str(tmp_path))
     assert (first["hits"], first["misses"]) == (0, 1) and first["compiled"] >= 1
     # the second process loads the model from the cache and compiles nothing at all
     assert (second["hits"], second["misses"], second["compiled"]) == (1, 0, 0)

@@ -4,11 +4,9 @@ unsplit integration, and the compiled model it calls (:func:`integrate_model`, n
 out) is loaded from numba's cache by a new process, not compiled again."""
 
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
+from numba_compiles import run_counting
 
 from foldfin.config.presets import get_config
 from foldfin.model.scenario import break_times, sample_times
@@ -37,13 +35,8 @@ def test_pieces_on_break_times_are_one_integration():
 
 _SECOND_PROCESS = """
 import json, sys
-from numba.core import compiler
-compiled = []
-compile_extra = compiler.compile_extra
-def counted(*args, **kwargs):  # every compilation numba runs in this process
-    compiled.append(1)
-    return compile_extra(*args, **kwargs)
-compiler.compile_extra = counted
+from numba_compiles import count_compilations
+compiled = count_compilations()
 from foldfin.config.presets import get_config
 from foldfin.simulation import integrate_model, simulate
 result = simulate(get_config("paper", "T2").with_overrides(json.loads(sys.argv[1])))
@@ -55,12 +48,7 @@ print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_mi
 
 def test_a_new_process_loads_the_model_from_the_cache():
     want = simulate(get_config("paper", "T2").with_overrides(SHORT))  # compiled or loaded here
-    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_DISABLE_JIT",
-                                                            "NUMBA_CACHE_DIR")}
-    proc = subprocess.run([sys.executable, "-c", _SECOND_PROCESS, json.dumps(SHORT)],
-                          capture_output=True, text=True, env=env, timeout=600, check=False)
-    assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout.strip().splitlines()[-1])
+    got = run_counting(_SECOND_PROCESS, json.dumps(SHORT))
     # the model, with its named tolerances and result, is loaded: nothing is compiled
     assert (got["hits"], got["misses"], got["compiled"]) == (1, 0, 0), got
     assert got["v_x"] == float(want["v_x"][-1])
