@@ -15,6 +15,8 @@ in the physics tests.
   cache in a background process (:func:`foldfin.parallel.warm_up`) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
+* The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
+  ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from video_fixtures import blob_video, decay_video, swim_video  # noqa: F401 (fixtures)
 
 PHYSICS_MODULES = {"test_physics", "test_kernels", "test_conformance", "test_generated",
                    "test_convergence", "test_integrators", "test_metrics"}
