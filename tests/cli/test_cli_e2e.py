@@ -1,11 +1,21 @@
-"""The command line end to end, with the real simulator, as a user runs it."""
+"""The command line end to end, with the real simulator, as a user runs it.
+
+The turning run goes through ``python -m foldfin.cli`` in a subprocess, the path a user takes;
+the other runs call :data:`foldfin.cli.app` in-process (click's runner: stdout and stderr
+captured apart, the exit status the command's own), the same commands without an
+interpreter's start each. ``tests/cli/test_bad_corpus.py`` proves that both paths print and
+exit alike.
+"""
 
 import json
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import pytest
+from typer.testing import CliRunner
 
+from foldfin import cli
 from foldfin.paper_values import get as paper_value
 
 REQUIRED = ["mean_speed_m_s", "mean_speed_bl_s", "turning_radius_m", "turning_speed_m_s",
@@ -14,14 +24,25 @@ REQUIRED = ["mean_speed_m_s", "mean_speed_bl_s", "turning_radius_m", "turning_sp
             "mean_hinge_deg", "max_fold_deg", "steady_from_s", "status"]
 
 
-def foldfin(*args):
+def foldfin_subprocess(*args):
     return subprocess.run([sys.executable, "-m", "foldfin.cli", *args], capture_output=True,
                           text=True, timeout=300)
 
 
+def foldfin(*args):
+    """``foldfin ARGS`` in-process: ``returncode``, ``stdout`` and ``stderr``, as a subprocess's."""
+    result = CliRunner().invoke(cli.app, list(args), prog_name="foldfin")
+    # the command's own exit (sys.exit; the runner keeps a non-zero one as the exception),
+    # never another exception the runner caught
+    assert result.exception is None or isinstance(result.exception, SystemExit), \
+        repr(result.exception)
+    return SimpleNamespace(returncode=result.exit_code, stdout=result.stdout,
+                           stderr=result.stderr)
+
+
 def test_simulate_json_turning():
-    out = foldfin("simulate", "--mode", "turn-left", "--frequency", "1.5", "--duration", "8",
-                  "--json")
+    out = foldfin_subprocess("simulate", "--mode", "turn-left", "--frequency", "1.5",
+                             "--duration", "8", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert all(k in data for k in REQUIRED)
