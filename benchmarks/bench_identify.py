@@ -5,8 +5,9 @@ The paper's identification (Sec. 4.4): turning radius, turning speed and hinge p
 (C_L = 9.8875, C_M = 0.0123, C_a = 0.15, C_d = 1.62) with a multistart global phase (8 Sobol
 points) and bounded least squares, the simulations on all cores. The rest of the model is at the
 dataset's truth, so the errors printed are those of this fit alone. ``--quick`` fits the same
-four coefficients to one experiment (the highest frequency) from one Sobol point and one
-least-squares evaluation: the same code in a few seconds, no accuracy.
+four coefficients to one experiment (the lowest frequency: the fewest strokes in its 20 s,
+so the cheapest runs) from one Sobol point and one least-squares evaluation: the same code in
+a few seconds, no accuracy.
 
 Last line, one JSON object: ``{"fit_s": <seconds>, "simulations": <count>, "experiments":
 <count>, "cost": <final cost>, "max_error_pct": <largest error against the truth, %>}``
@@ -50,7 +51,7 @@ def main() -> None:
     experiments = [e for e in group_experiments(records) if e.mode == "turn-left"]
     refinement = {}
     if args.quick:
-        experiments = [max(experiments, key=lambda e: e.frequency)]
+        experiments = [min(experiments, key=lambda e: e.frequency)]
         args.starts, refinement = 1, {"max_nfev": 1}
     print(f"{len(experiments)} turning experiments: "
           + ", ".join(f"{e.frequency:g}" for e in experiments) + " Hz")

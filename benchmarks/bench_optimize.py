@@ -19,9 +19,10 @@ Figures, each against a baseline measured in the same run on the same machine:
   plus a tenth of its range).
 
 The rates are measured on ``--rate-budget`` designs (320 by default), the fronts on
-``--budget``. The numba cache is warmed first in another process. On a shared machine the
-rates vary with the other load. ``--quick`` takes a population of 4 and 4 designs for both:
-the same code in a few seconds.
+``--budget``. The numba cache is warmed first in another process, so that no rate counts a
+compilation. On a shared machine the rates vary with the other load. ``--quick`` takes a
+population of 4 and 4 designs for both and leaves the other process out (its figures have no
+weight, and each pool warms the cache itself): the same code in a few seconds.
 
 Last line, one JSON object: ``{"evals_per_s": <r>, "overhead_ms": <m>, "pymoo_ms": <m>,
 "efficiency": <e>, "ratio_to_pool": <x>, "hv": <h>, "hv_random": <h>, "hv_ratio": <x>}``.
@@ -72,8 +73,9 @@ def main() -> None:
     args = parser.parse_args()
     if args.quick:
         args.budget = args.rate_budget = 4
-    subprocess.run([sys.executable, "-c", "from foldfin.parallel import warm_up; warm_up()"],
-                   check=True)
+    if not args.quick:
+        subprocess.run([sys.executable, "-c",
+                        "from foldfin.parallel import warm_up; warm_up()"], check=True)
     from pymoo.core.algorithm import Algorithm
     from pymoo.indicators.hv import HV
 

@@ -18,7 +18,8 @@
    95 % intervals from the shipped CSV records.
 
 ``--quick`` films 2 s of a turn at 2 Hz (four strokes, the shortest run the simulator takes)
-instead of 20 s at 0.75 Hz, films the bench at 60 fps instead of 240, and leaves out the
+instead of 20 s at 0.75 Hz, films the bench at 30 fps instead of 240, leaves out the
+tracking's warm-up pass (its frames per second then count OpenCV's first calls) and the
 end-to-end part: the same code in seconds.
 
 Last line, one JSON object: ``{"fps": <r>, "pos_rms_mm": <e>, "heading_rms_deg": <e>,
@@ -35,6 +36,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import dataclasses  # noqa: E402
+import functools  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import shutil  # noqa: E402
@@ -80,11 +82,18 @@ FIT_KEYS = ("body_hydro.lift_coefficient", "body_hydro.moment_coefficient",
 LABELS = dict(zip(FIT_KEYS, ("C_L", "C_M", "C_a", "C_d")))
 
 
+@functools.lru_cache(maxsize=1)
+def simulate_once(config):
+    """``simulate(config)``, kept for the next call: the marked and the unmarked film of one
+    swim, filmed one after the other, share one run."""
+    return simulate(config)
+
+
 def film_swim(folder: Path, mode: str, frequency: float, *, lead_s: float, seed: int,
               markers: bool = True, rotation_deg: float = 10.0, duration: float = 20.0):
     config = truth_config().with_overrides({"drive.mode": mode, "drive.frequency": frequency,
                                             "run.duration": duration, "run.sample_rate": 200.0})
-    result = simulate(config)
+    result = simulate_once(config)
     d = config.drive
     name = experiment_name(mode, frequency)
     sidecar = {"record": {"experiment": name},
@@ -110,14 +119,15 @@ def _rms_px(diff: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(diff ** 2, axis=1))))
 
 
-def part_swim(folder: Path, frequency: float, duration: float
+def part_swim(folder: Path, frequency: float, duration: float, *, warm: bool = True
               ) -> tuple[float, float, float, float]:
     print(f"1. swim: turn-left {frequency:g} Hz, {duration:g} s, 640 x 480 at 30 fps")
     start = time.perf_counter()
     truth = film_swim(folder, "turn-left", frequency, lead_s=0.62, seed=11, duration=duration)
     print(f"   filmed {truth.frame.size} frames in {time.perf_counter() - start:.1f} s")
     spec = load_track_spec(truth.sidecar)
-    track_video(truth.video, spec)  # warm: OpenCV's and scipy's first calls load code
+    if warm:
+        track_video(truth.video, spec)  # warm: OpenCV's and scipy's first calls load code
     start = time.perf_counter()
     track = track_video(truth.video, spec)
     wall = time.perf_counter() - start
@@ -251,14 +261,15 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=0, help="identify's workers (0: all)")
     parser.add_argument("--keep", type=Path, help="keep the videos and records here")
     parser.add_argument("--quick", action="store_true",
-                        help="2 s of swim at 2 Hz, bench at 60 fps, no end-to-end part")
+                        help="2 s of swim at 2 Hz, bench at 30 fps, no end-to-end part")
     args = parser.parse_args()
     cv2().setNumThreads(1)
     folder = args.keep or Path(tempfile.mkdtemp(prefix="bench_track_"))
     folder.mkdir(parents=True, exist_ok=True)
     try:
-        fps, pos, head, led = part_swim(folder, *((2.0, 2.0) if args.quick else (0.75, 20.0)))
-        part_bench(folder, BenchCamera(fps=60.0) if args.quick else BenchCamera())
+        fps, pos, head, led = part_swim(folder, *((2.0, 2.0) if args.quick else (0.75, 20.0)),
+                                        warm=not args.quick)
+        part_bench(folder, BenchCamera(fps=30.0) if args.quick else BenchCamera())
         if args.e2e and not args.quick:
             part_e2e(folder, args.workers)
     finally:
