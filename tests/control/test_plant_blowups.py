@@ -13,10 +13,15 @@ from foldfin.simulation import simulate
 BLOWUPS = {
     # name: (overrides of the paper preset, channel named, guard field named, cause words)
     "bound": ({"drive.mean_amplitude": 1e6}, "theta_L_dot", "solver.max_rate", "diverged"),
+    # The two stiff cases run with a guard ten times tighter than the default, so that they
+    # end sooner on the same guard, still in the first piece after tens of thousands of steps
+    # (a tenth and about half of the attempts); tests/simulation/test_blowups.py proves the
+    # default guards stop the same bodies.
     "budget": ({"body.mass": 1e-9, "body_hydro.added_mass_x": 0.0,
-                "body_hydro.added_mass_y": 0.0}, "gamma_R1", "solver.max_steps_per_cycle",
-               "stiff"),
-    "collapse": ({"joint.k_soft": 1e9}, "gamma_R1_dot", "solver.min_step_per_period", "stiff"),
+                "body_hydro.added_mass_y": 0.0, "solver.max_steps_per_cycle": 20000},
+               "gamma_L1_dot", "solver.max_steps_per_cycle", "stiff"),
+    "collapse": ({"joint.k_soft": 1e9, "solver.min_step_per_period": 1e-8}, "gamma_L1_dot",
+                 "solver.min_step_per_period", "stiff"),
 }
 
 
