@@ -23,6 +23,7 @@ from scipy.integrate import solve_ivp
 from foldfin.integrators import (
     DOPRI5,
     RK4,
+    STATUS_TEXT,
     TABLEAUS,
     Integration,
     Solution,
@@ -34,6 +35,7 @@ from foldfin.integrators import (
     rk_step,
     solve,
 )
+from foldfin.integrators.driver import STATUS_OUT_OF_BOUNDS
 
 # ------------------------------------------------------------------------------------------
 # Test problems, selected by P[0] so that one compiled specialisation serves them all.
@@ -403,6 +405,20 @@ def test_max_steps_reports_status_3():
     assert "max_steps = 50" in sol.message
     np.testing.assert_array_equal(sol.y[0], [1.0, 0.0])
     assert np.all(np.isnan(sol.y[1]))
+
+
+def test_the_driver_reports_a_state_beyond_its_bound():
+    # y0 = 1 / (1 - t) passes its bound 100 at t = 0.99; t_fail is the end of the step
+    # that crossed it, within the adaptive step there (5 % is far wider than that step)
+    sol = solve(zoo, (0.0, 2.0), [1.0, 0.0], P=[BLOWUP], y_max=[100.0, 1.0])
+    assert sol.status == STATUS_OUT_OF_BOUNDS == 4
+    assert STATUS_TEXT[4] == "state out of bounds"
+    assert sol.t_fail == pytest.approx(0.99, rel=0.05)
+    assert "state component 0 beyond its bound" in sol.message
+    free = solve(zoo, (0.0, 0.5), [1.0, 0.0], P=[BLOWUP])
+    assert free.success
+    with pytest.raises(ValueError, match="y_max"):
+        solve(zoo, (0.0, 0.5), [1.0, 0.0], P=[BLOWUP], y_max=[-1.0, 1.0])
 
 
 def test_driver_returns_partial_output_on_failure():

@@ -21,8 +21,6 @@ import pytest
 
 from foldfin.config.params import Solver
 from foldfin.config.presets import get_config
-from foldfin.integrators import STATUS_TEXT, solve
-from foldfin.integrators.driver import STATUS_OUT_OF_BOUNDS
 from foldfin.simulation import simulate, state_bounds, step_floor
 from foldfin.sweep import Sweep, run_sweep
 
@@ -158,24 +156,6 @@ def test_the_wall_clock_guard_ends_a_run_between_pieces(warm):
     assert "solver.max_wall_time = 1e-09 s" in result.message and "t = 1.33333 s" in \
         result.message, result.message
     assert config.drive.period - 0.01 < result.time[-1] <= config.drive.period  # one piece
-
-
-def test_the_driver_reports_a_state_beyond_its_bound():
-    from numba import njit
-
-    @njit
-    def grow(t, y, P, D, W, out):
-        out[0] = y[0]
-
-    sol = solve(grow, (0.0, 10.0), [1.0], y_max=[100.0])
-    assert sol.status == STATUS_OUT_OF_BOUNDS == 4
-    assert STATUS_TEXT[4] == "state out of bounds"
-    assert sol.t_fail == pytest.approx(np.log(100.0), rel=0.05)
-    assert "state component 0 beyond its bound" in sol.message
-    free = solve(grow, (0.0, 1.0), [1.0])
-    assert free.success
-    with pytest.raises(ValueError, match="y_max"):
-        solve(grow, (0.0, 1.0), [1.0], y_max=[-1.0])
 
 
 def test_the_guard_fields_round_trip_through_a_config_file(tmp_path):
