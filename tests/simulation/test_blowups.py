@@ -13,12 +13,12 @@ clock is deterministic, so the same point fails the same way on any machine.
 import dataclasses
 import json
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
+from foldfin.cli import app
 from foldfin.config.params import Solver
 from foldfin.config.presets import get_config
 from foldfin.simulation import simulate, state_bounds, step_floor
@@ -82,10 +82,13 @@ def test_the_bound_message_reads_as_the_issue_asks(warm):
 
 
 def test_cli_simulate_of_a_blowup_exits_1_in_one_line():
-    out = subprocess.run([sys.executable, "-m", "foldfin.cli", "simulate", "--set",
-                          "drive.mean_amplitude=1e6", "--json"],
-                         capture_output=True, text=True, timeout=300)
-    assert out.returncode == 1, out.stderr
+    # in process (the `python -m foldfin.cli` path is proven by tests/cli): the command's own
+    # exit status, its stderr apart from stdout; an uncaught error would be the runner's
+    # exception instead of the command's SystemExit
+    out = CliRunner().invoke(app, ["simulate", "--set", "drive.mean_amplitude=1e6", "--json"],
+                             prog_name="foldfin")
+    assert out.exit_code == 1, out.stderr
+    assert isinstance(out.exception, SystemExit), out.exception
     assert "Traceback" not in out.stderr
     assert "failed" in out.stderr and "theta_L_dot = " in out.stderr, out.stderr
     assert "solver.max_rate" in out.stderr and "diverged" in out.stderr, out.stderr
@@ -172,12 +175,12 @@ def test_the_guard_fields_round_trip_through_a_config_file(tmp_path):
 
 def test_the_reference_engine_checks_the_same_bounds():
     # the numpy reference on solve_ivp checks the bounds on the samples of each segment
-    # between breaks: at 8 Hz (four strokes in 0.5 s) its first segment ends the run
-    config = get_config("paper", "T2").with_overrides({"drive.frequency": 8.0,
-                                                       "run.duration": 0.5,
+    # between breaks: at 16 Hz (four strokes in 0.25 s) its first segment ends the run
+    config = get_config("paper", "T2").with_overrides({"drive.frequency": 16.0,
+                                                       "run.duration": 0.25,
                                                        "solver.max_speed": 1e-4})
     result = simulate(config, engine_name="reference")
     assert result.status == "failed", result.message
     assert re.match(r"v_[xy] = -?[0-9.e+-]+ m/s exceeds solver\.max_speed = 0\.0001 m/s at "
                     r"t = ", result.message), result.message
-    assert np.all(np.isfinite(result["v_x"])) and result.time[-1] < 0.5
+    assert np.all(np.isfinite(result["v_x"])) and result.time[-1] < 0.25
