@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-import subprocess
+import runpy
 import sys
 from importlib import resources
 from pathlib import Path
@@ -54,10 +54,13 @@ def _numeric_columns(path: Path) -> dict[str, np.ndarray]:
     return {c: frame[c].to_numpy(dtype=np.float64) for c in frame.columns}
 
 
-def test_the_dataset_is_what_the_script_generates(tmp_path):
+def test_the_dataset_is_what_the_script_generates(tmp_path, monkeypatch, capsys):
+    # the script run in this process as `python SCRIPT --out DIR` runs it (its argument
+    # parsing, its default seed), without a second interpreter's start and numba's loading
     out = tmp_path / "tank"
-    subprocess.run([sys.executable, str(SCRIPT), "--out", str(out)], check=True,
-                   capture_output=True, text=True, timeout=300)
+    monkeypatch.setattr(sys, "argv", [str(SCRIPT), "--out", str(out)])
+    runpy.run_path(str(SCRIPT), run_name="__main__")
+    assert f"into {out}" in capsys.readouterr().out
     shipped = sorted(p.relative_to(DATASET) for p in DATASET.rglob("*") if p.is_file())
     fresh = sorted(p.relative_to(out) for p in out.rglob("*") if p.is_file())
     assert shipped == fresh
