@@ -269,30 +269,34 @@ def test_reproduce_out_is_a_file(tmp_path):
     assert result.stderr.startswith("error: --out") and len(result.stderr.splitlines()) == 1
 
 
-def test_a_killed_study_resumes_without_recomputing_and_bitwise(tmp_path, monkeypatch):
+def test_a_killed_study_resumes_without_recomputing_and_bitwise(quick_run, tmp_path,
+                                                               monkeypatch):
     # A study whose store lost some runs (as a study killed half-way has not recorded them)
-    # computes only those, and gives bitwise the table of an uninterrupted study.
+    # computes only those, and gives bitwise the table of an uninterrupted study: the
+    # uninterrupted one is the quick run's, whose store (out/store) is copied here.
+    import shutil
     import sqlite3
 
     from bitwise import bits
 
     import foldfin.sweep.task
 
-    whole = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
-    stores = sorted((tmp_path / "store").glob("quick-runs-*.sqlite"))
-    assert len(stores) == 1
-    with sqlite3.connect(stores[0]) as conn:
-        conn.execute("DELETE FROM results WHERE key IN (SELECT key FROM results LIMIT 3)")
+    out, _ = quick_run
+    store = tmp_path / "store"
+    shutil.copytree(out / "store", store)
     calls = []
     real = foldfin.sweep.task.run_point
     monkeypatch.setattr(foldfin.sweep.task, "run_point",
                         lambda config: calls.append(config) or real(config))
-    resumed = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
+    whole = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=store)
+    assert calls == []  # a finished study's store: nothing to compute
+    stores = sorted(store.glob("quick-runs-*.sqlite"))
+    assert len(stores) == 1
+    with sqlite3.connect(stores[0]) as conn:
+        conn.execute("DELETE FROM results WHERE key IN (SELECT key FROM results LIMIT 3)")
+    resumed = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=store)
     assert len(calls) == 3
     assert bits(resumed.runs) == bits(whole.runs)
-    calls.clear()
-    again = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=tmp_path / "store")
-    assert calls == [] and bits(again.runs) == bits(whole.runs)
 
 
 def test_quick_run_reproduces_the_calibrated_model_numbers(quick_run):
