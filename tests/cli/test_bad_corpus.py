@@ -1,6 +1,6 @@
 """The corpus of bad files (``tests/data/bad/``) through the command line.
 
-Each case of ``cases.toml`` is a file (or a records folder) with one mistake of a kind users
+Each case of ``cases*.toml`` is a file (or a records folder) with one mistake of a kind users
 make: a quoted number, a list for a number, a scalar for a list, a word for a count, an
 unknown key, a missing one, a unit that cannot be right, a grid too large. Each must exit 2
 with one line ``error: FILE: ...`` on stderr holding each expected text, with no traceback,
@@ -30,7 +30,9 @@ from typer.testing import CliRunner
 from foldfin import cli
 
 BAD = Path(__file__).resolve().parents[1] / "data" / "bad"
-CASES = tomllib.loads((BAD / "cases.toml").read_text())
+CASE_FILES = sorted(BAD.glob("cases*.toml"))
+"""``cases.toml`` and one ``cases_<area>.toml`` per area that added cases (each case once)."""
+CASES = {name: case for f in CASE_FILES for name, case in tomllib.loads(f.read_text()).items()}
 KINDS = {name.split("_")[0] for name in CASES}
 SUBPROCESS = sorted({name.split("_")[0]: name for name in sorted(CASES, reverse=True)}.values())
 """The first case of each kind (in name order), also run as a subprocess."""
@@ -102,7 +104,8 @@ def _check_refused(name: str, case: Prepared, outcome: Outcome) -> None:
 
 
 def test_every_file_of_the_corpus_has_a_case_and_every_case_a_file():
-    names = {p.stem for p in BAD.glob("*.toml") if p.name != "cases.toml"}
+    assert sum(len(tomllib.loads(f.read_text())) for f in CASE_FILES) == len(CASES)  # no twin
+    names = {p.stem for p in BAD.glob("*.toml") if p not in CASE_FILES}
     names |= {p.name for p in BAD.iterdir() if p.is_dir()}
     assert names == set(CASES)
 
