@@ -102,7 +102,7 @@ def test_track_path_is_a_deprecated_alias_of_run_course(tmp_path):
     assert refused.exit_code == 2 and refused.stdout == ""
     lines = refused.stderr.splitlines()
     assert lines[0] == warning and len(lines) == 2
-    assert lines[1].startswith("error: course.toml: controller.name")
+    assert lines[1].startswith(f"error: {course}: controller.name")
     assert not (tmp_path / "o2").exists()
     help_text = invoke("--help").stdout
     assert "run-course" in help_text and "track-path" not in help_text

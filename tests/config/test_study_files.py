@@ -1,6 +1,8 @@
 """The one reader of a study file's base (``config.files``): flattening, ``[fixed]``, the
 empty-file refusal, and the four study files that use it naming a bad ``[fixed]`` key alike."""
 
+import re
+
 import pytest
 
 from foldfin.config.files import flat_table, read_base, read_study
@@ -73,13 +75,13 @@ def test_a_course_names_its_bad_fixed_key_as_the_other_study_files_do(tmp_path):
     with pytest.raises(ValueError) as info:
         load_course(path)
     # the key and the section's known fields, not a bare "fixed"
-    assert str(info.value).startswith("course.toml: fixed.run.durr: unknown key: section "
+    assert str(info.value).startswith(f"{path}: fixed.run.durr: unknown key: section "
                                       "'run' has no field of that name"), str(info.value)
 
 
 def test_an_empty_course_is_refused_saying_what_it_needs(tmp_path):
     path = tmp_path / "course.toml"
     path.write_text("\n")
-    with pytest.raises(ValueError, match=r"^course.toml: the file is empty; give at least "
-                                         r"time_limit and a \[controller\]"):
+    with pytest.raises(ValueError, match=re.escape(f"{path}: the file is empty; give at "
+                                                   "least time_limit and a [controller]")):
         load_course(path)

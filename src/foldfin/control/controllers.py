@@ -31,11 +31,12 @@ from typing import Any, ClassVar
 from foldfin.config.params import Config
 from foldfin.control.guidance import Route, wrap_angle
 from foldfin.control.plant import Observation
-from foldfin.model.command import APPLY, Actuation
+from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
 
-__all__ = ["ALOS", "CONTROLLERS", "GAIN_UNITS", "TELEMETRY", "ALOSState", "Controller",
-           "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes", "make_controller"]
+__all__ = ["ALOS", "CONTROLLERS", "GAIN_HIGH", "GAIN_UNITS", "TELEMETRY", "ALOSState",
+           "Controller", "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes",
+           "make_controller"]
 
 
 def differential_amplitudes(u: float, throttle: float = 1.0) -> tuple[float, float]:
@@ -338,6 +339,10 @@ GAIN_UNITS = {"kp": "1/rad", "ki": "1/(rad s)", "kd": "s/rad", "throttle": "1",
               "lookahead": "m", "acceptance": "m", "adaptation": "1/s"}
 """The unit of every gain."""
 
+GAIN_HIGH = {"throttle": MAX_AMPLITUDE}
+"""The largest value of the gains that have one: a throttle is the stronger fin's amplitude,
+which the plant takes up to :data:`foldfin.model.command.MAX_AMPLITUDE`."""
+
 
 def make_controller(name: str, config: Config, gains: Mapping[str, float] | None = None, *,
                     control_period: float | None = None, apply: str | None = None,
@@ -360,6 +365,9 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
                 or not math.isfinite(value) or value < 0:
             raise ValueError(f"controller.gains.{key}: expected a number >= 0 "
                              f"({GAIN_UNITS[key]}), got {value!r}")
+        if key in GAIN_HIGH and value > GAIN_HIGH[key]:
+            raise ValueError(f"controller.gains.{key}: expected a number in (0, "
+                             f"{GAIN_HIGH[key]:g}] ({GAIN_UNITS[key]}), got {value!r}")
     for key in ("lookahead", "throttle"):
         if key in gains and gains[key] <= 0:
             raise ValueError(f"controller.gains.{key}: expected a number > 0 "

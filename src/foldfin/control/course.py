@@ -47,8 +47,18 @@ from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, 
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
 
-__all__ = ["COURSE_FILE", "Course", "load_course", "course_from_dict"]
+__all__ = ["COURSE_FILE", "MAX_ANGLE_DEG", "MAX_POINTS", "Course", "load_course",
+           "course_from_dict"]
 
+MAX_POINTS = 1000
+"""The most waypoints, or heading-schedule entries, a course may list: a tank course has a few
+dozen; a thousand is more than any tank holds at the robot's turning radius."""
+
+MAX_ANGLE_DEG = 1440.0
+"""The largest magnitude of a heading a course may give, deg (four turns: a heading schedule
+may wind up, but not without bound)."""
+
+_ANGLE = Number(low=-MAX_ANGLE_DEG, high=MAX_ANGLE_DEG, unit="deg")
 _PAIR = ListOf(Number(), min_len=2, max_len=2, what="a pair [x, y] of numbers")
 _INTERVAL = ListOf(Number(), min_len=2, max_len=2, what="a pair [low, high] of numbers (m)")
 
@@ -57,12 +67,14 @@ COURSE_FILE = Table({
     "time_limit": Number(low=0.0, low_open=True, unit="s"),
     "fixed": Table(extra=Anything(), what="a table of section.field = value"),
     "start": Table({"x": Number(unit="m"), "y": Number(unit="m"),
-                    "heading_deg": Number(unit="deg")}),
+                    "heading_deg": _ANGLE}),
     "tank": Table({"x": _INTERVAL, "y": _INTERVAL}, required=("x", "y")),
-    "waypoints": ListOf(_PAIR, min_len=2, what="a list of at least two [x, y] pairs (m)"),
+    "waypoints": ListOf(_PAIR, min_len=2, max_len=MAX_POINTS,
+                        what=f"a list of 2 to {MAX_POINTS} [x, y] pairs (m)"),
     "headings": ListOf(ListOf(Number(), min_len=2, max_len=2,
                               what="a pair [time s, heading deg]"), min_len=1,
-                       what="a list of [time s, heading deg] pairs"),
+                       max_len=MAX_POINTS,
+                       what=f"a list of 1 to {MAX_POINTS} [time s, heading deg] pairs"),
     "controller": Table({
         "name": Text(choices=tuple(CONTROLLERS)),
         "control_period": Number(low=0.0, low_open=True, unit="s"),
@@ -142,18 +154,26 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "
                    f"{tank}")
+    previous = start[:2]
     for k, (x, y) in enumerate(course.waypoints, 1):
         if not course.inside(x, y):
             raise fail(where, f"waypoints[{k}]", f"({x:g}, {y:g}) m lies outside the tank "
                        f"{tank}")
-    times = [t for t, _ in course.headings]
-    if times != sorted(times) or any(t < 0 for t in times):
-        raise fail(where, "headings", f"expected times >= 0 in increasing order, got {times}")
+        if (x, y) == previous:
+            raise fail(where, f"waypoints[{k}]", f"({x:g}, {y:g}) m repeats the point before "
+                       f"it (the {'start' if k == 1 else f'waypoint {k - 1}'}): a segment "
+                       f"needs two distinct ends")
+        previous = (x, y)
+    _check_headings(doc.get("headings", ()), course.time_limit, where)
     period = course.control_period
     if period is not None and period < config.solver.dt:
         raise fail(where, "controller.control_period",
                    f"{period:g} s is shorter than the integrator's step solver.dt = "
                    f"{config.solver.dt:g} s")
+    if period is not None and period > course.time_limit:
+        raise fail(where, "controller.control_period",
+                   f"{period:g} s is longer than the course's time_limit = "
+                   f"{course.time_limit:g} s: no decision would fall in the run")
     if period is not None and course.apply == "stroke" and course.controller != "open-loop":
         ratio = config.drive.period / period
         if abs(ratio - round(ratio)) > STROKE_TOLERANCE * ratio:
@@ -178,8 +198,26 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     return course
 
 
+def _check_headings(headings, time_limit: float, where: str) -> None:
+    """Refuse a heading schedule (the file's [time s, heading deg] pairs) whose times are
+    negative, not strictly increasing or not before ``time_limit`` s, or whose headings lie
+    beyond +-:data:`MAX_ANGLE_DEG`."""
+    last = -math.inf
+    for k, (t, heading) in enumerate(headings, 1):
+        if not 0.0 <= t < time_limit:
+            raise fail(where, f"headings[{k}]", f"time {t:g} s lies outside [0, time_limit = "
+                       f"{time_limit:g}) s")
+        if t <= last:
+            raise fail(where, f"headings[{k}]", f"time {t:g} s does not follow the time "
+                       f"before it ({last:g} s): times must increase")
+        if not abs(heading) <= MAX_ANGLE_DEG:
+            raise fail(where, f"headings[{k}]", f"heading {heading:g} deg lies beyond "
+                       f"+-{MAX_ANGLE_DEG:g} deg (four turns)")
+        last = t
+
+
 def load_course(path: str | Path) -> Course:
     """Read and check a COURSE.toml (one-line ValueError naming the field; OSError)."""
     path = Path(path)
-    document = read_study(path, "time_limit and a [controller]", "docs/control.md", path.name)
-    return course_from_dict(document, path.name)
+    document = read_study(path, "time_limit and a [controller]", "docs/control.md")
+    return course_from_dict(document, str(path))
