@@ -12,7 +12,11 @@ vector environment of ``gymnasium.make_vec``. Spaces, rewards, termination and t
 Layer 11 (beside ``cli``, which never imports it): imports ``control`` and below.
 """
 
-from gymnasium.envs.registration import register, registry
+try:
+    from gymnasium.envs.registration import register, registry
+except ImportError:
+    raise ImportError('foldfin.envs needs Gymnasium: pip install -e ".[gym]" '
+                      '(gymnasium >= 1.0)') from None
 
 from foldfin.envs.env import CONTROL_PERIOD as CONTROL_PERIOD
 from foldfin.envs.env import FinEnv as FinEnv

@@ -20,6 +20,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.error import ResetNeeded
 
 from foldfin.config.params import Config
 from foldfin.config.presets import get_config
@@ -29,10 +30,15 @@ from foldfin.control.run import start_state
 from foldfin.envs.tasks import Task, total
 from foldfin.model.scenario import STROKE_TOLERANCE
 
-__all__ = ["CONTROL_PERIOD", "FinEnv", "amplitudes_of", "clip_action", "observation_space"]
+__all__ = ["CONTROL_PERIOD", "MAX_CONTROL_PERIOD", "FinEnv", "amplitudes_of",
+           "check_control_period", "clip_action", "observation_space"]
 
 CONTROL_PERIOD = 0.1
 """The environments' control period, s (an action every 0.1 s, 13 per stroke at 0.75 Hz)."""
+
+MAX_CONTROL_PERIOD = 60.0
+"""The longest control period an environment takes, s: the robot crosses the 3 m tank in
+about 20 s, so a decision a minute is already no control, and one step integrates it whole."""
 
 
 def amplitudes_of(action) -> tuple[float, float]:
@@ -52,6 +58,23 @@ def clip_action(action) -> tuple[float, float]:
     if not (math.isfinite(turn) and math.isfinite(throttle)):
         raise ValueError(f"action: expected 2 finite numbers [turn, throttle], got {action!r}")
     return min(1.0, max(-1.0, turn)), min(1.0, max(-1.0, throttle))
+
+
+def check_control_period(period: Any, config: Config, episode_time: float) -> float:
+    """``period`` (s), refused in one line unless it is a real number from the integrator's
+    step ``config.solver.dt`` to the episode's time limit ``episode_time`` (a longer one
+    would integrate past the episode in a single step). TypeError for a non-number."""
+    if isinstance(period, bool) or not isinstance(period, (int, float, np.integer,
+                                                           np.floating)):
+        raise TypeError(f"control_period: expected a number of seconds, got {period!r}")
+    if not period >= config.solver.dt:
+        raise ValueError(f"control_period: {period!r} s is shorter than the integrator's "
+                         f"step solver.dt = {config.solver.dt:g} s")
+    if not period <= min(episode_time, MAX_CONTROL_PERIOD):
+        limit = (f"the episode's episode_time = {episode_time:g} s"
+                 if episode_time < MAX_CONTROL_PERIOD else f"{MAX_CONTROL_PERIOD:g} s")
+        raise ValueError(f"control_period: {period!r} s is longer than {limit}")
+    return period
 
 
 def observation_space(task: Task) -> gym.spaces.Box:
@@ -74,6 +97,12 @@ class FinEnv(gym.Env):
 
     def __init__(self, task: Task, config: Config | None = None,
                  control_period: float = CONTROL_PERIOD, **task_fields: Any):
+        if not isinstance(task, Task):
+            raise TypeError(f"task: expected a foldfin.envs.Task (HeadingHold(), ...), got "
+                            f"{task!r}")
+        if config is not None and not isinstance(config, Config):
+            raise TypeError(f"config: expected a foldfin Config (foldfin.get_config(...)), "
+                            f"got {config!r}")
         self.config = get_config("paper", "T2") if config is None else config
         known = {f.name for f in dataclasses.fields(task)}
         for name in task_fields:
@@ -81,10 +110,8 @@ class FinEnv(gym.Env):
                 raise ValueError(f"{name}: not a field of {type(task).__name__}; known: "
                                  f"{', '.join(sorted(known))}")
         self.task = dataclasses.replace(task, **task_fields) if task_fields else task
-        if not control_period >= self.config.solver.dt:
-            raise ValueError(f"control_period: {control_period!r} s is shorter than the "
-                             f"integrator's step solver.dt = {self.config.solver.dt:g} s")
-        self.control_period = control_period
+        self.control_period = check_control_period(control_period, self.config,
+                                                   self.task.episode_time)
         self.max_steps = math.ceil(self.task.episode_time / control_period - STROKE_TOLERANCE)
         self.plant = Plant(self.config)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -105,6 +132,8 @@ class FinEnv(gym.Env):
         return self._observe(self.plant.observe()), {"t": 0.0}
 
     def step(self, action):
+        if self.state is None:
+            raise ResetNeeded("step: call reset() before the first step")
         action = clip_action(action)
         self.plant.set_amplitudes(*amplitudes_of(action))
         self.steps += 1

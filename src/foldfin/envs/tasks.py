@@ -29,12 +29,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from foldfin.control.course import MAX_POINTS
 from foldfin.control.guidance import Route, Tank, wrap_angle
 from foldfin.control.plant import Observation
 
-__all__ = ["TANK", "TASKS", "WALL_MARGIN", "HeadingHold", "HeadingHoldState", "PathFollow",
-           "PathFollowState", "RewardTerm", "SwimToTarget", "SwimToTargetState", "Task",
-           "reward_table", "total"]
+__all__ = ["MAX_DRAWS", "MAX_WAYPOINTS", "SPACING_COVER", "TANK", "TASKS", "WALL_MARGIN",
+           "HeadingHold", "HeadingHoldState", "PathFollow", "PathFollowState", "RewardTerm",
+           "SwimToTarget", "SwimToTargetState", "Task", "check_field", "reward_table", "total"]
 
 TANK = Tank((0.0, 3.0), (0.0, 2.0))
 """The tank of SwimToTarget and PathFollow: x in [0, 3] m, y in [0, 2] m (the square
@@ -46,6 +47,22 @@ robot's half length)."""
 
 UNIT = (-1.0, 1.0)
 """The bounds of a sine or cosine."""
+
+MAX_WAYPOINTS = MAX_POINTS
+"""The most waypoints of a PathFollow course (a course file's bound,
+:data:`foldfin.control.course.MAX_POINTS`)."""
+
+SPACING_COVER = 0.9
+"""PathFollow's ``spacing`` s must satisfy pi s^2 <= SPACING_COVER A, A the area of the region
+the waypoints are drawn from (the tank less its margin, L x W). From any point p of it the
+box spanned by p and the farthest corner (at least L/2 x W/2) less a quarter disc of radius s
+holds at least A/4 - pi s^2/4 >= 0.025 A of points far enough: the defaults (A = 2.31 m^2,
+s = 0.8 m) give pi s^2 = 0.87 A."""
+
+MAX_DRAWS = 10_000
+"""The most candidate points PathFollow draws for one waypoint before it gives up: with the
+spacing bound of :data:`SPACING_COVER` each draw qualifies with probability >= 0.025, so all
+10,000 fail with probability below 0.975^10000 < 1e-100."""
 
 
 @dataclass(frozen=True)
@@ -66,6 +83,40 @@ def total(terms: dict[str, float]) -> float:
     for value in terms.values():
         reward += value
     return reward
+
+
+def check_field(name: str, kind: str, value: Any) -> None:
+    """Refuse ``value`` for the task field ``name`` of the annotation ``kind``: a ``float``
+    field takes a finite real number >= 0 (never a bool or a string), an ``int`` field an
+    integer in [1, :data:`MAX_WAYPOINTS`], a ``Tank`` field a :class:`Tank`. TypeError for
+    the wrong type, ValueError for a bad value; one line naming the field."""
+    if kind == "float":
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer,
+                                                             np.floating)):
+            raise TypeError(f"{name}: expected a finite number >= 0, got {value!r}")
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{name}: expected a finite number >= 0, got {value!r}")
+    elif kind == "int":
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise TypeError(f"{name}: expected an integer in [1, {MAX_WAYPOINTS}], got "
+                            f"{value!r}")
+        if not 1 <= value <= MAX_WAYPOINTS:
+            raise ValueError(f"{name}: expected an integer in [1, {MAX_WAYPOINTS}], got "
+                             f"{value!r}")
+    elif kind == "Tank" and not isinstance(value, Tank):
+        raise TypeError(f"{name}: expected a foldfin.control.guidance.Tank, got {value!r}")
+
+
+def _check_margin(task: Any) -> tuple[float, float]:
+    """The sides (m) of the region of ``task.tank`` at least ``task.margin`` from every wall,
+    longer first; ValueError when the margin leaves no such region."""
+    (x0, x1), (y0, y1) = task.tank.x, task.tank.y
+    sides = (x1 - x0 - 2.0 * task.margin, y1 - y0 - 2.0 * task.margin)
+    if not min(sides) > 0:
+        raise ValueError(f"margin: {task.margin!r} m leaves no room in the tank "
+                         f"{task.tank}: expected less than half its shorter side, "
+                         f"{0.5 * min(x1 - x0, y1 - y0):g} m")
+    return max(sides), min(sides)
 
 
 def _velocities(o: Observation) -> dict[str, float]:
@@ -89,9 +140,7 @@ class Task:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, float) and not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{f.name}: expected a finite number >= 0, got {value!r}")
+            check_field(f.name, f.type, getattr(self, f.name))
         if not self.episode_time > 0:
             raise ValueError(f"episode_time: expected a time > 0 s, got "
                              f"{self.episode_time!r}")
@@ -205,6 +254,10 @@ class SwimToTarget(Task):
     margin: float = WALL_MARGIN
     """Least distance of the start and the target from the walls, m."""
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_margin(self)
+
     def initial(self, rng):
         x, y = self.tank.draw(rng, self.margin)
         psi = float(rng.uniform(-math.pi, math.pi))
@@ -295,17 +348,25 @@ class PathFollow(Task):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if isinstance(self.n_waypoints, bool) or not isinstance(self.n_waypoints, int) \
-                or self.n_waypoints < 1:
-            raise ValueError(f"n_waypoints: expected an integer >= 1, got "
-                             f"{self.n_waypoints!r}")
+        longer, shorter = _check_margin(self)
+        most = math.sqrt(SPACING_COVER * longer * shorter / math.pi)
+        if not self.spacing <= most:
+            raise ValueError(f"spacing: {self.spacing!r} m does not fit the {longer:g} m x "
+                             f"{shorter:g} m the tank {self.tank} leaves at margin "
+                             f"{self.margin:g} m: expected at most {most:.3g} m")
 
     def initial(self, rng):
         path = [self.tank.draw(rng, self.margin)]
+        draws = 0
         while len(path) <= self.n_waypoints:
             point = self.tank.draw(rng, self.margin)
+            draws += 1
             if math.dist(point, path[-1]) >= self.spacing:
                 path.append(point)
+                draws = 0
+            elif draws == MAX_DRAWS:
+                raise RuntimeError(f"spacing: no point {self.spacing:g} m from {path[-1]} "
+                                   f"in {MAX_DRAWS} draws")
         route = Route(tuple(path), self.acceptance, last_circle=True)
         (x0, y0) = path[0]
         return PathFollowState(route), (x0, y0, route.frame(0, x0, y0)[0])

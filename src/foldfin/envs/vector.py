@@ -21,12 +21,26 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from foldfin.envs.env import FinEnv
 
-__all__ = ["FinVectorEnv"]
+__all__ = ["MAX_ENVS", "FinVectorEnv"]
+
+
+MAX_ENVS = 4096
+"""The most environments (and threads) a vector environment holds: each is a plant and its
+integrator's buffers; beyond a few thousand no machine has the cores to step them together."""
+
+
+def _check_count(name: str, value: Any) -> None:
+    """Refuse a count of environments or threads that is not an integer in [1, MAX_ENVS]."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name}: expected an integer in [1, {MAX_ENVS}], got {value!r}")
+    if not 1 <= value <= MAX_ENVS:
+        raise ValueError(f"{name}: expected an integer in [1, {MAX_ENVS}], got {value!r}")
 
 
 class FinVectorEnv(VectorEnv):
@@ -37,8 +51,9 @@ class FinVectorEnv(VectorEnv):
     metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int, workers: int | None = None, **kwargs: Any):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"num_envs: expected an integer >= 1, got {num_envs!r}")
+        _check_count("num_envs", num_envs)
+        if workers is not None:
+            _check_count("workers", workers)
         self.envs = [FinEnv(**kwargs) for _ in range(num_envs)]
         self.num_envs = num_envs
         self.single_observation_space = self.envs[0].observation_space
@@ -47,7 +62,7 @@ class FinVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else \
             (os.cpu_count() or 1)
-        self.workers = min(num_envs, workers or usable)
+        self.workers = min(num_envs, usable if workers is None else workers)
         self._pool = ThreadPoolExecutor(self.workers) if self.workers > 1 else None
         self._ended = np.zeros(num_envs, dtype=bool)
 
@@ -78,7 +93,9 @@ class FinVectorEnv(VectorEnv):
         return np.stack([o for o, _ in out]), infos
 
     def step(self, actions):
-        actions = np.asarray(actions)
+        if any(env.state is None for env in self.envs):
+            raise ResetNeeded("step: call reset() before the first step")
+        actions = self.check_actions(actions)
 
         def one(i, env):
             if self._ended[i]:
@@ -96,6 +113,24 @@ class FinVectorEnv(VectorEnv):
             infos = self._add_info(infos, o[4], i)
         self._ended = terminated | truncated
         return obs, rewards, terminated, truncated, infos
+
+    def check_actions(self, actions: Any) -> np.ndarray:
+        """``actions`` as a float64 array of shape (num_envs, 2), every entry finite, or one
+        line of ValueError naming the first bad row; nothing is stepped before this holds."""
+        shape = (self.num_envs, 2)
+        try:
+            array = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"actions: expected an array of shape {shape} of numbers, got "
+                             f"{actions!r}") from None
+        if array.shape != shape:
+            raise ValueError(f"actions: expected shape {shape} ([turn, throttle] per env), got "
+                             f"{array.shape}")
+        bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
+        if bad.size:
+            raise ValueError(f"actions[{bad[0]}]: expected 2 finite numbers [turn, throttle], "
+                             f"got {array[bad[0]].tolist()}")
+        return array
 
     def close_extras(self, **kwargs: Any) -> None:
         if self._pool is not None:
