@@ -150,3 +150,12 @@ def test_a_control_period_longer_than_the_time_limit_is_refused(tmp_path, period
     text = _refusal(tmp_path, doc)
     assert "controller.control_period: " in text and "longer than the course's time_limit" \
         in text, text
+
+
+def test_a_default_control_period_longer_than_the_time_limit_is_refused(tmp_path):
+    # open loop acts once a stroke (1/0.75 Hz = 1.33 s) by default: a 1 s course has no room
+    doc = {"preset": "paper", "fin": "T2", "time_limit": 1.0,
+           "controller": {"name": "open-loop"}}
+    text = _refusal(tmp_path, doc)
+    assert "controller.control_period: 1.33333 s (the open-loop controller's default) is " \
+        "longer than the course's time_limit = 1 s" in text, text

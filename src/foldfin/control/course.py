@@ -170,10 +170,6 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
         raise fail(where, "controller.control_period",
                    f"{period:g} s is shorter than the integrator's step solver.dt = "
                    f"{config.solver.dt:g} s")
-    if period is not None and period > course.time_limit:
-        raise fail(where, "controller.control_period",
-                   f"{period:g} s is longer than the course's time_limit = "
-                   f"{course.time_limit:g} s: no decision would fall in the run")
     if period is not None and course.apply == "stroke" and course.controller != "open-loop":
         ratio = config.drive.period / period
         if abs(ratio - round(ratio)) > STROKE_TOLERANCE * ratio:
@@ -192,9 +188,15 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     except ValueError as exc:
         raise fail(where, "time_limit", str(exc)) from None
     try:
-        course.make_controller()
+        controller = course.make_controller()
     except ValueError as exc:
         raise fail(where, "", str(exc)) from None
+    if controller.control_period > course.time_limit:
+        given = "" if period is not None else f" (the {course.controller} controller's default)"
+        raise fail(where, "controller.control_period",
+                   f"{controller.control_period:g} s{given} is longer than the course's "
+                   f"time_limit = {course.time_limit:g} s: one decision would hold for the "
+                   f"whole run")
     return course
 
 
