@@ -12,6 +12,7 @@ exits with status 2 and one line ``error: ...``, before anything is written.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -115,7 +116,7 @@ def track_command(
         common.claim_out(out, "track")
         record = write_camera_record(track, spec, out)
         if sheet is not None:
-            on = track.offset_s
+            on = math.inf if track.offset_s is None else track.offset_s
             sheet.write(out / "preview.png",
                         lambda k: k / track.fps + track.exposure_s / 2 > on)
     summary = {
@@ -126,19 +127,26 @@ def track_command(
         "homography_rms_px": round(homography.rms_px, 3),
         "refined_moved_px": None if homography.moved_px is None
         else [round(float(d), 3) for d in homography.moved_px],
-        "time_zero_s": round(track.offset_s, 6),
+        "time_zero_s": None if track.offset_s is None else round(track.offset_s, 6),
+        "time_zero_missing": track.time_zero_missing,
         "led_frame": None if track.onset is None else track.onset.frame,
         "preview": str(out / "preview.png") if sheet is not None else None,
     }
+    if track.time_zero_missing is not None:
+        sys.stderr.write(f"warning: {common.one_line(track.time_zero_missing)}\n")
     if json_output:
         sys.stdout.write(json.dumps(summary, allow_nan=False) + "\n")
         return
-    led = ("given offset_s" if track.onset is None else
-           f"LED on at frame {track.onset.frame} (lit {track.onset.fraction:.2f} of its exposure)")
+    if track.offset_s is None:
+        zero = "time zero missing (identify refuses the record until [time] offset_s is given)"
+    else:
+        led = ("given offset_s" if track.onset is None else f"LED on at frame "
+               f"{track.onset.frame} (lit {track.onset.fraction:.2f} of its exposure)")
+        zero = f"time zero {track.offset_s:.4f} s ({led})"
     typer.echo(f"{track.frame.size} frames ({track.method}, {summary['frames_per_second']:g} "
                f"frames/s), {track.gaps} gap(s); homography residual "
                f"{summary['homography_rms_mm']:g} mm ({summary['homography_rms_px']:g} px) RMS "
-               f"over {len(spec.points_m)} points; time zero {track.offset_s:.4f} s ({led})")
+               f"over {len(spec.points_m)} points; {zero}")
     if homography.moved_px is not None:
         typer.echo("known points refined on the video, moved (px): "
                    + ", ".join(f"{d:.2f}" for d in summary["refined_moved_px"]))

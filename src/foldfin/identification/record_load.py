@@ -352,7 +352,8 @@ def _alignment(time_table: dict[str, Any], settings: dict[str, Any],
         align = ("offset" if offset is not None else "led" if "led" in channels
                  else "xcorr" if kind in ("encoder", "imu") else "none")
     if align == "offset" and offset is None:
-        raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it")
+        raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it: add "
+                    "[time] offset_s = the drive start on the record's clock, s")
     if align == "led":
         if "led" not in channels:
             raise _fail(sc_path, "time.align", "align = 'led' needs an 'led' column")

@@ -3,14 +3,16 @@ frame.
 
 The level of frame ``k`` is the sum of the LED's colour channel over a small region (given in
 the sidecar, or found by itself: :class:`LedFinder`, the box where that channel first rises by
-much over three frames). A camera integrates light over its exposure ``T`` centred on
-the frame's time ``t_k = k / fps``, so the frame during whose exposure the LED switches on at
-``t_on`` is lit for the fraction ``f = (t_k + T/2 - t_on) / T`` of it, and its level lies that
-fraction of the way from the off level to the on level: :func:`led_onset` fits ``t_on`` to the
-levels of the frames around the switch. Where no frame straddles it (a short exposure, the
-switch between two exposures) the onset is the middle of the dark interval between them. A
-saturated LED core makes the level rise faster than its lit fraction; the onset is then early
-by a part of the exposure, within one frame (measured in ``benchmarks/bench_track.py``).
+much over three frames, on the tracked robot: the LED rides on it, so fish, ripples or a hand
+elsewhere in the tank neither set the threshold nor are taken for it). A camera integrates
+light over its exposure ``T`` centred on the frame's time ``t_k = k / fps``, so the frame
+during whose exposure the LED switches on at ``t_on`` is lit for the fraction ``f = (t_k + T/2
+- t_on) / T`` of it, and its level lies that fraction of the way from the off level to the on
+level: :func:`led_onset` fits ``t_on`` to the levels of the frames around the switch. Where no
+frame straddles it (a short exposure, the switch between two exposures) the onset is the middle
+of the dark interval between them. A saturated LED core makes the level rise faster than its
+lit fraction; the onset is then early by a part of the exposure, within one frame (measured in
+``benchmarks/bench_track.py``).
 """
 
 from __future__ import annotations
@@ -23,10 +25,14 @@ import numpy as np
 from foldfin.video.opencv import cv2
 from foldfin.video.source import VideoInfo, frames
 
-__all__ = ["CHANNELS", "LedFinder", "LedOnset", "LedSearch", "led_level", "led_onset"]
+__all__ = ["CHANNELS", "RELIABLE_CONTRAST", "LedFinder", "LedOnset", "LedSearch", "led_level",
+           "led_onset"]
 
 CHANNELS = {"blue": 0, "green": 1, "red": 2, "white": None}
 """LED colour -> BGR channel index (white: the grey level)."""
+RELIABLE_CONTRAST = 10.0
+"""The least contrast (on - off) / noise of a reliable onset: below it the noise, a codec's
+flicker or something moving through the region, may have set the onset's frame."""
 _BOX = 9
 """Side of the region found by itself, px (an LED spot and its glow at 640 x 480)."""
 
@@ -44,45 +50,90 @@ def led_level(frame: np.ndarray, colour: str, region: tuple[int, int, int, int])
     return float(_channel(frame, colour)[v0:v1, u0:u1].sum(dtype=np.float64))
 
 
+Window = tuple[int, int, int, int]
+"""``(u0, v0, u1, v1)``, px, end exclusive."""
+
+
+def _inside(where: tuple[int, int], window: Window | None) -> bool:
+    return window is None or (window[0] <= where[0] < window[2]
+                              and window[1] <= where[1] < window[3])
+
+
 class LedFinder:
-    """Finds the LED by itself: feed it every frame; the region where the LED's channel first
-    rose much over three frame intervals (a switch that straddles an exposure spreads its rise
-    over two frames), box-filtered over 5 px, a saturated pixel (>= 250) counting as 1000
-    levels: a lit LED saturates its core, a white plate or an orange fin sliding over the
-    floor does not. Something else that saturates as it appears wins instead: give
-    ``[led] region_px`` then."""
+    """Finds the LED by itself: feed it every frame, with the window where the tracked robot
+    is; the region where the LED's channel first rose much over three frame intervals (a
+    switch that straddles an exposure spreads its rise over two frames), box-filtered over
+    5 px, a saturated pixel (>= 250) counting as 1000 levels: a lit LED saturates its core, a
+    white plate or an orange fin sliding over the floor does not.
+
+    The rise is measured over the whole frame and inside the robot's window. The noise of the
+    whole frame is the typical rise of its first ten frames; where something moves elsewhere
+    in them (fish, ripples, a hand), that exceeds :attr:`MOVING` times the window's own, and
+    the LED is looked for in the window only, against the window's noise. Either way a rise
+    counts only inside the robot's window of its frame (a frame where the robot is not known
+    has none: anywhere counts)."""
 
     SPAN = 3
     """Frame intervals over which a rise is measured."""
+    MOVING = 5.0
+    """Ratio of the whole frame's first rises to the robot window's above which something
+    other than noise moves in the frame (the sensor's and the codec's noise alone make the
+    whole frame's about twice a 140 px window's; a fish's edge, tens of times)."""
 
     def __init__(self, colour: str) -> None:
         self.colour = colour
         self.rises: list[tuple[float, tuple[int, int]]] = []
+        self.near: list[tuple[float, tuple[int, int], Window] | None] = []
+        """Per frame with a rise: the largest rise inside the robot's window, where it is and
+        the window (None: the robot's place not known)."""
         self._recent: deque[np.ndarray] = deque(maxlen=self.SPAN)
 
-    def feed(self, frame: np.ndarray) -> None:
+    def feed(self, frame: np.ndarray, window: Window | None = None) -> None:
+        """The next frame and the window around the robot in it (None: not known)."""
         cv = cv2()
         channel = _channel(frame, self.colour)
         feature = channel.astype(np.float32) + 1000.0 * (channel >= 250)
         now = cv.boxFilter(feature, -1, (5, 5))
         if len(self._recent) == self.SPAN:
-            _, peak, _, loc = cv.minMaxLoc(now - self._recent[0])
+            rise = now - self._recent[0]
+            _, peak, _, loc = cv.minMaxLoc(rise)
             self.rises.append((float(peak), (int(loc[0]), int(loc[1]))))
+            near = None
+            if window is not None:
+                u0, v0, u1, v1 = window
+                if u1 > u0 and v1 > v0:
+                    _, p, _, at = cv.minMaxLoc(rise[v0:v1, u0:u1])
+                    near = (float(p), (int(at[0]) + u0, int(at[1]) + v0), window)
+            self.near.append(near)
         self._recent.append(now)
 
+    def _near_floor(self) -> float | None:
+        first = [n[0] for n in self.near[:10] if n is not None]
+        return float(np.median(first)) if len(first) >= 5 else None
+
     def found(self, width: int, height: int) -> tuple[int, int, int, int] | None:
-        """The box around the first rise above eight times the typical rise of the first ten
-        frames (their noise), as soon as there is one: the robot rests until the drive
-        starts, which the LED marks, so the LED is the first thing to change; once on it
-        moves with the robot, which changes more. None until then."""
+        """The box around the first rise on the robot above eight times the noise (see the
+        class), as soon as there is one: the robot rests until the drive starts, which the LED
+        marks, so the LED is the first thing on it to change; once on it moves with the
+        robot, which changes more. None until then."""
         if len(self.rises) < 10:
             return None
         floor = float(np.median([p for p, _ in self.rises[:10]]))
-        above = [loc for p, loc in self.rises if p > 8.0 * max(floor, 1.0)]
+        near_floor = self._near_floor()
+        if near_floor is not None and floor > self.MOVING * max(near_floor, 1.0):
+            above = [n[1] for n in self.near
+                     if n is not None and n[0] > 8.0 * max(near_floor, 1.0)]
+        else:
+            above = [loc for (p, loc), n in zip(self.rises, self.near)
+                     if p > 8.0 * max(floor, 1.0) and _inside(loc, None if n is None else n[2])]
         return self._box(above[0], width, height) if above else None
 
     def largest(self, width: int, height: int) -> tuple[int, int, int, int] | None:
-        """The box around the largest rise (when no rise stands out), or None."""
+        """The box around the largest rise on the robot (when no rise stands out; anywhere
+        when the robot's place was never known), or None."""
+        near = [(n[0], n[1]) for n in self.near if n is not None]
+        if near:
+            return self._box(max(near)[1], width, height)
         if not self.rises:
             return None
         return self._box(max(self.rises)[1], width, height)
@@ -98,9 +149,10 @@ class LedSearch:
     """The LED's level per frame as the video is read: :meth:`feed` it every frame.
 
     In the given ``region`` ``(u0, v0, u1, v1)`` (px, end exclusive) from the first frame;
-    without one, in the region :class:`LedFinder` finds, from the last :attr:`RECENT` frames
-    before it was found on; where no rise stands out, :meth:`finish` takes the largest one and
-    reads the video again for its levels.
+    without one, in the region :class:`LedFinder` finds (on the robot: each frame is fed with
+    the window where the robot is), from the last :attr:`RECENT` frames before it was found
+    on; where no rise stands out, :meth:`finish` takes the largest one and reads the video
+    again for its levels.
     """
 
     RECENT = 48
@@ -118,13 +170,14 @@ class LedSearch:
         self.first = 0
         self._recent: deque[np.ndarray] = deque(maxlen=self.RECENT)
 
-    def feed(self, k: int, frame: np.ndarray) -> None:
-        """Frame ``k`` (BGR), the frames being fed in order from 0."""
+    def feed(self, k: int, frame: np.ndarray, window: Window | None = None) -> None:
+        """Frame ``k`` (BGR), the frames being fed in order from 0, and the window around the
+        robot in it (None: not known)."""
         if self.region is not None:
             self.levels.append(led_level(frame, self.colour, self.region))
             return
         assert self.finder is not None
-        self.finder.feed(frame)
+        self.finder.feed(frame, window)
         self._recent.append(frame)
         self.region = self.finder.found(self.info.width, self.info.height)
         if self.region is not None:
@@ -153,7 +206,8 @@ class LedOnset:
     fraction: float
     """Lit fraction of the exposure of the straddling frame (0 or 1: none straddles)."""
     contrast: float
-    """(on - off) / noise of the level: below 10 the onset is unreliable."""
+    """(on - off) / noise of the level: below :data:`RELIABLE_CONTRAST` the onset is
+    unreliable."""
 
 
 def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: int = 0

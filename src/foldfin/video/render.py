@@ -20,6 +20,11 @@ turning about a known pivot in front of a lit background, the same noise, blur a
 free decay (:func:`foldfin.identification.bench.damped_oscillation`) or a load-deflection test
 (static deflections held for a number of frames each).
 
+:class:`Footage` makes a swim video less like a render and more like a real tank's: fish
+(dark ellipses) crossing the tank from the first frame, a hand reaching in before the drive,
+the light's flicker from frame to frame and a coarser codec (each frame through JPEG before
+MPEG-4), composited with the robot.
+
 Both write the video, a truth CSV and the sidecar the tracker reads (``VIDEO.toml``), whose
 known points carry a click error (``click_noise_px``), as a person's would.
 """
@@ -42,7 +47,7 @@ from foldfin.video.markers import MarkerLayout, marker_image
 from foldfin.video.opencv import cv2
 from foldfin.views.animate import FinGeometry, robot_polygons
 
-__all__ = ["BenchCamera", "PanelMotion", "SwimTruth", "TankCamera", "bench_motion",
+__all__ = ["BenchCamera", "Footage", "PanelMotion", "SwimTruth", "TankCamera", "bench_motion",
            "free_decay_motion",
            "load_deflection_motion", "render_panel", "render_swim"]
 
@@ -107,6 +112,90 @@ class TankCamera:
         lx, ly = self.tank_m
         return np.array([[0, 0], [lx / 2, 0], [lx, 0], [lx, ly / 2], [lx, ly], [lx / 2, ly],
                          [0, ly], [0, ly / 2]], dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class Footage:
+    """What a real tank adds to a swim video (:func:`render_swim`'s ``footage``)."""
+
+    fish: int = 3
+    """Fish crossing the tank: dark ellipses swimming straight, wrapping at its walls."""
+    fish_length_m: float = 0.12
+    fish_speed_m_s: float = 0.25
+    fish_clearance_m: float = 0.35
+    """Least distance of a fish's path from the robot's start, m."""
+    hand_s: tuple[float, float] | None = (0.05, 0.45)
+    """When a hand (a skin-coloured ellipse) reaches in from the tank's near wall and back
+    out, camera clock, s (None: no hand)."""
+    hand_reach_m: float = 0.3
+    """How far the hand's tip comes into the tank, m."""
+    flicker: float = 0.03
+    """Standard deviation of the frame's brightness from one frame to the next (fraction)."""
+    jpeg_quality: int = 35
+    """JPEG quality each frame passes through before the video's codec (1 to 100)."""
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.jpeg_quality <= 100:
+            raise ValueError(f"footage.jpeg_quality: expected 1 to 100, got {self.jpeg_quality}")
+        if self.fish < 0 or not 0 <= self.flicker < 0.5:
+            raise ValueError(f"footage: fish must be >= 0 and flicker in [0, 0.5), got "
+                             f"{self.fish}, {self.flicker}")
+
+
+class _Scene:
+    """The moving things of :class:`Footage`, drawn into each frame before the lighting."""
+
+    def __init__(self, footage: Footage, camera: TankCamera, start_m: np.ndarray,
+                 rng: np.random.Generator) -> None:
+        self.footage, self.camera = footage, camera
+        self.to_image = camera.tank_to_image()
+        lx, ly = camera.tank_m
+        self.fish: list[tuple[np.ndarray, np.ndarray]] = []
+        while len(self.fish) < footage.fish:
+            p = rng.uniform((0.1, 0.1), (lx - 0.1, ly - 0.1))
+            a = rng.uniform(0.0, 2 * math.pi)
+            d = np.array([math.cos(a), math.sin(a)])
+            # the path's least distance from the robot's start (a line through p along d)
+            rel = start_m - p
+            if abs(rel[0] * d[1] - rel[1] * d[0]) > footage.fish_clearance_m:
+                self.fish.append((p, d))
+        self.hand_base = np.array([start_m[0], 0.0])
+        self.hand_tip = max(0.0, min(footage.hand_reach_m, start_m[1] - footage.fish_clearance_m))
+        self.gain = 1.0 + footage.flicker * rng.standard_normal(1 << 12)
+
+    def _ellipse(self, frame: np.ndarray, centre: np.ndarray, heading: float,
+                 half_axes: tuple[float, float], colour: tuple[float, float, float]) -> None:
+        c, s = math.cos(heading), math.sin(heading)
+        a = np.linspace(0.0, 2 * math.pi, 24, endpoint=False)
+        local = np.column_stack([half_axes[0] * np.cos(a), half_axes[1] * np.sin(a)])
+        world = centre + local @ np.array([[c, s], [-s, c]])
+        pts = np.round(apply(self.to_image, world) * 16).astype(np.int32)
+        cv2().fillPoly(frame, [pts], colour, lineType=cv2().LINE_AA, shift=4)
+
+    def draw(self, frame: np.ndarray, t: float) -> None:
+        f = self.footage
+        lx, ly = self.camera.tank_m
+        for p, d in self.fish:
+            q = p + d * f.fish_speed_m_s * t
+            q = np.array([q[0] % lx, q[1] % ly])
+            wiggle = 0.3 * math.sin(2 * math.pi * 2.0 * t)
+            self._ellipse(frame, q, math.atan2(d[1], d[0]) + wiggle,
+                          (f.fish_length_m / 2, f.fish_length_m / 7), (60.0, 70.0, 80.0))
+        if f.hand_s is not None and f.hand_s[0] < t < f.hand_s[1]:
+            phase = math.sin(math.pi * (t - f.hand_s[0]) / (f.hand_s[1] - f.hand_s[0]))
+            tip = self.hand_base + np.array([0.0, self.hand_tip * phase])
+            self._ellipse(frame, tip - np.array([0.0, 0.06]), math.pi / 2, (0.09, 0.045),
+                          (120.0, 150.0, 200.0))
+
+    def finish(self, frame: np.ndarray, k: int) -> np.ndarray:
+        """The frame with the flicker's gain, through JPEG (8-bit BGR)."""
+        cv = cv2()
+        frame *= np.float32(self.gain[k % self.gain.size])
+        ok, data = cv.imencode(".jpg", np.clip(frame, 0, 255).astype(np.uint8),
+                               [cv.IMWRITE_JPEG_QUALITY, self.footage.jpeg_quality])
+        if not ok:
+            raise OSError("footage: cannot encode a frame as JPEG")
+        return cv.imdecode(data, cv.IMREAD_COLOR).astype(np.float32)
 
 
 @dataclass(frozen=True)
@@ -318,16 +407,19 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
                 lead_s: float = 0.5, tail_s: float = 0.0, rotation_deg: float = 10.0,
                 origin_m: tuple[float, float] | None = None, seed: int = 0,
                 sidecar: Mapping[str, Any] | None = None,
-                occlude: Sequence[int] = (), on_frame: Any = None) -> SwimTruth:
+                occlude: Sequence[int] = (), footage: Footage | None = None,
+                on_frame: Any = None) -> SwimTruth:
     """Film ``result`` from above into ``video`` (MP4) and write the truth beside it.
 
     The camera starts ``lead_s`` before the drive (the robot at rest, the LED off) and stops
     ``tail_s`` after the run. The run's path is rotated by ``rotation_deg`` and placed at
     ``origin_m`` (default: its path centred in the tank). ``markers`` None films an unmarked
     robot (dark hull). ``occlude``: frames where a hand (a grey disk) hides the markers
-    (gaps for the tests). ``sidecar``: ``[record]`` and ``[conditions]`` of the written
-    sidecar. Writes ``VIDEO`` (MP4), ``VIDEO_truth.csv`` and ``VIDEO.toml`` (and, for an
-    unmarked robot, ``VIDEO_empty.png``: the empty tank, a frame of the same camera).
+    (gaps for the tests). ``footage``: fish, a hand, flicker and a coarser codec
+    (:class:`Footage`; None: a clean render). ``sidecar``: ``[record]`` and
+    ``[conditions]`` of the written sidecar. Writes ``VIDEO`` (MP4), ``VIDEO_truth.csv`` and
+    ``VIDEO.toml`` (and, for an unmarked robot, ``VIDEO_empty.png``: the empty tank, a frame
+    of the same camera).
     """
     cv = cv2()
     video = Path(video)
@@ -351,10 +443,15 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
     exposure = camera.exposure_s
     offsets = (np.arange(camera.subsamples) + 0.5) / camera.subsamples - 0.5
     led_fraction = np.clip((t + exposure / 2 - lead_s) / exposure, 0.0, 1.0)
+    scene = None if footage is None else _Scene(
+        footage, camera, np.array([truth["X"][0], truth["Y"][0]]),
+        np.random.default_rng([seed, 17]))
     writer = _writer(video, camera.fps, (camera.width, camera.height))
     try:
         for k in range(n):
             frame = albedo.copy()
+            if scene is not None:
+                scene.draw(frame, float(t[k]))
             sub_t = t[k] + offsets * exposure
             sub = _poses(result, sub_t, lead_s, origin, rotation)
             centre = apply(to_image, [[truth["X"][k], truth["Y"][k]]])[0]
@@ -366,7 +463,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
             y1 = min(camera.height, int(centre[1]) + r)
             if x1 > x0 and y1 > y0:
                 patch = _Patch(x0, y0, x1 - x0, y1 - y0, to_image)
-                big = cv.resize(albedo[y0:y1, x0:x1], ((x1 - x0) * _SUPERSAMPLE,
+                big = cv.resize(frame[y0:y1, x0:x1], ((x1 - x0) * _SUPERSAMPLE,
                                 (y1 - y0) * _SUPERSAMPLE), interpolation=cv.INTER_NEAREST)
                 acc = np.zeros((y1 - y0, x1 - x0, 3), dtype=np.float32)
                 for j in range(camera.subsamples):
@@ -384,6 +481,8 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
             led = apply(to_image, [[truth["X"][k] + c * lx - s * ly,
                                     truth["Y"][k] + s * lx + c * ly]])[0]
             _led_spot(frame, led, camera.led_peak_dn * float(led_fraction[k]))
+            if scene is not None:
+                frame = scene.finish(frame, k)
             writer.write(_noisy(frame, camera.noise_dn))
             if on_frame is not None:
                 on_frame(k + 1, n)

@@ -15,7 +15,10 @@ fallback is a few times less precise than the markers. A frame where the robot i
 a gap: NaN in the record, quality 0, never interpolated here (the record's ``max_gap_samples``
 lets the loader interpolate short ones, default 2 frames). The LED (:mod:`foldfin.video.led`)
 gives the drive start to a fraction of a frame, written as the record's time zero (``[time]
-align = "offset"``, ``offset_s``).
+align = "offset"``, ``offset_s``). Without one (the LED never seen on, or its onset's contrast
+under :data:`~foldfin.video.led.RELIABLE_CONTRAST`) the record is still written, with ``align =
+"offset"`` and no ``offset_s`` and no ``led`` column, and :attr:`Track.time_zero_missing` says
+why in one line: ``foldfin identify`` refuses such a record until ``[time] offset_s`` is given.
 
 The frame loop is :func:`~foldfin.video.source.scan`; the markers and the silhouette are
 measured by a :class:`~foldfin.video.source.Tracker` each, and the poses turned into the
@@ -51,7 +54,7 @@ import numpy as np
 from foldfin.identification.record_format import write_record
 from foldfin.metrics.signals import savgol_derivative, savgol_window
 from foldfin.video.homography import Homography, fit_homography, refine_points
-from foldfin.video.led import LedOnset, LedSearch, led_onset
+from foldfin.video.led import RELIABLE_CONTRAST, LedOnset, LedSearch, led_onset
 from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pose
 from foldfin.video.opencv import cv2
 from foldfin.video.source import VideoError, VideoInfo, empty_scene, frames, open_video, scan
@@ -92,14 +95,17 @@ class Track:
     """The frame of ``led[0]`` (the LED found by itself: the frames kept from before)."""
     led_region: tuple[int, int, int, int] | None
     onset: LedOnset | None
-    """The LED's onset (None: given as ``[led] offset_s``)."""
-    offset_s: float
-    """The drive start on the video's clock, s: the record's time zero."""
+    """The LED's onset (None: given as ``[led] offset_s``, or never seen)."""
+    offset_s: float | None
+    """The drive start on the video's clock, s: the record's time zero (None: missing, see
+    :attr:`time_zero_missing`)."""
     exposure_s: float
     """Shutter time taken for the LED, s."""
     homography: Homography
     elapsed_s: float
     """Wall time of the tracking pass, s."""
+    time_zero_missing: str | None = None
+    """Why the record has no time zero, one line (None: it has one)."""
 
     @property
     def gaps(self) -> int:
@@ -161,10 +167,14 @@ class _MarkerTracker:
                                         max(p[1] for p in spec.points_m)]])
         scale = max(homography.scale_px_per_m(c) for c in corners)  # the nearest corner's
         self.half = int(2.0 * reach * scale) + 16  # the search window's half side, px
+        self.body = int(reach * scale) + 16  # half side of the window around the robot, px
         self.found: dict[int, np.ndarray] = {}
+        self.window: tuple[int, int, int, int] | None = None
+        """Where the robot is in the last frame, px ``(u0, v0, u1, v1)`` (None: not found)."""
 
     def __call__(self, grey: np.ndarray) -> tuple[Pose | None, float]:
         ids = self.layout.ids
+        self.window = None
         found: dict[int, np.ndarray] = {}
         if self.last is not None:
             u0, v0, u1, v1 = _crop(grey.shape, self.last, self.half)
@@ -178,6 +188,7 @@ class _MarkerTracker:
         if pose is None:
             return None, 0.0
         self.last = np.mean(np.concatenate(list(found.values())), axis=0)
+        self.window = _crop(grey.shape, self.last, self.body)
         return pose, pose.seen / len(ids)
 
 
@@ -189,9 +200,12 @@ class _BlobTracker:
         self.last: np.ndarray | None = None
         self.areas: list[float] = []
         self.found: dict[int, np.ndarray] = {}
+        self.window: tuple[int, int, int, int] | None = None
+        """Where the robot is in the last frame, px ``(u0, v0, u1, v1)`` (None: not found)."""
 
     def __call__(self, grey: np.ndarray) -> tuple[Pose | None, float]:
         cv = cv2()
+        self.window = None
         diff = grey.astype(np.int16) - self.background
         if self.blob.polarity == "dark":
             diff = -diff
@@ -217,6 +231,7 @@ class _BlobTracker:
         evals, evecs = np.linalg.eigh(cov)
         axis = evecs[:, int(np.argmax(evals))]
         self.last = centroids[best]
+        self.window = _crop(grey.shape, self.last, int(max(w, h)) + 8)
         area = float(areas[best - 1])
         self.areas.append(area)
         median = float(np.median(self.areas))
@@ -326,23 +341,30 @@ def _post_process(rows: list[tuple[Pose | None, float]], spec: TrackSpec, info: 
 
 
 def _time_zero(spec: TrackSpec, search: LedSearch | None, info: VideoInfo
-               ) -> tuple[LedOnset | None, float, float]:
-    """The LED's onset (None: ``[led] offset_s`` given), the drive start on the video's clock
-    (s) and the shutter time taken (s)."""
+               ) -> tuple[LedOnset | None, float | None, float, str | None]:
+    """The LED's onset (None: ``[led] offset_s`` given, or never seen), the drive start on
+    the video's clock (s; None: missing), the shutter time taken (s) and, when the drive start
+    is missing, why (one line)."""
     led = spec.led
     fps = info.fps
     exposure = min(led.exposure_s or 1.0 / fps, 1.0 / fps)
     if led.offset_s is not None:
-        return None, float(led.offset_s), exposure
+        return None, float(led.offset_s), exposure, None
     assert search is not None  # no offset_s: _led_search always searches
     onset = led_onset(np.array(search.levels), fps, exposure, search.first)
+    fix = "give [led] region_px around the LED, or [led] offset_s (the drive start on the " \
+          "video's clock, s)"
+    where = (f"in led.region_px {list(led.region_px)}" if led.region_px
+             else "on the robot or anywhere in the frame")
     if onset is None:
-        where = (f"in led.region_px {list(led.region_px)}" if led.region_px
-                 else "anywhere in the frame")
-        raise TrackError(f"{info.path}: the {led.colour} LED never switches on "
-                         f"{where}; give [led] region_px around it, or [led] offset_s "
-                         "(the drive start on the video's clock)")
-    return onset, onset.time_s, exposure
+        return None, None, exposure, (f"{info.path}: time zero missing: the {led.colour} LED "
+                                      f"never switches on {where}; {fix}")
+    if onset.contrast < RELIABLE_CONTRAST:
+        return onset, None, exposure, (
+            f"{info.path}: time zero missing: the {led.colour} LED's onset at frame "
+            f"{onset.frame} {where} has contrast {onset.contrast:.1f}, under the "
+            f"{RELIABLE_CONTRAST:g} an onset needs to be reliable; {fix}")
+    return onset, onset.time_s, exposure, None
 
 
 def track_video(video: str | Path, spec: TrackSpec, *,
@@ -354,7 +376,8 @@ def track_video(video: str | Path, spec: TrackSpec, *,
     ``on_frame(done, total)`` is called after every frame (a progress bar); ``keep(k, frame,
     pose, markers)`` too (the preview picks its frames there). Raises :class:`VideoError`
     (unreadable video), :class:`~foldfin.video.homography.HomographyError` (points that give
-    none) and :class:`TrackError` (the robot never found, the LED never on).
+    none) and :class:`TrackError` (the robot never found); a missing time zero is no error
+    (:attr:`Track.time_zero_missing`).
     """
     info = open_video(video)
     homography = homography_of(spec, info)
@@ -363,7 +386,7 @@ def track_video(video: str | Path, spec: TrackSpec, *,
 
     def each(k: int, frame: np.ndarray, pose: Pose | None) -> None:
         if search is not None:
-            search.feed(k, frame)
+            search.feed(k, frame, tracker.window)
         if keep is not None:
             keep(k, frame, pose, tracker.found)
 
@@ -373,7 +396,7 @@ def track_video(video: str | Path, spec: TrackSpec, *,
         search.finish()
     elapsed = time.perf_counter() - start
     series = _post_process(rows, spec, info)
-    onset, offset, exposure = _time_zero(spec, search, info)
+    onset, offset, exposure, missing = _time_zero(spec, search, info)
     return Track(
         status="success" if np.all(series.quality > 0) else "gaps",
         method="markers" if spec.markers is not None else "blob", fps=info.fps,
@@ -382,27 +405,37 @@ def track_video(video: str | Path, spec: TrackSpec, *,
         led=np.array([] if search is None else search.levels),
         led_first=0 if search is None else search.first,
         led_region=None if search is None else search.region, onset=onset, offset_s=offset,
-        exposure_s=exposure, homography=homography, elapsed_s=elapsed)
+        exposure_s=exposure, homography=homography, elapsed_s=elapsed,
+        time_zero_missing=missing)
 
 
 def write_camera_record(track: Track, spec: TrackSpec, directory: str | Path) -> Path:
     """Write ``track`` as a camera record (``<experiment>_camera`` + sidecar) into
     ``directory``; returns the sidecar's path. Frames before the first and after the last
-    tracked one are left out; gaps stay NaN."""
+    tracked one are left out; gaps stay NaN. Without a time zero the sidecar's ``[time]`` has
+    ``align = "offset"`` and no ``offset_s``, there is no ``led`` column, and its ``notes``
+    say why."""
     rec = spec.record
     experiment = rec.get("experiment", Path(spec.path).stem)
     fmt = rec.get("format", "csv")
     tracked = np.flatnonzero(track.quality > 0)
     a, b = int(tracked[0]), int(tracked[-1]) + 1
-    # on from the first frame whose exposure (centred on k / fps) the LED lit
-    led_on = (track.frame / track.fps + track.exposure_s / 2 > track.offset_s).astype(np.int64)
     sl = slice(a, b)
     columns = {"frame": track.frame[sl], "X": np.round(track.x[sl], 6),
                "Y": np.round(track.y[sl], 6),
-               "heading": np.round(np.degrees(track.heading[sl]), 4), "led": led_on[sl],
-               "quality": np.round(track.quality[sl], 3), "vx": np.round(track.vx[sl], 6),
-               "vy": np.round(track.vy[sl], 6),
-               "yaw_rate": np.round(np.degrees(track.yaw_rate[sl]), 4)}
+               "heading": np.round(np.degrees(track.heading[sl]), 4)}
+    units = {"frame": "frame", "X": "m", "Y": "m", "heading": "deg"}
+    timing: dict[str, Any] = {"column": "frame", "unit": "frame", "clock": "camera",
+                              "align": "offset"}
+    if track.offset_s is not None:
+        # on from the first frame whose exposure (centred on k / fps) the LED lit
+        led_on = track.frame / track.fps + track.exposure_s / 2 > track.offset_s
+        columns["led"] = led_on.astype(np.int64)[sl]
+        units["led"] = "1"
+        timing["offset_s"] = round(float(track.offset_s), 6)
+    columns.update({"quality": np.round(track.quality[sl], 3), "vx": np.round(track.vx[sl], 6),
+                    "vy": np.round(track.vy[sl], 6),
+                    "yaw_rate": np.round(np.degrees(track.yaw_rate[sl]), 4)})
     how = (f"ArUco {spec.markers.dictionary} markers {list(spec.markers.ids)}"
            if spec.markers is not None else "background subtraction (unmarked robot)")
     sidecar = {
@@ -412,11 +445,12 @@ def write_camera_record(track: Track, spec: TrackSpec, directory: str | Path) ->
         "sample_rate_hz": float(track.fps),
         "max_gap_samples": int(rec.get("max_gap_samples", 2)),
         "ignore": ["quality", "vx", "vy", "yaw_rate"],
-        "time": {"column": "frame", "unit": "frame", "clock": "camera", "align": "offset",
-                 "offset_s": round(float(track.offset_s), 6)},
-        "columns": {"frame": "frame", "X": "m", "Y": "m", "heading": "deg", "led": "1"},
+        "time": timing,
+        "columns": units,
         "sensor_settings": {"y_axis": "up"},
         "conditions": dict(spec.conditions),
     }
+    if track.time_zero_missing is not None:
+        sidecar = {"notes": track.time_zero_missing, **sidecar}
     return write_record(directory, f"{experiment}_camera", "camera", columns, sidecar,
                         fmt=fmt)
