@@ -28,6 +28,7 @@ from typing import Annotated, Any
 import typer
 
 from foldfin.cli import common
+from foldfin.cli.workers import check_parallel
 from foldfin.formats.paths import claim_output_folder, output_folder
 
 __all__ = ["SENSITIVITY_STORE", "STORE_NAME", "optimize_command", "register",
@@ -114,6 +115,7 @@ def optimize_command(
     from foldfin.parallel.pool import default_workers
     from foldfin.progress import Progress
 
+    check_parallel(workers, scheduler)
     with common.reading_input():
         problem = load_design(design_file)
     if budget is not None and budget < problem.population:
@@ -171,6 +173,7 @@ def sensitivity_command(
     from foldfin.parallel.pool import default_workers
     from foldfin.progress import Progress
 
+    check_parallel(workers, scheduler)
     with common.reading_input():
         problem = load_sensitivity(sens_file)
     store = _prepare(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)

@@ -16,6 +16,7 @@ from typing import Annotated, Any
 import typer
 
 from foldfin.cli import common
+from foldfin.cli.workers import check_parallel
 from foldfin.formats.paths import PathError, write_text_atomic
 
 __all__ = ["bench_table_command", "identify_command", "register"]
@@ -43,8 +44,7 @@ def identify_command(
     from foldfin.identification.spec import load_fit_spec
 
     common.check_out(out)
-    if workers is not None and workers < 0:
-        raise common.fail(f"--workers: must be >= 0, got {workers}")
+    check_parallel(workers, zero_is_all=True)
     with common.reading_input():
         spec = load_fit_spec(fit_file)
     from rich.console import Console

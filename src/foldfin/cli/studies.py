@@ -25,6 +25,7 @@ from foldfin.cli.options import (
     PresetOption,
     SetOption,
 )
+from foldfin.cli.workers import check_parallel
 from foldfin.config.files import parse_value
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
@@ -67,8 +68,7 @@ def reproduce_command(
     started = time.perf_counter()
     if preset not in PRESETS:
         raise common.fail(f"--preset: unknown preset {preset!r}; known: {', '.join(PRESETS)}")
-    if workers is not None and workers < 1:
-        raise common.fail(f"--workers: must be >= 1, got {workers}")
+    check_parallel(workers)
     common.check_out(out)
     plan = QUICK if quick else FULL
     seconds: float | None = None

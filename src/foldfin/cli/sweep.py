@@ -9,8 +9,11 @@ store ``sweep.sqlite``, the canonical definition ``sweep.toml``, and ``results.c
 Exit status: 0 when every point ran (``ok`` or ``not-steady``), 1 when a point failed, 2 on
 bad input (one ``error: ...`` line on stderr, before any run starts and before any file is
 written): among it a sweep of more than ``--max-points`` points (refused before any point is
-built), one estimated to run longer than ``--max-hours`` without ``--yes``, and a store held
-by another running sweep (answered at once, without waiting).
+built), one estimated to run longer than ``--max-hours`` without ``--yes``, a store held
+by another running sweep (answered at once, without waiting) or locked by another program
+(answered after SQLite's busy timeout), more ``--workers`` than this machine's cores,
+``--workers`` with ``--scheduler``, and a scheduler that does not answer within
+:data:`foldfin.sweep.dask_run.CONNECT_TIMEOUT_S` (connected to before any file is written).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from typing import Annotated
 import typer
 
 from foldfin.cli import common
+from foldfin.cli.workers import check_parallel
 from foldfin.formats.paths import (
     claim_output_folder,
     output_folder,
@@ -78,6 +82,8 @@ def sweep_command(
     from foldfin.sweep.store import SweepStore
 
     # ---- everything that can be refused is checked before any run, or any file written
+    check_parallel(workers, scheduler)
+    client = None
     try:
         sweep = Sweep.from_toml(sweep_file, max_points=max_points)
         out = out if out is not None else Path(sweep_file.stem)
@@ -99,28 +105,34 @@ def sweep_command(
                     f"{about} hours on {use} worker(s) (at "
                     f"{SECONDS_PER_SIMULATED_SECOND:g} s per simulated second), more than "
                     f"--max-hours {max_hours:g}; give --yes to run it anyway, or split it")
+        if scheduler is not None:
+            from foldfin.sweep.dask_run import connect
+
+            client = connect(scheduler)
         claim_output_folder(out, "sweep", own=(STORE_NAME,))
         SweepStore(store, sweep).close()
-        if scheduler is not None:
-            from foldfin.sweep.dask_run import require_distributed
-
-            require_distributed()
-    except (ValueError, ImportError) as exc:
+    except (ValueError, ImportError, OSError) as exc:
+        if client is not None:
+            client.close()
+        if isinstance(exc, OSError):
+            raise common.fail(common.os_message(exc)) from None
         raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
 
     try:
         write_text_atomic(out / "sweep.toml", sweep.to_toml())
         result = run_sweep(sweep, store, workers=workers, retry_failed=retry_failed,
-                           progress=not no_progress, scheduler=scheduler)
-    except OSError as exc:  # an unreachable scheduler: nothing ran
+                           progress=not no_progress,
+                           scheduler=scheduler if client is None else client)
+    except OSError as exc:
         raise common.fail(common.os_message(exc)) from None
     except ValueError as exc:  # another sweep took the store since the check above
         raise common.fail(str(exc)) from None
     except RuntimeError as exc:
         common.error(str(exc))
         raise typer.Exit(common.EXIT_FAILED) from None
+    finally:
+        if client is not None:
+            client.close()
     formats = ["csv", "parquet"]
     if importlib.util.find_spec("xarray") is not None:
         formats.append("netcdf")

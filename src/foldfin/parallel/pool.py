@@ -36,10 +36,11 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from foldfin.config.params import Config
+from foldfin.formats.text import shown
 from foldfin.simulation import simulate
 
-__all__ = ["WorkerDied", "WorkerPool", "default_workers", "imap_completed", "parallel_map",
-           "result_of", "start_method", "warm_up"]
+__all__ = ["WorkerDied", "WorkerPool", "check_workers", "default_workers", "imap_completed",
+           "parallel_map", "result_of", "start_method", "warm_up"]
 
 WARM_UP = {"drive.frequency": 10.0, "run.duration": 0.4, "run.sample_rate": 50.0}
 """The warm-up run: four stroke cycles at 10 Hz, 20 samples (a few milliseconds once
@@ -56,6 +57,20 @@ def default_workers() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
         return max(1, os.cpu_count() or 1)
+
+
+def check_workers(workers: Any, name: str = "workers") -> int:
+    """``workers`` if it is a process count this machine can run: an integer (not a bool)
+    from 1 to :func:`default_workers`, the cores this process may use (each worker runs
+    CPU-bound simulations, so a process beyond the cores only waits, and costs a process's
+    memory); a one-line ValueError naming ``name`` and the value otherwise."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"{name}: expected an integer >= 1, got {shown(workers)}")
+    cores = default_workers()
+    if workers > cores:
+        raise ValueError(f"{name}: {shown(workers)} processes, more than the {cores} core(s) "
+                         f"this process may use; give {cores} or fewer")
+    return workers
 
 
 def warm_up() -> None:
@@ -116,8 +131,7 @@ class WorkerPool:
 
     def __init__(self, workers: int, *, inherited_fds: tuple[int, ...] = (),
                  warm: bool = True) -> None:
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
+        check_workers(workers)
         if warm:
             warm_up()
         self.method = start_method()

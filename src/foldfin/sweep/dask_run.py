@@ -9,7 +9,9 @@ computation. Results come back to the submitting process as they complete
 restarted client loses nothing that was recorded. The workers need foldfin installed.
 
 Install with ``pip install "dask[distributed]"``; without it, asking for a scheduler raises
-ImportError with that advice.
+ImportError with that advice. An address is checked before anything connects
+(:func:`check_address`: a known scheme, a host, a port), and connecting gives up after
+:data:`CONNECT_TIMEOUT_S` where nothing answers.
 """
 
 from __future__ import annotations
@@ -18,10 +20,16 @@ import hashlib
 from collections.abc import Iterator, Sequence
 from typing import Any
 
+from foldfin.formats.text import shown
 from foldfin.sweep.spec import Point, canonical_json
 from foldfin.sweep.task import Outcome, run_point
 
-__all__ = ["WINDOW", "config_outcomes", "dask_outcomes", "require_distributed", "task_key"]
+__all__ = ["CONNECT_TIMEOUT_S", "WINDOW", "check_address", "config_outcomes", "connect",
+           "dask_outcomes", "require_distributed", "task_key"]
+
+CONNECT_TIMEOUT_S = 5.0
+"""Seconds to wait for a scheduler to answer before an address is given up as unreachable
+(a reachable one answers in well under a second)."""
 
 WINDOW = 1000
 """Most tasks in flight at once (the rest are submitted as those complete)."""
@@ -41,24 +49,56 @@ def task_key(config: dict[str, Any]) -> str:
     return "foldfin-point-" + hashlib.sha256(canonical_json(config).encode()).hexdigest()[:40]
 
 
-def _client(scheduler: Any, timeout: float | None) -> tuple[Any, Any, bool]:
-    """``(distributed, client, own)``: a connected client (an address is connected here:
-    an unreachable one raises OSError after ``timeout`` s, default dask's
-    ``distributed.comm.timeouts.connect``, 30 s unless configured)."""
+def check_address(scheduler: Any, name: str = "--scheduler") -> None:
+    """Refuse (one-line ValueError naming ``name``) a scheduler address that no scheduler
+    can have: not a string, an unknown scheme, no host, a port outside 1-65535. A
+    ``distributed.Client`` passes. Connects to nothing."""
     distributed = require_distributed()
-    own = not isinstance(scheduler, distributed.Client)
-    if not own:
-        return distributed, scheduler, False
+    if isinstance(scheduler, distributed.Client):
+        return
+    if not isinstance(scheduler, str):
+        raise ValueError(f"{name}: expected an address such as tcp://host:8786, got "
+                         f"{shown(scheduler)}")
+    from distributed.comm import get_address_host_port
+
+    try:
+        host, port = get_address_host_port(scheduler)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {shown(scheduler)} is not a scheduler address ({exc}); "
+                         "give one such as tcp://host:8786") from None
+    if not host or not 1 <= port <= 65535:
+        raise ValueError(f"{name}: {shown(scheduler)} is not a scheduler address (it needs a "
+                         "host and a port from 1 to 65535); give one such as tcp://host:8786")
+
+
+def connect(scheduler: str, timeout: float | None = None) -> Any:
+    """A ``distributed.Client`` connected to the address ``scheduler`` (checked by
+    :func:`check_address`); OSError naming it where no scheduler answers within ``timeout``
+    seconds (default: :data:`CONNECT_TIMEOUT_S`, or dask's
+    ``distributed.comm.timeouts.connect`` where that is shorter). The caller closes it."""
+    check_address(scheduler)
+    distributed = require_distributed()
     if timeout is None:
         import dask
+        from dask.utils import parse_timedelta
 
-        timeout = dask.config.get("distributed.comm.timeouts.connect")
+        configured = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"))
+        timeout = min(CONNECT_TIMEOUT_S, configured or CONNECT_TIMEOUT_S)
     try:
-        client = distributed.Client(scheduler, timeout=timeout, set_as_default=False)
+        return distributed.Client(scheduler, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as exc:
-        raise OSError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler "
-                      f"({type(exc).__name__}: {exc})") from None
-    return distributed, client, True
+        reason = " ".join(str(exc).split())
+        raise OSError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler: none "
+                      f"answered within {timeout:g} s ({type(exc).__name__}: {reason})") from None
+
+
+def _client(scheduler: Any, timeout: float | None) -> tuple[Any, Any, bool]:
+    """``(distributed, client, own)``: ``scheduler`` if it is a client, else a client
+    :func:`connect` ed here to the address, which ``own`` says is to be closed."""
+    distributed = require_distributed()
+    if isinstance(scheduler, distributed.Client):
+        return distributed, scheduler, False
+    return distributed, connect(scheduler, timeout), True
 
 
 def dask_outcomes(points: Sequence[Point], scheduler: Any, *, timeout: float | None = None

@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from foldfin.formats.text import shown
-from foldfin.parallel.pool import default_workers
+from foldfin.parallel.pool import check_workers, default_workers
 from foldfin.progress import Progress
 from foldfin.sweep.dask_run import dask_outcomes
 from foldfin.sweep.spec import Point, Sweep
@@ -124,9 +123,8 @@ def run_sweep(sweep: Sweep | dict[str, Any] | str | Path, store: str | Path | No
         Called as ``on_result(point, outcome)`` after each result is committed.
     """
     sweep = Sweep.coerce(sweep)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise ValueError(f"workers: expected an integer >= 1, got {shown(workers)}")
+    if workers is not None and scheduler is None:
+        check_workers(workers)
     start = time.perf_counter()
     store_path = Path(store) if store is not None else None
     # nothing can have failed in a store that does not exist yet, or holds no point (the

@@ -17,6 +17,9 @@ results committed before it. What they share lives here, once:
 * :func:`transaction` -- one write transaction (``BEGIN IMMEDIATE`` ... ``COMMIT``, rolled back
   on any exception, a ``KeyboardInterrupt`` included), and :func:`log_result`, the log row
   and run count every recorded result adds inside it.
+
+A file another program holds locked (a SQLite shell inside a write transaction) is waited
+for :data:`BUSY_TIMEOUT_S` seconds, then refused in one line naming it (:func:`locked`).
 """
 
 from __future__ import annotations
@@ -35,9 +38,13 @@ from typing import Self
 from foldfin.formats.paths import default_file_mode
 from foldfin.metrics import Metrics
 
-__all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile", "connect", "create_whole", "inspect",
-           "lock", "log_result", "now", "open_read_only", "quote", "refuse", "target",
-           "transaction"]
+__all__ = ["BUSY_TIMEOUT_S", "METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile", "connect",
+           "create_whole", "inspect", "is_busy", "lock", "locked", "log_result", "now",
+           "open_read_only", "quote", "refuse", "target", "transaction"]
+
+BUSY_TIMEOUT_S = 5.0
+"""Seconds a store waits for a lock another program holds on its file before refusing
+(a foldfin transaction holds it for milliseconds)."""
 
 
 def _sql_type(annotation: str) -> str:
@@ -71,17 +78,44 @@ def refuse(path: Path, problem: str) -> ValueError:
     return ValueError(f"{path}: {problem}")
 
 
+def is_busy(exc: BaseException) -> bool:
+    """Whether ``exc`` is SQLite's answer to a lock held by another connection."""
+    return isinstance(exc, sqlite3.OperationalError) and (
+        getattr(exc, "sqlite_errorname", "") in ("SQLITE_BUSY", "SQLITE_LOCKED")
+        or "database is locked" in str(exc))
+
+
+def locked(path: str | Path, what: str = "store") -> ValueError:
+    """The one-line error for the file ``path`` that another program held locked longer
+    than :data:`BUSY_TIMEOUT_S`."""
+    return refuse(Path(path), f"the {what} is locked by another program (held for more "
+                              f"than {BUSY_TIMEOUT_S:g} s); close what has it open for "
+                              "writing (a SQLite shell in a transaction) and rerun")
+
+
+def _file_of(conn: sqlite3.Connection) -> str:
+    """The file of ``conn``'s main database (``:memory:`` for none)."""
+    try:
+        return conn.execute("PRAGMA database_list").fetchone()[2] or ":memory:"
+    except sqlite3.Error:  # pragma: no cover - a closed or broken connection
+        return "the store"
+
+
 def connect(path: str | Path, what: str = "store") -> sqlite3.Connection:
     """A connection for writing ``path`` (WAL journal); call only once :func:`inspect` has
     found ``path`` a store of ours (or for a file this process creates)."""
-    conn = sqlite3.connect(str(path), isolation_level=None, timeout=30.0)
+    conn = sqlite3.connect(str(path), isolation_level=None, timeout=BUSY_TIMEOUT_S)
     try:
         if str(path) != ":memory:":
             conn.execute("PRAGMA journal_mode=WAL")
         conn.execute("PRAGMA synchronous=NORMAL")  # WAL + NORMAL: durable across crashes
         conn.execute("PRAGMA foreign_keys=ON")
+        conn.execute("BEGIN IMMEDIATE")  # the write lock is free (or refused, see locked)
+        conn.execute("ROLLBACK")
     except sqlite3.DatabaseError as exc:
         conn.close()
+        if is_busy(exc):
+            raise locked(path, what) from None
         raise ValueError(f"{path}: not a foldfin {what} ({exc})") from None
     return conn
 
@@ -118,7 +152,7 @@ def open_read_only(path: Path, what: str = "store") -> sqlite3.Connection:
     migration, the file's bytes stay as they are)."""
     try:
         return sqlite3.connect(path.resolve().as_uri() + "?mode=ro", uri=True,
-                               isolation_level=None, timeout=30.0)
+                               isolation_level=None, timeout=BUSY_TIMEOUT_S)
     except sqlite3.Error as exc:
         raise refuse(path, f"cannot be opened as a {what} ({exc})") from None
 
@@ -136,6 +170,8 @@ def inspect(path: Path, conn: sqlite3.Connection, *, tables: Mapping[str, str],
     except sqlite3.DatabaseError as exc:
         if getattr(exc, "sqlite_errorname", "") == "SQLITE_NOTADB":
             raise refuse(path, f"not a foldfin {what} (not a SQLite database)") from None
+        if is_busy(exc):
+            raise locked(path, what) from None
         raise refuse(path, f"a damaged {what} ({exc})") from None
     if "meta" not in objects:
         found = (f"a SQLite database with other tables: {', '.join(sorted(objects)[:5])}"
@@ -154,6 +190,8 @@ def inspect(path: Path, conn: sqlite3.Connection, *, tables: Mapping[str, str],
                 raise refuse(path, f"a damaged {what} (no {key} in its meta table)")
         check = conn.execute("PRAGMA quick_check").fetchall()
     except sqlite3.DatabaseError as exc:
+        if is_busy(exc):
+            raise locked(path, what) from None
         raise refuse(path, f"a damaged {what} ({exc})") from None
     if check != [("ok",)]:
         raise refuse(path, f"a damaged {what} (quick_check: {str(check[0][0])[:80]})")
@@ -213,8 +251,14 @@ def lock(path: Path, busy: str) -> int | None:
 def transaction(conn: sqlite3.Connection) -> Iterator[sqlite3.Connection]:
     """One write transaction on ``conn`` (opened with ``isolation_level=None`` by
     :func:`connect`): ``BEGIN IMMEDIATE`` takes the write lock at once, the body runs,
-    ``COMMIT``; any exception (``BaseException``: an interrupt too) rolls it back whole."""
-    conn.execute("BEGIN IMMEDIATE")
+    ``COMMIT``; any exception (``BaseException``: an interrupt too) rolls it back whole. A
+    write lock another program holds past :data:`BUSY_TIMEOUT_S` is :func:`locked`."""
+    try:
+        conn.execute("BEGIN IMMEDIATE")
+    except sqlite3.OperationalError as exc:
+        if is_busy(exc):
+            raise locked(_file_of(conn)) from None
+        raise
     try:
         yield conn
         conn.execute("COMMIT")

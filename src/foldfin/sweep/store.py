@@ -66,6 +66,34 @@ def _check_definition(path: Path, meta: dict[str, str], sweep: Sweep) -> None:
                               "another output directory or delete the store")
 
 
+def _check_points(path: Path, conn: sqlite3.Connection, sweep: Sweep) -> None:
+    """Refuse a store whose ``points`` table is not its definition's points, index for index
+    (a row deleted or edited by hand), or whose ``results`` hold a key of no point: a
+    result would then be recorded against no point (SQLite's foreign key) or read back for
+    the wrong one."""
+    try:
+        stored = conn.execute("SELECT idx, key FROM points ORDER BY idx").fetchall()
+        orphans = conn.execute("SELECT COUNT(*) FROM results WHERE key NOT IN "
+                               "(SELECT key FROM points)").fetchone()[0]
+    except sqlite3.DatabaseError as exc:
+        if db.is_busy(exc):
+            raise db.locked(path, WHAT) from None
+        raise db.refuse(path, f"a damaged {WHAT} ({exc})") from None
+    expected = [(p.index, p.key) for p in sweep.points]
+    if stored != expected:
+        have = dict(stored)
+        wrong = [i for i, key in expected if have.get(i) != key]
+        first = f"point {wrong[0]}" if wrong else f"{len(stored) - len(expected)} extra row(s)"
+        raise db.refuse(path, f"a damaged {WHAT}: its points table holds {len(stored)} row(s), "
+                              f"its definition {len(expected)} points ({len(wrong)} missing or "
+                              f"changed, the first {first}); restore the file, or delete it to "
+                              "run the sweep afresh")
+    if orphans:
+        raise db.refuse(path, f"a damaged {WHAT}: {orphans} result(s) of no point of its "
+                              "points table; restore the file, or delete it to run the sweep "
+                              "afresh")
+
+
 def read_definition(path: str | Path) -> tuple[dict[str, Any], str]:
     """``(definition document, definition hash)`` stored in the store ``path``; reads only
     (the file is opened read-only), a ValueError for anything that is not a foldfin store."""
@@ -92,8 +120,9 @@ class SweepStore(db.StoreFile):
     An existing file is first opened read-only and checked to be a whole foldfin store of
     this schema and of this very sweep definition; anything else (garbage, a truncated
     store, another program's database, an empty file, a directory, a FIFO, a link out of
-    its folder, a store of another definition) raises ValueError (one line, naming the file
-    and the problem) and is left byte-identical. Only then is it opened for writing (WAL
+    its folder, a store of another definition, one whose points table is not the
+    definition's, a point deleted by hand) raises ValueError (one line, naming the file and
+    the problem) and is left byte-identical. Only then is it opened for writing (WAL
     journal; columns a later foldfin added are added). With ``readonly``, it is never
     opened for writing: nothing is created, switched or added (what
     :func:`foldfin.sweep.run.load_results` uses). A new store is built in a temporary file
@@ -125,6 +154,7 @@ class SweepStore(db.StoreFile):
         try:
             meta = _inspect(self.path, conn)
             _check_definition(self.path, meta, sweep)
+            _check_points(self.path, conn, sweep)
         except BaseException:
             conn.close()
             raise
