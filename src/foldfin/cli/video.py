@@ -12,6 +12,7 @@ exits with status 2 and one line ``error: ...``, before anything is written.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -53,16 +54,18 @@ def _open_input(video: Path, out: Path, sidecar: Path | None,
                 load: Callable[[Path], Any]) -> tuple[Any, Any]:
     """The opening of a tracking command: OpenCV present, ``out`` writable, the sidecar
     (``--sidecar``, or the video's name with ``.toml``) read by ``load`` and the video opened;
-    returns the spec and the :class:`~foldfin.video.source.VideoInfo`. Bad input exits 2 with
-    one line, before anything is written."""
+    checked against the video (:func:`~foldfin.video.spec.check_against_video`); returns the
+    spec and the :class:`~foldfin.video.source.VideoInfo`. Bad input exits 2 with one line,
+    before anything is written."""
     _require_opencv()
     from foldfin.video.source import open_video
-    from foldfin.video.spec import sidecar_of
+    from foldfin.video.spec import check_against_video, sidecar_of
 
     common.check_out(out)
     with common.reading_input():
         spec = load(sidecar if sidecar is not None else sidecar_of(video))
         info = open_video(video)
+        check_against_video(spec, info)
     return spec, info
 
 
@@ -201,12 +204,19 @@ def render_swim_command(
     _require_opencv()
     from foldfin.identification.synthetic import experiment_name, truth_config
     from foldfin.video.markers import MarkerLayout
-    from foldfin.video.render import TankCamera, render_swim
+    from foldfin.video.render import TankCamera, check_frames, render_swim
     from foldfin.views.animate import FinGeometry
 
     common.check_out(out)
-    if lead < 0 or duration <= 0:
-        raise common.fail("--lead must be >= 0 and --duration > 0")
+    if not (math.isfinite(lead) and lead >= 0 and math.isfinite(duration) and duration > 0):
+        raise common.fail(f"--lead must be a finite time >= 0 and --duration one > 0, got "
+                          f"--lead {lead:g}, --duration {duration:g}")
+    camera = TankCamera()
+    try:
+        check_frames((lead + duration) * camera.fps + 1, camera.width, camera.height,
+                     f"--lead {lead:g} s and --duration {duration:g} s")
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
     try:
         config = truth_config().with_overrides({"drive.mode": mode, "drive.frequency": frequency,
                                                 "run.duration": duration,

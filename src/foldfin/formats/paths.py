@@ -13,6 +13,10 @@ Inputs. :func:`regular_input` refuses, with one line naming the path, a missing 
 directory, a device, a FIFO or a socket, before anything opens it (a FIFO opened for reading
 would block), and returns the path. A message never echoes the content of the file.
 
+Names. :func:`file_name` is the one check of a name that becomes a file name in an output
+folder (a record's experiment, a design's stem): one path component, so that no name writes
+outside the folder.
+
 Every refusal is a :class:`PathError` (a ValueError) with a one-line message.
 
 Layer 0: imports nothing from foldfin.
@@ -27,11 +31,15 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["MARKER", "PathError", "atomic_path", "claim_output_folder", "default_file_mode",
-           "output_folder", "regular_input", "write_bytes_atomic", "write_text_atomic"]
+__all__ = ["MARKER", "MAX_NAME_BYTES", "PathError", "atomic_path", "claim_output_folder",
+           "default_file_mode", "file_name", "output_folder", "regular_input",
+           "write_bytes_atomic", "write_text_atomic"]
 
 MARKER = ".foldfin-output"
 """File name of the marker of a foldfin output folder (it names the command that wrote it)."""
+
+MAX_NAME_BYTES = 200
+"""The longest name :func:`file_name` accepts, bytes of UTF-8."""
 
 
 class PathError(ValueError):
@@ -191,3 +199,28 @@ def regular_input(path: str | Path, kind: str = "file") -> Path:
     if not stat.S_ISREG(mode):
         raise PathError(f"{path}: the {kind} is {_kind(mode)}, not a regular file")
     return path
+
+
+def file_name(name: str, what: str) -> str:
+    """``name`` if it can be a file name inside an output folder: not empty, not ``.`` or
+    ``..``, no ``/`` or ``\\`` (a path on any system), no NUL or other control character, no
+    leading or trailing space, at most :data:`MAX_NAME_BYTES` bytes in UTF-8 (room for the
+    suffixes a writer adds within a file system's 255); else PathError naming ``what`` (the
+    field it came from) and the name."""
+    bad = None
+    if not isinstance(name, str) or not name.strip():
+        bad = "an empty name"
+    elif name in (".", ".."):
+        bad = "a folder, not a name"
+    elif "/" in name or "\\" in name:
+        bad = "a path, not one name"
+    elif any(ord(c) < 32 or ord(c) == 127 for c in name):
+        bad = "a control character"
+    elif name != name.strip():
+        bad = "a leading or trailing space"
+    elif len(name.encode("utf-8")) > MAX_NAME_BYTES:
+        bad = f"{len(name.encode('utf-8'))} bytes, at most {MAX_NAME_BYTES}"
+    if bad is not None:
+        raise PathError(f"{what}: expected one file name (no '/', '..' or control "
+                        f"characters), got {name!r} ({bad})")
+    return name

@@ -59,6 +59,7 @@ import numpy as np
 
 from foldfin.config.params import MODES
 from foldfin.formats import toml
+from foldfin.formats.paths import file_name
 from foldfin.formats.schema import (
     Anything,
     Boolean,
@@ -337,10 +338,13 @@ def write_record(directory: str | Path, stem: str, kind: str, columns: Mapping[s
     ``stem.csv``/``stem.parquet`` plus the sidecar ``stem.toml``; returns the sidecar's path.
 
     ``sidecar`` holds every key but ``kind`` and ``data``, which this fills in. Integer
-    arrays are written as integers.
+    arrays are written as integers. ``stem`` must be one file name
+    (:func:`~foldfin.formats.paths.file_name`): a PathError otherwise, before anything is
+    written.
     """
     import pandas as pd
 
+    file_name(stem, "record name")
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     if fmt not in ("csv", "parquet"):

@@ -24,12 +24,15 @@ import numpy as np
 from foldfin.video.homography import Homography
 from foldfin.video.opencv import cv2
 
-__all__ = ["DICTIONARIES", "MarkerLayout", "Pose", "body_corners", "detect_markers",
-           "make_detector", "marker_image", "rigid_pose"]
+__all__ = ["DICTIONARIES", "DICTIONARY_SIZES", "MarkerLayout", "Pose", "body_corners",
+           "detect_markers", "make_detector", "marker_image", "rigid_pose"]
 
-DICTIONARIES = ("DICT_4X4_50", "DICT_4X4_100", "DICT_5X5_50", "DICT_6X6_50",
-                "DICT_APRILTAG_16h5", "DICT_APRILTAG_36h11")
-"""The ArUco dictionaries a sidecar may name (OpenCV's predefined ones)."""
+DICTIONARY_SIZES = {"DICT_4X4_50": 50, "DICT_4X4_100": 100, "DICT_5X5_50": 50,
+                    "DICT_6X6_50": 50, "DICT_APRILTAG_16h5": 30, "DICT_APRILTAG_36h11": 587}
+"""The ArUco dictionaries a sidecar may name (OpenCV's predefined ones) and how many markers
+each holds: its ids are 0 to the size less one."""
+DICTIONARIES = tuple(DICTIONARY_SIZES)
+"""Their names."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +40,7 @@ class MarkerLayout:
     """The markers on the robot's back (body frame: ``x_B`` forward, ``y_B`` left)."""
 
     ids: tuple[int, ...] = (0, 1)
-    """Marker ids of ``dictionary``."""
+    """Marker ids of ``dictionary`` (each below its size, :data:`DICTIONARY_SIZES`)."""
     offsets_m: tuple[tuple[float, float], ...] = ((0.065, 0.0), (-0.065, 0.0))
     """Centre of each marker in the body frame, m."""
     yaw_deg: tuple[float, ...] = (0.0, 0.0)
@@ -57,6 +60,11 @@ class MarkerLayout:
         if self.dictionary not in DICTIONARIES:
             raise ValueError(f"markers: unknown dictionary {self.dictionary!r}; known: "
                              f"{', '.join(DICTIONARIES)}")
+        size = DICTIONARY_SIZES[self.dictionary]
+        beyond = [i for i in self.ids if not 0 <= i < size]
+        if beyond:
+            raise ValueError(f"markers.ids: {self.dictionary} holds ids 0 to {size - 1}, got "
+                             f"{beyond}")
 
 
 @dataclass(frozen=True)

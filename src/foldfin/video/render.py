@@ -42,11 +42,31 @@ from foldfin.video.markers import MarkerLayout, marker_image
 from foldfin.video.opencv import cv2
 from foldfin.views.animate import FinGeometry, robot_polygons
 
-__all__ = ["BenchCamera", "PanelMotion", "SwimTruth", "TankCamera", "bench_motion",
-           "free_decay_motion",
-           "load_deflection_motion", "render_panel", "render_swim"]
+__all__ = ["MAX_RENDER_BYTES", "BenchCamera", "PanelMotion", "SwimTruth", "TankCamera",
+           "bench_motion", "check_frames", "free_decay_motion", "load_deflection_motion",
+           "render_panel", "render_swim"]
+
+MAX_RENDER_BYTES = 16 * 2**30
+"""The most raw frame data a render may produce (frames x width x height x 3 bytes), bytes:
+about ten minutes of the tank camera (640 x 480 at 30 frames/s), a render of that many
+minutes on one core; the encoded file is smaller, the rendering time proportional to it."""
 
 _SUPERSAMPLE = 4
+
+
+def check_frames(frames: float, width: int, height: int, what: str) -> None:
+    """Refuse, before anything is filmed, a render of ``frames`` frames of ``width`` x
+    ``height`` px whose raw frames exceed :data:`MAX_RENDER_BYTES` (or a count that is not a
+    finite number): a ValueError of one line starting with ``what`` (the options or the
+    file that asked for it)."""
+    per_frame = 3 * width * height
+    most = MAX_RENDER_BYTES // per_frame
+    if not (math.isfinite(frames) and frames <= most):
+        raise ValueError(f"{what}: {frames:.4g} frames of {width} x {height} px are "
+                         f"{frames * per_frame / 2**30:.4g} GiB of raw frames; a render holds "
+                         f"at most {MAX_RENDER_BYTES / 2**30:g} GiB ({most} frames)")
+
+
 MARKERS = MarkerLayout()
 """The markers of the synthetic robot: two 70 mm markers 130 mm apart along its back."""
 _POSE = ("X", "Y", "psi", "theta_L", "gamma_L1", "gamma_L2", "theta_R", "gamma_R1",
@@ -336,6 +356,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
     rotation = math.radians(rotation_deg)
     origin = _placement(result, camera, rotation) if origin_m is None else np.asarray(origin_m)
     duration = lead_s + float(result.time[-1]) + tail_s
+    check_frames(duration * camera.fps + 1, camera.width, camera.height, str(video))
     n = int(math.floor(duration * camera.fps + 1e-9)) + 1
     t = np.arange(n) / camera.fps
     truth = _poses(result, t, lead_s, origin, rotation)
@@ -534,6 +555,7 @@ def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera 
     video = Path(video)
     rng = np.random.default_rng(seed)
     cv.setRNGSeed(seed)
+    check_frames(motion.duration_s * camera.fps, camera.width, camera.height, str(video))
     n = int(math.floor(motion.duration_s * camera.fps + 1e-9))
     t = np.arange(n) / camera.fps
     s = _SUPERSAMPLE

@@ -73,8 +73,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from foldfin.formats.paths import PathError, file_name
 from foldfin.formats.schema import (
     Anything,
     Boolean,
@@ -88,14 +89,29 @@ from foldfin.formats.schema import (
 )
 from foldfin.formats.toml import read_toml
 from foldfin.identification.record_format import KINDS, SIDECAR
+from foldfin.metrics.signals import savgol_window
 from foldfin.video.homography import REFINE_WINDOW_PX
 from foldfin.video.markers import DICTIONARIES, MarkerLayout
 
-__all__ = ["PANEL_FILE", "PANEL_KINDS", "TRACK_FILE", "BlobSpec", "LedSpec", "PanelSpec",
-           "SpecError", "TrackSpec", "load_panel_spec", "load_track_spec", "sidecar_of"]
+if TYPE_CHECKING:
+    from foldfin.video.source import VideoInfo
+
+__all__ = ["FPS_RANGE", "PANEL_FILE", "PANEL_KINDS", "TRACK_FILE", "BlobSpec", "LedSpec",
+           "PanelSpec", "SpecError", "TrackSpec", "check_against_video", "load_panel_spec",
+           "load_track_spec", "sidecar_of"]
 
 PANEL_KINDS = ("free_decay", "load_deflection")
 """The records a bench video gives (``kind`` of its sidecar; ``foldfin render-panel --kind``)."""
+
+
+FPS_RANGE = (1.0, 10_000.0)
+"""Frame rates a camera films at, frames/s: a video whose container gives a rate outside them
+has a wrong header (every time of its record would be off by the same factor)."""
+
+EXPOSURE_ROUNDING = 0.01
+"""How far ``[led] exposure_s`` may exceed the frame period (a fraction of it): a shutter time
+written to two or three digits (0.0167 s at 60 frames/s, 0.2 % over); a shutter is never open
+longer than one frame, so anything beyond is a wrong value."""
 
 
 class SpecError(ValueError):
@@ -253,10 +269,32 @@ def _read(path: Path, schema: Table) -> dict[str, Any]:
         raise SpecError(str(exc)) from None
 
 
+def _check_record(path: Path, doc: dict[str, Any]) -> None:
+    """``[record] experiment`` becomes the record's file name: one file name, checked here
+    (before any work) by the one check :func:`write_record` makes too."""
+    experiment = doc.get("record", {}).get("experiment")
+    if experiment is not None:
+        try:
+            file_name(experiment, f"{path}: record.experiment")
+        except PathError as exc:
+            raise SpecError(str(exc)) from None
+
+
+def _check_camera(path: Path, matrix: list[list[float]]) -> None:
+    """OpenCV's camera matrix ``[[fx, s, cx], [0, fy, cy], [0, 0, 1]]`` with ``fx, fy > 0``:
+    the only form a lens has, and an invertible one (its determinant is ``fx fy``), so a
+    singular or rank-deficient matrix is refused by name, not by the undistortion's SVD."""
+    (fx, _, _), (zero, fy, _), bottom = matrix
+    if not (fx > 0 and fy > 0 and zero == 0 and list(bottom) == [0, 0, 1]):
+        raise SpecError(f"{path}: camera.matrix: expected [[fx, s, cx], [0, fy, cy], "
+                        f"[0, 0, 1]] with fx, fy > 0 (an invertible lens), got {matrix}")
+
+
 def load_track_spec(path: str | Path) -> TrackSpec:
     """Read and validate a swim video's sidecar; :class:`SpecError` with one line."""
     path = Path(path)
     doc = _read(path, TRACK_FILE)
+    _check_record(path, doc)
     tank = doc["tank"]
     if "markers" in doc and "blob" in doc:
         raise SpecError(f"{path}: markers, blob: give one of them (markers on the robot, or "
@@ -298,6 +336,8 @@ def load_track_spec(path: str | Path) -> TrackSpec:
             raise SpecError(f"{path}: conditions.{key}: missing; the camera record needs the "
                             "drive of the run (mode, frequency_hz)")
     camera = doc.get("camera")
+    if camera is not None:
+        _check_camera(path, camera["matrix"])
     smoothing = doc.get("smoothing", {})
     refine = doc.get("homography", {})
     return TrackSpec(path, tuple(tuple(p) for p in tank["points_px"]),
@@ -313,6 +353,7 @@ def load_panel_spec(path: str | Path) -> PanelSpec:
     """Read and validate a bench video's sidecar; :class:`SpecError` with one line."""
     path = Path(path)
     doc = _read(path, PANEL_FILE)
+    _check_record(path, doc)
     panel = doc["panel"]
     r_in, r_out = panel["radius_px"]
     if not r_out > r_in:
@@ -337,3 +378,47 @@ def load_panel_spec(path: str | Path) -> PanelSpec:
                      tuple(tuple(f) for f in load["frames"]) if load else (),
                      tuple(load["force"]) if load else (), load["unit"] if load else "mN",
                      doc.get("record", {}), doc.get("conditions", {}))
+
+
+def check_against_video(spec: TrackSpec | PanelSpec, info: VideoInfo) -> None:
+    """Refuse, with one line naming the sidecar's field (or the video), what the video cannot
+    hold: a frame rate outside :data:`FPS_RANGE`; for a swim video an LED region outside the
+    frame, an LED exposure longer than the frame period, a smoothing window longer than the
+    video, a blob area larger than the frame; for a bench video a pivot or an annulus reaching
+    outside the frame, load frames beyond the video's last. Called before any frame is
+    tracked."""
+    if not FPS_RANGE[0] <= info.fps <= FPS_RANGE[1]:
+        raise SpecError(f"{info.path}: the video's frame rate {info.fps:g} frames/s lies "
+                        f"outside [{FPS_RANGE[0]:g}, {FPS_RANGE[1]:g}] (no camera films at it); "
+                        "re-encode it with its true rate")
+    w, h, path = info.width, info.height, spec.path
+    frame = f"the video's {w} x {h} frame"
+    if isinstance(spec, PanelSpec):
+        (px, py), (_, r_out) = spec.pivot_px, spec.radius_px
+        if not (0 <= px < w and 0 <= py < h):
+            raise SpecError(f"{path}: panel.pivot_px: {list(spec.pivot_px)} lies outside {frame}")
+        if px - r_out < 0 or py - r_out < 0 or px + r_out > w or py + r_out > h:
+            raise SpecError(f"{path}: panel.radius_px: an outer radius of {r_out:g} px about "
+                            f"{list(spec.pivot_px)} reaches outside {frame}")
+        last = max((b for _, b in spec.load_frames), default=-1)
+        if last >= info.frame_count:
+            raise SpecError(f"{path}: load.frames: frame {last} lies beyond the video's "
+                            f"{info.frame_count} frames (0 to {info.frame_count - 1})")
+        return
+    region = spec.led.region_px
+    if region is not None and (region[2] > w or region[3] > h):
+        raise SpecError(f"{path}: led.region_px: {list(region)} reaches outside {frame}")
+    period = 1.0 / info.fps
+    exposure = spec.led.exposure_s
+    if exposure is not None and exposure > period * (1.0 + EXPOSURE_ROUNDING):
+        raise SpecError(f"{path}: led.exposure_s: {exposure:g} s is longer than the frame "
+                        f"period {period:.6g} s ({info.fps:g} frames/s); a shutter is open at "
+                        "most one frame")
+    window = savgol_window(spec.window_s, info.fps, spec.order)
+    if window > info.frame_count:
+        raise SpecError(f"{path}: smoothing.window_s: {spec.window_s:g} s is a window of "
+                        f"{window} frames at {info.fps:g} frames/s, longer than the video's "
+                        f"{info.frame_count} frames")
+    if spec.blob is not None and spec.blob.min_area_px > w * h:
+        raise SpecError(f"{path}: blob.min_area_px: {spec.blob.min_area_px} px is more than "
+                        f"{frame} ({w * h} px)")
