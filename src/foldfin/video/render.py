@@ -48,25 +48,10 @@ __all__ = ["MAX_RENDER_BYTES", "BenchCamera", "PanelMotion", "SwimTruth", "TankC
 
 MAX_RENDER_BYTES = 16 * 2**30
 """The most raw frame data a render may produce (frames x width x height x 3 bytes), bytes:
-about ten minutes of the tank camera (640 x 480 at 30 frames/s), a render of that many
-minutes on one core; the encoded file is smaller, the rendering time proportional to it."""
+about ten minutes of the tank camera (640 x 480 at 30 frames/s). The encoded file is smaller;
+the time to render grows with it."""
 
 _SUPERSAMPLE = 4
-
-
-def check_frames(frames: float, width: int, height: int, what: str) -> None:
-    """Refuse, before anything is filmed, a render of ``frames`` frames of ``width`` x
-    ``height`` px whose raw frames exceed :data:`MAX_RENDER_BYTES` (or a count that is not a
-    finite number): a ValueError of one line starting with ``what`` (the options or the
-    file that asked for it)."""
-    per_frame = 3 * width * height
-    most = MAX_RENDER_BYTES // per_frame
-    if not (math.isfinite(frames) and frames <= most):
-        raise ValueError(f"{what}: {frames:.4g} frames of {width} x {height} px are "
-                         f"{frames * per_frame / 2**30:.4g} GiB of raw frames; a render holds "
-                         f"at most {MAX_RENDER_BYTES / 2**30:g} GiB ({most} frames)")
-
-
 MARKERS = MarkerLayout()
 """The markers of the synthetic robot: two 70 mm markers 130 mm apart along its back."""
 _POSE = ("X", "Y", "psi", "theta_L", "gamma_L1", "gamma_L2", "theta_R", "gamma_R1",
@@ -82,6 +67,19 @@ _PANEL2 = (154.0, 166.0, 38.0)
 _PLATE = (238.0, 238.0, 238.0)
 _TARGET_LIGHT = (235.0, 235.0, 235.0)
 _TARGET_DARK = (25.0, 25.0, 25.0)
+
+
+def check_frames(frames: float, width: int, height: int, what: str) -> None:
+    """Refuse, before anything is filmed, a render of ``frames`` frames of ``width`` x
+    ``height`` px whose raw frames exceed :data:`MAX_RENDER_BYTES` (or a count that is not a
+    finite number): a ValueError of one line starting with ``what`` (the options or the
+    file that asked for it)."""
+    per_frame = 3 * width * height
+    most = MAX_RENDER_BYTES // per_frame
+    if not (math.isfinite(frames) and frames <= most):
+        raise ValueError(f"{what}: {frames:.4g} frames of {width} x {height} px are "
+                         f"{frames * per_frame / 2**30:.4g} GiB of raw frames; a render holds "
+                         f"at most {MAX_RENDER_BYTES / 2**30:g} GiB ({most} frames)")
 
 
 @dataclass(frozen=True)

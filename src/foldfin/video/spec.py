@@ -96,13 +96,12 @@ from foldfin.video.markers import DICTIONARIES, MarkerLayout
 if TYPE_CHECKING:
     from foldfin.video.source import VideoInfo
 
-__all__ = ["FPS_RANGE", "PANEL_FILE", "PANEL_KINDS", "TRACK_FILE", "BlobSpec", "LedSpec",
-           "PanelSpec", "SpecError", "TrackSpec", "check_against_video", "load_panel_spec",
-           "load_track_spec", "sidecar_of"]
+__all__ = ["EXPOSURE_ROUNDING", "FPS_RANGE", "PANEL_FILE", "PANEL_KINDS", "TRACK_FILE",
+           "BlobSpec", "LedSpec", "PanelSpec", "SpecError", "TrackSpec", "check_against_video",
+           "load_panel_spec", "load_track_spec", "sidecar_of"]
 
 PANEL_KINDS = ("free_decay", "load_deflection")
 """The records a bench video gives (``kind`` of its sidecar; ``foldfin render-panel --kind``)."""
-
 
 FPS_RANGE = (1.0, 10_000.0)
 """Frame rates a camera films at, frames/s: a video whose container gives a rate outside them
