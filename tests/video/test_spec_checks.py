@@ -22,6 +22,7 @@ from foldfin import cli
 from foldfin.formats import toml
 from foldfin.formats.paths import MAX_NAME_BYTES, PathError, file_name
 from foldfin.identification.record_format import write_record
+from foldfin.video.homography import HomographyError, fit_homography
 from foldfin.video.markers import DICTIONARY_SIZES, MarkerLayout
 from foldfin.video.render import MAX_RENDER_BYTES, TankCamera, check_frames
 from foldfin.video.source import VideoInfo
@@ -135,6 +136,39 @@ def test_a_camera_matrix_not_of_a_lens_is_refused_by_name(tmp_path_factory, fx, 
     _refused(info, "camera.matrix")
 
 
+def test_fit_homography_names_a_camera_matrix_that_is_no_lens():
+    px = [[30.1, 441.2], [611.0, 451.8], [590.7, 58.3], [47.2, 39.0]]
+    pm = [[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [0.0, 2.0]]
+    fit_homography(px, pm, camera_matrix=[[600.0, 0.0, 320.0], [0.0, 600.0, 240.0],
+                                          [0.0, 0.0, 1.0]])
+    with pytest.raises(HomographyError, match=r"^f: tank: the camera matrix: expected "):
+        fit_homography(px, pm, camera_matrix=[[600.0, 0.0, 320.0], [1200.0, 0.0, 640.0],
+                                              [0.0, 0.0, 1.0]], where="f: tank")
+
+
+@pytest.mark.parametrize("distortion, ok", [
+    ([-0.1, 0.01, 0.0, 0.0], True), ([-0.3, 0.1, 0.0, 0.0], True), ([0.2, 0.0, 0.0, 0.0], True),
+    ([1e6, 0.0, 0.0, 0.0], False), ([-1e3, 1e3, 0.0, 0.0], False),
+    ([0.0, 0.0, 1e3, 1e3], False),  # NaN out of the undistortion
+])
+def test_a_distortion_that_does_not_invert_on_the_known_points_is_refused(tmp_path,
+                                                                          distortion, ok):
+    """The known points of a 640 x 480 camera (its corners' regions, where distortion is
+    largest); the coefficients of real lenses invert within a fraction of a pixel there."""
+    doc = _with(TRACK, "camera", "matrix", [[600.0, 0.0, 320.0], [0.0, 600.0, 240.0],
+                                            [0.0, 0.0, 1.0]])
+    doc["camera"]["distortion"] = distortion
+    doc["tank"]["points_px"] = [[30.1, 441.2], [611.0, 451.8], [590.7, 58.3], [47.2, 39.0]]
+    spec = _load(tmp_path, doc)
+    info = VideoInfo(Path("v.mp4"), 30.0, 640, 480, 100)
+    if ok:
+        check_against_video(spec, info)
+        return
+    with pytest.raises(SpecError) as exc:
+        check_against_video(spec, info)
+    _refused(exc, "camera.distortion")
+
+
 @pytest.mark.parametrize("dictionary", sorted(DICTIONARY_SIZES))
 def test_marker_ids_end_at_the_dictionary_size(dictionary):
     size = DICTIONARY_SIZES[dictionary]
@@ -153,6 +187,13 @@ _BOUNDS = [
     (load_track_spec, TRACK, "led", "region_px", [60, 40, 64, 48], [60, 40, 64, 49]),
     (load_track_spec, TRACK, "led", "exposure_s", _PERIOD * (1 + EXPOSURE_ROUNDING),
      _PERIOD * (1 + 2 * EXPOSURE_ROUNDING)),
+    (load_track_spec, TRACK, "led", "offset_s", 0.33, 1.0 / 3.0),  # the video is 1/3 s
+    (load_track_spec, TRACK, "tank", "points_px", [[2.0, 46.0], [64.0, 46.0], [62.0, 2.0],
+     [2.0, 2.0]], [[2.0, 46.0], [64.5, 46.0], [62.0, 2.0], [2.0, 2.0]]),
+    (load_track_spec, TRACK, "tank", "points_px", [[2.0, 48.0], [62.0, 46.0], [62.0, 2.0],
+     [2.0, 2.0]], [[2.0, 48.5], [62.0, 46.0], [62.0, 2.0], [2.0, 2.0]]),
+    (load_track_spec, TRACK, "tank", "points_px", [[0.0, 46.0], [62.0, 46.0], [62.0, 2.0],
+     [2.0, 0.0]], [[0.0, 46.0], [62.0, 46.0], [62.0, 2.0], [2.0, -0.5]]),
     # 0.3 s at 30 frames/s: 9 frames (fits 10); 0.34 s: 11 frames (the window is odd)
     (load_track_spec, TRACK, "smoothing", "window_s", 0.3, 0.34),
     # the annulus against each edge of the frame alone: left, right, top, bottom

@@ -29,8 +29,15 @@ import numpy as np
 
 from foldfin.video.opencv import cv2
 
-__all__ = ["REFINE_WINDOW_PX", "Homography", "HomographyError", "Refinement", "fit_homography",
+__all__ = ["LENS_ROUND_TRIP_PX", "REFINE_WINDOW_PX", "Homography", "HomographyError",
+           "Refinement", "fit_homography", "lens_problem", "lens_round_trip_px",
            "refine_points"]
+
+LENS_ROUND_TRIP_PX = 3.0
+"""How far a known point may move when undistorted and distorted again, px: OpenCV's iterative
+undistortion leaves up to about 1 px at the corner of a strongly distorted frame (k1 = -0.4),
+while distortion coefficients no lens has (k1 = 1e6) move the points by hundreds of pixels or
+to NaN."""
 
 REFINE_WINDOW_PX = 5
 """Default half side of the window a known point is refined in, px (an 11 x 11 window):
@@ -132,13 +139,42 @@ def _collinear_triple(points: np.ndarray, tol: float) -> tuple[int, int, int] | 
     return None
 
 
+def lens_problem(camera_matrix: Any) -> str | None:
+    """What keeps ``camera_matrix`` from being a lens, or None: OpenCV's form
+    ``[[fx, s, cx], [0, fy, cy], [0, 0, 1]]`` with ``fx, fy > 0`` and finite entries is the only
+    one a lens has, and it is invertible (its determinant is ``fx fy``), so a singular or
+    rank-deficient matrix is named here rather than by the undistortion's SVD."""
+    k = np.asarray(camera_matrix, dtype=np.float64)
+    if k.shape != (3, 3) or not np.isfinite(k).all() or not (k[0, 0] > 0 and k[1, 1] > 0) \
+            or k[1, 0] != 0 or list(k[2]) != [0.0, 0.0, 1.0]:
+        return (f"expected [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0 (an "
+                f"invertible lens), got {k.tolist()}")
+    return None
+
+
+def lens_round_trip_px(camera_matrix: Any, distortion: Any, points_px: Any) -> np.ndarray:
+    """``(n,)`` distance, px, between each of ``points_px`` and itself undistorted and distorted
+    again by the lens (``inf`` where that is not finite): a lens model that cannot be inverted
+    on the points moves them (see :data:`LENS_ROUND_TRIP_PX`). ``camera_matrix`` must pass
+    :func:`lens_problem`."""
+    k = np.asarray(camera_matrix, dtype=np.float64)
+    d = np.asarray(distortion if distortion is not None else [], dtype=np.float64)
+    px = np.asarray(points_px, dtype=np.float64).reshape(-1, 2)
+    und = Homography(np.eye(3), k, d, np.zeros(0), np.zeros(0)).undistort(px)
+    rays = np.linalg.solve(k, np.column_stack([und, np.ones(len(und))]).T).T
+    back, _ = cv2().projectPoints(rays.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), k, d)
+    moved = np.linalg.norm(back.reshape(-1, 2) - px, axis=1)
+    return np.where(np.isfinite(moved), moved, np.inf)
+
+
 def fit_homography(points_px: Any, points_m: Any, *, camera_matrix: Any = None,
                    distortion: Any = None, where: str = "points") -> Homography:
     """The homography that maps ``points_px`` onto ``points_m`` (``(n, 2)`` each, n >= 4).
 
     ``where`` starts every message (the sidecar and its key). Raises :class:`HomographyError`
     for fewer than four points, lists of different lengths, non-finite values, a degenerate
-    set (no four points in general position) or a fit that is singular.
+    set (no four points in general position), a camera matrix that is no lens
+    (:func:`lens_problem`) or a fit that is singular.
     """
     try:
         px = np.asarray(points_px, dtype=np.float64)
@@ -156,6 +192,9 @@ def fit_homography(points_px: Any, points_m: Any, *, camera_matrix: Any = None,
     if not (np.isfinite(px).all() and np.isfinite(pm).all()):
         raise HomographyError(f"{where}: non-finite coordinates")
     k = None if camera_matrix is None else np.asarray(camera_matrix, dtype=np.float64)
+    problem = None if k is None else lens_problem(k)
+    if problem is not None:
+        raise HomographyError(f"{where}: the camera matrix: {problem}")
     d = None if k is None else np.asarray(distortion if distortion is not None else [],
                                           dtype=np.float64)
     lens = Homography(np.eye(3), k, d, np.zeros(0), np.zeros(0))

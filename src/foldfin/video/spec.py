@@ -75,6 +75,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from foldfin.formats.paths import PathError, file_name
 from foldfin.formats.schema import (
     Anything,
@@ -90,7 +92,12 @@ from foldfin.formats.schema import (
 from foldfin.formats.toml import read_toml
 from foldfin.identification.record_format import KINDS, SIDECAR
 from foldfin.metrics.signals import savgol_window
-from foldfin.video.homography import REFINE_WINDOW_PX
+from foldfin.video.homography import (
+    LENS_ROUND_TRIP_PX,
+    REFINE_WINDOW_PX,
+    lens_problem,
+    lens_round_trip_px,
+)
 from foldfin.video.markers import DICTIONARIES, MarkerLayout
 
 if TYPE_CHECKING:
@@ -279,16 +286,6 @@ def _check_record(path: Path, doc: dict[str, Any]) -> None:
             raise SpecError(str(exc)) from None
 
 
-def _check_camera(path: Path, matrix: list[list[float]]) -> None:
-    """OpenCV's camera matrix ``[[fx, s, cx], [0, fy, cy], [0, 0, 1]]`` with ``fx, fy > 0``:
-    the only form a lens has, and an invertible one (its determinant is ``fx fy``), so a
-    singular or rank-deficient matrix is refused by name, not by the undistortion's SVD."""
-    (fx, _, _), (zero, fy, _), bottom = matrix
-    if not (fx > 0 and fy > 0 and zero == 0 and list(bottom) == [0, 0, 1]):
-        raise SpecError(f"{path}: camera.matrix: expected [[fx, s, cx], [0, fy, cy], "
-                        f"[0, 0, 1]] with fx, fy > 0 (an invertible lens), got {matrix}")
-
-
 def load_track_spec(path: str | Path) -> TrackSpec:
     """Read and validate a swim video's sidecar; :class:`SpecError` with one line."""
     path = Path(path)
@@ -335,8 +332,9 @@ def load_track_spec(path: str | Path) -> TrackSpec:
             raise SpecError(f"{path}: conditions.{key}: missing; the camera record needs the "
                             "drive of the run (mode, frequency_hz)")
     camera = doc.get("camera")
-    if camera is not None:
-        _check_camera(path, camera["matrix"])
+    problem = None if camera is None else lens_problem(camera["matrix"])
+    if problem is not None:
+        raise SpecError(f"{path}: camera.matrix: {problem}")
     smoothing = doc.get("smoothing", {})
     refine = doc.get("homography", {})
     return TrackSpec(path, tuple(tuple(p) for p in tank["points_px"]),
@@ -381,11 +379,12 @@ def load_panel_spec(path: str | Path) -> PanelSpec:
 
 def check_against_video(spec: TrackSpec | PanelSpec, info: VideoInfo) -> None:
     """Refuse, with one line naming the sidecar's field (or the video), what the video cannot
-    hold: a frame rate outside :data:`FPS_RANGE`; for a swim video an LED region outside the
-    frame, an LED exposure longer than the frame period, a smoothing window longer than the
-    video, a blob area larger than the frame; for a bench video a pivot or an annulus reaching
-    outside the frame, load frames beyond the video's last. Called before any frame is
-    tracked."""
+    hold: a frame rate outside :data:`FPS_RANGE`; for a swim video a lens whose distortion
+    does not invert on the known points (:data:`LENS_ROUND_TRIP_PX`), a known point or an LED
+    region outside the frame, an LED exposure longer than the frame period, a drive start
+    (``offset_s``) after the video's end, a smoothing window longer than the video, a blob
+    area larger than the frame; for a bench video a pivot or an annulus reaching outside the
+    frame, load frames beyond the video's last. Called before any frame is tracked."""
     if not FPS_RANGE[0] <= info.fps <= FPS_RANGE[1]:
         raise SpecError(f"{info.path}: the video's frame rate {info.fps:g} frames/s lies "
                         f"outside [{FPS_RANGE[0]:g}, {FPS_RANGE[1]:g}] (no camera films at it); "
@@ -404,6 +403,19 @@ def check_against_video(spec: TrackSpec | PanelSpec, info: VideoInfo) -> None:
             raise SpecError(f"{path}: load.frames: frame {last} lies beyond the video's "
                             f"{info.frame_count} frames (0 to {info.frame_count - 1})")
         return
+    outside = [k for k, (u, v) in enumerate(spec.points_px, 1)
+               if not (0 <= u <= w and 0 <= v <= h)]
+    if outside:
+        raise SpecError(f"{path}: tank.points_px: point {outside[0]} "
+                        f"{list(spec.points_px[outside[0] - 1])} lies outside {frame}")
+    if spec.camera_matrix is not None:
+        moved = lens_round_trip_px(spec.camera_matrix, spec.distortion, spec.points_px)
+        worst = int(np.argmax(moved))
+        if moved[worst] > LENS_ROUND_TRIP_PX:
+            raise SpecError(f"{path}: camera.distortion: {list(spec.distortion or ())} does "
+                            f"not invert on the known points: undistorted and distorted again, "
+                            f"point {worst + 1} moves {moved[worst]:.3g} px (at most "
+                            f"{LENS_ROUND_TRIP_PX:g}); check the lens' calibration")
     region = spec.led.region_px
     if region is not None and (region[2] > w or region[3] > h):
         raise SpecError(f"{path}: led.region_px: {list(region)} reaches outside {frame}")
@@ -413,6 +425,11 @@ def check_against_video(spec: TrackSpec | PanelSpec, info: VideoInfo) -> None:
         raise SpecError(f"{path}: led.exposure_s: {exposure:g} s is longer than the frame "
                         f"period {period:.6g} s ({info.fps:g} frames/s); a shutter is open at "
                         "most one frame")
+    length = info.frame_count / info.fps
+    if spec.led.offset_s is not None and spec.led.offset_s >= length:
+        raise SpecError(f"{path}: led.offset_s: {spec.led.offset_s:g} s is after the video's "
+                        f"end ({length:.6g} s, {info.frame_count} frames at {info.fps:g} "
+                        "frames/s): every frame would be before the drive")
     window = savgol_window(spec.window_s, info.fps, spec.order)
     if window > info.frame_count:
         raise SpecError(f"{path}: smoothing.window_s: {spec.window_s:g} s is a window of "
