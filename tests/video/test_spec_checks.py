@@ -20,7 +20,7 @@ from typer.testing import CliRunner
 
 from foldfin import cli
 from foldfin.formats import toml
-from foldfin.formats.paths import MAX_NAME_BYTES, PathError, file_name
+from foldfin.formats.paths import MAX_NAME_BYTES, NAME_ROOM, PathError, file_name
 from foldfin.identification.record_format import write_record
 from foldfin.video.homography import HomographyError, fit_homography
 from foldfin.video.markers import DICTIONARY_SIZES, MarkerLayout
@@ -75,7 +75,8 @@ def _refused(exc: pytest.ExceptionInfo, field: str) -> None:
 
 _BAD_NAMES = st.one_of(
     st.sampled_from(["", " ", ".", "..", "../escape", "/abs", "a/b", "a\\b", "a\x00b", "a\nb",
-                     " lead", "trail ", "x" * (MAX_NAME_BYTES + 1)]),
+                     " lead", "trail ", "x" * (MAX_NAME_BYTES - NAME_ROOM + 1),
+                     "é" * ((MAX_NAME_BYTES - NAME_ROOM) // 2 + 1)]),
     st.tuples(st.text(max_size=5), st.sampled_from(["/", "\\", "\x00", "\x1f", "\x7f"]),
               st.text(max_size=5)).map("".join),
 )
@@ -90,10 +91,20 @@ def test_a_name_that_is_not_one_file_name_is_refused_naming_its_field(name):
     assert "\n" not in str(info.value)
 
 
-@pytest.mark.parametrize("name", ["turn-left_0.75Hz", "A_free_decay", "run 3", "é" * 100,
-                                  "x" * MAX_NAME_BYTES, "..x", "a.b"])
+@pytest.mark.parametrize("name", ["turn-left_0.75Hz", "A_free_decay", "run 3",
+                                  "é" * ((MAX_NAME_BYTES - NAME_ROOM) // 2),
+                                  "x" * (MAX_NAME_BYTES - NAME_ROOM), "..x", "a.b"])
 def test_a_file_name_is_accepted(name):
     assert file_name(name, "f") == name
+
+
+def test_every_name_a_sidecar_accepts_fits_the_file_system_with_its_longest_suffix(tmp_path):
+    """The longest experiment the sidecar accepts, with the longest suffix a record gets, is
+    a file this file system writes (and what write_record checks at write, it accepts)."""
+    name = "x" * (MAX_NAME_BYTES - NAME_ROOM)
+    write_record(tmp_path, f"{name}_load_deflection", "load_deflection",
+                 {"frame": np.arange(3)}, {}, fmt="parquet")
+    assert (tmp_path / f"{name}_load_deflection.parquet").is_file()
 
 
 def test_write_record_refuses_a_name_that_leaves_the_folder_and_writes_nothing(tmp_path):
@@ -110,6 +121,13 @@ def test_a_sidecar_whose_experiment_is_a_path_is_refused_at_load(tmp_path, loade
     with pytest.raises(SpecError) as info:
         _load(tmp_path, _with(doc, "record", "experiment", "../fine"), loader)
     _refused(info, "record.experiment")
+
+
+def test_the_default_experiment_the_sidecar_name_is_checked_too(tmp_path):
+    path = tmp_path / (" lead" + ".toml")
+    path.write_text(toml.dumps(TRACK), encoding="utf-8")
+    with pytest.raises(SpecError, match=r"record\.experiment \(by default the sidecar's name\)"):
+        load_track_spec(path)
 
 
 # ----------------------------------------------------------------------- the lens and markers

@@ -31,15 +31,19 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["MARKER", "MAX_NAME_BYTES", "PathError", "atomic_path", "claim_output_folder",
-           "default_file_mode", "file_name", "output_folder", "regular_input",
-           "write_bytes_atomic", "write_text_atomic"]
+__all__ = ["MARKER", "MAX_NAME_BYTES", "NAME_ROOM", "PathError", "atomic_path",
+           "claim_output_folder", "default_file_mode", "file_name", "output_folder",
+           "regular_input", "write_bytes_atomic", "write_text_atomic"]
 
 MARKER = ".foldfin-output"
 """File name of the marker of a foldfin output folder (it names the command that wrote it)."""
 
-MAX_NAME_BYTES = 200
-"""The longest name :func:`file_name` accepts, bytes of UTF-8."""
+MAX_NAME_BYTES = 255
+"""The longest file name a file system holds, bytes (of UTF-8): :func:`file_name`'s bound, less
+the room its caller keeps for what it appends."""
+NAME_ROOM = 32
+"""Bytes a name given by a user leaves for what a writer appends to it (the longest:
+``_load_deflection.parquet``, 24)."""
 
 
 class PathError(ValueError):
@@ -201,13 +205,14 @@ def regular_input(path: str | Path, kind: str = "file") -> Path:
     return path
 
 
-def file_name(name: str, what: str) -> str:
-    """``name`` if it can be a file name inside an output folder: not empty, not ``.`` or
-    ``..``, no ``/`` or ``\\`` (a path on any system), no NUL or other control character, no
-    leading or trailing space, at most :data:`MAX_NAME_BYTES` bytes in UTF-8 (room for the
-    suffixes a writer adds within a file system's 255); else PathError naming ``what`` (the
+def file_name(name: str, what: str, *, room: int = NAME_ROOM) -> str:
+    """``name`` if it can be a file name inside an output folder, with ``room`` bytes left for
+    what its writer appends: not empty, not ``.`` or ``..``, no ``/`` or ``\\`` (a path on any
+    system), no NUL or other control character, no leading or trailing space, at most
+    :data:`MAX_NAME_BYTES` less ``room`` bytes of UTF-8; else PathError naming ``what`` (the
     field it came from) and the name."""
     bad = None
+    most = MAX_NAME_BYTES - room
     if not isinstance(name, str) or not name.strip():
         bad = "an empty name"
     elif name in (".", ".."):
@@ -218,9 +223,10 @@ def file_name(name: str, what: str) -> str:
         bad = "a control character"
     elif name != name.strip():
         bad = "a leading or trailing space"
-    elif len(name.encode("utf-8")) > MAX_NAME_BYTES:
-        bad = f"{len(name.encode('utf-8'))} bytes, at most {MAX_NAME_BYTES}"
+    elif len(name.encode("utf-8")) > most:
+        bad = f"{len(name.encode('utf-8'))} bytes, at most {most}"
     if bad is not None:
+        shown_name = name if len(name) <= 60 else name[:57] + "..."
         raise PathError(f"{what}: expected one file name (no '/', '..' or control "
-                        f"characters), got {name!r} ({bad})")
+                        f"characters), got {shown_name!r} ({bad})")
     return name

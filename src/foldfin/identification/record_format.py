@@ -344,7 +344,7 @@ def write_record(directory: str | Path, stem: str, kind: str, columns: Mapping[s
     """
     import pandas as pd
 
-    file_name(stem, "record name")
+    file_name(stem, "record name", room=len(".parquet"))
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     if fmt not in ("csv", "parquet"):

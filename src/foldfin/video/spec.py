@@ -276,14 +276,16 @@ def _read(path: Path, schema: Table) -> dict[str, Any]:
 
 
 def _check_record(path: Path, doc: dict[str, Any]) -> None:
-    """``[record] experiment`` becomes the record's file name: one file name, checked here
-    (before any work) by the one check :func:`write_record` makes too."""
-    experiment = doc.get("record", {}).get("experiment")
-    if experiment is not None:
-        try:
-            file_name(experiment, f"{path}: record.experiment")
-        except PathError as exc:
-            raise SpecError(str(exc)) from None
+    """``[record] experiment`` (default: the sidecar's stem) becomes the record's file name:
+    one file name, with room for the record's suffix, checked here (before any work) as
+    :func:`~foldfin.identification.record_format.write_record` checks it."""
+    given = "experiment" in doc.get("record", {})
+    experiment = doc["record"]["experiment"] if given else path.stem
+    try:
+        file_name(experiment, f"{path}: record.experiment"
+                  + ("" if given else " (by default the sidecar's name)"))
+    except PathError as exc:
+        raise SpecError(str(exc)) from None
 
 
 def load_track_spec(path: str | Path) -> TrackSpec:
