@@ -236,7 +236,7 @@ def render_swim_command(
                               "eps_p": d.eps_p}}
     with common.writing_outputs():
         common.claim_out(out, "render-swim")
-        n = int(round((lead + duration) * TankCamera().fps)) + 1
+        n = int(round((lead + duration) * camera.fps)) + 1
         with _progress("filming", n, False) as bar:
             truth = render_swim(result, out / f"{name}.mp4",
                                 geometry=FinGeometry.from_config(config),
