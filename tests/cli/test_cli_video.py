@@ -74,7 +74,9 @@ def test_an_unreadable_video_is_refused(tmp_path):
     (lambda s: s.replace("[10, 40], [60, 40], [60, 5], [10, 5]", "[10, 40], [60, 40], [60, 5]")
      .replace("[0, 0], [3, 0], [3, 2], [0, 2]", "[0, 0], [3, 0], [3, 2]"),
      ("tank", "3 known point(s); a homography needs at least 4")),
-    (lambda s: s.replace("[60, 5], [10, 5]", "[110, 40], [10, 5]"),
+    # three of the pixel points on one line, all inside the 64 x 48 frame (a point outside it
+    # is refused first, by the check against the video)
+    (lambda s: s.replace("[60, 5], [10, 5]", "[35, 40], [10, 5]"),
      ("the pixel points give no homography", "lie on one line")),
     (lambda s: s.replace("points_px = [", 'points_px = "corners"\n# ['),
      ("tank.points_px: expected a list of points",)),
