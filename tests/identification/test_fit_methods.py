@@ -10,6 +10,7 @@ import pytest
 
 from foldfin.identification.fit import FitParameter, fit_parameters
 from foldfin.identification.fit_methods import (
+    MAX_EVALUATIONS,
     METHODS,
     DifferentialEvolution,
     Local,
@@ -87,3 +88,49 @@ def test_a_global_method_needs_finite_bounds_and_a_method_object():
             fit_parameters(None, unbounded, method=method)
     with pytest.raises(ValueError, match="method: must be Multistart, DifferentialEvolution"):
         fit_parameters(None, unbounded, method="de")
+
+
+@pytest.mark.parametrize(("make", "field", "n_free"), [
+    (lambda: Multistart(starts=MAX_EVALUATIONS + 1), "multistart.starts", 1),
+    (lambda: Multistart(starts=10**9), "multistart.starts", 1),
+    (lambda: DifferentialEvolution(popsize=10**6), "de.popsize", 1),
+    (lambda: DifferentialEvolution(popsize=2, maxiter=10**6), "de.maxiter", 1),
+    # 6000 -> 8192 x (8 + 1) = 73,728 passes for one free parameter; 12000 -> 16384 for two
+    # free gives 147,456, which does not
+    (lambda: DifferentialEvolution(popsize=6000).check_cost(2), "de.popsize", 2)])
+def test_a_global_search_too_large_to_run_is_refused_before_any_point(make, field, n_free):
+    with pytest.raises(ValueError) as info:
+        make()
+    text = str(info.value)
+    assert "\n" not in text and text.startswith(f"{field}: ") and "at most 100,000" in text, text
+
+
+def test_the_cost_bound_counts_every_point_a_method_evaluates():
+    assert Multistart(starts=MAX_EVALUATIONS).evaluations(5) == MAX_EVALUATIONS
+    assert DifferentialEvolution(popsize=5, maxiter=8).evaluations(3) == 16 * 9
+    assert DifferentialEvolution(popsize=1, maxiter=2).evaluations(1) == 8 * 3
+    assert Local().evaluations(7) == 0
+    DifferentialEvolution(popsize=6000).check_cost(1)  # 73,728: under the bound
+    for popsize, maxiter in ((2, 1), (3, 2)):
+        bowl = _Bowl(np.ones(2))
+        de = DifferentialEvolution(popsize=popsize, maxiter=maxiter)
+        de.starting_points(bowl, FREE, np.array([1.0, 0.5]), BOUNDS, 0.625, seed=0,
+                           describe=lambda _t: None)
+        # at most the bound's count, and more than the generations before the last: the
+        # count is scipy's own, not a loose upper bound
+        assert maxiter * de.evaluations(2) / (maxiter + 1) < len(bowl.seen) <= de.evaluations(2)
+
+
+def test_a_fit_toml_stage_too_large_is_refused_naming_its_key(tmp_path):
+    from foldfin.identification.spec import load_fit_spec
+
+    params = ('[stage.parameters]\n"fin_hydro.drag_coefficient" = { initial = 1.6, lower = 0.4, '
+              'upper = 4.0 }\n"joint.k_soft" = { initial = 3e-4, lower = 1e-4, upper = 1e-3 }\n')
+    for head, key in (('starts = 1000000000\n', "starts"),
+                      ('method = "de"\nde_popsize = 6000\n', "de_popsize")):
+        path = tmp_path / "FIT.toml"
+        path.write_text(f'[[stage]]\nname = "a"\n{head}{params}')
+        with pytest.raises(ValueError) as info:
+            load_fit_spec(path)
+        text = str(info.value)
+        assert "\n" not in text and f"stage[1].{key}: " in text and "100,000" in text, text

@@ -261,6 +261,7 @@ def _check_setup(parameters: Sequence[FitParameter], method: FitMethod,
     free = [p for p in parameters if not p.frozen]
     if not free:
         raise ValueError(f"stage {shown(stage)}: every parameter is frozen; nothing to fit")
+    method.check_cost(len(free))
     if method.needs_bounds:
         for p in free:
             if not (math.isfinite(p.lower) and math.isfinite(p.upper)):

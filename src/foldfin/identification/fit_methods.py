@@ -24,7 +24,14 @@ import numpy as np
 
 from foldfin.formats.text import shown
 
-__all__ = ["METHODS", "DifferentialEvolution", "FitMethod", "Local", "Multistart"]
+__all__ = ["MAX_EVALUATIONS", "METHODS", "DifferentialEvolution", "FitMethod", "Local",
+           "Multistart"]
+
+MAX_EVALUATIONS = 100_000
+"""The most points a stage's global search may evaluate. Each point is one simulation of every
+experiment of the stage (0.05 s to 1 s each): 100,000 points is at least 1.4 hours of one
+core per experiment, far above what a fit needs (the defaults evaluate 8 and 40); a count
+above it is a slip of a digit, refused before any simulation."""
 
 
 class Residuals(Protocol):
@@ -52,6 +59,13 @@ def _count(owner: str, name: str, value: Any) -> None:
         raise ValueError(f"{owner}.{name}: must be an integer >= 1, got {shown(value)}")
 
 
+def _cost(owner: str, name: str, value: int, evaluations: int, how: str) -> None:
+    if evaluations > MAX_EVALUATIONS:
+        raise ValueError(f"{owner}.{name}: {shown(value)} asks for {evaluations:,} evaluations "
+                         f"({how}), each a simulation of every experiment; at most "
+                         f"{MAX_EVALUATIONS:,}")
+
+
 @dataclass(frozen=True)
 class Multistart:
     """Sobol starts: ``starts`` points of the bounds plus the initial point, evaluated in one
@@ -68,6 +82,16 @@ class Multistart:
     def __post_init__(self) -> None:
         _count("multistart", "starts", self.starts)
         _count("multistart", "refine", self.refine)
+        self.check_cost(1)
+
+    def evaluations(self, n_free: int) -> int:
+        """The points the search evaluates for ``n_free`` free parameters: ``starts``."""
+        return self.starts
+
+    def check_cost(self, n_free: int) -> None:
+        """ValueError naming ``starts`` when :meth:`evaluations` exceeds
+        :data:`MAX_EVALUATIONS`."""
+        _cost("multistart", "starts", self.starts, self.evaluations(n_free), "one per start")
 
     def starting_points(self, residuals: Residuals, free: Sequence[Bounded], u0: np.ndarray,
                         bounds: tuple[np.ndarray, np.ndarray], initial_cost: float, *,
@@ -99,6 +123,23 @@ class DifferentialEvolution:
     def __post_init__(self) -> None:
         _count("de", "popsize", self.popsize)
         _count("de", "maxiter", self.maxiter)
+        self.check_cost(1)
+
+    def evaluations(self, n_free: int) -> int:
+        """The most points the search evaluates for ``n_free`` free parameters: scipy's
+        population (``popsize x n_free``, at least 5, rounded up to a power of two for the
+        Sobol initialisation) for the initial generation and each of ``maxiter`` more."""
+        population = 1 << (max(5, self.popsize * max(n_free, 1)) - 1).bit_length()
+        return population * (self.maxiter + 1)
+
+    def check_cost(self, n_free: int) -> None:
+        """ValueError naming ``popsize`` (or ``maxiter``, the larger) when
+        :meth:`evaluations` for ``n_free`` free parameters exceeds :data:`MAX_EVALUATIONS`."""
+        name, value = (("popsize", self.popsize) if self.popsize >= self.maxiter
+                       else ("maxiter", self.maxiter))
+        _cost("de", name, value, self.evaluations(n_free),
+              f"a population of popsize {self.popsize} x {max(n_free, 1)} free, at least 5, "
+              f"rounded up to a power of two, x (maxiter {self.maxiter} + 1) generations")
 
     def starting_points(self, residuals: Residuals, free: Sequence[Bounded], u0: np.ndarray,
                         bounds: tuple[np.ndarray, np.ndarray], initial_cost: float, *,
@@ -126,6 +167,13 @@ class Local:
 
     name: ClassVar[str] = "local"
     needs_bounds: ClassVar[bool] = False
+
+    def evaluations(self, n_free: int) -> int:
+        """No global search: no points."""
+        return 0
+
+    def check_cost(self, n_free: int) -> None:
+        """Nothing to bound."""
 
     def starting_points(self, residuals: Residuals, free: Sequence[Bounded], u0: np.ndarray,
                         bounds: tuple[np.ndarray, np.ndarray], initial_cost: float, *,

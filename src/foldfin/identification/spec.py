@@ -132,11 +132,31 @@ def method_from(stage: Mapping[str, Any]) -> FitMethod:
     ``de_popsize`` and ``de_maxiter`` for differential evolution."""
     name = stage.get("method", Multistart.name)
     if name == Multistart.name:
-        return Multistart(starts=stage.get("starts", 8), refine=stage.get("refine", 1))
-    if name == DifferentialEvolution.name:
-        return DifferentialEvolution(popsize=stage.get("de_popsize", 5),
-                                     maxiter=stage.get("de_maxiter", 8))
-    return Local()
+        method: FitMethod = Multistart(starts=stage.get("starts", 8),
+                                       refine=stage.get("refine", 1))
+    elif name == DifferentialEvolution.name:
+        method = DifferentialEvolution(popsize=stage.get("de_popsize", 5),
+                                       maxiter=stage.get("de_maxiter", 8))
+    else:
+        method = Local()
+    method.check_cost(sum(not p.get("frozen", False)
+                          for p in stage.get("parameters", {}).values()))
+    return method
+
+
+_METHOD_KEYS = {"multistart.starts": "starts", "multistart.refine": "refine",
+                "de.popsize": "de_popsize", "de.maxiter": "de_maxiter"}
+"""A method's field -> its key in a ``[[stage]]``."""
+
+
+def _method(stage: Mapping[str, Any], where: str, k: int) -> FitMethod:
+    """:func:`method_from`, its refusal naming the stage's key."""
+    try:
+        return method_from(stage)
+    except ValueError as exc:
+        field_name, _, problem = str(exc).partition(": ")
+        raise fail(where, f"stage[{k}].{_METHOD_KEYS.get(field_name, field_name)}",
+                   problem) from None
 
 
 @dataclass
@@ -197,7 +217,7 @@ def load_fit_spec(path: str | Path) -> FitSpec:
         modes=tuple(st["modes"]) if "modes" in st else None,
         frequencies=tuple(st["frequencies"]) if "frequencies" in st else None,
         experiments=tuple(st["experiments"]) if "experiments" in st else None,
-        method=method_from(st), objective=st.get("objective", {}))
+        method=_method(st, where, k), objective=st.get("objective", {}))
         for k, st in enumerate(doc.get("stage", []), start=1)]
     spec = FitSpec(
         path=path, base=base, base_label=label, truth=truth,
