@@ -215,13 +215,11 @@ def test_drop_test_positions_in_millimetres_declared_as_metres_warn_in_one_line(
     text = str(w.message)
     assert "\n" not in text and text.startswith(f"{path}: column 'x': its values span")
     assert "allow_implausible = true" in text
-    # the fitted C_D is outside the physical band too
-    with pytest.warns(ImplausibleRecordWarning) as caught:
-        fit = _fit(record)
-    (w,) = caught
-    assert not DRAG_BAND[0] <= fit.drag_coefficient <= DRAG_BAND[1]
-    assert "\n" not in str(w.message) and "fitted C_D" in str(w.message)
-    assert "allow_implausible = true" in str(w.message)
+    # the fitted C_D is outside the physical band too: refused, naming the record
+    with pytest.raises(RecordError) as info:
+        _fit(record)
+    text = one_line(info)
+    assert text.startswith(f"{path}: fitted C_D = ") and "allow_implausible = true" in text
 
 
 def test_allow_implausible_silences_the_warnings(tmp_path):
@@ -284,3 +282,107 @@ def test_a_data_file_without_its_sidecar_in_a_folder_warns_in_one_line(tmp_path)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert len(load_records(tmp_path)) == 1
+
+
+# --------------------------------------------------------------------------- unit slips
+
+def _swim(tmp_path, kind, columns, side_columns, *, settings=None, conditions=None, **extra):
+    side = {"time": {"column": "t", "unit": "s", "clock": "onboard", "align": "xcorr"},
+            "columns": {"t": "s", **side_columns}, "conditions": {**COND, **(conditions or {})},
+            **extra}
+    if settings:
+        side["sensor_settings"] = settings
+    return write_record(tmp_path, f"slip_{kind}", kind, columns, side)
+
+
+def _one_warning(path, *texts):
+    with pytest.warns(ImplausibleRecordWarning) as caught:
+        load_record(path)
+    (w,) = caught
+    text = str(w.message)
+    assert "\n" not in text and text.startswith(f"{path}: "), text
+    assert "allow_implausible = true" in text
+    for t in texts:
+        assert t in text, text
+
+
+def _quiet(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return load_record(path)
+
+
+T = np.arange(400) / 100.0  # 4 s at 100 Hz: four strokes at 1 Hz
+STROKE = 0.4 * np.sin(2 * np.pi * T)  # a hinge or tilt of +-0.4 rad (23 deg) at 1 Hz
+
+
+def test_a_time_in_ms_declared_as_s_is_warned_by_the_stroke(tmp_path):
+    # 0.1 Hz measured sampling: 0.1 samples per stroke of 1 Hz (the span and rate checks
+    # alone see a slow, plausible swing)
+    _one_warning(_swim(tmp_path, "encoder", {"t": T * 1000.0, "theta_R": STROKE},
+                       {"theta_R": "rad"}),
+                 "sample_rate_hz: implausible", "0.1 Hz is 0.1 samples per stroke")
+    _quiet(_swim(tmp_path, "encoder", {"t": T, "theta_R": STROKE}, {"theta_R": "rad"}))
+
+
+def test_a_record_shorter_than_one_stroke_is_warned(tmp_path):
+    # a time in s declared as ms at a stroke slow enough for the rate check to pass
+    path = _swim(tmp_path, "encoder", {"t": T, "theta_R": 0.01 * STROKE},
+                 {"t": "ms", "theta_R": "rad"}, time={"column": "t", "unit": "ms",
+                                                     "align": "xcorr"})
+    _one_warning(path, "time: implausible", "the record lasts 0.00399 s, less than one stroke (1 s")
+
+
+def test_counts_per_rev_a_tenth_of_the_truth_is_warned(tmp_path):
+    counts = np.round(STROKE * 2024 / (2 * np.pi) * 4).astype(int)  # +-1.6 rad in counts
+    columns = {"t": T, "theta_R": counts}
+    _quiet(_swim(tmp_path, "encoder", columns, {"theta_R": "counts"},
+                 settings={"counts_per_rev": 2024}))
+    # a swing of 3.2 rad: with a tenth of the counts 32 rad; with a third 9.6 rad, within the
+    # 4 pi span any angle may have, beyond the hinge's one turn
+    for cpr in (202.4, 2024 / 3):
+        _one_warning(_swim(tmp_path, "encoder", columns, {"theta_R": "counts"},
+                           settings={"counts_per_rev": cpr}),
+                     "column 'theta_R': implausible", "the hinge swings over", "counts_per_rev")
+
+
+def test_a_tilt_in_degrees_declared_as_radians_is_warned(tmp_path):
+    deg = np.degrees(0.2 * STROKE)  # +-4.6 deg: as radians a span of 9.2 < 4 pi, and slow
+    _one_warning(_swim(tmp_path, "imu", {"t": T, "gamma_R1": deg}, {"gamma_R1": "rad"}),
+                 "column 'gamma_R1': implausible", "a tilt of", "beyond a half-turn")
+    _quiet(_swim(tmp_path, "imu", {"t": T, "gamma_R1": deg}, {"gamma_R1": "deg"}))
+
+
+def test_a_constant_channel_is_warned(tmp_path):
+    _one_warning(_swim(tmp_path, "imu", {"t": T, "gamma_R1": np.full(T.size, 0.3)},
+                       {"gamma_R1": "rad"}),
+                 "column 'gamma_R1': implausible", "every value is 0.3 rad")
+    # a constant LED (a flag) is not a channel to fit: the LED's own checks own it
+    path = _swim(tmp_path, "camera", {"t": T, "X": 0.1 * T, "Y": 0.05 * T,
+                                      "led": np.ones(T.size)},
+                 {"X": "m", "Y": "m", "led": "1"})
+    _quiet(path)
+
+
+def test_a_lever_arm_in_mm_and_a_wrong_gravity_are_warned(tmp_path):
+    bench = Path(foldfin.data.__file__).parent / "example_tank" / "bench"
+    for key, value, text in (("lever_arm_m", 40.0, "40.0 m is longer than 1 m"),
+                             ("lever_arm_m", 4.0, "4.0 m is longer than 1 m"),
+                             ("gravity_m_s2", 981.0, "981.0 m/s^2 is outside")):
+        (tmp_path / "A_load_deflection.csv").write_text(
+            (bench / "A_load_deflection.csv").read_text())
+        side = toml.read_toml(bench / "A_load_deflection.toml")
+        side["conditions"][key] = value
+        path = tmp_path / "A_load_deflection.toml"
+        path.write_text(toml.dumps(side))
+        _one_warning(path, text)
+        side["allow_implausible"] = True
+        path.write_text(toml.dumps(side))
+        _quiet(path)
+
+
+def test_every_example_record_is_plausible():
+    example = Path(foldfin.data.__file__).parent / "example_tank"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert len(load_records([example / "swim", example / "bench", example / "drop"])) == 38

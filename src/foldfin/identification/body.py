@@ -27,14 +27,13 @@ Jacobian at the optimum, ``s^2 (J^T J)^-1`` with ``s^2 = SSR / (n - 3)``.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from foldfin.formats.text import shown
-from foldfin.identification.record_load import ImplausibleRecordWarning
+from foldfin.identification.record_format import RecordError
 
 __all__ = [
     "LAMB_TABLE",
@@ -171,9 +170,9 @@ def fit_drop_test(t: Any, x: Any, *, falling_mass: float, body_mass: float,
     The release ``t0`` is initialised where the body starts to move (the first sample a few
     noise levels from the resting position), C_D from the mean acceleration of the last third;
     the interval is ``C_D +- t_{0.975, n-3} se``. A fitted C_D outside
-    :data:`DRAG_BAND` warns (:class:`ImplausibleRecordWarning`, one line naming ``where``)
-    unless ``check`` is false: a wrong unit of the positions or the time gives values such as
-    3e-83.
+    :data:`DRAG_BAND` is refused (:class:`RecordError`, one line naming ``where``) unless
+    ``check`` is false: a wrong unit of the positions, the time, a mass or the area gives
+    values such as 3e-83 or 4e4, which no body has.
     """
     from scipy.optimize import least_squares
     from scipy.stats import t as student_t
@@ -223,10 +222,10 @@ def fit_drop_test(t: Any, x: Any, *, falling_mass: float, body_mass: float,
     corr = cov[0, 1] / math.sqrt(cov[0, 0] * cov[1, 1]) if cov[0, 0] > 0 and cov[1, 1] > 0 \
         else math.nan
     if check and not DRAG_BAND[0] <= cd <= DRAG_BAND[1]:
-        warnings.warn(f"{where}: fitted C_D = {cd:.6g} is outside the physical band "
-                      f"[{DRAG_BAND[0]:g}, {DRAG_BAND[1]:g}]; are the units of the positions "
-                      "and the time right? set allow_implausible = true in the sidecar to "
-                      "silence this", ImplausibleRecordWarning, stacklevel=2)
+        raise RecordError(f"{where}: fitted C_D = {cd:.6g} is outside the physical band "
+                          f"[{DRAG_BAND[0]:g}, {DRAG_BAND[1]:g}]; are the units of the "
+                          "positions, the time, the masses and the area right? set "
+                          "allow_implausible = true in the sidecar to accept it")
     return DropFit(cd, se, (cd - q * se, cd + q * se), float(sol.x[1]),
                    math.sqrt(max(cov[1, 1], 0.0)), sign * float(sol.x[2]), vt, tau,
                    float(np.sqrt(np.mean(r**2))), n, model, float(corr))

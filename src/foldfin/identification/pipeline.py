@@ -168,6 +168,8 @@ def _body_hydro_stage(spec: FitSpec, config: Config, applied: dict[str, dict[str
                 gravity=c.get("gravity_m_s2", config.fluid.gravity),
                 where=str(drop_rec.sidecar_path),
                 check=not drop_rec.sidecar.get("allow_implausible", False))
+        except RecordError:
+            raise
         except ValueError as exc:
             raise RecordError(f"{drop_rec.data_path}: column 'x': {exc}") from None
         if spec.apply_drag:

@@ -30,6 +30,7 @@ from foldfin.identification.record_format import (
     KINDS,
     SI_UNITS,
     SIDECAR,
+    SWIM_KINDS,
     UNIT_FACTORS,
     Conditions,
     KindSpec,
@@ -193,24 +194,99 @@ PLAUSIBLE = {"length": (20.0, 10.0, "m"), "angle": (4 * math.pi, 1e3, "rad")}
 tank record can have: a body a tank's length across at most 10 m/s; a hinge or panel angle
 within two turns at most 1000 rad/s. The camera's heading is exempt (it accumulates turns)."""
 
+TILT_KINDS = ("imu",)
+"""Kinds whose angles are tilts of a panel from level: within a half-turn, |angle| <= pi."""
+HINGE_KINDS = ("encoder",)
+"""Kinds whose angles are a fin's hinge: it swings within one turn, a span <= 2 pi (the
+example tank's widest is 4.9 rad); a wider span is a wrong ``counts_per_rev`` or unit."""
+MIN_SAMPLES_PER_STROKE = 2.0
+"""Fewer samples per stroke (``sample_rate_hz / frequency_hz``) than Nyquist's two cannot
+hold the stroke: a time in ms declared as s, or a wrong rate."""
+LONGEST_ARM_M = 1.0
+"""The longest lever arm of a joint test, m: the robot's body is 0.4 m long; an arm of more
+than a metre is a length in mm or cm declared as m."""
+GRAVITY_BAND = (9.7, 9.9)
+"""Gravity on the Earth's surface, m/s^2 (9.78 at the equator to 9.83 at the poles)."""
+
 _ALLOW_IMPLAUSIBLE_HINT = "set allow_implausible = true in the sidecar to silence this"
 
 
+def _implausible(sc_path: Path, where: str, problem: str) -> None:
+    warnings.warn(f"{sc_path}: {where}: implausible for a tank: {problem} "
+                  f"{_ALLOW_IMPLAUSIBLE_HINT}", ImplausibleRecordWarning, stacklevel=4)
+
+
+def _check_plausible_conditions(conditions: Conditions, time_si: np.ndarray | None,
+                                rate: float | None, kind: str, sc_path: Path,
+                                timing: bool) -> None:
+    """Warn where the conditions or the record's timing contradict what the tool knows: the
+    stroke (``frequency_hz``) against the sampling and the duration (when ``timing``), the
+    lever arm against the body's size, gravity."""
+    f = conditions.frequency_hz
+    if (timing and f is not None and kind in SWIM_KINDS and time_si is not None
+            and time_si.size > 1):
+        if rate is not None and rate / f < MIN_SAMPLES_PER_STROKE:
+            _implausible(sc_path, "sample_rate_hz",
+                         f"{rate:.6g} Hz is {rate / f:.3g} samples per stroke at "
+                         f"frequency_hz = {f:g} (fewer than {MIN_SAMPLES_PER_STROKE:g}); "
+                         f"is the time's unit right?")
+        duration = float(time_si[-1] - time_si[0])
+        if duration < 1.0 / f:
+            _implausible(sc_path, "time",
+                         f"the record lasts {duration:.6g} s, less than one stroke "
+                         f"({1.0 / f:.6g} s at frequency_hz = {f:g}); is the time's unit right?")
+    arm = conditions.extra.get("lever_arm_m")
+    if arm is not None and arm > LONGEST_ARM_M:
+        _implausible(sc_path, "conditions.lever_arm_m",
+                     f"{shown(arm)} m is longer than {LONGEST_ARM_M:g} m; is it in mm or cm?")
+    g = conditions.extra.get("gravity_m_s2")
+    if g is not None and not GRAVITY_BAND[0] <= g <= GRAVITY_BAND[1]:
+        _implausible(sc_path, "conditions.gravity_m_s2",
+                     f"{shown(g)} m/s^2 is outside [{GRAVITY_BAND[0]:g}, {GRAVITY_BAND[1]:g}]; "
+                     "is its unit right?")
+
+
 def _check_plausible(channels: Mapping[str, np.ndarray], time_si: np.ndarray | None,
-                     specs: Mapping[str, tuple[str, str]], spec: KindSpec, sc_path: Path,
-                     allow: bool) -> None:
+                     specs: Mapping[str, tuple[str, str]], spec: KindSpec, kind: str,
+                     sc_path: Path) -> bool:
     """Warn (one line, :class:`ImplausibleRecordWarning`) where a channel's span or rate of
-    change cannot come from a tank: the sign of a wrong unit."""
-    if allow:
-        return
+    change cannot come from a tank (the sign of a wrong unit), where a channel is constant
+    (no sensor behind it), and where a tilt exceeds a half-turn (degrees declared as
+    radians); whether it warned."""
+    warned = False
     for col, (channel, unit) in specs.items():
-        if channel not in channels or channel == "heading":
+        if channel not in channels:
             continue
         quantity = spec.channels[channel]
+        x = channels[channel]
+        if quantity != "flag" and x.size > 1 and float(np.max(x)) == float(np.min(x)):
+            warned = True
+            _implausible(sc_path, f"column {shown(col)}",
+                         f"every value is {float(x[0]):.6g} {SI_UNITS[quantity]}: a constant "
+                         "channel holds nothing to fit; is the sensor connected, the column "
+                         "the right one?")
+            continue
+        if quantity == "angle" and kind in TILT_KINDS and x.size:
+            peak = float(np.max(np.abs(x)))
+            if peak > math.pi:
+                warned = True
+                _implausible(sc_path, f"column {shown(col)}",
+                             f"a tilt of {peak:.6g} rad, beyond a half-turn from level; is "
+                             f"its unit {shown(unit)} right (degrees declared as rad?)")
+                continue
+        if quantity == "angle" and kind in HINGE_KINDS and x.size:
+            span = float(np.max(x) - np.min(x))
+            if span > 2 * math.pi:
+                warned = True
+                _implausible(sc_path, f"column {shown(col)}",
+                             f"the hinge swings over {span:.6g} rad, more than a turn; are "
+                             f"its unit {shown(unit)} and sensor_settings.counts_per_rev right?")
+                continue
+        if channel == "heading":
+            continue
         if quantity not in PLAUSIBLE:
             continue
         span_max, rate_max, si = PLAUSIBLE[quantity]
-        x = channels[channel]
         span = float(np.max(x) - np.min(x)) if x.size else 0.0
         problem = None
         if span > span_max:
@@ -222,10 +298,12 @@ def _check_plausible(channels: Mapping[str, np.ndarray], time_si: np.ndarray | N
                 problem = (f"it changes at up to {rate:.6g} {si}/s (more than {rate_max:.6g} "
                            f"{si}/s at the record's sampling)")
         if problem is not None:
+            warned = True
             warnings.warn(f"{sc_path}: column {shown(col)}: {problem}, implausible for a tank; "
                           f"is its unit {shown(unit)} (or the time's) right? "
                           f"{_ALLOW_IMPLAUSIBLE_HINT}",
                           ImplausibleRecordWarning, stacklevel=3)
+    return warned
 
 
 def _check_finite(values: np.ndarray, col: str, path: Path) -> None:
@@ -429,8 +507,10 @@ def load_record(path: str | Path) -> Record:
             raise _fail(sc_path, "conditions.lever_arm_m",
                         "missing; a force column needs the lever arm to give a torque")
 
-    allow = sidecar.get("allow_implausible", False)
-    _check_plausible(channels, time_si, specs, spec, sc_path, allow)
+    if not sidecar.get("allow_implausible", False):
+        # one slip of the time's unit is said once: by a channel, else by the stroke
+        warned = _check_plausible(channels, time_si, specs, spec, kind, sc_path)
+        _check_plausible_conditions(conditions, time_si, rate, kind, sc_path, not warned)
     align, offset = _alignment(time_table, settings, channels, specs, kind, time_si, sc_path,
                                data_path)
     experiment = sidecar.get("experiment")
