@@ -3,6 +3,7 @@ one line naming the file, the field and the value."""
 
 from __future__ import annotations
 
+import shutil
 import warnings
 from pathlib import Path
 
@@ -386,3 +387,51 @@ def test_every_example_record_is_plausible():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert len(load_records([example / "swim", example / "bench", example / "drop"])) == 38
+
+
+EXAMPLE = Path(foldfin.data.__file__).parent / "example_tank"
+_INFLATING = {"deg": "rad", "mm": "m", "cm": "m", "mrad": "rad"}
+"""A unit -> the unit that, declared for the same numbers, makes them 10x or more larger."""
+
+
+def _slips():
+    """(record, unit, what) for every unit of every example record a slip can inflate: the
+    unit of its columns read as a larger one, or its sensor setting a tenth of the truth."""
+    out = []
+    for sc in sorted(EXAMPLE.rglob("*.toml")):
+        side = toml.read_toml(sc)
+        if "kind" not in side or side["kind"] == "load_deflection":
+            continue  # (angle and force of a static test: its fit, not its span, tells)
+        units = {e if isinstance(e, str) else e["unit"] for e in side["columns"].values()}
+        out += [(sc, u, "unit") for u in sorted(units & set(_INFLATING))]
+        out += [(sc, u, u) for u in sorted(units & {"counts", "px"})]
+    return out
+
+
+@pytest.mark.parametrize(("sidecar", "unit", "slip"), _slips(),
+                         ids=lambda v: v.name if isinstance(v, Path) else str(v))
+def test_every_inflating_unit_slip_of_an_example_record_is_said(tmp_path, sidecar, unit, slip):
+    """The example tank's records with one unit slip each (a unit read as a larger one for
+    every column in it, as a sensor's unit is; an encoder's counts per revolution a tenth of
+    the truth; a camera's pixels per mm given as per m): each is said in one line naming the
+    record."""
+    side = toml.read_toml(sidecar)
+    shutil.copy(sidecar.parent / side["data"], tmp_path / side["data"])
+    if slip == "unit":
+        for col, entry in side["columns"].items():
+            if entry == unit:
+                side["columns"][col] = _INFLATING[unit]
+            elif isinstance(entry, dict) and entry["unit"] == unit:
+                entry["unit"] = _INFLATING[unit]
+    elif slip == "counts":
+        side["sensor_settings"]["counts_per_rev"] /= 10
+    else:
+        side["sensor_settings"]["px_per_m"] /= 1000
+    path = tmp_path / sidecar.name
+    path.write_text(toml.dumps(side))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        load_record(path)
+    said = [str(w.message) for w in caught if issubclass(w.category, ImplausibleRecordWarning)]
+    assert said, f"{sidecar.name}: {unit} ({slip}) is accepted without a word"
+    assert all("\n" not in s and s.startswith(f"{path}: ") for s in said), said

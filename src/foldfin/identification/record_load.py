@@ -192,13 +192,18 @@ class ImplausibleRecordWarning(UserWarning):
 PLAUSIBLE = {"length": (20.0, 10.0, "m"), "angle": (4 * math.pi, 1e3, "rad")}
 """Quantity -> (largest span of values, largest rate of change per second, SI unit) that a
 tank record can have: a body a tank's length across at most 10 m/s; a hinge or panel angle
-within two turns at most 1000 rad/s. The camera's heading is exempt (it accumulates turns)."""
+within two turns at most 1000 rad/s. The camera's heading has no span (it accumulates
+turns); its rate is bounded by :data:`HEADING_RATE_MAX`."""
 
 TILT_KINDS = ("imu",)
 """Kinds whose angles are tilts of a panel from level: within a half-turn, |angle| <= pi."""
 HINGE_KINDS = ("encoder",)
 """Kinds whose angles are a fin's hinge: it swings within one turn, a span <= 2 pi (the
 example tank's widest is 4.9 rad); a wider span is a wrong ``counts_per_rev`` or unit."""
+HEADING_RATE_MAX = 20.0
+"""The fastest a body turns in a tank, rad/s (three turns a second; the example tank's
+tracked heading, with its noise, turns at up to 3.5 rad/s): a faster heading is degrees
+declared as radians or a wrong time."""
 MIN_SAMPLES_PER_STROKE = 2.0
 """Fewer samples per stroke (``sample_rate_hz / frequency_hz``) than Nyquist's two cannot
 hold the stroke: a time in ms declared as s, or a wrong rate."""
@@ -283,6 +288,14 @@ def _check_plausible(channels: Mapping[str, np.ndarray], time_si: np.ndarray | N
                              f"its unit {shown(unit)} and sensor_settings.counts_per_rev right?")
                 continue
         if channel == "heading":
+            if time_si is not None and x.size > 1:
+                turn = float(np.max(np.abs(np.diff(x)) / np.diff(time_si)))
+                if turn > HEADING_RATE_MAX:
+                    warned = True
+                    _implausible(sc_path, f"column {shown(col)}",
+                                 f"the body turns at up to {turn:.6g} rad/s (more than "
+                                 f"{HEADING_RATE_MAX:g} rad/s); is its unit {shown(unit)} "
+                                 "(or the time's) right?")
             continue
         if quantity not in PLAUSIBLE:
             continue
