@@ -233,8 +233,8 @@ def _check_plausible_conditions(conditions: Conditions, time_si: np.ndarray | No
         if rate is not None and rate / f < MIN_SAMPLES_PER_STROKE:
             _implausible(sc_path, "sample_rate_hz",
                          f"{rate:.6g} Hz is {rate / f:.3g} samples per stroke at "
-                         f"frequency_hz = {f:g} (fewer than {MIN_SAMPLES_PER_STROKE:g}); "
-                         f"is the time's unit right?")
+                         f"frequency_hz = {f:g} (fewer than {MIN_SAMPLES_PER_STROKE:g}); are "
+                         "the time's unit and frequency_hz right?")
         duration = float(time_si[-1] - time_si[0])
         if duration < 1.0 / f:
             _implausible(sc_path, "time",
