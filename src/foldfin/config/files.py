@@ -41,7 +41,7 @@ from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, PRESETS, get_config
 from foldfin.config.provenance import DEFAULT_FIN, DEFAULT_PRESET, owned_values, preset_fields
 from foldfin.formats import toml
 from foldfin.formats.paths import write_text_atomic
-from foldfin.formats.schema import fail
+from foldfin.formats.schema import Text, fail
 from foldfin.formats.text import shown
 from foldfin.formats.toml import read_toml
 
@@ -53,10 +53,10 @@ def split_document(data: dict[str, Any], source: str = "config") -> tuple[
     sections = dict(data)
     preset = sections.pop("preset", None)
     fin = sections.pop("fin", None)
-    if preset is not None and preset not in PRESETS:
+    if preset is not None and (not isinstance(preset, str) or preset not in PRESETS):
         raise ValueError(f"{source}: preset: unknown preset {shown(preset)}; known: "
                          f"{', '.join(PRESETS)}")
-    if fin is not None and fin not in FIN_TYPES:
+    if fin is not None and (not isinstance(fin, str) or fin not in FIN_TYPES):
         raise ValueError(f"{source}: fin: unknown fin type {shown(fin)}; known: "
                          f"{', '.join(FIN_TYPES)}")
     return preset, fin, sections
@@ -142,7 +142,9 @@ _NONFINITE = {"nan": math.nan, "+nan": math.nan, "-nan": math.nan,
 def parse_value(text: str) -> Any:
     """A ``--set`` value: a TOML scalar (number, true/false, quoted string), else a bare string.
 
-    ``nan`` / ``inf`` (any case) become floats, so that validation rejects them by field name.
+    ``nan`` / ``inf`` (any case) become floats, so that validation rejects them by field name;
+    an integer of any length stays an int, which validation refuses by name where it fits
+    no field.
     """
     stripped = text.strip()
     if stripped.lower() in _NONFINITE:
@@ -151,6 +153,8 @@ def parse_value(text: str) -> Any:
         value = tomllib.loads(f"v = {stripped}")["v"]
     except tomllib.TOMLDecodeError:
         value = None
+    except ValueError:  # an integer beyond Python's digit limit: kept as the text given
+        return stripped
     else:
         if isinstance(value, (bool, int, float, str)):
             return value
@@ -269,6 +273,7 @@ def read_base(document: Mapping[str, Any], where: str, folder: Path | None = Non
     split_document({k: document[k] for k in ("preset", "fin") if k in document}, where)
     config_path = None
     if "config" in document:
+        Text(what="a path").check(document["config"], where, "config")
         config_path = Path(document["config"])
         if folder is not None and not config_path.is_absolute():
             config_path = folder / config_path

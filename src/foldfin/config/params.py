@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from dataclasses import dataclass, field
 from typing import Any
 
-from foldfin.formats.schema import Boolean, Integer, Number, Text
+from foldfin.formats.schema import Boolean, Integer, Number, Text, is_finite_number
 from foldfin.formats.text import shown
 
 INT64_MAX = 2**63 - 1
@@ -25,10 +26,16 @@ signed 64-bit integer, which a larger Python int would overflow there."""
 
 
 def _check_number(owner: str, name: str, value: Any, *, positive: bool = False,
-                  nonnegative: bool = False) -> None:
+                  nonnegative: bool = False, integer: bool = False) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{owner}.{name}: expected a number, got {shown(value)}")
-    if not math.isfinite(value):
+    if integer and isinstance(value, int) and not -INT64_MAX - 1 <= value <= INT64_MAX:
+        raise ValueError(f"{owner}.{name}: must be at most {INT64_MAX} in magnitude (a 64-bit "
+                         f"integer), got {shown(value)}")
+    if isinstance(value, int) and not is_finite_number(value):
+        raise ValueError(f"{owner}.{name}: must be a number a float can hold (at most "
+                         f"{sys.float_info.max:.4g} in magnitude), got {shown(value)}")
+    if not is_finite_number(value):
         raise ValueError(f"{owner}.{name}: must be finite, got {shown(value)}")
     if positive and not value > 0:
         raise ValueError(f"{owner}.{name}: must be > 0, got {shown(value)}")
@@ -72,12 +79,10 @@ class _Validated:
                 _check_choice(owner, f.name, value, self._choices[f.name])
             elif f.type in ("float", "int"):
                 _check_number(owner, f.name, value, positive=f.name in self._positive,
-                              nonnegative=f.name in self._nonnegative)
+                              nonnegative=f.name in self._nonnegative,
+                              integer=f.type == "int")
                 if f.type == "int" and not isinstance(value, int):
                     raise ValueError(f"{owner}.{f.name}: expected an integer, got {shown(value)}")
-                if f.type == "int" and not -INT64_MAX - 1 <= value <= INT64_MAX:
-                    raise ValueError(f"{owner}.{f.name}: must be at most {INT64_MAX} in "
-                                     f"magnitude (a 64-bit integer), got {shown(value)}")
             elif f.type == "bool" and not isinstance(value, bool):
                 raise ValueError(f"{owner}.{f.name}: expected true or false, got {shown(value)}")
 
@@ -634,10 +639,12 @@ FIELD_TYPES: dict[str, str] = {
 
 def coerce(key: str, value: Any) -> Any:
     """``value`` as field ``key`` (``section.field``) takes it: an int (not a bool) for a float
-    field becomes a float, an integral float for an int field an int; anything else, and any
-    value of an unknown key, is returned unchanged (validation then names a mismatch)."""
+    field becomes a float (unless no float holds it), an integral float for an int field an
+    int; anything else, and any value of an unknown key, is returned unchanged (validation
+    then names a mismatch)."""
     type_name = FIELD_TYPES.get(key)
-    if type_name == "float" and isinstance(value, int) and not isinstance(value, bool):
+    if type_name == "float" and isinstance(value, int) and not isinstance(value, bool) \
+            and is_finite_number(value):
         return float(value)
     if type_name == "int" and isinstance(value, float) and value.is_integer():
         return int(value)

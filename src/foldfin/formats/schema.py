@@ -30,7 +30,7 @@ from typing import Any
 from foldfin.formats.text import shown
 
 __all__ = ["Anything", "Boolean", "Integer", "ListOf", "Number", "OneOf", "SchemaError",
-           "Table", "TableList", "Text", "fail", "validate"]
+           "Table", "TableList", "Text", "fail", "is_finite_number", "validate"]
 
 INT64_MAX = 2**63 - 1
 """The largest integer a schema accepts by default: integers reach numba as int64."""
@@ -51,6 +51,18 @@ def _join(path: str, key: str) -> str:
 
 def _is_number(value: Any) -> bool:
     return not isinstance(value, bool) and isinstance(value, (int, float))
+
+
+def is_finite_number(value: Any) -> bool:
+    """Whether ``value`` is an int or float (not a bool) that is a finite float: an int too
+    large for any float (``10**400``) is not, where ``math.isfinite`` would raise
+    ``OverflowError``."""
+    if not _is_number(value):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 @dataclass(frozen=True)
@@ -87,7 +99,7 @@ class Number:
         return f"a number in {lo}{self.low:g}, {self.high:g}{hi}{unit}"
 
     def check(self, value: Any, where: str, path: str) -> float:
-        if not _is_number(value) or not math.isfinite(value):
+        if not is_finite_number(value):
             raise fail(where, path, f"expected {self.expected}, got {shown(value)}")
         if value < self.low or (self.low_open and value == self.low) or value > self.high \
                 or (self.high_open and value == self.high):

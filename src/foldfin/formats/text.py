@@ -10,6 +10,7 @@ line, not a screenful.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 __all__ = ["shown"]
@@ -73,6 +74,19 @@ def _container(value: Any, kind: type, limit: int) -> str:
     return f"{opening}{', '.join(parts)}{closing}"
 
 
+def _long_int(value: int, limit: int) -> str:
+    """An integer too long to show whole: its first digits and how many there are. Python
+    refuses to write an int of more than a few thousand digits as text, so the count of a
+    longer one is estimated from its bits."""
+    digits = math.floor(abs(value).bit_length() * math.log10(2)) + 1
+    if digits <= 4000:
+        text = repr(value)
+        if len(text) <= limit:
+            return text
+        return f"{text[:limit]}{ELLIPSIS} (an integer of {len(text.lstrip('-'))} digits)"
+    return f"{'a negative' if value < 0 else 'an'} integer of about {digits} digits"
+
+
 def shown(value: Any, limit: int = 80, *, quoted: bool = True) -> str:
     """``value`` as a message shows it: a plain repr of about ``limit`` characters at most.
 
@@ -93,6 +107,8 @@ def shown(value: Any, limit: int = 80, *, quoted: bool = True) -> str:
     for kind in _BRACKETS:
         if isinstance(value, kind):
             return _container(value, kind, limit)
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > limit * 3:
+        return _long_int(value, limit)
     text = repr(value)
     if len(text) > limit:
         return f"{text[:limit]}{ELLIPSIS} ({len(text)} characters)"

@@ -10,21 +10,27 @@ scalars as an inline table (``u = { channel = "X", unit = "px" }``). Floats are 
 ``repr`` (so they read back bitwise), non-finite ones as ``nan`` / ``inf`` / ``-inf``; keys
 are bare where TOML allows it, else quoted.
 
-Layer 0: imports nothing from foldfin.
+Layer 0: imports nothing from foldfin outside :mod:`foldfin.formats`.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import sys
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from foldfin.formats.paths import regular_input
+from foldfin.formats.text import shown
 
-__all__ = ["dumps", "read_toml", "toml_key", "toml_string", "toml_value"]
+__all__ = ["INT64_MAX", "check_integers", "dumps", "read_toml", "toml_key", "toml_string",
+           "toml_value"]
+
+INT64_MAX = 2**63 - 1
+"""The largest TOML integer (the format's integers are signed 64-bit)."""
 
 _BARE_KEY_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
 
@@ -44,11 +50,35 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         regular_input(path, "TOML file")
     data = path.read_bytes()
     try:
-        return tomllib.loads(data.decode("utf-8"))
+        document = tomllib.loads(data.decode("utf-8"))
     except UnicodeDecodeError as exc:
         raise ValueError(f"{path}: malformed TOML: not UTF-8 text ({exc.reason})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: malformed TOML: {exc}") from None
+    except ValueError:  # Python's own limit on the digits of an int read from text
+        raise ValueError(f"{path}: malformed TOML: an integer of more than "
+                         f"{sys.get_int_max_str_digits()} digits; TOML integers are 64-bit "
+                         f"(at most {INT64_MAX})") from None
+    check_integers(document, str(path))
+    return document
+
+
+def check_integers(value: Any, where: str, path: str = "") -> None:
+    """Refuse (ValueError ``where: path: ...``) any integer in the parsed TOML ``value`` that
+    fits no signed 64-bit integer: TOML's integers are 64-bit, and a longer one fits no
+    float either (``OverflowError`` wherever it is used as a number). Paths count array
+    items from 1, as :mod:`foldfin.formats.schema` does."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            check_integers(item, where, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, list):
+        for k, item in enumerate(value, 1):
+            check_integers(item, where, f"{path}[{k}]")
+    elif isinstance(value, int) and not isinstance(value, bool) \
+            and not -INT64_MAX - 1 <= value <= INT64_MAX:
+        raise ValueError(f"{where}: {shown(path, quoted=False)}: the integer {shown(value)} "
+                         f"fits no 64-bit integer; TOML integers lie in [{-INT64_MAX - 1}, "
+                         f"{INT64_MAX}]")
 
 
 # --------------------------------------------------------------------------- scalars
