@@ -467,6 +467,11 @@ class ModelOptions(_Validated):
     }
 
 
+FIXED_STEP_METHODS = ("rk4",)
+"""The methods of ``solver.method`` that take the fixed step ``solver.dt`` (the others adapt
+their step to ``rtol`` / ``atol``)."""
+
+
 @dataclass(frozen=True)
 class Solver(_Validated):
     """Integration settings of a run."""
@@ -526,7 +531,12 @@ class Solver(_Validated):
     _positive = ("rtol", "atol", "dt", "max_steps", "min_step", "max_speed", "max_rate",
                  "max_angle", "min_step_per_period", "max_steps_per_cycle")
     _nonnegative = ("max_wall_time",)
-    _choices = {"method": ("dopri5", "rk4")}
+    _choices = {"method": ("dopri5", *FIXED_STEP_METHODS)}
+
+    @property
+    def fixed_step(self) -> bool:
+        """Whether :attr:`method` steps by :attr:`dt` (s) rather than adapting its step."""
+        return self.method in FIXED_STEP_METHODS
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,9 @@
   :func:`break_times` -- the stroke breaks of a whole run;
 * :func:`sample_times`, :func:`check_duration`, :data:`MIN_CYCLES` -- the output time axis
   and the shortest admissible run;
-* :func:`check_run` -- every check of a run before it allocates anything: the duration, and
-  the memory its arrays would need (:func:`run_memory`, :func:`memory_limit`);
+* :func:`check_run` -- every check of a run before it allocates anything: the duration, the
+  steps a fixed step implies (:func:`check_steps`), and the memory its arrays would need
+  (:func:`run_memory`, :func:`memory_limit`);
 * :func:`reference_angles` -- the hinge reference angles of Eq. 17.
 """
 
@@ -218,10 +219,43 @@ def format_bytes(n: float) -> str:
     return f"{n:.0f} B"
 
 
+MAX_FIXED_STEPS = 10**9
+"""The most steps a fixed-step run may imply (``run.duration / solver.dt``). A step of the
+compiled RK4 takes some 5 to 30 microseconds, so 1e9 steps take hours to a day; the default
+step (5e-4 s) reaches it only after 5e5 s (six days) simulated. A smaller ``dt`` is almost
+surely a typing mistake, and one below ``duration * 2**-52`` does not even advance the clock."""
+
+
+def fixed_step_count(config: Config) -> float:
+    """Steps the fixed step ``solver.dt`` takes over ``run.duration`` at least (the breaks of
+    the stroke add some), a float (possibly ``inf``); 0 for an adaptive method."""
+    if not config.solver.fixed_step:
+        return 0.0
+    return math.ceil(config.run.duration / config.solver.dt) \
+        if math.isfinite(config.run.duration / config.solver.dt) else math.inf
+
+
+def check_steps(config: Config) -> None:
+    """Raise ValueError when the fixed step of ``config`` implies more steps than the run may
+    take: more than ``solver.max_steps`` (the run would fail unfinished, after all that
+    work) or than :data:`MAX_FIXED_STEPS` (it would not finish today)."""
+    steps = fixed_step_count(config)
+    s = config.solver
+    if steps <= min(s.max_steps, MAX_FIXED_STEPS):
+        return
+    bound, fix = ((f"solver.max_steps = {s.max_steps}", "solver.dt or solver.max_steps")
+                  if s.max_steps < MAX_FIXED_STEPS else
+                  (f"{MAX_FIXED_STEPS:.0e}, the most a fixed-step run may take", "solver.dt"))
+    raise ValueError(f"solver.dt: a fixed step of {s.dt!r} s over run.duration "
+                     f"{config.run.duration!r} s is {steps:.3g} steps, more than {bound}; "
+                     f"raise {fix}, or use solver.method = \"dopri5\"")
+
+
 def check_size(config: Config, *, max_bytes: int | None = None) -> None:
-    """Raise ValueError, with the figure, when the run of ``config`` would need more memory
-    than ``max_bytes`` (default :func:`memory_limit`) for its samples or its break times;
-    nothing is allocated."""
+    """Raise ValueError, with the figure, when the run of ``config`` would take more steps
+    than it may (:func:`check_steps`), or need more memory than ``max_bytes`` (default
+    :func:`memory_limit`) for its samples or its break times; nothing is allocated."""
+    check_steps(config)
     limit = memory_limit() if max_bytes is None else max_bytes
     samples, breaks = run_memory(config)
     if samples + breaks <= limit:
