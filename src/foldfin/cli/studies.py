@@ -202,13 +202,14 @@ def animate_command(
 ) -> None:
     """Animate a run seen from above: body, both fins with each panel's fold, the path,
     time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
-    from foldfin.views.animate import MP4Unavailable, frame_count
+    from foldfin.views.animate import MP4Unavailable, check_animation
 
     try:
         factor, width, height = _animation_options(out, fps, speedup, size)
         config, used_preset, used_fin = common.config_from_options(
             config_file, preset, fin, mode, frequency, duration, set_items)
-        frame_count(config.run.duration, fps, factor)  # a still is refused before simulating
+        # a still, too many frames or too much memory is refused before simulating
+        check_animation(config.run.duration, fps, factor, width, height, out.suffix)
     except MP4Unavailable as exc:
         raise common.fail(f"--out: {out.name}: {exc}") from None
     except ValueError as exc:

@@ -5,7 +5,8 @@ the body outline (a 2-D ellipse of the spheroid's semi-axes plus a caudal fin ou
 length), both fins (hinge bar from the shaft to ``L_0 + L``, each panel as the top-view
 projection of its fold), the path swum so far, optional thrust arrows, and the time and speed.
 :func:`animate` writes the frames as a GIF (Pillow) or an MP4 (the ffmpeg that the
-``imageio-ffmpeg`` package ships).
+``imageio-ffmpeg`` package ships); :func:`check_animation` refuses, before anything is drawn,
+an animation of more frames than :data:`MAX_FRAMES` or more memory than one run may take.
 
 Geometry (body frame, ``x_B`` forward, ``y_B`` left; docs/model.md, A4-A6): shafts at
 ``(a_1, +b_1)`` (left) and ``(a_1, -b_1)`` (right); span axis ``u = -(cos θ, sin θ)`` and hinge
@@ -28,8 +29,10 @@ from typing import Any
 import numpy as np
 
 from foldfin.formats.text import shown
+from foldfin.model.scenario import MEMORY_ENV, format_bytes, memory_limit
 
-__all__ = ["COLOURS", "FinGeometry", "MP4Unavailable", "animate", "fin_polygons",
+__all__ = ["COLOURS", "MAX_FRAMES", "FinGeometry", "MP4Unavailable", "animate",
+           "animation_memory", "check_animation", "fin_polygons", "frame_count",
            "frame_indices", "render_frame", "robot_polygons", "write_gif", "write_mp4"]
 
 COLOURS = {
@@ -325,15 +328,62 @@ def _minimap(draw: Any, xs: np.ndarray, ys: np.ndarray, i: int, width: int,
 
 # --------------------------------------------------------------------------- frames, files
 
+MAX_FRAMES = 100_000
+"""The most frames an animation may have. A 640x480 frame takes some 10 to 40 ms to draw, so
+1e5 frames take 15 minutes to an hour; a one-hour run at the default 20 fps and no speed-up
+has 72,000. More is a speed-up or an fps mistyped."""
+
+FRAME_INDEX_BYTES = 48
+"""Bytes per frame of :func:`frame_indices`' arrays at their peak: the target times, the
+sorted positions, their clipped copies, the neighbours and the choice (six 8-byte values)."""
+
+
 def frame_count(duration: float, fps: float, speedup: float) -> int:
     """The number of frames of a run of ``duration`` s; fewer than 2 (a still, not an
-    animation: the speed-up or the fps cannot be meant) raises ValueError naming speedup.
-    Usable before simulating, from the run's configured duration."""
-    n = int(math.floor(duration * fps / speedup + 1e-9)) + 1
+    animation: the speed-up or the fps cannot be meant) or more than :data:`MAX_FRAMES`
+    raises ValueError naming speedup. Usable before simulating, from the run's configured
+    duration."""
+    count = duration * fps / speedup
+    if not count <= MAX_FRAMES:  # a NaN or inf count too
+        raise ValueError(f"speedup: {shown(speedup)} gives {count:.3g} frames of the "
+                         f"{duration:g} s run at {fps:g} fps, more than {MAX_FRAMES} (hours "
+                         f"of drawing); give a speedup of at least "
+                         f"{duration * fps / MAX_FRAMES:.3g} (or a lower fps)")
+    n = int(math.floor(count + 1e-9)) + 1
     if n < 2:
         raise ValueError(f"speedup: {shown(speedup)} leaves {n} frame of the {duration:g} s "
                          f"run at {fps:g} fps; an animation needs at least 2, so give a "
                          f"speedup of at most {duration * fps:g} (or a higher fps)")
+    return n
+
+
+def animation_memory(frames: int, width: int, height: int, suffix: str) -> float:
+    """Bytes that writing ``frames`` frames of ``width`` x ``height`` pixels needs at its
+    peak: the frame indices (:data:`FRAME_INDEX_BYTES` each), a GIF's palette image of every
+    frame (one byte a pixel, all held until the file is written; an MP4 streams them), and
+    the frame being drawn (RGB, with the drawing's and the writer's copies: four of three
+    bytes a pixel)."""
+    pixels = float(width) * float(height)
+    held = pixels if suffix.lower() == ".gif" else 0.0
+    return frames * (FRAME_INDEX_BYTES + held) + 4 * 3 * pixels
+
+
+def check_animation(duration: float, fps: float, speedup: float, width: int, height: int,
+                    suffix: str, *, max_bytes: int | None = None) -> int:
+    """The :func:`frame_count` of an animation, refused (ValueError, one line) when writing it
+    as a ``suffix`` file (``.gif`` or ``.mp4``) of ``width`` x ``height`` pixels would need
+    more memory than ``max_bytes`` (default :func:`foldfin.model.scenario.memory_limit`, the
+    limit of one run); nothing is drawn or allocated."""
+    n = frame_count(duration, fps, speedup)
+    limit = memory_limit() if max_bytes is None else max_bytes
+    need = animation_memory(n, width, height, suffix)
+    if need > limit:
+        mp4 = ", or write an .mp4 (its frames are not held)" if suffix.lower() == ".gif" else ""
+        raise ValueError(f"size: {n} frames of {width}x{height} (the {duration:g} s run at "
+                         f"{fps:g} fps, speedup {shown(speedup)}) as a {suffix.lower()} would "
+                         f"need {format_bytes(need)}; the limit is {format_bytes(limit)} (set "
+                         f"{MEMORY_ENV} to change it); give a smaller size, a lower fps or a "
+                         f"higher speedup{mp4}")
     return n
 
 
@@ -425,6 +475,10 @@ def animate(result: Any, path: str | Path, *, fps: float = 20.0, speedup: float 
         raise ValueError(f"--out: {path.name}: the animation must be a .gif or an .mp4")
     if suffix == ".mp4":
         ffmpeg_exe()
+    t = np.asarray(result.time, dtype=float)
+    if t.size:
+        check_animation(float(t[-1] - t[0]), fps, speedup, render.get("width", 640),
+                        render.get("height", 480), suffix)
     indices = frame_indices(result.time, fps, speedup)
     frames = (render_frame(result, int(i), **render) for i in indices)
     if suffix == ".gif":
