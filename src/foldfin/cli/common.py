@@ -4,8 +4,9 @@ Conventions of every command: bad input (unknown key, invalid value, malformed T
 preset, fin or mode, a run too short to reach a steady cycle, a usage error) exits with status
 :data:`EXIT_USAGE` (2) and one line ``error: ...`` on stderr, before anything runs; a run that
 fails numerically writes its outputs, reports its status and exits with :data:`EXIT_FAILED`
-(1). The commands hold no physics: they build a :class:`~foldfin.config.Config`, call the
-library and write what it returns.
+(1); a warning is one line ``warning: ...`` on stderr (:func:`show_warning`). The commands
+hold no physics: they build a :class:`~foldfin.config.Config`, call the library and write
+what it returns.
 
 The seam: commands reach the library only through :func:`simulate`, :func:`analyse`,
 :func:`check_duration`, :func:`metric_units` and :func:`plot_run` here, looked up at call time,
@@ -16,6 +17,7 @@ every command. They import lazily, so that ``foldfin --version`` stays fast.
 from __future__ import annotations
 
 import sys
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -52,6 +54,34 @@ def error(message: str) -> None:
     """Print ``error: message`` as one line on stderr."""
     sys.stderr.write(f"error: {one_line(message)}\n")
     sys.stderr.flush()
+
+
+def show_warning(message: Warning | str, category: type[Warning], filename: str,
+                 lineno: int, file: Any = None, line: str | None = None) -> None:
+    """:data:`warnings.showwarning` for the commands: one line ``warning: ...`` on stderr
+    (``file`` when given), with neither the source file's path nor its code. A warning of
+    foldfin's own says only its message; another's (numpy's, a library's) starts with its
+    category's name, ``warning: RuntimeWarning: overflow encountered in exp``."""
+    del filename, lineno, line  # where the warning was raised is no news to the user
+    text = one_line(str(message))
+    if not category.__module__.startswith("foldfin"):
+        text = f"{category.__name__}: {text}"
+    stream = sys.stderr if file is None else file
+    stream.write(f"warning: {text}\n")
+    stream.flush()
+
+
+@contextmanager
+def one_line_warnings() -> Iterator[None]:
+    """Within the block, every warning printed is one line ``warning: ...``
+    (:func:`show_warning`); the filters (which warnings show, and how often) are left as
+    they are, and the previous formatter comes back after the block."""
+    previous = warnings.showwarning
+    warnings.showwarning = show_warning
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
 
 
 def os_message(exc: OSError) -> str:
@@ -146,7 +176,9 @@ def _usage_error(message: str) -> Exception:
 
 
 class Group(TyperGroup):
-    """Typer group whose usage errors print one ``error: ...`` line and exit with 2.
+    """Typer group whose usage errors print one ``error: ...`` line and exit with 2, and
+    whose commands print each warning as one ``warning: ...`` line
+    (:func:`one_line_warnings`).
 
     Before click parses a command line, :func:`check_argv` refuses an option given twice,
     conflicting ``--set`` items and empty values."""
@@ -157,10 +189,14 @@ class Group(TyperGroup):
         args = list(sys.argv[1:] if args is None else args)
         if not standalone_mode:
             check_argv(self, args)
-            return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+            with one_line_warnings():
+                return super().main(args, prog_name, complete_var, standalone_mode=False,
+                                    **extra)
         try:
             check_argv(self, args)
-            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+            with one_line_warnings():
+                rv = super().main(args, prog_name, complete_var, standalone_mode=False,
+                                  **extra)
         except _ClickException as exc:
             if type(exc).__name__ == "NoArgsIsHelpError":  # bare `foldfin`: show the help
                 exc.show()
