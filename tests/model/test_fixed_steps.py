@@ -4,8 +4,11 @@ starts (``model.scenario.check_steps``, part of ``check_size`` and ``check_run``
 finish today."""
 
 import pytest
+from refusals import assert_refused
+from typer.testing import CliRunner
 
-from foldfin import simulation
+from foldfin import cli, simulation
+from foldfin.cli import common
 from foldfin.config.params import FIXED_STEP_METHODS, Config
 from foldfin.config.presets import get_config
 from foldfin.integrators import TABLEAUS
@@ -65,3 +68,12 @@ def test_the_presets_fixed_step_runs_pass():
     # the default step over the default duration: 4e4 steps, far inside both bounds
     assert scenario.fixed_step_count(rk4()) == 40_000
     scenario.check_run(rk4())
+
+
+def test_the_command_refuses_a_step_that_never_ends(tmp_path, monkeypatch):
+    monkeypatch.setattr(common, "simulate", lambda *a, **k: pytest.fail("simulated"))
+    result = CliRunner().invoke(cli.app, ["simulate", "--set", "solver.method=rk4", "--set",
+                                          "solver.dt=1e-9", "--out", str(tmp_path / "o")],
+                                prog_name="foldfin")
+    assert_refused(result, "solver.dt: a fixed step of 1e-09 s over run.duration 20.0 s is "
+                   "2e+10 steps, more than solver.max_steps = 5000000", where=tmp_path)
