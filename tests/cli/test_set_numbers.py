@@ -28,3 +28,30 @@ def test_a_set_value_of_the_wrong_shape_exits_2_naming_the_field(tmp_path, monke
     result = CliRunner().invoke(cli.app, ["simulate", "--set", item, "--out",
                                           str(tmp_path / "o")], prog_name="foldfin")
     assert_refused(result, *needles, where=tmp_path)
+
+
+@pytest.mark.parametrize("text", [HUGE, f"-{HUGE}", "9" * 5000, "0", "-1", "nan", "inf",
+                                  "true", "[2]", "fast"])
+def test_a_positive_number_option_refuses_what_is_not_one(text):
+    with pytest.raises(ValueError) as info:
+        common.positive_number(text, "--speedup")
+    assert str(info.value).startswith("--speedup: must be a number > 0, got '"), info.value
+    assert len(str(info.value)) < 200
+
+
+def test_a_positive_number_option_takes_ints_and_floats():
+    assert common.positive_number("2", "--speedup") == 2.0
+    assert common.positive_number(".5", "--duration", "s") == 0.5
+
+
+@pytest.mark.parametrize(("command", "needle"), [
+    (["animate", "--out", "run.gif", "--speedup", HUGE], "--speedup: must be a number > 0"),
+    (["reproduce", "--quick", "--duration", HUGE], "--duration: must be a number > 0 (s)"),
+])
+def test_the_commands_number_options_refuse_a_huge_integer(tmp_path, monkeypatch, command,
+                                                           needle):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(common, "simulate", lambda *a, **k: pytest.fail("simulated"))
+    result = CliRunner().invoke(cli.app, [*command, "--out", str(tmp_path / "o")]
+                                if command[0] == "reproduce" else command, prog_name="foldfin")
+    assert_refused(result, needle, where=tmp_path)

@@ -29,6 +29,7 @@ from typer.core import TyperGroup
 from foldfin.config.files import build_config, parse_set, parse_value
 from foldfin.config.params import Config
 from foldfin.formats.paths import PathError, claim_output_folder, output_folder
+from foldfin.formats.schema import is_finite_number
 from foldfin.formats.text import shown
 
 # Click's exception base class, whether typer vendors click (typer._click) or depends on it.
@@ -255,6 +256,17 @@ def run_simulation(config: Config, show_progress: bool) -> Any:
     """:func:`simulate` with a progress bar (simulated seconds, time left) when
     ``show_progress`` and stderr is a terminal: none in logs, pipes and ``--json``."""
     return simulate(config, progress=show_progress)
+
+
+def positive_number(text: str, option: str, unit: str = "") -> float:
+    """The number > 0 that option ``option`` was given as ``text`` (``--speedup 2``,
+    ``--duration 1e3``), as a float; anything else, an integer no float holds included,
+    raises ValueError ``option: must be a number > 0 (unit), got 'text'``."""
+    value = parse_value(text)
+    if not is_finite_number(value) or not value > 0:
+        unit = f" ({unit})" if unit else ""
+        raise ValueError(f"{option}: must be a number > 0{unit}, got {shown(text)}")
+    return float(value)
 
 
 def fail(message: str) -> typer.Exit:

@@ -7,7 +7,6 @@ build configurations, call :mod:`foldfin.studies` / :mod:`foldfin.views.animate`
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -25,7 +24,6 @@ from foldfin.cli.options import (
     PresetOption,
     SetOption,
 )
-from foldfin.config.files import parse_value
 from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
 from foldfin.formats.paths import atomic_path
@@ -74,10 +72,7 @@ def reproduce_command(
     seconds: float | None = None
     try:
         if duration is not None:
-            value = parse_value(duration)
-            seconds = value if isinstance(value, (int, float)) else math.nan
-            if isinstance(value, bool) or not (math.isfinite(seconds) and seconds > 0):
-                raise ValueError(f"--duration: must be a number of seconds > 0, got {duration!r}")
+            seconds = common.positive_number(duration, "--duration", "s")
         points = plan_points(plan, get_config(preset, plan.main_fin))
         # Every run and every retry, too short or too large, refused before any runs.
         check_plan(plan, preset, seconds, check=common.check_duration)
@@ -169,10 +164,7 @@ def _animation_options(out: Path, fps: int, speedup: str, size: str
         raise ValueError(f"--out: {out} exists and is not a regular file")
     if not 1 <= fps <= 120:
         raise ValueError(f"--fps: must be 1..120, got {fps}")
-    factor = parse_value(speedup)
-    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not (
-            math.isfinite(factor) and factor > 0):
-        raise ValueError(f"--speedup: must be a number > 0, got {speedup!r}")
+    factor = common.positive_number(speedup, "--speedup")
     width, height = _parse_size(size)
     if suffix == ".mp4":
         if width % 2 or height % 2:
