@@ -1,7 +1,7 @@
 """The steps a fixed step implies (``run.duration / solver.dt``) are bounded before a run
 starts (``model.scenario.check_steps``, part of ``check_size`` and ``check_run``): beyond
 ``solver.max_steps`` the run would fail unfinished, beyond ``MAX_FIXED_STEPS`` it would not
-finish today."""
+finish today. And the memory limit beside it (``FOLDFIN_MAX_RUN_MEMORY``) is a finite size."""
 
 import pytest
 from refusals import assert_refused
@@ -77,3 +77,11 @@ def test_the_command_refuses_a_step_that_never_ends(tmp_path, monkeypatch):
                                 prog_name="foldfin")
     assert_refused(result, "solver.dt: a fixed step of 1e-09 s over run.duration 20.0 s is "
                    "2e+10 steps, more than solver.max_steps = 5000000", where=tmp_path)
+
+
+@pytest.mark.parametrize("text", ["1e400", "9" * 400 + "GB", "1e400 KiB"])
+def test_a_memory_limit_no_float_holds_is_refused_by_the_variables_name(text):
+    # float("1e400") is inf: int(inf) would raise OverflowError
+    with pytest.raises(ValueError, match=r"^FOLDFIN_MAX_RUN_MEMORY: expected a size in bytes "):
+        scenario.parse_size(text)
+    assert scenario.parse_size("8GiB") == 8 * 2**30

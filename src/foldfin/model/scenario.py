@@ -22,6 +22,7 @@ import re
 import numpy as np
 
 from foldfin.config.params import Config
+from foldfin.formats.text import shown
 from foldfin.model.layout import (
     D_ERR_L,
     D_ERR_R,
@@ -175,12 +176,13 @@ def run_memory(config: Config) -> tuple[float, float]:
 
 def parse_size(text: str) -> int:
     """Bytes of a size: ``"1000"``, ``"500MB"``, ``"8GiB"``, ``"2.5 gb"`` (1 kB = 1000 B,
-    1 KiB = 1024 B); ValueError if it is not one, or not > 0."""
+    1 KiB = 1024 B); ValueError if it is not one, or not a finite number >= 1."""
     match = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]*)\s*", text)
     unit = match.group(2).lower() if match else ""
-    if match is None or unit not in _UNITS or not float(match.group(1)) * _UNITS[unit] >= 1:
+    if match is None or unit not in _UNITS \
+            or not 1 <= float(match.group(1)) * _UNITS[unit] < math.inf:
         raise ValueError(f"{MEMORY_ENV}: expected a size in bytes >= 1 such as 500MB or 8GiB, "
-                         f"got {text!r}")
+                         f"got {shown(text)}")
     return int(float(match.group(1)) * _UNITS[unit])
 
 
