@@ -1,7 +1,7 @@
 """The steps a fixed step implies (``run.duration / solver.dt``) are bounded before a run
 starts (``model.scenario.check_steps``, part of ``check_size`` and ``check_run``): beyond
 ``solver.max_steps`` the run would fail unfinished, beyond ``MAX_FIXED_STEPS`` it would not
-finish today. And the memory limit beside it (``FOLDFIN_MAX_RUN_MEMORY``) is a finite size."""
+finish in hours. And the memory limit beside it (``FOLDFIN_MAX_RUN_MEMORY``) is a finite size."""
 
 import pytest
 from refusals import assert_refused

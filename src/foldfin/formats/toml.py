@@ -46,7 +46,7 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     opened, so a FIFO cannot block; OSError (a missing file, ...) propagates unchanged.
     """
     path = Path(path)
-    if os.path.exists(path):  # a missing file: read_bytes' FileNotFoundError, as before
+    if os.path.exists(path):  # a missing file: read_bytes' own FileNotFoundError
         regular_input(path, "TOML file")
     data = path.read_bytes()
     try:

@@ -240,7 +240,7 @@ def fixed_step_count(config: Config) -> float:
 def check_steps(config: Config) -> None:
     """Raise ValueError when the fixed step of ``config`` implies more steps than the run may
     take: more than ``solver.max_steps`` (the run would fail unfinished, after all that
-    work) or than :data:`MAX_FIXED_STEPS` (it would not finish today)."""
+    work) or than :data:`MAX_FIXED_STEPS` (hours to a day of stepping)."""
     steps = fixed_step_count(config)
     s = config.solver
     if steps <= min(s.max_steps, MAX_FIXED_STEPS):
