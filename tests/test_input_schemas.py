@@ -81,8 +81,10 @@ def wrong_values(kind: Any) -> st.SearchStrategy:
         if kind.high < math.inf:
             extra.append(st.just(kind.high + 1.0))
         extra.append(st.sampled_from(["1.0", "0", "one"]))  # quoted numbers are not numbers
+        extra.append(st.sampled_from([10**400, -10**400]))  # no float holds them
     elif isinstance(kind, Integer):
-        extra += [st.just(kind.minimum - 1), st.just(2**63), st.just(1.5), st.just("3")]
+        extra += [st.just(kind.minimum - 1), st.just(2**63), st.just(1.5), st.just("3"),
+                  st.sampled_from([10**400, -10**400])]
     elif isinstance(kind, Boolean):
         extra += [st.sampled_from(["false", "true", "no"]), st.sampled_from([0, 1])]
     elif isinstance(kind, Text) and kind.choices:

@@ -9,6 +9,7 @@ import pytest
 from foldfin.config.files import build_config, parse_set, parse_value, read_base
 from foldfin.config.params import FIELD_TYPES, Config, coerce, field_kind
 from foldfin.formats import toml
+from foldfin.formats.schema import Integer, Number, SchemaError
 from foldfin.formats.text import shown
 from foldfin.formats.toml import check_integers, read_toml
 
@@ -154,3 +155,14 @@ def test_a_huge_integer_is_shown_cut_with_its_digit_count():
     assert shown(-10**6000) == "a negative integer of about 6001 digits"
     assert shown(2**63) == "9223372036854775808"
     assert shown(10**79) == str(10**79)  # 80 digits: shown whole
+
+
+@pytest.mark.parametrize("kind", [Number(), Number(low=0.0, low_open=True), Number(high=1.0),
+                                  Number(low=-1.0, high=1.0, unit="Hz"), Integer(),
+                                  Integer(minimum=1), Integer(minimum=0, maximum=10)])
+@pytest.mark.parametrize("value", [HUGE, -HUGE, 10**6000], ids=["huge", "-huge", "6001"])
+def test_every_number_kind_of_the_schemas_refuses_an_int_no_float_holds(kind, value):
+    # each file schema (FIT, sidecar, sweep, video) types its numbers with these kinds
+    with pytest.raises(SchemaError, match=r"^F: a\.b: expected ") as info:
+        kind.check(value, "F", "a.b")
+    _one_line_naming(info.value, "a.b")

@@ -70,13 +70,14 @@ def check_integers(value: Any, where: str, path: str = "") -> None:
     items from 1, as :mod:`foldfin.formats.schema` does."""
     if isinstance(value, Mapping):
         for key, item in value.items():
-            check_integers(item, where, f"{path}.{key}" if path else str(key))
+            name = shown(str(key), quoted=False)
+            check_integers(item, where, f"{path}.{name}" if path else name)
     elif isinstance(value, list):
         for k, item in enumerate(value, 1):
             check_integers(item, where, f"{path}[{k}]")
     elif isinstance(value, int) and not isinstance(value, bool) \
             and not -INT64_MAX - 1 <= value <= INT64_MAX:
-        raise ValueError(f"{where}: {shown(path, quoted=False)}: the integer {shown(value)} "
+        raise ValueError(f"{where}: {path}: the integer {shown(value)} "
                          f"fits no 64-bit integer; TOML integers lie in [{-INT64_MAX - 1}, "
                          f"{INT64_MAX}]")
 
