@@ -213,7 +213,7 @@ def read_study(path: str | Path, needs: str, docs: str, where: str | None = None
     """The parsed TOML of a study file; an empty one is refused in one line ``where: ...``
     (``where`` defaults to ``path``) saying what it ``needs`` ("one [[variable]] and one
     [[objective]]") and where the format is (``docs``)."""
-    document = read_toml(path)
+    document = read_toml(path, where)
     if not document:
         raise ValueError(f"{where or path}: the file is empty; give at least {needs} ({docs})")
     return document

@@ -37,11 +37,13 @@ _BARE_KEY_CHARS = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxy
 
 # --------------------------------------------------------------------------- reading
 
-def read_toml(path: str | Path) -> dict[str, Any]:
+def read_toml(path: str | Path, where: str | None = None) -> dict[str, Any]:
     """Parse the TOML file ``path``.
 
     A syntax error or text that is not UTF-8 raises ValueError "PATH: malformed TOML: ..."
-    (tomllib's messages name a line and column, never the text); a directory, device, pipe
+    (tomllib's messages name a line and column, never the text); an integer beyond 64 bits
+    raises ValueError "WHERE: key: ..." (:func:`check_integers`; ``where``, the name the
+    caller's own messages give the file, defaults to the path); a directory, device, pipe
     or socket raises :class:`~foldfin.formats.paths.PathError` (a ValueError) before it is
     opened, so a FIFO cannot block; OSError (a missing file, ...) propagates unchanged.
     """
@@ -59,7 +61,7 @@ def read_toml(path: str | Path) -> dict[str, Any]:
         raise ValueError(f"{path}: malformed TOML: an integer of more than "
                          f"{sys.get_int_max_str_digits()} digits; TOML integers are 64-bit "
                          f"(at most {INT64_MAX})") from None
-    check_integers(document, str(path))
+    check_integers(document, str(path) if where is None else where)
     return document
 
 
