@@ -28,6 +28,7 @@ from typing import Annotated, Any
 import typer
 
 from foldfin.cli import common
+from foldfin.cli.sweep import MAX_HOURS
 from foldfin.formats.paths import claim_output_folder, output_folder
 
 __all__ = ["SENSITIVITY_STORE", "STORE_NAME", "optimize_command", "register",
@@ -43,6 +44,36 @@ Scheduler = Annotated[str | None, typer.Option(
     "--scheduler", metavar="ADDRESS",
     help="Run the simulations on this dask.distributed scheduler (e.g. tcp://host:8786).")]
 NoProgress = Annotated[bool, typer.Option("--no-progress", help="Do not draw the progress bar.")]
+MaxHours = Annotated[float, typer.Option(
+    "--max-hours", metavar="H", min=0.0,
+    help="Refuse a study estimated to run longer than this many hours (see docs/errors.md) "
+         "unless --yes.")]
+Yes = Annotated[bool, typer.Option(
+    "--yes", help="Run a study estimated to take longer than --max-hours anyway.")]
+
+REFERENCE_RUNS = 5
+"""The report's reference designs per scenario: the base and the paper's fin types T1-T4."""
+
+
+def _check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hours: float,
+                yes: bool, scheduler: str | None) -> None:
+    """Refuse (exit 2, one line) a study of ``runs`` runs of ``simulated_s`` simulated
+    seconds in all, estimated as a sweep is (:func:`foldfin.sweep.run.simulated_hours`) on
+    ``workers`` local processes (at most the cores there are), above ``max_hours`` unless
+    ``yes``; a cluster's size is not known here, so ``scheduler`` skips the estimate."""
+    from foldfin.parallel.pool import default_workers
+    from foldfin.sweep.run import SECONDS_PER_SIMULATED_SECOND, simulated_hours
+
+    if scheduler is not None or yes:
+        return
+    use = min(workers, default_workers())
+    hours = simulated_hours(simulated_s, use)
+    if hours > max_hours:
+        about = f"{hours:,.1f}" if hours >= 1 else f"{hours:.2g}"
+        raise common.fail(
+            f"{what}: {runs:,} run(s) would take about {about} hours on {use} worker(s) (at "
+            f"{SECONDS_PER_SIMULATED_SECOND:g} s per simulated second), more than "
+            f"--max-hours {max_hours:g}; give --yes to run it anyway, or make it smaller")
 
 
 def _prepare(out: Path, store_name: str, problem: Any, kind: str, extra: str,
@@ -107,6 +138,8 @@ def optimize_command(
     no_report: Annotated[bool, typer.Option(
         "--no-report", help="Skip report.md/report.html (and the reference runs of the base "
                             "and of the fin types T1-T4).")] = False,
+    max_hours: MaxHours = MAX_HOURS,
+    yes: Yes = False,
 ) -> None:
     """Optimise a fin design: Pareto front of the objectives under the constraints."""
     from foldfin.design.optimize import optimize
@@ -119,8 +152,16 @@ def optimize_command(
     if budget is not None and budget < problem.population:
         raise common.fail(f"--budget: {budget} designs are fewer than one generation "
                           f"(algorithm.population = {problem.population})")
-    store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)
+    if budget is not None:
+        try:
+            problem.check_runs(budget, "--budget", "")
+        except ValueError as exc:
+            raise common.fail(str(exc)) from None
     use = workers or default_workers()
+    runs = problem.runs(budget) + (0 if no_report else REFERENCE_RUNS * len(problem.scenarios))
+    _check_cost(str(design_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
+                scheduler)
+    store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)
     with _running(), Progress("designs", budget or problem.budget,
                               enabled=not no_progress) as bar:
         result = optimize(problem, store, workers=use, scheduler=scheduler, budget=budget,
@@ -165,6 +206,8 @@ def sensitivity_command(
     workers: Workers = None,
     scheduler: Scheduler = None,
     no_progress: NoProgress = False,
+    max_hours: MaxHours = MAX_HOURS,
+    yes: Yes = False,
 ) -> None:
     """Global sensitivity of metrics to parameters: Sobol' indices or Morris screening."""
     from foldfin.design.sensitivity import load_sensitivity, run_sensitivity
@@ -173,9 +216,13 @@ def sensitivity_command(
 
     with common.reading_input():
         problem = load_sensitivity(sens_file)
+    use = workers or default_workers()
+    runs = problem.n_samples * problem.runs_each
+    _check_cost(str(sens_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
+                scheduler)
     store = _prepare(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)
     with _running(), Progress("runs", None, enabled=not no_progress) as bar:
-        result = run_sensitivity(problem, store, workers=workers or default_workers(),
+        result = run_sensitivity(problem, store, workers=use,
                                  scheduler=scheduler, progress=bar)
     with common.writing_outputs():
         written = result.export(out)

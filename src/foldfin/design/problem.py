@@ -85,9 +85,13 @@ from foldfin.formats.schema import (
 from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
+from foldfin.model.scenario import check_run
+from foldfin.sweep.spec import MAX_POINTS
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
-           "DesignProblem", "Objective", "Scenario", "Score", "Variable", "definition_hash",
+           "DesignProblem", "Objective", "Scenario", "Score", "Variable", "check_count",
+           "check_scenarios",
+           "definition_hash",
            "design_config", "load_design", "problem_from_dict", "read_variable"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
@@ -244,14 +248,50 @@ _OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
         ast.Div: operator.truediv}
 
 
+MAX_EXPRESSION_CHARS = 500
+"""The longest constraint expression accepted (characters): a geometry bound of a dozen
+fields takes well under 200, and the bound keeps the parser's stack and memory small (Python's
+parser runs out of memory on some 20 000 nested signs)."""
+
+MAX_EXPRESSION_DEPTH = 32
+"""The deepest expression tree accepted (nested operators and signs): far more than any
+bound written by hand, and far below Python's recursion limit, which the evaluation walks."""
+
+MAX_LITERAL = 1e12
+"""The largest magnitude of a number written in an expression: the configuration's fields
+are SI values (metres, kilograms, seconds) well below it, and a larger constant is a typo or
+an overflow (a 400-digit integer fits no float)."""
+
+
+def _depth(node: ast.AST) -> int:
+    """The height of the expression tree under ``node`` (iterative, so a deep tree cannot
+    exhaust the recursion limit while it is measured)."""
+    height, stack = 0, [(node, 1)]
+    while stack:
+        item, level = stack.pop()
+        height = max(height, level)
+        stack.extend((child, level + 1) for child in ast.iter_child_nodes(item)
+                     if not isinstance(child, (ast.Load, ast.operator, ast.unaryop)))
+    return height
+
+
 def _expression(text: str, where: str, path: str) -> ast.Expression:
-    """The parsed geometry expression, refused unless it holds only numbers, field names
-    and ``+ - * /`` (never evaluated as Python)."""
+    """The parsed geometry expression, refused unless it holds only numbers (of magnitude
+    at most :data:`MAX_LITERAL`), field names and ``+ - * /``, in at most
+    :data:`MAX_EXPRESSION_CHARS` characters and :data:`MAX_EXPRESSION_DEPTH` levels (never
+    evaluated as Python)."""
+    if len(text) > MAX_EXPRESSION_CHARS:
+        raise fail(where, path, f"{len(text)} characters, more than {MAX_EXPRESSION_CHARS}; "
+                   "write the bound with fewer terms")
     try:
         tree = ast.parse(text, mode="eval")
-    except SyntaxError:
+    except (SyntaxError, MemoryError, RecursionError):
         raise fail(where, path, f"cannot parse {shown(text)}; write e.g. "
                    "'panel.tip_chord - 2 * panel.span'") from None
+    depth = _depth(tree.body)
+    if depth > MAX_EXPRESSION_DEPTH:
+        raise fail(where, path, f"nested {depth} levels deep, more than "
+                   f"{MAX_EXPRESSION_DEPTH}; write the bound with fewer signs and brackets")
     for node in ast.walk(tree):
         if isinstance(node, ast.Attribute):
             key = _dotted(node)
@@ -264,8 +304,12 @@ def _expression(text: str, where: str, path: str) -> ast.Expression:
                                    ast.Name, ast.Load, ast.USub, ast.UAdd, *_OPS)):
             raise fail(where, path, f"only numbers, section.field names and + - * / are "
                        f"allowed, got {shown(ast.unparse(node))}")
-        elif isinstance(node, ast.Constant) and not isinstance(node.value, (int, float)):
+        elif isinstance(node, ast.Constant) and (not isinstance(node.value, (int, float))
+                                                 or isinstance(node.value, bool)):
             raise fail(where, path, f"only numbers are allowed, got {shown(node.value)}")
+        elif isinstance(node, ast.Constant) and not abs(node.value) <= MAX_LITERAL:
+            raise fail(where, path, f"the number {shown(node.value)} is beyond "
+                       f"{MAX_LITERAL:g} in magnitude (write SI values)")
         elif isinstance(node, ast.Name) and not isinstance(getattr(node, "ctx", None),
                                                            ast.Load):
             raise fail(where, path, f"unexpected {shown(node.id)}")
@@ -374,6 +418,25 @@ class DesignProblem:
         """:func:`definition_hash` of :attr:`definition` (a store's identity)."""
         return definition_hash(self.definition)
 
+    def runs(self, budget: int | None = None) -> int:
+        """The simulations of ``budget`` designs (default :attr:`budget`): one per scenario
+        each."""
+        return (self.budget if budget is None else budget) * len(self.scenarios)
+
+    def check_runs(self, budget: int | None, where: str, path: str) -> None:
+        """Refuse (ValueError ``where: path: ...``) ``budget`` designs (default
+        :attr:`budget`) whose runs are more than :data:`~foldfin.sweep.spec.MAX_POINTS`,
+        the most that a study builds and holds in memory (a sweep's bound)."""
+        check_count(self.budget if budget is None else budget, len(self.scenarios), where,
+                    path)
+
+    @property
+    def longest_run_s(self) -> float:
+        """The simulated time of the longest run at the design space's corners (the cost
+        estimate's run), s."""
+        return max(float(self.config(self.values([corner] * len(self.variables)))
+                         .run.duration) for corner in (0.0, 1.0))
+
     def values(self, u: Sequence[float]) -> dict[str, Any]:
         """The design at the optimiser's coordinates ``u`` (one in [0, 1] per variable)."""
         if len(u) != len(self.variables):
@@ -460,6 +523,31 @@ class DesignProblem:
         if status == "ok" and any(math.isnan(v) for v in objectives):
             status, message = "infeasible", "an objective could not be measured"
         return Score(objectives, slacks, status, message, values)
+
+
+def check_scenarios(config: Config, scenarios: Sequence[Scenario], where: str,
+                    path: str = "scenarios") -> None:
+    """Refuse (ValueError ``where: path: ...``) a scenario in which the run of
+    ``config`` (the base with ``[fixed]``) cannot run (:func:`~foldfin.model.scenario.
+    check_run`: too short to settle, too large to hold), once, before any design is built."""
+    for scenario in scenarios:
+        try:
+            check_run(scenario.apply(config))
+        except ValueError as exc:
+            raise fail(where, path, f"{scenario.label}: {exc}") from None
+
+
+def check_count(samples: int, runs_each: int, where: str, path: str,
+                what: str = "designs") -> None:
+    """Refuse (ValueError ``where: path: ...``) a study of ``samples`` designs (or samples:
+    ``what``) of ``runs_each`` runs each whose runs are more than
+    :data:`~foldfin.sweep.spec.MAX_POINTS`: the most a study builds and holds in memory, a
+    sweep's bound (each run's configuration is built and validated before the first
+    starts)."""
+    if samples * runs_each > MAX_POINTS:
+        raise fail(where, path, f"{shown(samples)} {what} x {runs_each} run(s) each are "
+                   f"{samples * runs_each:,} runs, more than the {MAX_POINTS:,} a study "
+                   "holds; lower it or split the study")
 
 
 def read_variable(raw: Mapping[str, Any], where: str, path: str) -> Variable:
@@ -557,6 +645,8 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
     if budget < population:
         raise fail(where, "algorithm.budget", f"{budget} evaluations are fewer than one "
                    f"generation (population = {population})")
+    check_count(budget, len(scenarios), where,
+                "algorithm.budget" if "budget" in algo else "algorithm.population")
     if name == "nsga2" and len(objectives) > 2:
         raise fail(where, "algorithm.name", f"nsga2 is for one or two objectives, here "
                    f"{len(objectives)}: use nsga3 or smsemoa")
@@ -566,16 +656,27 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                             population=population, budget=budget, seed=algo.get("seed", 1),
                             title=doc.get("title", "Design"), base_label=label,
                             preset=preset)
-    # every corner of the design space builds (a bad bound shows now, not mid-run)
+    # every corner of the design space builds and can run in every scenario, and every
+    # expression can be evaluated somewhere: a bad bound shows now, not once per design
+    check_scenarios(base.with_overrides(fixed), scenarios, where)
+    corners = []
     for corner in (0.0, 1.0):
         values = problem.values([corner] * len(variables))
         try:
             for scenario in scenarios:
-                problem.config(values, scenario)
+                check_run(problem.config(values, scenario))
         except ValueError as exc:
             raise fail(where, "variable", f"the design at every variable's "
-                       f"{'low' if corner == 0 else 'high'} end cannot be built: {exc}") \
+                       f"{'low' if corner == 0 else 'high'} end cannot be built or run: {exc}") \
                 from None
+        corners.append(problem.config(values))
+    corners.append(problem.config(problem.values([0.5] * len(variables))))
+    for k, constraint in enumerate(constraints, start=1):
+        if constraint.expression is not None and not any(
+                math.isfinite(_evaluate(_tree(constraint.expression), c)) for c in corners):
+            raise fail(where, f"constraint[{k}].expression", f"{shown(constraint.expression)} "
+                       "has no finite value at the low, middle or high end of every "
+                       "variable (a division by zero?)")
     return problem
 
 

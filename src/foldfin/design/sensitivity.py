@@ -61,6 +61,8 @@ from foldfin.design.problem import (
     METRICS,
     Scenario,
     Variable,
+    check_count,
+    check_scenarios,
     definition_hash,
     design_config,
     read_variable,
@@ -82,6 +84,7 @@ from foldfin.formats.schema import (
     validate,
 )
 from foldfin.metrics import METRIC_UNITS
+from foldfin.model.scenario import check_run
 from foldfin.sweep.evaluations import EvaluationStore
 from foldfin.views.figure_files import png_bytes, pyplot
 
@@ -161,6 +164,25 @@ class SensitivityProblem:
         (see the module's docstring)."""
         return {"num_vars": len(self.parameters), "names": [p.key for p in self.parameters],
                 "bounds": [[0.0, 1.0]] * len(self.parameters)}
+
+    @property
+    def n_samples(self) -> int:
+        """The rows of :meth:`sample`: N (D + 2) for Sobol' (first and total order), and
+        N (D + 1) for Morris (N trajectories), D parameters."""
+        extra = 2 if self.method == "sobol" else 1
+        return self.samples * (len(self.parameters) + extra)
+
+    @property
+    def runs_each(self) -> int:
+        """The runs of one sample: one per (mode, frequency) the metrics need."""
+        return len({(m.mode, f) for m in self.metrics for f in m.frequencies})
+
+    @property
+    def longest_run_s(self) -> float:
+        """The simulated time of the longest run at the parameters' corners (the cost
+        estimate's run), s."""
+        return max(float(config.run.duration) for corner in (0.0, 1.0)
+                   for _, _, config in self.configs([corner] * len(self.parameters)))
 
     def sample(self) -> np.ndarray:
         """The sample in [0, 1] per parameter (rows: samples), SALib's design."""
@@ -294,13 +316,20 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
         seed=method.get("seed", 1), confidence=method.get("confidence", 0.95),
         resamples=method.get("resamples", 200), title=doc.get("title", "Sensitivity"),
         base_label=label)
+    points = dict.fromkeys((m.mode, f) for m in metrics for f in m.frequencies)
+    check_scenarios(base.with_overrides(fixed), [Scenario(*p) for p in points], where,
+                    "metric")
+    check_count(problem.n_samples, problem.runs_each, where,
+                "method.samples" if "samples" in method else "parameter",
+                f"samples ({problem.samples} x {problem.n_samples // problem.samples} for "
+                f"{len(parameters)} parameter(s))")
     for corner in (0.0, 1.0):
         try:
-            for _, _, _config in problem.configs([corner] * len(parameters)):
-                pass
+            for _, _, config in problem.configs([corner] * len(parameters)):
+                check_run(config)
         except ValueError as exc:
             raise fail(where, "parameter", f"the configuration at every parameter's "
-                       f"{'low' if corner == 0 else 'high'} end cannot be built: {exc}") \
+                       f"{'low' if corner == 0 else 'high'} end cannot be built or run: {exc}") \
                 from None
     return problem
 

@@ -27,7 +27,7 @@ from foldfin.sweep.table import export, tidy_table, to_xarray
 from foldfin.sweep.task import Outcome, pool_outcomes
 
 __all__ = ["SECONDS_PER_SIMULATED_SECOND", "SweepResult", "estimate_hours", "load_results",
-           "run_sweep"]
+           "run_sweep", "simulated_hours"]
 
 SECONDS_PER_SIMULATED_SECOND = 0.01
 """Wall seconds one worker spends per simulated second of a run, for :func:`estimate_hours`.
@@ -44,8 +44,14 @@ sweep of minutes from one of weeks."""
 def estimate_hours(points: Sequence[Point], workers: int) -> float:
     """Hours that running ``points`` on ``workers`` local processes would take: their
     simulated seconds times :data:`SECONDS_PER_SIMULATED_SECOND`, shared by the workers."""
-    simulated = sum(point.duration for point in points)
-    return simulated * SECONDS_PER_SIMULATED_SECOND / max(1, workers) / 3600.0
+    return simulated_hours(sum(point.duration for point in points), workers)
+
+
+def simulated_hours(simulated_s: float, workers: int) -> float:
+    """Hours that runs of ``simulated_s`` simulated seconds in all would take on ``workers``
+    local processes, at :data:`SECONDS_PER_SIMULATED_SECOND`: the one cost estimate of a
+    sweep, an optimisation and a sensitivity study."""
+    return simulated_s * SECONDS_PER_SIMULATED_SECOND / max(1, workers) / 3600.0
 
 
 # --------------------------------------------------------------------------- the result
