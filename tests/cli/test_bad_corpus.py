@@ -111,7 +111,7 @@ def test_every_file_of_the_corpus_has_a_case_and_every_case_a_file():
 
 
 def test_every_kind_of_input_file_runs_once_as_a_subprocess():
-    assert KINDS == {"config", "fit", "sidecar", "sweep"}
+    assert KINDS == {"config", "design", "fit", "sens", "sidecar", "sweep"}
     assert {name.split("_")[0] for name in SUBPROCESS} == KINDS and len(SUBPROCESS) == len(KINDS)
 
 
