@@ -448,3 +448,58 @@ def test_a_video_sidecar_with_one_mistake_names_the_field(data):
         with pytest.raises(ValueError) as info:
             load(path)
         _one_line(info.value, path, field)
+
+
+# ----------------------------------------------------------------------- design and sensitivity
+
+DESIGN_DOC = {
+    "title": "t", "preset": "paper", "fin": "T2", "fixed": {"run": {"duration": 12.0}},
+    "variable": [{"key": "panel.span", "low": 0.05, "high": 0.12, "log": False,
+                  "integer": False},
+                 {"key": "options.soft_side",
+                  "choices": ["recovery-trailing", "power-trailing"]}],
+    "scenarios": {"modes": ["straight"], "frequencies": [0.75]},
+    "objective": [{"metric": "mean_speed_m_s", "goal": "max", "aggregate": "mean"}],
+    "constraint": [{"metric": "input_power_w", "max": 0.1, "aggregate": "max"},
+                   {"expression": "panel.tip_chord - 2 * panel.span", "min": -1.0,
+                    "max": 0.0}],
+    "algorithm": {"name": "nsga2", "population": 8, "budget": 16, "seed": 1},
+}
+SENS_DOC = {
+    "title": "t", "preset": "paper", "fin": "T2", "fixed": {"run": {"duration": 12.0}},
+    "parameter": [{"key": "fin_hydro.drag_coefficient", "low": 1.2, "high": 2.5,
+                   "log": False}],
+    "metric": [{"name": "mean_speed_m_s", "mode": "straight", "frequencies": [0.75]}],
+    "method": {"name": "sobol", "samples": 8, "seed": 1, "confidence": 0.9,
+               "resamples": 100},
+}
+
+
+def _study_files():
+    from foldfin.design.problem import DESIGN_FILE, load_design
+    from foldfin.design.sensitivity import SENSITIVITY_FILE, load_sensitivity
+
+    return [(DESIGN_FILE, DESIGN_DOC, load_design),
+            (SENSITIVITY_FILE, SENS_DOC, load_sensitivity)]
+
+
+@pytest.mark.parametrize("k", [0, 1], ids=["DESIGN.toml", "SENS.toml"])
+def test_the_valid_study_documents_load_and_reach_every_field(k):
+    schema, doc, load = _study_files()[k]
+    with tempfile.TemporaryDirectory() as tmp:
+        load(_written(Path(tmp) / "study.toml", doc))
+    reached = {dotted(p) for p, _ in leaves(schema, doc)}
+    free = {dotted(p) for p, kind in leaves(schema, {}) if isinstance(kind, Anything)}
+    assert not _schema_paths(schema) - reached - free, sorted(_schema_paths(schema) - reached)
+
+
+@PROPERTY
+@given(data=st.data())
+def test_a_design_or_sensitivity_file_with_one_mistake_names_the_field(data):
+    schema, doc, load = data.draw(st.sampled_from(_study_files()))
+    bad, field = data.draw(mistakes(schema, doc))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = _written(Path(tmp) / "study.toml", bad)
+        with pytest.raises(ValueError) as info:
+            load(path)
+        _one_line(info.value, path, field)
