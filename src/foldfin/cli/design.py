@@ -51,10 +51,6 @@ MaxHours = Annotated[float, typer.Option(
 Yes = Annotated[bool, typer.Option(
     "--yes", help="Run a study estimated to take longer than --max-hours anyway.")]
 
-REFERENCE_RUNS = 5
-"""The report's reference designs per scenario: the base and the paper's fin types T1-T4."""
-
-
 def _check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hours: float,
                 yes: bool, scheduler: str | None) -> None:
     """Refuse (exit 2, one line) a study of ``runs`` runs of ``simulated_s`` simulated
@@ -158,7 +154,9 @@ def optimize_command(
         except ValueError as exc:
             raise common.fail(str(exc)) from None
     use = workers or default_workers()
-    runs = problem.runs(budget) + (0 if no_report else REFERENCE_RUNS * len(problem.scenarios))
+    from foldfin.design.report import reference_runs
+
+    runs = problem.runs(budget) + (0 if no_report else reference_runs(problem))
     _check_cost(str(design_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
                 scheduler)
     store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)

@@ -36,7 +36,7 @@ DPI = 110
 """Resolution of the report's PNG figures, dots per inch."""
 
 __all__ = ["REFERENCE_FREQUENCIES", "Reference", "knee_point", "reference_designs",
-           "write_report"]
+           "reference_runs", "write_report"]
 
 REFERENCE_FREQUENCIES = (0.5, 0.75, 1.0, 1.25, 1.5)
 """Hz: the frequencies at which each of the paper's fin types is run for the report (the
@@ -68,6 +68,13 @@ def _score_at(problem: DesignProblem, configs: Sequence[Any], db: EvaluationStor
     outcomes = evaluate([c.to_dict() for c in configs], db, run_id, workers=workers,
                         scheduler=scheduler)
     return problem.score({}, outcomes, configs[0])
+
+
+def reference_runs(problem: DesignProblem) -> int:
+    """The runs of :func:`reference_designs`: the base at each scenario, and each fin type
+    at each of :data:`REFERENCE_FREQUENCIES` in each of the problem's modes."""
+    modes = dict.fromkeys(s.mode for s in problem.scenarios)
+    return len(problem.scenarios) + len(FIN_TYPES) * len(REFERENCE_FREQUENCIES) * len(modes)
 
 
 def reference_designs(problem: DesignProblem, store: str | Path | None, *, workers: int = 1,
