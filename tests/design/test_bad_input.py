@@ -161,3 +161,21 @@ def test_the_cli_refuses_a_budget_too_large_to_hold(tmp_path):
                                           str(tmp_path / "out"), "--budget", str(10**9)])
     assert result.exit_code == 2 and "--budget: 1000000000 designs x 2 run(s)" in result.output
     assert not (tmp_path / "out").exists()
+
+
+def test_the_reference_runs_counted_are_the_runs_the_report_makes(monkeypatch):
+    from foldfin.design import report
+    from foldfin.design.problem import Score
+
+    made = []
+
+    def score_at(problem, configs, *args):
+        made.extend(configs)
+        return Score((0.1,), (0.0,), "ok", "")
+
+    monkeypatch.setattr(report, "_score_at", score_at)
+    doc = {**DESIGN, "scenarios": {"modes": ["straight", "turn-left"],
+                                   "frequencies": [0.75, 1.0]}}
+    problem = problem_from_dict(doc)
+    report.reference_designs(problem, None)
+    assert report.reference_runs(problem) == len(made) == 4 + 4 * 5 * 2

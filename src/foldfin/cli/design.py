@@ -2,7 +2,7 @@
 to the ``foldfin`` app.
 
 ``foldfin optimize DESIGN.toml --out DIR [--workers N] [--scheduler ADDRESS] [--budget N]
-[--no-progress]``
+[--no-progress] [--max-hours H] [--yes]``
 optimises the design problem of ``DESIGN.toml`` (format: ``docs/design.md``) into ``DIR``:
 the store ``design.sqlite`` (every run, keyed by its configuration), ``designs.csv`` (every
 design evaluated), ``pareto.csv`` (the feasible non-dominated designs), ``convergence.csv``
@@ -14,7 +14,9 @@ front is the same, bitwise.
 
 Exit status: 0 when the optimisation ran (infeasible designs are results, not failures), 1
 when no design is feasible, 2 on bad input (one ``error: ...`` line, before anything runs
-or is written): among it a store written by a different design problem.
+or is written): among it a store written by a different design problem, and a study
+estimated to run longer than ``--max-hours`` (as ``foldfin sweep`` estimates) without
+``--yes``. ``foldfin sensitivity`` takes the same ``--max-hours`` and ``--yes``.
 """
 
 from __future__ import annotations
