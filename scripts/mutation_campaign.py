@@ -1,22 +1,37 @@
-"""Plant one bug at a time in the model, the metrics and the integrators, and see which test
-catches it (issue 8, class 8: tests that a wrong model passes).
+"""Plant one bug at a time in the code under test, and see which test catches it (tests that
+a wrong model passes).
 
 Usage::
 
     python scripts/mutation_campaign.py --list                     # every mutant, one a line
     python scripts/mutation_campaign.py --sample 80 --seed 1 --out docs/mutation_results.json
+    python scripts/mutation_campaign.py --under control/ envs/ --sample 40 --out ctl.json
     python scripts/mutation_campaign.py --out docs/mutation_results.json --rerun survived
     python scripts/mutation_campaign.py --out docs/mutation_results.json --summary
 
 What is mutated (``TARGETS``): the model code under test, ``src/foldfin/model/`` (the kernels,
 ``engine.py``, ``packing.py``, ``inertia.py``, ``scenario.py``, ``layout.py``),
-``src/foldfin/metrics/`` and ``src/foldfin/integrators/``. Not mutated, on purpose:
+``src/foldfin/metrics/``, ``src/foldfin/integrators/`` and ``simulation.py``; the controllers,
+guidance, plant, run loop, scoring and courses of ``control/``; the tasks, env, vector env and
+baselines of ``envs/``; ``design/`` (optimisation, problem, sensitivity); the trackers of
+``video/`` (markers, panel, homography, LED, track, source); the fits, statistics, alignment,
+bench, body, evaluation and record checks of ``identification/``. ``--under`` keeps the
+targets whose path starts with one of its prefixes. Not mutated, on purpose:
 ``_generated_eom.py`` (written by ``scripts/derive_eom.py`` from ``derivation.py`` and compared
 entry by entry with sympy's own expressions at random states in ``test_generated.py``: every
 edit of it is caught there by construction, so it would only inflate the kill rate; a bug in
 the *physics* of the derivation is what the reference checks), ``derivation.py`` (the
-generator, needs sympy) and ``reference.py`` / ``reference_forces.py`` (the oracle the engine
-is checked against, not code under test).
+generator, needs sympy), ``reference.py`` / ``reference_forces.py`` (the oracle the engine
+is checked against, not code under test), ``video/render.py`` and
+``identification/synthetic.py`` (the synthetic footage and records the trackers and fits are
+checked on: a bug there moves the truth with the measurement), the sidecar and record
+schemas (``video/spec.py``, ``identification/record_format.py``, ``identification/spec.py``:
+their refusals are the bad-file corpus's) and the reports and CLI (text, not numbers).
+
+Each target runs its area's tests (``AREAS``, cheapest and the planted-bug tests first): the
+model, metrics and integrators the subset ``FAST_TESTS``, the other packages their own test
+folders (``tests/control``, ``tests/envs``, ...), ``simulation.py`` ``FAST_TESTS`` with the
+stepper's and the closed loop's tests.
 
 Operators (AST, one change per mutant): ``+`` <-> ``-`` and ``*`` <-> ``/`` (binary and
 augmented), ``<`` <-> ``>``, ``<=`` <-> ``>=``, ``==`` <-> ``!=``, a numeric constant negated
@@ -33,8 +48,8 @@ file and does not notice a change in a file a compiled function merely calls, so
 a file that compiled code depends on (``COMPILED_DEPS``: the files with ``@njit`` and the
 modules whose constants they fold in) runs with a fresh, empty ``NUMBA_CACHE_DIR``; a mutant
 of plain Python code (metrics, scenario, inertia) reuses a warm cache of the unmutated code,
-which it cannot change. The test subset ``FAST_TESTS`` (cheap tests first) runs with ``-x``
-and ``-p no:cacheprovider``, without ``tests/simulation/test_goldens.py``; a mutant that
+which it cannot change. The target's test subset (``AREAS``) runs with ``-x`` and
+``-p no:cacheprovider``, without ``tests/simulation/test_goldens.py``; a mutant that
 survives is then run against the goldens alone, and if they catch it it is recorded as
 ``golden_only`` (a golden file cannot tell a bug from a fix, so such a mutant counts as a
 gap). A run longer than ``--timeout`` is ``timeout`` (counted as killed: the tests did not
@@ -75,6 +90,16 @@ TARGETS = (
     "model/scenario.py", "model/layout.py",
     "metrics/performance.py", "metrics/signals.py",
     "integrators/driver.py", "integrators/solution.py", "integrators/tableau.py",
+    "simulation.py",
+    "control/controllers.py", "control/guidance.py", "control/plant.py", "control/run.py",
+    "control/scoring.py", "control/course.py",
+    "envs/tasks.py", "envs/env.py", "envs/vector.py", "envs/baselines.py",
+    "design/optimize.py", "design/problem.py", "design/sensitivity.py",
+    "video/markers.py", "video/panel.py", "video/homography.py", "video/led.py",
+    "video/track.py", "video/source.py",
+    "identification/swim.py", "identification/fit.py", "identification/fit_stats.py",
+    "identification/fit_methods.py", "identification/align.py", "identification/bench.py",
+    "identification/body.py", "identification/evaluate.py", "identification/record_load.py",
 )
 """Mutated files, relative to ``src/foldfin``."""
 
@@ -82,6 +107,7 @@ COMPILED_DEPS = {
     "model/kernels/actuation.py", "model/kernels/body_hydro.py", "model/kernels/joints.py",
     "model/kernels/morison.py", "model/engine.py", "model/packing.py", "model/layout.py",
     "integrators/driver.py", "integrators/solution.py", "integrators/tableau.py",
+    "simulation.py",
 }
 """Targets that compiled code contains or folds constants from: their mutants need a fresh
 numba cache (``tests`` of this script's classification: every ``@njit`` file, and the modules
@@ -94,9 +120,60 @@ FAST_TESTS = (
     "tests/model/test_energy_balance.py", "tests/model/test_mirror.py",
     "tests/model/test_physics.py", "tests/model/test_conformance.py",
     "tests/metrics", "tests/integrators", "tests/simulation/test_convergence.py",
-    "tests/simulation/test_result.py", "tests/simulation/test_sizes.py",
+    "tests/result/test_result.py", "tests/simulation/test_sizes.py",
+    "tests/model/test_planted_power.py",
 )
-"""The subset every mutant runs, cheapest first (``-x`` stops at the first failure)."""
+"""The subset a mutant of the model, the metrics or the integrators runs, cheapest first
+(``-x`` stops at the first failure)."""
+
+AREAS = {
+    "model/": FAST_TESTS, "metrics/": FAST_TESTS, "integrators/": FAST_TESTS,
+    "model/inertia.py": (*FAST_TESTS, "tests/design/test_planted.py"),
+    "simulation.py": (*FAST_TESTS, "tests/simulation/test_stepper.py",
+                      "tests/simulation/test_blowups.py",
+                      "tests/simulation/test_progress_neutral.py",
+                      "tests/control/test_closed_loop.py"),
+    "control/": ("tests/control/test_planted.py", "tests/control/test_guidance.py",
+                 "tests/control/test_controllers.py", "tests/control/test_protocol.py",
+                 "tests/control/test_course.py", "tests/control/test_course_metrics.py",
+                 "tests/control/test_plant_blowups.py", "tests/control/test_closed_loop.py",
+                 "tests/envs/test_tasks.py"),
+    "envs/": ("tests/envs/test_planted.py", "tests/envs/test_tasks.py",
+              "tests/envs/test_env.py", "tests/envs/test_vector.py",
+              "tests/envs/test_baselines.py"),
+    "design/": ("tests/design/test_planted.py", "tests/design/test_problem.py",
+                "tests/design/test_sensitivity.py", "tests/design/test_optimize.py"),
+    "video/": ("tests/video/test_planted.py", "tests/video/test_homography.py",
+               "tests/video/test_source.py", "tests/video/test_refine.py",
+               "tests/video/test_led.py", "tests/video/test_panel.py",
+               "tests/video/test_track.py"),
+    "identification/": ("tests/identification/test_planted.py",
+                         "tests/identification/test_swim.py",
+                         "tests/identification/test_align.py",
+                         "tests/identification/test_fit_stats.py",
+                         "tests/identification/test_fit_methods.py",
+                         "tests/identification/test_body.py",
+                         "tests/identification/test_bench.py",
+                         "tests/identification/test_record_load.py",
+                         "tests/identification/test_record_values.py",
+                         "tests/identification/test_fit.py"),
+}
+"""The tests a mutant runs, by the target's path: the longest key the path starts with. Each
+area's own tests, the behaviour tests of its planted bugs (``test_planted*.py``) first."""
+
+
+def tests_of(rel: str) -> tuple[str, ...]:
+    """The test subset of the target ``rel`` (relative to ``src/foldfin``): :data:`AREAS`'
+    entry of the longest key ``rel`` starts with."""
+    keys = [k for k in AREAS if rel.startswith(k)]
+    if not keys:
+        raise KeyError(f"{rel}: no entry of AREAS covers it")
+    return AREAS[max(keys, key=len)]
+
+
+def union(subsets) -> tuple[str, ...]:
+    """The tests of ``subsets`` in order, each once."""
+    return tuple(dict.fromkeys(t for subset in subsets for t in subset))
 
 GOLDENS = "tests/simulation/test_goldens.py"
 KNOWN_FAILING = (
@@ -220,11 +297,15 @@ def mutated_source(source: str, node: ast.AST, replacement: ast.AST | None) -> s
     return source[:start] + text + source[end:]
 
 
-def enumerate_mutants(root: Path = ROOT) -> list[tuple[Mutant, str]]:
-    """Every mutant of every target, with its mutated source (equivalent-by-AST ones and
-    ones that do not compile are left out)."""
+def enumerate_mutants(root: Path = ROOT, under: tuple[str, ...] = ()
+                      ) -> list[tuple[Mutant, str]]:
+    """Every mutant of every target (of those whose path starts with one of ``under``, if
+    given), with its mutated source (equivalent-by-AST ones and ones that do not compile are
+    left out)."""
     out = []
     for rel in TARGETS:
+        if under and not rel.startswith(under):
+            continue
         path = root / SRC / rel
         source = path.read_text()
         tree = ast.parse(source)
@@ -292,8 +373,8 @@ def run_mutant(work: Path, mutant: Mutant, source: str, warm_cache: str, timeout
     cache = tempfile.mkdtemp(prefix="numba-mutant-") if fresh else warm_cache
     try:
         path.write_text(source)
-        status, test, seconds, tail = _pytest(work, present(work, FAST_TESTS), cache,
-                                              timeout, KNOWN_FAILING)
+        status, test, seconds, tail = _pytest(work, present(work, tests_of(mutant.file)),
+                                              cache, timeout, KNOWN_FAILING)
         result = {"status": "killed" if status == "failed" else status, "killed_by": test,
                   "seconds": round(seconds, 1), "fresh_cache": fresh}
         if status == "passed":
@@ -364,6 +445,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="run a random sample of N mutants, stratified by file")
     ap.add_argument("--seed", type=int, default=0, help="seed of the sample")
     ap.add_argument("--only", nargs="*", default=(), help="run these mutant ids")
+    ap.add_argument("--under", nargs="*", default=(),
+                    help="only the targets whose path (relative to src/foldfin) starts with "
+                         "one of these, e.g. control/ envs/ simulation.py")
     ap.add_argument("--rerun", choices=("survived", "golden_only", "all"),
                     help="run again the mutants of the results file with this status")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "mutation_results.json")
@@ -373,7 +457,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="mutants run at once, each in its own copy (one per core)")
     args = ap.parse_args(argv)
 
-    mutants = enumerate_mutants()
+    mutants = enumerate_mutants(under=tuple(args.under))
     equivalent = json.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
     if args.list:
         for m, _ in mutants:
@@ -396,6 +480,8 @@ def main(argv: list[str] | None = None) -> int:
         chosen = [c for c in chosen if c[0].id not in results["mutants"]]
     print(f"{len(chosen)} mutants to run (of {len(mutants)}) with {args.jobs} job(s)",
           flush=True)
+    # the unmutated code must pass every subset a chosen mutant runs
+    baseline = union(tests_of(m.file) for m, _ in chosen)
     lock = threading.Lock()
     todo = list(reversed(chosen))
     done = [0]
@@ -404,7 +490,7 @@ def main(argv: list[str] | None = None) -> int:
         work = tmp / f"repo-{k}"  # each job its own copy, and its own warm cache (numba's
         _copy_repo(work)          # cache is keyed on the source files' paths)
         warm = str(tmp / f"numba-warm-{k}")
-        status, _, seconds, tail = _pytest(work, present(work, FAST_TESTS), warm,
+        status, _, seconds, tail = _pytest(work, present(work, baseline), warm,
                                            args.timeout * 2, KNOWN_FAILING)
         with lock:
             print(f"job {k}: baseline (unmutated, fresh cache) {status} in {seconds:.0f} s",
@@ -414,7 +500,7 @@ def main(argv: list[str] | None = None) -> int:
                 todo.clear()
                 return
             meta = results.setdefault("meta", {})
-            meta.update({"targets": list(TARGETS), "tests": present(work, FAST_TESTS),
+            meta.update({"targets": list(TARGETS), "tests": present(work, baseline),
                          "baseline_seconds": round(seconds, 1)})
             if args.sample:
                 meta["seed"] = args.seed
