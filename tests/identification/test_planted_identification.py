@@ -12,6 +12,7 @@ import pytest
 from foldfin.identification.evaluate import SimData
 from foldfin.identification.record_format import write_record
 from foldfin.identification.record_load import load_records
+from foldfin.identification.report import compare_experiment
 from foldfin.identification.swim import (
     SwimObjective,
     experiment_residuals,
@@ -77,3 +78,16 @@ def test_radius_and_speed_residuals_carry_their_own_weights(experiment):
     r, _ = experiment_residuals(setup, _simulation(1.1 * RADIUS), objective)
     # both 10 % high (the speed is R |Omega|): each weighted by its own weight
     np.testing.assert_allclose(r, [2.0 * 0.1, 0.5 * 0.1], atol=1e-5)
+
+
+def test_the_reports_nrmse_divides_by_the_steady_mean_not_the_spread(experiment):
+    objective = SwimObjective(steady_from_s=2.0)
+    setup = prepare_experiment(experiment, _simulation(), objective)
+    sim = _simulation(shift=0.08)
+    _, info = experiment_residuals(setup, sim, objective)
+    comp = compare_experiment(setup, sim, info)
+    # the steady mean of the measured hinge angle (the same whole cycles as above)
+    assert comp.norms["theta_R"] == pytest.approx(MEAN, abs=SWING / 700)
+    # a model 0.08 rad off everywhere: Eq. 18 gives 0.08 / 0.8 (to the normaliser's error
+    # above, 0.5 / 700 / 0.8 < 1e-3 relative); by the standard deviation (0.354 rad) 0.23
+    assert comp.nrmse["theta_R"] == pytest.approx(0.08 / abs(MEAN), rel=2e-3)
