@@ -12,6 +12,9 @@ from foldfin.control import ALOS, HeadingPID, Observation, Plant, closed_loop
 from foldfin.control.controllers import Controller
 from foldfin.model.command import Actuation
 
+# Tolerances: rel 1e-12 to 1e-15 allow only the rounding of the few floating-point
+# operations between the inputs and the value (a few ulp); each planted bug moves the
+# value by 10 % or more.
 CONFIG = get_config("paper", "T2")
 PERIOD = 0.25
 """A control period (s) that is neither 1 nor the default 0.1."""
@@ -68,7 +71,7 @@ class _StepAt(Controller):
 
 def test_the_run_loop_holds_a_stroke_command_until_the_next_stroke():
     period = CONFIG.drive.period  # 1/0.75 s: the change at 0.3 s waits until 1.333 s
-    assert period > 0.6
+    assert period > 0.6  # so that the first run ends before the next stroke
     plant = Plant(CONFIG)
     closed_loop(plant, _StepAt(CONFIG, 0.3), 0.6)
     assert plant.actuation.amplitude_l == 1.0  # still the old stroke's

@@ -18,6 +18,9 @@ from foldfin.design.optimize import optimize
 from foldfin.design.sensitivity import sensitivity_from_dict
 from foldfin.model.inertia import with_geometry
 
+# Tolerances: rel 1e-12 to 1e-15 allow only the rounding of the few floating-point
+# operations between the inputs and the value (a few ulp); each planted bug moves the
+# value by far more (a swapped hinge axis by the margin the hinge test asserts).
 DESIGN = textwrap.dedent("""
     title = "reference point"
     preset = "paper"

@@ -19,6 +19,10 @@ from foldfin.envs.tasks import (
     SwimToTargetState,
 )
 
+# Tolerances: rel 1e-12 to 1e-15 allow only the rounding of the few floating-point
+# operations between the inputs and the value (a few ulp); each planted bug moves the
+# value by 10 % or more.
+
 
 def obs(x=0.0, y=0.0, psi=0.0, t=1.0):
     return Observation(t, x, y, psi, 0.1, 0.0, 0.0)

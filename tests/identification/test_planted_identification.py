@@ -69,6 +69,7 @@ def test_the_hinge_residuals_are_normalised_by_the_magnitude_of_the_steady_mean(
     r, _ = experiment_residuals(setup, _simulation(shift=0.08), objective)
     hinge = r[2:]
     assert hinge.size == block.t_record.size
+    # (the cubic spline of the 200 Hz model at the records' 100 Hz samples errs by ~1e-9)
     assert math.sqrt(float(hinge @ hinge)) == pytest.approx(0.08 / block.norms[0], rel=1e-6)
 
 
@@ -76,7 +77,8 @@ def test_radius_and_speed_residuals_carry_their_own_weights(experiment):
     objective = SwimObjective(radius=2.0, speed=0.5, hinge=0.0, steady_from_s=2.0)
     setup = prepare_experiment(experiment, _simulation(), objective)
     r, _ = experiment_residuals(setup, _simulation(1.1 * RADIUS), objective)
-    # both 10 % high (the speed is R |Omega|): each weighted by its own weight
+    # both 10 % high (the speed is R |Omega|): each weighted by its own weight; linear
+    # interpolation of the 200 Hz circle at the camera's frames moves it by ~1e-7 relative
     np.testing.assert_allclose(r, [2.0 * 0.1, 0.5 * 0.1], atol=1e-5)
 
 
