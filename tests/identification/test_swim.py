@@ -7,52 +7,24 @@ import math
 
 import numpy as np
 import pytest
+import swim_cases
+from swim_cases import FREQUENCY, RADIUS, YAW_RATE
 
 from foldfin.identification.evaluate import SimData
-from foldfin.identification.record_format import write_record
-from foldfin.identification.record_load import load_records
-from foldfin.identification.swim import (
-    SwimObjective,
-    experiment_residuals,
-    group_experiments,
-    prepare_experiment,
-)
-
-RADIUS, YAW_RATE, FREQUENCY = 0.5, 0.4, 1.0  # m, rad/s, Hz
-CONDITIONS = {"fin": "A", "mode": "turn-left", "frequency_hz": FREQUENCY}
+from foldfin.identification.swim import SwimObjective, experiment_residuals, prepare_experiment
 
 
 def _hinge(t):
     return 1.0 + 0.5 * np.sin(2 * math.pi * FREQUENCY * t)
 
 
-def _track(t, radius=RADIUS):
-    return radius * np.cos(YAW_RATE * t), radius * np.sin(YAW_RATE * t)
-
-
 @pytest.fixture(scope="module")
 def experiment(tmp_path_factory):
-    root = tmp_path_factory.mktemp("swim")
-    t_cam = np.arange(300) / 30.0
-    x, y = _track(t_cam)
-    common = {"experiment": "run", "conditions": CONDITIONS}
-    write_record(root, "run_camera", "camera", {"t": t_cam, "X": x, "Y": y},
-                 {**common, "sample_rate_hz": 30.0, "columns": {"t": "s", "X": "m", "Y": "m"},
-                  "time": {"column": "t", "unit": "s", "align": "none"}})
-    t_enc = np.arange(1000) / 100.0
-    write_record(root, "run_encoder", "encoder", {"t": t_enc, "theta_R": _hinge(t_enc)},
-                 {**common, "sample_rate_hz": 100.0, "columns": {"t": "s", "theta_R": "rad"},
-                  "time": {"column": "t", "unit": "s", "align": "none"}})
-    (exp,) = group_experiments(load_records(root))
-    return exp
+    return swim_cases.experiment(tmp_path_factory.mktemp("swim"), _hinge)
 
 
 def _simulation(radius=RADIUS, ok=True):
-    if not ok:
-        return SimData(False, "diverged")
-    t = np.arange(2101) / 200.0
-    x, y = _track(t, radius)
-    return SimData(True, "", t, {"X": x, "Y": y, "theta_R": _hinge(t)})
+    return swim_cases.simulation(_hinge, radius) if ok else SimData(False, "diverged")
 
 
 OBJECTIVE = SwimObjective(steady_from_s=2.0)
