@@ -36,7 +36,11 @@ def test_the_connect_timeout_is_a_few_seconds():
     assert 0 < dask_run.CONNECT_TIMEOUT_S <= 10
 
 
-def test_connecting_where_nothing_listens_gives_up_after_the_timeout(silent_address):
+def test_connecting_where_nothing_listens_gives_up_after_the_timeout(silent_address,
+                                                                     monkeypatch):
+    # connect honours CONNECT_TIMEOUT_S, whatever it is (its default's bound is the test
+    # above): 1 s here, so the check does not wait the default's 5 s
+    monkeypatch.setattr(dask_run, "CONNECT_TIMEOUT_S", 1.0)
     started = time.monotonic()
     with pytest.raises(OSError, match=f"--scheduler {silent_address}: cannot connect"):
         dask_run.connect(silent_address)
