@@ -11,7 +11,7 @@ from video_cases import CONDITIONS, LEAD_S, Run, geometry
 
 from foldfin.identification.record_load import RecordError, load_record
 from foldfin.video import load_track_spec, track_video, write_camera_record
-from foldfin.video.led import LedFinder
+from foldfin.video.led import RELIABLE_CONTRAST, LedFinder
 from foldfin.video.render import Footage, TankCamera, render_swim
 
 
@@ -100,3 +100,46 @@ def test_footage_renders_differ_from_the_plain_render_only_where_asked(tmp_path)
     again = render_swim(Run(duration=0.5), tmp_path / "c.mp4", geometry=geometry(),
                         lead_s=0.1, seed=1, origin_m=(1.2, 0.7))
     assert again.video.read_bytes() == plain.video.read_bytes()
+
+
+def _busy(folder, name: str, flicker: float):
+    return render_swim(Run(), folder / f"{name}.mp4", geometry=geometry(), lead_s=LEAD_S, seed=3,
+                       origin_m=(1.2, 0.7), footage=Footage(flicker=flicker),
+                       sidecar={"record": {"experiment": name}, "conditions": CONDITIONS})
+
+
+@pytest.mark.parametrize("flicker", [0.0, 0.03])
+def test_on_footage_time_zero_is_within_a_frame_or_said_missing(tmp_path, flicker):
+    # fish crossing, a hand reaching in before the drive, JPEG at quality 35 (and the light's
+    # flicker): the LED's tint, not its channel's level, tells it from what moves
+    truth = _busy(tmp_path, "busy", flicker)
+    spec = load_track_spec(truth.sidecar)
+    track = track_video(truth.video, spec)
+    assert track.gaps == 0
+    if flicker == 0.0:
+        assert track.offset_s is not None and track.time_zero_missing is None
+    if track.offset_s is None:  # the flicker may drown the onset: then one line says so
+        reason = track.time_zero_missing
+        assert reason is not None and "\n" not in reason and "offset_s" in reason
+    else:
+        # one frame: the goal the issue sets for time zero on real footage
+        assert abs(track.offset_s - LEAD_S) * track.fps < 1.0
+        assert track.onset is not None and track.onset.contrast >= RELIABLE_CONTRAST
+
+
+def test_the_led_tint_is_not_fooled_by_a_grey_change_or_a_blink():
+    rng = np.random.default_rng(6)
+    frames = _frames(30, rng)
+    window = (100, 60, 140, 100)
+    for k in range(30):  # a fish swimming across the top from the first frame
+        frames[k][5:15, 4 * k:4 * k + 20] = 40
+    frames[14][90:95, 130:135, 2] = 250  # a codec's blink of red for one frame
+    for k in range(18, 30):  # the drive: the LED, a small red rise that stays, and the
+        frames[k][78:81, 118:121, 2] = 170  # robot's white marker moving off: a larger grey one
+        frames[k][62:70, 102:110] = 10
+    finder = LedFinder("red")
+    box = None
+    for frame in frames:
+        finder.feed(frame, window)
+        box = box or finder.found(160, 120)
+    assert box is not None and box[0] <= 119 < box[2] and box[1] <= 79 < box[3]

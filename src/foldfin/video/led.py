@@ -80,6 +80,13 @@ class LedFinder:
     other than noise moves in the frame (the sensor's and the codec's noise alone make the
     whole frame's about twice a 140 px window's; a fish's edge, tens of times)."""
 
+    HISTORY = 6
+    """Frames over which each pixel's own spread of the LED's tint is taken."""
+    TINT_SCORE = 8.0
+    """Rise of the tint, in that pixel's spread plus one level, that may be the LED's."""
+    PERSIST = 2
+    """Frames after such a rise during which it must stay at least half up."""
+
     def __init__(self, colour: str) -> None:
         self.colour = colour
         self.rises: list[tuple[float, tuple[int, int]]] = []
@@ -87,6 +94,12 @@ class LedFinder:
         """Per frame with a rise: the largest rise inside the robot's window, where it is and
         the window (None: the robot's place not known)."""
         self._recent: deque[np.ndarray] = deque(maxlen=self.SPAN)
+        self._tint: deque[np.ndarray] = deque(maxlen=self.HISTORY + self.SPAN)
+        self._pending: list[tuple[tuple[int, int], float, float]] = []
+        """Rises of the tint not yet confirmed: where, the level before and the rise."""
+        self._watched = 0
+        self.steady: tuple[int, int] | None = None
+        """Where the LED's colour rose and stayed (see :meth:`_watch_tint`; None: not yet)."""
 
     def feed(self, frame: np.ndarray, window: Window | None = None) -> None:
         """The next frame and the window around the robot in it (None: not known)."""
@@ -106,6 +119,52 @@ class LedFinder:
                     near = (float(p), (int(at[0]) + u0, int(at[1]) + v0), window)
             self.near.append(near)
         self._recent.append(now)
+        if self.colour != "white" and self.steady is None:
+            self._watch_tint(frame, window)
+
+    def _watch_tint(self, frame: np.ndarray, window: Window | None) -> None:
+        """The LED's tint (its channel less the mean of the other two, box-filtered over
+        5 px) per pixel against its own past, inside the robot's window: a rise over
+        :attr:`SPAN` frames is significant at :attr:`TINT_SCORE` times that pixel's spread
+        over the :attr:`HISTORY` frames before, plus one level. A change of the light scales
+        the floor's grey and a codec's blocks change every channel alike, so neither moves
+        the tint; a dark fish or the robot's black and white markers have little. The
+        largest significant rise of each of the :attr:`PERSIST` frames from the first is a
+        candidate (the drive starts with the LED, so the robot's first motion competes with
+        it); a candidate that falls under half its rise within :attr:`PERSIST` more frames
+        is dropped (a codec's flicker at a key frame), and the largest one left is the
+        LED's."""
+        if window is None:
+            self._pending.clear()
+            return
+        cv = cv2()
+        index = CHANNELS[self.colour]
+        others = [i for i in range(3) if i != index]
+        bgr = frame.astype(np.float32)
+        tint = cv.boxFilter(bgr[:, :, index] - 0.5 * (bgr[:, :, others[0]]
+                                                       + bgr[:, :, others[1]]), -1, (5, 5))
+        self._pending = [(at, base, rise) for at, base, rise in self._pending
+                         if tint[at[1], at[0]] - base >= 0.5 * rise]
+        if self._pending:
+            self._watched += 1
+            if self._watched > 2 * self.PERSIST:
+                self.steady = max(self._pending, key=lambda c: c[2])[0]
+                return
+        else:
+            self._watched = 0
+        self._tint.append(tint)
+        u0, v0, u1, v1 = window
+        if len(self._tint) < self.HISTORY + self.SPAN or self._watched > self.PERSIST \
+                or u1 <= u0 or v1 <= v0:
+            return
+        past = np.stack([t[v0:v1, u0:u1] for t in list(self._tint)[:self.HISTORY]])
+        base = past[-1]
+        rise = tint[v0:v1, u0:u1] - base
+        rise[rise < self.TINT_SCORE * (past.std(axis=0) + 1.0)] = 0.0
+        _, peak, _, at = cv.minMaxLoc(rise)
+        if peak > 0.0:
+            u, v = int(at[0]), int(at[1])
+            self._pending.append(((u + u0, v + v0), float(base[v, u]), float(peak)))
 
     def _near_floor(self) -> float | None:
         first = [n[0] for n in self.near[:10] if n is not None]
@@ -115,18 +174,25 @@ class LedFinder:
         """The box around the first rise on the robot above eight times the noise (see the
         class), as soon as there is one: the robot rests until the drive starts, which the LED
         marks, so the LED is the first thing on it to change; once on it moves with the
-        robot, which changes more. None until then."""
+        robot, which changes more. Where something moves elsewhere in the frame, a coloured
+        LED is the confirmed rise of its tint (:meth:`_watch_tint`) alone, which neither a
+        grey change nor a blink makes; where nothing does and no rise stands out, the tint's
+        too. None until then."""
         if len(self.rises) < 10:
             return None
         floor = float(np.median([p for p, _ in self.rises[:10]]))
         near_floor = self._near_floor()
         if near_floor is not None and floor > self.MOVING * max(near_floor, 1.0):
+            if self.colour != "white":
+                return None if self.steady is None else self._box(self.steady, width, height)
             above = [n[1] for n in self.near
                      if n is not None and n[0] > 8.0 * max(near_floor, 1.0)]
         else:
             above = [loc for (p, loc), n in zip(self.rises, self.near)
                      if p > 8.0 * max(floor, 1.0) and _inside(loc, None if n is None else n[2])]
-        return self._box(above[0], width, height) if above else None
+        if above:
+            return self._box(above[0], width, height)
+        return None if self.steady is None else self._box(self.steady, width, height)
 
     def largest(self, width: int, height: int) -> tuple[int, int, int, int] | None:
         """The box around the largest rise on the robot (when no rise stands out; anywhere
