@@ -193,6 +193,40 @@ class _MarkerTracker:
 
 
 class _BlobTracker:
+    """The robot as the dark (or bright) component nearest where it was, kept to the robot's
+    own size and shape: its silhouette's area in the tank (m^2, each pixel weighed by the
+    homography's local scale, so it holds over the whole tank) and its elongation (the ratio
+    of its axes' spreads) are those of its first :attr:`REST` frames, where it rests until
+    the drive starts. A component larger than :attr:`AREA` times that area or more
+    elongated than :attr:`SHAPE` times that ratio has something touching it (a fish, a
+    hand): it is eroded until it splits, and its pixels nearer the core nearest the robot's
+    last place than the others' are the robot's if they have its size (:attr:`AREA` under
+    the rest's, :attr:`PART_AREA` over the last frame's) and shape (:attr:`PART_SHAPE` less
+    elongated at most); else the frame has no pose (a gap) rather than the neighbour merged
+    in."""
+
+    REST = 5
+    """Frames that set the robot's area and elongation."""
+    AREA = 1.2
+    """Factor on the robot's area beyond which a neighbour touches it: the fins' beat
+    swells the silhouette by up to 17 % from its rest (``benchmarks/bench_track.py``'s
+    turn); a fish 0.12 m long along its side adds about 40 %."""
+    SHAPE = 1.3
+    """Factor on the robot's elongation beyond which a neighbour touches it: the fins' beat
+    makes it less elongated than at rest, never more by 5 %; a fish end to end with it
+    makes it more."""
+    PART_AREA = 1.05
+    """Factor on the last accepted silhouette's area beyond which a part split off a
+    component still holds a piece of the neighbour (the robot's own area changes by up to
+    13 % a frame at 30 fps; erosion splits off a fin before a fish's broad contact, so a
+    part that large is the hull with the fish)."""
+    PART_SHAPE = 2.5
+    """Factor under the robot's elongation below which a part split off a component is not
+    the robot alone (its spread fins make it up to 2.2 times less elongated than at rest;
+    a part with a fish's side more)."""
+    ERODE = 8
+    """Most erosions (3 x 3) tried to split a component, px."""
+
     def __init__(self, blob: BlobSpec, homography: Homography, background: np.ndarray) -> None:
         self.blob = blob
         self.homography = homography
@@ -202,6 +236,53 @@ class _BlobTracker:
         self.found: dict[int, np.ndarray] = {}
         self.window: tuple[int, int, int, int] | None = None
         """Where the robot is in the last frame, px ``(u0, v0, u1, v1)`` (None: not found)."""
+        self.rest: list[tuple[float, float]] = []
+        """Area (m^2) and elongation of the first frames' silhouettes."""
+        self.previous = math.inf
+        """Area of the last silhouette taken for the robot, m^2."""
+
+    def _measure(self, us: np.ndarray, vs: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Centre (m), long axis, area (m^2) and elongation of the pixels ``us, vs``."""
+        world = self.homography.to_tank(np.column_stack([us, vs]))
+        centre = world.mean(axis=0)
+        cov = np.cov((world - centre).T)
+        evals, evecs = np.linalg.eigh(cov)
+        axis = evecs[:, int(np.argmax(evals))]
+        scale = self.homography.scale_px_per_m((float(us.mean()), float(vs.mean())))
+        elongation = math.sqrt(max(float(evals.max()), 0.0) / max(float(evals.min()), 1e-18))
+        return centre, axis, us.size / scale ** 2, elongation
+
+    def _fits(self, area: float, elongation: float, part: bool = False) -> bool:
+        """Whether a component (``part``: a part split off one) may be the robot alone."""
+        if len(self.rest) < self.REST:
+            return True
+        area0, shape0 = np.median(np.array(self.rest), axis=0)
+        if part and not (area0 / self.AREA <= area <= self.PART_AREA * self.previous
+                         and elongation >= shape0 / self.PART_SHAPE):
+            return False
+        return area <= area0 * self.AREA and elongation <= shape0 * self.SHAPE
+
+    def _split(self, component: np.ndarray, near: np.ndarray) -> np.ndarray | None:
+        """The part of ``component`` (a mask) nearest ``near`` (px) once eroded apart: its
+        pixels nearer that part's core than the others', or None when it does not split."""
+        cv = cv2()
+        kernel = np.ones((3, 3), np.uint8)
+        eroded = component
+        for _ in range(self.ERODE):
+            eroded = cv.erode(eroded, kernel)
+            n, labels, stats, centroids = cv.connectedComponentsWithStats(eroded, connectivity=8)
+            parts = [i for i in range(1, n) if stats[i, cv.CC_STAT_AREA] >= 4]
+            if not parts:
+                return None
+            if len(parts) > 1:
+                best = min(parts, key=lambda i: float(np.linalg.norm(centroids[i] - near)))
+                core = (labels == best).astype(np.uint8)
+                rest = ((labels > 0) & (labels != best)).astype(np.uint8)
+                to_core = cv.distanceTransform(1 - core, cv.DIST_L2, 3)
+                to_rest = cv.distanceTransform(1 - rest, cv.DIST_L2, 3)
+                return component & (to_core <= to_rest).astype(np.uint8)
+        return None
 
     def __call__(self, grey: np.ndarray) -> tuple[Pose | None, float]:
         cv = cv2()
@@ -225,14 +306,27 @@ class _BlobTracker:
             best = int(candidates[np.argmax(areas[candidates - 1])])
         x, y, w, h = stats[best, :4]
         vs, us = np.nonzero(labels[y:y + h, x:x + w] == best)
-        world = self.homography.to_tank(np.column_stack([us + x, vs + y]))
-        centre = world.mean(axis=0)
-        cov = np.cov((world - centre).T)
-        evals, evecs = np.linalg.eigh(cov)
-        axis = evecs[:, int(np.argmax(evals))]
-        self.last = centroids[best]
+        centre, axis, area_m2, elongation = self._measure(us + x, vs + y)
+        if not self._fits(area_m2, elongation):
+            near = centroids[best] if self.last is None else self.last
+            part = self._split((labels[y:y + h, x:x + w] == best).astype(np.uint8),
+                               near - np.array([x, y]))
+            if part is None:
+                return None, 0.0
+            vs, us = np.nonzero(part)
+            centre, axis, area_m2, elongation = self._measure(us + x, vs + y)
+            if not self._fits(area_m2, elongation, part=True):
+                return None, 0.0
+            self.last = np.array([x + float(us.mean()), y + float(vs.mean())])
+            w, h = int(np.ptp(us)) + 1, int(np.ptp(vs)) + 1
+            area = float(us.size)
+        else:
+            self.last = centroids[best]
+            area = float(areas[best - 1])
+        if len(self.rest) < self.REST:
+            self.rest.append((area_m2, elongation))
+        self.previous = area_m2
         self.window = _crop(grey.shape, self.last, int(max(w, h)) + 8)
-        area = float(areas[best - 1])
         self.areas.append(area)
         median = float(np.median(self.areas))
         quality = min(area / median, median / area) if median > 0 else 1.0
