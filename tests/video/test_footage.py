@@ -109,22 +109,18 @@ def _busy(folder, name: str, flicker: float):
 
 
 @pytest.mark.parametrize("flicker", [0.0, 0.03])
-def test_on_footage_time_zero_is_within_a_frame_or_said_missing(tmp_path, flicker):
+def test_on_footage_time_zero_is_within_a_frame(tmp_path, flicker):
     # fish crossing, a hand reaching in before the drive, JPEG at quality 35 (and the light's
-    # flicker): the LED's tint, not its channel's level, tells it from what moves
+    # flicker of 3 %): the LED's tint, not its channel's level, tells it from what moves, and
+    # its levels divided by the frame's light do not flicker
     truth = _busy(tmp_path, "busy", flicker)
     spec = load_track_spec(truth.sidecar)
     track = track_video(truth.video, spec)
     assert track.gaps == 0
-    if flicker == 0.0:
-        assert track.offset_s is not None and track.time_zero_missing is None
-    if track.offset_s is None:  # the flicker may drown the onset: then one line says so
-        reason = track.time_zero_missing
-        assert reason is not None and "\n" not in reason and "offset_s" in reason
-    else:
-        # one frame: the goal the issue sets for time zero on real footage
-        assert abs(track.offset_s - LEAD_S) * track.fps < 1.0
-        assert track.onset is not None and track.onset.contrast >= RELIABLE_CONTRAST
+    assert track.offset_s is not None and track.time_zero_missing is None
+    # one frame: the goal the issue sets for time zero on real footage
+    assert abs(track.offset_s - LEAD_S) * track.fps < 1.0
+    assert track.onset is not None and track.onset.contrast >= RELIABLE_CONTRAST
 
 
 def test_the_led_tint_is_not_fooled_by_a_grey_change_or_a_blink():

@@ -218,12 +218,17 @@ class LedSearch:
     without one, in the region :class:`LedFinder` finds (on the robot: each frame is fed with
     the window where the robot is), from the last :attr:`RECENT` frames before it was found
     on; where no rise stands out, :meth:`finish` takes the largest one and reads the video
-    again for its levels.
+    again for its levels. :meth:`steady_levels` takes the light's flicker out of them.
     """
 
     RECENT = 48
     """Frames kept while the LED is looked for (it is found within ten frames of the first ten
     from its switch on), so that its level before the switch is known."""
+    FLICKER = 0.005
+    """Spread of the frame's mean level, a fraction of it, above which the light flickers
+    (the sensor's noise, the codec, fish and a hand reaching in move the mean of 20,000
+    pixels by under 0.05 % in :class:`~foldfin.video.render.Footage`'s render; a flicker of
+    3 % by 2.6 %)."""
 
     def __init__(self, colour: str, region: tuple[int, int, int, int] | None,
                  info: VideoInfo) -> None:
@@ -235,10 +240,13 @@ class LedSearch:
         """Level per frame from frame :attr:`first` (sum of the channel over the region)."""
         self.first = 0
         self._recent: deque[np.ndarray] = deque(maxlen=self.RECENT)
+        self._light: list[float] = []
+        """Mean level of the LED's channel over the frame (every fourth pixel), per frame."""
 
     def feed(self, k: int, frame: np.ndarray, window: Window | None = None) -> None:
         """Frame ``k`` (BGR), the frames being fed in order from 0, and the window around the
         robot in it (None: not known)."""
+        self._light.append(float(_channel(frame, self.colour)[::4, ::4].mean()))
         if self.region is not None:
             self.levels.append(led_level(frame, self.colour, self.region))
             return
@@ -259,6 +267,19 @@ class LedSearch:
         if self.region is not None:
             self.first = 0
             self.levels = [led_level(f, self.colour, self.region) for f in frames(self.info)]
+
+    def steady_levels(self) -> np.ndarray:
+        """:attr:`levels`, each divided by its frame's light relative to the first frames'
+        where the light flickers (the frame's mean level over the first :attr:`RECENT`
+        frames spreads by more than :attr:`FLICKER`): a flicker scales the LED's region as
+        the whole frame. Where it does not, the levels as read."""
+        levels = np.array(self.levels, dtype=np.float64)
+        light = np.array(self._light[self.first:self.first + levels.size])
+        head = np.array(self._light[:self.RECENT])
+        if light.size != levels.size or head.size < 10 \
+                or float(np.std(head)) <= self.FLICKER * float(np.mean(head)):
+            return levels
+        return levels * (float(np.mean(head)) / light)
 
 
 @dataclass(frozen=True)

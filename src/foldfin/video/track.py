@@ -445,7 +445,7 @@ def _time_zero(spec: TrackSpec, search: LedSearch | None, info: VideoInfo
     if led.offset_s is not None:
         return None, float(led.offset_s), exposure, None
     assert search is not None  # no offset_s: _led_search always searches
-    onset = led_onset(np.array(search.levels), fps, exposure, search.first)
+    onset = led_onset(search.steady_levels(), fps, exposure, search.first)
     fix = "give [led] region_px around the LED, or [led] offset_s (the drive start on the " \
           "video's clock, s)"
     where = (f"in led.region_px {list(led.region_px)}" if led.region_px
