@@ -7,6 +7,7 @@ import sqlite3
 import pandas as pd
 import pytest
 from refusals import assert_refused
+from sweep_app import SMALL as GOOD
 from sweep_app import invoke, write
 
 from foldfin import cli
@@ -14,14 +15,6 @@ from foldfin.cli.sweep import register
 
 register(cli.app)  # idempotent: a no-op once the lead wires it into cli.py
 
-GOOD = """
-name = "cli"
-[fixed]
-run.duration = 6.0
-[grid]
-fin = ["T1", "T2"]
-drive.frequency = [1.5, 2.0]
-"""
 
 
 def test_register_is_idempotent():
