@@ -20,6 +20,17 @@ def _frames(n: int, rng: np.random.Generator) -> list[np.ndarray]:
             for _ in range(n)]
 
 
+
+def _first_box(frames, window):
+    """The LED box a red-LED finder fed ``frames`` with the robot's ``window`` first reports
+    (None if it never does), in the 160 x 120 frames of these tests."""
+    finder = LedFinder("red")
+    box = None
+    for frame in frames:
+        finder.feed(frame, window)
+        box = box or finder.found(160, 120)
+    return box
+
 def test_a_change_off_the_robot_is_not_taken_for_the_led():
     rng = np.random.default_rng(4)
     frames = _frames(30, rng)
@@ -28,11 +39,7 @@ def test_a_change_off_the_robot_is_not_taken_for_the_led():
         frames[k][10:30, 10:30] = 255
     for k in range(20, 30):  # then the LED on the robot
         frames[k][78:81, 118:121, 2] = 255
-    finder = LedFinder("red")
-    box = None
-    for frame in frames:
-        finder.feed(frame, window)
-        box = box or finder.found(160, 120)
+    box = _first_box(frames, window)
     assert box is not None
     u0, v0, u1, v1 = box
     assert u0 <= 119 < u1 and v0 <= 79 < v1  # the LED's, not the hand's
@@ -46,11 +53,7 @@ def test_something_moving_from_the_first_frame_does_not_set_the_threshold():
         frames[k][5:15, 4 * k:4 * k + 20] = 40
     for k in range(20, 30):  # the LED: a rise far under the fish's edges, unsaturated
         frames[k][78:81, 118:121, 2] = 200
-    finder = LedFinder("red")
-    box = None
-    for frame in frames:
-        finder.feed(frame, window)
-        box = box or finder.found(160, 120)
+    box = _first_box(frames, window)
     assert box is not None and box[0] <= 119 < box[2] and box[1] <= 79 < box[3]
     # the same frames without the robot's window: the fish sets the threshold, no LED found
     blind = LedFinder("red")
@@ -133,9 +136,5 @@ def test_the_led_tint_is_not_fooled_by_a_grey_change_or_a_blink():
     for k in range(18, 30):  # the drive: the LED, a small red rise that stays, and the
         frames[k][78:81, 118:121, 2] = 170  # robot's white marker moving off: a larger grey one
         frames[k][62:70, 102:110] = 10
-    finder = LedFinder("red")
-    box = None
-    for frame in frames:
-        finder.feed(frame, window)
-        box = box or finder.found(160, 120)
+    box = _first_box(frames, window)
     assert box is not None and box[0] <= 119 < box[2] and box[1] <= 79 < box[3]
