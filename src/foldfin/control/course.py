@@ -43,6 +43,7 @@ from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
 from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
 from foldfin.control.guidance import Tank
+from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
@@ -81,6 +82,7 @@ COURSE_FILE = Table({
         "apply": Text(choices=APPLY),
         "gains": Table(extra=Anything(), what="a table of gain = value"),
     }, required=("name",)),
+    "navigation": NAVIGATION_TABLE,
 }, required=("time_limit", "controller"))
 """Every key of a COURSE.toml, typed (see the module's docstring)."""
 
@@ -108,6 +110,8 @@ class Course:
     """(x, y) m, visited in order after the start."""
     headings: tuple[tuple[float, float], ...] = ()
     """(from time s, heading rad): the heading schedule."""
+    navigation: NavigationSpec | None = None
+    """The sensors and the estimator the controller reads, or None: the truth."""
 
     @property
     def kind(self) -> str:
@@ -150,7 +154,9 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
         control_period=doc["controller"].get("control_period"),
         apply=doc["controller"].get("apply"), start=start, tank=tank,
         waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())),
-        headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())))
+        headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())),
+        navigation=navigation_from_table(doc["navigation"], where)
+        if "navigation" in doc else None)
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "
                    f"{tank}")

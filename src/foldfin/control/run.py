@@ -24,6 +24,7 @@ from foldfin.config.params import Config
 from foldfin.control.controllers import ALOS, TELEMETRY, Controller
 from foldfin.control.course import Course
 from foldfin.control.guidance import path_distance, wrap_angle
+from foldfin.control.navigation import Ideal, Navigation
 from foldfin.control.plant import Observation, Plant
 from foldfin.control.scoring import CourseMetrics, HeadingStep, energy, step_response
 from foldfin.model.layout import I_PSI, I_X, I_Y
@@ -46,9 +47,10 @@ class LoopLog:
     t: list[float] = field(default_factory=list)
     telemetry: list[dict[str, float]] = field(default_factory=list)
 
-    def add(self, t: float, controller: Controller) -> None:
+    def add(self, t: float, controller: Controller,
+            navigation: dict[str, float] | None = None) -> None:
         self.t.append(t)
-        self.telemetry.append(controller.telemetry())
+        self.telemetry.append({**controller.telemetry(), **(navigation or {})})
 
     def columns(self) -> dict[str, np.ndarray]:
         """The log as columns with units in their names: ``t_s``, every name of
@@ -67,36 +69,49 @@ class LoopLog:
 
 def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
                 stop: Callable[[Observation], str | None] | None = None,
-                log: LoopLog | None = None, seed: int | None = None) -> str:
+                log: LoopLog | None = None, seed: int | None = None,
+                navigation: Navigation | None = None) -> str:
     """Run ``controller`` on ``plant`` from its current state for ``time_limit`` s: returns
-    the outcome (:data:`OUTCOMES`). Before every decision and at the end, ``stop(observation)``
-    may end the run with an outcome, then ``controller.done(observation)`` ends it
-    ``"finished"``; ``log`` gets the controller's telemetry at every control instant."""
+    the outcome (:data:`OUTCOMES`). The controller reads ``navigation``'s estimate (default
+    :class:`~foldfin.control.navigation.Ideal`: the truth), whose sensors the plant stops for
+    at their instants between control instants. Before every decision and at the end,
+    ``stop(truth)`` may end the run with an outcome, then ``controller.done(estimate)`` ends
+    it ``"finished"``; ``log`` gets the controller's and the navigation's telemetry at every
+    control instant. ``seed`` seeds the controller and the sensors."""
+    navigation = navigation or Ideal()
     controller.reset(seed)
+    navigation.reset(plant.t, plant.y, seed)
     dt = controller.control_period
     n = max(1, math.ceil(time_limit / dt - STROKE_TOLERANCE))
     for k in range(n):
         t = k * dt
-        observation = plant.observe()
-        outcome = _ending(observation, controller, stop)
+        truth = plant.observe()
+        observation = navigation.estimate(truth)
+        outcome = _ending(truth, observation, controller, stop)
         if outcome is not None:
             return outcome
         action = controller(t, observation)
         if log is not None:
-            log.add(t, controller)
+            log.add(t, controller, navigation.telemetry(truth))
         plant.command(action, controller.apply)
-        if not plant.advance(min((k + 1) * dt, time_limit)):
+        t_next = min((k + 1) * dt, time_limit)
+        for t_sensor in navigation.instants(plant.t, t_next):
+            if not plant.advance(t_sensor):
+                return "failed"
+            navigation.sense(plant.t, plant.y)
+        if not plant.advance(t_next):
             return "failed"
-    outcome = _ending(plant.observe(), controller, stop)
+    truth = plant.observe()
+    outcome = _ending(truth, navigation.estimate(truth), controller, stop)
     return "timed-out" if outcome is None else outcome
 
 
-def _ending(observation: Observation, controller: Controller,
-          stop: Callable[[Observation], str | None] | None) -> str | None:
-    """The outcome that ends a run at ``observation``: ``stop``'s, else ``"finished"`` if the
-    controller is done, else None (go on)."""
+def _ending(truth: Observation, observation: Observation, controller: Controller,
+            stop: Callable[[Observation], str | None] | None) -> str | None:
+    """The outcome that ends a run: ``stop``'s at the ``truth``, else ``"finished"`` if the
+    controller is done at its ``observation``, else None (go on)."""
     if stop is not None:
-        outcome = stop(observation)
+        outcome = stop(truth)
         if outcome is not None:
             return outcome
     return "finished" if controller.done(observation) else None
@@ -137,8 +152,9 @@ def run_course(course: Course, seed: int | None = 0) -> CourseRun:
     def stop(observation: Observation) -> str | None:
         return None if course.inside(observation.x, observation.y) else "left-tank"
 
+    navigation = course.navigation.make() if course.navigation is not None else None
     outcome = closed_loop(plant, controller, course.time_limit, stop=stop, log=log,
-                          seed=seed)
+                          seed=seed, navigation=navigation)
     if outcome == "timed-out" and course.kind == "heading":
         outcome = "finished"  # a schedule is done when its time is up
     result = plant.result(meta={"course": course.title, "controller": course.controller,
