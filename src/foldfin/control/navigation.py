@@ -18,9 +18,10 @@ controller sees.
     the frame's exposure, applies it, and replays every later reading);
   - :class:`Complementary` -- a second-order complementary filter on heading (the gyro
     integrated, the camera heading pulling it and the bias) and an alpha-beta filter on the
-    position in the tank frame; a late frame's error is taken against the estimate stored at
-    its exposure and added to the current estimate, and to the stored ones (to first order:
-    the velocity correction's effect over the latency is left out).
+    position, its velocity held in the body frame (so that it turns with the heading); a
+    late frame's error is taken against the estimate stored at its exposure and added to
+    the current estimate and to the stored ones (to first order: the velocity correction's
+    effect over the latency is left out).
 
 Both filters start from the course's start pose and the configuration's initial velocities
 (what the operator sets up), the EKF with the covariance of its ``initial_*`` fields.
@@ -68,6 +69,8 @@ N_EKF = 7
 HISTORY_S = 1.0
 """How far back (s) beyond the camera's latency a filter keeps what it needs to take a late
 frame at its exposure."""
+
+_EYE = np.eye(N_EKF)
 
 MIN_SIGMA = 1e-4
 """The smallest measurement standard deviation a filter assumes (m, rad, rad/s): a sensor
@@ -216,7 +219,7 @@ class EKFFilter:
         xn[0] += dt * (u * c - v * s)
         xn[1] += dt * (u * s + v * c)
         xn[2] += dt * x[5]
-        F = np.eye(N_EKF)
+        F = _EYE.copy()
         F[0, 2], F[0, 3], F[0, 4] = -dt * (u * s + v * c), dt * c, -dt * s
         F[1, 2], F[1, 3], F[1, 4] = dt * (u * c - v * s), dt * s, dt * c
         F[2, 5] = dt
@@ -231,22 +234,19 @@ class EKFFilter:
 
     def _update(self, x: np.ndarray, P: np.ndarray, m: Measurement
                 ) -> tuple[np.ndarray, np.ndarray]:
-        """x and P after the reading ``m`` (Joseph form; the heading innovation wrapped)."""
-        if m.kind == "camera":
-            H = np.zeros((3, N_EKF))
-            H[0, 0] = H[1, 1] = H[2, 2] = 1.0
+        """x and P after the reading ``m``: K = P H^T S^-1, S = H P H^T + R,
+        x + K nu, P - K H P (kept symmetric); the heading innovation wrapped."""
+        if m.kind == "camera":  # H picks x, y, psi
+            PH = P[:, :3]
             nu = np.array([m.values[0] - x[0], m.values[1] - x[1],
                            wrap_angle(m.values[2] - x[2])])
-            R = self.R_camera
-        else:
-            H = np.zeros((1, N_EKF))
-            H[0, 5] = H[0, 6] = 1.0
-            nu = np.array([m.values[0] - x[5] - x[6]])
-            R = np.array([[self.R_gyro]])
-        S = H @ P @ H.T + R
-        K = np.linalg.solve(S, H @ P).T
-        A = np.eye(N_EKF) - K @ H
-        return x + K @ nu, A @ P @ A.T + K @ R @ K.T
+            K = np.linalg.solve(PH[:3] + self.R_camera, PH.T).T
+            x, P = x + K @ nu, P - K @ PH.T
+        else:  # H picks omega_z + b
+            PH = P[:, 5] + P[:, 6]
+            K = PH / (PH[5] + PH[6] + self.R_gyro)
+            x, P = x + K * (m.values[0] - x[5] - x[6]), P - np.outer(K, PH)
+        return x, 0.5 * (P + P.T)
 
     # --- readings in time order ---------------------------------------------------------
     def take(self, m: Measurement) -> None:
@@ -299,18 +299,19 @@ class ComplementaryFilter:
         self.window = camera.latency + HISTORY_S
 
     def reset(self, t: float, x0: np.ndarray) -> None:
-        c, s = _rotation(x0[2])
         self.t = t
         self.psi, self.bias, self.rate = float(x0[2]), float(x0[6]), float(x0[5])
         self.p = np.array([x0[0], x0[1]], dtype=float)
-        self.v = np.array([x0[3] * c - x0[4] * s, x0[3] * s + x0[4] * c])
+        self.v = np.array([x0[3], x0[4]], dtype=float)
         self.history: list[tuple[float, float, np.ndarray]] = [(t, self.psi, self.p.copy())]
 
     def _advance(self, t: float) -> None:
         dt = t - self.t
         if dt > 0:
+            c, s = _rotation(self.psi)
+            self.p = self.p + dt * np.array([c * self.v[0] - s * self.v[1],
+                                             s * self.v[0] + c * self.v[1]])
             self.psi += dt * self.rate
-            self.p = self.p + dt * self.v
             self.t = t
             self.history.append((t, self.psi, self.p.copy()))
             while self.history and self.history[0][0] < t - self.window:
@@ -333,19 +334,21 @@ class ComplementaryFilter:
         e_p = np.array(m.values[:2]) - p_then
         self.psi += self.k_psi * e_psi
         self.bias -= self.k_bias * e_psi
+        c, s = _rotation(self.psi)
         self.p = self.p + self.k_pos * e_p
-        self.v = self.v + self.k_vel * e_p
+        self.v = self.v + self.k_vel * np.array([c * e_p[0] + s * e_p[1],
+                                                 -s * e_p[0] + c * e_p[1]])
         self.history = [(h[0], h[1] + self.k_psi * e_psi, h[2] + self.k_pos * e_p)
                         for h in self.history]
 
     def at(self, t: float) -> tuple[np.ndarray, None]:
         """The state (as the EKF's: x, y, psi, v_x, v_y, omega_z, b) predicted to ``t``."""
         dt = max(0.0, t - self.t)
-        psi = self.psi + dt * self.rate
-        p = self.p + dt * self.v
-        c, s = _rotation(psi)
-        return np.array([p[0], p[1], psi, self.v[0] * c + self.v[1] * s,
-                         -self.v[0] * s + self.v[1] * c, self.rate, self.bias]), None
+        c, s = _rotation(self.psi)
+        p = self.p + dt * np.array([c * self.v[0] - s * self.v[1],
+                                    s * self.v[0] + c * self.v[1]])
+        return np.array([p[0], p[1], self.psi + dt * self.rate, self.v[0], self.v[1],
+                         self.rate, self.bias]), None
 
 
 class Sensed(Navigation):
@@ -410,9 +413,16 @@ class Sensed(Navigation):
                            float(x[4]), float(x[5]))
 
     def telemetry(self, truth: Observation) -> dict[str, float]:
-        x, _ = self.state(truth.t)
+        """The estimate's heading error (rad, wrapped) and position error (m) against
+        ``truth``, their standard deviations (the EKF's sqrt(P_psi psi) rad and
+        sqrt(P_xx + P_yy) m; NaN for the complementary filter), the estimated gyro bias
+        (rad/s) and the last encoder angles (rad)."""
+        x, P = self.state(truth.t)
+        sigma_psi, sigma_p = ((math.nan, math.nan) if P is None else
+                              (math.sqrt(P[2, 2]), math.sqrt(P[0, 0] + P[1, 1])))
         return {"nav_heading_error_rad": float(wrap_angle(x[2] - truth.psi)),
                 "nav_position_error_m": math.hypot(x[0] - truth.x, x[1] - truth.y),
+                "nav_heading_sigma_rad": sigma_psi, "nav_position_sigma_m": sigma_p,
                 "nav_gyro_bias_rad_s": float(x[6]),
                 "encoder_theta_l_rad": self.encoder[0], "encoder_theta_r_rad": self.encoder[1]}
 
