@@ -240,3 +240,16 @@ def test_course_refuses_a_bad_navigation_field():
     with pytest.raises(ValueError, match=r"^c.toml: navigation.gyro.rate: expected a number "
                                          r"in \(0, 10000\] \(Hz\), got -1.0$"):
         course_from_dict(document, "c.toml")
+
+
+def test_the_noisy_square_example_has_the_issues_sensors():
+    from pathlib import Path
+
+    course = load_course(Path(__file__).resolve().parents[2] / "examples" / "noisy_square.toml")
+    nav = course.navigation
+    assert course.kind == "path" and nav.estimator == "ekf"
+    assert nav.camera.position_noise == 0.05 and nav.camera.heading_noise == math.radians(5.0)
+    assert nav.gyro.noise == pytest.approx(0.05)  # rad/s per sample
+    assert 25.0 <= nav.camera.rate <= 30.0 and 0 < nav.camera.dropout < 0.1
+    frames_late = nav.camera.latency * nav.camera.rate
+    assert 1.0 <= frames_late <= 2.0 + 1e-9
