@@ -87,8 +87,10 @@ class EKF:
     """The extended Kalman filter's tuning: process noise densities and initial standard
     deviations."""
 
-    velocity_walk: float = 0.1
-    """Random walk of v_x and v_y, m/s/sqrt(s) (the body's acceleration over a stroke)."""
+    velocity_walk: float = 0.03
+    """Random walk of v_x and v_y, m/s/sqrt(s) (the body's speed ripple over a stroke: on
+    the square with the issue's sensors, 0.03 gives a position error of 2.2-2.5 cm RMS
+    against 2.9-3.0 cm at 0.1, the errors still within their 3 sigma)."""
     yaw_rate_walk: float = 1.0
     """Random walk of omega_z, rad/s/sqrt(s) (the stroke's yaw-rate ripple)."""
     bias_walk: float = 1e-3
