@@ -105,11 +105,16 @@ def test_filters_beat_the_raw_camera_on_heading(estimator):
     assert position_rms < math.sqrt(2) * NOISY.camera.position_noise
 
 
-def test_ekf_learns_the_gyro_bias():
-    log, _ = _drive(NOISY)
-    # the bias starts at 0.01 rad/s and walks by 0.001 rad/s/sqrt(s): 0.0055 rad/s of drift
-    # at most (3 sigma over 30 s); the estimate over the last 10 s is within 0.006 of 0.01
-    assert abs(np.mean(log["nav_gyro_bias_rad_s"][-100:]) - 0.01) < 0.006
+@pytest.mark.parametrize("seed", [1, 3])  # runs whose bias ends far from 0 (0.013, 0.016)
+def test_ekf_learns_the_gyro_bias(seed):
+    _, nav = _drive(NOISY, seed=seed)
+    x, P = nav.state(30.0)
+    true_bias = nav.drift.bias  # 0.01 rad/s at the start, walked for 30 s
+    # within 3 of its own standard deviations, that deviation shrunk from the initial
+    # 0.05 rad/s to below 0.01 (about 0.003 here): a filter that kept its 0 estimate would
+    # be off by the whole bias, more than 4 sigma
+    assert abs(true_bias) > 0.012
+    assert math.sqrt(P[6, 6]) < 0.01 and abs(x[6] - true_bias) < 3 * math.sqrt(P[6, 6])
 
 
 def test_dropouts_leave_the_filter_predicting():
