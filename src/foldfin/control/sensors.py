@@ -40,11 +40,6 @@ MAX_RATE = 10_000.0
 """The highest sample rate a sensor may have, Hz (a MEMS gyro's output data rate)."""
 
 
-def _positive(name: str, value: float, unit: str) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name}: expected a number > 0 ({unit}), got {value!r}")
-
-
 def _nonnegative(name: str, value: float, unit: str) -> None:
     if not (math.isfinite(value) and value >= 0):
         raise ValueError(f"{name}: expected a number >= 0 ({unit}), got {value!r}")
