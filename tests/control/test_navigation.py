@@ -258,3 +258,36 @@ def test_the_noisy_square_example_has_the_issues_sensors():
     assert 25.0 <= nav.camera.rate <= 30.0 and 0 < nav.camera.dropout < 0.1
     frames_late = nav.camera.latency * nav.camera.rate
     assert 1.0 <= frames_late <= 2.0 + 1e-9
+
+
+STEP_135 = """
+title = "a 135 degree step"
+preset = "paper"
+fin = "T2"
+time_limit = 25.0
+headings = [[0.0, 0.0], [5.0, 135.0]]
+
+[fixed]
+run.sample_rate = 20.0
+
+[start]
+x = 1.5
+y = 1.0
+
+[controller]
+name = "heading-pid"
+"""
+
+
+@pytest.mark.slow
+def test_the_135_degree_step_settles_through_the_issues_sensors(tmp_path):
+    """Issue 18's target: within +-3 deg in <= 12 s with 5 deg, 5 cm and 0.05 rad/s noise
+    (seed 0 settles in 8.25 s, seed 1 in 11.1 s; perfect sensing in 8.4 s)."""
+    text = STEP_135 + NAVIGATION.format(kind="ekf")
+    run = run_course(_course(tmp_path, text), seed=0)
+    t, psi = run.result.time, run.result["psi"]
+    error = np.degrees(np.abs((math.radians(135.0) - psi + math.pi) % (2 * math.pi) - math.pi))
+    after = t >= 5.0
+    outside = np.nonzero(after & (error > 3.0))[0]
+    settled_at = t[outside[-1] + 1] - 5.0
+    assert settled_at <= 12.0 and outside[-1] + 1 < t.size
