@@ -228,6 +228,21 @@ def test_the_controller_reads_the_estimate_and_the_log_has_its_errors(tmp_path):
     assert run.outcome == "finished"
 
 
+def test_latency_compensation_in_the_loop(tmp_path):
+    late = NAVIGATION.format(kind="ekf").replace("latency = 0.08", "latency = 0.2") \
+        .replace("position_noise = 0.05", "position_noise = 0.005") \
+        .replace("heading_noise_deg = 5.0", "heading_noise_deg = 0.5")
+    rms = {}
+    for compensate in ("true", "false"):
+        text = COURSE + late + f"compensate_latency = {compensate}\n"
+        run = run_course(_course(tmp_path, text), seed=0)
+        rms[compensate] = _rms(run.log["nav_heading_error_rad"][10:])
+    # a frame 0.2 s late taken as now lags the turn by 0.2 s of yaw rate (3.4 deg RMS over
+    # this step); taken at its exposure the error is the 0.5 deg noise filtered (0.3 deg):
+    # compensation must remove at least two thirds of it
+    assert rms["true"] < rms["false"] / 3
+
+
 def test_navigation_table_parses_and_refuses_in_one_line():
     spec = navigation_from_table({"camera": {"heading_noise_deg": 5.0},
                                   "estimator": {"kind": "complementary",
