@@ -26,16 +26,21 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.control.guidance import Route, wrap_angle
+from foldfin.control.guidance import path_distance, wrap_angle
+from foldfin.control.los import alos, ilos
+from foldfin.control.planning import Guidance, min_turning_radius
 from foldfin.control.plant import Observation
 from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = ["ALOS", "CONTROLLERS", "GAIN_HIGH", "GAIN_UNITS", "TELEMETRY", "ALOSState",
-           "Controller", "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes",
+           "Controller", "HeadingPID", "OpenLoop", "PIDState", "PathFollower",
+           "differential_amplitudes",
            "make_controller"]
 
 
@@ -223,9 +228,12 @@ class ALOSState:
 
     segment: int = 0
     """Index k of the active segment, from waypoint k to k + 1 of the path (the start is
-    waypoint 0); ``len(path) - 1`` once the last waypoint is reached."""
+    waypoint 0), or of the active piece of a planned path; the number of segments (pieces)
+    once the last waypoint is reached."""
     beta_hat: float = 0.0
-    """Estimate of the sideslip (crab) angle the path needs, rad."""
+    """The law's state (:mod:`foldfin.control.los`): the estimate of the sideslip (crab)
+    angle the path needs, rad (alos), or the integral of the cross-track error y_int, m s
+    (ilos)."""
     cross_track: float = 0.0
     """Last cross-track error e of the active segment, m (positive: left of the path)."""
     heading_ref: float = 0.0
@@ -254,6 +262,14 @@ class ALOS(Controller):
     is reached when the along-track distance passes it, so that the robot swims the whole
     last segment. ``waypoints``: (x, y) in m; the path starts at ``start`` (the robot's
     initial position).
+
+    ``plan`` (:class:`~foldfin.control.planning.Guidance`, a course's ``[guidance]``) may
+    choose the integral law instead (:func:`foldfin.control.los.ilos`), start the path
+    elsewhere (the robot converges onto its first segment), or plan a path of lines and arcs
+    (:class:`~foldfin.control.guidance.PlannedPath`): on an arc pi_p is the tangent at the
+    robot's projection and e its signed distance from the circle, the same law; the pieces
+    switch at their ends, and the heading loop gets the arc's turn ahead of the error
+    (:meth:`feedforward`).
     """
 
     name = "alos"
@@ -265,7 +281,7 @@ class ALOS(Controller):
     def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
                  control_period: float = 0.1, apply: str = "immediate",
                  waypoints: Sequence[tuple[float, float]] = (),
-                 start: tuple[float, float] = (0.0, 0.0)):
+                 start: tuple[float, float] = (0.0, 0.0), plan: Guidance | None = None):
         g = {**self.GAINS, **(gains or {})}
         self.gains = {k: g[k] for k in self.GAINS}
         self.lookahead, self.acceptance, self.adaptation = (g["lookahead"], g["acceptance"],
@@ -274,8 +290,13 @@ class ALOS(Controller):
                                   control_period=control_period, apply=apply)
         self.control_period = control_period
         self.apply = apply
-        self.route = Route((tuple(map(float, start)),) + tuple(
-            (float(x), float(y)) for x, y in waypoints), self.acceptance)
+        self.plan = plan or Guidance()
+        waypoints = waypoints or self.plan.waypoints
+        self.polyline = (tuple(map(float, self.plan.start(start))),) + tuple(
+            (float(x), float(y)) for x, y in waypoints)
+        self.route = self.plan.route(config, start, waypoints, self.acceptance)
+        self.min_radius = min_turning_radius(config) \
+            if self.plan.planned and self.plan.feedforward else math.inf
         self.reset()
 
     def initial_state(self) -> ALOSState:
@@ -287,8 +308,13 @@ class ALOS(Controller):
 
     @property
     def path(self) -> tuple[tuple[float, float], ...]:
-        """The start and the waypoints, m."""
-        return self.route.points
+        """The polyline: the path's start and the waypoints, m."""
+        return self.polyline
+
+    @property
+    def planned(self) -> bool:
+        """Whether the path followed is a planned one (lines and arcs)."""
+        return self.plan.planned
 
     @property
     def finished(self) -> bool:
@@ -298,7 +324,16 @@ class ALOS(Controller):
     @property
     def reached(self) -> int:
         """Waypoints reached so far (the start not counted)."""
-        return self.state.segment
+        return self.route.waypoints_reached(self.state.segment)
+
+    def waypoints_reached(self, x: float, y: float) -> int:
+        """The waypoints reached with the robot at (x, y) m (switching applied)."""
+        return self.route.waypoints_reached(self.guidance(x, y)[0])
+
+    def cross_track(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The distances (m) of the points (x, y) from the path followed and from the
+        polyline."""
+        return self.route.distance(x, y), path_distance(x, y, np.array(self.polyline))
 
     def guidance(self, x: float, y: float) -> tuple[int, float, float, float]:
         """(segment, pi_p, e, along-track distance) at (x, y) m, after waypoint switching
@@ -310,14 +345,31 @@ class ALOS(Controller):
     def __call__(self, t: float, observation: Observation) -> Actuation:
         st = self.state
         k, pi_p, e, _ = self.guidance(observation.x, observation.y)
-        delta = self.lookahead
-        psi_d = pi_p - st.beta_hat - math.atan(e / delta)
-        beta_hat = st.beta_hat + self.control_period * self.adaptation * delta * e \
-            / math.sqrt(delta * delta + e * e)
+        if self.plan.law == "ilos":
+            psi_d, integral = ilos(pi_p, e, st.beta_hat, self.lookahead,
+                                   self.plan.integral_gain, self.control_period)
+        else:
+            psi_d, integral = alos(pi_p, e, st.beta_hat, self.lookahead, self.adaptation,
+                                   self.control_period)
         self.heading.state = st.heading
-        action = self.heading.step(psi_d, observation)
-        self.state = ALOSState(k, beta_hat, e, psi_d, self.heading.state)
+        offset = self.feedforward(k, observation)
+        action = self.heading.step(psi_d + offset if offset else psi_d, observation)
+        self.state = ALOSState(k, integral, e, psi_d, self.heading.state)
         return action
+
+    def feedforward(self, k: int, observation: Observation) -> float:
+        """The heading offset (rad) that gives the heading loop the turn of piece k ahead of
+        the error: with the curvature kappa (1/m) and the speed V (m/s), the turn rate
+        r_d = kappa V in the rate term and the turn command kappa R_min (the one-fin turn,
+        u = 1, swims the radius R_min), so that u = k_p e_psi + k_d (r_d - omega_z) +
+        kappa R_min. 0 on straight pieces, without feedforward, or with k_p = 0."""
+        kappa = self.route.curvature(k)
+        kp = self.heading.kp
+        if kappa == 0.0 or kp == 0.0 or not math.isfinite(self.min_radius):
+            return 0.0
+        rate = kappa * math.hypot(observation.v_x, observation.v_y)
+        command = max(-1.0, min(1.0, kappa * self.min_radius))
+        return (command + self.heading.kd * rate) / kp
 
     def telemetry(self) -> dict[str, float]:
         """The last turn command (1), desired heading (rad), waypoints reached and
@@ -329,7 +381,24 @@ class ALOS(Controller):
     def done(self, observation: Observation) -> bool:
         """Whether the last waypoint is reached at ``observation`` (waypoint switching
         applied to its position)."""
-        return self.guidance(observation.x, observation.y)[0] == len(self.path) - 1
+        return self.guidance(observation.x, observation.y)[0] == self.route.segments
+
+
+@runtime_checkable
+class PathFollower(Protocol):
+    """What the course scoring asks of a controller that follows a path (:class:`ALOS`)."""
+
+    planned: bool
+    """Whether the path followed is a planned one (lines and arcs), not the polyline."""
+
+    def waypoints_reached(self, x: float, y: float) -> int:
+        """The waypoints reached with the robot at (x, y) m."""
+        ...
+
+    def cross_track(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The distances (m) of the points (x, y) from the path followed and from the
+        polyline."""
+        ...
 
 
 CONTROLLERS: dict[str, type[Controller]] = {c.name: c for c in (OpenLoop, HeadingPID, ALOS)}
@@ -348,7 +417,8 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
                     control_period: float | None = None, apply: str | None = None,
                     schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),),
                     waypoints: Sequence[tuple[float, float]] = (),
-                    start: tuple[float, float] = (0.0, 0.0)) -> Controller:
+                    start: tuple[float, float] = (0.0, 0.0),
+                    plan: Guidance | None = None) -> Controller:
     """The controller ``name`` of :data:`CONTROLLERS` with ``gains`` (the rest default).
     ValueError, naming the field as a course file spells it, for an unknown name or gain, a
     negative gain, or an ``apply`` not in :data:`foldfin.model.command.APPLY`."""
@@ -382,5 +452,5 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
         options["control_period"] = control_period
     if cls is HeadingPID:
         return HeadingPID(config, gains, schedule=schedule, **options)
-    return ALOS(config, gains, waypoints=waypoints, start=start, **options)
+    return ALOS(config, gains, waypoints=waypoints, start=start, plan=plan, **options)
 

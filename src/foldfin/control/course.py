@@ -43,6 +43,7 @@ from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
 from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
 from foldfin.control.guidance import Tank
+from foldfin.control.planning import GUIDANCE_TABLE, Guidance, guidance_from_table
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
@@ -75,6 +76,7 @@ COURSE_FILE = Table({
                               what="a pair [time s, heading deg]"), min_len=1,
                        max_len=MAX_POINTS,
                        what=f"a list of 1 to {MAX_POINTS} [time s, heading deg] pairs"),
+    "guidance": GUIDANCE_TABLE,
     "controller": Table({
         "name": Text(choices=tuple(CONTROLLERS)),
         "control_period": Number(low=0.0, low_open=True, unit="s"),
@@ -108,6 +110,8 @@ class Course:
     """(x, y) m, visited in order after the start."""
     headings: tuple[tuple[float, float], ...] = ()
     """(from time s, heading rad): the heading schedule."""
+    guidance: Guidance = Guidance()
+    """How a path is planned and followed (:mod:`foldfin.control.planning`)."""
 
     @property
     def kind(self) -> str:
@@ -120,7 +124,7 @@ class Course:
         return make_controller(self.controller, self.config, self.gains,
                                control_period=self.control_period, apply=self.apply,
                                schedule=schedule, waypoints=self.waypoints,
-                               start=self.start[:2])
+                               start=self.start[:2], plan=self.guidance)
 
     def inside(self, x: float, y: float) -> bool:
         """Whether (x, y) m lies in the tank (always, without one)."""
@@ -143,13 +147,14 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
             tank = Tank(tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
+    guidance = guidance_from_table(doc.get("guidance", {}), where)
     course = Course(
-        title=doc.get("title", Path(where).stem), config=config,
+        title=doc.get("title", Path(where).stem), config=config, guidance=guidance,
         time_limit=doc["time_limit"], controller=doc["controller"]["name"],
         gains=dict(doc["controller"].get("gains", {})),
         control_period=doc["controller"].get("control_period"),
         apply=doc["controller"].get("apply"), start=start, tank=tank,
-        waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())),
+        waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())) or guidance.waypoints,
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())))
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "

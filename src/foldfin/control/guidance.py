@@ -8,6 +8,9 @@ split of Fossen's PythonVehicleSimulator, ``lib/gnc.py`` ``ssa`` and ``guidance.
   or the segment's end passed);
 * :func:`path_distance` -- the distance of points from a polyline (the nearest point of any
   segment);
+* :class:`Line`, :class:`Arc` and :class:`PlannedPath` -- a planned path of line and arc
+  pieces (:mod:`foldfin.control.planning` plans them), with the same frame (path angle,
+  along- and cross-track distances) on every piece and switching at each piece's end;
 * :class:`Tank` -- the walls: inside or outside, with a margin, and points drawn inside.
 
 :class:`~foldfin.control.controllers.ALOS`, the path-following environment
@@ -23,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Route", "Tank", "path_distance", "segment_frame", "wrap_angle"]
+__all__ = ["Arc", "Line", "Piece", "PlannedPath", "Route", "Tank", "path_distance",
+           "segment_frame", "wrap_angle"]
 
 Point = tuple[float, float]
 
@@ -98,6 +102,18 @@ class Route:
             k += 1
         return k
 
+    def curvature(self, k: int) -> float:
+        """Signed curvature of segment k, 1/m: 0, every segment is straight."""
+        return 0.0
+
+    def waypoints_reached(self, k: int) -> int:
+        """The waypoints reached on segment k: k."""
+        return k
+
+    def distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """:func:`path_distance` of the points (x, y) from the polyline, m."""
+        return path_distance(x, y, np.array(self.points))
+
 
 def path_distance(x: np.ndarray, y: np.ndarray, path: np.ndarray) -> np.ndarray:
     """Distance (m) of every point (x, y) from the polyline ``path`` ((n, 2), m): the nearest
@@ -109,6 +125,154 @@ def path_distance(x: np.ndarray, y: np.ndarray, path: np.ndarray) -> np.ndarray:
     s = np.clip(((px - a[:, 0]) * d[:, 0] + (py - a[:, 1]) * d[:, 1]) / length2, 0.0, 1.0)
     qx, qy = a[:, 0] + s * d[:, 0], a[:, 1] + s * d[:, 1]
     return np.sqrt((px - qx) ** 2 + (py - qy) ** 2).min(axis=1)
+
+
+@dataclass(frozen=True)
+class Line:
+    """A straight piece of a planned path, from ``start`` to ``end`` (m)."""
+
+    start: Point
+    end: Point
+
+    @property
+    def length(self) -> float:
+        """Length, m."""
+        return math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1])
+
+    @property
+    def curvature(self) -> float:
+        """Signed curvature, 1/m: 0, straight."""
+        return 0.0
+
+    def frame(self, x: float, y: float) -> tuple[float, float, float]:
+        """(pi_p, along, cross) of (x, y): :func:`segment_frame` of the line."""
+        return segment_frame(self.start, self.end, x, y)
+
+    def distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Distance (m) of the points (x, y) from the piece."""
+        return path_distance(x, y, np.array([self.start, self.end]))
+
+
+@dataclass(frozen=True)
+class Arc:
+    """A circular piece of a planned path: centre ``centre`` (m), radius ``radius`` (m), from
+    the polar angle ``phase`` (rad, of its start point seen from the centre) through the
+    angle ``sweep`` (rad, > 0, < 2 pi), counter-clockwise for ``turn`` = +1 (a left turn) and
+    clockwise for -1.
+
+    The frame of a point at polar angle phi and distance r from the centre: along-track
+    distance R turn (phi - phase) (the angle wrapped to within pi of the arc's middle),
+    cross-track error turn (R - r) (positive: left of the direction of travel), path angle
+    phi + turn pi / 2 (the tangent at the point's projection)."""
+
+    centre: Point
+    radius: float
+    phase: float
+    sweep: float
+    turn: int
+
+    def __post_init__(self) -> None:
+        if not (self.radius > 0 and math.isfinite(self.radius)):
+            raise ValueError(f"arc.radius: expected a radius > 0 m, got {self.radius!r}")
+        if not 0 <= self.sweep < 2 * math.pi:
+            raise ValueError(f"arc.sweep: expected an angle in [0, 2 pi) rad, got "
+                             f"{self.sweep!r}")
+        if self.turn not in (-1, 1):
+            raise ValueError(f"arc.turn: expected +1 (left) or -1 (right), got {self.turn!r}")
+
+    @property
+    def length(self) -> float:
+        """Length, m."""
+        return self.radius * self.sweep
+
+    @property
+    def curvature(self) -> float:
+        """Signed curvature turn / R, 1/m (positive: turning left)."""
+        return self.turn / self.radius
+
+    def point(self, angle: float) -> Point:
+        """The point of the circle at the polar angle ``angle`` (rad), m."""
+        return (self.centre[0] + self.radius * math.cos(angle),
+                self.centre[1] + self.radius * math.sin(angle))
+
+    @property
+    def start(self) -> Point:
+        """The first point, m."""
+        return self.point(self.phase)
+
+    @property
+    def end(self) -> Point:
+        """The last point, m."""
+        return self.point(self.phase + self.turn * self.sweep)
+
+    def frame(self, x: float, y: float) -> tuple[float, float, float]:
+        """(pi_p, along, cross) of (x, y) on the arc (see the class)."""
+        dx, dy = x - self.centre[0], y - self.centre[1]
+        phi = math.atan2(dy, dx)
+        half = 0.5 * self.sweep
+        progress = wrap_angle(self.turn * (phi - self.phase) - half) + half
+        return (phi + self.turn * 0.5 * math.pi, self.radius * progress,
+                self.turn * (self.radius - math.hypot(dx, dy)))
+
+    def distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Distance (m) of the points (x, y) from the arc: from the circle where the point's
+        polar angle lies within the arc, else from the nearer end."""
+        dx, dy = np.asarray(x) - self.centre[0], np.asarray(y) - self.centre[1]
+        half = 0.5 * self.sweep
+        progress = wrap_angle(self.turn * (np.arctan2(dy, dx) - self.phase) - half) + half
+        (x0, y0), (x1, y1) = self.start, self.end
+        ends = np.minimum(np.hypot(x - x0, y - y0), np.hypot(x - x1, y - y1))
+        inside = (progress >= 0) & (progress <= self.sweep)
+        return np.where(inside, np.abs(np.hypot(dx, dy) - self.radius), ends)
+
+
+Piece = Line | Arc
+
+
+@dataclass(frozen=True)
+class PlannedPath:
+    """A planned path: ``pieces`` (lines and arcs, each starting where the one before ends),
+    followed in order. The robot on piece k moves to piece k + 1 once its along-track
+    distance passes the piece's end (the pieces join tangentially, so no circle of
+    acceptance is needed). ``marks[k]``: the waypoints reached once piece k is done."""
+
+    pieces: tuple[Piece, ...]
+    marks: tuple[int, ...]
+
+    def __post_init__(self) -> None:
+        if not self.pieces:
+            raise ValueError("path.pieces: expected at least one piece, got none")
+        if len(self.marks) != len(self.pieces):
+            raise ValueError(f"path.marks: expected one per piece ({len(self.pieces)}), got "
+                             f"{len(self.marks)}")
+
+    @property
+    def segments(self) -> int:
+        """The number of pieces."""
+        return len(self.pieces)
+
+    def frame(self, k: int, x: float, y: float) -> tuple[float, float, float]:
+        """(pi_p, along, cross) of (x, y) on piece k (the last one for k past it)."""
+        return self.pieces[min(k, self.segments - 1)].frame(x, y)
+
+    def curvature(self, k: int) -> float:
+        """Signed curvature of piece k (the last for k past it), 1/m."""
+        return self.pieces[min(k, self.segments - 1)].curvature
+
+    def switch(self, k: int, x: float, y: float) -> int:
+        """The active piece at (x, y) from piece k, after every switch the point makes
+        (:attr:`segments` once the end of the last piece is passed)."""
+        while k < self.segments and self.pieces[k].frame(x, y)[1] >= self.pieces[k].length:
+            k += 1
+        return k
+
+    def waypoints_reached(self, k: int) -> int:
+        """The waypoints reached on piece k (all of them past the last piece)."""
+        return self.marks[k - 1] if k > 0 else 0
+
+    def distance(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Distance (m) of the points (x, y) from the path (the nearest piece)."""
+        return np.min([piece.distance(x, y) for piece in self.pieces], axis=0)
 
 
 @dataclass(frozen=True)

@@ -16,14 +16,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.control.controllers import ALOS, TELEMETRY, Controller
+from foldfin.control.controllers import TELEMETRY, Controller, PathFollower
 from foldfin.control.course import Course
-from foldfin.control.guidance import path_distance, wrap_angle
+from foldfin.control.guidance import wrap_angle
 from foldfin.control.plant import Observation, Plant
 from foldfin.control.scoring import CourseMetrics, HeadingStep, energy, step_response
 from foldfin.model.layout import I_PSI, I_X, I_Y
@@ -159,20 +159,23 @@ def score_course(course: Course, controller: Controller, result: Result, outcome
         "distance_m": float(np.sum(np.hypot(np.diff(result["X"]), np.diff(result["Y"]))))
         if t.size else 0.0,
     }
-    if course.kind == "path":
-        path = np.array([course.start[:2], *course.waypoints])
+    if course.kind == "path" and isinstance(controller, PathFollower):
         reached = log.telemetry[-1].get("waypoints_reached", 0) if log.telemetry else 0
         if t.size:  # at the last sample, switching included
-            follower = cast(ALOS, controller)  # load_course gives a path course to ALOS only
-            reached = follower.guidance(float(result["X"][-1]), float(result["Y"][-1]))[0]
+            reached = controller.waypoints_reached(float(result["X"][-1]),
+                                                   float(result["Y"][-1]))
         finish = float(t[-1]) if outcome == "finished" else math.nan
-        d = path_distance(result["X"], result["Y"], path) if t.size else np.zeros(0)
+        d, polyline = controller.cross_track(result["X"], result["Y"]) if t.size \
+            else (np.zeros(0), np.zeros(0))
         metrics.update({
             "waypoints": len(course.waypoints), "waypoints_reached": int(reached),
             "time_to_finish_s": finish,
             "cross_track_rms_m": float(np.sqrt(np.mean(d ** 2))) if d.size else math.nan,
             "cross_track_max_m": float(np.max(d)) if d.size else math.nan,
         })
+        if controller.planned:
+            metrics["cross_track_polyline_rms_m"] = float(np.sqrt(np.mean(polyline ** 2))) \
+                if polyline.size else math.nan
     else:
         schedule = list(course.headings or ((0.0, course.start[2]),))
         if schedule[0][0] > 0 or abs(schedule[0][1] - course.start[2]) > 1e-12:

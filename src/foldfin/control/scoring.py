@@ -100,9 +100,14 @@ class CourseMetrics:
     time_to_finish_s: float | None = _unit("s", default=None)
     """A path: the time the last waypoint was reached, s (NaN: not finished)."""
     cross_track_rms_m: float | None = _unit("m", default=None)
-    """A path: the RMS of :func:`cross_track` over the record, m."""
+    """A path: the RMS over the record of the distance from the path followed (the planned
+    path, or the polyline), m."""
     cross_track_max_m: float | None = _unit("m", default=None)
-    """A path: the largest :func:`cross_track` of the record, m."""
+    """A path: the largest distance of the record from the path followed, m."""
+    cross_track_polyline_rms_m: float | None = _unit("m", default=None)
+    """A planned path: the RMS over the record of the distance from the polyline of the
+    path's start and the waypoints, m (None without a planned path: the path followed is
+    the polyline)."""
     steps: tuple[HeadingStep, ...] | None = _unit(None, default=None)
     """A heading schedule: every step after the first heading (units in their names)."""
     settling_time_90deg_s: float | None = _unit("s", default=None)
