@@ -344,7 +344,7 @@ class ALOS(Controller):
 
     def __call__(self, t: float, observation: Observation) -> Actuation:
         st = self.state
-        k, pi_p, e, _ = self.guidance(observation.x, observation.y)
+        k, pi_p, e, along = self.guidance(observation.x, observation.y)
         if self.plan.law == "ilos":
             psi_d, integral = ilos(pi_p, e, st.beta_hat, self.lookahead,
                                    self.plan.integral_gain, self.control_period)
@@ -352,18 +352,20 @@ class ALOS(Controller):
             psi_d, integral = alos(pi_p, e, st.beta_hat, self.lookahead, self.adaptation,
                                    self.control_period)
         self.heading.state = st.heading
-        offset = self.feedforward(k, observation)
+        offset = self.feedforward(k, along, observation)
         action = self.heading.step(psi_d + offset if offset else psi_d, observation)
         self.state = ALOSState(k, integral, e, psi_d, self.heading.state)
         return action
 
-    def feedforward(self, k: int, observation: Observation) -> float:
-        """The heading offset (rad) that gives the heading loop the turn of piece k ahead of
-        the error: with the curvature kappa (1/m) and the speed V (m/s), the turn rate
+    def feedforward(self, k: int, along: float, observation: Observation) -> float:
+        """The heading offset (rad) that gives the heading loop the path's turn ahead of the
+        error: with the curvature kappa (1/m) of the path the look-ahead distance Delta past
+        the robot's projection (``along`` m on piece k; the robot's yaw lags its command by
+        about Delta / V) and the speed V (m/s), the turn rate
         r_d = kappa V in the rate term and the turn command kappa R_min (the one-fin turn,
         u = 1, swims the radius R_min), so that u = k_p e_psi + k_d (r_d - omega_z) +
         kappa R_min. 0 on straight pieces, without feedforward, or with k_p = 0."""
-        kappa = self.route.curvature(k)
+        kappa = self.route.curvature(k, along, self.lookahead)
         kp = self.heading.kp
         if kappa == 0.0 or kp == 0.0 or not math.isfinite(self.min_radius):
             return 0.0

@@ -102,8 +102,9 @@ class Route:
             k += 1
         return k
 
-    def curvature(self, k: int) -> float:
-        """Signed curvature of segment k, 1/m: 0, every segment is straight."""
+    def curvature(self, k: int, along: float = 0.0, ahead: float = 0.0) -> float:
+        """Signed curvature (1/m) of the path ahead of segment k: 0, every segment is
+        straight."""
         return 0.0
 
     def waypoints_reached(self, k: int) -> int:
@@ -255,9 +256,15 @@ class PlannedPath:
         """(pi_p, along, cross) of (x, y) on piece k (the last one for k past it)."""
         return self.pieces[min(k, self.segments - 1)].frame(x, y)
 
-    def curvature(self, k: int) -> float:
-        """Signed curvature of piece k (the last for k past it), 1/m."""
-        return self.pieces[min(k, self.segments - 1)].curvature
+    def curvature(self, k: int, along: float = 0.0, ahead: float = 0.0) -> float:
+        """Signed curvature (1/m) of the path ``ahead`` m past the along-track distance
+        ``along`` (m) on piece k (the last piece for k or the point past it)."""
+        k = min(k, self.segments - 1)
+        along += ahead
+        while k + 1 < self.segments and along > self.pieces[k].length:
+            along -= self.pieces[k].length
+            k += 1
+        return self.pieces[k].curvature
 
     def switch(self, k: int, x: float, y: float) -> int:
         """The active piece at (x, y) from piece k, after every switch the point makes
