@@ -33,7 +33,7 @@ import numpy as np
 from foldfin.config.params import Config
 from foldfin.control.guidance import path_distance, wrap_angle
 from foldfin.control.los import alos, ilos
-from foldfin.control.planning import Guidance, min_turning_radius
+from foldfin.control.planning import Guidance, turn_command, turn_curve
 from foldfin.control.plant import Observation
 from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
@@ -295,8 +295,8 @@ class ALOS(Controller):
         self.polyline = (tuple(map(float, self.plan.start(start))),) + tuple(
             (float(x), float(y)) for x, y in waypoints)
         self.route = self.plan.route(config, start, waypoints, self.acceptance)
-        self.min_radius = min_turning_radius(config) \
-            if self.plan.planned and self.plan.feedforward else math.inf
+        self.turn_curve = turn_curve(config) \
+            if self.plan.planned and self.plan.feedforward else None
         self.reset()
 
     def initial_state(self) -> ALOSState:
@@ -354,24 +354,27 @@ class ALOS(Controller):
         self.heading.state = st.heading
         offset = self.feedforward(k, along, observation)
         action = self.heading.step(psi_d + offset if offset else psi_d, observation)
+        if self.turn_curve is not None:  # no command past the tightest turn's
+            weakest = self.heading.throttle * (1.0 - self.turn_curve[0][-1])
+            action = action.replace(amplitude_l=max(action.amplitude_l, weakest),
+                                    amplitude_r=max(action.amplitude_r, weakest))
         self.state = ALOSState(k, integral, e, psi_d, self.heading.state)
         return action
 
     def feedforward(self, k: int, along: float, observation: Observation) -> float:
         """The heading offset (rad) that gives the heading loop the path's turn ahead of the
-        error: with the curvature kappa (1/m) of the path the look-ahead distance Delta past
-        the robot's projection (``along`` m on piece k; the robot's yaw lags its command by
-        about Delta / V) and the speed V (m/s), the turn rate
-        r_d = kappa V in the rate term and the turn command kappa R_min (the one-fin turn,
-        u = 1, swims the radius R_min), so that u = k_p e_psi + k_d (r_d - omega_z) +
-        kappa R_min. 0 on straight pieces, without feedforward, or with k_p = 0."""
-        kappa = self.route.curvature(k, along, self.lookahead)
+        error: with the curvature kappa (1/m) of the path ``preview_m`` past the robot's
+        projection (``along`` m on piece k; the robot's yaw lags its command) and the speed V
+        (m/s), the turn rate r_d = kappa V in the rate term and the turn command u_ff that
+        swims kappa (:func:`~foldfin.control.planning.turn_command` on the measured curve),
+        so that u = k_p e_psi + k_d (r_d - omega_z) + u_ff. 0 on straight pieces, without
+        feedforward, or with k_p = 0."""
+        kappa = self.route.curvature(k, along, self.plan.preview_m)
         kp = self.heading.kp
-        if kappa == 0.0 or kp == 0.0 or not math.isfinite(self.min_radius):
+        if kappa == 0.0 or kp == 0.0 or self.turn_curve is None:
             return 0.0
         rate = kappa * math.hypot(observation.v_x, observation.v_y)
-        command = max(-1.0, min(1.0, kappa * self.min_radius))
-        return (command + self.heading.kd * rate) / kp
+        return (turn_command(self.turn_curve, kappa) + self.heading.kd * rate) / kp
 
     def telemetry(self) -> dict[str, float]:
         """The last turn command (1), desired heading (rad), waypoints reached and

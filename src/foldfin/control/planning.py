@@ -3,6 +3,8 @@
 * :func:`min_turning_radius` -- the robot's own minimum turning radius at its drive: the
   turning-mode run's circle fit (:func:`foldfin.metrics.performance.analyse`,
   ``turning_radius_m``), measured once per configuration;
+* :func:`turn_curve` and :func:`turn_command` -- the steady curvature the robot swims at
+  each turn command (measured), and its inverse: the command of a curvature;
 * :func:`fillet` -- the polyline with every corner rounded by a circular arc of the turn
   radius, tangent to both segments (a corner whose arc does not fit its segments is
   refused);
@@ -26,14 +28,19 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from foldfin.config.params import Config
 from foldfin.control.guidance import Arc, Line, Piece, PlannedPath, Route, wrap_angle
+from foldfin.control.plant import Plant
 from foldfin.formats.schema import Boolean, ListOf, Number, OneOf, Table, Text, fail
 from foldfin.metrics.performance import analyse
+from foldfin.model.command import Actuation
 from foldfin.simulation import simulate
 
-__all__ = ["GUIDANCE_TABLE", "LAWS", "PATHS", "Guidance", "dubins", "dubins_waypoints",
-           "fillet", "guidance_from_table", "lane_path", "min_turning_radius"]
+__all__ = ["GUIDANCE_TABLE", "LAWS", "PATHS", "TURN_COMMANDS", "Guidance", "dubins",
+           "dubins_waypoints", "fillet", "guidance_from_table", "lane_path", "min_turning_radius",
+           "turn_command", "turn_curve"]
 
 Point = tuple[float, float]
 Pose = tuple[float, float, float]
@@ -61,6 +68,43 @@ def min_turning_radius(config: Config) -> float:
         raise ValueError(f"guidance.turn_radius_m: the turning run gave no radius "
                          f"({metrics.status}: {metrics.message}); give a number in m")
     return float(radius)
+
+
+TURN_COMMANDS = (0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0)
+"""The turn commands u at which :func:`turn_curve` measures the robot's curvature."""
+
+
+@functools.lru_cache(maxsize=32)
+def turn_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(u, kappa): the steady curvature kappa (1/m) the robot swims at each turn command u of
+    :data:`TURN_COMMANDS` (the left fin's amplitude 1 - u, the right fin's 1: a left turn),
+    up to the command of the tightest turn, so that kappa increases with u. Each from a run
+    of 30 s from rest held at u: the mean yaw rate over the mean speed of its last 15 s."""
+    commands, curvatures = [0.0], [0.0]
+    for u in TURN_COMMANDS[1:]:
+        plant = Plant(config.with_overrides({"run.sample_rate": 20.0}), record=True)
+        plant.reset()
+        plant.command(Actuation.of(config).replace(amplitude_l=1.0 - u, amplitude_r=1.0),
+                      "immediate")
+        if not plant.advance(30.0):
+            break
+        record = plant.result()
+        steady = record.time >= 15.0
+        speed = float(np.mean(np.hypot(record["v_x"][steady], record["v_y"][steady])))
+        kappa = float(np.mean(record["omega_z"][steady])) / speed
+        if not kappa > curvatures[-1]:
+            break
+        commands.append(u)
+        curvatures.append(kappa)
+    return tuple(commands), tuple(curvatures)
+
+
+def turn_command(curve: tuple[tuple[float, ...], tuple[float, ...]], kappa: float) -> float:
+    """The turn command u in [-1, 1] that swims the signed curvature ``kappa`` (1/m) on the
+    measured ``curve`` (:func:`turn_curve`; linear between its points, its last command
+    beyond it; negative for a right turn)."""
+    commands, curvatures = curve
+    return math.copysign(float(np.interp(abs(kappa), curvatures, commands)), kappa)
 
 
 def _arc(x: float, y: float, heading: float, radius: float, turn: int,
@@ -221,7 +265,8 @@ class Guidance:
     ``turn_margin`` times :func:`min_turning_radius`. ``path_start``: the path's first point
     (m), or None: the robot's start. ``lanes``: straight lanes ((start, end) pairs, m) joined
     by Dubins turns, in place of waypoints (a ``line`` is one lane). ``feedforward``: whether
-    the heading loop gets the arcs' turn rate and turn command ahead of the error."""
+    the heading loop gets the arcs' turn rate and turn command ahead of the error, taken
+    ``preview_m`` (m) ahead of the robot's projection on the path."""
 
     law: str = "alos"
     integral_gain: float = 0.05
@@ -231,6 +276,7 @@ class Guidance:
     path_start: Point | None = None
     lanes: tuple[tuple[Point, Point], ...] = ()
     feedforward: bool = True
+    preview_m: float = 0.2
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
@@ -245,6 +291,9 @@ class Guidance:
         if self.turn_radius_m is not None and not self.turn_radius_m > 0:
             raise ValueError(f"guidance.turn_radius_m: expected a number > 0 (m) or "
                              f"\"auto\", got {self.turn_radius_m!r}")
+        if not self.preview_m >= 0:
+            raise ValueError(f"guidance.preview_m: expected a number >= 0 (m), got "
+                             f"{self.preview_m!r}")
         if not self.turn_margin >= 1:
             raise ValueError(f"guidance.turn_margin: expected a number >= 1, got "
                              f"{self.turn_margin!r}")
@@ -304,6 +353,7 @@ GUIDANCE_TABLE = Table({
     "line": _LANE,
     "lanes": ListOf(_LANE, min_len=1, max_len=100, what="a list of 1 to 100 lanes"),
     "feedforward": Boolean(),
+    "preview_m": Number(low=0.0, unit="m"),
 })
 """The keys of a COURSE.toml's ``[guidance]`` section (docs/control.md, "Guidance the robot
 can follow")."""
@@ -328,6 +378,7 @@ def guidance_from_table(table: dict[str, Any], where: str) -> Guidance:
             turn_margin=table.get("turn_margin", 1.25),
             path_start=tuple(table["path_start"]) if "path_start" in table else None,
             lanes=tuple((tuple(a), tuple(b)) for a, b in lane_list),
-            feedforward=table.get("feedforward", True))
+            feedforward=table.get("feedforward", True),
+            preview_m=table.get("preview_m", 0.2))
     except ValueError as exc:
         raise fail(where, "", str(exc)) from None
