@@ -272,7 +272,7 @@ class Guidance:
     integral_gain: float = 0.05
     path: str = "polyline"
     turn_radius_m: float | None = None
-    turn_margin: float = 1.25
+    turn_margin: float = 1.5
     path_start: Point | None = None
     lanes: tuple[tuple[Point, Point], ...] = ()
     feedforward: bool = True
@@ -375,7 +375,7 @@ def guidance_from_table(table: dict[str, Any], where: str) -> Guidance:
             law=table.get("law", "alos"), integral_gain=table.get("integral_gain", 0.05),
             path=table.get("path", "polyline"),
             turn_radius_m=None if radius == "auto" else radius,
-            turn_margin=table.get("turn_margin", 1.25),
+            turn_margin=table.get("turn_margin", 1.5),
             path_start=tuple(table["path_start"]) if "path_start" in table else None,
             lanes=tuple((tuple(a), tuple(b)) for a, b in lane_list),
             feedforward=table.get("feedforward", True),
