@@ -34,9 +34,10 @@ from foldfin.control.plant import Observation
 from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
 
-__all__ = ["ALOS", "CONTROLLERS", "GAIN_HIGH", "GAIN_UNITS", "TELEMETRY", "ALOSState",
-           "Controller", "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes",
-           "make_controller"]
+__all__ = ["ALOS", "CONTROLLERS", "FILTERS", "GAIN_HIGH", "GAIN_UNITS", "HALF_TURNS",
+           "HALF_TURN_MARGIN", "HEADING_OPTIONS", "TELEMETRY", "ALOSState", "Controller",
+           "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes", "keep_turning",
+           "make_controller", "stroke_mean_rate"]
 
 
 def differential_amplitudes(u: float, throttle: float = 1.0) -> tuple[float, float]:
@@ -139,6 +140,62 @@ class OpenLoop(Controller):
         return {"turn_command": 0.0}
 
 
+FILTERS = ("none", "stroke-mean")
+"""What the heading loop's derivative reads: the measured yaw rate (``"none"``) or its mean
+over the last stroke period (``"stroke-mean"``, :func:`stroke_mean_rate`)."""
+
+HALF_TURNS = ("wrap", "hysteresis")
+"""How the heading loop takes an error near 180 degrees: always the shortest way
+(``"wrap"``), or the way already turning until the other becomes shorter by more than
+:data:`HALF_TURN_MARGIN` (``"hysteresis"``, :func:`keep_turning`)."""
+
+HALF_TURN_MARGIN = math.radians(30.0)
+"""How much shorter (rad) the other way round must become before a loop with
+``half_turn = "hysteresis"`` changes the way it turns: 30 degrees, ten times the wrong-way
+twitch of a full turn command on T2 (about 1-3 degrees, the motor's reaction torque)."""
+
+
+def stroke_mean_rate(history: tuple[tuple[float, float], ...], t: float, psi: float,
+                     omega_z: float, period: float
+                     ) -> tuple[tuple[tuple[float, float], ...], float]:
+    """The heading's mean rate over the last stroke period, (psi(t) - psi(t - T)) / T
+    (rad/s; T = ``period`` s, psi(t - T) interpolated linearly between the decisions in
+    ``history``), and the history with (t s, psi rad) added and what it no longer needs
+    dropped. Before one stroke period of history the mean is taken over what there is; at
+    the first decision it is the measured ``omega_z`` (rad/s). Averaging over a whole stroke
+    removes the stroke's ripple from the rate (the yaw torque of a differential stroke comes
+    in one pulse per power stroke)."""
+    history = history + ((t, psi),)
+    start = t - period
+    keep = 0
+    for k, (tk, _) in enumerate(history):
+        if tk <= start:
+            keep = k
+    history = history[keep:]
+    t0, psi0 = history[0]
+    if len(history) == 1 or t <= t0:
+        return history, omega_z
+    if t0 < start:
+        t1, psi1 = history[1]
+        psi0 = psi0 + (psi1 - psi0) * (start - t0) / (t1 - t0)
+        t0 = start
+    return history, (psi - psi0) / (t - t0)
+
+
+def keep_turning(error: float, direction: float, new_reference: bool) -> tuple[float, float]:
+    """The heading error (rad) the loop acts on and the way it turns (+1 left, -1 right)
+    under the half-turn rule: at a new reference (or before any) the shortest way,
+    ``error`` as wrapped into [-pi, pi) (an exact half turn goes right); after it the way
+    already turning, ``error`` taken the long way round, while the other way is shorter by
+    less than :data:`HALF_TURN_MARGIN`."""
+    if not new_reference and direction != 0.0 and error * direction < 0.0 \
+            and abs(error) > math.pi - 0.5 * HALF_TURN_MARGIN:
+        error += 2.0 * math.pi * direction
+    if error != 0.0:
+        direction = 1.0 if error > 0.0 else -1.0
+    return error, direction
+
+
 @dataclass(frozen=True)
 class PIDState:
     """The heading loop's state."""
@@ -151,6 +208,12 @@ class PIDState:
     """Last turn command u in [-1, 1]."""
     reference: float = 0.0
     """Last reference heading psi_ref, rad."""
+    history: tuple[tuple[float, float], ...] = ()
+    """(t s, psi rad) at the decisions of the last stroke period and the one before it
+    (``filter = "stroke-mean"`` only)."""
+    direction: float = 0.0
+    """The way the loop is turning, +1 left, -1 right, 0 not yet decided
+    (``half_turn = "hysteresis"`` only)."""
 
 
 class HeadingPID(Controller):
@@ -174,13 +237,23 @@ class HeadingPID(Controller):
 
     def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
                  control_period: float = 0.1, apply: str = "immediate",
-                 schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),)):
+                 schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),),
+                 filter: str = "none", half_turn: str = "wrap"):
         g = {**self.GAINS, **(gains or {})}
         self.gains = {k: g[k] for k in self.GAINS}
         self.kp, self.ki, self.kd, self.throttle = g["kp"], g["ki"], g["kd"], g["throttle"]
         self.base = Actuation.of(config)
+        self.stroke_period = config.drive.period
         self.control_period = control_period
         self.apply = apply
+        if filter not in FILTERS:
+            raise ValueError(f"controller.filter: expected one of {', '.join(FILTERS)}, got "
+                             f"{filter!r}")
+        if half_turn not in HALF_TURNS:
+            raise ValueError(f"controller.half_turn: expected one of {', '.join(HALF_TURNS)}, "
+                             f"got {half_turn!r}")
+        self.filter = filter
+        self.half_turn = half_turn
         self.schedule = tuple(sorted((float(t), float(h)) for t, h in schedule))
         self.reset()
 
@@ -198,14 +271,21 @@ class HeadingPID(Controller):
     def step(self, psi_ref: float, observation: Observation) -> Actuation:
         """One control period towards ``psi_ref`` (rad): the new state and the actuation."""
         st = self.state
+        history, rate = st.history, observation.omega_z
+        if self.filter == "stroke-mean":
+            history, rate = stroke_mean_rate(history, observation.t, observation.psi,
+                                             rate, self.stroke_period)
         e = wrap_angle(psi_ref - observation.psi)
-        u = self.kp * e + self.ki * st.integral - self.kd * observation.omega_z
+        direction = st.direction
+        if self.half_turn == "hysteresis":
+            e, direction = keep_turning(e, direction, psi_ref != st.reference)
+        u = self.kp * e + self.ki * st.integral - self.kd * rate
         integral = st.integral
         saturated = abs(u) >= 1.0 and u * e > 0
         if not saturated:
             integral += e * self.control_period
         u = min(1.0, max(-1.0, u))
-        self.state = PIDState(integral, e, u, psi_ref)
+        self.state = PIDState(integral, e, u, psi_ref, history, direction)
         left, right = differential_amplitudes(u, self.throttle)
         return self.base.replace(amplitude_l=left, amplitude_r=right)
 
@@ -339,6 +419,10 @@ GAIN_UNITS = {"kp": "1/rad", "ki": "1/(rad s)", "kd": "s/rad", "throttle": "1",
               "lookahead": "m", "acceptance": "m", "adaptation": "1/s"}
 """The unit of every gain."""
 
+HEADING_OPTIONS = {"filter": FILTERS, "half_turn": HALF_TURNS}
+"""The heading loop's options (a course's ``controller.filter`` and ``controller.half_turn``)
+with their values, the first the default."""
+
 GAIN_HIGH = {"throttle": MAX_AMPLITUDE}
 """The largest value of the gains that have one: a throttle is the stronger fin's amplitude,
 which the plant takes up to :data:`foldfin.model.command.MAX_AMPLITUDE`."""
@@ -348,10 +432,13 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
                     control_period: float | None = None, apply: str | None = None,
                     schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),),
                     waypoints: Sequence[tuple[float, float]] = (),
-                    start: tuple[float, float] = (0.0, 0.0)) -> Controller:
-    """The controller ``name`` of :data:`CONTROLLERS` with ``gains`` (the rest default).
-    ValueError, naming the field as a course file spells it, for an unknown name or gain, a
-    negative gain, or an ``apply`` not in :data:`foldfin.model.command.APPLY`."""
+                    start: tuple[float, float] = (0.0, 0.0),
+                    options: Mapping[str, str] | None = None) -> Controller:
+    """The controller ``name`` of :data:`CONTROLLERS` with ``gains`` (the rest default) and
+    the heading loop's ``options`` (``filter``: :data:`FILTERS`, ``half_turn``:
+    :data:`HALF_TURNS`; heading-pid only). ValueError, naming the field as a course file
+    spells it, for an unknown name, gain or option, a negative gain, a bad option value, or
+    an ``apply`` not in :data:`foldfin.model.command.APPLY`."""
     if name not in CONTROLLERS:
         raise ValueError(f"controller.name: expected one of {', '.join(CONTROLLERS)}, got "
                          f"{name!r}")
@@ -375,12 +462,19 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
     if apply is not None and apply not in APPLY:
         raise ValueError(f"controller.apply: expected one of {', '.join(APPLY)}, got "
                          f"{apply!r}")
+    options = dict(options or {})
+    for key in options:
+        if key not in HEADING_OPTIONS:
+            raise ValueError(f"controller.{key}: unknown option; known: "
+                             f"{', '.join(HEADING_OPTIONS)}")
+        if cls is not HeadingPID:
+            raise ValueError(f"controller.{key}: an option of heading-pid, not of {name}")
     if cls is OpenLoop:
         return OpenLoop(config, control_period, apply or "stroke")
-    options: dict[str, Any] = {"apply": apply or "immediate"}
+    timing: dict[str, Any] = {"apply": apply or "immediate"}
     if control_period is not None:
-        options["control_period"] = control_period
+        timing["control_period"] = control_period
     if cls is HeadingPID:
-        return HeadingPID(config, gains, schedule=schedule, **options)
-    return ALOS(config, gains, waypoints=waypoints, start=start, **options)
+        return HeadingPID(config, gains, schedule=schedule, **timing, **options)
+    return ALOS(config, gains, waypoints=waypoints, start=start, **timing)
 

@@ -41,8 +41,14 @@ from typing import Any
 
 from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
-from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
+from foldfin.control.controllers import (
+    CONTROLLERS,
+    HEADING_OPTIONS,
+    Controller,
+    make_controller,
+)
 from foldfin.control.guidance import Tank
+from foldfin.control.schedule import SCHEDULES, course_gains
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
@@ -80,6 +86,8 @@ COURSE_FILE = Table({
         "control_period": Number(low=0.0, low_open=True, unit="s"),
         "apply": Text(choices=APPLY),
         "gains": Table(extra=Anything(), what="a table of gain = value"),
+        **{key: Text(choices=values) for key, values in HEADING_OPTIONS.items()},
+        "schedule": Text(choices=SCHEDULES),
     }, required=("name",)),
 }, required=("time_limit", "controller"))
 """Every key of a COURSE.toml, typed (see the module's docstring)."""
@@ -108,6 +116,8 @@ class Course:
     """(x, y) m, visited in order after the start."""
     headings: tuple[tuple[float, float], ...] = ()
     """(from time s, heading rad): the heading schedule."""
+    options: dict[str, str] = field(default_factory=dict)
+    """The heading loop's options (:data:`foldfin.control.controllers.HEADING_OPTIONS`)."""
 
     @property
     def kind(self) -> str:
@@ -120,7 +130,7 @@ class Course:
         return make_controller(self.controller, self.config, self.gains,
                                control_period=self.control_period, apply=self.apply,
                                schedule=schedule, waypoints=self.waypoints,
-                               start=self.start[:2])
+                               start=self.start[:2], options=self.options)
 
     def inside(self, x: float, y: float) -> bool:
         """Whether (x, y) m lies in the tank (always, without one)."""
@@ -133,7 +143,8 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     doc = validate(COURSE_FILE, document, where)
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
-    config = read_base(doc, where).fixed_config
+    base = read_base(doc, where)
+    config = base.fixed_config
     start_doc = doc.get("start", {})
     start = (start_doc.get("x", 0.0), start_doc.get("y", 0.0),
              math.radians(start_doc.get("heading_deg", 0.0)))
@@ -146,10 +157,11 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     course = Course(
         title=doc.get("title", Path(where).stem), config=config,
         time_limit=doc["time_limit"], controller=doc["controller"]["name"],
-        gains=dict(doc["controller"].get("gains", {})),
+        gains=course_gains(doc["controller"], base.fin, config, where),
         control_period=doc["controller"].get("control_period"),
         apply=doc["controller"].get("apply"), start=start, tank=tank,
         waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())),
+        options={k: doc["controller"][k] for k in HEADING_OPTIONS if k in doc["controller"]},
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())))
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "

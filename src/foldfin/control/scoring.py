@@ -6,7 +6,8 @@ them to a course's record and gathers them in a :class:`CourseMetrics`.
 
 * :func:`step_response` -- of one heading step: rise time (10 % to 90 % of the step),
   settling time (the step's start to the last time the error leaves the +-5 degree band),
-  overshoot (the largest excursion past the target, % of the step);
+  overshoot (the largest excursion past the target, % of the step), all in the direction of
+  the turn taken (:func:`turn_taken`);
 * :func:`energy` -- the motors' input energy, the integral of ``power_in`` (A10), J.
 """
 
@@ -23,7 +24,7 @@ import numpy as np
 from foldfin.control.guidance import wrap_angle
 
 __all__ = ["SETTLING_BAND", "CourseMetrics", "HeadingStep", "StepResponse", "energy",
-           "step_response"]
+           "step_response", "turn_taken"]
 
 SETTLING_BAND = math.radians(5.0)
 """Half-width of the settling band of a heading step, rad (+-5 degrees)."""
@@ -131,14 +132,31 @@ class CourseMetrics:
         return out
 
 
+def turn_taken(psi: np.ndarray, target: float) -> float:
+    """The turn (rad) from ``psi[0]`` to ``target`` the way the heading ``psi`` (rad, not
+    wrapped) went: of the ways round, wrap(target - psi[0]) and that one minus or plus a full
+    turn, the one nearest the heading's change at the window's end (ties: the wrapped one,
+    the shortest way)."""
+    shortest = float(wrap_angle(target - psi[0]))
+    change = float(psi[-1] - psi[0])
+    ways = (shortest, shortest - 2.0 * math.pi, shortest + 2.0 * math.pi)
+    return min(ways, key=lambda way: abs(change - way))
+
+
 def step_response(t: np.ndarray, psi: np.ndarray, target: float, start: float,
-                  end: float) -> StepResponse:
+                  end: float, band: float = SETTLING_BAND) -> StepResponse:
     """The response of the heading ``psi`` (rad, at times ``t`` s) to a step to ``target``
-    (rad) at ``start``, measured in the window [start, end] (s)."""
+    (rad) at ``start``, measured in the window [start, end] (s) and in the direction of the
+    turn taken (:func:`turn_taken`: a half turn swum either way is measured the way it was
+    swum, without a false overshoot); settling is into +-``band`` (rad)."""
     keep = (t >= start) & (t <= end)
     tt, error = t[keep], wrap_angle(target - psi[keep])
     if tt.size < 2:
         return StepResponse(start, math.nan, math.nan, math.nan, math.nan)
+    # the error along the turn taken: where the wrap would jump to the other way round (a
+    # half turn, or a twitch the wrong way at its start), the error unwound from the start
+    unwound = turn_taken(psi[keep], target) - (psi[keep] - psi[keep][0])
+    error = np.where(np.abs(unwound - error) > math.pi, unwound, error)
     size = error[0]
     if abs(size) < 1e-12:
         return StepResponse(start, 0.0, 0.0, 0.0, 0.0)
@@ -148,7 +166,7 @@ def step_response(t: np.ndarray, psi: np.ndarray, target: float, start: float,
     i90 = np.flatnonzero(progress >= 0.9)
     if i10.size and i90.size:
         rise = float(tt[i90[0]] - tt[i10[0]])
-    outside = np.flatnonzero(np.abs(error) > SETTLING_BAND)
+    outside = np.flatnonzero(np.abs(error) > band)
     if outside.size == 0:
         settling = 0.0
     elif outside[-1] == tt.size - 1:

@@ -1,0 +1,70 @@
+"""Heading-loop gains scheduled over fin type and stroke frequency (gain scheduling: Fossen,
+*Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed., Wiley 2021, ch. 15;
+the table searched with the model by ``scripts/heading_schedule.py``, docs/control.md,
+"The heading loop across the range").
+
+:data:`GAIN_TABLE` holds ``kp`` (1/rad), ``ki`` (1/(rad s)) and ``kd`` (s/rad) of
+:class:`foldfin.control.controllers.HeadingPID` with ``filter = "stroke-mean"`` for each fin
+at a few stroke frequencies (Hz); :func:`scheduled_gains` interpolates linearly in frequency
+between them and holds the end values outside. A course chooses it with
+``controller.schedule = "auto"`` (:func:`course_gains`); its own ``[controller.gains]`` win.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from foldfin.config.params import Config
+from foldfin.formats.schema import fail
+
+__all__ = ["GAIN_TABLE", "SCHEDULED", "SCHEDULES", "course_gains", "scheduled_gains"]
+
+SCHEDULES = ("none", "auto")
+"""A course's ``controller.schedule``: its gains only (``"none"``), or the scheduled gains of
+its fin and frequency under its own (``"auto"``, heading-pid only)."""
+
+SCHEDULED = ("kp", "ki", "kd")
+"""The gains the table schedules (units in :data:`foldfin.control.controllers.GAIN_UNITS`)."""
+
+GAIN_TABLE: dict[str, tuple[tuple[float, float, float, float], ...]] = {
+    # fin: (frequency Hz, kp 1/rad, ki 1/(rad s), kd s/rad), by increasing frequency
+    "T2": ((0.75, 0.7, 0.0, 0.3),),
+}
+"""Fin -> rows (frequency Hz, kp, ki, kd) by increasing frequency."""
+
+
+def scheduled_gains(fin: str, frequency: float) -> dict[str, float]:
+    """The scheduled ``kp``, ``ki``, ``kd`` of ``fin`` at the stroke ``frequency`` (Hz):
+    linear in frequency between the table's rows, the end row's beyond them. ValueError
+    naming the fin when the table has none."""
+    if fin not in GAIN_TABLE:
+        raise ValueError(f"controller.schedule: no scheduled gains for fin {fin!r}; the table "
+                         f"has {', '.join(GAIN_TABLE)}")
+    rows = GAIN_TABLE[fin]
+    if frequency <= rows[0][0]:
+        return dict(zip(SCHEDULED, rows[0][1:]))
+    for low, high in zip(rows, rows[1:]):
+        if frequency <= high[0]:
+            w = (frequency - low[0]) / (high[0] - low[0])
+            return {k: a + w * (b - a) for k, a, b in zip(SCHEDULED, low[1:], high[1:])}
+    return dict(zip(SCHEDULED, rows[-1][1:]))
+
+
+def course_gains(controller: Mapping[str, Any], fin: str, config: Config,
+                 where: str) -> dict[str, float]:
+    """The gains of a course's ``[controller]`` table (parsed): its ``gains``, over the
+    scheduled gains of ``fin`` at ``config.drive.frequency`` (Hz) with ``schedule = "auto"``.
+    A one-line ValueError ``where: controller.schedule: ...`` for a controller other than
+    heading-pid or a fin without scheduled gains."""
+    gains = dict(controller.get("gains", {}))
+    if controller.get("schedule", "none") == "none":
+        return gains
+    if controller["name"] != "heading-pid":
+        raise fail(where, "controller.schedule", f"\"auto\" schedules the heading-pid loop's "
+                   f"gains, not {controller['name']}'s")
+    try:
+        scheduled = scheduled_gains(fin, config.drive.frequency)
+    except ValueError as exc:
+        raise fail(where, "controller.schedule", str(exc).split(": ", 1)[1]) from None
+    return {**scheduled, **gains}
