@@ -35,9 +35,9 @@ from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = ["ALOS", "CONTROLLERS", "FILTERS", "GAIN_HIGH", "GAIN_UNITS", "HALF_TURNS",
-           "HALF_TURN_MARGIN", "HEADING_OPTIONS", "TELEMETRY", "ALOSState", "Controller",
-           "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes", "keep_turning",
-           "make_controller", "stroke_mean_rate"]
+           "HALF_TURN_MARGIN", "HALF_TURN_TIE", "HEADING_OPTIONS", "TELEMETRY", "ALOSState",
+           "Controller", "HeadingPID", "OpenLoop", "PIDState", "differential_amplitudes",
+           "keep_turning", "make_controller", "stroke_mean_rate"]
 
 
 def differential_amplitudes(u: float, throttle: float = 1.0) -> tuple[float, float]:
@@ -149,10 +149,15 @@ HALF_TURNS = ("wrap", "hysteresis")
 (``"wrap"``), or the way already turning until the other becomes shorter by more than
 :data:`HALF_TURN_MARGIN` (``"hysteresis"``, :func:`keep_turning`)."""
 
+HALF_TURN_TIE = math.radians(1.0)
+"""A new heading within this angle (rad) of a half turn away is turned to the left: one
+degree, so that the rule, not the last bits of the heading, decides a half turn."""
+
 HALF_TURN_MARGIN = math.radians(30.0)
 """How much shorter (rad) the other way round must become before a loop with
-``half_turn = "hysteresis"`` changes the way it turns: 30 degrees, ten times the wrong-way
-twitch of a full turn command on T2 (about 1-3 degrees, the motor's reaction torque)."""
+``half_turn = "hysteresis"`` changes the way it turns: 30 degrees (the switch comes 15
+degrees past the half turn), twice the wrong-way twitch at the start of a large turn on T2
+(about 7 degrees, the motor's reaction torque on the hull)."""
 
 
 def stroke_mean_rate(history: tuple[tuple[float, float], ...], t: float, psi: float,
@@ -184,12 +189,15 @@ def stroke_mean_rate(history: tuple[tuple[float, float], ...], t: float, psi: fl
 
 def keep_turning(error: float, direction: float, new_reference: bool) -> tuple[float, float]:
     """The heading error (rad) the loop acts on and the way it turns (+1 left, -1 right)
-    under the half-turn rule: at a new reference (or before any) the shortest way,
-    ``error`` as wrapped into [-pi, pi) (an exact half turn goes right); after it the way
-    already turning, ``error`` taken the long way round, while the other way is shorter by
-    less than :data:`HALF_TURN_MARGIN`."""
-    if not new_reference and direction != 0.0 and error * direction < 0.0 \
-            and abs(error) > math.pi - 0.5 * HALF_TURN_MARGIN:
+    under the half-turn rule. At a new reference (or before any) the shortest way, ``error``
+    as wrapped into [-pi, pi), except that a turn within :data:`HALF_TURN_TIE` of a half
+    turn goes left (so that the last bits of the heading do not choose); after it the way
+    already turning, ``error`` taken the long way round, until the other way becomes shorter
+    by more than :data:`HALF_TURN_MARGIN`."""
+    if new_reference or direction == 0.0:
+        if abs(error) > math.pi - HALF_TURN_TIE and error < 0.0:
+            error += 2.0 * math.pi
+    elif error * direction < 0.0 and abs(error) > math.pi - 0.5 * HALF_TURN_MARGIN:
         error += 2.0 * math.pi * direction
     if error != 0.0:
         direction = 1.0 if error > 0.0 else -1.0

@@ -48,7 +48,7 @@ from foldfin.control.controllers import (
     make_controller,
 )
 from foldfin.control.guidance import Tank
-from foldfin.control.schedule import SCHEDULES, course_gains
+from foldfin.control.schedule import SCHEDULES, scheduled_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
@@ -154,14 +154,14 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
             tank = Tank(tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
+    ctl = scheduled_controller(doc["controller"], base.fin, config, where)
     course = Course(
         title=doc.get("title", Path(where).stem), config=config,
-        time_limit=doc["time_limit"], controller=doc["controller"]["name"],
-        gains=course_gains(doc["controller"], base.fin, config, where),
-        control_period=doc["controller"].get("control_period"),
-        apply=doc["controller"].get("apply"), start=start, tank=tank,
+        time_limit=doc["time_limit"], controller=ctl["name"],
+        gains=dict(ctl.get("gains", {})), control_period=ctl.get("control_period"),
+        apply=ctl.get("apply"), start=start, tank=tank,
         waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())),
-        options={k: doc["controller"][k] for k in HEADING_OPTIONS if k in doc["controller"]},
+        options={k: ctl[k] for k in HEADING_OPTIONS if k in ctl},
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())))
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "

@@ -7,7 +7,8 @@ the table searched with the model by ``scripts/heading_schedule.py``, docs/contr
 :class:`foldfin.control.controllers.HeadingPID` with ``filter = "stroke-mean"`` for each fin
 at a few stroke frequencies (Hz); :func:`scheduled_gains` interpolates linearly in frequency
 between them and holds the end values outside. A course chooses it with
-``controller.schedule = "auto"`` (:func:`course_gains`); its own ``[controller.gains]`` win.
+``controller.schedule = "auto"`` (:func:`scheduled_controller`); its own
+``[controller.gains]`` win.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from typing import Any
 from foldfin.config.params import Config
 from foldfin.formats.schema import fail
 
-__all__ = ["GAIN_TABLE", "SCHEDULED", "SCHEDULES", "course_gains", "scheduled_gains"]
+__all__ = ["GAIN_TABLE", "SCHEDULED", "SCHEDULES", "scheduled_controller", "scheduled_gains"]
 
 SCHEDULES = ("none", "auto")
 """A course's ``controller.schedule``: its gains only (``"none"``), or the scheduled gains of
@@ -29,7 +30,10 @@ SCHEDULED = ("kp", "ki", "kd")
 
 GAIN_TABLE: dict[str, tuple[tuple[float, float, float, float], ...]] = {
     # fin: (frequency Hz, kp 1/rad, ki 1/(rad s), kd s/rad), by increasing frequency
-    "T2": ((0.75, 0.7, 0.0, 0.3),),
+    "T1": ((0.5, 0.3, 0.0, 0.0), (0.75, 0.3, 0.0, 0.0), (1.25, 0.3, 0.0, 0.0)),
+    "T2": ((0.5, 0.3, 0.0, 0.0), (0.75, 0.3, 0.0, 0.0), (1.25, 0.3, 0.0, 0.0)),
+    "T3": ((0.5, 0.3, 0.0, 0.0), (0.75, 0.3, 0.0, 0.0), (1.25, 0.3, 0.0, 0.0)),
+    "T4": ((0.5, 0.3, 0.0, 0.0), (0.75, 0.3, 0.0, 0.0), (1.25, 0.3, 0.0, 0.0)),
 }
 """Fin -> rows (frequency Hz, kp, ki, kd) by increasing frequency."""
 
@@ -51,20 +55,26 @@ def scheduled_gains(fin: str, frequency: float) -> dict[str, float]:
     return dict(zip(SCHEDULED, rows[-1][1:]))
 
 
-def course_gains(controller: Mapping[str, Any], fin: str, config: Config,
-                 where: str) -> dict[str, float]:
-    """The gains of a course's ``[controller]`` table (parsed): its ``gains``, over the
-    scheduled gains of ``fin`` at ``config.drive.frequency`` (Hz) with ``schedule = "auto"``.
-    A one-line ValueError ``where: controller.schedule: ...`` for a controller other than
-    heading-pid or a fin without scheduled gains."""
-    gains = dict(controller.get("gains", {}))
-    if controller.get("schedule", "none") == "none":
-        return gains
-    if controller["name"] != "heading-pid":
+def scheduled_controller(controller: Mapping[str, Any], fin: str, config: Config,
+                         where: str) -> dict[str, Any]:
+    """A course's ``[controller]`` table (parsed) as the controller is made from it: as given
+    with ``schedule = "none"`` (the default); with ``"auto"``, its ``gains`` over the
+    scheduled gains of ``fin`` at ``config.drive.frequency`` (Hz), and, where it gives none,
+    the timing the table was searched with: ``apply = "stroke"`` and ``control_period`` the
+    stroke period (s), one decision per stroke. A one-line ValueError
+    ``where: controller.schedule: ...`` for a controller other than heading-pid or a fin
+    without scheduled gains."""
+    table = dict(controller)
+    if table.get("schedule", "none") == "none":
+        return table
+    if table["name"] != "heading-pid":
         raise fail(where, "controller.schedule", f"\"auto\" schedules the heading-pid loop's "
-                   f"gains, not {controller['name']}'s")
+                   f"gains, not {table['name']}'s")
     try:
         scheduled = scheduled_gains(fin, config.drive.frequency)
     except ValueError as exc:
         raise fail(where, "controller.schedule", str(exc).split(": ", 1)[1]) from None
-    return {**scheduled, **gains}
+    table["gains"] = {**scheduled, **table.get("gains", {})}
+    table.setdefault("apply", "stroke")
+    table.setdefault("control_period", config.drive.period)
+    return table
