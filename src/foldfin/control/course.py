@@ -27,6 +27,8 @@ Format (``docs/control.md``)::
     name = "alos"               # open-loop, heading-pid, alos
     control_period = 0.1        # s
     apply = "immediate"         # or "stroke"
+    # heading-pid only (docs/control.md, "The heading loop across the range"):
+    # filter = "stroke-mean", half_turn = "hysteresis", schedule = "auto"
 
     [controller.gains]
     kp = 2.0
