@@ -22,7 +22,7 @@ from foldfin.control.scoring import step_response
 FINS = ("T1", "T2", "T3", "T4")
 FREQUENCIES = (0.5, 0.75, 1.25)
 """Hz: the issue's range of stroke frequencies."""
-KP = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45)
+KP = (0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6)
 """1/rad."""
 KD = (0.0, 0.1, 0.2)
 """s/rad."""

@@ -15,7 +15,8 @@ gains, reset with the same seed and fed the same observations give the same acti
   :func:`foldfin.simulate`).
 * :class:`HeadingPID` -- heading PI(D) on the differential amplitude (docs/control.md,
   "Heading loop"): a left heading error (the target counter-clockwise of the heading) weakens
-  the left fin and turns the robot left.
+  the left fin and turns the robot left; its options, the stroke-mean yaw rate and the
+  half-turn rule, are docs/control.md's "The heading loop across the range".
 * :class:`ALOS` -- adaptive line-of-sight path following through waypoints (Fossen 2021,
   ch. 12; Fossen, Pettersen & Galeazzi 2015) on top of the heading loop, with circle-of-
   acceptance waypoint switching.
@@ -236,7 +237,11 @@ class HeadingPID(Controller):
     integral is frozen while u is saturated in the direction of e (conditional integration,
     anti-windup). The fins' amplitudes are :func:`differential_amplitudes` (u, throttle).
     ``schedule``: (time s, heading rad) pairs, the reference from each time on (before the
-    first: the first).
+    first: the first). ``filter`` (:data:`FILTERS`): ``"stroke-mean"`` puts the yaw rate's
+    mean over the last stroke period in place of omega_z (:func:`stroke_mean_rate`);
+    ``half_turn`` (:data:`HALF_TURNS`): ``"hysteresis"`` takes e the way already turning
+    near 180 degrees (:func:`keep_turning`). The defaults (``"none"``, ``"wrap"``) are the
+    loop above, bitwise.
     """
 
     name = "heading-pid"
