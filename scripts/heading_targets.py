@@ -1,6 +1,7 @@
 """Measure the heading loop across the range against issue 18's targets and print the
 figures of docs/control.md, "The heading loop across the range": 10 degree steps at eight
-stroke phases (``examples/heading_small_steps.toml``), 90 and 180 degree steps, a 135 degree
+stroke phases (``examples/heading_small_steps.toml``, and its steps on every fin T1-T4 at
+0.5, 0.75 and 1.25 Hz), 90 and 180 degree steps, a 135 degree
 step on every fin T1-T4 at 0.5, 0.75 and 1.25 Hz, and the 135 degree step on T2 with each of
 C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %. Settling into +-3 degrees (the issue's band)
 and, for comparison with the pinned figures, +-5 degrees. Usage:
@@ -12,12 +13,17 @@ from __future__ import annotations
 
 import math
 import sys
+import tomllib
+from pathlib import Path
 
 from foldfin.config.presets import get_config
 from foldfin.control.course import course_from_dict, load_course
 from foldfin.control.run import run_course
 from foldfin.control.scoring import step_response
 
+FINS = ("T1", "T2", "T3", "T4")
+FREQUENCIES = (0.5, 0.75, 1.25)
+"""Hz."""
 ACROSS = {"schedule": "auto", "filter": "stroke-mean", "half_turn": "hysteresis"}
 COEFFICIENTS = {"C_M": "body_hydro.moment_coefficient", "C_d": "fin_hydro.drag_coefficient",
                 "C_D": "body_hydro.drag_coefficient", "C_L": "body_hydro.lift_coefficient",
@@ -40,6 +46,17 @@ def step(size_deg, controller, fin="T2", frequency=0.75, window=20.0, fixed=None
     return run.outcome, r3.overshoot_pct, r3.settling_time, r5.settling_time, r3.size_deg
 
 
+def small_steps(example, fin, frequency):
+    """The course of ``examples/heading_small_steps.toml`` (parsed) for ``fin`` at
+    ``frequency`` (Hz): its eight 10 degree steps, six strokes and one eighth of a stroke
+    apart from the fourth stroke boundary."""
+    period = 1.0 / frequency
+    times = [3.0 * period + k * (6.0 * period + period / 8.0) for k in range(8)]
+    return {**example, "fin": fin, "time_limit": times[-1] + 6.0 * period,
+            "fixed": {**example["fixed"], "drive.frequency": frequency},
+            "headings": [[0.0, 0.0]] + [[t, 10.0 * ((k + 1) % 2)] for k, t in enumerate(times)]}
+
+
 def show(label, figures):
     outcome, overshoot, s3, s5, size = figures
     print(f"{label}: {outcome}, turned {size:+.0f} deg, overshoot {overshoot:.1f} %, "
@@ -54,10 +71,17 @@ if __name__ == "__main__":
         worst = max(s.response.overshoot_pct for s in run.metrics.steps)
         print("small steps:", ", ".join(f"{s.response.overshoot_pct:.1f}"
                                         for s in run.metrics.steps), f"% (worst {worst:.1f})")
+        example = tomllib.loads(Path("examples/heading_small_steps.toml").read_text())
+        for fin in FINS:
+            for frequency in FREQUENCIES:
+                run = run_course(course_from_dict(small_steps(example, fin, frequency), fin))
+                worst = max(s.response.overshoot_pct for s in run.metrics.steps)
+                print(f"small steps {fin} {frequency:g} Hz: {run.outcome}, worst overshoot "
+                      f"{worst:.1f} %", flush=True)
     for size in (10.0, 90.0, -90.0, 180.0):
         show(f"T2 0.75 Hz {size:+g} deg", step(size, controller))
-    for fin in ("T1", "T2", "T3", "T4"):
-        for frequency in (0.5, 0.75, 1.25):
+    for fin in FINS:
+        for frequency in FREQUENCIES:
             show(f"{fin} {frequency:g} Hz 135 deg", step(135.0, controller, fin, frequency,
                                                           window=24.0))
     base = get_config("paper", "T2")

@@ -45,7 +45,7 @@ def test_a_small_step_does_not_ring_at_opposite_stroke_phases():
 
 def test_a_135_degree_step_settles_on_the_stiffest_fin():
     response, _ = step(135.0, fin="T4", window=20.0)
-    # the target: it settles within +-3 deg (in 12.3 s; NaN: still outside at the
+    # the target: it settles within +-3 deg (in 14.0 s; NaN: still outside at the
     # window's end, 20 s after the step)
     assert not math.isnan(response.settling_time)
     assert response.overshoot_pct <= 10.0
