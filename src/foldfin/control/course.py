@@ -27,6 +27,8 @@ Format (``docs/control.md``)::
     name = "alos"               # open-loop, heading-pid, alos
     control_period = 0.1        # s
     apply = "immediate"         # or "stroke"
+    # heading-pid only (docs/control.md, "The heading loop across the range"):
+    # filter = "stroke-mean", half_turn = "hysteresis", schedule = "auto"
 
     [controller.gains]
     kp = 2.0
@@ -41,10 +43,16 @@ from typing import Any
 
 from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
-from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
+from foldfin.control.controllers import (
+    CONTROLLERS,
+    HEADING_OPTIONS,
+    Controller,
+    make_controller,
+)
 from foldfin.control.guidance import Tank
 from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
 from foldfin.control.planning import GUIDANCE_TABLE, Guidance, guidance_from_table
+from foldfin.control.schedule import SCHEDULES, scheduled_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
@@ -83,6 +91,8 @@ COURSE_FILE = Table({
         "control_period": Number(low=0.0, low_open=True, unit="s"),
         "apply": Text(choices=APPLY),
         "gains": Table(extra=Anything(), what="a table of gain = value"),
+        **{key: Text(choices=values) for key, values in HEADING_OPTIONS.items()},
+        "schedule": Text(choices=SCHEDULES),
     }, required=("name",)),
     "navigation": NAVIGATION_TABLE,
 }, required=("time_limit", "controller"))
@@ -116,6 +126,8 @@ class Course:
     """The sensors and the estimator the controller reads, or None: the truth."""
     guidance: Guidance = Guidance()
     """How a path is planned and followed (:mod:`foldfin.control.planning`)."""
+    options: dict[str, str] = field(default_factory=dict)
+    """The heading loop's options (:data:`foldfin.control.controllers.HEADING_OPTIONS`)."""
 
     @property
     def kind(self) -> str:
@@ -128,7 +140,8 @@ class Course:
         return make_controller(self.controller, self.config, self.gains,
                                control_period=self.control_period, apply=self.apply,
                                schedule=schedule, waypoints=self.waypoints,
-                               start=self.start[:2], plan=self.guidance)
+                               start=self.start[:2], plan=self.guidance,
+                               options=self.options)
 
     def inside(self, x: float, y: float) -> bool:
         """Whether (x, y) m lies in the tank (always, without one)."""
@@ -141,7 +154,8 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     doc = validate(COURSE_FILE, document, where)
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
-    config = read_base(doc, where).fixed_config
+    base = read_base(doc, where)
+    config = base.fixed_config
     start_doc = doc.get("start", {})
     start = (start_doc.get("x", 0.0), start_doc.get("y", 0.0),
              math.radians(start_doc.get("heading_deg", 0.0)))
@@ -152,13 +166,14 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
     guidance = guidance_from_table(doc.get("guidance", {}), where)
+    ctl = scheduled_controller(doc["controller"], base.fin, config, where)
     course = Course(
         title=doc.get("title", Path(where).stem), config=config, guidance=guidance,
-        time_limit=doc["time_limit"], controller=doc["controller"]["name"],
-        gains=dict(doc["controller"].get("gains", {})),
-        control_period=doc["controller"].get("control_period"),
-        apply=doc["controller"].get("apply"), start=start, tank=tank,
+        time_limit=doc["time_limit"], controller=ctl["name"],
+        gains=dict(ctl.get("gains", {})), control_period=ctl.get("control_period"),
+        apply=ctl.get("apply"), start=start, tank=tank,
         waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())) or guidance.waypoints,
+        options={k: ctl[k] for k in HEADING_OPTIONS if k in ctl},
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())),
         navigation=navigation_from_table(doc["navigation"], where)
         if "navigation" in doc else None)
