@@ -14,7 +14,7 @@ from refusals import assert_refused
 from typer.testing import CliRunner
 
 from foldfin import cli
-from foldfin.parallel import check_workers, default_workers
+from foldfin.parallel import check_workers, max_workers
 
 
 def _commands_with(option: str) -> dict[str, object]:
@@ -49,8 +49,8 @@ def test_the_walk_finds_every_command_that_runs_in_parallel():
     assert {"sweep", "optimize", "sensitivity"} <= set(SCHEDULER)
 
 
-def test_check_workers_takes_one_to_the_cores_and_refuses_the_rest():
-    cores = default_workers()
+def test_check_workers_takes_one_to_the_bound_and_refuses_the_rest():
+    cores = max_workers()
     assert check_workers(1) == 1 and check_workers(cores) == cores
     for bad in (0, -1, True, 1.0, "2", None, cores + 1, 100_000, 2**31, 10**400):
         with pytest.raises(ValueError, match="^--workers: "):
@@ -58,7 +58,7 @@ def test_check_workers_takes_one_to_the_cores_and_refuses_the_rest():
 
 
 @pytest.mark.parametrize("name", sorted(WORKERS))
-@pytest.mark.parametrize("value", [str(default_workers() + 1), "100000", "1" * 400])
+@pytest.mark.parametrize("value", [str(max_workers() + 1), "100000", "1" * 400])
 def test_a_worker_count_the_machine_cannot_run_is_refused(name, value, tmp_path,
                                                           monkeypatch):
     monkeypatch.chdir(tmp_path)

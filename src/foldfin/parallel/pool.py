@@ -14,6 +14,8 @@ identification's evaluator (:mod:`foldfin.identification.evaluate`). What it gua
 3. **Workers never outlive the parent.** Each worker watches its parent and exits when the
    parent dies, however it dies (even by SIGKILL), ignores Ctrl-C (the parent handles it)
    and closes file descriptors the parent asks it to (a forked copy of a store's lock).
+   Its warnings are printed by the parent's formatter (:data:`warnings.showwarning` when
+   the pool was built: a command's one line ``warning: ...``), whatever the start method.
 4. **Failure capture.** A worker that dies (killed, out of memory) surfaces as
    :class:`WorkerDied`, a ``RuntimeError`` naming what happened, never as a hang; an exception
    inside a task is the task's to catch (the tasks of foldfin never raise).
@@ -30,6 +32,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -39,8 +42,9 @@ from foldfin.config.params import Config
 from foldfin.formats.text import shown
 from foldfin.simulation import simulate
 
-__all__ = ["WorkerDied", "WorkerPool", "check_workers", "default_workers", "imap_completed",
-           "parallel_map", "result_of", "start_method", "warm_up"]
+__all__ = ["MIN_BOUND", "WorkerDied", "WorkerPool", "check_workers", "default_workers",
+           "imap_completed", "max_workers", "parallel_map", "result_of", "start_method",
+           "warm_up"]
 
 WARM_UP = {"drive.frequency": 10.0, "run.duration": 0.4, "run.sample_rate": 50.0}
 """The warm-up run: four stroke cycles at 10 Hz, 20 samples (a few milliseconds once
@@ -59,17 +63,31 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+MIN_BOUND = 2
+"""The fewest processes :func:`check_workers` allows whatever the cores: two processes on
+one core only share it (each runs at half speed, the results are the same), and a machine
+of one core can still run what asks for a pool of two."""
+
+
+def max_workers() -> int:
+    """The most processes :func:`check_workers` allows: the cores this process may use
+    (:func:`default_workers`), at least :data:`MIN_BOUND`."""
+    return max(MIN_BOUND, default_workers())
+
+
 def check_workers(workers: Any, name: str = "workers") -> int:
     """``workers`` if it is a process count this machine can run: an integer (not a bool)
-    from 1 to :func:`default_workers`, the cores this process may use (each worker runs
-    CPU-bound simulations, so a process beyond the cores only waits, and costs a process's
-    memory); a one-line ValueError naming ``name`` and the value otherwise."""
+    from 1 to :func:`max_workers`, the cores this process may use but at least
+    :data:`MIN_BOUND` (each worker runs CPU-bound simulations, so a process beyond the
+    cores only waits, and costs a process's memory); a one-line ValueError naming ``name``
+    and the value otherwise."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"{name}: expected an integer >= 1, got {shown(workers)}")
-    cores = default_workers()
-    if workers > cores:
-        raise ValueError(f"{name}: {shown(workers)} processes, more than the {cores} core(s) "
-                         f"this process may use; give {cores} or fewer")
+    bound, cores = max_workers(), default_workers()
+    if workers > bound:
+        raise ValueError(f"{name}: {shown(workers)} processes, more than the {bound} this "
+                         f"process may run ({cores} core(s), at least {MIN_BOUND}); give "
+                         f"{bound} or fewer")
     return workers
 
 
@@ -85,10 +103,20 @@ def start_method() -> str:
     return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
 
 
-def _init_worker(parent_pid: int, inherited_fds: tuple[int, ...] = (), warm: bool = True
-                 ) -> None:
+def _formatter() -> Callable[..., None] | None:
+    """This process's :data:`warnings.showwarning` if a worker can be handed it (a function
+    its module holds by name, so that it pickles for ``spawn`` and ``forkserver``), else
+    ``None``."""
+    show = warnings.showwarning
+    module = sys.modules.get(getattr(show, "__module__", None) or "")
+    return show if getattr(module, getattr(show, "__qualname__", ""), None) is show else None
+
+
+def _init_worker(parent_pid: int, inherited_fds: tuple[int, ...] = (), warm: bool = True,
+                 show_warning: Callable[..., None] | None = None) -> None:
     """Pool initializer: close inherited descriptors, exit with the parent, ignore Ctrl-C,
-    warm up (rules 2 and 3 of the module docstring).
+    print warnings with the parent's ``show_warning``, warm up (rules 2 and 3 of the module
+    docstring).
 
     A worker's parent is the submitting process (fork, spawn) or the forkserver, which exits
     with it; either way the worker is re-parented when the submitting process dies.
@@ -118,6 +146,8 @@ def _init_worker(parent_pid: int, inherited_fds: tuple[int, ...] = (), warm: boo
 
     threading.Thread(target=watch, name="foldfin-parent-watch", daemon=True).start()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if show_warning is not None:
+        warnings.showwarning = show_warning
     if warm:
         warm_up()
 
@@ -139,7 +169,8 @@ class WorkerPool:
         self._executor = ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context(self.method),
             initializer=_init_worker,
-            initargs=(os.getpid(), inherited_fds if self.method == "fork" else (), warm))
+            initargs=(os.getpid(), inherited_fds if self.method == "fork" else (), warm,
+                      _formatter()))
 
     def submit(self, func: Callable[..., Any], *args: Any) -> Future:
         """Schedule ``func(*args)`` on a worker; ``func`` must be a module-level function."""
