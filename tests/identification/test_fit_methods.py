@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,7 +79,24 @@ def test_fit_toml_names_build_the_methods():
     assert method_from({}) == Multistart(starts=8, refine=1)
     assert method_from({"method": "multistart", "starts": 3, "refine": 2}) == Multistart(3, 2)
     assert method_from({"method": "de", "de_popsize": 3}) == DifferentialEvolution(3, 8)
-    assert method_from({"method": "local", "starts": 5}) == Local()
+    assert method_from({"method": "local"}) == Local()
+
+
+@pytest.mark.parametrize("chosen", sorted(METHODS))
+def test_an_option_of_another_method_is_refused_naming_it_and_its_method(chosen):
+    # every key of every other method, the default method (multistart) included
+    others = [(cls.name, key) for cls in METHODS.values() if cls.name != chosen
+              for key in cls.stage_keys]
+    assert others
+    for owner, key in others:
+        for stage in ({"method": chosen, key: 3},) + (({key: 3},) if chosen == "multistart"
+                                                      else ()):
+            with pytest.raises(ValueError) as info:
+                method_from(stage)
+            assert str(info.value).startswith(f"{key}: an option of method '{owner}', not "
+                                              f"of method '{chosen}'"), info.value
+    for key in METHODS[chosen].stage_keys:
+        method_from({"method": chosen, key: 3})  # its own options pass
 
 
 def test_a_global_method_needs_finite_bounds_and_a_method_object():
@@ -134,3 +152,27 @@ def test_a_fit_toml_stage_too_large_is_refused_naming_its_key(tmp_path):
             load_fit_spec(path)
         text = str(info.value)
         assert "\n" not in text and f"stage[1].{key}: " in text and "100,000" in text, text
+
+
+@pytest.mark.parametrize("cores", [1, 4])
+def test_fit_workers_is_bounded_where_it_is_read_as_workers_is(cores, tmp_path, monkeypatch):
+    from foldfin.identification.spec import load_fit_spec
+    from foldfin.parallel import pool
+
+    monkeypatch.setattr(os, "sched_getaffinity", lambda _pid: set(range(cores)), raising=False)
+    monkeypatch.setattr(os, "cpu_count", lambda: cores)
+    bound = pool.max_workers()
+    path = tmp_path / "FIT.toml"
+    stage = ('[[stage]]\nname = "a"\nmethod = "local"\n[stage.parameters]\n'
+             '"joint.k_soft" = { initial = 3e-4, lower = 1e-4, upper = 1e-3 }\n')
+    for workers in (0, 1, bound):
+        path.write_text(f"[fit]\nworkers = {workers}\n{stage}")
+        assert load_fit_spec(path).fit["workers"] == workers
+    for workers in (bound + 1, 100_000):
+        path.write_text(f"[fit]\nworkers = {workers}\n{stage}")
+        with pytest.raises(ValueError) as info:
+            load_fit_spec(path)
+        text = str(info.value)
+        assert text.startswith(f"{path}: fit.workers: {workers} processes, more than the "
+                               f"{bound} this process may run"), text
+        assert "\n" not in text

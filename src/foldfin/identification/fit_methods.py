@@ -78,6 +78,8 @@ class Multistart:
 
     name: ClassVar[str] = "multistart"
     needs_bounds: ClassVar[bool] = True
+    stage_keys: ClassVar[tuple[str, ...]] = ("starts", "refine")
+    """Its options' keys in a FIT.toml ``[[stage]]``."""
 
     def __post_init__(self) -> None:
         _count("multistart", "starts", self.starts)
@@ -119,6 +121,8 @@ class DifferentialEvolution:
 
     name: ClassVar[str] = "de"
     needs_bounds: ClassVar[bool] = True
+    stage_keys: ClassVar[tuple[str, ...]] = ("de_popsize", "de_maxiter")
+    """Its options' keys in a FIT.toml ``[[stage]]``."""
 
     def __post_init__(self) -> None:
         _count("de", "popsize", self.popsize)
@@ -167,6 +171,8 @@ class Local:
 
     name: ClassVar[str] = "local"
     needs_bounds: ClassVar[bool] = False
+    stage_keys: ClassVar[tuple[str, ...]] = ()
+    """No options."""
 
     def evaluations(self, n_free: int) -> int:
         """No global search: no points."""

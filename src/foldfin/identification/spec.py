@@ -36,6 +36,7 @@ from foldfin.identification.fit_methods import (
 )
 from foldfin.identification.fit_stats import IdentifiabilityLimits
 from foldfin.identification.swim import SwimObjective
+from foldfin.parallel.pool import check_workers
 
 __all__ = ["FIT_FILE", "OBJECTIVE", "PARAMETER", "STAGE", "TRUTH_FILE", "FitSpec", "StageSpec",
            "load_fit_spec", "method_from", "objective_from"]
@@ -129,8 +130,15 @@ class StageSpec:
 def method_from(stage: Mapping[str, Any]) -> FitMethod:
     """The method of a ``[[stage]]`` table (typed by :data:`STAGE`): ``method`` (default
     ``"multistart"``) with its own options, ``starts`` and ``refine`` for a multistart,
-    ``de_popsize`` and ``de_maxiter`` for differential evolution."""
+    ``de_popsize`` and ``de_maxiter`` for differential evolution; an option of another
+    method (:attr:`stage_keys` of each) is refused, naming it and the method it belongs to."""
     name = stage.get("method", Multistart.name)
+    for other in METHODS.values():
+        for key in other.stage_keys if other.name != name else ():
+            if key in stage:
+                raise ValueError(f"{key}: an option of method {shown(other.name)}, not of "
+                                 f"method {shown(name)}; remove it or set method = "
+                                 f"{shown(other.name)}")
     if name == Multistart.name:
         method: FitMethod = Multistart(starts=stage.get("starts", 8),
                                        refine=stage.get("refine", 1))
@@ -212,6 +220,11 @@ def load_fit_spec(path: str | Path) -> FitSpec:
                            str(exc)) from None
     bench, body, records = doc.get("bench", {}), doc.get("body", {}), doc.get("records", {})
     report, fit = doc.get("report", {}), doc.get("fit", {})
+    if fit.get("workers", 0):
+        try:
+            check_workers(fit["workers"], "workers")
+        except ValueError as exc:
+            raise fail(where, "fit.workers", str(exc).partition(": ")[2]) from None
     stages = [StageSpec(
         name=st.get("name", f"stage {k}"), parameters=st["parameters"],
         modes=tuple(st["modes"]) if "modes" in st else None,
