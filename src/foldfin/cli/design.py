@@ -14,9 +14,10 @@ front is the same, bitwise.
 
 Exit status: 0 when the optimisation ran (infeasible designs are results, not failures), 1
 when no design is feasible, 2 on bad input (one ``error: ...`` line, before anything runs
-or is written): among it a store written by a different design problem, and a study
-estimated to run longer than ``--max-hours`` (as ``foldfin sweep`` estimates) without
-``--yes``. ``foldfin sensitivity`` takes the same ``--max-hours`` and ``--yes``.
+or is written): among it a store written by a different design problem, a ``--scheduler``
+where no scheduler answers within seconds, and a study estimated to run longer than
+``--max-hours`` (as ``foldfin sweep`` estimates) without ``--yes``. ``foldfin sensitivity``
+takes the same ``--max-hours``, ``--yes`` and ``--scheduler`` check.
 """
 
 from __future__ import annotations
@@ -75,14 +76,18 @@ def _check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hour
             f"--max-hours {max_hours:g}; give --yes to run it anyway, or make it smaller")
 
 
-def _prepare(out: Path, store_name: str, problem: Any, kind: str, extra: str,
-             scheduler: str | None) -> Path:
+@contextmanager
+def _prepared(out: Path, store_name: str, problem: Any, kind: str, extra: str,
+              scheduler: str | None) -> Iterator[tuple[Path, Any]]:
     """Everything a study refuses before it writes: the output folder, a store of another
-    problem (or one in use), the optional extra ``extra`` (a module name) and dask.distributed
-    for ``--scheduler``; then claims the folder. Returns the store's path; exit 2 with one
-    line otherwise."""
+    problem (or one in use), the optional extra ``extra`` (a module name), and for
+    ``--scheduler`` dask.distributed and a scheduler that answers
+    (:func:`foldfin.sweep.dask_run.connect`, within seconds); then claims the folder.
+    Yields the store's path and the connected client (``None`` without ``--scheduler``),
+    closed after the block; exit 2 with one line, nothing written, otherwise."""
     from foldfin.sweep.evaluations import EvaluationStore
 
+    client = None
     try:
         output_folder(out, own=(store_name,))
         store = out / store_name
@@ -95,15 +100,21 @@ def _prepare(out: Path, store_name: str, problem: Any, kind: str, extra: str,
             raise ImportError(f"foldfin {'optimize' if kind == 'design' else kind} needs "
                               f"{extra}: pip install -e '.[design]'") from None
         if scheduler is not None:
-            from foldfin.sweep.dask_run import require_distributed
+            from foldfin.sweep.dask_run import connect
 
-            require_distributed()
+            client = connect(scheduler)
         claim_output_folder(out, "optimize" if kind == "design" else kind, own=(store_name,))
-    except (ImportError, ValueError) as exc:
+    except (ImportError, ValueError, OSError) as exc:
+        if client is not None:
+            client.close()
+        if isinstance(exc, OSError):
+            raise common.fail(common.os_message(exc)) from None
         raise common.fail(str(exc)) from None
-    except OSError as exc:
-        raise common.fail(common.os_message(exc)) from None
-    return store
+    try:
+        yield store, client
+    finally:
+        if client is not None:
+            client.close()
 
 
 @contextmanager
@@ -163,20 +174,20 @@ def optimize_command(
     runs = problem.runs(budget) + (0 if no_report else reference_runs(problem))
     _check_cost(str(design_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
                 scheduler)
-    store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)
-    with _running(), Progress("designs", budget or problem.budget,
-                              enabled=not no_progress) as bar:
-        result = optimize(problem, store, workers=use, scheduler=scheduler, budget=budget,
-                          progress=bar)
-    with common.writing_outputs():
-        written = result.export(out)
-    if not no_report:
-        from foldfin.design.report import reference_designs, write_report
-
-        with _running():
-            refs = reference_designs(problem, store, workers=use, scheduler=scheduler)
+    with _prepared(out, STORE_NAME, problem, "design", "pymoo", scheduler) as (store, client):
+        with _running(), Progress("designs", budget or problem.budget,
+                                  enabled=not no_progress) as bar:
+            result = optimize(problem, store, workers=use, scheduler=client, budget=budget,
+                              progress=bar)
         with common.writing_outputs():
-            written += write_report(result, out, refs)
+            written = result.export(out)
+        if not no_report:
+            from foldfin.design.report import reference_designs, write_report
+
+            with _running():
+                refs = reference_designs(problem, store, workers=use, scheduler=client)
+            with common.writing_outputs():
+                written += write_report(result, out, refs)
 
     from rich.console import Console
 
@@ -223,12 +234,13 @@ def sensitivity_command(
     runs = problem.n_samples * problem.runs_each
     _check_cost(str(sens_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
                 scheduler)
-    store = _prepare(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)
-    with _running(), Progress("runs", None, enabled=not no_progress) as bar:
-        result = run_sensitivity(problem, store, workers=use,
-                                 scheduler=scheduler, progress=bar)
-    with common.writing_outputs():
-        written = result.export(out)
+    with _prepared(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib",
+                   scheduler) as (store, client):
+        with _running(), Progress("runs", None, enabled=not no_progress) as bar:
+            result = run_sensitivity(problem, store, workers=use, scheduler=client,
+                                     progress=bar)
+        with common.writing_outputs():
+            written = result.export(out)
 
     from rich.console import Console
 
