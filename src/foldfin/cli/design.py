@@ -55,25 +55,48 @@ MaxHours = Annotated[float, typer.Option(
 Yes = Annotated[bool, typer.Option(
     "--yes", help="Run a study estimated to take longer than --max-hours anyway.")]
 
-def _check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hours: float,
-                yes: bool, scheduler: str | None) -> None:
-    """Refuse (exit 2, one line) a study of ``runs`` runs of ``simulated_s`` simulated
-    seconds in all, estimated as a sweep is (:func:`foldfin.sweep.run.simulated_hours`) on
-    ``workers`` local processes (at most the cores there are), above ``max_hours`` unless
-    ``yes``; a cluster's size is not known here, so ``scheduler`` skips the estimate."""
+def _stored(store: Path, problem: Any, kind: str) -> int:
+    """The runs an existing store of ``problem`` at ``store`` holds (0 where there is
+    none), opened as :func:`_prepared` opens it (its bytes stay as they are, and closing
+    it leaves no journal beside it); exit 2 with one line for a store of another problem
+    or one in use."""
+    from foldfin.sweep.evaluations import EvaluationStore
+
+    if not store.is_file():
+        return 0
+    try:
+        with EvaluationStore(store, problem.definition, problem.definition_hash, kind=kind,
+                             exclusive=True) as db:
+            return db.n_stored()
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+    except OSError as exc:
+        raise common.fail(common.os_message(exc)) from None
+
+
+def _check_cost(what: str, runs: int, run_s: float, stored: int, workers: int,
+                max_hours: float, yes: bool, scheduler: str | None) -> None:
+    """Refuse (exit 2, one line) a study of ``runs`` runs of at most ``run_s`` simulated
+    seconds each, ``stored`` of which its store already holds (a resumed study replays
+    them, so only the others count), estimated as a sweep is
+    (:func:`foldfin.sweep.run.simulated_hours`) on ``workers`` local processes (at most
+    the cores there are), above ``max_hours`` unless ``yes``; a cluster's size is not
+    known here, so ``scheduler`` skips the estimate."""
     from foldfin.parallel.pool import default_workers
     from foldfin.sweep.run import SECONDS_PER_SIMULATED_SECOND, simulated_hours
 
     if scheduler is not None or yes:
         return
     use = min(workers, default_workers())
-    hours = simulated_hours(simulated_s, use)
+    to_run = max(0, runs - stored)
+    hours = simulated_hours(to_run * run_s, use)
     if hours > max_hours:
         about = f"{hours:,.1f}" if hours >= 1 else f"{hours:.2g}"
+        held = f" ({stored:,} of {runs:,} already stored)" if stored else ""
         raise common.fail(
-            f"{what}: {runs:,} run(s) would take about {about} hours on {use} worker(s) (at "
-            f"{SECONDS_PER_SIMULATED_SECOND:g} s per simulated second), more than "
-            f"--max-hours {max_hours:g}; give --yes to run it anyway, or make it smaller")
+            f"{what}: {to_run:,} run(s) to run{held} would take about {about} hours on {use} "
+            f"worker(s) (at {SECONDS_PER_SIMULATED_SECOND:g} s per simulated second), more "
+            f"than --max-hours {max_hours:g}; give --yes to run it anyway, or make it smaller")
 
 
 @contextmanager
@@ -172,8 +195,8 @@ def optimize_command(
     from foldfin.design.report import reference_runs
 
     runs = problem.runs(budget) + (0 if no_report else reference_runs(problem))
-    _check_cost(str(design_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
-                scheduler)
+    _check_cost(str(design_file), runs, problem.longest_run_s,
+                _stored(out / STORE_NAME, problem, "design"), use, max_hours, yes, scheduler)
     with _prepared(out, STORE_NAME, problem, "design", "pymoo", scheduler) as (store, client):
         with _running(), Progress("designs", budget or problem.budget,
                                   enabled=not no_progress) as bar:
@@ -232,7 +255,8 @@ def sensitivity_command(
         problem = load_sensitivity(sens_file)
     use = workers or default_workers()
     runs = problem.n_samples * problem.runs_each
-    _check_cost(str(sens_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
+    _check_cost(str(sens_file), runs, problem.longest_run_s,
+                _stored(out / SENSITIVITY_STORE, problem, "sensitivity"), use, max_hours, yes,
                 scheduler)
     with _prepared(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib",
                    scheduler) as (store, client):

@@ -188,6 +188,10 @@ class EvaluationStore(db.StoreFile):
                                   "wall_s": values["wall_s"], "worker": values["worker"]}
         return out
 
+    def n_stored(self) -> int:
+        """How many configurations the store holds an outcome of (every invocation's)."""
+        return int(self.conn.execute("SELECT COUNT(*) FROM evaluations").fetchone()[0])
+
     def n_recorded(self, run_id: int) -> int:
         """How many computations the invocation ``run_id`` has recorded."""
         return int(self.conn.execute("SELECT n_recorded FROM runs WHERE run_id = ?",
