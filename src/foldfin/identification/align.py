@@ -3,21 +3,54 @@
 :func:`resample` and :func:`resample_record` interpolate onto a new time axis;
 :func:`estimate_offset` finds the offset ``s`` (s) with ``y(t) ~ y_ref(t - s)`` by a global
 grid search and :func:`refine_offset` polishes it by Gauss-Newton steps (the swim fit profiles
-an ``align = "xcorr"`` record's offset this way).
+an ``align = "xcorr"`` record's offset this way); :func:`require_time_zero` refuses a
+record whose time zero a fit needs and its sidecar does not give, and
+:func:`warn_time_zero_assumed` says in one line where it is assumed.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from foldfin.formats.text import shown
-from foldfin.identification.record_format import Record
+from foldfin.identification.record_format import Record, RecordError
 
-__all__ = ["estimate_offset", "refine_offset", "resample", "resample_record"]
+__all__ = ["UnalignedRecordWarning", "estimate_offset", "refine_offset", "require_time_zero",
+           "resample", "resample_record", "warn_time_zero_assumed"]
+
+
+class UnalignedRecordWarning(UserWarning):
+    """A swim record whose sidecar says nowhere when the drive starts: its time is read as
+    drive time (``align = "none"``) without the sidecar saying so."""
+
+
+_NO_TIME_ZERO = "time.align: not given, and neither [time] offset_s nor an 'led' column " \
+                "says when the drive starts"
+
+
+def warn_time_zero_assumed(sidecar_path: Path, *, stacklevel: int = 2) -> None:
+    """Warn (one line, :class:`UnalignedRecordWarning`) that the record of ``sidecar_path``
+    is read as drive time without its sidecar saying so."""
+    warnings.warn(f"{sidecar_path}: {_NO_TIME_ZERO}: the record's time is read as drive time "
+                  "(align = 'none'); write align = 'none' to say so, or give [time] offset_s",
+                  UnalignedRecordWarning, stacklevel=stacklevel + 1)
+
+
+def require_time_zero(record: Record, needed_for: str) -> None:
+    """Refuse (one-line RecordError naming the sidecar's ``time.align``) a record whose
+    time zero was assumed, not given (:attr:`Record.align_assumed`), where ``needed_for``
+    (what the fit does with it, e.g. "the camera's steady window") depends on it."""
+    if record.align_assumed:
+        raise RecordError(f"{record.sidecar_path}: {_NO_TIME_ZERO}; {needed_for} is in drive "
+                          "time: give [time] offset_s (the drive start on the record's clock, "
+                          "s), an 'led' column, or align = 'none' if the record starts with "
+                          "the drive")
 
 
 # --------------------------------------------------------------------------- resampling

@@ -49,6 +49,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -58,6 +59,7 @@ from foldfin.config.params import Config
 from foldfin.config.provenance import flatten
 from foldfin.formats.paths import claim_output_folder, write_text_atomic
 from foldfin.formats.text import shown
+from foldfin.identification.align import UnalignedRecordWarning, warn_time_zero_assumed
 from foldfin.identification.bench import BenchRow, bench_table, table_csv, table_markdown
 from foldfin.identification.body import AddedMass, DropFit, fit_drop_test, spheroid_added_mass
 from foldfin.identification.evaluate import Evaluator, SimData
@@ -67,7 +69,12 @@ from foldfin.identification.record_load import load_record, load_records
 from foldfin.identification.report import write_report
 from foldfin.identification.result import IdentificationResult
 from foldfin.identification.spec import FitSpec, StageSpec, load_fit_spec, objective_from
-from foldfin.identification.swim import Experiment, SwimProblem, group_experiments
+from foldfin.identification.swim import (
+    Experiment,
+    SwimProblem,
+    group_experiments,
+    require_camera_time_zero,
+)
 
 __all__ = ["identify", "write_outputs"]
 
@@ -198,15 +205,26 @@ def identify(fit_file: str | Path | FitSpec, out: str | Path | None = None, *,
     applied: dict[str, dict[str, float]] = {}
     warnings_out: list[str] = []
 
+    # ---- swimming records: loaded, and a camera's missing time zero refused, before any fit
+    experiments: list[Experiment] = []
+    if spec.swim_records:
+        with warnings.catch_warnings():  # said below: refused, or warned of once
+            warnings.simplefilter("ignore", UnalignedRecordWarning)
+            records = load_records([spec.resolve(p) for p in spec.swim_records],
+                                   kinds=("encoder", "imu", "camera"))
+        experiments = group_experiments(records)
+    for objective, chosen in [(spec.objective, experiments)] + [
+            ({**spec.objective, **st.objective}, _select(experiments, st)) for st in spec.stages]:
+        for exp in chosen:
+            require_camera_time_zero(exp, objective_from(objective))
+    for exp in experiments:
+        if exp.camera is not None and exp.camera.align_assumed:
+            warn_time_zero_assumed(exp.camera.sidecar_path)
+
     config, rows, row = _bench_stage(spec, config, applied, say)
     config, sph, drop, drop_rec = _body_hydro_stage(spec, config, applied, say)
 
-    # ---- swimming records and the fit stages
-    experiments: list[Experiment] = []
-    if spec.swim_records:
-        records = load_records([spec.resolve(p) for p in spec.swim_records],
-                               kinds=("encoder", "imu", "camera"))
-        experiments = group_experiments(records)
+    # ---- the fit stages
     if spec.stages and not experiments:
         raise ValueError(f"{spec.path}: [records] swim: no free-swimming records to fit")
     fitcfg = spec.fit

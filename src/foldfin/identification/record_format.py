@@ -39,7 +39,10 @@ own time becomes drive time ``t - offset``: ``align = "offset"`` takes ``[time] 
 ``"led"`` takes the first sample where the ``led`` column is on (>= 0.5); ``"xcorr"`` leaves
 the offset to be estimated against a simulation
 (:func:`foldfin.identification.align.estimate_offset`, profiled during the fit); ``"none"``
-means the record already runs on drive time.
+means the record already runs on drive time. Without ``align`` it is ``"offset"`` with an
+``offset_s``, ``"led"`` with an ``led`` column, ``"xcorr"`` for an encoder or IMU record and
+``"none"`` otherwise; a camera record left at ``"none"`` this way is warned of in one line
+and refused by a fit whose steady window needs its time zero.
 
 This module holds what a writer of records needs (the synthetic tank, ``foldfin track``,
 ``foldfin track-panel``): :data:`KINDS`, the units each quantity may be given in and their
@@ -297,6 +300,11 @@ class Record:
     offset_s: float | None
     sample_rate_hz: float | None
     sidecar: dict[str, Any]
+    align_assumed: bool = False
+    """The sidecar says nowhere when the drive starts (no ``[time] align``, no ``offset_s``,
+    no ``led`` column) and a swim record's kind can take none from a fit (a camera): its
+    time is read as drive time, ``align = "none"``, unconfirmed (see
+    :func:`foldfin.identification.align.require_time_zero`)."""
 
     @property
     def name(self) -> str:

@@ -25,6 +25,7 @@ import numpy as np
 from foldfin.formats.paths import PathError, regular_input
 from foldfin.formats.schema import SchemaError, validate
 from foldfin.formats.text import shown
+from foldfin.identification.align import warn_time_zero_assumed
 from foldfin.identification.record_format import (
     ANGLE_COUNTS_PER_REV,
     KINDS,
@@ -442,6 +443,8 @@ def _alignment(time_table: dict[str, Any], settings: dict[str, Any],
     if align is None:
         align = ("offset" if offset is not None else "led" if "led" in channels
                  else "xcorr" if kind in ("encoder", "imu") else "none")
+        if align == "none" and kind in SWIM_KINDS:
+            warn_time_zero_assumed(sc_path, stacklevel=4)
     if align == "offset" and offset is None:
         raise _fail(sc_path, "time.offset_s", "missing; align = 'offset' needs it: add "
                     "[time] offset_s = the drive start on the record's clock, s")
@@ -537,7 +540,9 @@ def load_record(path: str | Path) -> Record:
                   time=time_si, channels=channels, units=units, source_units=source_units,
                   conditions=conditions, clock=clock, align=align,
                   offset_s=None if offset is None else float(offset),
-                  sample_rate_hz=None if rate is None else float(rate), sidecar=sidecar)
+                  sample_rate_hz=None if rate is None else float(rate), sidecar=sidecar,
+                  align_assumed=("align" not in time_table and align == "none"
+                                 and kind in SWIM_KINDS))
 
 
 def load_records(sources: str | Path | Iterable[str | Path], *, base: str | Path | None = None,

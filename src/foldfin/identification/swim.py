@@ -32,7 +32,7 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.formats.text import shown
-from foldfin.identification.align import estimate_offset
+from foldfin.identification.align import estimate_offset, require_time_zero
 from foldfin.identification.evaluate import Evaluator, SimData
 from foldfin.identification.record_format import SWIM_KINDS, Conditions, Record, RecordError
 from foldfin.metrics import driven_fin, fit_circle
@@ -48,6 +48,7 @@ __all__ = [
     "camera_noise",
     "experiment_residuals",
     "prepare_experiment",
+    "require_camera_time_zero",
     "rigid_align",
     "track_summary",
     "track_summary_se",
@@ -337,6 +338,15 @@ def _alignment_channel(record: Record, mode: str) -> str:
     return max(pool, key=lambda c: float(np.var(np.diff(record.channels[c]))))
 
 
+def require_camera_time_zero(exp: Experiment, obj: SwimObjective) -> None:
+    """Refuse (RecordError, one line) an experiment whose camera record's time zero was
+    assumed (:func:`~foldfin.identification.align.require_time_zero`) where ``obj`` compares
+    its steady window (a radius or speed weight above 0); a check made before any run."""
+    if exp.camera is not None and (obj.radius > 0 or obj.speed > 0):
+        require_time_zero(exp.camera, "the camera's steady window (its speed and turning "
+                                      "radius)")
+
+
 def prepare_experiment(exp: Experiment, sim: SimData, obj: SwimObjective) -> ExperimentSetup:
     """An experiment prepared against its simulation at the initial parameters: the steady
     window, the clock offsets (known, else estimated, :func:`~foldfin.identification.align.
@@ -379,6 +389,7 @@ def prepare_experiment(exp: Experiment, sim: SimData, obj: SwimObjective) -> Exp
     cam = exp.camera
     t_end = duration
     if cam is not None and (obj.radius > 0 or obj.speed > 0):
+        require_camera_time_zero(exp, obj)
         tau = cam.time - offsets[cam.clock]
         t_end = min(duration, float(tau[-1]))
         n_cycles = math.floor((t_end - t_steady) / period + 1e-9)
