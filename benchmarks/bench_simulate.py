@@ -6,7 +6,13 @@ right-hand side of ``foldfin.model.reference`` on ``scipy.integrate.solve_ivp`` 
 tolerances) costs ~30 s per simulated second, so it is timed on the first
 ``--reference-seconds`` (default 2 s, 1.5 stroke cycles) of the same configuration and its
 time is scaled per simulated second to the 20 s run; the output says so. Its trajectory over
-those seconds is compared with the compiled run's. Compilation is cached and not counted; the
+those seconds is compared with the compiled run's, in units of the compiled run's own
+integration error (its distance from the run at the tenfold tighter tolerance, state by state):
+the two are the same Dormand-Prince 5(4) pair with different step controllers, and at the
+preset's tolerance either one's global error (the folding hinges' non-smooth stiffness costs it
+hundreds of per-step tolerances ``atol + rtol max|x|`` within half a second) dwarfs the
+difference between them, so a figure below 1 says the two models agree to within what the
+tolerance resolves, one above it that they differ. Compilation is cached and not counted; the
 first call in this process (cache load) and a cold compile (empty cache, in a subprocess) are
 reported too. Runs in about a minute and a half on 2 cores.
 
@@ -16,8 +22,8 @@ figures of no weight.
 
 Last line, one JSON object: ``{"single_run_s": <compiled s>, "reference_s": <reference s
 scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <metric
-change with a 10x tighter tolerance>, "reference_err_tol": <worst state difference in units
-of the tolerance>, "duration_s": <simulated s>}``.
+change with a 10x tighter tolerance>, "reference_err_global": <worst state difference in
+units of the compiled run's integration error>, "duration_s": <simulated s>}``.
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
 """
@@ -114,19 +120,24 @@ def main():
         times.append(time.perf_counter() - start)
     single = min(times)
     compiled = analyse(result).to_dict()
-    tight = analyse(simulate(config.with_overrides({"solver.rtol": config.solver.rtol / 10,
-                                                    "solver.atol": config.solver.atol / 10})))
+    tight_run = simulate(config.with_overrides({"solver.rtol": config.solver.rtol / 10,
+                                                "solver.atol": config.solver.atol / 10}))
+    tight = analyse(tight_run)
     t_ref, y_ref, ref_wall = reference_run(config, args.reference_seconds)
     reference_s = ref_wall * duration / args.reference_seconds
     rows = np.searchsorted(result.time, t_ref)
     assert np.array_equal(result.time[rows], t_ref)
-    worst, where = 0.0, ""  # largest difference in units of the solver tolerance
+    worst, where = 0.0, ""  # largest difference in units of the compiled run's own error
+    worst_tol, where_tol = 0.0, ""  # the same in units of the per-step tolerance
     for i, name in enumerate(STATE_NAMES[:18]):
         compiled_y = result[name][rows]
+        diff = np.max(np.abs(compiled_y - y_ref[:, i]))
+        own = np.max(np.abs(compiled_y - tight_run[name][rows]))
         tol = config.solver.atol + config.solver.rtol * np.max(np.abs(compiled_y))
-        diff = np.max(np.abs(compiled_y - y_ref[:, i])) / tol
-        if diff > worst:
-            worst, where = diff, name
+        if diff / max(own, tol) > worst:  # an error under the tolerance counts as the tolerance
+            worst, where = diff / max(own, tol), name
+        if diff / tol > worst_tol:
+            worst_tol, where_tol = diff / tol, name
     print(f"compiled:  {single:.4f} s for {duration:g} s simulated (best of {args.repeats}; "
           f"{first.stats['n_steps']} steps, {first.stats['n_rhs']} rhs calls), first call in "
           f"this process {first_call:.2f} s")
@@ -139,13 +150,14 @@ def main():
     tight_diff = rel_diff(compiled, tight.to_dict())
     print(f"metric change with a 10x tighter tolerance: {tight_diff:.2e}")
     print(f"compiled vs reference states over the first {args.reference_seconds:g} s: at "
-          f"most {worst:.3g} x (atol + rtol max|x|) (in {where!r})")
+          f"most {worst:.3g} x the compiled run's own integration error (in {where!r}); "
+          f"{worst_tol:.3g} x (atol + rtol max|x|) (in {where_tol!r})")
     for k in KEYS:
         print(f"  {k:28s} compiled {compiled[k]:.6g}")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
-                      "reference_err_tol": float(f"{worst:.3g}"), "duration_s": duration}))
+                      "reference_err_global": float(f"{worst:.3g}"), "duration_s": duration}))
 
 
 if __name__ == "__main__":

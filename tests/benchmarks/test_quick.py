@@ -24,7 +24,7 @@ FIGURES = {
     "bench_optimize": {"evals_per_s", "overhead_ms", "pymoo_ms", "efficiency", "ratio_to_pool",
                        "hv", "hv_random", "hv_ratio"},
     "bench_simulate": {"single_run_s", "reference_s", "speedup", "first_call_s",
-                       "tight_rel_diff", "reference_err_tol", "duration_s"},
+                       "tight_rel_diff", "reference_err_global", "duration_s"},
     "bench_sweep": {"runs_per_s", "cores", "runs", "busy"},
     "bench_track": {"fps", "pos_rms_mm", "heading_rms_deg", "led_frame_err"},
 }
