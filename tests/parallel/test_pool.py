@@ -44,11 +44,12 @@ def test_a_workers_warning_is_the_parents_one_line(method, capfd, monkeypatch):
     assert ".py" not in err and "warnings.warn" not in err, err
 
 
-def test_a_formatter_no_worker_can_import_is_not_handed_over(monkeypatch):
+def test_a_formatter_no_worker_can_import_leaves_a_spawned_pool_working(monkeypatch):
+    # a lambda pickles for no spawned worker: the pool starts without it and still runs
+    monkeypatch.setattr(pool, "start_method", lambda: "spawn")
     monkeypatch.setattr(warnings, "showwarning", lambda *a, **k: None)
-    assert pool._formatter() is None
-    monkeypatch.setattr(warnings, "showwarning", common.show_warning)
-    assert pool._formatter() is common.show_warning
+    with pool.WorkerPool(2, warm=False) as workers:
+        assert pool.result_of(workers.submit(warn_in_worker, "quiet")) != os.getpid()
 
 
 def _cores(monkeypatch, n: int) -> None:
