@@ -93,6 +93,16 @@ OPTION_SETS = [
     {"drive.eps_t": 0.4, "drive.eps_p": 2.0},
     {"drive.eps_t": 2.5, "drive.eps_p": 4.0, "drive.mode": "turn-left",
      "options.hinge_stops": "spring-damper", "options.modulation_error": "cycle-average"},
+    # each kind of current (the random states put the body up to ~2 m from the centres, so
+    # the strips of one fin sample a field that varies across the robot)
+    {"current.kind": "uniform", "current.speed": 0.08, "current.direction": 0.7},
+    {"current.kind": "shear", "current.speed": 0.05, "current.direction": -1.2,
+     "current.shear_gradient": 0.4, "current.centre_x": 0.1, "current.centre_y": -0.2,
+     "options.coupling": "full"},
+    {"current.kind": "jet", "current.speed": 0.1, "current.direction": 2.0,
+     "current.centre_x": 0.2, "current.centre_y": 0.3, "current.width": 0.3},
+    {"current.kind": "vortex", "current.circulation": 0.05, "current.core_radius": 0.2,
+     "current.centre_x": -0.1, "current.centre_y": 0.2, "drive.mode": "turn-left"},
 ]
 
 

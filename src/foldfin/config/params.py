@@ -467,6 +467,58 @@ class ModelOptions(_Validated):
     }
 
 
+CURRENT_KINDS = ("none", "uniform", "shear", "jet", "vortex")
+"""The water currents of :class:`Current` (docs/model.md, "Currents")."""
+
+
+@dataclass(frozen=True)
+class Current(_Validated):
+    """A steady water current in the tank's (inertial) plane (docs/model.md, "Currents").
+
+    The flows along ``direction`` (uniform, shear, jet) run along the unit vector
+    e = (cos direction, sin direction); n = (-sin direction, cos direction) is the axis across
+    them, and s = ((x, y) - (centre_x, centre_y)) . n the distance across (m):
+
+    * ``"uniform"``: u_c = speed e;
+    * ``"shear"``: u_c = (speed + shear_gradient s) e (a linear shear along the axis n);
+    * ``"jet"``: u_c = speed exp(-(s / width)^2) e (a Gaussian jet on the line through the
+      centre along e, peak ``speed``);
+    * ``"vortex"``: a Lamb-Oseen vortex at the centre, tangential speed
+      circulation / (2 pi r) (1 - exp(-(r / core_radius)^2)) (counter-clockwise for a
+      positive circulation; finite everywhere, zero at the centre);
+    * ``"none"``: still water.
+    """
+
+    _section = "current"
+
+    kind: str = "none"
+    """One of :data:`CURRENT_KINDS`."""
+    speed: float = 0.0
+    """Uniform speed, the shear's speed on its centre line, the jet's peak speed, m/s."""
+    direction: float = 0.0
+    """Direction e of the uniform, shear and jet flows from the inertial x axis,
+    counter-clockwise, rad."""
+    shear_gradient: float = 0.0
+    """d|u_c|/ds of the shear across the flow (along n), 1/s."""
+    centre_x: float = 0.0
+    """Inertial x of the shear's and the jet's centre line and of the vortex centre, m."""
+    centre_y: float = 0.0
+    """Inertial y of that point, m."""
+    width: float = 0.1
+    """The jet's 1/e half-width, m."""
+    circulation: float = 0.0
+    """The vortex's circulation Gamma, m^2/s (counter-clockwise positive)."""
+    core_radius: float = 0.1
+    """The vortex's core radius r_c of the Lamb-Oseen profile, m."""
+
+    _positive = ("width", "core_radius")
+    _choices = {"kind": CURRENT_KINDS}
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_angle("current", "direction", self.direction, 2 * math.pi, "2 pi")
+
+
 FIXED_STEP_METHODS = ("rk4",)
 """The methods of ``solver.method`` that take the fixed step ``solver.dt`` (the others adapt
 their step to ``rtol`` / ``atol``)."""
@@ -570,6 +622,7 @@ class Config:
     body_hydro: BodyHydro = field(default_factory=BodyHydro)
     fin_hydro: FinHydro = field(default_factory=FinHydro)
     fluid: Fluid = field(default_factory=Fluid)
+    current: Current = field(default_factory=Current)
     drive: Drive = field(default_factory=Drive)
     options: ModelOptions = field(default_factory=ModelOptions)
     solver: Solver = field(default_factory=Solver)

@@ -16,6 +16,11 @@ Format (``docs/control.md``)::
     y = 0.25                    # m
     heading_deg = 0.0
 
+    [current]                   # optional: the water current (docs/model.md, "Currents")
+    kind = "uniform"
+    speed = 0.05                # m/s
+    direction = 1.5708          # rad
+
     [tank]                      # optional: the walls, x in [0, 3] m and y in [0, 2] m
     x = [0.0, 3.0]
     y = [0.0, 2.0]
@@ -66,6 +71,7 @@ COURSE_FILE = Table({
     "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
     "time_limit": Number(low=0.0, low_open=True, unit="s"),
     "fixed": Table(extra=Anything(), what="a table of section.field = value"),
+    "current": Table(extra=Anything(), what="a table of the configuration's current fields"),
     "start": Table({"x": Number(unit="m"), "y": Number(unit="m"),
                     "heading_deg": _ANGLE}),
     "tank": Table({"x": _INTERVAL, "y": _INTERVAL}, required=("x", "y")),
@@ -134,6 +140,11 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
     config = read_base(doc, where).fixed_config
+    if "current" in doc:  # [current]: the configuration's current.* fields
+        try:
+            config = config.replace_nested({"current": doc["current"]})
+        except ValueError as exc:
+            raise fail(where, "", str(exc)) from None
     start_doc = doc.get("start", {})
     start = (start_doc.get("x", 0.0), start_doc.get("y", 0.0),
              math.radians(start_doc.get("heading_deg", 0.0)))

@@ -9,7 +9,11 @@ Pieces (all numba, ``cache=True``; the helpers of :func:`rhs` and :func:`evaluat
 * Morison strips on both panels and the hinge base of each fin, Gauss-Legendre along the span
   (Eqs. 1-4, 13); the C_a term enters ``M``, never as a lagged force;
 * joints (Eq. 7, Table I), actuator damping b_M, drive (Eqs. 16-17), hinge stops, passive fin;
-* the kinematics of Eq. 15.
+* the kinematics of Eq. 15;
+* a steady water current (:mod:`foldfin.model.kernels.current`): every fluid force reads the
+  velocity relative to the water, the body's nu_r = nu - nu_c at its origin (Fossen 2021,
+  Sec. 10.3) and each strip's normal velocity relative to the water at the strip's centre;
+  still water (``current.kind = "none"``) skips that arithmetic altogether.
 
 Every slot is addressed by name, never by a literal number: the state ``y`` (``I_*``), the
 rows and columns of ``M`` and ``f`` and the entries of ``nu'`` (``J_*``), the ``outputs``
@@ -44,6 +48,7 @@ from foldfin.model.kernels.actuation import (
     stroke_torque,
 )
 from foldfin.model.kernels.body_hydro import body_fluid_forces
+from foldfin.model.kernels.current import CURRENT_NONE, water_velocity
 from foldfin.model.kernels.joints import buoyancy_torque, joint_torque
 from foldfin.model.kernels.morison import strip_coefficients, strip_drag
 from foldfin.model.layout import (
@@ -114,6 +119,16 @@ from foldfin.model.packing import (
     P_C_LIFT_BODY,
     P_C_MOMENT_BODY,
     P_COUPLING,
+    P_CURRENT_CIRCULATION,
+    P_CURRENT_CORE,
+    P_CURRENT_CX,
+    P_CURRENT_CY,
+    P_CURRENT_EX,
+    P_CURRENT_EY,
+    P_CURRENT_GRADIENT,
+    P_CURRENT_KIND,
+    P_CURRENT_SPEED,
+    P_CURRENT_WIDTH,
     P_HINGE_STOPS,
     P_J_BODY,
     P_JOINT_DAMPING,
@@ -185,14 +200,35 @@ def new_work() -> tuple[np.ndarray, ...]:
 
 
 @njit(cache=True, inline="always")
+def current_at(P, x, y):
+    """The water current (u_x, u_y) (m/s, inertial frame) at the inertial point (x, y) (m),
+    from the ``P_CURRENT_*`` slots."""
+    return water_velocity(x, y, int(P[P_CURRENT_KIND]), P[P_CURRENT_SPEED], P[P_CURRENT_EX],
+                          P[P_CURRENT_EY], P[P_CURRENT_GRADIENT], P[P_CURRENT_CX],
+                          P[P_CURRENT_CY], P[P_CURRENT_WIDTH], P[P_CURRENT_CIRCULATION],
+                          P[P_CURRENT_CORE])
+
+
+@njit(cache=True, inline="always")
+def current_in_body(y, P, px, py, c, s):
+    """The current (m/s) at the body-frame point (px, py) (m), resolved in the body frame;
+    ``c``, ``s``: cosine and sine of the heading psi."""
+    ux, uy = current_at(P, y[I_X] + c * px - s * py, y[I_Y] + s * px + c * py)
+    return c * ux + s * uy, c * uy - s * ux
+
+
+@njit(cache=True, inline="always")
 def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
     """Add every strip's Morison force of every fin part (Eqs. 1-4, 13) to ``M nu' = f``.
 
     ``sin_q``, ``cos_q``: sines and cosines of the fin coordinates ``y[I_Q_FIN:I_NU]``.
 
     The strip forces' generalised forces (N, N m) go to ``f`` and their added mass (kg, kg m,
-    kg m^2) to ``M``. With ``keep`` true, each strip's kinematics and coefficients are also
-    stored in the rows of ``strips`` (columns ``S_*``, SI units), for :func:`morison_outputs`.
+    kg m^2) to ``M``. In a current, each strip's drag reads its normal velocity relative to
+    the water at the strip's centre (stored as ``S_VN``); its added-mass force keeps the
+    strip's own acceleration (docs/model.md, "Currents"). With ``keep`` true, each strip's
+    kinematics and coefficients are also stored in the rows of ``strips`` (columns ``S_*``,
+    SI units), for :func:`morison_outputs`.
     """
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
@@ -200,6 +236,8 @@ def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
     vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
     span = P[G_L]
     hinge_len = P[G_L0] + span
+    flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
+    c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         i_th = I_THETA_L + FIN_STRIDE * fin  # state slot of theta_K
@@ -243,6 +281,13 @@ def morison_pass(y, P, sin_q, cos_q, M, f, strips, keep):
                     width = P[G_BH]
                 else:
                     width = P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
+                if flowing:  # the strip centre: shaft + radius u - chord offset n_H
+                    radius = ell if part == 0 else P[G_L0] + ell
+                    half = 0.0 if part == 0 else (0.5 if part == 1 else -0.5) * width * sin_ga
+                    ubx, uby = current_in_body(y, P, P[G_A1] - radius * cos_th - half * sin_th,
+                                               sy - radius * sin_th + half * cos_th, c_psi,
+                                               s_psi)
+                    vn = vn - (nx * ubx + ny * uby)
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
                 if keep:
@@ -383,7 +428,13 @@ def assemble(t, y, P, D, M, f, W, keep):
     nu = y[I_NU:I_NU + N_NU]
     vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
     full = int(P[P_COUPLING]) == COUPLING_FULL
-    # body, Kirchhoff form of Eq. 11
+    flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
+    cx, cy = 0.0, 0.0  # nu_c: the current at the body origin, body frame (m/s)
+    if flowing:
+        cx, cy = current_in_body(y, P, 0.0, 0.0, math.cos(y[I_PSI]), math.sin(y[I_PSI]))
+    vrx, vry = vx - cx, vy - cy  # nu_r = nu - nu_c (exactly nu in still water)
+    # body, Kirchhoff form of Eq. 11: rigid body in nu, added mass in nu_r (Fossen 2021,
+    # Eq. 10.3 with Property 8.1)
     mxx = P[P_M_BODY] + P[P_ADDED_MASS_X]
     myy = P[P_M_BODY] + P[P_ADDED_MASS_Y]
     M[J_V_X, J_V_X] = mxx
@@ -391,8 +442,13 @@ def assemble(t, y, P, D, M, f, W, keep):
     M[J_OMEGA_Z, J_OMEGA_Z] = P[P_J_BODY] + P[P_ADDED_INERTIA_Z]
     f[J_V_X] = myy * vy * wz
     f[J_V_Y] = -mxx * vx * wz
-    f[J_OMEGA_Z] = (P[P_ADDED_MASS_X] - P[P_ADDED_MASS_Y]) * vx * vy
-    fx, fy, mz = body_fluid_forces(vx, vy, wz, P[P_RHO], P[P_AREA], P[P_C_DRAG_BODY],
+    f[J_OMEGA_Z] = (P[P_ADDED_MASS_X] - P[P_ADDED_MASS_Y]) * vrx * vry
+    if flowing:  # M_A d(nu_c)/dt with d(nu_c)/dt = (omega_z c_y, -omega_z c_x), and the
+        # added Coriolis terms in nu_r rather than nu
+        dm = P[P_ADDED_MASS_X] - P[P_ADDED_MASS_Y]
+        f[J_V_X] += dm * wz * cy
+        f[J_V_Y] += dm * wz * cx
+    fx, fy, mz = body_fluid_forces(vrx, vry, wz, P[P_RHO], P[P_AREA], P[P_C_DRAG_BODY],
                                    P[P_C_LIFT_BODY], P[P_C_MOMENT_BODY],
                                    int(P[P_BODY_DRAG]) == BODY_DRAG_PRINTED)
     f[J_V_X] += fx
@@ -514,10 +570,14 @@ def evaluate(t, y, P, D, W, nudot, outputs):
                            + outputs[O_THRUST_L] * math.sin(y[I_THETA_L]))  # F_Tx (A9)
     outputs[O_POWER_IN] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]  # A10
     outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[I_V_X]  # A9
-    fx, fy, mz = body_fluid_forces(y[I_V_X], y[I_V_Y], y[I_OMEGA_Z], P[P_RHO], P[P_AREA],
+    cx, cy = 0.0, 0.0
+    if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
+        cx, cy = current_in_body(y, P, 0.0, 0.0, math.cos(y[I_PSI]), math.sin(y[I_PSI]))
+    vrx, vry = y[I_V_X] - cx, y[I_V_Y] - cy  # relative to the water
+    fx, fy, mz = body_fluid_forces(vrx, vry, y[I_OMEGA_Z], P[P_RHO], P[P_AREA],
                                    P[P_C_DRAG_BODY], P[P_C_LIFT_BODY], P[P_C_MOMENT_BODY],
                                    int(P[P_BODY_DRAG]) == BODY_DRAG_PRINTED)
-    outputs[O_DRAG_POWER_BODY] = fx * y[I_V_X] + fy * y[I_V_Y] + mz * y[I_OMEGA_Z]
+    outputs[O_DRAG_POWER_BODY] = fx * vrx + fy * vry + mz * y[I_OMEGA_Z]
 
 
 @njit(cache=True)

@@ -17,11 +17,20 @@ break times) is :mod:`foldfin.model.scenario`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.model.command import Actuation, fin_drive
 from foldfin.model.inertia import local_inertia_tensors
+from foldfin.model.kernels.current import (
+    CURRENT_JET,
+    CURRENT_NONE,
+    CURRENT_SHEAR,
+    CURRENT_UNIFORM,
+    CURRENT_VORTEX,
+)
 from foldfin.model.layout import GEN_PARAM_NAMES, N_GEN
 
 MAX_GAUSS = 16
@@ -42,6 +51,9 @@ PASSIVE_CODES = {"free": PASSIVE_FREE, "locked": PASSIVE_LOCKED, "servo": PASSIV
 MODE_STRAIGHT, MODE_TURN_LEFT, MODE_TURN_RIGHT = 0, 1, 2
 MODE_CODES = {"straight": MODE_STRAIGHT, "turn-left": MODE_TURN_LEFT,
               "turn-right": MODE_TURN_RIGHT}
+
+CURRENT_CODES = {"none": CURRENT_NONE, "uniform": CURRENT_UNIFORM, "shear": CURRENT_SHEAR,
+                 "jet": CURRENT_JET, "vortex": CURRENT_VORTEX}
 
 MODULATION_SIGNS = {"printed": 1.0, "stabilising": -1.0}
 """The sign s of Eq. 17's modulation term for ``options.modulation_sign``."""
@@ -102,6 +114,16 @@ SCALARS: tuple[tuple[str, str, str], ...] = (
     ("hinge_stops", "code", "STOPS_* code of options.hinge_stops"),
     ("mode", "code", "MODE_* code of drive.mode"),
     ("n_gauss", "1", "Gauss-Legendre points per strip integral"),
+    ("current_kind", "code", "CURRENT_* code of current.kind"),
+    ("current_speed", "m/s", "current speed (uniform, shear centre line, jet peak)"),
+    ("current_ex", "1", "cos(current.direction): x of the flow's unit vector"),
+    ("current_ey", "1", "sin(current.direction): y of the flow's unit vector"),
+    ("current_gradient", "1/s", "shear gradient across the flow"),
+    ("current_cx", "m", "inertial x of the current's centre"),
+    ("current_cy", "m", "inertial y of the current's centre"),
+    ("current_width", "m", "jet half-width"),
+    ("current_circulation", "m^2/s", "vortex circulation"),
+    ("current_core", "m", "vortex core radius"),
 )
 """The scalar slots of ``P``, in order; slot of ``SCALARS[i]`` is ``N_GEN + i``."""
 
@@ -154,6 +176,16 @@ P_PASSIVE_FIN = P_INDEX["passive_fin"]
 P_HINGE_STOPS = P_INDEX["hinge_stops"]
 P_MODE = P_INDEX["mode"]
 P_N_GAUSS = P_INDEX["n_gauss"]
+P_CURRENT_KIND = P_INDEX["current_kind"]
+P_CURRENT_SPEED = P_INDEX["current_speed"]
+P_CURRENT_EX = P_INDEX["current_ex"]
+P_CURRENT_EY = P_INDEX["current_ey"]
+P_CURRENT_GRADIENT = P_INDEX["current_gradient"]
+P_CURRENT_CX = P_INDEX["current_cx"]
+P_CURRENT_CY = P_INDEX["current_cy"]
+P_CURRENT_WIDTH = P_INDEX["current_width"]
+P_CURRENT_CIRCULATION = P_INDEX["current_circulation"]
+P_CURRENT_CORE = P_INDEX["current_core"]
 
 P_NODES = N_GEN + len(SCALARS)
 """First of MAX_GAUSS Gauss-Legendre nodes on [0, 1]."""
@@ -185,6 +217,7 @@ def pack(config: Config) -> np.ndarray:
     P[:N_GEN] = gen_params(config)
     body, bh, fh, j, d, a, o = (config.body, config.body_hydro, config.fin_hydro, config.joint,
                                 config.drive, config.actuator, config.options)
+    cur = config.current
     values = {
         "m_body": body.mass, "j_body": body.inertia_z, "added_mass_x": bh.added_mass_x,
         "added_mass_y": bh.added_mass_y, "added_inertia_z": bh.added_inertia_z,
@@ -212,6 +245,11 @@ def pack(config: Config) -> np.ndarray:
         "passive_fin": float(PASSIVE_CODES[o.passive_fin]),
         "hinge_stops": float(HINGE_STOP_CODES[o.hinge_stops]),
         "mode": float(MODE_CODES[d.mode]), "n_gauss": float(fh.quadrature_points),
+        "current_kind": float(CURRENT_CODES[cur.kind]), "current_speed": cur.speed,
+        "current_ex": math.cos(cur.direction), "current_ey": math.sin(cur.direction),
+        "current_gradient": cur.shear_gradient, "current_cx": cur.centre_x,
+        "current_cy": cur.centre_y, "current_width": cur.width,
+        "current_circulation": cur.circulation, "current_core": cur.core_radius,
     }
     for name, value in values.items():
         P[P_INDEX[name]] = value

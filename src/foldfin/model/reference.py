@@ -215,14 +215,44 @@ class ReferenceModel:
         return mass, bias
 
     def body_terms(self, y):
-        """Kirchhoff body mass matrix and velocity-product vector (Eq. 11, left side)."""
+        """Kirchhoff body mass matrix and velocity-product vector (Eq. 11, left side).
+
+        In a current (Fossen 2021, Eq. 10.3 with Property 8.1): M_RB nu' + C_RB(nu) nu
+        + M_A nu_r' + C_A(nu_r) nu_r, with nu_r = nu - nu_c (nu_c the current at the body
+        origin, body frame) and nu_c' = -omega x nu_c (the frame turning in a steady current;
+        its gradient along the path neglected, docs/model.md "Currents"); so the bias is
+        C_RB(nu) nu + C_A(nu_r) nu_r - M_A nu_c'."""
         bh, b = self.config.body_hydro, self.config.body
-        mxx, myy = b.mass + bh.added_mass_x, b.mass + bh.added_mass_y
-        vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
-        mass = np.diag([mxx, myy, b.inertia_z + bh.added_inertia_z])
-        bias = np.array([-myy * vy * wz, mxx * vx * wz, (bh.added_mass_y - bh.added_mass_x)
-                         * vx * vy])
+        ma = np.diag([bh.added_mass_x, bh.added_mass_y, bh.added_inertia_z])
+        mass = np.diag([b.mass, b.mass, b.inertia_z]) + ma
+        nu = y[I_V_X:I_OMEGA_Z + 1]
+        nu_r = nu - np.append(self.body_current(y), 0.0)
+        w = np.array([0.0, 0.0, nu[2]])
+
+        def coriolis(m, v):  # C(v) v of a diagonal planar mass: (-m_y v_y r, m_x v_x r, ...)
+            momentum = m @ np.array([v[0], v[1], 0.0])
+            return np.append(np.cross(w, momentum)[:2], (m[1, 1] - m[0, 0]) * v[0] * v[1])
+
+        nu_c = np.array([*self.body_current(y), 0.0])
+        nu_c_dot = -np.cross(w, nu_c)
+        bias = (coriolis(np.diag([b.mass, b.mass, 0.0]), nu) + coriolis(ma, nu_r)
+                - ma @ nu_c_dot)
         return mass, bias
+
+    def body_current(self, y):
+        """nu_c: the current at the body origin resolved in the body frame, (2,) m/s."""
+        u = law.water_velocity(self.config, [[y[I_X], y[I_Y]]])[0]
+        c, s = math.cos(y[I_PSI]), math.sin(y[I_PSI])
+        return np.array([[c, s], [-s, c]]) @ u
+
+    def relative_velocity(self, y, r, v):
+        """A point's velocity (body frame, m/s) relative to the water there: ``v`` minus the
+        current at the point ``r`` (body frame, m) of the body at pose ``y``."""
+        c, s = math.cos(y[I_PSI]), math.sin(y[I_PSI])
+        rot = np.array([[c, -s], [s, c]])  # body -> inertial
+        where = np.array([y[I_X], y[I_Y]]) + rot @ r[:2]
+        u = rot.T @ law.water_velocity(self.config, [where])[0]
+        return v - np.array([u[0], u[1], 0.0])
 
     def strips(self, y):
         """Every Morison strip: (fin, part, mu, drag, v_n, g (9), h, n, projection (9)), with
@@ -246,10 +276,11 @@ class ReferenceModel:
                     if not full:
                         s = self.shafts[fin]
                         proj[:N_BODY] = [n[0], n[1], s[0] * n[1] - s[1] * n[0]]
-                    rows.append((fin, part, n @ v, g, n @ a_bar, n, proj))
+                    v_n = n @ self.relative_velocity(y, r, v)
+                    rows.append((fin, part, v_n, g, n @ a_bar, n, proj))
                     widths.append(width)
                     lengths.append(dl)
-                    speeds.append(n @ v)
+                    speeds.append(v_n)
         widths, lengths, speeds = np.array(widths), np.array(lengths), np.array(speeds)
         mus = law.morison_added_mass(c, widths, lengths)
         drags = law.morison_drag(c, widths, lengths, speeds)
@@ -327,7 +358,8 @@ class ReferenceModel:
         rows = slice(0, N_NU) if full else slice(N_BODY, N_NU)
         M[rows] += mr[rows]
         f[rows] -= cr[rows]
-        f[:N_BODY] += law.body_fluid_load(c, y[I_V_X], y[I_V_Y], y[I_OMEGA_Z])
+        v_r = y[I_V_X:I_V_Y + 1] - self.body_current(y)
+        f[:N_BODY] += law.body_fluid_load(c, v_r[0], v_r[1], y[I_OMEGA_Z])
         for _, _, mu, drag, _, g, h, _, proj in self.strips(y):
             M += mu * np.outer(proj, g)
             f += proj * (drag - mu * h)
@@ -397,8 +429,9 @@ class ReferenceModel:
             + out["thrust_L"] * math.sin(y[I_THETA_L])
         out["power_in"] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]
         out["power_out"] = out["thrust_x"] * y[I_V_X]
-        body = law.body_fluid_load(self.config, y[I_V_X], y[I_V_Y], y[I_OMEGA_Z])
-        out["drag_power_body"] = float(body @ y[I_V_X:I_OMEGA_Z + 1])
+        v_r = y[I_V_X:I_V_Y + 1] - self.body_current(y)
+        body = law.body_fluid_load(self.config, v_r[0], v_r[1], y[I_OMEGA_Z])
+        out["drag_power_body"] = float(body @ np.append(v_r, y[I_OMEGA_Z]))
         return out
 
     # --- invariants ---------------------------------------------------------------------

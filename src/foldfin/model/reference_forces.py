@@ -17,6 +17,7 @@ asserts it with ``ast``). Everything here is plain Python/numpy, SI units, body 
   ``-m_BG g e_z`` applied at the panel centroid;
 * :func:`morison_added_mass`, :func:`morison_drag` -- Eqs. 1-2 on a set of strips at once;
 * :func:`body_fluid_load` -- Eqs. 12 and 14 with ``options.body_drag``;
+* :func:`water_velocity` -- the steady current of ``[current]`` at inertial points;
 * :func:`part_inertias` -- centroidal inertias of hinge bar and panel (A8, Table II or the
   geometry, ``options.inertia``), from closed-form moments of the trapezoid.
 """
@@ -190,6 +191,39 @@ def body_fluid_load(config: Config, v_x: float, v_y: float, omega_z: float) -> n
             * (turn @ e)
     load[2] = -bh.moment_coefficient * omega_z**2 * float(np.sign(omega_z))
     return load
+
+
+# --- the water current (docs/model.md, "Currents") ------------------------------------------
+
+
+def water_velocity(config: Config, points: np.ndarray) -> np.ndarray:
+    """The current at inertial points ``points`` (k x 2, m): (k x 2) velocities, m/s.
+
+    With the flow's unit vector e and the axis n = e_z x e across it, the distance across the
+    flow from the centre c is s = (p - c) . n: uniform speed e, shear (speed + G s) e, jet
+    speed exp(-s^2 / w^2) e; the Lamb-Oseen vortex has tangential velocity
+    Gamma / (2 pi r) (1 - exp(-r^2 / r_c^2)) along e_z x (p - c) / r (zero at the centre)."""
+    cur = config.current
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+    e = np.array([math.cos(cur.direction), math.sin(cur.direction)])
+    n = np.array([-e[1], e[0]])
+    rel = points - np.array([cur.centre_x, cur.centre_y])
+    across = rel @ n
+    if cur.kind == "none":
+        along = np.zeros(len(points))
+    elif cur.kind == "uniform":
+        along = np.full(len(points), cur.speed)
+    elif cur.kind == "shear":
+        along = cur.speed + cur.shear_gradient * across
+    elif cur.kind == "jet":
+        along = cur.speed * np.exp(-np.square(across / cur.width))
+    else:  # vortex
+        r2 = np.sum(np.square(rel), axis=1)
+        safe = np.where(r2 > 0.0, r2, 1.0)
+        tangential = np.where(r2 > 0.0, cur.circulation / (2 * math.pi * safe)
+                              * (1.0 - np.exp(-r2 / cur.core_radius**2)), 0.0)
+        return tangential[:, None] * np.column_stack([-rel[:, 1], rel[:, 0]])
+    return along[:, None] * e
 
 
 # --- inertias (A8, Table II) ---------------------------------------------------------------------
