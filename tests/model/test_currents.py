@@ -129,6 +129,7 @@ def test_current_enters_the_forces_only():
     base = get_config("paper")
     rng = np.random.default_rng(8)
     y = rng.normal(size=N_STATE) * 0.5
+    y[0], y[1] = 0.1, 0.1  # within every field's reach (the jet is 0.25 m wide)
     D = scenario.initial_discrete(base)
     M0, f0 = np.empty((9, 9)), np.empty(9)
     engine.assemble(0.2, y, packing.pack(base), D, M0, f0, engine.new_work(), False)
@@ -137,7 +138,7 @@ def test_current_enters_the_forces_only():
         engine.assemble(0.2, y, packing.pack(base.with_overrides(overrides)), D, M, f,
                         engine.new_work(), False)
         assert np.array_equal(M, M0)
-        assert not np.allclose(f, f0)
+        assert np.max(np.abs(f - f0)) > 1e-3 * np.max(np.abs(f0))  # the drag moved
 
 
 def ground_velocity(result):
@@ -147,22 +148,33 @@ def ground_velocity(result):
 
 def test_still_fins_drift_with_a_uniform_current():
     """Analytic limit: fins not driven (P_m = 0), robot at rest in a uniform current u_c. Drag
-    drives the velocity relative to the water to zero, so the velocity over ground tends to
-    u_c. The drag is quadratic, so the approach is algebraic, |v_r| ~ u / (1 + k u t / m):
-    with the broadside fins (k ~ 16 kg/m, m ~ 1.3 kg with added mass) |v_r| is below 10 % of
-    u_c after 15 s, and it shrinks monotonically from the second half of the run on."""
-    uc = np.array([0.05 * math.cos(0.4), 0.05 * math.sin(0.4)])
+    drives the velocity relative to the water, v_r, to zero, so the velocity over ground tends
+    to u_c. The drag is quadratic, m v_r' = -k v_r |v_r|, so 1/|v_r| = 1/u + (k/m) t grows
+    linearly: once the free fins have swung back to trail (about 3 s), its slope over
+    t = 4-12 s and 12-20 s agrees to 15 % (the lift turns the body by 0.04 rad meanwhile,
+    which moves k by a few per cent), and it is at least the body's own drag over the mass,
+    1/2 rho S C_D / (m_R + m_x) (the trailing fins add drag, and almost no added mass along
+    the flow). A drag that read the velocity over ground would leave the robot at rest."""
     config = get_config("paper").with_overrides({
         "drive.mean_amplitude": 0.0, "current.kind": "uniform", "current.speed": 0.05,
-        "current.direction": 0.4, "run.duration": 15.0, "run.sample_rate": 20.0})
+        "current.direction": 0.4, "run.duration": 20.0, "run.sample_rate": 2.0})
+    uc = 0.05 * np.array([math.cos(0.4), math.sin(0.4)])
     result = simulate(config)
     assert result.ok, result.message
     vx, vy = ground_velocity(result)
     gap = np.hypot(vx - uc[0], vy - uc[1])
+    t = result.time
     assert gap[0] == pytest.approx(0.05)  # starts at rest
-    assert gap[-1] < 0.1 * 0.05
-    half = gap[len(gap) // 2:]
-    assert np.all(np.diff(half) <= 1e-12)
+    late = t >= 4.0
+    assert np.all(np.diff(gap[late]) < 0.0)
+    inverse = 1.0 / gap
+    early_slope = np.polyfit(t[late & (t <= 12.0)], inverse[late & (t <= 12.0)], 1)[0]
+    late_slope = np.polyfit(t[t >= 12.0], inverse[t >= 12.0], 1)[0]
+    assert late_slope == pytest.approx(early_slope, rel=0.15)
+    bh = config.body_hydro
+    body_only = 0.5 * config.fluid.density * bh.wetted_area * bh.drag_coefficient \
+        / (config.dry_mass + bh.added_mass_x)
+    assert early_slope > body_only
 
 
 def test_swimming_in_a_uniform_current_is_still_water_carried_along():
@@ -174,7 +186,7 @@ def test_swimming_in_a_uniform_current_is_still_water_carried_along():
     1e-9 rad leave several decades of margin above what we see (about 1e-13) and far below
     a force that read the velocity over ground (millimetres within a second)."""
     still = get_config("paper").with_overrides({
-        "solver.method": "rk4", "run.duration": 3.0, "run.sample_rate": 20.0,
+        "solver.method": "rk4", "run.duration": 5.5, "run.sample_rate": 20.0,
         "drive.mode": "turn-left"})
     uc = np.array([0.05 * math.cos(2.0), 0.05 * math.sin(2.0)])
     moving = still.with_overrides({"current.kind": "uniform", "current.speed": 0.05,
@@ -201,7 +213,7 @@ def test_drag_power_relative_to_the_water_never_positive(kind):
     relative to the water, is never positive (the drag opposes that velocity); the lift is
     perpendicular to it and adds none."""
     config = get_config("paper").with_overrides({
-        **FIELDS[kind], "run.duration": 4.0, "run.sample_rate": 20.0})
+        **FIELDS[kind], "run.duration": 6.0, "run.sample_rate": 20.0})
     result = simulate(config)
     assert result.ok, result.message
     for name in ("HL", "L1", "L2", "HR", "R1", "R2"):
