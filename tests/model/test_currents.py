@@ -6,8 +6,10 @@ import math
 import numpy as np
 import pytest
 
+from foldfin.config.files import dump_toml, load_toml
 from foldfin.config.params import Current
 from foldfin.config.presets import get_config
+from foldfin.control.course import course_from_dict
 from foldfin.model import engine, packing, scenario
 from foldfin.model import reference_forces as law
 from foldfin.model.layout import I_PSI, I_V_X, I_V_Y, N_STATE
@@ -221,3 +223,20 @@ def test_drag_power_relative_to_the_water_never_positive(kind):
     # the lift's power is zero up to round-off (1e-15 of |F| |v_r|), as in still water
     assert np.max(result["drag_power_body"]) <= 1e-12
     assert np.min(result["drag_power_body"]) < 0.0
+
+
+def test_current_sections_in_a_configuration_and_a_course(tmp_path):
+    """``[current]`` in a configuration file and in a COURSE.toml both set ``config.current``
+    (the course's over its preset); a configuration written back keeps it."""
+    path = tmp_path / "config.toml"
+    path.write_text('[current]\nkind = "jet"\nspeed = 0.07\nwidth = 0.3\n')
+    config = load_toml(path)
+    assert config.current == Current(kind="jet", speed=0.07, width=0.3)
+    dump_toml(config, tmp_path / "again.toml")
+    assert load_toml(tmp_path / "again.toml").current == config.current
+    course = course_from_dict({
+        "preset": "paper", "fin": "T2", "time_limit": 30.0,
+        "waypoints": [[1.0, 0.0], [2.0, 0.0]], "controller": {"name": "alos"},
+        "current": {"kind": "uniform", "speed": 0.05, "direction": 1.5}}, "COURSE.toml")
+    assert course.config.current == Current(kind="uniform", speed=0.05, direction=1.5)
+    assert course.config.drive == get_config("paper", "T2").drive
