@@ -155,21 +155,22 @@ OUTPUT_TABLE: tuple[Slot, ...] = (
          "motor input power tau_R theta_R_dot + tau_L theta_L_dot (A10 integrand)"),
     Slot("power_out", "W", "useful power F_Tx v_x (A9 integrand)"),
     Slot("power_mech", "W",
-         "power delivered to the fluid by the fins' Morison forces (A11 integrand)"),
-    Slot("drag_power_HL", "W", "Morison drag power of the left hinge base (never positive)",
-         DIAGNOSTIC),
-    Slot("drag_power_L1", "W", "Morison drag power of the left upper panel (never positive)",
-         DIAGNOSTIC),
-    Slot("drag_power_L2", "W", "Morison drag power of the left lower panel (never positive)",
-         DIAGNOSTIC),
-    Slot("drag_power_HR", "W", "Morison drag power of the right hinge base (never positive)",
-         DIAGNOSTIC),
-    Slot("drag_power_R1", "W", "Morison drag power of the right upper panel (never positive)",
-         DIAGNOSTIC),
-    Slot("drag_power_R2", "W", "Morison drag power of the right lower panel (never positive)",
-         DIAGNOSTIC),
-    Slot("drag_power_body", "W", "drag, lift and yaw-moment power of the body (Eqs. 12, 14)",
-         DIAGNOSTIC),
+         "power delivered to the fluid by the fins' Morison forces, in the water's frame "
+         "(A11 integrand)"),
+    Slot("drag_power_HL", "W", "Morison drag power of the left hinge base, relative to "
+         "the water (never positive)", DIAGNOSTIC),
+    Slot("drag_power_L1", "W", "Morison drag power of the left upper panel, relative to "
+         "the water (never positive)", DIAGNOSTIC),
+    Slot("drag_power_L2", "W", "Morison drag power of the left lower panel, relative to "
+         "the water (never positive)", DIAGNOSTIC),
+    Slot("drag_power_HR", "W", "Morison drag power of the right hinge base, relative to "
+         "the water (never positive)", DIAGNOSTIC),
+    Slot("drag_power_R1", "W", "Morison drag power of the right upper panel, relative to "
+         "the water (never positive)", DIAGNOSTIC),
+    Slot("drag_power_R2", "W", "Morison drag power of the right lower panel, relative to "
+         "the water (never positive)", DIAGNOSTIC),
+    Slot("drag_power_body", "W", "drag, lift and yaw-moment power of the body, relative to "
+         "the water (Eqs. 12, 14)", DIAGNOSTIC),
 )
 """Slots of the ``outputs`` vector of :func:`foldfin.model.engine.evaluate`, in order."""
 
