@@ -179,7 +179,8 @@ def test_still_fins_drift_with_a_uniform_current():
     assert early_slope > body_only
 
 
-def test_swimming_in_a_uniform_current_is_still_water_carried_along():
+@pytest.mark.parametrize("coupling", ["paper", "full"])
+def test_swimming_in_a_uniform_current_is_still_water_carried_along(coupling):
     """Galilean check: the robot swimming in a uniform current u_c, started moving with the
     water, is the same run in still water plus u_c t in position (exact in the continuous
     model, where every fluid force reads the velocity relative to the water). Both runs take
@@ -189,7 +190,7 @@ def test_swimming_in_a_uniform_current_is_still_water_carried_along():
     a force that read the velocity over ground (millimetres within a second)."""
     still = get_config("paper").with_overrides({
         "solver.method": "rk4", "run.duration": 5.5, "run.sample_rate": 20.0,
-        "drive.mode": "turn-left"})
+        "drive.mode": "turn-left", "options.coupling": coupling})
     uc = np.array([0.05 * math.cos(2.0), 0.05 * math.sin(2.0)])
     moving = still.with_overrides({"current.kind": "uniform", "current.speed": 0.05,
                                    "current.direction": 2.0})

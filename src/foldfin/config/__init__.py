@@ -1,8 +1,8 @@
 """Configuration: what a run is, validated before anything runs.
 
 * :mod:`~foldfin.config.params` -- one frozen dataclass per subsystem (body, fins, joints,
-  drive, solver, run, the model's reading options), each field with its paper symbol, SI unit
-  and source; :class:`Config` nests them;
+  drive, solver, run, the model's reading options, the water current), each field with its
+  paper symbol, SI unit and source; :class:`Config` nests them;
 * :mod:`~foldfin.config.presets` -- the ``paper`` and ``literal`` presets and the fin types
   T1-T4 of Table I;
 * :mod:`~foldfin.config.files` -- a configuration from a preset plus a TOML file, the file of

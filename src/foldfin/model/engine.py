@@ -176,8 +176,9 @@ PARTS_PER_FIN = 3
 
 # --- columns of the Morison strip cache (one row per strip, SI units) ----------------------
 S_VN, S_G0, S_G1, S_G2, S_G3, S_G4, S_H, S_NX, S_NY, S_MU, S_DRAG = range(11)
-"""Normal velocity relative to the water (m/s); g = d v_n / d nu (m/s per unit of nu); velocity-product part h of
-the normal acceleration (m/s^2); normal (x, y); added mass mu (kg); drag force (N)."""
+"""Normal velocity relative to the water (m/s); g = d v_n / d nu (m/s per unit of nu);
+velocity-product part h of the normal acceleration (m/s^2); normal (x, y); added mass mu (kg);
+drag force (N)."""
 N_STRIP_VALUES = S_DRAG + 1
 N_STRIPS = 2 * PARTS_PER_FIN * MAX_GAUSS
 """Rows of the strip cache: every strip of every part of both fins at the most Gauss points."""
