@@ -13,6 +13,16 @@ metric), 1 when the integration failed (the record is written), 2 on bad input (
 
 ``foldfin track-path`` is a deprecated alias: one ``warning: ...`` line on stderr, then the
 same run, outputs and exit status.
+
+``foldfin tune TUNE.toml --out DIR [--workers N] [--scheduler ADDRESS] [--budget N]
+[--no-progress] [--max-hours H] [--yes]`` searches the gains of ``TUNE.toml`` (format:
+``docs/control.md``, :mod:`foldfin.control.tuning`) into ``DIR``: the store ``tune.sqlite``
+(every run, keyed by its case), ``candidates.csv`` (every candidate), ``front.csv`` (the
+feasible non-dominated ones), ``convergence.csv``, ``start.csv`` (the starting gains'
+scores), ``tuned.toml`` (the front's best in the first objective: a gains file a course
+reads with ``[controller] gains_file``) and ``front/gains_<k>.toml``. Rerunning resumes from
+the store, bitwise. Exit status as ``foldfin optimize``'s: 0 when it ran, 1 when no
+candidate is feasible, 2 on bad input (before anything runs or is written).
 """
 
 from __future__ import annotations
@@ -26,13 +36,18 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from foldfin.cli import common
+from foldfin.cli import common, design
+from foldfin.cli.sweep import MAX_HOURS
+from foldfin.cli.workers import check_parallel
 
 if TYPE_CHECKING:
     from foldfin.control import CourseMetrics
 
-__all__ = ["DEPRECATED_ALIAS", "metric_lines", "register", "run_course_command",
-           "track_path_command"]
+__all__ = ["DEPRECATED_ALIAS", "TUNE_STORE", "metric_lines", "register",
+           "run_course_command", "track_path_command", "tune_command"]
+
+TUNE_STORE = "tune.sqlite"
+"""File name of the tuning's store inside ``--out``."""
 
 DEPRECATED_ALIAS = "track-path"
 """The old name of ``run-course``, still accepted."""
@@ -119,9 +134,77 @@ def track_path_command(*args: Any, **kwargs: Any) -> None:
     run_course_command(*args, **kwargs)
 
 
+def tune_command(
+    tune_file: Annotated[Path, typer.Argument(
+        metavar="TUNE.toml", help="The tuning problem (see docs/control.md).")],
+    out: Annotated[Path, typer.Option(
+        "--out", metavar="DIR",
+        help="Output directory: tune.sqlite (the store), candidates.csv, front.csv, "
+             "convergence.csv, start.csv, tuned.toml, front/gains_<k>.toml.")],
+    workers: design.Workers = None,
+    budget: Annotated[int | None, typer.Option(
+        "--budget", metavar="N", min=2,
+        help="Candidates to evaluate \\[default: the file's algorithm.budget].")] = None,
+    scheduler: design.Scheduler = None,
+    no_progress: design.NoProgress = False,
+    max_hours: design.MaxHours = MAX_HOURS,
+    yes: design.Yes = False,
+) -> None:
+    """Tune a controller's gains on courses and conditions: the Pareto front of the
+    objectives, and the gains file of the best."""
+    from foldfin.control.tuning import evaluate_gains, load_tune, write_tuned
+    from foldfin.design.optimize import optimize
+    from foldfin.formats.paths import write_text_atomic
+    from foldfin.parallel.pool import default_workers
+    from foldfin.progress import Progress
+
+    check_parallel(workers, scheduler)
+    with common.reading_input():
+        problem = load_tune(tune_file)
+    if budget is not None and budget < problem.population:
+        raise common.fail(f"--budget: {budget} candidates are fewer than one generation "
+                          f"(algorithm.population = {problem.population})")
+    use = workers or default_workers()
+    runs = problem.runs(budget) + len(problem.cases)
+    design.check_cost(str(tune_file), runs, runs * problem.longest_run_s, use, max_hours,
+                      yes, scheduler)
+    store = design.prepare_study(out, TUNE_STORE, problem, "tune", "pymoo", scheduler)
+    with design.running_study(), Progress("candidates", budget or problem.budget,
+                                          enabled=not no_progress) as bar:
+        result = optimize(problem, store, workers=use, scheduler=scheduler, budget=budget,
+                          progress=bar)
+    with design.running_study():
+        start = evaluate_gains(problem, problem.start_gains, store, workers=use,
+                               scheduler=scheduler)
+    with common.writing_outputs():
+        written = result.export_tables(out, ("candidates", "front"))
+        import pandas as pd
+
+        written.append(write_text_atomic(out / "start.csv", pd.DataFrame([start]).to_csv(
+            index=False, float_format="%.17g", lineterminator="\n")))
+        written += write_tuned(problem, result.rows, result.front, out)
+    feasible = sum(r["feasible"] for r in result.rows)
+    typer.echo(f"{problem.title}: {len(result.rows)} candidates ({feasible} feasible), "
+               f"{len(result.front)} on the front; {result.n_runs} runs, "
+               f"{result.n_computed} computed")
+    column = problem.objective_columns[0]
+    if result.front:
+        best = min(result.front, key=lambda i: result.rows[i][column]
+                   * (-1 if problem.objectives[0].goal == "max" else 1))
+        typer.echo(f"{column}: start {start[column]:.4g}, tuned {result.rows[best][column]:.4g}")
+    for path in [store, *written]:
+        typer.echo(f"wrote {path}")
+    if not result.front:
+        common.error("no candidate is feasible: widen the gains' bounds (see the status and "
+                     "message columns of candidates.csv)")
+        raise typer.Exit(common.EXIT_FAILED)
+
+
 def register(app: typer.Typer) -> None:
-    """Add ``foldfin run-course`` and its hidden alias ``track-path`` to ``app`` (once)."""
+    """Add ``foldfin run-course``, its hidden alias ``track-path`` and ``foldfin tune`` to
+    ``app`` (once)."""
     if any(c.name == "run-course" for c in app.registered_commands):
         return
     app.command("run-course")(run_course_command)
+    app.command("tune")(tune_command)
     app.command(DEPRECATED_ALIAS, hidden=True)(track_path_command)

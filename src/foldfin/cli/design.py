@@ -34,7 +34,8 @@ from foldfin.cli.sweep import MAX_HOURS
 from foldfin.cli.workers import check_parallel
 from foldfin.formats.paths import claim_output_folder, output_folder
 
-__all__ = ["SENSITIVITY_STORE", "STORE_NAME", "optimize_command", "register",
+__all__ = ["SENSITIVITY_STORE", "STORE_NAME", "check_cost", "optimize_command",
+           "prepare_study", "register", "running_study",
            "sensitivity_command"]
 
 STORE_NAME = "design.sqlite"
@@ -54,7 +55,7 @@ MaxHours = Annotated[float, typer.Option(
 Yes = Annotated[bool, typer.Option(
     "--yes", help="Run a study estimated to take longer than --max-hours anyway.")]
 
-def _check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hours: float,
+def check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hours: float,
                 yes: bool, scheduler: str | None) -> None:
     """Refuse (exit 2, one line) a study of ``runs`` runs of ``simulated_s`` simulated
     seconds in all, estimated as a sweep is (:func:`foldfin.sweep.run.simulated_hours`) on
@@ -75,8 +76,8 @@ def _check_cost(what: str, runs: int, simulated_s: float, workers: int, max_hour
             f"--max-hours {max_hours:g}; give --yes to run it anyway, or make it smaller")
 
 
-def _prepare(out: Path, store_name: str, problem: Any, kind: str, extra: str,
-             scheduler: str | None) -> Path:
+def prepare_study(out: Path, store_name: str, problem: Any, kind: str, extra: str,
+                  scheduler: str | None) -> Path:
     """Everything a study refuses before it writes: the output folder, a store of another
     problem (or one in use), the optional extra ``extra`` (a module name) and dask.distributed
     for ``--scheduler``; then claims the folder. Returns the store's path; exit 2 with one
@@ -107,7 +108,7 @@ def _prepare(out: Path, store_name: str, problem: Any, kind: str, extra: str,
 
 
 @contextmanager
-def _running() -> Iterator[None]:
+def running_study() -> Iterator[None]:
     """The run of a study: an unreachable scheduler or a store taken since the check exits 2
     (nothing ran); a lost worker or cluster exits 1, what was recorded being kept."""
     try:
@@ -161,10 +162,10 @@ def optimize_command(
     from foldfin.design.report import reference_runs
 
     runs = problem.runs(budget) + (0 if no_report else reference_runs(problem))
-    _check_cost(str(design_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
+    check_cost(str(design_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
                 scheduler)
-    store = _prepare(out, STORE_NAME, problem, "design", "pymoo", scheduler)
-    with _running(), Progress("designs", budget or problem.budget,
+    store = prepare_study(out, STORE_NAME, problem, "design", "pymoo", scheduler)
+    with running_study(), Progress("designs", budget or problem.budget,
                               enabled=not no_progress) as bar:
         result = optimize(problem, store, workers=use, scheduler=scheduler, budget=budget,
                           progress=bar)
@@ -173,7 +174,7 @@ def optimize_command(
     if not no_report:
         from foldfin.design.report import reference_designs, write_report
 
-        with _running():
+        with running_study():
             refs = reference_designs(problem, store, workers=use, scheduler=scheduler)
         with common.writing_outputs():
             written += write_report(result, out, refs)
@@ -221,10 +222,10 @@ def sensitivity_command(
         problem = load_sensitivity(sens_file)
     use = workers or default_workers()
     runs = problem.n_samples * problem.runs_each
-    _check_cost(str(sens_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
+    check_cost(str(sens_file), runs, runs * problem.longest_run_s, use, max_hours, yes,
                 scheduler)
-    store = _prepare(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)
-    with _running(), Progress("runs", None, enabled=not no_progress) as bar:
+    store = prepare_study(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib", scheduler)
+    with running_study(), Progress("runs", None, enabled=not no_progress) as bar:
         result = run_sensitivity(problem, store, workers=use,
                                  scheduler=scheduler, progress=bar)
     with common.writing_outputs():

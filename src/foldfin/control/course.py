@@ -25,10 +25,11 @@ Format (``docs/control.md``)::
 
     [controller]
     name = "alos"               # open-loop, heading-pid, alos
+    gains_file = "tuned.toml"   # optional: gains written by foldfin tune (relative path)
     control_period = 0.1        # s
     apply = "immediate"         # or "stroke"
 
-    [controller.gains]
+    [controller.gains]          # over the gains file's
     kp = 2.0
 """
 
@@ -42,6 +43,7 @@ from typing import Any
 from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
 from foldfin.control.controllers import CONTROLLERS, Controller, make_controller
+from foldfin.control.gains_file import course_gains
 from foldfin.control.guidance import Tank
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
 from foldfin.model.command import APPLY
@@ -80,6 +82,7 @@ COURSE_FILE = Table({
         "control_period": Number(low=0.0, low_open=True, unit="s"),
         "apply": Text(choices=APPLY),
         "gains": Table(extra=Anything(), what="a table of gain = value"),
+        "gains_file": Text(what="a path to a gains file"),
     }, required=("name",)),
 }, required=("time_limit", "controller"))
 """Every key of a COURSE.toml, typed (see the module's docstring)."""
@@ -127,9 +130,11 @@ class Course:
         return self.tank is None or self.tank.contains(x, y)
 
 
-def course_from_dict(document: dict[str, Any], where: str) -> Course:
-    """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message.
-    Raises ValueError with one line naming the field."""
+def course_from_dict(document: dict[str, Any], where: str, folder: Path | None = None
+                     ) -> Course:
+    """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message;
+    ``folder`` resolves a relative ``controller.gains_file``. Raises ValueError with one line
+    naming the field."""
     doc = validate(COURSE_FILE, document, where)
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
@@ -146,7 +151,8 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
     course = Course(
         title=doc.get("title", Path(where).stem), config=config,
         time_limit=doc["time_limit"], controller=doc["controller"]["name"],
-        gains=dict(doc["controller"].get("gains", {})),
+        gains={**course_gains(doc["controller"], where, folder),
+               **doc["controller"].get("gains", {})},
         control_period=doc["controller"].get("control_period"),
         apply=doc["controller"].get("apply"), start=start, tank=tank,
         waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())),
@@ -222,4 +228,4 @@ def load_course(path: str | Path) -> Course:
     """Read and check a COURSE.toml (one-line ValueError naming the field; OSError)."""
     path = Path(path)
     document = read_study(path, "time_limit and a [controller]", "docs/control.md")
-    return course_from_dict(document, str(path))
+    return course_from_dict(document, str(path), path.parent)

@@ -30,7 +30,7 @@ from foldfin.config.files import dump_toml
 from foldfin.design.problem import DesignProblem
 from foldfin.design.store_run import StoreRun
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
-from foldfin.sweep.evaluations import EvaluationStore, shared_pool
+from foldfin.sweep.evaluations import shared_pool
 
 __all__ = ["DesignResult", "optimize", "pareto_mask", "running_fronts"]
 
@@ -62,15 +62,14 @@ class DesignResult:
         rows = self.rows if which is None else [self.rows[i] for i in which]
         return pd.DataFrame(rows)
 
-    def export(self, directory: str | Path) -> list[Path]:
-        """Write ``designs.csv`` (every design), ``pareto.csv`` (the front), each also as
-        ``.parquet`` (the same columns and doubles),
-        ``convergence.csv``, and ``pareto/design_<k>.toml``: each Pareto design's
-        configuration at each scenario, which ``foldfin simulate --config`` reloads and
-        reproduces bitwise. Returns the paths written."""
+    def export_tables(self, directory: str | Path,
+                      stems: tuple[str, str] = ("designs", "pareto")) -> list[Path]:
+        """Write ``<stems[0]>.csv`` (every design), ``<stems[1]>.csv`` (the front), each also
+        as ``.parquet`` (the same columns and doubles), and ``convergence.csv``. Returns the
+        paths written."""
         directory = Path(directory)
         written = []
-        for stem, frame in (("designs", self.table()), ("pareto", self.table(self.front))):
+        for stem, frame in zip(stems, (self.table(), self.table(self.front))):
             written.append(write_text_atomic(directory / f"{stem}.csv",
                                              frame.to_csv(index=False, float_format="%.17g",
                                                           lineterminator="\n")))
@@ -78,6 +77,16 @@ class DesignResult:
                                               frame.to_parquet(None, index=False)))
         lines = ["evaluations,hypervolume"] + [f"{n},{hv!r}" for n, hv in self.convergence]
         written.append(write_text_atomic(directory / "convergence.csv", "\n".join(lines) + "\n"))
+        return written
+
+    def export(self, directory: str | Path) -> list[Path]:
+        """Write ``designs.csv`` (every design), ``pareto.csv`` (the front), each also as
+        ``.parquet`` (the same columns and doubles),
+        ``convergence.csv``, and ``pareto/design_<k>.toml``: each Pareto design's
+        configuration at each scenario, which ``foldfin simulate --config`` reloads and
+        reproduces bitwise. Returns the paths written."""
+        directory = Path(directory)
+        written = self.export_tables(directory)
         folder = directory / "pareto"
         folder.mkdir(exist_ok=True)
         problem = self.problem
@@ -183,8 +192,8 @@ def optimize(problem: DesignProblem, store: str | Path | None = None, *, workers
     rows: list[dict[str, Any]] = []
     minimised: list[np.ndarray] = []
     after: list[int] = []  # the number of rows after each generation
-    with EvaluationStore(store, problem.definition, problem.definition_hash,
-                         exclusive=store is not None) as db, \
+    with problem.store_type(store, problem.definition, problem.definition_hash,
+                            exclusive=store is not None) as db, \
             shared_pool(workers, scheduler) as pool:
         run = StoreRun(db, db.begin_run(workers=workers), workers, scheduler, pool)
 

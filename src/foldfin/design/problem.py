@@ -63,7 +63,7 @@ import operator
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -86,6 +86,7 @@ from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 from foldfin.model.scenario import check_run
+from foldfin.sweep.evaluations import EvaluationStore
 from foldfin.sweep.spec import MAX_POINTS
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
@@ -401,6 +402,8 @@ class DesignProblem:
     base_label: str = ""
     preset: str = "paper"
     """The preset of the base (the report runs the paper's fin types on it)."""
+    store_type: ClassVar[type[EvaluationStore]] = EvaluationStore
+    """The store its evaluations go to (:func:`foldfin.design.optimize.optimize` opens it)."""
 
     @property
     def definition(self) -> dict[str, Any]:

@@ -17,7 +17,7 @@ ImportError with that advice. An address is checked before anything connects
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from foldfin.formats.text import shown
@@ -115,9 +115,11 @@ def dask_outcomes(points: Sequence[Point], scheduler: Any, *, timeout: float | N
 
 
 def config_outcomes(configs: Sequence[dict[str, Any]], scheduler: Any, *,
-                    timeout: float | None = None) -> Iterator[tuple[int, Outcome]]:
-    """Run :func:`~foldfin.sweep.task.run_point` of each configuration on ``scheduler``;
-    yields ``(index, outcome)`` as the tasks complete.
+                    timeout: float | None = None,
+                    task: Callable[[dict[str, Any]], Outcome] = run_point
+                    ) -> Iterator[tuple[int, Outcome]]:
+    """Run ``task`` (:func:`~foldfin.sweep.task.run_point` by default) of each configuration
+    on ``scheduler``; yields ``(index, outcome)`` as the tasks complete.
 
     Connects before returning (an unreachable address raises OSError). A task that errors in
     Dask itself (e.g. its workers kept dying: ``KilledWorker``) yields a failed outcome with
@@ -125,18 +127,18 @@ def config_outcomes(configs: Sequence[dict[str, Any]], scheduler: Any, *,
     RuntimeError, and a study resumes from its store when rerun.
     """
     distributed, client, own = _client(scheduler, timeout)
-    return _results(distributed, client, own, list(configs))
+    return _results(distributed, client, own, list(configs), task)
 
 
-def _results(distributed: Any, client: Any, own: bool, configs: list[dict[str, Any]]
-             ) -> Iterator[tuple[int, Outcome]]:
+def _results(distributed: Any, client: Any, own: bool, configs: list[dict[str, Any]],
+             task: Callable[[dict[str, Any]], Outcome]) -> Iterator[tuple[int, Outcome]]:
     todo = iter(enumerate(configs))
     futures: dict[Any, int] = {}
 
     def submit(n: int) -> list[Any]:
         new = []
         for index, config in todo:
-            future = client.submit(run_point, config, key=task_key(config), pure=True)
+            future = client.submit(task, config, key=task_key(config), pure=True)
             futures[future] = index
             new.append(future)
             if len(new) >= n:

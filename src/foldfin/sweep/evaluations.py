@@ -26,7 +26,7 @@ import sqlite3
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from foldfin.parallel.pool import WorkerDied, WorkerPool, imap_completed
 from foldfin.sweep import sqlite as db
@@ -61,6 +61,10 @@ class EvaluationStore(db.StoreFile):
     very definition; anything else raises ValueError (one line) and is left byte-identical.
     With ``exclusive``, the store is locked against a second process running the same study.
     """
+
+    task: ClassVar[Callable[[dict[str, Any]], Outcome]] = staticmethod(run_point)
+    """What computes the outcome of one of its entries (a pure function of it, picklable:
+    it runs on the pool's workers and on Dask's)."""
 
     def __init__(self, path: str | Path | None, definition: Mapping[str, Any],
                  definition_hash: str, *, kind: str = "design", exclusive: bool = False,
@@ -236,8 +240,9 @@ def evaluate(configs: Sequence[Mapping[str, Any]], store: EvaluationStore, run_i
     if todo:
         order = list(todo)
         batch = [dict(todo[k]) for k in order]
-        completed = (config_outcomes(batch, scheduler) if scheduler is not None
-                     else imap_completed(run_point, batch, workers, pool=pool))
+        completed = (config_outcomes(batch, scheduler, task=store.task)
+                     if scheduler is not None
+                     else imap_completed(store.task, batch, workers, pool=pool))
         try:
             for done, (index, outcome) in enumerate(completed, start=1):
                 store.record(order[index], todo[order[index]], outcome, run_id)

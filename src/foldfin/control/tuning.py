@@ -1,0 +1,680 @@
+"""A tuning problem (``TUNE.toml``): a controller's gains searched on a set of courses and
+conditions, scored by course metrics (docs/control.md, "Tuning and margins").
+
+A *candidate* is one value of every tuned gain. Its *cases* are every course under every
+condition: the course (its file, or written inline) with the controller's gains and the
+candidate's, and its configuration changed by the condition (:data:`CONDITIONS`: a fin
+type, a drive frequency, hydrodynamic coefficients scaled). Each case is one closed-loop
+run (:func:`run_case`, a pure function of the case), stored in a :class:`TuneStore` under
+the SHA-256 of its canonical JSON, so that a tuning killed and rerun replays what was
+stored, bitwise, and computes nothing twice. The search is the design optimiser's
+(:func:`foldfin.design.optimize.optimize`, pymoo's NSGA-II by default), which a
+:class:`TuneProblem` drives as it drives a design problem.
+
+Format::
+
+    title = "Heading loop on T2 and T4"
+    preset = "paper"             # the base of the inline courses
+    fin = "T2"
+
+    [fixed]                      # the inline courses' configuration fields
+    run.sample_rate = 20.0
+
+    [controller]                 # the courses' controller
+    name = "heading-pid"
+    control_period = 0.1         # s
+    [controller.gains]           # the gains not tuned (the rest: the controller's default)
+    ki = 0.0
+
+    [[gain]]                     # a tuned gain, by its name in the controller's GAINS
+    name = "kp"
+    low = 0.2                    # its unit (foldfin.control.controllers.GAIN_UNITS)
+    high = 2.0                   # log = true: uniform in its logarithm
+
+    [[course]]
+    file = "heading_steps.toml"  # a COURSE.toml, relative to this file
+    [[course]]                   # or inline: a COURSE.toml's keys but the base and controller
+    title = "90 degree step"
+    time_limit = 15.0
+    headings = [[0.0, 0.0], [2.0, 90.0]]
+
+    [[condition]]                # each kind of CONDITIONS at most once; none: the nominal
+    label = "T4, C_d + 30 %"
+    fin = "T4"
+    frequency = 0.75             # Hz
+    coefficients = {C_d = 1.3}   # factors on the nominal
+
+    [[objective]]
+    metric = "settling_s"        # OBJECTIVE_METRICS
+    goal = "min"
+    aggregate = "max"            # over the cases: mean, min, max
+
+    [algorithm]
+    name = "nsga2"
+    population = 8
+    budget = 32                  # candidates evaluated in all
+    seed = 1
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import socket
+import sqlite3
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from foldfin.config.files import read_base, read_study
+from foldfin.config.params import Config
+from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, fin_joint
+from foldfin.control.controllers import CONTROLLERS, GAIN_HIGH, GAIN_UNITS
+from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_course
+from foldfin.control.gains_file import write_gains
+from foldfin.control.guidance import Tank
+from foldfin.control.run import run_course
+from foldfin.formats.jsonable import jsonable
+from foldfin.formats.schema import (
+    Anything,
+    Boolean,
+    Integer,
+    Number,
+    Table,
+    TableList,
+    Text,
+    fail,
+    validate,
+)
+from foldfin.formats.text import shown
+from foldfin.model.scenario import check_size
+from foldfin.sweep import sqlite as db
+from foldfin.sweep.evaluations import EvaluationStore, evaluate
+from foldfin.sweep.spec import MAX_POINTS, canonical_json
+
+__all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "COEFFICIENTS", "CONDITIONS",
+           "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
+           "ObjectiveMetric", "TuneObjective", "TuneProblem", "TuneStore", "case_point",
+           "evaluate_gains", "load_tune", "run_case", "tune_from_dict", "write_tuned"]
+
+ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
+"""The optimisers :func:`foldfin.design.optimize.optimize` runs (docs/design.md)."""
+
+AGGREGATES = ("mean", "min", "max")
+"""How an objective of several cases becomes one number."""
+
+BIG = 1e30
+"""The minimised objective of a candidate that cannot be measured, for pymoo (which needs
+finite values): it ranks behind every measured one."""
+
+
+# --------------------------------------------------------------------------- conditions
+
+COEFFICIENTS = {"C_M": "body_hydro.moment_coefficient", "C_D": "body_hydro.drag_coefficient",
+                "C_L": "body_hydro.lift_coefficient", "C_a": "fin_hydro.inertia_coefficient",
+                "C_d": "fin_hydro.drag_coefficient"}
+"""The hydrodynamic coefficients a condition may scale (the paper's names) -> their fields."""
+
+
+def _with_fin(config: Config, fin: str) -> Config:
+    joint = fin_joint(fin)
+    return config.with_overrides({key: getattr(joint, key.split(".")[1])
+                                  for key in FIN_FIELDS})
+
+
+def _with_frequency(config: Config, frequency: float) -> Config:
+    return config.with_overrides({"drive.frequency": frequency})
+
+
+def _with_coefficients(config: Config, factors: Mapping[str, float]) -> Config:
+    overrides = {}
+    for name, factor in factors.items():
+        section, field = COEFFICIENTS[name].split(".")
+        overrides[COEFFICIENTS[name]] = getattr(getattr(config, section), field) * factor
+    return config.with_overrides(overrides)
+
+
+@dataclass(frozen=True)
+class ConditionKind:
+    """One kind of condition: how a ``[[condition]]`` writes it and what it does to a
+    course's configuration."""
+
+    kind: Any
+    """Its value's schema kind (:mod:`foldfin.formats.schema`)."""
+    apply: Callable[[Config, Any], Config]
+    """The configuration under the condition of this value."""
+
+
+CONDITIONS: dict[str, ConditionKind] = {
+    "fin": ConditionKind(Text(choices=tuple(FIN_TYPES)), _with_fin),
+    "frequency": ConditionKind(Number(low=0.0, low_open=True, unit="Hz"), _with_frequency),
+    "coefficients": ConditionKind(Table({name: Number(low=0.0, low_open=True, high=10.0,
+                                                      unit="1") for name in COEFFICIENTS},
+                                        what="a table of coefficient = factor"),
+                                  _with_coefficients),
+}
+"""Every kind of condition, applied in this order: a fin type (T1-T4, its joint), a drive
+frequency (Hz) and factors on the hydrodynamic coefficients (:data:`COEFFICIENTS`; 1.3 is
+30 % above the nominal). A new kind is one entry here."""
+
+
+@dataclass(frozen=True)
+class Condition:
+    """What one ``[[condition]]`` sets: kind -> value (none: the nominal)."""
+
+    label: str
+    values: Mapping[str, Any]
+
+    def apply(self, config: Config) -> Config:
+        """``config`` under this condition."""
+        for name, kind in CONDITIONS.items():
+            if name in self.values:
+                config = kind.apply(config, self.values[name])
+        return config
+
+
+NOMINAL = Condition("nominal", {})
+
+
+# --------------------------------------------------------------------------- objectives
+
+def _steps(name: str) -> Callable[[Mapping[str, Any]], float | None]:
+    def worst(metrics: Mapping[str, Any]) -> float | None:
+        steps = metrics.get("steps")
+        if steps is None:
+            return None
+        values = [float(s[name]) for s in steps]
+        if not values:
+            return None
+        return math.nan if any(math.isnan(v) for v in values) else max(values)
+    return worst
+
+
+def _field(name: str) -> Callable[[Mapping[str, Any]], float | None]:
+    def value(metrics: Mapping[str, Any]) -> float | None:
+        got = metrics.get(name)
+        return None if got is None else float(got)
+    return value
+
+
+@dataclass(frozen=True)
+class ObjectiveMetric:
+    """What a tuning objective measures of one course run (None where it does not apply to
+    the course: a cross-track error of a heading schedule)."""
+
+    unit: str
+    read: Callable[[Mapping[str, Any]], float | None]
+    """Of :meth:`foldfin.control.scoring.CourseMetrics.to_dict`."""
+
+
+OBJECTIVE_METRICS: dict[str, ObjectiveMetric] = {
+    "settling_s": ObjectiveMetric("s", _steps("settling_time_s")),
+    "overshoot_pct": ObjectiveMetric("%", _steps("overshoot_pct")),
+    "rise_time_s": ObjectiveMetric("s", _steps("rise_time_s")),
+    "cross_track_rms_m": ObjectiveMetric("m", _field("cross_track_rms_m")),
+    "cross_track_max_m": ObjectiveMetric("m", _field("cross_track_max_m")),
+    "time_to_finish_s": ObjectiveMetric("s", _field("time_to_finish_s")),
+    "energy_j": ObjectiveMetric("J", _field("energy_j")),
+}
+"""The metrics an objective may name: of a heading schedule, its worst step's settling time
+(s), overshoot (%) and rise time (s); of a path, the cross-track RMS and largest error (m)
+and the time to finish (s); of any course, the motors' energy (J)."""
+
+
+@dataclass(frozen=True)
+class TuneObjective:
+    """A metric of :data:`OBJECTIVE_METRICS` to minimise or maximise, aggregated over the
+    cases."""
+
+    metric: str
+    goal: str
+    aggregate: str = "max"
+
+    @property
+    def label(self) -> str:
+        unit = OBJECTIVE_METRICS[self.metric].unit
+        return f"{self.goal} {self.aggregate} {self.metric} ({unit})"
+
+
+# --------------------------------------------------------------------------- the file
+
+TUNE_FILE = Table({
+    "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
+    "fixed": Table(extra=Anything(), what="a table of section.field = value"),
+    "controller": Table({
+        "name": Text(choices=tuple(CONTROLLERS)),
+        "control_period": Number(low=0.0, low_open=True, unit="s"),
+        "apply": Text(choices=("immediate", "stroke")),
+        "gains": Table(extra=Anything(), what="a table of gain = value"),
+    }, required=("name",)),
+    "gain": TableList(Table({"name": Text(what="a gain's name"), "low": Number(low=0.0),
+                             "high": Number(low=0.0), "log": Boolean()},
+                            required=("name", "low", "high")), min_len=1),
+    "course": TableList(Table({"file": Text(what="a path to a COURSE.toml"),
+                               **{k: v for k, v in COURSE_FILE.fields.items()
+                                  if k not in ("preset", "fin", "fixed", "controller")}}),
+                        min_len=1),
+    "condition": TableList(Table({"label": Text(), **{k: c.kind
+                                                      for k, c in CONDITIONS.items()}})),
+    "objective": TableList(Table({
+        "metric": Text(choices=tuple(OBJECTIVE_METRICS)), "goal": Text(choices=("min", "max")),
+        "aggregate": Text(choices=AGGREGATES)}, required=("metric", "goal")), min_len=1),
+    "algorithm": Table({
+        "name": Text(choices=ALGORITHMS), "population": Integer(minimum=2),
+        "budget": Integer(minimum=2), "seed": Integer(minimum=0, maximum=2**32 - 1)}),
+}, required=("controller", "gain", "course", "objective"))
+"""Every key of a TUNE.toml, typed (see the module's docstring)."""
+
+
+@dataclass(frozen=True)
+class GainVariable:
+    """A tuned gain between ``low`` and ``high`` (its unit, :data:`GAIN_UNITS`; ``log``:
+    uniform in its logarithm)."""
+
+    key: str
+    low: float
+    high: float
+    log: bool = False
+
+    def value(self, u: float) -> float:
+        """The gain at ``u`` in [0, 1] (the optimiser's coordinate)."""
+        u = min(max(float(u), 0.0), 1.0)
+        if self.log:
+            return math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
+        return self.low + u * (self.high - self.low)
+
+
+# --------------------------------------------------------------------------- one case
+
+def case_point(course: Course, gains: Mapping[str, float]) -> dict[str, Any]:
+    """The JSON-ready description of one run: ``course`` with ``gains`` over its own (the
+    store's key is its canonical JSON; :func:`run_case` runs it)."""
+    return {"title": course.title, "config": course.config.to_dict(),
+            "time_limit": course.time_limit, "controller": course.controller,
+            "gains": {**course.gains, **{k: float(v) for k, v in gains.items()}},
+            "control_period": course.control_period, "apply": course.apply,
+            "start": list(course.start),
+            "tank": None if course.tank is None else [list(course.tank.x),
+                                                      list(course.tank.y)],
+            "waypoints": [list(p) for p in course.waypoints],
+            "headings": [list(h) for h in course.headings]}
+
+
+def _course_of(point: Mapping[str, Any]) -> Course:
+    tank = point["tank"]
+    return Course(title=point["title"], config=Config.from_dict(point["config"]),
+                  time_limit=point["time_limit"], controller=point["controller"],
+                  gains=dict(point["gains"]), control_period=point["control_period"],
+                  apply=point["apply"], start=tuple(point["start"]),
+                  tank=None if tank is None else Tank(tuple(tank[0]), tuple(tank[1])),
+                  waypoints=tuple(tuple(p) for p in point["waypoints"]),
+                  headings=tuple(tuple(h) for h in point["headings"]))
+
+
+def run_case(point: dict[str, Any]) -> dict[str, Any]:
+    """Run the case ``point`` (:func:`case_point`'s form) closed loop. Never raises: an
+    exception is ``status = "failed"`` with its message. ``status`` is ``"ok"`` when the
+    course finished, else its outcome (``timed-out``, ``left-tank``, ``failed``);
+    ``metrics`` :meth:`~foldfin.control.scoring.CourseMetrics.to_dict` (JSON-ready).
+    Deterministic: all but ``wall_s`` and ``worker`` depend on ``point`` alone."""
+    start = time.perf_counter()
+    try:
+        run = run_course(_course_of(point))
+        status = "ok" if run.outcome == "finished" else run.outcome
+        message, metrics = run.result.message, jsonable(run.metrics.to_dict())
+    except Exception as exc:  # noqa: BLE001 - a failed case must not stop the tuning
+        status, metrics = "failed", None
+        message = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+    return {"status": status, "message": message, "metrics": metrics,
+            "wall_s": time.perf_counter() - start,
+            "worker": f"{socket.gethostname()}:{os.getpid()}"}
+
+
+class TuneStore(EvaluationStore):
+    """The SQLite store of a tuning's runs (an :class:`EvaluationStore` of kind ``tune``):
+    each case under the SHA-256 of its canonical JSON, with its outcome as JSON (floats
+    as ``repr``: replayed bitwise)."""
+
+    task = staticmethod(run_case)
+
+    def __init__(self, path: str | Path | None, definition: Mapping[str, Any],
+                 definition_hash: str, *, kind: str = "tune", exclusive: bool = False,
+                 readonly: bool = False) -> None:
+        super().__init__(path, definition, definition_hash, kind=kind, exclusive=exclusive,
+                         readonly=readonly)
+
+    def _build(self, conn: sqlite3.Connection) -> None:
+        super()._build(conn)
+        with db.transaction(conn):
+            conn.execute("ALTER TABLE evaluations ADD COLUMN outcome TEXT")
+
+    def record(self, key: str, config: Mapping[str, Any], outcome: Mapping[str, Any],
+               run_id: int) -> None:
+        """Store the outcome of the case ``config`` (``key`` its hash) with its log row."""
+        finished = db.now()
+        with db.transaction(self.conn) as conn:
+            conn.execute("INSERT OR REPLACE INTO evaluations (key, config, status, message, "
+                         "outcome, wall_s, worker, finished_at, run_id) VALUES "
+                         "(?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                         (key, canonical_json(config), outcome["status"],
+                          outcome.get("message") or "", json.dumps(outcome, sort_keys=True),
+                          outcome.get("wall_s"), outcome.get("worker"), finished, run_id))
+            db.log_result(conn, run_id, key, outcome["status"], outcome.get("wall_s"),
+                          outcome.get("worker"), finished)
+
+    def outcomes(self, keys: Sequence[str] | None = None) -> dict[str, dict[str, Any]]:
+        """Key -> the stored outcome (:func:`run_case`'s form), of ``keys`` where given."""
+        if keys is None:
+            rows = self.conn.execute("SELECT key, outcome FROM evaluations").fetchall()
+        else:
+            rows = []
+            unique = list(dict.fromkeys(keys))
+            for start in range(0, len(unique), 500):  # SQLite's bound-parameter limit
+                chunk = unique[start:start + 500]
+                rows += self.conn.execute(f"SELECT key, outcome FROM evaluations WHERE key "
+                                          f"IN ({', '.join('?' * len(chunk))})",
+                                          chunk).fetchall()
+        return {key: json.loads(text) for key, text in rows}
+
+
+# --------------------------------------------------------------------------- the problem
+
+@dataclass(frozen=True)
+class TuneProblem:
+    """A parsed, validated TUNE.toml (see the module's docstring), in the form
+    :func:`foldfin.design.optimize.optimize` drives (``variables``, ``objectives``,
+    ``constraints``, the algorithm's settings, ``definition``, :meth:`evaluate`)."""
+
+    controller: str
+    courses: tuple[Course, ...]
+    """Each with the controller's fixed gains."""
+    variables: tuple[GainVariable, ...]
+    objectives: tuple[TuneObjective, ...]
+    conditions: tuple[Condition, ...] = (NOMINAL,)
+    algorithm: str = "nsga2"
+    population: int = 8
+    budget: int = 32
+    seed: int = 1
+    title: str = "Tuning"
+    constraints: tuple[()] = ()
+    """None: a candidate is feasible where every case finished."""
+    store_type: ClassVar[type[EvaluationStore]] = TuneStore
+
+    @property
+    def cases(self) -> list[Course]:
+        """Every course under every condition (courses outer)."""
+        return [dataclasses.replace(c, config=k.apply(c.config))
+                for c in self.courses for k in self.conditions]
+
+    @property
+    def start_gains(self) -> dict[str, float]:
+        """The tuned gains as the courses give them (or the controller's defaults)."""
+        own = self.courses[0].gains
+        defaults = CONTROLLERS[self.controller].GAINS
+        return {v.key: float(own.get(v.key, defaults[v.key])) for v in self.variables}
+
+    @property
+    def definition(self) -> dict[str, Any]:
+        """What determines every run and the optimiser's path (JSON-ready)."""
+        return {"controller": self.controller,
+                "cases": [case_point(c, {}) for c in self.cases],
+                "variables": [dataclasses.asdict(v) for v in self.variables],
+                "objectives": [dataclasses.asdict(o) for o in self.objectives],
+                "algorithm": self.algorithm, "population": self.population,
+                "budget": self.budget, "seed": self.seed}
+
+    @property
+    def definition_hash(self) -> str:
+        """SHA-256 of the canonical JSON of :attr:`definition` (the store's identity)."""
+        return hashlib.sha256(canonical_json(self.definition).encode()).hexdigest()
+
+    @property
+    def objective_columns(self) -> list[str]:
+        """Each objective's column name: ``<metric>_<aggregate>``."""
+        return [f"{o.metric}_{o.aggregate}" for o in self.objectives]
+
+    def runs(self, budget: int | None = None) -> int:
+        """The runs of ``budget`` candidates (default :attr:`budget`): one per case each."""
+        return (self.budget if budget is None else budget) * len(self.cases)
+
+    @property
+    def longest_run_s(self) -> float:
+        """The longest course's time limit, s (the cost estimate's run)."""
+        return max(c.time_limit for c in self.courses)
+
+    def values(self, u: Sequence[float]) -> dict[str, float]:
+        """The candidate's gains at the optimiser's coordinates ``u``."""
+        return {v.key: v.value(x) for v, x in zip(self.variables, u)}
+
+    def points(self, gains: Mapping[str, float]) -> list[dict[str, Any]]:
+        """The cases of the candidate ``gains`` (:func:`case_point`)."""
+        return [case_point(c, gains) for c in self.cases]
+
+    def score(self, outcomes: Sequence[Mapping[str, Any]]
+              ) -> tuple[tuple[float, ...], str, str]:
+        """(each objective's value, status, message) of one candidate's outcomes (one per
+        case, in :attr:`cases`' order): ``"ok"`` where every case finished and every
+        objective was measured, else ``"infeasible"`` naming the first case that did not."""
+        status, message = "ok", ""
+        for case, outcome in zip(self.cases, outcomes):
+            if outcome["status"] != "ok":
+                status, message = "infeasible", (f"{case.title}: {outcome['status']}: "
+                                                  f"{outcome['message']}")
+                break
+        values = []
+        for objective in self.objectives:
+            read = OBJECTIVE_METRICS[objective.metric].read
+            got = [read(o.get("metrics") or {}) for o in outcomes]
+            got = [math.nan if g is None and o.get("metrics") is None else g
+                   for g, o in zip(got, outcomes)]
+            measured = [g for g in got if g is not None]
+            if not measured or any(math.isnan(g) for g in measured):
+                values.append(math.nan)
+                continue
+            values.append({"mean": math.fsum(measured) / len(measured), "min": min(measured),
+                           "max": max(measured)}[objective.aggregate])
+        if status == "ok" and any(math.isnan(v) for v in values):
+            status, message = "infeasible", "an objective could not be measured"
+        return tuple(values), status, message
+
+    def evaluate(self, X: np.ndarray, store: Any
+                 ) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        """Evaluate the candidates at ``X`` (n x gains, each in [0, 1]) through ``store``
+        (anything with ``evaluate(points) -> outcomes``), as
+        :meth:`foldfin.design.problem.DesignProblem.evaluate`: ``F`` what pymoo minimises
+        (:data:`~foldfin.design.problem.BIG` where unmeasured), ``G`` = [g_run] (0 where
+        every case finished), ``rows`` the gains, each objective's value, ``feasible``,
+        ``status`` and ``message`` of each candidate."""
+        candidates = [self.values(u) for u in X]
+        outcomes = store.evaluate([p for g in candidates for p in self.points(g)])
+        k = len(self.cases)
+        f, g, rows = [], [], []
+        for j, gains in enumerate(candidates):
+            values, status, message = self.score(outcomes[j * k:(j + 1) * k])
+            f.append(np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
+                               for o, v in zip(self.objectives, values)]))
+            g.append(np.array([0.0 if status == "ok" else 1.0]))
+            rows.append({**gains, **dict(zip(self.objective_columns, values)),
+                         "feasible": status == "ok", "status": status, "message": message})
+        return np.array(f), np.array(g), rows
+
+
+def evaluate_gains(problem: TuneProblem, gains: Mapping[str, float],
+                   store: str | Path | None = None, *, workers: int = 1,
+                   scheduler: Any = None) -> dict[str, Any]:
+    """The row (:meth:`TuneProblem.evaluate`'s form) of the candidate ``gains`` (e.g.
+    :attr:`TuneProblem.start_gains`), its runs through the store ``store`` (None: in
+    memory)."""
+    with TuneStore(store, problem.definition, problem.definition_hash,
+                   exclusive=store is not None) as tune_db:
+        run_id = tune_db.begin_run(workers=workers)
+        outcomes = evaluate(problem.points(gains), tune_db, run_id, workers=workers,
+                            scheduler=scheduler)
+        tune_db.end_run(run_id)
+    values, status, message = problem.score(outcomes)
+    return {**{k: float(v) for k, v in gains.items()},
+            **dict(zip(problem.objective_columns, values)), "feasible": status == "ok",
+            "status": status, "message": message}
+
+
+def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
+                front: Sequence[int], directory: str | Path) -> list[Path]:
+    """Write ``tuned.toml`` (the front's candidate best in the first objective) and
+    ``front/gains_<k>.toml`` (every candidate of the front, in the order of ``front``):
+    gains files a course reads (``[controller] gains_file``). Returns the paths."""
+    directory = Path(directory)
+    written: list[Path] = []
+    if not front:
+        return written
+    goal = problem.objectives[0]
+    column = problem.objective_columns[0]
+    sign = -1.0 if goal.goal == "max" else 1.0
+    best = min(front, key=lambda i: sign * rows[i][column])
+    keys = [v.key for v in problem.variables]
+    fixed = {k: v for k, v in problem.courses[0].gains.items() if k not in keys}
+    written.append(write_gains(directory / "tuned.toml", problem.controller,
+                               {**fixed, **{k: rows[best][k] for k in keys}},
+                               header=f"{problem.title}: candidate {best}, best "
+                                      f"{goal.label}; written by foldfin tune"))
+    (directory / "front").mkdir(exist_ok=True)
+    for rank, index in enumerate(front, start=1):
+        written.append(write_gains(directory / "front" / f"gains_{rank}.toml",
+                                   problem.controller,
+                                   {**fixed, **{k: rows[index][k] for k in keys}},
+                                   header=f"{problem.title}: front candidate {index}"))
+    return written
+
+
+# --------------------------------------------------------------------------- reading
+
+def _read_course(raw: Mapping[str, Any], k: int, doc: Mapping[str, Any], where: str,
+                 folder: Path | None) -> Course:
+    path = f"course[{k}]"
+    if "file" in raw:
+        if len(raw) > 1:
+            raise fail(where, path, f"a course file takes no other keys, got "
+                       f"{', '.join(sorted(set(raw) - {'file'}))}")
+        file = Path(raw["file"])
+        if folder is not None and not file.is_absolute():
+            file = folder / file
+        try:
+            course = load_course(file)
+        except (OSError, ValueError) as exc:
+            raise fail(where, f"{path}.file", str(exc)) from None
+        if course.controller != doc["controller"]["name"]:
+            raise fail(where, f"{path}.file", f"{file} runs {course.controller}, not "
+                       f"{doc['controller']['name']}")
+        return course
+    if "time_limit" not in raw:
+        raise fail(where, path, "missing time_limit; give file = COURSE.toml or a course's "
+                   "keys (time_limit, headings or waypoints, start, ...)")
+    document = {**{key: doc[key] for key in ("preset", "fin", "fixed") if key in doc},
+                **raw, "controller": doc["controller"]}
+    return course_from_dict(document, f"{where}: {path}")
+
+
+def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
+                   folder: Path | None = None) -> TuneProblem:
+    """A :class:`TuneProblem` from a parsed TUNE.toml; every problem raises ValueError
+    ``where: section.field: ...`` before anything runs. ``folder`` resolves course files."""
+    doc = validate(TUNE_FILE, doc, where)
+    read_base(doc, where)  # the inline courses' base, refused here once
+    controller = doc["controller"]["name"]
+    gains_of = CONTROLLERS[controller].GAINS
+    variables: list[GainVariable] = []
+    for k, raw in enumerate(doc["gain"], start=1):
+        path = f"gain[{k}]"
+        name = raw["name"]
+        if name not in gains_of:
+            raise fail(where, f"{path}.name", f"{shown(name)} is not a gain of {controller}; "
+                       f"known: {', '.join(gains_of) or 'none'}")
+        if any(v.key == name for v in variables):
+            raise fail(where, f"{path}.name", f"{name} is tuned twice")
+        if name in doc["controller"].get("gains", {}):
+            raise fail(where, f"{path}.name", f"{name} is both fixed in controller.gains "
+                       "and tuned")
+        low, high = float(raw["low"]), float(raw["high"])
+        if not low < high:
+            raise fail(where, path, f"low ({shown(raw['low'])}) must be below high "
+                       f"({shown(raw['high'])}) ({GAIN_UNITS[name]})")
+        if name in GAIN_HIGH and high > GAIN_HIGH[name]:
+            raise fail(where, f"{path}.high", f"expected at most {GAIN_HIGH[name]:g} "
+                       f"({GAIN_UNITS[name]}), got {shown(raw['high'])}")
+        if raw.get("log", False) and low <= 0:
+            raise fail(where, f"{path}.low", f"a log scale needs low > 0, got "
+                       f"{shown(raw['low'])}")
+        variables.append(GainVariable(name, low, high, raw.get("log", False)))
+    courses = tuple(_read_course(raw, k, doc, where, folder)
+                    for k, raw in enumerate(doc["course"], start=1))
+    fixed_gains = doc["controller"].get("gains", {})
+    courses = tuple(dataclasses.replace(c, gains={**c.gains, **fixed_gains})
+                    for c in courses)
+    conditions = []
+    for k, raw in enumerate(doc.get("condition", []), start=1):
+        values = {name: raw[name] for name in CONDITIONS if name in raw}
+        if not values:
+            raise fail(where, f"condition[{k}]", f"sets nothing; give at least one of "
+                       f"{', '.join(CONDITIONS)}")
+        label = raw.get("label") or ", ".join(f"{n} = {shown(v)}" for n, v in values.items())
+        conditions.append(Condition(label, values))
+    objectives = []
+    for k, raw in enumerate(doc["objective"], start=1):
+        objective = TuneObjective(raw["metric"], raw["goal"], raw.get("aggregate", "max"))
+        if any(o.metric == objective.metric and o.aggregate == objective.aggregate
+               for o in objectives):
+            raise fail(where, f"objective[{k}].metric", f"{objective.metric} is an objective "
+                       "twice")
+        kinds = {"settling_s", "overshoot_pct", "rise_time_s"}
+        applies = [c for c in courses
+                   if objective.metric == "energy_j"
+                   or (objective.metric in kinds) == (c.kind == "heading")]
+        if not applies:
+            raise fail(where, f"objective[{k}].metric", f"{objective.metric} applies to "
+                       f"none of the courses (all {courses[0].kind} courses)")
+        objectives.append(objective)
+    algo = doc.get("algorithm", {})
+    name = algo.get("name", "nsga2")
+    population = algo.get("population", 8)
+    budget = algo.get("budget", 4 * population)
+    if budget < population:
+        raise fail(where, "algorithm.budget", f"{budget} evaluations are fewer than one "
+                   f"generation (population = {population})")
+    if name == "nsga2" and len(objectives) > 2:
+        raise fail(where, "algorithm.name", f"nsga2 is for one or two objectives, here "
+                   f"{len(objectives)}: use nsga3 or smsemoa")
+    problem = TuneProblem(controller=controller, courses=courses, variables=tuple(variables),
+                          objectives=tuple(objectives),
+                          conditions=tuple(conditions) or (NOMINAL,), algorithm=name,
+                          population=population, budget=budget, seed=algo.get("seed", 1),
+                          title=doc.get("title", "Tuning"))
+    if problem.runs() > MAX_POINTS:
+        raise fail(where, "algorithm.budget" if "budget" in algo else "algorithm.population",
+                   f"{budget} candidates x {len(problem.cases)} case(s) each are "
+                   f"{problem.runs():,} runs, more than the {MAX_POINTS:,} a study holds; "
+                   "lower it or split the tuning")
+    for k, case in enumerate(problem.cases):
+        course, condition = divmod(k, len(problem.conditions))
+        try:
+            check_size(case.config.with_overrides({"run.duration": case.time_limit}))
+            for corner in (0.0, 1.0):
+                gains = problem.values([corner] * len(variables))
+                dataclasses.replace(case, gains={**case.gains, **gains}).make_controller()
+        except ValueError as exc:
+            raise fail(where, f"condition[{condition + 1}]" if doc.get("condition")
+                       else f"course[{course + 1}]", f"{case.title}: {exc}") from None
+    return problem
+
+
+def load_tune(path: str | Path) -> TuneProblem:
+    """Read and validate a TUNE.toml (course files relative to its folder)."""
+    path = Path(path)
+    doc = read_study(path, "a [controller], one [[gain]], one [[course]] and one "
+                           "[[objective]]", "docs/control.md")
+    return tune_from_dict(doc, str(path), path.parent)
