@@ -30,6 +30,8 @@ Format::
     name = "kp"
     low = 0.2                    # its unit (foldfin.control.controllers.GAIN_UNITS)
     high = 2.0                   # log = true: uniform in its logarithm
+    start = 0.7                  # optional: the gain tuning starts from and is compared
+                                 # with (default: the course's, or the controller's)
 
     [[course]]
     file = "heading_steps.toml"  # a COURSE.toml, relative to this file
@@ -255,7 +257,8 @@ TUNE_FILE = Table({
         "gains": Table(extra=Anything(), what="a table of gain = value"),
     }, required=("name",)),
     "gain": TableList(Table({"name": Text(what="a gain's name"), "low": Number(low=0.0),
-                             "high": Number(low=0.0), "log": Boolean()},
+                             "high": Number(low=0.0), "log": Boolean(),
+                             "start": Number(low=0.0)},
                             required=("name", "low", "high")), min_len=1),
     "course": TableList(Table({"file": Text(what="a path to a COURSE.toml"),
                                **{k: v for k, v in COURSE_FILE.fields.items()
@@ -282,6 +285,8 @@ class GainVariable:
     low: float
     high: float
     log: bool = False
+    start: float | None = None
+    """The gain the tuning is compared with (None: the course's, or the controller's)."""
 
     def value(self, u: float) -> float:
         """The gain at ``u`` in [0, 1] (the optimiser's coordinate)."""
@@ -415,10 +420,12 @@ class TuneProblem:
 
     @property
     def start_gains(self) -> dict[str, float]:
-        """The tuned gains as the courses give them (or the controller's defaults)."""
+        """The tuned gains' ``start`` values, else as the first course gives them, else the
+        controller's defaults."""
         own = self.courses[0].gains
         defaults = CONTROLLERS[self.controller].GAINS
-        return {v.key: float(own.get(v.key, defaults[v.key])) for v in self.variables}
+        return {v.key: float(v.start if v.start is not None else own.get(v.key, defaults[v.key]))
+                for v in self.variables}
 
     @property
     def definition(self) -> dict[str, Any]:
@@ -610,7 +617,8 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
         if raw.get("log", False) and low <= 0:
             raise fail(where, f"{path}.low", f"a log scale needs low > 0, got "
                        f"{shown(raw['low'])}")
-        variables.append(GainVariable(name, low, high, raw.get("log", False)))
+        variables.append(GainVariable(name, low, high, raw.get("log", False),
+                                      raw.get("start")))
     courses = tuple(_read_course(raw, k, doc, where, folder)
                     for k, raw in enumerate(doc["course"], start=1))
     fixed_gains = doc["controller"].get("gains", {})
@@ -663,8 +671,8 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
         course, condition = divmod(k, len(problem.conditions))
         try:
             check_size(case.config.with_overrides({"run.duration": case.time_limit}))
-            for corner in (0.0, 1.0):
-                gains = problem.values([corner] * len(variables))
+            for gains in (problem.values([0.0] * len(variables)),
+                          problem.values([1.0] * len(variables)), problem.start_gains):
                 dataclasses.replace(case, gains={**case.gains, **gains}).make_controller()
         except ValueError as exc:
             raise fail(where, f"condition[{condition + 1}]" if doc.get("condition")

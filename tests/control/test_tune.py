@@ -1,0 +1,199 @@
+"""``foldfin tune``: a tiny tuning beats its start, its gains file runs in a course bitwise,
+a killed tuning resumes bitwise, and the conditions change what they say."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+import signal
+import sqlite3
+import subprocess
+import sys
+import textwrap
+import time
+import tomllib
+
+import pytest
+from typer.testing import CliRunner
+
+from foldfin import cli
+from foldfin.config.presets import fin_joint, get_config
+from foldfin.control import load_course, run_course
+from foldfin.control.tuning import CONDITIONS, Condition, TuneStore, load_tune, tune_from_dict
+
+# a 45 degree step on T2 at 0.75 Hz, 5 s at 20 samples/s: a few seconds of CPU a run.
+# kd = 2 s/rad (the start) damps the turn so much that any kd in [0, 1] rises faster
+TUNE = textwrap.dedent("""
+    title = "tiny tuning"
+    preset = "paper"
+    fin = "T2"
+    [fixed]
+    run.sample_rate = 20.0
+    [controller]
+    name = "heading-pid"
+    control_period = 0.1
+    [controller.gains]
+    kp = 0.7
+    [[gain]]
+    name = "kd"
+    low = 0.0
+    high = 1.0
+    start = 2.0
+    [[course]]
+    title = "45 degree step"
+    time_limit = 5.0
+    headings = [[0.0, 0.0], [0.5, 45.0]]
+    [[objective]]
+    metric = "rise_time_s"
+    goal = "min"
+    [algorithm]
+    population = 2
+    budget = 4
+    seed = 3
+""")
+
+
+def write(tmp_path, text=TUNE, name="TUNE.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def invoke(*args):
+    return CliRunner().invoke(cli.app, ["tune", *map(str, args)], prog_name="foldfin")
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def whole_run(tmp_path_factory):
+    """The outputs of one uninterrupted tuning of TUNE (one worker), shared."""
+    tmp = tmp_path_factory.mktemp("whole")
+    out = tmp / "out"
+    result = invoke(write(tmp), "--out", out, "--workers", 1, "--no-progress")
+    assert result.exit_code == 0, result.output
+    return out
+
+
+def test_a_tiny_tuning_beats_its_start_and_its_gains_file_runs_in_a_course(whole_run):
+    start = float(rows(whole_run / "start.csv")[0]["rise_time_s_max"])
+    front = rows(whole_run / "front.csv")
+    tuned = min(float(r["rise_time_s_max"]) for r in front)
+    assert math.isfinite(start) and tuned < start, (start, tuned)
+    # a course reading tuned.toml runs the tuned gains, bitwise, to the same rise time
+    course_file = whole_run / "COURSE.toml"
+    course_file.write_text(textwrap.dedent("""
+        preset = "paper"
+        fin = "T2"
+        time_limit = 5.0
+        headings = [[0.0, 0.0], [0.5, 45.0]]
+        [fixed]
+        run.sample_rate = 20.0
+        [controller]
+        name = "heading-pid"
+        control_period = 0.1
+        gains_file = "tuned.toml"
+    """))
+    course = load_course(course_file)
+    best = min(front, key=lambda r: float(r["rise_time_s_max"]))
+    assert course.gains == {"kp": 0.7, "kd": float(best["kd"])}
+    run = run_course(course)
+    assert max(s.response.rise_time for s in run.metrics.steps) == tuned
+
+
+def test_a_killed_tuning_resumes_to_bitwise_identical_tables(tmp_path, whole_run):
+    tune = write(tmp_path)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "foldfin.cli", "tune", str(tune),
+                             "--workers", "1", "--no-progress", "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            with sqlite3.connect(f"file:{out / 'tune.sqlite'}?mode=ro", uri=True) as conn:
+                if conn.execute("SELECT count(*) FROM evaluations").fetchone()[0] >= 2:
+                    break
+        except sqlite3.Error:
+            pass
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    resumed = invoke(tune, "--workers", 1, "--no-progress", "--out", out)
+    assert resumed.exit_code == 0, resumed.output
+    for name in ("candidates.csv", "front.csv", "convergence.csv", "start.csv", "tuned.toml"):
+        assert (out / name).read_bytes() == (whole_run / name).read_bytes(), name
+    # nothing is computed twice: each distinct case once in the store
+    with sqlite3.connect(out / "tune.sqlite") as conn:
+        keys = [k for (k,) in conn.execute("SELECT key FROM log")]
+    assert len(keys) == len(set(keys))
+
+
+def test_a_store_of_another_tuning_is_refused_untouched(tmp_path, whole_run):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "tune.sqlite").write_bytes((whole_run / "tune.sqlite").read_bytes())
+    before = (out / "tune.sqlite").read_bytes()
+    result = invoke(write(tmp_path, TUNE.replace("seed = 3", "seed = 4")), "--out", out,
+                    "--no-progress")
+    assert result.exit_code == 2 and "different tune problem" in result.output
+    assert (out / "tune.sqlite").read_bytes() == before
+
+
+def test_each_condition_changes_what_it_names():
+    base = get_config("paper", "T2")
+    config = Condition("all", {"fin": "T4", "frequency": 1.25,
+                               "coefficients": {"C_d": 1.3, "C_M": 0.7}}).apply(base)
+    assert config.joint.k_soft == fin_joint("T4").k_soft
+    assert config.drive.frequency == 1.25
+    assert config.fin_hydro.drag_coefficient == base.fin_hydro.drag_coefficient * 1.3
+    assert config.body_hydro.moment_coefficient == base.body_hydro.moment_coefficient * 0.7
+    assert config.body_hydro.drag_coefficient == base.body_hydro.drag_coefficient
+    assert list(CONDITIONS) == ["fin", "frequency", "coefficients"]
+
+
+def test_the_cases_are_every_course_under_every_condition(tmp_path):
+    text = TUNE + textwrap.dedent("""
+        [[condition]]
+        fin = "T4"
+        [[condition]]
+        label = "C_d high"
+        coefficients = {C_d = 1.3}
+    """)
+    problem = load_tune(write(tmp_path, text))
+    assert [c.label for c in problem.conditions] == ["fin = 'T4'", "C_d high"]
+    cases = problem.cases
+    assert len(cases) == 2
+    assert cases[0].config.joint.k_soft == fin_joint("T4").k_soft
+    assert cases[1].config.fin_hydro.drag_coefficient == \
+        1.3 * get_config("paper", "T2").fin_hydro.drag_coefficient
+    assert problem.start_gains == {"kd": 2.0}
+    # the store's identity changes with the conditions
+    assert problem.definition_hash != load_tune(write(tmp_path, TUNE, "B.toml")).definition_hash
+
+
+def test_the_store_replays_an_outcome_bitwise(tmp_path):
+    with TuneStore(tmp_path / "s.sqlite", {"a": 1}, "h", exclusive=True) as store:
+        run_id = store.begin_run(workers=1)
+        outcome = {"status": "ok", "message": "", "metrics": {"x": 0.1 + 0.2, "y": math.nan}}
+        store.record("k", {"p": 1}, outcome, run_id)
+        got = store.outcomes(["k"])["k"]
+    assert got["metrics"]["x"] == 0.1 + 0.2 and math.isnan(got["metrics"]["y"])
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"gain": [{"name": "kq", "low": 0.0, "high": 1.0}]}, "gain[1].name: 'kq' is not a gain"),
+    ({"gain": [{"name": "kd", "low": 1.0, "high": 0.5}]}, "gain[1]: low (1.0) must be below"),
+    ({"gain": [{"name": "kp", "low": 0.0, "high": 1.0}]}, "kp is both fixed"),
+    ({"objective": [{"metric": "cross_track_rms_m", "goal": "min"}]}, "applies to none"),
+    ({"condition": [{"label": "nothing"}]}, "condition[1]: sets nothing"),
+])
+def test_bad_tunings_are_refused_naming_the_field(change, message):
+    doc = {**tomllib.loads(TUNE), **change}
+    with pytest.raises(ValueError, match=re.escape(message)):
+        tune_from_dict(doc, "TUNE.toml")
