@@ -191,7 +191,7 @@ def test_the_store_replays_an_outcome_bitwise(tmp_path):
     ({"gain": [{"name": "kd", "low": 1.0, "high": 0.5}]}, "gain[1]: low (1.0) must be below"),
     ({"gain": [{"name": "kp", "low": 0.0, "high": 1.0}]}, "kp is both fixed"),
     ({"objective": [{"metric": "cross_track_rms_m", "goal": "min"}]}, "applies to none"),
-    ({"condition": [{"label": "nothing"}]}, "condition[1]: sets nothing"),
+    ({"condition": [{}]}, "condition[1]: sets nothing"),
 ])
 def test_bad_tunings_are_refused_naming_the_field(change, message):
     doc = {**tomllib.loads(TUNE), **change}

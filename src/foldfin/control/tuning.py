@@ -40,7 +40,8 @@ Format::
     time_limit = 15.0
     headings = [[0.0, 0.0], [2.0, 90.0]]
 
-    [[condition]]                # each kind of CONDITIONS at most once; none: the nominal
+    [[condition]]                # each kind of CONDITIONS at most once; no [[condition]]:
+                                 # the nominal only (label alone: the nominal)
     label = "T4, C_d + 30 %"
     fin = "T4"
     frequency = 0.75             # Hz
@@ -627,9 +628,9 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
     conditions = []
     for k, raw in enumerate(doc.get("condition", []), start=1):
         values = {name: raw[name] for name in CONDITIONS if name in raw}
-        if not values:
-            raise fail(where, f"condition[{k}]", f"sets nothing; give at least one of "
-                       f"{', '.join(CONDITIONS)}")
+        if not raw:
+            raise fail(where, f"condition[{k}]", f"sets nothing; give label = \"nominal\" "
+                       f"for the nominal, or at least one of {', '.join(CONDITIONS)}")
         label = raw.get("label") or ", ".join(f"{n} = {shown(v)}" for n, v in values.items())
         conditions.append(Condition(label, values))
     objectives = []
