@@ -27,6 +27,7 @@ FIGURES = {
                        "tight_rel_diff", "reference_err_tol", "duration_s"},
     "bench_sweep": {"runs_per_s", "cores", "runs", "busy"},
     "bench_track": {"fps", "pos_rms_mm", "heading_rms_deg", "led_frame_err"},
+    "bench_tune": {"evals_per_s", "hv", "improvement"},
 }
 
 

@@ -197,3 +197,36 @@ def test_bad_tunings_are_refused_naming_the_field(change, message):
     doc = {**tomllib.loads(TUNE), **change}
     with pytest.raises(ValueError, match=re.escape(message)):
         tune_from_dict(doc, "TUNE.toml")
+
+
+COURSE = textwrap.dedent("""
+    time_limit = 5.0
+    headings = [[0.0, 0.0], [0.5, 45.0]]
+    [controller]
+    name = "heading-pid"
+    gains_file = "gains/tuned.toml"
+    [controller.gains]
+    kd = 0.25
+""")
+
+
+def test_a_course_reads_its_gains_file_under_its_own_gains(tmp_path):
+    from foldfin.control.gains_file import write_gains
+
+    (tmp_path / "gains").mkdir()
+    write_gains(tmp_path / "gains" / "tuned.toml", "heading-pid", {"kp": 0.1 + 0.2, "kd": 9.0})
+    course = load_course(write(tmp_path, COURSE, "COURSE.toml"))
+    # the file's kp bitwise (a repr-exact double), the course's own kd over the file's
+    assert course.gains == {"kp": 0.1 + 0.2, "kd": 0.25}
+
+
+def test_a_gains_file_of_another_controller_is_refused(tmp_path):
+    from foldfin.control.gains_file import write_gains
+
+    (tmp_path / "gains").mkdir()
+    write_gains(tmp_path / "gains" / "tuned.toml", "alos", {"lookahead": 0.3})
+    with pytest.raises(ValueError, match=re.escape("controller.gains_file: ") + ".*holds "
+                       "gains of alos, not of heading-pid"):
+        load_course(write(tmp_path, COURSE, "COURSE.toml"))
+    with pytest.raises(ValueError, match="controller.gains_file: cannot read"):
+        load_course(write(tmp_path, COURSE.replace("gains/", "none/"), "COURSE.toml"))

@@ -84,7 +84,6 @@ from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_c
 from foldfin.control.gains_file import write_gains
 from foldfin.control.guidance import Tank
 from foldfin.control.run import run_course
-from foldfin.formats.jsonable import jsonable
 from foldfin.formats.schema import (
     Anything,
     Boolean,
@@ -328,13 +327,14 @@ def run_case(point: dict[str, Any]) -> dict[str, Any]:
     """Run the case ``point`` (:func:`case_point`'s form) closed loop. Never raises: an
     exception is ``status = "failed"`` with its message. ``status`` is ``"ok"`` when the
     course finished, else its outcome (``timed-out``, ``left-tank``, ``failed``);
-    ``metrics`` :meth:`~foldfin.control.scoring.CourseMetrics.to_dict` (JSON-ready).
+    ``metrics`` :meth:`~foldfin.control.scoring.CourseMetrics.to_dict` (NaN: never, None:
+    not applicable).
     Deterministic: all but ``wall_s`` and ``worker`` depend on ``point`` alone."""
     start = time.perf_counter()
     try:
         run = run_course(_course_of(point))
         status = "ok" if run.outcome == "finished" else run.outcome
-        message, metrics = run.result.message, jsonable(run.metrics.to_dict())
+        message, metrics = run.result.message, run.metrics.to_dict()
     except Exception as exc:  # noqa: BLE001 - a failed case must not stop the tuning
         status, metrics = "failed", None
         message = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
