@@ -74,3 +74,13 @@ def test_stroke_average_removes_a_ripple_of_the_stroke_period():
 def test_model_refuses_a_non_positive_time_constant():
     with pytest.raises(ValueError, match="time_constant: expected a number > 0"):
         NomotoModel(1.0, 0.0, 0.1)
+
+
+def test_fit_finds_the_dead_time_when_not_given():
+    truth = NomotoModel(gain=0.6, time_constant=0.8, delay=0.45)
+    t = np.linspace(0.0, 10.0, 1001)
+    fitted = fit_nomoto(t, truth.step(t, 0.3), 0.3, max_delay=1.0)
+    # the bounded search stops within 1e-6 s of the delay (xatol); K and T follow it
+    assert fitted.delay == pytest.approx(0.45, abs=1e-4)
+    assert fitted.gain == pytest.approx(0.6, rel=1e-3)
+    assert fitted.time_constant == pytest.approx(0.8, rel=1e-3)

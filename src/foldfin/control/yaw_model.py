@@ -26,7 +26,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, least_squares
+from scipy.optimize import brentq, least_squares, minimize_scalar
 
 from foldfin.config.params import Config
 from foldfin.control.controllers import differential_amplitudes
@@ -75,10 +75,29 @@ class NomotoModel:
         return self.gain * np.exp(-self.delay * s) / (1.0 + self.time_constant * s)
 
 
-def fit_nomoto(t: np.ndarray, r: np.ndarray, u: float, delay: float) -> NomotoModel:
+def fit_nomoto(t: np.ndarray, r: np.ndarray, u: float, delay: float | None = None,
+               max_delay: float | None = None) -> NomotoModel:
     """The Nomoto model of a yaw-rate step response ``r`` (rad/s, at times ``t`` s after a
-    step of ``u`` at t = 0) with the dead time ``delay`` (s) given: K and T by least squares
-    on the samples after the delay (K is linear, T searched on a log scale)."""
+    step of ``u`` at t = 0): K and T by least squares on the samples after the dead time
+    (K is linear, T searched on a log scale), with the dead time ``delay`` (s) given, or
+    (None) the one in [0, ``max_delay``] s (default: a third of the record) that fits
+    best."""
+    if delay is None:
+        t = np.asarray(t, dtype=float)
+        top = float(t[-1]) / 3.0 if max_delay is None else max_delay
+        found = minimize_scalar(lambda d: _misfit(t, r, u, d), bounds=(0.0, top),
+                                method="bounded", options={"xatol": 1e-6})
+        return fit_nomoto(t, r, u, float(found.x))
+    return _fit_fixed(t, r, u, delay)
+
+
+def _misfit(t: np.ndarray, r: np.ndarray, u: float, delay: float) -> float:
+    """The RMS residual over every sample of the model fitted with ``delay``."""
+    model = _fit_fixed(t, r, u, delay)
+    return float(np.sqrt(np.mean((model.step(t, u) - np.asarray(r, dtype=float)) ** 2)))
+
+
+def _fit_fixed(t: np.ndarray, r: np.ndarray, u: float, delay: float) -> NomotoModel:
     t, r = np.asarray(t, dtype=float), np.asarray(r, dtype=float)
     keep = t > delay
     if np.count_nonzero(keep) < 3:
@@ -118,9 +137,9 @@ def identify_yaw_model(config: Config, u: float = 0.5, settle: float | None = No
                        duration: float | None = None) -> NomotoModel:
     """The Nomoto model of ``config`` (its fin type and drive) from a simulated step: swim
     straight for ``settle`` s (default 8 strokes), then hold the turn command ``u`` for
-    ``duration`` s (default 12 strokes); the stroke-averaged yaw rate after the step, less
-    its value before it, fitted with the dead time of half a stroke (the averaging
-    window's)."""
+    ``duration`` s (default 12 strokes); the stroke-averaged yaw rate (centred: it adds no
+    lag) after the step, less its value before it, fitted with its dead time found in [0,
+    one stroke]."""
     period = config.drive.period
     settle = 8 * period if settle is None else settle
     duration = 12 * period if duration is None else duration
@@ -137,7 +156,7 @@ def identify_yaw_model(config: Config, u: float = 0.5, settle: float | None = No
     before = rate[tc <= settle - 0.5 * period]
     base = float(before[-1]) if before.size else 0.0
     after = tc >= settle
-    return fit_nomoto(tc[after] - settle, rate[after] - base, u, 0.5 * period)
+    return fit_nomoto(tc[after] - settle, rate[after] - base, u, max_delay=period)
 
 
 def heading_loop(model: NomotoModel, gains: Mapping[str, float], control_period: float
