@@ -21,7 +21,14 @@ from typer.testing import CliRunner
 from foldfin import cli
 from foldfin.config.presets import fin_joint, get_config
 from foldfin.control import load_course, run_course
-from foldfin.control.tuning import CONDITIONS, Condition, TuneStore, load_tune, tune_from_dict
+from foldfin.control.tuning import (
+    CONDITIONS,
+    Condition,
+    TuneStore,
+    compromise,
+    load_tune,
+    tune_from_dict,
+)
 
 # a 45 degree step on T2 at 0.75 Hz, 5 s at 20 samples/s: a few seconds of CPU a run.
 # kd = 2 s/rad (the start) damps the turn so much that any kd in [0, 1] rises faster
@@ -230,3 +237,27 @@ def test_a_gains_file_of_another_controller_is_refused(tmp_path):
         load_course(write(tmp_path, COURSE, "COURSE.toml"))
     with pytest.raises(ValueError, match="controller.gains_file: cannot read"):
         load_course(write(tmp_path, COURSE.replace("gains/", "none/"), "COURSE.toml"))
+
+
+def test_the_compromise_is_the_least_worst_scaled_objective(tmp_path):
+    text = TUNE + '[[objective]]\nmetric = "overshoot_pct"\ngoal = "min"\n'
+    problem = load_tune(write(tmp_path, text))
+    rows = [{"rise_time_s_max": 8.8, "overshoot_pct_max": 122.0},
+            {"rise_time_s_max": 10.2, "overshoot_pct_max": 10.7},
+            {"rise_time_s_max": 10.65, "overshoot_pct_max": 7.6}]
+    # scaled worst: 1.0, 0.76, 1.0 -> the middle one, not the best of the first objective
+    assert compromise(problem, rows, [0, 1, 2]) == 1
+    assert compromise(problem, rows, []) is None
+    single = load_tune(write(tmp_path, TUNE, "one.toml"))
+    assert compromise(single, rows, [1, 0, 2]) == 0
+
+
+def test_the_tuning_writes_the_margins_of_its_start_and_its_result(whole_run):
+    margins = rows(whole_run / "margins.csv")
+    assert [r["gains"] for r in margins] == ["start", "tuned"]
+    assert float(margins[0]["kd"]) == 2.0 and float(margins[0]["kp"]) == 0.7
+    tuned = rows(whole_run / "front.csv")[0]
+    assert float(margins[1]["kd"]) == pytest.approx(float(tuned["kd"]), rel=1e-5)  # %.6g
+    for r in margins:
+        assert 0 < float(r["phase_margin_deg"]) < 180 and float(r["gain_margin"]) > 1
+        assert float(r["K_rad_s"]) > 0 and 0 <= float(r["tau_s"]) <= 1 / 0.75

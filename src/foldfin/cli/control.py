@@ -19,10 +19,12 @@ same run, outputs and exit status.
 ``docs/control.md``, :mod:`foldfin.control.tuning`) into ``DIR``: the store ``tune.sqlite``
 (every run, keyed by its case), ``candidates.csv`` (every candidate), ``front.csv`` (the
 feasible non-dominated ones), ``convergence.csv``, ``start.csv`` (the starting gains'
-scores), ``tuned.toml`` (the front's best in the first objective: a gains file a course
-reads with ``[controller] gains_file``) and ``front/gains_<k>.toml``. Rerunning resumes from
-the store, bitwise. Exit status as ``foldfin optimize``'s: 0 when it ran, 1 when no
-candidate is feasible, 2 on bad input (before anything runs or is written).
+scores), ``margins.csv`` (the heading loop's gain and phase margins under each condition,
+start and tuned: :func:`foldfin.control.tuning.loop_margins`), ``tuned.toml`` (the front's
+compromise, :func:`foldfin.control.tuning.compromise`: a gains file a course reads with
+``[controller] gains_file``) and ``front/gains_<k>.toml``. Rerunning resumes from the
+store, bitwise. Exit status as ``foldfin optimize``'s: 0 when it ran, 1 when no candidate
+is feasible, 2 on bad input (before anything runs or is written).
 """
 
 from __future__ import annotations
@@ -152,7 +154,13 @@ def tune_command(
 ) -> None:
     """Tune a controller's gains on courses and conditions: the Pareto front of the
     objectives, and the gains file of the best."""
-    from foldfin.control.tuning import evaluate_gains, load_tune, write_tuned
+    from foldfin.control.tuning import (
+        compromise,
+        evaluate_gains,
+        load_tune,
+        loop_margins,
+        write_tuned,
+    )
     from foldfin.design.optimize import optimize
     from foldfin.formats.paths import write_text_atomic
     from foldfin.parallel.pool import default_workers
@@ -176,6 +184,7 @@ def tune_command(
     with design.running_study():
         start = evaluate_gains(problem, problem.start_gains, store, workers=use,
                                scheduler=scheduler)
+    best = compromise(problem, result.rows, result.front)
     with common.writing_outputs():
         written = result.export_tables(out, ("candidates", "front"))
         import pandas as pd
@@ -183,15 +192,23 @@ def tune_command(
         written.append(write_text_atomic(out / "start.csv", pd.DataFrame([start]).to_csv(
             index=False, float_format="%.17g", lineterminator="\n")))
         written += write_tuned(problem, result.rows, result.front, out)
+    gain_sets = {"start": problem.start_gains}
+    if best is not None:
+        gain_sets["tuned"] = {v.key: result.rows[best][v.key] for v in problem.variables}
+    with design.running_study():
+        margin_rows = loop_margins(problem, gain_sets)
+    if margin_rows:
+        with common.writing_outputs():
+            written.append(write_text_atomic(out / "margins.csv", pd.DataFrame(
+                margin_rows).to_csv(index=False, float_format="%.6g", lineterminator="\n")))
     feasible = sum(r["feasible"] for r in result.rows)
     typer.echo(f"{problem.title}: {len(result.rows)} candidates ({feasible} feasible), "
                f"{len(result.front)} on the front; {result.n_runs} runs, "
                f"{result.n_computed} computed")
-    column = problem.objective_columns[0]
-    if result.front:
-        best = min(result.front, key=lambda i: result.rows[i][column]
-                   * (-1 if problem.objectives[0].goal == "max" else 1))
-        typer.echo(f"{column}: start {start[column]:.4g}, tuned {result.rows[best][column]:.4g}")
+    if best is not None:
+        for column in problem.objective_columns:
+            typer.echo(f"{column}: start {start[column]:.4g}, tuned "
+                       f"{result.rows[best][column]:.4g}")
     for path in [store, *written]:
         typer.echo(f"wrote {path}")
     if not result.front:

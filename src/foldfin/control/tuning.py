@@ -84,6 +84,7 @@ from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_c
 from foldfin.control.gains_file import write_gains
 from foldfin.control.guidance import Tank
 from foldfin.control.run import run_course
+from foldfin.control.yaw_model import heading_loop, identify_yaw_model, margins
 from foldfin.formats.schema import (
     Anything,
     Boolean,
@@ -104,7 +105,8 @@ from foldfin.sweep.spec import MAX_POINTS, canonical_json
 __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "COEFFICIENTS", "CONDITIONS",
            "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
            "ObjectiveMetric", "TuneObjective", "TuneProblem", "TuneStore", "case_point",
-           "evaluate_gains", "load_tune", "run_case", "tune_from_dict", "write_tuned"]
+           "compromise", "evaluate_gains", "load_tune", "loop_margins", "run_case",
+           "tune_from_dict", "write_tuned"]
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
 """The optimisers :func:`foldfin.design.optimize.optimize` runs (docs/design.md)."""
@@ -532,25 +534,39 @@ def evaluate_gains(problem: TuneProblem, gains: Mapping[str, float],
             "status": status, "message": message}
 
 
+def compromise(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
+               front: Sequence[int]) -> int | None:
+    """The front's compromise (an index into ``rows``): each objective scaled to [0, 1] over
+    the front (0 its best), the candidate whose worst scaled objective is least (ties: the
+    first in ``front``); with one objective, the best. None for an empty front."""
+    if not front:
+        return None
+    scaled = []
+    for o, column in zip(problem.objectives, problem.objective_columns):
+        sign = -1.0 if o.goal == "max" else 1.0
+        values = [sign * float(rows[i][column]) for i in front]
+        low, high = min(values), max(values)
+        scaled.append([(v - low) / (high - low) if high > low else 0.0 for v in values])
+    worst = [max(column[j] for column in scaled) for j in range(len(front))]
+    return front[int(np.argmin(worst))]
+
+
 def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
                 front: Sequence[int], directory: str | Path) -> list[Path]:
-    """Write ``tuned.toml`` (the front's candidate best in the first objective) and
-    ``front/gains_<k>.toml`` (every candidate of the front, in the order of ``front``):
-    gains files a course reads (``[controller] gains_file``). Returns the paths."""
+    """Write ``tuned.toml`` (the front's :func:`compromise`) and ``front/gains_<k>.toml``
+    (every candidate of the front, in the order of ``front``): gains files a course reads
+    (``[controller] gains_file``). Returns the paths."""
     directory = Path(directory)
     written: list[Path] = []
-    if not front:
+    best = compromise(problem, rows, front)
+    if best is None:
         return written
-    goal = problem.objectives[0]
-    column = problem.objective_columns[0]
-    sign = -1.0 if goal.goal == "max" else 1.0
-    best = min(front, key=lambda i: sign * rows[i][column])
     keys = [v.key for v in problem.variables]
     fixed = {k: v for k, v in problem.courses[0].gains.items() if k not in keys}
     written.append(write_gains(directory / "tuned.toml", problem.controller,
                                {**fixed, **{k: rows[best][k] for k in keys}},
-                               header=f"{problem.title}: candidate {best}, best "
-                                      f"{goal.label}; written by foldfin tune"))
+                               header=f"{problem.title}: candidate {best}, the front's "
+                                      "compromise; written by foldfin tune"))
     (directory / "front").mkdir(exist_ok=True)
     for rank, index in enumerate(front, start=1):
         written.append(write_gains(directory / "front" / f"gains_{rank}.toml",
@@ -558,6 +574,31 @@ def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
                                    {**fixed, **{k: rows[index][k] for k in keys}},
                                    header=f"{problem.title}: front candidate {index}"))
     return written
+
+
+def loop_margins(problem: TuneProblem, gain_sets: Mapping[str, Mapping[str, float]]
+                 ) -> list[dict[str, Any]]:
+    """The gain and phase margins of the heading loop under every condition (the first
+    course's configuration under it; :func:`foldfin.control.yaw_model.identify_yaw_model`)
+    with each of ``gain_sets`` (label -> the tuned gains; the rest the course's): one row
+    each, with the yaw model's K (rad/s), T and tau (s). None for a controller without a
+    heading loop (``kp``)."""
+    course = problem.courses[0]
+    if "kp" not in CONTROLLERS[problem.controller].GAINS:
+        return []
+    out = []
+    for condition in problem.conditions:
+        config = condition.apply(course.config)
+        model = identify_yaw_model(config)
+        for label, tuned in gain_sets.items():
+            controller = dataclasses.replace(course, config=config,
+                                             gains={**course.gains, **tuned}).make_controller()
+            loop = heading_loop(model, controller.gains, controller.control_period)
+            out.append({"condition": condition.label, "gains": label,
+                        **{k: float(v) for k, v in controller.gains.items()},
+                        "K_rad_s": model.gain, "T_s": model.time_constant,
+                        "tau_s": model.delay, **margins(loop).to_dict()})
+    return out
 
 
 # --------------------------------------------------------------------------- reading
