@@ -131,6 +131,9 @@ def test_a_killed_tuning_resumes_to_bitwise_identical_tables(tmp_path, whole_run
         time.sleep(0.02)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=60)
+    with sqlite3.connect(out / "tune.sqlite") as conn:
+        stored = conn.execute("SELECT count(*) FROM evaluations").fetchone()[0]
+    assert 2 <= stored < 5, stored  # killed between runs: 4 candidates and the start are 5
     resumed = invoke(tune, "--workers", 1, "--no-progress", "--out", out)
     assert resumed.exit_code == 0, resumed.output
     for name in ("candidates.csv", "front.csv", "convergence.csv", "start.csv", "tuned.toml"):
