@@ -62,6 +62,7 @@ Format::
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -415,11 +416,11 @@ class TuneProblem:
     """None: a candidate is feasible where every case finished."""
     store_type: ClassVar[type[EvaluationStore]] = TuneStore
 
-    @property
-    def cases(self) -> list[Course]:
+    @functools.cached_property
+    def cases(self) -> tuple[Course, ...]:
         """Every course under every condition (courses outer)."""
-        return [dataclasses.replace(c, config=k.apply(c.config))
-                for c in self.courses for k in self.conditions]
+        return tuple(dataclasses.replace(c, config=k.apply(c.config))
+                     for c in self.courses for k in self.conditions)
 
     @property
     def start_gains(self) -> dict[str, float]:
@@ -434,7 +435,7 @@ class TuneProblem:
     def definition(self) -> dict[str, Any]:
         """What determines every run and the optimiser's path (JSON-ready)."""
         return {"controller": self.controller,
-                "cases": [case_point(c, {}) for c in self.cases],
+                "cases": list(self.case_points),
                 "variables": [dataclasses.asdict(v) for v in self.variables],
                 "objectives": [dataclasses.asdict(o) for o in self.objectives],
                 "algorithm": self.algorithm, "population": self.population,
@@ -463,9 +464,16 @@ class TuneProblem:
         """The candidate's gains at the optimiser's coordinates ``u``."""
         return {v.key: v.value(x) for v, x in zip(self.variables, u)}
 
+    @functools.cached_property
+    def case_points(self) -> tuple[dict[str, Any], ...]:
+        """:func:`case_point` of every case with its course's gains (built once)."""
+        return tuple(case_point(c, {}) for c in self.cases)
+
     def points(self, gains: Mapping[str, float]) -> list[dict[str, Any]]:
-        """The cases of the candidate ``gains`` (:func:`case_point`)."""
-        return [case_point(c, gains) for c in self.cases]
+        """The cases of the candidate ``gains``: :func:`case_point` of each case with
+        ``gains`` over its course's."""
+        tuned = {k: float(v) for k, v in gains.items()}
+        return [{**p, "gains": {**p["gains"], **tuned}} for p in self.case_points]
 
     def score(self, outcomes: Sequence[Mapping[str, Any]]
               ) -> tuple[tuple[float, ...], str, str]:
