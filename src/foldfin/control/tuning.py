@@ -215,18 +215,22 @@ class ObjectiveMetric:
     the course: a cross-track error of a heading schedule)."""
 
     unit: str
+    courses: tuple[str, ...]
+    """The kinds of course it applies to (:attr:`foldfin.control.course.Course.kind`)."""
     read: Callable[[Mapping[str, Any]], float | None]
     """Of :meth:`foldfin.control.scoring.CourseMetrics.to_dict`."""
 
 
+_HEADING, _PATH = ("heading",), ("path",)
+
 OBJECTIVE_METRICS: dict[str, ObjectiveMetric] = {
-    "settling_s": ObjectiveMetric("s", _steps("settling_time_s")),
-    "overshoot_pct": ObjectiveMetric("%", _steps("overshoot_pct")),
-    "rise_time_s": ObjectiveMetric("s", _steps("rise_time_s")),
-    "cross_track_rms_m": ObjectiveMetric("m", _field("cross_track_rms_m")),
-    "cross_track_max_m": ObjectiveMetric("m", _field("cross_track_max_m")),
-    "time_to_finish_s": ObjectiveMetric("s", _field("time_to_finish_s")),
-    "energy_j": ObjectiveMetric("J", _field("energy_j")),
+    "settling_s": ObjectiveMetric("s", _HEADING, _steps("settling_time_s")),
+    "overshoot_pct": ObjectiveMetric("%", _HEADING, _steps("overshoot_pct")),
+    "rise_time_s": ObjectiveMetric("s", _HEADING, _steps("rise_time_s")),
+    "cross_track_rms_m": ObjectiveMetric("m", _PATH, _field("cross_track_rms_m")),
+    "cross_track_max_m": ObjectiveMetric("m", _PATH, _field("cross_track_max_m")),
+    "time_to_finish_s": ObjectiveMetric("s", _PATH, _field("time_to_finish_s")),
+    "energy_j": ObjectiveMetric("J", _HEADING + _PATH, _field("energy_j")),
 }
 """The metrics an objective may name: of a heading schedule, its worst step's settling time
 (s), overshoot (%) and rise time (s); of a path, the cross-track RMS and largest error (m)
@@ -689,11 +693,7 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
                for o in objectives):
             raise fail(where, f"objective[{k}].metric", f"{objective.metric} is an objective "
                        "twice")
-        kinds = {"settling_s", "overshoot_pct", "rise_time_s"}
-        applies = [c for c in courses
-                   if objective.metric == "energy_j"
-                   or (objective.metric in kinds) == (c.kind == "heading")]
-        if not applies:
+        if not any(c.kind in OBJECTIVE_METRICS[objective.metric].courses for c in courses):
             raise fail(where, f"objective[{k}].metric", f"{objective.metric} applies to "
                        f"none of the courses (all {courses[0].kind} courses)")
         objectives.append(objective)
