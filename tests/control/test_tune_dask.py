@@ -42,7 +42,7 @@ seed = 2
 """
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # the cheaper twin: test_tune.py, the same tuning path on the local pool
 def test_a_tuning_on_dask_equals_the_local_one_and_resumes(tmp_path):
     problem = tune_from_dict(tomllib.loads(TUNE))
     local = optimize(problem, None, workers=1)
