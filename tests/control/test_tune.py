@@ -264,3 +264,10 @@ def test_the_tuning_writes_the_margins_of_its_start_and_its_result(whole_run):
     for r in margins:
         assert 0 < float(r["phase_margin_deg"]) < 180 and float(r["gain_margin"]) > 1
         assert float(r["K_rad_s"]) > 0 and 0 <= float(r["tau_s"]) <= 1 / 0.75
+
+
+def test_a_budget_beyond_what_a_study_holds_is_refused_before_anything_runs(tmp_path):
+    out = tmp_path / "out"
+    result = invoke(write(tmp_path), "--out", out, "--budget", 10**6, "--yes")
+    assert result.exit_code == 2 and not out.exists(), result.output
+    assert "--budget: 1000000 candidates x 1 case(s) each are 1,000,000 runs" in result.output

@@ -172,6 +172,11 @@ def tune_command(
     if budget is not None and budget < problem.population:
         raise common.fail(f"--budget: {budget} candidates are fewer than one generation "
                           f"(algorithm.population = {problem.population})")
+    if budget is not None:
+        try:
+            problem.check_runs(budget, "--budget", "")
+        except ValueError as exc:
+            raise common.fail(str(exc)) from None
     use = workers or default_workers()
     runs = problem.runs(budget) + len(problem.cases)
     design.check_cost(str(tune_file), runs, runs * problem.longest_run_s, use, max_hours,

@@ -459,6 +459,16 @@ class TuneProblem:
         """The runs of ``budget`` candidates (default :attr:`budget`): one per case each."""
         return (self.budget if budget is None else budget) * len(self.cases)
 
+    def check_runs(self, budget: int | None, where: str, path: str) -> None:
+        """Refuse (ValueError ``where: path: ...``) ``budget`` candidates (default
+        :attr:`budget`) whose runs are more than :data:`~foldfin.sweep.spec.MAX_POINTS`, the
+        most a study holds (a sweep's bound)."""
+        budget = self.budget if budget is None else budget
+        if self.runs(budget) > MAX_POINTS:
+            raise fail(where, path, f"{budget} candidates x {len(self.cases)} case(s) each "
+                       f"are {self.runs(budget):,} runs, more than the {MAX_POINTS:,} a "
+                       "study holds; lower it or split the tuning")
+
     @property
     def longest_run_s(self) -> float:
         """The longest course's time limit, s (the cost estimate's run)."""
@@ -712,11 +722,8 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
                           conditions=tuple(conditions) or (NOMINAL,), algorithm=name,
                           population=population, budget=budget, seed=algo.get("seed", 1),
                           title=doc.get("title", "Tuning"))
-    if problem.runs() > MAX_POINTS:
-        raise fail(where, "algorithm.budget" if "budget" in algo else "algorithm.population",
-                   f"{budget} candidates x {len(problem.cases)} case(s) each are "
-                   f"{problem.runs():,} runs, more than the {MAX_POINTS:,} a study holds; "
-                   "lower it or split the tuning")
+    problem.check_runs(None, where,
+                       "algorithm.budget" if "budget" in algo else "algorithm.population")
     for k, case in enumerate(problem.cases):
         course, condition = divmod(k, len(problem.conditions))
         try:
