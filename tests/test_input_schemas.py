@@ -477,12 +477,28 @@ SENS_DOC = {
 }
 
 
+TUNE_DOC = {
+    "title": "t", "preset": "paper", "fin": "T2", "fixed": {"run": {"sample_rate": 20.0}},
+    "controller": {"name": "heading-pid", "control_period": 0.1, "apply": "immediate",
+                   "gains": {"ki": 0.0}},
+    "gain": [{"name": "kp", "low": 0.2, "high": 2.0, "log": True, "start": 0.7}],
+    "course": [{"title": "step", "time_limit": 5.0, "headings": [[0.0, 0.0], [0.5, 45.0]],
+                "start": {"x": 0.0, "y": 0.0, "heading_deg": 0.0}}],
+    "condition": [{"label": "T4 at 1.25 Hz", "fin": "T4", "frequency": 1.25,
+                   "coefficients": {"C_d": 1.3}}],
+    "objective": [{"metric": "settling_s", "goal": "min", "aggregate": "max"}],
+    "algorithm": {"name": "nsga2", "population": 4, "budget": 8, "seed": 1},
+}
+
+
 def _study_files():
+    from foldfin.control.tuning import TUNE_FILE, load_tune
     from foldfin.design.problem import DESIGN_FILE, load_design
     from foldfin.design.sensitivity import SENSITIVITY_FILE, load_sensitivity
 
     return [(DESIGN_FILE, DESIGN_DOC, load_design),
-            (SENSITIVITY_FILE, SENS_DOC, load_sensitivity)]
+            (SENSITIVITY_FILE, SENS_DOC, load_sensitivity),
+            (TUNE_FILE, TUNE_DOC, load_tune)]
 
 
 @pytest.mark.parametrize("k", [0, 1], ids=["DESIGN.toml", "SENS.toml"])
@@ -497,7 +513,7 @@ def test_the_valid_study_documents_load_and_reach_every_field(k):
 
 @PROPERTY
 @given(data=st.data())
-def test_a_design_or_sensitivity_file_with_one_mistake_names_the_field(data):
+def test_a_design_sensitivity_or_tune_file_with_one_mistake_names_the_field(data):
     schema, doc, load = data.draw(st.sampled_from(_study_files()))
     bad, field = data.draw(mistakes(schema, doc))
     with tempfile.TemporaryDirectory() as tmp:
