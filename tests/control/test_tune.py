@@ -271,3 +271,20 @@ def test_a_budget_beyond_what_a_study_holds_is_refused_before_anything_runs(tmp_
     result = invoke(write(tmp_path), "--out", out, "--budget", 10**6, "--yes")
     assert result.exit_code == 2 and not out.exists(), result.output
     assert "--budget: 1000000 candidates x 1 case(s) each are 1,000,000 runs" in result.output
+
+
+def test_a_candidate_that_fails_fewer_cases_is_less_infeasible(tmp_path):
+    text = TUNE + '[[condition]]\nlabel = "nominal"\n[[condition]]\nfin = "T4"\n'
+    problem = load_tune(write(tmp_path, text))
+
+    def outcome(rise):
+        return {"status": "ok", "message": "", "metrics": {"steps": [{"rise_time_s": rise}]}}
+
+    both = problem.score([outcome(1.0), outcome(2.0)])
+    one = problem.score([outcome(1.0), outcome(math.nan)])
+    none = problem.score([{"status": "failed", "message": "boom", "metrics": None},
+                          outcome(math.nan)])
+    assert both == ((2.0,), "ok", "", 0.0)  # aggregate max by default
+    assert one[1:] == ("infeasible", "45 degree step: rise_time_s not measured", 0.5)
+    assert math.isnan(one[0][0])
+    assert none[1:] == ("infeasible", "45 degree step: failed: boom", 1.0)

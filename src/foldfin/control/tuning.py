@@ -490,49 +490,54 @@ class TuneProblem:
         return [{**p, "gains": {**p["gains"], **tuned}} for p in self.case_points]
 
     def score(self, outcomes: Sequence[Mapping[str, Any]]
-              ) -> tuple[tuple[float, ...], str, str]:
-        """(each objective's value, status, message) of one candidate's outcomes (one per
-        case, in :attr:`cases`' order): ``"ok"`` where every case finished and every
-        objective was measured, else ``"infeasible"`` naming the first case that did not."""
-        status, message = "ok", ""
+              ) -> tuple[tuple[float, ...], str, str, float]:
+        """(each objective's value, status, message, the share of failed cases) of one
+        candidate's outcomes (one per case, in :attr:`cases`' order). A case fails where it
+        did not finish or an objective that applies to it could not be measured (a step
+        that never settles); the status is ``"ok"`` where none failed, else
+        ``"infeasible"``, the message naming the first that did."""
+        read = [OBJECTIVE_METRICS[o.metric].read for o in self.objectives]
+        got = []  # per case: each objective's reading (None: does not apply)
+        message = ""
+        failed = 0
         for case, outcome in zip(self.cases, outcomes):
-            if outcome["status"] != "ok":
-                status, message = "infeasible", (f"{case.title}: {outcome['status']}: "
-                                                  f"{outcome['message']}")
-                break
+            metrics = outcome.get("metrics")
+            row = [math.nan if metrics is None else r(metrics) for r in read]
+            got.append(row)
+            why = (f"{outcome['status']}: {outcome['message']}" if outcome["status"] != "ok"
+                   else ", ".join(f"{o.metric} not measured" for o, v in
+                                  zip(self.objectives, row) if v is not None and math.isnan(v)))
+            if why:
+                failed += 1
+                message = message or f"{case.title}: {why}"
         values = []
-        for objective in self.objectives:
-            read = OBJECTIVE_METRICS[objective.metric].read
-            got = [read(o.get("metrics") or {}) for o in outcomes]
-            got = [math.nan if g is None and o.get("metrics") is None else g
-                   for g, o in zip(got, outcomes)]
-            measured = [g for g in got if g is not None]
-            if not measured or any(math.isnan(g) for g in measured):
+        for j, objective in enumerate(self.objectives):
+            measured = [row[j] for row in got if row[j] is not None]
+            if not measured or any(math.isnan(v) for v in measured):
                 values.append(math.nan)
                 continue
             values.append({"mean": math.fsum(measured) / len(measured), "min": min(measured),
                            "max": max(measured)}[objective.aggregate])
-        if status == "ok" and any(math.isnan(v) for v in values):
-            status, message = "infeasible", "an objective could not be measured"
-        return tuple(values), status, message
+        status = "ok" if failed == 0 else "infeasible"
+        return tuple(values), status, message, failed / len(self.cases)
 
     def evaluate(self, X: np.ndarray, store: Any
                  ) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
         """Evaluate the candidates at ``X`` (n x gains, each in [0, 1]) through ``store``
         (anything with ``evaluate(points) -> outcomes``), as
         :meth:`foldfin.design.problem.DesignProblem.evaluate`: ``F`` what pymoo minimises
-        (:data:`~foldfin.design.problem.BIG` where unmeasured), ``G`` = [g_run] (0 where
-        every case finished), ``rows`` the gains, each objective's value, ``feasible``,
-        ``status`` and ``message`` of each candidate."""
+        (:data:`BIG` where unmeasured), ``G`` = [the share of failed cases] (0: feasible;
+        pymoo prefers the candidates that fail fewer), ``rows`` the gains, each objective's
+        value, ``feasible``, ``status`` and ``message`` of each candidate."""
         candidates = [self.values(u) for u in X]
         outcomes = store.evaluate([p for g in candidates for p in self.points(g)])
         k = len(self.cases)
         f, g, rows = [], [], []
         for j, gains in enumerate(candidates):
-            values, status, message = self.score(outcomes[j * k:(j + 1) * k])
+            values, status, message, failed = self.score(outcomes[j * k:(j + 1) * k])
             f.append(np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
                                for o, v in zip(self.objectives, values)]))
-            g.append(np.array([0.0 if status == "ok" else 1.0]))
+            g.append(np.array([failed]))
             rows.append({**gains, **dict(zip(self.objective_columns, values)),
                          "feasible": status == "ok", "status": status, "message": message})
         return np.array(f), np.array(g), rows
@@ -550,7 +555,7 @@ def evaluate_gains(problem: TuneProblem, gains: Mapping[str, float],
         outcomes = evaluate(problem.points(gains), tune_db, run_id, workers=workers,
                             scheduler=scheduler)
         tune_db.end_run(run_id)
-    values, status, message = problem.score(outcomes)
+    values, status, message, _ = problem.score(outcomes)
     return {**{k: float(v) for k, v in gains.items()},
             **dict(zip(problem.objective_columns, values)), "feasible": status == "ok",
             "status": status, "message": message}
