@@ -21,10 +21,12 @@ from typer.testing import CliRunner
 from foldfin import cli
 from foldfin.config.presets import fin_joint, get_config
 from foldfin.control import load_course, run_course
+from foldfin.control.course import Course
 from foldfin.control.tuning import (
     CONDITIONS,
     Condition,
     TuneStore,
+    case_point,
     compromise,
     load_tune,
     tune_from_dict,
@@ -157,8 +159,11 @@ def test_a_store_of_another_tuning_is_refused_untouched(tmp_path, whole_run):
 
 def test_each_condition_changes_what_it_names():
     base = get_config("paper", "T2")
-    config = Condition("all", {"fin": "T4", "frequency": 1.25,
-                               "coefficients": {"C_d": 1.3, "C_M": 0.7}}).apply(base)
+    course = Course("c", base, 5.0, "heading-pid", gains={"kp": 0.5})
+    changed = Condition("all", {"fin": "T4", "frequency": 1.25,
+                                "coefficients": {"C_d": 1.3, "C_M": 0.7}}).apply(course)
+    config = changed.config
+    assert changed.gains == {"kp": 0.5} and changed.time_limit == 5.0
     assert config.joint.k_soft == fin_joint("T4").k_soft
     assert config.drive.frequency == 1.25
     assert config.fin_hydro.drag_coefficient == base.fin_hydro.drag_coefficient * 1.3
@@ -288,3 +293,12 @@ def test_a_candidate_that_fails_fewer_cases_is_less_infeasible(tmp_path):
     assert one[1:] == ("infeasible", "45 degree step: rise_time_s not measured", 0.5)
     assert math.isnan(one[0][0])
     assert none[1:] == ("infeasible", "45 degree step: failed: boom", 1.0)
+
+
+def test_a_case_point_holds_every_field_of_a_course():
+    # a course field case_point leaves out would be lost on the way to the worker, and two
+    # cases that differ only there would share a key in the store
+    import dataclasses
+
+    course = Course("c", get_config("paper", "T2"), 5.0, "heading-pid")
+    assert set(case_point(course, {})) == {f.name for f in dataclasses.fields(Course)}

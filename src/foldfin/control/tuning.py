@@ -4,7 +4,8 @@ conditions, scored by course metrics (docs/control.md, "Tuning and margins").
 A *candidate* is one value of every tuned gain. Its *cases* are every course under every
 condition: the course (its file, or written inline) with the controller's gains and the
 candidate's, and its configuration changed by the condition (:data:`CONDITIONS`: a fin
-type, a drive frequency, hydrodynamic coefficients scaled). Each case is one closed-loop
+type, a drive frequency, hydrodynamic coefficients scaled; a kind acts on the whole course, so
+one that sets a course's world or sensors is one more entry). Each case is one closed-loop
 run (:func:`run_case`, a pure function of the case), stored in a :class:`TuneStore` under
 the SHA-256 of its canonical JSON, so that a tuning killed and rerun replays what was
 stored, bitwise, and computes nothing twice. The search is the design optimiser's
@@ -128,33 +129,35 @@ COEFFICIENTS = {"C_M": "body_hydro.moment_coefficient", "C_D": "body_hydro.drag_
 """The hydrodynamic coefficients a condition may scale (the paper's names) -> their fields."""
 
 
-def _with_fin(config: Config, fin: str) -> Config:
+def _with_fin(course: Course, fin: str) -> Course:
     joint = fin_joint(fin)
-    return config.with_overrides({key: getattr(joint, key.split(".")[1])
-                                  for key in FIN_FIELDS})
+    return dataclasses.replace(course, config=course.config.with_overrides(
+        {key: getattr(joint, key.split(".")[1]) for key in FIN_FIELDS}))
 
 
-def _with_frequency(config: Config, frequency: float) -> Config:
-    return config.with_overrides({"drive.frequency": frequency})
+def _with_frequency(course: Course, frequency: float) -> Course:
+    return dataclasses.replace(course, config=course.config.with_overrides(
+        {"drive.frequency": frequency}))
 
 
-def _with_coefficients(config: Config, factors: Mapping[str, float]) -> Config:
+def _with_coefficients(course: Course, factors: Mapping[str, float]) -> Course:
+    config = course.config
     overrides = {}
     for name, factor in factors.items():
         section, field = COEFFICIENTS[name].split(".")
         overrides[COEFFICIENTS[name]] = getattr(getattr(config, section), field) * factor
-    return config.with_overrides(overrides)
+    return dataclasses.replace(course, config=config.with_overrides(overrides))
 
 
 @dataclass(frozen=True)
 class ConditionKind:
     """One kind of condition: how a ``[[condition]]`` writes it and what it does to a
-    course's configuration."""
+    course (its configuration, or any other part of it: its world, its sensors)."""
 
     kind: Any
     """Its value's schema kind (:mod:`foldfin.formats.schema`)."""
-    apply: Callable[[Config, Any], Config]
-    """The configuration under the condition of this value."""
+    apply: Callable[[Course, Any], Course]
+    """The course under the condition of this value."""
 
 
 CONDITIONS: dict[str, ConditionKind] = {
@@ -177,12 +180,12 @@ class Condition:
     label: str
     values: Mapping[str, Any]
 
-    def apply(self, config: Config) -> Config:
-        """``config`` under this condition."""
+    def apply(self, course: Course) -> Course:
+        """``course`` under this condition."""
         for name, kind in CONDITIONS.items():
             if name in self.values:
-                config = kind.apply(config, self.values[name])
-        return config
+                course = kind.apply(course, self.values[name])
+        return course
 
 
 NOMINAL = Condition("nominal", {})
@@ -417,14 +420,13 @@ class TuneProblem:
     seed: int = 1
     title: str = "Tuning"
     constraints: tuple[()] = ()
-    """None: a candidate is feasible where every case finished."""
+    """None: a candidate is feasible where no case failed (:meth:`score`)."""
     store_type: ClassVar[type[EvaluationStore]] = TuneStore
 
     @functools.cached_property
     def cases(self) -> tuple[Course, ...]:
         """Every course under every condition (courses outer)."""
-        return tuple(dataclasses.replace(c, config=k.apply(c.config))
-                     for c in self.courses for k in self.conditions)
+        return tuple(k.apply(c) for c in self.courses for k in self.conditions)
 
     @property
     def start_gains(self) -> dict[str, float]:
@@ -615,7 +617,7 @@ def loop_margins(problem: TuneProblem, gain_sets: Mapping[str, Mapping[str, floa
         return []
     out = []
     for condition in problem.conditions:
-        config = condition.apply(course.config)
+        config = condition.apply(course).config
         model = identify_yaw_model(config)
         for label, tuned in gain_sets.items():
             controller = dataclasses.replace(course, config=config,
