@@ -55,9 +55,9 @@ MaxHours = Annotated[float, typer.Option(
 Yes = Annotated[bool, typer.Option(
     "--yes", help="Run a study estimated to take longer than --max-hours anyway.")]
 
-def _stored(store: Path, problem: Any, kind: str) -> int:
+def stored_runs(store: Path, problem: Any, kind: str) -> int:
     """The runs an existing store of ``problem`` at ``store`` holds (0 where there is
-    none), opened as :func:`_prepared` opens it (its bytes stay as they are, and closing
+    none), opened as :func:`prepared_study` opens it (its bytes stay as they are, and closing
     it leaves no journal beside it); exit 2 with one line for a store of another problem
     or one in use."""
     from foldfin.sweep.evaluations import EvaluationStore
@@ -74,7 +74,7 @@ def _stored(store: Path, problem: Any, kind: str) -> int:
         raise common.fail(common.os_message(exc)) from None
 
 
-def _check_cost(what: str, runs: int, run_s: float, stored: int, workers: int,
+def check_cost(what: str, runs: int, run_s: float, stored: int, workers: int,
                 max_hours: float, yes: bool, scheduler: str | None) -> None:
     """Refuse (exit 2, one line) a study of ``runs`` runs of at most ``run_s`` simulated
     seconds each, ``stored`` of which its store already holds (a resumed study replays
@@ -100,7 +100,7 @@ def _check_cost(what: str, runs: int, run_s: float, stored: int, workers: int,
 
 
 @contextmanager
-def _prepared(out: Path, store_name: str, problem: Any, kind: str, extra: str,
+def prepared_study(out: Path, store_name: str, problem: Any, kind: str, extra: str,
               scheduler: str | None) -> Iterator[tuple[Path, Any]]:
     """Everything a study refuses before it writes: the output folder, a store of another
     problem (or one in use), the optional extra ``extra`` (a module name), and for
@@ -141,7 +141,7 @@ def _prepared(out: Path, store_name: str, problem: Any, kind: str, extra: str,
 
 
 @contextmanager
-def _running() -> Iterator[None]:
+def running_study() -> Iterator[None]:
     """The run of a study: an unreachable scheduler or a store taken since the check exits 2
     (nothing ran); a lost worker or cluster exits 1, what was recorded being kept."""
     try:
@@ -195,10 +195,10 @@ def optimize_command(
     from foldfin.design.report import reference_runs
 
     runs = problem.runs(budget) + (0 if no_report else reference_runs(problem))
-    _check_cost(str(design_file), runs, problem.longest_run_s,
-                _stored(out / STORE_NAME, problem, "design"), use, max_hours, yes, scheduler)
-    with _prepared(out, STORE_NAME, problem, "design", "pymoo", scheduler) as (store, client):
-        with _running(), Progress("designs", budget or problem.budget,
+    check_cost(str(design_file), runs, problem.longest_run_s,
+                stored_runs(out / STORE_NAME, problem, "design"), use, max_hours, yes, scheduler)
+    with prepared_study(out, STORE_NAME, problem, "design", "pymoo", scheduler) as (store, client):
+        with running_study(), Progress("designs", budget or problem.budget,
                                   enabled=not no_progress) as bar:
             result = optimize(problem, store, workers=use, scheduler=client, budget=budget,
                               progress=bar)
@@ -207,7 +207,7 @@ def optimize_command(
         if not no_report:
             from foldfin.design.report import reference_designs, write_report
 
-            with _running():
+            with running_study():
                 refs = reference_designs(problem, store, workers=use, scheduler=client)
             with common.writing_outputs():
                 written += write_report(result, out, refs)
@@ -255,12 +255,12 @@ def sensitivity_command(
         problem = load_sensitivity(sens_file)
     use = workers or default_workers()
     runs = problem.n_samples * problem.runs_each
-    _check_cost(str(sens_file), runs, problem.longest_run_s,
-                _stored(out / SENSITIVITY_STORE, problem, "sensitivity"), use, max_hours, yes,
+    check_cost(str(sens_file), runs, problem.longest_run_s,
+                stored_runs(out / SENSITIVITY_STORE, problem, "sensitivity"), use, max_hours, yes,
                 scheduler)
-    with _prepared(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib",
+    with prepared_study(out, SENSITIVITY_STORE, problem, "sensitivity", "SALib",
                    scheduler) as (store, client):
-        with _running(), Progress("runs", None, enabled=not no_progress) as bar:
+        with running_study(), Progress("runs", None, enabled=not no_progress) as bar:
             result = run_sensitivity(problem, store, workers=use, scheduler=client,
                                      progress=bar)
         with common.writing_outputs():

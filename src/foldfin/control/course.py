@@ -30,12 +30,13 @@ Format (``docs/control.md``)::
 
     [controller]
     name = "alos"               # open-loop, heading-pid, alos
+    gains_file = "tuned.toml"   # optional: gains written by foldfin tune (relative path)
     control_period = 0.1        # s
     apply = "immediate"         # or "stroke"
     # heading-pid only (docs/control.md, "The heading loop across the range"):
     # filter = "stroke-mean", half_turn = "hysteresis", schedule = "auto"
 
-    [controller.gains]
+    [controller.gains]          # over the gains file's
     kp = 2.0
 """
 
@@ -54,6 +55,7 @@ from foldfin.control.controllers import (
     Controller,
     make_controller,
 )
+from foldfin.control.gains_file import course_gains
 from foldfin.control.guidance import Tank
 from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
 from foldfin.control.planning import GUIDANCE_TABLE, Guidance, guidance_from_table
@@ -99,6 +101,7 @@ COURSE_FILE = Table({
         "gains": Table(extra=Anything(), what="a table of gain = value"),
         **{key: Text(choices=values) for key, values in HEADING_OPTIONS.items()},
         "schedule": Text(choices=SCHEDULES),
+        "gains_file": Text(what="a path to a gains file"),
     }, required=("name",)),
     "navigation": NAVIGATION_TABLE,
 }, required=("time_limit", "controller"))
@@ -154,9 +157,11 @@ class Course:
         return self.tank is None or self.tank.contains(x, y)
 
 
-def course_from_dict(document: dict[str, Any], where: str) -> Course:
-    """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message.
-    Raises ValueError with one line naming the field."""
+def course_from_dict(document: dict[str, Any], where: str, folder: Path | None = None
+                     ) -> Course:
+    """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message;
+    ``folder`` resolves a relative ``controller.gains_file``. Raises ValueError with one line
+    naming the field."""
     doc = validate(COURSE_FILE, document, where)
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
@@ -177,12 +182,15 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
     guidance = guidance_from_table(doc.get("guidance", {}), where)
-    ctl = scheduled_controller(doc["controller"], base.fin, config, where)
+    given = {**doc["controller"], "gains": {**course_gains(doc["controller"], where, folder),
+                                            **doc["controller"].get("gains", {})}}
+    ctl = scheduled_controller(given, base.fin, config, where)
     course = Course(
         title=doc.get("title", Path(where).stem), config=config, guidance=guidance,
         time_limit=doc["time_limit"], controller=ctl["name"],
-        gains=dict(ctl.get("gains", {})), control_period=ctl.get("control_period"),
-        apply=ctl.get("apply"), start=start, tank=tank,
+        gains=dict(ctl["gains"]),
+        control_period=ctl.get("control_period"), apply=ctl.get("apply"), start=start,
+        tank=tank,
         waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())) or guidance.waypoints,
         options={k: ctl[k] for k in HEADING_OPTIONS if k in ctl},
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())),
@@ -259,4 +267,4 @@ def load_course(path: str | Path) -> Course:
     """Read and check a COURSE.toml (one-line ValueError naming the field; OSError)."""
     path = Path(path)
     document = read_study(path, "time_limit and a [controller]", "docs/control.md")
-    return course_from_dict(document, str(path))
+    return course_from_dict(document, str(path), path.parent)
