@@ -138,3 +138,14 @@ def test_the_led_tint_is_not_fooled_by_a_grey_change_or_a_blink():
         frames[k][62:70, 102:110] = 10
     box = _first_box(frames, window)
     assert box is not None and box[0] <= 119 < box[2] and box[1] <= 79 < box[3]
+
+
+def test_without_an_led_the_robots_motion_is_not_taken_for_time_zero(dark_led_video):
+    # no LED lit: the first rise on the robot is its markers moving off when the drive starts
+    # (0.337 s against the drive's 0.3 s); it is not the LED's colour, and the track says so
+    spec = load_track_spec(dark_led_video.sidecar)
+    track = track_video(dark_led_video.video, spec)
+    assert track.offset_s is None and track.gaps == 0
+    reason = track.time_zero_missing
+    assert reason is not None and "\n" not in reason
+    assert "motion, not the LED" in reason and "offset_s" in reason

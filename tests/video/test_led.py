@@ -52,3 +52,35 @@ def test_with_noise_a_switch_between_exposures_stays_in_the_dark_interval(rng):
 
 def test_an_led_that_never_switches_on_gives_none(rng):
     assert led_onset(100.0 + rng.normal(0.0, 2.0, 50), FPS, 1 / FPS) is None
+
+
+@pytest.mark.parametrize("t_on", [0.1, 0.2, 0.25])
+def test_a_camera_started_shortly_before_the_switch_still_gives_the_onset(rng, t_on):
+    # render-swim --lead 0.2 over 170 frames: the off level is read from the first 15 frames,
+    # 9 of which are lit; from the lit ones it would be the on level, and the onset frames late
+    x = levels(t_on, 1 / 60, n=170, noise=2.0, rng=rng)
+    onset = led_onset(x, FPS, 1 / 60)
+    # 2 levels of noise on a 300-level step: a hundredth of a frame; 0.05 is five times that
+    assert onset is not None and abs(onset.time_s - t_on) * FPS < 0.05
+
+
+def test_a_dip_in_the_first_frames_is_not_taken_for_a_camera_started_lit(rng):
+    x = levels(0.4, 1 / 60, n=170, noise=2.0, rng=rng)
+    x[3] -= 80.0  # a codec's dark key frame inside the head, not a prefix of dark frames
+    onset = led_onset(x, FPS, 1 / 60)
+    assert onset is not None and abs(onset.time_s - 0.4) * FPS < 0.05
+
+
+def test_a_rise_without_the_leds_tint_is_motion_not_the_led():
+    from foldfin.video.led import LedOnset, motion_not_led
+
+    onset = LedOnset(0.3, 9, 0.5, 30.0)
+    x = np.r_[np.full(9, 1000.0), np.full(11, 1800.0)]
+    # a red LED: its tint rises by half its channel's rise (the render's 0.53)
+    assert motion_not_led(onset, x, np.r_[np.zeros(9), np.full(11, 400.0)]) is None
+    # grey motion: the tint rises by 0.05 of it: one line saying time zero is from motion
+    why = motion_not_led(onset, x, np.r_[np.zeros(9), np.full(11, 40.0)])
+    assert why is not None and "\n" not in why and "motion, not the LED" in why
+    assert "0.05" in why
+    # the same rise seen from frame 4 on (first_frame): the same answer
+    assert motion_not_led(onset, x[4:], np.r_[np.zeros(5), np.full(11, 40.0)], 4) == why

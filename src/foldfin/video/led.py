@@ -25,14 +25,17 @@ import numpy as np
 from foldfin.video.opencv import cv2
 from foldfin.video.source import VideoInfo, frames
 
-__all__ = ["CHANNELS", "RELIABLE_CONTRAST", "LedFinder", "LedOnset", "LedSearch", "led_level",
-           "led_onset"]
+__all__ = ["CHANNELS", "RELIABLE_CONTRAST", "LedFinder", "LedOnset", "LedSearch", "TINT_SHARE",
+           "led_level", "led_onset", "motion_not_led", "tint_level"]
 
 CHANNELS = {"blue": 0, "green": 1, "red": 2, "white": None}
 """LED colour -> BGR channel index (white: the grey level)."""
 RELIABLE_CONTRAST = 10.0
 """The least contrast (on - off) / noise of a reliable onset: below it the noise, a codec's
 flicker or something moving through the region, may have set the onset's frame."""
+TINT_SHARE = 0.25
+"""The least rise of a coloured LED's tint across its onset, a fraction of its channel's rise
+(:func:`motion_not_led`)."""
 _BOX = 9
 """Side of the region found by itself, px (an LED spot and its glow at 640 x 480)."""
 
@@ -48,6 +51,21 @@ def led_level(frame: np.ndarray, colour: str, region: tuple[int, int, int, int])
     """Sum of the LED's channel over ``region`` ``(u0, v0, u1, v1)`` (end exclusive)."""
     u0, v0, u1, v1 = region
     return float(_channel(frame, colour)[v0:v1, u0:u1].sum(dtype=np.float64))
+
+
+def tint_level(frame: np.ndarray, colour: str, region: tuple[int, int, int, int]) -> float:
+    """Sum over ``region`` of the LED's tint: its channel less the mean of the other two
+    (levels; 0 for a white LED, which has no tint). A grey thing moving through the region (a
+    marker, the hull, a shadow) or a change of the light barely moves it; a coloured LED
+    switching on raises it as much as its own channel."""
+    index = CHANNELS[colour]
+    if index is None:
+        return 0.0
+    u0, v0, u1, v1 = region
+    patch = frame[v0:v1, u0:u1].astype(np.float64)
+    others = [i for i in range(3) if i != index]
+    return float(np.sum(patch[:, :, index] - 0.5 * (patch[:, :, others[0]]
+                                                     + patch[:, :, others[1]])))
 
 
 Window = tuple[int, int, int, int]
@@ -238,6 +256,8 @@ class LedSearch:
         self.finder = LedFinder(colour) if region is None else None
         self.levels: list[float] = []
         """Level per frame from frame :attr:`first` (sum of the channel over the region)."""
+        self.tints: list[float] = []
+        """The LED's tint per frame from frame :attr:`first` (:func:`tint_level`)."""
         self.first = 0
         self._recent: deque[np.ndarray] = deque(maxlen=self.RECENT)
         self._light: list[float] = []
@@ -249,6 +269,7 @@ class LedSearch:
         self._light.append(float(_channel(frame, self.colour)[::4, ::4].mean()))
         if self.region is not None:
             self.levels.append(led_level(frame, self.colour, self.region))
+            self.tints.append(tint_level(frame, self.colour, self.region))
             return
         assert self.finder is not None
         self.finder.feed(frame, window)
@@ -257,6 +278,7 @@ class LedSearch:
         if self.region is not None:
             self.first = k + 1 - len(self._recent)
             self.levels = [led_level(f, self.colour, self.region) for f in self._recent]
+            self.tints = [tint_level(f, self.colour, self.region) for f in self._recent]
             self._recent.clear()
 
     def finish(self) -> None:
@@ -266,7 +288,10 @@ class LedSearch:
         self.region = self.finder.largest(self.info.width, self.info.height)
         if self.region is not None:
             self.first = 0
-            self.levels = [led_level(f, self.colour, self.region) for f in frames(self.info)]
+            self.levels, self.tints = [], []
+            for f in frames(self.info):
+                self.levels.append(led_level(f, self.colour, self.region))
+                self.tints.append(tint_level(f, self.colour, self.region))
 
     def steady_levels(self) -> np.ndarray:
         """:attr:`levels`, each divided by its frame's light relative to the first frames'
@@ -297,14 +322,25 @@ class LedOnset:
     unreliable."""
 
 
+def _off_level(head: np.ndarray) -> tuple[float, float]:
+    """The off level of the LED (the median of ``head``) and its noise (the median absolute
+    deviation, scaled to a standard deviation)."""
+    off = float(np.median(head))
+    # a codec repeats a still frame exactly (no noise at all), then flickers at its next key
+    # frame: the noise is floored at 0.5 % of the off level
+    return off, max(1.4826 * float(np.median(np.abs(head - off))), 0.005 * abs(off), 1.0)
+
+
 def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: int = 0
               ) -> LedOnset | None:
     """The LED's onset from its level per frame (from frame ``first_frame`` on), or None when
     it never switches on (no rise of at least 10 noise levels above the first frames' level).
 
     The off level and its noise come from the first frames (the median and the median
-    absolute deviation, at least 0.5 % of the off level); the first frame 10 noise levels
-    above it is the LED's. The onset is the ``t_on`` whose modelled levels
+    absolute deviation, at least 0.5 % of the off level; where those frames begin dark and
+    end lit, more than 10 noise levels below their median, from the dark ones alone: the
+    camera started shortly before the switch); the first frame 10 noise levels above it is
+    the LED's. The onset is the ``t_on`` whose modelled levels
     ``off + (on - off) f_j(t_on)``, the on level fitted with it, best fit (least squares, a
     search to a thousandth of a frame) the two frames before that one, it, and the one
     after: the middle of the onsets whose squared error is within one noise level squared of
@@ -314,10 +350,12 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: in
     if x.size < 4:
         return None
     head = x[: max(3, min(x.size // 10, 15))]
-    off = float(np.median(head))
-    # a codec repeats a still frame exactly (no noise at all), then flickers at its next key
-    # frame: the noise is floored at 0.5 % of the off level
-    noise = max(1.4826 * float(np.median(np.abs(head - off))), 0.005 * abs(off), 1.0)
+    off, noise = _off_level(head)
+    dark = np.flatnonzero(off - head > 10 * noise)
+    if dark.size and dark[-1] == dark.size - 1:
+        # the head's first frames are dark and the rest lit (a camera started shortly before
+        # the switch): the head's median is the on level; the dark frames are the off level
+        off, noise = _off_level(head[:dark.size])
     above = np.flatnonzero(x - off > 10 * noise)
     if above.size == 0:
         return None
@@ -344,3 +382,27 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: in
     k = int(frames[np.flatnonzero(half)[0]] if half.any() else k1) + first_frame
     straddle = f[(f > 0) & (f < 1)]
     return LedOnset(t_on, k, float(straddle[0]) if straddle.size else 1.0, span / noise)
+
+
+def motion_not_led(onset: LedOnset, levels: np.ndarray, tints: np.ndarray,
+                   first_frame: int = 0) -> str | None:
+    """Why the rise at ``onset`` is not a coloured LED's, one line, or None where it is. Across
+    the onset (the median of the two frames after it over that of the two frames before the
+    one it straddles) the region's tint (``tints``, :func:`tint_level`) must rise by at least
+    :data:`TINT_SHARE` of its channel's level (``levels``, :func:`led_level`; both per frame
+    from frame ``first_frame``). A red LED raises its tint by about half its channel's rise
+    (the render's, its spot's core 0.3 white; 0.53 measured), a grey or black-and-white part
+    of the robot moving through the region when the drive starts, with no LED lit, by 0.04."""
+    x = np.asarray(levels, dtype=np.float64)
+    t = np.asarray(tints, dtype=np.float64)
+    k = onset.frame - first_frame
+    if k - 3 < 0 or k + 3 > x.size:
+        return None
+    before, after = slice(k - 3, k - 1), slice(k + 1, k + 3)
+    rise = float(np.median(x[after]) - np.median(x[before]))
+    tint = float(np.median(t[after]) - np.median(t[before]))
+    if rise > 0 and tint >= TINT_SHARE * rise:
+        return None
+    return (f"the rise at frame {onset.frame} is not the LED's colour (its tint rises by "
+            f"{tint / rise if rise > 0 else 0.0:.2f} of its level's, a coloured LED's by "
+            f"{TINT_SHARE:g} at least): time zero would come from motion, not the LED")

@@ -54,7 +54,7 @@ import numpy as np
 from foldfin.identification.record_format import write_record
 from foldfin.metrics.signals import savgol_derivative, savgol_window
 from foldfin.video.homography import Homography, fit_homography, refine_points
-from foldfin.video.led import RELIABLE_CONTRAST, LedOnset, LedSearch, led_onset
+from foldfin.video.led import RELIABLE_CONTRAST, LedOnset, LedSearch, led_onset, motion_not_led
 from foldfin.video.markers import Pose, detect_markers, make_detector, rigid_pose
 from foldfin.video.opencv import cv2
 from foldfin.video.source import VideoError, VideoInfo, empty_scene, frames, open_video, scan
@@ -453,6 +453,11 @@ def _time_zero(spec: TrackSpec, search: LedSearch | None, info: VideoInfo
     if onset is None:
         return None, None, exposure, (f"{info.path}: time zero missing: the {led.colour} LED "
                                       f"never switches on {where}; {fix}")
+    colourless = (None if led.colour == "white" else
+                  motion_not_led(onset, search.levels, search.tints, search.first))
+    if colourless is not None:
+        return onset, None, exposure, (f"{info.path}: time zero missing: {where}, "
+                                       f"{colourless}; {fix}")
     if onset.contrast < RELIABLE_CONTRAST:
         return onset, None, exposure, (
             f"{info.path}: time zero missing: the {led.colour} LED's onset at frame "
