@@ -18,9 +18,9 @@ TOUCHED = range(30, 45)
 """Frames where a fish touches the robot's side."""
 
 
-def _touch(frame: np.ndarray, background: np.ndarray) -> None:
+def _touch(frame: np.ndarray, background: np.ndarray, overlap_px: float = 2.0) -> None:
     """A dark fish (0.12 m by 0.034 m at the frame's scale) along the robot's side,
-    overlapping its silhouette by 2 px."""
+    overlapping its silhouette by ``overlap_px``."""
     cv = cv2()
     grey = cv.cvtColor(frame, cv.COLOR_BGR2GRAY).astype(np.int16)
     vs, us = np.nonzero(background.astype(np.int16) - grey > 25)
@@ -31,7 +31,7 @@ def _touch(frame: np.ndarray, background: np.ndarray) -> None:
     reach = float(np.max((pts - centre) @ minor))
     px_per_m = 250.0  # the render's scale near the tank's middle, to within 10 %
     half = (0.06 * px_per_m, 0.017 * px_per_m)
-    at = centre + (reach + half[1] - 2.0) * minor
+    at = centre + (reach + half[1] - overlap_px) * minor
     angle = float(np.degrees(np.arctan2(major[1], major[0])))
     cv.ellipse(frame, (int(round(at[0])), int(round(at[1]))),
                (int(round(half[0])), int(round(half[1]))), angle, 0, 360, (60, 70, 80), -1)
@@ -72,3 +72,44 @@ def test_a_fish_touching_the_unmarked_robot_is_not_merged_into_it(touched):
     assert float(np.max(shift[seen])) < 2e-3
     far = np.r_[0:25, 50:len(clean.x)]
     assert np.all(np.isfinite(track.x[far]))
+
+
+
+def _scene(k: int, neighbour: bool) -> np.ndarray:
+    """A 160 x 120 frame: a grey floor, the robot a dark ellipse (24 x 8 px half axes) at
+    rest at (60, 60) until frame 10 and then moving 1 px a frame along +u, and with
+    ``neighbour`` a dark disc of 9 px touching its top side by 2 px."""
+    cv = cv2()
+    frame = np.full((120, 160, 3), 150, np.uint8)
+    u = 60 + max(0, k - 10)
+    cv.ellipse(frame, (u, 60), (24, 8), 0, 0, 360, (40, 40, 40), -1)
+    if neighbour:
+        cv.circle(frame, (u, 60 - 8 - 9 + 2), 9, (40, 40, 40), -1)
+    return frame
+
+
+def test_a_neighbour_touching_the_robot_in_its_first_frames_does_not_set_its_size(tmp_path):
+    # the neighbour touches the resting robot in frames 1-4, while its size is learned, and
+    # again in frames 25-34: a size and shape learned from the first five frames' median
+    # hold the neighbour (+40 % of the area, a rounder outline): the robot alone is then
+    # too elongated (a gap) and the neighbour is taken in again
+    early, later = range(1, 5), range(25, 35)
+    video = tmp_path / "ellipse.avi"
+    writer = cv2().VideoWriter(str(video), cv2().VideoWriter_fourcc(*"FFV1"), 30.0, (160, 120))
+    for k in range(40):
+        writer.write(_scene(k, k in early or k in later))
+    writer.release()
+    cv2().imwrite(str(tmp_path / "empty.png"), np.full((120, 160), 150, np.uint8))
+    (tmp_path / "ellipse.toml").write_text(
+        "[tank]\npoints_px = [[0, 120], [160, 120], [160, 0], [0, 0]]\n"
+        "points_m = [[0, 0], [0.8, 0], [0.8, 0.6], [0, 0.6]]\n"
+        '[blob]\npolarity = "dark"\nbackground = "empty.png"\n'
+        "[led]\noffset_s = 0.0\n[conditions]\nmode = \"straight\"\nfrequency_hz = 1.0\n")
+    track = track_video(video, load_track_spec(tmp_path / "ellipse.toml"))
+    k = np.array(later)
+    assert np.all(np.isfinite(track.y[5:25])) and np.all(np.isfinite(track.y[35:]))
+    # merged, the neighbour pulls the centroid 1.2 px (6 mm at 200 px/m) towards it; split
+    # off (or a gap), the robot's own place stays within 2 mm of its clean frames'
+    off = np.abs(track.y[k] - track.y[20])
+    seen = np.isfinite(off)
+    assert float(np.max(off[seen], initial=0.0)) < 2e-3

@@ -196,9 +196,10 @@ class _BlobTracker:
     """The robot as the dark (or bright) component nearest where it was, kept to the robot's
     own size and shape: its silhouette's area in the tank (m^2, each pixel weighed by the
     homography's local scale, so it holds over the whole tank) and its elongation (the ratio
-    of its axes' spreads) are those of its first :attr:`REST` frames, where it rests until
-    the drive starts. A component larger than :attr:`AREA` times that area or more
-    elongated than :attr:`SHAPE` times that ratio has something touching it (a fish, a
+    of its axes' spreads) are those of its first :attr:`REST_MAX` frames, where it rests until
+    the drive starts (the median of those no neighbour swells, :meth:`_reference`). A
+    component larger than :attr:`AREA` times that area or more elongated than :attr:`SHAPE`
+    times that ratio has something touching it (a fish, a
     hand): it is eroded until it splits, and its pixels nearer the core nearest the robot's
     last place than the others' are the robot's if they have its size (:attr:`AREA` under
     the rest's, :attr:`PART_AREA` over the last frame's) and shape (:attr:`PART_SHAPE` less
@@ -206,7 +207,20 @@ class _BlobTracker:
     in."""
 
     REST = 5
-    """Frames that set the robot's area and elongation."""
+    """Frames after which the robot's area and elongation gate the silhouettes."""
+    REST_MAX = 15
+    """Frames whose silhouettes set the robot's area and elongation (:meth:`_reference`),
+    each gated by those before it from the :attr:`REST` th on: a neighbour touching the robot
+    in some of the first frames does not set them."""
+    REST_SPREAD = 1.05
+    """Factor on the smallest of those silhouettes within which the others are the robot
+    alone: at rest its area varies by the sensor's noise (1 %); a neighbour touching it adds
+    20 % or more, the fins' first beats after the drive starts up to 17 %."""
+    FOREGROUND = 0.05
+    """Largest median fraction of a frame that differs from the empty tank: the robot covers
+    0.25 % of the render's frame, a tank with fish and a hand 0.4 %; a scene that moves
+    everywhere (a real street behind the robot) 13 %, where the empty tank is no background
+    and the silhouette is the scene's."""
     AREA = 1.2
     """Factor on the robot's area beyond which a neighbour touches it: the fins' beat
     swells the silhouette by up to 17 % from its rest (``benchmarks/bench_track.py``'s
@@ -240,6 +254,8 @@ class _BlobTracker:
         """Area (m^2) and elongation of the first frames' silhouettes."""
         self.previous = math.inf
         """Area of the last silhouette taken for the robot, m^2."""
+        self.foreground: list[float] = []
+        """Fraction of each frame that differs from the empty tank by the threshold."""
 
     def _measure(self, us: np.ndarray, vs: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -253,11 +269,20 @@ class _BlobTracker:
         elongation = math.sqrt(max(float(evals.max()), 0.0) / max(float(evals.min()), 1e-18))
         return centre, axis, us.size / scale ** 2, elongation
 
+    def _reference(self) -> tuple[float, float]:
+        """The robot's area (m^2) and elongation alone: the median of the first frames'
+        silhouettes no larger than :attr:`REST_SPREAD` times the smallest of them (a
+        neighbour merged in only adds to the robot's area, so the smallest is the robot's)."""
+        rest = np.array(self.rest)
+        alone = rest[rest[:, 0] <= self.REST_SPREAD * rest[:, 0].min()]
+        area0, shape0 = np.median(alone, axis=0)
+        return float(area0), float(shape0)
+
     def _fits(self, area: float, elongation: float, part: bool = False) -> bool:
         """Whether a component (``part``: a part split off one) may be the robot alone."""
         if len(self.rest) < self.REST:
             return True
-        area0, shape0 = np.median(np.array(self.rest), axis=0)
+        area0, shape0 = self._reference()
         if part and not (area0 / self.AREA <= area <= self.PART_AREA * self.previous
                          and elongation >= shape0 / self.PART_SHAPE):
             return False
@@ -292,6 +317,7 @@ class _BlobTracker:
             diff = -diff
         mask = (diff > self.blob.threshold_dn).astype(np.uint8)
         mask = cv.morphologyEx(mask, cv.MORPH_OPEN, np.ones((2, 2), np.uint8))
+        self.foreground.append(float(np.count_nonzero(mask)) / mask.size)
         n, labels, stats, centroids = cv.connectedComponentsWithStats(mask, connectivity=8)
         if n <= 1:
             return None, 0.0
@@ -323,7 +349,7 @@ class _BlobTracker:
         else:
             self.last = centroids[best]
             area = float(areas[best - 1])
-        if len(self.rest) < self.REST:
+        if len(self.rest) < self.REST_MAX:
             self.rest.append((area_m2, elongation))
         self.previous = area_m2
         self.window = _crop(grey.shape, self.last, int(max(w, h)) + 8)
@@ -491,6 +517,14 @@ def track_video(video: str | Path, spec: TrackSpec, *,
 
     start = time.perf_counter()
     rows = scan(info, tracker, on_frame=on_frame, keep=each)
+    if isinstance(tracker, _BlobTracker) and tracker.foreground:
+        moving = float(np.median(tracker.foreground))
+        if moving > tracker.FOREGROUND:
+            raise TrackError(
+                f"{info.path}: {100 * moving:.0f} % of a typical frame differs from the empty "
+                f"tank by blob.threshold_dn (the robot covers well under "
+                f"{100 * tracker.FOREGROUND:g} %): the scene moves or the empty tank is not "
+                f"this camera's; give [blob] background, raise threshold_dn, or use [markers]")
     if search is not None:
         search.finish()
     elapsed = time.perf_counter() - start
