@@ -149,3 +149,22 @@ def test_without_an_led_the_robots_motion_is_not_taken_for_time_zero(dark_led_vi
     reason = track.time_zero_missing
     assert reason is not None and "\n" not in reason
     assert "motion, not the LED" in reason and "offset_s" in reason
+
+
+def test_a_camera_started_shortly_before_the_drive_finds_the_led_not_the_motion():
+    # render-swim --lead 0.2: the LED on at frame 6, the robot's plate moving from frame 8,
+    # so that seven of the first ten rises are the LED's and the motion's: their median sits
+    # above the LED's own rise, the first three's does not. A white LED: no tint to find it by
+    rng = np.random.default_rng(7)
+    frames = _frames(30, rng)
+    window = (100, 60, 140, 100)
+    for k in range(6, 30):
+        frames[k][78:81, 118:121] = 200
+    for k in range(8, 30):  # the plate sliding along the window's top
+        frames[k][64:70, 100 + 2 * (k - 8):108 + 2 * (k - 8)] = 250
+    finder = LedFinder("white")
+    box = None
+    for frame in frames:
+        finder.feed(frame, window)
+        box = box or finder.found(160, 120)
+    assert box is not None and box[0] <= 119 < box[2] and box[1] <= 79 < box[3]

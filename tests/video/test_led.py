@@ -62,6 +62,12 @@ def test_a_camera_started_shortly_before_the_switch_still_gives_the_onset(rng, t
     onset = led_onset(x, FPS, 1 / 60)
     # 2 levels of noise on a 300-level step: a hundredth of a frame; 0.05 is five times that
     assert onset is not None and abs(onset.time_s - t_on) * FPS < 0.05
+    # the LED moving on the robot once lit: its level swings by 40 either way, which the
+    # head's spread takes for noise (some 80 levels: the dark frames are 3, not 10, of it below)
+    k = np.arange(x.size)
+    swing = np.where(k / FPS > t_on + 1 / 60, 40.0 * np.sin(1.3 * k), 0.0)
+    onset = led_onset(x + swing, FPS, 1 / 60)
+    assert onset is not None and abs(onset.time_s - t_on) * FPS < 0.05
 
 
 def test_a_dip_in_the_first_frames_is_not_taken_for_a_camera_started_lit(rng):

@@ -198,7 +198,10 @@ class LedFinder:
         too. None until then."""
         if len(self.rises) < 10:
             return None
-        floor = float(np.median([p for p, _ in self.rises[:10]]))
+        # the first three rises alone where they are lower: a camera started shortly before
+        # the drive has the LED's and the robot's first rises among the first ten
+        first = [p for p, _ in self.rises[:10]]
+        floor = min(float(np.median(first)), float(np.median(first[:3])))
         near_floor = self._near_floor()
         if near_floor is not None and floor > self.MOVING * max(near_floor, 1.0):
             if self.colour != "white":
@@ -337,9 +340,10 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: in
     it never switches on (no rise of at least 10 noise levels above the first frames' level).
 
     The off level and its noise come from the first frames (the median and the median
-    absolute deviation, at least 0.5 % of the off level; where those frames begin dark and
-    end lit, more than 10 noise levels below their median, from the dark ones alone: the
-    camera started shortly before the switch); the first frame 10 noise levels above it is
+    absolute deviation, at least 0.5 % of the off level; where those frames begin with three
+    or more under the middle of their range and end over it, the latter 10 of the former's
+    noise levels above them, from the dark ones alone: the camera started shortly before
+    the switch); the first frame 10 noise levels above it is
     the LED's. The onset is the ``t_on`` whose modelled levels
     ``off + (on - off) f_j(t_on)``, the on level fitted with it, best fit (least squares, a
     search to a thousandth of a frame) the two frames before that one, it, and the one
@@ -351,11 +355,13 @@ def led_onset(levels: np.ndarray, fps: float, exposure_s: float, first_frame: in
         return None
     head = x[: max(3, min(x.size // 10, 15))]
     off, noise = _off_level(head)
-    dark = np.flatnonzero(off - head > 10 * noise)
-    if dark.size and dark[-1] == dark.size - 1:
-        # the head's first frames are dark and the rest lit (a camera started shortly before
-        # the switch): the head's median is the on level; the dark frames are the off level
-        off, noise = _off_level(head[:dark.size])
+    dark = np.flatnonzero(head < 0.5 * (head.min() + head.max()))
+    if dark.size >= 3 and dark[-1] == dark.size - 1:
+        # the head's first frames dark and the rest lit, 10 of the dark ones' noise above
+        # them (a camera started shortly before the switch): the dark ones are the off level
+        dark_off, dark_noise = _off_level(head[:dark.size])
+        if float(np.median(head[dark.size:])) - dark_off > 10 * dark_noise:
+            off, noise = dark_off, dark_noise
     above = np.flatnonzero(x - off > 10 * noise)
     if above.size == 0:
         return None
