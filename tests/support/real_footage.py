@@ -35,7 +35,6 @@ import pytest
 
 from foldfin.formats import toml
 
-CLIPS = ("bikes.mp4", "carphone_pristine.mp4")
 ALPHA_DN = (4.0, 20.0)
 """Largest channel difference from the floor, levels, at which the robot's alpha leaves 0 and
 reaches 1 (under the first: the mp4v ringing of the noise-free floor, 1-3 levels)."""

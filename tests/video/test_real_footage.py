@@ -59,7 +59,7 @@ def bikes(tmp_path_factory):
 def test_markers_on_a_real_clip_are_tracked_with_time_zero_within_a_frame(bikes, tmp_path):
     summary, result = track(bikes.video, tmp_path / "out")
     assert summary["time_zero_missing"] is None and "warning" not in result.stderr
-    # one frame: the goal issue 17 sets for time zero on real footage
+    # one frame: the goal set for time zero on real footage
     assert abs(summary["time_zero_s"] - LEAD_S) * 30.0 < 1.0
     assert summary["gaps"] <= summary["frames"] // 10
     position, heading = errors(summary, bikes)
