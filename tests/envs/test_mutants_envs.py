@@ -12,7 +12,7 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from foldfin.control.controllers import ALOS  # noqa: E402
-from foldfin.envs import FinEnv, PathFollow  # noqa: E402
+from foldfin.envs import FinEnv, HeadingHold, PathFollow  # noqa: E402
 from foldfin.envs.baselines import scripted_policy  # noqa: E402
 from foldfin.envs.tasks import SPACING_COVER, TANK  # noqa: E402
 
@@ -52,3 +52,19 @@ def test_the_waypoint_spacing_is_bounded_by_the_region_both_margins_leave():
     PathFollow(margin=margin, spacing=0.99 * most)
     with pytest.raises(ValueError, match=r"^spacing: .* 2\.1 m x 1\.1 m"):
         PathFollow(margin=margin, spacing=1.01 * most)
+
+
+def test_each_step_advances_the_plant_by_one_control_period():
+    # a control period other than 1 s tells steps * period from steps / period
+    env = FinEnv(HeadingHold(episode_time=2.0), control_period=0.25)
+    env.reset(seed=0)
+    for k in range(1, 4):
+        info = env.step(np.array([0.0, 1.0], dtype=np.float32))[4]
+        # rel 1e-12: the plant lands on the requested time up to its round-off
+        assert info["t"] == pytest.approx(0.25 * k, rel=1e-12)
+
+
+def test_the_straight_baseline_is_full_throttle_and_no_turn():
+    env = FinEnv(HeadingHold())
+    action = scripted_policy(env, "straight")(np.zeros(len(env.task.OBS_NAMES)))
+    assert action.tolist() == [0.0, 1.0]
