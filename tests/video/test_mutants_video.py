@@ -9,6 +9,7 @@ import pytest
 
 cv2 = pytest.importorskip("cv2")
 
+from foldfin.video.led import led_onset  # noqa: E402
 from foldfin.video.source import open_video  # noqa: E402
 
 
@@ -20,3 +21,19 @@ def test_a_one_frame_video_counts_one_frame(tmp_path: Path):
     writer.release()
     info = open_video(path)
     assert (info.frame_count, info.width, info.height) == (1, 64, 48)
+
+
+def test_the_led_onset_is_searched_to_a_thousandth_of_a_frame():
+    # noiseless levels of the model led_onset fits (off 10, on 10000, exposure half a
+    # frame), switched on at 15.102 frames: a point of the search's grid (a thousandth of a
+    # frame from 12 frames on) that a coarser grid (a two-hundredth) misses by 0.002 frames
+    fps, exposure = 30.0, 0.5 / 30.0
+    period = 1.0 / fps
+    t_on = 15.102 * period
+    t = np.arange(30) * period
+    levels = 10.0 + 9990.0 * np.clip((t + exposure / 2 - t_on) / exposure, 0.0, 1.0)
+    onset = led_onset(levels, fps, exposure)
+    assert onset is not None and onset.frame == 16  # the first lit for half its exposure
+    # 2e-4 frames: the fit's own spread at this contrast (noise floor 1 level against a
+    # 9990 rise, ~5e-5 frame) plus the grid's round-off; a grid 5 times coarser is 2e-3 off
+    assert abs(onset.time_s - t_on) < 2e-4 * period
