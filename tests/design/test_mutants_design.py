@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import sqlite3
 
+import numpy as np
+import pytest
 from test_sensitivity import MORRIS
 
-from foldfin.design.sensitivity import run_sensitivity, sensitivity_from_dict
+from foldfin.design import sensitivity
+from foldfin.design.sensitivity import (
+    SensitivityResult,
+    run_sensitivity,
+    sensitivity_from_dict,
+)
 
 
 def test_a_sensitivity_run_without_workers_runs_in_this_process_and_says_so(tmp_path):
@@ -19,3 +26,32 @@ def test_a_sensitivity_run_without_workers_runs_in_this_process_and_says_so(tmp_
     assert result.n_runs == 2 * 3
     with sqlite3.connect(store) as conn:
         assert [w for (w,) in conn.execute("SELECT workers FROM runs")] == [1]
+
+
+def test_the_indices_figure_puts_each_index_on_its_own_side_of_the_parameter(tmp_path,
+                                                                             monkeypatch):
+    # Morris' mu* left of each parameter's tick and sigma right of it, each bar as tall as
+    # its index (values that differ, so that swapped or stacked bars show)
+    problem = sensitivity_from_dict(MORRIS)
+    keys = [p.key for p in problem.parameters]
+    metric = "mean_speed_m_s"
+    rows = [{"metric": metric, "parameter": key, "index": index, "value": value,
+             "confidence": 0.0}
+            for key, (mu, sigma) in zip(keys, [(0.1, 0.3), (0.2, 0.4)])
+            for index, value in (("mu_star", mu), ("sigma", sigma))]
+    result = SensitivityResult(problem, rows, {metric: 0}, np.full((2, len(keys)), 0.5),
+                               {metric: np.array([0.1, 0.2])}, 2, 0)
+    figures = []
+
+    def keep(fig, dpi):
+        figures.append(fig)
+        return b""
+
+    monkeypatch.setattr(sensitivity, "png_bytes", keep)
+    result.export(tmp_path)
+    bars = figures[0].axes[0].patches
+    centres = [b.get_x() + b.get_width() / 2 for b in bars]
+    # exact up to the few additions of the bar's placement (1e-12 of a unit spacing)
+    assert centres == pytest.approx([-0.19, 0.81, 0.19, 1.19], abs=1e-12)
+    assert [b.get_height() for b in bars] == [0.1, 0.2, 0.3, 0.4]
+    figures[0].clf()
