@@ -37,3 +37,14 @@ def test_the_led_onset_is_searched_to_a_thousandth_of_a_frame():
     # 2e-4 frames: the fit's own spread at this contrast (noise floor 1 level against a
     # 9990 rise, ~5e-5 frame) plus the grid's round-off; a grid 5 times coarser is 2e-3 off
     assert abs(onset.time_s - t_on) < 2e-4 * period
+
+
+def test_the_led_noise_is_floored_at_half_a_percent_of_the_off_level():
+    # a still head of frames (no noise at all, as a codec repeats a frame) at level 1000:
+    # the noise is 0.5 % of it, 5 levels, so a 9990-level rise has a contrast of 1998
+    fps, exposure = 30.0, 0.5 / 30.0
+    t = np.arange(30) / fps
+    levels = 1000.0 + 9990.0 * np.clip((t + exposure / 2 - 15.102 / fps) / exposure, 0, 1)
+    onset = led_onset(levels, fps, exposure)
+    # rel 1e-9: the fitted on level is exact to the search grid's round-off
+    assert onset is not None and onset.contrast == pytest.approx(9990.0 / 5.0, rel=1e-9)
