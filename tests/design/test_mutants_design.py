@@ -6,9 +6,10 @@ import sqlite3
 
 import numpy as np
 import pytest
+from test_problem import GOOD
 from test_sensitivity import MORRIS
 
-from foldfin.design import sensitivity
+from foldfin.design import problem_from_dict, sensitivity
 from foldfin.design.sensitivity import (
     SensitivityResult,
     run_sensitivity,
@@ -55,3 +56,13 @@ def test_the_indices_figure_puts_each_index_on_its_own_side_of_the_parameter(tmp
     assert centres == pytest.approx([-0.19, 0.81, 0.19, 1.19], abs=1e-12)
     assert [b.get_height() for b in bars] == [0.1, 0.2, 0.3, 0.4]
     figures[0].clf()
+
+
+def test_the_optimiser_seed_is_bounded_by_what_numpy_takes():
+    # 2**32 - 1 is the largest seed numpy's legacy generator takes: accepted; one more
+    # refused in one line naming the field
+    top = {**GOOD, "algorithm": {**GOOD["algorithm"], "seed": 2**32 - 1}}
+    assert problem_from_dict(top).seed == 2**32 - 1
+    over = {**GOOD, "algorithm": {**GOOD["algorithm"], "seed": 2**32}}
+    with pytest.raises(ValueError, match=r"algorithm\.seed.*4294967296"):
+        problem_from_dict(over)
