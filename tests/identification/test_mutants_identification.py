@@ -8,6 +8,7 @@ from test_record_load import encoder_sidecar
 
 from foldfin.formats import toml
 from foldfin.identification.record_load import RecordError, load_record
+from foldfin.identification.swim import track_summary, track_summary_se
 
 
 def test_a_record_without_any_channel_of_a_group_names_every_alternative(tmp_path):
@@ -22,3 +23,19 @@ def test_a_record_without_any_channel_of_a_group_names_every_alternative(tmp_pat
     with pytest.raises(RecordError) as exc:
         load_record(tmp_path / "bad.toml")
     assert "columns: a encoder record needs one of theta_R, theta_L" in str(exc.value)
+
+
+def test_the_radius_standard_error_of_a_whole_circle_is_sigma_over_root_n():
+    # N points evenly over two whole turns of a circle centred off the origin (both
+    # coordinates non-zero): J^T J of the geometric fit is diag(N/2, N/2, N), so the radius'
+    # standard error is sigma / sqrt(N) wherever the circle lies
+    n, sigma, radius = 200, 1e-3, 0.4
+    t = np.arange(n) * (20.0 / n)
+    phi = 2 * np.pi * 2 * np.arange(n) / n
+    for centre in ((1.5, 0.8), (-0.7, 2.1)):
+        x, y = centre[0] + radius * np.cos(phi), centre[1] + radius * np.sin(phi)
+        summary = track_summary(t, x, y, turning=True)
+        se_r, _ = track_summary_se(t, x, y, summary, sigma)
+        # rel 1e-6: the fitted centre's round-off moves the unit vectors by ~1e-12; a
+        # centre's y read with the wrong sign moves the result by 1.5 %
+        assert se_r == pytest.approx(sigma / np.sqrt(n), rel=1e-6)
