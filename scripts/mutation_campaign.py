@@ -155,6 +155,7 @@ AREAS = {
                "tests/video/test_led.py", "tests/video/test_panel.py",
                "tests/video/test_track.py"),
     "identification/": ("tests/identification/test_planted_identification.py",
+                         "tests/identification/test_mutants_identification.py",
                          "tests/identification/test_swim.py",
                          "tests/identification/test_align.py",
                          "tests/identification/test_fit_stats.py",

@@ -7,6 +7,7 @@ import pytest
 from test_record_load import encoder_sidecar
 
 from foldfin.formats import toml
+from foldfin.identification.fit_stats import covariance_from_jacobian
 from foldfin.identification.record_load import RecordError, load_record
 from foldfin.identification.swim import track_summary, track_summary_se
 
@@ -39,3 +40,21 @@ def test_the_radius_standard_error_of_a_whole_circle_is_sigma_over_root_n():
         # rel 1e-6: the fitted centre's round-off moves the unit vectors by ~1e-12; a
         # centre's y read with the wrong sign moves the result by 1.5 %
         assert se_r == pytest.approx(sigma / np.sqrt(n), rel=1e-6)
+
+
+def test_a_correlated_series_inflates_its_variance_and_a_scalar_group_does_not():
+    # 40 residuals +1 then 40 at -1, the same in a series group and a scalar group: the
+    # series' lag-one autocorrelation is 37 / 40 (39 neighbour products, one of them -1),
+    # its variance inflation (1 + rho) / (1 - rho); a scalar group has none
+    r = np.repeat([1.0, -1.0], 20)
+    resid = np.concatenate([r, r])
+    labels = ["track"] * 40 + ["drop"] * 40
+    jac = np.column_stack([np.ones(80), np.r_[np.ones(40), np.zeros(40)]])
+    _, var, table = covariance_from_jacobian(jac, resid, labels,
+                                             {"track": "series", "drop": "scalar"})
+    rho = 37 / 40
+    # rel 1e-12: a few sums of +-1 and one division
+    assert table["track"]["inflation"] == pytest.approx((1 + rho) / (1 - rho), rel=1e-12)
+    assert table["drop"]["inflation"] == 1.0
+    assert var[0] == pytest.approx(table["track"]["sigma"] ** 2 * (1 + rho) / (1 - rho),
+                                   rel=1e-12)
