@@ -31,9 +31,9 @@ their refusals are the bad-file corpus's) and the reports and CLI (text, not num
 Each target runs its area's tests (``AREAS``, cheapest and the planted-bug tests first): the
 model, metrics and integrators the subset ``FAST_TESTS``, the other packages their own test
 folders (``tests/control``, ``tests/envs``, ...), ``simulation.py`` the tests that call
-``simulate`` first (sizes, stepper, blow-ups, convergence, results: each mutant of it gets a
-fresh numba cache, so the first failure must come early), then ``FAST_TESTS`` and the closed
-loop's tests.
+``simulate`` first (sizes, blow-ups, convergence, results, then the stepper, whose cache
+test needs a model the earlier ones compiled: each mutant of it gets a fresh numba cache, so
+the first failure must come early), then ``FAST_TESTS`` and the closed loop's tests.
 
 Operators (AST, one change per mutant): ``+`` <-> ``-`` and ``*`` <-> ``/`` (binary and
 augmented), ``<`` <-> ``>``, ``<=`` <-> ``>=``, ``==`` <-> ``!=``, a numeric constant negated
@@ -132,9 +132,9 @@ AREAS = {
     "model/": FAST_TESTS, "metrics/": FAST_TESTS, "integrators/": FAST_TESTS,
     "model/inertia.py": (*FAST_TESTS, "tests/design/test_planted_design.py"),
     "simulation.py": tuple(dict.fromkeys((
-        "tests/simulation/test_sizes.py", "tests/simulation/test_stepper.py",
-        "tests/simulation/test_blowups.py", "tests/simulation/test_convergence.py",
-        "tests/result/test_result.py", *FAST_TESTS,
+        "tests/simulation/test_sizes.py", "tests/simulation/test_blowups.py",
+        "tests/simulation/test_convergence.py", "tests/result/test_result.py",
+        "tests/simulation/test_stepper.py", *FAST_TESTS,
         "tests/simulation/test_progress_neutral.py", "tests/control/test_closed_loop.py"))),
     "control/": ("tests/control/test_planted_control.py",
                  "tests/control/test_mutants_control.py", "tests/control/test_guidance.py",
