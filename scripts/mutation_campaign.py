@@ -186,9 +186,13 @@ def union(subsets) -> tuple[str, ...]:
 GOLDENS = "tests/simulation/test_goldens.py"
 KNOWN_FAILING = (
     "tests/simulation/test_goldens.py::test_quick_reproduction_runs_table_is_bitwise_unchanged",
+    "tests/simulation/test_stepper.py::test_a_new_process_loads_the_model_from_the_cache",
 )
-"""Deselected everywhere: fails on this machine for a reason outside the model (LAPACK's SVD
-in ``metrics.signals.fit_circle`` gives CPU-dependent last bits), being fixed on main."""
+"""Deselected everywhere: the first fails on this machine for a reason outside the model
+(LAPACK's SVD in ``metrics.signals.fit_circle`` gives CPU-dependent last bits), being fixed on
+main; the second checks numba's on-disk cache across processes, and in the campaign's copy
+with its own ``NUMBA_CACHE_DIR`` the second process misses the cache (0 hits, 1 miss, on the
+unmutated code), so it would fail every baseline that runs it."""
 
 EQUIVALENT = ROOT / "docs" / "mutation_equivalent.json"
 
