@@ -134,7 +134,8 @@ AREAS = {
     "simulation.py": tuple(dict.fromkeys((
         "tests/simulation/test_sizes.py", "tests/simulation/test_blowups.py",
         "tests/simulation/test_convergence.py", "tests/result/test_result.py",
-        "tests/simulation/test_stepper.py", *FAST_TESTS,
+        "tests/simulation/test_stepper.py", "tests/simulation/test_mutants_simulation.py",
+        *FAST_TESTS,
         "tests/simulation/test_progress_neutral.py", "tests/control/test_closed_loop.py"))),
     "control/": ("tests/control/test_planted_control.py",
                  "tests/control/test_mutants_control.py", "tests/control/test_guidance.py",
