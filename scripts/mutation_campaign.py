@@ -30,8 +30,10 @@ their refusals are the bad-file corpus's) and the reports and CLI (text, not num
 
 Each target runs its area's tests (``AREAS``, cheapest and the planted-bug tests first): the
 model, metrics and integrators the subset ``FAST_TESTS``, the other packages their own test
-folders (``tests/control``, ``tests/envs``, ...), ``simulation.py`` ``FAST_TESTS`` with the
-stepper's and the closed loop's tests.
+folders (``tests/control``, ``tests/envs``, ...), ``simulation.py`` the tests that call
+``simulate`` first (sizes, blow-ups, convergence, results, then the stepper, whose cache
+test needs a model the earlier ones compiled: each mutant of it gets a fresh numba cache, so
+the first failure must come early), then ``FAST_TESTS`` and the closed loop's tests.
 
 Operators (AST, one change per mutant): ``+`` <-> ``-`` and ``*`` <-> ``/`` (binary and
 augmented), ``<`` <-> ``>``, ``<=`` <-> ``>=``, ``==`` <-> ``!=``, a numeric constant negated
@@ -129,25 +131,32 @@ FAST_TESTS = (
 AREAS = {
     "model/": FAST_TESTS, "metrics/": FAST_TESTS, "integrators/": FAST_TESTS,
     "model/inertia.py": (*FAST_TESTS, "tests/design/test_planted_design.py"),
-    "simulation.py": (*FAST_TESTS, "tests/simulation/test_stepper.py",
-                      "tests/simulation/test_blowups.py",
-                      "tests/simulation/test_progress_neutral.py",
-                      "tests/control/test_closed_loop.py"),
-    "control/": ("tests/control/test_planted_control.py", "tests/control/test_guidance.py",
+    "simulation.py": tuple(dict.fromkeys((
+        "tests/simulation/test_sizes.py", "tests/simulation/test_blowups.py",
+        "tests/simulation/test_convergence.py", "tests/result/test_result.py",
+        "tests/simulation/test_stepper.py", "tests/simulation/test_mutants_simulation.py",
+        *FAST_TESTS,
+        "tests/simulation/test_progress_neutral.py", "tests/control/test_closed_loop.py"))),
+    "control/": ("tests/control/test_planted_control.py",
+                 "tests/control/test_mutants_control.py", "tests/control/test_guidance.py",
                  "tests/control/test_controllers.py", "tests/control/test_protocol.py",
                  "tests/control/test_course.py", "tests/control/test_course_metrics.py",
                  "tests/control/test_plant_blowups.py", "tests/control/test_closed_loop.py",
                  "tests/envs/test_tasks.py"),
-    "envs/": ("tests/envs/test_planted_envs.py", "tests/envs/test_tasks.py",
+    "envs/": ("tests/envs/test_planted_envs.py", "tests/envs/test_mutants_envs.py",
+              "tests/envs/test_tasks.py",
               "tests/envs/test_env.py", "tests/envs/test_vector.py",
               "tests/envs/test_baselines.py"),
-    "design/": ("tests/design/test_planted_design.py", "tests/design/test_problem.py",
+    "design/": ("tests/design/test_planted_design.py", "tests/design/test_bad_input.py",
+                "tests/design/test_mutants_design.py", "tests/design/test_problem.py",
                 "tests/design/test_sensitivity.py", "tests/design/test_optimize.py"),
-    "video/": ("tests/video/test_planted_video.py", "tests/video/test_homography.py",
+    "video/": ("tests/video/test_planted_video.py", "tests/video/test_mutants_video.py",
+               "tests/video/test_homography.py",
                "tests/video/test_source.py", "tests/video/test_refine.py",
                "tests/video/test_led.py", "tests/video/test_panel.py",
                "tests/video/test_track.py"),
     "identification/": ("tests/identification/test_planted_identification.py",
+                         "tests/identification/test_mutants_identification.py",
                          "tests/identification/test_swim.py",
                          "tests/identification/test_align.py",
                          "tests/identification/test_fit_stats.py",
@@ -178,9 +187,13 @@ def union(subsets) -> tuple[str, ...]:
 GOLDENS = "tests/simulation/test_goldens.py"
 KNOWN_FAILING = (
     "tests/simulation/test_goldens.py::test_quick_reproduction_runs_table_is_bitwise_unchanged",
+    "tests/simulation/test_stepper.py::test_a_new_process_loads_the_model_from_the_cache",
 )
-"""Deselected everywhere: fails on this machine for a reason outside the model (LAPACK's SVD
-in ``metrics.signals.fit_circle`` gives CPU-dependent last bits), being fixed on main."""
+"""Deselected everywhere: the first fails on this machine for a reason outside the model
+(LAPACK's SVD in ``metrics.signals.fit_circle`` gives CPU-dependent last bits), being fixed on
+main; the second checks numba's on-disk cache across processes, and in the campaign's copy
+with its own ``NUMBA_CACHE_DIR`` the second process misses the cache (0 hits, 1 miss, on the
+unmutated code), so it would fail every baseline that runs it."""
 
 EQUIVALENT = ROOT / "docs" / "mutation_equivalent.json"
 
