@@ -104,23 +104,14 @@ from foldfin.formats.text import shown
 from foldfin.model.scenario import check_size
 from foldfin.sweep import sqlite as db
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
+from foldfin.sweep.search import AGGREGATES, ALGORITHMS, aggregate, minimised
 from foldfin.sweep.spec import MAX_POINTS, canonical_json
 
-__all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "COEFFICIENTS", "CONDITIONS",
+__all__ = ["COEFFICIENTS", "CONDITIONS",
            "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
            "ObjectiveMetric", "TuneObjective", "TuneProblem", "TuneStore", "case_point",
            "compromise", "evaluate_gains", "load_tune", "loop_margins", "run_case",
            "tune_from_dict", "write_tuned"]
-
-ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
-"""The optimisers :func:`foldfin.design.optimize.optimize` runs (docs/design.md)."""
-
-AGGREGATES = ("mean", "min", "max")
-"""How an objective of several cases becomes one number."""
-
-BIG = 1e30
-"""The minimised objective of a candidate that cannot be measured, for pymoo (which needs
-finite values): it ranks behind every measured one."""
 
 
 # --------------------------------------------------------------------------- conditions
@@ -543,8 +534,7 @@ class TuneProblem:
             if not measured or any(math.isnan(v) for v in measured):
                 values.append(math.nan)
                 continue
-            values.append({"mean": math.fsum(measured) / len(measured), "min": min(measured),
-                           "max": max(measured)}[objective.aggregate])
+            values.append(aggregate(measured, objective.aggregate))
         status = "ok" if failed == 0 else "infeasible"
         return tuple(values), status, message, failed / len(self.cases)
 
@@ -553,7 +543,7 @@ class TuneProblem:
         """Evaluate the candidates at ``X`` (n x gains, each in [0, 1]) through ``store``
         (anything with ``evaluate(points) -> outcomes``), as
         :meth:`foldfin.design.problem.DesignProblem.evaluate`: ``F`` what pymoo minimises
-        (:data:`BIG` where unmeasured), ``G`` = [the share of failed cases] (0: feasible;
+        (:data:`foldfin.sweep.search.BIG` where unmeasured), ``G`` = [the share of failed cases] (0: feasible;
         pymoo prefers the candidates that fail fewer), ``rows`` the gains, each objective's
         value, ``feasible``, ``status`` and ``message`` of each candidate."""
         candidates = [self.values(u) for u in X]
@@ -562,8 +552,7 @@ class TuneProblem:
         f, g, rows = [], [], []
         for j, gains in enumerate(candidates):
             values, status, message, failed = self.score(outcomes[j * k:(j + 1) * k])
-            f.append(np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
-                               for o, v in zip(self.objectives, values)]))
+            f.append(np.array([minimised(v, o.goal) for o, v in zip(self.objectives, values)]))
             g.append(np.array([failed]))
             rows.append({**gains, **dict(zip(self.objective_columns, values)),
                          "feasible": status == "ok", "status": status, "message": message})

@@ -87,6 +87,7 @@ from foldfin.metrics import METRIC_UNITS
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 from foldfin.model.scenario import check_run
 from foldfin.sweep.evaluations import EvaluationStore
+from foldfin.sweep.search import AGGREGATES, ALGORITHMS, BIG, aggregate, minimised
 from foldfin.sweep.spec import MAX_POINTS
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
@@ -95,20 +96,8 @@ __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constra
            "definition_hash",
            "design_config", "load_design", "problem_from_dict", "read_variable"]
 
-ALGORITHMS = ("nsga2", "nsga3", "smsemoa", "random")
-"""The optimisers: pymoo's NSGA-II (two objectives), NSGA-III and SMS-EMOA (three or more),
-and a Latin-hypercube random search (the baseline of ``benchmarks/bench_optimize.py``)."""
-
-AGGREGATES = ("mean", "min", "max")
-"""How a metric of several scenarios becomes one number."""
-
 METRICS = tuple(name for name in METRIC_UNITS if name not in ("steady_from_s", "n_cycles"))
 """The metrics an objective or a constraint may name (:class:`foldfin.metrics.Metrics`)."""
-
-BIG = 1e30
-"""The minimised objective and the slack of what cannot be measured, for pymoo (which needs
-finite values): a design that cannot be measured ranks behind every measured one without
-breaking the crowding distance."""
 
 _GEOMETRY_ARG = {key: key.split(".", 1)[1] for key in GEOMETRY_FIELDS}
 """Variable key -> :func:`with_geometry`'s argument (``panel.span`` -> ``span``)."""
@@ -481,7 +470,7 @@ class DesignProblem:
         f, g, rows = [], [], []
         for j, values in enumerate(designs):
             score = self.score(values, outcomes[j * k:(j + 1) * k], built[j * k])
-            f.append(np.array([BIG if not math.isfinite(v) else (-v if o.goal == "max" else v)
+            f.append(np.array([minimised(v, o.goal)
                                for o, v in zip(self.objectives, score.objectives)]))
             g.append(np.array([*(min(s, BIG) for s in score.slacks),
                                0.0 if score.status == "ok" else 1.0]))
@@ -514,7 +503,7 @@ class DesignProblem:
                 got.append(math.nan if value is None else float(value))
             if any(math.isnan(g) for g in got):
                 return math.nan
-            return {"mean": math.fsum(got) / len(got), "min": min(got), "max": max(got)}[how]
+            return aggregate(got, how)
 
         objectives = tuple(metric(o.metric, o.aggregate) for o in self.objectives)
         if config is None and any(c.expression is not None for c in self.constraints):
