@@ -519,6 +519,70 @@ class Current(_Validated):
         _check_angle("current", "direction", self.direction, 2 * math.pi, "2 pi")
 
 
+ADDED_MASS_SOURCES = ("table", "spheroid")
+"""The sources of the six-degree-of-freedom body's added mass (:class:`Body3D`)."""
+
+
+@dataclass(frozen=True)
+class Body3D(_Validated):
+    """The body in six degrees of freedom (docs/model.md, "Six degrees of freedom: the body").
+
+    Body frame as the planar model's: origin at the centre of buoyancy (the spheroid's centre),
+    x forward, y to the left, z up; the body's mass and yaw inertia are :class:`Body`'s, the
+    spheroid's semi-axes ``body.semi_axis_a``, ``body.semi_axis_b``. Off by default: the
+    planar model runs unless ``enabled`` is true.
+    """
+
+    _section = "body3d"
+
+    enabled: bool = False
+    """Whether a run uses the six-degree-of-freedom body (false: the planar model)."""
+    inertia_x: float = 2.8149e-4
+    """I_x: roll moment of inertia about the centre of gravity, kg m^2; default 2/5 m_b b^2 of a
+    uniform spheroid with Table II's m_b and b (the paper gives none)."""
+    inertia_y: float = 0.0055
+    """I_y: pitch moment of inertia about the centre of gravity, kg m^2; default J_b of Table II
+    by the hull's axial symmetry (a uniform spheroid gives m_b (a^2 + b^2)/5 = 0.00547)."""
+    cg_x: float = 0.0
+    """x_g: centre of gravity ahead of the centre of buoyancy, m (body frame)."""
+    cg_y: float = 0.0
+    """y_g: centre of gravity to the left of the centre of buoyancy, m (body frame)."""
+    cg_z: float = -0.005
+    """z_g: height of the centre of gravity above the centre of buoyancy, m (negative: below).
+    Unknown (the paper's robot swims level but gives no ballast); -5 mm is a small ballast that
+    keeps the robot upright: BG = 5 mm, a roll period of 0.47 s."""
+    net_buoyancy: float = 0.0
+    """B - W: buoyancy in excess of the body's weight m_b g, N; 0 is neutral (the paper's robot
+    swims in a plane, Sec. 2)."""
+    added_mass: str = "table"
+    """"table": surge, sway and yaw from :class:`BodyHydro` (Table II), heave = sway and
+    pitch = yaw by the hull's axial symmetry, no roll added inertia; "spheroid": Lamb's
+    coefficients of the prolate spheroid (a, b) in all six degrees."""
+    pitch_moment_coefficient: float = 0.0123
+    """C_M,theta: pitch drag moment coefficient, tau = -C_M,theta q |q|, N m s^2/rad^2; default
+    the yaw's C_M of Sec. 4.4 by the hull's axial symmetry."""
+    roll_damping: float = 1.3e-4
+    """K_p: linear roll damping of the bare hull, tau = -K_p p, N m s/rad. Unknown (no roll
+    test in the paper); default the laminar skin friction of a Stokes layer,
+    mu S b^2 / delta with delta = sqrt(2 nu / omega) at the default ballast's roll frequency."""
+    roll_moment_coefficient: float = 0.0
+    """K_pp: quadratic roll damping, tau = -K_pp p |p|, N m s^2/rad^2. Unknown; 0 because a
+    smooth spheroid sheds no vortices when it rolls."""
+    tank_depth: float = 1.0
+    """Depth of the tank's floor below its surface, m (inertial z = 0 at the surface, -depth at
+    the floor). Unknown (the paper gives no tank); 1 m."""
+
+    _positive = ("inertia_x", "inertia_y", "tank_depth")
+    _nonnegative = ("pitch_moment_coefficient", "roll_damping", "roll_moment_coefficient")
+    _choices = {"added_mass": ADDED_MASS_SOURCES}
+
+    @property
+    def metacentric_height(self) -> float:
+        """BG = -z_g: the centre of buoyancy's height above the centre of gravity, m; of a body
+        under water it is the metacentric height in roll and in pitch (Fossen 2021, Sec. 4.1)."""
+        return -self.cg_z
+
+
 FIXED_STEP_METHODS = ("rk4",)
 """The methods of ``solver.method`` that take the fixed step ``solver.dt`` (the others adapt
 their step to ``rtol`` / ``atol``)."""
@@ -627,6 +691,7 @@ class Config:
     options: ModelOptions = field(default_factory=ModelOptions)
     solver: Solver = field(default_factory=Solver)
     run: Run = field(default_factory=Run)
+    body3d: Body3D = field(default_factory=Body3D)
 
     @property
     def hinge_length(self) -> float:
