@@ -576,6 +576,13 @@ class Body3D(_Validated):
     _nonnegative = ("pitch_moment_coefficient", "roll_damping", "roll_moment_coefficient")
     _choices = {"added_mass": ADDED_MASS_SOURCES}
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.enabled:
+            raise ValueError("body3d.enabled: a run cannot use the six-degree-of-freedom body "
+                             "until it has fins (foldfin.model.spatial holds the body alone), "
+                             "got true")
+
     @property
     def metacentric_height(self) -> float:
         """BG = -z_g: the centre of buoyancy's height above the centre of gravity, m; of a body
