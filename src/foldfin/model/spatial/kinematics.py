@@ -54,12 +54,13 @@ def quaternion_rate(q, omega, gain):
 
 @njit(cache=True)
 def euler_angles(q):
-    """(phi, theta, psi), rad, of the unit quaternion ``q`` (zyx; Fossen 2021, Eq. 2.89):
+    """(phi, theta, psi), rad, of the unit quaternion ``q`` (zyx; Fossen 2021, Eq. 2.89, with
+    theta = atan2(-R_31, |(R_32, R_33)|), which keeps every digit near +-90 deg):
     theta in [-pi/2, pi/2], phi and psi in (-pi, pi]; at theta = +-pi/2 only phi -+ psi is
     defined and the split between them is arbitrary (the state ``q`` stays regular)."""
     r = rotation(q)
     phi = math.atan2(r[2, 1], r[2, 2])
-    theta = -math.asin(min(1.0, max(-1.0, r[2, 0])))
+    theta = math.atan2(-r[2, 0], math.hypot(r[2, 1], r[2, 2]))  # asin loses digits at 90
     psi = math.atan2(r[1, 0], r[0, 0])
     return np.array([phi, theta, psi])
 
