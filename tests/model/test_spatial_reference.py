@@ -144,3 +144,15 @@ def test_spheroid_added_mass_holds_the_planar_three_and_axial_symmetry():
 def test_a_sphere_has_half_its_displaced_mass_and_no_added_inertia():
     assert lamb_k_factors(0.1, 0.1) == (0.5, 0.5, 0.0)
     assert math.isclose(lamb_k_factors(1.0, 0.9999)[0], 0.5, rel_tol=1e-3)
+
+
+def test_body3d_section_validates_each_field():
+    for key, value, text in [("body3d.inertia_x", 0.0, "body3d.inertia_x: must be > 0"),
+                             ("body3d.tank_depth", -1.0, "body3d.tank_depth: must be > 0"),
+                             ("body3d.roll_damping", -1e-4, "body3d.roll_damping: must be >= 0"),
+                             ("body3d.added_mass", "lamb", "body3d.added_mass: must be one of"),
+                             ("body3d.dynamics", "six-dof", "body3d.dynamics: a run cannot use")]:
+        with pytest.raises(ValueError, match=text.replace(".", r"\.")):
+            Config().with_overrides({key: value})
+    assert Config().body3d.metacentric_height == 0.005
+    assert Config().body3d.dynamics == "planar"  # the planar model is the default

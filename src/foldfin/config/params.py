@@ -530,13 +530,13 @@ class Body3D(_Validated):
     Body frame as the planar model's: origin at the centre of buoyancy (the spheroid's centre),
     x forward, y to the left, z up; the body's mass and yaw inertia are :class:`Body`'s, the
     spheroid's semi-axes ``body.semi_axis_a``, ``body.semi_axis_b``. Off by default: the
-    planar model runs unless ``enabled`` is true.
+    planar model runs unless ``dynamics`` is ``"six-dof"``.
     """
 
     _section = "body3d"
 
-    enabled: bool = False
-    """Whether a run uses the six-degree-of-freedom body (false: the planar model)."""
+    dynamics: str = "planar"
+    """The body a run uses: "planar" (surge, sway and yaw; the paper's model) or "six-dof"."""
     inertia_x: float = 2.8149e-4
     """I_x: roll moment of inertia about the centre of gravity, kg m^2; default 2/5 m_b b^2 of a
     uniform spheroid with Table II's m_b and b (the paper gives none)."""
@@ -574,14 +574,14 @@ class Body3D(_Validated):
 
     _positive = ("inertia_x", "inertia_y", "tank_depth")
     _nonnegative = ("pitch_moment_coefficient", "roll_damping", "roll_moment_coefficient")
-    _choices = {"added_mass": ADDED_MASS_SOURCES}
+    _choices = {"dynamics": ("planar", "six-dof"), "added_mass": ADDED_MASS_SOURCES}
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.enabled:
-            raise ValueError("body3d.enabled: a run cannot use the six-degree-of-freedom body "
+        if self.dynamics == "six-dof":
+            raise ValueError("body3d.dynamics: a run cannot use the six-degree-of-freedom body "
                              "until it has fins (foldfin.model.spatial holds the body alone), "
-                             "got true")
+                             "got 'six-dof'")
 
     @property
     def metacentric_height(self) -> float:
