@@ -34,7 +34,8 @@ I_POSITION, I_QUATERNION, I_NU = 0, 3, 7
 N_STATE = 13
 
 P_MASS, P_ADDED, P_M, P_RG, P_RB, P_IO = 0, 36, 72, 73, 76, 79
-"""Offsets in the parameter vector: M_RB + M_A (36, row-major), M_A (36), m, r_g (3), r_b (3),
+"""Offsets in the parameter vector: M_RB + M_A (36, row-major), M_A (36), m, r_g (3), r_b (3; zero:
+the origin is the centre of buoyancy),
 I_o (9, row-major)."""
 P_WEIGHT, P_BUOYANCY, P_RHO, P_AREA, P_CD, P_CL, P_CYAW, P_CPITCH, P_KP, P_KPP, P_GAIN = \
     range(88, 99)
