@@ -105,9 +105,8 @@ def test_kirchhoff_impulses_are_conserved_without_restoring():
     linear, angular = np.array(linear), np.array(angular)
     # the same solver error as the energy's; the impulses turn with the body at ~2 rad/s, so
     # a missing omega x P term moves them by their own size within the run
-    np.testing.assert_allclose(linear, linear[0] + 0 * linear, atol=1e-9 * np.abs(linear[0]).max())
-    np.testing.assert_allclose(angular, angular[0] + 0 * angular,
-                               atol=1e-9 * np.abs(angular[0]).max())
+    for impulse in (linear, angular):
+        assert np.abs(impulse - impulse[0]).max() <= 1e-9 * np.abs(impulse[0]).max()
     body_frame = np.array([x[7:10] for x in sol.y.T])
     assert np.ptp(body_frame[:, 0]) > 1e-2  # while the body-frame velocities change
 

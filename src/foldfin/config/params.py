@@ -550,7 +550,7 @@ class Body3D(_Validated):
     cg_z: float = -0.005
     """z_g: height of the centre of gravity above the centre of buoyancy, m (negative: below).
     Unknown (the paper's robot swims level but gives no ballast); -5 mm is a small ballast that
-    keeps the robot upright: BG = 5 mm, a roll period of 0.47 s."""
+    keeps the robot upright: BG = 5 mm, a roll period of 0.48 s."""
     net_buoyancy: float = 0.0
     """B - W: buoyancy in excess of the body's weight m_b g, N; 0 is neutral (the paper's robot
     swims in a plane, Sec. 2)."""
