@@ -14,6 +14,8 @@
 * :mod:`~foldfin.model.reference` -- an independent numpy Kane/Newton-Euler reference, and
   :mod:`~foldfin.model.reference_forces`, its force laws and inertias written again from the
   paper (it shares none of the kernels, ``P``, the scenario or the inertias with the engine);
+* :mod:`~foldfin.model.spatial` -- the body in six degrees of freedom (Fossen's vector form,
+  quaternion attitude, a numpy reference beside it, the tank's limits), without the fins;
 * :mod:`~foldfin.model.derivation` -- the sympy derivation that writes ``_generated_eom.py``
   (needs the ``derive`` extra).
 
