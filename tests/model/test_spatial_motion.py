@@ -140,16 +140,17 @@ def test_quaternion_norm_is_conserved_and_restored():
     assert abs(np.linalg.norm(kept.y[3:7, -1]) - 1.01) <= 1e-9  # without the term, it stays
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0], ids=["up", "down"])
 @pytest.mark.parametrize("axis", [3, 4], ids=["roll", "pitch"])
-def test_rotation_through_ninety_degrees_has_no_singularity(axis):
+def test_rotation_through_ninety_degrees_has_no_singularity(axis, sign):
     config = BALLASTED.with_overrides({"body3d.cg_z": 0.0, "fluid.gravity": 0.0})
     nu = np.zeros(6)
-    nu[axis] = 1.0  # 1 rad/s about a principal axis: a pure spin, angle = t
+    nu[axis] = sign  # 1 rad/s about a principal axis: a pure spin, angle = sign t
     times = np.linspace(0, math.pi, 181)
     sol = solve_ivp(SpatialBody(config).rhs, (0, math.pi), state((0, 0, -0.5), velocity=nu),
                     t_eval=times, **TIGHT)
     spin = np.zeros((len(times), 4))
-    spin[:, 0], spin[:, axis - 2] = np.cos(times / 2), np.sin(times / 2)
+    spin[:, 0], spin[:, axis - 2] = np.cos(times / 2), sign * np.sin(times / 2)
     # the closed form q = (cos t/2, sin t/2 e_axis): the solver's error only
     np.testing.assert_allclose(sol.y[3:7].T, spin, atol=1e-9)
     for q in sol.y[3:7].T:
@@ -158,5 +159,6 @@ def test_rotation_through_ninety_degrees_has_no_singularity(axis):
         np.testing.assert_allclose(rotation(quaternion_from_euler(*angles)), rotation(q),
                                    atol=1e-7)
     pitch = np.array([euler_angles(q)[1] for q in sol.y[3:7].T])
-    if axis == 4:
-        assert pitch.max() == pytest.approx(math.pi / 2, abs=1e-6)  # through +90 deg
+    if axis == 4:  # through +-90 deg
+        assert np.abs(pitch).max() == pytest.approx(math.pi / 2, abs=1e-6)
+        assert np.sign(pitch[1:-1]).min() == np.sign(pitch[1:-1]).max() == sign
