@@ -156,3 +156,24 @@ def test_body3d_section_validates_each_field():
             Config().with_overrides({key: value})
     assert Config().body3d.metacentric_height == 0.005
     assert Config().body3d.dynamics == "planar"  # the planar model is the default
+
+
+def test_the_reference_imports_no_compiled_kernel():
+    # if it called body_rhs's kernels, a bug in one would sit on both sides of the
+    # compiled-vs-reference test; the one name it takes from the package is Lamb's plain
+    # closed form, checked above against the identification's and Lamb's table
+    import ast
+    from pathlib import Path
+
+    import foldfin.model.spatial.reference as reference
+
+    tree = ast.parse(Path(reference.__file__).read_text())
+    imported = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            imported.update({alias.name: () for alias in node.names})
+        elif isinstance(node, ast.ImportFrom):
+            imported[node.module] = tuple(alias.name for alias in node.names)
+    assert "numba" not in imported
+    assert {m: names for m, names in imported.items() if m.startswith("foldfin.model")} == {
+        "foldfin.model.spatial.added_mass": ("lamb_k_factors",)}
