@@ -58,10 +58,11 @@ TAU = 2.0 * math.pi
 def min_turning_radius(config: Config) -> float:
     """The robot's minimum turning radius at the drive of ``config``, m: the circle fit of a
     turn-left run (one fin driven, the paper's turning mode) over its steady cycles, for 30 s
-    or 20 stroke periods, whichever is longer. ValueError if the run never turns steadily."""
+    or 20 stroke periods, whichever is longer, in still water (the robot's own radius: a
+    current would carry the circle away). ValueError if the run never turns steadily."""
     duration = max(30.0, 20.0 * config.drive.period)
     turning = config.with_overrides({"drive.mode": "turn-left", "run.duration": duration,
-                                     "run.sample_rate": 20.0})
+                                     "run.sample_rate": 20.0, "current.kind": "none"})
     metrics = analyse(simulate(turning))
     radius = metrics.turning_radius_m
     if metrics.status != "ok" or radius is None or not math.isfinite(radius):
@@ -79,10 +80,12 @@ def turn_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(u, kappa): the steady curvature kappa (1/m) the robot swims at each turn command u of
     :data:`TURN_COMMANDS` (the left fin's amplitude 1 - u, the right fin's 1: a left turn),
     up to the command of the tightest turn, so that kappa increases with u. Each from a run
-    of 30 s from rest held at u: the mean yaw rate over the mean speed of its last 15 s."""
+    of 30 s from rest held at u, in still water: the mean yaw rate over the mean speed
+    through the water of its last 15 s."""
     commands, curvatures = [0.0], [0.0]
     for u in TURN_COMMANDS[1:]:
-        plant = Plant(config.with_overrides({"run.sample_rate": 20.0}), record=True)
+        plant = Plant(config.with_overrides({"run.sample_rate": 20.0, "current.kind": "none"}),
+                      record=True)
         plant.reset()
         plant.command(Actuation.of(config).replace(amplitude_l=1.0 - u, amplitude_r=1.0),
                       "immediate")
