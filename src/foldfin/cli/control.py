@@ -1,11 +1,13 @@
 """The ``foldfin run-course`` command; :func:`register` adds it to the ``foldfin`` app.
 
-``foldfin run-course COURSE.toml --out DIR [--plot] [--json]`` runs the course of
+``foldfin run-course COURSE.toml --out DIR [--plot] [--json] [--seed N]`` runs the course of
 ``COURSE.toml`` (format: ``docs/control.md``) closed loop and writes into ``DIR``: ``run/``
 (the record, :meth:`foldfin.Result.save`: every channel with the actuation the controller
 set), ``control.csv`` (what the loop did at each control instant), ``metrics.json`` and, with
 ``--plot``, ``path.png`` (the path, the waypoints and the tank's walls) and ``heading.png``.
-It prints the metrics (``--json``: as one JSON document on stdout).
+It prints the metrics (``--json``: as one JSON document on stdout). ``--seed N`` (an integer
+>= 0, default 0) seeds the sensors' noise of a ``[navigation]``: one seed gives one run,
+bitwise.
 
 Exit status: 0 when the course ran (whether the robot finished it is the ``outcome``
 metric), 1 when the integration failed (the record is written), 2 on bad input (one
@@ -31,8 +33,8 @@ from foldfin.cli import common
 if TYPE_CHECKING:
     from foldfin.control import CourseMetrics
 
-__all__ = ["DEPRECATED_ALIAS", "metric_lines", "register", "run_course_command",
-           "track_path_command"]
+__all__ = ["DEPRECATED_ALIAS", "metric_lines", "parse_seed", "register",
+           "run_course_command", "track_path_command"]
 
 DEPRECATED_ALIAS = "track-path"
 """The old name of ``run-course``, still accepted."""
@@ -59,6 +61,15 @@ def metric_lines(metrics: CourseMetrics) -> list[str]:
     return lines
 
 
+def parse_seed(text: str) -> int:
+    """The seed that ``--seed`` was given as ``text``: an integer >= 0 in decimal digits;
+    anything else raises ValueError ``--seed: must be an integer >= 0, got 'text'``."""
+    value = text.strip()
+    if not value.isdigit() or not value.isascii():
+        raise ValueError(f"--seed: must be an integer >= 0, got {text!r}")
+    return int(value)
+
+
 def run_course_command(
     course_file: Annotated[Path, typer.Argument(
         metavar="COURSE.toml", help="The course (see docs/control.md).")],
@@ -69,6 +80,8 @@ def run_course_command(
         "--plot", help="Also draw path.png and heading.png.")] = False,
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the metrics as JSON on stdout.")] = False,
+    seed: Annotated[str, typer.Option(
+        "--seed", metavar="N", help="Seed of the sensors' noise (an integer >= 0).")] = "0",
 ) -> None:
     """Run a course closed loop: heading steps or waypoints, with a controller."""
     from foldfin.control import load_course, run_course
@@ -76,9 +89,10 @@ def run_course_command(
     from foldfin.formats.paths import write_text_atomic
 
     with common.reading_input():
+        sensor_seed = parse_seed(seed)
         course = load_course(course_file)
     common.check_out(out)
-    run = run_course(course)
+    run = run_course(course, sensor_seed)
     common.claim_out(out, "run-course")
     written = []
     with common.writing_outputs():
