@@ -67,3 +67,42 @@ def test_a_bad_seed_is_refused_in_one_line_before_anything_is_written(tmp_path, 
     assert result.stderr.strip().splitlines() == [
         f"error: --seed: must be an integer >= 0, got {bad!r}"]
     assert not out.exists()
+
+
+def standing_offset(run, start: tuple[float, float], end: tuple[float, float],
+                    last: float = 0.8) -> float:
+    """The mean |cross-track error| (m) from the line ``start`` -> ``end`` over the samples
+    whose along-track distance lies within the line's last ``last`` m (after convergence)."""
+    (x0, y0), (x1, y1) = start, end
+    length = float(np.hypot(x1 - x0, y1 - y0))
+    tx, ty = (x1 - x0) / length, (y1 - y0) / length
+    dx, dy = run.result["X"] - x0, run.result["Y"] - y0
+    along, across = dx * tx + dy * ty, -dx * ty + dy * tx
+    tail = along >= length - last
+    assert tail.sum() >= 20  # at 20 samples/s, at least a second of the line's end
+    return float(np.mean(np.abs(across[tail])))
+
+
+def test_the_current_line_holds_within_two_centimetres_of_its_line():
+    doc = tomllib.loads((EXAMPLES / "current_line.toml").read_text())
+    start, end = doc["guidance"]["line"]
+    run = run_course(course_from_dict(doc, "current_line"))
+    assert run.outcome == "finished"
+    # issue 18's target, 0.02 m: measured 0.009 m; ALOS at its default adaptation stands
+    # 0.10 m off over the same stretch, so a law that does not integrate fails here
+    assert standing_offset(run, start, end) <= 0.02
+    # the current is felt: with it switched off the same course swims another path
+    still = {**doc, "current": {"kind": "none"}}
+    assert standing_offset(run_course(course_from_dict(still, "still")), start, end) \
+        != standing_offset(run, start, end)
+
+
+def test_the_turning_radius_is_measured_in_still_water():
+    from foldfin.config.presets import get_config
+    from foldfin.control.planning import min_turning_radius
+
+    still = get_config("paper", "T2")
+    flowing = still.replace_nested({"current": {"kind": "uniform", "speed": 0.05,
+                                                "direction": 1.0}})
+    # the robot's own radius, bitwise: a current carries the circle away and its fit fails
+    assert min_turning_radius(flowing) == min_turning_radius(still)
