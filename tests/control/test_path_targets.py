@@ -24,11 +24,11 @@ def invoke(*args):
 
 
 def short_noisy(tmp_path: Path, time_limit: float = 6.0) -> Path:
-    """The noisy square cut to ``time_limit`` s at 20 samples/s: every sensor and the EKF in
-    a run of a second or two."""
+    """The noisy square cut to ``time_limit`` s: every sensor and the EKF in a run of a
+    second or two."""
     text = (EXAMPLES / "noisy_square.toml").read_text()
+    assert "time_limit = 150.0" in text
     text = text.replace("time_limit = 150.0", f"time_limit = {time_limit}")
-    text = text.replace("run.sample_rate = 50.0", "run.sample_rate = 20.0")
     course = tmp_path / "noisy.toml"
     course.write_text(text)
     return course
@@ -106,3 +106,21 @@ def test_the_turning_radius_is_measured_in_still_water():
                                                 "direction": 1.0}})
     # the robot's own radius, bitwise: a current carries the circle away and its fit fails
     assert min_turning_radius(flowing) == min_turning_radius(still)
+
+
+@pytest.mark.slow  # six runs of the whole square with every sensor: 9-30 s with the machine shared
+def test_the_noisy_square_finishes_under_eight_centimetres_on_every_seed():
+    course = load_course(EXAMPLES / "noisy_square.toml")
+    assert course.navigation is not None and course.guidance.planned
+    for seed in range(6):
+        run = run_course(course, seed)
+        # issue 18's target, 0.08 m from the planned path on seeds 0-5: measured
+        # 0.037-0.055 m (0.049-0.074 m from the polyline); the polyline course with the
+        # square's gains left the tank on seeds 2 and 4
+        assert run.outcome == "finished", seed
+        assert run.metrics.cross_track_rms_m <= 0.08, seed
+        # finished on the estimate: the truth then lies within the estimate's error (2-3 cm
+        # RMS, 3 sigma under 0.1 m) of the last waypoint
+        end = np.array(course.waypoints[-1])
+        last = np.array([run.result["X"][-1], run.result["Y"][-1]])
+        assert np.hypot(*(last - end)) <= 0.1, seed
