@@ -1,6 +1,6 @@
-"""The figures of a course run: the path with its waypoints and the tank's walls, and the
-heading against its reference. Matplotlib is imported when a figure is drawn
-(:func:`foldfin.views.figure_files.pyplot`)."""
+"""The figures of a course run: the path with its waypoints, the planned path, the current
+and the tank's walls, and the heading against its reference. Matplotlib is imported when a
+figure is drawn (:func:`foldfin.views.figure_files.pyplot`)."""
 
 from __future__ import annotations
 
@@ -8,18 +8,54 @@ from pathlib import Path
 
 import numpy as np
 
+from foldfin.control.planning import path_points
 from foldfin.control.run import CourseRun
+from foldfin.model.reference_forces import water_velocity
 from foldfin.views.figure_files import pyplot, save_figure
 
-__all__ = ["DPI", "plot_heading", "plot_path"]
+__all__ = ["ARROWS", "DPI", "current_arrows", "planned_points", "plot_heading", "plot_path"]
 
 DPI = 120
 """Resolution of the PNG figures, dots per inch."""
+ARROWS = (5, 4)
+"""The current's arrows across and up the tank (or the course's extent without one)."""
+
+
+def planned_points(run: CourseRun) -> np.ndarray | None:
+    """Points (n x 2, m) along the planned path the course followed (lines and arcs), or
+    None for a polyline or a heading course."""
+    course = run.course
+    if not course.waypoints or not course.guidance.planned:
+        return None
+    path = course.guidance.route(course.config, course.start[:2], course.waypoints,
+                                 run.metrics.gains.get("acceptance", 0.0))
+    return path_points(path)
+
+
+def current_arrows(run: CourseRun) -> tuple[np.ndarray, np.ndarray] | None:
+    """(points n x 2 m, velocities n x 2 m/s) of the water current on a grid of
+    :data:`ARROWS` over the tank (or the robot's track and waypoints), or None in still
+    water."""
+    config = run.course.config
+    if config.current.kind == "none":
+        return None
+    if run.course.tank is not None:
+        (x0, x1), (y0, y1) = run.course.tank.x, run.course.tank.y
+    else:
+        xs = np.concatenate([run.result["X"], [p[0] for p in run.course.waypoints]])
+        ys = np.concatenate([run.result["Y"], [p[1] for p in run.course.waypoints]])
+        (x0, x1), (y0, y1) = (xs.min(), xs.max()), (ys.min(), ys.max())
+    nx, ny = ARROWS
+    gx = x0 + (x1 - x0) * (np.arange(nx) + 0.5) / nx
+    gy = y0 + (y1 - y0) * (np.arange(ny) + 0.5) / ny
+    points = np.array([(x, y) for y in gy for x in gx])
+    return points, water_velocity(config, points)
 
 
 def plot_path(run: CourseRun, path: Path) -> Path:
-    """The body origin's path (m), the start, the waypoints with their circles of acceptance
-    and the tank's walls, into the PNG ``path``."""
+    """The body origin's path (m), the start, the waypoints with their circles of acceptance,
+    the planned path (lines and arcs) where there is one, the current as arrows where there
+    is one, and the tank's walls, into the PNG ``path``."""
     plt = pyplot()
     course, result = run.course, run.result
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -29,12 +65,21 @@ def plot_path(run: CourseRun, path: Path) -> Path:
                 label="tank walls")
     if course.waypoints:
         route = np.array([course.start[:2], *course.waypoints])
-        ax.plot(route[:, 0], route[:, 1], "--", color="0.5", label="path")
+        ax.plot(route[:, 0], route[:, 1], "--", color="0.5", label="polyline")
+        planned = planned_points(run)
+        if planned is not None:
+            ax.plot(planned[:, 0], planned[:, 1], "-", color="C4", linewidth=1.5,
+                    alpha=0.8, label="planned path")
         ax.plot(route[1:, 0], route[1:, 1], "D", color="C1", label="waypoints")
         radius = run.metrics.gains.get("acceptance")
         for x, y in course.waypoints[:-1]:  # the last one is reached by passing it
             if radius:
                 ax.add_patch(plt.Circle((x, y), radius, fill=False, color="C1", alpha=0.4))
+    arrows = current_arrows(run)
+    if arrows is not None:
+        (px, py), (ux, uy) = arrows[0].T, arrows[1].T
+        ax.quiver(px, py, ux, uy, color="C9", alpha=0.7, angles="xy",
+                  label=f"current (peak {np.max(np.hypot(ux, uy)):.3g} m/s)")
     if result.time.size:
         ax.plot(result["X"], result["Y"], color="C0", label="robot")
         ax.plot(result["X"][0], result["Y"][0], "o", color="C2", label="start")

@@ -14,6 +14,7 @@
   34, 2001); :func:`dubins_waypoints` through waypoint poses;
 * :func:`lane_path` -- straight lanes joined by Dubins turns (a U-turn between lanes closer than
   the turning diameter, an S-turn for a lane change);
+* :func:`path_points` -- points along a planned path, to draw it;
 * :class:`Guidance` and :func:`guidance_from_table` -- a COURSE.toml's ``[guidance]``
   section (:data:`GUIDANCE_TABLE`): the law, the path, the turn radius, the path's start.
 
@@ -40,7 +41,7 @@ from foldfin.simulation import simulate
 
 __all__ = ["GUIDANCE_TABLE", "LAWS", "PATHS", "TURN_COMMANDS", "Guidance", "dubins",
            "dubins_waypoints", "fillet", "guidance_from_table", "lane_path", "min_turning_radius",
-           "turn_command", "turn_curve"]
+           "path_points", "turn_command", "turn_curve"]
 
 Point = tuple[float, float]
 Pose = tuple[float, float, float]
@@ -257,6 +258,22 @@ def lane_path(lane_list: Sequence[tuple[Point, Point]], radius: float) -> Planne
             parts.append(dubins((*pb, before), (*a, after), radius))
         parts.append([Line(tuple(map(float, a)), tuple(map(float, b)))])
     return _joined(parts)
+
+
+def path_points(path: PlannedPath, spacing: float = 0.01) -> np.ndarray:
+    """Points (n x 2, m) along ``path`` in order: each line's two ends, each arc's points at
+    most ``spacing`` m apart along it (its ends included)."""
+    if not spacing > 0:
+        raise ValueError(f"spacing: expected a number > 0 (m), got {spacing!r}")
+    points: list[Point] = []
+    for piece in path.pieces:
+        if isinstance(piece, Line):
+            points.extend((piece.start, piece.end))
+        else:
+            n = max(2, math.ceil(piece.length / spacing) + 1)
+            points.extend(piece.point(piece.phase + piece.turn * a)
+                          for a in np.linspace(0.0, piece.sweep, n))
+    return np.array(points, dtype=float)
 
 
 @dataclass(frozen=True)
