@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 FIGURES = {
     "bench_blowups": {"blowups_max_s", "target_s", "cases", "failed"},
+    "bench_control": {"targets", "passed", "current_offset_m", "wall_s"},
     "bench_env": {"steps_per_s", "vec_steps_per_s", "step_us", "integration_share"},
     "bench_identify": {"fit_s", "simulations", "experiments", "cost", "max_error_pct"},
     "bench_optimize": {"evals_per_s", "overhead_ms", "pymoo_ms", "efficiency", "ratio_to_pool",
