@@ -5,6 +5,7 @@ in a current and with noisy sensors")."""
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from pathlib import Path
 
@@ -124,3 +125,60 @@ def test_the_noisy_square_finishes_under_eight_centimetres_on_every_seed():
         end = np.array(course.waypoints[-1])
         last = np.array([run.result["X"][-1], run.result["Y"][-1]])
         assert np.hypot(*(last - end)) <= 0.1, seed
+
+
+def test_the_auto_fillet_comes_down_to_the_room_a_short_segment_leaves():
+    from foldfin.control.planning import fillet, fillet_radius
+
+    # a 90 degree corner, then a 120 degree one, 0.6 m apart: room for
+    # 0.6 / (tan 45 + tan 60) = 0.2196 m
+    points = [(0.0, 0.0), (1.0, 0.0), (1.0, 0.6), (1.0 - 0.5 * math.sqrt(3), 0.1)]
+    room = 0.6 / (1.0 + math.tan(math.radians(60.0)))
+    assert fillet_radius(points, 0.5, 0.15) == pytest.approx(room, rel=1e-12)
+    fillet(points, fillet_radius(points, 0.5, 0.15))  # fits: no refusal
+    with pytest.raises(ValueError, match="guidance.path: the corner"):
+        fillet(points, 0.5)
+    # where there is room the radius stays; under the least one it is refused as before
+    assert fillet_radius(points, 0.2, 0.15) == 0.2
+    assert fillet_radius(points, 0.5, 0.3) == 0.5
+
+
+def test_a_lane_change_too_short_for_the_radius_takes_a_smaller_one_without_a_loop():
+    from foldfin.control.planning import dubins, heading_span, looping_free
+
+    start, goal = (0.5, 0.4, 0.0), (1.22, 0.7, 0.0)  # 0.3 m across in 0.72 m
+    assert heading_span(dubins(start, goal, 0.54)) >= 2 * math.pi  # the S-turn needs more
+    pieces = looping_free(start, goal, 0.54, 0.36)
+    assert heading_span(pieces) < 2 * math.pi
+    radii = {p.radius for p in pieces if hasattr(p, "radius")}
+    assert len(radii) == 1 and 0.36 <= radii.pop() < 0.54  # never under the robot's own
+    end = pieces[-1].end
+    assert math.hypot(end[0] - goal[0], end[1] - goal[1]) < 1e-9
+    # without a least radius, Dubins' own shortest path, loop and all
+    assert heading_span(looping_free(start, goal, 0.54, None)) >= 2 * math.pi
+
+
+def test_a_u_turn_near_a_wall_keeps_its_clearance():
+    from foldfin.control.guidance import PlannedPath, Tank
+    from foldfin.control.planning import WALL_CLEARANCE, looping_free, path_points
+
+    tank = Tank((0.0, 3.0), (0.0, 2.0))
+    start, goal = (1.5, 0.7, 0.0), (1.5, 0.9, math.pi)  # an Omega turn towards x = 3 m
+
+    def reach(pieces):
+        return float(np.max(path_points(PlannedPath(tuple(pieces), (0,) * len(pieces)))[:, 0]))
+
+    assert reach(looping_free(start, goal, 0.61, 0.4)) > 3.0 - WALL_CLEARANCE
+    assert reach(looping_free(start, goal, 0.61, 0.4, tank)) <= 3.0 - WALL_CLEARANCE
+
+
+@pytest.mark.slow  # the turning radius and curve of another robot, then the course: 5-12 s
+def test_the_lanes_finish_with_a_robot_that_turns_wider():
+    doc = tomllib.loads((EXAMPLES / "lanes.toml").read_text())
+    from foldfin.config.presets import get_config
+
+    c_m = get_config("paper", "T2").body_hydro.moment_coefficient
+    doc["fixed"]["body_hydro"] = {"moment_coefficient": 1.3 * c_m}
+    run = run_course(course_from_dict(doc, "lanes"))
+    # C_M x 1.3 turns at 0.404 m: the U-turn at 1.5 times that ran into the wall at x = 3 m
+    assert run.outcome == "finished"

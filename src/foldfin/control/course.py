@@ -176,7 +176,7 @@ def course_from_dict(document: dict[str, Any], where: str) -> Course:
             tank = Tank(tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
-    guidance = guidance_from_table(doc.get("guidance", {}), where)
+    guidance = guidance_from_table(doc.get("guidance", {}), where, tank)
     ctl = scheduled_controller(doc["controller"], base.fin, config, where)
     course = Course(
         title=doc.get("title", Path(where).stem), config=config, guidance=guidance,

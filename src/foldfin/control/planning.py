@@ -14,6 +14,9 @@
   34, 2001); :func:`dubins_waypoints` through waypoint poses;
 * :func:`lane_path` -- straight lanes joined by Dubins turns (a U-turn between lanes closer than
   the turning diameter, an S-turn for a lane change);
+* :func:`fillet_radius` and :func:`looping_free` -- the ``"auto"`` radius brought down, never
+  under the robot's own, where a corner has no room for its fillet or a Dubins join would
+  loop (:func:`heading_span`);
 * :func:`path_points` -- points along a planned path, to draw it;
 * :class:`Guidance` and :func:`guidance_from_table` -- a COURSE.toml's ``[guidance]``
   section (:data:`GUIDANCE_TABLE`): the law, the path, the turn radius, the path's start.
@@ -32,16 +35,18 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.control.guidance import Arc, Line, Piece, PlannedPath, Route, wrap_angle
+from foldfin.control.guidance import Arc, Line, Piece, PlannedPath, Route, Tank, wrap_angle
 from foldfin.control.plant import Plant
 from foldfin.formats.schema import Boolean, ListOf, Number, OneOf, Table, Text, fail
 from foldfin.metrics.performance import analyse
 from foldfin.model.command import Actuation
 from foldfin.simulation import simulate
 
-__all__ = ["GUIDANCE_TABLE", "LAWS", "PATHS", "TURN_COMMANDS", "Guidance", "dubins",
-           "dubins_waypoints", "fillet", "guidance_from_table", "lane_path", "min_turning_radius",
-           "path_points", "turn_command", "turn_curve"]
+__all__ = ["GUIDANCE_TABLE", "JOIN_RADII", "LAWS", "PATHS", "TURN_COMMANDS", "WALL_CLEARANCE",
+           "Guidance",
+           "dubins", "dubins_waypoints", "fillet", "fillet_radius", "guidance_from_table",
+           "heading_span", "lane_path", "looping_free", "min_turning_radius", "path_points",
+           "turn_command", "turn_curve"]
 
 Point = tuple[float, float]
 Pose = tuple[float, float, float]
@@ -161,6 +166,25 @@ def fillet(points: Sequence[Point], radius: float) -> PlannedPath:
     return PlannedPath(tuple(pieces), tuple(marks))
 
 
+def fillet_radius(points: Sequence[Point], radius: float, least: float) -> float:
+    """The largest radius (m) up to ``radius`` with which every corner of the polyline
+    ``points`` (m) has room for its fillet, but never under ``least`` (m): ``radius`` where it
+    fits, else the room the tightest segment leaves (L / (tan(|a|/2) + tan(|b|/2)) for a
+    segment of length L between corners turning a and b), else ``radius`` (and
+    :func:`fillet` refuses it)."""
+    pts = [(float(x), float(y)) for x, y in points]
+    angles = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts, pts[1:])]
+    lengths = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:])]
+    turns = [0.0] + [wrap_angle(angles[i] - angles[i - 1]) for i in range(1, len(angles))] \
+        + [0.0]
+    room = radius
+    for j, length in enumerate(lengths):
+        need = math.tan(0.5 * abs(turns[j])) + math.tan(0.5 * abs(turns[j + 1]))
+        if need > 0:
+            room = min(room, length / need)
+    return room if room >= least else radius
+
+
 def _words(alpha: float, beta: float, d: float) -> list[tuple[str, tuple[float, float,
                                                                              float]]]:
     """The feasible Dubins words and their (t, p, q) in the normalised frame (radius 1, the
@@ -223,6 +247,52 @@ def dubins(start: Pose, goal: Pose, radius: float) -> list[Piece]:
     return pieces
 
 
+def heading_span(pieces: Sequence[Piece]) -> float:
+    """The range (rad) the heading sweeps along ``pieces``, from their first heading: a
+    path spanning a full turn (2 pi) or more holds a loop."""
+    heading, low, high = 0.0, 0.0, 0.0
+    for piece in pieces:
+        if isinstance(piece, Arc):
+            heading += piece.turn * piece.sweep
+            low, high = min(low, heading), max(high, heading)
+    return high - low
+
+
+JOIN_RADII = 20
+"""The radii between the largest and the least that :func:`looping_free` tries."""
+WALL_CLEARANCE = 0.1
+"""How far inside the tank's walls a Dubins join must keep, m: the largest cross-track
+error the examples swim (0.09-0.11 m)."""
+
+
+def _swimmable(pieces: list[Piece], tank: Tank | None) -> bool:
+    """Whether ``pieces`` hold no loop and, with a ``tank``, keep :data:`WALL_CLEARANCE`
+    inside its walls."""
+    if heading_span(pieces) >= TAU:
+        return False
+    if tank is None or not pieces:
+        return True
+    points = path_points(PlannedPath(tuple(pieces), (0,) * len(pieces)))
+    return all(tank.contains(x, y, WALL_CLEARANCE) for x, y in points)
+
+
+def looping_free(start: Pose, goal: Pose, radius: float, least: float | None,
+                 tank: Tank | None = None) -> list[Piece]:
+    """The Dubins path from ``start`` to ``goal`` at ``radius`` (m); where it holds a loop
+    (:func:`heading_span` of a full turn) or comes within :data:`WALL_CLEARANCE` of the
+    ``tank``'s walls, and ``least`` (m) is given,
+    at the largest of :data:`JOIN_RADII` radii evenly from ``radius`` down to ``least``
+    where it does neither (at ``radius`` if there is none)."""
+    pieces = dubins(start, goal, radius)
+    if least is None or least >= radius or _swimmable(pieces, tank):
+        return pieces
+    for k in range(1, JOIN_RADII + 1):
+        smaller = dubins(start, goal, radius - k * (radius - least) / JOIN_RADII)
+        if _swimmable(smaller, tank):
+            return smaller
+    return pieces
+
+
 def _joined(parts: Sequence[list[Piece]]) -> PlannedPath:
     """The path of ``parts`` in order, each part ending at a waypoint."""
     pieces: list[Piece] = []
@@ -233,29 +303,35 @@ def _joined(parts: Sequence[list[Piece]]) -> PlannedPath:
     return PlannedPath(tuple(pieces), tuple(marks))
 
 
-def dubins_waypoints(points: Sequence[Point], radius: float) -> PlannedPath:
+def dubins_waypoints(points: Sequence[Point], radius: float, least: float | None = None,
+                     tank: Tank | None = None) -> PlannedPath:
     """Dubins paths of ``radius`` (m) through the poses of ``points`` (m): at each inner
     waypoint the heading bisects its two segments' directions; at the first and last point
-    it is the first and last segment's direction."""
+    it is the first and last segment's direction. With ``least`` (m), a join that would loop
+    or leave the ``tank`` takes a smaller radius, down to ``least`` (:func:`looping_free`)."""
     pts = [(float(x), float(y)) for x, y in points]
     angles = [math.atan2(b[1] - a[1], b[0] - a[0]) for a, b in zip(pts, pts[1:])]
     headings = [angles[0]] + [angles[i - 1] + 0.5 * wrap_angle(angles[i] - angles[i - 1])
                               for i in range(1, len(angles))] + [angles[-1]]
     poses = [(*p, h) for p, h in zip(pts, headings)]
-    return _joined([dubins(a, b, radius) for a, b in zip(poses, poses[1:])])
+    return _joined([looping_free(a, b, radius, least, tank) for a, b in zip(poses, poses[1:])])
 
 
-def lane_path(lane_list: Sequence[tuple[Point, Point]], radius: float) -> PlannedPath:
+def lane_path(lane_list: Sequence[tuple[Point, Point]], radius: float,
+              least: float | None = None, tank: Tank | None = None) -> PlannedPath:
     """The straight lanes of ``lane_list`` (each (start, end), m) swum in order, each lane's
     end joined to the next lane's start by the Dubins path of ``radius`` (m) between their
-    poses. The waypoints are the lanes' ends and starts after the first start."""
+    poses; with ``least`` (m), a join that would loop or leave the ``tank`` takes a smaller
+    radius, down to ``least`` (:func:`looping_free`). The waypoints are the lanes' ends and
+    starts after the first start."""
     parts: list[list[Piece]] = []
     for k, (a, b) in enumerate(lane_list):
         if k:
             pa, pb = lane_list[k - 1]
             before = math.atan2(pb[1] - pa[1], pb[0] - pa[0])
             after = math.atan2(b[1] - a[1], b[0] - a[0])
-            parts.append(dubins((*pb, before), (*a, after), radius))
+            parts.append(looping_free((*pb, before), (*a, after), radius, least,
+                                      tank))
         parts.append([Line(tuple(map(float, a)), tuple(map(float, b)))])
     return _joined(parts)
 
@@ -297,6 +373,7 @@ class Guidance:
     lanes: tuple[tuple[Point, Point], ...] = ()
     feedforward: bool = True
     preview_m: float = 0.2
+    tank: Tank | None = None
 
     def __post_init__(self) -> None:
         if self.law not in LAWS:
@@ -352,11 +429,13 @@ class Guidance:
         if not self.planned:
             return Route(points, acceptance)
         radius = self.radius(config)
+        least = min_turning_radius(config) if self.turn_radius_m is None else None
         if self.lanes:
-            return lane_path(self.lanes, radius)
+            return lane_path(self.lanes, radius, least, self.tank)
         if self.path == "fillet":
-            return fillet(points, radius)
-        return dubins_waypoints(points, radius)
+            return fillet(points, radius if least is None
+                          else fillet_radius(points, radius, least))
+        return dubins_waypoints(points, radius, least, self.tank)
 
 
 _POINT = ListOf(Number(unit="m"), min_len=2, max_len=2, what="a pair [x, y] of numbers (m)")
@@ -379,10 +458,11 @@ GUIDANCE_TABLE = Table({
 can follow")."""
 
 
-def guidance_from_table(table: dict[str, Any], where: str) -> Guidance:
-    """The :class:`Guidance` of a validated ``[guidance]`` table (:data:`GUIDANCE_TABLE`);
-    ``where`` (the file's name) starts every message. One-line ValueError naming the
-    field."""
+def guidance_from_table(table: dict[str, Any], where: str,
+                        tank: Tank | None = None) -> Guidance:
+    """The :class:`Guidance` of a validated ``[guidance]`` table (:data:`GUIDANCE_TABLE`) in
+    the course's ``tank`` (or None); ``where`` (the file's name) starts every message.
+    One-line ValueError naming the field."""
     if "line" in table and "lanes" in table:
         raise fail(where, "guidance.line", "give a line or lanes, not both")
     if ("line" in table or "lanes" in table) and "path_start" in table:
@@ -399,6 +479,6 @@ def guidance_from_table(table: dict[str, Any], where: str) -> Guidance:
             path_start=tuple(table["path_start"]) if "path_start" in table else None,
             lanes=tuple((tuple(a), tuple(b)) for a, b in lane_list),
             feedforward=table.get("feedforward", True),
-            preview_m=table.get("preview_m", 0.2))
+            preview_m=table.get("preview_m", 0.2), tank=tank)
     except ValueError as exc:
         raise fail(where, "", str(exc)) from None
