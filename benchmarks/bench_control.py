@@ -15,9 +15,10 @@ paper preset, 20 samples/s unless said; docs/control.md gives the courses):
 * noisy sensors (5 degree and 5 cm camera noise, 0.05 rad/s gyro noise, the EKF: the
   ``[navigation]`` of ``examples/noisy_square.toml``): the 135 degree step on seeds 0-3 and
   ``examples/noisy_square.toml`` on seeds 0-5;
-* coefficients: every path course (the square ``examples/course_square.toml``, the zigzag,
-  the lanes, the current line, the noisy square on seed 0) with each of C_M, C_d, C_D, C_L,
-  C_a off by -30 % and +30 %: the runs that finish.
+* coefficients: every path course (the square ``examples/course_square.toml``, the same
+  square planned with fillets, the zigzag, the lanes, the current line, the noisy square on
+  seed 0) with each of C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %: the runs that
+  finish.
 
 ``--quick`` runs the current line, the 90 degree step and the noisy 135 degree step on seed
 0: the same code in seconds.
@@ -53,8 +54,10 @@ from foldfin.control.run import CourseRun, run_course  # noqa: E402
 from foldfin.control.scoring import step_response  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
-PATH_COURSES = ("course_square", "zigzag", "lanes", "current_line", "noisy_square")
-"""The path courses run with each coefficient off by +-30 %."""
+PATH_COURSES = ("course_square", "square_fillet", "zigzag", "lanes", "current_line",
+                "noisy_square")
+"""The path courses run with each coefficient off by +-30 % (``square_fillet``: the noisy
+square's course with ideal sensors, the square planned with fillets)."""
 LOOP_MARGIN_DEG = 90.0
 """A run loops when its heading spans more than the planned path's plus this, deg (a loop
 adds 360)."""
@@ -63,7 +66,12 @@ TAIL_M = 0.8
 
 
 def example(name: str) -> dict:
-    """The parsed ``examples/NAME.toml``."""
+    """The parsed ``examples/NAME.toml`` (``square_fillet``: ``noisy_square`` without its
+    ``[navigation]``)."""
+    if name == "square_fillet":
+        doc = example("noisy_square")
+        del doc["navigation"]
+        return {**doc, "title": "1.5 m square, fillets, ideal sensors"}
     return tomllib.loads((EXAMPLES / f"{name}.toml").read_text())
 
 
