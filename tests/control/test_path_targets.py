@@ -89,7 +89,7 @@ def test_the_current_line_holds_within_two_centimetres_of_its_line():
     start, end = doc["guidance"]["line"]
     run = run_course(course_from_dict(doc, "current_line"))
     assert run.outcome == "finished"
-    # issue 18's target, 0.02 m: measured 0.009 m; ALOS at its default adaptation stands
+    # issue 18's target, 0.02 m: measured 0.007 m; ALOS at its default adaptation stands
     # 0.10 m off over the same stretch, so a law that does not integrate fails here
     assert standing_offset(run, start, end) <= 0.02
     # the current is felt: with it switched off the same course swims another path
