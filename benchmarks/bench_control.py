@@ -18,7 +18,7 @@ paper preset, 20 samples/s unless said; docs/control.md gives the courses):
 * coefficients: every path course (the square ``examples/course_square.toml``, the same
   square planned with fillets, the zigzag, the lanes, the current line, the noisy square on
   seed 0) with each of C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %: the runs that
-  finish.
+  finish, and the current line's standing offset.
 
 ``--quick`` runs the current line, the 90 degree step and the noisy 135 degree step on seed
 0: the same code in seconds.
@@ -232,7 +232,7 @@ def noise_rows(quick: bool) -> list[Row]:
 
 
 def coefficient_rows() -> list[Row]:
-    failed, total = [], 0
+    failed, total, offsets = [], 0, []
     for course in PATH_COURSES:
         doc = example(course)
         for name, key in heading_targets.COEFFICIENTS.items():
@@ -241,13 +241,17 @@ def coefficient_rows() -> list[Row]:
                 try:
                     run = run_example(perturbed(doc, key, factor), course)
                     outcome = run.outcome
+                    if course == "current_line":
+                        offsets.append(standing_offset(run))
                 except ValueError as exc:  # a plan the perturbed robot's radius refuses
                     outcome = f"refused ({str(exc).split(': ')[1]})"
                 if outcome != "finished":
                     failed.append(f"{course} {name} x {factor:g}: {outcome}")
     return [("path courses with C_M, C_d, C_D, C_L, C_a x 0.7 and x 1.3 finish",
              f"all {total}", f"{total - len(failed)} of {total}"
-             + (f" (not: {'; '.join(failed)})" if failed else ""), not failed)]
+             + (f" (not: {'; '.join(failed)})" if failed else ""), not failed),
+            ("the current line's standing offset with the coefficients off", "<= 0.02 m",
+             f"{min(offsets):.4f}-{max(offsets):.4f} m", max(offsets) <= 0.02)]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -138,7 +138,8 @@ def test_the_auto_fillet_comes_down_to_the_room_a_short_segment_leaves():
     fillet(points, fillet_radius(points, 0.5, 0.15))  # fits: no refusal
     with pytest.raises(ValueError, match="guidance.path: the corner"):
         fillet(points, 0.5)
-    # where there is room the radius stays; under the least one it is refused as before
+    # where there is room the radius stays; where the room is under the least radius, the
+    # radius stays too and the fillet refuses it
     assert fillet_radius(points, 0.2, 0.15) == 0.2
     assert fillet_radius(points, 0.5, 0.3) == 0.5
 
@@ -180,5 +181,6 @@ def test_the_lanes_finish_with_a_robot_that_turns_wider():
     c_m = get_config("paper", "T2").body_hydro.moment_coefficient
     doc["fixed"]["body_hydro"] = {"moment_coefficient": 1.3 * c_m}
     run = run_course(course_from_dict(doc, "lanes"))
-    # C_M x 1.3 turns at 0.404 m: the U-turn at 1.5 times that ran into the wall at x = 3 m
+    # C_M x 1.3 turns at 0.404 m: at 1.5 times that the U-turn reaches past the wall at
+    # x = 3 m, so its join takes a smaller radius
     assert run.outcome == "finished"
