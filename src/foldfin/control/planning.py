@@ -43,8 +43,7 @@ from foldfin.model.command import Actuation
 from foldfin.simulation import simulate
 
 __all__ = ["GUIDANCE_TABLE", "JOIN_RADII", "LAWS", "PATHS", "TURN_COMMANDS", "WALL_CLEARANCE",
-           "Guidance",
-           "dubins", "dubins_waypoints", "fillet", "fillet_radius", "guidance_from_table",
+           "Guidance", "dubins", "dubins_waypoints", "fillet", "fillet_radius", "guidance_from_table",
            "heading_span", "lane_path", "looping_free", "min_turning_radius", "path_points",
            "turn_command", "turn_curve"]
 
@@ -280,9 +279,9 @@ def looping_free(start: Pose, goal: Pose, radius: float, least: float | None,
                  tank: Tank | None = None) -> list[Piece]:
     """The Dubins path from ``start`` to ``goal`` at ``radius`` (m); where it holds a loop
     (:func:`heading_span` of a full turn) or comes within :data:`WALL_CLEARANCE` of the
-    ``tank``'s walls, and ``least`` (m) is given,
-    at the largest of :data:`JOIN_RADII` radii evenly from ``radius`` down to ``least``
-    where it does neither (at ``radius`` if there is none)."""
+    ``tank``'s walls, and ``least`` (m) is given, at the largest of :data:`JOIN_RADII` radii
+    evenly from ``radius`` down to ``least`` where it does neither (at ``radius`` if there
+    is none)."""
     pieces = dubins(start, goal, radius)
     if least is None or least >= radius or _swimmable(pieces, tank):
         return pieces
