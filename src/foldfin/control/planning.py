@@ -43,9 +43,9 @@ from foldfin.model.command import Actuation
 from foldfin.simulation import simulate
 
 __all__ = ["GUIDANCE_TABLE", "JOIN_RADII", "LAWS", "PATHS", "TURN_COMMANDS", "WALL_CLEARANCE",
-           "Guidance", "dubins", "dubins_waypoints", "fillet", "fillet_radius", "guidance_from_table",
-           "heading_span", "lane_path", "looping_free", "min_turning_radius", "path_points",
-           "turn_command", "turn_curve"]
+           "Guidance", "dubins", "dubins_waypoints", "fillet", "fillet_radius",
+           "guidance_from_table", "heading_span", "lane_path", "looping_free",
+           "min_turning_radius", "path_points", "turn_command", "turn_curve"]
 
 Point = tuple[float, float]
 Pose = tuple[float, float, float]
