@@ -181,7 +181,7 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
             tank = Tank(tuple(doc["tank"]["x"]), tuple(doc["tank"]["y"]))
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
-    guidance = guidance_from_table(doc.get("guidance", {}), where)
+    guidance = guidance_from_table(doc.get("guidance", {}), where, tank)
     given = {**doc["controller"], "gains": {**course_gains(doc["controller"], where, folder),
                                             **doc["controller"].get("gains", {})}}
     ctl = scheduled_controller(given, base.fin, config, where)

@@ -324,6 +324,14 @@ def _tuples(value: Any) -> Any:
     return tuple(_tuples(v) for v in value) if isinstance(value, (list, tuple)) else value
 
 
+def _guidance_of(table: Mapping[str, Any]) -> Guidance:
+    """The :class:`Guidance` of its :func:`dataclasses.asdict` form (its tank a table)."""
+    values = {k: _tuples(v) for k, v in table.items() if k != "tank"}
+    tank = table.get("tank")
+    return Guidance(**values, tank=None if tank is None else Tank(tuple(tank["x"]),
+                                                                 tuple(tank["y"])))
+
+
 def _navigation_of(table: Mapping[str, Any] | None) -> NavigationSpec | None:
     """The :class:`NavigationSpec` of its :func:`dataclasses.asdict` form (None: none)."""
     if table is None:
@@ -345,7 +353,7 @@ def case_course(point: Mapping[str, Any]) -> Course:
                   waypoints=tuple(tuple(p) for p in point["waypoints"]),
                   headings=tuple(tuple(h) for h in point["headings"]),
                   options=dict(point["options"]),
-                  guidance=Guidance(**{k: _tuples(v) for k, v in point["guidance"].items()}),
+                  guidance=_guidance_of(point["guidance"]),
                   navigation=_navigation_of(point["navigation"]))
 
 
@@ -543,9 +551,9 @@ class TuneProblem:
         """Evaluate the candidates at ``X`` (n x gains, each in [0, 1]) through ``store``
         (anything with ``evaluate(points) -> outcomes``), as
         :meth:`foldfin.design.problem.DesignProblem.evaluate`: ``F`` what pymoo minimises
-        (:data:`foldfin.sweep.search.BIG` where unmeasured), ``G`` = [the share of failed cases] (0: feasible;
-        pymoo prefers the candidates that fail fewer), ``rows`` the gains, each objective's
-        value, ``feasible``, ``status`` and ``message`` of each candidate."""
+        (:data:`foldfin.sweep.search.BIG` where unmeasured), ``G`` = [the share of failed
+        cases] (0: feasible; pymoo prefers the candidates that fail fewer), ``rows`` the gains,
+        each objective's value, ``feasible``, ``status`` and ``message`` of each candidate."""
         candidates = [self.values(u) for u in X]
         outcomes = store.evaluate([p for g in candidates for p in self.points(g)])
         k = len(self.cases)
