@@ -15,8 +15,10 @@ from hypothesis import strategies as st
 
 from foldfin.config.presets import get_config
 from foldfin.control.guidance import Tank
-from foldfin.envs import FinEnv, FinVectorEnv, HeadingHold, PathFollow, SwimToTarget
+from foldfin.control.navigation import NavigationSpec
+from foldfin.envs import FinEnv, FinVectorEnv, HeadingHold, PathFollow, Randomisation, SwimToTarget
 from foldfin.envs.env import MAX_CONTROL_PERIOD
+from foldfin.envs.randomisation import FIELDS
 from foldfin.envs.tasks import MAX_WAYPOINTS, SPACING_COVER, TASKS
 from foldfin.envs.vector import MAX_ENVS
 
@@ -111,12 +113,61 @@ def test_every_accepted_path_task_draws_its_course(width, height, margin_share,
     ({"control_period": "0.1"}, "control_period"),
     ({"control_period": None}, "control_period"),
     ({"control_period": True}, "control_period"),
+    ({"randomise": {"C_d": (0.7, 1.3)}}, "randomise"),  # a dict, not a Randomisation
+    ({"randomise": "C_d"}, "randomise"),
+    ({"observe": "camera"}, "observe"),
+    ({"observe": None}, "observe"),
+    ({"observe": 1}, "observe"),
+    ({"navigation": "ekf", "observe": "sensors"}, "navigation"),
+    ({"navigation": NavigationSpec()}, "navigation"),  # the truth needs no sensors
+    ({"navigation": NavigationSpec(estimator="ideal"), "observe": "sensors"}, "navigation"),
+    ({"randomise": Randomisation(current_speed=(0.0, 0.05))}, "randomise.current_speed"),
+    ({"randomise": Randomisation(current_direction=0.5)}, "randomise.current_direction"),
+    ({"randomise": Randomisation(gyro_noise=0.05)}, "randomise.gyro_noise"),  # with truth
+    ({"randomise": Randomisation(latency=0.05)}, "randomise.latency"),
 ])
 def test_every_env_argument_refuses_a_bad_value_by_name(kwargs, name):
     kwargs = {"task": HeadingHold(), **kwargs}
     with pytest.raises((TypeError, ValueError)) as info:
         FinEnv(**kwargs)
     _one_line(info, name)
+
+
+RANGE_BAD = [math.nan, math.inf, (0.0, math.inf), (1.3, 0.7), "1.0", True, [1.0],
+             (1.0, 2.0, 3.0), ("0.7", 1.3), (1.0, None)]
+"""Values every range field of a Randomisation refuses (a reversed pair among them)."""
+
+RANGE_OUT = {"C_M": (0.0, 1.0), "C_d": (-0.1, 1.0), "C_D": 0.0, "C_L": (1.0, -1.0),
+             "C_a": -1.0, "current_speed": (-0.01, 0.05), "current_direction": (0.0, 7.0),
+             "camera_position_noise": -0.01, "camera_heading_noise": (0.0, 4.0),
+             "gyro_noise": -1e-9, "dropout": (0.0, 1.0), "latency": (0.0, 2.0),
+             "start_heading": (-4.0, 0.0)}
+"""One value outside each field's bounds (a factor must be > 0, a probability below 1, an
+angle within +-pi or +-2 pi, a latency at most MAX_LATENCY)."""
+
+RANGE_CASES = [(name, value) for name in FIELDS for value in RANGE_BAD] + \
+    list(RANGE_OUT.items())
+
+
+@pytest.mark.parametrize(("name", "value"), RANGE_CASES,
+                         ids=[f"{n}={v!r}" for n, v in RANGE_CASES])
+def test_every_randomisation_range_refuses_a_bad_value_by_name(name, value):
+    with pytest.raises((TypeError, ValueError)) as info:
+        Randomisation(**{name: value})
+    _one_line(info, f"randomise.{name}")
+
+
+@pytest.mark.parametrize("kind", ["vortex", "none", "Uniform", 1])
+def test_a_randomised_current_must_have_a_speed_and_a_direction(kind):
+    with pytest.raises(ValueError) as info:
+        Randomisation(current=kind)
+    _one_line(info, "randomise.current")
+
+
+def test_a_range_is_a_number_or_a_pair_and_kept_as_a_pair():
+    r = Randomisation(C_d=[0.7, 1.3], gyro_noise=0.05, start_x=-1)
+    assert (r.C_d, r.gyro_noise, r.start_x) == ((0.7, 1.3), (0.05, 0.05), (-1.0, -1.0))
+    assert set(RANGE_OUT) | {"start_x", "start_y"} == set(FIELDS)  # every field tried
 
 
 def test_the_longest_control_period_is_taken():

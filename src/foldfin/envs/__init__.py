@@ -7,7 +7,8 @@ Importing this package registers
 
 each :class:`FinEnv` with its task as ``kwargs``, and :class:`FinVectorEnv` as the native
 vector environment of ``gymnasium.make_vec``. Spaces, rewards, termination and truncation:
-``docs/control.md``, "Environments".
+``docs/control.md``, "Environments"; domain randomisation (:class:`Randomisation`) and the
+sensed observation (``observe = "sensors"``): "Environments for sim-to-real".
 
 Layer 11 (beside ``cli``, which never imports it): imports ``control`` and below.
 """
@@ -21,6 +22,7 @@ except ImportError:
 from foldfin.envs.env import CONTROL_PERIOD as CONTROL_PERIOD
 from foldfin.envs.env import FinEnv as FinEnv
 from foldfin.envs.env import amplitudes_of as amplitudes_of
+from foldfin.envs.randomisation import Randomisation as Randomisation
 from foldfin.envs.tasks import HeadingHold as HeadingHold
 from foldfin.envs.tasks import PathFollow as PathFollow
 from foldfin.envs.tasks import SwimToTarget as SwimToTarget
@@ -28,7 +30,7 @@ from foldfin.envs.tasks import Task as Task
 from foldfin.envs.vector import FinVectorEnv as FinVectorEnv
 
 __all__ = ["CONTROL_PERIOD", "ENV_IDS", "FinEnv", "FinVectorEnv", "HeadingHold", "PathFollow",
-           "SwimToTarget", "Task", "amplitudes_of"]
+           "Randomisation", "SwimToTarget", "Task", "amplitudes_of"]
 
 ENV_IDS: dict[str, Task] = {"foldfin/HeadingHold-v0": HeadingHold(),
                             "foldfin/SwimToTarget-v0": SwimToTarget(),

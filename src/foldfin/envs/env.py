@@ -10,6 +10,13 @@ effect at once; the stroke (frequency, eps_T, eps_P) is the configuration's.
 Observation: the task's ``OBS_NAMES`` as a float32 vector, in a Box bounded where the task's
 ``OBS_BOUNDS`` says (:func:`observation_space`). ``info["reward_terms"]``: the reward's named
 terms (their sum is the reward).
+
+``observe = "sensors"``: the observation is built from the navigation's estimate
+(:class:`foldfin.control.navigation.Sensed`: the camera and the gyro sampled at their own
+instants, where the plant stops, and an EKF by default), the reward and termination from the
+truth, as ``foldfin run-course`` runs a course with ``[navigation]``. ``randomise``: a
+:class:`~foldfin.envs.randomisation.Randomisation` drawn at every reset after the task's
+episode; the drawn values are ``info["randomisation"]`` at reset.
 """
 
 from __future__ import annotations
@@ -25,13 +32,21 @@ from gymnasium.error import ResetNeeded
 from foldfin.config.params import Config
 from foldfin.config.presets import get_config
 from foldfin.control.controllers import differential_amplitudes
-from foldfin.control.plant import Plant
+from foldfin.control.navigation import Ideal, Navigation, NavigationSpec, Sensed
+from foldfin.control.plant import Observation, Plant
 from foldfin.control.run import start_state
+from foldfin.envs.randomisation import Randomisation
 from foldfin.envs.tasks import Task, total
 from foldfin.model.scenario import STROKE_TOLERANCE
 
-__all__ = ["CONTROL_PERIOD", "MAX_CONTROL_PERIOD", "FinEnv", "amplitudes_of",
+__all__ = ["CONTROL_PERIOD", "MAX_CONTROL_PERIOD", "OBSERVE", "FinEnv", "amplitudes_of",
            "check_control_period", "clip_action", "observation_space"]
+
+OBSERVE = ("truth", "sensors")
+"""What the agent may observe: the plant's true state or the navigation's estimate."""
+
+SEED_BOUND = 2**63
+"""The sensors' seed of an episode is drawn from [0, SEED_BOUND) by ``np_random``."""
 
 CONTROL_PERIOD = 0.1
 """The environments' control period, s (an action every 0.1 s, 13 per stroke at 0.75 Hz)."""
@@ -86,24 +101,55 @@ def observation_space(task: Task) -> gym.spaces.Box:
                           dtype=np.float32)
 
 
+def check_observe(observe: Any) -> str:
+    """``observe``, refused in one line unless it is one of :data:`OBSERVE`."""
+    if not isinstance(observe, str):
+        raise TypeError(f"observe: expected one of {', '.join(OBSERVE)}, got {observe!r}")
+    if observe not in OBSERVE:
+        raise ValueError(f"observe: expected one of {', '.join(OBSERVE)}, got {observe!r}")
+    return observe
+
+
 class FinEnv(gym.Env):
     """A :class:`~foldfin.envs.tasks.Task` on the robot of ``config`` (default: the paper
     preset, T2). ``task_fields`` replace fields of ``task`` (how ``gym.make(id, w_turn=...)``
     sets a registered task's weights). ``reset(seed=...)`` draws the episode from
-    ``self.np_random``; the physics is deterministic, so one seed gives bitwise one episode
-    for one action sequence."""
+    ``self.np_random``: the task's episode, then the ``randomise`` values, then (with
+    ``observe = "sensors"``) the sensors' seed; the physics is deterministic, so one seed
+    gives bitwise one episode for one action sequence. ``navigation``: the sensors' rates
+    and the estimator with ``observe = "sensors"`` (default: ``NavigationSpec()``, the
+    camera at 25 Hz, the gyro at 100 Hz, an EKF), the noise the randomisation draws."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
     def __init__(self, task: Task, config: Config | None = None,
-                 control_period: float = CONTROL_PERIOD, **task_fields: Any):
+                 control_period: float = CONTROL_PERIOD, *,
+                 randomise: Randomisation | None = None, observe: str = "truth",
+                 navigation: NavigationSpec | None = None, **task_fields: Any):
         if not isinstance(task, Task):
             raise TypeError(f"task: expected a foldfin.envs.Task (HeadingHold(), ...), got "
                             f"{task!r}")
         if config is not None and not isinstance(config, Config):
             raise TypeError(f"config: expected a foldfin Config (foldfin.get_config(...)), "
                             f"got {config!r}")
+        if randomise is not None and not isinstance(randomise, Randomisation):
+            raise TypeError(f"randomise: expected a foldfin.envs.Randomisation, got "
+                            f"{randomise!r}")
+        self.observe = check_observe(observe)
+        if navigation is not None and not isinstance(navigation, NavigationSpec):
+            raise TypeError(f"navigation: expected a foldfin.control.navigation."
+                            f"NavigationSpec, got {navigation!r}")
+        if navigation is not None and (observe != "sensors" or navigation.estimator == "ideal"):
+            raise ValueError(f"navigation: needs observe='sensors' and an estimator other "
+                             f"than ideal, got observe={observe!r}, estimator="
+                             f"{navigation.estimator!r}")
         self.config = get_config("paper", "T2") if config is None else config
+        if randomise is not None:
+            randomise.check(self.config, observe)
+        self.randomise = randomise
+        self.navigation_spec = NavigationSpec() if navigation is None else navigation
+        self.navigation: Navigation = Ideal()
+        """The episode's navigation (:class:`Ideal` when the agent observes the truth)."""
         known = {f.name for f in dataclasses.fields(task)}
         for name in task_fields:
             if name not in known:
@@ -120,16 +166,40 @@ class FinEnv(gym.Env):
         """The task's episode state (replaced at every step)."""
         self.steps = 0
 
-    def _observe(self, o) -> np.ndarray:
-        named = self.task.observation(self.state, o)
+    def _observe(self, o: Observation) -> np.ndarray:
+        named = self.task.observation(self.state, self.navigation.estimate(o))
         return np.array([named[name] for name in self.task.OBS_NAMES], dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.state, pose = self.task.initial(self.np_random)
-        self.plant.reset(start_state(self.config, pose))
+        info: dict[str, Any] = {"t": 0.0}
+        config = self.config
+        if self.randomise is not None:
+            drawn = self.randomise.draw(self.np_random)
+            info["randomisation"] = drawn
+            config = self.randomise.config(self.config, drawn)
+            pose = self.randomise.pose(pose, drawn)
+            if config is not self.plant.config:
+                self.plant = Plant(config)
+        self.plant.reset(start_state(config, pose))
+        if self.observe == "sensors":
+            spec = self.navigation_spec if self.randomise is None else \
+                self.randomise.navigation(self.navigation_spec, drawn)
+            info["sensor_seed"] = int(self.np_random.integers(SEED_BOUND))
+            self.navigation = Sensed(spec)
+            self.navigation.reset(self.plant.t, self.plant.y, info["sensor_seed"])
         self.steps = 0
-        return self._observe(self.plant.observe()), {"t": 0.0}
+        return self._observe(self.plant.observe()), info
+
+    def _advance(self, t_next: float) -> bool:
+        """Integrate to ``t_next`` (s), stopping at the sensors' instants to sample them."""
+        plant, navigation = self.plant, self.navigation
+        for t_sensor in navigation.instants(plant.t, t_next):
+            if not plant.advance(t_sensor):
+                return False
+            navigation.sense(plant.t, plant.y)
+        return plant.advance(t_next)
 
     def step(self, action):
         if self.state is None:
@@ -137,7 +207,7 @@ class FinEnv(gym.Env):
         action = clip_action(action)
         self.plant.set_amplitudes(*amplitudes_of(action))
         self.steps += 1
-        ok = self.plant.advance(self.steps * self.control_period)
+        ok = self._advance(self.steps * self.control_period)
         o = self.plant.observe()
         prev = self.state
         terms = self.task.reward(prev, o, action)
