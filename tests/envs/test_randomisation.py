@@ -6,6 +6,7 @@ randomised episodes."""
 
 import dataclasses
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 
 from env_cases import episode  # noqa: E402
+from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import foldfin.envs  # noqa: E402,F401  (registers the ids)
 from foldfin.config.presets import get_config  # noqa: E402
@@ -189,3 +191,12 @@ def test_the_default_is_the_paper_config_untouched():
     env = FinEnv(HeadingHold(), randomise=WORLD)
     env.reset(seed=0)
     assert env.config == get_config("paper", "T2") and env.config.current.kind == "none"
+
+
+def test_check_env_passes_on_a_randomised_sensed_env():
+    # Gymnasium's checker: the spaces, and reset(seed) deterministic with the world drawn
+    env = FinEnv(HeadingHold(), randomise=SENSED, observe="sensors")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*infinity.*")  # rates are unbounded
+        check_env(env, skip_render_check=True)
