@@ -15,8 +15,9 @@ seeds 0-9 of the same randomised, sensed environment (one seed draws one world, 
 every policy), then on the nominal one (no randomisation, the truth observed). Figures:
 docs/control.md, "Environments for sim-to-real".
 
-Usage: python examples/train_sb3.py [ENV_ID] [TIMESTEPS] [--minutes M] [--truth]
-(``--truth``: train and score with the randomised world but the true state observed).
+Usage: python examples/train_sb3.py [ENV_ID] [TIMESTEPS] [--minutes M] [--truth | --nominal]
+(``--truth``: the randomised world, the true state observed; ``--nominal``: the nominal
+world, the true state observed).
 """
 
 from __future__ import annotations
@@ -84,9 +85,11 @@ def main() -> None:
     parser.add_argument("timesteps", nargs="?", type=int, default=10_000_000)
     parser.add_argument("--minutes", type=float, default=14.0)
     parser.add_argument("--truth", action="store_true")
+    parser.add_argument("--nominal", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(1)  # the plant, not the network, is the cost
-    observe, randomise = ("truth", WORLD) if args.truth else ("sensors", SENSORS)
+    observe, randomise = ("truth", WORLD) if args.truth else ("truth", None) \
+        if args.nominal else ("sensors", SENSORS)
     conditions = {"randomise": randomise, "observe": observe}
     # rtol 1e-5 doubles the steps per second (docs/control.md, "Speed")
     config = get_config("paper", "T2").with_overrides({"solver.rtol": 1e-5})
@@ -99,13 +102,16 @@ def main() -> None:
     model.learn(total_timesteps=args.timesteps, callback=StopAfter(60.0 * args.minutes))
     trained = time.perf_counter() - start
     print(f"trained {model.num_timesteps} steps in {trained:.0f} s", flush=True)
-    model.save(f"ppo_{args.env_id.split('/')[-1]}_{observe}")
+    world = "nominal" if args.nominal else "randomised"
+    model.save(f"ppo_{args.env_id.split('/')[-1]}_{world}_{observe}")
 
     def ppo(obs):
         return model.predict(obs, deterministic=True)[0]
 
     # scored as the baselines were: at the preset's own tolerance
-    for label, kwargs in ((f"randomised, {observe}", conditions), ("nominal, truth", {})):
+    trials = [(f"{world}, {observe}", conditions)] + ([] if args.nominal else
+                                                       [("nominal, truth", {})])
+    for label, kwargs in trials:
         env = gym.make(args.env_id, **kwargs)
         for name, act in (("ppo", ppo),
                           ("scripted", scripted_policy(env.unwrapped, "scripted")),

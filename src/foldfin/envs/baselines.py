@@ -10,6 +10,9 @@ fixed seeds.
 * ``straight``: full throttle, no turn (the open-loop baseline), on every environment;
 * ``random``: uniform actions from the action space, seeded.
 
+The policies read only the observation: with ``observe = "sensors"`` they steer on the
+navigation's estimate, as the agent does.
+
 ``python scripts/env_baselines.py`` writes the table of ``docs/control.md``.
 """
 
