@@ -19,7 +19,14 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import foldfin.envs  # noqa: E402,F401  (registers the ids)
 from foldfin.config.presets import get_config  # noqa: E402
 from foldfin.control.guidance import wrap_angle  # noqa: E402
-from foldfin.envs import FinEnv, FinVectorEnv, HeadingHold, Randomisation  # noqa: E402
+from foldfin.envs import (  # noqa: E402
+    FinEnv,
+    FinVectorEnv,
+    HeadingHold,
+    PathFollow,
+    Randomisation,
+    SwimToTarget,
+)
 
 WORLD = Randomisation(C_M=(0.7, 1.3), C_d=(0.7, 1.3), C_D=(0.7, 1.3), C_L=(0.7, 1.3),
                       C_a=(0.7, 1.3), current="uniform", current_speed=(0.0, 0.05),
@@ -147,6 +154,24 @@ def test_the_sensed_observation_differs_from_the_truth_by_about_the_noise():
     # (measured 8e-6 rad: the filter's constant-velocity prediction between readings)
     ideal = FinEnv(HeadingHold(), observe="sensors")
     assert np.max(np.abs(_heading_errors(ideal, 100))) < 1e-4
+
+
+@pytest.mark.parametrize("task, name", [(SwimToTarget(), "distance"),
+                                        (PathFollow(), "cross_track")])
+def test_the_sensed_position_differs_from_the_truth_by_about_the_noise(task, name):
+    # 5 cm of camera noise on x and y: the estimated distance and cross-track error differ
+    # from the truth's by less than one frame's 5 cm and more than a tenth of it (measured
+    # 1.4 cm RMS for both over 10 s)
+    env = FinEnv(task, observe="sensors", randomise=Randomisation(
+        camera_position_noise=0.05, camera_heading_noise=math.radians(5.0), gyro_noise=0.05))
+    obs, _ = env.reset(seed=0)
+    i, errors = task.OBS_NAMES.index(name), []
+    for _ in range(100):
+        obs, _, terminated, truncated, _ = env.step(np.array([0.0, 1.0], dtype=np.float32))
+        errors.append(obs[i] - env.task.observation(env.state, env.plant.observe())[name])
+        assert not (terminated or truncated)
+    rms = float(np.sqrt(np.mean(np.square(errors))))
+    assert 0.005 < rms < 0.05
 
 
 def test_the_sensed_episode_reads_the_drawn_noise():
