@@ -5,8 +5,9 @@ stroke phases (``examples/heading_small_steps.toml``, and its steps on every fin
 step on every fin T1-T4 at 0.5, 0.75 and 1.25 Hz, and the 135 degree step on T2 with each of
 C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %. Settling into +-3 degrees (the issue's band)
 and, for comparison with the pinned figures, +-5 degrees. Usage:
-python scripts/heading_targets.py [--default] (a few minutes on one core; ``--default``:
-the default loop, kp 0.7 kd 0.3 at 0.1 s, instead).
+python scripts/heading_targets.py [--default | --rate] (a few minutes on one core;
+``--default``: the default loop, kp 0.7 kd 0.3 at 0.1 s, instead; ``--rate``: the rate law,
+``law = "rate"`` with its scheduled gains).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import tomllib
 from pathlib import Path
 
 from foldfin.config.presets import get_config
-from foldfin.control.course import course_from_dict, load_course
+from foldfin.control.course import course_from_dict
 from foldfin.control.run import run_course
 from foldfin.control.scoring import step_response
 
@@ -25,6 +26,7 @@ FINS = ("T1", "T2", "T3", "T4")
 FREQUENCIES = (0.5, 0.75, 1.25)
 """Hz."""
 ACROSS = {"schedule": "auto", "filter": "stroke-mean", "half_turn": "hysteresis"}
+RATE = {**ACROSS, "law": "rate"}
 COEFFICIENTS = {"C_M": "body_hydro.moment_coefficient", "C_d": "fin_hydro.drag_coefficient",
                 "C_D": "body_hydro.drag_coefficient", "C_L": "body_hydro.lift_coefficient",
                 "C_a": "fin_hydro.inertia_coefficient"}
@@ -65,13 +67,14 @@ def show(label, figures):
 
 if __name__ == "__main__":
     default = "--default" in sys.argv
-    controller = {} if default else ACROSS
+    controller = {} if default else RATE if "--rate" in sys.argv else ACROSS
     if not default:
-        run = run_course(load_course("examples/heading_small_steps.toml"))
+        example = tomllib.loads(Path("examples/heading_small_steps.toml").read_text())
+        example["controller"] = {"name": "heading-pid", **controller}
+        run = run_course(course_from_dict(example, "small steps"))
         worst = max(s.response.overshoot_pct for s in run.metrics.steps)
         print("small steps:", ", ".join(f"{s.response.overshoot_pct:.1f}"
                                         for s in run.metrics.steps), f"% (worst {worst:.1f})")
-        example = tomllib.loads(Path("examples/heading_small_steps.toml").read_text())
         for fin in FINS:
             for frequency in FREQUENCIES:
                 run = run_course(course_from_dict(small_steps(example, fin, frequency), fin))

@@ -16,7 +16,8 @@ gains, reset with the same seed and fed the same observations give the same acti
 * :class:`HeadingPID` -- heading PI(D) on the differential amplitude (docs/control.md,
   "Heading loop"): a left heading error (the target counter-clockwise of the heading) weakens
   the left fin and turns the robot left; its options, the stroke-mean yaw rate and the
-  half-turn rule, are docs/control.md's "The heading loop across the range".
+  half-turn rule and the rate law, are docs/control.md's "The heading loop across the
+  range".
 * :class:`ALOS` -- adaptive line-of-sight path following through waypoints (Fossen 2021,
   ch. 12; Fossen, Pettersen & Galeazzi 2015) on top of the heading loop, with circle-of-
   acceptance waypoint switching.
@@ -36,11 +37,13 @@ from foldfin.control.guidance import path_distance, wrap_angle
 from foldfin.control.los import alos, ilos
 from foldfin.control.planning import Guidance, turn_command, turn_curve
 from foldfin.control.plant import Observation
+from foldfin.control.rate_law import PROFILE, RateProfile, desired_rate, rate_command, rate_curve
 from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
 
 __all__ = ["ALOS", "CONTROLLERS", "FILTERS", "GAIN_HIGH", "GAIN_UNITS", "HALF_TURNS",
-           "HALF_TURN_MARGIN", "HALF_TURN_TIE", "HEADING_OPTIONS", "TELEMETRY", "ALOSState",
+           "HALF_TURN_MARGIN", "HALF_TURN_TIE", "HEADING_LAWS", "HEADING_OPTIONS", "TELEMETRY",
+           "ALOSState",
            "Controller", "HeadingPID", "OpenLoop", "PIDState", "PathFollower",
            "differential_amplitudes", "keep_turning", "make_controller", "stroke_mean_rate"]
 
@@ -149,6 +152,10 @@ FILTERS = ("none", "stroke-mean")
 """What the heading loop's derivative reads: the measured yaw rate (``"none"``) or its mean
 over the last stroke period (``"stroke-mean"``, :func:`stroke_mean_rate`)."""
 
+HEADING_LAWS = ("pid", "rate")
+"""What the heading loop's command is: the PI(D) law on the heading error (``"pid"``), or the
+command that swims a desired yaw rate (``"rate"``, :mod:`foldfin.control.rate_law`)."""
+
 HALF_TURNS = ("wrap", "hysteresis")
 """How the heading loop takes an error near 180 degrees: always the shortest way
 (``"wrap"``), or the way already turning until the other becomes shorter by more than
@@ -244,8 +251,16 @@ class HeadingPID(Controller):
     first: the first). ``filter`` (:data:`FILTERS`): ``"stroke-mean"`` puts the yaw rate's
     mean over the last stroke period in place of omega_z (:func:`stroke_mean_rate`);
     ``half_turn`` (:data:`HALF_TURNS`): ``"hysteresis"`` takes e the way already turning
-    near 180 degrees (:func:`keep_turning`). The defaults (``"none"``, ``"wrap"``) are the
-    loop above, bitwise.
+    near 180 degrees (:func:`keep_turning`). ``law`` (:data:`HEADING_LAWS`): ``"rate"``
+    asks for a yaw rate instead,
+
+        r_d = desired_rate(e - k_d omega_z),   u = sat(r^-1(r_d)),
+
+    the heading error predicted k_d s ahead (k_d in s) shaped by
+    :func:`~foldfin.control.rate_law.desired_rate` with the near gain k_p (1/s) and
+    ``profile``, r^-1 the inverse of the measured rate curve
+    (:func:`~foldfin.control.rate_law.rate_curve`, measured at construction); k_i is not
+    used. The defaults (``"none"``, ``"wrap"``, ``"pid"``) are the loop above, bitwise.
     """
 
     name = "heading-pid"
@@ -255,7 +270,8 @@ class HeadingPID(Controller):
     def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
                  control_period: float = 0.1, apply: str = "immediate",
                  schedule: Sequence[tuple[float, float]] = ((0.0, 0.0),),
-                 filter: str = "none", half_turn: str = "wrap"):
+                 filter: str = "none", half_turn: str = "wrap", law: str = "pid",
+                 profile: RateProfile = PROFILE):
         g = {**self.GAINS, **(gains or {})}
         self.gains = {k: g[k] for k in self.GAINS}
         self.kp, self.ki, self.kd, self.throttle = g["kp"], g["ki"], g["kd"], g["throttle"]
@@ -269,8 +285,14 @@ class HeadingPID(Controller):
         if half_turn not in HALF_TURNS:
             raise ValueError(f"controller.half_turn: expected one of {', '.join(HALF_TURNS)}, "
                              f"got {half_turn!r}")
+        if law not in HEADING_LAWS:
+            raise ValueError(f"controller.law: expected one of {', '.join(HEADING_LAWS)}, got "
+                             f"{law!r}")
         self.filter = filter
         self.half_turn = half_turn
+        self.law = law
+        self.profile = profile
+        self.rate_curve = rate_curve(config) if law == "rate" else None
         self.schedule = tuple(sorted((float(t), float(h)) for t, h in schedule))
         self.reset()
 
@@ -296,6 +318,8 @@ class HeadingPID(Controller):
         direction = st.direction
         if self.half_turn == "hysteresis":
             e, direction = keep_turning(e, direction, psi_ref != st.reference)
+        if self.rate_curve is not None:
+            return self.rate_step(psi_ref, e, rate, history, direction)
         u = self.kp * e + self.ki * st.integral - self.kd * rate
         integral = st.integral
         saturated = abs(u) >= 1.0 and u * e > 0
@@ -303,6 +327,17 @@ class HeadingPID(Controller):
             integral += e * self.control_period
         u = min(1.0, max(-1.0, u))
         self.state = PIDState(integral, e, u, psi_ref, history, direction)
+        left, right = differential_amplitudes(u, self.throttle)
+        return self.base.replace(amplitude_l=left, amplitude_r=right)
+
+    def rate_step(self, psi_ref: float, e: float, rate: float,
+                  history: tuple[tuple[float, float], ...], direction: float) -> Actuation:
+        """The rate law's decision on the heading error ``e`` (rad) and the yaw ``rate``
+        (rad/s, filtered): the new state and the actuation."""
+        top = self.rate_curve[1][-1]
+        wanted = desired_rate(e - self.kd * rate, self.kp, top, self.profile)
+        u = min(1.0, max(-1.0, rate_command(self.rate_curve, wanted)))
+        self.state = PIDState(self.state.integral, e, u, psi_ref, history, direction)
         left, right = differential_amplitudes(u, self.throttle)
         return self.base.replace(amplitude_l=left, amplitude_r=right)
 
@@ -505,9 +540,9 @@ GAIN_UNITS = {"kp": "1/rad", "ki": "1/(rad s)", "kd": "s/rad", "throttle": "1",
               "lookahead": "m", "acceptance": "m", "adaptation": "1/s"}
 """The unit of every gain."""
 
-HEADING_OPTIONS = {"filter": FILTERS, "half_turn": HALF_TURNS}
-"""The heading loop's options (a course's ``controller.filter`` and ``controller.half_turn``)
-with their values, the first the default."""
+HEADING_OPTIONS = {"filter": FILTERS, "half_turn": HALF_TURNS, "law": HEADING_LAWS}
+"""The heading loop's options (a course's ``controller.filter``, ``controller.half_turn`` and
+``controller.law``) with their values, the first the default."""
 
 GAIN_HIGH = {"throttle": MAX_AMPLITUDE}
 """The largest value of the gains that have one: a throttle is the stronger fin's amplitude,
@@ -523,7 +558,8 @@ def make_controller(name: str, config: Config, gains: Mapping[str, float] | None
                     options: Mapping[str, str] | None = None) -> Controller:
     """The controller ``name`` of :data:`CONTROLLERS` with ``gains`` (the rest default),
     the path plan ``plan`` (alos) and the heading loop's ``options`` (``filter``:
-    :data:`FILTERS`, ``half_turn``: :data:`HALF_TURNS`; heading-pid only). ValueError, naming
+    :data:`FILTERS`, ``half_turn``: :data:`HALF_TURNS`, ``law``: :data:`HEADING_LAWS`;
+    heading-pid only). ValueError, naming
     the field as a course file spells it, for an unknown name, gain or option, a negative
     gain, a bad option value, or an ``apply`` not in :data:`foldfin.model.command.APPLY`."""
     if name not in CONTROLLERS:
