@@ -2,8 +2,8 @@
 figures of docs/control.md, "The heading loop across the range": 10 degree steps at eight
 stroke phases (``examples/heading_small_steps.toml``, and its steps on every fin T1-T4 at
 0.5, 0.75 and 1.25 Hz), 90 and 180 degree steps, a 135 degree
-step on every fin T1-T4 at 0.5, 0.75 and 1.25 Hz, and the 135 degree step on T2 with each of
-C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %. Settling into +-3 degrees (the issue's band)
+step on every fin T1-T4 at 0.5, 0.75 and 1.25 Hz, and the 135 and 90 degree steps on T2 with
+each of C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %. Settling into +-3 degrees (the issue's band)
 and, for comparison with the pinned figures, +-5 degrees. Usage:
 python scripts/heading_targets.py [--default | --rate] (a few minutes on one core;
 ``--default``: the default loop, kp 0.7 kd 0.3 at 0.1 s, instead; ``--rate``: the rate law,
@@ -92,5 +92,6 @@ if __name__ == "__main__":
         section, field = key.split(".")
         value = getattr(getattr(base, section), field)
         for factor in (0.7, 1.3):
-            show(f"T2 135 deg {name} x {factor:g}",
-                 step(135.0, controller, window=24.0, fixed={key: value * factor}))
+            for size in (135.0, 90.0):
+                show(f"T2 {size:g} deg {name} x {factor:g}",
+                     step(size, controller, window=24.0, fixed={key: value * factor}))

@@ -33,7 +33,7 @@ Format (``docs/control.md``)::
     control_period = 0.1        # s
     apply = "immediate"         # or "stroke"
     # heading-pid only (docs/control.md, "The heading loop across the range"):
-    # filter = "stroke-mean", half_turn = "hysteresis", schedule = "auto"
+    # filter = "stroke-mean", half_turn = "hysteresis", schedule = "auto", law = "rate"
 
     [controller.gains]
     kp = 2.0
