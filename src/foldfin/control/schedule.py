@@ -42,9 +42,9 @@ GAIN_TABLE: dict[str, tuple[tuple[float, float, float, float], ...]] = {
 
 RATE_TABLE: dict[str, tuple[tuple[float, float, float, float], ...]] = {
     # fin: (frequency Hz, kp 1/s, ki (unused), kd s), by increasing frequency
-    "T1": ((0.75, 0.2, 0.0, 0.37),),
+    "T1": ((0.5, 0.15, 0.0, 1.0), (0.75, 0.2, 0.0, 0.4), (1.25, 0.35, 0.0, 0.4)),
     "T2": ((0.5, 0.2, 0.0, 0.6), (0.75, 0.2, 0.0, 0.367), (1.25, 0.3, 0.0, 0.4)),
-    "T3": ((0.75, 0.2, 0.0, 0.37),),
+    "T3": ((0.5, 0.25, 0.0, 0.5), (0.75, 0.2, 0.0, 0.367), (1.25, 0.35, 0.0, 0.4)),
     "T4": ((0.5, 0.2, 0.0, 0.6), (0.75, 0.4, 0.0, 1.0), (1.25, 0.4, 0.0, 0.4)),
 }
 """The rate law's rows, as :data:`GAIN_TABLE`'s: fin -> (frequency Hz, near gain kp 1/s,
