@@ -135,3 +135,27 @@ def test_a_half_turn_settles_within_14_s_the_rules_way():
     assert abs(psi[-1] - math.pi) < BAND
     # the target: <= 14 s (measured 10.3 s)
     assert response.settling_time <= 14.0
+
+
+@pytest.mark.slow
+def test_small_steps_do_not_ring_on_any_fin_or_frequency():
+    # the eight 10 degree steps of examples/heading_small_steps.toml on T1-T4 at 0.5, 0.75
+    # and 1.25 Hz (scripts/heading_targets.py's course); 10 % is the target, the
+    # table was searched at <= 8 % (measured worst 6.5 %, T1 at 0.75 Hz); about 30 s
+    import sys
+    import tomllib
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    sys.path.insert(0, str(root / "scripts"))
+    try:
+        from heading_targets import small_steps
+    finally:
+        sys.path.remove(str(root / "scripts"))
+    example = tomllib.loads((root / "examples" / "heading_small_steps.toml").read_text())
+    assert example["controller"]["law"] == "rate"
+    for fin in ("T1", "T2", "T3", "T4"):
+        for frequency in (0.5, 0.75, 1.25):
+            run = run_course(course_from_dict(small_steps(example, fin, frequency), fin))
+            worst = max(s.response.overshoot_pct for s in run.metrics.steps)
+            assert worst <= 10.0, (fin, frequency, worst)
