@@ -9,7 +9,7 @@ Lamb's coefficients.
   buoyancy, a planar state under a planar load has zero heave, roll and pitch accelerations
   and the surge, sway and yaw accelerations of the planar body (Eqs. 11-14 as
   :mod:`foldfin.model.reference` writes them); a run stays in the plane.
-* Lamb: the spheroid's k-factors are the identification's (written apart) and Lamb's table.
+* Lamb: the spheroid's k-factors (one function, the identification's too) and Lamb's table.
 """
 
 import math
@@ -111,11 +111,9 @@ def test_a_planar_run_stays_in_the_plane():
     assert np.ptp(sol.y[0]) > 0.1  # and it moved in the plane
 
 
-@pytest.mark.parametrize("ratio", [1.5, 2.0, 4.0, 6.15, 10.0, 30.0])
-def test_lamb_factors_match_the_identifications(ratio):
-    # the same closed forms written twice: round-off only
-    np.testing.assert_allclose(lamb_k_factors(1.0, 1.0 / ratio),
-                               spheroid_k_factors(1.0, 1.0 / ratio), rtol=1e-12)
+def test_lamb_factors_have_one_owner():
+    # the identification's k-factors are the model's function, not a second copy
+    assert spheroid_k_factors is lamb_k_factors
 
 
 def test_lamb_factors_match_lambs_table():

@@ -13,6 +13,9 @@ fluid", ARC R&M 623, 1918). With ``e = sqrt(1 - b^2/a^2)``::
     m_x = k1 m_d,  m_y = k2 m_d,  J_z = k' I_d,
     m_d = rho (4/3) pi a b^2,  I_d = m_d (a^2 + b^2) / 5.
 
+The k-factors are :func:`foldfin.model.spatial.added_mass.lamb_k_factors` (their one owner,
+with the sphere's limit), here under the name ``spheroid_k_factors``.
+
 Drop test: the body (mass m, surge added mass m_x) is pulled through still water by a mass M
 falling in air over a pulley (massless, frictionless; inextensible rope)::
 
@@ -34,6 +37,7 @@ import numpy as np
 
 from foldfin.formats.text import shown
 from foldfin.identification.record_format import RecordError
+from foldfin.model.spatial.added_mass import lamb_k_factors as spheroid_k_factors
 
 __all__ = [
     "LAMB_TABLE",
@@ -62,33 +66,6 @@ LAMB_TABLE: tuple[tuple[float, float, float, float], ...] = (
     (9.97, 0.021, 0.960, 0.883),
 )
 """Lamb's k-factors of a prolate spheroid against its axis ratio a/b (3 decimals)."""
-
-
-def spheroid_k_factors(a: float, b: float) -> tuple[float, float, float]:
-    """Lamb's k-factors ``(k1, k2, k')`` of a prolate spheroid with semi-axes ``a >= b > 0``.
-
-    The sphere (a = b) is the limit (1/2, 1/2, 0); near it the closed forms lose precision, so
-    below ``e = 1e-3`` their series to O(e^2) is used.
-    """
-    if not (b > 0 and a >= b):
-        raise ValueError(f"spheroid: need semi-axes a >= b > 0, got a={shown(a)}, b={shown(b)}")
-    e2 = 1.0 - (b / a) ** 2
-    e = math.sqrt(e2)
-    if e < 1e-3:
-        # series: alpha0 = 2/3 - 4 e^2/15, beta0 = 2/3 + 2 e^2/15 (Lamb), k' ~ e^4/...
-        alpha0 = 2 / 3 - 4 * e2 / 15
-        beta0 = 2 / 3 + 2 * e2 / 15
-        k1 = alpha0 / (2 - alpha0)
-        k2 = beta0 / (2 - beta0)
-        return k1, k2, 0.0 if e2 == 0 else e2**2 * (beta0 - alpha0) / (
-            (2 - e2) * (2 * e2 - (2 - e2) * (beta0 - alpha0)))
-    log = math.log((1 + e) / (1 - e))
-    alpha0 = 2 * (1 - e2) / e**3 * (0.5 * log - e)
-    beta0 = 1 / e2 - (1 - e2) / (2 * e**3) * log
-    k1 = alpha0 / (2 - alpha0)
-    k2 = beta0 / (2 - beta0)
-    kr = e2**2 * (beta0 - alpha0) / ((2 - e2) * (2 * e2 - (2 - e2) * (beta0 - alpha0)))
-    return k1, k2, kr
 
 
 @dataclass(frozen=True)

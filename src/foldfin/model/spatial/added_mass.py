@@ -31,16 +31,26 @@ from foldfin.model.spatial.kinematics import skew
 
 def lamb_k_factors(a: float, b: float) -> tuple[float, float, float]:
     """(k_1, k_2, k'), dimensionless, of the prolate spheroid with semi-axes ``a`` >= ``b``
-    (m); a sphere (a = b) gives (1/2, 1/2, 0)."""
-    if not a > 0 or not b > 0 or b > a:
+    (m); a sphere (a = b) gives (1/2, 1/2, 0).
+
+    Below e = 1e-3 the closed forms lose digits to cancellation (alpha_0 is a difference of
+    order e^3 over e^3), so there their series to O(e^2), alpha_0 = 2/3 - 4 e^2/15 and
+    beta_0 = 2/3 + 2 e^2/15 (Lamb 1932, Sec. 373), stand in for alpha_0 and beta_0; at e = 1e-3
+    the two agree to the series' remainder O(e^4) = 1e-12.
+    """
+    if not (b > 0 and a >= b):
         raise ValueError(f"spheroid: expected semi-axes a >= b > 0 (m), got a={a!r}, b={b!r}")
     e2 = 1.0 - (b / a) ** 2
-    if e2 < 1e-6:  # the series of a near-sphere: the closed forms lose every digit
-        return 0.5, 0.5, 0.0
     e = math.sqrt(e2)
-    log = math.log((1 + e) / (1 - e))
-    alpha0 = 2 * (1 - e2) / e**3 * (0.5 * log - e)
-    beta0 = 1 / e2 - (1 - e2) / (2 * e**3) * log
+    if e < 1e-3:
+        if e2 == 0.0:
+            return 0.5, 0.5, 0.0
+        alpha0 = 2 / 3 - 4 * e2 / 15
+        beta0 = 2 / 3 + 2 * e2 / 15
+    else:
+        log = math.log((1 + e) / (1 - e))
+        alpha0 = 2 * (1 - e2) / e**3 * (0.5 * log - e)
+        beta0 = 1 / e2 - (1 - e2) / (2 * e**3) * log
     k_rot = e2**2 * (beta0 - alpha0) / ((2 - e2) * (2 * e2 - (2 - e2) * (beta0 - alpha0)))
     return alpha0 / (2 - alpha0), beta0 / (2 - beta0), k_rot
 

@@ -7,7 +7,7 @@ attitude from scipy's :class:`~scipy.spatial.transform.Rotation`, the weight and
 as inertial forces at their points, and the hull's drag and lift from the cross-flow vector.
 It imports none of the compiled kernels: only the configuration and Lamb's k-factors
 (:func:`foldfin.model.spatial.added_mass.lamb_k_factors`, plain Python, checked against
-Lamb's table and the identification's own implementation in the tests). Slow; for tests.
+Lamb's table in the tests). Slow; for tests.
 """
 
 from __future__ import annotations
