@@ -571,9 +571,26 @@ class Body3D(_Validated):
     tank_depth: float = 1.0
     """Depth of the tank's floor below its surface, m (inertial z = 0 at the surface, -depth at
     the floor). Unknown (the paper gives no tank); 1 m."""
+    slider_mass: float = 0.0
+    """m_s: the centre-variation mechanism's mass that slides along x_B, kg; part of
+    ``body.mass``, whose centre of gravity and inertias are those with the slider at its centre
+    (x_s = 0). 0: no slider (the paper's robot has none)."""
+    slider_travel: float = 0.02
+    """Half-travel of the slider: x_s stays within +-travel of its centre, m. Unknown (no slider
+    in the paper); 2 cm, an eighth of the hull's half-length."""
+    slider_bandwidth: float = 10.0
+    """omega_s: bandwidth of the slider's first-order position servo
+    x_s' = omega_s (x_s,cmd - x_s), rad/s. Unknown; 10 rad/s, a lead-screw servo's."""
+    slider_speed: float = 0.05
+    """Speed limit of the slider along its track, |x_s'| <= speed, m/s. Unknown; 5 cm/s."""
+    slider_z: float = -0.01
+    """z_s: height of the slider's track above the body axis, m (negative: below). Unknown;
+    1 cm below."""
 
-    _positive = ("inertia_x", "inertia_y", "tank_depth")
-    _nonnegative = ("pitch_moment_coefficient", "roll_damping", "roll_moment_coefficient")
+    _positive = ("inertia_x", "inertia_y", "tank_depth", "slider_travel", "slider_bandwidth",
+                 "slider_speed")
+    _nonnegative = ("pitch_moment_coefficient", "roll_damping", "roll_moment_coefficient",
+                    "slider_mass")
     _choices = {"dynamics": ("planar", "six-dof"), "added_mass": ADDED_MASS_SOURCES}
 
     def __post_init__(self) -> None:

@@ -69,9 +69,10 @@ def pack(config: Config, quaternion_gain: float = QUATERNION_GAIN) -> np.ndarray
 
 
 @njit(cache=True)
-def body_rhs(x, tau, params, out):
-    """Write x' (13) into ``out`` for the state ``x`` (13), the external load ``tau`` (6; N,
-    N m, body frame) and the packed ``params``."""
+def body_terms(x, params):
+    """The terms of the body's equations at the state ``x`` (13 or more; the body's first):
+    R(q), M (6 x 6), C_RB(nu) + C_A(nu) (6 x 6), the hull's load -D(nu) nu (6) and g(eta) (6)
+    of the packed ``params``."""
     q = x[I_QUATERNION:I_QUATERNION + 4]
     nu = x[I_NU:I_NU + 6]
     rot = rotation(q)
@@ -82,9 +83,20 @@ def body_rhs(x, tau, params, out):
     r_b = params[P_RB:P_RB + 3]
     coriolis = rigid_body_coriolis(params[P_M], r_g, inertia_o, nu[3:6]) \
         + added_mass_coriolis(added, nu)
-    load = tau + hull_damping(nu, params[P_RHO], params[P_AREA], params[P_CD], params[P_CL],
-                              params[P_CYAW], params[P_CPITCH], params[P_KP], params[P_KPP]) \
-        - coriolis @ nu - restoring(rot, params[P_WEIGHT], params[P_BUOYANCY], r_g, r_b)
+    hull = hull_damping(nu, params[P_RHO], params[P_AREA], params[P_CD], params[P_CL],
+                        params[P_CYAW], params[P_CPITCH], params[P_KP], params[P_KPP])
+    return rot, mass, coriolis, hull, restoring(rot, params[P_WEIGHT], params[P_BUOYANCY],
+                                                r_g, r_b)
+
+
+@njit(cache=True)
+def body_rhs(x, tau, params, out):
+    """Write x' (13) into ``out`` for the state ``x`` (13), the external load ``tau`` (6; N,
+    N m, body frame) and the packed ``params``."""
+    q = x[I_QUATERNION:I_QUATERNION + 4]
+    nu = x[I_NU:I_NU + 6]
+    rot, mass, coriolis, hull, weight = body_terms(x, params)
+    load = tau + hull - coriolis @ nu - weight
     out[I_POSITION:I_POSITION + 3] = rot @ nu[0:3]
     out[I_QUATERNION:I_QUATERNION + 4] = quaternion_rate(q, nu[3:6], params[P_GAIN])
     out[I_NU:I_NU + 6] = np.linalg.solve(mass, load)
