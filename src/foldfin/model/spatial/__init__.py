@@ -10,6 +10,7 @@ paper's spheroidal hull, with its attitude as a unit quaternion:
 * :mod:`~foldfin.model.spatial.damping` -- the hull's drag, lift and moments, D(nu) nu;
 * :mod:`~foldfin.model.spatial.restoring` -- weight and buoyancy, g(eta);
 * :mod:`~foldfin.model.spatial.kinetics` -- the compiled right-hand side;
+* :mod:`~foldfin.model.spatial.slider` -- the centre-variation mechanism (a sliding mass);
 * :mod:`~foldfin.model.spatial.reference` -- a plain numpy reference sharing no kernel with it;
 * :mod:`~foldfin.model.spatial.tank` -- the tank's surface and floor as limits.
 """
@@ -19,8 +20,11 @@ from foldfin.model.spatial.kinetics import body_rhs as body_rhs
 from foldfin.model.spatial.kinetics import pack as pack
 from foldfin.model.spatial.kinetics import state as state
 from foldfin.model.spatial.reference import ReferenceBody as ReferenceBody
+from foldfin.model.spatial.reference import ReferenceSliderBody as ReferenceSliderBody
+from foldfin.model.spatial.slider import SliderBody as SliderBody
+from foldfin.model.spatial.slider import slider_state as slider_state
 from foldfin.model.spatial.tank import TankLimits as TankLimits
 from foldfin.model.spatial.tank import tank_limits as tank_limits
 
-__all__ = ["ReferenceBody", "SpatialBody", "TankLimits", "body_rhs", "pack", "state",
-           "tank_limits"]
+__all__ = ["ReferenceBody", "ReferenceSliderBody", "SliderBody", "SpatialBody", "TankLimits",
+           "body_rhs", "pack", "slider_state", "state", "tank_limits"]

@@ -28,29 +28,34 @@ from numba import njit
 from foldfin.config.params import Config
 from foldfin.model.spatial.kinematics import skew
 
+SERIES_ECCENTRICITY = 0.02
+"""Below this eccentricity :func:`lamb_k_factors` takes the near-sphere series. The closed
+forms divide a difference of order e^3 by e^3 and lose eps/e^3 to round-off (2.8e-11 at 0.02,
+2e-7 at 1e-3); the series to O(e^4) leaves a remainder of O(e^6) (6.4e-11 at 0.02)."""
+
 
 def lamb_k_factors(a: float, b: float) -> tuple[float, float, float]:
     """(k_1, k_2, k'), dimensionless, of the prolate spheroid with semi-axes ``a`` >= ``b``
-    (m); a sphere (a = b) gives (1/2, 1/2, 0).
+    (m); a sphere (a = b) gives (1/2, 1/2, 0) exactly.
 
-    Below e = 1e-3 the closed forms lose digits to cancellation (alpha_0 is a difference of
-    order e^3 over e^3), so there their series to O(e^2), alpha_0 = 2/3 - 4 e^2/15 and
-    beta_0 = 2/3 + 2 e^2/15 (Lamb 1932, Sec. 373), stand in for alpha_0 and beta_0; at e = 1e-3
-    the two agree to the series' remainder O(e^4) = 1e-12.
+    Below :data:`SERIES_ECCENTRICITY` the series of the near-sphere, from
+    atanh e = e + e^3/3 + e^5/5 + e^7/7 + ...:
+    alpha_0 = 2/3 - 4 e^2/15 - 4 e^4/35, beta_0 = 2/3 + 2 e^2/15 + 2 e^4/35, written so that
+    the sphere is no special case.
     """
     if not (b > 0 and a >= b):
         raise ValueError(f"spheroid: expected semi-axes a >= b > 0 (m), got a={a!r}, b={b!r}")
     e2 = 1.0 - (b / a) ** 2
     e = math.sqrt(e2)
-    if e < 1e-3:
-        if e2 == 0.0:
-            return 0.5, 0.5, 0.0
-        alpha0 = 2 / 3 - 4 * e2 / 15
-        beta0 = 2 / 3 + 2 * e2 / 15
-    else:
-        log = math.log((1 + e) / (1 - e))
-        alpha0 = 2 * (1 - e2) / e**3 * (0.5 * log - e)
-        beta0 = 1 / e2 - (1 - e2) / (2 * e**3) * log
+    if e < SERIES_ECCENTRICITY:
+        s = 4 * e2 / 15 + 4 * e2**2 / 35  # 2/3 - alpha_0
+        t = 2 * e2 / 15 + 2 * e2**2 / 35  # beta_0 - 2/3
+        d = 2 / 5 + 6 * e2 / 35  # (beta_0 - alpha_0) / e^2
+        k_rot = e2**2 * d / ((2 - e2) * (2 - (2 - e2) * d))
+        return (2 - 3 * s) / (4 + 3 * s), (2 + 3 * t) / (4 - 3 * t), k_rot
+    log = math.log((1 + e) / (1 - e))
+    alpha0 = 2 * (1 - e2) / e**3 * (0.5 * log - e)
+    beta0 = 1 / e2 - (1 - e2) / (2 * e**3) * log
     k_rot = e2**2 * (beta0 - alpha0) / ((2 - e2) * (2 * e2 - (2 - e2) * (beta0 - alpha0)))
     return alpha0 / (2 - alpha0), beta0 / (2 - beta0), k_rot
 

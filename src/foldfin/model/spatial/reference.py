@@ -4,7 +4,9 @@ Newton-Euler about the origin (Fossen 2021, Eq. 3.62) with the vector products w
 Kirchhoff's equations for the added mass (Lamb 1932, Sec. 124: d/dt of the fluid impulse
 (P, H) in the turning frame, F = -(P' + omega x P), M = -(H' + omega x H + v x P)), the
 attitude from scipy's :class:`~scipy.spatial.transform.Rotation`, the weight and the buoyancy
-as inertial forces at their points, and the hull's drag and lift from the cross-flow vector.
+as inertial forces at their points, the hull's drag and lift from the cross-flow vector, and
+the centre-variation mechanism's slider as a particle under Newton's law
+(:class:`ReferenceSliderBody`).
 It imports none of the compiled kernels: only the configuration and Lamb's k-factors
 (:func:`foldfin.model.spatial.added_mass.lamb_k_factors`, plain Python, checked against
 Lamb's table in the tests). Slow; for tests.
@@ -139,3 +141,88 @@ class ReferenceBody:
         momenta = self.mass_matrix() @ np.asarray(x[7:], dtype=float)
         linear = rot @ momenta[:3]
         return linear, rot @ momenta[3:] + np.cross(x[:3], linear)
+
+
+class ReferenceSliderBody(ReferenceBody):
+    """The body of ``config`` with its slider (``body3d.slider_*``) under a constant load
+    ``tau`` (6; N, N m) and slider ``command`` (m); the state (14) is the body's and x_s (m).
+
+    Newton's law for the slider as a particle: its inertial acceleration in the body frame is
+    v' + omega' x r + omega x v + omega x (omega x r) + 2 omega x r' + r'' at r = (x_s, 0, z_s);
+    the body's own mass distribution already holds it at r_0 = (0, 0, z_s), so the system is
+    the body, plus the particle at r, less a particle at rest at r_0."""
+
+    def __init__(self, config: Config, tau=None, command: float = 0.0,
+                 quaternion_gain: float = 0.0) -> None:
+        super().__init__(config, tau, quaternion_gain)
+        b3 = config.body3d
+        self.m_s, self.z_s = b3.slider_mass, b3.slider_z
+        self.travel, self.bandwidth, self.speed = (b3.slider_travel, b3.slider_bandwidth,
+                                                   b3.slider_speed)
+        self.command = float(command)
+
+    def servo(self, x_s: float) -> tuple[float, float]:
+        """(x_s', x_s''): the first-order lag to the clipped command, its speed clipped."""
+        unsaturated = self.bandwidth * (float(np.clip(self.command, -self.travel,
+                                                      self.travel)) - x_s)
+        if abs(unsaturated) > self.speed:
+            return math.copysign(self.speed, unsaturated), 0.0
+        return unsaturated, -self.bandwidth * unsaturated
+
+    def points(self, x_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The slider's place r and its centre r_0, m, body frame."""
+        return np.array([x_s, 0.0, self.z_s]), np.array([0.0, 0.0, self.z_s])
+
+    def slider_mass_matrix(self, x_s: float) -> np.ndarray:
+        """M (6 x 6) of body and fluid with the slider at ``x_s``: the momenta of each unit
+        velocity, the particle's at r replacing the one at r_0."""
+        mass = self.mass_matrix()
+        r, r_0 = self.points(x_s)
+        for i in range(6):
+            nu = np.eye(6)[i]
+            for point, sign in ((r, 1.0), (r_0, -1.0)):
+                p = self.m_s * (nu[:3] + np.cross(nu[3:], point))
+                mass[:3, i] += sign * p
+                mass[3:, i] += sign * np.cross(point, p)
+        return mass
+
+    def rhs(self, t, x) -> np.ndarray:
+        """x' (14) at the state ``x``."""
+        x = np.asarray(x, dtype=float)
+        nu, x_s = x[7:13], float(x[13])
+        out = np.empty(14)
+        out[:13] = super().rhs(t, x[:13])  # kinematics; its nu' is replaced below
+        rate, acceleration = self.servo(x_s)
+        r, r_0 = self.points(x_s)
+        v, w = nu[:3], nu[3:]
+        relative = np.array([rate, 0.0, 0.0])
+        bias = self.m_s * (np.cross(w, v) + np.cross(w, np.cross(w, r))
+                           + 2.0 * np.cross(w, relative) + np.array([acceleration, 0.0, 0.0]))
+        bias_0 = self.m_s * (np.cross(w, v) + np.cross(w, np.cross(w, r_0)))
+        particle = np.concatenate([bias - bias_0, np.cross(r, bias) - np.cross(r_0, bias_0)])
+        up = self.rotation(x[3:7]).T @ EZ
+        weight = np.concatenate([np.zeros(3),
+                                 np.cross(r - r_0, -self.m_s * self.config.fluid.gravity * up)])
+        load = self.forces(x[:13]) + weight - self.velocity_terms(nu) - particle
+        out[7:13] = np.linalg.solve(self.slider_mass_matrix(x_s), load)
+        out[13] = rate
+        return out
+
+    def momentum(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """Linear and angular momentum of body, slider and fluid about the inertial origin, in
+        the inertial frame (kg m/s, kg m^2/s): constant with the fluid's damping and gravity
+        off."""
+        x = np.asarray(x, dtype=float)
+        x_s = float(x[13])
+        rot = self.rotation(x[3:7])
+        r, _ = self.points(x_s)
+        relative = self.m_s * np.array([self.servo(x_s)[0], 0.0, 0.0])
+        momenta = self.slider_mass_matrix(x_s) @ x[7:13]
+        linear = rot @ (momenta[:3] + relative)
+        return linear, rot @ (momenta[3:] + np.cross(r, relative)) + np.cross(x[:3], linear)
+
+    def centre_of_mass(self, x) -> np.ndarray:
+        """The inertial position of the centre of mass of body and slider, m."""
+        x = np.asarray(x, dtype=float)
+        offset = (self.m * self.r_g + self.m_s * np.array([x[13], 0.0, 0.0])) / self.m
+        return x[:3] + self.rotation(x[3:7]) @ offset
