@@ -60,6 +60,8 @@ def test_static_trim_pitch_balances_the_moved_weight(x_s):
     # and at the trim every acceleration vanishes (neutral buoyancy: no net force)
     x = slider_state(state((0, 0, -0.3), quaternion_from_euler(0.0, got, 0.0)), x_s)
     assert np.abs(SliderBody(config, command=x_s).rhs(0.0, x)).max() < 1e-12
+    # and in the reference, whose weight moment is written apart (same round-off bound)
+    assert np.abs(ReferenceSliderBody(config, command=x_s).rhs(0.0, x)).max() < 1e-12
 
 
 def test_the_slider_pitches_the_nose_down_when_it_moves_forward():
