@@ -1,6 +1,6 @@
 """The centre-variation mechanism: a mass that slides along the body axis, compiled (the paper's
-future work, Sec. 6: "the deep steering direction is controlled through the robot center
-variation mechanism"; docs/model.md, "The centre-variation mechanism").
+future work in its conclusion: "the deep steering direction is controlled through the robot
+center variation mechanism"; docs/model.md, "The centre-variation mechanism").
 
 The slider of mass m_s (part of ``body.mass``) runs on a track parallel to x_B at the height
 z_s; ``body3d``'s centre of gravity and inertias are the robot's with the slider at its centre
@@ -12,8 +12,8 @@ a speed limit,
     x_s'' = -omega_s x_s' where the speed is not saturated, 0 where it is
 
 (a piecewise-constant command: its own rate is not a state), and the body's equations
-(Fossen 2021, Eq. 8.1, with the moving point mass of Fossen 2021, Sec. 3.3's rigid-body
-matrices) become
+(Fossen 2021, Eq. 8.1, with the rigid-body matrices of Eqs. 3.44 and 3.63 for the moving point
+mass) become
 
     (M + dM(x_s)) nu' + (C(nu) + dC(nu, x_s)) nu + D(nu) nu + g(eta) + dg(eta, x_s)
         = tau - [f_rel; r_s x f_rel],    f_rel = m_s (x_s'' e_x + 2 omega x x_s' e_x),
