@@ -3,8 +3,8 @@
 Each target's figure, its goal and pass or fail, every course run once (T2 at 0.75 Hz, the
 paper preset, 20 samples/s unless said; docs/control.md gives the courses):
 
-* the heading loop (through ``scripts/heading_targets.py``'s functions, settling into +-3
-  degrees): 10 degree steps at eight stroke phases and on T1-T4 at 0.5, 0.75 and 1.25 Hz;
+* the heading loop, the rate law with its scheduled gains (``law = "rate"``, through
+  ``scripts/heading_targets.py``'s functions, settling into +-3 degrees): 10 degree steps at eight stroke phases and on T1-T4 at 0.5, 0.75 and 1.25 Hz;
   90 and 180 degree steps; 135 degree steps on T1-T4 at the three frequencies and on T2 with
   C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %;
 * guidance: ``examples/current_line.toml`` (a 0.05 m/s current across the line; the standing
@@ -135,7 +135,7 @@ Row = tuple[str, str, str, bool]
 
 
 def heading_rows(quick: bool) -> list[Row]:
-    across = heading_targets.ACROSS
+    across = heading_targets.RATE  # the loop that meets the targets (docs/control.md)
     rows: list[Row] = []
     if not quick:
         run = run_example(example("heading_small_steps"), "small_steps")

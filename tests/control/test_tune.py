@@ -4,6 +4,7 @@ a killed tuning resumes bitwise, and the conditions change what they say."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import os
 import re
@@ -171,7 +172,33 @@ def test_each_condition_changes_what_it_names():
     assert config.fin_hydro.drag_coefficient == base.fin_hydro.drag_coefficient * 1.3
     assert config.body_hydro.moment_coefficient == base.body_hydro.moment_coefficient * 0.7
     assert config.body_hydro.drag_coefficient == base.body_hydro.drag_coefficient
-    assert list(CONDITIONS) == ["fin", "frequency", "coefficients"]
+    assert list(CONDITIONS) == ["fin", "frequency", "coefficients", "current", "navigation"]
+
+
+def test_a_current_and_sensors_are_conditions_too():
+    # a condition may set the course's world (a current) and what its controller reads (the
+    # sensors): each reaches the case, the rest of the course unchanged
+    course = Course("c", get_config("paper", "T2"), 5.0, "heading-pid", gains={"kp": 0.5})
+    changed = Condition("tank", {
+        "current": {"kind": "uniform", "speed": 0.05, "direction": 1.5707963267948966},
+        "navigation": {"camera": {"rate": 25.0, "position_noise": 0.05},
+                       "estimator": {"kind": "complementary"}}}).apply(course)
+    assert changed.config.current.kind == "uniform"
+    assert changed.config.current.speed == 0.05
+    assert changed.navigation.camera.position_noise == 0.05
+    assert changed.navigation.estimator == "complementary"
+    assert course.navigation is None and course.config.current.kind == "none"
+    assert dataclasses.replace(changed, config=course.config, navigation=None) == course
+
+
+@pytest.mark.parametrize(("condition", "message"), [
+    ({"current": {"kind": "whirlpool"}}, "condition[1].current: "),
+    ({"navigation": {"camera": {"rate": -1.0}}}, "condition[1].navigation.camera.rate: "),
+])
+def test_a_bad_current_or_sensor_condition_is_refused_by_name(condition, message):
+    doc = {**tomllib.loads(TUNE), "condition": [condition]}
+    with pytest.raises(ValueError, match=re.escape(message)):
+        tune_from_dict(doc, "TUNE.toml")
 
 
 def test_the_cases_are_every_course_under_every_condition(tmp_path):

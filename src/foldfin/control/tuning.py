@@ -85,7 +85,7 @@ from foldfin.control.controllers import CONTROLLERS, GAIN_HIGH, GAIN_UNITS
 from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_course
 from foldfin.control.gains_file import write_gains
 from foldfin.control.guidance import Tank
-from foldfin.control.navigation import NavigationSpec
+from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
 from foldfin.control.planning import Guidance
 from foldfin.control.run import run_course
 from foldfin.control.yaw_model import heading_loop, identify_yaw_model, margins
@@ -133,6 +133,16 @@ def _with_frequency(course: Course, frequency: float) -> Course:
         {"drive.frequency": frequency}))
 
 
+def _with_current(course: Course, current: Mapping[str, Any]) -> Course:
+    return dataclasses.replace(course, config=course.config.replace_nested(
+        {"current": dict(current)}))
+
+
+def _with_sensors(course: Course, table: Mapping[str, Any]) -> Course:
+    return dataclasses.replace(course, navigation=navigation_from_table(dict(table),
+                                                                        "navigation"))
+
+
 def _with_coefficients(course: Course, factors: Mapping[str, float]) -> Course:
     config = course.config
     overrides = {}
@@ -160,10 +170,15 @@ CONDITIONS: dict[str, ConditionKind] = {
                                                       unit="1") for name in COEFFICIENTS},
                                         what="a table of coefficient = factor"),
                                   _with_coefficients),
+    "current": ConditionKind(COURSE_FILE.fields["current"], _with_current),
+    "navigation": ConditionKind(NAVIGATION_TABLE, _with_sensors),
 }
 """Every kind of condition, applied in this order: a fin type (T1-T4, its joint), a drive
-frequency (Hz) and factors on the hydrodynamic coefficients (:data:`COEFFICIENTS`; 1.3 is
-30 % above the nominal). A new kind is one entry here."""
+frequency (Hz), factors on the hydrodynamic coefficients (:data:`COEFFICIENTS`; 1.3 is
+30 % above the nominal), a water current (a COURSE.toml's ``[current]`` table, the
+configuration's ``current.*`` fields) and the sensors and estimator the controller reads (a
+COURSE.toml's ``[navigation]`` table, in place of the course's own). A new kind is one entry
+here."""
 
 
 @dataclass(frozen=True)
@@ -724,6 +739,11 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
             raise fail(where, f"condition[{k}]", f"sets nothing; give label = \"nominal\" "
                        f"for the nominal, or at least one of {', '.join(CONDITIONS)}")
         label = raw.get("label") or ", ".join(f"{n} = {shown(v)}" for n, v in values.items())
+        for name, value in values.items():
+            try:
+                CONDITIONS[name].apply(courses[0], value)
+            except ValueError as exc:
+                raise fail(where, f"condition[{k}].{name}", str(exc)) from None
         conditions.append(Condition(label, values))
     objectives = []
     for k, raw in enumerate(doc["objective"], start=1):
