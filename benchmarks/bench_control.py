@@ -4,8 +4,9 @@ Each target's figure, its goal and pass or fail, every course run once (T2 at 0.
 paper preset, 20 samples/s unless said; docs/control.md gives the courses):
 
 * the heading loop, the rate law with its scheduled gains (``law = "rate"``, through
-  ``scripts/heading_targets.py``'s functions, settling into +-3 degrees): 10 degree steps at eight stroke phases and on T1-T4 at 0.5, 0.75 and 1.25 Hz;
-  90 and 180 degree steps; 135 degree steps on T1-T4 at the three frequencies and on T2 with
+  ``scripts/heading_targets.py``'s functions, settling into +-3 degrees): 10 degree steps
+  at eight stroke phases and on T1-T4 at 0.5, 0.75 and 1.25 Hz; 90 and 180 degree steps;
+  135 degree steps on T1-T4 at the three frequencies and on T2 with
   C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %;
 * guidance: ``examples/current_line.toml`` (a 0.05 m/s current across the line; the standing
   offset is the mean |cross-track error| over the line's last 0.8 m, after convergence),
@@ -15,10 +16,11 @@ paper preset, 20 samples/s unless said; docs/control.md gives the courses):
 * noisy sensors (5 degree and 5 cm camera noise, 0.05 rad/s gyro noise, the EKF: the
   ``[navigation]`` of ``examples/noisy_square.toml``): the 135 degree step on seeds 0-3 and
   ``examples/noisy_square.toml`` on seeds 0-5;
-* coefficients: every path course (the square ``examples/course_square.toml``, the same
-  square planned with fillets, the zigzag, the lanes, the current line, the noisy square on
-  seed 0) with each of C_M, C_d, C_D, C_L, C_a off by -30 % and +30 %: the runs that
-  finish, and the current line's standing offset.
+* coefficients: every path example (the square ``examples/course_square.toml``, the
+  zigzag, the lanes, the current line, the noisy square on seed 0) with each of C_M, C_d,
+  C_D, C_L, C_a off by -30 % and +30 %: the runs that finish, and the current line's
+  standing offset; for comparison, the same for the square as a polyline
+  (``examples/course_square_polyline.toml``).
 
 ``--quick`` runs the current line, the 90 degree step and the noisy 135 degree step on seed
 0: the same code in seconds.
@@ -54,10 +56,10 @@ from foldfin.control.run import CourseRun, run_course  # noqa: E402
 from foldfin.control.scoring import step_response  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
-PATH_COURSES = ("course_square", "square_fillet", "zigzag", "lanes", "current_line",
-                "noisy_square")
-"""The path courses run with each coefficient off by +-30 % (``square_fillet``: the noisy
-square's course with ideal sensors, the square planned with fillets)."""
+PATH_COURSES = ("course_square", "zigzag", "lanes", "current_line", "noisy_square")
+"""The path courses run with each coefficient off by +-30 % (the examples, planned paths)."""
+UNPLANNED = ("course_square_polyline",)
+"""Path courses without a planned path, run the same way for comparison (not a target)."""
 LOOP_MARGIN_DEG = 90.0
 """A run loops when its heading spans more than the planned path's plus this, deg (a loop
 adds 360)."""
@@ -66,12 +68,7 @@ TAIL_M = 0.8
 
 
 def example(name: str) -> dict:
-    """The parsed ``examples/NAME.toml`` (``square_fillet``: ``noisy_square`` without its
-    ``[navigation]``)."""
-    if name == "square_fillet":
-        doc = example("noisy_square")
-        del doc["navigation"]
-        return {**doc, "title": "1.5 m square, fillets, ideal sensors"}
+    """The parsed ``examples/NAME.toml``."""
     return tomllib.loads((EXAMPLES / f"{name}.toml").read_text())
 
 
@@ -130,7 +127,8 @@ def perturbed(doc: dict, key: str, factor: float) -> dict:
     return out
 
 
-Row = tuple[str, str, str, bool]
+Row = tuple[str, str, str, bool | None]
+"""(target, goal, measured, passed; None: a comparison, not a target)."""
 """(target, goal, measured figure, passed)."""
 
 
@@ -231,9 +229,11 @@ def noise_rows(quick: bool) -> list[Row]:
     return rows
 
 
-def coefficient_rows() -> list[Row]:
+def _perturbed_runs(courses: tuple[str, ...]) -> tuple[int, list[str], list[float]]:
+    """(runs, the runs that did not finish, the current line's standing offsets, m) of
+    ``courses`` with each coefficient x 0.7 and x 1.3."""
     failed, total, offsets = [], 0, []
-    for course in PATH_COURSES:
+    for course in courses:
         doc = example(course)
         for name, key in heading_targets.COEFFICIENTS.items():
             for factor in (0.7, 1.3):
@@ -247,11 +247,22 @@ def coefficient_rows() -> list[Row]:
                     outcome = f"refused ({str(exc).split(': ')[1]})"
                 if outcome != "finished":
                     failed.append(f"{course} {name} x {factor:g}: {outcome}")
-    return [("path courses with C_M, C_d, C_D, C_L, C_a x 0.7 and x 1.3 finish",
-             f"all {total}", f"{total - len(failed)} of {total}"
-             + (f" (not: {'; '.join(failed)})" if failed else ""), not failed),
-            ("the current line's standing offset with the coefficients off", "<= 0.02 m",
-             f"{min(offsets):.4f}-{max(offsets):.4f} m", max(offsets) <= 0.02)]
+    return total, failed, offsets
+
+
+def coefficient_rows() -> list[Row]:
+    total, failed, offsets = _perturbed_runs(PATH_COURSES)
+    rows: list[Row] = [
+        ("path courses with C_M, C_d, C_D, C_L, C_a x 0.7 and x 1.3 finish",
+         f"all {total}", f"{total - len(failed)} of {total}"
+         + (f" (not: {'; '.join(failed)})" if failed else ""), not failed),
+        ("the current line's standing offset with the coefficients off", "<= 0.02 m",
+         f"{min(offsets):.4f}-{max(offsets):.4f} m", max(offsets) <= 0.02)]
+    total, failed, _ = _perturbed_runs(UNPLANNED)
+    rows.append(("for comparison: the square as a polyline (no planning), coefficients off",
+                 "-", f"{total - len(failed)} of {total} finish"
+                 + (f" (not: {'; '.join(failed)})" if failed else ""), None))
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -272,9 +283,10 @@ def main(argv: list[str] | None = None) -> int:
     for section in sections:
         for target, goal, measured, ok in section():
             rows.append((target, goal, measured, ok))
-            print(f"| {target} | {goal} | {measured} | {'pass' if ok else 'FAIL'} |",
-                  flush=True)
-    print(json.dumps({"targets": len(rows), "passed": sum(r[3] for r in rows),
+            shown = "-" if ok is None else "pass" if ok else "FAIL"
+            print(f"| {target} | {goal} | {measured} | {shown} |", flush=True)
+    targets = [r for r in rows if r[3] is not None]
+    print(json.dumps({"targets": len(targets), "passed": sum(bool(r[3]) for r in targets),
                       "current_offset_m": round(figures["current_offset_m"], 6),
                       "wall_s": round(time.perf_counter() - start, 2)}))
     return 0

@@ -403,7 +403,7 @@ class ALOS(Controller):
     GAINS: ClassVar[dict[str, float]] = {"kp": 2.0, "ki": 0.0, "kd": 1.0, "throttle": 1.0,
                                          "lookahead": 0.35, "acceptance": 0.45,
                                          "adaptation": 0.02}
-    """Tuned on T2 at 0.75 Hz (``examples/course_square.toml``, docs/control.md)."""
+    """Tuned on T2 at 0.75 Hz (``examples/course_square_polyline.toml``, docs/control.md)."""
 
     def __init__(self, config: Config, gains: Mapping[str, float] | None = None, *,
                  control_period: float = 0.1, apply: str = "immediate",
