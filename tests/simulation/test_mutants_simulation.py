@@ -5,17 +5,7 @@ from __future__ import annotations
 from foldfin import get_config, simulate
 
 
-def test_the_reference_engine_counts_its_right_hand_side_evaluations():
-    # four strokes at 16 Hz (0.25 s, one segment per stroke between the drive's breaks):
-    # solve_ivp's Dormand-Prince takes at least one step of six evaluations per segment
-    config = get_config("paper", "T2").with_overrides({"drive.frequency": 16.0,
-                                                       "run.duration": 0.25})
-    result = simulate(config, engine_name="reference")
-    assert result.status == "success", result.message
-    assert result.stats["n_rhs"] >= 6 * 4
-
-
-def test_the_reference_engine_puts_each_sample_where_it_falls():
+def test_the_reference_engine_puts_each_sample_where_it_falls_and_counts_its_evaluations():
     # four strokes at 16 Hz sampled at 40 Hz: some samples fall on a break, most between
     # two. Each sample of the reference holds the state at its own time, never the state at
     # its segment's end (up to 1/40 s later, while the hinges swing through 1 rad in a
@@ -33,6 +23,9 @@ def test_the_reference_engine_puts_each_sample_where_it_falls():
     for name in ("theta_L", "theta_R", "gamma_L1", "gamma_R2"):
         assert np.ptp(fast[name]) > 0.1, name  # the hinges move: a late sample would show
         np.testing.assert_allclose(ref[name], fast[name], rtol=0, atol=1e-3, err_msg=name)
+    # one segment per break (eight in four strokes): solve_ivp's Dormand-Prince takes at
+    # least one step of six evaluations in each, and the reference counts them
+    assert ref.stats["n_rhs"] >= 6 * 8
 
 
 def test_the_reference_engine_keeps_every_sample_before_a_blowup():
