@@ -15,6 +15,8 @@ in the physics tests.
   cache in a background process (:func:`foldfin.parallel.warm_up`) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
+  It then compiles the six-DOF body's kernels, which the tests that use the fixture
+  ``spatial_kernels_compiled`` wait for (the others run meanwhile).
 * The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
   ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
@@ -49,6 +51,14 @@ try:
     warm_up()
 finally:
     Path(sys.argv[1]).touch()
+try:
+    from foldfin.config.params import Config
+    from foldfin.model.spatial import SliderBody, SpatialBody, slider_state, state
+    config = Config().with_overrides({"body3d.slider_mass": 0.2})
+    SpatialBody(config).rhs(0.0, state())
+    SliderBody(config, command=0.01).rhs(0.0, slider_state(state(), 0.0))
+finally:
+    Path(sys.argv[1] + ".spatial").touch()
 """
 
 _warm_up_key = pytest.StashKey[subprocess.Popen]()
@@ -72,17 +82,33 @@ def pytest_unconfigure(config: pytest.Config) -> None:
         process.wait()
         done = Path(os.environ.pop(WARM_UP_DONE))
         done.unlink(missing_ok=True)
+        Path(f"{done}.spatial").unlink(missing_ok=True)
         done.parent.rmdir()
+
+
+def _wait_for(path: str | None) -> None:
+    """Wait (at most 600 s: a cold compile on a loaded machine takes minutes) for ``path``
+    (None: nothing to wait for)."""
+    deadline = time.monotonic() + 600
+    while path is not None and not os.path.exists(path) and time.monotonic() < deadline:
+        time.sleep(0.1)
+
+
+@pytest.fixture(scope="session")
+def spatial_kernels_compiled():
+    """In a worker, wait for the background warm-up to have compiled the six-DOF body's
+    kernels too (after the simulator, while the workers run other tests), so that no worker
+    compiles them a second time (about 40 s of one core on an empty cache)."""
+    done = os.environ.get(WARM_UP_DONE)
+    _wait_for(None if done is None else f"{done}.spatial")
+    yield
 
 
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_simulator_shared():
     """In a worker, wait (at most 600 s: a cold compile on a loaded machine takes minutes)
     for the background warm-up of :func:`pytest_configure` to end."""
-    done = os.environ.get(WARM_UP_DONE)
-    deadline = time.monotonic() + 600
-    while done is not None and not os.path.exists(done) and time.monotonic() < deadline:
-        time.sleep(0.1)
+    _wait_for(os.environ.get(WARM_UP_DONE))
     yield
 
 

@@ -16,6 +16,8 @@ from foldfin.config.params import Config
 from foldfin.model.spatial import ReferenceBody, SpatialBody, state
 from foldfin.model.spatial.kinematics import euler_angles, quaternion_from_euler, rotation
 
+pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
+
 FLUID_OFF = {"body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
              "body_hydro.moment_coefficient": 0.0, "body3d.pitch_moment_coefficient": 0.0,
              "body3d.roll_damping": 0.0}

@@ -27,6 +27,8 @@ from foldfin.model.spatial import ReferenceBody, SpatialBody, state
 from foldfin.model.spatial.added_mass import added_mass_matrix, lamb_k_factors
 from foldfin.model.spatial.kinematics import QUATERNION_GAIN, quaternion_from_euler
 
+pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
+
 PLANAR = Config().with_overrides({"body3d.cg_z": 0.0})
 """Centre of gravity at the centre of buoyancy, neutral: the planar model's body."""
 

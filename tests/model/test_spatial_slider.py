@@ -31,6 +31,8 @@ from foldfin.model.spatial.added_mass import lamb_k_factors
 from foldfin.model.spatial.kinematics import QUATERNION_GAIN, euler_angles, quaternion_from_euler
 from foldfin.model.spatial.slider import I_SLIDER, pack_slider
 
+pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
+
 SLIDER = {"body3d.slider_mass": 0.2, "body3d.slider_z": -0.01}
 """A 0.2 kg slider 1 cm below the axis in the default (ballasted) body."""
 FLUID_AND_GRAVITY_OFF = {

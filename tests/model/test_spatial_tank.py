@@ -14,6 +14,8 @@ from foldfin.config.params import Config
 from foldfin.model.spatial.kinematics import quaternion_from_euler, rotation
 from foldfin.model.spatial.tank import half_height, tank_limits
 
+pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
+
 A, B = Config().body.semi_axis_a, Config().body.semi_axis_b
 
 
