@@ -183,14 +183,7 @@ def tune_command(
     check_parallel(workers, scheduler)
     with common.reading_input():
         problem = load_tune(tune_file)
-    if budget is not None and budget < problem.population:
-        raise common.fail(f"--budget: {budget} candidates are fewer than one generation "
-                          f"(algorithm.population = {problem.population})")
-    if budget is not None:
-        try:
-            problem.check_runs(budget, "--budget", "")
-        except ValueError as exc:
-            raise common.fail(str(exc)) from None
+    design.check_budget(problem, budget, "candidates")
     use = workers or default_workers()
     runs = problem.runs(budget) + len(problem.cases)
     design.check_cost(str(tune_file), runs, problem.longest_run_s,

@@ -55,6 +55,21 @@ MaxHours = Annotated[float, typer.Option(
 Yes = Annotated[bool, typer.Option(
     "--yes", help="Run a study estimated to take longer than --max-hours anyway.")]
 
+def check_budget(problem: Any, budget: int | None, what: str) -> None:
+    """Refuse (exit 2, one line) a ``--budget`` of fewer ``what`` (candidates) than one
+    generation of ``problem``'s algorithm, or of more runs than a study may hold (the
+    problem's ``check_runs``); None: the file's own budget, checked when it was read."""
+    if budget is None:
+        return
+    if budget < problem.population:
+        raise common.fail(f"--budget: {budget} {what} are fewer than one generation "
+                          f"(algorithm.population = {problem.population})")
+    try:
+        problem.check_runs(budget, "--budget", "")
+    except ValueError as exc:
+        raise common.fail(str(exc)) from None
+
+
 def stored_runs(store: Path, problem: Any, kind: str) -> int:
     """The runs an existing store of ``problem`` at ``store`` holds (0 where there is
     none), opened as :func:`prepared_study` opens it (its bytes stay as they are, and closing
@@ -183,14 +198,7 @@ def optimize_command(
     check_parallel(workers, scheduler)
     with common.reading_input():
         problem = load_design(design_file)
-    if budget is not None and budget < problem.population:
-        raise common.fail(f"--budget: {budget} designs are fewer than one generation "
-                          f"(algorithm.population = {problem.population})")
-    if budget is not None:
-        try:
-            problem.check_runs(budget, "--budget", "")
-        except ValueError as exc:
-            raise common.fail(str(exc)) from None
+    check_budget(problem, budget, "designs")
     use = workers or default_workers()
     from foldfin.design.report import reference_runs
 
