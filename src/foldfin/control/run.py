@@ -205,4 +205,9 @@ def score_course(course: Course, controller: Controller, result: Result, outcome
         metrics["steps"] = tuple(steps)
         ninety = [s.response.settling_time for s in steps if abs(abs(s.nominal_deg) - 90) < 1]
         metrics["settling_time_90deg_s"] = max(ninety) if ninety else math.nan
+        settling = [s.response.settling_time for s in steps]
+        metrics["settling_s"] = max(settling) if settling and not any(
+            math.isnan(v) for v in settling) else math.nan
+        metrics["overshoot"] = max(s.response.overshoot_pct for s in steps) / 100.0 \
+            if steps else math.nan
     return CourseMetrics(**metrics)

@@ -114,6 +114,12 @@ class CourseMetrics:
     settling_time_90deg_s: float | None = _unit("s", default=None)
     """A heading schedule: the longest settling time of its 90 degree steps, s (NaN: no 90
     degree step)."""
+    settling_s: float | None = _unit("s", default=None)
+    """A heading schedule: the longest settling time of its steps, s (NaN: a step that never
+    settles, or no step)."""
+    overshoot: float | None = _unit("1", default=None)
+    """A heading schedule: the largest overshoot of its steps, as a fraction of the step
+    (0.05: 5 %; NaN: no step)."""
 
     @classmethod
     def units(cls) -> dict[str, str]:
