@@ -36,10 +36,9 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.control.guidance import Arc, Line, Piece, PlannedPath, Route, Tank, wrap_angle
-from foldfin.control.plant import Plant
+from foldfin.control.rate_law import held_turn
 from foldfin.formats.schema import Boolean, ListOf, Number, OneOf, Table, Text, fail
 from foldfin.metrics.performance import analyse
-from foldfin.model.command import Actuation
 from foldfin.simulation import simulate
 
 __all__ = ["GUIDANCE_TABLE", "JOIN_RADII", "LAWS", "PATHS", "TURN_COMMANDS", "WALL_CLEARANCE",
@@ -89,14 +88,9 @@ def turn_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
     through the water of its last 15 s."""
     commands, curvatures = [0.0], [0.0]
     for u in TURN_COMMANDS[1:]:
-        plant = Plant(config.with_overrides({"run.sample_rate": 20.0, "current.kind": "none"}),
-                      record=True)
-        plant.reset()
-        plant.command(Actuation.of(config).replace(amplitude_l=1.0 - u, amplitude_r=1.0),
-                      "immediate")
-        if not plant.advance(30.0):
+        record = held_turn(config, u, 30.0)
+        if record is None:
             break
-        record = plant.result()
         steady = record.time >= 15.0
         speed = float(np.mean(np.hypot(record["v_x"][steady], record["v_y"][steady])))
         kappa = float(np.mean(record["omega_z"][steady])) / speed

@@ -23,7 +23,8 @@ from foldfin.config.params import Config
 from foldfin.control.plant import Plant
 from foldfin.model.command import Actuation
 
-__all__ = ["PROFILE", "RATE_COMMANDS", "RateProfile", "desired_rate", "rate_command", "rate_curve"]
+__all__ = ["PROFILE", "RATE_COMMANDS", "RateProfile", "desired_rate", "held_turn",
+           "rate_command", "rate_curve"]
 
 RATE_COMMANDS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.625, 0.75, 0.875, 1.0)
 """The turn commands u (1) at which :func:`rate_curve` measures the steady yaw rate: finer
@@ -36,23 +37,33 @@ RATE_STROKES = 6
 """Over how many whole strokes at the end of each run the steady rate is taken."""
 
 
+def held_turn(config: Config, u: float, duration: float):
+    """The record (20 samples/s) of ``duration`` s from rest with the turn command ``u`` held
+    (the left fin's amplitude 1 - u, the right fin's 1: a left turn), in still water (the
+    robot's own turn, whatever current the course has), or None if the run fails. What
+    :func:`rate_curve` and :func:`foldfin.control.planning.turn_curve` measure."""
+    plant = Plant(config.with_overrides({"run.sample_rate": 20.0, "current.kind": "none"}),
+                  record=True)
+    plant.reset()
+    plant.command(Actuation.of(config).replace(amplitude_l=1.0 - u, amplitude_r=1.0),
+                  "immediate")
+    return plant.result() if plant.advance(duration) else None
+
+
 @functools.lru_cache(maxsize=64)
 def rate_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(u, r): the steady yaw rate r (rad/s) at each turn command u of
     :data:`RATE_COMMANDS` (the left fin's amplitude 1 - u, the right fin's 1: a left turn),
     up to the command of the fastest turn, so that r increases with u. Each from a run of
     :data:`RATE_RUN` s from rest held at u: the heading's change over its last
-    :data:`RATE_STROKES` strokes over their duration. Cached per configuration."""
+    :data:`RATE_STROKES` strokes over their duration (:func:`held_turn`, in still water).
+    Cached per configuration."""
     commands, rates = [0.0], [0.0]
     period = config.drive.period
     for u in RATE_COMMANDS[1:]:
-        plant = Plant(config.with_overrides({"run.sample_rate": 20.0}), record=True)
-        plant.reset()
-        plant.command(Actuation.of(config).replace(amplitude_l=1.0 - u, amplitude_r=1.0),
-                      "immediate")
-        if not plant.advance(RATE_RUN):
+        record = held_turn(config, u, RATE_RUN)
+        if record is None:
             break
-        record = plant.result()
         steady = record.time >= RATE_RUN - RATE_STROKES * period
         t, psi = record.time[steady], record["psi"][steady]
         rate = float((psi[-1] - psi[0]) / (t[-1] - t[0]))
