@@ -16,8 +16,8 @@ from foldfin.control.rate_law import (
     RATE_RUN,
     RATE_STROKES,
     RateProfile,
+    curve_command,
     desired_rate,
-    rate_command,
     rate_curve,
 )
 from foldfin.control.run import run_course
@@ -65,14 +65,14 @@ def test_the_inverse_of_the_rate_curve_swims_the_rate_asked_for():
     assert all(b > a for a, b in zip(rates, rates[1:]))  # increasing: an inverse exists
     # at the measured points the inverse is exact, with the sign of the turn
     for u, r in zip(commands, rates):
-        assert rate_command(curve, r) == u
-        assert rate_command(curve, -r) == -u
+        assert curve_command(curve, r) == u
+        assert curve_command(curve, -r) == -u
     # between them: held, the command swims the rate within 5 % (measured 0.3-1.4 %: the
     # curve is nearly straight between its points); a map linear in u (u proportional to
     # the rate, through the fastest turn) is 30-50 % off at these rates
     top_u, top = commands[-1], rates[-1]
     for wanted in (math.radians(8.0), math.radians(12.0)):
-        assert held_rate(config, rate_command(curve, wanted)) == pytest.approx(wanted,
+        assert held_rate(config, curve_command(curve, wanted)) == pytest.approx(wanted,
                                                                                rel=0.05)
         assert abs(held_rate(config, top_u * wanted / top) / wanted - 1.0) > 0.25
 

@@ -13,8 +13,8 @@ from foldfin.control.planning import (
     fillet,
     guidance_from_table,
     lane_path,
-    turn_command,
 )
+from foldfin.control.rate_law import curve_command
 
 R = 0.4  # m, a turn radius of the robot's order (0.34 m measured for T2 at 0.75 Hz)
 TIGHT = 1e-9  # m or rad: joints are computed in closed form, so only rounding separates them
@@ -121,9 +121,9 @@ def test_the_guidance_table_refuses_a_line_with_a_path_start():
 
 def test_the_turn_command_inverts_the_measured_curve_and_keeps_the_turn_s_side():
     curve = ((0.0, 0.5, 0.75), (0.0, 2.4, 3.3))  # u -> kappa 1/m, of T2's shape
-    assert turn_command(curve, 1.2) == pytest.approx(0.25, abs=1e-12)  # halfway to u = 0.5
-    assert turn_command(curve, -2.85) == pytest.approx(-0.625, abs=1e-12)  # a right turn
-    assert turn_command(curve, 9.0) == 0.75  # beyond the tightest turn: its command
+    assert curve_command(curve, 1.2) == pytest.approx(0.25, abs=1e-12)  # halfway to u = 0.5
+    assert curve_command(curve, -2.85) == pytest.approx(-0.625, abs=1e-12)  # a right turn
+    assert curve_command(curve, 9.0) == 0.75  # beyond the tightest turn: its command
 
 
 def test_the_curvature_ahead_walks_into_the_next_pieces():

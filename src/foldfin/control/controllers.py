@@ -35,9 +35,15 @@ import numpy as np
 from foldfin.config.params import Config
 from foldfin.control.guidance import path_distance, wrap_angle
 from foldfin.control.los import alos, ilos
-from foldfin.control.planning import Guidance, turn_command, turn_curve
+from foldfin.control.planning import Guidance, turn_curve
 from foldfin.control.plant import Observation
-from foldfin.control.rate_law import PROFILE, RateProfile, desired_rate, rate_command, rate_curve
+from foldfin.control.rate_law import (
+    PROFILE,
+    RateProfile,
+    curve_command,
+    desired_rate,
+    rate_curve,
+)
 from foldfin.model.command import APPLY, MAX_AMPLITUDE, Actuation
 from foldfin.model.scenario import STROKE_TOLERANCE
 
@@ -336,7 +342,7 @@ class HeadingPID(Controller):
         (rad/s, filtered): the new state and the actuation."""
         top = self.rate_curve[1][-1]
         wanted = desired_rate(e - self.kd * rate, self.kp, top, self.profile)
-        u = min(1.0, max(-1.0, rate_command(self.rate_curve, wanted)))
+        u = min(1.0, max(-1.0, curve_command(self.rate_curve, wanted)))
         self.state = PIDState(self.state.integral, e, u, psi_ref, history, direction)
         left, right = differential_amplitudes(u, self.throttle)
         return self.base.replace(amplitude_l=left, amplitude_r=right)
@@ -493,7 +499,7 @@ class ALOS(Controller):
         error: with the curvature kappa (1/m) of the path ``preview_m`` past the robot's
         projection (``along`` m on piece k; the robot's yaw lags its command) and the speed V
         (m/s), the turn rate r_d = kappa V in the rate term and the turn command u_ff that
-        swims kappa (:func:`~foldfin.control.planning.turn_command` on the measured curve),
+        swims kappa (:func:`~foldfin.control.rate_law.curve_command` on the measured curve),
         so that u = k_p e_psi + k_d (r_d - omega_z) + u_ff. 0 on straight pieces, without
         feedforward, or with k_p = 0."""
         kappa = self.route.curvature(k, along, self.plan.preview_m)
@@ -501,7 +507,7 @@ class ALOS(Controller):
         if kappa == 0.0 or kp == 0.0 or self.turn_curve is None:
             return 0.0
         rate = kappa * math.hypot(observation.v_x, observation.v_y)
-        return (turn_command(self.turn_curve, kappa) + self.heading.kd * rate) / kp
+        return (curve_command(self.turn_curve, kappa) + self.heading.kd * rate) / kp
 
     def telemetry(self) -> dict[str, float]:
         """The last turn command (1), desired heading (rad), waypoints reached and

@@ -3,8 +3,9 @@
 * :func:`min_turning_radius` -- the robot's own minimum turning radius at its drive: the
   turning-mode run's circle fit (:func:`foldfin.metrics.performance.analyse`,
   ``turning_radius_m``), measured once per configuration;
-* :func:`turn_curve` and :func:`turn_command` -- the steady curvature the robot swims at
-  each turn command (measured), and its inverse: the command of a curvature;
+* :func:`turn_curve` -- the steady curvature the robot swims at each turn command
+  (measured); :func:`foldfin.control.rate_law.curve_command` inverts it (the command of a
+  curvature);
 * :func:`fillet` -- the polyline with every corner rounded by a circular arc of the turn
   radius, tangent to both segments (a corner whose arc does not fit its segments is
   refused);
@@ -36,7 +37,7 @@ import numpy as np
 
 from foldfin.config.params import Config
 from foldfin.control.guidance import Arc, Line, Piece, PlannedPath, Route, Tank, wrap_angle
-from foldfin.control.rate_law import held_turn
+from foldfin.control.rate_law import rising_curve
 from foldfin.formats.schema import Boolean, ListOf, Number, OneOf, Table, Text, fail
 from foldfin.metrics.performance import analyse
 from foldfin.simulation import simulate
@@ -44,7 +45,7 @@ from foldfin.simulation import simulate
 __all__ = ["GUIDANCE_TABLE", "JOIN_RADII", "LAWS", "PATHS", "TURN_COMMANDS", "WALL_CLEARANCE",
            "Guidance", "dubins", "dubins_waypoints", "fillet", "fillet_radius",
            "guidance_from_table", "heading_span", "lane_path", "looping_free",
-           "min_turning_radius", "path_points", "turn_command", "turn_curve"]
+           "min_turning_radius", "path_points", "turn_curve"]
 
 Point = tuple[float, float]
 Pose = tuple[float, float, float]
@@ -86,27 +87,12 @@ def turn_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
     up to the command of the tightest turn, so that kappa increases with u. Each from a run
     of 30 s from rest held at u, in still water: the mean yaw rate over the mean speed
     through the water of its last 15 s."""
-    commands, curvatures = [0.0], [0.0]
-    for u in TURN_COMMANDS[1:]:
-        record = held_turn(config, u, 30.0)
-        if record is None:
-            break
+    def curvature(record: Any) -> float:
         steady = record.time >= 15.0
         speed = float(np.mean(np.hypot(record["v_x"][steady], record["v_y"][steady])))
-        kappa = float(np.mean(record["omega_z"][steady])) / speed
-        if not kappa > curvatures[-1]:
-            break
-        commands.append(u)
-        curvatures.append(kappa)
-    return tuple(commands), tuple(curvatures)
+        return float(np.mean(record["omega_z"][steady])) / speed
 
-
-def turn_command(curve: tuple[tuple[float, ...], tuple[float, ...]], kappa: float) -> float:
-    """The turn command u in [-1, 1] that swims the signed curvature ``kappa`` (1/m) on the
-    measured ``curve`` (:func:`turn_curve`; linear between its points, its last command
-    beyond it; negative for a right turn)."""
-    commands, curvatures = curve
-    return math.copysign(float(np.interp(abs(kappa), curvatures, commands)), kappa)
+    return rising_curve(config, TURN_COMMANDS, 30.0, curvature)
 
 
 def _arc(x: float, y: float, heading: float, radius: float, turn: int,

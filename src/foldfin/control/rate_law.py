@@ -2,7 +2,7 @@
 rate a heading error asks for (docs/control.md, "The heading loop across the range").
 
 The steady yaw rate r(u) (rad/s) at a held turn command u is measured with the model
-(:func:`rate_curve`, once per configuration); its inverse (:func:`rate_command`) maps a
+(:func:`rate_curve`, once per configuration); its inverse (:func:`curve_command`) maps a
 desired rate to the command that swims it, so that the loop is linear in the rate however
 far from linear r(u) is (feedback linearisation of a static input nonlinearity: Fossen,
 *Handbook of Marine Craft Hydrodynamics and Motion Control*, 2nd ed., Wiley 2021, ch. 16).
@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -23,8 +25,8 @@ from foldfin.config.params import Config
 from foldfin.control.plant import Plant
 from foldfin.model.command import Actuation
 
-__all__ = ["PROFILE", "RATE_COMMANDS", "RateProfile", "desired_rate", "held_turn",
-           "rate_command", "rate_curve"]
+__all__ = ["PROFILE", "RATE_COMMANDS", "RateProfile", "curve_command", "desired_rate",
+           "held_turn", "rate_curve", "rising_curve"]
 
 RATE_COMMANDS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.625, 0.75, 0.875, 1.0)
 """The turn commands u (1) at which :func:`rate_curve` measures the steady yaw rate: finer
@@ -50,6 +52,33 @@ def held_turn(config: Config, u: float, duration: float):
     return plant.result() if plant.advance(duration) else None
 
 
+def rising_curve(config: Config, commands: Sequence[float], duration: float,
+                 measure: Callable[[Any], float]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(u, value): ``measure(record)`` of the :func:`held_turn` of ``duration`` s at each
+    command of ``commands`` after the first (0: the value 0), up to the last command whose
+    value still grows, so that the curve can be inverted (:func:`curve_command`)."""
+    got_u, values = [0.0], [0.0]
+    for u in commands[1:]:
+        record = held_turn(config, u, duration)
+        if record is None:
+            break
+        value = measure(record)
+        if not value > values[-1]:
+            break
+        got_u.append(u)
+        values.append(value)
+    return tuple(got_u), tuple(values)
+
+
+def curve_command(curve: tuple[tuple[float, ...], tuple[float, ...]], value: float) -> float:
+    """The turn command u in [-1, 1] that swims the signed ``value`` on a measured ``curve``
+    (:func:`rising_curve`: a yaw rate of :func:`rate_curve`, a curvature of
+    :func:`foldfin.control.planning.turn_curve`; linear between its points, its last command
+    beyond it; negative for a right turn)."""
+    commands, values = curve
+    return math.copysign(float(np.interp(abs(value), values, commands)), value)
+
+
 @functools.lru_cache(maxsize=64)
 def rate_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(u, r): the steady yaw rate r (rad/s) at each turn command u of
@@ -58,28 +87,14 @@ def rate_curve(config: Config) -> tuple[tuple[float, ...], tuple[float, ...]]:
     :data:`RATE_RUN` s from rest held at u: the heading's change over its last
     :data:`RATE_STROKES` strokes over their duration (:func:`held_turn`, in still water).
     Cached per configuration."""
-    commands, rates = [0.0], [0.0]
     period = config.drive.period
-    for u in RATE_COMMANDS[1:]:
-        record = held_turn(config, u, RATE_RUN)
-        if record is None:
-            break
+
+    def rate(record: Any) -> float:
         steady = record.time >= RATE_RUN - RATE_STROKES * period
         t, psi = record.time[steady], record["psi"][steady]
-        rate = float((psi[-1] - psi[0]) / (t[-1] - t[0]))
-        if not rate > rates[-1]:
-            break
-        commands.append(u)
-        rates.append(rate)
-    return tuple(commands), tuple(rates)
+        return float((psi[-1] - psi[0]) / (t[-1] - t[0]))
 
-
-def rate_command(curve: tuple[tuple[float, ...], tuple[float, ...]], rate: float) -> float:
-    """The turn command u in [-1, 1] that swims the signed yaw ``rate`` (rad/s) on the
-    measured ``curve`` (:func:`rate_curve`; linear between its points, its last command
-    beyond it; negative for a right turn)."""
-    commands, rates = curve
-    return math.copysign(float(np.interp(abs(rate), rates, commands)), rate)
+    return rising_curve(config, RATE_COMMANDS, RATE_RUN, rate)
 
 
 @dataclass(frozen=True)
