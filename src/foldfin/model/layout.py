@@ -279,3 +279,60 @@ G_CD = GEN_INDEX["cd"]
 """Chord coordinate of the panel centroid, m."""
 G_CH = GEN_INDEX["cH"]
 """Radius of the hinge base centroid, m."""
+
+# --- the six-degree-of-freedom robot (body3d.dynamics = "six-dof") --------------------------
+SPATIAL_STATE_TABLE: tuple[Slot, ...] = (
+    Slot("X", "m", "inertial x position of the body origin"),
+    Slot("Y", "m", "inertial y position of the body origin"),
+    Slot("Z", "m", "inertial height of the body origin (0 at the tank's surface, z up)"),
+    Slot("q_w", "1", "attitude quaternion, scalar part (body to inertial)"),
+    Slot("q_x", "1", "attitude quaternion, x_B part"),
+    Slot("q_y", "1", "attitude quaternion, y_B part"),
+    Slot("q_z", "1", "attitude quaternion, z_B part"),
+    *STATE_TABLE[I_Q_FIN:I_NU],
+    Slot("v_x", "m/s", "surge velocity u, body frame"),
+    Slot("v_y", "m/s", "sway velocity v, body frame"),
+    Slot("v_z", "m/s", "heave velocity w, body frame"),
+    Slot("omega_x", "rad/s", "roll rate p, body frame"),
+    Slot("omega_y", "rad/s", "pitch rate q, body frame"),
+    Slot("omega_z", "rad/s", "yaw rate r, body frame"),
+    *STATE_TABLE[I_THETA_L_DOT:I_MOD],
+    *STATE_TABLE[I_MOD:],
+    Slot("x_s", "m", "slider position along x_B from its centre (the centre-variation "
+         "mechanism)"),
+    Slot("beta_L", "rad", "directional angle of the left fin's shaft, about y_B"),
+    Slot("beta_R", "rad", "directional angle of the right fin's shaft, about y_B"),
+)
+"""Slots of the state vector of the six-degree-of-freedom robot (docs/model.md, "Six degrees
+of freedom: the fins"), in order: the pose (position, quaternion), the fin coordinates, the
+generalised velocities (the body's six, then the fins' six), the modulation integrals, and the
+prescribed coordinates (the slider and the directional angles, moved by their servos)."""
+
+SPATIAL_STATE_INDEX = _index(SPATIAL_STATE_TABLE)
+N_SPATIAL_STATE = len(SPATIAL_STATE_TABLE)
+K_X = SPATIAL_STATE_INDEX["X"]
+K_Z = SPATIAL_STATE_INDEX["Z"]
+K_QUATERNION = SPATIAL_STATE_INDEX["q_w"]
+K_Q_FIN = SPATIAL_STATE_INDEX["theta_L"]
+K_NU = SPATIAL_STATE_INDEX["v_x"]
+N_SPATIAL_NU = SPATIAL_STATE_INDEX["mod_int_L"] - K_NU
+"""Generalised velocities of the robot, the size of its ``M`` and ``f`` (12)."""
+N_SPATIAL_BODY = 6
+"""The body's rows of the robot's ``M nu' = f`` (u, v, w, p, q, r)."""
+K_FIN_RATES = K_NU + N_SPATIAL_BODY
+K_MOD = SPATIAL_STATE_INDEX["mod_int_L"]
+K_SLIDER = SPATIAL_STATE_INDEX["x_s"]
+K_BETA_L = SPATIAL_STATE_INDEX["beta_L"]
+K_BETA_R = SPATIAL_STATE_INDEX["beta_R"]
+SPATIAL_NU_NAMES = tuple(s.name for s in SPATIAL_STATE_TABLE[K_NU:K_NU + N_SPATIAL_NU])
+
+SPATIAL_OUTPUT_TABLE: tuple[Slot, ...] = OUTPUT_TABLE + (
+    Slot("thrust_z", "N", "total fin force normal to the hinges along z_B (the stroke's "
+         "vertical share; zero for untilted, up-down symmetric fins)"),
+    Slot("roll", "rad", "roll angle phi (zyx Euler angles of the quaternion)"),
+    Slot("pitch", "rad", "pitch angle theta (zyx; positive puts the nose down)"),
+    Slot("depth", "m", "depth of the body origin below the tank's surface, -Z"),
+)
+"""Slots of the outputs of the six-degree-of-freedom robot: the planar ones, then its own."""
+SPATIAL_OUTPUT_INDEX = _index(SPATIAL_OUTPUT_TABLE)
+N_SPATIAL_OUT = len(SPATIAL_OUTPUT_TABLE)
