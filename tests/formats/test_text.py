@@ -54,3 +54,15 @@ def test_a_bare_name_and_an_other_object():
     assert shown("k" * 500, quoted=False) == "k" * 80 + ELLIPSIS + " (500 characters)"
     text = shown(np.arange(10_000.0), limit=40)  # numpy's own repr, cut
     assert text.startswith("array([") and len(text) <= 40 + 25
+
+
+def test_known_lists_a_short_section_whole_and_a_long_one_by_its_closest_names():
+    from foldfin.formats.text import KNOWN_LISTED, known
+
+    few = [f"f{i}" for i in range(KNOWN_LISTED)]
+    assert known("x", few) == ", ".join(few)
+    many = [f"field_{i:02d}" for i in range(30)] + ["pitch_moment_coefficient"]
+    text = known("pitch_moment_coeficient.a", many)
+    assert text.startswith("closest pitch_moment_coefficient")  # the misspelt key's field
+    assert "31 fields in all" in text
+    assert len(text) < 120  # one short line whatever the section's size

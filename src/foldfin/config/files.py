@@ -42,7 +42,7 @@ from foldfin.config.provenance import DEFAULT_FIN, DEFAULT_PRESET, owned_values,
 from foldfin.formats import toml
 from foldfin.formats.paths import write_text_atomic
 from foldfin.formats.schema import Text, fail
-from foldfin.formats.text import shown
+from foldfin.formats.text import known, shown
 from foldfin.formats.toml import read_toml
 
 # --------------------------------------------------------------------------- building
@@ -181,7 +181,7 @@ def check_key(key: str, *, echo: bool = True) -> None:
     if name not in sections[section]:
         # the key holds the field's name: echoed once
         raise ValueError(f"unknown key{shown_key}: section {shown(section, 30)} has no field "
-                         f"of that name; known: {', '.join(sections[section])}")
+                         f"of that name; known: {known(name, sections[section])}")
 
 
 def parse_set(items: list[str] | tuple[str, ...] | None) -> dict[str, Any]:

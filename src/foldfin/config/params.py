@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from foldfin.formats.schema import Boolean, Integer, Number, Text, is_finite_number
-from foldfin.formats.text import shown
+from foldfin.formats.text import known, shown
 
 INT64_MAX = 2**63 - 1
 """The largest value of an int field: every int field reaches the compiled (numba) code as a
@@ -587,8 +587,27 @@ class Body3D(_Validated):
     """z_s: height of the slider's track above the body axis, m (negative: below). Unknown;
     1 cm below."""
 
+    tilt_left: float = 0.0
+    """beta_L: directional angle of the left fin's shaft about y_B, rad (positive leans its top
+    forward; docs/model.md, "Six degrees of freedom: the fins"); the fixed angle, and the
+    command of its servo until a controller sets one. 0: the planar fin."""
+    tilt_right: float = 0.0
+    """beta_R: directional angle of the right fin's shaft about y_B, rad."""
+    tilt_limit: float = 0.6
+    """Largest |beta| the shaft's servo reaches, rad. Unknown (the paper gives no mechanism);
+    0.6 rad (34 deg), before a tilted fin meets the hull."""
+    tilt_bandwidth: float = 20.0
+    """omega_b: bandwidth of the shaft's first-order position servo, rad/s. Unknown; 20 rad/s,
+    a hobby servo's under a fin's load."""
+    tilt_speed: float = 3.0
+    """Speed limit of the shaft's servo, |beta'| <= speed, rad/s. Unknown; 3 rad/s, a hobby
+    servo's 0.2 s per 60 deg under load."""
+    start_depth: float = 0.3
+    """Depth of the body origin below the surface at the start of a run, m (the start is
+    level, at rest). Unknown; 0.3 m, mid-depth of the default tank."""
+
     _positive = ("inertia_x", "inertia_y", "tank_depth", "slider_travel", "slider_bandwidth",
-                 "slider_speed")
+                 "slider_speed", "tilt_limit", "tilt_bandwidth", "tilt_speed", "start_depth")
     _nonnegative = ("pitch_moment_coefficient", "roll_damping", "roll_moment_coefficient",
                     "slider_mass")
     _choices = {"dynamics": ("planar", "six-dof"), "added_mass": ADDED_MASS_SOURCES}
@@ -761,7 +780,7 @@ class Config:
             for key in values:
                 if key not in names:
                     name = shown(f"{section}.{key}", quoted=False)
-                    raise ValueError(f"unknown key {name}; known: {', '.join(names)}")
+                    raise ValueError(f"unknown key {name}; known: {known(key, names)}")
             coerced = {k: coerce(f"{section}.{k}", v) for k, v in values.items()}
             changes[section] = dataclasses.replace(current, **coerced)
         return dataclasses.replace(self, **changes)

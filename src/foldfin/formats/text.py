@@ -10,10 +10,11 @@ line, not a screenful.
 
 from __future__ import annotations
 
+import difflib
 import math
 from typing import Any
 
-__all__ = ["shown"]
+__all__ = ["known", "shown"]
 
 ELLIPSIS = "…"
 
@@ -113,3 +114,19 @@ def shown(value: Any, limit: int = 80, *, quoted: bool = True) -> str:
     if len(text) > limit:
         return f"{text[:limit]}{ELLIPSIS} ({len(text)} characters)"
     return text
+
+
+KNOWN_LISTED = 12
+"""The most names :func:`known` lists whole; past it, the closest few and the count."""
+
+
+def known(name: str, names) -> str:
+    """The names a message offers for an unknown ``name``: all of ``names`` when there are at
+    most :data:`KNOWN_LISTED`, else the closest ones (difflib) and how many there are, so that
+    the message stays one short line however many fields a section grows."""
+    names = list(names)
+    if len(names) <= KNOWN_LISTED:
+        return ", ".join(names)
+    close = difflib.get_close_matches(str(name).split(".")[0], names, n=4, cutoff=0.5)
+    head = f"closest {', '.join(close)}; " if close else ""
+    return f"{head}{len(names)} fields in all, from {names[0]} to {names[-1]}"
