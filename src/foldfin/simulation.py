@@ -39,17 +39,28 @@ from foldfin.model.layout import (
     I_V_X,
     I_V_Y,
     INTERNAL,
+    K_NU,
+    K_Q_FIN,
+    K_QUATERNION,
     N_NU,
     N_OUT,
     N_Q_FIN,
+    N_SPATIAL_BODY,
+    N_SPATIAL_NU,
+    N_SPATIAL_OUT,
+    N_SPATIAL_STATE,
     N_STATE,
     OUTPUT_TABLE,
+    SPATIAL_OUTPUT_TABLE,
+    SPATIAL_STATE_TABLE,
+    SPATIAL_UNITS,
     STATE_NAMES,
     STATE_TABLE,
     UNITS,
 )
 from foldfin.model.packing import P_PERIOD, pack
 from foldfin.model.reference import ReferenceModel
+from foldfin.model.spatial import robot
 from foldfin.model.scenario import (
     STROKE_TOLERANCE,
     break_times,
@@ -75,6 +86,21 @@ def integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
     integrate several runs at once."""
     return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
                      P, D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True, nogil=True)
+def integrate_robot(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
+                    h_init, tol, y_max):
+    """:func:`integrate_model` of the six-degree-of-freedom robot
+    (:mod:`foldfin.model.spatial.robot`)."""
+    return integrate(robot.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
+                     P, D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True)
+def _evaluate_robot_series(t, Y, P, Dser, W, nudot, outputs):
+    for k in range(t.size):
+        robot.evaluate(t[k], Y[k], P, Dser[k], W, nudot[k], outputs[k])
 
 
 @njit(cache=True)
@@ -111,7 +137,11 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     """
     check_run(config)
     if y0 is not None:
-        y0 = check_state(y0)
+        y0 = check_state(y0, config)
+    if spatial(config) and engine_name == "reference":
+        raise ValueError("engine_name: the six-degree-of-freedom robot has no reference "
+                         "engine in simulate (use foldfin.model.spatial's references), got "
+                         "'reference'")
     if engine_name not in ("compiled", "reference"):
         raise ValueError(f"engine_name: must be 'compiled' or 'reference', got {engine_name!r}")
     t_out = sample_times(config)
@@ -125,15 +155,19 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     stats["wall_s"] = wall
     t = t_out[:n_out]
     Y, Dser = Y[:n_out], Dser[:n_out]
-    channels = measure(t, Y, Dser, pack(config))
+    if spatial(config):
+        channels = measure_robot(t, Y, Dser, robot.pack_robot(config))
+        units = {name: SPATIAL_UNITS.get(name, UNITS.get(name)) for name in channels}
+    else:
+        channels = measure(t, Y, Dser, pack(config))
+        units = {name: UNITS[name] for name in channels}
     message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
     result_status = "success"
     guard = stats.pop("guard_message", None)
     if status != 0:
         result_status = "failed"
         message = failure_message(status, t_fail, i_fail, Y, guard)
-    return Result(t, channels, units={name: UNITS[name] for name in channels},
-                  status=result_status, message=message,
+    return Result(t, channels, units=units, status=result_status, message=message,
                   stats=stats, config=config,
                   meta={"foldfin_version": __version__, "engine": engine_name})
 
@@ -157,6 +191,39 @@ def measure(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
     return channels
 
 
+def spatial(config: Config) -> bool:
+    """Whether ``config`` runs the six-degree-of-freedom robot (``body3d.dynamics``)."""
+    return config.body3d.dynamics == "six-dof"
+
+
+def state_table(config: Config):
+    """The state table of the model ``config`` runs (planar or six-DOF)."""
+    return SPATIAL_STATE_TABLE if spatial(config) else STATE_TABLE
+
+
+def measure_robot(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
+                  ) -> dict[str, np.ndarray]:
+    """The recorded channels of a six-degree-of-freedom run (SI units): the recorded state
+    slots of ``layout.SPATIAL_STATE_TABLE``, the outputs of
+    :func:`foldfin.model.spatial.robot.evaluate`, and the heading ``psi`` (the zyx yaw of the
+    quaternion, unwrapped over the samples, rad) and yaw rate under the planar names."""
+    n_out = t.size
+    nudot = np.zeros((n_out, N_SPATIAL_NU))
+    outputs = np.zeros((n_out, N_SPATIAL_OUT))
+    if n_out:
+        _evaluate_robot_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser),
+                               robot.new_work(), nudot, outputs)
+    q = Y[:, K_QUATERNION:K_QUATERNION + 4]
+    yaw = np.arctan2(2.0 * (q[:, 0] * q[:, 3] + q[:, 1] * q[:, 2]),
+                     1.0 - 2.0 * (q[:, 2] ** 2 + q[:, 3] ** 2))
+    channels = {slot.name: Y[:, i] for i, slot in enumerate(SPATIAL_STATE_TABLE)
+                if slot.kind != INTERNAL}
+    channels["psi"] = np.unwrap(yaw)
+    channels.update({slot.name: outputs[:, i] for i, slot in enumerate(SPATIAL_OUTPUT_TABLE)
+                     if slot.kind != INTERNAL})
+    return channels
+
+
 DIVERGED = "the run diverged (a torque, mass or stiffness far from the robot's?)"
 """The likely cause named by a failure of a bound or a non-finite state."""
 STIFF = ("the equations are stiff (a joint stiffness far above the robot's, or a tiny mass or "
@@ -170,6 +237,18 @@ def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
     (``max_speed``, m/s); omega_z and every hinge and panel rate (``max_rate``, rad/s); every
     panel angle gamma (``max_angle``, rad). The other components are unbounded (inf)."""
     s = config.solver
+    if spatial(config):  # the same bounds on the six-DOF robot's velocities and angles
+        y_max = np.full(N_SPATIAL_STATE, np.inf)
+        field = {}
+        for i in range(K_NU, K_NU + 3):
+            y_max[i], field[i] = s.max_speed, "max_speed"
+        for i in range(K_NU + 3, K_NU + N_SPATIAL_NU):
+            y_max[i], field[i] = s.max_rate, "max_rate"
+        for fin in range(2):
+            for k in (1, 2):
+                i = K_Q_FIN + 3 * fin + k
+                y_max[i], field[i] = s.max_angle, "max_angle"
+        return y_max, field
     y_max = np.full(N_STATE, np.inf)
     field = {}
     for i in (I_V_X, I_V_Y):
@@ -188,12 +267,14 @@ def step_floor(config: Config) -> float:
     return max(s.min_step, s.min_step_per_period * config.drive.period)
 
 
-def check_state(y0) -> np.ndarray:
-    """``y0`` as a new float64 state vector (``layout.N_STATE``, SI units); ValueError unless
-    it has that many values, all finite."""
+def check_state(y0, config: Config | None = None) -> np.ndarray:
+    """``y0`` as a new float64 state vector (SI units) of the model ``config`` runs
+    (``layout.N_STATE``, or ``N_SPATIAL_STATE`` for the six-DOF robot); ValueError unless it
+    has that many values, all finite."""
+    n = N_SPATIAL_STATE if config is not None and spatial(config) else N_STATE
     y = np.array(y0, dtype=np.float64)
-    if y.shape != (N_STATE,) or not np.all(np.isfinite(y)):
-        raise ValueError(f"y0: expected {N_STATE} finite values, got {y0!r}")
+    if y.shape != (n,) or not np.all(np.isfinite(y)):
+        raise ValueError(f"y0: expected {n} finite values, got {y0!r}")
     return y
 
 
@@ -212,11 +293,13 @@ def failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray,
 
 def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
     text = STATUS_TEXT.get(status, f"solver status {status}")
-    if not 0 <= i_fail < N_STATE:
+    names = [slot.name for slot in (SPATIAL_STATE_TABLE if Y.shape[-1] == N_SPATIAL_STATE
+                                    else STATE_TABLE)]
+    if not 0 <= i_fail < len(names):
         return f"{text} at t = {t_fail:.6g} s"
     rows = np.flatnonzero(np.isfinite(Y[:, i_fail])) if len(Y) else []
     last = f", last finite sample {Y[rows[-1], i_fail]:.6g}" if len(rows) else ""
-    return f"{text} at t = {t_fail:.6g} s in channel {STATE_NAMES[i_fail]!r}{last}"
+    return f"{text} at t = {t_fail:.6g} s in channel {names[i_fail]!r}{last}"
 
 
 def chunk_ends(breaks: np.ndarray, t_end: float, chunks: int) -> np.ndarray:
@@ -238,16 +321,18 @@ def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
     named is the one of the drive in effect, ``P[P_PERIOD]``."""
     s = config.solver
     T = float(P[P_PERIOD])
+    names = [slot.name for slot in state_table(config)]
+    units = SPATIAL_UNITS if spatial(config) else UNITS
     if status == STATUS_OUT_OF_BOUNDS:
         y_max, field = state_bounds(config)
-        name = STATE_NAMES[i_fail]
-        unit = UNITS[name]
+        name = names[i_fail]
+        unit = units[name]
         return (f"{name} = {y[i_fail]:.3g} {unit} exceeds solver.{field[i_fail]} = "
                 f"{y_max[i_fail]:g} {unit} at t = {t_fail:.6g} s: {DIVERGED}")
     if status == STATUS_STEP_COLLAPSE:
-        name = STATE_NAMES[i_fail] if 0 <= i_fail < N_STATE else "?"
+        name = names[i_fail] if 0 <= i_fail < len(names) else "?"
         return (f"step size collapsed at t = {t_fail:.6g} s in channel {name!r} "
-                f"({name} = {y[i_fail]:.3g} {UNITS.get(name, '')}): the step fell below "
+                f"({name} = {y[i_fail]:.3g} {units.get(name, '')}): the step fell below "
                 f"{step_floor(config):.3g} s (solver.min_step = {s.min_step:g} s, "
                 f"solver.min_step_per_period = {s.min_step_per_period:g} of T = {T:.4g} s): "
                 f"{STIFF}")
@@ -257,8 +342,8 @@ def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
         return (f"more than solver.max_steps_per_cycle = {s.max_steps_per_cycle} step attempts "
                 f"per stroke cycle ({cap} in the piece from t = {t0:.6g} s to {t1:.6g} s) "
                 f"reached only t = {t_fail:.6g} s, with steps of h = {h:.3g} s = {h / T:.3g} T; "
-                f"fastest channel {name!r} ({name} = {y[STATE_NAMES.index(name)]:.3g} "
-                f"{UNITS[name]}): {STIFF}")
+                f"fastest channel {name!r} ({name} = {y[names.index(name)]:.3g} "
+                f"{units[name]}): {STIFF}")
     return None
 
 
@@ -266,11 +351,12 @@ def _fastest_channel(config, t, y, P, D, W):
     """The state channel that changes fastest relative to the tolerance at (t, y): the one that
     limits a stiff run's step."""
     s = config.solver
-    f = np.zeros(N_STATE)
-    engine.rhs(t, y, P, D, W, f)
+    table = state_table(config)
+    f = np.zeros(len(table))
+    (robot.rhs if spatial(config) else engine.rhs)(t, y, P, D, W, f)
     scaled = np.abs(f) / (s.atol + s.rtol * np.abs(y))
-    scaled[[i for i, slot in enumerate(STATE_TABLE) if slot.kind == INTERNAL]] = -1.0
-    return STATE_NAMES[int(np.nanargmax(scaled))] if np.any(np.isfinite(scaled)) else "?"
+    scaled[[i for i, slot in enumerate(table) if slot.kind == INTERNAL]] = -1.0
+    return table[int(np.nanargmax(scaled))].name if np.any(np.isfinite(scaled)) else "?"
 
 
 class Stepper:
@@ -304,10 +390,17 @@ class Stepper:
         self.tolerances = Tolerances(s.rtol, s.atol,
                                      step_floor(config) if adaptive else s.min_step,
                                      s.max_steps)
-        self.P = pack(config)
-        self.y = initial_state(config) if y0 is None else check_state(y0)
+        if spatial(config):
+            self.P = robot.pack_robot(config)
+            self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
+            self.W = robot.new_work()
+            self.integrate = integrate_robot
+        else:
+            self.P = pack(config)
+            self.y = initial_state(config) if y0 is None else check_state(y0)
+            self.W = engine.new_work()
+            self.integrate = integrate_model
         self.D = initial_discrete(config)
-        self.W = engine.new_work()
         self.h = s.dt if not adaptive else 0.0  # 0: the driver's starting-step heuristic
         self.t = 0.0
         self.stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": self.tableau.name}
@@ -332,9 +425,9 @@ class Stepper:
         if tab.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
             cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
             cap = min(budget, s.max_steps_per_cycle * cycles)
-        out = integrate_model(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1,
-                              self.y, self.P, self.D, self.W, breaks, t_out, self.h,
-                              self.tolerances._replace(max_steps=cap), self.y_max)
+        out = self.integrate(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1,
+                             self.y, self.P, self.D, self.W, breaks, t_out, self.h,
+                             self.tolerances._replace(max_steps=cap), self.y_max)
         self.stats["n_steps"] += int(out.n_steps)
         self.stats["n_rejected"] += int(out.n_rejected)
         self.stats["n_rhs"] += int(out.n_rhs)
@@ -365,7 +458,7 @@ def _run_compiled(config, t_out, progress, chunks, y0):
     t_end = config.run.duration
     if chunks is None:  # one piece per stroke cycle: the guards between pieces act each cycle
         chunks = max(1, math.ceil(t_end / config.drive.period))
-    Y = np.full((t_out.size, N_STATE), np.nan)
+    Y = np.full((t_out.size, stepper.y.size), np.nan)
     Dser = np.full((t_out.size, stepper.D.size), np.nan)
     Y[0], Dser[0] = stepper.y, stepper.D
     n_done = 1
@@ -418,7 +511,7 @@ def _run_reference(config, t_out, y0):
     edges = np.concatenate([[0.0], break_times(config)])
     if edges[-1] < config.run.duration:
         edges = np.append(edges, config.run.duration)
-    Y = np.full((t_out.size, N_STATE), np.nan)
+    Y = np.full((t_out.size, stepper.y.size), np.nan)
     Dser = np.full((t_out.size, D.size), np.nan)
     Y[0], Dser[0] = y, D
     stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": f"solve_ivp {method}"}

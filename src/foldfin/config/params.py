@@ -612,13 +612,6 @@ class Body3D(_Validated):
                     "slider_mass")
     _choices = {"dynamics": ("planar", "six-dof"), "added_mass": ADDED_MASS_SOURCES}
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.dynamics == "six-dof":
-            raise ValueError("body3d.dynamics: a run cannot use the six-degree-of-freedom body "
-                             "until it has fins (foldfin.model.spatial holds the body alone), "
-                             "got 'six-dof'")
-
     @property
     def metacentric_height(self) -> float:
         """BG = -z_g: the centre of buoyancy's height above the centre of gravity, m; of a body

@@ -259,11 +259,11 @@ from numba import njit
 '''
 
 
-def _printer(expr):
+def printer(expr):
     return sp.printing.pycode(expr, fully_qualified_modules=True, standard="python3")
 
 
-def _emit(name, args, exprs, sym, assign, rename=None):
+def emit(name, args, exprs, sym, assign, rename=None):
     """One njit function: cse'd ``exprs`` written by ``assign(i, code)`` lines; ``rename``
     replaces pieces of the printed code (e.g. ``math.sin(th)`` by an argument holding it)."""
     par_index = {sym["par"][n]: i for i, n in enumerate(GEN_PARAM_NAMES)}
@@ -272,7 +272,7 @@ def _emit(name, args, exprs, sym, assign, rename=None):
                                    symbols=sp.numbered_symbols("x"), optimizations="basic")
 
     def code(e):
-        text = _printer(e)
+        text = printer(e)
         for old, new in (rename or {}).items():
             text = text.replace(old, new)
         return text
@@ -295,7 +295,7 @@ _RIGID_BIAS_ARGS = "sin_q, cos_q, nu, P, c"
 _STRIP_OUTPUTS = ("vn", "g0", "g1", "g2", "g3", "g4", "h", "nx", "ny", "nz")
 
 
-def _angles_only_through_trig(name, body, angles):
+def angles_only_through_trig(name, body, angles):
     """Raise unless every angle in ``angles`` is used in ``body`` only through its sine and
     cosine (which the generated functions receive as arguments)."""
     code = body.split("\n", 2)[2]
@@ -316,15 +316,15 @@ def generate_module() -> str:
     unpack_nu = ", ".join(str(v) for v in nu)
     upper = [(i, j) for i in range(9) for j in range(i, 9)]
     blocks = [_header()]
-    body = _emit("rigid_mass", _RIGID_MASS_ARGS, [mass[i, j] for i, j in upper], sym,
+    body = emit("rigid_mass", _RIGID_MASS_ARGS, [mass[i, j] for i, j in upper], sym,
                  lambda k, code: f"M[{upper[k][0]}, {upper[k][1]}] = {code}", trig)
-    _angles_only_through_trig("rigid_mass", body, angles)
+    angles_only_through_trig("rigid_mass", body, angles)
     mirror = "\n".join(f"    M[{j}, {i}] = M[{i}, {j}]" for i, j in upper if i != j)
     head, rest = body.split("\n", 2)[:2], body.split("\n", 2)[2]
     blocks.append("\n".join(head) + unpack_trig + "\n" + rest + "\n" + mirror + "\n")
-    body = _emit("rigid_bias", _RIGID_BIAS_ARGS, list(bias), sym,
+    body = emit("rigid_bias", _RIGID_BIAS_ARGS, list(bias), sym,
                  lambda k, code: f"c[{k}] = {code}", trig)
-    _angles_only_through_trig("rigid_bias", body, angles)
+    angles_only_through_trig("rigid_bias", body, angles)
     head, rest = body.split("\n", 2)[:2], body.split("\n", 2)[2]
     blocks.append("\n".join(head) + unpack_trig + f"\n    {unpack_nu} = "
                   + ", ".join(f"nu[{i}]" for i in range(9)) + "\n" + rest + "\n")
@@ -340,8 +340,8 @@ def generate_module() -> str:
                    gad: sp.Symbol("gad")}
             exprs = [sp.sympify(e).xreplace(ren) for e in exprs]
             name = f"strip_{side}{part}"
-            body = _emit(name, _STRIP_ARGS, exprs, sym,
+            body = emit(name, _STRIP_ARGS, exprs, sym,
                          lambda k, code: f"{_STRIP_OUTPUTS[k]} = {code}", _STRIP_TRIG)
-            _angles_only_through_trig(name, body, ["th", "ga"])
+            angles_only_through_trig(name, body, ["th", "ga"])
             blocks.append(body + "\n    return " + ", ".join(_STRIP_OUTPUTS) + "\n")
     return "\n\n".join(blocks)

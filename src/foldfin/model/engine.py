@@ -350,8 +350,15 @@ def morison_outputs(P, sin_q, cos_q, strips, nudot, out):
 
 @njit(cache=True, inline="always")
 def drive_torques(t, y, P, D):
+    """(tau_L, tau_R, stop_L, stop_R) of :func:`hinge_drive` at the state ``y``."""
+    return hinge_drive(t, y[I_THETA_L], y[I_THETA_R], y[I_THETA_L_DOT], y[I_THETA_R_DOT], P, D)
+
+
+@njit(cache=True, inline="always")
+def hinge_drive(t, th_l, th_r, thd_l, thd_r, P, D):
     """(tau_L, tau_R, stop_L, stop_R): motor torques (Eqs. 16-17, passive fin) and hinge-stop
-    torques, N m. Locked passive fins get 0 here; their torque is a constraint force.
+    torques, N m, at the hinge angles ``th_l``, ``th_r`` (rad) and rates ``thd_l``, ``thd_r``
+    (rad/s). Locked passive fins get 0 here; their torque is a constraint force.
 
     Each fin has its own Eq. 16 timing and peaks (``P_T_RECOVERY`` ... for the left,
     ``P_T_RECOVERY_R`` ... for the right; equal open loop), the phase counts from
@@ -364,8 +371,6 @@ def drive_torques(t, y, P, D):
     tau_right = stroke_torque(phase_t, P[P_PERIOD], P[P_T_RECOVERY_R], P[P_T_POWER_R],
                               P[P_PEAK_RECOVERY_R], P[P_PEAK_POWER_R])
     th_ref = P[P_THETA_REF]
-    th_l, th_r = y[I_THETA_L], y[I_THETA_R]
-    thd_l, thd_r = y[I_THETA_L_DOT], y[I_THETA_R_DOT]
     if int(P[P_MODULATION_ERROR]) == MODULATION_CYCLE_AVERAGE:
         e_l, e_r = D[D_ERR_L], D[D_ERR_R]
     else:
@@ -491,10 +496,10 @@ def assemble(t, y, P, D, M, f, W, keep):
 
 @njit(cache=True, inline="always")
 def solve_in_place(A, b, x):
-    """Solve ``A x = b`` (N_NU x N_NU, the size fixed at compile time) by Gaussian elimination
-    with partial pivoting into ``x``; ``A`` and ``b`` are overwritten (by the triangular factor
-    and the reduced right side)."""
-    n = N_NU
+    """Solve ``A x = b`` (n x n: the planar N_NU, the six-DOF robot's 12) by Gaussian
+    elimination with partial pivoting into ``x``; ``A`` and ``b`` are overwritten (by the
+    triangular factor and the reduced right side)."""
+    n = A.shape[0]
     for k in range(n):
         p = k
         big = abs(A[k, k])

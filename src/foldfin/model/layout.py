@@ -336,3 +336,6 @@ SPATIAL_OUTPUT_TABLE: tuple[Slot, ...] = OUTPUT_TABLE + (
 """Slots of the outputs of the six-degree-of-freedom robot: the planar ones, then its own."""
 SPATIAL_OUTPUT_INDEX = _index(SPATIAL_OUTPUT_TABLE)
 N_SPATIAL_OUT = len(SPATIAL_OUTPUT_TABLE)
+
+SPATIAL_UNITS = {slot.name: slot.unit for slot in SPATIAL_STATE_TABLE + SPATIAL_OUTPUT_TABLE}
+"""SI unit of every slot of the six-degree-of-freedom robot, by name."""

@@ -95,19 +95,16 @@ def point_mass_matrix(m, r):
 
 
 @njit(cache=True)
-def slider_rhs(x, tau, command, params, slider, out):
-    """Write x' (14) into ``out`` for the state ``x`` (13 of the body, then x_s in m), the
-    external load ``tau`` (6; N, N m, body frame), the slider's ``command`` (m), the body's
-    packed ``params`` and the slider's ``slider``."""
-    q = x[I_QUATERNION:I_QUATERNION + 4]
-    nu = x[I_NU:I_NU + 6]
-    omega = nu[3:6]
+def slider_terms(position, rate, acceleration, omega, rot, slider):
+    """The slider's share of the body's equations at ``position`` x_s (m), its servo's
+    ``rate`` (m/s) and ``acceleration`` (m/s^2), the body's angular velocity ``omega`` (rad/s)
+    and attitude ``rot`` (body to inertial): ``(dM, dC, dg, reaction)``, dM and dC (6 x 6)
+    and dg (6) the point mass's M_RB, C_RB(nu) and weight at r_s less those at r_0, and
+    ``reaction`` (6; N, N m) the load [f_rel; r_s x f_rel] its relative motion takes from
+    the body."""
     m_s = slider[S_MASS]
-    rate, acceleration = servo(x[I_SLIDER], command, slider[S_TRAVEL], slider[S_BANDWIDTH],
-                               slider[S_SPEED])
-    r_s = np.array([x[I_SLIDER], 0.0, slider[S_Z]])
+    r_s = np.array([position, 0.0, slider[S_Z]])
     r_0 = np.array([0.0, 0.0, slider[S_Z]])
-    rot, mass, coriolis, hull, weight = body_terms(x, params)
     d_mass = point_mass_matrix(m_s, r_s) - point_mass_matrix(m_s, r_0)
     d_coriolis = rigid_body_coriolis(m_s, r_s, -m_s * (skew(r_s) @ skew(r_s)), omega) \
         - rigid_body_coriolis(m_s, r_0, -m_s * (skew(r_0) @ skew(r_0)), omega)
@@ -119,6 +116,22 @@ def slider_rhs(x, tau, command, params, slider, out):
     reaction = np.empty(6)
     reaction[0:3] = f_rel
     reaction[3:6] = np.cross(r_s, f_rel)
+    return d_mass, d_coriolis, d_weight, reaction
+
+
+@njit(cache=True)
+def slider_rhs(x, tau, command, params, slider, out):
+    """Write x' (14) into ``out`` for the state ``x`` (13 of the body, then x_s in m), the
+    external load ``tau`` (6; N, N m, body frame), the slider's ``command`` (m), the body's
+    packed ``params`` and the slider's ``slider``."""
+    q = x[I_QUATERNION:I_QUATERNION + 4]
+    nu = x[I_NU:I_NU + 6]
+    omega = nu[3:6]
+    rate, acceleration = servo(x[I_SLIDER], command, slider[S_TRAVEL], slider[S_BANDWIDTH],
+                               slider[S_SPEED])
+    rot, mass, coriolis, hull, weight = body_terms(x, params)
+    d_mass, d_coriolis, d_weight, reaction = slider_terms(x[I_SLIDER], rate, acceleration,
+                                                          omega, rot, slider)
     load = (tau - reaction) + hull - (coriolis + d_coriolis) @ nu - (weight + d_weight)
     out[I_POSITION:I_POSITION + 3] = rot @ nu[0:3]
     out[I_QUATERNION:I_QUATERNION + 4] = quaternion_rate(q, omega, params[P_GAIN])

@@ -1,0 +1,629 @@
+"""The robot in six degrees of freedom, compiled: the body, its slider and the two fins on tilted
+shafts (docs/model.md, "Six degrees of freedom: the fins").
+
+``M(q) nu' = f(q, nu, t)`` over the 12 generalised velocities ``nu = (u, v, w, p, q, r, q_f')``
+of ``layout.SPATIAL_STATE_TABLE``:
+
+* the body's rows of :mod:`foldfin.model.spatial.kinetics` (M_RB + M_A, C_RB + C_A, the hull's
+  load, weight and buoyancy) in the velocity relative to the water, and the slider's share
+  (:func:`foldfin.model.spatial.slider.slider_terms`);
+* the fins' rigid-body inertia from the generated code
+  (:mod:`foldfin.model.spatial.generated_fins`; the body rows with ``coupling = "full"``);
+* Morison strips on every part with the full 3-D velocity relative to the water (their
+  added mass in ``M``, never lagged);
+* the drive, joints, actuator damping, stops and passive fin of the planar engine
+  (:func:`foldfin.model.engine.hinge_drive`, :mod:`foldfin.model.kernels.joints`), and the
+  panels' net weight at their centroids.
+
+The directional angles and the slider are prescribed by their servos
+(:func:`foldfin.model.spatial.slider.servo`); their commands sit in the parameter vector.
+
+The parameter vector is the planar engine's ``P`` (:func:`foldfin.model.packing.pack`), then
+the body's (:func:`foldfin.model.spatial.kinetics.pack`), then the robot's own slots
+(``R_*``); :func:`pack_robot` builds it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from foldfin.config.params import Config
+from foldfin.model import engine
+from foldfin.model.kernels.current import CURRENT_NONE
+from foldfin.model.kernels.joints import joint_torque
+from foldfin.model.kernels.morison import strip_coefficients, strip_drag
+from foldfin.model.layout import (
+    D_ERR_L,
+    D_ERR_R,
+    D_NEXT_CYCLE,
+    DOT_OFFSET,
+    G_A1,
+    G_B1,
+    G_BH,
+    G_DP,
+    G_DS,
+    G_L,
+    G_L0,
+    I_MOD,
+    I_OMEGA_Z,
+    I_PSI,
+    I_Q_FIN,
+    I_V_X,
+    I_V_Y,
+    I_X,
+    I_Y,
+    K_BETA_L,
+    K_MOD,
+    K_NU,
+    K_Q_FIN,
+    K_QUATERNION,
+    K_SLIDER,
+    K_X,
+    N_Q_FIN,
+    N_SPATIAL_BODY,
+    N_SPATIAL_NU,
+    N_SPATIAL_OUT,
+    N_SPATIAL_STATE,
+    O_DRAG_POWER_BODY,
+    O_DRAG_POWER_HL,
+    O_POWER_IN,
+    O_POWER_MECH,
+    O_POWER_OUT,
+    O_TAU_L,
+    O_TAU_R,
+    O_THRUST_L,
+    O_THRUST_X,
+    SPATIAL_OUTPUT_INDEX,
+)
+from foldfin.model.packing import (
+    COUPLING_FULL,
+    MAX_GAUSS,
+    MODE_TURN_LEFT,
+    MODE_TURN_RIGHT,
+    N_P,
+    P_C_DRAG,
+    P_C_INERTIA,
+    P_COUPLING,
+    P_CURRENT_KIND,
+    P_JOINT_DAMPING,
+    P_K_SOFT,
+    P_K_STIFF,
+    P_MODE,
+    P_MOTOR_DAMPING,
+    P_N_GAUSS,
+    P_NODES,
+    P_PASSIVE_FIN,
+    P_PERIOD,
+    P_REST_ANGLE,
+    P_RHO,
+    P_SOFT_SIGN,
+    P_THETA_REF,
+    P_WEIGHTS,
+    PASSIVE_LOCKED,
+    SOFT_SIGNS,
+    pack,
+)
+from foldfin.model.scenario import STROKE_TOLERANCE, initial_discrete, initial_state
+from foldfin.model.spatial import generated_fins as gen
+from foldfin.model.spatial import kinetics
+from foldfin.model.spatial.added_mass import added_mass_coriolis
+from foldfin.model.spatial.damping import hull_damping
+from foldfin.model.spatial.kinematics import euler_angles, quaternion_rate, rotation
+from foldfin.model.spatial.restoring import restoring
+from foldfin.model.spatial.rigid_body import rigid_body_coriolis
+from foldfin.model.spatial.slider import (
+    N_SLIDER,
+    S_BANDWIDTH,
+    S_MASS,
+    S_SPEED,
+    S_TRAVEL,
+    pack_slider,
+    servo,
+    slider_terms,
+)
+
+OFF_BODY = N_P
+"""Offset of the body's parameters (:data:`foldfin.model.spatial.kinetics.N_PARAMS`)."""
+OFF_ROBOT = OFF_BODY + kinetics.N_PARAMS
+"""Offset of the robot's own slots."""
+R_SLIDER = OFF_ROBOT
+"""The slider's parameters (:data:`foldfin.model.spatial.slider.N_SLIDER`)."""
+(R_TILT_LIMIT, R_TILT_BANDWIDTH, R_TILT_SPEED, R_TILT_CMD_L, R_TILT_CMD_R, R_SLIDER_CMD,
+ R_PANEL_WEIGHT) = range(R_SLIDER + N_SLIDER, R_SLIDER + N_SLIDER + 7)
+"""The shafts' servo (limit rad, bandwidth rad/s, speed rad/s), the commands of the two shafts
+(rad) and of the slider (m), and a panel's net weight m_BG g (N)."""
+N_ROBOT_PARAMS = R_PANEL_WEIGHT + 1
+
+PARTS_PER_FIN = 3
+N_STRIPS = 2 * PARTS_PER_FIN * MAX_GAUSS
+J_THETA = N_SPATIAL_BODY
+"""Row of theta_L' in ``M nu' = f`` (theta_R' is ``J_THETA + 3``)."""
+I_ROLL = SPATIAL_OUTPUT_INDEX["roll"]
+I_PITCH = SPATIAL_OUTPUT_INDEX["pitch"]
+I_DEPTH = SPATIAL_OUTPUT_INDEX["depth"]
+I_THRUST_Z = SPATIAL_OUTPUT_INDEX["thrust_z"]
+C_N, C_VN, C_G, C_MU, C_DRAG, C_H, C_GB = 0, 3, 4, 12, 13, 14, 15
+"""Columns of a stored strip: its normal (3), v_n relative to the water (m/s), g (8), mu (kg),
+the drag (N), h (m/s^2), g_beta (m/rad)."""
+N_STRIP_VALUES = 16
+WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_M_BETA, WORK_C_RIGID, WORK_SIN_Q, WORK_COS_Q, \
+    WORK_STRIPS = range(9)
+
+
+def pack_robot(config: Config) -> np.ndarray:
+    """The robot's parameter vector (:data:`N_ROBOT_PARAMS`, SI units) of ``config``."""
+    b3 = config.body3d
+    params = np.zeros(N_ROBOT_PARAMS)
+    params[:N_P] = pack(config)
+    body = kinetics.pack(config)
+    panel_weight = config.net_panel_mass * config.fluid.gravity
+    body[kinetics.P_BUOYANCY] += 4.0 * panel_weight  # the hull carries the panels' net weight
+    params[OFF_BODY:OFF_ROBOT] = body
+    params[R_SLIDER:R_SLIDER + N_SLIDER] = pack_slider(config)
+    params[R_TILT_LIMIT] = b3.tilt_limit
+    params[R_TILT_BANDWIDTH] = b3.tilt_bandwidth
+    params[R_TILT_SPEED] = b3.tilt_speed
+    params[R_TILT_CMD_L] = b3.tilt_left
+    params[R_TILT_CMD_R] = b3.tilt_right
+    params[R_PANEL_WEIGHT] = panel_weight
+    return params
+
+
+def start_state(config: Config) -> np.ndarray:
+    """The robot's state (30) at the start of a run: the planar start (pose, fins), level and
+    at rest at ``body3d.start_depth`` below the surface, the shafts at their fixed angles,
+    the slider centred."""
+    planar = initial_state(config)
+    y = np.zeros(N_SPATIAL_STATE)
+    y[K_X] = planar[I_X]
+    y[K_X + 1] = planar[I_Y]
+    y[K_X + 2] = -config.body3d.start_depth
+    half = 0.5 * planar[I_PSI]
+    y[K_QUATERNION] = math.cos(half)  # the planar heading about z
+    y[K_QUATERNION + 3] = math.sin(half)
+    y[K_Q_FIN:K_Q_FIN + N_Q_FIN] = planar[I_Q_FIN:I_Q_FIN + N_Q_FIN]
+    y[K_NU] = planar[I_V_X]
+    y[K_NU + 1] = planar[I_V_Y]
+    y[K_NU + 5] = planar[I_OMEGA_Z]
+    y[K_NU + N_SPATIAL_BODY:K_NU + N_SPATIAL_NU] = planar[I_Q_FIN + DOT_OFFSET:
+                                                          I_Q_FIN + DOT_OFFSET + N_Q_FIN]
+    y[K_MOD:K_MOD + 2] = planar[I_MOD:I_MOD + 2]
+    y[K_BETA_L] = config.body3d.tilt_left
+    y[K_BETA_L + 1] = config.body3d.tilt_right
+    return y
+
+
+def new_work() -> tuple[np.ndarray, ...]:
+    """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units)."""
+    n = N_SPATIAL_NU
+    return (np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros((n, n)), np.zeros((n, 2)),
+            np.zeros(n), np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
+            np.zeros((N_STRIPS, N_STRIP_VALUES)))
+
+
+@njit(cache=True, inline="always")
+def prescribed(y, P):
+    """(beta_L', beta_L'', beta_R', beta_R'', x_s', x_s''): the shafts' and the slider's
+    servo rates (rad/s, m/s) and accelerations at the state ``y``."""
+    lim, bw, sp = P[R_TILT_LIMIT], P[R_TILT_BANDWIDTH], P[R_TILT_SPEED]
+    bd_l, bdd_l = servo(y[K_BETA_L], P[R_TILT_CMD_L], lim, bw, sp)
+    bd_r, bdd_r = servo(y[K_BETA_L + 1], P[R_TILT_CMD_R], lim, bw, sp)
+    xd, xdd = servo(y[K_SLIDER], P[R_SLIDER_CMD], P[R_SLIDER + S_TRAVEL],
+                    P[R_SLIDER + S_BANDWIDTH], P[R_SLIDER + S_SPEED])
+    return bd_l, bdd_l, bd_r, bdd_r, xd, xdd
+
+
+@njit(cache=True, inline="always")
+def water_in_body(P, y, rot, r):
+    """The current at the body-frame point ``r`` (m), resolved in the body frame (m/s)."""
+    px = y[K_X] + rot[0, 0] * r[0] + rot[0, 1] * r[1] + rot[0, 2] * r[2]
+    py = y[K_X + 1] + rot[1, 0] * r[0] + rot[1, 1] * r[1] + rot[1, 2] * r[2]
+    ux, uy = engine.current_at(P, px, py)
+    return np.array([rot[0, 0] * ux + rot[1, 0] * uy, rot[0, 1] * ux + rot[1, 1] * uy,
+                     rot[0, 2] * ux + rot[1, 2] * uy])
+
+
+@njit(cache=True, inline="always")
+def strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, nu, P):
+    """The generated strip kinematics of part ``part`` of fin ``fin`` (0 left, 1 right)."""
+    u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
+    if fin == 0:
+        if part == 0:
+            return gen.strip_L0(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad,
+                                bed, u, v, w, p, q, r, P)
+        if part == 1:
+            return gen.strip_L1(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad,
+                                bed, u, v, w, p, q, r, P)
+        return gen.strip_L2(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+                            u, v, w, p, q, r, P)
+    if part == 0:
+        return gen.strip_R0(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+                            u, v, w, p, q, r, P)
+    if part == 1:
+        return gen.strip_R1(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+                            u, v, w, p, q, r, P)
+    return gen.strip_R2(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+                        u, v, w, p, q, r, P)
+
+
+@njit(cache=True, inline="always")
+def centroid(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P):
+    """The generated centroid of panel ``part`` (1, 2) of fin ``fin`` and its derivatives."""
+    if fin == 0:
+        if part == 1:
+            return gen.centroid_L1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
+        return gen.centroid_L2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
+    if part == 1:
+        return gen.centroid_R1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
+    return gen.centroid_R2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
+
+
+@njit(cache=True, inline="always")
+def locked_fin(P):
+    """Row of the hinge rate held by a locked passive fin, or -1."""
+    if int(P[P_PASSIVE_FIN]) != PASSIVE_LOCKED:
+        return -1
+    mode = int(P[P_MODE])
+    if mode == MODE_TURN_LEFT:
+        return J_THETA
+    if mode == MODE_TURN_RIGHT:
+        return J_THETA + PARTS_PER_FIN
+    return -1
+
+
+@njit(cache=True, inline="always")
+def body_rows(y, P, M, f, rates):
+    """The body's and the slider's share of ``M nu' = f`` (rows 0-5); returns R(q)."""
+    B = P[OFF_BODY:OFF_ROBOT]
+    q = y[K_QUATERNION:K_QUATERNION + 4]
+    nu = y[K_NU:K_NU + N_SPATIAL_BODY]
+    omega = nu[3:6]
+    rot = rotation(q)
+    mass = B[kinetics.P_MASS:kinetics.P_MASS + 36].copy().reshape((6, 6))
+    added = B[kinetics.P_ADDED:kinetics.P_ADDED + 36].copy().reshape((6, 6))
+    inertia_o = B[kinetics.P_IO:kinetics.P_IO + 9].copy().reshape((3, 3))
+    r_g = B[kinetics.P_RG:kinetics.P_RG + 3]
+    r_b = B[kinetics.P_RB:kinetics.P_RB + 3]
+    nu_r = nu.copy()
+    load = np.zeros(6)
+    if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
+        v_c = water_in_body(P, y, rot, np.zeros(3))
+        for i in range(3):
+            nu_r[i] -= v_c[i]
+        nu_c_dot = np.zeros(6)  # nu_c' = (-omega x v_c, 0): the field's gradient neglected
+        nu_c_dot[0:3] = -np.cross(omega, v_c)
+        load += added @ nu_c_dot
+    load += hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+                         B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
+                         B[kinetics.P_KP], B[kinetics.P_KPP])
+    load -= rigid_body_coriolis(B[kinetics.P_M], r_g, inertia_o, omega) @ nu
+    load -= added_mass_coriolis(added, nu_r) @ nu_r
+    load -= restoring(rot, B[kinetics.P_WEIGHT], B[kinetics.P_BUOYANCY], r_g, r_b)
+    if P[R_SLIDER + S_MASS] > 0.0:  # without a slider each of its terms is an exact zero
+        slider = P[R_SLIDER:R_SLIDER + N_SLIDER]
+        d_mass, d_coriolis, d_weight, reaction = slider_terms(y[K_SLIDER], rates[4],
+                                                              rates[5], omega, rot, slider)
+        load -= reaction + d_coriolis @ nu + d_weight
+        mass += d_mass
+    for i in range(6):
+        f[i] += load[i]
+        for j in range(6):
+            M[i, j] += mass[i, j]
+    return rot
+
+
+@njit(cache=True)
+def assemble(t, y, P, D, M, f, W, keep):
+    """Fill ``M`` (12 x 12) and ``f`` (12) of ``M nu' = f``; returns (tau_L, tau_R) (N m).
+    ``keep`` stores the strips in ``W`` for :func:`evaluate`."""
+    mr, mb, cr = W[WORK_M_RIGID], W[WORK_M_BETA], W[WORK_C_RIGID]
+    sin_q, cos_q, strips = W[WORK_SIN_Q], W[WORK_COS_Q], W[WORK_STRIPS]
+    M[:, :] = 0.0
+    f[:] = 0.0
+    for i in range(N_Q_FIN):
+        sin_q[i] = math.sin(y[K_Q_FIN + i])
+        cos_q[i] = math.cos(y[K_Q_FIN + i])
+    sin_b = np.array([math.sin(y[K_BETA_L]), math.sin(y[K_BETA_L + 1])])
+    cos_b = np.array([math.cos(y[K_BETA_L]), math.cos(y[K_BETA_L + 1])])
+    rates = prescribed(y, P)
+    bd = np.array([rates[0], rates[2]])
+    bdd = np.array([rates[1], rates[3]])
+    nu = y[K_NU:K_NU + N_SPATIAL_NU]
+    full = int(P[P_COUPLING]) == COUPLING_FULL
+    flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
+    rot = body_rows(y, P, M, f, rates)
+    # the fins' rigid-body inertia (generated)
+    gen.fin_mass(sin_q, cos_q, sin_b, cos_b, P, mr, mb)
+    gen.fin_bias(sin_q, cos_q, sin_b, cos_b, nu, bd, P, cr)
+    first = 0 if full else N_SPATIAL_BODY
+    for i in range(first, N_SPATIAL_NU):
+        f[i] -= cr[i] + mb[i, 0] * bdd[0] + mb[i, 1] * bdd[1]
+        for j in range(N_SPATIAL_NU):
+            M[i, j] += mr[i, j]
+    # Morison strips
+    n_g = int(P[P_N_GAUSS])
+    rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
+    span = P[G_L]
+    cols = np.zeros(8, dtype=np.int64)
+    for i in range(6):
+        cols[i] = i
+    proj = np.zeros(8)
+    accel = np.zeros(8)
+    for fin in range(2):
+        sy = P[G_B1] if fin == 0 else -P[G_B1]
+        j_th = J_THETA + PARTS_PER_FIN * fin
+        q_th = PARTS_PER_FIN * fin
+        sin_th, cos_th = sin_q[q_th], cos_q[q_th]
+        thd = y[K_NU + j_th]
+        for part in range(PARTS_PER_FIN):
+            if part > 0:
+                sin_ga, cos_ga = sin_q[q_th + part], cos_q[q_th + part]
+                gad = y[K_NU + j_th + part]
+            else:
+                sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
+            length = P[G_L0] + span if part == 0 else span
+            cols[6] = j_th
+            cols[7] = j_th + part
+            n_cols = 8 if part > 0 else 7
+            for i in range(n_g):
+                ell = P[P_NODES + i] * length
+                dl = P[P_WEIGHTS + i] * length
+                s = strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, sin_b[fin],
+                          cos_b[fin], thd, gad, bd[fin], nu, P)
+                vn, gb, h = s[0], s[9], s[10]
+                nx, ny, nz = s[11], s[12], s[13]
+                if flowing:
+                    u_c = water_in_body(P, y, rot, np.array([s[14], s[15], s[16]]))
+                    vn = vn - (nx * u_c[0] + ny * u_c[1] + nz * u_c[2])
+                width = P[G_BH] if part == 0 else P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
+                mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
+                drag = strip_drag(vn, delta)
+                for k in range(8):
+                    accel[k] = s[1 + k]
+                    proj[k] = s[1 + k]
+                if not full:  # the force applied at the shaft (Eq. 12 in 3-D)
+                    proj[0], proj[1], proj[2] = nx, ny, nz
+                    proj[3] = sy * nz
+                    proj[4] = -P[G_A1] * nz
+                    proj[5] = P[G_A1] * ny - sy * nx
+                base = drag - mu * (h + gb * bdd[fin])
+                for r in range(n_cols):
+                    f[cols[r]] += proj[r] * base
+                    for c in range(n_cols):
+                        M[cols[r], cols[c]] += mu * proj[r] * accel[c]
+                if keep:
+                    row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
+                    row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
+                    row[C_VN] = vn
+                    for k in range(8):
+                        row[C_G + k] = s[1 + k]
+                    row[C_MU] = mu
+                    row[C_DRAG] = drag
+                    row[C_H] = h
+                    row[C_GB] = gb
+    # drive, actuator damping and stops on the hinge rows
+    j_l, j_r = J_THETA, J_THETA + PARTS_PER_FIN
+    tau_l, tau_r, stop_l, stop_r = engine.hinge_drive(t, y[K_Q_FIN], y[K_Q_FIN + 3],
+                                                      y[K_NU + j_l], y[K_NU + j_r], P, D)
+    f[j_l] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[K_NU + j_l]
+    f[j_r] += tau_r + stop_r - P[P_MOTOR_DAMPING] * y[K_NU + j_r]
+    if not full:  # the body feels the motor (and stop) reactions along the shafts
+        for fin in range(2):
+            torque = (tau_l + stop_l) if fin == 0 else (tau_r + stop_r)
+            f[3] -= torque * sin_b[fin]
+            f[5] -= torque * cos_b[fin]
+    # joints (Eq. 7) and the panels' net weight at their centroids
+    w = P[R_PANEL_WEIGHT]
+    force = np.array([-w * rot[2, 0], -w * rot[2, 1], -w * rot[2, 2]])  # -m_BG g R^T e_z
+    for fin in range(2):
+        sy = P[G_B1] if fin == 0 else -P[G_B1]
+        q_th = PARTS_PER_FIN * fin
+        for k in range(2):
+            i = K_Q_FIN + q_th + 1 + k
+            j = J_THETA + q_th + 1 + k
+            soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
+            f[j] += joint_torque(y[i], y[K_NU + j], soft, P[P_K_SOFT], P[P_K_STIFF],
+                                 P[P_JOINT_DAMPING], P[P_REST_ANGLE])
+            c = centroid(fin, k + 1, sin_q[q_th], cos_q[q_th], sin_q[q_th + 1 + k],
+                         cos_q[q_th + 1 + k], sin_b[fin], cos_b[fin], P)
+            f[J_THETA + q_th] += force[0] * c[3] + force[1] * c[4] + force[2] * c[5]
+            f[j] += force[0] * c[6] + force[1] * c[7] + force[2] * c[8]
+            lever = np.array([c[0], c[1], c[2]]) if full else np.array([P[G_A1], sy, 0.0])
+            moment = np.cross(lever, force)
+            for r in range(3):
+                f[r] += force[r]
+                f[3 + r] += moment[r]
+    j = locked_fin(P)
+    if j >= 0:
+        for r in range(N_SPATIAL_NU):
+            M[r, j] = 0.0
+        M[j, j] = -1.0
+        if not full:
+            fin = 0 if j == J_THETA else 1
+            M[3, j] = sin_b[fin]
+            M[5, j] = cos_b[fin]
+    return tau_l, tau_r
+
+
+@njit(cache=True)
+def rhs(t, y, P, D, W, out):
+    """dy/dt (30) of the robot's state ``y`` (``layout.SPATIAL_STATE_TABLE``)."""
+    M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
+    assemble(t, y, P, D, M, f, W, False)
+    engine.solve_in_place(M, f, nudot)
+    j = locked_fin(P)
+    if j >= 0:
+        nudot[j] = 0.0
+    rates = prescribed(y, P)
+    q = y[K_QUATERNION:K_QUATERNION + 4]
+    rot = rotation(q)
+    for i in range(3):
+        out[K_X + i] = rot[i, 0] * y[K_NU] + rot[i, 1] * y[K_NU + 1] + rot[i, 2] * y[K_NU + 2]
+    out[K_QUATERNION:K_QUATERNION + 4] = quaternion_rate(
+        q, y[K_NU + 3:K_NU + 6], P[OFF_BODY + kinetics.P_GAIN])
+    for i in range(N_Q_FIN):
+        out[K_Q_FIN + i] = y[K_NU + N_SPATIAL_BODY + i]
+    for i in range(N_SPATIAL_NU):
+        out[K_NU + i] = nudot[i]
+    out[K_MOD] = y[K_Q_FIN] + P[P_THETA_REF]
+    out[K_MOD + 1] = y[K_Q_FIN + 3] - P[P_THETA_REF]
+    out[K_SLIDER] = rates[4]
+    out[K_BETA_L] = rates[0]
+    out[K_BETA_L + 1] = rates[2]
+
+
+@njit(cache=True)
+def on_break(t, y, P, D):
+    """At a cycle boundary: the modulation's cycle averages (as the planar engine's)."""
+    if t >= D[D_NEXT_CYCLE] - STROKE_TOLERANCE * P[P_PERIOD]:
+        D[D_ERR_L] = y[K_MOD] / P[P_PERIOD]
+        D[D_ERR_R] = y[K_MOD + 1] / P[P_PERIOD]
+        y[K_MOD] = 0.0
+        y[K_MOD + 1] = 0.0
+        D[D_NEXT_CYCLE] += P[P_PERIOD]
+
+
+@njit(cache=True)
+def evaluate(t, y, P, D, W, nudot, outputs):
+    """Accelerations ``nudot`` (12) and the channels ``outputs``
+    (``layout.SPATIAL_OUTPUT_TABLE``)."""
+    M, f = W[WORK_M], W[WORK_F]
+    tau_l, tau_r = assemble(t, y, P, D, M, f, W, True)
+    engine.solve_in_place(M, f, nudot)
+    j = locked_fin(P)
+    if j >= 0:
+        if j == J_THETA:
+            tau_l = nudot[j]
+        else:
+            tau_r = nudot[j]
+        nudot[j] = 0.0
+    rates = prescribed(y, P)
+    bdd = (rates[1], rates[3])
+    outputs[:] = 0.0
+    outputs[O_TAU_L] = tau_l
+    outputs[O_TAU_R] = tau_r
+    n_g = int(P[P_N_GAUSS])
+    strips = W[WORK_STRIPS]
+    thrust_z = 0.0
+    for fin in range(2):
+        j_th = J_THETA + PARTS_PER_FIN * fin
+        th = y[K_Q_FIN + PARTS_PER_FIN * fin]
+        be = y[K_BETA_L + fin]
+        # the hinge normal n_H = R_beta (sin th, -cos th, 0)
+        hx, hy, hz = math.cos(be) * math.sin(th), -math.cos(th), -math.sin(be) * math.sin(th)
+        thrust = 0.0
+        for part in range(PARTS_PER_FIN):
+            for i in range(n_g):
+                row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
+                an = row[C_H] + row[C_GB] * bdd[fin]
+                for k in range(6):
+                    an += row[C_G + k] * nudot[k]
+                an += row[C_G + 6] * nudot[j_th]
+                if part > 0:
+                    an += row[C_G + 7] * nudot[j_th + part]
+                force = row[C_DRAG] - row[C_MU] * an
+                thrust += force * (row[C_N] * hx + row[C_N + 1] * hy + row[C_N + 2] * hz)
+                outputs[O_POWER_MECH] -= force * row[C_VN]
+                outputs[O_DRAG_POWER_HL + PARTS_PER_FIN * fin + part] += \
+                    row[C_DRAG] * row[C_VN]
+        outputs[O_THRUST_L + fin] = thrust
+        outputs[O_THRUST_X] += thrust * math.cos(be) * math.sin(th)
+        thrust_z -= thrust * math.sin(be) * math.sin(th)
+    outputs[I_THRUST_Z] = thrust_z
+    outputs[O_POWER_IN] = tau_r * y[K_NU + J_THETA + 3] + tau_l * y[K_NU + J_THETA]
+    outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[K_NU]
+    B = P[OFF_BODY:OFF_ROBOT]
+    rot = rotation(y[K_QUATERNION:K_QUATERNION + 4])
+    nu_r = y[K_NU:K_NU + 6].copy()
+    if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
+        v_c = water_in_body(P, y, rot, np.zeros(3))
+        for i in range(3):
+            nu_r[i] -= v_c[i]
+    hull = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+                        B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
+                        B[kinetics.P_KP], B[kinetics.P_KPP])
+    outputs[O_DRAG_POWER_BODY] = np.dot(hull, nu_r)
+    angles = euler_angles(y[K_QUATERNION:K_QUATERNION + 4])
+    outputs[I_ROLL] = angles[0]
+    outputs[I_PITCH] = angles[1]
+    outputs[I_DEPTH] = -y[K_X + 2]
+
+
+class Robot:
+    """The compiled robot of ``config`` for ``scipy.integrate.solve_ivp`` and for tests:
+    ``rhs(t, y)``, ``terms(t, y)`` -> ``(M, f)``, ``rigid_terms(y, ...)`` -> the rigid tree's
+    ``(M, c)``, ``outputs(t, y)``."""
+
+    def __init__(self, config: Config) -> None:
+        self.config = config
+        self.P = pack_robot(config)
+        self.D = initial_discrete(config)
+        self.W = new_work()
+
+    def start_state(self) -> np.ndarray:
+        """The state (30) a run starts from: :func:`start_state`."""
+        return start_state(self.config)
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        """dy/dt (30) at time ``t`` (s) and state ``y`` (30)."""
+        out = np.empty(N_SPATIAL_STATE)
+        rhs(float(t), np.ascontiguousarray(y, dtype=np.float64), self.P, self.D, self.W, out)
+        return out
+
+    def terms(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(M, f)`` (12 x 12, 12) of ``M nu' = f`` at ``(t, y)``."""
+        M, f = np.zeros((N_SPATIAL_NU, N_SPATIAL_NU)), np.zeros(N_SPATIAL_NU)
+        assemble_terms(float(t), np.ascontiguousarray(y, dtype=np.float64), self.P, self.D, M,
+                       f, self.W)
+        return M, f
+
+    def outputs(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(nu', outputs)`` at ``(t, y)``: the accelerations (12) and the channels of
+        ``layout.SPATIAL_OUTPUT_TABLE``."""
+        nudot, out = np.zeros(N_SPATIAL_NU), np.zeros(N_SPATIAL_OUT)
+        evaluate(float(t), np.ascontiguousarray(y, dtype=np.float64), self.P, self.D, self.W,
+                 nudot, out)
+        return nudot, out
+
+    def rigid_terms(self, y: np.ndarray, beta_rate=(0.0, 0.0), beta_accel=(0.0, 0.0)
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """The rigid tree alone (no fluid, gravity, springs or drive; no added mass): ``M``
+        (12 x 12, the body's M_RB and the fins') and ``c`` (12) with ``M nu' + c = 0`` its
+        free motion, at the state ``y`` with the shafts' rates and accelerations given."""
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        return rigid_tree(y, self.P, np.asarray(beta_rate, float),
+                          np.asarray(beta_accel, float))
+
+
+@njit(cache=True)
+def assemble_terms(t, y, P, D, M, f, W):
+    """:func:`assemble` into ``M`` and ``f`` (for tests)."""
+    assemble(t, y, P, D, M, f, W, False)
+
+
+@njit(cache=True)
+def rigid_tree(y, P, bd, bdd):
+    """(M, c) of the rigid tree at ``y`` with the shafts' rates ``bd`` and accelerations
+    ``bdd`` (rad/s, rad/s^2): the body's M_RB, C_RB(nu) nu and the fins' generated terms."""
+    sin_q = np.sin(y[K_Q_FIN:K_Q_FIN + N_Q_FIN])
+    cos_q = np.cos(y[K_Q_FIN:K_Q_FIN + N_Q_FIN])
+    sin_b = np.sin(y[K_BETA_L:K_BETA_L + 2])
+    cos_b = np.cos(y[K_BETA_L:K_BETA_L + 2])
+    nu = y[K_NU:K_NU + N_SPATIAL_NU].copy()
+    M = np.zeros((N_SPATIAL_NU, N_SPATIAL_NU))
+    mb = np.zeros((N_SPATIAL_NU, 2))
+    c = np.zeros(N_SPATIAL_NU)
+    gen.fin_mass(sin_q, cos_q, sin_b, cos_b, P, M, mb)
+    gen.fin_bias(sin_q, cos_q, sin_b, cos_b, nu, bd, P, c)
+    c += mb @ bdd
+    B = P[OFF_BODY:OFF_ROBOT]
+    mass = B[kinetics.P_MASS:kinetics.P_MASS + 36].reshape((6, 6)) \
+        - B[kinetics.P_ADDED:kinetics.P_ADDED + 36].reshape((6, 6))
+    inertia_o = B[kinetics.P_IO:kinetics.P_IO + 9].copy().reshape((3, 3))
+    r_g = B[kinetics.P_RG:kinetics.P_RG + 3].copy()
+    M[0:6, 0:6] += mass
+    c[0:6] += rigid_body_coriolis(B[kinetics.P_M], r_g, inertia_o, nu[3:6]) @ nu[0:6]
+    return M, c
