@@ -6,7 +6,8 @@ the Lagrangian derivations. Here it is checked
 
 * against the planar numpy reference (:class:`foldfin.model.reference.ReferenceModel`, a
   Newton-Euler/Kane derivation from vectors) in the plane, which proves its geometry;
-* on its own: a free tree at a fixed tilt keeps its kinetic energy and Kirchhoff's invariants;
+* on its own: a free tree keeps its kinetic energy and Kirchhoff's invariants at a fixed
+  tilt, and Kirchhoff's invariants with the shafts swinging (the tilt servo is internal);
 * against the robot's compiled tree (:class:`foldfin.model.spatial.robot.Robot`) at random
   tilts, tilt rates and tilt accelerations.
 
@@ -162,3 +163,51 @@ def test_compiled_tree_is_the_kane_tree_at_random_tilts_rates_and_accelerations(
     # (1e-16) times the few hundred terms of the longest entry (1e-15 against the planar
     # reference)
     assert dm < 1e-10 and dc < 1e-10, (dm, dc)
+
+
+def test_free_kane_tree_with_moving_tilts_keeps_kirchhoff_invariants():
+    """The tilt servos are internal: with the shafts swinging, the body rows are still
+    Kirchhoff's P' + omega x P = 0, H' + omega x H + v x P = 0, with the momenta taking the
+    tilt rates in, P, H = body rows of (M nu + m_beta beta'), m_beta the beta'' columns of c;
+    so |P| and P . H stay constant. This holds the prescribed-motion terms of the body rows."""
+    rng = np.random.default_rng(5)
+    y0 = random_state(rng)
+    fins = slice(K_Q_FIN, K_Q_FIN + N_Q_FIN)
+    speeds = slice(K_NU, K_NU + N_SPATIAL_NU)
+    mean, amplitude, omega = rng.uniform(-0.4, 0.4, 2), np.array([0.3, 0.5]), 2 * np.pi * 0.75
+
+    def tilt(t):  # beta, beta', beta'' of the two shafts (rad, rad/s, rad/s^2)
+        phase = omega * t + np.array([0.0, 1.0])
+        return (mean + amplitude * np.sin(phase), amplitude * omega * np.cos(phase),
+                -amplitude * omega**2 * np.sin(phase))
+
+    def robot_state(t, x):
+        y = y0.copy()
+        y[fins], y[speeds] = x[:N_Q_FIN], x[N_Q_FIN:]
+        y[K_BETA_L], y[K_BETA_R] = tilt(t)[0]
+        return y
+
+    def rhs(t, x):
+        _, rate, accel = tilt(t)
+        m, c = kane_terms(CONFIG, robot_state(t, x), rate, accel)
+        return np.concatenate([x[N_Q_FIN + 6:], np.linalg.solve(m, -c)])
+
+    def kirchhoff(t, x):
+        y, (_, rate, _) = robot_state(t, x), tilt(t)
+        m, c0 = kane_terms(CONFIG, y, rate, (0.0, 0.0))
+        columns = np.array([kane_terms(CONFIG, y, rate, e)[1] - c0 for e in np.eye(2)]).T
+        momenta = m @ y[speeds] + columns @ rate
+        p, h = momenta[:3], momenta[3:6]
+        return np.array([np.linalg.norm(p), p @ h])
+
+    x0 = np.concatenate([y0[fins], y0[speeds]])
+    sol = solve_ivp(rhs, (0.0, 1.0), x0, method="DOP853", rtol=1e-12, atol=1e-12,
+                    t_eval=np.linspace(0, 1, 11))
+    assert sol.success
+    start = kirchhoff(0.0, x0)
+    drift = max(np.max(np.abs(kirchhoff(t, x) - start) / np.abs(start))
+                for t, x in zip(sol.t, sol.y.T))
+    # as for the fixed tilt (the same steps and conditioning); the beta'' columns come from
+    # differences of c at accelerations 0 and 1 rad/s^2, exact to round-off since c is linear
+    # in them
+    assert drift < 1e-9, drift
