@@ -108,6 +108,25 @@ def test_kane_tree_in_the_plane_is_the_planar_reference():
     assert dm < 1e-10 and dc < 1e-10, (dm, dc)
 
 
+
+def test_kane_shafts_lean_forward_with_a_positive_tilt():
+    """docs/model.md: fin K's shaft axis is R_beta e_z = (sin beta, 0, cos beta). Every point
+    of the fin turns about it under theta_K', so the linear momentum per unit theta_K' (the
+    body rows u, v, w of M's theta_K column) is perpendicular to it; a shaft leaning the other
+    way would leave a share 2 sin(beta) cos(beta) of the momentum's x and z parts."""
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        y = random_state(rng)
+        m, _ = kane_terms(CONFIG, y)
+        for column, beta in ((6, y[K_BETA_L]), (9, y[K_BETA_R])):
+            momentum = m[:3, column]
+            axis = np.array([np.sin(beta), 0.0, np.cos(beta)])
+            mirrored = np.array([-np.sin(beta), 0.0, np.cos(beta)])
+            # the component along the axis is round-off of a momentum's components (1e-16)
+            assert abs(axis @ momentum) < 1e-14 * np.linalg.norm(momentum), (beta, momentum)
+            # and the test sees the other lean: its axis is well off perpendicular
+            assert abs(mirrored @ momentum) > 1e-3 * np.linalg.norm(momentum), (beta, momentum)
+
 def invariants(y):
     """Kinetic energy 1/2 nu^T M nu (J), and Kirchhoff's |P| (kg m/s) and P . H (kg^2 m^3/s^2)
     of the free tree, with (P, H) = the body rows of M nu: under no load
