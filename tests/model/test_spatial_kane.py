@@ -18,7 +18,7 @@ rows are 1e-5 of the body's, so one scale for the whole matrix would not see the
 
 import numpy as np
 import pytest
-from kane_robot import kane_terms
+from kane_robot import BODY, derived, fin_values, kane_terms
 from scipy.integrate import solve_ivp
 
 from foldfin.config.params import Config
@@ -126,6 +126,30 @@ def test_kane_shafts_lean_forward_with_a_positive_tilt():
             assert abs(axis @ momentum) < 1e-14 * np.linalg.norm(momentum), (beta, momentum)
             # and the test sees the other lean: its axis is well off perpendicular
             assert abs(mirrored @ momentum) > 1e-3 * np.linalg.norm(momentum), (beta, momentum)
+
+
+def test_kane_tilt_turns_a_fin_about_y_through_its_shaft_point():
+    """A fin's tilt rate moves its parts as the rigid motion omega = e_y, v_O = -e_y x s_K
+    would (the axis parallel to y_B through s_K = (a_1, +-b_1, 0)), so the beta'' column of
+    the fin alone equals M's body columns times that motion, in all nine rows of the tree of
+    a fin (:func:`kane_robot.derived` with the body's mass and inertia zero)."""
+    rng = np.random.default_rng(13)
+    tree = derived()
+    for _ in range(10):
+        for side in (1, -1):
+            q, nu = rng.uniform(-np.pi, np.pi, 3), rng.uniform(-2, 2, 9)
+            beta, rate = rng.uniform(-0.8, 0.8), rng.uniform(-3, 3)
+            fin = fin_values(CONFIG, side)
+            body = [0.0] * len(BODY)
+            m, f0 = (np.array(a, dtype=float) for a in tree(q, nu, beta, rate, 0.0, body, fin))
+            _, f1 = (np.array(a, dtype=float) for a in tree(q, nu, beta, rate, 1.0, body, fin))
+            column = (f0 - f1).ravel()  # c = -forcing holds m_beta beta''
+            motion = np.array([0.0, 0.0, CONFIG.body.hinge_x, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+            want = m @ motion
+            # each entry against its Cauchy-Schwarz bound sqrt(M_jj motion^T M motion);
+            # round-off of the few hundred terms of an entry
+            bound = np.sqrt(np.diag(m) * (motion @ want))
+            assert np.max(np.abs(column - want) / bound) < 1e-12, (side, column, want)
 
 def invariants(y):
     """Kinetic energy 1/2 nu^T M nu (J), and Kirchhoff's |P| (kg m/s) and P . H (kg^2 m^3/s^2)
