@@ -511,7 +511,7 @@ def _run_reference(config, t_out, y0):
     edges = np.concatenate([[0.0], break_times(config)])
     if edges[-1] < config.run.duration:
         edges = np.append(edges, config.run.duration)
-    Y = np.full((t_out.size, stepper.y.size), np.nan)
+    Y = np.full((t_out.size, N_STATE), np.nan)
     Dser = np.full((t_out.size, D.size), np.nan)
     Y[0], Dser[0] = y, D
     stats = {"n_steps": 0, "n_rejected": 0, "n_rhs": 0, "method": f"solve_ivp {method}"}

@@ -17,7 +17,6 @@ rows are 1e-5 of the body's, so one scale for the whole matrix would not see the
 """
 
 import numpy as np
-import pytest
 from kane_robot import BODY, derived, fin_values, kane_terms
 from scipy.integrate import solve_ivp
 
@@ -37,6 +36,7 @@ from foldfin.model.layout import (
     SPATIAL_NU_NAMES,
 )
 from foldfin.model.reference import ReferenceModel
+from foldfin.model.spatial.robot import Robot
 
 CONFIG = Config()
 """The default robot: its centre of gravity 5 mm below the centre of buoyancy."""
@@ -193,7 +193,7 @@ def test_free_kane_tree_at_a_fixed_tilt_keeps_its_energy_and_kirchhoff_invariant
 def test_compiled_tree_is_the_kane_tree_at_random_tilts_rates_and_accelerations():
     """The robot's rigid terms (the body's M_RB and C_RB nu and the fins' inertia, no fluid)
     equal Kane's at 50 random states, tilts, tilt rates and tilt accelerations."""
-    robot = pytest.importorskip("foldfin.model.spatial.robot").Robot(CONFIG)
+    robot = Robot(CONFIG)
     rng = np.random.default_rng(19)
     got, want = [], []
     for _ in range(50):

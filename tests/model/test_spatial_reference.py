@@ -151,7 +151,7 @@ def test_body3d_section_validates_each_field():
                              ("body3d.tank_depth", -1.0, "body3d.tank_depth: must be > 0"),
                              ("body3d.roll_damping", -1e-4, "body3d.roll_damping: must be >= 0"),
                              ("body3d.added_mass", "lamb", "body3d.added_mass: must be one of"),
-                             ("body3d.dynamics", "six-dof", "body3d.dynamics: a run cannot use")]:
+                             ("body3d.dynamics", "3d", "body3d.dynamics: must be one of")]:
         with pytest.raises(ValueError, match=text.replace(".", r"\.")):
             Config().with_overrides({key: value})
     assert Config().body3d.metacentric_height == 0.005

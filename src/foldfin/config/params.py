@@ -729,6 +729,12 @@ class Config:
     run: Run = field(default_factory=Run)
     body3d: Body3D = field(default_factory=Body3D)
 
+    def __post_init__(self) -> None:
+        if self.body3d.dynamics == "six-dof" and self.options.body_drag != "opposing-velocity":
+            raise ValueError("options.body_drag: the six-degree-of-freedom hull has only "
+                             "'opposing-velocity' (docs/model.md, \"Six degrees of freedom: "
+                             f"the body\"), got {self.options.body_drag!r}")
+
     @property
     def hinge_length(self) -> float:
         """L_0 + L: length of the hinge bar from the shaft, m (Eq. 4)."""

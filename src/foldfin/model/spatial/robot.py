@@ -419,7 +419,6 @@ def assemble(t, y, P, D, M, f, W, keep):
     w = P[R_PANEL_WEIGHT]
     force = np.array([-w * rot[2, 0], -w * rot[2, 1], -w * rot[2, 2]])  # -m_BG g R^T e_z
     for fin in range(2):
-        sy = P[G_B1] if fin == 0 else -P[G_B1]
         q_th = PARTS_PER_FIN * fin
         for k in range(2):
             i = K_Q_FIN + q_th + 1 + k
@@ -431,8 +430,7 @@ def assemble(t, y, P, D, M, f, W, keep):
                          cos_q[q_th + 1 + k], sin_b[fin], cos_b[fin], P)
             f[J_THETA + q_th] += force[0] * c[3] + force[1] * c[4] + force[2] * c[5]
             f[j] += force[0] * c[6] + force[1] * c[7] + force[2] * c[8]
-            lever = np.array([c[0], c[1], c[2]]) if full else np.array([P[G_A1], sy, 0.0])
-            moment = np.cross(lever, force)
+            moment = np.cross(np.array([c[0], c[1], c[2]]), force)  # a load, in any coupling
             for r in range(3):
                 f[r] += force[r]
                 f[3 + r] += moment[r]
