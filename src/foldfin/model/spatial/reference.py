@@ -90,24 +90,35 @@ class ReferenceBody:
         load[5] = -bh.moment_coefficient * r * abs(r)
         return load
 
-    def forces(self, x) -> np.ndarray:
-        """Every load on the body except the inertial ones (6; N, N m, body frame)."""
+    def forces(self, x, nu_r=None) -> np.ndarray:
+        """Every load on the body except the inertial ones (6; N, N m, body frame); the hull's
+        drag and lift read ``nu_r`` (the velocity relative to the water, 6) when given."""
         rot = self.rotation(x[3:7])
         up = rot.T @ EZ
         f_w, f_b = -self.weight * up, self.buoyancy * up  # buoyancy acts at the origin
         static = np.concatenate([f_w + f_b, np.cross(self.r_g, f_w)])
-        return self.tau + static + self.hull_load(x[7:])
+        return self.tau + static + self.hull_load(x[7:] if nu_r is None else nu_r)
 
-    def velocity_terms(self, nu) -> np.ndarray:
-        """The velocity products on the left: Newton-Euler's and Kirchhoff's."""
+    def velocity_terms(self, nu, current=None) -> np.ndarray:
+        """The velocity products on the left: Newton-Euler's and Kirchhoff's. In a current
+        ``current`` (the water's velocity at the origin, body frame, 3; m/s) the fluid's
+        impulse is that of nu_r = nu - (current, 0), less M_A nu_c' with the steady current's
+        nu_c' = (-omega x current, 0) (Fossen 2021, Sec. 10.3)."""
         m, r = self.m, self.r_g
         v, w = nu[:3], nu[3:]
         inertia_o = self.inertia_g + m * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
         rigid = np.concatenate([m * (np.cross(w, v) + np.cross(w, np.cross(w, r))),
                                 np.cross(w, inertia_o @ w) + m * np.cross(r, np.cross(w, v))])
-        impulse = self.added * nu
+        if current is None:
+            impulse = self.added * nu
+            fluid = np.concatenate([np.cross(w, impulse[:3]),
+                                    np.cross(w, impulse[3:]) + np.cross(v, impulse[:3])])
+            return rigid + fluid
+        v_r = v - current
+        impulse = self.added * np.concatenate([v_r, w])
         fluid = np.concatenate([np.cross(w, impulse[:3]),
-                                np.cross(w, impulse[3:]) + np.cross(v, impulse[:3])])
+                                np.cross(w, impulse[3:]) + np.cross(v_r, impulse[:3])])
+        fluid[:3] += self.added[:3] * np.cross(w, current)  # -M_A nu_c'
         return rigid + fluid
 
     def rhs(self, t, x) -> np.ndarray:
@@ -192,6 +203,18 @@ class ReferenceSliderBody(ReferenceBody):
         nu, x_s = x[7:13], float(x[13])
         out = np.empty(14)
         out[:13] = super().rhs(t, x[:13])  # kinematics; its nu' is replaced below
+        weight, particle = self.slider_loads(x)
+        load = self.forces(x[:13]) + weight - self.velocity_terms(nu) - particle
+        out[7:13] = np.linalg.solve(self.slider_mass_matrix(x_s), load)
+        out[13] = self.servo(x_s)[0]
+        return out
+
+    def slider_loads(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(weight, particle) (6 each; N, N m, body frame) of the slider at the state ``x``
+        (14): the moment of its weight moved from r_0 to r, and its velocity products and
+        relative and Coriolis inertia (the particle's less the one at rest at r_0), which go
+        to the left."""
+        nu, x_s = x[7:13], float(x[13])
         rate, acceleration = self.servo(x_s)
         r, r_0 = self.points(x_s)
         v, w = nu[:3], nu[3:]
@@ -203,10 +226,7 @@ class ReferenceSliderBody(ReferenceBody):
         up = self.rotation(x[3:7]).T @ EZ
         weight = np.concatenate([np.zeros(3),
                                  np.cross(r - r_0, -self.m_s * self.config.fluid.gravity * up)])
-        load = self.forces(x[:13]) + weight - self.velocity_terms(nu) - particle
-        out[7:13] = np.linalg.solve(self.slider_mass_matrix(x_s), load)
-        out[13] = rate
-        return out
+        return weight, particle
 
     def momentum(self, x) -> tuple[np.ndarray, np.ndarray]:
         """Linear and angular momentum of body, slider and fluid about the inertial origin, in
