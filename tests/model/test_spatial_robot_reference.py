@@ -176,8 +176,8 @@ def test_momentum_is_conserved_while_the_servos_move(rng):
     p0, h0 = robot.momentum(y0)
     for t in np.linspace(0, 0.8, 9):
         p, h = robot.momentum(sol.sol(t))
-        # integrator drift on momenta ~0.1 kg m/s and ~1e-3 kg m^2/s; dropping beta'' or
-        # the slider's reaction breaks them by >= 1e-4
+        # the integrator keeps them to ~3e-11; dropping beta'' from the fins' accelerations
+        # moves them by 7e-4 kg m/s and 5e-5 kg m^2/s within 0.3 s
         np.testing.assert_allclose(p, p0, rtol=0, atol=1e-9)
         np.testing.assert_allclose(h, h0, rtol=0, atol=1e-9)
     # the servos moved (the tilt at its speed limit, then lagging; the slider towards 15 mm)

@@ -1,4 +1,4 @@
-"""A plain numpy reference of the robot in six degrees of freedom, written apart from the compiled one.
+"""A plain numpy reference of the six-DOF robot, written apart from the compiled one.
 
 The planar reference (:mod:`foldfin.model.reference`) extended to 3-D (docs/model.md, "Six
 degrees of freedom: the fins"): each fin part is a frame pinned at its shaft ``s_K``, tilted
@@ -25,7 +25,6 @@ from foldfin.config.params import Config
 from foldfin.model import reference_forces as law
 from foldfin.model.command import Actuation
 from foldfin.model.layout import (
-    DOT_OFFSET,
     FIN_STRIDE,
     I_MOD_INT_L,
     I_NU,
