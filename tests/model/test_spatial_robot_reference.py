@@ -111,22 +111,46 @@ def test_planar_rows_are_the_planar_references_terms(coupling, rng):
             assert np.abs(residual).max() < 1e-12, residual
 
 
-def test_a_planar_swim_is_the_planar_references(rng):
-    """2 s of the paper's T2 at 0.75 Hz from rest, piecewise between the stroke's kinks."""
+@pytest.mark.parametrize("coupling", ["full", "paper"])
+def test_a_locked_passive_fin_is_the_planar_references(coupling, rng):
+    """The locked fin's column holds its torque, and with "paper" its reaction on yaw."""
+    config = planar_config(coupling).with_overrides({"options.passive_fin": "locked",
+                                                    "drive.mode": "turn-left"})
+    planar, robot = ReferenceModel(config), ReferenceRobot(config)
+    for _ in range(5):
+        y = random_planar_state(robot, rng, symmetric=True)
+        y[K_FIN_RATES] = 0.0  # the locked fin at rest
+        p = robot.planar_state(y)
+        m_p, f_p, *_ = planar.terms(0.4, p)
+        M, f = robot.terms(0.4, y)
+        np.testing.assert_allclose(M[np.ix_(PLANAR_NU, PLANAR_NU)], m_p, rtol=0,
+                                   atol=1e-10 * np.abs(m_p).max())
+        nudot, tau_l, _ = robot.accelerations(0.4, y)
+        nudot_p, tau_l_p, _ = planar.accelerations(0.4, p)
+        # solved from M and f that agree to round-off (condition number ~1e4)
+        np.testing.assert_allclose(nudot[PLANAR_NU], nudot_p, rtol=0, atol=1e-9)
+        assert nudot[N_SPATIAL_BODY] == 0.0 and tau_l == pytest.approx(tau_l_p, abs=1e-12)
+
+
+@pytest.mark.parametrize("duration", [0.25, pytest.param(2.0, marks=pytest.mark.slow)])
+def test_a_planar_swim_is_the_planar_references(duration):
+    """The paper's T2 at 0.75 Hz from rest, piecewise between the stroke's kinks (2 s: 8 min
+    of the planar reference's right-hand side)."""
     config = planar_config("paper", current=False)
     planar, robot = ReferenceModel(config), ReferenceRobot(config)
     t_rec, t_pow = stroke_durations(config)
-    breaks = [0.0, t_rec, t_rec + t_pow, 2.0]
+    breaks = [t for t in (0.0, t_rec, t_rec + t_pow) if t < duration] + [duration]
     y_p, y_r = planar.y0, robot.start_state()
     for a, b in zip(breaks[:-1], breaks[1:]):
         y_p = solve_ivp(planar.rhs, (a, b), y_p, **TIGHT).y[:, -1]
         y_r = solve_ivp(robot.rhs, (a, b), y_r, **TIGHT).y[:, -1]
     got = robot.planar_state(y_r)
-    # both integrate the same equations to rtol 1e-10 over 3 pieces of ~1000 steps
+    # the same equations (to 1e-16, the terms test), each integrated to rtol 1e-10: in
+    # 0.25 s they differ by 4e-12 m in X and 7e-11 m/s in v_x
     for i in (I_X, I_Y, I_PSI):
         assert abs(got[i] - y_p[i]) < 1e-7, i
     assert abs(got[I_NU] - y_p[I_NU]) < 1e-7
-    assert y_p[I_X] > 0.05  # it swam
+    assert abs(y_p[I_X]) > 1e-3  # it swam (backwards first, in the recovery stroke)
     heave = np.concatenate([[y_r[K_Z] + config.body3d.start_depth],
                             y_r[K_QUATERNION + 1:K_QUATERNION + 3], y_r[K_NU + 2:K_NU + 5]])
     # Z, roll and pitch stay zero to round-off accumulated by the integrator
