@@ -134,8 +134,8 @@ def test_a_locked_passive_fin_is_the_planar_references(coupling, rng):
 
 @pytest.mark.parametrize("duration", [0.25, pytest.param(2.0, marks=pytest.mark.slow)])
 def test_a_planar_swim_is_the_planar_references(duration):
-    """The paper's T2 at 0.75 Hz from rest, piecewise between the stroke's kinks (2 s: 8 min
-    of the planar reference's right-hand side)."""
+    """The paper's T2 at 0.75 Hz from rest, piecewise between the stroke's kinks (2 s: 17 min
+    of the planar reference's right-hand side on a shared machine)."""
     config = planar_config("paper", current=False)
     planar, robot = ReferenceModel(config), ReferenceRobot(config)
     t_rec, t_pow = stroke_durations(config)
