@@ -9,6 +9,8 @@
   whole tree with gravity off while the shaft servos and the slider move.
 * The panels' net weight at a level, untilted state is Eq. 7's ``m_BG g c_d sin(gamma)``.
 * A tilted fin's stroke force gets the vertical share ``-sin(beta)`` of its untilted thrust.
+* A uniform current is still water carried along (the hull's and the strips' relative
+  velocities, Fossen's M_A nu_c').
 """
 
 import dataclasses
@@ -155,6 +157,32 @@ def test_a_planar_swim_is_the_planar_references(duration):
                             y_r[K_QUATERNION + 1:K_QUATERNION + 3], y_r[K_NU + 2:K_NU + 5]])
     # Z, roll and pitch stay zero to round-off accumulated by the integrator
     assert np.abs(heave).max() < 1e-9, heave
+
+
+@pytest.mark.parametrize("coupling", ["full", "paper"])
+def test_a_uniform_current_is_still_water_carried_along(coupling, rng):
+    """Galilean: the robot at any state plus the current's velocity (body frame) accelerates as
+    in still water, less the turning frame's -omega x v_c."""
+    still = get_config("paper").with_overrides({
+        "options.coupling": coupling, "body3d.tilt_left": 0.25, "body3d.tilt_right": -0.3,
+        "body3d.slider_mass": 0.1})
+    flowing = still.with_overrides({"current.kind": "uniform", "current.speed": 0.07,
+                                    "current.direction": 2.2})
+    calm, carried = ReferenceRobot(still, slider_command=0.01), \
+        ReferenceRobot(flowing, slider_command=0.01)
+    u_c = 0.07 * np.array([math.cos(2.2), math.sin(2.2), 0.0])
+    for _ in range(5):
+        y = tumbling_state(calm, rng)
+        y[K_SLIDER] = 0.004
+        w = y[K_NU + 3:K_NU + 6]
+        v_c = calm.rotation(y).inv().apply(u_c)
+        y_c = y.copy()
+        y_c[K_NU:K_NU + 3] += v_c
+        want = calm.accelerations(0.3, y)[0]
+        want[:3] -= np.cross(w, v_c)
+        got = carried.accelerations(0.3, y_c)[0]
+        # round-off of accelerations ~10 m/s^2 (the fins' rates) solved with M's condition
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-10 * np.abs(want).max())
 
 
 def tumbling_state(robot, rng):
