@@ -45,7 +45,6 @@ from foldfin.model.layout import (
     N_NU,
     N_OUT,
     N_Q_FIN,
-    N_SPATIAL_BODY,
     N_SPATIAL_NU,
     N_SPATIAL_OUT,
     N_SPATIAL_STATE,
@@ -54,13 +53,11 @@ from foldfin.model.layout import (
     SPATIAL_OUTPUT_TABLE,
     SPATIAL_STATE_TABLE,
     SPATIAL_UNITS,
-    STATE_NAMES,
     STATE_TABLE,
     UNITS,
 )
 from foldfin.model.packing import P_PERIOD, pack
 from foldfin.model.reference import ReferenceModel
-from foldfin.model.spatial import robot
 from foldfin.model.scenario import (
     STROKE_TOLERANCE,
     break_times,
@@ -69,6 +66,7 @@ from foldfin.model.scenario import (
     initial_state,
     sample_times,
 )
+from foldfin.model.spatial import robot
 from foldfin.progress import Progress
 from foldfin.result import Result
 from foldfin.version import __version__

@@ -1,0 +1,140 @@
+"""The compiled six-DOF robot (foldfin.model.spatial.robot) against its numpy reference
+(foldfin.model.spatial.robot_reference, written apart: Kane's equations from frames, no
+compiled kernel) and against the planar engine in the plane.
+
+docs/model.md, "Six degrees of freedom: the fins"."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numba import njit
+
+from foldfin.config.params import Config
+from foldfin.config.presets import get_config
+from foldfin.model import engine, packing
+from foldfin.model import layout as L
+from foldfin.model.scenario import initial_discrete
+from foldfin.model.spatial.robot import Robot
+from foldfin.model.spatial.robot_reference import ReferenceRobot
+
+pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
+
+
+def random_state(rng, tilt=0.4):
+    """A random robot state: any pose and attitude, fin angles within a radian, body
+    velocities of the robot's scale, the shafts tilted by up to ``tilt`` rad."""
+    y = np.zeros(L.N_SPATIAL_STATE)
+    y[L.K_X:L.K_X + 3] = rng.normal(size=3) * [1.0, 1.0, 0.1] - [0, 0, 0.3]
+    q = rng.normal(size=4)
+    y[L.K_QUATERNION:L.K_QUATERNION + 4] = q / np.linalg.norm(q)
+    y[L.K_Q_FIN:L.K_Q_FIN + 6] = rng.uniform(-1, 1, 6)
+    y[L.K_NU:L.K_NU + 6] = rng.normal(size=6) * [0.2, 0.1, 0.1, 0.5, 0.5, 0.5]
+    y[L.K_FIN_RATES:L.K_FIN_RATES + 6] = rng.normal(size=6) * 3.0
+    y[L.K_SLIDER] = rng.uniform(-0.02, 0.02)
+    y[L.K_BETA_L:L.K_BETA_L + 2] = rng.uniform(-tilt, tilt, 2)
+    return y
+
+
+CASES = {
+    "paper coupling": {},
+    "full coupling, ballast, slider, tilt servos, shear current": {
+        "options.coupling": "full", "body3d.cg_z": -0.008, "body3d.cg_x": 0.002,
+        "body3d.net_buoyancy": 0.05, "body3d.slider_mass": 0.15, "body3d.tilt_left": 0.3,
+        "body3d.tilt_right": -0.2, "current.kind": "shear", "current.speed": 0.05,
+        "current.shear_gradient": 0.1, "current.direction": 0.6},
+    "spheroid added mass, locked passive fin turning": {
+        "body3d.added_mass": "spheroid", "drive.mode": "turn-left",
+        "options.passive_fin": "locked"},
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_compiled_robot_is_its_reference_at_random_states(name, rng):
+    config = get_config("paper", "T2").with_overrides(CASES[name])
+    compiled = Robot(config)
+    reference = ReferenceRobot(config, quaternion_gain=10.0)
+    worst_m = worst_f = worst_rhs = 0.0
+    for k in range(20):
+        y = random_state(rng)
+        t = rng.uniform(0.0, 2.0)
+        m1, f1 = compiled.terms(t, y)
+        m2, f2 = reference.terms(t, y)
+        worst_m = max(worst_m, np.max(np.abs(m1 - m2)) / np.max(np.abs(m2)))
+        worst_f = max(worst_f, np.max(np.abs(f1 - f2)) / np.max(np.abs(f2)))
+        d1, d2 = compiled.rhs(t, y), reference.rhs(t, y)
+        scale = np.maximum(np.abs(d2), 1e-3 * np.max(np.abs(d2)))
+        worst_rhs = max(worst_rhs, np.max(np.abs(d1 - d2) / scale))
+    # two derivations (sympy Lagrange-Kirchhoff with generated code; Kane from frames in
+    # numpy) of the same sums: round-off of a few hundred terms (measured 1e-15 .. 1e-13);
+    # the accelerations go through a solve of M (condition about 1e6: 1e-7 kg m^2 panels
+    # against a 1 kg body), so 1e-9 of the largest rate
+    assert worst_m < 1e-10 and worst_f < 1e-10, (worst_m, worst_f)
+    assert worst_rhs < 1e-8, worst_rhs
+
+
+@njit
+def _planar_terms(t, y, P, D, M, f, W):
+    engine.assemble(t, y, P, D, M, f, W, False)
+
+
+PLANAR_ROWS = [0, 1, 5, 6, 7, 8, 9, 10, 11]
+"""The robot's rows of the planar model's v_x, v_y, omega_z and fin rates."""
+
+
+def robot_state(y):
+    """The robot's state of a planar state: level at the planar heading."""
+    y3 = np.zeros(L.N_SPATIAL_STATE)
+    y3[L.K_X:L.K_X + 2] = y[L.I_X:L.I_PSI]
+    y3[L.K_QUATERNION] = np.cos(y[L.I_PSI] / 2)
+    y3[L.K_QUATERNION + 3] = np.sin(y[L.I_PSI] / 2)
+    y3[L.K_Q_FIN:L.K_Q_FIN + 6] = y[L.I_Q_FIN:L.I_NU]
+    y3[L.K_NU + np.array(PLANAR_ROWS)] = y[L.I_NU:L.I_MOD]
+    return y3
+
+
+@pytest.mark.parametrize("coupling", ["paper", "full"])
+def test_the_planar_engine_is_the_robots_special_case(coupling, rng):
+    """Untilted shafts, neutral parts and body, the centre of gravity under the centre of
+    buoyancy, the slider centred: on the planar rows and columns the robot's M and f are the
+    planar engine's at any planar state, in a current too; at up-down symmetric fin states
+    (each lower panel mirroring its upper one, as a run from the start keeps them) the
+    accelerations are the planar ones and heave, roll and pitch stay at rest."""
+    base = get_config("paper", "T2")
+    config = base.with_overrides({"options.coupling": coupling, "body3d.cg_z": 0.0,
+                                  "panel.density": base.fluid.density,
+                                  "current.kind": "vortex", "current.circulation": 0.05,
+                                  "current.core_radius": 0.3})
+    compiled = Robot(config)
+    P, D, W = packing.pack(config), initial_discrete(config), engine.new_work()
+    worst_mf = worst_acc = worst_vertical = 0.0
+    for k in range(30):
+        y = np.zeros(L.N_STATE)
+        y[L.I_X:L.I_PSI + 1] = rng.normal(size=3)
+        y[L.I_Q_FIN:L.I_NU] = rng.uniform(-1, 1, 6)
+        y[L.I_NU:L.I_MOD] = rng.normal(size=9) * 0.3
+        M, f = np.zeros((L.N_NU, L.N_NU)), np.zeros(L.N_NU)
+        _planar_terms(0.3, y, P, D, M, f, W)
+        m3, f3 = compiled.terms(0.3, robot_state(y))
+        worst_mf = max(worst_mf, np.max(np.abs(m3[np.ix_(PLANAR_ROWS, PLANAR_ROWS)] - M))
+                       / np.max(np.abs(M)), np.max(np.abs(f3[PLANAR_ROWS] - f))
+                       / np.max(np.abs(f)))
+        for upper, lower in ((L.I_GAMMA_L1, L.I_GAMMA_L2), (L.I_GAMMA_R1, L.I_GAMMA_R2)):
+            y[lower] = -y[upper]
+            y[lower + L.DOT_OFFSET] = -y[upper + L.DOT_OFFSET]
+        planar = np.zeros(L.N_STATE)
+        engine.rhs(0.3, y, P, D, W, planar)
+        spatial = compiled.rhs(0.3, robot_state(y))
+        acc = spatial[L.K_NU:L.K_NU + L.N_SPATIAL_NU]
+        worst_acc = max(worst_acc, np.max(np.abs(acc[PLANAR_ROWS] - planar[L.I_NU:L.I_MOD]))
+                        / np.max(np.abs(planar[L.I_NU:L.I_MOD])))
+        worst_vertical = max(worst_vertical, np.max(np.abs(acc[2:5]))
+                             / np.max(np.abs(planar[L.I_NU:L.I_MOD])))
+    # the same sums in another order (the generated 3-D code, the 12 x 12 solve): round-off,
+    # measured 1e-15 .. 1e-13 of the largest entry
+    assert worst_mf < 1e-12, worst_mf
+    assert worst_acc < 1e-11 and worst_vertical < 1e-11, (worst_acc, worst_vertical)
+
+
+def test_default_configuration_is_planar():
+    assert Config().body3d.dynamics == "planar"
