@@ -15,6 +15,12 @@ A plant may record samples on the run's output grid (:func:`foldfin.model.scenar
 and measure them with the parameter vector in effect (:meth:`Plant.result`): the channels of
 :func:`foldfin.simulation.measure` and the actuation channels of
 :data:`foldfin.model.layout.ACTUATION_TABLE`.
+
+With ``body3d.dynamics = "six-dof"`` the plant is the six-degree-of-freedom robot
+(:mod:`foldfin.model.spatial.robot`): its observation adds depth, attitude and the vertical
+velocities, :meth:`Plant.set_depth_commands` sets the shafts' directional angles and the
+slider's position (their servos follow), and its record has the robot's channels
+(:func:`foldfin.simulation.measure_robot`) and those commands.
 """
 
 from __future__ import annotations
@@ -36,7 +42,11 @@ from foldfin.model.layout import (
     I_V_Y,
     I_X,
     I_Y,
-    N_STATE,
+    K_NU,
+    K_QUATERNION,
+    K_SLIDER,
+    K_X,
+    SPATIAL_UNITS,
     UNITS,
 )
 from foldfin.model.packing import (
@@ -49,8 +59,10 @@ from foldfin.model.packing import (
     set_actuation,
 )
 from foldfin.model.scenario import STROKE_TOLERANCE, stroke_breaks
+from foldfin.model.spatial import robot
+from foldfin.model.spatial.kinematics import euler_angles
 from foldfin.result import Result
-from foldfin.simulation import Stepper, measure
+from foldfin.simulation import Stepper, measure, measure_robot, spatial
 from foldfin.version import __version__
 
 __all__ = ["Observation", "Plant"]
@@ -76,6 +88,26 @@ class Observation:
     """Sway velocity, body frame, m/s."""
     omega_z: float
     """Yaw rate, rad/s (positive: turning left)."""
+    depth: float = 0.0
+    """Depth of the body origin below the surface, m (six-DOF robot; 0 in the plane)."""
+    roll: float = 0.0
+    """Roll angle phi, rad (zyx Euler angles; six-DOF robot)."""
+    pitch: float = 0.0
+    """Pitch angle theta, rad (zyx; positive puts the nose down; six-DOF robot)."""
+    v_z: float = 0.0
+    """Heave velocity w, body frame, m/s (six-DOF robot)."""
+    omega_x: float = 0.0
+    """Roll rate p, rad/s (six-DOF robot)."""
+    omega_y: float = 0.0
+    """Pitch rate q, rad/s (six-DOF robot)."""
+    slider: float = 0.0
+    """Slider position x_s, m (six-DOF robot)."""
+
+
+DEPTH_COMMANDS = ("tilt_cmd_L", "tilt_cmd_R", "slider_cmd")
+"""The six-DOF robot's commands a closed-loop record carries after the actuation channels:
+the shafts' directional angles (rad) and the slider's position (m) commanded."""
+DEPTH_COMMAND_UNITS = {"tilt_cmd_L": "rad", "tilt_cmd_R": "rad", "slider_cmd": "m"}
 
 
 class Plant:
@@ -99,6 +131,8 @@ class Plant:
         ``layout.N_STATE`` values in SI units) and discrete state, the integrator's first-step
         heuristic, nothing recorded."""
         self.stepper = Stepper(self.config, y0)
+        self.spatial = spatial(self.config)
+        self._psi = 0.0  # the six-DOF heading, unwrapped from observation to observation
         self._drive = Actuation.of(self.config)  # the timing and mode in effect; amplitudes in P
         self.pending: Actuation | None = None
         self.epoch = 0.0
@@ -155,8 +189,43 @@ class Plant:
     def observe(self) -> Observation:
         """The :class:`Observation` at the current time."""
         y = self.y
-        return Observation(self.t, float(y[I_X]), float(y[I_Y]), float(y[I_PSI]),
-                           float(y[I_V_X]), float(y[I_V_Y]), float(y[I_OMEGA_Z]))
+        if not self.spatial:
+            return Observation(self.t, float(y[I_X]), float(y[I_Y]), float(y[I_PSI]),
+                               float(y[I_V_X]), float(y[I_V_Y]), float(y[I_OMEGA_Z]))
+        roll, pitch, yaw = euler_angles(np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION + 4]))
+        self._psi += (yaw - self._psi + math.pi) % (2.0 * math.pi) - math.pi
+        nu = y[K_NU:K_NU + 6]
+        return Observation(self.t, float(y[K_X]), float(y[K_X + 1]), float(self._psi),
+                           float(nu[0]), float(nu[1]), float(nu[5]), float(-y[K_X + 2]),
+                           float(roll), float(pitch), float(nu[2]), float(nu[3]),
+                           float(nu[4]), float(y[K_SLIDER]))
+
+    def set_depth_commands(self, tilt_left: float, tilt_right: float, slider: float) -> None:
+        """Command the six-DOF robot's shafts to the directional angles ``tilt_left``,
+        ``tilt_right`` (rad) and its slider to ``slider`` (m from its centre), from now on;
+        their servos follow (``body3d.tilt_*``, ``slider_*``: they clip to the limit and the
+        travel). ValueError on a planar plant or a value that is not finite."""
+        if not self.spatial:
+            raise ValueError("set_depth_commands: the plant is planar (body3d.dynamics = "
+                             "'planar'); the directional angles and the slider need 'six-dof'")
+        for name, value in (("tilt_left", tilt_left), ("tilt_right", tilt_right),
+                            ("slider", slider)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value):
+                raise ValueError(f"set_depth_commands: {name}: expected a finite number, got "
+                                 f"{value!r}")
+        self.P[robot.R_TILT_CMD_L] = tilt_left
+        self.P[robot.R_TILT_CMD_R] = tilt_right
+        self.P[robot.R_SLIDER_CMD] = slider
+
+    @property
+    def depth_commands(self) -> tuple[float, float, float]:
+        """The commands in effect: (tilt_left rad, tilt_right rad, slider m)."""
+        if not self.spatial:
+            return (0.0, 0.0, 0.0)
+        P = self.P
+        return (float(P[robot.R_TILT_CMD_L]), float(P[robot.R_TILT_CMD_R]),
+                float(P[robot.R_SLIDER_CMD]))
 
     # --- actuation ---------------------------------------------------------------------
     @property
@@ -211,7 +280,8 @@ class Plant:
         if new.timing() != self._drive.timing():
             # the finished cycle's modulation update, if round-off left the boundary's break
             # just after this instant (it acts once per boundary: a no-op when it has acted)
-            engine.on_break(self.t, self.y, self.P, self.D)
+            (robot.on_break if self.spatial else engine.on_break)(self.t, self.y, self.P,
+                                                                  self.D)
             self.epoch = self.t
             set_actuation(self.P, self.config, new, self.epoch)
             self.D[D_NEXT_CYCLE] = self.t + self.P[P_PERIOD]
@@ -260,7 +330,7 @@ class Plant:
     def _recorded_states(self) -> np.ndarray:
         """Every state recorded so far, one row per sample (none without ``record``)."""
         if not self._pieces:
-            return np.zeros((0, N_STATE))
+            return np.zeros((0, self.y.size))
         return np.concatenate([Y for _, Y, _, _, _ in self._pieces])
 
     def _sample_times(self, t1: float) -> np.ndarray:
@@ -275,6 +345,8 @@ class Plant:
         a = self.actuation
         values = (a.amplitude_l, a.amplitude_r, a.eps_t_l, a.eps_t_r, a.eps_p_l, a.eps_p_r,
                   a.frequency, float(MODE_CODES[a.mode]))
+        if self.spatial:
+            values = values + self.depth_commands
         self._pieces.append((t, Y, Dser, self.P.copy(), values))
 
     # --- the record --------------------------------------------------------------------
@@ -285,15 +357,17 @@ class Plant:
         if not self.record:
             raise ValueError("Plant.result: the plant was made with record=False")
         parts = []
+        names = ACTUATION_NAMES + (DEPTH_COMMANDS if self.spatial else ())
         for t, Y, Dser, P, values in self._pieces:
-            channels = measure(t, Y, Dser, P)
-            for name, value in zip(ACTUATION_NAMES, values):
+            channels = (measure_robot if self.spatial else measure)(t, Y, Dser, P)
+            for name, value in zip(names, values):
                 channels[name] = np.full(t.size, value)
             parts.append((t, channels))
         t = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
         names = list(parts[0][1]) if parts else []
         channels = {name: np.concatenate([p[1][name] for p in parts]) for name in names}
-        return Result(t, channels, units={name: UNITS[name] for name in channels},
+        units = {**UNITS, **SPATIAL_UNITS, **DEPTH_COMMAND_UNITS} if self.spatial else UNITS
+        return Result(t, channels, units={name: units[name] for name in channels},
                       status="success" if self.ok else "failed", message=self.message,
                       stats=dict(self.stats), config=self.config,
                       meta={"foldfin_version": __version__, "engine": "compiled",
