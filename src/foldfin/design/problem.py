@@ -67,12 +67,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from foldfin.config.files import check_key, read_base, read_study
-from foldfin.config.params import FIELD_TYPES, MODES, Config, field_kind
+from foldfin.config.files import read_base, read_study
+from foldfin.config.params import FIELD_TYPES, MODES, Config
 from foldfin.design.store_run import StoreRun
 from foldfin.formats.schema import (
     Anything,
-    Boolean,
     Integer,
     ListOf,
     Number,
@@ -84,11 +83,17 @@ from foldfin.formats.schema import (
 )
 from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
-from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 from foldfin.model.scenario import check_run
 from foldfin.sweep.evaluations import EvaluationStore
 from foldfin.sweep.search import AGGREGATES, ALGORITHMS, BIG, aggregate, minimised
 from foldfin.sweep.spec import MAX_POINTS
+from foldfin.sweep.variables import (
+    GEOMETRY_ARGS,
+    VARIABLE_TABLE,
+    Variable,
+    design_config,
+    read_variable,
+)
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
            "DesignProblem", "Objective", "Scenario", "Score", "Variable", "check_count",
@@ -99,18 +104,11 @@ __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constra
 METRICS = tuple(name for name in METRIC_UNITS if name not in ("steady_from_s", "n_cycles"))
 """The metrics an objective or a constraint may name (:class:`foldfin.metrics.Metrics`)."""
 
-_GEOMETRY_ARG = {key: key.split(".", 1)[1] for key in GEOMETRY_FIELDS}
-"""Variable key -> :func:`with_geometry`'s argument (``panel.span`` -> ``span``)."""
-
 DESIGN_FILE = Table({
     "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
     "config": Text(what="a path"),
     "fixed": Table(extra=Anything(), what="a table of section.field = value"),
-    "variable": TableList(Table({
-        "key": Text(what="a section.field"), "low": Number(), "high": Number(),
-        "log": Boolean(), "integer": Boolean(),
-        "choices": ListOf(Anything(), min_len=2, what="a list of at least two values"),
-    }, required=("key",)), min_len=1),
+    "variable": TableList(VARIABLE_TABLE, min_len=1),
     "scenarios": Table({"modes": ListOf(Text(choices=MODES), min_len=1),
                         "frequencies": ListOf(Number(low=0.0, low_open=True, unit="Hz"),
                                               min_len=1)}),
@@ -128,31 +126,6 @@ DESIGN_FILE = Table({
     }),
 }, required=("variable", "objective"))
 """Every key of a DESIGN.toml, typed (see the module's docstring)."""
-
-
-@dataclass(frozen=True)
-class Variable:
-    """One design variable: a configuration field between ``low`` and ``high`` (in its SI
-    unit; ``log``: uniform in its logarithm; ``integer``: an int field, rounded), or one of
-    ``choices``."""
-
-    key: str
-    low: float = math.nan
-    high: float = math.nan
-    log: bool = False
-    integer: bool = False
-    choices: tuple[Any, ...] = ()
-
-    def value(self, u: float) -> Any:
-        """The variable's value at ``u`` in [0, 1] (the optimiser's coordinate)."""
-        u = min(max(float(u), 0.0), 1.0)
-        if self.choices:
-            return self.choices[min(int(u * len(self.choices)), len(self.choices) - 1)]
-        if self.log:
-            x = math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low)))
-        else:
-            x = self.low + u * (self.high - self.low)
-        return int(round(x)) if self.integer else x
 
 
 @dataclass(frozen=True)
@@ -285,7 +258,7 @@ def _expression(text: str, where: str, path: str) -> ast.Expression:
     for node in ast.walk(tree):
         if isinstance(node, ast.Attribute):
             key = _dotted(node)
-            if key is None or key not in FIELD_TYPES and key not in _GEOMETRY_ARG:
+            if key is None or key not in FIELD_TYPES and key not in GEOMETRY_ARGS:
                 raise fail(where, path, f"{shown(key or ast.unparse(node))} is not a "
                            "section.field of the configuration")
             if FIELD_TYPES.get(key, "float") not in ("float", "int"):
@@ -348,22 +321,6 @@ def _evaluate(node: ast.AST, config: Config) -> float:
         return _OPS[type(node.op)](left, right)
     except ZeroDivisionError:
         return math.nan
-
-
-def design_config(base: Config, fixed: Mapping[str, Any], values: Mapping[str, Any]
-                  ) -> Config:
-    """The configuration of variable ``values`` (key -> value) on ``base``: ``fixed``
-    (``section.field`` -> value) and the plain variables as overrides, then the geometry
-    (:data:`~foldfin.model.inertia.GEOMETRY_FIELDS`) through
-    :func:`~foldfin.model.inertia.with_geometry`, so that the panel's mass and inertias
-    follow its span, chords and thickness. The one builder of a design and of a
-    sensitivity sample."""
-    plain = {k: v for k, v in values.items() if k not in _GEOMETRY_ARG}
-    geometry = {_GEOMETRY_ARG[k]: float(v) for k, v in values.items() if k in _GEOMETRY_ARG}
-    config = base.with_overrides({**dict(fixed), **plain})
-    if geometry:
-        config = with_geometry(config, **geometry)
-    return config
 
 
 def definition_hash(definition: Mapping[str, Any]) -> str:
@@ -540,49 +497,6 @@ def check_count(samples: int, runs_each: int, where: str, path: str,
         raise fail(where, path, f"{shown(samples)} {what} x {runs_each} run(s) each are "
                    f"{samples * runs_each:,} runs, more than the {MAX_POINTS:,} a study "
                    "holds; lower it or split the study")
-
-
-def read_variable(raw: Mapping[str, Any], where: str, path: str) -> Variable:
-    """The :class:`Variable` of a ``[[variable]]`` (or ``[[parameter]]``) table at ``path``
-    of file ``where``: a field or a geometry key, its bounds typed by the field's kind (or
-    its choices), refused in one line ``where: path.field: ...``."""
-    key = raw["key"]
-    if key not in _GEOMETRY_ARG:
-        try:
-            check_key(key, echo=False)
-        except ValueError as exc:
-            raise fail(where, f"{path}.key", f"{shown(key)}: {exc}") from None
-    kind = field_kind(key) if key in FIELD_TYPES else Number(low=0.0, low_open=True)
-    if "choices" in raw:
-        if "low" in raw or "high" in raw:
-            raise fail(where, path, "give choices or low and high, not both")
-        for k, value in enumerate(raw["choices"], start=1):
-            kind.check(value, where, f"{path}.choices[{k}]")
-        if len(set(map(repr, raw["choices"]))) != len(raw["choices"]):
-            raise fail(where, f"{path}.choices", f"a value appears twice: "
-                       f"{shown(raw['choices'])}")
-        return Variable(key, choices=tuple(raw["choices"]))
-    for bound in ("low", "high"):
-        if bound not in raw:
-            raise fail(where, f"{path}.{bound}", "missing; give low and high (or choices)")
-    if isinstance(kind, Text) or isinstance(kind, Boolean):
-        raise fail(where, path, f"{key} is not a number: give its choices")
-    low, high = raw["low"], raw["high"]
-    kind.check(int(low) if isinstance(kind, Integer) and float(low).is_integer() else low,
-               where, f"{path}.low")
-    kind.check(int(high) if isinstance(kind, Integer) and float(high).is_integer() else high,
-               where, f"{path}.high")
-    if not low < high:
-        raise fail(where, path, f"low ({shown(low)}) must be below high ({shown(high)})")
-    log = raw.get("log", False)
-    if log and low <= 0:
-        raise fail(where, f"{path}.low", f"a log scale needs low > 0, got {shown(low)}")
-    integer = raw.get("integer", isinstance(kind, Integer))
-    if isinstance(kind, Integer) and not integer:
-        raise fail(where, f"{path}.integer", f"{key} is an integer field: integer = true")
-    if integer and not isinstance(kind, Integer):
-        raise fail(where, f"{path}.integer", f"{key} is not an integer field")
-    return Variable(key, float(low), float(high), log=log, integer=integer)
 
 
 def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
