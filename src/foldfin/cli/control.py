@@ -24,9 +24,12 @@ feasible non-dominated ones), ``convergence.csv``, ``start.csv`` (the starting g
 scores), ``margins.csv`` (the heading loop's gain and phase margins under each condition,
 start and tuned: :func:`foldfin.control.tuning.loop_margins`), ``tuned.toml`` (the front's
 compromise, :func:`foldfin.control.tuning.compromise`: a gains file a course reads with
-``[controller] gains_file``) and ``front/gains_<k>.toml``. Rerunning resumes from the
-store, bitwise. Exit status as ``foldfin optimize``'s: 0 when it ran, 1 when no candidate
-is feasible, 2 on bad input (before anything runs or is written).
+``[controller] gains_file``) and ``front/gains_<k>.toml``; a course of another controller
+gets ``tuned_<controller>.toml``, and a tuning with ``[[variable]]`` (co-design: the fin with
+the gains) ``tuned_config.toml`` and ``front/config_<k>.toml``, configuration files a course
+reads (``config = ...``). Rerunning resumes from the store, bitwise. Exit status as
+``foldfin optimize``'s: 0 when it ran, 1 when no candidate is feasible, 2 on bad input
+(before anything runs or is written).
 """
 
 from __future__ import annotations
@@ -156,7 +159,8 @@ def tune_command(
     out: Annotated[Path, typer.Option(
         "--out", metavar="DIR",
         help="Output directory: tune.sqlite (the store), candidates.csv, front.csv, "
-             "convergence.csv, start.csv, tuned.toml, front/gains_<k>.toml.")],
+             "convergence.csv, start.csv, tuned.toml, front/gains_<k>.toml (with "
+             "[[variable]]: tuned_config.toml).")],
     workers: design.Workers = None,
     budget: Annotated[int | None, typer.Option(
         "--budget", metavar="N", min=2,
@@ -166,8 +170,8 @@ def tune_command(
     max_hours: design.MaxHours = MAX_HOURS,
     yes: design.Yes = False,
 ) -> None:
-    """Tune a controller's gains on courses and conditions: the Pareto front of the
-    objectives, and the gains file of the best."""
+    """Tune a controller's gains (and, with [[variable]], the fin with them) on courses and
+    conditions: the Pareto front of the objectives, and the gains file of the best."""
     from foldfin.control.tuning import (
         compromise,
         evaluate_gains,

@@ -6,6 +6,8 @@ Format (``docs/control.md``)::
     title = "1.5 m square in a 3 m x 2 m tank"
     preset = "paper"
     fin = "T2"
+    config = "tuned_config.toml"   # optional: a configuration file (relative path), e.g. the
+                                   # fin foldfin tune co-designed
     time_limit = 150.0          # s
 
     [fixed]                     # any configuration field, section.field = value
@@ -81,6 +83,7 @@ _INTERVAL = ListOf(Number(), min_len=2, max_len=2, what="a pair [low, high] of n
 
 COURSE_FILE = Table({
     "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
+    "config": Text(what="a path to a configuration file"),
     "time_limit": Number(low=0.0, low_open=True, unit="s"),
     "fixed": Table(extra=Anything(), what="a table of section.field = value"),
     "current": Table(extra=Anything(), what="a table of the configuration's current fields"),
@@ -160,12 +163,12 @@ class Course:
 def course_from_dict(document: dict[str, Any], where: str, folder: Path | None = None
                      ) -> Course:
     """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message;
-    ``folder`` resolves a relative ``controller.gains_file``. Raises ValueError with one line
-    naming the field."""
+    ``folder`` resolves a relative ``config`` and ``controller.gains_file``. Raises
+    ValueError with one line naming the field."""
     doc = validate(COURSE_FILE, document, where)
     if "waypoints" in doc and "headings" in doc:
         raise fail(where, "headings", "give waypoints or headings, not both")
-    base = read_base(doc, where)
+    base = read_base(doc, where, folder)
     config = base.fixed_config
     if "current" in doc:  # [current]: the configuration's current.* fields
         try:

@@ -1,9 +1,12 @@
 """A tuning problem (``TUNE.toml``): a controller's gains searched on a set of courses and
 conditions, scored by course metrics (docs/control.md, "Tuning and margins").
 
-A *candidate* is one value of every tuned gain. Its *cases* are every course under every
-condition: the course (its file, or written inline) with the controller's gains and the
-candidate's, and its configuration changed by the condition (:data:`CONDITIONS`: a fin
+A *candidate* is one value of every tuned gain and of every ``[[variable]]`` (co-design: a
+configuration field such as the panel's span or the joint's stiffness, searched with the
+gains). Its *cases* are every course under every condition: the course (its file, or written
+inline) with the controller's gains and the candidate's, and its configuration changed by the
+condition, then by the candidate's fields (:func:`foldfin.sweep.variables.design_config`, the
+geometry through :func:`foldfin.model.inertia.with_geometry`) (:data:`CONDITIONS`: a fin
 type, a drive frequency, hydrodynamic coefficients scaled; a kind acts on the whole course, so
 one that sets a course's world or sensors is one more entry). Each case is one closed-loop
 run (:func:`run_case`, a pure function of the case), stored in a :class:`TuneStore` under
@@ -34,8 +37,14 @@ Format::
     start = 0.7                  # optional: the gain tuning starts from and is compared
                                  # with (default: the course's, or the controller's)
 
+    [[variable]]                 # optional (co-design): a configuration field searched
+    key = "panel.span"           # with the gains, as a DESIGN.toml's [[variable]]: any
+    low = 0.06                   # section.field or panel.thickness, its SI unit; the
+    high = 0.10                  # geometry through with_geometry
+
     [[course]]
-    file = "heading_steps.toml"  # a COURSE.toml, relative to this file
+    file = "heading_steps.toml"  # a COURSE.toml, relative to this file; it may run another
+                                 # controller that has every tuned gain (alos: kp, kd)
     [[course]]                   # or inline: a COURSE.toml's keys but the base and controller
     title = "90 degree step"
     time_limit = 15.0
@@ -78,8 +87,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from foldfin.config.files import read_base, read_study
-from foldfin.config.params import Config
+from foldfin.config.files import dump_toml, read_base, read_study
+from foldfin.config.params import FIELD_TYPES, Config
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, fin_joint
 from foldfin.control.controllers import CONTROLLERS, GAIN_HIGH, GAIN_UNITS
 from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_course
@@ -106,6 +115,7 @@ from foldfin.sweep import sqlite as db
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
 from foldfin.sweep.search import AGGREGATES, ALGORITHMS, aggregate, minimised
 from foldfin.sweep.spec import MAX_POINTS, canonical_json
+from foldfin.sweep.variables import VARIABLE_TABLE, Variable, design_config, read_variable
 
 __all__ = ["COEFFICIENTS", "CONDITIONS",
            "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
@@ -161,16 +171,23 @@ class ConditionKind:
     """Its value's schema kind (:mod:`foldfin.formats.schema`)."""
     apply: Callable[[Course, Any], Course]
     """The course under the condition of this value."""
+    sets: Callable[[Any], tuple[str, ...]] = lambda value: ()
+    """The configuration fields (``section.field``) a value of it sets: a ``[[variable]]``
+    may not move one of them, since the condition would decide it."""
 
 
 CONDITIONS: dict[str, ConditionKind] = {
-    "fin": ConditionKind(Text(choices=tuple(FIN_TYPES)), _with_fin),
-    "frequency": ConditionKind(Number(low=0.0, low_open=True, unit="Hz"), _with_frequency),
+    "fin": ConditionKind(Text(choices=tuple(FIN_TYPES)), _with_fin, lambda value: FIN_FIELDS),
+    "frequency": ConditionKind(Number(low=0.0, low_open=True, unit="Hz"), _with_frequency,
+                               lambda value: ("drive.frequency",)),
     "coefficients": ConditionKind(Table({name: Number(low=0.0, low_open=True, high=10.0,
                                                       unit="1") for name in COEFFICIENTS},
                                         what="a table of coefficient = factor"),
-                                  _with_coefficients),
-    "current": ConditionKind(COURSE_FILE.fields["current"], _with_current),
+                                  _with_coefficients,
+                                  lambda value: tuple(COEFFICIENTS[name] for name in value)),
+    "current": ConditionKind(COURSE_FILE.fields["current"], _with_current,
+                             lambda value: tuple(k for k in FIELD_TYPES
+                                                 if k.startswith("current."))),
     "navigation": ConditionKind(NAVIGATION_TABLE, _with_sensors),
 }
 """Every kind of condition, applied in this order: a fin type (T1-T4, its joint), a drive
@@ -278,9 +295,11 @@ TUNE_FILE = Table({
                              "high": Number(low=0.0), "log": Boolean(),
                              "start": Number(low=0.0)},
                             required=("name", "low", "high")), min_len=1),
+    "variable": TableList(VARIABLE_TABLE),
     "course": TableList(Table({"file": Text(what="a path to a COURSE.toml"),
                                **{k: v for k, v in COURSE_FILE.fields.items()
-                                  if k not in ("preset", "fin", "fixed", "controller")}}),
+                                  if k not in ("preset", "fin", "config", "fixed",
+                                               "controller")}}),
                         min_len=1),
     "condition": TableList(Table({"label": Text(), **{k: c.kind
                                                       for k, c in CONDITIONS.items()}})),
@@ -450,7 +469,9 @@ class TuneProblem:
     controller: str
     courses: tuple[Course, ...]
     """Each with the controller's fixed gains."""
-    variables: tuple[GainVariable, ...]
+    variables: tuple[GainVariable | Variable, ...]
+    """The tuned gains (:class:`GainVariable`), then the configuration fields
+    (:class:`~foldfin.sweep.variables.Variable`) searched with them."""
     objectives: tuple[TuneObjective, ...]
     conditions: tuple[Condition, ...] = (NOMINAL,)
     algorithm: str = "nsga2"
@@ -468,23 +489,45 @@ class TuneProblem:
         return tuple(k.apply(c) for c in self.courses for k in self.conditions)
 
     @property
+    def gain_variables(self) -> tuple[GainVariable, ...]:
+        """The tuned gains."""
+        return tuple(v for v in self.variables if isinstance(v, GainVariable))
+
+    @property
+    def field_variables(self) -> tuple[Variable, ...]:
+        """The configuration fields searched with the gains (none: a tuning of gains alone)."""
+        return tuple(v for v in self.variables if isinstance(v, Variable))
+
+    def split(self, candidate: Mapping[str, Any]) -> tuple[dict[str, float], dict[str, Any]]:
+        """``(gains, fields)`` of a candidate (name -> value): its tuned gains as floats and
+        its configuration fields (``section.field`` -> value; none where it sets none, as
+        :attr:`start_gains` does: the courses' own configuration)."""
+        names = {v.key for v in self.gain_variables}
+        return ({k: float(v) for k, v in candidate.items() if k in names},
+                {k: v for k, v in candidate.items() if k not in names})
+
+    @property
     def start_gains(self) -> dict[str, float]:
         """The tuned gains' ``start`` values, else as the first course gives them, else the
         controller's defaults."""
         own = self.courses[0].gains
         defaults = CONTROLLERS[self.controller].GAINS
         return {v.key: float(v.start if v.start is not None else own.get(v.key, defaults[v.key]))
-                for v in self.variables}
+                for v in self.gain_variables}
 
     @property
     def definition(self) -> dict[str, Any]:
         """What determines every run and the optimiser's path (JSON-ready)."""
         return {"controller": self.controller,
                 "cases": list(self.case_points),
-                "variables": [dataclasses.asdict(v) for v in self.variables],
+                "variables": [dataclasses.asdict(v) for v in self.gain_variables],
                 "objectives": [dataclasses.asdict(o) for o in self.objectives],
                 "algorithm": self.algorithm, "population": self.population,
-                "budget": self.budget, "seed": self.seed}
+                "budget": self.budget, "seed": self.seed,
+                **({"fields": [{k: v for k, v in dataclasses.asdict(f).items()
+                                if not (isinstance(v, float) and math.isnan(v))}
+                               for f in self.field_variables]}
+                   if self.field_variables else {})}
 
     @property
     def definition_hash(self) -> str:
@@ -515,8 +558,8 @@ class TuneProblem:
         """The longest course's time limit, s (the cost estimate's run)."""
         return max(c.time_limit for c in self.courses)
 
-    def values(self, u: Sequence[float]) -> dict[str, float]:
-        """The candidate's gains at the optimiser's coordinates ``u``."""
+    def values(self, u: Sequence[float]) -> dict[str, Any]:
+        """The candidate's gains and fields at the optimiser's coordinates ``u``."""
         return {v.key: v.value(x) for v, x in zip(self.variables, u)}
 
     @functools.cached_property
@@ -524,11 +567,22 @@ class TuneProblem:
         """:func:`case_point` of every case with its course's gains (built once)."""
         return tuple(case_point(c, {}) for c in self.cases)
 
-    def points(self, gains: Mapping[str, float]) -> list[dict[str, Any]]:
-        """The cases of the candidate ``gains``: :func:`case_point` of each case with
-        ``gains`` over its course's."""
-        tuned = {k: float(v) for k, v in gains.items()}
-        return [{**p, "gains": {**p["gains"], **tuned}} for p in self.case_points]
+    def case_config(self, case: Course, fields: Mapping[str, Any]) -> Config:
+        """The configuration ``case`` runs with the candidate's ``fields`` (``section.field``
+        -> value) over its own: the design's configuration of
+        :func:`~foldfin.sweep.variables.design_config`."""
+        return design_config(case.config, {}, fields) if fields else case.config
+
+    def points(self, candidate: Mapping[str, Any]) -> list[dict[str, Any]]:
+        """The cases of ``candidate`` (its gains, and its fields where it sets any):
+        :func:`case_point` of each case with the gains over its course's, and its
+        configuration with the fields (:meth:`case_config`)."""
+        tuned, fields = self.split(candidate)
+        if not fields:
+            return [{**p, "gains": {**p["gains"], **tuned}} for p in self.case_points]
+        return [{**p, "config": self.case_config(case, fields).to_dict(),
+                 "gains": {**p["gains"], **tuned}}
+                for p, case in zip(self.case_points, self.cases)]
 
     def score(self, outcomes: Sequence[Mapping[str, Any]]
               ) -> tuple[tuple[float, ...], str, str, float]:
@@ -563,12 +617,13 @@ class TuneProblem:
 
     def evaluate(self, X: np.ndarray, store: Any
                  ) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
-        """Evaluate the candidates at ``X`` (n x gains, each in [0, 1]) through ``store``
+        """Evaluate the candidates at ``X`` (n x variables, each in [0, 1]) through ``store``
         (anything with ``evaluate(points) -> outcomes``), as
         :meth:`foldfin.design.problem.DesignProblem.evaluate`: ``F`` what pymoo minimises
         (:data:`foldfin.sweep.search.BIG` where unmeasured), ``G`` = [the share of failed
         cases] (0: feasible; pymoo prefers the candidates that fail fewer), ``rows`` the gains,
-        each objective's value, ``feasible``, ``status`` and ``message`` of each candidate."""
+        the fields by key, each objective's value, ``feasible``, ``status`` and ``message`` of
+        each candidate."""
         candidates = [self.values(u) for u in X]
         outcomes = store.evaluate([p for g in candidates for p in self.points(g)])
         k = len(self.cases)
@@ -586,8 +641,8 @@ def evaluate_gains(problem: TuneProblem, gains: Mapping[str, float],
                    store: str | Path | None = None, *, workers: int = 1,
                    scheduler: Any = None) -> dict[str, Any]:
     """The row (:meth:`TuneProblem.evaluate`'s form) of the candidate ``gains`` (e.g.
-    :attr:`TuneProblem.start_gains`), its runs through the store ``store`` (None: in
-    memory)."""
+    :attr:`TuneProblem.start_gains`; with fields too, where it sets any), its runs through
+    the store ``store`` (None: in memory)."""
     with TuneStore(store, problem.definition, problem.definition_hash,
                    exclusive=store is not None) as tune_db:
         run_id = tune_db.begin_run(workers=workers)
@@ -595,7 +650,8 @@ def evaluate_gains(problem: TuneProblem, gains: Mapping[str, float],
                             scheduler=scheduler)
         tune_db.end_run(run_id)
     values, status, message, _ = problem.score(outcomes)
-    return {**{k: float(v) for k, v in gains.items()},
+    tuned, fields = problem.split(gains)
+    return {**tuned, **fields,
             **dict(zip(problem.objective_columns, values)), "feasible": status == "ok",
             "status": status, "message": message}
 
@@ -621,13 +677,17 @@ def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
                 front: Sequence[int], directory: str | Path) -> list[Path]:
     """Write ``tuned.toml`` (the front's :func:`compromise`) and ``front/gains_<k>.toml``
     (every candidate of the front, in the order of ``front``): gains files a course reads
-    (``[controller] gains_file``). Returns the paths."""
+    (``[controller] gains_file``). A course of another controller gets the compromise's
+    gains as ``tuned_<controller>.toml`` (over that course's own). With
+    :attr:`TuneProblem.field_variables`, also ``tuned_config.toml`` and
+    ``front/config_<k>.toml``: the first course's configuration with the candidate's fields,
+    a configuration file a course reads (``config = ...``). Returns the paths."""
     directory = Path(directory)
     written: list[Path] = []
     best = compromise(problem, rows, front)
     if best is None:
         return written
-    keys = [v.key for v in problem.variables]
+    keys = [v.key for v in problem.gain_variables]
     fixed = {k: v for k, v in problem.courses[0].gains.items() if k not in keys}
     written.append(write_gains(directory / "tuned.toml", problem.controller,
                                {**fixed, **{k: rows[best][k] for k in keys}},
@@ -639,6 +699,25 @@ def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
                                    problem.controller,
                                    {**fixed, **{k: rows[index][k] for k in keys}},
                                    header=f"{problem.title}: front candidate {index}"))
+    others = {c.controller: c for c in reversed(problem.courses)
+              if c.controller != problem.controller}
+    for name, course in sorted(others.items()):
+        written.append(write_gains(directory / f"tuned_{name}.toml", name,
+                                   {**course.gains, **{k: rows[best][k] for k in keys}},
+                                   header=f"{problem.title}: candidate {best}, the front's "
+                                          f"compromise, for {course.title}; written by "
+                                          "foldfin tune"))
+    fields = [v.key for v in problem.field_variables]
+    if fields:
+        base = problem.courses[0]
+        for name, index, what in [("tuned_config.toml", best, "the front's compromise"),
+                                  *((f"front/config_{rank}.toml", index, "front candidate")
+                                    for rank, index in enumerate(front, start=1))]:
+            config = problem.case_config(base, {k: rows[index][k] for k in fields})
+            written.append(dump_toml(config, directory / name,
+                                     header=f"{problem.title}: candidate {index}, {what}, "
+                                            f"the configuration of {base.title}; written by "
+                                            "foldfin tune"))
     return written
 
 
@@ -646,21 +725,27 @@ def loop_margins(problem: TuneProblem, gain_sets: Mapping[str, Mapping[str, floa
                  ) -> list[dict[str, Any]]:
     """The gain and phase margins of the heading loop under every condition (the first
     course's configuration under it; :func:`foldfin.control.yaw_model.identify_yaw_model`)
-    with each of ``gain_sets`` (label -> the tuned gains; the rest the course's): one row
-    each, with the yaw model's K (rad/s), T and tau (s). None for a controller without a
-    heading loop (``kp``)."""
+    with each of ``gain_sets`` (label -> the tuned gains, and the candidate's fields where it
+    sets any; the rest the course's): one row each, with the fields, the yaw model's K
+    (rad/s), T and tau (s). None for a controller without a heading loop (``kp``)."""
     course = problem.courses[0]
     if "kp" not in CONTROLLERS[problem.controller].GAINS:
         return []
     out = []
+    models: dict[str, Any] = {}  # configuration JSON -> its yaw model, identified once
     for condition in problem.conditions:
-        config = condition.apply(course).config
-        model = identify_yaw_model(config)
-        for label, tuned in gain_sets.items():
+        case = condition.apply(course)
+        for label, candidate in gain_sets.items():
+            tuned, fields = problem.split(candidate)
+            config = problem.case_config(case, fields)
+            key = canonical_json(config.to_dict())
+            if key not in models:
+                models[key] = identify_yaw_model(config)
+            model = models[key]
             controller = dataclasses.replace(course, config=config,
                                              gains={**course.gains, **tuned}).make_controller()
             loop = heading_loop(model, controller.gains, controller.control_period)
-            out.append({"condition": condition.label, "gains": label,
+            out.append({"condition": condition.label, "gains": label, **fields,
                         **{k: float(v) for k, v in controller.gains.items()},
                         "K_rad_s": model.gain, "T_s": model.time_constant,
                         "tau_s": model.delay, **margins(loop).to_dict()})
@@ -670,7 +755,7 @@ def loop_margins(problem: TuneProblem, gain_sets: Mapping[str, Mapping[str, floa
 # --------------------------------------------------------------------------- reading
 
 def _read_course(raw: Mapping[str, Any], k: int, doc: Mapping[str, Any], where: str,
-                 folder: Path | None) -> Course:
+                 folder: Path | None, tuned: Sequence[str]) -> Course:
     path = f"course[{k}]"
     if "file" in raw:
         if len(raw) > 1:
@@ -683,9 +768,11 @@ def _read_course(raw: Mapping[str, Any], k: int, doc: Mapping[str, Any], where: 
             course = load_course(file)
         except (OSError, ValueError) as exc:
             raise fail(where, f"{path}.file", str(exc)) from None
-        if course.controller != doc["controller"]["name"]:
+        missing = [name for name in tuned if name not in CONTROLLERS[course.controller].GAINS]
+        if course.controller != doc["controller"]["name"] and missing:
             raise fail(where, f"{path}.file", f"{file} runs {course.controller}, not "
-                       f"{doc['controller']['name']}")
+                       f"{doc['controller']['name']}, and {course.controller} has no gain "
+                       f"{', '.join(missing)}")
         return course
     if "time_limit" not in raw:
         raise fail(where, path, "missing time_limit; give file = COURSE.toml or a course's "
@@ -700,7 +787,7 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
     """A :class:`TuneProblem` from a parsed TUNE.toml; every problem raises ValueError
     ``where: section.field: ...`` before anything runs. ``folder`` resolves course files."""
     doc = validate(TUNE_FILE, doc, where)
-    read_base(doc, where)  # the inline courses' base, refused here once
+    fixed = read_base(doc, where).fixed  # the inline courses' base, refused here once
     controller = doc["controller"]["name"]
     gains_of = CONTROLLERS[controller].GAINS
     variables: list[GainVariable] = []
@@ -727,11 +814,11 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
                        f"{shown(raw['low'])}")
         variables.append(GainVariable(name, low, high, raw.get("log", False),
                                       raw.get("start")))
-    courses = tuple(_read_course(raw, k, doc, where, folder)
+    courses = tuple(_read_course(raw, k, doc, where, folder, [v.key for v in variables])
                     for k, raw in enumerate(doc["course"], start=1))
     fixed_gains = doc["controller"].get("gains", {})
     courses = tuple(dataclasses.replace(c, gains={**c.gains, **fixed_gains})
-                    for c in courses)
+                    if c.controller == controller else c for c in courses)
     conditions = []
     for k, raw in enumerate(doc.get("condition", []), start=1):
         values = {name: raw[name] for name in CONDITIONS if name in raw}
@@ -745,6 +832,20 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
             except ValueError as exc:
                 raise fail(where, f"condition[{k}].{name}", str(exc)) from None
         conditions.append(Condition(label, values))
+    fields: list[Variable] = []
+    for k, raw in enumerate(doc.get("variable", []), start=1):
+        variable = read_variable(raw, where, f"variable[{k}]")
+        if any(v.key == variable.key for v in fields):
+            raise fail(where, f"variable[{k}].key", f"{variable.key} is declared twice")
+        if variable.key in fixed:
+            raise fail(where, f"variable[{k}].key", f"{variable.key} is both fixed and a "
+                       "variable")
+        for c, condition in enumerate(conditions, start=1):
+            for name, value in condition.values.items():
+                if variable.key in CONDITIONS[name].sets(value):
+                    raise fail(where, f"variable[{k}].key", f"{variable.key} is set by "
+                               f"condition[{c}].{name}; move it out of one of them")
+        fields.append(variable)
     objectives = []
     for k, raw in enumerate(doc["objective"], start=1):
         objective = TuneObjective(raw["metric"], raw["goal"], raw.get("aggregate", "max"))
@@ -766,19 +867,27 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
     if name == "nsga2" and len(objectives) > 2:
         raise fail(where, "algorithm.name", f"nsga2 is for one or two objectives, here "
                    f"{len(objectives)}: use nsga3 or smsemoa")
-    problem = TuneProblem(controller=controller, courses=courses, variables=tuple(variables),
+    problem = TuneProblem(controller=controller, courses=courses,
+                          variables=(*variables, *fields),
                           objectives=tuple(objectives),
                           conditions=tuple(conditions) or (NOMINAL,), algorithm=name,
                           population=population, budget=budget, seed=algo.get("seed", 1),
                           title=doc.get("title", "Tuning"))
     problem.check_runs(None, where,
                        "algorithm.budget" if "budget" in algo else "algorithm.population")
+    corners = [problem.values([u] * len(problem.variables)) for u in (0.0, 1.0)]
     for k, case in enumerate(problem.cases):
         course, condition = divmod(k, len(problem.conditions))
+        for u, corner in zip(("low", "high"), corners if fields else ()):
+            try:
+                config = problem.case_config(case, problem.split(corner)[1])
+                check_size(config.with_overrides({"run.duration": case.time_limit}))
+            except ValueError as exc:
+                raise fail(where, "variable", f"{case.title}: the candidate at every "
+                           f"variable's {u} end cannot be built or run: {exc}") from None
         try:
             check_size(case.config.with_overrides({"run.duration": case.time_limit}))
-            for gains in (problem.values([0.0] * len(variables)),
-                          problem.values([1.0] * len(variables)), problem.start_gains):
+            for gains in (*(problem.split(c)[0] for c in corners), problem.start_gains):
                 dataclasses.replace(case, gains={**case.gains, **gains}).make_controller()
         except ValueError as exc:
             raise fail(where, f"condition[{condition + 1}]" if doc.get("condition")
