@@ -245,3 +245,21 @@ def test_the_example_runs_at_a_small_size(tmp_path):
         gains = tomllib.loads((out / "tuned_alos.toml").read_text())
         assert gains["controller"] == "alos"
         assert (out / "tuned_config.toml").exists()
+
+
+@pytest.mark.slow  # the cheaper twin: the two-worker test above, the same path on the pool
+def test_a_codesign_on_dask_equals_the_local_one(tmp_path):
+    import logging
+
+    distributed = pytest.importorskip("distributed")
+    from foldfin.design.optimize import optimize
+
+    problem = tune_from_dict(tomllib.loads(CODESIGN), "TUNE.toml")
+    local = optimize(problem, None, workers=1)
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
+            distributed.Client(cluster) as client:
+        on_dask = optimize(problem, tmp_path / "tune.sqlite", scheduler=client)
+    assert on_dask.n_computed == on_dask.n_runs == 4  # 4 candidates x 1 case
+    assert on_dask.rows == local.rows and on_dask.front == local.front  # bitwise floats
+    assert {"kd", "panel.span"} <= set(local.rows[0])
