@@ -263,3 +263,14 @@ def test_a_codesign_on_dask_equals_the_local_one(tmp_path):
     assert on_dask.n_computed == on_dask.n_runs == 4  # 4 candidates x 1 case
     assert on_dask.rows == local.rows and on_dask.front == local.front  # bitwise floats
     assert {"kd", "panel.span"} <= set(local.rows[0])
+
+
+def test_a_design_file_with_courses_points_to_the_codesign_of_a_tuning():
+    from foldfin.design.problem import problem_from_dict
+
+    doc = {"variable": [{"key": "panel.span", "low": 0.06, "high": 0.1}],
+           "objective": [{"metric": "mean_speed_m_s", "goal": "max"}],
+           "course": [{"time_limit": 5.0, "headings": [[0.0, 0.0]]}]}
+    with pytest.raises(ValueError, match=re.escape("DESIGN.toml: course: a DESIGN.toml runs "
+                                                   "no controller; ") + ".*foldfin tune"):
+        problem_from_dict(doc, "DESIGN.toml")

@@ -503,6 +503,11 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                       folder: Path | None = None) -> DesignProblem:
     """A :class:`DesignProblem` from a parsed DESIGN.toml; every problem raises ValueError
     ``where: section.field: ...`` before anything runs. ``folder`` resolves ``config``."""
+    for key in ("controller", "gain", "course"):
+        if key in doc:
+            raise fail(where, key, "a DESIGN.toml runs no controller; searching gains and fin "
+                       "together is a TUNE.toml with [[variable]] (foldfin tune, "
+                       "docs/control.md)")
     doc = validate(DESIGN_FILE, doc, where)
     study = read_base(doc, where, folder)
     base, preset, label, fixed = study.config, study.preset, study.label, study.fixed
