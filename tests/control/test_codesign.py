@@ -230,7 +230,7 @@ def test_the_example_runs_at_a_small_size(tmp_path):
     # examples/codesign.toml as shipped but for its budget: one generation of 2 candidates,
     # so 4 runs of the heading step and the square, and the start's two
     text = (EXAMPLES / "codesign.toml").read_text()
-    text = text.replace("population = 8", "population = 2").replace("budget = 48", "budget = 2")
+    text = text.replace("population = 8", "population = 2").replace("budget = 256", "budget = 2")
     text = text.replace('file = "course_square.toml"',
                         f'file = "{(EXAMPLES / "course_square.toml").as_posix()}"')
     assert "population = 2\nbudget = 2 " in text
