@@ -5,10 +5,10 @@ A *candidate* is one value of every tuned gain and of every ``[[variable]]`` (co
 configuration field such as the panel's span or the joint's stiffness, searched with the
 gains). Its *cases* are every course under every condition: the course (its file, or written
 inline) with the controller's gains and the candidate's, and its configuration changed by the
-condition, then by the candidate's fields (:func:`foldfin.sweep.variables.design_config`, the
-geometry through :func:`foldfin.model.inertia.with_geometry`) (:data:`CONDITIONS`: a fin
-type, a drive frequency, hydrodynamic coefficients scaled; a kind acts on the whole course, so
-one that sets a course's world or sensors is one more entry). Each case is one closed-loop
+condition (:data:`CONDITIONS`: a fin type, a drive frequency, hydrodynamic coefficients
+scaled; a kind acts on the whole course, so one that sets a course's world or sensors is one
+more entry), then by the candidate's fields (:func:`foldfin.sweep.variables.design_config`,
+the geometry through :func:`foldfin.model.inertia.with_geometry`). Each case is one closed-loop
 run (:func:`run_case`, a pure function of the case), stored in a :class:`TuneStore` under
 the SHA-256 of its canonical JSON, so that a tuning killed and rerun replays what was
 stored, bitwise, and computes nothing twice. The search is the design optimiser's
