@@ -24,6 +24,9 @@ Last line, one JSON object: ``{"single_run_s": <compiled s>, "reference_s": <ref
 scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <metric
 change with a 10x tighter tolerance>, "reference_err_global": <worst state difference in
 units of the compiled run's integration error>, "duration_s": <simulated s>}``.
+The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration
+after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's).
+
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
 """
@@ -154,10 +157,24 @@ def main():
           f"{worst_tol:.3g} x (atol + rtol max|x|) (in {where_tol!r})")
     for k in KEYS:
         print(f"  {k:28s} compiled {compiled[k]:.6g}")
+    spatial = config.with_overrides({"body3d.dynamics": "six-dof"})
+    simulate(spatial)  # compiled and cached before it is timed
+    times_3d = []
+    for _ in range(args.repeats):
+        start = time.perf_counter()
+        run_3d = simulate(spatial)
+        times_3d.append(time.perf_counter() - start)
+    single_3d = min(times_3d)
+    print(f"six-DOF:   {single_3d:.4f} s for {duration:g} s simulated (best of {args.repeats}; "
+          f"{run_3d.stats['n_steps']} steps, {run_3d.stats['n_rhs']} rhs calls), "
+          f"{single_3d / single:.2f} x the planar run; the same robot swims "
+          f"{run_3d['X'][-1]:.4f} m in 3-D against {result['X'][-1]:.4f} m in the plane")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
-                      "reference_err_global": float(f"{worst:.3g}"), "duration_s": duration}))
+                      "reference_err_global": float(f"{worst:.3g}"), "duration_s": duration,
+                      "single_run_3d_s": round(single_3d, 4),
+                      "ratio_3d": round(single_3d / single, 3)}))
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ from foldfin.config.presets import get_config
 from foldfin.model import engine, packing
 from foldfin.model import layout as L
 from foldfin.model.scenario import initial_discrete
+from foldfin.model.spatial import robot as robot_module
 from foldfin.model.spatial.robot import Robot
 from foldfin.model.spatial.robot_reference import ReferenceRobot
 
@@ -55,7 +56,7 @@ def test_compiled_robot_is_its_reference_at_random_states(name, rng):
     compiled = Robot(config)
     reference = ReferenceRobot(config, quaternion_gain=10.0)
     worst_m = worst_f = worst_rhs = 0.0
-    for k in range(20):
+    for _ in range(20):
         y = random_state(rng)
         t = rng.uniform(0.0, 2.0)
         m1, f1 = compiled.terms(t, y)
@@ -108,7 +109,7 @@ def test_the_planar_engine_is_the_robots_special_case(coupling, rng):
     compiled = Robot(config)
     P, D, W = packing.pack(config), initial_discrete(config), engine.new_work()
     worst_mf = worst_acc = worst_vertical = 0.0
-    for k in range(30):
+    for _ in range(30):
         y = np.zeros(L.N_STATE)
         y[L.I_X:L.I_PSI + 1] = rng.normal(size=3)
         y[L.I_Q_FIN:L.I_NU] = rng.uniform(-1, 1, 6)
@@ -138,3 +139,110 @@ def test_the_planar_engine_is_the_robots_special_case(coupling, rng):
 
 def test_default_configuration_is_planar():
     assert Config().body3d.dynamics == "planar"
+
+
+FLUID_OFF = {
+    "fin_hydro.drag_coefficient": 0.0, "fin_hydro.inertia_coefficient": 0.0,
+    "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
+    "body_hydro.moment_coefficient": 0.0, "body3d.pitch_moment_coefficient": 0.0,
+    "body3d.roll_damping": 0.0, "body_hydro.added_mass_x": 0.0, "body_hydro.added_mass_y": 0.0,
+    "body_hydro.added_inertia_z": 0.0, "joint.damping": 0.0, "actuator.damping": 0.0,
+    "options.hinge_stops": "none", "options.coupling": "full"}
+"""No fluid, no dissipation (the paper preset's hinge stops are spring-dampers), the
+multibody coupling: a conservative tree."""
+
+
+def tumbling(robot, rng):
+    """A start with the body tumbling and the fins swinging."""
+    y = robot.start_state()
+    q = rng.normal(size=4)
+    y[L.K_QUATERNION:L.K_QUATERNION + 4] = q / np.linalg.norm(q)
+    y[L.K_Q_FIN:L.K_Q_FIN + 6] += rng.uniform(-0.3, 0.3, 6)
+    y[L.K_NU:L.K_NU + 12] = np.concatenate([rng.uniform(-0.1, 0.1, 6), rng.uniform(-2, 2, 6)])
+    return y
+
+
+def undriven(robot):
+    robot.P[packing.P_AMPLITUDE_L] = robot.P[packing.P_AMPLITUDE_R] = 0.0
+    return robot
+
+
+def test_compiled_energy_is_conserved_with_the_fluid_off_and_the_shafts_tilted(rng):
+    """Weight, buoyancy off the centre, tilted shafts, the joints' springs: the compiled
+    robot's energy (the reference's kinetic, elastic and potential energy of its states)
+    stays put."""
+    from scipy.integrate import solve_ivp
+
+    base = get_config("paper")
+    config = base.with_overrides({
+        **FLUID_OFF, "body3d.tilt_left": 0.3, "body3d.tilt_right": -0.2,
+        "body3d.cg_x": 0.003, "body3d.net_buoyancy": 0.05, "joint.k_stiff": base.joint.k_soft})
+    robot = undriven(Robot(config))
+    meter = ReferenceRobot(config)
+    y0 = tumbling(robot, rng)
+    sol = solve_ivp(robot.rhs, (0.0, 0.5), y0, method="DOP853", rtol=1e-10, atol=1e-12,
+                    dense_output=True)
+    assert sol.success
+    e0, scale = meter.energy(y0), meter.kinetic_energy(y0)
+    drift = max(abs(meter.energy(sol.sol(t)) - e0) for t in np.linspace(0, 0.5, 11))
+    # the integrator's drift at rtol 1e-10 (about 1e-10 of the kinetic energy in 0.5 s); a
+    # wrong velocity product or weight lever moves it by 1e-4 or more
+    assert drift < 1e-8 * scale, drift / scale
+    assert abs(sol.y[L.K_Z, -1] - y0[L.K_Z]) > 1e-3  # it rose: the test is not of a body at rest
+
+
+def test_compiled_momentum_is_conserved_while_the_servos_move(rng):
+    """Gravity and fluid off, the shafts swinging at their servos' speed and the slider
+    running: the tree's inertial momenta (measured by the reference) are constant."""
+    from scipy.integrate import solve_ivp
+
+    base = get_config("paper")
+    config = base.with_overrides({
+        **FLUID_OFF, "fluid.gravity": 0.0, "body3d.slider_mass": 0.2, "body3d.cg_x": 0.003,
+        "body3d.cg_z": -0.004, "joint.k_stiff": base.joint.k_soft})
+    robot = undriven(Robot(config))
+    robot.P[robot_module.R_TILT_CMD_L] = 0.4
+    robot.P[robot_module.R_TILT_CMD_R] = -0.5
+    robot.P[robot_module.R_SLIDER_CMD] = 0.015
+    # the momenta carry the servos' rates: the meter is told the same commands
+    meter = ReferenceRobot(config, tilt_command=(0.4, -0.5), slider_command=0.015)
+    y0 = tumbling(robot, rng)
+    sol = solve_ivp(robot.rhs, (0.0, 0.6), y0, method="DOP853", rtol=1e-10, atol=1e-12,
+                    dense_output=True)
+    p0, h0 = meter.momentum(y0)
+    for t in np.linspace(0, 0.6, 7):
+        p, h = meter.momentum(sol.sol(t))
+        # the integrator keeps them to about 1e-11; the servos' terms left out of the
+        # fins' or the slider's reaction move them by 1e-4 within 0.3 s
+        np.testing.assert_allclose(p, p0, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(h, h0, rtol=0, atol=1e-9)
+    assert sol.y[L.K_BETA_L, -1] == pytest.approx(0.4, abs=1e-2)  # the servos moved
+    assert sol.y[L.K_SLIDER, -1] > 0.01
+
+
+def test_a_planar_run_is_the_planar_models_run():
+    """The issue's special case as a whole run: untilted, neutral, the centre of gravity on
+    the vertical through the centre of buoyancy, slider centred: the planar channels equal
+    the planar model's and heave, roll and pitch stay at round-off."""
+    from foldfin.simulation import simulate
+
+    base = get_config("paper", "T2")
+    # the same fixed steps (rk4) for both: the runs then differ by round-off alone, not by two
+    # adaptive step sequences (whose error norms see different states)
+    config = base.with_overrides({"body3d.cg_z": 0.0, "panel.density": base.fluid.density,
+                                  "drive.frequency": 1.5, "run.duration": 2.7,
+                                  "solver.method": "rk4", "solver.dt": 5e-4,
+                                  "drive.mode": "turn-left"})  # every planar channel moves
+    planar = simulate(config)
+    spatial = simulate(config.with_overrides({"body3d.dynamics": "six-dof"}))
+    assert spatial.status == "success"
+    for name in ("X", "Y", "psi", "v_x", "v_y", "omega_z", "theta_L", "gamma_R1", "thrust_x",
+                 "power_in"):
+        a, b = planar[name], spatial[name]
+        # the issue's 1e-9 of the channel's scale: the same steps of the same equations written
+        # apart (the generated 3-D code, a 30-slot state whose extra slots stay at zero) leave
+        # round-off alone, grown over 5400 steps
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(a)), name
+    for name in ("Z", "roll", "pitch", "v_z", "omega_x", "omega_y"):
+        drift = spatial[name] - spatial[name][0]
+        assert np.max(np.abs(drift)) < 1e-12, (name, np.max(np.abs(drift)))

@@ -87,3 +87,20 @@ def added_mass_coriolis(ma, nu):
     c[3:6, 0:3] = -sp
     c[3:6, 3:6] = -skew(impulse[3:6])
     return c
+
+
+@njit(cache=True, inline="always")
+def added_mass_coriolis_load(ma, nu):
+    """C_A(nu) nu (Fossen 2021, Eq. 6.43) as six numbers (N, N m) without a matrix:
+    ``(w x P, v x P + w x H)`` with ``(P, H) = M_A nu``, ``nu = (v, w)``."""
+    imp = [0.0] * 6
+    for i in range(6):
+        s = 0.0
+        for j in range(6):
+            s += ma[i, j] * nu[j]
+        imp[i] = s
+    u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
+    px, py, pz, hx, hy, hz = imp[0], imp[1], imp[2], imp[3], imp[4], imp[5]
+    return (q * pz - r * py, r * px - p * pz, p * py - q * px,
+            v * pz - w * py + q * hz - r * hy, w * px - u * pz + r * hx - p * hz,
+            u * py - v * px + p * hy - q * hx)

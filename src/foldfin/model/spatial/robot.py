@@ -109,11 +109,11 @@ from foldfin.model.packing import (
 from foldfin.model.scenario import STROKE_TOLERANCE, initial_discrete, initial_state
 from foldfin.model.spatial import generated_fins as gen
 from foldfin.model.spatial import kinetics
-from foldfin.model.spatial.added_mass import added_mass_coriolis
+from foldfin.model.spatial.added_mass import added_mass_coriolis_load
 from foldfin.model.spatial.damping import hull_damping
 from foldfin.model.spatial.kinematics import euler_angles, quaternion_rate, rotation
 from foldfin.model.spatial.restoring import restoring
-from foldfin.model.spatial.rigid_body import rigid_body_coriolis
+from foldfin.model.spatial.rigid_body import rigid_body_coriolis, rigid_body_coriolis_load
 from foldfin.model.spatial.slider import (
     N_SLIDER,
     S_BANDWIDTH,
@@ -150,7 +150,10 @@ C_N, C_VN, C_G, C_MU, C_DRAG, C_H, C_GB = 0, 3, 4, 12, 13, 14, 15
 the drag (N), h (m/s^2), g_beta (m/rad)."""
 N_STRIP_VALUES = 16
 WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_M_BETA, WORK_C_RIGID, WORK_SIN_Q, WORK_COS_Q, \
-    WORK_STRIPS = range(9)
+    WORK_STRIPS, WORK_BETA, WORK_ROW = range(11)
+"""The work space's arrays: M, f, nu', the fins' rigid M, M_beta and c, the sines and cosines
+of q_f, the stored strips, the shafts' (sin, cos, rate, acceleration) and a strip's two rows
+(its projection and its acceleration coefficients)."""
 
 
 def pack_robot(config: Config) -> np.ndarray:
@@ -201,7 +204,7 @@ def new_work() -> tuple[np.ndarray, ...]:
     n = N_SPATIAL_NU
     return (np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros((n, n)), np.zeros((n, 2)),
             np.zeros(n), np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
-            np.zeros((N_STRIPS, N_STRIP_VALUES)))
+            np.zeros((N_STRIPS, N_STRIP_VALUES)), np.zeros((4, 2)), np.zeros((2, 8)))
 
 
 @njit(cache=True, inline="always")
@@ -222,8 +225,8 @@ def water_in_body(P, y, rot, r):
     px = y[K_X] + rot[0, 0] * r[0] + rot[0, 1] * r[1] + rot[0, 2] * r[2]
     py = y[K_X + 1] + rot[1, 0] * r[0] + rot[1, 1] * r[1] + rot[1, 2] * r[2]
     ux, uy = engine.current_at(P, px, py)
-    return np.array([rot[0, 0] * ux + rot[1, 0] * uy, rot[0, 1] * ux + rot[1, 1] * uy,
-                     rot[0, 2] * ux + rot[1, 2] * uy])
+    return (rot[0, 0] * ux + rot[1, 0] * uy, rot[0, 1] * ux + rot[1, 1] * uy,
+            rot[0, 2] * ux + rot[1, 2] * uy)
 
 
 @njit(cache=True, inline="always")
@@ -280,39 +283,64 @@ def body_rows(y, P, M, f, rates):
     B = P[OFF_BODY:OFF_ROBOT]
     q = y[K_QUATERNION:K_QUATERNION + 4]
     nu = y[K_NU:K_NU + N_SPATIAL_BODY]
-    omega = nu[3:6]
     rot = rotation(q)
-    mass = B[kinetics.P_MASS:kinetics.P_MASS + 36].copy().reshape((6, 6))
-    added = B[kinetics.P_ADDED:kinetics.P_ADDED + 36].copy().reshape((6, 6))
-    inertia_o = B[kinetics.P_IO:kinetics.P_IO + 9].copy().reshape((3, 3))
+    added = B[kinetics.P_ADDED:kinetics.P_ADDED + 36].reshape((6, 6))
+    inertia_o = B[kinetics.P_IO:kinetics.P_IO + 9].reshape((3, 3))
     r_g = B[kinetics.P_RG:kinetics.P_RG + 3]
-    r_b = B[kinetics.P_RB:kinetics.P_RB + 3]
-    nu_r = nu.copy()
-    load = np.zeros(6)
-    if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
-        v_c = water_in_body(P, y, rot, np.zeros(3))
-        for i in range(3):
-            nu_r[i] -= v_c[i]
-        nu_c_dot = np.zeros(6)  # nu_c' = (-omega x v_c, 0): the field's gradient neglected
-        nu_c_dot[0:3] = -np.cross(omega, v_c)
-        load += added @ nu_c_dot
-    load += hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
-                         B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
-                         B[kinetics.P_KP], B[kinetics.P_KPP])
-    load -= rigid_body_coriolis(B[kinetics.P_M], r_g, inertia_o, omega) @ nu
-    load -= added_mass_coriolis(added, nu_r) @ nu_r
-    load -= restoring(rot, B[kinetics.P_WEIGHT], B[kinetics.P_BUOYANCY], r_g, r_b)
-    if P[R_SLIDER + S_MASS] > 0.0:  # without a slider each of its terms is an exact zero
-        slider = P[R_SLIDER:R_SLIDER + N_SLIDER]
-        d_mass, d_coriolis, d_weight, reaction = slider_terms(y[K_SLIDER], rates[4],
-                                                              rates[5], omega, rot, slider)
-        load -= reaction + d_coriolis @ nu + d_weight
-        mass += d_mass
+    load = hull_damping(nu, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+                        B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
+                        B[kinetics.P_KP], B[kinetics.P_KPP]) if int(P[P_CURRENT_KIND]) == \
+        CURRENT_NONE else current_load(y, P, B, rot, added)
+    c_rb = rigid_body_coriolis_load(B[kinetics.P_M], r_g, inertia_o, nu)
+    if int(P[P_CURRENT_KIND]) == CURRENT_NONE:
+        c_a = added_mass_coriolis_load(added, nu)
+        for i in range(6):
+            load[i] -= c_rb[i] + c_a[i]
+    else:
+        for i in range(6):
+            load[i] -= c_rb[i]
+    load -= restoring(rot, B[kinetics.P_WEIGHT], B[kinetics.P_BUOYANCY], r_g,
+                      B[kinetics.P_RB:kinetics.P_RB + 3])
     for i in range(6):
         f[i] += load[i]
         for j in range(6):
-            M[i, j] += mass[i, j]
+            M[i, j] += B[kinetics.P_MASS + 6 * i + j]
+    if P[R_SLIDER + S_MASS] > 0.0:  # without a slider each of its terms is an exact zero
+        slider = P[R_SLIDER:R_SLIDER + N_SLIDER]
+        d_mass, d_coriolis, d_weight, reaction = slider_terms(y[K_SLIDER], rates[4],
+                                                              rates[5], nu[3:6], rot, slider)
+        extra = reaction + d_coriolis @ nu + d_weight
+        for i in range(6):
+            f[i] -= extra[i]
+            for j in range(6):
+                M[i, j] += d_mass[i, j]
     return rot
+
+
+@njit(cache=True, inline="always")
+def current_load(y, P, B, rot, added):
+    """In a current: the hull's load -D(nu_r) nu_r, less C_A(nu_r) nu_r, plus
+    M_A nu_c' with nu_c' = (-omega x v_c, 0) (the field's gradient neglected), N and N m."""
+    nu = y[K_NU:K_NU + N_SPATIAL_BODY]
+    v_c = water_in_body(P, y, rot, (0.0, 0.0, 0.0))
+    nu_r = nu.copy()
+    for i in range(3):
+        nu_r[i] -= v_c[i]
+    load = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+                        B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
+                        B[kinetics.P_KP], B[kinetics.P_KPP])
+    c_a = added_mass_coriolis_load(added, nu_r)
+    p, q, r = nu[3], nu[4], nu[5]
+    nu_c_dot = np.zeros(6)
+    nu_c_dot[0] = -(q * v_c[2] - r * v_c[1])
+    nu_c_dot[1] = -(r * v_c[0] - p * v_c[2])
+    nu_c_dot[2] = -(p * v_c[1] - q * v_c[0])
+    for i in range(6):
+        s = 0.0
+        for j in range(6):
+            s += added[i, j] * nu_c_dot[j]
+        load[i] += s - c_a[i]
+    return load
 
 
 @njit(cache=True)
@@ -326,11 +354,14 @@ def assemble(t, y, P, D, M, f, W, keep):
     for i in range(N_Q_FIN):
         sin_q[i] = math.sin(y[K_Q_FIN + i])
         cos_q[i] = math.cos(y[K_Q_FIN + i])
-    sin_b = np.array([math.sin(y[K_BETA_L]), math.sin(y[K_BETA_L + 1])])
-    cos_b = np.array([math.cos(y[K_BETA_L]), math.cos(y[K_BETA_L + 1])])
+    beta = W[WORK_BETA]
+    sin_b, cos_b, bd, bdd = beta[0], beta[1], beta[2], beta[3]
     rates = prescribed(y, P)
-    bd = np.array([rates[0], rates[2]])
-    bdd = np.array([rates[1], rates[3]])
+    for fin in range(2):
+        sin_b[fin] = math.sin(y[K_BETA_L + fin])
+        cos_b[fin] = math.cos(y[K_BETA_L + fin])
+        bd[fin] = rates[2 * fin]
+        bdd[fin] = rates[2 * fin + 1]
     nu = y[K_NU:K_NU + N_SPATIAL_NU]
     full = int(P[P_COUPLING]) == COUPLING_FULL
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
@@ -347,11 +378,7 @@ def assemble(t, y, P, D, M, f, W, keep):
     n_g = int(P[P_N_GAUSS])
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     span = P[G_L]
-    cols = np.zeros(8, dtype=np.int64)
-    for i in range(6):
-        cols[i] = i
-    proj = np.zeros(8)
-    accel = np.zeros(8)
+    proj, accel = W[WORK_ROW][0], W[WORK_ROW][1]
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         j_th = J_THETA + PARTS_PER_FIN * fin
@@ -365,8 +392,6 @@ def assemble(t, y, P, D, M, f, W, keep):
             else:
                 sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
             length = P[G_L0] + span if part == 0 else span
-            cols[6] = j_th
-            cols[7] = j_th + part
             n_cols = 8 if part > 0 else 7
             for i in range(n_g):
                 ell = P[P_NODES + i] * length
@@ -376,7 +401,7 @@ def assemble(t, y, P, D, M, f, W, keep):
                 vn, gb, h = s[0], s[9], s[10]
                 nx, ny, nz = s[11], s[12], s[13]
                 if flowing:
-                    u_c = water_in_body(P, y, rot, np.array([s[14], s[15], s[16]]))
+                    u_c = water_in_body(P, y, rot, (s[14], s[15], s[16]))
                     vn = vn - (nx * u_c[0] + ny * u_c[1] + nz * u_c[2])
                 width = P[G_BH] if part == 0 else P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
@@ -391,9 +416,11 @@ def assemble(t, y, P, D, M, f, W, keep):
                     proj[5] = P[G_A1] * ny - sy * nx
                 base = drag - mu * (h + gb * bdd[fin])
                 for r in range(n_cols):
-                    f[cols[r]] += proj[r] * base
+                    row_r = r if r < 6 else j_th + (r - 6) * part
+                    f[row_r] += proj[r] * base
                     for c in range(n_cols):
-                        M[cols[r], cols[c]] += mu * proj[r] * accel[c]
+                        M[row_r, c if c < 6 else j_th + (c - 6) * part] += \
+                            mu * proj[r] * accel[c]
                 if keep:
                     row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
                     row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
@@ -417,7 +444,7 @@ def assemble(t, y, P, D, M, f, W, keep):
             f[5] -= torque * cos_b[fin]
     # joints (Eq. 7) and the panels' net weight at their centroids
     w = P[R_PANEL_WEIGHT]
-    force = np.array([-w * rot[2, 0], -w * rot[2, 1], -w * rot[2, 2]])  # -m_BG g R^T e_z
+    fx, fy, fz = -w * rot[2, 0], -w * rot[2, 1], -w * rot[2, 2]  # -m_BG g R^T e_z
     for fin in range(2):
         q_th = PARTS_PER_FIN * fin
         for k in range(2):
@@ -428,12 +455,15 @@ def assemble(t, y, P, D, M, f, W, keep):
                                  P[P_JOINT_DAMPING], P[P_REST_ANGLE])
             c = centroid(fin, k + 1, sin_q[q_th], cos_q[q_th], sin_q[q_th + 1 + k],
                          cos_q[q_th + 1 + k], sin_b[fin], cos_b[fin], P)
-            f[J_THETA + q_th] += force[0] * c[3] + force[1] * c[4] + force[2] * c[5]
-            f[j] += force[0] * c[6] + force[1] * c[7] + force[2] * c[8]
-            moment = np.cross(np.array([c[0], c[1], c[2]]), force)  # a load, in any coupling
-            for r in range(3):
-                f[r] += force[r]
-                f[3 + r] += moment[r]
+            if w != 0.0:  # a load on every row through the centroid, in any coupling
+                f[J_THETA + q_th] += fx * c[3] + fy * c[4] + fz * c[5]
+                f[j] += fx * c[6] + fy * c[7] + fz * c[8]
+                f[0] += fx
+                f[1] += fy
+                f[2] += fz
+                f[3] += c[1] * fz - c[2] * fy
+                f[4] += c[2] * fx - c[0] * fz
+                f[5] += c[0] * fy - c[1] * fx
     j = locked_fin(P)
     if j >= 0:
         for r in range(N_SPATIAL_NU):
@@ -537,7 +567,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     rot = rotation(y[K_QUATERNION:K_QUATERNION + 4])
     nu_r = y[K_NU:K_NU + 6].copy()
     if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
-        v_c = water_in_body(P, y, rot, np.zeros(3))
+        v_c = water_in_body(P, y, rot, (0.0, 0.0, 0.0))
         for i in range(3):
             nu_r[i] -= v_c[i]
     hull = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
