@@ -43,6 +43,8 @@ import sympy as sp
 
 from foldfin.model.derivation import (
     SIDES,
+    angles_only_through_trig,
+    emit,
     inertia_matrix,
     normal,
     part_position,
@@ -270,8 +272,6 @@ def _part_renaming(sym, side, part):
 
 def generate_module() -> str:
     """Python source of ``foldfin/model/spatial/generated_fins.py``."""
-    from foldfin.model.derivation import angles_only_through_trig, emit
-
     sym = symbols()
     qf, qfd, nu = coordinates(sym)
     betas = [str(sym["be"][k]) for k in SIDES]
