@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from foldfin.formats.jsonable import jsonable
+from foldfin.metrics.depth import DEPTH_CHANNELS, DepthMetrics, depth_metrics, empty_depth_metrics
 from foldfin.metrics.signals import (
     NotSteadyError,
     clip_window,
@@ -42,7 +43,8 @@ from foldfin.metrics.signals import (
 )
 from foldfin.model.scenario import STROKE_TOLERANCE
 
-__all__ = ["METRIC_STATUSES", "METRIC_UNITS", "Metrics", "analyse", "driven_fin"]
+__all__ = ["METRIC_STATUSES", "METRIC_UNITS", "Metrics", "SpatialMetrics", "analyse",
+           "driven_fin", "planar_metrics"]
 
 METRIC_STATUSES = ("ok", "failed", "not-steady")
 """Values of :attr:`Metrics.status`: ``ok``; ``failed`` (the run itself failed);
@@ -147,6 +149,20 @@ class Metrics:
         return {f.name: jsonable(getattr(self, f.name)) for f in dataclasses.fields(self)}
 
 
+@dataclass(frozen=True)
+class SpatialMetrics(Metrics):
+    """The :class:`Metrics` of a six-degree-of-freedom run, with its :class:`DepthMetrics`
+    over the same steady cycles (NaN when the run failed or never settled)."""
+
+    depth: DepthMetrics
+    """Depth change, dive rate, heave, pitch and roll of the steady cycles."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The planar fields as :meth:`Metrics.to_dict`, then the depth fields."""
+        planar = {f.name: jsonable(getattr(self, f.name)) for f in dataclasses.fields(Metrics)}
+        return {**planar, **self.depth.to_dict()}
+
+
 _FLOAT_FIELDS = tuple(name for name in METRIC_UNITS if name != "n_cycles")
 _TURNING_FIELDS = ("turning_radius_m", "turning_radius_bl", "turning_speed_m_s")
 
@@ -246,7 +262,24 @@ def _torque_and_clearance(win: _SteadyWindow, config: Any) -> tuple[float, float
 
 
 def analyse(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Metrics:
-    """Steady-state metrics of a :class:`foldfin.result.Result`, as the paper measures them.
+    """Steady-state metrics of a :class:`foldfin.result.Result` (:func:`planar_metrics`); a
+    result with the channels of :data:`foldfin.metrics.depth.DEPTH_CHANNELS` (a
+    six-degree-of-freedom run) gets a :class:`SpatialMetrics`, whose depth metrics
+    (:func:`foldfin.metrics.depth.depth_metrics`) span the same steady cycles."""
+    metrics = planar_metrics(result, steady_tol=steady_tol, min_cycles=min_cycles)
+    if not all(name in result for name in DEPTH_CHANNELS):
+        return metrics
+    depth = empty_depth_metrics()
+    if metrics.status == "ok":
+        depth = depth_metrics(result.time, result["Z"], result["pitch"], result["roll"],
+                              result.config.drive.period, metrics.steady_from_s)
+    planar = {f.name: getattr(metrics, f.name) for f in dataclasses.fields(Metrics)}
+    return SpatialMetrics(**planar, depth=depth)
+
+
+def planar_metrics(result: Any, *, steady_tol: float = 0.02, min_cycles: int = 2) -> Metrics:
+    """The planar steady-state metrics of a :class:`foldfin.result.Result`, as the paper
+    measures them.
 
     1. Speed ``V = sqrt(v_x² + v_y²)``; its whole-cycle means (period
        ``config.drive.period``, cycles aligned to t = 0) give the steady start
