@@ -1,6 +1,7 @@
 """Write docs/channels.md, the channels of a simulated run, from the one channel table.
 
-The table is ``foldfin.model.layout.RECORDED`` (name, SI unit, meaning, kind); the doc is
+The tables are ``foldfin.model.layout.RECORDED`` (name, SI unit, meaning, kind) and, for the
+six-degree-of-freedom robot, ``SPATIAL_STATE_TABLE`` and ``SPATIAL_OUTPUT_TABLE``; the doc is
 never edited by hand: ``tests/model/test_layout.py`` fails when it differs from what this
 script writes. Usage: python scripts/channels_doc.py
 """
@@ -10,9 +11,34 @@ from __future__ import annotations
 import pathlib
 
 from foldfin.formats.document import Document, to_markdown
-from foldfin.model.layout import ACTUATION_TABLE, RECORDED
+from foldfin.model.layout import (
+    ACTUATION_TABLE,
+    INTERNAL,
+    RECORDED,
+    SPATIAL_OUTPUT_TABLE,
+    SPATIAL_STATE_TABLE,
+    STANDARD,
+    STATE_TABLE,
+    Slot,
+)
 
 TARGET = pathlib.Path(__file__).resolve().parents[1] / "docs" / "channels.md"
+
+
+def spatial_channels() -> list[Slot]:
+    """The channels of a six-degree-of-freedom run, in the order its `Result` stores them: the
+    standard planar channels first (in their order), then the others in the order the run
+    measures them (``simulation.measure_robot``: state, ``psi``, outputs). Its heading ``psi``
+    is the yaw of its quaternion, unwrapped over the samples."""
+    psi = next(slot for slot in STATE_TABLE if slot.name == "psi")
+    psi = Slot(psi.name, psi.unit, "heading: the zyx yaw angle of the attitude quaternion, "
+               "unwrapped over the samples", psi.kind)
+    slots = [slot for slot in SPATIAL_STATE_TABLE if slot.kind != INTERNAL]
+    slots += [psi] + [slot for slot in SPATIAL_OUTPUT_TABLE if slot.kind != INTERNAL]
+    planar = {slot.name: i for i, slot in enumerate(RECORDED) if slot.kind == STANDARD}
+    shared = sorted((slot for slot in slots if slot.name in planar),
+                    key=lambda slot: planar[slot.name])
+    return shared + [slot for slot in slots if slot.name not in planar]
 
 
 def channels_markdown() -> str:
@@ -26,6 +52,16 @@ def channels_markdown() -> str:
           "engine's indices, the reference and `Result.CHANNELS` also read.")
     doc.table(["channel", "unit", "meaning", "kind"],
               [[f"`{s.name}`", s.unit, s.meaning, s.kind] for s in RECORDED])
+    doc.h(2, "Six-degree-of-freedom runs")
+    doc.p("A run with `body3d.dynamics = \"six-dof\"` (docs/model.md, \"Six degrees of "
+          "freedom\") holds these channels, in this order: the planar channels it shares keep "
+          "their names and meanings (yes in the last column); the standard ones come first, "
+          "then the others as the run measures them (state, heading, outputs), from "
+          "`SPATIAL_STATE_TABLE` and `SPATIAL_OUTPUT_TABLE`.")
+    planar = {slot.name for slot in RECORDED}
+    doc.table(["channel", "unit", "meaning", "kind", "planar"],
+              [[f"`{s.name}`", s.unit, s.meaning, s.kind, "yes" if s.name in planar else ""]
+               for s in spatial_channels()])
     doc.h(2, "Closed-loop runs")
     doc.p("A closed-loop run (`foldfin run-course`, `foldfin.control.run_course`) also records "
           "the actuation its controller set, the values in effect at each sample "

@@ -124,3 +124,17 @@ def test_the_channels_doc_is_written_from_the_table():
     script = runpy.run_path(str(root / "scripts" / "channels_doc.py"))
     assert (root / "docs" / "channels.md").read_text(encoding="utf-8") == \
         script["channels_markdown"]()
+
+
+def test_the_channels_doc_lists_a_six_dof_run_s_channels(spatial_kernels_compiled):
+    # the doc's six-DOF table is the channels, order and units of a real six-DOF run
+    import runpy
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    table = runpy.run_path(str(root / "scripts" / "channels_doc.py"))["spatial_channels"]()
+    config = get_config("paper").with_overrides({"body3d.dynamics": "six-dof",
+                                                 "drive.frequency": 2.0, "run.duration": 2.0})
+    result = simulate(config)
+    assert result.names == [slot.name for slot in table]
+    assert result.units == {slot.name: slot.unit for slot in table}
