@@ -31,9 +31,10 @@ import numpy as np
 from foldfin.formats.text import shown
 from foldfin.model.scenario import MEMORY_ENV, format_bytes, memory_limit
 
-__all__ = ["COLOURS", "MAX_FRAMES", "FinGeometry", "MP4Unavailable", "animate",
+__all__ = ["COLOURS", "MAX_FRAMES", "SIDE_CHANNELS", "FinGeometry", "MP4Unavailable", "animate",
            "animation_memory", "check_animation", "fin_polygons", "frame_count",
-           "frame_indices", "render_frame", "robot_polygons", "write_gif", "write_mp4"]
+           "frame_indices", "is_spatial", "render_frame", "robot_polygons", "side_polygons",
+           "write_gif", "write_mp4"]
 
 COLOURS = {
     "background": (236, 243, 249),
@@ -49,6 +50,9 @@ COLOURS = {
     "text": (15, 15, 15),
     "text_box": (255, 255, 255),
     "minimap": (250, 250, 250),
+    "air": (250, 252, 255),      # side view: above the surface
+    "surface": (30, 144, 255),   # side view: the water's surface
+    "floor": (194, 178, 128),    # side view: the tank's floor and below
 }
 """RGB colours of everything a frame draws (tests look for them)."""
 
@@ -130,6 +134,47 @@ def robot_polygons(geom: FinGeometry, channels: dict[str, float]) -> dict[str, n
     return world
 
 
+SIDE_CHANNELS = ("Z", "q_w", "q_x", "q_y", "q_z")
+"""The channels of a six-degree-of-freedom run that its side view needs: the height Z (m, up)
+and the attitude quaternion (body to inertial)."""
+
+
+def is_spatial(result: Any) -> bool:
+    """Whether ``result`` carries :data:`SIDE_CHANNELS` (a six-degree-of-freedom run)."""
+    return all(name in result for name in SIDE_CHANNELS)
+
+
+def _rotation(q: tuple[float, float, float, float]) -> np.ndarray:
+    """The body-to-inertial rotation matrix of the unit quaternion ``(w, x, y, z)``."""
+    w, x, y, z = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+def side_polygons(geom: FinGeometry, channels: dict[str, float]) -> dict[str, np.ndarray]:
+    """Side-view outlines (inertial X against Z, m) of the robot in the pose ``channels``
+    (X, Z, q_w, q_x, q_y, q_z, beta_L, beta_R): ``body`` (the spheroid's section in the
+    body's x-z plane), ``tail`` (the caudal fin of :func:`robot_polygons`, in the x-y plane),
+    and ``L_shaft``, ``R_shaft``: each fin's shaft through its hinge, a root chord long,
+    leaning by its directional angle (top forward for beta > 0)."""
+    a, b = geom.semi_axis_a, geom.semi_axis_b
+    t = np.linspace(0.0, 2.0 * math.pi, _ELLIPSE_POINTS, endpoint=False)
+    zeros = np.zeros_like(t)
+    flat = robot_polygons(geom, {**{name: 0.0 for name in _POSE},
+                                 "theta_L": -math.pi / 2, "theta_R": math.pi / 2})["tail"]
+    shapes = {"body": np.column_stack([a * np.cos(t), zeros, b * np.sin(t)]),
+              "tail": np.column_stack([flat, np.zeros(len(flat))])}
+    for side, sign in (("L", 1.0), ("R", -1.0)):
+        beta = channels.get(f"beta_{side}", 0.0)
+        lean = 0.5 * geom.root_chord * np.array([math.sin(beta), 0.0, math.cos(beta)])
+        hinge = np.array([geom.hinge_x, sign * geom.hinge_y, 0.0])
+        shapes[f"{side}_shaft"] = np.array([hinge - lean, hinge + lean])
+    rot = _rotation(tuple(channels[name] for name in SIDE_CHANNELS[1:]))
+    origin = np.array([channels["X"], channels["Z"]])
+    return {name: (pts @ rot.T)[:, [0, 2]] + origin for name, pts in shapes.items()}
+
+
 # --------------------------------------------------------------------------- drawing
 
 _POSE = ("X", "Y", "psi", "theta_L", "gamma_L1", "gamma_L2", "theta_R", "gamma_R1",
@@ -193,17 +238,46 @@ def render_frame(result: Any, i: int, *, width: int = 640, height: int = 480,
     newton (default: the run's largest fin thrust draws 0.3 body lengths). The time and the
     speed ``sqrt(v_x² + v_y²)`` at sample ``i`` are printed top left (``text``), the whole
     path in a corner map (``minimap``). Pure: the same arguments give the same pixels.
-    """
-    from PIL import Image, ImageDraw
 
+    A six-degree-of-freedom run (:func:`is_spatial`) is drawn in two views side by side: the
+    top view in the left half (``width // 2``; ``scale`` defaults to 45 % of that half) and
+    the side view in the right (:func:`side_polygons`, at the same scale, following the body
+    along X or at ``center``'s X).
+    """
     n = len(result.time)
     if not 0 <= i < n:
         raise IndexError(f"render_frame: sample {i} outside 0..{n - 1}")
     if width < 64 or height < 64:
         raise ValueError(f"render_frame: frame {width}x{height} is too small (min 64x64)")
+    options = {"thrust_arrows": thrust_arrows, "thrust_scale": thrust_scale, "path": path,
+               "minimap": minimap, "text": text, "supersample": max(1, int(supersample)),
+               "title": title}
+    if not is_spatial(result):
+        return _top_view(result, i, width, height, scale, center, **options)
+    if width < 128:
+        raise ValueError(f"render_frame: frame {width}x{height} is too small for a top and "
+                         f"a side view (min 128x64)")
+    top_width = width // 2
+    length = result.config.body.length
+    scale = (0.45 * top_width / length) if scale is None else float(scale)
+    top = _top_view(result, i, top_width, height, scale, center, **options)
+    side_x = float(_column(result, "X")[i]) if center is None else float(center[0])
+    side = _side_view(result, i, width - top_width, height, scale, side_x,
+                      path=path, text=text, supersample=options["supersample"])
+    return np.concatenate([top, side], axis=1)
+
+
+def _top_view(result: Any, i: int, width: int, height: int, scale: float | None,
+              center: tuple[float, float] | None, *, thrust_arrows: bool,
+              thrust_scale: float | None, path: bool, minimap: bool, text: bool,
+              supersample: int, title: str | None) -> np.ndarray:
+    """Sample ``i`` of ``result`` seen from above (:func:`render_frame`'s picture of a planar
+    run), ``(height, width, 3)`` uint8."""
+    from PIL import Image, ImageDraw
+
     geom = FinGeometry.from_config(result.config)
     pose = {name: float(_column(result, name)[i]) for name in _POSE}
-    ss = max(1, int(supersample))
+    ss = supersample
     scale = (0.45 * width / geom.length) if scale is None else float(scale)
     cx, cy = (pose["X"], pose["Y"]) if center is None else center
     frame = _Frame(width * ss, height * ss, scale * ss, float(cx), float(cy))
@@ -271,15 +345,85 @@ def render_frame(result: Any, i: int, *, width: int = 640, height: int = 480,
                  f"v = {speed:.3f} m/s ({speed / geom.length:.2f} BL/s)"]
         if title:
             lines.insert(0, title)
-        font = _font(max(11, height // 32))
-        pad = 6
-        boxes = [draw.textbbox((0, 0), line, font=font) for line in lines]
-        line_h = max(b[3] - b[1] for b in boxes) + 4
-        box_w = max(b[2] - b[0] for b in boxes) + 2 * pad
-        draw.rectangle([4, 4, 4 + box_w, 4 + line_h * len(lines) + 2 * pad - 4],
-                       fill=COLOURS["text_box"], outline=COLOURS["body_edge"])
-        for k, line in enumerate(lines):
-            draw.text((4 + pad, 4 + pad + k * line_h), line, fill=COLOURS["text"], font=font)
+        _text_box(draw, lines, height)
+    return np.asarray(image, dtype=np.uint8)
+
+
+def _text_box(draw: Any, lines: list[str], height: int) -> None:
+    """``lines`` in a framed white box at the top left of a frame ``height`` pixels high."""
+    font = _font(max(11, height // 32))
+    pad = 6
+    boxes = [draw.textbbox((0, 0), line, font=font) for line in lines]
+    line_h = max(b[3] - b[1] for b in boxes) + 4
+    box_w = max(b[2] - b[0] for b in boxes) + 2 * pad
+    draw.rectangle([4, 4, 4 + box_w, 4 + line_h * len(lines) + 2 * pad - 4],
+                   fill=COLOURS["text_box"], outline=COLOURS["body_edge"])
+    for k, line in enumerate(lines):
+        draw.text((4 + pad, 4 + pad + k * line_h), line, fill=COLOURS["text"], font=font)
+
+
+def _side_view(result: Any, i: int, width: int, height: int, scale: float, cx: float, *,
+               path: bool, text: bool, supersample: int) -> np.ndarray:
+    """Sample ``i`` of a six-degree-of-freedom ``result`` seen from the side (X to the right,
+    Z up), ``(height, width, 3)`` uint8, at ``scale`` pixels per metre with X = ``cx`` in the
+    middle: the water, the surface (Z = 0) and the floor (``body3d.tank_depth``) with the air
+    above and the ground below, a 0.1 m grid, the path swum so far, the pitched and rolled
+    body with its fins' shafts, and the depth and pitch (``text``). The whole tank is in view
+    when it fits in the frame's height; otherwise the view follows the body's depth."""
+    from PIL import Image, ImageDraw
+
+    geom = FinGeometry.from_config(result.config)
+    tank = result.config.body3d.tank_depth
+    names = ("X", *SIDE_CHANNELS, "beta_L", "beta_R")
+    pose = {name: float(_column(result, name)[i]) for name in names}
+    ss = supersample
+    visible = height / scale
+    cz = -tank / 2 if 1.1 * tank <= visible else pose["Z"]
+    frame = _Frame(width * ss, height * ss, scale * ss, float(cx), float(cz))
+    image = Image.new("RGB", (frame.width, frame.height), COLOURS["background"])
+    draw = ImageDraw.Draw(image)
+
+    (_, surface), = frame.px(np.array([cx, 0.0]))
+    (_, floor), = frame.px(np.array([cx, -tank]))
+    if surface > 0:
+        draw.rectangle([0, 0, frame.width, surface], fill=COLOURS["air"])
+    if floor < frame.height:
+        draw.rectangle([0, floor, frame.width, frame.height], fill=COLOURS["floor"])
+    step = 0.1
+    half_w = frame.width / 2 / frame.scale
+    for gx in np.arange(math.floor((cx - half_w) / step), math.ceil((cx + half_w) / step) + 1):
+        (x0, _), = frame.px(np.array([gx * step, cz]))
+        draw.line([(x0, max(surface, 0)), (x0, min(floor, frame.height))],
+                  fill=COLOURS["grid"], width=ss)
+    for gz in np.arange(math.ceil(-tank / step), 0):
+        (_, z0), = frame.px(np.array([cx, gz * step]))
+        if 0 <= z0 <= frame.height and abs(z0 - floor) > ss:
+            draw.line([(0, z0), (frame.width, z0)], fill=COLOURS["grid"], width=ss)
+    draw.line([(0, surface), (frame.width, surface)], fill=COLOURS["surface"], width=2 * ss)
+    draw.line([(0, floor), (frame.width, floor)], fill=COLOURS["body_edge"], width=2 * ss)
+
+    xs, zs = _column(result, "X"), _column(result, "Z")
+    if path and i > 0:
+        trail = np.column_stack([xs[:i + 1], zs[:i + 1]])
+        trail = trail[np.all(np.isfinite(trail), axis=1)]
+        if len(trail) > 1:
+            stride = max(1, len(trail) // 1500)
+            pts = np.vstack([trail[::stride], trail[-1:]])
+            draw.line(frame.px(pts), fill=COLOURS["path"], width=2 * ss, joint="curve")
+
+    shapes = side_polygons(geom, pose)
+    for name in ("tail", "body"):
+        draw.polygon(frame.px(shapes[name]), fill=COLOURS["body"],
+                     outline=COLOURS["body_edge"], width=ss)
+    for side in ("L", "R"):
+        draw.line(frame.px(shapes[f"{side}_shaft"]), fill=COLOURS["hinge"], width=3 * ss)
+
+    if ss > 1:
+        image = image.resize((width, height), Image.Resampling.BOX)
+    draw = ImageDraw.Draw(image)
+    if text:
+        pitch = math.degrees(float(_column(result, "pitch", math.nan)[i]))
+        _text_box(draw, [f"depth = {-pose['Z']:.3f} m", f"pitch = {pitch:+.1f} deg"], height)
     return np.asarray(image, dtype=np.uint8)
 
 

@@ -1,4 +1,5 @@
-"""Figures of a run in the style of the paper's Figs. 13-15, plus the swimming path.
+"""Figures of a run in the style of the paper's Figs. 13-15, plus the swimming path, and for a
+six-degree-of-freedom run its side view (depth against X) and attitude (pitch and roll).
 
 Plots only read a :class:`~foldfin.result.Result`'s channels and configuration; they hold no
 physics. They draw on :func:`~foldfin.views.figure_files.pyplot`'s Agg backend, so figures
@@ -14,6 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from foldfin.config.provenance import guess_preset_and_fin
+from foldfin.metrics.depth import DEPTH_CHANNELS
 from foldfin.views.figure_files import pyplot, save_figure
 
 plt = pyplot()
@@ -66,20 +68,53 @@ def _title(result: Any, mean_speed: float | None, preset: str | None,
     return title
 
 
+def _side_view(ax_side: Any, ax_att: Any, result: Any, t: np.ndarray) -> None:
+    """(e) depth against X, the tank's surface and floor drawn; (f) pitch and roll against
+    time, in degrees."""
+    x, depth = _channel(result, "X"), -np.asarray(result["Z"], dtype=float)
+    if x is not None and x.size:
+        ax_side.plot(x, depth, color="C0", label="path")
+        ax_side.plot(x[0], depth[0], "o", color="C2", label="start")
+        ax_side.plot(x[-1], depth[-1], "s", color="C3", label="end")
+    ax_side.axhline(0.0, color="C9", linewidth=1.5, label="surface")
+    body3d = getattr(getattr(result, "config", None), "body3d", None)
+    if body3d is not None:
+        ax_side.axhline(body3d.tank_depth, color="0.35", linewidth=1.5, label="floor")
+    ax_side.invert_yaxis()  # depth grows downwards
+    ax_side.set(title="(e) Side view of the body origin", xlabel="X (m)",
+                ylabel="depth (m)")
+    for i, (name, label) in enumerate((("pitch", "pitch (nose down +)"), ("roll", "roll"))):
+        ax_att.plot(t, np.degrees(np.asarray(result[name], dtype=float)), color=f"C{i}",
+                    label=label)
+    ax_att.set(title="(f) Pitch and roll", xlabel="time t (s)", ylabel="angle (deg)")
+
+
 def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float | None = None,
              preset: str | None = None, fin: str | None = None) -> Figure:
     """A 2x2 figure of ``result``: (a) surge velocity, (b) hinge angles, (c) panel angles,
-    (d) the path.
+    (d) the path; a 3x2 one for a six-degree-of-freedom run (the channels of
+    :data:`foldfin.metrics.depth.DEPTH_CHANNELS`), with (e) its side view and (f) its
+    attitude.
 
     (a) v_x vs t (Fig. 13); (b) theta_R, theta_L in degrees (Fig. 14); (c) the four panel
-    angles gamma in degrees (Fig. 15); (d) Y vs X with equal aspect, start and end marked.
+    angles gamma in degrees (Fig. 15); (d) Y vs X with equal aspect, start and end marked;
+    (e) depth -Z vs X (depth downwards), start and end marked, with the surface and the
+    floor ``body3d.tank_depth``; (f) pitch and roll in degrees vs t.
     The suptitle names preset, fin, mode and frequency (``preset`` / ``fin`` inferred from
     the configuration when not given) and ``mean_speed`` (m/s) when given.
     ``path`` given: the figure is saved as PNG at 120 dpi and closed (still returned).
     """
     t = np.asarray(result.time, dtype=float)
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), layout="constrained")
-    ax_v, ax_h, ax_p, ax_xy = axes.ravel()
+    spatial = all(_channel(result, name) is not None for name in DEPTH_CHANNELS)
+    if spatial:
+        fig, axes = plt.subplots(3, 2, figsize=(12, 12.5), layout="constrained")
+        ax_v, ax_h, ax_p, ax_xy, ax_side, ax_att = axes.ravel()
+        _side_view(ax_side, ax_att, result, t)
+        extra = (ax_side, ax_att)
+    else:
+        fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), layout="constrained")
+        ax_v, ax_h, ax_p, ax_xy = axes.ravel()
+        extra = ()
 
     v_x = _channel(result, "v_x")
     if v_x is not None:
@@ -110,7 +145,7 @@ def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float |
     ax_xy.set_aspect("equal", adjustable="datalim")
     ax_xy.set(title="(d) Path of the body origin", xlabel="X (m)", ylabel="Y (m)")
 
-    for ax in (ax_v, ax_h, ax_p, ax_xy):
+    for ax in (ax_v, ax_h, ax_p, ax_xy, *extra):
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="best", fontsize="small")
