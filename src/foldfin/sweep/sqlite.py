@@ -36,10 +36,10 @@ from pathlib import Path
 from typing import Self
 
 from foldfin.formats.paths import default_file_mode
-from foldfin.metrics import Metrics
+from foldfin.metrics import DepthMetrics, Metrics
 
-__all__ = ["BUSY_TIMEOUT_S", "METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile", "connect",
-           "create_whole", "inspect", "is_busy", "lock", "locked", "log_result", "now",
+__all__ = ["BUSY_TIMEOUT_S", "DEPTH_COLUMNS", "METRIC_COLUMNS", "RUN_COLUMNS", "StoreFile",
+           "connect", "create_whole", "inspect", "is_busy", "lock", "locked", "log_result", "now",
            "open_read_only", "quote", "refuse", "target", "transaction"]
 
 BUSY_TIMEOUT_S = 5.0
@@ -58,6 +58,11 @@ def _sql_type(annotation: str) -> str:
 METRIC_COLUMNS: dict[str, str] = {f.name: _sql_type(str(f.type))
                                   for f in dataclasses.fields(Metrics)}
 """Metric field -> SQL type of its column (``status``, ``message`` included)."""
+
+DEPTH_COLUMNS: dict[str, str] = {f.name: _sql_type(str(f.type))
+                                 for f in dataclasses.fields(DepthMetrics)}
+"""The depth metrics of a six-degree-of-freedom run -> SQL type of its column (NULL in the
+rows of planar runs, which have none)."""
 
 RUN_COLUMNS = {"run_status": "TEXT", "run_message": "TEXT"}
 """The simulation's own status and message of each result."""

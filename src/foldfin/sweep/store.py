@@ -34,7 +34,7 @@ from typing import Any
 
 from foldfin.sweep import sqlite as db
 from foldfin.sweep.spec import Point, Sweep
-from foldfin.sweep.sqlite import METRIC_COLUMNS, RUN_COLUMNS
+from foldfin.sweep.sqlite import DEPTH_COLUMNS, METRIC_COLUMNS, RUN_COLUMNS
 from foldfin.version import __version__
 
 __all__ = ["METRIC_COLUMNS", "RUN_COLUMNS", "SCHEMA_VERSION", "SweepStore", "read_definition"]
@@ -188,7 +188,7 @@ class SweepStore(db.StoreFile):
             meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
             _check_definition(self.path, meta, self.sweep)
             have = self._columns()
-            for name, kind in {**METRIC_COLUMNS, **RUN_COLUMNS}.items():
+            for name, kind in {**METRIC_COLUMNS, **DEPTH_COLUMNS, **RUN_COLUMNS}.items():
                 if name not in have:
                     conn.execute(f"ALTER TABLE results ADD COLUMN {_q(name)} {kind}")
 
@@ -201,7 +201,8 @@ class SweepStore(db.StoreFile):
         conn.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
         conn.execute(f"CREATE TABLE points (idx INTEGER PRIMARY KEY, key TEXT NOT NULL "
                      f"UNIQUE{swept})")
-        metric_cols = ", ".join(f"{_q(n)} {t}" for n, t in METRIC_COLUMNS.items()
+        metric_cols = ", ".join(f"{_q(n)} {t}" for n, t in {**METRIC_COLUMNS,
+                                                             **DEPTH_COLUMNS}.items()
                                 if n not in ("status", "message"))
         extra = ", ".join(f"{_q(n)} {t}" for n, t in {**_RESULT_EXTRA, **RUN_COLUMNS}.items())
         conn.execute("CREATE TABLE results (key TEXT PRIMARY KEY REFERENCES points(key), "
@@ -217,6 +218,7 @@ class SweepStore(db.StoreFile):
                          + ["r.status", "r.message"]
                          + [f"r.{_q(n)}" for n in METRIC_COLUMNS if n not in
                             ("status", "message")]
+                         + [f"r.{_q(n)}" for n in DEPTH_COLUMNS]
                          + [f"r.{_q(n)}" for n in _RESULT_EXTRA])
         conn.execute(f"CREATE VIEW sweep AS SELECT {cols} FROM points p "
                      "LEFT JOIN results r ON r.key = p.key ORDER BY p.idx")
@@ -258,7 +260,7 @@ class SweepStore(db.StoreFile):
         """Store the outcome of ``point`` (see :func:`foldfin.sweep.task.run_point`) in one
         transaction: its ``results`` row (replacing an earlier attempt) and a ``log`` row."""
         metrics = outcome.get("metrics") or {}
-        row: dict[str, Any] = {n: metrics.get(n) for n in METRIC_COLUMNS}
+        row: dict[str, Any] = {n: metrics.get(n) for n in {**METRIC_COLUMNS, **DEPTH_COLUMNS}}
         row["status"] = outcome["status"]
         row["message"] = outcome.get("message") or ""
         row.update({n: outcome.get(n) for n in RUN_COLUMNS})
@@ -288,7 +290,8 @@ class SweepStore(db.StoreFile):
         (``status``, ``message``, ``metrics``, ``run_status``, ``run_message``, ``wall_s``,
         ``worker``); the metrics read back bitwise (REAL columns are IEEE doubles)."""
         names = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
-        cols = ["key", "status", "message", *names, *RUN_COLUMNS, "wall_s", "worker"]
+        cols = ["key", "status", "message", *names, *DEPTH_COLUMNS, *RUN_COLUMNS, "wall_s",
+                "worker"]
         out: dict[str, dict[str, Any]] = {}
         have = self._columns()  # a store read-only from an older foldfin lacks some
         query = "SELECT " + ", ".join(_q(c) if c in have else f"NULL AS {_q(c)}"
@@ -298,6 +301,8 @@ class SweepStore(db.StoreFile):
             metrics = None
             if any(values[n] is not None for n in names):
                 metrics = {n: values[n] for n in METRIC_COLUMNS}  # Metrics' field order
+                if any(values[n] is not None for n in DEPTH_COLUMNS):  # a six-DOF run's
+                    metrics.update({n: values[n] for n in DEPTH_COLUMNS})
             out[values["key"]] = {"status": values["status"], "message": values["message"],
                                   "metrics": metrics, "run_status": values["run_status"],
                                   "run_message": values["run_message"],

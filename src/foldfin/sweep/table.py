@@ -2,7 +2,9 @@
 
 Columns of the tidy table, in order: ``point`` (the point's index), one column per swept
 key (named by the key, e.g. ``fin``, ``drive.frequency``), ``status``, ``message``, every
-field of :class:`foldfin.metrics.Metrics` (units in ``metrics.METRIC_UNITS``), ``wall_s``
+field of :class:`foldfin.metrics.Metrics` (units in ``metrics.METRIC_UNITS``), the fields of
+:class:`foldfin.metrics.DepthMetrics` where a point has them (a six-degree-of-freedom run;
+units in ``metrics.DEPTH_METRIC_UNITS``), ``wall_s``
 (seconds the run took) and ``attempts``. Missing values (a metric that could not be measured,
 a turning metric in straight swimming) are NaN.
 """
@@ -15,8 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from foldfin.formats.paths import atomic_path, write_bytes_atomic, write_text_atomic
-from foldfin.metrics import METRIC_UNITS
+from foldfin.metrics import DEPTH_METRIC_UNITS, METRIC_UNITS
 from foldfin.sweep.spec import Sweep
+from foldfin.sweep.sqlite import DEPTH_COLUMNS
 from foldfin.sweep.store import METRIC_COLUMNS
 from foldfin.version import __version__
 
@@ -35,6 +38,8 @@ def tidy_table(sweep: Sweep, columns: list[str], rows: list[tuple[Any, ...]]) ->
 
     raw = {name: [row[i] for row in rows] for i, name in enumerate(columns)}
     metric_names = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
+    # the depth metrics only where a point has them (a six-degree-of-freedom run)
+    metric_names += [n for n in DEPTH_COLUMNS if any(v is not None for v in raw.get(n, ()))]
     order = ["point", *sweep.keys, "status", "message", *metric_names, *_INFO]
     data: dict[str, Any] = {}
     for name in order:
@@ -47,7 +52,7 @@ def tidy_table(sweep: Sweep, columns: list[str], rows: list[tuple[Any, ...]]) ->
             data[name] = pd.Series(["" if v is None else str(v) for v in values])
         elif name in sweep.keys:
             data[name] = _typed(values)
-        elif name == "wall_s" or METRIC_COLUMNS.get(name) == "REAL":
+        elif name == "wall_s" or {**METRIC_COLUMNS, **DEPTH_COLUMNS}.get(name) == "REAL":
             data[name] = np.array([np.nan if v is None else v for v in values],
                                   dtype=np.float64)
         else:
@@ -100,7 +105,8 @@ def to_xarray(sweep: Sweep, table: Any) -> Any:
             values.reshape(-1)[index] = column.to_numpy(dtype=np.float64, na_value=np.nan)
             if name in ("attempts",) or METRIC_COLUMNS.get(name) == "INTEGER":
                 values = np.where(np.isnan(values), -1, values).astype(np.int64)
-        attrs = {"units": METRIC_UNITS.get(name, "s" if name == "wall_s" else "")}
+        units = {**METRIC_UNITS, **DEPTH_METRIC_UNITS}
+        attrs = {"units": units.get(name, "s" if name == "wall_s" else "")}
         variables[name] = (dims, values, attrs)
     return xr.Dataset(variables, coords=coords, attrs={
         "title": f"foldfin sweep {sweep.name}",
