@@ -143,10 +143,11 @@ def test_a_3d_run_that_never_settles_has_nan_depth_metrics():
 
 @pytest.fixture(scope="module")
 def diving_run(spatial_kernels_compiled):
-    """Two and a bit stroke cycles of the robot with both shafts tilted forward by 0.3 rad."""
+    """Four stroke cycles at 2 Hz (the shortest run simulate takes) of the robot with both
+    shafts tilted forward by 0.3 rad."""
     config = get_config("paper", "T2").with_overrides(
         {"body3d.dynamics": "six-dof", "body3d.tilt_left": 0.3, "body3d.tilt_right": 0.3,
-         "run.duration": 2.8})
+         "drive.frequency": 2.0, "run.duration": 2.0})
     from foldfin.simulation import simulate
 
     return simulate(config)

@@ -237,12 +237,13 @@ def analyse(result: Any) -> Any:
 
 
 def metric_units() -> dict[str, str]:
-    """Units of the metrics, ``{name: unit}`` (empty if unavailable)."""
+    """Units of the metrics, a six-degree-of-freedom run's depth metrics too, ``{name: unit}``
+    (empty if unavailable)."""
     try:
-        from foldfin.metrics import METRIC_UNITS
+        from foldfin.metrics import DEPTH_METRIC_UNITS, METRIC_UNITS
     except ImportError:
         return {}
-    return dict(METRIC_UNITS)
+    return {**METRIC_UNITS, **DEPTH_METRIC_UNITS}
 
 
 def plot_run(result: Any, path: Path, **kwargs: Any) -> Any:

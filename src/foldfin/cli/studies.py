@@ -193,7 +193,8 @@ def animate_command(
         "--size", metavar="WxH", help="Frame size in pixels.")] = "640x480",
 ) -> None:
     """Animate a run seen from above: body, both fins with each panel's fold, the path,
-    time and speed. Writes a GIF, or an MP4 where imageio-ffmpeg provides an ffmpeg."""
+    time and speed; a six-DOF run from the side too (depth, pitch). Writes a GIF, or an MP4
+    where imageio-ffmpeg provides an ffmpeg."""
     from foldfin.views.animate import MP4Unavailable, check_animation
 
     try:
