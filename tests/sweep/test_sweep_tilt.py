@@ -12,7 +12,8 @@ from foldfin.config.presets import get_config
 from foldfin.metrics import DEPTH_METRIC_UNITS, analyse, depth_metrics
 from foldfin.model.scenario import MIN_CYCLES
 from foldfin.simulation import simulate
-from foldfin.sweep import Sweep, run_sweep
+from foldfin.sweep import Sweep, run_point, run_sweep
+from foldfin.sweep.store import SweepStore
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "sweep_tilt.toml"
 
@@ -68,3 +69,22 @@ def test_the_store_keeps_a_six_dof_point_s_depth_metrics_bitwise(tmp_path,
                              fixed={"drive.frequency": 2.5, "run.duration": 2.4}),
                        None, workers=1, progress=False).table
     assert not set(DEPTH_METRIC_UNITS) & set(planar.columns)  # a planar sweep has none
+
+
+def test_a_six_dof_point_that_never_settles_keeps_its_depth_columns(tmp_path,
+                                                                    spatial_kernels_compiled):
+    # four cycles at 2 Hz from rest do not settle: the depth metrics are NaN, yet present,
+    # in the table and in the stored outcome, as in SpatialMetrics.to_dict
+    sweep = Sweep(points=[{"body3d.dynamics": "six-dof"}, {"body3d.dynamics": "planar"}],
+                  fixed={"drive.frequency": 2.0, "run.duration": 2.0})
+    store = tmp_path / "mixed.sqlite"
+    table = run_sweep(sweep, store, workers=1, progress=False).table
+    assert list(table["status"]) == ["not-steady", "not-steady"]
+    assert table[list(DEPTH_METRIC_UNITS)].isna().all().all()
+    with SweepStore(store, sweep, readonly=True) as db:
+        outcomes = db.outcomes()
+    spatial, planar = (outcomes[p.key]["metrics"] for p in sweep.points)
+    direct = run_point(sweep.points[0].config().to_dict())["metrics"]
+    assert list(spatial) == list(direct)  # the depth keys, all None
+    assert all(spatial[name] is None for name in DEPTH_METRIC_UNITS)
+    assert not set(DEPTH_METRIC_UNITS) & set(planar)

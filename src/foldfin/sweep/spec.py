@@ -124,6 +124,14 @@ class Point:
             return float(self.overrides["run.duration"])
         return float(_base_config(self.preset, self.fin).run.duration)
 
+    @property
+    def six_dof(self) -> bool:
+        """Whether this point runs the six-degree-of-freedom robot (``body3d.dynamics``),
+        without building its configuration."""
+        dynamics = self.overrides.get("body3d.dynamics",
+                                      _base_config(self.preset, self.fin).body3d.dynamics)
+        return dynamics == "six-dof"
+
 
 class Sweep:
     """A sweep: ``grid`` (a cartesian product) or ``points`` (an explicit list) over a base.

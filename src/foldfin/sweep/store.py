@@ -296,12 +296,13 @@ class SweepStore(db.StoreFile):
         have = self._columns()  # a store read-only from an older foldfin lacks some
         query = "SELECT " + ", ".join(_q(c) if c in have else f"NULL AS {_q(c)}"
                                       for c in cols) + " FROM results"
+        six_dof = {p.key for p in self.sweep.points if p.six_dof}
         for row in self.conn.execute(query):
             values = dict(zip(cols, row))
             metrics = None
             if any(values[n] is not None for n in names):
                 metrics = {n: values[n] for n in METRIC_COLUMNS}  # Metrics' field order
-                if any(values[n] is not None for n in DEPTH_COLUMNS):  # a six-DOF run's
+                if values["key"] in six_dof:  # a six-DOF run's (SpatialMetrics.to_dict)
                     metrics.update({n: values[n] for n in DEPTH_COLUMNS})
             out[values["key"]] = {"status": values["status"], "message": values["message"],
                                   "metrics": metrics, "run_status": values["run_status"],

@@ -3,8 +3,8 @@
 Columns of the tidy table, in order: ``point`` (the point's index), one column per swept
 key (named by the key, e.g. ``fin``, ``drive.frequency``), ``status``, ``message``, every
 field of :class:`foldfin.metrics.Metrics` (units in ``metrics.METRIC_UNITS``), the fields of
-:class:`foldfin.metrics.DepthMetrics` where a point has them (a six-degree-of-freedom run;
-units in ``metrics.DEPTH_METRIC_UNITS``), ``wall_s``
+:class:`foldfin.metrics.DepthMetrics` when a point runs the six-degree-of-freedom robot
+(units in ``metrics.DEPTH_METRIC_UNITS``; NaN for a planar point), ``wall_s``
 (seconds the run took) and ``attempts``. Missing values (a metric that could not be measured,
 a turning metric in straight swimming) are NaN.
 """
@@ -38,8 +38,8 @@ def tidy_table(sweep: Sweep, columns: list[str], rows: list[tuple[Any, ...]]) ->
 
     raw = {name: [row[i] for row in rows] for i, name in enumerate(columns)}
     metric_names = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
-    # the depth metrics only where a point has them (a six-degree-of-freedom run)
-    metric_names += [n for n in DEPTH_COLUMNS if any(v is not None for v in raw.get(n, ()))]
+    if any(point.six_dof for point in sweep.points):  # a six-degree-of-freedom run's
+        metric_names += list(DEPTH_COLUMNS)
     order = ["point", *sweep.keys, "status", "message", *metric_names, *_INFO]
     data: dict[str, Any] = {}
     for name in order:
