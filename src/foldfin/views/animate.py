@@ -3,7 +3,10 @@
 :func:`render_frame` draws sample ``i`` of a :class:`~foldfin.result.Result` as an RGB array:
 the body outline (a 2-D ellipse of the spheroid's semi-axes plus a caudal fin out to the body
 length), both fins (hinge bar from the shaft to ``L_0 + L``, each panel as the top-view
-projection of its fold), the path swum so far, optional thrust arrows, and the time and speed.
+projection of its fold), the path swum so far, optional thrust arrows, and the time and speed;
+for a six-degree-of-freedom run (:func:`is_spatial`) the side view beside it
+(:func:`side_polygons`: the pitched body, the fins' shafts at their directional angle, the
+surface and the floor, the depth and pitch).
 :func:`animate` writes the frames as a GIF (Pillow) or an MP4 (the ffmpeg that the
 ``imageio-ffmpeg`` package ships); :func:`check_animation` refuses, before anything is drawn,
 an animation of more frames than :data:`MAX_FRAMES` or more memory than one run may take.
