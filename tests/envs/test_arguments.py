@@ -26,6 +26,8 @@ BAD = {
     "float": [math.nan, math.inf, -math.inf, -1.0, -1, "1.0", None, True, [1.0]],
     "int": [0, -1, MAX_WAYPOINTS + 1, 10**30, 1.5, 2.0, "3", None, True],
     "Tank": ["tank", ((0.0, 3.0), (0.0, 2.0)), None, 3.0],
+    "bool": [1, 0, 1.0, "True", None],
+    "str": [1, None, True, ("tilt",), b"tilt", "rudder", "Tilt"],
 }
 """Values each kind of task field must refuse (an int field refuses a float, even 2.0)."""
 

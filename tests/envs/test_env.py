@@ -15,10 +15,18 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import foldfin.envs  # noqa: E402,F401  (registers the ids)
 from foldfin.envs import ENV_IDS, FinEnv, HeadingHold, amplitudes_of  # noqa: E402
 from foldfin.envs.env import clip_action  # noqa: E402
+from foldfin.simulation import spatial  # noqa: E402
+
+
+def _compiled(request, env_id):
+    """Wait for the warm-up's six-DOF kernels where the env runs the six-DOF robot."""
+    if spatial(gym.make(env_id).unwrapped.config):
+        request.getfixturevalue("spatial_kernels_compiled")
 
 
 @pytest.mark.parametrize("env_id", sorted(ENV_IDS))
-def test_check_env_passes(env_id):
+def test_check_env_passes(env_id, request):
+    _compiled(request, env_id)
     env = gym.make(env_id)
     with warnings.catch_warnings():
         # positions and rates have no physical bound the agent could rely on, so their
@@ -30,7 +38,8 @@ def test_check_env_passes(env_id):
 
 
 @pytest.mark.parametrize("env_id", sorted(ENV_IDS))
-def test_one_seed_gives_one_episode_bitwise(env_id):
+def test_one_seed_gives_one_episode_bitwise(env_id, request):
+    _compiled(request, env_id)
     actions = np.random.default_rng(1).uniform(-1, 1, size=(40, 2)).astype(np.float32)
     a = episode(gym.make(env_id), 5, actions)
     b = episode(gym.make(env_id), 5, actions)
@@ -40,7 +49,8 @@ def test_one_seed_gives_one_episode_bitwise(env_id):
 
 
 @pytest.mark.parametrize("env_id", sorted(ENV_IDS))
-def test_the_box_is_built_from_the_names_and_bounded_where_the_quantity_is(env_id):
+def test_the_box_is_built_from_the_names_and_bounded_where_the_quantity_is(env_id, request):
+    _compiled(request, env_id)
     env = gym.make(env_id).unwrapped
     task, box = env.task, env.observation_space
     assert box.shape == (len(task.OBS_NAMES),)

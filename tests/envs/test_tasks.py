@@ -13,12 +13,12 @@ import pytest
 pytest.importorskip("gymnasium")
 
 from foldfin.control.guidance import Route, Tank  # noqa: E402
-from foldfin.control.plant import Observation  # noqa: E402
 from foldfin.envs import FinEnv, HeadingHold, PathFollow, SwimToTarget  # noqa: E402
 from foldfin.envs.tasks import (  # noqa: E402
     TASKS,
     HeadingHoldState,
     PathFollowState,
+    RobotObservation,
     SwimToTargetState,
     reward_table,
     total,
@@ -26,7 +26,8 @@ from foldfin.envs.tasks import (  # noqa: E402
 
 
 def at(x=0.0, y=0.0, psi=0.0, t=1.0, v=(0.1, 0.0, 0.0)):
-    return Observation(t, x, y, psi, *v)
+    # the six-DOF robot's observation (what DepthHold sees), the planar one's fields first
+    return RobotObservation(t, x, y, psi, *v, depth=0.35, pitch=0.1)
 
 
 @pytest.mark.parametrize("task", [t() for t in TASKS], ids=lambda t: type(t).__name__)

@@ -7,7 +7,10 @@ fixed seeds.
 * ``PathFollow``: line-of-sight guidance on the observed cross-track error and path angle,
   psi_d - psi = pi_p - psi - atan(e / Delta) (:class:`~foldfin.control.ALOS` without
   the adaptation, which needs the absolute heading), on the heading loop (which wraps it);
-* ``straight``: full throttle, no turn (the open-loop baseline), on every environment;
+* ``DepthHold``: a PD loop on the observed depth error with pitch feedback
+  (:func:`depth_command`), the one command to every depth actuator of the action;
+* ``straight``: full throttle, no turn, the depth actuators centred (the open-loop
+  baseline), on every environment;
 * ``random``: uniform actions from the action space, seeded.
 
 The policies read only the observation: with ``observe = "sensors"`` they steer on the
@@ -27,15 +30,46 @@ import numpy as np
 from foldfin.control.controllers import ALOS, HeadingPID
 from foldfin.control.plant import Observation
 from foldfin.envs.env import FinEnv
-from foldfin.envs.tasks import HeadingHold, PathFollow, SwimToTarget
+from foldfin.envs.tasks import DepthHold, HeadingHold, PathFollow, SwimToTarget
 
-__all__ = ["BASELINE_SEEDS", "Policy", "evaluate", "scripted_policy"]
+__all__ = ["BASELINE_SEEDS", "DEPTH_GAINS", "Policy", "depth_command", "evaluate",
+           "scripted_policy"]
 
 BASELINE_SEEDS = tuple(range(10))
 """The seeds of the baselines in docs/control.md."""
 
 Policy = Callable[[np.ndarray], np.ndarray]
-"""A policy: observation -> action ``[turn, throttle]``."""
+"""A policy: observation -> action (the task's ``action_names``)."""
+
+DEPTH_GAINS = {"kp": 3.0, "kd": 1.0, "k_pitch": 0.7}
+"""The DepthHold baseline's gains: per m of depth error, per m/s of depth rate, per rad of
+pitch (a full command at 0.33 m of error). Tuned by hand on seeds 0-2: a larger ``kd`` or
+``kp`` (5-10) limit-cycles through the slider's and the pitch's lag, the stroke's heave
+making the depth rate noisy; the pitch term damps the loop with the attitude that sets the
+dive rate."""
+
+
+def depth_command(named: dict[str, float]) -> float:
+    """The DepthHold baseline's command in [-1, 1] of the observation ``named``: u =
+    -(kp e + kd e' + k_pitch theta), e the depth error (m), e' = v_x sin theta - v_z cos theta
+    cos phi the depth rate (m/s; the sway's share left out), theta the pitch (rad)."""
+    pitch, roll = float(named["pitch"]), float(named["roll"])
+    rate = float(named["v_x"]) * math.sin(pitch) - float(named["v_z"]) * math.cos(pitch) \
+        * math.cos(roll)
+    u = -(DEPTH_GAINS["kp"] * float(named["depth_error"]) + DEPTH_GAINS["kd"] * rate
+          + DEPTH_GAINS["k_pitch"] * pitch)
+    return min(1.0, max(-1.0, u))
+
+
+def _depth_policy(env: FinEnv) -> Policy:
+    names, actions = env.task.OBS_NAMES, env.task.action_names
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        u = depth_command(dict(zip(names, obs)))
+        chosen = {"tilt": u, "slider": u, "turn": 0.0, "throttle": 1.0}
+        return np.array([chosen[name] for name in actions], dtype=np.float32)
+
+    return policy
 
 
 def _heading_policy(env: FinEnv, error_of: Callable[[dict[str, Any]], float]) -> Policy:
@@ -60,11 +94,14 @@ def _heading_policy(env: FinEnv, error_of: Callable[[dict[str, Any]], float]) ->
 def scripted_policy(env: FinEnv, name: str = "scripted", seed: int = 0) -> Policy:
     """The baseline ``name`` (``"scripted"``, ``"straight"``, ``"random"``) for ``env``'s
     task."""
+    actions = env.task.action_names
     if name == "straight":
-        return lambda obs: np.array([0.0, 1.0], dtype=np.float32)
+        straight = np.array([1.0 if a == "throttle" else 0.0 for a in actions],
+                            dtype=np.float32)
+        return lambda obs: straight.copy()
     if name == "random":
         rng = np.random.default_rng(seed)
-        return lambda obs: rng.uniform(-1.0, 1.0, size=2).astype(np.float32)
+        return lambda obs: rng.uniform(-1.0, 1.0, size=len(actions)).astype(np.float32)
     if name != "scripted":
         raise ValueError(f"name: expected scripted, straight or random, got {name!r}")
     task = env.task
@@ -76,6 +113,8 @@ def scripted_policy(env: FinEnv, name: str = "scripted", seed: int = 0) -> Polic
         delta = ALOS.GAINS["lookahead"]
         return _heading_policy(env, lambda o: math.atan2(
             o["sin_path_angle"], o["cos_path_angle"]) - math.atan(o["cross_track"] / delta))
+    if isinstance(task, DepthHold):
+        return _depth_policy(env)
     raise ValueError(f"no scripted policy for the task {type(task).__name__}")
 
 

@@ -1,15 +1,21 @@
 """The Gymnasium environment: a task (:mod:`foldfin.envs.tasks`) on the plant, stepped one
 control period per action.
 
-Action: ``Box(-1, 1, (2,), float32)``, ``[turn, throttle]``. ``throttle`` sets the amplitude
-of the stronger fin, b = (1 + throttle) / 2 in [0, 1]; ``turn`` = u in [-1, 1] weakens one fin
-(:func:`foldfin.control.differential_amplitudes`: u > 0 turns left). An action outside the
-Box is clipped to it (a non-finite one is refused with ValueError). The amplitudes take
-effect at once; the stroke (frequency, eps_T, eps_P) is the configuration's.
+Action: ``Box(-1, 1, (n,), float32)``, the task's ``action_names``; the planar tasks' is
+``[turn, throttle]``: ``throttle`` sets the amplitude of the stronger fin, b = (1 + throttle) / 2
+in [0, 1]; ``turn`` = u in [-1, 1] weakens one fin (:func:`foldfin.control.differential_amplitudes`:
+u > 0 turns left). An action outside the Box is clipped to it (a non-finite one is refused with
+ValueError). The task turns it into commands (:class:`~foldfin.envs.tasks.Commands`: the
+amplitudes, and on the six-DOF robot the shafts' directional angles and the slider), which
+take effect at once; the stroke (frequency, eps_T, eps_P) is the configuration's.
 
 Observation: the task's ``OBS_NAMES`` as a float32 vector, in a Box bounded where the task's
 ``OBS_BOUNDS`` says (:func:`observation_space`). ``info["reward_terms"]``: the reward's named
 terms (their sum is the reward).
+
+On the six-DOF robot (``body3d.dynamics = "six-dof"``) the task sees a
+:class:`~foldfin.envs.tasks.RobotObservation` (the plant's observation with the shafts'
+angles and the hull's clearances from the tank's surface and floor).
 
 ``observe = "sensors"``: the observation is built from the navigation's estimate
 (:class:`foldfin.control.navigation.Sensed`: the camera and the gyro sampled at their own
@@ -30,17 +36,22 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from foldfin.config.params import Config
-from foldfin.config.presets import get_config
 from foldfin.control.controllers import differential_amplitudes
 from foldfin.control.navigation import Ideal, Navigation, NavigationSpec, Sensed
 from foldfin.control.plant import Observation, Plant
 from foldfin.control.run import start_state
 from foldfin.envs.randomisation import Randomisation
-from foldfin.envs.tasks import Task, total
+from foldfin.envs.tasks import RobotObservation, Task, total
+from foldfin.model.layout import K_BETA_L, K_BETA_R, K_QUATERNION, K_X
 from foldfin.model.scenario import STROKE_TOLERANCE
+from foldfin.model.spatial import robot
+from foldfin.model.spatial.kinematics import quaternion_from_euler
+from foldfin.model.spatial.tank import half_height
+from foldfin.simulation import spatial
 
 __all__ = ["CONTROL_PERIOD", "MAX_CONTROL_PERIOD", "OBSERVE", "FinEnv", "amplitudes_of",
-           "check_control_period", "clip_action", "observation_space"]
+           "check_control_period", "clip_action", "observation_space", "pose_state",
+           "robot_observation"]
 
 OBSERVE = ("truth", "sensors")
 """What the agent may observe: the plant's true state or the navigation's estimate."""
@@ -63,16 +74,42 @@ def amplitudes_of(action) -> tuple[float, float]:
     return differential_amplitudes(turn, 0.5 * (1.0 + throttle))
 
 
-def clip_action(action) -> tuple[float, float]:
-    """(turn, throttle) of an action, each clipped to [-1, 1]; ValueError for anything but
-    two finite numbers."""
+def clip_action(action, names: tuple[str, ...] = ("turn", "throttle")) -> tuple[float, ...]:
+    """The entries ``names`` of an action, each clipped to [-1, 1]; ValueError for anything
+    but ``len(names)`` finite numbers."""
     try:
-        turn, throttle = (float(v) for v in np.asarray(action).reshape(-1))
+        values = tuple(float(v) for v in np.asarray(action).reshape(-1))
     except (TypeError, ValueError):
-        turn = throttle = math.nan
-    if not (math.isfinite(turn) and math.isfinite(throttle)):
-        raise ValueError(f"action: expected 2 finite numbers [turn, throttle], got {action!r}")
-    return min(1.0, max(-1.0, turn)), min(1.0, max(-1.0, throttle))
+        values = ()
+    if len(values) != len(names) or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"action: expected {len(names)} finite numbers [{', '.join(names)}], "
+                         f"got {action!r}")
+    return tuple(min(1.0, max(-1.0, v)) for v in values)
+
+
+def pose_state(config: Config, pose: tuple[float, float, float]) -> np.ndarray:
+    """The configuration's initial state moved to ``pose`` (x m, y m, heading rad): the
+    planar state (:func:`foldfin.control.run.start_state`), or the six-DOF robot's, level at
+    ``body3d.start_depth`` with the heading in its quaternion."""
+    if not spatial(config):
+        return start_state(config, pose)
+    y0 = robot.start_state(config)
+    y0[K_X], y0[K_X + 1] = pose[0], pose[1]
+    y0[K_QUATERNION:K_QUATERNION + 4] = quaternion_from_euler(0.0, 0.0, pose[2])
+    return y0
+
+
+def robot_observation(plant: Plant) -> RobotObservation:
+    """The six-DOF ``plant``'s observation with its shafts' angles and the hull's clearances
+    from the surface and the floor of the tank (as :func:`foldfin.model.spatial.tank.
+    tank_limits` measures them)."""
+    o, y, config = plant.observe(), plant.y, plant.config
+    h = float(half_height(y[K_QUATERNION:K_QUATERNION + 4], config.body.semi_axis_a,
+                          config.body.semi_axis_b)[0])
+    return RobotObservation(**{f.name: getattr(o, f.name) for f in dataclasses.fields(o)},
+                            tilt_left=float(y[K_BETA_L]), tilt_right=float(y[K_BETA_R]),
+                            surface_clearance=o.depth - h,
+                            floor_clearance=config.body3d.tank_depth - o.depth - h)
 
 
 def check_control_period(period: Any, config: Config, episode_time: float) -> float:
@@ -111,14 +148,16 @@ def check_observe(observe: Any) -> str:
 
 
 class FinEnv(gym.Env):
-    """A :class:`~foldfin.envs.tasks.Task` on the robot of ``config`` (default: the paper
-    preset, T2). ``task_fields`` replace fields of ``task`` (how ``gym.make(id, w_turn=...)``
-    sets a registered task's weights). ``reset(seed=...)`` draws the episode from
-    ``self.np_random``: the task's episode, then the ``randomise`` values, then (with
-    ``observe = "sensors"``) the sensors' seed; the physics is deterministic, so one seed
-    gives bitwise one episode for one action sequence. ``navigation``: the sensors' rates
-    and the estimator with ``observe = "sensors"`` (default: ``NavigationSpec()``, the
-    camera at 25 Hz, the gyro at 100 Hz, an EKF), the noise the randomisation draws."""
+    """A :class:`~foldfin.envs.tasks.Task` on the robot of ``config`` (default: the task's
+    ``default_config()``, the paper preset, T2, for the planar tasks; ``task.check`` refuses
+    one the task cannot run on). ``task_fields`` replace fields of ``task`` (how
+    ``gym.make(id, w_turn=...)`` sets a registered task's weights). ``reset(seed=...)``
+    draws the episode from ``self.np_random``: the task's episode, then the ``randomise``
+    values, then (with ``observe = "sensors"``) the sensors' seed; the physics is
+    deterministic, so one seed gives bitwise one episode for one action sequence.
+    ``navigation``: the sensors' rates and the estimator with ``observe = "sensors"``
+    (default: ``NavigationSpec()``, the camera at 25 Hz, the gyro at 100 Hz, an EKF), the
+    noise the randomisation draws; the six-DOF robot takes ``observe = "truth"`` only."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
@@ -143,28 +182,38 @@ class FinEnv(gym.Env):
             raise ValueError(f"navigation: needs observe='sensors' and an estimator other "
                              f"than ideal, got observe={observe!r}, estimator="
                              f"{navigation.estimator!r}")
-        self.config = get_config("paper", "T2") if config is None else config
-        if randomise is not None:
-            randomise.check(self.config, observe)
-        self.randomise = randomise
-        self.navigation_spec = NavigationSpec() if navigation is None else navigation
-        self.navigation: Navigation = Ideal()
-        """The episode's navigation (:class:`Ideal` when the agent observes the truth)."""
         known = {f.name for f in dataclasses.fields(task)}
         for name in task_fields:
             if name not in known:
                 raise ValueError(f"{name}: not a field of {type(task).__name__}; known: "
                                  f"{', '.join(sorted(known))}")
         self.task = dataclasses.replace(task, **task_fields) if task_fields else task
+        self.config = self.task.default_config() if config is None else config
+        self.task.check(self.config)
+        if observe == "sensors" and spatial(self.config):
+            raise ValueError("observe: the sensors (camera and gyro) sense the planar pose; "
+                             "the six-DOF robot (body3d.dynamics = 'six-dof') needs "
+                             "observe='truth'")
+        if randomise is not None:
+            randomise.check(self.config, observe)
+        self.randomise = randomise
+        self.navigation_spec = NavigationSpec() if navigation is None else navigation
+        self.navigation: Navigation = Ideal()
+        """The episode's navigation (:class:`Ideal` when the agent observes the truth)."""
         self.control_period = check_control_period(control_period, self.config,
                                                    self.task.episode_time)
         self.max_steps = math.ceil(self.task.episode_time / control_period - STROKE_TOLERANCE)
         self.plant = Plant(self.config)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(len(self.task.action_names),),
+                                           dtype=np.float32)
         self.observation_space = observation_space(self.task)
         self.state: Any = None
         """The task's episode state (replaced at every step)."""
         self.steps = 0
+
+    def _truth(self) -> Observation:
+        """The plant's observation, the six-DOF robot's with :func:`robot_observation`."""
+        return robot_observation(self.plant) if self.plant.spatial else self.plant.observe()
 
     def _observe(self, o: Observation) -> np.ndarray:
         named = self.task.observation(self.state, self.navigation.estimate(o))
@@ -182,7 +231,7 @@ class FinEnv(gym.Env):
             pose = self.randomise.pose(pose, drawn)
             if config is not self.plant.config:
                 self.plant = Plant(config)
-        self.plant.reset(start_state(config, pose))
+        self.plant.reset(pose_state(config, pose))
         if self.observe == "sensors":
             spec = self.navigation_spec if self.randomise is None else \
                 self.randomise.navigation(self.navigation_spec, drawn)
@@ -190,7 +239,7 @@ class FinEnv(gym.Env):
             self.navigation = Sensed(spec)
             self.navigation.reset(self.plant.t, self.plant.y, info["sensor_seed"])
         self.steps = 0
-        return self._observe(self.plant.observe()), info
+        return self._observe(self._truth()), info
 
     def _advance(self, t_next: float) -> bool:
         """Integrate to ``t_next`` (s), stopping at the sensors' instants to sample them."""
@@ -204,11 +253,14 @@ class FinEnv(gym.Env):
     def step(self, action):
         if self.state is None:
             raise ResetNeeded("step: call reset() before the first step")
-        action = clip_action(action)
-        self.plant.set_amplitudes(*amplitudes_of(action))
+        action = clip_action(action, self.task.action_names)
+        commands = self.task.commands(action, self.plant.config)
+        self.plant.set_amplitudes(commands.amplitude_l, commands.amplitude_r)
+        if commands.depth is not None:
+            self.plant.set_depth_commands(*commands.depth)
         self.steps += 1
         ok = self._advance(self.steps * self.control_period)
-        o = self.plant.observe()
+        o = self._truth()
         prev = self.state
         terms = self.task.reward(prev, o, action)
         self.state = self.task.transition(prev, o)

@@ -16,9 +16,14 @@ state is a second frozen dataclass, replaced at every step, never mutated:
 * ``terminal(state, o) -> outcome or None`` -- why the episode ends after the step;
 * ``info(prev, o) -> {name: value}`` -- what the step measured.
 
+A task's action is the vector ``action_names`` names, each entry in [-1, 1]; ``commands``
+turns it into the plant's commands (:class:`Commands`). ``default_config()`` is the robot a
+task runs on when the environment is given none, ``check(config)`` refuses one it cannot.
+
 Every task sees the plant (:class:`foldfin.control.plant.Plant`) only through its
-:class:`~foldfin.control.plant.Observation`. ``docs/control.md`` ("Environments") holds the
-table :func:`reward_table` writes.
+:class:`~foldfin.control.plant.Observation` (the six-DOF robot's through
+:class:`RobotObservation`). ``docs/control.md`` ("Environments") holds the table
+:func:`reward_table` writes.
 """
 
 from __future__ import annotations
@@ -29,13 +34,18 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from foldfin.config.params import Config
+from foldfin.config.presets import get_config
+from foldfin.control.controllers import differential_amplitudes
 from foldfin.control.course import MAX_POINTS
 from foldfin.control.guidance import Route, Tank, wrap_angle
 from foldfin.control.plant import Observation
 
-__all__ = ["MAX_DRAWS", "MAX_WAYPOINTS", "SPACING_COVER", "TANK", "TASKS", "WALL_MARGIN",
-           "HeadingHold", "HeadingHoldState", "PathFollow", "PathFollowState", "RewardTerm",
-           "SwimToTarget", "SwimToTargetState", "Task", "check_field", "reward_table", "total"]
+__all__ = ["DEPTH_ACTUATORS", "DEPTH_ROBOT", "MAX_DRAWS", "MAX_WAYPOINTS", "SPACING_COVER",
+           "TANK", "TASKS", "WALL_MARGIN", "Commands", "DepthHold", "DepthHoldState",
+           "HeadingHold", "HeadingHoldState", "PathFollow", "PathFollowState",
+           "RewardTerm", "RobotObservation", "SwimToTarget", "SwimToTargetState", "Task",
+           "check_field", "reward_table", "total"]
 
 TANK = Tank((0.0, 3.0), (0.0, 2.0))
 """The tank of SwimToTarget and PathFollow: x in [0, 3] m, y in [0, 2] m (the square
@@ -58,6 +68,11 @@ the waypoints are drawn from (the tank less its margin, L x W). From any point p
 box spanned by p and the farthest corner (at least L/2 x W/2) less a quarter disc of radius s
 holds at least A/4 - pi s^2/4 >= 0.025 A of points far enough: the defaults (A = 2.31 m^2,
 s = 0.8 m) give pi s^2 = 0.87 A."""
+
+SLIDER_MASS = 0.1
+"""DepthHold's sliding mass, kg (part of the body's 1.04 kg; the paper's robot has none):
+at its full travel (2 cm) it pitches the default ballast (BG = 5 mm) by about 0.4 rad and the
+robot dives at some 6 cm/s at T2, so a 0.3 m step takes seconds, not the episode."""
 
 MAX_DRAWS = 10_000
 """The most candidate points PathFollow draws for one waypoint before it gives up: with the
@@ -88,8 +103,9 @@ def total(terms: dict[str, float]) -> float:
 def check_field(name: str, kind: str, value: Any) -> None:
     """Refuse ``value`` for the task field ``name`` of the annotation ``kind``: a ``float``
     field takes a finite real number >= 0 (never a bool or a string), an ``int`` field an
-    integer in [1, :data:`MAX_WAYPOINTS`], a ``Tank`` field a :class:`Tank`. TypeError for
-    the wrong type, ValueError for a bad value; one line naming the field."""
+    integer in [1, :data:`MAX_WAYPOINTS`], a ``Tank`` field a :class:`Tank`, a ``bool``
+    field True or False, a ``str`` field a string (its choices are the task's to check).
+    TypeError for the wrong type, ValueError for a bad value; one line naming the field."""
     if kind == "float":
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer,
                                                              np.floating)):
@@ -105,6 +121,10 @@ def check_field(name: str, kind: str, value: Any) -> None:
                              f"{value!r}")
     elif kind == "Tank" and not isinstance(value, Tank):
         raise TypeError(f"{name}: expected a foldfin.control.guidance.Tank, got {value!r}")
+    elif kind == "bool" and not isinstance(value, bool):
+        raise TypeError(f"{name}: expected True or False, got {value!r}")
+    elif kind == "str" and not isinstance(value, str):
+        raise TypeError(f"{name}: expected a string, got {value!r}")
 
 
 def _check_margin(task: Any) -> tuple[float, float]:
@@ -121,6 +141,37 @@ def _check_margin(task: Any) -> tuple[float, float]:
 
 def _velocities(o: Observation) -> dict[str, float]:
     return {"v_x": o.v_x, "v_y": o.v_y, "omega_z": o.omega_z}
+
+
+@dataclass(frozen=True)
+class RobotObservation(Observation):
+    """The six-DOF robot's :class:`Observation` with what a depth task needs beside it: the
+    shafts' directional angles (their servos' state) and the hull's clearances from the
+    tank's surface and floor (:mod:`foldfin.model.spatial.tank`: the spheroid's highest
+    point below the surface, its lowest above the floor)."""
+
+    tilt_left: float = 0.0
+    """beta_L: the left shaft's directional angle, rad (positive leans its top forward)."""
+    tilt_right: float = 0.0
+    """beta_R: the right shaft's directional angle, rad."""
+    surface_clearance: float = math.inf
+    """Depth of the hull's highest point below the surface, m (<= 0: it has met it)."""
+    floor_clearance: float = math.inf
+    """Height of the hull's lowest point above the floor, m (<= 0: it has met it)."""
+
+
+@dataclass(frozen=True)
+class Commands:
+    """What one action commands: the fins' amplitudes and, on the six-DOF robot, the shafts'
+    directional angles and the slider's position."""
+
+    amplitude_l: float
+    """Left fin's amplitude, in [0, 1]."""
+    amplitude_r: float
+    """Right fin's amplitude, in [0, 1]."""
+    depth: tuple[float, float, float] | None = None
+    """(tilt_left rad, tilt_right rad, slider m) for ``Plant.set_depth_commands``; None on a
+    planar task."""
 
 
 @dataclass(frozen=True)
@@ -144,6 +195,27 @@ class Task:
         if not self.episode_time > 0:
             raise ValueError(f"episode_time: expected a time > 0 s, got "
                              f"{self.episode_time!r}")
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """The action's entries, in the order of the vector (each in [-1, 1])."""
+        return ("turn", "throttle")
+
+    def commands(self, action: tuple[float, ...], config: Config) -> Commands:
+        """The plant's commands of the clipped ``action``: ``throttle`` sets the stronger
+        fin's amplitude b = (1 + throttle) / 2, ``turn`` weakens one fin
+        (:func:`foldfin.control.differential_amplitudes`)."""
+        turn, throttle = action
+        return Commands(*differential_amplitudes(turn, 0.5 * (1.0 + throttle)))
+
+    @staticmethod
+    def default_config() -> Config:
+        """The robot of an environment given no configuration: the paper preset, T2."""
+        return get_config("paper", "T2")
+
+    def check(self, config: Config) -> None:
+        """Refuse, in one line naming the field, a configuration the task cannot run on (the
+        planar tasks run on any)."""
 
     def initial(self, rng: np.random.Generator) -> tuple[Any, tuple[float, float, float]]:
         raise NotImplementedError
@@ -408,7 +480,139 @@ class PathFollow(Task):
         return {"cross_track": prev.route.frame(prev.segment, o.x, o.y)[2]}
 
 
-TASKS = (HeadingHold, SwimToTarget, PathFollow)
+DEPTH_ACTUATORS = ("tilt", "slider", "both")
+"""What DepthHold's action moves: both shafts' directional angle, the slider, or both."""
+
+DEPTH_ROBOT = {"body3d.dynamics": "six-dof", "body3d.slider_mass": SLIDER_MASS}
+"""DepthHold's robot: the paper preset (T2) in six degrees of freedom with a sliding mass."""
+
+
+@dataclass(frozen=True)
+class DepthHoldState:
+    """A DepthHold episode."""
+
+    target: float
+    """The target depth of the body origin below the surface, m."""
+
+
+@dataclass(frozen=True)
+class DepthHold(Task):
+    """Hold a random depth while swimming straight on the six-DOF robot (T2, 0.75 Hz): the
+    target is drawn uniformly in [``depth_min``, ``depth_max``] m at reset; the start is level
+    and at rest at the origin, heading 0, at ``body3d.start_depth``. The action moves both
+    shafts' directional angle (``tilt`` in [-1, 1] of ``body3d.tilt_limit``; positive leans
+    the shafts' tops forward: the stroke pushes down), the slider (``slider`` in [-1, 1] of
+    ``body3d.slider_travel``; positive forward: nose down), or both (``actuators``), then
+    with ``amplitudes`` the fins' ``[turn, throttle]`` (else both fins at amplitude 1).
+    Observation: the depth error e = depth - target (m, positive: too deep), the depth (m),
+    pitch theta (rad, positive: nose down), roll (rad), heave v_z (m/s), pitch rate q
+    (rad/s), surge v_x (m/s), the shafts' angles (rad) and the slider's position (m).
+    Terminates when the hull meets the surface or the floor (``body3d.tank_depth``);
+    truncated at ``episode_time``."""
+
+    OBS_NAMES: ClassVar[tuple[str, ...]] = ("depth_error", "depth", "pitch", "roll", "v_z",
+                                            "omega_y", "v_x", "tilt_left", "tilt_right",
+                                            "slider")
+    OBS_BOUNDS: ClassVar[dict[str, tuple[float, float]]] = {
+        "pitch": (-0.5 * math.pi, 0.5 * math.pi), "roll": (-math.pi, math.pi)}
+    REWARD_TERMS: ClassVar[tuple[RewardTerm, ...]] = (
+        RewardTerm("depth_error", "w_depth", "-w_depth abs(e) (e in m)"),
+        RewardTerm("pitch", "w_pitch", "-w_pitch abs(theta) (theta in rad)"),
+        RewardTerm("effort", "w_effort", "-w_effort times the mean square of the tilt and "
+                   "slider actions"),
+        RewardTerm("tank_limit", "penalty", "-penalty on meeting the surface or the floor"))
+
+    episode_time: float = 20.0
+    depth_min: float = 0.15
+    """Shallowest target, m."""
+    depth_max: float = 0.6
+    """Deepest target, m."""
+    actuators: str = "both"
+    """One of :data:`DEPTH_ACTUATORS`."""
+    amplitudes: bool = False
+    """Whether the action ends with the fins' ``[turn, throttle]``."""
+    w_depth: float = 10.0
+    w_pitch: float = 0.5
+    w_effort: float = 0.05
+    penalty: float = 20.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.actuators not in DEPTH_ACTUATORS:
+            raise ValueError(f"actuators: expected one of {', '.join(DEPTH_ACTUATORS)}, got "
+                             f"{self.actuators!r}")
+        if not self.depth_min <= self.depth_max:
+            raise ValueError(f"depth_max: expected at least depth_min = {self.depth_min:g} m, "
+                             f"got {self.depth_max!r}")
+
+    @property
+    def action_names(self):
+        moved = ("tilt", "slider") if self.actuators == "both" else (self.actuators,)
+        return moved + (("turn", "throttle") if self.amplitudes else ())
+
+    def commands(self, action, config):
+        named = dict(zip(self.action_names, action))
+        b3 = config.body3d
+        tilt = (named["tilt"] * b3.tilt_limit,) * 2 if "tilt" in named else \
+            (b3.tilt_left, b3.tilt_right)
+        slider = named["slider"] * b3.slider_travel if "slider" in named else 0.0
+        amplitudes = differential_amplitudes(named["turn"], 0.5 * (1.0 + named["throttle"])) \
+            if self.amplitudes else (1.0, 1.0)
+        return Commands(*amplitudes, (*tilt, slider))
+
+    @staticmethod
+    def default_config():
+        """The paper preset (T2) with :data:`DEPTH_ROBOT`."""
+        return get_config("paper", "T2").with_overrides(DEPTH_ROBOT)
+
+    def check(self, config):
+        b3 = config.body3d
+        if b3.dynamics != "six-dof":
+            raise ValueError(f"body3d.dynamics: DepthHold needs 'six-dof', got "
+                             f"{b3.dynamics!r}")
+        if self.actuators != "tilt" and not b3.slider_mass > 0:
+            raise ValueError(f"body3d.slider_mass: actuators = {self.actuators!r} moves the "
+                             f"slider, expected a mass > 0 kg, got {b3.slider_mass!r}")
+        b = config.body.semi_axis_b  # the level hull's half-height
+        if not b < self.depth_min:
+            raise ValueError(f"depth_min: {self.depth_min!r} m puts the level hull out of the "
+                             f"water: expected more than body.semi_axis_b = {b:g} m")
+        if not self.depth_max < b3.tank_depth - b:
+            raise ValueError(f"depth_max: {self.depth_max!r} m puts the level hull in the "
+                             f"floor: expected less than body3d.tank_depth - body.semi_axis_b "
+                             f"= {b3.tank_depth - b:g} m")
+
+    def initial(self, rng):
+        return DepthHoldState(float(rng.uniform(self.depth_min, self.depth_max))), \
+            (0.0, 0.0, 0.0)
+
+    def observation(self, state, o):
+        return {"depth_error": o.depth - state.target, "depth": o.depth, "pitch": o.pitch,
+                "roll": o.roll, "v_z": o.v_z, "omega_y": o.omega_y, "v_x": o.v_x,
+                "tilt_left": o.tilt_left, "tilt_right": o.tilt_right, "slider": o.slider}
+
+    def reward(self, prev, o, action):
+        moved = action[:2 if self.actuators == "both" else 1]
+        effort = 0.0
+        for a in moved:
+            effort += a * a
+        return {"depth_error": -(self.w_depth * abs(o.depth - prev.target)),
+                "pitch": -(self.w_pitch * abs(o.pitch)),
+                "effort": -(self.w_effort * effort / len(moved)),
+                "tank_limit": -self.penalty if self.terminal(prev, o) is not None else 0.0}
+
+    def terminal(self, state, o):
+        if o.surface_clearance <= 0.0:
+            return "surface"
+        if o.floor_clearance <= 0.0:
+            return "floor"
+        return None
+
+    def info(self, prev, o):
+        return {"depth_error": o.depth - prev.target}
+
+
+TASKS = (HeadingHold, SwimToTarget, PathFollow, DepthHold)
 """The shipped tasks, in the order of the docs."""
 
 

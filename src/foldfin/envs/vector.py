@@ -115,21 +115,23 @@ class FinVectorEnv(VectorEnv):
         return obs, rewards, terminated, truncated, infos
 
     def check_actions(self, actions: Any) -> np.ndarray:
-        """``actions`` as a float64 array of shape (num_envs, 2), every entry finite, or one
-        line of ValueError naming the first bad row; nothing is stepped before this holds."""
-        shape = (self.num_envs, 2)
+        """``actions`` as a float64 array of shape (num_envs, n), n the task's action size,
+        every entry finite, or one line of ValueError naming the first bad row; nothing is
+        stepped before this holds."""
+        names = self.envs[0].task.action_names
+        shape, listed = (self.num_envs, len(names)), ", ".join(names)
         try:
             array = np.asarray(actions, dtype=np.float64)
         except (TypeError, ValueError):
             raise ValueError(f"actions: expected an array of shape {shape} of numbers, got "
                              f"{actions!r}") from None
         if array.shape != shape:
-            raise ValueError(f"actions: expected shape {shape} ([turn, throttle] per env), got "
+            raise ValueError(f"actions: expected shape {shape} ([{listed}] per env), got "
                              f"{array.shape}")
         bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
         if bad.size:
-            raise ValueError(f"actions[{bad[0]}]: expected 2 finite numbers [turn, throttle], "
-                             f"got {array[bad[0]].tolist()}")
+            raise ValueError(f"actions[{bad[0]}]: expected {len(names)} finite numbers "
+                             f"[{listed}], got {array[bad[0]].tolist()}")
         return array
 
     def close_extras(self, **kwargs: Any) -> None:
