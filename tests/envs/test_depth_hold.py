@@ -25,6 +25,7 @@ from foldfin.envs.baselines import (  # noqa: E402
     evaluate,
     scripted_policy,
 )
+from foldfin.envs.env import robot_observation  # noqa: E402
 from foldfin.envs.tasks import DepthHoldState, RobotObservation  # noqa: E402
 from foldfin.model.layout import K_BETA_L, K_BETA_R, K_QUATERNION, K_Z  # noqa: E402
 from foldfin.model.spatial.tank import tank_limits  # noqa: E402
@@ -154,7 +155,7 @@ def test_the_clearances_are_the_tank_limits_of_the_hull():
     env.reset(seed=1)
     for _ in range(15):  # pitch the hull, so that its half-height is no longer b
         env.step(np.array([1.0, 1.0], dtype=np.float32))
-    o = env._truth()
+    o = robot_observation(env.plant)
     y, config = env.plant.y, env.config
     limits = tank_limits(config, np.array([o.t]), np.array([y[K_Z]]),
                          y[None, K_QUATERNION:K_QUATERNION + 4])
@@ -205,6 +206,17 @@ def test_the_pd_command_by_hand():
     want = -(DEPTH_GAINS["kp"] * 0.1 + DEPTH_GAINS["kd"] * rate + DEPTH_GAINS["k_pitch"] * 0.2)
     assert depth_command(named) == pytest.approx(want, rel=1e-12)
     assert depth_command({**named, "depth_error": 1.0}) == -1.0  # clipped
+
+
+def test_the_straight_baseline_centres_the_depth_actuators_at_full_throttle():
+    env = FinEnv(DepthHold(amplitudes=True))
+    action = scripted_policy(env, "straight")(np.zeros(len(env.task.OBS_NAMES)))
+    assert action.tolist() == [0.0, 0.0, 0.0, 1.0]  # tilt, slider, turn, throttle
+    pd = scripted_policy(env, "scripted")
+    named = {"depth_error": 0.05, "pitch": 0.1, "roll": 0.0, "v_x": 0.1, "v_z": 0.0}
+    obs = np.array([named.get(n, 0.3) for n in env.task.OBS_NAMES], dtype=np.float32)
+    u = depth_command(dict(zip(env.task.OBS_NAMES, obs)))
+    assert pd(obs).tolist() == [np.float32(u), np.float32(u), 0.0, 1.0]
 
 
 def test_the_pd_baseline_holds_the_depth_and_beats_random_and_straight():

@@ -36,12 +36,11 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from foldfin.config.params import Config
-from foldfin.control.controllers import differential_amplitudes
 from foldfin.control.navigation import Ideal, Navigation, NavigationSpec, Sensed
 from foldfin.control.plant import Observation, Plant
 from foldfin.control.run import start_state
 from foldfin.envs.randomisation import Randomisation
-from foldfin.envs.tasks import RobotObservation, Task, total
+from foldfin.envs.tasks import RobotObservation, Task, fin_amplitudes, total
 from foldfin.model.layout import K_BETA_L, K_BETA_R, K_QUATERNION, K_X
 from foldfin.model.scenario import STROKE_TOLERANCE
 from foldfin.model.spatial import robot
@@ -70,8 +69,7 @@ about 20 s, so a decision a minute is already no control, and one step integrate
 def amplitudes_of(action) -> tuple[float, float]:
     """(a_L, a_R) of an action ``[turn, throttle]``, clipped to the Box; ValueError for a
     non-finite one."""
-    turn, throttle = clip_action(action)
-    return differential_amplitudes(turn, 0.5 * (1.0 + throttle))
+    return fin_amplitudes(*clip_action(action))
 
 
 def clip_action(action, names: tuple[str, ...] = ("turn", "throttle")) -> tuple[float, ...]:

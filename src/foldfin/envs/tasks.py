@@ -45,7 +45,7 @@ __all__ = ["DEPTH_ACTUATORS", "DEPTH_ROBOT", "MAX_DRAWS", "MAX_WAYPOINTS", "SPAC
            "TANK", "TASKS", "WALL_MARGIN", "Commands", "DepthHold", "DepthHoldState",
            "HeadingHold", "HeadingHoldState", "PathFollow", "PathFollowState",
            "RewardTerm", "RobotObservation", "SwimToTarget", "SwimToTargetState", "Task",
-           "check_field", "reward_table", "total"]
+           "check_field", "fin_amplitudes", "reward_table", "total"]
 
 TANK = Tank((0.0, 3.0), (0.0, 2.0))
 """The tank of SwimToTarget and PathFollow: x in [0, 3] m, y in [0, 2] m (the square
@@ -139,6 +139,13 @@ def _check_margin(task: Any) -> tuple[float, float]:
     return max(sides), min(sides)
 
 
+def fin_amplitudes(turn: float, throttle: float) -> tuple[float, float]:
+    """(a_L, a_R) of the clipped ``[turn, throttle]``: ``throttle`` sets the stronger fin's
+    amplitude b = (1 + throttle) / 2, ``turn`` weakens one fin
+    (:func:`foldfin.control.differential_amplitudes`: turn > 0 turns left)."""
+    return differential_amplitudes(turn, 0.5 * (1.0 + throttle))
+
+
 def _velocities(o: Observation) -> dict[str, float]:
     return {"v_x": o.v_x, "v_y": o.v_y, "omega_z": o.omega_z}
 
@@ -202,11 +209,9 @@ class Task:
         return ("turn", "throttle")
 
     def commands(self, action: tuple[float, ...], config: Config) -> Commands:
-        """The plant's commands of the clipped ``action``: ``throttle`` sets the stronger
-        fin's amplitude b = (1 + throttle) / 2, ``turn`` weakens one fin
-        (:func:`foldfin.control.differential_amplitudes`)."""
-        turn, throttle = action
-        return Commands(*differential_amplitudes(turn, 0.5 * (1.0 + throttle)))
+        """The plant's commands of the clipped ``action``: the fins' amplitudes of
+        ``[turn, throttle]`` (:func:`fin_amplitudes`)."""
+        return Commands(*fin_amplitudes(*action))
 
     @staticmethod
     def default_config() -> Config:
@@ -556,8 +561,8 @@ class DepthHold(Task):
         tilt = (named["tilt"] * b3.tilt_limit,) * 2 if "tilt" in named else \
             (b3.tilt_left, b3.tilt_right)
         slider = named["slider"] * b3.slider_travel if "slider" in named else 0.0
-        amplitudes = differential_amplitudes(named["turn"], 0.5 * (1.0 + named["throttle"])) \
-            if self.amplitudes else (1.0, 1.0)
+        amplitudes = fin_amplitudes(named["turn"], named["throttle"]) if self.amplitudes \
+            else (1.0, 1.0)
         return Commands(*amplitudes, (*tilt, slider))
 
     @staticmethod
@@ -592,7 +597,8 @@ class DepthHold(Task):
                 "tilt_left": o.tilt_left, "tilt_right": o.tilt_right, "slider": o.slider}
 
     def reward(self, prev, o, action):
-        moved = action[:2 if self.actuators == "both" else 1]
+        named = dict(zip(self.action_names, action))
+        moved = [named[name] for name in ("tilt", "slider") if name in named]
         effort = 0.0
         for a in moved:
             effort += a * a
