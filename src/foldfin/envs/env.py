@@ -44,7 +44,6 @@ from foldfin.envs.tasks import RobotObservation, Task, fin_amplitudes, total
 from foldfin.model.layout import K_BETA_L, K_BETA_R, K_QUATERNION, K_X
 from foldfin.model.scenario import STROKE_TOLERANCE
 from foldfin.model.spatial import robot
-from foldfin.model.spatial.kinematics import quaternion_from_euler
 from foldfin.model.spatial.tank import half_height
 from foldfin.simulation import spatial
 
@@ -93,7 +92,9 @@ def pose_state(config: Config, pose: tuple[float, float, float]) -> np.ndarray:
         return start_state(config, pose)
     y0 = robot.start_state(config)
     y0[K_X], y0[K_X + 1] = pose[0], pose[1]
-    y0[K_QUATERNION:K_QUATERNION + 4] = quaternion_from_euler(0.0, 0.0, pose[2])
+    half = 0.5 * pose[2]  # the heading about z, as robot.start_state turns the planar one
+    y0[K_QUATERNION] = math.cos(half)
+    y0[K_QUATERNION + 3] = math.sin(half)
     return y0
 
 

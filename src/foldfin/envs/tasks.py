@@ -10,8 +10,9 @@ state is a second frozen dataclass, replaced at every step, never mutated:
 * ``observation(state, o) -> {name: value}`` -- in the order of ``OBS_NAMES``, bounded as
   ``OBS_BOUNDS`` says (the rest unbounded);
 * ``reward(prev, o, action) -> {term: value}`` -- the weighted terms of ``REWARD_TERMS`` of
-  the step from the state ``prev`` to the plant's observation ``o``, the action ``(turn,
-  throttle)`` clipped; the reward is their sum in this order (:func:`total`);
+  the step from the state ``prev`` to the plant's observation ``o``, the action (the
+  entries of ``action_names``, ``(turn, throttle)`` for the planar tasks) clipped; the
+  reward is their sum in this order (:func:`total`);
 * ``transition(prev, o) -> state`` -- the episode's bookkeeping after the step;
 * ``terminal(state, o) -> outcome or None`` -- why the episode ends after the step;
 * ``info(prev, o) -> {name: value}`` -- what the step measured.
