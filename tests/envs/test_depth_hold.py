@@ -7,6 +7,7 @@ every registered id.)"""
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 
 from env_cases import episode  # noqa: E402
+from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import foldfin.envs  # noqa: E402,F401  (registers the ids)
 from foldfin.config.presets import get_config  # noqa: E402
@@ -146,8 +148,27 @@ def test_the_env_drives_the_shafts_and_the_slider_and_observes_their_servos():
                                                          np.float32(y[K_BETA_R]))
     assert named["tilt_left"] != np.float32(0.1 * b3.tilt_limit)
     truth = env.plant.observe()
-    assert named["slider"] == np.float32(truth.slider)
     assert named["depth_error"] == np.float32(truth.depth - env.state.target)
+    for name in ("depth", "pitch", "roll", "v_z", "omega_y", "v_x", "slider"):
+        assert named[name] == np.float32(getattr(truth, name)), name
+    assert len({float(named[n]) for n in ("pitch", "v_z", "omega_y", "v_x")}) == 4
+
+
+def test_the_target_is_drawn_in_its_range_and_the_start_is_the_origin():
+    task = DepthHold(depth_min=0.2, depth_max=0.5)
+    rng = np.random.default_rng(0)
+    draws = [task.initial(rng) for _ in range(200)]
+    targets = np.array([state.target for state, _ in draws])
+    assert targets.min() >= 0.2 and targets.max() <= 0.5
+    assert targets.min() < 0.22 and targets.max() > 0.48  # the whole range, not a point
+    assert {pose for _, pose in draws} == {(0.0, 0.0, 0.0)}
+
+
+def test_check_env_passes_with_another_action_size():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*infinity.*")  # rates are unbounded
+        check_env(FinEnv(DepthHold(actuators="tilt", amplitudes=True)), skip_render_check=True)
 
 
 def test_the_clearances_are_the_tank_limits_of_the_hull():
