@@ -12,6 +12,7 @@ Engines: ``"compiled"`` (numba right-hand side and integrators, the default) and
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -42,6 +43,7 @@ from foldfin.model.layout import (
     K_NU,
     K_Q_FIN,
     K_QUATERNION,
+    K_Z,
     N_NU,
     N_OUT,
     N_Q_FIN,
@@ -67,6 +69,7 @@ from foldfin.model.scenario import (
     sample_times,
 )
 from foldfin.model.spatial import robot
+from foldfin.model.spatial.tank import TankLimits, tank_limits
 from foldfin.progress import Progress
 from foldfin.result import Result
 from foldfin.version import __version__
@@ -162,12 +165,16 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
     result_status = "success"
     guard = stats.pop("guard_message", None)
+    meta = {"foldfin_version": __version__, "engine": engine_name}
+    if spatial(config) and n_out:
+        limits = tank_limits(config, t, Y[:, K_Z], Y[:, K_QUATERNION:K_QUATERNION + 4])
+        meta["tank"] = dataclasses.asdict(limits)
+        message += tank_report(limits)
     if status != 0:
         result_status = "failed"
         message = failure_message(status, t_fail, i_fail, Y, guard)
     return Result(t, channels, units=units, status=result_status, message=message,
-                  stats=stats, config=config,
-                  meta={"foldfin_version": __version__, "engine": engine_name})
+                  stats=stats, config=config, meta=meta)
 
 
 def measure(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
@@ -187,6 +194,17 @@ def measure(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
     channels.update({slot.name: outputs[:, i] for i, slot in enumerate(OUTPUT_TABLE)
                      if slot.kind != INTERNAL})
     return channels
+
+
+def tank_report(limits: TankLimits) -> str:
+    """What a six-DOF run's message adds when its hull met the tank's surface or floor (the
+    run goes on: the tank is reported, not modelled as a wall)."""
+    parts = [f"the hull broke the surface at t = {limits.surface_time:.6g} s"
+             if not math.isnan(limits.surface_time) else "",
+             f"the hull met the floor at t = {limits.floor_time:.6g} s"
+             if not math.isnan(limits.floor_time) else ""]
+    text = " and ".join(p for p in parts if p)
+    return f"; {text} (body3d.tank_depth; not a wall)" if text else ""
 
 
 def spatial(config: Config) -> bool:

@@ -246,3 +246,24 @@ def test_a_planar_run_is_the_planar_models_run():
     for name in ("Z", "roll", "pitch", "v_z", "omega_x", "omega_y"):
         drift = spatial[name] - spatial[name][0]
         assert np.max(np.abs(drift)) < 1e-12, (name, np.max(np.abs(drift)))
+
+
+def test_a_run_reports_when_the_hull_meets_the_floor():
+    """A heavy robot started just above the floor sinks onto it: the run's message and its
+    meta say when (the tank is a limit reported, not a wall), and a level run deep in the
+    tank reports nothing."""
+    from foldfin.simulation import simulate
+
+    base = get_config("paper", "T2").with_overrides({
+        "body3d.dynamics": "six-dof", "drive.frequency": 1.5, "run.duration": 2.7})
+    sinking = simulate(base.with_overrides({"body3d.tank_depth": 0.4,
+                                            "body3d.start_depth": 0.36,
+                                            "body3d.net_buoyancy": -1.0}))
+    assert sinking.status == "success"
+    assert "the hull met the floor at t = " in sinking.message
+    tank = sinking.meta["tank"]
+    # the lowest point starts 0.04 - b = 14 mm above the floor and sinks under 1 N
+    assert 0.0 < tank["floor_time"] < 2.7 and tank["floor_clearance"] < 0.0
+    assert np.isnan(tank["surface_time"])
+    level = simulate(base)
+    assert "hull" not in level.message and np.isnan(level.meta["tank"]["floor_time"])
