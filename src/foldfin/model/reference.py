@@ -64,6 +64,13 @@ from foldfin.model.layout import (
 EZ = law.EZ
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors: the products and differences ``numpy.cross`` forms, so equal
+    to it bitwise, without its axis handling, which costs ten times the arithmetic here."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def fin_axes(theta: float) -> tuple[np.ndarray, np.ndarray]:
     """Span axis u (shaft to tip) and hinge normal n_H = e_z x u of a fin at hinge angle theta
     (rad), body frame. The same formulas hold for both fins (A4, A1)."""
@@ -132,30 +139,30 @@ class ReferenceModel:
         theta, thd, thdd = y[i], y[i + DOT_OFFSET], nudot[j]
         v0 = np.array([y[I_V_X], y[I_V_Y], 0.0])
         wz, wzd = y[I_OMEGA_Z], nudot[J_OMEGA_Z]
-        a0 = np.array([nudot[J_V_X], nudot[J_V_Y], 0.0]) + np.cross(wz * EZ, v0)
+        a0 = np.array([nudot[J_V_X], nudot[J_V_Y], 0.0]) + cross(wz * EZ, v0)
         s = self.shafts[fin]
         w_b = wz * EZ
-        v_s = v0 + np.cross(w_b, s)
-        a_s = a0 + np.cross(wzd * EZ, s) + np.cross(w_b, np.cross(w_b, s))
+        v_s = v0 + cross(w_b, s)
+        a_s = a0 + cross(wzd * EZ, s) + cross(w_b, cross(w_b, s))
         u, n_h = fin_axes(theta)
         w_h = (wz + thd) * EZ
         al_h = (wzd + thdd) * EZ
         if part == 0:
             rho = radius * u
-            return (s + rho, v_s + np.cross(w_h, rho),
-                    a_s + np.cross(al_h, rho) + np.cross(w_h, np.cross(w_h, rho)), n_h, w_h,
+            return (s + rho, v_s + cross(w_h, rho),
+                    a_s + cross(al_h, rho) + cross(w_h, cross(w_h, rho)), n_h, w_h,
                     al_h)
         gamma, gad, gadd = y[i + part], y[i + part + DOT_OFFSET], nudot[j + part]
         rho = radius * u + (0.5 if part == 1 else -0.5) * c.hinge.width * EZ
         e = chord_axis(n_h, part, gamma)
         sigma = chord * e
         w_p = w_h + gad * u
-        al_p = al_h + gadd * u + gad * np.cross(w_h, u)
+        al_p = al_h + gadd * u + gad * cross(w_h, u)
         r = s + rho + sigma
-        v = v_s + np.cross(w_h, rho) + np.cross(w_p, sigma)
-        a = (a_s + np.cross(al_h, rho) + np.cross(w_h, np.cross(w_h, rho))
-             + np.cross(al_p, sigma) + np.cross(w_p, np.cross(w_p, sigma)))
-        return r, v, a, np.cross(u, e), w_p, al_p
+        v = v_s + cross(w_h, rho) + cross(w_p, sigma)
+        a = (a_s + cross(al_h, rho) + cross(w_h, cross(w_h, rho))
+             + cross(al_p, sigma) + cross(w_p, cross(w_p, sigma)))
+        return r, v, a, cross(u, e), w_p, al_p
 
     def _jacobians(self, fin, part, radius, chord, y):
         """(r, v, a_bar, n, J_v (3x9), omega, alpha_bar, J_w (3x9)) with nu' = 0 in a_bar.
@@ -173,13 +180,13 @@ class ReferenceModel:
         jv = np.zeros((3, N_NU))
         jw = np.zeros((3, N_NU))
         jv[0, J_V_X] = jv[1, J_V_Y] = 1.0
-        jv[:, J_OMEGA_Z] = np.cross(EZ, r)
-        jv[:, j] = np.cross(EZ, r - s)
+        jv[:, J_OMEGA_Z] = cross(EZ, r)
+        jv[:, j] = cross(EZ, r - s)
         jw[:, J_OMEGA_Z] = jw[:, j] = EZ
         if part:
             u, n_h = fin_axes(y[i])
             sigma = chord * chord_axis(n_h, part, y[i + part])
-            jv[:, j + part] = np.cross(u, sigma)
+            jv[:, j + part] = cross(u, sigma)
             jw[:, j + part] = u
         return r, v, a_bar, n, jv, w, al_bar, jw
 
@@ -190,7 +197,7 @@ class ReferenceModel:
             i_s, i_z, i_n = self.hinge_inertia
             return i_s * np.outer(u, u) + i_z * np.outer(EZ, EZ) + i_n * np.outer(n_h, n_h)
         e = chord_axis(n_h, part, y[i + part])
-        n = np.cross(u, e)
+        n = cross(u, e)
         i_s, i_c, i_n, i_sc = self.panel_inertia
         return (i_s * np.outer(u, u) + i_c * np.outer(e, e) + i_n * np.outer(n, n)
                 + i_sc * (np.outer(u, e) + np.outer(e, u)))
@@ -211,7 +218,7 @@ class ReferenceModel:
                 _, _, a_bar, _, jv, w, al_bar, jw = self._jacobians(fin, part, radius, chord, y)
                 inertia = self._part_inertia(fin, part, y)
                 mass += m * jv.T @ jv + jw.T @ inertia @ jw
-                bias += m * jv.T @ a_bar + jw.T @ (inertia @ al_bar + np.cross(w, inertia @ w))
+                bias += m * jv.T @ a_bar + jw.T @ (inertia @ al_bar + cross(w, inertia @ w))
         return mass, bias
 
     def body_terms(self, y):
@@ -231,10 +238,10 @@ class ReferenceModel:
 
         def coriolis(m, v):  # C(v) v of a diagonal planar mass: (-m_y v_y r, m_x v_x r, ...)
             momentum = m @ np.array([v[0], v[1], 0.0])
-            return np.append(np.cross(w, momentum)[:2], (m[1, 1] - m[0, 0]) * v[0] * v[1])
+            return np.append(cross(w, momentum)[:2], (m[1, 1] - m[0, 0]) * v[0] * v[1])
 
         nu_c = np.array([*self.body_current(y), 0.0])
-        nu_c_dot = -np.cross(w, nu_c)
+        nu_c_dot = -cross(w, nu_c)
         bias = (coriolis(np.diag([b.mass, b.mass, 0.0]), nu) + coriolis(ma, nu_r)
                 - ma @ nu_c_dot)
         return mass, bias
