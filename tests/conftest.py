@@ -15,8 +15,10 @@ in the physics tests.
   cache in a background process (:func:`foldfin.parallel.warm_up`) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
-  It then compiles the six-DOF body's kernels, which the tests that use the fixture
-  ``spatial_kernels_compiled`` wait for (the others run meanwhile).
+  A second background process compiles the six-DOF body's kernels at the same time (they
+  share no compiled code with the simulator, so on two cores the second core compiles them
+  while the workers wait for the first); the tests that use the fixture
+  ``spatial_kernels_compiled`` wait for it (the others run meanwhile).
 * The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
   ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
@@ -51,6 +53,11 @@ try:
     warm_up()
 finally:
     Path(sys.argv[1]).touch()
+"""
+"""The planar simulator's warm-up: touches its argument when it ends."""
+
+_WARM_UP_SPATIAL = """import sys
+from pathlib import Path
 try:
     from foldfin.config.params import Config
     from foldfin.model.spatial import SliderBody, SpatialBody, slider_state, state
@@ -60,8 +67,9 @@ try:
 finally:
     Path(sys.argv[1] + ".spatial").touch()
 """
+"""The six-DOF kernels' warm-up, beside the planar one: touches its argument + ``.spatial``."""
 
-_warm_up_key = pytest.StashKey[subprocess.Popen]()
+_warm_up_key = pytest.StashKey[list[subprocess.Popen]]()
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -71,15 +79,17 @@ def pytest_configure(config: pytest.Config) -> None:
         return  # a worker, or no workers: nothing to share
     done = Path(tempfile.mkdtemp(prefix="foldfin-warm-up-")) / "done"
     os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
-    config.stash[_warm_up_key] = subprocess.Popen(
-        [sys.executable, "-c", _WARM_UP, str(done)], stdout=subprocess.DEVNULL)
+    config.stash[_warm_up_key] = [
+        subprocess.Popen([sys.executable, "-c", script, str(done)], stdout=subprocess.DEVNULL)
+        for script in (_WARM_UP, _WARM_UP_SPATIAL)]
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
-    process = config.stash.get(_warm_up_key, None)
-    if process is not None:
-        process.kill()  # a no-op once it has ended
-        process.wait()
+    processes = config.stash.get(_warm_up_key, None)
+    if processes is not None:
+        for process in processes:
+            process.kill()  # a no-op once it has ended
+            process.wait()
         done = Path(os.environ.pop(WARM_UP_DONE))
         done.unlink(missing_ok=True)
         Path(f"{done}.spatial").unlink(missing_ok=True)
@@ -97,8 +107,8 @@ def _wait_for(path: str | None) -> None:
 @pytest.fixture(scope="session")
 def spatial_kernels_compiled():
     """In a worker, wait for the background warm-up to have compiled the six-DOF body's
-    kernels too (after the simulator, while the workers run other tests), so that no worker
-    compiles them a second time (about 40 s of one core on an empty cache)."""
+    kernels too (beside the simulator, in their own process), so that no worker compiles them
+    a second time (about 30 s of one core on an empty cache)."""
     done = os.environ.get(WARM_UP_DONE)
     _wait_for(None if done is None else f"{done}.spatial")
     yield
