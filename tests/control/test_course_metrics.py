@@ -41,8 +41,10 @@ def test_every_number_has_its_unit_in_one_table():
                      "distance_m": "m", "waypoints": "1", "waypoints_reached": "1",
                      "time_to_finish_s": "s", "cross_track_rms_m": "m",
                      "cross_track_max_m": "m", "cross_track_polyline_rms_m": "m",
-                     "settling_time_90deg_s": "s", "settling_s": "s", "overshoot": "1"}
-    suffix = {"s": "_s", "m": "_m", "J": "_j"}
+                     "settling_time_90deg_s": "s", "settling_s": "s", "overshoot": "1",
+                     "depth_settling_s": "s", "depth_rms_m": "m", "depth_max_error_m": "m",
+                     "pitch_max_deg": "deg"}
+    suffix = {"s": "_s", "m": "_m", "J": "_j", "deg": "_deg"}
     for name, unit in units.items():  # the unit the key spells
         assert unit == "1" or name.endswith(suffix[unit]), name
     text = {f.name for f in dataclasses.fields(CourseMetrics)} - set(units)

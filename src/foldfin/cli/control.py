@@ -94,7 +94,7 @@ def run_course_command(
         "--out", metavar="DIR",
         help="Output directory: run/ (the record), control.csv, metrics.json.")],
     plot: Annotated[bool, typer.Option(
-        "--plot", help="Also draw path.png and heading.png.")] = False,
+        "--plot", help="Also draw path.png and heading.png (and depth.png).")] = False,
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the metrics as JSON on stdout.")] = False,
     seed: Annotated[str, typer.Option(
@@ -124,10 +124,12 @@ def run_course_command(
                                                    allow_nan=False) + "\n")
         written.append(metrics_file)
         if plot:
-            from foldfin.control.figures import plot_heading, plot_path
+            from foldfin.control.figures import plot_depth, plot_heading, plot_path
 
             written.append(plot_path(run, out / "path.png"))
             written.append(plot_heading(run, out / "heading.png"))
+            if course.depth is not None:
+                written.append(plot_depth(run, out / "depth.png"))
     if as_json:
         typer.echo(json.dumps(jsonable(run.metrics.to_dict()), allow_nan=False))
     else:

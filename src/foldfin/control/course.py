@@ -27,6 +27,14 @@ Format (``docs/control.md``)::
 
     waypoints = [[2.25, 0.25], [2.25, 1.75], [0.75, 1.75], [0.75, 0.25]]   # m
     # or: headings = [[0.0, 0.0], [5.0, 45.0]]   # (from time s, heading deg)
+    # or waypoints with depths (m, the six-DOF robot): [[2.25, 0.25, 0.3], ...]
+
+    [depth]                     # optional: depth control (the six-DOF robot; control/depth.py)
+    actuator = "slider"         # slider, tilt or both
+    schedule = [[0.0, 0.1], [5.0, 0.4]]   # (from time s, depth m); or waypoint depths
+    max_pitch_deg = 20.0        # deg
+    [depth.gains]               # control.depth.DEPTH_GAINS
+    kz = 3.0
 
     [controller]
     name = "alos"               # open-loop, heading-pid, alos
@@ -50,11 +58,13 @@ from typing import Any
 from foldfin.config.files import read_base, read_study
 from foldfin.config.params import Config
 from foldfin.control.controllers import (
+    ALOS,
     CONTROLLERS,
     HEADING_OPTIONS,
     Controller,
     make_controller,
 )
+from foldfin.control.depth import DEPTH_ACTUATORS, DepthController, DepthSpec
 from foldfin.control.gains_file import course_gains
 from foldfin.control.guidance import Tank
 from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
@@ -76,7 +86,8 @@ MAX_ANGLE_DEG = 1440.0
 may wind up, but not without bound)."""
 
 _ANGLE = Number(low=-MAX_ANGLE_DEG, high=MAX_ANGLE_DEG, unit="deg")
-_PAIR = ListOf(Number(), min_len=2, max_len=2, what="a pair [x, y] of numbers")
+_POINT = ListOf(Number(), min_len=2, max_len=3,
+                what="a pair [x, y] or a triple [x, y, depth] of numbers (m)")
 _INTERVAL = ListOf(Number(), min_len=2, max_len=2, what="a pair [low, high] of numbers (m)")
 
 COURSE_FILE = Table({
@@ -85,10 +96,12 @@ COURSE_FILE = Table({
     "fixed": Table(extra=Anything(), what="a table of section.field = value"),
     "current": Table(extra=Anything(), what="a table of the configuration's current fields"),
     "start": Table({"x": Number(unit="m"), "y": Number(unit="m"),
-                    "heading_deg": _ANGLE}),
+                    "heading_deg": _ANGLE,
+                    "depth": Number(low=0.0, low_open=True, unit="m")}),
     "tank": Table({"x": _INTERVAL, "y": _INTERVAL}, required=("x", "y")),
-    "waypoints": ListOf(_PAIR, min_len=2, max_len=MAX_POINTS,
-                        what=f"a list of 2 to {MAX_POINTS} [x, y] pairs (m)"),
+    "waypoints": ListOf(_POINT, min_len=2, max_len=MAX_POINTS,
+                        what=f"a list of 2 to {MAX_POINTS} [x, y] pairs or [x, y, depth] "
+                        f"triples (m)"),
     "headings": ListOf(ListOf(Number(), min_len=2, max_len=2,
                               what="a pair [time s, heading deg]"), min_len=1,
                        max_len=MAX_POINTS,
@@ -104,6 +117,16 @@ COURSE_FILE = Table({
         "gains_file": Text(what="a path to a gains file"),
     }, required=("name",)),
     "navigation": NAVIGATION_TABLE,
+    "depth": Table({
+        "actuator": Text(choices=DEPTH_ACTUATORS),
+        "max_pitch_deg": Number(low=0.0, high=90.0, low_open=True, high_open=True,
+                                unit="deg"),
+        "schedule": ListOf(ListOf(Number(), min_len=2, max_len=2,
+                                  what="a pair [time s, depth m]"), min_len=1,
+                           max_len=MAX_POINTS,
+                           what=f"a list of 1 to {MAX_POINTS} [time s, depth m] pairs"),
+        "gains": Table(extra=Anything(), what="a table of gain = value"),
+    }),
 }, required=("time_limit", "controller"))
 """Every key of a COURSE.toml, typed (see the module's docstring)."""
 
@@ -137,6 +160,8 @@ class Course:
     """How a path is planned and followed (:mod:`foldfin.control.planning`)."""
     options: dict[str, str] = field(default_factory=dict)
     """The heading loop's options (:data:`foldfin.control.controllers.HEADING_OPTIONS`)."""
+    depth: DepthSpec | None = None
+    """The depth task (the six-DOF robot), or None: the plane."""
 
     @property
     def kind(self) -> str:
@@ -151,6 +176,17 @@ class Course:
                                schedule=schedule, waypoints=self.waypoints,
                                start=self.start[:2], plan=self.guidance,
                                options=self.options)
+
+    def make_depth_controller(self, control_period: float) -> DepthController | None:
+        """A fresh depth loop of this course deciding every ``control_period`` s (None
+        without a depth task); its line of sight switches segments as the horizontal
+        controller's circle of acceptance does."""
+        if self.depth is None:
+            return None
+        acceptance = self.gains.get("acceptance", ALOS.GAINS["acceptance"])
+        return DepthController(self.depth, self.config, control_period,
+                               points=(self.start[:2], *self.waypoints),
+                               acceptance=acceptance)
 
     def inside(self, x: float, y: float) -> bool:
         """Whether (x, y) m lies in the tank (always, without one)."""
@@ -182,6 +218,7 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
     guidance = guidance_from_table(doc.get("guidance", {}), where, tank)
+    depth, config = _depth_task(doc, config, where)
     given = {**doc["controller"], "gains": {**course_gains(doc["controller"], where, folder),
                                             **doc["controller"].get("gains", {})}}
     ctl = scheduled_controller(given, base.fin, config, where)
@@ -191,7 +228,8 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
         gains=dict(ctl["gains"]),
         control_period=ctl.get("control_period"), apply=ctl.get("apply"), start=start,
         tank=tank,
-        waypoints=tuple(tuple(p) for p in doc.get("waypoints", ())) or guidance.waypoints,
+        waypoints=tuple(tuple(p[:2]) for p in doc.get("waypoints", ())) or guidance.waypoints,
+        depth=depth,
         options={k: ctl[k] for k in HEADING_OPTIONS if k in ctl},
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())),
         navigation=navigation_from_table(doc["navigation"], where)
@@ -234,6 +272,7 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
         raise fail(where, "time_limit", str(exc)) from None
     try:
         controller = course.make_controller()
+        course.make_depth_controller(controller.control_period)
     except ValueError as exc:
         raise fail(where, "", str(exc)) from None
     if controller.control_period > course.time_limit:
@@ -243,6 +282,66 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
                    f"time_limit = {course.time_limit:g} s: one decision would hold for the "
                    f"whole run")
     return course
+
+
+def _depth_task(doc: dict[str, Any], config: Config, where: str
+                ) -> tuple[DepthSpec | None, Config]:
+    """The course's depth task (``[depth]``, waypoint depths, ``start.depth``) and the
+    configuration it runs: the six-DOF robot (``body3d.dynamics = "six-dof"``) starting at
+    ``start.depth``; (None, ``config``) for a planar course."""
+    table = doc.get("depth")
+    points = doc.get("waypoints", ())
+    given = {len(p) for p in points}
+    if len(given) > 1:
+        k = next(k for k, p in enumerate(points, 1) if len(p) != len(points[0]))
+        raise fail(where, f"waypoints[{k}]", "give a depth for every waypoint or for none")
+    depths = tuple(p[2] for p in points) if given == {3} else ()
+    start_depth = doc.get("start", {}).get("depth")
+    if table is None and not depths:
+        if start_depth is not None:
+            raise fail(where, "start.depth", "a depth needs a depth task: a [depth] section "
+                       "or waypoints with depths")
+        return None, config
+    table = table or {}
+    if "navigation" in doc:
+        raise fail(where, "navigation", "a depth course reads ideal sensors: the sensor "
+                   "models are planar")
+    if depths and "schedule" in table:
+        raise fail(where, "depth.schedule", "give a schedule or waypoint depths, not both")
+    if not depths and "schedule" not in table:
+        raise fail(where, "depth.schedule", "missing: expected a list of [time s, depth m] "
+                   "pairs, or waypoints with depths")
+    try:
+        config = config.with_overrides({"body3d.dynamics": "six-dof"})
+        if start_depth is not None:
+            config = config.with_overrides({"body3d.start_depth": start_depth})
+    except ValueError as exc:
+        raise fail(where, "start.depth", str(exc)) from None
+    floor = config.body3d.tank_depth
+    schedule = tuple((t, d) for t, d in table.get("schedule", ()))
+    last = -math.inf
+    for k, (t, _) in enumerate(schedule, 1):
+        if not 0.0 <= t < doc["time_limit"]:
+            raise fail(where, f"depth.schedule[{k}]", f"time {t:g} s lies outside "
+                       f"[0, time_limit = {doc['time_limit']:g}) s")
+        if t <= last:
+            raise fail(where, f"depth.schedule[{k}]", f"time {t:g} s does not follow the "
+                       f"time before it ({last:g} s): times must increase")
+        last = t
+    named = [(f"depth.schedule[{k}]", d) for k, (_, d) in enumerate(schedule, 1)]
+    named += [(f"waypoints[{k}]", d) for k, d in enumerate(depths, 1)]
+    for name, d in named:
+        if not 0.0 < d < floor:
+            raise fail(where, name, f"depth {d:g} m lies outside the water (0, "
+                       f"body3d.tank_depth = {floor:g}) m")
+    try:
+        spec = DepthSpec(actuator=table.get("actuator", "slider"),
+                         gains=dict(table.get("gains", {})),
+                         max_pitch_deg=table.get("max_pitch_deg", 20.0), schedule=schedule,
+                         depths=(config.body3d.start_depth, *depths) if depths else ())
+    except ValueError as exc:
+        raise fail(where, "", str(exc)) from None
+    return spec, config
 
 
 def _check_headings(headings, time_limit: float, where: str) -> None:

@@ -1,5 +1,6 @@
 """The figures of a course run: the path with its waypoints, the planned path, the current
-and the tank's walls, and the heading against its reference. Matplotlib is imported when a
+and the tank's walls, the heading against its reference, and (a depth task) the depth and
+the pitch against their references with the actuators' commands. Matplotlib is imported when a
 figure is drawn (:func:`foldfin.views.figure_files.pyplot`)."""
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from foldfin.control.run import CourseRun
 from foldfin.model.reference_forces import water_velocity
 from foldfin.views.figure_files import pyplot, save_figure
 
-__all__ = ["ARROWS", "DPI", "current_arrows", "planned_points", "plot_heading", "plot_path"]
+__all__ = ["ARROWS", "DPI", "current_arrows", "planned_points", "plot_depth", "plot_heading",
+           "plot_path"]
 
 DPI = 120
 """Resolution of the PNG figures, dots per inch."""
@@ -108,4 +110,34 @@ def plot_heading(run: CourseRun, path: Path) -> Path:
     for a in (ax, ax_u):
         a.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
+    return save_figure(fig, path, DPI)[0]
+
+
+def plot_depth(run: CourseRun, path: Path) -> Path:
+    """The depth and its reference (m), the pitch and its reference (deg, positive nose
+    down), and the commanded slider (mm) and directional angle (deg) against time, into the
+    PNG ``path``."""
+    plt = pyplot()
+    result, log = run.result, run.log
+    fig, (ax, ax_p, ax_u) = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    if result.time.size:
+        ax.plot(result.time, result["depth"], color="C0", label="depth")
+        ax_p.plot(result.time, np.degrees(result["pitch"]), color="C0", label="pitch θ")
+        ax_u.plot(result.time, 1e3 * result["x_s"], color="C2", label="slider x_s (mm)")
+        ax_u.plot(result.time, np.degrees(result["beta_L"]), color="C3",
+                  label="directional angle β (deg)")
+    ax.step(log["t_s"], log["depth_ref_m"], where="post", color="C1", label="reference")
+    ax.invert_yaxis()
+    ax.set(ylabel="depth (m)", title=f"{run.course.title}: {run.outcome}")
+    ax_p.step(log["t_s"], np.degrees(log["pitch_ref_rad"]), where="post", color="C1",
+              label="pitch reference")
+    ax_p.set(ylabel="pitch (deg, nose down)")
+    ax_u.step(log["t_s"], 1e3 * log["slider_command_m"], where="post", color="C2",
+              alpha=0.5, linestyle="--", label="slider command (mm)")
+    ax_u.step(log["t_s"], np.degrees(log["tilt_command_rad"]), where="post", color="C3",
+              alpha=0.5, linestyle="--", label="angle command (deg)")
+    ax_u.set(xlabel="time t (s)", ylabel="actuators")
+    for a in (ax, ax_p, ax_u):
+        a.grid(True, alpha=0.3)
+        a.legend(loc="best", fontsize="small")
     return save_figure(fig, path, DPI)[0]

@@ -16,13 +16,18 @@ and carry one state variable from one decision to the next (forward Euler):
 
 Neither reads a current or a speed: a drift in the plant (a current, a sideslip) shows only
 as a cross-track error, which the state integrates away.
+
+* :func:`vertical_los` -- the vertical plane of Fossen's 3-D LOS (Fossen 2021, ch. 12): on a
+  segment that descends by ``d1 - d0`` over its horizontal length, the desired descent angle
+  gamma_d = pi_v - atan(e_v / Delta_v) from the vertical cross-track error e_v (m, positive:
+  deeper than the path); no state.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["alos", "ilos"]
+__all__ = ["alos", "ilos", "vertical_los"]
 
 
 def alos(pi_p: float, e: float, beta_hat: float, lookahead: float, adaptation: float,
@@ -39,3 +44,20 @@ def ilos(pi_p: float, e: float, y_int: float, lookahead: float, sigma: float,
     z = e + sigma * y_int
     return (pi_p - math.atan(z / lookahead),
             y_int + dt * lookahead * e / (z * z + lookahead * lookahead))
+
+
+def vertical_los(along: float, depth: float, d0: float, d1: float, length: float,
+                 lookahead: float) -> tuple[float, float]:
+    """(gamma_d rad, e_v m) on the segment whose depth goes from ``d0`` to ``d1`` (m, positive
+    down) over its horizontal ``length`` (m), at the horizontal along-track distance ``along``
+    (m) and the depth ``depth`` (m), with the vertical look-ahead distance ``lookahead`` (m).
+
+    In the vertical plane of the segment, with the along-track distance s and the depth below
+    the segment's start h = depth - d0, the path's descent angle is
+    pi_v = atan2(d1 - d0, length), the vertical cross-track error
+    e_v = -s sin(pi_v) + h cos(pi_v) (positive: below the path), and the desired descent
+    angle gamma_d = pi_v - atan(e_v / lookahead) (positive: diving; Fossen 2021, ch. 12,
+    with depth for Fossen's z)."""
+    pi_v = math.atan2(d1 - d0, length)
+    e_v = -along * math.sin(pi_v) + (depth - d0) * math.cos(pi_v)
+    return pi_v - math.atan(e_v / lookahead), e_v

@@ -23,13 +23,23 @@ import numpy as np
 from foldfin.config.params import Config
 from foldfin.control.controllers import TELEMETRY, Controller, PathFollower
 from foldfin.control.course import Course
+from foldfin.control.depth import DepthController
 from foldfin.control.guidance import wrap_angle
 from foldfin.control.navigation import Ideal, Navigation
 from foldfin.control.plant import Observation, Plant
-from foldfin.control.scoring import CourseMetrics, HeadingStep, energy, step_response
-from foldfin.model.layout import I_PSI, I_X, I_Y
+from foldfin.control.scoring import (
+    CourseMetrics,
+    HeadingStep,
+    depth_scores,
+    energy,
+    polyline_depth,
+    step_response,
+)
+from foldfin.model.layout import I_PSI, I_X, I_Y, K_QUATERNION, K_X
 from foldfin.model.scenario import STROKE_TOLERANCE, initial_state
+from foldfin.model.spatial import robot
 from foldfin.result import Result
+from foldfin.simulation import spatial
 
 __all__ = ["OUTCOMES", "CourseRun", "LoopLog", "closed_loop", "run_course", "score_course"]
 
@@ -70,16 +80,21 @@ class LoopLog:
 def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
                 stop: Callable[[Observation], str | None] | None = None,
                 log: LoopLog | None = None, seed: int | None = None,
-                navigation: Navigation | None = None) -> str:
+                navigation: Navigation | None = None,
+                depth: DepthController | None = None) -> str:
     """Run ``controller`` on ``plant`` from its current state for ``time_limit`` s: returns
     the outcome (:data:`OUTCOMES`). The controller reads ``navigation``'s estimate (default
     :class:`~foldfin.control.navigation.Ideal`: the truth), whose sensors the plant stops for
     at their instants between control instants. Before every decision and at the end,
     ``stop(truth)`` may end the run with an outcome, then ``controller.done(estimate)`` ends
     it ``"finished"``; ``log`` gets the controller's and the navigation's telemetry at every
-    control instant. ``seed`` seeds the controller and the sensors."""
+    control instant. ``seed`` seeds the controller and the sensors. ``depth`` (the six-DOF
+    robot's depth loop, deciding with the controller at its instants) sets the plant's
+    directional angles and slider after every decision."""
     navigation = navigation or Ideal()
     controller.reset(seed)
+    if depth is not None:
+        depth.reset()
     navigation.reset(plant.t, plant.y, seed)
     dt = controller.control_period
     n = max(1, math.ceil(time_limit / dt - STROKE_TOLERANCE))
@@ -91,8 +106,11 @@ def closed_loop(plant: Plant, controller: Controller, time_limit: float, *,
         if outcome is not None:
             return outcome
         action = controller(t, observation)
+        if depth is not None:
+            plant.set_depth_commands(*depth(t, observation))
         if log is not None:
-            log.add(t, controller, navigation.telemetry(truth))
+            log.add(t, controller, {**navigation.telemetry(truth),
+                                    **(depth.telemetry() if depth is not None else {})})
         plant.command(action, controller.apply)
         t_next = min((k + 1) * dt, time_limit)
         for t_sensor in navigation.instants(plant.t, t_next):
@@ -135,7 +153,13 @@ class CourseRun:
 
 def start_state(config: Config, start: tuple[float, float, float]) -> np.ndarray:
     """The configuration's initial state moved to the pose ``start`` (x m, y m, heading
-    rad)."""
+    rad); the six-DOF robot's level at ``body3d.start_depth``."""
+    if spatial(config):
+        y0 = robot.start_state(config)
+        y0[K_X], y0[K_X + 1] = start[:2]
+        y0[K_QUATERNION:K_QUATERNION + 4] = (math.cos(0.5 * start[2]), 0.0, 0.0,
+                                             math.sin(0.5 * start[2]))
+        return y0
     y0 = initial_state(config)
     y0[I_X], y0[I_Y], y0[I_PSI] = start
     return y0
@@ -154,7 +178,8 @@ def run_course(course: Course, seed: int | None = 0) -> CourseRun:
 
     navigation = course.navigation.make() if course.navigation is not None else None
     outcome = closed_loop(plant, controller, course.time_limit, stop=stop, log=log,
-                          seed=seed, navigation=navigation)
+                          seed=seed, navigation=navigation,
+                          depth=course.make_depth_controller(controller.control_period))
     if outcome == "timed-out" and course.kind == "heading":
         outcome = "finished"  # a schedule is done when its time is up
     result = plant.result(meta={"course": course.title, "controller": course.controller,
@@ -210,4 +235,14 @@ def score_course(course: Course, controller: Controller, result: Result, outcome
             math.isnan(v) for v in settling) else math.nan
         metrics["overshoot"] = max(s.response.overshoot_pct for s in steps) / 100.0 \
             if steps else math.nan
+    if course.depth is not None and t.size:
+        if course.depth.schedule:
+            metrics.update(depth_scores(t, result["depth"], result["pitch"],
+                                        schedule=course.depth.schedule))
+        else:
+            points = np.array((course.start[:2], *course.waypoints))
+            reference = polyline_depth(result["X"], result["Y"], points,
+                                       np.array(course.depth.depths))
+            metrics.update(depth_scores(t, result["depth"], result["pitch"],
+                                        reference=reference))
     return CourseMetrics(**metrics)

@@ -8,7 +8,10 @@ them to a course's record and gathers them in a :class:`CourseMetrics`.
   settling time (the step's start to the last time the error leaves the +-5 degree band),
   overshoot (the largest excursion past the target, % of the step), all in the direction of
   the turn taken (:func:`turn_taken`);
-* :func:`energy` -- the motors' input energy, the integral of ``power_in`` (A10), J.
+* :func:`energy` -- the motors' input energy, the integral of ``power_in`` (A10), J;
+* :func:`depth_settling` -- of one depth step: from the step to the last entry into the
+  +-2 cm band; :func:`polyline_depth` -- the depth of a path with depths below each point;
+  :func:`depth_scores` -- the depth metrics of a run.
 """
 
 from __future__ import annotations
@@ -21,13 +24,18 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.control.depth import schedule_depth
 from foldfin.control.guidance import wrap_angle
 
-__all__ = ["SETTLING_BAND", "CourseMetrics", "HeadingStep", "StepResponse", "energy",
+__all__ = ["DEPTH_BAND", "SETTLING_BAND", "CourseMetrics", "depth_scores", "depth_settling",
+           "polyline_depth", "HeadingStep", "StepResponse", "energy",
            "step_response", "turn_taken"]
 
 SETTLING_BAND = math.radians(5.0)
 """Half-width of the settling band of a heading step, rad (+-5 degrees)."""
+
+DEPTH_BAND = 0.02
+"""Half-width of the settling band of a depth step, m (+-2 cm)."""
 
 
 @dataclass(frozen=True)
@@ -120,6 +128,17 @@ class CourseMetrics:
     overshoot: float | None = _unit("1", default=None)
     """A heading schedule: the largest overshoot of its steps, as a fraction of the step
     (0.05: 5 %; NaN: no step)."""
+    depth_settling_s: float | None = _unit("s", default=None)
+    """A depth task: the longest time from a depth step (a schedule's entry) to the last
+    entry into +-2 cm of its depth, within the step's window; on a path with depths, the
+    first time within +-2 cm of the path's depth; s (NaN: never)."""
+    depth_rms_m: float | None = _unit("m", default=None)
+    """A depth task: the RMS depth error from the first settling to the end, m (NaN: never
+    settled)."""
+    depth_max_error_m: float | None = _unit("m", default=None)
+    """A depth task: the largest depth error from the first settling to the end, m."""
+    pitch_max_deg: float | None = _unit("deg", default=None)
+    """A depth task: the largest magnitude of the pitch over the run, deg."""
 
     @classmethod
     def units(cls) -> dict[str, str]:
@@ -193,3 +212,61 @@ def energy(t: np.ndarray, power: np.ndarray) -> float:
     if t.size < 2:
         return 0.0
     return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+
+
+def depth_settling(t: np.ndarray, depth: np.ndarray, target: float, start: float,
+                   end: float, band: float = DEPTH_BAND) -> float:
+    """From ``start`` (s) to the last entry of ``depth`` (m, at times ``t`` s) into
+    +-``band`` (m) of ``target`` (m) within [start, end], s; 0 if never outside, NaN if
+    outside at the window's end."""
+    keep = (t >= start) & (t <= end)
+    tt, error = t[keep], depth[keep] - target
+    outside = np.flatnonzero(np.abs(error) > band)
+    if tt.size == 0 or (outside.size and outside[-1] == tt.size - 1):
+        return math.nan
+    return 0.0 if outside.size == 0 else float(tt[outside[-1] + 1] - start)
+
+
+def polyline_depth(x: np.ndarray, y: np.ndarray, points: np.ndarray, depths: np.ndarray
+                   ) -> np.ndarray:
+    """The depth (m) of the path through ``points`` ((n, 2), m) with ``depths`` ((n,), m)
+    below them, at the horizontally nearest point of the path to each (x, y) (m): the depth
+    interpolated along that segment."""
+    px, py = np.asarray(x)[:, None], np.asarray(y)[:, None]
+    a, b = points[:-1], points[1:]
+    d = b - a
+    length2 = np.maximum((d ** 2).sum(axis=1), 1e-300)
+    s = np.clip(((px - a[:, 0]) * d[:, 0] + (py - a[:, 1]) * d[:, 1]) / length2, 0.0, 1.0)
+    dist = (px - a[:, 0] - s * d[:, 0]) ** 2 + (py - a[:, 1] - s * d[:, 1]) ** 2
+    k = np.argmin(dist, axis=1)
+    rows = np.arange(k.size)
+    return depths[k] + s[rows, k] * (depths[k + 1] - depths[k])
+
+
+def depth_scores(t: np.ndarray, depth: np.ndarray, pitch: np.ndarray,
+                 schedule: tuple[tuple[float, float], ...] = (),
+                 reference: np.ndarray | None = None) -> dict[str, float]:
+    """``depth_settling_s``, ``depth_rms_m``, ``depth_max_error_m`` and ``pitch_max_deg`` of a
+    run's ``depth`` and ``pitch`` (m, rad at times ``t`` s) against a depth ``schedule``
+    ((from time s, depth m); the start depth before its first time is not a step) or the
+    path's depth ``reference`` at every sample (m)."""
+    if reference is None:
+        reference = np.array([schedule_depth(schedule, ti) for ti in t])
+        before = [float(depth[0])] + [target for _, target in schedule[:-1]]
+        steps = [(start, target, schedule[i + 1][0] if i + 1 < len(schedule)
+                  else float(t[-1])) for i, (start, target) in enumerate(schedule)
+                 if abs(target - before[i]) > DEPTH_BAND]
+        times = [depth_settling(t, depth, target, start, end) for start, target, end in steps]
+        settling = math.nan if any(math.isnan(v) for v in times) else max(times, default=0.0)
+        first = steps[0][0] + times[0] if steps else float(t[0])
+    else:
+        inside = np.flatnonzero(np.abs(depth - reference) <= DEPTH_BAND)
+        settling = float(t[inside[0]] - t[0]) if inside.size else math.nan
+        first = t[0] + settling
+    after = t >= first if not math.isnan(first) else np.zeros(t.size, dtype=bool)
+    error = (depth - reference)[after]
+    return {"depth_settling_s": settling,
+            "depth_rms_m": float(np.sqrt(np.mean(error ** 2))) if error.size else math.nan,
+            "depth_max_error_m": float(np.max(np.abs(error))) if error.size else math.nan,
+            "pitch_max_deg": math.degrees(float(np.max(np.abs(pitch)))) if t.size else math.nan}
+
