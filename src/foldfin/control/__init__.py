@@ -10,7 +10,9 @@
   :func:`~foldfin.control.run.score_course`;
 * :mod:`~foldfin.control.scoring` -- step response, cross-track error, energy, and
   :class:`CourseMetrics`, a course run's metrics with their units;
-* :mod:`~foldfin.control.figures` -- the path and heading figures.
+* :mod:`~foldfin.control.depth` -- the six-DOF robot's depth and pitch loop
+  (:class:`DepthController`, :class:`DepthSpec`) on the slider or the directional angle;
+* :mod:`~foldfin.control.figures` -- the path, heading and depth figures.
 
 Layer 9 (beside the studies): imports the layers below; ``cli`` and ``envs`` import it.
 """
@@ -25,6 +27,8 @@ from foldfin.control.controllers import make_controller as make_controller
 from foldfin.control.course import COURSE_FILE as COURSE_FILE
 from foldfin.control.course import Course as Course
 from foldfin.control.course import load_course as load_course
+from foldfin.control.depth import DepthController as DepthController
+from foldfin.control.depth import DepthSpec as DepthSpec
 from foldfin.control.plant import Observation as Observation
 from foldfin.control.plant import Plant as Plant
 from foldfin.control.run import CourseRun as CourseRun
@@ -33,5 +37,6 @@ from foldfin.control.run import run_course as run_course
 from foldfin.control.scoring import CourseMetrics as CourseMetrics
 
 __all__ = ["ALOS", "CONTROLLERS", "COURSE_FILE", "Controller", "Course", "CourseMetrics",
-           "CourseRun", "HeadingPID", "Observation", "OpenLoop", "Plant", "closed_loop",
-           "differential_amplitudes", "load_course", "make_controller", "run_course"]
+           "CourseRun", "DepthController", "DepthSpec", "HeadingPID", "Observation", "OpenLoop",
+           "Plant", "closed_loop", "differential_amplitudes", "load_course", "make_controller",
+           "run_course"]
