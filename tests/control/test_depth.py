@@ -269,3 +269,13 @@ def test_the_square_holds_its_depth(spatial_kernels_compiled):
     run = run_course(load_course(EXAMPLES / "course_square_3d.toml"))
     assert run.outcome == "finished"
     assert run.metrics.depth_rms_m <= 0.02 and run.metrics.cross_track_rms_m <= 0.06
+
+
+@pytest.mark.parametrize("example", ["dive.toml", "course_square_3d.toml"])
+def test_a_tuning_case_gives_back_the_depth_course_through_json(example):
+    # a tuning worker rebuilds the course from the store's JSON: without its depth task it
+    # would swim the planar robot
+    from foldfin.control.tuning import case_course, case_point
+
+    course = load_course(EXAMPLES / example)
+    assert case_course(json.loads(json.dumps(case_point(course, {})))) == course

@@ -83,6 +83,7 @@ from foldfin.config.params import Config
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, fin_joint
 from foldfin.control.controllers import CONTROLLERS, GAIN_HIGH, GAIN_UNITS
 from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_course
+from foldfin.control.depth import DepthSpec
 from foldfin.control.gains_file import write_gains
 from foldfin.control.guidance import Tank
 from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
@@ -331,7 +332,8 @@ def case_point(course: Course, gains: Mapping[str, float]) -> dict[str, Any]:
             "options": dict(course.options),
             "guidance": dataclasses.asdict(course.guidance),
             "navigation": None if course.navigation is None
-            else dataclasses.asdict(course.navigation)}
+            else dataclasses.asdict(course.navigation),
+            "depth": None if course.depth is None else dataclasses.asdict(course.depth)}
 
 
 def _tuples(value: Any) -> Any:
@@ -357,6 +359,13 @@ def _navigation_of(table: Mapping[str, Any] | None) -> NavigationSpec | None:
         for key, value in table.items()})
 
 
+def _depth_of(table: Mapping[str, Any] | None) -> DepthSpec | None:
+    """The :class:`DepthSpec` of its :func:`dataclasses.asdict` form (None: none)."""
+    if table is None:
+        return None
+    return DepthSpec(**{k: dict(v) if k == "gains" else _tuples(v) for k, v in table.items()})
+
+
 def case_course(point: Mapping[str, Any]) -> Course:
     """The course of a case point (:func:`case_point`'s form, or its JSON)."""
     tank = point["tank"]
@@ -369,7 +378,8 @@ def case_course(point: Mapping[str, Any]) -> Course:
                   headings=tuple(tuple(h) for h in point["headings"]),
                   options=dict(point["options"]),
                   guidance=_guidance_of(point["guidance"]),
-                  navigation=_navigation_of(point["navigation"]))
+                  navigation=_navigation_of(point["navigation"]),
+                  depth=_depth_of(point["depth"]))
 
 
 def run_case(point: dict[str, Any]) -> dict[str, Any]:
