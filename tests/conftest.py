@@ -64,6 +64,13 @@ try:
     config = Config().with_overrides({"body3d.slider_mass": 0.2})
     SpatialBody(config).rhs(0.0, state())
     SliderBody(config, command=0.01).rhs(0.0, slider_state(state(), 0.0))
+    from foldfin.config.presets import get_config
+    from foldfin.model.spatial.robot import Robot
+    from foldfin.simulation import simulate
+    robot = get_config("paper", "T2").with_overrides({
+        "body3d.dynamics": "six-dof", "drive.frequency": 2.0, "run.duration": 2.0})
+    simulate(robot)
+    Robot(robot).rigid_terms(Robot(robot).start_state())
 finally:
     Path(sys.argv[1] + ".spatial").touch()
 """

@@ -17,6 +17,7 @@ rows are 1e-5 of the body's, so one scale for the whole matrix would not see the
 """
 
 import numpy as np
+import pytest
 from kane_robot import BODY, derived, fin_values, kane_terms
 from scipy.integrate import solve_ivp
 
@@ -190,6 +191,7 @@ def test_free_kane_tree_at_a_fixed_tilt_keeps_its_energy_and_kirchhoff_invariant
     assert drift < 1e-9, drift
 
 
+@pytest.mark.usefixtures("spatial_kernels_compiled")
 def test_compiled_tree_is_the_kane_tree_at_random_tilts_rates_and_accelerations():
     """The robot's rigid terms (the body's M_RB and C_RB nu and the fins' inertia, no fluid)
     equal Kane's at 50 random states, tilts, tilt rates and tilt accelerations."""
