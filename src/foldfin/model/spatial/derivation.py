@@ -230,13 +230,14 @@ fin_mass(sin_q, cos_q, sin_b, cos_b, P, M, Mb)
     mass matrix in nu = (u, v, w, p, q, r, q_f'), kg / kg m / kg m^2.
 fin_bias(sin_q, cos_q, sin_b, cos_b, nu, bd, P, c)
     Fills ``c`` (12, N / N m), the fins' velocity products: ``M nu' + Mb beta'' + c = Q``.
-strip_<K><part>(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+strip_<K><part>(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
                 u, v, w, p, q, r, P)
-    Fin K = L or R, part 0 (hinge base), 1 (upper panel), 2 (lower panel): the strip at
-    ``ell`` (m) along the span. Returns ``(vn, g0, ..., g7, gb, h, nx, ny, nz, rx, ry,
-    rz)``: the normal velocity (m/s) ``vn = g . (u, v, w, p, q, r, thd, gad) + gb bed``,
-    the velocity-product part ``h`` of the normal acceleration (m/s^2), the unit normal and
-    the strip's centre (m), both in the body frame.
+    Fin K = L or R, part 0 (hinge base), 1 (upper panel), 2 (lower panel): the strips along
+    the span. Every strip quantity but the normal is affine in the span coordinate ell (m),
+    so the function returns each at ell = 0 and its slope, ``(vn_0, g0_0, ..., g7_0, gb_0,
+    h_0, rx_0, ry_0, rz_0, vn_1, ..., rz_1, nx, ny, nz)``: the normal velocity (m/s)
+    ``vn = g . (u, v, w, p, q, r, thd, gad) + gb bed``, the velocity-product part ``h`` of
+    the normal acceleration (m/s^2), the strip's centre (m) and the unit normal, body frame.
 centroid_<K><part>(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
     Panel ``part`` (1, 2) of fin K: its centroid (m, body frame) and the derivatives of it in
     theta_K and gamma_Kpart (m/rad), 9 values.
@@ -251,9 +252,14 @@ from numba import njit
 
 '''
 
-STRIP_OUTPUTS = ("vn", "g0", "g1", "g2", "g3", "g4", "g5", "g6", "g7", "gb", "h", "nx", "ny",
-                 "nz", "rx", "ry", "rz")
-"""What each generated strip function returns, in order."""
+STRIP_AFFINE = ("vn", "g0", "g1", "g2", "g3", "g4", "g5", "g6", "g7", "gb", "h", "rx", "ry",
+                "rz")
+"""The strip quantities that are affine in the span coordinate ell (the strip's centre is,
+since the chord is linear in ell, and so is everything linear in it)."""
+STRIP_OUTPUTS = tuple(f"{name}_0" for name in STRIP_AFFINE) \
+    + tuple(f"{name}_1" for name in STRIP_AFFINE) + ("nx", "ny", "nz")
+"""What each generated strip function returns, in order: the affine quantities at ell = 0,
+their slopes d/d(ell), and the unit normal (which does not depend on ell)."""
 
 _PART_ARGS = "sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be"
 _PART_TRIG = {"math.sin(th)": "sin_th", "math.cos(th)": "cos_th", "math.sin(ga)": "sin_ga",
@@ -314,9 +320,14 @@ def generate_module() -> str:
         for part in (0, 1, 2):
             vn, g, g_beta, h, n, r = strip_kinematics(sym, side, part)
             ren = _part_renaming(sym, side, part)
-            exprs = [sp.sympify(e).xreplace(ren) for e in [vn, *g, g_beta, h, *n, *r]]
+            ell = sym["ell"]
+            affine = [sp.sympify(e) for e in [vn, *g, g_beta, h, *r]]
+            exprs = [e.subs(ell, 0) for e in affine] + [sp.diff(e, ell) for e in affine] \
+                + [sp.sympify(e) for e in n]
+            # numbers as floats: the engine indexes the returned tuple, which must be uniform
+            exprs = [sp.Float(e) if e.is_number else e.xreplace(ren) for e in exprs]
             name = f"strip_{side}{part}"
-            body = emit(name, f"ell, {_PART_ARGS}, thd, gad, bed, {body_args}, P", exprs, sym,
+            body = emit(name, f"{_PART_ARGS}, thd, gad, bed, {body_args}, P", exprs, sym,
                         lambda k, code: f"{STRIP_OUTPUTS[k]} = {code}", _PART_TRIG)
             angles_only_through_trig(name, body, ["th", "ga", "be"])
             blocks.append(body + "\n    return " + ", ".join(STRIP_OUTPUTS) + "\n")

@@ -145,15 +145,22 @@ I_ROLL = SPATIAL_OUTPUT_INDEX["roll"]
 I_PITCH = SPATIAL_OUTPUT_INDEX["pitch"]
 I_DEPTH = SPATIAL_OUTPUT_INDEX["depth"]
 I_THRUST_Z = SPATIAL_OUTPUT_INDEX["thrust_z"]
+S_VN, S_G, S_GB, S_H, S_R = 0, 1, 9, 10, 11
+"""Offsets in a generated strip function's values (``spatial.derivation.STRIP_OUTPUTS``):
+v_n, g (8), g_beta, h, the centre (3), each at ell = 0; ``+ S_SLOPE`` their slopes in ell."""
+S_SLOPE = 14
+S_NORMAL = 2 * S_SLOPE
+"""Offset of the unit normal (3)."""
+N_STRIP_OUT = S_NORMAL + 3
 C_N, C_VN, C_G, C_MU, C_DRAG, C_H, C_GB = 0, 3, 4, 12, 13, 14, 15
 """Columns of a stored strip: its normal (3), v_n relative to the water (m/s), g (8), mu (kg),
 the drag (N), h (m/s^2), g_beta (m/rad)."""
 N_STRIP_VALUES = 16
 WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_M_BETA, WORK_C_RIGID, WORK_SIN_Q, WORK_COS_Q, \
-    WORK_STRIPS, WORK_BETA, WORK_ROW = range(11)
+    WORK_STRIPS, WORK_BETA, WORK_ROW, WORK_STRIP = range(12)
 """The work space's arrays: M, f, nu', the fins' rigid M, M_beta and c, the sines and cosines
 of q_f, the stored strips, the shafts' (sin, cos, rate, acceleration) and a strip's two rows
-(its projection and its acceleration coefficients)."""
+(its projection and its acceleration coefficients), and a part's strip values."""
 
 
 def pack_robot(config: Config) -> np.ndarray:
@@ -204,7 +211,8 @@ def new_work() -> tuple[np.ndarray, ...]:
     n = N_SPATIAL_NU
     return (np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros((n, n)), np.zeros((n, 2)),
             np.zeros(n), np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
-            np.zeros((N_STRIPS, N_STRIP_VALUES)), np.zeros((4, 2)), np.zeros((2, 8)))
+            np.zeros((N_STRIPS, N_STRIP_VALUES)), np.zeros((4, 2)), np.zeros((2, 8)),
+            np.zeros(N_STRIP_OUT))
 
 
 @njit(cache=True, inline="always")
@@ -230,26 +238,27 @@ def water_in_body(P, y, rot, r):
 
 
 @njit(cache=True, inline="always")
-def strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, nu, P):
-    """The generated strip kinematics of part ``part`` of fin ``fin`` (0 left, 1 right)."""
+def strip(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, nu, P):
+    """The generated strip kinematics of part ``part`` of fin ``fin`` (0 left, 1 right):
+    every quantity at ell = 0 and its slope in ell (``S_*``), then the normal."""
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     if fin == 0:
         if part == 0:
-            return gen.strip_L0(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad,
-                                bed, u, v, w, p, q, r, P)
+            return gen.strip_L0(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+                                u, v, w, p, q, r, P)
         if part == 1:
-            return gen.strip_L1(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad,
-                                bed, u, v, w, p, q, r, P)
-        return gen.strip_L2(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
-                            u, v, w, p, q, r, P)
+            return gen.strip_L1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
+                                u, v, w, p, q, r, P)
+        return gen.strip_L2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, u,
+                            v, w, p, q, r, P)
     if part == 0:
-        return gen.strip_R0(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
-                            u, v, w, p, q, r, P)
+        return gen.strip_R0(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, u,
+                            v, w, p, q, r, P)
     if part == 1:
-        return gen.strip_R1(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
-                            u, v, w, p, q, r, P)
-    return gen.strip_R2(ell, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed,
-                        u, v, w, p, q, r, P)
+        return gen.strip_R1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, u,
+                            v, w, p, q, r, P)
+    return gen.strip_R2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, u, v,
+                        w, p, q, r, P)
 
 
 @njit(cache=True, inline="always")
@@ -343,7 +352,7 @@ def current_load(y, P, B, rot, added):
     return load
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def assemble(t, y, P, D, M, f, W, keep):
     """Fill ``M`` (12 x 12) and ``f`` (12) of ``M nu' = f``; returns (tau_L, tau_R) (N m).
     ``keep`` stores the strips in ``W`` for :func:`evaluate`."""
@@ -393,22 +402,29 @@ def assemble(t, y, P, D, M, f, W, keep):
                 sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
             length = P[G_L0] + span if part == 0 else span
             n_cols = 8 if part > 0 else 7
+            values = strip(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_b[fin], cos_b[fin],
+                           thd, gad, bd[fin], nu, P)
+            s = W[WORK_STRIP]
+            for k in range(N_STRIP_OUT):  # into memory once: a tuple indexed by a variable
+                s[k] = values[k]          # would be spilled at every access
+            nx, ny, nz = s[S_NORMAL], s[S_NORMAL + 1], s[S_NORMAL + 2]
             for i in range(n_g):
                 ell = P[P_NODES + i] * length
                 dl = P[P_WEIGHTS + i] * length
-                s = strip(fin, part, ell, sin_th, cos_th, sin_ga, cos_ga, sin_b[fin],
-                          cos_b[fin], thd, gad, bd[fin], nu, P)
-                vn, gb, h = s[0], s[9], s[10]
-                nx, ny, nz = s[11], s[12], s[13]
+                vn = s[S_VN] + ell * s[S_VN + S_SLOPE]
+                gb = s[S_GB] + ell * s[S_GB + S_SLOPE]
+                h = s[S_H] + ell * s[S_H + S_SLOPE]
                 if flowing:
-                    u_c = water_in_body(P, y, rot, (s[14], s[15], s[16]))
+                    u_c = water_in_body(P, y, rot, (s[S_R] + ell * s[S_R + S_SLOPE],
+                                                    s[S_R + 1] + ell * s[S_R + 1 + S_SLOPE],
+                                                    s[S_R + 2] + ell * s[S_R + 2 + S_SLOPE]))
                     vn = vn - (nx * u_c[0] + ny * u_c[1] + nz * u_c[2])
                 width = P[G_BH] if part == 0 else P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
                 for k in range(8):
-                    accel[k] = s[1 + k]
-                    proj[k] = s[1 + k]
+                    accel[k] = s[S_G + k] + ell * s[S_G + k + S_SLOPE]
+                    proj[k] = accel[k]
                 if not full:  # the force applied at the shaft (Eq. 12 in 3-D)
                     proj[0], proj[1], proj[2] = nx, ny, nz
                     proj[3] = sy * nz
@@ -426,7 +442,7 @@ def assemble(t, y, P, D, M, f, W, keep):
                     row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
                     row[C_VN] = vn
                     for k in range(8):
-                        row[C_G + k] = s[1 + k]
+                        row[C_G + k] = accel[k]
                     row[C_MU] = mu
                     row[C_DRAG] = drag
                     row[C_H] = h
@@ -476,6 +492,12 @@ def assemble(t, y, P, D, M, f, W, keep):
     return tau_l, tau_r
 
 
+assemble_outlined = njit(cache=True)(assemble.py_func)
+""":func:`assemble` compiled once as a function of its own, for :func:`evaluate` and
+:func:`assemble_terms` (the right-hand side inlines it: the per-call cost of passing the work
+arrays is a sixth of the right-hand side's time; a copy per caller would cost compile time)."""
+
+
 @njit(cache=True)
 def rhs(t, y, P, D, W, out):
     """dy/dt (30) of the robot's state ``y`` (``layout.SPATIAL_STATE_TABLE``)."""
@@ -519,7 +541,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     """Accelerations ``nudot`` (12) and the channels ``outputs``
     (``layout.SPATIAL_OUTPUT_TABLE``)."""
     M, f = W[WORK_M], W[WORK_F]
-    tau_l, tau_r = assemble(t, y, P, D, M, f, W, True)
+    tau_l, tau_r = assemble_outlined(t, y, P, D, M, f, W, True)
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -629,7 +651,7 @@ class Robot:
 @njit(cache=True)
 def assemble_terms(t, y, P, D, M, f, W):
     """:func:`assemble` into ``M`` and ``f`` (for tests)."""
-    assemble(t, y, P, D, M, f, W, False)
+    assemble_outlined(t, y, P, D, M, f, W, False)
 
 
 @njit(cache=True)
