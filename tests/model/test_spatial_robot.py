@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from numba import njit
+from robot_cases import FLUID_OFF
 
 from foldfin.config.params import Config
 from foldfin.config.presets import get_config
@@ -139,17 +140,6 @@ def test_the_planar_engine_is_the_robots_special_case(coupling, rng):
 
 def test_default_configuration_is_planar():
     assert Config().body3d.dynamics == "planar"
-
-
-FLUID_OFF = {
-    "fin_hydro.drag_coefficient": 0.0, "fin_hydro.inertia_coefficient": 0.0,
-    "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
-    "body_hydro.moment_coefficient": 0.0, "body3d.pitch_moment_coefficient": 0.0,
-    "body3d.roll_damping": 0.0, "body_hydro.added_mass_x": 0.0, "body_hydro.added_mass_y": 0.0,
-    "body_hydro.added_inertia_z": 0.0, "joint.damping": 0.0, "actuator.damping": 0.0,
-    "options.hinge_stops": "none", "options.coupling": "full"}
-"""No fluid, no dissipation (the paper preset's hinge stops are spring-dampers), the
-multibody coupling: a conservative tree."""
 
 
 def tumbling(robot, rng):

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 import pytest
+from robot_cases import FLUID_OFF
 from scipy.integrate import solve_ivp
 
 from foldfin.config.presets import get_config
@@ -48,13 +49,6 @@ from foldfin.model.spatial.robot_reference import PLANAR_NU, ReferenceRobot
 PLANAR_CASE = {"body3d.cg_z": 0.0, "body3d.tilt_left": 0.0, "body3d.tilt_right": 0.0,
                "body3d.net_buoyancy": 0.0, "body3d.slider_mass": 0.0}
 """The planar special case (with the panels made neutral separately, see ``planar_config``)."""
-FLUID_OFF = {
-    "fin_hydro.drag_coefficient": 0.0, "fin_hydro.inertia_coefficient": 0.0,
-    "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
-    "body_hydro.moment_coefficient": 0.0, "body3d.pitch_moment_coefficient": 0.0,
-    "body3d.roll_damping": 0.0, "body_hydro.added_mass_x": 0.0, "body_hydro.added_mass_y": 0.0,
-    "body_hydro.added_inertia_z": 0.0, "joint.damping": 0.0, "actuator.damping": 0.0,
-    "options.hinge_stops": "none", "options.coupling": "full"}
 TIGHT = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12}
 
 
