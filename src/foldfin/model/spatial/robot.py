@@ -650,8 +650,9 @@ class Robot:
 
 @njit(cache=True)
 def assemble_terms(t, y, P, D, M, f, W):
-    """:func:`assemble` into ``M`` and ``f`` (for tests)."""
-    assemble_outlined(t, y, P, D, M, f, W, False)
+    """:func:`assemble` into ``M`` and ``f`` (for tests; with the strips kept, as
+    :func:`evaluate` calls it, so that the two share one compilation)."""
+    assemble_outlined(t, y, P, D, M, f, W, True)
 
 
 @njit(cache=True)
