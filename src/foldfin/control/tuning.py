@@ -116,7 +116,7 @@ from foldfin.sweep import sqlite as db
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
 from foldfin.sweep.search import AGGREGATES, ALGORITHMS, aggregate, minimised
 from foldfin.sweep.spec import MAX_POINTS, canonical_json
-from foldfin.sweep.variables import VARIABLE_TABLE, Variable, design_config, read_variable
+from foldfin.sweep.variables import VARIABLE_TABLE, Variable, design_config, read_variables
 
 __all__ = ["COEFFICIENTS", "CONDITIONS",
            "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
@@ -842,20 +842,13 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
             except ValueError as exc:
                 raise fail(where, f"condition[{k}].{name}", str(exc)) from None
         conditions.append(Condition(label, values))
-    fields: list[Variable] = []
-    for k, raw in enumerate(doc.get("variable", []), start=1):
-        variable = read_variable(raw, where, f"variable[{k}]")
-        if any(v.key == variable.key for v in fields):
-            raise fail(where, f"variable[{k}].key", f"{variable.key} is declared twice")
-        if variable.key in fixed:
-            raise fail(where, f"variable[{k}].key", f"{variable.key} is both fixed and a "
-                       "variable")
+    fields = read_variables(doc.get("variable", []), where, fixed)
+    for k, variable in enumerate(fields, start=1):
         for c, condition in enumerate(conditions, start=1):
             for name, value in condition.values.items():
                 if variable.key in CONDITIONS[name].sets(value):
                     raise fail(where, f"variable[{k}].key", f"{variable.key} is set by "
                                f"condition[{c}].{name}; move it out of one of them")
-        fields.append(variable)
     objectives = []
     for k, raw in enumerate(doc["objective"], start=1):
         objective = TuneObjective(raw["metric"], raw["goal"], raw.get("aggregate", "max"))

@@ -93,6 +93,7 @@ from foldfin.sweep.variables import (
     Variable,
     design_config,
     read_variable,
+    read_variables,
 )
 
 __all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
@@ -511,15 +512,7 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
     doc = validate(DESIGN_FILE, doc, where)
     study = read_base(doc, where, folder)
     base, preset, label, fixed = study.config, study.preset, study.label, study.fixed
-    variables = []
-    for k, raw in enumerate(doc["variable"], start=1):
-        variable = read_variable(raw, where, f"variable[{k}]")
-        if any(v.key == variable.key for v in variables):
-            raise fail(where, f"variable[{k}].key", f"{variable.key} is declared twice")
-        if variable.key in fixed:
-            raise fail(where, f"variable[{k}].key", f"{variable.key} is both fixed and a "
-                       "variable")
-        variables.append(variable)
+    variables = read_variables(doc["variable"], where, fixed)
     objectives = []
     for k, raw in enumerate(doc["objective"], start=1):
         objective = Objective(raw["metric"], raw["goal"], raw.get("aggregate", "mean"))

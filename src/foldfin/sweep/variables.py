@@ -113,3 +113,19 @@ def read_variable(raw: Mapping[str, Any], where: str, path: str) -> Variable:
     if integer and not isinstance(kind, Integer):
         raise fail(where, f"{path}.integer", f"{key} is not an integer field")
     return Variable(key, float(low), float(high), log=log, integer=integer)
+
+
+def read_variables(raws, where: str, fixed) -> list[Variable]:
+    """The :class:`Variable` of every ``[[variable]]`` table of ``raws`` (file ``where``), each
+    by :func:`read_variable`; a key declared twice, or set by ``[fixed]`` as well (``fixed``:
+    its keys), is refused in one line naming it."""
+    variables: list[Variable] = []
+    for k, raw in enumerate(raws, start=1):
+        variable = read_variable(raw, where, f"variable[{k}]")
+        if any(v.key == variable.key for v in variables):
+            raise fail(where, f"variable[{k}].key", f"{variable.key} is declared twice")
+        if variable.key in fixed:
+            raise fail(where, f"variable[{k}].key", f"{variable.key} is both fixed and a "
+                       "variable")
+        variables.append(variable)
+    return variables
