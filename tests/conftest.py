@@ -133,6 +133,15 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.module is not None and item.module.__name__.rsplit(".", 1)[-1] in PHYSICS_MODULES:
             item.add_marker(pytest.mark.physics)
+    # the tests that wait for the six-DOF kernels run last, so that the workers run the others
+    # while the background warm-up compiles them, instead of idling in the fixture's wait
+    # (the order changes no test: each draws from its own seeded generator)
+    waiting = [item for item in items
+               if "spatial_kernels_compiled" in getattr(item, "fixturenames", ())]
+    if waiting:
+        keep = [item for item in items
+                if "spatial_kernels_compiled" not in getattr(item, "fixturenames", ())]
+        items[:] = keep + waiting
 
 
 @pytest.fixture(autouse=True)

@@ -272,7 +272,7 @@ def test_the_square_holds_its_depth(spatial_kernels_compiled):
 
 
 @pytest.mark.parametrize("example", ["dive.toml", "course_square_3d.toml"])
-def test_a_tuning_case_gives_back_the_depth_course_through_json(example):
+def test_a_tuning_case_gives_back_the_depth_course_through_json(example, spatial_kernels_compiled):
     # a tuning worker rebuilds the course from the store's JSON: without its depth task it
     # would swim the planar robot
     from foldfin.control.tuning import case_course, case_point
