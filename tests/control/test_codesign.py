@@ -4,7 +4,6 @@ changes nothing, bad keys are refused by name, and the shipped example runs at a
 
 from __future__ import annotations
 
-import csv
 import os
 import re
 import signal
@@ -17,9 +16,8 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
+from tune_app import invoke, rows
 
-from foldfin import cli
 from foldfin.config.presets import get_config
 from foldfin.control import load_course, run_course
 from foldfin.control.tuning import load_tune, run_case, tune_from_dict
@@ -69,15 +67,6 @@ def write(tmp_path, text=CODESIGN, name="TUNE.toml"):
     path = tmp_path / name
     path.write_text(text)
     return path
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli.app, ["tune", *map(str, args)], prog_name="foldfin")
-
-
-def rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="module")

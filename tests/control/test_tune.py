@@ -3,7 +3,6 @@ a killed tuning resumes bitwise, and the conditions change what they say."""
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 import os
@@ -18,9 +17,8 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
+from tune_app import invoke, rows
 
-from foldfin import cli
 from foldfin.config.presets import fin_joint, get_config
 from foldfin.control import load_course, run_course
 from foldfin.control.course import Course
@@ -71,15 +69,6 @@ def write(tmp_path, text=TUNE, name="TUNE.toml"):
     path = tmp_path / name
     path.write_text(text)
     return path
-
-
-def invoke(*args):
-    return CliRunner().invoke(cli.app, ["tune", *map(str, args)], prog_name="foldfin")
-
-
-def rows(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="module")

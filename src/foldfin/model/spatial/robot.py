@@ -354,8 +354,9 @@ def current_load(y, P, B, rot, added):
 
 @njit(cache=True, inline="always")
 def assemble(t, y, P, D, M, f, W, keep):
-    """Fill ``M`` (12 x 12) and ``f`` (12) of ``M nu' = f``; returns (tau_L, tau_R) (N m).
-    ``keep`` stores the strips in ``W`` for :func:`evaluate`."""
+    """Fill ``M`` (12 x 12) and ``f`` (12) of ``M nu' = f``; returns (tau_L, tau_R) (N m) and
+    the attitude R(q) (body to inertial) it used. ``keep`` stores the strips in ``W`` for
+    :func:`evaluate`."""
     mr, mb, cr = W[WORK_M_RIGID], W[WORK_M_BETA], W[WORK_C_RIGID]
     sin_q, cos_q, strips = W[WORK_SIN_Q], W[WORK_COS_Q], W[WORK_STRIPS]
     M[:, :] = 0.0
@@ -489,7 +490,7 @@ def assemble(t, y, P, D, M, f, W, keep):
             fin = 0 if j == J_THETA else 1
             M[3, j] = sin_b[fin]
             M[5, j] = cos_b[fin]
-    return tau_l, tau_r
+    return tau_l, tau_r, rot
 
 
 assemble_outlined = njit(cache=True)(assemble.py_func)
@@ -502,14 +503,13 @@ arrays is a sixth of the right-hand side's time; a copy per caller would cost co
 def rhs(t, y, P, D, W, out):
     """dy/dt (30) of the robot's state ``y`` (``layout.SPATIAL_STATE_TABLE``)."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
-    assemble(t, y, P, D, M, f, W, False)
+    rot = assemble(t, y, P, D, M, f, W, False)[2]
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
     rates = prescribed(y, P)
     q = y[K_QUATERNION:K_QUATERNION + 4]
-    rot = rotation(q)
     for i in range(3):
         out[K_X + i] = rot[i, 0] * y[K_NU] + rot[i, 1] * y[K_NU + 1] + rot[i, 2] * y[K_NU + 2]
     out[K_QUATERNION:K_QUATERNION + 4] = quaternion_rate(
@@ -541,7 +541,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     """Accelerations ``nudot`` (12) and the channels ``outputs``
     (``layout.SPATIAL_OUTPUT_TABLE``)."""
     M, f = W[WORK_M], W[WORK_F]
-    tau_l, tau_r = assemble_outlined(t, y, P, D, M, f, W, True)
+    tau_l, tau_r, rot = assemble_outlined(t, y, P, D, M, f, W, True)
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -586,7 +586,6 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     outputs[O_POWER_IN] = tau_r * y[K_NU + J_THETA + 3] + tau_l * y[K_NU + J_THETA]
     outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[K_NU]
     B = P[OFF_BODY:OFF_ROBOT]
-    rot = rotation(y[K_QUATERNION:K_QUATERNION + 4])
     nu_r = y[K_NU:K_NU + 6].copy()
     if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
         v_c = water_in_body(P, y, rot, (0.0, 0.0, 0.0))
