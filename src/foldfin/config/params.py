@@ -18,7 +18,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from foldfin.formats.schema import Boolean, Integer, Number, Text, is_finite_number
+from foldfin.config.materials import CUSTOM, MATERIAL_FIELDS, MATERIAL_NAMES, MATERIALS
 from foldfin.formats.text import known, shown
+
+MAX_SEGMENTS = 12
+"""The most segments a panel may have: beyond it the beam checks are converged to round-off
+(docs/model.md, "Flexible panels") and every segment only adds cost."""
 
 INT64_MAX = 2**63 - 1
 """The largest value of an int field: every int field reaches the compiled (numba) code as a
@@ -172,9 +177,27 @@ class FinPanel(_Validated):
     """I_CF^w, Table II, kg m^2 (``inertia = "table"`` only)."""
     inertia_e: float = -2.54e-6
     """I_CF^e: product of inertia, Table II, kg m^2 (``inertia = "table"`` only)."""
+    segments: int = 1
+    """n: rigid segments along the chord of each panel, joined by bending springs at the
+    Gauss-Legendre stations of the longest chord (docs/model.md, "Flexible panels"); 1 is the
+    paper's rigid panel."""
+    material: str = "PLA"
+    """The panel's material (:data:`foldfin.config.materials.MATERIALS`: PLA, TPU, silicone,
+    PET, or custom); setting it alone also sets ``youngs_modulus``, ``density`` and
+    ``loss_factor`` from its table, keeping the thickness."""
+    youngs_modulus: float = 3.5e9
+    """E: Young's modulus of the panel material, Pa (PLA: makers' data sheets); with the
+    thickness it gives the bending stiffness E t^3 / 12 per unit width. Read only with
+    ``segments`` > 1."""
+    loss_factor: float = 0.02
+    """eta: structural loss factor of the panel material, dimensionless (PLA: Ashby's
+    loss-coefficient chart); each bending spring's damping is eta k / omega_1, omega_1 the
+    first bending frequency of the clamped panel in air. Read only with ``segments`` > 1."""
 
     _positive = ("mass", "span", "root_chord", "tip_chord", "density", "inertia_l",
-                 "inertia_c", "inertia_w")
+                 "inertia_c", "inertia_w", "youngs_modulus")
+    _nonnegative = ("loss_factor",)
+    _choices = {"material": MATERIAL_NAMES}
 
     def chord(self, ell: float) -> float:
         """Chord d(l) at span station ``ell`` (m, 0 at the short edge), m (A6)."""
@@ -220,6 +243,9 @@ class FinPanel(_Validated):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if not 1 <= self.segments <= MAX_SEGMENTS:
+            raise ValueError(f"panel.segments: must be from 1 to {MAX_SEGMENTS}, got "
+                             f"{shown(self.segments)}")
         if self.tip_chord == self.root_chord:
             raise ValueError(f"panel.tip_chord: must differ from root_chord for a trapezoid, "
                              f"got {shown(self.tip_chord)}")
@@ -734,6 +760,14 @@ class Config:
             raise ValueError("options.body_drag: the six-degree-of-freedom hull has only "
                              "'opposing-velocity' (docs/model.md, \"Six degrees of freedom: "
                              f"the body\"), got {self.options.body_drag!r}")
+        if self.panel.segments > 1 and self.options.inertia == "table":
+            raise ValueError("options.inertia: a panel of panel.segments > 1 takes each "
+                             "segment's inertia from its share of the plate ('geometry'); "
+                             "Table II gives only the whole panel's, got 'table'")
+        if self.panel.segments > 1 and self.body3d.dynamics == "six-dof":
+            raise ValueError("panel.segments: the six-degree-of-freedom robot has rigid "
+                             "panels only (docs/model.md, \"Flexible panels\"), got "
+                             f"{self.panel.segments}")
 
     @property
     def hinge_length(self) -> float:
@@ -781,6 +815,8 @@ class Config:
                     name = shown(f"{section}.{key}", quoted=False)
                     raise ValueError(f"unknown key {name}; known: {known(key, names)}")
             coerced = {k: coerce(f"{section}.{k}", v) for k, v in values.items()}
+            if section == "panel":
+                coerced = _material_values(current, coerced)
             changes[section] = dataclasses.replace(current, **coerced)
         return dataclasses.replace(self, **changes)
 
@@ -793,6 +829,21 @@ class Config:
                 raise ValueError(f"override key {shown(key)}: expected section.field")
             nested.setdefault(section, {})[name] = value
         return self.replace_nested(nested)
+
+
+def _material_values(panel: FinPanel, changes: dict[str, Any]) -> dict[str, Any]:
+    """``changes`` of the ``panel`` section with a newly named material's table values added
+    (those not given beside it), and the mass that keeps the panel's thickness when the
+    density changes and no mass is given."""
+    name = changes.get("material")
+    if not isinstance(name, str) or name == CUSTOM or name not in MATERIALS:
+        return changes  # "custom" and unknown names: the values as given (the latter refused)
+    material = MATERIALS[name]
+    out = {k: getattr(material, k) for k in MATERIAL_FIELDS if k not in changes}
+    out.update(changes)
+    if "mass" not in changes and out["density"] != panel.density:
+        out["mass"] = out["density"] * panel.volume
+    return out
 
 
 _FIELDS: dict[str, tuple[dataclasses.Field, ...]] = {

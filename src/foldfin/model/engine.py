@@ -413,34 +413,16 @@ def locked_fin(P):
 
 
 @njit(cache=True, inline="always")
-def assemble(t, y, P, D, M, f, W, keep):
-    """Fill ``M`` (N_NU x N_NU, kg / kg m / kg m^2) and ``f`` (N_NU, N / N m) of ``M nu' = f``.
-
-    ``W`` is the work space of :func:`new_work` (its ``M`` and ``f`` may be the ones filled);
-    ``keep`` also stores the Morison strips in it (for :func:`evaluate`). Returns
-    (tau_L, tau_R) (N m). A locked passive fin's column of ``M`` is replaced by minus its
-    torque's input column, so that the solution's entry there is that torque and the fin's
-    acceleration is zero.
-    """
-    mr = W[WORK_M_RIGID]
-    cr = W[WORK_C_RIGID]
-    sin_q = W[WORK_SIN_Q]
-    cos_q = W[WORK_COS_Q]
-    M[:, :] = 0.0
-    f[:] = 0.0
-    for i in range(N_Q_FIN):  # once per call; every kernel below reads them
-        sin_q[i] = math.sin(y[I_Q_FIN + i])
-        cos_q[i] = math.cos(y[I_Q_FIN + i])
-    nu = y[I_NU:I_NU + N_NU]
+def body_terms(y, P, M, f):
+    """Add the body's own rows of ``M nu' = f`` (the Kirchhoff form of Eq. 11: rigid body in
+    nu, added mass in nu_r = nu - nu_c, Fossen 2021, Eq. 10.3 with Property 8.1) and its fluid
+    load (Eqs. 12, 14) to ``M`` and ``f``, which must hold zeros in those entries."""
     vx, vy, wz = y[I_V_X], y[I_V_Y], y[I_OMEGA_Z]
-    full = int(P[P_COUPLING]) == COUPLING_FULL
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     cx, cy = 0.0, 0.0  # nu_c: the current at the body origin, body frame (m/s)
     if flowing:
         cx, cy = current_in_body(y, P, 0.0, 0.0, math.cos(y[I_PSI]), math.sin(y[I_PSI]))
     vrx, vry = vx - cx, vy - cy  # nu_r = nu - nu_c (exactly nu in still water)
-    # body, Kirchhoff form of Eq. 11: rigid body in nu, added mass in nu_r (Fossen 2021,
-    # Eq. 10.3 with Property 8.1)
     mxx = P[P_M_BODY] + P[P_ADDED_MASS_X]
     myy = P[P_M_BODY] + P[P_ADDED_MASS_Y]
     M[J_V_X, J_V_X] = mxx
@@ -460,6 +442,65 @@ def assemble(t, y, P, D, M, f, W, keep):
     f[J_V_X] += fx
     f[J_V_Y] += fy
     f[J_OMEGA_Z] += mz
+
+
+@njit(cache=True, inline="always")
+def hinge_terms(t, y, P, D, f):
+    """Add the drive, the actuator damping b_M and the hinge stops to the hinge rows of ``f``
+    (and, with the paper's coupling, their reaction to the yaw row). Returns (tau_L, tau_R)
+    (N m)."""
+    tau_l, tau_r, stop_l, stop_r = drive_torques(t, y, P, D)
+    f[J_THETA_L_DOT] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[I_THETA_L_DOT]
+    f[J_THETA_R_DOT] += tau_r + stop_r - P[P_MOTOR_DAMPING] * y[I_THETA_R_DOT]
+    if int(P[P_COUPLING]) != COUPLING_FULL:  # the body feels the motor (and stop) reactions
+        f[J_OMEGA_Z] -= tau_l + tau_r + stop_l + stop_r
+    return tau_l, tau_r
+
+
+@njit(cache=True, inline="always")
+def rubber_joint(y, P, fin, k):
+    """The torque (N m) of the rubber joint (Eq. 7, Table I) of panel ``k`` (0 upper, 1 lower)
+    of fin ``fin`` (0 left, 1 right) at the state ``y``."""
+    i = I_GAMMA_L1 + FIN_STRIDE * fin + k
+    soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
+    return joint_torque(y[i], y[i + DOT_OFFSET], soft, P[P_K_SOFT], P[P_K_STIFF],
+                        P[P_JOINT_DAMPING], P[P_REST_ANGLE])
+
+
+@njit(cache=True, inline="always")
+def lock_fin(P, M):
+    """Replace a locked passive fin's column of ``M`` by minus its torque's input column, so
+    that the solution's entry there is that torque and the fin's acceleration is zero."""
+    j = locked_fin(P)
+    if j >= 0:
+        for r in range(M.shape[0]):
+            M[r, j] = 0.0
+        M[j, j] = -1.0
+        if int(P[P_COUPLING]) != COUPLING_FULL:
+            M[J_OMEGA_Z, j] = 1.0
+
+
+@njit(cache=True, inline="always")
+def assemble(t, y, P, D, M, f, W, keep):
+    """Fill ``M`` (N_NU x N_NU, kg / kg m / kg m^2) and ``f`` (N_NU, N / N m) of ``M nu' = f``.
+
+    ``W`` is the work space of :func:`new_work` (its ``M`` and ``f`` may be the ones filled);
+    ``keep`` also stores the Morison strips in it (for :func:`evaluate`). Returns
+    (tau_L, tau_R) (N m). A locked passive fin's column of ``M`` is replaced by minus its
+    torque's input column (:func:`lock_fin`).
+    """
+    mr = W[WORK_M_RIGID]
+    cr = W[WORK_C_RIGID]
+    sin_q = W[WORK_SIN_Q]
+    cos_q = W[WORK_COS_Q]
+    M[:, :] = 0.0
+    f[:] = 0.0
+    for i in range(N_Q_FIN):  # once per call; every kernel below reads them
+        sin_q[i] = math.sin(y[I_Q_FIN + i])
+        cos_q[i] = math.cos(y[I_Q_FIN + i])
+    nu = y[I_NU:I_NU + N_NU]
+    full = int(P[P_COUPLING]) == COUPLING_FULL
+    body_terms(y, P, M, f)
     # rigid-body inertia of the fins (Eqs. 5-10)
     gen.rigid_mass(sin_q, cos_q, P, mr)
     gen.rigid_bias(sin_q, cos_q, nu, P, cr)
@@ -469,28 +510,15 @@ def assemble(t, y, P, D, M, f, W, keep):
         for j in range(N_NU):
             M[i, j] += mr[i, j]
     morison_pass(y, P, sin_q, cos_q, M, f, W[WORK_STRIPS], keep)
-    # drive, actuator damping and stops on the hinge rows
-    tau_l, tau_r, stop_l, stop_r = drive_torques(t, y, P, D)
-    f[J_THETA_L_DOT] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[I_THETA_L_DOT]
-    f[J_THETA_R_DOT] += tau_r + stop_r - P[P_MOTOR_DAMPING] * y[I_THETA_R_DOT]
-    if not full:  # the body feels the motor (and stop) reaction torques
-        f[J_OMEGA_Z] -= tau_l + tau_r + stop_l + stop_r
+    tau_l, tau_r = hinge_terms(t, y, P, D, f)
     # joints and weight-buoyancy (Eq. 7)
     for fin in range(2):
         for k in range(2):
             i = I_GAMMA_L1 + FIN_STRIDE * fin + k
             j = J_GAMMA_L1_DOT + FIN_STRIDE * fin + k
-            soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
-            f[j] += joint_torque(y[i], y[i + DOT_OFFSET], soft, P[P_K_SOFT], P[P_K_STIFF],
-                                 P[P_JOINT_DAMPING], P[P_REST_ANGLE])
+            f[j] += rubber_joint(y, P, fin, k)
             f[j] += buoyancy_torque(y[i], k + 1, P[P_WEIGHT_MOMENT])
-    j = locked_fin(P)
-    if j >= 0:
-        for r in range(N_NU):
-            M[r, j] = 0.0
-        M[j, j] = -1.0
-        if not full:
-            M[J_OMEGA_Z, j] = 1.0
+    lock_fin(P, M)
     return tau_l, tau_r
 
 

@@ -1,0 +1,1 @@
+"""Bending panels (docs/model.md, "Flexible panels")."""

@@ -1,0 +1,212 @@
+"""The segments of a bending panel: stations, mass properties, springs and strips.
+
+A panel (the trapezoid of A6: span ``l`` in [0, L] from the short edge, chord ``c`` in
+[0, d(l)] from the joint line, ``d(l) = d_s + l (d_p - d_s) / L``) is cut along lines parallel
+to the joint line into ``n`` rigid segments. The cuts, which are the bending joints, sit at the
+``n - 1`` Gauss-Legendre nodes ``x_j`` of the longest chord [0, D] (D = max(d_s, d_p)), and the
+joint at ``x_j`` gets the spring ``k_j = E I(x_j) / w_j`` with ``w_j`` its Gauss weight (m)
+and ``E I(s) = E t^3 b(s) / 12`` the bending stiffness of the beam along the chord whose
+width ``b(s)`` is the panel's span at chord station ``s`` (L up to the shorter edge, then
+tapering to 0 at the longest): the chain's tip deflection under any load is then the Gauss
+quadrature of the unit-load integral of Euler-Bernoulli, exact for a uniform rectangle from
+n = 3 (docs/model.md, "Flexible panels").
+
+Every quantity is SI. The segment ``j`` spans the chord band [x_j, x_{j+1}] (x_0 = 0,
+x_n = D) of the trapezoid; its mass, centroid and inertia follow from the plate's areal
+density ``rho_F t`` by Gauss quadrature over the span sub-intervals where the band's chord
+portion is linear, which is exact for these polynomial moments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from foldfin.config.params import Config
+
+_GAUSS_8 = np.polynomial.legendre.leggauss(8)
+"""Gauss-Legendre nodes and weights on [-1, 1], 8 points: exact for the cubic moments."""
+
+
+@dataclass(frozen=True)
+class Outline:
+    """The trapezoid of one panel: span ``span`` (m), chords ``root_chord`` (at l = 0) and
+    ``tip_chord`` (at l = L) (m); a rectangle when they are equal."""
+
+    span: float
+    root_chord: float
+    tip_chord: float
+
+    @property
+    def longest(self) -> float:
+        """D: the longest chord, m."""
+        return max(self.root_chord, self.tip_chord)
+
+    def chord(self, ell):
+        """d(l), m."""
+        return self.root_chord + ell * (self.tip_chord - self.root_chord) / self.span
+
+    def width(self, s):
+        """b(s): the span (m) of the panel at chord station ``s`` (m): the length of the set
+        of l where d(l) >= s."""
+        s = np.asarray(s, dtype=float)
+        short = min(self.root_chord, self.tip_chord)
+        if self.tip_chord == self.root_chord:
+            return np.where(s <= short, self.span, 0.0)
+        taper = self.span * (self.longest - s) / (self.longest - short)
+        return np.clip(np.where(s <= short, self.span, taper), 0.0, self.span)
+
+    def span_at(self, s: float) -> float:
+        """The span station l (m) where d(l) = ``s`` (clipped to [0, L])."""
+        if self.tip_chord == self.root_chord:
+            return 0.0 if s <= self.root_chord else self.span
+        ell = self.span * (s - self.root_chord) / (self.tip_chord - self.root_chord)
+        return min(max(ell, 0.0), self.span)
+
+
+def stations(n: int, longest: float) -> tuple[np.ndarray, np.ndarray]:
+    """The chord stations ``x_1 .. x_{n-1}`` (m) of the bending joints of an ``n``-segment
+    panel and their Gauss-Legendre weights (m) on [0, ``longest``]; empty for n = 1."""
+    if n == 1:
+        return np.zeros(0), np.zeros(0)
+    x, w = np.polynomial.legendre.leggauss(n - 1)
+    return 0.5 * longest * (x + 1.0), 0.5 * longest * w
+
+
+@dataclass(frozen=True)
+class Segments:
+    """The ``n`` rigid segments of one panel (all four panels are alike), SI units.
+
+    ``edges`` (n + 1): chord stations x_0 = 0 .. x_n = D of the segments' edges, m;
+    ``mass`` (n): kg; ``centroid_span`` (n): span coordinate l of each centroid, m;
+    ``centroid_chord`` (n): chord coordinate of each centroid measured from the segment's own
+    inner edge x_j, m; ``inertia`` (n, 4): centroidal (about the span axis, about the chord
+    axis, about the normal, span-chord product) in kg m^2, as
+    :func:`foldfin.model.inertia.part_inertias` gives the whole panel; ``stiffness`` and
+    ``damping`` (n - 1): the bending joint at x_1 .. x_{n-1}, N m/rad and N m s/rad;
+    ``strips`` (rows, 4): one Morison strip per row: segment index, span station l (m), its
+    length dl (m) and the chord portion (m) of the segment at l (the strip's width).
+    """
+
+    edges: np.ndarray
+    mass: np.ndarray
+    centroid_span: np.ndarray
+    centroid_chord: np.ndarray
+    inertia: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    strips: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return self.mass.size
+
+
+def _intervals(outline: Outline, lo: float, hi: float) -> list[tuple[float, float]]:
+    """The span sub-intervals of [0, L] on which the chord portion of the band [lo, hi]
+    (``clip(d(l) - lo, 0, hi - lo)``) is linear and positive."""
+    cuts = sorted({0.0, outline.span_at(lo), outline.span_at(hi), outline.span})
+    out = []
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        mid = 0.5 * (a + b)
+        if b > a and outline.chord(mid) > lo:
+            out.append((a, b))
+    return out
+
+
+def _portion(outline: Outline, ell, lo: float, hi: float):
+    """The chord portion (m) of the band [lo, hi] at span stations ``ell``."""
+    return np.clip(outline.chord(ell) - lo, 0.0, hi - lo)
+
+
+def band_moments(outline: Outline, lo: float, hi: float, thickness: float,
+                 density: float) -> tuple[float, float, float, tuple[float, ...]]:
+    """Mass (kg), centroid (span l, chord from ``lo``) (m) and centroidal inertia (about span,
+    about chord, about normal, span-chord product; kg m^2) of the chord band [lo, hi] of the
+    uniform plate ``outline`` of ``thickness`` (m) and ``density`` (kg/m^3)."""
+    sums = np.zeros(6)  # area, int l, int c, int l^2, int c^2, int l c (c from lo)
+    node, weight = _GAUSS_8
+    for a, b in _intervals(outline, lo, hi):
+        ell = a + 0.5 * (b - a) * (node + 1.0)
+        w = 0.5 * (b - a) * weight
+        p = _portion(outline, ell, lo, hi)
+        sums += [np.sum(w * p), np.sum(w * ell * p), np.sum(w * p**2 / 2),
+                 np.sum(w * ell**2 * p), np.sum(w * p**3 / 3), np.sum(w * ell * p**2 / 2)]
+    area = sums[0]
+    ls, cs = sums[1] / area, sums[2] / area
+    var_l = sums[3] / area - ls**2
+    var_c = sums[4] / area - cs**2
+    cov = sums[5] / area - ls * cs
+    m = density * thickness * area
+    t2 = thickness**2 / 12
+    return m, ls, cs, (m * (var_c + t2), m * (var_l + t2), m * (var_c + var_l), -m * cov)
+
+
+def strip_rows(outline: Outline, edges: np.ndarray, n_gauss: int) -> np.ndarray:
+    """The Morison strips of every segment: ``n_gauss`` Gauss-Legendre points on each span
+    sub-interval where the segment's chord portion is linear (rows: segment, l, dl, portion;
+    m)."""
+    node, weight = np.polynomial.legendre.leggauss(n_gauss)
+    rows = []
+    for j in range(edges.size - 1):
+        lo, hi = edges[j], edges[j + 1]
+        for a, b in _intervals(outline, lo, hi):
+            ell = a + 0.5 * (b - a) * (node + 1.0)
+            dl = 0.5 * (b - a) * weight
+            for e, d, p in zip(ell, dl, _portion(outline, ell, lo, hi)):
+                rows.append((j, e, d, p))
+    return np.array(rows, dtype=np.float64).reshape(-1, 4)
+
+
+def outline_of(config: Config) -> Outline:
+    """The panel outline of ``config``."""
+    p = config.panel
+    return Outline(p.span, p.root_chord, p.tip_chord)
+
+
+def bending_stiffness(config: Config) -> float:
+    """E t^3 / 12: the plate's bending stiffness per unit width, N m (beam theory; the
+    plate's own E t^3 / (12 (1 - nu^2)) is left to the fit, docs/model.md)."""
+    p = config.panel
+    return p.youngs_modulus * p.thickness**3 / 12
+
+
+def segments(config: Config, first_frequency: float | None = None) -> Segments:
+    """The :class:`Segments` of ``config``'s panel (``panel.segments`` of them).
+
+    Each bending spring's damping is ``eta k_j / omega_1`` (the structural loss factor eta
+    as the viscous damping that dissipates as much per cycle at the first bending frequency
+    omega_1 of the clamped panel in air, rad/s); ``first_frequency`` gives omega_1, else the
+    damping is left 0 (what :func:`foldfin.model.flexible.beam.first_frequency` needs to
+    compute it)."""
+    p = config.panel
+    n = p.segments
+    outline = outline_of(config)
+    x, w = stations(n, outline.longest)
+    edges = np.concatenate([[0.0], x, [outline.longest]])
+    moments = [band_moments(outline, edges[j], edges[j + 1], p.thickness, p.density)
+               for j in range(n)]
+    stiffness = bending_stiffness(config) * outline.width(x) / w
+    if first_frequency is None:
+        damping = np.zeros_like(stiffness)
+    else:
+        damping = p.loss_factor * stiffness / first_frequency
+    return Segments(
+        edges=edges, mass=np.array([m[0] for m in moments]),
+        centroid_span=np.array([m[1] for m in moments]),
+        centroid_chord=np.array([m[2] for m in moments]),
+        inertia=np.array([m[3] for m in moments]).reshape(n, 4),
+        stiffness=stiffness, damping=damping,
+        strips=strip_rows(outline, edges, config.fin_hydro.quadrature_points))
+
+
+def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
+    """The tip of a segment chain in its own plane, (along the root's chord, along its
+    normal) (m), for the segments' absolute angles ``angles`` (rad) from the root's chord."""
+    h = np.diff(edges)
+    return float(np.sum(h * np.cos(angles))), float(np.sum(h * np.sin(angles)))
+
+
+__all__ = ["Outline", "Segments", "band_moments", "bending_stiffness", "outline_of",
+           "segments", "stations", "strip_rows", "tip_offset"]
