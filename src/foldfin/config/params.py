@@ -17,8 +17,8 @@ import sys
 from dataclasses import dataclass, field
 from typing import Any
 
-from foldfin.formats.schema import Boolean, Integer, Number, Text, is_finite_number
 from foldfin.config.materials import CUSTOM, MATERIAL_FIELDS, MATERIAL_NAMES, MATERIALS
+from foldfin.formats.schema import Boolean, Integer, Number, Text, is_finite_number
 from foldfin.formats.text import known, shown
 
 MAX_SEGMENTS = 12
