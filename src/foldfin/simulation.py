@@ -29,6 +29,14 @@ from foldfin.integrators.driver import (
     STATUS_STEP_COLLAPSE,
 )
 from foldfin.model import engine
+from foldfin.model.flexible import engine as flexible_engine
+from foldfin.model.flexible.packing import (
+    flexible_state_table,
+    n_bending,
+    n_nu,
+    n_state,
+    pack_flexible,
+)
 from foldfin.model.layout import (
     DOT_OFFSET,
     I_GAMMA_L1,
@@ -98,6 +106,21 @@ def integrate_robot(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
                      P, D, W, breaks, t_out, h_init, tol, y_max)
 
 
+@njit(cache=True, nogil=True)
+def integrate_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
+                       h_init, tol, y_max):
+    """:func:`integrate_model` of the robot with bending panels
+    (:mod:`foldfin.model.flexible.engine`)."""
+    return integrate(flexible_engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0,
+                     t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True)
+def _evaluate_flexible_series(t, Y, P, Dser, W, nudot, outputs):
+    for k in range(t.size):
+        flexible_engine.evaluate(t[k], Y[k], P, Dser[k], W, nudot[k], outputs[k])
+
+
 @njit(cache=True)
 def _evaluate_robot_series(t, Y, P, Dser, W, nudot, outputs):
     for k in range(t.size):
@@ -139,6 +162,10 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     check_run(config)
     if y0 is not None:
         y0 = check_state(y0, config)
+    if flexible(config) and engine_name == "reference":
+        raise ValueError("engine_name: the robot with bending panels (panel.segments > 1) "
+                         "has no reference engine in simulate (its checks are in "
+                         "tests/model/test_flexible_*.py), got 'reference'")
     if spatial(config) and engine_name == "reference":
         raise ValueError("engine_name: the six-degree-of-freedom robot has no reference "
                          "engine in simulate (use foldfin.model.spatial's references), got "
@@ -159,6 +186,10 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     if spatial(config):
         channels = measure_robot(t, Y, Dser, robot.pack_robot(config))
         units = {name: SPATIAL_UNITS.get(name, UNITS.get(name)) for name in channels}
+    elif flexible(config):
+        channels = measure_flexible(t, Y, Dser, config)
+        units = channel_units(config)
+        units = {name: units[name] for name in channels}
     else:
         channels = measure(t, Y, Dser, pack(config))
         units = {name: UNITS[name] for name in channels}
@@ -207,14 +238,48 @@ def tank_report(limits: TankLimits) -> str:
     return f"; {text} (body3d.tank_depth; not a wall)" if text else ""
 
 
+def measure_flexible(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, config: Config
+                     ) -> dict[str, np.ndarray]:
+    """The recorded channels of a run with bending panels (SI units): the recorded state slots
+    of :func:`foldfin.model.flexible.packing.flexible_state_table` (the planar ones and the
+    bending angles and rates) and the planar outputs."""
+    n_out = t.size
+    nudot = np.zeros((n_out, n_nu(config)))
+    outputs = np.zeros((n_out, N_OUT))
+    if n_out:
+        _evaluate_flexible_series(t, np.ascontiguousarray(Y), pack_flexible(config),
+                                  np.ascontiguousarray(Dser),
+                                  flexible_engine.new_work(n_nu(config)), nudot, outputs)
+    channels = {slot.name: Y[:, i] for i, slot in enumerate(flexible_state_table(config))
+                if slot.kind != INTERNAL}
+    channels.update({slot.name: outputs[:, i] for i, slot in enumerate(OUTPUT_TABLE)
+                     if slot.kind != INTERNAL})
+    return channels
+
+
+def flexible(config: Config) -> bool:
+    """Whether ``config`` runs bending panels (``panel.segments`` > 1)."""
+    return config.panel.segments > 1
+
+
+def channel_units(config: Config) -> dict[str, str]:
+    """The unit of every state and output channel of the model ``config`` runs."""
+    if spatial(config):
+        return {**UNITS, **SPATIAL_UNITS}
+    return {**UNITS, **{slot.name: slot.unit for slot in state_table(config)}}
+
+
 def spatial(config: Config) -> bool:
     """Whether ``config`` runs the six-degree-of-freedom robot (``body3d.dynamics``)."""
     return config.body3d.dynamics == "six-dof"
 
 
 def state_table(config: Config):
-    """The state table of the model ``config`` runs (planar or six-DOF)."""
-    return SPATIAL_STATE_TABLE if spatial(config) else STATE_TABLE
+    """The state table of the model ``config`` runs (planar, with bending panels, or
+    six-DOF)."""
+    if spatial(config):
+        return SPATIAL_STATE_TABLE
+    return flexible_state_table(config) if flexible(config) else STATE_TABLE
 
 
 def measure_robot(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
@@ -265,8 +330,12 @@ def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
                 i = K_Q_FIN + 3 * fin + k
                 y_max[i], field[i] = s.max_angle, "max_angle"
         return y_max, field
-    y_max = np.full(N_STATE, np.inf)
+    y_max = np.full(n_state(config), np.inf)
     field = {}
+    nb4 = 4 * n_bending(config)  # bending angles and rates, after the planar state
+    for i in range(N_STATE, N_STATE + nb4):
+        y_max[i], field[i] = s.max_angle, "max_angle"
+        y_max[i + nb4], field[i + nb4] = s.max_rate, "max_rate"
     for i in (I_V_X, I_V_Y):
         y_max[i], field[i] = s.max_speed, "max_speed"
     for i in (I_OMEGA_Z, *range(I_Q_FIN + DOT_OFFSET, I_Q_FIN + DOT_OFFSET + N_Q_FIN)):
@@ -285,9 +354,10 @@ def step_floor(config: Config) -> float:
 
 def check_state(y0, config: Config | None = None) -> np.ndarray:
     """``y0`` as a new float64 state vector (SI units) of the model ``config`` runs
-    (``layout.N_STATE``, or ``N_SPATIAL_STATE`` for the six-DOF robot); ValueError unless it
+    (``layout.N_STATE``, ``N_SPATIAL_STATE`` for the six-DOF robot, or the flexible robot's
+    :func:`~foldfin.model.flexible.packing.n_state`); ValueError unless it
     has that many values, all finite."""
-    n = N_SPATIAL_STATE if config is not None and spatial(config) else N_STATE
+    n = N_STATE if config is None else len(state_table(config))
     y = np.array(y0, dtype=np.float64)
     if y.shape != (n,) or not np.all(np.isfinite(y)):
         raise ValueError(f"y0: expected {n} finite values, got {y0!r}")
@@ -338,7 +408,7 @@ def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
     s = config.solver
     T = float(P[P_PERIOD])
     names = [slot.name for slot in state_table(config)]
-    units = SPATIAL_UNITS if spatial(config) else UNITS
+    units = channel_units(config)
     if status == STATUS_OUT_OF_BOUNDS:
         y_max, field = state_bounds(config)
         name = names[i_fail]
@@ -369,7 +439,9 @@ def _fastest_channel(config, t, y, P, D, W):
     s = config.solver
     table = state_table(config)
     f = np.zeros(len(table))
-    (robot.rhs if spatial(config) else engine.rhs)(t, y, P, D, W, f)
+    rhs = robot.rhs if spatial(config) else (flexible_engine.rhs if flexible(config)
+                                             else engine.rhs)
+    rhs(t, y, P, D, W, f)
     scaled = np.abs(f) / (s.atol + s.rtol * np.abs(y))
     scaled[[i for i, slot in enumerate(table) if slot.kind == INTERNAL]] = -1.0
     return table[int(np.nanargmax(scaled))].name if np.any(np.isfinite(scaled)) else "?"
@@ -411,6 +483,12 @@ class Stepper:
             self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
             self.W = robot.new_work()
             self.integrate = integrate_robot
+        elif flexible(config):  # the planar start, every panel straight
+            self.P = pack_flexible(config)
+            self.y = (np.concatenate([initial_state(config), np.zeros(8 * n_bending(config))])
+                      if y0 is None else check_state(y0, config))
+            self.W = flexible_engine.new_work(n_nu(config))
+            self.integrate = integrate_flexible
         else:
             self.P = pack(config)
             self.y = initial_state(config) if y0 is None else check_state(y0)

@@ -85,8 +85,8 @@ class Segments:
     axis, about the normal, span-chord product) in kg m^2, as
     :func:`foldfin.model.inertia.part_inertias` gives the whole panel; ``stiffness`` and
     ``damping`` (n - 1): the bending joint at x_1 .. x_{n-1}, N m/rad and N m s/rad;
-    ``strips`` (rows, 4): one Morison strip per row: segment index, span station l (m), its
-    length dl (m) and the chord portion (m) of the segment at l (the strip's width).
+    ``strips`` (rows, 5): the Morison strips, one row per segment a span station reaches
+    (:func:`strip_rows`).
     """
 
     edges: np.ndarray
@@ -144,19 +144,20 @@ def band_moments(outline: Outline, lo: float, hi: float, thickness: float,
 
 
 def strip_rows(outline: Outline, edges: np.ndarray, n_gauss: int) -> np.ndarray:
-    """The Morison strips of every segment: ``n_gauss`` Gauss-Legendre points on each span
-    sub-interval where the segment's chord portion is linear (rows: segment, l, dl, portion;
-    m)."""
+    """The Morison strips of a panel: at each of the ``n_gauss`` Gauss-Legendre stations of
+    the span (the rigid panel's, so that a straight panel is loaded exactly as the rigid
+    one), one row per segment the chord d(l) reaches: (station index, segment, l (m), dl
+    (m), the segment's chord portion (m)); the portions of a station add up to d(l)."""
     node, weight = np.polynomial.legendre.leggauss(n_gauss)
+    ell = 0.5 * outline.span * (node + 1.0)
+    dl = 0.5 * outline.span * weight
     rows = []
-    for j in range(edges.size - 1):
-        lo, hi = edges[j], edges[j + 1]
-        for a, b in _intervals(outline, lo, hi):
-            ell = a + 0.5 * (b - a) * (node + 1.0)
-            dl = 0.5 * (b - a) * weight
-            for e, d, p in zip(ell, dl, _portion(outline, ell, lo, hi)):
-                rows.append((j, e, d, p))
-    return np.array(rows, dtype=np.float64).reshape(-1, 4)
+    for i in range(n_gauss):
+        for j in range(edges.size - 1):
+            p = float(_portion(outline, ell[i], edges[j], edges[j + 1]))
+            if p > 0.0:
+                rows.append((i, j, ell[i], dl[i], p))
+    return np.array(rows, dtype=np.float64).reshape(-1, 5)
 
 
 def outline_of(config: Config) -> Outline:
@@ -181,24 +182,32 @@ def segments(config: Config, first_frequency: float | None = None) -> Segments:
     damping is left 0 (what :func:`foldfin.model.flexible.beam.first_frequency` needs to
     compute it)."""
     p = config.panel
-    n = p.segments
-    outline = outline_of(config)
+    return chain(outline_of(config), p.segments, thickness=p.thickness, density=p.density,
+                 youngs_modulus=p.youngs_modulus, loss_factor=p.loss_factor,
+                 n_gauss=config.fin_hydro.quadrature_points, first_frequency=first_frequency)
+
+
+def chain(outline: Outline, n: int, *, thickness: float, density: float,
+          youngs_modulus: float, loss_factor: float, n_gauss: int,
+          first_frequency: float | None = None) -> Segments:
+    """The :class:`Segments` of ``n`` segments of the plate ``outline`` of ``thickness`` (m),
+    ``density`` (kg/m^3), ``youngs_modulus`` (Pa) and ``loss_factor`` (1), with ``n_gauss``
+    Morison strips per linear span piece; ``first_frequency`` as for :func:`segments`."""
     x, w = stations(n, outline.longest)
     edges = np.concatenate([[0.0], x, [outline.longest]])
-    moments = [band_moments(outline, edges[j], edges[j + 1], p.thickness, p.density)
+    moments = [band_moments(outline, edges[j], edges[j + 1], thickness, density)
                for j in range(n)]
-    stiffness = bending_stiffness(config) * outline.width(x) / w
+    stiffness = youngs_modulus * thickness**3 / 12 * outline.width(x) / w
     if first_frequency is None:
         damping = np.zeros_like(stiffness)
     else:
-        damping = p.loss_factor * stiffness / first_frequency
+        damping = loss_factor * stiffness / first_frequency
     return Segments(
         edges=edges, mass=np.array([m[0] for m in moments]),
         centroid_span=np.array([m[1] for m in moments]),
         centroid_chord=np.array([m[2] for m in moments]),
         inertia=np.array([m[3] for m in moments]).reshape(n, 4),
-        stiffness=stiffness, damping=damping,
-        strips=strip_rows(outline, edges, config.fin_hydro.quadrature_points))
+        stiffness=stiffness, damping=damping, strips=strip_rows(outline, edges, n_gauss))
 
 
 def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
@@ -209,4 +218,4 @@ def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
 
 
 __all__ = ["Outline", "Segments", "band_moments", "bending_stiffness", "outline_of",
-           "segments", "stations", "strip_rows", "tip_offset"]
+           "chain", "segments", "stations", "strip_rows", "tip_offset"]

@@ -1,0 +1,108 @@
+"""The flexible robot's vectors: its parameter block after ``P``, and its state.
+
+The parameter vector of a run with bending panels is the planar ``P``
+(:func:`foldfin.model.packing.pack`, length ``N_P``) followed by the block below (fixed
+offsets ``F_*``, sized for :data:`~foldfin.config.params.MAX_SEGMENTS`, so numba folds them):
+
+* ``F_N``: the segments per panel n; ``F_N_STRIPS``: rows of the strip table used;
+* ``F_EDGES`` (n + 1): chord stations x_0 .. x_n of the segments' edges, m;
+* per segment ``F_MASS`` (kg), ``F_SPAN_C`` (the centroid's span coordinate l, m),
+  ``F_CHORD_C`` (the centroid's chord coordinate from the segment's inner edge, m),
+  ``F_INERTIA`` (4 each: about span, chord, normal, span-chord product; kg m^2),
+  ``F_WEIGHT`` (the segment's weight less its buoyancy, N);
+* per bending joint (at x_1 .. x_{n-1}) ``F_K`` (N m/rad) and ``F_B`` (N m s/rad);
+* ``F_HINGE_I``: the hinge bar's centroidal inertias (about span, z, normal; kg m^2);
+* ``F_STRIPS``: the Morison strips of one panel, rows of (span station, segment, l (m),
+  dl (m), chord portion (m)), :func:`foldfin.model.flexible.segments.strip_rows`.
+
+The state is the planar state (``layout.STATE_TABLE``, every slot where it is) followed by
+the bending angles ``beta_<K><k>_<j>`` (rad; joint j of panel k of fin K, panels in the
+order L1, L2, R1, R2) and then their rates (rad/s); ``beta`` is the angle of segment j
+relative to segment j - 1, so the root segment's angle is the planar ``gamma_Kk``. The
+generalised velocity is the planar ``nu`` followed by the bending rates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from foldfin.config.params import MAX_SEGMENTS, Config
+from foldfin.model.flexible.beam import first_frequency
+from foldfin.model.flexible.segments import segments
+from foldfin.model.inertia import part_inertias
+from foldfin.model.layout import N_NU, N_STATE, STATE_TABLE, Slot
+from foldfin.model.packing import MAX_GAUSS, N_P, pack
+
+PANELS = ("L1", "L2", "R1", "R2")
+"""The panels in the order of the bending slots: (fin, panel k) = (0, 1), (0, 2), (1, 1),
+(1, 2)."""
+
+MAX_STRIP_ROWS = MAX_SEGMENTS * MAX_GAUSS
+"""Rows of the strip table: a row per segment at each span station."""
+
+F_N = N_P
+F_N_STRIPS = F_N + 1
+F_EDGES = F_N_STRIPS + 1
+F_MASS = F_EDGES + MAX_SEGMENTS + 1
+F_SPAN_C = F_MASS + MAX_SEGMENTS
+F_CHORD_C = F_SPAN_C + MAX_SEGMENTS
+F_INERTIA = F_CHORD_C + MAX_SEGMENTS
+F_WEIGHT = F_INERTIA + 4 * MAX_SEGMENTS
+F_K = F_WEIGHT + MAX_SEGMENTS
+F_B = F_K + MAX_SEGMENTS
+F_HINGE_I = F_B + MAX_SEGMENTS
+F_STRIPS = F_HINGE_I + 3
+N_P_FLEX = F_STRIPS + 5 * MAX_STRIP_ROWS
+
+
+def pack_flexible(config: Config) -> np.ndarray:
+    """The parameter vector (float64, ``N_P_FLEX``, SI units) of a run with bending panels:
+    the planar ``P`` and the block of this module."""
+    P = np.zeros(N_P_FLEX)
+    P[:N_P] = pack(config)
+    seg = segments(config, first_frequency(config))
+    n = seg.n
+    P[F_N] = n
+    P[F_N_STRIPS] = seg.strips.shape[0]
+    P[F_EDGES:F_EDGES + n + 1] = seg.edges
+    P[F_MASS:F_MASS + n] = seg.mass
+    P[F_SPAN_C:F_SPAN_C + n] = seg.centroid_span
+    P[F_CHORD_C:F_CHORD_C + n] = seg.centroid_chord
+    P[F_INERTIA:F_INERTIA + 4 * n] = seg.inertia.ravel()
+    buoyant = 1.0 - config.fluid.density / config.panel.density
+    P[F_WEIGHT:F_WEIGHT + n] = seg.mass * buoyant * config.fluid.gravity
+    P[F_K:F_K + n - 1] = seg.stiffness
+    P[F_B:F_B + n - 1] = seg.damping
+    P[F_HINGE_I:F_HINGE_I + 3] = part_inertias(config)["hinge"]
+    P[F_STRIPS:F_STRIPS + seg.strips.size] = seg.strips.ravel()
+    return P
+
+
+def n_bending(config: Config) -> int:
+    """Bending joints per panel, n - 1."""
+    return config.panel.segments - 1
+
+
+def flexible_state_table(config: Config) -> tuple[Slot, ...]:
+    """The state table of a run with bending panels (SI units)."""
+    nb = n_bending(config)
+    angles = tuple(Slot(f"beta_{p}_{j}", "rad", f"bending angle of joint {j} of panel {p} "
+                        "(segment j relative to segment j - 1)")
+                   for p in PANELS for j in range(1, nb + 1))
+    rates = tuple(Slot(f"{s.name}_dot", "rad/s", f"rate of {s.name}") for s in angles)
+    return STATE_TABLE + angles + rates
+
+
+def n_state(config: Config) -> int:
+    """Length of the state of a run with bending panels."""
+    return N_STATE + 8 * n_bending(config)
+
+
+def n_nu(config: Config) -> int:
+    """Length of its generalised velocity."""
+    return N_NU + 4 * n_bending(config)
+
+
+__all__ = ["F_B", "F_CHORD_C", "F_EDGES", "F_HINGE_I", "F_INERTIA", "F_K", "F_MASS", "F_N",
+           "F_N_STRIPS", "F_SPAN_C", "F_STRIPS", "F_WEIGHT", "MAX_STRIP_ROWS", "N_P_FLEX",
+           "PANELS", "flexible_state_table", "n_bending", "n_nu", "n_state", "pack_flexible"]
