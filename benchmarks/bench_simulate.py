@@ -25,7 +25,9 @@ scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <
 change with a 10x tighter tolerance>, "reference_err_global": <worst state difference in
 units of the compiled run's integration error>, "duration_s": <simulated s>}``.
 The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration
-after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's).
+after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's);
+then the same robot with bending TPU panels of 4 segments (``panel.segments = 4``):
+``single_run_flex4_s`` and ``ratio_flex4``.
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
@@ -169,12 +171,26 @@ def main():
           f"{run_3d.stats['n_steps']} steps, {run_3d.stats['n_rhs']} rhs calls), "
           f"{single_3d / single:.2f} x the planar run; the same robot swims "
           f"{run_3d['X'][-1]:.4f} m in 3-D against {result['X'][-1]:.4f} m in the plane")
+    flexible = config.with_overrides({"panel.segments": 4, "panel.material": "TPU"})
+    simulate(flexible)  # compiled and cached before it is timed
+    times_flex = []
+    for _ in range(args.repeats):
+        start = time.perf_counter()
+        run_flex = simulate(flexible)
+        times_flex.append(time.perf_counter() - start)
+    single_flex = min(times_flex)
+    print(f"flexible:  {single_flex:.4f} s for {duration:g} s simulated (4 TPU segments a panel, "
+          f"best of {args.repeats}; {run_flex.stats['n_steps']} steps against "
+          f"{result.stats['n_steps']}), {single_flex / single:.2f} x the rigid run; it swims "
+          f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
                       "reference_err_global": float(f"{worst:.3g}"), "duration_s": duration,
                       "single_run_3d_s": round(single_3d, 4),
-                      "ratio_3d": round(single_3d / single, 3)}))
+                      "ratio_3d": round(single_3d / single, 3),
+                      "single_run_flex4_s": round(single_flex, 4),
+                      "ratio_flex4": round(single_flex / single, 3)}))
 
 
 if __name__ == "__main__":
