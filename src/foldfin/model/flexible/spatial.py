@@ -1,0 +1,609 @@
+"""Bending panels on the six-degree-of-freedom robot: ``M(q) nu' = f(q, nu, t)``.
+
+The body, its slider, the shafts' servos, the hull and the tank are the six-DOF robot's own
+(:func:`foldfin.model.spatial.robot.body_rows`, ``prescribed``, ``pack_robot``,
+``start_state``); the fins are the segmented tree of :mod:`foldfin.model.flexible.engine` on
+shafts tilted by the directional angle beta_K about y_B (docs/model.md, "Flexible panels",
+"Six degrees of freedom: the fins"). Each point of a fin is ``x = s_K + R_y(beta_K) d``, with
+``d`` its position from the shaft in the fin's own (untilted) frame, where the planar chain's
+formulas hold; the tilt is prescribed by its servo, so its rate and acceleration enter the
+velocity-product terms, not the columns of ``M``.
+
+The state is the six-DOF robot's (``layout.SPATIAL_STATE_TABLE``) followed by the bending
+angles and then their rates, as the planar flexible robot's; ``nu`` is the robot's 12 followed
+by the bending rates. With one segment per panel this is the six-DOF robot (tests: to
+round-off), with untilted shafts and the planar body's conditions the planar flexible robot.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from foldfin.config.params import MAX_SEGMENTS, Config
+from foldfin.model import engine
+from foldfin.model.flexible.engine import add_part as engine_add_part
+from foldfin.model.flexible.packing import (
+    F_B,
+    F_CHORD_C,
+    F_EDGES,
+    F_HINGE_I,
+    F_INERTIA,
+    F_K,
+    F_MASS,
+    F_N,
+    F_N_STRIPS,
+    F_SPAN_C,
+    F_STRIPS,
+    F_WEIGHT,
+    N_P_FLEX,
+    PANELS,
+    pack_flexible,
+)
+from foldfin.model.kernels.current import CURRENT_NONE
+from foldfin.model.kernels.joints import joint_torque
+from foldfin.model.kernels.morison import strip_coefficients, strip_drag
+from foldfin.model.layout import (
+    G_A1,
+    G_B1,
+    G_BH,
+    G_CH,
+    G_DP,
+    G_DS,
+    G_L,
+    G_L0,
+    G_MH,
+    K_BETA_L,
+    K_MOD,
+    K_NU,
+    K_Q_FIN,
+    K_QUATERNION,
+    K_SLIDER,
+    K_X,
+    N_Q_FIN,
+    N_SPATIAL_BODY,
+    N_SPATIAL_NU,
+    N_SPATIAL_STATE,
+    O_DRAG_POWER_BODY,
+    O_DRAG_POWER_HL,
+    O_POWER_IN,
+    O_POWER_MECH,
+    O_POWER_OUT,
+    O_TAU_L,
+    O_TAU_R,
+    O_THRUST_L,
+    O_THRUST_X,
+    SPATIAL_STATE_TABLE,
+    Slot,
+)
+from foldfin.model.packing import (
+    COUPLING_FULL,
+    P_C_DRAG,
+    P_C_INERTIA,
+    P_COUPLING,
+    P_CURRENT_KIND,
+    P_JOINT_DAMPING,
+    P_K_SOFT,
+    P_K_STIFF,
+    P_MOTOR_DAMPING,
+    P_N_GAUSS,
+    P_NODES,
+    P_REST_ANGLE,
+    P_RHO,
+    P_SOFT_SIGN,
+    P_THETA_REF,
+    P_WEIGHTS,
+    SOFT_SIGNS,
+)
+from foldfin.model.spatial import kinetics
+from foldfin.model.spatial import robot as rigid
+from foldfin.model.spatial.damping import hull_damping
+from foldfin.model.spatial.kinematics import euler_angles, quaternion_rate
+
+OFF_FLEX = rigid.N_ROBOT_PARAMS
+"""Offset of the flexible block (the planar flexible robot's ``F_*`` slots minus ``N_P``)."""
+N_PARAMS = OFF_FLEX + N_P_FLEX
+MAX_COLS = 9 + MAX_SEGMENTS
+"""Columns a point of a fin moves with: the body's six, theta, gamma and its panel's bending
+rates."""
+J_THETA = N_SPATIAL_BODY
+(WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
+ WORK_GBAR) = range(9)
+
+
+def pack_spatial_flexible(config: Config) -> np.ndarray:
+    """The parameter vector (SI units): the six-DOF robot's, then the flexible block."""
+    P = np.zeros(N_PARAMS)
+    P[:OFF_FLEX] = rigid.pack_robot(config)
+    P[OFF_FLEX:] = pack_flexible(config)
+    return P
+
+
+def n_bending(config: Config) -> int:
+    return config.panel.segments - 1
+
+
+def spatial_flexible_state_table(config: Config) -> tuple[Slot, ...]:
+    """The state table: the six-DOF robot's, then the bending angles and their rates."""
+    nb = n_bending(config)
+    angles = tuple(Slot(f"beta_{p}_{j}", "rad", f"bending angle of joint {j} of panel {p} "
+                        "(segment j relative to segment j - 1)")
+                   for p in PANELS for j in range(1, nb + 1))
+    rates = tuple(Slot(f"{s.name}_dot", "rad/s", f"rate of {s.name}") for s in angles)
+    return SPATIAL_STATE_TABLE + angles + rates
+
+
+def n_nu(config: Config) -> int:
+    return N_SPATIAL_NU + 4 * n_bending(config)
+
+
+def start_state(config: Config) -> np.ndarray:
+    """The six-DOF robot's start with every panel straight."""
+    return np.concatenate([rigid.start_state(config), np.zeros(8 * n_bending(config))])
+
+
+def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
+    """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units)."""
+    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
+            np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)), np.zeros((2, MAX_SEGMENTS, 3)),
+            np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS))
+
+
+@njit(cache=True, inline="always")
+def flex(P, slot):
+    """The flexible block's slot ``slot`` (an ``F_*`` index)."""
+    return P[OFF_FLEX + slot]
+
+
+@njit(cache=True, inline="always")
+def n_segments(P):
+    return int(P[OFF_FLEX + F_N])
+
+
+@njit(cache=True, inline="always")
+def speed(y, P, col):
+    """Entry ``col`` of nu in the state ``y``."""
+    if col < N_SPATIAL_NU:
+        return y[K_NU + col]
+    return y[N_SPATIAL_STATE + 4 * (n_segments(P) - 1) + col - N_SPATIAL_NU]
+
+
+@njit(cache=True, inline="always")
+def panel_frames(y, P, fin, k, frame, rates):
+    """Chord directions ``frame[0, j]``, normals ``frame[1, j]`` (in the fin's untilted frame)
+    and fold rates ``rates[j]`` (rad/s) of the segments of panel ``k`` of fin ``fin``."""
+    n = n_segments(P)
+    nb = n - 1
+    th = y[K_Q_FIN + 3 * fin]
+    hx, hy = math.sin(th), -math.cos(th)
+    sk = 1.0 if k == 0 else -1.0
+    phi = y[K_Q_FIN + 3 * fin + 1 + k]
+    phid = y[K_NU + J_THETA + 3 * fin + 1 + k]
+    panel = 2 * fin + k
+    for j in range(n):
+        if j > 0:
+            s = N_SPATIAL_STATE + panel * nb + j - 1
+            phi += y[s]
+            phid += y[s + 4 * nb]
+        c, s_ = math.cos(phi), math.sin(phi)
+        frame[0, j, 0] = -sk * s_ * hx
+        frame[0, j, 1] = -sk * s_ * hy
+        frame[0, j, 2] = sk * c
+        frame[1, j, 0] = -sk * c * hx
+        frame[1, j, 1] = -sk * c * hy
+        frame[1, j, 2] = -sk * s_
+        rates[j] = phid
+
+
+@njit(cache=True, inline="always")
+def tilt(cb, sb, x, y, z):
+    """R_y(beta) (x, y, z)."""
+    return cb * x + sb * z, y, -sb * x + cb * z
+
+
+@njit(cache=True, inline="always")
+def cross(a0, a1, a2, b0, b1, b2):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True, inline="always")
+def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw, tilt_rates):
+    """The partial velocities of a point of fin ``fin`` (``jv``, ``jw``: 3 x ncols, body
+    frame, over the columns ``cols``) and the velocity-product parts of its acceleration and
+    of its part's angular acceleration, as the planar chain's
+    (:func:`foldfin.model.flexible.engine.point_kinematics`) with the body's six degrees of
+    freedom and the prescribed tilt (``tilt_rates``: beta', beta'' of this fin). Returns
+    (ncols, x, y, z, a (3), alpha (3), omega (3), v (3)): the point's velocity v includes the
+    prescribed tilt's share, which no column carries."""
+    th = y[K_Q_FIN + 3 * fin]
+    thd = y[K_NU + J_THETA + 3 * fin]
+    be = y[K_BETA_L + fin]
+    cb, sb = math.cos(be), math.sin(be)
+    bd, bdd = tilt_rates
+    ct, st = math.cos(th), math.sin(th)
+    ux, uy = -ct, -st
+    hx, hy = st, -ct
+    sy = P[G_B1] if fin == 0 else -P[G_B1]
+    j_th = J_THETA + 3 * fin
+    # the fin frame: d from the shaft, w the folds' velocity, c their velocity-product term
+    dx, dy, dz = radius * ux, radius * uy, 0.0
+    wx, wy, wz_ = 0.0, 0.0, 0.0
+    cx, cy, cz = 0.0, 0.0, 0.0
+    phid_j = 0.0
+    for c in range(7):
+        cols[c] = c if c < 6 else j_th
+    ncols = 7
+    if k >= 0:
+        sk = 1.0 if k == 0 else -1.0
+        dz = sk * 0.5 * P[G_BH]
+        panel = 2 * fin + k
+        nb = n_segments(P) - 1
+        for m in range(j + 1):
+            lever = flex(P, F_EDGES + m + 1) - flex(P, F_EDGES + m) if m < j else chord
+            ex, ey, ez = frame[0, m, 0], frame[0, m, 1], frame[0, m, 2]
+            nx, ny, nz = frame[1, m, 0], frame[1, m, 1], frame[1, m, 2]
+            dx += lever * ex
+            dy += lever * ey
+            dz += lever * ez
+            r = rates[m]
+            wx += lever * r * nx
+            wy += lever * r * ny
+            wz_ += lever * r * nz
+            cx -= lever * r * r * ex
+            cy -= lever * r * r * ey
+            cz -= lever * r * r * ez
+        phid_j = rates[j]
+        lx, ly, lz = chord * frame[1, j, 0], chord * frame[1, j, 1], chord * frame[1, j, 2]
+        ux_b, uy_b, uz_b = tilt(cb, sb, ux, uy, 0.0)
+        for i in range(j, -1, -1):
+            if i < j:
+                h = flex(P, F_EDGES + i + 1) - flex(P, F_EDGES + i)
+                lx += h * frame[1, i, 0]
+                ly += h * frame[1, i, 1]
+                lz += h * frame[1, i, 2]
+            c = 7 + i
+            cols[c] = j_th + 1 + k if i == 0 else N_SPATIAL_NU + panel * nb + i - 1
+            jv[0, c], jv[1, c], jv[2, c] = tilt(cb, sb, lx, ly, lz)
+            jw[0, c], jw[1, c], jw[2, c] = ux_b, uy_b, uz_b
+        ncols = 8 + j
+    # fin-frame rates: x_f' = th' e_z x d + w; its velocity-product derivative
+    # th' e_z x x_f' + th' e_z x w + c
+    rfx, rfy, rfz = -thd * dy + wx, thd * dx + wy, wz_
+    bfx = -thd * rfy - thd * wy + cx
+    bfy = thd * rfx + thd * wx + cy
+    bfz = cz
+    # to the body frame
+    Dx, Dy, Dz = tilt(cb, sb, dx, dy, dz)
+    px, py, pz = P[G_A1] + Dx, sy + Dy, Dz
+    Rx, Ry, Rz = tilt(cb, sb, rfx, rfy, rfz)  # R x_f'
+    Bx, By, Bz = tilt(cb, sb, bfx, bfy, bfz)  # R (x_f'' bias)
+    ex_, ey_, ez_ = tilt(cb, sb, -dy, dx, 0.0)  # R (e_z x d): theta's column
+    # x_rel' = beta' e_y x R d + R x_f'
+    t1 = cross(0.0, bd, 0.0, Dx, Dy, Dz)
+    relx, rely, relz = t1[0] + Rx, t1[1] + Ry, t1[2] + Rz
+    vb = (y[K_NU], y[K_NU + 1], y[K_NU + 2])
+    om = (y[K_NU + 3], y[K_NU + 4], y[K_NU + 5])
+    oxp = cross(om[0], om[1], om[2], px, py, pz)
+    vx, vy, vz = vb[0] + oxp[0] + relx, vb[1] + oxp[1] + rely, vb[2] + oxp[2] + relz
+    # a_b = w x x_rel' + beta'' e_y x R d + beta' e_y x x_rel' + beta' e_y x R x_f'
+    #       + R (x_f'' bias) + w x v
+    a1 = cross(om[0], om[1], om[2], relx, rely, relz)
+    a2 = cross(0.0, bdd, 0.0, Dx, Dy, Dz)
+    a3 = cross(0.0, bd, 0.0, relx, rely, relz)
+    a4 = cross(0.0, bd, 0.0, Rx, Ry, Rz)
+    a5 = cross(om[0], om[1], om[2], vx, vy, vz)
+    ax = a1[0] + a2[0] + a3[0] + a4[0] + Bx + a5[0]
+    ay = a1[1] + a2[1] + a3[1] + a4[1] + By + a5[1]
+    az = a1[2] + a2[2] + a3[2] + a4[2] + Bz + a5[2]
+    # columns of the body and of theta
+    for c in range(3):
+        jv[0, c], jv[1, c], jv[2, c] = 1.0 if c == 0 else 0.0, 1.0 if c == 1 else 0.0, \
+            1.0 if c == 2 else 0.0
+        jw[0, c], jw[1, c], jw[2, c] = 0.0, 0.0, 0.0
+    jv[0, 3], jv[1, 3], jv[2, 3] = 0.0, -pz, py  # e_x x x
+    jv[0, 4], jv[1, 4], jv[2, 4] = pz, 0.0, -px  # e_y x x
+    jv[0, 5], jv[1, 5], jv[2, 5] = -py, px, 0.0  # e_z x x
+    for c in range(3, 6):
+        jw[0, c], jw[1, c], jw[2, c] = 1.0 if c == 3 else 0.0, 1.0 if c == 4 else 0.0, \
+            1.0 if c == 5 else 0.0
+    jv[0, 6], jv[1, 6], jv[2, 6] = ex_, ey_, ez_
+    zx, zy, zz = tilt(cb, sb, 0.0, 0.0, 1.0)
+    jw[0, 6], jw[1, 6], jw[2, 6] = zx, zy, zz
+    # the part's rotation: w_p = w + beta' e_y + R w_f, w_f = th' e_z + Phi_j' u
+    wfx, wfy, wfz = tilt(cb, sb, phid_j * ux, phid_j * uy, thd)
+    rel_w = (wfx, wfy + bd, wfz)
+    wpx, wpy, wpz = om[0] + rel_w[0], om[1] + rel_w[1], om[2] + rel_w[2]
+    # alpha_b = beta'' e_y + beta' e_y x R w_f + R (th' Phi_j' n_H) + w x (beta' e_y + R w_f)
+    g1 = cross(0.0, bd, 0.0, wfx, wfy, wfz)
+    g2 = tilt(cb, sb, thd * phid_j * hx, thd * phid_j * hy, 0.0)
+    g3 = cross(om[0], om[1], om[2], rel_w[0], rel_w[1], rel_w[2])
+    alx = g1[0] + g2[0] + g3[0]
+    aly = bdd + g1[1] + g2[1] + g3[1]
+    alz = g1[2] + g2[2] + g3[2]
+    return (ncols, px, py, pz, ax, ay, az, alx, aly, alz, wpx, wpy, wpz, vx, vy, vz)
+
+
+@njit(cache=True, inline="always")
+def axes_tensor(i_a, a, i_b, b, i_c, c, i_ab):
+    """The body-frame tensor ``i_a a a^T + i_b b b^T + i_c c c^T + i_ab (a b^T + b a^T)``
+    (xx, yy, zz, xy, xz, yz) of a part with centroidal inertias about its unit axes a, b, c."""
+
+    def entry(p, q):
+        return (i_a * a[p] * a[q] + i_b * b[p] * b[q] + i_c * c[p] * c[q]
+                + i_ab * (a[p] * b[q] + b[p] * a[q]))
+
+    return (entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2))
+
+
+@njit(cache=True, inline="always")
+def fin_terms(y, P, M, f, W, rot, rates):
+    """The fins' rigid-body inertia (Kane) and the segments' net weight, into ``M`` and
+    ``f``; with the paper's coupling the inertia only on the fin rows (the weight acts on
+    every row, as the six-DOF robot's panels')."""
+    first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_SPATIAL_BODY
+    cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
+        W[WORK_RATES]
+    n = n_segments(P)
+    gx, gy, gz = -rot[2, 0], -rot[2, 1], -rot[2, 2]  # -e_Z of the tank in the body frame
+    for fin in range(2):
+        th = y[K_Q_FIN + 3 * fin]
+        be = y[K_BETA_L + fin]
+        cb, sb = math.cos(be), math.sin(be)
+        tr = (rates[2 * fin], rates[2 * fin + 1])
+        u = tilt(cb, sb, -math.cos(th), -math.sin(th), 0.0)
+        hn = tilt(cb, sb, math.sin(th), -math.cos(th), 0.0)
+        ez = tilt(cb, sb, 0.0, 0.0, 1.0)
+        nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
+            y, P, fin, -1, 0, P[G_CH], 0.0, frame, frates, cols, jv, jw, tr)
+        tensor = axes_tensor(flex(P, F_HINGE_I), u, flex(P, F_HINGE_I + 1), ez,
+                             flex(P, F_HINGE_I + 2), hn, 0.0)
+        engine_add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az),
+                        (alx, aly, alz), (wx, wy, wz), tensor)
+        for k in range(2):
+            panel_frames(y, P, fin, k, frame, frates)
+            for j in range(n):
+                radius = P[G_L0] + flex(P, F_SPAN_C + j)
+                nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
+                    y, P, fin, k, j, radius, flex(P, F_CHORD_C + j), frame, frates, cols, jv,
+                    jw, tr)
+                e = tilt(cb, sb, frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
+                nrm = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+                base = F_INERTIA + 4 * j
+                tensor = axes_tensor(flex(P, base), u, flex(P, base + 1), e,
+                                     flex(P, base + 2), nrm, flex(P, base + 3))
+                engine_add_part(M, f, first, cols, nc, jv, jw, flex(P, F_MASS + j),
+                                (ax, ay, az), (alx, aly, alz), (wx, wy, wz), tensor)
+                wgt = flex(P, F_WEIGHT + j)
+                if wgt != 0.0:
+                    for r in range(nc):
+                        f[int(cols[r])] += wgt * (gx * jv[0, r] + gy * jv[1, r]
+                                                  + gz * jv[2, r])
+
+
+@njit(cache=True, inline="always")
+def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
+    """The Morison strips of the hinge bases and the panels with the full 3-D velocity
+    relative to the water, as :func:`foldfin.model.flexible.engine.strip_pass` (the strip's
+    law on its mean normal motion); with the paper's coupling the body rows take the force at
+    the shaft (Eq. 12 in 3-D). Not assembling: each fin's thrust along its hinge normal, the
+    power into the water and the drag powers into ``outputs``, and returns the vertical
+    thrust (N)."""
+    full = int(P[P_COUPLING]) == COUPLING_FULL
+    n_g = int(P[P_N_GAUSS])
+    rows = int(flex(P, F_N_STRIPS))
+    rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
+    flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
+    cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
+        W[WORK_RATES]
+    gbar = W[WORK_GBAR]
+    hinge_len = P[G_L0] + P[G_L]
+    thrust_z = 0.0
+    for fin in range(2):
+        sy = P[G_B1] if fin == 0 else -P[G_B1]
+        th = y[K_Q_FIN + 3 * fin]
+        be = y[K_BETA_L + fin]
+        cb, sb = math.cos(be), math.sin(be)
+        tr = (rates[2 * fin], rates[2 * fin + 1])
+        hx, hy, hz = tilt(cb, sb, math.sin(th), -math.cos(th), 0.0)
+        thrust = 0.0
+        for k in range(-1, 2):
+            row = 0
+            if k >= 0:
+                panel_frames(y, P, fin, k, frame, frates)
+            for i in range(n_g):
+                for c in range(MAX_COLS):
+                    gbar[c] = 0.0
+                h = 0.0
+                ucn = 0.0  # the mean normal velocity of the water, then of the strip
+                vn = 0.0
+                if k < 0:
+                    dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
+                    nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
+                        point_kinematics(y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0,
+                                         frame, frates, cols, jv, jw, tr)
+                    for c in range(nc):
+                        gbar[c] = hx * jv[0, c] + hy * jv[1, c] + hz * jv[2, c]
+                    h = hx * ax + hy * ay + hz * az
+                    vn = hx * vx + hy * vy + hz * vz
+                    if flowing:
+                        u_c = rigid.water_in_body(P, y, rot, (px, py, pz))
+                        ucn = hx * u_c[0] + hy * u_c[1] + hz * u_c[2]
+                else:
+                    base = F_STRIPS + 5 * row
+                    dl = flex(P, base + 3)
+                    width = P[G_DS] + flex(P, base + 2) * (P[G_DP] - P[G_DS]) / P[G_L]
+                    nc_all = 7
+                    while row < rows and int(flex(P, F_STRIPS + 5 * row)) == i:
+                        base = F_STRIPS + 5 * row
+                        j = int(flex(P, base + 1))
+                        share = flex(P, base + 4) / width
+                        nx, ny, nz = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1],
+                                          frame[1, j, 2])
+                        nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
+                            point_kinematics(y, P, fin, k, j, P[G_L0] + flex(P, base + 2),
+                                             0.5 * flex(P, base + 4), frame, frates, cols, jv,
+                                             jw, tr)
+                        for c in range(nc):
+                            gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
+                        h += share * (nx * ax + ny * ay + nz * az)
+                        vn += share * (nx * vx + ny * vy + nz * vz)
+                        if flowing:
+                            u_c = rigid.water_in_body(P, y, rot, (px, py, pz))
+                            ucn += share * (nx * u_c[0] + ny * u_c[1] + nz * u_c[2])
+                        nc_all = max(nc_all, nc)
+                        row += 1
+                    nc = nc_all
+                vn -= ucn
+                mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
+                drag = strip_drag(vn, delta)
+                if assembling:
+                    base_force = drag - mu * h
+                    bx, by, bz = gbar[0], gbar[1], gbar[2]
+                    for r in range(nc):
+                        row_m = int(cols[r])
+                        if r < 6 and not full:  # the force at the shaft (Eq. 12 in 3-D)
+                            if r < 3:
+                                proj = gbar[r]
+                            elif r == 3:
+                                proj = sy * bz
+                            elif r == 4:
+                                proj = -P[G_A1] * bz
+                            else:
+                                proj = P[G_A1] * by - sy * bx
+                        else:
+                            proj = gbar[r]
+                        f[row_m] += proj * base_force
+                        for c in range(nc):
+                            M[row_m, int(cols[c])] += mu * proj * gbar[c]
+                else:
+                    an = h
+                    for c in range(nc):
+                        an += gbar[c] * nudot[int(cols[c])]
+                    force = drag - mu * an
+                    thrust += force * (gbar[0] * hx + gbar[1] * hy + gbar[2] * hz)
+                    outputs[O_POWER_MECH] -= force * vn
+                    outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
+        if not assembling:
+            outputs[O_THRUST_L + fin] = thrust
+            outputs[O_THRUST_X] += thrust * cb * math.sin(th)
+            thrust_z -= thrust * sb * math.sin(th)
+    return thrust_z
+
+
+@njit(cache=True, inline="always")
+def assemble(t, y, P, D, M, f, W):
+    """Fill ``M`` and ``f``; returns (tau_L, tau_R, R(q), the prescribed rates)."""
+    M[:, :] = 0.0
+    f[:] = 0.0
+    rates = rigid.prescribed(y, P)
+    rot = rigid.body_rows(y, P, M, f, rates)
+    fin_terms(y, P, M, f, W, rot, rates)
+    strip_pass(y, P, M, f, W, f, f, True, rot, rates)
+    full = int(P[P_COUPLING]) == COUPLING_FULL
+    j_l, j_r = J_THETA, J_THETA + 3
+    tau_l, tau_r, stop_l, stop_r = engine.hinge_drive(t, y[K_Q_FIN], y[K_Q_FIN + 3],
+                                                      y[K_NU + j_l], y[K_NU + j_r], P, D)
+    f[j_l] += tau_l + stop_l - P[P_MOTOR_DAMPING] * y[K_NU + j_l]
+    f[j_r] += tau_r + stop_r - P[P_MOTOR_DAMPING] * y[K_NU + j_r]
+    if not full:  # the body feels the motor (and stop) reactions along the shafts
+        for fin in range(2):
+            torque = (tau_l + stop_l) if fin == 0 else (tau_r + stop_r)
+            be = y[K_BETA_L + fin]
+            f[3] -= torque * math.sin(be)
+            f[5] -= torque * math.cos(be)
+    for fin in range(2):
+        for k in range(2):
+            i = K_Q_FIN + 3 * fin + 1 + k
+            j = J_THETA + 3 * fin + 1 + k
+            soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
+            f[j] += joint_torque(y[i], y[K_NU + j], soft, P[P_K_SOFT], P[P_K_STIFF],
+                                 P[P_JOINT_DAMPING], P[P_REST_ANGLE])
+    nb = n_segments(P) - 1
+    for panel in range(4):
+        for jj in range(1, nb + 1):
+            s = N_SPATIAL_STATE + panel * nb + jj - 1
+            f[N_SPATIAL_NU + panel * nb + jj - 1] -= (flex(P, F_K + jj - 1) * y[s]
+                                                      + flex(P, F_B + jj - 1) * y[s + 4 * nb])
+    j = rigid.locked_fin(P)
+    if j >= 0:
+        for r in range(M.shape[0]):
+            M[r, j] = 0.0
+        M[j, j] = -1.0
+        if not full:
+            be = y[K_BETA_L + (0 if j == J_THETA else 1)]
+            M[3, j] = math.sin(be)
+            M[5, j] = math.cos(be)
+    return tau_l, tau_r, rot, rates
+
+
+@njit(cache=True)
+def rhs(t, y, P, D, W, out):
+    """dy/dt of the state (:func:`spatial_flexible_state_table`)."""
+    M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
+    _, _, rot, rates = assemble(t, y, P, D, M, f, W)
+    engine.solve_in_place(M, f, nudot)
+    j = rigid.locked_fin(P)
+    if j >= 0:
+        nudot[j] = 0.0
+    q = y[K_QUATERNION:K_QUATERNION + 4]
+    for i in range(3):
+        out[K_X + i] = rot[i, 0] * y[K_NU] + rot[i, 1] * y[K_NU + 1] + rot[i, 2] * y[K_NU + 2]
+    out[K_QUATERNION:K_QUATERNION + 4] = quaternion_rate(
+        q, y[K_NU + 3:K_NU + 6], P[rigid.OFF_BODY + kinetics.P_GAIN])
+    for i in range(N_Q_FIN):
+        out[K_Q_FIN + i] = y[K_NU + N_SPATIAL_BODY + i]
+    for i in range(N_SPATIAL_NU):
+        out[K_NU + i] = nudot[i]
+    out[K_MOD] = y[K_Q_FIN] + P[P_THETA_REF]
+    out[K_MOD + 1] = y[K_Q_FIN + 3] - P[P_THETA_REF]
+    out[K_SLIDER] = rates[4]
+    out[K_BETA_L] = rates[0]
+    out[K_BETA_L + 1] = rates[2]
+    nb4 = 4 * (n_segments(P) - 1)
+    for i in range(nb4):
+        out[N_SPATIAL_STATE + i] = y[N_SPATIAL_STATE + nb4 + i]
+        out[N_SPATIAL_STATE + nb4 + i] = nudot[N_SPATIAL_NU + i]
+
+
+@njit(cache=True)
+def evaluate(t, y, P, D, W, nudot, outputs):
+    """Accelerations ``nudot`` and the channels ``outputs`` (``layout.SPATIAL_OUTPUT_TABLE``)
+    of the six-DOF robot with bending panels."""
+    M, f = W[WORK_M], W[WORK_F]
+    tau_l, tau_r, rot, rates = assemble(t, y, P, D, M, f, W)
+    engine.solve_in_place(M, f, nudot)
+    j = rigid.locked_fin(P)
+    if j >= 0:
+        if j == J_THETA:
+            tau_l = nudot[j]
+        else:
+            tau_r = nudot[j]
+        nudot[j] = 0.0
+    outputs[:] = 0.0
+    outputs[O_TAU_L] = tau_l
+    outputs[O_TAU_R] = tau_r
+    outputs[rigid.I_THRUST_Z] = strip_pass(y, P, M, f, W, nudot, outputs, False, rot, rates)
+    outputs[O_POWER_IN] = tau_r * y[K_NU + J_THETA + 3] + tau_l * y[K_NU + J_THETA]
+    outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[K_NU]
+    B = P[rigid.OFF_BODY:rigid.OFF_ROBOT]
+    nu_r = y[K_NU:K_NU + 6].copy()
+    if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
+        v_c = rigid.water_in_body(P, y, rot, (0.0, 0.0, 0.0))
+        for i in range(3):
+            nu_r[i] -= v_c[i]
+    hull = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+                        B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
+                        B[kinetics.P_KP], B[kinetics.P_KPP])
+    outputs[O_DRAG_POWER_BODY] = np.dot(hull, nu_r)
+    angles = euler_angles(y[K_QUATERNION:K_QUATERNION + 4])
+    outputs[rigid.I_ROLL] = angles[0]
+    outputs[rigid.I_PITCH] = angles[1]
+    outputs[rigid.I_DEPTH] = -y[K_X + 2]
+
+
+@njit(cache=True)
+def terms(t, y, P, D, W, M, f):
+    """``M`` and ``f`` at ``(t, y)`` (for the tests)."""
+    assemble(t, y, P, D, M, f, W)
