@@ -7,7 +7,7 @@ the fluid off (no strip drag or added mass, no body hydrodynamics), the engine's
 ``f`` of ``M nu' = f`` (:func:`foldfin.model.flexible.engine.terms`) are that reference plus
 the planar engine's own body, drive and rubber-joint pieces, entry by entry:
 
-* at random states, for n = 2 and 3, in both couplings (the fins' inertia on every row with
+* at random states, for n = 2, 3 and 4 (the recommended n), in both couplings (the fins' inertia on every row with
   ``coupling = "full"``, on the fin and bending rows only with the paper's);
 * one segment per panel: the reference is the generated rigid model, which checks the
   reference's own conventions;
@@ -53,7 +53,7 @@ T = 0.3
 
 @pytest.fixture(scope="module")
 def trees():
-    """The symbolic tree of each n (a second or so of sympy each)."""
+    """The symbolic tree of each n (sympy: 0.3, 0.6, 1.5 s for n = 2, 3, 4)."""
     cache = {}
 
     def tree(config):
@@ -106,7 +106,7 @@ def mismatch(config, PF, tree, y):
     return worst
 
 
-@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("n", [2, 3, 4])
 @pytest.mark.parametrize("coupling", ["paper", "full"])
 def test_engine_is_the_symbolic_lagrangian(n, coupling, trees, rng):
     config = get_config("paper").with_overrides({**FLUID_OFF, "panel.segments": n,
