@@ -7,8 +7,11 @@ the fluid off (no strip drag or added mass, no body hydrodynamics), the engine's
 ``f`` of ``M nu' = f`` (:func:`foldfin.model.flexible.engine.terms`) are that reference plus
 the planar engine's own body, drive and rubber-joint pieces, entry by entry:
 
-* at random states, for n = 2, 3 and 4 (the recommended n), in both couplings (the fins' inertia on every row with
-  ``coupling = "full"``, on the fin and bending rows only with the paper's);
+* at random states, for n = 2, 3 and 4 (the recommended n), in both couplings (the fins'
+  inertia on every row with ``coupling = "full"``, on the fin and bending rows only with the
+  paper's);
+* and for another fin: a TPU panel tapering the other way (longest chord at the root), of
+  another span and hinge offset, so that no parameter agrees by a coincidence of the paper's;
 * one segment per panel: the reference is the generated rigid model, which checks the
   reference's own conventions;
 * the comparison is sharp: the engine with one segment's span-chord product of inertia of
@@ -23,6 +26,7 @@ from foldfin.model import _generated_eom as gen
 from foldfin.model import engine
 from foldfin.model.flexible import engine as fe
 from foldfin.model.flexible.packing import F_INERTIA, F_WEIGHT, n_nu, n_state, pack_flexible
+from foldfin.model.inertia import with_geometry
 from foldfin.model.kernels.joints import buoyancy_torque
 from foldfin.model.layout import FIN_STRIDE, J_GAMMA_L1_DOT, N_BODY, N_NU, N_STATE
 from foldfin.model.packing import P_WEIGHT_MOMENT, pack
@@ -42,10 +46,11 @@ RTOL = 1e-10
 """Each entry against the sum of the magnitudes of its reference's terms (its round-off scale
 in any order of evaluation; with the planar pieces' own magnitudes added). Two float64
 evaluations of the same quantity by different formulas differ by a few eps = 2.2e-16 of that
-scale (measured: at most 6e-16 here). A wrong term shows far above it: one segment's mass off
-by 1e-6 of itself at 2e-7, the sign of the middle segment's span-chord product at 0.1, the
-weight left out at 0.5 (the last two: test_the_comparison_sees_a_wrong_term). 1e-10 leaves
-five decades of margin over the round-off and three under a part-per-million error."""
+scale (measured: at most 6.3e-16 over every case here). A wrong term shows far above it: one
+segment's mass off by 1e-6 of itself at 2e-7, the sign of the middle segment's span-chord
+product at 0.1, the weight left out at 0.5 (the last two: test_the_comparison_sees_a_wrong_term).
+1e-10 leaves five decades of margin over the round-off and three under a part-per-million
+error."""
 
 T = 0.3
 """Time of the checks (s): the drive torque is not zero there."""
@@ -112,6 +117,18 @@ def test_engine_is_the_symbolic_lagrangian(n, coupling, trees, rng):
     config = get_config("paper").with_overrides({**FLUID_OFF, "panel.segments": n,
                                                  "options.coupling": coupling})
     PF, tree = pack_flexible(config), trees(config)
+    for _ in range(10):
+        assert mismatch(config, PF, tree, random_state(rng, n_state(config))) < RTOL
+
+
+@pytest.mark.parametrize("coupling", ["paper", "full"])
+def test_engine_is_the_symbolic_lagrangian_for_another_fin(coupling, rng):
+    base = get_config("paper").with_overrides({**FLUID_OFF, "panel.segments": 3,
+                                               "panel.material": "TPU",
+                                               "options.coupling": coupling})
+    config = with_geometry(base, span=0.07, root_chord=0.035, tip_chord=0.015,
+                           root_offset=0.02)
+    PF, tree = pack_flexible(config), sympy_flexible.flexible_tree(config)
     for _ in range(10):
         assert mismatch(config, PF, tree, random_state(rng, n_state(config))) < RTOL
 
