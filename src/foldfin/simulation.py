@@ -30,6 +30,7 @@ from foldfin.integrators.driver import (
 )
 from foldfin.model import engine
 from foldfin.model.flexible import engine as flexible_engine
+from foldfin.model.flexible import spatial as spatial_flexible
 from foldfin.model.flexible.packing import (
     flexible_state_table,
     n_bending,
@@ -115,6 +116,21 @@ def integrate_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, brea
                      t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
 
 
+@njit(cache=True, nogil=True)
+def integrate_spatial_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
+                               t_out, h_init, tol, y_max):
+    """:func:`integrate_model` of the six-degree-of-freedom robot with bending panels
+    (:mod:`foldfin.model.flexible.spatial`)."""
+    return integrate(spatial_flexible.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0,
+                     t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True)
+def _evaluate_spatial_flexible_series(t, Y, P, Dser, W, nudot, outputs):
+    for k in range(t.size):
+        spatial_flexible.evaluate(t[k], Y[k], P, Dser[k], W, nudot[k], outputs[k])
+
+
 @njit(cache=True)
 def _evaluate_flexible_series(t, Y, P, Dser, W, nudot, outputs):
     for k in range(t.size):
@@ -184,8 +200,11 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
     t = t_out[:n_out]
     Y, Dser = Y[:n_out], Dser[:n_out]
     if spatial(config):
-        channels = measure_robot(t, Y, Dser, robot.pack_robot(config))
-        units = {name: SPATIAL_UNITS.get(name, UNITS.get(name)) for name in channels}
+        P = (spatial_flexible.pack_spatial_flexible(config) if flexible(config)
+             else robot.pack_robot(config))
+        channels = measure_robot(t, Y, Dser, P, config)
+        units = channel_units(config)
+        units = {name: units[name] for name in channels}
     elif flexible(config):
         channels = measure_flexible(t, Y, Dser, config)
         units = channel_units(config)
@@ -264,9 +283,9 @@ def flexible(config: Config) -> bool:
 
 def channel_units(config: Config) -> dict[str, str]:
     """The unit of every state and output channel of the model ``config`` runs."""
-    if spatial(config):
-        return {**UNITS, **SPATIAL_UNITS}
-    return {**UNITS, **{slot.name: slot.unit for slot in state_table(config)}}
+    units = {**UNITS, **SPATIAL_UNITS} if spatial(config) else dict(UNITS)
+    units.update({slot.name: slot.unit for slot in state_table(config)})
+    return units
 
 
 def spatial(config: Config) -> bool:
@@ -278,27 +297,36 @@ def state_table(config: Config):
     """The state table of the model ``config`` runs (planar, with bending panels, or
     six-DOF)."""
     if spatial(config):
-        return SPATIAL_STATE_TABLE
+        return (spatial_flexible.spatial_flexible_state_table(config) if flexible(config)
+                else SPATIAL_STATE_TABLE)
     return flexible_state_table(config) if flexible(config) else STATE_TABLE
 
 
-def measure_robot(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray
-                  ) -> dict[str, np.ndarray]:
+def measure_robot(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, P: np.ndarray,
+                  config: Config | None = None) -> dict[str, np.ndarray]:
     """The recorded channels of a six-degree-of-freedom run (SI units): the recorded state
-    slots of ``layout.SPATIAL_STATE_TABLE``, the outputs of
-    :func:`foldfin.model.spatial.robot.evaluate`, and the heading ``psi`` (the zyx yaw of the
-    quaternion, unwrapped over the samples, rad) and yaw rate under the planar names."""
+    slots of its state table (``layout.SPATIAL_STATE_TABLE``, with bending panels their
+    angles and rates after it), the outputs of :func:`foldfin.model.spatial.robot.evaluate`
+    (or :func:`foldfin.model.flexible.spatial.evaluate`), and the heading ``psi`` (the zyx yaw
+    of the quaternion, unwrapped over the samples, rad) and yaw rate under the planar
+    names. ``P``: the parameter vector the run had (its commands); ``config``: the run's
+    configuration (None: rigid panels)."""
     n_out = t.size
-    nudot = np.zeros((n_out, N_SPATIAL_NU))
     outputs = np.zeros((n_out, N_SPATIAL_OUT))
-    if n_out:
-        _evaluate_robot_series(t, np.ascontiguousarray(Y), P, np.ascontiguousarray(Dser),
-                               robot.new_work(), nudot, outputs)
+    Yc, Dc = np.ascontiguousarray(Y), np.ascontiguousarray(Dser)
+    bending = config is not None and flexible(config)
+    if n_out and bending:
+        n = spatial_flexible.n_nu(config)
+        _evaluate_spatial_flexible_series(t, Yc, P, Dc, spatial_flexible.new_work(n),
+                                          np.zeros((n_out, n)), outputs)
+    elif n_out:
+        _evaluate_robot_series(t, Yc, P, Dc, robot.new_work(),
+                               np.zeros((n_out, N_SPATIAL_NU)), outputs)
     q = Y[:, K_QUATERNION:K_QUATERNION + 4]
     yaw = np.arctan2(2.0 * (q[:, 0] * q[:, 3] + q[:, 1] * q[:, 2]),
                      1.0 - 2.0 * (q[:, 2] ** 2 + q[:, 3] ** 2))
-    channels = {slot.name: Y[:, i] for i, slot in enumerate(SPATIAL_STATE_TABLE)
-                if slot.kind != INTERNAL}
+    table = state_table(config) if bending else SPATIAL_STATE_TABLE
+    channels = {slot.name: Y[:, i] for i, slot in enumerate(table) if slot.kind != INTERNAL}
     channels["psi"] = np.unwrap(yaw)
     channels.update({slot.name: outputs[:, i] for i, slot in enumerate(SPATIAL_OUTPUT_TABLE)
                      if slot.kind != INTERNAL})
@@ -318,9 +346,13 @@ def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
     (``max_speed``, m/s); omega_z and every hinge and panel rate (``max_rate``, rad/s); every
     panel angle gamma (``max_angle``, rad). The other components are unbounded (inf)."""
     s = config.solver
+    nb4 = 4 * n_bending(config)  # bending angles and rates, after the rigid robot's state
     if spatial(config):  # the same bounds on the six-DOF robot's velocities and angles
-        y_max = np.full(N_SPATIAL_STATE, np.inf)
+        y_max = np.full(N_SPATIAL_STATE + 2 * nb4, np.inf)
         field = {}
+        for i in range(N_SPATIAL_STATE, N_SPATIAL_STATE + nb4):
+            y_max[i], field[i] = s.max_angle, "max_angle"
+            y_max[i + nb4], field[i + nb4] = s.max_rate, "max_rate"
         for i in range(K_NU, K_NU + 3):
             y_max[i], field[i] = s.max_speed, "max_speed"
         for i in range(K_NU + 3, K_NU + N_SPATIAL_NU):
@@ -332,7 +364,6 @@ def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
         return y_max, field
     y_max = np.full(n_state(config), np.inf)
     field = {}
-    nb4 = 4 * n_bending(config)  # bending angles and rates, after the planar state
     for i in range(N_STATE, N_STATE + nb4):
         y_max[i], field[i] = s.max_angle, "max_angle"
         y_max[i + nb4], field[i + nb4] = s.max_rate, "max_rate"
@@ -439,8 +470,10 @@ def _fastest_channel(config, t, y, P, D, W):
     s = config.solver
     table = state_table(config)
     f = np.zeros(len(table))
-    rhs = robot.rhs if spatial(config) else (flexible_engine.rhs if flexible(config)
-                                             else engine.rhs)
+    if spatial(config):
+        rhs = spatial_flexible.rhs if flexible(config) else robot.rhs
+    else:
+        rhs = flexible_engine.rhs if flexible(config) else engine.rhs
     rhs(t, y, P, D, W, f)
     scaled = np.abs(f) / (s.atol + s.rtol * np.abs(y))
     scaled[[i for i, slot in enumerate(table) if slot.kind == INTERNAL]] = -1.0
@@ -478,7 +511,13 @@ class Stepper:
         self.tolerances = Tolerances(s.rtol, s.atol,
                                      step_floor(config) if adaptive else s.min_step,
                                      s.max_steps)
-        if spatial(config):
+        if spatial(config) and flexible(config):
+            self.P = spatial_flexible.pack_spatial_flexible(config)
+            self.y = (spatial_flexible.start_state(config) if y0 is None
+                      else check_state(y0, config))
+            self.W = spatial_flexible.new_work(spatial_flexible.n_nu(config))
+            self.integrate = integrate_spatial_flexible
+        elif spatial(config):
             self.P = robot.pack_robot(config)
             self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
             self.W = robot.new_work()

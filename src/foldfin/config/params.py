@@ -764,10 +764,6 @@ class Config:
             raise ValueError("options.inertia: a panel of panel.segments > 1 takes each "
                              "segment's inertia from its share of the plate ('geometry'); "
                              "Table II gives only the whole panel's, got 'table'")
-        if self.panel.segments > 1 and self.body3d.dynamics == "six-dof":
-            raise ValueError("panel.segments: the six-degree-of-freedom robot has rigid "
-                             "panels only (docs/model.md, \"Flexible panels\"), got "
-                             f"{self.panel.segments}")
 
     @property
     def hinge_length(self) -> float:

@@ -163,14 +163,6 @@ def n_segments(P):
 
 
 @njit(cache=True, inline="always")
-def speed(y, P, col):
-    """Entry ``col`` of nu in the state ``y``."""
-    if col < N_SPATIAL_NU:
-        return y[K_NU + col]
-    return y[N_SPATIAL_STATE + 4 * (n_segments(P) - 1) + col - N_SPATIAL_NU]
-
-
-@njit(cache=True, inline="always")
 def panel_frames(y, P, fin, k, frame, rates):
     """Chord directions ``frame[0, j]``, normals ``frame[1, j]`` (in the fin's untilted frame)
     and fold rates ``rates[j]`` (rad/s) of the segments of panel ``k`` of fin ``fin``."""
@@ -492,9 +484,12 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
     return thrust_z
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def assemble(t, y, P, D, M, f, W):
-    """Fill ``M`` and ``f``; returns (tau_L, tau_R, R(q), the prescribed rates)."""
+    """Fill ``M`` and ``f``; returns (tau_L, tau_R, R(q), the prescribed rates). Compiled once
+    as a function of its own, which :func:`rhs`, :func:`evaluate` and :func:`terms` call: the
+    largest function of the package, it would be compiled again for every caller that
+    inlined it."""
     M[:, :] = 0.0
     f[:] = 0.0
     rates = rigid.prescribed(y, P)
