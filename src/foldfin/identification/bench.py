@@ -366,8 +366,10 @@ def bench_table(records: Iterable[Record] | str | Path, *,
                 inertia: float | None = None, source: str | None = None) -> list[BenchRow]:
     """Table I from load-deflection and free-decay records, one row per fin type.
 
-    ``records``: loaded records, or a folder / pattern for :func:`load_records`. Records are
-    grouped by ``conditions.fin``. Per fin: all load-deflection points are pooled into one
+    ``records``: loaded records, or a folder / pattern for :func:`load_records`; those of a
+    joint (an ``angle`` channel; a bending panel's are
+    :func:`foldfin.identification.bending.bending_table`'s). Records are grouped by
+    ``conditions.fin``. Per fin: all load-deflection points are pooled into one
     linear fit per side (``conditions.soft_side``, default ``"positive"``); each free-decay
     record gives a damping (``conditions.joint_side``: the side it oscillates on, default
     ``"soft"``, whose stiffness enters b_f), and several are combined by inverse-variance
@@ -380,7 +382,7 @@ def bench_table(records: Iterable[Record] | str | Path, *,
         source = str(records) if source is None else source
         records = load_records(records, kinds=("load_deflection", "free_decay"))
     given = list(records)
-    records = [r for r in given if r.kind in ("load_deflection", "free_decay")]
+    records = [r for r in given if r.kind in ("load_deflection", "free_decay") and "angle" in r]
     if not records:
         if source is None:
             folders = sorted({str(r.sidecar_path.parent) for r in given})

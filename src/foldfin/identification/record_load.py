@@ -518,7 +518,8 @@ def load_record(path: str | Path) -> Record:
         channels["Y"] = -channels["Y"]
         if "heading" in channels:
             channels["heading"] = -channels["heading"]
-    if kind == "load_deflection" and "force" in channels and "torque" not in channels:
+    if (kind == "load_deflection" and "angle" in channels and "force" in channels
+            and "torque" not in channels):
         arm = conditions.extra.get("lever_arm_m")
         if arm is None:
             raise _fail(sc_path, "conditions.lever_arm_m",

@@ -47,16 +47,18 @@ from foldfin.video.markers import MarkerLayout, marker_image
 from foldfin.video.opencv import cv2
 from foldfin.views.animate import FinGeometry, robot_polygons
 
-__all__ = ["MAX_RENDER_BYTES", "BenchCamera", "Footage", "PanelMotion", "SwimTruth", "TankCamera",
-           "bench_motion", "check_frames", "free_decay_motion", "load_deflection_motion",
-           "render_panel", "render_swim"]
+__all__ = ["MAX_RENDER_BYTES", "SUPERSAMPLE", "BenchCamera", "Footage", "PanelMotion", "SwimTruth",
+           "TankCamera", "bench_motion", "check_frames", "free_decay_motion",
+           "load_deflection_motion", "lighting_map", "noisy_frame", "render_panel", "render_swim",
+           "video_writer"]
 
 MAX_RENDER_BYTES = 16 * 2**30
 """The most raw frame data a render may produce (frames x width x height x 3 bytes), bytes:
 about ten minutes of the tank camera (640 x 480 at 30 frames/s). The encoded file is smaller;
 the time to render grows with it."""
 
-_SUPERSAMPLE = 4
+SUPERSAMPLE = 4
+"""Each side of a pixel is drawn this many times finer, then averaged (anti-aliased edges)."""
 MARKERS = MarkerLayout()
 """The markers of the synthetic robot: two 70 mm markers 130 mm apart along its back."""
 _POSE = ("X", "Y", "psi", "theta_L", "gamma_L1", "gamma_L2", "theta_R", "gamma_R1",
@@ -236,7 +238,9 @@ class SwimTruth:
     sidecar: Path
 
 
-def _lighting_map(width: int, height: int, strength: float) -> np.ndarray:
+def lighting_map(width: int, height: int, strength: float) -> np.ndarray:
+    """The uneven lighting of a ``width`` x ``height`` frame: a gain (float32, H x W x 1)
+    falling by ``strength`` from near the top-left corner to the farthest one."""
     u, v = np.meshgrid(np.arange(width, dtype=np.float32), np.arange(height, dtype=np.float32))
     d = np.hypot((u - 0.15 * width) / width, (v - 0.1 * height) / height)
     d = d / d.max()
@@ -321,7 +325,7 @@ class _Patch:
 
     def __init__(self, x0: int, y0: int, w: int, h: int, to_image: np.ndarray) -> None:
         self.x0, self.y0, self.w, self.h = x0, y0, w, h
-        s = _SUPERSAMPLE
+        s = SUPERSAMPLE
         shift = np.array([[s, 0, s * (0.5 - x0) - 0.5], [0, s, s * (0.5 - y0) - 0.5],
                           [0, 0, 1]])
         self.matrix = shift @ to_image  # world m -> patch px
@@ -347,7 +351,7 @@ def _robot(img: np.ndarray, patch: _Patch, geom: FinGeometry, pose: Mapping[str,
         _fill(img, patch, shapes[f"{side}_panel1"], _PANEL1)
         hinge = np.round(patch.points(shapes[f"{side}_hinge"]) * 16).astype(np.int32)
         cv.line(img, tuple(hinge[0]), tuple(hinge[1]), (20.0, 20.0, 20.0),
-                thickness=max(1, _SUPERSAMPLE // 2), lineType=cv.LINE_AA, shift=4)
+                thickness=max(1, SUPERSAMPLE // 2), lineType=cv.LINE_AA, shift=4)
     _fill(img, patch, shapes["tail"], body_colour)
     _fill(img, patch, shapes["body"], body_colour)
     if markers is None:
@@ -402,7 +406,8 @@ def _led_spot(frame: np.ndarray, centre: np.ndarray, amplitude: float) -> None:
     frame[y0:y1, x0:x1, 0] += 0.3 * amplitude * g
 
 
-def _writer(path: Path, fps: float, size: tuple[int, int]) -> Any:
+def video_writer(path: Path, fps: float, size: tuple[int, int]) -> Any:
+    """An MPEG-4 part 2 (``mp4v``) writer of ``size`` (width, height) frames at ``fps``."""
     cv = cv2()
     writer = cv.VideoWriter(str(path), cv.VideoWriter_fourcc(*"mp4v"), float(fps), size)
     if not writer.isOpened():
@@ -410,7 +415,7 @@ def _writer(path: Path, fps: float, size: tuple[int, int]) -> Any:
     return writer
 
 
-def _noisy(frame: np.ndarray, sigma: float) -> np.ndarray:
+def noisy_frame(frame: np.ndarray, sigma: float) -> np.ndarray:
     """``frame`` plus Gaussian noise of ``sigma`` levels, rounded to 8 bits. OpenCV's
     generator (``cv2.randn``, seeded by the renderers with ``cv2.setRNGSeed``) draws it five
     times faster than numpy's."""
@@ -452,7 +457,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
     truth = _poses(result, t, lead_s, origin, rotation)
     to_image = camera.tank_to_image()
     albedo = _floor(camera)
-    light = _lighting_map(camera.width, camera.height, camera.lighting)
+    light = lighting_map(camera.width, camera.height, camera.lighting)
     textures = {}
     if markers is not None:
         textures = {i: cv.cvtColor(marker_image(markers, i, 96), cv.COLOR_GRAY2BGR
@@ -465,7 +470,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
     scene = None if footage is None else _Scene(
         footage, camera, np.array([truth["X"][0], truth["Y"][0]]),
         np.random.default_rng([seed, 17]))
-    writer = _writer(video, camera.fps, (camera.width, camera.height))
+    writer = video_writer(video, camera.fps, (camera.width, camera.height))
     try:
         for k in range(n):
             frame = albedo.copy()
@@ -482,8 +487,8 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
             y1 = min(camera.height, int(centre[1]) + r)
             if x1 > x0 and y1 > y0:
                 patch = _Patch(x0, y0, x1 - x0, y1 - y0, to_image)
-                big = cv.resize(frame[y0:y1, x0:x1], ((x1 - x0) * _SUPERSAMPLE,
-                                (y1 - y0) * _SUPERSAMPLE), interpolation=cv.INTER_NEAREST)
+                big = cv.resize(frame[y0:y1, x0:x1], ((x1 - x0) * SUPERSAMPLE,
+                                (y1 - y0) * SUPERSAMPLE), interpolation=cv.INTER_NEAREST)
                 acc = np.zeros((y1 - y0, x1 - x0, 3), dtype=np.float32)
                 for j in range(camera.subsamples):
                     img = big.copy()
@@ -502,7 +507,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
             _led_spot(frame, led, camera.led_peak_dn * float(led_fraction[k]))
             if scene is not None:
                 frame = scene.finish(frame, k)
-            writer.write(_noisy(frame, camera.noise_dn))
+            writer.write(noisy_frame(frame, camera.noise_dn))
             if on_frame is not None:
                 on_frame(k + 1, n)
     finally:
@@ -530,7 +535,7 @@ def render_swim(result: Any, video: str | Path, *, geometry: FinGeometry,
     else:
         rest = {name: float(truth[name][0]) for name in _POSE}
         empty = video.with_name(video.stem + "_empty.png")
-        ok, png = cv.imencode(".png", _noisy(albedo * light, camera.noise_dn))
+        ok, png = cv.imencode(".png", noisy_frame(albedo * light, camera.noise_dn))
         if not ok:
             raise OSError(f"{empty}: cannot encode the empty tank")
         write_bytes_atomic(empty, png.tobytes())
@@ -655,9 +660,9 @@ def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera 
     check_frames(motion.duration_s * camera.fps, camera.width, camera.height, str(video))
     n = int(math.floor(motion.duration_s * camera.fps + 1e-9))
     t = np.arange(n) / camera.fps
-    s = _SUPERSAMPLE
+    s = SUPERSAMPLE
     w, h = camera.width, camera.height
-    light = _lighting_map(w, h, camera.lighting)
+    light = lighting_map(w, h, camera.lighting)
     big = np.empty((h * s, w * s, 3), dtype=np.float32)
     big[:] = (215.0, 212.0, 205.0)
     px, py = camera.pivot_px
@@ -671,7 +676,7 @@ def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera 
     length = camera.panel_length_m * camera.px_per_m
     half = 0.5 * camera.panel_thickness_m * camera.px_per_m
     offsets = (np.arange(camera.subsamples) + 0.5) / camera.subsamples - 0.5
-    writer = _writer(video, camera.fps, (w, h))
+    writer = video_writer(video, camera.fps, (w, h))
     angles = np.asarray(motion.angle_deg(t), dtype=np.float64)
     try:
         for k in range(n):
@@ -697,7 +702,7 @@ def render_panel(motion: PanelMotion, video: str | Path, *, camera: BenchCamera 
             cover = (cover / (255.0 * camera.subsamples))[..., None]
             frame = base.copy()
             frame[v0:v1, u0:u1] = base[v0:v1, u0:u1] * (1.0 - cover) + panel[v0:v1, u0:u1] * cover
-            writer.write(_noisy(frame, camera.noise_dn))
+            writer.write(noisy_frame(frame, camera.noise_dn))
     finally:
         writer.release()
     truth = video.with_name(video.stem + "_truth.csv")

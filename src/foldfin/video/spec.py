@@ -104,8 +104,8 @@ if TYPE_CHECKING:
     from foldfin.video.source import VideoInfo
 
 __all__ = ["EXPOSURE_ROUNDING", "FPS_RANGE", "PANEL_FILE", "PANEL_KINDS", "TRACK_FILE",
-           "BlobSpec", "LedSpec", "PanelSpec", "SpecError", "TrackSpec", "check_against_video",
-           "load_panel_spec", "load_track_spec", "sidecar_of"]
+           "BendingSpec", "BlobSpec", "LedSpec", "PanelSpec", "SpecError", "TrackSpec",
+           "check_against_video",           "load_panel_spec", "load_track_spec", "sidecar_of"]
 
 PANEL_KINDS = ("free_decay", "load_deflection")
 """The records a bench video gives (``kind`` of its sidecar; ``foldfin render-panel --kind``)."""
@@ -177,7 +177,14 @@ PANEL_FILE = Table({
                     "radius_px": ListOf(_POSITIVE, min_len=2, max_len=2,
                                         what="[inner, outer] radii (px)"),
                     "polarity": Text(choices=("dark", "bright")),
-                    "zero_deg": Number(unit="deg")}, required=("pivot_px", "radius_px")),
+                    "zero_deg": Number(unit="deg")}, required=("pivot_px",)),
+    "bending": Table({"px_per_m": Number(low=0.0, low_open=True, unit="px/m"),
+                      "tip_m": Number(low=0.0, low_open=True, unit="m"),
+                      "mid_m": Number(low=0.0, low_open=True, unit="m"),
+                      "band_px": Number(low=0.5, unit="px"),
+                      "reach_px": Number(low=4.0, unit="px")},
+                     required=("px_per_m", "tip_m", "mid_m")),
+    "truth": Table(extra=Number(), what="a table {name = value} of what a render filmed"),
     "load": Table({"frames": ListOf(ListOf(Integer(minimum=0), min_len=2, max_len=2),
                                     min_len=1, what="a list of [first, last] frames"),
                    "force": ListOf(Number(), min_len=1),
@@ -248,7 +255,8 @@ class PanelSpec:
     path: Path
     kind: str
     pivot_px: tuple[float, float]
-    radius_px: tuple[float, float]
+    radius_px: tuple[float, float] | None
+    """The annulus of the angle tracker, px (None for a bending panel)."""
     polarity: str = "dark"
     zero_deg: float = 0.0
     load_frames: tuple[tuple[int, int], ...] = ()
@@ -256,6 +264,27 @@ class PanelSpec:
     load_unit: str = "mN"
     record: dict[str, Any] = field(default_factory=dict)
     conditions: dict[str, Any] = field(default_factory=dict)
+    bending: BendingSpec | None = None
+    """A bending panel's points to track (``[bending]``), or None: the angle on its joint."""
+
+
+@dataclass(frozen=True)
+class BendingSpec:
+    """The points of a bending panel a bench video tracks (``[bending]``): the panel runs
+    from ``pivot_px`` (its clamped root, chord station 0) along ``zero_deg``."""
+
+    px_per_m: float
+    """The image scale at the panel, px/m."""
+    tip_m: float
+    """Chord station of the tip point, m (inside the free edge by more than ``band_px``)."""
+    mid_m: float
+    """Chord station of the mid-chord point, m."""
+    band_px: float = 3.0
+    """Half length along the chord of the band each point is measured in, px."""
+    reach_px: float = 30.0
+    """Half width across the chord of that band, px: more than the deflection and the half
+    thickness, less than the distance to anything else dark; its outer 6 px are the local
+    background."""
 
 
 def sidecar_of(video: str | Path) -> Path:
@@ -354,10 +383,20 @@ def load_panel_spec(path: str | Path) -> PanelSpec:
     doc = _read(path, PANEL_FILE)
     _check_record(path, doc)
     panel = doc["panel"]
-    r_in, r_out = panel["radius_px"]
-    if not r_out > r_in:
+    bending = doc.get("bending")
+    radius = panel.get("radius_px")
+    if radius is None and bending is None:
+        raise SpecError(f"{path}: panel.radius_px: missing; the angle tracker needs the "
+                        "annulus (or give [bending] for a bending panel)")
+    if radius is not None and not radius[1] > radius[0]:
         raise SpecError(f"{path}: panel.radius_px: expected [inner, outer] with outer > inner, "
-                        f"got {panel['radius_px']}")
+                        f"got {radius}")
+    points = None
+    if bending is not None:
+        points = BendingSpec(**bending)
+        if not points.mid_m < points.tip_m:
+            raise SpecError(f"{path}: bending.mid_m: expected a station before tip_m "
+                            f"({points.tip_m:g} m), got {points.mid_m:g} m")
     load = doc.get("load")
     if doc["kind"] == "load_deflection":
         if load is None:
@@ -372,11 +411,12 @@ def load_panel_spec(path: str | Path) -> PanelSpec:
                                 f">= first, got {[a, b]}")
     elif load is not None:
         raise SpecError(f"{path}: load: only a load_deflection video has loads")
-    return PanelSpec(path, doc["kind"], tuple(panel["pivot_px"]), (r_in, r_out),
+    return PanelSpec(path, doc["kind"], tuple(panel["pivot_px"]),
+                     None if radius is None else tuple(radius),
                      panel.get("polarity", "dark"), panel.get("zero_deg", 0.0),
                      tuple(tuple(f) for f in load["frames"]) if load else (),
                      tuple(load["force"]) if load else (), load["unit"] if load else "mN",
-                     doc.get("record", {}), doc.get("conditions", {}))
+                     doc.get("record", {}), doc.get("conditions", {}), points)
 
 
 def check_against_video(spec: TrackSpec | PanelSpec, info: VideoInfo) -> None:
@@ -394,9 +434,10 @@ def check_against_video(spec: TrackSpec | PanelSpec, info: VideoInfo) -> None:
     w, h, path = info.width, info.height, spec.path
     frame = f"the video's {w} x {h} frame"
     if isinstance(spec, PanelSpec):
-        (px, py), (_, r_out) = spec.pivot_px, spec.radius_px
+        px, py = spec.pivot_px
         if not (0 <= px < w and 0 <= py < h):
             raise SpecError(f"{path}: panel.pivot_px: {list(spec.pivot_px)} lies outside {frame}")
+        r_out = spec.radius_px[1] if spec.radius_px is not None else 0.0
         if px - r_out < 0 or py - r_out < 0 or px + r_out > w or py + r_out > h:
             raise SpecError(f"{path}: panel.radius_px: an outer radius of {r_out:g} px about "
                             f"{list(spec.pivot_px)} reaches outside {frame}")

@@ -1,0 +1,316 @@
+"""Bench tests of a bending panel: its bending stiffness E t^3 / 12 and loss factor eta.
+
+A panel clamped at its joint line, in air, is filmed edge-on (``foldfin track-panel`` with a
+``[bending]`` table) and its normal deflection tracked at two chord stations: near the tip
+(channel ``tip``) and at mid-chord (``mid``), m. Its records are the bench's two kinds with
+these channels in place of ``angle``:
+
+* ``load_deflection``: static tip loads ``force`` (N, normal to the panel at
+  ``conditions.load_station_m``, default the longest chord D) against the deflections. The
+  linearised clamped panel (:mod:`foldfin.model.flexible.beam`) deflects at a station ``s`` by
+  ``w = F c(s) / (E t^3)`` with ``c(s)`` (m^2) the deflection per newton of the panel whose
+  ``E t^3`` is 1 N m (its springs scale as E t^3), so one ordinary least-squares line through
+  the origin of ``w`` on ``x = F c(s)`` has the slope ``1 / (E t^3)``; all points of a fin's
+  records are pooled.
+* ``free_decay``: the tip released from a static shape. Its extremes give the damped
+  frequency and the logarithmic decrement (:func:`~foldfin.identification.bench.
+  fit_free_decay`); the first bending frequency scales as ``sqrt(E t^3)`` at a given mass
+  (:func:`~foldfin.model.flexible.beam.first_frequency`), so ``E t^3 = (omega_n /
+  omega_unit)^2`` with ``omega_unit`` the first frequency of the panel whose E t^3 is 1 N m;
+  the structural damping ``eta k_j / omega_1`` of the model damps the first mode at ``zeta =
+  eta / 2`` exactly, so ``eta = 2 zeta``.
+
+The panel (the trapezoid, thickness, density and the segments of the chain the fit refers to)
+comes from the record's conditions (``panel_span_m``, ``panel_root_chord_m``,
+``panel_tip_chord_m``, ``panel_thickness_m``, ``panel_density_kg_m3``, ``panel_segments``;
+each absent key the paper's panel, :class:`~foldfin.config.params.FinPanel`, and
+:data:`~foldfin.config.params.MAX_SEGMENTS` segments), the stations of the tracked points from
+``tip_station_m`` and ``mid_station_m``. The static and the dynamic E t^3 are combined by
+inverse-variance weighting; E is ``E t^3 / t^3``.
+
+Units: SI throughout (m, N, N m, rad/s; Hz where a name says so).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from foldfin.config.params import MAX_SEGMENTS, FinPanel
+from foldfin.formats.document import Block, Document, to_markdown
+from foldfin.formats.text import shown
+from foldfin.identification.bench import fit_free_decay, fit_line
+from foldfin.identification.record_format import Record, RecordError
+from foldfin.model.flexible.beam import clamped_panel
+from foldfin.model.flexible.segments import Outline, Segments, chain
+
+__all__ = ["BenchPanel", "BendingRow", "bending_records", "bending_table", "bending_blocks",
+           "bending_csv", "bending_markdown", "point_load", "static_shape"]
+
+
+def point_load(seg: Segments, force: float, station: float) -> np.ndarray:
+    """The generalised forces (N m) on the bending angles of a force ``force`` (N) normal to
+    the straight panel of segments ``seg`` at chord station ``station`` (m):
+    ``Q_a = F max(station - x_a, 0)``."""
+    return force * np.maximum(station - seg.edges[1:-1], 0.0)
+
+
+def static_shape(seg: Segments, force: float, station: float) -> np.ndarray:
+    """The bending angles (rad) of the clamped panel of segments ``seg`` under ``force`` (N)
+    at ``station`` (m), linear theory: ``K^-1 Q``."""
+    return np.linalg.solve(np.diag(seg.stiffness), point_load(seg, force, station))
+
+
+@dataclass(frozen=True)
+class BenchPanel:
+    """The panel a bending record was measured on (SI): the trapezoid, the plate's
+    ``thickness`` (m) and ``density`` (kg/m^3), and the ``segments`` of the chain the fit
+    refers to."""
+
+    span: float
+    root_chord: float
+    tip_chord: float
+    thickness: float
+    density: float
+    segments: int = MAX_SEGMENTS
+
+    def __post_init__(self) -> None:
+        for name in ("span", "root_chord", "tip_chord", "thickness", "density"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"panel_{name}: must be > 0, got {shown(getattr(self, name))}")
+        if not 2 <= self.segments <= MAX_SEGMENTS:
+            raise ValueError(f"panel_segments: must be from 2 to {MAX_SEGMENTS}, got "
+                             f"{shown(self.segments)}")
+
+    @classmethod
+    def from_conditions(cls, conditions: Mapping[str, Any]) -> BenchPanel:
+        """The panel of a record's ``[conditions]`` (see the module's docstring)."""
+        paper = FinPanel()
+        return cls(span=float(conditions.get("panel_span_m", paper.span)),
+                   root_chord=float(conditions.get("panel_root_chord_m", paper.root_chord)),
+                   tip_chord=float(conditions.get("panel_tip_chord_m", paper.tip_chord)),
+                   thickness=float(conditions.get("panel_thickness_m", paper.thickness)),
+                   density=float(conditions.get("panel_density_kg_m3", paper.density)),
+                   segments=int(conditions.get("panel_segments", MAX_SEGMENTS)))
+
+    @property
+    def longest(self) -> float:
+        """D: the longest chord, m (the free edge's station)."""
+        return max(self.root_chord, self.tip_chord)
+
+    def unit_chain(self) -> Segments:
+        """The segments of this panel with E t^3 = 1 N m and no damping."""
+        return chain(Outline(self.span, self.root_chord, self.tip_chord), self.segments,
+                     thickness=self.thickness, density=self.density,
+                     youngs_modulus=1.0 / self.thickness**3, loss_factor=0.0, n_gauss=2)
+
+    def compliance(self, station: float, load_station: float) -> float:
+        """c(s): the deflection (m) at ``station`` (m) per newton at ``load_station`` (m) of
+        this panel with E t^3 = 1 N m, m^2."""
+        seg = self.unit_chain()
+        beta = static_shape(seg, 1.0, load_station)
+        return float(clamped_panel(seg).point_deflection(beta, station))
+
+    def unit_frequency(self) -> float:
+        """omega_unit: the first bending frequency (rad/s) of this panel with E t^3 = 1 N m."""
+        return float(clamped_panel(self.unit_chain()).modes()[0][0])
+
+
+@dataclass(frozen=True)
+class BendingRow:
+    """One fin's bending panel from the bench, with standard errors (SI)."""
+
+    fin: str
+    bending_stiffness: float
+    """E t^3 / 12 per unit width, N m (static and dynamic combined)."""
+    bending_stiffness_se: float
+    youngs_modulus: float
+    """E = 12 D / t^3 at the record's thickness, Pa."""
+    youngs_modulus_se: float
+    et3_static: float
+    """E t^3 from the load-deflection records, N m (NaN without one)."""
+    et3_static_se: float
+    et3_dynamic: float
+    """E t^3 from the free-decay frequency, N m (NaN without one)."""
+    et3_dynamic_se: float
+    loss_factor: float
+    """eta = 2 zeta of the first mode (NaN without a free decay)."""
+    loss_factor_se: float
+    natural_frequency_hz: float
+    thickness: float
+    shape_ratio: float
+    """Measured mid/tip deflection over the model's (1: the panel bends as the chain of
+    ``segments`` does; NaN without a mid channel)."""
+    n_load_points: int
+    n_decay_records: int
+    sources: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        out = asdict(self)
+        out["sources"] = list(self.sources)
+        out["notes"] = list(self.notes)
+        return out
+
+
+def bending_records(records: Iterable[Record]) -> list[Record]:
+    """The records of a bending panel among ``records``: bench kinds with a ``tip``
+    channel."""
+    return [r for r in records if r.kind in ("load_deflection", "free_decay") and "tip" in r]
+
+
+def _panel(record: Record) -> BenchPanel:
+    table = {**record.conditions.extra}
+    try:
+        return BenchPanel.from_conditions(table)
+    except ValueError as exc:
+        raise RecordError(f"{record.sidecar_path}: conditions.{exc}") from None
+
+
+def _station(record: Record, name: str, panel: BenchPanel) -> float:
+    value = record.conditions.extra.get(f"{name}_station_m")
+    if value is None:
+        if name == "mid":
+            return 0.5 * panel.longest
+        raise RecordError(f"{record.sidecar_path}: conditions.tip_station_m: missing; a "
+                          "bending record needs the chord station of its tip point (m)")
+    if not 0 < float(value) <= panel.longest:
+        raise RecordError(f"{record.sidecar_path}: conditions.{name}_station_m: expected a "
+                          f"station in (0, {panel.longest:.6g}] m, got {shown(value)}")
+    return float(value)
+
+
+def _combine(values: Sequence[tuple[float, float]]) -> tuple[float, float]:
+    """Inverse-variance mean and its standard error of (value, se) pairs (finite ones)."""
+    pairs = [(v, s) for v, s in values if math.isfinite(v) and s > 0]
+    if not pairs:
+        return math.nan, math.nan
+    w = np.array([1.0 / s**2 for _, s in pairs])
+    v = np.array([v for v, _ in pairs])
+    return float(w @ v / w.sum()), float(1.0 / math.sqrt(w.sum()))
+
+
+def _bending_row(fin: str, group: Sequence[Record]) -> BendingRow:
+    nan = math.nan
+    notes: list[str] = []
+    panels = {_panel(r) for r in group}
+    if len(panels) > 1:
+        raise RecordError(f"{group[0].sidecar_path}: conditions: the bending records of fin "
+                          f"{shown(fin)} describe different panels")
+    panel = panels.pop()
+    loads = [r for r in group if r.kind == "load_deflection"]
+    decays = [r for r in group if r.kind == "free_decay"]
+    static = static_se = ratio = nan
+    x_all, w_all, ratios = [], [], []
+    for r in loads:
+        if "force" not in r:
+            raise RecordError(f"{r.sidecar_path}: columns: a bending load-deflection record "
+                              "needs 'force' (the tip load)")
+        load_at = float(r.conditions.extra.get("load_station_m", panel.longest))
+        c_tip = panel.compliance(_station(r, "tip", panel), load_at)
+        x_all.append(r["force"] * c_tip)
+        w_all.append(r["tip"])
+        if "mid" in r:
+            c_mid = panel.compliance(_station(r, "mid", panel), load_at)
+            slope_mid = fit_line(r["force"], r["mid"], through_origin=True).slope
+            slope_tip = fit_line(r["force"], r["tip"], through_origin=True).slope
+            ratios.append((slope_mid / slope_tip) / (c_mid / c_tip))
+    n_points = int(sum(x.size for x in x_all))
+    if loads:
+        try:
+            line = fit_line(np.concatenate(x_all), np.concatenate(w_all), through_origin=True)
+        except ValueError as exc:
+            raise RecordError(f"{loads[0].sidecar_path}: column 'tip': {exc}") from None
+        if not line.slope > 0:
+            raise RecordError(f"{loads[0].sidecar_path}: column 'tip': the deflection does not "
+                              f"follow the load (slope {line.slope:.3g} 1/(N m)); is the force "
+                              "the one that bends the panel towards +tip?")
+        static, static_se = 1.0 / line.slope, line.slope_se / line.slope**2
+        ratio = float(np.mean(ratios)) if ratios else nan
+    else:
+        notes.append("no load-deflection record: E t^3 from the free decay alone")
+    dynamic: list[tuple[float, float]] = []
+    etas: list[tuple[float, float]] = []
+    freqs = []
+    omega_unit = panel.unit_frequency() if decays else nan
+    for r in decays:
+        try:
+            fit = fit_free_decay(r.time, r["tip"], inertia=1.0)
+        except ValueError as exc:
+            raise RecordError(f"{r.data_path}: column 'tip': {exc}") from None
+        n_ext = len(fit.extreme_times)
+        half = fit_line(np.arange(n_ext), fit.extreme_times)
+        omega = 2 * math.pi * fit.natural_frequency_hz
+        et3 = (omega / omega_unit) ** 2
+        # E t^3 ~ omega^2 ~ 1 / half_period^2: twice the half period's relative error
+        dynamic.append((et3, 2 * et3 * half.slope_se / half.slope))
+        etas.append((2 * fit.zeta, 2 * fit.zeta_se))
+        freqs.append(fit.natural_frequency_hz)
+    if not decays:
+        notes.append("no free-decay record: eta not measured")
+    dyn, dyn_se = _combine(dynamic)
+    eta, eta_se = _combine(etas)
+    et3, et3_se = _combine([(static, static_se), (dyn, dyn_se)])
+    t3 = panel.thickness**3
+    return BendingRow(
+        fin=fin, bending_stiffness=et3 / 12, bending_stiffness_se=et3_se / 12,
+        youngs_modulus=et3 / t3, youngs_modulus_se=et3_se / t3,
+        et3_static=static, et3_static_se=static_se, et3_dynamic=dyn, et3_dynamic_se=dyn_se,
+        loss_factor=eta, loss_factor_se=eta_se,
+        natural_frequency_hz=float(np.mean(freqs)) if freqs else nan,
+        thickness=panel.thickness, shape_ratio=ratio, n_load_points=n_points,
+        n_decay_records=len(decays), sources=tuple(r.sidecar_path.name for r in group),
+        notes=tuple(notes))
+
+
+def bending_table(records: Iterable[Record]) -> list[BendingRow]:
+    """One :class:`BendingRow` per fin (``conditions.fin``, else the experiment) of the
+    bending records among ``records`` (:func:`bending_records`); empty without any."""
+    fins: dict[str, list[Record]] = {}
+    for r in bending_records(records):
+        fins.setdefault(str(r.conditions.fin or r.experiment), []).append(r)
+    return [_bending_row(fin, group) for fin, group in fins.items()]
+
+
+def _pm(value: float, se: float, fmt: str) -> str:
+    if not math.isfinite(value):
+        return "—"
+    return f"{value:{fmt}} ± {se:.2g}" if math.isfinite(se) else f"{value:{fmt}}"
+
+
+def bending_blocks(rows: Sequence[BendingRow]) -> list[Block]:
+    """The bending table (values ± one standard error) and its notes, as document blocks."""
+    doc = Document()
+    doc.table(["Fin type", "E t³/12 (10⁻⁶ N m)", "E (MPa)", "η", "f₁ (Hz)",
+               "E t³ static (10⁻⁶ N m)", "E t³ decay (10⁻⁶ N m)", "mid/tip vs model"],
+              [[r.fin, _pm(r.bending_stiffness * 1e6, r.bending_stiffness_se * 1e6, ".4g"),
+                _pm(r.youngs_modulus / 1e6, r.youngs_modulus_se / 1e6, ".4g"),
+                _pm(r.loss_factor, r.loss_factor_se, ".4f"),
+                _pm(r.natural_frequency_hz, math.nan, ".4g"),
+                _pm(r.et3_static * 1e6, r.et3_static_se * 1e6, ".4g"),
+                _pm(r.et3_dynamic * 1e6, r.et3_dynamic_se * 1e6, ".4g"),
+                _pm(r.shape_ratio, math.nan, ".3f")] for r in rows])
+    notes = [f"{r.fin}: {note}" for r in rows for note in r.notes]
+    if notes:
+        doc.ul(notes)
+    return doc.blocks
+
+
+def bending_markdown(rows: Sequence[BendingRow]) -> str:
+    """The bending table as Markdown."""
+    return to_markdown(bending_blocks(rows))
+
+
+def bending_csv(rows: Sequence[BendingRow]) -> str:
+    """The bending table as CSV, SI units, one row per fin."""
+    keys = [k for k in BendingRow.__dataclass_fields__ if k not in ("sources", "notes")]
+    lines = [",".join(keys)]
+    for r in rows:
+        d = r.to_dict()
+        lines.append(",".join(str(d[k]) if isinstance(d[k], str) else repr(float(d[k]))
+                              for k in keys))
+    return "\n".join(lines) + "\n"
