@@ -431,6 +431,9 @@ PANEL_DOC = {
     "panel": {"pivot_px": [170.0, 196.0], "radius_px": [50.0, 150.0], "polarity": "dark",
               "zero_deg": 0.0},
     "load": {"frames": [[0, 10], [20, 30]], "force": [1.0, 2.0], "unit": "mN"},
+    "bending": {"px_per_m": 5000.0, "tip_m": 0.039, "mid_m": 0.02, "band_px": 3.0,
+                "reach_px": 30.0},
+    "truth": {"et3_n_m": 0.0019},
     "record": {"experiment": "e", "sensor": "s", "format": "csv", "max_gap_samples": 2},
     "conditions": {"fin": "A", "soft_side": "positive", "lever_arm_m": 0.04},
 }

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -107,19 +108,36 @@ def bench_table_command(
     json_output: Annotated[bool, typer.Option(
         "--json", help="Print only one JSON array of the rows on stdout.")] = False,
 ) -> None:
-    """Table I (k_f, k_b, b_f per fin type) from bench-test records (Sec. 4.2)."""
+    """Table I (k_f, k_b, b_f per fin type) from bench-test records (Sec. 4.2), and a bending
+    panel's E t^3 / 12, E and loss factor from its tip and mid-chord records."""
     from foldfin.identification.bench import bench_table, table_csv, table_markdown
+    from foldfin.identification.bending import (
+        bending_csv,
+        bending_markdown,
+        bending_records,
+        bending_table,
+    )
+    from foldfin.identification.record_load import load_records
 
     if not folder.exists():
         raise common.fail(f"{folder}: no such file or directory")
     common.check_out(out)
     with common.reading_input():
-        rows = bench_table(folder)  # names the folder when it holds no bench records
+        records = load_records(folder, kinds=("load_deflection", "free_decay"))
+        bending = bending_table(records)
+        bent = {id(r) for r in bending_records(records)}
+        joints = [r for r in records if id(r) not in bent]
+        # names the folder when it holds no bench records
+        rows = bench_table(joints, source=str(folder)) if joints or not bending else []
     if out is not None:
         try:
             common.claim_out(out, "bench-table")
-            write_text_atomic(out / "table_I.md", table_markdown(rows))
-            write_text_atomic(out / "table_I.csv", table_csv(rows))
+            if rows:
+                write_text_atomic(out / "table_I.md", table_markdown(rows))
+                write_text_atomic(out / "table_I.csv", table_csv(rows))
+            if bending:
+                write_text_atomic(out / "bending.md", bending_markdown(bending))
+                write_text_atomic(out / "bending.csv", bending_csv(bending))
         except PathError as exc:  # a link or a pipe that appeared since the check
             sys.stderr.write(f"error: cannot write outputs: {common.one_line(str(exc))}\n")
             raise typer.Exit(1) from None
@@ -128,7 +146,7 @@ def bench_table_command(
             raise typer.Exit(1) from None
     if json_output:
         data = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-                 for k, v in r.to_dict().items()} for r in rows]
+                 for k, v in r.to_dict().items()} for r in [*rows, *bending]]
         sys.stdout.write(json.dumps(data, allow_nan=False) + "\n")
         return
     from rich.console import Console
@@ -152,12 +170,43 @@ def bench_table_command(
                       f"{100 * r.approximation_bias:+.2f} %"
                       if math.isfinite(r.approximation_bias) else "—")
     console = Console()
+    if rows:
+        console.print(table)
+    for r in rows:
+        for note in r.notes:
+            console.print(f"{r.fin}: {note}", highlight=False)
+    if bending:
+        _print_bending(console, bending)
+    if out is not None:
+        names = (["table_I.md", "table_I.csv"] if rows else []) + \
+            (["bending.md", "bending.csv"] if bending else [])
+        console.print("wrote " + ", ".join(str(out / n) for n in names), highlight=False)
+
+
+def _print_bending(console: Any, rows: Sequence[Any]) -> None:
+    """The bending panels' table on the console (± one standard error)."""
+    from rich.table import Table
+
+    table = Table(title="Bending panels: E t^3 / 12, E, loss factor (± one standard error)",
+                  title_justify="left")
+    for col in ("fin", "E t^3/12 (N m)", "E (Pa)", "eta", "f_1 (Hz)", "E t^3 static / decay"):
+        table.add_column(col, justify="left" if col == "fin" else "right")
+
+    def pm(v: float, s: float) -> str:
+        if not math.isfinite(v):
+            return "—"
+        return f"{v:.4g} ± {s:.2g}" if math.isfinite(s) else f"{v:.4g}"
+
+    for r in rows:
+        ratio = r.et3_static / r.et3_dynamic
+        table.add_row(r.fin, pm(r.bending_stiffness, r.bending_stiffness_se),
+                      pm(r.youngs_modulus, r.youngs_modulus_se),
+                      pm(r.loss_factor, r.loss_factor_se), pm(r.natural_frequency_hz, math.nan),
+                      f"{ratio:.4f}" if math.isfinite(ratio) else "—")
     console.print(table)
     for r in rows:
         for note in r.notes:
             console.print(f"{r.fin}: {note}", highlight=False)
-    if out is not None:
-        console.print(f"wrote {out / 'table_I.md'}, {out / 'table_I.csv'}", highlight=False)
 
 
 def register(app: typer.Typer) -> None:

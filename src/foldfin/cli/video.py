@@ -162,20 +162,25 @@ def track_panel_command(
     json_output: Annotated[bool, typer.Option(
         "--json", help="Print only one JSON object of the results on stdout.")] = False,
 ) -> None:
-    """Track a bench panel's angle in a side-view video and write its bench record.
+    """Track a bench panel in a side-view video and write its bench record.
 
-    The sidecar gives the record's kind (free_decay or load_deflection), the pivot and the
-    annulus where the panel is measured (docs/video.md); bench-table reads the record.
+    The sidecar gives the record's kind (free_decay or load_deflection) and the pivot, with
+    the annulus where a panel's angle on its joint is measured, or a [bending] table: the
+    stations of a bending panel's tip and mid-chord points (docs/video.md); bench-table reads
+    the record.
     """
+    from foldfin.video.bending import track_bending, write_bending_record
     from foldfin.video.panel import track_panel, write_panel_record
     from foldfin.video.spec import load_panel_spec
 
     spec, info = _open_input(video, out, sidecar, load_panel_spec)
+    tracker, writer = ((track_panel, write_panel_record) if spec.bending is None
+                       else (track_bending, write_bending_record))
     with _tracking("tracking the panel", info.frame_count, json_output) as bar:
-        track = track_panel(video, spec, on_frame=bar)
+        track = tracker(video, spec, on_frame=bar)
     with common.writing_outputs():
         common.claim_out(out, "track-panel")
-        record = write_panel_record(track, spec, out)
+        record = writer(track, spec, out)
     gaps = int((track.quality == 0).sum())
     if json_output:
         sys.stdout.write(json.dumps({"video": str(video), "record": str(record),
@@ -260,10 +265,17 @@ def render_panel_command(
     fin: Annotated[str, typer.Option("--fin", help="Bench fin type of the example tank "
                                                    "(A or B).")] = "A",
     seed: Annotated[int, typer.Option("--seed", help="Seed of the noise.")] = 0,
+    material: Annotated[str | None, typer.Option(
+        "--material", help="Film a bending panel of this material (PLA, TPU, silicone, PET) "
+                           "clamped in air instead of a fin's joint.")] = None,
+    segments: Annotated[int, typer.Option(
+        "--segments", help="Segments of the bending panel (with --material).")] = 4,
 ) -> None:
-    """Film a synthetic bench video (240 fps, 512 x 384, side view) of an example-tank fin.
+    """Film a synthetic bench video (240 fps, side view) of an example-tank fin's joint
+    (512 x 384), or of a bending panel (--material; 320 x 128, 5000 px/m).
 
-    Writes DIR/<fin>_<kind>.mp4, its sidecar .toml for foldfin track-panel and _truth.csv.
+    Writes DIR/<fin>_<kind>.mp4 (DIR/<material>_<kind>.mp4), its sidecar .toml for foldfin
+    track-panel and _truth.csv.
     """
     _require_opencv()
     from foldfin.config.params import FinPanel
@@ -274,6 +286,9 @@ def render_panel_command(
     common.check_out(out)
     if kind not in PANEL_KINDS:
         raise common.fail(f"--kind: expected {' or '.join(PANEL_KINDS)}, got {kind!r}")
+    if material is not None:
+        _render_bending(out, kind, material, segments, seed)
+        return
     if fin not in BENCH_FINS:
         raise common.fail(f"--fin: expected one of {', '.join(BENCH_FINS)}, got {fin!r}")
     k_soft, k_stiff, damping = BENCH_FINS[fin]
@@ -284,6 +299,27 @@ def render_panel_command(
         path = render_panel(motion, out / f"{fin}_{kind}.mp4", seed=seed,
                             record={"record": {"experiment": f"{fin}_{kind}"}})
     typer.echo(f"wrote {out / f'{fin}_{kind}.mp4'}, {path}")
+
+
+def _render_bending(out: Path, kind: str, material: str, segments: int, seed: int) -> None:
+    """``render-panel --material``: a bending panel's bench video."""
+    from foldfin.config.params import Config
+    from foldfin.video.render_bending import bending_bench_motion, render_bending
+
+    try:
+        config = Config().with_overrides({"panel.material": material,
+                                          "panel.segments": segments})
+    except ValueError as exc:
+        raise common.fail(f"--material/--segments: {common.one_line(str(exc))}") from None
+    if segments < 2:
+        raise common.fail(f"--segments: a bending panel needs >= 2, got {segments}")
+    motion = bending_bench_motion(kind, config, fin=material)
+    name = f"{material}_{kind}"
+    with common.writing_outputs():
+        common.claim_out(out, "render-panel")
+        path = render_bending(motion, out / f"{name}.mp4", seed=seed,
+                              record={"record": {"experiment": name}})
+    typer.echo(f"wrote {out / f'{name}.mp4'}, {path}")
 
 
 def register(app: typer.Typer) -> None:

@@ -62,6 +62,11 @@ class BendingTrack:
     gap)."""
     elapsed_s: float
 
+    @property
+    def frames_per_second(self) -> float:
+        """Frames tracked per second of wall time."""
+        return self.frame.size / self.elapsed_s if self.elapsed_s > 0 else math.inf
+
 
 class _Band:
     """The pixels of one point's band and what is measured in it."""

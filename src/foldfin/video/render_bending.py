@@ -43,8 +43,8 @@ from foldfin.video.render import (
     video_writer,
 )
 
-__all__ = ["BendingCamera", "BendingMotion", "bending_decay_motion", "bending_load_motion",
-           "render_bending"]
+__all__ = ["BendingCamera", "BendingMotion", "bending_bench_motion", "bending_decay_motion",
+           "bending_load_motion", "render_bending"]
 
 
 @dataclass(frozen=True)
@@ -153,6 +153,19 @@ def bending_load_motion(config: Config, forces_n: Sequence[float], *, hold_s: fl
                                    "force": [round(1e3 * float(f), 6) for f in forces_n],
                                    "unit": "mN"},
                           "conditions": conditions})
+
+
+def bending_bench_motion(kind: str, config: Config, *, fin: str = "flex",
+                         tip_m: float = 0.003) -> BendingMotion:
+    """The bench test ``kind`` of ``config``'s panel: a free decay released at a tip
+    deflection ``tip_m`` (m), or seven tip loads, evenly from the one that deflects the tip by
+    ``-tip_m`` to the one of ``+tip_m``, held 0.1 s each."""
+    if kind == "free_decay":
+        return bending_decay_motion(config, tip_m=tip_m, fin=fin)
+    seg, _ = _segments(config)
+    station = float(seg.edges[-1])
+    per_newton = float(clamped_panel(seg).tip_deflection(static_shape(seg, 1.0, station)))
+    return bending_load_motion(config, np.linspace(-1.0, 1.0, 7) * tip_m / per_newton, fin=fin)
 
 
 def _outline_px(seg: Segments, beta: np.ndarray, root: np.ndarray, scale: float,
