@@ -108,3 +108,23 @@ def test_a_band_outside_the_frame_is_refused(bench, tmp_path):
     spec = load_panel_spec(_sidecar(tmp_path, px_per_m=5000, tip_m=0.07, mid_m=0.02))
     with pytest.raises(TrackError, match="bending.tip_m: the band at 0.07 m"):
         track_bending(folder / "free_decay.mp4", spec)
+
+
+@pytest.mark.parametrize(("args", "line"), [
+    (["--material", "wood"], "--material/--segments: panel.material"),
+    (["--material", "TPU", "--segments", "1"], "--segments: a bending panel needs >= 2, got 1"),
+])
+def test_render_panel_refuses_a_bending_panel_it_cannot_film(tmp_path, args, line):
+    out = tmp_path / "o"
+    result = CliRunner().invoke(cli.app, ["render-panel", "--out", str(out), *args])
+    assert result.exit_code == 2 and line in result.output, result.output
+    assert not out.exists()
+
+
+def test_the_angle_tracker_refuses_a_bending_sidecar(bench, tmp_path):
+    from foldfin.video.panel import track_panel
+
+    folder, _, _ = bench
+    spec = load_panel_spec(_sidecar(tmp_path, px_per_m=5000, tip_m=0.039, mid_m=0.02))
+    with pytest.raises(TrackError, match="v.toml: panel.radius_px: missing; a \\[bending\\]"):
+        track_panel(folder / "free_decay.mp4", spec)

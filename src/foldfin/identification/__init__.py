@@ -11,6 +11,8 @@ The pipeline of Section 4 of the paper, module by module:
   reference;
 * :mod:`~foldfin.identification.bench` -- joint stiffness from load-deflection tests, joint
   damping from free-decay traces, and the Table I builder (Sec. 4.2);
+* :mod:`~foldfin.identification.bending` -- a bending panel's E t^3 / 12 and loss factor from
+  its tip load-deflection and free-decay records;
 * :mod:`~foldfin.identification.body` -- the drop-test drag fit and the added masses of a
   prolate spheroid from Lamb's k-factors (Sec. 4.4);
 * :mod:`~foldfin.identification.evaluate` -- :class:`Evaluator`, the simulations of a fit in
@@ -41,6 +43,7 @@ from foldfin.identification.align import resample_record as resample_record
 from foldfin.identification.bench import bench_table as bench_table
 from foldfin.identification.bench import fit_free_decay as fit_free_decay
 from foldfin.identification.bench import fit_stiffness as fit_stiffness
+from foldfin.identification.bending import bending_table as bending_table
 from foldfin.identification.body import fit_drop_test as fit_drop_test
 from foldfin.identification.body import spheroid_added_mass as spheroid_added_mass
 from foldfin.identification.body import spheroid_k_factors as spheroid_k_factors
@@ -71,7 +74,7 @@ from foldfin.identification.swim import group_experiments as group_experiments
 __all__ = ["KINDS", "SIDECAR", "DifferentialEvolution", "Evaluator", "FitParameter", "FitResult",
            "FitSpec", "IdentifiabilityLimits", "IdentifiabilityWarning", "IdentificationResult",
            "Local", "Multistart", "Record", "RecordError", "SwimObjective", "SwimProblem",
-           "bench_table", "estimate_offset", "fit_drop_test", "fit_free_decay", "fit_parameters",
-           "fit_stiffness", "group_experiments", "identify", "load_fit_spec", "load_record",
-           "load_records", "refine_offset", "resample", "resample_record", "spheroid_added_mass",
-           "spheroid_k_factors", "write_record"]
+           "bench_table", "bending_table", "estimate_offset", "fit_drop_test", "fit_free_decay",
+           "fit_parameters", "fit_stiffness", "group_experiments", "identify", "load_fit_spec",
+           "load_record", "load_records", "refine_offset", "resample", "resample_record",
+           "spheroid_added_mass", "spheroid_k_factors", "write_record"]

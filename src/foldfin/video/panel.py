@@ -65,6 +65,9 @@ class _PanelTracker:
 
     def __init__(self, spec: PanelSpec, info: VideoInfo) -> None:
         px, py = spec.pivot_px
+        if spec.radius_px is None:
+            raise TrackError(f"{spec.path}: panel.radius_px: missing; a [bending] sidecar is "
+                             "tracked by foldfin.video.bending.track_bending")
         r_in, r_out = spec.radius_px
         u0, v0 = max(0, int(px - r_out) - 1), max(0, int(py - r_out) - 1)
         u1, v1 = min(info.width, int(px + r_out) + 2), min(info.height, int(py + r_out) + 2)

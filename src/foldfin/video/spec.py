@@ -65,6 +65,17 @@ A bench video's sidecar (``foldfin track-panel``)::
     [conditions]                # joint_side, panel_inertia_kg_m2 (decay); soft_side,
                                 # lever_arm_m (load); fin
 
+A bending panel's (``foldfin track-panel`` by :mod:`foldfin.video.bending`) has no annulus;
+``pivot_px`` is its clamped root and ``[bending]`` names its points::
+
+    [bending]
+    px_per_m = 5000.0           # the image scale at the panel
+    tip_m = 0.039               # chord stations of the tip and mid-chord points, m
+    mid_m = 0.02
+    band_px = 3.0               # optional: half length along the chord of each point's band
+    reach_px = 30.0             # optional: half width across it
+    [truth]                     # optional, a render's: what it filmed (not read)
+
 Every key is typed by :data:`TRACK_FILE` / :data:`PANEL_FILE` and checked by the one
 validator of :mod:`foldfin.formats.schema` (``FILE: section.field: expected ..., got ...``).
 """
