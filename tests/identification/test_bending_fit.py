@@ -123,3 +123,17 @@ def test_table_i_leaves_the_bending_records_alone(tmp_path):
         SILICONE))
     assert [r.to_dict() for r in bench_table(records)] == [r.to_dict() for r in joints]
     assert [r.fin for r in bending_table(records)] == ["flex"]
+
+
+@pytest.mark.parametrize(("value", "line"), [
+    (1, "conditions.panel_segments: must be from 2 to 12, got 1"),
+    (4.5, "conditions.panel_segments: expected an integer, got 4.5"),
+])
+def test_a_record_of_a_panel_the_fit_cannot_model_is_refused(tmp_path, value, line):
+    from foldfin.identification.record_format import RecordError
+
+    config = Config().with_overrides(SILICONE)
+    records = _exact_records(tmp_path, config)
+    records[0].conditions.extra["panel_segments"] = value
+    with pytest.raises(RecordError, match=line.replace(".", "\\.")):
+        bending_table(records)

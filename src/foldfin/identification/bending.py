@@ -65,6 +65,12 @@ def static_shape(seg: Segments, force: float, station: float) -> np.ndarray:
     return np.linalg.solve(np.diag(seg.stiffness), point_load(seg, force, station))
 
 
+_KEYS = {"span": "panel_span_m", "root_chord": "panel_root_chord_m",
+         "tip_chord": "panel_tip_chord_m", "thickness": "panel_thickness_m",
+         "density": "panel_density_kg_m3"}
+"""Each dimension of :class:`BenchPanel` -> its key in a record's ``[conditions]``."""
+
+
 @dataclass(frozen=True)
 class BenchPanel:
     """The panel a bending record was measured on (SI): the trapezoid, the plate's
@@ -79,9 +85,9 @@ class BenchPanel:
     segments: int = MAX_SEGMENTS
 
     def __post_init__(self) -> None:
-        for name in ("span", "root_chord", "tip_chord", "thickness", "density"):
+        for name, key in _KEYS.items():
             if not getattr(self, name) > 0:
-                raise ValueError(f"panel_{name}: must be > 0, got {shown(getattr(self, name))}")
+                raise ValueError(f"{key}: must be > 0, got {shown(getattr(self, name))}")
         if not 2 <= self.segments <= MAX_SEGMENTS:
             raise ValueError(f"panel_segments: must be from 2 to {MAX_SEGMENTS}, got "
                              f"{shown(self.segments)}")
@@ -90,12 +96,11 @@ class BenchPanel:
     def from_conditions(cls, conditions: Mapping[str, Any]) -> BenchPanel:
         """The panel of a record's ``[conditions]`` (see the module's docstring)."""
         paper = FinPanel()
-        return cls(span=float(conditions.get("panel_span_m", paper.span)),
-                   root_chord=float(conditions.get("panel_root_chord_m", paper.root_chord)),
-                   tip_chord=float(conditions.get("panel_tip_chord_m", paper.tip_chord)),
-                   thickness=float(conditions.get("panel_thickness_m", paper.thickness)),
-                   density=float(conditions.get("panel_density_kg_m3", paper.density)),
-                   segments=int(conditions.get("panel_segments", MAX_SEGMENTS)))
+        n = conditions.get("panel_segments", MAX_SEGMENTS)
+        if isinstance(n, bool) or not isinstance(n, int):
+            raise ValueError(f"panel_segments: expected an integer, got {shown(n)}")
+        return cls(**{name: float(conditions.get(key, getattr(paper, name)))
+                      for name, key in _KEYS.items()}, segments=n)
 
     @property
     def longest(self) -> float:
@@ -164,9 +169,8 @@ def bending_records(records: Iterable[Record]) -> list[Record]:
 
 
 def _panel(record: Record) -> BenchPanel:
-    table = {**record.conditions.extra}
     try:
-        return BenchPanel.from_conditions(table)
+        return BenchPanel.from_conditions(record.conditions.extra)
     except ValueError as exc:
         raise RecordError(f"{record.sidecar_path}: conditions.{exc}") from None
 
