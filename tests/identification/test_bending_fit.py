@@ -62,8 +62,9 @@ def test_the_fit_scales_as_the_model():
     assert 2e-3 * panel.compliance(0.04, 0.04) / et3 == pytest.approx(tip, rel=1e-12)
 
 
-def _exact_records(folder, config, *, tip_station=None):
-    """A load-deflection and a free-decay record of ``config``'s panel, exact deflections."""
+def _exact_records(folder, config, *, tip_station=None, clock=1.0):
+    """A load-deflection and a free-decay record of ``config``'s panel, exact deflections
+    (the decay's time column ``clock`` times the true time)."""
     omega = first_frequency(config)
     seg = segments(config, omega)
     panel = clamped_panel(seg)
@@ -81,9 +82,9 @@ def _exact_records(folder, config, *, tip_station=None):
     t = np.arange(300) / 240.0
     beta = free_decay(seg, t, 0.003)
     write_record(folder, "flex_free_decay", "free_decay",
-                 {"t": t, "tip": panel.point_deflection(beta, tip) * 1e3,
+                 {"t": t * clock, "tip": panel.point_deflection(beta, tip) * 1e3,
                   "mid": panel.point_deflection(beta, mid) * 1e3},
-                 {"sample_rate_hz": 240.0, "time": {"column": "t", "unit": "s"},
+                 {"sample_rate_hz": 240.0 / clock, "time": {"column": "t", "unit": "s"},
                   "columns": {"t": "s", "tip": "mm", "mid": "mm"}, "conditions": conditions})
     return load_records(folder)
 
@@ -103,6 +104,16 @@ def test_exact_records_give_the_panels_et3_and_eta(tmp_path):
     assert row.youngs_modulus == pytest.approx(config.panel.youngs_modulus, rel=1e-3)
     assert row.bending_stiffness == pytest.approx(bending_stiffness(config), rel=1e-3)
     assert row.n_load_points == 7 and row.n_decay_records == 1
+    assert row.notes == ()
+
+
+def test_a_decay_that_disagrees_with_the_static_stiffness_is_noted(tmp_path):
+    # a clock 4 % slow reads the frequency 4 % low, E t^3 8 % low: beyond the 5 % a row
+    # lets pass (the synthetic bench's tracking errs by ~1 %)
+    config = Config().with_overrides(SILICONE)
+    (row,) = bending_table(_exact_records(tmp_path, config, clock=1.04))
+    assert row.et3_dynamic / row.et3_static - 1 == pytest.approx(1 / 1.04**2 - 1, abs=1e-3)
+    assert len(row.notes) == 1 and "differs from the static one by -7.5 %" in row.notes[0]
 
 
 def test_a_wrong_tip_station_moves_the_static_stiffness(tmp_path):

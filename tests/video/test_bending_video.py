@@ -72,6 +72,7 @@ def test_the_fit_recovers_et3_and_eta_from_the_video(bench):
     assert row.natural_frequency_hz == pytest.approx(truth["first_frequency_hz"], rel=0.015)
     # the mid-chord bends as the chain does, to the tracking's ~1 % at 1 mm
     assert row.shape_ratio == pytest.approx(1.0, abs=0.05)
+    assert row.notes == ()
 
 
 def test_bench_table_writes_the_bending_table(bench, tmp_path):
@@ -113,6 +114,8 @@ def test_a_band_outside_the_frame_is_refused(bench, tmp_path):
 @pytest.mark.parametrize(("args", "line"), [
     (["--material", "wood"], "--material/--segments: panel.material"),
     (["--material", "TPU", "--segments", "1"], "--segments: a bending panel needs >= 2, got 1"),
+    # PLA's first frequency, ~0.4 kHz, has fewer than 4 frames a cycle at 240 frames/s
+    (["--material", "PLA"], "--material: a PLA panel rings at"),
 ])
 def test_render_panel_refuses_a_bending_panel_it_cannot_film(tmp_path, args, line):
     out = tmp_path / "o"
@@ -128,3 +131,11 @@ def test_the_angle_tracker_refuses_a_bending_sidecar(bench, tmp_path):
     spec = load_panel_spec(_sidecar(tmp_path, px_per_m=5000, tip_m=0.039, mid_m=0.02))
     with pytest.raises(TrackError, match="v.toml: panel.radius_px: missing; a \\[bending\\]"):
         track_panel(folder / "free_decay.mp4", spec)
+
+
+def test_a_decay_that_would_alias_is_not_filmed(tmp_path):
+    motion = bending_bench_motion("free_decay", Config().with_overrides(
+        {"panel.material": "PLA", "panel.segments": 4}))
+    with pytest.raises(ValueError, match="needs at least .* frames/s \\(4 a cycle\\)"):
+        render_bending(motion, tmp_path / "pla.mp4")
+    assert not (tmp_path / "pla.mp4").exists()

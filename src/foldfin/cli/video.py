@@ -304,7 +304,7 @@ def render_panel_command(
 def _render_bending(out: Path, kind: str, material: str, segments: int, seed: int) -> None:
     """``render-panel --material``: a bending panel's bench video."""
     from foldfin.config.params import Config
-    from foldfin.video.render_bending import bending_bench_motion, render_bending
+    from foldfin.video.render_bending import BendingCamera, bending_bench_motion, render_bending
 
     try:
         config = Config().with_overrides({"panel.material": material,
@@ -315,6 +315,11 @@ def _render_bending(out: Path, kind: str, material: str, segments: int, seed: in
         raise common.fail(f"--segments: a bending panel needs >= 2, got {segments}")
     motion = bending_bench_motion(kind, config, fin=material)
     name = f"{material}_{kind}"
+    f1 = motion.truth["first_frequency_hz"]
+    if kind == "free_decay" and not BendingCamera().fps >= 4 * f1:
+        raise common.fail(f"--material: a {material} panel rings at {f1:.4g} Hz, too fast for "
+                          f"the {BendingCamera().fps:g} frames/s bench camera (4 frames a "
+                          "cycle); film its load_deflection")
     with common.writing_outputs():
         common.claim_out(out, "render-panel")
         path = render_bending(motion, out / f"{name}.mp4", seed=seed,

@@ -48,8 +48,8 @@ from foldfin.identification.record_format import Record, RecordError
 from foldfin.model.flexible.beam import clamped_panel
 from foldfin.model.flexible.segments import Outline, Segments, chain
 
-__all__ = ["BenchPanel", "BendingRow", "bending_records", "bending_table", "bending_blocks",
-           "bending_csv", "bending_markdown", "point_load", "static_shape"]
+__all__ = ["DISAGREEMENT", "BenchPanel", "BendingRow", "bending_blocks", "bending_csv",
+           "bending_markdown", "bending_records", "bending_table", "point_load", "static_shape"]
 
 
 def point_load(seg: Segments, force: float, station: float) -> np.ndarray:
@@ -64,6 +64,11 @@ def static_shape(seg: Segments, force: float, station: float) -> np.ndarray:
     at ``station`` (m), linear theory: ``K^-1 Q``."""
     return np.linalg.solve(np.diag(seg.stiffness), point_load(seg, force, station))
 
+
+DISAGREEMENT = 0.05
+"""The relative difference of the static and the dynamic E t^3 beyond which a row notes it:
+five times what the synthetic bench's tracking errs by (about 1 %, docs/identification.md);
+their standard errors leave out such biases (codec, geometry), so they set no bound."""
 
 _KEYS = {"span": "panel_span_m", "root_chord": "panel_root_chord_m",
          "tip_chord": "panel_tip_chord_m", "thickness": "panel_thickness_m",
@@ -259,6 +264,10 @@ def _bending_row(fin: str, group: Sequence[Record]) -> BendingRow:
     dyn, dyn_se = _combine(dynamic)
     eta, eta_se = _combine(etas)
     et3, et3_se = _combine([(static, static_se), (dyn, dyn_se)])
+    if loads and decays and abs(dyn / static - 1) > DISAGREEMENT:
+        notes.append(f"E t^3 from the decay differs from the static one by "
+                     f"{100 * (dyn / static - 1):+.1f} %: a decay filmed at fewer than 4 frames "
+                     "a cycle aliases; a panel other than the conditions' misleads both")
     t3 = panel.thickness**3
     return BendingRow(
         fin=fin, bending_stiffness=et3 / 12, bending_stiffness_se=et3_se / 12,

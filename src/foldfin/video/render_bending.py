@@ -186,7 +186,13 @@ def render_bending(motion: BendingMotion, video: str | Path, *,
                    camera: BendingCamera = BendingCamera(), seed: int = 0,
                    record: Mapping[str, Any] | None = None) -> Path:
     """Film ``motion`` from the side into ``video`` (MP4); write ``VIDEO_truth.csv`` and the
-    tracker's sidecar ``VIDEO.toml``; returns the sidecar's path."""
+    tracker's sidecar ``VIDEO.toml``; returns the sidecar's path. A free decay whose first
+    frequency has fewer than 4 frames a cycle (it would alias) is refused (ValueError)."""
+    f1 = motion.truth["first_frequency_hz"]
+    if motion.kind == "free_decay" and not camera.fps >= 4 * f1:
+        raise ValueError(f"{video}: a decay at the panel's first frequency {f1:.4g} Hz needs "
+                         f"at least {4 * f1:.4g} frames/s (4 a cycle); the camera films "
+                         f"{camera.fps:g}")
     cv = cv2()
     video = Path(video)
     rng = np.random.default_rng(seed)
