@@ -193,7 +193,7 @@ PANEL_FILE = Table({
                       "tip_m": Number(low=0.0, low_open=True, unit="m"),
                       "mid_m": Number(low=0.0, low_open=True, unit="m"),
                       "band_px": Number(low=0.5, unit="px"),
-                      "reach_px": Number(low=4.0, unit="px")},
+                      "reach_px": Number(low=12.0, unit="px")},
                      required=("px_per_m", "tip_m", "mid_m")),
     "truth": Table(extra=Number(), what="a table {name = value} of what a render filmed"),
     "load": Table({"frames": ListOf(ListOf(Integer(minimum=0), min_len=2, max_len=2),
@@ -293,9 +293,9 @@ class BendingSpec:
     band_px: float = 3.0
     """Half length along the chord of the band each point is measured in, px."""
     reach_px: float = 30.0
-    """Half width across the chord of that band, px: more than the deflection and the half
-    thickness, less than the distance to anything else dark; its outer 6 px are the local
-    background."""
+    """Half width across the chord of that band, px (at least 12): more than the deflection
+    and the half thickness, less than the distance to anything else dark; its outer 6 px on
+    each side are the local background."""
 
 
 def sidecar_of(video: str | Path) -> Path:
