@@ -96,9 +96,9 @@ def test_exact_records_give_the_panels_et3_and_eta(tmp_path):
     # static: the model's own compliance, exact to the CSV's digits
     assert row.et3_static == pytest.approx(et3, rel=1e-5)
     assert row.shape_ratio == pytest.approx(1.0, abs=1e-5)
-    # the decay: the extremes of 240 samples/s (33 per cycle) refined by parabolas, with the
-    # second mode's start in the first cycle (measured: 4e-5 on omega^2, 1e-5 on eta); 1e-3
-    # is a sixth of what taking the damped for the natural frequency costs (zeta^2 = 0.6 %)
+    # the decay: the ring-down fit from a quarter period after the release, the higher modes
+    # all but gone (measured: -1.3e-4 on omega^2, -2e-4 on eta); 1e-3 is a sixth of what
+    # taking the damped for the natural frequency costs (zeta^2 = 0.6 %)
     assert row.et3_dynamic == pytest.approx(et3, rel=1e-3)
     assert row.loss_factor == pytest.approx(config.panel.loss_factor, rel=1e-3)
     assert row.youngs_modulus == pytest.approx(config.panel.youngs_modulus, rel=1e-3)
@@ -113,7 +113,8 @@ def test_a_decay_that_disagrees_with_the_static_stiffness_is_noted(tmp_path):
     config = Config().with_overrides(SILICONE)
     (row,) = bending_table(_exact_records(tmp_path, config, clock=1.04))
     assert row.et3_dynamic / row.et3_static - 1 == pytest.approx(1 / 1.04**2 - 1, abs=1e-3)
-    assert len(row.notes) == 1 and "differs from the static one by -7.5 %" in row.notes[0]
+    # (-7.54 % from the clock, -0.01 % the ring-down's own, as with the true clock)
+    assert len(row.notes) == 1 and "differs from the static one by -7.6 %" in row.notes[0]
 
 
 def test_a_wrong_tip_station_moves_the_static_stiffness(tmp_path):
@@ -148,3 +149,26 @@ def test_a_record_of_a_panel_the_fit_cannot_model_is_refused(tmp_path, value, li
     records[0].conditions.extra["panel_segments"] = value
     with pytest.raises(RecordError, match=line.replace(".", "\\.")):
         bending_table(records)
+
+
+def test_the_ring_down_fit_needs_no_samples_near_the_peaks():
+    from foldfin.identification.bending import fit_ringdown
+
+    # 5 samples a cycle, a hold before the release, noise of 1 % of the amplitude: the
+    # frequency and decay rate of the analytic sinusoid to 0.1 % and 1 % (their standard
+    # errors are 0.01 % and 0.3 % here)
+    rng = np.random.default_rng(0)
+    t = np.arange(400) / 240.0
+    omega, sigma = 2 * math.pi * 48.0, 6.0
+    tau = np.maximum(t - 0.05, 0.0)
+    x = 0.2 + np.exp(-sigma * tau) * np.cos(omega * tau) + rng.normal(0.0, 0.01, t.size)
+    fit = fit_ringdown(t, x)
+    assert fit.damped_frequency == pytest.approx(omega, rel=1e-3)
+    assert fit.decay_rate == pytest.approx(sigma, rel=1e-2)
+    assert fit.log_decrement == pytest.approx(2 * math.pi * sigma / omega, rel=1e-2)
+    # an overdamped return crosses its rest value once, into the noise: no ringing
+    creep = np.exp(-3 * t) + rng.normal(0.0, 0.01, t.size)
+    with pytest.raises(ValueError, match="cycle\\(s\\) of oscillation after the release"):
+        fit_ringdown(t, creep)
+    with pytest.raises(ValueError, match="never returns through its rest value"):
+        fit_ringdown(t, (t == t[-1]).astype(float))  # its only excursion: the last sample

@@ -1,7 +1,8 @@
 """A bending panel on the bench, end to end: a synthetic side-view video of a silicone panel
-(4 segments, 320 x 128 px at 5000 px/m, 240 fps, sensor noise, motion blur, the MPEG-4
-codec, a click error on the root) tracked at its tip and mid-chord, and E t^3 and eta fitted
-from the records against the truth the render wrote; the sidecar's refusals."""
+(4 segments, 320 x 128 px at 5000 px/m, 240 fps, sensor noise, motion blur, a 3 % flicker of
+the light, the MPEG-4 codec, a click error on the root) tracked at its tip and mid-chord, and
+E t^3 and eta fitted from the records against the truth the render wrote; a TPU panel's decay
+at 7 frames a cycle; the sidecar's refusals."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from foldfin.formats.toml import read_toml
 from foldfin.identification.bending import bending_table
 from foldfin.identification.record_load import load_records
 from foldfin.video.bending import track_bending, write_bending_record
-from foldfin.video.render_bending import bending_bench_motion, render_bending
+from foldfin.video.render_bending import BendingCamera, bending_bench_motion, render_bending
 from foldfin.video.spec import SpecError, load_panel_spec
 from foldfin.video.track import TrackError
 
@@ -33,7 +34,8 @@ def bench(tmp_path_factory):
     tracks = {}
     for seed, kind in enumerate(("free_decay", "load_deflection"), 1):
         video = folder / f"{kind}.mp4"
-        sidecar = render_bending(bending_bench_motion(kind, config), video, seed=seed)
+        sidecar = render_bending(bending_bench_motion(kind, config), video, seed=seed,
+                                 camera=BendingCamera(flicker=0.03))
         spec = load_panel_spec(sidecar)
         tracks[kind] = track_bending(video, spec)
         write_bending_record(tracks[kind], spec, folder / "records")
@@ -60,19 +62,37 @@ def test_the_fit_recovers_et3_and_eta_from_the_video(bench):
     folder, _, truth = bench
     (row,) = bending_table(load_records(folder / "records"))
     et3 = truth["et3_n_m"]
-    # the issue's bound, 3 %, on each estimate; measured: static -1.1 % (the exact geometry
-    # the render draws is 0.5 % stiffer-looking than linear theory at the 3 mm loads, the
-    # codec's pixel-locking the rest), decay +0.3 %, eta -0.1 %
+    # the issue's bound, 3 %, on each estimate; measured: static -0.02 % (its standard error
+    # 0.6 %: the codec's pixel-locking at each hold; the exact geometry the render draws
+    # reads 0.5 % more deflection than linear theory at the 3 mm loads), decay -0.03 %
     assert row.et3_static == pytest.approx(et3, rel=0.03)
     assert row.et3_dynamic == pytest.approx(et3, rel=0.03)
     assert 12 * row.bending_stiffness == pytest.approx(et3, rel=0.03)
     assert row.youngs_modulus == pytest.approx(truth["youngs_modulus_pa"], rel=0.03)
-    # eta from the log decrement over ~8 cycles of a 3 mm release: 3 % (measured 0.1 %)
+    # eta from the decay rate over ~8 cycles of a 3 mm release: 3 % (measured +0.13 %)
     assert row.loss_factor == pytest.approx(truth["loss_factor"], rel=0.03)
+    # half the 3 % on E t^3 ~ f^2 (measured -0.02 %)
     assert row.natural_frequency_hz == pytest.approx(truth["first_frequency_hz"], rel=0.015)
     # the mid-chord bends as the chain does, to the tracking's ~1 % at 1 mm
     assert row.shape_ratio == pytest.approx(1.0, abs=0.05)
     assert row.notes == ()
+
+
+def test_a_tpu_decay_at_seven_frames_a_cycle_gives_et3_and_eta(tmp_path):
+    # TPU rings at 35 Hz: 7 frames a cycle at 240 fps, too few for the extremes of a joint's
+    # decay (they miss peaks: -10 to -25 % on f), enough for the ring-down fit
+    config = Config().with_overrides({"panel.material": "TPU", "panel.segments": 4})
+    video = tmp_path / "tpu.mp4"
+    sidecar = render_bending(bending_bench_motion("free_decay", config), video, seed=3,
+                             camera=BendingCamera(flicker=0.03))
+    spec = load_panel_spec(sidecar)
+    write_bending_record(track_bending(video, spec), spec, tmp_path / "records")
+    (row,) = bending_table(load_records(tmp_path / "records"))
+    truth = read_toml(sidecar)["truth"]
+    # the issue's 3 % (measured -0.07 % on E t^3, +0.2 % on eta)
+    assert row.et3_dynamic == pytest.approx(truth["et3_n_m"], rel=0.03)
+    assert row.loss_factor == pytest.approx(truth["loss_factor"], rel=0.03)
+    assert "no load-deflection record" in row.notes[0]
 
 
 def test_bench_table_writes_the_bending_table(bench, tmp_path):

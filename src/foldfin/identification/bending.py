@@ -12,9 +12,13 @@ these channels in place of ``angle``:
   ``E t^3`` is 1 N m (its springs scale as E t^3), so one ordinary least-squares line through
   the origin of ``w`` on ``x = F c(s)`` has the slope ``1 / (E t^3)``; all points of a fin's
   records are pooled.
-* ``free_decay``: the tip released from a static shape. Its extremes give the damped
-  frequency and the logarithmic decrement (:func:`~foldfin.identification.bench.
-  fit_free_decay`); the first bending frequency scales as ``sqrt(E t^3)`` at a given mass
+* ``free_decay``: the tip released from a static shape. A damped sinusoid fitted to it
+  (:func:`fit_ringdown`) gives the damped frequency and the decay rate ``sigma``, so the
+  natural frequency ``omega_n`` and ``zeta = sigma / omega_n`` (the logarithmic decrement is
+  ``2 pi sigma / omega_d``); a least-squares fit of the whole trace, because a stiff panel
+  rings with few frames a cycle (TPU: 35 Hz, 7 frames at 240 fps), too few for the extremes
+  of :func:`~foldfin.identification.bench.fit_free_decay`. The first bending frequency scales
+  as ``sqrt(E t^3)`` at a given mass
   (:func:`~foldfin.model.flexible.beam.first_frequency`), so ``E t^3 = (omega_n /
   omega_unit)^2`` with ``omega_unit`` the first frequency of the panel whose E t^3 is 1 N m;
   the structural damping ``eta k_j / omega_1`` of the model damps the first mode at ``zeta =
@@ -43,13 +47,14 @@ import numpy as np
 from foldfin.config.params import MAX_SEGMENTS, FinPanel
 from foldfin.formats.document import Block, Document, to_markdown
 from foldfin.formats.text import shown
-from foldfin.identification.bench import fit_free_decay, fit_line
+from foldfin.identification.bench import fit_line
 from foldfin.identification.record_format import Record, RecordError
 from foldfin.model.flexible.beam import clamped_panel
 from foldfin.model.flexible.segments import Outline, Segments, chain
 
-__all__ = ["DISAGREEMENT", "BenchPanel", "BendingRow", "bending_blocks", "bending_csv",
-           "bending_markdown", "bending_records", "bending_table", "point_load", "static_shape"]
+__all__ = ["DISAGREEMENT", "BenchPanel", "BendingRow", "Ringdown", "bending_blocks",
+           "bending_csv", "bending_markdown", "bending_records", "bending_table", "fit_ringdown",
+           "point_load", "static_shape"]
 
 
 def point_load(seg: Segments, force: float, station: float) -> np.ndarray:
@@ -193,6 +198,93 @@ def _station(record: Record, name: str, panel: BenchPanel) -> float:
     return float(value)
 
 
+@dataclass(frozen=True)
+class Ringdown:
+    """A damped sinusoid ``x = c + e^(-sigma tau) (a cos(omega_d tau) + b sin(omega_d tau))``
+    fitted to a free decay from ``start`` (s) on (``tau = t - start``), with standard
+    errors."""
+
+    damped_frequency: float
+    """omega_d, rad/s."""
+    damped_frequency_se: float
+    decay_rate: float
+    """sigma, 1/s."""
+    decay_rate_se: float
+    start: float
+    n: int
+
+    @property
+    def natural_frequency(self) -> float:
+        """omega_n = sqrt(omega_d^2 + sigma^2), rad/s."""
+        return math.hypot(self.damped_frequency, self.decay_rate)
+
+    @property
+    def zeta(self) -> float:
+        """The damping ratio sigma / omega_n."""
+        return self.decay_rate / self.natural_frequency
+
+    @property
+    def log_decrement(self) -> float:
+        """delta = 2 pi sigma / omega_d: ln of the ratio of successive peaks."""
+        return 2 * math.pi * self.decay_rate / self.damped_frequency
+
+
+def fit_ringdown(t: Any, x: Any) -> Ringdown:
+    """The :class:`Ringdown` of a free-decay trace ``x(t)`` (any unit; ``t`` in s) by least
+    squares, started where the trace first crosses its rest value (the median of its last
+    fifth) after its largest excursion: a quarter period after the release, past the hold and
+    the higher modes (damped within it). The initial frequency is the peak of the windowed,
+    8 x zero-padded spectrum of that part, the initial decay rate the ratio of its two halves'
+    energies; the standard errors are ``s^2 (J^T J)^-1``. Unlike the extremes of
+    :func:`~foldfin.identification.bench.fit_free_decay` it needs no samples near each peak:
+    any rate above twice the frequency will do. ValueError without an oscillation (a trace
+    that never crosses its rest value, or fewer than 2 fitted cycles after it does)."""
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, dtype=np.float64)
+    x = np.asarray(x, dtype=np.float64)
+    good = np.isfinite(t) & np.isfinite(x)
+    t, x = t[good], x[good]
+    rest = float(np.median(x[-max(5, x.size // 5):]))
+    dev = x - rest
+    peak = int(np.argmax(np.abs(dev)))
+    cross = np.flatnonzero(np.sign(dev[peak:]) != np.sign(dev[peak]))
+    if cross.size == 0 or x.size - (peak + int(cross[0])) < 20:
+        raise ValueError("free decay: the trace never returns through its rest value; no "
+                         "oscillation to fit")
+    i0 = peak + int(cross[0])
+    tau, y = t[i0:] - t[i0], dev[i0:]
+    dt = float(np.median(np.diff(tau)))
+    spectrum = np.abs(np.fft.rfft(y * np.hanning(y.size), 8 * y.size))
+    omega0 = 2 * math.pi * float(np.argmax(spectrum[1:]) + 1) / (8 * y.size * dt)
+    half = y.size // 2
+    energy = float(np.sum(y[:half] ** 2)), float(np.sum(y[half:2 * half] ** 2))
+    sigma0 = max(math.log(max(energy[0], 1e-300) / max(energy[1], 1e-300)) / (half * dt), 0.0)
+
+    def model(p: np.ndarray) -> np.ndarray:
+        c, a, b, sigma, omega = p
+        env = np.exp(-sigma * tau)
+        return c + env * (a * np.cos(omega * tau) + b * np.sin(omega * tau))
+
+    basis = np.exp(-sigma0 * tau)[:, None] * np.column_stack([np.cos(omega0 * tau),
+                                                             np.sin(omega0 * tau)])
+    ab, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    fit = least_squares(lambda p: model(p) - y, [0.0, ab[0], ab[1], sigma0, omega0],
+                        x_scale="jac")
+    resid = fit.fun
+    s2 = float(resid @ resid) / max(y.size - 5, 1)
+    cov = s2 * np.linalg.pinv(fit.jac.T @ fit.jac)
+    sigma, omega = float(fit.x[3]), abs(float(fit.x[4]))
+    cycles = omega * float(tau[-1]) / (2 * math.pi)
+    if not cycles >= 2:
+        raise ValueError(f"free decay: {cycles:.3g} cycle(s) of oscillation after the release "
+                         "(need 2); no ringing to fit")
+    if not sigma > 0:
+        raise ValueError(f"free decay: the trace does not decay (sigma = {sigma:.3g} 1/s)")
+    return Ringdown(omega, float(math.sqrt(cov[4, 4])), sigma, float(math.sqrt(cov[3, 3])),
+                    float(t[i0]), int(y.size))
+
+
 def _combine(values: Sequence[tuple[float, float]]) -> tuple[float, float]:
     """Inverse-variance mean and its standard error of (value, se) pairs (finite ones)."""
     pairs = [(v, s) for v, s in values if math.isfinite(v) and s > 0]
@@ -248,17 +340,16 @@ def _bending_row(fin: str, group: Sequence[Record]) -> BendingRow:
     omega_unit = panel.unit_frequency() if decays else nan
     for r in decays:
         try:
-            fit = fit_free_decay(r.time, r["tip"], inertia=1.0)
+            fit = fit_ringdown(r.time, r["tip"])
         except ValueError as exc:
             raise RecordError(f"{r.data_path}: column 'tip': {exc}") from None
-        n_ext = len(fit.extreme_times)
-        half = fit_line(np.arange(n_ext), fit.extreme_times)
-        omega = 2 * math.pi * fit.natural_frequency_hz
+        omega = fit.natural_frequency
+        omega_se = math.hypot(fit.damped_frequency * fit.damped_frequency_se,
+                              fit.decay_rate * fit.decay_rate_se) / omega
         et3 = (omega / omega_unit) ** 2
-        # E t^3 ~ omega^2 ~ 1 / half_period^2: twice the half period's relative error
-        dynamic.append((et3, 2 * et3 * half.slope_se / half.slope))
-        etas.append((2 * fit.zeta, 2 * fit.zeta_se))
-        freqs.append(fit.natural_frequency_hz)
+        dynamic.append((et3, 2 * et3 * omega_se / omega))  # E t^3 ~ omega_n^2
+        etas.append((2 * fit.zeta, 2 * fit.decay_rate_se / omega))
+        freqs.append(omega / (2 * math.pi))
     if not decays:
         notes.append("no free-decay record: eta not measured")
     dyn, dyn_se = _combine(dynamic)

@@ -8,8 +8,9 @@ of a uniform pressure (:func:`~foldfin.model.flexible.beam.free_decay`), or stat
 known tip loads (:func:`~foldfin.identification.bending.static_shape`) held for a number of
 frames each. Each segment is drawn as a dark band of the plate's thickness turned by the sum of
 the angles of the joints before it, 4 x supersampled, over a lit background with the bench's
-lighting gradient, the exposure integrated over ``subsamples`` poses (motion blur), Gaussian
-sensor noise and the MPEG-4 codec (as :func:`foldfin.video.render.render_panel`).
+lighting gradient, the exposure integrated over ``subsamples`` poses (motion blur), the light's
+flicker from frame to frame (``flicker``, none by default), Gaussian sensor noise and the
+MPEG-4 codec (as :func:`foldfin.video.render.render_panel`).
 
 Writes the video, ``VIDEO_truth.csv`` (frame, t, the true normal deflection at the tracked tip
 and mid-chord stations in mm at the frame's time) and the tracker's sidecar ``VIDEO.toml``
@@ -60,6 +61,8 @@ class BendingCamera:
     """Where the clamped root (chord station 0) is seen, px; the panel runs towards +u."""
     noise_dn: float = 2.0
     lighting: float = 0.3
+    flicker: float = 0.0
+    """Standard deviation of the frame's brightness from one frame to the next (fraction)."""
     subsamples: int = 3
     click_noise_px: float = 0.3
     """Error of the root's pixel in the written sidecar, px."""
@@ -219,6 +222,7 @@ def render_bending(motion: BendingMotion, video: str | Path, *,
     tip_m = round(longest - (camera.band_px + 2.0) / scale, 7)
     mid_m = round(0.5 * longest, 7)
     panel = clamped_panel(seg)
+    gain = 1.0 + camera.flicker * rng.standard_normal(n)
     writer = video_writer(video, camera.fps, (w, h))
     try:
         for k in range(n):
@@ -238,6 +242,7 @@ def render_bending(motion: BendingMotion, video: str | Path, *,
             cover = (cover / (255.0 * camera.subsamples))[..., None]
             frame = base.copy()
             frame[v0:v1, u0:u1] = base[v0:v1, u0:u1] * (1.0 - cover) + dark[v0:v1, u0:u1] * cover
+            frame *= np.float32(gain[k])
             writer.write(noisy_frame(frame, camera.noise_dn))
     finally:
         writer.release()
