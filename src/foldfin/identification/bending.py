@@ -389,14 +389,14 @@ def _pm(value: float, se: float, fmt: str) -> str:
 def bending_blocks(rows: Sequence[BendingRow]) -> list[Block]:
     """The bending table (values ± one standard error) and its notes, as document blocks."""
     doc = Document()
-    doc.table(["Fin type", "E t³/12 (10⁻⁶ N m)", "E (MPa)", "η", "f₁ (Hz)",
-               "E t³ static (10⁻⁶ N m)", "E t³ decay (10⁻⁶ N m)", "mid/tip vs model"],
-              [[r.fin, _pm(r.bending_stiffness * 1e6, r.bending_stiffness_se * 1e6, ".4g"),
+    doc.table(["Fin type", "E t³/12 (N m)", "E (MPa)", "η", "f₁ (Hz)", "E t³ static (N m)",
+               "E t³ decay (N m)", "mid/tip vs model"],
+              [[r.fin, _pm(r.bending_stiffness, r.bending_stiffness_se, ".4g"),
                 _pm(r.youngs_modulus / 1e6, r.youngs_modulus_se / 1e6, ".4g"),
                 _pm(r.loss_factor, r.loss_factor_se, ".4f"),
                 _pm(r.natural_frequency_hz, math.nan, ".4g"),
-                _pm(r.et3_static * 1e6, r.et3_static_se * 1e6, ".4g"),
-                _pm(r.et3_dynamic * 1e6, r.et3_dynamic_se * 1e6, ".4g"),
+                _pm(r.et3_static, r.et3_static_se, ".4g"),
+                _pm(r.et3_dynamic, r.et3_dynamic_se, ".4g"),
                 _pm(r.shape_ratio, math.nan, ".3f")] for r in rows])
     notes = [f"{r.fin}: {note}" for r in rows for note in r.notes]
     if notes:
