@@ -238,16 +238,18 @@ def tank_report(limits: TankLimits) -> str:
     return f"; {text} (body3d.tank_depth; not a wall)" if text else ""
 
 
-def measure_flexible(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, config: Config
-                     ) -> dict[str, np.ndarray]:
+def measure_flexible(t: np.ndarray, Y: np.ndarray, Dser: np.ndarray, config: Config,
+                     P: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """The recorded channels of a run with bending panels (SI units): the recorded state slots
     of :func:`foldfin.model.flexible.packing.flexible_state_table` (the planar ones and the
-    bending angles and rates) and the planar outputs."""
+    bending angles and rates) and the planar outputs, under the parameter vector ``P``
+    (the configuration's :func:`~foldfin.model.flexible.packing.pack_flexible` if None)."""
     n_out = t.size
     nudot = np.zeros((n_out, n_nu(config)))
     outputs = np.zeros((n_out, N_OUT))
     if n_out:
-        _evaluate_flexible_series(t, np.ascontiguousarray(Y), pack_flexible(config),
+        _evaluate_flexible_series(t, np.ascontiguousarray(Y),
+                                  pack_flexible(config) if P is None else P,
                                   np.ascontiguousarray(Dser),
                                   flexible_engine.new_work(n_nu(config)), nudot, outputs)
     channels = {slot.name: Y[:, i] for i, slot in enumerate(flexible_state_table(config))

@@ -13,7 +13,8 @@ fails with the message :func:`foldfin.simulate` gives.
 
 A plant may record samples on the run's output grid (:func:`foldfin.model.scenario.sample_times`)
 and measure them with the parameter vector in effect (:meth:`Plant.result`): the channels of
-:func:`foldfin.simulation.measure` and the actuation channels of
+:func:`foldfin.simulation.measure` (:func:`~foldfin.simulation.measure_flexible` with bending
+panels, ``panel.segments`` > 1) and the actuation channels of
 :data:`foldfin.model.layout.ACTUATION_TABLE`.
 
 With ``body3d.dynamics = "six-dof"`` the plant is the six-degree-of-freedom robot
@@ -62,7 +63,15 @@ from foldfin.model.scenario import STROKE_TOLERANCE, stroke_breaks
 from foldfin.model.spatial import robot
 from foldfin.model.spatial.kinematics import euler_angles
 from foldfin.result import Result
-from foldfin.simulation import Stepper, measure, measure_robot, spatial
+from foldfin.simulation import (
+    Stepper,
+    channel_units,
+    flexible,
+    measure,
+    measure_flexible,
+    measure_robot,
+    spatial,
+)
 from foldfin.version import __version__
 
 __all__ = ["Observation", "Plant"]
@@ -127,11 +136,14 @@ class Plant:
 
     # --- state -------------------------------------------------------------------------
     def reset(self, y0: np.ndarray | None = None) -> None:
-        """Back to t = 0: the configuration's drive, initial state (or ``y0``,
-        ``layout.N_STATE`` values in SI units) and discrete state, the integrator's first-step
-        heuristic, nothing recorded."""
+        """Back to t = 0: the configuration's drive, initial state (or ``y0``, SI units) and
+        discrete state, the integrator's first-step heuristic, nothing recorded. ``y0`` has
+        the length of the model's state table (:func:`foldfin.simulation.state_table`:
+        ``layout.N_STATE`` in the plane, then the bending angles and rates of bending
+        panels)."""
         self.stepper = Stepper(self.config, y0)
         self.spatial = spatial(self.config)
+        self.flexible = flexible(self.config)
         self._psi = 0.0  # the six-DOF heading, unwrapped from observation to observation
         self._drive = Actuation.of(self.config)  # the timing and mode in effect; amplitudes in P
         self.pending: Actuation | None = None
@@ -153,7 +165,7 @@ class Plant:
 
     @property
     def y(self) -> np.ndarray:
-        """The state (``layout.N_STATE``, SI units)."""
+        """The state (:func:`foldfin.simulation.state_table`, SI units)."""
         return self.stepper.y
 
     @property
@@ -359,14 +371,18 @@ class Plant:
         parts = []
         names = ACTUATION_NAMES + (DEPTH_COMMANDS if self.spatial else ())
         for t, Y, Dser, P, values in self._pieces:
-            channels = (measure_robot if self.spatial else measure)(t, Y, Dser, P)
+            if self.flexible:
+                channels = measure_flexible(t, Y, Dser, self.config, P)
+            else:
+                channels = (measure_robot if self.spatial else measure)(t, Y, Dser, P)
             for name, value in zip(names, values):
                 channels[name] = np.full(t.size, value)
             parts.append((t, channels))
         t = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
         names = list(parts[0][1]) if parts else []
         channels = {name: np.concatenate([p[1][name] for p in parts]) for name in names}
-        units = {**UNITS, **SPATIAL_UNITS, **DEPTH_COMMAND_UNITS} if self.spatial else UNITS
+        units = ({**UNITS, **SPATIAL_UNITS, **DEPTH_COMMAND_UNITS} if self.spatial
+                 else channel_units(self.config) if self.flexible else UNITS)
         return Result(t, channels, units={name: units[name] for name in channels},
                       status="success" if self.ok else "failed", message=self.message,
                       stats=dict(self.stats), config=self.config,

@@ -35,11 +35,11 @@ from foldfin.control.scoring import (
     polyline_depth,
     step_response,
 )
-from foldfin.model.layout import I_PSI, I_X, I_Y, K_QUATERNION, K_X
+from foldfin.model.layout import I_PSI, I_X, I_Y, K_QUATERNION, K_X, N_STATE
 from foldfin.model.scenario import STROKE_TOLERANCE, initial_state
 from foldfin.model.spatial import robot
 from foldfin.result import Result
-from foldfin.simulation import spatial
+from foldfin.simulation import spatial, state_table
 
 __all__ = ["OUTCOMES", "CourseRun", "LoopLog", "closed_loop", "run_course", "score_course"]
 
@@ -160,7 +160,8 @@ def start_state(config: Config, start: tuple[float, float, float]) -> np.ndarray
         y0[K_QUATERNION:K_QUATERNION + 4] = (math.cos(0.5 * start[2]), 0.0, 0.0,
                                              math.sin(0.5 * start[2]))
         return y0
-    y0 = initial_state(config)
+    y0 = np.zeros(len(state_table(config)))  # bending panels, if any, straight and at rest
+    y0[:N_STATE] = initial_state(config)
     y0[I_X], y0[I_Y], y0[I_PSI] = start
     return y0
 
