@@ -3,7 +3,8 @@
 :func:`render_frame` draws sample ``i`` of a :class:`~foldfin.result.Result` as an RGB array:
 the body outline (a 2-D ellipse of the spheroid's semi-axes plus a caudal fin out to the body
 length), both fins (hinge bar from the shaft to ``L_0 + L``, each panel as the top-view
-projection of its fold), the path swum so far, optional thrust arrows, and the time and speed;
+projection of its fold, segment by segment where it bends: :func:`bent_outline`), the path
+swum so far, optional thrust arrows, and the time and speed;
 for a six-degree-of-freedom run (:func:`is_spatial`) the side view beside it
 (:func:`side_polygons`: the pitched body, the fins' shafts at their directional angle, the
 surface and the floor, the depth and pitch).
@@ -32,10 +33,12 @@ from typing import Any
 import numpy as np
 
 from foldfin.formats.text import shown
+from foldfin.model.flexible.packing import PANELS
+from foldfin.model.flexible.segments import stations
 from foldfin.model.scenario import MEMORY_ENV, format_bytes, memory_limit
 
 __all__ = ["COLOURS", "MAX_FRAMES", "SIDE_CHANNELS", "FinGeometry", "MP4Unavailable", "animate",
-           "animation_memory", "check_animation", "fin_polygons", "frame_count",
+           "animation_memory", "bent_outline", "check_animation", "fin_polygons", "frame_count",
            "frame_indices", "is_spatial", "render_frame", "robot_polygons", "side_polygons",
            "write_gif", "write_mp4"]
 
@@ -83,18 +86,30 @@ class FinGeometry:
     span: float
     root_chord: float
     tip_chord: float
+    joints: tuple[float, ...] = ()
+    """The chord stations x_1 .. x_{n-1} of a bending panel's joints, m from the hinge line
+    (:func:`foldfin.model.flexible.segments.stations`); none for a rigid panel."""
 
     @classmethod
     def from_config(cls, config: Any) -> FinGeometry:
+        p = config.panel
+        joints = stations(p.segments, max(p.root_chord, p.tip_chord))[0]
         return cls(config.body.semi_axis_a, config.body.semi_axis_b, config.body.length,
                    config.body.hinge_x, config.body.hinge_y, config.hinge.root_offset,
-                   config.panel.span, config.panel.root_chord, config.panel.tip_chord)
+                   p.span, p.root_chord, p.tip_chord, tuple(float(x) for x in joints))
+
+    def bending_names(self) -> tuple[str, ...]:
+        """The channels of the panels' bending angles, ``beta_<panel>_<j>`` (none if rigid)."""
+        return tuple(f"beta_{p}_{j}" for p in PANELS for j in range(1, len(self.joints) + 1))
 
 
 def fin_polygons(geom: FinGeometry, side: str, theta: float, gamma1: float,
-                 gamma2: float) -> dict[str, np.ndarray]:
-    """Body-frame outlines of one fin: ``hinge`` (2 points), ``panel1``, ``panel2`` (4 each),
-    and ``thrust_base`` (1 point) and ``n_H`` (the thrust direction), for ``side`` "L" or "R"."""
+                 gamma2: float, bend1: tuple[float, ...] = (),
+                 bend2: tuple[float, ...] = ()) -> dict[str, np.ndarray]:
+    """Body-frame outlines of one fin: ``hinge`` (2 points), ``panel1``, ``panel2`` (4 each,
+    or :func:`bent_outline`'s points for a bending panel), and ``thrust_base`` (1 point) and
+    ``n_H`` (the thrust direction), for ``side`` "L" or "R". ``bend1``, ``bend2``: the
+    panels' bending angles beta_1 .. beta_{n-1} (rad), one per joint of ``geom.joints``."""
     shaft = np.array([geom.hinge_x, geom.hinge_y if side == "L" else -geom.hinge_y])
     u = -np.array([math.cos(theta), math.sin(theta)])
     n_h = np.array([math.sin(theta), -math.cos(theta)])
@@ -102,16 +117,58 @@ def fin_polygons(geom: FinGeometry, side: str, theta: float, gamma1: float,
     tip = shaft + (geom.root_offset + geom.span) * u
     out = {"hinge": np.array([shaft, tip]), "n_H": n_h,
            "thrust_base": shaft + (geom.root_offset + geom.span / 2) * u}
-    for name, reach in (("panel1", -math.sin(gamma1)), ("panel2", math.sin(gamma2))):
-        out[name] = np.array([root, tip, tip + reach * geom.tip_chord * n_h,
-                              root + reach * geom.root_chord * n_h])
+    for name, sign, gamma, bend in (("panel1", -1.0, gamma1, bend1),
+                                    ("panel2", 1.0, gamma2, bend2)):
+        if not geom.joints:
+            reach = sign * math.sin(gamma)
+            out[name] = np.array([root, tip, tip + reach * geom.tip_chord * n_h,
+                                  root + reach * geom.root_chord * n_h])
+            continue
+        angles = gamma + np.concatenate([[0.0], np.cumsum(np.asarray(bend, dtype=float))])
+        span, reach = bent_outline(geom, angles)
+        out[name] = root + np.outer(span, u) + np.outer(sign * reach, n_h)
     return out
+
+
+def bent_outline(geom: FinGeometry, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The top view of a bending panel whose segments stand at the absolute fold angles
+    ``angles`` (rad, root segment first: Phi_j = gamma + beta_1 + ... + beta_j): its outline
+    as (span station l from the panel's root, m; reach along the fold's n_H side, m) per
+    point, the sign of n_H left to :func:`fin_polygons`. The outline runs from the hinge
+    line's root end to its tip end, out along the tip edge (l = L) through each joint, back
+    along the trailing edge, which crosses joint x_j where the chord d(l) = x_j, and in along
+    the root edge (l = 0): each segment is flat, so the outline's corners are where an edge
+    meets a joint. A point at chord c reaches
+    sum_j |[x_j, x_{j+1}] ∩ [0, c]| sin Phi_j from the hinge line."""
+    edges = np.concatenate([[0.0], geom.joints, [max(geom.root_chord, geom.tip_chord)]])
+    sines = np.sin(angles)
+
+    def reach(c: float) -> float:  # the chord c folded segment by segment, seen from above
+        covered = np.clip(np.minimum(edges[1:], c) - edges[:-1], 0.0, None)
+        return float(np.sum(covered * sines))
+
+    def station(c: float) -> float:  # the span station where the chord is c
+        d_s, d_p = geom.root_chord, geom.tip_chord
+        return geom.span * (c - d_s) / (d_p - d_s) if d_p != d_s else geom.span
+
+    d_root, d_tip = geom.root_chord, geom.tip_chord
+    trailing = [x for x in geom.joints if min(d_root, d_tip) < x < max(d_root, d_tip)]
+    points = [(0.0, 0.0), (geom.span, 0.0)]
+    points += [(geom.span, reach(x)) for x in geom.joints if x < d_tip]
+    points.append((geom.span, reach(d_tip)))
+    points += [(station(x), reach(x)) for x in (trailing[::-1] if d_tip > d_root else trailing)]
+    points.append((0.0, reach(d_root)))
+    points += [(0.0, reach(x)) for x in geom.joints[::-1] if x < d_root]
+    arr = np.array(points)
+    return arr[:, 0], arr[:, 1]
 
 
 def robot_polygons(geom: FinGeometry, channels: dict[str, float]) -> dict[str, np.ndarray]:
     """World-frame outlines of the robot in the pose ``channels`` (X, Y, psi, theta_*,
-    gamma_*): ``body``, ``tail``, and per fin ``L_hinge``, ``L_panel1``, ... ``R_panel2``,
-    ``L_thrust_base``, ``L_n_H`` (a direction, rotated only)."""
+    gamma_*, and the bending angles ``beta_<panel>_<j>`` of a bending panel, 0 where
+    missing): ``body``, ``tail``, and per fin ``L_hinge``, ``L_panel1``, ... ``R_panel2``
+    (each panel drawn segment by segment where it bends), ``L_thrust_base``, ``L_n_H`` (a
+    direction, rotated only)."""
     a, b = geom.semi_axis_a, geom.semi_axis_b
     t = np.linspace(0.0, 2.0 * math.pi, _ELLIPSE_POINTS, endpoint=False)
     body = np.column_stack([a * np.cos(t), b * np.sin(t)])
@@ -121,8 +178,10 @@ def robot_polygons(geom: FinGeometry, channels: dict[str, float]) -> dict[str, n
     tail = np.array([[-0.85 * a, 0.0], [x_tail, half], [notch, 0.0], [x_tail, -half]])
     shapes: dict[str, np.ndarray] = {"body": body, "tail": tail}
     for side in ("L", "R"):
+        bends = [tuple(channels.get(f"beta_{side}{k}_{j}", 0.0)
+                       for j in range(1, len(geom.joints) + 1)) for k in (1, 2)]
         fin = fin_polygons(geom, side, channels[f"theta_{side}"], channels[f"gamma_{side}1"],
-                           channels[f"gamma_{side}2"])
+                           channels[f"gamma_{side}2"], *bends)
         for name, value in fin.items():
             shapes[f"{side}_{name}"] = value
     psi = channels["psi"]
@@ -279,7 +338,7 @@ def _top_view(result: Any, i: int, width: int, height: int, scale: float | None,
     from PIL import Image, ImageDraw
 
     geom = FinGeometry.from_config(result.config)
-    pose = {name: float(_column(result, name)[i]) for name in _POSE}
+    pose = {name: float(_column(result, name)[i]) for name in _POSE + geom.bending_names()}
     ss = supersample
     scale = (0.45 * width / geom.length) if scale is None else float(scale)
     cx, cy = (pose["X"], pose["Y"]) if center is None else center

@@ -39,6 +39,19 @@ def _channel(result: Any, name: str) -> np.ndarray | None:
         return None
 
 
+def tip_fold(result: Any, name: str) -> np.ndarray | None:
+    """The fold angle of a bending panel's tip segment, Phi_n = gamma + beta_1 + ... +
+    beta_{n-1} (rad), for the panel angle channel ``name`` (``gamma_L1`` ...); None for a
+    rigid panel (no ``beta_<panel>_1`` channel)."""
+    panel = name.removeprefix("gamma_")
+    bends = []
+    while (values := _channel(result, f"beta_{panel}_{len(bends) + 1}")) is not None:
+        bends.append(values)
+    if not bends:
+        return None
+    return np.asarray(result[name], dtype=float) + np.sum(bends, axis=0)
+
+
 def _title(result: Any, mean_speed: float | None, preset: str | None,
            fin: str | None) -> str:
     config = getattr(result, "config", None)
@@ -97,7 +110,8 @@ def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float |
     attitude.
 
     (a) v_x vs t (Fig. 13); (b) theta_R, theta_L in degrees (Fig. 14); (c) the four panel
-    angles gamma in degrees (Fig. 15); (d) Y vs X with equal aspect, start and end marked;
+    angles gamma in degrees (Fig. 15), and of a bending panel its tip segment's fold angle
+    (:func:`tip_fold`, dashed); (d) Y vs X with equal aspect, start and end marked;
     (e) depth -Z vs X (depth downwards), start and end marked, with the surface and the
     floor ``body3d.tank_depth``; (f) pitch and roll in degrees vs t.
     The suptitle names preset, fin, mode and frequency (``preset`` / ``fin`` inferred from
@@ -135,6 +149,10 @@ def plot_run(result: Any, path: str | Path | None = None, *, mean_speed: float |
         values = _channel(result, name)
         if values is not None:
             ax_p.plot(t, np.degrees(values), color=f"C{i}", label=label, linewidth=1.2)
+            tip = tip_fold(result, name)
+            if tip is not None:
+                ax_p.plot(t, np.degrees(tip), color=f"C{i}", linestyle="--", linewidth=0.9,
+                          label=f"{label.split(' (')[0]}, tip segment")
     ax_p.set(title="(c) Fin panel angles", xlabel="time t (s)", ylabel="γ (deg)")
 
     x, y = _channel(result, "X"), _channel(result, "Y")
