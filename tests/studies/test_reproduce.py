@@ -151,14 +151,14 @@ def test_reproduce_writes_every_file(quick_run):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for svg in (out / "figures").glob("*.svg"):
         assert "<svg" in svg.read_text("utf-8")[:2000]
-    assert len(list((out / "figures").glob("*.png"))) == len(FIGURE_IDS) == 15
+    assert len(list((out / "figures").glob("*.png"))) == len(FIGURE_IDS) == 16
 
 
 def test_reproduce_prints_the_table_and_the_time(quick_run):
     _, result = quick_run
     assert "model vs paper" in result.stdout
     assert "0.231 m/s" in result.stdout
-    assert re.search(r"reproduce: 15 runs and 15 figures in [0-9.]+ s on 1 worker", result.stdout)
+    assert re.search(r"reproduce: 17 runs and 16 figures in [0-9.]+ s on 1 worker", result.stdout)
 
 
 def test_csv_shapes(quick_run):
@@ -236,7 +236,7 @@ def test_manifest(quick_run):
     manifest = json.loads((out / "manifest.json").read_text("utf-8"))
     assert manifest["foldfin_version"] == __version__
     assert manifest["preset"] == "paper" and manifest["plan"]["name"] == "quick"
-    assert manifest["n_runs"] == 15
+    assert manifest["n_runs"] == 15 + len(rp.QUICK.panel_moduli)  # and the bending panels
     assert manifest["timings_s"]["total_s"] > 0
     assert set(manifest["figures"]) == set(FIGURE_IDS)
 
@@ -332,3 +332,76 @@ def test_quick_run_reproduces_the_calibrated_model_numbers(quick_run):
             report[f"speed_{key}_m_s"], rel=1e-6), f
         assert turning.loc[f, "turning_radius_m"] == pytest.approx(
             report[f"radius_{key}_m"], rel=1e-6), f
+
+
+# --------------------------------------------------------------------------- panel stiffness
+
+def test_panel_points_and_their_configurations():
+    base = get_config("paper", "T2")
+    points = rp.panel_points(rp.QUICK, base)
+    assert [p.youngs_modulus for p in points] == list(rp.QUICK.panel_moduli)
+    assert all((p.fin, p.mode, p.frequency, p.segments) == ("T2", "straight", 0.75, 3)
+               for p in points)
+    assert not set(points) & set(rp.plan_points(rp.QUICK, base))  # no run shared by mistake
+    config = rp.point_config(points[0], "paper")
+    panel = config.panel
+    # the swept modulus, TPU's density and loss factor, the fin's thickness
+    assert (panel.segments, panel.material, panel.youngs_modulus) == (3, "TPU", 6e6)
+    assert (panel.density, panel.loss_factor) == (1220.0, 0.10)
+    assert rp.point_config(rp.plan_points(rp.QUICK, base)[0], "paper").panel.segments == 1
+    with pytest.raises(ValueError, match="panel_moduli"):
+        rp.Plan(panel_moduli=(26e6, 0.0))
+    with pytest.raises(ValueError, match="panel_segments"):
+        rp.Plan(panel_segments=1)
+
+
+def test_the_panel_stiffness_table(quick_run):
+    out, _ = quick_run
+    table = pd.read_csv(out / "data" / "panels_speed_vs_stiffness.csv")
+    from foldfin.studies.tables import PANEL_COLUMNS
+
+    assert tuple(table.columns) == PANEL_COLUMNS
+    assert list(table["panel"]) == ["TPU"] * len(rp.QUICK.panel_moduli) + ["rigid"]
+    bending, rigid = table.iloc[:-1], table.iloc[-1]
+    assert list(bending["youngs_modulus_pa"]) == sorted(rp.QUICK.panel_moduli)
+    thickness = rp.point_config(rp.panel_points(rp.QUICK, get_config("paper", "T2"))[0],
+                                "paper").panel.thickness
+    # E t^3 from the configuration's thickness (the CSV keeps 10 significant digits)
+    np.testing.assert_allclose(bending["e_t3_n_m"], bending["youngs_modulus_pa"] * thickness**3,
+                               rtol=1e-9)
+    assert math.isinf(rigid["e_t3_n_m"]) and rigid["panel_segments"] == 1
+    # the rigid limit is the straight 0.75 Hz T2 run of the sweeps (Fig. 19's row)
+    fig19 = pd.read_csv(out / "data" / "fig19_straight_speed_T2.csv")
+    assert rigid["mean_speed_m_s"] == fig19.loc[fig19["frequency_hz"] == 0.75,
+                                                "mean_speed_m_s"].iloc[0]
+    assert (table["status"] == "ok").all()
+    # TPU panels of 1.2 mm bend a few degrees under the stroke (test_flexible_turning.py):
+    # their speed is the rigid panel's to within 2 %, not another robot's
+    np.testing.assert_allclose(bending["mean_speed_m_s"], rigid["mean_speed_m_s"], rtol=0.02)
+    assert bending["mean_speed_m_s"].nunique() == len(bending)  # the modulus reaches the runs
+    assert len(list((out / "store").glob("quick-panels-*.sqlite"))) == 1
+
+
+def test_a_killed_panel_sweep_resumes_without_recomputing(quick_run, tmp_path, monkeypatch):
+    import shutil
+    import sqlite3
+
+    from bitwise import bits
+
+    import foldfin.sweep.task
+
+    out, _ = quick_run
+    store = tmp_path / "store"
+    shutil.copytree(out / "store", store)
+    whole = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=store)
+    (panels,) = store.glob("quick-panels-*.sqlite")
+    with sqlite3.connect(panels) as conn:
+        conn.execute("DELETE FROM results WHERE key IN (SELECT key FROM results LIMIT 1)")
+    calls = []
+    real = foldfin.sweep.task.run_point
+    monkeypatch.setattr(foldfin.sweep.task, "run_point",
+                        lambda config: calls.append(config) or real(config))
+    resumed = rp.run_study(rp.QUICK, "paper", workers=1, store_dir=store)
+    assert len(calls) == 1 and calls[0]["panel"]["segments"] == 3
+    assert bits(resumed.panels) == bits(whole.panels)
+    assert bits(resumed.runs) == bits(whole.runs)

@@ -1,6 +1,8 @@
 """The paper's studies (Secs. 4.3-5.4) run with the model: ``foldfin reproduce``.
 
-* :mod:`~foldfin.studies.plan` -- :class:`Plan` (:data:`FULL`, :data:`QUICK`): which runs;
+* :mod:`~foldfin.studies.plan` -- :class:`Plan` (:data:`FULL`, :data:`QUICK`): which runs
+  (:func:`plan_points`, and the bending panels of the panel-stiffness figure,
+  :func:`panel_points`);
 * :mod:`~foldfin.studies.run` -- :func:`run_study`: every distinct run once, in parallel,
   gathered into a :class:`Study`; :func:`check_plan`: every run checked before any runs;
 * :mod:`~foldfin.studies.tables` -- the table behind each figure and table;
@@ -20,6 +22,7 @@ from foldfin.studies.plan import FULL as FULL
 from foldfin.studies.plan import QUICK as QUICK
 from foldfin.studies.plan import Plan as Plan
 from foldfin.studies.plan import StudyPoint as StudyPoint
+from foldfin.studies.plan import panel_points as panel_points
 from foldfin.studies.plan import plan_points as plan_points
 from foldfin.studies.plan import plan_tasks as plan_tasks
 from foldfin.studies.plan import point_config as point_config
@@ -36,5 +39,5 @@ from foldfin.studies.tables import figure_tables as figure_tables
 
 __all__ = ["FIG15_ORDER", "FIG18_ORDER", "FULL", "QUICK", "Comparison", "Plan", "Study",
            "StudyPoint", "check_plan", "compare", "expected_files", "figure_tables",
-           "format_rel", "plan_points", "plan_tasks", "planned_configs", "point_config",
-           "reproduce", "run_study", "runs_table"]
+           "format_rel", "panel_points", "plan_points", "plan_tasks", "planned_configs",
+           "point_config", "reproduce", "run_study", "runs_table"]

@@ -1,4 +1,5 @@
-"""The figures of ``foldfin reproduce``: one function per figure of the paper's Secs. 4.3-5.4.
+"""The figures of ``foldfin reproduce``: one function per figure of the paper's Secs. 4.3-5.4,
+and the figure of its future work, speed against the panels' bending stiffness.
 
 Each figure is drawn from exactly the table written beside it as CSV
 (:func:`foldfin.studies.tables.figure_tables`), plus labels and the paper's reported numbers
@@ -266,6 +267,34 @@ def draw_fig23(frame: pd.DataFrame, ctx: dict[str, Any]) -> Figure:
                    f"{ctx.get('main_fin')}", ctx, (ax_e, ax_s))
 
 
+# --------------------------------------------------------------------------- beyond the paper
+
+def draw_panels(frame: pd.DataFrame, ctx: dict[str, Any]) -> Figure:
+    """Speed and cost of transport against the bending panel's stiffness E t^3 (log axis), the
+    rigid panel as the limit drawn across."""
+    fig, (ax_v, ax_c) = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")
+    bending = frame[np.isfinite(frame["e_t3_n_m"])]
+    rigid = frame[~np.isfinite(frame["e_t3_n_m"])]
+    for ax, column, label in ((ax_v, "mean_speed_m_s", "mean speed V̄ (m/s)"),
+                              (ax_c, "cost_of_transport_j_kg_m", "COT (J/(kg m))")):
+        if len(bending):
+            material = bending["panel"].iloc[0]
+            n = int(bending["panel_segments"].iloc[0])
+            ax.plot(bending["e_t3_n_m"], bending[column], "o-", color="C1",
+                    label=f"model, {material} panels, n = {n}")
+        if len(rigid) and np.isfinite(rigid[column].iloc[0]):
+            ax.axhline(rigid[column].iloc[0], color="k", linestyle="--",
+                       label="model, rigid panel (E t³ → ∞)")
+        if len(bending):
+            ax.set_xscale("log")
+        ax.set(xlabel="panel stiffness E t³ (N m)", ylabel=label)
+    ax_v.set(title="(a) straight swimming speed")
+    ax_c.set(title="(b) cost of transport")
+    _bl_axis(ax_v, ctx["body_length"], "V̄ (BL/s)")
+    return _finish(fig, "Panel stiffness", f"fin {ctx.get('main_fin')}, straight, "
+                   f"{ctx.get('transient_frequency')} Hz", ctx, (ax_v, ax_c))
+
+
 FIGURES: dict[str, FigureSpec] = {
     "fig09": FigureSpec("fig09_speed_vs_ratios", "Dependence of the forward swimming velocity "
                         "of the fin type T2 on eps_T, eps_P at 0.5 Hz", "Sec. 4.3", draw_fig09),
@@ -302,9 +331,12 @@ FIGURES: dict[str, FigureSpec] = {
     "fig23": FigureSpec("fig23_efficiency_strouhal", "Propulsive efficiency, mechanical "
                         "efficiency and Strouhal number in the straight swimming mode",
                         "Sec. 5.4", draw_fig23),
+    "panels": FigureSpec("panels_speed_vs_stiffness", "Speed and cost of transport against the "
+                         "bending stiffness E t^3 of the fin panels", "beyond the paper: its "
+                         "future work, flexible panels", draw_panels),
 }
-"""Every reproduced figure, keyed by id, in the paper's order."""
-
+"""Every reproduced figure, keyed by id, in the paper's order, then the panel-stiffness figure
+beyond the paper."""
 
 
 # --------------------------------------------------------------------------- output

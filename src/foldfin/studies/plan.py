@@ -2,7 +2,9 @@
 
 Runs are shared between figures: the T2 frequency sweeps serve Figs. 10-12 and 19-23, their
 0.75 Hz runs are the transients of Figs. 13-18, and the 0.5 Hz straight T2 run is the
-(eps_T, eps_P) = (1, 3) cell of Fig. 9.
+(eps_T, eps_P) = (1, 3) cell of Fig. 9. Beyond the paper, the panel-stiffness figure sweeps
+the bending panel's Young's modulus (:func:`panel_points`); its rigid limit is the straight
+0.75 Hz T2 run.
 """
 
 from __future__ import annotations
@@ -10,11 +12,15 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from foldfin.config.params import Config
+from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.config.presets import FIN_TYPES, get_config
 
 STRAIGHT = "straight"
 """The straight-swimming mode of the plan's runs."""
+
+PANEL_MATERIAL = "TPU"
+"""The material of the panel-stiffness figure's bending panels: its density and loss factor
+(:data:`foldfin.config.materials.MATERIALS`), the fin's own thickness, the swept modulus."""
 
 
 # --------------------------------------------------------------------------- the plan
@@ -44,6 +50,12 @@ class Plan:
     """The fin of Figs. 9, 13-23 (Sec. 5.2: the best fin type)."""
     turn_mode: str = "turn-left"
     """Turning mode (Sec. 5.2: left turning, right fin driven)."""
+    panel_moduli: tuple[float, ...] = (2e6, 6e6, 26e6, 100e6, 400e6)
+    """Young's moduli E of the panel-stiffness figure, Pa (TPU is 26 MPa): bending panels of
+    :data:`PANEL_MATERIAL` with ``panel_segments`` segments, the main fin straight at the
+    transient frequency; empty: no such figure's runs."""
+    panel_segments: int = 3
+    """Segments per bending panel of that figure (n = 3: the static deflection is exact)."""
     name: str = "full"
     """A label for the report."""
 
@@ -57,17 +69,25 @@ class Plan:
             raise ValueError("plan: transient_frequency must be one of frequencies")
         if not (self.frequencies and self.eps_t and self.eps_p):
             raise ValueError("plan: empty frequency or ratio grid")
+        if not all(e > 0 for e in self.panel_moduli):
+            raise ValueError(f"plan: panel_moduli must be positive (Pa), got "
+                             f"{self.panel_moduli!r}")
+        if not 2 <= self.panel_segments <= MAX_SEGMENTS:
+            raise ValueError(f"plan: panel_segments must be in [2, {MAX_SEGMENTS}], got "
+                             f"{self.panel_segments!r}")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
 FULL = Plan()
-"""Every study at the paper's grids: 24 + 64 = 88 runs less the shared one, 87 runs."""
+"""Every study at the paper's grids: 24 + 64 = 88 runs less the shared one, 87 runs, and 5
+bending-panel runs."""
 
 QUICK = Plan(frequencies=(0.5, 0.75, 1.0), fins=("T2", "T4"), eps_t=(0.5, 1.0),
-             eps_p=(2.0, 3.0), name="quick")
-"""A reduced plan (every figure, fewer points: 15 runs) for tests and a first look."""
+             eps_p=(2.0, 3.0), panel_moduli=(6e6, 26e6), name="quick")
+"""A reduced plan (every figure, fewer points: 15 runs and 2 bending-panel runs) for tests
+and a first look."""
 
 
 @dataclass(frozen=True)
@@ -79,11 +99,18 @@ class StudyPoint:
     frequency: float
     eps_t: float
     eps_p: float
+    segments: int = 1
+    """Segments per panel: 1, the fin's rigid panel; more, a bending panel of
+    :data:`PANEL_MATERIAL`."""
+    youngs_modulus: float = 0.0
+    """The bending panel's E, Pa (0 for the rigid panel)."""
 
     @property
     def label(self) -> str:
+        panel = (f" {PANEL_MATERIAL} panel n={self.segments} E={self.youngs_modulus:g} Pa"
+                 if self.segments > 1 else "")
         return (f"{self.fin} {self.mode} {self.frequency:g} Hz "
-                f"eps_T={self.eps_t:g} eps_P={self.eps_p:g}")
+                f"eps_T={self.eps_t:g} eps_P={self.eps_p:g}{panel}")
 
 
 def plan_points(plan: Plan, base: Config) -> list[StudyPoint]:
@@ -108,10 +135,28 @@ def plan_points(plan: Plan, base: Config) -> list[StudyPoint]:
     return points
 
 
+def panel_points(plan: Plan, base: Config) -> list[StudyPoint]:
+    """The runs of the panel-stiffness figure: the main fin straight at the transient
+    frequency with ``base``'s eps_T, eps_P and a bending panel of each ``plan.panel_moduli``
+    (the rigid limit is that point of :func:`plan_points`)."""
+    return [StudyPoint(plan.main_fin, STRAIGHT, float(plan.transient_frequency),
+                       base.drive.eps_t, base.drive.eps_p, plan.panel_segments, float(e))
+            for e in plan.panel_moduli]
+
+
+def panel_values(point: StudyPoint) -> dict[str, Any]:
+    """The ``panel`` fields of ``point`` (none for the rigid panel)."""
+    if point.segments == 1:
+        return {}
+    return {"panel.segments": point.segments, "panel.material": PANEL_MATERIAL,
+            "panel.youngs_modulus": point.youngs_modulus}
+
+
 def point_config(point: StudyPoint, preset: str, duration: float | None = None) -> Config:
     """The configuration of ``point`` in preset ``preset``."""
     over: dict[str, Any] = {"drive.mode": point.mode, "drive.frequency": point.frequency,
-                            "drive.eps_t": point.eps_t, "drive.eps_p": point.eps_p}
+                            "drive.eps_t": point.eps_t, "drive.eps_p": point.eps_p,
+                            **panel_values(point)}
     if duration is not None:
         over["run.duration"] = float(duration)
     return get_config(preset, point.fin).with_overrides(over)

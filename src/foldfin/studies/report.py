@@ -111,8 +111,8 @@ def build_blocks(*, study: Any, tables: dict[str, pd.DataFrame], comparisons: Se
     doc.table(_COMPARISON_HEADER, _comparison_rows(comparisons), verdicts="agrees")
 
     for fig_id, spec in FIGURES.items():
-        number = int(fig_id[3:])
-        doc.h(2, f"Fig. {number}: {spec.caption} ({spec.source})")
+        name = f"Fig. {int(fig_id[3:])}" if fig_id[3:].isdigit() else "Panel stiffness"
+        doc.h(2, f"{name}: {spec.caption} ({spec.source})")
         side = Document()
         related = [c for c in comparisons if fig_id in c.paper.figures]
         rows = _comparison_rows(related)
@@ -125,7 +125,7 @@ def build_blocks(*, study: Any, tables: dict[str, pd.DataFrame], comparisons: Se
         for note in _model_notes(fig_id, tables, study):
             side.p(note)
         side.p(f"Data: `data/{stems[fig_id]}.csv` ({len(tables[fig_id])} rows).")
-        doc.figure(f"figures/{stems[fig_id]}.png", f"Fig. {number} (model)", side=side.blocks)
+        doc.figure(f"figures/{stems[fig_id]}.png", f"{name} (model)", side=side.blocks)
 
     doc.h(2, "Table III: nRMSE of the robot parameters (Sec. 5.2)")
     doc.p(

@@ -100,8 +100,9 @@ def reproduce(out: str | Path, *, preset: str = "paper", plan: Plan = FULL, work
         "foldfin_version": __version__, "created": datetime.now(UTC).isoformat(
             timespec="seconds"), "command": command or " ".join(sys.argv),
         "preset": preset, "plan": plan.to_dict(), "workers": workers,
-        "n_runs": int(len(study.runs)),
-        "n_failed": int((study.runs["status"] != "ok").sum()),
+        "n_runs": int(len(study.runs) + len(study.panels)),
+        "n_failed": sum(int((frame["status"] != "ok").sum())
+                        for frame in (study.runs, study.panels) if len(frame)),
         "environment": environment(), "figures": stems,
         "timings_s": {}, "comparisons": [c.to_row() for c in comparisons],
     }

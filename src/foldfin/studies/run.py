@@ -24,7 +24,16 @@ from foldfin.config.params import Config
 from foldfin.config.presets import PRESETS, get_config
 from foldfin.model.scenario import check_run
 from foldfin.simulation import simulate
-from foldfin.studies.plan import FULL, STRAIGHT, Plan, StudyPoint, plan_points, point_config
+from foldfin.studies.plan import (
+    FULL,
+    STRAIGHT,
+    Plan,
+    StudyPoint,
+    panel_points,
+    panel_values,
+    plan_points,
+    point_config,
+)
 from foldfin.sweep import Sweep, SweepStore, run_sweep
 
 RETRY_FACTOR = 2.0
@@ -38,7 +47,7 @@ STORE_DIR = "store"
 
 def _values(point: StudyPoint) -> dict[str, Any]:
     return {"fin": point.fin, "drive.mode": point.mode, "drive.frequency": point.frequency,
-            "drive.eps_t": point.eps_t, "drive.eps_p": point.eps_p}
+            "drive.eps_t": point.eps_t, "drive.eps_p": point.eps_p, **panel_values(point)}
 
 
 def study_sweep(points: list[StudyPoint], preset: str, main_fin: str,
@@ -82,7 +91,7 @@ def planned_configs(plan: Plan, preset: str, duration: float | None = None
     as retried if it has not settled, :data:`RETRY_FACTOR` times as long (``what`` says so)."""
     base = get_config(preset, plan.main_fin)
     seconds = base.run.duration if duration is None else float(duration)
-    points = plan_points(plan, base)
+    points = plan_points(plan, base) + panel_points(plan, base)
     out = [("", point_config(point, preset, duration)) for point in points]
     longer = seconds * RETRY_FACTOR
     out += [(f"{point.label}, as retried if unsettled ({RETRY_FACTOR:g} x {seconds:g} s)",
@@ -118,6 +127,10 @@ class Study:
     """The main fin's configuration in this preset (every non-swept field of every run)."""
     timings: dict[str, float] = field(default_factory=dict)
     workers: int = 1
+    panels: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """One row per bending-panel run of the panel-stiffness figure
+    (:func:`foldfin.studies.plan.panel_points`), as :attr:`runs` with the panel's segments,
+    Young's modulus and thickness."""
 
     @property
     def body_length(self) -> float:
@@ -132,6 +145,10 @@ def runs_table(outcomes: Iterable[dict[str, Any]]) -> pd.DataFrame:
         row: dict[str, Any] = {"fin": point.fin, "mode": point.mode,
                                "frequency_hz": point.frequency, "eps_t": point.eps_t,
                                "eps_p": point.eps_p}
+        if point.segments > 1:
+            row.update(panel_segments=point.segments,
+                       youngs_modulus_pa=point.youngs_modulus,
+                       panel_thickness_m=outcome["panel_thickness_m"])
         metrics = dict(outcome.get("metrics") or {})
         metrics.pop("message", None)
         row.update(metrics)
@@ -166,37 +183,55 @@ def run_study(plan: Plan = FULL, preset: str = "paper", *, workers: int = 1,
     if duration is not None:
         base = base.with_overrides({"run.duration": float(duration)})
     points = plan_points(plan, base)
+    panels = panel_points(plan, base)
     done = [0]
-    total = [len(points)]
+    total = [len(points) + len(panels)]
 
     def count(_point: Any, _outcome: Any) -> None:
         done[0] += 1
         if on_done is not None:
             on_done(done[0], total[0])
 
-    first = study_sweep(points, preset, plan.main_fin, duration, f"{plan.name}-runs")
-    outcomes = _outcomes(first, _store(store_dir, first), workers, count)
-    by_point = {p: outcomes[k.key] for p, k in zip(points, first.points)}
-    durations = {p: base.run.duration for p in points}
-    slow = [p for p in points if by_point[p]["status"] == "not-steady"]
-    if slow:
-        longer = base.run.duration * RETRY_FACTOR
-        total[0] += len(slow)
-        retry = study_sweep(slow, preset, plan.main_fin, longer, f"{plan.name}-retries")
-        again = _outcomes(retry, _store(store_dir, retry), workers, count)
-        for p, k in zip(slow, retry.points):
-            wall = (by_point[p].get("wall_s") or 0.0) + (again[k.key].get("wall_s") or 0.0)
-            by_point[p] = {**again[k.key], "wall_s": wall}
-            durations[p] = longer
-    rows = [{"point": p, "metrics": o["metrics"] or {"status": "failed",
+    def run(points: list[StudyPoint], names: tuple[str, str]
+            ) -> tuple[dict[StudyPoint, dict[str, Any]], dict[StudyPoint, float]]:
+        """Each point's stored outcome and duration: its sweep ``names[0]``, and the points
+        not steady run again :data:`RETRY_FACTOR` times as long as the sweep ``names[1]``."""
+        first = study_sweep(points, preset, plan.main_fin, duration, f"{plan.name}-{names[0]}")
+        outcomes = _outcomes(first, _store(store_dir, first), workers, count)
+        by_point = {p: outcomes[k.key] for p, k in zip(points, first.points)}
+        durations = {p: base.run.duration for p in points}
+        slow = [p for p in points if by_point[p]["status"] == "not-steady"]
+        if slow:
+            longer = base.run.duration * RETRY_FACTOR
+            total[0] += len(slow)
+            retry = study_sweep(slow, preset, plan.main_fin, longer, f"{plan.name}-{names[1]}")
+            again = _outcomes(retry, _store(store_dir, retry), workers, count)
+            for p, k in zip(slow, retry.points):
+                wall = (by_point[p].get("wall_s") or 0.0) + (again[k.key].get("wall_s") or 0.0)
+                by_point[p] = {**again[k.key], "wall_s": wall}
+                durations[p] = longer
+        return by_point, durations
+
+    by_point, durations = run(points, ("runs", "retries"))
+    transients = _transients(plan, base, durations, preset)
+    study = Study(plan=plan, preset=preset, runs=runs_table(_rows(by_point, durations)),
+                  transients=transients, base=base, workers=workers)
+    if panels:
+        by_panel, panel_durations = run(panels, ("panels", "panel-retries"))
+        study.panels = runs_table(
+            {**row, "panel_thickness_m": point_config(row["point"], preset).panel.thickness}
+            for row in _rows(by_panel, panel_durations))
+    study.timings["runs_s"] = time.perf_counter() - start
+    return study
+
+
+def _rows(by_point: dict[StudyPoint, dict[str, Any]], durations: dict[StudyPoint, float]
+          ) -> list[dict[str, Any]]:
+    """The outcomes of :func:`run_study`'s sweeps as :func:`runs_table` takes them."""
+    return [{"point": p, "metrics": o["metrics"] or {"status": "failed",
                                                      "message": o["message"]},
              "run_status": o["run_status"], "message": o["run_message"] or "",
              "duration_s": durations[p], "wall_s": o["wall_s"]} for p, o in by_point.items()]
-    transients = _transients(plan, base, durations, preset)
-    study = Study(plan=plan, preset=preset, runs=runs_table(rows), transients=transients,
-                  base=base, workers=workers)
-    study.timings["runs_s"] = time.perf_counter() - start
-    return study
 
 
 def _transients(plan: Plan, base: Config, durations: dict[StudyPoint, float],

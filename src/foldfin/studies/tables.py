@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from foldfin import paper_values as pv
-from foldfin.studies.plan import STRAIGHT
+from foldfin.studies.plan import PANEL_MATERIAL, STRAIGHT
 from foldfin.studies.run import Study
 
 # --------------------------------------------------------------------------- figure tables
@@ -94,6 +94,8 @@ def figure_tables(study: Study) -> dict[str, pd.DataFrame]:
                                      "strouhal", "hinge_sweep_deg", "excursion_m",
                                      "status"]).reset_index(drop=True)
 
+    tables["panels"] = panel_table(study)
+
     tables["table3"] = pd.DataFrame(
         [{"quantity": q, "paper_straight": s, "paper_turning": t,
           "note": "simulation vs experiment (Eq. 18); needs the unpublished records"}
@@ -114,6 +116,37 @@ def figure_tables(study: Study) -> dict[str, pd.DataFrame]:
         "model", best["frequency_hz"] if best is not None else math.nan))
     tables["table4"] = pd.DataFrame(rows)
     return tables
+
+
+PANEL_COLUMNS = ("panel", "panel_segments", "youngs_modulus_pa", "panel_thickness_m",
+                 "e_t3_n_m", "mean_speed_m_s", "mean_speed_bl_s", "cost_of_transport_j_kg_m",
+                 "input_power_w", "status")
+"""The columns of the panel-stiffness table."""
+
+
+def panel_table(study: Study) -> pd.DataFrame:
+    """The table of the panel-stiffness figure: one row per bending panel, softest first
+    (its bending stiffness per unit width is E t^3 / 12; ``e_t3_n_m`` is E t^3, N m), then
+    the rigid panel, the limit E t^3 -> infinity: the main fin's straight run at the
+    transient frequency."""
+    plan, base = study.plan, study.base
+    runs = study.runs
+    rigid = _cols(runs[(runs["fin"] == plan.main_fin) & (runs["mode"] == STRAIGHT)
+                       & (runs["frequency_hz"] == plan.transient_frequency)
+                       & (runs["eps_t"] == base.drive.eps_t)
+                       & (runs["eps_p"] == base.drive.eps_p)], PANEL_COLUMNS).copy()
+    rigid["panel"] = "rigid"
+    rigid["panel_segments"] = 1
+    rigid["youngs_modulus_pa"] = math.inf
+    rigid["panel_thickness_m"] = base.panel.thickness
+    rigid["e_t3_n_m"] = math.inf
+    if study.panels.empty:
+        return rigid.reset_index(drop=True)
+    bending = _cols(study.panels, PANEL_COLUMNS).copy()
+    bending["panel"] = PANEL_MATERIAL
+    bending["e_t3_n_m"] = bending["youngs_modulus_pa"] * bending["panel_thickness_m"] ** 3
+    bending = bending.sort_values("youngs_modulus_pa")
+    return pd.concat([bending, rigid], ignore_index=True)
 
 
 def _cols(frame: pd.DataFrame, columns: Sequence[str]) -> pd.DataFrame:
@@ -141,7 +174,7 @@ def max_row(frame: pd.DataFrame, column: str) -> pd.Series | None:
 # --------------------------------------------------------------------------- the command
 
 FIGURE_IDS = ("fig09", "fig10", "fig11", "fig12", "fig13", "fig14", "fig15", "fig16", "fig17",
-              "fig18", "fig19", "fig20", "fig21", "fig22", "fig23")
+              "fig18", "fig19", "fig20", "fig21", "fig22", "fig23", "panels")
 TABLE_IDS = ("table3", "table4")
 
 TABLE_STEMS = {"table3": "table3_nrmse", "table4": "table4_comparison"}
