@@ -50,7 +50,7 @@ class Plan:
     """The fin of Figs. 9, 13-23 (Sec. 5.2: the best fin type)."""
     turn_mode: str = "turn-left"
     """Turning mode (Sec. 5.2: left turning, right fin driven)."""
-    panel_moduli: tuple[float, ...] = (2e6, 6e6, 26e6, 100e6, 400e6)
+    panel_moduli: tuple[float, ...] = (1e6, 2e6, 6e6, 26e6, 100e6, 400e6)
     """Young's moduli E of the panel-stiffness figure, Pa (TPU is 26 MPa): bending panels of
     :data:`PANEL_MATERIAL` with ``panel_segments`` segments, the main fin straight at the
     transient frequency; empty: no such figure's runs."""
@@ -81,7 +81,7 @@ class Plan:
 
 
 FULL = Plan()
-"""Every study at the paper's grids: 24 + 64 = 88 runs less the shared one, 87 runs, and 5
+"""Every study at the paper's grids: 24 + 64 = 88 runs less the shared one, 87 runs, and 6
 bending-panel runs."""
 
 QUICK = Plan(frequencies=(0.5, 0.75, 1.0), fins=("T2", "T4"), eps_t=(0.5, 1.0),
