@@ -123,3 +123,20 @@ def test_a_frame_draws_the_bend():
                               anim.render_frame(bent, 0, **kwargs))
     np.testing.assert_allclose(tip_fold(bent, "gamma_L1"), POSE["gamma_L1"] + 1.2)
     assert tip_fold(bent, "gamma_R1") is None and tip_fold(flat, "gamma_L1") is None
+
+
+def test_the_run_figure_draws_each_bending_panels_tip_segment():
+    from foldfin.views.plots import plot_run
+
+    t = np.arange(3) * 0.05
+    channels = {name: np.full(3, value) for name, value in
+                {**POSE, "v_x": 0.1, "v_y": 0.0, "omega_z": 0.0}.items()}
+    bends = {f"beta_{p}_{j}": np.full(3, 0.1 * j) for p in ("L1", "L2", "R1", "R2")
+             for j in (1, 2)}
+    rigid = plot_run(Result(t, channels, config=Config()))
+    bent = plot_run(Result(t, {**channels, **bends}, units={n: "rad" for n in bends},
+                           config=flexible_config(3)))
+    ax_rigid, ax_bent = rigid.axes[2], bent.axes[2]  # (c) the panel angles
+    assert len(ax_rigid.lines) == 4 and len(ax_bent.lines) == 8
+    tip = ax_bent.lines[1].get_ydata()  # after gamma_R2, its tip segment: gamma + 0.1 + 0.2
+    np.testing.assert_allclose(tip, np.degrees(POSE["gamma_R2"] + 0.3))
