@@ -405,3 +405,13 @@ def test_a_killed_panel_sweep_resumes_without_recomputing(quick_run, tmp_path, m
     assert len(calls) == 1 and calls[0]["panel"]["segments"] == 3
     assert bits(resumed.panels) == bits(whole.panels)
     assert bits(resumed.runs) == bits(whole.runs)
+
+
+def test_the_report_states_the_panel_stiffness_figures_numbers(quick_run):
+    out, _ = quick_run
+    table = pd.read_csv(out / "data" / "panels_speed_vs_stiffness.csv")
+    text = (out / "report.md").read_text("utf-8")
+    assert "## Panel stiffness: Speed and cost of transport against" in text
+    softest, rigid = table.iloc[0], table.iloc[-1]
+    assert (f"softest panel: E = {softest['youngs_modulus_pa'] / 1e6:.3g} MPa" in text)
+    assert f"rigid panel: mean speed {rigid['mean_speed_m_s']:.3g} m/s" in text

@@ -82,7 +82,30 @@ def _model_notes(fig_id: str, tables: dict[str, pd.DataFrame], study: Any) -> li
                 f"from t = {_num(r['steady_from_s'])} s, mean speed {_num(r['mean_speed_m_s'])}"
                 f" m/s, driven-fin hinge sweep {_num(r['hinge_sweep_deg'])} deg about "
                 f"{_num(r['mean_hinge_deg'])} deg, largest fold {_num(r['max_fold_deg'])} deg.")
+    if fig_id == "panels":
+        notes += _panel_notes(tables["panels"])
     return notes
+
+
+def _panel_notes(table: pd.DataFrame) -> list[str]:
+    """What the panel-stiffness table shows: the softest and the fastest bending panel beside
+    the rigid one."""
+    bending = table[table["e_t3_n_m"] < math.inf].dropna(subset=["mean_speed_m_s"])
+    rigid = table[table["e_t3_n_m"] == math.inf]
+    if bending.empty or rigid.empty:
+        return []
+    r = rigid.iloc[0]
+
+    def line(what: str, row: pd.Series) -> str:
+        return (f"{what}: E = {_num(row['youngs_modulus_pa'] / 1e6)} MPa (E t^3 = "
+                f"{_num(row['e_t3_n_m'])} N m), mean speed {_num(row['mean_speed_m_s'])} m/s, "
+                f"COT {_num(row['cost_of_transport_j_kg_m'])} J/(kg m)")
+
+    fastest = bending.loc[bending["mean_speed_m_s"].idxmax()]
+    return [f"Model, {line('softest panel', bending.iloc[0])}; "
+            f"{line('fastest', fastest)}; rigid panel: mean speed "
+            f"{_num(r['mean_speed_m_s'])} m/s, COT {_num(r['cost_of_transport_j_kg_m'])} "
+            f"J/(kg m)."]
 
 
 def build_blocks(*, study: Any, tables: dict[str, pd.DataFrame], comparisons: Sequence[Any],
