@@ -285,7 +285,7 @@ def test_planned_configs_cover_runs_and_retries():
     pairs = planned_configs(QUICK, "paper", 30.0)
     firsts = [c for what, c in pairs if not what]
     retries = [c for what, c in pairs if what]
-    assert len(firsts) == len(retries) == 15
+    assert len(firsts) == len(retries) == 17  # 15 of the paper, 2 bending-panel points
     assert {c.run.duration for c in firsts} == {30.0}
     assert {c.run.duration for c in retries} == {30.0 * study_run.RETRY_FACTOR}
     assert np.all([a.drive == b.drive for a, b in zip(firsts, retries)])

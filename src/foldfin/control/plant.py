@@ -371,10 +371,12 @@ class Plant:
         parts = []
         names = ACTUATION_NAMES + (DEPTH_COMMANDS if self.spatial else ())
         for t, Y, Dser, P, values in self._pieces:
-            if self.flexible:
+            if self.spatial:
+                channels = measure_robot(t, Y, Dser, P, self.config)
+            elif self.flexible:
                 channels = measure_flexible(t, Y, Dser, self.config, P)
             else:
-                channels = (measure_robot if self.spatial else measure)(t, Y, Dser, P)
+                channels = measure(t, Y, Dser, P)
             for name, value in zip(names, values):
                 channels[name] = np.full(t.size, value)
             parts.append((t, channels))

@@ -35,7 +35,7 @@ from foldfin.control.scoring import (
     polyline_depth,
     step_response,
 )
-from foldfin.model.layout import I_PSI, I_X, I_Y, K_QUATERNION, K_X, N_STATE
+from foldfin.model.layout import I_PSI, I_X, I_Y, K_QUATERNION, K_X, N_SPATIAL_STATE, N_STATE
 from foldfin.model.scenario import STROKE_TOLERANCE, initial_state
 from foldfin.model.spatial import robot
 from foldfin.result import Result
@@ -154,8 +154,9 @@ class CourseRun:
 def start_state(config: Config, start: tuple[float, float, float]) -> np.ndarray:
     """The configuration's initial state moved to the pose ``start`` (x m, y m, heading
     rad); the six-DOF robot's level at ``body3d.start_depth``."""
-    if spatial(config):
-        y0 = robot.start_state(config)
+    if spatial(config):  # bending panels, if any, straight and at rest
+        y0 = np.zeros(len(state_table(config)))
+        y0[:N_SPATIAL_STATE] = robot.start_state(config)
         y0[K_X], y0[K_X + 1] = start[:2]
         y0[K_QUATERNION:K_QUATERNION + 4] = (math.cos(0.5 * start[2]), 0.0, 0.0,
                                              math.sin(0.5 * start[2]))
