@@ -352,11 +352,14 @@ def current_load(y, P, B, rot, added):
     return load
 
 
-@njit(cache=True, inline="always")
-def assemble(t, y, P, D, M, f, W, keep):
+@njit(cache=True)
+def assemble(t, y, P, D, M, f, W):
     """Fill ``M`` (12 x 12) and ``f`` (12) of ``M nu' = f``; returns (tau_L, tau_R) (N m) and
-    the attitude R(q) (body to inertial) it used. ``keep`` stores the strips in ``W`` for
-    :func:`evaluate`."""
+    the attitude R(q) (body to inertial) it used, and stores the strips in ``W`` for
+    :func:`evaluate`. Compiled once, as a function of its own, for :func:`rhs`,
+    :func:`evaluate` and :func:`assemble_terms` (a copy inlined per caller would cost a
+    compilation of the largest function per caller; storing the strips in every call costs
+    nothing measurable)."""
     mr, mb, cr = W[WORK_M_RIGID], W[WORK_M_BETA], W[WORK_C_RIGID]
     sin_q, cos_q, strips = W[WORK_SIN_Q], W[WORK_COS_Q], W[WORK_STRIPS]
     M[:, :] = 0.0
@@ -438,16 +441,15 @@ def assemble(t, y, P, D, M, f, W, keep):
                     for c in range(n_cols):
                         M[row_r, c if c < 6 else j_th + (c - 6) * part] += \
                             mu * proj[r] * accel[c]
-                if keep:
-                    row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
-                    row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
-                    row[C_VN] = vn
-                    for k in range(8):
-                        row[C_G + k] = accel[k]
-                    row[C_MU] = mu
-                    row[C_DRAG] = drag
-                    row[C_H] = h
-                    row[C_GB] = gb
+                row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
+                row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
+                row[C_VN] = vn
+                for k in range(8):
+                    row[C_G + k] = accel[k]
+                row[C_MU] = mu
+                row[C_DRAG] = drag
+                row[C_H] = h
+                row[C_GB] = gb
     # drive, actuator damping and stops on the hinge rows
     j_l, j_r = J_THETA, J_THETA + PARTS_PER_FIN
     tau_l, tau_r, stop_l, stop_r = engine.hinge_drive(t, y[K_Q_FIN], y[K_Q_FIN + 3],
@@ -493,17 +495,11 @@ def assemble(t, y, P, D, M, f, W, keep):
     return tau_l, tau_r, rot
 
 
-assemble_outlined = njit(cache=True)(assemble.py_func)
-""":func:`assemble` compiled once as a function of its own, for :func:`evaluate` and
-:func:`assemble_terms` (the right-hand side inlines it: the per-call cost of passing the work
-arrays is a sixth of the right-hand side's time; a copy per caller would cost compile time)."""
-
-
 @njit(cache=True)
 def rhs(t, y, P, D, W, out):
     """dy/dt (30) of the robot's state ``y`` (``layout.SPATIAL_STATE_TABLE``)."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
-    rot = assemble(t, y, P, D, M, f, W, False)[2]
+    rot = assemble(t, y, P, D, M, f, W)[2]
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -541,7 +537,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     """Accelerations ``nudot`` (12) and the channels ``outputs``
     (``layout.SPATIAL_OUTPUT_TABLE``)."""
     M, f = W[WORK_M], W[WORK_F]
-    tau_l, tau_r, rot = assemble_outlined(t, y, P, D, M, f, W, True)
+    tau_l, tau_r, rot = assemble(t, y, P, D, M, f, W)
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -649,9 +645,8 @@ class Robot:
 
 @njit(cache=True)
 def assemble_terms(t, y, P, D, M, f, W):
-    """:func:`assemble` into ``M`` and ``f`` (for tests; with the strips kept, as
-    :func:`evaluate` calls it, so that the two share one compilation)."""
-    assemble_outlined(t, y, P, D, M, f, W, True)
+    """:func:`assemble` into ``M`` and ``f`` (for tests)."""
+    assemble(t, y, P, D, M, f, W)
 
 
 @njit(cache=True)
