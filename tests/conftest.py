@@ -15,10 +15,11 @@ in the physics tests.
   cache in a background process (:func:`foldfin.parallel.warm_up`) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
-  A second background process compiles the six-DOF body's kernels at the same time (they
-  share no compiled code with the simulator, so on two cores the second core compiles them
-  while the workers wait for the first); the tests that use the fixture
-  ``spatial_kernels_compiled`` wait for it (the others run meanwhile).
+  Two more background processes compile the six-DOF kernels at the same time, one the body's
+  and the slider's, one the robot's (they share no compiled code with the simulator, and
+  little with each other: once the workers have run every other test, the robot's, the
+  longest, is no longer the only compilation left); the tests that use the fixture
+  ``spatial_kernels_compiled`` wait for both (the others run meanwhile).
 * The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
   ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
@@ -56,7 +57,7 @@ finally:
 """
 """The planar simulator's warm-up: touches its argument when it ends."""
 
-_WARM_UP_SPATIAL = """import sys
+_WARM_UP_BODY = """import sys
 from pathlib import Path
 try:
     from foldfin.config.params import Config
@@ -64,6 +65,15 @@ try:
     config = Config().with_overrides({"body3d.slider_mass": 0.2})
     SpatialBody(config).rhs(0.0, state())
     SliderBody(config, command=0.01).rhs(0.0, slider_state(state(), 0.0))
+finally:
+    Path(sys.argv[1] + ".body").touch()
+"""
+"""The six-DOF body's and slider's warm-up, beside the others: touches its argument +
+``.body``."""
+
+_WARM_UP_ROBOT = """import sys
+from pathlib import Path
+try:
     from foldfin.config.presets import get_config
     from foldfin.model.spatial.robot import Robot
     from foldfin.simulation import simulate
@@ -72,9 +82,12 @@ try:
     simulate(robot)
     Robot(robot).rigid_terms(Robot(robot).start_state())
 finally:
-    Path(sys.argv[1] + ".spatial").touch()
+    Path(sys.argv[1] + ".robot").touch()
 """
-"""The six-DOF kernels' warm-up, beside the planar one: touches its argument + ``.spatial``."""
+"""The six-DOF robot's warm-up, beside the others: touches its argument + ``.robot``."""
+
+SPATIAL_WARM_UPS = (".body", ".robot")
+"""The suffixes of the files the six-DOF warm-ups touch when they end."""
 
 _warm_up_key = pytest.StashKey[list[subprocess.Popen]]()
 
@@ -88,7 +101,7 @@ def pytest_configure(config: pytest.Config) -> None:
     os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
     config.stash[_warm_up_key] = [
         subprocess.Popen([sys.executable, "-c", script, str(done)], stdout=subprocess.DEVNULL)
-        for script in (_WARM_UP, _WARM_UP_SPATIAL)]
+        for script in (_WARM_UP, _WARM_UP_BODY, _WARM_UP_ROBOT)]
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
@@ -99,7 +112,8 @@ def pytest_unconfigure(config: pytest.Config) -> None:
             process.wait()
         done = Path(os.environ.pop(WARM_UP_DONE))
         done.unlink(missing_ok=True)
-        Path(f"{done}.spatial").unlink(missing_ok=True)
+        for suffix in SPATIAL_WARM_UPS:
+            Path(f"{done}{suffix}").unlink(missing_ok=True)
         done.parent.rmdir()
 
 
@@ -113,11 +127,12 @@ def _wait_for(path: str | None) -> None:
 
 @pytest.fixture(scope="session")
 def spatial_kernels_compiled():
-    """In a worker, wait for the background warm-up to have compiled the six-DOF body's
-    kernels too (beside the simulator, in their own process), so that no worker compiles them
-    a second time (about 30 s of one core on an empty cache)."""
+    """In a worker, wait for the background warm-ups to have compiled the six-DOF body's and
+    the robot's kernels too (beside the simulator, each in its own process), so that no worker
+    compiles them a second time (about 100 s of one core on an empty cache)."""
     done = os.environ.get(WARM_UP_DONE)
-    _wait_for(None if done is None else f"{done}.spatial")
+    for suffix in SPATIAL_WARM_UPS:
+        _wait_for(None if done is None else f"{done}{suffix}")
     yield
 
 
