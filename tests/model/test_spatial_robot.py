@@ -75,7 +75,7 @@ def test_compiled_robot_is_its_reference_at_random_states(name, rng):
     assert worst_rhs < 1e-8, worst_rhs
 
 
-@njit(cache=True)  # the planar assembly inlined (seconds of compile): once for both workers
+@njit(cache=True)  # the planar assembly inlined: a worker that comes second may load it
 def _planar_terms(t, y, P, D, M, f, W):
     engine.assemble(t, y, P, D, M, f, W, False)
 
