@@ -7,9 +7,9 @@
   accelerations at random states, for n = 2 and 4.
 * The bending block of M at the straight, clamped panel without water is the beam module's
   mass matrix (so the beam checks of test_flexible_beam.py hold for the engine).
-* Energy with the fluid off (no drag, no added mass, neutrally buoyant panels, no dampers):
-  kinetic energy plus the joints' and the bending springs' energy changes by the motors'
-  work only, to the integrator's tolerance.
+* Energy with the fluid off (no drag, no added mass, neutrally buoyant panels): kinetic
+  energy plus the joints' and the bending springs' energy changes by the motors' work less
+  what the rubber joints', the actuator's and the bending dampers dissipate.
 * Mirror symmetry: a mirror-symmetric state has no sway or yaw acceleration and mirrored
   fin and bending accelerations.
 """
@@ -22,7 +22,7 @@ from foldfin.config import get_config
 from foldfin.model import engine
 from foldfin.model.flexible import engine as fe
 from foldfin.model.flexible.beam import clamped_panel
-from foldfin.model.flexible.packing import n_nu, n_state, pack_flexible
+from foldfin.model.flexible.packing import F_B, n_nu, n_state, pack_flexible
 from foldfin.model.flexible.segments import segments
 from foldfin.model.kernels.joints import joint_energy
 from foldfin.model.layout import N_NU, N_STATE
@@ -95,12 +95,12 @@ def test_bending_block_of_the_engine_is_the_clamped_panel():
 @pytest.fixture(scope="module")
 def conservative_run():
     config = get_config("literal").with_overrides({
-        "panel.segments": 3, "panel.material": "TPU", "panel.loss_factor": 0.0,
+        "panel.segments": 3, "panel.material": "TPU",
         "options.coupling": "full", "fin_hydro.inertia_coefficient": 0.0,
         "fin_hydro.drag_coefficient": 0.0, "body_hydro.added_mass_x": 0.0,
         "body_hydro.added_mass_y": 0.0, "body_hydro.added_inertia_z": 0.0,
         "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
-        "body_hydro.moment_coefficient": 0.0, "joint.damping": 0.0, "actuator.damping": 0.0,
+        "body_hydro.moment_coefficient": 0.0,
         "fluid.density": 1220.0, "solver.rtol": 1e-10, "solver.atol": 1e-12,
         "run.duration": 5.4, "run.sample_rate": 400.0})
     return config, simulate(config)
@@ -117,7 +117,9 @@ def test_energy_is_conserved_with_the_fluid_off(conservative_run):
                          np.zeros(result.time.size) for name in names])
     nb = config.panel.segments - 1
     k = segments(config).stiffness
+    b = PF[F_B:F_B + nb]  # the bending dampers the engine uses (eta k / omega_1)
     energy = np.zeros(result.time.size)
+    loss = np.zeros(result.time.size)  # the dampers' power, W
     for i, y in enumerate(Y):
         M, f = np.zeros((size, size)), np.zeros(size)
         fe.terms(result.time[i], y, PF, D, W, M, f)
@@ -127,12 +129,21 @@ def test_energy_is_conserved_with_the_fluid_off(conservative_run):
                       for fin in range(2) for kk in range(2))
         bending = 0.5 * np.sum(k * y[N_STATE:N_STATE + 4 * nb].reshape(4, nb) ** 2)
         energy[i] = 0.5 * nu @ M @ nu + springs + bending
-    work = np.concatenate([[0.0], np.cumsum(np.diff(result.time) * 0.5
-                                            * (result["power_in"][1:] + result["power_in"][:-1]))])
-    drift = energy - energy[0] - work
+        rates = y[N_STATE + 4 * nb:].reshape(4, nb)
+        loss[i] = (config.joint.damping * np.sum(y[[13, 14, 16, 17]] ** 2)
+                   + config.actuator.damping * (y[12] ** 2 + y[15] ** 2)
+                   + np.sum(b * rates**2))
+
+    def integral(x):
+        return np.concatenate([[0.0], np.cumsum(np.diff(result.time) * 0.5 * (x[1:] + x[:-1]))])
+
+    work = integral(result["power_in"])
+    dissipated = integral(loss)
+    assert dissipated[-1] > 0.01 * work[-1]  # the dampers take a share worth checking
+    drift = energy - energy[0] - (work - dissipated)
     # rtol 1e-10 makes the integration error negligible; the trapezoid rule on the 400 Hz
-    # samples of power_in (a smooth signal at 0.75 Hz with the 30-300 Hz bending in it)
-    # bounds the balance at about 1e-3 of the work done
+    # samples of power_in and of the dampers' power (smooth signals at 0.75 Hz with the
+    # 30-300 Hz bending in them) bounds the balance at about 1e-3 of the work done
     assert np.max(np.abs(drift)) < 2e-3 * np.max(np.abs(work))
     assert trapezoid(result["power_in"], result.time) > 0  # the motors did work
 
