@@ -65,8 +65,7 @@ def test_the_fit_scales_as_the_model():
 def _exact_records(folder, config, *, tip_station=None, clock=1.0):
     """A load-deflection and a free-decay record of ``config``'s panel, exact deflections
     (the decay's time column ``clock`` times the true time)."""
-    omega = first_frequency(config)
-    seg = segments(config, omega)
+    seg = segments(config)
     panel = clamped_panel(seg)
     d = float(seg.edges[-1])
     tip, mid = d - 1e-3, d / 2
@@ -113,8 +112,9 @@ def test_a_decay_that_disagrees_with_the_static_stiffness_is_noted(tmp_path):
     config = Config().with_overrides(SILICONE)
     (row,) = bending_table(_exact_records(tmp_path, config, clock=1.04))
     assert row.et3_dynamic / row.et3_static - 1 == pytest.approx(1 / 1.04**2 - 1, abs=1e-3)
-    # (-7.54 % from the clock, -0.01 % the ring-down's own, as with the true clock)
-    assert len(row.notes) == 1 and "differs from the static one by -7.6 %" in row.notes[0]
+    # (-7.54 % from the clock; the ring-down's own error, 1e-5 with the true clock, leaves
+    # the rounding of the note at -7.5 %)
+    assert len(row.notes) == 1 and "differs from the static one by -7.5 %" in row.notes[0]
 
 
 def test_a_wrong_tip_station_moves_the_static_stiffness(tmp_path):

@@ -69,7 +69,7 @@ def test_free_decay_rings_at_the_first_frequency_with_the_loss_factor():
     from foldfin.model.flexible.beam import first_frequency
 
     omega = first_frequency(config)
-    seg = segments(config, omega)
+    seg = segments(config)
     panel = clamped_panel(seg)
     t = np.linspace(0, 20 * 2 * math.pi / omega, 4001)
     tip = panel.tip_deflection(free_decay(seg, t, 1e-3))

@@ -48,7 +48,6 @@ import sympy as sp
 
 from foldfin.config.params import Config
 from foldfin.model import derivation
-from foldfin.model.flexible.beam import first_frequency
 from foldfin.model.flexible.segments import segments
 from foldfin.model.layout import GEN_PARAM_NAMES, N_NU
 from foldfin.model.packing import gen_params
@@ -225,7 +224,8 @@ class FlexibleTree:
             scale += np.bincount(t.target, weights=np.abs(values), minlength=total.size)
         # the bending springs and dampers: -dV/dbeta and -dR/dbeta'
         spring = np.tile(self.stiffness, 4) * np.asarray(q[6:])
-        damper = np.tile(self.damping, 4) * np.asarray(nu[N_NU:])
+        rates = np.asarray(nu[N_NU:]).reshape(4, -1)  # panel by panel
+        damper = (rates @ self.damping.T).ravel()  # the dampers' matrix, the same on every panel
         bending = size * size + size + N_NU
         total[bending:] -= spring + damper
         scale[bending:] += np.abs(spring) + np.abs(damper)
@@ -240,7 +240,7 @@ class FlexibleTree:
 def flexible_tree(config: Config) -> FlexibleTree:
     """Derive the fins of ``config`` (``panel.segments`` segments per panel)."""
     par = {name: _exact(v) for name, v in zip(GEN_PARAM_NAMES, gen_params(config))}
-    seg = segments(config, first_frequency(config))
+    seg = segments(config)
     n = seg.n
     size = N_NU + 4 * (n - 1)
     widths = np.diff(seg.edges)

@@ -232,15 +232,13 @@ class Ringdown:
 def fit_ringdown(t: Any, x: Any) -> Ringdown:
     """The :class:`Ringdown` of a free-decay trace ``x(t)`` (any unit; ``t`` in s) by least
     squares, started where the trace first crosses its rest value (the median of its last
-    fifth) after its largest excursion: a quarter period after the release, past the hold and
-    the higher modes (damped within it). The initial frequency is the peak of the windowed,
-    8 x zero-padded spectrum of that part, the initial decay rate the ratio of its two halves'
-    energies; the standard errors are ``s^2 (J^T J)^-1``. Unlike the extremes of
+    fifth) after its largest excursion, past the hold, and fitted again a period later where
+    six cycles or more follow, past the higher modes. The initial frequency is the peak of the
+    windowed, 8 x zero-padded spectrum of that part, the initial decay rate the ratio of its two
+    halves' energies; the standard errors are ``s^2 (J^T J)^-1``. Unlike the extremes of
     :func:`~foldfin.identification.bench.fit_free_decay` it needs no samples near each peak:
     any rate above twice the frequency will do. ValueError without an oscillation (a trace
     that never crosses its rest value, or fewer than 2 fitted cycles after it does)."""
-    from scipy.optimize import least_squares
-
     t = np.asarray(t, dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
     good = np.isfinite(t) & np.isfinite(x)
@@ -253,6 +251,28 @@ def fit_ringdown(t: Any, x: Any) -> Ringdown:
         raise ValueError("free decay: the trace never returns through its rest value; no "
                          "oscillation to fit")
     i0 = peak + int(cross[0])
+    omega, sigma, cov = _ringdown_from(t, dev, i0)
+    cycles = omega * float(t[-1] - t[i0]) / (2 * math.pi)
+    if not cycles >= 2:
+        raise ValueError(f"free decay: {cycles:.3g} cycle(s) of oscillation after the release "
+                         "(need 2); no ringing to fit")
+    if cycles >= 6:  # again a period later: every mode rings at the loss factor's damping
+        # ratio, and by then the higher ones (at four times the first's frequency and more)
+        # have decayed through four times as many of their periods
+        i0 = int(np.searchsorted(t, t[i0] + 2 * math.pi / omega))
+        omega, sigma, cov = _ringdown_from(t, dev, i0)
+    if not sigma > 0:
+        raise ValueError(f"free decay: the trace does not decay (sigma = {sigma:.3g} 1/s)")
+    return Ringdown(omega, float(math.sqrt(cov[4, 4])), sigma, float(math.sqrt(cov[3, 3])),
+                    float(t[i0]), int(t.size - i0))
+
+
+def _ringdown_from(t: np.ndarray, dev: np.ndarray, i0: int
+                   ) -> tuple[float, float, np.ndarray]:
+    """(omega rad/s, sigma 1/s, covariance) of the damped sinusoid fitted to the deviation
+    ``dev`` from sample ``i0`` on (:func:`fit_ringdown`)."""
+    from scipy.optimize import least_squares
+
     tau, y = t[i0:] - t[i0], dev[i0:]
     dt = float(np.median(np.diff(tau)))
     spectrum = np.abs(np.fft.rfft(y * np.hanning(y.size), 8 * y.size))
@@ -274,15 +294,7 @@ def fit_ringdown(t: Any, x: Any) -> Ringdown:
     resid = fit.fun
     s2 = float(resid @ resid) / max(y.size - 5, 1)
     cov = s2 * np.linalg.pinv(fit.jac.T @ fit.jac)
-    sigma, omega = float(fit.x[3]), abs(float(fit.x[4]))
-    cycles = omega * float(tau[-1]) / (2 * math.pi)
-    if not cycles >= 2:
-        raise ValueError(f"free decay: {cycles:.3g} cycle(s) of oscillation after the release "
-                         "(need 2); no ringing to fit")
-    if not sigma > 0:
-        raise ValueError(f"free decay: the trace does not decay (sigma = {sigma:.3g} 1/s)")
-    return Ringdown(omega, float(math.sqrt(cov[4, 4])), sigma, float(math.sqrt(cov[3, 3])),
-                    float(t[i0]), int(y.size))
+    return abs(float(fit.x[4])), float(fit.x[3]), cov
 
 
 def _combine(values: Sequence[tuple[float, float]]) -> tuple[float, float]:

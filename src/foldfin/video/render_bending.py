@@ -109,7 +109,7 @@ def _segments(config: Config) -> tuple[Segments, float]:
         raise ValueError(f"panel.segments: a bending panel needs >= 2 segments, got "
                          f"{config.panel.segments}")
     omega = first_frequency(config)
-    return segments(config, omega), omega
+    return segments(config), omega
 
 
 def bending_decay_motion(config: Config, *, tip_m: float = 0.003, hold_s: float = 0.05,

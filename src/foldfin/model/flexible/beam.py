@@ -6,9 +6,10 @@ obey ``M beta'' + B beta' + K beta = Q``. At the straight panel, the centroid of
 moves along the panel's normal by ``sum_{a <= j} beta_a r_ja`` with ``r_ja`` its chord
 distance from joint a, and turns by ``sum_{a <= j} beta_a``, so
 
-    M_ab = sum_{j >= max(a, b)} (m_j r_ja r_jb + I_j),    K = diag(k),    B = diag(b),
+    M_ab = sum_{j >= max(a, b)} (m_j r_ja r_jb + I_j),    K = diag(k),
 
-``I_j`` the segment's centroidal inertia about the span axis. This is exactly the bending block
+``I_j`` the segment's centroidal inertia about the span axis, and B the loss factor's modal
+dampers (:func:`foldfin.model.flexible.segments.modal_damping`). M is exactly the bending block
 of the flexible engine's mass matrix at rest without fluid (tested). A uniform pressure ``q``
 (Pa) on one face gives ``Q_a = q sum_strips p dl (x_j + p / 2 - x_a)`` over the strips of
 segments j >= a (each strip's chord portion ``p`` at its centre).
@@ -25,7 +26,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from foldfin.config.params import Config
-from foldfin.model.flexible.segments import Segments, segments
+from foldfin.model.flexible.segments import Segments, bending_mass, segments
 
 
 @dataclass(frozen=True)
@@ -58,19 +59,13 @@ class ClampedPanel:
 
 def clamped_panel(seg: Segments) -> ClampedPanel:
     """The :class:`ClampedPanel` of the segments ``seg`` (at least 2)."""
-    n = seg.n
-    if n < 2:
+    if seg.n < 2:
         raise ValueError("panel.segments: a clamped rigid panel has no bending (needs >= 2), "
-                         f"got {n}")
-    x = seg.edges[1:-1]
-    centre = seg.edges[:-1] + seg.centroid_chord  # chord station of each centroid
-    mass = np.zeros((n - 1, n - 1))
-    for j in range(1, n):
-        r = centre[j] - x[:j]  # lever of segment j's centroid from joints 1 .. j
-        block = seg.mass[j] * np.outer(r, r) + seg.inertia[j, 0]
-        mass[:j, :j] += block
-    return ClampedPanel(mass=mass, stiffness=np.diag(seg.stiffness),
-                        damping=np.diag(seg.damping), stations=x, edges=seg.edges)
+                         f"got {seg.n}")
+    return ClampedPanel(mass=bending_mass(seg.edges, seg.mass, seg.centroid_chord,
+                                          seg.inertia),
+                        stiffness=np.diag(seg.stiffness), damping=seg.damping,
+                        stations=seg.edges[1:-1], edges=seg.edges)
 
 
 def first_frequency(config: Config) -> float:
@@ -103,10 +98,9 @@ def static_tip_deflection(seg: Segments, pressure: float) -> float:
 
 def free_decay(seg: Segments, t: np.ndarray, tip: float) -> np.ndarray:
     """Bending angles (rad, rows the times ``t`` in s) of the clamped panel of segments ``seg``
-    (with their damping, :func:`foldfin.model.flexible.segments.segments` given omega_1)
     released at rest from its static shape under a uniform pressure scaled to a tip
-    deflection ``tip`` (m) (modal superposition; the damping is proportional to the
-    stiffness, so the modes stay uncoupled)."""
+    deflection ``tip`` (m) (modal superposition: the loss factor's dampers are modal, every
+    mode rings at the damping ratio eta / 2)."""
     panel = clamped_panel(seg)
     shape = np.linalg.solve(panel.stiffness, pressure_load(seg, 1.0))
     beta0 = shape * (tip / panel.tip_deflection(shape))
@@ -115,8 +109,8 @@ def free_decay(seg: Segments, t: np.ndarray, tip: float) -> np.ndarray:
     zeta = np.array([v @ panel.damping @ v for v in vec.T]) / (2 * omega)
     t = np.asarray(t, dtype=float)[:, None]
     # each mode released at rest: q = q0 (l2 e^(l1 t) - l1 e^(l2 t)) / (l2 - l1), with
-    # l = omega (-zeta +- sqrt(zeta^2 - 1)); the stiffness-proportional damping leaves the
-    # high modes overdamped (real roots), the first ones ringing (complex roots)
+    # l = omega (-zeta +- sqrt(zeta^2 - 1)): ringing (complex roots) below zeta = 1, creeping
+    # (real roots) above it, a loss factor above 2
     root = np.sqrt((zeta**2 - 1).astype(complex))
     critical = np.abs(root) < 1e-9
     root = np.where(critical, 1e-9, root)

@@ -462,12 +462,16 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
 
 @njit(cache=True, inline="always")
 def bending_terms(y, P, f):
-    """The bending springs and their dampers (N m) on the bending rows of ``f``."""
+    """The bending springs and the loss factor's dampers (N m) on the bending rows of
+    ``f``."""
     nb = int(P[F_N]) - 1
     for panel in range(4):
         for j in range(1, nb + 1):
             s = bend_slot(P, panel, j)
-            f[bend_col(P, panel, j)] -= P[F_K + j - 1] * y[s] + P[F_B + j - 1] * y[s + 4 * nb]
+            load = P[F_K + j - 1] * y[s]
+            for i in range(1, nb + 1):  # the modal dampers couple the joints' rates
+                load += P[F_B + (j - 1) * nb + i - 1] * y[bend_slot(P, panel, i) + 4 * nb]
+            f[bend_col(P, panel, j)] -= load
 
 
 @njit(cache=True, inline="always")

@@ -10,7 +10,8 @@ offsets ``F_*``, sized for :data:`~foldfin.config.params.MAX_SEGMENTS`, so numba
   ``F_CHORD_C`` (the centroid's chord coordinate from the segment's inner edge, m),
   ``F_INERTIA`` (4 each: about span, chord, normal, span-chord product; kg m^2),
   ``F_WEIGHT`` (the segment's weight less its buoyancy, N);
-* per bending joint (at x_1 .. x_{n-1}) ``F_K`` (N m/rad) and ``F_B`` (N m s/rad);
+* per bending joint (at x_1 .. x_{n-1}) ``F_K`` (N m/rad); ``F_B`` the (n-1) x (n-1) matrix of
+  the loss factor's dampers on the bending rates, row by row (N m s/rad);
 * ``F_HINGE_I``: the hinge bar's centroidal inertias (about span, z, normal; kg m^2);
 * ``F_STRIPS``: the Morison strips of one panel, rows of (span station, segment, l (m),
   dl (m), chord portion (m)), :func:`foldfin.model.flexible.segments.strip_rows`.
@@ -27,7 +28,6 @@ from __future__ import annotations
 import numpy as np
 
 from foldfin.config.params import MAX_SEGMENTS, Config
-from foldfin.model.flexible.beam import first_frequency
 from foldfin.model.flexible.segments import segments
 from foldfin.model.inertia import part_inertias
 from foldfin.model.layout import N_NU, N_STATE, STATE_TABLE, Slot
@@ -50,7 +50,7 @@ F_INERTIA = F_CHORD_C + MAX_SEGMENTS
 F_WEIGHT = F_INERTIA + 4 * MAX_SEGMENTS
 F_K = F_WEIGHT + MAX_SEGMENTS
 F_B = F_K + MAX_SEGMENTS
-F_HINGE_I = F_B + MAX_SEGMENTS
+F_HINGE_I = F_B + MAX_SEGMENTS * MAX_SEGMENTS
 F_STRIPS = F_HINGE_I + 3
 N_P_FLEX = F_STRIPS + 5 * MAX_STRIP_ROWS
 
@@ -60,7 +60,7 @@ def pack_flexible(config: Config) -> np.ndarray:
     the planar ``P`` and the block of this module."""
     P = np.zeros(N_P_FLEX)
     P[:N_P] = pack(config)
-    seg = segments(config, first_frequency(config))
+    seg = segments(config)
     n = seg.n
     P[F_N] = n
     P[F_N_STRIPS] = seg.strips.shape[0]
@@ -72,7 +72,7 @@ def pack_flexible(config: Config) -> np.ndarray:
     buoyant = 1.0 - config.fluid.density / config.panel.density
     P[F_WEIGHT:F_WEIGHT + n] = seg.mass * buoyant * config.fluid.gravity
     P[F_K:F_K + n - 1] = seg.stiffness
-    P[F_B:F_B + n - 1] = seg.damping
+    P[F_B:F_B + (n - 1) ** 2] = seg.damping.ravel()
     P[F_HINGE_I:F_HINGE_I + 3] = part_inertias(config)["hinge"]
     P[F_STRIPS:F_STRIPS + seg.strips.size] = seg.strips.ravel()
     return P

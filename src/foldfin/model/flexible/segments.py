@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import eigh
 
 from foldfin.config.params import Config
 
@@ -173,41 +174,64 @@ def bending_stiffness(config: Config) -> float:
     return p.youngs_modulus * p.thickness**3 / 12
 
 
-def segments(config: Config, first_frequency: float | None = None) -> Segments:
-    """The :class:`Segments` of ``config``'s panel (``panel.segments`` of them).
-
-    Each bending spring's damping is ``eta k_j / omega_1`` (the structural loss factor eta
-    as the viscous damping that dissipates as much per cycle at the first bending frequency
-    omega_1 of the clamped panel in air, rad/s); ``first_frequency`` gives omega_1, else the
-    damping is left 0 (what :func:`foldfin.model.flexible.beam.first_frequency` needs to
-    compute it)."""
+def segments(config: Config) -> Segments:
+    """The :class:`Segments` of ``config``'s panel (``panel.segments`` of them)."""
     p = config.panel
     return chain(outline_of(config), p.segments, thickness=p.thickness, density=p.density,
                  youngs_modulus=p.youngs_modulus, loss_factor=p.loss_factor,
-                 n_gauss=config.fin_hydro.quadrature_points, first_frequency=first_frequency)
+                 n_gauss=config.fin_hydro.quadrature_points)
 
 
 def chain(outline: Outline, n: int, *, thickness: float, density: float,
-          youngs_modulus: float, loss_factor: float, n_gauss: int,
-          first_frequency: float | None = None) -> Segments:
+          youngs_modulus: float, loss_factor: float, n_gauss: int) -> Segments:
     """The :class:`Segments` of ``n`` segments of the plate ``outline`` of ``thickness`` (m),
     ``density`` (kg/m^3), ``youngs_modulus`` (Pa) and ``loss_factor`` (1), with ``n_gauss``
-    Morison strips per linear span piece; ``first_frequency`` as for :func:`segments`."""
+    Morison strips per linear span piece."""
     x, w = stations(n, outline.longest)
     edges = np.concatenate([[0.0], x, [outline.longest]])
     moments = [band_moments(outline, edges[j], edges[j + 1], thickness, density)
                for j in range(n)]
     stiffness = youngs_modulus * thickness**3 / 12 * outline.width(x) / w
-    if first_frequency is None:
-        damping = np.zeros_like(stiffness)
-    else:
-        damping = loss_factor * stiffness / first_frequency
+    mass = np.array([m[0] for m in moments])
+    centroid_chord = np.array([m[2] for m in moments])
+    inertia = np.array([m[3] for m in moments]).reshape(n, 4)
+    bending = bending_mass(edges, mass, centroid_chord, inertia)
     return Segments(
-        edges=edges, mass=np.array([m[0] for m in moments]),
-        centroid_span=np.array([m[1] for m in moments]),
-        centroid_chord=np.array([m[2] for m in moments]),
-        inertia=np.array([m[3] for m in moments]).reshape(n, 4),
-        stiffness=stiffness, damping=damping, strips=strip_rows(outline, edges, n_gauss))
+        edges=edges, mass=mass, centroid_span=np.array([m[1] for m in moments]),
+        centroid_chord=centroid_chord, inertia=inertia, stiffness=stiffness,
+        damping=modal_damping(bending, stiffness, loss_factor),
+        strips=strip_rows(outline, edges, n_gauss))
+
+
+def bending_mass(edges: np.ndarray, mass: np.ndarray, centroid_chord: np.ndarray,
+                 inertia: np.ndarray) -> np.ndarray:
+    """The mass matrix (kg m^2, (n-1) x (n-1)) of the bending angles of the clamped, straight
+    panel in air: the centroid of segment j moves along the normal by
+    ``sum_{a <= j} beta_a r_ja`` (``r_ja`` its chord distance from joint a) and turns by
+    ``sum_{a <= j} beta_a``, so ``M_ab = sum_{j >= max(a, b)} (m_j r_ja r_jb + I_j)`` with
+    ``I_j`` its centroidal inertia about the span axis."""
+    n = mass.size
+    x = edges[1:-1]
+    centre = edges[:-1] + centroid_chord
+    out = np.zeros((n - 1, n - 1))
+    for j in range(1, n):
+        r = centre[j] - x[:j]
+        out[:j, :j] += mass[j] * np.outer(r, r) + inertia[j, 0]
+    return out
+
+
+def modal_damping(mass: np.ndarray, stiffness: np.ndarray, loss_factor: float) -> np.ndarray:
+    """The bending dampers (N m s/rad, (n-1) x (n-1)) that give every mode of the clamped
+    panel in air the damping ratio ``eta / 2``: ``B = M Phi diag(eta omega_i) Phi^T M`` with
+    the mass-normalised modes Phi of ``(K, M)`` (``K = diag(stiffness)``). A structural loss
+    factor dissipates a fraction of the stored energy per cycle at every frequency alike;
+    stiffness-proportional dampers would damp the i-th mode ``omega_i / omega_1`` times more
+    and turn the chain's short end segments into a stiff, overdamped mode."""
+    if mass.size == 0:
+        return np.zeros((0, 0))
+    lam, phi = eigh(np.diag(stiffness), mass)
+    shape = mass @ phi
+    return shape @ np.diag(loss_factor * np.sqrt(lam)) @ shape.T
 
 
 def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
@@ -217,5 +241,5 @@ def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
     return float(np.sum(h * np.cos(angles))), float(np.sum(h * np.sin(angles)))
 
 
-__all__ = ["Outline", "Segments", "band_moments", "bending_stiffness", "outline_of",
-           "chain", "segments", "stations", "strip_rows", "tip_offset"]
+__all__ = ["Outline", "Segments", "band_moments", "bending_mass", "bending_stiffness", "outline_of",
+           "chain", "modal_damping", "segments", "stations", "strip_rows", "tip_offset"]

@@ -516,11 +516,13 @@ def assemble(t, y, P, D, M, f, W):
             f[j] += joint_torque(y[i], y[K_NU + j], soft, P[P_K_SOFT], P[P_K_STIFF],
                                  P[P_JOINT_DAMPING], P[P_REST_ANGLE])
     nb = n_segments(P) - 1
-    for panel in range(4):
-        for jj in range(1, nb + 1):
-            s = N_SPATIAL_STATE + panel * nb + jj - 1
-            f[N_SPATIAL_NU + panel * nb + jj - 1] -= (flex(P, F_K + jj - 1) * y[s]
-                                                      + flex(P, F_B + jj - 1) * y[s + 4 * nb])
+    for panel in range(4):  # the bending springs and the loss factor's modal dampers
+        first_slot = N_SPATIAL_STATE + panel * nb
+        for jj in range(nb):
+            load = flex(P, F_K + jj) * y[first_slot + jj]
+            for ii in range(nb):
+                load += flex(P, F_B + jj * nb + ii) * y[first_slot + ii + 4 * nb]
+            f[N_SPATIAL_NU + panel * nb + jj] -= load
     j = rigid.locked_fin(P)
     if j >= 0:
         for r in range(M.shape[0]):
