@@ -1,0 +1,536 @@
+"""A plain point-by-point formulation of the flexible engine, the reference that
+:mod:`foldfin.model.flexible.engine` is tested against.
+
+The same equations as the engine (docs/model.md, "Flexible panels"): the segmented fin tree by
+Kane's method, Morison strips on the strips' mean normal motion, the bending springs and
+dampers. Here every part's and every strip portion's kinematics are evaluated at the point
+itself (:func:`point_kinematics` per segment centroid and per strip portion); the engine
+combines per-segment lines in span radius and chord instead. Same arguments as the engine's
+:func:`rhs`, :func:`evaluate` and :func:`terms`, with this module's :func:`new_work`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from foldfin.config.params import MAX_SEGMENTS
+from foldfin.model.engine import (
+    body_terms,
+    current_in_body,
+    hinge_terms,
+    lock_fin,
+    locked_fin,
+    rubber_joint,
+    solve_in_place,
+)
+from foldfin.model.flexible.packing import (
+    F_B,
+    F_CHORD_C,
+    F_EDGES,
+    F_HINGE_I,
+    F_INERTIA,
+    F_K,
+    F_MASS,
+    F_N,
+    F_N_STRIPS,
+    F_SPAN_C,
+    F_STRIPS,
+    F_WEIGHT,
+)
+from foldfin.model.kernels.body_hydro import body_fluid_forces
+from foldfin.model.kernels.current import CURRENT_NONE
+from foldfin.model.kernels.morison import strip_coefficients, strip_drag
+from foldfin.model.layout import (
+    DOT_OFFSET,
+    FIN_STRIDE,
+    G_A1,
+    G_B1,
+    G_BH,
+    G_CH,
+    G_DP,
+    G_DS,
+    G_L,
+    G_L0,
+    G_MH,
+    I_GAMMA_L1,
+    I_MOD_INT_L,
+    I_MOD_INT_R,
+    I_NU,
+    I_OMEGA_Z,
+    I_PSI,
+    I_Q_FIN,
+    I_THETA_L,
+    I_THETA_L_DOT,
+    I_THETA_R,
+    I_THETA_R_DOT,
+    I_V_X,
+    I_V_Y,
+    I_X,
+    I_Y,
+    J_GAMMA_L1_DOT,
+    J_OMEGA_Z,
+    J_THETA_L_DOT,
+    J_V_X,
+    J_V_Y,
+    N_BODY,
+    N_NU,
+    N_Q_FIN,
+    N_STATE,
+    O_DRAG_POWER_BODY,
+    O_DRAG_POWER_HL,
+    O_POWER_IN,
+    O_POWER_MECH,
+    O_POWER_OUT,
+    O_TAU_L,
+    O_TAU_R,
+    O_THRUST_L,
+    O_THRUST_X,
+)
+from foldfin.model.packing import (
+    BODY_DRAG_PRINTED,
+    COUPLING_FULL,
+    P_AREA,
+    P_BODY_DRAG,
+    P_C_DRAG,
+    P_C_DRAG_BODY,
+    P_C_INERTIA,
+    P_C_LIFT_BODY,
+    P_C_MOMENT_BODY,
+    P_COUPLING,
+    P_CURRENT_KIND,
+    P_N_GAUSS,
+    P_NODES,
+    P_RHO,
+    P_THETA_REF,
+    P_WEIGHTS,
+)
+
+MAX_COLS = 4 + MAX_SEGMENTS
+"""Columns a point of a fin moves with: v_x, v_y, omega_z, theta, gamma and the bending
+rates of its panel (at most MAX_SEGMENTS - 1)."""
+
+# --- the work space W: a tuple of arrays ---------------------------------------------------
+(WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
+ WORK_GBAR) = range(9)
+
+
+def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
+    """The work space of :func:`rhs` and :func:`evaluate` for a generalised velocity of
+    ``n_nu`` entries: scratch float64 arrays (SI units, meaningless between calls)."""
+    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
+            np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
+            np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS))
+
+
+@njit(cache=True, inline="always")
+def bend_slot(P, panel, j):
+    """State slot of bending angle ``j`` (1 .. n-1) of ``panel`` (0 .. 3: L1, L2, R1, R2)."""
+    return N_STATE + panel * (int(P[F_N]) - 1) + j - 1
+
+
+@njit(cache=True, inline="always")
+def bend_col(P, panel, j):
+    """Its column of ``M`` (its rate's entry in nu)."""
+    return N_NU + panel * (int(P[F_N]) - 1) + j - 1
+
+
+@njit(cache=True, inline="always")
+def speed(y, P, col):
+    """The entry ``col`` of the generalised velocity nu (m/s or rad/s) in the state ``y``."""
+    if col < N_NU:
+        return y[I_NU + col]
+    return y[N_STATE + 4 * (int(P[F_N]) - 1) + col - N_NU]
+
+
+@njit(cache=True, inline="always")
+def panel_frames(y, P, fin, k, frame, rates):
+    """Fill ``frame[0, j]`` with the chord direction e_j and ``frame[1, j]`` with the normal
+    n_j (body frame) of each segment j of panel ``k`` (0 upper, 1 lower) of fin ``fin``, and
+    ``rates[j]`` with its fold rate Phi_j' (rad/s)."""
+    n = int(P[F_N])
+    panel = 2 * fin + k
+    th = y[I_THETA_L + FIN_STRIDE * fin]
+    hx, hy = math.sin(th), -math.cos(th)  # n_H
+    sk = 1.0 if k == 0 else -1.0
+    i_ga = I_GAMMA_L1 + FIN_STRIDE * fin + k
+    phi = y[i_ga]
+    phid = y[i_ga + DOT_OFFSET]
+    nb = n - 1
+    for j in range(n):
+        if j > 0:
+            s = bend_slot(P, panel, j)
+            phi += y[s]
+            phid += y[s + 4 * nb]
+        c, s_ = math.cos(phi), math.sin(phi)
+        frame[0, j, 0] = -sk * s_ * hx
+        frame[0, j, 1] = -sk * s_ * hy
+        frame[0, j, 2] = sk * c
+        frame[1, j, 0] = -sk * c * hx
+        frame[1, j, 1] = -sk * c * hy
+        frame[1, j, 2] = -sk * s_
+        rates[j] = phid
+
+
+@njit(cache=True, inline="always")
+def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw):
+    """The partial velocities of a point of fin ``fin`` and their velocity-product terms.
+
+    The point lies on the hinge base (``k`` < 0) at ``radius`` (m) from the shaft, or on
+    segment ``j`` of panel ``k`` at span radius ``radius`` (m, from the shaft) and ``chord``
+    (m) from the segment's inner edge; ``frame`` and ``rates`` from :func:`panel_frames`.
+    Fills ``cols`` (the columns of ``M`` the point moves with), ``jv`` and ``jw`` (3 x ncols:
+    the partial velocities of the point and of its part's rotation, body frame). Returns
+    (ncols, x, y, z, a_x, a_y, a_z, al_x, al_y, al_z, w_x, w_y, w_z): the point's body-frame
+    position (m), the velocity-product part of its inertial acceleration (m/s^2), that of its
+    part's angular acceleration (rad/s^2) and its part's angular velocity (rad/s)."""
+    th = y[I_THETA_L + FIN_STRIDE * fin]
+    thd = y[I_THETA_L_DOT + FIN_STRIDE * fin]
+    ct, st = math.cos(th), math.sin(th)
+    ux, uy = -ct, -st
+    hx, hy = st, -ct  # n_H = e_z x u
+    wz = y[I_OMEGA_Z]
+    sy = P[G_B1] if fin == 0 else -P[G_B1]
+    j_th = J_THETA_L_DOT + FIN_STRIDE * fin
+    # position relative to the shaft, d, and the fold part w of its velocity
+    dx, dy, dz = radius * ux, radius * uy, 0.0
+    wx, wy, wzv = 0.0, 0.0, 0.0
+    cx, cy, cz = 0.0, 0.0, 0.0  # velocity-product term of the folds: - sum h Phi'^2 e
+    phid_j = 0.0
+    ncols = 4
+    cols[0], cols[1], cols[2], cols[3] = J_V_X, J_V_Y, J_OMEGA_Z, j_th
+    if k >= 0:
+        sk = 1.0 if k == 0 else -1.0
+        dz = sk * 0.5 * P[G_BH]
+        panel = 2 * fin + k
+        for m in range(j + 1):
+            lever = P[F_EDGES + m + 1] - P[F_EDGES + m] if m < j else chord
+            ex, ey, ez = frame[0, m, 0], frame[0, m, 1], frame[0, m, 2]
+            nx, ny, nz = frame[1, m, 0], frame[1, m, 1], frame[1, m, 2]
+            dx += lever * ex
+            dy += lever * ey
+            dz += lever * ez
+            r = rates[m]
+            wx += lever * r * nx
+            wy += lever * r * ny
+            wzv += lever * r * nz
+            cx -= lever * r * r * ex
+            cy -= lever * r * r * ey
+            cz -= lever * r * r * ez
+        phid_j = rates[j]
+        # fold columns: gamma (joint 0) and bending joints 1 .. j; the lever of joint i is
+        # sum_{i <= m < j} h_m n_m + chord n_j, built from the tip inwards
+        lx = chord * frame[1, j, 0]
+        ly = chord * frame[1, j, 1]
+        lz = chord * frame[1, j, 2]
+        for i in range(j, -1, -1):
+            if i < j:
+                h = P[F_EDGES + i + 1] - P[F_EDGES + i]
+                lx += h * frame[1, i, 0]
+                ly += h * frame[1, i, 1]
+                lz += h * frame[1, i, 2]
+            c = 4 + i
+            cols[c] = j_th + 1 + k if i == 0 else bend_col(P, panel, i)
+            jv[0, c], jv[1, c], jv[2, c] = lx, ly, lz
+            jw[0, c], jw[1, c], jw[2, c] = ux, uy, 0.0
+        ncols = 5 + j
+    px, py, pz = P[G_A1] + dx, sy + dy, dz
+    # body and hinge columns
+    jv[0, 0], jv[1, 0], jv[2, 0] = 1.0, 0.0, 0.0
+    jv[0, 1], jv[1, 1], jv[2, 1] = 0.0, 1.0, 0.0
+    jv[0, 2], jv[1, 2], jv[2, 2] = -py, px, 0.0
+    jv[0, 3], jv[1, 3], jv[2, 3] = -dy, dx, 0.0
+    for c in range(2):
+        jw[0, c], jw[1, c], jw[2, c] = 0.0, 0.0, 0.0
+    for c in range(2, 4):
+        jw[0, c], jw[1, c], jw[2, c] = 0.0, 0.0, 1.0
+    # relative velocity x_rel' = th' e_z x d + w; velocity v = v_b + w_z e_z x x + x_rel'
+    rx, ry = -thd * dy + wx, thd * dx + wy
+    vx = y[I_V_X] - wz * py + rx
+    vy = y[I_V_Y] + wz * px + ry
+    # a_b = (w_z + th') e_z x x_rel' + th' e_z x w - sum h Phi'^2 e + w_z e_z x v
+    s = wz + thd
+    ax = -s * ry - thd * wy + cx - wz * vy
+    ay = s * rx + thd * wx + cy + wz * vx
+    az = cz
+    # the part's rotation: (w_z + th') e_z + Phi_j' u; alpha_b = (w_z + th') Phi_j' n_H
+    alx, aly = s * phid_j * hx, s * phid_j * hy
+    return (ncols, px, py, pz, ax, ay, az, alx, aly, 0.0, phid_j * ux, phid_j * uy, s)
+
+
+@njit(cache=True, inline="always")
+def add_part(M, f, first, cols, ncols, jv, jw, m, a, alpha, w, inertia):
+    """Add one rigid part's Kane terms: ``M += m Jv^T Jv + Jw^T I Jw`` and
+    ``f -= m Jv^T a + Jw^T (I alpha + w x I w)`` on the rows from ``first`` (``inertia`` the
+    3x3 body-frame tensor about the centroid as a tuple of its six entries xx, yy, zz, xy,
+    xz, yz)."""
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    iw0 = ixx * w[0] + ixy * w[1] + ixz * w[2]
+    iw1 = ixy * w[0] + iyy * w[1] + iyz * w[2]
+    iw2 = ixz * w[0] + iyz * w[1] + izz * w[2]
+    t0 = ixx * alpha[0] + ixy * alpha[1] + ixz * alpha[2] + (w[1] * iw2 - w[2] * iw1)
+    t1 = ixy * alpha[0] + iyy * alpha[1] + iyz * alpha[2] + (w[2] * iw0 - w[0] * iw2)
+    t2 = ixz * alpha[0] + iyz * alpha[1] + izz * alpha[2] + (w[0] * iw1 - w[1] * iw0)
+    for r in range(ncols):
+        row = int(cols[r])
+        if row < first:
+            continue
+        f[row] -= (m * (jv[0, r] * a[0] + jv[1, r] * a[1] + jv[2, r] * a[2])
+                   + jw[0, r] * t0 + jw[1, r] * t1 + jw[2, r] * t2)
+        for c in range(ncols):
+            g0 = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
+            g1 = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
+            g2 = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
+            M[row, int(cols[c])] += (m * (jv[0, r] * jv[0, c] + jv[1, r] * jv[1, c]
+                                          + jv[2, r] * jv[2, c])
+                                     + jw[0, r] * g0 + jw[1, r] * g1 + jw[2, r] * g2)
+
+
+@njit(cache=True, inline="always")
+def segment_tensor(P, j, e, nrm, u):
+    """The body-frame centroidal inertia (xx, yy, zz, xy, xz, yz; kg m^2) of segment ``j``
+    with chord direction ``e``, normal ``nrm`` and span axis ``u``: ``I_s u u^T + I_c e e^T +
+    I_n n n^T + I_sc (u e^T + e u^T)``."""
+    base = F_INERTIA + 4 * j
+    i_s, i_c, i_n, i_sc = P[base], P[base + 1], P[base + 2], P[base + 3]
+
+    def entry(a, b):
+        return (i_s * u[a] * u[b] + i_c * e[a] * e[b] + i_n * nrm[a] * nrm[b]
+                + i_sc * (u[a] * e[b] + e[a] * u[b]))
+
+    return (entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2))
+
+
+@njit(cache=True, inline="always")
+def rigid_terms(y, P, M, f, W):
+    """The fins' rigid-body inertia (Eqs. 5-10 for the segmented tree) added to ``M`` and
+    ``f``; with the paper's coupling only on the fin rows."""
+    first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_BODY
+    cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
+        W[WORK_RATES]
+    n = int(P[F_N])
+    for fin in range(2):
+        th = y[I_THETA_L + FIN_STRIDE * fin]
+        u = (-math.cos(th), -math.sin(th), 0.0)
+        hn = (math.sin(th), -math.cos(th), 0.0)
+        nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
+            y, P, fin, -1, 0, P[G_CH], 0.0, frame, rates, cols, jv, jw)
+        i_s, i_z, i_n = P[F_HINGE_I], P[F_HINGE_I + 1], P[F_HINGE_I + 2]
+        tensor = (i_s * u[0] * u[0] + i_n * hn[0] * hn[0], i_s * u[1] * u[1]
+                  + i_n * hn[1] * hn[1], i_z, i_s * u[0] * u[1] + i_n * hn[0] * hn[1], 0.0,
+                  0.0)
+        add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az), (alx, aly, alz),
+                 (wx, wy, wz), tensor)
+        for k in range(2):
+            panel_frames(y, P, fin, k, frame, rates)
+            for j in range(n):
+                radius = P[G_L0] + P[F_SPAN_C + j]
+                nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
+                    y, P, fin, k, j, radius, P[F_CHORD_C + j], frame, rates, cols, jv, jw)
+                e = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
+                nrm = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+                add_part(M, f, first, cols, nc, jv, jw, P[F_MASS + j], (ax, ay, az),
+                         (alx, aly, alz), (wx, wy, wz), segment_tensor(P, j, e, nrm, u))
+                # weight less buoyancy at the centroid, along -e_z (its generalised forces
+                # on the fin rows; the planar body carries no vertical load)
+                wgt = P[F_WEIGHT + j]
+                for r in range(4, nc):
+                    f[int(cols[r])] -= wgt * jv[2, r]
+
+
+@njit(cache=True, inline="always")
+def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
+    """Every Morison strip of the hinge bases and the panels (Eqs. 1-4, 13).
+
+    A panel strip (span station l, chord d(l)) spans several segments; its drag and added
+    mass are the rigid panel's (Eqs. 1-2, chord d(l)) on the strip's mean normal velocity
+    ``v = sum_j (p_j / d) n_j . v(x_j)`` (``p_j`` the chord portion of segment j, ``x_j``
+    its centre, ``n_j`` its normal), and load the segments as a uniform pressure, so that
+    the strip's generalised force is ``F g`` with ``g = sum_j (p_j / d) dv_j/dnu`` and its
+    added mass ``mu g g^T`` (docs/model.md, "Flexible panels": a straight panel is loaded
+    exactly as the rigid one).
+
+    ``assembling``: add each strip's generalised forces to ``f`` and its added mass to ``M``;
+    otherwise, with the solved accelerations ``nudot``, add each fin's thrust T_K (N), the
+    power the fins give the fluid (W) and each part's drag power (W) to ``outputs``. A
+    strip's drag reads its normal velocity relative to the water; with the paper's coupling
+    its force reaches the body rows as if applied at the shaft (Eq. 12).
+    """
+    full = int(P[P_COUPLING]) == COUPLING_FULL
+    n_g = int(P[P_N_GAUSS])
+    rows = int(P[F_N_STRIPS])
+    rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
+    flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
+    c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
+    cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
+        W[WORK_RATES]
+    gbar = W[WORK_GBAR]
+    hinge_len = P[G_L0] + P[G_L]
+    for fin in range(2):
+        sy = P[G_B1] if fin == 0 else -P[G_B1]
+        th = y[I_THETA_L + FIN_STRIDE * fin]
+        hx, hy = math.sin(th), -math.cos(th)
+        for k in range(-1, 2):
+            row = 0
+            if k >= 0:
+                panel_frames(y, P, fin, k, frame, rates)
+            for i in range(n_g):
+                # the strip's mean partials gbar, velocity-product term h, current ucn
+                for c in range(MAX_COLS):
+                    gbar[c] = 0.0
+                h = 0.0
+                ucn = 0.0
+                nc_all = 4
+                if k < 0:
+                    dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
+                    nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
+                        y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0, frame, rates, cols,
+                        jv, jw)
+                    for c in range(nc):
+                        gbar[c] = hx * jv[0, c] + hy * jv[1, c]
+                    h = hx * ax + hy * ay
+                    if flowing:
+                        ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
+                        ucn = hx * ubx + hy * uby
+                else:
+                    base = F_STRIPS + 5 * row
+                    dl = P[base + 3]
+                    width = P[G_DS] + P[base + 2] * (P[G_DP] - P[G_DS]) / P[G_L]
+                    while row < rows and int(P[F_STRIPS + 5 * row]) == i:
+                        base = F_STRIPS + 5 * row
+                        j = int(P[base + 1])
+                        share = P[base + 4] / width
+                        nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
+                        nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
+                            y, P, fin, k, j, P[G_L0] + P[base + 2], 0.5 * P[base + 4], frame,
+                            rates, cols, jv, jw)
+                        for c in range(nc):
+                            gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
+                        h += share * (nx * ax + ny * ay + nz * az)
+                        if flowing:
+                            ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
+                            ucn += share * (nx * ubx + ny * uby)
+                        nc_all = max(nc_all, nc)
+                        row += 1
+                    nc = nc_all  # cols holds the longest chain's columns (the last segment)
+                vn = -ucn
+                for c in range(nc):
+                    vn += gbar[c] * speed(y, P, int(cols[c]))
+                mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
+                drag = strip_drag(vn, delta)
+                if assembling:
+                    base_force = drag - mu * h
+                    # the body rows of the paper's coupling: the strip's resultant at the shaft
+                    # (Eq. 12), along the mean normal the body-velocity partials give
+                    bx, by = gbar[0], gbar[1]
+                    for r in range(nc):
+                        row_m = int(cols[r])
+                        if r < 3 and not full:
+                            proj = bx if r == 0 else (by if r == 1 else P[G_A1] * by - sy * bx)
+                        else:
+                            proj = gbar[r]
+                        f[row_m] += proj * base_force
+                        for c in range(nc):
+                            M[row_m, int(cols[c])] += mu * proj * gbar[c]
+                else:
+                    an = h
+                    for c in range(nc):
+                        an += gbar[c] * nudot[int(cols[c])]
+                    force = drag - mu * an
+                    outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
+                    outputs[O_POWER_MECH] -= force * vn
+                    outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
+
+
+@njit(cache=True, inline="always")
+def bending_terms(y, P, f):
+    """The bending springs and their dampers (N m) on the bending rows of ``f``."""
+    nb = int(P[F_N]) - 1
+    for panel in range(4):
+        for j in range(1, nb + 1):
+            s = bend_slot(P, panel, j)
+            f[bend_col(P, panel, j)] -= P[F_K + j - 1] * y[s] + P[F_B + j - 1] * y[s + 4 * nb]
+
+
+@njit(cache=True, inline="always")
+def assemble(t, y, P, D, M, f, W):
+    """Fill ``M`` and ``f`` of ``M nu' = f`` (SI units) for the state ``y``; returns (tau_L,
+    tau_R) (N m)."""
+    M[:, :] = 0.0
+    f[:] = 0.0
+    body_terms(y, P, M, f)
+    rigid_terms(y, P, M, f, W)
+    strip_pass(y, P, M, f, W, f, f, True)
+    tau_l, tau_r = hinge_terms(t, y, P, D, f)
+    for fin in range(2):
+        for k in range(2):
+            f[J_GAMMA_L1_DOT + FIN_STRIDE * fin + k] += rubber_joint(y, P, fin, k)
+    bending_terms(y, P, f)
+    lock_fin(P, M)
+    return tau_l, tau_r
+
+
+@njit(cache=True)
+def rhs(t, y, P, D, W, out):
+    """dy/dt of the flexible robot's state (:mod:`foldfin.model.flexible.packing`)."""
+    M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
+    assemble(t, y, P, D, M, f, W)
+    solve_in_place(M, f, nudot)
+    j = locked_fin(P)
+    if j >= 0:
+        nudot[j] = 0.0
+    psi = y[I_PSI]
+    c, s = math.cos(psi), math.sin(psi)
+    out[I_X] = y[I_V_X] * c - y[I_V_Y] * s  # Eq. 15
+    out[I_Y] = y[I_V_X] * s + y[I_V_Y] * c
+    out[I_PSI] = y[I_OMEGA_Z]
+    for i in range(N_Q_FIN):
+        out[I_Q_FIN + i] = y[I_Q_FIN + DOT_OFFSET + i]
+    for i in range(N_NU):
+        out[I_NU + i] = nudot[i]
+    out[I_MOD_INT_L] = y[I_THETA_L] + P[P_THETA_REF]
+    out[I_MOD_INT_R] = y[I_THETA_R] - P[P_THETA_REF]
+    nb4 = 4 * (int(P[F_N]) - 1)
+    for i in range(nb4):
+        out[N_STATE + i] = y[N_STATE + nb4 + i]
+        out[N_STATE + nb4 + i] = nudot[N_NU + i]
+
+
+@njit(cache=True)
+def evaluate(t, y, P, D, W, nudot, outputs):
+    """Accelerations ``nudot`` (SI) and the planar output channels ``outputs``
+    (``layout.OUTPUT_TABLE``) of the flexible robot."""
+    M, f = W[WORK_M], W[WORK_F]
+    tau_l, tau_r = assemble(t, y, P, D, M, f, W)
+    solve_in_place(M, f, nudot)
+    j = locked_fin(P)
+    if j >= 0:
+        if j == J_THETA_L_DOT:
+            tau_l = nudot[j]
+        else:
+            tau_r = nudot[j]
+        nudot[j] = 0.0
+    outputs[:] = 0.0
+    outputs[O_TAU_L] = tau_l
+    outputs[O_TAU_R] = tau_r
+    strip_pass(y, P, M, f, W, nudot, outputs, False)
+    outputs[O_THRUST_X] = (outputs[O_THRUST_L + 1] * math.sin(y[I_THETA_R])
+                           + outputs[O_THRUST_L] * math.sin(y[I_THETA_L]))  # F_Tx (A9)
+    outputs[O_POWER_IN] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]  # A10
+    outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[I_V_X]  # A9
+    cx, cy = 0.0, 0.0
+    if int(P[P_CURRENT_KIND]) != CURRENT_NONE:
+        cx, cy = current_in_body(y, P, 0.0, 0.0, math.cos(y[I_PSI]), math.sin(y[I_PSI]))
+    vrx, vry = y[I_V_X] - cx, y[I_V_Y] - cy
+    fx, fy, mz = body_fluid_forces(vrx, vry, y[I_OMEGA_Z], P[P_RHO], P[P_AREA],
+                                   P[P_C_DRAG_BODY], P[P_C_LIFT_BODY], P[P_C_MOMENT_BODY],
+                                   int(P[P_BODY_DRAG]) == BODY_DRAG_PRINTED)
+    outputs[O_DRAG_POWER_BODY] = fx * vrx + fy * vry + mz * y[I_OMEGA_Z]
+
+
+@njit(cache=True)
+def terms(t, y, P, D, W, M, f):
+    """``M`` and ``f`` of ``M nu' = f`` at ``(t, y)`` (for the tests and the bench)."""
+    assemble(t, y, P, D, M, f, W)
