@@ -584,12 +584,58 @@ def assemble(t, y, P, D, M, f, W):
     return tau_l, tau_r
 
 
+@njit(cache=True, inline="always")
+def fin_col(P, fin, a):
+    """Column ``a`` (0 .. 2n) of fin ``fin``'s block of ``M``: theta, gamma_1, gamma_2, then
+    its panels' bending rates."""
+    if a < 3:
+        return J_THETA_L_DOT + FIN_STRIDE * fin + a
+    return N_NU + 2 * fin * (int(P[F_N]) - 1) + a - 3
+
+
+@njit(cache=True, inline="always")
+def solve_arrow(P, M, f, x):
+    """Solve ``M x = f`` into ``x``; ``M`` and ``f`` are overwritten.
+
+    The fins couple only through the body: each fin's block of rows and columns is zero in
+    the other fin's. Each fin block is eliminated in turn (its pivots on its diagonal: the
+    block is its inertia and added mass, symmetric positive definite, or a locked fin's
+    -1 column), updating only its own and the body's rows and columns; the body's 3 x 3
+    Schur complement is solved with partial pivoting, then each fin block back-substituted."""
+    m = 2 * int(P[F_N]) + 1
+    for fin in range(2):
+        for a in range(m):
+            p = fin_col(P, fin, a)
+            inv = 1.0 / M[p, p]
+            for b in range(a + 1, m + N_BODY):
+                r = fin_col(P, fin, b) if b < m else b - m
+                mult = M[r, p] * inv
+                if mult != 0.0:
+                    for c in range(a + 1, m):
+                        q = fin_col(P, fin, c)
+                        M[r, q] -= mult * M[p, q]
+                    for q in range(N_BODY):
+                        M[r, q] -= mult * M[p, q]
+                    f[r] -= mult * f[p]
+    solve_in_place(M[:N_BODY, :N_BODY], f[:N_BODY], x[:N_BODY])
+    for fin in range(2):
+        for a in range(m - 1, -1, -1):
+            p = fin_col(P, fin, a)
+            acc = f[p]
+            for c in range(a + 1, m):
+                q = fin_col(P, fin, c)
+                acc -= M[p, q] * x[q]
+            for q in range(N_BODY):
+                acc -= M[p, q] * x[q]
+            x[p] = acc / M[p, p]
+
+
 @njit(cache=True)
 def rhs(t, y, P, D, W, out):
     """dy/dt of the flexible robot's state (:mod:`foldfin.model.flexible.packing`)."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
     assemble(t, y, P, D, M, f, W)
-    solve_in_place(M, f, nudot)
+    solve_arrow(P, M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
@@ -616,7 +662,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     (``layout.OUTPUT_TABLE``) of the flexible robot."""
     M, f = W[WORK_M], W[WORK_F]
     tau_l, tau_r = assemble(t, y, P, D, M, f, W)
-    solve_in_place(M, f, nudot)
+    solve_arrow(P, M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         if j == J_THETA_L_DOT:
