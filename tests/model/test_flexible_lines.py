@@ -3,9 +3,10 @@
 :mod:`foldfin.model.flexible.engine` evaluates each segment's kinematics once and combines
 them, affinely in span radius and chord, at the centroids and the strip portions;
 tests/support/flexible_reference.py evaluates every point directly. At random states (random
-bending angles and rates, both couplings, still water and a current, n = 1, 2, 4 and the
-largest n) the mass matrix, the forces, the right-hand side and the output channels agree to
-round-off.
+bending angles and rates, both couplings, still water and a current, a locked passive fin,
+n = 1, 2, 4 and the largest n; the engine solves M nu' = f fin block by fin block, the
+reference in one dense elimination) the mass matrix, the forces, the right-hand side and
+the output channels agree to round-off.
 """
 
 import numpy as np
@@ -21,7 +22,10 @@ from tests.support import flexible_reference as ref
 
 CASES = [{}, {"options.coupling": "full"},
          {"current.kind": "uniform", "current.speed": 0.05},
-         {"options.coupling": "full", "current.kind": "uniform", "current.speed": 0.05}]
+         {"options.coupling": "full", "current.kind": "uniform", "current.speed": 0.05},
+         {"drive.mode": "turn-left", "options.passive_fin": "locked"},
+         {"drive.mode": "turn-right", "options.passive_fin": "locked",
+          "options.coupling": "full"}]
 
 
 def random_state(rng, config):

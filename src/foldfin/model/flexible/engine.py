@@ -130,19 +130,23 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR, WORK_LINES, WORK_ACCEL, WORK_ORIGIN, WORK_IJW) = range(13)
+ WORK_GBAR, WORK_LINES, WORK_ACCEL, WORK_ORIGIN, WORK_IJW, WORK_NORMAL_LINES,
+ WORK_NORMAL_ACCEL, WORK_ADDED, WORK_LOAD) = range(17)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` for a generalised velocity of
     ``n_nu`` entries: scratch float64 arrays (SI units, meaningless between calls). Per panel
     (L1, L2, R1, R2; the last row of the columns is the hinge bases'): its columns, segment
-    frames and fold rates, and each segment's kinematic lines (:func:`panel_lines`)."""
+    frames and fold rates, each segment's kinematic lines and their normal components
+    (:func:`panel_lines`); a part's strip sums (:func:`strip_pass`)."""
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros((5, MAX_COLS)),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
             np.zeros((4, 2, MAX_SEGMENTS, 3)), np.zeros((4, MAX_SEGMENTS)), np.zeros(MAX_COLS),
             np.zeros((4, MAX_SEGMENTS, 3, 3, MAX_COLS)), np.zeros((4, MAX_SEGMENTS, 3, 3)),
-            np.zeros((4, MAX_SEGMENTS, 3)), np.zeros((3, MAX_COLS)))
+            np.zeros((4, MAX_SEGMENTS, 3)), np.zeros((3, MAX_COLS)),
+            np.zeros((4, MAX_SEGMENTS, 3, MAX_COLS)), np.zeros((4, MAX_SEGMENTS, 3)),
+            np.zeros((MAX_COLS, MAX_COLS)), np.zeros(MAX_COLS))
 
 
 @njit(cache=True, inline="always")
@@ -290,7 +294,9 @@ def panel_lines(y, P, W):
     ``x Phi_j' n_j + ...``). For each panel and segment this fills ``W[WORK_LINES][panel, j,
     v]`` (3 x columns) and ``W[WORK_ACCEL][panel, j, v]`` (m/s^2) with their value at
     (0, 0) (v = 0) and their derivatives in r (v = 1) and in x (v = 2), ``W[WORK_ORIGIN]``
-    with the position at (0, 0) (m), and the panel's columns, frames and rates."""
+    with the position at (0, 0) (m), ``W[WORK_NORMAL_LINES]`` and ``W[WORK_NORMAL_ACCEL]``
+    with their components along the segment's normal, and the panel's columns, frames and
+    rates."""
     n = int(P[F_N])
     lines, accel, origin = W[WORK_LINES], W[WORK_ACCEL], W[WORK_ORIGIN]
     jv, jw = W[WORK_JV], W[WORK_JW]
@@ -335,6 +341,11 @@ def panel_lines(y, P, W):
                 a[2, 1] = s * cx_ + thd * r * nx - r * r * ey + wz * wvx
                 a[2, 2] = -r * r * ez
                 origin[panel, j, 0], origin[panel, j, 1], origin[panel, j, 2] = px, py, pz
+                nline, nacc = W[WORK_NORMAL_LINES][panel, j], W[WORK_NORMAL_ACCEL][panel, j]
+                for v in range(3):
+                    for c in range(nc):
+                        nline[v, c] = nx * line[v, 0, c] + ny * line[v, 1, c] + nz * line[v, 2, c]
+                    nacc[v] = nx * a[v, 0] + ny * a[v, 1] + nz * a[v, 2]
 
 
 @njit(cache=True, inline="always")
@@ -462,8 +473,9 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
     jv, jw = W[WORK_JV], W[WORK_JW]
-    lines, accel, origin = W[WORK_LINES], W[WORK_ACCEL], W[WORK_ORIGIN]
-    gbar = W[WORK_GBAR]
+    normal_lines, normal_accel, origin = W[WORK_NORMAL_LINES], W[WORK_NORMAL_ACCEL], \
+        W[WORK_ORIGIN]
+    gbar, added, load = W[WORK_GBAR], W[WORK_ADDED], W[WORK_LOAD]
     hinge_len = P[G_L0] + P[G_L]
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
@@ -475,6 +487,11 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
             panel = 2 * fin + max(k, 0)
             frame = W[WORK_FRAME][panel]
             cols = W[WORK_COLS][panel if k >= 0 else 4]
+            n_part = 4 if k < 0 else 4 + int(P[F_N])
+            for r in range(n_part):
+                load[r] = 0.0
+                for c in range(r, n_part):
+                    added[r, c] = 0.0
             for i in range(n_g):
                 # the strip's mean partials gbar, velocity-product term h, current ucn
                 for c in range(MAX_COLS):
@@ -503,22 +520,14 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                         j = int(P[base + 1])
                         share = P[base + 4] / width
                         chord = 0.5 * P[base + 4]
-                        nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
-                        line, acc = lines[panel, j], accel[panel, j]
+                        nline, nacc = normal_lines[panel, j], normal_accel[panel, j]
                         nc = 5 + j
                         for c in range(nc):
-                            gbar[c] += share * (
-                                nx * (line[0, 0, c] + radius * line[1, 0, c]
-                                      + chord * line[2, 0, c])
-                                + ny * (line[0, 1, c] + radius * line[1, 1, c]
-                                        + chord * line[2, 1, c])
-                                + nz * (line[0, 2, c] + radius * line[1, 2, c]
-                                        + chord * line[2, 2, c]))
-                        h += share * (
-                            nx * (acc[0, 0] + radius * acc[1, 0] + chord * acc[2, 0])
-                            + ny * (acc[0, 1] + radius * acc[1, 1] + chord * acc[2, 1])
-                            + nz * (acc[0, 2] + radius * acc[1, 2] + chord * acc[2, 2]))
+                            gbar[c] += share * (nline[0, c] + radius * nline[1, c]
+                                                + chord * nline[2, c])
+                        h += share * (nacc[0] + radius * nacc[1] + chord * nacc[2])
                         if flowing:
+                            nx, ny = frame[1, j, 0], frame[1, j, 1]
                             px = origin[panel, j, 0] + radius * ux + chord * frame[0, j, 0]
                             py = origin[panel, j, 1] + radius * uy + chord * frame[0, j, 1]
                             ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
@@ -533,18 +542,10 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 drag = strip_drag(vn, delta)
                 if assembling:
                     base_force = drag - mu * h
-                    # the body rows of the paper's coupling: the strip's resultant at the shaft
-                    # (Eq. 12), along the mean normal the body-velocity partials give
-                    bx, by = gbar[0], gbar[1]
                     for r in range(nc):
-                        row_m = int(cols[r])
-                        if r < 3 and not full:
-                            proj = bx if r == 0 else (by if r == 1 else P[G_A1] * by - sy * bx)
-                        else:
-                            proj = gbar[r]
-                        f[row_m] += proj * base_force
-                        for c in range(nc):
-                            M[row_m, int(cols[c])] += mu * proj * gbar[c]
+                        load[r] += gbar[r] * base_force
+                        for c in range(r, nc):
+                            added[r, c] += mu * gbar[r] * gbar[c]
                 else:
                     an = h
                     for c in range(nc):
@@ -553,6 +554,23 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
                     outputs[O_POWER_MECH] -= force * vn
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
+            if assembling:
+                # the part's strips: f += sum F g, M += sum mu g g^T (``added``, upper
+                # triangle); with the paper's coupling the body rows take the resultant at the
+                # shaft (Eq. 12), along the mean normal the body-velocity partials give
+                for r in range(n_part):
+                    row_m = int(cols[r])
+                    shaft = r == 2 and not full  # the yaw row: a1 g_y - b1 g_x
+                    if shaft:
+                        f[row_m] += P[G_A1] * load[1] - sy * load[0]
+                    else:
+                        f[row_m] += load[r]
+                    for c in range(n_part):
+                        if shaft:
+                            term = P[G_A1] * added[min(1, c), max(1, c)] - sy * added[0, c]
+                        else:
+                            term = added[min(r, c), max(r, c)]
+                        M[row_m, int(cols[c])] += term
 
 
 @njit(cache=True, inline="always")
