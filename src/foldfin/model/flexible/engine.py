@@ -130,23 +130,15 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR, WORK_LINES, WORK_ACCEL, WORK_ORIGIN, WORK_IJW, WORK_NORMAL_LINES,
- WORK_NORMAL_ACCEL, WORK_ADDED, WORK_LOAD) = range(17)
+ WORK_GBAR) = range(9)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` for a generalised velocity of
-    ``n_nu`` entries: scratch float64 arrays (SI units, meaningless between calls). Per panel
-    (L1, L2, R1, R2; the last row of the columns is the hinge bases'): its columns, segment
-    frames and fold rates, each segment's kinematic lines and their normal components
-    (:func:`panel_lines`); a part's strip sums (:func:`strip_pass`)."""
-    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros((5, MAX_COLS)),
+    ``n_nu`` entries: scratch float64 arrays (SI units, meaningless between calls)."""
+    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
-            np.zeros((4, 2, MAX_SEGMENTS, 3)), np.zeros((4, MAX_SEGMENTS)), np.zeros(MAX_COLS),
-            np.zeros((4, MAX_SEGMENTS, 3, 3, MAX_COLS)), np.zeros((4, MAX_SEGMENTS, 3, 3)),
-            np.zeros((4, MAX_SEGMENTS, 3)), np.zeros((3, MAX_COLS)),
-            np.zeros((4, MAX_SEGMENTS, 3, MAX_COLS)), np.zeros((4, MAX_SEGMENTS, 3)),
-            np.zeros((MAX_COLS, MAX_COLS)), np.zeros(MAX_COLS))
+            np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS))
 
 
 @njit(cache=True, inline="always")
@@ -285,75 +277,11 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw)
 
 
 @njit(cache=True, inline="always")
-def panel_lines(y, P, W):
-    """Every segment's kinematics as lines in its span radius and chord coordinate.
-
-    A point of segment j at span radius r (m) and chord x (m, from the segment's inner
-    edge) has partial velocities, body-frame position and velocity-product acceleration
-    affine in (r, x) (:func:`point_kinematics`: ``d = r u + ... + x e_j``, its fold velocity
-    ``x Phi_j' n_j + ...``). For each panel and segment this fills ``W[WORK_LINES][panel, j,
-    v]`` (3 x columns) and ``W[WORK_ACCEL][panel, j, v]`` (m/s^2) with their value at
-    (0, 0) (v = 0) and their derivatives in r (v = 1) and in x (v = 2), ``W[WORK_ORIGIN]``
-    with the position at (0, 0) (m), ``W[WORK_NORMAL_LINES]`` and ``W[WORK_NORMAL_ACCEL]``
-    with their components along the segment's normal, and the panel's columns, frames and
-    rates."""
-    n = int(P[F_N])
-    lines, accel, origin = W[WORK_LINES], W[WORK_ACCEL], W[WORK_ORIGIN]
-    jv, jw = W[WORK_JV], W[WORK_JW]
-    wz = y[I_OMEGA_Z]
-    for fin in range(2):
-        th = y[I_THETA_L + FIN_STRIDE * fin]
-        thd = y[I_THETA_L_DOT + FIN_STRIDE * fin]
-        ux, uy = -math.cos(th), -math.sin(th)
-        s = wz + thd
-        # the radius lines: d' = u, no fold velocity
-        rx, ry = -thd * uy, thd * ux
-        vx, vy = -wz * uy + rx, wz * ux + ry
-        arx, ary = -s * ry - wz * vy, s * rx + wz * vx
-        for k in range(2):
-            panel = 2 * fin + k
-            frame, rates, cols = W[WORK_FRAME][panel], W[WORK_RATES][panel], W[WORK_COLS][panel]
-            panel_frames(y, P, fin, k, frame, rates)
-            for j in range(n):
-                nc, px, py, pz, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
-                    y, P, fin, k, j, 0.0, 0.0, frame, rates, cols, jv, jw)
-                line = lines[panel, j]
-                for c in range(nc):
-                    line[0, 0, c], line[0, 1, c], line[0, 2, c] = jv[0, c], jv[1, c], jv[2, c]
-                    for v in range(1, 3):
-                        line[v, 0, c], line[v, 1, c], line[v, 2, c] = 0.0, 0.0, 0.0
-                ex, ey, ez = frame[0, j, 0], frame[0, j, 1], frame[0, j, 2]
-                nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
-                for c in range(2, 4):
-                    line[1, 0, c], line[1, 1, c] = -uy, ux
-                    line[2, 0, c], line[2, 1, c] = -ey, ex
-                for c in range(4, nc):
-                    line[2, 0, c], line[2, 1, c], line[2, 2, c] = nx, ny, nz
-                # the chord lines: d' = e_j, fold velocity Phi_j' n_j, its product term
-                # - Phi_j'^2 e_j
-                r = rates[j]
-                cx_, cy_ = -thd * ey + r * nx, thd * ex + r * ny
-                wvx, wvy = -wz * ey + cx_, wz * ex + cy_
-                a = accel[panel, j]
-                a[0, 0], a[0, 1], a[0, 2] = ax, ay, az
-                a[1, 0], a[1, 1], a[1, 2] = arx, ary, 0.0
-                a[2, 0] = -s * cy_ - thd * r * ny - r * r * ex - wz * wvy
-                a[2, 1] = s * cx_ + thd * r * nx - r * r * ey + wz * wvx
-                a[2, 2] = -r * r * ez
-                origin[panel, j, 0], origin[panel, j, 1], origin[panel, j, 2] = px, py, pz
-                nline, nacc = W[WORK_NORMAL_LINES][panel, j], W[WORK_NORMAL_ACCEL][panel, j]
-                for v in range(3):
-                    for c in range(nc):
-                        nline[v, c] = nx * line[v, 0, c] + ny * line[v, 1, c] + nz * line[v, 2, c]
-                    nacc[v] = nx * a[v, 0] + ny * a[v, 1] + nz * a[v, 2]
-
-
-@njit(cache=True, inline="always")
-def add_part(M, f, first, cols, ncols, jv, jw, ijw, m, a, alpha, w, inertia):
+def add_part(M, f, first, cols, ncols, jv, jw, m, a, alpha, w, inertia):
     """Add one rigid part's Kane terms: ``M += m Jv^T Jv + Jw^T I Jw`` and
     ``f -= m Jv^T a + Jw^T (I alpha + w x I w)`` on the rows from ``first`` (``inertia`` the
     3x3 body-frame tensor about the centroid as a tuple of its six entries xx, yy, zz, xy,
-    xz, yz; ``ijw`` a 3 x ncols scratch)."""
+    xz, yz)."""
     ixx, iyy, izz, ixy, ixz, iyz = inertia
     iw0 = ixx * w[0] + ixy * w[1] + ixz * w[2]
     iw1 = ixy * w[0] + iyy * w[1] + iyz * w[2]
@@ -361,10 +289,6 @@ def add_part(M, f, first, cols, ncols, jv, jw, ijw, m, a, alpha, w, inertia):
     t0 = ixx * alpha[0] + ixy * alpha[1] + ixz * alpha[2] + (w[1] * iw2 - w[2] * iw1)
     t1 = ixy * alpha[0] + iyy * alpha[1] + iyz * alpha[2] + (w[2] * iw0 - w[0] * iw2)
     t2 = ixz * alpha[0] + iyz * alpha[1] + izz * alpha[2] + (w[0] * iw1 - w[1] * iw0)
-    for c in range(ncols):
-        ijw[0, c] = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
-        ijw[1, c] = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
-        ijw[2, c] = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
     for r in range(ncols):
         row = int(cols[r])
         if row < first:
@@ -372,10 +296,12 @@ def add_part(M, f, first, cols, ncols, jv, jw, ijw, m, a, alpha, w, inertia):
         f[row] -= (m * (jv[0, r] * a[0] + jv[1, r] * a[1] + jv[2, r] * a[2])
                    + jw[0, r] * t0 + jw[1, r] * t1 + jw[2, r] * t2)
         for c in range(ncols):
+            g0 = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
+            g1 = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
+            g2 = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
             M[row, int(cols[c])] += (m * (jv[0, r] * jv[0, c] + jv[1, r] * jv[1, c]
                                           + jv[2, r] * jv[2, c])
-                                     + jw[0, r] * ijw[0, c] + jw[1, r] * ijw[1, c]
-                                     + jw[2, r] * ijw[2, c])
+                                     + jw[0, r] * g0 + jw[1, r] * g1 + jw[2, r] * g2)
 
 
 @njit(cache=True, inline="always")
@@ -396,51 +322,33 @@ def segment_tensor(P, j, e, nrm, u):
 @njit(cache=True, inline="always")
 def rigid_terms(y, P, M, f, W):
     """The fins' rigid-body inertia (Eqs. 5-10 for the segmented tree) added to ``M`` and
-    ``f``; with the paper's coupling only on the fin rows. The segments' kinematics are
-    :func:`panel_lines`' at their centroids."""
+    ``f``; with the paper's coupling only on the fin rows."""
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_BODY
-    jv, jw, ijw = W[WORK_JV], W[WORK_JW], W[WORK_IJW]
-    lines, accel = W[WORK_LINES], W[WORK_ACCEL]
+    cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
+        W[WORK_RATES]
     n = int(P[F_N])
-    wz_b = y[I_OMEGA_Z]
     for fin in range(2):
         th = y[I_THETA_L + FIN_STRIDE * fin]
-        s = wz_b + y[I_THETA_L_DOT + FIN_STRIDE * fin]
         u = (-math.cos(th), -math.sin(th), 0.0)
         hn = (math.sin(th), -math.cos(th), 0.0)
-        cols = W[WORK_COLS][4]
         nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
-            y, P, fin, -1, 0, P[G_CH], 0.0, W[WORK_FRAME][0], W[WORK_RATES][0], cols, jv, jw)
+            y, P, fin, -1, 0, P[G_CH], 0.0, frame, rates, cols, jv, jw)
         i_s, i_z, i_n = P[F_HINGE_I], P[F_HINGE_I + 1], P[F_HINGE_I + 2]
         tensor = (i_s * u[0] * u[0] + i_n * hn[0] * hn[0], i_s * u[1] * u[1]
                   + i_n * hn[1] * hn[1], i_z, i_s * u[0] * u[1] + i_n * hn[0] * hn[1], 0.0,
                   0.0)
-        add_part(M, f, first, cols, nc, jv, jw, ijw, P[G_MH], (ax, ay, az), (alx, aly, alz),
+        add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az), (alx, aly, alz),
                  (wx, wy, wz), tensor)
-        # the segments' rotation partials: e_z for omega_z and theta, u for every fold
-        for c in range(MAX_COLS):
-            jw[0, c], jw[1, c], jw[2, c] = (0.0, 0.0, 1.0) if c < 4 else (u[0], u[1], 0.0)
-        jw[2, 0], jw[2, 1] = 0.0, 0.0
         for k in range(2):
-            panel = 2 * fin + k
-            frame, rates, cols = W[WORK_FRAME][panel], W[WORK_RATES][panel], \
-                W[WORK_COLS][panel]
+            panel_frames(y, P, fin, k, frame, rates)
             for j in range(n):
-                radius, chord = P[G_L0] + P[F_SPAN_C + j], P[F_CHORD_C + j]
-                line, acc = lines[panel, j], accel[panel, j]
-                nc = 5 + j
-                for c in range(nc):
-                    for d in range(3):
-                        jv[d, c] = line[0, d, c] + radius * line[1, d, c] + chord * line[2, d, c]
-                a = (acc[0, 0] + radius * acc[1, 0] + chord * acc[2, 0],
-                     acc[0, 1] + radius * acc[1, 1] + chord * acc[2, 1],
-                     acc[0, 2] + radius * acc[1, 2] + chord * acc[2, 2])
-                phid = rates[j]
+                radius = P[G_L0] + P[F_SPAN_C + j]
+                nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
+                    y, P, fin, k, j, radius, P[F_CHORD_C + j], frame, rates, cols, jv, jw)
                 e = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
                 nrm = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
-                add_part(M, f, first, cols, nc, jv, jw, ijw, P[F_MASS + j], a,
-                         (s * phid * hn[0], s * phid * hn[1], 0.0),
-                         (phid * u[0], phid * u[1], s), segment_tensor(P, j, e, nrm, u))
+                add_part(M, f, first, cols, nc, jv, jw, P[F_MASS + j], (ax, ay, az),
+                         (alx, aly, alz), (wx, wy, wz), segment_tensor(P, j, e, nrm, u))
                 # weight less buoyancy at the centroid, along -e_z (its generalised forces
                 # on the fin rows; the planar body carries no vertical load)
                 wgt = P[F_WEIGHT + j]
@@ -472,26 +380,18 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
-    jv, jw = W[WORK_JV], W[WORK_JW]
-    normal_lines, normal_accel, origin = W[WORK_NORMAL_LINES], W[WORK_NORMAL_ACCEL], \
-        W[WORK_ORIGIN]
-    gbar, added, load = W[WORK_GBAR], W[WORK_ADDED], W[WORK_LOAD]
+    cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
+        W[WORK_RATES]
+    gbar = W[WORK_GBAR]
     hinge_len = P[G_L0] + P[G_L]
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         th = y[I_THETA_L + FIN_STRIDE * fin]
         hx, hy = math.sin(th), -math.cos(th)
-        ux, uy = -hy, hx
         for k in range(-1, 2):
             row = 0
-            panel = 2 * fin + max(k, 0)
-            frame = W[WORK_FRAME][panel]
-            cols = W[WORK_COLS][panel if k >= 0 else 4]
-            n_part = 4 if k < 0 else 4 + int(P[F_N])
-            for r in range(n_part):
-                load[r] = 0.0
-                for c in range(r, n_part):
-                    added[r, c] = 0.0
+            if k >= 0:
+                panel_frames(y, P, fin, k, frame, rates)
             for i in range(n_g):
                 # the strip's mean partials gbar, velocity-product term h, current ucn
                 for c in range(MAX_COLS):
@@ -502,8 +402,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 if k < 0:
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
                     nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
-                        y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0, frame,
-                        W[WORK_RATES][panel], cols, jv, jw)
+                        y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0, frame, rates, cols,
+                        jv, jw)
                     for c in range(nc):
                         gbar[c] = hx * jv[0, c] + hy * jv[1, c]
                     h = hx * ax + hy * ay
@@ -514,27 +414,23 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     base = F_STRIPS + 5 * row
                     dl = P[base + 3]
                     width = P[G_DS] + P[base + 2] * (P[G_DP] - P[G_DS]) / P[G_L]
-                    radius = P[G_L0] + P[base + 2]
                     while row < rows and int(P[F_STRIPS + 5 * row]) == i:
                         base = F_STRIPS + 5 * row
                         j = int(P[base + 1])
                         share = P[base + 4] / width
-                        chord = 0.5 * P[base + 4]
-                        nline, nacc = normal_lines[panel, j], normal_accel[panel, j]
-                        nc = 5 + j
+                        nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
+                        nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
+                            y, P, fin, k, j, P[G_L0] + P[base + 2], 0.5 * P[base + 4], frame,
+                            rates, cols, jv, jw)
                         for c in range(nc):
-                            gbar[c] += share * (nline[0, c] + radius * nline[1, c]
-                                                + chord * nline[2, c])
-                        h += share * (nacc[0] + radius * nacc[1] + chord * nacc[2])
+                            gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
+                        h += share * (nx * ax + ny * ay + nz * az)
                         if flowing:
-                            nx, ny = frame[1, j, 0], frame[1, j, 1]
-                            px = origin[panel, j, 0] + radius * ux + chord * frame[0, j, 0]
-                            py = origin[panel, j, 1] + radius * uy + chord * frame[0, j, 1]
                             ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
                             ucn += share * (nx * ubx + ny * uby)
                         nc_all = max(nc_all, nc)
                         row += 1
-                    nc = nc_all  # the panel's columns: the longest chain's (the last segment)
+                    nc = nc_all  # cols holds the longest chain's columns (the last segment)
                 vn = -ucn
                 for c in range(nc):
                     vn += gbar[c] * speed(y, P, int(cols[c]))
@@ -542,10 +438,18 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 drag = strip_drag(vn, delta)
                 if assembling:
                     base_force = drag - mu * h
+                    # the body rows of the paper's coupling: the strip's resultant at the shaft
+                    # (Eq. 12), along the mean normal the body-velocity partials give
+                    bx, by = gbar[0], gbar[1]
                     for r in range(nc):
-                        load[r] += gbar[r] * base_force
-                        for c in range(r, nc):
-                            added[r, c] += mu * gbar[r] * gbar[c]
+                        row_m = int(cols[r])
+                        if r < 3 and not full:
+                            proj = bx if r == 0 else (by if r == 1 else P[G_A1] * by - sy * bx)
+                        else:
+                            proj = gbar[r]
+                        f[row_m] += proj * base_force
+                        for c in range(nc):
+                            M[row_m, int(cols[c])] += mu * proj * gbar[c]
                 else:
                     an = h
                     for c in range(nc):
@@ -554,23 +458,6 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
                     outputs[O_POWER_MECH] -= force * vn
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
-            if assembling:
-                # the part's strips: f += sum F g, M += sum mu g g^T (``added``, upper
-                # triangle); with the paper's coupling the body rows take the resultant at the
-                # shaft (Eq. 12), along the mean normal the body-velocity partials give
-                for r in range(n_part):
-                    row_m = int(cols[r])
-                    shaft = r == 2 and not full  # the yaw row: a1 g_y - b1 g_x
-                    if shaft:
-                        f[row_m] += P[G_A1] * load[1] - sy * load[0]
-                    else:
-                        f[row_m] += load[r]
-                    for c in range(n_part):
-                        if shaft:
-                            term = P[G_A1] * added[min(1, c), max(1, c)] - sy * added[0, c]
-                        else:
-                            term = added[min(r, c), max(r, c)]
-                        M[row_m, int(cols[c])] += term
 
 
 @njit(cache=True, inline="always")
@@ -590,7 +477,6 @@ def assemble(t, y, P, D, M, f, W):
     M[:, :] = 0.0
     f[:] = 0.0
     body_terms(y, P, M, f)
-    panel_lines(y, P, W)
     rigid_terms(y, P, M, f, W)
     strip_pass(y, P, M, f, W, f, f, True)
     tau_l, tau_r = hinge_terms(t, y, P, D, f)
