@@ -560,8 +560,9 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                             population=population, budget=budget, seed=algo.get("seed", 1),
                             title=doc.get("title", "Design"), base_label=label,
                             preset=preset)
-    # every corner of the design space builds and can run in every scenario, and every
-    # expression can be evaluated somewhere: a bad bound shows now, not once per design
+    # every corner of the design space and every choice builds and can run in every
+    # scenario, and every expression can be evaluated somewhere: a bad bound or choice shows
+    # now, not once per design
     check_scenarios(base.with_overrides(fixed), scenarios, where)
     corners = []
     for corner in (0.0, 1.0):
@@ -574,7 +575,21 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                        f"{'low' if corner == 0 else 'high'} end cannot be built or run: {exc}") \
                 from None
         corners.append(problem.config(values))
-    corners.append(problem.config(problem.values([0.5] * len(variables))))
+    low = problem.values([0.0] * len(variables))
+    for i, variable in enumerate(variables):
+        for j, choice in enumerate(variable.choices, start=1):
+            try:
+                for scenario in scenarios:
+                    check_run(problem.config({**low, variable.key: choice}, scenario))
+            except ValueError as exc:
+                raise fail(where, f"variable[{i + 1}].choices[{j}]", f"{shown(choice)}: the "
+                           f"design with it (the other variables at their low end) cannot be "
+                           f"built or run: {exc}") from None
+    try:
+        corners.append(problem.config(problem.values([0.5] * len(variables))))
+    except ValueError as exc:
+        raise fail(where, "variable", f"the design at every variable's middle cannot be "
+                   f"built: {exc}") from None
     for k, constraint in enumerate(constraints, start=1):
         if constraint.expression is not None and not any(
                 math.isfinite(_evaluate(_tree(constraint.expression), c)) for c in corners):

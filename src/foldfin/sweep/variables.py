@@ -13,12 +13,14 @@ from dataclasses import dataclass
 from typing import Any
 
 from foldfin.config.files import check_key
+from foldfin.config.materials import MATERIAL_FIELDS
 from foldfin.config.params import FIELD_TYPES, Config, field_kind
 from foldfin.formats.schema import Anything, Boolean, Integer, ListOf, Number, Table, Text, fail
 from foldfin.formats.text import shown
 from foldfin.model.inertia import GEOMETRY_FIELDS, with_geometry
 
-__all__ = ["GEOMETRY_ARGS", "VARIABLE_TABLE", "Variable", "design_config", "read_variable"]
+__all__ = ["FILLED_BY", "GEOMETRY_ARGS", "VARIABLE_TABLE", "Variable", "design_config",
+           "read_variable", "read_variables"]
 
 GEOMETRY_ARGS = {key: key.split(".", 1)[1] for key in GEOMETRY_FIELDS}
 """Variable key -> :func:`with_geometry`'s argument (``panel.span`` -> ``span``)."""
@@ -115,10 +117,20 @@ def read_variable(raw: Mapping[str, Any], where: str, path: str) -> Variable:
     return Variable(key, float(low), float(high), log=log, integer=integer)
 
 
+FILLED_BY = {"panel.material": tuple(f"panel.{f}" for f in MATERIAL_FIELDS),
+             "panel.thickness": ("panel.mass",)}
+"""Variable key -> the fields its value sets on each design: a material fills its Young's
+modulus, density and loss factor (:meth:`~foldfin.config.params.Config.replace_nested`), a
+thickness the panel's mass (:func:`~foldfin.model.inertia.with_geometry`). A variable beside
+one of these, or a ``[fixed]`` value of one, would be overwritten or would silently change
+the material: :func:`read_variables` refuses it."""
+
+
 def read_variables(raws, where: str, fixed) -> list[Variable]:
     """The :class:`Variable` of every ``[[variable]]`` table of ``raws`` (file ``where``), each
-    by :func:`read_variable`; a key declared twice, or set by ``[fixed]`` as well (``fixed``:
-    its keys), is refused in one line naming it."""
+    by :func:`read_variable`; a key declared twice, set by ``[fixed]`` as well (``fixed``:
+    its keys), or a field another variable fills (:data:`FILLED_BY`), is refused in one line
+    naming it."""
     variables: list[Variable] = []
     for k, raw in enumerate(raws, start=1):
         variable = read_variable(raw, where, f"variable[{k}]")
@@ -128,4 +140,15 @@ def read_variables(raws, where: str, fixed) -> list[Variable]:
             raise fail(where, f"variable[{k}].key", f"{variable.key} is both fixed and a "
                        "variable")
         variables.append(variable)
+    keys = [v.key for v in variables]
+    for k, key in enumerate(keys, start=1):
+        for filled in FILLED_BY.get(key, ()):
+            if filled in keys:
+                raise fail(where, f"variable[{keys.index(filled) + 1}].key",
+                           f"{filled} is set on each design by the variable {key} "
+                           f"(variable[{k}]): drop one of them")
+            if filled in fixed:
+                raise fail(where, f"fixed.{filled}", f"{shown(fixed[filled])} would be "
+                           f"overwritten or mix materials: the variable {key} (variable[{k}]) "
+                           "sets it on each design")
     return variables
