@@ -127,15 +127,16 @@ def test_the_examples_power_budget_is_the_rigid_t2s_at_its_own_drive():
 
 def test_the_example_runs_at_a_small_size(tmp_path):
     # examples/design_flexible.toml as shipped but for its size: one generation of two
-    # designs, on the two cheap bending materials (a PLA or PET n = 4 run takes ten times
-    # theirs)
+    # designs, on the two cheap bending materials and panels of at most 1 mm (a run's cost
+    # grows with the first bending frequency: a PLA or PET n = 4 run takes ten times theirs)
     text = EXAMPLE.read_text()
     small = (text.replace("population = 12", "population = 2").replace("budget = 48", "budget = 2")
              .replace('choices = ["PLA", "TPU", "silicone", "PET"]',
                       'choices = ["TPU", "silicone"]')
-             .replace("choices = [1, 4]", "choices = [4, 1]"))
+             .replace("choices = [1, 4]", "choices = [4, 1]")
+             .replace("low = 0.0002\nhigh = 0.002", "low = 0.0004\nhigh = 0.001"))
     assert small.count("population = 2\nbudget = 2\n") == 1 and small.count("[4, 1]") == 1
-    assert '["TPU", "silicone"]' in small
+    assert '["TPU", "silicone"]' in small and "high = 0.001\n" in small
     design = tmp_path / "design_flexible.toml"
     design.write_text(small)
     out = tmp_path / "out"
