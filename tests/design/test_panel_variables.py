@@ -89,8 +89,8 @@ BAD = [
      "variable[2].key: panel.density is set on each design by the variable panel.material "
      "(variable[1]): drop one of them"),
     (_with(fixed={"panel": {"youngs_modulus": 1e9}}),
-     "fixed.panel.youngs_modulus: 1000000000.0 would be overwritten or mix materials: the "
-     "variable panel.material (variable[1]) sets it"),
+     "fixed.panel.youngs_modulus: 1000000000.0 conflicts with the variable panel.material "
+     "(variable[1]), which sets panel.youngs_modulus on each design: drop one of them"),
     (_with(variable=[PANEL["variable"][1], {"key": "panel.mass", "low": 1e-3,
                                             "high": 5e-3}]),
      "variable[2].key: panel.mass is set on each design by the variable panel.thickness"),

@@ -585,11 +585,7 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                 raise fail(where, f"variable[{i + 1}].choices[{j}]", f"{shown(choice)}: the "
                            f"design with it (the other variables at their low end) cannot be "
                            f"built or run: {exc}") from None
-    try:
-        corners.append(problem.config(problem.values([0.5] * len(variables))))
-    except ValueError as exc:
-        raise fail(where, "variable", f"the design at every variable's middle cannot be "
-                   f"built: {exc}") from None
+    corners.append(problem.config(problem.values([0.5] * len(variables))))
     for k, constraint in enumerate(constraints, start=1):
         if constraint.expression is not None and not any(
                 math.isfinite(_evaluate(_tree(constraint.expression), c)) for c in corners):

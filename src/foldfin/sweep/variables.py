@@ -148,7 +148,7 @@ def read_variables(raws, where: str, fixed) -> list[Variable]:
                            f"{filled} is set on each design by the variable {key} "
                            f"(variable[{k}]): drop one of them")
             if filled in fixed:
-                raise fail(where, f"fixed.{filled}", f"{shown(fixed[filled])} would be "
-                           f"overwritten or mix materials: the variable {key} (variable[{k}]) "
-                           "sets it on each design")
+                raise fail(where, f"fixed.{filled}", f"{shown(fixed[filled])} conflicts "
+                           f"with the variable {key} (variable[{k}]), which sets {filled} on "
+                           "each design: drop one of them")
     return variables
