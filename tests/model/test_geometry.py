@@ -39,8 +39,11 @@ def test_the_papers_panel_rebuilt_from_another_has_the_papers_mass_and_inertia()
     base = get_config("paper", "T2")
     for section in ("panel", "hinge"):
         for f in dataclasses.fields(getattr(base, section)):
-            assert getattr(getattr(back, section), f.name) == pytest.approx(
-                getattr(getattr(base, section), f.name), rel=1e-12), (section, f.name)
+            value, expected = (getattr(getattr(c, section), f.name) for c in (back, base))
+            if isinstance(expected, str):  # the material's name
+                assert value == expected, (section, f.name)
+            else:
+                assert value == pytest.approx(expected, rel=1e-12), (section, f.name)
 
 
 @pytest.mark.parametrize("k", [0.5, 2.0, 3.0])
