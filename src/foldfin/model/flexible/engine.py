@@ -474,7 +474,7 @@ def bending_terms(y, P, f):
             f[bend_col(P, panel, j)] -= load
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def assemble(t, y, P, D, M, f, W):
     """Fill ``M`` and ``f`` of ``M nu' = f`` (SI units) for the state ``y``; returns (tau_L,
     tau_R) (N m)."""
