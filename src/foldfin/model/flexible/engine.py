@@ -42,10 +42,10 @@ from foldfin.model.engine import (
     rubber_joint,
     solve_in_place,
 )
+from foldfin.model.flexible.chain import fin_point, fold_frames
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
-    F_EDGES,
     F_HINGE_I,
     F_INERTIA,
     F_K,
@@ -165,29 +165,11 @@ def speed(y, P, col):
 def panel_frames(y, P, fin, k, frame, rates):
     """Fill ``frame[0, j]`` with the chord direction e_j and ``frame[1, j]`` with the normal
     n_j (body frame) of each segment j of panel ``k`` (0 upper, 1 lower) of fin ``fin``, and
-    ``rates[j]`` with its fold rate Phi_j' (rad/s)."""
-    n = int(P[F_N])
-    panel = 2 * fin + k
-    th = y[I_THETA_L + FIN_STRIDE * fin]
-    hx, hy = math.sin(th), -math.cos(th)  # n_H
-    sk = 1.0 if k == 0 else -1.0
+    ``rates[j]`` with its fold rate Phi_j' (rad/s)
+    (:func:`foldfin.model.flexible.chain.fold_frames`)."""
     i_ga = I_GAMMA_L1 + FIN_STRIDE * fin + k
-    phi = y[i_ga]
-    phid = y[i_ga + DOT_OFFSET]
-    nb = n - 1
-    for j in range(n):
-        if j > 0:
-            s = bend_slot(P, panel, j)
-            phi += y[s]
-            phid += y[s + 4 * nb]
-        c, s_ = math.cos(phi), math.sin(phi)
-        frame[0, j, 0] = -sk * s_ * hx
-        frame[0, j, 1] = -sk * s_ * hy
-        frame[0, j, 2] = sk * c
-        frame[1, j, 0] = -sk * c * hx
-        frame[1, j, 1] = -sk * c * hy
-        frame[1, j, 2] = -sk * s_
-        rates[j] = phid
+    fold_frames(y[I_THETA_L + FIN_STRIDE * fin], y[i_ga], y[i_ga + DOT_OFFSET], y,
+                bend_slot(P, 2 * fin + k, 1), 4 * (int(P[F_N]) - 1), P, 0, k, frame, rates)
 
 
 @njit(cache=True, inline="always")
@@ -210,48 +192,13 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw)
     wz = y[I_OMEGA_Z]
     sy = P[G_B1] if fin == 0 else -P[G_B1]
     j_th = J_THETA_L_DOT + FIN_STRIDE * fin
-    # position relative to the shaft, d, and the fold part w of its velocity
-    dx, dy, dz = radius * ux, radius * uy, 0.0
-    wx, wy, wzv = 0.0, 0.0, 0.0
-    cx, cy, cz = 0.0, 0.0, 0.0  # velocity-product term of the folds: - sum h Phi'^2 e
-    phid_j = 0.0
-    ncols = 4
     cols[0], cols[1], cols[2], cols[3] = J_V_X, J_V_Y, J_OMEGA_Z, j_th
-    if k >= 0:
-        sk = 1.0 if k == 0 else -1.0
-        dz = sk * 0.5 * P[G_BH]
-        panel = 2 * fin + k
-        for m in range(j + 1):
-            lever = P[F_EDGES + m + 1] - P[F_EDGES + m] if m < j else chord
-            ex, ey, ez = frame[0, m, 0], frame[0, m, 1], frame[0, m, 2]
-            nx, ny, nz = frame[1, m, 0], frame[1, m, 1], frame[1, m, 2]
-            dx += lever * ex
-            dy += lever * ey
-            dz += lever * ez
-            r = rates[m]
-            wx += lever * r * nx
-            wy += lever * r * ny
-            wzv += lever * r * nz
-            cx -= lever * r * r * ex
-            cy -= lever * r * r * ey
-            cz -= lever * r * r * ez
-        phid_j = rates[j]
-        # fold columns: gamma (joint 0) and bending joints 1 .. j; the lever of joint i is
-        # sum_{i <= m < j} h_m n_m + chord n_j, built from the tip inwards
-        lx = chord * frame[1, j, 0]
-        ly = chord * frame[1, j, 1]
-        lz = chord * frame[1, j, 2]
-        for i in range(j, -1, -1):
-            if i < j:
-                h = P[F_EDGES + i + 1] - P[F_EDGES + i]
-                lx += h * frame[1, i, 0]
-                ly += h * frame[1, i, 1]
-                lz += h * frame[1, i, 2]
-            c = 4 + i
-            cols[c] = j_th + 1 + k if i == 0 else bend_col(P, panel, i)
-            jv[0, c], jv[1, c], jv[2, c] = lx, ly, lz
-            jw[0, c], jw[1, c], jw[2, c] = ux, uy, 0.0
-        ncols = 5 + j
+    panel = 2 * fin + max(k, 0)
+    # position d from the shaft, the folds' velocity w and their velocity-product term c
+    dx, dy, dz, wx, wy, _, cx, cy, cz, phid_j, folds = fin_point(
+        th, k, j, radius, chord, P, 0, frame, rates, cols, 4, j_th + 1 + k,
+        bend_col(P, panel, 1), jv, jw)
+    ncols = 4 + folds
     px, py, pz = P[G_A1] + dx, sy + dy, dz
     # body and hinge columns
     jv[0, 0], jv[1, 0], jv[2, 0] = 1.0, 0.0, 0.0

@@ -83,14 +83,20 @@ def n_bending(config: Config) -> int:
     return config.panel.segments - 1
 
 
-def flexible_state_table(config: Config) -> tuple[Slot, ...]:
-    """The state table of a run with bending panels (SI units)."""
+def bending_slots(config: Config) -> tuple[Slot, ...]:
+    """The bending angles ``beta_<panel>_<j>`` (rad) and then their rates (rad/s): the slots
+    a run with bending panels adds after its rigid robot's state."""
     nb = n_bending(config)
     angles = tuple(Slot(f"beta_{p}_{j}", "rad", f"bending angle of joint {j} of panel {p} "
                         "(segment j relative to segment j - 1)")
                    for p in PANELS for j in range(1, nb + 1))
     rates = tuple(Slot(f"{s.name}_dot", "rad/s", f"rate of {s.name}") for s in angles)
-    return STATE_TABLE + angles + rates
+    return angles + rates
+
+
+def flexible_state_table(config: Config) -> tuple[Slot, ...]:
+    """The state table of a run with bending panels (SI units)."""
+    return STATE_TABLE + bending_slots(config)
 
 
 def n_state(config: Config) -> int:
@@ -105,4 +111,5 @@ def n_nu(config: Config) -> int:
 
 __all__ = ["F_B", "F_CHORD_C", "F_EDGES", "F_HINGE_I", "F_INERTIA", "F_K", "F_MASS", "F_N",
            "F_N_STRIPS", "F_SPAN_C", "F_STRIPS", "F_WEIGHT", "MAX_STRIP_ROWS", "N_P_FLEX",
-           "PANELS", "flexible_state_table", "n_bending", "n_nu", "n_state", "pack_flexible"]
+           "PANELS", "bending_slots", "flexible_state_table", "n_bending", "n_nu", "n_state",
+           "pack_flexible"]

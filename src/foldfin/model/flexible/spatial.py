@@ -24,11 +24,11 @@ from numba import njit
 
 from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.model import engine
+from foldfin.model.flexible.chain import fin_point, fold_frames
 from foldfin.model.flexible.engine import add_part as engine_add_part
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
-    F_EDGES,
     F_HINGE_I,
     F_INERTIA,
     F_K,
@@ -39,7 +39,7 @@ from foldfin.model.flexible.packing import (
     F_STRIPS,
     F_WEIGHT,
     N_P_FLEX,
-    PANELS,
+    bending_slots,
     pack_flexible,
 )
 from foldfin.model.kernels.current import CURRENT_NONE
@@ -121,27 +121,19 @@ def pack_spatial_flexible(config: Config) -> np.ndarray:
     return P
 
 
-def n_bending(config: Config) -> int:
-    return config.panel.segments - 1
-
-
 def spatial_flexible_state_table(config: Config) -> tuple[Slot, ...]:
     """The state table: the six-DOF robot's, then the bending angles and their rates."""
-    nb = n_bending(config)
-    angles = tuple(Slot(f"beta_{p}_{j}", "rad", f"bending angle of joint {j} of panel {p} "
-                        "(segment j relative to segment j - 1)")
-                   for p in PANELS for j in range(1, nb + 1))
-    rates = tuple(Slot(f"{s.name}_dot", "rad/s", f"rate of {s.name}") for s in angles)
-    return SPATIAL_STATE_TABLE + angles + rates
+    return SPATIAL_STATE_TABLE + bending_slots(config)
 
 
 def n_nu(config: Config) -> int:
-    return N_SPATIAL_NU + 4 * n_bending(config)
+    return N_SPATIAL_NU + 4 * (config.panel.segments - 1)
 
 
 def start_state(config: Config) -> np.ndarray:
     """The six-DOF robot's start with every panel straight."""
-    return np.concatenate([rigid.start_state(config), np.zeros(8 * n_bending(config))])
+    return np.concatenate([rigid.start_state(config),
+                           np.zeros(8 * (config.panel.segments - 1))])
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
@@ -165,28 +157,12 @@ def n_segments(P):
 @njit(cache=True, inline="always")
 def panel_frames(y, P, fin, k, frame, rates):
     """Chord directions ``frame[0, j]``, normals ``frame[1, j]`` (in the fin's untilted frame)
-    and fold rates ``rates[j]`` (rad/s) of the segments of panel ``k`` of fin ``fin``."""
-    n = n_segments(P)
-    nb = n - 1
-    th = y[K_Q_FIN + 3 * fin]
-    hx, hy = math.sin(th), -math.cos(th)
-    sk = 1.0 if k == 0 else -1.0
-    phi = y[K_Q_FIN + 3 * fin + 1 + k]
-    phid = y[K_NU + J_THETA + 3 * fin + 1 + k]
-    panel = 2 * fin + k
-    for j in range(n):
-        if j > 0:
-            s = N_SPATIAL_STATE + panel * nb + j - 1
-            phi += y[s]
-            phid += y[s + 4 * nb]
-        c, s_ = math.cos(phi), math.sin(phi)
-        frame[0, j, 0] = -sk * s_ * hx
-        frame[0, j, 1] = -sk * s_ * hy
-        frame[0, j, 2] = sk * c
-        frame[1, j, 0] = -sk * c * hx
-        frame[1, j, 1] = -sk * c * hy
-        frame[1, j, 2] = -sk * s_
-        rates[j] = phid
+    and fold rates ``rates[j]`` (rad/s) of the segments of panel ``k`` of fin ``fin``
+    (:func:`foldfin.model.flexible.chain.fold_frames`)."""
+    nb = n_segments(P) - 1
+    fold_frames(y[K_Q_FIN + 3 * fin], y[K_Q_FIN + 3 * fin + 1 + k],
+                y[K_NU + J_THETA + 3 * fin + 1 + k], y,
+                N_SPATIAL_STATE + (2 * fin + k) * nb, 4 * nb, P, OFF_FLEX, k, frame, rates)
 
 
 @njit(cache=True, inline="always")
@@ -219,47 +195,17 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
     hx, hy = st, -ct
     sy = P[G_B1] if fin == 0 else -P[G_B1]
     j_th = J_THETA + 3 * fin
-    # the fin frame: d from the shaft, w the folds' velocity, c their velocity-product term
-    dx, dy, dz = radius * ux, radius * uy, 0.0
-    wx, wy, wz_ = 0.0, 0.0, 0.0
-    cx, cy, cz = 0.0, 0.0, 0.0
-    phid_j = 0.0
     for c in range(7):
         cols[c] = c if c < 6 else j_th
-    ncols = 7
-    if k >= 0:
-        sk = 1.0 if k == 0 else -1.0
-        dz = sk * 0.5 * P[G_BH]
-        panel = 2 * fin + k
-        nb = n_segments(P) - 1
-        for m in range(j + 1):
-            lever = flex(P, F_EDGES + m + 1) - flex(P, F_EDGES + m) if m < j else chord
-            ex, ey, ez = frame[0, m, 0], frame[0, m, 1], frame[0, m, 2]
-            nx, ny, nz = frame[1, m, 0], frame[1, m, 1], frame[1, m, 2]
-            dx += lever * ex
-            dy += lever * ey
-            dz += lever * ez
-            r = rates[m]
-            wx += lever * r * nx
-            wy += lever * r * ny
-            wz_ += lever * r * nz
-            cx -= lever * r * r * ex
-            cy -= lever * r * r * ey
-            cz -= lever * r * r * ez
-        phid_j = rates[j]
-        lx, ly, lz = chord * frame[1, j, 0], chord * frame[1, j, 1], chord * frame[1, j, 2]
-        ux_b, uy_b, uz_b = tilt(cb, sb, ux, uy, 0.0)
-        for i in range(j, -1, -1):
-            if i < j:
-                h = flex(P, F_EDGES + i + 1) - flex(P, F_EDGES + i)
-                lx += h * frame[1, i, 0]
-                ly += h * frame[1, i, 1]
-                lz += h * frame[1, i, 2]
-            c = 7 + i
-            cols[c] = j_th + 1 + k if i == 0 else N_SPATIAL_NU + panel * nb + i - 1
-            jv[0, c], jv[1, c], jv[2, c] = tilt(cb, sb, lx, ly, lz)
-            jw[0, c], jw[1, c], jw[2, c] = ux_b, uy_b, uz_b
-        ncols = 8 + j
+    nb = n_segments(P) - 1
+    # the fin frame: d from the shaft, w the folds' velocity, c their velocity-product term
+    dx, dy, dz, wx, wy, wz_, cx, cy, cz, phid_j, folds = fin_point(
+        th, k, j, radius, chord, P, OFF_FLEX, frame, rates, cols, 7, j_th + 1 + k,
+        N_SPATIAL_NU + (2 * fin + max(k, 0)) * nb, jv, jw)
+    ncols = 7 + folds
+    for c in range(7, ncols):  # the fold columns, tilted into the body frame
+        jv[0, c], jv[1, c], jv[2, c] = tilt(cb, sb, jv[0, c], jv[1, c], jv[2, c])
+        jw[0, c], jw[1, c], jw[2, c] = tilt(cb, sb, jw[0, c], jw[1, c], jw[2, c])
     # fin-frame rates: x_f' = th' e_z x d + w; its velocity-product derivative
     # th' e_z x x_f' + th' e_z x w + c
     rfx, rfy, rfz = -thd * dy + wx, thd * dx + wy, wz_

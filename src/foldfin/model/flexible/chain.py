@@ -1,0 +1,100 @@
+"""A fin's segmented tree in its own frame: the kinematics both flexible engines share.
+
+In the fin's own frame (the body frame for the planar robot; the frame of the untilted shaft
+on the six-DOF robot) the span axis is ``u = -(cos th, sin th, 0)``, the hinge normal
+``n_H = e_z x u``, and segment j of panel k has the chord direction
+``e(Phi_j) = s_k (-sin Phi_j n_H + cos Phi_j e_z)`` and the normal ``n = u x e`` with
+``Phi_j = gamma + beta_1 + ... + beta_j`` (docs/model.md, "Flexible panels"). A point at span
+radius ``r`` and chord ``c`` from segment j's inner edge lies at
+``d = r u + s_k (b_H / 2) e_z + sum_{m < j} h_m e_m + c e_j`` from the shaft; its velocity in
+that frame is ``th' e_z x d + w`` with the folds' share ``w = sum h_m Phi_m' n_m + c Phi_j'
+n_j``. ``P`` holds a planar flexible parameter block (:mod:`foldfin.model.flexible.packing`)
+``off`` slots on (0 in the planar robot's vector, the flexible block's offset in the six-DOF
+robot's), whose ``F_*`` slots these functions read; the hinge's ``G_BH`` is at its planar
+place in both.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from foldfin.model.flexible.packing import F_EDGES, F_N
+from foldfin.model.layout import G_BH
+
+
+@njit(cache=True, inline="always")
+def fold_frames(th, phi, phid, y, first_angle, rate_offset, P, off, k, frame, rates):
+    """Fill ``frame[0, j]`` with the chord direction e_j, ``frame[1, j]`` with the normal n_j
+    (fin frame) and ``rates[j]`` with the fold rate Phi_j' (rad/s) of every segment of panel
+    ``k`` (0 upper, 1 lower), from the hinge angle ``th``, the root's angle ``phi`` and rate
+    ``phid`` and the bending angles at the state slots ``first_angle`` .. (rates
+    ``rate_offset`` slots later)."""
+    n = int(P[off + F_N])
+    hx, hy = math.sin(th), -math.cos(th)  # n_H
+    sk = 1.0 if k == 0 else -1.0
+    for j in range(n):
+        if j > 0:
+            s = first_angle + j - 1
+            phi += y[s]
+            phid += y[s + rate_offset]
+        c, s_ = math.cos(phi), math.sin(phi)
+        frame[0, j, 0] = -sk * s_ * hx
+        frame[0, j, 1] = -sk * s_ * hy
+        frame[0, j, 2] = sk * c
+        frame[1, j, 0] = -sk * c * hx
+        frame[1, j, 1] = -sk * c * hy
+        frame[1, j, 2] = -sk * s_
+        rates[j] = phid
+
+
+@njit(cache=True, inline="always")
+def fin_point(th, k, j, radius, chord, P, off, frame, rates, cols, c0, gamma_col, bend_col0,
+              jv, jw):
+    """A point of the hinge base (``k`` < 0, at ``radius`` m from the shaft) or of segment
+    ``j`` of panel ``k`` (span ``radius`` m, ``chord`` m from the segment's inner edge), in the
+    fin frame, ``frame`` and ``rates`` from :func:`fold_frames`.
+
+    Writes the fold columns at the local indices ``c0`` .. ``c0 + j`` (gamma's, global column
+    ``gamma_col``, then bending joint i's, ``bend_col0 + i - 1``): ``cols``, the partial
+    velocities ``jv`` (the lever ``sum_{i <= m < j} h_m n_m + chord n_j``) and ``jw`` (u).
+    Returns (d (3), w (3), c (3), Phi_j', the fold columns written): the position from the
+    shaft (m), the folds' velocity (m/s) and their velocity-product term
+    ``- sum h Phi'^2 e - chord Phi_j'^2 e_j`` (m/s^2)."""
+    ux, uy = -math.cos(th), -math.sin(th)
+    dx, dy, dz = radius * ux, radius * uy, 0.0
+    wx, wy, wz = 0.0, 0.0, 0.0
+    cx, cy, cz = 0.0, 0.0, 0.0
+    if k < 0:
+        return dx, dy, dz, wx, wy, wz, cx, cy, cz, 0.0, 0
+    dz = (0.5 if k == 0 else -0.5) * P[G_BH]
+    for m in range(j + 1):
+        lever = P[off + F_EDGES + m + 1] - P[off + F_EDGES + m] if m < j else chord
+        ex, ey, ez = frame[0, m, 0], frame[0, m, 1], frame[0, m, 2]
+        nx, ny, nz = frame[1, m, 0], frame[1, m, 1], frame[1, m, 2]
+        dx += lever * ex
+        dy += lever * ey
+        dz += lever * ez
+        r = rates[m]
+        wx += lever * r * nx
+        wy += lever * r * ny
+        wz += lever * r * nz
+        cx -= lever * r * r * ex
+        cy -= lever * r * r * ey
+        cz -= lever * r * r * ez
+    # the lever of joint i, built from the tip inwards
+    lx = chord * frame[1, j, 0]
+    ly = chord * frame[1, j, 1]
+    lz = chord * frame[1, j, 2]
+    for i in range(j, -1, -1):
+        if i < j:
+            h = P[off + F_EDGES + i + 1] - P[off + F_EDGES + i]
+            lx += h * frame[1, i, 0]
+            ly += h * frame[1, i, 1]
+            lz += h * frame[1, i, 2]
+        c = c0 + i
+        cols[c] = gamma_col if i == 0 else bend_col0 + i - 1
+        jv[0, c], jv[1, c], jv[2, c] = lx, ly, lz
+        jw[0, c], jw[1, c], jw[2, c] = ux, uy, 0.0
+    return dx, dy, dz, wx, wy, wz, cx, cy, cz, rates[j], j + 1
