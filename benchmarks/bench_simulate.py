@@ -96,6 +96,20 @@ def reference_run(config, t_end):
     return t_out, np.array(states), time.perf_counter() - start
 
 
+def best_run(config, repeats):
+    """(the best wall time of ``repeats`` runs of ``config`` in s, the last run's result),
+    compiled and cached before it is timed."""
+    from foldfin.simulation import simulate
+
+    simulate(config)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = simulate(config)
+        times.append(time.perf_counter() - start)
+    return min(times), result
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -159,26 +173,14 @@ def main():
           f"{worst_tol:.3g} x (atol + rtol max|x|) (in {where_tol!r})")
     for k in KEYS:
         print(f"  {k:28s} compiled {compiled[k]:.6g}")
-    spatial = config.with_overrides({"body3d.dynamics": "six-dof"})
-    simulate(spatial)  # compiled and cached before it is timed
-    times_3d = []
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        run_3d = simulate(spatial)
-        times_3d.append(time.perf_counter() - start)
-    single_3d = min(times_3d)
+    single_3d, run_3d = best_run(config.with_overrides({"body3d.dynamics": "six-dof"}),
+                                 args.repeats)
     print(f"six-DOF:   {single_3d:.4f} s for {duration:g} s simulated (best of {args.repeats}; "
           f"{run_3d.stats['n_steps']} steps, {run_3d.stats['n_rhs']} rhs calls), "
           f"{single_3d / single:.2f} x the planar run; the same robot swims "
           f"{run_3d['X'][-1]:.4f} m in 3-D against {result['X'][-1]:.4f} m in the plane")
-    flexible = config.with_overrides({"panel.segments": 4, "panel.material": "TPU"})
-    simulate(flexible)  # compiled and cached before it is timed
-    times_flex = []
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        run_flex = simulate(flexible)
-        times_flex.append(time.perf_counter() - start)
-    single_flex = min(times_flex)
+    single_flex, run_flex = best_run(
+        config.with_overrides({"panel.segments": 4, "panel.material": "TPU"}), args.repeats)
     print(f"flexible:  {single_flex:.4f} s for {duration:g} s simulated (4 TPU segments a panel, "
           f"best of {args.repeats}; {run_flex.stats['n_steps']} steps against "
           f"{result.stats['n_steps']}), {single_flex / single:.2f} x the rigid run; it swims "
