@@ -96,3 +96,15 @@ def test_a_panel_twice_as_long_is_twice_as_heavy_and_so_is_its_share_of_the_hing
 def test_a_geometry_that_cannot_exist_is_refused_naming_it(kwargs, words):
     with pytest.raises(ValueError, match=words.replace("(", r"\(")):
         with_geometry(get_config("paper", "T2"), **kwargs)
+
+
+def test_a_small_outline_with_a_thin_plate_is_not_refused_on_the_way():
+    # a panel a tenth the size at a tenth of the thickness: with the paper's 3 g on the small
+    # outline the plate would read 124 mm thick (beyond its 1 mm chord) before the thickness
+    # is applied; the outline and its mass are set together
+    config = get_config("paper", "T2")
+    small = with_geometry(config, span=0.008, root_chord=0.001, tip_chord=0.004,
+                          thickness=1.24e-4)
+    assert small.panel.thickness == pytest.approx(1.24e-4, rel=1e-12)
+    assert small.panel.mass == pytest.approx(config.panel.density * small.panel.area * 1.24e-4,
+                                             rel=1e-12)

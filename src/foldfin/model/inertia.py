@@ -113,12 +113,14 @@ def with_geometry(config: Config, *, span: float | None = None,
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
                                   or not math.isfinite(value) or value <= 0):
             raise ValueError(f"with_geometry: {name} must be a length > 0 (m), got {value!r}")
+    new_span = panel.span if span is None else float(span)
+    new_root = panel.root_chord if root_chord is None else float(root_chord)
+    new_tip = panel.tip_chord if tip_chord is None else float(tip_chord)
+    # the mass of the new outline at the new thickness, set together with the outline: the
+    # old mass on a much smaller outline could read as a plate thicker than its chords
     new_panel = dataclasses.replace(
-        panel, span=panel.span if span is None else float(span),
-        root_chord=panel.root_chord if root_chord is None else float(root_chord),
-        tip_chord=panel.tip_chord if tip_chord is None else float(tip_chord))
-    new_panel = dataclasses.replace(new_panel,
-                                    mass=new_panel.density * new_panel.area * new_t)
+        panel, span=new_span, root_chord=new_root, tip_chord=new_tip,
+        mass=panel.density * (new_span * (new_root + new_tip) / 2) * new_t)
     new_hinge = dataclasses.replace(
         hinge, root_offset=hinge.root_offset if root_offset is None else float(root_offset))
     length_ratio = (new_hinge.root_offset + new_panel.span) / config.hinge_length
