@@ -509,7 +509,13 @@ def table_markdown(rows: Sequence[BenchRow]) -> str:
 
 def table_csv(rows: Sequence[BenchRow]) -> str:
     """Table I as CSV, SI units, one row per fin type."""
-    keys = [k for k in BenchRow.__dataclass_fields__ if k not in ("sources", "notes")]
+    return rows_csv(rows, BenchRow)
+
+
+def rows_csv(rows: Sequence[Any], row_type: type) -> str:
+    """CSV of the fit rows ``rows`` (dataclasses of ``row_type`` with ``to_dict``): one column
+    per field but the sources and the notes, numbers written exactly (``repr``), SI units."""
+    keys = [k for k in row_type.__dataclass_fields__ if k not in ("sources", "notes")]
     lines = [",".join(keys)]
     for r in rows:
         d = r.to_dict()

@@ -47,7 +47,7 @@ import numpy as np
 from foldfin.config.params import MAX_SEGMENTS, FinPanel
 from foldfin.formats.document import Block, Document, to_markdown
 from foldfin.formats.text import shown
-from foldfin.identification.bench import fit_line
+from foldfin.identification.bench import fit_line, rows_csv
 from foldfin.identification.record_format import Record, RecordError
 from foldfin.model.flexible.beam import clamped_panel
 from foldfin.model.flexible.segments import Outline, Segments, chain
@@ -423,10 +423,4 @@ def bending_markdown(rows: Sequence[BendingRow]) -> str:
 
 def bending_csv(rows: Sequence[BendingRow]) -> str:
     """The bending table as CSV, SI units, one row per fin."""
-    keys = [k for k in BendingRow.__dataclass_fields__ if k not in ("sources", "notes")]
-    lines = [",".join(keys)]
-    for r in rows:
-        d = r.to_dict()
-        lines.append(",".join(str(d[k]) if isinstance(d[k], str) else repr(float(d[k]))
-                              for k in keys))
-    return "\n".join(lines) + "\n"
+    return rows_csv(rows, BendingRow)
