@@ -222,7 +222,8 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
         message += tank_report(limits)
     if status != 0:
         result_status = "failed"
-        message = failure_message(status, t_fail, i_fail, Y, guard)
+        message = failure_message(status, t_fail, i_fail, Y, guard,
+                                  [slot.name for slot in state_table(config)])
     return Result(t, channels, units=units, status=result_status, message=message,
                   stats=stats, config=config, meta=meta)
 
@@ -398,22 +399,25 @@ def check_state(y0, config: Config | None = None) -> np.ndarray:
 
 
 def failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray,
-                    guard: str | None) -> str:
+                    guard: str | None, names: list[str] | None = None) -> str:
     """The message of a run that failed with driver ``status`` at ``t_fail`` (s) in state
     component ``i_fail``: the ``guard``'s message where a guard ended it (the bound, the
     step floor or the budget that stopped it: :func:`_guard_message`), else the driver's
     words with the time, the channel and its last finite value among the samples ``Y``
-    (rows of states); a non-finite state adds the likely cause."""
-    message = guard or _failure_message(status, t_fail, i_fail, Y)
+    (rows of states; ``names`` their channels, by default the planar or the six-DOF
+    robot's table by the states' length); a non-finite state adds the likely cause."""
+    message = guard or _failure_message(status, t_fail, i_fail, Y, names)
     if status == STATUS_NONFINITE:
         message += f": {DIVERGED}"
     return message
 
 
-def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray) -> str:
+def _failure_message(status: int, t_fail: float, i_fail: int, Y: np.ndarray,
+                     names: list[str] | None) -> str:
     text = STATUS_TEXT.get(status, f"solver status {status}")
-    names = [slot.name for slot in (SPATIAL_STATE_TABLE if Y.shape[-1] == N_SPATIAL_STATE
-                                    else STATE_TABLE)]
+    if names is None:
+        names = [slot.name for slot in (SPATIAL_STATE_TABLE if Y.shape[-1] == N_SPATIAL_STATE
+                                        else STATE_TABLE)]
     if not 0 <= i_fail < len(names):
         return f"{text} at t = {t_fail:.6g} s"
     rows = np.flatnonzero(np.isfinite(Y[:, i_fail])) if len(Y) else []
@@ -580,7 +584,8 @@ class Stepper:
 
     def failure_message(self, Y: np.ndarray) -> str:
         """The :func:`failure_message` of the failed run, ``Y`` the states sampled so far."""
-        return failure_message(self.status, self.t_fail, self.i_fail, Y, self.guard)
+        return failure_message(self.status, self.t_fail, self.i_fail, Y, self.guard,
+                               [slot.name for slot in state_table(self.config)])
 
 
 def _run_compiled(config, t_out, progress, chunks, y0):
