@@ -203,15 +203,12 @@ def simulate(config: Config, *, progress: bool | Callable[[float, float], None] 
         P = (spatial_flexible.pack_spatial_flexible(config) if flexible(config)
              else robot.pack_robot(config))
         channels = measure_robot(t, Y, Dser, P, config)
-        units = channel_units(config)
-        units = {name: units[name] for name in channels}
     elif flexible(config):
         channels = measure_flexible(t, Y, Dser, config)
-        units = channel_units(config)
-        units = {name: units[name] for name in channels}
     else:
         channels = measure(t, Y, Dser, pack(config))
-        units = {name: UNITS[name] for name in channels}
+    known = channel_units(config)
+    units = {name: known[name] for name in channels}
     message = "integrated to t = %.6g s" % (t[-1] if n_out else 0.0)
     result_status = "success"
     guard = stats.pop("guard_message", None)

@@ -71,9 +71,9 @@ def test_one_segment_is_the_six_dof_robot(name, rng):
 
 @pytest.mark.parametrize("coupling", ["paper", "full"])
 def test_stiff_limit_is_the_six_dof_robot(coupling, rng):
-    over = {"body3d.dynamics": "six-dof", "options.coupling": coupling,
-            **CASES["full coupling, ballast, slider, tilt servos, shear current"]}
-    over["options.coupling"] = coupling
+    over = {"body3d.dynamics": "six-dof",
+            **CASES["full coupling, ballast, slider, tilt servos, shear current"],
+            "options.coupling": coupling}
     rigid_config = get_config("paper").with_overrides(over)
     config = rigid_config.with_overrides({"panel.segments": 3})
     P, PF, D = robot.pack_robot(rigid_config), fs.pack_spatial_flexible(config), \
@@ -87,8 +87,6 @@ def test_stiff_limit_is_the_six_dof_robot(coupling, rng):
         out = np.zeros(L.N_SPATIAL_STATE)
         robot.rhs(0.3, y[:L.N_SPATIAL_STATE], P, D, W, out)
         reduced = np.linalg.solve(M[:L.N_SPATIAL_NU, :L.N_SPATIAL_NU], f[:L.N_SPATIAL_NU])
-        if rigid_config.options.passive_fin == "locked":
-            pass
         np.testing.assert_allclose(reduced, out[L.K_NU:L.K_NU + L.N_SPATIAL_NU], rtol=1e-10,
                                    atol=1e-11)
 

@@ -1,4 +1,5 @@
-"""A fin's segmented tree in its own frame: the kinematics both flexible engines share.
+"""A fin's segmented tree in its own frame: the kinematics both flexible engines share, with a
+part's body-frame inertia (:func:`axes_tensor`) and its Kane terms (:func:`add_part`).
 
 In the fin's own frame (the body frame for the planar robot; the frame of the untilted shaft
 on the six-DOF robot) the span axis is ``u = -(cos th, sin th, 0)``, the hinge normal
@@ -98,3 +99,43 @@ def fin_point(th, k, j, radius, chord, P, off, frame, rates, cols, c0, gamma_col
         jv[0, c], jv[1, c], jv[2, c] = lx, ly, lz
         jw[0, c], jw[1, c], jw[2, c] = ux, uy, 0.0
     return dx, dy, dz, wx, wy, wz, cx, cy, cz, rates[j], j + 1
+
+
+@njit(cache=True, inline="always")
+def axes_tensor(i_a, a, i_b, b, i_c, c, i_ab):
+    """The body-frame tensor ``i_a a a^T + i_b b b^T + i_c c c^T + i_ab (a b^T + b a^T)``
+    (xx, yy, zz, xy, xz, yz) of a part with centroidal inertias about its unit axes a, b, c."""
+
+    def entry(p, q):
+        return (i_a * a[p] * a[q] + i_b * b[p] * b[q] + i_c * c[p] * c[q]
+                + i_ab * (a[p] * b[q] + b[p] * a[q]))
+
+    return (entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2))
+
+
+@njit(cache=True, inline="always")
+def add_part(M, f, first, cols, ncols, jv, jw, m, a, alpha, w, inertia):
+    """Add one rigid part's Kane terms: ``M += m Jv^T Jv + Jw^T I Jw`` and
+    ``f -= m Jv^T a + Jw^T (I alpha + w x I w)`` on the rows from ``first`` (``inertia`` the
+    3x3 body-frame tensor about the centroid as a tuple of its six entries xx, yy, zz, xy,
+    xz, yz)."""
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    iw0 = ixx * w[0] + ixy * w[1] + ixz * w[2]
+    iw1 = ixy * w[0] + iyy * w[1] + iyz * w[2]
+    iw2 = ixz * w[0] + iyz * w[1] + izz * w[2]
+    t0 = ixx * alpha[0] + ixy * alpha[1] + ixz * alpha[2] + (w[1] * iw2 - w[2] * iw1)
+    t1 = ixy * alpha[0] + iyy * alpha[1] + iyz * alpha[2] + (w[2] * iw0 - w[0] * iw2)
+    t2 = ixz * alpha[0] + iyz * alpha[1] + izz * alpha[2] + (w[0] * iw1 - w[1] * iw0)
+    for r in range(ncols):
+        row = int(cols[r])
+        if row < first:
+            continue
+        f[row] -= (m * (jv[0, r] * a[0] + jv[1, r] * a[1] + jv[2, r] * a[2])
+                   + jw[0, r] * t0 + jw[1, r] * t1 + jw[2, r] * t2)
+        for c in range(ncols):
+            g0 = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
+            g1 = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
+            g2 = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
+            M[row, int(cols[c])] += (m * (jv[0, r] * jv[0, c] + jv[1, r] * jv[1, c]
+                                          + jv[2, r] * jv[2, c])
+                                     + jw[0, r] * g0 + jw[1, r] * g1 + jw[2, r] * g2)

@@ -42,7 +42,7 @@ from foldfin.model.engine import (
     rubber_joint,
     solve_in_place,
 )
-from foldfin.model.flexible.chain import fin_point, fold_frames
+from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
@@ -224,49 +224,6 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw)
 
 
 @njit(cache=True, inline="always")
-def add_part(M, f, first, cols, ncols, jv, jw, m, a, alpha, w, inertia):
-    """Add one rigid part's Kane terms: ``M += m Jv^T Jv + Jw^T I Jw`` and
-    ``f -= m Jv^T a + Jw^T (I alpha + w x I w)`` on the rows from ``first`` (``inertia`` the
-    3x3 body-frame tensor about the centroid as a tuple of its six entries xx, yy, zz, xy,
-    xz, yz)."""
-    ixx, iyy, izz, ixy, ixz, iyz = inertia
-    iw0 = ixx * w[0] + ixy * w[1] + ixz * w[2]
-    iw1 = ixy * w[0] + iyy * w[1] + iyz * w[2]
-    iw2 = ixz * w[0] + iyz * w[1] + izz * w[2]
-    t0 = ixx * alpha[0] + ixy * alpha[1] + ixz * alpha[2] + (w[1] * iw2 - w[2] * iw1)
-    t1 = ixy * alpha[0] + iyy * alpha[1] + iyz * alpha[2] + (w[2] * iw0 - w[0] * iw2)
-    t2 = ixz * alpha[0] + iyz * alpha[1] + izz * alpha[2] + (w[0] * iw1 - w[1] * iw0)
-    for r in range(ncols):
-        row = int(cols[r])
-        if row < first:
-            continue
-        f[row] -= (m * (jv[0, r] * a[0] + jv[1, r] * a[1] + jv[2, r] * a[2])
-                   + jw[0, r] * t0 + jw[1, r] * t1 + jw[2, r] * t2)
-        for c in range(ncols):
-            g0 = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
-            g1 = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
-            g2 = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
-            M[row, int(cols[c])] += (m * (jv[0, r] * jv[0, c] + jv[1, r] * jv[1, c]
-                                          + jv[2, r] * jv[2, c])
-                                     + jw[0, r] * g0 + jw[1, r] * g1 + jw[2, r] * g2)
-
-
-@njit(cache=True, inline="always")
-def segment_tensor(P, j, e, nrm, u):
-    """The body-frame centroidal inertia (xx, yy, zz, xy, xz, yz; kg m^2) of segment ``j``
-    with chord direction ``e``, normal ``nrm`` and span axis ``u``: ``I_s u u^T + I_c e e^T +
-    I_n n n^T + I_sc (u e^T + e u^T)``."""
-    base = F_INERTIA + 4 * j
-    i_s, i_c, i_n, i_sc = P[base], P[base + 1], P[base + 2], P[base + 3]
-
-    def entry(a, b):
-        return (i_s * u[a] * u[b] + i_c * e[a] * e[b] + i_n * nrm[a] * nrm[b]
-                + i_sc * (u[a] * e[b] + e[a] * u[b]))
-
-    return (entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2))
-
-
-@njit(cache=True, inline="always")
 def rigid_terms(y, P, M, f, W):
     """The fins' rigid-body inertia (Eqs. 5-10 for the segmented tree) added to ``M`` and
     ``f``; with the paper's coupling only on the fin rows."""
@@ -280,10 +237,8 @@ def rigid_terms(y, P, M, f, W):
         hn = (math.sin(th), -math.cos(th), 0.0)
         nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
             y, P, fin, -1, 0, P[G_CH], 0.0, frame, rates, cols, jv, jw)
-        i_s, i_z, i_n = P[F_HINGE_I], P[F_HINGE_I + 1], P[F_HINGE_I + 2]
-        tensor = (i_s * u[0] * u[0] + i_n * hn[0] * hn[0], i_s * u[1] * u[1]
-                  + i_n * hn[1] * hn[1], i_z, i_s * u[0] * u[1] + i_n * hn[0] * hn[1], 0.0,
-                  0.0)
+        tensor = axes_tensor(P[F_HINGE_I], u, P[F_HINGE_I + 1], (0.0, 0.0, 1.0),
+                             P[F_HINGE_I + 2], hn, 0.0)
         add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az), (alx, aly, alz),
                  (wx, wy, wz), tensor)
         for k in range(2):
@@ -294,8 +249,11 @@ def rigid_terms(y, P, M, f, W):
                     y, P, fin, k, j, radius, P[F_CHORD_C + j], frame, rates, cols, jv, jw)
                 e = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
                 nrm = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+                base = F_INERTIA + 4 * j
+                tensor = axes_tensor(P[base], u, P[base + 1], e, P[base + 2], nrm,
+                                     P[base + 3])
                 add_part(M, f, first, cols, nc, jv, jw, P[F_MASS + j], (ax, ay, az),
-                         (alx, aly, alz), (wx, wy, wz), segment_tensor(P, j, e, nrm, u))
+                         (alx, aly, alz), (wx, wy, wz), tensor)
                 # weight less buoyancy at the centroid, along -e_z (its generalised forces
                 # on the fin rows; the planar body carries no vertical load)
                 wgt = P[F_WEIGHT + j]

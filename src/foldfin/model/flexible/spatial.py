@@ -24,8 +24,7 @@ from numba import njit
 
 from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.model import engine
-from foldfin.model.flexible.chain import fin_point, fold_frames
-from foldfin.model.flexible.engine import add_part as engine_add_part
+from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
@@ -40,6 +39,7 @@ from foldfin.model.flexible.packing import (
     F_WEIGHT,
     N_P_FLEX,
     bending_slots,
+    n_bending,
     pack_flexible,
 )
 from foldfin.model.kernels.current import CURRENT_NONE
@@ -127,13 +127,13 @@ def spatial_flexible_state_table(config: Config) -> tuple[Slot, ...]:
 
 
 def n_nu(config: Config) -> int:
-    return N_SPATIAL_NU + 4 * (config.panel.segments - 1)
+    return N_SPATIAL_NU + 4 * n_bending(config)
 
 
 def start_state(config: Config) -> np.ndarray:
     """The six-DOF robot's start with every panel straight."""
     return np.concatenate([rigid.start_state(config),
-                           np.zeros(8 * (config.panel.segments - 1))])
+                           np.zeros(8 * n_bending(config))])
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
@@ -264,18 +264,6 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
 
 
 @njit(cache=True, inline="always")
-def axes_tensor(i_a, a, i_b, b, i_c, c, i_ab):
-    """The body-frame tensor ``i_a a a^T + i_b b b^T + i_c c c^T + i_ab (a b^T + b a^T)``
-    (xx, yy, zz, xy, xz, yz) of a part with centroidal inertias about its unit axes a, b, c."""
-
-    def entry(p, q):
-        return (i_a * a[p] * a[q] + i_b * b[p] * b[q] + i_c * c[p] * c[q]
-                + i_ab * (a[p] * b[q] + b[p] * a[q]))
-
-    return (entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2))
-
-
-@njit(cache=True, inline="always")
 def fin_terms(y, P, M, f, W, rot, rates):
     """The fins' rigid-body inertia (Kane) and the segments' net weight, into ``M`` and
     ``f``; with the paper's coupling the inertia only on the fin rows (the weight acts on
@@ -297,7 +285,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
             y, P, fin, -1, 0, P[G_CH], 0.0, frame, frates, cols, jv, jw, tr)
         tensor = axes_tensor(flex(P, F_HINGE_I), u, flex(P, F_HINGE_I + 1), ez,
                              flex(P, F_HINGE_I + 2), hn, 0.0)
-        engine_add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az),
+        add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az),
                         (alx, aly, alz), (wx, wy, wz), tensor)
         for k in range(2):
             panel_frames(y, P, fin, k, frame, frates)
@@ -311,7 +299,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
                 base = F_INERTIA + 4 * j
                 tensor = axes_tensor(flex(P, base), u, flex(P, base + 1), e,
                                      flex(P, base + 2), nrm, flex(P, base + 3))
-                engine_add_part(M, f, first, cols, nc, jv, jw, flex(P, F_MASS + j),
+                add_part(M, f, first, cols, nc, jv, jw, flex(P, F_MASS + j),
                                 (ax, ay, az), (alx, aly, alz), (wx, wy, wz), tensor)
                 wgt = flex(P, F_WEIGHT + j)
                 if wgt != 0.0:
