@@ -150,3 +150,21 @@ def test_a_3d_run_with_bending_panels_swims_and_holds_its_depth():
     assert np.max(np.abs(result["beta_L1_2"])) > 1e-3  # the TPU panels bend (~0.01 rad)
     # untilted shafts and a trimmed hull: the depth moves by the stroke's heave only
     assert np.ptp(result["depth"]) < 0.01
+
+
+def test_the_plant_records_a_3d_run_with_bending_panels_as_simulate_does():
+    from foldfin.control.controllers import OpenLoop
+    from foldfin.control.plant import Plant
+    from foldfin.control.run import closed_loop
+
+    config = get_config("paper").with_overrides({
+        "body3d.dynamics": "six-dof", "panel.segments": 2, "panel.material": "TPU",
+        "run.duration": 5.4})
+    want = simulate(config)
+    plant = Plant(config, record=True)
+    assert closed_loop(plant, OpenLoop(config, control_period=config.drive.period),
+                       config.run.duration) == "timed-out"
+    got = plant.result()
+    assert got.units["beta_L1_1"] == "rad" and got.units["beta_L1_1_dot"] == "rad/s"
+    for name in want.names:  # the same steps: the same numbers, no tolerance
+        assert np.array_equal(got[name], want[name]), name

@@ -47,8 +47,6 @@ from foldfin.model.layout import (
     K_QUATERNION,
     K_SLIDER,
     K_X,
-    SPATIAL_UNITS,
-    UNITS,
 )
 from foldfin.model.packing import (
     MODE_CODES,
@@ -383,8 +381,7 @@ class Plant:
         t = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
         names = list(parts[0][1]) if parts else []
         channels = {name: np.concatenate([p[1][name] for p in parts]) for name in names}
-        units = ({**UNITS, **SPATIAL_UNITS, **DEPTH_COMMAND_UNITS} if self.spatial
-                 else channel_units(self.config) if self.flexible else UNITS)
+        units = {**channel_units(self.config), **DEPTH_COMMAND_UNITS}
         return Result(t, channels, units={name: units[name] for name in channels},
                       status="success" if self.ok else "failed", message=self.message,
                       stats=dict(self.stats), config=self.config,
