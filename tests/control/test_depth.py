@@ -179,7 +179,6 @@ def with_changes(base, **changes):
     (DEPTH_COURSE, {"fixed__body3d": None}, "body3d.slider_mass"),
     (DEPTH_COURSE, {"start__depth": -0.1}, "start.depth"),
     (DEPTH_COURSE, {"depth": None}, "start.depth"),
-    (DEPTH_COURSE, {"navigation": {"estimator": {"kind": "ekf"}}}, "navigation"),
     (LINE, {"waypoints": [[0.6, 0.0, 0.3], [1.2, 0.0]]}, "waypoints[2]"),
     (LINE, {"waypoints": [[0.6, 0.0, 0.3], [1.2, 0.0, 1.5]]}, "waypoints[2]"),
     (LINE, {"waypoints": [[0.6, 0.0, 0.3, 1.0], [1.2, 0.0, 0.3]]}, "waypoints"),

@@ -69,7 +69,12 @@ from foldfin.control.controllers import (
 from foldfin.control.depth import DEPTH_ACTUATORS, DepthController, DepthSpec
 from foldfin.control.gains_file import course_gains
 from foldfin.control.guidance import Tank
-from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
+from foldfin.control.navigation import (
+    NAVIGATION_TABLE,
+    VERTICAL_SENSORS,
+    NavigationSpec,
+    navigation_from_table,
+)
 from foldfin.control.planning import GUIDANCE_TABLE, Guidance, guidance_from_table
 from foldfin.control.schedule import SCHEDULES, scheduled_controller
 from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
@@ -304,11 +309,12 @@ def _depth_task(doc: dict[str, Any], config: Config, where: str
         if start_depth is not None:
             raise fail(where, "start.depth", "a depth needs a depth task: a [depth] section "
                        "or waypoints with depths")
+        for name in VERTICAL_SENSORS:
+            if name in doc.get("navigation", {}):
+                raise fail(where, f"navigation.{name}", "the six-DOF robot's sensor needs a "
+                           "depth task: a [depth] section or waypoints with depths")
         return None, config
     table = table or {}
-    if "navigation" in doc:
-        raise fail(where, "navigation", "a depth course reads ideal sensors: the sensor "
-                   "models are planar")
     if depths and "schedule" in table:
         raise fail(where, "depth.schedule", "give a schedule or waypoint depths, not both")
     if not depths and "schedule" not in table:

@@ -36,6 +36,19 @@ from typing import Any
 
 import numpy as np
 
+from foldfin.config.params import Config
+from foldfin.control.depth_estimator import AttitudeFilter, DepthFilter, Vertical
+from foldfin.control.depth_sensors import (
+    IMU,
+    IMU_TABLE,
+    PRESSURE_TABLE,
+    ImuDrift,
+    Pressure,
+    imu_from_table,
+    imu_sample,
+    inertial_velocity,
+    pressure_from_table,
+)
 from foldfin.control.guidance import wrap_angle
 from foldfin.control.plant import Observation
 from foldfin.control.sensors import (
@@ -55,10 +68,27 @@ from foldfin.control.sensors import (
     sensor_streams,
 )
 from foldfin.formats.schema import Boolean, Number, Table, Text, fail
-from foldfin.model.layout import I_OMEGA_Z, I_PSI, I_V_X, I_V_Y, I_X, I_Y
+from foldfin.model.layout import (
+    I_OMEGA_Z,
+    I_PSI,
+    I_THETA_L,
+    I_THETA_R,
+    I_V_X,
+    I_V_Y,
+    I_X,
+    I_Y,
+    K_NU,
+    K_QUATERNION,
+    K_X,
+    K_Z,
+    N_STATE,
+    SPATIAL_STATE_INDEX,
+)
+from foldfin.model.spatial.kinematics import euler_angles
+from foldfin.simulation import spatial
 
-__all__ = ["ESTIMATORS", "EKF", "NAVIGATION_TABLE", "Complementary", "Ideal", "Navigation",
-           "NavigationSpec", "Sensed", "navigation_from_table"]
+__all__ = ["ESTIMATORS", "EKF", "NAVIGATION_TABLE", "VERTICAL_SENSORS", "Complementary",
+           "Ideal", "Navigation", "NavigationSpec", "Sensed", "navigation_from_table"]
 
 ESTIMATORS = ("ideal", "ekf", "complementary")
 """What ``[navigation.estimator] kind`` may say."""
@@ -147,15 +177,23 @@ class NavigationSpec:
     """One of :data:`ESTIMATORS`."""
     ekf: EKF = field(default_factory=EKF)
     complementary: Complementary = field(default_factory=Complementary)
+    pressure: Pressure = field(default_factory=Pressure)
+    """The six-DOF robot's depth sensor (:mod:`foldfin.control.depth_sensors`)."""
+    imu: IMU = field(default_factory=IMU)
+    """The six-DOF robot's accelerometer and roll and pitch gyros."""
+    vertical: Vertical = field(default_factory=Vertical)
+    """The six-DOF robot's depth and attitude filters (:mod:`foldfin.control.
+    depth_estimator`)."""
 
     def __post_init__(self):
         if self.estimator not in ESTIMATORS:
             raise ValueError(f"estimator.kind: expected one of {', '.join(ESTIMATORS)}, got "
                              f"{self.estimator!r}")
 
-    def make(self) -> Navigation:
-        """A fresh navigation of this specification."""
-        return Ideal() if self.estimator == "ideal" else Sensed(self)
+    def make(self, config: Config | None = None) -> Navigation:
+        """A fresh navigation of this specification on the robot of ``config`` (None: the
+        planar robot)."""
+        return Ideal() if self.estimator == "ideal" else Sensed(self, config)
 
 
 class Navigation:
@@ -354,25 +392,58 @@ class ComplementaryFilter:
 
 
 class Sensed(Navigation):
-    """The sensors of ``spec`` sampled on the truth, their readings filtered."""
+    """The sensors of ``spec`` sampled on the truth, their readings filtered. On the six-DOF
+    robot (``config`` with ``body3d.dynamics = "six-dof"``) the camera, the gyro and the
+    encoder sense the planar pose of its state (x, y, yaw, surge, sway, the body's z rate,
+    the hinges) and the pressure sensor and the IMU feed the depth and attitude filters."""
 
-    def __init__(self, spec: NavigationSpec):
+    def __init__(self, spec: NavigationSpec, config: Config | None = None):
         self.spec = spec
+        self.six_dof = config is not None and spatial(config)
+        self.gravity = config.fluid.gravity if self.six_dof else 0.0
         self.sensors = (("camera", spec.camera.rate), ("gyro", spec.gyro.rate),
                         ("encoder", spec.encoder.rate))
+        if self.six_dof:
+            self.sensors += (("pressure", spec.pressure.rate), ("imu", spec.imu.rate))
 
     def reset(self, t: float, y: np.ndarray, seed: int | None = None) -> None:
         spec = self.spec
-        self.rng = dict(zip(("camera", "gyro", "encoder"), sensor_streams(seed)))
+        names = [name for name, _ in self.sensors]
+        self.rng = dict(zip(names, sensor_streams(seed, len(names))))
         self.drift = GyroDrift(spec.gyro.bias)
         self.next = {name: 0 for name, _ in self.sensors}
         self.pending: list[Measurement] = []
         self.encoder: tuple[float, ...] = (math.nan, math.nan)
         self.filter = (EKFFilter(spec.ekf, spec.camera, spec.gyro) if spec.estimator == "ekf"
                        else ComplementaryFilter(spec.complementary, spec.camera))
-        self.filter.reset(t, np.array([y[I_X], y[I_Y], y[I_PSI], y[I_V_X], y[I_V_Y],
-                                       y[I_OMEGA_Z], 0.0]))
+        yp = self.planar_state(y)
+        self.filter.reset(t, np.array([yp[I_X], yp[I_Y], yp[I_PSI], yp[I_V_X], yp[I_V_Y],
+                                       yp[I_OMEGA_Z], 0.0]))
+        if self.six_dof:
+            roll, pitch, _ = euler_angles(np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION
+                                                                 + 4]))
+            self.depth = DepthFilter(spec.vertical.depth_crossover, 1.0 / spec.pressure.rate)
+            self.depth.reset(t, -float(y[K_Z]), -float(inertial_velocity(y)[2]))
+            self.attitude = AttitudeFilter(spec.vertical.attitude_crossover,
+                                           1.0 / spec.imu.rate)
+            self.attitude.reset(t, float(roll), float(pitch))
+            self.imu_drift = ImuDrift(spec.imu.roll_rate_bias, spec.imu.pitch_rate_bias, t,
+                                      inertial_velocity(y))
         self.sense(t, y)
+
+    def planar_state(self, y: np.ndarray) -> np.ndarray:
+        """The state the planar sensors sample: ``y`` itself, or the six-DOF state's planar
+        pose in the planar layout (yaw from the quaternion, the body's z rate as the yaw
+        rate)."""
+        if not self.six_dof:
+            return y
+        yp = np.zeros(N_STATE)
+        _, _, yaw = euler_angles(np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION + 4]))
+        yp[I_X], yp[I_Y], yp[I_PSI] = y[K_X], y[K_X + 1], yaw
+        yp[I_V_X], yp[I_V_Y], yp[I_OMEGA_Z] = y[K_NU], y[K_NU + 1], y[K_NU + 5]
+        yp[I_THETA_L] = y[SPATIAL_STATE_INDEX["theta_L"]]
+        yp[I_THETA_R] = y[SPATIAL_STATE_INDEX["theta_R"]]
+        return yp
 
     def instants(self, t0: float, t1: float) -> list[float]:
         times = {k / rate for _, rate in self.sensors for k in sample_indices(rate, t0, t1)}
@@ -380,6 +451,7 @@ class Sensed(Navigation):
 
     def sense(self, t: float, y: np.ndarray) -> None:
         spec = self.spec
+        yp = self.planar_state(y)
         for name, rate in self.sensors:
             k = self.next[name]
             if k / rate > t + 1e-9:
@@ -387,14 +459,19 @@ class Sensed(Navigation):
             self.next[name] = math.floor(t * rate + 1e-9) + 1
             ti = k / rate if abs(k / rate - t) <= 1e-9 else t
             if name == "camera":
-                m = spec.camera.sample(ti, y, self.rng[name])
+                m = spec.camera.sample(ti, yp, self.rng[name])
                 if m is not None:
                     bisect.insort(self.pending, m, key=lambda r: r.arrival)
             elif name == "gyro":
-                self.pending.append(gyro_sample(spec.gyro, self.drift, ti, y,
+                self.pending.append(gyro_sample(spec.gyro, self.drift, ti, yp,
                                                 self.rng[name]))
+            elif name == "encoder":
+                self.encoder = spec.encoder.sample(ti, yp).values
+            elif name == "pressure":
+                self.depth.take(spec.pressure.sample(ti, y, self.rng[name]))
             else:
-                self.encoder = spec.encoder.sample(ti, y).values
+                self.attitude.take(imu_sample(spec.imu, self.imu_drift, ti, y, self.gravity,
+                                              self.rng[name]))
         self._deliver(t)
 
     def _deliver(self, t: float) -> None:
@@ -409,24 +486,49 @@ class Sensed(Navigation):
         self._deliver(t)
         return self.filter.at(t)
 
+    def vertical(self, t: float) -> tuple[float, float, float, float, float, float]:
+        """The six-DOF robot's vertical estimate at ``t`` (s): depth (m), its rate (m/s,
+        positive: diving), roll and pitch (rad), roll and pitch rates (rad/s)."""
+        depth, rate = self.depth.at(t)
+        return (depth, rate, *self.attitude.at(t))
+
     def estimate(self, truth: Observation) -> Observation:
         x, _ = self.state(truth.t)
-        return Observation(truth.t, float(x[0]), float(x[1]), float(x[2]), float(x[3]),
-                           float(x[4]), float(x[5]))
+        if not self.six_dof:
+            return Observation(truth.t, float(x[0]), float(x[1]), float(x[2]), float(x[3]),
+                               float(x[4]), float(x[5]))
+        depth, rate, roll, pitch, p, q = self.vertical(truth.t)
+        u, v = float(x[3]), float(x[4])
+        # depth' = u sin(theta) - v cos(theta) sin(phi) - w cos(theta) cos(phi), solved for w
+        cp, ct = math.cos(roll), math.cos(pitch)
+        w = (u * math.sin(pitch) - v * ct * math.sin(roll) - rate) / (ct * cp)
+        # the servos' own positions (the slider, the shafts) stay the truth's: their feedback
+        return replace(truth, x=float(x[0]), y=float(x[1]), psi=float(x[2]), v_x=u, v_y=v,
+                       omega_z=float(x[5]), depth=depth, roll=roll, pitch=pitch, v_z=w,
+                       omega_x=p, omega_y=q)
 
     def telemetry(self, truth: Observation) -> dict[str, float]:
         """The estimate's heading error (rad, wrapped) and position error (m) against
         ``truth``, their standard deviations (the EKF's sqrt(P_psi psi) rad and
         sqrt(P_xx + P_yy) m; NaN for the complementary filter), the estimated gyro bias
-        (rad/s) and the last encoder angles (rad)."""
+        (rad/s) and the last encoder angles (rad); on the six-DOF robot the depth (m), roll
+        and pitch (rad) errors and the pitch gyro's estimated bias (rad/s)."""
         x, P = self.state(truth.t)
         sigma_psi, sigma_p = ((math.nan, math.nan) if P is None else
                               (math.sqrt(P[2, 2]), math.sqrt(P[0, 0] + P[1, 1])))
-        return {"nav_heading_error_rad": float(wrap_angle(x[2] - truth.psi)),
-                "nav_position_error_m": math.hypot(x[0] - truth.x, x[1] - truth.y),
-                "nav_heading_sigma_rad": sigma_psi, "nav_position_sigma_m": sigma_p,
-                "nav_gyro_bias_rad_s": float(x[6]),
-                "encoder_theta_l_rad": self.encoder[0], "encoder_theta_r_rad": self.encoder[1]}
+        columns = {"nav_heading_error_rad": float(wrap_angle(x[2] - truth.psi)),
+                   "nav_position_error_m": math.hypot(x[0] - truth.x, x[1] - truth.y),
+                   "nav_heading_sigma_rad": sigma_psi, "nav_position_sigma_m": sigma_p,
+                   "nav_gyro_bias_rad_s": float(x[6]),
+                   "encoder_theta_l_rad": self.encoder[0],
+                   "encoder_theta_r_rad": self.encoder[1]}
+        if self.six_dof:
+            depth, _, roll, pitch, _, _ = self.vertical(truth.t)
+            columns.update({"nav_depth_error_m": depth - truth.depth,
+                            "nav_roll_error_rad": roll - truth.roll,
+                            "nav_pitch_error_rad": pitch - truth.pitch,
+                            "nav_pitch_rate_bias_rad_s": self.attitude.bias[1]})
+        return columns
 
 
 _ESTIMATOR = Table({
@@ -441,17 +543,26 @@ _ESTIMATOR = Table({
     "initial_bias": Number(low=0.0, unit="rad/s"),
     "heading_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
     "position_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
+    "depth_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
+    "attitude_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
 })
 _EKF_KEYS = {"velocity_walk", "yaw_rate_walk", "bias_walk", "initial_position",
              "initial_heading", "initial_velocity", "initial_yaw_rate", "initial_bias"}
 _COMPLEMENTARY_KEYS = {"heading_crossover", "position_crossover"}
+_VERTICAL_KEYS = {"depth_crossover", "attitude_crossover"}
+
+VERTICAL_SENSORS = ("pressure", "imu")
+"""The ``[navigation]`` tables only the six-DOF robot reads."""
 
 NAVIGATION_TABLE = Table({"camera": CAMERA_TABLE, "gyro": GYRO_TABLE,
-                          "encoder": ENCODER_TABLE, "estimator": _ESTIMATOR})
+                          "encoder": ENCODER_TABLE, "pressure": PRESSURE_TABLE,
+                          "imu": IMU_TABLE, "estimator": _ESTIMATOR})
 """A COURSE.toml's ``[navigation]``: ``[navigation.camera]``, ``[navigation.gyro]``,
-``[navigation.encoder]`` (:mod:`foldfin.control.sensors`) and ``[navigation.estimator]``
-(``kind``, ``compensate_latency``, the :class:`EKF`'s or the :class:`Complementary`'s
-fields)."""
+``[navigation.encoder]`` (:mod:`foldfin.control.sensors`), on the six-DOF robot
+``[navigation.pressure]`` and ``[navigation.imu]`` (:mod:`foldfin.control.depth_sensors`),
+and ``[navigation.estimator]`` (``kind``, ``compensate_latency``, the :class:`EKF`'s or the
+:class:`Complementary`'s fields, and either's ``depth_crossover`` and
+``attitude_crossover``, :class:`~foldfin.control.depth_estimator.Vertical`)."""
 
 
 def navigation_from_table(table: dict[str, Any], where: str) -> NavigationSpec:
@@ -471,6 +582,9 @@ def navigation_from_table(table: dict[str, Any], where: str) -> NavigationSpec:
             camera=camera_from_table(table.get("camera", {})),
             gyro=gyro_from_table(table.get("gyro", {})),
             encoder=encoder_from_table(table.get("encoder", {})),
+            pressure=pressure_from_table(table.get("pressure", {})),
+            imu=imu_from_table(table.get("imu", {})),
+            vertical=Vertical(**{k: v for k, v in est.items() if k in _VERTICAL_KEYS}),
             estimator=kind,
             ekf=EKF(compensate_latency=compensate,
                     **{k: v for k, v in est.items() if k in _EKF_KEYS}),

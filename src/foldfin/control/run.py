@@ -178,7 +178,7 @@ def run_course(course: Course, seed: int | None = 0) -> CourseRun:
     def stop(observation: Observation) -> str | None:
         return None if course.inside(observation.x, observation.y) else "left-tank"
 
-    navigation = course.navigation.make() if course.navigation is not None else None
+    navigation = course.navigation.make(config) if course.navigation is not None else None
     outcome = closed_loop(plant, controller, course.time_limit, stop=stop, log=log,
                           seed=seed, navigation=navigation,
                           depth=course.make_depth_controller(controller.control_period))
