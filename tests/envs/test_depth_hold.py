@@ -126,8 +126,6 @@ def test_the_robot_it_cannot_run_on_is_refused_by_name():
         DepthHold(depth_min=0.5, depth_max=0.4)
     with pytest.raises(ValueError, match=r"^actuators: expected one of tilt, slider, both"):
         DepthHold(actuators="rudder")
-    with pytest.raises(ValueError, match=r"^observe: the sensors .* observe='truth'"):
-        FinEnv(DepthHold(), observe="sensors")
 
 
 def test_the_env_drives_the_shafts_and_the_slider_and_observes_their_servos():

@@ -19,8 +19,9 @@ angles and the hull's clearances from the tank's surface and floor).
 
 ``observe = "sensors"``: the observation is built from the navigation's estimate
 (:class:`foldfin.control.navigation.Sensed`: the camera and the gyro sampled at their own
-instants, where the plant stops, and an EKF by default), the reward and termination from the
-truth, as ``foldfin run-course`` runs a course with ``[navigation]``. ``randomise``: a
+instants, where the plant stops, and an EKF by default; on the six-DOF robot the pressure
+sensor and the IMU too, with the depth and attitude filters), the reward and termination from
+the truth, as ``foldfin run-course`` runs a course with ``[navigation]``. ``randomise``: a
 :class:`~foldfin.envs.randomisation.Randomisation` drawn at every reset after the task's
 episode; the drawn values are ``info["randomisation"]`` at reset.
 """
@@ -156,7 +157,8 @@ class FinEnv(gym.Env):
     deterministic, so one seed gives bitwise one episode for one action sequence.
     ``navigation``: the sensors' rates and the estimator with ``observe = "sensors"``
     (default: ``NavigationSpec()``, the camera at 25 Hz, the gyro at 100 Hz, an EKF), the
-    noise the randomisation draws; the six-DOF robot takes ``observe = "truth"`` only."""
+    noise the randomisation draws; on the six-DOF robot the pressure sensor and the IMU too
+    (``navigation.pressure``, ``navigation.imu``: docs/control.md, "Depth sensing")."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
@@ -189,10 +191,6 @@ class FinEnv(gym.Env):
         self.task = dataclasses.replace(task, **task_fields) if task_fields else task
         self.config = self.task.default_config() if config is None else config
         self.task.check(self.config)
-        if observe == "sensors" and spatial(self.config):
-            raise ValueError("observe: the sensors (camera and gyro) sense the planar pose; "
-                             "the six-DOF robot (body3d.dynamics = 'six-dof') needs "
-                             "observe='truth'")
         if randomise is not None:
             randomise.check(self.config, observe)
         self.randomise = randomise
@@ -235,7 +233,7 @@ class FinEnv(gym.Env):
             spec = self.navigation_spec if self.randomise is None else \
                 self.randomise.navigation(self.navigation_spec, drawn)
             info["sensor_seed"] = int(self.np_random.integers(SEED_BOUND))
-            self.navigation = Sensed(spec)
+            self.navigation = Sensed(spec, config)
             self.navigation.reset(self.plant.t, self.plant.y, info["sensor_seed"])
         self.steps = 0
         return self._observe(self._truth()), info

@@ -512,9 +512,11 @@ class DepthHold(Task):
     with ``amplitudes`` the fins' ``[turn, throttle]`` (else both fins at amplitude 1).
     Observation: the depth error e = depth - target (m, positive: too deep), the depth (m),
     pitch theta (rad, positive: nose down), roll (rad), heave v_z (m/s), pitch rate q
-    (rad/s), surge v_x (m/s), the shafts' angles (rad) and the slider's position (m).
-    Terminates when the hull meets the surface or the floor (``body3d.tank_depth``);
-    truncated at ``episode_time``."""
+    (rad/s), surge v_x (m/s), the shafts' angles (rad) and the slider's position (m); with
+    ``observe = "sensors"`` the depth, attitude, rates and velocities are the navigation's
+    estimate (the pressure sensor, the IMU, the camera and the gyro), the shafts' and the
+    slider's positions their servos' own feedback. Terminates when the hull meets the
+    surface or the floor (``body3d.tank_depth``); truncated at ``episode_time``."""
 
     OBS_NAMES: ClassVar[tuple[str, ...]] = ("depth_error", "depth", "pitch", "roll", "v_z",
                                             "omega_y", "v_x", "tilt_left", "tilt_right",

@@ -1,0 +1,96 @@
+"""foldfin/DepthHold-v0 with ``observe = "sensors"``: Gymnasium's checker, one seed one episode
+bitwise (and another seed another), the vector env giving the single envs' episodes, the
+observation built from the navigation's estimate (the servos' positions their feedback) while
+the reward reads the truth, and the sensor noise the randomisation draws."""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+from env_cases import episode  # noqa: E402
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import foldfin.envs  # noqa: E402,F401  (registers the ids)
+from foldfin.control.depth_sensors import IMU, Pressure  # noqa: E402
+from foldfin.control.navigation import NavigationSpec, Sensed  # noqa: E402
+from foldfin.envs import DepthHold, FinEnv, Randomisation  # noqa: E402
+
+pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
+
+PARTS = NavigationSpec(pressure=Pressure(noise=0.002, resolution=0.001, bias=0.005),
+                       imu=IMU(accel_noise_density=0.0023, gyro_noise_density=0.00026,
+                               pitch_rate_bias=0.002))
+"""examples/dive_sensors.toml's pressure sensor and IMU."""
+
+ACTIONS = np.random.default_rng(5).uniform(-1, 1, size=(20, 2)).astype(np.float32)
+
+
+def test_check_env_passes_with_the_sensors():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*infinity.*")  # rates are unbounded
+        check_env(FinEnv(DepthHold(), observe="sensors", navigation=PARTS),
+                  skip_render_check=True)
+
+
+def test_one_seed_gives_one_sensed_episode_bitwise_and_another_seed_another():
+    def run(seed):
+        return episode(FinEnv(DepthHold(), observe="sensors", navigation=PARTS), seed, ACTIONS)
+
+    a, b, c = run(2), run(2), run(3)
+    assert len(a) == len(ACTIONS) + 1
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert not all(np.array_equal(x, y) for x, y in zip(a, c))
+
+
+def test_the_observation_is_the_estimate_and_the_reward_the_truth():
+    env = FinEnv(DepthHold(), observe="sensors", navigation=PARTS)
+    env.reset(seed=0)
+    assert isinstance(env.navigation, Sensed) and env.navigation.six_dof
+    for action in ACTIONS[:10]:
+        obs, _, _, _, info = env.step(action)
+    named = dict(zip(env.task.OBS_NAMES, obs))
+    truth = env._truth()
+    estimate = env.navigation.estimate(truth)
+    for name in ("depth", "pitch", "roll", "v_z", "omega_y", "v_x"):
+        assert named[name] == np.float32(getattr(estimate, name)), name
+    assert named["depth"] != np.float32(truth.depth)  # 5 mm of bias, 2 mm of noise
+    assert abs(named["depth"] - truth.depth) < 0.02
+    assert named["depth_error"] == np.float32(estimate.depth - env.state.target)
+    assert info["depth_error"] == truth.depth - env.state.target  # the truth's
+    # the servos' positions: their own feedback, the truth's
+    for name in ("tilt_left", "tilt_right", "slider"):
+        assert named[name] == np.float32(getattr(truth, name)), name
+
+
+def test_the_vector_env_gives_the_single_sensed_envs_episodes():
+    n = 2
+    actions = np.stack([ACTIONS[:10], ACTIONS[10:]], axis=1)
+    vec = gym.make_vec("foldfin/DepthHold-v0", num_envs=n, workers=2, observe="sensors",
+                       navigation=PARTS)
+    obs, _ = vec.reset(seed=8)
+    got = [[obs[i]] for i in range(n)]
+    for k in range(len(actions)):
+        obs, rew, term, trunc, _ = vec.step(actions[k])
+        for i in range(n):
+            got[i].append(np.append(obs[i], [rew[i], term[i], trunc[i]]))
+    vec.close()
+    for i in range(n):
+        want = episode(gym.make("foldfin/DepthHold-v0", observe="sensors",
+                                navigation=PARTS).unwrapped, 8 + i, actions[:, i])
+        assert all(np.array_equal(x, y) for x, y in zip(want, got[i])), i
+
+
+def test_the_randomisation_draws_the_planar_sensors_of_the_six_dof_robot():
+    env = FinEnv(DepthHold(), observe="sensors", navigation=PARTS,
+                 randomise=Randomisation(camera_position_noise=(0.01, 0.05)))
+    _, info = env.reset(seed=4)
+    spec = env.navigation.spec
+    assert spec.camera.position_noise == info["randomisation"]["camera_position_noise"]
+    assert dataclasses.replace(spec, camera=PARTS.camera) == PARTS  # the rest kept
