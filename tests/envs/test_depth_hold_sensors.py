@@ -6,6 +6,7 @@ the reward reads the truth, and the sensor noise the randomisation draws."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 
 import numpy as np
@@ -20,12 +21,13 @@ import foldfin.envs  # noqa: E402,F401  (registers the ids)
 from foldfin.control.depth_sensors import IMU, Pressure  # noqa: E402
 from foldfin.control.navigation import NavigationSpec, Sensed  # noqa: E402
 from foldfin.envs import DepthHold, FinEnv, Randomisation  # noqa: E402
+from foldfin.envs.baselines import scripted_policy  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("spatial_kernels_compiled")
 
 PARTS = NavigationSpec(pressure=Pressure(noise=0.002, resolution=0.001, bias=0.005),
                        imu=IMU(accel_noise_density=0.0023, gyro_noise_density=0.00026,
-                               pitch_rate_bias=0.002))
+                               roll_rate_bias=0.002, pitch_rate_bias=0.002, bias_walk=1e-4))
 """examples/dive_sensors.toml's pressure sensor and IMU."""
 
 ACTIONS = np.random.default_rng(5).uniform(-1, 1, size=(20, 2)).astype(np.float32)
@@ -94,3 +96,17 @@ def test_the_randomisation_draws_the_planar_sensors_of_the_six_dof_robot():
     spec = env.navigation.spec
     assert spec.camera.position_noise == info["randomisation"]["camera_position_noise"]
     assert dataclasses.replace(spec, camera=PARTS.camera) == PARTS  # the rest kept
+
+
+def test_the_pd_baseline_holds_the_depth_through_the_sensors():
+    env = FinEnv(DepthHold(), observe="sensors", navigation=PARTS)
+    policy = scripted_policy(env, "scripted")
+    obs, _ = env.reset(seed=0)
+    errors = []
+    for _ in range(env.max_steps):
+        obs, _, terminated, _, info = env.step(policy(obs))
+        errors.append(info["depth_error"])
+        assert not terminated
+    # seed 0 over the last 10 s: 2.1 cm RMS through the sensors (measured; 1.6 cm on the
+    # truth), swimming straight misses the target by some 13 cm
+    assert math.sqrt(np.mean(np.square(errors[-100:]))) < 0.03

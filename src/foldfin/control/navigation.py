@@ -25,6 +25,11 @@ controller sees.
 
 Both filters start from the course's start pose and the configuration's initial velocities
 (what the operator sets up), the EKF with the covariance of its ``initial_*`` fields.
+
+On the six-degree-of-freedom robot the camera, the gyro and the encoder sense its planar pose
+(:meth:`Sensed.planar_state`) and feed the same filters, and the pressure sensor and the IMU
+(:mod:`foldfin.control.depth_sensors`) feed the depth and attitude filters of
+:mod:`foldfin.control.depth_estimator` (docs/control.md, "Depth sensing").
 """
 
 from __future__ import annotations
