@@ -114,7 +114,13 @@ from foldfin.formats.text import shown
 from foldfin.model.scenario import check_size
 from foldfin.sweep import sqlite as db
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
-from foldfin.sweep.search import AGGREGATES, ALGORITHMS, aggregate, minimised
+from foldfin.sweep.search import (
+    ALGORITHMS,
+    aggregate,
+    minimised,
+    objective_table,
+    read_objectives,
+)
 from foldfin.sweep.spec import MAX_POINTS, canonical_json
 from foldfin.sweep.variables import VARIABLE_TABLE, Variable, design_config, read_variables
 
@@ -304,9 +310,7 @@ TUNE_FILE = Table({
                         min_len=1),
     "condition": TableList(Table({"label": Text(), **{k: c.kind
                                                       for k, c in CONDITIONS.items()}})),
-    "objective": TableList(Table({
-        "metric": Text(choices=tuple(OBJECTIVE_METRICS)), "goal": Text(choices=("min", "max")),
-        "aggregate": Text(choices=AGGREGATES)}, required=("metric", "goal")), min_len=1),
+    "objective": objective_table(OBJECTIVE_METRICS),
     "algorithm": Table({
         "name": Text(choices=ALGORITHMS), "population": Integer(minimum=2),
         "budget": Integer(minimum=2), "seed": Integer(minimum=0, maximum=2**32 - 1)}),
@@ -849,17 +853,13 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
                 if variable.key in CONDITIONS[name].sets(value):
                     raise fail(where, f"variable[{k}].key", f"{variable.key} is set by "
                                f"condition[{c}].{name}; move it out of one of them")
-    objectives = []
-    for k, raw in enumerate(doc["objective"], start=1):
-        objective = TuneObjective(raw["metric"], raw["goal"], raw.get("aggregate", "max"))
-        if any(o.metric == objective.metric and o.aggregate == objective.aggregate
-               for o in objectives):
-            raise fail(where, f"objective[{k}].metric", f"{objective.metric} is an objective "
-                       "twice")
+
+    def measurable(objective: TuneObjective, path: str) -> None:
         if not any(c.kind in OBJECTIVE_METRICS[objective.metric].courses for c in courses):
-            raise fail(where, f"objective[{k}].metric", f"{objective.metric} applies to "
-                       f"none of the courses (all {courses[0].kind} courses)")
-        objectives.append(objective)
+            raise fail(where, path, f"{objective.metric} applies to none of the courses "
+                       f"(all {courses[0].kind} courses)")
+
+    objectives = read_objectives(doc["objective"], where, TuneObjective, "max", measurable)
     algo = doc.get("algorithm", {})
     name = algo.get("name", "nsga2")
     population = algo.get("population", 8)

@@ -85,7 +85,15 @@ from foldfin.formats.text import shown
 from foldfin.metrics import METRIC_UNITS
 from foldfin.model.scenario import check_run
 from foldfin.sweep.evaluations import EvaluationStore
-from foldfin.sweep.search import AGGREGATES, ALGORITHMS, BIG, aggregate, minimised
+from foldfin.sweep.search import (
+    AGGREGATES,
+    ALGORITHMS,
+    BIG,
+    aggregate,
+    minimised,
+    objective_table,
+    read_objectives,
+)
 from foldfin.sweep.spec import MAX_POINTS
 from foldfin.sweep.variables import (
     GEOMETRY_ARGS,
@@ -113,10 +121,7 @@ DESIGN_FILE = Table({
     "scenarios": Table({"modes": ListOf(Text(choices=MODES), min_len=1),
                         "frequencies": ListOf(Number(low=0.0, low_open=True, unit="Hz"),
                                               min_len=1)}),
-    "objective": TableList(Table({
-        "metric": Text(choices=METRICS), "goal": Text(choices=("min", "max")),
-        "aggregate": Text(choices=AGGREGATES),
-    }, required=("metric", "goal")), min_len=1),
+    "objective": objective_table(METRICS),
     "constraint": TableList(Table({
         "metric": Text(choices=METRICS), "expression": Text(what="an expression of fields"),
         "min": Number(), "max": Number(), "aggregate": Text(choices=AGGREGATES),
@@ -513,14 +518,7 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
     study = read_base(doc, where, folder)
     base, preset, label, fixed = study.config, study.preset, study.label, study.fixed
     variables = read_variables(doc["variable"], where, fixed)
-    objectives = []
-    for k, raw in enumerate(doc["objective"], start=1):
-        objective = Objective(raw["metric"], raw["goal"], raw.get("aggregate", "mean"))
-        if any(o.metric == objective.metric and o.aggregate == objective.aggregate
-               for o in objectives):
-            raise fail(where, f"objective[{k}].metric", f"{objective.metric} is an objective "
-                       "twice")
-        objectives.append(objective)
+    objectives = read_objectives(doc["objective"], where, Objective, "mean")
     constraints = []
     for k, raw in enumerate(doc.get("constraint", []), start=1):
         path = f"constraint[{k}]"
