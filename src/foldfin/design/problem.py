@@ -82,7 +82,7 @@ from foldfin.formats.schema import (
     validate,
 )
 from foldfin.formats.text import shown
-from foldfin.metrics import METRIC_UNITS
+from foldfin.metrics import DEPTH_METRIC_UNITS, METRIC_UNITS
 from foldfin.model.scenario import check_run
 from foldfin.sweep.evaluations import EvaluationStore
 from foldfin.sweep.search import (
@@ -104,14 +104,24 @@ from foldfin.sweep.variables import (
     read_variables,
 )
 
-__all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DESIGN_FILE", "METRICS", "Constraint",
+__all__ = ["AGGREGATES", "ALGORITHMS", "BIG", "DEPTH_METRICS", "DESIGN_FILE", "METRICS", "UNITS",
+           "Constraint",
            "DesignProblem", "Objective", "Scenario", "Score", "Variable", "check_count",
            "check_scenarios",
            "definition_hash",
            "design_config", "load_design", "problem_from_dict", "read_variable"]
 
 METRICS = tuple(name for name in METRIC_UNITS if name not in ("steady_from_s", "n_cycles"))
-"""The metrics an objective or a constraint may name (:class:`foldfin.metrics.Metrics`)."""
+"""The planar metrics an objective or a constraint may name (:class:`foldfin.metrics.Metrics`)."""
+
+DEPTH_METRICS = tuple(DEPTH_METRIC_UNITS)
+"""The metrics of a six-DOF robot's run an objective or a constraint may name as well
+(:class:`foldfin.metrics.DepthMetrics`: depth change per stroke, dive rate, heave, pitch and
+roll amplitudes, mean pitch and roll), where every design is a six-DOF robot
+(``body3d.dynamics = "six-dof"``)."""
+
+UNITS = {**METRIC_UNITS, **DEPTH_METRIC_UNITS}
+"""The unit of every metric of :data:`METRICS` and :data:`DEPTH_METRICS`."""
 
 DESIGN_FILE = Table({
     "title": Text(), "preset": Text(what="a preset name"), "fin": Text(what="a fin type"),
@@ -121,9 +131,10 @@ DESIGN_FILE = Table({
     "scenarios": Table({"modes": ListOf(Text(choices=MODES), min_len=1),
                         "frequencies": ListOf(Number(low=0.0, low_open=True, unit="Hz"),
                                               min_len=1)}),
-    "objective": objective_table(METRICS),
+    "objective": objective_table(METRICS + DEPTH_METRICS),
     "constraint": TableList(Table({
-        "metric": Text(choices=METRICS), "expression": Text(what="an expression of fields"),
+        "metric": Text(choices=METRICS + DEPTH_METRICS),
+        "expression": Text(what="an expression of fields"),
         "min": Number(), "max": Number(), "aggregate": Text(choices=AGGREGATES),
     })),
     "algorithm": Table({
@@ -161,7 +172,7 @@ class Objective:
 
     @property
     def label(self) -> str:
-        return f"{self.goal} {self.aggregate} {self.metric} ({METRIC_UNITS[self.metric]})"
+        return f"{self.goal} {self.aggregate} {self.metric} ({UNITS[self.metric]})"
 
 
 @dataclass(frozen=True)
@@ -584,6 +595,14 @@ def problem_from_dict(doc: Mapping[str, Any], where: str = "design",
                            f"design with it (the other variables at their low end) cannot be "
                            f"built or run: {exc}") from None
     corners.append(problem.config(problem.values([0.5] * len(variables))))
+    planar = next((c for c in corners if c.body3d.dynamics != "six-dof"), None)
+    for k, item in enumerate([*objectives, *constraints]):
+        if planar is not None and item.metric in DEPTH_METRICS:
+            path = (f"objective[{k + 1}].metric" if k < len(objectives)
+                    else f"constraint[{k - len(objectives) + 1}].metric")
+            raise fail(where, path, f"{item.metric} is a metric of the six-DOF robot, but "
+                       f"the designs run body3d.dynamics = {shown(planar.body3d.dynamics)}; "
+                       "set body3d.dynamics = \"six-dof\" in [fixed]")
     for k, constraint in enumerate(constraints, start=1):
         if constraint.expression is not None and not any(
                 math.isfinite(_evaluate(_tree(constraint.expression), c)) for c in corners):

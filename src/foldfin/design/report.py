@@ -25,10 +25,9 @@ import numpy as np
 
 from foldfin.config.presets import FIN_TYPES, get_config
 from foldfin.design.optimize import DesignResult
-from foldfin.design.problem import DesignProblem, Score
+from foldfin.design.problem import UNITS, DesignProblem, Score
 from foldfin.formats.document import Document, to_html, to_markdown
 from foldfin.formats.paths import write_bytes_atomic, write_text_atomic
-from foldfin.metrics import METRIC_UNITS
 from foldfin.sweep.evaluations import EvaluationStore, evaluate
 from foldfin.views.figure_files import png_bytes, pyplot
 
@@ -137,8 +136,8 @@ def _front_figure(result: DesignResult, refs: Sequence[Reference]) -> bytes:
                        marker="*" if k == 0 else "s", c=f"C{k + 1}", label=ref.label,
                        edgecolors="k", linewidths=0.5, zorder=5)
         oi, oj = problem.objectives[i], problem.objectives[j]
-        ax.set(xlabel=f"{columns[i]} ({METRIC_UNITS[oi.metric]}, {oi.goal})",
-               ylabel=f"{columns[j]} ({METRIC_UNITS[oj.metric]}, {oj.goal})")
+        ax.set(xlabel=f"{columns[i]} ({UNITS[oi.metric]}, {oi.goal})",
+               ylabel=f"{columns[j]} ({UNITS[oj.metric]}, {oj.goal})")
         ax.grid(True, alpha=0.3)
     axes[0][0].legend(fontsize="small", loc="best")
     fig.suptitle(problem.title)

@@ -13,7 +13,9 @@ doubles) and computes nothing twice. The file is checked, created and locked by
 
 Schema: ``meta(key, value)`` (``schema_version``, ``kind``, ``definition_hash``,
 ``definition``, ``foldfin_version``, ``created_at``); ``evaluations(key, config, status,
-message, <metrics>..., run_status, run_message, wall_s, worker, finished_at, run_id)``;
+message, <metrics>..., <depth metrics>..., run_status, run_message, wall_s, worker,
+finished_at, run_id)`` (the depth metrics NULL for a planar run; a store written without
+them holds planar runs only, and is read and written without them);
 ``runs(run_id, started_at, finished_at, foldfin_version, workers, n_recorded)``;
 ``log(id, run_id, key, status, wall_s, worker, finished_at)``.
 """
@@ -32,7 +34,7 @@ from foldfin.parallel.pool import WorkerDied, WorkerPool, imap_completed
 from foldfin.sweep import sqlite as db
 from foldfin.sweep.dask_run import config_outcomes
 from foldfin.sweep.spec import canonical_json
-from foldfin.sweep.sqlite import METRIC_COLUMNS, RUN_COLUMNS
+from foldfin.sweep.sqlite import DEPTH_COLUMNS, METRIC_COLUMNS, RUN_COLUMNS
 from foldfin.sweep.task import Outcome, run_point
 from foldfin.version import __version__
 
@@ -42,8 +44,8 @@ SCHEMA_VERSION = 1
 
 _TABLES = {"meta": "table", "evaluations": "table", "runs": "table", "log": "table"}
 _METRICS = [n for n in METRIC_COLUMNS if n not in ("status", "message")]
-_COLUMNS = ["key", "config", "status", "message", *_METRICS, *RUN_COLUMNS, "wall_s", "worker",
-            "finished_at", "run_id"]
+_COLUMNS = ["key", "config", "status", "message", *_METRICS, *DEPTH_COLUMNS, *RUN_COLUMNS,
+            "wall_s", "worker", "finished_at", "run_id"]
 
 
 def config_key(config: Mapping[str, Any]) -> str:
@@ -76,6 +78,7 @@ class EvaluationStore(db.StoreFile):
         if self.path is None:
             self.conn = db.connect(":memory:", self.what)
             self._build(self.conn)
+            self.columns = list(_COLUMNS)
             return
         target = db.target(self.path, must_exist=readonly, what=self.what)
         if target is None:
@@ -93,6 +96,8 @@ class EvaluationStore(db.StoreFile):
             conn.close()
             conn = db.connect(target, self.what)
         self.conn = conn
+        present = {row[1] for row in conn.execute("PRAGMA table_info(evaluations)")}
+        self.columns = [c for c in _COLUMNS if c not in DEPTH_COLUMNS or c in present]
         if exclusive:
             try:
                 self.lock_fd = db.lock(self.path, f"another {kind} study is running on this "
@@ -112,7 +117,8 @@ class EvaluationStore(db.StoreFile):
 
     def _build(self, conn: sqlite3.Connection) -> None:
         q = db.quote
-        metric_cols = ", ".join(f"{q(n)} {METRIC_COLUMNS[n]}" for n in _METRICS)
+        metric_cols = ", ".join(f"{q(n)} {t}" for n, t in [
+            *((n, METRIC_COLUMNS[n]) for n in _METRICS), *DEPTH_COLUMNS.items()])
         run_cols = ", ".join(f"{q(n)} {t}" for n, t in RUN_COLUMNS.items())
         with db.transaction(conn):
             conn.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
@@ -153,22 +159,25 @@ class EvaluationStore(db.StoreFile):
         finished = db.now()
         row = {"key": key, "config": canonical_json(config), "status": outcome["status"],
                "message": outcome.get("message") or "",
-               **{n: metrics.get(n) for n in _METRICS},
+               **{n: metrics.get(n) for n in (*_METRICS, *DEPTH_COLUMNS)},
                **{n: outcome.get(n) for n in RUN_COLUMNS},
                "wall_s": outcome.get("wall_s"), "worker": outcome.get("worker"),
                "finished_at": finished, "run_id": run_id}
-        cols = ", ".join(db.quote(n) for n in _COLUMNS)
+        cols = ", ".join(db.quote(n) for n in self.columns)
         with db.transaction(self.conn) as conn:
             conn.execute(f"INSERT OR REPLACE INTO evaluations ({cols}) VALUES "
-                         f"({', '.join('?' * len(_COLUMNS))})", [row[n] for n in _COLUMNS])
+                         f"({', '.join('?' * len(self.columns))})",
+                         [row[n] for n in self.columns])
             db.log_result(conn, run_id, key, row["status"], row["wall_s"], row["worker"],
                           finished)
 
     # ------------------------------------------------------------------ reading
     def outcomes(self, keys: Sequence[str] | None = None) -> dict[str, Outcome]:
         """Key -> the stored outcome (:func:`~foldfin.sweep.task.run_point`'s form; metrics
-        bitwise as computed), of ``keys`` where given (those not stored are left out)."""
-        select = ", ".join(db.quote(c) for c in _COLUMNS if c not in ("config",))
+        bitwise as computed, with the depth metrics where a six-DOF run measured any), of
+        ``keys`` where given (those not stored are left out)."""
+        names = [c for c in self.columns if c != "config"]
+        select = ", ".join(db.quote(c) for c in names)
         out: dict[str, Outcome] = {}
         if keys is None:
             rows = self.conn.execute(f"SELECT {select} FROM evaluations").fetchall()
@@ -179,13 +188,14 @@ class EvaluationStore(db.StoreFile):
                 chunk = unique[start:start + 500]
                 rows += self.conn.execute(f"SELECT {select} FROM evaluations WHERE key IN "
                                           f"({', '.join('?' * len(chunk))})", chunk).fetchall()
-        names = [c for c in _COLUMNS if c != "config"]
         for row in rows:
             values = dict(zip(names, row))
             metrics = None
             if any(values[n] is not None for n in _METRICS):
                 metrics = {n: values.get(n) for n in METRIC_COLUMNS}  # Metrics' field order
                 metrics["status"], metrics["message"] = values["status"], values["message"]
+                if any(values.get(n) is not None for n in DEPTH_COLUMNS):
+                    metrics.update({n: values[n] for n in DEPTH_COLUMNS})
             out[values["key"]] = {"status": values["status"], "message": values["message"],
                                   "metrics": metrics, "run_status": values["run_status"],
                                   "run_message": values["run_message"],
