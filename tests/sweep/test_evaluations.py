@@ -111,3 +111,23 @@ def test_batches_on_one_shared_pool_run_on_the_same_workers_and_give_the_same_ou
     # one worker or a Dask scheduler needs no pool
     with shared_pool(1) as none_one, shared_pool(4, scheduler="tcp://x:1") as none_dask:
         assert none_one is None and none_dask is None
+
+
+def test_a_store_written_without_the_depth_columns_resumes_its_planar_runs(tmp_path):
+    from foldfin.sweep.sqlite import DEPTH_COLUMNS
+
+    path = tmp_path / "design.sqlite"
+    with EvaluationStore(path, DEFINITION, "h1") as store:
+        first = evaluate(configs(2.0), store, store.begin_run(workers=1))
+    conn = sqlite3.connect(path)  # the store as it was written before it had them
+    for name in DEPTH_COLUMNS:
+        conn.execute(f'ALTER TABLE evaluations DROP COLUMN "{name}"')
+    conn.commit()
+    conn.close()
+    with EvaluationStore(path, DEFINITION, "h1") as store:
+        run = store.begin_run(workers=1)
+        again = evaluate(configs(2.0, 1.75), store, run)
+        assert len(store.log(run)) == 1  # the new configuration recorded without them
+    assert again[0] == first[0]
+    assert not set(DEPTH_COLUMNS) & set(again[1]["metrics"])
+    assert again[1]["metrics"] == run_point(configs(1.75)[0])["metrics"]
