@@ -30,6 +30,11 @@ Format (``docs/control.md``)::
     waypoints = [[2.25, 0.25], [2.25, 1.75], [0.75, 1.75], [0.75, 0.25]]   # m
     # or: headings = [[0.0, 0.0], [5.0, 45.0]]   # (from time s, heading deg)
     # or waypoints with depths (m, the six-DOF robot): [[2.25, 0.25, 0.3], ...]
+    # or one table per waypoint, in order (the same course, bitwise):
+    # [[waypoint]]
+    # x = 2.25                  # m
+    # y = 0.25                  # m
+    # depth = 0.3               # m below the surface (optional: every waypoint or none)
 
     [depth]                     # optional: depth control (the six-DOF robot; control/depth.py)
     actuator = "slider"         # slider, tilt or both
@@ -72,7 +77,16 @@ from foldfin.control.guidance import Tank
 from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
 from foldfin.control.planning import GUIDANCE_TABLE, Guidance, guidance_from_table
 from foldfin.control.schedule import SCHEDULES, scheduled_controller
-from foldfin.formats.schema import Anything, ListOf, Number, Table, Text, fail, validate
+from foldfin.formats.schema import (
+    Anything,
+    ListOf,
+    Number,
+    Table,
+    TableList,
+    Text,
+    fail,
+    validate,
+)
 from foldfin.model.command import APPLY
 from foldfin.model.scenario import STROKE_TOLERANCE, check_size
 
@@ -105,6 +119,9 @@ COURSE_FILE = Table({
     "waypoints": ListOf(_POINT, min_len=2, max_len=MAX_POINTS,
                         what=f"a list of 2 to {MAX_POINTS} [x, y] pairs or [x, y, depth] "
                         f"triples (m)"),
+    "waypoint": TableList(Table({"x": Number(unit="m"), "y": Number(unit="m"),
+                                 "depth": Number(unit="m")}, required=("x", "y")),
+                          min_len=2),
     "headings": ListOf(ListOf(Number(), min_len=2, max_len=2,
                               what="a pair [time s, heading deg]"), min_len=1,
                        max_len=MAX_POINTS,
@@ -201,9 +218,10 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
     """The course of a parsed COURSE.toml; ``where`` (the file's name) starts every message;
     ``folder`` resolves a relative ``config`` and ``controller.gains_file``. Raises
     ValueError with one line naming the field."""
-    doc = validate(COURSE_FILE, document, where)
+    doc = _waypoint_lists(validate(COURSE_FILE, document, where), where)
+    points = "waypoint" if "waypoint" in document else "waypoints"
     if "waypoints" in doc and "headings" in doc:
-        raise fail(where, "headings", "give waypoints or headings, not both")
+        raise fail(where, "headings", f"give {points} or headings, not both")
     base = read_base(doc, where, folder)
     config = base.fixed_config
     if "current" in doc:  # [current]: the configuration's current.* fields
@@ -221,7 +239,7 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
     guidance = guidance_from_table(doc.get("guidance", {}), where, tank)
-    depth, config = _depth_task(doc, config, where)
+    depth, config = _depth_task(doc, config, where, points)
     given = {**doc["controller"], "gains": {**course_gains(doc["controller"], where, folder),
                                             **doc["controller"].get("gains", {})}}
     ctl = scheduled_controller(given, base.fin, config, where)
@@ -243,10 +261,10 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
     previous = start[:2]
     for k, (x, y) in enumerate(course.waypoints, 1):
         if not course.inside(x, y):
-            raise fail(where, f"waypoints[{k}]", f"({x:g}, {y:g}) m lies outside the tank "
+            raise fail(where, f"{points}[{k}]", f"({x:g}, {y:g}) m lies outside the tank "
                        f"{tank}")
         if (x, y) == previous:
-            raise fail(where, f"waypoints[{k}]", f"({x:g}, {y:g}) m repeats the point before "
+            raise fail(where, f"{points}[{k}]", f"({x:g}, {y:g}) m repeats the point before "
                        f"it (the {'start' if k == 1 else f'waypoint {k - 1}'}): a segment "
                        f"needs two distinct ends")
         previous = (x, y)
@@ -287,17 +305,34 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
     return course
 
 
-def _depth_task(doc: dict[str, Any], config: Config, where: str
+def _waypoint_lists(doc: dict[str, Any], where: str) -> dict[str, Any]:
+    """``doc`` (validated) with its ``[[waypoint]]`` tables as the ``waypoints`` list they
+    stand for (``[x, y]`` or ``[x, y, depth]`` each, in order): one course, whichever form
+    the file wrote."""
+    if "waypoint" not in doc:
+        return doc
+    if "waypoints" in doc:
+        raise fail(where, "waypoint", "give waypoints or [[waypoint]] tables, not both")
+    tables = doc.pop("waypoint")
+    if len(tables) > MAX_POINTS:
+        raise fail(where, "waypoint", f"expected at most {MAX_POINTS} tables, got "
+                   f"{len(tables)}")
+    return {**doc, "waypoints": [[w["x"], w["y"], *([w["depth"]] if "depth" in w else [])]
+                                 for w in tables]}
+
+
+def _depth_task(doc: dict[str, Any], config: Config, where: str, points_key: str = "waypoints"
                 ) -> tuple[DepthSpec | None, Config]:
     """The course's depth task (``[depth]``, waypoint depths, ``start.depth``) and the
     configuration it runs: the six-DOF robot (``body3d.dynamics = "six-dof"``) starting at
-    ``start.depth``; (None, ``config``) for a planar course."""
+    ``start.depth``; (None, ``config``) for a planar course. ``points_key`` names the
+    waypoints in messages (``waypoint`` for the tables' form)."""
     table = doc.get("depth")
     points = doc.get("waypoints", ())
     given = {len(p) for p in points}
     if len(given) > 1:
         k = next(k for k, p in enumerate(points, 1) if len(p) != len(points[0]))
-        raise fail(where, f"waypoints[{k}]", "give a depth for every waypoint or for none")
+        raise fail(where, f"{points_key}[{k}]", "give a depth for every waypoint or for none")
     depths = tuple(p[2] for p in points) if given == {3} else ()
     start_depth = doc.get("start", {}).get("depth")
     if table is None and not depths:
@@ -332,7 +367,7 @@ def _depth_task(doc: dict[str, Any], config: Config, where: str
                        f"time before it ({last:g} s): times must increase")
         last = t
     named = [(f"depth.schedule[{k}]", d) for k, (_, d) in enumerate(schedule, 1)]
-    named += [(f"waypoints[{k}]", d) for k, d in enumerate(depths, 1)]
+    named += [(f"{points_key}[{k}]", d) for k, d in enumerate(depths, 1)]
     for name, d in named:
         if not 0.0 < d < floor:
             raise fail(where, name, f"depth {d:g} m lies outside the water (0, "
