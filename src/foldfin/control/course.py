@@ -40,7 +40,8 @@ Format (``docs/control.md``)::
     actuator = "slider"         # slider, tilt or both
     schedule = [[0.0, 0.1], [5.0, 0.4]]   # (from time s, depth m); or waypoint depths
     max_pitch_deg = 20.0        # deg
-    [depth.gains]               # control.depth.DEPTH_GAINS
+    gains_file = "tuned_depth.toml"   # optional: the depth gains foldfin tune wrote
+    [depth.gains]               # control.depth.DEPTH_GAINS, over the gains file's
     kz = 3.0
 
     [controller]
@@ -146,6 +147,7 @@ COURSE_FILE = Table({
                            max_len=MAX_POINTS,
                            what=f"a list of 1 to {MAX_POINTS} [time s, depth m] pairs"),
         "gains": Table(extra=Anything(), what="a table of gain = value"),
+        "gains_file": Text(what="a path to a gains file of the depth loop"),
     }),
 }, required=("time_limit", "controller"))
 """Every key of a COURSE.toml, typed (see the module's docstring)."""
@@ -239,7 +241,7 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
         except ValueError as exc:
             raise fail(where, "", str(exc)) from None
     guidance = guidance_from_table(doc.get("guidance", {}), where, tank)
-    depth, config = _depth_task(doc, config, where, points)
+    depth, config = _depth_task(doc, config, where, points, folder)
     given = {**doc["controller"], "gains": {**course_gains(doc["controller"], where, folder),
                                             **doc["controller"].get("gains", {})}}
     ctl = scheduled_controller(given, base.fin, config, where)
@@ -321,12 +323,13 @@ def _waypoint_lists(doc: dict[str, Any], where: str) -> dict[str, Any]:
                                  for w in tables]}
 
 
-def _depth_task(doc: dict[str, Any], config: Config, where: str, points_key: str = "waypoints"
-                ) -> tuple[DepthSpec | None, Config]:
+def _depth_task(doc: dict[str, Any], config: Config, where: str, points_key: str = "waypoints",
+                folder: Path | None = None) -> tuple[DepthSpec | None, Config]:
     """The course's depth task (``[depth]``, waypoint depths, ``start.depth``) and the
     configuration it runs: the six-DOF robot (``body3d.dynamics = "six-dof"``) starting at
     ``start.depth``; (None, ``config``) for a planar course. ``points_key`` names the
-    waypoints in messages (``waypoint`` for the tables' form)."""
+    waypoints in messages (``waypoint`` for the tables' form); ``folder`` resolves a relative
+    ``depth.gains_file``."""
     table = doc.get("depth")
     points = doc.get("waypoints", ())
     given = {len(p) for p in points}
@@ -374,7 +377,8 @@ def _depth_task(doc: dict[str, Any], config: Config, where: str, points_key: str
                        f"body3d.tank_depth = {floor:g}) m")
     try:
         spec = DepthSpec(actuator=table.get("actuator", "slider"),
-                         gains=dict(table.get("gains", {})),
+                         gains={**course_gains(table, where, folder, "depth"),
+                                **table.get("gains", {})},
                          max_pitch_deg=table.get("max_pitch_deg", 20.0), schedule=schedule,
                          depths=(config.body3d.start_depth, *depths) if depths else ())
     except ValueError as exc:

@@ -36,6 +36,10 @@ Format::
     high = 2.0                   # log = true: uniform in its logarithm
     start = 0.7                  # optional: the gain tuning starts from and is compared
                                  # with (default: the course's, or the controller's)
+    [[gain]]                     # or a gain of the depth loop (control.depth.DEPTH_GAINS,
+    name = "depth.kp_slider"     # units DEPTH_GAIN_UNITS), tuned on the courses with a
+    low = 0.005                  # depth task (their [depth.gains] under it)
+    high = 0.05
 
     [[variable]]                 # optional (co-design): a configuration field searched
     key = "panel.span"           # with the gains, as a DESIGN.toml's [[variable]]: any
@@ -58,8 +62,8 @@ Format::
     coefficients = {C_d = 1.3}   # factors on the nominal
 
     [[objective]]
-    metric = "settling_s"        # OBJECTIVE_METRICS
-    goal = "min"
+    metric = "settling_s"        # OBJECTIVE_METRICS (depth_settling_s, depth_rms_m, ...: of
+    goal = "min"                 # the courses with a depth task)
     aggregate = "max"            # over the cases: mean, min, max
 
     [algorithm]
@@ -92,8 +96,8 @@ from foldfin.config.params import FIELD_TYPES, Config
 from foldfin.config.presets import FIN_FIELDS, FIN_TYPES, fin_joint
 from foldfin.control.controllers import CONTROLLERS, GAIN_HIGH, GAIN_UNITS
 from foldfin.control.course import COURSE_FILE, Course, course_from_dict, load_course
-from foldfin.control.depth import DepthSpec
-from foldfin.control.gains_file import write_gains
+from foldfin.control.depth import DEPTH_GAIN_UNITS, DEPTH_GAINS, DepthSpec
+from foldfin.control.gains_file import DEPTH_LOOP, write_gains
 from foldfin.control.guidance import Tank
 from foldfin.control.navigation import NAVIGATION_TABLE, NavigationSpec, navigation_from_table
 from foldfin.control.planning import Guidance
@@ -124,7 +128,7 @@ from foldfin.sweep.search import (
 from foldfin.sweep.spec import MAX_POINTS, canonical_json
 from foldfin.sweep.variables import VARIABLE_TABLE, Variable, design_config, read_variables
 
-__all__ = ["COEFFICIENTS", "CONDITIONS",
+__all__ = ["COEFFICIENTS", "CONDITIONS", "DEPTH_PREFIX",
            "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
            "ObjectiveMetric", "TuneObjective", "TuneProblem", "TuneStore", "case_point",
            "compromise", "evaluate_gains", "load_tune", "loop_margins", "run_case",
@@ -256,7 +260,7 @@ class ObjectiveMetric:
     """Of :meth:`foldfin.control.scoring.CourseMetrics.to_dict`."""
 
 
-_HEADING, _PATH = ("heading",), ("path",)
+_HEADING, _PATH, _DEPTH = ("heading",), ("path",), ("depth",)
 
 OBJECTIVE_METRICS: dict[str, ObjectiveMetric] = {
     "settling_s": ObjectiveMetric("s", _HEADING, _steps("settling_time_s")),
@@ -266,10 +270,47 @@ OBJECTIVE_METRICS: dict[str, ObjectiveMetric] = {
     "cross_track_max_m": ObjectiveMetric("m", _PATH, _field("cross_track_max_m")),
     "time_to_finish_s": ObjectiveMetric("s", _PATH, _field("time_to_finish_s")),
     "energy_j": ObjectiveMetric("J", _HEADING + _PATH, _field("energy_j")),
+    "depth_settling_s": ObjectiveMetric("s", _DEPTH, _field("depth_settling_s")),
+    "depth_rms_m": ObjectiveMetric("m", _DEPTH, _field("depth_rms_m")),
+    "depth_max_error_m": ObjectiveMetric("m", _DEPTH, _field("depth_max_error_m")),
+    "pitch_max_deg": ObjectiveMetric("deg", _DEPTH, _field("pitch_max_deg")),
 }
 """The metrics an objective may name: of a heading schedule, its worst step's settling time
 (s), overshoot (%) and rise time (s); of a path, the cross-track RMS and largest error (m)
-and the time to finish (s); of any course, the motors' energy (J)."""
+and the time to finish (s); of any course, the motors' energy (J); of a course with a depth
+task (``depth``), the depth's settling time (s), its RMS and largest error after it (m) and
+the largest pitch (deg) (:class:`~foldfin.control.scoring.CourseMetrics`)."""
+
+DEPTH_PREFIX = "depth."
+"""A ``[[gain]]`` name with this prefix is a gain of the depth loop (``depth.kz``:
+:data:`foldfin.control.depth.DEPTH_GAINS`' ``kz``), tuned on the courses with a depth task."""
+
+
+def course_kinds(course: Course) -> tuple[str, ...]:
+    """The kinds of course ``course`` is, for :attr:`ObjectiveMetric.courses`: its
+    :attr:`~foldfin.control.course.Course.kind`, and ``"depth"`` with a depth task."""
+    return (course.kind, *(_DEPTH if course.depth is not None else ()))
+
+
+def gain_unit(name: str) -> str:
+    """The unit of the tuned gain ``name`` (a controller's, or a depth loop's with
+    :data:`DEPTH_PREFIX`)."""
+    if name.startswith(DEPTH_PREFIX):
+        return DEPTH_GAIN_UNITS[name.removeprefix(DEPTH_PREFIX)]
+    return GAIN_UNITS[name]
+
+
+def with_gains(course: Course, gains: Mapping[str, float]) -> Course:
+    """``course`` with the tuned ``gains`` over its own: the controller's, and the depth
+    loop's (:data:`DEPTH_PREFIX`) over its depth task's where it has one."""
+    heading = {k: v for k, v in gains.items() if not k.startswith(DEPTH_PREFIX)}
+    depth = {k.removeprefix(DEPTH_PREFIX): v for k, v in gains.items()
+             if k.startswith(DEPTH_PREFIX)}
+    course = dataclasses.replace(course, gains={**course.gains, **heading})
+    if depth and course.depth is not None:
+        course = dataclasses.replace(course, depth=dataclasses.replace(
+            course.depth, gains={**course.depth.gains, **depth}))
+    return course
 
 
 @dataclass(frozen=True)
@@ -320,8 +361,9 @@ TUNE_FILE = Table({
 
 @dataclass(frozen=True)
 class GainVariable:
-    """A tuned gain between ``low`` and ``high`` (its unit, :data:`GAIN_UNITS`; ``log``:
-    uniform in its logarithm)."""
+    """A tuned gain between ``low`` and ``high`` (its unit, :func:`gain_unit`; ``log``:
+    uniform in its logarithm); ``key`` a gain of the controller, or of the depth loop with
+    :data:`DEPTH_PREFIX`."""
 
     key: str
     low: float
@@ -522,10 +564,15 @@ class TuneProblem:
 
     @property
     def start_gains(self) -> dict[str, float]:
-        """The tuned gains' ``start`` values, else as the first course gives them, else the
-        controller's defaults."""
-        own = self.courses[0].gains
-        defaults = CONTROLLERS[self.controller].GAINS
+        """The tuned gains' ``start`` values, else as the first course gives them (a depth
+        gain: the first course with a depth task), else the controller's (the depth loop's)
+        defaults."""
+        own = dict(self.courses[0].gains)
+        defaults = dict(CONTROLLERS[self.controller].GAINS)
+        depth = next((c.depth for c in self.courses if c.depth is not None), None)
+        if depth is not None:
+            own.update({DEPTH_PREFIX + k: v for k, v in depth.gains.items()})
+        defaults.update({DEPTH_PREFIX + k: v for k, v in DEPTH_GAINS.items()})
         return {v.key: float(v.start if v.start is not None else own.get(v.key, defaults[v.key]))
                 for v in self.gain_variables}
 
@@ -592,11 +639,18 @@ class TuneProblem:
         :func:`case_point` of each case with the gains over its course's, and its
         configuration with the fields (:meth:`case_config`)."""
         tuned, fields = self.split(candidate)
+        heading = {k: v for k, v in tuned.items() if not k.startswith(DEPTH_PREFIX)}
+        depth = {k.removeprefix(DEPTH_PREFIX): v for k, v in tuned.items()
+                 if k.startswith(DEPTH_PREFIX)}
+        points = [{**p, "gains": {**p["gains"], **heading}} for p in self.case_points]
+        if depth:
+            points = [p if p["depth"] is None else
+                      {**p, "depth": {**p["depth"], "gains": {**p["depth"]["gains"], **depth}}}
+                      for p in points]
         if not fields:
-            return [{**p, "gains": {**p["gains"], **tuned}} for p in self.case_points]
-        return [{**p, "config": self.case_config(case, fields).to_dict(),
-                 "gains": {**p["gains"], **tuned}}
-                for p, case in zip(self.case_points, self.cases)]
+            return points
+        return [{**p, "config": self.case_config(case, fields).to_dict()}
+                for p, case in zip(points, self.cases)]
 
     def score(self, outcomes: Sequence[Mapping[str, Any]]
               ) -> tuple[tuple[float, ...], str, str, float]:
@@ -701,7 +755,7 @@ def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
     best = compromise(problem, rows, front)
     if best is None:
         return written
-    keys = [v.key for v in problem.gain_variables]
+    keys = [v.key for v in problem.gain_variables if not v.key.startswith(DEPTH_PREFIX)]
     fixed = {k: v for k, v in problem.courses[0].gains.items() if k not in keys}
     written.append(write_gains(directory / "tuned.toml", problem.controller,
                                {**fixed, **{k: rows[best][k] for k in keys}},
@@ -721,6 +775,17 @@ def write_tuned(problem: TuneProblem, rows: Sequence[Mapping[str, Any]],
                                    header=f"{problem.title}: candidate {best}, the front's "
                                           f"compromise, for {course.title}; written by "
                                           "foldfin tune"))
+    depth_keys = [v.key for v in problem.gain_variables if v.key.startswith(DEPTH_PREFIX)]
+    if depth_keys:
+        course = next(c for c in problem.courses if c.depth is not None)
+        for name, index, what in [("tuned_depth.toml", best, "the front's compromise"),
+                                  *((f"front/depth_gains_{rank}.toml", index, "front candidate")
+                                    for rank, index in enumerate(front, start=1))]:
+            tuned = with_gains(course, {k: rows[index][k] for k in depth_keys})
+            written.append(write_gains(directory / name, DEPTH_LOOP, tuned.depth.gains,
+                                       header=f"{problem.title}: candidate {index}, {what}, "
+                                              f"the depth loop of {course.title}; written by "
+                                              "foldfin tune"))
     fields = [v.key for v in problem.field_variables]
     if fields:
         base = problem.courses[0]
@@ -741,9 +806,10 @@ def loop_margins(problem: TuneProblem, gain_sets: Mapping[str, Mapping[str, floa
     course's configuration under it; :func:`foldfin.control.yaw_model.identify_yaw_model`)
     with each of ``gain_sets`` (label -> the tuned gains, and the candidate's fields where it
     sets any; the rest the course's): one row each, with the fields, the yaw model's K
-    (rad/s), T and tau (s). None for a controller without a heading loop (``kp``)."""
+    (rad/s), T and tau (s). None for a controller without a heading loop (``kp``), or where
+    the first course has a depth task (the yaw model is the planar robot's)."""
     course = problem.courses[0]
-    if "kp" not in CONTROLLERS[problem.controller].GAINS:
+    if "kp" not in CONTROLLERS[problem.controller].GAINS or course.depth is not None:
         return []
     out = []
     models: dict[str, Any] = {}  # configuration JSON -> its yaw model, identified once
@@ -756,8 +822,8 @@ def loop_margins(problem: TuneProblem, gain_sets: Mapping[str, Mapping[str, floa
             if key not in models:
                 models[key] = identify_yaw_model(config)
             model = models[key]
-            controller = dataclasses.replace(course, config=config,
-                                             gains={**course.gains, **tuned}).make_controller()
+            controller = with_gains(dataclasses.replace(course, config=config),
+                                    tuned).make_controller()
             loop = heading_loop(model, controller.gains, controller.control_period)
             out.append({"condition": condition.label, "gains": label, **fields,
                         **{k: float(v) for k, v in controller.gains.items()},
@@ -808,7 +874,10 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
     for k, raw in enumerate(doc["gain"], start=1):
         path = f"gain[{k}]"
         name = raw["name"]
-        if name not in gains_of:
+        if name.startswith(DEPTH_PREFIX) and name.removeprefix(DEPTH_PREFIX) not in DEPTH_GAINS:
+            raise fail(where, f"{path}.name", f"{shown(name)} is not a gain of the depth loop; "
+                       f"known: {', '.join(DEPTH_PREFIX + k for k in DEPTH_GAINS)}")
+        if not name.startswith(DEPTH_PREFIX) and name not in gains_of:
             raise fail(where, f"{path}.name", f"{shown(name)} is not a gain of {controller}; "
                        f"known: {', '.join(gains_of) or 'none'}")
         if any(v.key == name for v in variables):
@@ -819,17 +888,23 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
         low, high = float(raw["low"]), float(raw["high"])
         if not low < high:
             raise fail(where, path, f"low ({shown(raw['low'])}) must be below high "
-                       f"({shown(raw['high'])}) ({GAIN_UNITS[name]})")
+                       f"({shown(raw['high'])}) ({gain_unit(name)})")
         if name in GAIN_HIGH and high > GAIN_HIGH[name]:
             raise fail(where, f"{path}.high", f"expected at most {GAIN_HIGH[name]:g} "
-                       f"({GAIN_UNITS[name]}), got {shown(raw['high'])}")
+                       f"({gain_unit(name)}), got {shown(raw['high'])}")
         if raw.get("log", False) and low <= 0:
             raise fail(where, f"{path}.low", f"a log scale needs low > 0, got "
                        f"{shown(raw['low'])}")
         variables.append(GainVariable(name, low, high, raw.get("log", False),
                                       raw.get("start")))
-    courses = tuple(_read_course(raw, k, doc, where, folder, [v.key for v in variables])
+    courses = tuple(_read_course(raw, k, doc, where, folder,
+                                 [v.key for v in variables
+                                  if not v.key.startswith(DEPTH_PREFIX)])
                     for k, raw in enumerate(doc["course"], start=1))
+    for k, variable in enumerate(variables, start=1):
+        if variable.key.startswith(DEPTH_PREFIX) and all(c.depth is None for c in courses):
+            raise fail(where, f"gain[{k}].name", f"{variable.key} is a gain of the depth loop, "
+                       "but no course has a depth task ([depth], or waypoints with depths)")
     fixed_gains = doc["controller"].get("gains", {})
     courses = tuple(dataclasses.replace(c, gains={**c.gains, **fixed_gains})
                     if c.controller == controller else c for c in courses)
@@ -855,9 +930,12 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
                                f"condition[{c}].{name}; move it out of one of them")
 
     def measurable(objective: TuneObjective, path: str) -> None:
-        if not any(c.kind in OBJECTIVE_METRICS[objective.metric].courses for c in courses):
+        kinds = OBJECTIVE_METRICS[objective.metric].courses
+        if not any(set(course_kinds(c)) & set(kinds) for c in courses):
+            what = ("none has a depth task" if kinds == _DEPTH
+                    else f"all {courses[0].kind} courses")
             raise fail(where, path, f"{objective.metric} applies to none of the courses "
-                       f"(all {courses[0].kind} courses)")
+                       f"({what})")
 
     objectives = read_objectives(doc["objective"], where, TuneObjective, "max", measurable)
     algo = doc.get("algorithm", {})
@@ -891,7 +969,8 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
         try:
             check_size(case.config.with_overrides({"run.duration": case.time_limit}))
             for gains in (*(problem.split(c)[0] for c in corners), problem.start_gains):
-                dataclasses.replace(case, gains={**case.gains, **gains}).make_controller()
+                tuned = with_gains(case, gains)
+                tuned.make_depth_controller(tuned.make_controller().control_period)
         except ValueError as exc:
             raise fail(where, f"condition[{condition + 1}]" if doc.get("condition")
                        else f"course[{course + 1}]", f"{case.title}: {exc}") from None
