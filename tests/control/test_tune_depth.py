@@ -21,8 +21,9 @@ from tune_app import invoke, rows
 
 from foldfin.control import load_course, run_course
 from foldfin.control.controllers import CONTROLLERS
+from foldfin.control.course import course_from_dict
 from foldfin.control.depth import DEPTH_GAINS
-from foldfin.control.tuning import load_tune, tune_from_dict
+from foldfin.control.tuning import tune_from_dict
 
 EXAMPLES = Path(__file__).parents[2] / "examples"
 
@@ -53,7 +54,10 @@ DIVE = textwrap.dedent("""
     time_limit = 6.0
     headings = [[0.0, 0.0]]
     start = { depth = 0.1 }
-    depth = { actuator = "slider", schedule = [[0.0, 0.1], [1.0, 0.2]], gains = { kd_slider = 0.03 } }
+    [course.depth]
+    actuator = "slider"
+    schedule = [[0.0, 0.1], [1.0, 0.2]]
+    gains = { kd_slider = 0.03 }
     [[objective]]
     metric = "depth_settling_s"
     goal = "min"
@@ -194,7 +198,7 @@ def test_a_killed_depth_tuning_resumes_to_bitwise_identical_tables(tmp_path, who
      "depth.gains.lookahead: expected a distance > 0 m, got 0.0"),
 ])
 def test_bad_depth_tunings_are_refused_naming_the_field(change, message):
-    with pytest.raises(ValueError, match=re.escape(f"TUNE.toml: ") + ".*" + re.escape(message)):
+    with pytest.raises(ValueError, match=re.escape("TUNE.toml: ") + ".*" + re.escape(message)):
         tune_from_dict(change(tomllib.loads(DIVE)), "TUNE.toml")
 
 
@@ -215,3 +219,14 @@ def test_the_example_runs_at_a_small_size(tmp_path):
     assert start["feasible"] == "True"  # the example's start settles under both conditions
     if result.exit_code == 0:
         assert tomllib.loads((out / "tuned_depth.toml").read_text())["controller"] == "depth"
+
+
+def test_a_depth_gains_file_of_a_controller_is_refused(tmp_path):
+    (tmp_path / "tuned.toml").write_text('controller = "heading-pid"\n[gains]\nkp = 1.0\n')
+    doc = tomllib.loads(DIVE)["course"][0]
+    doc = {**doc, "preset": "paper", "fin": "T2", "controller": {"name": "heading-pid"},
+           "depth": {**doc["depth"], "gains_file": "tuned.toml"}}
+    with pytest.raises(ValueError, match=re.escape(
+            f"COURSE.toml: depth.gains_file: {tmp_path / 'tuned.toml'} holds gains of "
+            "heading-pid, not of depth")):
+        course_from_dict(doc, "COURSE.toml", tmp_path)
