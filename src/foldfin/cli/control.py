@@ -27,7 +27,9 @@ compromise, :func:`foldfin.control.tuning.compromise`: a gains file a course rea
 ``[controller] gains_file``) and ``front/gains_<k>.toml``; a course of another controller
 gets ``tuned_<controller>.toml``, and a tuning with ``[[variable]]`` (co-design: the fin with
 the gains) ``tuned_config.toml`` and ``front/config_<k>.toml``, configuration files a course
-reads (``config = ...``). Rerunning resumes from the store, bitwise. Exit status as
+reads (``config = ...``); a tuning of the depth loop's gains (``depth.<gain>``)
+``tuned_depth.toml`` and ``front/depth_gains_<k>.toml``, gains files a course reads with
+``[depth] gains_file``. Rerunning resumes from the store, bitwise. Exit status as
 ``foldfin optimize``'s: 0 when it ran, 1 when no candidate is feasible, 2 on bad input
 (before anything runs or is written).
 """
@@ -162,7 +164,7 @@ def tune_command(
         "--out", metavar="DIR",
         help="Output directory: tune.sqlite (the store), candidates.csv, front.csv, "
              "convergence.csv, start.csv, tuned.toml, front/gains_<k>.toml (with "
-             "[[variable]]: tuned_config.toml).")],
+             "[[variable]]: tuned_config.toml; with depth gains: tuned_depth.toml).")],
     workers: design.Workers = None,
     budget: Annotated[int | None, typer.Option(
         "--budget", metavar="N", min=2,

@@ -131,7 +131,8 @@ from foldfin.sweep.variables import VARIABLE_TABLE, Variable, design_config, rea
 __all__ = ["COEFFICIENTS", "CONDITIONS", "DEPTH_PREFIX",
            "OBJECTIVE_METRICS", "TUNE_FILE", "Condition", "ConditionKind", "GainVariable",
            "ObjectiveMetric", "TuneObjective", "TuneProblem", "TuneStore", "case_point",
-           "compromise", "evaluate_gains", "load_tune", "loop_margins", "run_case",
+           "compromise", "course_kinds", "evaluate_gains", "gain_unit", "load_tune",
+           "loop_margins", "run_case", "split_depth", "with_gains",
            "tune_from_dict", "write_tuned"]
 
 
@@ -300,12 +301,19 @@ def gain_unit(name: str) -> str:
     return GAIN_UNITS[name]
 
 
+def split_depth(gains: Mapping[str, float]) -> tuple[dict[str, float], dict[str, float]]:
+    """``(the controller's, the depth loop's)`` of the tuned ``gains``: the depth loop's by
+    their names in :data:`~foldfin.control.depth.DEPTH_GAINS` (without
+    :data:`DEPTH_PREFIX`)."""
+    return ({k: v for k, v in gains.items() if not k.startswith(DEPTH_PREFIX)},
+            {k.removeprefix(DEPTH_PREFIX): v for k, v in gains.items()
+             if k.startswith(DEPTH_PREFIX)})
+
+
 def with_gains(course: Course, gains: Mapping[str, float]) -> Course:
     """``course`` with the tuned ``gains`` over its own: the controller's, and the depth
     loop's (:data:`DEPTH_PREFIX`) over its depth task's where it has one."""
-    heading = {k: v for k, v in gains.items() if not k.startswith(DEPTH_PREFIX)}
-    depth = {k.removeprefix(DEPTH_PREFIX): v for k, v in gains.items()
-             if k.startswith(DEPTH_PREFIX)}
+    heading, depth = split_depth(gains)
     course = dataclasses.replace(course, gains={**course.gains, **heading})
     if depth and course.depth is not None:
         course = dataclasses.replace(course, depth=dataclasses.replace(
@@ -639,9 +647,7 @@ class TuneProblem:
         :func:`case_point` of each case with the gains over its course's, and its
         configuration with the fields (:meth:`case_config`)."""
         tuned, fields = self.split(candidate)
-        heading = {k: v for k, v in tuned.items() if not k.startswith(DEPTH_PREFIX)}
-        depth = {k.removeprefix(DEPTH_PREFIX): v for k, v in tuned.items()
-                 if k.startswith(DEPTH_PREFIX)}
+        heading, depth = split_depth(tuned)
         points = [{**p, "gains": {**p["gains"], **heading}} for p in self.case_points]
         if depth:
             points = [p if p["depth"] is None else
@@ -876,7 +882,7 @@ def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
         name = raw["name"]
         if name.startswith(DEPTH_PREFIX) and name.removeprefix(DEPTH_PREFIX) not in DEPTH_GAINS:
             raise fail(where, f"{path}.name", f"{shown(name)} is not a gain of the depth loop; "
-                       f"known: {', '.join(DEPTH_PREFIX + k for k in DEPTH_GAINS)}")
+                       f"known: {', '.join(DEPTH_PREFIX + g for g in DEPTH_GAINS)}")
         if not name.startswith(DEPTH_PREFIX) and name not in gains_of:
             raise fail(where, f"{path}.name", f"{shown(name)} is not a gain of {controller}; "
                        f"known: {', '.join(gains_of) or 'none'}")
