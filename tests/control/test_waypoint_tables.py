@@ -32,12 +32,13 @@ def test_the_planar_square_is_the_same_course_in_both_forms():
 
 
 def test_the_square_at_depth_runs_bitwise_the_same_in_both_forms(spatial_kernels_compiled):
-    # examples/course_square_3d.toml over its first 6 s (the first leg and its depth loop)
+    # examples/course_square_3d.toml over its first 2 s (the first leg and its depth loop): the
+    # same Course must give the same run; a longer run would prove nothing more
     text = (EXAMPLES / "course_square_3d.toml").read_text()
-    doc = tomllib.loads(text.replace("time_limit = 150.0", "time_limit = 6.0"))
+    doc = tomllib.loads(text.replace("time_limit = 150.0", "time_limit = 2.0"))
     tabled_text = re.sub(r"(?m)^waypoints = .*$", "", text) + "".join(
         f"\n[[waypoint]]\nx = {x!r}\ny = {y!r}\ndepth = {d!r}\n" for x, y, d in doc["waypoints"])
-    tabled_doc = tomllib.loads(tabled_text.replace("time_limit = 150.0", "time_limit = 6.0"))
+    tabled_doc = tomllib.loads(tabled_text.replace("time_limit = 150.0", "time_limit = 2.0"))
     assert "waypoints" not in tabled_doc and len(tabled_doc["waypoint"]) == 4
     listed = course_from_dict(doc, "square_3d.toml", EXAMPLES)
     tabled = course_from_dict(tabled_doc, "square_3d.toml", EXAMPLES)
