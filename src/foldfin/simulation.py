@@ -21,7 +21,15 @@ import numpy as np
 from numba import njit
 
 from foldfin.config.params import Config
-from foldfin.integrators import STATUS_TEXT, TABLEAUS, Tolerances, integrate
+from foldfin.integrators import (
+    ROSENBROCKS,
+    STATUS_TEXT,
+    TABLEAUS,
+    Rosenbrock,
+    Tolerances,
+    integrate,
+    integrate_w,
+)
 from foldfin.integrators.driver import (
     STATUS_MAX_STEPS,
     STATUS_NONFINITE,
@@ -123,6 +131,28 @@ def integrate_spatial_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D,
     (:mod:`foldfin.model.flexible.spatial`)."""
     return integrate(spatial_flexible.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0,
                      t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True, nogil=True)
+def integrate_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks,
+                         t_out, h_init, tol, y_max):
+    """:func:`integrate_flexible` with the Rosenbrock-W method (``a`` .. ``error_order`` of a
+    :class:`~foldfin.integrators.Rosenbrock`; :func:`foldfin.integrators.integrate_w`)."""
+    vel, pos = flexible_engine.stiff_slots(P)
+    return integrate_w(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms, a, c,
+                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
+                       h_init, tol, y_max, vel, pos)
+
+
+@njit(cache=True, nogil=True)
+def integrate_spatial_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W,
+                                 breaks, t_out, h_init, tol, y_max):
+    """:func:`integrate_spatial_flexible` with the Rosenbrock-W method (as
+    :func:`integrate_flexible_w`)."""
+    vel, pos = spatial_flexible.stiff_slots(P)
+    return integrate_w(spatial_flexible.rhs, robot.on_break, spatial_flexible.stiff_terms, a, c,
+                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
+                       h_init, tol, y_max, vel, pos)
 
 
 @njit(cache=True)
@@ -508,8 +538,14 @@ class Stepper:
     def __init__(self, config: Config, y0: np.ndarray | None = None):
         s = config.solver
         self.config = config
-        self.tableau = TABLEAUS[s.method]
-        adaptive = self.tableau.adaptive
+        name = s.method
+        w_method = name in ROSENBROCKS
+        if w_method and not flexible(config):
+            raise ValueError(f"solver.method: {name!r} needs bending panels (panel.segments "
+                             f"> 1), got panel.segments = {config.panel.segments}")
+        self.tableau = ROSENBROCKS[name] if w_method else TABLEAUS[name]
+        adaptive = w_method or self.tableau.adaptive
+        self.adaptive = adaptive
         self.y_max = state_bounds(config)[0]
         self.tolerances = Tolerances(s.rtol, s.atol,
                                      step_floor(config) if adaptive else s.min_step,
@@ -519,7 +555,8 @@ class Stepper:
             self.y = (spatial_flexible.start_state(config) if y0 is None
                       else check_state(y0, config))
             self.W = spatial_flexible.new_work(spatial_flexible.n_nu(config))
-            self.integrate = integrate_spatial_flexible
+            self.integrate = integrate_spatial_flexible_w if w_method else \
+                integrate_spatial_flexible
         elif spatial(config):
             self.P = robot.pack_robot(config)
             self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
@@ -530,7 +567,7 @@ class Stepper:
             self.y = (np.concatenate([initial_state(config), np.zeros(8 * n_bending(config))])
                       if y0 is None else check_state(y0, config))
             self.W = flexible_engine.new_work(n_nu(config))
-            self.integrate = integrate_flexible
+            self.integrate = integrate_flexible_w if w_method else integrate_flexible
         else:
             self.P = pack(config)
             self.y = initial_state(config) if y0 is None else check_state(y0)
@@ -558,12 +595,15 @@ class Stepper:
         t0 = self.t
         budget = s.max_steps - self.stats["n_steps"] - self.stats["n_rejected"]
         cap = budget
-        if tab.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
+        if self.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
             cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
             cap = min(budget, s.max_steps_per_cycle * cycles)
-        out = self.integrate(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1,
-                             self.y, self.P, self.D, self.W, breaks, t_out, self.h,
-                             self.tolerances._replace(max_steps=cap), self.y_max)
+        if isinstance(tab, Rosenbrock):
+            coefficients = (tab.a, tab.c, tab.m, tab.e, tab.gamma, tab.nodes, tab.error_order)
+        else:
+            coefficients = (tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive)
+        out = self.integrate(*coefficients, t0, t1, self.y, self.P, self.D, self.W, breaks,
+                             t_out, self.h, self.tolerances._replace(max_steps=cap), self.y_max)
         self.stats["n_steps"] += int(out.n_steps)
         self.stats["n_rejected"] += int(out.n_rejected)
         self.stats["n_rhs"] += int(out.n_rhs)

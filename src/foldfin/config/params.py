@@ -657,7 +657,9 @@ class Solver(_Validated):
     _section = "solver"
 
     method: str = "dopri5"
-    """"dopri5" (adaptive Dormand-Prince 5(4)) or "rk4" (fixed step)."""
+    """"dopri5" (adaptive Dormand-Prince 5(4)), "ros34pw2" (the adaptive linearly implicit
+    Rosenbrock-W 3(2) method, for bending panels, ``panel.segments`` > 1: the bending springs
+    and dampers do not bound its step) or "rk4" (fixed step)."""
     rtol: float = 1e-6
     """Relative tolerance of the adaptive method, dimensionless."""
     atol: float = 1e-8
@@ -709,7 +711,7 @@ class Solver(_Validated):
     _positive = ("rtol", "atol", "dt", "max_steps", "min_step", "max_speed", "max_rate",
                  "max_angle", "min_step_per_period", "max_steps_per_cycle")
     _nonnegative = ("max_wall_time",)
-    _choices = {"method": ("dopri5", *FIXED_STEP_METHODS)}
+    _choices = {"method": ("dopri5", "ros34pw2", *FIXED_STEP_METHODS)}
 
     @property
     def fixed_step(self) -> bool:

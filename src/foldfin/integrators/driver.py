@@ -14,7 +14,7 @@ Numba caching: findings and the recommended pattern (numba 0.68)
   driver ``cache=True`` and not inlined: the model pattern recompiles in every process,
   ~12 s each time.
 * Fix used here: every function that receives ``rhs``/``on_break`` (:func:`integrate`,
-  :func:`rk_step`, :func:`_initial_step`, :func:`_cross_breaks`) is
+  :func:`rk_step`, :func:`initial_step`, :func:`_cross_breaks`) is
   ``@njit(inline="always")``. Numba then splices the driver's IR into the caller, the calls
   ``rhs(...)`` become direct calls of the caller's global function, and the caller caches
   normally. The rhs-independent helpers are ``cache=True``. Measured (2 cores): the
@@ -99,8 +99,10 @@ from numba import njit
 from foldfin.integrators.tableau import compiled_orders, is_fsal
 
 __all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
-           "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "integrate", "no_break",
-           "rk_step"]
+           "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "accepted_factor",
+           "collapsed", "copy_into", "emit_inside", "emit_reached", "error_norm",
+           "first_beyond", "first_nonfinite", "initial_step", "integrate", "no_break",
+           "rejected_factor", "rk_step", "step_error"]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
@@ -230,7 +232,7 @@ def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, W, K, y_sta
 
 
 @njit(cache=True)
-def _error_norm(y, y_new, y_err, rtol, atol):
+def error_norm(y, y_new, y_err, rtol, atol):
     """Scaled RMS norm (HNW I, Sec. II.4) and the index of the largest scaled component."""
     n = y.shape[0]
     acc = 0.0
@@ -248,7 +250,7 @@ def _error_norm(y, y_new, y_err, rtol, atol):
 
 
 @njit(inline="always")
-def _initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_max, y1, f1):
+def initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_max, y1, f1):
     """Starting step size heuristic of HNW I, Sec. II.4 (returns (h, n_rhs_evaluations)).
 
     ``h_max`` (s) is the distance to the first stop (break or end); the probe step and the
@@ -287,13 +289,13 @@ def _initial_step(rhs, t0, y0, f0, P, D, W, q, rtol, atol, h_max, y1, f1):
 
 
 @njit(cache=True)
-def _copy(dst, src):
+def copy_into(dst, src):
     for k in range(src.shape[0]):
         dst[k] = src[k]
 
 
 @njit(cache=True)
-def _first_nonfinite(v):
+def first_nonfinite(v):
     for k in range(v.shape[0]):
         if not np.isfinite(v[k]):
             return k
@@ -301,7 +303,7 @@ def _first_nonfinite(v):
 
 
 @njit(cache=True)
-def _first_beyond(v, v_max):
+def first_beyond(v, v_max):
     """The first k with |v[k]| > v_max[k], or -1 (a NaN is never beyond: it is caught as
     non-finite)."""
     for k in range(v.shape[0]):
@@ -311,7 +313,7 @@ def _first_beyond(v, v_max):
 
 
 @njit(cache=True)
-def _accepted_factor(err, expo, rejected_last):
+def accepted_factor(err, expo, rejected_last):
     """Step-size factor after an accepted step of scaled error ``err`` <= 1 (HNW II.4,
     (4.13)): ``safety * err^(-1/(q+1))`` within [fac_min, fac_max], never growing right
     after a rejection."""
@@ -325,10 +327,17 @@ def _accepted_factor(err, expo, rejected_last):
 
 
 @njit(cache=True)
-def _rejected_factor(err, expo):
+def rejected_factor(err, expo):
     """Step-size factor after a rejected step (``err`` > 1, or infinite for a non-finite
     stage: then the smallest factor)."""
     return max(_FAC_MIN, _SAFETY * err ** (-expo)) if err < np.inf else _FAC_MIN
+
+
+@njit(cache=True)
+def collapsed(h, h_min, t):
+    """Whether an adaptive step ``h`` (s) at time ``t`` (s) is below the floor
+    ``max(h_min, 16 eps |t|)``: a step collapse."""
+    return h < max(h_min, 16.0 * _EPS * abs(t), _TINY)
 
 
 @njit(inline="always")
@@ -363,31 +372,31 @@ def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
 
 
 @njit(inline="always")
-def _step_error(i_bad, y, y_new, y_err, rtol, atol):
+def step_error(i_bad, y, y_new, y_err, rtol, atol):
     """The scaled error of a step and the component that dominates it: infinite when a stage
     was not finite (``i_bad`` >= 0, which is then the component named) or the norm is not."""
     if i_bad >= 0:
         return np.inf, i_bad
-    err, i_max = _error_norm(y, y_new, y_err, rtol, atol)
+    err, i_max = error_norm(y, y_new, y_err, rtol, atol)
     if not np.isfinite(err):
         err = np.inf
     return err, i_max
 
 
 @njit(inline="always")
-def _emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
+def emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
     """Write the state ``y`` and discrete state ``D`` at time ``t`` into every output row
     from ``n_out`` on whose time is <= t; returns the next row to write."""
     n_t = t_out.shape[0]
     while n_out < n_t and t_out[n_out] <= t:
-        _copy(Y_out[n_out], y)
-        _copy(D_out[n_out], D)
+        copy_into(Y_out[n_out], y)
+        copy_into(D_out[n_out], D)
         n_out += 1
     return n_out
 
 
 @njit(inline="always")
-def _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, dense, w, D):
+def emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, dense, w, D):
     """Write the continuous extension of the accepted step (t, y) -> (t_new, y_new) of size
     ``h`` into every output row from ``n_out`` on whose time is < t_new (the discrete state
     ``D`` does not change inside a step); returns the next row to write."""
@@ -395,7 +404,7 @@ def _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, de
     while n_out < n_t and t_out[n_out] < t_new:
         _continuous_output(Y_out[n_out], (t_out[n_out] - t) / h, h, y, y_new, K, f_new, dense,
                            w)
-        _copy(D_out[n_out], D)
+        copy_into(D_out[n_out], D)
         n_out += 1
     return n_out
 
@@ -410,11 +419,11 @@ def _cross_breaks(rhs, on_break, t, t_end, y, P, D, W, f, breaks, ib):
     while ib < nb and breaks[ib] <= t:
         on_break(t, y, P, D)
         ib += 1
-    i_bad = _first_nonfinite(y)
+    i_bad = first_nonfinite(y)
     if i_bad >= 0 or not t < t_end:
         return ib, i_bad, 0
     rhs(t, y, P, D, W, f)
-    return ib, _first_nonfinite(f), 1
+    return ib, first_nonfinite(f), 1
 
 
 @njit(inline="always")
@@ -488,9 +497,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     D_out = np.empty((n_t, nd))
     D_out.fill(np.nan)
     y = np.empty(n)
-    _copy(y, y0)
+    copy_into(y, y0)
     Dw = np.empty(nd)
-    _copy(Dw, D)
+    copy_into(Dw, D)
     K = np.empty((s, n))
     y_stage = np.empty(n)
     y_new = np.empty(n)
@@ -518,18 +527,18 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     n_out = 0
     t = t0
 
-    i_bad = _first_nonfinite(y)
+    i_bad = first_nonfinite(y)
     if i_bad >= 0:
         return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
                            n_rhs, h_init, y, Dw)
     rhs(t, y, P, Dw, W, K[0])
     n_rhs += 1
-    i_bad = _first_nonfinite(K[0])
+    i_bad = first_nonfinite(K[0])
     if i_bad >= 0:
         return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
                            n_rhs, h_init, y, Dw)
 
-    n_out = _emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
+    n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
     ib = 0
     while ib < nb and breaks[ib] <= t:
         ib += 1
@@ -541,7 +550,7 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
             first_stop = t_end
             if ib < nb and breaks[ib] < first_stop:
                 first_stop = breaks[ib]
-            h, ne = _initial_step(rhs, t, y, K[0], P, Dw, W, q, rtol, atol, first_stop - t,
+            h, ne = initial_step(rhs, t, y, K[0], P, Dw, W, q, rtol, atol, first_stop - t,
                                   y_stage, f_new)
             n_rhs += ne
     else:
@@ -577,15 +586,15 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 i_fail = i_bad
                 break
         else:
-            err, i_max = _step_error(i_bad, y, y_new, y_err, rtol, atol)
+            err, i_max = step_error(i_bad, y, y_new, y_err, rtol, atol)
             if err <= 1.0:
-                h_next = h_try * _accepted_factor(err, expo, rejected_last)
+                h_next = h_try * accepted_factor(err, expo, rejected_last)
                 rejected_last = False
             else:
-                h = h_try * _rejected_factor(err, expo)
+                h = h_try * rejected_factor(err, expo)
                 n_rej += 1
                 rejected_last = True
-                if h < max(h_min, 16.0 * _EPS * abs(t), _TINY):
+                if collapsed(h, h_min, t):
                     if i_bad >= 0:
                         status = STATUS_NONFINITE
                         t_fail = t_bad
@@ -601,13 +610,13 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         at_break = ib < nb and t_new >= breaks[ib]
         have_f_new = False
         if fsal:
-            _copy(f_new, K[s - 1])
+            copy_into(f_new, K[s - 1])
             have_f_new = True
         elif hermite or (not at_break and t_new < t_end):
             rhs(t_new, y_new, P, Dw, W, f_new)
             n_rhs += 1
             have_f_new = True
-            i_bad = _first_nonfinite(f_new)
+            i_bad = first_nonfinite(f_new)
             if i_bad >= 0:
                 status = STATUS_NONFINITE
                 t_fail = t_new
@@ -615,12 +624,12 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 break
 
         if adaptive:  # outputs strictly inside (t, t_new): the continuous extension
-            n_out = _emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, K,
+            n_out = emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, K,
                                  f_new, dense, w, Dw)
 
-        _copy(y, y_new)
+        copy_into(y, y_new)
         t = t_new
-        i_bad = _first_beyond(y, y_max)
+        i_bad = first_beyond(y, y_max)
         if i_bad >= 0:
             status = STATUS_OUT_OF_BOUNDS
             t_fail = t
@@ -636,9 +645,9 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
                 i_fail = i_bad
                 break
         elif have_f_new:
-            _copy(K[0], f_new)
+            copy_into(K[0], f_new)
 
-        n_out = _emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
+        n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
         if adaptive:
             h = h_next
 

@@ -448,6 +448,60 @@ def rhs(t, y, P, D, W, out):
     """dy/dt of the flexible robot's state (:mod:`foldfin.model.flexible.packing`)."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
     assemble(t, y, P, D, M, f, W)
+    derivative(y, P, M, f, nudot, out)
+
+
+@njit(cache=True)
+def stiff_terms(t, y, P, D, W, out, M_w, K, B):
+    """The linearly implicit driver's hook (:mod:`foldfin.integrators.implicit`, rules 1-3):
+    ``out`` = :func:`rhs` (bitwise), ``M_w`` the mass matrix at ``y`` (kg, kg m, kg m^2; a
+    locked fin's row and column the identity) and ``K`` (N m/rad), ``B`` (N m s/rad) the
+    bending springs and dampers on the bending rows and columns."""
+    M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
+    assemble(t, y, P, D, M, f, W)
+    M_w[:, :] = M
+    derivative(y, P, M, f, nudot, out)
+    unlock(locked_fin(P), M_w)
+    K[:, :] = 0.0
+    B[:, :] = 0.0
+    nb = int(P[F_N]) - 1
+    for panel in range(4):
+        for j in range(1, nb + 1):
+            r = bend_col(P, panel, j)
+            K[r, r] = P[F_K + j - 1]
+            for i in range(1, nb + 1):
+                B[r, bend_col(P, panel, i)] = P[F_B + (j - 1) * nb + i - 1]
+
+
+@njit(cache=True, inline="always")
+def unlock(j, M):
+    """Make row and column ``j`` of ``M`` the identity's (``j`` < 0: none): the mass matrix of
+    the implicit driver for a locked fin, whose rate stays zero."""
+    if j >= 0:
+        for r in range(M.shape[0]):
+            M[r, j] = 0.0
+            M[j, r] = 0.0
+        M[j, j] = 1.0
+
+
+@njit(cache=True)
+def stiff_slots(P):
+    """``(vel, pos)`` of the implicit driver (rule 2): the state slot of each entry of nu and
+    that of the bending angle whose rate it is (-1 for the rigid robot's entries)."""
+    nb4 = 4 * (int(P[F_N]) - 1)
+    vel = np.empty(N_NU + nb4, dtype=np.int64)
+    pos = np.full(N_NU + nb4, -1, dtype=np.int64)
+    for c in range(N_NU):
+        vel[c] = I_NU + c
+    for i in range(nb4):
+        vel[N_NU + i] = N_STATE + nb4 + i
+        pos[N_NU + i] = N_STATE + i
+    return vel, pos
+
+
+@njit(cache=True, inline="always")
+def derivative(y, P, M, f, nudot, out):
+    """dy/dt into ``out`` from the assembled ``M nu' = f`` (both overwritten)."""
     solve_arrow(P, M, f, nudot)
     j = locked_fin(P)
     if j >= 0:

@@ -24,6 +24,7 @@ from numba import njit
 
 from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.model import engine
+from foldfin.model.flexible import engine as flat
 from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
 from foldfin.model.flexible.packing import (
     F_B,
@@ -474,6 +475,50 @@ def rhs(t, y, P, D, W, out):
     """dy/dt of the state (:func:`spatial_flexible_state_table`)."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
     _, _, rot, rates = assemble(t, y, P, D, M, f, W)
+    derivative(y, P, M, f, nudot, out, rot, rates)
+
+
+@njit(cache=True)
+def stiff_terms(t, y, P, D, W, out, M_w, K, B):
+    """The linearly implicit driver's hook (:mod:`foldfin.integrators.implicit`, rules 1-3):
+    ``out`` = :func:`rhs` (bitwise), ``M_w`` the mass matrix at ``y`` (SI; a locked fin's row
+    and column the identity) and ``K`` (N m/rad), ``B`` (N m s/rad) the bending springs and
+    dampers on the bending rows and columns."""
+    M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
+    _, _, rot, rates = assemble(t, y, P, D, M, f, W)
+    M_w[:, :] = M
+    derivative(y, P, M, f, nudot, out, rot, rates)
+    flat.unlock(rigid.locked_fin(P), M_w)
+    K[:, :] = 0.0
+    B[:, :] = 0.0
+    nb = n_segments(P) - 1
+    for panel in range(4):
+        first = N_SPATIAL_NU + panel * nb
+        for jj in range(nb):
+            K[first + jj, first + jj] = flex(P, F_K + jj)
+            for ii in range(nb):
+                B[first + jj, first + ii] = flex(P, F_B + jj * nb + ii)
+
+
+@njit(cache=True)
+def stiff_slots(P):
+    """``(vel, pos)`` of the implicit driver (rule 2): the state slot of each entry of nu and
+    that of the bending angle whose rate it is (-1 for the rigid robot's entries)."""
+    nb4 = 4 * (n_segments(P) - 1)
+    vel = np.empty(N_SPATIAL_NU + nb4, dtype=np.int64)
+    pos = np.full(N_SPATIAL_NU + nb4, -1, dtype=np.int64)
+    for c in range(N_SPATIAL_NU):
+        vel[c] = K_NU + c
+    for i in range(nb4):
+        vel[N_SPATIAL_NU + i] = N_SPATIAL_STATE + nb4 + i
+        pos[N_SPATIAL_NU + i] = N_SPATIAL_STATE + i
+    return vel, pos
+
+
+@njit(cache=True, inline="always")
+def derivative(y, P, M, f, nudot, out, rot, rates):
+    """dy/dt into ``out`` from the assembled ``M nu' = f`` (both overwritten), ``rot`` and
+    ``rates`` from :func:`assemble`."""
     engine.solve_in_place(M, f, nudot)
     j = rigid.locked_fin(P)
     if j >= 0:
