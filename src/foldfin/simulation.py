@@ -523,8 +523,11 @@ class Stepper:
     (:func:`foldfin.model.packing.pack`; a caller may set its drive slots between pieces),
     the discrete state ``D``, the right-hand side's work arrays ``W``, the step proposal
     ``h`` (s), the time reached (:meth:`time`, s), the solver statistics ``stats``, the
-    ``tableau``, the state bounds ``y_max`` (:func:`state_bounds`) and the ``tolerances``
-    (``solver.rtol``, ``atol``, the step floor :func:`step_floor`, ``max_steps``).
+    method ``tableau`` (a :class:`~foldfin.integrators.Tableau`, or for ``solver.method =
+    "ros34pw2"`` a :class:`~foldfin.integrators.Rosenbrock`, which only runs with bending
+    panels) and its arrays ``coefficients``, whether it is ``adaptive``, the state bounds
+    ``y_max`` (:func:`state_bounds`) and the ``tolerances`` (``solver.rtol``, ``atol``, the
+    step floor :func:`step_floor`, ``max_steps``).
     :meth:`advance` integrates one piece; pieces that end on break times take exactly the
     steps of one unsplit integration, bitwise.
 
@@ -543,8 +546,12 @@ class Stepper:
         if w_method and not flexible(config):
             raise ValueError(f"solver.method: {name!r} needs bending panels (panel.segments "
                              f"> 1), got panel.segments = {config.panel.segments}")
-        self.tableau = ROSENBROCKS[name] if w_method else TABLEAUS[name]
-        adaptive = w_method or self.tableau.adaptive
+        tab = ROSENBROCKS[name] if w_method else TABLEAUS[name]
+        self.tableau = tab
+        self.coefficients = ((tab.a, tab.c, tab.m, tab.e, tab.gamma, tab.nodes, tab.error_order)
+                             if isinstance(tab, Rosenbrock) else
+                             (tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive))
+        adaptive = w_method or tab.adaptive
         self.adaptive = adaptive
         self.y_max = state_bounds(config)[0]
         self.tolerances = Tolerances(s.rtol, s.atol,
@@ -591,18 +598,13 @@ class Stepper:
         discrete states at ``t_out`` and how many of them are valid (all, unless the piece
         failed)."""
         s = self.config.solver
-        tab = self.tableau
         t0 = self.t
         budget = s.max_steps - self.stats["n_steps"] - self.stats["n_rejected"]
         cap = budget
         if self.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
             cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
             cap = min(budget, s.max_steps_per_cycle * cycles)
-        if isinstance(tab, Rosenbrock):
-            coefficients = (tab.a, tab.c, tab.m, tab.e, tab.gamma, tab.nodes, tab.error_order)
-        else:
-            coefficients = (tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive)
-        out = self.integrate(*coefficients, t0, t1, self.y, self.P, self.D, self.W, breaks,
+        out = self.integrate(*self.coefficients, t0, t1, self.y, self.P, self.D, self.W, breaks,
                              t_out, self.h, self.tolerances._replace(max_steps=cap), self.y_max)
         self.stats["n_steps"] += int(out.n_steps)
         self.stats["n_rejected"] += int(out.n_rejected)

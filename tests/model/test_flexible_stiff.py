@@ -152,3 +152,11 @@ def test_a_w_method_run_agrees_with_dopri5(kind):
     rates = [i for i in fins if names[i].endswith("_dot")]
     np.testing.assert_allclose(Y_w[:, angles], Y_d[:, angles], rtol=0, atol=1.2e-7)
     np.testing.assert_allclose(Y_w[:, rates], Y_d[:, rates], rtol=0, atol=4e-6)
+
+
+def test_the_w_method_needs_bending_panels():
+    config = get_config("paper").with_overrides({"solver.method": "ros34pw2"})
+    with pytest.raises(ValueError, match="solver.method: 'ros34pw2' needs bending panels"):
+        Stepper(config)
+    with pytest.raises(ValueError, match="ros34pw2"):  # and an unknown name lists it
+        get_config("paper").with_overrides({"solver.method": "ros3p"})
