@@ -21,7 +21,15 @@ import numpy as np
 from numba import njit
 
 from foldfin.config.params import Config
-from foldfin.integrators import STATUS_TEXT, TABLEAUS, Tolerances, integrate
+from foldfin.integrators import (
+    ROSENBROCKS,
+    STATUS_TEXT,
+    TABLEAUS,
+    Rosenbrock,
+    Tolerances,
+    integrate,
+    integrate_w,
+)
 from foldfin.integrators.driver import (
     STATUS_MAX_STEPS,
     STATUS_NONFINITE,
@@ -123,6 +131,28 @@ def integrate_spatial_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D,
     (:mod:`foldfin.model.flexible.spatial`)."""
     return integrate(spatial_flexible.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0,
                      t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True, nogil=True)
+def integrate_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks,
+                         t_out, h_init, tol, y_max):
+    """:func:`integrate_flexible` with the Rosenbrock-W method (``a`` .. ``error_order`` of a
+    :class:`~foldfin.integrators.Rosenbrock`; :func:`foldfin.integrators.integrate_w`)."""
+    vel, pos = flexible_engine.stiff_slots(P)
+    return integrate_w(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms, a, c,
+                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
+                       h_init, tol, y_max, vel, pos)
+
+
+@njit(cache=True, nogil=True)
+def integrate_spatial_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W,
+                                 breaks, t_out, h_init, tol, y_max):
+    """:func:`integrate_spatial_flexible` with the Rosenbrock-W method (as
+    :func:`integrate_flexible_w`)."""
+    vel, pos = spatial_flexible.stiff_slots(P)
+    return integrate_w(spatial_flexible.rhs, robot.on_break, spatial_flexible.stiff_terms, a, c,
+                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
+                       h_init, tol, y_max, vel, pos)
 
 
 @njit(cache=True)
@@ -493,8 +523,11 @@ class Stepper:
     (:func:`foldfin.model.packing.pack`; a caller may set its drive slots between pieces),
     the discrete state ``D``, the right-hand side's work arrays ``W``, the step proposal
     ``h`` (s), the time reached (:meth:`time`, s), the solver statistics ``stats``, the
-    ``tableau``, the state bounds ``y_max`` (:func:`state_bounds`) and the ``tolerances``
-    (``solver.rtol``, ``atol``, the step floor :func:`step_floor`, ``max_steps``).
+    method ``tableau`` (a :class:`~foldfin.integrators.Tableau`, or for ``solver.method =
+    "ros34pw2"`` a :class:`~foldfin.integrators.Rosenbrock`, which only runs with bending
+    panels) and its arrays ``coefficients``, whether it is ``adaptive``, the state bounds
+    ``y_max`` (:func:`state_bounds`) and the ``tolerances`` (``solver.rtol``, ``atol``, the
+    step floor :func:`step_floor`, ``max_steps``).
     :meth:`advance` integrates one piece; pieces that end on break times take exactly the
     steps of one unsplit integration, bitwise.
 
@@ -508,8 +541,18 @@ class Stepper:
     def __init__(self, config: Config, y0: np.ndarray | None = None):
         s = config.solver
         self.config = config
-        self.tableau = TABLEAUS[s.method]
-        adaptive = self.tableau.adaptive
+        name = s.method
+        w_method = name in ROSENBROCKS
+        if w_method and not flexible(config):
+            raise ValueError(f"solver.method: {name!r} needs bending panels (panel.segments "
+                             f"> 1), got panel.segments = {config.panel.segments}")
+        tab = ROSENBROCKS[name] if w_method else TABLEAUS[name]
+        self.tableau = tab
+        self.coefficients = ((tab.a, tab.c, tab.m, tab.e, tab.gamma, tab.nodes, tab.error_order)
+                             if isinstance(tab, Rosenbrock) else
+                             (tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive))
+        adaptive = w_method or tab.adaptive
+        self.adaptive = adaptive
         self.y_max = state_bounds(config)[0]
         self.tolerances = Tolerances(s.rtol, s.atol,
                                      step_floor(config) if adaptive else s.min_step,
@@ -519,7 +562,8 @@ class Stepper:
             self.y = (spatial_flexible.start_state(config) if y0 is None
                       else check_state(y0, config))
             self.W = spatial_flexible.new_work(spatial_flexible.n_nu(config))
-            self.integrate = integrate_spatial_flexible
+            self.integrate = integrate_spatial_flexible_w if w_method else \
+                integrate_spatial_flexible
         elif spatial(config):
             self.P = robot.pack_robot(config)
             self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
@@ -530,7 +574,7 @@ class Stepper:
             self.y = (np.concatenate([initial_state(config), np.zeros(8 * n_bending(config))])
                       if y0 is None else check_state(y0, config))
             self.W = flexible_engine.new_work(n_nu(config))
-            self.integrate = integrate_flexible
+            self.integrate = integrate_flexible_w if w_method else integrate_flexible
         else:
             self.P = pack(config)
             self.y = initial_state(config) if y0 is None else check_state(y0)
@@ -554,16 +598,14 @@ class Stepper:
         discrete states at ``t_out`` and how many of them are valid (all, unless the piece
         failed)."""
         s = self.config.solver
-        tab = self.tableau
         t0 = self.t
         budget = s.max_steps - self.stats["n_steps"] - self.stats["n_rejected"]
         cap = budget
-        if tab.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
+        if self.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
             cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
             cap = min(budget, s.max_steps_per_cycle * cycles)
-        out = self.integrate(tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive, t0, t1,
-                             self.y, self.P, self.D, self.W, breaks, t_out, self.h,
-                             self.tolerances._replace(max_steps=cap), self.y_max)
+        out = self.integrate(*self.coefficients, t0, t1, self.y, self.P, self.D, self.W, breaks,
+                             t_out, self.h, self.tolerances._replace(max_steps=cap), self.y_max)
         self.stats["n_steps"] += int(out.n_steps)
         self.stats["n_rejected"] += int(out.n_rejected)
         self.stats["n_rhs"] += int(out.n_rhs)
