@@ -47,6 +47,8 @@ from foldfin.model.layout import (
     G_DS,
     G_L,
     G_L0,
+    G_MF,
+    G_MH,
     I_MOD,
     I_OMEGA_Z,
     I_PSI,
@@ -156,11 +158,18 @@ C_N, C_VN, C_G, C_MU, C_DRAG, C_H, C_GB = 0, 3, 4, 12, 13, 14, 15
 """Columns of a stored strip: its normal (3), v_n relative to the water (m/s), g (8), mu (kg),
 the drag (N), h (m/s^2), g_beta (m/rad)."""
 N_STRIP_VALUES = 16
-WORK_M, WORK_F, WORK_NUDOT, WORK_M_RIGID, WORK_M_BETA, WORK_C_RIGID, WORK_SIN_Q, WORK_COS_Q, \
-    WORK_STRIPS, WORK_BETA, WORK_ROW, WORK_STRIP = range(12)
-"""The work space's arrays: M, f, nu', the fins' rigid M, M_beta and c, the sines and cosines
-of q_f, the stored strips, the shafts' (sin, cos, rate, acceleration) and a strip's two rows
-(its projection and its acceleration coefficients), and a part's strip values."""
+A_R, A_R_TH, A_R_GA, A_R_BE, A_AXIS_GA, A_INERTIA, A_ACCEL, A_SPIN = 0, 3, 6, 9, 12, 15, 21, 24
+"""Offsets in a generated part function's values (``spatial.derivation.PART_OUTPUTS``): the
+mass point (3), its partial velocities in theta, gamma and beta (3 each), the hinge axis (3),
+the inertia tensor (6: xx, yy, zz, xy, xz, yz), the relative motion's velocity-product
+accelerations, linear and angular (3 each)."""
+N_PART_OUT = A_SPIN + 3
+WORK_M, WORK_F, WORK_NUDOT, WORK_PARTS, WORK_TWIST, WORK_SIN_Q, WORK_COS_Q, WORK_STRIPS, \
+    WORK_BETA, WORK_ROW, WORK_STRIP = range(11)
+"""The work space's arrays: M, f, nu', the six parts' generated values, a part's partial
+twists and their momenta, the sines and cosines of q_f, the stored strips, the shafts' (sin,
+cos, rate, acceleration) and a strip's two rows (its projection and its acceleration
+coefficients), and a part's strip values."""
 
 
 def pack_robot(config: Config) -> np.ndarray:
@@ -209,8 +218,9 @@ def start_state(config: Config) -> np.ndarray:
 def new_work() -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units)."""
     n = N_SPATIAL_NU
-    return (np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros((n, n)), np.zeros((n, 2)),
-            np.zeros(n), np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
+    return (np.zeros((n, n)), np.zeros(n), np.zeros(n),
+            np.zeros((2 * PARTS_PER_FIN, N_PART_OUT)), np.zeros((2, 3, 6)),
+            np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
             np.zeros((N_STRIPS, N_STRIP_VALUES)), np.zeros((4, 2)), np.zeros((2, 8)),
             np.zeros(N_STRIP_OUT))
 
@@ -262,15 +272,162 @@ def strip(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, b
 
 
 @njit(cache=True, inline="always")
-def centroid(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P):
-    """The generated centroid of panel ``part`` (1, 2) of fin ``fin`` and its derivatives."""
+def part(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P):
+    """The generated Newton-Euler kinematics of part ``part`` (0 hinge base, 1, 2 panels) of
+    fin ``fin`` (0 left, 1 right) (``A_*``)."""
     if fin == 0:
+        if part == 0:
+            return gen.part_L0(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P)
         if part == 1:
-            return gen.centroid_L1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
-        return gen.centroid_L2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
+            return gen.part_L1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P)
+        return gen.part_L2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P)
+    if part == 0:
+        return gen.part_R0(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P)
     if part == 1:
-        return gen.centroid_R1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
-    return gen.centroid_R2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, P)
+        return gen.part_R1(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P)
+    return gen.part_R2(sin_th, cos_th, sin_ga, cos_ga, sin_be, cos_be, thd, gad, bed, P)
+
+
+@njit(cache=True, inline="always")
+def cross(a0, a1, a2, b0, b1, b2):
+    """a x b of two 3-vectors given by their components."""
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True, inline="always")
+def fin_inertia(sin_q, cos_q, sin_b, cos_b, nu, bd, bdd, P, M, f, first, parts, twist):
+    """The fins' rigid-body inertia, Newton-Euler from the generated part kinematics: adds
+    ``M_f`` to ``M`` and ``-(c_f + M_beta beta'')`` to ``f`` on the rows from ``first`` on
+    (0: all, ``N_SPATIAL_BODY``: the fin rows), every column; stores the parts' values in
+    ``parts`` (6 x ``N_PART_OUT``); ``twist`` (2 x 3 x 6) is scratch.
+
+    Each part of mass ``m`` and body-frame inertia ``I`` at its point ``r`` moves with the
+    partial twists ``(v_k, w_k)`` of its coordinates (theta, gamma, beta) and of the body's
+    velocities (``(e_i, 0)`` and ``(e_i x r, e_i)``). The velocity products of its inertial
+    accelerations, ``a = acc + 2 omega x r' + omega x v + omega x (omega x r)`` and
+    ``alpha = spin + omega x omega_rel``, give the force ``F = m a`` and the moment
+    ``N = I alpha + Omega x I Omega`` about ``r``; Kane's equations then read
+    ``M_kl = m v_k . v_l + w_k . I w_l`` and ``c_k = v_k . F + w_k . N`` (docs/model.md)."""
+    lin, mom = twist[0], twist[1]
+    u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
+    body = first == 0
+    for fin in range(2):
+        j_th = J_THETA + PARTS_PER_FIN * fin
+        q_th = PARTS_PER_FIN * fin
+        thd, bed = nu[j_th], bd[fin]
+        for k_part in range(PARTS_PER_FIN):
+            if k_part > 0:
+                sin_ga, cos_ga = sin_q[q_th + k_part], cos_q[q_th + k_part]
+                gad = nu[j_th + k_part]
+            else:
+                sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
+            values = part(fin, k_part, sin_q[q_th], cos_q[q_th], sin_ga, cos_ga, sin_b[fin],
+                          cos_b[fin], thd, gad, bed, P)
+            s = parts[PARTS_PER_FIN * fin + k_part]
+            for k in range(N_PART_OUT):  # into memory once (a tuple indexed by a variable
+                s[k] = values[k]          # would be spilled at every access)
+            m = P[G_MH] if k_part == 0 else P[G_MF]
+            rx, ry, rz = s[A_R], s[A_R + 1], s[A_R + 2]
+            ixx, iyy, izz = s[A_INERTIA], s[A_INERTIA + 1], s[A_INERTIA + 2]
+            ixy, ixz, iyz = s[A_INERTIA + 3], s[A_INERTIA + 4], s[A_INERTIA + 5]
+            # partial twists of theta, gamma, beta (rows of lin: v_k then w_k) and momenta
+            for i in range(3):
+                lin[0, i] = s[A_R_TH + i]
+                lin[1, i] = s[A_R_GA + i]
+                lin[2, i] = s[A_R_BE + i]
+                lin[1, 3 + i] = s[A_AXIS_GA + i]
+            lin[0, 3], lin[0, 4], lin[0, 5] = sin_b[fin], 0.0, cos_b[fin]  # R_beta e_z
+            lin[2, 3], lin[2, 4], lin[2, 5] = 0.0, 1.0, 0.0  # e_y
+            for k in range(3):
+                wx, wy, wz = lin[k, 3], lin[k, 4], lin[k, 5]
+                mom[k, 0], mom[k, 1], mom[k, 2] = m * lin[k, 0], m * lin[k, 1], m * lin[k, 2]
+                mom[k, 3] = ixx * wx + ixy * wy + ixz * wz
+                mom[k, 4] = ixy * wx + iyy * wy + iyz * wz
+                mom[k, 5] = ixz * wx + iyz * wy + izz * wz
+            # velocity products: F = m a and N = I alpha + Omega x I Omega about r
+            vrx = lin[0, 0] * thd + lin[1, 0] * gad + lin[2, 0] * bed  # r' relative to the body
+            vry = lin[0, 1] * thd + lin[1, 1] * gad + lin[2, 1] * bed
+            vrz = lin[0, 2] * thd + lin[1, 2] * gad + lin[2, 2] * bed
+            orx = lin[0, 3] * thd + lin[1, 3] * gad  # omega_rel
+            ory = lin[0, 4] * thd + lin[1, 4] * gad + bed
+            orz = lin[0, 5] * thd + lin[1, 5] * gad
+            c1 = cross(p, q, r, vrx, vry, vrz)
+            c2 = cross(p, q, r, u, v, w)
+            c3 = cross(p, q, r, rx, ry, rz)
+            c4 = cross(p, q, r, c3[0], c3[1], c3[2])
+            fx = m * (s[A_ACCEL] + 2.0 * c1[0] + c2[0] + c4[0])
+            fy = m * (s[A_ACCEL + 1] + 2.0 * c1[1] + c2[1] + c4[1])
+            fz = m * (s[A_ACCEL + 2] + 2.0 * c1[2] + c2[2] + c4[2])
+            c5 = cross(p, q, r, orx, ory, orz)
+            ax, ay, az = s[A_SPIN] + c5[0], s[A_SPIN + 1] + c5[1], s[A_SPIN + 2] + c5[2]
+            ox, oy, oz = p + orx, q + ory, r + orz  # Omega
+            hx = ixx * ox + ixy * oy + ixz * oz
+            hy = ixy * ox + iyy * oy + iyz * oz
+            hz = ixz * ox + iyz * oy + izz * oz
+            c6 = cross(ox, oy, oz, hx, hy, hz)
+            nx = ixx * ax + ixy * ay + ixz * az + c6[0]
+            ny = ixy * ax + iyy * ay + iyz * az + c6[1]
+            nz = ixz * ax + iyz * ay + izz * az + c6[2]
+            n_cols = 2 if k_part > 0 else 1
+            if body:
+                t = cross(rx, ry, rz, fx, fy, fz)
+                f[0] -= fx
+                f[1] -= fy
+                f[2] -= fz
+                f[3] -= t[0] + nx
+                f[4] -= t[1] + ny
+                f[5] -= t[2] + nz
+                rr = rx * rx + ry * ry + rz * rz
+                M[0, 0] += m
+                M[1, 1] += m
+                M[2, 2] += m
+                M[0, 4] += m * rz  # m (e_j x r)_i, j the angular column
+                M[0, 5] -= m * ry
+                M[1, 3] -= m * rz
+                M[1, 5] += m * rx
+                M[2, 3] += m * ry
+                M[2, 4] -= m * rx
+                for i in range(3):
+                    for j in range(3):
+                        M[3 + j, i] = M[i, 3 + j]
+                M[3, 3] += ixx + m * (rr - rx * rx)
+                M[4, 4] += iyy + m * (rr - ry * ry)
+                M[5, 5] += izz + m * (rr - rz * rz)
+                M[3, 4] += ixy - m * rx * ry
+                M[3, 5] += ixz - m * rx * rz
+                M[4, 5] += iyz - m * ry * rz
+                M[4, 3] = M[3, 4]
+                M[5, 3] = M[3, 5]
+                M[5, 4] = M[4, 5]
+                for k in (0, 1, 2):  # the fin columns and the beta'' column
+                    if k == 1 and k_part == 0:
+                        continue
+                    t = cross(rx, ry, rz, mom[k, 0], mom[k, 1], mom[k, 2])
+                    scale = bdd[fin] if k == 2 else 1.0
+                    for i in range(3):
+                        lin_i, ang_i = mom[k, i] * scale, (t[i] + mom[k, 3 + i]) * scale
+                        if k == 2:
+                            f[i] -= lin_i
+                            f[3 + i] -= ang_i
+                        else:
+                            M[i, j_th + k * k_part] += lin_i
+                            M[3 + i, j_th + k * k_part] += ang_i
+            for row in range(n_cols):
+                j = j_th + row * k_part
+                t = cross(rx, ry, rz, mom[row, 0], mom[row, 1], mom[row, 2])
+                for i in range(3):
+                    M[j, i] += mom[row, i]
+                    M[j, 3 + i] += t[i] + mom[row, 3 + i]
+                for col in range(n_cols):
+                    e = 0.0
+                    for i in range(6):
+                        e += lin[row, i] * mom[col, i]
+                    M[j, j_th + col * k_part] += e
+                e_b = 0.0
+                for i in range(6):
+                    e_b += lin[row, i] * mom[2, i]
+                f[j] -= lin[row, 0] * fx + lin[row, 1] * fy + lin[row, 2] * fz \
+                    + lin[row, 3] * nx + lin[row, 4] * ny + lin[row, 5] * nz + e_b * bdd[fin]
 
 
 @njit(cache=True, inline="always")
@@ -360,7 +517,6 @@ def assemble(t, y, P, D, M, f, W):
     :func:`evaluate` and :func:`assemble_terms` (a copy inlined per caller would cost a
     compilation of the largest function per caller; storing the strips in every call costs
     nothing measurable)."""
-    mr, mb, cr = W[WORK_M_RIGID], W[WORK_M_BETA], W[WORK_C_RIGID]
     sin_q, cos_q, strips = W[WORK_SIN_Q], W[WORK_COS_Q], W[WORK_STRIPS]
     M[:, :] = 0.0
     f[:] = 0.0
@@ -379,14 +535,10 @@ def assemble(t, y, P, D, M, f, W):
     full = int(P[P_COUPLING]) == COUPLING_FULL
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     rot = body_rows(y, P, M, f, rates)
-    # the fins' rigid-body inertia (generated)
-    gen.fin_mass(sin_q, cos_q, sin_b, cos_b, P, mr, mb)
-    gen.fin_bias(sin_q, cos_q, sin_b, cos_b, nu, bd, P, cr)
-    first = 0 if full else N_SPATIAL_BODY
-    for i in range(first, N_SPATIAL_NU):
-        f[i] -= cr[i] + mb[i, 0] * bdd[0] + mb[i, 1] * bdd[1]
-        for j in range(N_SPATIAL_NU):
-            M[i, j] += mr[i, j]
+    # the fins' rigid-body inertia (generated kinematics); the paper's coupling reads the fin
+    # rows only
+    fin_inertia(sin_q, cos_q, sin_b, cos_b, nu, bd, bdd, P, M, f,
+                0 if full else N_SPATIAL_BODY, W[WORK_PARTS], W[WORK_TWIST])
     # Morison strips
     n_g = int(P[P_N_GAUSS])
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
@@ -464,6 +616,7 @@ def assemble(t, y, P, D, M, f, W):
     # joints (Eq. 7) and the panels' net weight at their centroids
     w = P[R_PANEL_WEIGHT]
     fx, fy, fz = -w * rot[2, 0], -w * rot[2, 1], -w * rot[2, 2]  # -m_BG g R^T e_z
+    parts = W[WORK_PARTS]
     for fin in range(2):
         q_th = PARTS_PER_FIN * fin
         for k in range(2):
@@ -472,11 +625,10 @@ def assemble(t, y, P, D, M, f, W):
             soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
             f[j] += joint_torque(y[i], y[K_NU + j], soft, P[P_K_SOFT], P[P_K_STIFF],
                                  P[P_JOINT_DAMPING], P[P_REST_ANGLE])
-            c = centroid(fin, k + 1, sin_q[q_th], cos_q[q_th], sin_q[q_th + 1 + k],
-                         cos_q[q_th + 1 + k], sin_b[fin], cos_b[fin], P)
+            c = parts[q_th + 1 + k]  # the panel's centroid and its partial velocities
             if w != 0.0:  # a load on every row through the centroid, in any coupling
-                f[J_THETA + q_th] += fx * c[3] + fy * c[4] + fz * c[5]
-                f[j] += fx * c[6] + fy * c[7] + fz * c[8]
+                f[J_THETA + q_th] += fx * c[A_R_TH] + fy * c[A_R_TH + 1] + fz * c[A_R_TH + 2]
+                f[j] += fx * c[A_R_GA] + fy * c[A_R_GA + 1] + fz * c[A_R_GA + 2]
                 f[0] += fx
                 f[1] += fy
                 f[2] += fz
@@ -659,11 +811,10 @@ def rigid_tree(y, P, bd, bdd):
     cos_b = np.cos(y[K_BETA_L:K_BETA_L + 2])
     nu = y[K_NU:K_NU + N_SPATIAL_NU].copy()
     M = np.zeros((N_SPATIAL_NU, N_SPATIAL_NU))
-    mb = np.zeros((N_SPATIAL_NU, 2))
-    c = np.zeros(N_SPATIAL_NU)
-    gen.fin_mass(sin_q, cos_q, sin_b, cos_b, P, M, mb)
-    gen.fin_bias(sin_q, cos_q, sin_b, cos_b, nu, bd, P, c)
-    c += mb @ bdd
+    minus_c = np.zeros(N_SPATIAL_NU)
+    fin_inertia(sin_q, cos_q, sin_b, cos_b, nu, bd, bdd, P, M, minus_c, 0,
+                np.zeros((2 * PARTS_PER_FIN, N_PART_OUT)), np.zeros((2, 3, 6)))
+    c = -minus_c
     B = P[OFF_BODY:OFF_ROBOT]
     mass = B[kinetics.P_MASS:kinetics.P_MASS + 36].reshape((6, 6)) \
         - B[kinetics.P_ADDED:kinetics.P_ADDED + 36].reshape((6, 6))
