@@ -168,8 +168,8 @@ WORK_M, WORK_F, WORK_NUDOT, WORK_PARTS, WORK_TWIST, WORK_SIN_Q, WORK_COS_Q, WORK
     WORK_BETA, WORK_ROW, WORK_STRIP = range(11)
 """The work space's arrays: M, f, nu', the six parts' generated values, a part's partial
 twists and their momenta, the sines and cosines of q_f, the stored strips, the shafts' (sin,
-cos, rate, acceleration) and a strip's two rows (its projection and its acceleration
-coefficients), and a part's strip values."""
+cos, rate, acceleration), a part's strip sums (its projection at ell = 0 and its slope, the
+sums of mu g and of mu ell g over its strips) and a part's strip values."""
 
 
 def pack_robot(config: Config) -> np.ndarray:
@@ -221,7 +221,7 @@ def new_work() -> tuple[np.ndarray, ...]:
     return (np.zeros((n, n)), np.zeros(n), np.zeros(n),
             np.zeros((2 * PARTS_PER_FIN, N_PART_OUT)), np.zeros((2, 3, 6)),
             np.zeros(N_Q_FIN), np.zeros(N_Q_FIN),
-            np.zeros((N_STRIPS, N_STRIP_VALUES)), np.zeros((4, 2)), np.zeros((2, 8)),
+            np.zeros((N_STRIPS, N_STRIP_VALUES)), np.zeros((4, 2)), np.zeros((4, 8)),
             np.zeros(N_STRIP_OUT))
 
 
@@ -543,7 +543,7 @@ def assemble(t, y, P, D, M, f, W):
     n_g = int(P[P_N_GAUSS])
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     span = P[G_L]
-    proj, accel = W[WORK_ROW][0], W[WORK_ROW][1]
+    p0, p1, a_sum, a_moment = W[WORK_ROW][0], W[WORK_ROW][1], W[WORK_ROW][2], W[WORK_ROW][3]
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         j_th = J_THETA + PARTS_PER_FIN * fin
@@ -564,6 +564,7 @@ def assemble(t, y, P, D, M, f, W):
             for k in range(N_STRIP_OUT):  # into memory once: a tuple indexed by a variable
                 s[k] = values[k]          # would be spilled at every access
             nx, ny, nz = s[S_NORMAL], s[S_NORMAL + 1], s[S_NORMAL + 2]
+            mu_0 = mu_1 = mu_2 = base_0 = base_1 = 0.0  # sums of mu ell^k and base ell^k
             for i in range(n_g):
                 ell = P[P_NODES + i] * length
                 dl = P[P_WEIGHTS + i] * length
@@ -578,30 +579,42 @@ def assemble(t, y, P, D, M, f, W):
                 width = P[G_BH] if part == 0 else P[G_DS] + ell * (P[G_DP] - P[G_DS]) / span
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
-                for k in range(8):
-                    accel[k] = s[S_G + k] + ell * s[S_G + k + S_SLOPE]
-                    proj[k] = accel[k]
-                if not full:  # the force applied at the shaft (Eq. 12 in 3-D)
-                    proj[0], proj[1], proj[2] = nx, ny, nz
-                    proj[3] = sy * nz
-                    proj[4] = -P[G_A1] * nz
-                    proj[5] = P[G_A1] * ny - sy * nx
                 base = drag - mu * (h + gb * bdd[fin])
-                for r in range(n_cols):
-                    row_r = r if r < 6 else j_th + (r - 6) * part
-                    f[row_r] += proj[r] * base
-                    for c in range(n_cols):
-                        M[row_r, c if c < 6 else j_th + (c - 6) * part] += \
-                            mu * proj[r] * accel[c]
+                mu_0 += mu
+                mu_1 += mu * ell
+                mu_2 += mu * ell * ell
+                base_0 += base
+                base_1 += base * ell
                 row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
                 row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
                 row[C_VN] = vn
                 for k in range(8):
-                    row[C_G + k] = accel[k]
+                    row[C_G + k] = s[S_G + k] + ell * s[S_G + k + S_SLOPE]
                 row[C_MU] = mu
                 row[C_DRAG] = drag
                 row[C_H] = h
                 row[C_GB] = gb
+            # the part's strips at once: a strip's acceleration coefficients g and its
+            # projection are affine in ell (p0 + ell p1), so sum_i mu_i proj_i g_i^T is
+            # p0 (sum mu g)^T + p1 (sum mu ell g)^T, and sum_i proj_i base_i likewise
+            for k in range(8):
+                g_0, g_1 = s[S_G + k], s[S_G + k + S_SLOPE]
+                p0[k], p1[k] = g_0, g_1
+                a_sum[k] = mu_0 * g_0 + mu_1 * g_1
+                a_moment[k] = mu_1 * g_0 + mu_2 * g_1
+            if not full:  # the force applied at the shaft (Eq. 12 in 3-D)
+                p0[0], p0[1], p0[2] = nx, ny, nz
+                p0[3] = sy * nz
+                p0[4] = -P[G_A1] * nz
+                p0[5] = P[G_A1] * ny - sy * nx
+                for k in range(6):
+                    p1[k] = 0.0
+            for r in range(n_cols):
+                row_r = r if r < 6 else j_th + (r - 6) * part
+                f[row_r] += p0[r] * base_0 + p1[r] * base_1
+                for c in range(n_cols):
+                    M[row_r, c if c < 6 else j_th + (c - 6) * part] += \
+                        p0[r] * a_sum[c] + p1[r] * a_moment[c]
     # drive, actuator damping and stops on the hinge rows
     j_l, j_r = J_THETA, J_THETA + PARTS_PER_FIN
     tau_l, tau_r, stop_l, stop_r = engine.hinge_drive(t, y[K_Q_FIN], y[K_Q_FIN + 3],
