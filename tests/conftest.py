@@ -86,8 +86,42 @@ finally:
 """
 """The six-DOF robot's warm-up, beside the others: touches its argument + ``.robot``."""
 
+_WARM_UP_FLEXIBLE = """import sys
+from pathlib import Path
+try:
+    import numpy as np
+    from foldfin.config.presets import get_config
+    from foldfin.model.flexible import engine, spatial
+    from foldfin.model.flexible.packing import n_nu, n_state, pack_flexible
+    from foldfin.model.scenario import initial_discrete
+    from foldfin.simulation import simulate
+    six_dof = sys.argv[2] == "spatial"
+    config = get_config("paper", "T2").with_overrides({
+        "panel.segments": 2, "panel.material": "TPU", "drive.frequency": 2.0,
+        "run.duration": 2.0, **({"body3d.dynamics": "six-dof"} if six_dof else {})})
+    simulate(config)
+    module = spatial if six_dof else engine
+    size = spatial.n_nu(config) if six_dof else n_nu(config)
+    P = spatial.pack_spatial_flexible(config) if six_dof else pack_flexible(config)
+    y = spatial.start_state(config) if six_dof else np.zeros(n_state(config))
+    D, W = initial_discrete(config), module.new_work(size)
+    module.rhs(0.0, y, P, D, W, np.zeros(y.size))
+    module.terms(0.0, y, P, D, W, np.zeros((size, size)), np.zeros(size))
+finally:
+    Path(sys.argv[1] + "." + sys.argv[2]).touch()
+"""
+"""The warm-up of the engine with bending panels, planar (argument ``planar``) or six-DOF
+(``spatial``), each in its own process: its run, ``rhs`` and ``terms``; touches its argument +
+``.planar`` or ``.spatial``."""
+
 SPATIAL_WARM_UPS = (".body", ".robot")
 """The suffixes of the files the six-DOF warm-ups touch when they end."""
+
+FLEXIBLE_WARM_UPS = (".planar", ".spatial")
+"""The suffixes of the files the bending-panel warm-ups touch when they end."""
+
+WAITING_FIXTURES = ("spatial_kernels_compiled", "flexible_kernels_compiled")
+"""The fixtures that wait for a background warm-up (their tests are collected last)."""
 
 _warm_up_key = pytest.StashKey[list[subprocess.Popen]]()
 
@@ -100,8 +134,11 @@ def pytest_configure(config: pytest.Config) -> None:
     done = Path(tempfile.mkdtemp(prefix="foldfin-warm-up-")) / "done"
     os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
     config.stash[_warm_up_key] = [
-        subprocess.Popen([sys.executable, "-c", script, str(done)], stdout=subprocess.DEVNULL)
-        for script in (_WARM_UP, _WARM_UP_BODY, _WARM_UP_ROBOT)]
+        subprocess.Popen([sys.executable, "-c", script, str(done), *arg],
+                         stdout=subprocess.DEVNULL)
+        for script, arg in ((_WARM_UP, ()), (_WARM_UP_BODY, ()), (_WARM_UP_ROBOT, ()),
+                            (_WARM_UP_FLEXIBLE, ("planar",)),
+                            (_WARM_UP_FLEXIBLE, ("spatial",)))]
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
@@ -112,7 +149,7 @@ def pytest_unconfigure(config: pytest.Config) -> None:
             process.wait()
         done = Path(os.environ.pop(WARM_UP_DONE))
         done.unlink(missing_ok=True)
-        for suffix in SPATIAL_WARM_UPS:
+        for suffix in SPATIAL_WARM_UPS + FLEXIBLE_WARM_UPS:
             Path(f"{done}{suffix}").unlink(missing_ok=True)
         done.parent.rmdir()
 
@@ -136,6 +173,17 @@ def spatial_kernels_compiled():
     yield
 
 
+@pytest.fixture(scope="session")
+def flexible_kernels_compiled():
+    """In a worker, wait for the background warm-ups to have compiled the engines with bending
+    panels (planar and six-DOF, each in its own process), so that two workers do not compile
+    them at the same time (about 60 s and 110 s of one core on an empty cache)."""
+    done = os.environ.get(WARM_UP_DONE)
+    for suffix in FLEXIBLE_WARM_UPS:
+        _wait_for(None if done is None else f"{done}{suffix}")
+    yield
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_simulator_shared():
     """In a worker, wait (at most 600 s: a cold compile on a loaded machine takes minutes)
@@ -148,15 +196,14 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.module is not None and item.module.__name__.rsplit(".", 1)[-1] in PHYSICS_MODULES:
             item.add_marker(pytest.mark.physics)
-    # the tests that wait for the six-DOF kernels run last, so that the workers run the others
-    # while the background warm-up compiles them, instead of idling in the fixture's wait
-    # (the order changes no test: each draws from its own seeded generator)
-    waiting = [item for item in items
-               if "spatial_kernels_compiled" in getattr(item, "fixturenames", ())]
+    # the tests that wait for a background warm-up run last, so that the workers run the
+    # others while the warm-ups compile, instead of idling in the fixture's wait (the order
+    # changes no test: each draws from its own seeded generator)
+    def waits(item):
+        return any(name in getattr(item, "fixturenames", ()) for name in WAITING_FIXTURES)
+    waiting = [item for item in items if waits(item)]
     if waiting:
-        keep = [item for item in items
-                if "spatial_kernels_compiled" not in getattr(item, "fixturenames", ())]
-        items[:] = keep + waiting
+        items[:] = [item for item in items if not waits(item)] + waiting
 
 
 @pytest.fixture(autouse=True)

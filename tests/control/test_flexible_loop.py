@@ -14,6 +14,8 @@ from foldfin.control.run import start_state
 from foldfin.model.layout import N_STATE
 from foldfin.simulation import simulate, state_table
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 FLEX = {"panel.segments": 3, "panel.material": "TPU", "run.duration": 6.0,
         "run.sample_rate": 50.0}
 

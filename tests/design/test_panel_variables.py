@@ -16,6 +16,8 @@ from foldfin.design import load_design, problem_from_dict
 from foldfin.model.inertia import with_geometry
 from foldfin.sweep.task import run_point
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "design_flexible.toml"
 
 PANEL = {

@@ -30,6 +30,8 @@ from foldfin.model.packing import P_K_SOFT, P_K_STIFF, P_REST_ANGLE, P_SOFT_SIGN
 from foldfin.model.scenario import initial_discrete
 from foldfin.simulation import simulate, state_table
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 CASES = [{}, {"options.coupling": "full"},
          {"current.kind": "uniform", "current.speed": 0.05},
          {"options.coupling": "full", "current.kind": "uniform", "current.speed": 0.05}]

@@ -19,6 +19,8 @@ from foldfin.model.flexible.packing import n_nu, n_state, pack_flexible
 from foldfin.model.layout import I_NU, N_NU, N_STATE
 from foldfin.model.scenario import initial_discrete
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 CASES = [{}, {"options.coupling": "full"},
          {"current.kind": "uniform", "current.speed": 0.05},
          {"drive.mode": "turn-left", "options.passive_fin": "locked"},

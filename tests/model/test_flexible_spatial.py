@@ -27,6 +27,8 @@ from foldfin.model.scenario import initial_discrete
 from foldfin.model.spatial import robot
 from foldfin.simulation import simulate
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 CASES = {
     "paper coupling": {},
     "full coupling, ballast, slider, tilt servos, shear current": {

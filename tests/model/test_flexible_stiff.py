@@ -22,6 +22,8 @@ from foldfin.model.flexible.packing import n_nu, pack_flexible
 from foldfin.model.scenario import break_times
 from foldfin.simulation import Stepper, state_table
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 ENGINES = {
     "planar": (fe, {}),
     "six-dof": (fs, {"body3d.dynamics": "six-dof"}),

@@ -35,6 +35,8 @@ from foldfin.model.scenario import initial_discrete
 pytest.importorskip("sympy")
 import sympy_flexible  # noqa: E402  (needs sympy)
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 FLUID_OFF = {"fin_hydro.inertia_coefficient": 0.0, "fin_hydro.drag_coefficient": 0.0,
              "body_hydro.added_mass_x": 0.0, "body_hydro.added_mass_y": 0.0,
              "body_hydro.added_inertia_z": 0.0, "body_hydro.drag_coefficient": 0.0,

@@ -15,6 +15,8 @@ from foldfin.model.packing import P_PASSIVE_FIN, PASSIVE_FREE
 from foldfin.model.scenario import break_times
 from foldfin.simulation import Stepper, simulate
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 BASE = {"panel.material": "TPU", "run.duration": 6.0}
 
 

@@ -20,6 +20,8 @@ from foldfin.config.presets import get_config
 from foldfin.studies import reproduction
 from foldfin.studies.tables import FIGURE_IDS
 
+pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
+
 # --------------------------------------------------------------------------- plan
 
 def test_full_plan_shares_runs():
