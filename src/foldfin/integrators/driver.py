@@ -371,7 +371,7 @@ def _continuous_output(row, theta, h, y, y_new, K, f_new, dense, w):
                       + h11 * h * f_new[k])
 
 
-@njit(inline="always")
+@njit(cache=True)
 def step_error(i_bad, y, y_new, y_err, rtol, atol):
     """The scaled error of a step and the component that dominates it: infinite when a stage
     was not finite (``i_bad`` >= 0, which is then the component named) or the norm is not."""
@@ -383,7 +383,7 @@ def step_error(i_bad, y, y_new, y_err, rtol, atol):
     return err, i_max
 
 
-@njit(inline="always")
+@njit(cache=True)
 def emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
     """Write the state ``y`` and discrete state ``D`` at time ``t`` into every output row
     from ``n_out`` on whose time is <= t; returns the next row to write."""
@@ -395,7 +395,7 @@ def emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
     return n_out
 
 
-@njit(inline="always")
+@njit(cache=True)
 def emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, dense, w, D):
     """Write the continuous extension of the accepted step (t, y) -> (t_new, y_new) of size
     ``h`` into every output row from ``n_out`` on whose time is < t_new (the discrete state

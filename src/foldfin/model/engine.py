@@ -480,7 +480,7 @@ def lock_fin(P, M):
             M[J_OMEGA_Z, j] = 1.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def assemble(t, y, P, D, M, f, W, keep):
     """Fill ``M`` (N_NU x N_NU, kg / kg m / kg m^2) and ``f`` (N_NU, N / N m) of ``M nu' = f``.
 
@@ -563,7 +563,7 @@ def rhs(t, y, P, D, W, out):
     M = W[WORK_M]
     f = W[WORK_F]
     nudot = W[WORK_NUDOT]
-    assemble(t, y, P, D, M, f, W, False)
+    assemble(t, y, P, D, M, f, W, np.bool_(False))  # not a literal: one specialisation
     solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -587,7 +587,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     (``layout.OUTPUT_TABLE``, N_OUT); ``W`` the work space of :func:`new_work`."""
     M = W[WORK_M]
     f = W[WORK_F]
-    tau_l, tau_r = assemble(t, y, P, D, M, f, W, True)
+    tau_l, tau_r = assemble(t, y, P, D, M, f, W, np.bool_(True))
     solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:

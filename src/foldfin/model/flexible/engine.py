@@ -172,7 +172,7 @@ def panel_frames(y, P, fin, k, frame, rates):
                 bend_slot(P, 2 * fin + k, 1), 4 * (int(P[F_N]) - 1), P, 0, k, frame, rates)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw):
     """The partial velocities of a point of fin ``fin`` and their velocity-product terms.
 
@@ -236,7 +236,7 @@ def rigid_terms(y, P, M, f, W):
         u = (-math.cos(th), -math.sin(th), 0.0)
         hn = (math.sin(th), -math.cos(th), 0.0)
         nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
-            y, P, fin, -1, 0, P[G_CH], 0.0, frame, rates, cols, jv, jw)
+            y, P, fin, np.int64(-1), np.int64(0), P[G_CH], 0.0, frame, rates, cols, jv, jw)
         tensor = axes_tensor(P[F_HINGE_I], u, P[F_HINGE_I + 1], (0.0, 0.0, 1.0),
                              P[F_HINGE_I + 2], hn, 0.0)
         add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az), (alx, aly, alz),
@@ -261,7 +261,7 @@ def rigid_terms(y, P, M, f, W):
                     f[int(cols[r])] -= wgt * jv[2, r]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     """Every Morison strip of the hinge bases and the panels (Eqs. 1-4, 13).
 
@@ -307,8 +307,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 if k < 0:
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
                     nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
-                        y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0, frame, rates, cols,
-                        jv, jw)
+                        y, P, fin, k, np.int64(0), P[P_NODES + i] * hinge_len, 0.0, frame, rates,
+                        cols, jv, jw)
                     for c in range(nc):
                         gbar[c] = hx * jv[0, c] + hy * jv[1, c]
                     h = hx * ax + hy * ay
@@ -387,7 +387,7 @@ def assemble(t, y, P, D, M, f, W):
     f[:] = 0.0
     body_terms(y, P, M, f)
     rigid_terms(y, P, M, f, W)
-    strip_pass(y, P, M, f, W, f, f, True)
+    strip_pass(y, P, M, f, W, f, f, np.bool_(True))  # not a literal: one specialisation
     tau_l, tau_r = hinge_terms(t, y, P, D, f)
     for fin in range(2):
         for k in range(2):
@@ -540,7 +540,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     outputs[:] = 0.0
     outputs[O_TAU_L] = tau_l
     outputs[O_TAU_R] = tau_r
-    strip_pass(y, P, M, f, W, nudot, outputs, False)
+    strip_pass(y, P, M, f, W, nudot, outputs, np.bool_(False))
     outputs[O_THRUST_X] = (outputs[O_THRUST_L + 1] * math.sin(y[I_THETA_R])
                            + outputs[O_THRUST_L] * math.sin(y[I_THETA_L]))  # F_Tx (A9)
     outputs[O_POWER_IN] = tau_r * y[I_THETA_R_DOT] + tau_l * y[I_THETA_L_DOT]  # A10

@@ -309,7 +309,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
                                                   + gz * jv[2, r])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
     """The Morison strips of the hinge bases and the panels with the full 3-D velocity
     relative to the water, as :func:`foldfin.model.flexible.engine.strip_pass` (the strip's
@@ -430,7 +430,8 @@ def assemble(t, y, P, D, M, f, W):
     rates = rigid.prescribed(y, P)
     rot = rigid.body_rows(y, P, M, f, rates)
     fin_terms(y, P, M, f, W, rot, rates)
-    strip_pass(y, P, M, f, W, f, f, True, rot, rates)
+    strip_pass(y, P, M, f, W, f, f, np.bool_(True), rot, rates)  # not a literal: one
+    # specialisation
     full = int(P[P_COUPLING]) == COUPLING_FULL
     j_l, j_r = J_THETA, J_THETA + 3
     tau_l, tau_r, stop_l, stop_r = engine.hinge_drive(t, y[K_Q_FIN], y[K_Q_FIN + 3],
@@ -560,7 +561,8 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     outputs[:] = 0.0
     outputs[O_TAU_L] = tau_l
     outputs[O_TAU_R] = tau_r
-    outputs[rigid.I_THRUST_Z] = strip_pass(y, P, M, f, W, nudot, outputs, False, rot, rates)
+    outputs[rigid.I_THRUST_Z] = strip_pass(y, P, M, f, W, nudot, outputs, np.bool_(False),
+                                           rot, rates)
     outputs[O_POWER_IN] = tau_r * y[K_NU + J_THETA + 3] + tau_l * y[K_NU + J_THETA]
     outputs[O_POWER_OUT] = outputs[O_THRUST_X] * y[K_NU]
     B = P[rigid.OFF_BODY:rigid.OFF_ROBOT]
