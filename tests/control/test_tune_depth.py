@@ -23,7 +23,7 @@ from foldfin.control import load_course, run_course
 from foldfin.control.controllers import CONTROLLERS
 from foldfin.control.course import course_from_dict
 from foldfin.control.depth import DEPTH_GAINS
-from foldfin.control.tuning import tune_from_dict
+from foldfin.control.tuning import load_tune, tune_from_dict
 
 EXAMPLES = Path(__file__).parents[2] / "examples"
 
@@ -226,7 +226,25 @@ def test_a_depth_gains_file_of_a_controller_is_refused(tmp_path):
     doc = tomllib.loads(DIVE)["course"][0]
     doc = {**doc, "preset": "paper", "fin": "T2", "controller": {"name": "heading-pid"},
            "depth": {**doc["depth"], "gains_file": "tuned.toml"}}
-    with pytest.raises(ValueError, match=re.escape(
+    with pytest.raises(ValueError, match="^" + re.escape(  # one prefix, not two
             f"COURSE.toml: depth.gains_file: {tmp_path / 'tuned.toml'} holds gains of "
             "heading-pid, not of depth")):
         course_from_dict(doc, "COURSE.toml", tmp_path)
+
+
+def test_an_inline_course_reads_its_depth_gains_file_beside_the_tune_file(tmp_path,
+                                                                           monkeypatch):
+    # the relative depth.gains_file of an inline [[course]] is the TUNE file's neighbour, as a
+    # course file's is: read from another directory, it is still found and its gains reach
+    # the course (a wrong folder raises "cannot be read")
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / "depth_gains.toml").write_text(
+        'controller = "depth"\n[gains]\nkz = 4.25\nkp_slider = 0.03\n')
+    text = DIVE.replace('gains = { kd_slider = 0.03 }', 'gains_file = "depth_gains.toml"')
+    (folder / "TUNE.toml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    problem = load_tune(Path("study") / "TUNE.toml")
+    depth = problem.courses[0].depth
+    assert depth.gains["kz"] == 4.25 and depth.gains["kp_slider"] == 0.03
+

@@ -381,10 +381,10 @@ def _depth_task(doc: dict[str, Any], config: Config, where: str, points_key: str
         if not 0.0 < d < floor:
             raise fail(where, name, f"depth {d:g} m lies outside the water (0, "
                        f"body3d.tank_depth = {floor:g}) m")
+    filed = course_gains(table, where, folder, "depth")  # its messages name the field
     try:
         spec = DepthSpec(actuator=table.get("actuator", "slider"),
-                         gains={**course_gains(table, where, folder, "depth"),
-                                **table.get("gains", {})},
+                         gains={**filed, **table.get("gains", {})},
                          max_pitch_deg=table.get("max_pitch_deg", 20.0), schedule=schedule,
                          depths=(config.body3d.start_depth, *depths) if depths else ())
     except ValueError as exc:

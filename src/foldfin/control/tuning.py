@@ -865,7 +865,7 @@ def _read_course(raw: Mapping[str, Any], k: int, doc: Mapping[str, Any], where: 
                    "keys (time_limit, headings or waypoints, start, ...)")
     document = {**{key: doc[key] for key in ("preset", "fin", "fixed") if key in doc},
                 **raw, "controller": doc["controller"]}
-    return course_from_dict(document, f"{where}: {path}")
+    return course_from_dict(document, f"{where}: {path}", folder)
 
 
 def tune_from_dict(doc: Mapping[str, Any], where: str = "tune",
