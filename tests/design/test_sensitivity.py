@@ -125,3 +125,40 @@ def test_sensitivity_accepts_a_geometry_key_that_is_no_stored_field():
     [(_, _, thick)] = problem.configs([1.0])
     # a plate four times as thick at the same size and density weighs four times as much
     assert thick.panel.mass == pytest.approx(4 * thin.panel.mass, rel=1e-12)
+
+
+# the six-DOF robot at 2.5 Hz over 2.4 s (as tests/design/test_depth_objectives.py: a tenth
+# of a second a run): the net buoyancy against the roll inertia, which straight swimming
+# cannot feel (the mirrored fins leave the roll at zero)
+DEPTH = {
+    "preset": "paper", "fin": "T2",
+    "fixed": {"body3d": {"dynamics": "six-dof"}, "run": {"duration": 2.4}},
+    "parameter": [{"key": "body3d.net_buoyancy", "low": -0.01, "high": 0.01},
+                  {"key": "body3d.inertia_x", "low": 0.0002, "high": 0.0004}],
+    "metric": [{"name": "dive_rate_m_s", "mode": "straight", "frequencies": [2.5]}],
+    "method": {"name": "morris", "samples": 2, "seed": 3, "resamples": 20},
+}
+
+
+def test_a_depth_metric_of_the_six_dof_robot_has_indices(tmp_path, spatial_kernels_compiled):
+    problem = sensitivity_from_dict(DEPTH)
+    assert problem.metrics[0].label == "dive_rate_m_s (m/s), straight at 2.5 Hz"
+    result = run_sensitivity(problem, tmp_path / "s.sqlite", workers=1)
+    assert result.failed == {"dive_rate_m_s@straight": 0}
+    mu = {r["parameter"]: r["value"] for r in result.rows if r["index"] == "mu_star"}
+    # the roll inertia enters the roll row only, and the mirrored fins keep the roll at zero:
+    # the dive rate feels it only through the solve's round-off and the adaptive steps
+    # (measured 1.2e-7 m/s); 1e-5 leaves 80 times that
+    assert mu["body3d.inertia_x"] < 1e-5
+    # 0.01 N of net buoyancy either way moves the dive rate (measured 2.3e-4 m/s over the
+    # range): 2e-5 is ten times below it (a metric read from the wrong column, or a planar
+    # run, has no dive rate at all and fails the assertion on `failed` above)
+    assert mu["body3d.net_buoyancy"] > 2e-5
+
+
+def test_a_depth_metric_of_a_planar_robot_is_refused_by_name():
+    doc = {**DEPTH, "fixed": {"run": {"duration": 2.4}}}
+    with pytest.raises(ValueError, match=r"SENS.toml: metric\[1\]\.name: dive_rate_m_s is a "
+                       r"metric of the six-DOF robot, but the samples run body3d.dynamics = "
+                       r"'planar'"):
+        sensitivity_from_dict(doc, "SENS.toml")

@@ -16,7 +16,7 @@ Format (``docs/design.md``, *Sensitivity*)::
     high = 5e-4                 # log = true: sampled uniformly in the logarithm
 
     [[metric]]
-    name = "mean_speed_m_s"     # a metric of foldfin.metrics.Metrics
+    name = "mean_speed_m_s"     # a metric of foldfin.metrics.Metrics (or DepthMetrics: six-DOF)
     mode = "straight"           # the swimming mode it is measured in
     frequencies = [0.75]        # averaged over these (default: the base's)
 
@@ -58,7 +58,9 @@ import numpy as np
 from foldfin.config.files import read_base, read_study
 from foldfin.config.params import FIELD_TYPES, MODES, Config
 from foldfin.design.problem import (
+    DEPTH_METRICS,
     METRICS,
+    UNITS,
     Scenario,
     Variable,
     check_count,
@@ -83,7 +85,6 @@ from foldfin.formats.schema import (
     fail,
     validate,
 )
-from foldfin.metrics import METRIC_UNITS
 from foldfin.model.scenario import check_run
 from foldfin.sweep.evaluations import EvaluationStore
 from foldfin.views.figure_files import png_bytes, pyplot
@@ -102,7 +103,7 @@ SENSITIVITY_FILE = Table({
         "log": Boolean(),
     }, required=("key", "low", "high")), min_len=1),
     "metric": TableList(Table({
-        "name": Text(choices=METRICS), "mode": Text(choices=MODES),
+        "name": Text(choices=METRICS + DEPTH_METRICS), "mode": Text(choices=MODES),
         "frequencies": ListOf(Number(low=0.0, low_open=True, unit="Hz"), min_len=1),
     }, required=("name",)), min_len=1),
     "method": Table({
@@ -124,7 +125,7 @@ class MetricSpec:
     @property
     def label(self) -> str:
         freqs = ", ".join(f"{f:g}" for f in self.frequencies)
-        return f"{self.name} ({METRIC_UNITS[self.name]}), {self.mode} at {freqs} Hz"
+        return f"{self.name} ({UNITS[self.name]}), {self.mode} at {freqs} Hz"
 
 
 @dataclass(frozen=True)
@@ -305,6 +306,12 @@ def sensitivity_from_dict(doc: Mapping[str, Any], where: str = "sensitivity",
     for raw in doc["metric"]:
         metrics.append(MetricSpec(raw["name"], raw.get("mode", base.drive.mode),
                                   tuple(raw.get("frequencies", [base.drive.frequency]))))
+    dynamics = base.with_overrides(fixed).body3d.dynamics
+    for k, metric in enumerate(metrics, start=1):
+        if metric.name in DEPTH_METRICS and dynamics != "six-dof":
+            raise fail(where, f"metric[{k}].name", f"{metric.name} is a metric of the six-DOF "
+                       f"robot, but the samples run body3d.dynamics = {dynamics!r}; set "
+                       "body3d.dynamics = \"six-dof\" in [fixed]")
     seen = [(m.name, m.mode) for m in metrics]
     for k, key in enumerate(seen, start=1):
         if key in seen[:k - 1]:
