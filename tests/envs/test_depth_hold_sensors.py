@@ -98,6 +98,30 @@ def test_the_randomisation_draws_the_planar_sensors_of_the_six_dof_robot():
     assert dataclasses.replace(spec, camera=PARTS.camera) == PARTS  # the rest kept
 
 
+def test_the_randomisation_draws_the_pressure_sensor_and_the_accelerometer():
+    env = FinEnv(DepthHold(), observe="sensors", navigation=PARTS,
+                 randomise=Randomisation(depth_noise=(0.001, 0.004), depth_bias=(-0.01, 0.01),
+                                         accel_noise=(0.01, 0.05)))
+    _, info = env.reset(seed=4)
+    drawn, spec = info["randomisation"], env.navigation.spec
+    assert spec.pressure.noise == drawn["depth_noise"]
+    assert spec.pressure.bias == drawn["depth_bias"]
+    # one sample's standard deviation is the density times sqrt(rate): the drawn value back
+    # to round-off (one multiplication and one division)
+    assert spec.imu.accel_noise == pytest.approx(drawn["accel_noise"], rel=1e-15)
+    assert dataclasses.replace(spec, pressure=PARTS.pressure, imu=PARTS.imu) == PARTS
+    _, again = env.reset(seed=5)
+    assert again["randomisation"]["depth_bias"] != drawn["depth_bias"]
+
+
+def test_a_vertical_sensor_of_a_planar_task_is_refused_by_name():
+    from foldfin.envs import HeadingHold
+    with pytest.raises(ValueError, match=r"randomise.depth_bias: a sensor of the six-DOF "
+                       r"robot, but the task runs body3d.dynamics = 'planar'"):
+        FinEnv(HeadingHold(), observe="sensors",
+               randomise=Randomisation(depth_bias=(-0.01, 0.01)))
+
+
 def test_the_pd_baseline_holds_the_depth_through_the_sensors():
     env = FinEnv(DepthHold(), observe="sensors", navigation=PARTS)
     policy = scripted_policy(env, "scripted")

@@ -22,7 +22,10 @@ low == high gives low without a draw); :meth:`Randomisation.config`,
   sample's standard deviation), ``dropout`` (the probability that a camera frame is lost),
   ``latency`` (s, the camera's) -- the sensors of :mod:`foldfin.control.sensors`;
 * ``start_x``, ``start_y`` (m), ``start_heading`` (rad) -- offsets added to the task's start
-  pose.
+  pose;
+* ``depth_noise`` (m of water, one reading's standard deviation), ``depth_bias`` (m),
+  ``accel_noise`` (m/s^2, one sample's standard deviation) -- the six-DOF robot's pressure
+  sensor and IMU accelerometer (:mod:`foldfin.control.depth_sensors`).
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from foldfin.config.params import Config
 from foldfin.control.navigation import NavigationSpec
 
 __all__ = ["COEFFICIENTS", "CURRENT_KINDS", "FIELDS", "MAX_LATENCY", "SENSOR_FIELDS",
-           "Randomisation"]
+           "VERTICAL_FIELDS", "Randomisation"]
 
 COEFFICIENTS = {"C_M": "body_hydro.moment_coefficient", "C_d": "fin_hydro.drag_coefficient",
                 "C_D": "body_hydro.drag_coefficient", "C_L": "body_hydro.lift_coefficient",
@@ -48,8 +51,11 @@ COEFFICIENTS = {"C_M": "body_hydro.moment_coefficient", "C_d": "fin_hydro.drag_c
 CURRENT_KINDS = ("uniform", "shear", "jet")
 """The currents a randomisation may set: those with a speed and a direction."""
 
+VERTICAL_FIELDS = ("depth_noise", "depth_bias", "accel_noise")
+"""The fields that draw the six-DOF robot's pressure sensor and accelerometer."""
+
 SENSOR_FIELDS = ("camera_position_noise", "camera_heading_noise", "gyro_noise", "dropout",
-                 "latency")
+                 "latency", *VERTICAL_FIELDS)
 """The fields that draw the sensors (they need ``observe = "sensors"``)."""
 
 MAX_LATENCY = 1.0
@@ -68,6 +74,9 @@ _BOUNDS: dict[str, tuple[float, float, bool, str]] = {
     "start_x": (-math.inf, math.inf, False, "m"),
     "start_y": (-math.inf, math.inf, False, "m"),
     "start_heading": (-math.pi, math.pi, False, "rad"),
+    "depth_noise": (0.0, math.inf, False, "m"),
+    "depth_bias": (-math.inf, math.inf, False, "m"),
+    "accel_noise": (0.0, math.inf, False, "m/s^2"),
 }
 """(least, most, least excluded, unit) of each range field's values."""
 
@@ -125,6 +134,9 @@ class Randomisation:
     start_x: tuple[float, float] | None = None
     start_y: tuple[float, float] | None = None
     start_heading: tuple[float, float] | None = None
+    depth_noise: tuple[float, float] | None = None
+    depth_bias: tuple[float, float] | None = None
+    accel_noise: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.current is not None and self.current not in CURRENT_KINDS:
@@ -141,7 +153,8 @@ class Randomisation:
     def check(self, config: Config, observe: str) -> None:
         """Refuse, in one line naming the field, a randomisation the environment cannot
         apply: a current speed or direction without a current that has them, sensor noise
-        when the agent observes the truth."""
+        when the agent observes the truth, the pressure sensor or the accelerometer of a
+        planar robot."""
         kind = self.current or config.current.kind
         for name in ("current_speed", "current_direction"):
             if getattr(self, name) is not None and kind not in CURRENT_KINDS:
@@ -152,6 +165,10 @@ class Randomisation:
             name = next(n for n in SENSOR_FIELDS if getattr(self, n) is not None)
             raise ValueError(f"randomise.{name}: sensor noise needs observe='sensors', got "
                              f"observe={observe!r}")
+        for name in VERTICAL_FIELDS:
+            if getattr(self, name) is not None and config.body3d.dynamics != "six-dof":
+                raise ValueError(f"randomise.{name}: a sensor of the six-DOF robot, but the "
+                                 f"task runs body3d.dynamics = {config.body3d.dynamics!r}")
 
     def draw(self, rng: np.random.Generator) -> dict[str, float]:
         """The episode's values by field name, the set fields in the order of
@@ -180,8 +197,9 @@ class Randomisation:
         return base.with_overrides(overrides) if overrides else base
 
     def navigation(self, base: NavigationSpec, drawn: dict[str, float]) -> NavigationSpec:
-        """``base`` with the drawn sensor noise, dropout and latency (the gyro's noise
-        density = gyro_noise / sqrt(rate), rad/s/sqrt(Hz))."""
+        """``base`` with the drawn sensor noise, dropout, latency and pressure bias (the
+        gyro's noise density = gyro_noise / sqrt(rate), rad/s/sqrt(Hz), the accelerometer's
+        accel_noise / sqrt(rate), m/s^2/sqrt(Hz))."""
         camera = {field: drawn[name] for name, field in (
             ("camera_position_noise", "position_noise"),
             ("camera_heading_noise", "heading_noise"), ("dropout", "dropout"),
@@ -193,6 +211,15 @@ class Randomisation:
             gyro = dataclasses.replace(spec.gyro, noise_density=drawn["gyro_noise"]
                                        / math.sqrt(spec.gyro.rate))
             spec = dataclasses.replace(spec, gyro=gyro)
+        pressure = {field: drawn[name] for name, field in (
+            ("depth_noise", "noise"), ("depth_bias", "bias")) if name in drawn}
+        if pressure:
+            spec = dataclasses.replace(spec, pressure=dataclasses.replace(spec.pressure,
+                                                                          **pressure))
+        if "accel_noise" in drawn:
+            imu = dataclasses.replace(spec.imu, accel_noise_density=drawn["accel_noise"]
+                                      / math.sqrt(spec.imu.rate))
+            spec = dataclasses.replace(spec, imu=imu)
         return spec
 
     def pose(self, pose: tuple[float, float, float], drawn: dict[str, float]
