@@ -143,9 +143,10 @@ RANGE_OUT = {"C_M": (0.0, 1.0), "C_d": (-0.1, 1.0), "C_D": 0.0, "C_L": (1.0, -1.
              "C_a": -1.0, "current_speed": (-0.01, 0.05), "current_direction": (0.0, 7.0),
              "camera_position_noise": -0.01, "camera_heading_noise": (0.0, 4.0),
              "gyro_noise": -1e-9, "dropout": (0.0, 1.0), "latency": (0.0, 2.0),
-             "start_heading": (-4.0, 0.0)}
+             "start_heading": (-4.0, 0.0), "depth_noise": -0.001, "accel_noise": -1e-9}
 """One value outside each field's bounds (a factor must be > 0, a probability below 1, an
-angle within +-pi or +-2 pi, a latency at most MAX_LATENCY)."""
+angle within +-pi or +-2 pi, a latency at most MAX_LATENCY, a noise at least 0; the start
+offsets and the pressure bias have none)."""
 
 RANGE_CASES = [(name, value) for name in FIELDS for value in RANGE_BAD] + \
     list(RANGE_OUT.items())
@@ -169,7 +170,7 @@ def test_a_randomised_current_must_have_a_speed_and_a_direction(kind):
 def test_a_range_is_a_number_or_a_pair_and_kept_as_a_pair():
     r = Randomisation(C_d=[0.7, 1.3], gyro_noise=0.05, start_x=-1)
     assert (r.C_d, r.gyro_noise, r.start_x) == ((0.7, 1.3), (0.05, 0.05), (-1.0, -1.0))
-    assert set(RANGE_OUT) | {"start_x", "start_y"} == set(FIELDS)  # every field tried
+    assert set(RANGE_OUT) | {"start_x", "start_y", "depth_bias"} == set(FIELDS)  # every field tried
 
 
 def test_the_longest_control_period_is_taken():
