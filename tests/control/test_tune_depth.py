@@ -5,19 +5,14 @@ bitwise, a killed depth tuning resumes bitwise, and the shipped example runs at 
 from __future__ import annotations
 
 import math
-import os
 import re
-import signal
 import sqlite3
-import subprocess
-import sys
 import textwrap
-import time
 import tomllib
 from pathlib import Path
 
 import pytest
-from tune_app import invoke, rows
+from tune_app import invoke, kill_after_evaluations, rows
 
 from foldfin.control import load_course, run_course
 from foldfin.control.controllers import CONTROLLERS
@@ -153,24 +148,8 @@ def test_a_depth_tuning_beats_its_start_and_its_depth_gains_file_runs_bitwise(wh
 
 def test_a_killed_depth_tuning_resumes_to_bitwise_identical_tables(tmp_path, whole_depth_run):
     tune = write(tmp_path)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     out = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "foldfin.cli", "tune", str(tune),
-                             "--workers", "1", "--no-progress", "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and proc.poll() is None:
-        try:
-            with sqlite3.connect(f"file:{out / 'tune.sqlite'}?mode=ro", uri=True) as conn:
-                if conn.execute("SELECT count(*) FROM evaluations").fetchone()[0] >= 2:
-                    break
-        except sqlite3.Error:
-            pass
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=60)
-    with sqlite3.connect(out / "tune.sqlite") as conn:
-        stored = conn.execute("SELECT count(*) FROM evaluations").fetchone()[0]
+    stored = kill_after_evaluations(tune, out)
     assert 2 <= stored < 5, stored  # killed between runs: 4 candidates and the start are 5
     resumed = invoke(tune, "--workers", 1, "--no-progress", "--out", out)
     assert resumed.exit_code == 0, resumed.output
