@@ -11,7 +11,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from tune_app import invoke, kill_after_evaluations, rows
+from tune_app import invoke, kill_after_evaluations, rows, whole_tuning, write_tune
 
 from foldfin.config.presets import get_config
 from foldfin.control import load_course, run_course
@@ -59,19 +59,13 @@ TABLES = ("candidates.csv", "front.csv", "convergence.csv", "start.csv", "tuned.
 
 
 def write(tmp_path, text=CODESIGN, name="TUNE.toml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+    return write_tune(tmp_path, text, name)
 
 
 @pytest.fixture(scope="module")
 def whole_run(tmp_path_factory):
     """The outputs of one uninterrupted co-design of CODESIGN (one worker), shared."""
-    tmp = tmp_path_factory.mktemp("whole")
-    out = tmp / "out"
-    result = invoke(write(tmp), "--out", out, "--workers", 1, "--no-progress")
-    assert result.exit_code == 0, result.output
-    return out
+    return whole_tuning(tmp_path_factory.mktemp("whole"), CODESIGN)
 
 
 def test_a_fin_variable_changes_the_configuration_each_case_runs():

@@ -12,7 +12,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from tune_app import invoke, kill_after_evaluations, rows
+from tune_app import invoke, kill_after_evaluations, rows, whole_tuning, write_tune
 
 from foldfin.config.presets import fin_joint, get_config
 from foldfin.control import load_course, run_course
@@ -61,19 +61,13 @@ TUNE = textwrap.dedent("""
 
 
 def write(tmp_path, text=TUNE, name="TUNE.toml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+    return write_tune(tmp_path, text, name)
 
 
 @pytest.fixture(scope="module")
 def whole_run(tmp_path_factory):
     """The outputs of one uninterrupted tuning of TUNE (one worker), shared."""
-    tmp = tmp_path_factory.mktemp("whole")
-    out = tmp / "out"
-    result = invoke(write(tmp), "--out", out, "--workers", 1, "--no-progress")
-    assert result.exit_code == 0, result.output
-    return out
+    return whole_tuning(tmp_path_factory.mktemp("whole"), TUNE)
 
 
 def test_a_tiny_tuning_beats_its_start_and_its_gains_file_runs_in_a_course(whole_run):

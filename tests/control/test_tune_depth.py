@@ -12,7 +12,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from tune_app import invoke, kill_after_evaluations, rows
+from tune_app import invoke, kill_after_evaluations, rows, whole_tuning, write_tune
 
 from foldfin.control import load_course, run_course
 from foldfin.control.controllers import CONTROLLERS
@@ -70,19 +70,13 @@ HEADING_STEP = {"title": "45 degree step", "time_limit": 5.0,
 
 
 def write(tmp_path, text=DIVE, name="TUNE.toml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
+    return write_tune(tmp_path, text, name)
 
 
 @pytest.fixture(scope="module")
 def whole_depth_run(tmp_path_factory):
     """The outputs of one uninterrupted depth tuning of DIVE (one worker), shared."""
-    tmp = tmp_path_factory.mktemp("whole_depth")
-    out = tmp / "out"
-    result = invoke(write(tmp), "--out", out, "--workers", 1, "--no-progress")
-    assert result.exit_code == 0, result.output
-    return out
+    return whole_tuning(tmp_path_factory.mktemp("whole_depth"), DIVE)
 
 
 def test_depth_gains_reach_the_depth_task_and_only_it():

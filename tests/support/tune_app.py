@@ -46,3 +46,18 @@ def kill_after_evaluations(tune, out, count=2, timeout=240.0):
     proc.wait(timeout=60)
     with sqlite3.connect(out / "tune.sqlite") as conn:
         return conn.execute("SELECT count(*) FROM evaluations").fetchone()[0]
+
+
+def write_tune(folder, text, name="TUNE.toml"):
+    """Write ``text`` as ``folder/name`` and return its path."""
+    path = folder / name
+    path.write_text(text)
+    return path
+
+
+def whole_tuning(folder, text):
+    """The output folder of one uninterrupted tuning of ``text`` (one worker) in ``folder``."""
+    out = folder / "out"
+    result = invoke(write_tune(folder, text), "--out", out, "--workers", 1, "--no-progress")
+    assert result.exit_code == 0, result.output
+    return out
