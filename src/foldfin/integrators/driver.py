@@ -384,6 +384,17 @@ def step_error(i_bad, y, y_new, y_err, rtol, atol):
 
 
 @njit(cache=True)
+def start_rows(n_t, y0, D):
+    """The output rows of an integration (``n_t`` x len(y0) states and ``n_t`` x len(D)
+    discrete states, NaN until written) and working copies of ``y0`` and ``D``."""
+    Y_out = np.empty((n_t, y0.shape[0]))
+    Y_out.fill(np.nan)
+    D_out = np.empty((n_t, D.shape[0]))
+    D_out.fill(np.nan)
+    return Y_out, D_out, y0.copy(), D.copy()
+
+
+@njit(cache=True)
 def emit_reached(Y_out, D_out, n_out, t_out, t, y, D):
     """Write the state ``y`` and discrete state ``D`` at time ``t`` into every output row
     from ``n_out`` on whose time is <= t; returns the next row to write."""
@@ -487,19 +498,11 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     max_steps = tol.max_steps
     n = y0.shape[0]
     s = b.shape[0]
-    nd = D.shape[0]
     n_t = t_out.shape[0]
     nb = breaks.shape[0]
     n_dense = dense.shape[1]
 
-    Y_out = np.empty((n_t, n))
-    Y_out.fill(np.nan)
-    D_out = np.empty((n_t, nd))
-    D_out.fill(np.nan)
-    y = np.empty(n)
-    copy_into(y, y0)
-    Dw = np.empty(nd)
-    copy_into(Dw, D)
+    Y_out, D_out, y, Dw = start_rows(n_t, y0, D)
     K = np.empty((s, n))
     y_stage = np.empty(n)
     y_new = np.empty(n)

@@ -61,6 +61,7 @@ from foldfin.integrators.driver import (
     first_nonfinite,
     initial_step,
     rejected_factor,
+    start_rows,
     step_error,
 )
 
@@ -219,18 +220,10 @@ def integrate_w(rhs, on_break, stiff, a, cm, m, e, gamma, nodes, error_order, t0
     n = y0.shape[0]
     s = m.shape[0]
     N = vel.shape[0]
-    nd = D.shape[0]
     n_t = t_out.shape[0]
     nb = breaks.shape[0]
 
-    Y_out = np.empty((n_t, n))
-    Y_out.fill(np.nan)
-    D_out = np.empty((n_t, nd))
-    D_out.fill(np.nan)
-    y = np.empty(n)
-    copy_into(y, y0)
-    Dw = np.empty(nd)
-    copy_into(Dw, D)
+    Y_out, D_out, y, Dw = start_rows(n_t, y0, D)
     F0 = np.empty((1, n))  # f(t, y) at the step's start, as emit_inside reads it
     f0 = F0[0]
     f_new = np.empty(n)
