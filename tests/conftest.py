@@ -12,7 +12,8 @@ in the physics tests.
   it on purpose (``nextafter(0.0)`` for their minimum step). Compiled (numba) code does not raise
   floating-point errors; its results are checked for finiteness by the tests themselves.
 * With workers (``-n 2``), the controlling process compiles the simulator into numba's on-disk
-  cache in a background process (:func:`foldfin.parallel.warm_up`) while the workers collect,
+  cache in a background process (the kernel groups of :mod:`foldfin.parallel.warm`, what
+  ``foldfin compile`` compiles ahead; cached, each loads in seconds) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
   Two more background processes compile the six-DOF kernels at the same time, one the body's
@@ -50,69 +51,17 @@ WARM_UP_DONE = "FOLDFIN_TEST_WARM_UP_DONE"
 _WARM_UP = """import sys
 from pathlib import Path
 try:
-    from foldfin.parallel import warm_up
-    warm_up()
+    from foldfin.parallel.warm import compile_group
+    compile_group(sys.argv[2])
 finally:
-    Path(sys.argv[1]).touch()
+    Path(sys.argv[1] + sys.argv[3]).touch()
 """
-"""The planar simulator's warm-up: touches its argument when it ends."""
+"""A background warm-up: compiles the kernel group ``argv[2]`` (:mod:`foldfin.parallel.warm`,
+what ``foldfin compile`` runs), or loads it from the cache, then touches ``argv[1] + argv[3]``."""
 
-_WARM_UP_BODY = """import sys
-from pathlib import Path
-try:
-    from foldfin.config.params import Config
-    from foldfin.model.spatial import SliderBody, SpatialBody, slider_state, state
-    config = Config().with_overrides({"body3d.slider_mass": 0.2})
-    SpatialBody(config).rhs(0.0, state())
-    SliderBody(config, command=0.01).rhs(0.0, slider_state(state(), 0.0))
-finally:
-    Path(sys.argv[1] + ".body").touch()
-"""
-"""The six-DOF body's and slider's warm-up, beside the others: touches its argument +
-``.body``."""
-
-_WARM_UP_ROBOT = """import sys
-from pathlib import Path
-try:
-    from foldfin.config.presets import get_config
-    from foldfin.model.spatial.robot import Robot
-    from foldfin.simulation import simulate
-    robot = get_config("paper", "T2").with_overrides({
-        "body3d.dynamics": "six-dof", "drive.frequency": 2.0, "run.duration": 2.0})
-    simulate(robot)
-    Robot(robot).rigid_terms(Robot(robot).start_state())
-finally:
-    Path(sys.argv[1] + ".robot").touch()
-"""
-"""The six-DOF robot's warm-up, beside the others: touches its argument + ``.robot``."""
-
-_WARM_UP_FLEXIBLE = """import sys
-from pathlib import Path
-try:
-    import numpy as np
-    from foldfin.config.presets import get_config
-    from foldfin.model.flexible import engine, spatial
-    from foldfin.model.flexible.packing import n_nu, n_state, pack_flexible
-    from foldfin.model.scenario import initial_discrete
-    from foldfin.simulation import simulate
-    six_dof = sys.argv[2] == "spatial"
-    config = get_config("paper", "T2").with_overrides({
-        "panel.segments": 2, "panel.material": "TPU", "drive.frequency": 2.0,
-        "run.duration": 2.0, **({"body3d.dynamics": "six-dof"} if six_dof else {})})
-    simulate(config)
-    module = spatial if six_dof else engine
-    size = spatial.n_nu(config) if six_dof else n_nu(config)
-    P = spatial.pack_spatial_flexible(config) if six_dof else pack_flexible(config)
-    y = spatial.start_state(config) if six_dof else np.zeros(n_state(config))
-    D, W = initial_discrete(config), module.new_work(size)
-    module.rhs(0.0, y, P, D, W, np.zeros(y.size))
-    module.terms(0.0, y, P, D, W, np.zeros((size, size)), np.zeros(size))
-finally:
-    Path(sys.argv[1] + "." + sys.argv[2]).touch()
-"""
-"""The warm-up of the engine with bending panels, planar (argument ``planar``) or six-DOF
-(``spatial``), each in its own process: its run, ``rhs`` and ``terms``; touches its argument +
-``.planar`` or ``.spatial``."""
+WARM_UPS = (("planar", ""), ("body", ".body"), ("robot", ".robot"), ("flexible", ".planar"),
+            ("flexible-3d", ".spatial"))
+"""The background warm-ups: each kernel group and the suffix of the file it touches."""
 
 SPATIAL_WARM_UPS = (".body", ".robot")
 """The suffixes of the files the six-DOF warm-ups touch when they end."""
@@ -134,11 +83,9 @@ def pytest_configure(config: pytest.Config) -> None:
     done = Path(tempfile.mkdtemp(prefix="foldfin-warm-up-")) / "done"
     os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
     config.stash[_warm_up_key] = [
-        subprocess.Popen([sys.executable, "-c", script, str(done), *arg],
+        subprocess.Popen([sys.executable, "-c", _WARM_UP, str(done), group, suffix],
                          stdout=subprocess.DEVNULL)
-        for script, arg in ((_WARM_UP, ()), (_WARM_UP_BODY, ()), (_WARM_UP_ROBOT, ()),
-                            (_WARM_UP_FLEXIBLE, ("planar",)),
-                            (_WARM_UP_FLEXIBLE, ("spatial",)))]
+        for group, suffix in WARM_UPS]
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

@@ -24,7 +24,7 @@ def assert_refused(result, *needles: str, where=None) -> str:
 
 COMMANDS = ("simulate", "presets", "animate", "reproduce", "sweep", "identify", "bench-table",
             "optimize", "sensitivity", "run-course", "track-path", "track", "track-panel",
-            "render-swim", "render-panel", "tune")
+            "render-swim", "render-panel", "tune", "compile")
 
 
 def _click_group():

@@ -9,7 +9,8 @@ Commands (each module exposes ``register(app)``; this is the only place that wir
 * :mod:`~foldfin.cli.design` -- ``foldfin optimize``, ``foldfin sensitivity``;
 * :mod:`~foldfin.cli.control` -- ``foldfin run-course``;
 * :mod:`~foldfin.cli.video` -- ``foldfin track``, ``foldfin track-panel``,
-  ``foldfin render-swim``, ``foldfin render-panel``.
+  ``foldfin render-swim``, ``foldfin render-panel``;
+* :mod:`~foldfin.cli.precompile` -- ``foldfin compile``.
 
 :mod:`~foldfin.cli.common` holds the conventions they share (exit statuses, one-line errors,
 the seam to the library); :mod:`~foldfin.cli.options` the options of a run. Command modules
@@ -25,7 +26,7 @@ from typing import Annotated
 
 import typer
 
-from foldfin.cli import control, design, identify, run, studies, sweep, video
+from foldfin.cli import control, design, identify, precompile, run, studies, sweep, video
 from foldfin.cli.common import Group
 from foldfin.version import __version__
 
@@ -57,7 +58,7 @@ def _root(
     """Simulate a robotic fish propelled by two rowing, folding pectoral fins."""
 
 
-for _module in (run, studies, sweep, identify, design, control, video):
+for _module in (run, studies, sweep, identify, design, control, video, precompile):
     _module.register(app)
 
 
