@@ -262,6 +262,11 @@ def course_from_dict(document: dict[str, Any], where: str, folder: Path | None =
         headings=tuple((t, math.radians(h)) for t, h in doc.get("headings", ())),
         navigation=navigation_from_table(doc["navigation"], where)
         if "navigation" in doc else None)
+    if course.navigation is not None and depth is not None:
+        try:
+            course.navigation.check_mounts(config)
+        except ValueError as exc:
+            raise fail(where, "navigation", str(exc)) from None
     if not course.inside(*start[:2]):
         raise fail(where, "start", f"({start[0]:g}, {start[1]:g}) m lies outside the tank "
                    f"{tank}")

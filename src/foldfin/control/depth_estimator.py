@@ -15,6 +15,13 @@ sensing").
   estimates each gyro's bias. The accelerometer alone would read the stroke's surge and
   heave accelerations as tilt; the gyro alone would drift with its bias: the crossover
   sits below the stroke (4.7 rad/s at 0.75 Hz) and above the bias's drift.
+
+A pressure port off the origin reads the depth of its mount r = (r_x, r_y, r_z) (m, body
+frame): d_p = d + r_x sin(theta) - r_y cos(theta) sin(phi) - r_z cos(theta) cos(phi) (the
+third row of R(phi, theta, psi), with z up). With ``correct_mount`` (the default) each reading
+is taken back to the origin with the attitude filter's roll and pitch at its instant
+(:func:`origin_depth`), so the depth loop holds the origin's depth whatever the body's
+pitch; the correction's own error is the arm times the attitude's error.
 """
 
 from __future__ import annotations
@@ -24,7 +31,18 @@ from dataclasses import dataclass
 
 from foldfin.control.sensors import Measurement
 
-__all__ = ["AttitudeFilter", "DepthFilter", "Vertical"]
+__all__ = ["AttitudeFilter", "DepthFilter", "Vertical", "origin_depth"]
+
+
+def origin_depth(reading: float, mount: tuple[float, float, float], roll: float,
+                 pitch: float) -> float:
+    """The body origin's depth (m) of a pressure ``reading`` (m) at the port ``mount`` (m,
+    body frame) with the body at ``roll`` and ``pitch`` (rad): the reading less
+    r_x sin(theta) - r_y cos(theta) sin(phi) - r_z cos(theta) cos(phi)."""
+    r_x, r_y, r_z = mount
+    ct = math.cos(pitch)
+    return reading - (r_x * math.sin(pitch) - r_y * ct * math.sin(roll)
+                      - r_z * ct * math.cos(roll))
 
 
 @dataclass(frozen=True)
@@ -35,8 +53,14 @@ class Vertical:
     """rad/s: the depth loop's natural frequency (above it the readings' noise is cut)."""
     attitude_crossover: float = 0.5
     """rad/s: below it the accelerometer's roll and pitch win, above it the gyros'."""
+    correct_mount: bool = True
+    """Take each pressure reading from its port back to the body origin with the estimated
+    roll and pitch (:func:`origin_depth`); False: the depth filter tracks the port's depth."""
 
     def __post_init__(self):
+        if not isinstance(self.correct_mount, bool):
+            raise ValueError(f"estimator.correct_mount: expected true or false, got "
+                             f"{self.correct_mount!r}")
         for name in ("depth_crossover", "attitude_crossover"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) \

@@ -42,16 +42,19 @@ from typing import Any
 import numpy as np
 
 from foldfin.config.params import Config
-from foldfin.control.depth_estimator import AttitudeFilter, DepthFilter, Vertical
+from foldfin.control.depth_estimator import AttitudeFilter, DepthFilter, Vertical, origin_depth
 from foldfin.control.depth_sensors import (
     IMU,
     IMU_TABLE,
+    ORIGIN,
     PRESSURE_TABLE,
     ImuDrift,
     Pressure,
+    check_mount,
     imu_from_table,
     imu_sample,
     inertial_velocity,
+    mount_velocity,
     pressure_from_table,
 )
 from foldfin.control.guidance import wrap_angle
@@ -194,6 +197,13 @@ class NavigationSpec:
         if self.estimator not in ESTIMATORS:
             raise ValueError(f"estimator.kind: expected one of {', '.join(ESTIMATORS)}, got "
                              f"{self.estimator!r}")
+
+    def check_mounts(self, config: Config) -> None:
+        """Refuse (one line naming the field) a pressure port or an IMU mounted outside the
+        hull of ``config``'s robot (:func:`~foldfin.control.depth_sensors.check_mount`)."""
+        body = config.body
+        for name, sensor in (("pressure", self.pressure), ("imu", self.imu)):
+            check_mount(f"{name}.mount", sensor.mount, body.semi_axis_a, body.semi_axis_b)
 
     def make(self, config: Config | None = None) -> Navigation:
         """A fresh navigation of this specification on the robot of ``config`` (None: the
@@ -406,6 +416,8 @@ class Sensed(Navigation):
         self.spec = spec
         self.six_dof = config is not None and spatial(config)
         self.gravity = config.fluid.gravity if self.six_dof else 0.0
+        if self.six_dof:
+            spec.check_mounts(config)
         self.sensors = (("camera", spec.camera.rate), ("gyro", spec.gyro.rate),
                         ("encoder", spec.encoder.rate))
         if self.six_dof:
@@ -428,12 +440,16 @@ class Sensed(Navigation):
             roll, pitch, _ = euler_angles(np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION
                                                                  + 4]))
             self.depth = DepthFilter(spec.vertical.depth_crossover, 1.0 / spec.pressure.rate)
-            self.depth.reset(t, -float(y[K_Z]), -float(inertial_velocity(y)[2]))
+            if spec.vertical.correct_mount:  # the origin's depth and rate
+                self.depth.reset(t, -float(y[K_Z]), -float(inertial_velocity(y)[2]))
+            else:  # the port's
+                self.depth.reset(t, spec.pressure.depth(y),
+                                 -float(mount_velocity(y, spec.pressure.mount)[2]))
             self.attitude = AttitudeFilter(spec.vertical.attitude_crossover,
                                            1.0 / spec.imu.rate)
             self.attitude.reset(t, float(roll), float(pitch))
             self.imu_drift = ImuDrift(spec.imu.roll_rate_bias, spec.imu.pitch_rate_bias, t,
-                                      inertial_velocity(y))
+                                      mount_velocity(y, spec.imu.mount))
         self.sense(t, y)
 
     def planar_state(self, y: np.ndarray) -> np.ndarray:
@@ -473,11 +489,20 @@ class Sensed(Navigation):
             elif name == "encoder":
                 self.encoder = spec.encoder.sample(ti, yp).values
             elif name == "pressure":
-                self.depth.take(spec.pressure.sample(ti, y, self.rng[name]))
+                self.depth.take(self._origin(spec.pressure.sample(ti, y, self.rng[name])))
             else:
                 self.attitude.take(imu_sample(spec.imu, self.imu_drift, ti, y, self.gravity,
                                               self.rng[name]))
         self._deliver(t)
+
+    def _origin(self, m: Measurement) -> Measurement:
+        """The pressure reading ``m`` taken from its port to the body origin with the
+        attitude estimate at its instant (with ``correct_mount``; ``m`` itself otherwise)."""
+        mount = self.spec.pressure.mount
+        if not self.spec.vertical.correct_mount or mount == ORIGIN:
+            return m
+        roll, pitch, _, _ = self.attitude.at(m.t)
+        return replace(m, values=(origin_depth(m.values[0], mount, roll, pitch),))
 
     def _deliver(self, t: float) -> None:
         ready = [m for m in self.pending if m.arrival <= t + 1e-9]
@@ -550,11 +575,12 @@ _ESTIMATOR = Table({
     "position_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
     "depth_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
     "attitude_crossover": Number(low=0.0, low_open=True, unit="rad/s"),
+    "correct_mount": Boolean(),
 })
 _EKF_KEYS = {"velocity_walk", "yaw_rate_walk", "bias_walk", "initial_position",
              "initial_heading", "initial_velocity", "initial_yaw_rate", "initial_bias"}
 _COMPLEMENTARY_KEYS = {"heading_crossover", "position_crossover"}
-_VERTICAL_KEYS = {"depth_crossover", "attitude_crossover"}
+_VERTICAL_KEYS = {"depth_crossover", "attitude_crossover", "correct_mount"}
 
 VERTICAL_SENSORS = ("pressure", "imu")
 """The ``[navigation]`` tables only the six-DOF robot reads."""

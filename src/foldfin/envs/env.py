@@ -158,7 +158,8 @@ class FinEnv(gym.Env):
     ``navigation``: the sensors' rates and the estimator with ``observe = "sensors"``
     (default: ``NavigationSpec()``, the camera at 25 Hz, the gyro at 100 Hz, an EKF), the
     noise the randomisation draws; on the six-DOF robot the pressure sensor and the IMU too
-    (``navigation.pressure``, ``navigation.imu``: docs/control.md, "Depth sensing")."""
+    (``navigation.pressure``, ``navigation.imu``, their mounts refused outside the hull:
+    docs/control.md, "Depth sensing")."""
 
     metadata: dict[str, Any] = {"render_modes": []}
 
@@ -195,6 +196,8 @@ class FinEnv(gym.Env):
             randomise.check(self.config, observe)
         self.randomise = randomise
         self.navigation_spec = NavigationSpec() if navigation is None else navigation
+        if observe == "sensors" and spatial(self.config):
+            self.navigation_spec.check_mounts(self.config)
         self.navigation: Navigation = Ideal()
         """The episode's navigation (:class:`Ideal` when the agent observes the truth)."""
         self.control_period = check_control_period(control_period, self.config,
