@@ -260,7 +260,9 @@ def test_a_bad_mount_or_switch_is_refused_by_the_dataclasses_and_the_robot():
 @pytest.mark.parametrize("correct", [True, False])
 def test_the_dive_settles_through_a_port_ahead(correct, spatial_kernels_compiled):
     """examples/dive_sensors.toml's 0.3 m step with the pressure port 0.1 m ahead of the
-    origin (seed 0): measured FIXME."""
+    origin (seed 0), the estimator correcting the readings for the port or not: measured
+    (seeds 0-2) 5.9 s and 4.6-4.7 mm RMS corrected, as with the port at the origin; 7.1 s and
+    5.1-5.2 mm uncorrected (the estimate then errs by up to 40 mm while the body pitches)."""
     course = load_course(EXAMPLES / "dive_sensors.toml")
     nav = course.navigation
     course = dataclasses.replace(course, navigation=dataclasses.replace(
@@ -271,3 +273,8 @@ def test_the_dive_settles_through_a_port_ahead(correct, spatial_kernels_compiled
     assert run.outcome == "finished"
     assert m.depth_settling_s <= 20.0
     assert m.depth_rms_m <= 0.02
+    worst = float(np.max(np.abs(run.log["nav_depth_error_m"])))
+    if correct:  # the 5 mm bias, the noise and the filter's lag: 10 mm measured
+        assert worst <= 0.015
+    else:  # the port 0.1 sin(21 deg) = 36 mm deeper at the dive's pitch: 40 mm measured
+        assert worst >= 0.03

@@ -122,6 +122,19 @@ def test_a_vertical_sensor_of_a_planar_task_is_refused_by_name():
                randomise=Randomisation(depth_bias=(-0.01, 0.01)))
 
 
+def test_a_sensor_mounted_outside_the_hull_is_refused_when_the_env_is_made():
+    outside = dataclasses.replace(PARTS, pressure=dataclasses.replace(PARTS.pressure,
+                                                                      mount=(0.0, 0.0, 0.05)))
+    with pytest.raises(ValueError, match=r"^pressure\.mount: its z = 0.05 m lies outside the "
+                       r"hull \(\|z\| <= 0.026 m"):
+        FinEnv(DepthHold(), observe="sensors", navigation=outside)
+    inside = dataclasses.replace(outside, pressure=dataclasses.replace(PARTS.pressure,
+                                                                       mount=(0.1, 0.0, 0.0)))
+    env = FinEnv(DepthHold(), observe="sensors", navigation=inside)
+    env.reset(seed=0)
+    assert env.navigation.spec.pressure.mount == (0.1, 0.0, 0.0)
+
+
 def test_the_pd_baseline_holds_the_depth_through_the_sensors():
     env = FinEnv(DepthHold(), observe="sensors", navigation=PARTS)
     policy = scripted_policy(env, "scripted")
