@@ -186,14 +186,17 @@ def inertial_velocity(y: np.ndarray) -> np.ndarray:
     return rotation(q) @ y[K_NU:K_NU + 3]
 
 
+def _point_velocity(R: np.ndarray, y: np.ndarray, mount: tuple[float, float, float]
+                    ) -> np.ndarray:
+    v = y[K_NU:K_NU + 3]
+    return R @ (v if mount == ORIGIN else v + np.cross(y[K_NU + 3:K_NU + 6], np.array(mount)))
+
+
 def mount_velocity(y: np.ndarray, mount: tuple[float, float, float]) -> np.ndarray:
     """R(q) (v + omega x r) of the six-DOF state ``y``: the inertial velocity of the body
     point ``mount`` (r, m, body frame), m/s."""
-    if mount == ORIGIN:
-        return inertial_velocity(y)
-    q = np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION + 4])
-    nu = y[K_NU:K_NU + 6]
-    return rotation(q) @ (nu[:3] + np.cross(nu[3:], np.array(mount)))
+    return _point_velocity(rotation(np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION + 4])),
+                           y, mount)
 
 
 def imu_sample(imu: IMU, drift: ImuDrift, t: float, y: np.ndarray, gravity: float,
@@ -205,8 +208,7 @@ def imu_sample(imu: IMU, drift: ImuDrift, t: float, y: np.ndarray, gravity: floa
     noise = rng.standard_normal(8)
     q = np.ascontiguousarray(y[K_QUATERNION:K_QUATERNION + 4])
     R = rotation(q)
-    velocity = R @ (y[K_NU:K_NU + 3] if imu.mount == ORIGIN else
-                    y[K_NU:K_NU + 3] + np.cross(y[K_NU + 3:K_NU + 6], np.array(imu.mount)))
+    velocity = _point_velocity(R, y, imu.mount)
     dt = t - drift.t
     accel = (velocity - drift.velocity) / dt if dt > 0 else np.zeros(3)
     accel[2] += gravity  # f = a - g, g = (0, 0, -gravity) with z up
