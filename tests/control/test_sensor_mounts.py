@@ -20,7 +20,7 @@ from foldfin.control.depth_estimator import Vertical, origin_depth
 from foldfin.control.depth_sensors import IMU, ORIGIN, ImuDrift, Pressure, imu_sample
 from foldfin.control.navigation import NavigationSpec
 from foldfin.control.run import run_course
-from foldfin.model.layout import K_NU, K_QUATERNION, K_X, K_Z, N_SPATIAL_STATE
+from foldfin.model.layout import K_NU, K_QUATERNION, K_Z, N_SPATIAL_STATE
 from foldfin.model.spatial.kinematics import euler_angles, rotation
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -169,7 +169,6 @@ def test_the_default_mounts_read_bitwise_what_the_origins_sensors_read():
                    depth=float(rng.uniform(0.1, 0.5)))
         y1 = state(*rng.uniform(-0.5, 0.5, 3), nu=rng.uniform(-0.3, 0.3, 6),
                    depth=float(rng.uniform(0.1, 0.5)))
-        y1[K_X] = 0.7
         assert Pressure(bias=0.005).sample(0.0, y1, no_noise()).values[0] \
             == -float(y1[K_Z]) + 0.005
         R0 = rot_from(y0)
