@@ -90,17 +90,21 @@ def added_mass_coriolis(ma, nu):
 
 
 @njit(cache=True, inline="always")
+def row_dot(a, i, x):
+    """Row ``i`` of the 6 x 6 matrix ``a`` times the 6-vector ``x``, summed from j = 0 up."""
+    s = 0.0
+    for j in range(6):
+        s += a[i, j] * x[j]
+    return s
+
+
+@njit(cache=True, inline="always")
 def added_mass_coriolis_load(ma, nu):
     """C_A(nu) nu (Fossen 2021, Eq. 6.43) as six numbers (N, N m) without a matrix:
     ``(w x P, v x P + w x H)`` with ``(P, H) = M_A nu``, ``nu = (v, w)``."""
-    imp = [0.0] * 6
-    for i in range(6):
-        s = 0.0
-        for j in range(6):
-            s += ma[i, j] * nu[j]
-        imp[i] = s
+    px, py, pz = row_dot(ma, 0, nu), row_dot(ma, 1, nu), row_dot(ma, 2, nu)
+    hx, hy, hz = row_dot(ma, 3, nu), row_dot(ma, 4, nu), row_dot(ma, 5, nu)
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
-    px, py, pz, hx, hy, hz = imp[0], imp[1], imp[2], imp[3], imp[4], imp[5]
     return (q * pz - r * py, r * px - p * pz, p * py - q * px,
             v * pz - w * py + q * hz - r * hy, w * px - u * pz + r * hx - p * hz,
             u * py - v * px + p * hy - q * hx)

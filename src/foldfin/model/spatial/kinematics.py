@@ -34,7 +34,13 @@ def skew(a):
 def rotation(q):
     """R(q) = I + 2 eta S(eps) + 2 S(eps)^2, body to inertial (Fossen 2021, Eq. 2.72)."""
     s = skew(q[1:4])
-    return np.eye(3) + 2.0 * q[0] * s + 2.0 * (s @ s)
+    s2 = s @ s
+    two_eta = 2.0 * q[0]
+    r = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            r[i, j] = ((1.0 if i == j else 0.0) + two_eta * s[i, j]) + 2.0 * s2[i, j]
+    return r
 
 
 @njit(cache=True)

@@ -323,19 +323,21 @@ def fin_inertia(sin_q, cos_q, sin_b, cos_b, nu, bd, bdd, P, M, f, first, parts, 
                 sin_ga, cos_ga, gad = 0.0, 1.0, 0.0
             values = part(fin, k_part, sin_q[q_th], cos_q[q_th], sin_ga, cos_ga, sin_b[fin],
                           cos_b[fin], thd, gad, bed, P)
-            s = parts[PARTS_PER_FIN * fin + k_part]
+            ip = PARTS_PER_FIN * fin + k_part  # the part's row, indexed (not a view)
             for k in range(N_PART_OUT):  # into memory once (a tuple indexed by a variable
-                s[k] = values[k]          # would be spilled at every access)
+                parts[ip, k] = values[k]          # would be spilled at every access)
             m = P[G_MH] if k_part == 0 else P[G_MF]
-            rx, ry, rz = s[A_R], s[A_R + 1], s[A_R + 2]
-            ixx, iyy, izz = s[A_INERTIA], s[A_INERTIA + 1], s[A_INERTIA + 2]
-            ixy, ixz, iyz = s[A_INERTIA + 3], s[A_INERTIA + 4], s[A_INERTIA + 5]
+            rx, ry, rz = parts[ip, A_R], parts[ip, A_R + 1], parts[ip, A_R + 2]
+            ixx, iyy, izz = (parts[ip, A_INERTIA], parts[ip, A_INERTIA + 1],
+                             parts[ip, A_INERTIA + 2])
+            ixy, ixz, iyz = (parts[ip, A_INERTIA + 3], parts[ip, A_INERTIA + 4],
+                             parts[ip, A_INERTIA + 5])
             # partial twists of theta, gamma, beta (rows of lin: v_k then w_k) and momenta
             for i in range(3):
-                lin[0, i] = s[A_R_TH + i]
-                lin[1, i] = s[A_R_GA + i]
-                lin[2, i] = s[A_R_BE + i]
-                lin[1, 3 + i] = s[A_AXIS_GA + i]
+                lin[0, i] = parts[ip, A_R_TH + i]
+                lin[1, i] = parts[ip, A_R_GA + i]
+                lin[2, i] = parts[ip, A_R_BE + i]
+                lin[1, 3 + i] = parts[ip, A_AXIS_GA + i]
             lin[0, 3], lin[0, 4], lin[0, 5] = sin_b[fin], 0.0, cos_b[fin]  # R_beta e_z
             lin[2, 3], lin[2, 4], lin[2, 5] = 0.0, 1.0, 0.0  # e_y
             for k in range(3):
@@ -355,11 +357,13 @@ def fin_inertia(sin_q, cos_q, sin_b, cos_b, nu, bd, bdd, P, M, f, first, parts, 
             c2 = cross(p, q, r, u, v, w)
             c3 = cross(p, q, r, rx, ry, rz)
             c4 = cross(p, q, r, c3[0], c3[1], c3[2])
-            fx = m * (s[A_ACCEL] + 2.0 * c1[0] + c2[0] + c4[0])
-            fy = m * (s[A_ACCEL + 1] + 2.0 * c1[1] + c2[1] + c4[1])
-            fz = m * (s[A_ACCEL + 2] + 2.0 * c1[2] + c2[2] + c4[2])
+            fx = m * (parts[ip, A_ACCEL] + 2.0 * c1[0] + c2[0] + c4[0])
+            fy = m * (parts[ip, A_ACCEL + 1] + 2.0 * c1[1] + c2[1] + c4[1])
+            fz = m * (parts[ip, A_ACCEL + 2] + 2.0 * c1[2] + c2[2] + c4[2])
             c5 = cross(p, q, r, orx, ory, orz)
-            ax, ay, az = s[A_SPIN] + c5[0], s[A_SPIN + 1] + c5[1], s[A_SPIN + 2] + c5[2]
+            ax = parts[ip, A_SPIN] + c5[0]
+            ay = parts[ip, A_SPIN + 1] + c5[1]
+            az = parts[ip, A_SPIN + 2] + c5[2]
             ox, oy, oz = p + orx, q + ory, r + orz  # Omega
             hx = ixx * ox + ixy * oy + ixz * oz
             hy = ixy * ox + iyy * oy + iyz * oz
@@ -510,13 +514,13 @@ def current_load(y, P, B, rot, added):
 
 
 @njit(cache=True)
-def assemble(t, y, P, D, M, f, W):
+def assemble(t, y, P, D, M, f, W, keep):
     """Fill ``M`` (12 x 12) and ``f`` (12) of ``M nu' = f``; returns (tau_L, tau_R) (N m) and
-    the attitude R(q) (body to inertial) it used, and stores the strips in ``W`` for
-    :func:`evaluate`. Compiled once, as a function of its own, for :func:`rhs`,
+    the attitude R(q) (body to inertial) it used; ``keep`` also stores the strips in ``W``
+    (for :func:`evaluate`). Compiled once, as a function of its own, for :func:`rhs`,
     :func:`evaluate` and :func:`assemble_terms` (a copy inlined per caller would cost a
-    compilation of the largest function per caller; storing the strips in every call costs
-    nothing measurable)."""
+    compilation of the largest function per caller; ``keep`` is passed as a ``np.bool_``,
+    not a literal, for one specialisation)."""
     sin_q, cos_q, strips = W[WORK_SIN_Q], W[WORK_COS_Q], W[WORK_STRIPS]
     M[:, :] = 0.0
     f[:] = 0.0
@@ -544,6 +548,7 @@ def assemble(t, y, P, D, M, f, W):
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     span = P[G_L]
     p0, p1, a_sum, a_moment = W[WORK_ROW][0], W[WORK_ROW][1], W[WORK_ROW][2], W[WORK_ROW][3]
+    s = W[WORK_STRIP]
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         j_th = J_THETA + PARTS_PER_FIN * fin
@@ -560,7 +565,6 @@ def assemble(t, y, P, D, M, f, W):
             n_cols = 8 if part > 0 else 7
             values = strip(fin, part, sin_th, cos_th, sin_ga, cos_ga, sin_b[fin], cos_b[fin],
                            thd, gad, bd[fin], nu, P)
-            s = W[WORK_STRIP]
             for k in range(N_STRIP_OUT):  # into memory once: a tuple indexed by a variable
                 s[k] = values[k]          # would be spilled at every access
             nx, ny, nz = s[S_NORMAL], s[S_NORMAL + 1], s[S_NORMAL + 2]
@@ -585,15 +589,16 @@ def assemble(t, y, P, D, M, f, W):
                 mu_2 += mu * ell * ell
                 base_0 += base
                 base_1 += base * ell
-                row = strips[(PARTS_PER_FIN * fin + part) * n_g + i]
-                row[C_N], row[C_N + 1], row[C_N + 2] = nx, ny, nz
-                row[C_VN] = vn
-                for k in range(8):
-                    row[C_G + k] = s[S_G + k] + ell * s[S_G + k + S_SLOPE]
-                row[C_MU] = mu
-                row[C_DRAG] = drag
-                row[C_H] = h
-                row[C_GB] = gb
+                if keep:
+                    row = (PARTS_PER_FIN * fin + part) * n_g + i  # indexed, not a view
+                    strips[row, C_N], strips[row, C_N + 1], strips[row, C_N + 2] = nx, ny, nz
+                    strips[row, C_VN] = vn
+                    for k in range(8):
+                        strips[row, C_G + k] = s[S_G + k] + ell * s[S_G + k + S_SLOPE]
+                    strips[row, C_MU] = mu
+                    strips[row, C_DRAG] = drag
+                    strips[row, C_H] = h
+                    strips[row, C_GB] = gb
             # the part's strips at once: a strip's acceleration coefficients g and its
             # projection are affine in ell (p0 + ell p1), so sum_i mu_i proj_i g_i^T is
             # p0 (sum mu g)^T + p1 (sum mu ell g)^T, and sum_i proj_i base_i likewise
@@ -602,19 +607,23 @@ def assemble(t, y, P, D, M, f, W):
                 p0[k], p1[k] = g_0, g_1
                 a_sum[k] = mu_0 * g_0 + mu_1 * g_1
                 a_moment[k] = mu_1 * g_0 + mu_2 * g_1
-            if not full:  # the force applied at the shaft (Eq. 12 in 3-D)
+            if not full:  # the force applied at the shaft (Eq. 12 in 3-D), the same at every ell
                 p0[0], p0[1], p0[2] = nx, ny, nz
                 p0[3] = sy * nz
                 p0[4] = -P[G_A1] * nz
                 p0[5] = P[G_A1] * ny - sy * nx
-                for k in range(6):
-                    p1[k] = 0.0
             for r in range(n_cols):
                 row_r = r if r < 6 else j_th + (r - 6) * part
-                f[row_r] += p0[r] * base_0 + p1[r] * base_1
-                for c in range(n_cols):
-                    M[row_r, c if c < 6 else j_th + (c - 6) * part] += \
-                        p0[r] * a_sum[c] + p1[r] * a_moment[c]
+                if full or r >= 6:
+                    f[row_r] += p0[r] * base_0 + p1[r] * base_1
+                    for c in range(n_cols):
+                        M[row_r, c if c < 6 else j_th + (c - 6) * part] += \
+                            p0[r] * a_sum[c] + p1[r] * a_moment[c]
+                else:  # the shaft's rows, whose slope is zero: the terms in p1 are signed
+                    # zeros, and M and f (sums from +0, so never -0) are unchanged by adding one
+                    f[row_r] += p0[r] * base_0
+                    for c in range(n_cols):
+                        M[row_r, c if c < 6 else j_th + (c - 6) * part] += p0[r] * a_sum[c]
     # drive, actuator damping and stops on the hinge rows
     j_l, j_r = J_THETA, J_THETA + PARTS_PER_FIN
     tau_l, tau_r, stop_l, stop_r = engine.hinge_drive(t, y[K_Q_FIN], y[K_Q_FIN + 3],
@@ -638,16 +647,18 @@ def assemble(t, y, P, D, M, f, W):
             soft = P[P_SOFT_SIGN] * SOFT_SIGNS[fin, k]
             f[j] += joint_torque(y[i], y[K_NU + j], soft, P[P_K_SOFT], P[P_K_STIFF],
                                  P[P_JOINT_DAMPING], P[P_REST_ANGLE])
-            c = parts[q_th + 1 + k]  # the panel's centroid and its partial velocities
+            c = q_th + 1 + k  # the panel's row: its centroid and its partial velocities
             if w != 0.0:  # a load on every row through the centroid, in any coupling
-                f[J_THETA + q_th] += fx * c[A_R_TH] + fy * c[A_R_TH + 1] + fz * c[A_R_TH + 2]
-                f[j] += fx * c[A_R_GA] + fy * c[A_R_GA + 1] + fz * c[A_R_GA + 2]
+                f[J_THETA + q_th] += fx * parts[c, A_R_TH] + fy * parts[c, A_R_TH + 1] \
+                    + fz * parts[c, A_R_TH + 2]
+                f[j] += fx * parts[c, A_R_GA] + fy * parts[c, A_R_GA + 1] \
+                    + fz * parts[c, A_R_GA + 2]
                 f[0] += fx
                 f[1] += fy
                 f[2] += fz
-                f[3] += c[1] * fz - c[2] * fy
-                f[4] += c[2] * fx - c[0] * fz
-                f[5] += c[0] * fy - c[1] * fx
+                f[3] += parts[c, 1] * fz - parts[c, 2] * fy
+                f[4] += parts[c, 2] * fx - parts[c, 0] * fz
+                f[5] += parts[c, 0] * fy - parts[c, 1] * fx
     j = locked_fin(P)
     if j >= 0:
         for r in range(N_SPATIAL_NU):
@@ -664,7 +675,7 @@ def assemble(t, y, P, D, M, f, W):
 def rhs(t, y, P, D, W, out):
     """dy/dt (30) of the robot's state ``y`` (``layout.SPATIAL_STATE_TABLE``)."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
-    rot = assemble(t, y, P, D, M, f, W)[2]
+    rot = assemble(t, y, P, D, M, f, W, np.bool_(False))[2]
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -702,7 +713,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     """Accelerations ``nudot`` (12) and the channels ``outputs``
     (``layout.SPATIAL_OUTPUT_TABLE``)."""
     M, f = W[WORK_M], W[WORK_F]
-    tau_l, tau_r, rot = assemble(t, y, P, D, M, f, W)
+    tau_l, tau_r, rot = assemble(t, y, P, D, M, f, W, np.bool_(True))
     engine.solve_in_place(M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
@@ -811,7 +822,7 @@ class Robot:
 @njit(cache=True)
 def assemble_terms(t, y, P, D, M, f, W):
     """:func:`assemble` into ``M`` and ``f`` (for tests)."""
-    assemble(t, y, P, D, M, f, W)
+    assemble(t, y, P, D, M, f, W, np.bool_(True))
 
 
 @njit(cache=True)
