@@ -257,3 +257,55 @@ def test_a_run_reports_when_the_hull_meets_the_floor():
     assert np.isnan(tank["surface_time"])
     level = simulate(base)
     assert "hull" not in level.message and np.isnan(level.meta["tank"]["floor_time"])
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_the_outputs_assemble_their_own_strips_whatever_the_rhs_left(name, rng):
+    """The right-hand side's assembly stores no strips (``keep`` False); the outputs store
+    and read their own, so they are the same, bit for bit, on a fresh work space and on one
+    that the right-hand side has just used at another state, and the terms ``M`` and ``f``
+    of either assembly are the same."""
+    config = get_config("paper", "T2").with_overrides(CASES[name])
+    used, fresh = Robot(config), Robot(config)
+    for _ in range(5):
+        y, other = random_state(rng), random_state(rng)
+        t = rng.uniform(0.0, 2.0)
+        fresh.W = robot_module.new_work()
+        used.rhs(t, other)  # an assembly at another state, strips not stored
+        nudot_used, out_used = used.outputs(t, y)
+        nudot_fresh, out_fresh = fresh.outputs(t, y)
+        assert np.array_equal(out_used, out_fresh) and np.array_equal(nudot_used, nudot_fresh)
+        used.rhs(t, other)
+        for keep in (True, False):
+            M, f = np.zeros((L.N_SPATIAL_NU,) * 2), np.zeros(L.N_SPATIAL_NU)
+            robot_module.assemble(t, y, used.P, used.D, M, f, used.W, np.bool_(keep))
+            M_t, f_t = fresh.terms(t, y)
+            assert np.array_equal(M, M_t) and np.array_equal(f, f_t)
+        # the thrust reads the strips: zero only if they were never stored
+        assert np.any(out_fresh[[L.O_THRUST_L, L.O_THRUST_L + 1]] != 0.0)
+
+
+def test_the_outputs_roll_and_pitch_are_the_quaternions_euler_angles(rng):
+    from foldfin.model.spatial.kinematics import euler_angles
+    robot = Robot(get_config("paper", "T2").with_overrides({"body3d.dynamics": "six-dof"}))
+    for _ in range(5):
+        y = random_state(rng)
+        _, out = robot.outputs(0.3, y)
+        roll, pitch, _ = euler_angles(y[L.K_QUATERNION:L.K_QUATERNION + 4].copy())
+        # the same R(q) of the same quaternion: the same bits
+        assert out[L.SPATIAL_OUTPUT_INDEX["roll"]] == roll
+        assert out[L.SPATIAL_OUTPUT_INDEX["pitch"]] == pitch
+
+
+def test_the_restoring_vector_is_fossens_formula(rng):
+    """g(eta) = -[(B - W) k; (r_b B - r_g W) x k], k = R^T e_z, element by element in the
+    same order of operations as numpy's: the same bits."""
+    from foldfin.model.spatial.restoring import restoring
+    for _ in range(20):
+        rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        weight, buoyancy = rng.uniform(1.0, 20.0, 2)
+        r_g, r_b = rng.normal(size=3) * 0.01, rng.normal(size=3) * 0.01
+        k = rot[2, :]
+        expected = np.concatenate([-(buoyancy - weight) * k,
+                                   -np.cross(buoyancy * r_b - weight * r_g, k)])
+        assert np.array_equal(restoring(rot, weight, buoyancy, r_g, r_b), expected)

@@ -64,7 +64,12 @@ def euler_angles(q):
     theta = atan2(-R_31, |(R_32, R_33)|), which keeps every digit near +-90 deg):
     theta in [-pi/2, pi/2], phi and psi in (-pi, pi]; at theta = +-pi/2 only phi -+ psi is
     defined and the split between them is arbitrary (the state ``q`` stays regular)."""
-    r = rotation(q)
+    return rotation_euler_angles(rotation(q))
+
+
+@njit(cache=True)
+def rotation_euler_angles(r):
+    """(phi, theta, psi), rad, of the rotation matrix ``r`` = R(q) (:func:`euler_angles`)."""
     phi = math.atan2(r[2, 1], r[2, 2])
     theta = math.atan2(-r[2, 0], math.hypot(r[2, 1], r[2, 2]))  # asin loses digits at 90
     psi = math.atan2(r[1, 0], r[0, 0])

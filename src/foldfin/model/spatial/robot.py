@@ -113,7 +113,7 @@ from foldfin.model.spatial import generated_fins as gen
 from foldfin.model.spatial import kinetics
 from foldfin.model.spatial.added_mass import added_mass_coriolis_load
 from foldfin.model.spatial.damping import hull_damping
-from foldfin.model.spatial.kinematics import euler_angles, quaternion_rate, rotation
+from foldfin.model.spatial.kinematics import quaternion_rate, rotation, rotation_euler_angles
 from foldfin.model.spatial.restoring import restoring
 from foldfin.model.spatial.rigid_body import rigid_body_coriolis, rigid_body_coriolis_load
 from foldfin.model.spatial.slider import (
@@ -469,10 +469,10 @@ def body_rows(y, P, M, f, rates):
     else:
         for i in range(6):
             load[i] -= c_rb[i]
-    load -= restoring(rot, B[kinetics.P_WEIGHT], B[kinetics.P_BUOYANCY], r_g,
-                      B[kinetics.P_RB:kinetics.P_RB + 3])
+    weight = restoring(rot, B[kinetics.P_WEIGHT], B[kinetics.P_BUOYANCY], r_g,
+                       B[kinetics.P_RB:kinetics.P_RB + 3])
     for i in range(6):
-        f[i] += load[i]
+        f[i] += load[i] - weight[i]
         for j in range(6):
             M[i, j] += B[kinetics.P_MASS + 6 * i + j]
     if P[R_SLIDER + S_MASS] > 0.0:  # without a slider each of its terms is an exact zero
@@ -684,8 +684,9 @@ def rhs(t, y, P, D, W, out):
     q = y[K_QUATERNION:K_QUATERNION + 4]
     for i in range(3):
         out[K_X + i] = rot[i, 0] * y[K_NU] + rot[i, 1] * y[K_NU + 1] + rot[i, 2] * y[K_NU + 2]
-    out[K_QUATERNION:K_QUATERNION + 4] = quaternion_rate(
-        q, y[K_NU + 3:K_NU + 6], P[OFF_BODY + kinetics.P_GAIN])
+    q_rate = quaternion_rate(q, y[K_NU + 3:K_NU + 6], P[OFF_BODY + kinetics.P_GAIN])
+    for i in range(4):
+        out[K_QUATERNION + i] = q_rate[i]
     for i in range(N_Q_FIN):
         out[K_Q_FIN + i] = y[K_NU + N_SPATIAL_BODY + i]
     for i in range(N_SPATIAL_NU):
@@ -767,7 +768,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
                         B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
                         B[kinetics.P_KP], B[kinetics.P_KPP])
     outputs[O_DRAG_POWER_BODY] = np.dot(hull, nu_r)
-    angles = euler_angles(y[K_QUATERNION:K_QUATERNION + 4])
+    angles = rotation_euler_angles(rot)  # R(q) of this state, as assemble built it
     outputs[I_ROLL] = angles[0]
     outputs[I_PITCH] = angles[1]
     outputs[I_DEPTH] = -y[K_X + 2]
