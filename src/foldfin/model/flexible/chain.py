@@ -26,14 +26,13 @@ from foldfin.model.layout import G_BH
 
 
 @njit(cache=True, inline="always")
-def fold_frames(th, phi, phid, y, first_angle, rate_offset, P, off, k, frame, rates):
+def fold_frames(hx, hy, phi, phid, y, first_angle, rate_offset, P, off, k, frame, rates):
     """Fill ``frame[0, j]`` with the chord direction e_j, ``frame[1, j]`` with the normal n_j
     (fin frame) and ``rates[j]`` with the fold rate Phi_j' (rad/s) of every segment of panel
-    ``k`` (0 upper, 1 lower), from the hinge angle ``th``, the root's angle ``phi`` and rate
-    ``phid`` and the bending angles at the state slots ``first_angle`` .. (rates
-    ``rate_offset`` slots later)."""
+    ``k`` (0 upper, 1 lower), from the hinge normal ``n_H = (hx, hy, 0)`` = (sin th, -cos th,
+    0), the root's angle ``phi`` and rate ``phid`` and the bending angles at the state slots
+    ``first_angle`` .. (rates ``rate_offset`` slots later)."""
     n = int(P[off + F_N])
-    hx, hy = math.sin(th), -math.cos(th)  # n_H
     sk = 1.0 if k == 0 else -1.0
     for j in range(n):
         if j > 0:
@@ -51,11 +50,12 @@ def fold_frames(th, phi, phid, y, first_angle, rate_offset, P, off, k, frame, ra
 
 
 @njit(cache=True, inline="always")
-def fin_point(th, k, j, radius, chord, P, off, frame, rates, cols, c0, gamma_col, bend_col0,
-              jv, jw):
+def fin_point(ux, uy, k, j, radius, chord, P, off, frame, rates, cols, c0, gamma_col,
+              bend_col0, jv, jw):
     """A point of the hinge base (``k`` < 0, at ``radius`` m from the shaft) or of segment
     ``j`` of panel ``k`` (span ``radius`` m, ``chord`` m from the segment's inner edge), in the
-    fin frame, ``frame`` and ``rates`` from :func:`fold_frames`.
+    fin frame with the span axis ``u = (ux, uy, 0)`` = -(cos th, sin th, 0), ``frame`` and
+    ``rates`` from :func:`fold_frames`.
 
     Writes the fold columns at the local indices ``c0`` .. ``c0 + j`` (gamma's, global column
     ``gamma_col``, then bending joint i's, ``bend_col0 + i - 1``): ``cols``, the partial
@@ -63,7 +63,6 @@ def fin_point(th, k, j, radius, chord, P, off, frame, rates, cols, c0, gamma_col
     Returns (d (3), w (3), c (3), Phi_j', the fold columns written): the position from the
     shaft (m), the folds' velocity (m/s) and their velocity-product term
     ``- sum h Phi'^2 e - chord Phi_j'^2 e_j`` (m/s^2)."""
-    ux, uy = -math.cos(th), -math.sin(th)
     dx, dy, dz = radius * ux, radius * uy, 0.0
     wx, wy, wz = 0.0, 0.0, 0.0
     cx, cy, cz = 0.0, 0.0, 0.0
@@ -114,12 +113,16 @@ def axes_tensor(i_a, a, i_b, b, i_c, c, i_ab):
 
 
 @njit(cache=True, inline="always")
-def add_part(M, f, first, cols, ncols, jv, jw, m, a, alpha, w, inertia):
+def add_part(M, f, first, cols, ncols, jv, jw, ijw, m, a, alpha, w, inertia):
     """Add one rigid part's Kane terms: ``M += m Jv^T Jv + Jw^T I Jw`` and
     ``f -= m Jv^T a + Jw^T (I alpha + w x I w)`` on the rows from ``first`` (``inertia`` the
     3x3 body-frame tensor about the centroid as a tuple of its six entries xx, yy, zz, xy,
-    xz, yz)."""
+    xz, yz; ``ijw`` a 3 x ncols scratch array that takes ``I Jw``)."""
     ixx, iyy, izz, ixy, ixz, iyz = inertia
+    for c in range(ncols):
+        ijw[0, c] = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
+        ijw[1, c] = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
+        ijw[2, c] = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
     iw0 = ixx * w[0] + ixy * w[1] + ixz * w[2]
     iw1 = ixy * w[0] + iyy * w[1] + iyz * w[2]
     iw2 = ixz * w[0] + iyz * w[1] + izz * w[2]
@@ -133,9 +136,7 @@ def add_part(M, f, first, cols, ncols, jv, jw, m, a, alpha, w, inertia):
         f[row] -= (m * (jv[0, r] * a[0] + jv[1, r] * a[1] + jv[2, r] * a[2])
                    + jw[0, r] * t0 + jw[1, r] * t1 + jw[2, r] * t2)
         for c in range(ncols):
-            g0 = ixx * jw[0, c] + ixy * jw[1, c] + ixz * jw[2, c]
-            g1 = ixy * jw[0, c] + iyy * jw[1, c] + iyz * jw[2, c]
-            g2 = ixz * jw[0, c] + iyz * jw[1, c] + izz * jw[2, c]
             M[row, int(cols[c])] += (m * (jv[0, r] * jv[0, c] + jv[1, r] * jv[1, c]
                                           + jv[2, r] * jv[2, c])
-                                     + jw[0, r] * g0 + jw[1, r] * g1 + jw[2, r] * g2)
+                                     + jw[0, r] * ijw[0, c] + jw[1, r] * ijw[1, c]
+                                     + jw[2, r] * ijw[2, c])

@@ -130,7 +130,7 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR) = range(9)
+ WORK_GBAR, WORK_IJW) = range(10)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
@@ -138,7 +138,8 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     ``n_nu`` entries: scratch float64 arrays (SI units, meaningless between calls)."""
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
-            np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS))
+            np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
+            np.zeros((3, MAX_COLS)))
 
 
 @njit(cache=True, inline="always")
@@ -162,31 +163,30 @@ def speed(y, P, col):
 
 
 @njit(cache=True, inline="always")
-def panel_frames(y, P, fin, k, frame, rates):
+def panel_frames(y, P, fin, k, ct, st, frame, rates):
     """Fill ``frame[0, j]`` with the chord direction e_j and ``frame[1, j]`` with the normal
-    n_j (body frame) of each segment j of panel ``k`` (0 upper, 1 lower) of fin ``fin``, and
-    ``rates[j]`` with its fold rate Phi_j' (rad/s)
-    (:func:`foldfin.model.flexible.chain.fold_frames`)."""
+    n_j (body frame) of each segment j of panel ``k`` (0 upper, 1 lower) of fin ``fin``
+    (``ct``, ``st``: cos and sin of its hinge angle), and ``rates[j]`` with its fold rate
+    Phi_j' (rad/s) (:func:`foldfin.model.flexible.chain.fold_frames`)."""
     i_ga = I_GAMMA_L1 + FIN_STRIDE * fin + k
-    fold_frames(y[I_THETA_L + FIN_STRIDE * fin], y[i_ga], y[i_ga + DOT_OFFSET], y,
+    fold_frames(st, -ct, y[i_ga], y[i_ga + DOT_OFFSET], y,
                 bend_slot(P, 2 * fin + k, 1), 4 * (int(P[F_N]) - 1), P, 0, k, frame, rates)
 
 
-@njit(cache=True)
-def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw):
+@njit(cache=True, inline="always")
+def point_kinematics(y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw):
     """The partial velocities of a point of fin ``fin`` and their velocity-product terms.
 
     The point lies on the hinge base (``k`` < 0) at ``radius`` (m) from the shaft, or on
     segment ``j`` of panel ``k`` at span radius ``radius`` (m, from the shaft) and ``chord``
-    (m) from the segment's inner edge; ``frame`` and ``rates`` from :func:`panel_frames`.
+    (m) from the segment's inner edge; ``ct``, ``st`` are cos and sin of the fin's hinge
+    angle, ``frame`` and ``rates`` from :func:`panel_frames`.
     Fills ``cols`` (the columns of ``M`` the point moves with), ``jv`` and ``jw`` (3 x ncols:
     the partial velocities of the point and of its part's rotation, body frame). Returns
     (ncols, x, y, z, a_x, a_y, a_z, al_x, al_y, al_z, w_x, w_y, w_z): the point's body-frame
     position (m), the velocity-product part of its inertial acceleration (m/s^2), that of its
     part's angular acceleration (rad/s^2) and its part's angular velocity (rad/s)."""
-    th = y[I_THETA_L + FIN_STRIDE * fin]
     thd = y[I_THETA_L_DOT + FIN_STRIDE * fin]
-    ct, st = math.cos(th), math.sin(th)
     ux, uy = -ct, -st
     hx, hy = st, -ct  # n_H = e_z x u
     wz = y[I_OMEGA_Z]
@@ -196,7 +196,7 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw)
     panel = 2 * fin + max(k, 0)
     # position d from the shaft, the folds' velocity w and their velocity-product term c
     dx, dy, dz, wx, wy, _, cx, cy, cz, phid_j, folds = fin_point(
-        th, k, j, radius, chord, P, 0, frame, rates, cols, 4, j_th + 1 + k,
+        ux, uy, k, j, radius, chord, P, 0, frame, rates, cols, 4, j_th + 1 + k,
         bend_col(P, panel, 1), jv, jw)
     ncols = 4 + folds
     px, py, pz = P[G_A1] + dx, sy + dy, dz
@@ -226,34 +226,43 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw)
 @njit(cache=True, inline="always")
 def rigid_terms(y, P, M, f, W):
     """The fins' rigid-body inertia (Eqs. 5-10 for the segmented tree) added to ``M`` and
-    ``f``; with the paper's coupling only on the fin rows."""
+    ``f``; with the paper's coupling only on the fin rows. One loop over a fin's parts (its
+    hinge bar, then each panel's segments), so that the point kinematics and the Kane terms
+    are compiled once."""
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_BODY
     cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
         W[WORK_RATES]
+    ijw = W[WORK_IJW]
     n = int(P[F_N])
     for fin in range(2):
         th = y[I_THETA_L + FIN_STRIDE * fin]
-        u = (-math.cos(th), -math.sin(th), 0.0)
-        hn = (math.sin(th), -math.cos(th), 0.0)
-        nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
-            y, P, fin, np.int64(-1), np.int64(0), P[G_CH], 0.0, frame, rates, cols, jv, jw)
-        tensor = axes_tensor(P[F_HINGE_I], u, P[F_HINGE_I + 1], (0.0, 0.0, 1.0),
-                             P[F_HINGE_I + 2], hn, 0.0)
-        add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az), (alx, aly, alz),
-                 (wx, wy, wz), tensor)
-        for k in range(2):
-            panel_frames(y, P, fin, k, frame, rates)
-            for j in range(n):
-                radius = P[G_L0] + P[F_SPAN_C + j]
-                nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
-                    y, P, fin, k, j, radius, P[F_CHORD_C + j], frame, rates, cols, jv, jw)
-                e = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
-                nrm = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+        ct, st = math.cos(th), math.sin(th)
+        u = (-ct, -st, 0.0)
+        hn = (st, -ct, 0.0)
+        for part in range(-1, 2 * n):  # -1: the hinge bar; then segment j of panel k
+            if part < 0:
+                k, j, radius, chord = np.int64(-1), np.int64(0), P[G_CH], 0.0
+            else:
+                k, j = part // n, part % n
+                if j == 0:
+                    panel_frames(y, P, fin, k, ct, st, frame, rates)
+                radius, chord = P[G_L0] + P[F_SPAN_C + j], P[F_CHORD_C + j]
+            nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
+                y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw)
+            if part < 0:
+                mass = P[G_MH]
+                i_a, i_b, i_c, i_ab = P[F_HINGE_I], P[F_HINGE_I + 1], P[F_HINGE_I + 2], 0.0
+                b, c = (0.0, 0.0, 1.0), hn
+            else:
+                mass = P[F_MASS + j]
                 base = F_INERTIA + 4 * j
-                tensor = axes_tensor(P[base], u, P[base + 1], e, P[base + 2], nrm,
-                                     P[base + 3])
-                add_part(M, f, first, cols, nc, jv, jw, P[F_MASS + j], (ax, ay, az),
-                         (alx, aly, alz), (wx, wy, wz), tensor)
+                i_a, i_b, i_c, i_ab = P[base], P[base + 1], P[base + 2], P[base + 3]
+                b = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
+                c = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+            tensor = axes_tensor(i_a, u, i_b, b, i_c, c, i_ab)
+            add_part(M, f, first, cols, nc, jv, jw, ijw, mass, (ax, ay, az), (alx, aly, alz),
+                     (wx, wy, wz), tensor)
+            if part >= 0:
                 # weight less buoyancy at the centroid, along -e_z (its generalised forces
                 # on the fin rows; the planar body carries no vertical load)
                 wgt = P[F_WEIGHT + j]
@@ -292,11 +301,12 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         th = y[I_THETA_L + FIN_STRIDE * fin]
-        hx, hy = math.sin(th), -math.cos(th)
+        ct, st = math.cos(th), math.sin(th)
+        hx, hy = st, -ct
         for k in range(-1, 2):
             row = 0
             if k >= 0:
-                panel_frames(y, P, fin, k, frame, rates)
+                panel_frames(y, P, fin, k, ct, st, frame, rates)
             for i in range(n_g):
                 # the strip's mean partials gbar, velocity-product term h, current ucn
                 for c in range(MAX_COLS):
@@ -304,38 +314,44 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 h = 0.0
                 ucn = 0.0
                 nc_all = 4
-                if k < 0:
+                if k < 0:  # a hinge strip: one point, on the hinge normal
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
-                    nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
-                        y, P, fin, k, np.int64(0), P[P_NODES + i] * hinge_len, 0.0, frame, rates,
-                        cols, jv, jw)
-                    for c in range(nc):
-                        gbar[c] = hx * jv[0, c] + hy * jv[1, c]
-                    h = hx * ax + hy * ay
-                    if flowing:
-                        ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
-                        ucn = hx * ubx + hy * uby
-                else:
+                    points = 1
+                else:  # a panel strip: a point on each segment it crosses
                     base = F_STRIPS + 5 * row
                     dl = P[base + 3]
                     width = P[G_DS] + P[base + 2] * (P[G_DP] - P[G_DS]) / P[G_L]
-                    while row < rows and int(P[F_STRIPS + 5 * row]) == i:
+                    points = 0
+                    while row + points < rows and int(P[F_STRIPS + 5 * (row + points)]) == i:
+                        points += 1
+                for _ in range(points):  # one call site: the kinematics compiled once
+                    if k < 0:
+                        j, radius, chord = np.int64(0), P[P_NODES + i] * hinge_len, 0.0
+                    else:
                         base = F_STRIPS + 5 * row
                         j = int(P[base + 1])
+                        radius, chord = P[G_L0] + P[base + 2], 0.5 * P[base + 4]
+                    nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
+                        y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw)
+                    if k < 0:
+                        for c in range(nc):
+                            gbar[c] = hx * jv[0, c] + hy * jv[1, c]
+                        h = hx * ax + hy * ay
+                        if flowing:
+                            ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
+                            ucn = hx * ubx + hy * uby
+                    else:
                         share = P[base + 4] / width
                         nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
-                        nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
-                            y, P, fin, k, j, P[G_L0] + P[base + 2], 0.5 * P[base + 4], frame,
-                            rates, cols, jv, jw)
                         for c in range(nc):
                             gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
                         h += share * (nx * ax + ny * ay + nz * az)
                         if flowing:
                             ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
                             ucn += share * (nx * ubx + ny * uby)
-                        nc_all = max(nc_all, nc)
                         row += 1
-                    nc = nc_all  # cols holds the longest chain's columns (the last segment)
+                    nc_all = max(nc_all, nc)
+                nc = nc_all  # cols holds the longest chain's columns (a strip's last point)
                 vn = -ucn
                 for c in range(nc):
                     vn += gbar[c] * speed(y, P, int(cols[c]))
