@@ -269,9 +269,7 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
 def fin_terms(y, P, M, f, W, rot, rates):
     """The fins' rigid-body inertia (Kane) and the segments' net weight, into ``M`` and
     ``f``; with the paper's coupling the inertia only on the fin rows (the weight acts on
-    every row, as the six-DOF robot's panels'). One loop over a fin's parts (its hinge bar,
-    then each panel's segments), so that the point kinematics and the Kane terms are
-    compiled once."""
+    every row, as the six-DOF robot's panels')."""
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_SPATIAL_BODY
     cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
         W[WORK_RATES]
@@ -286,35 +284,31 @@ def fin_terms(y, P, M, f, W, rot, rates):
         u = tilt(cb, sb, -math.cos(th), -math.sin(th), 0.0)
         hn = tilt(cb, sb, math.sin(th), -math.cos(th), 0.0)
         ez = tilt(cb, sb, 0.0, 0.0, 1.0)
-        for part in range(-1, 2 * n):  # -1: the hinge bar; then segment j of panel k
-            if part < 0:
-                k, j, radius, chord = np.int64(-1), np.int64(0), P[G_CH], 0.0
-            else:
-                k, j = part // n, part % n
-                if j == 0:
-                    panel_frames(y, P, fin, k, frame, frates)
-                radius, chord = P[G_L0] + flex(P, F_SPAN_C + j), flex(P, F_CHORD_C + j)
-            nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
-                y, P, fin, k, j, radius, chord, frame, frates, cols, jv, jw, tr)
-            if part < 0:
-                mass = P[G_MH]
-                i_a, i_b, i_c, i_ab = (flex(P, F_HINGE_I), flex(P, F_HINGE_I + 1),
-                                       flex(P, F_HINGE_I + 2), 0.0)
-                b, c = ez, hn
-            else:
-                mass = flex(P, F_MASS + j)
+        nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
+            y, P, fin, -1, 0, P[G_CH], 0.0, frame, frates, cols, jv, jw, tr)
+        tensor = axes_tensor(flex(P, F_HINGE_I), u, flex(P, F_HINGE_I + 1), ez,
+                             flex(P, F_HINGE_I + 2), hn, 0.0)
+        add_part(M, f, first, cols, nc, jv, jw, ijw, P[G_MH], (ax, ay, az),
+                        (alx, aly, alz), (wx, wy, wz), tensor)
+        for k in range(2):
+            panel_frames(y, P, fin, k, frame, frates)
+            for j in range(n):
+                radius = P[G_L0] + flex(P, F_SPAN_C + j)
+                nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
+                    y, P, fin, k, j, radius, flex(P, F_CHORD_C + j), frame, frates, cols, jv,
+                    jw, tr)
+                e = tilt(cb, sb, frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
+                nrm = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
                 base = F_INERTIA + 4 * j
-                i_a, i_b, i_c, i_ab = (flex(P, base), flex(P, base + 1), flex(P, base + 2),
-                                       flex(P, base + 3))
-                b = tilt(cb, sb, frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
-                c = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
-            tensor = axes_tensor(i_a, u, i_b, b, i_c, c, i_ab)
-            add_part(M, f, first, cols, nc, jv, jw, ijw, mass, (ax, ay, az), (alx, aly, alz),
-                     (wx, wy, wz), tensor)
-            wgt = 0.0 if part < 0 else flex(P, F_WEIGHT + j)
-            if wgt != 0.0:
-                for r in range(nc):
-                    f[int(cols[r])] += wgt * (gx * jv[0, r] + gy * jv[1, r] + gz * jv[2, r])
+                tensor = axes_tensor(flex(P, base), u, flex(P, base + 1), e,
+                                     flex(P, base + 2), nrm, flex(P, base + 3))
+                add_part(M, f, first, cols, nc, jv, jw, ijw, flex(P, F_MASS + j),
+                                (ax, ay, az), (alx, aly, alz), (wx, wy, wz), tensor)
+                wgt = flex(P, F_WEIGHT + j)
+                if wgt != 0.0:
+                    for r in range(nc):
+                        f[int(cols[r])] += wgt * (gx * jv[0, r] + gy * jv[1, r]
+                                                  + gz * jv[2, r])
 
 
 @njit(cache=True)
@@ -353,40 +347,33 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                 h = 0.0
                 ucn = 0.0  # the mean normal velocity of the water, then of the strip
                 vn = 0.0
-                nc_all = 7
-                if k < 0:  # a hinge strip: one point, on the hinge normal
+                if k < 0:
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
-                    points = 1
-                else:  # a panel strip: a point on each segment it crosses
+                    nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
+                        point_kinematics(y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0,
+                                         frame, frates, cols, jv, jw, tr)
+                    for c in range(nc):
+                        gbar[c] = hx * jv[0, c] + hy * jv[1, c] + hz * jv[2, c]
+                    h = hx * ax + hy * ay + hz * az
+                    vn = hx * vx + hy * vy + hz * vz
+                    if flowing:
+                        u_c = rigid.water_in_body(P, y, rot, (px, py, pz))
+                        ucn = hx * u_c[0] + hy * u_c[1] + hz * u_c[2]
+                else:
                     base = F_STRIPS + 5 * row
                     dl = flex(P, base + 3)
                     width = P[G_DS] + flex(P, base + 2) * (P[G_DP] - P[G_DS]) / P[G_L]
-                    points = 0
-                    while (row + points < rows
-                           and int(flex(P, F_STRIPS + 5 * (row + points))) == i):
-                        points += 1
-                for _ in range(points):  # one call site: the kinematics compiled once
-                    if k < 0:
-                        j, radius, chord = np.int64(0), P[P_NODES + i] * hinge_len, 0.0
-                    else:
+                    nc_all = 7
+                    while row < rows and int(flex(P, F_STRIPS + 5 * row)) == i:
                         base = F_STRIPS + 5 * row
                         j = int(flex(P, base + 1))
-                        radius, chord = P[G_L0] + flex(P, base + 2), 0.5 * flex(P, base + 4)
-                    nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
-                        point_kinematics(y, P, fin, k, j, radius, chord, frame, frates, cols,
-                                         jv, jw, tr)
-                    if k < 0:
-                        for c in range(nc):
-                            gbar[c] = hx * jv[0, c] + hy * jv[1, c] + hz * jv[2, c]
-                        h = hx * ax + hy * ay + hz * az
-                        vn = hx * vx + hy * vy + hz * vz
-                        if flowing:
-                            u_c = rigid.water_in_body(P, y, rot, (px, py, pz))
-                            ucn = hx * u_c[0] + hy * u_c[1] + hz * u_c[2]
-                    else:
                         share = flex(P, base + 4) / width
                         nx, ny, nz = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1],
                                           frame[1, j, 2])
+                        nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
+                            point_kinematics(y, P, fin, k, j, P[G_L0] + flex(P, base + 2),
+                                             0.5 * flex(P, base + 4), frame, frates, cols, jv,
+                                             jw, tr)
                         for c in range(nc):
                             gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
                         h += share * (nx * ax + ny * ay + nz * az)
@@ -394,9 +381,9 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                         if flowing:
                             u_c = rigid.water_in_body(P, y, rot, (px, py, pz))
                             ucn += share * (nx * u_c[0] + ny * u_c[1] + nz * u_c[2])
+                        nc_all = max(nc_all, nc)
                         row += 1
-                    nc_all = max(nc_all, nc)
-                nc = nc_all  # cols holds the longest chain's columns (a strip's last point)
+                    nc = nc_all
                 vn -= ucn
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
