@@ -111,7 +111,7 @@ MAX_COLS = 9 + MAX_SEGMENTS
 rates."""
 J_THETA = N_SPATIAL_BODY
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR) = range(9)
+ WORK_GBAR, WORK_IJW) = range(10)
 
 
 def pack_spatial_flexible(config: Config) -> np.ndarray:
@@ -141,7 +141,7 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units)."""
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)), np.zeros((2, MAX_SEGMENTS, 3)),
-            np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS))
+            np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS), np.zeros((3, MAX_COLS)))
 
 
 @njit(cache=True, inline="always")
@@ -161,7 +161,8 @@ def panel_frames(y, P, fin, k, frame, rates):
     and fold rates ``rates[j]`` (rad/s) of the segments of panel ``k`` of fin ``fin``
     (:func:`foldfin.model.flexible.chain.fold_frames`)."""
     nb = n_segments(P) - 1
-    fold_frames(y[K_Q_FIN + 3 * fin], y[K_Q_FIN + 3 * fin + 1 + k],
+    th = y[K_Q_FIN + 3 * fin]
+    fold_frames(math.sin(th), -math.cos(th), y[K_Q_FIN + 3 * fin + 1 + k],
                 y[K_NU + J_THETA + 3 * fin + 1 + k], y,
                 N_SPATIAL_STATE + (2 * fin + k) * nb, 4 * nb, P, OFF_FLEX, k, frame, rates)
 
@@ -201,7 +202,7 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
     nb = n_segments(P) - 1
     # the fin frame: d from the shaft, w the folds' velocity, c their velocity-product term
     dx, dy, dz, wx, wy, wz_, cx, cy, cz, phid_j, folds = fin_point(
-        th, k, j, radius, chord, P, OFF_FLEX, frame, rates, cols, 7, j_th + 1 + k,
+        ux, uy, k, j, radius, chord, P, OFF_FLEX, frame, rates, cols, 7, j_th + 1 + k,
         N_SPATIAL_NU + (2 * fin + max(k, 0)) * nb, jv, jw)
     ncols = 7 + folds
     for c in range(7, ncols):  # the fold columns, tilted into the body frame
@@ -272,6 +273,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_SPATIAL_BODY
     cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
         W[WORK_RATES]
+    ijw = W[WORK_IJW]
     n = n_segments(P)
     gx, gy, gz = -rot[2, 0], -rot[2, 1], -rot[2, 2]  # -e_Z of the tank in the body frame
     for fin in range(2):
@@ -286,7 +288,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
             y, P, fin, -1, 0, P[G_CH], 0.0, frame, frates, cols, jv, jw, tr)
         tensor = axes_tensor(flex(P, F_HINGE_I), u, flex(P, F_HINGE_I + 1), ez,
                              flex(P, F_HINGE_I + 2), hn, 0.0)
-        add_part(M, f, first, cols, nc, jv, jw, P[G_MH], (ax, ay, az),
+        add_part(M, f, first, cols, nc, jv, jw, ijw, P[G_MH], (ax, ay, az),
                         (alx, aly, alz), (wx, wy, wz), tensor)
         for k in range(2):
             panel_frames(y, P, fin, k, frame, frates)
@@ -300,7 +302,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
                 base = F_INERTIA + 4 * j
                 tensor = axes_tensor(flex(P, base), u, flex(P, base + 1), e,
                                      flex(P, base + 2), nrm, flex(P, base + 3))
-                add_part(M, f, first, cols, nc, jv, jw, flex(P, F_MASS + j),
+                add_part(M, f, first, cols, nc, jv, jw, ijw, flex(P, F_MASS + j),
                                 (ax, ay, az), (alx, aly, alz), (wx, wy, wz), tensor)
                 wgt = flex(P, F_WEIGHT + j)
                 if wgt != 0.0:
