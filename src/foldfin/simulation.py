@@ -25,10 +25,9 @@ from foldfin.integrators import (
     ROSENBROCKS,
     STATUS_TEXT,
     TABLEAUS,
-    Rosenbrock,
     Tolerances,
-    integrate,
-    integrate_w,
+    integrate_method,
+    method_of,
 )
 from foldfin.integrators.driver import (
     STATUS_MAX_STEPS,
@@ -92,67 +91,56 @@ from foldfin.result import Result
 from foldfin.version import __version__
 
 
-@njit(cache=True, nogil=True)
-def integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                    h_init, tol, y_max):
-    """One piece of a run of the model: :func:`foldfin.integrators.integrate` of the compiled
-    engine's ``rhs`` and ``on_break`` (same arguments, ``tol`` a
-    :class:`~foldfin.integrators.Tolerances`; returns an
-    :class:`~foldfin.integrators.Integration`). Pieces resumed from the returned ``y``, ``D``
-    and ``h_next`` take exactly the steps of one unsplit integration when they end on break
-    times (what :class:`Stepper` relies on). Releases the GIL (``nogil``): threads may
-    integrate several runs at once."""
-    return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, W, breaks, t_out, h_init, tol, y_max)
+@njit(cache=True)
+def no_slots():
+    """The velocity and position slots of a model with no stiff part (none)."""
+    return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
 
 
 @njit(cache=True, nogil=True)
-def integrate_robot(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                    h_init, tol, y_max):
+def integrate_model(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
+    """One piece of a run of the model: :func:`foldfin.integrators.integrate_method` of the
+    compiled engine's ``rhs`` and ``on_break`` with the explicit
+    :class:`~foldfin.integrators.Method` ``method`` (the other arguments those of
+    :func:`foldfin.integrators.integrate`, ``tol`` a :class:`~foldfin.integrators.Tolerances`;
+    returns an :class:`~foldfin.integrators.Integration`). Pieces resumed from the returned
+    ``y``, ``D`` and ``h_next`` take exactly the steps of one unsplit integration when they end
+    on break times (what :class:`Stepper` relies on). Releases the GIL (``nogil``): threads
+    may integrate several runs at once."""
+    vel, pos = no_slots()
+    return integrate_method(engine.rhs, engine.on_break, None, method, t0, t_end, y0, P, D, W,
+                            breaks, t_out, h_init, tol, y_max, vel, pos)
+
+
+@njit(cache=True, nogil=True)
+def integrate_robot(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
     """:func:`integrate_model` of the six-degree-of-freedom robot
     (:mod:`foldfin.model.spatial.robot`)."""
-    return integrate(robot.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, W, breaks, t_out, h_init, tol, y_max)
+    vel, pos = no_slots()
+    return integrate_method(robot.rhs, robot.on_break, None, method, t0, t_end, y0, P, D, W,
+                            breaks, t_out, h_init, tol, y_max, vel, pos)
 
 
 @njit(cache=True, nogil=True)
-def integrate_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                       h_init, tol, y_max):
+def integrate_flexible(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
     """:func:`integrate_model` of the robot with bending panels
-    (:mod:`foldfin.model.flexible.engine`)."""
-    return integrate(flexible_engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0,
-                     t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
-
-
-@njit(cache=True, nogil=True)
-def integrate_spatial_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
-                               t_out, h_init, tol, y_max):
-    """:func:`integrate_model` of the six-degree-of-freedom robot with bending panels
-    (:mod:`foldfin.model.flexible.spatial`)."""
-    return integrate(spatial_flexible.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0,
-                     t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
-
-
-@njit(cache=True, nogil=True)
-def integrate_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks,
-                         t_out, h_init, tol, y_max):
-    """:func:`integrate_flexible` with the Rosenbrock-W method (``a`` .. ``error_order`` of a
-    :class:`~foldfin.integrators.Rosenbrock`; :func:`foldfin.integrators.integrate_w`)."""
+    (:mod:`foldfin.model.flexible.engine`), with an explicit method or the Rosenbrock-W
+    method on its bending springs (``stiff_terms``): one compiled loop for both."""
     vel, pos = flexible_engine.stiff_slots(P)
-    return integrate_w(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms, a, c,
-                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
-                       h_init, tol, y_max, vel, pos)
+    return integrate_method(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms,
+                            method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
+                            vel, pos)
 
 
 @njit(cache=True, nogil=True)
-def integrate_spatial_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W,
-                                 breaks, t_out, h_init, tol, y_max):
-    """:func:`integrate_spatial_flexible` with the Rosenbrock-W method (as
-    :func:`integrate_flexible_w`)."""
+def integrate_spatial_flexible(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
+                               y_max):
+    """:func:`integrate_flexible` of the six-degree-of-freedom robot with bending panels
+    (:mod:`foldfin.model.flexible.spatial`)."""
     vel, pos = spatial_flexible.stiff_slots(P)
-    return integrate_w(spatial_flexible.rhs, robot.on_break, spatial_flexible.stiff_terms, a, c,
-                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
-                       h_init, tol, y_max, vel, pos)
+    return integrate_method(spatial_flexible.rhs, robot.on_break, spatial_flexible.stiff_terms,
+                            method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
+                            vel, pos)
 
 
 @njit(cache=True)
@@ -525,9 +513,10 @@ class Stepper:
     ``h`` (s), the time reached (:meth:`time`, s), the solver statistics ``stats``, the
     method ``tableau`` (a :class:`~foldfin.integrators.Tableau`, or for ``solver.method =
     "ros34pw2"`` a :class:`~foldfin.integrators.Rosenbrock`, which only runs with bending
-    panels) and its arrays ``coefficients``, whether it is ``adaptive``, the state bounds
-    ``y_max`` (:func:`state_bounds`) and the ``tolerances`` (``solver.rtol``, ``atol``, the
-    step floor :func:`step_floor`, ``max_steps``).
+    panels) and its compiled value ``method`` (:class:`~foldfin.integrators.Method`),
+    whether it is ``adaptive``, the state bounds ``y_max`` (:func:`state_bounds`) and the
+    ``tolerances`` (``solver.rtol``, ``atol``, the step floor :func:`step_floor`,
+    ``max_steps``).
     :meth:`advance` integrates one piece; pieces that end on break times take exactly the
     steps of one unsplit integration, bitwise.
 
@@ -548,9 +537,7 @@ class Stepper:
                              f"> 1), got panel.segments = {config.panel.segments}")
         tab = ROSENBROCKS[name] if w_method else TABLEAUS[name]
         self.tableau = tab
-        self.coefficients = ((tab.a, tab.c, tab.m, tab.e, tab.gamma, tab.nodes, tab.error_order)
-                             if isinstance(tab, Rosenbrock) else
-                             (tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive))
+        self.method = method_of(tab)
         adaptive = w_method or tab.adaptive
         self.adaptive = adaptive
         self.y_max = state_bounds(config)[0]
@@ -562,8 +549,7 @@ class Stepper:
             self.y = (spatial_flexible.start_state(config) if y0 is None
                       else check_state(y0, config))
             self.W = spatial_flexible.new_work(spatial_flexible.n_nu(config))
-            self.integrate = integrate_spatial_flexible_w if w_method else \
-                integrate_spatial_flexible
+            self.integrate = integrate_spatial_flexible
         elif spatial(config):
             self.P = robot.pack_robot(config)
             self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
@@ -574,7 +560,7 @@ class Stepper:
             self.y = (np.concatenate([initial_state(config), np.zeros(8 * n_bending(config))])
                       if y0 is None else check_state(y0, config))
             self.W = flexible_engine.new_work(n_nu(config))
-            self.integrate = integrate_flexible_w if w_method else integrate_flexible
+            self.integrate = integrate_flexible
         else:
             self.P = pack(config)
             self.y = initial_state(config) if y0 is None else check_state(y0)
@@ -604,7 +590,7 @@ class Stepper:
         if self.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
             cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
             cap = min(budget, s.max_steps_per_cycle * cycles)
-        out = self.integrate(*self.coefficients, t0, t1, self.y, self.P, self.D, self.W, breaks,
+        out = self.integrate(self.method, t0, t1, self.y, self.P, self.D, self.W, breaks,
                              t_out, self.h, self.tolerances._replace(max_steps=cap), self.y_max)
         self.stats["n_steps"] += int(out.n_steps)
         self.stats["n_rejected"] += int(out.n_rejected)

@@ -1,7 +1,8 @@
 """Tests of the Rosenbrock-W method (foldfin.integrators.rosenbrock) and its linearly implicit
 driver (foldfin.integrators.implicit): the coefficients against their order conditions and
 stability function, the convergence order with exact and wrong matrices (the W property), the
-embedded estimate, and a stiff oscillator whose mode does not bound the step.
+embedded estimate, a stiff oscillator whose mode does not bound the step, one compiled
+caller for either kind of method (``integrate_method``), and ``solve`` with the W-method.
 
 The test problem, selected by P: ``y = (q, x, v)`` with ``q' = v``, ``x' = -x + cos q`` (a slot
 outside the springs) and ``m v' = -k q - c v - P[4] sin q + x + sin(P[5] t)``; the driver's
@@ -21,8 +22,11 @@ from foldfin.integrators import (
     ROS34PW2,
     Tolerances,
     integrate,
+    integrate_method,
     integrate_w,
+    method_of,
     no_break,
+    solve,
 )
 from foldfin.integrators.implicit import lu_factor, lu_solve, w_step
 from foldfin.integrators.rosenbrock import Rosenbrock, w_order
@@ -234,6 +238,14 @@ def run_linear(a, c, m, e, gamma, nodes, q, y0, P, t_out, tol):
 
 
 @njit(cache=True)
+def run_linear_either(method, y0, P, t_out, tol):
+    """One compiled caller for either kind of method (the method a value)."""
+    return integrate_method(linear, no_break, linear_stiff, method, 0.0, t_out[-1], y0, P,
+                            np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
+                            np.full(2, np.inf), np.array([1]), np.array([0]))
+
+
+@njit(cache=True)
 def run_linear_dopri(a, b, c, e, dense, y0, P, t_out, tol):
     return integrate(linear, no_break, a, b, c, e, dense, True, 0.0, t_out[-1], y0, P,
                      np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol, np.full(2, np.inf))
@@ -277,3 +289,51 @@ def test_the_estimate_sees_a_ringing_mode():
     # measured 2.4e-4 of the amplitude 1e-7 m, in 95768 steps (h ~ 2e-6 s, 300 a period):
     # the ringing is resolved, not damped away (that would be an error of ~1)
     assert np.abs(out.Y[:, 0] - exact).max() < 1e-2 * 1e-7
+
+
+def _stiff_problem():
+    m, k, c = 1.0, 1e8, 10.0
+    y0 = np.array([-c / ((k - m) ** 2 + c ** 2), (k - m) / ((k - m) ** 2 + c ** 2)])
+    return np.array([m, k, c]), y0, np.linspace(0.0, 1.0, 21), Tolerances(1e-6, 1e-14, 1e-14,
+                                                                           10**7)
+
+
+def test_one_compiled_loop_runs_either_method_as_its_own_driver_does():
+    # the method is a value of one compiled type: one specialisation of the caller serves the
+    # W-method and DOPRI5, each bitwise what integrate_w and integrate give
+    P, y0, t_out, tol = _stiff_problem()
+    w = run_linear_either(method_of(R), y0, P, t_out, tol)
+    d = run_linear_either(method_of(DOPRI5), y0, P, t_out, tol)
+    assert len(run_linear_either.signatures) == 1
+    want_w = run_linear(*_coefficients(), R.error_order, y0, P, t_out, tol)
+    want_d = run_linear_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P,
+                              t_out, tol)
+    for got, want in ((w, want_w), (d, want_d)):
+        assert got.status == want.status == 0
+        assert np.array_equal(got.Y, want.Y) and np.array_equal(got.y, want.y)
+        assert (got.n_steps, got.n_rejected, got.n_rhs, got.h_next) == (
+            want.n_steps, want.n_rejected, want.n_rhs, want.h_next)
+    assert d.n_steps > 50 * w.n_steps  # and they are different methods: the mode bounds DOPRI5
+
+
+def test_solve_runs_the_w_method_on_the_problem_s_stiff_part():
+    P, y0, t_out, tol = _stiff_problem()
+    sol = solve(linear, (0.0, 1.0), y0, method="ros34pw2", P=P, t_out=t_out, rtol=tol.rtol,
+                atol=tol.atol, h_min=tol.h_min, stiff=linear_stiff, vel=[1], pos=[0])
+    want = run_linear(*_coefficients(), R.error_order, y0, P, t_out, tol)
+    assert sol.success and sol.n_steps == want.n_steps
+    assert np.array_equal(sol.y, want.Y)
+
+
+def test_solve_refuses_the_w_method_without_a_stiff_part():
+    P, y0, t_out, _ = _stiff_problem()
+    with pytest.raises(ValueError, match="stiff: method 'ros34pw2' is linearly implicit and "
+                                         "needs the problem's stiff part"):
+        solve(linear, (0.0, 1.0), y0, method="ros34pw2", P=P)
+    with pytest.raises(ValueError, match="vel, pos: method 'ros34pw2' needs the state slots"):
+        solve(linear, (0.0, 1.0), y0, method=R, P=P, stiff=linear_stiff)
+    with pytest.raises(ValueError, match=r"pos: expected 1 slots"):
+        solve(linear, (0.0, 1.0), y0, method=R, P=P, stiff=linear_stiff, vel=[1], pos=[0, 1])
+    with pytest.raises(ValueError, match=r"vel: expected a 1-D array of integer state slots "
+                                         r"in \[0, 2\)"):
+        solve(linear, (0.0, 1.0), y0, method=R, P=P, stiff=linear_stiff, vel=[2], pos=[0])

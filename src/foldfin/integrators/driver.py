@@ -96,13 +96,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from foldfin.integrators.implicit import w_step
 from foldfin.integrators.tableau import compiled_orders, is_fsal
 
 __all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
            "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "accepted_factor",
-           "collapsed", "copy_into", "emit_inside", "emit_reached", "error_norm",
-           "first_beyond", "first_nonfinite", "initial_step", "integrate", "no_break",
-           "rejected_factor", "rk_step", "step_error"]
+           "collapsed", "copy_into", "derivative", "drive", "emit_inside", "emit_reached",
+           "error_norm", "first_beyond", "first_nonfinite", "initial_step", "integrate",
+           "integrate_method", "integrate_w", "method_step", "no_break", "rejected_factor",
+           "rk_step", "start_rows", "step_error"]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
@@ -421,11 +423,40 @@ def emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, den
 
 
 @njit(inline="always")
-def _cross_breaks(rhs, on_break, t, t_end, y, P, D, W, f, breaks, ib):
+def derivative(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B):
+    """f(t, y) into ``f``: through the model's ``stiff`` hook (which fills ``M``, ``K``, ``B``
+    for the next step too) when the method is ``implicit``, else through ``rhs``. A ``stiff``
+    of None compiles the explicit branch alone."""
+    if stiff is not None and implicit:
+        stiff(t, y, P, D, W, f, M, K, B)
+    else:
+        rhs(t, y, P, D, W, f)
+
+
+@njit(inline="always")
+def method_step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal, adaptive, t, h, t_new, y,
+                P, D, W, F, y_stage, y_new, y_err, vel, pos, work):
+    """One step of the method from (t, y), ``F[0]`` = f(t, y): :func:`rk_step` (``F`` its
+    stage derivatives) or, when ``implicit``,
+    :func:`~foldfin.integrators.implicit.w_step` (``b`` its ``m``, ``c`` its ``nodes``, ``cm``
+    its ``c``; ``work`` its matrices and scratch ``(M, K, B, A, piv, U, f_stage, r, rv)``).
+    Returns ``(i_bad, t_bad, n_evals)``."""
+    if stiff is not None and implicit:
+        M, K, B, A, piv, U, f_stage, r, rv = work
+        return w_step(rhs, a, cm, b, e, gamma, c, t, h, t_new, y, F[0], P, D, W, M, K, B, vel,
+                      pos, A, piv, U, y_stage, f_stage, r, rv, y_new, y_err)
+    return rk_step(rhs, a, b, c, e, fsal, adaptive, t, h, t_new, y, P, D, W, F, y_stage, y_new,
+                   y_err)
+
+
+@njit(inline="always")
+def _cross_breaks(rhs, on_break, stiff, implicit, t, t_end, y, P, D, W, f, M, K, B, breaks,
+                  ib):
     """At a break time ``t``: ``on_break`` once per entry of ``breaks`` from ``ib`` on that
     is <= t, then, unless ``t`` is the end, the derivative f(t, y) into ``f`` for the next
-    step. Returns ``(ib, i_bad, n_rhs)``: the next break entry, the first non-finite component
-    of the state or of the derivative (-1: none) and the evaluations of ``rhs``."""
+    step (:func:`derivative`). Returns ``(ib, i_bad, n_rhs)``: the next break entry, the first
+    non-finite component of the state or of the derivative (-1: none) and the evaluations of
+    ``rhs`` or ``stiff``."""
     nb = breaks.shape[0]
     while ib < nb and breaks[ib] <= t:
         on_break(t, y, P, D)
@@ -433,8 +464,193 @@ def _cross_breaks(rhs, on_break, t, t_end, y, P, D, W, f, breaks, ib):
     i_bad = first_nonfinite(y)
     if i_bad >= 0 or not t < t_end:
         return ib, i_bad, 0
-    rhs(t, y, P, D, W, f)
+    derivative(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B)
     return ib, first_nonfinite(f), 1
+
+
+@njit(inline="always")
+def drive(rhs, on_break, stiff, implicit, a, b, c, e, dense, cm, gamma, q, adaptive, t0,
+          t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos):
+    """The one step-control loop of both kinds of method: steps clipped to the next stop,
+    rejection and acceptance, breaks, output rows, failures; the method's step is
+    :func:`method_step` and its derivative :func:`derivative`.
+
+    The arguments are those of :func:`integrate` plus, for a Rosenbrock-W method
+    (``implicit``, always adaptive; ``b`` its ``m``, ``c`` its ``nodes``, ``cm`` its ``c``,
+    ``gamma``, ``dense`` with no columns), the model's ``stiff`` hook and ``vel``, ``pos``
+    (:mod:`foldfin.integrators.implicit`, rules 1-3); ``q`` is the order of the embedded
+    error estimate (unused by a fixed-step method). ``stiff`` None compiles the explicit
+    method alone.
+    """
+    rtol = tol.rtol
+    atol = tol.atol
+    h_min = tol.h_min
+    max_steps = tol.max_steps
+    n = y0.shape[0]
+    s = b.shape[0]
+    n_t = t_out.shape[0]
+    nb = breaks.shape[0]
+    n_dense = dense.shape[1]
+    s_w = s if implicit else 0
+    N = vel.shape[0] if implicit else 0
+
+    Y_out, D_out, y, Dw = start_rows(n_t, y0, D)
+    F = np.empty((s, n))  # F[0] = f(t, y) at the step's start; an explicit method's stages
+    y_stage = np.empty(n)
+    y_new = np.empty(n)
+    y_err = np.zeros(n)
+    f_new = np.empty(n)
+    w = np.empty(s)
+    U = np.empty((s_w, n))
+    f_stage = np.empty(n if implicit else 0)
+    r = np.empty(n if implicit else 0)
+    M = np.zeros((N, N))
+    K = np.zeros((N, N))
+    B = np.zeros((N, N))
+    A = np.zeros((N, N))
+    piv = np.zeros(N, dtype=np.int64)
+    rv = np.empty(N)
+    work = (M, K, B, A, piv, U, f_stage, r, rv)
+
+    fsal = False if implicit else is_fsal(a, b, c)
+    if not adaptive and not h_init > 0.0:
+        raise ValueError("integrate: a fixed-step method needs h_init > 0")
+    hermite = adaptive and n_dense == 0
+    expo = 1.0 / (q + 1)
+
+    status = STATUS_SUCCESS
+    t_fail = np.nan
+    i_fail = -1
+    n_steps = 0
+    n_rej = 0
+    n_rhs = 0
+    n_out = 0
+    t = t0
+
+    i_bad = first_nonfinite(y)
+    if i_bad >= 0:
+        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
+                           n_rhs, h_init, y, Dw)
+    derivative(rhs, stiff, implicit, t, y, P, Dw, W, F[0], M, K, B)
+    n_rhs += 1
+    i_bad = first_nonfinite(F[0])
+    if i_bad >= 0:
+        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
+                           n_rhs, h_init, y, Dw)
+
+    n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
+    ib = 0
+    while ib < nb and breaks[ib] <= t:
+        ib += 1
+
+    if adaptive and not h_init > 0.0:
+        first_stop = t_end
+        if ib < nb and breaks[ib] < first_stop:
+            first_stop = breaks[ib]
+        h, ne = initial_step(rhs, t, y, F[0], P, Dw, W, q, rtol, atol, first_stop - t,
+                             y_stage, f_new)
+        n_rhs += ne
+    else:
+        h = h_init
+    h_next = h
+    rejected_last = False
+    stretch = 1.01 if adaptive else 1.0 + 1e-6  # land on a stop instead of leaving a sliver
+
+    while t < t_end:
+        if n_steps + n_rej >= max_steps:
+            status = STATUS_MAX_STEPS
+            t_fail = t
+            break
+        t_stop = t_end
+        if ib < nb and breaks[ib] < t_stop:
+            t_stop = breaks[ib]
+        if not adaptive and n_out < n_t and t_out[n_out] < t_stop:
+            t_stop = t_out[n_out]
+        if t + stretch * h >= t_stop:
+            h_try = t_stop - t
+            t_new = t_stop
+        else:
+            h_try = h
+            t_new = t + h
+
+        i_bad, t_bad, ne = method_step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal,
+                                       adaptive, t, h_try, t_new, y, P, Dw, W, F, y_stage,
+                                       y_new, y_err, vel, pos, work)
+        n_rhs += ne
+        if not adaptive:
+            if i_bad >= 0:
+                status = STATUS_NONFINITE
+                t_fail = t_bad
+                i_fail = i_bad
+                break
+        else:
+            err, i_max = step_error(i_bad, y, y_new, y_err, rtol, atol)
+            if err <= 1.0:
+                h_next = h_try * accepted_factor(err, expo, rejected_last)
+                rejected_last = False
+            else:
+                h = h_try * rejected_factor(err, expo)
+                n_rej += 1
+                rejected_last = True
+                if collapsed(h, h_min, t):
+                    if i_bad >= 0:
+                        status = STATUS_NONFINITE
+                        t_fail = t_bad
+                    else:
+                        status = STATUS_STEP_COLLAPSE
+                        t_fail = t
+                    i_fail = i_max
+                    break
+                continue
+
+        # ---- the step is accepted ----
+        n_steps += 1
+        at_break = ib < nb and t_new >= breaks[ib]
+        have_f_new = False
+        if fsal:
+            copy_into(f_new, F[s - 1])
+            have_f_new = True
+        elif hermite or (not at_break and t_new < t_end):
+            derivative(rhs, stiff, implicit, t_new, y_new, P, Dw, W, f_new, M, K, B)
+            n_rhs += 1
+            have_f_new = True
+            i_bad = first_nonfinite(f_new)
+            if i_bad >= 0:
+                status = STATUS_NONFINITE
+                t_fail = t_new
+                i_fail = i_bad
+                break
+
+        if adaptive:  # outputs strictly inside (t, t_new): the continuous extension
+            n_out = emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, F,
+                                 f_new, dense, w, Dw)
+
+        copy_into(y, y_new)
+        t = t_new
+        i_bad = first_beyond(y, y_max)
+        if i_bad >= 0:
+            status = STATUS_OUT_OF_BOUNDS
+            t_fail = t
+            i_fail = i_bad
+            break
+        if at_break:
+            ib, i_bad, ne = _cross_breaks(rhs, on_break, stiff, implicit, t, t_end, y, P, Dw,
+                                          W, F[0], M, K, B, breaks, ib)
+            n_rhs += ne
+            if i_bad >= 0:
+                status = STATUS_NONFINITE
+                t_fail = t
+                i_fail = i_bad
+                break
+        elif have_f_new:
+            copy_into(F[0], f_new)
+
+        n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
+        if adaptive:
+            h = h_next
+
+    return Integration(Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
+                       Dw)
 
 
 @njit(inline="always")
@@ -492,169 +708,45 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
     the status is then 1 (not 2) and ``t_fail`` is the time of the non-finite evaluation. In
     fixed-step mode a non-finite value stops the integration at once.
     """
-    rtol = tol.rtol
-    atol = tol.atol
-    h_min = tol.h_min
-    max_steps = tol.max_steps
-    n = y0.shape[0]
-    s = b.shape[0]
-    n_t = t_out.shape[0]
-    nb = breaks.shape[0]
-    n_dense = dense.shape[1]
-
-    Y_out, D_out, y, Dw = start_rows(n_t, y0, D)
-    K = np.empty((s, n))
-    y_stage = np.empty(n)
-    y_new = np.empty(n)
-    y_err = np.zeros(n)
-    f_new = np.empty(n)
-    w = np.empty(s)
-
-    fsal = is_fsal(a, b, c)
     q = 0
     if adaptive:
         q = compiled_orders(a, b, c, e)[1]
         if q == 0:
             raise ValueError("integrate: adaptive=True needs an embedded error estimate (e != 0)")
-    elif not h_init > 0.0:
-        raise ValueError("integrate: a fixed-step method needs h_init > 0")
-    hermite = adaptive and n_dense == 0
-    expo = 1.0 / (q + 1)
-
-    status = STATUS_SUCCESS
-    t_fail = np.nan
-    i_fail = -1
-    n_steps = 0
-    n_rej = 0
-    n_rhs = 0
-    n_out = 0
-    t = t0
-
-    i_bad = first_nonfinite(y)
-    if i_bad >= 0:
-        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
-                           n_rhs, h_init, y, Dw)
-    rhs(t, y, P, Dw, W, K[0])
-    n_rhs += 1
-    i_bad = first_nonfinite(K[0])
-    if i_bad >= 0:
-        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
-                           n_rhs, h_init, y, Dw)
-
-    n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
-    ib = 0
-    while ib < nb and breaks[ib] <= t:
-        ib += 1
-
-    if adaptive:
-        if h_init > 0.0:
-            h = h_init
-        else:
-            first_stop = t_end
-            if ib < nb and breaks[ib] < first_stop:
-                first_stop = breaks[ib]
-            h, ne = initial_step(rhs, t, y, K[0], P, Dw, W, q, rtol, atol, first_stop - t,
-                                  y_stage, f_new)
-            n_rhs += ne
-    else:
-        h = h_init
-    h_next = h
-    rejected_last = False
-    stretch = 1.01 if adaptive else 1.0 + 1e-6  # land on a stop instead of leaving a sliver
-
-    while t < t_end:
-        if n_steps + n_rej >= max_steps:
-            status = STATUS_MAX_STEPS
-            t_fail = t
-            break
-        t_stop = t_end
-        if ib < nb and breaks[ib] < t_stop:
-            t_stop = breaks[ib]
-        if not adaptive and n_out < n_t and t_out[n_out] < t_stop:
-            t_stop = t_out[n_out]
-        if t + stretch * h >= t_stop:
-            h_try = t_stop - t
-            t_new = t_stop
-        else:
-            h_try = h
-            t_new = t + h
-
-        i_bad, t_bad, ne = rk_step(rhs, a, b, c, e, fsal, adaptive, t, h_try, t_new, y, P, Dw,
-                                   W, K, y_stage, y_new, y_err)
-        n_rhs += ne
-        if not adaptive:
-            if i_bad >= 0:
-                status = STATUS_NONFINITE
-                t_fail = t_bad
-                i_fail = i_bad
-                break
-        else:
-            err, i_max = step_error(i_bad, y, y_new, y_err, rtol, atol)
-            if err <= 1.0:
-                h_next = h_try * accepted_factor(err, expo, rejected_last)
-                rejected_last = False
-            else:
-                h = h_try * rejected_factor(err, expo)
-                n_rej += 1
-                rejected_last = True
-                if collapsed(h, h_min, t):
-                    if i_bad >= 0:
-                        status = STATUS_NONFINITE
-                        t_fail = t_bad
-                    else:
-                        status = STATUS_STEP_COLLAPSE
-                        t_fail = t
-                    i_fail = i_max
-                    break
-                continue
-
-        # ---- the step is accepted ----
-        n_steps += 1
-        at_break = ib < nb and t_new >= breaks[ib]
-        have_f_new = False
-        if fsal:
-            copy_into(f_new, K[s - 1])
-            have_f_new = True
-        elif hermite or (not at_break and t_new < t_end):
-            rhs(t_new, y_new, P, Dw, W, f_new)
-            n_rhs += 1
-            have_f_new = True
-            i_bad = first_nonfinite(f_new)
-            if i_bad >= 0:
-                status = STATUS_NONFINITE
-                t_fail = t_new
-                i_fail = i_bad
-                break
-
-        if adaptive:  # outputs strictly inside (t, t_new): the continuous extension
-            n_out = emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, K,
-                                 f_new, dense, w, Dw)
-
-        copy_into(y, y_new)
-        t = t_new
-        i_bad = first_beyond(y, y_max)
-        if i_bad >= 0:
-            status = STATUS_OUT_OF_BOUNDS
-            t_fail = t
-            i_fail = i_bad
-            break
-        if at_break:
-            ib, i_bad, ne = _cross_breaks(rhs, on_break, t, t_end, y, P, Dw, W, K[0], breaks,
-                                          ib)
-            n_rhs += ne
-            if i_bad >= 0:
-                status = STATUS_NONFINITE
-                t_fail = t
-                i_fail = i_bad
-                break
-        elif have_f_new:
-            copy_into(K[0], f_new)
-
-        n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
-        if adaptive:
-            h = h_next
-
-    return Integration(Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
-                       Dw)
+    no_slots = np.empty(0, dtype=np.int64)
+    return drive(rhs, on_break, None, False, a, b, c, e, dense, np.empty((0, 0)), 0.0, q,
+                 adaptive, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, no_slots,
+                 no_slots)
 
 
+@njit(inline="always")
+def integrate_w(rhs, on_break, stiff, a, cm, m, e, gamma, nodes, error_order, t0, t_end, y0,
+                P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos):
+    """Integrate y' = rhs(t, y) from t0 to t_end with the Rosenbrock-W method
+    (``a``, ``cm`` = c, ``m``, ``e``, ``gamma``, ``nodes`` of a
+    :class:`~foldfin.integrators.rosenbrock.Rosenbrock`; ``error_order`` its embedded order).
+
+    The arguments and the returned :class:`Integration` are those of :func:`integrate` for an
+    adaptive method (``h_init`` <= 0: the HNW I, II.4 starting step), plus ``stiff``, ``vel``
+    and ``pos`` (:mod:`foldfin.integrators.implicit`, rules 1-3). ``n_rhs`` counts the
+    evaluations of ``rhs`` and of ``stiff`` together. Splitting a run at break times and
+    resuming from ``y``, ``D`` and ``h_next`` takes the unsplit run's steps, bitwise: after a
+    break, f and M are evaluated anew either way.
+    """
+    return drive(rhs, on_break, stiff, True, a, m, nodes, e, np.empty((m.shape[0], 0)), cm,
+                 gamma, error_order, True, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
+                 y_max, vel, pos)
+
+
+@njit(inline="always")
+def integrate_method(rhs, on_break, stiff, method, t0, t_end, y0, P, D, W, breaks, t_out,
+                     h_init, tol, y_max, vel, pos):
+    """:func:`integrate` or :func:`integrate_w` as the :class:`~foldfin.integrators.method.Method`
+    ``method`` says, in one compiled loop: which method runs is a value, so a caller compiled
+    once serves both. ``stiff`` None (a model with no stiff part) refuses an implicit
+    method."""
+    if stiff is None and method.implicit:
+        raise ValueError("method: a Rosenbrock-W method needs the model's stiff hook")
+    return drive(rhs, on_break, stiff, method.implicit, method.a, method.b, method.c, method.e,
+                 method.dense, method.cm, method.gamma, method.order, method.adaptive, t0,
+                 t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos)

@@ -1,6 +1,8 @@
-"""The compiled linearly implicit (Rosenbrock-W) driver for ``M(q) v' = f`` with stiff springs.
+"""The compiled linearly implicit (Rosenbrock-W) step for ``M(q) v' = f`` with stiff springs.
 
-The methods are data (:mod:`foldfin.integrators.rosenbrock`). The driver is for states
+The methods are data (:mod:`foldfin.integrators.rosenbrock`); the step-size control, breaks
+and outputs are the one loop of :mod:`foldfin.integrators.driver`
+(:func:`~foldfin.integrators.driver.integrate_w`). The step is for states
 ``y`` that hold, among other slots, a generalised velocity ``nu`` (N entries) governed by
 ``M(q) nu' = f(t, y)``, with some of its entries the rates of positions that stiff linear
 springs and dampers load: ``f = ... - K q_s - B v_s``. The matrix of the method is the
@@ -45,27 +47,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from foldfin.integrators.driver import (
-    STATUS_MAX_STEPS,
-    STATUS_NONFINITE,
-    STATUS_OUT_OF_BOUNDS,
-    STATUS_STEP_COLLAPSE,
-    STATUS_SUCCESS,
-    Integration,
-    accepted_factor,
-    collapsed,
-    copy_into,
-    emit_inside,
-    emit_reached,
-    first_beyond,
-    first_nonfinite,
-    initial_step,
-    rejected_factor,
-    start_rows,
-    step_error,
-)
-
-__all__ = ["integrate_w", "lu_factor", "lu_solve", "w_solve", "w_step"]
+__all__ = ["lu_factor", "lu_solve", "w_solve", "w_step"]
 
 
 @njit(cache=True)
@@ -197,162 +179,3 @@ def w_step(rhs, a, cm, m, e, gamma, nodes, t, h, t_new, y, f0, P, D, W, M, K, B,
             return k, t_new, n_evals
     w_solve(A, piv, M, K, vel, pos, gh, r, y_err, rv)
     return -1, t_new, n_evals
-
-
-@njit(inline="always")
-def integrate_w(rhs, on_break, stiff, a, cm, m, e, gamma, nodes, error_order, t0, t_end, y0,
-                P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos):
-    """Integrate y' = rhs(t, y) from t0 to t_end with the Rosenbrock-W method
-    (``a``, ``cm`` = c, ``m``, ``e``, ``gamma``, ``nodes`` of a
-    :class:`~foldfin.integrators.rosenbrock.Rosenbrock`; ``error_order`` its embedded order).
-
-    The arguments and the returned :class:`~foldfin.integrators.driver.Integration` are those
-    of :func:`foldfin.integrators.driver.integrate` for an adaptive method (``h_init`` <= 0:
-    the HNW I, II.4 starting step), plus ``stiff``, ``vel`` and ``pos`` (the module's rules
-    1-3). ``n_rhs`` counts the evaluations of ``rhs`` and of ``stiff`` together. Splitting
-    a run at break times and resuming from ``y``, ``D`` and ``h_next`` takes the unsplit
-    run's steps, bitwise: after a break, f and M are evaluated anew either way.
-    """
-    rtol = tol.rtol
-    atol = tol.atol
-    h_min = tol.h_min
-    max_steps = tol.max_steps
-    n = y0.shape[0]
-    s = m.shape[0]
-    N = vel.shape[0]
-    n_t = t_out.shape[0]
-    nb = breaks.shape[0]
-
-    Y_out, D_out, y, Dw = start_rows(n_t, y0, D)
-    F0 = np.empty((1, n))  # f(t, y) at the step's start, as emit_inside reads it
-    f0 = F0[0]
-    f_new = np.empty(n)
-    U = np.empty((s, n))
-    y_stage = np.empty(n)
-    f_stage = np.empty(n)
-    r = np.empty(n)
-    y_new = np.empty(n)
-    y_err = np.zeros(n)
-    M = np.zeros((N, N))
-    K = np.zeros((N, N))
-    B = np.zeros((N, N))
-    A = np.zeros((N, N))
-    piv = np.zeros(N, dtype=np.int64)
-    rv = np.empty(N)
-    no_dense = np.empty((1, 0))
-    w = np.empty(1)
-    expo = 1.0 / (error_order + 1)
-
-    status = STATUS_SUCCESS
-    t_fail = np.nan
-    i_fail = -1
-    n_steps = 0
-    n_rej = 0
-    n_rhs = 0
-    n_out = 0
-    t = t0
-
-    i_bad = first_nonfinite(y)
-    if i_bad >= 0:
-        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
-                           n_rhs, h_init, y, Dw)
-    stiff(t, y, P, Dw, W, f0, M, K, B)
-    n_rhs += 1
-    i_bad = first_nonfinite(f0)
-    if i_bad >= 0:
-        return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
-                           n_rhs, h_init, y, Dw)
-
-    n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
-    ib = 0
-    while ib < nb and breaks[ib] <= t:
-        ib += 1
-    if h_init > 0.0:
-        h = h_init
-    else:
-        first_stop = t_end
-        if ib < nb and breaks[ib] < first_stop:
-            first_stop = breaks[ib]
-        h, ne = initial_step(rhs, t, y, f0, P, Dw, W, error_order, rtol, atol,
-                             first_stop - t, y_stage, f_new)
-        n_rhs += ne
-    h_next = h
-    rejected_last = False
-
-    while t < t_end:
-        if n_steps + n_rej >= max_steps:
-            status = STATUS_MAX_STEPS
-            t_fail = t
-            break
-        t_stop = t_end
-        if ib < nb and breaks[ib] < t_stop:
-            t_stop = breaks[ib]
-        if t + 1.01 * h >= t_stop:  # land on a stop instead of leaving a sliver
-            h_try = t_stop - t
-            t_new = t_stop
-        else:
-            h_try = h
-            t_new = t + h
-
-        i_bad, t_bad, ne = w_step(rhs, a, cm, m, e, gamma, nodes, t, h_try, t_new, y, f0, P,
-                                  Dw, W, M, K, B, vel, pos, A, piv, U, y_stage, f_stage, r,
-                                  rv, y_new, y_err)
-        n_rhs += ne
-        err, i_max = step_error(i_bad, y, y_new, y_err, rtol, atol)
-        if err > 1.0:
-            h = h_try * rejected_factor(err, expo)
-            n_rej += 1
-            rejected_last = True
-            if collapsed(h, h_min, t):
-                if i_bad >= 0:
-                    status = STATUS_NONFINITE
-                    t_fail = t_bad
-                else:
-                    status = STATUS_STEP_COLLAPSE
-                    t_fail = t
-                i_fail = i_max
-                break
-            continue
-        h_next = h_try * accepted_factor(err, expo, rejected_last)
-        rejected_last = False
-
-        # ---- the step is accepted: f and M at its end (before its breaks) ----
-        n_steps += 1
-        stiff(t_new, y_new, P, Dw, W, f_new, M, K, B)
-        n_rhs += 1
-        i_bad = first_nonfinite(f_new)
-        if i_bad >= 0:
-            status = STATUS_NONFINITE
-            t_fail = t_new
-            i_fail = i_bad
-            break
-        n_out = emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h_try, y, y_new, F0, f_new,
-                            no_dense, w, Dw)
-        copy_into(y, y_new)
-        copy_into(f0, f_new)
-        t = t_new
-        i_bad = first_beyond(y, y_max)
-        if i_bad >= 0:
-            status = STATUS_OUT_OF_BOUNDS
-            t_fail = t
-            i_fail = i_bad
-            break
-        if ib < nb and t >= breaks[ib]:
-            while ib < nb and breaks[ib] <= t:
-                on_break(t, y, P, Dw)
-                ib += 1
-            i_bad = first_nonfinite(y)
-            if i_bad < 0 and t < t_end:
-                stiff(t, y, P, Dw, W, f0, M, K, B)
-                n_rhs += 1
-                i_bad = first_nonfinite(f0)
-            if i_bad >= 0:
-                status = STATUS_NONFINITE
-                t_fail = t
-                i_fail = i_bad
-                break
-        n_out = emit_reached(Y_out, D_out, n_out, t_out, t, y, Dw)
-        h = h_next
-
-    return Integration(Y_out, D_out, n_out, status, t_fail, i_fail, n_steps, n_rej, n_rhs, h, y,
-                       Dw)

@@ -18,8 +18,10 @@ from foldfin.integrators.driver import (
     STATUS_TEXT,
     Tolerances,
     integrate,
+    integrate_w,
     no_break,
 )
+from foldfin.integrators.rosenbrock import ROSENBROCKS, Rosenbrock
 from foldfin.integrators.tableau import TABLEAUS, Tableau
 
 __all__ = ["Solution", "solve"]
@@ -115,18 +117,51 @@ def _sorted_times(name: str, value: Any, lo: float, hi: float, lo_open: bool) ->
     return arr
 
 
-def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=None, D=None,
-          W=None, breaks=None, on_break=None, rtol: float = 1e-6, atol: float = 1e-8,
-          h: float | None = None, h_min: float = 1e-12,
-          max_steps: int = 10_000_000, y_max=None) -> Solution:
-    """Integrate ``y' = rhs(t, y, P, D)`` over ``t_span`` with a compiled Runge-Kutta method.
+def _slots(name: str, value: Any, n: int, lowest: int) -> np.ndarray:
+    arr = np.asarray(value)
+    if arr.ndim != 1 or arr.dtype.kind not in "iu" or (arr.size and (
+            arr.min() < lowest or arr.max() >= n)):
+        raise ValueError(f"{name}: expected a 1-D array of integer state slots in "
+                         f"[{lowest}, {n}), got {value!r}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _stiff_part(tab: Rosenbrock, stiff, vel, pos, n: int):
+    """The problem's stiff part for a Rosenbrock-W method, checked: (stiff, vel, pos)."""
+    if stiff is None:
+        raise ValueError(f"stiff: method {tab.name!r} is linearly implicit and needs the "
+                         f"problem's stiff part (a jitted stiff(t, y, P, D, W, out, M, K, B) "
+                         f"and its slots vel, pos), got stiff=None")
+    if not is_jitted(stiff):
+        raise ValueError(f"stiff: must be a numba @njit function "
+                         f"stiff(t, y, P, D, W, out, M, K, B), got {stiff!r}")
+    if vel is None or pos is None:
+        raise ValueError(f"vel, pos: method {tab.name!r} needs the state slots of the stiff "
+                         f"part's velocities and positions, got vel={vel!r}, pos={pos!r}")
+    vela = _slots("vel", vel, n, 0)
+    posa = _slots("pos", pos, n, -1)
+    if vela.size == 0 or posa.shape != vela.shape:
+        raise ValueError(f"pos: expected {vela.size} slots (one per entry of vel, which has "
+                         f"at least one), got {pos!r}")
+    return stiff, vela, posa
+
+
+def solve(rhs, t_span, y0, *, method: str | Tableau | Rosenbrock = "dopri5", t_out=None,
+          P=None, D=None, W=None, breaks=None, on_break=None, rtol: float = 1e-6,
+          atol: float = 1e-8, h: float | None = None, h_min: float = 1e-12,
+          max_steps: int = 10_000_000, y_max=None, stiff=None, vel=None, pos=None
+          ) -> Solution:
+    """Integrate ``y' = rhs(t, y, P, D)`` over ``t_span`` with a compiled Runge-Kutta method,
+    or with the Rosenbrock-W method where the problem gives its stiff part.
 
     Parameters
     ----------
     rhs : numba-jitted ``rhs(t, y, P, D, W, out)``.
     t_span : (t0, t_end) with t_end > t0.
     y0 : initial state, finite.
-    method : "dopri5" (adaptive), "rk4" (fixed step ``h``) or a :class:`Tableau`.
+    method : "dopri5" (adaptive), "rk4" (fixed step ``h``), a :class:`Tableau`, or
+        "ros34pw2" / a :class:`~foldfin.integrators.rosenbrock.Rosenbrock` (adaptive,
+        linearly implicit: needs ``stiff``, ``vel`` and ``pos``).
     t_out : sorted output times in [t0, t_end]; default ``[t0, t_end]``.
     P : float parameter vector (default empty). D : initial discrete state (default empty).
     W : scratch memory handed to every ``rhs`` call (default an empty float64 array).
@@ -137,6 +172,10 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
     h_min : smallest admissible adaptive step. max_steps : limit on step attempts.
     y_max : bounds (n,) of ``|y|`` (> 0, ``inf`` allowed; default none): a component beyond
         its bound after an accepted step ends the integration with status 4.
+    stiff, vel, pos : the stiff part of ``M(q) v' = f`` for a Rosenbrock-W method (jitted
+        ``stiff(t, y, P, D, W, out, M, K, B)`` and the integer slots of its velocities and of
+        the positions they are the rates of, -1 for none; the rules of
+        :mod:`foldfin.integrators.implicit`); an explicit method ignores them.
 
     Invalid arguments raise ValueError naming the argument and the bad value; integration
     failures are reported in ``Solution.status``/``message``, never as silent NaNs.
@@ -149,13 +188,16 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
     elif not is_jitted(on_break):
         raise ValueError(f"on_break: must be a numba @njit function on_break(t, y, P, D), "
                          f"got {on_break!r}")
-    if isinstance(method, Tableau):
+    if isinstance(method, (Tableau, Rosenbrock)):
         tab = method
     elif isinstance(method, str) and method.lower() in TABLEAUS:
         tab = TABLEAUS[method.lower()]
+    elif isinstance(method, str) and method.lower() in ROSENBROCKS:
+        tab = ROSENBROCKS[method.lower()]
     else:
         raise ValueError(f"method: unknown method {method!r}; choose one of "
-                         f"{', '.join(TABLEAUS)} or pass a Tableau")
+                         f"{', '.join([*TABLEAUS, *ROSENBROCKS])} or pass a Tableau or a "
+                         f"Rosenbrock")
     try:
         t0, t_end = (float(v) for v in t_span)
     except (TypeError, ValueError) as exc:
@@ -186,7 +228,10 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
         y_maxa = _vector("y_max", y_max, finite=False)
         if y_maxa.shape != y0a.shape or not np.all(y_maxa > 0):
             raise ValueError(f"y_max: expected {y0a.size} bounds > 0, got {y_max!r}")
-    if tab.adaptive:
+    implicit = isinstance(tab, Rosenbrock)
+    if implicit:
+        stiff, vela, posa = _stiff_part(tab, stiff, vel, pos, y0a.size)
+    if implicit or tab.adaptive:
         h_init = 0.0 if h is None else _positive("h", h)
     else:
         if h is None:
@@ -194,9 +239,15 @@ def solve(rhs, t_span, y0, *, method: str | Tableau = "dopri5", t_out=None, P=No
                              f"got None")
         h_init = _positive("h", h)
 
-    out = integrate(rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense, bool(tab.adaptive),
-                    t0, t_end, y0a, Pa, Da, Wa, breaksa, t_outa, h_init,
-                    Tolerances(rtol, atol, h_min, int(max_steps)), y_maxa)
+    tol = Tolerances(rtol, atol, h_min, int(max_steps))
+    if implicit:
+        out = integrate_w(rhs, on_break, stiff, tab.a, tab.c, tab.m, tab.e, float(tab.gamma),
+                          tab.nodes, int(tab.error_order), t0, t_end, y0a, Pa, Da, Wa,
+                          breaksa, t_outa, h_init, tol, y_maxa, vela, posa)
+    else:
+        out = integrate(rhs, on_break, tab.a, tab.b, tab.c, tab.e, tab.dense,
+                        bool(tab.adaptive), t0, t_end, y0a, Pa, Da, Wa, breaksa, t_outa,
+                        h_init, tol, y_maxa)
     status = int(out.status)
     return Solution(t=t_outa, y=out.Y, d=out.D_out, status=status,
                     message=_message(status, float(out.t_fail), int(out.i_fail), h_min,
