@@ -27,7 +27,9 @@ units of the compiled run's integration error>, "duration_s": <simulated s>}``.
 The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration
 after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's);
 then the same robot with bending TPU panels of 4 segments (``panel.segments = 4``):
-``single_run_flex4_s`` and ``ratio_flex4``.
+``single_run_flex4_s`` and ``ratio_flex4``; then that run with the Rosenbrock-W method
+(``solver.method = "ros34pw2"``), timed once after its warm-up run (it takes about ten times
+DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
@@ -185,6 +187,12 @@ def main():
           f"best of {args.repeats}; {run_flex.stats['n_steps']} steps against "
           f"{result.stats['n_steps']}), {single_flex / single:.2f} x the rigid run; it swims "
           f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m")
+    single_w, run_w = best_run(
+        config.with_overrides({"panel.segments": 4, "panel.material": "TPU",
+                               "solver.method": "ros34pw2"}), 1)
+    print(f"flexible, ROS34PW2: {single_w:.4f} s for {duration:g} s simulated ("
+          f"{run_w.stats['n_steps']} steps against DOPRI5's {run_flex.stats['n_steps']}), "
+          f"{single_w / single_flex:.2f} x the DOPRI5 run; it swims {run_w['X'][-1]:.4f} m")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
@@ -192,7 +200,8 @@ def main():
                       "single_run_3d_s": round(single_3d, 4),
                       "ratio_3d": round(single_3d / single, 3),
                       "single_run_flex4_s": round(single_flex, 4),
-                      "ratio_flex4": round(single_flex / single, 3)}))
+                      "ratio_flex4": round(single_flex / single, 3),
+                      "single_run_flex4_w_s": round(single_w, 4)}))
 
 
 if __name__ == "__main__":

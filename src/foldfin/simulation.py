@@ -26,7 +26,8 @@ from foldfin.integrators import (
     STATUS_TEXT,
     TABLEAUS,
     Tolerances,
-    integrate_method,
+    integrate_explicit,
+    integrate_implicit,
     method_of,
 )
 from foldfin.integrators.driver import (
@@ -91,15 +92,9 @@ from foldfin.result import Result
 from foldfin.version import __version__
 
 
-@njit(cache=True)
-def no_slots():
-    """The velocity and position slots of a model with no stiff part (none)."""
-    return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64)
-
-
 @njit(cache=True, nogil=True)
 def integrate_model(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
-    """One piece of a run of the model: :func:`foldfin.integrators.integrate_method` of the
+    """One piece of a run of the model: :func:`foldfin.integrators.integrate_explicit` of the
     compiled engine's ``rhs`` and ``on_break`` with the explicit
     :class:`~foldfin.integrators.Method` ``method`` (the other arguments those of
     :func:`foldfin.integrators.integrate`, ``tol`` a :class:`~foldfin.integrators.Tolerances`;
@@ -107,40 +102,55 @@ def integrate_model(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, 
     ``y``, ``D`` and ``h_next`` take exactly the steps of one unsplit integration when they end
     on break times (what :class:`Stepper` relies on). Releases the GIL (``nogil``): threads
     may integrate several runs at once."""
-    vel, pos = no_slots()
-    return integrate_method(engine.rhs, engine.on_break, None, method, t0, t_end, y0, P, D, W,
-                            breaks, t_out, h_init, tol, y_max, vel, pos)
+    return integrate_explicit(engine.rhs, engine.on_break, method, t0, t_end, y0, P, D, W,
+                              breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
 def integrate_robot(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
     """:func:`integrate_model` of the six-degree-of-freedom robot
     (:mod:`foldfin.model.spatial.robot`)."""
-    vel, pos = no_slots()
-    return integrate_method(robot.rhs, robot.on_break, None, method, t0, t_end, y0, P, D, W,
-                            breaks, t_out, h_init, tol, y_max, vel, pos)
+    return integrate_explicit(robot.rhs, robot.on_break, method, t0, t_end, y0, P, D, W,
+                              breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
 def integrate_flexible(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
     """:func:`integrate_model` of the robot with bending panels
-    (:mod:`foldfin.model.flexible.engine`), with an explicit method or the Rosenbrock-W
-    method on its bending springs (``stiff_terms``): one compiled loop for both."""
-    vel, pos = flexible_engine.stiff_slots(P)
-    return integrate_method(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms,
-                            method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
-                            vel, pos)
+    (:mod:`foldfin.model.flexible.engine`)."""
+    return integrate_explicit(flexible_engine.rhs, engine.on_break, method, t0, t_end, y0, P,
+                              D, W, breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
 def integrate_spatial_flexible(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
                                y_max):
-    """:func:`integrate_flexible` of the six-degree-of-freedom robot with bending panels
+    """:func:`integrate_model` of the six-degree-of-freedom robot with bending panels
     (:mod:`foldfin.model.flexible.spatial`)."""
+    return integrate_explicit(spatial_flexible.rhs, robot.on_break, method, t0, t_end, y0, P,
+                              D, W, breaks, t_out, h_init, tol, y_max)
+
+
+@njit(cache=True, nogil=True)
+def integrate_flexible_w(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
+    """:func:`integrate_flexible` with the Rosenbrock-W :class:`~foldfin.integrators.Method`
+    ``method`` on the bending springs (``stiff_terms``;
+    :func:`foldfin.integrators.integrate_implicit`)."""
+    vel, pos = flexible_engine.stiff_slots(P)
+    return integrate_implicit(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms,
+                              method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
+                              vel, pos)
+
+
+@njit(cache=True, nogil=True)
+def integrate_spatial_flexible_w(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
+                                 y_max):
+    """:func:`integrate_spatial_flexible` with the Rosenbrock-W method (as
+    :func:`integrate_flexible_w`)."""
     vel, pos = spatial_flexible.stiff_slots(P)
-    return integrate_method(spatial_flexible.rhs, robot.on_break, spatial_flexible.stiff_terms,
-                            method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
-                            vel, pos)
+    return integrate_implicit(spatial_flexible.rhs, robot.on_break,
+                              spatial_flexible.stiff_terms, method, t0, t_end, y0, P, D, W,
+                              breaks, t_out, h_init, tol, y_max, vel, pos)
 
 
 @njit(cache=True)
@@ -549,7 +559,8 @@ class Stepper:
             self.y = (spatial_flexible.start_state(config) if y0 is None
                       else check_state(y0, config))
             self.W = spatial_flexible.new_work(spatial_flexible.n_nu(config))
-            self.integrate = integrate_spatial_flexible
+            self.integrate = integrate_spatial_flexible_w if w_method else \
+                integrate_spatial_flexible
         elif spatial(config):
             self.P = robot.pack_robot(config)
             self.y = robot.start_state(config) if y0 is None else check_state(y0, config)
@@ -560,7 +571,7 @@ class Stepper:
             self.y = (np.concatenate([initial_state(config), np.zeros(8 * n_bending(config))])
                       if y0 is None else check_state(y0, config))
             self.W = flexible_engine.new_work(n_nu(config))
-            self.integrate = integrate_flexible
+            self.integrate = integrate_flexible_w if w_method else integrate_flexible
         else:
             self.P = pack(config)
             self.y = initial_state(config) if y0 is None else check_state(y0)

@@ -1,8 +1,8 @@
 """Tests of the Rosenbrock-W method (foldfin.integrators.rosenbrock) and its linearly implicit
 driver (foldfin.integrators.implicit): the coefficients against their order conditions and
 stability function, the convergence order with exact and wrong matrices (the W property), the
-embedded estimate, a stiff oscillator whose mode does not bound the step, one compiled
-caller for either kind of method (``integrate_method``), and ``solve`` with the W-method.
+embedded estimate, a stiff oscillator whose mode does not bound the step, either kind of
+method as a ``Method`` value, and ``solve`` with the W-method.
 
 The test problem, selected by P: ``y = (q, x, v)`` with ``q' = v``, ``x' = -x + cos q`` (a slot
 outside the springs) and ``m v' = -k q - c v - P[4] sin q + x + sin(P[5] t)``; the driver's
@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numba
 import numpy as np
 import pytest
 from numba import njit
@@ -22,7 +23,8 @@ from foldfin.integrators import (
     ROS34PW2,
     Tolerances,
     integrate,
-    integrate_method,
+    integrate_explicit,
+    integrate_implicit,
     integrate_w,
     method_of,
     no_break,
@@ -238,11 +240,18 @@ def run_linear(a, c, m, e, gamma, nodes, q, y0, P, t_out, tol):
 
 
 @njit(cache=True)
-def run_linear_either(method, y0, P, t_out, tol):
-    """One compiled caller for either kind of method (the method a value)."""
-    return integrate_method(linear, no_break, linear_stiff, method, 0.0, t_out[-1], y0, P,
-                            np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
-                            np.full(2, np.inf), np.array([1]), np.array([0]))
+def run_linear_implicit(method, y0, P, t_out, tol):
+    """The W-method as a Method value (the entry points' calling convention)."""
+    return integrate_implicit(linear, no_break, linear_stiff, method, 0.0, t_out[-1], y0, P,
+                              np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
+                              np.full(2, np.inf), np.array([1]), np.array([0]))
+
+
+@njit(cache=True)
+def run_linear_explicit(method, y0, P, t_out, tol):
+    """An explicit method as a Method value."""
+    return integrate_explicit(linear, no_break, method, 0.0, t_out[-1], y0, P, np.zeros(0),
+                              np.zeros(0), np.zeros(0), t_out, 0.0, tol, np.full(2, np.inf))
 
 
 @njit(cache=True)
@@ -298,13 +307,13 @@ def _stiff_problem():
                                                                            10**7)
 
 
-def test_one_compiled_loop_runs_either_method_as_its_own_driver_does():
-    # the method is a value of one compiled type: one specialisation of the caller serves the
-    # W-method and DOPRI5, each bitwise what integrate_w and integrate give
+def test_the_method_values_run_as_their_own_drivers_do():
+    # the W-method and DOPRI5 as Method values (one compiled type for both) through the one
+    # loop, each bitwise what integrate_w and integrate give; each caller refuses the other
     P, y0, t_out, tol = _stiff_problem()
-    w = run_linear_either(method_of(R), y0, P, t_out, tol)
-    d = run_linear_either(method_of(DOPRI5), y0, P, t_out, tol)
-    assert len(run_linear_either.signatures) == 1
+    w = run_linear_implicit(method_of(R), y0, P, t_out, tol)
+    d = run_linear_explicit(method_of(DOPRI5), y0, P, t_out, tol)
+    assert numba.typeof(method_of(R)) == numba.typeof(method_of(DOPRI5))
     want_w = run_linear(*_coefficients(), R.error_order, y0, P, t_out, tol)
     want_d = run_linear_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P,
                               t_out, tol)
@@ -314,6 +323,10 @@ def test_one_compiled_loop_runs_either_method_as_its_own_driver_does():
         assert (got.n_steps, got.n_rejected, got.n_rhs, got.h_next) == (
             want.n_steps, want.n_rejected, want.n_rhs, want.h_next)
     assert d.n_steps > 50 * w.n_steps  # and they are different methods: the mode bounds DOPRI5
+    with pytest.raises(ValueError, match="Rosenbrock-W method needs the model's stiff part"):
+        run_linear_explicit(method_of(R), y0, P, t_out, tol)
+    with pytest.raises(ValueError, match="integrate_implicit runs a Rosenbrock-W method only"):
+        run_linear_implicit(method_of(DOPRI5), y0, P, t_out, tol)
 
 
 def test_solve_runs_the_w_method_on_the_problem_s_stiff_part():

@@ -4,10 +4,9 @@
   the order conditions of every rooted tree up to order 5), :data:`RK4`, :data:`DOPRI5`;
 * :mod:`~foldfin.integrators.driver` -- the compiled explicit step and the one step-control
   loop of both kinds of method (:func:`integrate`, :func:`integrate_w`,
-  :func:`integrate_method`, inlined into the caller so that numba caches it), its named
-  inputs and output
-  (:class:`Tolerances`, :class:`Integration`), its numbered conventions and status codes
-  (:data:`STATUS_TEXT`);
+  :func:`integrate_explicit`, :func:`integrate_implicit`, inlined into the caller so that
+  numba caches it), its named inputs and output (:class:`Tolerances`, :class:`Integration`),
+  its numbered conventions and status codes (:data:`STATUS_TEXT`);
 * :mod:`~foldfin.integrators.rosenbrock` -- linearly implicit methods as data:
   :class:`Rosenbrock` (validated against the W-method order conditions), :data:`ROS34PW2`;
 * :mod:`~foldfin.integrators.implicit` -- their compiled step for ``M(q) v' = f`` with stiff
@@ -24,7 +23,8 @@ from foldfin.integrators.driver import STATUS_TEXT as STATUS_TEXT
 from foldfin.integrators.driver import Integration as Integration
 from foldfin.integrators.driver import Tolerances as Tolerances
 from foldfin.integrators.driver import integrate as integrate
-from foldfin.integrators.driver import integrate_method as integrate_method
+from foldfin.integrators.driver import integrate_explicit as integrate_explicit
+from foldfin.integrators.driver import integrate_implicit as integrate_implicit
 from foldfin.integrators.driver import integrate_w as integrate_w
 from foldfin.integrators.driver import no_break as no_break
 from foldfin.integrators.driver import rk_step as rk_step
@@ -43,5 +43,5 @@ from foldfin.integrators.tableau import order_of as order_of
 
 __all__ = ["DOPRI5", "RK4", "ROS34PW2", "ROSENBROCKS", "STATUS_TEXT", "TABLEAUS", "Integration",
            "Method", "Rosenbrock", "Solution", "Tableau", "Tolerances", "integrate",
-           "integrate_method", "integrate_w", "method_of", "no_break", "order_of", "rk_step",
-           "solve"]
+           "integrate_explicit", "integrate_implicit", "integrate_w", "method_of", "no_break",
+           "order_of", "rk_step", "solve"]

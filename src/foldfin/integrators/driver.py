@@ -1,7 +1,13 @@
-"""The compiled explicit Runge-Kutta driver: one step, step-size control, breaks, outputs.
+"""The compiled driver: the explicit Runge-Kutta step and the one step-control loop of every
+method (step clipping to the next stop, rejection, acceptance, breaks, outputs).
 
-The methods are data (:mod:`foldfin.integrators.tableau`); :func:`foldfin.integrators.solve`
-is the Python entry point.
+The methods are data (:mod:`foldfin.integrators.tableau`, :mod:`foldfin.integrators.rosenbrock`);
+the loop (:func:`drive`) takes the method's step as the part that differs: :func:`rk_step`
+or the Rosenbrock-W step of :mod:`foldfin.integrators.implicit`. :func:`integrate` runs an
+explicit tableau, :func:`integrate_w` a W-method; :func:`integrate_explicit` and
+:func:`integrate_implicit` take either as a :class:`~foldfin.integrators.method.Method`
+value (the entry points' one calling convention).
+:func:`foldfin.integrators.solve` is the Python entry point.
 
 Numba caching: findings and the recommended pattern (numba 0.68)
 ----------------------------------------------------------------
@@ -14,12 +20,13 @@ Numba caching: findings and the recommended pattern (numba 0.68)
   driver ``cache=True`` and not inlined: the model pattern recompiles in every process,
   ~12 s each time.
 * Fix used here: every function that receives ``rhs``/``on_break`` (:func:`integrate`,
-  :func:`rk_step`, :func:`initial_step`, :func:`_cross_breaks`) is
-  ``@njit(inline="always")``. Numba then splices the driver's IR into the caller, the calls
-  ``rhs(...)`` become direct calls of the caller's global function, and the caller caches
-  normally. The rhs-independent helpers are ``cache=True``. Measured (2 cores): the
-  pattern below compiles once in ~5 s; every later process loads it from the cache,
-  ``run_model.stats.cache_hits`` = 1, first call ~0.3 s including imports.
+  :func:`integrate_w`, :func:`integrate_explicit`, :func:`integrate_implicit`, the loop
+  :func:`drive`, its steps and derivatives, :func:`rk_step`, :func:`initial_step`,
+  :func:`_cross_breaks`) is ``@njit(inline="always")``. Numba then splices the driver's IR
+  into the caller, the calls ``rhs(...)`` become direct calls of the caller's global function,
+  and the caller caches normally. The rhs-independent helpers are ``cache=True``. Measured (2
+  cores): the pattern below compiles once in ~5 s; every later process loads it from the
+  cache, ``run_model.stats.cache_hits`` = 1, first call ~0.3 s including imports.
   ``tests/integrators/test_integrators.py::test_model_pattern_is_cached`` checks this in two
   fresh processes (the second compiles nothing at all).
 * Consequently the driver itself is deliberately *not* ``cache=True``: a direct Python
@@ -101,10 +108,11 @@ from foldfin.integrators.tableau import compiled_orders, is_fsal
 
 __all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
            "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "accepted_factor",
-           "collapsed", "copy_into", "derivative", "drive", "emit_inside", "emit_reached",
-           "error_norm", "first_beyond", "first_nonfinite", "initial_step", "integrate",
-           "integrate_method", "integrate_w", "method_step", "no_break", "rejected_factor",
-           "rk_step", "start_rows", "step_error"]
+           "collapsed", "copy_into", "drive", "emit_inside", "emit_reached", "error_norm",
+           "explicit_step", "first_beyond", "first_nonfinite", "implicit_step", "initial_step",
+           "integrate", "integrate_explicit", "integrate_implicit", "integrate_w", "no_break",
+           "rejected_factor", "rhs_derivative", "rk_step", "start_rows", "step_error",
+           "stiff_derivative"]
 
 STATUS_SUCCESS = 0
 STATUS_NONFINITE = 1
@@ -423,40 +431,47 @@ def emit_inside(Y_out, D_out, n_out, t_out, t, t_new, h, y, y_new, K, f_new, den
 
 
 @njit(inline="always")
-def derivative(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B):
-    """f(t, y) into ``f``: through the model's ``stiff`` hook (which fills ``M``, ``K``, ``B``
-    for the next step too) when the method is ``implicit``, else through ``rhs``. A ``stiff``
-    of None compiles the explicit branch alone."""
-    if stiff is not None and implicit:
-        stiff(t, y, P, D, W, f, M, K, B)
-    else:
-        rhs(t, y, P, D, W, f)
+def rhs_derivative(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B):
+    """f(t, y) into ``f`` through ``rhs`` (an explicit method's derivative; the other
+    arguments are those of :func:`stiff_derivative`)."""
+    rhs(t, y, P, D, W, f)
 
 
 @njit(inline="always")
-def method_step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal, adaptive, t, h, t_new, y,
-                P, D, W, F, y_stage, y_new, y_err, vel, pos, work):
-    """One step of the method from (t, y), ``F[0]`` = f(t, y): :func:`rk_step` (``F`` its
-    stage derivatives) or, when ``implicit``,
-    :func:`~foldfin.integrators.implicit.w_step` (``b`` its ``m``, ``c`` its ``nodes``, ``cm``
-    its ``c``; ``work`` its matrices and scratch ``(M, K, B, A, piv, U, f_stage, r, rv)``).
-    Returns ``(i_bad, t_bad, n_evals)``."""
-    if stiff is not None and implicit:
-        M, K, B, A, piv, U, f_stage, r, rv = work
-        return w_step(rhs, a, cm, b, e, gamma, c, t, h, t_new, y, F[0], P, D, W, M, K, B, vel,
-                      pos, A, piv, U, y_stage, f_stage, r, rv, y_new, y_err)
+def stiff_derivative(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B):
+    """f(t, y) into ``f`` through the model's ``stiff`` hook, which fills ``M``, ``K``, ``B``
+    for the next step too (a Rosenbrock-W method's derivative)."""
+    stiff(t, y, P, D, W, f, M, K, B)
+
+
+@njit(inline="always")
+def explicit_step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal, adaptive, t, h, t_new, y,
+                  P, D, W, F, y_stage, y_new, y_err, vel, pos, work):
+    """:func:`rk_step` from (t, y), ``F[0]`` = f(t, y), ``F`` its stage derivatives (the other
+    arguments are those of :func:`implicit_step`). Returns ``(i_bad, t_bad, n_evals)``."""
     return rk_step(rhs, a, b, c, e, fsal, adaptive, t, h, t_new, y, P, D, W, F, y_stage, y_new,
                    y_err)
 
 
 @njit(inline="always")
-def _cross_breaks(rhs, on_break, stiff, implicit, t, t_end, y, P, D, W, f, M, K, B, breaks,
-                  ib):
+def implicit_step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal, adaptive, t, h, t_new, y,
+                  P, D, W, F, y_stage, y_new, y_err, vel, pos, work):
+    """:func:`~foldfin.integrators.implicit.w_step` from (t, y), ``F[0]`` = f(t, y) (``b`` its
+    ``m``, ``c`` its ``nodes``, ``cm`` its ``c``; ``work`` its matrices and scratch
+    ``(M, K, B, A, piv, U, f_stage, r, rv)``). Returns ``(i_bad, t_bad, n_evals)``."""
+    M, K, B, A, piv, U, f_stage, r, rv = work
+    return w_step(rhs, a, cm, b, e, gamma, c, t, h, t_new, y, F[0], P, D, W, M, K, B, vel, pos,
+                  A, piv, U, y_stage, f_stage, r, rv, y_new, y_err)
+
+
+@njit(inline="always")
+def _cross_breaks(rhs, on_break, stiff, deriv, implicit, t, t_end, y, P, D, W, f, M, K, B,
+                  breaks, ib):
     """At a break time ``t``: ``on_break`` once per entry of ``breaks`` from ``ib`` on that
     is <= t, then, unless ``t`` is the end, the derivative f(t, y) into ``f`` for the next
-    step (:func:`derivative`). Returns ``(ib, i_bad, n_rhs)``: the next break entry, the first
-    non-finite component of the state or of the derivative (-1: none) and the evaluations of
-    ``rhs`` or ``stiff``."""
+    step (``deriv``: :func:`rhs_derivative` or :func:`stiff_derivative`). Returns
+    ``(ib, i_bad, n_rhs)``: the next break entry, the first non-finite component of the state
+    or of the derivative (-1: none) and the evaluations of ``rhs`` or ``stiff``."""
     nb = breaks.shape[0]
     while ib < nb and breaks[ib] <= t:
         on_break(t, y, P, D)
@@ -464,23 +479,25 @@ def _cross_breaks(rhs, on_break, stiff, implicit, t, t_end, y, P, D, W, f, M, K,
     i_bad = first_nonfinite(y)
     if i_bad >= 0 or not t < t_end:
         return ib, i_bad, 0
-    derivative(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B)
+    deriv(rhs, stiff, implicit, t, y, P, D, W, f, M, K, B)
     return ib, first_nonfinite(f), 1
 
 
 @njit(inline="always")
-def drive(rhs, on_break, stiff, implicit, a, b, c, e, dense, cm, gamma, q, adaptive, t0,
-          t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos):
+def drive(rhs, on_break, stiff, step, deriv, implicit, a, b, c, e, dense, cm, gamma, q,
+          adaptive, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos):
     """The one step-control loop of both kinds of method: steps clipped to the next stop,
-    rejection and acceptance, breaks, output rows, failures; the method's step is
-    :func:`method_step` and its derivative :func:`derivative`.
+    rejection and acceptance, breaks, output rows, failures; the method's step is ``step``
+    and its derivative ``deriv`` (compiled functions passed as values, inlined):
+    :func:`explicit_step` and :func:`rhs_derivative` for an explicit method,
+    :func:`implicit_step` and :func:`stiff_derivative` for a Rosenbrock-W method
+    (``implicit`` True), so that each caller compiles its own method's step alone.
 
     The arguments are those of :func:`integrate` plus, for a Rosenbrock-W method
     (``implicit``, always adaptive; ``b`` its ``m``, ``c`` its ``nodes``, ``cm`` its ``c``,
     ``gamma``, ``dense`` with no columns), the model's ``stiff`` hook and ``vel``, ``pos``
     (:mod:`foldfin.integrators.implicit`, rules 1-3); ``q`` is the order of the embedded
-    error estimate (unused by a fixed-step method). ``stiff`` None compiles the explicit
-    method alone.
+    error estimate (unused by a fixed-step method).
     """
     rtol = tol.rtol
     atol = tol.atol
@@ -531,7 +548,7 @@ def drive(rhs, on_break, stiff, implicit, a, b, c, e, dense, cm, gamma, q, adapt
     if i_bad >= 0:
         return Integration(Y_out, D_out, n_out, STATUS_NONFINITE, t, i_bad, n_steps, n_rej,
                            n_rhs, h_init, y, Dw)
-    derivative(rhs, stiff, implicit, t, y, P, Dw, W, F[0], M, K, B)
+    deriv(rhs, stiff, implicit, t, y, P, Dw, W, F[0], M, K, B)
     n_rhs += 1
     i_bad = first_nonfinite(F[0])
     if i_bad >= 0:
@@ -573,9 +590,9 @@ def drive(rhs, on_break, stiff, implicit, a, b, c, e, dense, cm, gamma, q, adapt
             h_try = h
             t_new = t + h
 
-        i_bad, t_bad, ne = method_step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal,
-                                       adaptive, t, h_try, t_new, y, P, Dw, W, F, y_stage,
-                                       y_new, y_err, vel, pos, work)
+        i_bad, t_bad, ne = step(rhs, stiff, implicit, a, b, c, e, cm, gamma, fsal, adaptive, t,
+                                h_try, t_new, y, P, Dw, W, F, y_stage, y_new, y_err, vel, pos,
+                                work)
         n_rhs += ne
         if not adaptive:
             if i_bad >= 0:
@@ -611,7 +628,7 @@ def drive(rhs, on_break, stiff, implicit, a, b, c, e, dense, cm, gamma, q, adapt
             copy_into(f_new, F[s - 1])
             have_f_new = True
         elif hermite or (not at_break and t_new < t_end):
-            derivative(rhs, stiff, implicit, t_new, y_new, P, Dw, W, f_new, M, K, B)
+            deriv(rhs, stiff, implicit, t_new, y_new, P, Dw, W, f_new, M, K, B)
             n_rhs += 1
             have_f_new = True
             i_bad = first_nonfinite(f_new)
@@ -634,8 +651,8 @@ def drive(rhs, on_break, stiff, implicit, a, b, c, e, dense, cm, gamma, q, adapt
             i_fail = i_bad
             break
         if at_break:
-            ib, i_bad, ne = _cross_breaks(rhs, on_break, stiff, implicit, t, t_end, y, P, Dw,
-                                          W, F[0], M, K, B, breaks, ib)
+            ib, i_bad, ne = _cross_breaks(rhs, on_break, stiff, deriv, implicit, t, t_end, y, P,
+                                          Dw, W, F[0], M, K, B, breaks, ib)
             n_rhs += ne
             if i_bad >= 0:
                 status = STATUS_NONFINITE
@@ -714,9 +731,10 @@ def integrate(rhs, on_break, a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W
         if q == 0:
             raise ValueError("integrate: adaptive=True needs an embedded error estimate (e != 0)")
     no_slots = np.empty(0, dtype=np.int64)
-    return drive(rhs, on_break, None, False, a, b, c, e, dense, np.empty((0, 0)), 0.0, q,
-                 adaptive, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, no_slots,
-                 no_slots)
+    no_cm = np.empty((0, 0))
+    return drive(rhs, on_break, None, explicit_step, rhs_derivative, False, a, b, c, e, dense,
+                 no_cm, 0.0, q, adaptive, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
+                 y_max, no_slots, no_slots)
 
 
 @njit(inline="always")
@@ -733,20 +751,35 @@ def integrate_w(rhs, on_break, stiff, a, cm, m, e, gamma, nodes, error_order, t0
     resuming from ``y``, ``D`` and ``h_next`` takes the unsplit run's steps, bitwise: after a
     break, f and M are evaluated anew either way.
     """
-    return drive(rhs, on_break, stiff, True, a, m, nodes, e, np.empty((m.shape[0], 0)), cm,
-                 gamma, error_order, True, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
-                 y_max, vel, pos)
+    no_dense = np.empty((m.shape[0], 0))
+    return drive(rhs, on_break, stiff, implicit_step, stiff_derivative, True, a, m, nodes, e,
+                 no_dense, cm, gamma, error_order, True, t0, t_end, y0, P, D, W, breaks, t_out,
+                 h_init, tol, y_max, vel, pos)
 
 
 @njit(inline="always")
-def integrate_method(rhs, on_break, stiff, method, t0, t_end, y0, P, D, W, breaks, t_out,
-                     h_init, tol, y_max, vel, pos):
-    """:func:`integrate` or :func:`integrate_w` as the :class:`~foldfin.integrators.method.Method`
-    ``method`` says, in one compiled loop: which method runs is a value, so a caller compiled
-    once serves both. ``stiff`` None (a model with no stiff part) refuses an implicit
-    method."""
-    if stiff is None and method.implicit:
-        raise ValueError("method: a Rosenbrock-W method needs the model's stiff hook")
-    return drive(rhs, on_break, stiff, method.implicit, method.a, method.b, method.c, method.e,
-                 method.dense, method.cm, method.gamma, method.order, method.adaptive, t0,
-                 t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max, vel, pos)
+def integrate_implicit(rhs, on_break, stiff, method, t0, t_end, y0, P, D, W, breaks, t_out,
+                       h_init, tol, y_max, vel, pos):
+    """:func:`integrate_w` of the Rosenbrock-W :class:`~foldfin.integrators.method.Method`
+    ``method`` (``stiff``, ``vel``, ``pos`` as there); an explicit ``method`` is refused."""
+    if not method.implicit:
+        raise ValueError("method: integrate_implicit runs a Rosenbrock-W method only")
+    return drive(rhs, on_break, stiff, implicit_step, stiff_derivative, True, method.a,
+                 method.b, method.c, method.e, method.dense, method.cm, method.gamma,
+                 method.order, True, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
+                 vel, pos)
+
+
+@njit(inline="always")
+def integrate_explicit(rhs, on_break, method, t0, t_end, y0, P, D, W, breaks, t_out, h_init,
+                       tol, y_max):
+    """:func:`integrate` of the explicit :class:`~foldfin.integrators.method.Method`
+    ``method``, for a model with no stiff part (no implicit code compiled); an implicit
+    ``method`` is refused."""
+    if method.implicit:
+        raise ValueError("method: a Rosenbrock-W method needs the model's stiff part")
+    no_slots = np.empty(0, dtype=np.int64)
+    return drive(rhs, on_break, None, explicit_step, rhs_derivative, False, method.a, method.b,
+                 method.c, method.e, method.dense, method.cm, method.gamma, method.order,
+                 method.adaptive, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
+                 no_slots, no_slots)

@@ -1,6 +1,7 @@
 """One integration method as a value of one compiled type: :class:`Method` and
-:func:`method_of`, so that one compiled caller runs an explicit Runge-Kutta tableau or a
-Rosenbrock-W method alike (:func:`foldfin.integrators.driver.integrate_method`)."""
+:func:`method_of`, the one calling convention of the entry points that run an explicit
+Runge-Kutta tableau (:func:`foldfin.integrators.driver.integrate_explicit`) or a Rosenbrock-W
+method (:func:`foldfin.integrators.driver.integrate_implicit`)."""
 
 from __future__ import annotations
 
