@@ -25,10 +25,10 @@ from foldfin.integrators import (
     ROSENBROCKS,
     STATUS_TEXT,
     TABLEAUS,
-    Rosenbrock,
     Tolerances,
-    integrate,
-    integrate_w,
+    integrate_explicit,
+    integrate_implicit,
+    method_of,
 )
 from foldfin.integrators.driver import (
     STATUS_MAX_STEPS,
@@ -93,66 +93,64 @@ from foldfin.version import __version__
 
 
 @njit(cache=True, nogil=True)
-def integrate_model(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                    h_init, tol, y_max):
-    """One piece of a run of the model: :func:`foldfin.integrators.integrate` of the compiled
-    engine's ``rhs`` and ``on_break`` (same arguments, ``tol`` a
-    :class:`~foldfin.integrators.Tolerances`; returns an
-    :class:`~foldfin.integrators.Integration`). Pieces resumed from the returned ``y``, ``D``
-    and ``h_next`` take exactly the steps of one unsplit integration when they end on break
-    times (what :class:`Stepper` relies on). Releases the GIL (``nogil``): threads may
-    integrate several runs at once."""
-    return integrate(engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, W, breaks, t_out, h_init, tol, y_max)
+def integrate_model(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
+    """One piece of a run of the model: :func:`foldfin.integrators.integrate_explicit` of the
+    compiled engine's ``rhs`` and ``on_break`` with the explicit
+    :class:`~foldfin.integrators.Method` ``method`` (the other arguments those of
+    :func:`foldfin.integrators.integrate`, ``tol`` a :class:`~foldfin.integrators.Tolerances`;
+    returns an :class:`~foldfin.integrators.Integration`). Pieces resumed from the returned
+    ``y``, ``D`` and ``h_next`` take exactly the steps of one unsplit integration when they end
+    on break times (what :class:`Stepper` relies on). Releases the GIL (``nogil``): threads
+    may integrate several runs at once."""
+    return integrate_explicit(engine.rhs, engine.on_break, method, t0, t_end, y0, P, D, W,
+                              breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
-def integrate_robot(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                    h_init, tol, y_max):
+def integrate_robot(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
     """:func:`integrate_model` of the six-degree-of-freedom robot
     (:mod:`foldfin.model.spatial.robot`)."""
-    return integrate(robot.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0, t_end, y0,
-                     P, D, W, breaks, t_out, h_init, tol, y_max)
+    return integrate_explicit(robot.rhs, robot.on_break, method, t0, t_end, y0, P, D, W,
+                              breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
-def integrate_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks, t_out,
-                       h_init, tol, y_max):
+def integrate_flexible(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
     """:func:`integrate_model` of the robot with bending panels
     (:mod:`foldfin.model.flexible.engine`)."""
-    return integrate(flexible_engine.rhs, engine.on_break, a, b, c, e, dense, adaptive, t0,
-                     t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
+    return integrate_explicit(flexible_engine.rhs, engine.on_break, method, t0, t_end, y0, P,
+                              D, W, breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
-def integrate_spatial_flexible(a, b, c, e, dense, adaptive, t0, t_end, y0, P, D, W, breaks,
-                               t_out, h_init, tol, y_max):
+def integrate_spatial_flexible(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
+                               y_max):
     """:func:`integrate_model` of the six-degree-of-freedom robot with bending panels
     (:mod:`foldfin.model.flexible.spatial`)."""
-    return integrate(spatial_flexible.rhs, robot.on_break, a, b, c, e, dense, adaptive, t0,
-                     t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max)
+    return integrate_explicit(spatial_flexible.rhs, robot.on_break, method, t0, t_end, y0, P,
+                              D, W, breaks, t_out, h_init, tol, y_max)
 
 
 @njit(cache=True, nogil=True)
-def integrate_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks,
-                         t_out, h_init, tol, y_max):
-    """:func:`integrate_flexible` with the Rosenbrock-W method (``a`` .. ``error_order`` of a
-    :class:`~foldfin.integrators.Rosenbrock`; :func:`foldfin.integrators.integrate_w`)."""
+def integrate_flexible_w(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max):
+    """:func:`integrate_flexible` with the Rosenbrock-W :class:`~foldfin.integrators.Method`
+    ``method`` on the bending springs (``stiff_terms``;
+    :func:`foldfin.integrators.integrate_implicit`)."""
     vel, pos = flexible_engine.stiff_slots(P)
-    return integrate_w(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms, a, c,
-                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
-                       h_init, tol, y_max, vel, pos)
+    return integrate_implicit(flexible_engine.rhs, engine.on_break, flexible_engine.stiff_terms,
+                              method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol, y_max,
+                              vel, pos)
 
 
 @njit(cache=True, nogil=True)
-def integrate_spatial_flexible_w(a, c, m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W,
-                                 breaks, t_out, h_init, tol, y_max):
+def integrate_spatial_flexible_w(method, t0, t_end, y0, P, D, W, breaks, t_out, h_init, tol,
+                                 y_max):
     """:func:`integrate_spatial_flexible` with the Rosenbrock-W method (as
     :func:`integrate_flexible_w`)."""
     vel, pos = spatial_flexible.stiff_slots(P)
-    return integrate_w(spatial_flexible.rhs, robot.on_break, spatial_flexible.stiff_terms, a, c,
-                       m, e, gamma, nodes, error_order, t0, t_end, y0, P, D, W, breaks, t_out,
-                       h_init, tol, y_max, vel, pos)
+    return integrate_implicit(spatial_flexible.rhs, robot.on_break,
+                              spatial_flexible.stiff_terms, method, t0, t_end, y0, P, D, W,
+                              breaks, t_out, h_init, tol, y_max, vel, pos)
 
 
 @njit(cache=True)
@@ -525,9 +523,10 @@ class Stepper:
     ``h`` (s), the time reached (:meth:`time`, s), the solver statistics ``stats``, the
     method ``tableau`` (a :class:`~foldfin.integrators.Tableau`, or for ``solver.method =
     "ros34pw2"`` a :class:`~foldfin.integrators.Rosenbrock`, which only runs with bending
-    panels) and its arrays ``coefficients``, whether it is ``adaptive``, the state bounds
-    ``y_max`` (:func:`state_bounds`) and the ``tolerances`` (``solver.rtol``, ``atol``, the
-    step floor :func:`step_floor`, ``max_steps``).
+    panels) and its compiled value ``method`` (:class:`~foldfin.integrators.Method`),
+    whether it is ``adaptive``, the state bounds ``y_max`` (:func:`state_bounds`) and the
+    ``tolerances`` (``solver.rtol``, ``atol``, the step floor :func:`step_floor`,
+    ``max_steps``).
     :meth:`advance` integrates one piece; pieces that end on break times take exactly the
     steps of one unsplit integration, bitwise.
 
@@ -548,9 +547,7 @@ class Stepper:
                              f"> 1), got panel.segments = {config.panel.segments}")
         tab = ROSENBROCKS[name] if w_method else TABLEAUS[name]
         self.tableau = tab
-        self.coefficients = ((tab.a, tab.c, tab.m, tab.e, tab.gamma, tab.nodes, tab.error_order)
-                             if isinstance(tab, Rosenbrock) else
-                             (tab.a, tab.b, tab.c, tab.e, tab.dense, tab.adaptive))
+        self.method = method_of(tab)
         adaptive = w_method or tab.adaptive
         self.adaptive = adaptive
         self.y_max = state_bounds(config)[0]
@@ -604,7 +601,7 @@ class Stepper:
         if self.adaptive:  # the stiffness guard: attempts per stroke cycle of this piece
             cycles = max(1, math.ceil((t1 - t0) / self.P[P_PERIOD] - STROKE_TOLERANCE))
             cap = min(budget, s.max_steps_per_cycle * cycles)
-        out = self.integrate(*self.coefficients, t0, t1, self.y, self.P, self.D, self.W, breaks,
+        out = self.integrate(self.method, t0, t1, self.y, self.P, self.D, self.W, breaks,
                              t_out, self.h, self.tolerances._replace(max_steps=cap), self.y_max)
         self.stats["n_steps"] += int(out.n_steps)
         self.stats["n_rejected"] += int(out.n_rejected)
