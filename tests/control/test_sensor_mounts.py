@@ -242,12 +242,16 @@ def test_a_mount_outside_the_hull_or_not_a_point_is_refused_by_name(sensor, moun
 
 def test_a_bad_mount_or_switch_is_refused_by_the_dataclasses_and_the_robot():
     for make, kwargs, field in ((Pressure, {"mount": (0.1, math.inf, 0.0)}, "pressure.mount"),
-                                (IMU, {"mount": [0.0, 0.0, 0.0]}, "imu.mount"),
+                                (IMU, {"mount": (0.0, 0.0)}, "imu.mount"),
+                                (IMU, {"mount": "xyz"}, "imu.mount"),
                                 (IMU, {"mount": (0.0, True, 0.0)}, "imu.mount"),
                                 (Vertical, {"correct_mount": 1}, "estimator.correct_mount")):
         with pytest.raises(ValueError, match=f"^{field}: expected ") as info:
             make(**kwargs)
         assert "\n" not in str(info.value)
+    # a list, as JSON and TOML give a mount back, is the same point as the tuple
+    assert IMU(mount=[0.01, 0.0, 0.02]) == IMU(mount=(0.01, 0.0, 0.02))
+    assert Pressure(mount=[0.1, 0.0, 0.0]).mount == (0.1, 0.0, 0.0)
     spec = NavigationSpec(imu=IMU(mount=(-0.2, 0.0, 0.0)))
     with pytest.raises(ValueError, match=r"^imu\.mount: its x = -0.2 m lies outside the hull"):
         spec.make(ROBOT)

@@ -69,12 +69,15 @@ def _rate(name: str, value: float) -> None:
                          f"{value!r}")
 
 
-def _mount(name: str, value: Any) -> None:
-    if not isinstance(value, tuple) or len(value) != 3 or not all(
+def _mount(name: str, value: Any) -> tuple[float, float, float]:
+    """``value`` as a tuple if it is 3 finite numbers (a tuple, or a list as JSON and TOML
+    give it back); a one-line ValueError naming ``name`` otherwise."""
+    if not isinstance(value, (tuple, list)) or len(value) != 3 or not all(
             not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
             for v in value):
-        raise ValueError(f"{name}: expected a tuple of 3 finite numbers (m, body frame), got "
+        raise ValueError(f"{name}: expected 3 finite numbers (m, body frame), got "
                          f"{value!r}")
+    return tuple(value)
 
 
 def check_mount(name: str, mount: tuple[float, float, float], semi_axis_a: float,
@@ -110,7 +113,7 @@ class Pressure:
         _finite("pressure.noise", self.noise, "m", 0.0)
         _finite("pressure.bias", self.bias, "m")
         _finite("pressure.resolution", self.resolution, "m", 0.0)
-        _mount("pressure.mount", self.mount)
+        object.__setattr__(self, "mount", _mount("pressure.mount", self.mount))
 
     def depth(self, y: np.ndarray) -> float:
         """The true depth of the port of the six-DOF state ``y``, -(z + (R r_p)_z), m."""
@@ -155,7 +158,7 @@ class IMU:
         _finite("imu.roll_rate_bias", self.roll_rate_bias, "rad/s")
         _finite("imu.pitch_rate_bias", self.pitch_rate_bias, "rad/s")
         _finite("imu.bias_walk", self.bias_walk, "rad/s/sqrt(s)", 0.0)
-        _mount("imu.mount", self.mount)
+        object.__setattr__(self, "mount", _mount("imu.mount", self.mount))
 
     @property
     def accel_noise(self) -> float:
