@@ -17,8 +17,8 @@ first call in this process (cache load) and a cold compile (empty cache, in a su
 reported too. Runs in about a minute and a half on 2 cores.
 
 ``--quick`` runs the same code on 8 s of swimming (six strokes: the shortest run whose metrics
-find a steady cycle), one repeat, 0.05 s of reference and no cold compile: a few seconds,
-figures of no weight.
+find a steady cycle; the bending panels four strokes at 3 Hz, rtol 1e-4), one repeat, 0.05 s of reference and no cold
+compile: a few seconds, figures of no weight.
 
 Last line, one JSON object: ``{"single_run_s": <compiled s>, "reference_s": <reference s
 scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <metric
@@ -27,7 +27,7 @@ units of the compiled run's integration error>, "duration_s": <simulated s>}``.
 The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration
 after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's);
 then the same robot with bending TPU panels of 4 segments (``panel.segments = 4``):
-``single_run_flex4_s`` and ``ratio_flex4``; then that run with the Rosenbrock-W method
+``single_run_flex4_s`` and ``ratio_flex4`` (per simulated second); then that run with the Rosenbrock-W method
 (``solver.method = "ros34pw2"``), timed once after its warm-up run (it takes about ten times
 DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
 
@@ -181,16 +181,22 @@ def main():
           f"{run_3d.stats['n_steps']} steps, {run_3d.stats['n_rhs']} rhs calls), "
           f"{single_3d / single:.2f} x the planar run; the same robot swims "
           f"{run_3d['X'][-1]:.4f} m in 3-D against {result['X'][-1]:.4f} m in the plane")
-    single_flex, run_flex = best_run(
-        config.with_overrides({"panel.segments": 4, "panel.material": "TPU"}), args.repeats)
-    print(f"flexible:  {single_flex:.4f} s for {duration:g} s simulated (4 TPU segments a panel, "
-          f"best of {args.repeats}; {run_flex.stats['n_steps']} steps against "
-          f"{result.stats['n_steps']}), {single_flex / single:.2f} x the rigid run; it swims "
-          f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m")
-    single_w, run_w = best_run(
-        config.with_overrides({"panel.segments": 4, "panel.material": "TPU",
-                               "solver.method": "ros34pw2"}), 1)
-    print(f"flexible, ROS34PW2: {single_w:.4f} s for {duration:g} s simulated ("
+    # --quick: the bending panels swim the four strokes a run needs at least, at 3 Hz and
+    # rtol 1e-4 (they cost tens of times the rigid run, ROS34PW2 hundreds); their ratio is per
+    # simulated second, which at full size is the plain ratio
+    quick_flex = ({"drive.frequency": 3.0, "run.duration": 4 / 3.0, "solver.rtol": 1e-4}
+                  if args.quick else {})
+    flex = config.with_overrides({"panel.segments": 4, "panel.material": "TPU", **quick_flex})
+    flex_duration = flex.run.duration
+    single_flex, run_flex = best_run(flex, args.repeats)
+    ratio_flex = (single_flex / flex_duration) / (single / duration)
+    print(f"flexible:  {single_flex:.4f} s for {flex_duration:g} s simulated (4 TPU segments a "
+          f"panel, best of {args.repeats}; {run_flex.stats['n_steps']} steps against "
+          f"{result.stats['n_steps']} in {duration:g} s), {ratio_flex:.2f} x the rigid run per "
+          f"simulated second; it swims {run_flex['X'][-1]:.4f} m against "
+          f"{result['X'][-1]:.4f} m in {duration:g} s")
+    single_w, run_w = best_run(flex.with_overrides({"solver.method": "ros34pw2"}), 1)
+    print(f"flexible, ROS34PW2: {single_w:.4f} s for {flex_duration:g} s simulated ("
           f"{run_w.stats['n_steps']} steps against DOPRI5's {run_flex.stats['n_steps']}), "
           f"{single_w / single_flex:.2f} x the DOPRI5 run; it swims {run_w['X'][-1]:.4f} m")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
@@ -200,7 +206,7 @@ def main():
                       "single_run_3d_s": round(single_3d, 4),
                       "ratio_3d": round(single_3d / single, 3),
                       "single_run_flex4_s": round(single_flex, 4),
-                      "ratio_flex4": round(single_flex / single, 3),
+                      "ratio_flex4": round(ratio_flex, 3),
                       "single_run_flex4_w_s": round(single_w, 4)}))
 
 
