@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from attitude import quaternion
 
 from foldfin.config.presets import get_config
 from foldfin.control.course import course_from_dict, load_course
@@ -40,16 +41,6 @@ heading YAW rad, swimming at SURGE m/s horizontally and diving at DIVE m/s."""
 PARTS = NavigationSpec(pressure=Pressure(noise=0.002, resolution=0.001),
                        imu=IMU(accel_noise_density=0.0023, gyro_noise_density=0.00026))
 """The Bar30's and the ICM-20948's noise (examples/dive_sensors.toml), no biases."""
-
-
-def quaternion(phi: float, theta: float, psi: float) -> np.ndarray:
-    """The unit quaternion of the zyx Euler angles (rad)."""
-    c = [math.cos(0.5 * a) for a in (phi, theta, psi)]
-    s = [math.sin(0.5 * a) for a in (phi, theta, psi)]
-    return np.array([c[0] * c[1] * c[2] + s[0] * s[1] * s[2],
-                     s[0] * c[1] * c[2] - c[0] * s[1] * s[2],
-                     c[0] * s[1] * c[2] + s[0] * c[1] * s[2],
-                     c[0] * c[1] * s[2] - s[0] * s[1] * c[2]])
 
 
 def state(phi=0.0, theta=0.0, psi=0.0, velocity=(0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0),

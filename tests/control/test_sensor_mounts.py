@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from attitude import quaternion
 
 from foldfin.config.presets import get_config
 from foldfin.control.course import course_from_dict, load_course
@@ -41,16 +42,6 @@ def rot_y(a: float) -> np.ndarray:
 def rot_z(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def quaternion(phi: float, theta: float, psi: float) -> np.ndarray:
-    """The unit quaternion of the zyx Euler angles (rad), R = R_z(psi) R_y(theta) R_x(phi)."""
-    c = [math.cos(0.5 * a) for a in (phi, theta, psi)]
-    s = [math.sin(0.5 * a) for a in (phi, theta, psi)]
-    return np.array([c[0] * c[1] * c[2] + s[0] * s[1] * s[2],
-                     s[0] * c[1] * c[2] - c[0] * s[1] * s[2],
-                     c[0] * s[1] * c[2] + s[0] * c[1] * s[2],
-                     c[0] * c[1] * s[2] - s[0] * s[1] * c[2]])
 
 
 def state(phi=0.0, theta=0.0, psi=0.0, nu=(0.0,) * 6, depth=0.3) -> np.ndarray:
