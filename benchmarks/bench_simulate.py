@@ -17,8 +17,8 @@ first call in this process (cache load) and a cold compile (empty cache, in a su
 reported too. Runs in about a minute and a half on 2 cores.
 
 ``--quick`` runs the same code on 8 s of swimming (six strokes: the shortest run whose metrics
-find a steady cycle; the bending panels four strokes at 3 Hz, rtol 1e-4), one repeat, 0.05 s of reference and no cold
-compile: a few seconds, figures of no weight.
+find a steady cycle; the bending panels four strokes at 3 Hz, rtol 1e-4), one repeat, 0.05 s
+of reference and no cold compile: a few seconds, figures of no weight.
 
 Last line, one JSON object: ``{"single_run_s": <compiled s>, "reference_s": <reference s
 scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <metric
@@ -27,9 +27,9 @@ units of the compiled run's integration error>, "duration_s": <simulated s>}``.
 The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration
 after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's);
 then the same robot with bending TPU panels of 4 segments (``panel.segments = 4``):
-``single_run_flex4_s`` and ``ratio_flex4`` (per simulated second); then that run with the Rosenbrock-W method
-(``solver.method = "ros34pw2"``), timed once after its warm-up run (it takes about ten times
-DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
+``single_run_flex4_s`` and ``ratio_flex4`` (per simulated second); then that run with the
+Rosenbrock-W method (``solver.method = "ros34pw2"``), timed once after its warm-up run (it
+takes about ten times DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
