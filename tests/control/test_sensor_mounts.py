@@ -272,3 +272,10 @@ def test_the_dive_settles_through_a_port_ahead(correct, spatial_kernels_compiled
         assert worst <= 0.015
     else:  # the port 0.1 sin(21 deg) = 36 mm deeper at the dive's pitch: 40 mm measured
         assert worst >= 0.03
+
+
+def test_the_mounted_example_reads_its_mounts():
+    # the example's TOML reaches the sensors: a mount lost on the way would leave the origin
+    spec = load_course(EXAMPLES / "dive_sensors_mounted.toml").navigation
+    assert spec.pressure.mount == (0.1, 0.0, 0.01) and spec.imu.mount == (-0.02, 0.0, 0.0)
+    assert spec.vertical.correct_mount is True  # the default: readings taken to the origin
