@@ -46,7 +46,8 @@ PHYSICS_MODULES = {"test_physics", "test_kernels", "test_conformance", "test_gen
 
 
 WARM_UP_DONE = "FOLDFIN_TEST_WARM_UP_DONE"
-"""Environment variable naming the file the background warm-up creates when it ends."""
+"""Environment variable naming the stem of the files the background warm-ups touch when they
+end (``<stem>.<group>``)."""
 
 _WARM_UP = """import sys
 from pathlib import Path
@@ -54,20 +55,21 @@ try:
     from foldfin.parallel.warm import compile_group
     compile_group(sys.argv[2])
 finally:
-    Path(sys.argv[1] + sys.argv[3]).touch()
+    Path(sys.argv[1] + "." + sys.argv[2]).touch()
 """
 """A background warm-up: compiles the kernel group ``argv[2]`` (:mod:`foldfin.parallel.warm`,
-what ``foldfin compile`` runs), or loads it from the cache, then touches ``argv[1] + argv[3]``."""
+what ``foldfin compile`` runs), or loads it from the cache, then touches
+``argv[1].argv[2]``."""
 
-WARM_UPS = (("planar", ""), ("body", ".body"), ("robot", ".robot"), ("flexible", ".planar"),
-            ("flexible-3d", ".spatial"))
-"""The background warm-ups: each kernel group and the suffix of the file it touches."""
+WARM_UP_GROUPS = ("planar", "body", "robot", "flexible", "flexible-3d")
+"""The kernel groups of :data:`foldfin.parallel.warm.KERNEL_GROUPS` the background warm-ups
+compile, each in its own process (named here, so that conftest imports no engine)."""
 
-SPATIAL_WARM_UPS = (".body", ".robot")
-"""The suffixes of the files the six-DOF warm-ups touch when they end."""
+SPATIAL_WARM_UPS = ("body", "robot")
+"""The six-DOF groups, which :func:`spatial_kernels_compiled` waits for."""
 
-FLEXIBLE_WARM_UPS = (".planar", ".spatial")
-"""The suffixes of the files the bending-panel warm-ups touch when they end."""
+FLEXIBLE_WARM_UPS = ("flexible", "flexible-3d")
+"""The bending-panel groups, which :func:`flexible_kernels_compiled` waits for."""
 
 WAITING_FIXTURES = ("spatial_kernels_compiled", "flexible_kernels_compiled")
 """The fixtures that wait for a background warm-up (their tests are collected last)."""
@@ -83,9 +85,9 @@ def pytest_configure(config: pytest.Config) -> None:
     done = Path(tempfile.mkdtemp(prefix="foldfin-warm-up-")) / "done"
     os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
     config.stash[_warm_up_key] = [
-        subprocess.Popen([sys.executable, "-c", _WARM_UP, str(done), group, suffix],
+        subprocess.Popen([sys.executable, "-c", _WARM_UP, str(done), group],
                          stdout=subprocess.DEVNULL)
-        for group, suffix in WARM_UPS]
+        for group in WARM_UP_GROUPS]
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
@@ -95,18 +97,19 @@ def pytest_unconfigure(config: pytest.Config) -> None:
             process.kill()  # a no-op once it has ended
             process.wait()
         done = Path(os.environ.pop(WARM_UP_DONE))
-        done.unlink(missing_ok=True)
-        for suffix in SPATIAL_WARM_UPS + FLEXIBLE_WARM_UPS:
-            Path(f"{done}{suffix}").unlink(missing_ok=True)
+        for group in WARM_UP_GROUPS:
+            Path(f"{done}.{group}").unlink(missing_ok=True)
         done.parent.rmdir()
 
 
-def _wait_for(path: str | None) -> None:
-    """Wait (at most 600 s: a cold compile on a loaded machine takes minutes) for ``path``
-    (None: nothing to wait for)."""
-    deadline = time.monotonic() + 600
-    while path is not None and not os.path.exists(path) and time.monotonic() < deadline:
-        time.sleep(0.1)
+def _wait_for(groups: tuple[str, ...]) -> None:
+    """In a worker, wait (at most 600 s each: a cold compile on a loaded machine takes
+    minutes) for the background warm-ups of ``groups`` to end; without workers, nothing."""
+    done = os.environ.get(WARM_UP_DONE)
+    for group in groups if done is not None else ():
+        deadline = time.monotonic() + 600
+        while not os.path.exists(f"{done}.{group}") and time.monotonic() < deadline:
+            time.sleep(0.1)
 
 
 @pytest.fixture(scope="session")
@@ -114,9 +117,7 @@ def spatial_kernels_compiled():
     """In a worker, wait for the background warm-ups to have compiled the six-DOF body's and
     the robot's kernels too (beside the simulator, each in its own process), so that no worker
     compiles them a second time (about 100 s of one core on an empty cache)."""
-    done = os.environ.get(WARM_UP_DONE)
-    for suffix in SPATIAL_WARM_UPS:
-        _wait_for(None if done is None else f"{done}{suffix}")
+    _wait_for(SPATIAL_WARM_UPS)
     yield
 
 
@@ -125,17 +126,14 @@ def flexible_kernels_compiled():
     """In a worker, wait for the background warm-ups to have compiled the engines with bending
     panels (planar and six-DOF, each in its own process), so that two workers do not compile
     them at the same time (about 60 s and 110 s of one core on an empty cache)."""
-    done = os.environ.get(WARM_UP_DONE)
-    for suffix in FLEXIBLE_WARM_UPS:
-        _wait_for(None if done is None else f"{done}{suffix}")
+    _wait_for(FLEXIBLE_WARM_UPS)
     yield
 
 
 @pytest.fixture(scope="session", autouse=True)
 def _compiled_simulator_shared():
-    """In a worker, wait (at most 600 s: a cold compile on a loaded machine takes minutes)
-    for the background warm-up of :func:`pytest_configure` to end."""
-    _wait_for(os.environ.get(WARM_UP_DONE))
+    """In a worker, wait for the background warm-up of the planar simulator to end."""
+    _wait_for(("planar",))
     yield
 
 

@@ -101,3 +101,12 @@ def test_the_command_compiles_a_group_in_a_new_process_and_reports_its_time():
     assert out.returncode == 0, out.stderr[-2000:]
     figures = json.loads(out.stdout.strip().splitlines()[-1])
     assert list(figures) == ["planar"] and figures["planar"] > 0
+
+
+def test_the_suite_warms_up_every_group():
+    # the background warm-ups name the groups themselves (conftest imports no engine); a
+    # group added to the package and not to them would compile inside some test instead
+    import conftest
+
+    assert sorted(conftest.WARM_UP_GROUPS) == sorted(warm.KERNEL_GROUPS)
+    assert set(conftest.SPATIAL_WARM_UPS + conftest.FLEXIBLE_WARM_UPS) < set(warm.KERNEL_GROUPS)
