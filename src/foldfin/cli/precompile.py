@@ -38,16 +38,15 @@ def compile_command(
         raise common.fail(str(exc)) from None
 
     def report(outcome) -> None:
-        if not json_output:
-            state = "ready" if outcome.ok else "FAILED"
-            sys.stdout.write(f"{outcome.name:12s} {outcome.seconds:7.1f} s  {state}  "
-                             f"({KERNEL_GROUPS[outcome.name]})\n")
-            sys.stdout.flush()
+        state = "ready" if outcome.ok else "FAILED"
+        sys.stdout.write(f"{outcome.name:12s} {outcome.seconds:7.1f} s  {state}  "
+                         f"({KERNEL_GROUPS[outcome.name]})\n")
+        sys.stdout.flush()
 
     if not json_output:
         sys.stdout.write(f"compiling {len(names)} kernel group(s) into numba's cache...\n")
         sys.stdout.flush()
-    outcomes = compile_groups(names, workers=workers, on_done=report)
+    outcomes = compile_groups(names, workers=workers, on_done=None if json_output else report)
     if json_output:
         sys.stdout.write(json.dumps({o.name: round(o.seconds, 2) for o in outcomes}) + "\n")
     failed = [o for o in outcomes if not o.ok]

@@ -73,6 +73,7 @@ def _flexible(six_dof: bool) -> Config:
 def group_runs(name: str) -> list[Config]:
     """The runs of group ``name`` whose first calls compile its integration entry points
     (:func:`~foldfin.simulation.simulate` of each)."""
+    check_groups([name])
     if name == "planar":
         return [Config().with_overrides(WARM_UP)]
     if name == "robot":
@@ -80,7 +81,6 @@ def group_runs(name: str) -> list[Config]:
     if name in ("flexible", "flexible-3d"):
         config = _flexible(six_dof=name == "flexible-3d")
         return [config, config.with_overrides({"solver.method": "ros34pw2"})]
-    check_groups([name])
     return []
 
 
@@ -128,7 +128,7 @@ def check_groups(names: Sequence[str]) -> list[str]:
 
 def compile_group(name: str) -> None:
     """Compile (or load from the cache) the kernels of group ``name`` in this process."""
-    for config in group_runs(check_groups([name])[0]):
+    for config in group_runs(name):
         simulate(config)
     _KERNELS.get(name, lambda: None)()
 
