@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from video_fixtures import blob_video, decay_video, swim_video  # noqa: F401 (fixtures)
+from warm_ups import FLEXIBLE_WARM_UPS, SPATIAL_WARM_UPS, WARM_UP_GROUPS
 
 PHYSICS_MODULES = {"test_physics", "test_kernels", "test_conformance", "test_generated",
                    "test_convergence", "test_integrators", "test_metrics"}
@@ -60,16 +61,6 @@ finally:
 """A background warm-up: compiles the kernel group ``argv[2]`` (:mod:`foldfin.parallel.warm`,
 what ``foldfin compile`` runs), or loads it from the cache, then touches
 ``argv[1].argv[2]``."""
-
-WARM_UP_GROUPS = ("planar", "body", "robot", "flexible", "flexible-3d")
-"""The kernel groups of :data:`foldfin.parallel.warm.KERNEL_GROUPS` the background warm-ups
-compile, each in its own process (named here, so that conftest imports no engine)."""
-
-SPATIAL_WARM_UPS = ("body", "robot")
-"""The six-DOF groups, which :func:`spatial_kernels_compiled` waits for."""
-
-FLEXIBLE_WARM_UPS = ("flexible", "flexible-3d")
-"""The bending-panel groups, which :func:`flexible_kernels_compiled` waits for."""
 
 WAITING_FIXTURES = ("spatial_kernels_compiled", "flexible_kernels_compiled")
 """The fixtures that wait for a background warm-up (their tests are collected last)."""

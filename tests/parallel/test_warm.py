@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import warm_ups
 from refusals import assert_refused
 from typer.testing import CliRunner
 
@@ -106,7 +107,5 @@ def test_the_command_compiles_a_group_in_a_new_process_and_reports_its_time():
 def test_the_suite_warms_up_every_group():
     # the background warm-ups name the groups themselves (conftest imports no engine); a
     # group added to the package and not to them would compile inside some test instead
-    import conftest
-
-    assert sorted(conftest.WARM_UP_GROUPS) == sorted(warm.KERNEL_GROUPS)
-    assert set(conftest.SPATIAL_WARM_UPS + conftest.FLEXIBLE_WARM_UPS) < set(warm.KERNEL_GROUPS)
+    assert sorted(warm_ups.WARM_UP_GROUPS) == sorted(warm.KERNEL_GROUPS)
+    assert set(warm_ups.SPATIAL_WARM_UPS + warm_ups.FLEXIBLE_WARM_UPS) < set(warm.KERNEL_GROUPS)
