@@ -210,7 +210,8 @@ def test_energy_is_conserved_with_the_fluid_off_and_the_shafts_tilted(duration, 
     assert scale > 1e-4 and abs(sol.y[K_Z, -1] - y0[K_Z]) > 1e-3  # it moved and sank/rose
 
 
-def test_momentum_is_conserved_while_the_servos_move(rng):
+@pytest.mark.parametrize("duration", [0.2, pytest.param(0.8, marks=pytest.mark.slow)])
+def test_momentum_is_conserved_while_the_servos_move(duration, rng):
     base = get_config("paper")
     config = base.with_overrides({
         **FLUID_OFF, "fluid.gravity": 0.0, "body3d.slider_mass": 0.2,
@@ -218,18 +219,23 @@ def test_momentum_is_conserved_while_the_servos_move(rng):
     robot = ReferenceRobot(config, drive_off(config), tilt_command=(0.4, -0.5),
                            slider_command=0.015)
     y0 = tumbling_state(robot, rng)
-    sol = solve_ivp(robot.rhs, (0.0, 0.8), y0, dense_output=True, **TIGHT)
+    sol = solve_ivp(robot.rhs, (0.0, duration), y0, dense_output=True, **TIGHT)
     p0, h0 = robot.momentum(y0)
-    for t in np.linspace(0, 0.8, 9):
+    for t in np.linspace(0, duration, 9):
         p, h = robot.momentum(sol.sol(t))
         # the integrator keeps them to ~3e-11; dropping beta'' from the fins' accelerations
-        # moves them by 7e-4 kg m/s and 5e-5 kg m^2/s within 0.3 s
+        # moves them by 4e-4 kg m/s and 7e-5 kg m^2/s within 0.2 s
         np.testing.assert_allclose(p, p0, rtol=0, atol=1e-9)
         np.testing.assert_allclose(h, h0, rtol=0, atol=1e-9)
-    # the servos moved (the tilt at its speed limit, then lagging; the slider towards 15 mm)
-    assert sol.y[K_BETA_L, -1] == pytest.approx(0.4, abs=1e-3)
-    assert sol.y[K_BETA_L + 1, -1] == pytest.approx(-0.5, abs=1e-3)
-    assert sol.y[K_SLIDER, -1] > 0.01
+    # the servos moved: both tilts past their speed-limited phase (3 rad/s, where beta'' is
+    # zero) into the first-order approach, where beta'' is not; the slider towards 15 mm
+    if duration >= 0.8:
+        assert sol.y[K_BETA_L, -1] == pytest.approx(0.4, abs=1e-3)
+        assert sol.y[K_BETA_L + 1, -1] == pytest.approx(-0.5, abs=1e-3)
+        assert sol.y[K_SLIDER, -1] > 0.01
+    else:
+        assert 0.3 < sol.y[K_BETA_L, -1] < 0.4 and -0.5 < sol.y[K_BETA_L + 1, -1] < -0.4
+        assert sol.y[K_SLIDER, -1] > 0.008
 
 
 def test_the_panels_net_weight_is_eq7(rng):
