@@ -52,15 +52,17 @@ end (``<stem>.<group>``)."""
 
 _WARM_UP = """import sys
 from pathlib import Path
-try:
-    from foldfin.parallel.warm import compile_group
-    compile_group(sys.argv[2])
-finally:
-    Path(sys.argv[1] + "." + sys.argv[2]).touch()
+from foldfin.parallel.warm import compile_group
+for group in sys.argv[2:]:
+    try:
+        compile_group(group)
+    finally:
+        Path(sys.argv[1] + "." + group).touch()
 """
-"""A background warm-up: compiles the kernel group ``argv[2]`` (:mod:`foldfin.parallel.warm`,
-what ``foldfin compile`` runs), or loads it from the cache, then touches
-``argv[1].argv[2]``."""
+"""The background warm-up: compiles the kernel groups ``argv[2:]`` one after the other
+(:mod:`foldfin.parallel.warm`, what ``foldfin compile`` runs), or loads them from the cache,
+touching ``argv[1].<group>`` as each ends. One process for all: after ``foldfin compile``
+each group only loads, and one interpreter's imports serve the five."""
 
 WAITING_FIXTURES = ("spatial_kernels_compiled", "flexible_kernels_compiled")
 """The fixtures that wait for a background warm-up (their tests are collected last)."""
@@ -76,9 +78,8 @@ def pytest_configure(config: pytest.Config) -> None:
     done = Path(tempfile.mkdtemp(prefix="foldfin-warm-up-")) / "done"
     os.environ[WARM_UP_DONE] = str(done)  # the workers, started after this, inherit it
     config.stash[_warm_up_key] = [
-        subprocess.Popen([sys.executable, "-c", _WARM_UP, str(done), group],
-                         stdout=subprocess.DEVNULL)
-        for group in WARM_UP_GROUPS]
+        subprocess.Popen([sys.executable, "-c", _WARM_UP, str(done), *WARM_UP_GROUPS],
+                         stdout=subprocess.DEVNULL)]
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
@@ -106,7 +107,7 @@ def _wait_for(groups: tuple[str, ...]) -> None:
 @pytest.fixture(scope="session")
 def spatial_kernels_compiled():
     """In a worker, wait for the background warm-ups to have compiled the six-DOF body's and
-    the robot's kernels too (beside the simulator, each in its own process), so that no worker
+    the robot's kernels too, so that no worker
     compiles them a second time (about 100 s of one core on an empty cache)."""
     _wait_for(SPATIAL_WARM_UPS)
     yield
@@ -115,7 +116,7 @@ def spatial_kernels_compiled():
 @pytest.fixture(scope="session")
 def flexible_kernels_compiled():
     """In a worker, wait for the background warm-ups to have compiled the engines with bending
-    panels (planar and six-DOF, each in its own process), so that two workers do not compile
+    panels (planar and six-DOF), so that two workers do not compile
     them at the same time (about 60 s and 110 s of one core on an empty cache)."""
     _wait_for(FLEXIBLE_WARM_UPS)
     yield

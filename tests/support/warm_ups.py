@@ -7,7 +7,8 @@ conftest imports no engine; ``tests/parallel/test_warm.py`` holds the two to eac
 from __future__ import annotations
 
 WARM_UP_GROUPS = ("planar", "body", "robot", "flexible", "flexible-3d")
-"""The groups the background warm-ups compile, each in its own process."""
+"""The groups the background warm-up compiles, in this order (the planar simulator, which
+every test waits for, first)."""
 
 SPATIAL_WARM_UPS = ("body", "robot")
 """The six-DOF groups, which :func:`spatial_kernels_compiled` waits for."""
