@@ -189,7 +189,7 @@ def tumbling_state(robot, rng):
     return y
 
 
-@pytest.mark.parametrize("duration", [0.5, pytest.param(2.0, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("duration", [0.25, pytest.param(2.0, marks=pytest.mark.slow)])
 def test_energy_is_conserved_with_the_fluid_off_and_the_shafts_tilted(duration, rng):
     base = get_config("paper")
     # one joint stiffness: Eq. 7's switch at the rest angle is C^1 only and costs DOP853
@@ -204,8 +204,9 @@ def test_energy_is_conserved_with_the_fluid_off_and_the_shafts_tilted(duration, 
     e0 = robot.energy(y0)
     scale = robot.kinetic_energy(y0)
     drift = max(abs(robot.energy(sol.sol(t)) - e0) for t in np.linspace(0, duration, 21))
-    # the drift is the integrator's (7e-11 in 0.5 s at rtol 1e-10, 8e-12 at 1e-11); a wrong
-    # velocity product or weight Jacobian moves it by >= 1e-4 of the kinetic energy
+    # the drift is the integrator's (1.2e-11 in 0.25 s at rtol 1e-10, 7e-11 in 0.5 s); a wrong
+    # velocity product or weight Jacobian moves it by >= 1e-4 of the kinetic energy (the
+    # panels' net weight 1 % too large in their loads only: 2.7e-4 within 0.25 s)
     assert drift < 1e-8 * scale, drift / scale
     assert scale > 1e-4 and abs(sol.y[K_Z, -1] - y0[K_Z]) > 1e-3  # it moved and sank/rose
 
