@@ -4,9 +4,17 @@ stability function, the convergence order with exact and wrong matrices (the W p
 embedded estimate, a stiff oscillator whose mode does not bound the step, either kind of
 method as a ``Method`` value, and ``solve`` with the W-method.
 
-The test problem, selected by P: ``y = (q, x, v)`` with ``q' = v``, ``x' = -x + cos q`` (a slot
-outside the springs) and ``m v' = -k q - c v - P[4] sin q + x + sin(P[5] t)``; the driver's
-matrix is ``K = P[3] k``, ``B = P[3] c`` (``P[3]`` = 1: the springs' exact block).
+The two test problems are one right-hand side (:func:`oscillator`), selected by the state's
+size, so that each driver is compiled once for the file: ``y = (q, x, v)``, the nonlinear
+spring, with ``q' = v``, ``x' = -x + cos q`` (a slot outside the springs) and
+``m v' = -k q - c v - P[4] sin q + x + sin(P[5] t)``, the driver's matrix ``K = P[3] k``,
+``B = P[3] c`` (``P[3]`` = 1: the springs' exact block); ``y = (q, v)``, the linear forced
+oscillator ``m q'' + c q' + k q = sin t`` (``P = (m, k, c)``, the exact block).
+
+Compile budget: four copies of the step-control loop, one per entry point under test
+(:func:`run_dopri`, :func:`run_explicit`, :func:`run_implicit`, each cached, and
+``integrate_w`` called from Python, as ``solve`` calls it, so that the two share one
+compilation), and one of the W step alone (:func:`w_steps`).
 """
 
 from __future__ import annotations
@@ -39,24 +47,33 @@ POS = np.array([0])
 
 
 @njit(cache=True)
-def spring(t, y, P, D, W, out):
-    m, k, c = P[0], P[1], P[2]
-    out[0] = y[2]
-    out[1] = -y[1] + np.cos(y[0])
-    out[2] = (-k * y[0] - c * y[2] - P[4] * np.sin(y[0]) + y[1] + np.sin(P[5] * t)) / m
+def oscillator(t, y, P, D, W, out):
+    if y.shape[0] == 3:  # the nonlinear spring
+        m, k, c = P[0], P[1], P[2]
+        out[0] = y[2]
+        out[1] = -y[1] + np.cos(y[0])
+        out[2] = (-k * y[0] - c * y[2] - P[4] * np.sin(y[0]) + y[1] + np.sin(P[5] * t)) / m
+    else:  # the linear forced oscillator
+        out[0] = y[1]
+        out[1] = (-P[1] * y[0] - P[2] * y[1] + np.sin(t)) / P[0]
 
 
 @njit(cache=True)
-def spring_stiff(t, y, P, D, W, out, M, K, B):
-    spring(t, y, P, D, W, out)
+def oscillator_stiff(t, y, P, D, W, out, M, K, B):
+    oscillator(t, y, P, D, W, out)
     M[0, 0] = P[0]
-    K[0, 0] = P[3] * P[1]
-    B[0, 0] = P[3] * P[2]
+    if y.shape[0] == 3:
+        K[0, 0] = P[3] * P[1]
+        B[0, 0] = P[3] * P[2]
+    else:
+        K[0, 0] = P[1]
+        B[0, 0] = P[2]
 
 
 @njit(cache=True)
-def fixed_steps(a, c, m, e, gamma, nodes, y0, P, h, n_steps):
-    """``n_steps`` steps of size ``h`` from t = 0; returns the end state."""
+def w_steps(a, c, m, e, gamma, nodes, y0, P, h, n_steps):
+    """``n_steps`` W steps of size ``h`` of the spring from t = 0: the end state and the
+    last step's error estimate."""
     n = y0.shape[0]
     y = y0.copy()
     f0 = np.empty(n)
@@ -68,42 +85,49 @@ def fixed_steps(a, c, m, e, gamma, nodes, y0, P, h, n_steps):
     D, W = np.zeros(0), np.zeros(0)
     t = 0.0
     for _ in range(n_steps):
-        spring_stiff(t, y, P, D, W, f0, M, K, B)
-        w_step(spring, a, c, m, e, gamma, nodes, t, h, t + h, y, f0, P, D, W, M, K, B, VEL, POS,
-               A, piv, U, ys, fs, r, rv, y_new, y_err)
+        oscillator_stiff(t, y, P, D, W, f0, M, K, B)
+        w_step(oscillator, a, c, m, e, gamma, nodes, t, h, t + h, y, f0, P, D, W, M, K, B,
+               VEL, POS, A, piv, U, ys, fs, r, rv, y_new, y_err)
         y[:] = y_new
         t += h
-    return y
-
-
-@njit(cache=True)
-def one_step(a, c, m, e, gamma, nodes, y, P, h):
-    """(y_new, y_err) of one step of size h from (0, y)."""
-    n = y.shape[0]
-    f0 = np.empty(n)
-    M, K, B, A = np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1))
-    piv = np.zeros(1, dtype=np.int64)
-    U = np.empty((m.shape[0], n))
-    y_new, y_err = np.empty(n), np.empty(n)
-    D, W = np.zeros(0), np.zeros(0)
-    spring_stiff(0.0, y, P, D, W, f0, M, K, B)
-    w_step(spring, a, c, m, e, gamma, nodes, 0.0, h, h, y, f0, P, D, W, M, K, B, VEL, POS, A,
-           piv, U, np.empty(n), np.empty(n), np.empty(n), np.empty(1), y_new, y_err)
-    return y_new, y_err
-
-
-@njit(cache=True)
-def run_w(a, c, m, e, gamma, nodes, q, y0, P, t_out, tol):
-    return integrate_w(spring, no_break, spring_stiff, a, c, m, e, gamma, nodes, q, 0.0,
-                       t_out[-1], y0, P, np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
-                       np.full(y0.shape[0], np.inf), VEL, POS)
+    return y, y_err
 
 
 @njit(cache=True)
 def run_dopri(a, b, c, e, dense, y0, P, t_out, tol):
-    return integrate(spring, no_break, a, b, c, e, dense, True, 0.0, t_out[-1], y0, P,
+    return integrate(oscillator, no_break, a, b, c, e, dense, True, 0.0, t_out[-1], y0, P,
                      np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
                      np.full(y0.shape[0], np.inf))
+
+
+@njit(cache=True)
+def run_implicit(method, y0, P, t_out, tol):
+    """The W-method as a Method value (the entry points' calling convention), on the linear
+    oscillator."""
+    return integrate_implicit(oscillator, no_break, oscillator_stiff, method, 0.0, t_out[-1],
+                              y0, P, np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
+                              np.full(2, np.inf), np.array([1]), np.array([0]))
+
+
+@njit(cache=True)
+def run_explicit(method, y0, P, t_out, tol):
+    """An explicit method as a Method value, on the linear oscillator."""
+    return integrate_explicit(oscillator, no_break, method, 0.0, t_out[-1], y0, P, np.zeros(0),
+                              np.zeros(0), np.zeros(0), t_out, 0.0, tol, np.full(2, np.inf))
+
+
+def run_w(y0, P, t_out, tol):
+    """ROS34PW2 on the linear oscillator through ``integrate_w`` called from Python with the
+    argument types ``solve`` passes, so that both use one compilation."""
+    return integrate_w(oscillator, no_break, oscillator_stiff, R.a, R.c, R.m, R.e,
+                       float(R.gamma), R.nodes, int(R.error_order), 0.0, float(t_out[-1]), y0,
+                       P, np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
+                       np.full(2, np.inf), np.array([1]), np.array([0]))
+
+
+def dopri(y0, P, t_out, tol):
+    """DOPRI5 through :func:`run_dopri`."""
+    return run_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P, t_out, tol)
 
 
 def _coefficients(ros=R):
@@ -180,10 +204,9 @@ def test_converges_with_order_3_for_any_matrix(j_scale):
     # method, whose order needs the exact Jacobian, drops to 2 with the wrong ones).
     P = np.array([1.0, 4.0, 0.5, j_scale, 2.0, 3.0])
     y0 = np.array([0.4, 0.1, 0.0])
-    ref = run_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P,
-                    np.array([0.0, 2.0]), Tolerances(1e-13, 1e-15, 1e-14, 10**6)).Y[-1]
+    ref = dopri(y0, P, np.array([0.0, 2.0]), Tolerances(1e-13, 1e-15, 1e-14, 10**6)).Y[-1]
     ns = [40, 80, 160]
-    errs = [np.abs(fixed_steps(*_coefficients(), y0, P, 2.0 / n, n) - ref).max() for n in ns]
+    errs = [np.abs(w_steps(*_coefficients(), y0, P, 2.0 / n, n)[0] - ref).max() for n in ns]
     slopes = _slopes([2.0 / n for n in ns], errs)
     # measured 3.01 .. 3.03 for the three matrices; errors 6e-5 .. 9e-7, far above the
     # reference's (1e-12). [2.7, 3.4] leaves room for the O(h^4) remainder only.
@@ -196,7 +219,7 @@ def test_embedded_estimate_scales_like_h3():
     P = np.array([1.0, 4.0, 0.5, 1.0, 2.0, 3.0])
     y0 = np.array([0.4, 0.1, 0.0])
     hs = [0.04, 0.02, 0.01]
-    ests = [np.abs(one_step(*_coefficients(), y0, P, h)[1]).max() for h in hs]
+    ests = [np.abs(w_steps(*_coefficients(), y0, P, h, 1)[1]).max() for h in hs]
     slopes = _slopes(hs, ests)
     # measured 2.82, 2.92 (approaching 3 from below): pre-asymptotic drift below 0.25
     assert np.all((slopes > 2.75) & (slopes < 3.25)), (ests, slopes)
@@ -218,48 +241,6 @@ def _forced_response(k, c, m, t, q0, v0):
     return a * np.sin(t) + b * np.cos(t) + hom
 
 
-@njit(cache=True)
-def linear(t, y, P, D, W, out):
-    out[0] = y[1]
-    out[1] = (-P[1] * y[0] - P[2] * y[1] + np.sin(t)) / P[0]
-
-
-@njit(cache=True)
-def linear_stiff(t, y, P, D, W, out, M, K, B):
-    linear(t, y, P, D, W, out)
-    M[0, 0] = P[0]
-    K[0, 0] = P[1]
-    B[0, 0] = P[2]
-
-
-@njit(cache=True)
-def run_linear(a, c, m, e, gamma, nodes, q, y0, P, t_out, tol):
-    return integrate_w(linear, no_break, linear_stiff, a, c, m, e, gamma, nodes, q, 0.0,
-                       t_out[-1], y0, P, np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
-                       np.full(2, np.inf), np.array([1]), np.array([0]))
-
-
-@njit(cache=True)
-def run_linear_implicit(method, y0, P, t_out, tol):
-    """The W-method as a Method value (the entry points' calling convention)."""
-    return integrate_implicit(linear, no_break, linear_stiff, method, 0.0, t_out[-1], y0, P,
-                              np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
-                              np.full(2, np.inf), np.array([1]), np.array([0]))
-
-
-@njit(cache=True)
-def run_linear_explicit(method, y0, P, t_out, tol):
-    """An explicit method as a Method value."""
-    return integrate_explicit(linear, no_break, method, 0.0, t_out[-1], y0, P, np.zeros(0),
-                              np.zeros(0), np.zeros(0), t_out, 0.0, tol, np.full(2, np.inf))
-
-
-@njit(cache=True)
-def run_linear_dopri(a, b, c, e, dense, y0, P, t_out, tol):
-    return integrate(linear, no_break, a, b, c, e, dense, True, 0.0, t_out[-1], y0, P,
-                     np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol, np.full(2, np.inf))
-
-
 def test_the_stiff_mode_does_not_bound_the_step():
     # a lightly damped mode of 1e4 rad/s (zeta = 5e-4) forced at 1 rad/s, started on the
     # forced response: DOPRI5's step is bounded by the mode (~3.3 / omega), the W-method's by
@@ -269,9 +250,8 @@ def test_the_stiff_mode_does_not_bound_the_step():
     t_out = np.linspace(0.0, 10.0, 101)
     y0 = np.array([-c / ((k - m) ** 2 + c ** 2), (k - m) / ((k - m) ** 2 + c ** 2)])
     tol = Tolerances(1e-6, 1e-14, 1e-14, 10**7)
-    out = run_linear(*_coefficients(), R.error_order, y0, P, t_out, tol)
-    dop = run_linear_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P, t_out,
-                           tol)
+    out = run_w(y0, P, t_out, tol)
+    dop = dopri(y0, P, t_out, tol)
     assert out.status == 0 and dop.status == 0
     exact = _forced_response(k, c, m, t_out, *y0)
     amp = np.abs(exact).max()  # 1e-8 m
@@ -291,8 +271,7 @@ def test_the_estimate_sees_a_ringing_mode():
     P = np.array([m, k, c])
     t_out = np.linspace(0.0, 0.2, 41)
     y0 = np.array([1e-7, (k - m) / ((k - m) ** 2 + c ** 2)])
-    out = run_linear(*_coefficients(), R.error_order, y0, P, t_out,
-                     Tolerances(1e-6, 1e-14, 1e-16, 10**7))
+    out = run_w(y0, P, t_out, Tolerances(1e-6, 1e-14, 1e-16, 10**7))
     assert out.status == 0
     exact = _forced_response(k, c, m, t_out, *y0)
     # measured 2.4e-4 of the amplitude 1e-7 m, in 95768 steps (h ~ 2e-6 s, 300 a period):
@@ -311,12 +290,11 @@ def test_the_method_values_run_as_their_own_drivers_do():
     # the W-method and DOPRI5 as Method values (one compiled type for both) through the one
     # loop, each bitwise what integrate_w and integrate give; each caller refuses the other
     P, y0, t_out, tol = _stiff_problem()
-    w = run_linear_implicit(method_of(R), y0, P, t_out, tol)
-    d = run_linear_explicit(method_of(DOPRI5), y0, P, t_out, tol)
+    w = run_implicit(method_of(R), y0, P, t_out, tol)
+    d = run_explicit(method_of(DOPRI5), y0, P, t_out, tol)
     assert numba.typeof(method_of(R)) == numba.typeof(method_of(DOPRI5))
-    want_w = run_linear(*_coefficients(), R.error_order, y0, P, t_out, tol)
-    want_d = run_linear_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P,
-                              t_out, tol)
+    want_w = run_w(y0, P, t_out, tol)
+    want_d = dopri(y0, P, t_out, tol)
     for got, want in ((w, want_w), (d, want_d)):
         assert got.status == want.status == 0
         assert np.array_equal(got.Y, want.Y) and np.array_equal(got.y, want.y)
@@ -324,16 +302,16 @@ def test_the_method_values_run_as_their_own_drivers_do():
             want.n_steps, want.n_rejected, want.n_rhs, want.h_next)
     assert d.n_steps > 50 * w.n_steps  # and they are different methods: the mode bounds DOPRI5
     with pytest.raises(ValueError, match="Rosenbrock-W method needs the model's stiff part"):
-        run_linear_explicit(method_of(R), y0, P, t_out, tol)
+        run_explicit(method_of(R), y0, P, t_out, tol)
     with pytest.raises(ValueError, match="integrate_implicit runs a Rosenbrock-W method only"):
-        run_linear_implicit(method_of(DOPRI5), y0, P, t_out, tol)
+        run_implicit(method_of(DOPRI5), y0, P, t_out, tol)
 
 
 def test_solve_runs_the_w_method_on_the_problem_s_stiff_part():
     P, y0, t_out, tol = _stiff_problem()
-    sol = solve(linear, (0.0, 1.0), y0, method="ros34pw2", P=P, t_out=t_out, rtol=tol.rtol,
-                atol=tol.atol, h_min=tol.h_min, stiff=linear_stiff, vel=[1], pos=[0])
-    want = run_linear(*_coefficients(), R.error_order, y0, P, t_out, tol)
+    sol = solve(oscillator, (0.0, 1.0), y0, method="ros34pw2", P=P, t_out=t_out, rtol=tol.rtol,
+                atol=tol.atol, h_min=tol.h_min, stiff=oscillator_stiff, vel=[1], pos=[0])
+    want = run_w(y0, P, t_out, tol)
     assert sol.success and sol.n_steps == want.n_steps
     assert np.array_equal(sol.y, want.Y)
 
@@ -342,11 +320,13 @@ def test_solve_refuses_the_w_method_without_a_stiff_part():
     P, y0, t_out, _ = _stiff_problem()
     with pytest.raises(ValueError, match="stiff: method 'ros34pw2' is linearly implicit and "
                                          "needs the problem's stiff part"):
-        solve(linear, (0.0, 1.0), y0, method="ros34pw2", P=P)
+        solve(oscillator, (0.0, 1.0), y0, method="ros34pw2", P=P)
     with pytest.raises(ValueError, match="vel, pos: method 'ros34pw2' needs the state slots"):
-        solve(linear, (0.0, 1.0), y0, method=R, P=P, stiff=linear_stiff)
+        solve(oscillator, (0.0, 1.0), y0, method=R, P=P, stiff=oscillator_stiff)
     with pytest.raises(ValueError, match=r"pos: expected 1 slots"):
-        solve(linear, (0.0, 1.0), y0, method=R, P=P, stiff=linear_stiff, vel=[1], pos=[0, 1])
+        solve(oscillator, (0.0, 1.0), y0, method=R, P=P, stiff=oscillator_stiff, vel=[1],
+              pos=[0, 1])
     with pytest.raises(ValueError, match=r"vel: expected a 1-D array of integer state slots "
                                          r"in \[0, 2\)"):
-        solve(linear, (0.0, 1.0), y0, method=R, P=P, stiff=linear_stiff, vel=[2], pos=[0])
+        solve(oscillator, (0.0, 1.0), y0, method=R, P=P, stiff=oscillator_stiff, vel=[2],
+              pos=[0])
