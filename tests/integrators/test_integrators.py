@@ -1,9 +1,9 @@
 """Tests of foldfin.integrators.driver: tableaus, convergence orders, error control, dense output,
 breaks, failure reporting, agreement with scipy and the numba caching pattern.
 
-Compile budget: every test that integrates goes through one of two (rhs, on_break) pairs,
-``(zoo, no_break)`` and ``(zoo, record_break)``, so the file compiles the driver only twice
-(~3 s each on 2 cores), plus one fresh-process compile in the caching test.
+Compile budget: every test that integrates goes through the one (rhs, on_break) pair
+``(zoo, record_break)`` (:func:`solve_zoo`), so the file compiles the driver once (~9 s of CPU),
+plus one fresh-process compile in the caching test.
 """
 
 from __future__ import annotations
@@ -73,9 +73,18 @@ def zoo(t, y, P, D, W, out):
 
 @njit(cache=True)
 def record_break(t, y, P, D):
+    """With a discrete state: count the call in D[0], record its exact time in D[count] and
+    kick y[1] by 1. With none (D empty), nothing, as ``no_break``."""
+    if D.size == 0:
+        return
     D[0] += 1.0
-    D[int(D[0])] = t  # record the exact time of every call
+    D[int(D[0])] = t
     y[1] += 1.0
+
+
+def solve_zoo(t_span, y0, **kwargs):
+    """``solve`` of ``zoo`` with ``record_break``: the file's one compiled driver."""
+    return solve(zoo, t_span, y0, on_break=record_break, **kwargs)
 
 
 FIXED_DOPRI5 = dataclasses.replace(DOPRI5, name="dopri5-fixed", adaptive=False)
@@ -149,7 +158,7 @@ def test_rk4_fixed_step_converges_with_order_4():
     hs = [0.04, 0.02, 0.01]
     errs = []
     for h in hs:
-        sol = solve(zoo, (0.0, 2.0), [1.0, 0.0], method="rk4", h=h, t_out=t_out, P=[RICCATI])
+        sol = solve_zoo((0.0, 2.0), [1.0, 0.0], method="rk4", h=h, t_out=t_out, P=[RICCATI])
         assert sol.status == 0
         assert sol.n_steps == round(2.0 / h) and sol.n_rejected == 0
         # no FSAL: 4 evaluations per step (the step that ends at t_end skips f(t_end))
@@ -169,7 +178,7 @@ def test_dopri5_fixed_step_converges_with_order_5():
     hs = [2.0 * np.pi / n for n in (31, 63, 126)]
     errs = []
     for h in hs:
-        sol = solve(zoo, (0.0, w_end), [1.0, 0.0], method=FIXED_DOPRI5, h=h, t_out=t_out,
+        sol = solve_zoo((0.0, w_end), [1.0, 0.0], method=FIXED_DOPRI5, h=h, t_out=t_out,
                     P=[OSC, 1.0])
         assert sol.status == 0 and sol.n_rejected == 0
         errs.append(np.abs(sol.y[:, 0] - np.cos(t_out)).max())
@@ -212,7 +221,7 @@ def test_dopri5_adaptive_error_is_proportional_to_tolerance():
     t_out = np.linspace(0.0, t_end, 201)
     errs = {}
     for rtol in (1e-6, 1e-8, 1e-10):
-        sol = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=t_out, P=[OSC, 1.0], rtol=rtol,
+        sol = solve_zoo((0.0, t_end), [1.0, 0.0], t_out=t_out, P=[OSC, 1.0], rtol=rtol,
                     atol=rtol)
         assert sol.status == 0 and sol.success
         # FSAL: f(t0), one heuristic probe, then 6 new stages per attempted step
@@ -230,8 +239,8 @@ def test_dense_output_between_steps():
     t_end = 10.0
     t_out = np.linspace(0.0, t_end, 1000)
     kw = {"P": [OSC, 1.0], "rtol": 1e-8, "atol": 1e-10}
-    sol = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=t_out, **kw)
-    ends = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=[t_end], **kw)
+    sol = solve_zoo((0.0, t_end), [1.0, 0.0], t_out=t_out, **kw)
+    ends = solve_zoo((0.0, t_end), [1.0, 0.0], t_out=[t_end], **kw)
     assert sol.status == 0
     # outputs do not clip the adaptive steps: same step sequence with 1000 outputs or one
     assert (sol.n_steps, sol.n_rejected) == (ends.n_steps, ends.n_rejected)
@@ -244,7 +253,7 @@ def test_dense_output_between_steps():
     assert err < 5.0 * 1e-8
     # the Hermite fallback (adaptive tableau without dense coefficients) is 3rd order between
     # steps: error <= h^4/384 max|y''''| ~ (10/126)^4/384 = 1e-7 plus the global error
-    herm = solve(zoo, (0.0, t_end), [1.0, 0.0], t_out=t_out, method=HERMITE_DOPRI5, **kw)
+    herm = solve_zoo((0.0, t_end), [1.0, 0.0], t_out=t_out, method=HERMITE_DOPRI5, **kw)
     assert herm.n_steps == sol.n_steps
     err_h = np.abs(herm.y[:, 0] - np.cos(t_out)).max()
     assert 5e-8 < err_h < 1e-6
@@ -255,7 +264,7 @@ def test_agrees_with_scipy_dop853_on_van_der_pol():
     ref = solve_ivp(lambda t, y: [y[1], (1.0 - y[0] ** 2) * y[1] - y[0]], (0.0, 20.0),
                     [2.0, 0.0], method="DOP853", rtol=1e-12, atol=1e-12, t_eval=t_out)
     assert ref.success
-    sol = solve(zoo, (0.0, 20.0), [2.0, 0.0], t_out=t_out, P=[VDP, 1.0], rtol=1e-9, atol=1e-9)
+    sol = solve_zoo((0.0, 20.0), [2.0, 0.0], t_out=t_out, P=[VDP, 1.0], rtol=1e-9, atol=1e-9)
     assert sol.status == 0
     # global error ~ rtol times the phase-error growth along the limit cycle over ~3 periods;
     # measured 2.4e-8, bound 1e-6 as specified
@@ -289,8 +298,8 @@ def test_breaks_are_hit_exactly_and_applied(method, h, tol):
     D0 = np.zeros(1 + len(breaks))
     t_out = np.unique(np.concatenate((np.linspace(0.0, t_end, 41), breaks)))
     y1_0 = 0.5
-    sol = solve(zoo, (0.0, t_end), [0.0, y1_0], method=method, h=h, t_out=t_out, P=P, D=D0,
-                breaks=breaks, on_break=record_break, rtol=1e-10, atol=1e-10)
+    sol = solve_zoo((0.0, t_end), [0.0, y1_0], method=method, h=h, t_out=t_out, P=P, D=D0,
+                breaks=breaks, rtol=1e-10, atol=1e-10)
     # any stage evaluated past a not-yet-applied break returns NaN, so status 0 also proves
     # that no step crossed a break
     assert sol.status == 0, sol.message
@@ -316,13 +325,13 @@ def test_a_run_split_at_a_break_takes_the_same_steps(method, h):
     t_end, t_split = 2.0, 1.5
     P = np.concatenate(([PIECEWISE, len(breaks)], breaks))
     t_out = np.linspace(0.0, t_end, 41)
-    args = {"method": method, "P": P, "on_break": record_break, "rtol": 1e-8, "atol": 1e-10}
-    whole = solve(zoo, (0.0, t_end), [0.0, 0.5], h=h, t_out=t_out, D=np.zeros(6),
+    args = {"method": method, "P": P, "rtol": 1e-8, "atol": 1e-10}
+    whole = solve_zoo((0.0, t_end), [0.0, 0.5], h=h, t_out=t_out, D=np.zeros(6),
                   breaks=breaks, **args)
-    first = solve(zoo, (0.0, t_split), [0.0, 0.5], h=h, t_out=t_out[t_out <= t_split],
+    first = solve_zoo((0.0, t_split), [0.0, 0.5], h=h, t_out=t_out[t_out <= t_split],
                   D=np.zeros(6), breaks=breaks[breaks <= t_split], max_steps=10_000, **args)
     assert first.t[-1] == t_split
-    second = solve(zoo, (t_split, t_end), first.y[-1], h=first.h_next,
+    second = solve_zoo((t_split, t_end), first.y[-1], h=first.h_next,
                    t_out=t_out[t_out >= t_split], D=first.d[-1], breaks=breaks[breaks > t_split],
                    max_steps=10_000 - first.n_steps - first.n_rejected, **args)
     assert whole.status == first.status == second.status == 0
@@ -357,7 +366,7 @@ def _assert_rows_finite_then_nan(y):
 ])
 def test_nan_in_rhs_reports_status_1(method, h, t_tol, n_valid_expected):
     t_out = np.linspace(0.0, 1.0, 11)
-    sol = solve(zoo, (0.0, 1.0), [1.0, 0.0], method=method, h=h, t_out=t_out,
+    sol = solve_zoo((0.0, 1.0), [1.0, 0.0], method=method, h=h, t_out=t_out,
                 P=[NAN_AFTER, 0.5, 1.0])
     assert sol.status == 1
     assert sol.i_fail == 1
@@ -371,7 +380,7 @@ def test_nan_in_rhs_reports_status_1(method, h, t_tol, n_valid_expected):
 @pytest.mark.parametrize("rtol", [1e-3, 1e-6, 1e-10])
 def test_blow_up_reports_failure_not_nan(rtol):
     t_out = np.linspace(0.0, 2.0, 21)
-    sol = solve(zoo, (0.0, 2.0), [1.0, 0.0], t_out=t_out, P=[BLOWUP], rtol=rtol, atol=rtol)
+    sol = solve_zoo((0.0, 2.0), [1.0, 0.0], t_out=t_out, P=[BLOWUP], rtol=rtol, atol=rtol)
     # measured: status 2 (rtol 1e-3, 1e-6; step collapse within 6e-5 of t = 1), status 1
     # (rtol 1e-10; overflow to inf at t = 1 - 3e-11)
     assert sol.status in (1, 2), sol.message
@@ -386,7 +395,7 @@ def test_blow_up_reports_failure_not_nan(rtol):
 
 
 def test_max_steps_reports_status_3():
-    sol = solve(zoo, (0.0, 20.0 * np.pi), [1.0, 0.0], P=[OSC, 1.0], max_steps=50)
+    sol = solve_zoo((0.0, 20.0 * np.pi), [1.0, 0.0], P=[OSC, 1.0], max_steps=50)
     assert sol.status == 3
     assert sol.n_steps + sol.n_rejected == 50
     # t_fail is where the 50 attempts got to: integrating to it without a cap retraces the
@@ -394,7 +403,7 @@ def test_max_steps_reports_status_3():
     # the oscillator's exact state to DOPRI5's global error at rtol 1e-6 over < 2 periods
     # (measured 1.2e-7; 1e-5 leaves a factor 80)
     assert 0.0 < sol.t_fail < 20.0 * np.pi
-    again = solve(zoo, (0.0, sol.t_fail), [1.0, 0.0], P=[OSC, 1.0])
+    again = solve_zoo((0.0, sol.t_fail), [1.0, 0.0], P=[OSC, 1.0])
     assert again.status == 0 and again.n_steps + again.n_rejected == 50
     np.testing.assert_allclose(again.y[-1], [np.cos(sol.t_fail), -np.sin(sol.t_fail)],
                                atol=1e-5)
@@ -407,15 +416,15 @@ def test_max_steps_reports_status_3():
 def test_the_driver_reports_a_state_beyond_its_bound():
     # y0 = 1 / (1 - t) passes its bound 100 at t = 0.99; t_fail is the end of the step
     # that crossed it, within the adaptive step there (5 % is far wider than that step)
-    sol = solve(zoo, (0.0, 2.0), [1.0, 0.0], P=[BLOWUP], y_max=[100.0, 1.0])
+    sol = solve_zoo((0.0, 2.0), [1.0, 0.0], P=[BLOWUP], y_max=[100.0, 1.0])
     assert sol.status == STATUS_OUT_OF_BOUNDS == 4
     assert STATUS_TEXT[4] == "state out of bounds"
     assert sol.t_fail == pytest.approx(0.99, rel=0.05)
     assert "state component 0 beyond its bound" in sol.message
-    free = solve(zoo, (0.0, 0.5), [1.0, 0.0], P=[BLOWUP])
+    free = solve_zoo((0.0, 0.5), [1.0, 0.0], P=[BLOWUP])
     assert free.success
     with pytest.raises(ValueError, match="y_max"):
-        solve(zoo, (0.0, 0.5), [1.0, 0.0], P=[BLOWUP], y_max=[-1.0, 1.0])
+        solve_zoo((0.0, 0.5), [1.0, 0.0], P=[BLOWUP], y_max=[-1.0, 1.0])
 
 
 def test_driver_returns_partial_output_on_failure():
@@ -423,7 +432,7 @@ def test_driver_returns_partial_output_on_failure():
     tab = DOPRI5
     t_out = np.linspace(0.0, 1.0, 11)
     out = integrate(
-        zoo, no_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
+        zoo, record_break, tab.a, tab.b, tab.c, tab.e, tab.dense, True, 0.0, 1.0,
         np.array([1.0, 0.0]), np.array([NAN_AFTER, 0.5, 0.0]), np.zeros(0), np.zeros(0),
         np.zeros(0), t_out, 0.0, Tolerances(rtol=1e-6, atol=1e-8, h_min=1e-12, max_steps=100_000),
         np.full(2, np.inf))
@@ -469,7 +478,7 @@ def test_solve_validates_arguments(kwargs, match):
 
 
 def test_solution_fields_and_defaults():
-    sol = solve(zoo, (0.0, 1.0), [1.0, 0.0], P=[OSC, 1.0], h=0.01)  # h: initial step
+    sol = solve_zoo((0.0, 1.0), [1.0, 0.0], P=[OSC, 1.0], h=0.01)  # h: initial step
     assert isinstance(sol, Solution)
     assert [f.name for f in dataclasses.fields(sol)] == [
         "t", "y", "d", "status", "message", "t_fail", "i_fail", "n_steps", "n_rejected",
@@ -480,12 +489,13 @@ def test_solution_fields_and_defaults():
     assert sol.i_fail == -1
     np.testing.assert_allclose(sol.y[1], [np.cos(1.0), -np.sin(1.0)], atol=1e-6)
     assert isinstance(RK4, Tableau)
-    no_break(0.0, np.zeros(1), np.zeros(0), np.zeros(0))  # callable, does nothing
+    # solve's default on_break, integrated by test_rosenbrock's solve tests: callable, does nothing
+    no_break(0.0, np.zeros(1), np.zeros(0), np.zeros(0))
 
 
 def test_scratch_memory_reaches_every_rhs_call():
     W = np.zeros(1)
-    sol = solve(zoo, (0.0, 1.0), [1.0, 0.0], P=[OSC, 1.0], W=W)
+    sol = solve_zoo((0.0, 1.0), [1.0, 0.0], P=[OSC, 1.0], W=W)
     assert sol.success and W[0] == sol.n_rhs > 0
 
 
@@ -582,11 +592,11 @@ def test_first_step_is_the_hnw_starting_step(problem, rtol, atol):
         def f(t, y):
             return np.array([y[1], -9.0 * y[0]])
     q = order_of(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e)[1]
-    sol = solve(zoo, (0.0, 0.9), y0, P=P, rtol=rtol, atol=atol, max_steps=1)
+    sol = solve_zoo((0.0, 0.9), y0, P=P, rtol=rtol, atol=atol, max_steps=1)
     assert sol.status == 3 and (sol.n_steps, sol.n_rejected) == (1, 0)
     assert sol.t_fail == pytest.approx(_hnw_starting_step(f, y0, rtol, atol, q), rel=1e-12)
     with pytest.raises(ValueError, match="max_steps"):
-        solve(zoo, (0.0, 0.9), y0, P=P, max_steps=0)
+        solve_zoo((0.0, 0.9), y0, P=P, max_steps=0)
 
 
 @pytest.mark.parametrize("breaks", [None, [1.0, 2.0], [0.5, 1.0, 2.5]])
@@ -597,10 +607,10 @@ def test_rhs_evaluations_are_counted_and_none_is_wasted(breaks):
     with a fixed step evaluates 4 per step. A driver that took every step for a break, or
     re-evaluated what it already has, costs more calls and fails this."""
     nb = 0 if breaks is None else len(breaks)
-    sol = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks)
+    sol = solve_zoo((0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks)
     assert sol.status == 0
     assert sol.n_rhs == 6 * (sol.n_steps + sol.n_rejected) + 2 + nb
-    fixed = solve(zoo, (0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks, method="rk4",
+    fixed = solve_zoo((0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks, method="rk4",
                   h=0.01)
     assert fixed.status == 0 and fixed.n_steps == 300 and fixed.n_rhs == 4 * 300
 
@@ -609,9 +619,9 @@ def test_state_bounds_end_the_run_where_a_component_passes_its_bound():
     """y' = y^2, y(0) = 1 gives y = 1 / (1 - t), which passes 5 at t = 0.8: with y_max = 5 the
     run ends there with status 4 (out of bounds) naming component 0, at the first step past
     0.8 (DOPRI5's steps there are < 0.05 at rtol 1e-6); positive bounds are valid, others not."""
-    sol = solve(zoo, (0.0, 0.95), [1.0, 0.0], P=[BLOWUP], y_max=[5.0, 1.0])
+    sol = solve_zoo((0.0, 0.95), [1.0, 0.0], P=[BLOWUP], y_max=[5.0, 1.0])
     assert sol.status == 4 and sol.i_fail == 0
     assert 0.8 < sol.t_fail < 0.85
     for bad in ([0.0, 1.0], [5.0, -1.0], [5.0]):
         with pytest.raises(ValueError, match="y_max"):
-            solve(zoo, (0.0, 0.95), [1.0, 0.0], P=[BLOWUP], y_max=bad)
+            solve_zoo((0.0, 0.95), [1.0, 0.0], P=[BLOWUP], y_max=bad)
