@@ -2,7 +2,7 @@
 breaks, failure reporting, agreement with scipy and the numba caching pattern.
 
 Compile budget: every test that integrates goes through the one (rhs, on_break) pair
-``(zoo, record_break)`` (:func:`solve_zoo`), so the file compiles the driver once (~9 s of CPU),
+``(zoo, record_break)`` (:func:`solve_zoo`), so the file compiles the driver once (5-10 s of CPU),
 plus one fresh-process compile in the caching test.
 """
 
@@ -179,7 +179,7 @@ def test_dopri5_fixed_step_converges_with_order_5():
     errs = []
     for h in hs:
         sol = solve_zoo((0.0, w_end), [1.0, 0.0], method=FIXED_DOPRI5, h=h, t_out=t_out,
-                    P=[OSC, 1.0])
+                        P=[OSC, 1.0])
         assert sol.status == 0 and sol.n_rejected == 0
         errs.append(np.abs(sol.y[:, 0] - np.cos(t_out)).max())
     slopes = _slopes(hs, errs)
@@ -222,7 +222,7 @@ def test_dopri5_adaptive_error_is_proportional_to_tolerance():
     errs = {}
     for rtol in (1e-6, 1e-8, 1e-10):
         sol = solve_zoo((0.0, t_end), [1.0, 0.0], t_out=t_out, P=[OSC, 1.0], rtol=rtol,
-                    atol=rtol)
+                        atol=rtol)
         assert sol.status == 0 and sol.success
         # FSAL: f(t0), one heuristic probe, then 6 new stages per attempted step
         assert sol.n_rhs == 2 + 6 * (sol.n_steps + sol.n_rejected)
@@ -299,7 +299,7 @@ def test_breaks_are_hit_exactly_and_applied(method, h, tol):
     t_out = np.unique(np.concatenate((np.linspace(0.0, t_end, 41), breaks)))
     y1_0 = 0.5
     sol = solve_zoo((0.0, t_end), [0.0, y1_0], method=method, h=h, t_out=t_out, P=P, D=D0,
-                breaks=breaks, rtol=1e-10, atol=1e-10)
+                    breaks=breaks, rtol=1e-10, atol=1e-10)
     # any stage evaluated past a not-yet-applied break returns NaN, so status 0 also proves
     # that no step crossed a break
     assert sol.status == 0, sol.message
@@ -327,13 +327,14 @@ def test_a_run_split_at_a_break_takes_the_same_steps(method, h):
     t_out = np.linspace(0.0, t_end, 41)
     args = {"method": method, "P": P, "rtol": 1e-8, "atol": 1e-10}
     whole = solve_zoo((0.0, t_end), [0.0, 0.5], h=h, t_out=t_out, D=np.zeros(6),
-                  breaks=breaks, **args)
+                      breaks=breaks, **args)
     first = solve_zoo((0.0, t_split), [0.0, 0.5], h=h, t_out=t_out[t_out <= t_split],
-                  D=np.zeros(6), breaks=breaks[breaks <= t_split], max_steps=10_000, **args)
+                      D=np.zeros(6), breaks=breaks[breaks <= t_split], max_steps=10_000, **args)
     assert first.t[-1] == t_split
     second = solve_zoo((t_split, t_end), first.y[-1], h=first.h_next,
-                   t_out=t_out[t_out >= t_split], D=first.d[-1], breaks=breaks[breaks > t_split],
-                   max_steps=10_000 - first.n_steps - first.n_rejected, **args)
+                       t_out=t_out[t_out >= t_split], D=first.d[-1],
+                       breaks=breaks[breaks > t_split],
+                       max_steps=10_000 - first.n_steps - first.n_rejected, **args)
     assert whole.status == first.status == second.status == 0
     split_y = np.concatenate((first.y, second.y[1:]))
     split_d = np.concatenate((first.d, second.d[1:]))
@@ -367,7 +368,7 @@ def _assert_rows_finite_then_nan(y):
 def test_nan_in_rhs_reports_status_1(method, h, t_tol, n_valid_expected):
     t_out = np.linspace(0.0, 1.0, 11)
     sol = solve_zoo((0.0, 1.0), [1.0, 0.0], method=method, h=h, t_out=t_out,
-                P=[NAN_AFTER, 0.5, 1.0])
+                    P=[NAN_AFTER, 0.5, 1.0])
     assert sol.status == 1
     assert sol.i_fail == 1
     assert 0.5 < sol.t_fail <= 0.5 + t_tol
@@ -611,7 +612,7 @@ def test_rhs_evaluations_are_counted_and_none_is_wasted(breaks):
     assert sol.status == 0
     assert sol.n_rhs == 6 * (sol.n_steps + sol.n_rejected) + 2 + nb
     fixed = solve_zoo((0.0, 3.0), [1.0, 0.0], P=[OSC, 1.0], breaks=breaks, method="rk4",
-                  h=0.01)
+                      h=0.01)
     assert fixed.status == 0 and fixed.n_steps == 300 and fixed.n_rhs == 4 * 300
 
 
