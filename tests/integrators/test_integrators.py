@@ -545,7 +545,10 @@ print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_mi
 
 def test_model_pattern_is_cached(tmp_path):
     """A cached jitted caller that passes module-level jitted rhs/on_break to integrate compiles
-    once and is loaded from the on-disk cache by a new process (see the module docstring)."""
+    once and is loaded from the on-disk cache by a new process (see the module docstring).
+    Its cost (~9 s of CPU) is the first process's compilation of the inlined driver, the thing
+    checked, at numba's default optimisation level (with NUMBA_OPT=0 numba refuses to cache
+    the caller)."""
     (tmp_path / "fishmodel.py").write_text(textwrap.dedent(_MODEL))
     script = textwrap.dedent(_DRIVER)
     first, second = run_counting(script, str(tmp_path)), run_counting(script, str(tmp_path))
