@@ -24,12 +24,21 @@ Last line, one JSON object: ``{"single_run_s": <compiled s>, "reference_s": <ref
 scaled to the run>, "speedup": <ratio>, "first_call_s": <s>, "tight_rel_diff": <metric
 change with a 10x tighter tolerance>, "reference_err_global": <worst state difference in
 units of the compiled run's integration error>, "duration_s": <simulated s>}``.
-The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration
-after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's);
-then the same robot with bending TPU panels of 4 segments (``panel.segments = 4``):
-``single_run_flex4_s`` and ``ratio_flex4`` (per simulated second); then that run with the
-Rosenbrock-W method (``solver.method = "ros34pw2"``), timed once after its warm-up run (it
-takes about ten times DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
+The six-degree-of-freedom robot (``body3d.dynamics = "six-dof"``) runs the same configuration:
+``single_run_3d_s`` and ``ratio_3d`` (its time over the planar run's); then the same robot with
+bending TPU panels of 4 segments (``panel.segments = 4``): ``single_run_flex4_s`` and
+``ratio_flex4`` (per simulated second); then that run with the Rosenbrock-W method
+(``solver.method = "ros34pw2"``), timed once after its warm-up run (it takes about ten times
+DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
+
+The ratios come from pairs: after one warm run of each, the planar run and the other run
+alternate (planar, other, planar, other, ...), ``--repeats`` pairs for the six-DOF robot and at
+most 2 for the bending panels (a run of ~8 s each), and a ratio is the median of the pairs'
+ratios. A shared machine's speed drifts by tens of per cent within a minute; the two runs of a
+pair are timed seconds apart, so the drift between them is small and the median discards the
+pairs it caught, where a ratio of two minima taken a minute apart carries the whole drift.
+``single_run_s``, ``single_run_3d_s`` and ``single_run_flex4_s`` are the minima of their runs'
+times (the planar one over its pairs with the six-DOF robot).
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
@@ -112,6 +121,24 @@ def best_run(config, repeats):
     return min(times), result
 
 
+def paired_runs(planar, other, pairs):
+    """``pairs`` runs of ``planar`` and of ``other`` alternating, planar first, after one
+    warm-up run of ``other`` (``planar`` is compiled already): (the planar wall times in s,
+    the other's, the last planar result, the last other result)."""
+    from foldfin.simulation import simulate
+
+    simulate(other)
+    times_planar, times_other = [], []
+    for _ in range(pairs):
+        start = time.perf_counter()
+        result_planar = simulate(planar)
+        times_planar.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        result_other = simulate(other)
+        times_other.append(time.perf_counter() - start)
+    return times_planar, times_other, result_planar, result_other
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -134,12 +161,10 @@ def main():
     duration = config.run.duration
     first = simulate(config)
     first_call = time.perf_counter() - t0
-    times = []
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        result = simulate(config)
-        times.append(time.perf_counter() - start)
-    single = min(times)
+    times, times_3d, result, run_3d = paired_runs(
+        config, config.with_overrides({"body3d.dynamics": "six-dof"}), args.repeats)
+    single, single_3d = min(times), min(times_3d)
+    ratio_3d = float(np.median(np.array(times_3d) / np.array(times)))
     compiled = analyse(result).to_dict()
     tight_run = simulate(config.with_overrides({"solver.rtol": config.solver.rtol / 10,
                                                 "solver.atol": config.solver.atol / 10}))
@@ -175,11 +200,11 @@ def main():
           f"{worst_tol:.3g} x (atol + rtol max|x|) (in {where_tol!r})")
     for k in KEYS:
         print(f"  {k:28s} compiled {compiled[k]:.6g}")
-    single_3d, run_3d = best_run(config.with_overrides({"body3d.dynamics": "six-dof"}),
-                                 args.repeats)
     print(f"six-DOF:   {single_3d:.4f} s for {duration:g} s simulated (best of {args.repeats}; "
           f"{run_3d.stats['n_steps']} steps, {run_3d.stats['n_rhs']} rhs calls), "
-          f"{single_3d / single:.2f} x the planar run; the same robot swims "
+          f"{ratio_3d:.2f} x the planar run (median of {args.repeats} alternating pairs, "
+          f"{min(np.array(times_3d) / np.array(times)):.2f} to "
+          f"{max(np.array(times_3d) / np.array(times)):.2f}); the same robot swims "
           f"{run_3d['X'][-1]:.4f} m in 3-D against {result['X'][-1]:.4f} m in the plane")
     # --quick: the bending panels swim the four strokes a run needs at least, at 3 Hz and
     # rtol 1e-4 (they cost tens of times the rigid run, ROS34PW2 hundreds); their ratio is per
@@ -188,13 +213,16 @@ def main():
                   if args.quick else {})
     flex = config.with_overrides({"panel.segments": 4, "panel.material": "TPU", **quick_flex})
     flex_duration = flex.run.duration
-    single_flex, run_flex = best_run(flex, args.repeats)
-    ratio_flex = (single_flex / flex_duration) / (single / duration)
+    flex_pairs = min(args.repeats, 2)
+    times_rigid, times_flex, _, run_flex = paired_runs(config, flex, flex_pairs)
+    single_flex = min(times_flex)
+    ratio_flex = float(np.median((np.array(times_flex) / flex_duration)
+                                 / (np.array(times_rigid) / duration)))
     print(f"flexible:  {single_flex:.4f} s for {flex_duration:g} s simulated (4 TPU segments a "
-          f"panel, best of {args.repeats}; {run_flex.stats['n_steps']} steps against "
+          f"panel, best of {flex_pairs}; {run_flex.stats['n_steps']} steps against "
           f"{result.stats['n_steps']} in {duration:g} s), {ratio_flex:.2f} x the rigid run per "
-          f"simulated second; it swims {run_flex['X'][-1]:.4f} m against "
-          f"{result['X'][-1]:.4f} m in {duration:g} s")
+          f"simulated second (median of {flex_pairs} alternating pairs); it swims "
+          f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m in {duration:g} s")
     single_w, run_w = best_run(flex.with_overrides({"solver.method": "ros34pw2"}), 1)
     print(f"flexible, ROS34PW2: {single_w:.4f} s for {flex_duration:g} s simulated ("
           f"{run_w.stats['n_steps']} steps against DOPRI5's {run_flex.stats['n_steps']}), "
@@ -204,7 +232,7 @@ def main():
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
                       "reference_err_global": float(f"{worst:.3g}"), "duration_s": duration,
                       "single_run_3d_s": round(single_3d, 4),
-                      "ratio_3d": round(single_3d / single, 3),
+                      "ratio_3d": round(ratio_3d, 3),
                       "single_run_flex4_s": round(single_flex, 4),
                       "ratio_flex4": round(ratio_flex, 3),
                       "single_run_flex4_w_s": round(single_w, 4)}))
