@@ -576,7 +576,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     hull = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
                         B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
                         B[kinetics.P_KP], B[kinetics.P_KPP])
-    outputs[O_DRAG_POWER_BODY] = np.dot(hull, nu_r)
+    outputs[O_DRAG_POWER_BODY] = np.dot(np.array(hull), nu_r)
     angles = euler_angles(y[K_QUATERNION:K_QUATERNION + 4])
     outputs[rigid.I_ROLL] = angles[0]
     outputs[rigid.I_PITCH] = angles[1]

@@ -91,17 +91,19 @@ def added_mass_coriolis(ma, nu):
 
 @njit(cache=True, inline="always")
 def row_dot(a, i, x):
-    """Row ``i`` of the 6 x 6 matrix ``a`` times the 6-vector ``x``, summed from j = 0 up."""
+    """Row ``i`` of the 6 x 6 matrix ``a``, given as its 36 entries row by row, times the
+    6-vector ``x``, summed from j = 0 up."""
     s = 0.0
     for j in range(6):
-        s += a[i, j] * x[j]
+        s += a[6 * i + j] * x[j]
     return s
 
 
 @njit(cache=True, inline="always")
 def added_mass_coriolis_load(ma, nu):
     """C_A(nu) nu (Fossen 2021, Eq. 6.43) as six numbers (N, N m) without a matrix:
-    ``(w x P, v x P + w x H)`` with ``(P, H) = M_A nu``, ``nu = (v, w)``."""
+    ``(w x P, v x P + w x H)`` with ``(P, H) = M_A nu``, ``nu = (v, w)``; ``ma`` is M_A's 36
+    entries row by row (kg, kg m, kg m^2)."""
     px, py, pz = row_dot(ma, 0, nu), row_dot(ma, 1, nu), row_dot(ma, 2, nu)
     hx, hy, hz = row_dot(ma, 3, nu), row_dot(ma, 4, nu), row_dot(ma, 5, nu)
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]

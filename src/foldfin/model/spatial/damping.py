@@ -20,32 +20,28 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 
 @njit(cache=True)
 def hull_damping(nu, rho, area, c_drag, c_lift, c_yaw, c_pitch, k_roll, k_roll_quadratic):
-    """tau_D = -D(nu) nu (6; N, N m) of the hull at ``nu`` (m/s, rad/s) in water of density
-    ``rho`` (kg/m^3), wetted area ``area`` (m^2), C_D, C_L (1/rad), C_M and C_M,theta
-    (N m s^2/rad^2), K_p (N m s/rad) and K_pp (N m s^2/rad^2)."""
+    """tau_D = -D(nu) nu as six numbers (N, N m) of the hull at ``nu`` (m/s, rad/s) in water
+    of density ``rho`` (kg/m^3), wetted area ``area`` (m^2), C_D, C_L (1/rad), C_M and
+    C_M,theta (N m s^2/rad^2), K_p (N m s/rad) and K_pp (N m s^2/rad^2)."""
     u, v, w = nu[0], nu[1], nu[2]
     speed = math.sqrt(u * u + v * v + w * w)
     half = 0.5 * rho * area
-    tau = np.zeros(6)
-    tau[0] = -half * c_drag * speed * u
-    tau[1] = -half * c_drag * speed * v
-    tau[2] = -half * c_drag * speed * w
+    tau_u = -half * c_drag * speed * u
+    tau_v = -half * c_drag * speed * v
+    tau_w = -half * c_drag * speed * w
     cross = math.sqrt(v * v + w * w)
     if cross > 0.0:
         alpha = math.atan2(cross, abs(u))
         lift = half * c_lift * alpha * speed  # f_L / V
         sx = 1.0 if u >= 0.0 else -1.0
-        tau[0] += lift * sx * cross
-        tau[1] -= lift * abs(u) * v / cross
-        tau[2] -= lift * abs(u) * w / cross
+        tau_u += lift * sx * cross
+        tau_v -= lift * abs(u) * v / cross
+        tau_w -= lift * abs(u) * w / cross
     p, q, r = nu[3], nu[4], nu[5]
-    tau[3] = -k_roll * p - k_roll_quadratic * p * abs(p)
-    tau[4] = -c_pitch * q * abs(q)
-    tau[5] = -c_yaw * r * abs(r)
-    return tau
+    return (tau_u, tau_v, tau_w, -k_roll * p - k_roll_quadratic * p * abs(p),
+            -c_pitch * q * abs(q), -c_yaw * r * abs(r))

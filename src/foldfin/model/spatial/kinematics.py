@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from foldfin.model.spatial.fused import fma
+
 QUATERNION_GAIN = 10.0
 """gamma: gain of the normalisation term gamma/2 (1 - q^T q) q of the quaternion's rate, 1/s
 (Fossen 2021, Eq. 2.93): it vanishes on the unit sphere and pulls a drifted q back to it with
@@ -30,16 +32,31 @@ def skew(a):
     return s
 
 
+@njit(cache=True, inline="always")
+def row_times_column(a0, a1, a2, b0, b1, b2):
+    """sum_k a_k b_k over k = 0, 1, 2, from +0 by fused multiply-adds: the sum a BLAS matrix
+    product forms on a processor with FMA."""
+    return fma(a2, b2, fma(a1, b1, fma(a0, b0, 0.0)))
+
+
 @njit(cache=True)
 def rotation(q):
-    """R(q) = I + 2 eta S(eps) + 2 S(eps)^2, body to inertial (Fossen 2021, Eq. 2.72)."""
-    s = skew(q[1:4])
-    s2 = s @ s
+    """R(q) = I + 2 eta S(eps) + 2 S(eps)^2, body to inertial (Fossen 2021, Eq. 2.72), with
+    S(eps)^2 summed by :func:`row_times_column`."""
+    s00, s01, s02 = 0.0, -q[3], q[2]  # S(eps), as skew(q[1:4]) fills it
+    s10, s11, s12 = q[3], 0.0, -q[1]
+    s20, s21, s22 = -q[2], q[1], 0.0
     two_eta = 2.0 * q[0]
     r = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            r[i, j] = ((1.0 if i == j else 0.0) + two_eta * s[i, j]) + 2.0 * s2[i, j]
+    r[0, 0] = (1.0 + two_eta * s00) + 2.0 * row_times_column(s00, s01, s02, s00, s10, s20)
+    r[0, 1] = (0.0 + two_eta * s01) + 2.0 * row_times_column(s00, s01, s02, s01, s11, s21)
+    r[0, 2] = (0.0 + two_eta * s02) + 2.0 * row_times_column(s00, s01, s02, s02, s12, s22)
+    r[1, 0] = (0.0 + two_eta * s10) + 2.0 * row_times_column(s10, s11, s12, s00, s10, s20)
+    r[1, 1] = (1.0 + two_eta * s11) + 2.0 * row_times_column(s10, s11, s12, s01, s11, s21)
+    r[1, 2] = (0.0 + two_eta * s12) + 2.0 * row_times_column(s10, s11, s12, s02, s12, s22)
+    r[2, 0] = (0.0 + two_eta * s20) + 2.0 * row_times_column(s20, s21, s22, s00, s10, s20)
+    r[2, 1] = (0.0 + two_eta * s21) + 2.0 * row_times_column(s20, s21, s22, s01, s11, s21)
+    r[2, 2] = (1.0 + two_eta * s22) + 2.0 * row_times_column(s20, s21, s22, s02, s12, s22)
     return r
 
 

@@ -83,10 +83,11 @@ def body_terms(x, params):
     r_b = params[P_RB:P_RB + 3]
     coriolis = rigid_body_coriolis(params[P_M], r_g, inertia_o, nu[3:6]) \
         + added_mass_coriolis(added, nu)
-    hull = hull_damping(nu, params[P_RHO], params[P_AREA], params[P_CD], params[P_CL],
-                        params[P_CYAW], params[P_CPITCH], params[P_KP], params[P_KPP])
-    return rot, mass, coriolis, hull, restoring(rot, params[P_WEIGHT], params[P_BUOYANCY],
-                                                r_g, r_b)
+    hull = np.array(hull_damping(nu, params[P_RHO], params[P_AREA], params[P_CD],
+                                 params[P_CL], params[P_CYAW], params[P_CPITCH], params[P_KP],
+                                 params[P_KPP]))
+    return rot, mass, coriolis, hull, np.array(restoring(rot, params[P_WEIGHT],
+                                                         params[P_BUOYANCY], r_g, r_b))
 
 
 @njit(cache=True)

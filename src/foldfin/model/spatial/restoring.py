@@ -13,22 +13,17 @@ moment W BG sin(angle) in roll and in pitch.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 
 @njit(cache=True)
 def restoring(rot, weight, buoyancy, r_g, r_b):
-    """g(eta) (6; N, N m) at the attitude ``rot`` (R(q), body to inertial) for ``weight`` and
-    ``buoyancy`` (N) acting at ``r_g`` and ``r_b`` (m, body frame)."""
+    """g(eta) as six numbers (N, N m) at the attitude ``rot`` (R(q), body to inertial) for
+    ``weight`` and ``buoyancy`` (N) acting at ``r_g`` and ``r_b`` (m, body frame)."""
     k0, k1, k2 = rot[2, 0], rot[2, 1], rot[2, 2]  # R^T e_z: the inertial vertical, body frame
     net = -(buoyancy - weight)
     a0 = buoyancy * r_b[0] - weight * r_g[0]  # the moment arm's weighted sum
     a1 = buoyancy * r_b[1] - weight * r_g[1]
     a2 = buoyancy * r_b[2] - weight * r_g[2]
-    g = np.empty(6)
-    g[0], g[1], g[2] = net * k0, net * k1, net * k2
-    g[3] = -(a1 * k2 - a2 * k1)
-    g[4] = -(a2 * k0 - a0 * k2)
-    g[5] = -(a0 * k1 - a1 * k0)
-    return g
+    return (net * k0, net * k1, net * k2, -(a1 * k2 - a2 * k1), -(a2 * k0 - a0 * k2),
+            -(a0 * k1 - a1 * k0))

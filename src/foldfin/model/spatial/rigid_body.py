@@ -65,14 +65,15 @@ def rigid_body_coriolis(m, r_g, inertia_o, omega):
 @njit(cache=True, inline="always")
 def rigid_body_coriolis_load(m, r_g, inertia_o, nu):
     """C_RB(nu) nu (Fossen 2021, Eq. 3.63) as six numbers (N, N m) without a matrix:
-    ``(m (w x v + w x (w x r_g)), m r_g x (w x v) + w x (I_o w))``, ``nu = (v, w)``."""
+    ``(m (w x v + w x (w x r_g)), m r_g x (w x v) + w x (I_o w))``, ``nu = (v, w)``;
+    ``inertia_o`` is I_o's 9 entries row by row (kg m^2)."""
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     gx, gy, gz = r_g[0], r_g[1], r_g[2]
     wvx, wvy, wvz = q * w - r * v, r * u - p * w, p * v - q * u  # w x v
     ax, ay, az = q * gz - r * gy, r * gx - p * gz, p * gy - q * gx  # w x r_g
-    hx = inertia_o[0, 0] * p + inertia_o[0, 1] * q + inertia_o[0, 2] * r  # I_o w
-    hy = inertia_o[1, 0] * p + inertia_o[1, 1] * q + inertia_o[1, 2] * r
-    hz = inertia_o[2, 0] * p + inertia_o[2, 1] * q + inertia_o[2, 2] * r
+    hx = inertia_o[0] * p + inertia_o[1] * q + inertia_o[2] * r  # I_o w
+    hy = inertia_o[3] * p + inertia_o[4] * q + inertia_o[5] * r
+    hz = inertia_o[6] * p + inertia_o[7] * q + inertia_o[8] * r
     return (m * (wvx + q * az - r * ay), m * (wvy + r * ax - p * az),
             m * (wvz + p * ay - q * ax),
             m * (gy * wvz - gz * wvy) + q * hz - r * hy,

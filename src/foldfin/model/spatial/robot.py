@@ -111,7 +111,7 @@ from foldfin.model.packing import (
 from foldfin.model.scenario import STROKE_TOLERANCE, initial_discrete, initial_state
 from foldfin.model.spatial import generated_fins as gen
 from foldfin.model.spatial import kinetics
-from foldfin.model.spatial.added_mass import added_mass_coriolis_load
+from foldfin.model.spatial.added_mass import added_mass_coriolis_load, row_dot
 from foldfin.model.spatial.damping import hull_damping
 from foldfin.model.spatial.kinematics import quaternion_rate, rotation, rotation_euler_angles
 from foldfin.model.spatial.restoring import restoring
@@ -451,28 +451,26 @@ def locked_fin(P):
 def body_rows(y, P, M, f, rates):
     """The body's and the slider's share of ``M nu' = f`` (rows 0-5); returns R(q)."""
     B = P[OFF_BODY:OFF_ROBOT]
-    q = y[K_QUATERNION:K_QUATERNION + 4]
     nu = y[K_NU:K_NU + N_SPATIAL_BODY]
-    rot = rotation(q)
-    added = B[kinetics.P_ADDED:kinetics.P_ADDED + 36].reshape((6, 6))
-    inertia_o = B[kinetics.P_IO:kinetics.P_IO + 9].reshape((3, 3))
+    rot = rotation(y[K_QUATERNION:K_QUATERNION + 4])
+    added = B[kinetics.P_ADDED:kinetics.P_ADDED + 36]
     r_g = B[kinetics.P_RG:kinetics.P_RG + 3]
-    load = hull_damping(nu, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
-                        B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
-                        B[kinetics.P_KP], B[kinetics.P_KPP]) if int(P[P_CURRENT_KIND]) == \
-        CURRENT_NONE else current_load(y, P, B, rot, added)
-    c_rb = rigid_body_coriolis_load(B[kinetics.P_M], r_g, inertia_o, nu)
-    if int(P[P_CURRENT_KIND]) == CURRENT_NONE:
-        c_a = added_mass_coriolis_load(added, nu)
-        for i in range(6):
-            load[i] -= c_rb[i] + c_a[i]
-    else:
-        for i in range(6):
-            load[i] -= c_rb[i]
+    c_rb = rigid_body_coriolis_load(B[kinetics.P_M], r_g,
+                                    B[kinetics.P_IO:kinetics.P_IO + 9], nu)
     weight = restoring(rot, B[kinetics.P_WEIGHT], B[kinetics.P_BUOYANCY], r_g,
                        B[kinetics.P_RB:kinetics.P_RB + 3])
+    if int(P[P_CURRENT_KIND]) == CURRENT_NONE:
+        hull = hull_damping(nu, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+                            B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
+                            B[kinetics.P_KP], B[kinetics.P_KPP])
+        c_a = added_mass_coriolis_load(added, nu)
+        for i in range(6):
+            f[i] += (hull[i] - (c_rb[i] + c_a[i])) - weight[i]
+    else:
+        load = current_load(y, P, B, rot, added)
+        for i in range(6):
+            f[i] += (load[i] - c_rb[i]) - weight[i]
     for i in range(6):
-        f[i] += load[i] - weight[i]
         for j in range(6):
             M[i, j] += B[kinetics.P_MASS + 6 * i + j]
     if P[R_SLIDER + S_MASS] > 0.0:  # without a slider each of its terms is an exact zero
@@ -490,27 +488,24 @@ def body_rows(y, P, M, f, rates):
 @njit(cache=True, inline="always")
 def current_load(y, P, B, rot, added):
     """In a current: the hull's load -D(nu_r) nu_r, less C_A(nu_r) nu_r, plus
-    M_A nu_c' with nu_c' = (-omega x v_c, 0) (the field's gradient neglected), N and N m."""
+    M_A nu_c' with nu_c' = (-omega x v_c, 0) (the field's gradient neglected), as six numbers
+    (N, N m); ``added`` is M_A's 36 entries row by row."""
     nu = y[K_NU:K_NU + N_SPATIAL_BODY]
     v_c = water_in_body(P, y, rot, (0.0, 0.0, 0.0))
-    nu_r = nu.copy()
-    for i in range(3):
-        nu_r[i] -= v_c[i]
-    load = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
+    nu_r = (nu[0] - v_c[0], nu[1] - v_c[1], nu[2] - v_c[2], nu[3], nu[4], nu[5])
+    hull = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
                         B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
                         B[kinetics.P_KP], B[kinetics.P_KPP])
     c_a = added_mass_coriolis_load(added, nu_r)
     p, q, r = nu[3], nu[4], nu[5]
-    nu_c_dot = np.zeros(6)
-    nu_c_dot[0] = -(q * v_c[2] - r * v_c[1])
-    nu_c_dot[1] = -(r * v_c[0] - p * v_c[2])
-    nu_c_dot[2] = -(p * v_c[1] - q * v_c[0])
-    for i in range(6):
-        s = 0.0
-        for j in range(6):
-            s += added[i, j] * nu_c_dot[j]
-        load[i] += s - c_a[i]
-    return load
+    nu_c_dot = (-(q * v_c[2] - r * v_c[1]), -(r * v_c[0] - p * v_c[2]),
+                -(p * v_c[1] - q * v_c[0]), 0.0, 0.0, 0.0)
+    return (hull[0] + (row_dot(added, 0, nu_c_dot) - c_a[0]),
+            hull[1] + (row_dot(added, 1, nu_c_dot) - c_a[1]),
+            hull[2] + (row_dot(added, 2, nu_c_dot) - c_a[2]),
+            hull[3] + (row_dot(added, 3, nu_c_dot) - c_a[3]),
+            hull[4] + (row_dot(added, 4, nu_c_dot) - c_a[4]),
+            hull[5] + (row_dot(added, 5, nu_c_dot) - c_a[5]))
 
 
 @njit(cache=True)
@@ -767,7 +762,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     hull = hull_damping(nu_r, B[kinetics.P_RHO], B[kinetics.P_AREA], B[kinetics.P_CD],
                         B[kinetics.P_CL], B[kinetics.P_CYAW], B[kinetics.P_CPITCH],
                         B[kinetics.P_KP], B[kinetics.P_KPP])
-    outputs[O_DRAG_POWER_BODY] = np.dot(hull, nu_r)
+    outputs[O_DRAG_POWER_BODY] = np.dot(np.array(hull), nu_r)
     angles = rotation_euler_angles(rot)  # R(q) of this state, as assemble built it
     outputs[I_ROLL] = angles[0]
     outputs[I_PITCH] = angles[1]

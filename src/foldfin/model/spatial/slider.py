@@ -109,8 +109,8 @@ def slider_terms(position, rate, acceleration, omega, rot, slider):
     d_coriolis = rigid_body_coriolis(m_s, r_s, -m_s * (skew(r_s) @ skew(r_s)), omega) \
         - rigid_body_coriolis(m_s, r_0, -m_s * (skew(r_0) @ skew(r_0)), omega)
     zero = np.zeros(3)
-    d_weight = restoring(rot, slider[S_WEIGHT], 0.0, r_s, zero) \
-        - restoring(rot, slider[S_WEIGHT], 0.0, r_0, zero)
+    d_weight = np.array(restoring(rot, slider[S_WEIGHT], 0.0, r_s, zero)) \
+        - np.array(restoring(rot, slider[S_WEIGHT], 0.0, r_0, zero))
     relative = np.array([rate, 0.0, 0.0])
     f_rel = m_s * (np.array([acceleration, 0.0, 0.0]) + 2.0 * np.cross(omega, relative))
     reaction = np.empty(6)
