@@ -34,8 +34,8 @@ def skew(a):
 
 @njit(cache=True, inline="always")
 def row_times_column(a0, a1, a2, b0, b1, b2):
-    """sum_k a_k b_k over k = 0, 1, 2, from +0 by fused multiply-adds: the sum a BLAS matrix
-    product forms on a processor with FMA."""
+    """sum_k a_k b_k over k = 0, 1, 2, from +0 by fused multiply-adds (one rounding per term),
+    so that the product's bits depend on no BLAS library."""
     return fma(a2, b2, fma(a1, b1, fma(a0, b0, 0.0)))
 
 
