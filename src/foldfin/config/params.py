@@ -25,6 +25,9 @@ MAX_SEGMENTS = 12
 """The most segments a panel may have: beyond it the beam checks are converged to round-off
 (docs/model.md, "Flexible panels") and every segment only adds cost."""
 
+ADDED_MASS_LAWS = ("strip", "potential")
+"""``panel.added_mass``: the strip law alone, or with the chordwise modes of the bent panel."""
+
 INT64_MAX = 2**63 - 1
 """The largest value of an int field: every int field reaches the compiled (numba) code as a
 signed 64-bit integer, which a larger Python int would overflow there."""
@@ -193,11 +196,18 @@ class FinPanel(_Validated):
     """eta: structural loss factor of the panel material, dimensionless (PLA: Ashby's
     loss-coefficient chart); each bending spring's damping is eta k / omega_1, omega_1 the
     first bending frequency of the clamped panel in air. Read only with ``segments`` > 1."""
+    added_mass: str = "strip"
+    """The fluid's added mass on a bending panel's strips (:data:`ADDED_MASS_LAWS`): "strip",
+    Eqs. 1-2 on each strip's mean normal velocity; "potential", that law plus the
+    acyclic potential-flow added mass ``rho pi (d/2)^2 / m`` per unit span of each chordwise
+    mode ``U_{m-1}``, m >= 3, of the strip's normal velocity (Newman, *Marine
+    Hydrodynamics*, 1977, ch. 4; docs/model.md, "Flexible panels"), which a straight panel
+    never excites. Read only with ``segments`` > 1."""
 
     _positive = ("mass", "span", "root_chord", "tip_chord", "density", "inertia_l",
                  "inertia_c", "inertia_w", "youngs_modulus")
     _nonnegative = ("loss_factor",)
-    _choices = {"material": MATERIAL_NAMES}
+    _choices = {"material": MATERIAL_NAMES, "added_mass": ADDED_MASS_LAWS}
 
     def chord(self, ell: float) -> float:
         """Chord d(l) at span station ``ell`` (m, 0 at the short edge), m (A6)."""

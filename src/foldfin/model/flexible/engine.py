@@ -50,11 +50,14 @@ from foldfin.model.flexible.packing import (
     F_INERTIA,
     F_K,
     F_MASS,
+    F_MODE_COUNT,
+    F_MODES,
     F_N,
     F_N_STRIPS,
     F_SPAN_C,
     F_STRIPS,
     F_WEIGHT,
+    MAX_MODE_ROWS,
 )
 from foldfin.model.kernels.body_hydro import body_fluid_forces
 from foldfin.model.kernels.current import CURRENT_NONE
@@ -130,7 +133,7 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR, WORK_IJW) = range(10)
+ WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE) = range(13)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
@@ -139,7 +142,8 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
             np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
-            np.zeros((3, MAX_COLS)))
+            np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
+            np.zeros((3, MAX_SEGMENTS)), np.zeros(MAX_COLS))
 
 
 @njit(cache=True, inline="always")
@@ -270,6 +274,51 @@ def rigid_terms(y, P, M, f, W):
                     f[int(cols[r])] -= wgt * jv[2, r]
 
 
+@njit(cache=True, inline="always")
+def chord_mode(P, off, i, r, count, points, terms, nc, mode):
+    """Row r of the chordwise added mass of the strip at span station ``i`` (its factor in
+    ``F_MODES``, ``off`` slots into ``P``): fills ``mode[:nc]`` with its partials in nu from
+    those of the ``count`` points' normal velocities and half-chord slopes (``points`` rows
+    q and MAX_SEGMENTS + q) and returns its velocity-product acceleration (m/s^2) and the
+    water's share of its velocity (m/s) from the points' ``terms`` (h, its slope's, the
+    water's normal velocity)."""
+    base = off + F_MODES + (i * MAX_MODE_ROWS + r) * 2 * MAX_SEGMENTS
+    for c in range(nc):
+        acc = 0.0
+        for q in range(count):
+            acc += P[base + q] * points[q, c] + P[base + MAX_SEGMENTS + q] \
+                * points[MAX_SEGMENTS + q, c]
+        mode[c] = acc
+    h, water = 0.0, 0.0
+    for q in range(count):
+        h += P[base + q] * terms[0, q] + P[base + MAX_SEGMENTS + q] * terms[1, q]
+        water += P[base + q] * terms[2, q]
+    return h, water
+
+
+@njit(cache=True, inline="always")
+def store_point(q, nc, half, nx, ny, nz, ux, uy, uz, ex, ey, ez, jv, jw, ax, ay, az, alx, aly,
+                alz, wx, wy, wz, water, points, terms):
+    """Point q of a strip for its chordwise added mass: the partials (in nu) of its normal
+    velocity and of ``half`` (the half-chord, m) times that velocity's slope along the chord,
+    ``Omega . u`` (``e x n = u`` for the segment's chord e, normal n and span u), and the
+    velocity-product parts of both (``alpha . u + (Omega . n) (Omega . e)``; ``Omega`` the
+    segment's angular velocity, ``alpha`` its angular acceleration's velocity-product part),
+    with the water's normal velocity (taken uniform along the segment)."""
+    for c in range(points.shape[1]):
+        if c < nc:
+            points[q, c] = nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c]
+            points[MAX_SEGMENTS + q, c] = half * (ux * jw[0, c] + uy * jw[1, c]
+                                                  + uz * jw[2, c])
+        else:
+            points[q, c] = 0.0
+            points[MAX_SEGMENTS + q, c] = 0.0
+    terms[0, q] = nx * ax + ny * ay + nz * az
+    terms[1, q] = half * (alx * ux + aly * uy + alz * uz
+                          + (wx * nx + wy * ny + wz * nz) * (wx * ex + wy * ey + wz * ez))
+    terms[2, q] = water
+
+
 @njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     """Every Morison strip of the hinge bases and the panels (Eqs. 1-4, 13).
@@ -280,7 +329,10 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     its centre, ``n_j`` its normal), and load the segments as a uniform pressure, so that
     the strip's generalised force is ``F g`` with ``g = sum_j (p_j / d) dv_j/dnu`` and its
     added mass ``mu g g^T`` (docs/model.md, "Flexible panels": a straight panel is loaded
-    exactly as the rigid one).
+    exactly as the rigid one). Under ``panel.added_mass = "potential"`` each strip's
+    chordwise modes m >= 3 (:func:`chord_mode`) add their potential-flow added mass
+    ``rho pi (d/2)^2 dl / m`` (:func:`foldfin.model.flexible.segments.chord_modes`) in the
+    same way, on the partials and acceleration of each row of its factor.
 
     ``assembling``: add each strip's generalised forces to ``f`` and its added mass to ``M``;
     otherwise, with the solved accelerations ``nudot``, add each fin's thrust T_K (N), the
@@ -297,6 +349,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
         W[WORK_RATES]
     gbar = W[WORK_GBAR]
+    points_g, terms, mode = W[WORK_POINTS], W[WORK_POINT_TERMS], W[WORK_MODE]
     hinge_len = P[G_L0] + P[G_L]
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
@@ -314,24 +367,26 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 h = 0.0
                 ucn = 0.0
                 nc_all = 4
+                modes = 0
                 if k < 0:  # a hinge strip: one point, on the hinge normal
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
                     points = 1
                 else:  # a panel strip: a point on each segment it crosses
+                    modes = int(P[F_MODE_COUNT + i])
                     base = F_STRIPS + 5 * row
                     dl = P[base + 3]
                     width = P[G_DS] + P[base + 2] * (P[G_DP] - P[G_DS]) / P[G_L]
                     points = 0
                     while row + points < rows and int(P[F_STRIPS + 5 * (row + points)]) == i:
                         points += 1
-                for _ in range(points):  # one call site: the kinematics compiled once
+                for q in range(points):  # one call site: the kinematics compiled once
                     if k < 0:
                         j, radius, chord = np.int64(0), P[P_NODES + i] * hinge_len, 0.0
                     else:
                         base = F_STRIPS + 5 * row
                         j = int(P[base + 1])
                         radius, chord = P[G_L0] + P[base + 2], 0.5 * P[base + 4]
-                    nc, px, py, _, ax, ay, az, _, _, _, _, _, _ = point_kinematics(
+                    nc, px, py, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
                         y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw)
                     if k < 0:
                         for c in range(nc):
@@ -346,9 +401,16 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                         for c in range(nc):
                             gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
                         h += share * (nx * ax + ny * ay + nz * az)
+                        water = 0.0
                         if flowing:
                             ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
-                            ucn += share * (nx * ubx + ny * uby)
+                            water = nx * ubx + ny * uby
+                            ucn += share * water
+                        if modes > 0:
+                            store_point(q, nc, 0.5 * width, nx, ny, nz, -ct, -st, 0.0,
+                                        frame[0, j, 0], frame[0, j, 1], frame[0, j, 2], jv, jw,
+                                        ax, ay, az, alx, aly, alz, wx, wy, wz, water, points_g,
+                                        terms)
                         row += 1
                     nc_all = max(nc_all, nc)
                 nc = nc_all  # cols holds the longest chain's columns (a strip's last point)
@@ -379,6 +441,28 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
                     outputs[O_POWER_MECH] -= force * vn
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
+                mu_m = 0.25 * math.pi * rho * width * width * dl  # the 1/m are in the factor
+                for r in range(modes):
+                    hm, water = chord_mode(P, 0, i, r, points, points_g, terms, nc, mode)
+                    if assembling:
+                        for a in range(nc):
+                            row_m = int(cols[a])
+                            if a < 3 and not full:  # the mode's resultant at the shaft
+                                proj = mode[0] if a == 0 else (
+                                    mode[1] if a == 1 else P[G_A1] * mode[1] - sy * mode[0])
+                            else:
+                                proj = mode[a]
+                            f[row_m] -= mu_m * proj * hm
+                            for c in range(nc):
+                                M[row_m, int(cols[c])] += mu_m * proj * mode[c]
+                    else:
+                        an, wm = hm, -water
+                        for c in range(nc):
+                            an += mode[c] * nudot[int(cols[c])]
+                            wm += mode[c] * speed(y, P, int(cols[c]))
+                        force = -mu_m * an
+                        outputs[O_THRUST_L + fin] += force * (mode[0] * hx + mode[1] * hy)
+                        outputs[O_POWER_MECH] -= force * wm
 
 
 @njit(cache=True, inline="always")

@@ -14,7 +14,12 @@ offsets ``F_*``, sized for :data:`~foldfin.config.params.MAX_SEGMENTS`, so numba
   the loss factor's dampers on the bending rates, row by row (N m s/rad);
 * ``F_HINGE_I``: the hinge bar's centroidal inertias (about span, z, normal; kg m^2);
 * ``F_STRIPS``: the Morison strips of one panel, rows of (span station, segment, l (m),
-  dl (m), chord portion (m)), :func:`foldfin.model.flexible.segments.strip_rows`.
+  dl (m), chord portion (m)), :func:`foldfin.model.flexible.segments.strip_rows`;
+* ``F_MODE_COUNT`` (per span station): the rows of its strip's chordwise added mass (0 under
+  ``panel.added_mass = "strip"``); ``F_MODES``: per station ``MAX_MODE_ROWS`` rows of
+  ``2 MAX_SEGMENTS``, row r the factor S_r of :func:`foldfin.model.flexible.segments.chord_modes`
+  (dimensionless): its first MAX_SEGMENTS entries act on the points' normal velocities, the
+  next on their half-chord times slope.
 
 The state is the planar state (``layout.STATE_TABLE``, every slot where it is) followed by
 the bending angles ``beta_<K><k>_<j>`` (rad; joint j of panel k of fin K, panels in the
@@ -28,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from foldfin.config.params import MAX_SEGMENTS, Config
-from foldfin.model.flexible.segments import segments
+from foldfin.model.flexible.segments import chord_modes, segments
 from foldfin.model.inertia import part_inertias
 from foldfin.model.layout import N_NU, N_STATE, STATE_TABLE, Slot
 from foldfin.model.packing import MAX_GAUSS, N_P, pack
@@ -52,7 +57,12 @@ F_K = F_WEIGHT + MAX_SEGMENTS
 F_B = F_K + MAX_SEGMENTS
 F_HINGE_I = F_B + MAX_SEGMENTS * MAX_SEGMENTS
 F_STRIPS = F_HINGE_I + 3
-N_P_FLEX = F_STRIPS + 5 * MAX_STRIP_ROWS
+F_MODE_COUNT = F_STRIPS + 5 * MAX_STRIP_ROWS
+F_MODES = F_MODE_COUNT + MAX_GAUSS
+MAX_MODE_ROWS = 2 * MAX_SEGMENTS - 2
+"""Rows of a strip's chordwise added mass: the rank of its quadratic form in the 2 n point
+values and slopes, less the two of a linear normal velocity."""
+N_P_FLEX = F_MODES + MAX_GAUSS * MAX_MODE_ROWS * 2 * MAX_SEGMENTS
 
 
 def pack_flexible(config: Config) -> np.ndarray:
@@ -75,6 +85,14 @@ def pack_flexible(config: Config) -> np.ndarray:
     P[F_B:F_B + (n - 1) ** 2] = seg.damping.ravel()
     P[F_HINGE_I:F_HINGE_I + 3] = part_inertias(config)["hinge"]
     P[F_STRIPS:F_STRIPS + seg.strips.size] = seg.strips.ravel()
+    if config.panel.added_mass == "potential" and n > 1:
+        for i, rows in enumerate(chord_modes(seg.strips, seg.edges)):
+            P[F_MODE_COUNT + i] = rows.shape[0]
+            points = rows.shape[1] // 2
+            for r, row in enumerate(rows):
+                base = F_MODES + (i * MAX_MODE_ROWS + r) * 2 * MAX_SEGMENTS
+                P[base:base + points] = row[:points]
+                P[base + MAX_SEGMENTS:base + MAX_SEGMENTS + points] = row[points:]
     return P
 
 
@@ -109,7 +127,7 @@ def n_nu(config: Config) -> int:
     return N_NU + 4 * n_bending(config)
 
 
-__all__ = ["F_B", "F_CHORD_C", "F_EDGES", "F_HINGE_I", "F_INERTIA", "F_K", "F_MASS", "F_N",
-           "F_N_STRIPS", "F_SPAN_C", "F_STRIPS", "F_WEIGHT", "MAX_STRIP_ROWS", "N_P_FLEX",
-           "PANELS", "bending_slots", "flexible_state_table", "n_bending", "n_nu", "n_state",
-           "pack_flexible"]
+__all__ = ["F_B", "F_CHORD_C", "F_EDGES", "F_HINGE_I", "F_INERTIA", "F_K", "F_MASS",
+           "F_MODES", "F_MODE_COUNT", "F_N", "F_N_STRIPS", "F_SPAN_C", "F_STRIPS", "F_WEIGHT",
+           "MAX_MODE_ROWS", "MAX_STRIP_ROWS", "N_P_FLEX", "PANELS", "bending_slots",
+           "flexible_state_table", "n_bending", "n_nu", "n_state", "pack_flexible"]

@@ -161,6 +161,60 @@ def strip_rows(outline: Outline, edges: np.ndarray, n_gauss: int) -> np.ndarray:
     return np.array(rows, dtype=np.float64).reshape(-1, 5)
 
 
+CHORD_MODES = 64
+"""The Chebyshev modes m = 3 .. CHORD_MODES of a strip's normal velocity that its chordwise
+added mass sums: a bent chain's normal velocity jumps at its kinks, so w_m ~ 1/m and the
+energy's tail beyond M is ~1/(2 M^2) of the kinks' share (1e-4 here)."""
+
+_GAUSS_THETA = np.polynomial.legendre.leggauss(96)
+"""Gauss-Legendre in theta on each segment's arc: sin(m theta) sin(theta) up to m = 64 is
+integrated to round-off."""
+
+
+def chord_modes(strips: np.ndarray, edges: np.ndarray) -> list[np.ndarray]:
+    """The chordwise added mass of each span station's strip (rows of :func:`strip_rows`,
+    segment ``edges``), as the rows S (r, 2 points) of a factor ``Q = S^T S``.
+
+    A strip of chord d (half-chord a, ``s = x / a - 1``) has one point per segment portion,
+    at its centre ``s_j``; segment j's normal velocity is linear along the chord,
+    ``w = v_j + a sigma_j (s - s_j)`` on its arc, ``sigma_j`` its slope (1/s). With
+    ``z = (v_1 .. v_P, a sigma_1 .. a sigma_P)`` the coefficient of ``U_{m-1}`` is
+    ``w_m = A_m z``, ``A_m = (2/pi) int_arc U_{m-1} sqrt(1 - s^2) (1, s - s_j) ds``, and the
+    fluid's energy per unit span beyond the strip law's modes is
+    ``1/2 rho pi a^2 sum_{m >= 3} w_m^2 / m = 1/2 rho pi a^2 z^T Q z`` (Newman, *Marine
+    Hydrodynamics*, 1977, ch. 4). Q's null space holds every linear w (a straight panel),
+    so S has at most 2 P - 2 rows; a station with one point has none."""
+    node, weight = _GAUSS_THETA
+    m = np.arange(3, CHORD_MODES + 1)
+    out = []
+    for i in range(int(strips[-1, 0]) + 1):
+        rows = strips[strips[:, 0] == i]
+        points = rows.shape[0]
+        if points < 2:
+            out.append(np.zeros((0, 2 * points)))
+            continue
+        chord = float(np.sum(rows[:, 4]))
+        lo = edges[rows[:, 1].astype(int)]
+        x = lo + 0.5 * rows[:, 4]
+        centre = 2.0 * x / chord - 1.0
+        A = np.zeros((m.size, 2 * points))
+        for j in range(points):
+            # the arc of the portion [lo_j, lo_j + p_j]: theta from arccos(s_hi) to arccos(s_lo)
+            t_hi = np.arccos(np.clip(2.0 * lo[j] / chord - 1.0, -1.0, 1.0))
+            t_lo = np.arccos(np.clip(2.0 * (lo[j] + rows[j, 4]) / chord - 1.0, -1.0, 1.0))
+            theta = t_lo + 0.5 * (t_hi - t_lo) * (node + 1.0)
+            w = 0.5 * (t_hi - t_lo) * weight
+            # U_{m-1}(s) sqrt(1 - s^2) ds = sin(m theta) sin(theta) dtheta (s = cos theta)
+            kernel = np.sin(np.outer(m, theta)) * (np.sin(theta) * w)
+            A[:, j] = 2.0 / np.pi * kernel.sum(axis=1)
+            A[:, points + j] = 2.0 / np.pi * kernel @ (np.cos(theta) - centre[j])
+        Q = A.T @ (A / m[:, None])
+        lam, vec = np.linalg.eigh(Q)
+        keep = lam > 1e-13 * lam[-1]
+        out.append((np.sqrt(lam[keep]) * vec[:, keep]).T)
+    return out
+
+
 def outline_of(config: Config) -> Outline:
     """The panel outline of ``config``."""
     p = config.panel
@@ -241,5 +295,6 @@ def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
     return float(np.sum(h * np.cos(angles))), float(np.sum(h * np.sin(angles)))
 
 
-__all__ = ["Outline", "Segments", "band_moments", "bending_mass", "bending_stiffness", "outline_of",
-           "chain", "modal_damping", "segments", "stations", "strip_rows", "tip_offset"]
+__all__ = ["CHORD_MODES", "Outline", "Segments", "band_moments", "bending_mass",
+           "bending_stiffness", "chain", "chord_modes", "modal_damping", "outline_of",
+           "segments", "stations", "strip_rows", "tip_offset"]
