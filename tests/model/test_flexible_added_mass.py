@@ -9,7 +9,9 @@ import pytest
 from scipy.linalg import eigh
 
 from foldfin.config import get_config
+from foldfin.model import layout as L
 from foldfin.model.flexible import engine as fe
+from foldfin.model.flexible import spatial as fs
 from foldfin.model.flexible.packing import F_MODE_COUNT, n_nu, n_state, pack_flexible
 from foldfin.model.flexible.segments import CHORD_MODES, segments
 from foldfin.model.layout import G_A1, G_B1, G_BH, G_L0, N_NU, N_OUT, N_STATE, OUTPUT_NAMES
@@ -232,3 +234,77 @@ def test_outputs_carry_the_chordwise_forces(extra, rng):
         if not extra:
             assert out[OUTPUT_NAMES.index("power_mech")] == pytest.approx(-Q @ nu, rel=1e-10,
                                                                           abs=1e-12)
+
+
+# --- the six-DOF bending engine -------------------------------------------------------------
+
+SIX_DOF = {"body3d.dynamics": "six-dof", "options.coupling": "full", "panel.material": "TPU",
+           "body3d.tilt_left": 0.3, "body3d.tilt_right": -0.2}
+
+
+def spatial(n, law):
+    config = get_config("paper").with_overrides({**SIX_DOF, "panel.segments": n,
+                                                 "panel.added_mass": law})
+    return config, fs.pack_spatial_flexible(config), initial_discrete(config), fs.n_nu(config)
+
+
+def spatial_state(rng, config):
+    y = np.zeros(len(fs.spatial_flexible_state_table(config)))
+    y[L.K_X:L.K_X + 3] = rng.normal(size=3) * [1.0, 1.0, 0.1] - [0, 0, 0.3]
+    q = rng.normal(size=4)
+    y[L.K_QUATERNION:L.K_QUATERNION + 4] = q / np.linalg.norm(q)
+    y[L.K_Q_FIN:L.K_Q_FIN + 6] = rng.uniform(-1, 1, 6)
+    y[L.K_NU:L.K_NU + 6] = rng.normal(size=6) * [0.2, 0.1, 0.1, 0.5, 0.5, 0.5]
+    y[L.K_FIN_RATES:L.K_FIN_RATES + 6] = rng.normal(size=6) * 3.0
+    y[L.K_BETA_L:L.K_BETA_L + 2] = rng.uniform(-0.4, 0.4, 2)
+    y[L.N_SPATIAL_STATE:] = rng.normal(size=y.size - L.N_SPATIAL_STATE) * 0.5
+    return y
+
+
+def spatial_terms(P, D, size, y):
+    M, f = np.zeros((size, size)), np.zeros(size)
+    fs.terms(0.3, y, P, D, fs.new_work(size), M, f)
+    return M, f
+
+
+def test_six_dof_one_segment_is_bitwise_the_same_under_either_law(rng):
+    config, P1, D, size = spatial(1, "strip")
+    _, P2, _, _ = spatial(1, "potential")
+    for _ in range(4):
+        y = spatial_state(rng, config)
+        M1, f1 = spatial_terms(P1, D, size, y)
+        M2, f2 = spatial_terms(P2, D, size, y)
+        np.testing.assert_array_equal(M1, M2)
+        np.testing.assert_array_equal(f1, f2)
+
+
+def test_six_dof_straight_panel_on_moving_tilted_shafts_is_loaded_alike(rng):
+    # the tilt servos move the shafts (their rates and accelerations enter every point's
+    # velocity and velocity-product acceleration, and the slopes' through Omega and alpha):
+    # a straight panel moving rigidly still has a linear normal velocity and acceleration
+    # along each chord, so the modes vanish (round-off as in the planar test)
+    config, P1, D, size = spatial(4, "strip")
+    _, P2, _, _ = spatial(4, "potential")
+    for _ in range(4):
+        y = spatial_state(rng, config)
+        y[L.N_SPATIAL_STATE:] = 0.0
+        M1, f1 = spatial_terms(P1, D, size, y)
+        M2, f2 = spatial_terms(P2, D, size, y)
+        rigid = L.N_SPATIAL_NU
+        np.testing.assert_allclose(M2[:, :rigid], M1[:, :rigid], rtol=0,
+                                   atol=1e-12 * abs(M1).max())
+        np.testing.assert_allclose(f2, f1, rtol=0, atol=1e-12 * abs(f1).max())
+        assert np.all(np.diag(M2)[rigid:] > np.diag(M1)[rigid:])
+
+
+def test_six_dof_added_part_is_symmetric_positive_semidefinite(rng):
+    config, P1, D, size = spatial(4, "strip")
+    _, P2, _, _ = spatial(4, "potential")
+    for _ in range(4):
+        y = spatial_state(rng, config)
+        M1, _ = spatial_terms(P1, D, size, y)
+        M2, _ = spatial_terms(P2, D, size, y)
+        added = M2 - M1
+        np.testing.assert_allclose(added, added.T, rtol=0, atol=64 * EPS * abs(M1).max())
+        assert np.linalg.eigvalsh(added).min() > -64 * EPS * abs(M1).max()
+        assert abs(added).max() > 1e-8  # the bent panels do load the water

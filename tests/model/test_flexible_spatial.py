@@ -8,7 +8,7 @@
 * The planar flexible robot is its special case: untilted, neutral, the centre of gravity
   under the centre of buoyancy, the slider centred, at up-down symmetric fin and bending
   states the planar rows' accelerations are the planar flexible engine's and heave, roll and
-  pitch stay at rest.
+  pitch stay at rest, under either ``panel.added_mass``.
 * A short 3-D run with bending panels: it swims, the bending channels move, and with the
   shafts untilted it stays at its depth.
 """
@@ -93,10 +93,12 @@ def test_stiff_limit_is_the_six_dof_robot(coupling, rng):
                                    atol=1e-11)
 
 
+@pytest.mark.parametrize("law", ["strip", "potential"])
 @pytest.mark.parametrize("coupling", ["paper", "full"])
-def test_the_planar_flexible_robot_is_its_special_case(coupling, rng):
+def test_the_planar_flexible_robot_is_its_special_case(coupling, law, rng):
     base = get_config("paper")
     config = base.with_overrides({"options.coupling": coupling, "body3d.cg_z": 0.0,
+                                  "panel.added_mass": law,
                                   "panel.density": base.fluid.density,
                                   "panel.segments": 3, "panel.material": "custom",
                                   "body3d.dynamics": "six-dof"})

@@ -143,7 +143,7 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
             np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
-            np.zeros((3, MAX_SEGMENTS)), np.zeros(MAX_COLS))
+            np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS))
 
 
 @njit(cache=True, inline="always")
@@ -279,9 +279,8 @@ def chord_mode(P, off, i, r, count, points, terms, nc, mode):
     """Row r of the chordwise added mass of the strip at span station ``i`` (its factor in
     ``F_MODES``, ``off`` slots into ``P``): fills ``mode[:nc]`` with its partials in nu from
     those of the ``count`` points' normal velocities and half-chord slopes (``points`` rows
-    q and MAX_SEGMENTS + q) and returns its velocity-product acceleration (m/s^2) and the
-    water's share of its velocity (m/s) from the points' ``terms`` (h, its slope's, the
-    water's normal velocity)."""
+    q and MAX_SEGMENTS + q) and returns its velocity-product acceleration (m/s^2) and its
+    velocity relative to the water (m/s) from the points' ``terms`` (:func:`store_point`)."""
     base = off + F_MODES + (i * MAX_MODE_ROWS + r) * 2 * MAX_SEGMENTS
     for c in range(nc):
         acc = 0.0
@@ -289,22 +288,24 @@ def chord_mode(P, off, i, r, count, points, terms, nc, mode):
             acc += P[base + q] * points[q, c] + P[base + MAX_SEGMENTS + q] \
                 * points[MAX_SEGMENTS + q, c]
         mode[c] = acc
-    h, water = 0.0, 0.0
+    h, relative = 0.0, 0.0
     for q in range(count):
         h += P[base + q] * terms[0, q] + P[base + MAX_SEGMENTS + q] * terms[1, q]
-        water += P[base + q] * terms[2, q]
-    return h, water
+        relative += P[base + q] * (terms[3, q] - terms[2, q]) \
+            + P[base + MAX_SEGMENTS + q] * terms[4, q]
+    return h, relative
 
 
 @njit(cache=True, inline="always")
 def store_point(q, nc, half, nx, ny, nz, ux, uy, uz, ex, ey, ez, jv, jw, ax, ay, az, alx, aly,
-                alz, wx, wy, wz, water, points, terms):
+                alz, wx, wy, wz, velocity, water, points, terms):
     """Point q of a strip for its chordwise added mass: the partials (in nu) of its normal
     velocity and of ``half`` (the half-chord, m) times that velocity's slope along the chord,
     ``Omega . u`` (``e x n = u`` for the segment's chord e, normal n and span u), and the
     velocity-product parts of both (``alpha . u + (Omega . n) (Omega . e)``; ``Omega`` the
     segment's angular velocity, ``alpha`` its angular acceleration's velocity-product part),
-    with the water's normal velocity (taken uniform along the segment)."""
+    and the values: the point's normal ``velocity`` and the water's ``water`` (m/s, taken
+    uniform along the segment), and ``half`` times the slope (m/s): ``terms`` rows 0 .. 4."""
     for c in range(points.shape[1]):
         if c < nc:
             points[q, c] = nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c]
@@ -317,6 +318,8 @@ def store_point(q, nc, half, nx, ny, nz, ux, uy, uz, ex, ey, ez, jv, jw, ax, ay,
     terms[1, q] = half * (alx * ux + aly * uy + alz * uz
                           + (wx * nx + wy * ny + wz * nz) * (wx * ex + wy * ey + wz * ez))
     terms[2, q] = water
+    terms[3, q] = velocity
+    terms[4, q] = half * (wx * ux + wy * uy + wz * uz)
 
 
 @njit(cache=True)
@@ -407,10 +410,14 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                             water = nx * ubx + ny * uby
                             ucn += share * water
                         if modes > 0:
+                            velocity = 0.0
+                            for c in range(nc):
+                                velocity += (nx * jv[0, c] + ny * jv[1, c]
+                                             + nz * jv[2, c]) * speed(y, P, int(cols[c]))
                             store_point(q, nc, 0.5 * width, nx, ny, nz, -ct, -st, 0.0,
                                         frame[0, j, 0], frame[0, j, 1], frame[0, j, 2], jv, jw,
-                                        ax, ay, az, alx, aly, alz, wx, wy, wz, water, points_g,
-                                        terms)
+                                        ax, ay, az, alx, aly, alz, wx, wy, wz, velocity, water,
+                                        points_g, terms)
                         row += 1
                     nc_all = max(nc_all, nc)
                 nc = nc_all  # cols holds the longest chain's columns (a strip's last point)
@@ -443,7 +450,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
                 mu_m = 0.25 * math.pi * rho * width * width * dl  # the 1/m are in the factor
                 for r in range(modes):
-                    hm, water = chord_mode(P, 0, i, r, points, points_g, terms, nc, mode)
+                    hm, wm = chord_mode(P, 0, i, r, points, points_g, terms, nc, mode)
                     if assembling:
                         for a in range(nc):
                             row_m = int(cols[a])
@@ -456,10 +463,9 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                             for c in range(nc):
                                 M[row_m, int(cols[c])] += mu_m * proj * mode[c]
                     else:
-                        an, wm = hm, -water
+                        an = hm
                         for c in range(nc):
                             an += mode[c] * nudot[int(cols[c])]
-                            wm += mode[c] * speed(y, P, int(cols[c]))
                         force = -mu_m * an
                         outputs[O_THRUST_L + fin] += force * (mode[0] * hx + mode[1] * hy)
                         outputs[O_POWER_MECH] -= force * wm

@@ -33,6 +33,7 @@ from foldfin.model.flexible.packing import (
     F_INERTIA,
     F_K,
     F_MASS,
+    F_MODE_COUNT,
     F_N,
     F_N_STRIPS,
     F_SPAN_C,
@@ -111,7 +112,7 @@ MAX_COLS = 9 + MAX_SEGMENTS
 rates."""
 J_THETA = N_SPATIAL_BODY
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR, WORK_IJW) = range(10)
+ WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE) = range(13)
 
 
 def pack_spatial_flexible(config: Config) -> np.ndarray:
@@ -141,7 +142,9 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units)."""
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)), np.zeros((2, MAX_SEGMENTS, 3)),
-            np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS), np.zeros((3, MAX_COLS)))
+            np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS), np.zeros((3, MAX_COLS)),
+            np.zeros((2 * MAX_SEGMENTS, MAX_COLS)), np.zeros((5, MAX_SEGMENTS)),
+            np.zeros(MAX_COLS))
 
 
 @njit(cache=True, inline="always")
@@ -315,10 +318,11 @@ def fin_terms(y, P, M, f, W, rot, rates):
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
     """The Morison strips of the hinge bases and the panels with the full 3-D velocity
     relative to the water, as :func:`foldfin.model.flexible.engine.strip_pass` (the strip's
-    law on its mean normal motion); with the paper's coupling the body rows take the force at
-    the shaft (Eq. 12 in 3-D). Not assembling: each fin's thrust along its hinge normal, the
-    power into the water and the drag powers into ``outputs``, and returns the vertical
-    thrust (N)."""
+    law on its mean normal motion, and under ``panel.added_mass = "potential"`` its chordwise
+    modes' added mass, the prescribed tilt's share in their velocity and acceleration); with
+    the paper's coupling the body rows take the force at the shaft (Eq. 12 in 3-D). Not
+    assembling: each fin's thrust along its hinge normal, the power into the water and the
+    drag powers into ``outputs``, and returns the vertical thrust (N)."""
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
     rows = int(flex(P, F_N_STRIPS))
@@ -327,6 +331,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
     cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
         W[WORK_RATES]
     gbar = W[WORK_GBAR]
+    points_g, terms, mode = W[WORK_POINTS], W[WORK_POINT_TERMS], W[WORK_MODE]
     hinge_len = P[G_L0] + P[G_L]
     thrust_z = 0.0
     for fin in range(2):
@@ -347,6 +352,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                 h = 0.0
                 ucn = 0.0  # the mean normal velocity of the water, then of the strip
                 vn = 0.0
+                modes, points = 0, 0
                 if k < 0:
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
                     nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
@@ -364,13 +370,17 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     dl = flex(P, base + 3)
                     width = P[G_DS] + flex(P, base + 2) * (P[G_DP] - P[G_DS]) / P[G_L]
                     nc_all = 7
+                    modes = int(flex(P, F_MODE_COUNT + i))
+                    if modes > 0:
+                        th_c, th_s = math.cos(th), math.sin(th)
+                        ux, uy, uz = tilt(cb, sb, -th_c, -th_s, 0.0)
                     while row < rows and int(flex(P, F_STRIPS + 5 * row)) == i:
                         base = F_STRIPS + 5 * row
                         j = int(flex(P, base + 1))
                         share = flex(P, base + 4) / width
                         nx, ny, nz = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1],
                                           frame[1, j, 2])
-                        nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
+                        nc, px, py, pz, ax, ay, az, alx, aly, alz, wpx, wpy, wpz, vx, vy, vz = \
                             point_kinematics(y, P, fin, k, j, P[G_L0] + flex(P, base + 2),
                                              0.5 * flex(P, base + 4), frame, frates, cols, jv,
                                              jw, tr)
@@ -378,9 +388,19 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                             gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
                         h += share * (nx * ax + ny * ay + nz * az)
                         vn += share * (nx * vx + ny * vy + nz * vz)
+                        water = 0.0
                         if flowing:
                             u_c = rigid.water_in_body(P, y, rot, (px, py, pz))
-                            ucn += share * (nx * u_c[0] + ny * u_c[1] + nz * u_c[2])
+                            water = nx * u_c[0] + ny * u_c[1] + nz * u_c[2]
+                            ucn += share * water
+                        if modes > 0:
+                            ex, ey, ez = tilt(cb, sb, frame[0, j, 0], frame[0, j, 1],
+                                              frame[0, j, 2])
+                            flat.store_point(points, nc, 0.5 * width, nx, ny, nz, ux, uy, uz,
+                                             ex, ey, ez, jv, jw, ax, ay, az, alx, aly, alz, wpx,
+                                             wpy, wpz, nx * vx + ny * vy + nz * vz, water,
+                                             points_g, terms)
+                        points += 1
                         nc_all = max(nc_all, nc)
                         row += 1
                     nc = nc_all
@@ -414,6 +434,35 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     thrust += force * (gbar[0] * hx + gbar[1] * hy + gbar[2] * hz)
                     outputs[O_POWER_MECH] -= force * vn
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
+                mu_m = 0.25 * math.pi * rho * width * width * dl  # the 1/m are in the factor
+                for r in range(modes):
+                    hm, wm = flat.chord_mode(P, OFF_FLEX, i, r, points, points_g, terms, nc,
+                                             mode)
+                    if assembling:
+                        mx, my, mz = mode[0], mode[1], mode[2]
+                        for a in range(nc):
+                            row_m = int(cols[a])
+                            if a < 6 and not full:  # the mode's resultant at the shaft
+                                if a < 3:
+                                    proj = mode[a]
+                                elif a == 3:
+                                    proj = sy * mz
+                                elif a == 4:
+                                    proj = -P[G_A1] * mz
+                                else:
+                                    proj = P[G_A1] * my - sy * mx
+                            else:
+                                proj = mode[a]
+                            f[row_m] -= mu_m * proj * hm
+                            for c in range(nc):
+                                M[row_m, int(cols[c])] += mu_m * proj * mode[c]
+                    else:
+                        an = hm
+                        for c in range(nc):
+                            an += mode[c] * nudot[int(cols[c])]
+                        force = -mu_m * an
+                        thrust += force * (mode[0] * hx + mode[1] * hy + mode[2] * hz)
+                        outputs[O_POWER_MECH] -= force * wm
         if not assembling:
             outputs[O_THRUST_L + fin] = thrust
             outputs[O_THRUST_X] += thrust * cb * math.sin(th)
