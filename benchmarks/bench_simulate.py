@@ -29,7 +29,8 @@ after the planar one: ``single_run_3d_s`` and ``ratio_3d`` (its time over the pl
 then the same robot with bending TPU panels of 4 segments (``panel.segments = 4``):
 ``single_run_flex4_s`` and ``ratio_flex4`` (per simulated second); then that run with the
 Rosenbrock-W method (``solver.method = "ros34pw2"``), timed once after its warm-up run (it
-takes about ten times DOPRI5's steps on TPU): ``single_run_flex4_w_s``.
+takes about ten times DOPRI5's steps on TPU): ``single_run_flex4_w_s``; and the DOPRI5 run
+with the chordwise added mass (``panel.added_mass = "potential"``): ``ratio_flex4_potential``.
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
@@ -98,12 +99,14 @@ def reference_run(config, t_end):
     return t_out, np.array(states), time.perf_counter() - start
 
 
-def best_run(config, repeats):
+def best_run(config, repeats, warm=True):
     """(the best wall time of ``repeats`` runs of ``config`` in s, the last run's result),
-    compiled and cached before it is timed."""
+    compiled and cached before it is timed (``warm``: by a run of its own; otherwise its
+    kernels are an earlier run's)."""
     from foldfin.simulation import simulate
 
-    simulate(config)
+    if warm:
+        simulate(config)
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -199,6 +202,13 @@ def main():
     print(f"flexible, ROS34PW2: {single_w:.4f} s for {flex_duration:g} s simulated ("
           f"{run_w.stats['n_steps']} steps against DOPRI5's {run_flex.stats['n_steps']}), "
           f"{single_w / single_flex:.2f} x the DOPRI5 run; it swims {run_w['X'][-1]:.4f} m")
+    # the same kernels as the DOPRI5 run's, other parameters: no warm-up run
+    single_p, run_p = best_run(flex.with_overrides({"panel.added_mass": "potential"}),
+                               args.repeats, warm=False)
+    ratio_p = (single_p / flex_duration) / (single / duration)
+    print(f"flexible, chordwise added mass (panel.added_mass = potential): {single_p:.4f} s "
+          f"({run_p.stats['n_steps']} steps against {run_flex.stats['n_steps']}), {ratio_p:.2f} "
+          f"x the rigid run per simulated second; it swims {run_p['X'][-1]:.4f} m")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
@@ -207,7 +217,8 @@ def main():
                       "ratio_3d": round(single_3d / single, 3),
                       "single_run_flex4_s": round(single_flex, 4),
                       "ratio_flex4": round(ratio_flex, 3),
-                      "single_run_flex4_w_s": round(single_w, 4)}))
+                      "single_run_flex4_w_s": round(single_w, 4),
+                      "ratio_flex4_potential": round(ratio_p, 3)}))
 
 
 if __name__ == "__main__":

@@ -27,7 +27,7 @@ FIGURES = {
     "bench_simulate": {"single_run_s", "reference_s", "speedup", "first_call_s",
                        "tight_rel_diff", "reference_err_global", "duration_s",
                        "single_run_3d_s", "ratio_3d", "single_run_flex4_s", "ratio_flex4",
-                       "single_run_flex4_w_s"},
+                       "single_run_flex4_w_s", "ratio_flex4_potential"},
     "bench_sweep": {"runs_per_s", "cores", "runs", "busy"},
     "bench_track": {"fps", "pos_rms_mm", "heading_rms_deg", "led_frame_err"},
     "bench_tune": {"evals_per_s", "hv", "improvement"},
