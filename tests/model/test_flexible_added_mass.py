@@ -164,8 +164,9 @@ def test_clamped_modes_in_still_water_drop_as_the_theory_predicts():
     # one panel clamped at its hinge, straight, at rest: the bending block of M and the
     # springs. The expected frequencies: the air mass of the beam module plus the strip
     # law's added mass and the Chebyshev modes of the joints' lever shapes max(x - x_i, 0)
-    # from the closed-form arc integrals (tests/support/panel_points.py), all m up to 400;
-    # they agree with the engine's 64 modes to the tail (measured 2e-6)
+    # from the closed-form arc integrals (tests/support/panel_points.py): with the engine's
+    # 64 modes they are its frequencies to round-off (measured 4e-15), and the tail beyond
+    # them moves the frequencies by 2.3e-6 (400 modes)
     config, P, D, size = flexible(4, "potential")
     _, PS, _, _ = flexible(4, "strip")
     seg = segments(config)
@@ -175,9 +176,10 @@ def test_clamped_modes_in_still_water_drop_as_the_theory_predicts():
     MS, _ = terms(PS, D, size, np.zeros(n_state(config)), t=0.0)
     water = np.sqrt(eigh(K, M[block, block], eigvals_only=True))
     strip = np.sqrt(eigh(K, MS[block, block], eigvals_only=True))
-    expected = np.sqrt(eigh(K, MS[block, block] + lever_added_mass(config, seg, 400),
-                            eigvals_only=True))
-    np.testing.assert_allclose(water, expected, rtol=1e-4)
+    for modes, rtol in ((CHORD_MODES, 1e-12), (400, 1e-5)):
+        expected = np.sqrt(eigh(K, MS[block, block] + lever_added_mass(config, seg, modes),
+                                eigvals_only=True))
+        np.testing.assert_allclose(water, expected, rtol=rtol)
     # the first mode's shape is nearly linear along each strip's chord: it keeps its
     # frequency (measured 0.993 of the strip law's); the kinked higher modes load the water,
     # 455 against 754 and 4576 against 6122 rad/s for TPU n = 4
