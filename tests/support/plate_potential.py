@@ -68,19 +68,3 @@ def closed_form_energy(w, a: float, rho: float, modes: int) -> float:
     wm = coefficients(w, modes)
     m = np.arange(1, modes + 1)
     return float(0.5 * np.sum(rho * np.pi * a**2 * wm**2 / m))
-
-
-def interpolated_modes(s_points, values, first: int = 3) -> np.ndarray:
-    """The coefficients w_first .. w_P of the polynomial of degree P - 1 through the P points
-    ``(s_points, values)`` (``values`` (P, ...): velocities or their partials), by
-    ``numpy.polynomial`` fitting and Gauss-Chebyshev projection."""
-    s_points = np.asarray(s_points, dtype=float)
-    values = np.asarray(values, dtype=float)
-    count = s_points.size
-    flat = values.reshape(count, -1)
-    out = []
-    for column in flat.T:
-        poly = np.polynomial.Polynomial.fit(s_points, column, count - 1, domain=[-1, 1],
-                                            window=[-1, 1])
-        out.append(coefficients(poly, count)[first - 1:])
-    return np.array(out).T.reshape((max(count - first + 1, 0),) + values.shape[1:])
