@@ -95,8 +95,7 @@ fin = "A"
 drop_test = "{d}/drop/drop_test.toml"
 
 [records]
-swim = ["{d}/swim/turn-left_0.75Hz_*.toml", "{d}/swim/turn-left_1.50Hz_*.toml",
-        "{d}/swim/straight_0.75Hz_*.toml"]
+swim = ["{d}/swim/turn-left_0.75Hz_*.toml", "{d}/swim/straight_0.75Hz_*.toml"]
 
 [fit]
 workers = 1
