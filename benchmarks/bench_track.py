@@ -19,8 +19,9 @@
 
 ``--quick`` films 2 s of a turn at 2 Hz (four strokes, the shortest run the simulator takes)
 instead of 20 s at 0.75 Hz, films the bench at 30 fps instead of 240, leaves out the
-tracking's warm-up pass (its frames per second then count OpenCV's first calls) and the
-end-to-end part: the same code in seconds.
+tracking's warm-up pass (its frames per second then count OpenCV's first calls), the two
+re-trackings with the known points as clicked and exact, and the end-to-end part: the same
+code in seconds.
 
 Last line, one JSON object: ``{"fps": <r>, "pos_rms_mm": <e>, "heading_rms_deg": <e>,
 "led_frame_err": <n>}``.
@@ -119,14 +120,16 @@ def _rms_px(diff: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(diff ** 2, axis=1))))
 
 
-def part_swim(folder: Path, frequency: float, duration: float, *, warm: bool = True
+def part_swim(folder: Path, frequency: float, duration: float, *, full: bool = True
               ) -> tuple[float, float, float, float]:
+    """(frames/s, position RMS mm, heading RMS deg, LED onset error in frames) of the swim;
+    ``full`` False (``--quick``) leaves out the warm-up pass and the two comparisons."""
     print(f"1. swim: turn-left {frequency:g} Hz, {duration:g} s, 640 x 480 at 30 fps")
     start = time.perf_counter()
     truth = film_swim(folder, "turn-left", frequency, lead_s=0.62, seed=11, duration=duration)
     print(f"   filmed {truth.frame.size} frames in {time.perf_counter() - start:.1f} s")
     spec = load_track_spec(truth.sidecar)
-    if warm:
+    if full:
         track_video(truth.video, spec)  # warm: OpenCV's and scipy's first calls load code
     start = time.perf_counter()
     track = track_video(truth.video, spec)
@@ -147,14 +150,15 @@ def part_swim(folder: Path, frequency: float, duration: float, *, warm: bool = T
     print(f"   known points: clicked {_rms_px(clicked - true_px):.3f} px RMS from the true "
           f"pixels, refined on the video {_rms_px(refined - true_px):.3f} px (moved "
           + ", ".join(f"{d:.2f}" for d in np.linalg.norm(refined - clicked, axis=1)) + " px)")
-    cpos, chead, _, _ = swim_errors(truth, track_video(
-        truth.video, dataclasses.replace(spec, refine=False)))
-    print(f"   the same with the known points as clicked (refine = false): position RMS "
-          f"{cpos:.3f} mm, heading RMS {chead:.3f} deg")
-    exact = dataclasses.replace(spec, refine=False, points_px=tuple(map(tuple, true_px)))
-    epos, ehead, _, _ = swim_errors(truth, track_video(truth.video, exact))
-    print(f"   the same with the known points exact (no click error): position RMS "
-          f"{epos:.3f} mm, heading RMS {ehead:.3f} deg: the rest is the homography's")
+    if full:  # the two comparisons that split the error
+        cpos, chead, _, _ = swim_errors(truth, track_video(
+            truth.video, dataclasses.replace(spec, refine=False)))
+        print(f"   the same with the known points as clicked (refine = false): position RMS "
+              f"{cpos:.3f} mm, heading RMS {chead:.3f} deg")
+        exact = dataclasses.replace(spec, refine=False, points_px=tuple(map(tuple, true_px)))
+        epos, ehead, _, _ = swim_errors(truth, track_video(truth.video, exact))
+        print(f"   the same with the known points exact (no click error): position RMS "
+              f"{epos:.3f} mm, heading RMS {ehead:.3f} deg: the rest is the homography's")
     blob = film_swim(folder, "turn-left", frequency, lead_s=0.62, seed=12, markers=False,
                      duration=duration)
     start = time.perf_counter()
@@ -268,7 +272,7 @@ def main() -> None:
     folder.mkdir(parents=True, exist_ok=True)
     try:
         fps, pos, head, led = part_swim(folder, *((2.0, 2.0) if args.quick else (0.75, 20.0)),
-                                        warm=not args.quick)
+                                        full=not args.quick)
         part_bench(folder, BenchCamera(fps=30.0) if args.quick else BenchCamera())
         if args.e2e and not args.quick:
             part_e2e(folder, args.workers)

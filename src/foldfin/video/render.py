@@ -31,6 +31,7 @@ known points carry a click error (``click_noise_px``), as a person's would.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -247,8 +248,10 @@ def lighting_map(width: int, height: int, strength: float) -> np.ndarray:
     return (1.0 - strength * d ** 1.5)[..., None].astype(np.float32)
 
 
+@functools.lru_cache(maxsize=4)
 def _floor(camera: TankCamera) -> np.ndarray:
-    """The albedo of the static scene (float32 BGR), 2 x supersampled then averaged."""
+    """The albedo of the static scene (float32 BGR, read-only), 2 x supersampled then
+    averaged; kept per camera, since every film of one camera starts from it."""
     s = 2
     w, h = camera.width * s, camera.height * s
     u, v = np.meshgrid((np.arange(w) + 0.5) / s - 0.5, (np.arange(h) + 0.5) / s - 0.5)
@@ -265,6 +268,7 @@ def _floor(camera: TankCamera) -> np.ndarray:
     cv = cv2()
     img = cv.resize(img, (camera.width, camera.height), interpolation=cv.INTER_AREA)
     _fiducials(img, camera)
+    img.flags.writeable = False
     return img
 
 
