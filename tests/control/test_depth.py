@@ -8,10 +8,12 @@ examples/course_square_3d.toml are behind ``slow``."""
 import copy
 import json
 import math
+import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
+from course_text import given_turns
 from typer.testing import CliRunner
 
 from foldfin import cli
@@ -274,7 +276,13 @@ def test_the_square_holds_its_depth(spatial_kernels_compiled):
 def test_a_tuning_case_gives_back_the_depth_course_through_json(example, spatial_kernels_compiled):
     # a tuning worker rebuilds the course from the store's JSON: without its depth task it
     # would swim the planar robot
+    # (the square's turns given, not measured: its depth task is what the JSON must carry)
     from foldfin.control.tuning import case_course, case_point
 
-    course = load_course(EXAMPLES / example)
+    path = EXAMPLES / example
+    text = path.read_text()
+    if 'turn_radius_m = "auto"' in text:
+        text = given_turns(text)
+    course = course_from_dict(tomllib.loads(text), str(path), EXAMPLES)
+    assert course.depth is not None
     assert case_course(json.loads(json.dumps(case_point(course, {})))) == course

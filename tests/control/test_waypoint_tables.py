@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from course_text import given_turns
 
 from foldfin.control import run_course
 from foldfin.control.course import course_from_dict
@@ -32,9 +33,10 @@ def test_the_planar_square_is_the_same_course_in_both_forms():
 
 
 def test_the_square_at_depth_runs_bitwise_the_same_in_both_forms(spatial_kernels_compiled):
-    # examples/course_square_3d.toml over its first 2 s (the first leg and its depth loop): the
-    # same Course must give the same run; a longer run would prove nothing more
-    text = (EXAMPLES / "course_square_3d.toml").read_text()
+    # examples/course_square_3d.toml over its first 2 s (the first leg and its depth loop), its
+    # turns given, not measured (the forms of the waypoints are what differs): the same Course
+    # must give the same run; a longer run would prove nothing more
+    text = given_turns((EXAMPLES / "course_square_3d.toml").read_text())
     doc = tomllib.loads(text.replace("time_limit = 150.0", "time_limit = 2.0"))
     tabled_text = re.sub(r"(?m)^waypoints = .*$", "", text) + "".join(
         f"\n[[waypoint]]\nx = {x!r}\ny = {y!r}\ndepth = {d!r}\n" for x, y, d in doc["waypoints"])
