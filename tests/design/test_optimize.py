@@ -170,9 +170,11 @@ def test_an_impossible_constraint_exits_1_saying_no_design_is_feasible(tmp_path)
 
 
 def test_a_store_of_another_design_problem_is_refused_untouched(tmp_path):
+    # the store and the tables are what a refusal could touch (the report, its reference runs
+    # and figures, are written from them only after the store is opened)
     out = tmp_path / "out"
     assert invoke(write(tmp_path), "--out", out, "--workers", 1, "--budget", 4,
-                  "--no-progress").exit_code == 0
+                  "--no-progress", "--no-report").exit_code == 0
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     other = write(tmp_path, DESIGN.replace("high = 4.0", "high = 5.0"), "OTHER.toml")
     assert_refused(invoke(other, "--out", out, "--no-progress"),
