@@ -25,7 +25,10 @@ DESIGN = {
 
 @pytest.fixture(scope="module")
 def cluster():
-    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+    # one worker process: the results' way back through the scheduler is the sweep's
+    # (foldfin.sweep.dask_run), whose out-of-order completion on two workers
+    # tests/sweep/test_dask.py checks; a second worker here only paid its own start
+    with distributed.LocalCluster(n_workers=1, processes=True, threads_per_worker=1,
                                   dashboard_address=":0", silence_logs=logging.ERROR) as cluster:
         yield cluster
 
