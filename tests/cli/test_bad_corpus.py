@@ -11,7 +11,9 @@ Every case runs in-process through :data:`foldfin.cli.app` (click's runner, stdo
 captured apart, the exit status the one the command exits with). One case of each input-file
 kind (the name's first word: config, fit, sidecar, sweep) also runs as a subprocess, the whole
 path from ``python -m foldfin.cli`` down, and must print and exit exactly as in-process: that
-proves the in-process runs stand for the real command line.
+proves the in-process runs stand for the real command line. By default only the config kind's
+runs so (a fresh process that loads the command line alone); the other kinds' commands import
+the simulators before they refuse, about a second each, and are marked slow.
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ CASES = {name: case for f in CASE_FILES for name, case in tomllib.loads(f.read_t
 KINDS = {name.split("_")[0] for name in CASES}
 SUBPROCESS = sorted({name.split("_")[0]: name for name in sorted(CASES, reverse=True)}.values())
 """The first case of each kind (in name order), also run as a subprocess."""
+DEFAULT_SUBPROCESS = "config"
+"""The kind whose subprocess runs by default: its command refuses before loading a simulator."""
 ENV = {"COLUMNS": "200"}
 
 
@@ -131,7 +135,16 @@ def test_a_bad_file_is_refused_in_one_line_and_nothing_is_written(tmp_path, monk
     _check_refused(name, case, _in_process(case.args))
 
 
-@pytest.mark.parametrize("name", SUBPROCESS)
+def test_the_default_subprocess_kind_is_one_of_the_kinds():
+    assert sum(name.split("_")[0] == DEFAULT_SUBPROCESS for name in SUBPROCESS) == 1
+
+
+# slow (but the config kind's): the cheaper twin is the config kind's case, the same
+# ``python -m foldfin.cli`` path (entry point, real streams, exit status) in a fresh process,
+# with every kind's refusal checked in-process by test_a_bad_file_is_refused_in_one_line_...
+@pytest.mark.parametrize("name", [
+    name if name.split("_")[0] == DEFAULT_SUBPROCESS else pytest.param(name, marks=pytest.mark.slow)
+    for name in SUBPROCESS])
 def test_python_m_foldfin_cli_refuses_as_in_process(tmp_path, monkeypatch, name):
     case = _prepare(tmp_path, name)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path), **ENV}
