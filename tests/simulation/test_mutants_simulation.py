@@ -10,12 +10,14 @@ def test_the_reference_engine_puts_each_sample_where_it_falls_and_counts_its_eva
     # two. Each sample of the reference holds the state at its own time, never the state at
     # its segment's end (up to 1/40 s later, while the hinges swing through 1 rad in a
     # stroke of 1/16 s: about 0.1-0.5 rad away), so it equals the compiled engine's to
-    # 1e-3 rad: both integrate to rtol 1e-6, and the folding hinge's non-smooth stiffness
-    # leaves them 1.5e-4 rad apart after four strokes (measured)
+    # 1e-3 rad: both integrate to rtol 1e-5 (560 evaluations of the reference's numpy
+    # right-hand side, against 900 at the default 1e-6), and the folding hinge's non-smooth
+    # stiffness leaves them 1.9e-4 rad apart after four strokes (measured; 1.5e-4 at 1e-6)
     import numpy as np
 
     config = get_config("paper", "T2").with_overrides({
-        "drive.frequency": 16.0, "run.duration": 0.25, "run.sample_rate": 40.0})
+        "drive.frequency": 16.0, "run.duration": 0.25, "run.sample_rate": 40.0,
+        "solver.rtol": 1e-5})
     ref = simulate(config, engine_name="reference")
     fast = simulate(config)
     assert ref.status == fast.status == "success", (ref.message, fast.message)
