@@ -55,6 +55,13 @@ LAYERS_OF_TOY = {"low": 0, "mid": 1, "mid_b": 1, "cli": 2}
      "lazy"),
     # a sub-package nobody gave a layer
     ({"new/d.py": "x = 1\n"}, "layer"),
+    # an upward import for type checkers only, and one in a method: statements nested in
+    # statements count as the module's own
+    ({"low/a.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                  "    from pkg.mid.b import f\n", "mid/b.py": "def f(): pass\n"}, "upward"),
+    ({"mid/b.py": "class C:\n    def f(self):\n        try:\n"
+                  "            from pkg.low.a import g\n        finally:\n            pass\n",
+      "low/a.py": "def g(): pass\n"}, "lazy"),
 ])
 def test_the_checker_catches_each_defect(tmp_path, files, rule):
     root = _package(tmp_path, files)

@@ -73,6 +73,19 @@ def _resolve(source: str, is_package: bool, level: int, module: str | None) -> s
     return ".".join(base + ([module] if module else []))
 
 
+def _import_statements(node: ast.AST, lazy: bool):
+    """The import statements under ``node`` in source order, each with whether it sits inside
+    a function. An import is a statement, and no statement sits inside an expression (a
+    lambda's body is one), so the expressions, most of a generated module's nodes, are
+    skipped."""
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, (ast.Import, ast.ImportFrom)):
+            yield child, lazy
+        elif not isinstance(child, ast.expr):
+            yield from _import_statements(
+                child, lazy or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)))
+
+
 def imports_of(root: Path, package: str = "foldfin") -> tuple[list[Import], set[str]]:
     """Every import of ``package``'s own modules in the tree under ``root``, and the set of
     the package's module names."""
@@ -82,14 +95,7 @@ def imports_of(root: Path, package: str = "foldfin") -> tuple[list[Import], set[
     for path in files:
         source = module_name(root, path)
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        lazy_nodes: set[int] = set()
-        for node in ast.walk(tree):
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
-                for inner in ast.walk(node):
-                    if inner is not node:
-                        lazy_nodes.add(id(inner))
-        for node in ast.walk(tree):
-            lazy = id(node) in lazy_nodes
+        for node, lazy in _import_statements(tree, False):
             if isinstance(node, ast.Import):
                 for alias in node.names:
                     if alias.name.split(".")[0] == package:
