@@ -252,6 +252,11 @@ def test_reproduce_refuses_a_huge_duration(tmp_path, no_study, quick):
     assert not out.exists()
 
 
+# slow: the cheaper twins are test_reproduce_refuses_a_huge_duration above (the same refusal
+# in-process, failing if any run starts) and tests/cli/test_bad_corpus.py's default subprocess
+# case (the ``python -m foldfin.cli`` path: entry point, real streams, exit 2); this one pays
+# the studies' imports in a fresh process
+@pytest.mark.slow
 def test_reproduce_entry_point_refuses_a_huge_duration(tmp_path):
     # The real entry point (sys.exit path), where --duration 1e9 once failed in pandas.
     out = tmp_path / "o"
