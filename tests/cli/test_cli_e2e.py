@@ -1,10 +1,10 @@
 """The command line end to end, with the real simulator, as a user runs it.
 
-The turning run goes through ``python -m foldfin.cli`` in a subprocess, the path a user takes;
-the other runs call :data:`foldfin.cli.app` in-process (click's runner: stdout and stderr
-captured apart, the exit status the command's own), the same commands without an
-interpreter's start each. ``tests/cli/test_bad_corpus.py`` proves that both paths print and
-exit alike.
+The runs call :data:`foldfin.cli.app` in-process (click's runner: stdout and stderr captured
+apart, the exit status the command's own), the same commands without an interpreter's start
+each; the turning run also goes through ``python -m foldfin.cli`` in a subprocess, the path a
+user takes (slow: it pays the simulator's imports in a fresh process).
+``tests/cli/test_bad_corpus.py`` proves that both paths print and exit alike.
 """
 
 import json
@@ -40,9 +40,13 @@ def foldfin(*args):
                            stderr=result.stderr)
 
 
-def test_simulate_json_turning():
-    out = foldfin_subprocess("simulate", "--mode", "turn-left", "--frequency", "1.5",
-                             "--duration", "8", "--json")
+# slow (the subprocess): the cheaper twin is the same run in-process, with
+# test_bad_corpus.py's default case for the ``python -m foldfin.cli`` path of ``simulate``
+@pytest.mark.parametrize("run", [
+    "in_process", pytest.param("subprocess", marks=pytest.mark.slow)])
+def test_simulate_json_turning(run):
+    out = {"in_process": foldfin, "subprocess": foldfin_subprocess}[run](
+        "simulate", "--mode", "turn-left", "--frequency", "1.5", "--duration", "8", "--json")
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert all(k in data for k in REQUIRED)
