@@ -175,8 +175,11 @@ def test_free_kane_tree_at_a_fixed_tilt_keeps_its_energy_and_kirchhoff_invariant
         m, c = kane_terms(CONFIG, y)
         return np.concatenate([x[N_Q_FIN + 6:], np.linalg.solve(m, -c)])
 
-    sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([y0[fins], y0[speeds]]),
-                    method="DOP853", rtol=1e-12, atol=1e-12, t_eval=np.linspace(0, 1, 11))
+    # half a second: a mutant drifts as far as over a whole second (measured: 5.7e-4 against
+    # 5.5e-4 for a velocity product 1 % off, 6.0e-8 against 6.3e-8 for M's diagonal 1e-6
+    # relative off), at a quarter of the CPU
+    sol = solve_ivp(rhs, (0.0, 0.5), np.concatenate([y0[fins], y0[speeds]]),
+                    method="DOP853", rtol=1e-12, atol=1e-12, t_eval=np.linspace(0, 0.5, 11))
     assert sol.success
     start = invariants(y0)
     drift = 0.0
@@ -184,8 +187,8 @@ def test_free_kane_tree_at_a_fixed_tilt_keeps_its_energy_and_kirchhoff_invariant
         y = y0.copy()
         y[fins], y[speeds] = x[:N_Q_FIN], x[N_Q_FIN:]
         drift = max(drift, np.max(np.abs(invariants(y) - start) / np.abs(start)))
-    # DOP853 at rtol 1e-12 over the ~100 steps of 1 s of fin motion (rates up to 5 rad/s):
-    # a global error of order 1e-11 (measured 3e-14); 1e-9 leaves room for round-off in M's
+    # DOP853 at rtol 1e-12 over 0.5 s of fin motion (rates up to 5 rad/s): a global error of
+    # order 1e-11 (measured 3e-14); 1e-9 leaves room for round-off in M's
     # solve (condition about 1e6: panels of 1e-7 kg m^2 against a 1 kg body) and fails a
     # velocity product 1 % off (5.6e-4) or a mass matrix off by 1e-6 on its diagonal (5e-7)
     assert drift < 1e-9, drift
@@ -246,8 +249,12 @@ def test_free_kane_tree_with_moving_tilts_keeps_kirchhoff_invariants():
         return np.array([np.linalg.norm(p), p @ h])
 
     x0 = np.concatenate([y0[fins], y0[speeds]])
-    sol = solve_ivp(rhs, (0.0, 1.0), x0, method="DOP853", rtol=1e-12, atol=1e-12,
-                    t_eval=np.linspace(0, 1, 11))
+    # 0.5 s, 3/8 of a tilt period: a mutant still drifts 1e5 times the bound or more
+    # (measured over 0.5 s, and 1 s: tilt rates 1 % off 9.9e-5, 7.1e-4; tilt accelerations
+    # 1 % off 1.9e-4, 1.7e-4; dropped 1.8e-2, 1.7e-2; a velocity product 1 % off 1.1e-3 both),
+    # at a third of the CPU
+    sol = solve_ivp(rhs, (0.0, 0.5), x0, method="DOP853", rtol=1e-12, atol=1e-12,
+                    t_eval=np.linspace(0, 0.5, 11))
     assert sol.success
     start = kirchhoff(0.0, x0)
     drift = max(np.max(np.abs(kirchhoff(t, x) - start) / np.abs(start))
