@@ -322,6 +322,24 @@ def store_point(q, nc, half, nx, ny, nz, ux, uy, uz, ex, ey, ez, jv, jw, ax, ay,
     terms[4, q] = half * (wx * ux + wy * uy + wz * uz)
 
 
+@njit(cache=True, inline="always")
+def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
+    """A strip's load on the generalised speeds whose partials along its normal motion are
+    ``g`` (its mean, or one chordwise mode): ``force`` (N) along them in ``f`` and ``mass``
+    (kg) as ``mass g g^T`` in ``M``. With the paper's coupling the body rows take the
+    resultant at the shaft (Eq. 12): surge ``g_x``, sway ``g_y``, yaw ``a_1 g_y - s_y g_x``
+    (``s_y`` the fin's shaft offset, m; ``a_1`` the shaft's distance ahead, m)."""
+    for r in range(nc):
+        row = int(cols[r])
+        if r < 3 and not full:
+            proj = g[0] if r == 0 else (g[1] if r == 1 else a1 * g[1] - sy * g[0])
+        else:
+            proj = g[r]
+        f[row] += proj * force
+        for c in range(nc):
+            M[row, int(cols[c])] += mass * proj * g[c]
+
+
 @njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     """Every Morison strip of the hinge bases and the panels (Eqs. 1-4, 13).
@@ -427,19 +445,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
                 if assembling:
-                    base_force = drag - mu * h
-                    # the body rows of the paper's coupling: the strip's resultant at the shaft
-                    # (Eq. 12), along the mean normal the body-velocity partials give
-                    bx, by = gbar[0], gbar[1]
-                    for r in range(nc):
-                        row_m = int(cols[r])
-                        if r < 3 and not full:
-                            proj = bx if r == 0 else (by if r == 1 else P[G_A1] * by - sy * bx)
-                        else:
-                            proj = gbar[r]
-                        f[row_m] += proj * base_force
-                        for c in range(nc):
-                            M[row_m, int(cols[c])] += mu * proj * gbar[c]
+                    load_along(M, f, cols, nc, gbar, drag - mu * h, mu, sy, P[G_A1], full)
                 else:
                     an = h
                     for c in range(nc):
@@ -452,16 +458,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 for r in range(modes):
                     hm, wm = chord_mode(P, 0, i, r, points, points_g, terms, nc, mode)
                     if assembling:
-                        for a in range(nc):
-                            row_m = int(cols[a])
-                            if a < 3 and not full:  # the mode's resultant at the shaft
-                                proj = mode[0] if a == 0 else (
-                                    mode[1] if a == 1 else P[G_A1] * mode[1] - sy * mode[0])
-                            else:
-                                proj = mode[a]
-                            f[row_m] -= mu_m * proj * hm
-                            for c in range(nc):
-                                M[row_m, int(cols[c])] += mu_m * proj * mode[c]
+                        load_along(M, f, cols, nc, mode, -mu_m * hm, mu_m, sy, P[G_A1], full)
                     else:
                         an = hm
                         for c in range(nc):

@@ -314,6 +314,32 @@ def fin_terms(y, P, M, f, W, rot, rates):
                                                   + gz * jv[2, r])
 
 
+@njit(cache=True, inline="always")
+def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
+    """A strip's load on the generalised speeds whose partials along its normal motion are
+    ``g`` (its mean, or one chordwise mode): ``force`` (N) along them in ``f`` and ``mass``
+    (kg) as ``mass g g^T`` in ``M``. With the paper's coupling the body rows take the
+    resultant at the shaft (Eq. 12 in 3-D): the force ``g_x, g_y, g_z`` and its moment about
+    the origin, roll ``s_y g_z``, pitch ``-a_1 g_z``, yaw ``a_1 g_y - s_y g_x`` (``s_y`` the
+    fin's shaft offset, m; ``a_1`` the shaft's distance ahead, m)."""
+    for r in range(nc):
+        row = int(cols[r])
+        if r < 6 and not full:
+            if r < 3:
+                proj = g[r]
+            elif r == 3:
+                proj = sy * g[2]
+            elif r == 4:
+                proj = -a1 * g[2]
+            else:
+                proj = a1 * g[1] - sy * g[0]
+        else:
+            proj = g[r]
+        f[row] += proj * force
+        for c in range(nc):
+            M[row, int(cols[c])] += mass * proj * g[c]
+
+
 @njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
     """The Morison strips of the hinge bases and the panels with the full 3-D velocity
@@ -408,24 +434,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
                 if assembling:
-                    base_force = drag - mu * h
-                    bx, by, bz = gbar[0], gbar[1], gbar[2]
-                    for r in range(nc):
-                        row_m = int(cols[r])
-                        if r < 6 and not full:  # the force at the shaft (Eq. 12 in 3-D)
-                            if r < 3:
-                                proj = gbar[r]
-                            elif r == 3:
-                                proj = sy * bz
-                            elif r == 4:
-                                proj = -P[G_A1] * bz
-                            else:
-                                proj = P[G_A1] * by - sy * bx
-                        else:
-                            proj = gbar[r]
-                        f[row_m] += proj * base_force
-                        for c in range(nc):
-                            M[row_m, int(cols[c])] += mu * proj * gbar[c]
+                    load_along(M, f, cols, nc, gbar, drag - mu * h, mu, sy, P[G_A1], full)
                 else:
                     an = h
                     for c in range(nc):
@@ -439,23 +448,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     hm, wm = flat.chord_mode(P, OFF_FLEX, i, r, points, points_g, terms, nc,
                                              mode)
                     if assembling:
-                        mx, my, mz = mode[0], mode[1], mode[2]
-                        for a in range(nc):
-                            row_m = int(cols[a])
-                            if a < 6 and not full:  # the mode's resultant at the shaft
-                                if a < 3:
-                                    proj = mode[a]
-                                elif a == 3:
-                                    proj = sy * mz
-                                elif a == 4:
-                                    proj = -P[G_A1] * mz
-                                else:
-                                    proj = P[G_A1] * my - sy * mx
-                            else:
-                                proj = mode[a]
-                            f[row_m] -= mu_m * proj * hm
-                            for c in range(nc):
-                                M[row_m, int(cols[c])] += mu_m * proj * mode[c]
+                        load_along(M, f, cols, nc, mode, -mu_m * hm, mu_m, sy, P[G_A1], full)
                     else:
                         an = hm
                         for c in range(nc):
