@@ -366,7 +366,9 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
         be = y[K_BETA_L + fin]
         cb, sb = math.cos(be), math.sin(be)
         tr = (rates[2 * fin], rates[2 * fin + 1])
-        hx, hy, hz = tilt(cb, sb, math.sin(th), -math.cos(th), 0.0)
+        ct, st = math.cos(th), math.sin(th)
+        hx, hy, hz = tilt(cb, sb, st, -ct, 0.0)  # the hinge normal
+        ux, uy, uz = tilt(cb, sb, -ct, -st, 0.0)  # the span axis (the chordwise modes')
         thrust = 0.0
         for k in range(-1, 2):
             row = 0
@@ -397,9 +399,6 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     width = P[G_DS] + flex(P, base + 2) * (P[G_DP] - P[G_DS]) / P[G_L]
                     nc_all = 7
                     modes = int(flex(P, F_MODE_COUNT + i))
-                    if modes > 0:
-                        th_c, th_s = math.cos(th), math.sin(th)
-                        ux, uy, uz = tilt(cb, sb, -th_c, -th_s, 0.0)
                     while row < rows and int(flex(P, F_STRIPS + 5 * row)) == i:
                         base = F_STRIPS + 5 * row
                         j = int(flex(P, base + 1))
@@ -458,8 +457,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                         outputs[O_POWER_MECH] -= force * wm
         if not assembling:
             outputs[O_THRUST_L + fin] = thrust
-            outputs[O_THRUST_X] += thrust * cb * math.sin(th)
-            thrust_z -= thrust * sb * math.sin(th)
+            outputs[O_THRUST_X] += thrust * cb * st
+            thrust_z -= thrust * sb * st
     return thrust_z
 
 
