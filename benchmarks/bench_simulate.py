@@ -37,10 +37,10 @@ alternate (planar, six-DOF, planar, ...), ``--repeats`` pairs, and the ratio is 
 the pairs' ratios. A shared machine's speed drifts by tens of per cent within a minute; the two
 runs of a pair are timed seconds apart, so the drift between them is small and the median
 discards the pairs it caught, where a ratio of two minima taken a minute apart carries the
-whole drift. The bending panels' runs take seconds each (at most 2, each after a planar run):
+whole drift. The bending panels' runs take seconds each (at most 2 after a warm-up run):
 ``ratio_flex4`` is the least of their times per simulated second over the least planar run's,
-since a planar run timed right after one of them starts on caches it took over (about 1.5
-times its time) and would flatter a pair's ratio. ``single_run_s``, ``single_run_3d_s`` and
+not a pair's, since a planar run timed right after one of them starts on caches it took over
+(about 1.5 times its time) and would flatter the pair. ``single_run_s``, ``single_run_3d_s`` and
 ``single_run_flex4_s`` are the minima of their runs' times (the planar one over its pairs
 with the six-DOF robot).
 
@@ -219,15 +219,14 @@ def main():
                   if args.quick else {})
     flex = config.with_overrides({"panel.segments": 4, "panel.material": "TPU", **quick_flex})
     flex_duration = flex.run.duration
-    # the bending-panel ratio from minima: the planar run that follows a run of seconds starts
-    # on caches the long run took over (0.15 s against 0.10 s measured), which would flatter
-    # a pair's ratio by a third, while a drift within a run of seconds averages out
-    flex_pairs = min(args.repeats, 2)
-    times_rigid, times_flex, _, run_flex = paired_runs(config, flex, flex_pairs)
-    single_flex = min(times_flex)
-    ratio_flex = (single_flex / flex_duration) / (min(times + times_rigid) / duration)
+    # the bending-panel ratio from minima, not pairs: a planar run that follows a run of
+    # seconds starts on caches the long run took over (0.15 s against 0.10 s measured), which
+    # would flatter a pair's ratio by a third, while a drift within a run of seconds averages out
+    flex_runs = min(args.repeats, 2)
+    single_flex, run_flex = best_run(flex, flex_runs)
+    ratio_flex = (single_flex / flex_duration) / (single / duration)
     print(f"flexible:  {single_flex:.4f} s for {flex_duration:g} s simulated (4 TPU segments a "
-          f"panel, best of {flex_pairs}; {run_flex.stats['n_steps']} steps against "
+          f"panel, best of {flex_runs}; {run_flex.stats['n_steps']} steps against "
           f"{result.stats['n_steps']} in {duration:g} s), {ratio_flex:.2f} x the rigid run per "
           f"simulated second (the least of each); it swims "
           f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m in {duration:g} s")
@@ -239,7 +238,7 @@ def main():
     # secondary figure, ~1.5 times the DOPRI5 run's time)
     single_p, run_p = best_run(flex.with_overrides({"panel.added_mass": "potential"}), 1,
                                warm=False)
-    ratio_p = (single_p / flex_duration) / (min(times + times_rigid) / duration)
+    ratio_p = (single_p / flex_duration) / (single / duration)
     print(f"flexible, chordwise added mass (panel.added_mass = potential): {single_p:.4f} s "
           f"({run_p.stats['n_steps']} steps against {run_flex.stats['n_steps']}), {ratio_p:.2f} "
           f"x the rigid run per simulated second; it swims {run_p['X'][-1]:.4f} m")
