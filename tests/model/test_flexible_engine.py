@@ -119,7 +119,7 @@ def test_energy_is_conserved_with_the_fluid_off(conservative_run):
                          np.zeros(result.time.size) for name in names])
     nb = config.panel.segments - 1
     k = segments(config).stiffness
-    b = PF[F_B:F_B + nb]  # the bending dampers the engine uses (eta k / omega_1)
+    B = PF[F_B:F_B + nb * nb].reshape(nb, nb)  # the modal dampers the engine uses, row by row
     energy = np.zeros(result.time.size)
     loss = np.zeros(result.time.size)  # the dampers' power, W
     for i, y in enumerate(Y):
@@ -134,7 +134,7 @@ def test_energy_is_conserved_with_the_fluid_off(conservative_run):
         rates = y[N_STATE + 4 * nb:].reshape(4, nb)
         loss[i] = (config.joint.damping * np.sum(y[[13, 14, 16, 17]] ** 2)
                    + config.actuator.damping * (y[12] ** 2 + y[15] ** 2)
-                   + np.sum(b * rates**2))
+                   + np.einsum("pi,ij,pj->", rates, B, rates))
 
     def integral(x):
         return np.concatenate([[0.0], np.cumsum(np.diff(result.time) * 0.5 * (x[1:] + x[:-1]))])
@@ -143,10 +143,12 @@ def test_energy_is_conserved_with_the_fluid_off(conservative_run):
     dissipated = integral(loss)
     assert dissipated[-1] > 0.01 * work[-1]  # the dampers take a share worth checking
     drift = energy - energy[0] - (work - dissipated)
-    # rtol 1e-10 makes the integration error negligible; the trapezoid rule on the 400 Hz
-    # samples of power_in and of the dampers' power (smooth signals at 0.75 Hz with the
-    # 30-300 Hz bending in them) bounds the balance at about 1e-3 of the work done
-    assert np.max(np.abs(drift)) < 2e-3 * np.max(np.abs(work))
+    # rtol 1e-10 makes the integration error negligible; what is left is the trapezoid rule
+    # on the 400 Hz samples of power_in and of the dampers' power (smooth signals at 0.75 Hz
+    # with the 30-300 Hz bending in them): 2.3e-5 of the work done, measured, a property of
+    # the samples, not of the platform's round-off. The bending dampers' power is 1.5e-3 of
+    # it, so the bound catches an error of 7 % in it (left out of the balance, it fails)
+    assert np.max(np.abs(drift)) < 1e-4 * np.max(np.abs(work))
     assert trapezoid(result["power_in"], result.time) > 0  # the motors did work
 
 

@@ -194,8 +194,9 @@ class FinPanel(_Validated):
     ``segments`` > 1."""
     loss_factor: float = 0.02
     """eta: structural loss factor of the panel material, dimensionless (PLA: Ashby's
-    loss-coefficient chart); each bending spring's damping is eta k / omega_1, omega_1 the
-    first bending frequency of the clamped panel in air. Read only with ``segments`` > 1."""
+    loss-coefficient chart); the bending dampers give every mode of the clamped panel in air
+    the damping ratio eta / 2 (``flexible.segments.modal_damping``; docs/model.md, "Loss
+    factor -> modal dampers"). Read only with ``segments`` > 1."""
     added_mass: str = "strip"
     """The fluid's added mass on a bending panel's strips (:data:`ADDED_MASS_LAWS`): "strip",
     Eqs. 1-2 on each strip's mean normal velocity; "potential", that law plus the
