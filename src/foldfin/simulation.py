@@ -39,6 +39,7 @@ from foldfin.integrators.driver import (
 from foldfin.model import engine
 from foldfin.model.flexible import engine as flexible_engine
 from foldfin.model.flexible import spatial as spatial_flexible
+from foldfin.model.flexible.modes import check_span
 from foldfin.model.flexible.packing import (
     flexible_state_table,
     n_bending,
@@ -415,11 +416,14 @@ def check_state(y0, config: Config | None = None) -> np.ndarray:
     """``y0`` as a new float64 state vector (SI units) of the model ``config`` runs
     (``layout.N_STATE``, ``N_SPATIAL_STATE`` for the six-DOF robot, or the flexible robot's
     :func:`~foldfin.model.flexible.packing.n_state`); ValueError unless it
-    has that many values, all finite."""
+    has that many values, all finite, and, under ``panel.modes`` > 0, its bending angles and
+    rates lie in the kept modes' span (:func:`foldfin.model.flexible.modes.check_span`)."""
     n = N_STATE if config is None else len(state_table(config))
     y = np.array(y0, dtype=np.float64)
     if y.shape != (n,) or not np.all(np.isfinite(y)):
         raise ValueError(f"y0: expected {n} finite values, got {y0!r}")
+    if config is not None and flexible(config):
+        check_span(config, y, N_SPATIAL_STATE if spatial(config) else N_STATE)
     return y
 
 

@@ -203,10 +203,17 @@ class FinPanel(_Validated):
     mode ``U_{m-1}``, m >= 3, of the strip's normal velocity (Newman, *Marine
     Hydrodynamics*, 1977, ch. 4; docs/model.md, "Flexible panels"), which a straight panel
     never excites. Read only with ``segments`` > 1."""
+    modes: int = 0
+    """The bending modes each panel keeps, dimensionless count: 0 keeps every one of the
+    chain's ``segments`` - 1; 1 .. ``segments`` - 1 keep the lowest ``modes`` mass-normalised
+    modes of the clamped straight panel in air, the bending angles constrained to
+    ``beta = Phi_k eta`` (Rayleigh-Ritz, assumed modes: Shabana, *Dynamics of Multibody
+    Systems*, 3rd ed., 2005, ch. 5; docs/model.md, "Flexible panels", "Choice: the lowest
+    clamped modes"). Read only with ``segments`` > 1."""
 
     _positive = ("mass", "span", "root_chord", "tip_chord", "density", "inertia_l",
                  "inertia_c", "inertia_w", "youngs_modulus")
-    _nonnegative = ("loss_factor",)
+    _nonnegative = ("loss_factor", "modes")
     _choices = {"material": MATERIAL_NAMES, "added_mass": ADDED_MASS_LAWS}
 
     def chord(self, ell: float) -> float:
@@ -256,6 +263,9 @@ class FinPanel(_Validated):
         if not 1 <= self.segments <= MAX_SEGMENTS:
             raise ValueError(f"panel.segments: must be from 1 to {MAX_SEGMENTS}, got "
                              f"{shown(self.segments)}")
+        if self.segments > 1 and self.modes > self.segments - 1:
+            raise ValueError(f"panel.modes: must be from 0 to panel.segments - 1 = "
+                             f"{self.segments - 1}, got {shown(self.modes)}")
         if self.tip_chord == self.root_chord:
             raise ValueError(f"panel.tip_chord: must differ from root_chord for a trapezoid, "
                              f"got {shown(self.tip_chord)}")
@@ -776,6 +786,10 @@ class Config:
             raise ValueError("options.inertia: a panel of panel.segments > 1 takes each "
                              "segment's inertia from its share of the plate ('geometry'); "
                              "Table II gives only the whole panel's, got 'table'")
+        if self.panel.segments > 1 and self.panel.modes > 0 \
+                and self.solver.method == "ros34pw2":
+            raise ValueError(f"panel.modes: the implicit 'ros34pw2' runs every bending mode "
+                             f"(panel.modes = 0), got {shown(self.panel.modes)}")
 
     @property
     def hinge_length(self) -> float:

@@ -23,10 +23,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigh
 
 from foldfin.config.params import Config
-from foldfin.model.flexible.segments import Segments, bending_mass, segments
+from foldfin.model.flexible.segments import Segments, bending_mass, clamped_modes, segments
 
 
 @dataclass(frozen=True)
@@ -44,8 +43,7 @@ class ClampedPanel:
     def modes(self) -> tuple[np.ndarray, np.ndarray]:
         """Undamped natural frequencies (rad/s, ascending) and mass-normalised mode shapes
         (columns)."""
-        lam, vec = eigh(self.stiffness, self.mass)
-        return np.sqrt(lam), vec
+        return clamped_modes(self.mass, np.diag(self.stiffness))
 
     def tip_deflection(self, beta: np.ndarray) -> np.ndarray:
         """The tip's normal deflection (m) at small bending angles ``beta`` (rad; the last axis

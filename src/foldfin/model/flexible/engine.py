@@ -43,12 +43,14 @@ from foldfin.model.engine import (
     solve_in_place,
 )
 from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
+from foldfin.model.flexible.modes import solve_modes
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
     F_HINGE_I,
     F_INERTIA,
     F_K,
+    F_KEEP,
     F_MASS,
     F_MODE_COUNT,
     F_MODES,
@@ -546,6 +548,17 @@ def solve_arrow(P, M, f, x):
             x[p] = acc / M[p, p]
 
 
+@njit(cache=True, inline="always")
+def solve(P, M, f, x):
+    """Solve ``M x = f`` into ``x`` (both overwritten): on every bending mode
+    (:func:`solve_arrow`), or on the lowest ``panel.modes`` clamped ones
+    (:func:`foldfin.model.flexible.modes.solve_modes`)."""
+    if int(P[F_KEEP]) > 0:
+        solve_modes(P, 0, N_NU, M, f, x)
+    else:
+        solve_arrow(P, M, f, x)
+
+
 @njit(cache=True)
 def rhs(t, y, P, D, W, out):
     """dy/dt of the flexible robot's state (:mod:`foldfin.model.flexible.packing`)."""
@@ -605,7 +618,7 @@ def stiff_slots(P):
 @njit(cache=True, inline="always")
 def derivative(y, P, M, f, nudot, out):
     """dy/dt into ``out`` from the assembled ``M nu' = f`` (both overwritten)."""
-    solve_arrow(P, M, f, nudot)
+    solve(P, M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
@@ -632,7 +645,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     (``layout.OUTPUT_TABLE``) of the flexible robot."""
     M, f = W[WORK_M], W[WORK_F]
     tau_l, tau_r = assemble(t, y, P, D, M, f, W)
-    solve_arrow(P, M, f, nudot)
+    solve(P, M, f, nudot)
     j = locked_fin(P)
     if j >= 0:
         if j == J_THETA_L_DOT:

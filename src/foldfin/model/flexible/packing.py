@@ -19,7 +19,12 @@ offsets ``F_*``, sized for :data:`~foldfin.config.params.MAX_SEGMENTS`, so numba
   ``panel.added_mass = "strip"``); ``F_MODES``: per station ``MAX_MODE_ROWS`` rows of
   ``2 MAX_SEGMENTS``, row r the factor S_r of :func:`foldfin.model.flexible.segments.chord_modes`
   (dimensionless): its first MAX_SEGMENTS entries act on the points' normal velocities, the
-  next on their half-chord times slope.
+  next on their half-chord times slope;
+* ``F_KEEP``: the bending modes each panel keeps (``panel.modes``; 0 every one);
+  ``F_PHI``: their shapes, the mass-normalised clamped modes of the straight panel in air
+  (:func:`foldfin.model.flexible.segments.panel_modes`, rad per unit modal coordinate),
+  ``(MAX_SEGMENTS - 1)`` x ``(MAX_SEGMENTS - 1)`` row by row, row a the joint, column i the
+  mode (:mod:`foldfin.model.flexible.modes`).
 
 The state is the planar state (``layout.STATE_TABLE``, every slot where it is) followed by
 the bending angles ``beta_<K><k>_<j>`` (rad; joint j of panel k of fin K, panels in the
@@ -33,7 +38,7 @@ from __future__ import annotations
 import numpy as np
 
 from foldfin.config.params import MAX_SEGMENTS, Config
-from foldfin.model.flexible.segments import chord_modes, segments
+from foldfin.model.flexible.segments import chord_modes, panel_modes, segments
 from foldfin.model.inertia import part_inertias
 from foldfin.model.layout import N_NU, N_STATE, STATE_TABLE, Slot
 from foldfin.model.packing import MAX_GAUSS, N_P, pack
@@ -62,7 +67,9 @@ F_MODES = F_MODE_COUNT + MAX_GAUSS
 MAX_MODE_ROWS = 2 * MAX_SEGMENTS - 2
 """Rows of a strip's chordwise added mass: the rank of its quadratic form in the 2 n point
 values and slopes, less the two of a linear normal velocity."""
-N_P_FLEX = F_MODES + MAX_GAUSS * MAX_MODE_ROWS * 2 * MAX_SEGMENTS
+F_KEEP = F_MODES + MAX_GAUSS * MAX_MODE_ROWS * 2 * MAX_SEGMENTS
+F_PHI = F_KEEP + 1
+N_P_FLEX = F_PHI + (MAX_SEGMENTS - 1) ** 2
 
 
 def pack_flexible(config: Config) -> np.ndarray:
@@ -93,6 +100,12 @@ def pack_flexible(config: Config) -> np.ndarray:
                 base = F_MODES + (i * MAX_MODE_ROWS + r) * 2 * MAX_SEGMENTS
                 P[base:base + points] = row[:points]
                 P[base + MAX_SEGMENTS:base + MAX_SEGMENTS + points] = row[points:]
+    keep = config.panel.modes if n > 1 else 0
+    P[F_KEEP] = keep
+    if keep > 0:
+        phi = panel_modes(seg)[1]
+        for a in range(n - 1):
+            P[F_PHI + a * (MAX_SEGMENTS - 1):F_PHI + a * (MAX_SEGMENTS - 1) + n - 1] = phi[a]
     return P
 
 
@@ -127,7 +140,7 @@ def n_nu(config: Config) -> int:
     return N_NU + 4 * n_bending(config)
 
 
-__all__ = ["F_B", "F_CHORD_C", "F_EDGES", "F_HINGE_I", "F_INERTIA", "F_K", "F_MASS",
-           "F_MODES", "F_MODE_COUNT", "F_N", "F_N_STRIPS", "F_SPAN_C", "F_STRIPS", "F_WEIGHT",
-           "MAX_MODE_ROWS", "MAX_STRIP_ROWS", "N_P_FLEX", "PANELS", "bending_slots",
+__all__ = ["F_B", "F_CHORD_C", "F_EDGES", "F_HINGE_I", "F_INERTIA", "F_K", "F_KEEP", "F_MASS",
+           "F_MODES", "F_MODE_COUNT", "F_N", "F_N_STRIPS", "F_PHI", "F_SPAN_C", "F_STRIPS",
+           "F_WEIGHT", "MAX_MODE_ROWS", "MAX_STRIP_ROWS", "N_P_FLEX", "PANELS", "bending_slots",
            "flexible_state_table", "n_bending", "n_nu", "n_state", "pack_flexible"]

@@ -283,9 +283,26 @@ def modal_damping(mass: np.ndarray, stiffness: np.ndarray, loss_factor: float) -
     and turn the chain's short end segments into a stiff, overdamped mode."""
     if mass.size == 0:
         return np.zeros((0, 0))
-    lam, phi = eigh(np.diag(stiffness), mass)
+    omega, phi = clamped_modes(mass, stiffness)
     shape = mass @ phi
-    return shape @ np.diag(loss_factor * np.sqrt(lam)) @ shape.T
+    return shape @ np.diag(loss_factor * omega) @ shape.T
+
+
+def clamped_modes(mass: np.ndarray, stiffness: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The clamped straight panel's modes in air: the natural frequencies omega (rad/s,
+    ascending, (n-1)) and the mass-normalised mode shapes Phi ((n-1) x (n-1), columns,
+    ``Phi^T M Phi = I``) of ``(K, M)``, ``M`` the bending ``mass`` (:func:`bending_mass`,
+    kg m^2) and ``K = diag(stiffness)`` (N m/rad). The loss factor's dampers
+    (:func:`modal_damping`) and the reduction to the lowest modes (``panel.modes``,
+    :mod:`foldfin.model.flexible.modes`) both use them."""
+    lam, phi = eigh(np.diag(stiffness), mass)
+    return np.sqrt(lam), phi
+
+
+def panel_modes(seg: Segments) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`clamped_modes` of the panel of segments ``seg`` (at least 2)."""
+    return clamped_modes(bending_mass(seg.edges, seg.mass, seg.centroid_chord, seg.inertia),
+                         seg.stiffness)
 
 
 def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
@@ -296,5 +313,5 @@ def tip_offset(edges: np.ndarray, angles: np.ndarray) -> tuple[float, float]:
 
 
 __all__ = ["CHORD_MODES", "Outline", "Segments", "band_moments", "bending_mass",
-           "bending_stiffness", "chain", "chord_modes", "modal_damping", "outline_of",
-           "segments", "stations", "strip_rows", "tip_offset"]
+           "bending_stiffness", "chain", "chord_modes", "clamped_modes", "modal_damping",
+           "outline_of", "panel_modes", "segments", "stations", "strip_rows", "tip_offset"]

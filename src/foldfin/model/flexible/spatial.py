@@ -26,12 +26,14 @@ from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.model import engine
 from foldfin.model.flexible import engine as flat
 from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
+from foldfin.model.flexible.modes import solve_modes
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
     F_HINGE_I,
     F_INERTIA,
     F_K,
+    F_KEEP,
     F_MASS,
     F_MODE_COUNT,
     F_N,
@@ -560,10 +562,20 @@ def stiff_slots(P):
 
 
 @njit(cache=True, inline="always")
+def solve(P, M, f, x):
+    """Solve ``M x = f`` into ``x`` (both overwritten): on every bending mode, or on the
+    lowest ``panel.modes`` clamped ones (:func:`foldfin.model.flexible.modes.solve_modes`)."""
+    if int(P[OFF_FLEX + F_KEEP]) > 0:
+        solve_modes(P, OFF_FLEX, N_SPATIAL_NU, M, f, x)
+    else:
+        engine.solve_in_place(M, f, x)
+
+
+@njit(cache=True, inline="always")
 def derivative(y, P, M, f, nudot, out, rot, rates):
     """dy/dt into ``out`` from the assembled ``M nu' = f`` (both overwritten), ``rot`` and
     ``rates`` from :func:`assemble`."""
-    engine.solve_in_place(M, f, nudot)
+    solve(P, M, f, nudot)
     j = rigid.locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
@@ -593,7 +605,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     of the six-DOF robot with bending panels."""
     M, f = W[WORK_M], W[WORK_F]
     tau_l, tau_r, rot, rates = assemble(t, y, P, D, M, f, W)
-    engine.solve_in_place(M, f, nudot)
+    solve(P, M, f, nudot)
     j = rigid.locked_fin(P)
     if j >= 0:
         if j == J_THETA:
