@@ -89,18 +89,20 @@ def solve_modes(P, off, n_rigid, M, f, x):
 
 def modal(config: Config, y: np.ndarray, first: int) -> np.ndarray:
     """The modal coordinates ``Phi^T M_air beta`` of every clamped mode of the state ``y``
-    (rad, and rad/s for the rates; ``first`` the state slot of the first bending angle):
-    shape (2, 4, n - 1), the angles then the rates, panels L1, L2, R1, R2."""
+    (rad, and rad/s for the rates; ``first`` the state slot of the first bending angle; the
+    last axis of ``y`` the state): shape ``y.shape[:-1] + (2, 4, n - 1)``, the angles then
+    the rates, panels L1, L2, R1, R2."""
     nb = n_bending(config)
+    y = np.asarray(y, dtype=float)
     # Phi^T M Phi = I: the modal coordinates of beta are Phi^-1 beta = Phi^T M beta
     inverse = np.linalg.inv(panel_modes(segments(config))[1])
-    return np.asarray(y, dtype=float)[first:first + 8 * nb].reshape(2, 4, nb) @ inverse.T
+    return y[..., first:first + 8 * nb].reshape(y.shape[:-1] + (2, 4, nb)) @ inverse.T
 
 
 def dropped(config: Config, y: np.ndarray, first: int) -> np.ndarray:
     """The dropped modal coordinates ``Phi_rest^T M_air beta`` of :func:`modal` (the modes
     above ``panel.modes``): zero to round-off for a state in span(Phi_k)."""
-    return modal(config, y, first)[:, :, config.panel.modes:]
+    return modal(config, y, first)[..., config.panel.modes:]
 
 
 def check_span(config: Config, y: np.ndarray, first: int) -> None:
@@ -110,14 +112,14 @@ def check_span(config: Config, y: np.ndarray, first: int) -> None:
     if config.panel.segments < 2 or config.panel.modes == 0:
         return
     q = modal(config, y, first)
-    scale = np.max(np.abs(q), axis=2)
+    scale = np.max(np.abs(q), axis=-1)
     # a state carried from a reduced run holds its dropped coordinates at the round-off of
     # the modal transform, about 1e-15 of the kept ones; 1e-9 leaves that room a million times
-    rest = np.max(np.abs(q[:, :, config.panel.modes:]), axis=2)
+    rest = np.max(np.abs(q[..., config.panel.modes:]), axis=-1)
     if np.any(rest > 1e-9 * scale + 1e-12):
         raise ValueError(f"y0: its bending angles or rates leave the lowest panel.modes = "
                          f"{config.panel.modes} clamped modes (largest dropped modal "
                          f"coordinate {float(np.max(rest)):.3g})")
 
 
-__all__ = ["check_span", "dropped", "modal", "phi", "solve_modes"]
+__all__ = ["STRIDE", "check_span", "dropped", "modal", "phi", "solve_modes"]
