@@ -30,7 +30,9 @@ bending TPU panels of 4 segments (``panel.segments = 4``): ``single_run_flex4_s`
 ``ratio_flex4`` (per simulated second); then that run with the Rosenbrock-W method
 (``solver.method = "ros34pw2"``), timed once after its warm-up run (it takes about ten times
 DOPRI5's steps on TPU): ``single_run_flex4_w_s``; and the DOPRI5 run
-with the chordwise added mass (``panel.added_mass = "potential"``): ``ratio_flex4_potential``.
+with the chordwise added mass (``panel.added_mass = "potential"``): ``ratio_flex4_potential``;
+and the DOPRI5 run with each panel on its lowest clamped mode (``panel.modes = 1``), timed as
+``ratio_flex4``: ``single_run_flex4_modes1_s`` and ``ratio_flex4_modes1``.
 
 ``ratio_3d`` comes from pairs: after one warm run of each, the planar run and the six-DOF run
 alternate (planar, six-DOF, planar, ...), ``--repeats`` pairs, and the ratio is the median of
@@ -242,6 +244,14 @@ def main():
     print(f"flexible, chordwise added mass (panel.added_mass = potential): {single_p:.4f} s "
           f"({run_p.stats['n_steps']} steps against {run_flex.stats['n_steps']}), {ratio_p:.2f} "
           f"x the rigid run per simulated second; it swims {run_p['X'][-1]:.4f} m")
+    # the same kernels again, each panel on its lowest clamped mode (panel.modes = 1): no
+    # warm-up run; timed as the DOPRI5 run (the least of its runs over the least planar run's)
+    single_m, run_m = best_run(flex.with_overrides({"panel.modes": 1}), flex_runs, warm=False)
+    ratio_m = (single_m / flex_duration) / (single / duration)
+    print(f"flexible, lowest clamped mode (panel.modes = 1): {single_m:.4f} s (best of "
+          f"{flex_runs}; {run_m.stats['n_steps']} steps against {run_flex.stats['n_steps']}), "
+          f"{ratio_m:.2f} x the rigid run per simulated second; it swims "
+          f"{run_m['X'][-1]:.4f} m")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
@@ -251,7 +261,9 @@ def main():
                       "single_run_flex4_s": round(single_flex, 4),
                       "ratio_flex4": round(ratio_flex, 3),
                       "single_run_flex4_w_s": round(single_w, 4),
-                      "ratio_flex4_potential": round(ratio_p, 3)}))
+                      "ratio_flex4_potential": round(ratio_p, 3),
+                      "single_run_flex4_modes1_s": round(single_m, 4),
+                      "ratio_flex4_modes1": round(ratio_m, 3)}))
 
 
 if __name__ == "__main__":
