@@ -22,13 +22,13 @@ from foldfin.config import get_config
 from foldfin.model import engine
 from foldfin.model.flexible import engine as fe
 from foldfin.model.flexible.beam import clamped_panel
-from foldfin.model.flexible.packing import F_B, n_nu, n_state, pack_flexible
+from foldfin.model.flexible.packing import n_nu, n_state, pack_flexible
 from foldfin.model.flexible.segments import segments
-from foldfin.model.kernels.joints import joint_energy
 from foldfin.model.layout import N_NU, N_STATE
-from foldfin.model.packing import P_K_SOFT, P_K_STIFF, P_REST_ANGLE, P_SOFT_SIGN, SOFT_SIGNS, pack
+from foldfin.model.packing import pack
 from foldfin.model.scenario import initial_discrete
-from foldfin.simulation import simulate, state_table
+from foldfin.simulation import simulate
+from tests.support.energy_balance import balance, fluid_off
 
 pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
 
@@ -96,58 +96,22 @@ def test_bending_block_of_the_engine_is_the_clamped_panel():
 
 @pytest.fixture(scope="module")
 def conservative_run():
-    config = get_config("literal").with_overrides({
-        "panel.segments": 3, "panel.material": "TPU",
-        "options.coupling": "full", "fin_hydro.inertia_coefficient": 0.0,
-        "fin_hydro.drag_coefficient": 0.0, "body_hydro.added_mass_x": 0.0,
-        "body_hydro.added_mass_y": 0.0, "body_hydro.added_inertia_z": 0.0,
-        "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
-        "body_hydro.moment_coefficient": 0.0,
-        "fluid.density": 1220.0, "solver.rtol": 1e-10, "solver.atol": 1e-12,
-        "run.duration": 5.4, "run.sample_rate": 400.0})
+    config = fluid_off(**{"panel.segments": 3, "run.duration": 5.4})
     return config, simulate(config)
 
 
 def test_energy_is_conserved_with_the_fluid_off(conservative_run):
     config, result = conservative_run
     assert result.status == "success"
-    PF, D = pack_flexible(config), initial_discrete(config)
-    size = n_nu(config)
-    W = fe.new_work(size)
-    names = [slot.name for slot in state_table(config)]
-    Y = np.column_stack([result[name] if name in result.channels else
-                         np.zeros(result.time.size) for name in names])
-    nb = config.panel.segments - 1
-    k = segments(config).stiffness
-    B = PF[F_B:F_B + nb * nb].reshape(nb, nb)  # the modal dampers the engine uses, row by row
-    energy = np.zeros(result.time.size)
-    loss = np.zeros(result.time.size)  # the dampers' power, W
-    for i, y in enumerate(Y):
-        M, f = np.zeros((size, size)), np.zeros(size)
-        fe.terms(result.time[i], y, PF, D, W, M, f)
-        nu = np.concatenate([y[9:18], y[N_STATE + 4 * nb:]])
-        springs = sum(joint_energy(y[4 + 3 * fin + kk], PF[P_SOFT_SIGN] * SOFT_SIGNS[fin, kk],
-                                   PF[P_K_SOFT], PF[P_K_STIFF], PF[P_REST_ANGLE])
-                      for fin in range(2) for kk in range(2))
-        bending = 0.5 * np.sum(k * y[N_STATE:N_STATE + 4 * nb].reshape(4, nb) ** 2)
-        energy[i] = 0.5 * nu @ M @ nu + springs + bending
-        rates = y[N_STATE + 4 * nb:].reshape(4, nb)
-        loss[i] = (config.joint.damping * np.sum(y[[13, 14, 16, 17]] ** 2)
-                   + config.actuator.damping * (y[12] ** 2 + y[15] ** 2)
-                   + np.einsum("pi,ij,pj->", rates, B, rates))
-
-    def integral(x):
-        return np.concatenate([[0.0], np.cumsum(np.diff(result.time) * 0.5 * (x[1:] + x[:-1]))])
-
-    work = integral(result["power_in"])
-    dissipated = integral(loss)
+    energy, work, dissipated, bending = balance(config, result)
     assert dissipated[-1] > 0.01 * work[-1]  # the dampers take a share worth checking
     drift = energy - energy[0] - (work - dissipated)
     # rtol 1e-10 makes the integration error negligible; what is left is the trapezoid rule
     # on the 400 Hz samples of power_in and of the dampers' power (smooth signals at 0.75 Hz
     # with the 30-300 Hz bending in them): 2.3e-5 of the work done, measured, a property of
     # the samples, not of the platform's round-off. The bending dampers' power is 1.5e-3 of
-    # it, so the bound catches an error of 7 % in it (left out of the balance, it fails)
+    # it (asserted), so the bound catches an error of 7 % in it (left out, it fails)
+    assert bending[-1] > 1.4e-3 * work[-1]
     assert np.max(np.abs(drift)) < 1e-4 * np.max(np.abs(work))
     assert trapezoid(result["power_in"], result.time) > 0  # the motors did work
 

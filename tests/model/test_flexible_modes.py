@@ -26,7 +26,7 @@ from foldfin.model.flexible import engine as fe
 from foldfin.model.flexible import spatial as fs
 from foldfin.model.flexible.beam import clamped_panel, pressure_load, static_tip_deflection
 from foldfin.model.flexible.modes import STRIDE, dropped, modal, solve_modes
-from foldfin.model.flexible.packing import F_B, F_K, F_PHI, n_nu, n_state, pack_flexible
+from foldfin.model.flexible.packing import F_PHI, n_nu, n_state, pack_flexible
 from foldfin.model.flexible.segments import (
     Outline,
     bending_stiffness,
@@ -35,13 +35,12 @@ from foldfin.model.flexible.segments import (
     panel_modes,
     segments,
 )
-from foldfin.model.kernels.joints import joint_energy
 from foldfin.model.layout import N_OUT, N_STATE
-from foldfin.model.packing import P_K_SOFT, P_K_STIFF, P_REST_ANGLE, P_SOFT_SIGN, SOFT_SIGNS
 from foldfin.model.scenario import initial_discrete
 from foldfin.simulation import Stepper, simulate, state_table
 from tests.model.test_flexible_spatial import random_state as spatial_state
 from tests.support import euler_bernoulli as eb
+from tests.support.energy_balance import balance, fluid_off
 
 pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
 
@@ -103,57 +102,25 @@ def test_every_mode_kept_is_the_chain_six_dof(name, n, rng):
 
 @pytest.fixture(scope="module")
 def conservative_run():
-    config = get_config("literal").with_overrides({
-        "panel.segments": 4, "panel.modes": 1, "panel.material": "TPU",
-        "options.coupling": "full", "fin_hydro.inertia_coefficient": 0.0,
-        "fin_hydro.drag_coefficient": 0.0, "body_hydro.added_mass_x": 0.0,
-        "body_hydro.added_mass_y": 0.0, "body_hydro.added_inertia_z": 0.0,
-        "body_hydro.drag_coefficient": 0.0, "body_hydro.lift_coefficient": 0.0,
-        "body_hydro.moment_coefficient": 0.0,
-        "fluid.density": 1220.0, "solver.rtol": 1e-10, "solver.atol": 1e-12,
-        "drive.frequency": 1.5, "run.duration": 2.7, "run.sample_rate": 400.0})
+    # 1.5 Hz halves the run that four strokes need; a loss factor of 0.5 gives the bending
+    # dampers the share of the work they take at 0.75 Hz with TPU's 0.1
+    config = fluid_off(**{"panel.segments": 4, "panel.modes": 1, "panel.loss_factor": 0.5,
+                          "drive.frequency": 1.5, "run.duration": 2.7})
     return config, simulate(config)
 
 
 def test_energy_is_conserved_with_the_fluid_off_on_the_first_mode(conservative_run):
     config, result = conservative_run
     assert result.status == "success"
-    PF, D = pack_flexible(config), initial_discrete(config)
-    size = n_nu(config)
-    W = fe.new_work(size)
-    names = [slot.name for slot in state_table(config)]
-    Y = np.column_stack([result[name] if name in result.channels else
-                         np.zeros(result.time.size) for name in names])
-    nb = config.panel.segments - 1
-    k = PF[F_K:F_K + nb]
-    b = PF[F_B:F_B + nb * nb].reshape(nb, nb)  # the loss factor's modal dampers
-    energy = np.zeros(result.time.size)
-    loss = np.zeros(result.time.size)  # the dampers' power, W
-    for i, y in enumerate(Y):
-        M, f = np.zeros((size, size)), np.zeros(size)
-        fe.terms(result.time[i], y, PF, D, W, M, f)
-        nu = np.concatenate([y[9:18], y[N_STATE + 4 * nb:]])
-        springs = sum(joint_energy(y[4 + 3 * fin + kk], PF[P_SOFT_SIGN] * SOFT_SIGNS[fin, kk],
-                                   PF[P_K_SOFT], PF[P_K_STIFF], PF[P_REST_ANGLE])
-                      for fin in range(2) for kk in range(2))
-        bending = 0.5 * np.sum(k * y[N_STATE:N_STATE + 4 * nb].reshape(4, nb) ** 2)
-        energy[i] = 0.5 * nu @ M @ nu + springs + bending
-        rates = y[N_STATE + 4 * nb:].reshape(4, nb)
-        loss[i] = (config.joint.damping * np.sum(y[[13, 14, 16, 17]] ** 2)
-                   + config.actuator.damping * (y[12] ** 2 + y[15] ** 2)
-                   + np.einsum("pa,ab,pb->", rates, b, rates))
-
-    def integral(x):
-        return np.concatenate([[0.0], np.cumsum(np.diff(result.time) * 0.5 * (x[1:] + x[:-1]))])
-
-    work = integral(result["power_in"])
-    dissipated = integral(loss)
+    energy, work, dissipated, bending = balance(config, result)
     assert np.max(np.abs(result["beta_L1_1"])) > 1e-3  # the panels bend
     drift = energy - energy[0] - (work - dissipated)
     # rtol 1e-10 makes the integration error negligible; the trapezoid rule on the 400 Hz
-    # samples of smooth signals at 1.5 Hz with the first bending mode (~220 rad/s, 35 Hz,
-    # 11 samples a period) in them bounds the balance at about 1e-3 of the work done
-    assert np.max(np.abs(drift)) < 2e-3 * np.max(np.abs(work))
+    # samples of smooth signals at 1.5 Hz with the first bending mode in them leaves 6.1e-5
+    # of the work done, measured. The bending dampers take 1.5e-3 of it (asserted), so the
+    # bound catches an error of 10 % in their power
+    assert bending[-1] > 1.4e-3 * work[-1]
+    assert np.max(np.abs(drift)) < 1.5e-4 * np.max(np.abs(work))
     assert work[-1] > 0  # the motors did work
 
 
