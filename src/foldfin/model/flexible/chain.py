@@ -130,13 +130,12 @@ def add_part(M, f, first, cols, ncols, jv, jw, ijw, m, a, alpha, w, inertia):
     t1 = ixy * alpha[0] + iyy * alpha[1] + iyz * alpha[2] + (w[2] * iw0 - w[0] * iw2)
     t2 = ixz * alpha[0] + iyz * alpha[1] + izz * alpha[2] + (w[0] * iw1 - w[1] * iw0)
     for r in range(ncols):
-        row = int(cols[r])
+        row = cols[r]
         if row < first:
             continue
-        f[row] -= (m * (jv[0, r] * a[0] + jv[1, r] * a[1] + jv[2, r] * a[2])
-                   + jw[0, r] * t0 + jw[1, r] * t1 + jw[2, r] * t2)
+        v0, v1, v2 = jv[0, r], jv[1, r], jv[2, r]  # locals: the stores to M cannot alias
+        w0, w1, w2 = jw[0, r], jw[1, r], jw[2, r]
+        f[row] -= m * (v0 * a[0] + v1 * a[1] + v2 * a[2]) + w0 * t0 + w1 * t1 + w2 * t2
         for c in range(ncols):
-            M[row, int(cols[c])] += (m * (jv[0, r] * jv[0, c] + jv[1, r] * jv[1, c]
-                                          + jv[2, r] * jv[2, c])
-                                     + jw[0, r] * ijw[0, c] + jw[1, r] * ijw[1, c]
-                                     + jw[2, r] * ijw[2, c])
+            M[row, cols[c]] += (m * (v0 * jv[0, c] + v1 * jv[1, c] + v2 * jv[2, c])
+                                + w0 * ijw[0, c] + w1 * ijw[1, c] + w2 * ijw[2, c])

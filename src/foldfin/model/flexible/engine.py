@@ -138,8 +138,10 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` for a generalised velocity of
-    ``n_nu`` entries: scratch float64 arrays (SI units, meaningless between calls)."""
-    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
+    ``n_nu`` entries: scratch arrays (float64, SI units; the
+    columns of a point int64; meaningless between calls)."""
+    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu),
+            np.zeros(MAX_COLS, dtype=np.int64),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
             np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
@@ -159,11 +161,12 @@ def bend_col(P, panel, j):
 
 
 @njit(cache=True, inline="always")
-def speed(y, P, col):
-    """The entry ``col`` of the generalised velocity nu (m/s or rad/s) in the state ``y``."""
+def speed(y, nb, col):
+    """The entry ``col`` of the generalised velocity nu (m/s or rad/s) in the state ``y`` of
+    the robot with ``nb`` bending joints per panel."""
     if col < N_NU:
         return y[I_NU + col]
-    return y[N_STATE + 4 * (int(P[F_N]) - 1) + col - N_NU]
+    return y[N_STATE + 4 * nb + col - N_NU]
 
 
 @njit(cache=True, inline="always")
@@ -271,7 +274,7 @@ def rigid_terms(y, P, M, f, W):
                 # on the fin rows; the planar body carries no vertical load)
                 wgt = P[F_WEIGHT + j]
                 for r in range(4, nc):
-                    f[int(cols[r])] -= wgt * jv[2, r]
+                    f[cols[r]] -= wgt * jv[2, r]
 
 
 @njit(cache=True, inline="always")
@@ -330,14 +333,14 @@ def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
     resultant at the shaft (Eq. 12): surge ``g_x``, sway ``g_y``, yaw ``a_1 g_y - s_y g_x``
     (``s_y`` the fin's shaft offset, m; ``a_1`` the shaft's distance ahead, m)."""
     for r in range(nc):
-        row = int(cols[r])
+        row = cols[r]
         if r < 3 and not full:
             proj = g[0] if r == 0 else (g[1] if r == 1 else a1 * g[1] - sy * g[0])
         else:
             proj = g[r]
         f[row] += proj * force
         for c in range(nc):
-            M[row, int(cols[c])] += mass * proj * g[c]
+            M[row, cols[c]] += mass * proj * g[c]
 
 
 @njit(cache=True)
@@ -364,6 +367,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
     rows = int(P[F_N_STRIPS])
+    nb = int(P[F_N]) - 1
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
@@ -431,7 +435,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                             velocity = 0.0
                             for c in range(nc):
                                 velocity += (nx * jv[0, c] + ny * jv[1, c]
-                                             + nz * jv[2, c]) * speed(y, P, int(cols[c]))
+                                             + nz * jv[2, c]) * speed(y, nb, cols[c])
                             store_point(q, nc, 0.5 * width, nx, ny, nz, -ct, -st, 0.0,
                                         frame[0, j, 0], frame[0, j, 1], frame[0, j, 2], jv, jw,
                                         ax, ay, az, alx, aly, alz, wx, wy, wz, velocity, water,
@@ -441,7 +445,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 nc = nc_all  # cols holds the longest chain's columns (a strip's last point)
                 vn = -ucn
                 for c in range(nc):
-                    vn += gbar[c] * speed(y, P, int(cols[c]))
+                    vn += gbar[c] * speed(y, nb, cols[c])
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
                 if assembling:
@@ -449,7 +453,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 else:
                     an = h
                     for c in range(nc):
-                        an += gbar[c] * nudot[int(cols[c])]
+                        an += gbar[c] * nudot[cols[c]]
                     force = drag - mu * an
                     outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
                     outputs[O_POWER_MECH] -= force * vn
@@ -462,7 +466,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     else:
                         an = hm
                         for c in range(nc):
-                            an += mode[c] * nudot[int(cols[c])]
+                            an += mode[c] * nudot[cols[c]]
                         force = -mu_m * an
                         outputs[O_THRUST_L + fin] += force * (mode[0] * hx + mode[1] * hy)
                         outputs[O_POWER_MECH] -= force * wm
@@ -504,9 +508,15 @@ def assemble(t, y, P, D, M, f, W):
 def fin_col(P, fin, a):
     """Column ``a`` (0 .. 2n) of fin ``fin``'s block of ``M``: theta, gamma_1, gamma_2, then
     its panels' bending rates."""
+    return block_col(int(P[F_N]) - 1, fin, a)
+
+
+@njit(cache=True, inline="always")
+def block_col(nb, fin, a):
+    """:func:`fin_col` for ``nb`` bending joints per panel."""
     if a < 3:
         return J_THETA_L_DOT + FIN_STRIDE * fin + a
-    return N_NU + 2 * fin * (int(P[F_N]) - 1) + a - 3
+    return N_NU + 2 * fin * nb + a - 3
 
 
 @njit(cache=True, inline="always")
@@ -518,17 +528,18 @@ def solve_arrow(P, M, f, x):
     block is its inertia and added mass, symmetric positive definite, or a locked fin's
     -1 column), updating only its own and the body's rows and columns; the body's 3 x 3
     Schur complement is solved with partial pivoting, then each fin block back-substituted."""
-    m = 2 * int(P[F_N]) + 1
+    nb = int(P[F_N]) - 1
+    m = 2 * nb + 3
     for fin in range(2):
         for a in range(m):
-            p = fin_col(P, fin, a)
+            p = block_col(nb, fin, a)
             inv = 1.0 / M[p, p]
             for b in range(a + 1, m + N_BODY):
-                r = fin_col(P, fin, b) if b < m else b - m
+                r = block_col(nb, fin, b) if b < m else b - m
                 mult = M[r, p] * inv
                 if mult != 0.0:
                     for c in range(a + 1, m):
-                        q = fin_col(P, fin, c)
+                        q = block_col(nb, fin, c)
                         M[r, q] -= mult * M[p, q]
                     for q in range(N_BODY):
                         M[r, q] -= mult * M[p, q]
@@ -536,10 +547,10 @@ def solve_arrow(P, M, f, x):
     solve_in_place(M[:N_BODY, :N_BODY], f[:N_BODY], x[:N_BODY])
     for fin in range(2):
         for a in range(m - 1, -1, -1):
-            p = fin_col(P, fin, a)
+            p = block_col(nb, fin, a)
             acc = f[p]
             for c in range(a + 1, m):
-                q = fin_col(P, fin, c)
+                q = block_col(nb, fin, c)
                 acc -= M[p, q] * x[q]
             for q in range(N_BODY):
                 acc -= M[p, q] * x[q]

@@ -139,8 +139,10 @@ def start_state(config: Config) -> np.ndarray:
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
-    """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units)."""
-    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu), np.zeros(MAX_COLS),
+    """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units; the columns of a
+    point int64)."""
+    return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu),
+            np.zeros(MAX_COLS, dtype=np.int64),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)), np.zeros((2, MAX_SEGMENTS, 3)),
             np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS), np.zeros((3, MAX_COLS)),
             np.zeros((2 * MAX_SEGMENTS, MAX_COLS)), np.zeros((5, MAX_SEGMENTS)),
@@ -310,7 +312,7 @@ def fin_terms(y, P, M, f, W, rot, rates):
                 wgt = flex(P, F_WEIGHT + j)
                 if wgt != 0.0:
                     for r in range(nc):
-                        f[int(cols[r])] += wgt * (gx * jv[0, r] + gy * jv[1, r]
+                        f[cols[r]] += wgt * (gx * jv[0, r] + gy * jv[1, r]
                                                   + gz * jv[2, r])
 
 
@@ -323,7 +325,7 @@ def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
     the origin, roll ``s_y g_z``, pitch ``-a_1 g_z``, yaw ``a_1 g_y - s_y g_x`` (``s_y`` the
     fin's shaft offset, m; ``a_1`` the shaft's distance ahead, m)."""
     for r in range(nc):
-        row = int(cols[r])
+        row = cols[r]
         if r < 6 and not full:
             if r < 3:
                 proj = g[r]
@@ -337,7 +339,7 @@ def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
             proj = g[r]
         f[row] += proj * force
         for c in range(nc):
-            M[row, int(cols[c])] += mass * proj * g[c]
+            M[row, cols[c]] += mass * proj * g[c]
 
 
 @njit(cache=True)
@@ -437,7 +439,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                 else:
                     an = h
                     for c in range(nc):
-                        an += gbar[c] * nudot[int(cols[c])]
+                        an += gbar[c] * nudot[cols[c]]
                     force = drag - mu * an
                     thrust += force * (gbar[0] * hx + gbar[1] * hy + gbar[2] * hz)
                     outputs[O_POWER_MECH] -= force * vn
@@ -451,7 +453,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     else:
                         an = hm
                         for c in range(nc):
-                            an += mode[c] * nudot[int(cols[c])]
+                            an += mode[c] * nudot[cols[c]]
                         force = -mu_m * an
                         thrust += force * (mode[0] * hx + mode[1] * hy + mode[2] * hz)
                         outputs[O_POWER_MECH] -= force * wm
