@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from schedule import order_for_workers
 from video_fixtures import blob_video, decay_video, swim_video  # noqa: F401 (fixtures)
 from warm_ups import FLEXIBLE_WARM_UPS, SPATIAL_WARM_UPS, WARM_UP_GROUPS
 
@@ -133,14 +134,12 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.module is not None and item.module.__name__.rsplit(".", 1)[-1] in PHYSICS_MODULES:
             item.add_marker(pytest.mark.physics)
-    # the tests that wait for a background warm-up run last, so that the workers run the
-    # others while the warm-ups compile, instead of idling in the fixture's wait (the order
+    # the files whose tests wait for a background warm-up run last, so that the workers run
+    # the others while the warm-ups load, and the longest files first in each part (the order
     # changes no test: each draws from its own seeded generator)
     def waits(item):
         return any(name in getattr(item, "fixturenames", ()) for name in WAITING_FIXTURES)
-    waiting = [item for item in items if waits(item)]
-    if waiting:
-        items[:] = [item for item in items if not waits(item)] + waiting
+    items[:] = order_for_workers(items, waits)
 
 
 @pytest.fixture(autouse=True)

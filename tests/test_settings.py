@@ -1,9 +1,12 @@
 """The shared test settings of ``tests/conftest.py`` do what they say."""
 
 import hashlib
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from schedule import HEAVIEST_FILES, order_for_workers
 
 
 @pytest.mark.physics
@@ -22,3 +25,31 @@ def test_other_tests_keep_numpys_defaults():
 def test_rng_is_seeded_from_the_test_id(rng, request):
     seed = int.from_bytes(hashlib.sha256(request.node.nodeid.encode()).digest()[:8], "little")
     assert rng.random() == np.random.default_rng(seed).random()
+
+
+def test_the_heaviest_files_are_test_files_of_the_suite():
+    root = Path(__file__).resolve().parents[1]
+    assert len(set(HEAVIEST_FILES)) == len(HEAVIEST_FILES)
+    assert [name for name in HEAVIEST_FILES if not (root / name).is_file()] == []
+
+
+def test_the_workers_get_the_longest_files_first_and_the_waiting_files_last():
+    # a short file, a waiting one, the second and first heaviest (the first one waiting), each
+    # file's tests kept together and in their order
+    names = ["tests/a/test_short.py::t1", "tests/a/test_short.py::t2",
+             "tests/b/test_waits.py::t1", f"{HEAVIEST_FILES[1]}::t1",
+             f"{HEAVIEST_FILES[0]}::t1", f"{HEAVIEST_FILES[0]}::t2",
+             "tests/c/test_other.py::t1", "tests/b/test_waits.py::t2"]
+    items = [SimpleNamespace(nodeid=name) for name in names]
+    waiting = {"tests/b/test_waits.py::t2", f"{HEAVIEST_FILES[0]}::t2"}
+    got = [item.nodeid for item in order_for_workers(items, lambda i: i.nodeid in waiting)]
+    assert got == [f"{HEAVIEST_FILES[1]}::t1", "tests/a/test_short.py::t1",
+                   "tests/a/test_short.py::t2", "tests/c/test_other.py::t1",
+                   f"{HEAVIEST_FILES[0]}::t1", f"{HEAVIEST_FILES[0]}::t2",
+                   "tests/b/test_waits.py::t1", "tests/b/test_waits.py::t2"]
+
+
+def test_xdist_hands_out_the_files_in_collection_order(request):
+    # xdist's default for loadfile sorts the files by their number of tests
+    assert request.config.getoption("dist") == "loadfile"
+    assert request.config.getoption("loadscopereorder") is False
