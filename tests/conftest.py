@@ -16,11 +16,12 @@ in the physics tests.
   ``foldfin compile`` compiles ahead; cached, each loads in seconds) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
-  Two more background processes compile the six-DOF kernels at the same time, one the body's
-  and the slider's, one the robot's (they share no compiled code with the simulator, and
-  little with each other: once the workers have run every other test, the robot's, the
-  longest, is no longer the only compilation left); the tests that use the fixture
-  ``spatial_kernels_compiled`` wait for both (the others run meanwhile).
+  The same process then loads (or compiles) the six-DOF and bending-panel groups in turn;
+  the tests that use the fixtures ``spatial_kernels_compiled`` or
+  ``flexible_kernels_compiled`` wait for those, and their files run last (the others run
+  meanwhile).
+* The files go to the workers longest first (:mod:`schedule`), so that a run ends on short
+  files, not on one long file a single worker runs alone.
 * The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
   ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
