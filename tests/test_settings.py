@@ -50,6 +50,8 @@ def test_the_workers_get_the_longest_files_first_and_the_waiting_files_last():
 
 
 def test_xdist_hands_out_the_files_in_collection_order(request):
-    # xdist's default for loadfile sorts the files by their number of tests
-    assert request.config.getoption("dist") == "loadfile"
-    assert request.config.getoption("loadscopereorder") is False
+    # xdist's default for loadfile sorts the files by their number of tests (read from the
+    # settings: a worker's own options say dist "no")
+    addopts = request.config.getini("addopts")
+    assert "--no-loadscope-reorder" in addopts
+    assert addopts[addopts.index("--dist") + 1] == "loadfile"
