@@ -16,11 +16,12 @@ in the physics tests.
   ``foldfin compile`` compiles ahead; cached, each loads in seconds) while the workers collect,
   and each worker waits for it before its first test: the compilation (about 30 s of one
   core on an empty cache) happens once, beside the collection, instead of once per worker.
-  Two more background processes compile the six-DOF kernels at the same time, one the body's
-  and the slider's, one the robot's (they share no compiled code with the simulator, and
-  little with each other: once the workers have run every other test, the robot's, the
-  longest, is no longer the only compilation left); the tests that use the fixture
-  ``spatial_kernels_compiled`` wait for both (the others run meanwhile).
+  The same process then loads (or compiles) the six-DOF and bending-panel groups in turn;
+  the tests that use the fixtures ``spatial_kernels_compiled`` or
+  ``flexible_kernels_compiled`` wait for those, and their files run last (the others run
+  meanwhile).
+* The files go to the workers longest first (:mod:`schedule`), so that a run ends on short
+  files, not on one long file a single worker runs alone.
 * The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
   ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
@@ -38,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from schedule import order_for_workers
 from video_fixtures import blob_video, decay_video, swim_video  # noqa: F401 (fixtures)
 from warm_ups import FLEXIBLE_WARM_UPS, SPATIAL_WARM_UPS, WARM_UP_GROUPS
 
@@ -133,14 +135,12 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     for item in items:
         if item.module is not None and item.module.__name__.rsplit(".", 1)[-1] in PHYSICS_MODULES:
             item.add_marker(pytest.mark.physics)
-    # the tests that wait for a background warm-up run last, so that the workers run the
-    # others while the warm-ups compile, instead of idling in the fixture's wait (the order
+    # the files whose tests wait for a background warm-up run last, so that the workers run
+    # the others while the warm-ups load, and the longest files first in each part (the order
     # changes no test: each draws from its own seeded generator)
     def waits(item):
         return any(name in getattr(item, "fixturenames", ()) for name in WAITING_FIXTURES)
-    waiting = [item for item in items if waits(item)]
-    if waiting:
-        items[:] = [item for item in items if not waits(item)] + waiting
+    items[:] = order_for_workers(items, waits)
 
 
 @pytest.fixture(autouse=True)
