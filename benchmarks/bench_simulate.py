@@ -32,7 +32,14 @@ bending TPU panels of 4 segments (``panel.segments = 4``): ``single_run_flex4_s`
 DOPRI5's steps on TPU): ``single_run_flex4_w_s``; and the DOPRI5 run
 with the chordwise added mass (``panel.added_mass = "potential"``): ``ratio_flex4_potential``;
 and the DOPRI5 run with each panel on its lowest clamped mode (``panel.modes = 1``), timed as
-``ratio_flex4``: ``single_run_flex4_modes1_s`` and ``ratio_flex4_modes1``.
+``ratio_flex4``: ``single_run_flex4_modes1_s`` and ``ratio_flex4_modes1``; and that run at the
+rigid run's accuracy, ``rtol_flex4_modes1_same_accuracy`` and
+``ratio_flex4_modes1_same_accuracy``: the loosest rtol of 1e-3 .. 1e-6 whose metrics lie as close
+to the same run's at rtol 1e-8 as the rigid run's (at the preset's rtol 1e-6) lie to the rigid
+run's at 1e-8, the comparison of a work-precision diagram (Hairer, Norsett, Wanner, *Solving
+ODEs I*, Sec. II.10). A run of equal tolerance is not a run of equal accuracy: the bending
+panel's first mode makes DOPRI5 take steps at rtol 1e-6 that buy accuracy the rigid run does
+not have.
 
 ``ratio_3d`` comes from pairs: after one warm run of each, the planar run and the six-DOF run
 alternate (planar, six-DOF, planar, ...), ``--repeats`` pairs, and the ratio is the median of
@@ -127,6 +134,33 @@ def best_run(config, repeats, warm=True):
         result = simulate(config)
         times.append(time.perf_counter() - start)
     return min(times), result
+
+
+def with_rtol(config, rtol):
+    """``config`` at relative tolerance ``rtol``, its absolute tolerance scaled alike."""
+    s = config.solver
+    return config.with_overrides({"solver.rtol": rtol, "solver.atol": s.atol * rtol / s.rtol})
+
+
+def same_accuracy(rigid, rigid_metrics, other, repeats, tolerances=(1e-3, 1e-4, 1e-5, 1e-6)):
+    """``other`` at the loosest of ``tolerances`` (rtol) whose metrics (``KEYS``) lie as close
+    to its own run at rtol 1e-8 as the ``rigid`` run's metrics ``rigid_metrics`` lie to the
+    rigid run at rtol 1e-8, or at the tightest: (the rigid run's error, the best wall time of
+    ``repeats`` runs in s, that rtol, its last result, [(rtol, error) of each tried])."""
+    from foldfin.metrics import analyse
+    from foldfin.simulation import simulate
+
+    exact_rigid = analyse(simulate(with_rtol(rigid, 1e-8))).to_dict()
+    err_rigid = rel_diff(rigid_metrics, exact_rigid)
+    exact = analyse(simulate(with_rtol(other, 1e-8))).to_dict()
+    errors = []
+    for rtol in tolerances:
+        errors.append((rtol, rel_diff(analyse(simulate(with_rtol(other, rtol))).to_dict(),
+                                      exact)))
+        if errors[-1][1] <= err_rigid:
+            break
+    single, result = best_run(with_rtol(other, errors[-1][0]), repeats, warm=False)
+    return err_rigid, single, errors[-1][0], result, errors
 
 
 def paired_runs(planar, other, pairs):
@@ -252,6 +286,21 @@ def main():
           f"{flex_runs}; {run_m.stats['n_steps']} steps against {run_flex.stats['n_steps']}), "
           f"{ratio_m:.2f} x the rigid run per simulated second; it swims "
           f"{run_m['X'][-1]:.4f} m")
+    # at the same accuracy: the loosest tolerance whose metrics are as close to the run's at
+    # rtol 1e-8 as the rigid run's are to its own (a work-precision comparison)
+    # (--quick: six strokes, the fewest whose metrics find a steady cycle, as the rigid run's)
+    reduced = flex.with_overrides({"panel.modes": 1, **({"run.duration": 2.0} if args.quick
+                                                        else {})})
+    err_rigid, single_a, tol_a, run_a, errors = same_accuracy(config, compiled, reduced,
+                                                              flex_runs)
+    flex_a = reduced.run.duration
+    ratio_a = (single_a / flex_a) / (single / duration)
+    print(f"flexible, lowest clamped mode at the rigid run's accuracy: the rigid run's metrics "
+          f"lie {err_rigid:.2e} from its run at rtol 1e-8; the bending run's at rtol "
+          + ", ".join(f"{r:g}: {e:.2e}" for r, e in errors)
+          + f"; at rtol {tol_a:g}: {single_a:.4f} s (best of {flex_runs}; "
+          f"{run_a.stats['n_steps']} steps), {ratio_a:.2f} x the rigid run per simulated "
+          f"second")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
@@ -263,7 +312,9 @@ def main():
                       "single_run_flex4_w_s": round(single_w, 4),
                       "ratio_flex4_potential": round(ratio_p, 3),
                       "single_run_flex4_modes1_s": round(single_m, 4),
-                      "ratio_flex4_modes1": round(ratio_m, 3)}))
+                      "ratio_flex4_modes1": round(ratio_m, 3),
+                      "rtol_flex4_modes1_same_accuracy": tol_a,
+                      "ratio_flex4_modes1_same_accuracy": round(ratio_a, 3)}))
 
 
 if __name__ == "__main__":
