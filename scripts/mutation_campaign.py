@@ -186,7 +186,7 @@ def union(subsets) -> tuple[str, ...]:
 
 GOLDENS = "tests/simulation/test_goldens.py"
 KNOWN_FAILING = (
-    "tests/simulation/test_goldens.py::test_quick_reproduction_runs_table_is_bitwise_unchanged",
+    "tests/studies/test_reproduce.py::test_quick_reproduction_runs_table_is_bitwise_unchanged",
     "tests/simulation/test_stepper.py::test_a_new_process_loads_the_model_from_the_cache",
 )
 """Deselected everywhere: the first fails on this machine for a reason outside the model

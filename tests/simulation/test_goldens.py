@@ -3,13 +3,15 @@
 The goldens were recorded by ``scripts/record_goldens.py`` (the reason is stored in the file).
 There is no tolerance: a digest is of the exact float64 bytes of a whole channel, and metrics
 are compared as ``float.hex``; any change of the last bit of any sample fails and names the
-channel or metric.
+channel or metric. The golden of the quick reproduction's runs table is checked in
+``tests/studies/test_reproduce.py``, on the runs its ``quick_run`` made, so the quick study
+runs once in the suite.
 """
 
 import json
 
 import pytest
-from golden_cases import CASES, GOLDEN_FILE, quick_runs_table, run_case
+from golden_cases import CASES, GOLDEN_FILE, run_case
 
 GOLDENS = json.loads(GOLDEN_FILE.read_text())
 
@@ -26,14 +28,6 @@ def test_golden_run_is_bitwise_unchanged(name):
     changed = {k: (got["metrics"].get(k), v) for k, v in want["metrics"].items()
                if got["metrics"].get(k) != v}
     assert not changed, f"metrics changed (got, golden): {changed}"
-
-
-def test_quick_reproduction_runs_table_is_bitwise_unchanged():
-    want = GOLDENS["reproduce_quick_runs"]
-    got = quick_runs_table()
-    assert sorted(got) == sorted(want)
-    changed = [col for col in want if got[col] != want[col]]
-    assert not changed, f"runs.csv columns changed: {changed}"
 
 
 def test_the_paper_speed_is_the_one_the_issue_quotes():

@@ -301,6 +301,22 @@ def test_a_killed_study_resumes_without_recomputing_and_bitwise(quick_run, tmp_p
     assert bits(resumed.runs) == bits(whole.runs)
 
 
+def test_quick_reproduction_runs_table_is_bitwise_unchanged(quick_run, tmp_path):
+    # the golden of the quick study's runs table (tests/goldens/goldens.json), on the runs the
+    # quick run stored: its store copied, so the study resumes and computes no run again
+    import shutil
+
+    from golden_cases import GOLDEN_FILE, quick_runs_table
+
+    out, _ = quick_run
+    shutil.copytree(out / "store", tmp_path / "store")
+    want = json.loads(GOLDEN_FILE.read_text())["reproduce_quick_runs"]
+    got = quick_runs_table(tmp_path / "store")
+    assert sorted(got) == sorted(want)
+    changed = [col for col in want if got[col] != want[col]]
+    assert not changed, f"runs.csv columns changed: {changed}"
+
+
 def test_quick_run_reproduces_the_calibrated_model_numbers(quick_run):
     """The quick run's model numbers, against the paper and against the calibration the paper
     preset was built from (``src/foldfin/data/paper_calibration.toml``, its ``[report]``).

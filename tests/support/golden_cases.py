@@ -55,11 +55,13 @@ def run_case(name: str, progress=False) -> dict:
             "metrics": metrics}
 
 
-def quick_runs_table() -> dict:
-    """Fingerprint of the runs table of ``foldfin reproduce --quick`` (one worker)."""
+def quick_runs_table(store_dir: Path | None = None) -> dict:
+    """Fingerprint of the runs table of ``foldfin reproduce --quick`` (one worker); with
+    ``store_dir``, of the study resumed from the runs stored there (as ``reproduce`` keeps them
+    in its ``out/store``)."""
     from foldfin import QUICK, run_study
 
-    runs = run_study(QUICK, "paper", workers=1).runs
+    runs = run_study(QUICK, "paper", workers=1, store_dir=store_dir).runs
     out = {}
     for column in runs.columns:
         if column == "wall_s":
