@@ -27,7 +27,6 @@ HEAVIEST_FILES = (
     "tests/simulation/test_flexible_turning.py",
     "tests/config/test_number_bounds.py",
     "tests/cli/test_cli.py",
-    "tests/simulation/test_goldens.py",
     "tests/identification/test_example_tank.py",
     "tests/sweep/test_dask.py",
     "tests/control/test_tune.py",
