@@ -22,6 +22,8 @@ in the physics tests.
   meanwhile).
 * The files go to the workers longest first (:mod:`schedule`), so that a run ends on short
   files, not on one long file a single worker runs alone.
+* The processes the tests start write and reuse bytecode (``PYTHONDONTWRITEBYTECODE`` is
+  taken out of the tests' environment), so that each does not compile foldfin's sources again.
 * The synthetic videos (``swim_video``, ``blob_video``, ``decay_video``) are session fixtures of
   ``tests/support/video_fixtures.py``, for the video tests and the video commands' tests alike.
 """
@@ -122,6 +124,18 @@ def flexible_kernels_compiled():
     them at the same time (about 60 s and 110 s of one core on an empty cache)."""
     _wait_for(FLEXIBLE_WARM_UPS)
     yield
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _subprocesses_keep_bytecode():
+    """The processes the tests start (commands, benchmarks, process pools) write and reuse
+    foldfin's compiled bytecode (``__pycache__``, ignored by git), even where the environment
+    sets ``PYTHONDONTWRITEBYTECODE``: each would otherwise compile the package's sources
+    again (about 0.25 s of CPU a process)."""
+    value = os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+    yield
+    if value is not None:
+        os.environ["PYTHONDONTWRITEBYTECODE"] = value
 
 
 @pytest.fixture(scope="session", autouse=True)

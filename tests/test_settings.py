@@ -1,6 +1,9 @@
 """The shared test settings of ``tests/conftest.py`` do what they say."""
 
 import hashlib
+import os
+import subprocess
+import sys
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -25,6 +28,15 @@ def test_other_tests_keep_numpys_defaults():
 def test_rng_is_seeded_from_the_test_id(rng, request):
     seed = int.from_bytes(hashlib.sha256(request.node.nodeid.encode()).digest()[:8], "little")
     assert rng.random() == np.random.default_rng(seed).random()
+
+
+def test_a_process_a_test_starts_writes_bytecode():
+    # even where the suite was started with PYTHONDONTWRITEBYTECODE set (the development
+    # machines set it), a process a test starts writes and reuses __pycache__
+    assert "PYTHONDONTWRITEBYTECODE" not in os.environ
+    proc = subprocess.run([sys.executable, "-c", "import sys; print(sys.dont_write_bytecode)"],
+                          capture_output=True, text=True, timeout=60, check=True)
+    assert proc.stdout.strip() == "False"
 
 
 def test_the_heaviest_files_are_test_files_of_the_suite():
