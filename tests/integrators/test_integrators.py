@@ -2,20 +2,24 @@
 breaks, failure reporting, agreement with scipy and the numba caching pattern.
 
 Compile budget: every test that integrates goes through the one (rhs, on_break) pair
-``(zoo, record_break)`` (:func:`solve_zoo`), so the file compiles the driver once (5-10 s of CPU),
-plus one fresh-process compile in the caching test.
+``(zoo, record_break)`` of ``tests/support/zoo.py`` (:func:`solve_zoo`), so the file compiles the
+driver once (5-10 s of CPU), plus one fresh-process compile in the caching test, whose cached
+model (``integrate_explicit`` on the same pair) this process then loads and runs against
+``solve``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
+import sys
 import textwrap
 
 import numpy as np
 import pytest
-from numba import njit
 from numba_compiles import run_counting
 from scipy.integrate import solve_ivp
+from zoo import BLOWUP, NAN_AFTER, OSC, PIECEWISE, RICCATI, VDP, record_break, zoo
 
 from foldfin.integrators import (
     DOPRI5,
@@ -27,6 +31,7 @@ from foldfin.integrators import (
     Tableau,
     Tolerances,
     integrate,
+    method_of,
     no_break,
     order_of,
     rk_step,
@@ -34,54 +39,10 @@ from foldfin.integrators import (
 )
 from foldfin.integrators.driver import STATUS_OUT_OF_BOUNDS
 
+
 # ------------------------------------------------------------------------------------------
-# Test problems, selected by P[0] so that one compiled specialisation serves them all.
+# Test problems, selected by P[0] so that one compiled specialisation serves them all (zoo).
 # ------------------------------------------------------------------------------------------
-OSC, RICCATI, VDP, NAN_AFTER, BLOWUP, PIECEWISE = 0.0, 1.0, 2.0, 3.0, 4.0, 5.0
-
-
-@njit(cache=True)
-def zoo(t, y, P, D, W, out):
-    if W.size:      # scratch memory: count the calls
-        W[0] += 1.0
-    k = int(P[0])
-    if k == 0:      # harmonic oscillator, angular frequency P[1]: y0 = cos(w t)
-        out[0] = y[1]
-        out[1] = -P[1] * P[1] * y[0]
-    elif k == 1:    # y' = -2 t y^2, y(0) = 1  ->  y = 1 / (1 + t^2)
-        out[0] = -2.0 * t * y[0] * y[0]
-        out[1] = 0.0
-    elif k == 2:    # Van der Pol, mu = P[1]
-        out[0] = y[1]
-        out[1] = P[1] * (1.0 - y[0] * y[0]) * y[1] - y[0]
-    elif k == 3:    # oscillator whose component int(P[2]) turns NaN for t > P[1]
-        out[0] = y[1]
-        out[1] = -y[0]
-        if t > P[1]:
-            out[int(P[2])] = np.nan
-    elif k == 4:    # blow-up: y' = y^2, y(0) = 1  ->  y = 1 / (1 - t)
-        out[0] = y[0] * y[0]
-        out[1] = 0.0
-    else:           # piecewise: y0' = y1 + D[0] + cos t, y1' = 0; breaks P[2:2+P[1]]
-        out[0] = y[1] + D[0] + np.cos(t)
-        out[1] = 0.0
-        count = int(D[0])
-        if count < int(P[1]) and t > P[2 + count]:
-            # evaluated beyond a break that has not been applied yet: poison the step
-            out[0] = np.nan
-
-
-@njit(cache=True)
-def record_break(t, y, P, D):
-    """With a discrete state: count the call in D[0], record its exact time in D[count] and
-    kick y[1] by 1. With none (D empty), nothing, as ``no_break``."""
-    if D.size == 0:
-        return
-    D[0] += 1.0
-    D[int(D[0])] = t
-    y[1] += 1.0
-
-
 def solve_zoo(t_span, y0, **kwargs):
     """``solve`` of ``zoo`` with ``record_break``: the file's one compiled driver."""
     return solve(zoo, t_span, y0, on_break=record_break, **kwargs)
@@ -506,21 +467,13 @@ def test_scratch_memory_reaches_every_rhs_call():
 _MODEL = '''
 import numpy as np
 from numba import njit
-from foldfin.integrators import Tolerances, integrate
+from zoo import record_break, zoo
+from foldfin.integrators import integrate_explicit
 
 @njit(cache=True)
-def model_rhs(t, y, P, D, W, out):
-    out[0] = y[1]
-    out[1] = -P[0] * y[0] + D[0]
-
-@njit(cache=True)
-def model_on_break(t, y, P, D):
-    D[0] += 1.0
-
-@njit(cache=True)
-def run_model(a, b, c, e, dense, y0, P, D, W, breaks, t_out, tol):
-    return integrate(model_rhs, model_on_break, a, b, c, e, dense, True, 0.0, 2.0, y0, P, D, W,
-                     breaks, t_out, 0.0, tol, np.full(2, np.inf))
+def run_model(method, t_end, y0, P, D, W, breaks, t_out, tol):
+    return integrate_explicit(zoo, record_break, method, 0.0, t_end, y0, P, D, W, breaks, t_out,
+                              0.0, tol, np.full(y0.shape[0], np.inf))
 '''
 
 _DRIVER = '''
@@ -530,10 +483,9 @@ import numpy as np
 from numba_compiles import count_compilations
 compiled = count_compilations()
 import fishmodel
-from foldfin.integrators import DOPRI5 as T
-from foldfin.integrators import Integration, Tolerances
-r = fishmodel.run_model(T.a, T.b, T.c, T.e, T.dense, np.array([1.0, 0.0]), np.array([4.0]),
-                        np.zeros(1), np.zeros(0), np.array([1.0]), np.linspace(0.0, 2.0, 5),
+from foldfin.integrators import DOPRI5, Integration, Tolerances, method_of
+r = fishmodel.run_model(method_of(DOPRI5), 2.0, np.array([1.0, 0.0]), np.array([0.0, 2.0]),
+                        np.zeros(2), np.zeros(0), np.array([1.0]), np.linspace(0.0, 2.0, 5),
                         Tolerances(1e-8, 1e-10, 1e-12, 100000))
 st = fishmodel.run_model.stats
 assert isinstance(r, Integration)
@@ -543,24 +495,58 @@ print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_mi
 '''
 
 
-def test_model_pattern_is_cached(tmp_path):
-    """A cached jitted caller that passes module-level jitted rhs/on_break to integrate compiles
-    once and is loaded from the on-disk cache by a new process (see the module docstring).
-    Its cost (~9 s of CPU) is the first process's compilation of the inlined driver, the thing
-    checked, at numba's default optimisation level (with NUMBA_OPT=0 numba refuses to cache
-    the caller)."""
-    (tmp_path / "fishmodel.py").write_text(textwrap.dedent(_MODEL))
+@pytest.fixture(scope="module")
+def model_pattern(tmp_path_factory):
+    """The model's pattern (a cached jitted caller that passes module-level jitted rhs and
+    on_break to ``integrate_explicit`` with a Method value, as ``foldfin.simulation`` does), run
+    by :data:`_DRIVER` in two new processes, the first on an empty cache; then imported here,
+    where it loads from the cache the first process wrote: ``(first, second, module)``."""
+    folder = tmp_path_factory.mktemp("model")
+    (folder / "fishmodel.py").write_text(textwrap.dedent(_MODEL))
     script = textwrap.dedent(_DRIVER)
-    first, second = run_counting(script, str(tmp_path)), run_counting(script, str(tmp_path))
+    first, second = run_counting(script, str(folder)), run_counting(script, str(folder))
+    spec = importlib.util.spec_from_file_location("fishmodel", folder / "fishmodel.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["fishmodel"] = module  # numba's cache names the module it loads into
+    spec.loader.exec_module(module)
+    yield first, second, module
+    del sys.modules["fishmodel"]
+
+
+def test_model_pattern_is_cached(model_pattern):
+    """The model's pattern compiles once and is loaded from the on-disk cache by a new
+    process. Its cost (~9 s of CPU) is the first process's compilation of the inlined driver,
+    the thing checked, at numba's default optimisation level (with NUMBA_OPT=0 numba refuses
+    to cache the caller); this process then loads it (the next test runs it)."""
+    first, second, _ = model_pattern
     assert (first["hits"], first["misses"]) == (0, 1) and first["compiled"] >= 1
     # the second process loads the model from the cache and compiles nothing at all
     assert (second["hits"], second["misses"], second["compiled"]) == (1, 0, 0)
     assert first["status"] == second["status"] == 0
-    assert first["y"] == second["y"] and first["d"] == second["d"] == [1.0]
-    # y0'' = -4 y0 + D0 with D0 = 0 before t = 1 and 1 after: y0 = cos 2t, then
-    # 1/4 + (cos 2 - 1/4) cos 2(t-1) - sin 2 sin 2(t-1)
-    exact = 0.25 + (np.cos(2.0) - 0.25) * np.cos(2.0) - np.sin(2.0) * np.sin(2.0)
+    # one break at t = 1, recorded in D = (count, time)
+    assert first["y"] == second["y"] and first["d"] == second["d"] == [1.0, 1.0]
+    # y0'' = -4 y0, y0 = cos 2t, and the break adds 1 to y0' at t = 1: then
+    # y0 = cos 2 cos 2(t-1) + (1/2 - sin 2) sin 2(t-1), at t = 2 cos 4 + sin(2) / 2; rtol 1e-8
+    # over one period of the oscillator leaves a global error far below 1e-6
+    exact = np.cos(4.0) + 0.5 * np.sin(2.0)
     assert abs(first["y"][0] - exact) < 1e-6
+
+
+def test_the_method_value_runs_as_integrate_does(model_pattern):
+    # DOPRI5 as a Method value through the model's entry point (integrate_explicit), bitwise
+    # what solve's integrate gives on the same problem, break and scratch memory included
+    _, _, model = model_pattern
+    y0, P, t_out = np.array([1.0, 0.0]), np.array([OSC, 2.0]), np.linspace(0.0, 2.0, 5)
+    D, breaks = np.zeros(2), np.array([1.0])
+    got = model.run_model(method_of(DOPRI5), 2.0, y0, P, D, np.zeros(0), breaks, t_out,
+                          Tolerances(1e-8, 1e-10, 1e-12, 100000))
+    want = solve_zoo((0.0, 2.0), y0, P=P, D=D, breaks=breaks, t_out=t_out, rtol=1e-8,
+                     atol=1e-10, h_min=1e-12, max_steps=100000)
+    assert got.status == want.status == 0
+    assert np.array_equal(got.Y, want.y) and np.array_equal(got.D_out, want.d)
+    assert (got.n_steps, got.n_rejected, got.n_rhs, got.h_next) == (
+        want.n_steps, want.n_rejected, want.n_rhs, want.h_next)
+    assert np.array_equal(D, np.zeros(2))  # the caller's discrete state is not modified
 
 
 def _hnw_starting_step(f, y0, rtol, atol, q, t0=0.0):

@@ -11,10 +11,11 @@ spring, with ``q' = v``, ``x' = -x + cos q`` (a slot outside the springs) and
 ``B = P[3] c`` (``P[3]`` = 1: the springs' exact block); ``y = (q, v)``, the linear forced
 oscillator ``m q'' + c q' + k q = sin t`` (``P = (m, k, c)``, the exact block).
 
-Compile budget: four copies of the step-control loop, one per entry point under test
-(:func:`run_dopri`, :func:`run_explicit`, :func:`run_implicit`, each cached, and
-``integrate_w`` called from Python, as ``solve`` calls it, so that the two share one
-compilation), and one of the W step alone (:func:`w_steps`).
+Compile budget: three copies of the step-control loop, one per entry point under test
+(:func:`run_explicit`, DOPRI5's, :func:`run_implicit`, each cached, and ``integrate_w`` called
+from Python, as ``solve`` calls it, so that the two share one compilation), and one of the W
+step alone (:func:`w_steps`). That the explicit Method value runs as ``integrate`` does,
+bitwise, is checked in ``test_integrators.py``, where ``integrate`` is compiled anyway.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ from foldfin.integrators import (
     DOPRI5,
     ROS34PW2,
     Tolerances,
-    integrate,
     integrate_explicit,
     integrate_implicit,
     integrate_w,
@@ -94,13 +94,6 @@ def w_steps(a, c, m, e, gamma, nodes, y0, P, h, n_steps):
 
 
 @njit(cache=True)
-def run_dopri(a, b, c, e, dense, y0, P, t_out, tol):
-    return integrate(oscillator, no_break, a, b, c, e, dense, True, 0.0, t_out[-1], y0, P,
-                     np.zeros(0), np.zeros(0), np.zeros(0), t_out, 0.0, tol,
-                     np.full(y0.shape[0], np.inf))
-
-
-@njit(cache=True)
 def run_implicit(method, y0, P, t_out, tol):
     """The W-method as a Method value (the entry points' calling convention), on the linear
     oscillator."""
@@ -111,9 +104,10 @@ def run_implicit(method, y0, P, t_out, tol):
 
 @njit(cache=True)
 def run_explicit(method, y0, P, t_out, tol):
-    """An explicit method as a Method value, on the linear oscillator."""
+    """An explicit method as a Method value, on either problem."""
     return integrate_explicit(oscillator, no_break, method, 0.0, t_out[-1], y0, P, np.zeros(0),
-                              np.zeros(0), np.zeros(0), t_out, 0.0, tol, np.full(2, np.inf))
+                              np.zeros(0), np.zeros(0), t_out, 0.0, tol,
+                              np.full(y0.shape[0], np.inf))
 
 
 def run_w(y0, P, t_out, tol):
@@ -126,8 +120,8 @@ def run_w(y0, P, t_out, tol):
 
 
 def dopri(y0, P, t_out, tol):
-    """DOPRI5 through :func:`run_dopri`."""
-    return run_dopri(DOPRI5.a, DOPRI5.b, DOPRI5.c, DOPRI5.e, DOPRI5.dense, y0, P, t_out, tol)
+    """DOPRI5 through :func:`run_explicit`."""
+    return run_explicit(method_of(DOPRI5), y0, P, t_out, tol)
 
 
 def _coefficients(ros=R):
@@ -287,19 +281,18 @@ def _stiff_problem():
 
 
 def test_the_method_values_run_as_their_own_drivers_do():
-    # the W-method and DOPRI5 as Method values (one compiled type for both) through the one
-    # loop, each bitwise what integrate_w and integrate give; each caller refuses the other
+    # the W-method and DOPRI5 as Method values (one compiled type for both): the W-method
+    # through the loop bitwise what integrate_w gives (DOPRI5's against integrate is in
+    # test_integrators.py); each caller refuses the other's kind
     P, y0, t_out, tol = _stiff_problem()
     w = run_implicit(method_of(R), y0, P, t_out, tol)
     d = run_explicit(method_of(DOPRI5), y0, P, t_out, tol)
     assert numba.typeof(method_of(R)) == numba.typeof(method_of(DOPRI5))
-    want_w = run_w(y0, P, t_out, tol)
-    want_d = dopri(y0, P, t_out, tol)
-    for got, want in ((w, want_w), (d, want_d)):
-        assert got.status == want.status == 0
-        assert np.array_equal(got.Y, want.Y) and np.array_equal(got.y, want.y)
-        assert (got.n_steps, got.n_rejected, got.n_rhs, got.h_next) == (
-            want.n_steps, want.n_rejected, want.n_rhs, want.h_next)
+    want = run_w(y0, P, t_out, tol)
+    assert w.status == want.status == d.status == 0
+    assert np.array_equal(w.Y, want.Y) and np.array_equal(w.y, want.y)
+    assert (w.n_steps, w.n_rejected, w.n_rhs, w.h_next) == (
+        want.n_steps, want.n_rejected, want.n_rhs, want.h_next)
     assert d.n_steps > 50 * w.n_steps  # and they are different methods: the mode bounds DOPRI5
     with pytest.raises(ValueError, match="Rosenbrock-W method needs the model's stiff part"):
         run_explicit(method_of(R), y0, P, t_out, tol)
