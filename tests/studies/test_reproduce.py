@@ -7,10 +7,12 @@ from __future__ import annotations
 import json
 import math
 import re
+import shutil
 
 import numpy as np
 import pandas as pd
 import pytest
+from golden_cases import GOLDEN_FILE, quick_runs_table
 from studies_app import invoke
 
 from foldfin import __version__
@@ -304,10 +306,6 @@ def test_a_killed_study_resumes_without_recomputing_and_bitwise(quick_run, tmp_p
 def test_quick_reproduction_runs_table_is_bitwise_unchanged(quick_run, tmp_path):
     # the golden of the quick study's runs table (tests/goldens/goldens.json), on the runs the
     # quick run stored: its store copied, so the study resumes and computes no run again
-    import shutil
-
-    from golden_cases import GOLDEN_FILE, quick_runs_table
-
     out, _ = quick_run
     shutil.copytree(out / "store", tmp_path / "store")
     want = json.loads(GOLDEN_FILE.read_text())["reproduce_quick_runs"]
