@@ -12,7 +12,11 @@ from typer.testing import CliRunner
 from foldfin.cli.identify import register
 from foldfin.formats import toml
 from foldfin.identification.record_format import RecordError, convert, write_record
-from foldfin.identification.record_load import load_record, load_records
+from foldfin.identification.record_load import (
+    ImplausibleRecordWarning,
+    load_record,
+    load_records,
+)
 
 COND = {"fin": "A", "mode": "turn-left", "frequency_hz": 1.0}
 
@@ -81,7 +85,8 @@ def test_camera_pixels_y_down_and_led(tmp_path):
     path = write_record(tmp_path, "run1_camera", "camera",
                         {"frame": frames, "u": frames * 2.0, "v": 500.0 - frames,
                          "heading": np.full(60, 30.0), "led": led}, side)
-    rec = load_record(path)
+    with pytest.warns(ImplausibleRecordWarning, match="column 'heading'.*constant"):
+        rec = load_record(path)  # a held heading is loaded, and said to be implausible
     assert rec.offset_s == pytest.approx(7 / 30.0)  # the first frame with the LED on
     np.testing.assert_allclose(rec["X"], frames * 2e-3)
     np.testing.assert_allclose(rec["Y"], -(500.0 - frames) * 1e-3)  # image rows point down
@@ -156,7 +161,8 @@ def test_short_interior_gaps_may_be_interpolated(tmp_path):
     vals[10:12] = ["", ""]
     text = "t,theta_R\n" + "".join(f"{a},{b}\n" for a, b in zip(t, vals))
     path = _write_raw(tmp_path, text, encoder_sidecar(max_gap_samples=2))
-    rec = load_record(path)
+    with pytest.warns(ImplausibleRecordWarning, match="less than one stroke"):
+        rec = load_record(path)  # half a second of record: loaded, and said to be short
     np.testing.assert_allclose(rec["theta_R"][10:12],
                                math.radians(90) + np.array([10, 11]) * 2 * math.pi / 2024)
 
