@@ -16,6 +16,7 @@ from foldfin.model.flexible.packing import F_MODE_COUNT, n_nu, n_state, pack_fle
 from foldfin.model.flexible.segments import CHORD_MODES, segments
 from foldfin.model.layout import G_A1, G_B1, G_BH, G_L0, N_NU, N_OUT, N_STATE, OUTPUT_NAMES
 from foldfin.model.scenario import initial_discrete
+from tests.model.test_flexible_spatial import random_state as random_state_3d
 from tests.support.panel_points import PanelGeometry, arc_moments, chordwise_added_mass
 from tests.support.plate_potential import closed_form_energy, panel_energy
 
@@ -89,17 +90,6 @@ def test_the_strip_law_packs_no_chordwise_rows(n):
     rows = potential[F_MODE_COUNT:F_MODE_COUNT + 16]
     assert (np.all(rows == 0) if n == 1 else rows.max() == 2 * n - 2)
     np.testing.assert_array_equal(strip[:F_MODE_COUNT], potential[:F_MODE_COUNT])
-
-
-def test_one_segment_is_bitwise_the_same_under_either_law(rng):
-    config, P1, D, size = flexible(1, "strip")
-    _, P2, _, _ = flexible(1, "potential")
-    for _ in range(5):
-        y = random_state(rng, config)
-        M1, f1 = terms(P1, D, size, y)
-        M2, f2 = terms(P2, D, size, y)
-        np.testing.assert_array_equal(M1, M2)
-        np.testing.assert_array_equal(f1, f2)
 
 
 @pytest.mark.parametrize("n", [2, 4])
@@ -251,14 +241,7 @@ def spatial(n, law):
 
 
 def spatial_state(rng, config):
-    y = np.zeros(len(fs.spatial_flexible_state_table(config)))
-    y[L.K_X:L.K_X + 3] = rng.normal(size=3) * [1.0, 1.0, 0.1] - [0, 0, 0.3]
-    q = rng.normal(size=4)
-    y[L.K_QUATERNION:L.K_QUATERNION + 4] = q / np.linalg.norm(q)
-    y[L.K_Q_FIN:L.K_Q_FIN + 6] = rng.uniform(-1, 1, 6)
-    y[L.K_NU:L.K_NU + 6] = rng.normal(size=6) * [0.2, 0.1, 0.1, 0.5, 0.5, 0.5]
-    y[L.K_FIN_RATES:L.K_FIN_RATES + 6] = rng.normal(size=6) * 3.0
-    y[L.K_BETA_L:L.K_BETA_L + 2] = rng.uniform(-0.4, 0.4, 2)
+    y = random_state_3d(rng, len(fs.spatial_flexible_state_table(config)))
     y[L.N_SPATIAL_STATE:] = rng.normal(size=y.size - L.N_SPATIAL_STATE) * 0.5
     return y
 
@@ -269,13 +252,20 @@ def spatial_terms(P, D, size, y):
     return M, f
 
 
-def test_six_dof_one_segment_is_bitwise_the_same_under_either_law(rng):
-    config, P1, D, size = spatial(1, "strip")
-    _, P2, _, _ = spatial(1, "potential")
-    for _ in range(4):
-        y = spatial_state(rng, config)
-        M1, f1 = spatial_terms(P1, D, size, y)
-        M2, f2 = spatial_terms(P2, D, size, y)
+ENGINES = {"planar": (flexible, random_state, terms),
+           "six-dof": (spatial, spatial_state, spatial_terms)}
+"""Each bending engine's (configuration and packing, random state, ``M`` and ``f``)."""
+
+
+@pytest.mark.parametrize("kind", list(ENGINES))
+def test_one_segment_is_bitwise_the_same_under_either_law(kind, rng):
+    build, state, assemble = ENGINES[kind]
+    config, P1, D, size = build(1, "strip")
+    _, P2, _, _ = build(1, "potential")
+    for _ in range(5):
+        y = state(rng, config)
+        M1, f1 = assemble(P1, D, size, y)
+        M2, f2 = assemble(P2, D, size, y)
         np.testing.assert_array_equal(M1, M2)
         np.testing.assert_array_equal(f1, f2)
 

@@ -26,6 +26,7 @@ from foldfin.model.flexible.packing import pack_flexible
 from foldfin.model.scenario import initial_discrete
 from foldfin.model.spatial import robot
 from foldfin.simulation import simulate
+from tests.model.test_spatial_robot import random_state as robot_state
 
 pytestmark = pytest.mark.usefixtures("flexible_kernels_compiled")
 
@@ -43,15 +44,10 @@ PLANAR_ROWS = [0, 1, 5, 6, 7, 8, 9, 10, 11]
 
 
 def random_state(rng, size):
+    """A random state of ``size`` entries: the six-DOF robot's (any pose and attitude, the
+    shafts tilted by up to 0.4 rad) and the bending angles and rates at zero."""
     y = np.zeros(size)
-    y[L.K_X:L.K_X + 3] = rng.normal(size=3) * [1.0, 1.0, 0.1] - [0, 0, 0.3]
-    q = rng.normal(size=4)
-    y[L.K_QUATERNION:L.K_QUATERNION + 4] = q / np.linalg.norm(q)
-    y[L.K_Q_FIN:L.K_Q_FIN + 6] = rng.uniform(-1, 1, 6)
-    y[L.K_NU:L.K_NU + 6] = rng.normal(size=6) * [0.2, 0.1, 0.1, 0.5, 0.5, 0.5]
-    y[L.K_FIN_RATES:L.K_FIN_RATES + 6] = rng.normal(size=6) * 3.0
-    y[L.K_SLIDER] = rng.uniform(-0.02, 0.02)
-    y[L.K_BETA_L:L.K_BETA_L + 2] = rng.uniform(-0.4, 0.4, 2)
+    y[:L.N_SPATIAL_STATE] = robot_state(rng)
     return y
 
 
