@@ -139,3 +139,15 @@ def add_part(M, f, first, cols, ncols, jv, jw, ijw, m, a, alpha, w, inertia):
         for c in range(ncols):
             M[row, cols[c]] += (m * (v0 * jv[0, c] + v1 * jv[1, c] + v2 * jv[2, c])
                                 + w0 * ijw[0, c] + w1 * ijw[1, c] + w2 * ijw[2, c])
+
+
+@njit(cache=True, inline="always")
+def acceleration_along(g, cols, ncols, nudot, h):
+    """A strip's acceleration along the motion whose partials are ``g`` (m/s^2): its
+    velocity-product part ``h`` plus ``sum_c g_c nudot[cols[c]]``, with ``nudot`` the solved
+    accelerations (the outputs' counterpart of the assembled ``mass g g^T``)."""
+    acc = h
+    for c in range(ncols):
+        acc += g[c] * nudot[cols[c]]
+    return acc
+

@@ -42,7 +42,13 @@ from foldfin.model.engine import (
     rubber_joint,
     solve_in_place,
 )
-from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
+from foldfin.model.flexible.chain import (
+    acceleration_along,
+    add_part,
+    axes_tensor,
+    fin_point,
+    fold_frames,
+)
 from foldfin.model.flexible.modes import solve_modes
 from foldfin.model.flexible.packing import (
     F_B,
@@ -453,10 +459,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 if assembling:
                     load_along(M, f, cols, nc, gbar, drag - mu * h, mu, sy, P[G_A1], full)
                 else:
-                    an = h
-                    for c in range(nc):
-                        an += gbar[c] * nudot[cols[c]]
-                    force = drag - mu * an
+                    force = drag - mu * acceleration_along(gbar, cols, nc, nudot, h)
                     outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
                     outputs[O_POWER_MECH] -= force * vn
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
@@ -466,10 +469,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     if assembling:
                         load_along(M, f, cols, nc, mode, -mu_m * hm, mu_m, sy, P[G_A1], full)
                     else:
-                        an = hm
-                        for c in range(nc):
-                            an += mode[c] * nudot[cols[c]]
-                        force = -mu_m * an
+                        force = -mu_m * acceleration_along(mode, cols, nc, nudot, hm)
                         outputs[O_THRUST_L + fin] += force * (mode[0] * hx + mode[1] * hy)
                         outputs[O_POWER_MECH] -= force * wm
 

@@ -25,7 +25,13 @@ from numba import njit
 from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.model import engine
 from foldfin.model.flexible import engine as flat
-from foldfin.model.flexible.chain import add_part, axes_tensor, fin_point, fold_frames
+from foldfin.model.flexible.chain import (
+    acceleration_along,
+    add_part,
+    axes_tensor,
+    fin_point,
+    fold_frames,
+)
 from foldfin.model.flexible.modes import solve_modes
 from foldfin.model.flexible.packing import (
     F_B,
@@ -439,10 +445,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                 if assembling:
                     load_along(M, f, cols, nc, gbar, drag - mu * h, mu, sy, P[G_A1], full)
                 else:
-                    an = h
-                    for c in range(nc):
-                        an += gbar[c] * nudot[cols[c]]
-                    force = drag - mu * an
+                    force = drag - mu * acceleration_along(gbar, cols, nc, nudot, h)
                     thrust += force * (gbar[0] * hx + gbar[1] * hy + gbar[2] * hz)
                     outputs[O_POWER_MECH] -= force * vn
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
@@ -453,10 +456,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     if assembling:
                         load_along(M, f, cols, nc, mode, -mu_m * hm, mu_m, sy, P[G_A1], full)
                     else:
-                        an = hm
-                        for c in range(nc):
-                            an += mode[c] * nudot[cols[c]]
-                        force = -mu_m * an
+                        force = -mu_m * acceleration_along(mode, cols, nc, nudot, hm)
                         thrust += force * (mode[0] * hx + mode[1] * hy + mode[2] * hz)
                         outputs[O_POWER_MECH] -= force * wm
         if not assembling:
