@@ -101,6 +101,64 @@ def fin_point(ux, uy, k, j, radius, chord, P, off, frame, rates, cols, c0, gamma
 
 
 @njit(cache=True, inline="always")
+def segment_edges(k, P, off, frame, rates, edges, levers):
+    """The inner edges of every segment of panel ``k`` (0 upper, 1 lower), in the fin frame,
+    from ``frame`` and ``rates`` of :func:`fold_frames`: what :func:`fin_point` walks the chain
+    for, once per panel.
+
+    Fills ``edges[j]`` with segment j's inner edge less its span part, ``s_k (b_H / 2) e_z +
+    sum_{m < j} h_m e_m`` (m, entries 0-2), the folds' velocity there ``sum_{m < j} h_m Phi_m'
+    n_m`` (m/s, 3-5) and their velocity-product term ``- sum_{m < j} h_m Phi_m'^2 e_m`` (m/s^2,
+    6-8), and ``levers[j, i]`` (i <= j) with the lever of fold column i at that edge projected
+    on the segment's normal, ``n_j . sum_{i <= m < j} h_m n_m`` (m). A point at span radius
+    ``r`` and chord ``c`` on segment j (:func:`segment_point`) then lies at ``d = r u +
+    edges[j, :3] + c e_j`` and its fold column i's normal partial is ``levers[j, i] + c``."""
+    n = int(P[off + F_N])
+    dx, dy, dz = 0.0, 0.0, (0.5 if k == 0 else -0.5) * P[G_BH]
+    wx, wy, wz = 0.0, 0.0, 0.0
+    cx, cy, cz = 0.0, 0.0, 0.0
+    for j in range(n):
+        edges[j, 0], edges[j, 1], edges[j, 2] = dx, dy, dz
+        edges[j, 3], edges[j, 4], edges[j, 5] = wx, wy, wz
+        edges[j, 6], edges[j, 7], edges[j, 8] = cx, cy, cz
+        nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
+        acc = 0.0
+        levers[j, j] = 0.0
+        for i in range(j - 1, -1, -1):
+            acc += (P[off + F_EDGES + i + 1] - P[off + F_EDGES + i]) * (
+                nx * frame[1, i, 0] + ny * frame[1, i, 1] + nz * frame[1, i, 2])
+            levers[j, i] = acc
+        h = P[off + F_EDGES + j + 1] - P[off + F_EDGES + j]
+        ex, ey, ez = frame[0, j, 0], frame[0, j, 1], frame[0, j, 2]
+        r = rates[j]
+        dx += h * ex
+        dy += h * ey
+        dz += h * ez
+        wx += h * r * nx
+        wy += h * r * ny
+        wz += h * r * nz
+        cx -= h * r * r * ex
+        cy -= h * r * r * ey
+        cz -= h * r * r * ez
+
+
+@njit(cache=True, inline="always")
+def segment_point(ux, uy, j, radius, chord, frame, rates, edges):
+    """The point at span ``radius`` (m) and ``chord`` (m from the inner edge) of segment ``j``,
+    from :func:`segment_edges`' ``edges`` (fin frame, ``u = (ux, uy, 0)``): returns (d (3), w
+    (3), c (3)), its position from the shaft (m), the folds' velocity (m/s) and their
+    velocity-product term (m/s^2), as :func:`fin_point` does (to round-off)."""
+    ex, ey, ez = frame[0, j, 0], frame[0, j, 1], frame[0, j, 2]
+    r = rates[j]
+    hr, hrr = chord * r, chord * r * r
+    return (radius * ux + edges[j, 0] + chord * ex, radius * uy + edges[j, 1] + chord * ey,
+            edges[j, 2] + chord * ez,
+            edges[j, 3] + hr * frame[1, j, 0], edges[j, 4] + hr * frame[1, j, 1],
+            edges[j, 5] + hr * frame[1, j, 2],
+            edges[j, 6] - hrr * ex, edges[j, 7] - hrr * ey, edges[j, 8] - hrr * ez)
+
+
+@njit(cache=True, inline="always")
 def axes_tensor(i_a, a, i_b, b, i_c, c, i_ab):
     """The body-frame tensor ``i_a a a^T + i_b b b^T + i_c c c^T + i_ab (a b^T + b a^T)``
     (xx, yy, zz, xy, xz, yz) of a part with centroidal inertias about its unit axes a, b, c."""

@@ -48,6 +48,8 @@ from foldfin.model.flexible.chain import (
     axes_tensor,
     fin_point,
     fold_frames,
+    segment_edges,
+    segment_point,
 )
 from foldfin.model.flexible.modes import solve_modes
 from foldfin.model.flexible.packing import (
@@ -141,7 +143,8 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE) = range(13)
+ WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE, WORK_EDGES,
+ WORK_LEVERS, WORK_BLOCK) = range(16)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
@@ -153,7 +156,8 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
             np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
-            np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS))
+            np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS), np.zeros((MAX_SEGMENTS, 9)),
+            np.zeros((MAX_SEGMENTS, MAX_SEGMENTS)), np.zeros((MAX_COLS, MAX_COLS)))
 
 
 @njit(cache=True, inline="always")
@@ -334,6 +338,31 @@ def store_point(q, nc, half, nx, ny, nz, ux, uy, uz, ex, ey, ez, jv, jw, ax, ay,
 
 
 @njit(cache=True, inline="always")
+def store_normal_point(q, j, half, uu, nx, ny, nz, ux, uy, ex, ey, ez, phid, s, hx, hy, g2, g3,
+                       levers, chord, an, velocity, water, points, terms):
+    """:func:`store_point` for a point of segment ``j`` of a planar panel, from its normal
+    partials (surge ``nx``, sway ``ny``, yaw ``g2``, hinge ``g3``, fold column i
+    ``levers[j, i] + chord``; m) and its part's rotation ``s e_z + phid u`` (``s = w_z + th'``,
+    ``phid`` = Phi_j', rad/s; its velocity-product angular acceleration ``s phid n_H``,
+    ``n_H = (hx, hy, 0)``): a fold column's rotation partial is ``u`` (``uu = u . u``), the
+    body's and the hinge's ``e_z`` or nothing, whose slope along the chord ``. u`` is 0."""
+    for c in range(points.shape[1]):
+        points[q, c] = 0.0
+        points[MAX_SEGMENTS + q, c] = 0.0
+    points[q, 0], points[q, 1], points[q, 2], points[q, 3] = nx, ny, g2, g3
+    for c in range(j + 1):
+        points[q, 4 + c] = levers[j, c] + chord
+        points[MAX_SEGMENTS + q, 4 + c] = half * uu
+    wn = phid * (ux * nx + uy * ny) + s * nz
+    we = phid * (ux * ex + uy * ey) + s * ez
+    terms[0, q] = an
+    terms[1, q] = half * (s * phid * (hx * ux + hy * uy) + wn * we)
+    terms[2, q] = water
+    terms[3, q] = velocity
+    terms[4, q] = half * phid * uu
+
+
+@njit(cache=True, inline="always")
 def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
     """A strip's load on the generalised speeds whose partials along its normal motion are
     ``g`` (its mean, or one chordwise mode): ``force`` (N) along them in ``f`` and ``mass``
@@ -351,113 +380,183 @@ def load_along(M, f, cols, nc, g, force, mass, sy, a1, full):
             M[row, cols[c]] += mass * proj * g[c]
 
 
+@njit(cache=True, inline="always")
+def load_block(block, f, cols, nc, g, force, mass, sy, a1, full):
+    """:func:`load_along` with the mass term added to ``block`` (kg, m, m^2: the panel's
+    columns ``cols[:nc]`` in their local order) instead of ``M``; :func:`scatter_block` adds
+    the block to ``M`` once per panel."""
+    for r in range(nc):
+        if r < 3 and not full:
+            proj = g[0] if r == 0 else (g[1] if r == 1 else a1 * g[1] - sy * g[0])
+        else:
+            proj = g[r]
+        f[cols[r]] += proj * force
+        scaled = mass * proj
+        for c in range(nc):
+            block[r, c] += scaled * g[c]
+
+
+@njit(cache=True, inline="always")
+def scatter_block(M, cols, nc, block):
+    """Add ``block[:nc, :nc]`` to ``M`` at the columns ``cols`` and clear it."""
+    for r in range(nc):
+        row = cols[r]
+        for c in range(nc):
+            M[row, cols[c]] += block[r, c]
+            block[r, c] = 0.0
+
+
+@njit(cache=True, inline="always")
+def strip_point(ux, uy, thd, wz, vbx, vby, a1, sy, d, w, cv, nx, ny, nz):
+    """A strip point's motion along the normal ``(nx, ny, nz)`` of its part: from its position
+    ``d`` from the shaft (m), the folds' velocity ``w`` (m/s) and their velocity-product term
+    ``cv`` (m/s^2) there (:func:`foldfin.model.flexible.chain.segment_point`), the fin's
+    hinge rate ``thd`` (rad/s) and the body's ``w_z`` (rad/s) and ``v_b = (vbx, vby)`` (m/s)
+    (``a1``, ``sy``: the shaft's offsets, m). Returns (x, y, g_omega, g_theta, a_n, v_n): the
+    point's body-frame position (m), the normal partials of its yaw and hinge columns (m; those
+    of surge and sway are ``nx``, ``ny``), the normal component of the velocity-product part
+    of its inertial acceleration (m/s^2, :func:`point_kinematics`' ``a_b``) and its normal
+    velocity (m/s)."""
+    dx, dy = d[0], d[1]
+    px, py = a1 + dx, sy + dy
+    rx, ry = -thd * dy + w[0], thd * dx + w[1]
+    vx = vbx - wz * py + rx
+    vy = vby + wz * px + ry
+    s = wz + thd
+    ax = -s * ry - thd * w[1] + cv[0] - wz * vy
+    ay = s * rx + thd * w[0] + cv[1] + wz * vx
+    return (px, py, ny * px - nx * py, ny * dx - nx * dy, nx * ax + ny * ay + nz * cv[2],
+            nx * vx + ny * vy + nz * w[2])
+
+
 @njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     """Every Morison strip of the hinge bases and the panels (Eqs. 1-4, 13).
 
     A panel strip (span station l, chord d(l)) spans several segments; its drag and added
     mass are the rigid panel's (Eqs. 1-2, chord d(l)) on the strip's mean normal velocity
-    ``v = sum_j (p_j / d) n_j . v(x_j)`` (``p_j`` the chord portion of segment j, ``x_j``
-    its centre, ``n_j`` its normal), and load the segments as a uniform pressure, so that
-    the strip's generalised force is ``F g`` with ``g = sum_j (p_j / d) dv_j/dnu`` and its
-    added mass ``mu g g^T`` (docs/model.md, "Flexible panels": a straight panel is loaded
-    exactly as the rigid one). Under ``panel.added_mass = "potential"`` each strip's
+    ``v = sum_j (p_j / d) n_j . v(x_j)`` (m/s; ``p_j`` the chord portion of segment j, m,
+    ``x_j`` its centre, ``n_j`` its normal), and load the segments as a uniform pressure, so
+    that the strip's generalised force is ``F g`` (N) with ``g = sum_j (p_j / d) dv_j/dnu`` and
+    its added mass ``mu g g^T`` (kg; docs/model.md, "Flexible panels": a straight panel is
+    loaded exactly as the rigid one). Under ``panel.added_mass = "potential"`` each strip's
     chordwise modes m >= 3 (:func:`chord_mode`) add their potential-flow added mass
     ``rho pi (d/2)^2 dl / m`` (:func:`foldfin.model.flexible.segments.chord_modes`) in the
     same way, on the partials and acceleration of each row of its factor.
 
+    Each panel's segment kinematics are taken once per call
+    (:func:`foldfin.model.flexible.chain.segment_edges`); a point ``x_j`` is then affine in
+    its span radius and chord (:func:`~foldfin.model.flexible.chain.segment_point`,
+    :func:`strip_point`), and its fold columns' normal partials are the edge's lever
+    projections plus its chord. A panel's strips add their mass terms to one block on its
+    columns (:func:`load_block`), which is added to ``M`` once per panel.
+
     ``assembling``: add each strip's generalised forces to ``f`` and its added mass to ``M``;
     otherwise, with the solved accelerations ``nudot``, add each fin's thrust T_K (N), the
     power the fins give the fluid (W) and each part's drag power (W) to ``outputs``. A
-    strip's drag reads its normal velocity relative to the water; with the paper's coupling
-    its force reaches the body rows as if applied at the shaft (Eq. 12).
+    strip's drag reads its normal velocity relative to the water (the current at each point);
+    with the paper's coupling its force reaches the body rows as if applied at the shaft
+    (Eq. 12).
     """
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
     rows = int(P[F_N_STRIPS])
     nb = int(P[F_N]) - 1
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
+    a1 = P[G_A1]
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
-    cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
-        W[WORK_RATES]
+    cols, frame, rates = W[WORK_COLS], W[WORK_FRAME], W[WORK_RATES]
+    edges, levers, block = W[WORK_EDGES], W[WORK_LEVERS], W[WORK_BLOCK]
     gbar = W[WORK_GBAR]
     points_g, terms, mode = W[WORK_POINTS], W[WORK_POINT_TERMS], W[WORK_MODE]
     hinge_len = P[G_L0] + P[G_L]
+    wz, vbx, vby = y[I_OMEGA_Z], y[I_V_X], y[I_V_Y]
+    zero = (0.0, 0.0, 0.0)
     for fin in range(2):
         sy = P[G_B1] if fin == 0 else -P[G_B1]
         th = y[I_THETA_L + FIN_STRIDE * fin]
+        thd = y[I_THETA_L_DOT + FIN_STRIDE * fin]
         ct, st = math.cos(th), math.sin(th)
+        ux, uy = -ct, -st
         hx, hy = st, -ct
+        uu = ux * ux + uy * uy  # u . jw of a fold column (jw = u)
+        j_th = J_THETA_L_DOT + FIN_STRIDE * fin
+        cols[0], cols[1], cols[2], cols[3] = J_V_X, J_V_Y, J_OMEGA_Z, j_th
         for k in range(-1, 2):
             row = 0
             if k >= 0:
                 panel_frames(y, P, fin, k, ct, st, frame, rates)
+                segment_edges(k, P, 0, frame, rates, edges, levers)
+                first_bend = bend_col(P, 2 * fin + k, 1)
+                cols[4] = j_th + 1 + k
+                for i in range(1, nb + 1):
+                    cols[4 + i] = first_bend + i - 1
             for i in range(n_g):
                 # the strip's mean partials gbar, velocity-product term h, current ucn
                 for c in range(MAX_COLS):
                     gbar[c] = 0.0
                 h = 0.0
                 ucn = 0.0
-                nc_all = 4
+                nc = 4
                 modes = 0
+                q = 0  # the strip's points on segments
                 if k < 0:  # a hinge strip: one point, on the hinge normal
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
-                    points = 1
+                    radius = P[P_NODES + i] * hinge_len
+                    px, py, g2, g3, h, _ = strip_point(
+                        ux, uy, thd, wz, vbx, vby, a1, sy, (radius * ux, radius * uy, 0.0),
+                        zero, zero, hx, hy, 0.0)
+                    gbar[0], gbar[1], gbar[2], gbar[3] = hx, hy, g2, g3
+                    if flowing:
+                        ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
+                        ucn = hx * ubx + hy * uby
                 else:  # a panel strip: a point on each segment it crosses
                     modes = int(P[F_MODE_COUNT + i])
                     base = F_STRIPS + 5 * row
                     dl = P[base + 3]
                     width = P[G_DS] + P[base + 2] * (P[G_DP] - P[G_DS]) / P[G_L]
-                    points = 0
-                    while row + points < rows and int(P[F_STRIPS + 5 * (row + points)]) == i:
-                        points += 1
-                for q in range(points):  # one call site: the kinematics compiled once
-                    if k < 0:
-                        j, radius, chord = np.int64(0), P[P_NODES + i] * hinge_len, 0.0
-                    else:
+                    radius = P[G_L0] + P[base + 2]
+                    while row < rows and int(P[F_STRIPS + 5 * row]) == i:
                         base = F_STRIPS + 5 * row
                         j = int(P[base + 1])
-                        radius, chord = P[G_L0] + P[base + 2], 0.5 * P[base + 4]
-                    nc, px, py, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
-                        y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw)
-                    if k < 0:
-                        for c in range(nc):
-                            gbar[c] = hx * jv[0, c] + hy * jv[1, c]
-                        h = hx * ax + hy * ay
-                        if flowing:
-                            ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
-                            ucn = hx * ubx + hy * uby
-                    else:
-                        share = P[base + 4] / width
+                        portion = P[base + 4]
+                        chord = 0.5 * portion
+                        share = portion / width
                         nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
-                        for c in range(nc):
-                            gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
-                        h += share * (nx * ax + ny * ay + nz * az)
+                        point = segment_point(ux, uy, j, radius, chord, frame, rates, edges)
+                        px, py, g2, g3, an, vn_point = strip_point(
+                            ux, uy, thd, wz, vbx, vby, a1, sy, point[0:3], point[3:6],
+                            point[6:9], nx, ny, nz)
+                        gbar[0] += share * nx
+                        gbar[1] += share * ny
+                        gbar[2] += share * g2
+                        gbar[3] += share * g3
+                        for c in range(j + 1):
+                            gbar[4 + c] += share * (levers[j, c] + chord)
+                        h += share * an
                         water = 0.0
                         if flowing:
                             ubx, uby = current_in_body(y, P, px, py, c_psi, s_psi)
                             water = nx * ubx + ny * uby
                             ucn += share * water
+                        nc = max(nc, 5 + j)
                         if modes > 0:
-                            velocity = 0.0
-                            for c in range(nc):
-                                velocity += (nx * jv[0, c] + ny * jv[1, c]
-                                             + nz * jv[2, c]) * speed(y, nb, cols[c])
-                            store_point(q, nc, 0.5 * width, nx, ny, nz, -ct, -st, 0.0,
-                                        frame[0, j, 0], frame[0, j, 1], frame[0, j, 2], jv, jw,
-                                        ax, ay, az, alx, aly, alz, wx, wy, wz, velocity, water,
-                                        points_g, terms)
+                            store_normal_point(q, j, 0.5 * width, uu, nx, ny, nz, ux, uy,
+                                               frame[0, j, 0], frame[0, j, 1], frame[0, j, 2],
+                                               rates[j], thd + wz, hx, hy, g2, g3, levers,
+                                               chord, an, vn_point, water, points_g, terms)
+                        q += 1
                         row += 1
-                    nc_all = max(nc_all, nc)
-                nc = nc_all  # cols holds the longest chain's columns (a strip's last point)
                 vn = -ucn
                 for c in range(nc):
                     vn += gbar[c] * speed(y, nb, cols[c])
                 mu, delta = strip_coefficients(width, dl, rho, c_a, c_d)
                 drag = strip_drag(vn, delta)
-                if assembling:
-                    load_along(M, f, cols, nc, gbar, drag - mu * h, mu, sy, P[G_A1], full)
+                if assembling and k < 0:
+                    load_along(M, f, cols, nc, gbar, drag - mu * h, mu, sy, a1, full)
+                elif assembling:
+                    load_block(block, f, cols, nc, gbar, drag - mu * h, mu, sy, a1, full)
                 else:
                     force = drag - mu * acceleration_along(gbar, cols, nc, nudot, h)
                     outputs[O_THRUST_L + fin] += force * (gbar[0] * hx + gbar[1] * hy)
@@ -465,13 +564,15 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     outputs[O_DRAG_POWER_HL + 3 * fin + k + 1] += drag * vn
                 mu_m = 0.25 * math.pi * rho * width * width * dl  # the 1/m are in the factor
                 for r in range(modes):
-                    hm, wm = chord_mode(P, 0, i, r, points, points_g, terms, nc, mode)
+                    hm, wm = chord_mode(P, 0, i, r, q, points_g, terms, nc, mode)
                     if assembling:
-                        load_along(M, f, cols, nc, mode, -mu_m * hm, mu_m, sy, P[G_A1], full)
+                        load_block(block, f, cols, nc, mode, -mu_m * hm, mu_m, sy, a1, full)
                     else:
                         force = -mu_m * acceleration_along(mode, cols, nc, nudot, hm)
                         outputs[O_THRUST_L + fin] += force * (mode[0] * hx + mode[1] * hy)
                         outputs[O_POWER_MECH] -= force * wm
+            if assembling and k >= 0:
+                scatter_block(M, cols, 5 + nb, block)
 
 
 @njit(cache=True, inline="always")
