@@ -144,7 +144,7 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
  WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE, WORK_EDGES,
- WORK_LEVERS, WORK_BLOCK) = range(16)
+ WORK_LEVERS, WORK_BLOCK, WORK_MODE_BLOCK) = range(17)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
@@ -157,7 +157,8 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
             np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
             np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS), np.zeros((MAX_SEGMENTS, 9)),
-            np.zeros((MAX_SEGMENTS, MAX_SEGMENTS)), np.zeros((MAX_COLS, MAX_COLS)))
+            np.zeros((MAX_SEGMENTS, MAX_SEGMENTS)), np.zeros((MAX_COLS, MAX_COLS)),
+            np.zeros((MAX_COLS, MAX_COLS)))
 
 
 @njit(cache=True, inline="always")
@@ -448,8 +449,10 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     (:func:`foldfin.model.flexible.chain.segment_edges`); a point ``x_j`` is then affine in
     its span radius and chord (:func:`~foldfin.model.flexible.chain.segment_point`,
     :func:`strip_point`), and its fold columns' normal partials are the edge's lever
-    projections plus its chord. A panel's strips add their mass terms to one block on its
-    columns (:func:`load_block`), which is added to ``M`` once per panel.
+    projections plus its chord. A panel's strips add their mass terms to a block on its
+    columns (:func:`load_block`), their chordwise modes to another, and each block is added
+    to ``M`` once per panel (the modes' last: ``M`` less the strip law's is theirs to one
+    rounding).
 
     ``assembling``: add each strip's generalised forces to ``f`` and its added mass to ``M``;
     otherwise, with the solved accelerations ``nudot``, add each fin's thrust T_K (N), the
@@ -467,7 +470,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
     cols, frame, rates = W[WORK_COLS], W[WORK_FRAME], W[WORK_RATES]
-    edges, levers, block = W[WORK_EDGES], W[WORK_LEVERS], W[WORK_BLOCK]
+    edges, levers, block, mode_block = W[WORK_EDGES], W[WORK_LEVERS], W[WORK_BLOCK], \
+        W[WORK_MODE_BLOCK]
     gbar = W[WORK_GBAR]
     points_g, terms, mode = W[WORK_POINTS], W[WORK_POINT_TERMS], W[WORK_MODE]
     hinge_len = P[G_L0] + P[G_L]
@@ -485,6 +489,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
         cols[0], cols[1], cols[2], cols[3] = J_V_X, J_V_Y, J_OMEGA_Z, j_th
         for k in range(-1, 2):
             row = 0
+            any_modes = False
             if k >= 0:
                 panel_frames(y, P, fin, k, ct, st, frame, rates)
                 segment_edges(k, P, 0, frame, rates, edges, levers)
@@ -513,6 +518,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                         ucn = hx * ubx + hy * uby
                 else:  # a panel strip: a point on each segment it crosses
                     modes = int(P[F_MODE_COUNT + i])
+                    any_modes = any_modes or modes > 0
                     base = F_STRIPS + 5 * row
                     dl = P[base + 3]
                     width = P[G_DS] + P[base + 2] * (P[G_DP] - P[G_DS]) / P[G_L]
@@ -566,13 +572,16 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                 for r in range(modes):
                     hm, wm = chord_mode(P, 0, i, r, q, points_g, terms, nc, mode)
                     if assembling:
-                        load_block(block, f, cols, nc, mode, -mu_m * hm, mu_m, sy, a1, full)
+                        load_block(mode_block, f, cols, nc, mode, -mu_m * hm, mu_m, sy, a1,
+                                   full)
                     else:
                         force = -mu_m * acceleration_along(mode, cols, nc, nudot, hm)
                         outputs[O_THRUST_L + fin] += force * (mode[0] * hx + mode[1] * hy)
                         outputs[O_POWER_MECH] -= force * wm
             if assembling and k >= 0:
                 scatter_block(M, cols, 5 + nb, block)
+                if any_modes:
+                    scatter_block(M, cols, 5 + nb, mode_block)
 
 
 @njit(cache=True, inline="always")
