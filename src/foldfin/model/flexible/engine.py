@@ -49,7 +49,7 @@ from foldfin.model.flexible.chain import (
     fin_point,
     fold_frames,
 )
-from foldfin.model.flexible.modes import solve_modes
+from foldfin.model.flexible.modes import expand, project_fins
 from foldfin.model.flexible.packing import (
     F_B,
     F_CHORD_C,
@@ -522,15 +522,16 @@ def block_col(nb, fin, a):
 
 
 @njit(cache=True, inline="always")
-def solve_arrow(P, M, f, x):
-    """Solve ``M x = f`` into ``x``; ``M`` and ``f`` are overwritten.
+def solve_arrow(nb, M, f, x):
+    """Solve ``M x = f`` into ``x`` for a system laid out as the robot's with ``nb`` columns
+    per panel (its bending rates, or its kept modes: :func:`block_col`); ``M`` and ``f`` are
+    overwritten.
 
     The fins couple only through the body: each fin's block of rows and columns is zero in
     the other fin's. Each fin block is eliminated in turn (its pivots on its diagonal: the
     block is its inertia and added mass, symmetric positive definite, or a locked fin's
     -1 column), updating only its own and the body's rows and columns; the body's 3 x 3
     Schur complement is solved with partial pivoting, then each fin block back-substituted."""
-    nb = int(P[F_N]) - 1
     m = 2 * nb + 3
     for fin in range(2):
         for a in range(m):
@@ -561,13 +562,17 @@ def solve_arrow(P, M, f, x):
 
 @njit(cache=True, inline="always")
 def solve(P, M, f, x):
-    """Solve ``M x = f`` into ``x`` (both overwritten): on every bending mode
-    (:func:`solve_arrow`), or on the lowest ``panel.modes`` clamped ones
-    (:func:`foldfin.model.flexible.modes.solve_modes`)."""
-    if int(P[F_KEEP]) > 0:
-        solve_modes(P, 0, N_NU, M, f, x)
+    """Solve ``M x = f`` into ``x`` (both overwritten) by fin blocks (:func:`solve_arrow`):
+    on every bending mode, or on the lowest ``panel.modes`` clamped ones, projected
+    (:func:`foldfin.model.flexible.modes.project_fins`) and expanded to ``beta'' = Phi_k
+    eta''`` (:func:`~foldfin.model.flexible.modes.expand`)."""
+    k = int(P[F_KEEP])
+    if k > 0:
+        project_fins(P, M, f, x)  # x is free until the solve
+        solve_arrow(k, M, f, x)
+        expand(P, 0, N_NU, x, f)  # f is free after it
     else:
-        solve_arrow(P, M, f, x)
+        solve_arrow(int(P[F_N]) - 1, M, f, x)
 
 
 @njit(cache=True)

@@ -22,6 +22,7 @@ from foldfin.config.params import MAX_SEGMENTS, Config
 from foldfin.model.engine import solve_in_place
 from foldfin.model.flexible.packing import F_KEEP, F_N, F_PHI, n_bending
 from foldfin.model.flexible.segments import panel_modes, segments
+from foldfin.model.layout import FIN_STRIDE, J_THETA_L_DOT, N_BODY, N_NU
 
 STRIDE = MAX_SEGMENTS - 1
 """Row stride of ``F_PHI``."""
@@ -38,10 +39,11 @@ def phi(P, off, a, i):
 @njit(cache=True)
 def solve_modes(P, off, n_rigid, M, f, x):
     """Solve ``M x = f`` (``n_rigid`` rigid speeds, then 4 panels' bending rates) on the
-    kept modes into ``x``: ``T^T M T z = T^T f``, ``x = T z``. ``M`` and ``f`` are overwritten
-    (the reduced system is formed in place in their leading rows and columns: panel p's
-    reduced entries ``n_rigid + p k + i`` precede its joints' ``n_rigid + p nb + a``);
-    ``off`` as in :func:`phi`."""
+    kept modes into ``x``: ``T^T M T z = T^T f``, ``x = T z``, the projection dense and the
+    reduced system solved with partial pivoting (the six-DOF robot's solve). ``M`` and ``f``
+    are overwritten (the reduced system is formed in place in their leading rows and
+    columns: panel p's reduced entries ``n_rigid + p k + i`` precede its joints'
+    ``n_rigid + p nb + a``); ``off`` as in :func:`phi`."""
     nb = int(P[off + F_N]) - 1
     k = int(P[off + F_KEEP])
     size = M.shape[0]
@@ -67,7 +69,18 @@ def solve_modes(P, off, n_rigid, M, f, x):
                 tmp[i] = acc
             for i in range(k):
                 M[n_rigid + p * k + i, c] = tmp[i]
-    for p in range(4):  # T^T f
+    project_forces(P, off, n_rigid, f, tmp)
+    solve_in_place(M[:m, :m], f[:m], x[:m])
+    expand(P, off, n_rigid, x, f)
+
+
+@njit(cache=True, inline="always")
+def project_forces(P, off, n_rigid, f, tmp):
+    """``T^T f`` in place: panel p's reduced entries at ``n_rigid + p k + i`` (``tmp``: k
+    scratch entries)."""
+    nb = int(P[off + F_N]) - 1
+    k = int(P[off + F_KEEP])
+    for p in range(4):
         b = n_rigid + p * nb
         for i in range(k):
             acc = 0.0
@@ -76,15 +89,77 @@ def solve_modes(P, off, n_rigid, M, f, x):
             tmp[i] = acc
         for i in range(k):
             f[n_rigid + p * k + i] = tmp[i]
-    solve_in_place(M[:m, :m], f[:m], x[:m])
-    for p in range(3, -1, -1):  # x = T z, the last panel first: z's entries lie below
+
+
+@njit(cache=True, inline="always")
+def expand(P, off, n_rigid, x, tmp):
+    """``x = T z`` in place: each panel's bending rates ``Phi_k eta`` from its reduced
+    entries ``n_rigid + p k + i`` (``tmp``: k scratch entries)."""
+    nb = int(P[off + F_N]) - 1
+    k = int(P[off + F_KEEP])
+    for p in range(3, -1, -1):  # the last panel first: z's entries lie below
         for i in range(k):
-            f[i] = x[n_rigid + p * k + i]
+            tmp[i] = x[n_rigid + p * k + i]
         for a in range(nb):
             acc = 0.0
             for i in range(k):
-                acc += phi(P, off, a, i) * f[i]
+                acc += phi(P, off, a, i) * tmp[i]
             x[n_rigid + p * nb + a] = acc
+
+
+@njit(cache=True)
+def project_fins(P, M, f, tmp):
+    """``T^T M T`` and ``T^T f`` of the planar robot in place, on the entries the fin-block
+    solve (:func:`foldfin.model.flexible.engine.solve_arrow`) reads, laid out as the full
+    system with ``k`` columns per panel (panel p's reduced entries at ``N_NU + p k + i``).
+
+    Panel p's bending columns meet only its fin's rows (theta, gamma_1, gamma_2, its own
+    bending rows) and the body's: ``M T`` is formed on those rows, ``T^T (M T)`` on the
+    body's, the fin's and the panel's reduced columns, and the reduced entries between the
+    two panels of a fin are zero. The entries between the two fins are left as they are (the
+    solve never reads them). ``tmp``: k scratch entries (m/s^2, kg)."""
+    nb = int(P[F_N]) - 1
+    k = int(P[F_KEEP])
+    for p in range(4):  # M T on the rows panel p's columns meet
+        b = N_NU + p * nb
+        joints = J_THETA_L_DOT + FIN_STRIDE * (p // 2)
+        for s in range(N_BODY + 3 + nb):
+            if s < N_BODY:
+                r = s
+            elif s < N_BODY + 3:
+                r = joints + s - N_BODY
+            else:
+                r = b + s - N_BODY - 3
+            for i in range(k):
+                acc = 0.0
+                for a in range(nb):
+                    acc += phi(P, 0, a, i) * M[r, b + a]
+                tmp[i] = acc
+            for i in range(k):
+                M[r, N_NU + p * k + i] = tmp[i]
+    for p in range(4):  # T^T (M T) on the columns of the body, the fin and the panel
+        b = N_NU + p * nb
+        joints = J_THETA_L_DOT + FIN_STRIDE * (p // 2)
+        for s in range(N_BODY + 3 + k):
+            if s < N_BODY:
+                c = s
+            elif s < N_BODY + 3:
+                c = joints + s - N_BODY
+            else:
+                c = N_NU + p * k + s - N_BODY - 3
+            for i in range(k):
+                acc = 0.0
+                for a in range(nb):
+                    acc += phi(P, 0, a, i) * M[b + a, c]
+                tmp[i] = acc
+            for i in range(k):
+                M[N_NU + p * k + i, c] = tmp[i]
+    for p in range(4):  # the two panels of a fin do not meet
+        other = p + 1 - 2 * (p % 2)
+        for i in range(k):
+            for j in range(k):
+                M[N_NU + p * k + i, N_NU + other * k + j] = 0.0
+    project_forces(P, 0, N_NU, f, tmp)
 
 
 def modal(config: Config, y: np.ndarray, first: int) -> np.ndarray:
@@ -122,4 +197,5 @@ def check_span(config: Config, y: np.ndarray, first: int) -> None:
                          f"coordinate {float(np.max(rest)):.3g})")
 
 
-__all__ = ["STRIDE", "check_span", "dropped", "modal", "phi", "solve_modes"]
+__all__ = ["STRIDE", "check_span", "dropped", "expand", "modal", "phi", "project_fins",
+           "project_forces", "solve_modes"]
