@@ -50,6 +50,12 @@ def test_block_solve_is_the_dense_solve(n, overrides, rng):
         fe.terms(0.3, y, P, D, W, M, f)
         assert np.all(M[np.ix_(fins[0], fins[1])] == 0.0)
         assert np.all(M[np.ix_(fins[1], fins[0])] == 0.0)
+        for fin in range(2):  # a panel's bending rates meet neither the other panel nor its gamma
+            for k in range(2):
+                own = fins[fin][k * (n - 1):(k + 1) * (n - 1)]
+                other = fins[fin][(1 - k) * (n - 1):(2 - k) * (n - 1)] + [fins[fin][2 * n - k]]
+                assert np.all(M[np.ix_(own, other)] == 0.0)
+                assert np.all(M[np.ix_(other, own)] == 0.0)
         expected = np.linalg.solve(M, f)
         if locked_fin(P) >= 0:
             expected[locked_fin(P)] = 0.0
@@ -65,18 +71,22 @@ def test_block_solve_is_the_dense_solve(n, overrides, rng):
 
 def arrow_system(P, n, rng):
     """A random ``M`` (N_NU + 4 (n - 1) square) with the engine's structure: sums of parts
-    ``g g^T``, each part moving with the body, one fin's joints and one panel's bending rates
-    (so every fin block is symmetric positive definite and the fins and the two panels of a
-    fin meet only through the body and the fin's joints), scaled as ``S M S`` over four
+    ``g g^T``, each part moving with the body, one fin's theta and one panel's gamma and
+    bending rates, or a hinge bar with the body and its theta (so every fin block is
+    symmetric positive definite and the fins and the two panels of a fin meet only through
+    the body and the fin's theta), scaled as ``S M S`` over four
     decades as the engine's mixed units are (``S`` one factor per rigid speed and one per
     panel, so that ``S T = T S_k``); a locked fin's column by the engine's
     :func:`~foldfin.model.engine.lock_fin`. Returns ``M`` and the diagonal of ``S``."""
     nb = n - 1
     size = N_NU + 4 * nb
     M = np.diag(rng.uniform(0.5, 2.0, size))
-    for p in range(4):
-        cols = [0, 1, 2] + [fe.fin_col(P, p // 2, a) for a in range(3)] \
-            + [N_NU + p * nb + a for a in range(nb)]
+    for p in range(6):  # the four panels' parts, then the two hinge bars
+        if p < 4:
+            theta, gamma = fe.fin_col(P, p // 2, 2 * nb), fe.fin_col(P, p // 2, 2 * nb + 1 + p % 2)
+            cols = [0, 1, 2, theta, gamma] + [N_NU + p * nb + a for a in range(nb)]
+        else:
+            cols = [0, 1, 2, fe.fin_col(P, p - 4, 2 * nb)]
         for _ in range(len(cols) + 2):
             g = np.zeros(size)
             g[cols] = rng.normal(size=len(cols))

@@ -508,42 +508,86 @@ def assemble(t, y, P, D, M, f, W):
 
 @njit(cache=True, inline="always")
 def fin_col(P, fin, a):
-    """Column ``a`` (0 .. 2n) of fin ``fin``'s block of ``M``: theta, gamma_1, gamma_2, then
-    its panels' bending rates."""
+    """Column ``a`` (0 .. 2n) of fin ``fin``'s block of ``M`` in the order of its
+    elimination: its panels' bending rates (upper panel first), then theta, gamma_1,
+    gamma_2."""
     return block_col(int(P[F_N]) - 1, fin, a)
 
 
 @njit(cache=True, inline="always")
 def block_col(nb, fin, a):
-    """:func:`fin_col` for ``nb`` bending joints per panel."""
-    if a < 3:
-        return J_THETA_L_DOT + FIN_STRIDE * fin + a
-    return N_NU + 2 * fin * nb + a - 3
+    """:func:`fin_col` for ``nb`` columns per panel."""
+    if a < 2 * nb:
+        return N_NU + 2 * fin * nb + a
+    return J_THETA_L_DOT + FIN_STRIDE * fin + a - 2 * nb
+
+
+@njit(cache=True, inline="always")
+def pattern(nb, fin, a):
+    """``(lo, hi, e1, e2)``: the later entries pivot ``a`` (:func:`block_col`) meets in its
+    row and column, besides the body's: the columns ``lo .. hi - 1``, then ``e1`` and ``e2``
+    (-1: none). A panel's column meets its panel's later columns, theta and its own gamma;
+    a joint's, the later joints."""
+    p = block_col(nb, fin, a)
+    if a < 2 * nb:
+        end = N_NU + 2 * fin * nb + (a // nb + 1) * nb
+        return p + 1, end, block_col(nb, fin, 2 * nb), block_col(nb, fin, 2 * nb + 1 + a // nb)
+    return p + 1, J_THETA_L_DOT + FIN_STRIDE * fin + 3, -1, -1
+
+
+@njit(cache=True, inline="always")
+def met(lo, hi, e1, e2, s):
+    """The ``s``-th entry of a :func:`pattern`, the body's last."""
+    if s < hi - lo:
+        return lo + s
+    s -= hi - lo
+    if e1 >= 0:
+        if s < 2:
+            return e1 if s == 0 else e2
+        s -= 2
+    return s
+
+
+@njit(cache=True, inline="always")
+def dot_met(M, p, x, lo, hi, e1, e2):
+    """``sum M[p, q] x[q]`` over the entries ``q`` of a :func:`pattern`."""
+    acc = 0.0
+    for q in range(lo, hi):
+        acc += M[p, q] * x[q]
+    if e1 >= 0:
+        acc += M[p, e1] * x[e1] + M[p, e2] * x[e2]
+    for q in range(N_BODY):
+        acc += M[p, q] * x[q]
+    return acc
 
 
 @njit(cache=True, inline="always")
 def solve_arrow(nb, M, f, x):
     """Solve ``M x = f`` into ``x`` for a system laid out as the robot's with ``nb`` columns
-    per panel (its bending rates, or its kept modes: :func:`block_col`); ``M`` and ``f`` are
-    overwritten.
+    per panel (its bending rates, or its kept modes); ``M`` and ``f`` are overwritten.
 
-    The fins couple only through the body: each fin's block of rows and columns is zero in
-    the other fin's. Each fin block is eliminated in turn (its pivots on its diagonal: the
-    block is its inertia and added mass, symmetric positive definite, or a locked fin's
-    -1 column), updating only its own and the body's rows and columns; the body's 3 x 3
-    Schur complement is solved with partial pivoting, then each fin block back-substituted."""
+    The fins couple only through the body, and a fin's two panels only through its theta
+    and the body (each panel also meets its own gamma). Each fin block is eliminated in turn,
+    its panels' columns first (:func:`block_col`; its pivots on its diagonal: the block is
+    its inertia and added mass, symmetric positive definite, or a locked fin's -1 column),
+    each pivot updating only the entries its row and column meet (:func:`pattern`), so that
+    no entry between the two fins or the two panels of a fin is read; the body's 3 x 3 Schur
+    complement is solved with partial pivoting, then each fin block back-substituted."""
     m = 2 * nb + 3
     for fin in range(2):
         for a in range(m):
             p = block_col(nb, fin, a)
+            lo, hi, e1, e2 = pattern(nb, fin, a)
             inv = 1.0 / M[p, p]
-            for b in range(a + 1, m + N_BODY):
-                r = block_col(nb, fin, b) if b < m else b - m
+            for s in range(hi - lo + (2 if e1 >= 0 else 0) + N_BODY):
+                r = met(lo, hi, e1, e2, s)
                 mult = M[r, p] * inv
                 if mult != 0.0:
-                    for c in range(a + 1, m):
-                        q = block_col(nb, fin, c)
+                    for q in range(lo, hi):
                         M[r, q] -= mult * M[p, q]
+                    if e1 >= 0:
+                        M[r, e1] -= mult * M[p, e1]
+                        M[r, e2] -= mult * M[p, e2]
                     for q in range(N_BODY):
                         M[r, q] -= mult * M[p, q]
                     f[r] -= mult * f[p]
@@ -551,13 +595,8 @@ def solve_arrow(nb, M, f, x):
     for fin in range(2):
         for a in range(m - 1, -1, -1):
             p = block_col(nb, fin, a)
-            acc = f[p]
-            for c in range(a + 1, m):
-                q = block_col(nb, fin, c)
-                acc -= M[p, q] * x[q]
-            for q in range(N_BODY):
-                acc -= M[p, q] * x[q]
-            x[p] = acc / M[p, p]
+            lo, hi, e1, e2 = pattern(nb, fin, a)
+            x[p] = (f[p] - dot_met(M, p, x, lo, hi, e1, e2)) / M[p, p]
 
 
 @njit(cache=True, inline="always")

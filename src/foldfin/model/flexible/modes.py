@@ -115,9 +115,9 @@ def project_fins(P, M, f, tmp):
 
     Panel p's bending columns meet only its fin's rows (theta, gamma_1, gamma_2, its own
     bending rows) and the body's: ``M T`` is formed on those rows, ``T^T (M T)`` on the
-    body's, the fin's and the panel's reduced columns, and the reduced entries between the
-    two panels of a fin are zero. The entries between the two fins are left as they are (the
-    solve never reads them). ``tmp``: k scratch entries (m/s^2, kg)."""
+    body's, the fin's and the panel's reduced columns. The entries between the two fins and
+    between the two panels of a fin are left as they are (the solve never reads them).
+    ``tmp``: k scratch entries (m/s^2, kg)."""
     nb = int(P[F_N]) - 1
     k = int(P[F_KEEP])
     for p in range(4):  # M T on the rows panel p's columns meet
@@ -154,11 +154,6 @@ def project_fins(P, M, f, tmp):
                 tmp[i] = acc
             for i in range(k):
                 M[N_NU + p * k + i, c] = tmp[i]
-    for p in range(4):  # the two panels of a fin do not meet
-        other = p + 1 - 2 * (p % 2)
-        for i in range(k):
-            for j in range(k):
-                M[N_NU + p * k + i, N_NU + other * k + j] = 0.0
     project_forces(P, 0, N_NU, f, tmp)
 
 
