@@ -117,12 +117,14 @@ def project_fins(P, M, f, tmp):
     bending rows) and the body's: ``M T`` is formed on those rows, ``T^T (M T)`` on the
     body's, the fin's and the panel's reduced columns. The entries between the two fins and
     between the two panels of a fin are left as they are (the solve never reads them).
-    ``tmp``: k scratch entries (m/s^2, kg)."""
+    ``tmp``: k scratch entries (m/s^2, kg), used where a reduced entry overwrites a joint's
+    entry that a later reduced entry reads."""
     nb = int(P[F_N]) - 1
     k = int(P[F_KEEP])
     for p in range(4):  # M T on the rows panel p's columns meet
         b = N_NU + p * nb
         joints = J_THETA_L_DOT + FIN_STRIDE * (p // 2)
+        direct = k - 1 <= p * (nb - k)  # no reduced entry i lands on a joint's read after it
         for s in range(N_BODY + 3 + nb):
             if s < N_BODY:
                 r = s
@@ -134,12 +136,17 @@ def project_fins(P, M, f, tmp):
                 acc = 0.0
                 for a in range(nb):
                     acc += phi(P, 0, a, i) * M[r, b + a]
-                tmp[i] = acc
-            for i in range(k):
-                M[r, N_NU + p * k + i] = tmp[i]
+                if direct:
+                    M[r, N_NU + p * k + i] = acc
+                else:
+                    tmp[i] = acc
+            if not direct:
+                for i in range(k):
+                    M[r, N_NU + p * k + i] = tmp[i]
     for p in range(4):  # T^T (M T) on the columns of the body, the fin and the panel
         b = N_NU + p * nb
         joints = J_THETA_L_DOT + FIN_STRIDE * (p // 2)
+        direct = k - 1 <= p * (nb - k)
         for s in range(N_BODY + 3 + k):
             if s < N_BODY:
                 c = s
@@ -151,9 +158,13 @@ def project_fins(P, M, f, tmp):
                 acc = 0.0
                 for a in range(nb):
                     acc += phi(P, 0, a, i) * M[b + a, c]
-                tmp[i] = acc
-            for i in range(k):
-                M[N_NU + p * k + i, c] = tmp[i]
+                if direct:
+                    M[N_NU + p * k + i, c] = acc
+                else:
+                    tmp[i] = acc
+            if not direct:
+                for i in range(k):
+                    M[N_NU + p * k + i, c] = tmp[i]
     project_forces(P, 0, N_NU, f, tmp)
 
 
