@@ -712,16 +712,28 @@ def solve_arrow(nb, M, f, x):
 @njit(cache=True, inline="always")
 def solve(P, M, f, x):
     """Solve ``M x = f`` into ``x`` (both overwritten) by fin blocks (:func:`solve_arrow`):
-    on every bending mode, or on the lowest ``panel.modes`` clamped ones, projected
-    (:func:`foldfin.model.flexible.modes.project_fins`) and expanded to ``beta'' = Phi_k
-    eta''`` (:func:`~foldfin.model.flexible.modes.expand`)."""
+    on every bending mode, or on the lowest ``panel.modes`` clamped ones
+    (:func:`reduced_solve`). One kept mode is passed as a literal 1, so that the compiler
+    unrolls the mode loops of the projection, the elimination and the expansion (one code,
+    two specialisations)."""
+    nb = int(P[F_N]) - 1
     k = int(P[F_KEEP])
-    if k > 0:
-        project_fins(P, M, f, x)  # x is free until the solve
-        solve_arrow(k, M, f, x)
-        expand(P, 0, N_NU, x, f)  # f is free after it
+    if k == 1:
+        reduced_solve(P, M, f, x, nb, 1)
+    elif k > 0:
+        reduced_solve(P, M, f, x, nb, k)
     else:
-        solve_arrow(int(P[F_N]) - 1, M, f, x)
+        solve_arrow(nb, M, f, x)
+
+
+@njit(cache=True, inline="always")
+def reduced_solve(P, M, f, x, nb, k):
+    """:func:`solve` on the lowest ``k`` clamped modes of the ``nb`` bending rates per panel:
+    projected (:func:`foldfin.model.flexible.modes.project_fins`), solved by fin blocks and
+    expanded to ``beta'' = Phi_k eta''`` (:func:`~foldfin.model.flexible.modes.expand`)."""
+    project_fins(P, M, f, x, nb, k)  # x is free until the solve
+    solve_arrow(k, M, f, x)
+    expand(P, 0, N_NU, x, f, nb, k)  # f is free after it
 
 
 @njit(cache=True)

@@ -69,17 +69,15 @@ def solve_modes(P, off, n_rigid, M, f, x):
                 tmp[i] = acc
             for i in range(k):
                 M[n_rigid + p * k + i, c] = tmp[i]
-    project_forces(P, off, n_rigid, f, tmp)
+    project_forces(P, off, n_rigid, f, tmp, nb, k)
     solve_in_place(M[:m, :m], f[:m], x[:m])
-    expand(P, off, n_rigid, x, f)
+    expand(P, off, n_rigid, x, f, nb, k)
 
 
 @njit(cache=True, inline="always")
-def project_forces(P, off, n_rigid, f, tmp):
-    """``T^T f`` in place: panel p's reduced entries at ``n_rigid + p k + i`` (``tmp``: k
-    scratch entries)."""
-    nb = int(P[off + F_N]) - 1
-    k = int(P[off + F_KEEP])
+def project_forces(P, off, n_rigid, f, tmp, nb, k):
+    """``T^T f`` in place (``nb`` bending rates and ``k`` kept modes per panel): panel p's
+    reduced entries at ``n_rigid + p k + i`` (``tmp``: k scratch entries)."""
     for p in range(4):
         b = n_rigid + p * nb
         for i in range(k):
@@ -92,11 +90,10 @@ def project_forces(P, off, n_rigid, f, tmp):
 
 
 @njit(cache=True, inline="always")
-def expand(P, off, n_rigid, x, tmp):
-    """``x = T z`` in place: each panel's bending rates ``Phi_k eta`` from its reduced
-    entries ``n_rigid + p k + i`` (``tmp``: k scratch entries)."""
-    nb = int(P[off + F_N]) - 1
-    k = int(P[off + F_KEEP])
+def expand(P, off, n_rigid, x, tmp, nb, k):
+    """``x = T z`` in place (``nb`` bending rates and ``k`` kept modes per panel): each
+    panel's bending rates ``Phi_k eta`` from its reduced entries ``n_rigid + p k + i``
+    (``tmp``: k scratch entries)."""
     for p in range(3, -1, -1):  # the last panel first: z's entries lie below
         for i in range(k):
             tmp[i] = x[n_rigid + p * k + i]
@@ -107,24 +104,23 @@ def expand(P, off, n_rigid, x, tmp):
             x[n_rigid + p * nb + a] = acc
 
 
-@njit(cache=True)
-def project_fins(P, M, f, tmp):
-    """``T^T M T`` and ``T^T f`` of the planar robot in place, on the entries the fin-block
-    solve (:func:`foldfin.model.flexible.engine.solve_arrow`) reads, laid out as the full
-    system with ``k`` columns per panel (panel p's reduced entries at ``N_NU + p k + i``).
+@njit(cache=True, inline="always")
+def project_fins(P, M, f, tmp, nb, k):
+    """``T^T M T`` and ``T^T f`` of the planar robot in place (``nb`` bending rates and ``k``
+    kept modes per panel), on the entries the fin-block solve
+    (:func:`foldfin.model.flexible.engine.solve_arrow`) reads, laid out as the full system
+    with ``k`` columns per panel (panel p's reduced entries at ``N_NU + p k + i``).
 
     Panel p's bending columns meet only its fin's rows (theta, gamma_1, gamma_2, its own
     bending rows) and the body's: ``M T`` is formed on those rows, ``T^T (M T)`` on the
     body's, the fin's and the panel's reduced columns. The entries between the two fins and
     between the two panels of a fin are left as they are (the solve never reads them).
-    ``tmp``: k scratch entries (m/s^2, kg), used where a reduced entry overwrites a joint's
-    entry that a later reduced entry reads."""
-    nb = int(P[F_N]) - 1
-    k = int(P[F_KEEP])
+    ``tmp`` holds the reduced entries of a row (column) where one overwrites a joint's entry
+    that a later reduced entry reads (k scratch entries, m/s^2, kg)."""
     for p in range(4):  # M T on the rows panel p's columns meet
         b = N_NU + p * nb
         joints = J_THETA_L_DOT + FIN_STRIDE * (p // 2)
-        direct = k - 1 <= p * (nb - k)  # no reduced entry i lands on a joint's read after it
+        direct = k == 1 or k - 1 <= p * (nb - k)  # no reduced entry lands on a joint read later
         for s in range(N_BODY + 3 + nb):
             if s < N_BODY:
                 r = s
@@ -146,7 +142,7 @@ def project_fins(P, M, f, tmp):
     for p in range(4):  # T^T (M T) on the columns of the body, the fin and the panel
         b = N_NU + p * nb
         joints = J_THETA_L_DOT + FIN_STRIDE * (p // 2)
-        direct = k - 1 <= p * (nb - k)
+        direct = k == 1 or k - 1 <= p * (nb - k)
         for s in range(N_BODY + 3 + k):
             if s < N_BODY:
                 c = s
@@ -165,7 +161,7 @@ def project_fins(P, M, f, tmp):
             if not direct:
                 for i in range(k):
                     M[N_NU + p * k + i, c] = tmp[i]
-    project_forces(P, 0, N_NU, f, tmp)
+    project_forces(P, 0, N_NU, f, tmp, nb, k)
 
 
 def modal(config: Config, y: np.ndarray, first: int) -> np.ndarray:
