@@ -108,10 +108,10 @@ from foldfin.integrators.tableau import compiled_orders, is_fsal
 
 __all__ = ["STATUS_MAX_STEPS", "STATUS_NONFINITE", "STATUS_OUT_OF_BOUNDS", "STATUS_STEP_COLLAPSE",
            "STATUS_SUCCESS", "STATUS_TEXT", "Integration", "Tolerances", "accepted_factor",
-           "collapsed", "copy_into", "drive", "emit_inside", "emit_reached", "error_norm",
-           "explicit_step", "first_beyond", "first_nonfinite", "implicit_step", "initial_step",
-           "integrate", "integrate_explicit", "integrate_implicit", "integrate_w", "no_break",
-           "rejected_factor", "rhs_derivative", "rk_step", "start_rows", "step_error",
+           "collapsed", "combine", "copy_into", "drive", "emit_inside", "emit_reached",
+           "error_norm", "explicit_step", "first_beyond", "first_nonfinite", "implicit_step",
+           "initial_step", "integrate", "integrate_explicit", "integrate_implicit", "integrate_w",
+           "no_break", "rejected_factor", "rhs_derivative", "rk_step", "start_rows", "step_error",
            "stiff_derivative"]
 
 STATUS_SUCCESS = 0
@@ -205,12 +205,10 @@ def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, W, K, y_sta
     n = y.shape[0]
     s = b.shape[0]
     n_evals = 0
-    for i in range(1, s):
+    for i in range(1, s):  # each sum over the stages j in turn, in rows over k: vectorised
+        combine(a[i], i, K, y_stage)
         for k in range(n):
-            acc = 0.0
-            for j in range(i):
-                acc += a[i, j] * K[j, k]
-            y_stage[k] = y[k] + h * acc
+            y_stage[k] = y[k] + h * y_stage[k]
         ti = t_new if c[i] == 1.0 else t + c[i] * h
         for k in range(n):
             if not np.isfinite(y_stage[k]):
@@ -224,21 +222,30 @@ def rk_step(rhs, a, b, c, e, fsal, with_error, t, h, t_new, y, P, D, W, K, y_sta
         for k in range(n):
             y_new[k] = y_stage[k]
     else:
+        combine(b, s, K, y_new)
         for k in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += b[j] * K[j, k]
-            y_new[k] = y[k] + h * acc
+            y_new[k] = y[k] + h * y_new[k]
         for k in range(n):
             if not np.isfinite(y_new[k]):
                 return k, t_new, n_evals
     if with_error:
+        combine(e, s, K, y_err)
         for k in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += e[j] * K[j, k]
-            y_err[k] = h * acc
+            y_err[k] = h * y_err[k]
     return -1, t_new, n_evals
+
+
+@njit(cache=True, inline="always")
+def combine(w, m, K, out):
+    """``out[k] = sum_{j < m} w[j] K[j, k]``, the terms added from j = 0 up, starting from
+    0.0 (the order of a scalar sum over j for each k, hence the same bits)."""
+    n = out.shape[0]
+    for k in range(n):
+        out[k] = 0.0
+    for j in range(m):
+        wj = w[j]
+        for k in range(n):
+            out[k] += wj * K[j, k]
 
 
 @njit(cache=True)
