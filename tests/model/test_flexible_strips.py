@@ -2,7 +2,9 @@
 (:func:`foldfin.model.flexible.chain.segment_edges`,
 :func:`~foldfin.model.flexible.chain.segment_point`,
 :func:`foldfin.model.flexible.engine.strip_point`) against each strip point's motion
-differenced along a state trajectory.
+differenced along a state trajectory, and the Kane loop's lever sums
+(:func:`~foldfin.model.flexible.chain.lever_sums`) and each panel's kinematics
+(:func:`foldfin.model.flexible.engine.panel_kinematics`) against the chain's walk.
 
 The trajectory holds the generalised speeds fixed (body speeds in the body frame, hinge, fold
 and bending rates) and advances the angles with their rates; the point's body-frame position
@@ -20,7 +22,7 @@ import pytest
 
 from foldfin.config import get_config
 from foldfin.model.flexible import engine as fe
-from foldfin.model.flexible.chain import fin_point, segment_edges, segment_point
+from foldfin.model.flexible.chain import fin_point, lever_sums, segment_edges, segment_point
 from foldfin.model.flexible.packing import F_EDGES, F_N_STRIPS, F_STRIPS, n_state, pack_flexible
 from foldfin.model.layout import (
     DOT_OFFSET,
@@ -63,7 +65,7 @@ def position(y, P, fin, k, j, radius, chord):
     th = y[I_THETA_L + FIN_STRIDE * fin]
     ct, st = np.cos(th), np.sin(th)
     W = fe.new_work(N_NU)
-    frame, rates = W[fe.WORK_FRAME], W[fe.WORK_RATES]
+    frame, rates = W[fe.WORK_FRAME][0], W[fe.WORK_RATES][0]
     fe.panel_frames(y, P, fin, k, ct, st, frame, rates)
     d = fin_point(-ct, -st, k, j, radius, chord, P, 0, frame, rates, W[fe.WORK_COLS], 4, 0, 0,
                   W[fe.WORK_JV], W[fe.WORK_JW])[:3]
@@ -97,8 +99,8 @@ def test_strip_points_move_as_the_chain_differenced(n, rng):
     P = pack_flexible(config)
     nb = n - 1
     W = fe.new_work(N_NU + 4 * nb)
-    frame, rates = W[fe.WORK_FRAME], W[fe.WORK_RATES]
-    edges, levers = W[fe.WORK_EDGES], W[fe.WORK_LEVERS]
+    frame, rates = W[fe.WORK_FRAME][0], W[fe.WORK_RATES][0]
+    edges, levers = W[fe.WORK_EDGES][0], W[fe.WORK_LEVERS][0]
     rows = P[F_STRIPS:F_STRIPS + 5 * int(P[F_N_STRIPS])].reshape(-1, 5)
     assert rows[:, 0].max() == P[P_N_GAUSS] - 1  # every span station has its points
     for _ in range(3):
@@ -146,3 +148,46 @@ def test_strip_points_move_as_the_chain_differenced(n, rng):
                         x, xd, _ = differenced(unit, P, nb, fin, k, j, radius, chord, 1e-5)
                         v, _ = inertial(unit, x, xd, 0.0 * xd)
                         np.testing.assert_allclose(g, normal @ v, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("n", range(2, MAX_SEGMENTS_USED + 1))
+def test_lever_sums_and_panel_kinematics_are_the_chain_walked(n, rng):
+    """Each panel's set in W is that panel's frames, edges and lever projections, and fold
+    column i's lever at a point of segment j is fin_point's (built from the tip inwards)."""
+    config = get_config("paper").with_overrides({"panel.segments": n, "panel.material": "TPU"})
+    P = pack_flexible(config)
+    W = fe.new_work(N_NU + 4 * (n - 1))
+    own = fe.new_work(N_NU + 4 * (n - 1))
+    frame, rates = own[fe.WORK_FRAME][0], own[fe.WORK_RATES][0]
+    edges, levers, sums = own[fe.WORK_EDGES][0], own[fe.WORK_LEVERS][0], own[fe.WORK_SUMS][0]
+    for _ in range(3):
+        y = rng.normal(size=n_state(config)) * 0.5
+        y[I_THETA_L] -= np.pi / 2
+        y[I_THETA_L + FIN_STRIDE] += np.pi / 2
+        fe.panel_kinematics(y, P, W)
+        for fin in range(2):
+            th = y[I_THETA_L + FIN_STRIDE * fin]
+            ct, st = np.cos(th), np.sin(th)
+            for k in range(2):
+                p = 2 * fin + k
+                fe.panel_frames(y, P, fin, k, ct, st, frame, rates)
+                segment_edges(k, P, 0, frame, rates, edges, levers)
+                lever_sums(P, 0, frame, sums)
+                # the same calls on the same numbers: bitwise
+                np.testing.assert_array_equal(W[fe.WORK_FRAME][p][:, :n], frame[:, :n])
+                np.testing.assert_array_equal(W[fe.WORK_RATES][p][:n], rates[:n])
+                np.testing.assert_array_equal(W[fe.WORK_EDGES][p][:n], edges[:n])
+                np.testing.assert_array_equal(W[fe.WORK_SUMS][p][:n + 1], sums[:n + 1])
+                lower = np.tril_indices(n)  # levers[j, i] for i <= j
+                np.testing.assert_array_equal(W[fe.WORK_LEVERS][p][lower], levers[lower])
+                assert np.all(sums[n] == 0.0)
+                for j in range(n):
+                    chord = rng.uniform(0.0, P[F_EDGES + j + 1] - P[F_EDGES + j])
+                    jv = own[fe.WORK_JV]
+                    fin_point(-ct, -st, k, j, P[G_L0], chord, P, 0, frame, rates,
+                              own[fe.WORK_COLS], 4, 0, 0, jv, own[fe.WORK_JW])
+                    for i in range(j + 1):
+                        # levers ~0.05 m summed over <= 6 segments: round-off ~1e-17 m
+                        np.testing.assert_allclose(
+                            sums[i] - sums[j] + chord * frame[1, j], jv[:, 4 + i],
+                            rtol=0, atol=1e-15)

@@ -143,6 +143,23 @@ def segment_edges(k, P, off, frame, rates, edges, levers):
 
 
 @njit(cache=True, inline="always")
+def lever_sums(P, off, frame, sums):
+    """The backward cumulative sums of a panel's segment normals times their lengths,
+    ``sums[i] = sum_{i <= m < n} h_m n_m`` (m, fin frame; ``sums[n] = 0``), from ``frame`` of
+    :func:`fold_frames`: fold column i's lever at a point ``c`` from segment j's inner edge
+    (:func:`fin_point`'s ``jv``, i <= j) is ``sums[i] - sums[j] + c n_j``."""
+    n = int(P[off + F_N])
+    sx, sy, sz = 0.0, 0.0, 0.0
+    sums[n, 0], sums[n, 1], sums[n, 2] = sx, sy, sz
+    for m in range(n - 1, -1, -1):
+        h = P[off + F_EDGES + m + 1] - P[off + F_EDGES + m]
+        sx += h * frame[1, m, 0]
+        sy += h * frame[1, m, 1]
+        sz += h * frame[1, m, 2]
+        sums[m, 0], sums[m, 1], sums[m, 2] = sx, sy, sz
+
+
+@njit(cache=True, inline="always")
 def segment_point(ux, uy, j, radius, chord, frame, rates, edges):
     """The point at span ``radius`` (m) and ``chord`` (m from the inner edge) of segment ``j``,
     from :func:`segment_edges`' ``edges`` (fin frame, ``u = (ux, uy, 0)``): returns (d (3), w

@@ -46,8 +46,8 @@ from foldfin.model.flexible.chain import (
     acceleration_along,
     add_part,
     axes_tensor,
-    fin_point,
     fold_frames,
+    lever_sums,
     segment_edges,
     segment_point,
 )
@@ -144,21 +144,23 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
  WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE, WORK_EDGES,
- WORK_LEVERS, WORK_BLOCK, WORK_MODE_BLOCK) = range(17)
+ WORK_LEVERS, WORK_BLOCK, WORK_MODE_BLOCK, WORK_SUMS) = range(18)
 
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` for a generalised velocity of
     ``n_nu`` entries: scratch arrays (float64, SI units; the
-    columns of a point int64; meaningless between calls)."""
+    columns of a point int64; meaningless between calls). The panels' kinematics
+    (:func:`panel_kinematics`: ``WORK_FRAME``, ``WORK_RATES``, ``WORK_EDGES``, ``WORK_LEVERS``,
+    ``WORK_SUMS``) hold one set per panel (L1, L2, R1, R2) on their first axis."""
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu),
             np.zeros(MAX_COLS, dtype=np.int64),
             np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
-            np.zeros((2, MAX_SEGMENTS, 3)), np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS),
+            np.zeros((4, 2, MAX_SEGMENTS, 3)), np.zeros((4, MAX_SEGMENTS)), np.zeros(MAX_COLS),
             np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
-            np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS), np.zeros((MAX_SEGMENTS, 9)),
-            np.zeros((MAX_SEGMENTS, MAX_SEGMENTS)), np.zeros((MAX_COLS, MAX_COLS)),
-            np.zeros((MAX_COLS, MAX_COLS)))
+            np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS), np.zeros((4, MAX_SEGMENTS, 9)),
+            np.zeros((4, MAX_SEGMENTS, MAX_SEGMENTS)), np.zeros((MAX_COLS, MAX_COLS)),
+            np.zeros((MAX_COLS, MAX_COLS)), np.zeros((4, MAX_SEGMENTS + 1, 3)))
 
 
 @njit(cache=True, inline="always")
@@ -194,94 +196,121 @@ def panel_frames(y, P, fin, k, ct, st, frame, rates):
 
 
 @njit(cache=True, inline="always")
-def point_kinematics(y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw):
-    """The partial velocities of a point of fin ``fin`` and their velocity-product terms.
+def panel_kinematics(y, P, W):
+    """Each panel's segment kinematics at the state ``y``, once for :func:`rigid_terms` and
+    :func:`strip_pass`: its frames and fold rates (:func:`panel_frames`), its segments'
+    inner edges and their levers' normal projections
+    (:func:`foldfin.model.flexible.chain.segment_edges`) and its levers' backward sums
+    (:func:`~foldfin.model.flexible.chain.lever_sums`), panel ``2 fin + k`` on the first axis
+    of ``W``'s arrays."""
+    frames, rates, edges, levers, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], \
+        W[WORK_LEVERS], W[WORK_SUMS]
+    for fin in range(2):
+        th = y[I_THETA_L + FIN_STRIDE * fin]
+        ct, st = math.cos(th), math.sin(th)
+        for k in range(2):
+            p = 2 * fin + k
+            panel_frames(y, P, fin, k, ct, st, frames[p], rates[p])
+            segment_edges(k, P, 0, frames[p], rates[p], edges[p], levers[p])
+            lever_sums(P, 0, frames[p], sums[p])
 
-    The point lies on the hinge base (``k`` < 0) at ``radius`` (m) from the shaft, or on
-    segment ``j`` of panel ``k`` at span radius ``radius`` (m, from the shaft) and ``chord``
-    (m) from the segment's inner edge; ``ct``, ``st`` are cos and sin of the fin's hinge
-    angle, ``frame`` and ``rates`` from :func:`panel_frames`.
-    Fills ``cols`` (the columns of ``M`` the point moves with), ``jv`` and ``jw`` (3 x ncols:
-    the partial velocities of the point and of its part's rotation, body frame). Returns
-    (ncols, x, y, z, a_x, a_y, a_z, al_x, al_y, al_z, w_x, w_y, w_z): the point's body-frame
-    position (m), the velocity-product part of its inertial acceleration (m/s^2), that of its
-    part's angular acceleration (rad/s^2) and its part's angular velocity (rad/s)."""
+
+@njit(cache=True, inline="always")
+def part_motion(y, P, fin, d, w, cv, phid, hx, hy, jv):
+    """The body and hinge columns of a fin part's centroid and its velocity-product terms.
+
+    The centroid lies at ``d`` (m) from the shaft of fin ``fin`` in the body frame, the folds
+    move it at ``w`` (m/s) with the velocity-product term ``cv`` (m/s^2)
+    (:func:`foldfin.model.flexible.chain.segment_point`; zero on the hinge base) and the part
+    folds at ``phid`` = Phi_j' (rad/s) about the span axis ``u``; ``n_H = (hx, hy, 0)``.
+    Writes the yaw and hinge columns' partial velocities ``jv[:2, 2]``, ``jv[:2, 3]`` (the
+    surge and sway columns' and their z entries are constant: :func:`rigid_terms`). Returns
+    (a_x, a_y, a_z, al_x, al_y, s): the velocity-product part of the centroid's inertial
+    acceleration (m/s^2), that of the part's angular acceleration ``s Phi_j' n_H`` (rad/s^2)
+    and ``s = w_z + th'`` (rad/s), the part's rotation being ``s e_z + Phi_j' u``."""
     thd = y[I_THETA_L_DOT + FIN_STRIDE * fin]
-    ux, uy = -ct, -st
-    hx, hy = st, -ct  # n_H = e_z x u
     wz = y[I_OMEGA_Z]
     sy = P[G_B1] if fin == 0 else -P[G_B1]
-    j_th = J_THETA_L_DOT + FIN_STRIDE * fin
-    cols[0], cols[1], cols[2], cols[3] = J_V_X, J_V_Y, J_OMEGA_Z, j_th
-    panel = 2 * fin + max(k, 0)
-    # position d from the shaft, the folds' velocity w and their velocity-product term c
-    dx, dy, dz, wx, wy, _, cx, cy, cz, phid_j, folds = fin_point(
-        ux, uy, k, j, radius, chord, P, 0, frame, rates, cols, 4, j_th + 1 + k,
-        bend_col(P, panel, 1), jv, jw)
-    ncols = 4 + folds
-    px, py, pz = P[G_A1] + dx, sy + dy, dz
-    # body and hinge columns
-    jv[0, 0], jv[1, 0], jv[2, 0] = 1.0, 0.0, 0.0
-    jv[0, 1], jv[1, 1], jv[2, 1] = 0.0, 1.0, 0.0
-    jv[0, 2], jv[1, 2], jv[2, 2] = -py, px, 0.0
-    jv[0, 3], jv[1, 3], jv[2, 3] = -dy, dx, 0.0
-    for c in range(2):
-        jw[0, c], jw[1, c], jw[2, c] = 0.0, 0.0, 0.0
-    for c in range(2, 4):
-        jw[0, c], jw[1, c], jw[2, c] = 0.0, 0.0, 1.0
+    dx, dy = d[0], d[1]
+    wx, wy = w[0], w[1]
+    px, py = P[G_A1] + dx, sy + dy
+    jv[0, 2], jv[1, 2] = -py, px
+    jv[0, 3], jv[1, 3] = -dy, dx
     # relative velocity x_rel' = th' e_z x d + w; velocity v = v_b + w_z e_z x x + x_rel'
     rx, ry = -thd * dy + wx, thd * dx + wy
     vx = y[I_V_X] - wz * py + rx
     vy = y[I_V_Y] + wz * px + ry
     # a_b = (w_z + th') e_z x x_rel' + th' e_z x w - sum h Phi'^2 e + w_z e_z x v
     s = wz + thd
-    ax = -s * ry - thd * wy + cx - wz * vy
-    ay = s * rx + thd * wx + cy + wz * vx
-    az = cz
-    # the part's rotation: (w_z + th') e_z + Phi_j' u; alpha_b = (w_z + th') Phi_j' n_H
-    alx, aly = s * phid_j * hx, s * phid_j * hy
-    return (ncols, px, py, pz, ax, ay, az, alx, aly, 0.0, phid_j * ux, phid_j * uy, s)
+    ax = -s * ry - thd * wy + cv[0] - wz * vy
+    ay = s * rx + thd * wx + cv[1] + wz * vx
+    return ax, ay, cv[2], s * phid * hx, s * phid * hy, s
 
 
 @njit(cache=True, inline="always")
 def rigid_terms(y, P, M, f, W):
     """The fins' rigid-body inertia (Eqs. 5-10 for the segmented tree) added to ``M`` and
     ``f``; with the paper's coupling only on the fin rows. One loop over a fin's parts (its
-    hinge bar, then each panel's segments), so that the point kinematics and the Kane terms
-    are compiled once."""
+    hinge bar, then each panel's segments), so that the Kane terms are compiled once; each
+    segment's centroid from its panel's kinematics (:func:`panel_kinematics`, taken at
+    ``y``): its position and the folds' terms from
+    :func:`~foldfin.model.flexible.chain.segment_point`, fold column i's lever ``sums[i] -
+    sums[j] + c n_j`` from :func:`~foldfin.model.flexible.chain.lever_sums`."""
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_BODY
-    cols, jv, jw, frame, rates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
-        W[WORK_RATES]
-    ijw = W[WORK_IJW]
+    cols, jv, jw, ijw = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_IJW]
+    frames, rates, edges, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], W[WORK_SUMS]
     n = int(P[F_N])
+    # the columns every part shares: surge, sway, then yaw and hinge (rotation e_z)
+    jv[0, 0], jv[1, 0], jv[2, 0] = 1.0, 0.0, 0.0
+    jv[0, 1], jv[1, 1], jv[2, 1] = 0.0, 1.0, 0.0
+    jv[2, 2], jv[2, 3] = 0.0, 0.0
+    for c in range(4):
+        jw[0, c], jw[1, c], jw[2, c] = 0.0, 0.0, 0.0 if c < 2 else 1.0
+    zero = (0.0, 0.0, 0.0)
     for fin in range(2):
         th = y[I_THETA_L + FIN_STRIDE * fin]
         ct, st = math.cos(th), math.sin(th)
-        u = (-ct, -st, 0.0)
-        hn = (st, -ct, 0.0)
+        ux, uy = -ct, -st
+        u = (ux, uy, 0.0)
+        hn = (st, -ct, 0.0)  # n_H = e_z x u
+        j_th = J_THETA_L_DOT + FIN_STRIDE * fin
+        cols[0], cols[1], cols[2], cols[3] = J_V_X, J_V_Y, J_OMEGA_Z, j_th
+        for c in range(4, 4 + n):  # a fold column's rotation partial is u
+            jw[0, c], jw[1, c], jw[2, c] = ux, uy, 0.0
         for part in range(-1, 2 * n):  # -1: the hinge bar; then segment j of panel k
             if part < 0:
-                k, j, radius, chord = np.int64(-1), np.int64(0), P[G_CH], 0.0
-            else:
-                k, j = part // n, part % n
-                if j == 0:
-                    panel_frames(y, P, fin, k, ct, st, frame, rates)
-                radius, chord = P[G_L0] + P[F_SPAN_C + j], P[F_CHORD_C + j]
-            nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz = point_kinematics(
-                y, P, fin, k, j, radius, chord, ct, st, frame, rates, cols, jv, jw)
-            if part < 0:
+                radius = P[G_CH]
+                d, w, cv, phid, nc = (radius * ux, radius * uy, 0.0), zero, zero, 0.0, 4
                 mass = P[G_MH]
                 i_a, i_b, i_c, i_ab = P[F_HINGE_I], P[F_HINGE_I + 1], P[F_HINGE_I + 2], 0.0
                 b, c = (0.0, 0.0, 1.0), hn
             else:
+                k, j = part // n, part % n
+                p = 2 * fin + k
+                frame = frames[p]
+                if j == 0:
+                    cols[4] = j_th + 1 + k
+                    for i in range(1, n):
+                        cols[4 + i] = bend_col(P, p, i)
+                radius, chord = P[G_L0] + P[F_SPAN_C + j], P[F_CHORD_C + j]
+                point = segment_point(ux, uy, j, radius, chord, frame, rates[p], edges[p])
+                d, w, cv, phid, nc = point[0:3], point[3:6], point[6:9], rates[p, j], 5 + j
+                b = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
+                c = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+                ox = chord * c[0] - sums[p, j, 0]
+                oy = chord * c[1] - sums[p, j, 1]
+                oz = chord * c[2] - sums[p, j, 2]
+                for i in range(j + 1):
+                    jv[0, 4 + i] = sums[p, i, 0] + ox
+                    jv[1, 4 + i] = sums[p, i, 1] + oy
+                    jv[2, 4 + i] = sums[p, i, 2] + oz
                 mass = P[F_MASS + j]
                 base = F_INERTIA + 4 * j
                 i_a, i_b, i_c, i_ab = P[base], P[base + 1], P[base + 2], P[base + 3]
-                b = (frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
-                c = (frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
+            ax, ay, az, alx, aly, s = part_motion(y, P, fin, d, w, cv, phid, hn[0], hn[1], jv)
             tensor = axes_tensor(i_a, u, i_b, b, i_c, c, i_ab)
-            add_part(M, f, first, cols, nc, jv, jw, ijw, mass, (ax, ay, az), (alx, aly, alz),
-                     (wx, wy, wz), tensor)
+            add_part(M, f, first, cols, nc, jv, jw, ijw, mass, (ax, ay, az), (alx, aly, 0.0),
+                     (phid * ux, phid * uy, s), tensor)
             if part >= 0:
                 # weight less buoyancy at the centroid, along -e_z (its generalised forces
                 # on the fin rows; the planar body carries no vertical load)
@@ -445,8 +474,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     ``rho pi (d/2)^2 dl / m`` (:func:`foldfin.model.flexible.segments.chord_modes`) in the
     same way, on the partials and acceleration of each row of its factor.
 
-    Each panel's segment kinematics are taken once per call
-    (:func:`foldfin.model.flexible.chain.segment_edges`); a point ``x_j`` is then affine in
+    Each panel's segment kinematics are :func:`panel_kinematics`' at ``y`` (taken by the
+    caller: :func:`assemble`); a point ``x_j`` is then affine in
     its span radius and chord (:func:`~foldfin.model.flexible.chain.segment_point`,
     :func:`strip_point`), and its fold columns' normal partials are the edge's lever
     projections plus its chord. A panel's strips add their mass terms to a block on its
@@ -469,8 +498,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     a1 = P[G_A1]
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
     c_psi, s_psi = math.cos(y[I_PSI]), math.sin(y[I_PSI])
-    cols, frame, rates = W[WORK_COLS], W[WORK_FRAME], W[WORK_RATES]
-    edges, levers, block, mode_block = W[WORK_EDGES], W[WORK_LEVERS], W[WORK_BLOCK], \
+    cols, frames, rates_p = W[WORK_COLS], W[WORK_FRAME], W[WORK_RATES]
+    edges_p, levers_p, block, mode_block = W[WORK_EDGES], W[WORK_LEVERS], W[WORK_BLOCK], \
         W[WORK_MODE_BLOCK]
     gbar = W[WORK_GBAR]
     points_g, terms, mode = W[WORK_POINTS], W[WORK_POINT_TERMS], W[WORK_MODE]
@@ -490,9 +519,9 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
         for k in range(-1, 2):
             row = 0
             any_modes = False
+            p = 2 * fin + max(k, 0)
+            frame, rates, edges, levers = frames[p], rates_p[p], edges_p[p], levers_p[p]
             if k >= 0:
-                panel_frames(y, P, fin, k, ct, st, frame, rates)
-                segment_edges(k, P, 0, frame, rates, edges, levers)
                 first_bend = bend_col(P, 2 * fin + k, 1)
                 cols[4] = j_th + 1 + k
                 for i in range(1, nb + 1):
@@ -605,6 +634,7 @@ def assemble(t, y, P, D, M, f, W):
     M[:, :] = 0.0
     f[:] = 0.0
     body_terms(y, P, M, f)
+    panel_kinematics(y, P, W)
     rigid_terms(y, P, M, f, W)
     strip_pass(y, P, M, f, W, f, f, np.bool_(True))  # not a literal: one specialisation
     tau_l, tau_r = hinge_terms(t, y, P, D, f)
