@@ -445,7 +445,7 @@ def strip_point(ux, uy, thd, wz, vbx, vby, a1, sy, d, w, cv, nx, ny, nz):
     (``a1``, ``sy``: the shaft's offsets, m). Returns (x, y, g_omega, g_theta, a_n, v_n): the
     point's body-frame position (m), the normal partials of its yaw and hinge columns (m; those
     of surge and sway are ``nx``, ``ny``), the normal component of the velocity-product part
-    of its inertial acceleration (m/s^2, :func:`point_kinematics`' ``a_b``) and its normal
+    of its inertial acceleration (m/s^2, :func:`part_motion`'s ``a_b``) and its normal
     velocity (m/s)."""
     dx, dy = d[0], d[1]
     px, py = a1 + dx, sy + dy

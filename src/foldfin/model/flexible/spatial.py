@@ -196,7 +196,7 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
     """The partial velocities of a point of fin ``fin`` (``jv``, ``jw``: 3 x ncols, body
     frame, over the columns ``cols``) and the velocity-product parts of its acceleration and
     of its part's angular acceleration, as the planar chain's
-    (:func:`foldfin.model.flexible.engine.point_kinematics`) with the body's six degrees of
+    (:func:`foldfin.model.flexible.engine.part_motion`) with the body's six degrees of
     freedom and the prescribed tilt (``tilt_rates``: beta', beta'' of this fin). Returns
     (ncols, x, y, z, a (3), alpha (3), omega (3), v (3)): the point's velocity v includes the
     prescribed tilt's share, which no column carries."""
