@@ -168,3 +168,56 @@ def test_the_plant_records_a_3d_run_with_bending_panels_as_simulate_does():
     assert got.units["beta_L1_1"] == "rad" and got.units["beta_L1_1_dot"] == "rad/s"
     for name in want.names:  # the same steps: the same numbers, no tolerance
         assert np.array_equal(got[name], want[name]), name
+
+
+def test_a_panel_point_is_the_chains_walk_on_the_tilted_shaft(rng):
+    """Every centroid's position and fold columns from its panel's kinematics
+    (:func:`~foldfin.model.flexible.spatial.panel_kinematics`, ``sums[i] - sums[j] + c n_j``)
+    are :func:`~foldfin.model.flexible.chain.fin_point`'s walk of the chain, tilted by
+    R_y(beta) and offset to the shaft, at random bent states with tilted shafts (n = 2 .. 6)."""
+    from foldfin.model.flexible.chain import fin_point
+    from foldfin.model.flexible.packing import F_CHORD_C, F_SPAN_C
+
+    for n in (2, 4, 6):
+        config = get_config("paper").with_overrides({
+            "body3d.dynamics": "six-dof", "panel.segments": n, "panel.material": "TPU"})
+        P, nb = fs.pack_spatial_flexible(config), n - 1
+        W, R = fs.new_work(fs.n_nu(config)), fs.new_work(fs.n_nu(config))
+        for _ in range(4):
+            y = random_state(rng, L.N_SPATIAL_STATE + 8 * nb)
+            y[L.N_SPATIAL_STATE:] = rng.normal(size=8 * nb) * np.repeat([0.3, 3.0], 4 * nb)
+            fs.panel_kinematics(y, P, W)
+            for fin in range(2):
+                th, be = y[L.K_Q_FIN + 3 * fin], y[L.K_BETA_L + fin]
+                cb, sb = np.cos(be), np.sin(be)
+                tilt = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])
+                shaft = np.array([P[L.G_A1], P[L.G_B1] if fin == 0 else -P[L.G_B1], 0.0])
+                for k in range(2):
+                    p = 2 * fin + k
+                    frame, rates = R[fs.WORK_FRAME][p], R[fs.WORK_RATES][p]
+                    fs.panel_frames(y, P, fin, k, frame, rates)
+                    for j in range(n):
+                        radius = P[L.G_L0] + fs.flex(P, F_SPAN_C + j)
+                        chord = fs.flex(P, F_CHORD_C + j)
+                        walk = fin_point(-np.cos(th), -np.sin(th), k, j, radius, chord, P,
+                                         fs.OFF_FLEX, frame, rates, R[fs.WORK_COLS], 7,
+                                         fs.J_THETA + 3 * fin + 1 + k,
+                                         L.N_SPATIAL_NU + p * nb, R[fs.WORK_JV], R[fs.WORK_JW])
+                        got = fs.point_kinematics(
+                            y, P, fin, k, j, radius, chord, W[fs.WORK_FRAME][p],
+                            W[fs.WORK_RATES][p], W[fs.WORK_EDGES][p], W[fs.WORK_SUMS][p],
+                            W[fs.WORK_COLS], W[fs.WORK_JV], W[fs.WORK_JW], (0.0, 0.0))
+                        nc = got[0]
+                        assert nc == 7 + walk[10] == 8 + j
+                        folds = slice(7, nc)
+                        assert np.array_equal(W[fs.WORK_COLS][folds], R[fs.WORK_COLS][folds])
+                        # sums of a few 0.01 m levers in another order: round-off, 1e-15 m
+                        np.testing.assert_allclose(np.array(got[1:4]),
+                                                   shaft + tilt @ np.array(walk[:3]),
+                                                   rtol=0, atol=1e-15)
+                        np.testing.assert_allclose(W[fs.WORK_JV][:, folds],
+                                                   tilt @ R[fs.WORK_JV][:, folds],
+                                                   rtol=0, atol=1e-15)
+                        np.testing.assert_allclose(W[fs.WORK_JW][:, folds],
+                                                   tilt @ R[fs.WORK_JW][:, folds],
+                                                   rtol=0, atol=1e-15)

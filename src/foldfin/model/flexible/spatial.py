@@ -29,8 +29,10 @@ from foldfin.model.flexible.chain import (
     acceleration_along,
     add_part,
     axes_tensor,
-    fin_point,
     fold_frames,
+    lever_sums,
+    segment_edges,
+    segment_point,
 )
 from foldfin.model.flexible.modes import solve_modes
 from foldfin.model.flexible.packing import (
@@ -120,7 +122,8 @@ MAX_COLS = 9 + MAX_SEGMENTS
 rates."""
 J_THETA = N_SPATIAL_BODY
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
- WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE) = range(13)
+ WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE, WORK_EDGES, WORK_LEVERS,
+ WORK_SUMS) = range(16)
 
 
 def pack_spatial_flexible(config: Config) -> np.ndarray:
@@ -148,13 +151,16 @@ def start_state(config: Config) -> np.ndarray:
 
 def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
     """The work space of :func:`rhs` and :func:`evaluate` (scratch, SI units; the columns of a
-    point int64)."""
+    point int64). The panels' kinematics (:func:`panel_kinematics`: ``WORK_FRAME``,
+    ``WORK_RATES``, ``WORK_EDGES``, ``WORK_LEVERS``, ``WORK_SUMS``) hold one set per panel
+    (L1, L2, R1, R2) on their first axis."""
     return (np.zeros((n_nu, n_nu)), np.zeros(n_nu), np.zeros(n_nu),
             np.zeros(MAX_COLS, dtype=np.int64),
-            np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)), np.zeros((2, MAX_SEGMENTS, 3)),
-            np.zeros(MAX_SEGMENTS), np.zeros(MAX_COLS), np.zeros((3, MAX_COLS)),
-            np.zeros((2 * MAX_SEGMENTS, MAX_COLS)), np.zeros((5, MAX_SEGMENTS)),
-            np.zeros(MAX_COLS))
+            np.zeros((3, MAX_COLS)), np.zeros((3, MAX_COLS)),
+            np.zeros((4, 2, MAX_SEGMENTS, 3)), np.zeros((4, MAX_SEGMENTS)), np.zeros(MAX_COLS),
+            np.zeros((3, MAX_COLS)), np.zeros((2 * MAX_SEGMENTS, MAX_COLS)),
+            np.zeros((5, MAX_SEGMENTS)), np.zeros(MAX_COLS), np.zeros((4, MAX_SEGMENTS, 9)),
+            np.zeros((4, MAX_SEGMENTS, MAX_SEGMENTS)), np.zeros((4, MAX_SEGMENTS + 1, 3)))
 
 
 @njit(cache=True, inline="always")
@@ -181,6 +187,23 @@ def panel_frames(y, P, fin, k, frame, rates):
 
 
 @njit(cache=True, inline="always")
+def panel_kinematics(y, P, W):
+    """Each panel's segment kinematics at the state ``y`` (fin frame), once for
+    :func:`fin_terms` and :func:`strip_pass`: its frames and fold rates (:func:`panel_frames`),
+    its segments' inner edges (:func:`foldfin.model.flexible.chain.segment_edges`) and its
+    levers' backward sums (:func:`~foldfin.model.flexible.chain.lever_sums`), panel
+    ``2 fin + k`` on the first axis of ``W``'s arrays."""
+    frames, rates, edges, levers, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], \
+        W[WORK_LEVERS], W[WORK_SUMS]
+    for fin in range(2):
+        for k in range(2):
+            p = 2 * fin + k
+            panel_frames(y, P, fin, k, frames[p], rates[p])
+            segment_edges(k, P, OFF_FLEX, frames[p], rates[p], edges[p], levers[p])
+            lever_sums(P, OFF_FLEX, frames[p], sums[p])
+
+
+@njit(cache=True, inline="always")
 def tilt(cb, sb, x, y, z):
     """R_y(beta) (x, y, z)."""
     return cb * x + sb * z, y, -sb * x + cb * z
@@ -192,14 +215,20 @@ def cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True, inline="always")
-def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw, tilt_rates):
+def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, edges, sums, cols, jv, jw,
+                     tilt_rates):
     """The partial velocities of a point of fin ``fin`` (``jv``, ``jw``: 3 x ncols, body
     frame, over the columns ``cols``) and the velocity-product parts of its acceleration and
     of its part's angular acceleration, as the planar chain's
     (:func:`foldfin.model.flexible.engine.part_motion`) with the body's six degrees of
-    freedom and the prescribed tilt (``tilt_rates``: beta', beta'' of this fin). Returns
-    (ncols, x, y, z, a (3), alpha (3), omega (3), v (3)): the point's velocity v includes the
-    prescribed tilt's share, which no column carries."""
+    freedom and the prescribed tilt (``tilt_rates``: beta', beta'' of this fin). The point is
+    on the hinge base (``k`` < 0, ``radius`` m from the shaft) or on segment ``j`` of panel
+    ``k`` (span ``radius``, ``chord`` m from the inner edge), from its panel's kinematics
+    (:func:`panel_kinematics`: ``frame``, ``rates``, ``edges``, ``sums``): the fin-frame
+    position and the folds' terms from :func:`foldfin.model.flexible.chain.segment_point`,
+    fold column i's lever ``sums[i] - sums[j] + chord n_j``. Returns (ncols, x, y, z, a (3),
+    alpha (3), omega (3), v (3)): the point's velocity v includes the prescribed tilt's
+    share, which no column carries."""
     th = y[K_Q_FIN + 3 * fin]
     thd = y[K_NU + J_THETA + 3 * fin]
     be = y[K_BETA_L + fin]
@@ -212,15 +241,27 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
     j_th = J_THETA + 3 * fin
     for c in range(7):
         cols[c] = c if c < 6 else j_th
-    nb = n_segments(P) - 1
     # the fin frame: d from the shaft, w the folds' velocity, c their velocity-product term
-    dx, dy, dz, wx, wy, wz_, cx, cy, cz, phid_j, folds = fin_point(
-        ux, uy, k, j, radius, chord, P, OFF_FLEX, frame, rates, cols, 7, j_th + 1 + k,
-        N_SPATIAL_NU + (2 * fin + max(k, 0)) * nb, jv, jw)
-    ncols = 7 + folds
-    for c in range(7, ncols):  # the fold columns, tilted into the body frame
-        jv[0, c], jv[1, c], jv[2, c] = tilt(cb, sb, jv[0, c], jv[1, c], jv[2, c])
-        jw[0, c], jw[1, c], jw[2, c] = tilt(cb, sb, jw[0, c], jw[1, c], jw[2, c])
+    if k < 0:
+        dx, dy, dz = radius * ux, radius * uy, 0.0
+        wx, wy, wz_, cx, cy, cz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        phid_j, ncols = 0.0, 7
+    else:
+        dx, dy, dz, wx, wy, wz_, cx, cy, cz = segment_point(ux, uy, j, radius, chord, frame,
+                                                            rates, edges)
+        phid_j, ncols = rates[j], 8 + j
+        # the fold columns (gamma's, then the bending joints'), tilted into the body frame
+        bend0 = N_SPATIAL_NU + (2 * fin + k) * (n_segments(P) - 1) - 1
+        ox = chord * frame[1, j, 0] - sums[j, 0]
+        oy = chord * frame[1, j, 1] - sums[j, 1]
+        oz = chord * frame[1, j, 2] - sums[j, 2]
+        fx, fy, fz = tilt(cb, sb, ux, uy, 0.0)
+        for i in range(j + 1):
+            c = 7 + i
+            cols[c] = j_th + 1 + k if i == 0 else bend0 + i
+            jv[0, c], jv[1, c], jv[2, c] = tilt(cb, sb, sums[i, 0] + ox, sums[i, 1] + oy,
+                                                sums[i, 2] + oz)
+            jw[0, c], jw[1, c], jw[2, c] = fx, fy, fz
     # fin-frame rates: x_f' = th' e_z x d + w; its velocity-product derivative
     # th' e_z x x_f' + th' e_z x w + c
     rfx, rfy, rfz = -thd * dy + wx, thd * dx + wy, wz_
@@ -282,11 +323,11 @@ def point_kinematics(y, P, fin, k, j, radius, chord, frame, rates, cols, jv, jw,
 def fin_terms(y, P, M, f, W, rot, rates):
     """The fins' rigid-body inertia (Kane) and the segments' net weight, into ``M`` and
     ``f``; with the paper's coupling the inertia only on the fin rows (the weight acts on
-    every row, as the six-DOF robot's panels')."""
+    every row, as the six-DOF robot's panels'); the panels' kinematics are
+    :func:`panel_kinematics`' at ``y``."""
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_SPATIAL_BODY
-    cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
-        W[WORK_RATES]
-    ijw = W[WORK_IJW]
+    cols, jv, jw, ijw = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_IJW]
+    frames, frates, edges, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], W[WORK_SUMS]
     n = n_segments(P)
     gx, gy, gz = -rot[2, 0], -rot[2, 1], -rot[2, 2]  # -e_Z of the tank in the body frame
     for fin in range(2):
@@ -298,18 +339,20 @@ def fin_terms(y, P, M, f, W, rot, rates):
         hn = tilt(cb, sb, math.sin(th), -math.cos(th), 0.0)
         ez = tilt(cb, sb, 0.0, 0.0, 1.0)
         nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
-            y, P, fin, -1, 0, P[G_CH], 0.0, frame, frates, cols, jv, jw, tr)
+            y, P, fin, -1, 0, P[G_CH], 0.0, frames[0], frates[0], edges[0], sums[0], cols, jv,
+            jw, tr)
         tensor = axes_tensor(flex(P, F_HINGE_I), u, flex(P, F_HINGE_I + 1), ez,
                              flex(P, F_HINGE_I + 2), hn, 0.0)
         add_part(M, f, first, cols, nc, jv, jw, ijw, P[G_MH], (ax, ay, az),
                         (alx, aly, alz), (wx, wy, wz), tensor)
         for k in range(2):
-            panel_frames(y, P, fin, k, frame, frates)
+            p = 2 * fin + k
+            frame = frames[p]
             for j in range(n):
                 radius = P[G_L0] + flex(P, F_SPAN_C + j)
                 nc, _, _, _, ax, ay, az, alx, aly, alz, wx, wy, wz, _, _, _ = point_kinematics(
-                    y, P, fin, k, j, radius, flex(P, F_CHORD_C + j), frame, frates, cols, jv,
-                    jw, tr)
+                    y, P, fin, k, j, radius, flex(P, F_CHORD_C + j), frame, frates[p], edges[p],
+                    sums[p], cols, jv, jw, tr)
                 e = tilt(cb, sb, frame[0, j, 0], frame[0, j, 1], frame[0, j, 2])
                 nrm = tilt(cb, sb, frame[1, j, 0], frame[1, j, 1], frame[1, j, 2])
                 base = F_INERTIA + 4 * j
@@ -358,14 +401,15 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
     modes' added mass, the prescribed tilt's share in their velocity and acceleration); with
     the paper's coupling the body rows take the force at the shaft (Eq. 12 in 3-D). Not
     assembling: each fin's thrust along its hinge normal, the power into the water and the
-    drag powers into ``outputs``, and returns the vertical thrust (N)."""
+    drag powers into ``outputs``, and returns the vertical thrust (N). The panels' kinematics
+    are :func:`panel_kinematics`' at ``y`` (taken by :func:`assemble`)."""
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
     rows = int(flex(P, F_N_STRIPS))
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
-    cols, jv, jw, frame, frates = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_FRAME], \
-        W[WORK_RATES]
+    cols, jv, jw = W[WORK_COLS], W[WORK_JV], W[WORK_JW]
+    frames, frates, edges, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], W[WORK_SUMS]
     gbar = W[WORK_GBAR]
     points_g, terms, mode = W[WORK_POINTS], W[WORK_POINT_TERMS], W[WORK_MODE]
     hinge_len = P[G_L0] + P[G_L]
@@ -382,8 +426,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
         thrust = 0.0
         for k in range(-1, 2):
             row = 0
-            if k >= 0:
-                panel_frames(y, P, fin, k, frame, frates)
+            p = 2 * fin + max(k, 0)
+            frame = frames[p]
             for i in range(n_g):
                 for c in range(MAX_COLS):
                     gbar[c] = 0.0
@@ -395,7 +439,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
                     nc, px, py, pz, ax, ay, az, _, _, _, _, _, _, vx, vy, vz = \
                         point_kinematics(y, P, fin, k, 0, P[P_NODES + i] * hinge_len, 0.0,
-                                         frame, frates, cols, jv, jw, tr)
+                                         frame, frates[p], edges[p], sums[p], cols, jv, jw, tr)
                     for c in range(nc):
                         gbar[c] = hx * jv[0, c] + hy * jv[1, c] + hz * jv[2, c]
                     h = hx * ax + hy * ay + hz * az
@@ -417,8 +461,8 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling, rot, rates):
                                           frame[1, j, 2])
                         nc, px, py, pz, ax, ay, az, alx, aly, alz, wpx, wpy, wpz, vx, vy, vz = \
                             point_kinematics(y, P, fin, k, j, P[G_L0] + flex(P, base + 2),
-                                             0.5 * flex(P, base + 4), frame, frates, cols, jv,
-                                             jw, tr)
+                                             0.5 * flex(P, base + 4), frame, frates[p],
+                                             edges[p], sums[p], cols, jv, jw, tr)
                         for c in range(nc):
                             gbar[c] += share * (nx * jv[0, c] + ny * jv[1, c] + nz * jv[2, c])
                         h += share * (nx * ax + ny * ay + nz * az)
@@ -476,6 +520,7 @@ def assemble(t, y, P, D, M, f, W):
     f[:] = 0.0
     rates = rigid.prescribed(y, P)
     rot = rigid.body_rows(y, P, M, f, rates)
+    panel_kinematics(y, P, W)
     fin_terms(y, P, M, f, W, rot, rates)
     strip_pass(y, P, M, f, W, f, f, np.bool_(True), rot, rates)  # not a literal: one
     # specialisation
