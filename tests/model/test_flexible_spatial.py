@@ -173,9 +173,10 @@ def test_the_plant_records_a_3d_run_with_bending_panels_as_simulate_does():
 def test_a_panel_point_is_the_chains_walk_on_the_tilted_shaft(rng):
     """Every centroid's position and fold columns from its panel's kinematics
     (:func:`~foldfin.model.flexible.spatial.panel_kinematics`, ``sums[i] - sums[j] + c n_j``)
-    are :func:`~foldfin.model.flexible.chain.fin_point`'s walk of the chain, tilted by
+    are ``chain_walk.fin_point``'s walk of the chain, tilted by
     R_y(beta) and offset to the shaft, at random bent states with tilted shafts (n = 2 .. 6)."""
-    from foldfin.model.flexible.chain import fin_point
+    from chain_walk import fin_point
+
     from foldfin.model.flexible.packing import F_CHORD_C, F_SPAN_C
 
     for n in (2, 4, 6):

@@ -8,7 +8,7 @@ differenced along a state trajectory, and the Kane loop's lever sums
 
 The trajectory holds the generalised speeds fixed (body speeds in the body frame, hinge, fold
 and bending rates) and advances the angles with their rates; the point's body-frame position
-along it is :func:`~foldfin.model.flexible.chain.fin_point`'s walk of the chain. Then, on the
+along it is ``chain_walk.fin_point``'s walk of the chain. Then, on the
 segment's normal, at every strip point of every panel, n = 2 .. 6 at random states:
 
 * the point's normal velocity is ``n . (v_b + w_z e_z x x + x')``;
@@ -19,10 +19,11 @@ segment's normal, at every strip point of every panel, n = 2 .. 6 at random stat
 
 import numpy as np
 import pytest
+from chain_walk import fin_point
 
 from foldfin.config import get_config
 from foldfin.model.flexible import engine as fe
-from foldfin.model.flexible.chain import fin_point, lever_sums, segment_edges, segment_point
+from foldfin.model.flexible.chain import lever_sums, segment_edges, segment_point
 from foldfin.model.flexible.packing import F_EDGES, F_N_STRIPS, F_STRIPS, n_state, pack_flexible
 from foldfin.model.layout import (
     DOT_OFFSET,
