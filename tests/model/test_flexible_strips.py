@@ -123,7 +123,7 @@ def test_strip_points_move_as_the_chain_differenced(n, rng):
                     normal = frame[1, j, :3].copy()
                     point = segment_point(-ct, -st, j, radius, chord, frame, rates, edges)
                     px, py, g2, g3, an, vn = fe.strip_point(
-                        -ct, -st, thd, y[I_OMEGA_Z], y[I_V_X], y[I_V_Y], P[G_A1], sy,
+                        thd, y[I_OMEGA_Z], y[I_V_X], y[I_V_Y], P[G_A1], sy,
                         point[0:3], point[3:6], point[6:9], *normal)
                     # h = 1e-5 s for the velocity: truncation |x'''| h^2 / 6 ~ 1e-11 m/s at
                     # |x| ~ 0.1 m and rates ~ 1.5 rad/s, round-off 1e-17 m / h ~ 1e-12 m/s

@@ -216,6 +216,28 @@ def panel_kinematics(y, P, W):
 
 
 @njit(cache=True, inline="always")
+def point_motion(thd, wz, vbx, vby, a1, sy, d, w, cv):
+    """The planar motion of a fin point at ``d`` (m) from the shaft of a fin (body frame; the
+    shaft at ``(a1, sy)``, m), which the folds move at ``w`` (m/s) with the velocity-product
+    term ``cv`` (m/s^2) (:func:`foldfin.model.flexible.chain.segment_point`), for the hinge
+    rate ``thd`` (rad/s), the body's ``w_z`` (rad/s) and ``v_b = (vbx, vby)`` (m/s). Returns
+    (x, y, v_x, v_y, a_x, a_y): its body-frame position (m), velocity (m/s) and the
+    velocity-product part ``a_b`` of its inertial acceleration (m/s^2; the z entries are
+    ``w[2]`` and ``cv[2]``)."""
+    dx, dy = d[0], d[1]
+    px, py = a1 + dx, sy + dy
+    # relative velocity x_rel' = th' e_z x d + w; velocity v = v_b + w_z e_z x x + x_rel'
+    rx, ry = -thd * dy + w[0], thd * dx + w[1]
+    vx = vbx - wz * py + rx
+    vy = vby + wz * px + ry
+    # a_b = (w_z + th') e_z x x_rel' + th' e_z x w - sum h Phi'^2 e + w_z e_z x v
+    s = wz + thd
+    ax = -s * ry - thd * w[1] + cv[0] - wz * vy
+    ay = s * rx + thd * w[0] + cv[1] + wz * vx
+    return px, py, vx, vy, ax, ay
+
+
+@njit(cache=True, inline="always")
 def part_motion(y, P, fin, d, w, cv, phid, hx, hy, jv):
     """The body and hinge columns of a fin part's centroid and its velocity-product terms.
 
@@ -226,24 +248,16 @@ def part_motion(y, P, fin, d, w, cv, phid, hx, hy, jv):
     Writes the yaw and hinge columns' partial velocities ``jv[:2, 2]``, ``jv[:2, 3]`` (the
     surge and sway columns' and their z entries are constant: :func:`rigid_terms`). Returns
     (a_x, a_y, a_z, al_x, al_y, s): the velocity-product part of the centroid's inertial
-    acceleration (m/s^2), that of the part's angular acceleration ``s Phi_j' n_H`` (rad/s^2)
-    and ``s = w_z + th'`` (rad/s), the part's rotation being ``s e_z + Phi_j' u``."""
+    acceleration (m/s^2, :func:`point_motion`), that of the part's angular acceleration
+    ``s Phi_j' n_H`` (rad/s^2) and ``s = w_z + th'`` (rad/s), the part's rotation being
+    ``s e_z + Phi_j' u``."""
     thd = y[I_THETA_L_DOT + FIN_STRIDE * fin]
     wz = y[I_OMEGA_Z]
     sy = P[G_B1] if fin == 0 else -P[G_B1]
-    dx, dy = d[0], d[1]
-    wx, wy = w[0], w[1]
-    px, py = P[G_A1] + dx, sy + dy
+    px, py, _, _, ax, ay = point_motion(thd, wz, y[I_V_X], y[I_V_Y], P[G_A1], sy, d, w, cv)
     jv[0, 2], jv[1, 2] = -py, px
-    jv[0, 3], jv[1, 3] = -dy, dx
-    # relative velocity x_rel' = th' e_z x d + w; velocity v = v_b + w_z e_z x x + x_rel'
-    rx, ry = -thd * dy + wx, thd * dx + wy
-    vx = y[I_V_X] - wz * py + rx
-    vy = y[I_V_Y] + wz * px + ry
-    # a_b = (w_z + th') e_z x x_rel' + th' e_z x w - sum h Phi'^2 e + w_z e_z x v
+    jv[0, 3], jv[1, 3] = -d[1], d[0]
     s = wz + thd
-    ax = -s * ry - thd * wy + cv[0] - wz * vy
-    ay = s * rx + thd * wx + cv[1] + wz * vx
     return ax, ay, cv[2], s * phid * hx, s * phid * hy, s
 
 
@@ -437,25 +451,14 @@ def scatter_block(M, cols, nc, block):
 
 
 @njit(cache=True, inline="always")
-def strip_point(ux, uy, thd, wz, vbx, vby, a1, sy, d, w, cv, nx, ny, nz):
-    """A strip point's motion along the normal ``(nx, ny, nz)`` of its part: from its position
-    ``d`` from the shaft (m), the folds' velocity ``w`` (m/s) and their velocity-product term
-    ``cv`` (m/s^2) there (:func:`foldfin.model.flexible.chain.segment_point`), the fin's
-    hinge rate ``thd`` (rad/s) and the body's ``w_z`` (rad/s) and ``v_b = (vbx, vby)`` (m/s)
-    (``a1``, ``sy``: the shaft's offsets, m). Returns (x, y, g_omega, g_theta, a_n, v_n): the
+def strip_point(thd, wz, vbx, vby, a1, sy, d, w, cv, nx, ny, nz):
+    """A strip point's motion along the normal ``(nx, ny, nz)`` of its part, from its
+    :func:`point_motion` (the same arguments). Returns (x, y, g_omega, g_theta, a_n, v_n): the
     point's body-frame position (m), the normal partials of its yaw and hinge columns (m; those
     of surge and sway are ``nx``, ``ny``), the normal component of the velocity-product part
-    of its inertial acceleration (m/s^2, :func:`part_motion`'s ``a_b``) and its normal
-    velocity (m/s)."""
-    dx, dy = d[0], d[1]
-    px, py = a1 + dx, sy + dy
-    rx, ry = -thd * dy + w[0], thd * dx + w[1]
-    vx = vbx - wz * py + rx
-    vy = vby + wz * px + ry
-    s = wz + thd
-    ax = -s * ry - thd * w[1] + cv[0] - wz * vy
-    ay = s * rx + thd * w[0] + cv[1] + wz * vx
-    return (px, py, ny * px - nx * py, ny * dx - nx * dy, nx * ax + ny * ay + nz * cv[2],
+    of its inertial acceleration (m/s^2) and its normal velocity (m/s)."""
+    px, py, vx, vy, ax, ay = point_motion(thd, wz, vbx, vby, a1, sy, d, w, cv)
+    return (px, py, ny * px - nx * py, ny * d[0] - nx * d[1], nx * ax + ny * ay + nz * cv[2],
             nx * vx + ny * vy + nz * w[2])
 
 
@@ -539,7 +542,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                     dl, width = P[P_WEIGHTS + i] * hinge_len, P[G_BH]
                     radius = P[P_NODES + i] * hinge_len
                     px, py, g2, g3, h, _ = strip_point(
-                        ux, uy, thd, wz, vbx, vby, a1, sy, (radius * ux, radius * uy, 0.0),
+                        thd, wz, vbx, vby, a1, sy, (radius * ux, radius * uy, 0.0),
                         zero, zero, hx, hy, 0.0)
                     gbar[0], gbar[1], gbar[2], gbar[3] = hx, hy, g2, g3
                     if flowing:
@@ -561,7 +564,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
                         nx, ny, nz = frame[1, j, 0], frame[1, j, 1], frame[1, j, 2]
                         point = segment_point(ux, uy, j, radius, chord, frame, rates, edges)
                         px, py, g2, g3, an, vn_point = strip_point(
-                            ux, uy, thd, wz, vbx, vby, a1, sy, point[0:3], point[3:6],
+                            thd, wz, vbx, vby, a1, sy, point[0:3], point[3:6],
                             point[6:9], nx, ny, nz)
                         gbar[0] += share * nx
                         gbar[1] += share * ny
