@@ -46,12 +46,17 @@ alternate (planar, six-DOF, planar, ...), ``--repeats`` pairs, and the ratio is 
 the pairs' ratios. A shared machine's speed drifts by tens of per cent within a minute; the two
 runs of a pair are timed seconds apart, so the drift between them is small and the median
 discards the pairs it caught, where a ratio of two minima taken a minute apart carries the
-whole drift. The bending panels' runs take seconds each (at most 2 after a warm-up run):
-``ratio_flex4`` is the least of their times per simulated second over the least planar run's,
-not a pair's, since a planar run timed right after one of them starts on caches it took over
-(about 1.5 times its time) and would flatter the pair. ``single_run_s``, ``single_run_3d_s`` and
-``single_run_flex4_s`` are the minima of their runs' times (the planar one over its pairs
-with the six-DOF robot).
+whole drift. The bending panels' ratios (``ratio_flex4``, ``ratio_flex4_modes1``,
+``ratio_flex4_modes1_same_accuracy``, ``ratio_flex4_potential``) come from pairs too, per
+simulated second: each pair is an untimed planar run, the timed planar run and the timed
+bending run, and the ratio is the median of the pairs' (``min(--repeats, 3)`` pairs after a
+warm-up run; one for the chordwise added mass). The untimed run is there because a planar run
+right after a bending run of seconds starts on caches the long run took over (about 1.5 times
+its time) and would flatter the pair. The minima of runs a minute apart, which these ratios
+were before, carry the machine's drift: this shared machine has slowed the planar run's
+integration from 0.075 to 0.183 s within one minute, and the bending runs of seconds less.
+``single_run_s``, ``single_run_3d_s`` and ``single_run_flex4_s`` are the minima of their
+runs' times (the planar one over its pairs with the six-DOF robot).
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
@@ -136,6 +141,36 @@ def best_run(config, repeats, warm=True):
     return min(times), result
 
 
+def bracketed_runs(planar, other, pairs, warm=True):
+    """``pairs`` pairs of runs of the bending-panel configuration ``other`` against
+    ``planar``, each an untimed planar run (it takes the caches back from ``other``'s
+    previous run), the timed planar run and the timed run of ``other``, after a warm-up run
+    of ``other`` (``warm``; otherwise its kernels are an earlier run's): (the least time of
+    ``other`` in s, the median over the pairs of its time per simulated second over the
+    planar run's, the pairs' ratios, the last result of ``other``)."""
+    from foldfin.simulation import simulate
+
+    if warm:
+        simulate(other)
+    ratios, times = [], []
+    for _ in range(pairs):
+        simulate(planar)
+        start = time.perf_counter()
+        simulate(planar)
+        t_planar = time.perf_counter() - start
+        start = time.perf_counter()
+        result = simulate(other)
+        times.append(time.perf_counter() - start)
+        ratios.append((times[-1] / other.run.duration) / (t_planar / planar.run.duration))
+    return min(times), float(np.median(ratios)), ratios, result
+
+
+def spread(ratios):
+    """``ratios`` as the text ``median (least to largest of n pairs)``."""
+    return (f"{np.median(ratios):.2f} x the rigid run per simulated second (median of "
+            f"{len(ratios)} bracketed pair(s), {min(ratios):.2f} to {max(ratios):.2f})")
+
+
 def with_rtol(config, rtol):
     """``config`` at relative tolerance ``rtol``, its absolute tolerance scaled alike."""
     s = config.solver
@@ -146,7 +181,8 @@ def same_accuracy(rigid, rigid_metrics, other, repeats, tolerances=(1e-3, 1e-4, 
     """``other`` at the loosest of ``tolerances`` (rtol) whose metrics (``KEYS``) lie as close
     to its own run at rtol 1e-8 as the ``rigid`` run's metrics ``rigid_metrics`` lie to the
     rigid run at rtol 1e-8, or at the tightest: (the rigid run's error, the best wall time of
-    ``repeats`` runs in s, that rtol, its last result, [(rtol, error) of each tried])."""
+    ``repeats`` bracketed runs (:func:`bracketed_runs`) in s, that rtol, its last result,
+    [(rtol, error) of each tried], the pairs' ratios to the rigid run)."""
     from foldfin.metrics import analyse
     from foldfin.simulation import simulate
 
@@ -159,8 +195,9 @@ def same_accuracy(rigid, rigid_metrics, other, repeats, tolerances=(1e-3, 1e-4, 
                                       exact)))
         if errors[-1][1] <= err_rigid:
             break
-    single, result = best_run(with_rtol(other, errors[-1][0]), repeats, warm=False)
-    return err_rigid, single, errors[-1][0], result, errors
+    single, _, ratios, result = bracketed_runs(rigid, with_rtol(other, errors[-1][0]), repeats,
+                                               warm=False)
+    return err_rigid, single, errors[-1][0], result, errors, ratios
 
 
 def paired_runs(planar, other, pairs):
@@ -255,52 +292,45 @@ def main():
                   if args.quick else {})
     flex = config.with_overrides({"panel.segments": 4, "panel.material": "TPU", **quick_flex})
     flex_duration = flex.run.duration
-    # the bending-panel ratio from minima, not pairs: a planar run that follows a run of
-    # seconds starts on caches the long run took over (0.15 s against 0.10 s measured), which
-    # would flatter a pair's ratio by a third, while a drift within a run of seconds averages out
-    flex_runs = min(args.repeats, 2)
-    single_flex, run_flex = best_run(flex, flex_runs)
-    ratio_flex = (single_flex / flex_duration) / (single / duration)
+    # the bending-panel ratios from bracketed pairs (bracketed_runs): the planar run timed
+    # seconds before each bending run, after an untimed one that takes the caches back
+    flex_runs = min(args.repeats, 3)
+    single_flex, ratio_flex, ratios, run_flex = bracketed_runs(config, flex, flex_runs)
     print(f"flexible:  {single_flex:.4f} s for {flex_duration:g} s simulated (4 TPU segments a "
           f"panel, best of {flex_runs}; {run_flex.stats['n_steps']} steps against "
-          f"{result.stats['n_steps']} in {duration:g} s), {ratio_flex:.2f} x the rigid run per "
-          f"simulated second (the least of each); it swims "
+          f"{result.stats['n_steps']} in {duration:g} s), {spread(ratios)}; it swims "
           f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m in {duration:g} s")
     single_w, run_w = best_run(flex.with_overrides({"solver.method": "ros34pw2"}), 1)
     print(f"flexible, ROS34PW2: {single_w:.4f} s for {flex_duration:g} s simulated ("
           f"{run_w.stats['n_steps']} steps against DOPRI5's {run_flex.stats['n_steps']}), "
           f"{single_w / single_flex:.2f} x the DOPRI5 run; it swims {run_w['X'][-1]:.4f} m")
-    # the same kernels as the DOPRI5 run's, other parameters: no warm-up run; once (a
+    # the same kernels as the DOPRI5 run's, other parameters: no warm-up run; one pair (a
     # secondary figure, ~1.5 times the DOPRI5 run's time)
-    single_p, run_p = best_run(flex.with_overrides({"panel.added_mass": "potential"}), 1,
-                               warm=False)
-    ratio_p = (single_p / flex_duration) / (single / duration)
+    single_p, ratio_p, ratios, run_p = bracketed_runs(
+        config, flex.with_overrides({"panel.added_mass": "potential"}), 1, warm=False)
     print(f"flexible, chordwise added mass (panel.added_mass = potential): {single_p:.4f} s "
-          f"({run_p.stats['n_steps']} steps against {run_flex.stats['n_steps']}), {ratio_p:.2f} "
-          f"x the rigid run per simulated second; it swims {run_p['X'][-1]:.4f} m")
+          f"({run_p.stats['n_steps']} steps against {run_flex.stats['n_steps']}), "
+          f"{spread(ratios)}; it swims {run_p['X'][-1]:.4f} m")
     # the same kernels again, each panel on its lowest clamped mode (panel.modes = 1): no
-    # warm-up run; timed as the DOPRI5 run (the least of its runs over the least planar run's)
-    single_m, run_m = best_run(flex.with_overrides({"panel.modes": 1}), flex_runs, warm=False)
-    ratio_m = (single_m / flex_duration) / (single / duration)
+    # warm-up run; timed as the DOPRI5 run
+    single_m, ratio_m, ratios, run_m = bracketed_runs(
+        config, flex.with_overrides({"panel.modes": 1}), flex_runs, warm=False)
     print(f"flexible, lowest clamped mode (panel.modes = 1): {single_m:.4f} s (best of "
           f"{flex_runs}; {run_m.stats['n_steps']} steps against {run_flex.stats['n_steps']}), "
-          f"{ratio_m:.2f} x the rigid run per simulated second; it swims "
-          f"{run_m['X'][-1]:.4f} m")
+          f"{spread(ratios)}; it swims {run_m['X'][-1]:.4f} m")
     # at the same accuracy: the loosest tolerance whose metrics are as close to the run's at
     # rtol 1e-8 as the rigid run's are to its own (a work-precision comparison)
     # (--quick: six strokes, the fewest whose metrics find a steady cycle, as the rigid run's)
     reduced = flex.with_overrides({"panel.modes": 1, **({"run.duration": 2.0} if args.quick
                                                         else {})})
-    err_rigid, single_a, tol_a, run_a, errors = same_accuracy(config, compiled, reduced,
-                                                              flex_runs)
-    flex_a = reduced.run.duration
-    ratio_a = (single_a / flex_a) / (single / duration)
+    err_rigid, single_a, tol_a, run_a, errors, ratios = same_accuracy(config, compiled, reduced,
+                                                                      flex_runs)
+    ratio_a = float(np.median(ratios))
     print(f"flexible, lowest clamped mode at the rigid run's accuracy: the rigid run's metrics "
           f"lie {err_rigid:.2e} from its run at rtol 1e-8; the bending run's at rtol "
           + ", ".join(f"{r:g}: {e:.2e}" for r, e in errors)
           + f"; at rtol {tol_a:g}: {single_a:.4f} s (best of {flex_runs}; "
-          f"{run_a.stats['n_steps']} steps), {ratio_a:.2f} x the rigid run per simulated "
-          f"second")
+          f"{run_a.stats['n_steps']} steps), {spread(ratios)}")
     print(json.dumps({"single_run_s": round(single, 4), "reference_s": round(reference_s, 2),
                       "speedup": round(reference_s / single), "first_call_s": round(first_call, 2),
                       "tight_rel_diff": float(f"{tight_diff:.3g}"),
