@@ -14,7 +14,7 @@ hundreds of per-step tolerances ``atol + rtol max|x|`` within half a second) dwa
 difference between them, so a figure below 1 says the two models agree to within what the
 tolerance resolves, one above it that they differ. Compilation is cached and not counted; the
 first call in this process (cache load) and a cold compile (empty cache, in a subprocess) are
-reported too. Runs in about a minute and a half on 2 cores.
+reported too. Runs in about three minutes on 2 cores (most of it the ROS34PW2 run).
 
 ``--quick`` runs the same code on 8 s of swimming (six strokes: the shortest run whose metrics
 find a steady cycle; the bending panels four strokes at 3 Hz, rtol 1e-4), one repeat, 0.05 s
