@@ -369,6 +369,38 @@ STIFF = ("the equations are stiff (a joint stiffness far above the robot's, or a
 """The likely cause named by a collapsed step or too many steps per stroke cycle."""
 
 
+def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | None:
+    """The cause of a collapsed step at the state ``y`` when a fin is meeting a hinge stop
+    there (``options.hinge_stops = "spring-damper"``, a nonzero ``actuator.stop_damping``, the
+    fin moving into the stop and its angle within ten floor-sized steps of the stop's edge,
+    ``10 |theta'| h_floor``, :func:`step_floor`; a collapse stops within a few of them): the
+    stop's damping makes the fin's torque jump by ``stop_damping |theta'|`` (N m) at the
+    edge, and an error-controlled step across a jump of an acceleration must keep ``h`` times
+    that jump within the tolerance. None otherwise."""
+    a = config.actuator
+    if config.options.hinge_stops != "spring-damper" or a.stop_damping == 0.0:
+        return None
+    m = a.stop_margin
+    reach = 10.0 * step_floor(config)
+    for fin, edges in (("L", (-math.pi + m, -m)), ("R", (m, math.pi - m))):
+        if f"theta_{fin}" not in names or f"theta_{fin}_dot" not in names:
+            continue
+        theta = float(y[names.index(f"theta_{fin}")])
+        rate = float(y[names.index(f"theta_{fin}_dot")])
+        for edge, into in zip(edges, (-1.0, 1.0)):  # the lower stop is entered downwards
+            if into * rate > 0.0 and abs(theta - edge) <= reach * abs(rate):
+                return (f"fin {fin} is meeting its hinge stop (theta_{fin} = "
+                        f"{math.degrees(theta):.4f} deg, the stop's edge at "
+                        f"{math.degrees(edge):.4f} deg, theta_{fin}_dot = {rate:.3g} rad/s), "
+                        f"where the stop's damping makes its torque jump by "
+                        f"actuator.stop_damping |theta_{fin}_dot| = "
+                        f"{a.stop_damping * abs(rate):.3g} N m; a step across the jump must "
+                        f"keep h times the accelerations' jump within the tolerance: lower "
+                        f"solver.min_step_per_period (and solver.min_step), or set "
+                        f"actuator.stop_damping = 0 where the stop's damping does not matter")
+    return None
+
+
 def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
     """The bounds ``y_max`` (``layout.N_STATE``) of ``|y|`` that the driver checks after every
     accepted step, and the ``solver`` field that sets each bounded component: v_x, v_y
@@ -487,7 +519,7 @@ def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
                 f"({name} = {y[i_fail]:.3g} {units.get(name, '')}): the step fell below "
                 f"{step_floor(config):.3g} s (solver.min_step = {s.min_step:g} s, "
                 f"solver.min_step_per_period = {s.min_step_per_period:g} of T = {T:.4g} s): "
-                f"{STIFF}")
+                f"{stop_entry_cause(config, names, y) or STIFF}")
     if piece is not None:  # the per-cycle budget of this piece ran out
         t0, t1, cap = piece
         name = _fastest_channel(config, t_fail, y, P, D, W)
@@ -727,4 +759,4 @@ def _run_reference(config, t_out, y0):
 
 
 __all__ = ["Stepper", "check_state", "chunk_ends", "failure_message", "integrate_model", "measure",
-           "simulate", "state_bounds", "step_floor"]
+           "simulate", "state_bounds", "step_floor", "stop_entry_cause"]
