@@ -49,8 +49,9 @@ discards the pairs it caught, where a ratio of two minima taken a minute apart c
 whole drift. The bending panels' ratios (``ratio_flex4``, ``ratio_flex4_modes1``,
 ``ratio_flex4_modes1_same_accuracy``, ``ratio_flex4_potential``) come from pairs too, per
 simulated second: each pair is an untimed planar run, the timed planar run and the timed
-bending run, and the ratio is the median of the pairs' (``min(--repeats, 3)`` pairs after a
-warm-up run; one for the chordwise added mass). The untimed run is there because a planar run
+bending run, and the ratio is the median of the pairs' (``min(--repeats, 3)`` pairs, one for
+the chordwise added mass; the whole chain's after a warm-up run, whose kernels the others
+share). The untimed run is there because a planar run
 right after a bending run of seconds starts on caches the long run took over (about 1.5 times
 its time) and would flatter the pair. The minima of runs a minute apart, which these ratios
 were before, carry the machine's drift: this shared machine has slowed the planar run's
