@@ -54,9 +54,10 @@ the chordwise added mass; the whole chain's after a warm-up run, whose kernels t
 share). The untimed run is there because a planar run right after a bending run of seconds
 starts on caches the long run took over and would flatter the pair (1.5 times its time in
 one earlier measurement; today, 8 runs each way: a median 0.150 s right after a bending run,
-0.146 s after it and one untimed planar run, 0.139 s among planar runs alone). The minima of runs a minute apart, which these ratios
-were before, carry the machine's drift: this shared machine has slowed the planar run's
-integration from 0.075 to 0.183 s within one minute, and the bending runs of seconds less.
+0.146 s after it and one untimed planar run, 0.139 s among planar runs alone). The minima of
+runs a minute apart, which these ratios were before, carry the machine's drift: this shared
+machine has slowed the planar run's integration from 0.075 to 0.183 s within one minute, and
+the bending runs of seconds less.
 ``single_run_s``, ``single_run_3d_s`` and ``single_run_flex4_s`` are the minima of their
 runs' times (the planar one over its pairs with the six-DOF robot).
 
