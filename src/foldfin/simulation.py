@@ -377,7 +377,7 @@ def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | N
     stop's damping makes the fin's torque jump by ``stop_damping |theta'|`` (N m) at the
     edge, and an error-controlled step across a jump of an acceleration must keep ``h`` times
     that jump within the tolerance. The edges are those of
-    :func:`foldfin.model.engine.hinge_terms`: ``[-pi + m, -m]`` for the left fin, ``[m, pi - m]``
+    :func:`foldfin.model.engine.hinge_drive`: ``[-pi + m, -m]`` for the left fin, ``[m, pi - m]``
     for the right, ``m`` = ``actuator.stop_margin``. None otherwise."""
     a = config.actuator
     if config.options.hinge_stops != "spring-damper" or a.stop_damping == 0.0:
