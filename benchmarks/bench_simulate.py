@@ -145,27 +145,17 @@ def best_run(config, repeats, warm=True):
 
 
 def bracketed_runs(planar, other, pairs, warm=True):
-    """``pairs`` pairs of runs of the bending-panel configuration ``other`` against
-    ``planar``, each an untimed planar run (it takes the caches back from ``other``'s
-    previous run), the timed planar run and the timed run of ``other``, after a warm-up run
-    of ``other`` (``warm``; otherwise its kernels are an earlier run's): (the least time of
-    ``other`` in s, the median over the pairs of its time per simulated second over the
-    planar run's, the pairs' ratios, the last result of ``other``)."""
-    from foldfin.simulation import simulate
-
-    if warm:
-        simulate(other)
-    ratios, times = [], []
-    for _ in range(pairs):
-        simulate(planar)
-        start = time.perf_counter()
-        simulate(planar)
-        t_planar = time.perf_counter() - start
-        start = time.perf_counter()
-        result = simulate(other)
-        times.append(time.perf_counter() - start)
-        ratios.append((times[-1] / other.run.duration) / (t_planar / planar.run.duration))
-    return min(times), float(np.median(ratios)), ratios, result
+    """:func:`paired_runs` of the bending-panel configuration ``other`` against ``planar``
+    with an untimed planar run before each timed one (it takes the caches back from
+    ``other``'s previous run); ``warm``: a warm-up run of ``other`` first (otherwise its
+    kernels are an earlier run's). Returns (the least time of ``other`` in s, the median over
+    the pairs of its time per simulated second over the planar run's, the pairs' ratios, the
+    last result of ``other``)."""
+    times_planar, times_other, _, result = paired_runs(planar, other, pairs, warm=warm,
+                                                       rewarm=True)
+    ratios = [(t_o / other.run.duration) / (t_p / planar.run.duration)
+              for t_p, t_o in zip(times_planar, times_other)]
+    return min(times_other), float(np.median(ratios)), ratios, result
 
 
 def spread(ratios):
@@ -203,15 +193,19 @@ def same_accuracy(rigid, rigid_metrics, other, repeats, tolerances=(1e-3, 1e-4, 
     return err_rigid, single, errors[-1][0], result, errors, ratios
 
 
-def paired_runs(planar, other, pairs):
+def paired_runs(planar, other, pairs, warm=True, rewarm=False):
     """``pairs`` runs of ``planar`` and of ``other`` alternating, planar first, after one
-    warm-up run of ``other`` (``planar`` is compiled already): (the planar wall times in s,
-    the other's, the last planar result, the last other result)."""
+    warm-up run of ``other`` (``warm``; ``planar`` is compiled already), each timed planar run
+    after an untimed one where ``rewarm``: (the planar wall times in s, the other's, the last
+    planar result, the last other result)."""
     from foldfin.simulation import simulate
 
-    simulate(other)
+    if warm:
+        simulate(other)
     times_planar, times_other = [], []
     for _ in range(pairs):
+        if rewarm:
+            simulate(planar)
         start = time.perf_counter()
         result_planar = simulate(planar)
         times_planar.append(time.perf_counter() - start)

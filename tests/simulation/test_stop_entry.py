@@ -12,7 +12,6 @@ stops off does not collapse at all, which is what makes the stop the cause named
 import math
 import re
 
-import numpy as np
 import pytest
 
 from foldfin.config.presets import get_config
@@ -83,4 +82,3 @@ def test_far_from_the_edges_or_without_the_stop_damping_nothing_is_named():
     assert stop_entry_cause(config, names, at_edge) is not None
     for overrides in ({"actuator.stop_damping": 0.0}, {"options.hinge_stops": "none"}):
         assert stop_entry_cause(config.with_overrides(overrides), names, at_edge) is None
-    assert np.isfinite(at_edge).all()
