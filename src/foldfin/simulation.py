@@ -36,6 +36,7 @@ from foldfin.integrators.driver import (
     STATUS_OUT_OF_BOUNDS,
     STATUS_STEP_COLLAPSE,
 )
+from foldfin.integrators.stability import step_limit
 from foldfin.model import engine
 from foldfin.model.flexible import engine as flexible_engine
 from foldfin.model.flexible import spatial as spatial_flexible
@@ -47,6 +48,7 @@ from foldfin.model.flexible.packing import (
     n_state,
     pack_flexible,
 )
+from foldfin.model.flexible.spectrum import bending_eigenvalues
 from foldfin.model.layout import (
     DOT_OFFSET,
     I_GAMMA_L1,
@@ -403,6 +405,91 @@ def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | N
     return None
 
 
+@dataclasses.dataclass(frozen=True)
+class StepLimit:
+    """An explicit method's stability limit on the bending panels' modes at one state
+    (:func:`bending_step_limit`)."""
+
+    method: str
+    """The explicit method (``solver.method``) whose stability region sets the limit."""
+    h_max: float
+    """The largest step (s) under which every mode of the bending springs and dampers stays
+    bounded: ``min r*(arg lambda) / |lambda|`` over the modes
+    (:func:`foldfin.integrators.stability.step_limit`)."""
+    eigenvalue: complex
+    """The mode that sets it, ``lambda`` (rad/s): ``-zeta omega + i omega sqrt(1 - zeta^2)``
+    for a mode of natural frequency ``omega`` and damping ratio ``zeta``."""
+
+    @property
+    def frequency(self) -> float:
+        """``omega = |lambda|`` (rad/s) of the mode that sets the limit."""
+        return abs(self.eigenvalue)
+
+    @property
+    def damping_ratio(self) -> float:
+        """``zeta = -Re lambda / |lambda|`` of that mode (dimensionless)."""
+        return -self.eigenvalue.real / abs(self.eigenvalue)
+
+    def describe(self) -> str:
+        """The mode and the limit in words, with their units."""
+        lam = self.eigenvalue
+        return (f"the bending panels' fastest mode here, lambda = {lam.real:.4g} "
+                f"{'+-' if lam.imag else '+'} {abs(lam.imag):.4g}i rad/s (omega = "
+                f"{self.frequency:.4g} rad/s, damping ratio {self.damping_ratio:.3g}), allows "
+                f"{self.method} steps of at most {self.h_max:.3g} s")
+
+
+def bending_step_limit(config: Config, y: np.ndarray | None = None, t: float = 0.0
+                       ) -> StepLimit:
+    """The stability limit of ``solver.method`` (an explicit method) on the bending panels'
+    modes at the state ``y`` (SI; the run's start by default) and time ``t`` (s): the modes of
+    the panels' springs and dampers on the robot's mass matrix, fluid added mass included
+    (:func:`foldfin.model.flexible.spectrum.bending_eigenvalues`), each allowing steps up to
+    its ray's stability radius over its ``|lambda|``. A fixed step ``solver.dt`` above
+    ``h_max`` makes the run diverge; an adaptive explicit run whose modes limit it steps near
+    ``h_max`` whatever its tolerance. ValueError for rigid panels, an implicit method (its
+    steps are not bounded by the springs) or a bad ``y``."""
+    if not flexible(config):
+        raise ValueError(f"panel.segments: rigid panels have no bending modes (needs > 1), got "
+                         f"{config.panel.segments}")
+    if config.solver.method not in TABLEAUS:
+        raise ValueError(f"solver.method: {config.solver.method!r} is linearly implicit on the "
+                         f"bending springs, which bound none of its steps; the stability limit "
+                         f"is an explicit method's (one of {sorted(TABLEAUS)})")
+    stepper = Stepper(config, y)
+    limit = _bending_limit(config, t, stepper.y, stepper.P, stepper.D, stepper.W)
+    if limit is None:
+        raise ValueError(f"y: no bending mode bounds the step at t = {t:g} s")
+    return limit
+
+
+def _bending_limit(config, t, y, P, D, W) -> StepLimit | None:
+    """:func:`bending_step_limit` at a stepper's arrays (None: no finite limit there)."""
+    if not (flexible(config) and config.solver.method in TABLEAUS and np.all(np.isfinite(y))):
+        return None
+    try:
+        eigenvalues = bending_eigenvalues(config, t, y, P, D, W)
+    except np.linalg.LinAlgError:
+        return None
+    h_max, lam = step_limit(TABLEAUS[config.solver.method], eigenvalues)
+    return StepLimit(config.solver.method, float(h_max), complex(lam)) if math.isfinite(h_max) \
+        else None
+
+
+def _bending_cause(config: Config, limit: StepLimit) -> str:
+    """The likely cause of a failed run whose steps the bending modes bound, with the cures."""
+    modes = config.panel.modes
+    fewer = ("keep fewer bending modes (panel.modes = 1 keeps each panel's lowest)" if modes != 1
+             else "model the panels rigid (panel.segments = 1)")
+    implicit = ("solver.method = 'ros34pw2'" + (" with panel.modes = 0" if modes else "")
+                + " (linearly implicit on the bending springs: they bound none of its steps)")
+    if config.solver.fixed_step:
+        return (f"solver.dt = {config.solver.dt:g} s is above the stability limit: "
+                f"{limit.describe()}; lower solver.dt below it, {fewer}, or set {implicit}")
+    return (f"{limit.method}'s steps are held at its stability limit: {limit.describe()}; set "
+            f"{implicit}, {fewer}, or raise solver.max_steps_per_cycle")
+
+
 def state_bounds(config: Config) -> tuple[np.ndarray, dict[int, str]]:
     """The bounds ``y_max`` (``layout.N_STATE``) of ``|y|`` that the driver checks after every
     accepted step, and the ``solver`` field that sets each bounded component: v_x, v_y
@@ -513,8 +600,12 @@ def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
         y_max, field = state_bounds(config)
         name = names[i_fail]
         unit = units[name]
+        limit = (_bending_limit(config, t_fail, y, P, D, W)
+                 if s.fixed_step and W is not None else None)
+        cause = (_bending_cause(config, limit) if limit is not None and s.dt > limit.h_max
+                 else DIVERGED)
         return (f"{name} = {y[i_fail]:.3g} {unit} exceeds solver.{field[i_fail]} = "
-                f"{y_max[i_fail]:g} {unit} at t = {t_fail:.6g} s: {DIVERGED}")
+                f"{y_max[i_fail]:g} {unit} at t = {t_fail:.6g} s: {cause}")
     if status == STATUS_STEP_COLLAPSE:
         name = names[i_fail] if 0 <= i_fail < len(names) else "?"
         return (f"step size collapsed at t = {t_fail:.6g} s in channel {name!r} "
@@ -525,11 +616,17 @@ def _guard_message(config, status, t_fail, i_fail, y, piece, h, P, D, W):
     if piece is not None:  # the per-cycle budget of this piece ran out
         t0, t1, cap = piece
         name = _fastest_channel(config, t_fail, y, P, D, W)
+        limit = _bending_limit(config, t_fail, y, P, D, W)
+        # an explicit run held by a mode steps at 0.5-1 times its limit (the controller's
+        # rejections above it); a step far below the limit is held by something else (the
+        # tolerance, a stop), one far above it by no bending mode
+        held = limit is not None and 0.25 * limit.h_max <= h <= 2.0 * limit.h_max
+        cause = _bending_cause(config, limit) if held else STIFF
         return (f"more than solver.max_steps_per_cycle = {s.max_steps_per_cycle} step attempts "
                 f"per stroke cycle ({cap} in the piece from t = {t0:.6g} s to {t1:.6g} s) "
                 f"reached only t = {t_fail:.6g} s, with steps of h = {h:.3g} s = {h / T:.3g} T; "
                 f"fastest channel {name!r} ({name} = {y[names.index(name)]:.3g} "
-                f"{units[name]}): {STIFF}")
+                f"{units[name]}): {cause}")
     return None
 
 
@@ -760,5 +857,5 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["Stepper", "check_state", "chunk_ends", "failure_message", "integrate_model", "measure",
+__all__ = ["StepLimit", "Stepper", "bending_step_limit", "check_state", "chunk_ends", "failure_message", "integrate_model", "measure",
            "simulate", "state_bounds", "step_floor", "stop_entry_cause"]
