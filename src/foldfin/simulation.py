@@ -373,8 +373,8 @@ STIFF = ("the equations are stiff (a joint stiffness far above the robot's, or a
 
 def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | None:
     """The cause of a collapsed step at the state ``y`` when a fin is meeting a hinge stop
-    there (``options.hinge_stops = "spring-damper"``, a nonzero ``actuator.stop_damping``, the
-    fin moving into the stop and its angle within ten floor-sized steps of the stop's edge,
+    there (``options.hinge_stops = "spring-damper"``, a nonzero ``actuator.stop_damping``
+    acting from the edge, ``actuator.stop_damping_depth = 0``, the fin moving into the stop and its angle within ten floor-sized steps of the stop's edge,
     ``10 |theta'| h_floor``, :func:`step_floor`; a collapse stops within a few of them): the
     stop's damping makes the fin's torque jump by ``stop_damping |theta'|`` (N m) at the
     edge, and an error-controlled step across a jump of an acceleration must keep ``h`` times
@@ -382,7 +382,8 @@ def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | N
     :func:`foldfin.model.engine.hinge_drive`: ``[-pi + m, -m]`` for the left fin, ``[m, pi - m]``
     for the right, ``m`` = ``actuator.stop_margin``. None otherwise."""
     a = config.actuator
-    if config.options.hinge_stops != "spring-damper" or a.stop_damping == 0.0:
+    if (config.options.hinge_stops != "spring-damper" or a.stop_damping == 0.0
+            or a.stop_damping_depth > 0.0):
         return None
     m = a.stop_margin
     reach = 10.0 * step_floor(config)
@@ -399,7 +400,9 @@ def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | N
                         f"where the stop's damping makes its torque jump by "
                         f"actuator.stop_damping |theta_{fin}_dot| = "
                         f"{a.stop_damping * abs(rate):.3g} N m; a step across the jump must "
-                        f"keep h times the accelerations' jump within the tolerance: lower "
+                        f"keep h times the accelerations' jump within the tolerance: set "
+                        f"actuator.stop_damping_depth (1e-3 rad, say) so that the damping "
+                        f"builds up over the first penetration, lower "
                         f"solver.min_step_per_period (and solver.min_step), or set "
                         f"actuator.stop_damping = 0 where the stop's damping does not matter")
     return None

@@ -72,11 +72,30 @@ def test_buoyancy_torque_is_minus_gradient(panel):
 
 
 def test_hinge_stop_is_one_sided():
-    assert hinge_stop_torque(0.5, 1.0, 0.1, 3.0, 0.5, 0.01) == 0.0
-    assert hinge_stop_torque(0.05, 0.0, 0.1, 3.0, 0.5, 0.01) == pytest.approx(0.025)
-    assert hinge_stop_torque(3.1, 0.0, 0.1, 3.0, 0.5, 0.01) == pytest.approx(-0.05)
+    assert hinge_stop_torque(0.5, 1.0, 0.1, 3.0, 0.5, 0.01, 0.0) == 0.0
+    assert hinge_stop_torque(0.05, 0.0, 0.1, 3.0, 0.5, 0.01, 0.0) == pytest.approx(0.025)
+    assert hinge_stop_torque(3.1, 0.0, 0.1, 3.0, 0.5, 0.01, 0.0) == pytest.approx(-0.05)
     # leaving the stop fast: damping would pull, the stop does not
-    assert hinge_stop_torque(0.099, 50.0, 0.1, 3.0, 0.5, 0.01) == 0.0
+    assert hinge_stop_torque(0.099, 50.0, 0.1, 3.0, 0.5, 0.01, 0.0) == 0.0
+
+
+@pytest.mark.parametrize(("lower", "upper", "inward"), [(0.1, 3.0, -1.0), (-3.0, -0.1, 1.0)])
+def test_the_stops_damping_builds_up_over_its_depth(lower, upper, inward):
+    k, c, depth, rate = 0.5, 0.01, 1e-3, 6.0 * inward  # entering at 6 rad/s
+
+    def torque(p, ramp):
+        theta = lower - p if inward < 0 else upper + p
+        return hinge_stop_torque(theta, rate, lower, upper, k, c, ramp)
+
+    # without the ramp the torque jumps by c |theta'| at the edge; with it, it starts from 0
+    assert abs(torque(1e-12, 0.0)) == pytest.approx(c * 6.0, rel=1e-9)
+    assert abs(torque(1e-12, depth)) < 1e-9
+    # linear in the penetration inside the depth: the spring and a damping c p / depth
+    p = 0.4 * depth
+    assert abs(torque(p, depth)) == pytest.approx(k * p + c * 0.4 * 6.0, rel=1e-12)
+    # beyond it, the stop without the ramp, bit for bit
+    for p in (depth, 0.01, 0.3):
+        assert torque(p, depth) == torque(p, 0.0)
 
 
 def test_body_fluid_forces_eq14():

@@ -58,15 +58,19 @@ def test_modulation_equals_kernel(sign, rng):
                                       rel=RTOL)
 
 
-def test_servo_and_stops_equal_kernels(rng):
-    c = get_config("literal")
+@pytest.mark.parametrize("ramp", [0.0, 0.05])
+def test_servo_and_stops_equal_kernels(rng, ramp):
+    # a ramp of 0.05 rad: a good share of the random angles past a stop fall inside it
+    c = get_config("literal").with_overrides({"actuator.stop_damping_depth": ramp})
     a = c.actuator
     m = a.stop_margin
     for th, thd in rng.normal(size=(300, 2)) * [2.0, 5.0]:
         assert law.servo_hold(c, th, thd, 0.3) == pytest.approx(
             servo_torque(th, thd, 0.3, a.servo_kp, a.servo_kd), rel=RTOL, abs=1e-15)
-        right = hinge_stop_torque(th, thd, m, math.pi - m, a.stop_stiffness, a.stop_damping)
-        left = hinge_stop_torque(th, thd, -math.pi + m, -m, a.stop_stiffness, a.stop_damping)
+        right = hinge_stop_torque(th, thd, m, math.pi - m, a.stop_stiffness, a.stop_damping,
+                                  ramp)
+        left = hinge_stop_torque(th, thd, -math.pi + m, -m, a.stop_stiffness, a.stop_damping,
+                                 ramp)
         assert law.stop_torque(c, th, thd, +1) == pytest.approx(right, rel=RTOL, abs=1e-15)
         assert law.stop_torque(c, th, thd, -1) == pytest.approx(left, rel=RTOL, abs=1e-15)
 

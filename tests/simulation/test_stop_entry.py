@@ -6,7 +6,9 @@ jumps from 0 to ``b |theta'|``. An error-controlled step across that jump must k
 the accelerations' jump within the tolerance, so the paper's own rigid run at rtol 1e-6 steps
 down to a few microseconds at every stop entry. With the step floor raised to 1e-5 of the
 period it collapses there (t = 1.1788 s, fin L entering its upper stop); the same run with the
-stops off does not collapse at all, which is what makes the stop the cause named.
+stops off does not collapse at all, which is what makes the stop the cause named. With the
+stop's damping built up over its first 1e-3 rad (``actuator.stop_damping_depth``) the torque
+is continuous at the edge: the same run does not collapse either, and nothing is named.
 """
 
 import math
@@ -41,8 +43,11 @@ def test_a_collapse_at_a_stop_entry_names_the_fin_the_edge_and_the_jump():
     assert jump == pytest.approx(config.actuator.stop_damping * rate, rel=2e-3)
 
 
-def test_without_the_stops_the_same_floor_does_not_collapse():
-    config = get_config("paper", "T2").with_overrides({**FLOOR, "options.hinge_stops": "none"})
+@pytest.mark.parametrize("overrides", [{"options.hinge_stops": "none"},
+                                       {"actuator.stop_damping_depth": 1e-3}],
+                         ids=["stops off", "damping built up over 1e-3 rad"])
+def test_without_the_jump_the_same_floor_does_not_collapse(overrides):
+    config = get_config("paper", "T2").with_overrides({**FLOOR, **overrides})
     assert simulate(config).status == "success"
 
 
@@ -80,5 +85,6 @@ def test_far_from_the_edges_or_without_the_stop_damping_nothing_is_named():
     assert stop_entry_cause(config, names, _state(config, -m - 0.01, 3.0)) is None
     at_edge = _state(config, -m - 1e-9, 3.0)
     assert stop_entry_cause(config, names, at_edge) is not None
-    for overrides in ({"actuator.stop_damping": 0.0}, {"options.hinge_stops": "none"}):
+    for overrides in ({"actuator.stop_damping": 0.0}, {"options.hinge_stops": "none"},
+                      {"actuator.stop_damping_depth": 1e-3}):
         assert stop_entry_cause(config.with_overrides(overrides), names, at_edge) is None

@@ -334,14 +334,22 @@ class Actuator(_Validated):
     """Stiffness of the one-sided hinge stop, N m/rad."""
     stop_damping: float = 5e-3
     """Damping of the hinge stop while engaged, N m s/rad."""
+    stop_damping_depth: float = 0.0
+    """delta_c: penetration of the hinge stop over which its damping builds up linearly
+    from zero to :attr:`stop_damping`, rad (not in the paper; foldfin's choice). 0: the
+    damping acts in full from the stop's edge, so the stop's torque jumps by
+    ``stop_damping |theta'|`` there (a Kelvin-Voigt contact); > 0: it starts at zero with
+    the contact, as a contact's damping does (K. H. Hunt, F. R. E. Crossley, J. Appl. Mech.
+    42(2), 440-445, 1975), and error-controlled steps need not shrink to cross a jump
+    (docs/model.md, "Hinge stops")."""
     servo_kp: float = 0.1
     """Proportional gain of the position servo holding a passive fin, N m/rad
     (``passive_fin = "servo"`` only)."""
     servo_kd: float = 2e-3
     """Derivative gain of that servo, N m s/rad."""
 
-    _nonnegative = ("damping", "stop_margin", "stop_stiffness", "stop_damping", "servo_kp",
-                    "servo_kd")
+    _nonnegative = ("damping", "stop_margin", "stop_stiffness", "stop_damping",
+                    "stop_damping_depth", "servo_kp", "servo_kd")
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -154,6 +154,7 @@ from foldfin.model.packing import (
     P_SERVO_KP,
     P_SOFT_SIGN,
     P_STOP_DAMPING,
+    P_STOP_DAMPING_DEPTH,
     P_STOP_MARGIN,
     P_STOP_STIFFNESS,
     P_STROKE_START,
@@ -392,9 +393,9 @@ def hinge_drive(t, th_l, th_r, thd_l, thd_r, P, D):
     if int(P[P_HINGE_STOPS]) == STOPS_SPRING_DAMPER:
         m = P[P_STOP_MARGIN]
         stop_l = hinge_stop_torque(th_l, thd_l, -math.pi + m, -m, P[P_STOP_STIFFNESS],
-                                   P[P_STOP_DAMPING])
+                                   P[P_STOP_DAMPING], P[P_STOP_DAMPING_DEPTH])
         stop_r = hinge_stop_torque(th_r, thd_r, m, math.pi - m, P[P_STOP_STIFFNESS],
-                                   P[P_STOP_DAMPING])
+                                   P[P_STOP_DAMPING], P[P_STOP_DAMPING_DEPTH])
     return tau_l, tau_r, stop_l, stop_r
 
 

@@ -103,6 +103,7 @@ SCALARS: tuple[tuple[str, str, str], ...] = (
     ("stop_margin", "rad", "hinge stop margin"),
     ("stop_stiffness", "N m/rad", "hinge stop stiffness"),
     ("stop_damping", "N m s/rad", "hinge stop damping"),
+    ("stop_damping_depth", "rad", "penetration over which the hinge stop's damping builds up"),
     ("servo_kp", "N m/rad", "passive-fin servo stiffness"),
     ("servo_kd", "N m s/rad", "passive-fin servo damping"),
     ("coupling", "code", "COUPLING_* code of options.coupling"),
@@ -165,6 +166,7 @@ P_MOTOR_DAMPING = P_INDEX["motor_damping"]
 P_STOP_MARGIN = P_INDEX["stop_margin"]
 P_STOP_STIFFNESS = P_INDEX["stop_stiffness"]
 P_STOP_DAMPING = P_INDEX["stop_damping"]
+P_STOP_DAMPING_DEPTH = P_INDEX["stop_damping_depth"]
 P_SERVO_KP = P_INDEX["servo_kp"]
 P_SERVO_KD = P_INDEX["servo_kd"]
 P_COUPLING = P_INDEX["coupling"]
@@ -236,6 +238,7 @@ def pack(config: Config) -> np.ndarray:
         "stroke_start": 0.0, "amplitude_l": 1.0, "amplitude_r": 1.0, "k_delta": d.k_delta,
         "theta_ref": d.theta_ref, "motor_damping": a.damping, "stop_margin": a.stop_margin,
         "stop_stiffness": a.stop_stiffness, "stop_damping": a.stop_damping,
+        "stop_damping_depth": a.stop_damping_depth,
         "servo_kp": a.servo_kp, "servo_kd": a.servo_kd,
         "coupling": float(COUPLING_CODES[o.coupling]),
         "modulation_sign": MODULATION_SIGNS[o.modulation_sign],

@@ -90,14 +90,18 @@ def stop_torque(config: Config, theta: float, theta_dot: float, side: int) -> fl
     """One-sided hinge stop (``hinge_stops = "spring-damper"``), N m. The right fin
     (``side = +1``) may turn in [m, pi - m], the left (``side = -1``) in [-pi + m, -m]; past a
     limit the stop pushes back along its inward direction ``n`` with
-    ``max(0, k p - c n theta_dot)`` (penetration ``p``), so it never pulls."""
+    ``max(0, k p - c(p) n theta_dot)`` (penetration ``p``), so it never pulls; its damping
+    ``c(p) = c min(1, p / delta_c)`` builds up over ``delta_c`` (``stop_damping_depth``; all of
+    it at once where that is 0)."""
     a = config.actuator
     m = a.stop_margin
     low, high = (m, math.pi - m) if side > 0 else (-math.pi + m, -m)
     for limit, inward in ((low, 1.0), (high, -1.0)):
         depth = inward * (limit - theta)
         if depth > 0.0:
-            push = a.stop_stiffness * depth - a.stop_damping * inward * theta_dot
+            ramp = a.stop_damping_depth
+            damping = a.stop_damping * (depth / ramp if depth < ramp else 1.0)
+            push = a.stop_stiffness * depth - damping * inward * theta_dot
             return inward * max(push, 0.0)
     return 0.0
 

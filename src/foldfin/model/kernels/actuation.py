@@ -51,13 +51,28 @@ def servo_torque(theta, theta_dot, theta_ref, kp, kd):
 
 
 @njit(cache=True)
-def hinge_stop_torque(theta, theta_dot, lower, upper, stiffness, damping):
+def hinge_stop_torque(theta, theta_dot, lower, upper, stiffness, damping, depth):
     """One-sided spring-damper stop keeping theta in [lower, upper] (rad), N m.
 
     Acts only while penetrating and only pushes the fin back (never pulls it into the body).
+    Its damping (N m s/rad) builds up linearly over the first ``depth`` (rad) of
+    penetration, so that the torque is continuous at the edge (Hunt and Crossley); with
+    ``depth`` = 0 it acts in full from the edge.
     """
     if theta < lower:
-        return max(0.0, stiffness * (lower - theta) - damping * theta_dot)
+        return max(0.0, stiffness * (lower - theta)
+                   - stop_damping_at(lower - theta, damping, depth) * theta_dot)
     if theta > upper:
-        return min(0.0, -stiffness * (theta - upper) - damping * theta_dot)
+        return min(0.0, -stiffness * (theta - upper)
+                   - stop_damping_at(theta - upper, damping, depth) * theta_dot)
     return 0.0
+
+
+@njit(cache=True, inline="always")
+def stop_damping_at(penetration, damping, depth):
+    """The hinge stop's damping (N m s/rad) at ``penetration`` (rad, > 0): ``damping`` times
+    ``penetration / depth`` over the first ``depth`` (rad), ``damping`` beyond (and for
+    ``depth`` = 0)."""
+    if penetration < depth:
+        return damping * (penetration / depth)
+    return damping
