@@ -60,6 +60,11 @@ machine has slowed the planar run's integration from 0.075 to 0.183 s within one
 the bending runs of seconds less.
 ``single_run_s``, ``single_run_3d_s`` and ``single_run_flex4_s`` are the minima of their
 runs' times (the planar one over its pairs with the six-DOF robot).
+``stability_floor_flex4`` and ``stability_floor_flex4_modes1``: the fewest DOPRI5 steps the
+bending panels' fastest mode allows in the run (its duration over
+:func:`foldfin.simulation.bending_step_limit` at the start), over the rigid run's steps: no
+right-hand side, however cheap, brings a ratio below this one times the cost of a step
+relative to the rigid run's.
 
 Usage: python benchmarks/bench_simulate.py [--quick] [--repeats N] [--reference-seconds S]
 [--no-cold]
@@ -79,6 +84,16 @@ import numpy as np
 
 KEYS = ("mean_speed_m_s", "input_power_w", "output_power_w", "mechanical_power_w",
         "cost_of_transport_j_kg_m", "strouhal", "hinge_sweep_deg")
+
+
+def stability_floor(config, rigid_steps_per_s):
+    """(the fewest DOPRI5 steps per simulated second that the bending panels' fastest mode
+    allows ``config`` at its start state, over ``rigid_steps_per_s``; that mode's step limit
+    in s)."""
+    from foldfin.simulation import bending_step_limit
+
+    h_max = bending_step_limit(config).h_max
+    return (1.0 / h_max) / rigid_steps_per_s, h_max
 
 
 def rel_diff(a, b):
@@ -297,6 +312,9 @@ def main():
           f"panel, best of {flex_runs}; {run_flex.stats['n_steps']} steps against "
           f"{result.stats['n_steps']} in {duration:g} s), {spread(ratios)}; it swims "
           f"{run_flex['X'][-1]:.4f} m against {result['X'][-1]:.4f} m in {duration:g} s")
+    floor, h_max = stability_floor(flex, result.stats["n_steps"] / duration)
+    print(f"flexible: the panels' fastest mode allows DOPRI5 steps of {h_max:.3g} s at most, "
+          f"at least {floor:.2f} times the rigid run's steps per simulated second")
     single_w, run_w = best_run(flex.with_overrides({"solver.method": "ros34pw2"}), 1)
     print(f"flexible, ROS34PW2: {single_w:.4f} s for {flex_duration:g} s simulated ("
           f"{run_w.stats['n_steps']} steps against DOPRI5's {run_flex.stats['n_steps']}), "
@@ -312,9 +330,12 @@ def main():
     # warm-up run; timed as the DOPRI5 run
     single_m, ratio_m, ratios, run_m = bracketed_runs(
         config, flex.with_overrides({"panel.modes": 1}), flex_runs, warm=False)
+    floor_m, _ = stability_floor(flex.with_overrides({"panel.modes": 1}),
+                                 result.stats["n_steps"] / duration)
     print(f"flexible, lowest clamped mode (panel.modes = 1): {single_m:.4f} s (best of "
           f"{flex_runs}; {run_m.stats['n_steps']} steps against {run_flex.stats['n_steps']}), "
-          f"{spread(ratios)}; it swims {run_m['X'][-1]:.4f} m")
+          f"{spread(ratios)}; it swims {run_m['X'][-1]:.4f} m; its fastest mode allows at "
+          f"least {floor_m:.2f} times the rigid run's steps")
     # at the same accuracy: the loosest tolerance whose metrics are as close to the run's at
     # rtol 1e-8 as the rigid run's are to its own (a work-precision comparison)
     # (--quick: six strokes, the fewest whose metrics find a steady cycle, as the rigid run's)
@@ -336,6 +357,8 @@ def main():
                       "ratio_3d": round(ratio_3d, 3),
                       "single_run_flex4_s": round(single_flex, 4),
                       "ratio_flex4": round(ratio_flex, 3),
+                      "stability_floor_flex4": round(floor, 3),
+                      "stability_floor_flex4_modes1": round(floor_m, 3),
                       "single_run_flex4_w_s": round(single_w, 4),
                       "ratio_flex4_potential": round(ratio_p, 3),
                       "single_run_flex4_modes1_s": round(single_m, 4),

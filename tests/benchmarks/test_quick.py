@@ -27,6 +27,7 @@ FIGURES = {
     "bench_simulate": {"single_run_s", "reference_s", "speedup", "first_call_s",
                        "tight_rel_diff", "reference_err_global", "duration_s",
                        "single_run_3d_s", "ratio_3d", "single_run_flex4_s", "ratio_flex4",
+                       "stability_floor_flex4", "stability_floor_flex4_modes1",
                        "single_run_flex4_w_s", "ratio_flex4_potential",
                        "single_run_flex4_modes1_s", "ratio_flex4_modes1",
                        "rtol_flex4_modes1_same_accuracy", "ratio_flex4_modes1_same_accuracy"},

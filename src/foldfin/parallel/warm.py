@@ -104,8 +104,6 @@ def _flexible_kernels(six_dof: bool) -> None:
     D, W = initial_discrete(config), module.new_work(size)
     module.rhs(0.0, y, P, D, W, np.zeros(y.size))
     module.terms(0.0, y, P, D, W, np.zeros((size, size)), np.zeros(size))
-    module.stiff_terms(0.0, y, P, D, W, np.zeros(y.size), np.zeros((size, size)),
-                       np.zeros((size, size)), np.zeros((size, size)))
     module.stiff_slots(P)
 
 
@@ -116,8 +114,8 @@ _KERNELS: dict[str, Callable[[], None]] = {
     "flexible-3d": lambda: _flexible_kernels(six_dof=True),
 }
 """The kernels of each group that no run calls from Python: the right-hand sides and the
-mass-matrix terms the tests call directly, and the W-method's hook and slots, which the
-failure message of an explicit run on bending panels calls too
+mass-matrix terms the tests call directly, and the mass-matrix terms and the bending slots
+that the failure message of an explicit run on bending panels calls too
 (:func:`foldfin.simulation.bending_step_limit`)."""
 
 

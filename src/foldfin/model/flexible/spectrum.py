@@ -1,9 +1,11 @@
 """The bending panels' modes at a state of the robot: the eigenvalues an explicit step meets.
 
-At a state of either engine, the hook of the linearly implicit driver
-(``stiff_terms``: :mod:`foldfin.integrators.implicit`, rules 1-3) gives the mass matrix ``M``
-(fluid added mass included) and the bending springs ``K`` and dampers ``B`` on the bending
-rates' columns. The rigid robot's speeds carry no spring, so in a mode of eigenvalue
+At a state of either engine, its assembly (``terms``) gives the mass matrix ``M`` (fluid added
+mass included); the bending springs ``K`` and the loss factor's dampers ``B`` are the
+segments' (:func:`foldfin.model.flexible.segments.segments`, which the engines' parameter
+block copies), on the bending rates' columns (the engines' ``stiff_slots``); a locked fin's
+row and column are the identity's, as in the W-method's matrix (it does not move). The rigid
+robot's speeds carry no spring, so in a mode of eigenvalue
 ``lambda != 0`` they follow the panels inertially, ``M_rr x_r = -M_rb x_b``, and the
 eigenvalues are those of the bending block alone with the Schur complement as its mass:
 
@@ -24,27 +26,40 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from foldfin.config.params import Config
+from foldfin.model.engine import locked_fin
 from foldfin.model.flexible import engine as planar
 from foldfin.model.flexible import spatial
 from foldfin.model.flexible.packing import n_nu
 from foldfin.model.flexible.segments import panel_modes, segments
+from foldfin.model.spatial import robot
 
 __all__ = ["bending_eigenvalues", "eigenvalues_of"]
 
 
 def bending_eigenvalues(config: Config, t: float, y: np.ndarray, P: np.ndarray, D: np.ndarray,
                         W: tuple) -> np.ndarray:
-    """:func:`eigenvalues_of` the engine's matrices at time ``t`` (s) and state ``y`` of the
+    """:func:`eigenvalues_of` the robot's matrices at time ``t`` (s) and state ``y`` of the
     bending-panel robot of ``config`` (planar or six-DOF), ``P``, ``D``, ``W`` its parameter
     vector, discrete state and work arrays (as a :class:`foldfin.simulation.Stepper` holds
     them; ``W`` is written)."""
     six_dof = config.body3d.dynamics == "six-dof"
     engine = spatial if six_dof else planar
     n = spatial.n_nu(config) if six_dof else n_nu(config)
-    M, K, B = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
-    engine.stiff_terms(float(t), np.ascontiguousarray(y, dtype=float), P, D, W,
-                       np.zeros(len(y)), M, K, B)
-    return eigenvalues_of(config, M, K, B, engine.stiff_slots(P)[1])
+    M = np.zeros((n, n))
+    engine.terms(float(t), np.ascontiguousarray(y, dtype=float), P, D, W, M, np.zeros(n))
+    locked = robot.locked_fin(P) if six_dof else locked_fin(P)
+    if locked >= 0:
+        M[locked, :] = 0.0
+        M[:, locked] = 0.0
+        M[locked, locked] = 1.0
+    pos = engine.stiff_slots(P)[1]
+    bend = np.flatnonzero(pos >= 0)
+    bend = bend[np.argsort(pos[bend], kind="stable")]
+    seg = segments(config)
+    K, B = np.zeros((n, n)), np.zeros((n, n))
+    K[np.ix_(bend, bend)] = block_diag(*[np.diag(seg.stiffness)] * 4)
+    B[np.ix_(bend, bend)] = block_diag(*[seg.damping] * 4)
+    return eigenvalues_of(config, M, K, B, pos)
 
 
 def eigenvalues_of(config: Config, M: np.ndarray, K: np.ndarray, B: np.ndarray,
