@@ -374,8 +374,9 @@ STIFF = ("the equations are stiff (a joint stiffness far above the robot's, or a
 def stop_entry_cause(config: Config, names: list[str], y: np.ndarray) -> str | None:
     """The cause of a collapsed step at the state ``y`` when a fin is meeting a hinge stop
     there (``options.hinge_stops = "spring-damper"``, a nonzero ``actuator.stop_damping``
-    acting from the edge, ``actuator.stop_damping_depth = 0``, the fin moving into the stop and its angle within ten floor-sized steps of the stop's edge,
-    ``10 |theta'| h_floor``, :func:`step_floor`; a collapse stops within a few of them): the
+    acting from the edge, ``actuator.stop_damping_depth = 0``, the fin moving into the stop
+    and its angle within ten floor-sized steps of the stop's edge, ``10 |theta'| h_floor``,
+    :func:`step_floor`; a collapse stops within a few of them): the
     stop's damping makes the fin's torque jump by ``stop_damping |theta'|`` (N m) at the
     edge, and an error-controlled step across a jump of an acceleration must keep ``h`` times
     that jump within the tolerance. The edges are those of
@@ -860,5 +861,6 @@ def _run_reference(config, t_out, y0):
     return Y, Dser, t_out.size, 0, math.nan, -1, stats
 
 
-__all__ = ["StepLimit", "Stepper", "bending_step_limit", "check_state", "chunk_ends", "failure_message", "integrate_model", "measure",
-           "simulate", "state_bounds", "step_floor", "stop_entry_cause"]
+__all__ = ["StepLimit", "Stepper", "bending_step_limit", "check_state", "chunk_ends",
+           "failure_message", "integrate_model", "measure", "simulate", "state_bounds",
+           "step_floor", "stop_entry_cause"]
