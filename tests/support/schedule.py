@@ -12,29 +12,33 @@ from collections.abc import Callable, Sequence
 from typing import Protocol
 
 HEAVIEST_FILES = (
-    "tests/integrators/test_rosenbrock.py",
     "tests/benchmarks/test_quick.py",
+    "tests/integrators/test_rosenbrock.py",
     "tests/studies/test_reproduce.py",
+    "tests/model/test_flexible_solve.py",
     "tests/integrators/test_integrators.py",
-    "tests/model/test_spatial_robot_reference.py",
-    "tests/model/test_flexible_stiff.py",
+    "tests/sweep/test_resume.py",
     "tests/model/test_spatial_robot.py",
-    "tests/model/test_flexible_engine.py",
+    "tests/model/test_flexible_stiff.py",
+    "tests/model/test_spatial_robot_reference.py",
     "tests/design/test_optimize.py",
-    "tests/control/test_codesign.py",
     "tests/identification/test_fit.py",
+    "tests/control/test_codesign.py",
     "tests/video/test_footage.py",
-    "tests/simulation/test_flexible_turning.py",
-    "tests/config/test_number_bounds.py",
-    "tests/cli/test_cli.py",
+    "tests/model/test_generated.py",
     "tests/identification/test_example_tank.py",
+    "tests/model/test_flexible_engine.py",
+    "tests/simulation/test_flexible_turning.py",
+    "tests/cli/test_cli.py",
+    "tests/sweep/test_run.py",
+    "tests/test_input_schemas.py",
+    "tests/parallel/test_warm.py",
     "tests/sweep/test_dask.py",
-    "tests/control/test_tune.py",
 )
-"""The files of the default suite that take longest, longest first: 6.5-48 s of CPU each,
-measured as CI runs them (``foldfin compile`` first, the tests' own integrator entry points
-of ``tests/integrators/`` not yet cached: they compile inside the first two). A file not
-listed is short and keeps its place."""
+"""The files of the default suite that take longest, longest first: 6.5-31 s of CPU each,
+measured as CI runs them (a junit report; ``foldfin compile`` first, the tests' own
+integrator entry points of ``tests/integrators/`` not yet cached: they compile inside their
+files). A file not listed is short and keeps its place."""
 
 
 class Item(Protocol):
