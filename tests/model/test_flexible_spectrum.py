@@ -20,12 +20,10 @@ def test_one_joint_on_a_free_body_is_the_quadratic_of_its_schur_mass():
     config = get_config("paper").with_overrides({"panel.segments": 2})
     m_r, c, m_b, k, b = 2.0, 0.3, 0.1, 50.0, 0.4
     M = np.array([[m_r, c], [c, m_b]])
-    K, B = np.diag([0.0, k]), np.diag([0.0, b])
     S = m_b - c * c / m_r
     expected = np.roots([S, b, k])
-    # the root's mode only: 4 panels of one joint each would need 4 columns; one column with
-    # its bending angle at slot 7 is a system of one panel
-    got = eigenvalues_of(config, M, K, B, np.array([-1, 7]))
+    # one bending column (the second), its spring and damper
+    got = eigenvalues_of(config, M, np.array([1]), np.array([[k]]), np.array([[b]]))
     np.testing.assert_allclose(np.sort_complex(got), np.sort_complex(expected), rtol=1e-13)
 
 

@@ -5,9 +5,9 @@ mass included); the bending springs ``K`` and the loss factor's dampers ``B`` ar
 segments' (:func:`foldfin.model.flexible.segments.segments`, which the engines' parameter
 block copies), on the bending rates' columns (the engines' ``stiff_slots``); a locked fin's
 row and column are the identity's, as in the W-method's matrix (it does not move). The rigid
-robot's speeds carry no spring, so in a mode of eigenvalue
-``lambda != 0`` they follow the panels inertially, ``M_rr x_r = -M_rb x_b``, and the
-eigenvalues are those of the bending block alone with the Schur complement as its mass:
+robot's speeds carry no spring, so in a mode of eigenvalue ``lambda != 0`` they follow the
+panels inertially, ``M_rr x_r = -M_rb x_b``, and the eigenvalues are those of the bending
+block alone with the Schur complement as its mass:
 
     (lambda^2 S + lambda B_bb + K_bb) x_b = 0,    S = M_bb - M_br M_rr^-1 M_rb,
 
@@ -47,42 +47,32 @@ def bending_eigenvalues(config: Config, t: float, y: np.ndarray, P: np.ndarray, 
     n = spatial.n_nu(config) if six_dof else n_nu(config)
     M = np.zeros((n, n))
     engine.terms(float(t), np.ascontiguousarray(y, dtype=float), P, D, W, M, np.zeros(n))
-    locked = robot.locked_fin(P) if six_dof else locked_fin(P)
-    if locked >= 0:
-        M[locked, :] = 0.0
-        M[:, locked] = 0.0
-        M[locked, locked] = 1.0
+    planar.unlock(robot.locked_fin(P) if six_dof else locked_fin(P), M)
     pos = engine.stiff_slots(P)[1]
     bend = np.flatnonzero(pos >= 0)
-    bend = bend[np.argsort(pos[bend], kind="stable")]
     seg = segments(config)
-    K, B = np.zeros((n, n)), np.zeros((n, n))
-    K[np.ix_(bend, bend)] = block_diag(*[np.diag(seg.stiffness)] * 4)
-    B[np.ix_(bend, bend)] = block_diag(*[seg.damping] * 4)
-    return eigenvalues_of(config, M, K, B, pos)
+    return eigenvalues_of(config, M, bend[np.argsort(pos[bend], kind="stable")],
+                          block_diag(*[np.diag(seg.stiffness)] * 4),
+                          block_diag(*[seg.damping] * 4))
 
 
-def eigenvalues_of(config: Config, M: np.ndarray, K: np.ndarray, B: np.ndarray,
-                   pos: np.ndarray) -> np.ndarray:
+def eigenvalues_of(config: Config, M: np.ndarray, bend: np.ndarray, K: np.ndarray,
+                   B: np.ndarray) -> np.ndarray:
     """The eigenvalues (rad/s, complex, ``2 x 4 (n - 1)``, or ``2 x 4 k`` under ``panel.modes
     = k``) of the bending springs and dampers on the mass matrix: ``M`` (SI, N x N) the mass
-    matrix of a state, ``K`` (N m/rad) and ``B`` (N m s/rad) the springs and dampers, as the
-    engine's ``stiff_terms`` writes them, and ``pos`` the engine's ``stiff_slots`` (the state
-    slot of each column's bending angle, -1 for the rigid robot's columns)."""
-    pos = np.asarray(pos)
-    bend = np.flatnonzero(pos >= 0)
-    bend = bend[np.argsort(pos[bend], kind="stable")]  # panel by panel, root joint first
-    rigid = np.flatnonzero(pos < 0)
+    matrix of a state, ``bend`` its bending rates' columns (panel by panel, each root joint
+    first), ``K`` (N m/rad) and ``B`` (N m s/rad) the springs and dampers on them (square, of
+    ``bend``'s size); every other column is a rigid robot's speed, free of springs."""
+    rigid = np.setdiff1d(np.arange(M.shape[0]), bend)
     S = M[np.ix_(bend, bend)] - M[np.ix_(bend, rigid)] @ np.linalg.solve(
         M[np.ix_(rigid, rigid)], M[np.ix_(rigid, bend)])
-    Kb, Bb = K[np.ix_(bend, bend)], B[np.ix_(bend, bend)]
     k = config.panel.modes
     if k > 0:
         T = block_diag(*[panel_modes(segments(config))[1][:, :k]] * 4)
-        S, Kb, Bb = T.T @ S @ T, T.T @ Kb @ T, T.T @ Bb @ T
+        S, K, B = T.T @ S @ T, T.T @ K @ T, T.T @ B @ T
     size = S.shape[0]
     companion = np.zeros((2 * size, 2 * size))
     companion[:size, size:] = np.eye(size)
-    companion[size:, :size] = -np.linalg.solve(S, Kb)
-    companion[size:, size:] = -np.linalg.solve(S, Bb)
+    companion[size:, :size] = -np.linalg.solve(S, K)
+    companion[size:, size:] = -np.linalg.solve(S, B)
     return np.linalg.eigvals(companion)
