@@ -9,8 +9,10 @@ A mode of eigenvalue ``lambda`` (rad/s, complex) stays bounded under steps ``h``
 ``|R(h lambda)| <= 1``. Along the ray of ``lambda``'s direction that holds up to the ray's
 stability radius ``r*(arg lambda)``, so the mode allows steps ``h <= r* / |lambda|``; a set of
 modes allows the least of theirs (:func:`step_limit`). For a lightly damped oscillator
-(``lambda = omega (-zeta +- i sqrt(1 - zeta^2))``) the ray lies near the imaginary axis:
-RK4's radius there is ``2 sqrt(2)`` (2.83), DOPRI5's about 3.3.
+(``lambda = omega (-zeta +- i sqrt(1 - zeta^2))``) the ray lies near the imaginary axis,
+where the radii differ from the real axis's: RK4's is ``2 sqrt(2)`` (2.83) on the axis and
+2.79 on the real axis; DOPRI5's 0.997 on the axis, 2.40 on the ray of ``zeta = 0.05`` and 3.31
+on the real axis.
 
 HNW II = E. Hairer, G. Wanner, *Solving Ordinary Differential Equations II: Stiff and
 Differential-Algebraic Problems*, 2nd ed., Springer 1996.
@@ -54,7 +56,11 @@ def stability_radius(tableau: Tableau, angle: float) -> float:
     within ``|z| <= 2 s``) and its first exit refined by bisection to 1e-12. Points within
     1e-12 of ``|R| = 1`` count as inside: on the imaginary axis near 0, ``|R|`` of a method of
     order p departs from 1 only by ``O(r^(p+1))``."""
-    coefficients = stability_polynomial(tableau)
+    return _radius(stability_polynomial(tableau), angle)
+
+
+def _radius(coefficients: np.ndarray, angle: float) -> float:
+    """:func:`stability_radius` of the polynomial ``coefficients``."""
     direction = complex(math.cos(angle), math.sin(angle))
 
     def inside(r: float) -> bool:
@@ -79,12 +85,13 @@ def step_limit(tableau: Tableau, eigenvalues: np.ndarray) -> tuple[float, comple
     nan)`` when none bounds the step (no eigenvalue, or only zero ones). A growing mode (``Re
     lambda > 0``) grows under every step, as the equations say it does, and bounds none: only
     the modes of ``Re lambda <= 0`` count."""
+    coefficients = stability_polynomial(tableau)
     best, which = math.inf, complex(math.nan, math.nan)
     for lam in np.asarray(eigenvalues, dtype=complex).ravel():
         size = abs(lam)
         if size == 0.0 or lam.real > 0.0 or not np.isfinite(size):
             continue
-        h = stability_radius(tableau, math.atan2(lam.imag, lam.real)) / size
+        h = _radius(coefficients, math.atan2(lam.imag, lam.real)) / size
         if h < best:
             best, which = h, complex(lam)
     return best, which
