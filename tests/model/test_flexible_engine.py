@@ -12,6 +12,9 @@
   what the rubber joints', the actuator's and the bending dampers dissipate.
 * Mirror symmetry: a mirror-symmetric state has no sway or yaw acceleration and mirrored
   fin and bending accelerations.
+* The right-hand side compiled for ``UNROLLED_SEGMENTS`` is the code for any n: bitwise the
+  same derivative at random states, every bending mode and the first alone, both couplings,
+  a current.
 """
 
 import numpy as np
@@ -42,6 +45,25 @@ def random_state(rng, n):
     y[3] -= np.pi / 2
     y[6] += np.pi / 2
     return y
+
+
+@pytest.mark.parametrize("modes", [0, 1])
+@pytest.mark.parametrize("overrides", CASES, ids=lambda o: ",".join(o) or "paper")
+def test_the_unrolled_segment_count_is_the_code_for_any_count(overrides, modes, rng):
+    n = fe.UNROLLED_SEGMENTS
+    config = get_config("paper").with_overrides(
+        {**overrides, "panel.segments": n, "panel.material": "TPU", "panel.modes": modes})
+    P, D = pack_flexible(config), initial_discrete(config)
+    size = n_nu(config)
+    W, M, f = fe.new_work(size), np.zeros((size, size)), np.zeros(size)
+    for _ in range(5):
+        y = random_state(rng, n_state(config))
+        unrolled, generic = np.zeros_like(y), np.zeros_like(y)
+        fe.rhs(0.3, y, P, D, W, unrolled)
+        fe.terms(0.3, y, P, D, W, M, f)  # the assembly compiled for any n
+        fe.derivative(y, P, M, f, np.zeros(size), generic, n - 1)
+        # the same operations in the same order on the same numbers: no rounding differs
+        np.testing.assert_array_equal(unrolled, generic)
 
 
 @pytest.mark.parametrize("overrides", CASES, ids=lambda o: ",".join(o) or "paper")

@@ -125,7 +125,7 @@ def test_reduced_block_solve_is_the_dense_reduced_solve(n, k, overrides, rng):
         A = T.T @ M @ T
         expected = T @ np.linalg.solve(A, T.T @ f)
         x = np.zeros_like(f)
-        fe.solve(P, M.copy(), f.copy(), x)
+        fe.solve(P, M.copy(), f.copy(), x, n - 1)
         # two backward-stable eliminations of A; elimination without exchanges (the fin
         # blocks' pivots: positive definite, or the lock's -1) does not see a diagonal
         # scaling, so each solution is within a small multiple of size * eps * cond(D A D)

@@ -24,7 +24,14 @@ from chain_walk import fin_point
 from foldfin.config import get_config
 from foldfin.model.flexible import engine as fe
 from foldfin.model.flexible.chain import lever_sums, segment_edges, segment_point
-from foldfin.model.flexible.packing import F_EDGES, F_N_STRIPS, F_STRIPS, n_state, pack_flexible
+from foldfin.model.flexible.packing import (
+    F_EDGES,
+    F_N,
+    F_N_STRIPS,
+    F_STRIPS,
+    n_state,
+    pack_flexible,
+)
 from foldfin.model.layout import (
     DOT_OFFSET,
     FIN_STRIDE,
@@ -67,7 +74,7 @@ def position(y, P, fin, k, j, radius, chord):
     ct, st = np.cos(th), np.sin(th)
     W = fe.new_work(N_NU)
     frame, rates = W[fe.WORK_FRAME][0], W[fe.WORK_RATES][0]
-    fe.panel_frames(y, P, fin, k, ct, st, frame, rates)
+    fe.panel_frames(y, int(P[F_N]), fin, k, ct, st, frame, rates)
     d = fin_point(-ct, -st, k, j, radius, chord, P, 0, frame, rates, W[fe.WORK_COLS], 4, 0, 0,
                   W[fe.WORK_JV], W[fe.WORK_JW])[:3]
     sy = P[G_B1] if fin == 0 else -P[G_B1]
@@ -113,10 +120,10 @@ def test_strip_points_move_as_the_chain_differenced(n, rng):
             ct, st = np.cos(th), np.sin(th)
             sy = P[G_B1] if fin == 0 else -P[G_B1]
             for k in range(2):
-                fe.panel_frames(y, P, fin, k, ct, st, frame, rates)
-                segment_edges(k, P, 0, frame, rates, edges, levers)
+                fe.panel_frames(y, int(P[F_N]), fin, k, ct, st, frame, rates)
+                segment_edges(k, int(P[F_N]), P, 0, frame, rates, edges, levers)
                 fold_cols = [J_THETA_L_DOT + FIN_STRIDE * fin + 1 + k] + [
-                    fe.bend_col(P, 2 * fin + k, i) for i in range(1, n)]
+                    fe.bend_col(n - 1, 2 * fin + k, i) for i in range(1, n)]
                 for _, j, ell, _, portion in rows[::3]:  # every third strip point
                     j, radius, chord = int(j), P[G_L0] + ell, 0.5 * portion
                     assert 0.0 < chord <= 0.5 * (P[F_EDGES + j + 1] - P[F_EDGES + j]) + 1e-15
@@ -165,15 +172,15 @@ def test_lever_sums_and_panel_kinematics_are_the_chain_walked(n, rng):
         y = rng.normal(size=n_state(config)) * 0.5
         y[I_THETA_L] -= np.pi / 2
         y[I_THETA_L + FIN_STRIDE] += np.pi / 2
-        fe.panel_kinematics(y, P, W)
+        fe.panel_kinematics(y, P, W, int(P[F_N]))
         for fin in range(2):
             th = y[I_THETA_L + FIN_STRIDE * fin]
             ct, st = np.cos(th), np.sin(th)
             for k in range(2):
                 p = 2 * fin + k
-                fe.panel_frames(y, P, fin, k, ct, st, frame, rates)
-                segment_edges(k, P, 0, frame, rates, edges, levers)
-                lever_sums(P, 0, frame, sums)
+                fe.panel_frames(y, int(P[F_N]), fin, k, ct, st, frame, rates)
+                segment_edges(k, int(P[F_N]), P, 0, frame, rates, edges, levers)
+                lever_sums(int(P[F_N]), P, 0, frame, sums)
                 # the same calls on the same numbers: bitwise
                 np.testing.assert_array_equal(W[fe.WORK_FRAME][p][:, :n], frame[:, :n])
                 np.testing.assert_array_equal(W[fe.WORK_RATES][p][:n], rates[:n])

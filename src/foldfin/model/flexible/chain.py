@@ -12,7 +12,9 @@ that frame is ``th' e_z x d + w`` with the folds' share ``w = sum h_m Phi_m' n_m
 n_j``. ``P`` holds a planar flexible parameter block (:mod:`foldfin.model.flexible.packing`)
 ``off`` slots on (0 in the planar robot's vector, the flexible block's offset in the six-DOF
 robot's), whose ``F_*`` slots these functions read; the hinge's ``G_BH`` is at its planar
-place in both.
+place in both. The segment count ``n`` is an argument, not read from ``P``, so that an engine
+can compile a given ``n`` with its loop bounds constant
+(:data:`foldfin.model.flexible.engine.UNROLLED_SEGMENTS`).
 """
 
 from __future__ import annotations
@@ -21,18 +23,17 @@ import math
 
 from numba import njit
 
-from foldfin.model.flexible.packing import F_EDGES, F_N
+from foldfin.model.flexible.packing import F_EDGES
 from foldfin.model.layout import G_BH
 
 
 @njit(cache=True, inline="always")
-def fold_frames(hx, hy, phi, phid, y, first_angle, rate_offset, P, off, k, frame, rates):
+def fold_frames(hx, hy, phi, phid, y, first_angle, rate_offset, n, k, frame, rates):
     """Fill ``frame[0, j]`` with the chord direction e_j, ``frame[1, j]`` with the normal n_j
     (fin frame) and ``rates[j]`` with the fold rate Phi_j' (rad/s) of every segment of panel
     ``k`` (0 upper, 1 lower), from the hinge normal ``n_H = (hx, hy, 0)`` = (sin th, -cos th,
     0), the root's angle ``phi`` and rate ``phid`` and the bending angles at the state slots
-    ``first_angle`` .. (rates ``rate_offset`` slots later)."""
-    n = int(P[off + F_N])
+    ``first_angle`` .. (rates ``rate_offset`` slots later), ``n`` segments."""
     sk = 1.0 if k == 0 else -1.0
     for j in range(n):
         if j > 0:
@@ -50,7 +51,7 @@ def fold_frames(hx, hy, phi, phid, y, first_angle, rate_offset, P, off, k, frame
 
 
 @njit(cache=True, inline="always")
-def segment_edges(k, P, off, frame, rates, edges, levers):
+def segment_edges(k, n, P, off, frame, rates, edges, levers):
     """The inner edges of every segment of panel ``k`` (0 upper, 1 lower), in the fin frame,
     from ``frame`` and ``rates`` of :func:`fold_frames`, once per panel (the tests walk the
     chain point by point against it: ``tests/support/chain_walk.py``).
@@ -61,8 +62,8 @@ def segment_edges(k, P, off, frame, rates, edges, levers):
     6-8), and ``levers[j, i]`` (i <= j) with the lever of fold column i at that edge projected
     on the segment's normal, ``n_j . sum_{i <= m < j} h_m n_m`` (m). A point at span radius
     ``r`` and chord ``c`` on segment j (:func:`segment_point`) then lies at ``d = r u +
-    edges[j, :3] + c e_j`` and its fold column i's normal partial is ``levers[j, i] + c``."""
-    n = int(P[off + F_N])
+    edges[j, :3] + c e_j`` and its fold column i's normal partial is ``levers[j, i] + c``.
+    ``n``: the panel's segments."""
     dx, dy, dz = 0.0, 0.0, (0.5 if k == 0 else -0.5) * P[G_BH]
     wx, wy, wz = 0.0, 0.0, 0.0
     cx, cy, cz = 0.0, 0.0, 0.0
@@ -92,12 +93,11 @@ def segment_edges(k, P, off, frame, rates, edges, levers):
 
 
 @njit(cache=True, inline="always")
-def lever_sums(P, off, frame, sums):
+def lever_sums(n, P, off, frame, sums):
     """The backward cumulative sums of a panel's segment normals times their lengths,
     ``sums[i] = sum_{i <= m < n} h_m n_m`` (m, fin frame; ``sums[n] = 0``), from ``frame`` of
     :func:`fold_frames`: fold column i's lever at a point ``c`` from segment j's inner edge
-    (i <= j) is ``sums[i] - sums[j] + c n_j``."""
-    n = int(P[off + F_N])
+    (i <= j) is ``sums[i] - sums[j] + c n_j``; ``n`` segments."""
     sx, sy, sz = 0.0, 0.0, 0.0
     sums[n, 0], sums[n, 1], sums[n, 2] = sx, sy, sz
     for m in range(n - 1, -1, -1):

@@ -141,6 +141,13 @@ MAX_COLS = 4 + MAX_SEGMENTS
 """Columns a point of a fin moves with: v_x, v_y, omega_z, theta, gamma and the bending
 rates of its panel (at most MAX_SEGMENTS - 1)."""
 
+UNROLLED_SEGMENTS = 4
+"""The ``panel.segments`` whose right-hand side (:func:`rhs`) is compiled a second time with
+the segment count a constant, so that the compiler unrolls the loops over segments, bending
+rates and columns: the recommended n (docs/model.md, "Flexible panels"), 15 % faster per
+call than the code for any n, which every other n runs (the same arithmetic in the same
+order: bitwise the same derivative, ``tests/model/test_flexible_engine.py``)."""
+
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
  WORK_GBAR, WORK_IJW, WORK_POINTS, WORK_POINT_TERMS, WORK_MODE, WORK_EDGES,
@@ -164,15 +171,16 @@ def new_work(n_nu: int) -> tuple[np.ndarray, ...]:
 
 
 @njit(cache=True, inline="always")
-def bend_slot(P, panel, j):
-    """State slot of bending angle ``j`` (1 .. n-1) of ``panel`` (0 .. 3: L1, L2, R1, R2)."""
-    return N_STATE + panel * (int(P[F_N]) - 1) + j - 1
+def bend_slot(nb, panel, j):
+    """State slot of bending angle ``j`` (1 .. nb) of ``panel`` (0 .. 3: L1, L2, R1, R2), for
+    ``nb`` bending joints per panel."""
+    return N_STATE + panel * nb + j - 1
 
 
 @njit(cache=True, inline="always")
-def bend_col(P, panel, j):
+def bend_col(nb, panel, j):
     """Its column of ``M`` (its rate's entry in nu)."""
-    return N_NU + panel * (int(P[F_N]) - 1) + j - 1
+    return N_NU + panel * nb + j - 1
 
 
 @njit(cache=True, inline="always")
@@ -185,24 +193,24 @@ def speed(y, nb, col):
 
 
 @njit(cache=True, inline="always")
-def panel_frames(y, P, fin, k, ct, st, frame, rates):
+def panel_frames(y, n, fin, k, ct, st, frame, rates):
     """Fill ``frame[0, j]`` with the chord direction e_j and ``frame[1, j]`` with the normal
     n_j (body frame) of each segment j of panel ``k`` (0 upper, 1 lower) of fin ``fin``
-    (``ct``, ``st``: cos and sin of its hinge angle), and ``rates[j]`` with its fold rate
-    Phi_j' (rad/s) (:func:`foldfin.model.flexible.chain.fold_frames`)."""
+    (``ct``, ``st``: cos and sin of its hinge angle; ``n`` segments a panel), and ``rates[j]``
+    with its fold rate Phi_j' (rad/s) (:func:`foldfin.model.flexible.chain.fold_frames`)."""
     i_ga = I_GAMMA_L1 + FIN_STRIDE * fin + k
     fold_frames(st, -ct, y[i_ga], y[i_ga + DOT_OFFSET], y,
-                bend_slot(P, 2 * fin + k, 1), 4 * (int(P[F_N]) - 1), P, 0, k, frame, rates)
+                bend_slot(n - 1, 2 * fin + k, 1), 4 * (n - 1), n, k, frame, rates)
 
 
 @njit(cache=True, inline="always")
-def panel_kinematics(y, P, W):
+def panel_kinematics(y, P, W, n):
     """Each panel's segment kinematics at the state ``y``, once for :func:`rigid_terms` and
     :func:`strip_pass`: its frames and fold rates (:func:`panel_frames`), its segments'
     inner edges and their levers' normal projections
     (:func:`foldfin.model.flexible.chain.segment_edges`) and its levers' backward sums
     (:func:`~foldfin.model.flexible.chain.lever_sums`), panel ``2 fin + k`` on the first axis
-    of ``W``'s arrays."""
+    of ``W``'s arrays; ``n`` segments a panel."""
     frames, rates, edges, levers, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], \
         W[WORK_LEVERS], W[WORK_SUMS]
     for fin in range(2):
@@ -210,9 +218,9 @@ def panel_kinematics(y, P, W):
         ct, st = math.cos(th), math.sin(th)
         for k in range(2):
             p = 2 * fin + k
-            panel_frames(y, P, fin, k, ct, st, frames[p], rates[p])
-            segment_edges(k, P, 0, frames[p], rates[p], edges[p], levers[p])
-            lever_sums(P, 0, frames[p], sums[p])
+            panel_frames(y, n, fin, k, ct, st, frames[p], rates[p])
+            segment_edges(k, n, P, 0, frames[p], rates[p], edges[p], levers[p])
+            lever_sums(n, P, 0, frames[p], sums[p])
 
 
 @njit(cache=True, inline="always")
@@ -262,18 +270,18 @@ def part_motion(y, P, fin, d, w, cv, phid, hx, hy, jv):
 
 
 @njit(cache=True, inline="always")
-def rigid_terms(y, P, M, f, W):
+def rigid_terms(y, P, M, f, W, n):
     """The fins' rigid-body inertia (Eqs. 5-10 for the segmented tree) added to ``M`` and
     ``f``; with the paper's coupling only on the fin rows. One loop over a fin's parts (its
     hinge bar, then each panel's segments), so that the Kane terms are compiled once; each
     segment's centroid from its panel's kinematics (:func:`panel_kinematics`, taken at
     ``y``): its position and the folds' terms from
     :func:`~foldfin.model.flexible.chain.segment_point`, fold column i's lever ``sums[i] -
-    sums[j] + c n_j`` from :func:`~foldfin.model.flexible.chain.lever_sums`."""
+    sums[j] + c n_j`` from :func:`~foldfin.model.flexible.chain.lever_sums`; ``n`` segments a
+    panel."""
     first = 0 if int(P[P_COUPLING]) == COUPLING_FULL else N_BODY
     cols, jv, jw, ijw = W[WORK_COLS], W[WORK_JV], W[WORK_JW], W[WORK_IJW]
     frames, rates, edges, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], W[WORK_SUMS]
-    n = int(P[F_N])
     # the columns every part shares: surge, sway, then yaw and hinge (rotation e_z)
     jv[0, 0], jv[1, 0], jv[2, 0] = 1.0, 0.0, 0.0
     jv[0, 1], jv[1, 1], jv[2, 1] = 0.0, 1.0, 0.0
@@ -305,7 +313,7 @@ def rigid_terms(y, P, M, f, W):
                 if j == 0:
                     cols[4] = j_th + 1 + k
                     for i in range(1, n):
-                        cols[4 + i] = bend_col(P, p, i)
+                        cols[4 + i] = bend_col(n - 1, p, i)
                 radius, chord = P[G_L0] + P[F_SPAN_C + j], P[F_CHORD_C + j]
                 point = segment_point(ux, uy, j, radius, chord, frame, rates[p], edges[p])
                 d, w, cv, phid, nc = point[0:3], point[3:6], point[6:9], rates[p, j], 5 + j
@@ -464,6 +472,12 @@ def strip_point(thd, wz, vbx, vby, a1, sy, d, w, cv, nx, ny, nz):
 
 @njit(cache=True)
 def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
+    """:func:`strip_loads` for the panels' segment count in ``P``."""
+    strip_loads(y, P, M, f, W, nudot, outputs, assembling, int(P[F_N]) - 1)
+
+
+@njit(cache=True, inline="always")
+def strip_loads(y, P, M, f, W, nudot, outputs, assembling, nb):
     """Every Morison strip of the hinge bases and the panels (Eqs. 1-4, 13).
 
     A panel strip (span station l, chord d(l)) spans several segments; its drag and added
@@ -491,12 +505,11 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
     power the fins give the fluid (W) and each part's drag power (W) to ``outputs``. A
     strip's drag reads its normal velocity relative to the water (the current at each point);
     with the paper's coupling its force reaches the body rows as if applied at the shaft
-    (Eq. 12).
+    (Eq. 12). ``nb``: the bending joints of a panel.
     """
     full = int(P[P_COUPLING]) == COUPLING_FULL
     n_g = int(P[P_N_GAUSS])
     rows = int(P[F_N_STRIPS])
-    nb = int(P[F_N]) - 1
     rho, c_a, c_d = P[P_RHO], P[P_C_INERTIA], P[P_C_DRAG]
     a1 = P[G_A1]
     flowing = int(P[P_CURRENT_KIND]) != CURRENT_NONE
@@ -525,7 +538,7 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
             p = 2 * fin + max(k, 0)
             frame, rates, edges, levers = frames[p], rates_p[p], edges_p[p], levers_p[p]
             if k >= 0:
-                first_bend = bend_col(P, 2 * fin + k, 1)
+                first_bend = bend_col(nb, 2 * fin + k, 1)
                 cols[4] = j_th + 1 + k
                 for i in range(1, nb + 1):
                     cols[4 + i] = first_bend + i - 1
@@ -617,34 +630,44 @@ def strip_pass(y, P, M, f, W, nudot, outputs, assembling):
 
 
 @njit(cache=True, inline="always")
-def bending_terms(y, P, f):
+def bending_terms(y, P, f, nb):
     """The bending springs and the loss factor's dampers (N m) on the bending rows of
-    ``f``."""
-    nb = int(P[F_N]) - 1
+    ``f`` (``nb`` bending joints a panel)."""
     for panel in range(4):
         for j in range(1, nb + 1):
-            s = bend_slot(P, panel, j)
+            s = bend_slot(nb, panel, j)
             load = P[F_K + j - 1] * y[s]
             for i in range(1, nb + 1):  # the modal dampers couple the joints' rates
-                load += P[F_B + (j - 1) * nb + i - 1] * y[bend_slot(P, panel, i) + 4 * nb]
-            f[bend_col(P, panel, j)] -= load
+                load += P[F_B + (j - 1) * nb + i - 1] * y[bend_slot(nb, panel, i) + 4 * nb]
+            f[bend_col(nb, panel, j)] -= load
 
 
 @njit(cache=True)
 def assemble(t, y, P, D, M, f, W):
     """Fill ``M`` and ``f`` of ``M nu' = f`` (SI units) for the state ``y``; returns (tau_L,
     tau_R) (N m)."""
+    return assemble_segments(t, y, P, D, M, f, W, int(P[F_N]), False)
+
+
+@njit(cache=True, inline="always")
+def assemble_segments(t, y, P, D, M, f, W, n, unrolled):
+    """:func:`assemble` for ``n`` segments a panel; ``unrolled`` (a constant): the strips
+    through their inlined loops (:func:`strip_loads`, ``n`` a constant), not through
+    :func:`strip_pass`, the one copy of them for any n."""
     M[:, :] = 0.0
     f[:] = 0.0
     body_terms(y, P, M, f)
-    panel_kinematics(y, P, W)
-    rigid_terms(y, P, M, f, W)
-    strip_pass(y, P, M, f, W, f, f, np.bool_(True))  # not a literal: one specialisation
+    panel_kinematics(y, P, W, n)
+    rigid_terms(y, P, M, f, W, n)
+    if unrolled:
+        strip_loads(y, P, M, f, W, f, f, True, n - 1)
+    else:
+        strip_pass(y, P, M, f, W, f, f, np.bool_(True))  # not a literal: one specialisation
     tau_l, tau_r = hinge_terms(t, y, P, D, f)
     for fin in range(2):
         for k in range(2):
             f[J_GAMMA_L1_DOT + FIN_STRIDE * fin + k] += rubber_joint(y, P, fin, k)
-    bending_terms(y, P, f)
+    bending_terms(y, P, f, n - 1)
     lock_fin(P, M)
     return tau_l, tau_r
 
@@ -743,13 +766,13 @@ def solve_arrow(nb, M, f, x):
 
 
 @njit(cache=True, inline="always")
-def solve(P, M, f, x):
-    """Solve ``M x = f`` into ``x`` (both overwritten) by fin blocks (:func:`solve_arrow`):
+def solve(P, M, f, x, nb):
+    """Solve ``M x = f`` into ``x`` (both overwritten) by fin blocks (:func:`solve_arrow`),
+    ``nb`` bending joints a panel:
     on every bending mode, or on the lowest ``panel.modes`` clamped ones
     (:func:`reduced_solve`). One kept mode is passed as a literal 1, so that the compiler
     unrolls the mode loops of the projection, the elimination and the expansion (one code,
     two specialisations)."""
-    nb = int(P[F_N]) - 1
     k = int(P[F_KEEP])
     if k == 1:
         reduced_solve(P, M, f, x, nb, 1)
@@ -771,10 +794,16 @@ def reduced_solve(P, M, f, x, nb, k):
 
 @njit(cache=True)
 def rhs(t, y, P, D, W, out):
-    """dy/dt of the flexible robot's state (:mod:`foldfin.model.flexible.packing`)."""
+    """dy/dt of the flexible robot's state (:mod:`foldfin.model.flexible.packing`); with
+    :data:`UNROLLED_SEGMENTS` segments a panel through the code compiled for that count."""
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
-    assemble(t, y, P, D, M, f, W)
-    derivative(y, P, M, f, nudot, out)
+    n = int(P[F_N])
+    if n == UNROLLED_SEGMENTS:
+        assemble_segments(t, y, P, D, M, f, W, UNROLLED_SEGMENTS, True)
+        derivative(y, P, M, f, nudot, out, UNROLLED_SEGMENTS - 1)
+    else:
+        assemble(t, y, P, D, M, f, W)
+        derivative(y, P, M, f, nudot, out, n - 1)
 
 
 @njit(cache=True)
@@ -786,17 +815,17 @@ def stiff_terms(t, y, P, D, W, out, M_w, K, B):
     M, f, nudot = W[WORK_M], W[WORK_F], W[WORK_NUDOT]
     assemble(t, y, P, D, M, f, W)
     M_w[:, :] = M
-    derivative(y, P, M, f, nudot, out)
+    nb = int(P[F_N]) - 1
+    derivative(y, P, M, f, nudot, out, nb)
     unlock(locked_fin(P), M_w)
     K[:, :] = 0.0
     B[:, :] = 0.0
-    nb = int(P[F_N]) - 1
     for panel in range(4):
         for j in range(1, nb + 1):
-            r = bend_col(P, panel, j)
+            r = bend_col(nb, panel, j)
             K[r, r] = P[F_K + j - 1]
             for i in range(1, nb + 1):
-                B[r, bend_col(P, panel, i)] = P[F_B + (j - 1) * nb + i - 1]
+                B[r, bend_col(nb, panel, i)] = P[F_B + (j - 1) * nb + i - 1]
 
 
 @njit(cache=True, inline="always")
@@ -826,9 +855,10 @@ def stiff_slots(P):
 
 
 @njit(cache=True, inline="always")
-def derivative(y, P, M, f, nudot, out):
-    """dy/dt into ``out`` from the assembled ``M nu' = f`` (both overwritten)."""
-    solve(P, M, f, nudot)
+def derivative(y, P, M, f, nudot, out, nb):
+    """dy/dt into ``out`` from the assembled ``M nu' = f`` (both overwritten), ``nb`` bending
+    joints a panel."""
+    solve(P, M, f, nudot, nb)
     j = locked_fin(P)
     if j >= 0:
         nudot[j] = 0.0
@@ -843,7 +873,7 @@ def derivative(y, P, M, f, nudot, out):
         out[I_NU + i] = nudot[i]
     out[I_MOD_INT_L] = y[I_THETA_L] + P[P_THETA_REF]
     out[I_MOD_INT_R] = y[I_THETA_R] - P[P_THETA_REF]
-    nb4 = 4 * (int(P[F_N]) - 1)
+    nb4 = 4 * nb
     for i in range(nb4):
         out[N_STATE + i] = y[N_STATE + nb4 + i]
         out[N_STATE + nb4 + i] = nudot[N_NU + i]
@@ -855,7 +885,7 @@ def evaluate(t, y, P, D, W, nudot, outputs):
     (``layout.OUTPUT_TABLE``) of the flexible robot."""
     M, f = W[WORK_M], W[WORK_F]
     tau_l, tau_r = assemble(t, y, P, D, M, f, W)
-    solve(P, M, f, nudot)
+    solve(P, M, f, nudot, int(P[F_N]) - 1)
     j = locked_fin(P)
     if j >= 0:
         if j == J_THETA_L_DOT:

@@ -183,7 +183,7 @@ def panel_frames(y, P, fin, k, frame, rates):
     th = y[K_Q_FIN + 3 * fin]
     fold_frames(math.sin(th), -math.cos(th), y[K_Q_FIN + 3 * fin + 1 + k],
                 y[K_NU + J_THETA + 3 * fin + 1 + k], y,
-                N_SPATIAL_STATE + (2 * fin + k) * nb, 4 * nb, P, OFF_FLEX, k, frame, rates)
+                N_SPATIAL_STATE + (2 * fin + k) * nb, 4 * nb, nb + 1, k, frame, rates)
 
 
 @njit(cache=True, inline="always")
@@ -195,12 +195,13 @@ def panel_kinematics(y, P, W):
     ``2 fin + k`` on the first axis of ``W``'s arrays."""
     frames, rates, edges, levers, sums = W[WORK_FRAME], W[WORK_RATES], W[WORK_EDGES], \
         W[WORK_LEVERS], W[WORK_SUMS]
+    n = n_segments(P)
     for fin in range(2):
         for k in range(2):
             p = 2 * fin + k
             panel_frames(y, P, fin, k, frames[p], rates[p])
-            segment_edges(k, P, OFF_FLEX, frames[p], rates[p], edges[p], levers[p])
-            lever_sums(P, OFF_FLEX, frames[p], sums[p])
+            segment_edges(k, n, P, OFF_FLEX, frames[p], rates[p], edges[p], levers[p])
+            lever_sums(n, P, OFF_FLEX, frames[p], sums[p])
 
 
 @njit(cache=True, inline="always")
