@@ -45,6 +45,11 @@ from schedule import order_for_workers
 from video_fixtures import blob_video, decay_video, swim_video  # noqa: F401 (fixtures)
 from warm_ups import FLEXIBLE_WARM_UPS, SPATIAL_WARM_UPS, WARM_UP_GROUPS
 
+from foldfin.compile_cache import watch
+
+# the tests' own cached kernels compile foldfin's into them: keyed on foldfin's sources too
+watch(Path(__file__).resolve().parent)
+
 PHYSICS_MODULES = {"test_physics", "test_kernels", "test_conformance", "test_generated",
                    "test_convergence", "test_integrators", "test_metrics"}
 """Test modules whose every test runs with floating-point errors raised."""

@@ -17,7 +17,10 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from foldfin.compile_cache import install as _install_compile_cache
 from foldfin.version import __version__ as __version__
+
+_install_compile_cache()  # before anything compiles: caches keyed on all compiled sources
 
 _EXPORTS: dict[str, str] = {
     # configuration: what a run is

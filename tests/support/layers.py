@@ -14,7 +14,8 @@ layer (``docs/architecture.md`` draws them); the rules, over every import statem
    ``cli`` (start-up time of ``foldfin --version``).
 
 The root ``foldfin/__init__.py`` is the facade of facades: it imports lazily (PEP 562) from
-every layer (eagerly only ``foldfin.version``) and is exempt from rule 1; nothing in the
+every layer (eagerly only ``foldfin.version`` and ``foldfin.compile_cache``, whose
+``install`` must run before anything compiles) and is exempt from rule 1; nothing in the
 package imports a name from it.
 """
 
@@ -26,6 +27,7 @@ from pathlib import Path
 
 LAYERS: dict[str, int] = {
     "formats": 0, "progress": 0, "paper_values": 0, "data": 0, "version": 0,
+    "compile_cache": 0,
     "config": 1,
     "model": 2, "integrators": 2,
     "result": 3,
@@ -202,7 +204,8 @@ def violations(root: Path, layers: dict[str, int] = LAYERS, package: str = "fold
         for node in ast.parse(facade.read_text(encoding="utf-8")).body:
             if isinstance(node, (ast.Import, ast.ImportFrom)):
                 mod = node.module if isinstance(node, ast.ImportFrom) else node.names[0].name
-                if (mod or "").split(".")[0] == package and mod != f"{package}.version":
+                if (mod or "").split(".")[0] == package and mod not in (
+                        f"{package}.version", f"{package}.compile_cache"):
                     problems.append(f"{package}:{node.lineno}: facade: the root package must "
                                     "import lazily (PEP 562) or under TYPE_CHECKING")
     for component in cycles(edges):
