@@ -55,13 +55,13 @@ def test_the_unrolled_segment_count_is_the_code_for_any_count(overrides, modes, 
         {**overrides, "panel.segments": n, "panel.material": "TPU", "panel.modes": modes})
     P, D = pack_flexible(config), initial_discrete(config)
     size = n_nu(config)
-    W, M, f = fe.new_work(size), np.zeros((size, size)), np.zeros(size)
+    W, M, K, B = fe.new_work(size), *np.zeros((3, size, size))
     for _ in range(5):
         y = random_state(rng, n_state(config))
         unrolled, generic = np.zeros_like(y), np.zeros_like(y)
         fe.rhs(0.3, y, P, D, W, unrolled)
-        fe.terms(0.3, y, P, D, W, M, f)  # the assembly compiled for any n
-        fe.derivative(y, P, M, f, np.zeros(size), generic, n - 1)
+        # the W-method's hook: the assembly and the solve compiled for any n (and in the cache)
+        fe.stiff_terms(0.3, y, P, D, W, generic, M, K, B)
         # the same operations in the same order on the same numbers: no rounding differs
         np.testing.assert_array_equal(unrolled, generic)
 
