@@ -144,9 +144,9 @@ rates of its panel (at most MAX_SEGMENTS - 1)."""
 UNROLLED_SEGMENTS = 4
 """The ``panel.segments`` whose right-hand side (:func:`rhs`) is compiled a second time with
 the segment count a constant, so that the compiler unrolls the loops over segments, bending
-rates and columns: the recommended n (docs/model.md, "Flexible panels"), 15 % faster per
-call than the code for any n, which every other n runs (the same arithmetic in the same
-order: bitwise the same derivative, ``tests/model/test_flexible_engine.py``)."""
+rates and columns: the recommended n (docs/model.md, "Flexible panels"), about 0.7 us
+(13 %) less per call than the code for any n, which every other n runs (the same arithmetic
+in the same order: bitwise the same derivative, ``tests/model/test_flexible_engine.py``)."""
 
 # --- the work space W: a tuple of arrays ---------------------------------------------------
 (WORK_M, WORK_F, WORK_NUDOT, WORK_COLS, WORK_JV, WORK_JW, WORK_FRAME, WORK_RATES,
